@@ -6,12 +6,12 @@ The Python API under the ``damperlab`` command line::
     p = dl.load_damper("tfx-baseline", {"n_c": 20})
     res = dl.simulate(p, dl.Sine(1.0, 0.039, cycles=2))
 """
+from ._version import __version__
 from .errors import DamperlabError
 from .excitation import Sine, Step, Trajectory, Triangle
 from .params import list_dampers, load_damper
 from .solve import SimResult, simulate
 
-__version__ = "0.1.0"
 
 __all__ = ["DamperlabError", "Sine", "Step", "Trajectory", "Triangle", "list_dampers", "load_damper",
            "SimResult", "simulate", "__version__"]

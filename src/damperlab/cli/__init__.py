@@ -11,6 +11,7 @@ import argparse
 import importlib
 import sys
 
+from .._version import __version__
 from ..errors import DamperlabError
 
 COMMAND_MODULES = [
@@ -33,6 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="damperlab",
         description="Physical modelling, rig data and ride simulation of mono-tube hydraulic dampers.")
+    parser.add_argument("--version", action="version", version=f"damperlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name in COMMAND_MODULES:
