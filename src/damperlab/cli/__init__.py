@@ -27,6 +27,7 @@ COMMAND_MODULES = [
     "synthesize_cmd",
     "synth_campaign_cmd",
     "fit_cmd",
+    "rig_cmd",
 ]
 
 

@@ -1,0 +1,380 @@
+"""``damperlab rig``: drive a test rig (the virtual one, or a driver class) through the procedure of
+Section 3.3 and keep every run in a lab store.
+
+Subcommands: ``run``, ``programme``, ``list``, ``export``, ``limits``.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import DamperlabError
+from ..figures import check_figure_path
+from ..units import parse_quantity
+from .common import add_damper_args, emit_json
+
+DEFAULT_STORE = "lab.db"
+
+
+def _add_rig_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--virtual", action="store_true", help="the virtual rig (simulated TU/e rig, Section 3.1)")
+    g.add_argument("--driver", metavar="MODULE:CLASS",
+                   help="a driver for real hardware: a damperlab.testrig.Rig subclass, imported and built with the "
+                        "--driver-arg values (see the README, 'A driver for a real rig')")
+    p.add_argument("--driver-arg", action="append", default=[], metavar="KEY=VALUE",
+                   help="keyword argument for the --driver class, e.g. host=10.0.0.2 (repeatable)")
+    p.add_argument("--realtime", action="store_true", help="pace the virtual rig to the wall clock")
+    p.add_argument("--sample-rate", default="2000", metavar="HZ", help="virtual rig sample rate (default 2000 Hz)")
+    p.add_argument("--seed", default="0", metavar="INT", help="virtual rig noise seed (default 0)")
+    p.add_argument("--disconnect-at", metavar="S",
+                   help="virtual rig: lose the connection S seconds into the run (a fault, to try the safety path)")
+    p.add_argument("--length-max", metavar="L", help="damper maximum length, e.g. '410 mm' (panel 2; default: the "
+                                                     "set's L_ext, else 410 mm)")
+    p.add_argument("--length-min", metavar="L", help="damper minimum length (default: L_max - x_max of the set)")
+    p.add_argument("--margin", metavar="L", help="margin kept from each end of the stroke (default 0 mm)")
+    p.add_argument("--preload", metavar="L", help="compression at installation, step 6.4 (default 3 mm)")
+    p.add_argument("--store", default=DEFAULT_STORE, metavar="PATH_OR_URL",
+                   help=f"lab store: an SQLite file (default {DEFAULT_STORE}) or an SQLAlchemy URL")
+    p.add_argument("--note", default="", metavar="TEXT", help="operator note kept with the run(s)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON (default: one line per run)")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("rig", help="drive the test rig (virtual or a driver) and keep runs in a lab store",
+                       description="The test rig of chapter 3: the operating procedure of Section 3.3, trajectories "
+                                   "checked against the rig's limits before the ram moves, and a lab store (SQLite "
+                                   "or any SQLAlchemy database) holding every run with its metadata.")
+    rs = p.add_subparsers(dest="rig_command", metavar="SUBCOMMAND")
+    rs.required = True
+
+    r = rs.add_parser("run", help="run one trajectory through the procedure and store it",
+                      description="Connect, enter the dimensions, initialise, install, move to the start, run the "
+                                  "trajectory, stop and save (Section 3.3). Prints the run id.")
+    add_damper_args(r)
+    kind = r.add_mutually_exclusive_group(required=True)
+    kind.add_argument("--sine", metavar="FREQ_HZ", help="sine at this frequency")
+    kind.add_argument("--triangle", metavar="V_MPS", help="smoothed triangle at this stroke speed (Fig. 5.2)")
+    kind.add_argument("--step", metavar="HEIGHT", help="a step of this height, e.g. '10 mm'")
+    kind.add_argument("--csv", metavar="FILE", help="damper compression history x(t) (columns t_s, x_m)")
+    r.add_argument("--amplitude", metavar="A", help="sine/triangle amplitude, e.g. '39 mm' (default: half the "
+                                                    "permitted stroke)")
+    r.add_argument("--cycles", default="10", metavar="N", help="number of cycles (default 10)")
+    r.add_argument("--preview", metavar="PNG", help="also draw the previewed trajectory and predicted force")
+    _add_rig_args(r)
+    r.set_defaults(func=run_one)
+
+    g = rs.add_parser("programme", help="run a test programme (TOML) in one go, with progress",
+                      description="A programme such as the PVP of Section 5.2: sines (or triangles) of one amplitude "
+                                  "at several peak speeds, for several needle settings n_c. Every run is checked "
+                                  "before the ram moves; each is stored.")
+    g.add_argument("programme", metavar="FILE.toml")
+    add_damper_args(g, required=False)
+    _add_rig_args(g)
+    g.set_defaults(func=run_programme)
+
+    ls = rs.add_parser("list", help="list the runs of a lab store")
+    ls.add_argument("--store", default=DEFAULT_STORE, metavar="PATH_OR_URL")
+    ls.add_argument("--json", action="store_true")
+    ls.set_defaults(func=list_runs)
+
+    ex = rs.add_parser("export", help="write a stored run as a rig record (t_s, x_m, F_N with its metadata)")
+    ex.add_argument("run_id", metavar="RUN_ID")
+    ex.add_argument("--store", default=DEFAULT_STORE, metavar="PATH_OR_URL")
+    ex.add_argument("--out", required=True, metavar="RUN.csv")
+    ex.set_defaults(func=export_run)
+
+    lm = rs.add_parser("limits", help="Fig. 3.3: attainable amplitude against frequency, with the damper's stroke")
+    add_damper_args(lm, required=False)
+    lm.add_argument("--length-max", metavar="L")
+    lm.add_argument("--length-min", metavar="L")
+    lm.add_argument("--margin", metavar="L")
+    lm.add_argument("--out", required=True, metavar="PNG")
+    lm.set_defaults(func=limits_figure)
+
+
+# ---- helpers ----------------------------------------------------------------------------------------------
+def _length(text: str | None, name: str) -> float | None:
+    return None if text is None else parse_quantity(text, name=name, expected="length", default_unit="m")
+
+
+def _dims(args: argparse.Namespace, params, extra: dict[str, float] | None = None):
+    from ..testrig.trajectories import DamperDimensions
+    extra = extra or {}
+    return DamperDimensions.from_damper(
+        params,
+        length_max=_length(args.length_max, "--length-max") if args.length_max else extra.get("length_max"),
+        length_min=_length(args.length_min, "--length-min") if args.length_min else extra.get("length_min"),
+        margin=_length(args.margin, "--margin") if args.margin else extra.get("margin"),
+        preload=_length(getattr(args, "preload", None), "--preload") if getattr(args, "preload", None)
+        else extra.get("preload"))
+
+
+def _int(text: str, name: str) -> int:
+    try:
+        return int(str(text).strip())
+    except ValueError:
+        raise DamperlabError(f"{name} {text!r} must be a whole number") from None
+
+
+def _make_rig(args: argparse.Namespace, params):
+    if args.virtual:
+        from ..testrig.virtual import VirtualRig
+        for opt in ("driver_arg",):
+            if getattr(args, opt):
+                raise DamperlabError("--driver-arg is for --driver; the virtual rig takes its own options")
+        fs = parse_quantity(args.sample_rate, name="--sample-rate", expected="frequency", default_unit="Hz")
+        dis = None if args.disconnect_at is None else parse_quantity(args.disconnect_at, name="--disconnect-at",
+                                                                     expected="time", default_unit="s")
+        if dis is not None and not dis > 0:
+            raise DamperlabError(f"--disconnect-at {args.disconnect_at!r} must be > 0 s")
+        return VirtualRig(params, sample_rate=fs, seed=_int(args.seed, "--seed"), realtime=args.realtime,
+                          disconnect_at=dis)
+    from ..testrig.interface import Rig
+    spec = str(args.driver)
+    mod, _, cls = spec.partition(":")
+    if not mod or not cls:
+        raise DamperlabError(f"--driver {spec!r} must be MODULE:CLASS, e.g. mylab.zwick:ZwickRig")
+    try:
+        klass = getattr(importlib.import_module(mod), cls)
+    except (ImportError, AttributeError) as exc:
+        raise DamperlabError(f"--driver {spec!r}: cannot import it ({exc})") from None
+    if not (isinstance(klass, type) and issubclass(klass, Rig)):
+        raise DamperlabError(f"--driver {spec!r} is not a damperlab.testrig.Rig subclass")
+    if args.realtime or args.disconnect_at is not None:
+        raise DamperlabError("--realtime and --disconnect-at are options of the virtual rig")
+    kwargs = {}
+    for item in args.driver_arg:
+        key, sep, val = item.partition("=")
+        if not sep or not key.strip():
+            raise DamperlabError(f"--driver-arg {item!r} must be KEY=VALUE")
+        kwargs[key.strip()] = val
+    try:
+        return klass(**kwargs)
+    except TypeError as exc:
+        raise DamperlabError(f"--driver {spec!r}: {exc}") from None
+
+
+def _excitation(args: argparse.Namespace, dims):
+    from ..testrig import trajectories as tr
+    cycles = float(parse_quantity(args.cycles, name="--cycles", expected="dimensionless", default_unit="1"))
+    if not (math.isfinite(cycles) and cycles > 0):
+        raise DamperlabError(f"--cycles {args.cycles!r} must be a number > 0")
+    lo, hi = dims.x_range
+    amp = (hi - lo) / 2.0 if args.amplitude is None else _length(args.amplitude, "--amplitude")
+    if args.sine is not None:
+        f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
+        return tr.sine(f, amp, cycles, dims)
+    if args.triangle is not None:
+        v = parse_quantity(args.triangle, name="--triangle", expected="velocity", default_unit="m/s")
+        return tr.triangle(v, amp, cycles, dims)
+    if args.step is not None:
+        h = _length(args.step, "--step")
+        return tr.step(h, dims)
+    return tr.from_csv(args.csv)
+
+
+def _settings(params) -> dict[str, Any]:
+    over = {k: getattr(params, k) for k, src in params.sources.items() if src == "override (--set)"}
+    return {"n_c": params.n_c, "overrides": over}
+
+
+class _Recorder:
+    """Streams a run into the store as it happens (see damperlab.testrig.store on atomicity)."""
+
+    def __init__(self, store, params, rig, exc, dims, note: str):
+        from ..testrig.store import damper_hash
+        self.store = store
+        period = getattr(exc, "period", None)
+        desc = rig.describe()
+        self.meta = {"damper": {"name": params.name, "values": params.to_dict(), "sources": dict(params.sources)},
+                     "settings": _settings(params), "trajectory": {"describe": exc.describe(),
+                                                                   "repr": repr(exc), "duration_s": exc.duration},
+                     "dimensions": dims.to_dict(), "rig": desc, "freq_hz": (1.0 / period) if period else None}
+        self.run_id = store.begin_run(damper=params.name, damper_hash=damper_hash(params),
+                                      n_c=None if params.n_c is None else int(params.n_c),
+                                      trajectory=exc.describe(), rig=str(desc.get("rig", "rig")),
+                                      sample_rate_hz=float(getattr(rig, "fs", desc.get("sample_rate_hz", 0.0))),
+                                      operator_note=note, metadata=self.meta)
+
+    def chunk(self, ch) -> None:
+        self.store.append(self.run_id, ch.t, ch.ram, ch.force, ch.command)
+
+    def save(self, proc):
+        def writer(data):
+            self.store.finish_run(self.run_id, data.status, data.reason,
+                                  {"procedure_log": proc.log, "dimensions": data.dims.to_dict(),
+                                   "started_utc": data.started_utc, "finished_utc": data.finished_utc})
+            return self.run_id
+        return proc.save(writer)
+
+
+def _execute(proc, rig, store, params, dims, exc, note: str, *, install: bool, bar=None) -> dict[str, Any]:
+    """One run through the procedure, recorded; the trajectory was checked before (the ram has not moved)."""
+    from ..testrig.procedure import finish, prepare
+    prepare(proc, dims, install=install)
+    proc.set_trajectory(exc, predict_force=False)
+    rec = _Recorder(store, params, rig, exc, dims, note)
+
+    def on_chunk(ch):
+        rec.chunk(ch)
+        if bar is not None:
+            bar.update(float(ch.t.size) / getattr(rig, "fs", 1.0))
+    data = proc.start(on_chunk)
+    finish(proc)
+    rec.save(proc)
+    return {"run_id": rec.run_id, "status": data.status, "reason": data.reason, "samples": int(data.t.size),
+            "trajectory": exc.describe(), "n_c": params.n_c}
+
+
+# ---- subcommands ------------------------------------------------------------------------------------------
+def run_one(args: argparse.Namespace) -> int:
+    from ..params import load_damper, parse_set_option
+    from ..testrig.procedure import Procedure
+    from ..testrig.store import LabStore
+    from ..testrig.trajectories import check_trajectory
+
+    if args.preview:
+        check_figure_path(args.preview)
+    params = load_damper(args.damper, parse_set_option(args.set))
+    dims = _dims(args, params)
+    exc = _excitation(args, dims)
+    rig = _make_rig(args, params)
+    pv = check_trajectory(exc, dims, getattr(rig, "limits", None), params=params, fs=getattr(rig, "fs", 2000.0))
+    store = LabStore(args.store, create=True)          # a store that is not ours is refused before any motion
+    try:
+        if args.preview:
+            pv.plot(args.preview)
+        proc = Procedure(rig, params)
+        from ..progress import terminal_bar
+        bar = terminal_bar(exc.duration, "s")
+        try:
+            out = _execute(proc, rig, store, params, dims, exc, args.note, install=True, bar=bar)
+        finally:
+            if bar is not None:
+                bar.close()
+    finally:
+        store.close()
+    out["store"] = args.store
+    out["checks"] = pv.summary()["checks"]
+    if args.json:
+        emit_json(out)
+    else:
+        print(out["run_id"])
+    if out["status"] != "complete":
+        raise DamperlabError(f"run {out['run_id']} is incomplete: {out['reason']}; it is stored marked incomplete")
+    return 0
+
+
+def run_programme(args: argparse.Namespace) -> int:
+    from ..params import load_damper, parse_set_option
+    from ..progress import terminal_bar
+    from ..testrig.procedure import Procedure
+    from ..testrig.store import LabStore
+    from ..testrig.trajectories import check_trajectory, load_programme
+
+    prog = load_programme(args.programme)
+    damper = args.damper or prog.damper
+    if damper is None:
+        raise DamperlabError(f"{args.programme}: no damper: give --damper or damper = '...' in [programme]")
+    overrides = parse_set_option(args.set)
+    base = load_damper(damper, overrides)
+    dims = _dims(args, base, prog.dimensions)
+    runs = prog.runs(dims)
+    rig = _make_rig(args, base)
+    limits, fs = getattr(rig, "limits", None), getattr(rig, "fs", 2000.0)
+    plan = []
+    for k, run in enumerate(runs, start=1):           # every run checked before the ram moves at all
+        p = base if run.n_c is None else load_damper(damper, {**overrides, "n_c": run.n_c})
+        try:
+            check_trajectory(run.excitation, dims, limits, params=p, fs=fs)
+        except DamperlabError as exc:
+            raise DamperlabError(f"{args.programme}: run {k} of {len(runs)} (n_c {run.n_c}): {exc}") from None
+        plan.append((p, run))
+    store = LabStore(args.store, create=True)
+    results: list[dict[str, Any]] = []
+    total = sum(r.excitation.duration for _, r in plan)
+    bar = terminal_bar(total, "s")
+    try:
+        proc = Procedure(rig, base)
+        last_nc: object = object()
+        for k, (p, run) in enumerate(plan, start=1):
+            proc.params = p
+            if hasattr(rig, "damper") and getattr(rig, "damper", None) is not None:
+                rig.damper = p                        # the needle was adjusted at installation (step 6.1)
+            res = _execute(proc, rig, store, p, dims, run.excitation, args.note or prog.note,
+                           install=run.n_c != last_nc, bar=bar)
+            last_nc = run.n_c
+            res["speed_mps"] = run.speed
+            results.append(res)
+            if bar is None:
+                print(f"damperlab rig programme: run {k}/{len(plan)}: n_c {run.n_c}, {res['trajectory']}: "
+                      f"{res['run_id']} {res['status']}", file=sys.stderr, flush=True)
+            if res["status"] != "complete":
+                break
+    finally:
+        if bar is not None:
+            bar.close()
+        store.close()
+    summary = {"programme": prog.name, "store": args.store, "damper": damper, "runs": results,
+               "planned": len(plan), "done": len(results)}
+    if args.json:
+        emit_json(summary)
+    else:
+        for r in results:
+            print(r["run_id"])
+    bad = [r for r in results if r["status"] != "complete"]
+    if bad:
+        raise DamperlabError(f"run {bad[0]['run_id']} is incomplete: {bad[0]['reason']}; the programme stopped "
+                             f"after {len(results)} of {len(plan)} runs (all stored)")
+    return 0
+
+
+def list_runs(args: argparse.Namespace) -> int:
+    from ..testrig.store import LabStore
+    with LabStore(args.store) as store:
+        runs = store.list_runs()
+    if args.json:
+        emit_json({"store": args.store, "runs": runs})
+    else:
+        for r in runs:
+            print(f"{r['run_id']}  {r['status']:<11} {r['started_utc']}  {r['damper']} n_c={r['n_c']}  "
+                  f"{r['trajectory']}  {r['n_samples']} samples")
+    return 0
+
+
+def export_run(args: argparse.Namespace) -> int:
+    from ..testrig.store import LabStore
+    out = Path(args.out)
+    with LabStore(args.store) as store:
+        m = store.measurement(args.run_id)
+        m.to_csv(out)
+    emit_json({"run_id": args.run_id, "output": str(out), "samples": int(m.t.size),
+               "status": m.metadata.get("run_status")})
+    return 0
+
+
+def limits_figure(args: argparse.Namespace) -> int:
+    from ..params import load_damper, parse_set_option
+    from ..testrig.interface import RigLimits
+    from ..testrig.trajectories import plot_limits
+
+    check_figure_path(args.out)
+    lim = RigLimits()
+    params = dims = None
+    if args.damper:
+        params = load_damper(args.damper, parse_set_option(args.set))
+        args.preload = None
+        dims = _dims(args, params)
+    elif args.set:
+        raise DamperlabError("--set changes a damper parameter; it needs --damper")
+    png = plot_limits(args.out, dims, lim, params=params,
+                      title=f"Attainable ram amplitude (as Fig. 3.3){' with ' + params.name if params else ''}")
+    emit_json({"output": str(png), "max_speed_mps": lim.max_speed, "max_acceleration_mps2": lim.max_acceleration,
+               "ram_stroke_m": lim.ram_stroke, "bandwidth_hz": lim.bandwidth_hz,
+               "damper_stroke_m": dims.stroke if dims else None})
+    return 0

@@ -1,0 +1,20 @@
+"""The test rig of chapter 3: the rig interface, a virtual rig, trajectories within the limits, the
+operating and safety procedure of Section 3.3 and the lab store.
+
+- :class:`Rig` (interface), :class:`VirtualRig` (Section 3.1, Table 3.1);
+- :mod:`~damperlab.testrig.trajectories`: sine, smoothed triangle, step, PVP programme, CSV; preview
+  and limit checks; Fig. 3.3 (:func:`plot_limits`);
+- :class:`Procedure`: the state machine of Section 3.3;
+- :class:`LabStore`: SQLite or any SQLAlchemy database.
+"""
+from .interface import Chunk, EmergencyStop, Rig, RigDisconnected, RigError, RigLimits, RigStatus
+from .procedure import MOTION_STATES, Procedure, ProcedureError, RunData, finish, prepare, run_scripted
+from .store import LabStore, damper_hash
+from .trajectories import (DamperDimensions, LimitError, Preview, Programme, check_trajectory, load_programme,
+                           plot_limits)
+from .virtual import VirtualRig, linear_damper
+
+__all__ = ["Rig", "RigLimits", "RigStatus", "Chunk", "RigError", "RigDisconnected", "EmergencyStop", "VirtualRig",
+           "linear_damper", "Procedure", "ProcedureError", "RunData", "MOTION_STATES", "prepare", "finish",
+           "run_scripted", "LabStore", "damper_hash", "DamperDimensions", "LimitError", "Preview", "Programme",
+           "check_trajectory", "load_programme", "plot_limits"]
