@@ -156,6 +156,14 @@ class Procedure:
         except RigError as exc:
             raise self._refuse(action, str(exc)) from None
 
+    def _motion(self, action: str, fn: Callable[[], Any]) -> None:
+        """A motion of a motion state; refused by the rig, the test goes to its stop sequence (step 8)."""
+        try:
+            self._rig_call(action, fn)
+        except ProcedureError as exc:
+            self._go("stop_bypass_off", action, f"motion refused: {exc}")
+            raise
+
     # ---- the steps ---------------------------------------------------------------------------------------------
     def connect(self) -> None:
         self._require("connect", "disconnected")
@@ -197,7 +205,7 @@ class Procedure:
         assert self.dims is not None
         if homing:
             self._go("homing", "bypass_on")
-            self._rig_call("homing", lambda: self.rig.move_to(self.dims.install_position))  # type: ignore[union-attr]
+            self._motion("homing", lambda: self.rig.move_to(self.dims.install_position))  # type: ignore[union-attr]
             self._go("at_lowest", "homing", "ram at its lowest position")
         else:
             self._move_to_start("bypass_on")
@@ -205,7 +213,7 @@ class Procedure:
     def _move_to_start(self, action: str) -> None:
         assert self.dims is not None
         self._go("moving_to_start", action)
-        self._rig_call("moving_to_start", lambda: self.rig.move_to(self.dims.mid + self.dims.offset))  # type: ignore[union-attr]
+        self._motion("moving_to_start", lambda: self.rig.move_to(self.dims.mid + self.dims.offset))  # type: ignore[union-attr]
         self._go("ready", "moving_to_start", "ram at the start position (mid-stroke)")
 
     def answer_install(self, yes: bool) -> None:

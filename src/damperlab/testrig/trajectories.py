@@ -85,9 +85,10 @@ class DamperDimensions:
         if 2 * self.margin >= self.stroke:
             raise LimitError("dimensions", f"damper margin {self.margin * 1e3:g} mm at each end leaves nothing of "
                              f"the stroke {self.stroke * 1e3:g} mm")
-        if self.preload >= self.stroke / 2 or self.margin > self.preload + self.install_position:
+        if self.preload >= self.stroke / 2 or self.margin > self.preload:
             raise LimitError("dimensions", f"damper preload {self.preload * 1e3:g} mm must be below half the stroke "
-                             f"and the margin {self.margin * 1e3:g} mm reachable from the installation position")
+                             f"{self.stroke * 1e3 / 2:g} mm and at least the margin {self.margin * 1e3:g} mm (the "
+                             "damper is installed with the ram at its lowest position)")
 
     @property
     def stroke(self) -> float:

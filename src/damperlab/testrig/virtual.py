@@ -95,6 +95,18 @@ def ram_loop(r_cmd: np.ndarray, v_cmd: np.ndarray, f_load: np.ndarray, r0: float
     return out
 
 
+def derivative(y: np.ndarray, fs: float) -> np.ndarray:
+    """Central differences of evenly sampled *y* (one-sided at the ends); np.gradient without its overhead."""
+    d = np.empty_like(y)
+    if y.size < 2:
+        d[:] = 0.0
+        return d
+    d[1:-1] = (y[2:] - y[:-2]) * (0.5 * fs)
+    d[0] = (y[1] - y[0]) * fs
+    d[-1] = (y[-1] - y[-2]) * fs
+    return d
+
+
 def linear_damper(c: float = 2000.0, k: float = 0.0, f0: float = 0.0) -> ForceModel:
     """A force law F = -(f0 + k x + c v) (negative in compression), cheap for tests and previews."""
     def force(x: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -121,7 +133,8 @@ class VirtualRig(Rig):
                  lvdt_noise: float = DEFAULT_POSITION_NOISE_M, force_noise: float = DEFAULT_FORCE_NOISE_N,
                  seed: int | None = 0, realtime: bool = False, feedforward: bool = True,
                  kp: float | None = None, ki: float | None = None, disconnect_at: float | None = None,
-                 solver_dt: float = 1e-4, initial_position: float = INSTALL_POSITION):
+                 solver_dt: float = 1e-4, initial_position: float = INSTALL_POSITION,
+                 move_speed: float = MOVE_SPEED):
         if damper is not None and force_model is not None:
             raise DamperlabError("VirtualRig: give a damper model or a force law, not both")
         fs = float(sample_rate)
@@ -143,6 +156,7 @@ class VirtualRig(Rig):
         self.kp = bw if kp is None else float(kp)
         self.ki = (bw * 2.0 * math.pi * INTEGRAL_CORNER_HZ) if ki is None else float(ki)
         self.disconnect_at = disconnect_at
+        self.move_speed = float(move_speed)
         self.solver_dt = solver_dt
         self._connected = False
         self._aggregate = False
@@ -228,7 +242,7 @@ class VirtualRig(Rig):
             return np.zeros_like(r)
         x = r - self._x_offset
         if self.force_model is not None:
-            return np.asarray(self.force_model(x, np.gradient(x, t) if x.size > 1 else np.zeros_like(x)), float)
+            return np.asarray(self.force_model(x, derivative(x, self.fs)), float)
         from ..excitation import Trajectory
         from ..solve import simulate
         p = self.damper
@@ -243,7 +257,7 @@ class VirtualRig(Rig):
         """(t, actual r, force) of following *r_cmd* sampled at fs from the present state."""
         n = r_cmd.size
         t = self._t + np.arange(n) / self.fs
-        v_cmd = np.gradient(r_cmd, 1.0 / self.fs) if n > 1 else np.zeros(n)
+        v_cmd = derivative(np.asarray(r_cmd, dtype=float), self.fs)
         f_pred = self._force(t, r_cmd)
         lim = self.limits
         r = ram_loop(np.ascontiguousarray(r_cmd, dtype=float), np.ascontiguousarray(v_cmd, dtype=float),
@@ -269,16 +283,18 @@ class VirtualRig(Rig):
 
     def ramp(self, target: float, speed: float | None = None) -> np.ndarray:
         """A smooth (half-cosine) command from the present position to *target*, sampled at fs."""
-        speed = MOVE_SPEED if speed is None else float(speed)
+        speed = self.move_speed if speed is None else float(speed)
         if not (math.isfinite(speed) and 0 < speed <= self.limits.max_speed):
             raise RigError(f"move speed {speed!r} m/s must lie in (0, {self.limits.max_speed:.2f}] m/s")
-        dist = abs(target - self._r)
+        lo, hi = self._permitted()
+        start = min(max(self._r, lo), hi)      # a ram a settling error outside the range starts at its edge
+        dist = abs(target - start)
         # half-cosine: peak speed pi/2 * dist / T
         T = max(math.pi / 2.0 * dist / speed, 0.02)
         n = max(int(math.ceil(T * self.fs)), 2) + 1
         u = np.linspace(0.0, 1.0, n)
         hold = np.full(int(0.02 * self.fs), float(target))            # 20 ms to settle
-        return np.concatenate([self._r + (target - self._r) * 0.5 * (1.0 - np.cos(np.pi * u)), hold])
+        return np.concatenate([start + (target - start) * 0.5 * (1.0 - np.cos(np.pi * u)), hold])
 
     def move_to(self, position: float, speed: float | None = None) -> None:
         self.check_motion_allowed(position)
