@@ -346,9 +346,9 @@ class Procedure:
             raise self._refuse("save", "there is no unsaved run")
         if self.state not in ("stopped", "emergency_stop", "disconnected", "dimensions_set", "connected"):
             raise self._refuse("save", f"not allowed in state {self.state!r}; stop the test first")
+        self._go(self.state, "save", self.data.status)       # logged first: the saved log holds its own save
         out = writer(self.data)
         self.saved = True
-        self._go(self.state, "save", self.data.status)
         return out
 
     def emergency_stop(self) -> None:
