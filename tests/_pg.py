@@ -56,7 +56,7 @@ class TempPostgres:
         subprocess.run([*self.as_user, *args], check=True, capture_output=True, timeout=timeout, cwd="/")
 
     def start(self) -> str:
-        self._run(str(self.bin / "initdb"), "-D", str(self.data), "-U", self.user, "--auth=trust", "-E", "UTF8",
+        self._run(str(self.bin / "initdb"), "-D", str(self.data), "-U", self.user, "--auth=trust", "-E", "UTF8", "--locale=C",
                   "--no-sync")
         for attempt in range(3):
             try:

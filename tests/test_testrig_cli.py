@@ -52,7 +52,7 @@ def test_run_list_and_export_make_rig_records(store, capsys, tmp_path):
     d, db, ids = store
     listed = run_json(["rig", "list", "--store", db, "--json"], capsys)
     assert [r["run_id"] for r in listed["runs"]] == ids
-    assert all(r["complete"] and r["n_samples"] == 2000 * 6 / f + 1 for r, f in zip(listed["runs"], (1, 2)))
+    assert all(r["complete"] and r["n_samples"] == 2000 * 6 / f + 1 for r, f in zip(listed["runs"], (1, 2), strict=True))
     assert listed["runs"][0]["operator_note"] == "sine 1 Hz" and listed["runs"][0]["n_c"] == 20
     out = run_json(["rig", "export", ids[1], "--store", db, "--out", tmp_path / "run2.csv"], capsys)
     assert out["samples"] == 6001

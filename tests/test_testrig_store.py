@@ -7,13 +7,12 @@ import sqlite3
 import numpy as np
 import pytest
 import sqlalchemy as sa
+from _pg import TempPostgres, pg_bin
 
 from damperlab.errors import DamperlabError
 from damperlab.params import load_damper
 from damperlab.rig.measurement import Measurement
 from damperlab.testrig.store import LabStore, damper_hash
-
-from _pg import TempPostgres, pg_bin
 
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 

@@ -10,7 +10,6 @@ import importlib
 import math
 import sys
 from pathlib import Path
-from typing import Any
 
 from ..errors import DamperlabError
 from ..figures import check_figure_path
@@ -102,6 +101,10 @@ def _length(text: str | None, name: str) -> float | None:
     return None if text is None else parse_quantity(text, name=name, expected="length", default_unit="m")
 
 
+def _req_length(text: str, name: str) -> float:
+    return parse_quantity(text, name=name, expected="length", default_unit="m")
+
+
 def _dims(args: argparse.Namespace, params, extra: dict[str, float] | None = None):
     from ..testrig.trajectories import DamperDimensions
     extra = extra or {}
@@ -165,7 +168,7 @@ def _excitation(args: argparse.Namespace, dims):
     if not (math.isfinite(cycles) and cycles > 0):
         raise DamperlabError(f"--cycles {args.cycles!r} must be a number > 0")
     lo, hi = dims.x_range
-    amp = (hi - lo) / 2.0 if args.amplitude is None else _length(args.amplitude, "--amplitude")
+    amp = (hi - lo) / 2.0 if args.amplitude is None else _req_length(args.amplitude, "--amplitude")
     if args.sine is not None:
         f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
         return tr.sine(f, amp, cycles, dims)
@@ -173,68 +176,17 @@ def _excitation(args: argparse.Namespace, dims):
         v = parse_quantity(args.triangle, name="--triangle", expected="velocity", default_unit="m/s")
         return tr.triangle(v, amp, cycles, dims)
     if args.step is not None:
-        h = _length(args.step, "--step")
+        h = _req_length(args.step, "--step")
         return tr.step(h, dims)
     return tr.from_csv(args.csv)
-
-
-def _settings(params) -> dict[str, Any]:
-    over = {k: getattr(params, k) for k, src in params.sources.items() if src == "override (--set)"}
-    return {"n_c": params.n_c, "overrides": over}
-
-
-class _Recorder:
-    """Streams a run into the store as it happens (see damperlab.testrig.store on atomicity)."""
-
-    def __init__(self, store, params, rig, exc, dims, note: str):
-        from ..testrig.store import damper_hash
-        self.store = store
-        period = getattr(exc, "period", None)
-        desc = rig.describe()
-        self.meta = {"damper": {"name": params.name, "values": params.to_dict(), "sources": dict(params.sources)},
-                     "settings": _settings(params), "trajectory": {"describe": exc.describe(),
-                                                                   "repr": repr(exc), "duration_s": exc.duration},
-                     "dimensions": dims.to_dict(), "rig": desc, "freq_hz": (1.0 / period) if period else None}
-        self.run_id = store.begin_run(damper=params.name, damper_hash=damper_hash(params),
-                                      n_c=None if params.n_c is None else int(params.n_c),
-                                      trajectory=exc.describe(), rig=str(desc.get("rig", "rig")),
-                                      sample_rate_hz=float(getattr(rig, "fs", desc.get("sample_rate_hz", 0.0))),
-                                      operator_note=note, metadata=self.meta)
-
-    def chunk(self, ch) -> None:
-        self.store.append(self.run_id, ch.t, ch.ram, ch.force, ch.command)
-
-    def save(self, proc):
-        def writer(data):
-            self.store.finish_run(self.run_id, data.status, data.reason,
-                                  {"procedure_log": proc.log, "dimensions": data.dims.to_dict(),
-                                   "started_utc": data.started_utc, "finished_utc": data.finished_utc})
-            return self.run_id
-        return proc.save(writer)
-
-
-def _execute(proc, rig, store, params, dims, exc, note: str, *, install: bool, bar=None) -> dict[str, Any]:
-    """One run through the procedure, recorded; the trajectory was checked before (the ram has not moved)."""
-    from ..testrig.procedure import finish, prepare
-    prepare(proc, dims, install=install)
-    proc.set_trajectory(exc, predict_force=False)
-    rec = _Recorder(store, params, rig, exc, dims, note)
-
-    def on_chunk(ch):
-        rec.chunk(ch)
-        if bar is not None:
-            bar.update(float(ch.t.size) / getattr(rig, "fs", 1.0))
-    data = proc.start(on_chunk)
-    finish(proc)
-    rec.save(proc)
-    return {"run_id": rec.run_id, "status": data.status, "reason": data.reason, "samples": int(data.t.size),
-            "trajectory": exc.describe(), "n_c": params.n_c}
 
 
 # ---- subcommands ------------------------------------------------------------------------------------------
 def run_one(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
+    from ..progress import terminal_bar
     from ..testrig.procedure import Procedure
+    from ..testrig.session import record_run
     from ..testrig.store import LabStore
     from ..testrig.trajectories import check_trajectory
 
@@ -246,18 +198,15 @@ def run_one(args: argparse.Namespace) -> int:
     rig = _make_rig(args, params)
     pv = check_trajectory(exc, dims, getattr(rig, "limits", None), params=params, fs=getattr(rig, "fs", 2000.0))
     store = LabStore(args.store, create=True)          # a store that is not ours is refused before any motion
+    bar = terminal_bar(exc.duration, "s")
     try:
         if args.preview:
             pv.plot(args.preview)
-        proc = Procedure(rig, params)
-        from ..progress import terminal_bar
-        bar = terminal_bar(exc.duration, "s")
-        try:
-            out = _execute(proc, rig, store, params, dims, exc, args.note, install=True, bar=bar)
-        finally:
-            if bar is not None:
-                bar.close()
+        out = record_run(Procedure(rig, params), rig, store, params, dims, exc, args.note, install=True,
+                         progress=bar.update if bar is not None else None)
     finally:
+        if bar is not None:
+            bar.close()
         store.close()
     out["store"] = args.store
     out["checks"] = pv.summary()["checks"]
@@ -273,9 +222,10 @@ def run_one(args: argparse.Namespace) -> int:
 def run_programme(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..progress import terminal_bar
-    from ..testrig.procedure import Procedure
+    from ..testrig.session import check_programme
+    from ..testrig.session import run_programme as run_all
     from ..testrig.store import LabStore
-    from ..testrig.trajectories import check_trajectory, load_programme
+    from ..testrig.trajectories import load_programme
 
     prog = load_programme(args.programme)
     damper = args.damper or prog.damper
@@ -284,38 +234,21 @@ def run_programme(args: argparse.Namespace) -> int:
     overrides = parse_set_option(args.set)
     base = load_damper(damper, overrides)
     dims = _dims(args, base, prog.dimensions)
-    runs = prog.runs(dims)
     rig = _make_rig(args, base)
-    limits, fs = getattr(rig, "limits", None), getattr(rig, "fs", 2000.0)
-    plan = []
-    for k, run in enumerate(runs, start=1):           # every run checked before the ram moves at all
-        p = base if run.n_c is None else load_damper(damper, {**overrides, "n_c": run.n_c})
-        try:
-            check_trajectory(run.excitation, dims, limits, params=p, fs=fs)
-        except DamperlabError as exc:
-            raise DamperlabError(f"{args.programme}: run {k} of {len(runs)} (n_c {run.n_c}): {exc}") from None
-        plan.append((p, run))
+    plan = check_programme(prog.runs(dims), lambda nc: base if nc is None else
+                           load_damper(damper, {**overrides, "n_c": nc}), dims, rig, str(args.programme))
     store = LabStore(args.store, create=True)
-    results: list[dict[str, Any]] = []
-    total = sum(r.excitation.duration for _, r in plan)
-    bar = terminal_bar(total, "s")
+    bar = terminal_bar(sum(r.excitation.duration for _, r in plan), "s")
+
+    def after_run(k: int, res: dict) -> None:
+        if bar is None:
+            print(f"damperlab rig programme: run {k}/{len(plan)}: n_c {res['n_c']}, {res['trajectory']}: "
+                  f"{res['run_id']} {res['status']}", file=sys.stderr, flush=True)
+        else:
+            bar.set_postfix_str(f"run {k}/{len(plan)}")
     try:
-        proc = Procedure(rig, base)
-        last_nc: object = object()
-        for k, (p, run) in enumerate(plan, start=1):
-            proc.params = p
-            if hasattr(rig, "damper") and getattr(rig, "damper", None) is not None:
-                rig.damper = p                        # the needle was adjusted at installation (step 6.1)
-            res = _execute(proc, rig, store, p, dims, run.excitation, args.note or prog.note,
-                           install=run.n_c != last_nc, bar=bar)
-            last_nc = run.n_c
-            res["speed_mps"] = run.speed
-            results.append(res)
-            if bar is None:
-                print(f"damperlab rig programme: run {k}/{len(plan)}: n_c {run.n_c}, {res['trajectory']}: "
-                      f"{res['run_id']} {res['status']}", file=sys.stderr, flush=True)
-            if res["status"] != "complete":
-                break
+        results = run_all(plan, rig, store, dims, args.note or prog.note,
+                          progress=bar.update if bar is not None else None, after_run=after_run)
     finally:
         if bar is not None:
             bar.close()

@@ -10,8 +10,15 @@ operating and safety procedure of Section 3.3 and the lab store.
 from .interface import Chunk, EmergencyStop, Rig, RigDisconnected, RigError, RigLimits, RigStatus
 from .procedure import MOTION_STATES, Procedure, ProcedureError, RunData, finish, prepare, run_scripted
 from .store import LabStore, damper_hash
-from .trajectories import (DamperDimensions, LimitError, Preview, Programme, check_trajectory, load_programme,
-                           plot_limits)
+from .trajectories import (
+                           DamperDimensions,
+                           LimitError,
+                           Preview,
+                           Programme,
+                           check_trajectory,
+                           load_programme,
+                           plot_limits,
+)
 from .virtual import VirtualRig, linear_damper
 
 __all__ = ["Rig", "RigLimits", "RigStatus", "Chunk", "RigError", "RigDisconnected", "EmergencyStop", "VirtualRig",

@@ -282,7 +282,7 @@ class Procedure:
         self._require("set_trajectory", "ready")
         assert self.dims is not None
         limits = getattr(self.rig, "limits", None)
-        rate = fs or getattr(self.rig, "fs", 2000.0)
+        rate: float = fs if fs is not None else float(getattr(self.rig, "fs", 2000.0))
         try:
             pv = check_trajectory(exc, self.dims, limits, params=self.params, fs=rate, predict_force=predict_force)
         except LimitError as exc_:

@@ -177,7 +177,7 @@ class LabStore:
     def close(self) -> None:
         self.engine.dispose()
 
-    def __enter__(self) -> "LabStore":
+    def __enter__(self) -> LabStore:
         return self
 
     def __exit__(self, *exc: object) -> None:

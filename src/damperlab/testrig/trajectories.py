@@ -118,7 +118,7 @@ class DamperDimensions:
 
     @classmethod
     def from_damper(cls, params, *, length_max: float | None = None, length_min: float | None = None,
-                    margin: float | None = None, preload: float | None = None) -> "DamperDimensions":
+                    margin: float | None = None, preload: float | None = None) -> DamperDimensions:
         """Dimensions entered, or those of the damper set: L_max = L_ext (else 410 mm), L_min = L_max - x_max."""
         lmax = length_max if length_max is not None else (getattr(params, "L_ext", None) or 0.410)
         lmin = length_min if length_min is not None else lmax - params.x_max
@@ -210,7 +210,8 @@ def check_trajectory(exc: Excitation, dims: DamperDimensions, limits: RigLimits 
                      params=None, fs: float = 2000.0, predict_force: bool = True) -> Preview:
     """Preview *exc* and check it against every limit (module docstring); raise :class:`LimitError`."""
     lim = limits or RigLimits()
-    exc = exc.resolved(dims.mid * 2.0) if getattr(exc, "x_mid", 0.0) is None else exc
+    if getattr(exc, "x_mid", 0.0) is None:                    # an unresolved sine/triangle: about mid-stroke
+        exc = exc.resolved(dims.mid * 2.0)  # type: ignore[attr-defined]
     name = exc.describe()
     total = exc.duration
     n = int(math.floor(total * fs + 1e-9)) + 1
@@ -382,7 +383,7 @@ def force_limited_speed(params, amplitude: float, limits: RigLimits | None = Non
     speeds = np.linspace(lim.max_speed / n, lim.max_speed, n)
     pvp = pvp_from_model(params, [float(v / (2 * math.pi * amplitude)) for v in speeds], amplitude)
     peak = np.zeros(n)
-    for f, F in zip(pvp.freq, pvp.F):
+    for f, F in zip(pvp.freq, pvp.F, strict=True):
         k = int(np.argmin(np.abs(speeds / (2 * math.pi * amplitude) - f)))
         peak[k] = max(peak[k], abs(F))
     if peak[-1] < lim.load_cell_range:

@@ -36,8 +36,8 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..rig.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
-from .trajectories import INSTALL_POSITION
 from .interface import Chunk, EmergencyStop, Rig, RigDisconnected, RigError, RigLimits, RigStatus
+from .trajectories import INSTALL_POSITION
 
 VALVE_BANDWIDTH_HZ = 100.0      # DOWTY 4551 class servo valve, representative (the thesis gives none)
 SUBSTEPS = 5                     # integration substeps per sample (h = 0.1 ms at 2 kHz)

@@ -1,0 +1,106 @@
+"""Runs through the procedure into the lab store: one trajectory, or a whole programme (the API under
+``damperlab rig run`` and ``damperlab rig programme`` and the demo's rig section)."""
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from ..errors import DamperlabError
+from ..excitation import Excitation
+from .procedure import Procedure, finish, prepare
+from .store import LabStore, damper_hash
+from .trajectories import DamperDimensions, ProgrammeRun, check_trajectory
+
+
+def settings_of(params) -> dict[str, Any]:
+    over = {k: getattr(params, k) for k, src in params.sources.items() if src == "override (--set)"}
+    return {"n_c": params.n_c, "overrides": over}
+
+
+class Recorder:
+    """Streams a run into the store as it happens (see damperlab.testrig.store on atomicity)."""
+
+    def __init__(self, store, params, rig, exc, dims, note: str):
+        self.store = store
+        period = getattr(exc, "period", None)
+        desc = rig.describe()
+        self.meta = {"damper": {"name": params.name, "values": params.to_dict(), "sources": dict(params.sources)},
+                     "settings": settings_of(params), "trajectory": {"describe": exc.describe(),
+                                                                   "repr": repr(exc), "duration_s": exc.duration},
+                     "dimensions": dims.to_dict(), "rig": desc, "freq_hz": (1.0 / period) if period else None}
+        self.run_id = store.begin_run(damper=params.name, damper_hash=damper_hash(params),
+                                      n_c=None if params.n_c is None else int(params.n_c),
+                                      trajectory=exc.describe(), rig=str(desc.get("rig", "rig")),
+                                      sample_rate_hz=float(getattr(rig, "fs", desc.get("sample_rate_hz", 0.0))),
+                                      operator_note=note, metadata=self.meta)
+
+    def chunk(self, ch) -> None:
+        self.store.append(self.run_id, ch.t, ch.ram, ch.force, ch.command)
+
+    def save(self, proc):
+        def writer(data):
+            self.store.finish_run(self.run_id, data.status, data.reason,
+                                  {"procedure_log": proc.log, "dimensions": data.dims.to_dict(),
+                                   "started_utc": data.started_utc, "finished_utc": data.finished_utc})
+            return self.run_id
+        return proc.save(writer)
+
+
+def record_run(proc: Procedure, rig, store: LabStore, params, dims: DamperDimensions, exc: Excitation, note: str, *,
+               install: bool, progress: Callable[[float], None] | None = None) -> dict[str, Any]:
+    """One run through the procedure, recorded; the trajectory was checked before (the ram has not moved)."""
+    prepare(proc, dims, install=install)
+    proc.set_trajectory(exc, predict_force=False)
+    rec = Recorder(store, params, rig, exc, dims, note)
+
+    def on_chunk(ch):
+        rec.chunk(ch)
+        if progress is not None:
+            progress(float(ch.t.size) / getattr(rig, "fs", 1.0))
+    data = proc.start(on_chunk)
+    finish(proc)
+    rec.save(proc)
+    return {"run_id": rec.run_id, "status": data.status, "reason": data.reason, "samples": int(data.t.size),
+            "trajectory": exc.describe(), "n_c": None if params.n_c is None else int(params.n_c)}
+
+
+def check_programme(runs: list[ProgrammeRun], params_for: Callable[[int | None], Any], dims: DamperDimensions,
+                    rig, label: str) -> list[tuple[Any, ProgrammeRun]]:
+    """Check every run of a programme before the ram moves at all; return (damper, run) pairs."""
+    limits, fs = getattr(rig, "limits", None), getattr(rig, "fs", 2000.0)
+    plan = []
+    for k, run in enumerate(runs, start=1):
+        p = params_for(run.n_c)
+        try:
+            check_trajectory(run.excitation, dims, limits, params=p, fs=fs)
+        except DamperlabError as exc:
+            raise DamperlabError(f"{label}: run {k} of {len(runs)} (n_c {run.n_c}): {exc}") from None
+        plan.append((p, run))
+    return plan
+
+
+def run_programme(plan: list[tuple[Any, ProgrammeRun]], rig, store: LabStore, dims: DamperDimensions, note: str, *,
+                  progress: Callable[[float], None] | None = None,
+                  after_run: Callable[[int, dict[str, Any]], None] | None = None) -> list[dict[str, Any]]:
+    """Run a checked programme: the damper is re-installed (step 6.1, the needle adjusted) when n_c changes;
+    a run that ends incomplete stops the programme. Returns one summary per run done."""
+    results: list[dict[str, Any]] = []
+    proc = Procedure(rig, plan[0][0] if plan else None)
+    last_nc: object = object()
+    for k, (p, run) in enumerate(plan, start=1):
+        proc.params = p
+        if getattr(rig, "damper", None) is not None:
+            rig.damper = p                        # the virtual specimen with its needle at n_c
+        res = record_run(proc, rig, store, p, dims, run.excitation, note, install=run.n_c != last_nc,
+                         progress=progress)
+        last_nc = run.n_c
+        res["speed_mps"] = run.speed
+        results.append(res)
+        if after_run is not None:
+            after_run(k, res)
+        if res["status"] != "complete":
+            break
+    return results
+
+
+__all__ = ["Recorder", "record_run", "check_programme", "run_programme", "settings_of"]
