@@ -404,7 +404,7 @@ def plot_limits(path: str | Path, dims: DamperDimensions | None = None, limits: 
     f = np.logspace(-1, math.log10(lim.bandwidth_hz * 1.5), 400)
     w = 2 * math.pi * f
     fig, ax = plt.subplots(figsize=(8, 5))
-    ax.loglog(f, np.full_like(f, lim.ram_stroke / 2 * 1e3), ":", color="0.4", label=f"ram stroke {lim.ram_stroke * 1e3:g} mm")
+    ax.loglog(f, np.full_like(f, lim.ram_stroke / 2 * 1e3), ":", color="0.4", label=f"ram stroke {lim.ram_stroke * 1e3:g} mm (amplitude {lim.ram_stroke * 500:g} mm)")
     ax.loglog(f, lim.max_speed / w * 1e3, "--", color="tab:orange", label=f"ram speed {lim.max_speed:.2f} m/s")
     ax.loglog(f, lim.max_acceleration / w ** 2 * 1e3, "--", color="tab:purple",
               label=f"ram acceleration {lim.max_acceleration:.0f} m/s$^2$")
@@ -417,16 +417,18 @@ def plot_limits(path: str | Path, dims: DamperDimensions | None = None, limits: 
         ax.loglog(f, np.full_like(f, half * 1e3), color="tab:blue", lw=1.2,
                   label=f"damper half-stroke {half * 1e3:.1f} mm (S = {dims.stroke * 1e3:g} mm)")
         both = np.minimum(rig, half)
-        ax.fill_between(f[inside], 1e-2, both[inside] * 1e3, color="tab:green", alpha=0.15,
-                        label="attainable with this damper")
         if params is not None:
             v_f, peak = force_limited_speed(params, min(half, params.x_max / 2), lim)
+            nc = "" if params.n_c is None else f", n_c {params.n_c:g}"
             if v_f is not None:
                 ax.loglog(f, v_f / w * 1e3, "-.", color="tab:red",
-                          label=f"load cell {lim.load_cell_range / 1e3:g} kN at {v_f:.2f} m/s ({params.name})")
+                          label=f"load cell {lim.load_cell_range / 1e3:g} kN reached at {v_f:.2f} m/s ({params.name}{nc})")
+                both = np.minimum(both, v_f / w)
             else:
-                ax.plot([], [], " ", label=f"{params.name}: {peak / 1e3:.1f} kN at {lim.max_speed:.2f} m/s, "
+                ax.plot([], [], " ", label=f"{params.name}{nc}: {peak / 1e3:.1f} kN at {lim.max_speed:.2f} m/s, "
                                            f"within the {lim.load_cell_range / 1e3:g} kN load cell")
+        ax.fill_between(f[inside], 1e-2, both[inside] * 1e3, color="tab:green", alpha=0.15,
+                        label="attainable with this damper")
     ax.set_xlim(f[0], f[-1])
     ax.set_ylim(0.3, 400)
     ax.set_xlabel("excitation frequency [Hz]")
