@@ -159,10 +159,10 @@ def test_inconsistent_dimensions_are_refused(kw, match):
 
 
 @pytest.mark.parametrize("make, limit, where", [
-    (lambda d: tr.sine(1.0, 0.040, 2, d), "damper stroke", "damper compression -1.00 mm at t = 0.000 s of 2.000 s leaves the permitted 0.50..77.50 mm"),
+    (lambda d: tr.sine(1.0, 0.040, 2, d), "damper stroke", "damper compression -1.00 mm (first at t = 0.000 s of 2.000 s) leaves the permitted 0.50..77.50 mm"),
     (lambda d: tr.sine(3.0, 0.030, 2, d), "ram speed", "ram speed 0.565"),
     (lambda d: tr.sine(40.0, 0.0001, 4, d), "bandwidth", "frequency 40 Hz"),
-    (lambda d: tr.step(0.03, d, ramp=0.001), "ram speed", "ram speed 47.124 m/s at t = 0.051 s"),
+    (lambda d: tr.step(0.03, d, ramp=0.001), "ram speed", "ram speed 47.124 m/s (first at t = 0.05"),
 ])
 def test_a_trajectory_beyond_a_limit_is_refused_naming_limit_value_and_time(make, limit, where):
     dims = DamperDimensions(0.410, 0.332, margin=0.0005, preload=0.003)
@@ -175,7 +175,7 @@ def test_a_trajectory_beyond_a_limit_is_refused_naming_limit_value_and_time(make
 def test_the_force_limit_is_predicted_with_the_damper_model():
     closed = load_damper("tfx-baseline")                       # bleed closed: 13.9 kN at 0.49 m/s
     dims = DamperDimensions.from_damper(closed)
-    with pytest.raises(LimitError, match=r"predicted damper force 13\.\d\d kN at t = .* load cell's \+-10 kN") as info:
+    with pytest.raises(LimitError, match=r"predicted damper force 13\.\d\d kN \(first at t = 0\.\d+ s of 1\.000 s\) exceeds the load cell's \+-10 kN") as info:
         tr.check_trajectory(tr.sine(2.0, 0.039, 2, dims), dims, params=closed)
     assert info.value.limit == "force"
     pv = tr.check_trajectory(tr.sine(2.0, 0.039, 2, dims), dims, params=load_damper("tfx-baseline", {"n_c": 20}))

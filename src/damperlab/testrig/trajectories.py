@@ -202,8 +202,10 @@ class Preview:
         return save(fig, path, tight=False)
 
 
-def _where(t: np.ndarray, k: int, total: float) -> str:
-    return f"at t = {t[k]:.3f} s of {total:.3f} s"
+def _where(t: np.ndarray, beyond: np.ndarray, total: float) -> str:
+    """Where a limit is first exceeded: 'first at t = 0.376 s of 5.000 s'."""
+    k = int(np.argmax(beyond))
+    return f"(first at t = {t[k]:.3f} s of {total:.3f} s)"
 
 
 def check_trajectory(exc: Excitation, dims: DamperDimensions, limits: RigLimits | None = None, *,
@@ -220,23 +222,27 @@ def check_trajectory(exc: Excitation, dims: DamperDimensions, limits: RigLimits 
     lo, hi = dims.x_range
     k = int(np.argmin(x)) if x.min() < lo - 1e-9 else (int(np.argmax(x)) if x.max() > hi + 1e-9 else -1)
     if k >= 0:
-        raise LimitError("damper stroke", f"{name}: damper compression {x[k] * 1e3:.2f} mm {_where(t, k, total)} "
+        raise LimitError("damper stroke", f"{name}: damper compression {x[k] * 1e3:.2f} mm "
+                         f"{_where(t, (x < lo - 1e-9) | (x > hi + 1e-9), total)} "
                          f"leaves the permitted {lo * 1e3:.2f}..{hi * 1e3:.2f} mm (stroke S = {dims.stroke * 1e3:g} mm "
                          f"from L_max {dims.length_max * 1e3:g} - L_min {dims.length_min * 1e3:g} mm, margin "
                          f"{dims.margin * 1e3:g} mm)")
     r = x + dims.offset
     k = int(np.argmin(r)) if r.min() < -1e-9 else (int(np.argmax(r)) if r.max() > lim.ram_stroke + 1e-9 else -1)
     if k >= 0:
-        raise LimitError("ram stroke", f"{name}: ram position {r[k] * 1e3:.2f} mm {_where(t, k, total)} leaves the "
+        raise LimitError("ram stroke", f"{name}: ram position {r[k] * 1e3:.2f} mm "
+                         f"{_where(t, (r < -1e-9) | (r > lim.ram_stroke + 1e-9), total)} leaves the "
                          f"ram stroke 0..{lim.ram_stroke * 1e3:g} mm (Table 3.1)")
     k = int(np.argmax(np.abs(v)))
     if abs(v[k]) > lim.max_speed * (1 + 1e-9):
-        raise LimitError("ram speed", f"{name}: ram speed {abs(v[k]):.3f} m/s {_where(t, k, total)} exceeds the supply "
+        raise LimitError("ram speed", f"{name}: ram speed {abs(v[k]):.3f} m/s "
+                         f"{_where(t, np.abs(v) > lim.max_speed * (1 + 1e-9), total)} exceeds the supply "
                          f"limit {lim.max_speed:.2f} m/s (Section 3.1: pump {lim.flow_speed:.2f} m/s, servo valves "
                          f"{lim.servo_speed:.2f} m/s)")
     k = int(np.argmax(np.abs(a)))
     if abs(a[k]) > lim.max_acceleration * (1 + 1e-9):
-        raise LimitError("ram acceleration", f"{name}: ram acceleration {abs(a[k]):.0f} m/s^2 {_where(t, k, total)} "
+        raise LimitError("ram acceleration", f"{name}: ram acceleration {abs(a[k]):.0f} m/s^2 "
+                         f"{_where(t, np.abs(a) > lim.max_acceleration * (1 + 1e-9), total)} "
                          f"exceeds {lim.max_acceleration:.0f} m/s^2 (supply force {lim.stall_force / 1e3:.1f} kN less "
                          f"the {lim.load_cell_range / 1e3:g} kN load over {lim.moving_mass:g} kg)")
     period = getattr(exc, "period", None)
@@ -253,7 +259,8 @@ def check_trajectory(exc: Excitation, dims: DamperDimensions, limits: RigLimits 
         k = int(np.argmax(np.abs(force)))
         allowed = FORCE_FRACTION * lim.load_cell_range
         if abs(force[k]) > allowed:
-            raise LimitError("force", f"{name}: predicted damper force {force[k] / 1e3:.2f} kN {_where(t, k, total)} "
+            raise LimitError("force", f"{name}: predicted damper force {force[k] / 1e3:.2f} kN "
+                             f"{_where(t, np.abs(force) > allowed, total)} "
                              f"exceeds the load cell's +-{allowed / 1e3:g} kN (Section 3.1; model {params.name})")
         checks.append(("force", float(abs(force[k]) / 1e3), allowed / 1e3, "kN"))
     return Preview(exc, t, x, v, a, r, force, tuple(checks))
