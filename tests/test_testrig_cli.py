@@ -209,3 +209,27 @@ def test_a_run_killed_mid_run_leaves_earlier_runs_intact(tmp_path):
         assert m.t.size == 4001
         assert m.metadata["run_status"] == "complete"
     assert _digest(db, earlier) == digest                     # bit for bit as before the kill
+
+
+def test_a_driver_class_is_one_subclass_given_with_driver(capsys, tmp_path, monkeypatch):
+    """--driver MODULE:CLASS builds the user's Rig subclass with the --driver-arg strings."""
+    (tmp_path / "mylab_driver.py").write_text(
+        "from damperlab.params import load_damper\n"
+        "from damperlab.testrig.virtual import VirtualRig\n"
+        "class BenchRig(VirtualRig):\n"
+        "    name = 'bench'\n"
+        "    def __init__(self, damper='tfx-baseline', n_c='20'):\n"
+        "        super().__init__(load_damper(damper, {'n_c': float(n_c)}), seed=5)\n"
+        "    def describe(self):\n"
+        "        return {**super().describe(), 'rig': 'bench'}\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    db = tmp_path / "lab.db"
+    out = run_json(["rig", "run", "--driver", "mylab_driver:BenchRig", "--driver-arg", "n_c=20", "--damper",
+                    "tfx-baseline", "--set", "n_c=20", "--sine", "1", "--amplitude", "10 mm", "--cycles", "2",
+                    "--store", db, "--json"], capsys)
+    with LabStore(db) as st:
+        assert st.run(out["run_id"])["rig"] == "bench"
+    for spec, match in (("nomodule_xyz:Rig", "cannot import it"), ("damperlab.errors:DamperlabError", "not a damperlab"
+                                                                                                       ".testrig.Rig")):
+        err = run(["rig", "run", "--driver", spec, "--damper", "tfx-baseline", "--sine", "1", "--store", db], capsys, 2)
+        assert match in err.err

@@ -283,6 +283,8 @@ def list_runs(args: argparse.Namespace) -> int:
 def export_run(args: argparse.Namespace) -> int:
     from ..testrig.store import LabStore
     out = Path(args.out)
+    if "://" not in str(args.store) and out.resolve() == Path(args.store).resolve():
+        raise DamperlabError(f"--out {args.out} is the store itself; give another file for the export")
     with LabStore(args.store) as store:
         m = store.measurement(args.run_id)
         m.to_csv(out)
