@@ -233,3 +233,22 @@ def test_a_driver_class_is_one_subclass_given_with_driver(capsys, tmp_path, monk
                                                                                                        ".testrig.Rig")):
         err = run(["rig", "run", "--driver", spec, "--damper", "tfx-baseline", "--sine", "1", "--store", db], capsys, 2)
         assert match in err.err
+
+
+def test_step_and_csv_trajectories_with_a_preview(capsys, tmp_path):
+    db = tmp_path / "lab.db"
+    out = run_json(["rig", "run", *BASE, "--step", "10 mm", "--store", db, "--json", "--preview", tmp_path / "pv.png"],
+                   capsys)
+    assert out["status"] == "complete" and (tmp_path / "pv.png").stat().st_size > 10_000
+    t = np.arange(0, 1.0, 1e-3)
+    x = 0.039 + 0.01 * np.sin(2 * np.pi * 3 * t) * np.minimum(t / 0.2, 1) ** 2
+    (tmp_path / "traj.csv").write_text("t_s,x_m\n" + "".join(f"{a:.4f},{b:.7f}\n" for a, b in zip(t, x, strict=True)))
+    out = run_json(["rig", "run", *BASE, "--csv", tmp_path / "traj.csv", "--store", db, "--json"], capsys)
+    assert out["status"] == "complete" and out["samples"] == 1999   # 0.999 s at 2 kHz
+    with LabStore(db) as st:
+        m = st.measurement(out["run_id"])
+    # the rig followed the file: LVDT within 0.25 mm of it (the loaded ram's tracking error, about 0.2 mm at
+    # 0.2 m/s in the demo's run figure, plus 4 sigma of the 0.02 mm LVDT noise) ...
+    np.testing.assert_allclose(m.x, np.interp(m.t, t, x), atol=2.5e-4)
+    # ... and not trivially: the RMS deviation is far below the 10 mm amplitude but above the noise alone
+    assert 2e-5 < np.sqrt(np.mean((m.x - np.interp(m.t, t, x)) ** 2)) < 1.5e-4

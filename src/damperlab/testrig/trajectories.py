@@ -141,8 +141,15 @@ def triangle(velocity: float, amplitude: float, cycles: float, dims: DamperDimen
     return Triangle(velocity, amplitude, dims.mid, cycles)
 
 
-def step(height: float, dims: DamperDimensions, *, ramp: float = 0.01, duration: float = 0.5) -> Step:
-    """A step of *height* centred on mid-stroke (from mid - h/2 to mid + h/2)."""
+def step(height: float, dims: DamperDimensions, *, ramp: float | None = None, duration: float = 0.5,
+         limits: RigLimits | None = None) -> Step:
+    """A step of *height* centred on mid-stroke (from mid - h/2 to mid + h/2).
+
+    *ramp* None: as fast as the supply allows with 20 % headroom (the half-cosine's peak speed
+    pi/2 h / ramp at 0.8 v_max), at least 5 ms."""
+    if ramp is None:
+        v = 0.8 * (limits or RigLimits()).max_speed
+        ramp = max(0.005, math.pi / 2 * abs(height) / v)
     return Step(height, dims.mid - height / 2.0, ramp=ramp, duration=duration, t_start=0.05)
 
 
