@@ -140,3 +140,17 @@ def test_an_export_is_a_rig_record_that_the_reader_takes_unchanged(store_url, tm
     assert m.t.size == 300 and m.sample_rate == pytest.approx(1000.0)
     assert m.metadata["run_id"] == rid and m.metadata["excitation"].startswith("sine 2 Hz")
     assert m.synthetic and m.excitation_frequency() == 2.0
+
+
+def test_the_cli_runs_lists_and_exports_on_both_backends(store_url, tmp_path, capsys):
+    import json
+
+    from damperlab.cli import main
+    assert main(["rig", "run", "--virtual", "--damper", "tfx-baseline", "--set", "n_c=20", "--sine", "2",
+                 "--amplitude", "20 mm", "--cycles", "2", "--store", store_url, "--note", "shared server"]) == 0
+    rid = capsys.readouterr().out.strip()
+    assert main(["rig", "list", "--store", store_url, "--json"]) == 0
+    (row,) = json.loads(capsys.readouterr().out)["runs"]
+    assert row["run_id"] == rid and row["complete"] and row["operator_note"] == "shared server"
+    assert main(["rig", "export", rid, "--store", store_url, "--out", str(tmp_path / "r.csv")]) == 0
+    assert Measurement.from_csv(tmp_path / "r.csv").t.size == 2001
