@@ -130,6 +130,11 @@ def test_a_file_that_is_no_database_and_a_missing_store_are_refused(tmp_path):
     con.close()
     with pytest.raises(DamperlabError, match="format is 'something-else'"):
         LabStore(db)
+    # refusing a foreign SQLite database leaves it as it was (no WAL switch, no tables added)
+    before = db.read_bytes()
+    with pytest.raises(DamperlabError):
+        LabStore(db, create=True)
+    assert db.read_bytes() == before and not (tmp_path / "other.db-wal").exists()
 
 
 def test_an_export_is_a_rig_record_that_the_reader_takes_unchanged(store_url, tmp_path):

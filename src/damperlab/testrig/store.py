@@ -68,6 +68,19 @@ samples_table = sa.Table("damperlab_samples", _md,
 OWN_TABLES = {"damperlab_meta", "damperlab_runs", "damperlab_samples"}
 
 
+def _sqlite_pragmas(dbapi_con, _record) -> None:
+    """synchronous=NORMAL on each connection; with the WAL journal (set by :meth:`LabStore._open` once the
+    file is known to be a damperlab store) every commit stays atomic and survives a killed process (only an
+    OS crash or power cut may lose the last commits), without an fsync per streamed chunk."""
+    cur = dbapi_con.cursor()
+    try:
+        cur.execute("PRAGMA synchronous=NORMAL")
+    except Exception:          # a file that is not a database: the table inspection reports it   # noqa: BLE001
+        pass
+    finally:
+        cur.close()
+
+
 def damper_hash(params) -> str:
     """SHA-256 of the damper set's values (SI, sorted keys) and its shim stacks: which damper was tested."""
     def clean(v: Any) -> Any:
@@ -138,6 +151,8 @@ class LabStore:
             self.engine = sa.create_engine(url, future=True)
         except (sa_exc.ArgumentError, sa_exc.NoSuchModuleError, ValueError) as exc:
             raise DamperlabError(f"store {text}: not a valid SQLAlchemy URL or SQLite file ({exc})") from None
+        if self.engine.dialect.name == "sqlite":
+            sa.event.listen(self.engine, "connect", _sqlite_pragmas)
         self._open(create)
 
     def _open(self, create: bool) -> None:
@@ -156,6 +171,7 @@ class LabStore:
                 con.execute(meta_table.insert(), [{"key": "format", "value": FORMAT},
                                                   {"key": "schema_version", "value": SCHEMA_VERSION},
                                                   {"key": "created_utc", "value": _now()}])
+            self._wal()
             return
         if "damperlab_meta" not in names:
             shown = ", ".join(sorted(names)[:5])
@@ -173,6 +189,13 @@ class LabStore:
         if missing:
             raise DamperlabError(f"store {self.label} is a damaged damperlab store: table(s) "
                                  f"{', '.join(sorted(missing))} missing")
+        self._wal()
+
+    def _wal(self) -> None:
+        """SQLite: the write-ahead journal, persistent in the file (only ever set on a damperlab store)."""
+        if self.engine.dialect.name == "sqlite":
+            with self.engine.connect() as con:
+                con.exec_driver_sql("PRAGMA journal_mode=WAL")
 
     def close(self) -> None:
         self.engine.dispose()
