@@ -5,10 +5,12 @@ operating and safety procedure of Section 3.3 and the lab store.
 - :mod:`~damperlab.testrig.trajectories`: sine, smoothed triangle, step, PVP programme, CSV; preview
   and limit checks; Fig. 3.3 (:func:`plot_limits`);
 - :class:`Procedure`: the state machine of Section 3.3;
-- :class:`LabStore`: SQLite or any SQLAlchemy database.
+- :class:`LabStore`: SQLite or any SQLAlchemy database;
+- :func:`record_run`, :func:`run_programme`: runs through the procedure into the store.
 """
 from .interface import Chunk, EmergencyStop, Rig, RigDisconnected, RigError, RigLimits, RigStatus
 from .procedure import MOTION_STATES, Procedure, ProcedureError, RunData, finish, prepare, run_scripted
+from .session import check_programme, record_run, run_programme
 from .store import LabStore, damper_hash
 from .trajectories import (
                            DamperDimensions,
@@ -24,4 +26,4 @@ from .virtual import VirtualRig, linear_damper
 __all__ = ["Rig", "RigLimits", "RigStatus", "Chunk", "RigError", "RigDisconnected", "EmergencyStop", "VirtualRig",
            "linear_damper", "Procedure", "ProcedureError", "RunData", "MOTION_STATES", "prepare", "finish",
            "run_scripted", "LabStore", "damper_hash", "DamperDimensions", "LimitError", "Preview", "Programme",
-           "check_trajectory", "load_programme", "plot_limits"]
+           "check_trajectory", "load_programme", "plot_limits", "record_run", "check_programme", "run_programme"]
