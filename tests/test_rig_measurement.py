@@ -41,7 +41,9 @@ def test_units_in_headers_and_metadata(tmp_path):
     assert m.metadata["damper"] == "tfx-baseline" and m.metadata["n_c"] == 20
     assert m.metadata["date"] == "2014-05-29"                   # from the sidecar
     assert m.excitation_frequency() == pytest.approx(5.0)
-    assert "temperature [degC]" in m.metadata["ignored_columns"]   # extra columns are reported, not dropped
+    # the temperature column is carried as a channel (issue 12), in degC
+    np.testing.assert_array_equal(m.temperature, np.full(N, 24.0))
+    assert "temperature=temperature [degC]" in m.metadata["columns"]
     back = Measurement.from_csv(m.to_csv(tmp_path / "si.csv"))
     np.testing.assert_allclose(back.F, m.F, rtol=1e-8)          # to_csv writes 9 significant digits
 
@@ -80,8 +82,6 @@ CASES = {
                        r"line 12 \(data row 11\): time 0.008 s is not after the previous 0.009 s"),
     "uneven": (lambda L: L[:60] + L[61:], r"line 61 \(data row 60\): time step 0.002 s differs from the median"),
     "no data": (lambda L: L[:1], r"the header \(line 1\) is followed by no data rows"),
-    "decimal comma": (lambda L: [r.replace(",", ";").replace(".", ",") for r in L],
-                      r"line 2 \(data row 1\): column 't_s' value '0,000000' is not a number \(a decimal comma\?"),
     "no header": (lambda L: ["# only a comment"], r"no header row"),
     "too short": (lambda L: L[:5], r"4 data rows; a measurement needs at least 8"),
 }
@@ -97,6 +97,8 @@ VARIANTS = {
     "force in kN": lambda L: ["t_s,x_m,F_kN"] + [f"{a},{b},{float(c) / 1e3:.6f}" for a, b, c in (r.split(",") for r in L[1:])],
     "columns reordered": lambda L: ["F_N,t_s,x_m"] + [f"{c},{a},{b}" for a, b, c in (r.split(",") for r in L[1:])],
     "metadata and a blank line first": lambda L: ["# damper: tfx-baseline", ""] + L,
+    "decimal comma with semicolons": lambda L: [r.replace(",", ";").replace(".", ",") for r in L],
+    "preamble above the header": lambda L: ["Test rig export", "Operator: A. Smith", ""] + L,
 }
 
 

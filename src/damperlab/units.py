@@ -31,11 +31,16 @@ _UNITS: dict[str, tuple[float, str]] = {
     "rad": (1.0, "angle"), "deg": (math.pi / 180.0, "angle"),
     "1": (1.0, "dimensionless"), "-": (1.0, "dimensionless"), "%": (1e-2, "dimensionless"),
     "km/h": (1.0 / 3.6, "velocity"),
+    # imperial units of dyno exports (exact definitions: 1 in = 25.4 mm, 1 lbf = 4.4482216152605 N)
+    "in": (0.0254, "length"), "in/s": (0.0254, "velocity"), "lbf": (4.4482216152605, "force"),
+    "psi": (4.4482216152605 / 0.0254 ** 2, "pressure"), "kgf": (9.80665, "force"),
 }
 
 _ALIASES = {"m^2": "m2", "mm^2": "mm2", "m^3": "m3", "kg/m^3": "kg/m3", "m/s^2": "m/s2",
             "N s/m": "Ns/m", "N.s/m": "Ns/m", "Pa s": "Pa*s", "Pa.s": "Pa*s", "L": "l",
-            "degree": "deg", "degrees": "deg", "": "1"}
+            "degree": "deg", "degrees": "deg", "": "1",
+            "inch": "in", "ips": "in/s", "in/sec": "in/s", "lb": "lbf", "lbs": "lbf", "mm/sec": "mm/s",
+            "m/sec": "m/s", "sec": "s", "msec": "ms"}
 
 
 def dimension_of(unit: str) -> str:

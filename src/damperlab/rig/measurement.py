@@ -35,7 +35,7 @@ import io
 import json
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -244,34 +244,54 @@ def _where(label: str, first_line: int | None, k: int) -> str:
 
 
 def check_sampling(t: np.ndarray, label: str, *, first_line: int | None = None,
-                   tolerance: float = SAMPLING_TOLERANCE) -> float | None:
+                   tolerance: float = SAMPLING_TOLERANCE, where: Callable[[int], str] | None = None) -> float | None:
     """Check that *t* strictly increases; return None if evenly sampled, else the median step.
 
     A step deviating from the median step by more than *tolerance* (relative)
     makes the record uneven; the caller decides whether to refuse or resample.
-    *first_line* is the file line of the first row (None for in-memory arrays).
+    *first_line* is the file line of the first row (None for in-memory arrays);
+    *where* (row -> 'file, line ...') names a row of another format.
     """
+    at = where or (lambda k: _where(label, first_line, k))
     dt = np.diff(t)
     bad = np.flatnonzero(dt <= 0.0)
     if bad.size:
         k = int(bad[0]) + 1
-        raise DamperlabError(f"{_where(label, first_line, k)}: time {t[k]:.9g} s is not after the previous "
-                             f"{t[k - 1]:.9g} s; time must strictly increase")
+        what = " (a duplicated stamp)" if t[k] == t[k - 1] else ""
+        raise DamperlabError(f"{at(k)}: time {t[k]:.9g} s is not after the previous "
+                             f"{t[k - 1]:.9g} s; time must strictly increase{what}")
     med = float(np.median(dt))
-    off = np.flatnonzero(np.abs(dt - med) > tolerance * med)
-    return None if off.size == 0 else med
+    dt -= med
+    np.abs(dt, out=dt)
+    uneven = bool(np.any(dt > tolerance * med))
+    return med if uneven else None
 
 
-def _uneven_error(t: np.ndarray, med: float, label: str, first_line: int | None,
-                  tolerance: float) -> DamperlabError:
+def uneven_error(t: np.ndarray, med: float, label: str, first_line: int | None,
+                 tolerance: float, where: Callable[[int], str] | None = None) -> DamperlabError:
+    at = where or (lambda k: _where(label, first_line, k))
     dt = np.diff(t)
     off = np.flatnonzero(np.abs(dt - med) > tolerance * med)
     k = int(off[0]) + 1
-    fix = ("resample it onto a uniform grid with --resample (API: resample=True)" if first_line is not None
+    fix = ("resample it onto a uniform grid with --resample (API: resample=True)" if (first_line is not None or where)
            else "resample it onto a uniform grid first")
     return DamperlabError(
-        f"{_where(label, first_line, k)}: time step {dt[k - 1]:.6g} s differs from the median step {med:.6g} s "
+        f"{at(k)}: time step {dt[k - 1]:.6g} s differs from the median step {med:.6g} s "
         f"by {abs(dt[k - 1] / med - 1):.0%} (tolerance {tolerance:.0%}; {off.size} uneven steps in all); {fix}")
+
+
+_uneven_error = uneven_error
+
+
+def resample_uniform(t: np.ndarray, x: np.ndarray, F: np.ndarray, extras: Mapping[str, np.ndarray], med: float,
+                     tolerance: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray], str]:
+    """Linear interpolation of an unevenly sampled record onto a uniform grid at its median step."""
+    n_uneven = int(np.count_nonzero(np.abs(np.diff(t) - med) > tolerance * med))
+    tu = t[0] + med * np.arange(int(math.floor((t[-1] - t[0]) / med + 1e-9)) + 1)
+    note = (f"linearly interpolated from {t.size} uneven samples ({n_uneven} steps off the "
+            f"median by more than {tolerance:.0%}) onto {tu.size} samples at {1 / med:.6g} Hz")
+    ex = {k: np.interp(tu, t, v) for k, v in extras.items()}
+    return tu, np.interp(tu, t, x), np.interp(tu, t, F), ex, note
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -287,17 +307,18 @@ class Measurement:
     F: np.ndarray
     metadata: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     source: Path | None = None
+    #: extra channels by name, each as long as t: ``temperature_C`` [degC] and every other column of the file
+    channels: Mapping[str, np.ndarray] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
         label = str(self.source) if self.source else "measurement"
         arrays = {}
         for name in ("t", "x", "F"):
-            a = np.array(getattr(self, name), dtype=float)
+            a = _frozen(getattr(self, name))
             if a.ndim != 1:
                 raise DamperlabError(f"{label}: {name} must be a 1-D array, got shape {a.shape}")
-            if not np.all(np.isfinite(a)):
+            if not np.isfinite(a).all():
                 raise DamperlabError(f"{label}: {name} holds NaN or inf values")
-            a.setflags(write=False)
             arrays[name] = a
         if not (arrays["t"].size == arrays["x"].size == arrays["F"].size):
             raise DamperlabError(f"{label}: t, x and F must have equal lengths, got "
@@ -309,6 +330,13 @@ class Measurement:
             raise _uneven_error(arrays["t"], med, label, None, SAMPLING_TOLERANCE)
         for name, a in arrays.items():
             object.__setattr__(self, name, a)
+        chans = {}
+        for name, c in dict(self.channels).items():
+            a = _frozen(c)
+            if a.shape != arrays["t"].shape:
+                raise DamperlabError(f"{label}: channel {name!r} has {a.size} samples but t has {arrays['t'].size}")
+            chans[str(name)] = a
+        object.__setattr__(self, "channels", chans)
         object.__setattr__(self, "metadata", dict(self.metadata))
         if self.source is not None:
             object.__setattr__(self, "source", Path(self.source))
@@ -334,6 +362,11 @@ class Measurement:
         return bool(self.metadata.get("synthetic", False))
 
     @property
+    def temperature(self) -> np.ndarray | None:
+        """The temperature channel [degC], None when the file has none."""
+        return self.channels.get("temperature_C")
+
+    @property
     def label(self) -> str:
         return str(self.source) if self.source else "measurement"
 
@@ -354,36 +387,40 @@ class Measurement:
     # ---- files ---------------------------------------------------------------------------
     @classmethod
     def from_csv(cls, path: str | Path, *, resample: bool = False,
-                 tolerance: float = SAMPLING_TOLERANCE) -> "Measurement":
+                 tolerance: float = SAMPLING_TOLERANCE, **options: Any) -> "Measurement":
         """Read and validate a measurement file (see the module docstring for the format).
 
         With ``resample=True`` an unevenly sampled record is linearly
         interpolated onto a uniform grid at its median step, and the metadata
-        key ``resampled`` says so; otherwise it is refused.
+        key ``resampled`` says so; otherwise it is refused. Any export format
+        of :mod:`damperlab.rig.readers` is read; *options* are those of
+        :class:`damperlab.rig.channels.ReadOptions` (columns, signs, zero, profile).
         """
-        table = read_table(path, MEASUREMENT_COLUMNS)
-        label = str(path)
-        t, x, F = (table.columns[q] for q in ("t", "x", "F"))
-        if t.size < MIN_SAMPLES:
-            raise DamperlabError(f"{label}: {t.size} data rows; a measurement needs at least {MIN_SAMPLES}")
-        meta = dict(table.metadata)
-        if table.unused_columns:
-            meta["ignored_columns"] = ", ".join(table.unused_columns)
-        med = check_sampling(t, label, first_line=table.first_line, tolerance=tolerance)
-        if med is not None:
-            if not resample:
-                raise _uneven_error(t, med, label, table.first_line, tolerance)
-            n_uneven = int(np.count_nonzero(np.abs(np.diff(t) - med) > tolerance * med))
-            tu = t[0] + med * np.arange(int(math.floor((t[-1] - t[0]) / med + 1e-9)) + 1)
-            x, F = np.interp(tu, t, x), np.interp(tu, t, F)
-            meta["resampled"] = (f"linearly interpolated from {t.size} uneven samples ({n_uneven} steps off the "
-                                 f"median by more than {tolerance:.0%}) onto {tu.size} samples at {1 / med:.6g} Hz")
-            t = tu
-        return cls(t, x, F, meta, Path(path))
+        return cls.from_file(path, resample=resample, tolerance=tolerance, **options)
+
+    @classmethod
+    def from_file(cls, path: str | Path, **options: Any) -> "Measurement":
+        """Read any rig export (CSV/text, Excel, .mat, HDF5, Parquet): :func:`damperlab.rig.channels.load_measurement`."""
+        from .channels import ReadOptions, load_measurement
+        try:
+            opts = ReadOptions(**options)
+        except TypeError as exc:
+            raise DamperlabError(f"Measurement.from_file: {exc}") from None
+        return load_measurement(path, opts)
 
     def to_csv(self, path: str | Path) -> Path:
         """Write ``# key: value`` metadata lines and the columns t_s, x_m, F_N (SI)."""
         return write_table(path, {"t_s": self.t, "x_m": self.x, "F_N": self.F}, self.metadata)
+
+
+def _frozen(a: Any) -> np.ndarray:
+    """A read-only float64 1-D view: arrays the reader made read-only are taken as they are (no copy of a
+    10-million-row record), anything else is copied so the caller's array can never change the measurement."""
+    if isinstance(a, np.ndarray) and a.dtype == np.float64 and not a.flags.writeable:
+        return a
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
 
 
 def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: Mapping[str, Any] | None = None,

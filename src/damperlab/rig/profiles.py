@@ -1,0 +1,224 @@
+"""Dyno profiles: how one dyno's exports are read, in one TOML file (bundled: generic, damperlab, crank-dyno-example).
+
+A profile holds the column mapping and the sign conventions of
+:mod:`damperlab.rig.channels`, and a file-name pattern that turns names into
+metadata, with a mapping of file-name fields to damper-set keys and units so
+that the settings on the file names reach the model::
+
+    [profile]
+    name = "crank-dyno-example"
+    [columns]
+    time = "Timestamp"
+    position = "Displacement (mm)"
+    force = "Force (N)"
+    temperature = "Temperature (C)"
+    [convention]
+    force_positive = "compression"
+    position_positive = "compression"
+    position_zero = "min"
+    [filename]
+    pattern = "t{trial}_{hsc}_{hsr}_{lsc}_{lsr}_s{speed_inps}_n{cycles}_{gas_psi}psi"
+    [settings]
+    gas_psi = { key = "p_gas0", unit = "psi" }
+    lsc = { key = "n_lsc" }
+
+Text after the pattern (``_with_heat_gun``) is kept as the run's ``note``. A
+file name the pattern does not match is warned about, and the file is still
+read. Settings are written into the metadata under their damper keys, in SI,
+and listed in ``file_settings``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import re
+import tomllib
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..errors import DamperlabError
+from ..units import parse_quantity, to_si
+from .channels import FORCE_POSITIVE, POSITION_POSITIVE, ROLES, check_choice
+
+BUNDLED = ("generic", "damperlab", "crank-dyno-example")
+_FIELD = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
+
+
+@dataclasses.dataclass(frozen=True)
+class Profile:
+    """A dyno profile (see the module docstring)."""
+    name: str
+    source: str
+    description: str = ""
+    columns: dict[str, str] | None = None
+    force_positive: str | None = None
+    position_positive: str | None = None
+    position_zero: str | float | None = None
+    sheet: str | int | None = None
+    group: str | None = None
+    sep: str | None = None
+    decimal: str | None = None
+    pattern: str | None = None
+    glob: str = "*"
+    settings: dict[str, tuple[str, str | None]] = dataclasses.field(default_factory=dict)
+    meta_fields: dict[str, tuple[str, str | None]] = dataclasses.field(default_factory=dict)
+
+    def regex(self) -> re.Pattern[str] | None:
+        if not self.pattern:
+            return None
+        out, pos = "", 0
+        for m in _FIELD.finditer(self.pattern):
+            out += re.escape(self.pattern[pos:m.start()]) + f"(?P<{m.group(1)}>.+?)"
+            pos = m.end()
+        out += re.escape(self.pattern[pos:])
+        return re.compile("^" + out + "(?P<_rest>.*)$")
+
+
+def list_profiles() -> list[str]:
+    return list(BUNDLED)
+
+
+def load_profile(name_or_path: str | Path | Profile | None) -> Profile | None:
+    """A bundled profile by name (``generic``, ``damperlab``, ``crank-dyno-example``) or a TOML file."""
+    if name_or_path is None or isinstance(name_or_path, Profile):
+        return name_or_path
+    text_name = str(name_or_path)
+    path = Path(text_name)
+    if text_name in BUNDLED:
+        text = resources.files("damperlab.rig").joinpath("profiles", f"{text_name}.toml").read_text(encoding="utf-8")
+        label = f"profile {text_name} (bundled)"
+    elif path.is_file():
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise DamperlabError(f"{path}: cannot read the profile ({exc})") from None
+        label = str(path)
+    else:
+        raise DamperlabError(f"--profile {text_name!r}: no such file and no bundled profile; bundled: "
+                             f"{', '.join(BUNDLED)}")
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DamperlabError(f"{label}: not valid TOML ({exc})") from None
+    return _parse(doc, label)
+
+
+def _table(doc: Mapping[str, Any], key: str, label: str) -> dict[str, Any]:
+    val = doc.get(key, {})
+    if not isinstance(val, dict):
+        raise DamperlabError(f"{label}: [{key}] must be a table")
+    return val
+
+
+def _parse(doc: Mapping[str, Any], label: str) -> Profile:
+    known = {"profile", "columns", "convention", "filename", "settings", "metadata", "read"}
+    unknown = set(doc) - known
+    if unknown:
+        raise DamperlabError(f"{label}: unknown section(s) {', '.join(sorted(unknown))}; allowed: "
+                             f"{', '.join(sorted(known))}")
+    head = _table(doc, "profile", label)
+    cols = _table(doc, "columns", label)
+    for role, col in cols.items():
+        if role not in ROLES:
+            raise DamperlabError(f"{label}: [columns] {role!r} is not a quantity; choose from {', '.join(ROLES)}")
+        if not isinstance(col, str) or not col.strip():
+            raise DamperlabError(f"{label}: [columns] {role} must name a column (a string)")
+    conv = _table(doc, "convention", label)
+    bad = set(conv) - {"force_positive", "position_positive", "position_zero"}
+    if bad:
+        raise DamperlabError(f"{label}: [convention] unknown key(s) {', '.join(sorted(bad))}")
+    try:
+        check_choice("force_positive", conv.get("force_positive"), FORCE_POSITIVE)
+        check_choice("position_positive", conv.get("position_positive"), POSITION_POSITIVE)
+    except DamperlabError as exc:
+        raise DamperlabError(f"{label}: [convention] {exc}") from None
+    fn = _table(doc, "filename", label)
+    pattern = fn.get("pattern")
+    if pattern is not None and not isinstance(pattern, str):
+        raise DamperlabError(f"{label}: [filename] pattern must be a string such as 't{{trial}}_s{{speed}}'")
+    fields = set(_FIELD.findall(pattern or ""))
+
+    def mapping(section: str) -> dict[str, tuple[str, str | None]]:
+        out: dict[str, tuple[str, str | None]] = {}
+        for field, spec in _table(doc, section, label).items():
+            if isinstance(spec, str):
+                spec = {"key": spec}
+            if not isinstance(spec, dict) or "key" not in spec:
+                raise DamperlabError(f"{label}: [{section}] {field} must be {{ key = \"...\", unit = \"...\" }}")
+            if field not in fields:
+                raise DamperlabError(f"{label}: [{section}] {field!r} is not a field of the file-name pattern "
+                                     f"{pattern!r}; its fields: {', '.join(sorted(fields)) or 'none'}")
+            unit = spec.get("unit")
+            if unit is not None:
+                to_si(1.0, str(unit), name=f"{label}: [{section}] {field} unit")
+            out[field] = (str(spec["key"]), None if unit is None else str(unit))
+        return out
+
+    read = _table(doc, "read", label)
+    return Profile(name=str(head.get("name", Path(label).stem)), source=label,
+                   description=str(head.get("description", "")), columns=dict(cols) or None,
+                   force_positive=conv.get("force_positive"), position_positive=conv.get("position_positive"),
+                   position_zero=conv.get("position_zero"), sheet=read.get("sheet"), group=read.get("group"),
+                   sep=read.get("sep"), decimal=read.get("decimal"), pattern=pattern,
+                   glob=str(fn.get("glob", "*")), settings=mapping("settings"), meta_fields=mapping("metadata"))
+
+
+def _coerce(text: str) -> Any:
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_filename(profile: Profile, path: str | Path) -> tuple[dict[str, Any], str | None]:
+    """(fields, warning): the file-name fields (numbers where they are numbers) and ``note``; a warning when the
+    pattern does not match."""
+    rx = profile.regex()
+    if rx is None:
+        return {}, None
+    stem = Path(path).name
+    for suffix in (".gz",):
+        if stem.endswith(suffix):
+            stem = stem[: -len(suffix)]
+    stem = Path(stem).stem
+    m = rx.match(stem)
+    if not m:
+        return {}, (f"{path}: the file name does not match the pattern {profile.pattern!r} of profile "
+                    f"{profile.name}; no settings were taken from it")
+    out: dict[str, Any] = {k: _coerce(v) for k, v in m.groupdict().items() if k != "_rest"}
+    rest = m.group("_rest").strip("_- .")
+    if rest:
+        out["note"] = rest
+    return out, None
+
+
+def apply_filename(profile: Profile, path: str | Path, meta: Mapping[str, Any]) -> dict[str, Any]:
+    """Metadata from the file name: the fields, ``note``, the settings under their damper keys (SI) and
+    ``file_settings`` naming them; a mismatch adds to ``warnings``."""
+    fields, warning = parse_filename(profile, path)
+    add: dict[str, Any] = {"profile": profile.name}
+    if warning:
+        add["warnings"] = "; ".join(w for w in (str(meta.get("warnings", "")), warning) if w)
+        return add
+    add.update(fields)
+    keys = []
+    for field, (key, unit) in profile.settings.items():
+        if field not in fields:
+            continue
+        v = fields[field]
+        if unit is not None:
+            v = parse_quantity(f"{v} {unit}", name=f"{path}: file-name field {field}")
+        elif not isinstance(v, (int, float)):
+            raise DamperlabError(f"{path}: file-name field {field} = {v!r} is not a number (it sets {key})")
+        add[key] = v
+        keys.append(key)
+    for field, (key, unit) in profile.meta_fields.items():
+        if field in fields:
+            v = fields[field]
+            add[key] = parse_quantity(f"{v} {unit}", name=f"{path}: file-name field {field}") if unit else v
+    if keys:
+        add["file_settings"] = ", ".join(keys)
+    return add
