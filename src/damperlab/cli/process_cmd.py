@@ -11,6 +11,7 @@ from ..errors import DamperlabError
 from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER
 from ..units import parse_quantity
 from .common import emit_json
+from .rig_args import add_convention_args, add_read_args, convention, expand_inputs, read_options, write_rows
 
 
 def add_filter_args(p: argparse.ArgumentParser, *, cutoff_default: str = "auto") -> None:
@@ -23,6 +24,7 @@ def add_filter_args(p: argparse.ArgumentParser, *, cutoff_default: str = "auto")
                    help="low-pass cut-off of the position, from which velocity is derived (default: the force's)")
     p.add_argument("--resample", action="store_true",
                    help="interpolate an unevenly sampled file onto a uniform grid (reported) instead of refusing it")
+    add_read_args(p)
 
 
 def parse_position_cutoff(text: str | None) -> float | None:
@@ -74,9 +76,13 @@ def parse_freq(text: str | None) -> float | None:
     return f
 
 
-def load_measurement(path: str, resample: bool):
-    from ..rig.measurement import Measurement
-    return Measurement.from_csv(path, resample=resample)
+def load_measurement(path: str, resample: bool, args: argparse.Namespace | None = None):
+    """Read one run with the reading options of *args* (:func:`~damperlab.cli.rig_args.add_read_args`)."""
+    import dataclasses
+
+    from ..rig.channels import ReadOptions, load_measurement as _load
+    opts = read_options(args) if args is not None else ReadOptions()
+    return _load(path, dataclasses.replace(opts, resample=resample))
 
 
 def named(path: str, exc: DamperlabError) -> DamperlabError:
@@ -94,8 +100,8 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
     freq, n_cycles = parse_freq(getattr(args, "freq", None)), parse_cycles(getattr(args, "cycles", None))
     fx = parse_position_cutoff(args.position_cutoff)
     out = []
-    for path in paths:
-        m = load_measurement(path, args.resample)
+    for path in expand_inputs(paths, args):
+        m = load_measurement(path, args.resample, args)
         try:
             out.append(process_measurement(m, cutoff=cutoff, order=order, freq=freq, n_cycles=n_cycles,
                                            average=average, position_cutoff_hz=fx))
@@ -116,7 +122,49 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, metavar="OUT.csv",
                    help="write t_s, x_m, v_mps, F_N of the filtered record (of one averaged cycle with --cycles)")
     p.add_argument("--report", metavar="DIR", help="also write figures and an HTML page into DIR")
+    add_cycle_outputs(p)
+    add_convention_args(p)
     p.set_defaults(func=run)
+
+
+def add_cycle_outputs(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--cycles-out", metavar="CYCLES.csv",
+                   help="per complete cycle: cycle, temperature_C, F_comp_peak_N, F_reb_peak_N, energy_J (and start_s, "
+                        "period_s, averaged); averages the cycles even without --cycles")
+    p.add_argument("--temperature-plot", metavar="PNG",
+                   help="peak forces and energy per cycle against the cycle's temperature")
+
+
+def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict) -> None:
+    """--cycles-out and --temperature-plot for processed runs (each must have been averaged)."""
+    from ..analysis.temperature import CYCLE_COLUMNS, cycle_rows, plot_force_temperature, slope
+    from .rig_args import run_settings
+
+    conv = convention(args)
+    if not (getattr(args, "cycles_out", None) or getattr(args, "temperature_plot", None)):
+        return
+    tables = [(Path(p.measurement.label).name, p.average.table) for p in processed if p.average is not None]
+    if getattr(args, "cycles_out", None):
+        rows, extra = [], []
+        for p in processed:
+            st = run_settings(p.measurement)
+            extra += [k for k in st if k not in extra]
+            rows += cycle_rows(p.measurement.label, p.average.table, conv, st)
+        cols = CYCLE_COLUMNS + (["input"] + extra if len(processed) > 1 or extra else [])
+        summary["cycles_out"] = str(write_rows(args.cycles_out, rows, cols, "cycle table",
+                                               [f"per-cycle figures; forces: {conv} convention"]))
+    if getattr(args, "temperature_plot", None):
+        if all(not (tab.temperature_C == tab.temperature_C).any() for _, tab in tables):
+            raise DamperlabError("--temperature-plot: no run has a temperature channel (name it with --columns "
+                                 "'temperature=COLUMN')")
+        summary["temperature_plot"] = str(plot_force_temperature(tables, args.temperature_plot, convention=conv,
+                                                                 title="force against temperature"))
+    slopes = {}
+    for name, tab in tables:
+        u = tab.used
+        slopes[name] = {"dF_comp_peak_dT_N_per_C": slope(tab.temperature_C[u], tab.F_comp_peak[u]),
+                        "dF_reb_peak_dT_N_per_C": slope(tab.temperature_C[u], tab.F_reb_peak[u])}
+    summary["temperature_slopes"] = slopes if len(slopes) > 1 else next(iter(slopes.values()), {})
 
 
 def run(args: argparse.Namespace) -> int:
@@ -128,14 +176,22 @@ def run(args: argparse.Namespace) -> int:
         raise DamperlabError(f"--freq {args.freq} locates the cycles to average; give --cycles N with it "
                              "(without --cycles the filtered record is written, and no frequency is needed)")
     fx = parse_position_cutoff(args.position_cutoff)
-    m = load_measurement(args.input, args.resample)
+    if args.temperature_plot:
+        from ..figures import check_figure_path
+        check_figure_path(args.temperature_plot)         # before any work
+    m = load_measurement(args.input, args.resample, args)
+    want_cycles = bool(args.cycles_out or args.temperature_plot)
     try:
         pr = process_measurement(m, cutoff=cutoff, order=order, freq=freq, n_cycles=n_cycles,
+                                 average=want_cycles or None,
                                  orders=(1, 2, 3, 4) if args.report else None, position_cutoff_hz=fx)
     except DamperlabError as exc:
         raise named(args.input, exc) from None
-    pr.to_csv(args.out)
-    summary = {**pr.summary(), "output": str(Path(args.out))}
+    from ..rig.channels import describe_guess
+    pr.to_csv(args.out, convention(args))
+    summary = {**pr.summary(), "columns": describe_guess(m), "convention": convention(args),
+               "output": str(Path(args.out))}
+    write_cycle_outputs([pr], args, summary)
     if args.report:
         from ..report.rig_section import write_processing_report
         summary["report"] = str(write_processing_report(pr, args.report))

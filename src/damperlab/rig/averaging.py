@@ -49,17 +49,7 @@ def estimate_frequency(t: np.ndarray, x: np.ndarray) -> float:
     lo, hi = np.percentile(x, [1.0, 99.0])
     if not hi > lo:
         raise DamperlabError("the position does not move, so no cycles can be found; give the frequency (--freq)")
-    mid = 0.5 * (lo + hi)
-    # an upward crossing counts only if the position went below mid - 10 % of the stroke since the
-    # last counted one, so that noise near mid-stroke makes no extra crossings
-    low = np.where(x < mid - 0.1 * (hi - lo), np.arange(x.size), -1)
-    last_low = np.maximum.accumulate(low)
-    ups: list[float] = []
-    prev = -1
-    for i in np.flatnonzero((x[:-1] <= mid) & (x[1:] > mid)):
-        if last_low[i] > prev:
-            ups.append(t[i] + (mid - x[i]) * (t[i + 1] - t[i]) / (x[i + 1] - x[i]))
-            prev = i
+    ups = _up_crossings(t, x, lo, hi)
     if len(ups) < 2:
         raise DamperlabError(f"the position crosses mid-stroke upwards {len(ups)} time(s); at least two cycles "
                              "are needed to find the frequency (or give it with --freq)")
@@ -69,6 +59,24 @@ def estimate_frequency(t: np.ndarray, x: np.ndarray) -> float:
     _fundamental(t, x, freq, "the frequency its mid-stroke crossings give",
                  "give the excitation frequency (--freq) if it is one")
     return freq
+
+
+def _up_crossings(t: np.ndarray, x: np.ndarray, lo: float, hi: float) -> list[float]:
+    """Times of the upward mid-stroke crossings (linearly interpolated), one per cycle.
+
+    A crossing counts only if the position went below mid - 10 % of the stroke
+    since the last counted one, so that noise near mid-stroke makes no extra crossings.
+    """
+    mid = 0.5 * (lo + hi)
+    low = np.where(x < mid - 0.1 * (hi - lo), np.arange(x.size), -1)
+    last_low = np.maximum.accumulate(low)
+    ups: list[float] = []
+    prev = -1
+    for i in np.flatnonzero((x[:-1] <= mid) & (x[1:] > mid)):
+        if last_low[i] > prev:
+            ups.append(float(t[i] + (mid - x[i]) * (t[i + 1] - t[i]) / (x[i + 1] - x[i])))
+            prev = i
+    return ups
 
 
 def _fundamental(t: np.ndarray, x: np.ndarray, freq: float, what: str, fix: str) -> tuple[float, float]:
@@ -131,6 +139,12 @@ class CycleAverage:
     noise_avg_rms: float | None
     interpolated: bool
     notes: tuple[str, ...] = ()
+    #: per complete cycle of the record (not only the averaged ones): see :class:`CycleTable`
+    table: CycleTable | None = None
+    #: the start-up cycles left out, each with the reason
+    left_out: tuple[str, ...] = ()
+    method: str = "fixed period"
+    temperature: np.ndarray | None = None       # averaged temperature over the cycle [degC], when recorded
 
     @property
     def n_avg(self) -> int:
@@ -152,12 +166,24 @@ class CycleAverage:
         return 20.0 * math.log10(self.noise_single_rms / self.noise_avg_rms)
 
     def summary(self) -> dict:
-        return {"n_avg": self.n_avg, "freq_hz": self.freq, "freq_source": self.freq_source,
-                "samples_per_cycle": int(self.t.size), "interpolated": self.interpolated,
-                "expected_reduction_dB": self.expected_reduction_db,
-                "measured_reduction_dB": self.measured_reduction_db,
-                "noise_single_cycle_rms_N": self.noise_single_rms, "noise_averaged_rms_N": self.noise_avg_rms,
-                "deviation_rms_N": float(self.deviation[-1]), "notes": list(self.notes)}
+        out = {"n_avg": self.n_avg, "freq_hz": self.freq, "freq_source": self.freq_source,
+               "samples_per_cycle": int(self.t.size), "interpolated": self.interpolated,
+               "averaging": self.method,
+               "expected_reduction_dB": self.expected_reduction_db,
+               "measured_reduction_dB": self.measured_reduction_db,
+               "noise_single_cycle_rms_N": self.noise_single_rms, "noise_averaged_rms_N": self.noise_avg_rms,
+               "deviation_rms_N": float(self.deviation[-1]), "notes": list(self.notes),
+               "startup_cycles_left_out": list(self.left_out),
+               "closure_N": float(abs(self.F[-1] - self.F[0])), "closure_step_N": self.closure_step()}
+        if self.table is not None:
+            out.update(self.table.variation(self.table.used))
+        return out
+
+    def closure_step(self) -> float:
+        """The force step from the last sample of the averaged cycle to its first (the seam), against the
+        largest step between neighbouring samples inside the cycle: a cycle that closes has a seam step
+        no larger than its inside steps."""
+        return float(abs(self.F[0] - self.F[-1]))
 
     def columns(self) -> dict[str, np.ndarray]:
         return {"t_s": self.t, "x_m": self.x, "v_mps": self.v, "F_N": self.F}
@@ -238,18 +264,236 @@ class CycleAverage:
         return save(fig, path, tight=False)       # folders made, one-line error
 
 
-def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float | None = None,
-                   n_cycles: int | None = None) -> CycleAverage:
-    """Average the cycles of a periodic record (Section 3.4.2).
+@dataclasses.dataclass(frozen=True, eq=False)
+class CycleTable:
+    """Figures of every complete cycle of a record: start [s], period [s], mean temperature [degC], peak forces
+    (compression: the most negative force, rebound: the most positive; the model's sign, (4.5)) and the energy
+    dissipated (6.20) [J]; ``used`` marks the averaged cycles."""
+    start: np.ndarray
+    period: np.ndarray
+    temperature_C: np.ndarray          # NaN where no temperature was recorded
+    F_comp_peak: np.ndarray
+    F_reb_peak: np.ndarray
+    energy: np.ndarray
+    used: np.ndarray                   # bool
 
-    *freq* is the excitation frequency (None: detected from the position).
-    *n_cycles* averages the last N complete cycles; None takes every complete
-    cycle, less the first when there are three or more (it holds the start-up
-    transient), and says so in ``notes``.
+    @property
+    def n(self) -> int:
+        return int(self.start.size)
+
+    def variation(self, sel: np.ndarray) -> dict:
+        """Cycle-to-cycle variation of the period and of the peak forces over the cycles *sel*."""
+        p, c, r = self.period[sel], self.F_comp_peak[sel], self.F_reb_peak[sel]
+        if p.size == 0:
+            return {}
+        def sd(a: np.ndarray) -> float:
+            return float(np.std(a, ddof=1)) if a.size > 1 else 0.0
+        return {"period_mean_s": float(np.mean(p)), "period_std_s": sd(p),
+                "period_variation": sd(p) / float(np.mean(p)),
+                "period_min_s": float(np.min(p)), "period_max_s": float(np.max(p)),
+                "F_comp_peak_mean_N": float(np.mean(c)), "F_comp_peak_std_N": sd(c),
+                "F_reb_peak_mean_N": float(np.mean(r)), "F_reb_peak_std_N": sd(r)}
+
+    def rows(self, convention: str = "thesis") -> list[dict]:
+        """One dict per cycle with the columns of ``--cycles-out``; *convention* 'dyno' turns the force signs."""
+        sign = -1.0 if convention == "dyno" else 1.0
+        out = []
+        for k in range(self.n):
+            out.append({"cycle": k + 1, "start_s": float(self.start[k]), "period_s": float(self.period[k]),
+                        "temperature_C": float(self.temperature_C[k]),
+                        "F_comp_peak_N": sign * float(self.F_comp_peak[k]),
+                        "F_reb_peak_N": sign * float(self.F_reb_peak[k]),
+                        "energy_J": float(self.energy[k]), "averaged": bool(self.used[k])})
+        return out
+
+
+def _stats(starts: np.ndarray, periods: np.ndarray, Xs: np.ndarray, Fs: np.ndarray,
+           Ts: np.ndarray | None) -> CycleTable:
+    Xc = np.concatenate([Xs, Xs[:, :1]], axis=1)            # each cycle closed on its own first sample
+    Fc = np.concatenate([Fs, Fs[:, :1]], axis=1)
+    energy = -np.trapezoid(Fc, Xc, axis=1)                  # (6.20) per cycle
+    temp = Ts.mean(axis=1) if Ts is not None else np.full(starts.size, np.nan)
+    return CycleTable(np.asarray(starts, float), np.asarray(periods, float), temp, Fs.min(axis=1), Fs.max(axis=1),
+                      energy, np.ones(starts.size, dtype=bool))
+
+
+#: a start-up cycle is left out when a peak force differs from the steady cycles' median by more than this many
+#: robust standard deviations (1.4826 MAD) of the steady cycles' peaks ...
+STARTUP_SIGMAS = 5.0
+#: ... and by more than this fraction of the force range (so that noise-free records keep their cycles)
+STARTUP_MIN_FRACTION = 0.005
+
+
+def startup_cycles(table: CycleTable, force_range: float) -> tuple[int, list[str]]:
+    """How many leading cycles differ from the steady ones beyond the noise, with the reason for each.
+
+    The steady reference is the last half of the cycles: the median of their
+    compression and rebound peak forces, and the noise their robust spread. At
+    most half the cycles are left out; the test stops at the first cycle that
+    agrees.
+    """
+    n = table.n
+    if n < 4:
+        return 0, []
+    tail = slice(n // 2, n)
+    reasons: list[str] = []
+    k = 0
+    limits = []
+    for name, peaks in (("compression", table.F_comp_peak), ("rebound", table.F_reb_peak)):
+        ref = float(np.median(peaks[tail]))
+        sigma = 1.4826 * float(np.median(np.abs(peaks[tail] - ref)))
+        limits.append((name, peaks, ref, max(STARTUP_SIGMAS * sigma, STARTUP_MIN_FRACTION * force_range)))
+    while k < n // 2:
+        bad = [(name, peaks[k], ref, lim) for name, peaks, ref, lim in limits if abs(peaks[k] - ref) > lim]
+        if not bad:
+            break
+        name, val, ref, lim = bad[0]
+        reasons.append(f"cycle {k + 1}: its {name} peak force {val:.1f} N differs from the steady cycles' "
+                       f"{ref:.1f} N by {abs(val - ref):.1f} N, beyond the noise ({lim:.1f} N)")
+        k += 1
+    return k, reasons
+
+
+def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarray:
+    """Times of the full-extension extremes (minima of x: bottom dead centre, Fig. 2.5), one per cycle.
+
+    Between two upward mid-stroke crossings the position passes its maximum and
+    then its minimum; the minimum's sample is refined by a least-squares parabola
+    over +-5 % of the period, which averages the noise and lands between samples.
+    """
+    lo, hi = np.percentile(x, [1.0, 99.0])
+    ups = _up_crossings(t, x, lo, hi)
+    dt = float(t[1] - t[0])
+    half = max(2, int(round(0.05 * period_estimate / dt)))
+    bounds = list(zip([ups[0] - period_estimate] + ups[:-1], ups))
+    out = []
+    for a, b in bounds:
+        i0 = int(np.searchsorted(t, a))
+        i1 = int(np.searchsorted(t, b))
+        if i1 - max(i0, 0) < 3:
+            continue
+        seg = x[max(i0, 0):i1]
+        k = max(i0, 0) + int(np.argmin(seg))
+        # a minimum on the segment's edge is no BDC (the record starts or ends there); the fit needs room
+        if k in (max(i0, 0), i1 - 1) or k - half < 0 or k + half >= t.size:
+            continue
+        u = np.arange(-half, half + 1)
+        c = np.polyfit(u, x[k - half:k + half + 1], 2)
+        shift = float(np.clip(-c[1] / (2 * c[0]), -half, half)) if c[0] > 0 else 0.0
+        out.append(float(t[k]) + shift * dt)
+    return np.array(out)
+
+
+def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles: int | None = None,
+                       temperature: np.ndarray | None = None, samples: int | None = None) -> CycleAverage:
+    """Average cycles found from the full-extension extremes, each resampled onto a common phase grid.
+
+    Any periodic motion (a sine, a slider crank with its harmonics, a motor
+    whose speed wanders): each cycle runs from one BDC to the next, whatever
+    number of samples, whole or not, it spans, and is linearly interpolated onto
+    *samples* phase points (default: the median samples per cycle). The
+    averaged cycle is periodic by construction (it closes), its time axis is
+    the mean period and its velocity the periodic central difference of the
+    averaged position. Start-up cycles whose peak forces differ from the
+    steady ones beyond the noise are left out (:func:`startup_cycles`) unless
+    *n_cycles* asks for the last N.
     """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     F = np.asarray(F, dtype=float)
+    freq0 = estimate_frequency(t, x)
+    dt = float(t[1] - t[0])
+    per = 1.0 / freq0 / dt
+    if per < 8:
+        raise DamperlabError(f"a {freq0:g} Hz cycle holds only {per:.1f} samples at {1 / dt:g} Hz; "
+                             "cycle averaging needs at least 8")
+    b = bdc_times(t, x, 1.0 / freq0)
+    if b.size < 2:
+        raise DamperlabError(f"the record ({t[-1] - t[0]:.3g} s) holds no complete cycle from one full extension "
+                             "to the next")
+    periods = np.diff(b)
+    m = int(samples) if samples else int(round(float(np.median(periods)) / dt))
+    phase = np.arange(m) / m
+    grid = b[:-1, None] + periods[:, None] * phase[None, :]
+    Xs = np.interp(grid, t, x)
+    Fs = np.interp(grid, t, F)
+    Ts = np.interp(grid, t, temperature) if temperature is not None else None
+    table = _stats(b[:-1], periods, Xs, Fs, Ts)
+    n_all = table.n
+    notes: list[str] = []
+    left: list[str] = []
+    if n_cycles is None:
+        k, left = startup_cycles(table, float(np.ptp(F)))
+        first = k
+    else:
+        if isinstance(n_cycles, bool) or int(n_cycles) != n_cycles or n_cycles < 1:
+            raise DamperlabError(f"number of cycles {n_cycles!r} must be a whole number >= 1")
+        if n_cycles > n_all:
+            raise DamperlabError(f"{n_cycles} cycles asked for, but the record holds {n_all} complete cycles "
+                                 "(from one full extension to the next)")
+        first = n_all - int(n_cycles)
+        if first:
+            notes.append(f"averaged the last {n_cycles} of {n_all} complete cycles")
+            left = [f"cycle {j + 1}: before the last {n_cycles} asked for" for j in range(first)]
+    used = np.zeros(n_all, dtype=bool)
+    used[first:] = True
+    table = dataclasses.replace(table, used=used)
+    if left and n_cycles is None:
+        notes.append(f"averaged {n_all - first} of {n_all} complete cycles; {first} start-up cycle(s) left out "
+                     "(their peak forces differ from the steady cycles beyond the noise)")
+    Xu, Fu = Xs[first:], Fs[first:]
+    n_use = Xu.shape[0]
+    p_mean = float(np.mean(periods[first:]))
+    notes.append(f"cycles from the full-extension extremes, {m} phase points each (a period held "
+                 f"{np.min(periods[first:]) / dt:.2f} to {np.max(periods[first:]) / dt:.2f} samples)")
+    xa, Fa = Xu.mean(axis=0), Fu.mean(axis=0)
+    cum = np.cumsum(Fu, axis=0) / np.arange(1, n_use + 1)[:, None]
+    deviation = np.sqrt(np.mean((Fu[0] - cum) ** 2, axis=1))         # (3.4)
+    single, avg = _noise(Fu)
+    tc = np.arange(m) * (p_mean / m)
+    return CycleAverage(tc, xa, derivative(xa, p_mean / m, periodic=True), Fa, 1.0 / p_mean,
+                        "detected from the position", b[:-1][first:], Fu, deviation,
+                        single, avg, True, tuple(notes), table, tuple(left), "phase grid",
+                        None if Ts is None else Ts[first:].mean(axis=0))
+
+
+def _noise(Fs: np.ndarray) -> tuple[float | None, float | None]:
+    """Single-cycle and averaged noise RMS from the alternating (+ - + -) average (see the module docstring)."""
+    n_use = Fs.shape[0]
+    if n_use < 2:
+        return None, None
+    n_even = n_use - n_use % 2
+    pairs = (Fs[0:n_even:2] - Fs[1:n_even:2]) / math.sqrt(2.0)
+    single = float(np.sqrt(np.mean(pairs ** 2)))
+    signs = np.where(np.arange(n_even) % 2 == 0, 1.0, -1.0)
+    alt = (signs[:, None] * Fs[:n_even]).sum(axis=0) / n_even
+    return single, float(np.sqrt(np.mean(alt ** 2)) * math.sqrt(n_even / n_use))
+
+
+def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float | None = None,
+                   n_cycles: int | None = None, temperature: np.ndarray | None = None,
+                   method: str = "auto") -> CycleAverage:
+    """Average the cycles of a periodic record (Section 3.4.2).
+
+    *freq* is the excitation frequency. Given (or *method* ``"fixed"``), the
+    cycles are cut at that fixed period from the BDC of the fitted fundamental,
+    as the thesis' rig runs an exact sine. Not given (or *method* ``"phase"``),
+    the cycles are found from the position's full-extension extremes and each
+    is resampled onto a common phase grid (:func:`average_phase_grid`), which
+    handles non-integer samples per cycle, a wandering motor speed and
+    non-sinusoidal motion. *n_cycles* averages the last N complete cycles; None
+    takes every complete cycle less the start-up ones, and says so in ``notes``.
+    *temperature* [degC], when recorded, is averaged per cycle into the table.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    F = np.asarray(F, dtype=float)
+    if method not in ("auto", "phase", "fixed"):
+        raise DamperlabError(f"averaging method {method!r}: choose auto, phase or fixed")
+    if method == "phase" or (method == "auto" and freq is None):
+        if freq is not None:
+            raise DamperlabError("the phase-grid averaging finds the cycles from the position; give no frequency")
+        return average_phase_grid(t, x, F, n_cycles=n_cycles, temperature=temperature)
     source = "given"
     if freq is None:
         freq = estimate_frequency(t, x)
@@ -300,14 +544,21 @@ def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float |
     xa, Fa = Xs.mean(axis=0), Fs.mean(axis=0)
     cum = np.cumsum(Fs, axis=0) / np.arange(1, n_use + 1)[:, None]
     deviation = np.sqrt(np.mean((Fs[0] - cum) ** 2, axis=1))         # (3.4)
-    single = avg = None
-    if n_use >= 2:
-        n_even = n_use - n_use % 2
-        pairs = (Fs[0:n_even:2] - Fs[1:n_even:2]) / math.sqrt(2.0)
-        single = float(np.sqrt(np.mean(pairs ** 2)))
-        signs = np.where(np.arange(n_even) % 2 == 0, 1.0, -1.0)
-        alt = (signs[:, None] * Fs[:n_even]).sum(axis=0) / n_even
-        avg = float(np.sqrt(np.mean(alt ** 2)) * math.sqrt(n_even / n_use))
+    single, avg = _noise(Fs)
+    # the figures of every complete cycle (the left-out ones too), for the cycle table
+    all_starts = t0 + period * np.arange(n_complete)
+    Xa_ = _stack(t, x, all_starts, period, m, False)
+    Fa_ = _stack(t, F, all_starts, period, m, False)
+    Ta_ = _stack(t, np.asarray(temperature, float), all_starts, period, m, False) if temperature is not None else None
+    table = _stats(all_starts, np.full(n_complete, period), Xa_, Fa_, Ta_)
+    used = np.zeros(n_complete, dtype=bool)
+    used[n_complete - n_use:] = True
+    table = dataclasses.replace(table, used=used)
+    left = tuple(f"cycle {j + 1}: " + ("the start-up transient (the first of three or more)" if n_cycles is None
+                                       else f"before the last {n_use} asked for") for j in range(n_complete - n_use))
     tc = np.arange(m) * (period / m)
+    Tavg = _stack(t, np.asarray(temperature, float), starts, period, m, whole).mean(axis=0) \
+        if temperature is not None else None
     return CycleAverage(tc, xa, derivative(xa, period / m, periodic=True), Fa, float(freq), source,
-                        starts, Fs, deviation, single, avg, not whole, tuple(notes))
+                        starts, Fs, deviation, single, avg, not whole, tuple(notes), table, left, "fixed period",
+                        Tavg)

@@ -54,11 +54,22 @@ class Processed:
         out["warnings"] = list(self.residual.warnings) + measurement_warnings(m)
         return out
 
-    def columns(self) -> dict:
-        """t_s, x_m, v_mps, F_N of the averaged cycle when averaged, else of the filtered record."""
-        return (self.average or self.record).columns()
+    def columns(self, convention: str = "thesis") -> dict:
+        """t_s, x_m, v_mps, F_N of the averaged cycle when averaged, else of the filtered record
+        (*convention* 'dyno': F positive in compression)."""
+        from .conventions import force_sign
 
-    def to_csv(self, path: str | Path) -> Path:
+        cols = dict((self.average or self.record).columns())
+        sign = force_sign(convention)
+        if sign != 1.0:
+            cols["F_N"] = sign * cols["F_N"]
+        if self.average is not None and self.average.temperature is not None:
+            cols["temperature_C"] = self.average.temperature
+        elif self.average is None and self.measurement.temperature is not None:
+            cols["temperature_C"] = self.measurement.temperature
+        return cols
+
+    def to_csv(self, path: str | Path, convention: str = "thesis") -> Path:
         meta = {f"source_{k}": v for k, v in self.measurement.metadata.items()}
         what = (f"one cycle averaged over {self.average.n_avg} cycles of the filtered record"
                 if self.average else "the filtered record")
@@ -67,7 +78,10 @@ class Processed:
         meta = {"processed": f"{what}; zero-phase Butterworth order {self.record.order}, cut-off "
                              f"{self.record.cutoff_hz:.4g} Hz ({self.cutoff_source}){pos}",
                 "input": self.measurement.label, "synthetic": self.measurement.synthetic, **meta}
-        return write_table(path, self.columns(), meta, what="processed record")
+        if convention != "thesis":
+            from .conventions import describe
+            meta = {"convention": describe(convention), **meta}
+        return write_table(path, self.columns(convention), meta, what="processed record")
 
 
 def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: int = THESIS_ORDER,
@@ -96,7 +110,7 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
     avg = None
     if n_cycles is not None or average:
         f = freq if freq is not None else m.excitation_frequency()
-        avg = average_cycles(rec.t, rec.x, rec.F, freq=f, n_cycles=n_cycles)
+        avg = average_cycles(rec.t, rec.x, rec.F, freq=f, n_cycles=n_cycles, temperature=m.temperature)
         if freq is None and f is not None:
             avg = dataclasses.replace(avg, freq_source="from the file's metadata")
     return Processed(m, ra, rec, avg, source)

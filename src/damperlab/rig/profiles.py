@@ -204,6 +204,7 @@ def apply_filename(profile: Profile, path: str | Path, meta: Mapping[str, Any]) 
         add["warnings"] = "; ".join(w for w in (str(meta.get("warnings", "")), warning) if w)
         return add
     add.update(fields)
+    add["filename_fields"] = ", ".join(fields)
     keys = []
     for field, (key, unit) in profile.settings.items():
         if field not in fields:
