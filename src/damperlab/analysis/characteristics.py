@@ -136,12 +136,48 @@ class PVP:
         _write(path, "\n".join(lines) + "\n", "PVP table")
         return path
 
-    def plot(self, path: str | Path, *, title: str = "", others: Sequence["PVP"] = ()) -> Path:
+    def plot(self, path: str | Path, *, title: str = "", others: Sequence["PVP"] = (),
+             convention: str = "thesis") -> Path:
         """Force at peak velocity against |v| (Fig. 2.4); *others* are drawn dashed for comparison."""
-        return plot_pvp([self, *others], path, title=title)
+        return plot_pvp([self, *others], path, title=title, convention=convention)
 
 
-def plot_pvp(pvps: Sequence[PVP], path: str | Path, *, title: str = "") -> Path:
+def plot_pvp_groups(curves: Sequence[tuple[str, PVP]], path: str | Path, *,
+                    models: Sequence[tuple[str, PVP]] = (), title: str = "", convention: str = "thesis") -> Path:
+    """PVPs of several settings overlaid (Fig. 2.4): one colour per setting, rebound solid with circles,
+    compression dashed with squares; *models* drawn thin and dotted in the colour of their setting."""
+    from ..figures import pyplot
+    plt = pyplot()
+
+    fig, ax = plt.subplots(figsize=(8.5, 5.4))
+    cmap = plt.get_cmap("tab10")
+    colour_of: dict[str, object] = {}
+    for i, (name, pvp) in enumerate(curves):
+        colour = cmap(i % 10)
+        colour_of[name] = colour
+        for direction, ls, marker in ((REBOUND, "-", "o"), (COMPRESSION, "--", "s")):
+            v, F = pvp.branch(direction)
+            if v.size:
+                ax.plot(v, F, ls=ls, marker=marker, ms=4, color=colour, label=f"{name}: {direction}")
+    for name, pvp in models:
+        colour = colour_of.get(name.replace("model, ", ""), "0.3")
+        for direction in (REBOUND, COMPRESSION):
+            v, F = pvp.branch(direction)
+            if v.size:
+                ax.plot(v, F, ls=":", lw=1.4, color=colour, label=f"{name}: {direction}")
+    ax.axhline(0, color="0.6", lw=0.6)
+    ax.set_xlabel("peak velocity |v| [m/s]")
+    ax.set_ylabel("force at peak velocity [N]  " + ("(compression > 0)" if convention == "dyno"
+                                                   else "(compression < 0)"))
+    ax.set_title(title or "PVP")
+    ax.set_xlim(0, None)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2 if len(curves) + len(models) > 3 else 1)
+    fig.tight_layout()
+    return save(fig, path, tight=False)
+
+
+def plot_pvp(pvps: Sequence[PVP], path: str | Path, *, title: str = "", convention: str = "thesis") -> Path:
     """Force at peak velocity against |v|, compression and rebound separately (Fig. 2.4), for several PVPs."""
     from ..figures import pyplot
     plt = pyplot()
@@ -157,7 +193,8 @@ def plot_pvp(pvps: Sequence[PVP], path: str | Path, *, title: str = "") -> Path:
                         label=direction + tag)
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlabel("peak velocity |v| [m/s]")
-    ax.set_ylabel("force at peak velocity [N]  (compression < 0)")
+    ax.set_ylabel("force at peak velocity [N]  " + ("(compression > 0)" if convention == "dyno"
+                                                   else "(compression < 0)"))
     amp = f", amplitude {pvps[0].amplitude * 1e3:.3g} mm" if pvps[0].amplitude else ""
     ax.set_title(title or f"PVP{amp}")
     ax.set_xlim(0, None)

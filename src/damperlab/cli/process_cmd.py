@@ -15,9 +15,12 @@ from .rig_args import add_convention_args, add_read_args, convention, expand_inp
 
 
 def add_filter_args(p: argparse.ArgumentParser, *, cutoff_default: str = "auto") -> None:
-    p.add_argument("--cutoff", default=cutoff_default, metavar="auto|HZ",
+    p.add_argument("--cutoff", default=None, metavar="auto|HZ",
                    help=f"low-pass cut-off: 'auto' (Winter's residual analysis of the force) or a frequency, "
-                        f"e.g. 220 (default: {cutoff_default})")
+                        f"e.g. 220 (default: {cutoff_default}" + ("" if cutoff_default == "auto" else
+                                                                   "; 'auto' for a record sampled too slowly for it")
+                        + ")")
+    p.set_defaults(cutoff_default=cutoff_default)
     p.add_argument("--order", default=str(THESIS_ORDER), metavar="N",
                    help=f"Butterworth order, applied forwards and backwards (default {THESIS_ORDER}, Section 3.4.1)")
     p.add_argument("--position-cutoff", metavar="HZ",
@@ -94,20 +97,42 @@ def named(path: str, exc: DamperlabError) -> DamperlabError:
 def process_files(paths: list[str], args: argparse.Namespace, *, average: bool = True) -> list:
     """Read, filter and (with *average*) cycle-average each run of *paths* with the options of
     :func:`add_filter_args` / :func:`add_cycle_args`; any error names the file it comes from."""
-    from ..rig.processing import process_measurement
-
-    cutoff, order = parse_cutoff(args.cutoff), parse_order(args.order)
+    cutoff, order = cutoff_of(args), parse_order(args.order)
     freq, n_cycles = parse_freq(getattr(args, "freq", None)), parse_cycles(getattr(args, "cycles", None))
     fx = parse_position_cutoff(args.position_cutoff)
     out = []
+    said = False
     for path in expand_inputs(paths, args):
         m = load_measurement(path, args.resample, args)
-        try:
-            out.append(process_measurement(m, cutoff=cutoff, order=order, freq=freq, n_cycles=n_cycles,
-                                           average=average, position_cutoff_hz=fx))
-        except DamperlabError as exc:
-            raise named(path, exc) from None
+        c = cutoff
+        if args.cutoff is None and not isinstance(c, str) and c >= 0.45 * m.sample_rate:
+            if said:
+                c = "auto"
+                out.append(_process(m, path, c, order, freq, n_cycles, average, fx))
+                continue
+            said = True
+            # the default cut-off (the thesis' 220 Hz at 2 kHz) does not fit a slowly sampled dyno record
+            c = "auto"
+            m = m.replace(metadata={**m.metadata, "warnings": "; ".join(
+                w for w in (str(m.metadata.get("warnings", "")), f"the default cut-off {cutoff:g} Hz lies above "
+                            f"this {m.sample_rate:g} Hz record's usable band; the cut-off was chosen by the "
+                            "residual analysis instead (--cutoff auto; said for the first such file only)") if w)})
+        out.append(_process(m, path, c, order, freq, n_cycles, average, fx))
     return out
+
+
+def _process(m, path: str, cutoff, order: int, freq, n_cycles, average: bool, fx):
+    from ..rig.processing import process_measurement
+    try:
+        return process_measurement(m, cutoff=cutoff, order=order, freq=freq, n_cycles=n_cycles, average=average,
+                                   position_cutoff_hz=fx)
+    except DamperlabError as exc:
+        raise named(path, exc) from None
+
+
+def cutoff_of(args: argparse.Namespace) -> float | str:
+    """--cutoff, or the command's default when not given."""
+    return parse_cutoff(args.cutoff if args.cutoff is not None else getattr(args, "cutoff_default", "auto"))
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -170,7 +195,7 @@ def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict
 def run(args: argparse.Namespace) -> int:
     from ..rig.processing import process_measurement
 
-    cutoff, order = parse_cutoff(args.cutoff), parse_order(args.order)
+    cutoff, order = cutoff_of(args), parse_order(args.order)
     freq, n_cycles = parse_freq(args.freq), parse_cycles(args.cycles)
     if freq is not None and n_cycles is None:
         raise DamperlabError(f"--freq {args.freq} locates the cycles to average; give --cycles N with it "

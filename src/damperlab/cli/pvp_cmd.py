@@ -1,6 +1,10 @@
-"""``damperlab pvp``: peak velocity plot (Section 2.2.2, Fig. 2.4) from the model or from sine runs.
+"""``damperlab pvp``: peak velocity plot (Section 2.2.2, Fig. 2.4) from the model or from periodic runs.
 
-Also writes the velocity-to-force look-up table of Section 6.2.2 (``--lut``).
+Runs may be files or folders (every export in them). With a profile, runs are grouped by the settings from
+their file names (``--group-by lsc,hsc`` picks the fields) into one PVP curve per setting, overlaid in one
+figure, and the CSV carries the settings as columns. With ``--damper`` beside runs, the model's PVP is drawn
+for each group at that group's own settings (those the damper set has keys for). Also writes the
+velocity-to-force look-up table of Section 6.2.2 (``--lut``).
 """
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ from ..units import parse_quantity
 from ..figures import check_figure_path
 from .common import add_damper_args, damper_from_args, emit_json
 from .process_cmd import add_cycle_args, add_filter_args, process_files
+from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,7 +25,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "(thesis Section 2.2.2, Fig. 2.4). Either simulate sines of one amplitude with "
                                    "--damper/--amplitude/--freqs, or give measured sine runs (each filtered and "
                                    "cycle-averaged as `damperlab process`). Prints a JSON summary.")
-    p.add_argument("runs", nargs="*", metavar="RUN.csv", help="measured sine runs at one amplitude")
+    p.add_argument("runs", nargs="*", metavar="RUN_OR_FOLDER",
+                   help="measured periodic runs at one amplitude, or folders of them")
     add_damper_args(p, required=False)
     p.add_argument("--amplitude", metavar="A_M",
                    help="sine amplitude for --damper, e.g. 0.039 or '39 mm' (default: half the stroke, x_max/2)")
@@ -33,6 +39,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="PNG", help="PVP figure (Fig. 2.4)")
     p.add_argument("--lut", metavar="LUT.csv",
                    help="also write the velocity-to-force look-up table (v_mps, F_N; + compression) of Section 6.2.2")
+    p.add_argument("--group-by", metavar="FIELD,...",
+                   help="group measured runs by these settings (file-name fields of the profile, or metadata keys) "
+                        "into one PVP per setting (default with a profile: every setting the file names carry)")
+    add_convention_args(p, gas=True)
     p.set_defaults(func=run)
 
 
@@ -51,48 +61,174 @@ def parse_freqs(text: str) -> list[float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..analysis.characteristics import LUT_FREQS_HZ, pvp_from_model, pvp_from_processed
+    from ..analysis.characteristics import LUT_FREQS_HZ, pvp_from_model
 
-    if args.runs and args.damper:
-        raise DamperlabError("give either measured runs (RUN.csv ...) or --damper, not both")
     if not args.runs and not args.damper:
-        raise DamperlabError("give measured sine runs (RUN.csv ...) or a model (--damper NAME)")
+        raise DamperlabError("give measured runs (RUN.csv or FOLDER ...) or a model (--damper NAME)")
     if args.plot:
         check_figure_path(args.plot)                 # before any work
+    if args.runs:
+        return _run_measured(args)
+    if args.group_by:
+        raise DamperlabError("--group-by groups measured runs; give runs (RUN.csv or FOLDER)")
     summary: dict = {}
-    file_warnings: list[str] = []
-    if args.damper:
-        params = damper_from_args(args)
-        amp = (params.x_max / 2.0 if args.amplitude is None else
-               parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
-        if not 0.0 < amp <= params.x_max / 2.0:
-            raise DamperlabError(f"--amplitude {amp * 1e3:.4g} mm must lie in (0, {params.x_max / 2 * 1e3:.4g}] mm "
-                                 f"(half the stroke of {params.name})")
-        freqs = list(LUT_FREQS_HZ) if args.freqs is None else parse_freqs(args.freqs)
-        pvp = pvp_from_model(params, freqs, amp)
-        summary.update(source="model", damper=params.name)
-    else:
-        if args.set:
-            raise DamperlabError("--set changes a model parameter; it needs --damper")
-        for name in ("amplitude", "freqs"):
-            if getattr(args, name) is not None:
-                raise DamperlabError(f"--{name} is for the model (--damper); measured runs carry their own")
-        processed = process_files(args.runs, args)
-        pvp = pvp_from_processed(processed)
-        summary.update(source="measured runs", runs=[p.measurement.label for p in processed],
-                       synthetic=any(p.measurement.synthetic for p in processed),
-                       cutoff_hz=[p.record.cutoff_hz for p in processed], order=processed[0].record.order,
-                       n_avg=[p.average.n_avg for p in processed])
-        file_warnings = [f"{p.measurement.label}: {w}" for p in processed for w in p.summary()["warnings"]]
-    pvp.to_csv(args.out)
-    summary.update(label=pvp.label, amplitude_m=pvp.amplitude, output=str(Path(args.out)),
+    params = damper_from_args(args)
+    amp = (params.x_max / 2.0 if args.amplitude is None else
+           parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
+    if not 0.0 < amp <= params.x_max / 2.0:
+        raise DamperlabError(f"--amplitude {amp * 1e3:.4g} mm must lie in (0, {params.x_max / 2 * 1e3:.4g}] mm "
+                             f"(half the stroke of {params.name})")
+    freqs = list(LUT_FREQS_HZ) if args.freqs is None else parse_freqs(args.freqs)
+    pvp = pvp_from_model(params, freqs, amp)
+    summary.update(source="model", damper=params.name)
+    _finish(args, pvp, summary, [])
+    return 0
+
+
+def _signed(pvp, sign: float):
+    import dataclasses
+    return pvp if sign == 1.0 else dataclasses.replace(pvp, F=sign * pvp.F)
+
+
+def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
+    from ..rig.conventions import force_sign
+
+    conv = convention(args)
+    sign = force_sign(conv)
+    out = _signed(pvp, sign)
+    out.to_csv(args.out)
+    summary.update(label=pvp.label, amplitude_m=pvp.amplitude, output=str(Path(args.out)), convention=conv,
                    points=[{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": F}
-                           for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq)],
+                           for v, F, d, f in zip(out.v_peak, out.F, out.direction, out.freq)],
                    warnings=file_warnings + list(pvp.warnings))
     if args.plot:
         amp = f", amplitude {pvp.amplitude * 1e3:.3g} mm" if pvp.amplitude and "amplitude" not in pvp.label else ""
-        summary["plot"] = str(pvp.plot(args.plot, title=f"{pvp.label}{amp}"))
+        summary["plot"] = str(out.plot(args.plot, title=f"{pvp.label}{amp}", convention=conv))
     if args.lut:
         summary["lut"] = str(pvp.lookup_table().to_csv(args.lut))
+    emit_json(summary)
+
+
+def _group_keys(args, processed) -> list[str]:
+    if args.group_by:
+        keys = [k.strip() for k in args.group_by.split(",") if k.strip()]
+        if not keys:
+            raise DamperlabError(f"--group-by {args.group_by!r}: name at least one setting, e.g. lsc,hsc")
+        for p in processed:
+            st = {**p.measurement.metadata, **run_settings(p.measurement)}
+            missing = [k for k in keys if k not in st]
+            if missing:
+                have = ", ".join(run_settings(p.measurement)) or "none (no profile pattern matched its name?)"
+                raise DamperlabError(f"{p.measurement.label}: --group-by {missing[0]!r}: the run has no such setting; "
+                                     f"its settings: {have}")
+        return keys
+    from ..rig.settings import file_settings
+    keys: list[str] = []
+    for p in processed:
+        keys += [k for k in file_settings(p.measurement.metadata) if k not in keys and k != "n_c"]
+    # only the settings that differ between runs make groups
+    return [k for k in keys if len({str(p.measurement.metadata.get(k)) for p in processed}) > 1]
+
+
+def _run_measured(args) -> int:
+    import dataclasses
+
+    from ..analysis.characteristics import plot_pvp_groups, pvp_from_model, pvp_from_processed
+    from ..params import parse_set_option
+    from ..rig.conventions import force_sign, static_gas_force
+    from ..rig.settings import SettingsLog, params_for_run
+
+    if args.set and not args.damper:
+        raise DamperlabError("--set changes a model parameter; it needs --damper")
+    for name in ("amplitude", "freqs"):
+        if getattr(args, name) is not None:
+            raise DamperlabError(f"--{name} is for the model alone (--damper without runs); measured runs carry "
+                                 "their own")
+    conv = convention(args)
+    sign = force_sign(conv)
+    compensate, given_gas = gas_request(args)
+    processed = process_files(args.runs, args)
+    file_warnings = [f"{p.measurement.label}: {w}" for p in processed for w in p.summary()["warnings"]]
+    gas_forces: dict[str, float] = {}
+    if compensate:
+        for p in processed:
+            gas_forces[p.measurement.label] = (given_gas if given_gas is not None
+                                               else static_gas_force(p.average.x, p.average.F))
+    keys = _group_keys(args, processed)
+    groups: dict[tuple, list] = {}
+    for p in processed:
+        st = {**p.measurement.metadata, **run_settings(p.measurement)}
+        groups.setdefault(tuple(st.get(k) for k in keys), []).append(p)
+    pvps = []
+    for gkey, members in sorted(groups.items(), key=lambda kv: tuple((0, v, "") if isinstance(v, (int, float))
+                                                                    else (1, 0, str(v)) for v in kv[0])):
+        pvp = pvp_from_processed(members)
+        if compensate:
+            per_point = [gas_forces[m.measurement.label] for m in members for _ in (0, 1)]
+            pvp = dataclasses.replace(pvp, F=pvp.F - per_point)
+        name = ", ".join(f"{k}={v}" for k, v in zip(keys, gkey))
+        pvps.append((name, dict(zip(keys, gkey)), pvp, members))
+    models = []
+    log = SettingsLog()
+    if args.damper:
+        base = damper_from_args(args)
+        explicit = parse_set_option(args.set)
+        for name, st, pvp, members in pvps:
+            params, applied = params_for_run(base, members[0].measurement, explicit, log)
+            for other in members[1:]:
+                params_for_run(base, other.measurement, explicit, log)
+            freqs = sorted({float(m.average.freq) for m in members})
+            amp = min(float(pvp.amplitude or base.x_max / 2), base.x_max / 2)
+            model = pvp_from_model(params, freqs, amp)
+            models.append((name, applied, model))
+    summary: dict = {"source": "measured runs", "runs": [p.measurement.label for p in processed],
+                     "synthetic": any(p.measurement.synthetic for p in processed),
+                     "cutoff_hz": [p.record.cutoff_hz for p in processed], "order": processed[0].record.order,
+                     "n_avg": [p.average.n_avg for p in processed], "convention": conv,
+                     "group_by": keys}
+    if compensate:
+        summary["gas_force_N"] = {k: sign * v for k, v in gas_forces.items()}
+        summary["gas_force_source"] = ("given (--gas-force)" if given_gas is not None
+                                       else "measured: the mean force at the two zero-velocity reversals")
+    if len(pvps) == 1 and not keys and not models:
+        _finish(args, pvps[0][2], summary, file_warnings)
+        return 0
+    if args.lut:
+        if len(pvps) > 1:
+            raise DamperlabError(f"--lut writes one look-up table, but the runs make {len(pvps)} PVP groups "
+                                 f"({'; '.join(n for n, *_ in pvps)}); give the runs of one setting")
+        summary["lut"] = str(pvps[0][2].lookup_table().to_csv(args.lut))
+    rows = []
+    for name, st, pvp, members in pvps:
+        for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq):
+            rows.append({**st, "source": "measured", "v_peak_mps": v, "F_N": sign * F, "direction": d,
+                         "freq_hz": f})
+    for name, applied, model in models:
+        st = next(s for n, s, *_ in pvps if n == name)
+        for v, F, d, f in zip(model.v_peak, model.F, model.direction, model.freq):
+            rows.append({**st, "source": f"model {model.label.split(',')[0].replace('PVP of ', '')}",
+                         "v_peak_mps": v, "F_N": sign * F, "direction": d, "freq_hz": f})
+    cols = [*keys, "source", "v_peak_mps", "F_N", "direction", "freq_hz"]
+    from ..rig.conventions import describe
+    summary["output"] = str(write_rows(args.out, rows, cols, "PVP table",
+                                       [f"PVP of {len(processed)} run(s) in {len(pvps)} group(s) by "
+                                        f"{', '.join(keys) or 'nothing'}; forces: {describe(conv)}"]))
+    summary["groups"] = [{"settings": st, "runs": [m.measurement.label for m in members],
+                          "amplitude_m": pvp.amplitude,
+                          "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
+                                     for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq)],
+                          "warnings": list(pvp.warnings)} for name, st, pvp, members in pvps]
+    if models:
+        summary["model"] = [{"group": name, "settings_from_files": applied,
+                             "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
+                                        for v, F, d, f in zip(m.v_peak, m.F, m.direction, m.freq)]}
+                            for name, applied, m in models]
+    summary["warnings"] = file_warnings + [w for *_, pvp, _m in pvps for w in pvp.warnings] + log.warnings
+    if args.plot:
+        title = f"PVP of {len(processed)} run(s)" + (f", grouped by {', '.join(keys)}" if keys else "") + \
+            (", static gas force subtracted" if compensate else "")
+        curves = [(name or "all runs", _signed(pvp, sign)) for name, st, pvp, members in pvps]
+        model_curves = [(f"model, {name}" if name else "model", _signed(m, sign)) for name, applied, m in models]
+        summary["plot"] = str(plot_pvp_groups(curves, args.plot, models=model_curves, title=title, convention=conv))
     emit_json(summary)
     return 0

@@ -48,6 +48,9 @@ FORCE_GAIN_N_PER_V = 100.0
 DISP_GAIN_MM_PER_V = 10.0
 TEMP_GAIN_C_PER_V = 100.0
 IN = 0.0254
+#: the file-name adjuster fields and the damper keys they set (those of the bundled crank-dyno-example profile:
+#: the remote-reservoir adjusters); a damper set without a key simply does not feel that adjuster
+DEFAULT_SETTING_KEYS = {"hsc": "n_hsc", "hsr": "n_hsr", "lsc": "n_lsc", "lsr": "n_lsr"}
 
 
 def slider_crank(theta: np.ndarray, r: float = CRANK_RADIUS, L: float = ROD_LENGTH) -> np.ndarray:
@@ -82,6 +85,7 @@ class CrankRun:
     temperature_C: np.ndarray
     crank_hz: float                # mean crank frequency after the spin-up
     gas_force_N: float             # the static gas force at the start temperature, model convention (< 0)
+    applied: dict = dataclasses.field(default_factory=dict)   # the settings the model was run with
 
     @property
     def name(self) -> str:
@@ -97,10 +101,11 @@ def file_name(trial: int, hsc: int, hsr: int, lsc: int, lsr: int, speed_inps: fl
 
 
 def _apply_settings(params, settings: dict[str, float]):
-    """The damper set with those settings it has keys for (p_gas0 always; adjusters where the set has them)."""
+    """(the damper set with those settings it has keys for, the settings used): p_gas0 always, adjusters
+    where the set has them."""
     fields = {f.name for f in dataclasses.fields(params)} if dataclasses.is_dataclass(params) else set()
     use = {k: v for k, v in settings.items() if k in fields}
-    return params.replace(**use) if use else params
+    return (params.replace(**use) if use else params), use
 
 
 def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: int = 10, hsr: int = 10,
@@ -108,12 +113,15 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
              heat_gun: bool = False, start: str = "2025-11-14 20:09:00.563811", ripple: float = 0.01,
              spin_up_s: float = 0.4, force_noise_N: float = 3.0, position_noise_mm: float = 0.01,
              temperature_noise_C: float = 0.03, ambient_C: float = 24.0, zero_offset_mm: float = -44.0,
-             x_offset_mm: float = 0.0, seed: int | None = 0, dt: float | None = None) -> CrankRun:
+             x_offset_mm: float = 0.0, seed: int | None = 0, dt: float | None = None,
+             setting_keys: dict[str, str] | None = None) -> CrankRun:
     """Write one crank-dyno run into *folder* (name from the settings) and return it with its truth.
 
     *speed_inps* is the peak slider speed [in/s] the crank turns for (about 1 Hz at 5 in/s);
     *cycles* the number of turns recorded after the spin-up; *x_offset_mm* how far into the damper's
-    stroke the crank's bottom dead centre lies (0: at full extension).
+    stroke the crank's bottom dead centre lies (0: at full extension). *setting_keys* maps the file-name
+    adjusters (hsc, hsr, lsc, lsr) to damper keys (default :data:`DEFAULT_SETTING_KEYS`; e.g. ``{"lsc": "n_c"}``
+    for a mono-tube whose bleed needle is the low-speed adjuster).
     """
     from ..params import load_damper
     from ..excitation import Trajectory
@@ -128,8 +136,12 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
         raise DamperlabError(f"crank dyno: cycles {cycles!r} must be a whole number >= 2")
     params = load_damper(damper) if isinstance(damper, (str, Path)) else damper
     psi = 4.4482216152605 / IN ** 2
-    settings = {"p_gas0": gas_psi * psi, "n_hsc": hsc, "n_hsr": hsr, "n_lsc": lsc, "n_lsr": lsr}
-    params = _apply_settings(params, settings)
+    keys = dict(DEFAULT_SETTING_KEYS if setting_keys is None else setting_keys)
+    settings: dict[str, float] = {"p_gas0": gas_psi * psi}
+    for field, value in (("hsc", hsc), ("hsr", hsr), ("lsc", lsc), ("lsr", lsr)):
+        if field in keys:
+            settings[keys[field]] = value
+    params, applied = _apply_settings(params, settings)
     r, L = CRANK_RADIUS, ROD_LENGTH
     omega0 = speed_inps * IN / (r * peak_speed_factor(r, L))
     f0 = omega0 / (2.0 * math.pi)
@@ -192,7 +204,7 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
     steady = ts > spin_up_s * 2
     f_mean = float(np.mean(np.interp(ts[steady], tf, w))) / (2 * math.pi)
     return CrankRun(path, trial, hsc, hsr, lsc, lsr, float(speed_inps), int(cycles), float(gas_psi), heat_gun,
-                    ts, x, v, F_true, temp, f_mean, gas_N)
+                    ts, x, v, F_true, temp, f_mean, gas_N, applied)
 
 
 def generate_folder(folder: str | Path, *, speeds_inps=(2.0, 4.0, 6.0, 8.0, 10.0), lsc_settings=(5, 15),
