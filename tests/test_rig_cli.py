@@ -110,8 +110,8 @@ def test_characterise(files, capsys, tmp_path):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["pvp", "--out", "x.csv"], "give measured sine runs (RUN.csv ...) or a model"),
-    (["pvp", "RUN", "--damper", "tfx-baseline", "--out", "x.csv"], "not both"),
+    (["pvp", "--out", "x.csv"], "give measured runs (RUN.csv or FOLDER ...) or a model"),
+    (["pvp", "RUN", "--amplitude", "20 mm", "--out", "x.csv"], "--amplitude is for the model alone"),
     (["pvp", "--damper", "tfx-baseline", "--freqs", "1,,2", "--out", "x.csv"], "an empty entry"),
     (["pvp", "--damper", "tfx-baseline", "--amplitude", "50 mm", "--out", "x.csv"], "must lie in (0, 39]"),
     (["process", "RUN", "--cutoff", "fast", "--out", "x.csv"], "--cutoff"),

@@ -43,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis.characteristics import cycle_characteristics, plot_cycles
-    from ..rig.conventions import describe, force_sign, static_gas_force
+    from ..rig.conventions import force_sign, static_gas_force
 
     for png in (args.plot, args.temperature_plot):
         if png:
@@ -85,8 +85,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         rows = [{**r, **r["settings"]} for r in runs]
         cols = ["input", *OUT_COLUMNS, *EXTRA_COLUMNS, *settings_keys]
-        summary["output"] = str(write_rows(args.out, rows, cols, "characteristics table",
-                                           [f"forces: {describe(conv)}"]))
+        summary["output"] = str(write_rows(args.out, rows, cols, "characteristics table"))
     if args.plot:
         syn = " (synthetic)" if any(p.measurement.synthetic for p in processed) else ""
         gas_note = ", static gas force subtracted" if compensate else ""

@@ -9,6 +9,7 @@ from ..units import parse_quantity
 from ..figures import check_figure_path
 from .common import add_damper_args, damper_from_args, emit_json
 from .process_cmd import load_measurement, named, parse_cutoff, parse_order
+from .rig_args import add_read_args, expand_inputs
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,7 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "filtered position and compare forces sample by sample: E_RMS (5.8) and "
                                    "E_NRMS (5.7). Prints a JSON summary (one file: e_rms_N, e_nrms at the top "
                                    "level; several files: a list under 'runs').")
-    p.add_argument("measured", nargs="+", metavar="MEASURED.csv", help="measurement files (t_s, x_m, F_N)")
+    p.add_argument("measured", nargs="+", metavar="MEASURED", help="measurement files (any export) or folders of runs; "
+                   "each run's own settings (n_c, p_gas0, adjusters in its metadata or file name) are applied to "
+                   "the damper where the set has the key")
     add_damper_args(p)
     p.add_argument("--cutoff", default="220", metavar="auto|HZ",
                    help="force low-pass cut-off: a frequency (default 220 Hz, the thesis' choice) or 'auto' "
@@ -34,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="interpolate an unevenly sampled file onto a uniform grid (reported) instead of refusing it")
     p.add_argument("--plot", metavar="PNG", help="measured and model force against time, one panel per file")
     p.add_argument("--enrms-plot", metavar="PNG", help="E_NRMS against excitation frequency (Fig. 5.7)")
+    add_read_args(p)
     p.set_defaults(func=run)
 
 
@@ -46,13 +50,20 @@ def run(args: argparse.Namespace) -> int:
     for png in (args.plot, args.enrms_plot):
         if png:
             check_figure_path(png)                   # before any work
-    params = damper_from_args(args)
+    from ..params import parse_set_option
+    from ..rig.settings import SettingsLog, params_for_run
+
+    base = damper_from_args(args)
+    explicit = parse_set_option(args.set)
+    log = SettingsLog()
     cutoff, order = parse_cutoff(args.cutoff), parse_order(args.order)
     fx = parse_quantity(args.position_cutoff, name="--position-cutoff", expected="frequency", default_unit="Hz")
     skip = parse_quantity(args.skip, name="--skip", expected="time", default_unit="s")
     runs, comparisons, freqs = [], [], []
-    for path in args.measured:
-        m = load_measurement(path, args.resample)
+    for path in expand_inputs(args.measured, args):
+        m = load_measurement(path, args.resample, args)
+        n_before = len(log.warnings)
+        params, applied = params_for_run(base, m, explicit, log)
         try:
             fc = (residual_analysis(m.F, m.sample_rate, order=order).cutoff_hz if cutoff == "auto" else cutoff)
             c = compare_with_model(m, params, cutoff_hz=fc, order=order, position_cutoff_hz=fx, skip_s=skip)
@@ -71,8 +82,9 @@ def run(args: argparse.Namespace) -> int:
         comparisons.append(c)
         freqs.append(f)
         runs.append({"input": m.label, "synthetic": m.synthetic, "damper": params.name, **c.summary(),
-                     "freq_hz": f, "freq_source": source})
-        runs[-1]["warnings"] = measurement_warnings(m) + runs[-1]["warnings"]
+                     "freq_hz": f, "freq_source": source, "settings_from_file": applied})
+        runs[-1]["warnings"] = measurement_warnings(m) + log.warnings[n_before:] + runs[-1]["warnings"]
+    params = base
     summary: dict = dict(runs[0]) if len(runs) == 1 else {"damper": params.name, "runs": runs}
     if args.plot:
         summary["plot"] = str(plot_comparisons(comparisons, args.plot, titles=[

@@ -7,6 +7,7 @@ from ..errors import DamperlabError
 from ..fit.campaign import load_campaign
 from ..fit.pipeline import default_workers, fit_campaign, fitted_sources, write_params_toml
 from ..progress import terminal_bar
+from ..params import parse_set_option
 from .common import add_damper_args, damper_from_args, emit_json
 
 
@@ -25,6 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "instead of refusing them")
     p.add_argument("--workers", type=int, default=None,
                    help=f"worker processes for the per-run fits (default {default_workers()})")
+    from .rig_args import add_read_args
+    add_read_args(p)
     p.set_defaults(func=run)
 
 
@@ -33,11 +36,12 @@ def run(args: argparse.Namespace) -> int:
     workers = default_workers() if args.workers is None else args.workers
     if workers < 1:
         raise DamperlabError(f"--workers {workers} must be at least 1")
-    campaign = load_campaign(args.campaign, resample=args.resample)
+    from .rig_args import read_options
+    campaign = load_campaign(args.campaign, resample=args.resample, options=read_options(args))
     n = len(campaign.by_role("valve")) + len(campaign.by_role("bleed")) + len(campaign.by_role("validation"))
     bar = terminal_bar(n, "run")
     try:
-        result = fit_campaign(campaign, params, workers=workers, progress=bar)
+        result = fit_campaign(campaign, params, workers=workers, progress=bar, explicit=parse_set_option(args.set))
     finally:
         if bar is not None:
             bar.close()

@@ -176,8 +176,7 @@ def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict
             extra += [k for k in st if k not in extra]
             rows += cycle_rows(p.measurement.label, p.average.table, conv, st)
         cols = CYCLE_COLUMNS + (["input"] + extra if len(processed) > 1 or extra else [])
-        summary["cycles_out"] = str(write_rows(args.cycles_out, rows, cols, "cycle table",
-                                               [f"per-cycle figures; forces: {conv} convention"]))
+        summary["cycles_out"] = str(write_rows(args.cycles_out, rows, cols, "cycle table"))   # plain CSV
     if getattr(args, "temperature_plot", None):
         if all(not (tab.temperature_C == tab.temperature_C).any() for _, tab in tables):
             raise DamperlabError("--temperature-plot: no run has a temperature channel (name it with --columns "

@@ -209,10 +209,7 @@ def _run_measured(args) -> int:
             rows.append({**st, "source": f"model {model.label.split(',')[0].replace('PVP of ', '')}",
                          "v_peak_mps": v, "F_N": sign * F, "direction": d, "freq_hz": f})
     cols = [*keys, "source", "v_peak_mps", "F_N", "direction", "freq_hz"]
-    from ..rig.conventions import describe
-    summary["output"] = str(write_rows(args.out, rows, cols, "PVP table",
-                                       [f"PVP of {len(processed)} run(s) in {len(pvps)} group(s) by "
-                                        f"{', '.join(keys) or 'nothing'}; forces: {describe(conv)}"]))
+    summary["output"] = str(write_rows(args.out, rows, cols, "PVP table"))      # plain CSV: pandas reads it as is
     summary["groups"] = [{"settings": st, "runs": [m.measurement.label for m in members],
                           "amplitude_m": pvp.amplitude,
                           "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}

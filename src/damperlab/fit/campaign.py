@@ -204,9 +204,17 @@ def check_position(m: Measurement, name: str, x_max: float, slack: float = 0.5e-
                              "compression from full extension (check the LVDT offset and sign)")
 
 
+def _read(path: Path, resample: bool, options: Any = None) -> Measurement:
+    """One run, through the readers of :mod:`damperlab.rig.channels` (any export; *options*: ReadOptions)."""
+    if options is None:
+        return Measurement.from_csv(path, resample=resample)
+    from ..rig.channels import load_measurement
+    return load_measurement(path, dataclasses.replace(options, resample=resample))
+
+
 def _make_run(path: Path, entry: dict[str, Any], where: str, resample: bool = False,
-              measurement: Measurement | None = None) -> Run:
-    m = measurement if measurement is not None else Measurement.from_csv(path, resample=resample)
+              measurement: Measurement | None = None, options: Any = None) -> Run:
+    m = measurement if measurement is not None else _read(path, resample, options)
     name = str(entry.get("name", path.stem))
     meta = m.metadata
     n_meta = meta.get("n_c")
@@ -241,11 +249,12 @@ def _make_run(path: Path, entry: dict[str, Any], where: str, resample: bool = Fa
     return Run(name, role, n_c, excitation, m, tuple(warnings))
 
 
-def load_campaign(path: str | Path, *, resample: bool = False) -> Campaign:
+def load_campaign(path: str | Path, *, resample: bool = False, options: Any = None) -> Campaign:
     """Read a campaign from a folder (with or without ``campaign.toml``) or from a manifest file.
 
     *resample*: interpolate unevenly sampled runs onto a uniform grid (each such run gets a warning)
-    instead of refusing them (:meth:`damperlab.rig.Measurement.from_csv`).
+    instead of refusing them (:meth:`damperlab.rig.Measurement.from_csv`). *options*
+    (:class:`damperlab.rig.channels.ReadOptions`: columns, signs, a dyno profile) read each run.
     """
     path = Path(path)
     if path.is_dir():
@@ -258,11 +267,11 @@ def load_campaign(path: str | Path, *, resample: bool = False) -> Campaign:
             runs = []
             for f in files:
                 try:
-                    m = Measurement.from_csv(f, resample=resample)
+                    m = _read(f, resample, options)
                 except DamperlabError as exc:   # e.g. a temperature log beside the runs
                     raise DamperlabError(f"{exc} (without {MANIFEST} every *.csv of the folder is read as a run: "
                                          f"move this file out or list the runs in {MANIFEST})") from None
-                runs.append(_make_run(f, {}, str(path), resample, measurement=m))
+                runs.append(_make_run(f, {}, str(path), resample, measurement=m, options=options))
             runs = tuple(runs)
             return _unique(Campaign(path.name, path, runs))
         path = manifest
@@ -288,7 +297,7 @@ def load_campaign(path: str | Path, *, resample: bool = False) -> Campaign:
         if not f.is_file():
             raise DamperlabError(f"campaign manifest {path}: run {entry.get('name', Path(str(entry['file'])).stem)} "
                                  f"lists file {entry['file']!r}, which does not exist")
-        runs.append(_make_run(f, entry, str(path), resample))
+        runs.append(_make_run(f, entry, str(path), resample, options=options))
     return _unique(Campaign(str(head.get("name", path.parent.name)), path, tuple(runs), head.get("damper")))
 
 

@@ -179,30 +179,46 @@ def noise_split(measurement, comparison) -> tuple[float, float]:
     return noise, math.sqrt(max(comparison.e_rms ** 2 - noise ** 2, 0.0))
 
 
-def validate(params, runs, *, skip_s: float = 0.0, truth=None) -> list[Validation]:
+def _run_params(params, run, explicit, log):
+    """*params* with the run's own settings (gas charge, adjusters; n_c goes by the run's role separately)."""
+    from ..rig.settings import params_for_run
+    p, _ = params_for_run(params, run.measurement, explicit, log)
+    return p
+
+
+def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, log=None) -> list[Validation]:
     """E_NRMS (5.7) of *params* on held-out runs (Section 5.3, Fig. 5.7).
 
     *truth* (for synthetic runs: the damper they were made from) is compared
     too: what it leaves is the floor set by the measurement itself (load-cell
     noise, and LVDT noise entering the model through the driving position).
     """
+    from ..rig.settings import SettingsLog
+    log = log if log is not None else SettingsLog()
     out = []
     for r in runs:
-        cmp_ = compare_with_model(r.measurement, params.replace(n_c=r.n_c), skip_s=skip_s)
+        cmp_ = compare_with_model(r.measurement, _run_params(params, r, explicit, log).replace(n_c=r.n_c),
+                                  skip_s=skip_s)
         noise, model = noise_split(r.measurement, cmp_)
         e_truth = None
         if truth is not None:
-            e_truth = compare_with_model(r.measurement, truth.replace(n_c=r.n_c), skip_s=skip_s).e_rms
+            e_truth = compare_with_model(r.measurement, _run_params(truth, r, explicit, log).replace(n_c=r.n_c),
+                                         skip_s=skip_s).e_rms
         out.append(Validation(r.name, r.n_c, cmp_.freq_hz, cmp_.e_rms, cmp_.e_nrms, noise, model, e_truth))
     return out
 
 
-def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None) -> CampaignFit:
+def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None, explicit=None) -> CampaignFit:
     """The two-stage procedure of Section 5.2 on *campaign* for the damper *params* (prior values of the rest).
+
+    Each run is fitted and validated with its own settings (gas charge, adjusters from its metadata or file
+    name) where the damper set has the key; *explicit* (the ``--set`` overrides) wins, with a warning.
 
     *progress*: an object with ``update(n)`` and ``set_description(text)`` (a
     tqdm bar) or None.
     """
+    from ..rig.settings import SettingsLog
+    log = SettingsLog()
     campaign.check_stages()
     for r in campaign.runs:
         check_position(r.measurement, r.name, params.x_max)
@@ -224,13 +240,15 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None)
     pool = cf.ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
     try:
         stage_label("stage 1: valve runs")
-        s1 = _map_runs([(params, r.measurement, "valve", r.name, r.n_c) for r in valve_runs], pool, tick)
+        s1 = _map_runs([(_run_params(params, r, explicit, log), r.measurement, "valve", r.name, r.n_c)
+                        for r in valve_runs], pool, tick)
         corr = fit_valve_correlations(s1, params)
         p1 = params.replace(**corr["v_c"].param_keys(), **corr["v_r"].param_keys())
         times["stage1_s"] = time.perf_counter() - t0
         t1 = time.perf_counter()
         stage_label("stage 2: bleed runs")
-        s2 = _map_runs([(p1, r.measurement, "bleed", r.name, r.n_c) for r in bleed_runs], pool, tick)
+        s2 = _map_runs([(_run_params(p1, r, explicit, log), r.measurement, "bleed", r.name, r.n_c)
+                        for r in bleed_runs], pool, tick)
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
@@ -241,12 +259,12 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None)
     stage_label("validation runs")
     val = []
     for r in campaign.by_role("validation"):
-        val += validate(fitted, [r])
+        val += validate(fitted, [r], explicit=explicit, log=log)
         tick()
     times["validation_s"] = time.perf_counter() - t2
     times["total_s"] = time.perf_counter() - t0
     warnings = (tuple(campaign.damper_warnings(params.name)) + tuple(campaign.warnings)
-                + tuple(w for f in s1 + s2 for w in f.warnings))
+                + tuple(w for f in s1 + s2 for w in f.warnings) + tuple(log.warnings))
     return CampaignFit(campaign.name, params, fitted, tuple(s1), tuple(s2), corr, tuple(val), times, warnings)
 
 
