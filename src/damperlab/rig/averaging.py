@@ -46,7 +46,7 @@ def estimate_frequency(t: np.ndarray, x: np.ndarray) -> float:
     """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
-    lo, hi = np.percentile(x, [1.0, 99.0])
+    lo, hi = _range(x)
     if not hi > lo:
         raise DamperlabError("the position does not move, so no cycles can be found; give the frequency (--freq)")
     ups = _up_crossings(t, x, lo, hi)
@@ -65,28 +65,58 @@ def _up_crossings(t: np.ndarray, x: np.ndarray, lo: float, hi: float) -> list[fl
     """Times of the upward mid-stroke crossings (linearly interpolated), one per cycle.
 
     A crossing counts only if the position went below mid - 10 % of the stroke
-    since the last counted one, so that noise near mid-stroke makes no extra crossings.
+    since the last counted one, so that noise near mid-stroke makes no extra
+    crossings. Works on index lists (the runs below the low mark and the
+    candidate crossings), so a long record needs no full-length integer arrays.
     """
     mid = 0.5 * (lo + hi)
-    low = np.where(x < mid - 0.1 * (hi - lo), np.arange(x.size), -1)
-    last_low = np.maximum.accumulate(low)
+    below = x < mid - 0.1 * (hi - lo)
+    change = np.flatnonzero(below[1:] != below[:-1]) + 1          # where a run below the mark starts or ends
+    bounds = np.concatenate([[0], change, [x.size]])
+    first_below = bool(below[0])
+    del below
+    # runs alternate: [bounds[j], bounds[j + 1]) is below the mark for j = 0, 2, ... when x starts below it
+    j0 = 0 if first_below else 1
+    starts, ends = bounds[j0:-1:2], bounds[j0 + 1::2]
+    cand = np.flatnonzero((x[:-1] <= mid) & (x[1:] > mid))
     ups: list[float] = []
     prev = -1
-    for i in np.flatnonzero((x[:-1] <= mid) & (x[1:] > mid)):
-        if last_low[i] > prev:
+    for i in cand:
+        # the crossing counts if a sample in (prev, i] lies below the mark: the first run ending after prev + 1
+        k = int(np.searchsorted(ends, prev + 1, side="right"))
+        if k < starts.size and starts[k] <= i:
             ups.append(float(t[i] + (mid - x[i]) * (t[i + 1] - t[i]) / (x[i + 1] - x[i])))
-            prev = i
+            prev = int(i)
     return ups
+
+
+def _range(x: np.ndarray) -> tuple[float, float]:
+    """The 1st and 99th percentiles of x (of every k-th sample of a long record: it only places the mid-line)."""
+    step = max(1, x.size // 1_000_000)
+    lo, hi = np.percentile(x[::step], [1.0, 99.0])
+    return float(lo), float(hi)
 
 
 def _fundamental(t: np.ndarray, x: np.ndarray, freq: float, what: str, fix: str) -> tuple[float, float]:
     """(a, b) of the least-squares fit c + a cos wt + b sin wt to the position; refused when that sine holds
     less than ``MIN_FUNDAMENTAL_SHARE`` of the position's variance (*what* names the frequency, *fix* the cure)."""
     w = 2.0 * math.pi * freq
-    basis = np.column_stack([np.ones_like(t), np.cos(w * t), np.sin(w * t)])
-    coef = np.linalg.lstsq(basis, x, rcond=None)[0]
-    var = float(np.var(x))
-    share = 1.0 - float(np.var(x - basis @ coef)) / var if var > 0.0 else 0.0
+    # least squares by normal equations summed over blocks: no (n, 3) basis for a long record
+    G = np.zeros((3, 3))
+    r = np.zeros(3)
+    xm = float(np.mean(x))
+    ss = 0.0
+    block = 1 << 20
+    for a in range(0, t.size, block):
+        tb, xb = t[a:a + block], x[a:a + block] - xm
+        B = np.stack([np.ones_like(tb), np.cos(w * tb), np.sin(w * tb)])
+        G += B @ B.T
+        r += B @ xb
+        ss += float(xb @ xb)
+    coef = np.linalg.solve(G, r) if np.linalg.cond(G) < 1e12 else np.linalg.lstsq(G, r, rcond=None)[0]
+    rss = max(ss - 2.0 * float(coef @ r) + float(coef @ G @ coef), 0.0)
+    var = ss / t.size
+    share = 1.0 - (rss / t.size) / var if var > 0.0 else 0.0
     if share < MIN_FUNDAMENTAL_SHARE:
         raise DamperlabError(f"the position is not periodic at {freq:.4g} Hz ({what}): a sine at that frequency "
                              f"holds only {share:.0%} of its variance (a periodic excitation: over "
@@ -309,9 +339,13 @@ class CycleTable:
 
 def _stats(starts: np.ndarray, periods: np.ndarray, Xs: np.ndarray, Fs: np.ndarray,
            Ts: np.ndarray | None) -> CycleTable:
-    Xc = np.concatenate([Xs, Xs[:, :1]], axis=1)            # each cycle closed on its own first sample
-    Fc = np.concatenate([Fs, Fs[:, :1]], axis=1)
-    energy = -np.trapezoid(Fc, Xc, axis=1)                  # (6.20) per cycle
+    n, m = Fs.shape
+    energy = np.empty(n)
+    rows = max(1, (1 << 20) // max(m, 1))
+    for a in range(0, n, rows):                             # blocks of cycles: no full-size temporaries
+        Xc = np.concatenate([Xs[a:a + rows], Xs[a:a + rows, :1]], axis=1)   # closed on its own first sample
+        Fc = np.concatenate([Fs[a:a + rows], Fs[a:a + rows, :1]], axis=1)
+        energy[a:a + rows] = -np.trapezoid(Fc, Xc, axis=1)                 # (6.20) per cycle
     temp = Ts.mean(axis=1) if Ts is not None else np.full(starts.size, np.nan)
     return CycleTable(np.asarray(starts, float), np.asarray(periods, float), temp, Fs.min(axis=1), Fs.max(axis=1),
                       energy, np.ones(starts.size, dtype=bool))
@@ -361,7 +395,7 @@ def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarra
     then its minimum; the minimum's sample is refined by a least-squares parabola
     over +-5 % of the period, which averages the noise and lands between samples.
     """
-    lo, hi = np.percentile(x, [1.0, 99.0])
+    lo, hi = _range(x)
     ups = _up_crossings(t, x, lo, hi)
     dt = float(t[1] - t[0])
     half = max(2, int(round(0.05 * period_estimate / dt)))
@@ -414,17 +448,26 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     periods = np.diff(b)
     m = int(samples) if samples else int(round(float(np.median(periods)) / dt))
     phase = np.arange(m) / m
-    grid = b[:-1, None] + periods[:, None] * phase[None, :]
-    Xs = np.interp(grid, t, x)
-    Fs = np.interp(grid, t, F)
-    Ts = np.interp(grid, t, temperature) if temperature is not None else None
-    table = _stats(b[:-1], periods, Xs, Fs, Ts)
-    n_all = table.n
+    n_all = periods.size
+    # each cycle onto the phase grid, a block of cycles at a time: the force cycles are kept (the deviation
+    # (3.4) and the noise figures need them), the position and temperature only summed
+    Fs = np.empty((n_all, m))
+    Xsum_rows = np.empty((n_all, m)) if n_all * m <= 4_000_000 else None
+    stats = []
+    block = max(1, (1 << 20) // m)
+    for a in range(0, n_all, block):
+        grid = b[a:min(a + block, n_all), None] + periods[a:a + block, None] * phase[None, :]
+        Xb = np.interp(grid, t, x)
+        Fs[a:a + grid.shape[0]] = np.interp(grid, t, F)
+        Tb = np.interp(grid, t, temperature) if temperature is not None else None
+        stats.append(_stats(b[a:a + grid.shape[0]], periods[a:a + grid.shape[0]], Xb, Fs[a:a + grid.shape[0]], Tb))
+        if Xsum_rows is not None:
+            Xsum_rows[a:a + grid.shape[0]] = Xb
+    table = _merge(stats)
     notes: list[str] = []
     left: list[str] = []
     if n_cycles is None:
-        k, left = startup_cycles(table, float(np.ptp(F)))
-        first = k
+        first, left = startup_cycles(table, float(np.ptp(F)))
     else:
         if isinstance(n_cycles, bool) or int(n_cycles) != n_cycles or n_cycles < 1:
             raise DamperlabError(f"number of cycles {n_cycles!r} must be a whole number >= 1")
@@ -441,20 +484,55 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     if left and n_cycles is None:
         notes.append(f"averaged {n_all - first} of {n_all} complete cycles; {first} start-up cycle(s) left out "
                      "(their peak forces differ from the steady cycles beyond the noise)")
-    Xu, Fu = Xs[first:], Fs[first:]
-    n_use = Xu.shape[0]
+    Fu = Fs[first:]
+    n_use = Fu.shape[0]
     p_mean = float(np.mean(periods[first:]))
     notes.append(f"cycles from the full-extension extremes, {m} phase points each (a period held "
                  f"{np.min(periods[first:]) / dt:.2f} to {np.max(periods[first:]) / dt:.2f} samples)")
-    xa, Fa = Xu.mean(axis=0), Fu.mean(axis=0)
-    cum = np.cumsum(Fu, axis=0) / np.arange(1, n_use + 1)[:, None]
-    deviation = np.sqrt(np.mean((Fu[0] - cum) ** 2, axis=1))         # (3.4)
+    # the averaged position and temperature: sums over the used cycles, a block at a time
+    xa = np.zeros(m)
+    Ta = np.zeros(m) if temperature is not None else None
+    kept = Xsum_rows is not None
+    if Xsum_rows is not None:
+        xa = Xsum_rows[first:].mean(axis=0)
+        Xsum_rows = None
+    for a in range(first, n_all, block):
+        e = min(a + block, n_all)
+        grid = b[a:e, None] + periods[a:e, None] * phase[None, :]
+        if not kept:
+            xa += np.interp(grid, t, x).sum(axis=0)
+        if Ta is not None:
+            Ta += np.interp(grid, t, temperature).sum(axis=0)
+    if not kept:
+        xa /= n_use
+    if Ta is not None:
+        Ta /= n_use
+    Fa = Fu.mean(axis=0)
+    deviation = _deviation(Fu)                                       # (3.4)
     single, avg = _noise(Fu)
     tc = np.arange(m) * (p_mean / m)
     return CycleAverage(tc, xa, derivative(xa, p_mean / m, periodic=True), Fa, 1.0 / p_mean,
                         "detected from the position", b[:-1][first:], Fu, deviation,
-                        single, avg, True, tuple(notes), table, tuple(left), "phase grid",
-                        None if Ts is None else Ts[first:].mean(axis=0))
+                        single, avg, True, tuple(notes), table, tuple(left), "phase grid", Ta)
+
+
+def _merge(tables: list[CycleTable]) -> CycleTable:
+    if len(tables) == 1:
+        return tables[0]
+    return CycleTable(*(np.concatenate([getattr(tb, f.name) for tb in tables])
+                        for f in dataclasses.fields(CycleTable)))
+
+
+def _deviation(Fs: np.ndarray) -> np.ndarray:
+    """R(N_avg) of (3.4) for N_avg = 1..n: RMS of the first cycle against the average of the first N,
+    with a running sum (no cumulative copy of the cycles)."""
+    n = Fs.shape[0]
+    out = np.empty(n)
+    run = np.zeros(Fs.shape[1])
+    for k in range(n):
+        run += Fs[k]
+        out[k] = math.sqrt(float(np.mean((Fs[0] - run / (k + 1)) ** 2)))
+    return out
 
 
 def _noise(Fs: np.ndarray) -> tuple[float | None, float | None]:
@@ -463,10 +541,14 @@ def _noise(Fs: np.ndarray) -> tuple[float | None, float | None]:
     if n_use < 2:
         return None, None
     n_even = n_use - n_use % 2
-    pairs = (Fs[0:n_even:2] - Fs[1:n_even:2]) / math.sqrt(2.0)
-    single = float(np.sqrt(np.mean(pairs ** 2)))
-    signs = np.where(np.arange(n_even) % 2 == 0, 1.0, -1.0)
-    alt = (signs[:, None] * Fs[:n_even]).sum(axis=0) / n_even
+    sq = 0.0
+    alt = np.zeros(Fs.shape[1])
+    for k in range(0, n_even, 2):
+        d = Fs[k] - Fs[k + 1]
+        sq += float(d @ d) / 2.0
+        alt += d
+    single = math.sqrt(sq / (n_even // 2 * Fs.shape[1]))
+    alt /= n_even
     return single, float(np.sqrt(np.mean(alt ** 2)) * math.sqrt(n_even / n_use))
 
 
@@ -542,23 +624,27 @@ def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float |
         notes.append(f"a period holds {per:.3f} samples: cycles were linearly interpolated onto a common "
                      "phase grid, which smooths white noise slightly")
     xa, Fa = Xs.mean(axis=0), Fs.mean(axis=0)
-    cum = np.cumsum(Fs, axis=0) / np.arange(1, n_use + 1)[:, None]
-    deviation = np.sqrt(np.mean((Fs[0] - cum) ** 2, axis=1))         # (3.4)
+    deviation = _deviation(Fs)                                       # (3.4)
     single, avg = _noise(Fs)
     # the figures of every complete cycle (the left-out ones too), for the cycle table
-    all_starts = t0 + period * np.arange(n_complete)
-    Xa_ = _stack(t, x, all_starts, period, m, False)
-    Fa_ = _stack(t, F, all_starts, period, m, False)
-    Ta_ = _stack(t, np.asarray(temperature, float), all_starts, period, m, False) if temperature is not None else None
-    table = _stats(all_starts, np.full(n_complete, period), Xa_, Fa_, Ta_)
+    Ts = _stack(t, np.asarray(temperature, float), starts, period, m, whole) if temperature is not None else None
+    parts = []
+    n_left = n_complete - n_use
+    if n_left:
+        ls = t0 + period * np.arange(n_left)
+        parts.append(_stats(ls, np.full(n_left, period), _stack(t, x, ls, period, m, False),
+                            _stack(t, F, ls, period, m, False),
+                            _stack(t, np.asarray(temperature, float), ls, period, m, False)
+                            if temperature is not None else None))
+    parts.append(_stats(starts, np.full(n_use, period), Xs, Fs, Ts))
+    table = _merge(parts)
     used = np.zeros(n_complete, dtype=bool)
-    used[n_complete - n_use:] = True
+    used[n_left:] = True
     table = dataclasses.replace(table, used=used)
     left = tuple(f"cycle {j + 1}: " + ("the start-up transient (the first of three or more)" if n_cycles is None
-                                       else f"before the last {n_use} asked for") for j in range(n_complete - n_use))
+                                       else f"before the last {n_use} asked for") for j in range(n_left))
     tc = np.arange(m) * (period / m)
-    Tavg = _stack(t, np.asarray(temperature, float), starts, period, m, whole).mean(axis=0) \
-        if temperature is not None else None
+    Tavg = Ts.mean(axis=0) if Ts is not None else None
     return CycleAverage(tc, xa, derivative(xa, period / m, periodic=True), Fa, float(freq), source,
                         starts, Fs, deviation, single, avg, not whole, tuple(notes), table, left, "fixed period",
                         Tavg)

@@ -13,6 +13,7 @@ second-order central differences (one-sided at the ends).
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 from scipy import signal
@@ -37,14 +38,52 @@ def butter_sos(order: int, cutoff_hz: float, sample_rate: float) -> np.ndarray:
     return signal.butter(int(order), cutoff_hz, btype="low", fs=sample_rate, output="sos")
 
 
+#: records longer than this are filtered in blocks (same result as one call, a fraction of the memory)
+BLOCK = 1 << 20
+
+
 def lowpass(y: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = THESIS_ORDER) -> np.ndarray:
-    """Zero-phase Butterworth low-pass of *y* (forward-backward, ``sosfiltfilt``)."""
+    """Zero-phase Butterworth low-pass of *y* (forward-backward, as ``sosfiltfilt``).
+
+    A long record is filtered block by block with the filter state carried
+    across the blocks (:func:`sosfiltfilt_lean`): the same numbers as one
+    ``sosfiltfilt`` call, without its three full-length temporaries.
+    """
     sos = butter_sos(order, cutoff_hz, sample_rate)
     y = np.asarray(y, dtype=float)
     padlen = 3 * (2 * len(sos) + 1)
     if y.size <= padlen:
         raise DamperlabError(f"a {order}-order filter needs more than {padlen} samples; the record has {y.size}")
-    return signal.sosfiltfilt(sos, y)
+    if y.size <= BLOCK:
+        return signal.sosfiltfilt(sos, y)
+    # scipy's own default padding: first-order sections (zero b2 and a2) need less
+    pad = 3 * (2 * len(sos) + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum())))
+    return sosfiltfilt_lean(sos, y, pad)
+
+
+def sosfiltfilt_lean(sos: np.ndarray, y: np.ndarray, padlen: int, block: int = BLOCK) -> np.ndarray:
+    """``scipy.signal.sosfiltfilt(sos, y)`` (odd padding of *padlen*) with one output array as the only
+    full-length allocation: forward and backward passes run in blocks, the state carried by ``zi``."""
+    n = y.size
+    zi0 = signal.sosfilt_zi(sos)                                  # (sections, 2)
+    left = 2.0 * y[0] - y[padlen:0:-1]                            # odd extension, as sosfiltfilt pads
+    right = 2.0 * y[-1] - y[-2:-padlen - 2:-1]
+    out = np.empty(n)
+    # forward pass over [left, y, right]
+    zi = zi0 * left[0]
+    f_left, zi = signal.sosfilt(sos, left, zi=zi)
+    for a in range(0, n, block):
+        out[a:a + block], zi = signal.sosfilt(sos, y[a:a + block], zi=zi)
+    f_right, zi = signal.sosfilt(sos, right, zi=zi)
+    # backward pass from the end of the forward-filtered extension
+    zi = zi0 * f_right[-1]
+    _, zi = signal.sosfilt(sos, f_right[::-1], zi=zi)
+    for b in range(n, 0, -block):
+        a = max(b - block, 0)
+        seg, zi = signal.sosfilt(sos, out[a:b][::-1], zi=zi)
+        out[a:b] = seg[::-1]
+    del f_left
+    return out
 
 
 def derivative(y: np.ndarray, dt: float, *, periodic: bool = False) -> np.ndarray:
@@ -52,7 +91,14 @@ def derivative(y: np.ndarray, dt: float, *, periodic: bool = False) -> np.ndarra
     y = np.asarray(y, dtype=float)
     if periodic:
         return (np.roll(y, -1) - np.roll(y, 1)) / (2.0 * dt)
-    return np.gradient(y, dt, edge_order=2)
+    if y.size <= BLOCK:
+        return np.gradient(y, dt, edge_order=2)
+    out = np.empty_like(y)                          # the same numbers as np.gradient, no temporaries
+    np.subtract(y[2:], y[:-2], out=out[1:-1])
+    out[1:-1] /= 2.0 * dt
+    out[0] = (-1.5 * y[0] + 2.0 * y[1] - 0.5 * y[2]) / dt
+    out[-1] = (0.5 * y[-3] - 2.0 * y[-2] + 1.5 * y[-1]) / dt
+    return out
 
 
 def noise_gains(order: int, cutoff_hz: float, sample_rate: float, n_freq: int = 8192) -> tuple[float, float]:
@@ -74,11 +120,15 @@ class FilteredRecord:
     t: np.ndarray
     x: np.ndarray
     v: np.ndarray
-    a: np.ndarray
     F: np.ndarray
     cutoff_hz: float
     order: int
     position_cutoff_hz: float
+
+    @functools.cached_property
+    def a(self) -> np.ndarray:
+        """Acceleration from the velocity (computed when first asked for: a long record need not hold it)."""
+        return derivative(self.v, float(self.t[-1] - self.t[0]) / (self.t.size - 1))
 
     @property
     def sample_rate(self) -> float:
@@ -103,7 +153,7 @@ def filter_record(t: np.ndarray, x: np.ndarray, F: np.ndarray, cutoff_hz: float,
     xf = lowpass(x, fs, fx, order)
     Ff = lowpass(F, fs, cutoff_hz, order)
     v = derivative(xf, dt)
-    return FilteredRecord(t, xf, v, derivative(v, dt), Ff, float(cutoff_hz), int(order), fx)
+    return FilteredRecord(t, xf, v, Ff, float(cutoff_hz), int(order), fx)
 
 
 def filter_measurement(m, cutoff_hz: float = THESIS_CUTOFF_HZ, order: int = THESIS_ORDER, *,

@@ -38,6 +38,9 @@ from .filtering import THESIS_ORDER, lowpass, noise_gains
 #: part of the Nyquist band on which the noise line is fitted (signal content must lie below it)
 DEFAULT_FIT_BAND = (0.4, 0.8)
 DEFAULT_N_CUTOFFS = 200
+#: a longer record is analysed on its middle this many samples (R of (3.1) is an RMS: a block of a million
+#: samples estimates it to about 0.1 %, and 200 filter runs over ten million samples would take minutes)
+MAX_ANALYSIS_SAMPLES = 1_000_000
 
 
 def residual(y: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = THESIS_ORDER) -> float:
@@ -143,6 +146,12 @@ def residual_analysis(y: np.ndarray, sample_rate: float, *, order: int = THESIS_
     the noise line is fitted on; the signal must have no content there.
     """
     y = np.asarray(y, dtype=float)
+    block_note = None
+    if y.size > MAX_ANALYSIS_SAMPLES:
+        a = (y.size - MAX_ANALYSIS_SAMPLES) // 2
+        block_note = (f"residual analysis on the middle {MAX_ANALYSIS_SAMPLES:,} of the record's {y.size:,} samples "
+                      f"(samples {a + 1:,} to {a + MAX_ANALYSIS_SAMPLES:,})")
+        y = y[a:a + MAX_ANALYSIS_SAMPLES]
     nyq = 0.5 * sample_rate
     lo_frac, hi_frac = fit_band
     if not (0.0 < lo_frac < hi_frac < 1.0):
@@ -161,7 +170,7 @@ def residual_analysis(y: np.ndarray, sample_rate: float, *, order: int = THESIS_
     slope, intercept = np.polyfit(f[band], r[band], 1)
     g_rem = np.array([noise_gains(order, fc, sample_rate)[1] for fc in f[band]])
     noise = float(np.sqrt(np.sum(r[band] ** 2 * g_rem ** 2) / np.sum(g_rem ** 4)))
-    warnings: list[str] = []
+    warnings: list[str] = [block_note] if block_note else []
     auto = _first_crossing(f, r, intercept)
     if auto is None:
         # the residual stays above the line's intercept at every cut-off: no measurable white noise
