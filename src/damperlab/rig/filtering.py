@@ -119,11 +119,16 @@ class FilteredRecord:
     """A filtered rig record: position, velocity, acceleration and force on the original time base."""
     t: np.ndarray
     x: np.ndarray
-    v: np.ndarray
     F: np.ndarray
     cutoff_hz: float
     order: int
     position_cutoff_hz: float
+
+    @functools.cached_property
+    def v(self) -> np.ndarray:
+        """Velocity from the filtered position (computed when first asked for: a long record that is only
+        cycle-averaged never holds it)."""
+        return derivative(self.x, float(self.t[-1] - self.t[0]) / (self.t.size - 1))
 
     @functools.cached_property
     def a(self) -> np.ndarray:
@@ -147,13 +152,11 @@ def filter_record(t: np.ndarray, x: np.ndarray, F: np.ndarray, cutoff_hz: float,
     is amplified by differentiation).
     """
     t = np.asarray(t, dtype=float)
-    dt = float(t[-1] - t[0]) / (t.size - 1)
-    fs = 1.0 / dt
+    fs = (t.size - 1) / float(t[-1] - t[0])
     fx = float(cutoff_hz if position_cutoff_hz is None else position_cutoff_hz)
     xf = lowpass(x, fs, fx, order)
     Ff = lowpass(F, fs, cutoff_hz, order)
-    v = derivative(xf, dt)
-    return FilteredRecord(t, xf, v, Ff, float(cutoff_hz), int(order), fx)
+    return FilteredRecord(t, xf, Ff, float(cutoff_hz), int(order), fx)
 
 
 def filter_measurement(m, cutoff_hz: float = THESIS_CUTOFF_HZ, order: int = THESIS_ORDER, *,

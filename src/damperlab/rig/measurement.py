@@ -260,7 +260,10 @@ def check_sampling(t: np.ndarray, label: str, *, first_line: int | None = None,
         what = " (a duplicated stamp)" if t[k] == t[k - 1] else ""
         raise DamperlabError(f"{at(k)}: time {t[k]:.9g} s is not after the previous "
                              f"{t[k - 1]:.9g} s; time must strictly increase{what}")
-    med = float(np.median(dt))
+    # the median step, found in place (np.median would copy the steps), then the largest deviation from it
+    k1, k2 = (dt.size - 1) // 2, dt.size // 2
+    dt.partition([k1, k2])
+    med = 0.5 * (float(dt[k1]) + float(dt[k2]))
     dt -= med
     np.abs(dt, out=dt)
     uneven = bool(np.any(dt > tolerance * med))
