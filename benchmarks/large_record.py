@@ -42,6 +42,9 @@ def measure(path: str) -> None:
     import resource
     import tracemalloc
 
+    import pandas  # noqa: F401  - the library's own code is not the record's memory: imported before the start
+    import scipy.signal  # noqa: F401
+
     from damperlab.cli.common import _clean
     from damperlab.rig.channels import load_measurement
     from damperlab.rig.processing import process_measurement

@@ -24,9 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "each run's own settings (n_c, p_gas0, adjusters in its metadata or file name) are applied to "
                    "the damper where the set has the key")
     add_damper_args(p)
-    p.add_argument("--cutoff", default="220", metavar="auto|HZ",
-                   help="force low-pass cut-off: a frequency (default 220 Hz, the thesis' choice) or 'auto' "
-                        "(Winter's residual analysis)")
+    p.add_argument("--cutoff", default=None, metavar="auto|HZ",
+                   help="force low-pass cut-off: a frequency (default 220 Hz, the thesis' choice; 'auto' for a record "
+                        "sampled too slowly for it) or 'auto' (Winter's residual analysis)")
     p.add_argument("--order", default="2", metavar="N", help="Butterworth order (default 2)")
     p.add_argument("--position-cutoff", default=f"{POSITION_CUTOFF_HZ:g}", metavar="HZ",
                    help=f"position low-pass cut-off (default {POSITION_CUTOFF_HZ:g} Hz: above the rig controller's "
@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     base = damper_from_args(args)
     explicit = parse_set_option(args.set)
     log = SettingsLog()
-    cutoff, order = parse_cutoff(args.cutoff), parse_order(args.order)
+    cutoff, order = parse_cutoff(args.cutoff if args.cutoff is not None else "220"), parse_order(args.order)
     fx = parse_quantity(args.position_cutoff, name="--position-cutoff", expected="frequency", default_unit="Hz")
     skip = parse_quantity(args.skip, name="--skip", expected="time", default_unit="s")
     runs, comparisons, freqs = [], [], []
@@ -65,7 +65,10 @@ def run(args: argparse.Namespace) -> int:
         n_before = len(log.warnings)
         params, applied = params_for_run(base, m, explicit, log)
         try:
-            fc = (residual_analysis(m.F, m.sample_rate, order=order).cutoff_hz if cutoff == "auto" else cutoff)
+            use = cutoff
+            if args.cutoff is None and cutoff >= 0.45 * m.sample_rate:     # the default does not fit a slow record
+                use = "auto"
+            fc = (residual_analysis(m.F, m.sample_rate, order=order).cutoff_hz if use == "auto" else use)
             c = compare_with_model(m, params, cutoff_hz=fc, order=order, position_cutoff_hz=fx, skip_s=skip)
         except DamperlabError as exc:
             raise named(path, exc) from None

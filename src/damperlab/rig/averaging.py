@@ -36,6 +36,9 @@ from .filtering import derivative
 #: least share of the position's variance the fitted fundamental must hold for a detected frequency
 #: (a sine: 1, a triangle: 0.986, a square wave: 0.81; white noise: about 2 / samples)
 MIN_FUNDAMENTAL_SHARE = 0.5
+#: samples handled at a time on long records (cycles stacked, fits summed): the working memory beyond the
+#: record and its averaged cycles
+BLOCK = 1 << 20
 
 
 def estimate_frequency(t: np.ndarray, x: np.ndarray) -> float:
@@ -92,7 +95,7 @@ def _up_crossings(t: np.ndarray, x: np.ndarray, lo: float, hi: float) -> list[fl
 
 def _range(x: np.ndarray) -> tuple[float, float]:
     """The 1st and 99th percentiles of x (of every k-th sample of a long record: it only places the mid-line)."""
-    step = max(1, x.size // 1_000_000)
+    step = max(1, x.size // BLOCK)
     lo, hi = np.percentile(x[::step], [1.0, 99.0])
     return float(lo), float(hi)
 
@@ -106,7 +109,7 @@ def _fundamental(t: np.ndarray, x: np.ndarray, freq: float, what: str, fix: str)
     r = np.zeros(3)
     xm = float(np.mean(x))
     ss = 0.0
-    block = 1 << 20
+    block = BLOCK
     for a in range(0, t.size, block):
         tb, xb = t[a:a + block], x[a:a + block] - xm
         B = np.stack([np.ones_like(tb), np.cos(w * tb), np.sin(w * tb)])
@@ -341,7 +344,7 @@ def _stats(starts: np.ndarray, periods: np.ndarray, Xs: np.ndarray, Fs: np.ndarr
            Ts: np.ndarray | None) -> CycleTable:
     n, m = Fs.shape
     energy = np.empty(n)
-    rows = max(1, (1 << 20) // max(m, 1))
+    rows = max(1, BLOCK // max(m, 1))
     for a in range(0, n, rows):                             # blocks of cycles: no full-size temporaries
         Xc = np.concatenate([Xs[a:a + rows], Xs[a:a + rows, :1]], axis=1)   # closed on its own first sample
         Fc = np.concatenate([Fs[a:a + rows], Fs[a:a + rows, :1]], axis=1)
@@ -435,16 +438,24 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     F = np.asarray(F, dtype=float)
-    freq0 = estimate_frequency(t, x)
+    lo, hi = _range(x)
+    if not hi > lo:
+        raise DamperlabError("the position does not move, so no cycles can be found")
+    ups = _up_crossings(t, x, lo, hi)
+    if len(ups) < 2:
+        raise DamperlabError(f"the position crosses mid-stroke upwards {len(ups)} time(s); at least two cycles "
+                             "are needed to find them")
+    freq0 = (len(ups) - 1) / (ups[-1] - ups[0])
     dt = float(t[1] - t[0])
     per = 1.0 / freq0 / dt
-    if per < 8:
-        raise DamperlabError(f"a {freq0:g} Hz cycle holds only {per:.1f} samples at {1 / dt:g} Hz; "
-                             "cycle averaging needs at least 8")
     b = bdc_times(t, x, 1.0 / freq0)
     if b.size < 2:
         raise DamperlabError(f"the record ({t[-1] - t[0]:.3g} s) holds no complete cycle from one full extension "
                              "to the next")
+    _check_cycles_periodic(t, x, b, freq0)
+    if per < 8:
+        raise DamperlabError(f"a {freq0:g} Hz cycle holds only {per:.1f} samples at {1 / dt:g} Hz; "
+                             "cycle averaging needs at least 8")
     periods = np.diff(b)
     m = int(samples) if samples else int(round(float(np.median(periods)) / dt))
     phase = np.arange(m) / m
@@ -454,7 +465,7 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     Fs = np.empty((n_all, m))
     Xsum_rows = np.empty((n_all, m)) if n_all * m <= 4_000_000 else None
     stats = []
-    block = max(1, (1 << 20) // m)
+    block = max(1, BLOCK // m)
     for a in range(0, n_all, block):
         grid = b[a:min(a + block, n_all), None] + periods[a:a + block, None] * phase[None, :]
         Xb = np.interp(grid, t, x)
@@ -514,6 +525,37 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     return CycleAverage(tc, xa, derivative(xa, p_mean / m, periodic=True), Fa, 1.0 / p_mean,
                         "detected from the position", b[:-1][first:], Fu, deviation,
                         single, avg, True, tuple(notes), table, tuple(left), "phase grid", Ta)
+
+
+def _check_cycles_periodic(t: np.ndarray, x: np.ndarray, b: np.ndarray, freq0: float) -> None:
+    """Refuse a position whose 'cycles' are noise.
+
+    Accepted when a sine at the mean frequency holds most of the position's
+    variance (as :func:`estimate_frequency` asks), or, for a motion whose
+    speed changes (a motor spinning up), when the cycles are alike: their
+    periods within 25 % of the median (robust spread) and, within each cycle
+    at its own period, the fundamental holding most of the motion.
+    """
+    try:
+        _fundamental(t, x, freq0, "", "")
+        return
+    except DamperlabError:
+        pass
+    periods = np.diff(b)
+    spread = 1.4826 * float(np.median(np.abs(periods - np.median(periods)))) / float(np.median(periods))
+    idx = np.unique(np.linspace(0, b.size - 2, min(50, b.size - 1)).round().astype(int))
+    shares = []
+    for k in idx:
+        row = np.interp(b[k] + (b[k + 1] - b[k]) * np.arange(64) / 64, t, x)
+        c = np.fft.rfft(row - row.mean())
+        total = float(np.sum(np.abs(c[1:]) ** 2))
+        shares.append(float(np.abs(c[1]) ** 2) / total if total > 0 else 0.0)
+    share = float(np.median(shares))
+    if share < MIN_FUNDAMENTAL_SHARE or spread > 0.25:
+        raise DamperlabError(f"the position is not periodic (cycles of about {freq0:.4g} Hz from its mid-stroke "
+                             f"crossings): a sine at that frequency holds under {MIN_FUNDAMENTAL_SHARE:.0%} of its "
+                             f"variance, and its cycles are not alike (periods spread by {spread:.0%}, the "
+                             f"fundamental holds {share:.0%} of a cycle)")
 
 
 def _merge(tables: list[CycleTable]) -> CycleTable:

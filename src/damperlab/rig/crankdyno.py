@@ -86,6 +86,7 @@ class CrankRun:
     crank_hz: float                # mean crank frequency after the spin-up
     gas_force_N: float             # the static gas force at the start temperature, model convention (< 0)
     applied: dict = dataclasses.field(default_factory=dict)   # the settings the model was run with
+    bdc: np.ndarray = dataclasses.field(default_factory=lambda: np.array([]))  # crank BDC times [s] (theta = 2 pi k)
 
     @property
     def name(self) -> str:
@@ -203,8 +204,11 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
         raise DamperlabError(f"{path}: cannot write the crank-dyno file ({exc.strerror})") from None
     steady = ts > spin_up_s * 2
     f_mean = float(np.mean(np.interp(ts[steady], tf, w))) / (2 * math.pi)
+    turns = np.arange(1, int(theta[-1] / (2 * math.pi)) + 1) * 2 * math.pi
+    bdc = np.interp(turns, theta, tf)
+    bdc = bdc[bdc <= ts[-1]]
     return CrankRun(path, trial, hsc, hsr, lsc, lsr, float(speed_inps), int(cycles), float(gas_psi), heat_gun,
-                    ts, x, v, F_true, temp, f_mean, gas_N, applied)
+                    ts, x, v, F_true, temp, f_mean, gas_N, applied, bdc)
 
 
 def generate_folder(folder: str | Path, *, speeds_inps=(2.0, 4.0, 6.0, 8.0, 10.0), lsc_settings=(5, 15),

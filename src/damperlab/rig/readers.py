@@ -116,14 +116,20 @@ def read_raw(path: str | Path, *, sheet: str | int | None = None, group: str | N
     fmt = detect_format(path)
     try:
         if fmt == "excel":
-            return _read_excel(path, sheet, max_rows)
-        if fmt == "mat":
-            return _read_mat(path, max_rows)
-        if fmt == "hdf5":
-            return _read_hdf5(path, group, max_rows)
-        if fmt == "parquet":
-            return _read_parquet(path, max_rows)
-        return _read_csv(path, sep, decimal, max_rows)
+            table = _read_excel(path, sheet, max_rows)
+        elif fmt == "mat":
+            table = _read_mat(path, max_rows)
+        elif fmt == "hdf5":
+            table = _read_hdf5(path, group, max_rows)
+        elif fmt == "parquet":
+            table = _read_parquet(path, max_rows)
+        else:
+            table = _read_csv(path, sep, decimal, max_rows)
+        # the arrays are the reader's own (converted in place later): a view into a library's buffer is copied
+        for k, a in table.data.items():
+            if not a.flags.writeable or a.dtype != np.float64:
+                table.data[k] = np.array(a, dtype=float)
+        return table
     except DamperlabError:
         raise
     except MemoryError:
@@ -310,6 +316,10 @@ def _read_csv(path: Path, sep: str | None, decimal: str | None, max_rows: int) -
                     if kind != TEXT:
                         arrays[name] = np.empty(n_max)
                 if kind == TEXT:
+                    if name not in table.text_examples:
+                        first = col.first_valid_index()
+                        if first is not None:
+                            table.text_examples[name] = (n + int(first) - int(col.index[0]), str(col.loc[first]))
                     continue
                 if kind == DATETIME:
                     secs = _datetime_seconds(col, name, t0_ns, table, n)
@@ -493,7 +503,7 @@ def _fill_from_frame(table: RawTable, frame, names: list[str], row_offset: int =
         col = frame.iloc[:, j]
         if col.dtype.kind in "fiu":
             table.kinds[name] = NUMBER
-            table.data[name] = col.to_numpy(dtype=float)
+            table.data[name] = np.array(col.to_numpy(dtype=float), dtype=float, copy=True)   # ours, writeable
             continue
         nonnull = col.dropna()
         if len(nonnull) and all(isinstance(v, (pd.Timestamp, np.datetime64)) or hasattr(v, "isoformat")
