@@ -43,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis.characteristics import cycle_characteristics, plot_cycles
+    from ..rig.channels import describe_guess
     from ..rig.conventions import force_sign, static_gas_force
 
     for png in (args.plot, args.temperature_plot):
@@ -72,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
         t_mean = float(np.mean(temps)) if temps.size and np.isfinite(temps).all() else None
         st = run_settings(p.measurement)
         settings_keys += [k for k in st if k not in settings_keys]
-        runs.append({"input": p.measurement.label, "synthetic": p.measurement.synthetic, "freq_hz": av.freq,
+        runs.append({"input": p.measurement.label, "synthetic": p.measurement.synthetic,
+                     "columns": describe_guess(p.measurement), "freq_hz": av.freq,
                      "freq_source": av.freq_source, "n_avg": av.n_avg, "cutoff_hz": p.record.cutoff_hz,
                      "order": p.record.order, **c, "temperature_mean_C": t_mean,
                      "gas_force_N": None if gas is None else sign * gas,

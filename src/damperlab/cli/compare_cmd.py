@@ -38,6 +38,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="PNG", help="measured and model force against time, one panel per file")
     p.add_argument("--enrms-plot", metavar="PNG", help="E_NRMS against excitation frequency (Fig. 5.7)")
     add_read_args(p)
+    p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
+                   help="sign of the forces drawn in --plot: thesis (compression negative, as (4.5); default) or dyno "
+                        "(compression positive)")
     p.set_defaults(func=run)
 
 
@@ -51,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
         if png:
             check_figure_path(png)                   # before any work
     from ..params import parse_set_option
+    from ..rig.channels import describe_guess
     from ..rig.settings import SettingsLog, params_for_run
 
     base = damper_from_args(args)
@@ -84,12 +88,17 @@ def run(args: argparse.Namespace) -> int:
                                          "file's metadata)") from None
         comparisons.append(c)
         freqs.append(f)
-        runs.append({"input": m.label, "synthetic": m.synthetic, "damper": params.name, **c.summary(),
+        runs.append({"input": m.label, "synthetic": m.synthetic, "columns": describe_guess(m), "damper": params.name,
+                     **c.summary(),
                      "freq_hz": f, "freq_source": source, "settings_from_file": applied})
         runs[-1]["warnings"] = measurement_warnings(m) + log.warnings[n_before:] + runs[-1]["warnings"]
     params = base
     summary: dict = dict(runs[0]) if len(runs) == 1 else {"damper": params.name, "runs": runs}
     if args.plot:
+        import dataclasses
+        if args.convention == "dyno":
+            comparisons = [dataclasses.replace(c, F_measured=-c.F_measured, F_model=-c.F_model) for c in comparisons]
+        summary["convention"] = args.convention
         summary["plot"] = str(plot_comparisons(comparisons, args.plot, titles=[
             f"{Path(r['input']).name}: E_RMS {r['e_rms_N']:.3g} N, E_NRMS {100 * r['e_nrms']:.2f} %" for r in runs]))
     if args.enrms_plot:

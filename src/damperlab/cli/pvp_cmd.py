@@ -181,7 +181,9 @@ def _run_measured(args) -> int:
             amp = min(float(pvp.amplitude or base.x_max / 2), base.x_max / 2)
             model = pvp_from_model(params, freqs, amp)
             models.append((name, applied, model))
+    from ..rig.channels import describe_guess
     summary: dict = {"source": "measured runs", "runs": [p.measurement.label for p in processed],
+                     "columns": {p.measurement.label: describe_guess(p.measurement) for p in processed},
                      "synthetic": any(p.measurement.synthetic for p in processed),
                      "cutoff_hz": [p.record.cutoff_hz for p in processed], "order": processed[0].record.order,
                      "n_avg": [p.average.n_avg for p in processed], "convention": conv,

@@ -29,6 +29,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--disturbance", metavar="N", help="add a 5 Hz force disturbance of this amplitude (Fig. 5.2)")
     p.add_argument("--seed", default="0", metavar="INT", help="noise seed (default 0)")
     p.add_argument("--out", required=True, metavar="RUN.csv", help="measurement file to write")
+    p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
+                   help="sign of the force written: thesis (compression negative, (4.5); default) or dyno (compression "
+                        "positive; the file says so in a 'force_positive: compression' line, which damperlab reads)")
     p.set_defaults(func=run)
 
 
@@ -56,6 +59,8 @@ def run(args: argparse.Namespace) -> int:
                    position_noise_m=parse_quantity(args.position_noise, name="--position-noise",
                                                    expected="length", default_unit="m"),
                    disturbance=dist, seed=seed)
+    if args.convention == "dyno":
+        m = m.replace(F=-m.F, metadata={**m.metadata, "force_positive": "compression"})
     m.to_csv(args.out)
     emit_json({"output": str(Path(args.out)), "samples": int(m.t.size), "sample_rate_hz": m.sample_rate,
                "duration_s": m.duration, **{k: v for k, v in m.metadata.items()}})

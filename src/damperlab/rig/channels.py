@@ -346,7 +346,11 @@ def load_measurement(path: str | Path, options: ReadOptions | None = None, **kwa
         extras[col] = raw.data[col]             # kept as it is, whatever its unit (a V channel stays in V)
     if ignored:
         meta["ignored_columns"] = ", ".join(ignored)
-    # conventions
+    # conventions: the options, else what the file says of itself (damperlab writes 'force_positive: compression'
+    # into a file it writes in the dyno convention)
+    own = str(meta.pop("force_positive", "")).strip()     # the arrays are converted: the line no longer holds
+    if opts.force_positive is None and own in FORCE_POSITIVE:
+        opts = dataclasses.replace(opts, force_positive=own)
     if opts.force_positive == "compression":
         np.negative(F, out=F)
     zero = _position_zero(x, opts.position_zero, chans["position"].unit, label)

@@ -70,7 +70,7 @@ class Processed:
         return cols
 
     def to_csv(self, path: str | Path, convention: str = "thesis") -> Path:
-        meta = {f"source_{k}": v for k, v in self.measurement.metadata.items()}
+        meta = {f"source_{k}": v for k, v in self.measurement.metadata.items() if k != "force_positive"}
         what = (f"one cycle averaged over {self.average.n_avg} cycles of the filtered record"
                 if self.average else "the filtered record")
         pos = ("" if self.record.position_cutoff_hz == self.record.cutoff_hz else
@@ -80,7 +80,8 @@ class Processed:
                 "input": self.measurement.label, "synthetic": self.measurement.synthetic, **meta}
         if convention != "thesis":
             from .conventions import describe
-            meta = {"convention": describe(convention), **meta}
+            # said in the file, so that damperlab reads it back in its own convention
+            meta = {"convention": describe(convention), "force_positive": "compression", **meta}
         return write_table(path, self.columns(convention), meta, what="processed record")
 
 
