@@ -30,6 +30,7 @@ SECTIONS: list[str] = [
     "damperlab.report.shimstack_section:section",
     "damperlab.report.rig_section:section",
     "damperlab.report.testrig_section:section",
+    "damperlab.report.dyno_section:section",
     "damperlab.report.ride_section:section",
     "damperlab.report.fit_section:section",
 ]
