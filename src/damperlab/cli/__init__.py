@@ -28,6 +28,7 @@ COMMAND_MODULES = [
     "synth_campaign_cmd",
     "fit_cmd",
     "rig_cmd",
+    "synth_dyno_cmd",
 ]
 
 

@@ -115,14 +115,15 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
              spin_up_s: float = 0.4, force_noise_N: float = 3.0, position_noise_mm: float = 0.01,
              temperature_noise_C: float = 0.03, ambient_C: float = 24.0, zero_offset_mm: float = -44.0,
              x_offset_mm: float = 0.0, seed: int | None = 0, dt: float | None = None,
-             setting_keys: dict[str, str] | None = None) -> CrankRun:
+             setting_keys: dict[str, str] | None = None, sidecar: bool = True) -> CrankRun:
     """Write one crank-dyno run into *folder* (name from the settings) and return it with its truth.
 
     *speed_inps* is the peak slider speed [in/s] the crank turns for (about 1 Hz at 5 in/s);
     *cycles* the number of turns recorded after the spin-up; *x_offset_mm* how far into the damper's
     stroke the crank's bottom dead centre lies (0: at full extension). *setting_keys* maps the file-name
     adjusters (hsc, hsr, lsc, lsr) to damper keys (default :data:`DEFAULT_SETTING_KEYS`; e.g. ``{"lsc": "n_c"}``
-    for a mono-tube whose bleed needle is the low-speed adjuster).
+    for a mono-tube whose bleed needle is the low-speed adjuster). *sidecar* writes ``<file>.json`` beside
+    the export (whose format has no room for metadata) saying that the run is synthetic and what made it.
     """
     from ..params import load_damper
     from ..excitation import Trajectory
@@ -200,6 +201,12 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
                      f"{tc / TEMP_GAIN_C_PER_V:.6f},{tc:.4f}")
     try:
         path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        if sidecar:
+            import json
+            side = {"synthetic": True, "generator": "damperlab crank-dyno generator (model run plus sensor noise), "
+                                                   "not a measurement", "damper": params.name,
+                    "model_settings": ", ".join(f"{k}={v:g}" for k, v in applied.items()), "seed": str(seed)}
+            path.with_name(path.name + ".json").write_text(json.dumps(side, indent=1) + "\n", encoding="utf-8")
     except OSError as exc:
         raise DamperlabError(f"{path}: cannot write the crank-dyno file ({exc.strerror})") from None
     steady = ts > spin_up_s * 2
