@@ -581,3 +581,17 @@ def test_long_record_processed_in_bounded_memory(monkeypatch):
     assert peak < 2.0 * arrays, f"{peak / arrays:.2f}x the arrays"
     assert s["n_avg"] >= 490 and all(v is not None for v in s.values())
     assert all(math.isfinite(v) for v in s.values() if isinstance(v, float))
+
+
+def test_synth_crank_dyno_command(capsys, tmp_path):
+    s = cli(["synth-crank-dyno", tmp_path / "runs", "--speeds", "3,6", "--lsc", "0,20", "--lsc-key", "n_c",
+             "--cycles", 4], capsys)
+    names = sorted(p.name for p in (tmp_path / "runs").glob("*.csv"))
+    assert names == ["t1_10_10_0_10_s3_n4_150psi.csv", "t2_10_10_0_10_s6_n4_150psi.csv",
+                     "t3_10_10_20_10_s3_n4_150psi.csv", "t4_10_10_20_10_s6_n4_150psi.csv"]
+    assert [r["model_settings"]["n_c"] for r in s["runs"]] == [0, 0, 20, 20]
+    # the export has no room for metadata: a sidecar says the run is synthetic, and the reader takes it
+    m = Measurement.from_file(tmp_path / "runs" / names[0], profile=CRANK)
+    assert m.synthetic and "crank-dyno generator" in m.metadata["generator"]
+    err = cli(["synth-crank-dyno", tmp_path / "x", "--speeds", "3,fast"], capsys, code=2).err
+    assert "--speeds '3,fast': 'fast' is not a number" in err and err.count("\n") == 1

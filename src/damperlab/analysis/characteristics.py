@@ -119,7 +119,7 @@ class PVP:
         order = np.argsort(self.v_peak[sel])
         return self.v_peak[sel][order], self.F[sel][order]
 
-    def lookup_table(self) -> "LookupTable":
+    def lookup_table(self) -> LookupTable:
         """Signed velocity (+ compression, - rebound) -> force, for ride simulations (Section 6.2.2)."""
         vc, Fc = self.branch(COMPRESSION)
         vr, Fr = self.branch(REBOUND)
@@ -131,12 +131,12 @@ class PVP:
         if self.amplitude is not None:
             lines.append(f"# amplitude_m: {self.amplitude:.6g}")
         lines.append("v_peak_mps,F_N,direction,freq_hz")
-        for vp, F, d, f in zip(self.v_peak, self.F, self.direction, self.freq):
+        for vp, F, d, f in zip(self.v_peak, self.F, self.direction, self.freq, strict=True):
             lines.append(f"{vp:.7g},{F:.7g},{d},{'' if np.isnan(f) else f'{f:.6g}'}")
         _write(path, "\n".join(lines) + "\n", "PVP table")
         return path
 
-    def plot(self, path: str | Path, *, title: str = "", others: Sequence["PVP"] = (),
+    def plot(self, path: str | Path, *, title: str = "", others: Sequence[PVP] = (),
              convention: str = "thesis") -> Path:
         """Force at peak velocity against |v| (Fig. 2.4); *others* are drawn dashed for comparison."""
         return plot_pvp([self, *others], path, title=title, convention=convention)
@@ -281,7 +281,7 @@ def pvp_from_processed(processed: Sequence) -> PVP:
     amp = float(np.median(amps))
     warnings = [f"{p.measurement.label}: amplitude {a * 1e3:.3g} mm differs from the runs' median {amp * 1e3:.3g} mm "
                 f"by more than 5 %; a PVP compares runs at one amplitude"
-                for p, a in zip(processed, amps) if abs(a / amp - 1.0) > 0.05]
+                for p, a in zip(processed, amps, strict=True) if abs(a / amp - 1.0) > 0.05]
     n_syn = sum(p.measurement.synthetic for p in processed)
     kind = ("synthetic" if n_syn == len(processed) else "measured" if n_syn == 0
             else f"measured and synthetic ({n_syn} synthetic)")
@@ -332,7 +332,7 @@ class LookupTable:
         self.v, self.F, self.label = v, F, label
 
     @classmethod
-    def from_points(cls, v: np.ndarray, F: np.ndarray, *, label: str = "") -> "LookupTable":
+    def from_points(cls, v: np.ndarray, F: np.ndarray, *, label: str = "") -> LookupTable:
         """Sort points by velocity (duplicates are refused)."""
         order = np.argsort(np.asarray(v, dtype=float), kind="stable")
         return cls(np.asarray(v, dtype=float)[order], np.asarray(F, dtype=float)[order], label=label)
@@ -354,7 +354,7 @@ class LookupTable:
                            what="look-up table")
 
     @classmethod
-    def from_csv(cls, path: str | Path) -> "LookupTable":
+    def from_csv(cls, path: str | Path) -> LookupTable:
         """Read columns v_mps, F_N (or 'velocity [mm/s]', 'force [kN]', ...)."""
         table = read_table(path, LUT_COLUMNS)
         try:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -36,7 +37,7 @@ def slope(temp: np.ndarray, y: np.ndarray) -> float | None:
     return float(np.polyfit(temp[ok], y[ok], 1)[0])
 
 
-def plot_force_temperature(tables: Sequence[tuple[str, object]], path: str | Path, *, convention: str = "thesis",
+def plot_force_temperature(tables: Sequence[tuple[str, Any]], path: str | Path, *, convention: str = "thesis",
                            title: str = "") -> Path:
     """Peak forces (compression, rebound) and energy per cycle against the cycle's mean temperature."""
     from ..figures import pyplot

@@ -5,8 +5,8 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..units import parse_quantity
 from ..figures import check_figure_path
+from ..units import parse_quantity
 from .common import add_damper_args, damper_from_args, emit_json
 from .process_cmd import load_measurement, named, parse_cutoff, parse_order
 from .rig_args import add_read_args, expand_inputs
@@ -70,9 +70,10 @@ def run(args: argparse.Namespace) -> int:
         params, applied = params_for_run(base, m, explicit, log)
         try:
             use = cutoff
-            if args.cutoff is None and cutoff >= 0.45 * m.sample_rate:     # the default does not fit a slow record
-                use = "auto"
-            fc = (residual_analysis(m.F, m.sample_rate, order=order).cutoff_hz if use == "auto" else use)
+            if args.cutoff is None and not isinstance(cutoff, str) and cutoff >= 0.45 * m.sample_rate:
+                use = "auto"                                        # the default does not fit a slow record
+            fc = (residual_analysis(m.F, m.sample_rate, order=order).cutoff_hz if isinstance(use, str)
+                  else float(use))
             c = compare_with_model(m, params, cutoff_hz=fc, order=order, position_cutoff_hz=fx, skip_s=skip)
         except DamperlabError as exc:
             raise named(path, exc) from None

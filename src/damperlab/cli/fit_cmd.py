@@ -6,8 +6,8 @@ import argparse
 from ..errors import DamperlabError
 from ..fit.campaign import load_campaign
 from ..fit.pipeline import default_workers, fit_campaign, fitted_sources, write_params_toml
-from ..progress import terminal_bar
 from ..params import parse_set_option
+from ..progress import terminal_bar
 from .common import add_damper_args, damper_from_args, emit_json
 
 

@@ -83,7 +83,8 @@ def load_measurement(path: str, resample: bool, args: argparse.Namespace | None 
     """Read one run with the reading options of *args* (:func:`~damperlab.cli.rig_args.add_read_args`)."""
     import dataclasses
 
-    from ..rig.channels import ReadOptions, load_measurement as _load
+    from ..rig.channels import ReadOptions
+    from ..rig.channels import load_measurement as _load
     opts = read_options(args) if args is not None else ReadOptions()
     return _load(path, dataclasses.replace(opts, resample=resample))
 

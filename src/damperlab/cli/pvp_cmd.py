@@ -12,8 +12,8 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..units import parse_quantity
 from ..figures import check_figure_path
+from ..units import parse_quantity
 from .common import add_damper_args, damper_from_args, emit_json
 from .process_cmd import add_cycle_args, add_filter_args, process_files
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
@@ -99,7 +99,7 @@ def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
     out.to_csv(args.out)
     summary.update(label=pvp.label, amplitude_m=pvp.amplitude, output=str(Path(args.out)), convention=conv,
                    points=[{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": F}
-                           for v, F, d, f in zip(out.v_peak, out.F, out.direction, out.freq)],
+                           for v, F, d, f in zip(out.v_peak, out.F, out.direction, out.freq, strict=True)],
                    warnings=file_warnings + list(pvp.warnings))
     if args.plot:
         amp = f", amplitude {pvp.amplitude * 1e3:.3g} mm" if pvp.amplitude and "amplitude" not in pvp.label else ""
@@ -123,11 +123,11 @@ def _group_keys(args, processed) -> list[str]:
                                      f"its settings: {have}")
         return keys
     from ..rig.settings import file_settings
-    keys: list[str] = []
+    found: list[str] = []
     for p in processed:
-        keys += [k for k in file_settings(p.measurement.metadata) if k not in keys and k != "n_c"]
+        found += [k for k in file_settings(p.measurement.metadata) if k not in found and k != "n_c"]
     # only the settings that differ between runs make groups
-    return [k for k in keys if len({str(p.measurement.metadata.get(k)) for p in processed}) > 1]
+    return [k for k in found if len({str(p.measurement.metadata.get(k)) for p in processed}) > 1]
 
 
 def _run_measured(args) -> int:
@@ -166,14 +166,14 @@ def _run_measured(args) -> int:
         if compensate:
             per_point = [gas_forces[m.measurement.label] for m in members for _ in (0, 1)]
             pvp = dataclasses.replace(pvp, F=pvp.F - per_point)
-        name = ", ".join(f"{k}={v}" for k, v in zip(keys, gkey))
-        pvps.append((name, dict(zip(keys, gkey)), pvp, members))
+        name = ", ".join(f"{k}={v}" for k, v in zip(keys, gkey, strict=True))
+        pvps.append((name, dict(zip(keys, gkey, strict=True)), pvp, members))
     models = []
     log = SettingsLog()
     if args.damper:
         base = damper_from_args(args)
         explicit = parse_set_option(args.set)
-        for name, st, pvp, members in pvps:
+        for name, _st, pvp, members in pvps:
             params, applied = params_for_run(base, members[0].measurement, explicit, log)
             for other in members[1:]:
                 params_for_run(base, other.measurement, explicit, log)
@@ -201,13 +201,13 @@ def _run_measured(args) -> int:
                                  f"({'; '.join(n for n, *_ in pvps)}); give the runs of one setting")
         summary["lut"] = str(pvps[0][2].lookup_table().to_csv(args.lut))
     rows = []
-    for name, st, pvp, members in pvps:
-        for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq):
+    for _name, st, pvp, _members in pvps:
+        for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True):
             rows.append({**st, "source": "measured", "v_peak_mps": v, "F_N": sign * F, "direction": d,
                          "freq_hz": f})
-    for name, applied, model in models:
+    for name, _applied, model in models:
         st = next(s for n, s, *_ in pvps if n == name)
-        for v, F, d, f in zip(model.v_peak, model.F, model.direction, model.freq):
+        for v, F, d, f in zip(model.v_peak, model.F, model.direction, model.freq, strict=True):
             rows.append({**st, "source": f"model {model.label.split(',')[0].replace('PVP of ', '')}",
                          "v_peak_mps": v, "F_N": sign * F, "direction": d, "freq_hz": f})
     cols = [*keys, "source", "v_peak_mps", "F_N", "direction", "freq_hz"]
@@ -215,12 +215,12 @@ def _run_measured(args) -> int:
     summary["groups"] = [{"settings": st, "runs": [m.measurement.label for m in members],
                           "amplitude_m": pvp.amplitude,
                           "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
-                                     for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq)],
+                                     for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True)],
                           "warnings": list(pvp.warnings)} for name, st, pvp, members in pvps]
     if models:
         summary["model"] = [{"group": name, "settings_from_files": applied,
                              "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
-                                        for v, F, d, f in zip(m.v_peak, m.F, m.direction, m.freq)]}
+                                        for v, F, d, f in zip(m.v_peak, m.F, m.direction, m.freq, strict=True)]}
                             for name, applied, m in models]
     summary["warnings"] = file_warnings + [w for *_, pvp, _m in pvps for w in pvp.warnings] + log.warnings
     if args.plot:

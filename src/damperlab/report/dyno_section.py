@@ -38,8 +38,13 @@ gas_psi = { key = "p_gas0", unit = "psi" }
 
 
 def section(report: Report, quick: bool = False) -> None:
-    from ..analysis.characteristics import cycle_characteristics, plot_cycles, plot_pvp_groups, pvp_from_model, \
-        pvp_from_processed
+    from ..analysis.characteristics import (
+        cycle_characteristics,
+        plot_cycles,
+        plot_pvp_groups,
+        pvp_from_model,
+        pvp_from_processed,
+    )
     from ..analysis.temperature import plot_force_temperature, slope
     from ..params import load_damper
     from ..rig.channels import load_measurement
@@ -63,13 +68,14 @@ def section(report: Report, quick: bool = False) -> None:
                    f"(e.g. {runs[0].path.name}). The truth is damperlab's model of the baseline damper.")
     report.paragraph("All files in this section are synthetic: they show that damperlab reads such exports and what "
                      "it makes of them, not how a real damper behaves.", note=True)
-    processed = []
+    processed: list = []
     for r in runs:
         m = load_measurement(r.path, profile=profile)
         processed.append((r, process_measurement(m, average=True)))
     # one run: its CVP, in the dyno's convention (F and v positive in compression)
     r0, p0 = next((r, p) for r, p in processed if r.lsc == 0 and r.speed_inps == 8.0)
     av = p0.average
+    assert av is not None                                   # averaged above
     cvp = plot_cycles([(f"{r0.path.name}", av.x, av.v, -av.F)], report.figure_path("dyno_cvp.png"),
                       title="crank-dyno run, averaged on the phase grid; dyno convention: compression > 0")
     s = p0.summary()
@@ -88,6 +94,7 @@ def section(report: Report, quick: bool = False) -> None:
         curves.append((f"lsc={lsc}", pvp))
         models.append((f"model, lsc={lsc}", model))
         for p in members:
+            assert p.average is not None and p.average.table is not None
             c = cycle_characteristics(p.average.x, p.average.v, p.average.F, p.average.period / p.average.t.size)
             tab = p.average.table
             rows.append([Path(p.measurement.label).name, lsc, applied.get("n_c"), c["v_peak_compression_mps"],
@@ -104,6 +111,7 @@ def section(report: Report, quick: bool = False) -> None:
     hot = generate(folder / "heat", speed_inps=8.0, cycles=20 if quick else 40, heat_gun=True, seed=11,
                    setting_keys={"lsc": "n_c"})
     ph = process_measurement(load_measurement(hot.path, profile=profile), average=True)
+    assert ph.average is not None and ph.average.table is not None
     tab = ph.average.table
     fig = plot_force_temperature([(hot.path.name, tab)], report.figure_path("dyno_force_temperature.png"),
                                  convention="dyno", title=f"force against temperature: {hot.path.name}")

@@ -32,7 +32,6 @@ from ..errors import DamperlabError
 from ..figures import save
 from .filtering import derivative
 
-
 #: least share of the position's variance the fitted fundamental must hold for a detected frequency
 #: (a sine: 1, a triangle: 0.986, a square wave: 0.81; white noise: about 2 / samples)
 MIN_FUNDAMENTAL_SHARE = 0.5
@@ -402,7 +401,7 @@ def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarra
     ups = _up_crossings(t, x, lo, hi)
     dt = float(t[1] - t[0])
     half = max(2, int(round(0.05 * period_estimate / dt)))
-    bounds = list(zip([ups[0] - period_estimate] + ups[:-1], ups))
+    bounds = list(zip([ups[0] - period_estimate] + ups[:-1], ups, strict=True))
     out = []
     for a, b in bounds:
         i0 = int(np.searchsorted(t, a))
@@ -512,7 +511,7 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
         grid = b[a:e, None] + periods[a:e, None] * phase[None, :]
         if not kept:
             xa += np.interp(grid, t, x).sum(axis=0)
-        if Ta is not None:
+        if Ta is not None and temperature is not None:
             Ta += np.interp(grid, t, temperature).sum(axis=0)
     if not kept:
         xa /= n_use

@@ -183,7 +183,7 @@ def resolve_channels(raw: RawTable, columns: str | Mapping[str, str] | None = No
     for role in ROLES:
         if role in chosen:
             continue
-        cands = []
+        cands: list[tuple[str, str | None, bool]] = []
         for col in raw.columns:
             if col in {c.column for c in chosen.values()}:
                 continue

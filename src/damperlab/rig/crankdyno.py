@@ -125,8 +125,8 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
     for a mono-tube whose bleed needle is the low-speed adjuster). *sidecar* writes ``<file>.json`` beside
     the export (whose format has no room for metadata) saying that the run is synthetic and what made it.
     """
-    from ..params import load_damper
     from ..excitation import Trajectory
+    from ..params import load_damper
     from ..solve import DEFAULT_DT, simulate
 
     for name, val in (("speed_inps", speed_inps), ("gas_psi", gas_psi), ("ripple", ripple)):

@@ -373,7 +373,7 @@ class Measurement:
     def label(self) -> str:
         return str(self.source) if self.source else "measurement"
 
-    def replace(self, **changes: Any) -> "Measurement":
+    def replace(self, **changes: Any) -> Measurement:
         return dataclasses.replace(self, **changes)
 
     def excitation_frequency(self) -> float | None:
@@ -390,7 +390,7 @@ class Measurement:
     # ---- files ---------------------------------------------------------------------------
     @classmethod
     def from_csv(cls, path: str | Path, *, resample: bool = False,
-                 tolerance: float = SAMPLING_TOLERANCE, **options: Any) -> "Measurement":
+                 tolerance: float = SAMPLING_TOLERANCE, **options: Any) -> Measurement:
         """Read and validate a measurement file (see the module docstring for the format).
 
         With ``resample=True`` an unevenly sampled record is linearly
@@ -402,7 +402,7 @@ class Measurement:
         return cls.from_file(path, resample=resample, tolerance=tolerance, **options)
 
     @classmethod
-    def from_file(cls, path: str | Path, **options: Any) -> "Measurement":
+    def from_file(cls, path: str | Path, **options: Any) -> Measurement:
         """Read any rig export (CSV/text, Excel, .mat, HDF5, Parquet): :func:`damperlab.rig.channels.load_measurement`."""
         from .channels import ReadOptions, load_measurement
         try:

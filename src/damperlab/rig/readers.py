@@ -580,7 +580,7 @@ def _read_mat(path: Path, max_rows: int) -> RawTable:
     if labels:
         matrix = [c for c in cols if re.match(r".*\[\d+\]$", c)]
         if len(matrix) == len(labels):
-            for c, lab, j in zip(matrix, labels, range(len(labels))):
+            for c, lab, j in zip(matrix, labels, range(len(labels)), strict=True):
                 unit = f" ({units[j]})" if units and j < len(units) and units[j] else ""
                 cols[lab + unit] = cols.pop(c)
     return _table_from_arrays(path, "mat", cols, meta, "variable")
