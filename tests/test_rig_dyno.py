@@ -595,3 +595,19 @@ def test_synth_crank_dyno_command(capsys, tmp_path):
     assert m.synthetic and "crank-dyno generator" in m.metadata["generator"]
     err = cli(["synth-crank-dyno", tmp_path / "x", "--speeds", "3,fast"], capsys, code=2).err
     assert "--speeds '3,fast': 'fast' is not a number" in err and err.count("\n") == 1
+
+
+def test_to_frame_and_fit_validation_with_the_runs_own_gas_charge(baseline, tmp_path):
+    from damperlab.excitation import Sine
+    from damperlab.fit.campaign import Run
+    from damperlab.fit.pipeline import validate
+    from damperlab.rig import synthesize
+    m = synthesize(baseline.replace(p_gas0=14e5), Sine(1.0, 0.03, cycles=2), seed=6)
+    frame = Measurement.from_csv(m.to_csv(tmp_path / "gas14.csv")).to_frame()
+    assert list(frame.columns[:3]) == ["t_s", "x_m", "F_N"] and frame.attrs["synthetic"] is True
+    own = m.replace(metadata={**m.metadata, "p_gas0": "14 bar"})
+    plain = validate(baseline, [Run("a", "validation", 0, "sine 1 Hz", m)])[0]
+    with_gas = validate(baseline, [Run("b", "validation", 0, "sine 1 Hz", own)])[0]
+    # the 4 bar more gas is 4e5 Pa on the rod (2 cm2): 80 N off, unless the run's own charge is used (what is
+    # left then is the comparison's floor on this short run: noise and the start from rest, about 11 N)
+    assert plain.e_rms > 50.0 and with_gas.e_rms < 0.3 * plain.e_rms

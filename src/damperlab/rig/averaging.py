@@ -92,6 +92,12 @@ def _up_crossings(t: np.ndarray, x: np.ndarray, lo: float, hi: float) -> list[fl
     return ups
 
 
+def _step(t: np.ndarray) -> float:
+    """The sampling step: the median step of the first BLOCK samples (the whole record when shorter; no
+    full-length copies of a long one)."""
+    return float(np.median(np.diff(t[:BLOCK + 1])))
+
+
 def _range(x: np.ndarray) -> tuple[float, float]:
     """The 1st and 99th percentiles of x (of every k-th sample of a long record: it only places the mid-line)."""
     step = max(1, x.size // BLOCK)
@@ -108,7 +114,7 @@ def _fundamental(t: np.ndarray, x: np.ndarray, freq: float, what: str, fix: str)
     r = np.zeros(3)
     xm = float(np.mean(x))
     ss = 0.0
-    block = BLOCK
+    block = max(BLOCK // 4, 1)
     for a in range(0, t.size, block):
         tb, xb = t[a:a + block], x[a:a + block] - xm
         B = np.stack([np.ones_like(tb), np.cos(w * tb), np.sin(w * tb)])
@@ -148,7 +154,7 @@ def bdc_phase(t: np.ndarray, x: np.ndarray, freq: float, what: str = "given") ->
 
 def _stack(t: np.ndarray, y: np.ndarray, starts: np.ndarray, period: float, m: int, whole: bool) -> np.ndarray:
     if whole:
-        dt = float(np.median(np.diff(t)))
+        dt = _step(t)
         idx = np.rint((starts - t[0]) / dt).astype(int)
         return np.stack([y[i:i + m] for i in idx])
     phase = np.arange(m) * (period / m)
@@ -624,7 +630,7 @@ def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float |
     elif not (math.isfinite(freq) and freq > 0):
         raise DamperlabError(f"excitation frequency {freq!r} Hz must be a finite number > 0")
     period = 1.0 / freq
-    dt = float(np.median(np.diff(t)))
+    dt = _step(t)
     per = period / dt
     if per < 8:
         raise DamperlabError(f"a {freq:g} Hz cycle holds only {per:.1f} samples at {1 / dt:g} Hz; "
@@ -659,25 +665,35 @@ def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float |
     idx_end = np.rint((starts[-1] - t[0]) / dt).astype(int) + m
     if whole and idx_end > t.size:
         whole = False
-    Xs = _stack(t, x, starts, period, m, whole)
     Fs = _stack(t, F, starts, period, m, whole)
     if not whole:
         notes.append(f"a period holds {per:.3f} samples: cycles were linearly interpolated onto a common "
                      "phase grid, which smooths white noise slightly")
-    xa, Fa = Xs.mean(axis=0), Fs.mean(axis=0)
+    Fa = Fs.mean(axis=0)
     deviation = _deviation(Fs)                                       # (3.4)
     single, avg = _noise(Fs)
-    # the figures of every complete cycle (the left-out ones too), for the cycle table
-    Ts = _stack(t, np.asarray(temperature, float), starts, period, m, whole) if temperature is not None else None
+    temp = np.asarray(temperature, float) if temperature is not None else None
+    # the position (and temperature) a block of cycles at a time: their means and the cycle table's figures,
+    # without a second full-size stack
     parts = []
     n_left = n_complete - n_use
     if n_left:
         ls = t0 + period * np.arange(n_left)
         parts.append(_stats(ls, np.full(n_left, period), _stack(t, x, ls, period, m, False),
                             _stack(t, F, ls, period, m, False),
-                            _stack(t, np.asarray(temperature, float), ls, period, m, False)
-                            if temperature is not None else None))
-    parts.append(_stats(starts, np.full(n_use, period), Xs, Fs, Ts))
+                            _stack(t, temp, ls, period, m, False) if temp is not None else None))
+    xa = np.zeros(m)
+    Tsum = np.zeros(m) if temp is not None else None
+    rows = max(1, BLOCK // m)
+    for a in range(0, n_use, rows):
+        sb = starts[a:a + rows]
+        Xb = _stack(t, x, sb, period, m, whole)
+        Tb = _stack(t, temp, sb, period, m, whole) if temp is not None else None
+        xa += Xb.sum(axis=0)
+        if Tsum is not None and Tb is not None:
+            Tsum += Tb.sum(axis=0)
+        parts.append(_stats(sb, np.full(sb.size, period), Xb, Fs[a:a + rows], Tb))
+    xa /= n_use
     table = _merge(parts)
     used = np.zeros(n_complete, dtype=bool)
     used[n_left:] = True
@@ -685,7 +701,7 @@ def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float |
     left = tuple(f"cycle {j + 1}: " + ("the start-up transient (the first of three or more)" if n_cycles is None
                                        else f"before the last {n_use} asked for") for j in range(n_left))
     tc = np.arange(m) * (period / m)
-    Tavg = Ts.mean(axis=0) if Ts is not None else None
+    Tavg = Tsum / n_use if Tsum is not None else None
     return CycleAverage(tc, xa, derivative(xa, period / m, periodic=True), Fa, float(freq), source,
                         starts, Fs, deviation, single, avg, not whole, tuple(notes), table, left, "fixed period",
                         Tavg)

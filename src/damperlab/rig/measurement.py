@@ -411,6 +411,14 @@ class Measurement:
             raise DamperlabError(f"Measurement.from_file: {exc}") from None
         return load_measurement(path, opts)
 
+    def to_frame(self):
+        """A pandas DataFrame of t_s, x_m, F_N and the extra channels, the metadata in ``DataFrame.attrs``
+        (``Measurement.from_file(path).to_frame()`` reads any export, damperlab's own files included, into pandas)."""
+        import pandas as pd
+        frame = pd.DataFrame({"t_s": self.t, "x_m": self.x, "F_N": self.F, **dict(self.channels)}, copy=False)
+        frame.attrs.update(self.metadata)
+        return frame
+
     def to_csv(self, path: str | Path) -> Path:
         """Write ``# key: value`` metadata lines and the columns t_s, x_m, F_N (SI)."""
         return write_table(path, {"t_s": self.t, "x_m": self.x, "F_N": self.F}, self.metadata)
