@@ -285,6 +285,7 @@ def test_averaged_crank_cycle_closes_and_keeps_within_the_record(crank):
     assert s["period_variation"] > 0.002 and s["F_reb_peak_std_N"] > 0
     # it closes: the seam step is no larger than the steps next to it (the fixed-period cut of a 284.9-sample
     # period made a 20 N jump there), and the position returns to its start
+    assert s["closure_N"] < 3 * NOISE_N                 # the seam step lies within (or 3 sigma of) its neighbours'
     seam = abs(a.F[0] - a.F[-1])
     assert seam <= 1.5 * max(abs(a.F[1] - a.F[0]), abs(a.F[-1] - a.F[-2])) + 3 * NOISE_N
     assert abs(a.x[0] - a.x[-1]) < 1e-5

@@ -212,16 +212,22 @@ class CycleAverage:
                "noise_single_cycle_rms_N": self.noise_single_rms, "noise_averaged_rms_N": self.noise_avg_rms,
                "deviation_rms_N": float(self.deviation[-1]), "notes": list(self.notes),
                "startup_cycles_left_out": list(self.left_out),
-               "closure_N": float(abs(self.F[-1] - self.F[0])), "closure_step_N": self.closure_step()}
+               "seam_step_N": float(self.F[0] - self.F[-1]), "closure_N": self.closure()}
         if self.table is not None:
             out.update(self.table.variation(self.table.used))
         return out
 
-    def closure_step(self) -> float:
-        """The force step from the last sample of the averaged cycle to its first (the seam), against the
-        largest step between neighbouring samples inside the cycle: a cycle that closes has a seam step
-        no larger than its inside steps."""
-        return float(abs(self.F[0] - self.F[-1]))
+    def closure(self) -> float:
+        """How far the force step across the seam (last sample to first) lies outside the range of the two
+        steps beside it [N]: 0 for a cycle that closes smoothly (a smooth curve's step changes gradually
+        even where the force turns fast, at BDC), the size of the jump for one that does not (a cycle cut
+        at a wrong period)."""
+        F = self.F
+        if F.size < 3:
+            return 0.0
+        seam, before, after = F[0] - F[-1], F[-1] - F[-2], F[1] - F[0]
+        lo, hi = min(before, after), max(before, after)
+        return float(max(lo - seam, seam - hi, 0.0))
 
     def columns(self) -> dict[str, np.ndarray]:
         return {"t_s": self.t, "x_m": self.x, "v_mps": self.v, "F_N": self.F}
