@@ -121,7 +121,10 @@ def test_columns_are_guessed_and_reported(crank, capsys, tmp_path):
                                      "temperature=Temperature (C)")
     assert "guessed" in m.metadata["columns_how"]
     assert set(m.channels) == {"temperature_C", "Force (V)", "Displacement (V)", "Temperature (V)"}
+    # read without its conventions, the dyno's force (positive in compression) is said to look flipped
+    assert "--force-positive compression" in m.metadata["warnings"]
     s = cli(["process", run.path, "--out", tmp_path / "o.csv", "--profile", "crank-dyno-example"], capsys)
+    assert not any("looks positive in compression" in w for w in s["warnings"])
     assert s["columns"] == {"time": "Timestamp", "position": "Displacement (mm)", "force": "Force (N)",
                             "temperature": "Temperature (C)"}
 

@@ -386,9 +386,41 @@ def load_measurement(path: str | Path, options: ReadOptions | None = None, **kwa
             raise uneven_error(t, med, label, first_line, opts.tolerance, where=raw.where)
         t, x, F, extras, note = resample_uniform(t, x, F, extras, med, opts.tolerance)
         meta["resampled"] = note
+    if opts.force_positive is None and not own:
+        hint = _sign_hint(x, F, (t.size - 1) / float(t[-1] - t[0]))
+        if hint:
+            meta["warnings"] = "; ".join(w for w in (str(meta.get("warnings", "")), f"{label}: {hint}") if w)
     for a in (t, x, F, *extras.values()):
         a.setflags(write=False)
     return Measurement(t, x, F, meta, path, channels=extras)
+
+
+def _sign_hint(x: np.ndarray, F: np.ndarray, fs: float) -> str | None:
+    """A warning when the force looks recorded positive in compression (a damper's force opposes its motion:
+    in the model's convention the force while compressing lies below the force while rebounding)."""
+    from .filtering import lowpass
+
+    k = max(1, x.size // 200_000)                  # block means: a short, anti-aliased copy of a long record
+    nb = x.size // k
+    if nb < 64:
+        return None
+    xb = x[:nb * k].reshape(nb, k).mean(axis=1)
+    Fb = F[:nb * k].reshape(nb, k).mean(axis=1)
+    fsb = fs / k
+    try:
+        v = np.gradient(lowpass(xb, fsb, min(20.0, 0.2 * fsb)), 1.0 / fsb)
+    except DamperlabError:
+        return None
+    fast = 0.5 * float(np.percentile(np.abs(v), 95))
+    comp, reb = v > fast, v < -fast
+    if not fast > 0 or comp.sum() < 10 or reb.sum() < 10:
+        return None
+    f_c, f_r = float(np.median(Fb[comp])), float(np.median(Fb[reb]))
+    if f_c - f_r > 0.1 * float(np.ptp(Fb)):
+        return (f"the force while compressing (median {f_c:.0f} N) lies above the force while rebounding "
+                f"({f_r:.0f} N): the file's force looks positive in compression; damperlab reads it negative in "
+                "compression (4.5) unless told --force-positive compression (or a dyno profile)")
+    return None
 
 
 def _fill_gaps(a: np.ndarray) -> np.ndarray:
