@@ -145,7 +145,7 @@ class PVP:
 def plot_pvp_groups(curves: Sequence[tuple[str, PVP]], path: str | Path, *,
                     models: Sequence[tuple[str, PVP]] = (), title: str = "", convention: str = "thesis") -> Path:
     """PVPs of several settings overlaid (Fig. 2.4): one colour per setting, rebound solid with circles,
-    compression dashed with squares; *models* drawn thin and dotted in the colour of their setting."""
+    compression dashed with squares; *models* drawn as wide pale bands in the colour of their setting."""
     from ..figures import pyplot
     plt = pyplot()
 
@@ -158,13 +158,15 @@ def plot_pvp_groups(curves: Sequence[tuple[str, PVP]], path: str | Path, *,
         for direction, ls, marker in ((REBOUND, "-", "o"), (COMPRESSION, "--", "s")):
             v, F = pvp.branch(direction)
             if v.size:
-                ax.plot(v, F, ls=ls, marker=marker, ms=4, color=colour, label=f"{name}: {direction}")
+                ax.plot(v, F, ls=ls, marker=marker, ms=4, color=colour, label=f"{name}: {direction}", zorder=3)
     for name, pvp in models:
+        # wide and pale, beneath the measured curves, so that a model on top of its measurement still shows
         colour = colour_of.get(name.replace("model, ", ""), "0.3")
-        for direction in (REBOUND, COMPRESSION):
+        for k, direction in enumerate((REBOUND, COMPRESSION)):
             v, F = pvp.branch(direction)
             if v.size:
-                ax.plot(v, F, ls=":", lw=1.4, color=colour, label=f"{name}: {direction}")
+                ax.plot(v, F, ls="-", lw=6, alpha=0.25, color=colour, zorder=1,
+                        label=f"{name}" if k == 0 else None)
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlabel("peak velocity |v| [m/s]")
     ax.set_ylabel("force at peak velocity [N]  " + ("(compression > 0)" if convention == "dyno"

@@ -103,7 +103,7 @@ def section(report: Report, quick: bool = False) -> None:
     fig = plot_pvp_groups(curves, report.figure_path("dyno_pvp.png"), models=models,
                           title="PVP of a folder of crank-dyno runs, grouped by the LSC setting of the file names")
     report.figure(fig, "PVPs of the folder, one per LSC setting from the file names (here the bleed needle, n_c), "
-                       "overlaid; dotted: the model at each group's own setting, taken from the file names.")
+                       "overlaid; pale bands: the model at each group's own setting, taken from the file names.")
     report.table(["run", "LSC", "n_c used", "v peak [m/s]", "F at v peak, compression [N]", "F at v peak, rebound [N]",
                   "energy per cycle [J]", "mean temperature [degC]"], rows,
                  "damperlab characterise FOLDER --profile ...: per run (thesis convention: compression < 0)")
