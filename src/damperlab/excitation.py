@@ -315,7 +315,9 @@ class Trajectory(Excitation):
         """Read columns t_s and x_m (header row required) from a CSV file.
 
         Leading ``# key: value`` lines (the metadata of rig and synthetic files) are skipped."""
+        from .outputs import note_input
         path = Path(path)
+        note_input(path)
         try:
             with path.open(newline="", encoding="utf-8") as fh:
                 lines = fh.read().splitlines()

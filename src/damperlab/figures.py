@@ -64,10 +64,10 @@ def check_figure_path(path: str | Path) -> Path:
 
 def save(fig, path: str | Path, *, dpi: int = 110, tight: bool = True) -> Path:
     """Write *fig* to *path* (folders created) and close it; a path that cannot be written is one clear error."""
+    from .outputs import save_figure
     path = check_figure_path(path)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=dpi, bbox_inches="tight" if tight else None)
+        save_figure(fig, path, dpi=dpi, bbox_inches="tight" if tight else None)
     except (OSError, ValueError) as exc:
         raise DamperlabError(f"figure {path}: cannot be written ({exc})") from None
     finally:

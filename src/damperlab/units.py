@@ -59,13 +59,26 @@ def to_si(value: float, unit: str, *, name: str = "value", expected: str | None 
     factor, dim = _UNITS[u]
     if expected is not None and dim != expected:
         raise DamperlabError(f"{name}: unit {unit!r} is a {dim}, but {name} must be a {expected}")
+    if isinstance(value, bool):
+        raise DamperlabError(f"{name}: value {value!r} is not a number")
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise DamperlabError(f"{name}: value {value!r} is not a number") from None
+        raise DamperlabError(f"{name}: value {_short(value)} is not a number") from None
+    except OverflowError:
+        raise DamperlabError(f"{name}: value {_short(value)} is too large to be a number (beyond 1.8e308)") from None
     if not math.isfinite(v):
         raise DamperlabError(f"{name}: value {value!r} is not a finite number")
-    return v * factor
+    out = v * factor
+    if not math.isfinite(out):
+        raise DamperlabError(f"{name}: value {_short(value)} {unit} overflows in SI units")
+    return out
+
+
+def _short(value: object, limit: int = 40) -> str:
+    """repr of *value*, cut to *limit* characters (a 400-digit integer in a message is not readable)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit - 12]}...({len(text)} characters)"
 
 
 _QTY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)\s*(.*?)\s*$", re.IGNORECASE)

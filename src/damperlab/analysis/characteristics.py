@@ -130,10 +130,12 @@ class PVP:
         lines = [f"# {self.label}"] if self.label else []
         if self.amplitude is not None:
             lines.append(f"# amplitude_m: {self.amplitude:.6g}")
+        from ..outputs import mark_line
+        lines.append(f"# {mark_line()}")
         lines.append("v_peak_mps,F_N,direction,freq_hz")
         for vp, F, d, f in zip(self.v_peak, self.F, self.direction, self.freq, strict=True):
             lines.append(f"{vp:.7g},{F:.7g},{d},{'' if np.isnan(f) else f'{f:.6g}'}")
-        _write(path, "\n".join(lines) + "\n", "PVP table")
+        _write(path, "\n".join(lines) + "\n", "PVP table", mark=False)
         return path
 
     def plot(self, path: str | Path, *, title: str = "", others: Sequence[PVP] = (),
@@ -401,9 +403,8 @@ def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]
     return save(fig, path)
 
 
-def _write(path: Path, text: str, what: str) -> Path:
-    try:
-        path.write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise DamperlabError(f"{path}: cannot write the {what} ({exc.strerror})") from None
-    return path
+def _write(path: Path, text: str, what: str, *, mark: bool = True) -> Path:
+    """Write *text* atomically; with *mark*, damperlab's mark as a first comment line (damperlab.outputs).
+    Plain tables without comment lines are recognised by their header row instead."""
+    from ..outputs import mark_line, write_text
+    return write_text(path, (f"# {mark_line()}\n" if mark else "") + text, what)

@@ -329,5 +329,5 @@ def write_manifest(path: str | Path, name: str, damper: str, entries: list[dict[
                 val = e[key]
                 lines.append(f"{key} = {val}" if isinstance(val, int) else f"{key} = {_toml_str(val)}")
         lines.append("")
-    path.write_text("\n".join(lines), encoding="utf-8")
-    return path
+    from ..outputs import mark_line, write_text
+    return write_text(path, f"# {mark_line()}\n" + "\n".join(lines), "campaign manifest")

@@ -322,12 +322,8 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
         src = (srcs.get(key) or "from the input parameter set").replace("\\", "/").replace('"', "'")
         lines.append(f'{key:<8} = {{ value = {_toml_value(val)}, unit = "{units[key]}", source = "{src}" }}')
     lines += stack_lines
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    except OSError as exc:
-        raise DamperlabError(f"--out {path}: cannot write the fitted parameter set ({exc.strerror})") from None
-    return path
+    from ..outputs import write_text
+    return write_text(path, "\n".join(lines) + "\n", "--out (fitted parameter set)")
 
 
 def fitted_sources(fit: CampaignFit) -> dict[str, str]:

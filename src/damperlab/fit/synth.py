@@ -122,24 +122,22 @@ def write_campaign(params, outdir: str | Path, design: list[RunSpec] | None = No
 
     Run i gets noise seed ``seed + i``. Returns the manifest's path.
     """
-    outdir = Path(outdir)
-    try:
-        outdir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise DamperlabError(f"--out {outdir}: cannot create the folder ({exc.strerror})") from None
+    from ..outputs import atomic_folder
     design = standard_design() if design is None else design
-    entries = []
-    for i, spec in enumerate(design):
-        m = synthesize_run(params, spec, seed=seed + i, **noise)
-        f = f"{spec.name}.csv"
-        m.to_csv(outdir / f)
-        entries.append({"file": f, "role": spec.role, "n_c": spec.n_c, "excitation": m.metadata["excitation"]})
-        if progress:
-            progress(spec.name)
-    note = (f"synthetic campaign of damper {params.name} (damperlab synthetic rig, seed {seed}); "
-            "the runs are model output plus sensor noise, not measurements")
-    return write_manifest(outdir / "campaign.toml", name or f"{params.name} synthetic campaign", params.name,
-                          entries, note)
+    with atomic_folder(outdir, "--out (campaign folder)", last=("campaign.toml",)) as tmp:
+        entries = []
+        for i, spec in enumerate(design):
+            m = synthesize_run(params, spec, seed=seed + i, **noise)
+            f = f"{spec.name}.csv"
+            m.to_csv(tmp / f)
+            entries.append({"file": f, "role": spec.role, "n_c": spec.n_c, "excitation": m.metadata["excitation"]})
+            if progress:
+                progress(spec.name)
+        note = (f"synthetic campaign of damper {params.name} (damperlab synthetic rig, seed {seed}); "
+                "the runs are model output plus sensor noise, not measurements")
+        write_manifest(tmp / "campaign.toml", name or f"{params.name} synthetic campaign", params.name,
+                       entries, note)
+    return Path(outdir) / "campaign.toml"
 
 
 __all__ = ["RunSpec", "standard_design", "validation_design", "synthesize_run", "write_campaign",

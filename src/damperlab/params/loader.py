@@ -89,6 +89,9 @@ def list_dampers() -> list[str]:
 
 
 def _read_toml(path: Path | Any, label: str) -> dict[str, Any]:
+    if isinstance(path, Path):
+        from ..outputs import note_input
+        note_input(path)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
@@ -144,7 +147,7 @@ def _value_from_entry(key: Key, entry: Any, label: str) -> tuple[float, str]:
             raise DamperlabError(f"{label}: {key.name} = {entry!r} has no unit; write {{ value = ..., unit = \"...\", source = \"...\" }}")
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
         raise DamperlabError(f"{label}: {key.name} = {raw!r} is not a number")
-    return to_si(raw, unit, name=f"{label}: {key.name}", expected=key.dimension), source
+    return check_plausible(key, to_si(raw, unit, name=f"{label}: {key.name}", expected=key.dimension), label), source
 
 
 def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> DamperParams:
@@ -190,7 +193,24 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     params = _build(set_name, values, sources, stacks, label)
     if overrides:
         params = apply_overrides(params, overrides)
+    _check_stacks(params, label)
     return params
+
+
+def _check_stacks(params: DamperParams, label: str) -> None:
+    """Read the set's shim stacks now (a bad or self-referencing stack file is refused at load, not mid-run)
+    and refuse a shim wider than the bore."""
+    if not params.stacks:
+        return
+    from ..physics.shimstack import params_stack
+    for direction in params.stacks:
+        stack = params_stack(params, direction)
+        if stack is None:
+            continue
+        widest = max(s.radius for s in stack.shims)
+        if params.D_c is not None and widest > params.D_c / 2:
+            raise DamperlabError(f"{label}: [stack.{direction}] has a shim of radius {widest * 1e3:g} mm, beyond the "
+                                 f"bore radius D_c / 2 = {params.D_c / 2 * 1e3:g} mm; the stack sits inside the tube")
 
 
 def parse_set_option(items: list[str] | None) -> dict[str, str]:
@@ -200,6 +220,9 @@ def parse_set_option(items: list[str] | None) -> dict[str, str]:
         if "=" not in item:
             raise DamperlabError(f"--set {item!r}: expected KEY=VALUE, for example --set n_c=20 or --set 'p_gas0=11 bar'")
         k, v = item.split("=", 1)
+        if k.strip() in out:
+            raise DamperlabError(f"--set {k.strip()} is given twice ({out[k.strip()]!r} and {v.strip()!r}); "
+                                 "give each key once")
         out[k.strip()] = v.strip()
     return out
 
@@ -212,10 +235,14 @@ def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> Dampe
         if key is None:
             raise DamperlabError(f"--set {k}: unknown parameter; known keys: {', '.join(KEYS_BY_NAME)}")
         default_unit = "1" if key.dimension == "dimensionless" else _si_unit(key.dimension)
-        changes[k] = v if isinstance(v, (int, float)) and not isinstance(v, bool) else \
+        if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+            raise DamperlabError(f"override {k} = {v!r}: must be a number (SI) or a string with a unit, "
+                                 f"e.g. '12 mm'; got {type(v).__name__}")
+        changes[k] = to_si(v, "1", name=f"--set {k}") if isinstance(v, (int, float)) else \
             parse_quantity(str(v), name=f"--set {k}", expected=key.dimension, default_unit=default_unit)
         if isinstance(changes[k], float) and not math.isfinite(changes[k]):
             raise DamperlabError(f"--set {k}={v}: not a finite number")
+        check_plausible(key, changes[k], f"--set {k}")
     new = params.replace(**changes)
     srcs = dict(new.sources)
     for k in changes:
@@ -227,6 +254,23 @@ def _si_unit(dimension: str) -> str:
     return {"length": "m", "area": "m2", "volume": "m3", "mass": "kg", "time": "s", "pressure": "Pa",
             "force": "N", "stiffness": "N/m", "damping": "Ns/m", "viscosity": "Pa*s", "density": "kg/m3",
             "velocity": "m/s", "acceleration": "m/s2", "angle": "rad", "frequency": "Hz"}.get(dimension, "1")
+
+
+#: values beyond these (SI) are refused as outside any damper or motorcycle (e.g. L_0 = 1e30 mm, m_s = 1e30 kg):
+#: the model would run, and its numbers would mean nothing
+PLAUSIBLE_MAX = {"length": 10.0, "area": 1.0, "volume": 1.0, "mass": 1.0e4, "pressure": 1.0e11, "stiffness": 1.0e10,
+                 "damping": 1.0e7, "viscosity": 1.0e3, "density": 1.0e5, "velocity": 1.0e3, "acceleration": 1.0e3,
+                 "force": 1.0e7, "time": 1.0e6, "frequency": 1.0e6, "dimensionless": 1.0e12}
+
+
+def check_plausible(key: Key, v: float, label: str) -> float:
+    """Refuse a value read from a file or --set beyond :data:`PLAUSIBLE_MAX` (the Python API's replace() may
+    still take idealised limits such as an incompressible oil, beta_l = 1e15 Pa)."""
+    cap = PLAUSIBLE_MAX.get(key.dimension)
+    if cap is not None and abs(v) > cap:
+        raise DamperlabError(f"{label}: {key.name} = {v:g} {_si_unit(key.dimension)} is beyond the plausible limit "
+                             f"of {cap:g} {_si_unit(key.dimension)} for a {key.dimension} ({key.description})")
+    return v
 
 
 def _check_key(key: Key, v: float, label: str) -> None:
@@ -256,6 +300,10 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
                 continue          # the physics derives it from the stack (Appendix B)
             raise DamperlabError(f"{label}: parameter {key.name} ({key.description}) is missing")
         _check_key(key, float(values[key.name]), label)
+    for ks, direction in (("k_s_c", "compression"), ("k_s_r", "rebound")):
+        if values.get(ks) is not None and direction in stacks and sources.get(ks) not in (None, "override (--set)"):
+            raise DamperlabError(f"{label}: {ks} = {values[ks]:g} N/m and [stack.{direction}] both give the "
+                                 f"{direction} shim-stack stiffness; keep one (a --set {ks}=... replaces the stack)")
     v = values
     if v["D_rod"] >= v["D_c"]:
         raise DamperlabError(f"{label}: D_rod = {v['D_rod']:g} m must be smaller than D_c = {v['D_c']:g} m")
@@ -264,6 +312,7 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
     if v["L_gas0"] >= v["L_0"] - v["L_wp"]:
         raise DamperlabError(f"{label}: L_gas0 = {v['L_gas0']:g} m must be smaller than L_0 - L_wp = {v['L_0'] - v['L_wp']:g} m")
     area_c = math.pi * v["D_c"] ** 2 / 4
+    _check_geometry(v, label)
     oil_column = area_c * (v["L_0"] - v["L_wp"] - v["L_gas0"]) - v["V_r_dead"]
     if oil_column <= area_c * v["x_max"]:
         raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
@@ -280,6 +329,28 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
         v[key] = float(int(v[key]))
     return DamperParams(name=name, sources=sources, stacks=stacks,
                         **{k: (None if val is None else float(val)) for k, val in v.items()})
+
+
+def _check_geometry(v: dict[str, Any], label: str) -> None:
+    """Refuse geometry that cannot exist (Fig. 4.1): ports that do not fit the piston, shims wider than the
+    bore, an extended length that cannot hold the stroke and the body."""
+    annulus = math.pi * (v["D_c"] ** 2 - v["D_rod"] ** 2) / 4
+    d_r = v["D_wp_r"] if v["D_wp_r"] is not None else v["D_wp"]
+    ports = math.pi / 4 * (v["n_v_c"] * v["D_wp"] ** 2 + v["n_v_r"] * d_r ** 2)
+    if ports >= annulus:
+        raise DamperlabError(f"{label}: the piston's ports (n_v_c = {v['n_v_c']:g} of D_wp = {v['D_wp'] * 1e3:g} mm, "
+                             f"n_v_r = {v['n_v_r']:g} of {d_r * 1e3:g} mm: {ports * 1e6:.4g} mm2) do not fit the piston "
+                             f"annulus between D_rod and D_c ({annulus * 1e6:.4g} mm2); the ports must be smaller "
+                             "than the piston")
+    for key in ("D_v_c", "D_v_r"):
+        if v[key] > v["D_c"]:
+            raise DamperlabError(f"{label}: {key} = {v[key] * 1e3:g} mm is wider than the bore D_c = "
+                                 f"{v['D_c'] * 1e3:g} mm; the shim rests on the piston inside the tube")
+    if v.get("L_ext") is not None:
+        need = v["x_max"] + v["L_0"] + v["L_wp"]
+        if v["L_ext"] < need:
+            raise DamperlabError(f"{label}: L_ext = {v['L_ext'] * 1e3:g} mm is shorter than the stroke plus the body, "
+                                 f"x_max + L_0 + L_wp = {need * 1e3:g} mm; the damper could not be that short")
 
 
 def describe_units() -> dict[str, str]:

@@ -61,6 +61,12 @@ class Shim:
     thickness: float
 
 
+#: a shim thicker than this fraction of its radius is not a thin plate (Appendix B): refused
+MAX_THICKNESS_FRACTION = 0.1
+#: the bottom shim may reach at most this multiple of the seat radius r_p (beyond, it overhangs the piston)
+MAX_OVERHANG = 3.0
+
+
 @dataclasses.dataclass(frozen=True)
 class Stack:
     """A shim stack (Fig. B.1), SI units; ``shims[0]`` lies on the piston (thesis shim k).
@@ -100,7 +106,16 @@ class Stack:
             if not (math.isfinite(s.radius) and s.radius > b):
                 raise DamperlabError(f"stack {lab}: {name}: radius = {s.radius * 1e3:g} mm must exceed "
                                      f"the clamp radius b = {b * 1e3:g} mm")
+        for j, s in enumerate(self.shims):
+            if s.thickness > MAX_THICKNESS_FRACTION * s.radius:
+                raise DamperlabError(f"stack {lab}: {shim_name(j, k)}: thickness {s.thickness * 1e3:g} mm is more than "
+                                     f"{MAX_THICKNESS_FRACTION:g} of its radius {s.radius * 1e3:g} mm; the thin-plate "
+                                     "theory of Appendix B holds for thin shims only")
         rk = self.shims[0].radius
+        if rk > MAX_OVERHANG * rp:
+            raise DamperlabError(f"stack {lab}: the bottom shim's radius r_k = {rk * 1e3:g} mm is more than "
+                                 f"{MAX_OVERHANG:g} x the seat radius r_p = {rp * 1e3:g} mm; a shim reaching that "
+                                 "far beyond its seat does not rest on the piston's ports (Fig. B.1)")
         if not b < rp < rk:
             raise DamperlabError(f"stack {lab}: seat_radius r_p = {rp * 1e3:g} mm must lie between the clamp "
                                  f"radius b = {b * 1e3:g} mm and the bottom shim's radius r_k = {rk * 1e3:g} mm "
@@ -110,7 +125,10 @@ class Stack:
     def from_mapping(cls, d: Mapping[str, Any], label: str = "stack",
                      base_dir: str | Path | None = None) -> "Stack":
         """Build from a stack file's top level or a damper's ``[stack.compression]`` table content."""
-        v = read_stack_mapping(d, label, base_dir)
+        return cls._from_values(read_stack_mapping(d, label, base_dir), label)
+
+    @classmethod
+    def _from_values(cls, v: Mapping[str, Any], label: str) -> "Stack":
         return cls(clamp_radius=v["clamp_radius"], seat_radius=v["seat_radius"], E=v["E"], nu=v["nu"],
                    shims=tuple(Shim(r, t) for r, t in v["shims"]), label=label,
                    description=v["description"], sources={"stack": v["source"], **v["sources"]})
@@ -119,7 +137,9 @@ class Stack:
     def from_file(cls, path: str | Path) -> "Stack":
         """Read a stack TOML file (a path, or the name of a bundled stack such as ``tfx-baseline-rebound``)."""
         p = find_stack_file(path)
-        return cls.from_mapping(read_toml(p, str(path)), label=Path(str(p)).stem, base_dir=Path(str(p)).parent)
+        chain = (str(Path(str(p)).resolve()),) if isinstance(p, Path) else ()
+        v = read_stack_mapping(read_toml(p, str(path)), Path(str(p)).stem, Path(str(p)).parent, _chain=chain)
+        return cls._from_values(v, Path(str(p)).stem)
 
     @property
     def k(self) -> int:

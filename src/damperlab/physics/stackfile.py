@@ -71,6 +71,9 @@ def find_stack_file(name_or_path: str | Path, base_dir: str | Path | None = None
 
 
 def read_toml(path: Path | Any, label: str) -> dict[str, Any]:
+    if isinstance(path, Path):
+        from ..outputs import note_input
+        note_input(path)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
@@ -105,17 +108,33 @@ def quantity(entry: Any, name: str, dimension: str) -> tuple[float, str]:
 _SI = {"length": "m", "pressure": "Pa", "dimensionless": "1"}
 
 
+#: deepest chain of stack files that refer on (`file = "..."`) before a stack table must follow
+MAX_FILE_CHAIN = 8
+
+
 def read_stack_mapping(d: Mapping[str, Any], label: str,
-                       base_dir: str | Path | None = None) -> dict[str, Any]:
-    """Convert a stack table to SI: keys clamp_radius, seat_radius, E, nu, shims [(r, t), ...], sources."""
+                       base_dir: str | Path | None = None, _chain: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Convert a stack table to SI: keys clamp_radius, seat_radius, E, nu, shims [(r, t), ...], sources.
+
+    A table that only refers to another file (``file = "..."``) is followed; a file that refers back to
+    one already in the chain (itself included) is refused with the chain named."""
     if not isinstance(d, Mapping):
         raise DamperlabError(f"stack {label}: expected a table with clamp_radius, seat_radius and [[shim]] entries")
     if "file" in d:
         if set(d) - {"file"}:
             raise DamperlabError(f"stack {label}: 'file' must stand alone; found also {sorted(set(d) - {'file'})}")
+        if not isinstance(d["file"], str) or not d["file"].strip():
+            raise DamperlabError(f"stack {label}: file = {d['file']!r} must be a file name (a non-empty string)")
         path = find_stack_file(d["file"], base_dir)
+        key = str(Path(str(path)).resolve()) if isinstance(path, Path) else str(path)
+        if key in _chain or len(_chain) >= MAX_FILE_CHAIN:
+            names = " -> ".join(Path(c).name for c in (*_chain, key))
+            rule = ("refers back to a file already in the chain" if key in _chain else
+                    f"is more than {MAX_FILE_CHAIN} files deep")
+            raise DamperlabError(f"stack {label}: the chain of stack files {names} {rule}; a stack file must "
+                                 "hold the stack itself (clamp_radius, seat_radius, [[shim]])")
         return read_stack_mapping(read_toml(path, str(d["file"])), f"{label} ({d['file']})",
-                                  base_dir=Path(str(path)).parent)
+                                  base_dir=Path(str(path)).parent, _chain=(*_chain, key))
     unknown = set(d) - _TOP_KEYS
     if unknown:
         raise DamperlabError(f"stack {label}: unknown keys {sorted(unknown)}; allowed: {', '.join(sorted(_TOP_KEYS))}")

@@ -184,8 +184,10 @@ def read_table(path: str | Path, spec: Mapping[str, Column]) -> Table:
     :class:`DamperlabError` naming the file, the line and the rule for a
     missing file, a missing column, a short row or a non-numeric / NaN value.
     """
+    from ..outputs import note_input
     path = Path(path)
     label = str(path)
+    note_input(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
@@ -224,6 +226,8 @@ def read_table(path: str | Path, spec: Mapping[str, Column]) -> Table:
         for q, (col, factor) in order:
             cell = row[col].strip()
             try:
+                if "_" in cell:              # Python's float() takes 1_000; no CSV reader or spreadsheet does
+                    raise ValueError(cell)
                 value = float(cell)
             except ValueError:
                 hint = (" (a decimal comma? write decimals with a point)" if _DECIMAL_COMMA.match(cell) else "")
@@ -437,15 +441,13 @@ def _frozen(a: Any) -> np.ndarray:
 def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: Mapping[str, Any] | None = None,
                 *, what: str = "measurement") -> Path:
     """Write named SI columns as CSV, preceded by ``# key: value`` metadata lines (the format read here)."""
+    from ..outputs import mark_line, write_text
     path = Path(path)
     buf = io.StringIO()
+    buf.write(f"# {mark_line()}\n")
     for key, val in (metadata or {}).items():
         buf.write(f"# {key}: {str(val).replace(chr(10), ' ')}\n")
     buf.write(",".join(columns) + "\n")
     fmt = ["%.10g" if name.startswith("t") else "%.9g" for name in columns]
     np.savetxt(buf, np.column_stack(list(columns.values())), fmt=fmt, delimiter=",")
-    try:
-        path.write_text(buf.getvalue(), encoding="utf-8")
-    except OSError as exc:
-        raise DamperlabError(f"{path}: cannot write the {what} ({exc.strerror})") from None
-    return path
+    return write_text(path, buf.getvalue(), what)

@@ -1,7 +1,6 @@
 """Simulation results: arrays by name, CSV export, summary, figures."""
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -41,16 +40,17 @@ class SimResult:
         return {name: self.data[:, i] for i, name in enumerate(COLUMNS)}
 
     def to_csv(self, path: str | Path, *, every: int = 1) -> Path:
+        """Write the time history (header row: the column names), every *every*-th sample, atomically."""
+        from ..outputs import atomic_open
+        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+            raise DamperlabError(f"to_csv: every = {every!r} must be a whole number >= 1 (every n-th sample "
+                                 "is written, in time order)")
         path = Path(path)
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            with path.open("w", newline="", encoding="utf-8") as fh:
-                w = csv.writer(fh)
-                w.writerow(COLUMNS)
-                for row in self.data[::every]:
-                    w.writerow([f"{v:.9g}" for v in row])
-        except OSError as exc:
-            raise DamperlabError(f"result file {path}: cannot be written ({exc.strerror or exc})") from None
+        with atomic_open(path, "result file", newline="") as fh:
+            fh.write(",".join(COLUMNS) + "\n")
+            rows = self.data[::int(every)]
+            for start in range(0, rows.shape[0], 65536):       # bounded memory for long runs
+                np.savetxt(fh, rows[start:start + 65536], fmt="%.9g", delimiter=",")
         return path
 
     def last_cycle(self) -> "SimResult":
@@ -83,3 +83,15 @@ class SimResult:
             "steps": int(self.steps), "solve_time_s": float(self.solve_time_s),
             "warnings": list(self.warnings),
         }
+
+
+def _own_header() -> str:
+    return ",".join(COLUMNS)
+
+
+def _register() -> None:
+    from ..outputs import register_own_header
+    register_own_header(_own_header)
+
+
+_register()

@@ -16,7 +16,8 @@ NAMES = {"linear": "linear damper", "lut": "look-up table", "physical": "physica
 def figure_folder(outdir) -> Path:
     """*outdir* as a folder that exists; a folder that cannot be made is a one-line DamperlabError."""
     from ..errors import DamperlabError
-    outdir = Path(outdir)
+    from ..outputs import check_output_folder
+    outdir = check_output_folder(outdir, "figure folder")
     try:
         outdir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

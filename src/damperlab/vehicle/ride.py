@@ -67,8 +67,10 @@ class RideResult:
         return {c: self.data[:, i] for i, c in enumerate(K.COLUMNS)}
 
     def to_csv(self, path: str | Path) -> Path:
+        from ..outputs import atomic_open
         path = Path(path)
-        np.savetxt(path, self.data, delimiter=",", header=",".join(K.COLUMNS), comments="")
+        with atomic_open(path, "ride history", newline="") as fh:
+            np.savetxt(fh, self.data, delimiter=",", header=",".join(K.COLUMNS), comments="")
         return path
 
     def psds(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -220,3 +222,11 @@ def _warnings(data: np.ndarray, bike: HalfBike, damper: Damper, stats: np.ndarra
 
 
 __all__ = ["ride", "RideResult", "COUPLINGS", "DT_VEHICLE", "DT_DAMPER", "MAX_ROWS"]
+
+
+def _register_own_header() -> None:
+    from ..outputs import register_own_header
+    register_own_header(lambda: ",".join(K.COLUMNS))
+
+
+_register_own_header()
