@@ -82,6 +82,9 @@ def run(args: argparse.Namespace) -> int:
                                                                    else "measured: mean force at the two reversals"),
                      "settings": st, "note": p.measurement.metadata.get("note"),
                      "startup_cycles_left_out": list(av.left_out), "warnings": p.summary()["warnings"]})
+        if c["energy_per_cycle_J"] < 0:
+            runs[-1]["warnings"].append(f"the loop dissipates a negative energy ({c['energy_per_cycle_J']:.4g} J per "
+                                        "cycle): a damper cannot; the force or position sign is likely flipped")
         cycles.append((f"{Path(p.measurement.label).name}, {av.freq:.3g} Hz", av.x, av.v, sign * F))
     summary: dict = {"runs": runs, "convention": conv}
     if args.out:

@@ -85,8 +85,11 @@ def load_measurement(path: str, resample: bool, args: argparse.Namespace | None 
 
     from ..rig.channels import ReadOptions
     from ..rig.channels import load_measurement as _load
+    from ..outputs import current_command
+    from ..rig.sanity import checked
     opts = read_options(args) if args is not None else ReadOptions()
-    return _load(path, dataclasses.replace(opts, resample=resample))
+    # the checks of every command that reads a record (damperlab.rig.sanity: refusals and warnings, issue 17)
+    return checked(_load(path, dataclasses.replace(opts, resample=resample)), current_command())
 
 
 def named(path: str, exc: DamperlabError) -> DamperlabError:
@@ -119,6 +122,13 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
                             f"this {m.sample_rate:g} Hz record's usable band; the cut-off was chosen by the "
                             "residual analysis instead (--cutoff auto; said for the first such file only)") if w)})
         out.append(_process(m, path, c, order, freq, n_cycles, average, fx))
+    if average:
+        from ..outputs import current_command
+        from ..rig.sanity import check_cycles
+        for p in out:
+            if p.average is not None:
+                check_cycles(p.measurement.label, p.average.freq, p.measurement.duration,
+                             current_command() or "this command")
     return out
 
 

@@ -1,0 +1,112 @@
+"""Checks of a measured record that every command reading one applies (issue 17).
+
+:func:`check_record` refuses records whose numbers would mean nothing (a
+position that never moves, a force beyond any damper, a metadata frequency
+that is not a frequency or that the position does not follow);
+:func:`record_warnings` names what is suspicious but may be real (a clipped or
+saturated load cell, a force recorded in the other sign convention). Both are
+called by ``process``, ``pvp``, ``characterise`` and ``compare`` through
+:func:`checked`, and the warnings travel in the record's metadata
+(``warnings``), so every command's JSON summary carries them; ``fit`` keeps its
+stricter checks of :mod:`damperlab.fit.campaign` (it refuses such runs).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import DamperlabError
+from .measurement import Measurement
+
+#: a position whose 1st-99th percentile range is below this does not move (LVDT noise is ~20 um RMS)
+MIN_TRAVEL_M = 1.0e-4
+#: a force beyond this is no damper's (the TU/e rig's load cell is +-10 kN, Section 3.1)
+MAX_FORCE_N = 1.0e6
+#: the metadata frequency and the one the position's crossings give may differ by this fraction
+FREQ_TOLERANCE = 0.05
+#: fewest whole cycles a record must hold for cycle averages and comparisons (the first is start-up)
+MIN_CYCLES = 2.0
+
+
+def check_record(m: Measurement) -> None:
+    """Refuse a record whose results would mean nothing; the message names the file, the value and the rule."""
+    label = m.label
+    lo, hi = np.percentile(m.x, [1.0, 99.0])
+    if hi - lo < MIN_TRAVEL_M:
+        raise DamperlabError(f"{label}: the position moves only {1e3 * (hi - lo):.3g} mm (1st to 99th percentile); "
+                             f"a damper test needs at least {1e3 * MIN_TRAVEL_M:g} mm of travel, so this record "
+                             "has no cycles, velocities or damping to report")
+    peak = float(np.max(np.abs(m.F)))
+    if peak > MAX_FORCE_N:
+        raise DamperlabError(f"{label}: the force reaches {peak:.3g} N, beyond {MAX_FORCE_N:g} N, which no damper "
+                             "or load cell gives (a unit or column mix-up?)")
+    freq = m.excitation_frequency()
+    if freq is not None:
+        if not (math.isfinite(freq) and freq > 0):
+            raise DamperlabError(f"{label}: the metadata give the excitation frequency {freq:g} Hz; it must be a "
+                                 "finite number > 0 (correct or remove freq_hz)")
+        if freq * m.duration < MIN_CYCLES + 0.5:
+            return                    # too short to check: refused by the commands that need cycles (check_cycles)
+        from .averaging import estimate_frequency
+        try:
+            seen = estimate_frequency(m.t, m.x)
+        except DamperlabError:
+            raise DamperlabError(f"{label}: the metadata give an excitation frequency of {freq:g} Hz, but the "
+                                 "position is not periodic; correct or remove freq_hz") from None
+        if abs(seen - freq) > FREQ_TOLERANCE * freq:
+            raise DamperlabError(f"{label}: the metadata give an excitation frequency of {freq:g} Hz, but the "
+                                 f"position repeats at {seen:.4g} Hz (more than {FREQ_TOLERANCE:.0%} apart); "
+                                 "correct freq_hz or the excitation text")
+
+
+def record_warnings(m: Measurement) -> list[str]:
+    """What looks wrong with a record but may be real: clipped or saturated force, a flipped sign convention."""
+    from ..fit.campaign import CLIP_RUN, SATURATION_FRACTION, check_convention
+    out = []
+    rng = m.metadata.get("load_cell_range_N")
+    peak = float(np.max(np.abs(m.F)))
+    if rng is not None and isinstance(rng, (int, float)) and peak >= SATURATION_FRACTION * float(rng):
+        out.append(f"the force reaches {peak:.6g} N, the load cell's range of +-{float(rng):g} N "
+                   "(load_cell_range_N): the signal is saturated, so its peaks are not the damper's")
+    for extreme in (float(m.F.max()), float(m.F.min())):
+        at = np.flatnonzero(m.F == extreme)
+        if at.size >= CLIP_RUN:
+            longest = max(len(s) for s in np.split(at, np.flatnonzero(np.diff(at) != 1) + 1))
+            if longest >= CLIP_RUN:
+                out.append(f"the force stays at exactly {extreme:.6g} N for {longest} consecutive samples (at "
+                           f"least {CLIP_RUN} count as clipped): the acquisition clipped the signal, so peak "
+                           "forces, energies and comparisons from it are too low")
+    try:
+        check_convention(m, m.label)
+    except DamperlabError as exc:
+        text = str(exc)
+        prefix = f"run {m.label}: "
+        out.append(text[len(prefix):] if text.startswith(prefix) else text)
+    return out
+
+
+def checked(m: Measurement, command: str | None = None) -> Measurement:
+    """*m* after :func:`check_record`, with :func:`record_warnings` added to its metadata ``warnings`` (which
+    every command's JSON summary lists; stderr stays for the one-line refusals)."""
+    check_record(m)
+    found = record_warnings(m)
+    if not found:
+        return m
+    meta = dict(m.metadata)
+    meta["warnings"] = "; ".join(([str(meta["warnings"])] if "warnings" in meta else []) + found)
+    return m.replace(metadata=meta)
+
+
+def check_cycles(label: str, freq: float | None, duration: float, command: str) -> None:
+    """Refuse a periodic record shorter than :data:`MIN_CYCLES` cycles for *command*."""
+    if freq is None or not math.isfinite(freq) or freq <= 0:
+        return
+    cycles = freq * duration
+    if cycles < MIN_CYCLES:
+        raise DamperlabError(f"{label}: the record holds {cycles:.3g} cycle(s) of {freq:g} Hz; {command} needs at "
+                             f"least {MIN_CYCLES:g} (the first cycle carries the start-up transient, so one cycle "
+                             "gives no steady loop)")
+
+
+__all__ = ["check_record", "record_warnings", "checked", "check_cycles", "MIN_TRAVEL_M", "MAX_FORCE_N"]
