@@ -13,3 +13,8 @@ class DamperlabError(ValueError):
 
 class CavitationError(DamperlabError):
     """A chamber pressure would fall to or below the vapour limit (see physics.monotube)."""
+
+
+class ArgumentTypeError(DamperlabError, TypeError):
+    """A Python API argument of the wrong type: a :class:`TypeError` (and a DamperlabError, so the CLI prints
+    it as one line); ``str(err)`` names the function, the argument, the value and the type it must have."""

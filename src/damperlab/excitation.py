@@ -96,11 +96,9 @@ class Excitation:
         return type(self).__name__
 
 
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not math.isfinite(value) or value <= 0:
-        raise DamperlabError(f"{name} = {value!r} must be a finite number > 0")
-    return value
+def _positive(name: str, value: float, func: str = "excitation") -> float:
+    from ._check import number
+    return number(func, name, value, positive=True)
 
 
 @dataclass(frozen=True)
@@ -115,9 +113,12 @@ class Sine(Excitation):
     cycles: float = 1.0
 
     def __post_init__(self):
-        _positive("sine frequency", self.freq)
-        _positive("sine amplitude", self.amplitude)
-        _positive("number of cycles", self.cycles)
+        _positive("freq (sine frequency, Hz)", self.freq, "Sine")
+        _positive("amplitude (m)", self.amplitude, "Sine")
+        _positive("cycles", self.cycles, "Sine")
+        if self.x_mid is not None:
+            from ._check import number
+            number("Sine", "x_mid (m)", self.x_mid)
 
     @property
     def duration(self) -> float:
@@ -154,10 +155,14 @@ class Triangle(Excitation):
     ramp: float | None = None
 
     def __post_init__(self):
-        _positive("triangle velocity", self.velocity_mps)
-        _positive("triangle amplitude", self.amplitude)
-        _positive("number of cycles", self.cycles)
+        _positive("velocity_mps (triangle velocity)", self.velocity_mps, "Triangle")
+        _positive("amplitude (m)", self.amplitude, "Triangle")
+        _positive("cycles", self.cycles, "Triangle")
+        if self.x_mid is not None:
+            from ._check import number
+            number("Triangle", "x_mid (m)", self.x_mid)
         if self.ramp is not None:
+            _positive("ramp (s)", self.ramp, "Triangle")
             _positive("triangle ramp", self.ramp)
         if self.ramp_time * self.velocity_mps >= 2 * self.amplitude:
             raise DamperlabError(f"triangle: ramp {self.ramp_time:g} s at {self.velocity_mps:g} m/s covers more "
@@ -248,10 +253,12 @@ class Step(Excitation):
     t_start: float = 0.01
 
     def __post_init__(self):
-        if not math.isfinite(self.height) or self.height == 0:
-            raise DamperlabError(f"step height = {self.height!r} must be a finite non-zero length")
-        _positive("step ramp", self.ramp)
-        _positive("step duration", self.duration)
+        from ._check import number
+        number("Step", "height (m)", self.height, nonzero=True)
+        number("Step", "x0 (m)", self.x0)
+        number("Step", "t_start (step start, s)", self.t_start, nonnegative=True)
+        _positive("ramp (s)", self.ramp, "Step")
+        _positive("duration (s)", self.duration, "Step")
         if not (math.isfinite(self.t_start) and self.t_start >= 0):
             raise DamperlabError(f"step start = {self.t_start!r} s must be a finite number >= 0")
         if self.t_start + self.ramp >= self.duration:
@@ -287,8 +294,10 @@ class Trajectory(Excitation):
     label: str = "trajectory"
 
     def __post_init__(self):
-        t = np.asarray(self.t, dtype=float)
-        x = np.asarray(self.x, dtype=float)
+        from ._check import array_1d, text
+        text("Trajectory", "label", self.label)
+        t = array_1d("Trajectory", "t (s)", self.t)
+        x = array_1d("Trajectory", "x (m)", self.x)
         if t.ndim != 1 or t.shape != x.shape or t.size < 4:
             raise DamperlabError(f"{self.label}: needs at least 4 samples of t and x of equal length")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):

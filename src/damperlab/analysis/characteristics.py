@@ -242,6 +242,12 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
     for f in freqs:
         if not (np.isfinite(f) and f > 0):
             raise DamperlabError(f"PVP frequency {f!r} Hz must be a finite number > 0")
+        from ..solve import MIN_STEPS_PER_PERIOD
+        f_max = 1.0 / (MIN_STEPS_PER_PERIOD * step)
+        if f > f_max:
+            raise DamperlabError(f"PVP frequency {f:g} Hz: the model's step of {step:g} s resolves sines up to "
+                                 f"{f_max:g} Hz ({MIN_STEPS_PER_PERIOD} steps per period); give frequencies <= "
+                                 f"{f_max:g} Hz")
         every = max(1, int(round(1.0 / (f * 4000) / step)))   # about 4000 samples per cycle
         res = simulate(params, Sine(float(f), amp, cycles=float(cycles)), dt=step, out_dt=every * step)
         warnings += [f"{f:g} Hz: {w}" for w in res.warnings]

@@ -156,6 +156,9 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     *overrides* maps keys to values: floats are SI, strings may carry units (``"12 mm"``).
     Raises :class:`DamperlabError` with a one-line message on any invalid input.
     """
+    from .._check import mapping, path_like
+    path_like("load_damper", "name_or_path", name_or_path)
+    mapping("load_damper", "overrides", overrides)
     name, doc, source_path = _find_set_file(name_or_path)
     label = str(name_or_path)
     unknown_tables = set(doc) - {"meta", "parameters", "stack"}

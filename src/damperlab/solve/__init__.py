@@ -53,6 +53,7 @@ def simulate(params, excitation: Excitation, *, dt: float = DEFAULT_DT, solver: 
     """
     if solver not in SOLVERS:
         raise DamperlabError(f"solver {solver!r} is unknown; choose one of: {', '.join(SOLVERS)}")
+    _check_arguments(params, excitation, dt=dt, solver=solver, out_dt=out_dt, rtol=rtol, atol=atol, label=label)
     if not (math.isfinite(dt) and dt > 0):
         raise DamperlabError(f"dt = {dt!r} s must be a finite number > 0")
     exc = excitation.resolved(params.x_max)
@@ -97,10 +98,10 @@ def simulate(params, excitation: Excitation, *, dt: float = DEFAULT_DT, solver: 
         steps, step_label = nsteps, f"h = {dt:g} s"
     if status == NONFINITE:
         raise DamperlabError(f"the {solver} solver diverged at t = {t_fail:.5f} s ({step_label}); "
-                             "the step is too large for this damper: use a smaller --dt or --solver rosenbrock")
+                             "the step is too large for this damper: " + _hint("diverged"))
     if status in (TOO_MANY_STEPS, STEP_TOO_SMALL):
-        raise DamperlabError(f"the adaptive solver could not advance past t = {t_fail:.5f} s; "
-                             "loosen the tolerance or use --solver rk4")
+        raise DamperlabError(f"the adaptive solver could not advance past t = {t_fail:.5f} s (rtol = {rtol:g}, "
+                             f"atol = {atol:g} Pa); " + _hint("adaptive"))
     warnings: list[str] = []
     if cav[0] >= 0:
         chamber = "rebound" if cav[1] == 1 else "compression"
@@ -133,7 +134,57 @@ def _check_output_size(rows: int, duration: float, out_dt: float) -> None:
     """Refuse a run whose recorded samples would not fit in memory (one line, instead of a MemoryError)."""
     if rows > MAX_OUTPUT_ROWS:
         raise DamperlabError(f"a run of {duration:g} s sampled every {out_dt:g} s would record {rows:.3g} samples, "
-                             f"more than {MAX_OUTPUT_ROWS:.0e}: thin the output (--out-dt) or shorten the run")
+                             f"more than {MAX_OUTPUT_ROWS:.0e}: " + _hint("too_long"))
+
+
+_HINTS = {   # what to do, worded for the simulate command (its options) and for the API and every other command
+    "simulate": {"adaptive": "use a larger --dt with --solver rk4 (the adaptive solver takes rtol = 1e-3)",
+                 "diverged": "use a smaller --dt or --solver rosenbrock",
+                 "too_long": "thin the output (--out-dt) or shorten the run (--cycles)"},
+    None: {"adaptive": "raise rtol/atol of simulate() or use solver='rk4'",
+           "diverged": "use a smaller dt or solver='rosenbrock' (Python API)",
+           "too_long": "shorten the record or the run (or pass a larger out_dt to simulate())"},
+}
+
+
+def _hint(what: str) -> str:
+    from ..outputs import current_command
+    cmd = current_command()
+    if cmd is None:
+        return _HINTS[None][what]
+    if cmd == "simulate":
+        return _HINTS["simulate"][what]
+    return {"adaptive": "this command uses the RK4 solver; report the case",
+            "diverged": "this damper cannot be simulated at the step this command uses",
+            "too_long": "shorten the record or the run"}[what]
+
+
+def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, label) -> None:
+    """Wrong types and values of simulate()'s arguments, named before any compiled code runs."""
+    from ..params import DamperParams
+    from .._check import number, one_of, text
+    if not isinstance(params, DamperParams):
+        raise TypeError(f"simulate: params = {_short(params)} must be a DamperParams (from damperlab.load_damper), "
+                        f"not {type(params).__name__}")
+    if not isinstance(excitation, Excitation):
+        raise TypeError(f"simulate: excitation = {_short(excitation)} must be an excitation (damperlab.Sine, "
+                        f"Triangle, Step or Trajectory), not {type(excitation).__name__}")
+    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating)):
+        number("simulate", "dt", dt)                      # a TypeError naming dt; values are checked below
+    one_of("simulate", "solver", solver, SOLVERS)
+    if out_dt is not None and (isinstance(out_dt, bool) or not isinstance(out_dt, (int, float, np.integer,
+                                                                                   np.floating))):
+        number("simulate", "out_dt", out_dt)
+    number("simulate", "rtol", rtol, positive=True)
+    if rtol >= 1.0:
+        raise ValueError(f"simulate: rtol = {rtol!r} must be < 1 (a relative tolerance, e.g. 1e-3)")
+    number("simulate", "atol", atol, positive=True)
+    text("simulate", "label", label)
+
+
+def _short(v: object) -> str:
+    r = repr(v)
+    return r if len(r) <= 60 else r[:48] + "...>"
 
 
 def _lift_warning(params, res: SimResult) -> str | None:

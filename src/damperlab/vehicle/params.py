@@ -92,6 +92,9 @@ def load_vehicle(name_or_path: str | Path, overrides: Mapping[str, Any] | None =
     *overrides* maps keys to values: floats are SI, strings may carry units (``"140 kN/m"``).
     Raises :class:`DamperlabError` with a one-line message on any invalid input.
     """
+    from .._check import mapping, path_like
+    path_like("load_vehicle", "name_or_path", name_or_path)
+    mapping("load_vehicle", "overrides", overrides)
     name, doc = _find(name_or_path)
     label = str(name_or_path)
     unknown_tables = set(doc) - {"meta", "parameters"}

@@ -180,8 +180,10 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
     if bar is not None:
         bar.close()
     if stats[K.BAD] >= 0:
-        raise DamperlabError(f"the ride diverged at t = {stats[K.BAD]:.4f} s (dt = {dt:g} s); "
-                             "use a smaller dt or --coupling single")
+        raise DamperlabError(f"the ride diverged at t = {stats[K.BAD]:.4f} s ({profile.name} at {speed * 3.6:.4g} km/h, "
+                             f"integrator step {dt:g} s): the road excites the half bike beyond what the model "
+                             "resolves (tyre lift-off and end stops are not modelled); ride a smoother road class "
+                             "or a lower speed")
     data = out[:row]
     warnings = _warnings(data, bike, damper, stats, x_static, f_static)
     label_coupling = ("single-rate" if single else f"subcycled x{substeps}") if physical else "-"
