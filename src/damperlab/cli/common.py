@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import DamperlabError
 from ..params import DamperParams, load_damper, parse_set_option
 
 
@@ -42,3 +43,41 @@ def emit_json(obj: Any) -> None:
     """Print *obj* as JSON on stdout (numpy values converted, non-finite numbers as null)."""
     json.dump(_clean(obj), sys.stdout, indent=2)
     sys.stdout.write("\n")
+
+
+#: numpy's random generators take seeds 0 .. 2**32 - 1 here (one seed per run; run i of a campaign uses seed + i)
+MAX_SEED = 2 ** 32 - 1
+
+
+def parse_seed(text: Any, name: str = "--seed", *, room: int = 0, check_range: bool = True) -> int:
+    """A noise/road seed: a whole number 0 .. MAX_SEED - room (one clear line for 'abc', -1, 1e30)."""
+    s = str(text).strip()
+    try:
+        seed = int(s)
+    except ValueError:
+        raise DamperlabError(f"{name} {s!r} must be a whole number from 0 to {MAX_SEED - room}") from None
+    if check_range and not 0 <= seed <= MAX_SEED - room:
+        raise DamperlabError(f"{name} {s} must lie between 0 and {MAX_SEED - room}")
+    return seed
+
+
+def parse_number(text: Any, name: str, *, unit: str = "", positive: bool = False, lo: float | None = None,
+                 hi: float | None = None, finite: bool = True) -> float:
+    """A plain number option (e.g. --speed 50): finite, within [lo, hi]; one line naming the option otherwise."""
+    s = str(text).strip()
+    try:
+        if "_" in s:
+            raise ValueError(s)
+        v = float(s)
+    except ValueError:
+        raise DamperlabError(f"{name} {s!r} is not a number" + (f" (in {unit})" if unit else "")) from None
+    u = f" {unit}" if unit else ""
+    if finite and not math.isfinite(v):
+        raise DamperlabError(f"{name} {s} must be a finite number")
+    if positive and v <= 0:
+        raise DamperlabError(f"{name} {s}{u} must be > 0")
+    if lo is not None and v < lo:
+        raise DamperlabError(f"{name} {s}{u} must be at least {lo:g}{u}")
+    if hi is not None and v > hi:
+        raise DamperlabError(f"{name} {s}{u} must be at most {hi:g}{u}")
+    return v

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 
 from ..errors import DamperlabError
 from ..fit.campaign import load_campaign
@@ -25,7 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="linearly interpolate unevenly sampled runs onto a uniform grid (each is warned about) "
                         "instead of refusing them")
     p.add_argument("--workers", type=int, default=None,
-                   help=f"worker processes for the per-run fits (default {default_workers()})")
+                   help=f"worker processes for the per-run fits (default {default_workers()}; at most the number "
+                        "of CPU cores)")
     from .rig_args import add_read_args
     add_read_args(p)
     p.set_defaults(func=run)
@@ -36,6 +39,11 @@ def run(args: argparse.Namespace) -> int:
     workers = default_workers() if args.workers is None else args.workers
     if workers < 1:
         raise DamperlabError(f"--workers {workers} must be at least 1")
+    cap = max(1, os.cpu_count() or 1)
+    if workers > cap:
+        # more processes than cores only add start-up time and memory (each holds the campaign): capped
+        print(f"damperlab fit: --workers {workers} capped at {cap}, the number of CPU cores", file=sys.stderr)
+        workers = cap
     from .rig_args import read_options
     campaign = load_campaign(args.campaign, resample=args.resample, options=read_options(args))
     n = len(campaign.by_role("valve")) + len(campaign.by_role("bleed")) + len(campaign.by_role("validation"))

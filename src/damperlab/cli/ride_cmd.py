@@ -26,11 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "linear, look-up-table or physical damper; prints the measures of Tables 6.3/6.4.")
     _common(p)
     p.add_argument("--road", required=True, metavar="A..H|bump", help="ISO 8608 class A to H, or 'bump'")
-    p.add_argument("--speed", required=True, type=float, metavar="KMH", help="riding speed [km/h]")
+    p.add_argument("--speed", required=True, metavar="KMH", help="riding speed [km/h], 0 < speed <= 300")
     p.add_argument("--damper", required=True, metavar="MODEL:ARG",
                    help="linear:NS_PER_M (e.g. linear:4340), lut:DAMPER or physical:DAMPER (e.g. physical:tfx-baseline)")
-    p.add_argument("--seed", type=int, default=0, help="random-road seed (default 0); the same seed gives the same road")
-    p.add_argument("--length", type=float, metavar="M",
+    p.add_argument("--seed", default="0", metavar="INT", help="random-road seed (default 0); the same seed gives the same road")
+    p.add_argument("--length", metavar="M",
                    help="road length [m] (default 1000 m for random roads; bump: 1 s lead-in + bump + 3 s)")
     p.add_argument("--coupling-error", action="store_true",
                    help="physical damper, subcycled: also ride single-rate (h = 1e-4 s) and report the difference")
@@ -45,9 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--linear", default="auto", metavar="NS_PER_M|auto",
                    help="linear damper: 'auto' = the physical model's equivalent damping on the B road (6.21), "
                         "as the thesis does; or a value such as 4340")
-    c.add_argument("--seeds", type=int, default=3, metavar="N", help="roads per case, seeds 1..N (default 3)")
-    c.add_argument("--length", type=float, default=1000.0, metavar="M", help="road length [m] (default 1000)")
-    c.add_argument("--bump-speed", type=float, default=30.0, metavar="KMH", help="speed over the bump (default 30)")
+    c.add_argument("--seeds", default="3", metavar="N", help="roads per case, seeds 1..N (default 3)")
+    c.add_argument("--length", default="1000", metavar="M", help="road length [m] (default 1000)")
+    c.add_argument("--bump-speed", default="30", metavar="KMH", help="speed over the bump (default 30)")
     c.set_defaults(func=run_compare)
 
 
@@ -113,6 +113,12 @@ def run_ride(args: argparse.Namespace) -> int:
     from ..vehicle.ride import ride
     from ..vehicle.roads import road_from_name
     from .common import emit_json
+    from .common import parse_number, parse_seed
+    # the options are parsed here; their ranges are the ride's and the road's own rules (one line each)
+    args.speed = parse_number(args.speed, "--speed", unit="km/h", finite=False)
+    args.seed = parse_seed(args.seed, check_range=False)
+    if args.length is not None:
+        args.length = parse_number(args.length, "--length", unit="m", finite=False)
     v_over, d_over = split_overrides(args.set)
     _check_plot_folder(args)
     bike = _bike(args, v_over)
@@ -169,8 +175,13 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..vehicle.dampers import load_ride_damper
     from ..vehicle.plots import comparison_figures
     from .common import emit_json
-    if not 1 <= args.seeds <= 50:
-        raise DamperlabError(f"--seeds {args.seeds}: must lie between 1 and 50")
+    from .common import parse_number
+    seeds = parse_number(args.seeds, "--seeds", lo=1, hi=50)
+    if seeds != int(seeds):
+        raise DamperlabError(f"--seeds {args.seeds}: must be a whole number of roads from 1 to 50")
+    args.seeds = int(seeds)
+    args.length = parse_number(args.length, "--length", unit="m", finite=False)
+    args.bump_speed = parse_number(args.bump_speed, "--bump-speed", unit="km/h", finite=False)
     v_over, d_over = split_overrides(args.set)
     _check_plot_folder(args)
     bike = _bike(args, v_over)

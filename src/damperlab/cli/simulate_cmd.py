@@ -8,7 +8,7 @@ from ..errors import DamperlabError
 from ..excitation import Sine, Step, Trajectory, Triangle
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
 from ..units import parse_quantity
-from .common import add_damper_args, damper_from_args, emit_json
+from .common import add_damper_args, damper_from_args, emit_json, parse_number
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,10 +23,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--trajectory", metavar="CSV", help="position history from a CSV with columns t_s, x_m")
     p.add_argument("--amplitude", metavar="A_M", help="sine/triangle amplitude (default: half the stroke)")
     p.add_argument("--x-mid", metavar="M", help="centre of the motion (default: mid-stroke)")
-    p.add_argument("--x0", metavar="M", default="0", help="step start position (default 0)")
-    p.add_argument("--ramp", metavar="S", default="0.005", help="step ramp time (default 5 ms)")
-    p.add_argument("--duration", metavar="S", default="0.5", help="step duration (default 0.5 s)")
-    p.add_argument("--cycles", type=float, default=2.0, help="number of cycles (default 2; the summary uses the last)")
+    p.add_argument("--x0", metavar="M", help="step start position (default 0)")
+    p.add_argument("--ramp", metavar="S", help="step ramp time (default 5 ms)")
+    p.add_argument("--duration", metavar="S", help="step duration (default 0.5 s); --sine and --triangle run --cycles")
+    p.add_argument("--cycles", metavar="N", help="number of cycles of --sine/--triangle (default 2; the summary uses "
+                                                 "the last)")
     p.add_argument("--dt", default=str(DEFAULT_DT), metavar="S", help=f"RK4 step (default {DEFAULT_DT:g} s, Section 5.1)")
     p.add_argument("--solver", default="rk4", choices=sorted(SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
     p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...)")
@@ -46,18 +47,35 @@ def _time(text: str, name: str) -> float:
     return parse_quantity(text, name=name, expected="time", default_unit="s")
 
 
+def _only_with(args: argparse.Namespace, kind: str, options: tuple[str, ...]) -> None:
+    for opt in options:
+        if getattr(args, opt.lstrip("-").replace("-", "_")) is not None:
+            raise DamperlabError(f"{opt} is for {kind}; it has no effect on this excitation "
+                                 + ("(--sine and --triangle run --cycles)" if opt == "--duration" else ""))
+
+
 def excitation_from_args(args: argparse.Namespace, x_max: float):
     amp = _len(args.amplitude, "--amplitude")
     x_mid = _len(args.x_mid, "--x-mid")
+    if args.step is None:
+        _only_with(args, "--step", ("--x0", "--ramp", "--duration"))
+    if args.sine is None and args.triangle is None:
+        _only_with(args, "--sine and --triangle", ("--cycles", "--amplitude", "--x-mid"))
+    # the number of samples, not of cycles, is capped (solve.MAX_OUTPUT_ROWS)
+    cycles = 2.0 if args.cycles is None else parse_number(args.cycles, "--cycles", positive=True)
     if args.sine is not None:
         f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
-        return Sine(f, amp if amp is not None else x_max / 2, x_mid, args.cycles)
+        if not f > 0:
+            raise DamperlabError(f"--sine {args.sine}: the frequency must be > 0 Hz")
+        return Sine(f, amp if amp is not None else x_max / 2, x_mid, cycles)
     if args.triangle is not None:
         v = parse_quantity(args.triangle, name="--triangle", expected="velocity", default_unit="m/s")
-        return Triangle(v, amp if amp is not None else x_max / 2, x_mid, args.cycles)
+        if not v > 0:
+            raise DamperlabError(f"--triangle {args.triangle}: the velocity must be > 0 m/s")
+        return Triangle(v, amp if amp is not None else x_max / 2, x_mid, cycles)
     if args.step is not None:
-        return Step(_len(args.step, "--step"), _len(args.x0, "--x0"), _time(args.ramp, "--ramp"),
-                    _time(args.duration, "--duration"))
+        return Step(_len(args.step, "--step"), _len(args.x0 or "0", "--x0"), _time(args.ramp or "0.005", "--ramp"),
+                    _time(args.duration or "0.5", "--duration"))
     return Trajectory.from_csv(args.trajectory)
 
 

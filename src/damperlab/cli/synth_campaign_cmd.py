@@ -7,7 +7,7 @@ from ..errors import DamperlabError
 from ..fit.synth import standard_design, write_campaign
 from ..rig.synthetic import DEFAULT_FORCE_NOISE_N
 from ..units import parse_quantity
-from .common import add_damper_args, damper_from_args, emit_json
+from .common import add_damper_args, damper_from_args, emit_json, parse_seed
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,7 +19,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "fit should recover: --set C1_v_c=16 --set k_b_c=6.2.")
     add_damper_args(p)
     p.add_argument("--out", required=True, metavar="DIR", help="folder to write the runs and campaign.toml into")
-    p.add_argument("--seed", type=int, default=0, help="noise seed of the first run (run i uses seed + i; default 0)")
+    p.add_argument("--seed", default="0", metavar="INT", help="noise seed of the first run (run i uses seed + i; default 0)")
     p.add_argument("--quick", action="store_true", help="the thinned campaign (5 + 9 runs, 3 validation sines)")
     p.add_argument("--no-validation", action="store_true", help="leave out the held-out validation sines")
     p.add_argument("--force-noise", metavar="N", default=str(DEFAULT_FORCE_NOISE_N),
@@ -33,6 +33,7 @@ def run(args: argparse.Namespace) -> int:
     if noise < 0:
         raise DamperlabError(f"--force-noise {args.force_noise} must be >= 0 N")
     design = standard_design(quick=args.quick, validation=not args.no_validation)
+    args.seed = parse_seed(args.seed, room=len(design))
     manifest = write_campaign(params, args.out, design, seed=args.seed, force_noise_N=noise)
     counts = {role: sum(1 for s in design if s.role == role) for role in ("valve", "bleed", "validation")}
     emit_json({"manifest": str(manifest), "damper": params.name, "runs": counts, "seed": args.seed,

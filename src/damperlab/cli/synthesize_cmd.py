@@ -6,7 +6,12 @@ from pathlib import Path
 
 from ..errors import DamperlabError
 from ..units import parse_quantity
-from .common import add_damper_args, damper_from_args, emit_json
+from .common import add_damper_args, damper_from_args, emit_json, parse_number, parse_seed
+
+#: most samples one synthetic record may hold (a 600 MB CSV; memory about 1 GB while it is made)
+MAX_SAMPLES = 10_000_000
+#: most cycles of one synthetic record
+MAX_CYCLES = 10_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -43,17 +48,20 @@ def run(args: argparse.Namespace) -> int:
     f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
     amp = (params.x_max / 2 if args.amplitude is None else
            parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
-    try:
-        cycles = float(args.cycles)
-        seed = int(args.seed)
-    except ValueError:
-        raise DamperlabError(f"--cycles {args.cycles!r} must be a number and --seed {args.seed!r} a whole "
-                             "number") from None
+    cycles = parse_number(args.cycles, "--cycles", positive=True, hi=MAX_CYCLES)
+    seed = parse_seed(args.seed)
+    rate = parse_quantity(args.sample_rate, name="--sample-rate", expected="frequency", default_unit="Hz")
+    if not rate > 0:
+        raise DamperlabError(f"--sample-rate {args.sample_rate}: must be > 0 Hz")
+    samples = cycles / f * rate if f > 0 else 0.0
+    if samples > MAX_SAMPLES:
+        raise DamperlabError(f"--sample-rate {rate:g} Hz over {cycles:g} cycles of {f:g} Hz would write {samples:.3g} "
+                             f"samples, more than the limit of {MAX_SAMPLES:.0e} (about {MAX_SAMPLES * 60 / 1e9:.1f} GB "
+                             "of CSV): lower the rate or the number of cycles")
     dist = None if args.disturbance is None else parse_quantity(args.disturbance, name="--disturbance",
                                                                   expected="force", default_unit="N")
     m = synthesize(params, Sine(f, amp, cycles=cycles),
-                   sample_rate=parse_quantity(args.sample_rate, name="--sample-rate", expected="frequency",
-                                              default_unit="Hz"),
+                   sample_rate=rate,
                    force_noise_N=parse_quantity(args.force_noise, name="--force-noise", expected="force",
                                                 default_unit="N"),
                    position_noise_m=parse_quantity(args.position_noise, name="--position-noise",
