@@ -6,6 +6,7 @@ The Python API under the ``damperlab`` command line::
     p = dl.load_damper("tfx-baseline", {"n_c": 20})
     res = dl.simulate(p, dl.Sine(1.0, 0.039, cycles=2))
 """
+from . import _numba_env  # noqa: F401  (first: numba's cache must work before any kernel compiles)
 from ._version import __version__
 from .errors import DamperlabError
 from .excitation import Sine, Step, Trajectory, Triangle
