@@ -1,0 +1,109 @@
+"""Issue 17, section 1: a killed run (SIGINT, SIGTERM, SIGKILL mid-write) leaves the previous file, and two runs
+writing one path at once leave one complete file. Real `damperlab simulate` processes, so marked slow."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from _badinput import sha
+
+pytestmark = pytest.mark.slow
+
+# a 5 Hz sine of 60 cycles at h = 1e-4 s: 120 001 rows of 20 columns, about 30 MB of CSV written over a second or two
+BIG = ["simulate", "--damper", "tfx-baseline", "--sine", "5", "--amplitude", "20 mm", "--cycles", "60"]
+
+
+def _damperlab(argv, **kw):
+    code = "import sys; from damperlab.cli import main; sys.exit(main(sys.argv[1:]))"
+    return subprocess.Popen([sys.executable, "-c", code, *map(str, argv)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def _parts(folder: Path) -> list[Path]:
+    return [p for p in folder.iterdir() if p.name.endswith(".part")]
+
+
+@pytest.fixture(scope="module")
+def previous(tmp_path_factory):
+    """damperlab's own earlier output (so it may be replaced without --force), and its checksum."""
+    d = tmp_path_factory.mktemp("kill")
+    out = d / "previous.csv"
+    p = _damperlab(["simulate", "--damper", "tfx-baseline", "--sine", "5", "--amplitude", "20 mm", "--cycles", "2",
+                    "--out", out])
+    assert p.wait(timeout=120) == 0, p.stderr.read()
+    return out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL], ids=["SIGINT", "SIGTERM", "SIGKILL"])
+def test_a_run_killed_mid_write_leaves_the_previous_file(sig, previous, tmp_path):
+    out = tmp_path / "run.csv"
+    out.write_bytes(previous.read_bytes())
+    before = sha(out)
+    p = _damperlab([*BIG, "--out", out])
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and p.poll() is None:
+        parts = _parts(tmp_path)
+        if parts and parts[0].stat().st_size > 1_000_000:        # well into the write
+            break
+        time.sleep(0.01)
+    assert p.poll() is None, f"finished before it could be killed: {p.stderr.read()}"
+    p.send_signal(sig)
+    code = p.wait(timeout=60)
+    err = p.stderr.read()
+    assert code != 0
+    assert sha(out) == before, "the previous file was changed"
+    assert "Traceback" not in err, err
+    if sig != signal.SIGKILL:          # SIGKILL cannot be caught: its hidden .part file may stay, the target is intact
+        assert not _parts(tmp_path), "a temporary file was left behind"
+        assert "no output was left half-written" in err
+
+
+def test_two_runs_writing_one_path_leave_one_complete_file(tmp_path):
+    out = tmp_path / "same.csv"
+    runs = [_damperlab(["simulate", "--damper", "tfx-baseline", "--sine", "5", "--amplitude", "20 mm",
+                        "--cycles", str(c), "--out", out]) for c in (20, 21)]
+    for p in runs:
+        assert p.wait(timeout=180) == 0, p.stderr.read()
+    lines = out.read_text().splitlines()
+    assert sum(1 for ln in lines if ln.startswith("t_s")) == 1                    # one header
+    fields = {ln.count(",") for ln in lines}
+    assert len(fields) == 1                                                         # no mixed rows
+    assert len(lines) - 1 in (int(20 / 5 / 1e-4) + 1, int(21 / 5 / 1e-4) + 1)       # one whole run's rows
+    assert not _parts(tmp_path)
+
+
+@pytest.mark.skipif(not hasattr(os, "getuid") or os.getuid() != 0, reason="needs root to run as another user")
+def test_import_works_for_a_user_who_can_write_neither_the_install_nor_home():
+    """numba's cache falls back to $TMPDIR (damperlab._numba_env) instead of crashing on import."""
+    code = ("import damperlab, damperlab.solve, damperlab._numba_env as e; "
+            "import damperlab.cli; print(e.CACHE)")
+    env = {"PATH": os.environ.get("PATH", ""), "HOME": "/nonexistent-home", "TMPDIR": "/tmp"}
+    p = subprocess.run([sys.executable, "-c", code], env=env, cwd="/", capture_output=True, text=True, timeout=300,
+                       preexec_fn=lambda: (os.setgid(65534), os.setuid(65534)))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "/tmp/damperlab-numba-65534", p.stdout
+
+
+def test_numba_cache_falls_back_to_none_where_nothing_is_writable(monkeypatch):
+    import numba.core.config as config
+    from numba.core import dispatcher
+
+    from damperlab import _numba_env
+    monkeypatch.setattr(dispatcher.Dispatcher, "enable_caching", dispatcher.Dispatcher.enable_caching)  # restored
+    monkeypatch.setattr(config, "CACHE_DIR", config.CACHE_DIR)
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setattr(_numba_env, "_writable", lambda folder: str(folder).startswith(os.path.realpath("/tmp")))
+    monkeypatch.setattr(_numba_env.tempfile, "gettempdir", lambda: "/tmp")
+    assert _numba_env.configure() == f"/tmp/damperlab-numba-{os.getuid()}"
+    assert os.environ["NUMBA_CACHE_DIR"] == config.CACHE_DIR == f"/tmp/damperlab-numba-{os.getuid()}"
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+    monkeypatch.setattr(_numba_env, "_writable", lambda folder: False)
+    original = dispatcher.Dispatcher.enable_caching
+    assert _numba_env.configure() == "off"
+    assert dispatcher.Dispatcher.enable_caching is not original
