@@ -68,7 +68,7 @@ def to_si(value: float, unit: str, *, name: str = "value", expected: str | None 
     except OverflowError:
         raise DamperlabError(f"{name}: value {_short(value)} is too large to be a number (beyond 1.8e308)") from None
     if not math.isfinite(v):
-        raise DamperlabError(f"{name}: value {value!r} is not a finite number")
+        raise DamperlabError(f"{name}: value {_short(value)} is not a finite number")
     out = v * factor
     if not math.isfinite(out):
         raise DamperlabError(f"{name}: value {_short(value)} {unit} overflows in SI units")

@@ -112,14 +112,14 @@ class Stack:
                                      f"{MAX_THICKNESS_FRACTION:g} of its radius {s.radius * 1e3:g} mm; the thin-plate "
                                      "theory of Appendix B holds for thin shims only")
         rk = self.shims[0].radius
-        if rk > MAX_OVERHANG * rp:
-            raise DamperlabError(f"stack {lab}: the bottom shim's radius r_k = {rk * 1e3:g} mm is more than "
-                                 f"{MAX_OVERHANG:g} x the seat radius r_p = {rp * 1e3:g} mm; a shim reaching that "
-                                 "far beyond its seat does not rest on the piston's ports (Fig. B.1)")
         if not b < rp < rk:
             raise DamperlabError(f"stack {lab}: seat_radius r_p = {rp * 1e3:g} mm must lie between the clamp "
                                  f"radius b = {b * 1e3:g} mm and the bottom shim's radius r_k = {rk * 1e3:g} mm "
                                  f"({shim_name(0, k)})")
+        if rk > MAX_OVERHANG * rp:
+            raise DamperlabError(f"stack {lab}: the bottom shim's radius r_k = {rk * 1e3:g} mm is more than "
+                                 f"{MAX_OVERHANG:g} x the seat radius r_p = {rp * 1e3:g} mm; a shim reaching that "
+                                 "far beyond its seat does not rest on the piston's ports (Fig. B.1)")
 
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any], label: str = "stack",
