@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import CavitationError, DamperlabError
+from ..errors import ArgumentTypeError, CavitationError, DamperlabError
 from ..excitation import Excitation
 from ..physics.monotube import damper_constants, initial_pressures
 from .kernels import NCOL, NONFINITE, OK, STEP_TOO_SMALL, TOO_MANY_STEPS, rk4_kernel, rosenbrock_kernel
@@ -53,7 +53,8 @@ def simulate(params, excitation: Excitation, *, dt: float = DEFAULT_DT, solver: 
     """
     if solver not in SOLVERS:
         raise DamperlabError(f"solver {solver!r} is unknown; choose one of: {', '.join(SOLVERS)}")
-    _check_arguments(params, excitation, dt=dt, solver=solver, out_dt=out_dt, rtol=rtol, atol=atol, label=label)
+    _check_arguments(params, excitation, dt=dt, solver=solver, out_dt=out_dt, rtol=rtol, atol=atol, label=label,
+                     zeta=zeta, zeta_bleed=zeta_bleed, constants=constants)
     if not (math.isfinite(dt) and dt > 0):
         raise DamperlabError(f"dt = {dt!r} s must be a finite number > 0")
     exc = excitation.resolved(params.x_max)
@@ -159,15 +160,16 @@ def _hint(what: str) -> str:
             "too_long": "shorten the record or the run"}[what]
 
 
-def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, label) -> None:
+def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, label, zeta, zeta_bleed,
+                     constants) -> None:
     """Wrong types and values of simulate()'s arguments, named before any compiled code runs."""
     from ..params import DamperParams
     from .._check import number, one_of, text
     if not isinstance(params, DamperParams):
-        raise TypeError(f"simulate: params = {_short(params)} must be a DamperParams (from damperlab.load_damper), "
+        raise ArgumentTypeError(f"simulate: params = {_short(params)} must be a DamperParams (from damperlab.load_damper), "
                         f"not {type(params).__name__}")
     if not isinstance(excitation, Excitation):
-        raise TypeError(f"simulate: excitation = {_short(excitation)} must be an excitation (damperlab.Sine, "
+        raise ArgumentTypeError(f"simulate: excitation = {_short(excitation)} must be an excitation (damperlab.Sine, "
                         f"Triangle, Step or Trajectory), not {type(excitation).__name__}")
     if isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating)):
         number("simulate", "dt", dt)                      # a TypeError naming dt; values are checked below
@@ -180,6 +182,17 @@ def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, labe
         raise ValueError(f"simulate: rtol = {rtol!r} must be < 1 (a relative tolerance, e.g. 1e-3)")
     number("simulate", "atol", atol, positive=True)
     text("simulate", "label", label)
+    for name, value, n in (("zeta", zeta, 4), ("zeta_bleed", zeta_bleed, 2)):
+        if value is None:
+            continue
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != n:
+            raise ArgumentTypeError(f"simulate: {name} = {_short(value)} must be None or {n} numbers "
+                                    "(flow-resistance coefficients, (4.33))")
+        for i, z in enumerate(value):
+            number("simulate", f"{name}[{i}]", z, nonnegative=True)
+    if constants is not None and not isinstance(constants, np.ndarray):
+        raise ArgumentTypeError(f"simulate: constants = {_short(constants)} must be None or the numpy array of "
+                                "damperlab.physics.monotube.damper_constants()")
 
 
 def _short(v: object) -> str:

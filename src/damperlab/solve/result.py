@@ -30,6 +30,23 @@ class SimResult:
     warnings: tuple[str, ...] = ()
     label: str = ""
 
+    def __post_init__(self) -> None:
+        from .._check import number, text
+        from ..errors import ArgumentTypeError
+        if not isinstance(self.data, np.ndarray) or self.data.ndim != 2 or self.data.shape[1] != len(COLUMNS):
+            raise ArgumentTypeError(f"SimResult: data must be a numpy array of shape (n, {len(COLUMNS)}), one column "
+                                    f"per name of COLUMNS; got {type(self.data).__name__} "
+                                    f"{getattr(self.data, 'shape', '')}")
+        for name in ("damper", "excitation", "solver", "label"):
+            text("SimResult", name, getattr(self, name))
+        number("SimResult", "dt", self.dt, positive=True)
+        number("SimResult", "steps", self.steps, integer=True, nonnegative=True)
+        number("SimResult", "solve_time_s", self.solve_time_s, nonnegative=True)
+        if self.period is not None:
+            number("SimResult", "period", self.period, positive=True)
+        if not isinstance(self.warnings, tuple) or not all(isinstance(w, str) for w in self.warnings):
+            raise ArgumentTypeError(f"SimResult: warnings = {self.warnings!r:.60} must be a tuple of strings")
+
     def __getattr__(self, name: str) -> np.ndarray:
         col = ATTRS.get(name)
         if col is None:
@@ -41,9 +58,12 @@ class SimResult:
 
     def to_csv(self, path: str | Path, *, every: int = 1) -> Path:
         """Write the time history (header row: the column names), every *every*-th sample, atomically."""
+        from .._check import path_like
         from ..outputs import atomic_open
+        path_like("SimResult.to_csv", "path", path)
         if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-            raise DamperlabError(f"to_csv: every = {every!r} must be a whole number >= 1 (every n-th sample "
+            raise (DamperlabError if isinstance(every, (int, float)) else TypeError)(
+                f"SimResult.to_csv: every = {every!r:.40} must be a whole number >= 1 (every n-th sample "
                                  "is written, in time order)")
         path = Path(path)
         with atomic_open(path, "result file", newline="") as fh:
