@@ -39,8 +39,26 @@ def _clean(obj: Any) -> Any:
     return obj
 
 
+def _non_finite(obj: Any, where: str = "") -> list[str]:
+    if isinstance(obj, dict):
+        return [w for k, v in obj.items() for w in _non_finite(v, f"{where}.{k}" if where else str(k))]
+    if isinstance(obj, (list, tuple)):
+        return [w for i, v in enumerate(obj) for w in _non_finite(v, f"{where}[{i}]")]
+    if isinstance(obj, np.ndarray):
+        return [] if np.all(np.isfinite(obj)) else [where]
+    if isinstance(obj, (np.floating, float)) and not math.isfinite(float(obj)):
+        return [f"{where} = {float(obj)}"]
+    return []
+
+
 def emit_json(obj: Any) -> None:
-    """Print *obj* as JSON on stdout (numpy values converted, non-finite numbers as null)."""
+    """Print *obj* as JSON on stdout (numpy values converted). A NaN or inf in a result is refused with the
+    fields named: a number without meaning is never printed as a silent null (issue 17)."""
+    bad = _non_finite(obj)
+    if bad:
+        shown = ", ".join(bad[:4]) + (f" and {len(bad) - 4} more" if len(bad) > 4 else "")
+        raise DamperlabError(f"the result holds non-finite numbers ({shown}); the input lies beyond what the "
+                             "model or the analysis can give a meaning to")
     json.dump(_clean(obj), sys.stdout, indent=2)
     sys.stdout.write("\n")
 
