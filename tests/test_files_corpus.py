@@ -10,9 +10,9 @@ import re
 from pathlib import Path
 
 import pytest
-
 from _badinput import assert_refused, cli, no_nan_or_null, sha
 from _rig_data import linear_damper_measurement
+
 from damperlab.errors import DamperlabError
 from damperlab.params.loader import DATA
 from damperlab.params.schema import DAMPER_KEYS

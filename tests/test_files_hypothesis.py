@@ -8,11 +8,11 @@ import re
 import tempfile
 from pathlib import Path
 
+from _badinput import cli, no_nan_or_null, sha
+from _rig_data import linear_damper_measurement
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from _badinput import cli, no_nan_or_null, sha
-from _rig_data import linear_damper_measurement
 from damperlab.params.loader import DATA
 
 BASELINE = (DATA / "tfx-baseline.toml").read_text().replace('file = "stacks/', f'file = "{DATA / "stacks"}/')

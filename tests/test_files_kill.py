@@ -10,7 +10,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from _badinput import sha
 
 pytestmark = pytest.mark.slow

@@ -112,8 +112,7 @@ def run_ride(args: argparse.Namespace) -> int:
     from ..vehicle.dampers import damper_from_spec
     from ..vehicle.ride import ride
     from ..vehicle.roads import road_from_name
-    from .common import emit_json
-    from .common import parse_number, parse_seed
+    from .common import emit_json, parse_number, parse_seed
     # the options are parsed here; their ranges are the ride's and the road's own rules (one line each)
     args.speed = parse_number(args.speed, "--speed", unit="km/h", finite=False)
     args.seed = parse_seed(args.seed, check_range=False)
@@ -174,8 +173,7 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..vehicle.compare import HEADERS, bump_rides, compare
     from ..vehicle.dampers import load_ride_damper
     from ..vehicle.plots import comparison_figures
-    from .common import emit_json
-    from .common import parse_number
+    from .common import emit_json, parse_number
     seeds = parse_number(args.seeds, "--seeds", lo=1, hi=50)
     if seeds != int(seeds):
         raise DamperlabError(f"--seeds {args.seeds}: must be a whole number of roads from 1 to 50")

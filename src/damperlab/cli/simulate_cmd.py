@@ -82,7 +82,10 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
 def run(args: argparse.Namespace) -> int:
     if args.plot:
         from ..figures import check_figure_path
+        from ..outputs import check_output
         check_figure_path(args.plot)          # refuse a path that cannot be written before the run
+        png = Path(args.plot)
+        check_output(png.with_name(png.stem + "_states.png"), "--plot (internal-states figure)")
     if args.out and Path(args.out).is_dir():
         raise DamperlabError(f"--out {args.out}: is a folder; give a file name such as {Path(args.out) / 'run.csv'}")
     params = damper_from_args(args)

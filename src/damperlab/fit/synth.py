@@ -27,7 +27,6 @@ import dataclasses
 import math
 from pathlib import Path
 
-from ..errors import DamperlabError
 from ..excitation import Sine, Triangle
 from ..rig import synthesize
 from ..rig.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE

@@ -200,7 +200,7 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     return params
 
 
-def _check_stacks(params: DamperParams, label: str) -> None:
+def _check_stacks(params: Any, label: str) -> None:
     """Read the set's shim stacks now (a bad or self-referencing stack file is refused at load, not mid-run)
     and refuse a shim wider than the bore."""
     if not params.stacks:

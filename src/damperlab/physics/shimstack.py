@@ -128,7 +128,7 @@ class Stack:
         return cls._from_values(read_stack_mapping(d, label, base_dir), label)
 
     @classmethod
-    def _from_values(cls, v: Mapping[str, Any], label: str) -> "Stack":
+    def _from_values(cls, v: Mapping[str, Any], label: str) -> Stack:
         return cls(clamp_radius=v["clamp_radius"], seat_radius=v["seat_radius"], E=v["E"], nu=v["nu"],
                    shims=tuple(Shim(r, t) for r, t in v["shims"]), label=label,
                    description=v["description"], sources={"stack": v["source"], **v["sources"]})

@@ -163,8 +163,8 @@ def _hint(what: str) -> str:
 def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, label, zeta, zeta_bleed,
                      constants) -> None:
     """Wrong types and values of simulate()'s arguments, named before any compiled code runs."""
-    from ..params import DamperParams
     from .._check import number, one_of, text
+    from ..params import DamperParams
     if not isinstance(params, DamperParams):
         raise ArgumentTypeError(f"simulate: params = {_short(params)} must be a DamperParams (from damperlab.load_damper), "
                         f"not {type(params).__name__}")
