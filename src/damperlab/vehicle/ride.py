@@ -180,10 +180,17 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
     if bar is not None:
         bar.close()
     if stats[K.BAD] >= 0:
+        veh = bike.vehicle
+        # a bound of the vehicle's fastest mode from its springs and masses (the lever ratios are near 1)
+        w_fast = max(math.sqrt(veh.k_t / veh.m_u), math.sqrt(veh.k_s / veh.m_u), math.sqrt(veh.k_s / veh.m_s))
+        if w_fast * dt > 1.0:
+            cause = (f"the vehicle's fastest mode, about {w_fast / (2 * math.pi):.4g} Hz from k_t, k_s, m_s and m_u, "
+                     f"is too fast for that step (it needs omega * {dt:g} s < 1): check the vehicle's values")
+        else:
+            cause = ("the road excites the half bike beyond what the model resolves (tyre lift-off and end stops "
+                     "are not modelled): ride a smoother road class or a lower speed")
         raise DamperlabError(f"the ride diverged at t = {stats[K.BAD]:.4f} s ({profile.name} at {speed * 3.6:.4g} km/h, "
-                             f"integrator step {dt:g} s): the road excites the half bike beyond what the model "
-                             "resolves (tyre lift-off and end stops are not modelled); ride a smoother road class "
-                             "or a lower speed")
+                             f"integrator step {dt:g} s); {cause}")
     data = out[:row]
     warnings = _warnings(data, bike, damper, stats, x_static, f_static)
     label_coupling = ("single-rate" if single else f"subcycled x{substeps}") if physical else "-"
