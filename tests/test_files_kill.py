@@ -106,3 +106,18 @@ def test_numba_cache_falls_back_to_none_where_nothing_is_writable(monkeypatch):
     original = dispatcher.Dispatcher.enable_caching
     assert _numba_env.configure() == "off"
     assert dispatcher.Dispatcher.enable_caching is not original
+
+
+def test_a_demo_killed_mid_way_leaves_an_index_that_says_incomplete(tmp_path):
+    out = tmp_path / "report"
+    p = _damperlab(["demo", "--quick", "--out", out])
+    deadline = time.monotonic() + 180
+    while time.monotonic() < deadline and p.poll() is None:
+        if (out / "index.html").exists() and list(out.glob("*.png")):
+            break
+        time.sleep(0.05)
+    assert p.poll() is None, f"the demo ended before it could be killed: {p.stderr.read()}"
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=60)
+    page = (out / "index.html").read_text()
+    assert "INCOMPLETE REPORT" in page and "has not finished it" in page

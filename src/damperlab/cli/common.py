@@ -73,7 +73,8 @@ def parse_seed(text: Any, name: str = "--seed", *, room: int = 0, check_range: b
     try:
         seed = int(s)
     except ValueError:
-        raise DamperlabError(f"{name} {s!r} must be a whole number from 0 to {MAX_SEED - room}") from None
+        raise DamperlabError(f"{name} {s!r} must be a whole number from 0 to {MAX_SEED - room}"
+                             + (f" (run i uses seed + i, {room} runs)" if room else "")) from None
     if check_range and not 0 <= seed <= MAX_SEED - room:
         raise DamperlabError(f"{name} {s} must lie between 0 and {MAX_SEED - room}")
     return seed
