@@ -332,3 +332,25 @@ def test_messages_name_only_options_the_command_has():
         assert "--out-dt" not in _hint("too_long") and "--dt" not in _hint("diverged")
     with command_session("simulate"):
         assert "--out-dt" in _hint("too_long")
+
+
+def test_clipped_and_flipped_records_are_warned_by_every_command(good_run, tmp_path):
+    import numpy as np
+
+    from damperlab.rig import Measurement
+    m = Measurement.from_csv(_write(tmp_path / "g.csv", good_run))
+    clipped = m.replace(F=np.clip(m.F, -0.6 * m.F.max(), 0.6 * m.F.max())).to_csv(tmp_path / "clipped.csv")
+    flipped = m.replace(F=-m.F).to_csv(tmp_path / "flipped.csv")
+    for path, needle in ((clipped, "clipped"), (flipped, "flip the sign")):
+        for argv in (["process", path, "--out", tmp_path / "o.csv"], ["pvp", path, "--out", tmp_path / "p.csv"],
+                     ["characterise", path], ["compare", path, "--damper", "tfx-baseline"]):
+            code, out, err = cli(*argv)
+            assert code == 0, err
+            assert needle in out and needle in err and f"warning: {path}" in err, (argv, err)
+    code, out, _ = cli("characterise", flipped)
+    assert "negative energy" in out
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path

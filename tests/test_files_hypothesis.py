@@ -104,3 +104,42 @@ def test_mutated_measurement_files(text, command):
     else:
         assert not out_csv.exists()
     assert sha(path) == h
+
+
+STACK = (DATA / "stacks" / "tfx-baseline-compression.toml").read_text()
+STACK_VALUE_LINES = [i for i, ln in enumerate(STACK.splitlines())
+                     if re.match(r"^(radius|thickness|clamp_radius|seat_radius|E|nu)\s*=", ln)]
+
+
+@st.composite
+def mutated_stack(draw):
+    lines = STACK.splitlines()
+    kind = draw(st.sampled_from(["delete", "swap", "truncate", "reorder"]))
+    i = draw(st.sampled_from(STACK_VALUE_LINES))
+    if kind == "delete":
+        del lines[i]
+    elif kind == "swap":
+        key = lines[i].split("=", 1)[0]
+        lines[i] = key + "= " + draw(st.sampled_from(SWAPS + ['"-0.2 mm"', '"1e30 mm"', '"0.2 bar"']))
+    elif kind == "reorder":
+        j = draw(st.sampled_from(STACK_VALUE_LINES))
+        lines[i], lines[j] = lines[j], lines[i]
+    text = "\n".join(lines) + "\n"
+    if kind == "truncate":
+        text = text[: draw(st.integers(0, len(text)))]
+    return text
+
+
+@SETTINGS
+@given(text=mutated_stack())
+def test_mutated_stack_files(text):
+    path = _TMP / "stack.toml"
+    path.write_text(text)
+    h = sha(path)
+    code, out, err = cli("shimstack", path, "--dp", "2e6", "--port-area", "42 mm2", "--json")
+    assert "Traceback" not in err and "internal error" not in err, err
+    if code == 0:
+        no_nan_or_null(out)
+    else:
+        assert code == 2 and len(err.strip().splitlines()) == 1 and ("stack" in err), err
+    assert sha(path) == h

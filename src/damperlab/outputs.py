@@ -58,6 +58,7 @@ class Session:
     inputs: dict[Path, str] = dataclasses.field(default_factory=dict)     # resolved -> as the user gave it
     announced: set[Path] = dataclasses.field(default_factory=set)
     written: list[Path] = dataclasses.field(default_factory=list)
+    warnings: list[str] = dataclasses.field(default_factory=list)     # said on stderr when the command succeeds
     say: Callable[[str], None] | None = None
 
     def tell(self, text: str) -> None:
@@ -92,6 +93,14 @@ def command_session(command: str, *, force: bool = False, inputs: Iterable[str |
         yield s
     finally:
         _SESSION.reset(token)
+
+
+def warn(text: str) -> None:
+    """Note a warning about an input; the CLI says each once on stderr after the command succeeded (a refusal
+    stays one line)."""
+    s = _SESSION.get()
+    if s is not None and text not in s.warnings:
+        s.warnings.append(text)
 
 
 def current_command() -> str | None:
@@ -327,4 +336,4 @@ def save_figure(fig: Any, path: str | Path, what: str = "figure", **savefig_kwar
 
 __all__ = ["MARK", "mark_line", "command_session", "note_input", "is_own_file", "check_output",
            "check_output_folder", "atomic_path", "atomic_folder", "atomic_open", "write_text", "write_bytes", "save_figure",
-           "register_own_header", "current_command"]
+           "register_own_header", "current_command", "warn"]

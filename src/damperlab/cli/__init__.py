@@ -155,9 +155,12 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:                      # not the main thread (e.g. called from a worker): keep the default
         pass
     try:
-        with command_session(args.command, force=bool(getattr(args, "force", False)), inputs=_inputs(args)):
+        with command_session(args.command, force=bool(getattr(args, "force", False)), inputs=_inputs(args)) as s:
             _check_outputs(args)
-            return int(args.func(args) or 0)
+            code = int(args.func(args) or 0)
+            for w in s.warnings:
+                print(f"damperlab {args.command}: warning: {w}", file=sys.stderr)
+            return code
     except DamperlabError as exc:
         print(f"damperlab {args.command}: error: {exc}", file=sys.stderr)
         return 2

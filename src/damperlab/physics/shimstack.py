@@ -298,10 +298,12 @@ class StackSolution:
         st, k = self.stack, self.stack.k
         shims = []
         for j, s in enumerate(st.shims):
-            shims.append({"file_index": j + 1, "thesis_index": k - j, "radius_m": s.radius,
-                          "thickness_m": s.thickness, "tip_deflection_m": float(self.tip_deflections[j]),
-                          "contact_force_below_N": float(self.contact_forces[j - 1]) if j > 0 else None,
-                          "contact_radius_below_m": float(self.contact_radii[j - 1]) if j > 0 else None})
+            row: dict[str, Any] = {"file_index": j + 1, "thesis_index": k - j, "radius_m": s.radius,
+                                   "thickness_m": s.thickness, "tip_deflection_m": float(self.tip_deflections[j])}
+            if j > 0:         # the shim on the piston has no shim below it: the pressure acts on it instead
+                row.update(contact_force_below_N=float(self.contact_forces[j - 1]),
+                           contact_radius_below_m=float(self.contact_radii[j - 1]))
+            shims.append(row)
         out: dict[str, Any] = {
             "stack": st.label, "dp_Pa": self.dp, "clamp_radius_m": st.clamp_radius,
             "seat_radius_m": st.seat_radius, "E_Pa": st.E, "nu": st.nu, "k": k,
