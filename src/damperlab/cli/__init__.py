@@ -38,9 +38,9 @@ COMMAND_MODULES = [
 
 #: options that name files a command reads (checked against its outputs, see damperlab.outputs)
 INPUT_OPTIONS = ("input", "runs", "measured", "campaign", "damper", "vehicle", "trajectory", "source", "a", "b",
-                 "profile", "columns_file")
+                 "profile", "columns_file", "store", "csv", "programme")
 #: options that name files a command writes
-FILE_OUTPUT_OPTIONS = ("out", "plot", "lut", "enrms_plot", "cycles_out", "temperature_plot")
+FILE_OUTPUT_OPTIONS = ("out", "plot", "lut", "enrms_plot", "cycles_out", "temperature_plot", "preview")
 #: options that name folders a command writes into, by command (others: FILE_OUTPUT_OPTIONS)
 FOLDER_OUTPUT_OPTIONS = {"demo": ("out",), "synth-campaign": ("out",), "ride": ("plot",),
                          "ride-compare": ("plot",), "*": ("report",)}
@@ -96,10 +96,15 @@ def build_parser() -> argparse.ArgumentParser:
     for name in COMMAND_MODULES:
         importlib.import_module(f"{__name__}.{name}").register(sub)
     for name, sp in sub.choices.items():
-        if name not in READ_ONLY_COMMANDS and "--force" not in sp._option_string_actions:
-            sp.add_argument("--force", action="store_true",
-                            help="replace files damperlab did not write (and write into a report folder that holds "
-                                 "them, keeping them); an input of the command is never overwritten")
+        if name in READ_ONLY_COMMANDS:
+            continue
+        for leaf in _parsers(sp):          # a command with actions (`rig export`) takes --force after the action
+            if any(isinstance(a, argparse._SubParsersAction) for a in leaf._actions):
+                continue
+            if "--force" not in leaf._option_string_actions:
+                leaf.add_argument("--force", action="store_true",
+                                  help="replace files damperlab did not write (and write into a report folder that "
+                                       "holds them, keeping them); an input of the command is never overwritten")
     _once_only(parser)
     return parser
 
