@@ -130,7 +130,8 @@ def test_limits_figure(capsys, tmp_path):
 ])
 def test_bad_input_is_one_line_and_nothing_runs(argv, match, capsys, tmp_path):
     db = tmp_path / "lab.db"
-    out = run(["rig", "run", *BASE, *argv, "--store", db], capsys, code=2)
+    base = BASE if "--set" not in argv else BASE[:3]     # a --set given twice is refused (issue 17): one n_c
+    out = run(["rig", "run", *base, *argv, "--store", db], capsys, code=2)
     assert match in out.err and out.err.count("\n") == 1 and out.out == ""
     assert not db.exists()                              # refused before the store is even opened
 
