@@ -137,6 +137,14 @@ def is_own_file(path: str | Path) -> bool:
         return False
     if MARK.encode() in head:
         return True
+    side = p.with_name(p.name + ".json")           # a file in a foreign format (a dyno export) with a sidecar
+    if side.is_file() and not p.name.endswith(".json"):
+        try:
+            with side.open("rb") as fh:
+                if MARK.encode() in fh.read(_MARK_WINDOW):
+                    return True
+        except OSError:
+            pass
     first = head.split(b"\n", 1)[0].strip().decode("utf-8", "replace")
     return any(first == h() for h in _OWN_HEADERS)
 

@@ -58,7 +58,8 @@ def section(report: Report, quick: bool = False) -> None:
     speeds = (2.0, 5.0, 8.0) if quick else (2.0, 4.0, 6.0, 8.0, 10.0)
     runs = generate_folder(folder / "runs", speeds_inps=speeds, lsc_settings=(0, 20), cycles=6 if quick else 10,
                            setting_keys={"lsc": "n_c"})
-    (folder / "demo-crank-dyno.toml").write_text(DEMO_PROFILE, encoding="utf-8")
+    from ..outputs import mark_line, write_text
+    write_text(folder / "demo-crank-dyno.toml", f"# {mark_line()}\n" + DEMO_PROFILE, "dyno profile")
     profile = load_profile(folder / "demo-crank-dyno.toml")
     report.section("Real dyno files: a crank dyno's exports (issue 12)",
                    f"{len(runs)} runs written by damperlab's crank-dyno generator in the export format of a crank dyno: "
