@@ -47,10 +47,11 @@ def assert_refused(code: int, err: str, *names: str, exit_code: int = 2) -> None
         assert str(n) in err, f"{n!r} not named in {err!r}"
 
 
-def no_nan_or_null(text: str) -> None:
-    """No NaN, inf or null anywhere in a JSON document or a CSV file's text."""
+def no_nan_or_null(text: str, *, allow_null: bool = False) -> None:
+    """No NaN, inf or null anywhere in a JSON document or a CSV file's text. *allow_null*: the command's JSON
+    uses null for a value that is absent by design (e.g. no temperature channel), not for a failed number."""
     low = text.lower()
-    for bad in ("nan", "inf", "null"):
+    for bad in ("nan", "inf") + (() if allow_null else ("null",)):
         for tok in low.replace(",", " ").replace(":", " ").replace("[", " ").replace("]", " ").split():
             assert tok.strip('"') not in (bad, "-" + bad, "+" + bad), f"{bad} in output: {text[:200]!r}"
     try:

@@ -247,7 +247,7 @@ def test_measurement_file_corpus(case, command, good_run, tmp_path):
     if case == "single_cycle" and command == "process":
         code, stdout, err = cli(*argv)          # one cycle can be filtered: a sound result, nothing refused
         assert code == 0, err
-        no_nan_or_null(stdout)
+        no_nan_or_null(stdout, allow_null=True)         # null: a channel the record does not have
         no_nan_or_null(out.read_text().split("t_s", 1)[1])
     else:
         code, stdout, err = cli(*argv)

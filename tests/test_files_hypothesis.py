@@ -25,10 +25,10 @@ SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
-def _check(code: int, out: str, err: str, path: Path) -> None:
+def _check(code: int, out: str, err: str, path: Path, *, allow_null: bool = False) -> None:
     assert "Traceback" not in err and "internal error" not in err, err
     if code == 0:
-        no_nan_or_null(out)
+        no_nan_or_null(out, allow_null=allow_null)
     else:
         assert code == 2, err
         assert len(err.strip().splitlines()) == 1, err
@@ -97,7 +97,8 @@ def test_mutated_measurement_files(text, command):
     out_csv = _TMP / "out.csv"
     out_csv.unlink(missing_ok=True)
     code, out, err = cli(command, path, "--out", out_csv)
-    _check(code, out, err, path)
+    # the rig commands' JSON gives null for what a record does not have (temperature, note, gas force: issue 12)
+    _check(code, out, err, path, allow_null=True)
     if code == 0:
         body = out_csv.read_text()
         no_nan_or_null(body.split("t_s", 1)[-1] if command == "process" else body)
