@@ -205,3 +205,16 @@ def test_to_csv_every_must_be_positive(tmp_path, baseline):
     assert not list(tmp_path.iterdir())
     back = np.genfromtxt(res.to_csv(tmp_path / "r.csv", every=3), delimiter=",", names=True)
     np.testing.assert_allclose(back["t_s"], res.t[::3], rtol=1e-8)          # in time order, thinned
+
+
+def test_plain_tables_are_known_by_the_folder_sidecar(run_copy, tmp_path):
+    """A table without a comment line (pandas reads it as is) is damperlab's by the folder's sidecar, while its
+    content is what damperlab wrote; a table the user edited needs --force."""
+    out = tmp_path / "ch.csv"
+    assert cli("characterise", run_copy, "--out", out)[0] == 0
+    assert not out.read_text().startswith("#") and (tmp_path / outputs.REGISTRY).is_file()
+    code, _, err = cli("characterise", run_copy, "--out", out)
+    assert code == 0 and "damperlab's earlier output" in err
+    out.write_text(out.read_text() + "my,own,row\n")
+    code, _, err = cli("characterise", run_copy, "--out", out)
+    assert_refused(code, err, str(out), "--force")

@@ -125,6 +125,49 @@ def note_input(path: str | Path | None) -> None:
         pass
 
 
+#: the sidecar of a folder: the plain tables (no comment line allowed, e.g. for pandas) damperlab wrote there
+REGISTRY = ".damperlab-outputs.json"
+
+
+def _digest(data: bytes) -> str:
+    import hashlib
+    return hashlib.sha256(data).hexdigest()
+
+
+def _register(target: Path, digest: str) -> None:
+    """Note *target* with its content's sha256 in its folder's :data:`REGISTRY` (replaced atomically; a lost race
+    only means that the next overwrite of that table asks for --force)."""
+    import json
+    reg = target.parent / REGISTRY
+    try:
+        files = dict(json.loads(reg.read_text(encoding="utf-8")).get("files", {}))
+    except (OSError, ValueError, AttributeError):
+        files = {}
+    files[target.name] = digest
+    doc = {"about": f"{MARK}: the plain tables damperlab wrote in this folder (name: sha256 of the content), so that "
+                    "it may replace them without --force; delete it and damperlab asks for --force", "files": files}
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{REGISTRY}.", suffix=_PART_SUFFIX, dir=target.parent)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(doc, fh, indent=1, sort_keys=True)
+        os.chmod(tmp, _file_mode())
+        os.replace(tmp, reg)
+    except OSError:
+        pass                      # the table is written; only its recognition is lost
+
+
+def _registered(p: Path) -> bool:
+    import json
+    reg = p.parent / REGISTRY
+    if not reg.is_file():
+        return False
+    try:
+        digest = json.loads(reg.read_text(encoding="utf-8")).get("files", {}).get(p.name)
+        return digest is not None and digest == _digest(p.read_bytes())
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 def is_own_file(path: str | Path) -> bool:
     """True when *path* is a file damperlab wrote: its mark near the start, or a known header row."""
     p = Path(path)
@@ -146,7 +189,7 @@ def is_own_file(path: str | Path) -> bool:
         except OSError:
             pass
     first = head.split(b"\n", 1)[0].strip().decode("utf-8", "replace")
-    return any(first == h() for h in _OWN_HEADERS)
+    return any(first == h() for h in _OWN_HEADERS) or _registered(p)
 
 
 def _empty(path: str | Path | None, what: str) -> None:
@@ -315,10 +358,13 @@ def atomic_open(path: str | Path, what: str = "output", *, mode: str = "w", **kw
         yield fh
 
 
-def write_text(path: str | Path, text: str, what: str = "output") -> Path:
-    """Write *text* (UTF-8) to *path* atomically; returns the path."""
+def write_text(path: str | Path, text: str, what: str = "output", *, register: bool = False) -> Path:
+    """Write *text* (UTF-8) to *path* atomically; returns the path. *register*: a plain table that carries no
+    mark is noted in its folder's :data:`REGISTRY` sidecar, by which damperlab knows it as its own."""
     with atomic_open(path, what, newline="") as fh:
         fh.write(text)
+    if register:
+        _register(Path(path), _digest(text.encode("utf-8")))
     return Path(path)
 
 

@@ -409,8 +409,8 @@ def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]
     return save(fig, path)
 
 
-def _write(path: Path, text: str, what: str, *, mark: bool = True) -> Path:
+def _write(path: Path, text: str, what: str, *, mark: bool = True, register: bool = False) -> Path:
     """Write *text* atomically; with *mark*, damperlab's mark as a first comment line (damperlab.outputs).
     Plain tables without comment lines are recognised by their header row instead."""
     from ..outputs import mark_line, write_text
-    return write_text(path, (f"# {mark_line()}\n" if mark else "") + text, what)
+    return write_text(path, (f"# {mark_line()}\n" if mark else "") + text, what, register=register)

@@ -108,7 +108,9 @@ def write_rows(path: str | Path, rows: list[dict[str, Any]], columns: list[str],
     w.writerow(columns)
     for r in rows:
         w.writerow([_fmt(r.get(c)) for c in columns])
-    return _write(Path(path), buf.getvalue(), what)
+    # a table with comment lines carries damperlab's mark; a plain one (read by pandas as is) is noted in the
+    # folder's sidecar instead (damperlab.outputs.REGISTRY)
+    return _write(Path(path), buf.getvalue(), what, mark=bool(comments), register=not comments)
 
 
 def _fmt(v: Any) -> str:
