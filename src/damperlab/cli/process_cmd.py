@@ -83,9 +83,9 @@ def load_measurement(path: str, resample: bool, args: argparse.Namespace | None 
     """Read one run with the reading options of *args* (:func:`~damperlab.cli.rig_args.add_read_args`)."""
     import dataclasses
 
+    from ..outputs import current_command
     from ..rig.channels import ReadOptions
     from ..rig.channels import load_measurement as _load
-    from ..outputs import current_command
     from ..rig.sanity import checked
     opts = read_options(args) if args is not None else ReadOptions()
     # the checks of every command that reads a record (damperlab.rig.sanity: refusals and warnings, issue 17)
