@@ -10,7 +10,7 @@ import numpy as np
 
 from damperlab.fit.perrun import plateau_masks
 from damperlab.physics.fluid import density_and_modulus
-from damperlab.physics.monotube import A_B, A_V_C, A_V_R, damper_constants
+from damperlab.models.monotube_emulsion import MODEL
 from damperlab.solve import simulate
 
 #: the campaign's known truth: C1 scaled by 1.3 and k by 0.7 in all four correlations (issue 6)
@@ -30,7 +30,7 @@ def truth_zetas(truth, spec) -> dict[str, float]:
     p = truth.replace(n_c=spec.n_c)
     r = simulate(p, spec.excitation(), out_dt=5e-4)
     mc, mr, _, _ = plateau_masks(r.t, r.v)
-    c = damper_constants(p)
+    c = MODEL.derived(p, MODEL.constants(p))
 
     def rho(pr):
         return np.array([density_and_modulus(x, p.rho_l0, p.beta_l, p.rho_gas0, p.f_m, p.kappa, p.p_0)[0] for x in pr])
@@ -38,9 +38,9 @@ def truth_zetas(truth, spec) -> dict[str, float]:
     dp_c = (r.p_c - r.p_r)[mc]
     dp_r = (r.p_r - r.p_c)[mr]
     rho_c, rho_r = rho(r.p_c[mc]), rho(r.p_r[mr])
-    out = {"zeta_v_c": np.median(r.Q_v_c[mc] / (c[A_V_C] * np.sqrt(2 * dp_c / rho_c))),
-           "zeta_v_r": np.median(r.Q_v_r[mr] / (c[A_V_R] * np.sqrt(2 * dp_r / rho_r)))}
+    out = {"zeta_v_c": np.median(r.Q_v_c[mc] / (c["a_v_c"] * np.sqrt(2 * dp_c / rho_c))),
+           "zeta_v_r": np.median(r.Q_v_r[mr] / (c["a_v_r"] * np.sqrt(2 * dp_r / rho_r)))}
     if spec.n_c > 0:
-        out["zeta_b_c"] = np.median(r.Q_b_c[mc] / (c[A_B] * np.sqrt(2 * dp_c / rho_c)))
-        out["zeta_b_r"] = np.median(r.Q_b_r[mr] / (c[A_B] * np.sqrt(2 * dp_r / rho_r)))
+        out["zeta_b_c"] = np.median(r.Q_b_c[mc] / (c["a_b"] * np.sqrt(2 * dp_c / rho_c)))
+        out["zeta_b_r"] = np.median(r.Q_b_r[mr] / (c["a_b"] * np.sqrt(2 * dp_r / rho_r)))
     return {k: float(v) for k, v in out.items()}

@@ -135,16 +135,18 @@ def test_cavitation_is_held_and_reported(baseline):
 
 def test_constant_zeta_modes_reproduce_the_flow_law(baseline):
     # (4.33) with constant coefficients: Q = a zeta sqrt(2 dp / rho); check against the compiled flows
-    from damperlab.physics.monotube import A_B, A_V_R, flows
+    from damperlab.models.monotube_emulsion import MODEL
+    from damperlab.physics.monotube import flows
     P = baseline.replace(n_c=30.0)
+    areas = MODEL.derived(P, MODEL.constants(P))
     c_all = damper_constants(P, zeta=(0.5, 0.6, 0.4, 0.3))
     c_mix = damper_constants(P, zeta_bleed=(0.5, 0.6))
     c_cor = damper_constants(P)
     p_r, p_c = 3e6, 1.1e6
     q_vc, q_bc, q_vr, q_br, *_ , rho_r, beta_r, rho_c, beta_c = flows(p_r, p_c, c_all)
     dp = p_r - p_c
-    assert q_vr == pytest.approx(c_all[A_V_R] * 0.4 * math.sqrt(2 * dp / rho_r), rel=1e-12)
-    assert q_br == pytest.approx(c_all[A_B] * 0.5 * math.sqrt(2 * dp / rho_r), rel=1e-12)
+    assert q_vr == pytest.approx(areas['a_v_r'] * 0.4 * math.sqrt(2 * dp / rho_r), rel=1e-12)
+    assert q_br == pytest.approx(areas['a_b'] * 0.5 * math.sqrt(2 * dp / rho_r), rel=1e-12)
     mix = flows(p_r, p_c, c_mix)
     cor = flows(p_r, p_c, c_cor)
     assert mix[3] == pytest.approx(q_br, rel=1e-12)          # bleed on constant zeta

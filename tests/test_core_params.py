@@ -134,7 +134,7 @@ def test_stack_file_of_a_user_set_resolves_next_to_it(tmp_path):
     """A user's set that names `file = "st/x.toml"` gets the stack beside it, not a bundled one."""
     import re
 
-    from damperlab.physics.monotube import K_S_R, damper_constants
+    from damperlab.physics.monotube import constants
     (tmp_path / "st").mkdir()
     stack = (DATA / "stacks" / "tfx-baseline-rebound.toml").read_text()
     thicker = re.sub(r'thickness = "[0-9.]+ mm"', 'thickness = "0.3 mm"', stack)
@@ -143,8 +143,8 @@ def test_stack_file_of_a_user_set_resolves_next_to_it(tmp_path):
     text = (DATA / "tfx-baseline.toml").read_text()
     assert 'file = "stacks/tfx-baseline-rebound.toml"' in text
     (tmp_path / "my.toml").write_text(text.replace('file = "stacks/tfx-baseline-rebound.toml"', 'file = "st/reb.toml"'))
-    own = damper_constants(load_damper(tmp_path / "my.toml"))[K_S_R]
-    bundled = damper_constants(load_damper("tfx-baseline"))[K_S_R]
+    own = constants(load_damper(tmp_path / "my.toml"))["K_S_R"]
+    bundled = constants(load_damper("tfx-baseline"))["K_S_R"]
     # every shim at least as thick as before, some thicker: strictly stiffer (k ~ t^3 per shim)
     assert own > 1.2 * bundled
     assert load_damper(tmp_path / "my.toml").sources["k_s_r"].startswith("computed from [stack.rebound]")
@@ -170,14 +170,14 @@ def test_simulate_output_options_give_one_clear_line(extra, needle, capsys, tmp_
 def test_derived_values_follow_their_inputs_through_overrides(tmp_path):
     """f_m is derived from f_v by (A.13) unless given; an override of f_v, rho_gas0 or rho_l0 must
     re-derive it (the model reads only f_m: a stale f_m made --set f_v=... a silent no-op)."""
-    from damperlab.physics.monotube import F_M, damper_constants
+    from damperlab.physics.monotube import constants
     base = load_damper("tfx-baseline")
     for over in ({"f_v": 0.0}, {"f_v": 0.1}, {"rho_gas0": "2.5 kg/m3"}, {"rho_l0": "850 kg/m3", "f_v": 0.02}):
         p = load_damper("tfx-baseline", over)
         rg, rl, f_v = p.rho_gas0, p.rho_l0, p.f_v
         expected = rg * f_v / (rg * f_v + rl * (1 - f_v))          # (A.13) at p_0, written out here
         assert p.f_m == pytest.approx(expected, rel=1e-12)
-        assert damper_constants(p)[F_M] == p.f_m
+        assert constants(p)["F_M"] == p.f_m
     assert load_damper("tfx-baseline", {"f_v": 0.0}).f_m == 0.0 < base.f_m
     kept = base.replace(f_m=1e-4)
     assert kept.replace(f_v=0.0).f_m == 1e-4                         # a given f_m is not re-derived

@@ -9,7 +9,7 @@ from damperlab.cli import main
 from damperlab.params import load_damper
 from damperlab.params.loader import DATA
 from damperlab.physics.derived import resolved_values
-from damperlab.physics.monotube import K_S_C, K_S_R, damper_constants
+from damperlab.physics.monotube import constants
 from damperlab.physics.shimstack import Stack, params_stack, stack_stiffness
 
 # Tables E.1 and E.2 of the thesis, N/m
@@ -39,8 +39,8 @@ def test_bundled_stacks_reproduce_tables_E1_E2(damper, direction):
     D_v = params.D_v_c if direction == "compression" else params.D_v_r
     assert 2 * stack.shims[0].radius == pytest.approx(D_v, rel=1e-12)
     # the model runs on that stiffness
-    c = damper_constants(params)
-    assert c[K_S_C if direction == "compression" else K_S_R] == pytest.approx(k_s, rel=1e-12)
+    c = constants(params)
+    assert c["K_S_C" if direction == "compression" else "K_S_R"] == pytest.approx(k_s, rel=1e-12)
 
 
 def test_params_show_json_reports_the_computed_stiffness(capsys):

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..params import DAMPER_KEYS, describe_units, find_set, list_dampers, load_damper, parse_set_option
+from ..params import describe_units, find_set, list_dampers, load_damper, parse_set_option
 from .common import emit_json
 
 
@@ -11,7 +11,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("params", help="list, show and compare damper parameter sets")
     psub = p.add_subparsers(dest="params_command", metavar="ACTION")
     psub.required = True
-    lp = psub.add_parser("list", help="list the bundled damper sets")
+    lp = psub.add_parser("list", help="list the bundled damper sets with their damper type")
+    lp.add_argument("--json", action="store_true", help="a JSON list of objects with name, type, version, description")
     lp.set_defaults(func=run_list)
     sp = psub.add_parser("show", help="print a resolved set (SI units, angles in rad)")
     sp.add_argument("damper", metavar="NAME_OR_PATH")
@@ -25,10 +26,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run_list(args: argparse.Namespace) -> int:
+    rows = []
     for name in list_dampers():
-        load_damper(name)                      # only valid sets are listed
+        params = load_damper(name)             # only valid sets are listed
         meta = find_set(name)[1].get("meta", {})
-        print(f"{name:16s} v{meta.get('version', '?')}  {meta.get('description', '')}".rstrip())
+        rows.append({"name": name, "type": params.type, "version": meta.get("version"),
+                     "description": meta.get("description", "")})
+    if getattr(args, "json", False):
+        emit_json(rows)
+        return 0
+    for r in rows:
+        print(f"{r['name']:20s} {r['type']:18s} v{r['version'] if r['version'] is not None else '?'}  "
+              f"{r['description']}".rstrip())
     return 0
 
 
@@ -41,20 +50,21 @@ def _resolved(name: str, sets: list[str]):
 def run_show(args: argparse.Namespace) -> int:
     params, values = _resolved(args.damper, args.set)
     if args.json:
-        emit_json(values)
+        emit_json({"type": params.type, **values})
         return 0
-    units = describe_units()
-    print(f"# {params.name}")
-    for key in DAMPER_KEYS:
+    units = describe_units(params.type)
+    print(f"# {params.name} ({params.type})")
+    for key in params.schema.keys:
         if key.name in values:
             print(f"{key.name:9s} = {values[key.name]:<12.6g} {units[key.name]:6s} {params.sources.get(key.name, '')}")
     return 0
 
 
 def run_diff(args: argparse.Namespace) -> int:
-    _, a = _resolved(args.a, [])
-    _, b = _resolved(args.b, [])
-    units = describe_units()
+    pa, a = _resolved(args.a, [])
+    pb, b = _resolved(args.b, [])
+    a["type"], b["type"] = pa.type, pb.type
+    units = {**describe_units(pb.type), **describe_units(pa.type)}
     rows = [(k, a.get(k), b.get(k)) for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
     if not rows:
         print("the two sets are identical")

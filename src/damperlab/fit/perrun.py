@@ -18,10 +18,15 @@ time, since filtered noise is not white), and the run's Reynolds numbers (4.30),
 shim lifts (B.6) and area ratios a_v/a_t,v (4.40) and a_b/a_t,b (4.36) on the
 plateaus, the regressors of the correlation fits.
 
-Speed: the constants vector and the compiled trajectory are built once per run
-(:class:`RunModel`); each cost evaluation only rewrites the coefficients in the
-vector and calls the compiled RK4 kernel (Section 5.1, h <= 1e-4 s), whose output
-rows fall exactly on the measurement's samples.
+Any damper type: the coefficients a stage estimates are those its model declares
+(``model.fit_stages``: the passages put on constant coefficients, e.g. the piston valves and
+the bleed of the thesis' damper, the base valve of a twin-tube, the adjusters of a remote
+reservoir); the regressors are recorded where the model records them (Re_*, y_*).
+
+Speed: the constants record and the compiled trajectory are built once per run
+(:class:`RunModel`); each cost evaluation only rewrites the coefficients' passage
+blocks and calls the model's compiled RK4 kernel (Section 5.1, h <= the model's step),
+whose output rows fall exactly on the measurement's samples.
 """
 from __future__ import annotations
 
@@ -36,15 +41,13 @@ from ..analysis.metrics import within_stroke, e_nrms, e_rms
 from ..errors import DamperlabError
 from .correlations import covariance_factor
 from ..excitation import Trajectory
-from ..physics.monotube import (A_B, A_R, A_T_B, A_V_C, A_V_R, D_V_C, D_V_R, FRAC_C, FRAC_R, ZETA_B_C, ZETA_B_R,
-                                ZETA_V_C, ZETA_V_R, damper_constants, initial_pressures)
+from ..models import model_of
+from ..models.monotube_emulsion import MODEL as _EMULSION
 from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_measurement
-from ..solve import DEFAULT_DT
-from ..solve.kernels import COLUMNS, NCOL, NONFINITE, rk4_kernel
+from ..solve.kernels import NONFINITE, solver_kernels
 
-#: which coefficients each stage estimates, in the order of the optimiser's vector, with their index in c
-STAGE_PARAMETERS = {"valve": (("zeta_v_r", ZETA_V_R), ("zeta_v_c", ZETA_V_C)),
-                    "bleed": (("zeta_b_r", ZETA_B_R), ("zeta_b_c", ZETA_B_C))}
+#: the thesis' damper: which coefficients each stage estimates, in the order of the optimiser's vector
+STAGE_PARAMETERS = {name: tuple(st.coefficients) for name, st in _EMULSION.fit_stages.items()}
 #: bounds of a coefficient: zeta = (sum of losses)^-1/2 and the exit loss alone is K = 1 (Table 4.1),
 #: so zeta < 1; the lower bound keeps the flow law away from a closed passage
 ZETA_BOUNDS = (1e-3, 1.5)
@@ -63,7 +66,8 @@ MIN_PLATEAU_SAMPLES = 40
 #: 3 % at most on the baseline's standard campaign, 10-19 % on tfx-modified's 0.23 and 0.3 m/s stage-1 runs, where
 #: the rebound chamber nears 0 Pa in compression and the aerated oil expands (their zeta_v_c 4-7 % off the truth)
 STEADY_SPREAD = 0.10
-COL = {name: COLUMNS.index(name) for name in COLUMNS}
+#: the thesis' damper: column name -> index of its record
+COL = {name: i for i, name in enumerate(_EMULSION.columns)}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,30 +99,37 @@ class RunModel:
     """The damper model of one run, prepared once: force on the measurement's samples for given coefficients."""
 
     def __init__(self, params, t: np.ndarray, x: np.ndarray, stage: str, *, label: str = "run",
-                 dt_max: float = DEFAULT_DT):
-        if stage not in STAGE_PARAMETERS:
-            raise DamperlabError(f"stage {stage!r} is unknown; choose one of {', '.join(STAGE_PARAMETERS)}")
+                 dt_max: float | None = None):
+        self.model = model_of(params)
+        if stage not in self.model.fit_stages:
+            raise DamperlabError(f"stage {stage!r} is unknown for a {self.model.type} damper; choose one of "
+                                 f"{', '.join(self.model.fit_stages)}")
         self.stage = stage
         self.label = label
+        dt_max = self.model.dt if dt_max is None else dt_max
         fs_dt = float(t[-1] - t[0]) / (t.size - 1)
         self.every = max(1, int(math.ceil(fs_dt / dt_max - 1e-9)))     # model steps per sample
         self.dt = fs_dt / self.every
         self.nsteps = (t.size - 1) * self.every
-        self.c = (damper_constants(params, zeta=(0.1, 0.1, 0.1, 0.1)) if stage == "valve"
-                  else damper_constants(params, zeta_bleed=(0.1, 0.1)))
+        self.passages = dict(self.model.fit_stages[stage].coefficients)
+        self.const = self.model.constants(params, {name: 0.1 for name in self.passages})
+        self.c = self.const.array
+        self.kernels = solver_kernels(self.model)
         self.cp = Trajectory(t, x, label=label).compiled()
-        self.p0 = initial_pressures(self.c, max(float(x[0]), 0.0))
-        self.out = np.zeros((t.size, NCOL))
+        self.y0 = np.array(self.model.initial_state(self.const, max(float(x[0]), 0.0)), dtype=float)
+        self.out = np.zeros((t.size, len(self.model.columns)))
+        self.col = {name: i for i, name in enumerate(self.model.columns)}
         self.cav = np.zeros(3)
         self.n_eval = 0
 
     def run(self, zetas) -> np.ndarray:
-        """Model output rows (kernel columns) on the samples for the stage's coefficients *zetas*."""
-        for (_, idx), z in zip(STAGE_PARAMETERS[self.stage], zetas):
-            self.c[idx] = z
+        """Model output rows (the model's columns) on the samples for the stage's coefficients *zetas*."""
+        for name, z in zip(self.names, zetas):
+            self.const.set_zeta(self.passages[name], float(z))
         self.cav[:] = (-1.0, 0.0, 0.0)
-        status, rows, t_fail = rk4_kernel(self.c, self.cp.kind, self.cp.prm, self.cp.breaks, self.cp.coefs, self.dt,
-                                          self.nsteps, self.every, self.p0[0], self.p0[1], self.out, self.cav)
+        status, rows, t_fail = self.kernels.rk4_kernel(self.c, self.cp.kind, self.cp.prm, self.cp.breaks,
+                                                       self.cp.coefs, self.dt, self.nsteps, self.every,
+                                                       self.y0.copy(), self.out, self.cav)
         self.n_eval += 1
         if status == NONFINITE:
             raise DamperlabError(f"run {self.label}: the model diverged at t = {t_fail:.4f} s with "
@@ -127,7 +138,7 @@ class RunModel:
 
     @property
     def names(self) -> tuple[str, ...]:
-        return tuple(n for n, _ in STAGE_PARAMETERS[self.stage])
+        return tuple(self.passages)
 
 
 def plateau_masks(t: np.ndarray, v: np.ndarray, edge_s: float = PLATEAU_EDGE_S
@@ -179,18 +190,22 @@ def correlation_time(r: np.ndarray) -> float:
     return float(tau)
 
 
-def _unsteady_plateaus(out: np.ndarray, mc: np.ndarray, mr: np.ndarray, name: str, stage: str = "valve") -> list[str]:
+def _unsteady_plateaus(out: np.ndarray, mc: np.ndarray, mr: np.ndarray, name: str, stage: str = "valve",
+                       COL: dict[str, int] | None = None) -> list[str]:
     """Warnings for plateaus over which the regressors of the fitted coefficient are not constant (Section 5.2).
 
     Stage 1 (valve): Re_v and the shim lift y, which set a_v/a_t,v; stage 2 (bleed): Re_b (a_b/a_t,b is fixed
     by n_c). The valves' Re in stage 2 is not checked: with the bleed open at low speed the valves pass almost
     nothing (Re of a few), whose relative drift means nothing for the bleed coefficient.
     """
-    warnings = []
+    warnings: list[str] = []
+    COL = COL if COL is not None else {n: i for i, n in enumerate(_EMULSION.columns)}
     for mask, d, what, other in ((mc, "c", "compression", "p_r"), (mr, "r", "rebound", "p_c")):
         cols = (((f"Re_v_{d}", f"Re_v_{d}"), (f"y_{d}_m", f"the shim lift y_{d}")) if stage == "valve"
                 else ((f"Re_b_{d}", f"Re_b_{d}"),))
         for col, label in cols:
+            if col not in COL or other + "_Pa" not in COL or not mask.any():
+                continue
             vals = out[mask, COL[col]]
             med = float(np.median(vals))
             lo, hi = np.percentile(vals, [5, 95])
@@ -220,13 +235,24 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
     """
     t0 = time.perf_counter()
     name = name or measurement.label
-    if n_c is None:
-        n_c = int(measurement.metadata.get("n_c", params.n_c))
-    if stage == "valve" and n_c != 0:
-        raise DamperlabError(f"run {name}: stage 1 (valve) needs the bleed closed, n_c = 0, not {n_c}")
-    if stage == "bleed" and n_c == 0:
-        raise DamperlabError(f"run {name}: stage 2 (bleed) needs the bleed open, n_c > 0")
-    p = params.replace(n_c=n_c) if params.n_c != n_c else params
+    mdl = model_of(params)
+    if stage not in mdl.fit_stages:
+        raise DamperlabError(f"stage {stage!r} is unknown for a {mdl.type} damper; choose one of "
+                             f"{', '.join(mdl.fit_stages)}")
+    setting = mdl.fit_stages[stage].setting
+    p = params
+    if setting is not None:
+        key, must_open = setting
+        if n_c is None:
+            n_c = int(measurement.metadata.get(key, getattr(params, key)))
+        number = list(mdl.fit_stages).index(stage) + 1
+        what = mdl.fit_stages[stage].setting_label
+        if not must_open and n_c != 0:
+            raise DamperlabError(f"run {name}: stage {number} ({stage}) needs {what} closed, {key} = 0, not {n_c}")
+        if must_open and n_c == 0:
+            raise DamperlabError(f"run {name}: stage {number} ({stage}) needs {what} open, {key} > 0")
+        p = params.replace(**{key: n_c}) if getattr(params, key) != n_c else params
+    n_c = int(n_c or 0)
     rec = filter_measurement(measurement, cutoff_hz, order, position_cutoff_hz=position_cutoff_hz)
     x, warn = within_stroke(rec.x, p.x_max, f"run {name}")
     # a low-pass of cut-off f_c spreads a reversal over about 1/(2 f_c): cut that much more from the plateau ends
@@ -242,9 +268,9 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
     scale = float(np.ptp(F_meas[mask])) or 1.0
 
     def residual(z):
-        return (model.run(z)[:, COL["F_N"]] - F_meas)[mask] / scale
+        return (model.run(z)[:, model.col["F_N"]] - F_meas)[mask] / scale
 
-    start = np.array(START[stage] if x0 is None else x0, dtype=float)
+    start = np.array((mdl.fit_stages[stage].start,) * len(model.names) if x0 is None else x0, dtype=float)
     sol = optimize.least_squares(residual, start, bounds=ZETA_BOUNDS, x_scale=start, xtol=xtol, ftol=1e-10,
                                  diff_step=1e-4, method="trf")
     z = sol.x
@@ -262,17 +288,28 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
                             "determine it")
     if model.cav[0] >= 0:
         warnings.append(f"run {name}: the fitted model cavitates at t = {model.cav[0]:.3f} s")
-    warnings += _unsteady_plateaus(out, mc, mr, name, stage)
-    c = model.c
+    COL = model.col
+    warnings += _unsteady_plateaus(out, mc, mr, name, stage, COL)
     Fm = out[:, COL["F_N"]]
-    Re = {"v_c": float(np.median(out[mc, COL["Re_v_c"]])), "v_r": float(np.median(out[mr, COL["Re_v_r"]]))}
-    y_c, y_r = float(np.median(out[mc, COL["y_c_m"]])), float(np.median(out[mr, COL["y_r_m"]]))
-    ratio = {"v_c": c[A_V_C] / (c[FRAC_C] * math.pi * c[D_V_C] * y_c) if y_c > 0 else math.inf,
-             "v_r": c[A_V_R] / (c[FRAC_R] * math.pi * c[D_V_R] * y_r) if y_r > 0 else math.inf}
-    if stage == "bleed":
-        Re["b_c"] = float(np.median(out[mc, COL["Re_b_c"]]))
-        Re["b_r"] = float(np.median(out[mr, COL["Re_b_r"]]))
-        ratio["b"] = float(c[A_B] / c[A_T_B])
+    derived = mdl.derived(p, mdl.constants(p)) if mdl.derived else {}
+    Re: dict[str, float] = {}
+    for passage in model.passages.values():
+        col = f"Re_{passage}"
+        d_mask = mc if passage.endswith("_c") else mr
+        if col in COL:
+            Re[passage] = float(np.median(out[d_mask, COL[col]]))
+    for passage in ("v_c", "v_r"):              # the valves' Re in stage 2 too (the bleed regressions use them)
+        if f"Re_{passage}" in COL and passage not in Re:
+            Re[passage] = float(np.median(out[mc if passage == "v_c" else mr, COL[f"Re_{passage}"]]))
+    y_c = float(np.median(out[mc, COL["y_c_m"]])) if "y_c_m" in COL else 0.0
+    y_r = float(np.median(out[mr, COL["y_r_m"]])) if "y_r_m" in COL else 0.0
+    ratio: dict[str, float] = {}
+    for d, y in (("c", y_c), ("r", y_r)):
+        if f"a_v_{d}" in derived:
+            a_t = derived[f"frac_{d}"] * math.pi * derived[f"D_v_{d}"] * y
+            ratio[f"v_{d}"] = derived[f"a_v_{d}"] / a_t if y > 0 else math.inf
+    if stage == "bleed" and "a_b" in derived and derived.get("a_t_b", 0.0) > 0:
+        ratio["b"] = float(derived["a_b"] / derived["a_t_b"])
     return RunFit(name, stage, int(n_c), dict(zip(model.names, map(float, z))), dict(zip(model.names, map(float, ci))),
                   Re, {k2: float(v) for k2, v in ratio.items()}, {"c": y_c, "r": y_r}, {"c": vc, "r": vr},
                   e_rms(F_meas[mask], Fm[mask]), e_nrms(F_meas[mask], Fm[mask]), e_nrms(F_meas, Fm),
@@ -282,13 +319,18 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
 def model_force(params, measurement, stage: str, zetas, *, position_cutoff_hz: float = FIT_POSITION_CUTOFF_HZ,
                 cutoff_hz: float = THESIS_CUTOFF_HZ, order: int = THESIS_ORDER, n_c: int | None = None):
     """(t, filtered measured force, model force) of a run for given coefficients (for figures)."""
-    if n_c is None:
-        n_c = int(measurement.metadata.get("n_c", params.n_c))
-    p = params.replace(n_c=n_c)
+    setting = model_of(params).fit_stages[stage].setting if stage in model_of(params).fit_stages else None
+    p = params
+    if setting is not None:
+        key = setting[0]
+        if n_c is None:
+            n_c = int(measurement.metadata.get(key, getattr(params, key)))
+        p = params.replace(**{key: n_c})
     rec = filter_measurement(measurement, cutoff_hz, order, position_cutoff_hz=position_cutoff_hz)
     x, _ = within_stroke(rec.x, p.x_max, measurement.label)
-    out = RunModel(p, rec.t, x, stage, label=measurement.label).run(zetas)
-    return rec.t, rec.x, rec.F, out[:, COL["F_N"]].copy()
+    rm = RunModel(p, rec.t, x, stage, label=measurement.label)
+    out = rm.run(zetas)
+    return rec.t, rec.x, rec.F, out[:, rm.col["F_N"]].copy()
 
 
 __all__ = ["RunFit", "RunModel", "fit_run", "plateau_masks", "correlation_time", "model_force", "STAGE_PARAMETERS"]

@@ -284,17 +284,18 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
     absolute path); an inline stack is written as the stiffness k_s it
     resolves to (B.6), its source saying so.
     """
-    from ..physics.monotube import A_V_C, A_V_R, damper_constants
+    from ..models import model_of
     from ..physics.shimstack_link import resolve_stiffness
     from ..physics.stackfile import DATA_DIR, find_stack_file
     path = Path(path)
-    units = describe_units()
+    units = describe_units(params.type)
     srcs = dict(params.sources)
     srcs.update(sources or {})
     values = params.to_dict()
     stack_lines: list[str] = []
-    c = damper_constants(params) if params.stacks else None
-    for direction, key, ai in (("compression", "k_s_c", A_V_C), ("rebound", "k_s_r", A_V_R)):
+    model = model_of(params)
+    derived = model.derived(params, model.constants(params)) if params.stacks and model.derived else {}
+    for direction, key, ai in (("compression", "k_s_c", "a_v_c"), ("rebound", "k_s_r", "a_v_r")):
         table = params.stacks.get(direction)
         if table is None:
             continue
@@ -309,7 +310,7 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
                             'file = "{}"'.format(ref if bundled else str(Path(str(found)).resolve()).replace("\\", "/"))]
             values[key] = None
         else:                        # an inline stack (or one relative to a folder not known here): its stiffness
-            values[key] = resolve_stiffness(params, direction, c[ai])
+            values[key] = resolve_stiffness(params, direction, derived[ai])
             srcs[key] = f"resolved from the {direction} shim stack of {params.name} (Appendix B, B.6)"
     name = name or path.stem
     lines = [f"# damper parameter set written by damperlab on {_dt.datetime.now():%Y-%m-%d %H:%M}",

@@ -31,26 +31,44 @@ from typing import Any
 
 from ..errors import DamperlabError
 from ..units import dimension_of, parse_quantity, to_si
-from .schema import DAMPER_KEYS, KEYS_BY_NAME, OPTIONAL_DEFAULTS, Key
+from .schema import DEFAULT_TYPE, Key, Schema, schema_for
 
 DATA = resources.files("damperlab.params") / "data"
 
 
 @dataclasses.dataclass(frozen=True)
-class _Base:
+class DamperParams:
+    """An immutable, validated damper parameter set in SI units, of one damper type.
+
+    Every key of the type's schema (damperlab.params.schema.schema_for(type)) is an attribute
+    (``params.D_c``); ``type`` names the damper model (``"monotube-emulsion"``, ``"twin-tube"``, ...).
+    """
     name: str
     sources: Mapping[str, str]
     stacks: Mapping[str, Mapping[str, Any]]
+    values: Mapping[str, float | None] = dataclasses.field(default_factory=dict)
+    type: str = DEFAULT_TYPE
+
+    def __getattr__(self, key: str) -> Any:
+        values = self.__dict__.get("values")
+        if values is not None and key in values:
+            return values[key]
+        raise AttributeError(key)
+
+    @property
+    def schema(self) -> Schema:
+        return schema_for(self.type)
 
     def to_dict(self) -> dict[str, Any]:
         """All parameter values as a flat dict in SI units (None for derived-later values)."""
-        return {k.name: getattr(self, k.name) for k in DAMPER_KEYS}
+        return {k.name: self.values.get(k.name) for k in self.schema.keys}
 
     def replace(self, **changes: float) -> "DamperParams":
         """A validated copy with some values changed (SI units)."""
+        schema = self.schema
         values = self.to_dict()
         sources = dict(self.sources)
-        for key, derived in _DERIVED_SOURCES.items():
+        for key, derived in schema.derived_sources.items():
             # a value the loader derived (f_m from f_v, D_wp_r from D_wp) is derived again from the new values
             if sources.get(key) == derived:
                 if key in changes:
@@ -58,29 +76,17 @@ class _Base:
                 else:
                     values[key] = None
                     del sources[key]
+        by_name = schema.by_name
         for key, val in changes.items():
-            if key not in KEYS_BY_NAME:
-                raise DamperlabError(f"parameter {key!r} is unknown; see `damperlab params show` for the keys")
+            if key not in by_name:
+                raise DamperlabError(f"parameter {key!r} is unknown to a {self.type} damper; see "
+                                     "`damperlab params show` for the keys")
             values[key] = val
         stacks = dict(self.stacks)
         for key in changes:          # an explicit stiffness replaces a stack
             if key in ("k_s_c", "k_s_r"):
                 stacks.pop("compression" if key == "k_s_c" else "rebound", None)
-        return _build(self.name, values, sources, stacks)
-
-
-# sources that _build gives the values it derives; such values follow their inputs through replace()
-_DERIVED_SOURCES = {"f_m": "derived from f_v by (A.13) at p_0", "D_wp_r": "equal to D_wp as in (4.41)"}
-
-
-DamperParams = dataclasses.make_dataclass(
-    "DamperParams",
-    [(k.name, float | None, dataclasses.field(default=None)) for k in DAMPER_KEYS],
-    bases=(_Base,), frozen=True,
-)
-DamperParams.__module__ = __name__      # picklable by reference (worker processes of the fits)
-DamperParams.__doc__ = ("An immutable, validated damper parameter set in SI units; one attribute "
-                        "per key of damperlab.params.schema.DAMPER_KEYS.")
+        return _build(self.name, values, sources, stacks, type_name=self.type)
 
 
 def list_dampers() -> list[str]:
@@ -167,12 +173,19 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     raw = doc.get("parameters")
     if not isinstance(raw, Mapping):
         raise DamperlabError(f"{label}: no [parameters] table")
+    meta = doc.get("meta", {})
+    if not isinstance(meta, Mapping):
+        raise DamperlabError(f"{label}: 'meta' must be a table ([meta] with name, version, description)")
+    type_name = meta.get("type", DEFAULT_TYPE)
+    if not isinstance(type_name, str):
+        raise DamperlabError(f"{label}: [meta] type = {type_name!r} must be a string such as \"twin-tube\"")
+    keys = schema_for(type_name).by_name
     values: dict[str, float | None] = {}
     sources: dict[str, str] = {}
     for k, entry in raw.items():
-        if k not in KEYS_BY_NAME:
-            raise DamperlabError(f"{label}: parameter {k!r} is unknown; known keys: {', '.join(KEYS_BY_NAME)}")
-        values[k], sources[k] = _value_from_entry(KEYS_BY_NAME[k], entry, label)
+        if k not in keys:
+            raise DamperlabError(f"{label}: parameter {k!r} is unknown to a {type_name} damper; known keys: {', '.join(keys)}")
+        values[k], sources[k] = _value_from_entry(keys[k], entry, label)
     stacks = doc.get("stack", {})
     if not isinstance(stacks, Mapping) or set(stacks) - {"compression", "rebound"}:
         raise DamperlabError(f"{label}: [stack] may only hold [stack.compression] and [stack.rebound]")
@@ -184,16 +197,13 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
                 candidate = source_path.parent / st["file"]
                 if candidate.is_file():
                     stacks[direction] = {**st, "file": str(candidate.resolve())}
-    meta = doc.get("meta", {})
-    if not isinstance(meta, Mapping):
-        raise DamperlabError(f"{label}: 'meta' must be a table ([meta] with name, version, description)")
     set_name = str(meta.get("name", name))
     if source_path is not None:
         bundled = DATA / f"{set_name}.toml"
         if set_name in list_dampers() and source_path.resolve() != Path(str(bundled)).resolve():
             # a copy of a bundled set that kept its [meta] name: label results by the file, not as the original
             set_name = source_path.stem
-    params = _build(set_name, values, sources, stacks, label)
+    params = _build(set_name, values, sources, stacks, label, type_name)
     if overrides:
         params = apply_overrides(params, overrides)
     _check_stacks(params, label)
@@ -233,10 +243,11 @@ def parse_set_option(items: list[str] | None) -> dict[str, str]:
 def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> DamperParams:
     """Apply ``--set`` style overrides (strings may carry units) and re-validate."""
     changes: dict[str, float] = {}
+    keys = params.schema.by_name
     for k, v in overrides.items():
-        key = KEYS_BY_NAME.get(k)
+        key = keys.get(k)
         if key is None:
-            raise DamperlabError(f"--set {k}: unknown parameter; known keys: {', '.join(KEYS_BY_NAME)}")
+            raise DamperlabError(f"--set {k}: unknown parameter of a {params.type} damper; known keys: {', '.join(keys)}")
         default_unit = "1" if key.dimension == "dimensionless" else _si_unit(key.dimension)
         if isinstance(v, bool) or not isinstance(v, (int, float, str)):
             raise DamperlabError(f"override {k} = {v!r}: must be a number (SI) or a string with a unit, "
@@ -290,48 +301,42 @@ def _check_key(key: Key, v: float, label: str) -> None:
 
 
 def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
-           stacks: dict[str, Any], label: str | None = None) -> DamperParams:
+           stacks: dict[str, Any], label: str | None = None, type_name: str = DEFAULT_TYPE) -> DamperParams:
     label = label or name
-    for key in DAMPER_KEYS:
+    schema = schema_for(type_name)
+    for key in schema.keys:
         if values.get(key.name) is None:
-            if key.name in OPTIONAL_DEFAULTS:
-                values[key.name] = OPTIONAL_DEFAULTS[key.name]
+            if key.name in schema.defaults:
+                values[key.name] = schema.defaults[key.name]
                 continue
             direction = {"k_s_c": "compression", "k_s_r": "rebound"}.get(key.name)
             if direction and direction in stacks:
                 sources.setdefault(key.name, f"computed from [stack.{direction}] by (B.1)-(B.6)")
+                values[key.name] = None
                 continue          # the physics derives it from the stack (Appendix B)
+            if not key.required:
+                values[key.name] = None
+                continue
             raise DamperlabError(f"{label}: parameter {key.name} ({key.description}) is missing")
-        _check_key(key, float(values[key.name]), label)
+        _check_key(key, float(values[key.name]), label)  # type: ignore[arg-type]
     for ks, direction in (("k_s_c", "compression"), ("k_s_r", "rebound")):
         if values.get(ks) is not None and direction in stacks and sources.get(ks) not in (None, "override (--set)"):
             raise DamperlabError(f"{label}: {ks} = {values[ks]:g} N/m and [stack.{direction}] both give the "
                                  f"{direction} shim-stack stiffness; keep one (a --set {ks}=... replaces the stack)")
-    v = values
-    if v["D_rod"] >= v["D_c"]:
-        raise DamperlabError(f"{label}: D_rod = {v['D_rod']:g} m must be smaller than D_c = {v['D_c']:g} m")
-    if v["D_b"] >= v["D_rod"]:
-        raise DamperlabError(f"{label}: D_b = {v['D_b']:g} m must be smaller than D_rod = {v['D_rod']:g} m (the bleed runs through the rod)")
-    if v["L_gas0"] >= v["L_0"] - v["L_wp"]:
-        raise DamperlabError(f"{label}: L_gas0 = {v['L_gas0']:g} m must be smaller than L_0 - L_wp = {v['L_0'] - v['L_wp']:g} m")
-    area_c = math.pi * v["D_c"] ** 2 / 4
-    _check_geometry(v, label)
-    oil_column = area_c * (v["L_0"] - v["L_wp"] - v["L_gas0"]) - v["V_r_dead"]
-    if oil_column <= area_c * v["x_max"]:
-        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
-                             f"A_c*(L_0 - L_wp - L_gas0) - V_r_dead must exceed A_c*x_max")
-    if v["D_wp_r"] is None:
-        v["D_wp_r"] = v["D_wp"]               # (4.41): one orifice diameter for both directions
-        sources.setdefault("D_wp_r", _DERIVED_SOURCES["D_wp_r"])
-    if v["f_m"] is None:
-        # (A.13) evaluated at p_0: rho_gas = rho_gas0, rho_l = rho_l0
-        f_v = v["f_v"]
-        v["f_m"] = v["rho_gas0"] * f_v / (v["rho_gas0"] * f_v + v["rho_l0"] * (1.0 - f_v))
-        sources.setdefault("f_m", _DERIVED_SOURCES["f_m"])
-    for key in ("n_c", "n_v_c", "n_v_r"):
-        v[key] = float(int(v[key]))
+    if schema.finish is not None:
+        schema.finish(values, sources, stacks, label)
+    if all(values.get(k) is not None for k in _GEOMETRY_CHECKED):
+        _check_geometry(values, label)
+    for key in schema.keys:
+        if key.integer and values.get(key.name) is not None:
+            values[key.name] = float(int(values[key.name]))  # type: ignore[arg-type]
     return DamperParams(name=name, sources=sources, stacks=stacks,
-                        **{k: (None if val is None else float(val)) for k, val in v.items()})
+                        values={k.name: (None if values.get(k.name) is None else float(values[k.name]))  # type: ignore[arg-type]
+                                for k in schema.keys}, type=type_name)
+
+
+#: the keys _check_geometry reads (a damper type without them, e.g. one without piston ports, is not checked)
+_GEOMETRY_CHECKED = ("D_c", "D_rod", "D_wp", "n_v_c", "n_v_r", "D_v_c", "D_v_r", "x_max", "L_0", "L_wp")
 
 
 def _check_geometry(v: dict[str, Any], label: str) -> None:
@@ -356,10 +361,17 @@ def _check_geometry(v: dict[str, Any], label: str) -> None:
                                  f"x_max + L_0 + L_wp = {need * 1e3:g} mm; the damper could not be that short")
 
 
-def describe_units() -> dict[str, str]:
-    """The SI unit of every key, for reports."""
-    return {k.name: _si_unit(k.dimension) for k in DAMPER_KEYS}
+def damper_type(name_or_path: str | Path) -> str:
+    """The damper type a set declares in [meta] type (the thesis' emulsion mono-tube when it names none)."""
+    _, doc, _ = _find_set_file(name_or_path)
+    meta = doc.get("meta", {})
+    return str(meta.get("type", DEFAULT_TYPE)) if isinstance(meta, Mapping) else DEFAULT_TYPE
+
+
+def describe_units(type_name: str = DEFAULT_TYPE) -> dict[str, str]:
+    """The SI unit of every key of a damper type, for reports."""
+    return {k.name: _si_unit(k.dimension) for k in schema_for(type_name).keys}
 
 
 __all__ = ["DamperParams", "load_damper", "list_dampers", "apply_overrides", "parse_set_option",
-           "find_set", "describe_units", "dimension_of"]
+           "find_set", "describe_units", "dimension_of", "damper_type"]

@@ -7,7 +7,8 @@ file against this schema; it never imports the physics.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True)
@@ -25,55 +26,143 @@ class Key:
 
 _L, _P = "length", "pressure"
 
-DAMPER_KEYS: tuple[Key, ...] = (
-    # geometry (Table E.3, Fig. 4.1)
-    Key("D_c", _L, "inner diameter of the mono-tube (compression/gas chamber bore)", lo=0, lo_open=True),
+# ---- key groups the damper types compose their schemas from
+GEOMETRY_KEYS: tuple[Key, ...] = (
+    Key("D_c", _L, "inner diameter of the (inner) tube: the piston bore", lo=0, lo_open=True),
     Key("D_rod", _L, "piston-rod diameter", lo=0, lo_open=True),
-    Key("D_wp", _L, "hydraulic diameter of one piston orifice for valve flow (4.38), (4.41)", lo=0, lo_open=True),
-    Key("D_wp_r", _L, "hydraulic diameter of one rebound orifice; (4.41) uses D_wp for both, which is the default", required=False, lo=0, lo_open=True),
-    Key("D_b", _L, "hydraulic diameter of the bleed orifice (4.34)-(4.36)", lo=0, lo_open=True),
-    Key("L_0", _L, "inner length of the tube available to oil and gas with the piston at full extension", lo=0, lo_open=True),
-    Key("L_wp", _L, "piston height = length of the valve orifices (4.38)", lo=0, lo_open=True),
-    Key("L_b", _L, "length of the bleed orifice (4.35)", lo=0, lo_open=True),
     Key("m_wp", "mass", "mass of piston rod and piston assembly (4.1)", lo=0),
-    Key("m_t", "mass", "mass of the mono-tube body (4.2), (4.5)", lo=0),
+    Key("m_t", "mass", "mass of the tube body (4.2), (4.5)", lo=0),
     Key("x_max", _L, "maximum stroke (Section 4.1)", lo=0, lo_open=True),
     Key("L_ext", _L, "eye-to-eye length fully extended (Section 4.1)", required=False, lo=0, lo_open=True),
     Key("V_r_dead", "volume", "rebound-chamber volume at full extension, x = 0 (V_r = A_r x + V_r_dead)", lo=0, lo_open=True),
-    # fluid (Section 4.3, Appendix A)
+    Key("L_wp", _L, "piston height = length of the valve orifices (4.38)", lo=0, lo_open=True),
+)
+OIL_KEYS: tuple[Key, ...] = (
     Key("rho_l0", "density", "oil density at p_0 (A.5)", lo=0, lo_open=True),
     Key("beta_l", _P, "isothermal bulk modulus of the oil (A.3)", lo=0, lo_open=True),
     Key("mu", "viscosity", "dynamic viscosity of the oil (4.30)", lo=0, lo_open=True),
-    Key("rho_gas0", "density", "nitrogen density at p_0 (A.8)", lo=0, lo_open=True),
     Key("kappa", "dimensionless", "polytropic coefficient of nitrogen (4.20)", lo=1.0, hi=1.67),
-    Key("p_gas0", _P, "gas charge pressure at full extension, absolute (4.20)", lo=0, lo_open=True),
-    Key("L_gas0", _L, "gas-chamber height at full extension (4.20)", lo=0, lo_open=True),
-    Key("f_v", "dimensionless", "volume fraction of nitrogen in the oil at p_0 (A.13)", lo=0, hi=0.2, hi_open=True),
-    Key("f_m", "dimensionless", "mass fraction of nitrogen in the oil; from f_v by (A.13) at p_0 when not given", required=False, lo=0, hi=1, hi_open=True),
     Key("p_0", _P, "ambient pressure", lo=0, lo_open=True),
     Key("g", "acceleration", "gravitational acceleration", lo=0),
     Key("p_min", _P, "cavitation limit: the lowest absolute chamber pressure the model lets a chamber reach", required=False, lo=0, lo_open=True),
     Key("p_max", _P, "validity limit: a run whose chamber pressure exceeds it is reported (tube, seals and the fitted losses are not rated beyond)", required=False, lo=0, lo_open=True),
-    # bleed needle (Section 4.5, Table 4.1)
+    Key("F_f", "force", "Coulomb friction of rod seal and piston, sign(v)*F_f in (4.1)/(4.2); 0 = thesis model", required=False, lo=0),
+)
+EMULSION_KEYS: tuple[Key, ...] = (
+    Key("L_0", _L, "inner length of the tube available to oil and gas with the piston at full extension", lo=0, lo_open=True),
+    Key("rho_gas0", "density", "nitrogen density at p_0 (A.8)", lo=0, lo_open=True),
+    Key("p_gas0", _P, "gas charge pressure at full extension, absolute (4.20)", lo=0, lo_open=True),
+    Key("L_gas0", _L, "gas-chamber height at full extension (4.20)", lo=0, lo_open=True),
+    Key("f_v", "dimensionless", "volume fraction of nitrogen in the oil at p_0 (A.13)", lo=0, hi=0.2, hi_open=True),
+    Key("f_m", "dimensionless", "mass fraction of nitrogen in the oil; from f_v by (A.13) at p_0 when not given", required=False, lo=0, hi=1, hi_open=True),
+)
+BLEED_KEYS: tuple[Key, ...] = (
+    Key("D_b", _L, "hydraulic diameter of the bleed orifice (4.34)-(4.36)", lo=0, lo_open=True),
+    Key("L_b", _L, "length of the bleed orifice (4.35)", lo=0, lo_open=True),
     Key("theta", "angle", "included cone angle of the bleed needle (Table 4.1)", lo=0, lo_open=True, hi=3.141592653589793, hi_open=True),
     Key("P", _L, "thread pitch of the bleed needle; one turn is 12 clicks", lo=0, lo_open=True),
     Key("n_c", "dimensionless", "bleed-needle setting in clicks from closed (0) to fully open (43)", integer=True, lo=0, hi=43),
-    # shim-stack valves (Section 4.6, Appendix B)
+)
+PISTON_VALVE_KEYS: tuple[Key, ...] = (
+    Key("D_wp", _L, "hydraulic diameter of one piston orifice for valve flow (4.38), (4.41)", lo=0, lo_open=True),
+    Key("D_wp_r", _L, "hydraulic diameter of one rebound orifice; (4.41) uses D_wp for both, which is the default", required=False, lo=0, lo_open=True),
     Key("D_v_c", _L, "diameter of the compression shim resting on the piston (4.40)", lo=0, lo_open=True),
     Key("D_v_r", _L, "diameter of the rebound shim resting on the piston (4.40)", lo=0, lo_open=True),
     Key("k_s_c", "stiffness", "compression shim-stack stiffness (B.6); computed from a stack when one is given", lo=0, lo_open=True),
     Key("k_s_r", "stiffness", "rebound shim-stack stiffness (B.6); computed from a stack when one is given", lo=0, lo_open=True),
     Key("n_v_c", "dimensionless", "number of compression orifices (4.41)", integer=True, lo=1),
     Key("n_v_r", "dimensionless", "number of rebound orifices (4.41)", integer=True, lo=1),
-    # loss correlations (5.3)-(5.6)
-    *(Key(f"{s}_{v}_{d}", "dimensionless", f"{s} of the {'valve' if v == 'v' else 'bleed'} {'compression' if d == 'c' else 'rebound'} loss correlation ({eq})", lo=0)
-      for v, d, eq in (("v", "c", "5.3"), ("v", "r", "5.4"), ("b", "c", "5.5"), ("b", "r", "5.6"))
-      for s in ("k", "C1", "C2")),
-    # friction (Section 7.2 recommendation; zero reproduces the thesis' model)
-    Key("F_f", "force", "Coulomb friction of rod seal and piston, sign(v)*F_f in (4.1)/(4.2); 0 = thesis model", required=False, lo=0),
+    *(Key(f"{s}_v_{d}", "dimensionless", f"{s} of the valve {'compression' if d == 'c' else 'rebound'} loss correlation ({eq})", lo=0)
+      for d, eq in (("c", "5.3"), ("r", "5.4")) for s in ("k", "C1", "C2")),
 )
+BLEED_LOSS_KEYS: tuple[Key, ...] = tuple(
+    Key(f"{s}_b_{d}", "dimensionless", f"{s} of the bleed {'compression' if d == 'c' else 'rebound'} loss correlation ({eq})", lo=0)
+    for d, eq in (("c", "5.5"), ("r", "5.6")) for s in ("k", "C1", "C2"))
+
+_ORDER = ("D_c", "D_rod", "D_wp", "D_wp_r", "D_b", "L_0", "L_wp", "L_b", "m_wp", "m_t", "x_max", "L_ext", "V_r_dead",
+          "rho_l0", "beta_l", "mu", "rho_gas0", "kappa", "p_gas0", "L_gas0", "f_v", "f_m", "p_0", "g", "p_min", "p_max",
+          "theta", "P", "n_c", "D_v_c", "D_v_r", "k_s_c", "k_s_r", "n_v_c", "n_v_r")
+_ALL = {k.name: k for k in GEOMETRY_KEYS + OIL_KEYS + EMULSION_KEYS + BLEED_KEYS + PISTON_VALVE_KEYS + BLEED_LOSS_KEYS}
+#: the keys of the thesis' emulsion mono-tube (Table E.3, Sections 4.1-4.6), in the order `params show` prints them
+DAMPER_KEYS: tuple[Key, ...] = (tuple(_ALL[n] for n in _ORDER)
+                                + tuple(k for k in PISTON_VALVE_KEYS + BLEED_LOSS_KEYS if k.name not in _ORDER)
+                                + (_ALL["F_f"],))
 
 KEYS_BY_NAME = {k.name: k for k in DAMPER_KEYS}
 
 # Defaults for optional keys (None = derived by the physics or absent).
 OPTIONAL_DEFAULTS: dict[str, float | None] = {"f_m": None, "D_wp_r": None, "L_ext": None, "p_min": 2.0e3, "p_max": 30.0e6, "F_f": 0.0}
+
+#: the damper type of a set whose [meta] names none: the thesis' damper
+DEFAULT_TYPE = "monotube-emulsion"
+
+
+@dataclass(frozen=True)
+class Schema:
+    """The parameter schema of one damper type: its keys, the defaults of optional keys, and a hook.
+
+    ``finish(values, sources, stacks, label)`` derives values in place (``f_m`` from ``f_v``...) and raises
+    DamperlabError for a rule between keys that does not hold. Schemas are data: no physics is imported.
+    ``derived_sources`` are the sources finish gives the values it derives (they follow their inputs
+    through ``DamperParams.replace``).
+    """
+    keys: tuple[Key, ...]
+    defaults: Mapping[str, float | None] = field(default_factory=dict)
+    finish: Callable[[dict, dict, dict, str], None] | None = None
+    derived_sources: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def by_name(self) -> dict[str, Key]:
+        return {k.name: k for k in self.keys}
+
+
+#: damper type -> its schema; the model modules register theirs (damperlab.models)
+SCHEMAS: dict[str, Schema] = {}
+
+
+def register_schema(type_name: str, schema: Schema) -> None:
+    SCHEMAS[type_name] = schema
+
+
+def schema_for(type_name: str) -> Schema:
+    """The schema of a damper type; the bundled types register theirs when damperlab.models is imported."""
+    if type_name not in SCHEMAS:
+        import importlib
+        importlib.import_module("damperlab.models")        # registers the bundled types (a data-only hook)
+    if type_name not in SCHEMAS:
+        from ..errors import DamperlabError
+        raise DamperlabError(f"damper type {type_name!r} is unknown; known types: {', '.join(sorted(SCHEMAS))}")
+    return SCHEMAS[type_name]
+
+
+# ---- derivations and rules the damper types share (used by their schemas' finish hooks)
+DERIVED_SOURCES = {"f_m": "derived from f_v by (A.13) at p_0", "D_wp_r": "equal to D_wp as in (4.41)"}
+
+
+def _fail(msg: str) -> None:
+    from ..errors import DamperlabError
+    raise DamperlabError(msg)
+
+
+def derive_common(v: dict, sources: dict) -> None:
+    """D_wp_r = D_wp when not given (4.41); f_m from f_v by (A.13) at p_0 when not given (f_v = 0: no gas in the oil)."""
+    if "D_wp" in v and v.get("D_wp_r") is None:
+        v["D_wp_r"] = v["D_wp"]               # (4.41): one orifice diameter for both directions
+        sources.setdefault("D_wp_r", DERIVED_SOURCES["D_wp_r"])
+    if "f_v" in v and v.get("f_m") is None:
+        f_v = v["f_v"]
+        v["f_m"] = v["rho_gas0"] * f_v / (v["rho_gas0"] * f_v + v["rho_l0"] * (1.0 - f_v))
+        sources.setdefault("f_m", DERIVED_SOURCES["f_m"])
+
+
+def check_rod_and_bleed(v: dict, label: str) -> None:
+    """The rod fits the bore and the bleed runs through the rod."""
+    if v["D_rod"] >= v["D_c"]:
+        _fail(f"{label}: D_rod = {v['D_rod']:g} m must be smaller than D_c = {v['D_c']:g} m")
+    if v.get("D_b") is not None and v["D_b"] >= v["D_rod"]:
+        _fail(f"{label}: D_b = {v['D_b']:g} m must be smaller than D_rod = {v['D_rod']:g} m (the bleed runs through the rod)")
+
+
+def check_less(v: dict, label: str, small: str, big_expr: str, big: float, why: str = "") -> None:
+    if v[small] >= big:
+        _fail(f"{label}: {small} = {v[small]:g} m must be smaller than {big_expr} = {big:g} m" + (f" ({why})" if why else ""))

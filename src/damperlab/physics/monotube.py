@@ -1,270 +1,44 @@
-"""Chambers, mass conservation and force of the mono-tube damper (Sections 4.2-4.3, Appendix C).
+"""The thesis' mono-tube as functions of (p_r, p_c): a thin view of :mod:`damperlab.models.monotube_emulsion`.
 
-State y = [p_r, p_c] (absolute chamber pressures). The right-hand side
-:func:`rhs` is Algorithm 1 of Appendix C, a pure function of the rod position
-x, velocity v, the state and a constants vector ``c`` built once from the
-parameters by :func:`damper_constants`. Solvers know nothing of the physics
-beyond these functions.
-
-Deviations from the printed equations, each documented:
-- V_r = A_r x + V_r_dead instead of (4.16) V_r = A_r x, which is singular at
-  full extension (x = 0).
-- Cavitation: chamber properties are evaluated at max(p, p_min); a solver
-  that sees a pressure fall below p_min holds it at p_min (the oil releases
-  vapour/gas, so the absolute pressure cannot drop further) and reports when
-  and in which chamber this happened. This breaks mass conservation only
-  while it is active, and it is always reported.
-- Friction: the thesis' model has F_f = 0 (Section 4.2). Section 7.2
-  recommends friction; :func:`total_force` adds -F_f tanh(v / v_f) (the
-  sign(x_dot) F_f term of (4.2), smoothed over v_f = 1 mm/s).
+The model itself (chambers, mass conservation, force; Sections 4.2-4.3, Appendix C) lives in
+``damperlab.models.monotube_emulsion`` behind the damper-model interface; this module keeps the
+functions of the thesis' two-state form for scripts written before it. The constants are a
+:class:`~damperlab.models.Constants` record read by name (``constants(params)["K_S_C"]``).
 """
 from __future__ import annotations
 
-import math
-
-import numba
 import numpy as np
-from scipy.optimize import brentq
 
-from ..errors import DamperlabError
-from ._fast import FASTMATH
-from .fluid import chamber_state, mixture_density
-from .valves import (bleed_loss_sum, constant_zeta_flow, needle_throttle_area, passage_constants, port_area,
-                     quadratic_flow, valve_loss_sum)
-
-# indices into the constants vector c
-(A_R, A_C, A_ROD, V_0, V_R_DEAD, V_GAS0, P_GAS0, KAPPA, RHO_L0, BETA_L, RHO_GAS0, F_M, P_0, MU, G,
- M_T, M_WP, A_V_C, A_V_R, D_WP, D_WP_R, L_WP, D_V_C, D_V_R, K_S_C, K_S_R, FRAC_C, FRAC_R, A_B, A_T_B, D_B, L_B,
- K_V_C, C1_V_C, C2_V_C, K_V_R, C1_V_R, C2_V_R, K_B_C, C1_B_C, C2_B_C, K_B_R, C1_B_R, C2_B_R,
- ZETA_MODE, ZETA_B_R, ZETA_B_C, ZETA_V_R, ZETA_V_C, DP_LIN, P_MIN, F_F, S_GAS0,
- B_V_C, A2_V_C, G_V_C, B_V_R, A2_V_R, G_V_R, B_B_C, B_B_R, A2_B, SK_B_C, SK_B_R,
- INV_P_0, NEG_INV_KAPPA, INV_KAPPA, GAS_K, LIQ_K, BETA_L_M_P0, Y_DP_C, Y_DP_R, N_CONST) = range(73)
-
-FRICTION_V_SMOOTH = 1e-3      # m/s, velocity over which the Coulomb friction is smoothed
-ZETA_DP_LIN = 1.0e3           # Pa, see valves.constant_zeta_flow
+from ..models import Constants
+from ..models import monotube_emulsion as _m
+from ..models.monotube_emulsion import (FRICTION_V_SMOOTH, charged_mass, flows, friction, gas_volume, rhs,  # noqa: F401
+                                        volumes)
+from ..models.monotube_emulsion import mass as mixture_mass  # noqa: F401
+from ..models.monotube_emulsion import pressure_force as force  # noqa: F401
 
 
-def damper_constants(params, zeta: tuple[float, float, float, float] | None = None,
-                     zeta_bleed: tuple[float, float] | None = None) -> np.ndarray:
-    """Derive the constants vector of the right-hand side from a parameter set.
-
-    *zeta* = (zeta_b_r, zeta_b_c, zeta_v_r, zeta_v_c) switches the flow law to
-    constant resistance coefficients (4.33), as the per-run estimation of
-    Section 5.2 needs; None uses the loss correlations (5.3)-(5.6).
-    *zeta_bleed* = (zeta_b_r, zeta_b_c) puts only the bleed on constant
-    coefficients and keeps the valves on (5.3)/(5.4): stage 2 of Section 5.2.
-    """
-    from .shimstack_link import resolve_stiffness   # the stack (Appendix B) may define k_s
-    p = params
-    c = np.zeros(N_CONST)
-    A_c = math.pi * p.D_c ** 2 / 4.0                      # (4.3)
-    A_rod = math.pi * p.D_rod ** 2 / 4.0
-    c[A_C], c[A_ROD], c[A_R] = A_c, A_rod, A_c - A_rod     # A_r = A_c - A_rod, (4.3)
-    c[V_0] = A_c * (p.L_0 - p.L_wp)                        # oil + gas volume at x = 0 (incl. V_r_dead)
-    c[V_R_DEAD] = p.V_r_dead
-    c[V_GAS0] = A_c * p.L_gas0
-    c[P_GAS0], c[KAPPA] = p.p_gas0, p.kappa
-    c[RHO_L0], c[BETA_L], c[RHO_GAS0], c[F_M], c[P_0] = p.rho_l0, p.beta_l, p.rho_gas0, p.f_m, p.p_0
-    c[MU], c[G], c[M_T], c[M_WP] = p.mu, p.g, p.m_t, p.m_wp
-    c[A_V_C] = port_area(p.n_v_c, p.D_wp)                  # (4.41)
-    c[A_V_R] = port_area(p.n_v_r, p.D_wp_r)
-    c[D_WP], c[D_WP_R], c[L_WP], c[D_V_C], c[D_V_R] = p.D_wp, p.D_wp_r, p.L_wp, p.D_v_c, p.D_v_r
-    c[K_S_C] = resolve_stiffness(p, "compression", c[A_V_C])
-    c[K_S_R] = resolve_stiffness(p, "rebound", c[A_V_R])
-    n_all = p.n_v_c + p.n_v_r
-    c[FRAC_C], c[FRAC_R] = p.n_v_c / n_all, p.n_v_r / n_all    # 6/9 and 3/9 in (4.40)
-    c[A_B] = math.pi * p.D_b ** 2 / 4.0
-    c[A_T_B] = needle_throttle_area(p.n_c, p.P, p.theta, p.D_b)
-    c[D_B], c[L_B] = p.D_b, p.L_b
-    for i, key in zip(range(K_V_C, C2_B_R + 1),
-                      ("k_v_c", "C1_v_c", "C2_v_c", "k_v_r", "C1_v_r", "C2_v_r",
-                       "k_b_c", "C1_b_c", "C2_b_c", "k_b_r", "C1_b_r", "C2_b_r")):
-        c[i] = getattr(p, key)
-    if zeta is not None:
-        if len(zeta) != 4 or not all(math.isfinite(z) and z >= 0 for z in zeta):
-            raise DamperlabError(f"zeta = {zeta!r}: expected four finite coefficients >= 0 "
-                                 "(zeta_b_r, zeta_b_c, zeta_v_r, zeta_v_c)")
-        c[ZETA_MODE] = 1.0
-        c[ZETA_B_R], c[ZETA_B_C], c[ZETA_V_R], c[ZETA_V_C] = zeta
-    if zeta_bleed is not None:
-        if zeta is not None:
-            raise DamperlabError("give either zeta (all four coefficients) or zeta_bleed, not both")
-        if len(zeta_bleed) != 2 or not all(math.isfinite(z) and z >= 0 for z in zeta_bleed):
-            raise DamperlabError(f"zeta_bleed = {zeta_bleed!r}: expected two finite coefficients >= 0 "
-                                 "(zeta_b_r, zeta_b_c)")
-        c[ZETA_MODE] = 2.0
-        c[ZETA_B_R], c[ZETA_B_C] = zeta_bleed
-    c[DP_LIN] = ZETA_DP_LIN
-    c[P_MIN] = p.p_min
-    c[F_F] = p.F_f
-    c[S_GAS0] = (p.p_gas0 / p.p_0) ** (1.0 / p.kappa)
-    # hot-loop forms of (A.12)/(A.16) and (B.6), see _chamber: reciprocals and products computed once
-    c[INV_P_0], c[NEG_INV_KAPPA], c[INV_KAPPA] = 1.0 / p.p_0, -1.0 / p.kappa, 1.0 / p.kappa
-    c[GAS_K] = p.f_m / p.rho_gas0                        # gas specific volume at p_0
-    c[LIQ_K] = (1.0 - p.f_m) * p.beta_l / p.rho_l0        # liquid specific volume * (beta_l + p - p_0)
-    c[BETA_L_M_P0] = p.beta_l - p.p_0
-    # per-passage constants of the loss law (4.32), see valves.quadratic_flow / valve_loss_sum
-    c[B_V_C], c[A2_V_C] = passage_constants(c[A_V_C], p.mu, p.D_wp, p.L_wp, p.k_v_c)
-    c[B_V_R], c[A2_V_R] = passage_constants(c[A_V_R], p.mu, p.D_wp_r, p.L_wp, p.k_v_r)
-    c[Y_DP_C], c[Y_DP_R] = c[A_V_C] / c[K_S_C], c[A_V_R] / c[K_S_R]     # lift per pascal, (B.6)
-    c[G_V_C] = c[K_S_C] / (c[FRAC_C] * math.pi * p.D_v_c)
-    c[G_V_R] = c[K_S_R] / (c[FRAC_R] * math.pi * p.D_v_r)
-    c[B_B_C], c[A2_B] = passage_constants(c[A_B], p.mu, p.D_b, p.L_b, p.k_b_c)
-    c[B_B_R], _ = passage_constants(c[A_B], p.mu, p.D_b, p.L_b, p.k_b_r)
-    c[SK_B_C] = bleed_loss_sum(c[A_B], c[A_T_B], p.C1_b_c, p.C2_b_c)
-    c[SK_B_R] = bleed_loss_sum(c[A_B], c[A_T_B], p.C1_b_r, p.C2_b_r)
-    return c
+def constants(params, zeta=None, zeta_bleed=None) -> Constants:
+    """The constants record of an emulsion mono-tube set; *zeta*/*zeta_bleed* as in damperlab.solve.simulate."""
+    from ..solve import zeta_option
+    return _m.MODEL.constants(params, zeta_option(_m.MODEL, zeta, zeta_bleed))
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def flows(p_r: float, p_c: float, c: np.ndarray):
-    """Valve and bleed flows of Algorithm 1, lines 9-38.
-
-    Returns (Q_v_c, Q_b_c, Q_v_r, Q_b_r, y_c, y_r, rho_r, beta_r, rho_c, beta_c);
-    flows are >= 0 and only those of the open direction are non-zero.
-    """
-    q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c, _, _, _, _ = _flows(p_r, p_c, c)
-    return q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c
+def damper_constants(params, zeta=None, zeta_bleed=None) -> np.ndarray:
+    """The constants array the compiled functions of this module take (see :func:`constants`)."""
+    return constants(params, zeta, zeta_bleed).array
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _chamber(p: float, c: np.ndarray) -> tuple[float, float, float, float, float]:
-    """(rho, beta, (p_0/p)^(1/kappa), 1/rho, 1/p) of a chamber at pressure p, (A.12), (A.16)."""
-    return chamber_state(p, c[INV_P_0], c[NEG_INV_KAPPA], c[INV_KAPPA], c[GAS_K], c[LIQ_K], c[BETA_L_M_P0])
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _flows(p_r: float, p_c: float, c: np.ndarray):
-    """:func:`flows` plus inv_s_c = (p_0/p_c)^(1/kappa), 1/rho of both chambers and 1/p_c, which
-    :func:`rhs` reuses."""
-    pr = max(p_r, c[P_MIN])
-    pc = max(p_c, c[P_MIN])
-    rho_r, beta_r, _, spec_r, _ = _chamber(pr, c)
-    rho_c, beta_c, inv_s_c, spec_c, inv_pc = _chamber(pc, c)
-    q_vc = q_bc = q_vr = q_br = y_c = y_r = 0.0
-    open_bleed = c[A_T_B] > 0.0
-    if pc > pr:                                         # compression stroke, lines 9-21
-        dp = pc - pr
-        y_c = dp * c[Y_DP_C]                             # (B.6)
-        inv_rho = spec_c
-        if c[ZETA_MODE] == 1.0:
-            q_vc = constant_zeta_flow(dp, c[A_V_C], rho_c, c[ZETA_V_C], c[DP_LIN])
-        else:
-            q_vc = quadratic_flow(dp, inv_rho, c[B_V_C], c[A2_V_C], valve_loss_sum(dp, c[G_V_C], c[C1_V_C], c[C2_V_C]))
-        if open_bleed:
-            if c[ZETA_MODE] > 0.0:
-                q_bc = constant_zeta_flow(dp, c[A_B], rho_c, c[ZETA_B_C], c[DP_LIN])
-            else:
-                q_bc = quadratic_flow(dp, inv_rho, c[B_B_C], c[A2_B], c[SK_B_C])
-    elif pr > pc:                                       # rebound stroke, lines 22-34
-        dp = pr - pc
-        y_r = dp * c[Y_DP_R]
-        inv_rho = spec_r
-        if c[ZETA_MODE] == 1.0:
-            q_vr = constant_zeta_flow(dp, c[A_V_R], rho_r, c[ZETA_V_R], c[DP_LIN])
-        else:
-            q_vr = quadratic_flow(dp, inv_rho, c[B_V_R], c[A2_V_R], valve_loss_sum(dp, c[G_V_R], c[C1_V_R], c[C2_V_R]))
-        if open_bleed:
-            if c[ZETA_MODE] > 0.0:
-                q_br = constant_zeta_flow(dp, c[A_B], rho_r, c[ZETA_B_R], c[DP_LIN])
-            else:
-                q_br = quadratic_flow(dp, inv_rho, c[B_B_R], c[A2_B], c[SK_B_R])
-    return q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c, inv_s_c, spec_r, spec_c, inv_pc
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def gas_volume(p_c: float, c: np.ndarray) -> float:
-    """Gas-chamber volume from the polytropic law (4.20)."""
-    return c[V_GAS0] * (c[P_GAS0] / max(p_c, c[P_MIN])) ** (1.0 / c[KAPPA])
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def volumes(x: float, p_c: float, c: np.ndarray) -> tuple[float, float, float]:
-    """(V_r, V_c, V_gas): V_r = A_r x + V_r_dead, (4.18) and (4.20)."""
-    v_r = c[A_R] * x + c[V_R_DEAD]
-    v_gas = gas_volume(p_c, c)
-    return v_r, c[V_0] - v_r - v_gas - c[A_ROD] * x, v_gas
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def rhs(x: float, v: float, p_r: float, p_c: float, c: np.ndarray) -> tuple[float, float]:
-    """Time derivatives (dp_r/dt, dp_c/dt): Algorithm 1 of Appendix C, (4.10), (4.22), (4.23)."""
-    (q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c,
-     inv_s_c, spec_r, spec_c, inv_pc) = _flows(p_r, p_c, c)
-    q_rc = q_vr + q_br                                  # (4.28)
-    q_cr = q_vc + q_bc
-    mdot_c = rho_r * q_rc - rho_c * q_cr                # (4.10)
-    mdot_r = -mdot_c
-    v_r = c[A_R] * x + c[V_R_DEAD]
-    v_gas = c[V_GAS0] * c[S_GAS0] * inv_s_c             # (4.20), (p_gas0/p_c)^(1/kappa) = s_gas0 / s_c
-    v_c = c[V_0] - v_r - v_gas - c[A_ROD] * x           # (4.18)
-    dp_r = beta_r / v_r * (mdot_r * spec_r - c[A_R] * v)                        # (4.22)
-    # (4.23) written as beta_c [mdot_c/rho_c + A_c v] / (V_c + beta_c V_gas / (kappa p_c)); inv_pc is
-    # 1/max(p_c, p_min), the pressure the chamber properties were evaluated at
-    dp_c = beta_c * (mdot_c * spec_c + c[A_C] * v) / (v_c + beta_c * v_gas * c[INV_KAPPA] * inv_pc)
-    return dp_r, dp_c
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def force(p_r: float, p_c: float, c: np.ndarray) -> float:
-    """Damper force at the tube's top end, as the load cell measures it, (4.5)."""
-    return p_r * c[A_R] - p_c * c[A_C] + c[P_0] * c[A_ROD] + c[M_T] * c[G]
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def friction(v: float, c: np.ndarray) -> float:
-    """Smoothed Coulomb friction term -sign(v) F_f of (4.1)/(4.2) (zero in the thesis' model)."""
-    if c[F_F] == 0.0:
-        return 0.0
-    return -c[F_F] * math.tanh(v / FRICTION_V_SMOOTH)
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def total_force(p_r: float, p_c: float, v: float, c: np.ndarray) -> float:
     """Measured force (4.2)/(4.5) including the optional friction of Section 7.2."""
-    return force(p_r, p_c, c) + friction(v, c)
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def rod_force(p_r: float, p_c: float, v: float, a: float, c: np.ndarray) -> float:
-    """Force on the piston rod, (4.1)."""
-    return (p_r * c[A_R] + c[P_0] * c[A_ROD] - c[M_WP] * (a + c[G]) - p_c * c[A_C]) + friction(v, c)
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def mixture_mass(x: float, p_r: float, p_c: float, c: np.ndarray) -> float:
-    """Mixture mass in the two chambers, rho_r V_r + rho_c V_c: conserved by (4.7)-(4.10)."""
-    v_r, v_c, _ = volumes(x, p_c, c)
-    rho_r = mixture_density(max(p_r, c[P_MIN]), c[RHO_L0], c[BETA_L], c[RHO_GAS0], c[F_M], c[KAPPA], c[P_0])
-    rho_c = mixture_density(max(p_c, c[P_MIN]), c[RHO_L0], c[BETA_L], c[RHO_GAS0], c[F_M], c[KAPPA], c[P_0])
-    return rho_r * v_r + rho_c * v_c
-
-
-def charged_mass(c: np.ndarray) -> float:
-    """Mixture mass of the charged state: at rest at x = 0, p_r = p_c = p_gas0, V_gas = V_gas0."""
-    return mixture_mass(0.0, c[P_GAS0], c[P_GAS0], c)
+    return float(_m.force(0.0, v, p_r, p_c, c))
 
 
 def initial_pressures(params_or_c, x0: float) -> tuple[float, float]:
-    """Static equilibrium at rest at position x0 holding the charged state's mixture mass.
-
-    At rest no flow passes, so p_r = p_c = p, and p solves
-    rho(p) (V_0 - V_gas(p) - A_rod x0) = m_charged (Section 4.3 volumes).
-    """
-    c = params_or_c if isinstance(params_or_c, np.ndarray) else damper_constants(params_or_c)
-    if x0 == 0.0:
-        return float(c[P_GAS0]), float(c[P_GAS0])
-    m = charged_mass(c)
-
-    def residual(p: float) -> float:
-        return mixture_mass(x0, p, p, c) - m
-
-    lo, hi = c[P_MIN] * 1.0001, c[P_GAS0] * 1.5
-    while residual(hi) < 0.0:
-        hi *= 2.0
-        if hi > 1e10:
-            raise DamperlabError(f"x0 = {x0:g} m: no static equilibrium below 10 GPa; the damper cannot reach this position")
-    if residual(lo) > 0.0:
-        raise DamperlabError(f"x0 = {x0:g} m: the static pressure would fall below p_min = {c[P_MIN]:g} Pa")
-    p = brentq(residual, lo, hi, xtol=1e-9, rtol=1e-14)
-    return float(p), float(p)
+    """Static equilibrium (p_r, p_c) at rest at x0 holding the charged mixture mass."""
+    if isinstance(params_or_c, Constants):
+        const = params_or_c
+    elif isinstance(params_or_c, np.ndarray):
+        const = Constants(_m.MODEL, params_or_c, _m.LAYOUT)
+    else:
+        const = constants(params_or_c)
+    return _m.initial_state(const, x0)

@@ -278,7 +278,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     from ..params import load_damper
     from ..solve import simulate
     from ..physics.fluid import density_and_modulus
-    from ..physics.monotube import A_B, A_V_C, A_V_R, damper_constants
+    from ..models import model_of
 
     from .demo import display_name, is_default
     title = "Parameter estimation and predictive quality (thesis 5.2, 5.3)"
@@ -317,16 +317,17 @@ def section(report: Report, quick: bool = False, params=None) -> None:
         p = truth.replace(n_c=spec.n_c)
         r = simulate(p, spec.excitation(), out_dt=5e-4)
         mc, mr, _, _ = plateau_masks(r.t, r.v)
-        c = damper_constants(p)
+        model = model_of(p)
+        c = model.derived(p, model.constants(p)) if model.derived else {}
 
         def rho(pr):
             return np.array([density_and_modulus(x, p.rho_l0, p.beta_l, p.rho_gas0, p.f_m, p.kappa, p.p_0)[0]
                              for x in pr])
         dpc, dpr = (r.p_c - r.p_r)[mc], (r.p_r - r.p_c)[mr]
         sc, sr = np.sqrt(2 * dpc / rho(r.p_c[mc])), np.sqrt(2 * dpr / rho(r.p_r[mr]))
-        out = {"zeta_v_c": np.median(r.Q_v_c[mc] / (c[A_V_C] * sc)), "zeta_v_r": np.median(r.Q_v_r[mr] / (c[A_V_R] * sr))}
+        out = {"zeta_v_c": np.median(r.Q_v_c[mc] / (c["a_v_c"] * sc)), "zeta_v_r": np.median(r.Q_v_r[mr] / (c["a_v_r"] * sr))}
         if spec.n_c:
-            out |= {"zeta_b_c": np.median(r.Q_b_c[mc] / (c[A_B] * sc)), "zeta_b_r": np.median(r.Q_b_r[mr] / (c[A_B] * sr))}
+            out |= {"zeta_b_c": np.median(r.Q_b_c[mc] / (c["a_b"] * sc)), "zeta_b_r": np.median(r.Q_b_r[mr] / (c["a_b"] * sr))}
         return {k: float(v) for k, v in out.items()}
 
     with tempfile.TemporaryDirectory() as tmp:

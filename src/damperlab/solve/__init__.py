@@ -1,4 +1,4 @@
-"""Solving the damper ODE: :func:`simulate` chooses a compiled solver and returns a :class:`SimResult`.
+"""Solving the damper ODE of any damper model: :func:`simulate` chooses a compiled solver and returns a :class:`SimResult`.
 
 Solvers are registered in ``SOLVERS`` (name -> :class:`SolverInfo`); an
 unknown name is refused with the list of known ones.
@@ -14,8 +14,8 @@ import numpy as np
 
 from ..errors import ArgumentTypeError, CavitationError, DamperlabError
 from ..excitation import Excitation
-from ..physics.monotube import damper_constants, initial_pressures
-from .kernels import NCOL, NONFINITE, OK, STEP_TOO_SMALL, TOO_MANY_STEPS, rk4_kernel, rosenbrock_kernel
+from ..models import Constants, model_of
+from .kernels import NONFINITE, STEP_TOO_SMALL, TOO_MANY_STEPS, solver_kernels
 from .result import SimResult
 
 
@@ -37,25 +37,53 @@ DEFAULT_ATOL = 100.0         # Pa
 MIN_STEPS_PER_PERIOD = 50    # RK4 steps per excitation period below which a run is refused as unresolved
 
 
-def simulate(params, excitation: Excitation, *, dt: float = DEFAULT_DT, solver: str = "rk4",
-             out_dt: float | None = None, zeta=None, zeta_bleed=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
-             constants: np.ndarray | None = None, label: str = "") -> SimResult:
-    """Simulate the damper *params* under *excitation* from rest.
+def zeta_option(model, zeta=None, zeta_bleed=None) -> dict[str, float] | None:
+    """Constant coefficients (4.33) as ``{name: zeta}``.
 
-    The run starts at rest at x(0) in the static equilibrium holding the
-    charged mixture mass (at x = 0: p_r = p_c = p_gas0). *dt* is the RK4
-    step; *out_dt* the spacing of the output samples (default: every step for
-    RK4, 1e-4 s for the adaptive solver). *zeta* = (zeta_b_r, zeta_b_c,
-    zeta_v_r, zeta_v_c) selects constant flow-resistance coefficients (4.33);
-    *zeta_bleed* = (zeta_b_r, zeta_b_c) only for the bleed, the valves staying on
-    (5.3)/(5.4) (stage 2 of Section 5.2). *constants* passes a prepared
-    :func:`~damperlab.physics.monotube.damper_constants` vector (then *zeta* is ignored).
+    *zeta* is a mapping of the model's coefficient names (``{"zeta_v_r": 0.1, ...}``, see
+    ``model.fit_stages``); for the emulsion mono-tube also the tuple (zeta_b_r, zeta_b_c, zeta_v_r, zeta_v_c)
+    of the thesis' order, and *zeta_bleed* = (zeta_b_r, zeta_b_c) (stage 2 of Section 5.2).
+    """
+    if zeta is not None and zeta_bleed is not None:
+        raise DamperlabError("give either zeta (all four coefficients) or zeta_bleed, not both")
+    out: dict[str, float] = {}
+    for given, names in ((zeta, ("zeta_b_r", "zeta_b_c", "zeta_v_r", "zeta_v_c")), (zeta_bleed, ("zeta_b_r", "zeta_b_c"))):
+        if given is None:
+            continue
+        if not hasattr(given, "items"):
+            if len(given) != len(names) or not all(isinstance(z, (int, float)) and math.isfinite(z) and z >= 0
+                                                    for z in given):
+                raise DamperlabError(f"zeta = {given!r}: expected {len(names)} finite coefficients >= 0 "
+                                     f"({', '.join(names)})")
+            given = dict(zip(names, given))
+        for k, z in given.items():
+            if not (isinstance(z, (int, float)) and math.isfinite(z) and z >= 0):
+                raise DamperlabError(f"{k} = {z!r}: a flow coefficient must be a finite number >= 0")
+            model.coefficient_passage(k)
+            out[k] = float(z)
+    return out or None
+
+
+def simulate(params, excitation: Excitation, *, dt: float | None = None, solver: str = "rk4",
+             out_dt: float | None = None, zeta=None, zeta_bleed=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
+             constants: Constants | None = None, label: str = "") -> SimResult:
+    """Simulate the damper *params* (any damper type) under *excitation* from rest.
+
+    The run starts at rest at x(0) in the model's static equilibrium (for the mono-tube at x = 0:
+    p_r = p_c = p_gas0). *dt* is the RK4 step (default: the model's, 1e-4 s for the thesis' damper,
+    Section 5.1); *out_dt* the spacing of the output samples (default: every step for RK4, 1e-4 s for
+    the adaptive solver). *zeta* selects constant flow-resistance coefficients (4.33), see
+    :func:`zeta_option`. *constants* passes a prepared :class:`~damperlab.models.Constants` record
+    (then *zeta* is ignored).
     """
     if solver not in SOLVERS:
         raise DamperlabError(f"solver {solver!r} is unknown; choose one of: {', '.join(SOLVERS)}")
     _check_arguments(params, excitation, dt=dt, solver=solver, out_dt=out_dt, rtol=rtol, atol=atol, label=label,
                      zeta=zeta, zeta_bleed=zeta_bleed, constants=constants)
-    if not (math.isfinite(dt) and dt > 0):
+    model = model_of(params)
+    if dt is None:
+        dt = model.dt
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise DamperlabError(f"dt = {dt!r} s must be a finite number > 0")
     exc = excitation.resolved(params.x_max)
     if out_dt is not None and not (math.isfinite(out_dt) and 0 < out_dt <= exc.duration):
@@ -67,21 +95,27 @@ def simulate(params, excitation: Excitation, *, dt: float = DEFAULT_DT, solver: 
         raise DamperlabError(f"dt = {dt:g} s is too coarse for {exc.describe()}: RK4 needs at least "
                              f"{MIN_STEPS_PER_PERIOD} steps per period (or per run), dt <= {scale / MIN_STEPS_PER_PERIOD:.3g} s; "
                              f"Section 5.1 uses 1e-4 s")
-    c = damper_constants(params, zeta, zeta_bleed) if constants is None else constants
+    const = model.constants(params, zeta_option(model, zeta, zeta_bleed)) if constants is None else constants
+    c = const.array
+    kernels = solver_kernels(model)
     cp = exc.compiled()
     x0 = float(exc.position(0.0)[0])
-    p_r, p_c = initial_pressures(c, max(x0, 0.0))
+    y = np.array(model.initial_state(const, max(x0, 0.0)), dtype=float)
     cav = np.array([-1.0, 0.0, 0.0])
     duration = exc.duration
+    ncol = len(model.columns)
     if SOLVERS[solver].adaptive:
         out_dt = 1e-4 if out_dt is None else out_dt
         n_out = int(round(duration / out_dt)) + 1
         _check_output_size(n_out, duration, out_dt)
-        out = np.zeros((n_out, NCOL))
+        out = np.zeros((n_out, ncol))
         h_max = 1e-2                 # s; keeps the step within a few percent of a 2 Hz period
+        atol_s = np.array(model.state_atol, dtype=float) * (atol / DEFAULT_ATOL)
         t0 = time.perf_counter()
-        status, rows, acc, rej = rosenbrock_kernel(c, cp.kind, cp.prm, cp.breaks, cp.coefs, duration, out_dt,
-                                                   rtol, atol, h_max, p_r, p_c, out, cav, 50_000_000)
+        status, rows, acc, rej = kernels.rosenbrock_kernel(
+            c, cp.kind, cp.prm, cp.breaks, cp.coefs, duration, out_dt, rtol, atol_s,
+            np.array(model.state_scale, dtype=float), np.array(model.state_positive, dtype=np.bool_), h_max,
+            y, out, cav, 50_000_000)
         elapsed = time.perf_counter() - t0
         steps, step_label = int(acc), f"adaptive, {acc} accepted / {rej} rejected steps"
         t_fail = out[max(rows - 1, 0), 0]
@@ -91,10 +125,10 @@ def simulate(params, excitation: Excitation, *, dt: float = DEFAULT_DT, solver: 
             nsteps = int(math.ceil(duration / dt))
         every = 1 if out_dt is None else max(1, int(round(out_dt / dt)))
         _check_output_size(nsteps // every + 1, duration, every * dt)
-        out = np.zeros((nsteps // every + 1, NCOL))
+        out = np.zeros((nsteps // every + 1, ncol))
         t0 = time.perf_counter()
-        status, rows, t_fail = rk4_kernel(c, cp.kind, cp.prm, cp.breaks, cp.coefs, dt, nsteps, every,
-                                          p_r, p_c, out, cav)
+        status, rows, t_fail = kernels.rk4_kernel(c, cp.kind, cp.prm, cp.breaks, cp.coefs, dt, nsteps, every,
+                                                  y, out, cav)
         elapsed = time.perf_counter() - t0
         steps, step_label = nsteps, f"h = {dt:g} s"
     if status == NONFINITE:
@@ -105,26 +139,48 @@ def simulate(params, excitation: Excitation, *, dt: float = DEFAULT_DT, solver: 
                              f"atol = {atol:g} Pa); " + _hint("adaptive"))
     warnings: list[str] = []
     if cav[0] >= 0:
-        chamber = "rebound" if cav[1] == 1 else "compression"
-        warnings.append(f"cavitation: the {chamber} chamber pressure reached p_min = {params.p_min:g} Pa at "
+        what = model.state_labels[int(cav[1]) - 1]
+        limit = getattr(params, model.pressure_limit_key, None)
+        warnings.append(f"cavitation: the {what} reached p_min = {limit:g} Pa at "
                         f"t = {cav[0]:.4f} s and was held there for {int(cav[2])} steps; the oil releases "
                         "vapour, so mass is not conserved while this lasts")
-    res = SimResult(out[:rows], params.name, exc.describe(), solver, dt, steps, elapsed,
-                    getattr(exc, "period", None), tuple(warnings), label or params.name)
+    data = out[:rows]
+    res = SimResult(data, params.name, exc.describe(), solver, dt, steps, elapsed,
+                    getattr(exc, "period", None), tuple(warnings), label or params.name, model.columns, model.type,
+                    mass_drift(model, const, data))
     later = [w for w in (_over_pressure_warning(params, res), _lift_warning(params, res)) if w]
     return dataclasses.replace(res, warnings=res.warnings + tuple(later)) if later else res
+
+
+def mass_drift(model, const: Constants, data: np.ndarray) -> float:
+    """Relative change of the oil (mixture) mass in the damper from the first to the last sample.
+
+    The same for every type: the model's compiled ``mass(x, states, c)`` at the recorded position and
+    states of both samples. 0 for a perfect integrator (cavitation held at p_min breaks it, reported).
+    """
+    fn = model.compiled().mass
+    cols = [model.columns.index(col) for col in model.state_columns]
+    ix = model.columns.index("x_m")
+    m0 = fn(data[0, ix], *data[0, cols], const.array)
+    m1 = fn(data[-1, ix], *data[-1, cols], const.array)
+    return float((m1 - m0) / m0)
 
 
 def _over_pressure_warning(params, res: SimResult) -> str | None:
     """Report once when a chamber pressure exceeds p_max, the model's validity limit."""
     p_max = getattr(params, "p_max", None)
-    p_r_max, p_c_max = float(res.p_r.max()), float(res.p_c.max())
-    if not p_max or max(p_r_max, p_c_max) <= p_max:
+    from ..models import get_model
+    model = get_model(res.type)
+    pressures = [(lab, res.data[:, res.columns.index(col)]) for col, lab, unit in
+                 zip(model.state_columns, model.state_labels, model.state_units) if unit == "Pa"]
+    if not p_max or not pressures:
         return None
-    chamber = "rebound" if p_r_max >= p_c_max else "compression"
-    t_hit = float(res.t[np.argmax(np.maximum(res.p_r, res.p_c) > p_max)])
-    return (f"over-pressure: the {chamber} chamber pressure reaches {max(p_r_max, p_c_max) / 1e6:.3g} MPa "
-            f"(from t = {t_hit:.4f} s), beyond p_max = {p_max / 1e6:.3g} MPa: a mono-tube damper's "
+    label, worst = max(pressures, key=lambda item: float(item[1].max()))
+    if float(worst.max()) <= p_max:
+        return None
+    t_hit = float(res.t[np.argmax(worst > p_max)])
+    return (f"over-pressure: the {label} reaches {float(worst.max()) / 1e6:.3g} MPa "
+            f"(from t = {t_hit:.4f} s), beyond p_max = {p_max / 1e6:.3g} MPa: a damper's "
             "tube and seals are not rated there, and the loss correlations were never fitted there")
 
 
@@ -171,7 +227,7 @@ def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, labe
     if not isinstance(excitation, Excitation):
         raise ArgumentTypeError(f"simulate: excitation = {_short(excitation)} must be an excitation (damperlab.Sine, "
                         f"Triangle, Step or Trajectory), not {type(excitation).__name__}")
-    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating)):
+    if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating))):
         number("simulate", "dt", dt)                      # a TypeError naming dt; values are checked below
     one_of("simulate", "solver", solver, SOLVERS)
     if out_dt is not None and (isinstance(out_dt, bool) or not isinstance(out_dt, (int, float, np.integer,
@@ -183,16 +239,16 @@ def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, labe
     number("simulate", "atol", atol, positive=True)
     text("simulate", "label", label)
     for name, value, n in (("zeta", zeta, 4), ("zeta_bleed", zeta_bleed, 2)):
-        if value is None:
+        if value is None or hasattr(value, "items"):      # a mapping of coefficients: zeta_option checks it
             continue
         if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != n:
             raise ArgumentTypeError(f"simulate: {name} = {_short(value)} must be None or {n} numbers "
                                     "(flow-resistance coefficients, (4.33))")
         for i, z in enumerate(value):
             number("simulate", f"{name}[{i}]", z, nonnegative=True)
-    if constants is not None and not isinstance(constants, np.ndarray):
-        raise ArgumentTypeError(f"simulate: constants = {_short(constants)} must be None or the numpy array of "
-                                "damperlab.physics.monotube.damper_constants()")
+    if constants is not None and not isinstance(constants, Constants):
+        raise ArgumentTypeError(f"simulate: constants = {_short(constants)} must be None or the Constants record of "
+                                "damperlab.models.constants_of()")
 
 
 def _short(v: object) -> str:
@@ -202,8 +258,10 @@ def _short(v: object) -> str:
 
 def _lift_warning(params, res: SimResult) -> str | None:
     """Report once when the shim lift exceeds the bottom shim's thickness (Section 7.2, Appendix B)."""
+    if not getattr(params, "stacks", None) or "y_c_m" not in res.columns:
+        return None
     from ..physics.shimstack import lift_warning
     return lift_warning(params, res)
 
 
-__all__ = ["simulate", "SimResult", "SOLVERS", "CavitationError"]
+__all__ = ["simulate", "SimResult", "SOLVERS", "CavitationError", "zeta_option", "mass_drift"]

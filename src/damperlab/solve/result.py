@@ -1,19 +1,27 @@
 """Simulation results: arrays by name, CSV export, summary, figures."""
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import DamperlabError
-from .kernels import COLUMNS
+from ..models.monotube_emulsion import COLUMNS
 
-ATTRS = {"t": "t_s", "x": "x_m", "v": "v_mps", "a": "a_mps2", "F": "F_N", "F_rod": "F_rod_N",
-         "p_r": "p_r_Pa", "p_c": "p_c_Pa", "y_c": "y_c_m", "y_r": "y_r_m",
-         "Q_v_c": "Q_v_c_m3ps", "Q_v_r": "Q_v_r_m3ps", "Q_b_c": "Q_b_c_m3ps", "Q_b_r": "Q_b_r_m3ps",
-         "Re_v_c": "Re_v_c", "Re_v_r": "Re_v_r", "Re_b_c": "Re_b_c", "Re_b_r": "Re_b_r",
-         "V_gas": "V_gas_m3", "m_mix": "m_mix_kg"}
+#: unit suffixes of the record columns: ``res.p_r`` is the column ``p_r_Pa``
+UNITS = ("s", "m", "mps", "mps2", "N", "Pa", "m3ps", "m3", "kg", "1")
+
+
+def attribute_map(columns: tuple[str, ...]) -> dict[str, str]:
+    """Attribute name -> column: the column itself and its name without the unit suffix."""
+    out = {col: col for col in columns}
+    for col in columns:
+        stem, _, unit = col.rpartition("_")
+        if stem and unit in UNITS:
+            out.setdefault(stem, col)
+    return out
 
 
 @dataclass(frozen=True)
@@ -29,13 +37,17 @@ class SimResult:
     period: float | None = None
     warnings: tuple[str, ...] = ()
     label: str = ""
+    columns: tuple[str, ...] = COLUMNS            # the model's record columns
+    type: str = "monotube-emulsion"               # the damper type (damperlab.models)
+    mass_drift_rel: float = 0.0                   # relative change of the oil mass over the run (solve.mass_drift)
 
     def __post_init__(self) -> None:
         from .._check import number, text
         from ..errors import ArgumentTypeError
-        if not isinstance(self.data, np.ndarray) or self.data.ndim != 2 or self.data.shape[1] != len(COLUMNS):
-            raise ArgumentTypeError(f"SimResult: data must be a numpy array of shape (n, {len(COLUMNS)}), one column "
-                                    f"per name of COLUMNS; got {type(self.data).__name__} "
+        ncol = len(self.columns)
+        if not isinstance(self.data, np.ndarray) or self.data.ndim != 2 or self.data.shape[1] != ncol:
+            raise ArgumentTypeError(f"SimResult: data must be a numpy array of shape (n, {ncol}), one column "
+                                    f"per name of its columns; got {type(self.data).__name__} "
                                     f"{getattr(self.data, 'shape', '')}")
         for name in ("damper", "excitation", "solver", "label"):
             text("SimResult", name, getattr(self, name))
@@ -48,13 +60,20 @@ class SimResult:
             raise ArgumentTypeError(f"SimResult: warnings = {self.warnings!r:.60} must be a tuple of strings")
 
     def __getattr__(self, name: str) -> np.ndarray:
-        col = ATTRS.get(name)
+        cols = self.__dict__.get("columns")
+        if cols is None:
+            raise AttributeError(name)
+        col = attribute_map(cols).get(name)
         if col is None:
             raise AttributeError(name)
-        return self.data[:, COLUMNS.index(col)]
+        return self.data[:, cols.index(col)]
 
-    def columns(self) -> dict[str, np.ndarray]:
-        return {name: self.data[:, i] for i, name in enumerate(COLUMNS)}
+    def column_data(self) -> dict[str, np.ndarray]:
+        """Every recorded column by name."""
+        return {name: self.data[:, i] for i, name in enumerate(self.columns)}
+
+    def has(self, name: str) -> bool:
+        return name in attribute_map(self.columns)
 
     def to_csv(self, path: str | Path, *, every: int = 1) -> Path:
         """Write the time history (header row: the column names), every *every*-th sample, atomically."""
@@ -67,7 +86,7 @@ class SimResult:
                                  "is written, in time order)")
         path = Path(path)
         with atomic_open(path, "result file", newline="") as fh:
-            fh.write(",".join(COLUMNS) + "\n")
+            fh.write(",".join(self.columns) + "\n")
             rows = self.data[::int(every)]
             for start in range(0, rows.shape[0], 65536):       # bounded memory for long runs
                 np.savetxt(fh, rows[start:start + 65536], fmt="%.9g", delimiter=",")
@@ -79,8 +98,7 @@ class SimResult:
             return self
         t = self.t
         sel = t >= t[-1] - self.period * (1.0 + 1e-9)
-        return SimResult(self.data[sel], self.damper, self.excitation, self.solver, self.dt, self.steps,
-                         self.solve_time_s, self.period, self.warnings, self.label)
+        return dataclasses.replace(self, data=self.data[sel])
 
     def energy_per_cycle(self) -> float:
         """Dissipated energy of the last cycle, -closed integral of F dx (> 0 for a damper), cf. (6.20).
@@ -93,16 +111,22 @@ class SimResult:
 
     def summary(self) -> dict:
         cyc = self.last_cycle()
-        return {
-            "damper": self.damper, "excitation": self.excitation, "solver": self.solver, "dt_s": self.dt,
-            "F_min_N": float(cyc.F.min()), "F_max_N": float(cyc.F.max()),
+        from ..models import get_model
+        model = get_model(self.type)
+        out: dict = {
+            "damper": self.damper, "type": self.type, "excitation": self.excitation, "solver": self.solver,
+            "dt_s": self.dt, "F_min_N": float(cyc.F.min()), "F_max_N": float(cyc.F.max()),
             "energy_per_cycle_J": self.energy_per_cycle() if self.period else None,
-            "p_r_min_Pa": float(cyc.p_r.min()), "p_r_max_Pa": float(cyc.p_r.max()),
-            "p_c_min_Pa": float(cyc.p_c.min()), "p_c_max_Pa": float(cyc.p_c.max()),
-            "y_c_max_m": float(cyc.y_c.max()), "y_r_max_m": float(cyc.y_r.max()),
-            "steps": int(self.steps), "solve_time_s": float(self.solve_time_s),
-            "warnings": list(self.warnings),
         }
+        for state, unit, col in zip(model.states, model.state_units, model.state_columns):
+            vals = cyc.data[:, self.columns.index(col)]
+            out[f"{state}_min_{unit}"], out[f"{state}_max_{unit}"] = float(vals.min()), float(vals.max())
+        for col in self.columns:
+            if col.startswith("y_") and col.endswith("_m"):
+                out[f"{col[:-2]}_max_m"] = float(cyc.data[:, self.columns.index(col)].max())
+        out.update({"steps": int(self.steps), "solve_time_s": float(self.solve_time_s),
+                    "mass_drift_rel": float(self.mass_drift_rel), "warnings": list(self.warnings)})
+        return out
 
 
 def _own_header() -> str:

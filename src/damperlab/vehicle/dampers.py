@@ -167,7 +167,8 @@ class LookupDamper:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class PhysicalDamper:
-    """The mono-tube model of chapter 4 (:mod:`damperlab.physics.monotube`), integrated with the vehicle."""
+    """A physical damper model of any type (:mod:`damperlab.models`; the thesis' chapter 4 mono-tube by
+    default), integrated with the vehicle."""
 
     params: Any
     setup: Mapping[str, Any] = dataclasses.field(default_factory=dict)
@@ -189,13 +190,26 @@ class PhysicalDamper:
     def model(self) -> str:
         return "physical"
 
-    def constants(self) -> np.ndarray:
-        from ..physics.monotube import damper_constants
-        return damper_constants(self.params)
+    @property
+    def damper_model(self):
+        from ..models import model_of
+        return model_of(self.params)
 
-    def static_pressures(self, x_static: float) -> tuple[float, float]:
-        from ..physics.monotube import initial_pressures
-        return initial_pressures(self.params, x_static)
+    def constants(self):
+        """The model's constants record (:class:`damperlab.models.Constants`)."""
+        return self.damper_model.constants(self.params)
+
+    def static_state(self, x_static: float) -> tuple[float, ...]:
+        """The model's states at rest at compression x_static."""
+        return tuple(self.damper_model.initial_state(self.constants(), x_static))
+
+    def static_pressures(self, x_static: float) -> tuple[float, ...]:
+        return self.static_state(x_static)
+
+    def static_force(self, x_static: float) -> float:
+        """The damper's force at rest at x_static (its preload)."""
+        y = self.static_state(x_static)
+        return float(self.damper_model.compiled().force(x_static, 0.0, *y, self.constants().array))
 
 
 Damper = LinearDamper | LookupDamper | PhysicalDamper

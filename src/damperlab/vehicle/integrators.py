@@ -4,9 +4,9 @@ Three kernels, all fixed-step fourth-order Runge-Kutta (Section 6.2.4):
 
 - :func:`ride_algebraic`: linear or look-up-table damper, the force an algebraic
   function of the damper's rate; vehicle step h = 1e-3 s (Section 6.2.4).
-- :func:`ride_physical_single`: vehicle and mono-tube pressures (p_r, p_c) as one
-  6-state system at the damper's step h = 1e-4 s, as Section 6.2.4 does.
-- :func:`ride_physical_subcycled`: the time-subcycling Section 7.2 recommends.
+- ``ride_physical_single`` (per damper model, :func:`ride_kernels`): vehicle and damper states
+  (the mono-tube's p_r, p_c) as one system at the damper's step h = 1e-4 s, as Section 6.2.4 does.
+- ``ride_physical_subcycled`` (per damper model): the time-subcycling Section 7.2 recommends.
   The vehicle steps at H = 1e-3 s; inside each step the damper takes n_sub
   RK4 substeps of H/n_sub, driven by cubic Hermite kinematics of the swing arm
   between the step's ends. Per step: (1) predict the vehicle step with the
@@ -24,11 +24,11 @@ as the damper solver does (:mod:`damperlab.solve.kernels`).
 from __future__ import annotations
 
 import math
+from types import ModuleType
 
 import numba
 import numpy as np
 
-from ..physics.monotube import P_MIN, rhs, total_force
 from .halfbike import accelerations, damper_length, lever, sprung_acceleration
 
 COLUMNS = ("t_s", "z_u_m", "alpha_2_rad", "dz_u_mps", "dalpha_2_radps", "z_r_m", "ddz_s_mps2",
@@ -133,75 +133,6 @@ def ride_algebraic(y, n0, nsteps, h, vc, road, dx, speed, kind, dpar, tv, tf, ou
     return row
 
 
-# ---------------------------------------------------------------- physical, single rate
-
-@numba.njit(cache=True)
-def _phys_deriv(t, z_u, al, dz_u, dal, p_r, p_c, vc, road, dx, speed, dpar, dc):
-    x, v = kinematics(al, dal, vc, dpar[L_EXT])
-    f = total_force(p_r, p_c, v, dc)
-    f_d = -(f - dpar[F_STATIC])
-    zr = road_height(t, speed, road, dx)
-    ddz, dda = accelerations(z_u, al, dz_u, dal, zr, f_d, vc)
-    dpr, dpc = rhs(x, v, p_r, p_c, dc)
-    return ddz, dda, dpr, dpc, zr, x, v, f, f_d
-
-
-@numba.njit(cache=True)
-def record_physical(out, row, t, y, p, vc, road, dx, speed, dpar, dc):
-    ddz, dda, _, _, zr, x, v, f, f_d = _phys_deriv(t, y[0], y[1], y[2], y[3], p[0], p[1], vc, road, dx, speed,
-                                                   dpar, dc)
-    _record(out, row, t, y[0], y[1], y[2], y[3], zr, ddz, dda, x, v, f, f_d, p[0], p[1], vc)
-
-
-@numba.njit(cache=True)
-def _hold(p_r, p_c, t, stats, pmin):
-    if p_r < pmin or p_c < pmin:
-        if stats[CAV_T] < 0.0:
-            stats[CAV_T] = t
-            stats[CAV_CHAMBER] = 1.0 if p_r < pmin else 2.0
-        stats[CAV_COUNT] += 1.0
-        return max(p_r, pmin), max(p_c, pmin)
-    return p_r, p_c
-
-
-@numba.njit(cache=True)
-def ride_physical_single(y, p, n0, nsteps, h, every, vc, road, dx, speed, dpar, dc, out, row0, stats):
-    """RK4 of the 6-state system (z_u, alpha_2, z_u', alpha_2', p_r, p_c) at step h."""
-    z_u, al, dz_u, dal, pr, pc = y[0], y[1], y[2], y[3], p[0], p[1]
-    pmin = dc[P_MIN]
-    row = row0
-    for n in range(n0, n0 + nsteps):
-        t = n * h
-        a1z, a1a, k1r, k1c, _, _, _, _, _ = _phys_deriv(t, z_u, al, dz_u, dal, pr, pc, vc, road, dx, speed, dpar, dc)
-        z2, l2, dz2, dl2 = z_u + 0.5 * h * dz_u, al + 0.5 * h * dal, dz_u + 0.5 * h * a1z, dal + 0.5 * h * a1a
-        r2, c2 = pr + 0.5 * h * k1r, pc + 0.5 * h * k1c
-        a2z, a2a, k2r, k2c, _, _, _, _, _ = _phys_deriv(t + 0.5 * h, z2, l2, dz2, dl2, r2, c2, vc, road, dx, speed,
-                                                        dpar, dc)
-        z3, l3, dz3, dl3 = z_u + 0.5 * h * dz2, al + 0.5 * h * dl2, dz_u + 0.5 * h * a2z, dal + 0.5 * h * a2a
-        r3, c3 = pr + 0.5 * h * k2r, pc + 0.5 * h * k2c
-        a3z, a3a, k3r, k3c, _, _, _, _, _ = _phys_deriv(t + 0.5 * h, z3, l3, dz3, dl3, r3, c3, vc, road, dx, speed,
-                                                        dpar, dc)
-        z4, l4, dz4, dl4 = z_u + h * dz3, al + h * dl3, dz_u + h * a3z, dal + h * a3a
-        r4, c4 = pr + h * k3r, pc + h * k3c
-        a4z, a4a, k4r, k4c, _, _, _, _, _ = _phys_deriv(t + h, z4, l4, dz4, dl4, r4, c4, vc, road, dx, speed,
-                                                        dpar, dc)
-        z_u += h / 6.0 * (dz_u + 2.0 * dz2 + 2.0 * dz3 + dz4)
-        al += h / 6.0 * (dal + 2.0 * dl2 + 2.0 * dl3 + dl4)
-        dz_u += h / 6.0 * (a1z + 2.0 * a2z + 2.0 * a3z + a4z)
-        dal += h / 6.0 * (a1a + 2.0 * a2a + 2.0 * a3a + a4a)
-        pr += h / 6.0 * (k1r + 2.0 * k2r + 2.0 * k3r + k4r)
-        pc += h / 6.0 * (k1c + 2.0 * k2c + 2.0 * k3c + k4c)
-        if not (math.isfinite(pr) and math.isfinite(pc) and math.isfinite(al)):
-            stats[BAD] = t + h
-            break
-        pr, pc = _hold(pr, pc, t + h, stats, pmin)
-        y[0], y[1], y[2], y[3], p[0], p[1] = z_u, al, dz_u, dal, pr, pc
-        if (n + 1) % every == 0:
-            record_physical(out, row, t + h, y, p, vc, road, dx, speed, dpar, dc)
-            row += 1
-    return row
-
-
 # ---------------------------------------------------------------- physical, subcycled
 
 @numba.njit(cache=True)
@@ -241,58 +172,9 @@ def _arm_kinematics(s, h, al0, dal0, dda0, al1, dal1, dda1, vc, l_ext):
     return kinematics(al, dal, vc, l_ext)
 
 
-@numba.njit(cache=True)
-def _damper_pass(p_r, p_c, t, h_big, nsub, al0, dal0, dda0, al1, dal1, dda1, vc, dpar, dc, stats):
-    """Integrate (p_r, p_c) over one vehicle step along Hermite kinematics; return p and F at H/2, H."""
-    h = h_big / nsub
-    pmin = dc[P_MIN]
-    f_mid = 0.0
-    v = 0.0
-    x0, v0 = _arm_kinematics(0.0, h_big, al0, dal0, dda0, al1, dal1, dda1, vc, dpar[L_EXT])
-    for k in range(nsub):
-        sm, s1 = (k + 0.5) / nsub, (k + 1.0) / nsub
-        xm, vm = _arm_kinematics(sm, h_big, al0, dal0, dda0, al1, dal1, dda1, vc, dpar[L_EXT])
-        x1, v1 = _arm_kinematics(s1, h_big, al0, dal0, dda0, al1, dal1, dda1, vc, dpar[L_EXT])
-        k1r, k1c = rhs(x0, v0, p_r, p_c, dc)
-        k2r, k2c = rhs(xm, vm, p_r + 0.5 * h * k1r, p_c + 0.5 * h * k1c, dc)
-        k3r, k3c = rhs(xm, vm, p_r + 0.5 * h * k2r, p_c + 0.5 * h * k2c, dc)
-        k4r, k4c = rhs(x1, v1, p_r + h * k3r, p_c + h * k3c, dc)
-        p_r += h / 6.0 * (k1r + 2.0 * k2r + 2.0 * k3r + k4r)
-        p_c += h / 6.0 * (k1c + 2.0 * k2c + 2.0 * k3c + k4c)
-        p_r, p_c = _hold(p_r, p_c, t + (k + 1) * h, stats, pmin)
-        v = v1
-        x0, v0 = x1, v1                      # the substep's end is the next one's start
-        if 2 * (k + 1) == nsub:
-            f_mid = total_force(p_r, p_c, v1, dc)
-    return p_r, p_c, f_mid, total_force(p_r, p_c, v, dc)
+# ---------------------------------------------------------------- physical damper: kernels per model
 
-
-@numba.njit(cache=True)
-def ride_physical_subcycled(y, p, hist, n0, nsteps, h, nsub, iters, vc, road, dx, speed, dpar, dc, out, row0,
-                            stats):
-    """Vehicle RK4 at step h, damper RK4 at h/nsub inside each step (nsub even); see the module docstring.
-
-    hist = [F(t_n - h/2), F(t_n)] carries the force history from step to step."""
-    z_u, al, dz_u, dal, pr, pc = y[0], y[1], y[2], y[3], p[0], p[1]
-    row = row0
-    f_half, f_now = hist[0], hist[1]
-    for n in range(n0, n0 + nsteps):
-        t = n * h
-        slope = 2.0 * (f_now - f_half) / h
-        fm, f1 = f_now + 0.5 * h * slope, f_now + h * slope          # predictor: linear extrapolation
-        dda0 = _forced_deriv(t, z_u, al, dz_u, dal, f_now, vc, road, dx, speed, dpar)[1]
-        zn, aln, dzn, daln = _vehicle_step(t, z_u, al, dz_u, dal, h, f_now, fm, f1, vc, road, dx, speed, dpar)
-        for _ in range(iters):
-            dda1 = _forced_deriv(t + h, zn, aln, dzn, daln, f1, vc, road, dx, speed, dpar)[1]
-            npr, npc, fm, f1 = _damper_pass(pr, pc, t, h, nsub, al, dal, dda0, aln, daln, dda1, vc, dpar, dc, stats)
-            zn, aln, dzn, daln = _vehicle_step(t, z_u, al, dz_u, dal, h, f_now, fm, f1, vc, road, dx, speed, dpar)
-        if not (math.isfinite(npr) and math.isfinite(npc) and math.isfinite(aln)):
-            stats[BAD] = t + h
-            break
-        z_u, al, dz_u, dal, pr, pc = zn, aln, dzn, daln, npr, npc
-        f_half, f_now = fm, total_force(pr, pc, kinematics(al, dal, vc, dpar[L_EXT])[1], dc)
-        y[0], y[1], y[2], y[3], p[0], p[1] = z_u, al, dz_u, dal, pr, pc
-        record_physical(out, row, t + h, y, p, vc, road, dx, speed, dpar, dc)
-        row += 1
-    hist[0], hist[1] = f_half, f_now
-    return row
+def ride_kernels(model) -> ModuleType:
+    """The compiled physical-damper ride kernels of *model* (from _ride_template.py, see solve.codegen)."""
+    from ..solve import codegen
+    return codegen.build("ride", codegen.template(__file__, "_ride_template.py"), model.n_states, model.module)

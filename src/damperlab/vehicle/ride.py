@@ -90,12 +90,10 @@ class RideResult:
         return plot_ride(self, Path(outdir))
 
 
-def _static_force(damper: Damper, x_static: float) -> tuple[float, tuple[float, float]]:
+def _static_force(damper: Damper, x_static: float) -> tuple[float, tuple[float, ...]]:
     """The damper's force at rest at x_static (its preload), and its static pressures."""
     if isinstance(damper, PhysicalDamper):
-        from ..physics.monotube import total_force
-        p = damper.static_pressures(x_static)
-        return float(total_force(p[0], p[1], 0.0, damper.constants())), p
+        return damper.static_force(x_static), damper.static_state(x_static)
     if isinstance(damper, LookupDamper):
         return float(damper.force(x_static, 0.0)), (0.0, 0.0)
     return 0.0, (0.0, 0.0)
@@ -122,8 +120,9 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
     profile = road if isinstance(road, RoadProfile) else road.profile(speed)
     physical = isinstance(damper, PhysicalDamper)
     single = physical and coupling == "single"
+    model = damper.damper_model if isinstance(damper, PhysicalDamper) else None
     if dt is None:
-        dt = DT_DAMPER if single else DT_VEHICLE
+        dt = (model.dt if model is not None else DT_DAMPER) if single else DT_VEHICLE
     if not (math.isfinite(dt) and 1e-6 <= dt <= 5e-3):
         raise DamperlabError(f"dt = {dt!r} s must lie between 1e-6 and 5e-3 s")
     vc = bike.constants()
@@ -149,9 +148,14 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
     stats = np.array([-1.0, 0.0, 0.0, -1.0])
     tv = getattr(damper, "v", np.zeros(2))
     tf = getattr(damper, "F", np.zeros(2))
-    if physical:
-        dc = damper.constants()
-        K.record_physical(out, 0, 0.0, y, p, vc, profile.z, profile.dx, speed, dpar, dc)
+    if isinstance(damper, PhysicalDamper):
+        assert model is not None
+        RK = K.ride_kernels(model)
+        dc = damper.constants().array
+        if not single and dt / substeps > model.dt * (1.0 + 1e-9):
+            # the damper's substep may not exceed the model's stable step (a stiff pure-oil type needs more)
+            substeps = 2 * math.ceil(dt / model.dt / 2.0 - 1e-9)
+        RK.record_physical(out, 0, 0.0, y, p, vc, profile.z, profile.dx, speed, dpar, dc)
         hist = np.array([f_static, f_static])
     else:
         K.record_algebraic(out, 0, 0.0, y, vc, profile.z, profile.dx, speed, damper.kind, dpar, tv, tf)
@@ -160,10 +164,10 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
             return K.ride_algebraic(y, n0, n, dt, vc, profile.z, profile.dx, speed, damper.kind, dpar, tv, tf,
                                     out, row, stats)
         if single:
-            return K.ride_physical_single(y, p, n0, n, dt, every, vc, profile.z, profile.dx, speed, dpar, dc,
-                                          out, row, stats)
-        return K.ride_physical_subcycled(y, p, hist, n0, n, dt, substeps, iters, vc, profile.z, profile.dx,
-                                         speed, dpar, dc, out, row, stats)
+            return RK.ride_physical_single(y, p, n0, n, dt, every, vc, profile.z, profile.dx, speed, dpar, dc,
+                                           out, row, stats)
+        return RK.ride_physical_subcycled(y, p, hist, n0, n, dt, substeps, iters, vc, profile.z, profile.dx,
+                                          speed, dpar, dc, out, row, stats)
 
     advance(0, 0, 1)                     # no steps: loads (or compiles) the kernel outside the timing
     chunk = max(every, int(round(CHUNK_S / dt)) // every * every)
@@ -223,9 +227,9 @@ def _warnings(data: np.ndarray, bike: HalfBike, damper: Damper, stats: np.ndarra
         out.append(f"tyre lift-off: the tyre compression fell below -{static_tyre * 1e3:.1f} mm (the static "
                    f"deflection under gravity) for {lift * 100:.2f} % of the ride; the linear tyre of (6.3) then "
                    "pulls the wheel down, which a real tyre cannot")
-    if stats[K.CAV_T] >= 0:
-        chamber = "rebound" if stats[K.CAV_CHAMBER] == 1 else "compression"
-        out.append(f"cavitation: the {chamber} chamber pressure reached p_min at t = {stats[K.CAV_T]:.4f} s and "
+    if stats[K.CAV_T] >= 0 and isinstance(damper, PhysicalDamper):
+        what = damper.damper_model.state_labels[int(stats[K.CAV_CHAMBER]) - 1]
+        out.append(f"cavitation: the {what} reached p_min at t = {stats[K.CAV_T]:.4f} s and "
                    f"was held there for {int(stats[K.CAV_COUNT])} damper steps")
     return out
 

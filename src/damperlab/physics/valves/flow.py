@@ -1,4 +1,4 @@
-"""Flow through the bleed needle and the shim-stack valves (Sections 4.4-4.6, Table 4.1).
+"""The loss law every flow passage follows, (4.30)-(4.33) (Sections 4.4-4.6).
 
 Every flow path follows the total loss of (4.32),
 
@@ -18,22 +18,8 @@ import math
 
 import numba
 
-from ._fast import FASTMATH
+from .._fast import FASTMATH
 
-
-def needle_throttle_area(n_c: float, pitch: float, theta: float, D_b: float) -> float:
-    """Bleed-needle throttle area a_t,b of Table 4.1 / (4.36).
-
-    The needle retracts z = n_c/12 * P (12 clicks a turn, Section 4.5); the
-    annular gap is a_t,b = pi (D_b z tan(theta/2) - z^2 tan^2(theta/2)), which
-    reaches the bore area a_b = pi D_b^2/4 when z tan(theta/2) = D_b/2; beyond
-    that the bore limits the flow, so the area is capped at a_b.
-    """
-    z = n_c / 12.0 * pitch
-    s = z * math.tan(theta / 2.0)
-    if s >= D_b / 2.0:
-        return math.pi * D_b ** 2 / 4.0
-    return math.pi * (D_b * s - s * s)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -67,46 +53,8 @@ def flow_from_dp(dp: float, a: float, rho: float, mu: float, D: float, L: float,
     return quadratic_flow(dp, 1.0 / rho, 64.0 * k * mu * a * L / (D * D), 2.0 * a * a, sum_K)
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def valve_loss_sum(dp: float, G: float, C1: float, C2: float) -> float:
-    """sum K = C1 + C2 (a_v / a_t,v)^2 of (4.39).
-
-    With y = dp a_v / k_s (B.6) and a_t,v = frac pi D_v y (4.40), the area ratio is
-    a_v / a_t,v = k_s / (frac pi D_v dp) = G / dp, G = k_s / (frac pi D_v).
-    """
-    ratio = G / dp
-    return C1 + C2 * ratio * ratio
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def valve_flow(dp: float, rho: float, mu: float, a_v: float, D_wp: float, L_wp: float,
-               D_v: float, frac: float, k_s: float, k: float, C1: float, C2: float) -> tuple[float, float]:
-    """Shim-stack valve flow (4.37)-(4.41); returns (Q_v, tip lift y).
-
-    y = dp a_v / k_s (B.6); throttle area a_t,v = frac * pi D_v y (4.40) with
-    frac = 2/3 for compression and 1/3 for rebound in the thesis (the share of
-    the orifices); sum K = C1 + C2 (a_v / a_t,v)^2 (4.39).
-    """
-    if dp <= 0.0:
-        return 0.0, 0.0
-    y = dp * a_v / k_s
-    sum_K = valve_loss_sum(dp, k_s / (frac * math.pi * D_v), C1, C2)
-    return flow_from_dp(dp, a_v, rho, mu, D_wp, L_wp, k, sum_K), y
-
-
-def bleed_loss_sum(a_b: float, a_t_b: float, C1: float, C2: float) -> float:
-    """sum K = C1 + C2 (a_b / a_t,b)^2 of (4.36); infinite for a closed needle."""
-    return math.inf if a_t_b <= 0.0 else C1 + C2 * (a_b / a_t_b) ** 2
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def bleed_flow(dp: float, rho: float, mu: float, a_b: float, a_t_b: float, D_b: float, L_b: float,
-               k: float, C1: float, C2: float) -> float:
-    """Bleed flow (4.34)-(4.36): sum K = C1 + C2 (a_b / a_t,b)^2; a closed needle passes nothing."""
-    if dp <= 0.0 or a_t_b <= 0.0:
-        return 0.0
-    ratio = a_b / a_t_b
-    return flow_from_dp(dp, a_b, rho, mu, D_b, L_b, k, C1 + C2 * ratio * ratio)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")

@@ -1,0 +1,51 @@
+"""Damper models: one module per damper type, all through one interface (:mod:`.base`).
+
+``MODELS`` maps a type name (``[meta] type`` of a parameter set) to its :class:`~.base.DamperModel`;
+:func:`model_of` gives the model of a parameter set. A new type is one module that builds a
+DamperModel and calls :func:`register` (README, "Adding a damper type").
+"""
+from __future__ import annotations
+
+from ..errors import DamperlabError
+from ..params.schema import register_schema
+from .base import COMMON_COLUMNS, Constants, DamperModel, FitStage, Layout
+
+MODELS: dict[str, DamperModel] = {}
+
+
+def register(model: DamperModel) -> DamperModel:
+    """Make *model* known by its type name to the loader (its schema), the solvers and the CLI."""
+    MODELS[model.type] = model
+    register_schema(model.type, model.schema)
+    return model
+
+
+def get_model(type_name: str) -> DamperModel:
+    if type_name not in MODELS:
+        raise DamperlabError(f"damper type {type_name!r} is unknown; known types: {', '.join(sorted(MODELS))}")
+    return MODELS[type_name]
+
+
+def model_of(params) -> DamperModel:
+    """The model of a parameter set (its ``type``; the thesis' emulsion mono-tube for a set that names none)."""
+    return get_model(getattr(params, "type", "monotube-emulsion"))
+
+
+def constants_of(params, zeta=None) -> Constants:
+    """The constants record of *params* for its own model."""
+    return model_of(params).constants(params, zeta)
+
+
+from . import monotube_emulsion  # noqa: E402  (the bundled types register themselves below)
+
+register(monotube_emulsion.MODEL)
+for _name in ("monotube_ifp", "twin_tube", "remote_reservoir"):
+    try:
+        import importlib as _il
+        register(_il.import_module(f"{__name__}.{_name}").MODEL)
+    except ModuleNotFoundError as _exc:      # a type not written yet
+        if _exc.name != f"{__name__}.{_name}":
+            raise
+
+__all__ = ["MODELS", "register", "get_model", "model_of", "constants_of", "DamperModel", "Constants", "FitStage",
+           "Layout", "COMMON_COLUMNS"]

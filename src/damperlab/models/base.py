@@ -1,0 +1,173 @@
+"""The damper-model interface: what one damper type declares so that every solver, ride and fit can run it.
+
+A damper type is one module (``models/<type>.py``) that builds a :class:`DamperModel` and registers it
+(:func:`damperlab.models.register`). The model declares:
+
+- ``states``: the names of its state variables (chamber pressures, a floating piston's position and
+  speed, ...), with a label each for messages;
+- ``schema``: its parameter keys (:class:`damperlab.params.schema.Key`: unit dimension, bounds,
+  description), the defaults of the optional ones and a ``finish`` hook that derives values and checks
+  the rules between keys;
+- ``constants(params, zeta=None)``: the :class:`Constants` record its compiled functions read;
+- ``module``: the importable module that holds its compiled (numba) functions, all taking the states
+  as separate floats ``y0, ..., yn`` and the constants array ``c``:
+
+  ``rhs(x, v, y0.., c) -> (dy0/dt, ..)``; ``record(out, row, x, v, a, y0.., c)`` writes columns 1.. of
+  ``columns`` (column 0 is the time); ``force(x, v, y0.., c)`` the force the load cell measures;
+  ``rod_force(x, v, a, y0.., c)``; ``clamp(y0.., c) -> (y0.., which)`` holds a pressure that fell below
+  its limit (which = 1 + index of the first state held, 0 if none); ``mass(x, y0.., c)`` the oil
+  (mixture) mass in the damper, conserved by the equations;
+- ``initial_state(constants, x0)``: the static equilibrium at rest at position x0;
+- ``fit_stages``: which passages the per-run estimation of Section 5.2 puts on constant coefficients.
+
+The kernels (:mod:`damperlab.solve.kernels`, :mod:`damperlab.vehicle.integrators`) are generated from a
+model's compiled functions; no module outside the model reads its constants by index.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from ..errors import DamperlabError
+from ..params.schema import Key, Schema
+from ..physics.valves.passage import BLOCK, FlowLaw, zeta_block
+from .slots import Slots, passage_offsets
+
+#: the columns every model records first, in this order (the kernels write column 0, the model the rest)
+COMMON_COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N")
+
+
+class Layout:
+    """The slots of a constants vector: a model's :class:`~.slots.Slots` enum and its passage blocks."""
+
+    def __init__(self, slots: type[Slots], passages: tuple[str, ...] = ()):
+        self.slots = slots
+        self.passages = passages
+        self.index: dict[str, int] = {m.name: int(m) for m in slots}
+        self.block: dict[str, int] = passage_offsets(slots, passages)
+        self.size = len(slots) + BLOCK * len(passages)
+
+    @property
+    def scalars(self) -> tuple[str, ...]:
+        return tuple(self.index)
+
+    def new(self) -> np.ndarray:
+        return np.zeros(self.size)
+
+
+@dataclasses.dataclass(frozen=True)
+class FitStage:
+    """One stage of the per-run estimation (Section 5.2): the passages put on constant coefficients (4.33).
+
+    *coefficients* maps the coefficient's name (``zeta_v_r``) to the passage it sets; *setting*/*open*
+    says which adjuster the stage needs closed (False) or open (True), e.g. ``("n_c", False)``.
+    """
+    coefficients: Mapping[str, str]
+    setting: tuple[str, bool] | None = None
+    start: float = 0.15
+    description: str = ""
+    setting_label: str = "the bleed"           #: what *setting* adjusts, for messages
+
+
+@dataclasses.dataclass
+class Constants:
+    """The constants record of one model and parameter set: the array the compiled functions read, by name."""
+    model: "DamperModel"
+    array: np.ndarray
+    layout: Layout
+
+    def __getitem__(self, name: str) -> float:
+        if name in self.layout.index:
+            return float(self.array[self.layout.index[name]])
+        raise KeyError(f"constant {name!r} is not one of {self.model.type}'s: {', '.join(self.layout.scalars)}")
+
+    def block(self, passage: str) -> np.ndarray:
+        i = self.layout.block[passage]
+        return self.array[i:i + BLOCK]
+
+    def set_block(self, passage: str, block: np.ndarray) -> None:
+        self.block(passage)[:] = block
+
+    def set_zeta(self, passage: str, zeta: float) -> None:
+        """Put *passage* on the constant coefficient *zeta* (4.33) with its own area and diameter."""
+        b = self.block(passage)
+        if b[0] == FlowLaw.CLOSED:
+            return                   # a closed passage (needle at 0 clicks) passes nothing whatever its law
+        b[:] = zeta_block(float(b[1]), float(b[2]), zeta)
+
+    def copy(self) -> "Constants":
+        return Constants(self.model, self.array.copy(), self.layout)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class DamperModel:
+    """A damper type: see the module docstring for what each field is."""
+    type: str
+    description: str
+    module: str
+    states: tuple[str, ...]
+    state_labels: tuple[str, ...]
+    columns: tuple[str, ...]
+    schema: Schema
+    build_constants: Callable[[Any], Constants]
+    initial_state: Callable[[Constants, float], tuple[float, ...]]
+    fit_stages: Mapping[str, FitStage] = dataclasses.field(default_factory=dict)
+    dt: float = 1e-4                         #: RK4 step the model is stable and accurate with (s)
+    pressure_limit_key: str = "p_min"
+    figure_panels: tuple[tuple[str, tuple[str, ...]], ...] = ()   #: (y-label, columns) per panel, cf. Fig. 5.9
+    derived: Callable[[Any, Constants], dict[str, float]] | None = None
+    passages: tuple[str, ...] = ()           #: names of the flow passages (blocks) in the constants
+    state_units: tuple[str, ...] = ()        #: SI unit of each state ("Pa", "m", "mps"); default all "Pa"
+    state_atol: tuple[float, ...] = ()       #: adaptive solver's absolute tolerance per state at atol = 100 Pa
+    state_scale: tuple[float, ...] = ()      #: floor of the finite-difference increment per state
+    state_positive: tuple[bool, ...] = ()    #: states that must stay > 0 (absolute pressures)
+
+    def __post_init__(self) -> None:
+        n = len(self.states)
+        for name, default in (("state_units", "Pa"), ("state_atol", 100.0), ("state_scale", 1e4),
+                              ("state_positive", True)):
+            if not getattr(self, name):
+                object.__setattr__(self, name, (default,) * n)
+        missing = [col for col in self.state_columns if col not in self.columns]
+        if missing or self.columns[:len(COMMON_COLUMNS)] != COMMON_COLUMNS:
+            raise ValueError(f"model {self.type}: columns must start with {COMMON_COLUMNS} and hold the states "
+                             f"({', '.join(missing)} missing)")
+
+    @property
+    def state_columns(self) -> tuple[str, ...]:
+        """The record column of each state: name_unit (``p_r_Pa``)."""
+        units = self.state_units or ("Pa",) * len(self.states)
+        return tuple(f"{s}_{u}" for s, u in zip(self.states, units))
+    static_balance: str = ""                 #: the static force at rest, in words (for docs and tests)
+
+    @property
+    def n_states(self) -> int:
+        return len(self.states)
+
+    def constants(self, params, zeta: Mapping[str, float] | None = None) -> Constants:
+        """The constants of *params*; *zeta* (name -> coefficient) puts those passages on (4.33)."""
+        c = self.build_constants(params)
+        for name, z in (zeta or {}).items():
+            passage = self.coefficient_passage(name)
+            c.set_zeta(passage, float(z))
+        return c
+
+    def coefficient_passage(self, name: str) -> str:
+        for stage in self.fit_stages.values():
+            if name in stage.coefficients:
+                return stage.coefficients[name]
+        if name.startswith("zeta_") and name[5:] in self.passages:
+            return name[5:]
+        known = sorted({k for s in self.fit_stages.values() for k in s.coefficients})
+        raise DamperlabError(f"coefficient {name!r} is not one of {self.type}'s ({', '.join(known) or 'none'})")
+
+    def compiled(self):
+        """The module holding the compiled functions (imported on first use)."""
+        import importlib
+        return importlib.import_module(self.module)
+
+    def column_index(self, name: str) -> int:
+        return self.columns.index(name)

@@ -1,0 +1,389 @@
+"""``monotube-emulsion``: the thesis' damper, an emulsion mono-tube (Sections 4.2-4.3, Appendix C).
+
+States y = (p_r, p_c), absolute chamber pressures. The right-hand side :func:`rhs` is Algorithm 1 of
+Appendix C, a pure function of the rod position x, velocity v, the state and the constants vector
+built once from the parameters by :func:`build_constants`. Passages: the piston's shim-stack valves
+``v_c``, ``v_r`` (4.37)-(4.41) and the bleed needle ``b_c``, ``b_r`` (4.34)-(4.36), both directions.
+
+Deviations from the printed equations, each documented:
+- V_r = A_r x + V_r_dead instead of (4.16) V_r = A_r x, which is singular at full extension (x = 0).
+- Cavitation: chamber properties are evaluated at max(p, p_min); a solver that sees a pressure fall
+  below p_min holds it at p_min (:func:`clamp`: the oil releases vapour/gas, so the absolute pressure
+  cannot drop further) and reports when and in which chamber this happened. This breaks mass
+  conservation only while it is active, and it is always reported.
+- Friction: the thesis' model has F_f = 0 (Section 4.2). Section 7.2 recommends friction;
+  :func:`force` adds -F_f tanh(v / v_f) (the sign(x_dot) F_f term of (4.2), smoothed over v_f = 1 mm/s).
+
+Static balance at rest at x0: p_r = p_c = p with rho(p) (V_0 - V_gas(p) - A_rod x0) = the charged mass,
+and F = -(p - p_0) A_rod + m_t g by (4.5).
+"""
+from __future__ import annotations
+
+import math
+from enum import auto
+
+import numba
+import numpy as np
+from scipy.optimize import brentq
+
+from ..errors import DamperlabError
+from ..params.schema import (DAMPER_KEYS, DERIVED_SOURCES, OPTIONAL_DEFAULTS, Schema, check_rod_and_bleed,
+                             derive_common)
+from ..physics._fast import FASTMATH
+from ..physics.fluid import chamber_state, mixture_density
+from ..physics.valves import BleedNeedle, ShimStackValve
+from ..physics.valves.passage import passage_flow, passage_reynolds
+from .base import Constants, DamperModel, FitStage, Layout
+from .slots import Slots, passage_offsets
+
+TYPE = "monotube-emulsion"
+FRICTION_V_SMOOTH = 1e-3      # m/s, velocity over which the Coulomb friction is smoothed
+
+
+class C(Slots):
+    """Slots of the constants vector (private to this model)."""
+    A_R = auto()
+    A_C = auto()
+    A_ROD = auto()
+    V_0 = auto()
+    V_R_DEAD = auto()
+    V_GAS0 = auto()
+    P_GAS0 = auto()
+    KAPPA = auto()
+    RHO_L0 = auto()
+    BETA_L = auto()
+    RHO_GAS0 = auto()
+    F_M = auto()
+    P_0 = auto()
+    MU = auto()
+    G = auto()
+    M_T = auto()
+    M_WP = auto()
+    P_MIN = auto()
+    F_F = auto()
+    S_GAS0 = auto()
+    INV_P_0 = auto()
+    NEG_INV_KAPPA = auto()
+    INV_KAPPA = auto()
+    GAS_K = auto()
+    LIQ_K = auto()
+    BETA_L_M_P0 = auto()
+    Y_DP_C = auto()
+    Y_DP_R = auto()
+    K_S_C = auto()
+    K_S_R = auto()
+    A_T_B = auto()
+    FRAC_C = auto()
+    FRAC_R = auto()
+    D_V_C = auto()
+    D_V_R = auto()
+
+
+PASSAGES = ("v_c", "v_r", "b_c", "b_r")
+_OFF = passage_offsets(C, PASSAGES)
+V_C, V_R, B_C, B_R = _OFF["v_c"], _OFF["v_r"], _OFF["b_c"], _OFF["b_r"]
+LAYOUT = Layout(C, PASSAGES)
+
+COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N", "p_r_Pa", "p_c_Pa", "y_c_m", "y_r_m",
+           "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps", "Re_v_c", "Re_v_r", "Re_b_c", "Re_b_r",
+           "V_gas_m3", "m_mix_kg")
+
+
+# ---------------------------------------------------------------- parameters
+
+def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
+    """Rules between the keys of an emulsion mono-tube, and the values derived from others."""
+    from ..errors import DamperlabError as _E
+    check_rod_and_bleed(v, label)
+    if v["L_gas0"] >= v["L_0"] - v["L_wp"]:
+        raise _E(f"{label}: L_gas0 = {v['L_gas0']:g} m must be smaller than L_0 - L_wp = {v['L_0'] - v['L_wp']:g} m")
+    area_c = math.pi * v["D_c"] ** 2 / 4
+    oil_column = area_c * (v["L_0"] - v["L_wp"] - v["L_gas0"]) - v["V_r_dead"]
+    if oil_column <= area_c * v["x_max"]:
+        raise _E(f"{label}: the compression chamber would vanish before full stroke: "
+                 f"A_c*(L_0 - L_wp - L_gas0) - V_r_dead must exceed A_c*x_max")
+    derive_common(v, sources)
+
+
+SCHEMA = Schema(DAMPER_KEYS, OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES)
+
+
+def piston_valves(p, mu_check: bool = True) -> tuple[ShimStackValve, ShimStackValve]:
+    """The compression and rebound shim-stack valves of the piston, (4.37)-(4.41), Appendix B."""
+    from ..physics.shimstack_link import resolve_stiffness
+    from ..physics.valves import port_area
+    n_all = p.n_v_c + p.n_v_r
+    a_vc, a_vr = port_area(p.n_v_c, p.D_wp), port_area(p.n_v_r, p.D_wp_r)
+    vc = ShimStackValve(p.n_v_c, p.D_wp, p.L_wp, p.D_v_c, p.n_v_c / n_all, resolve_stiffness(p, "compression", a_vc),
+                        p.k_v_c, p.C1_v_c, p.C2_v_c)
+    vr = ShimStackValve(p.n_v_r, p.D_wp_r, p.L_wp, p.D_v_r, p.n_v_r / n_all, resolve_stiffness(p, "rebound", a_vr),
+                        p.k_v_r, p.C1_v_r, p.C2_v_r)
+    return vc, vr
+
+
+def bleed(p, direction: str) -> BleedNeedle:
+    """The bleed needle of Table 4.1 with the loss constants of one direction, (5.5) or (5.6)."""
+    d = "c" if direction == "compression" else "r"
+    return BleedNeedle(p.D_b, p.L_b, p.theta, p.P, p.n_c, getattr(p, f"k_b_{d}"), getattr(p, f"C1_b_{d}"),
+                       getattr(p, f"C2_b_{d}"))
+
+
+def fill_fluid(c: np.ndarray, p, f_m: float, rho_gas0: float) -> None:
+    """The fluid slots (A.12), (A.16) and their hot-loop factors, shared by the mono-tube types."""
+    c[C.KAPPA], c[C.RHO_L0], c[C.BETA_L], c[C.RHO_GAS0], c[C.F_M], c[C.P_0] = (p.kappa, p.rho_l0, p.beta_l,
+                                                                               rho_gas0, f_m, p.p_0)
+    c[C.INV_P_0], c[C.NEG_INV_KAPPA], c[C.INV_KAPPA] = 1.0 / p.p_0, -1.0 / p.kappa, 1.0 / p.kappa
+    c[C.GAS_K] = f_m / rho_gas0                        # gas specific volume at p_0
+    c[C.LIQ_K] = (1.0 - f_m) * p.beta_l / p.rho_l0      # liquid specific volume * (beta_l + p - p_0)
+    c[C.BETA_L_M_P0] = p.beta_l - p.p_0
+
+
+def build_constants(p) -> Constants:
+    """The constants of an emulsion mono-tube parameter set (Section 4.3 volumes, Table 4.1, (4.41))."""
+    c = LAYOUT.new()
+    A_c = math.pi * p.D_c ** 2 / 4.0                      # (4.3)
+    A_rod = math.pi * p.D_rod ** 2 / 4.0
+    c[C.A_C], c[C.A_ROD], c[C.A_R] = A_c, A_rod, A_c - A_rod    # A_r = A_c - A_rod, (4.3)
+    c[C.V_0] = A_c * (p.L_0 - p.L_wp)                    # oil + gas volume at x = 0 (incl. V_r_dead)
+    c[C.V_R_DEAD] = p.V_r_dead
+    c[C.V_GAS0] = A_c * p.L_gas0
+    c[C.P_GAS0] = p.p_gas0
+    fill_fluid(c, p, p.f_m, p.rho_gas0)
+    c[C.MU], c[C.G], c[C.M_T], c[C.M_WP] = p.mu, p.g, p.m_t, p.m_wp
+    c[C.P_MIN] = p.p_min
+    c[C.F_F] = p.F_f
+    c[C.S_GAS0] = (p.p_gas0 / p.p_0) ** (1.0 / p.kappa)
+    vc, vr = piston_valves(p)
+    c[C.K_S_C], c[C.K_S_R] = vc.k_s, vr.k_s
+    c[C.Y_DP_C], c[C.Y_DP_R] = vc.a_v / vc.k_s, vr.a_v / vr.k_s     # lift per pascal, (B.6)
+    c[C.FRAC_C], c[C.FRAC_R] = vc.frac, vr.frac
+    c[C.D_V_C], c[C.D_V_R] = p.D_v_c, p.D_v_r
+    bc, br = bleed(p, "compression"), bleed(p, "rebound")
+    c[C.A_T_B] = bc.throttle_area
+    const = Constants(MODEL, c, LAYOUT)
+    for name, comp in (("v_c", vc), ("v_r", vr), ("b_c", bc), ("b_r", br)):
+        const.set_block(name, comp.block(p.mu))
+    return const
+
+
+# ---------------------------------------------------------------- compiled model
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _chamber(p: float, c: np.ndarray) -> tuple[float, float, float, float, float]:
+    """(rho, beta, (p_0/p)^(1/kappa), 1/rho, 1/p) of a chamber at pressure p, (A.12), (A.16)."""
+    return chamber_state(p, c[C.INV_P_0], c[C.NEG_INV_KAPPA], c[C.INV_KAPPA], c[C.GAS_K], c[C.LIQ_K],
+                         c[C.BETA_L_M_P0])
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _flows(p_r: float, p_c: float, c: np.ndarray):
+    """Valve and bleed flows of Algorithm 1, lines 9-38, plus the chamber factors :func:`rhs` reuses.
+
+    Returns (Q_v_c, Q_b_c, Q_v_r, Q_b_r, y_c, y_r, rho_r, beta_r, rho_c, beta_c, (p_0/p_c)^(1/kappa),
+    1/rho_r, 1/rho_c, 1/p_c); flows are >= 0 and only those of the open direction are non-zero.
+    """
+    pr = max(p_r, c[C.P_MIN])
+    pc = max(p_c, c[C.P_MIN])
+    rho_r, beta_r, _, spec_r, _ = _chamber(pr, c)
+    rho_c, beta_c, inv_s_c, spec_c, inv_pc = _chamber(pc, c)
+    q_vc = q_bc = q_vr = q_br = y_c = y_r = 0.0
+    if pc > pr:                                         # compression stroke, lines 9-21
+        dp = pc - pr
+        y_c = dp * c[C.Y_DP_C]                           # (B.6)
+        q_vc = passage_flow(dp, rho_c, spec_c, c, V_C)[0]
+        q_bc = passage_flow(dp, rho_c, spec_c, c, B_C)[0]
+    elif pr > pc:                                       # rebound stroke, lines 22-34
+        dp = pr - pc
+        y_r = dp * c[C.Y_DP_R]
+        q_vr = passage_flow(dp, rho_r, spec_r, c, V_R)[0]
+        q_br = passage_flow(dp, rho_r, spec_r, c, B_R)[0]
+    return q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c, inv_s_c, spec_r, spec_c, inv_pc
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def flows(p_r: float, p_c: float, c: np.ndarray):
+    """(Q_v_c, Q_b_c, Q_v_r, Q_b_r, y_c, y_r, rho_r, beta_r, rho_c, beta_c) of Algorithm 1, lines 9-38."""
+    q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c, _, _, _, _ = _flows(p_r, p_c, c)
+    return q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def gas_volume(p_c: float, c: np.ndarray) -> float:
+    """Gas-chamber volume from the polytropic law (4.20)."""
+    return c[C.V_GAS0] * (c[C.P_GAS0] / max(p_c, c[C.P_MIN])) ** (1.0 / c[C.KAPPA])
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def volumes(x: float, p_c: float, c: np.ndarray) -> tuple[float, float, float]:
+    """(V_r, V_c, V_gas): V_r = A_r x + V_r_dead, (4.18) and (4.20)."""
+    v_r = c[C.A_R] * x + c[C.V_R_DEAD]
+    v_gas = gas_volume(p_c, c)
+    return v_r, c[C.V_0] - v_r - v_gas - c[C.A_ROD] * x, v_gas
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def rhs(x: float, v: float, p_r: float, p_c: float, c: np.ndarray) -> tuple[float, float]:
+    """Time derivatives (dp_r/dt, dp_c/dt): Algorithm 1 of Appendix C, (4.10), (4.22), (4.23)."""
+    (q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c,
+     inv_s_c, spec_r, spec_c, inv_pc) = _flows(p_r, p_c, c)
+    q_rc = q_vr + q_br                                  # (4.28)
+    q_cr = q_vc + q_bc
+    mdot_c = rho_r * q_rc - rho_c * q_cr                # (4.10)
+    mdot_r = -mdot_c
+    v_r = c[C.A_R] * x + c[C.V_R_DEAD]
+    v_gas = c[C.V_GAS0] * c[C.S_GAS0] * inv_s_c         # (4.20), (p_gas0/p_c)^(1/kappa) = s_gas0 / s_c
+    v_c = c[C.V_0] - v_r - v_gas - c[C.A_ROD] * x       # (4.18)
+    dp_r = beta_r / v_r * (mdot_r * spec_r - c[C.A_R] * v)                        # (4.22)
+    # (4.23) written as beta_c [mdot_c/rho_c + A_c v] / (V_c + beta_c V_gas / (kappa p_c)); inv_pc is
+    # 1/max(p_c, p_min), the pressure the chamber properties were evaluated at
+    dp_c = beta_c * (mdot_c * spec_c + c[C.A_C] * v) / (v_c + beta_c * v_gas * c[C.INV_KAPPA] * inv_pc)
+    return dp_r, dp_c
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def friction(v: float, c: np.ndarray) -> float:
+    """Smoothed Coulomb friction term -sign(v) F_f of (4.1)/(4.2) (zero in the thesis' model)."""
+    if c[C.F_F] == 0.0:
+        return 0.0
+    return -c[C.F_F] * math.tanh(v / FRICTION_V_SMOOTH)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def pressure_force(p_r: float, p_c: float, c: np.ndarray) -> float:
+    """Damper force at the tube's top end, as the load cell measures it, (4.5)."""
+    return p_r * c[C.A_R] - p_c * c[C.A_C] + c[C.P_0] * c[C.A_ROD] + c[C.M_T] * c[C.G]
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def force(x: float, v: float, p_r: float, p_c: float, c: np.ndarray) -> float:
+    """Measured force (4.2)/(4.5) including the optional friction of Section 7.2."""
+    return pressure_force(p_r, p_c, c) + friction(v, c)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def rod_force(x: float, v: float, a: float, p_r: float, p_c: float, c: np.ndarray) -> float:
+    """Force on the piston rod, (4.1)."""
+    return (p_r * c[C.A_R] + c[C.P_0] * c[C.A_ROD] - c[C.M_WP] * (a + c[C.G]) - p_c * c[C.A_C]) + friction(v, c)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def clamp(p_r: float, p_c: float, c: np.ndarray) -> tuple[float, float, int]:
+    """Hold a chamber pressure that fell below p_min at p_min; which = 1 (rebound) or 2 (compression), 0 none."""
+    pmin = c[C.P_MIN]
+    if p_r < pmin or p_c < pmin:
+        return max(p_r, pmin), max(p_c, pmin), 1 if p_r < pmin else 2
+    return p_r, p_c, 0
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def mass(x: float, p_r: float, p_c: float, c: np.ndarray) -> float:
+    """Mixture mass in the two chambers, rho_r V_r + rho_c V_c: conserved by (4.7)-(4.10)."""
+    v_r, v_c, _ = volumes(x, p_c, c)
+    rho_r = mixture_density(max(p_r, c[C.P_MIN]), c[C.RHO_L0], c[C.BETA_L], c[C.RHO_GAS0], c[C.F_M], c[C.KAPPA],
+                            c[C.P_0])
+    rho_c = mixture_density(max(p_c, c[C.P_MIN]), c[C.RHO_L0], c[C.BETA_L], c[C.RHO_GAS0], c[C.F_M], c[C.KAPPA],
+                            c[C.P_0])
+    return rho_r * v_r + rho_c * v_c
+
+
+@numba.njit(cache=True, error_model="numpy")
+def record(out: np.ndarray, row: int, x: float, v: float, a: float, p_r: float, p_c: float, c: np.ndarray) -> None:
+    """One output row (columns 1..): states, forces, shim lifts, flows, Reynolds numbers (4.30)."""
+    q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c = flows(p_r, p_c, c)
+    v_r, v_c, v_gas = volumes(x, p_c, c)
+    mu = c[C.MU]
+    out[row, 1] = x
+    out[row, 2] = v
+    out[row, 3] = a
+    out[row, 4] = force(x, v, p_r, p_c, c)
+    out[row, 5] = rod_force(x, v, a, p_r, p_c, c)
+    out[row, 6] = p_r
+    out[row, 7] = p_c
+    out[row, 8] = y_c
+    out[row, 9] = y_r
+    out[row, 10] = q_vc
+    out[row, 11] = q_vr
+    out[row, 12] = q_bc
+    out[row, 13] = q_br
+    out[row, 14] = passage_reynolds(q_vc, rho_c, mu, c, V_C)
+    out[row, 15] = passage_reynolds(q_vr, rho_r, mu, c, V_R)
+    out[row, 16] = passage_reynolds(q_bc, rho_c, mu, c, B_C)
+    out[row, 17] = passage_reynolds(q_br, rho_r, mu, c, B_R)
+    out[row, 18] = v_gas
+    out[row, 19] = mass(x, p_r, p_c, c)
+
+
+# ---------------------------------------------------------------- static state
+
+def charged_mass(c: np.ndarray) -> float:
+    """Mixture mass of the charged state: at rest at x = 0, p_r = p_c = p_gas0, V_gas = V_gas0."""
+    return mass(0.0, c[C.P_GAS0], c[C.P_GAS0], c)
+
+
+def static_pressure(c: np.ndarray, x0: float, mass_fn, p_charge: float, p_min: float) -> float:
+    """The pressure p of a damper at rest at x0 (all chambers at p) that holds the charged mass.
+
+    *mass_fn(x, p)* is the damper's oil mass at rest at x with every chamber at p, *p_charge* the
+    pressure at x = 0. Solved by Brent's method.
+    """
+    if x0 == 0.0:
+        return float(p_charge)
+    m = mass_fn(0.0, p_charge)
+
+    def residual(p: float) -> float:
+        return mass_fn(x0, p) - m
+
+    lo, hi = p_min * 1.0001, p_charge * 1.5
+    while residual(hi) < 0.0:
+        hi *= 2.0
+        if hi > 1e10:
+            raise DamperlabError(f"x0 = {x0:g} m: no static equilibrium below 10 GPa; the damper cannot reach this position")
+    if residual(lo) > 0.0:
+        raise DamperlabError(f"x0 = {x0:g} m: the static pressure would fall below p_min = {p_min:g} Pa")
+    return float(brentq(residual, lo, hi, xtol=1e-9, rtol=1e-14))
+
+
+def initial_state(const: Constants, x0: float) -> tuple[float, float]:
+    """Static equilibrium at rest at position x0 holding the charged state's mixture mass.
+
+    At rest no flow passes, so p_r = p_c = p, and p solves
+    rho(p) (V_0 - V_gas(p) - A_rod x0) = m_charged (Section 4.3 volumes).
+    """
+    c = const.array
+    p = static_pressure(c, x0, lambda x, q: mass(x, q, q, c), c[C.P_GAS0], c[C.P_MIN])
+    return p, p
+
+
+def derived(params, const: Constants) -> dict[str, float]:
+    """Values that follow from the parameters (for `params show` and the reports)."""
+    c = const.array
+    vc, vr = const.block("v_c"), const.block("v_r")
+    return {"k_s_c": float(c[C.K_S_C]), "k_s_r": float(c[C.K_S_R]), "A_c": float(c[C.A_C]), "A_rod": float(c[C.A_ROD]),
+            "A_r": float(c[C.A_R]), "a_v_c": float(vc[1]), "a_v_r": float(vr[1]), "a_b": float(const.block("b_c")[1]),
+            "a_t_b": float(c[C.A_T_B]), "V_gas0": float(c[C.V_GAS0]), "frac_c": float(c[C.FRAC_C]),
+            "frac_r": float(c[C.FRAC_R]), "D_v_c": float(c[C.D_V_C]), "D_v_r": float(c[C.D_V_R])}
+
+
+MODEL = DamperModel(
+    type=TYPE,
+    description="emulsion mono-tube: nitrogen dissolved in the oil, gas chamber without separating piston (thesis)",
+    module=__name__,
+    states=("p_r", "p_c"),
+    state_labels=("rebound chamber pressure", "compression chamber pressure"),
+    columns=COLUMNS,
+    schema=SCHEMA,
+    build_constants=build_constants,
+    initial_state=initial_state,
+    fit_stages={
+        "valve": FitStage({"zeta_v_r": "v_r", "zeta_v_c": "v_c"}, ("n_c", False), 0.15,
+                          "piston valves (5.3)-(5.4), bleed closed"),
+        "bleed": FitStage({"zeta_b_r": "b_r", "zeta_b_c": "b_c"}, ("n_c", True), 0.3,
+                          "bleed (5.5)-(5.6), valves on their correlations"),
+    },
+    dt=1e-4,
+    figure_panels=(("pressure [MPa]", ("p_r_Pa", "p_c_Pa")), ("shim lift [mm]", ("y_c_m", "y_r_m")),
+                   ("valve flow [l/s]", ("Q_v_c_m3ps", "Q_v_r_m3ps")), ("bleed flow [l/s]", ("Q_b_c_m3ps", "Q_b_r_m3ps"))),
+    derived=derived,
+    static_balance="F = -(p - p_0) A_rod + m_t g, p the static pressure holding the charged mass (4.5)",
+    passages=PASSAGES,
+)

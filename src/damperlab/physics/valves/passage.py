@@ -1,0 +1,94 @@
+"""One compiled entry point for every flow passage of a damper model: a block of constants per passage.
+
+A model holds each of its passages (piston valves, bleed, base valve, check valve, adjusters) as one
+block of :data:`BLOCK` floats in its constants vector, written by the component's ``block()`` method
+(:mod:`.shim_stack`, :mod:`.bleed_needle`, :mod:`.orifice`, :mod:`.check_valve`, :mod:`.adjusters`).
+The block starts with the component's flow law (:class:`FlowLaw`), the area and the hydraulic
+diameter its Reynolds number (4.30) refers to; :func:`passage_flow` evaluates the law. A new valve law
+is a new :class:`FlowLaw` member with its compiled branch here and a component that writes its block.
+"""
+from __future__ import annotations
+
+import enum
+import math
+
+import numba
+import numpy as np
+
+from .._fast import FASTMATH
+from .flow import constant_zeta_flow, quadratic_flow
+
+BLOCK = 12
+# positions inside a block shared by every law
+LAW, AREA, D_H = 0, 1, 2
+
+
+class FlowLaw(enum.IntEnum):
+    """The flow law of a passage; its value is what the compiled code reads."""
+    CLOSED = 0          #: passes nothing (a closed needle)
+    PLATE = 1           #: shim stack or preloaded plate: (4.32) with sum K = C1 + C2 (a_v/a_t)^2, a_t from the lift (B.6), (4.40)
+    FIXED = 2           #: fixed throttle: (4.32) with a constant sum K, e.g. the needle of (4.34)-(4.36)
+    CONSTANT_ZETA = 3   #: constant resistance coefficient, (4.33): the per-run estimation of Section 5.2
+
+
+# PLATE: B, A2 (passage constants of (4.32)), G = k/(frac pi D) so that a_v/a_t = G/(dp - dp_open), C1, C2,
+# lift per pascal, opening pressure, smallest area ratio (lift stop), largest lift
+P_B, P_A2, P_G, P_C1, P_C2, P_YDP, P_DPOPEN, P_RMIN, P_YMAX = range(3, 12)
+# FIXED: B, A2, sum K
+F_B, F_A2, F_SK = 3, 4, 5
+# CONSTANT_ZETA: zeta, dp_lin
+Z_ZETA, Z_DPLIN = 3, 4
+
+ZETA_DP_LIN = 1.0e3      # Pa, see flow.constant_zeta_flow
+
+
+def new_block(law: FlowLaw, area: float, d_h: float) -> np.ndarray:
+    b = np.zeros(BLOCK)
+    b[LAW], b[AREA], b[D_H] = float(law), area, d_h
+    return b
+
+
+def zeta_block(area: float, d_h: float, zeta: float) -> np.ndarray:
+    """A constant-coefficient block (4.33) for a passage of area *area*: the fixed orifice's law."""
+    b = new_block(FlowLaw.CONSTANT_ZETA, area, d_h)
+    b[Z_ZETA], b[Z_DPLIN] = zeta, ZETA_DP_LIN
+    return b
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def passage_flow(dp: float, rho: float, inv_rho: float, c: np.ndarray, i: int) -> tuple[float, float]:
+    """(Q >= 0, lift) of the passage whose block starts at c[i], for a pressure drop dp >= 0 upstream density rho."""
+    law = c[i + LAW]
+    if law == 1.0:
+        dpe = dp - c[i + P_DPOPEN]
+        if dpe <= 0.0:
+            return 0.0, 0.0
+        ratio = max(c[i + P_G] / dpe, c[i + P_RMIN])
+        q = quadratic_flow(dp, inv_rho, c[i + P_B], c[i + P_A2], c[i + P_C1] + c[i + P_C2] * ratio * ratio)
+        return q, min(dpe * c[i + P_YDP], c[i + P_YMAX])
+    if law == 2.0:
+        return quadratic_flow(dp, inv_rho, c[i + F_B], c[i + F_A2], c[i + F_SK]), 0.0
+    if law == 3.0:
+        return constant_zeta_flow(dp, c[i + AREA], rho, c[i + Z_ZETA], c[i + Z_DPLIN]), 0.0
+    return 0.0, 0.0
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def passage_reynolds(q: float, rho: float, mu: float, c: np.ndarray, i: int) -> float:
+    """Reynolds number (4.30) of a flow q through the passage at c[i] (0 for a passage without area)."""
+    a = c[i + AREA]
+    if a <= 0.0:
+        return 0.0
+    return rho * q / a * c[i + D_H] / mu
+
+
+def is_open(block: np.ndarray) -> bool:
+    return block[LAW] != FlowLaw.CLOSED
+
+
+def lift_per_pascal(block: np.ndarray) -> float:
+    return float(block[P_YDP]) if block[LAW] == FlowLaw.PLATE else 0.0
+
+
+__all__ = ["BLOCK", "FlowLaw", "passage_flow", "passage_reynolds", "new_block", "zeta_block", "ZETA_DP_LIN",
+           "is_open", "math"]
