@@ -1,7 +1,9 @@
 """Benchmark of the damper solvers (issue: core model). Run by hand: python benchmarks/bench_model.py
 
 10 s of a 1 Hz full-stroke sine on tfx-baseline (bleed closed). Prints, in one process:
-- the compiled RK4 at h = 1e-4 s (Section 5.1): real-time factor;
+- the compiled RK4 at h = 1e-4 s (Section 5.1) BEFORE the damper-model interface (issue 10: the frozen
+  kernel of benchmarks/_frozen_v0.py) and AFTER it (the kernel generated from the emulsion model):
+  real-time factors and their ratio;
 - (a) a plain-Python RK4 of the same equations (physics/reference.py), timed on a shorter window and
   compared per step;
 - (b) scipy's solve_ivp(method="Radau") with a plain-Python right-hand side;
@@ -18,11 +20,17 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+import sys
+from pathlib import Path
+
 from damperlab.excitation import Sine
 from damperlab.params import apply_overrides, load_damper
-from damperlab.physics.monotube import K_S_C, K_S_R, damper_constants
+from damperlab.physics.monotube import constants
 from damperlab.physics.reference import algorithm1, rk4_reference
 from damperlab.solve import simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _frozen_v0 as frozen  # noqa: E402  (the kernel as it was before the model interface)
 
 T_END = 10.0
 
@@ -35,17 +43,34 @@ def best_of(n, fn):
     return best, out
 
 
+def best_of_frozen(n, P, exc):
+    """The frozen pre-interface RK4 kernel on the same run (h = 1e-4 s, every 10th step recorded)."""
+    c = frozen.damper_constants(P)
+    cp = exc.compiled()
+    nsteps = int(round(exc.duration / 1e-4))
+    out = np.zeros((nsteps // 10 + 1, 20))
+    best = math.inf
+    for _ in range(n + 1):                     # the first call loads (or compiles) the kernel
+        cav = np.array([-1.0, 0.0, 0.0])
+        t0 = time.perf_counter()
+        frozen.rk4_kernel(c, cp.kind, cp.prm, cp.breaks, cp.coefs, 1e-4, nsteps, 10, P.p_gas0, P.p_gas0, out, cav)
+        best = min(best, time.perf_counter() - t0)
+    return best, out[:, 4].copy()
+
+
 def main() -> None:
     P = load_damper("tfx-baseline")
     # the plain-Python baselines would re-solve the shim stacks (Appendix B) at every call: give them the
     # stacks' stiffnesses as numbers, as the compiled constants vector holds them
-    c = damper_constants(P)
-    P = apply_overrides(P, {"k_s_c": c[K_S_C], "k_s_r": c[K_S_R]})
+    c = constants(P)
+    P = apply_overrides(P, {"k_s_c": c["K_S_C"], "k_s_r": c["K_S_R"]})
     exc = Sine(1.0, P.x_max / 2, cycles=T_END).resolved(P.x_max)
     simulate(P, Sine(1.0, P.x_max / 2, cycles=0.1))                       # compile / load the cache
     simulate(P, Sine(1.0, P.x_max / 2, cycles=0.1), solver="rosenbrock")
 
     t_rk4, res_rk4 = best_of(3, lambda: simulate(P, exc, dt=1e-4, out_dt=1e-3))
+    t_old, F_old = best_of_frozen(3, P, exc)
+    diff_old = float(np.max(np.abs(F_old - res_rk4.F)) / np.max(np.abs(F_old)))
     t_ada, res_ada = best_of(3, lambda: simulate(P, exc, solver="rosenbrock", out_dt=1e-3))
     ref = simulate(P, exc, dt=1e-6, out_dt=1e-3)
     span = ref.F.max() - ref.F.min()
@@ -76,8 +101,10 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, {platform.python_implementation()} "
           f"{platform.python_version()}")
     print(f"simulated time: {T_END:g} s of a 1 Hz full-stroke sine, tfx-baseline")
+    print(f"BEFORE (frozen kernel)   : {t_old:8.4f} s  = {T_END / t_old:7.0f}x real time")
     print(f"compiled RK4, h = 1e-4 s : {t_rk4:8.4f} s  = {T_END / t_rk4:7.0f}x real time  "
-          f"(NRMS vs h = 1e-6 s: {nrms_rk4:.1e})")
+          f"(NRMS vs h = 1e-6 s: {nrms_rk4:.1e})  AFTER (model interface), {t_old / t_rk4:.2f}x the "
+          f"speed of BEFORE; force max difference {diff_old:.1e} relative")
     print(f"(a) plain-Python RK4     : {t_py:8.2f} s  (scaled from {window:g} s)  -> compiled RK4 is "
           f"{t_py / t_rk4:6.0f}x faster")
     print(f"(b) solve_ivp Radau      : {t_radau:8.2f} s  (scaled from 1 s, {sol.nfev} rhs calls)  -> compiled "

@@ -26,9 +26,10 @@ LAW, AREA, D_H = 0, 1, 2
 class FlowLaw(enum.IntEnum):
     """The flow law of a passage; its value is what the compiled code reads."""
     CLOSED = 0          #: passes nothing (a closed needle)
-    PLATE = 1           #: shim stack or preloaded plate: (4.32) with sum K = C1 + C2 (a_v/a_t)^2, a_t from the lift (B.6), (4.40)
+    SHIM = 1            #: shim stack: (4.32) with sum K = C1 + C2 (a_v/a_t,v)^2, a_t,v from the lift (B.6), (4.40)
     FIXED = 2           #: fixed throttle: (4.32) with a constant sum K, e.g. the needle of (4.34)-(4.36)
     CONSTANT_ZETA = 3   #: constant resistance coefficient, (4.33): the per-run estimation of Section 5.2
+    PLATE = 4           #: preloaded plate with a stop (check valve, blow-off): SHIM above an opening pressure
 
 
 # PLATE: B, A2 (passage constants of (4.32)), G = k/(frac pi D) so that a_v/a_t = G/(dp - dp_open), C1, C2,
@@ -60,6 +61,10 @@ def passage_flow(dp: float, rho: float, inv_rho: float, c: np.ndarray, i: int) -
     """(Q >= 0, lift) of the passage whose block starts at c[i], for a pressure drop dp >= 0 upstream density rho."""
     law = c[i + LAW]
     if law == 1.0:
+        ratio = c[i + P_G] / dp
+        q = quadratic_flow(dp, inv_rho, c[i + P_B], c[i + P_A2], c[i + P_C1] + c[i + P_C2] * ratio * ratio)
+        return q, dp * c[i + P_YDP]
+    if law == 4.0:
         dpe = dp - c[i + P_DPOPEN]
         if dpe <= 0.0:
             return 0.0, 0.0
@@ -87,7 +92,7 @@ def is_open(block: np.ndarray) -> bool:
 
 
 def lift_per_pascal(block: np.ndarray) -> float:
-    return float(block[P_YDP]) if block[LAW] == FlowLaw.PLATE else 0.0
+    return float(block[P_YDP]) if block[LAW] in (FlowLaw.SHIM, FlowLaw.PLATE) else 0.0
 
 
 __all__ = ["BLOCK", "FlowLaw", "passage_flow", "passage_reynolds", "new_block", "zeta_block", "ZETA_DP_LIN",

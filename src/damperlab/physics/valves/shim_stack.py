@@ -36,7 +36,7 @@ class ShimStackValve:
 
     def block(self, mu: float) -> np.ndarray:
         a_v = self.a_v
-        b = new_block(FlowLaw.PLATE, a_v, self.D_port)
+        b = new_block(FlowLaw.SHIM, a_v, self.D_port)
         b[P_B], b[P_A2] = passage_constants(a_v, mu, self.D_port, self.L_port, self.k)
         b[P_G] = self.k_s / (self.frac * math.pi * self.D_v)
         b[P_C1], b[P_C2] = self.C1, self.C2
