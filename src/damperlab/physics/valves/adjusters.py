@@ -3,9 +3,9 @@
 - :class:`LowSpeedNeedle`: a needle in a bypass bore (LSC, LSR): the needle law of (4.34)-(4.36) with its
   own bore and thread; its setting is clicks *out* from closed (0 = closed, firmest).
 - :class:`HighSpeedBlowOff`: a spring-loaded poppet or shim (HSC, HSR): closed below an opening pressure
-  set by the spring preload, then a plate law (4.39)-(4.40) with the spring's rate. The preload is
-  F_0 + k_spring z with z = clicks_in / clicks_per_turn * pitch: clicks *in* from the softest setting
-  compress the spring (0 = softest).
+  set by the spring preload, then a plate law (4.39)-(4.40) with the spring's rate. Its setting is
+  clicks *out* from full stiff, as the needles' (0 = firmest): the preload is F_0 - k_spring z with
+  z = clicks / clicks_per_turn * pitch (never below 0).
 """
 from __future__ import annotations
 
@@ -27,8 +27,8 @@ class LowSpeedNeedle(NeedleValve):
 class HighSpeedBlowOff:
     """A blow-off valve over ports of total area pi D_port^2/4 * n_ports, seat diameter D_seat.
 
-    Opening pressure dp_open = (F_0 + k_spring * clicks/clicks_per_turn * pitch) / a_seat, a_seat = pi D_seat^2 / 4;
-    above it the poppet lifts (dp - dp_open) a_seat / k_spring up to y_max.
+    Opening pressure dp_open = max(F_0 - k_spring * clicks/clicks_per_turn * pitch, 0) / a_seat, a_seat = pi D_seat^2 / 4
+    (F_0: the preload at full stiff, 0 clicks out); above it the poppet lifts (dp - dp_open) a_seat / k_spring up to y_max.
     """
     n_ports: float
     D_port: float
@@ -50,7 +50,7 @@ class HighSpeedBlowOff:
 
     @property
     def preload(self) -> float:
-        return self.F_0 + self.k_spring * self.clicks / self.clicks_per_turn * self.pitch
+        return max(self.F_0 - self.k_spring * self.clicks / self.clicks_per_turn * self.pitch, 0.0)
 
     @property
     def dp_open(self) -> float:

@@ -1,0 +1,400 @@
+"""``remote-reservoir``: a piggyback mono-tube whose gas sits in an outside reservoir behind a floating piston.
+
+The main tube is full of gas-free oil (Section 2.1.2's piggyback variant, Fig. 1.1b). The rod's
+volume goes through a compression adjuster block into the reservoir, whose floating piston (mass m_fp,
+seal friction F_fp) separates its oil from the nitrogen. The adjusters race and motorcycle dampers
+carry (HSC/LSC/HSR/LSR), each a valve-library component, set in clicks out from full stiff (0 = firmest):
+
+- compression block (compression chamber <-> reservoir): ``lsc`` low-speed needle (both ways, n_lsc),
+  ``hsc_c`` high-speed preloaded blow-off (n_hsc), ``chk_r`` refill check valve (reservoir -> chamber);
+- piston: shim stacks ``v_c``, ``v_r`` (4.37)-(4.41); rebound adjuster in the rod: ``lsr`` low-speed
+  needle (both ways, n_lsr) and ``hsr_r`` high-speed blow-off in parallel to the rebound stack (n_hsr).
+
+States (p_r, p_c, p_res, s, w): chamber pressures, the reservoir's oil pressure, the floating piston's
+displacement towards the gas and its speed.
+
+- Chambers: (4.22) with V_r = A_r x + V_r_dead, V_c = A_c (L_0 - L_wp) - V_r - A_rod x.
+- Reservoir oil: V_q = V_res_oil0 + A_fp s; dp_res/dt = beta / V_q (mdot_res / rho - A_fp w).
+- Gas: p_gas = p_gas0 (L_gas0 / (L_gas0 - s))^kappa (4.20); piston: m_fp dw/dt = A_fp (p_res - p_gas) -
+  F_fp tanh(w / w_f), w_f = 10 mm/s.
+- Force at the body: (4.5), F = p_r A_r - p_c A_c + p_0 A_rod + m_t g; the reservoir is part of the body,
+  and its piston's inertia reaction (m_fp dw/dt along the reservoir's axis, below 1 N here) is left out.
+
+Static balance at rest: p_r = p_c = p_res = p_gas = p holding the charged oil mass,
+F = -(p - p_0) A_rod + m_t g.
+"""
+from __future__ import annotations
+
+import math
+from enum import auto
+
+import numba
+import numpy as np
+
+from ..errors import DamperlabError
+from ..params.schema import (DERIVED_SOURCES, GEOMETRY_KEYS, OIL_KEYS, OPTIONAL_DEFAULTS, PISTON_VALVE_KEYS, Key,
+                             Schema, check_rod_and_bleed, derive_common)
+from ..physics._fast import FASTMATH
+from ..physics.fluid import chamber_state
+from ..physics.valves import CheckValve, HighSpeedBlowOff, LowSpeedNeedle
+from ..physics.valves.passage import passage_flow, passage_reynolds
+from .base import Constants, DamperModel, FitStage, Layout
+from .monotube_emulsion import piston_valves, static_pressure
+from .slots import Slots, passage_offsets
+
+TYPE = "remote-reservoir"
+FRICTION_V_SMOOTH = 1e-3
+FP_V_SMOOTH = 1e-2
+
+
+class C(Slots):
+    A_R = auto()
+    A_C = auto()
+    A_ROD = auto()
+    A_FP = auto()
+    V_0 = auto()
+    V_R_DEAD = auto()
+    V_Q0 = auto()
+    L_GAS0 = auto()
+    P_GAS0 = auto()
+    KAPPA = auto()
+    P_0 = auto()
+    MU = auto()
+    G = auto()
+    M_T = auto()
+    M_WP = auto()
+    M_FP = auto()
+    F_FP = auto()
+    P_MIN = auto()
+    F_F = auto()
+    RHO_L0 = auto()
+    BETA_L = auto()
+    INV_P_0 = auto()
+    NEG_INV_KAPPA = auto()
+    INV_KAPPA = auto()
+    LIQ_K = auto()
+    BETA_L_M_P0 = auto()
+    Y_DP_C = auto()
+    Y_DP_R = auto()
+    K_S_C = auto()
+    K_S_R = auto()
+    FRAC_C = auto()
+    FRAC_R = auto()
+    D_V_C = auto()
+    D_V_R = auto()
+
+
+PASSAGES = ("v_c", "v_r", "lsr_c", "lsr_r", "hsr_r", "lsc_c", "lsc_r", "hsc_c", "chk_r")
+_OFF = passage_offsets(C, PASSAGES)
+V_C, V_R, LSR_C, LSR_R, HSR_R, LSC_C, LSC_R, HSC_C, CHK_R = (_OFF[n] for n in PASSAGES)
+LAYOUT = Layout(C, PASSAGES)
+
+COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N", "p_r_Pa", "p_c_Pa", "p_res_Pa", "s_fp_m", "w_fp_mps",
+           "p_gas_Pa", "y_c_m", "y_r_m", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_lsr_c_m3ps", "Q_lsr_r_m3ps", "Q_hsr_r_m3ps",
+           "Q_lsc_c_m3ps", "Q_lsc_r_m3ps", "Q_hsc_c_m3ps", "Q_chk_r_m3ps", "Re_v_c", "Re_v_r", "Re_lsc_c",
+           "Re_hsc_c", "Re_lsr_r", "Re_hsr_r", "V_gas_m3", "m_oil_kg")
+
+_L, _P, _D = "length", "pressure", "dimensionless"
+
+
+def _needle_keys(tag: str, what: str) -> tuple[Key, ...]:
+    return (
+        Key(f"n_{tag}", _D, f"{what} needle: clicks out from closed (0 = firmest)", integer=True, lo=0, hi=40),
+        Key(f"D_{tag}", _L, f"{what} needle bore diameter", lo=0, lo_open=True),
+        Key(f"L_{tag}", _L, f"{what} needle bore length", lo=0, lo_open=True),
+        Key(f"theta_{tag}", "angle", f"{what} needle included cone angle", lo=0, lo_open=True, hi=3.141592653589793,
+            hi_open=True),
+        Key(f"P_{tag}", _L, f"{what} needle thread pitch (12 clicks a turn)", lo=0, lo_open=True),
+        Key(f"k_{tag}", _D, f"{what} needle laminar correction (4.35)", lo=0),
+        Key(f"C1_{tag}", _D, f"{what} needle loss C1 (4.36)", lo=0),
+        Key(f"C2_{tag}", _D, f"{what} needle loss C2 (4.36)", lo=0),
+    )
+
+
+def _blowoff_keys(tag: str, what: str) -> tuple[Key, ...]:
+    return (
+        Key(f"n_{tag}", _D, f"{what} blow-off: clicks out from full stiff (0 = highest preload)", integer=True, lo=0, hi=40),
+        Key(f"n_ports_{tag}", _D, f"{what} blow-off: number of ports", integer=True, lo=1),
+        Key(f"D_ports_{tag}", _L, f"{what} blow-off: port diameter", lo=0, lo_open=True),
+        Key(f"D_seat_{tag}", _L, f"{what} blow-off: seat diameter of the poppet", lo=0, lo_open=True),
+        Key(f"k_spring_{tag}", "stiffness", f"{what} blow-off: spring rate", lo=0, lo_open=True),
+        Key(f"F_0_{tag}", "force", f"{what} blow-off: spring preload at full stiff (0 clicks)", lo=0),
+        Key(f"P_{tag}", _L, f"{what} blow-off: adjuster thread pitch (12 clicks a turn)", lo=0, lo_open=True),
+        Key(f"y_max_{tag}", _L, f"{what} blow-off: lift stop", lo=0, lo_open=True),
+    )
+
+
+RESERVOIR_KEYS: tuple[Key, ...] = (
+    Key("L_0", _L, "inner length of the main tube available to oil with the piston at full extension", lo=0, lo_open=True),
+    Key("D_res", _L, "bore of the reservoir (its floating piston's diameter)", lo=0, lo_open=True),
+    Key("V_res_oil0", "volume", "oil volume in the reservoir, hose and adjuster block at full extension", lo=0, lo_open=True),
+    Key("L_gas0", _L, "gas-column height behind the reservoir's floating piston at full extension", lo=0, lo_open=True),
+    Key("p_gas0", _P, "gas charge pressure at full extension, absolute", lo=0, lo_open=True),
+    Key("m_fp", "mass", "mass of the reservoir's floating piston", lo=0, lo_open=True),
+    Key("F_fp", "force", "Coulomb friction of the floating piston's seal", lo=0),
+    Key("n_chk", _D, "refill check valve: number of ports", integer=True, lo=1),
+    Key("D_chk", _L, "refill check valve: port diameter", lo=0, lo_open=True),
+    Key("D_seat_chk", _L, "refill check valve: seat diameter of its plate", lo=0, lo_open=True),
+    Key("k_chk", "stiffness", "refill check valve: plate spring rate", lo=0, lo_open=True),
+    Key("dp_open_chk", _P, "refill check valve: opening pressure", lo=0),
+    Key("y_max_chk", _L, "refill check valve: lift stop", lo=0, lo_open=True),
+    Key("L_block", _L, "length of the adjuster block's passages (4.38)", lo=0, lo_open=True),
+)
+
+KEYS = (GEOMETRY_KEYS + OIL_KEYS + PISTON_VALVE_KEYS + RESERVOIR_KEYS
+        + _needle_keys("lsc", "low-speed compression (LSC)") + _blowoff_keys("hsc", "high-speed compression (HSC)")
+        + _needle_keys("lsr", "low-speed rebound (LSR)") + _blowoff_keys("hsr", "high-speed rebound (HSR)"))
+
+
+def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
+    check_rod_and_bleed(v, label)
+    area_c = math.pi * v["D_c"] ** 2 / 4
+    rod = math.pi * v["D_rod"] ** 2 / 4 * v["x_max"]
+    if area_c * (v["L_0"] - v["L_wp"]) - v["V_r_dead"] <= area_c * v["x_max"]:
+        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
+                             "A_c*(L_0 - L_wp) - V_r_dead must exceed A_c*x_max")
+    if math.pi * v["D_res"] ** 2 / 4 * v["L_gas0"] <= 1.2 * rod:
+        raise DamperlabError(f"{label}: the reservoir's gas column (pi D_res^2/4 L_gas0) must exceed the rod volume at "
+                             "full stroke (A_rod*x_max) by 20 %, or its floating piston bottoms out")
+    derive_common(v, sources)
+
+
+SCHEMA = Schema(KEYS, OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES)
+
+
+def adjusters(p) -> dict[str, object]:
+    """The adjuster components of a parameter set, by passage name."""
+    def needle(tag: str) -> LowSpeedNeedle:
+        return LowSpeedNeedle(getattr(p, f"D_{tag}"), getattr(p, f"L_{tag}"), getattr(p, f"theta_{tag}"),
+                              getattr(p, f"P_{tag}"), getattr(p, f"n_{tag}"), getattr(p, f"k_{tag}"),
+                              getattr(p, f"C1_{tag}"), getattr(p, f"C2_{tag}"))
+
+    def blowoff(tag: str, L: float) -> HighSpeedBlowOff:
+        return HighSpeedBlowOff(getattr(p, f"n_ports_{tag}"), getattr(p, f"D_ports_{tag}"), L, getattr(p, f"D_seat_{tag}"),
+                                getattr(p, f"k_spring_{tag}"), getattr(p, f"F_0_{tag}"), getattr(p, f"P_{tag}"),
+                                getattr(p, f"n_{tag}"), getattr(p, f"y_max_{tag}"))
+    lsc, lsr = needle("lsc"), needle("lsr")
+    return {"lsr_c": lsr, "lsr_r": lsr, "hsr_r": blowoff("hsr", p.L_wp), "lsc_c": lsc, "lsc_r": lsc,
+            "hsc_c": blowoff("hsc", p.L_block),
+            "chk_r": CheckValve(p.n_chk, p.D_chk, p.L_block, p.D_seat_chk, p.k_chk, p.dp_open_chk, p.y_max_chk)}
+
+
+def build_constants(p) -> Constants:
+    c = LAYOUT.new()
+    A_c = math.pi * p.D_c ** 2 / 4.0
+    A_rod = math.pi * p.D_rod ** 2 / 4.0
+    c[C.A_C], c[C.A_ROD], c[C.A_R], c[C.A_FP] = A_c, A_rod, A_c - A_rod, math.pi * p.D_res ** 2 / 4.0
+    c[C.V_0] = A_c * (p.L_0 - p.L_wp)
+    c[C.V_R_DEAD], c[C.V_Q0], c[C.L_GAS0], c[C.P_GAS0] = p.V_r_dead, p.V_res_oil0, p.L_gas0, p.p_gas0
+    c[C.KAPPA], c[C.P_0], c[C.MU], c[C.G], c[C.M_T], c[C.M_WP] = p.kappa, p.p_0, p.mu, p.g, p.m_t, p.m_wp
+    c[C.M_FP], c[C.F_FP], c[C.P_MIN], c[C.F_F], c[C.RHO_L0], c[C.BETA_L] = (p.m_fp, p.F_fp, p.p_min, p.F_f, p.rho_l0,
+                                                                          p.beta_l)
+    c[C.INV_P_0], c[C.NEG_INV_KAPPA], c[C.INV_KAPPA] = 1.0 / p.p_0, -1.0 / p.kappa, 1.0 / p.kappa
+    c[C.LIQ_K] = p.beta_l / p.rho_l0
+    c[C.BETA_L_M_P0] = p.beta_l - p.p_0
+    vc, vr = piston_valves(p)
+    c[C.K_S_C], c[C.K_S_R] = vc.k_s, vr.k_s
+    c[C.Y_DP_C], c[C.Y_DP_R] = vc.a_v / vc.k_s, vr.a_v / vr.k_s
+    c[C.FRAC_C], c[C.FRAC_R], c[C.D_V_C], c[C.D_V_R] = vc.frac, vr.frac, p.D_v_c, p.D_v_r
+    const = Constants(MODEL, c, LAYOUT)
+    const.set_block("v_c", vc.block(p.mu))
+    const.set_block("v_r", vr.block(p.mu))
+    for name, comp in adjusters(p).items():
+        const.set_block(name, comp.block(p.mu))   # type: ignore[attr-defined]
+    return const
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _oil(p: float, c: np.ndarray) -> tuple[float, float, float, float, float]:
+    return chamber_state(p, c[C.INV_P_0], c[C.NEG_INV_KAPPA], c[C.INV_KAPPA], 0.0, c[C.LIQ_K], c[C.BETA_L_M_P0])
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def gas_pressure(s: float, c: np.ndarray) -> float:
+    return c[C.P_GAS0] * (c[C.L_GAS0] / (c[C.L_GAS0] - s)) ** c[C.KAPPA]
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _flows(p_r: float, p_c: float, p_res: float, c: np.ndarray):
+    pmin = c[C.P_MIN]
+    pr, pc, pq = max(p_r, pmin), max(p_c, pmin), max(p_res, pmin)
+    rho_r, beta_r, _, spec_r, _ = _oil(pr, c)
+    rho_c, beta_c, _, spec_c, _ = _oil(pc, c)
+    rho_q, beta_q, _, spec_q, _ = _oil(pq, c)
+    q_vc = q_vr = q_lsrc = q_lsrr = q_hsr = q_lscc = q_lscr = q_hsc = q_chk = y_c = y_r = 0.0
+    if pc > pr:
+        dp = pc - pr
+        y_c = dp * c[C.Y_DP_C]
+        q_vc = passage_flow(dp, rho_c, spec_c, c, V_C)[0]
+        q_lsrc = passage_flow(dp, rho_c, spec_c, c, LSR_C)[0]
+    elif pr > pc:
+        dp = pr - pc
+        y_r = dp * c[C.Y_DP_R]
+        q_vr = passage_flow(dp, rho_r, spec_r, c, V_R)[0]
+        q_lsrr = passage_flow(dp, rho_r, spec_r, c, LSR_R)[0]
+        q_hsr = passage_flow(dp, rho_r, spec_r, c, HSR_R)[0]
+    if pc > pq:
+        dp = pc - pq
+        q_lscc = passage_flow(dp, rho_c, spec_c, c, LSC_C)[0]
+        q_hsc = passage_flow(dp, rho_c, spec_c, c, HSC_C)[0]
+    elif pq > pc:
+        dp = pq - pc
+        q_lscr = passage_flow(dp, rho_q, spec_q, c, LSC_R)[0]
+        q_chk = passage_flow(dp, rho_q, spec_q, c, CHK_R)[0]
+    return (q_vc, q_vr, q_lsrc, q_lsrr, q_hsr, q_lscc, q_lscr, q_hsc, q_chk, y_c, y_r,
+            rho_r, beta_r, spec_r, rho_c, beta_c, spec_c, rho_q, beta_q, spec_q)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _piston_accel(p_res: float, s: float, w: float, c: np.ndarray) -> float:
+    fr = c[C.F_FP] * math.tanh(w / FP_V_SMOOTH) if c[C.F_FP] > 0.0 else 0.0
+    return (c[C.A_FP] * (max(p_res, c[C.P_MIN]) - gas_pressure(s, c)) - fr) / c[C.M_FP]
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def rhs(x: float, v: float, p_r: float, p_c: float, p_res: float, s: float, w: float, c: np.ndarray):
+    """(dp_r/dt, dp_c/dt, dp_res/dt, ds/dt, dw/dt): see the module docstring."""
+    (q_vc, q_vr, q_lsrc, q_lsrr, q_hsr, q_lscc, q_lscr, q_hsc, q_chk, y_c, y_r,
+     rho_r, beta_r, spec_r, rho_c, beta_c, spec_c, rho_q, beta_q, spec_q) = _flows(p_r, p_c, p_res, c)
+    m_piston = rho_r * (q_vr + q_lsrr + q_hsr) - rho_c * (q_vc + q_lsrc)     # into the compression chamber
+    m_block = rho_q * (q_lscr + q_chk) - rho_c * (q_lscc + q_hsc)           # into it from the reservoir
+    v_r = c[C.A_R] * x + c[C.V_R_DEAD]
+    v_c = c[C.V_0] - v_r - c[C.A_ROD] * x
+    v_q = c[C.V_Q0] + c[C.A_FP] * s
+    dp_r = beta_r / v_r * (-m_piston * spec_r - c[C.A_R] * v)
+    dp_c = beta_c / v_c * ((m_piston + m_block) * spec_c + c[C.A_C] * v)
+    dp_q = beta_q / v_q * (-m_block * spec_q - c[C.A_FP] * w)
+    return dp_r, dp_c, dp_q, w, _piston_accel(p_res, s, w, c)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def friction(v: float, c: np.ndarray) -> float:
+    if c[C.F_F] == 0.0:
+        return 0.0
+    return -c[C.F_F] * math.tanh(v / FRICTION_V_SMOOTH)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def force(x: float, v: float, p_r: float, p_c: float, p_res: float, s: float, w: float, c: np.ndarray) -> float:
+    return p_r * c[C.A_R] - p_c * c[C.A_C] + c[C.P_0] * c[C.A_ROD] + c[C.M_T] * c[C.G] + friction(v, c)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def rod_force(x: float, v: float, a: float, p_r: float, p_c: float, p_res: float, s: float, w: float,
+              c: np.ndarray) -> float:
+    return (p_r * c[C.A_R] + c[C.P_0] * c[C.A_ROD] - c[C.M_WP] * (a + c[C.G]) - p_c * c[C.A_C]) + friction(v, c)
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def clamp(p_r: float, p_c: float, p_res: float, s: float, w: float, c: np.ndarray):
+    pmin = c[C.P_MIN]
+    if p_r < pmin or p_c < pmin or p_res < pmin:
+        which = 1 if p_r < pmin else (2 if p_c < pmin else 3)
+        return max(p_r, pmin), max(p_c, pmin), max(p_res, pmin), s, w, which
+    return p_r, p_c, p_res, s, w, 0
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def mass(x: float, p_r: float, p_c: float, p_res: float, s: float, w: float, c: np.ndarray) -> float:
+    """Oil mass in the chambers and the reservoir, (A.5) in each volume."""
+    pmin = c[C.P_MIN]
+    v_r = c[C.A_R] * x + c[C.V_R_DEAD]
+    v_c = c[C.V_0] - v_r - c[C.A_ROD] * x
+    v_q = c[C.V_Q0] + c[C.A_FP] * s
+    rho0, p0, b = c[C.RHO_L0], c[C.P_0], c[C.BETA_L]
+    return (rho0 * (1.0 + (max(p_r, pmin) - p0) / b) * v_r + rho0 * (1.0 + (max(p_c, pmin) - p0) / b) * v_c
+            + rho0 * (1.0 + (max(p_res, pmin) - p0) / b) * v_q)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def record(out: np.ndarray, row: int, x: float, v: float, a: float, p_r: float, p_c: float, p_res: float, s: float,
+           w: float, c: np.ndarray) -> None:
+    (q_vc, q_vr, q_lsrc, q_lsrr, q_hsr, q_lscc, q_lscr, q_hsc, q_chk, y_c, y_r,
+     rho_r, beta_r, spec_r, rho_c, beta_c, spec_c, rho_q, beta_q, spec_q) = _flows(p_r, p_c, p_res, c)
+    mu = c[C.MU]
+    out[row, 1] = x
+    out[row, 2] = v
+    out[row, 3] = a
+    out[row, 4] = force(x, v, p_r, p_c, p_res, s, w, c)
+    out[row, 5] = rod_force(x, v, a, p_r, p_c, p_res, s, w, c)
+    out[row, 6] = p_r
+    out[row, 7] = p_c
+    out[row, 8] = p_res
+    out[row, 9] = s
+    out[row, 10] = w
+    out[row, 11] = gas_pressure(s, c)
+    out[row, 12] = y_c
+    out[row, 13] = y_r
+    out[row, 14] = q_vc
+    out[row, 15] = q_vr
+    out[row, 16] = q_lsrc
+    out[row, 17] = q_lsrr
+    out[row, 18] = q_hsr
+    out[row, 19] = q_lscc
+    out[row, 20] = q_lscr
+    out[row, 21] = q_hsc
+    out[row, 22] = q_chk
+    out[row, 23] = passage_reynolds(q_vc, rho_c, mu, c, V_C)
+    out[row, 24] = passage_reynolds(q_vr, rho_r, mu, c, V_R)
+    out[row, 25] = passage_reynolds(q_lscc, rho_c, mu, c, LSC_C)
+    out[row, 26] = passage_reynolds(q_hsc, rho_c, mu, c, HSC_C)
+    out[row, 27] = passage_reynolds(q_lsrr, rho_r, mu, c, LSR_R)
+    out[row, 28] = passage_reynolds(q_hsr, rho_r, mu, c, HSR_R)
+    out[row, 29] = c[C.A_FP] * (c[C.L_GAS0] - s)
+    out[row, 30] = mass(x, p_r, p_c, p_res, s, w, c)
+
+
+def _s_of(p: float, c: np.ndarray) -> float:
+    return float(c[C.L_GAS0] * (1.0 - (c[C.P_GAS0] / p) ** (1.0 / c[C.KAPPA])))
+
+
+def initial_state(const: Constants, x0: float) -> tuple[float, float, float, float, float]:
+    c = const.array
+    p = static_pressure(c, x0, lambda x, q: mass(x, q, q, q, _s_of(q, c), 0.0, c), c[C.P_GAS0], c[C.P_MIN])
+    return p, p, p, _s_of(p, c), 0.0
+
+
+def derived(params, const: Constants) -> dict[str, float]:
+    c = const.array
+    adj = adjusters(params)
+    out = {"k_s_c": float(c[C.K_S_C]), "k_s_r": float(c[C.K_S_R]), "A_c": float(c[C.A_C]), "A_rod": float(c[C.A_ROD]),
+           "A_r": float(c[C.A_R]), "A_fp": float(c[C.A_FP]), "a_v_c": float(const.block("v_c")[1]),
+           "a_v_r": float(const.block("v_r")[1]), "frac_c": float(c[C.FRAC_C]), "frac_r": float(c[C.FRAC_R]),
+           "D_v_c": float(c[C.D_V_C]), "D_v_r": float(c[C.D_V_R]),
+           "a_t_lsc": float(adj["lsc_c"].throttle_area), "a_t_lsr": float(adj["lsr_r"].throttle_area),  # type: ignore[attr-defined]
+           "dp_open_hsc": float(adj["hsc_c"].dp_open), "dp_open_hsr": float(adj["hsr_r"].dp_open)}  # type: ignore[attr-defined]
+    return out
+
+
+MODEL = DamperModel(
+    type=TYPE,
+    description="remote-reservoir (piggyback) mono-tube: gas behind a floating piston in an outside reservoir, "
+                "compression adjuster block (LSC, HSC, refill check), rebound adjusters (LSR, HSR)",
+    module=__name__,
+    states=("p_r", "p_c", "p_res", "s_fp", "w_fp"),
+    state_labels=("rebound chamber pressure", "compression chamber pressure", "reservoir oil pressure",
+                  "floating piston displacement", "floating piston speed"),
+    state_units=("Pa", "Pa", "Pa", "m", "mps"),
+    state_atol=(100.0, 100.0, 100.0, 1e-8, 1e-5),
+    state_scale=(1e4, 1e4, 1e4, 1e-4, 1e-3),
+    state_positive=(True, True, True, False, False),
+    columns=COLUMNS,
+    schema=SCHEMA,
+    build_constants=build_constants,
+    initial_state=initial_state,
+    fit_stages={
+        "valve": FitStage({"zeta_v_r": "v_r", "zeta_hsc_c": "hsc_c"}, None, 0.15,
+                          "rebound piston valve and the high-speed compression blow-off (the other adjusters on "
+                          "their laws)"),
+        "low-speed": FitStage({"zeta_lsr_r": "lsr_r", "zeta_lsc_c": "lsc_c"}, None, 0.3,
+                              "low-speed rebound and compression needles"),
+    },
+    dt=1e-5,
+    figure_panels=(("pressure [MPa]", ("p_r_Pa", "p_c_Pa", "p_res_Pa", "p_gas_Pa")),
+                   ("piston flow [l/s]", ("Q_v_c_m3ps", "Q_v_r_m3ps", "Q_lsr_r_m3ps", "Q_hsr_r_m3ps")),
+                   ("adjuster-block flow [l/s]", ("Q_lsc_c_m3ps", "Q_hsc_c_m3ps", "Q_chk_r_m3ps", "Q_lsc_r_m3ps")),
+                   ("floating piston [mm]", ("s_fp_m",))),
+    derived=derived,
+    static_balance="F = -(p - p_0) A_rod + m_t g with p_r = p_c = p_res = p_gas = p",
+    passages=PASSAGES,
+)
