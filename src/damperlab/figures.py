@@ -101,37 +101,50 @@ def result_overview(results, path, title: str = "") -> Path:
     return save(fig, path)
 
 
+_SCALE = {"Pa": (1e-6, "MPa"), "m": (1e3, "mm"), "m3ps": (6e4, "L/min"), "mps": (1e3, "mm/s"), "m3": (1e6, "cm3")}
+
+
+def _scaled(col: str) -> tuple[float, str]:
+    unit = col.rpartition("_")[2]
+    return _SCALE.get(unit, (1.0, unit))
+
+
 def internal_states(results, path, title: str = "") -> Path:
-    """The internal-state panel of Fig. 5.9: pressures, shim lifts, valve and bleed flows, force."""
+    """The internal-state panel of Fig. 5.9 for any damper type: its model's panels, force and stroke.
+
+    The thesis' damper shows pressures, shim lifts, valve and bleed flows (Fig. 5.9); another type shows
+    the panels its model declares (``DamperModel.figure_panels``: reservoir pressure, base-valve flows,
+    floating piston, adjuster flows, ...). All *results* should be of one type (the first one's panels).
+    """
+    from .models import get_model
     plt = pyplot()
+    panels = get_model(results[0].type).figure_panels
     fig, axes = plt.subplots(3, 2, figsize=(12, 10), sharex=True, layout="constrained")
     styles = ("-", "--", ":", "-.")
+    colors = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange")
+    flat = [axes[0, 0], axes[0, 1], axes[1, 0], axes[1, 1]]
     for i, res in enumerate(results):
         ls = styles[i % len(styles)]
-        tag = f" ({res.label})"
-        ax = axes[0, 0]
-        ax.plot(res.t, res.p_r / 1e6, "tab:red", ls=ls, label="p_r" + tag)
-        ax.plot(res.t, res.p_c / 1e6, "tab:blue", ls=ls, label="p_c" + tag)
-        ax = axes[0, 1]
-        ax.plot(res.t, res.y_c * 1e3, "tab:blue", ls=ls, label="compression stack" + tag)
-        ax.plot(res.t, res.y_r * 1e3, "tab:red", ls=ls, label="rebound stack" + tag)
-        ax = axes[1, 0]
-        ax.plot(res.t, res.Q_v_c * 6e4, "tab:blue", ls=ls, label="Q_v,c" + tag)
-        ax.plot(res.t, res.Q_v_r * 6e4, "tab:red", ls=ls, label="Q_v,r" + tag)
-        ax = axes[1, 1]
-        ax.plot(res.t, res.Q_b_c * 6e4, "tab:blue", ls=ls, label="Q_b,c" + tag)
-        ax.plot(res.t, res.Q_b_r * 6e4, "tab:red", ls=ls, label="Q_b,r" + tag)
+        tag = f" ({res.label})" if len(results) > 1 else ""
+        for ax, (ylabel, cols) in zip(flat, panels):
+            for k, col in enumerate(cols):
+                if col not in res.columns:
+                    continue
+                factor, _ = _scaled(col)
+                ax.plot(res.t, res.data[:, res.columns.index(col)] * factor, colors[k % len(colors)], ls=ls,
+                        label=col.rpartition("_")[0] + tag)
+            ax.set_ylabel(ylabel)
         axes[2, 0].plot(res.t, res.F, "k", ls=ls, label="F (4.5)" + tag)
         axes[2, 1].plot(res.t, res.x * 1e3, "k", ls=ls, label="x" + tag)
-    labels = (("pressure [MPa]", "shim tip lift [mm]"), ("valve flow [L/min]", "bleed flow [L/min]"),
-              ("force [N]", "compression x [mm]"))
-    for r in range(3):
-        for col in range(2):
-            ax = axes[r, col]
-            ax.set_ylabel(labels[r][col])
-            ax.grid(True, alpha=0.3)
+    axes[2, 0].set_ylabel("force [N]")
+    axes[2, 1].set_ylabel("compression x [mm]")
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+        if ax.lines:
             ax.legend(fontsize=7)
+    for ax in flat[len(panels):]:
+        ax.set_visible(False)
     for ax in axes[2]:
         ax.set_xlabel("time [s]")
-    fig.suptitle(title or "internal states (Fig. 5.9)")
+    fig.suptitle(title or f"internal states of a {results[0].type} damper (cf. Fig. 5.9)")
     return save(fig, path)

@@ -36,7 +36,7 @@ def run_list(args: argparse.Namespace) -> int:
         emit_json(rows)
         return 0
     for r in rows:
-        print(f"{r['name']:20s} {r['type']:18s} v{r['version'] if r['version'] is not None else '?'}  "
+        print(f"{r['name']:32s} {r['type']:18s} v{r['version'] if r['version'] is not None else '?'}  "
               f"{r['description']}".rstrip())
     return 0
 

@@ -28,7 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", metavar="S", help="step duration (default 0.5 s); --sine and --triangle run --cycles")
     p.add_argument("--cycles", metavar="N", help="number of cycles of --sine/--triangle (default 2; the summary uses "
                                                  "the last)")
-    p.add_argument("--dt", default=str(DEFAULT_DT), metavar="S", help=f"RK4 step (default {DEFAULT_DT:g} s, Section 5.1)")
+    p.add_argument("--dt", default=None, metavar="S", help=f"RK4 step (default: the damper type's, {DEFAULT_DT:g} s for "
+                                                             "the thesis' damper, Section 5.1)")
     p.add_argument("--solver", default="rk4", choices=sorted(SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
     p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...)")
     p.add_argument("--out-dt", metavar="S", help="spacing of written samples (thins long runs; at most 1/50 of the "
@@ -97,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         raise DamperlabError(f"--out-dt = {out_dt:g} s leaves fewer than {MIN_STEPS_PER_PERIOD} samples per "
                              f"{period:g} s period; the summary would miss the peaks: use --out-dt <= "
                              f"{period / MIN_STEPS_PER_PERIOD:.3g} s")
-    res = simulate(params, exc, dt=_time(args.dt, "--dt"), solver=args.solver, out_dt=out_dt)
+    res = simulate(params, exc, dt=None if args.dt is None else _time(args.dt, "--dt"), solver=args.solver, out_dt=out_dt)
     if args.out:
         res.to_csv(args.out)
     if args.plot:

@@ -302,7 +302,7 @@ MODEL = DamperModel(
     figure_panels=(("pressure [MPa]", ("p_r_Pa", "p_c_Pa", "p_gas_Pa")),
                    ("floating piston [mm]", ("s_fp_m",)),
                    ("shim lift [mm]", ("y_c_m", "y_r_m")),
-                   ("valve flow [l/s]", ("Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps"))),
+                   ("valve flow [L/min]", ("Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps"))),
     derived=derived,
     static_balance="F = -(p - p_0) A_rod + m_t g with p_r = p_c = p_gas = p (the floating piston at rest)",
     passages=PASSAGES,
