@@ -232,12 +232,12 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
     transient, so *cycles* (default 2) are simulated and the last is used.
     """
     from ..excitation import Sine
-    from ..solve import DEFAULT_DT, simulate
+    from ..solve import default_dt, simulate
 
     amp = params.x_max / 2.0 if amplitude is None else float(amplitude)
     if not freqs:
         raise DamperlabError("a PVP needs at least one excitation frequency")
-    step = DEFAULT_DT if dt is None else dt
+    step = default_dt(params) if dt is None else dt
     out, warnings = [], []
     for f in freqs:
         if not (np.isfinite(f) and f > 0):

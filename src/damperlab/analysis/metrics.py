@@ -139,12 +139,12 @@ def compare_with_model(measurement, params, *, cutoff_hz: float = THESIS_CUTOFF_
     seconds out of the comparison (the start-up transient).
     """
     from ..excitation import Trajectory
-    from ..solve import DEFAULT_DT, simulate
+    from ..solve import default_dt, simulate
 
     rec = filter_measurement(measurement, cutoff_hz, order, position_cutoff_hz=position_cutoff_hz)
     if not (0.0 <= skip_s < measurement.duration):
         raise DamperlabError(f"skip {skip_s!r} s must lie between 0 and the record length {measurement.duration:.4g} s")
-    step = DEFAULT_DT if dt is None else dt
+    step = default_dt(params) if dt is None else dt
     x, warnings = within_stroke(rec.x, params.x_max, measurement.label)
     traj = Trajectory(rec.t, x, label=f"measured position of {measurement.label}")
     res = simulate(params, traj, dt=step, solver=solver)

@@ -106,7 +106,9 @@ def synthesize_run(params, spec: RunSpec, *, seed: int = 0, force_noise_N: float
                    position_noise_m: float = DEFAULT_POSITION_NOISE_M, sample_rate: float = DEFAULT_SAMPLE_RATE,
                    disturbance=None):
     """A rig-like measurement of *spec* on *params* (the run's n_c set), with role and speed in its metadata."""
-    m = synthesize(params.replace(n_c=spec.n_c), spec.excitation(), seed=seed, force_noise_N=force_noise_N,
+    # a type without the bleed needle (a remote reservoir's adjusters) is measured at its own settings
+    p = params.replace(n_c=spec.n_c) if "n_c" in params.values else params
+    m = synthesize(p, spec.excitation(), seed=seed, force_noise_N=force_noise_N,
                    position_noise_m=position_noise_m, sample_rate=sample_rate, disturbance=disturbance)
     meta = dict(m.metadata)
     meta.update({"role": spec.role, "run": spec.name})

@@ -120,6 +120,7 @@ class DamperModel:
     figure_panels: tuple[tuple[str, tuple[str, ...]], ...] = ()   #: (y-label, columns) per panel, cf. Fig. 5.9
     derived: Callable[[Any, Constants], dict[str, float]] | None = None
     passages: tuple[str, ...] = ()           #: names of the flow passages (blocks) in the constants
+    settings: tuple[str, ...] = ("n_c",)     #: the external adjuster keys (clicks) of the type
     state_units: tuple[str, ...] = ()        #: SI unit of each state ("Pa", "m", "mps"); default all "Pa"
     state_atol: tuple[float, ...] = ()       #: adaptive solver's absolute tolerance per state at atol = 100 Pa
     state_scale: tuple[float, ...] = ()      #: floor of the finite-difference increment per state

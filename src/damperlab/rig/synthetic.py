@@ -81,7 +81,11 @@ def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
     *disturbance*: None, True (25 N at 5 Hz), an amplitude [N] at 5 Hz or a
     :class:`Disturbance`. *seed* makes the noise reproducible (None: fresh).
     """
-    from ..solve import DEFAULT_DT, simulate
+    from ..models import model_of
+    from ..solve import default_dt, simulate
+
+    def settings_of(p) -> dict[str, int]:
+        return {k: int(getattr(p, k)) for k in model_of(p).settings}
 
     fs = float(sample_rate)
     if not (math.isfinite(fs) and fs > 0):
@@ -89,7 +93,7 @@ def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
     sig_F = _non_negative("force noise", force_noise_N)
     sig_x = _non_negative("position noise", position_noise_m)
     dist = _disturbance(disturbance)
-    step = DEFAULT_DT if dt is None else float(dt)
+    step = default_dt(params) if dt is None else float(dt)
     ratio = 1.0 / (fs * step)
     exact = abs(ratio - round(ratio)) < 1e-9 and round(ratio) >= 1
     res = simulate(params, excitation, dt=step, out_dt=round(ratio) * step if exact else None, solver=solver)
@@ -105,7 +109,7 @@ def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
         F_meas = F_meas + dist.force(t)
     meta = {"synthetic": True,
             "generator": "damperlab synthetic rig (model run plus sensor noise), not a measurement",
-            "damper": params.name, "n_c": int(params.n_c), "excitation": res.excitation,
+            "damper": params.name, "type": params.type, **settings_of(params), "excitation": res.excitation,
             "sample_rate_hz": fs, "force_noise_N": sig_F, "position_noise_m": sig_x,
             "disturbance": dist.describe() if dist else "none", "seed": "none" if seed is None else seed}
     period = getattr(excitation, "period", None)

@@ -37,6 +37,11 @@ DEFAULT_ATOL = 100.0         # Pa
 MIN_STEPS_PER_PERIOD = 50    # RK4 steps per excitation period below which a run is refused as unresolved
 
 
+def default_dt(params) -> float:
+    """The RK4 step of *params*' damper type (1e-4 s for the thesis' damper, Section 5.1)."""
+    return float(model_of(params).dt)
+
+
 def zeta_option(model, zeta=None, zeta_bleed=None) -> dict[str, float] | None:
     """Constant coefficients (4.33) as ``{name: zeta}``.
 
@@ -264,4 +269,4 @@ def _lift_warning(params, res: SimResult) -> str | None:
     return lift_warning(params, res)
 
 
-__all__ = ["simulate", "SimResult", "SOLVERS", "CavitationError", "zeta_option", "mass_drift"]
+__all__ = ["simulate", "SimResult", "SOLVERS", "CavitationError", "zeta_option", "mass_drift", "default_dt"]

@@ -55,6 +55,7 @@ class RideResult:
     warnings: tuple[str, ...]
     metrics: dict[str, Any]
     damper_setup: dict[str, Any] = dataclasses.field(default_factory=dict)
+    damper_type: str | None = None           # the physical damper's type (damperlab.models), None otherwise
 
     def __getattr__(self, name: str) -> np.ndarray:
         cols = K.COLUMNS
@@ -80,7 +81,8 @@ class RideResult:
     def to_dict(self) -> dict[str, Any]:
         return {"vehicle": self.bike.vehicle.name, "formulation": self.bike.formulation.value,
                 "road": self.road_name, "speed_kmh": round(self.speed * 3.6, 9), "damper": self.damper_label,
-                "damper_model": self.damper_model, "damper_setup": dict(self.damper_setup),
+                "damper_model": self.damper_model, "damper_type": self.damper_type,
+                "damper_setup": dict(self.damper_setup),
                 "coupling": self.coupling, "dt_s": self.dt,
                 **self.metrics, "warnings": list(self.warnings)}
 
@@ -200,7 +202,8 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
     label_coupling = ("single-rate" if single else f"subcycled x{substeps}") if physical else "-"
     metrics = ride_metrics(data, bike, out_dt, calc, duration, x_static, damper, warnings)
     return RideResult(data, bike, profile.name, speed, damper.label, damper.model, label_coupling, dt, calc,
-                      tuple(warnings), metrics, dict(getattr(damper, "setup", {})))
+                      tuple(warnings), metrics, dict(getattr(damper, "setup", {})),
+                      damper.params.type if isinstance(damper, PhysicalDamper) else None)
 
 
 def _progress_bar(progress: bool | None, duration: float):
