@@ -141,7 +141,7 @@ def internal_states(results, path, title: str = "") -> Path:
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
         if ax.lines:
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=7, loc="upper right")
     for ax in flat[len(panels):]:
         ax.set_visible(False)
     for ax in axes[2]:

@@ -27,6 +27,7 @@ from .html import Report
 
 SECTIONS: list[str] = [
     "damperlab.report.model_section:section",
+    "damperlab.report.types_section:section",
     "damperlab.report.shimstack_section:section",
     "damperlab.report.rig_section:section",
     "damperlab.report.testrig_section:section",

@@ -8,25 +8,31 @@ from ..solve import simulate
 
 FREQS = (0.5, 1.0, 2.0)
 BLEEDS = (0, 20, 40)
+OTHER_CLICKS = (0, 10, 20)     # clicks of another type's first adjuster (e.g. LSC of a remote reservoir)
 
 
 def section(report, quick: bool = False, params=None) -> None:
     """Full-stroke sines and internal states of *params* (default: tfx-baseline) at several bleed settings."""
     from .demo import display_name, is_default
+    from ..models import model_of
     default = is_default(params)
     base = load_damper("tfx-baseline") if params is None else params
-    # the bleed sweep of the standard programme, plus the damper's own setting
-    bleeds = sorted(set(BLEEDS) | {int(base.n_c)})
+    model = model_of(base)
+    # the sweep of the type's first adjuster (the bleed needle n_c of the thesis' damper), plus its own setting
+    key = model.settings[0] if model.settings else None
+    bleeds = sorted(set(BLEEDS if key == "n_c" else OTHER_CLICKS) | {int(getattr(base, key))}) if key else [0]
     name = base.name if default else display_name(base)
-    what = "The baseline damper (tfx-baseline)" if default else f"The damper {name}"
+    what = "The baseline damper (tfx-baseline)" if default else f"The damper {name} ({base.type})"
+    how = ("the bleed needle at n_c" if key == "n_c" else f"the adjuster {key}") if key else ""
     report.section("Physical model: full-stroke sines",
-                   f"{what} stroked over its full {base.x_max * 1e3:.0f} mm stroke at 0.5, 1 and 2 Hz "
-                   f"with the bleed needle at n_c = {', '.join(map(str, bleeds[:-1]))} and {bleeds[-1]} clicks; "
-                   "RK4 at h = 1e-4 s (Section 5.1). "
+                   f"{what} stroked over its full {base.x_max * 1e3:.0f} mm stroke at 0.5, 1 and 2 Hz"
+                   + (f" with {how} = {', '.join(map(str, bleeds[:-1]))} and {bleeds[-1]} clicks" if key else "")
+                   + f"; RK4 at h = {model.dt:g} s (Section 5.1). "
                    "Force is the load-cell force (4.5), negative in compression. The second of two cycles is shown.")
+    key = key or "n_c"
     rows, by_nc = [], {}
     for n_c in bleeds:
-        p = base.replace(n_c=float(n_c))
+        p = base.replace(**{key: float(n_c)}) if key in base.values else base
         runs = []
         for f in FREQS:
             res = simulate(p, Sine(f, p.x_max / 2, cycles=2), label=f"{f:g} Hz").last_cycle()
@@ -43,14 +49,21 @@ def section(report, quick: bool = False, params=None) -> None:
                   "p_r min [MPa]", "p_r max [MPa]", "p_c min [MPa]", "p_c max [MPa]"], rows,
                  caption="Peak forces and chamber pressures of the last cycle")
     states = []
-    for n_c in (0, 40):
-        res = simulate(base.replace(n_c=float(n_c)), Sine(1.0, base.x_max / 2, cycles=2),
-                       label=f"n_c = {n_c}").last_cycle()
+    ends = (0, 40) if key == "n_c" else (bleeds[0], bleeds[-1])
+    for n_c in ends:
+        p = base.replace(**{key: float(n_c)}) if key in base.values else base
+        res = simulate(p, Sine(1.0, base.x_max / 2, cycles=2), label=f"{key} = {n_c}").last_cycle()
         states.append(res)
     png = internal_states(states, report.figure_path("model_internal_states.png"),
-                          title="Internal states at 1 Hz, full stroke: n_c = 0 (solid) and n_c = 40 (dashed), cf. Fig. 5.9")
+                          title=f"Internal states at 1 Hz, full stroke: {key} = {ends[0]} (solid) and {key} = {ends[1]} "
+                                "(dashed), cf. Fig. 5.9")
     closed = states[0].summary()
     target = "thesis Section 5.4" if default else "tfx-baseline, thesis Section 5.4"
+    if key != "n_c":
+        report.figure(png, f"The internal states of the {base.type} type (cf. Fig. 5.9) at {key} = {ends[0]} and "
+                           f"{ends[1]}: its model's panels, force and stroke. Its rebound pressure swings from "
+                           f"{closed['p_r_max_Pa'] / 1e6:.2f} MPa down to {closed['p_r_min_Pa'] / 1e6:.2f} MPa.")
+        return
     report.figure(png, "Pressures, shim lifts, valve and bleed flows and force (Fig. 5.9). With the bleed closed the "
                        f"rebound pressure swings from {closed['p_r_max_Pa'] / 1e6:.2f} MPa down to "
                        f"{closed['p_r_min_Pa'] / 1e6:.2f} MPa ({target}: about 4.8 and 0.4 MPa); the "

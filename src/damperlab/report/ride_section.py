@@ -50,7 +50,8 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
                f"({', '.join(f'{k} = {v}' for k, v in set_up.items())}) under the --set overrides, i.e. ridden "
                f"with {setup_text}; ")
     else:
-        how = (f"The damper is {name}, ridden as stored (n_c = {params.n_c:g})"
+        settings = ", ".join(f"{k} = {getattr(params, k):g}" for k in _settings(params))
+        how = (f"The damper is {name} ({params.type}), ridden as stored ({settings})"
                + (f" with the --set overrides {setup_text}" if setup else "")
                + f": {', '.join(RIDE_SETUPS)} alone carries a ride set-up, a damper file or another set rides as "
                "stored (give --set n_c=... to ride it with the bleed open); ")
@@ -91,7 +92,8 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
         report.paragraph(f"Equivalent linear damping (6.20)-(6.21) of {name} on the B road at 50 km/h: "
                          f"{comp.d_s:.0f} N*s/m, the linear damper of this comparison (the thesis' baseline: "
                          f"{THESIS_D_S:.0f} N*s/m)"
-                         + (f"; {d_stored:.0f} N*s/m for {name} as stored (n_c = {stored_params.n_c:g})"
+                         + (f"; {d_stored:.0f} N*s/m for {name} as stored ("
+                            + ", ".join(f"{k} = {getattr(stored_params, k):g}" for k in _settings(stored_params)) + ")"
                             if d_stored is not None else "")
                          + ". The thesis columns of the tables below belong to the thesis' baseline damper, for scale.",
                          note=True)
@@ -181,3 +183,9 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
                   ("calculation time single rate [s]", err["calc_time_single_s"])],
                  caption="Time-subcycling (vehicle 1e-3 s, 10 damper substeps) against the whole system at "
                          "1e-4 s (Section 6.2.4), class B road at 50 km/h")
+
+
+def _settings(params) -> tuple[str, ...]:
+    """The adjuster keys of a damper's type (n_c for the thesis' damper)."""
+    from ..models import model_of
+    return model_of(params).settings

@@ -166,10 +166,16 @@ def section(report: Report, quick: bool = False, params=None) -> None:
                        "(dashed).")
     rows = []
     enrms, enrms_off = [], []
-    # the deliberately wrong model: the bleed OFF_CLICKS clicks away from the damper's own setting
-    off_nc = params.n_c + OFF_CLICKS if params.n_c + OFF_CLICKS <= 43 else params.n_c - OFF_CLICKS
-    off = params.replace(n_c=float(off_nc))
-    off_text = f"n_c = {off_nc:g}" if default else f"n_c = {off_nc:g} instead of {params.n_c:g}"
+    # the deliberately wrong model: the type's first adjuster (the bleed needle n_c of the thesis' damper)
+    # OFF_CLICKS clicks away from the damper's own setting
+    from ..models import model_of
+    key = (model_of(params).settings or ("n_c",))[0]
+    own = float(getattr(params, key, 0.0) or 0.0)
+    top = params.schema.by_name[key].hi if key in params.schema.by_name else 43
+    what = "the bleed" if key == "n_c" else f"the adjuster {key}"
+    off_nc = own + OFF_CLICKS if own + OFF_CLICKS <= (top or 43) else own - OFF_CLICKS
+    off = params.replace(**{key: float(off_nc)}) if key in params.values else params
+    off_text = f"{key} = {off_nc:g}" if default else f"{key} = {off_nc:g} instead of {own:g}"
     for f, p in zip(freqs, processed):
         c = cycle_characteristics(p.average.x, p.average.v, p.average.F, p.average.period / p.average.t.size)
         cmp = compare_with_model(p.measurement, params, skip_s=1.0 / f)
@@ -181,15 +187,15 @@ def section(report: Report, quick: bool = False, params=None) -> None:
                   "E_NRMS (5.7) [%]", f"E_NRMS, model at {off_text} [%]"], rows,
                  caption="Synthetic full-stroke runs, filtered at 220 Hz (2nd order) and cycle-averaged; E_RMS and "
                          "E_NRMS compare the filtered record with the model driven by the measured position.")
-    png = plot_enrms_vs_frequency([(f"model as generated the runs (n_c = {params.n_c:g})", freqs, enrms),
-                                   (f"model with the bleed {OFF_CLICKS} clicks "
-                                    f"{'open' if off_nc > params.n_c else 'more closed'}", freqs, enrms_off)],
+    png = plot_enrms_vs_frequency([(f"model as generated the runs ({key} = {own:g})", freqs, enrms),
+                                   (f"model with {what} {OFF_CLICKS} clicks "
+                                    f"{'open' if off_nc > own else 'more closed'}", freqs, enrms_off)],
                                   report.figure_path("rig_enrms.png"),
                                   title="E_NRMS against excitation frequency (as Fig. 5.7), synthetic runs")
     report.figure(png, "E_NRMS (5.7) of the model against the synthetic runs. With the parameters that generated "
                        "them only sensor noise separates model and runs (LVDT noise enters the model through the "
-                       "velocity), so this is the floor a real comparison cannot go below; a model with the bleed "
-                       f"needle {OFF_CLICKS} clicks off shows what a wrong setting costs, largest at low speed where "
+                       "velocity), so this is the floor a real comparison cannot go below; a model with "
+                       f"{what} {OFF_CLICKS} clicks off shows what a wrong setting costs, largest at low speed where "
                        "the bleed carries the flow (thesis Fig. 5.7: within 6 % for the baseline over most "
                        "frequencies).")
     lut = lut_from_model(params)
