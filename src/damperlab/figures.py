@@ -126,7 +126,7 @@ def internal_states(results, path, title: str = "") -> Path:
     for i, res in enumerate(results):
         ls = styles[i % len(styles)]
         tag = f" ({res.label})" if len(results) > 1 else ""
-        for ax, (ylabel, cols) in zip(flat, panels):
+        for ax, (ylabel, cols) in zip(flat, panels, strict=False):
             for k, col in enumerate(cols):
                 if col not in res.columns:
                     continue

@@ -37,14 +37,14 @@ import time
 import numpy as np
 from scipy import optimize, stats
 
-from ..analysis.metrics import within_stroke, e_nrms, e_rms
+from ..analysis.metrics import e_nrms, e_rms, within_stroke
 from ..errors import DamperlabError
-from .correlations import covariance_factor
 from ..excitation import Trajectory
 from ..models import model_of
 from ..models.monotube_emulsion import MODEL as _EMULSION
 from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_measurement
 from ..solve.kernels import NONFINITE, solver_kernels
+from .correlations import covariance_factor
 
 #: the thesis' damper: which coefficients each stage estimates, in the order of the optimiser's vector
 STAGE_PARAMETERS = {name: tuple(st.coefficients) for name, st in _EMULSION.fit_stages.items()}
@@ -124,7 +124,7 @@ class RunModel:
 
     def run(self, zetas) -> np.ndarray:
         """Model output rows (the model's columns) on the samples for the stage's coefficients *zetas*."""
-        for name, z in zip(self.names, zetas):
+        for name, z in zip(self.names, zetas, strict=True):
             self.const.set_zeta(self.passages[name], float(z))
         self.cav[:] = (-1.0, 0.0, 0.0)
         status, rows, t_fail = self.kernels.rk4_kernel(self.c, self.cp.kind, self.cp.prm, self.cp.breaks,
@@ -133,7 +133,7 @@ class RunModel:
         self.n_eval += 1
         if status == NONFINITE:
             raise DamperlabError(f"run {self.label}: the model diverged at t = {t_fail:.4f} s with "
-                                 f"{dict(zip(self.names, zetas))}; the record may be too rough for h = {self.dt:g} s")
+                                 f"{dict(zip(self.names, zetas, strict=True))}; the record may be too rough for h = {self.dt:g} s")
         return self.out[:rows]
 
     @property
@@ -161,7 +161,7 @@ def plateau_masks(t: np.ndarray, v: np.ndarray, edge_s: float = PLATEAU_EDGE_S
         if edge > 0:        # erode: drop samples within `edge` of a plateau's end
             idx = np.flatnonzero(np.diff(np.concatenate([[0], m.astype(int), [0]])))
             m = np.zeros_like(m)
-            for a, b in zip(idx[::2], idx[1::2]):
+            for a, b in zip(idx[::2], idx[1::2], strict=True):
                 if b - a > 2 * edge:
                     m[a + edge:b - edge] = True
         masks.append(m)
@@ -310,7 +310,7 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
             ratio[f"v_{d}"] = derived[f"a_v_{d}"] / a_t if y > 0 else math.inf
     if stage == "bleed" and "a_b" in derived and derived.get("a_t_b", 0.0) > 0:
         ratio["b"] = float(derived["a_b"] / derived["a_t_b"])
-    return RunFit(name, stage, int(n_c), dict(zip(model.names, map(float, z))), dict(zip(model.names, map(float, ci))),
+    return RunFit(name, stage, int(n_c), dict(zip(model.names, map(float, z), strict=True)), dict(zip(model.names, map(float, ci), strict=True)),
                   Re, {k2: float(v) for k2, v in ratio.items()}, {"c": y_c, "r": y_r}, {"c": vc, "r": vr},
                   e_rms(F_meas[mask], Fm[mask]), e_nrms(F_meas[mask], Fm[mask]), e_nrms(F_meas, Fm),
                   int(mask.sum()), model.n_eval, time.perf_counter() - t0, tau, tuple(warnings))

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from ..params.schema import Key, Schema
+from ..params.schema import Schema
 from ..physics.valves.passage import BLOCK, FlowLaw, zeta_block
 from .slots import Slots, passage_offsets
 
@@ -75,7 +75,7 @@ class FitStage:
 @dataclasses.dataclass
 class Constants:
     """The constants record of one model and parameter set: the array the compiled functions read, by name."""
-    model: "DamperModel"
+    model: DamperModel
     array: np.ndarray
     layout: Layout
 
@@ -98,7 +98,7 @@ class Constants:
             return                   # a closed passage (needle at 0 clicks) passes nothing whatever its law
         b[:] = zeta_block(float(b[1]), float(b[2]), zeta)
 
-    def copy(self) -> "Constants":
+    def copy(self) -> Constants:
         return Constants(self.model, self.array.copy(), self.layout)
 
 
@@ -141,7 +141,7 @@ class DamperModel:
     def state_columns(self) -> tuple[str, ...]:
         """The record column of each state: name_unit (``p_r_Pa``)."""
         units = self.state_units or ("Pa",) * len(self.states)
-        return tuple(f"{s}_{u}" for s, u in zip(self.states, units))
+        return tuple(f"{s}_{u}" for s, u in zip(self.states, units, strict=True))
     static_balance: str = ""                 #: the static force at rest, in words (for docs and tests)
 
     @property

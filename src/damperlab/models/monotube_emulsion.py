@@ -27,8 +27,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import DamperlabError
-from ..params.schema import (DAMPER_KEYS, DERIVED_SOURCES, OPTIONAL_DEFAULTS, Schema, check_rod_and_bleed,
-                             derive_common)
+from ..params.schema import DAMPER_KEYS, DERIVED_SOURCES, OPTIONAL_DEFAULTS, Schema, check_rod_and_bleed, derive_common
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state, mixture_density
 from ..physics.valves import BleedNeedle, ShimStackValve

@@ -32,8 +32,17 @@ import numba
 import numpy as np
 
 from ..errors import DamperlabError
-from ..params.schema import (DERIVED_SOURCES, GEOMETRY_KEYS, OIL_KEYS, OPTIONAL_DEFAULTS, PISTON_VALVE_KEYS, Key,
-                             Schema, check_rod_and_bleed, derive_common)
+from ..params.schema import (
+    DERIVED_SOURCES,
+    GEOMETRY_KEYS,
+    OIL_KEYS,
+    OPTIONAL_DEFAULTS,
+    PISTON_VALVE_KEYS,
+    Key,
+    Schema,
+    check_rod_and_bleed,
+    derive_common,
+)
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state
 from ..physics.valves import CheckValve, HighSpeedBlowOff, LowSpeedNeedle

@@ -63,7 +63,7 @@ class DamperParams:
         """All parameter values as a flat dict in SI units (None for derived-later values)."""
         return {k.name: self.values.get(k.name) for k in self.schema.keys}
 
-    def replace(self, **changes: float) -> "DamperParams":
+    def replace(self, **changes: float) -> DamperParams:
         """A validated copy with some values changed (SI units)."""
         schema = self.schema
         values = self.to_dict()

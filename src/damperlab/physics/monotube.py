@@ -11,8 +11,7 @@ import numpy as np
 
 from ..models import Constants
 from ..models import monotube_emulsion as _m
-from ..models.monotube_emulsion import (FRICTION_V_SMOOTH, charged_mass, flows, friction, gas_volume, rhs,  # noqa: F401
-                                        volumes)
+from ..models.monotube_emulsion import FRICTION_V_SMOOTH, charged_mass, flows, friction, gas_volume, rhs, volumes  # noqa: F401
 from ..models.monotube_emulsion import mass as mixture_mass  # noqa: F401
 from ..models.monotube_emulsion import pressure_force as force  # noqa: F401
 

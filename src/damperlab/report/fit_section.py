@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.metrics import compare_with_model, plot_enrms_vs_frequency
-from ..figures import pyplot, save as save_figure
+from ..figures import pyplot
+from ..figures import save as save_figure
 from ..fit.campaign import Campaign, load_campaign
 from ..fit.correlations import CONSTANTS, CORRELATIONS, IDENTIFIABLE_REL_CI, plot_correlation
 from ..fit.perrun import FIT_POSITION_CUTOFF_HZ, PLATEAU_EDGE_S, model_force, plateau_masks
@@ -275,11 +276,10 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     damper *params* it says so, and with *quick* it is left out with a note.
     """
     from ..fit.synth import standard_design, synthesize_run, validation_design, write_campaign
-    from ..params import load_damper
-    from ..solve import simulate
-    from ..physics.fluid import density_and_modulus
     from ..models import model_of
-
+    from ..params import load_damper
+    from ..physics.fluid import density_and_modulus
+    from ..solve import simulate
     from .demo import display_name, is_default
     title = "Parameter estimation and predictive quality (thesis 5.2, 5.3)"
     other = None if is_default(params) else display_name(params)

@@ -13,8 +13,8 @@ OTHER_CLICKS = (0, 10, 20)     # clicks of another type's first adjuster (e.g. L
 
 def section(report, quick: bool = False, params=None) -> None:
     """Full-stroke sines and internal states of *params* (default: tfx-baseline) at several bleed settings."""
-    from .demo import display_name, is_default
     from ..models import model_of
+    from .demo import display_name, is_default
     default = is_default(params)
     base = load_damper("tfx-baseline") if params is None else params
     model = model_of(base)

@@ -13,8 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.characteristics import (cycle_characteristics, lut_from_model, plot_cycles, plot_pvp,
-                                        pvp_from_measurements, pvp_from_model)
+from ..analysis.characteristics import (
+    cycle_characteristics,
+    lut_from_model,
+    plot_cycles,
+    plot_pvp,
+    pvp_from_measurements,
+    pvp_from_model,
+)
 from ..analysis.metrics import compare_with_model, plot_enrms_vs_frequency
 from ..figures import save
 from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER
@@ -79,8 +85,8 @@ def add_processing(report: Report, pr: Processed, *, prefix: str = "process", wh
         return
     av = pr.average
     report.figure(av.plot_deviation(report.figure_path(f"{prefix}_averaging.png")),
-                  f"RMS deviation R(N_avg) (3.4) between a single cycle and the average of N_avg cycles "
-                  f"(as Fig. 3.6); dashed: what independent noise of the measured single-cycle RMS gives.")
+                  "RMS deviation R(N_avg) (3.4) between a single cycle and the average of N_avg cycles "
+                  "(as Fig. 3.6); dashed: what independent noise of the measured single-cycle RMS gives.")
     report.figure(av.plot_cycles(report.figure_path(f"{prefix}_cycles.png")),
                   "Force over one cycle for several numbers of cycle averages (as Fig. 3.7).")
     report.table(["cycle averaging", "value"], [

@@ -60,7 +60,7 @@ def zeta_option(model, zeta=None, zeta_bleed=None) -> dict[str, float] | None:
                                                     for z in given):
                 raise DamperlabError(f"zeta = {given!r}: expected {len(names)} finite coefficients >= 0 "
                                      f"({', '.join(names)})")
-            given = dict(zip(names, given))
+            given = dict(zip(names, given, strict=True))
         for k, z in given.items():
             if not (isinstance(z, (int, float)) and math.isfinite(z) and z >= 0):
                 raise DamperlabError(f"{k} = {z!r}: a flow coefficient must be a finite number >= 0")
@@ -177,7 +177,7 @@ def _over_pressure_warning(params, res: SimResult) -> str | None:
     from ..models import get_model
     model = get_model(res.type)
     pressures = [(lab, res.data[:, res.columns.index(col)]) for col, lab, unit in
-                 zip(model.state_columns, model.state_labels, model.state_units) if unit == "Pa"]
+                 zip(model.state_columns, model.state_labels, model.state_units, strict=True) if unit == "Pa"]
     if not p_max or not pressures:
         return None
     label, worst = max(pressures, key=lambda item: float(item[1].max()))

@@ -26,7 +26,7 @@ import os
 import re
 import sys
 import tempfile
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from types import ModuleType
 
@@ -58,7 +58,7 @@ def _expand_inline(line: str, n: int) -> str:
 
 def expand(template: str, n: int, module: str) -> str:
     """The kernel source of *template* for a model of *n* states whose compiled functions live in *module*."""
-    lines = []
+    lines: list[str] = []
     for line in template.replace("MODEL_MODULE", module).splitlines():
         if line.rstrip().endswith("#@each"):
             body = line.rstrip()[:-len("#@each")].rstrip()
@@ -70,7 +70,7 @@ def expand(template: str, n: int, module: str) -> str:
     return text.replace("{Y}", names)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _sources_digest(module: str) -> str:
     """Hash of the sources a kernel inlines: the model's module and the physics/models packages."""
     h = hashlib.sha256()

@@ -1,7 +1,7 @@
 """Compiled time integrators for any damper model (Section 5.1, Section 7.2).
 
 :func:`solver_kernels` returns, for a :class:`~damperlab.models.base.DamperModel`, the module of its
-kernels generated from :mod:`._solver_template` (see :mod:`.codegen`):
+kernels generated from ``solver_kernels.tmpl`` (see :mod:`.codegen`):
 
 - ``rk4_kernel``: the thesis' fixed-step fourth-order Runge-Kutta (Heath), h = 1e-4 s by default
   for the thesis' damper (Section 5.1; a model declares its own step, ``model.dt``);
@@ -25,7 +25,7 @@ OK, NONFINITE, TOO_MANY_STEPS, STEP_TOO_SMALL = 0, 1, 2, 3
 
 def solver_kernels(model) -> ModuleType:
     """The compiled solver kernels of *model* (generated once, cached on disk by numba)."""
-    return codegen.build("solver", codegen.template(__file__, "_solver_template.py"), model.n_states, model.module)
+    return codegen.build("solver", codegen.template(__file__, "solver_kernels.tmpl"), model.n_states, model.module)
 
 
 def __getattr__(name: str):

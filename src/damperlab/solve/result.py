@@ -92,7 +92,7 @@ class SimResult:
                 np.savetxt(fh, rows[start:start + 65536], fmt="%.9g", delimiter=",")
         return path
 
-    def last_cycle(self) -> "SimResult":
+    def last_cycle(self) -> SimResult:
         """The last full period (whole record when not periodic)."""
         if self.period is None:
             return self
@@ -118,7 +118,7 @@ class SimResult:
             "dt_s": self.dt, "F_min_N": float(cyc.F.min()), "F_max_N": float(cyc.F.max()),
             "energy_per_cycle_J": self.energy_per_cycle() if self.period else None,
         }
-        for state, unit, col in zip(model.states, model.state_units, model.state_columns):
+        for state, unit, col in zip(model.states, model.state_units, model.state_columns, strict=True):
             vals = cyc.data[:, self.columns.index(col)]
             out[f"{state}_min_{unit}"], out[f"{state}_max_{unit}"] = float(vals.min()), float(vals.max())
         for col in self.columns:

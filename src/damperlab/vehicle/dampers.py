@@ -126,12 +126,12 @@ class LookupDamper:
                                  f"(v > 0); it spans {self.table.v[0]:g}..{self.table.v[-1]:g} m/s")
 
     @classmethod
-    def from_arrays(cls, v, F, *, label: str = "table", **stroke: float) -> "LookupDamper":
+    def from_arrays(cls, v, F, *, label: str = "table", **stroke: float) -> LookupDamper:
         from ..analysis.characteristics import LookupTable
         return cls(LookupTable(v, F, label=label), **stroke)
 
     @classmethod
-    def from_damper(cls, params, setup: Mapping[str, Any] | None = None, **lut_options: Any) -> "LookupDamper":
+    def from_damper(cls, params, setup: Mapping[str, Any] | None = None, **lut_options: Any) -> LookupDamper:
         """The PVP table of a damper parameter set (Section 6.2.2: full-stroke sines 0.1 to 2.5 Hz).
 
         *setup*: the overrides *params* carries (for the label only)."""

@@ -175,6 +175,6 @@ def _arm_kinematics(s, h, al0, dal0, dda0, al1, dal1, dda1, vc, l_ext):
 # ---------------------------------------------------------------- physical damper: kernels per model
 
 def ride_kernels(model) -> ModuleType:
-    """The compiled physical-damper ride kernels of *model* (from _ride_template.py, see solve.codegen)."""
+    """The compiled physical-damper ride kernels of *model* (from ride_kernels.tmpl, see solve.codegen)."""
     from ..solve import codegen
-    return codegen.build("ride", codegen.template(__file__, "_ride_template.py"), model.n_states, model.module)
+    return codegen.build("ride", codegen.template(__file__, "ride_kernels.tmpl"), model.n_states, model.module)

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from . import integrators as K
-from .dampers import Damper, LinearDamper, LookupDamper, PhysicalDamper
+from .dampers import Damper, LookupDamper, PhysicalDamper
 from .halfbike import HalfBike
 from .metrics import ride_metrics, signal_psds
 from .roads import IsoRoad, RoadProfile, SpeedBump

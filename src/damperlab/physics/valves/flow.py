@@ -21,7 +21,6 @@ import numba
 from .._fast import FASTMATH
 
 
-
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def quadratic_flow(dp: float, inv_rho: float, B: float, A2: float, sum_K: float) -> float:
     """Q >= 0 of (4.32) with the passage constants B = 64 k mu a L / D^2 and A2 = 2 a^2.

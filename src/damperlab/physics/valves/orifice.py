@@ -22,7 +22,7 @@ class FixedOrifice:
     zeta: float
 
     @classmethod
-    def of_diameter(cls, D: float, zeta: float) -> "FixedOrifice":
+    def of_diameter(cls, D: float, zeta: float) -> FixedOrifice:
         return cls(math.pi * D * D / 4.0, D, zeta)
 
     def block(self, mu: float) -> np.ndarray:
