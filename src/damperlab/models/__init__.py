@@ -36,16 +36,20 @@ def constants_of(params, zeta=None) -> Constants:
     return model_of(params).constants(params, zeta)
 
 
-from . import monotube_emulsion  # noqa: E402  (the bundled types register themselves below)
+def _register_bundled() -> None:
+    """Register every module of this package that defines a MODEL (one module per damper type)."""
+    import importlib
+    import pkgutil
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda i: (i.name != "monotube_emulsion", i.name)):
+        if info.name in ("base", "slots") or info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"{__name__}.{info.name}")
+        model = getattr(module, "MODEL", None)
+        if isinstance(model, DamperModel):
+            register(model)
 
-register(monotube_emulsion.MODEL)
-for _name in ("monotube_ifp", "twin_tube", "remote_reservoir"):
-    try:
-        import importlib as _il
-        register(_il.import_module(f"{__name__}.{_name}").MODEL)
-    except ModuleNotFoundError as _exc:      # a type not written yet
-        if _exc.name != f"{__name__}.{_name}":
-            raise
+
+_register_bundled()
 
 __all__ = ["MODELS", "register", "get_model", "model_of", "constants_of", "DamperModel", "Constants", "FitStage",
            "Layout", "COMMON_COLUMNS"]

@@ -49,6 +49,12 @@ class DamperParams:
     values: Mapping[str, float | None] = dataclasses.field(default_factory=dict)
     type: str = DEFAULT_TYPE
 
+    def __post_init__(self) -> None:
+        # the keys as plain instance attributes: a hot loop (physics/reference.py) reads them by the dozen
+        for key, val in self.values.items():
+            if key not in ("name", "sources", "stacks", "values", "type"):
+                object.__setattr__(self, key, val)
+
     def __getattr__(self, key: str) -> Any:
         values = self.__dict__.get("values")
         if values is not None and key in values:
