@@ -22,7 +22,8 @@ def section(report, quick: bool = False, params=None) -> None:
     key = model.settings[0] if model.settings else None
     bleeds = sorted(set(BLEEDS if key == "n_c" else OTHER_CLICKS) | {int(getattr(base, key))}) if key else [0]
     name = base.name if default else display_name(base)
-    what = "The baseline damper (tfx-baseline)" if default else f"The damper {name} ({base.type})"
+    what = ("The baseline damper (tfx-baseline)" if default else f"The damper {name}"
+            + ("" if base.type == "monotube-emulsion" else f", a {base.type},"))
     how = ("the bleed needle at n_c" if key == "n_c" else f"the adjuster {key}") if key else ""
     report.section("Physical model: full-stroke sines",
                    f"{what} stroked over its full {base.x_max * 1e3:.0f} mm stroke at 0.5, 1 and 2 Hz"
