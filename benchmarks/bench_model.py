@@ -68,8 +68,15 @@ def main() -> None:
     simulate(P, Sine(1.0, P.x_max / 2, cycles=0.1))                       # compile / load the cache
     simulate(P, Sine(1.0, P.x_max / 2, cycles=0.1), solver="rosenbrock")
 
-    t_rk4, res_rk4 = best_of(3, lambda: simulate(P, exc, dt=1e-4, out_dt=1e-3))
-    t_old, F_old = best_of_frozen(3, P, exc)
+    # before and after interleaved, best of 5 each: the machine is shared, its load drifts between runs
+    t_rk4, t_old = math.inf, math.inf
+    for i in range(8):                        # alternating which goes first
+        if i % 2:
+            t_old_i, F_old = best_of_frozen(1, P, exc)
+        t_new_i, res_rk4 = best_of(1, lambda: simulate(P, exc, dt=1e-4, out_dt=1e-3))
+        if not i % 2:
+            t_old_i, F_old = best_of_frozen(1, P, exc)
+        t_rk4, t_old = min(t_rk4, t_new_i), min(t_old, t_old_i)
     diff_old = float(np.max(np.abs(F_old - res_rk4.F)) / np.max(np.abs(F_old)))
     t_ada, res_ada = best_of(3, lambda: simulate(P, exc, solver="rosenbrock", out_dt=1e-3))
     ref = simulate(P, exc, dt=1e-6, out_dt=1e-3)

@@ -186,16 +186,19 @@ def _flows(p_r: float, p_c: float, c: np.ndarray):
     rho_r, beta_r, _, spec_r, _ = _chamber(pr, c)
     rho_c, beta_c, inv_s_c, spec_c, inv_pc = _chamber(pc, c)
     q_vc = q_bc = q_vr = q_br = y_c = y_r = 0.0
+    open_bleed = c[C.A_T_B] > 0.0                       # a closed needle passes nothing, whatever its law
     if pc > pr:                                         # compression stroke, lines 9-21
         dp = pc - pr
         y_c = dp * c[C.Y_DP_C]                           # (B.6)
         q_vc = passage_flow(dp, rho_c, spec_c, c, V_C)[0]
-        q_bc = passage_flow(dp, rho_c, spec_c, c, B_C)[0]
+        if open_bleed:
+            q_bc = passage_flow(dp, rho_c, spec_c, c, B_C)[0]
     elif pr > pc:                                       # rebound stroke, lines 22-34
         dp = pr - pc
         y_r = dp * c[C.Y_DP_R]
         q_vr = passage_flow(dp, rho_r, spec_r, c, V_R)[0]
-        q_br = passage_flow(dp, rho_r, spec_r, c, B_R)[0]
+        if open_bleed:
+            q_br = passage_flow(dp, rho_r, spec_r, c, B_R)[0]
     return q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c, inv_s_c, spec_r, spec_c, inv_pc
 
 
