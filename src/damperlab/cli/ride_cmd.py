@@ -71,7 +71,9 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 def split_overrides(items: list[str]) -> tuple[dict[str, str], dict[str, str]]:
     """``--set`` items -> (vehicle overrides, damper overrides), by which schema knows the key."""
-    from ..params import KEYS_BY_NAME, parse_set_option
+    from ..params import SCHEMAS, parse_set_option, schema_for
+    schema_for("monotube-emulsion")          # the bundled types' schemas registered
+    KEYS_BY_NAME = {k.name for s in SCHEMAS.values() for k in s.keys}     # a key of any damper type
     from ..vehicle.params import VEHICLE_KEYS_BY_NAME
     vehicle, damper = {}, {}
     for key, value in parse_set_option(items).items():

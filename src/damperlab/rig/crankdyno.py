@@ -127,7 +127,7 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
     """
     from ..excitation import Trajectory
     from ..params import load_damper
-    from ..solve import DEFAULT_DT, simulate
+    from ..solve import default_dt, simulate
 
     for name, val in (("speed_inps", speed_inps), ("gas_psi", gas_psi), ("ripple", ripple)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val >= 0):
@@ -164,7 +164,7 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
         th += w[i] * fine_dt
     x_fine = x_offset_mm * 1e-3 + slider_crank(theta, r, L)
     traj = Trajectory(tf, x_fine, label=f"slider-crank {r * 1e3:g} mm / {L * 1e3:g} mm at {f0:.3g} Hz")
-    step = DEFAULT_DT if dt is None else dt
+    step = default_dt(params) if dt is None else dt
     res = simulate(params, traj, dt=step)
     ts = np.arange(int(math.floor((tf[-1] - 2 * fine_dt) * SAMPLE_RATE)) + 1) / SAMPLE_RATE
     x = np.interp(ts, res.t, res.x)

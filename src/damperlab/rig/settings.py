@@ -40,8 +40,7 @@ def _value(params: Any, key: str, raw: Any, label: str) -> float:
     if isinstance(raw, (int, float)) and not isinstance(raw, bool):
         v = float(raw)
     else:
-        from ..params.schema import KEYS_BY_NAME
-        spec = KEYS_BY_NAME.get(key)
+        spec = params.schema.by_name.get(key) if hasattr(params, "schema") else None
         dim = getattr(spec, "dimension", None)
         try:
             v = parse_quantity(str(raw), name=f"{label}: metadata {key}", expected=dim if dim != "dimensionless"
