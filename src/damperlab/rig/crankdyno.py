@@ -104,7 +104,8 @@ def file_name(trial: int, hsc: int, hsr: int, lsc: int, lsr: int, speed_inps: fl
 def _apply_settings(params, settings: dict[str, float]):
     """(the damper set with those settings it has keys for, the settings used): p_gas0 always, adjusters
     where the set has them."""
-    fields = {f.name for f in dataclasses.fields(params)} if dataclasses.is_dataclass(params) else set()
+    from .settings import param_keys
+    fields = param_keys(params)
     use = {k: v for k, v in settings.items() if k in fields}
     return (params.replace(**use) if use else params), use
 

@@ -22,7 +22,10 @@ SETTING_KEYS = ("n_c", "p_gas0", "n_lsc", "n_hsc", "n_lsr", "n_hsr")
 
 
 def param_keys(params: Any) -> set[str]:
-    """The keys a damper set takes (its dataclass fields that are numbers)."""
+    """The keys a damper set takes (its type's keys that hold numbers; a plain dataclass: its number fields)."""
+    values = getattr(params, "values", None)
+    if isinstance(values, Mapping):
+        return {k for k, v in values.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
     if dataclasses.is_dataclass(params):
         return {f.name for f in dataclasses.fields(params)
                 if isinstance(getattr(params, f.name, None), (int, float)) and not isinstance(getattr(params, f.name), bool)}

@@ -14,7 +14,7 @@ from .trajectories import DamperDimensions, ProgrammeRun, check_trajectory
 
 def settings_of(params) -> dict[str, Any]:
     over = {k: getattr(params, k) for k, src in params.sources.items() if src == "override (--set)"}
-    return {"n_c": params.n_c, "overrides": over}
+    return {"n_c": getattr(params, "n_c", None), "overrides": over}
 
 
 class Recorder:
@@ -29,7 +29,7 @@ class Recorder:
                                                                    "repr": repr(exc), "duration_s": exc.duration},
                      "dimensions": dims.to_dict(), "rig": desc, "freq_hz": (1.0 / period) if period else None}
         self.run_id = store.begin_run(damper=params.name, damper_hash=damper_hash(params),
-                                      n_c=None if params.n_c is None else int(params.n_c),
+                                      n_c=None if getattr(params, "n_c", None) is None else int(params.n_c),
                                       trajectory=exc.describe(), rig=str(desc.get("rig", "rig")),
                                       sample_rate_hz=float(getattr(rig, "fs", desc.get("sample_rate_hz", 0.0))),
                                       operator_note=note, metadata=self.meta)
@@ -61,7 +61,7 @@ def record_run(proc: Procedure, rig, store: LabStore, params, dims: DamperDimens
     finish(proc)
     rec.save(proc)
     return {"run_id": rec.run_id, "status": data.status, "reason": data.reason, "samples": int(data.t.size),
-            "trajectory": exc.describe(), "n_c": None if params.n_c is None else int(params.n_c)}
+            "trajectory": exc.describe(), "n_c": None if getattr(params, "n_c", None) is None else int(params.n_c)}
 
 
 def check_programme(runs: list[ProgrammeRun], params_for: Callable[[int | None], Any], dims: DamperDimensions,
