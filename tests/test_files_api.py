@@ -64,8 +64,14 @@ def test_every_public_function_is_covered(baseline):
 def test_a_wrong_type_is_named(func, name, baseline, monkeypatch):
     import damperlab.solve as solve_mod
     compiled = []
-    monkeypatch.setattr(solve_mod, "rk4_kernel", lambda *a: compiled.append(1) or (_ for _ in ()).throw(
-        AssertionError("compiled code reached")))
+    import types
+
+    def reached(*a):
+        compiled.append(1)
+        raise AssertionError("compiled code reached")
+    # the kernels are generated per damper model (solve.kernels.solver_kernels): none may be reached
+    monkeypatch.setattr(solve_mod, "solver_kernels", lambda model: types.SimpleNamespace(
+        rk4_kernel=reached, rosenbrock_kernel=reached))
     kwargs = dict(_valid(baseline)[func])
     kwargs[name] = Wrong()
     with pytest.raises((TypeError, ValueError)) as info:

@@ -44,6 +44,10 @@ class SimResult:
     def __post_init__(self) -> None:
         from .._check import number, text
         from ..errors import ArgumentTypeError
+        if not isinstance(self.columns, tuple) or not all(isinstance(c, str) for c in self.columns):
+            raise ArgumentTypeError(f"SimResult: columns = {self.columns!r:.60} must be a tuple of column names")
+        text("SimResult", "type", self.type)
+        number("SimResult", "mass_drift_rel", self.mass_drift_rel)
         ncol = len(self.columns)
         if not isinstance(self.data, np.ndarray) or self.data.ndim != 2 or self.data.shape[1] != ncol:
             raise ArgumentTypeError(f"SimResult: data must be a numpy array of shape (n, {ncol}), one column "
