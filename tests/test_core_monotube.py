@@ -35,7 +35,8 @@ def test_mixture_mass_is_conserved(baseline):
     # far below the issue's bound of 1e-6
     res = simulate(baseline.replace(n_c=20.0), Sine(2.0, baseline.x_max / 2, cycles=3))
     m = res.m_mix
-    assert not res.warnings
+    # the only warning the thesis' correlation constants give is their discharge coefficient above 1 (issue 11)
+    assert [w for w in res.warnings if not w.startswith("discharge coefficient above 1")] == []
     assert np.max(np.abs(m - m[0])) / m[0] < 1e-6
     c = damper_constants(baseline)
     assert m[0] == pytest.approx(charged_mass(c), rel=1e-12)     # starts from the charged state
@@ -125,11 +126,12 @@ def test_rebound_pressure_swing_of_section_5_4(baseline):
 
 
 def test_cavitation_is_held_and_reported(baseline):
-    # a low gas charge at a high speed drives the rebound chamber to the cavitation limit: no NaN,
-    # the pressure is held at p_min and the run says so once
+    # a low gas charge at a high speed drives the rebound chamber to the vapour pressure: no NaN,
+    # the pressure is held at p_min (a void opens instead) and the run says so once
     res = simulate(baseline.replace(p_gas0=2e5), Sine(4.0, baseline.x_max / 2, cycles=1))
-    assert np.all(np.isfinite(res.F))
-    assert res.p_r.min() >= baseline.p_min
+    assert np.all(np.isfinite(res.data))
+    assert res.p_r.min() == pytest.approx(baseline.p_min, rel=1e-12)
+    assert res.V_void_r.max() > 0.0
     assert len([w for w in res.warnings if "cavitation" in w]) == 1
 
 

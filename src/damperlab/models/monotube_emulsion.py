@@ -7,12 +7,24 @@ built once from the parameters by :func:`build_constants`. Passages: the piston'
 
 Deviations from the printed equations, each documented:
 - V_r = A_r x + V_r_dead instead of (4.16) V_r = A_r x, which is singular at full extension (x = 0).
-- Cavitation: chamber properties are evaluated at max(p, p_min); a solver that sees a pressure fall
-  below p_min holds it at p_min (:func:`clamp`: the oil releases vapour/gas, so the absolute pressure
-  cannot drop further) and reports when and in which chamber this happened. This breaks mass
-  conservation only while it is active, and it is always reported.
-- Friction: the thesis' model has F_f = 0 (Section 4.2). Section 7.2 recommends friction;
-  :func:`force` adds -F_f tanh(v / v_f) (the sign(x_dot) F_f term of (4.2), smoothed over v_f = 1 mm/s).
+- Cavitation, mass-conserving (issue 11): p_min is the vapour / air-release pressure. A chamber state
+  below p_min is not a pressure but a pseudo-pressure psi in (0, p_min): the chamber's pressure is held
+  at p_min and a void of volume V_void = V (1 - (psi / p_min)^n) opens, i.e. the chamber's mixture density
+  is rho(p_min) (psi / p_min)^n and its effective bulk modulus rho / (d rho / d psi) = psi / n, with
+  n = p_min / beta(p_min) so that the modulus is continuous at p_min. The state obeys
+  the same mass balance (4.7)-(4.10) as above p_min, so the void opens when the chamber is drawn below
+  the vapour pressure and collapses when the inflow refills it, and the mixture mass is conserved to the
+  integrator's accuracy (``mass_drift_rel``), where the former clamp (hold at p_min) created mass. psi
+  stays > 0 (d ln psi / dt is bounded), so no NaN; the recorded p_r_Pa/p_c_Pa are the physical pressures
+  max(psi, p_min), V_void_r_m3/V_void_c_m3 the voids. This is the homogeneous (barotropic) cavitation
+  model of, e.g., Brennen, *Cavitation and Bubble Dynamics* (1995), Ch. 9, with a power void law.
+- Friction: the thesis' model has F_f = 0 (Section 4.2). Section 7.2 recommends friction; :func:`friction`
+  adds the Stribeck curve -(F_f + (F_s - F_f) exp(-(v/v_s)^2)) tanh(v / v_f) - c_f v (Coulomb F_f,
+  breakaway F_s, Stribeck velocity v_s, viscous c_f; the sign(x_dot) term of (4.2) smoothed over
+  v_f = 1 mm/s), parameters in the set.
+- Valve law: ``loss_model = "thesis-correlations"`` (default) is (4.37)-(4.41) with (5.3)-(5.4);
+  ``"orifice-gap"`` the physically bounded law of :mod:`damperlab.physics.valves.orifice_gap`.
+  Every run records the effective discharge coefficient Cd = Q / (a sqrt(2 dp / rho)) of each passage.
 
 Static balance at rest at x0: p_r = p_c = p with rho(p) (V_0 - V_gas(p) - A_rod x0) = the charged mass,
 and F = -(p - p_0) A_rod + m_t g by (4.5).
@@ -30,13 +42,14 @@ from ..errors import DamperlabError
 from ..params.schema import DAMPER_KEYS, DERIVED_SOURCES, OPTIONAL_DEFAULTS, Schema, check_rod_and_bleed, derive_common
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state, mixture_density
-from ..physics.valves import BleedNeedle, ShimStackValve
-from ..physics.valves.passage import passage_flow, passage_reynolds
+from ..physics.valves import BleedNeedle, OrificeGapValve, ShimStackValve
+from ..physics.valves.passage import discharge_coefficient, passage_flow, passage_reynolds
 from .base import Constants, DamperModel, FitStage, Layout
 from .slots import Slots, passage_offsets
 
 TYPE = "monotube-emulsion"
 FRICTION_V_SMOOTH = 1e-3      # m/s, velocity over which the Coulomb friction is smoothed
+PSI_FLOOR = 1e-9              # lowest void-law state, in units of p_min (see clamp)
 
 
 class C(Slots):
@@ -76,6 +89,10 @@ class C(Slots):
     FRAC_R = auto()
     D_V_C = auto()
     D_V_R = auto()
+    F_S = auto()
+    V_S = auto()
+    C_F = auto()
+    N_VOID = auto()
 
 
 PASSAGES = ("v_c", "v_r", "b_c", "b_r")
@@ -85,7 +102,12 @@ LAYOUT = Layout(C, PASSAGES)
 
 COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N", "p_r_Pa", "p_c_Pa", "y_c_m", "y_r_m",
            "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps", "Re_v_c", "Re_v_r", "Re_b_c", "Re_b_r",
-           "V_gas_m3", "m_mix_kg")
+           "V_gas_m3", "m_mix_kg", "Cd_v_c", "Cd_v_r", "Cd_b_c", "Cd_b_r", "V_void_r_m3", "V_void_c_m3")
+#: the discharge-coefficient columns and the passage each names (simulate warns when one exceeds 1)
+CD_COLUMNS = {"Cd_v_c": "compression valve", "Cd_v_r": "rebound valve", "Cd_b_c": "bleed (compression)",
+              "Cd_b_r": "bleed (rebound)"}
+#: cavitation opens a mass-conserving void (see the module docstring), it does not clamp
+CAVITATION_VOID = True
 
 
 # ---------------------------------------------------------------- parameters
@@ -107,12 +129,22 @@ def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
 SCHEMA = Schema(DAMPER_KEYS, OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES)
 
 
-def piston_valves(p, mu_check: bool = True) -> tuple[ShimStackValve, ShimStackValve]:
-    """The compression and rebound shim-stack valves of the piston, (4.37)-(4.41), Appendix B."""
+def piston_valves(p, mu_check: bool = True):
+    """The compression and rebound shim-stack valves of the piston, (4.37)-(4.41), Appendix B.
+
+    With ``loss_model = "orifice-gap"`` the two valves are :class:`OrificeGapValve` (same ports, shims and
+    stiffness, the bounded law); otherwise :class:`ShimStackValve` with the thesis' correlations.
+    """
     from ..physics.shimstack_link import resolve_stiffness
     from ..physics.valves import port_area
     n_all = p.n_v_c + p.n_v_r
     a_vc, a_vr = port_area(p.n_v_c, p.D_wp), port_area(p.n_v_r, p.D_wp_r)
+    if getattr(p, "loss_model", "thesis-correlations") == "orifice-gap":
+        common = dict(Cd_inf=p.Cd_orifice, delta=p.delta_orifice, Cd_gap=p.Cd_gap, w_land=p.w_land)
+        return (OrificeGapValve(p.n_v_c, p.D_wp, p.L_wp, p.D_v_c, resolve_stiffness(p, "compression", a_vc),
+                                dp_pre=p.dp_pre_c, y_max=p.y_max_c or math.inf, **common),
+                OrificeGapValve(p.n_v_r, p.D_wp_r, p.L_wp, p.D_v_r, resolve_stiffness(p, "rebound", a_vr),
+                                dp_pre=p.dp_pre_r, y_max=p.y_max_r or math.inf, **common))
     vc = ShimStackValve(p.n_v_c, p.D_wp, p.L_wp, p.D_v_c, p.n_v_c / n_all, resolve_stiffness(p, "compression", a_vc),
                         p.k_v_c, p.C1_v_c, p.C2_v_c)
     vr = ShimStackValve(p.n_v_r, p.D_wp_r, p.L_wp, p.D_v_r, p.n_v_r / n_all, resolve_stiffness(p, "rebound", a_vr),
@@ -155,7 +187,13 @@ def build_constants(p) -> Constants:
     vc, vr = piston_valves(p)
     c[C.K_S_C], c[C.K_S_R] = vc.k_s, vr.k_s
     c[C.Y_DP_C], c[C.Y_DP_R] = vc.a_v / vc.k_s, vr.a_v / vr.k_s     # lift per pascal, (B.6)
-    c[C.FRAC_C], c[C.FRAC_R] = vc.frac, vr.frac
+    n_all = p.n_v_c + p.n_v_r
+    c[C.FRAC_C], c[C.FRAC_R] = p.n_v_c / n_all, p.n_v_r / n_all
+    c[C.F_S] = p.F_f if p.F_s is None else p.F_s
+    c[C.V_S], c[C.C_F] = p.v_s, p.c_f
+    # void law exponent: rho = rho(p_min) (psi/p_min)^n with n = p_min / beta(p_min), so that the effective
+    # modulus psi/n is continuous at p_min (a kink there costs the integrator an order, and mass)
+    c[C.N_VOID] = p.p_min / _chamber(p.p_min, c)[1]
     c[C.D_V_C], c[C.D_V_R] = p.D_v_c, p.D_v_r
     bc, br = bleed(p, "compression"), bleed(p, "rebound")
     c[C.A_T_B] = bc.throttle_area
@@ -175,16 +213,32 @@ def _chamber(p: float, c: np.ndarray) -> tuple[float, float, float, float, float
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def void_factor(psi: float, c: np.ndarray) -> float:
+    """Liquid share 1 - V_void/V of a chamber whose state psi is below p_min: (psi/p_min)^n (1 above p_min)."""
+    if psi >= c[C.P_MIN]:
+        return 1.0
+    return (max(psi, PSI_FLOOR * c[C.P_MIN]) / c[C.P_MIN]) ** c[C.N_VOID]
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _flows(p_r: float, p_c: float, c: np.ndarray):
     """Valve and bleed flows of Algorithm 1, lines 9-38, plus the chamber factors :func:`rhs` reuses.
 
     Returns (Q_v_c, Q_b_c, Q_v_r, Q_b_r, y_c, y_r, rho_r, beta_r, rho_c, beta_c, (p_0/p_c)^(1/kappa),
     1/rho_r, 1/rho_c, 1/p_c); flows are >= 0 and only those of the open direction are non-zero.
     """
-    pr = max(p_r, c[C.P_MIN])
-    pc = max(p_c, c[C.P_MIN])
+    pmin = c[C.P_MIN]
+    pr = max(p_r, pmin)
+    pc = max(p_c, pmin)
     rho_r, beta_r, _, spec_r, _ = _chamber(pr, c)
     rho_c, beta_c, inv_s_c, spec_c, inv_pc = _chamber(pc, c)
+    if p_r < pmin:                      # a void opens: density rho(p_min) (psi/p_min)^n, modulus psi/n (module doc)
+        f = void_factor(p_r, c)
+        rho_r, spec_r, beta_r = rho_r * f, spec_r / f, max(p_r, PSI_FLOOR * pmin) / c[C.N_VOID]
+    if p_c < pmin:
+        f = void_factor(p_c, c)
+        rho_c, spec_c, beta_c, inv_pc = (rho_c * f, spec_c / f, max(p_c, PSI_FLOOR * pmin) / c[C.N_VOID],
+                                         0.0)   # the gas volume is frozen at p_min
     q_vc = q_bc = q_vr = q_br = y_c = y_r = 0.0
     open_bleed = c[C.A_T_B] > 0.0                       # a closed needle passes nothing, whatever its law
     if pc > pr:                                         # compression stroke, lines 9-21
@@ -244,10 +298,16 @@ def rhs(x: float, v: float, p_r: float, p_c: float, c: np.ndarray) -> tuple[floa
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def friction(v: float, c: np.ndarray) -> float:
-    """Smoothed Coulomb friction term -sign(v) F_f of (4.1)/(4.2) (zero in the thesis' model)."""
-    if c[C.F_F] == 0.0:
+    """Seal and band friction of (4.1)/(4.2): Coulomb + Stribeck + viscous (zero in the thesis' model).
+
+    -(F_f + (F_s - F_f) exp(-(v/v_s)^2)) tanh(v / v_f) - c_f v: at |v| >> v_f it opposes the motion with
+    F_s just after breakaway (|v| << v_s), falling to the Coulomb level F_f for |v| >> v_s, plus c_f |v|.
+    """
+    if c[C.F_F] == 0.0 and c[C.F_S] == 0.0 and c[C.C_F] == 0.0:
         return 0.0
-    return -c[C.F_F] * math.tanh(v / FRICTION_V_SMOOTH)
+    u = v / c[C.V_S]
+    level = c[C.F_F] + (c[C.F_S] - c[C.F_F]) * math.exp(-u * u)
+    return -level * math.tanh(v / FRICTION_V_SMOOTH) - c[C.C_F] * v
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -270,10 +330,16 @@ def rod_force(x: float, v: float, a: float, p_r: float, p_c: float, c: np.ndarra
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def clamp(p_r: float, p_c: float, c: np.ndarray) -> tuple[float, float, int]:
-    """Hold a chamber pressure that fell below p_min at p_min; which = 1 (rebound) or 2 (compression), 0 none."""
+    """Report a chamber below p_min (a void is open); which = 1 (rebound) or 2 (compression), 0 none.
+
+    Nothing is held: the mass-conserving void model (module docstring) carries the state below p_min. Only
+    a state a far too coarse step drove below PSI_FLOOR p_min (a void of all but 1e-9 of the chamber; never
+    in a resolved run) is held there, so that such a run stays finite and is refused by its result.
+    """
     pmin = c[C.P_MIN]
     if p_r < pmin or p_c < pmin:
-        return max(p_r, pmin), max(p_c, pmin), 1 if p_r < pmin else 2
+        floor = PSI_FLOOR * pmin
+        return max(p_r, floor), max(p_c, floor), 1 if p_r < pmin else 2
     return p_r, p_c, 0
 
 
@@ -281,26 +347,36 @@ def clamp(p_r: float, p_c: float, c: np.ndarray) -> tuple[float, float, int]:
 def mass(x: float, p_r: float, p_c: float, c: np.ndarray) -> float:
     """Mixture mass in the two chambers, rho_r V_r + rho_c V_c: conserved by (4.7)-(4.10)."""
     v_r, v_c, _ = volumes(x, p_c, c)
-    rho_r = mixture_density(max(p_r, c[C.P_MIN]), c[C.RHO_L0], c[C.BETA_L], c[C.RHO_GAS0], c[C.F_M], c[C.KAPPA],
-                            c[C.P_0])
-    rho_c = mixture_density(max(p_c, c[C.P_MIN]), c[C.RHO_L0], c[C.BETA_L], c[C.RHO_GAS0], c[C.F_M], c[C.KAPPA],
-                            c[C.P_0])
+    pmin = c[C.P_MIN]
+    rho_r = mixture_density(max(p_r, pmin), c[C.RHO_L0], c[C.BETA_L], c[C.RHO_GAS0], c[C.F_M], c[C.KAPPA],
+                            c[C.P_0]) * void_factor(p_r, c)
+    rho_c = mixture_density(max(p_c, pmin), c[C.RHO_L0], c[C.BETA_L], c[C.RHO_GAS0], c[C.F_M], c[C.KAPPA],
+                            c[C.P_0]) * void_factor(p_c, c)
     return rho_r * v_r + rho_c * v_c
 
 
 @numba.njit(cache=True, error_model="numpy")
 def record(out: np.ndarray, row: int, x: float, v: float, a: float, p_r: float, p_c: float, c: np.ndarray) -> None:
-    """One output row (columns 1..): states, forces, shim lifts, flows, Reynolds numbers (4.30)."""
+    """One output row (columns 1..): pressures, forces, lifts, flows, Reynolds numbers (4.30), Cd, voids."""
     q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c = flows(p_r, p_c, c)
     v_r, v_c, v_gas = volumes(x, p_c, c)
     mu = c[C.MU]
+    pmin = c[C.P_MIN]
+    pr, pc = max(p_r, pmin), max(p_c, pmin)
+    out[row, 20] = discharge_coefficient(q_vc, pc - pr, rho_c, c, V_C)
+    out[row, 21] = discharge_coefficient(q_vr, pr - pc, rho_r, c, V_R)
+    out[row, 22] = discharge_coefficient(q_bc, pc - pr, rho_c, c, B_C)
+    out[row, 23] = discharge_coefficient(q_br, pr - pc, rho_r, c, B_R)
+    out[row, 24] = v_r * (1.0 - void_factor(p_r, c))
+    out[row, 25] = v_c * (1.0 - void_factor(p_c, c))
+    out[row, 19] = mass(x, p_r, p_c, c)
     out[row, 1] = x
     out[row, 2] = v
     out[row, 3] = a
     out[row, 4] = force(x, v, p_r, p_c, c)
     out[row, 5] = rod_force(x, v, a, p_r, p_c, c)
-    out[row, 6] = p_r
-    out[row, 7] = p_c
+    out[row, 6] = pr                     # the physical pressures (a state below p_min is a void, see above)
+    out[row, 7] = pc
     out[row, 8] = y_c
     out[row, 9] = y_r
     out[row, 10] = q_vc
@@ -312,7 +388,6 @@ def record(out: np.ndarray, row: int, x: float, v: float, a: float, p_r: float, 
     out[row, 16] = passage_reynolds(q_bc, rho_c, mu, c, B_C)
     out[row, 17] = passage_reynolds(q_br, rho_r, mu, c, B_R)
     out[row, 18] = v_gas
-    out[row, 19] = mass(x, p_r, p_c, c)
 
 
 # ---------------------------------------------------------------- static state

@@ -58,6 +58,9 @@ class DamperParams:
     def __getattr__(self, key: str) -> Any:
         values = self.__dict__.get("values")
         if values is not None and key in values:
+            choices = _choices(self.__dict__.get("type", DEFAULT_TYPE), key)
+            if choices and values[key] is not None:
+                return choices[int(values[key])]          # a typed option: its name, not its index
             return values[key]
         raise AttributeError(key)
 
@@ -87,7 +90,7 @@ class DamperParams:
             if key not in by_name:
                 raise DamperlabError(f"parameter {key!r} is unknown to a {self.type} damper; see "
                                      "`damperlab params show` for the keys")
-            values[key] = val
+            values[key] = _choice_index(by_name[key], val, "DamperParams.replace") if by_name[key].choices else val
         stacks = dict(self.stacks)
         for key in changes:          # an explicit stiffness replaces a stack
             if key in ("k_s_c", "k_s_r"):
@@ -141,7 +144,26 @@ def _find_set_file(name_or_path: str | Path, kind: str = "damper", data: Any = N
     raise DamperlabError(f"{kind} {text!r} is neither a bundled set ({', '.join(bundled_names())}) nor a TOML file")
 
 
+def _choices(type_name: str, key: str) -> tuple[str, ...]:
+    k = schema_for(type_name).by_name.get(key)
+    return k.choices if k is not None else ()
+
+
+def _choice_index(key: Key, value: Any, label: str) -> float:
+    """The index of a typed option's name (``loss_model = "orifice-gap"``), or a one-line error."""
+    if isinstance(value, str) and value in key.choices:
+        return float(key.choices.index(value))
+    raise DamperlabError(f"{label}: {key.name} = {value!r} must be one of {', '.join(map(repr, key.choices))}")
+
+
 def _value_from_entry(key: Key, entry: Any, label: str) -> tuple[float, str]:
+    if key.choices:
+        if isinstance(entry, Mapping):
+            unknown = set(entry) - {"value", "source"}
+            if unknown or "value" not in entry:
+                raise DamperlabError(f"{label}: {key.name} must be a name or {{ value = \"...\", source = \"...\" }}")
+            return _choice_index(key, entry["value"], label), str(entry.get("source", "")) or "given"
+        return _choice_index(key, entry, label), "given"
     if isinstance(entry, Mapping):
         unknown = set(entry) - {"value", "unit", "source"}
         if unknown:
@@ -254,6 +276,9 @@ def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> Dampe
         key = keys.get(k)
         if key is None:
             raise DamperlabError(f"--set {k}: unknown parameter of a {params.type} damper; known keys: {', '.join(keys)}")
+        if key.choices:
+            changes[k] = v if isinstance(v, str) else _choice_index(key, v, f"--set {k}")
+            continue
         default_unit = "1" if key.dimension == "dimensionless" else _si_unit(key.dimension)
         if isinstance(v, bool) or not isinstance(v, (int, float, str)):
             raise DamperlabError(f"override {k} = {v!r}: must be a number (SI) or a string with a unit, "
@@ -294,6 +319,10 @@ def check_plausible(key: Key, v: float, label: str) -> float:
 
 
 def _check_key(key: Key, v: float, label: str) -> None:
+    if key.choices:
+        if not (v == int(v) and 0 <= v < len(key.choices)):
+            raise DamperlabError(f"{label}: {key.name} must be one of {', '.join(map(repr, key.choices))}")
+        return
     if not math.isfinite(v):
         raise DamperlabError(f"{label}: {key.name} = {v} is not a finite number")
     if key.integer and v != int(v):

@@ -22,6 +22,8 @@ class Key:
     hi: float | None = None          # upper bound (inclusive unless hi_open)
     lo_open: bool = False
     hi_open: bool = False
+    #: a typed option: the value is one of these names (held as its index; ``params.<key>`` gives the name)
+    choices: tuple[str, ...] = ()
 
 
 _L, _P = "length", "pressure"
@@ -47,6 +49,24 @@ OIL_KEYS: tuple[Key, ...] = (
     Key("p_min", _P, "cavitation limit: the lowest absolute chamber pressure the model lets a chamber reach", required=False, lo=0, lo_open=True),
     Key("p_max", _P, "validity limit: a run whose chamber pressure exceeds it is reported (tube, seals and the fitted losses are not rated beyond)", required=False, lo=0, lo_open=True),
     Key("F_f", "force", "Coulomb friction of rod seal and piston, sign(v)*F_f in (4.1)/(4.2); 0 = thesis model", required=False, lo=0),
+    Key("F_s", "force", "static (breakaway) friction of the Stribeck curve; defaults to F_f (no Stribeck peak)", required=False, lo=0),
+    Key("v_s", "velocity", "Stribeck velocity: the friction falls from F_s to F_f over |v| ~ v_s", required=False, lo=0, lo_open=True),
+    Key("c_f", "damping", "viscous friction coefficient of seal and band, F = c_f v", required=False, lo=0),
+)
+#: the piston-valve loss laws a set selects with ``loss_model`` (physics.valves.orifice_gap)
+LOSS_MODELS = ("thesis-correlations", "orifice-gap")
+ORIFICE_GAP_KEYS: tuple[Key, ...] = (
+    Key("loss_model", "choice", "piston-valve loss law: thesis-correlations ((4.37)-(4.41) with (5.3)-(5.4)) or "
+        "orifice-gap (Reynolds-dependent port orifice + radial gap under the shim, Merritt 1967)", required=False,
+        choices=LOSS_MODELS),
+    Key("Cd_orifice", "dimensionless", "orifice-gap: turbulent discharge coefficient of the ports (Merritt: 0.61)", required=False, lo=0, lo_open=True, hi=1),
+    Key("delta_orifice", "dimensionless", "orifice-gap: laminar orifice constant, Cd = delta sqrt(Re) (Merritt: 0.2)", required=False, lo=0, lo_open=True),
+    Key("Cd_gap", "dimensionless", "orifice-gap: discharge coefficient of the curtain under the lifted shim", required=False, lo=0, lo_open=True, hi=1),
+    Key("w_land", _L, "orifice-gap: radial width of the seat land the gap flow crosses", required=False, lo=0, lo_open=True),
+    Key("dp_pre_c", _P, "orifice-gap: compression stack preload as a cracking pressure (dished seat, preload shim)", required=False, lo=0),
+    Key("dp_pre_r", _P, "orifice-gap: rebound stack preload as a cracking pressure", required=False, lo=0),
+    Key("y_max_c", _L, "orifice-gap: compression shim lift stop", required=False, lo=0, lo_open=True),
+    Key("y_max_r", _L, "orifice-gap: rebound shim lift stop", required=False, lo=0, lo_open=True),
 )
 EMULSION_KEYS: tuple[Key, ...] = (
     Key("L_0", _L, "inner length of the tube available to oil and gas with the piston at full extension", lo=0, lo_open=True),
@@ -86,12 +106,17 @@ _ALL = {k.name: k for k in GEOMETRY_KEYS + OIL_KEYS + EMULSION_KEYS + BLEED_KEYS
 #: the keys of the thesis' emulsion mono-tube (Table E.3, Sections 4.1-4.6), in the order `params show` prints them
 DAMPER_KEYS: tuple[Key, ...] = (tuple(_ALL[n] for n in _ORDER)
                                 + tuple(k for k in PISTON_VALVE_KEYS + BLEED_LOSS_KEYS if k.name not in _ORDER)
-                                + (_ALL["F_f"],))
+                                + tuple(k for k in OIL_KEYS if k.name in ("F_f", "F_s", "v_s", "c_f"))
+                                + ORIFICE_GAP_KEYS)
 
 KEYS_BY_NAME = {k.name: k for k in DAMPER_KEYS}
 
 # Defaults for optional keys (None = derived by the physics or absent).
-OPTIONAL_DEFAULTS: dict[str, float | None] = {"f_m": None, "D_wp_r": None, "L_ext": None, "p_min": 2.0e3, "p_max": 30.0e6, "F_f": 0.0}
+OPTIONAL_DEFAULTS: dict[str, float | None] = {"f_m": None, "D_wp_r": None, "L_ext": None, "p_min": 2.0e3, "p_max": 30.0e6, "F_f": 0.0,
+                                                   "F_s": None, "v_s": 0.01, "c_f": 0.0, "loss_model": 0.0,
+                                                   "Cd_orifice": 0.61, "delta_orifice": 0.2, "Cd_gap": 0.61,
+                                                   "w_land": 1.0e-3, "dp_pre_c": 0.0, "dp_pre_r": 0.0,
+                                                   "y_max_c": None, "y_max_r": None}
 
 #: the damper type of a set whose [meta] names none: the thesis' damper
 DEFAULT_TYPE = "monotube-emulsion"

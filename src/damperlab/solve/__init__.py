@@ -146,14 +146,20 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     if cav[0] >= 0:
         what = model.state_labels[int(cav[1]) - 1]
         limit = getattr(params, model.pressure_limit_key, None)
-        warnings.append(f"cavitation: the {what} reached p_min = {limit:g} Pa at "
-                        f"t = {cav[0]:.4f} s and was held there for {int(cav[2])} steps; the oil releases "
-                        "vapour, so mass is not conserved while this lasts")
+        if getattr(model.compiled(), "CAVITATION_VOID", False):
+            warnings.append(f"cavitation: the {what} fell to the vapour pressure p_min = {limit:g} Pa at "
+                            f"t = {cav[0]:.4f} s; a vapour/air void stood open for {int(cav[2])} steps "
+                            "(mass-conserving void model, see mass_drift_rel)")
+        else:
+            warnings.append(f"cavitation: the {what} reached p_min = {limit:g} Pa at "
+                            f"t = {cav[0]:.4f} s and was held there for {int(cav[2])} steps; the oil releases "
+                            "vapour, so mass is not conserved while this lasts")
     data = out[:rows]
     res = SimResult(data, params.name, exc.describe(), solver, dt, steps, elapsed,
                     getattr(exc, "period", None), tuple(warnings), label or params.name, model.columns, model.type,
                     mass_drift(model, const, data))
-    later = [w for w in (_over_pressure_warning(params, res), _lift_warning(params, res)) if w]
+    later = [w for w in (_over_pressure_warning(params, res), _lift_warning(params, res), _cd_warning(model, res))
+             if w]
     return dataclasses.replace(res, warnings=res.warnings + tuple(later)) if later else res
 
 
@@ -163,6 +169,9 @@ def mass_drift(model, const: Constants, data: np.ndarray) -> float:
     The same for every type: the model's compiled ``mass(x, states, c)`` at the recorded position and
     states of both samples. 0 for a perfect integrator (cavitation held at p_min breaks it, reported).
     """
+    if "m_mix_kg" in model.columns:           # the model's mass() at the true state, recorded every sample
+        m = data[:, model.columns.index("m_mix_kg")]
+        return float((m[-1] - m[0]) / m[0])
     fn = model.compiled().mass
     cols = [model.columns.index(col) for col in model.state_columns]
     ix = model.columns.index("x_m")
@@ -259,6 +268,26 @@ def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, labe
 def _short(v: object) -> str:
     r = repr(v)
     return r if len(r) <= 60 else r[:48] + "...>"
+
+
+def _cd_warning(model, res: SimResult) -> str | None:
+    """Report the passages whose effective discharge coefficient Q / (a sqrt(2 dp / rho)) exceeds 1.
+
+    No real orifice passes more than an ideal one of its smallest geometric section: a Cd above 1 means
+    the loss law is a fit outside hydraulics (the thesis' (5.3)-(5.4) reach 1/sqrt(C2)).
+    """
+    names = getattr(model.compiled(), "CD_COLUMNS", {})
+    over = []
+    for col, what in names.items():
+        if col in res.columns:
+            worst = float(np.nanmax(res.data[:, res.columns.index(col)]))
+            if worst > 1.0:
+                over.append(f"{what} ({col}) up to {worst:.3g}")
+    if not over:
+        return None
+    return ("discharge coefficient above 1: " + "; ".join(over) + ": the valve passes more than an ideal orifice "
+            "of its geometric throttle area; the loss constants are a fit, not hydraulics "
+            "(loss_model = \"orifice-gap\" is bounded)")
 
 
 def _lift_warning(params, res: SimResult) -> str | None:

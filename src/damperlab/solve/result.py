@@ -128,6 +128,9 @@ class SimResult:
         for col in self.columns:
             if col.startswith("y_") and col.endswith("_m"):
                 out[f"{col[:-2]}_max_m"] = float(cyc.data[:, self.columns.index(col)].max())
+        cds = [i for i, col in enumerate(self.columns) if col.startswith("Cd_")]
+        if cds:           # the largest effective discharge coefficient over the whole run, all passages
+            out["cd_max"] = float(np.nanmax(self.data[:, cds]))
         out.update({"steps": int(self.steps), "solve_time_s": float(self.solve_time_s),
                     "mass_drift_rel": float(self.mass_drift_rel), "warnings": list(self.warnings)})
         return out

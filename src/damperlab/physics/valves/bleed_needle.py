@@ -9,7 +9,7 @@ import numpy as np
 
 from .._fast import FASTMATH
 from .flow import flow_from_dp, passage_constants
-from .passage import F_A2, F_B, F_SK, FlowLaw, new_block
+from .passage import F_A2, F_AT, F_B, F_SK, FlowLaw, new_block
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,7 @@ class NeedleValve:
         b = new_block(FlowLaw.FIXED, a, self.D)
         b[F_B], b[F_A2] = passage_constants(a, mu, self.D, self.L, self.k)
         b[F_SK] = bleed_loss_sum(a, a_t, self.C1, self.C2)
+        b[F_AT] = min(a, a_t)                          # the geometric throttle, for the discharge coefficient
         return b
 
 

@@ -30,13 +30,17 @@ class FlowLaw(enum.IntEnum):
     FIXED = 2           #: fixed throttle: (4.32) with a constant sum K, e.g. the needle of (4.34)-(4.36)
     CONSTANT_ZETA = 3   #: constant resistance coefficient, (4.33): the per-run estimation of Section 5.2
     PLATE = 4           #: preloaded plate with a stop (check valve, blow-off): SHIM above an opening pressure
+    ORIFICE_GAP = 5     #: Reynolds-dependent port orifice + radial gap under the lifted shim (orifice_gap.py)
 
 
 # PLATE: B, A2 (passage constants of (4.32)), G = k/(frac pi D) so that a_v/a_t = G/(dp - dp_open), C1, C2,
 # lift per pascal, opening pressure, smallest area ratio (lift stop), largest lift
 P_B, P_A2, P_G, P_C1, P_C2, P_YDP, P_DPOPEN, P_RMIN, P_YMAX = range(3, 12)
-# FIXED: B, A2, sum K
-F_B, F_A2, F_SK = 3, 4, 5
+# FIXED: B, A2, sum K, geometric throttle area (for the discharge coefficient)
+F_B, F_A2, F_SK, F_AT = 3, 4, 5, 6
+# ORIFICE_GAP: viscous coefficient of the ports [Pa s/m3], turbulent port coefficient / rho, 1/(2 Cd_gap^2),
+# curtain perimeter, laminar film coefficient 12 mu w / s, lift per pascal, preload lift, lift stop
+G_BV, G_AQ, G_INV2CDG2, G_PERIM, G_LAM, G_YDP, G_Y0, G_YMAX = range(3, 11)
 # CONSTANT_ZETA: zeta, dp_lin
 Z_ZETA, Z_DPLIN = 3, 4
 
@@ -57,6 +61,56 @@ def zeta_block(area: float, d_h: float, zeta: float) -> np.ndarray:
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def orifice_gap_flow(dp: float, inv_rho: float, c: np.ndarray, i: int) -> tuple[float, float]:
+    """(Q, lift) of the ORIFICE_GAP law (physics.valves.orifice_gap): dp = A Q^2 + B Q solved for Q >= 0."""
+    y = min(dp * c[i + G_YDP] - c[i + G_Y0], c[i + G_YMAX])
+    if dp <= 0.0 or y <= 0.0:
+        return 0.0, max(y, 0.0)
+    a_t = c[i + G_PERIM] * y
+    rho = 1.0 / inv_rho
+    aq = rho * (c[i + G_AQ] + c[i + G_INV2CDG2] / (a_t * a_t))
+    bv = c[i + G_BV] + c[i + G_LAM] / (y * y * y)
+    return 2.0 * dp / (bv + math.sqrt(bv * bv + 4.0 * aq * dp)), y
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def throttle_area(dp: float, c: np.ndarray, i: int) -> float:
+    """The geometric throttle area of the passage at c[i] at a drop dp: the smallest section the flow passes.
+
+    Shim valves: min(a_v, a_t) with a_t the curtain of (4.40) (or of the orifice-gap law); a needle:
+    min(a_b, a_t,b); a constant-coefficient passage: its area.
+    """
+    law = c[i + LAW]
+    a = c[i + AREA]
+    if dp <= 0.0:
+        return 0.0
+    if law == 1.0:
+        return min(a, a * dp / c[i + P_G])
+    if law == 4.0:
+        dpe = dp - c[i + P_DPOPEN]
+        if dpe <= 0.0:
+            return 0.0
+        return min(a, a / max(c[i + P_G] / dpe, c[i + P_RMIN]))
+    if law == 5.0:
+        y = min(dp * c[i + G_YDP] - c[i + G_Y0], c[i + G_YMAX])
+        return min(a, c[i + G_PERIM] * y) if y > 0.0 else 0.0
+    if law == 2.0:
+        return c[i + F_AT] if c[i + F_AT] > 0.0 else a
+    if law == 3.0:
+        return a
+    return 0.0
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def discharge_coefficient(q: float, dp: float, rho: float, c: np.ndarray, i: int) -> float:
+    """Effective discharge coefficient Cd = Q / (a sqrt(2 dp / rho)), a the geometric throttle area (0 if shut)."""
+    a = throttle_area(dp, c, i)
+    if a <= 0.0 or dp <= 0.0 or q <= 0.0:
+        return 0.0
+    return q / (a * math.sqrt(2.0 * dp / rho))
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def passage_flow(dp: float, rho: float, inv_rho: float, c: np.ndarray, i: int) -> tuple[float, float]:
     """(Q >= 0, lift) of the passage whose block starts at c[i], for a pressure drop dp >= 0 upstream density rho."""
     law = c[i + LAW]
@@ -73,6 +127,8 @@ def passage_flow(dp: float, rho: float, inv_rho: float, c: np.ndarray, i: int) -
         return q, min(dpe * c[i + P_YDP], c[i + P_YMAX])
     if law == 2.0:
         return quadratic_flow(dp, inv_rho, c[i + F_B], c[i + F_A2], c[i + F_SK]), 0.0
+    if law == 5.0:
+        return orifice_gap_flow(dp, inv_rho, c, i)
     if law == 3.0:
         return constant_zeta_flow(dp, c[i + AREA], rho, c[i + Z_ZETA], c[i + Z_DPLIN]), 0.0
     return 0.0, 0.0
@@ -95,5 +151,5 @@ def lift_per_pascal(block: np.ndarray) -> float:
     return float(block[P_YDP]) if block[LAW] in (FlowLaw.SHIM, FlowLaw.PLATE) else 0.0
 
 
-__all__ = ["BLOCK", "FlowLaw", "passage_flow", "passage_reynolds", "new_block", "zeta_block", "ZETA_DP_LIN",
+__all__ = ["BLOCK", "FlowLaw", "passage_flow", "throttle_area", "discharge_coefficient", "orifice_gap_flow", "passage_reynolds", "new_block", "zeta_block", "ZETA_DP_LIN",
            "is_open", "math"]
