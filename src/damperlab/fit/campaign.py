@@ -39,7 +39,7 @@ from ..errors import DamperlabError
 from ..rig import Measurement
 from ..rig.filtering import lowpass
 
-ROLES = ("valve", "bleed", "validation")
+ROLES = ("valve", "bleed", "validation", "friction")   # friction: stage 0, slow triangles (fit.friction)
 MANIFEST = "campaign.toml"
 #: the TU/e rig's load cell, +-10 kN (Section 3.1), unless a run's metadata give ``load_cell_range_N``
 LOAD_CELL_RANGE_N = 10e3

@@ -234,6 +234,14 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
             progress.set_description(text)
 
     t0 = time.perf_counter()
+    friction_runs = campaign.by_role("friction")
+    friction = None
+    if friction_runs:                   # stage 0 (issue 11): friction from the slow runs, before the valves
+        from .friction import fit_friction
+        stage_label("stage 0: friction runs")
+        friction = fit_friction(params, [r.measurement for r in friction_runs], [r.n_c for r in friction_runs])
+        params = params.replace(**friction.values)
+        times["stage0_s"] = time.perf_counter() - t0
     valve_runs = campaign.by_role("valve")
     bleed_runs = campaign.by_role("bleed")
     # one pool for both stages: a worker's start (imports, compiled kernels from the cache) is paid once
@@ -254,6 +262,10 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
             pool.shutdown(cancel_futures=True)
     corr.update(fit_bleed_correlations(s2, p1))
     fitted = p1.replace(**corr["b_c"].param_keys(), **corr["b_r"].param_keys())
+    if friction is not None:            # stage 0 again with the fitted loss constants: the hydraulic share H(v)
+        from .friction import fit_friction
+        friction = fit_friction(fitted, [r.measurement for r in friction_runs], [r.n_c for r in friction_runs])
+        fitted = fitted.replace(**friction.values)
     times["stage2_s"] = time.perf_counter() - t1
     t2 = time.perf_counter()
     stage_label("validation runs")
@@ -321,6 +333,10 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
         if val is None:
             continue
         src = (srcs.get(key) or "from the input parameter set").replace("\\", "/").replace('"', "'")
+        choices = params.schema.by_name[key].choices
+        if choices:              # a typed option is written by its name
+            lines.append(f'{key:<8} = {{ value = "{choices[int(val)]}", source = "{src}" }}')
+            continue
         lines.append(f'{key:<8} = {{ value = {_toml_value(val)}, unit = "{units[key]}", source = "{src}" }}')
     lines += stack_lines
     from ..outputs import write_text

@@ -78,8 +78,19 @@ def sine_amplitude(freq: float, n_c: int = 1) -> float:
     return SINE_FULL_AMPLITUDE if 2 * math.pi * freq * SINE_FULL_AMPLITUDE <= limit else SINE_SMALL_AMPLITUDE
 
 
-def standard_design(*, quick: bool = False, validation: bool = True) -> list[RunSpec]:
-    """The standard campaign (see the module docstring); *quick* keeps a thinned subset."""
+#: stage 0 (friction, fit.friction): slow triangles with the bleed fully open, where the hydraulic force is small
+FRICTION_SPEEDS = (0.002, 0.005, 0.01, 0.02, 0.05, 0.1)
+FRICTION_N_C = 43
+
+
+def friction_design() -> list[RunSpec]:
+    """The low-speed runs of the friction stage: one triangle per speed of FRICTION_SPEEDS, bleed open."""
+    return [RunSpec("friction", FRICTION_N_C, "triangle", v, min(TRIANGLE_MAX_AMPLITUDE, max(0.002, 0.6 * v)), 2.0)
+            for v in FRICTION_SPEEDS]
+
+
+def standard_design(*, quick: bool = False, validation: bool = True, friction: bool = False) -> list[RunSpec]:
+    """The standard campaign (see the module docstring); *quick* keeps a thinned subset; *friction* adds stage 0."""
     if quick:
         v1 = (0.02, 0.05, 0.1, 0.2, 0.3)
         settings, v2 = (5, 15, 40), (0.03, 0.1, 0.3)
@@ -93,6 +104,8 @@ def standard_design(*, quick: bool = False, validation: bool = True) -> list[Run
     runs += [RunSpec("bleed", n, "triangle", v, triangle_amplitude(v), TRIANGLE_CYCLES) for n in settings for v in v2]
     if validation:
         runs += [RunSpec("validation", n, "sine", f, sine_amplitude(f, n), 2.0) for n, f in val]
+    if friction:
+        runs = friction_design() + runs
     return runs
 
 
@@ -141,5 +154,5 @@ def write_campaign(params, outdir: str | Path, design: list[RunSpec] | None = No
     return Path(outdir) / "campaign.toml"
 
 
-__all__ = ["RunSpec", "standard_design", "validation_design", "synthesize_run", "write_campaign",
+__all__ = ["RunSpec", "standard_design", "friction_design", "validation_design", "synthesize_run", "write_campaign",
            "triangle_amplitude"]

@@ -159,8 +159,8 @@ def _choice_index(key: Key, value: Any, label: str) -> float:
 def _value_from_entry(key: Key, entry: Any, label: str) -> tuple[float, str]:
     if key.choices:
         if isinstance(entry, Mapping):
-            unknown = set(entry) - {"value", "source"}
-            if unknown or "value" not in entry:
+            unknown = set(entry) - {"value", "source", "unit"}
+            if unknown or "value" not in entry or str(entry.get("unit", "1")) != "1":
                 raise DamperlabError(f"{label}: {key.name} must be a name or {{ value = \"...\", source = \"...\" }}")
             return _choice_index(key, entry["value"], label), str(entry.get("source", "")) or "given"
         return _choice_index(key, entry, label), "given"
