@@ -91,7 +91,9 @@ def test_model_pvp_carries_the_runs_warnings():
     from damperlab.params import load_damper
     pvp = pvp_from_model(load_damper("tfx-baseline"), freqs=[0.5, 20.0])
     assert any(w.startswith("20 Hz: over-pressure") for w in pvp.warnings)
-    assert not any(w.startswith("0.5 Hz") for w in pvp.warnings)
+    # at 0.5 Hz the only warning is the thesis' correlations' discharge coefficient above 1 (issue 11)
+    assert [w for w in pvp.warnings if w.startswith("0.5 Hz")] and all(
+        "discharge coefficient above 1" in w for w in pvp.warnings if w.startswith("0.5 Hz"))
 
 
 def test_error_metrics_against_their_definitions():

@@ -34,6 +34,9 @@ _UNITS: dict[str, tuple[float, str]] = {
     # imperial units of dyno exports (exact definitions: 1 in = 25.4 mm, 1 lbf = 4.4482216152605 N)
     "in": (0.0254, "length"), "in/s": (0.0254, "velocity"), "lbf": (4.4482216152605, "force"),
     "psi": (4.4482216152605 / 0.0254 ** 2, "pressure"), "kgf": (9.80665, "force"),
+    "cSt": (1e-6, "kinematic viscosity"), "mm2/s": (1e-6, "kinematic viscosity"), "m2/s": (1.0, "kinematic viscosity"),
+    "degC": (1.0, "celsius"),              # temperatures on the Celsius scale (keys named *_C), kept in degC
+    "1/K": (1.0, "expansivity"), "W/m2K": (1.0, "heat transfer"), "J/K": (1.0, "heat capacity"),
 }
 
 _ALIASES = {"m^2": "m2", "mm^2": "mm2", "m^3": "m3", "kg/m^3": "kg/m3", "m/s^2": "m/s2",

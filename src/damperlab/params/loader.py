@@ -298,7 +298,9 @@ def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> Dampe
 def _si_unit(dimension: str) -> str:
     return {"length": "m", "area": "m2", "volume": "m3", "mass": "kg", "time": "s", "pressure": "Pa",
             "force": "N", "stiffness": "N/m", "damping": "Ns/m", "viscosity": "Pa*s", "density": "kg/m3",
-            "velocity": "m/s", "acceleration": "m/s2", "angle": "rad", "frequency": "Hz"}.get(dimension, "1")
+            "velocity": "m/s", "acceleration": "m/s2", "angle": "rad", "frequency": "Hz",
+            "kinematic viscosity": "m2/s", "celsius": "degC", "expansivity": "1/K", "heat transfer": "W/m2K",
+            "heat capacity": "J/K"}.get(dimension, "1")
 
 
 #: values beyond these (SI) are refused as outside any damper or motorcycle (e.g. L_0 = 1e30 mm, m_s = 1e30 kg):

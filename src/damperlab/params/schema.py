@@ -53,6 +53,19 @@ OIL_KEYS: tuple[Key, ...] = (
     Key("v_s", "velocity", "Stribeck velocity: the friction falls from F_s to F_f over |v| ~ v_s", required=False, lo=0, lo_open=True),
     Key("c_f", "damping", "viscous friction coefficient of seal and band, F = c_f v", required=False, lo=0),
 )
+#: temperature (issue 11, physics.temperature and solve.thermal); the set's mu, rho_l0 and p_gas0 hold at T_ref_C
+THERMAL_KEYS: tuple[Key, ...] = (
+    Key("T_ref_C", "celsius", "temperature at which the set's mu, rho_l0 and p_gas0 hold", required=False, lo=-60, hi=200),
+    Key("nu_1", "kinematic viscosity", "oil kinematic viscosity at T_1_C (Walther / ASTM D341)", required=False, lo=0, lo_open=True),
+    Key("T_1_C", "celsius", "temperature of nu_1 (40 degC on data sheets)", required=False, lo=-60, hi=200),
+    Key("nu_2", "kinematic viscosity", "oil kinematic viscosity at T_2_C (Walther / ASTM D341)", required=False, lo=0, lo_open=True),
+    Key("T_2_C", "celsius", "temperature of nu_2 (100 degC on data sheets)", required=False, lo=-60, hi=200),
+    Key("alpha_l", "expansivity", "isobaric expansivity of the oil (A.2)", required=False, lo=0),
+    Key("h_th", "heat transfer", "heat-transfer coefficient from the body to ambient", required=False, lo=0),
+    Key("A_th", "area", "outer area of the body that sheds heat", required=False, lo=0, lo_open=True),
+    Key("C_th", "heat capacity", "heat capacity of body, oil and gas (lumped)", required=False, lo=0, lo_open=True),
+    Key("T_amb_C", "celsius", "ambient temperature", required=False, lo=-60, hi=200),
+)
 #: the piston-valve loss laws a set selects with ``loss_model`` (physics.valves.orifice_gap)
 LOSS_MODELS = ("thesis-correlations", "orifice-gap")
 ORIFICE_GAP_KEYS: tuple[Key, ...] = (
@@ -107,7 +120,7 @@ _ALL = {k.name: k for k in GEOMETRY_KEYS + OIL_KEYS + EMULSION_KEYS + BLEED_KEYS
 DAMPER_KEYS: tuple[Key, ...] = (tuple(_ALL[n] for n in _ORDER)
                                 + tuple(k for k in PISTON_VALVE_KEYS + BLEED_LOSS_KEYS if k.name not in _ORDER)
                                 + tuple(k for k in OIL_KEYS if k.name in ("F_f", "F_s", "v_s", "c_f"))
-                                + ORIFICE_GAP_KEYS)
+                                + ORIFICE_GAP_KEYS + THERMAL_KEYS)
 
 KEYS_BY_NAME = {k.name: k for k in DAMPER_KEYS}
 
@@ -116,7 +129,12 @@ OPTIONAL_DEFAULTS: dict[str, float | None] = {"f_m": None, "D_wp_r": None, "L_ex
                                                    "F_s": None, "v_s": 0.01, "c_f": 0.0, "loss_model": 0.0,
                                                    "Cd_orifice": 0.61, "delta_orifice": 0.2, "Cd_gap": 0.61,
                                                    "w_land": 1.0e-3, "dp_pre_c": 0.0, "dp_pre_r": 0.0,
-                                                   "y_max_c": None, "y_max_r": None}
+                                                   "y_max_c": None, "y_max_r": None,
+                                                   # a light 5W-class damper oil (physics.temperature), a 46 mm
+                                                   # steel body of 1.2 kg with 0.3 kg of oil, still air
+                                                   "T_ref_C": 30.0, "nu_1": 15.9e-6, "T_1_C": 40.0,
+                                                   "nu_2": 3.9e-6, "T_2_C": 100.0, "alpha_l": 6.5e-4,
+                                                   "h_th": 25.0, "A_th": 0.045, "C_th": 1120.0, "T_amb_C": 20.0}
 
 #: the damper type of a set whose [meta] names none: the thesis' damper
 DEFAULT_TYPE = "monotube-emulsion"

@@ -1,0 +1,56 @@
+"""Oil and gas properties against temperature (issue 11; the thesis assumes isothermal operation, (A.4)-(A.5)).
+
+- Kinematic viscosity by Walther's equation as standardised in ASTM D341:
+
+      log10(log10(nu + 0.7)) = A - B log10(T),    nu in mm^2/s (cSt), T in kelvin,
+
+  with A and B from two reference viscosities (nu_1 at T_1, nu_2 at T_2: the 40 and 100 degC values of
+  an oil's data sheet). Valid for nu >= 2 cSt (the 0.7 term; D341 adds small corrections below).
+- Dynamic viscosity mu = nu rho.
+- Oil density from the expansivity alpha_l of (A.2): rho_l0(T) = rho_l0(T_ref) (1 - alpha_l (T - T_ref)),
+  the temperature term of (A.4).
+- Gas charge pressure from the gas temperature: the charge is a fixed mass at a fixed volume at full
+  extension, so p_gas0(T) = p_gas0(T_ref) T / T_ref (ideal gas, kelvin), and the nitrogen density at
+  p_0, rho_gas0(T) = rho_gas0(T_ref) T_ref / T.
+
+:func:`params_at` returns a parameter set at oil/gas temperature T (all other values unchanged).
+"""
+from __future__ import annotations
+
+import math
+
+KELVIN = 273.15
+
+
+def walther_constants(nu_1: float, T_1_C: float, nu_2: float, T_2_C: float) -> tuple[float, float]:
+    """(A, B) of ASTM D341 from two kinematic viscosities [m^2/s] at two temperatures [degC]."""
+    if nu_1 <= 0 or nu_2 <= 0 or T_1_C == T_2_C:
+        raise ValueError("Walther's equation needs two positive viscosities at two different temperatures")
+    z1 = math.log10(math.log10(nu_1 * 1e6 + 0.7))
+    z2 = math.log10(math.log10(nu_2 * 1e6 + 0.7))
+    l1, l2 = math.log10(T_1_C + KELVIN), math.log10(T_2_C + KELVIN)
+    B = (z1 - z2) / (l2 - l1)
+    return z1 + B * l1, B
+
+
+def walther_viscosity(T_C: float, nu_1: float, T_1_C: float, nu_2: float, T_2_C: float) -> float:
+    """Kinematic viscosity [m^2/s] at T_C [degC] by ASTM D341 through (nu_1, T_1_C) and (nu_2, T_2_C)."""
+    A, B = walther_constants(nu_1, T_1_C, nu_2, T_2_C)
+    z = A - B * math.log10(T_C + KELVIN)
+    return (10.0 ** (10.0 ** z) - 0.7) * 1e-6
+
+
+def oil_density(T_C: float, rho_ref: float, T_ref_C: float, alpha_l: float) -> float:
+    """rho_l0 at T_C from (A.4)'s temperature term."""
+    return rho_ref * (1.0 - alpha_l * (T_C - T_ref_C))
+
+
+def params_at(params, T_C: float):
+    """The parameter set *params* with its oil and gas at temperature T_C [degC] (module docstring)."""
+    rho = oil_density(T_C, params.rho_l0, params.T_ref_C, params.alpha_l)
+    nu = walther_viscosity(T_C, params.nu_1, params.T_1_C, params.nu_2, params.T_2_C)
+    ratio = (T_C + KELVIN) / (params.T_ref_C + KELVIN)
+    return params.replace(mu=nu * rho, rho_l0=rho, p_gas0=params.p_gas0 * ratio, rho_gas0=params.rho_gas0 / ratio)
+
+
+__all__ = ["walther_constants", "walther_viscosity", "oil_density", "params_at", "KELVIN"]
