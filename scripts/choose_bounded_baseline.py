@@ -9,10 +9,11 @@ radial gap under the shim, Cd <= 0.61 by construction), and four values are solv
   inside the thesis' +-10 kN load cell (Table 3.1), with the compression softer than the rebound as on
   real rear dampers;
 
-unknowns: the stacks' stiffness k_s_c, k_s_r (B.6), the rebound preload dp_pre_r (a dished seat: the
-knee above which the curve is digressive) and the compression port diameter D_wp (the compression
-preload is fixed at DP_PRE_C). The rebound ports are widened to D_WP_R so that
-the gap, not the ports, limits the flow up to 1 m/s (ports that limit it make the curve progressive again).
+unknowns: the stacks' stiffness k_s_c, k_s_r (B.6) and preloads dp_pre_c, dp_pre_r (a dished seat: the
+knee above which the curve is digressive); the four targets cannot all be met with a preload >= 0 (the
+compression side then settles on a least-squares compromise, printed). The rebound ports are widened to D_WP_R and the
+compression ports narrowed to D_WP so that the gap, not the ports, limits the flow up to 1 m/s (ports that
+limit it make the curve progressive again).
 Prints the values and the checks; the bundled set tfx-baseline-bounded holds the result.
 Run: python scripts/choose_bounded_baseline.py  (about 2 minutes on one core)
 """
@@ -28,13 +29,13 @@ from damperlab.solve import simulate
 TARGET_P_R_MAX, TARGET_P_R_MIN = 4.8e6, 0.4e6      # Pa, Section 5.4
 TARGET_F4_MAX, TARGET_F4_MIN = 9.0e3, -4.0e3       # N at 4 Hz full stroke (inside the 10 kN load cell)
 D_WP_R = 4.0e-3                                    # m, rebound ports: 3 x 4 mm
-DP_PRE_C = 0.3e6                                   # Pa, compression preload (a 0.3 MPa cracking pressure)
+D_WP = 2.6e-3                                      # m, compression ports: 6 x 2.6 mm
 
 
 def bounded(base, z):
-    k_c, k_r, d_c, pre_r = np.exp(z)
-    return base.replace(loss_model="orifice-gap", D_wp=d_c, D_wp_r=D_WP_R, k_s_c=k_c, k_s_r=k_r,
-                        dp_pre_c=DP_PRE_C, dp_pre_r=pre_r, n_c=0.0)
+    k_c, k_r, pre_c, pre_r = np.exp(z)
+    return base.replace(loss_model="orifice-gap", D_wp=D_WP, D_wp_r=D_WP_R, k_s_c=k_c, k_s_r=k_r,
+                        dp_pre_c=pre_c, dp_pre_r=pre_r, n_c=0.0)
 
 
 def runs(p):
@@ -53,12 +54,13 @@ def main() -> None:
         print(" ".join(f"{v:.4g}" for v in np.exp(z)), " ".join(f"{v:+.4f}" for v in out), flush=True)
         return out
 
-    z0 = np.log([3.0e5, 3.8e5, 3.0e-3, 2.5e6])
+    z0 = np.log([1.2e5, 3.8e5, 0.3e6, 2.5e6])
     sol = least_squares(resid, z0, diff_step=1e-3, xtol=1e-6, ftol=1e-8, max_nfev=60)
     p = bounded(base, sol.x)
     r1, r4 = runs(p)
-    print(f"k_s_c = {p.k_s_c:.4g} N/m, k_s_r = {p.k_s_r:.4g} N/m, D_wp = {p.D_wp * 1e3:.4g} mm, "
-          f"dp_pre_r = {p.dp_pre_r:.4g} Pa")
+    print(f"k_s_c = {p.k_s_c:.4g} N/m, k_s_r = {p.k_s_r:.4g} N/m, dp_pre_c = {p.dp_pre_c:.4g} Pa, "
+          f"dp_pre_r = {p.dp_pre_r:.4g} Pa; lifts at 4 Hz: y_c <= {r4.y_c.max() * 1e3:.3f} mm, "
+          f"y_r <= {r4.y_r.max() * 1e3:.3f} mm")
     for n_c in (0, 10, 20, 30, 40):
         q = p.replace(n_c=float(n_c))
         lo = [simulate(q, Sine(0.05 / (2 * np.pi * q.x_max / 2), q.x_max / 2, cycles=1.25)).last_cycle()]

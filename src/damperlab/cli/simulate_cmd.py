@@ -37,6 +37,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="PNG", help="force-time, force-displacement and CVP figure; "
                                                    "a second figure *_states.png shows the internal states (Fig. 5.9)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    p.add_argument("--thermal", action="store_true",
+                   help="lumped thermal model (sine only): the damper warms up cycle by cycle under its own "
+                        "dissipation; --json adds temperature_start_C, temperature_end_C")
+    p.add_argument("--temperature-start", metavar="DEGC", type=float,
+                   help="--thermal: oil temperature at the start (default: the set's T_amb_C)")
+    p.add_argument("--thermal-out", metavar="CSV", help="--thermal: per-cycle peak forces, energy and temperature")
+    p.add_argument("--thermal-plot", metavar="PNG", help="--thermal: peak forces and energy against temperature")
     p.set_defaults(func=run)
 
 
@@ -98,6 +105,10 @@ def run(args: argparse.Namespace) -> int:
         raise DamperlabError(f"--out-dt = {out_dt:g} s leaves fewer than {MIN_STEPS_PER_PERIOD} samples per "
                              f"{period:g} s period; the summary would miss the peaks: use --out-dt <= "
                              f"{period / MIN_STEPS_PER_PERIOD:.3g} s")
+    if args.thermal:
+        return _run_thermal(args, params, exc)
+    if args.thermal_out or args.thermal_plot or args.temperature_start is not None:
+        raise DamperlabError("--thermal-out, --thermal-plot and --temperature-start need --thermal")
     res = simulate(params, exc, dt=None if args.dt is None else _time(args.dt, "--dt"), solver=args.solver, out_dt=out_dt)
     if args.out:
         res.to_csv(args.out)
@@ -115,6 +126,35 @@ def run(args: argparse.Namespace) -> int:
         print(f"{params.name}, {res.excitation}: F = {s['F_min_N']:.0f} .. {s['F_max_N']:.0f} N, "
               f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J, "
               f"{s['steps']} steps in {s['solve_time_s']:.3f} s")
+    return 0
+
+
+def _run_thermal(args: argparse.Namespace, params, exc) -> int:
+    """simulate --thermal: cycle-by-cycle run with the lumped thermal model (damperlab.solve.thermal)."""
+    import sys
+
+    from ..solve.thermal import thermal_figure, thermal_run
+    if not isinstance(exc, Sine):
+        raise DamperlabError("--thermal runs whole sine cycles: give --sine FREQ_HZ")
+    if args.solver != "rk4":
+        raise DamperlabError("--thermal uses the rk4 solver")
+    r = exc.resolved(params.x_max)
+    run = thermal_run(params, r.freq, r.amplitude, args.cycles, x_mid=r.x_mid, T_start_C=args.temperature_start,
+                      dt=None if args.dt is None else _time(args.dt, "--dt"))
+    if args.thermal_out:
+        run.to_csv(args.thermal_out)
+    if args.thermal_plot:
+        thermal_figure(run, args.thermal_plot)
+    last = run.last
+    if args.out:
+        last.to_csv(args.out)
+    for w in last.warnings:
+        print(f"damperlab simulate: warning: {w}", file=sys.stderr)
+    if args.json:
+        emit_json({**last.summary(), **run.summary()})
+    else:
+        print(f"{params.name}, {run.excitation}: {run.temperature_start_C:.1f} -> {run.temperature_end_C:.1f} degC, "
+              f"rebound peak {run.cycles[0].F_max_N:.0f} -> {run.cycles[-1].F_max_N:.0f} N")
     return 0
 
 

@@ -1,0 +1,188 @@
+"""A lumped thermal model of the damper: it warms up under the heat it dissipates (issue 11).
+
+The thesis assumes an isothermal damper (Appendix A, (A.4) -> (A.5)) and limits its cycle averaging to
+30 cycles partly because more cycles would warm the damper (Section 3.4.2). Here the oil, gas and body
+are one lumped heat capacity C_th at one temperature T:
+
+    C_th dT/dt = P_diss(t) - h_th A_th (T - T_amb),
+
+P_diss the heat the damper generates: sum over passages of dp * Q (the throttling loss of every valve
+and bleed flow) plus the friction power |F_fr v|. The run proceeds cycle by cycle: cycle k is simulated
+with the oil and gas at the temperature T_k at its start (:func:`damperlab.physics.temperature.params_at`:
+viscosity by Walther/ASTM D341, density, gas charge), and the thermal equation is integrated over the
+cycle's samples by RK4 with P_diss linear between samples. The thermal time constant C_th/(h_th A_th)
+is many minutes, so holding the fluid properties for one cycle is exact to far below a percent.
+
+Energy balance (tested): C_th (T_end - T_start) + integral of h_th A_th (T - T_amb) dt = integral of P_diss dt.
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DamperlabError
+from ..excitation import Sine
+from ..physics.temperature import params_at
+
+
+@dataclasses.dataclass(frozen=True)
+class ThermalCycle:
+    cycle: int
+    T_start_C: float
+    T_end_C: float
+    F_max_N: float
+    F_min_N: float
+    energy_J: float              # dissipated heat of the cycle, integral of P_diss dt
+    work_J: float                # mechanical work done on the damper, -closed integral of F dx (6.20)
+    mu_Pas: float
+
+
+@dataclasses.dataclass(frozen=True)
+class ThermalRun:
+    damper: str
+    excitation: str
+    cycles: tuple[ThermalCycle, ...]
+    t: np.ndarray = dataclasses.field(repr=False)          # time of every sample [s]
+    T_C: np.ndarray = dataclasses.field(repr=False)        # lumped temperature [degC]
+    P_W: np.ndarray = dataclasses.field(repr=False)        # dissipated power [W]
+    E_diss_J: float = 0.0
+    Q_lost_J: float = 0.0
+    E_stored_J: float = 0.0
+    last: object = None                                    # the last cycle's SimResult
+
+    @property
+    def temperature_start_C(self) -> float:
+        return float(self.T_C[0])
+
+    @property
+    def temperature_end_C(self) -> float:
+        return float(self.T_C[-1])
+
+    def balance_error(self) -> float:
+        """(stored + lost - dissipated) / dissipated."""
+        return (self.E_stored_J + self.Q_lost_J - self.E_diss_J) / self.E_diss_J
+
+    def summary(self) -> dict:
+        return {"temperature_start_C": self.temperature_start_C, "temperature_end_C": self.temperature_end_C,
+                "cycles": len(self.cycles), "heat_dissipated_J": self.E_diss_J, "heat_lost_J": self.Q_lost_J,
+                "heat_stored_J": self.E_stored_J, "energy_balance_rel": self.balance_error(),
+                "F_max_first_N": self.cycles[0].F_max_N, "F_max_last_N": self.cycles[-1].F_max_N,
+                "F_min_first_N": self.cycles[0].F_min_N, "F_min_last_N": self.cycles[-1].F_min_N}
+
+    def to_csv(self, path: str | Path) -> Path:
+        path = Path(path)
+        fields = [f.name for f in dataclasses.fields(ThermalCycle)]
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            with path.open("w", newline="", encoding="utf-8") as fh:
+                w = csv.writer(fh)
+                w.writerow(fields)
+                for c in self.cycles:
+                    w.writerow([getattr(c, f) if f == "cycle" else f"{getattr(c, f):.9g}" for f in fields])
+        except OSError as exc:
+            raise DamperlabError(f"thermal CSV {path}: cannot be written ({exc.strerror or exc})") from None
+        return path
+
+
+def dissipated_power(res, params) -> np.ndarray:
+    """P_diss [W] of every sample of an emulsion mono-tube run: sum of dp Q over the passages + |F_fr v|."""
+    from ..models import model_of
+    need = ("p_r_Pa", "p_c_Pa", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps")
+    if any(col not in res.columns for col in need):
+        raise DamperlabError(f"the thermal model needs the passage flows of a {res.type} damper ({', '.join(need)})")
+    dp = res.p_c - res.p_r
+    p = np.where(dp > 0, dp, 0.0) * (res.Q_v_c + res.Q_b_c) + np.where(dp < 0, -dp, 0.0) * (res.Q_v_r + res.Q_b_r)
+    model = model_of(params)
+    fr = getattr(model.compiled(), "friction", None)
+    if fr is not None:
+        c = model.constants(params).array
+        p = p + np.abs(np.array([fr(float(v), c) for v in res.v]) * res.v)
+    return p
+
+
+def _rk4_temperature(T0: float, t: np.ndarray, P: np.ndarray, C: float, hA: float, T_amb: float) -> np.ndarray:
+    """RK4 of C dT/dt = P(t) - hA (T - T_amb) over the samples t, P linear between them."""
+    T = np.empty_like(t)
+    T[0] = T0
+    inv_C = 1.0 / C
+    for k in range(t.size - 1):
+        h = t[k + 1] - t[k]
+        p0, p1 = P[k], P[k + 1]
+        pm = 0.5 * (p0 + p1)
+        y = T[k]
+        k1 = (p0 - hA * (y - T_amb)) * inv_C
+        k2 = (pm - hA * (y + 0.5 * h * k1 - T_amb)) * inv_C
+        k3 = (pm - hA * (y + 0.5 * h * k2 - T_amb)) * inv_C
+        k4 = (p1 - hA * (y + h * k3 - T_amb)) * inv_C
+        T[k + 1] = y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return T
+
+
+def thermal_run(params, frequency: float, amplitude: float, cycles: int, *, x_mid: float | None = None,
+                T_start_C: float | None = None, dt: float | None = None, progress=None) -> ThermalRun:
+    """*cycles* sine cycles of *frequency* and *amplitude* with the lumped thermal model (module docstring)."""
+    from ..solve import simulate
+    n = int(cycles)
+    if n < 1 or n != cycles:
+        raise DamperlabError(f"--cycles = {cycles!r}: the thermal model runs whole cycles, at least 1")
+    T = float(params.T_amb_C if T_start_C is None else T_start_C)
+    hA, C, T_amb = params.h_th * params.A_th, params.C_th, params.T_amb_C
+    out_cycles: list[ThermalCycle] = []
+    ts, Ts, Ps = [], [], []
+    t_off = 0.0
+    E_diss = Q_lost = 0.0
+    T0 = T
+    res = None
+    period = 1.0 / frequency
+    for k in range(n):
+        pk = params_at(params, T)
+        res = simulate(pk, Sine(frequency, amplitude, x_mid, 1.0), dt=dt)
+        P = dissipated_power(res, pk)
+        t = res.t
+        Tk = _rk4_temperature(T, t, P, C, hA, T_amb)
+        E_diss += float(np.trapezoid(P, t))
+        Q_lost += float(np.trapezoid(hA * (Tk - T_amb), t))
+        out_cycles.append(ThermalCycle(k + 1, T, float(Tk[-1]), float(res.F.max()), float(res.F.min()),
+                                       float(np.trapezoid(P, t)), float(-np.trapezoid(res.F, res.x)), pk.mu))
+        sl = slice(0, None) if k == 0 else slice(1, None)
+        ts.append(t[sl] + t_off)
+        Ts.append(Tk[sl])
+        Ps.append(P[sl])
+        t_off += period
+        T = float(Tk[-1])
+        if not math.isfinite(T):
+            raise DamperlabError(f"the thermal model diverged in cycle {k + 1}")
+        if progress is not None:
+            progress(k + 1)
+    T_all = np.concatenate(Ts)
+    return ThermalRun(params.name, f"{n} cycles of sine {frequency:g} Hz, amplitude {amplitude * 1e3:g} mm",
+                      tuple(out_cycles), np.concatenate(ts), T_all, np.concatenate(Ps), E_diss, Q_lost,
+                      C * (float(T_all[-1]) - T0), res)
+
+
+def thermal_figure(run: ThermalRun, path: str | Path) -> Path:
+    """Per-cycle peak forces and dissipated energy against the temperature at the cycle's start."""
+    from ..figures import pyplot, save
+    plt = pyplot()
+    T = np.array([c.T_start_C for c in run.cycles])
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    a1.plot(T, [c.F_max_N / 1e3 for c in run.cycles], "o-", ms=3, label="rebound peak")
+    a1.plot(T, [-c.F_min_N / 1e3 for c in run.cycles], "s-", ms=3, label="compression peak (|F|)")
+    a1.set_xlabel("oil temperature at the cycle's start [degC]")
+    a1.set_ylabel("peak force [kN]")
+    a1.legend()
+    a1.grid(alpha=0.3)
+    a2.plot(T, [c.energy_J for c in run.cycles], "o-", ms=3, color="C3")
+    a2.set_xlabel("oil temperature at the cycle's start [degC]")
+    a2.set_ylabel("dissipated energy per cycle [J]")
+    a2.grid(alpha=0.3)
+    fig.suptitle(f"{run.damper}: {run.excitation}, {run.temperature_start_C:.1f} -> {run.temperature_end_C:.1f} degC")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+__all__ = ["thermal_run", "ThermalRun", "ThermalCycle", "dissipated_power", "thermal_figure"]
