@@ -24,9 +24,11 @@ def test_walther_against_a_real_oils_table():
     assert walther_constants(nu40, 40.0, nu100, 100.0) == pytest.approx((a, b), rel=1e-12)
     nu20 = 10 ** (10 ** (a - b * math.log10(293.15))) - 0.7
     assert walther_viscosity(20.0, nu40, 40.0, nu100, 100.0) * 1e6 == pytest.approx(nu20, rel=1e-9)
-    # the D341 chart of a VI-100 VG 32 oil reads about 80-90 cSt at 20 degC (a sanity bound, not a fit)
     assert 70.0 < nu20 < 100.0
-    assert walther_viscosity(0.0, nu40, 40.0, nu100, 100.0) > 2.5 * nu20 * 1e-6
+    # a real oil's third tabulated point: Shell Tellus S2 M 32 (data sheet: 338 mm2/s at 0 degC, 32 at 40 degC,
+    # 5.4 at 100 degC). D341 through the 40/100 degC points predicts 0 degC within the chart's few percent
+    # (measured: 336.0 mm2/s, -0.6 %)
+    assert walther_viscosity(0.0, 32.0e-6, 40.0, 5.4e-6, 100.0) * 1e6 == pytest.approx(338.0, rel=0.03)
 
 
 def test_params_at_temperature(baseline):
