@@ -34,6 +34,7 @@ SECTIONS: list[str] = [
     "damperlab.report.dyno_section:section",
     "damperlab.report.ride_section:section",
     "damperlab.report.fit_section:section",
+    "damperlab.report.physics_section:section",
 ]
 
 #: the damper of the standard programme

@@ -1,0 +1,66 @@
+"""Measures of a damper's hysteresis (issue 11): the force-velocity lag and the CVP loop width.
+
+- :func:`lag_deg`: the phase of the force's fundamental behind the negated velocity's (the force of a
+  damper opposes the velocity: F ~ -c v), over the last cycle of a full-stroke sine;
+- :func:`loop_width`: at |v| = speed in rebound, the force while decelerating minus the force while
+  accelerating, relative to their mean;
+- :func:`ride_difference`: the look-up-table (PVP) damper against the physical damper on a road (Table 6.4).
+
+``SWEEPS`` are the candidates of the study (scripts/hysteresis_study.py, README "Hysteresis").
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..excitation import Sine
+from ..solve import simulate
+
+SWEEPS = {
+    "f_v": (0.0, 0.02, 0.05, 0.10, 0.15),
+    "V_r_dead": (5e-6, 15e-6, 40e-6, 80e-6),
+    "beta_l": (0.5e9, 0.8e9, 1.5e9, 1.8e9),
+    "n_c": (0.0, 10.0, 20.0, 30.0, 43.0),
+}
+LABELS = {"f_v": "gas fraction f_v [%]", "V_r_dead": "dead volume V_r_dead [cm3]",
+          "beta_l": "oil + tube modulus beta_l [GPa]", "n_c": "bleed n_c [clicks]"}
+SCALE = {"f_v": 100.0, "V_r_dead": 1e6, "beta_l": 1e-9, "n_c": 1.0}
+
+
+def lag_deg(p, freq: float = 1.0) -> float:
+    """Phase lag [deg] of the force's fundamental behind -v, last of two full-stroke sine cycles."""
+    r = simulate(p, Sine(freq, p.x_max / 2, cycles=2)).last_cycle()
+    w = 2 * math.pi * freq
+    e = np.exp(-1j * w * r.t)
+    f1 = np.trapezoid((r.F - r.F.mean()) * e, r.t)
+    v1 = np.trapezoid(-r.v * e, r.t)
+    return float(np.degrees(np.angle(v1 / f1)))
+
+
+def loop_width(p, speed: float = 0.1, freq: float = 2.0) -> float:
+    """(F_decelerating - F_accelerating) / mean at |v| = speed in rebound, full-stroke sine."""
+    r = simulate(p, Sine(freq, p.x_max / 2, cycles=2)).last_cycle()
+    dec = np.gradient(np.abs(r.v), r.t) < 0
+    sel = (r.v < 0) & (np.abs(np.abs(r.v) - speed) < 0.01)
+    fa, fd = r.F[sel & ~dec].mean(), r.F[sel & dec].mean()
+    return float((fd - fa) / (0.5 * (fd + fa)))
+
+
+def ride_difference(p, road_class: str = "D", speed_kmh: float = 30.0, length: float = 300.0,
+                    seed: int = 1) -> tuple[float, float]:
+    """(RMS sprung acceleration, maximum stroke) of the look-up-table damper relative to the physical one [%]."""
+    from ..vehicle.dampers import LookupDamper, PhysicalDamper
+    from ..vehicle.halfbike import HalfBike
+    from ..vehicle.params import load_vehicle
+    from ..vehicle.ride import ride
+    from ..vehicle.roads import IsoRoad
+    bike = HalfBike(load_vehicle("bmw-r1200gs-adventure"))
+    road = IsoRoad(road_class, length, seed)
+    phys = ride(bike, road, speed_kmh / 3.6, PhysicalDamper(p), progress=False).metrics
+    lut = ride(bike, road, speed_kmh / 3.6, LookupDamper.from_damper(p), progress=False).metrics
+    return (100 * (lut["rms_sprung_acc_mps2"] / phys["rms_sprung_acc_mps2"] - 1),
+            100 * (lut["max_suspension_stroke_mm"] / phys["max_suspension_stroke_mm"] - 1))
+
+
+__all__ = ["lag_deg", "loop_width", "ride_difference", "SWEEPS", "LABELS", "SCALE"]
