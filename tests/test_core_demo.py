@@ -53,7 +53,8 @@ def test_default_report_is_the_standard_one(reports):
     heads = _headings(default)
     assert len(heads) == len(SECTIONS) + 1
     assert heads == _headings(user)
-    assert heads[-1].startswith("Parameter estimation")
+    assert heads[-2].startswith("Parameter estimation")
+    assert heads[-1].startswith("Physics real dampers show")        # issue 11's section comes last
     doc = default.read_text(encoding="utf-8")
     assert "tfx-modified" in doc                               # the shim-stack comparison of the default
     assert "Damper of this report" not in doc

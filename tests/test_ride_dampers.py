@@ -85,7 +85,8 @@ def test_ride_set_up_of_the_baseline(bike, physical):
     # --set goes on top of the set-up; other sets are taken as stored
     assert damper_from_spec("physical:tfx-baseline", {"n_c": "30"}).params.n_c == 30
     assert damper_from_spec("physical:tfx-modified").setup == {}
-    assert set(RIDE_SETUPS) == {"tfx-baseline"}
+    # the bounded sets (issue 11) have their bleed fitted to the ride at n_c = 20 as well
+    assert set(RIDE_SETUPS) == {"tfx-baseline", "tfx-baseline-bounded", "tfx-modified-bounded"}
 
 
 def test_look_up_table_is_the_pvp_of_the_physical_model(physical):

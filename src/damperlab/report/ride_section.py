@@ -19,7 +19,9 @@ from ..vehicle.ride import ride
 from ..vehicle.roads import IsoRoad, band_levels
 
 VEHICLE = "bmw-r1200gs-adventure"
-DAMPER = "tfx-baseline"
+#: the plausible bundled set whose look-up table differs most from its physical model in the ride
+#: (README, "Hysteresis": tfx-baseline-bounded -1.7 %, tfx-baseline -1.3 % RMS sprung acceleration, D road)
+DAMPER = "tfx-baseline-bounded"
 
 
 def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
@@ -44,7 +46,9 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
     setup_text = ", ".join(f"{k} = {v}" for k, v in setup.items())
     user = {k: v for k, v in setup.items() if k not in set_up or set_up[k] != v}   # the --set part
     if default:
-        how = f"The damper is {DAMPER} with its ride set-up ({setup_text}); "
+        how = (f"The damper is {DAMPER} with its ride set-up ({setup_text}): of the plausible bundled sets it "
+               "shows the largest difference between its look-up table and its physical model (README, "
+               "'Hysteresis'); ")
     elif set_up:
         how = (f"The damper is {name} with the bundled set's ride set-up "
                f"({', '.join(f'{k} = {v}' for k, v in set_up.items())}) under the --set overrides, i.e. ridden "

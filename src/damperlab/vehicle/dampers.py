@@ -53,6 +53,8 @@ KIND_LINEAR, KIND_LUT, KIND_PHYSICAL = 0, 1, 2
 # --set values of the user go on top of them
 RIDE_SETUPS: dict[str, dict[str, str]] = {
     "tfx-baseline": {"n_c": "20"},
+    "tfx-baseline-bounded": {"n_c": "20"},       # its bleed is fitted to 4.34 kN*s/m at n_c = 20 too
+    "tfx-modified-bounded": {"n_c": "20"},
 }
 
 
