@@ -69,7 +69,7 @@ def fit_friction(params, measurements, settings=None, *, cutoff_hz: float = FIT_
     frictionless = params.replace(F_f=0.0, F_s=0.0, c_f=0.0)
     speeds, meas, hyd = [], [], []
     settings = [None] * len(measurements) if settings is None else list(settings)
-    for m, n_c in zip(measurements, settings):
+    for m, n_c in zip(measurements, settings, strict=True):
         rec = filter_measurement(m, cutoff_hz, position_cutoff_hz=cutoff_hz)
         d_meas, speed = _half_difference(rec.t, rec.v, rec.F)
         model = frictionless if n_c is None else frictionless.replace(n_c=float(n_c))
@@ -90,7 +90,7 @@ def fit_friction(params, measurements, settings=None, *, cutoff_hz: float = FIT_
     z0 = np.array([max(float(target.min()), 1.0), max(float(target.max()), 1.0), float(np.median(v)), 0.0])
     sol = least_squares(resid, z0, bounds=([0.0, 0.0, lo_v, 0.0], [np.inf, np.inf, 1.0, np.inf]),
                         x_scale=[50.0, 50.0, 0.01, 100.0])
-    values = dict(zip(FRICTION_KEYS, map(float, sol.x)))
+    values = dict(zip(FRICTION_KEYS, map(float, sol.x), strict=True))
     return FrictionFit(values, tuple(speeds), tuple(meas), tuple(hyd), float(np.sqrt(np.mean(sol.fun ** 2))))
 
 

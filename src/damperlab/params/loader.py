@@ -72,7 +72,7 @@ class DamperParams:
         """All parameter values as a flat dict in SI units (None for derived-later values)."""
         return {k.name: self.values.get(k.name) for k in self.schema.keys}
 
-    def replace(self, **changes: float) -> DamperParams:
+    def replace(self, **changes: Any) -> DamperParams:
         """A validated copy with some values changed (SI units)."""
         schema = self.schema
         values = self.to_dict()
@@ -90,7 +90,9 @@ class DamperParams:
             if key not in by_name:
                 raise DamperlabError(f"parameter {key!r} is unknown to a {self.type} damper; see "
                                      "`damperlab params show` for the keys")
-            values[key] = _choice_index(by_name[key], val, "DamperParams.replace") if by_name[key].choices else val
+            choice = by_name[key].choices
+            values[key] = (_choice_index(by_name[key], val, "DamperParams.replace")
+                           if choice and isinstance(val, str) else val)
         stacks = dict(self.stacks)
         for key in changes:          # an explicit stiffness replaces a stack
             if key in ("k_s_c", "k_s_r"):
@@ -277,7 +279,8 @@ def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> Dampe
         if key is None:
             raise DamperlabError(f"--set {k}: unknown parameter of a {params.type} damper; known keys: {', '.join(keys)}")
         if key.choices:
-            changes[k] = v if isinstance(v, str) else _choice_index(key, v, f"--set {k}")
+            # a typed option: validated to its index here, so replace() sees a number
+            changes[k] = _choice_index(key, str(v), f"--set {k}")
             continue
         default_unit = "1" if key.dimension == "dimensionless" else _si_unit(key.dimension)
         if isinstance(v, bool) or not isinstance(v, (int, float, str)):

@@ -137,9 +137,9 @@ def _hysteresis(report, plt, save, base, quick) -> None:
     sweeps = {k: (v[0], v[-1]) if quick else v for k, v in hs.SWEEPS.items()}
     fig, axes = plt.subplots(1, 4, figsize=(14, 3.6), sharey=True)
     rows = []
-    for ax, (key, values) in zip(axes, sweeps.items()):
+    for ax, (key, values) in zip(axes, sweeps.items(), strict=True):
         lags = [hs.lag_deg(p.replace(**{key: val})) for val in values]
-        rows += [(key, val * hs.SCALE[key], lag) for val, lag in zip(values, lags)]
+        rows += [(key, val * hs.SCALE[key], lag) for val, lag in zip(values, lags, strict=True)]
         ax.plot([val * hs.SCALE[key] for val in values], lags, "o-")
         ax.set_xlabel(hs.LABELS[key])
         ax.grid(alpha=0.3)

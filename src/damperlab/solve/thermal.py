@@ -21,6 +21,7 @@ import csv
 import dataclasses
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -52,7 +53,7 @@ class ThermalRun:
     E_diss_J: float = 0.0
     Q_lost_J: float = 0.0
     E_stored_J: float = 0.0
-    last: object = None                                    # the last cycle's SimResult
+    last: Any = None                                       # the last cycle's SimResult
 
     @property
     def temperature_start_C(self) -> float:

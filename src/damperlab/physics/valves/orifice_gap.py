@@ -41,8 +41,19 @@ import numpy as np
 
 from .._fast import FASTMATH
 from .flow import port_area
-from .passage import (G_AQ, G_BV, G_INV2CDG2, G_LAM, G_PERIM, G_Y0, G_YDP, G_YMAX, FlowLaw, new_block,
-                      orifice_gap_flow)
+from .passage import (
+    G_AQ,
+    G_BV,
+    G_INV2CDG2,
+    G_LAM,
+    G_PERIM,
+    G_Y0,
+    G_YDP,
+    G_YMAX,
+    FlowLaw,
+    new_block,
+    orifice_gap_flow,
+)
 
 MERRITT_CD_INF = 0.61     # sharp-edged orifice at large Re (Merritt 1967, Ch. 3)
 MERRITT_DELTA = 0.2       # laminar orifice: Cd = delta sqrt(Re) (Merritt 1967, Ch. 3, after Wuest)
