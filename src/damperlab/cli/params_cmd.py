@@ -50,12 +50,15 @@ def _resolved(name: str, sets: list[str]):
 def run_show(args: argparse.Namespace) -> int:
     params, values = _resolved(args.damper, args.set)
     if args.json:
-        emit_json({"type": params.type, **values})
+        named = {k.name: getattr(params, k.name) for k in params.schema.keys if k.choices and k.name in values}
+        emit_json({"type": params.type, **values, **named})
         return 0
     units = describe_units(params.type)
     print(f"# {params.name} ({params.type})")
     for key in params.schema.keys:
-        if key.name in values:
+        if key.name in values and key.choices:          # a typed option by its name
+            print(f"{key.name:9s} = {getattr(params, key.name):<19s} {params.sources.get(key.name, '')}")
+        elif key.name in values:
             print(f"{key.name:9s} = {values[key.name]:<12.6g} {units[key.name]:6s} {params.sources.get(key.name, '')}")
     return 0
 
