@@ -95,3 +95,42 @@ def test_loss_model_is_a_typed_option(baseline, tmp_path):
     text.write_text(src.replace("[parameters]\n", "[parameters]\nloss_model = \"orifice-gap\"\n", 1)
                     .replace('file = "stacks/', 'file = "' + str(resources.files("damperlab.params") / "data") + '/stacks/'))
     assert load_damper(str(text)).loss_model == "orifice-gap"
+
+
+def test_dished_seat_preload_against_plate_theory(baseline):
+    # one shim clamped at b, on a seat at its edge dished by h: an independent contact solution with the
+    # annular plate's ring-load and pressure compliances (Young & Budynas cases 1L, 2L): the seat force
+    # F(dp) = (h - dp u_p) / u_F falls to zero at the cracking pressure
+    from scipy.optimize import brentq
+
+    from damperlab.physics.shimstack import Stack, annular_plate_deflection, preload_pressure, unit_lift
+    b, a, rp, t, h = 5e-3, 10e-3, 7e-3, 0.2e-3, 0.05e-3
+    st = Stack(b, rp, ((a, t),), preload=h)
+    D = st.rigidities()[0]
+    u_p = float(annular_plate_deflection(a, b, a, D, st.nu, pressure_from=rp))
+    u_F = float(annular_plate_deflection(a, b, a, D, st.nu, ring_radius=a))
+    dp_crack = brentq(lambda dp: (h - dp * u_p) / u_F, 0.0, 1e9)
+    assert preload_pressure(st) == pytest.approx(dp_crack, rel=1e-9)
+    assert unit_lift(st) == pytest.approx(u_p, rel=1e-9)
+    # in the valve: closed below the cracking pressure, then (B.6) from there, up to the stop
+    v = OrificeGapValve(3, 4e-3, 12e-3, 2 * a, 3 * math.pi * 4e-6 / unit_lift(st), dp_pre=preload_pressure(st),
+                        y_max=0.1e-3)
+    assert v.flow(0.99 * dp_crack, RHO, MU) == (0.0, 0.0)
+    q, y = v.flow(1.5 * dp_crack, RHO, MU)
+    assert y == pytest.approx(0.5 * dp_crack * unit_lift(st), rel=1e-9) and q > 0
+    assert v.flow(100 * dp_crack, RHO, MU)[1] == pytest.approx(0.1e-3)
+
+
+def test_stack_file_preload_and_stop_reach_the_valve(baseline):
+    from damperlab.physics.shimstack import params_stack, preload_pressure
+    from damperlab.models.monotube_emulsion import piston_valves
+    st = dict(params_stack(baseline, "rebound").__dict__)
+    raw = {"clamp_radius": st["clamp_radius"], "seat_radius": st["seat_radius"],
+           "shim": [{"radius": s.radius, "thickness": s.thickness} for s in st["shims"]],
+           "preload": "0.1 mm", "stop": "0.4 mm"}
+    p = baseline.replace(loss_model="orifice-gap")
+    import dataclasses
+    p = dataclasses.replace(p, stacks={**p.stacks, "rebound": raw})
+    vc, vr = piston_valves(p)
+    assert vr.dp_pre == pytest.approx(preload_pressure(params_stack(p, "rebound")), rel=1e-12) and vr.dp_pre > 1e5
+    assert vr.y_max == pytest.approx(0.4e-3) and vc.dp_pre == 0.0

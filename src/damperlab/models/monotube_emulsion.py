@@ -140,11 +140,18 @@ def piston_valves(p, mu_check: bool = True):
     n_all = p.n_v_c + p.n_v_r
     a_vc, a_vr = port_area(p.n_v_c, p.D_wp), port_area(p.n_v_r, p.D_wp_r)
     if getattr(p, "loss_model", "thesis-correlations") == "orifice-gap":
+        from ..physics.shimstack import params_stack, preload_pressure
         common = dict(Cd_inf=p.Cd_orifice, delta=p.delta_orifice, Cd_gap=p.Cd_gap, w_land=p.w_land)
-        return (OrificeGapValve(p.n_v_c, p.D_wp, p.L_wp, p.D_v_c, resolve_stiffness(p, "compression", a_vc),
-                                dp_pre=p.dp_pre_c, y_max=p.y_max_c or math.inf, **common),
-                OrificeGapValve(p.n_v_r, p.D_wp_r, p.L_wp, p.D_v_r, resolve_stiffness(p, "rebound", a_vr),
-                                dp_pre=p.dp_pre_r, y_max=p.y_max_r or math.inf, **common))
+        valves = []
+        for d, n, D, D_v, a_v, pre, stop in (("compression", p.n_v_c, p.D_wp, p.D_v_c, a_vc, p.dp_pre_c, p.y_max_c),
+                                             ("rebound", p.n_v_r, p.D_wp_r, p.D_v_r, a_vr, p.dp_pre_r, p.y_max_r)):
+            stack = params_stack(p, d)          # a stack's dished seat and stop add to the set's values
+            if stack is not None:
+                pre += preload_pressure(stack)
+                stop = min(stop or math.inf, stack.stop or math.inf)
+            valves.append(OrificeGapValve(n, D, p.L_wp, D_v, resolve_stiffness(p, d, a_v), dp_pre=pre,
+                                          y_max=stop or math.inf, **common))
+        return valves[0], valves[1]
     vc = ShimStackValve(p.n_v_c, p.D_wp, p.L_wp, p.D_v_c, p.n_v_c / n_all, resolve_stiffness(p, "compression", a_vc),
                         p.k_v_c, p.C1_v_c, p.C2_v_c)
     vr = ShimStackValve(p.n_v_r, p.D_wp_r, p.L_wp, p.D_v_r, p.n_v_r / n_all, resolve_stiffness(p, "rebound", a_vr),

@@ -79,6 +79,8 @@ class Stack:
     shims: tuple[Shim, ...]
     E: float = SPRING_STEEL_E
     nu: float = SPRING_STEEL_NU
+    preload: float = 0.0                 #: dish height of the seat at r_k (m): the stack is pre-bent by it
+    stop: float | None = None            #: lift stop (m), None = none
     label: str = dataclasses.field(default="stack", compare=False)
     description: str = dataclasses.field(default="", compare=False)
     sources: Mapping[str, str] = dataclasses.field(default_factory=dict, compare=False, hash=False, repr=False)
@@ -130,7 +132,8 @@ class Stack:
     @classmethod
     def _from_values(cls, v: Mapping[str, Any], label: str) -> Stack:
         return cls(clamp_radius=v["clamp_radius"], seat_radius=v["seat_radius"], E=v["E"], nu=v["nu"],
-                   shims=tuple(Shim(r, t) for r, t in v["shims"]), label=label,
+                   shims=tuple(Shim(r, t) for r, t in v["shims"]), preload=v.get("preload", 0.0),
+                   stop=v.get("stop"), label=label,
                    description=v["description"], sources={"stack": v["source"], **v["sources"]})
 
     @classmethod
@@ -422,6 +425,16 @@ def unit_lift(stack: Stack) -> float:
     A Stack is frozen and hashed by its geometry and material, so equal stacks share the entry.
     """
     return solve_stack(stack, 1.0, points=2).tip_deflection
+
+
+def preload_pressure(stack: Stack) -> float:
+    """Cracking pressure of a stack pre-bent by a dished seat of height ``stack.preload`` at r_k (Pa).
+
+    Linear theory: on the seat, the seat's ring force F at r_k and dp hold the tip at the dish height,
+    F u_F + dp u_p = h; the stack lifts off when F reaches 0, at dp = h / u_p, after which it lifts
+    y = (dp - dp_pre) u_p: the preloaded form of (B.6) that the orifice-gap valve law uses.
+    """
+    return stack.preload / unit_lift(stack) if stack.preload > 0.0 else 0.0
 
 
 def _plot_solution(sol: StackSolution, path: Path, title: str | None = None) -> Path:

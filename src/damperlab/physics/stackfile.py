@@ -45,7 +45,8 @@ SPRING_STEEL_NU = 0.30
 SPRING_STEEL_SOURCE = ("default: typical carbon spring steel (C75S / SAE 1074-1095 strip), "
                        "E = 206 GPa, nu = 0.30 (handbook range 200-210 GPa, 0.28-0.30)")
 
-_TOP_KEYS = {"clamp_radius", "seat_radius", "E", "nu", "shim", "description", "source", "name", "file"}
+_TOP_KEYS = {"clamp_radius", "seat_radius", "E", "nu", "shim", "description", "source", "name", "file",
+             "preload", "stop"}   # preload: dish height of the seat at r_k; stop: the lift stop (issue 11)
 _SHIM_KEYS = {"radius", "diameter", "thickness", "note", "source"}
 
 
@@ -148,6 +149,11 @@ def read_stack_mapping(d: Mapping[str, Any], label: str,
         if key in d:
             out[key], src = quantity(d[key], f"stack {label}: {key}", dim)
             out["sources"][key] = src
+    for key in ("preload", "stop"):        # a dished seat's height at the bottom shim's edge; a lift stop
+        if key in d:
+            out[key], out["sources"][key] = quantity(d[key], f"stack {label}: {key}", "length")
+            if not out[key] >= 0.0:
+                raise DamperlabError(f"stack {label}: {key} = {out[key]:g} m must be >= 0")
     if "E" not in out:
         out["E"], out["sources"]["E"] = SPRING_STEEL_E, SPRING_STEEL_SOURCE
     if "nu" not in out:
