@@ -22,10 +22,14 @@ SETTING_KEYS = ("n_c", "p_gas0", "n_lsc", "n_hsc", "n_lsr", "n_hsr")
 
 
 def param_keys(params: Any) -> set[str]:
-    """The keys a damper set takes (its type's keys that hold numbers; a plain dataclass: its number fields)."""
+    """The keys a damper set takes (its type's keys that hold numbers, typed options excepted; a plain
+    dataclass: its number fields)."""
     values = getattr(params, "values", None)
     if isinstance(values, Mapping):
-        return {k for k, v in values.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+        schema = getattr(params, "schema", None)
+        choice = {k.name for k in schema.keys if k.choices} if schema is not None else set()
+        return {k for k, v in values.items()
+                if k not in choice and isinstance(v, (int, float)) and not isinstance(v, bool)}
     if dataclasses.is_dataclass(params):
         return {f.name for f in dataclasses.fields(params)
                 if isinstance(getattr(params, f.name, None), (int, float)) and not isinstance(getattr(params, f.name), bool)}
