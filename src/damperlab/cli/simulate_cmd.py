@@ -134,12 +134,16 @@ def _run_thermal(args: argparse.Namespace, params, exc) -> int:
     import sys
 
     from ..solve.thermal import thermal_figure, thermal_run
+    from ..outputs import check_output
     if not isinstance(exc, Sine):
         raise DamperlabError("--thermal runs whole sine cycles: give --sine FREQ_HZ")
     if args.solver != "rk4":
         raise DamperlabError("--thermal uses the rk4 solver")
+    for path, what in ((args.thermal_out, "--thermal-out"), (args.thermal_plot, "--thermal-plot")):
+        if path:
+            check_output(path, what)            # refused before the run, as every output (issue 17)
     r = exc.resolved(params.x_max)
-    run = thermal_run(params, r.freq, r.amplitude, args.cycles, x_mid=r.x_mid, T_start_C=args.temperature_start,
+    run = thermal_run(params, r.freq, r.amplitude, r.cycles, x_mid=r.x_mid, T_start_C=args.temperature_start,
                       dt=None if args.dt is None else _time(args.dt, "--dt"))
     if args.thermal_out:
         run.to_csv(args.thermal_out)

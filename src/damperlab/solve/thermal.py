@@ -75,17 +75,14 @@ class ThermalRun:
                 "F_min_first_N": self.cycles[0].F_min_N, "F_min_last_N": self.cycles[-1].F_min_N}
 
     def to_csv(self, path: str | Path) -> Path:
+        from ..outputs import atomic_open
         path = Path(path)
         fields = [f.name for f in dataclasses.fields(ThermalCycle)]
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            with path.open("w", newline="", encoding="utf-8") as fh:
-                w = csv.writer(fh)
-                w.writerow(fields)
-                for c in self.cycles:
-                    w.writerow([getattr(c, f) if f == "cycle" else f"{getattr(c, f):.9g}" for f in fields])
-        except OSError as exc:
-            raise DamperlabError(f"thermal CSV {path}: cannot be written ({exc.strerror or exc})") from None
+        with atomic_open(path, "thermal CSV", newline="") as fh:       # written whole or not at all
+            w = csv.writer(fh)
+            w.writerow(fields)
+            for c in self.cycles:
+                w.writerow([getattr(c, f) if f == "cycle" else f"{getattr(c, f):.9g}" for f in fields])
         return path
 
 
