@@ -51,8 +51,12 @@ class DamperParams:
 
     def __post_init__(self) -> None:
         # the keys as plain instance attributes: a hot loop (physics/reference.py) reads them by the dozen
+        # a typed option (loss_model) is kept in .values as its index; its attribute is its name
         for key, val in self.values.items():
             if key not in ("name", "sources", "stacks", "values", "type"):
+                choices = _choices(self.type, key)
+                if choices and val is not None:
+                    val = choices[int(val)]
                 object.__setattr__(self, key, val)
 
     def __getattr__(self, key: str) -> Any:
