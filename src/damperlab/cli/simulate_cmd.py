@@ -133,8 +133,8 @@ def _run_thermal(args: argparse.Namespace, params, exc) -> int:
     """simulate --thermal: cycle-by-cycle run with the lumped thermal model (damperlab.solve.thermal)."""
     import sys
 
-    from ..solve.thermal import thermal_figure, thermal_run
     from ..outputs import check_output
+    from ..solve.thermal import thermal_figure, thermal_run
     if not isinstance(exc, Sine):
         raise DamperlabError("--thermal runs whole sine cycles: give --sine FREQ_HZ")
     if args.solver != "rk4":
