@@ -223,7 +223,7 @@ def _meas_cases(good: str) -> dict[str, tuple[str | bytes, str]]:
                        "repeats at"),
         "freq_text": ("\n".join([re.sub(r"^# freq_hz: .*", "# freq_hz: fast", ln) for ln in head] + body) + "\n",
                       "freq_hz"),
-        # one cycle of a record whose metadata give its frequency (without one, compare takes any trajectory)
+        # one cycle of a record whose metadata give its frequency (without one: test_single_cycle_without_freq)
         "single_cycle": ("\n".join(head + body[: len(body) // 4 + 1]) + "\n", "cycle"),
     }
     return cases
@@ -247,13 +247,33 @@ def test_measurement_file_corpus(case, command, good_run, tmp_path):
     if case == "single_cycle" and command == "process":
         code, stdout, err = cli(*argv)          # one cycle can be filtered: a sound result, nothing refused
         assert code == 0, err
-        no_nan_or_null(stdout, allow_null=True)         # null: a channel the record does not have
+        no_nan_or_null(stdout)         # a channel the record does not have is left out of the JSON, never null
         no_nan_or_null(out.read_text().split("t_s", 1)[1])
     else:
         code, stdout, err = cli(*argv)
         assert_refused(code, err, str(f), needle)
         assert not out.exists() and stdout == ""
     assert sha(f) == h
+
+
+def test_single_cycle_without_freq_is_refused_by_compare(good_run, tmp_path):
+    """compare takes any trajectory (a chirp, a step), but one cycle of a test, with no freq_hz to say so, would
+    compare only the model's start-up transient: refused, naming the file and the rule."""
+    lines, h = _rows(good_run)
+    head = [ln for ln in lines[:h] if not re.match(r"# (freq_hz|excitation):", ln)] + [lines[h]]
+    body = lines[h + 1:]
+    for frac, ok in ((4, False), (1, True)):          # 1 cycle of 4: refused; all 4: a sound comparison
+        f = tmp_path / f"cycles_{frac}.csv"
+        f.write_text("\n".join(head + body[: len(body) // frac + 1]) + "\n")
+        h0 = sha(f)
+        code, stdout, err = cli("compare", f, "--damper", "tfx-baseline")
+        if ok:
+            assert code == 0, err
+            no_nan_or_null(stdout)
+        else:
+            assert_refused(code, err, str(f), "turns back 1 time")
+            assert stdout == ""
+        assert sha(f) == h0
 
 
 # ---- CLI flag values --------------------------------------------------------------------------------------------------

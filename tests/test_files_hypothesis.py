@@ -97,8 +97,8 @@ def test_mutated_measurement_files(text, command):
     out_csv = _TMP / "out.csv"
     out_csv.unlink(missing_ok=True)
     code, out, err = cli(command, path, "--out", out_csv)
-    # the rig commands' JSON gives null for what a record does not have (temperature, note, gas force: issue 12)
-    _check(code, out, err, path, allow_null=True)
+    # what a record does not have (temperature, note, gas force: issue 12) is left out of the JSON, never null
+    _check(code, out, err, path)
     if code == 0:
         body = out_csv.read_text()
         no_nan_or_null(body.split("t_s", 1)[-1] if command == "process" else body)

@@ -195,7 +195,7 @@ def test_compare_takes_a_non_periodic_record(capsys, tmp_path, baseline):
     x = 0.039 + 0.02 * np.sin(2 * np.pi * (1.0 * t + 0.75 * t ** 2))     # a chirp from 1 to 4 Hz
     path = synthesize(baseline, Trajectory(t, x), seed=3).to_csv(tmp_path / "chirp.csv")
     s = run(["compare", path, "--damper", "tfx-baseline"], capsys)
-    assert s["freq_hz"] is None and s["freq_source"] == "none: the position is not periodic"
+    assert "freq_hz" not in s and s["freq_source"] == "none: the position is not periodic"
     # the record is the model plus sensor noise: E_NRMS at the noise floor as for the sines (< 0.5 %)
     assert s["e_nrms"] < 0.005
     code = main(["compare", str(path), "--damper", "tfx-baseline", "--enrms-plot", str(tmp_path / "e.png")])

@@ -98,5 +98,5 @@ def run(args: argparse.Namespace) -> int:
                 f"{gas_note}"
         summary["plot"] = str(plot_cycles(cycles, args.plot, title=title))
     write_cycle_outputs(processed, args, summary)
-    emit_json(summary)
+    emit_json(summary, omit_absent=True)
     return 0

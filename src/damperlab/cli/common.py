@@ -51,9 +51,21 @@ def _non_finite(obj: Any, where: str = "") -> list[str]:
     return []
 
 
-def emit_json(obj: Any) -> None:
+def _drop_absent(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _drop_absent(v) for k, v in obj.items() if v is not None}
+    if isinstance(obj, (list, tuple)):
+        return [_drop_absent(v) for v in obj]
+    return obj
+
+
+def emit_json(obj: Any, *, omit_absent: bool = False) -> None:
     """Print *obj* as JSON on stdout (numpy values converted). A NaN or inf in a result is refused with the
-    fields named: a number without meaning is never printed as a silent null (issue 17)."""
+    fields named: a number without meaning is never printed as a silent null (issue 17). *omit_absent*: a key
+    whose value is None (a channel or a value the record does not have: temperature, note, gas force, a
+    frequency of a non-periodic record) is left out instead of printed as null (the rig commands)."""
+    if omit_absent:
+        obj = _drop_absent(obj)
     bad = _non_finite(obj)
     if bad:
         shown = ", ".join(bad[:4]) + (f" and {len(bad) - 4} more" if len(bad) > 4 else "")

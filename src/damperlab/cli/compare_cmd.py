@@ -83,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
                 f, source = estimate_frequency(m.t, m.x), "detected from the position"
             except DamperlabError:              # any trajectory can be compared; only Fig. 5.7 needs a frequency
                 f, source = None, "none: the position is not periodic"
+                from ..rig.sanity import check_trajectory_cycles
+                check_trajectory_cycles(path, m.x, "compare")       # but not one cycle of a test
                 if args.enrms_plot:
                     raise DamperlabError(f"{path}: --enrms-plot draws E_NRMS against the excitation frequency, but "
                                          "this record's position is not periodic (if it is, give freq_hz in the "
@@ -109,5 +111,5 @@ def run(args: argparse.Namespace) -> int:
         summary["enrms_plot"] = str(plot_enrms_vs_frequency(
             [(f"{params.name} against {len(runs)} run(s){synthetic}", freqs, [c.e_nrms for c in comparisons])],
             args.enrms_plot, title="E_NRMS against excitation frequency (as Fig. 5.7)"))
-    emit_json(summary)
+    emit_json(summary, omit_absent=True)
     return 0

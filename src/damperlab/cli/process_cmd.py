@@ -230,7 +230,7 @@ def run(args: argparse.Namespace) -> int:
     if args.report:
         from ..report.rig_section import write_processing_report
         summary["report"] = str(write_processing_report(pr, args.report))
-    emit_json(summary)
+    emit_json(summary, omit_absent=True)
     return 0
 
 

@@ -106,7 +106,7 @@ def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
         summary["plot"] = str(out.plot(args.plot, title=f"{pvp.label}{amp}", convention=conv))
     if args.lut:
         summary["lut"] = str(pvp.lookup_table().to_csv(args.lut))
-    emit_json(summary)
+    emit_json(summary, omit_absent=True)
 
 
 def _group_keys(args, processed) -> list[str]:
@@ -229,5 +229,5 @@ def _run_measured(args) -> int:
         curves = [(name or "all runs", _signed(pvp, sign)) for name, st, pvp, members in pvps]
         model_curves = [(f"model, {name}" if name else "model", _signed(m, sign)) for name, applied, m in models]
         summary["plot"] = str(plot_pvp_groups(curves, args.plot, models=model_curves, title=title, convention=conv))
-    emit_json(summary)
+    emit_json(summary, omit_absent=True)
     return 0

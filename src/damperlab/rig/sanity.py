@@ -112,4 +112,47 @@ def check_cycles(label: str, freq: float | None, duration: float, command: str) 
                              "gives no steady loop)")
 
 
-__all__ = ["check_record", "record_warnings", "checked", "check_cycles", "MIN_TRAVEL_M", "MAX_FORCE_N"]
+def reversals(x: np.ndarray, hysteresis: float = 0.1) -> int:
+    """Turns of the position: a local extreme counts once the position has moved back by *hysteresis* of its
+    1st-99th percentile range (so sensor noise makes none). A single sine cycle from one end of the stroke
+    has one, N cycles have 2N - 1; a step or a ramp has none."""
+    x = np.asarray(x, dtype=float)
+    lo, hi = np.percentile(x, [1.0, 99.0])
+    band = hysteresis * float(hi - lo)
+    if not band > 0:
+        return 0
+    x0 = float(x[0])
+    turns, direction, top, bottom = 0, 0, x0, x0
+    for v in x[:: max(1, x.size // 200_000)].tolist():       # thinned: a turn spans many samples
+        if direction >= 0:
+            top = max(top, v)
+            if v < top - band:                                  # the motion turned down
+                turns += 1 if direction > 0 or top > x0 + band else 0
+                direction, bottom = -1, v
+                continue
+        if direction <= 0:
+            bottom = min(bottom, v)
+            if v > bottom + band:                               # the motion turned up
+                turns += 1 if direction < 0 or bottom < x0 - band else 0
+                direction, top = 1, v
+    return turns
+
+
+def check_trajectory_cycles(label: str, x: np.ndarray, command: str) -> None:
+    """Refuse a record without a frequency whose position turns back, but fewer than :data:`MIN_CYCLES` cycles.
+
+    A trajectory that never turns (a step, a ramp) or one with many turns (a chirp, a road) is a sound input
+    for a comparison; a motion that turns back only once or twice is one cycle of a test whose first cycle is
+    the start-up transient of the model (it starts at rest, the damper did not), so its E_RMS and E_NRMS
+    would measure that transient and nothing else."""
+    n = reversals(x)
+    needed = int(2 * MIN_CYCLES - 1)
+    if 0 < n < needed:
+        raise DamperlabError(f"{label}: the position turns back {n} time(s), about {(n + 1) / 2:.3g} cycle(s), and "
+                             f"the file gives no freq_hz; {command} needs at least {MIN_CYCLES:g} cycles ({needed} "
+                             "turns) of a back-and-forth motion (the first cycle carries the model's start-up "
+                             "transient, so one cycle gives a number without meaning)")
+
+
+__all__ = ["check_record", "record_warnings", "checked", "check_cycles", "check_trajectory_cycles", "reversals",
+           "MIN_TRAVEL_M", "MAX_FORCE_N"]
