@@ -67,6 +67,9 @@ def _common(p: argparse.ArgumentParser) -> None:
                         "see damperlab.vehicle.dampers.RIDE_SETUPS); --set goes on top")
     p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     p.add_argument("--plot", metavar="DIR", help="write figures (PNG) into DIR")
+    p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
+                   help="sign of the damper forces drawn in --plot: thesis (compression negative, as (4.5); "
+                        "default) or dyno (compression positive)")
 
 
 def split_overrides(items: list[str]) -> tuple[dict[str, str], dict[str, str]]:
@@ -134,10 +137,11 @@ def run_ride(args: argparse.Namespace) -> int:
     if args.coupling_error:
         from ..vehicle.compare import coupling_error
         err = coupling_error(res, ride(bike, road, args.speed / 3.6, damper, coupling="single"), 10)
-    files = res.plot(args.plot) if args.plot else []
+    files = res.plot(args.plot, convention=args.convention) if args.plot else []
     if args.json:
         extra = {} if err is None else {"coupling_error": err}
-        emit_json({**res.to_dict(), "seed": args.seed, **extra, "figures": [str(f) for f in files]})
+        emit_json({**res.to_dict(), "seed": args.seed, **extra, "convention": args.convention,
+                   "figures": [str(f) for f in files]})
         return 0
     f1, f2 = res.metrics["natural_frequencies_hz"]
     print(f"{res.road_name}, {args.speed:g} km/h, {res.metrics['ride_duration_s']:.1f} s of ride; {res.damper_label}; "
@@ -191,13 +195,13 @@ def run_compare(args: argparse.Namespace) -> int:
     comp = compare(bike, params, length=args.length, seeds=range(1, args.seeds + 1), d_s=d_s,
                    coupling=args.coupling, setup=applied)
     bumps = bump_rides(bike, comp.dampers, args.bump_speed, args.coupling)
-    files = comparison_figures(comp, bumps, Path(args.plot)) if args.plot else []
+    files = comparison_figures(comp, bumps, Path(args.plot), convention=args.convention) if args.plot else []
     for case in comp.cases:
         for m, rides in case.rides.items():
             _print_warnings(summarise_warnings(rides, f"{m}, class {case.road_class}"))
     if args.json:
         emit_json({**comp.to_dict(), "bump": {m: r.to_dict() for m, r in bumps.items()},
-                   "figures": [str(f) for f in files]})
+                   "convention": args.convention, "figures": [str(f) for f in files]})
         return 0
     print(f"damper {params.name}" + (f" with {', '.join(f'{k} = {v}' for k, v in applied.items())}" if applied
                                       else " as stored"))

@@ -37,6 +37,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="PNG", help="force-time, force-displacement and CVP figure; "
                                                    "a second figure *_states.png shows the internal states (Fig. 5.9)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
+                   help="sign of the forces written (CSV F_N and F_rod_N, figures, summary F_min_N/F_max_N): thesis "
+                        "(compression negative, as (4.5); default) or dyno (compression positive, CVP in the first "
+                        "and third quadrants); a dyno CSV gets a sidecar <file>.json saying so")
     p.set_defaults(func=run)
 
 
@@ -99,23 +103,60 @@ def run(args: argparse.Namespace) -> int:
                              f"{period:g} s period; the summary would miss the peaks: use --out-dt <= "
                              f"{period / MIN_STEPS_PER_PERIOD:.3g} s")
     res = simulate(params, exc, dt=None if args.dt is None else _time(args.dt, "--dt"), solver=args.solver, out_dt=out_dt)
+    shown = res.in_convention(args.convention)           # forces of the outputs; the summary is computed below
     if args.out:
-        res.to_csv(args.out)
+        shown.to_csv(args.out)
+        _convention_sidecar(Path(args.out), args.convention)
     if args.plot:
         from ..figures import internal_states, result_overview
         png = Path(args.plot)
-        result_overview([res], png, title=f"{params.name}: {res.excitation}")
-        internal_states([res], png.with_name(png.stem + "_states.png"), title=f"{params.name}: {res.excitation}")
+        conv = "; dyno convention: force > 0 in compression" if args.convention == "dyno" else ""
+        result_overview([shown], png, title=f"{params.name}: {res.excitation}{conv}")
+        internal_states([shown], png.with_name(png.stem + "_states.png"),
+                        title=f"{params.name}: {res.excitation}{conv}")
     for w in res.warnings:
         print(f"damperlab simulate: warning: {w}", file=__import__("sys").stderr)
+    s = summary_in_convention(res.summary(), args.convention)
     if args.json:
-        emit_json(res.summary())
+        emit_json(s)
     elif not args.out and not args.plot:
-        s = res.summary()
         print(f"{params.name}, {res.excitation}: F = {s['F_min_N']:.0f} .. {s['F_max_N']:.0f} N, "
               f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J, "
               f"{s['steps']} steps in {s['solve_time_s']:.3f} s")
     return 0
 
 
-__all__ = ["excitation_from_args", "DamperlabError"]
+def summary_in_convention(s: dict, convention: str) -> dict:
+    """The summary with its force range in *convention* (dyno: F_min_N = -F_max_N of the thesis' sign); the
+    energy per cycle and the pressures do not depend on the sign of the force."""
+    s = dict(s)
+    if convention == "dyno":
+        s["F_min_N"], s["F_max_N"] = -s["F_max_N"], -s["F_min_N"]
+    s["convention"] = convention
+    return s
+
+
+def _convention_sidecar(csv_path: Path, convention: str) -> None:
+    """A CSV in the dyno convention says so in its sidecar ``<file>.json``, so that damperlab reads it back with
+    the right sign (the measurement reader takes force_positive from the metadata). A thesis-convention CSV needs
+    none, but a sidecar damperlab left there from an earlier dyno run is rewritten, never left to lie."""
+    import json
+
+    from ..outputs import MARK, check_output, mark_line, write_text
+    side = csv_path.with_name(csv_path.name + ".json")
+    if convention != "dyno":
+        try:
+            stale = side.is_file() and MARK in side.read_text(encoding="utf-8", errors="replace")[:4096]
+        except OSError:
+            stale = False
+        if not stale:
+            return
+    check_output(side, "--out (its metadata sidecar)")
+    doc = ({"written_by": mark_line(), "force_positive": "compression",
+            "convention": "dyno: F_N and F_rod_N positive in compression"} if convention == "dyno" else
+           {"written_by": mark_line(), "force_positive": "rebound",
+            "convention": "thesis: F_N and F_rod_N negative in compression, (4.5)"})
+    write_text(side, json.dumps(doc, indent=1) + "\n", "metadata sidecar")
+
+
+__all__ = ["excitation_from_args", "summary_in_convention", "DamperlabError"]

@@ -96,6 +96,19 @@ class SimResult:
                 np.savetxt(fh, rows[start:start + 65536], fmt="%.9g", delimiter=",")
         return path
 
+    def in_convention(self, convention: str) -> SimResult:
+        """This result with its forces (F_N, F_rod_N) in *convention*: ``thesis`` (as computed, negative in
+        compression, (4.5)) or ``dyno`` (positive in compression); x, v and everything else unchanged. Only for
+        output: :meth:`energy_per_cycle` and :meth:`summary` assume the thesis' sign."""
+        from ..rig.conventions import force_sign
+        if force_sign(convention) > 0:
+            return self
+        data = self.data.copy()
+        for col in ("F_N", "F_rod_N"):
+            if col in self.columns:                   # every type records F_N; F_rod_N where it has a rod force
+                data[:, self.columns.index(col)] *= -1.0
+        return dataclasses.replace(self, data=data)
+
     def last_cycle(self) -> SimResult:
         """The last full period (whole record when not periodic)."""
         if self.period is None:

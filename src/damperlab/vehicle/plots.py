@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..figures import pyplot, save as save_figure
-from .metrics import DDZ_S, F_D, L, T, X, Z_R, Z_U
+from .metrics import DDZ_S, F, F_D, L, T, X, Z_R, Z_U
 
 COLOURS = {"linear": "tab:blue", "lut": "tab:orange", "physical": "tab:green"}
 NAMES = {"linear": "linear damper", "lut": "look-up table", "physical": "physical model"}
@@ -25,13 +25,22 @@ def figure_folder(outdir) -> Path:
     return outdir
 
 
-def plot_ride(res, outdir: Path) -> list[Path]:
-    """``ride_time.png`` (signals against time) and ``ride_psd.png`` (Fig. 6.10 style) in *outdir*."""
+def _force_label(convention: str) -> tuple[float, str]:
+    """(sign to apply to the model's force F, the axis note): thesis F < 0 in compression (4.5), dyno F > 0."""
+    from ..rig.conventions import force_sign
+    sign = force_sign(convention)
+    return sign, ("dyno: > 0 in compr." if sign < 0 else "thesis: < 0 in compr.")
+
+
+def plot_ride(res, outdir: Path, *, convention: str = "thesis") -> list[Path]:
+    """``ride_time.png`` (signals against time, the damper force in *convention*) and ``ride_psd.png``
+    (Fig. 6.10 style) in *outdir*."""
     outdir = figure_folder(outdir)
     plt = pyplot()
     d = res.data
     t = d[:, T]
-    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    sign, note = _force_label(convention)
+    fig, axes = plt.subplots(5, 1, figsize=(9, 11), sharex=True)
     axes[0].plot(t, d[:, Z_R] * 1e3, lw=0.7, color="0.4", label="road z_r")
     axes[0].set_ylabel("road height [mm]")
     axes[1].plot(t, d[:, DDZ_S], lw=0.7, color=COLOURS.get(res.damper_model))
@@ -42,7 +51,10 @@ def plot_ride(res, outdir: Path) -> list[Path]:
     axes[2].set_ylabel("damper compression x [mm]")
     axes[3].plot(t, (d[:, Z_R] - d[:, Z_U]) * 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
     axes[3].set_ylabel("tyre compression [mm]")
-    axes[3].set_xlabel("time [s]")
+    axes[4].plot(t, sign * d[:, F] / 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
+    axes[4].axhline(0, color="k", lw=0.6)
+    axes[4].set_ylabel(f"damper force [kN]\n{note}")
+    axes[4].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle(f"{res.road_name}, {res.speed * 3.6:.0f} km/h, {res.damper_label}", fontsize=10)
@@ -84,8 +96,11 @@ def plot_psd_comparison(results: Mapping[str, object], path: Path, *, title: str
     return save_figure(fig, path, tight=False)
 
 
-def plot_bump_comparison(results: Mapping[str, object], path: Path, *, title: str = "") -> Path:
-    """Sprung acceleration and damper force over the speed bump per damper (Fig. 6.11)."""
+def plot_bump_comparison(results: Mapping[str, object], path: Path, *, title: str = "",
+                         convention: str = "thesis") -> Path:
+    """Sprung acceleration and damper force over the speed bump per damper (Fig. 6.11): the damping force
+    F - F_static (= -F_d of (6.10)), in *convention*."""
+    sign, note = _force_label(convention)
     plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     first = next(iter(results.values()))
@@ -94,9 +109,9 @@ def plot_bump_comparison(results: Mapping[str, object], path: Path, *, title: st
     for model, res in results.items():
         d = res.data
         axes[1].plot(d[:, T], d[:, DDZ_S], lw=1.0, color=COLOURS.get(model), label=NAMES.get(model, model))
-        axes[2].plot(d[:, T], d[:, F_D] / 1e3, lw=1.0, color=COLOURS.get(model))
+        axes[2].plot(d[:, T], -sign * d[:, F_D] / 1e3, lw=1.0, color=COLOURS.get(model))
     axes[1].set_ylabel("sprung acc. [m/s²]")
-    axes[2].set_ylabel("damper force F_d [kN]\n(> 0 resists compression)")
+    axes[2].set_ylabel(f"F - F_static [kN]\n{note}")
     axes[2].set_xlabel("time [s]")
     axes[1].legend(fontsize=8)
     for ax in axes:
@@ -106,17 +121,18 @@ def plot_bump_comparison(results: Mapping[str, object], path: Path, *, title: st
     return save_figure(fig, path, tight=False)
 
 
-def plot_lut_vs_linear(lut, d_s: float, path: Path) -> Path:
-    """The look-up table (PVP) and the equivalent linear damper against velocity (Fig. 6.8)."""
+def plot_lut_vs_linear(lut, d_s: float, path: Path, *, convention: str = "thesis") -> Path:
+    """The look-up table (PVP) and the equivalent linear damper against velocity (Fig. 6.8), in *convention*."""
+    sign, note = _force_label(convention)
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     v = np.linspace(min(lut.v[0], -0.6), max(lut.v[-1], 0.6), 200)
-    ax.plot(lut.v, lut.F / 1e3, "o--", ms=3, color=COLOURS["lut"], label=f"look-up table: {lut.name}")
-    ax.plot(v, -d_s * v / 1e3, color=COLOURS["linear"], label=f"linear damper, d_s = {d_s / 1e3:.2f} kN·s/m")
+    ax.plot(lut.v, sign * lut.F / 1e3, "o--", ms=3, color=COLOURS["lut"], label=f"look-up table: {lut.name}")
+    ax.plot(v, -sign * d_s * v / 1e3, color=COLOURS["linear"], label=f"linear damper, d_s = {d_s / 1e3:.2f} kN·s/m")
     ax.axhline(0, color="0.6", lw=0.6)
     ax.axvline(0, color="0.6", lw=0.6)
     ax.set_xlabel("damper velocity x' [m/s]  (> 0 compression)")
-    ax.set_ylabel("damper force F [kN]  (< 0 in compression)")
+    ax.set_ylabel(f"damper force F [kN]  ({note})")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -170,10 +186,11 @@ def plot_road_psd(profiles: Mapping[str, object], path: Path) -> Path:
     return save_figure(fig, path, tight=False)
 
 
-def comparison_figures(comp, bumps: Mapping[str, object], outdir: Path) -> list[Path]:
-    """Fig. 6.8-6.11 analogues of a :class:`damperlab.vehicle.compare.Comparison` and its bump rides."""
+def comparison_figures(comp, bumps: Mapping[str, object], outdir: Path, *, convention: str = "thesis") -> list[Path]:
+    """Fig. 6.8-6.11 analogues of a :class:`damperlab.vehicle.compare.Comparison` and its bump rides; forces in
+    *convention* (thesis or dyno)."""
     outdir = figure_folder(outdir)
-    files = [plot_lut_vs_linear(comp.dampers["lut"], comp.d_s, outdir / "ride_lut.png"),
+    files = [plot_lut_vs_linear(comp.dampers["lut"], comp.d_s, outdir / "ride_lut.png", convention=convention),
              plot_weighting(outdir / "ride_weighting.png")]
     for case in comp.cases:
         files.append(plot_psd_comparison({m: rs[0] for m, rs in case.rides.items()},
@@ -181,7 +198,8 @@ def comparison_figures(comp, bumps: Mapping[str, object], outdir: Path) -> list[
                                          title=f"class {case.road_class}, {case.speed_kmh:g} km/h"))
     first = next(iter(bumps.values()))
     files.append(plot_bump_comparison(bumps, outdir / "ride_bump.png",
-                                      title=f"{first.road_name} at {first.speed * 3.6:g} km/h"))
+                                      title=f"{first.road_name} at {first.speed * 3.6:g} km/h",
+                                      convention=convention))
     return files
 
 

@@ -86,10 +86,11 @@ class RideResult:
                 "coupling": self.coupling, "dt_s": self.dt,
                 **self.metrics, "warnings": list(self.warnings)}
 
-    def plot(self, outdir: str | Path) -> list[Path]:
-        """Time histories and PSDs (Fig. 6.10 style) as PNG files in *outdir*; returns their paths."""
+    def plot(self, outdir: str | Path, *, convention: str = "thesis") -> list[Path]:
+        """Time histories and PSDs (Fig. 6.10 style) as PNG files in *outdir*, the damper force in *convention*
+        (thesis: negative in compression; dyno: positive); returns their paths."""
         from .plots import plot_ride
-        return plot_ride(self, Path(outdir))
+        return plot_ride(self, Path(outdir), convention=convention)
 
 
 def _static_force(damper: Damper, x_static: float) -> tuple[float, tuple[float, ...]]:
