@@ -161,7 +161,9 @@ def test_resampling_is_reported_by_every_command(files, capsys, tmp_path):
     assert any(w.startswith(f"{uneven[0]}: resampled: linearly interpolated") for w in s["warnings"])
     # a synthetic run is not called measured (the label was "PVP of 1 measured run(s)")
     assert s["label"] == "PVP of 1 synthetic run(s)"
-    assert (tmp_path / "p.csv").read_text().startswith("# PVP of 1 synthetic run(s)\n")
+    # a plain table for pandas; the label travels in its sidecar
+    assert (tmp_path / "p.csv").read_text().startswith("v_peak_mps,F_N,direction,freq_hz\n")
+    assert json.loads((tmp_path / "p.csv.json").read_text())["label"] == "PVP of 1 synthetic run(s)"
     # resampling a linear damper's sine at 2 kHz changes nothing measurable: F / v = c within 0.5 % as above
     for p in s["points"]:
         assert abs(p["F_N"]) / p["v_peak_mps"] == pytest.approx(C_LINEAR, rel=5e-3)

@@ -361,8 +361,10 @@ def test_dyno_convention_and_gas_compensation(crank, capsys, tmp_path):
     cli(["process", run.path, "--profile", "crank-dyno-example", "--cycles", 8, "--out", tmp_path / "d.csv",
          "--convention", "dyno"], capsys)
     thesis, dyn = Measurement.from_csv(tmp_path / "t.csv"), Measurement.from_csv(tmp_path / "d.csv")
-    np.testing.assert_allclose(dyn.F, thesis.F)            # the file says 'force_positive: compression': read back
-    assert "force_positive: compression" in (tmp_path / "d.csv").read_text()
+    np.testing.assert_allclose(dyn.F, thesis.F)            # the sidecar says 'force_positive: compression': read back
+    assert json.loads((tmp_path / "d.csv.json").read_text())["force_positive"] == "compression"
+    import pandas as pd
+    assert list(pd.read_csv(tmp_path / "d.csv").columns) == list(pd.read_csv(tmp_path / "t.csv").columns)
     dyn = Measurement.from_csv(tmp_path / "d.csv", force_positive="rebound")     # the column as written
     np.testing.assert_allclose(dyn.F, -thesis.F)
     # dyno: F and v both positive in compression, so the CVP's peaks lie in the first and third quadrants

@@ -126,16 +126,24 @@ class PVP:
         return LookupTable.from_points(np.concatenate([-vr, vc]), np.concatenate([Fr, Fc]))
 
     def to_csv(self, path: str | Path) -> Path:
+        """A plain table (``pandas.read_csv(path)`` reads it as is): v_peak_mps, F_N, direction, freq_hz; the
+        label and the amplitude go into the JSON sidecar ``<file>.json`` with damperlab's mark."""
+        import json
+
+        from ..outputs import check_output, mark_line, write_text
         path = Path(path)
-        lines = [f"# {self.label}"] if self.label else []
-        if self.amplitude is not None:
-            lines.append(f"# amplitude_m: {self.amplitude:.6g}")
-        from ..outputs import mark_line
-        lines.append(f"# {mark_line()}")
-        lines.append("v_peak_mps,F_N,direction,freq_hz")
+        lines = ["v_peak_mps,F_N,direction,freq_hz"]
         for vp, F, d, f in zip(self.v_peak, self.F, self.direction, self.freq, strict=True):
             lines.append(f"{vp:.7g},{F:.7g},{d},{'' if np.isnan(f) else f'{f:.6g}'}")
-        _write(path, "\n".join(lines) + "\n", "PVP table", mark=False)
+        side = path.with_name(path.name + ".json")
+        check_output(side, "PVP table (its metadata sidecar)")
+        doc: dict[str, object] = {"written_by": mark_line("PVP table")}
+        if self.label:
+            doc["label"] = self.label
+        if self.amplitude is not None:
+            doc["amplitude_m"] = float(f"{self.amplitude:.6g}")
+        _write(path, "\n".join(lines) + "\n", "PVP table", mark=False, register=True)
+        write_text(side, json.dumps(doc, indent=1) + "\n", "PVP table metadata sidecar")
         return path
 
     def plot(self, path: str | Path, *, title: str = "", others: Sequence[PVP] = (),
@@ -361,7 +369,7 @@ class LookupTable:
 
     def to_csv(self, path: str | Path) -> Path:
         return write_table(path, {"v_mps": self.v, "F_N": self.F}, {"source": self.label} if self.label else None,
-                           what="look-up table")
+                           what="look-up table", plain=True)
 
     @classmethod
     def from_csv(cls, path: str | Path) -> LookupTable:

@@ -439,15 +439,43 @@ def _frozen(a: Any) -> np.ndarray:
 
 
 def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: Mapping[str, Any] | None = None,
-                *, what: str = "measurement") -> Path:
-    """Write named SI columns as CSV, preceded by ``# key: value`` metadata lines (the format read here)."""
-    from ..outputs import mark_line, write_text
+                *, what: str = "measurement", plain: bool = False) -> Path:
+    """Write named SI columns as CSV (the format read here).
+
+    By default the metadata go into ``# key: value`` lines above the header. With *plain* the CSV is a bare
+    table that ``pandas.read_csv(path)`` reads with no options, and the metadata, with damperlab's mark, go into
+    the JSON sidecar ``<file>.json`` that the reader merges (:func:`_merge_metadata`) and by which damperlab
+    knows the table as its own (:func:`damperlab.outputs.is_own_file`). Files written the old way still read."""
+    from ..outputs import check_output, mark_line, write_text
     path = Path(path)
     buf = io.StringIO()
-    buf.write(f"# {mark_line()}\n")
-    for key, val in (metadata or {}).items():
-        buf.write(f"# {key}: {str(val).replace(chr(10), ' ')}\n")
+    if not plain:
+        buf.write(f"# {mark_line()}\n")
+        for key, val in (metadata or {}).items():
+            buf.write(f"# {key}: {str(val).replace(chr(10), ' ')}\n")
     buf.write(",".join(columns) + "\n")
     fmt = ["%.10g" if name.startswith("t") else "%.9g" for name in columns]
     np.savetxt(buf, np.column_stack(list(columns.values())), fmt=fmt, delimiter=",")
-    return write_text(path, buf.getvalue(), what)
+    if not plain:
+        return write_text(path, buf.getvalue(), what)
+    side = path.with_name(path.name + ".json")
+    check_output(side, f"{what} (its metadata sidecar)")
+    doc: dict[str, Any] = {"written_by": mark_line(what)}
+    for key, val in (metadata or {}).items():
+        doc[str(key)] = _json_value(val)
+    # the table first, then its sidecar: a run killed between the two leaves a table damperlab still knows by
+    # the folder's registry, and at worst an earlier sidecar that the next write replaces
+    write_text(path, buf.getvalue(), what, register=True)
+    write_text(side, json.dumps(doc, indent=1) + "\n", f"{what} metadata sidecar")
+    return path
+
+
+def _json_value(v: Any) -> Any:
+    """A metadata value as JSON holds it: numbers and booleans as they are (finite), anything else as text."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)) and math.isfinite(float(v)):
+        return float(v)
+    return str(v).replace(chr(10), " ")

@@ -82,7 +82,7 @@ class Processed:
             from .conventions import describe
             # said in the file, so that damperlab reads it back in its own convention
             meta = {"convention": describe(convention), "force_positive": "compression", **meta}
-        return write_table(path, self.columns(convention), meta, what="processed record")
+        return write_table(path, self.columns(convention), meta, what="processed record", plain=True)
 
 
 def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: int = THESIS_ORDER,
