@@ -29,6 +29,7 @@ import gzip
 import io
 import math
 import re
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -134,8 +135,10 @@ def read_raw(path: str | Path, *, sheet: str | int | None = None, group: str | N
         raise
     except MemoryError:
         raise DamperlabError(f"{path}: out of memory while reading; the reader's limit is {max_rows:,} rows") from None
-    except (OSError, ValueError, KeyError, TypeError, EOFError) as exc:
-        raise DamperlabError(f"{path}: cannot be read as a {fmt} file ({type(exc).__name__}: {exc})") from None
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+        # an .xlsx is a zip archive: a truncated or renamed one raises BadZipFile (not an OSError)
+        article = "an" if fmt[:1] in "aeiouh" else "a"
+        raise DamperlabError(f"{path}: cannot be read as {article} {fmt} file ({type(exc).__name__}: {exc})") from None
 
 
 def _too_many(path: Path, n: int, max_rows: int, what: str = "data rows") -> DamperlabError:
