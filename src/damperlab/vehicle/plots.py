@@ -6,8 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..figures import pyplot, save as save_figure
-from .metrics import DDZ_S, F, F_D, L, T, X, Z_R, Z_U
+from ..figures import pyplot
+from ..figures import save as save_figure
+from .metrics import DDZ_S, F_D, Z_R, Z_U, F, T, X
 
 COLOURS = {"linear": "tab:blue", "lut": "tab:orange", "physical": "tab:green"}
 NAMES = {"linear": "linear damper", "lut": "look-up table", "physical": "physical model"}
