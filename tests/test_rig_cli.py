@@ -161,7 +161,9 @@ def test_resampling_is_reported_by_every_command(files, capsys, tmp_path):
     assert any(w.startswith(f"{uneven[0]}: resampled: linearly interpolated") for w in s["warnings"])
     # a synthetic run is not called measured (the label was "PVP of 1 measured run(s)")
     assert s["label"] == "PVP of 1 synthetic run(s)"
-    assert (tmp_path / "p.csv").read_text().startswith("# PVP of 1 synthetic run(s)\n")
+    # a plain table for pandas; the label travels in its sidecar
+    assert (tmp_path / "p.csv").read_text().startswith("v_peak_mps,F_N,direction,freq_hz\n")
+    assert json.loads((tmp_path / "p.csv.json").read_text())["label"] == "PVP of 1 synthetic run(s)"
     # resampling a linear damper's sine at 2 kHz changes nothing measurable: F / v = c within 0.5 % as above
     for p in s["points"]:
         assert abs(p["F_N"]) / p["v_peak_mps"] == pytest.approx(C_LINEAR, rel=5e-3)
@@ -195,7 +197,7 @@ def test_compare_takes_a_non_periodic_record(capsys, tmp_path, baseline):
     x = 0.039 + 0.02 * np.sin(2 * np.pi * (1.0 * t + 0.75 * t ** 2))     # a chirp from 1 to 4 Hz
     path = synthesize(baseline, Trajectory(t, x), seed=3).to_csv(tmp_path / "chirp.csv")
     s = run(["compare", path, "--damper", "tfx-baseline"], capsys)
-    assert s["freq_hz"] is None and s["freq_source"] == "none: the position is not periodic"
+    assert "freq_hz" not in s and s["freq_source"] == "none: the position is not periodic"
     # the record is the model plus sensor noise: E_NRMS at the noise floor as for the sines (< 0.5 %)
     assert s["e_nrms"] < 0.005
     code = main(["compare", str(path), "--damper", "tfx-baseline", "--enrms-plot", str(tmp_path / "e.png")])
