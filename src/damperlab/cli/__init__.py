@@ -33,6 +33,7 @@ COMMAND_MODULES = [
     "fit_cmd",
     "rig_cmd",
     "synth_dyno_cmd",
+    "sweep_cmd",
 ]
 
 
@@ -137,7 +138,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
         if not hasattr(args, name):
             continue
         value = getattr(args, name)
-        if value is None:
+        if value is None or (command == "sweep" and name == "out"):   # a NetCDF file or a Zarr folder: sweep checks
             continue
         what = "--" + name.replace("_", "-")
         if name in folders:

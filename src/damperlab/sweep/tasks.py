@@ -1,0 +1,155 @@
+"""The tasks a sweep runs on each variant, through the public API (one function per task).
+
+Each task is described by a :class:`TaskSpec` (its settings) and gives, per variant, a dict of numpy arrays
+whose shapes are the task's own dimensions (:meth:`TaskSpec.outputs`):
+
+* ``pvp``: force at peak velocity per excitation frequency and direction (Section 2.2.2, Fig. 2.4),
+  :func:`damperlab.analysis.characteristics.pvp_from_model`;
+* ``cvp``: the last cycle of one sine, force and velocity on a phase grid (Fig. 2.3);
+* ``energy``: energy dissipated per cycle of one sine, the loop area of the work diagram (Section 2.2.2);
+* ``ride:ROAD``: the ride metrics of :func:`damperlab.vehicle.ride.ride` with the physical damper.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..errors import DamperlabError
+
+DIRECTIONS = ("compression", "rebound")
+RIDE_METRICS = ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_mm",
+                "rms_tyre_compression_mm", "equivalent_damping_nspm")
+CVP_POINTS = 64
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskSpec:
+    """A task and its settings (SI units; None: the default of the public API)."""
+    name: str                               # pvp | cvp | energy | ride
+    freqs: tuple[float, ...] = ()           # pvp
+    freq: float = 1.0                       # cvp, energy [Hz]
+    amplitude: float | None = None          # pvp, cvp, energy [m]; None: half the stroke
+    cycles: int = 2
+    road: str = "D"                         # ride
+    speed: float = 50.0 / 3.6               # ride [m/s]
+    length: float = 1000.0                  # ride [m]
+    seed: int = 0                           # ride road seed
+    vehicle: str = "bmw-r1200gs-adventure"
+
+    def outputs(self) -> dict[str, tuple[tuple[str, ...], str, str]]:
+        """Output variables: name -> (task dimensions, unit, description)."""
+        if self.name == "pvp":
+            d = ("freq_hz", "direction")
+            return {"F_N": (d, "N", "force at peak velocity (negative in compression)"),
+                    "v_peak_mps": (d, "m/s", "peak velocity |v|")}
+        if self.name == "cvp":
+            d = ("phase",)
+            return {"F_N": (d, "N", "force over the last cycle"), "v_mps": (d, "m/s", "velocity over the last cycle")}
+        if self.name == "energy":
+            return {"E_J": ((), "J", "energy dissipated per cycle (loop area of the work diagram)"),
+                    "F_max_N": ((), "N", "largest rebound force of the cycle"),
+                    "F_min_N": ((), "N", "largest compression force of the cycle (negative)")}
+        if self.name == "ride":
+            units = {"rms_sprung_acc_mps2": "m/s2", "rms_weighted_acc_mps2": "m/s2", "max_suspension_stroke_mm": "mm",
+                     "rms_tyre_compression_mm": "mm", "equivalent_damping_nspm": "N*s/m"}
+            return {m: ((), units[m], m.replace("_", " ")) for m in RIDE_METRICS}
+        raise DamperlabError(f"--task {self.name!r}: unknown; choose pvp, cvp, energy or ride:ROAD")
+
+    def coords(self) -> dict[str, np.ndarray]:
+        if self.name == "pvp":
+            return {"freq_hz": np.array(self.freqs, dtype=float), "direction": np.array(DIRECTIONS, dtype=object)}
+        if self.name == "cvp":
+            return {"phase": np.arange(CVP_POINTS) / CVP_POINTS}
+        return {}
+
+    def sizes(self) -> dict[str, int]:
+        return {k: len(v) for k, v in self.coords().items()}
+
+    def attrs(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"task": self.name}
+        if self.name == "pvp":
+            out.update(freqs_hz=list(self.freqs), cycles=self.cycles)
+        elif self.name in ("cvp", "energy"):
+            out.update(freq_hz=self.freq, cycles=self.cycles)
+        if self.name != "ride":
+            out["amplitude_m"] = "half the stroke" if self.amplitude is None else self.amplitude
+        else:
+            out.update(road=self.road, speed_kmh=self.speed * 3.6, length_m=self.length, seed=self.seed,
+                       vehicle=self.vehicle, damper_model="physical")
+        return out
+
+
+def parse_task(text: str, **settings: Any) -> TaskSpec:
+    """``pvp``, ``cvp``, ``energy`` or ``ride:ROAD`` (ROAD: ISO 8608 class A..H or bump)."""
+    name, _, arg = str(text).strip().partition(":")
+    if name == "ride":
+        if not arg.strip():
+            raise DamperlabError(f"--task {text!r}: give the road, e.g. ride:D (ISO 8608 class A..H, or bump)")
+        from ..vehicle.roads import road_from_name
+        road_from_name(arg.strip(), length=settings.get("length", 1000.0))      # checks the name at once
+        settings["road"] = arg.strip()
+    elif name not in ("pvp", "cvp", "energy") or arg:
+        raise DamperlabError(f"--task {text!r}: unknown; choose pvp, cvp, energy or ride:ROAD")
+    if name == "pvp" and not settings.get("freqs"):
+        from ..analysis.characteristics import LUT_FREQS_HZ
+        settings["freqs"] = tuple(LUT_FREQS_HZ)
+    return TaskSpec(name, **{k: v for k, v in settings.items() if v is not None})
+
+
+def _last_cycle(params: Any, task: TaskSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    from ..excitation import Sine
+    from ..solve import DEFAULT_DT, simulate
+    amp = params.x_max / 2.0 if task.amplitude is None else task.amplitude
+    f = task.freq
+    every = max(1, int(round(1.0 / (f * 4000) / DEFAULT_DT)))
+    res = simulate(params, Sine(f, amp, cycles=float(task.cycles)), dt=DEFAULT_DT, out_dt=every * DEFAULT_DT)
+    last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
+    return res.t[last], res.x[last], res.v[last], res.F[last]
+
+
+def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
+    """The outputs of *task* for one damper *params* (arrays shaped as :meth:`TaskSpec.outputs`)."""
+    if task.name == "pvp":
+        from ..analysis.characteristics import pvp_from_model
+        pvp = pvp_from_model(params, list(task.freqs), task.amplitude, cycles=task.cycles)
+        F = np.full((len(task.freqs), 2), np.nan)
+        v = np.full((len(task.freqs), 2), np.nan)
+        for vp, Fi, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True):
+            i = list(task.freqs).index(f)
+            F[i, DIRECTIONS.index(d)] = Fi
+            v[i, DIRECTIONS.index(d)] = vp
+        return {"F_N": F, "v_peak_mps": v}
+    if task.name == "cvp":
+        t, _, v, F = _last_cycle(params, task)
+        phase = (t - t[0]) * task.freq
+        grid = np.arange(CVP_POINTS) / CVP_POINTS
+        return {"F_N": np.interp(grid, phase, F), "v_mps": np.interp(grid, phase, v)}
+    if task.name == "energy":
+        from ..analysis.characteristics import dissipated_energy
+        _, x, _, F = _last_cycle(params, task)
+        return {"E_J": np.array(dissipated_energy(x, F)), "F_max_N": np.array(F.max()), "F_min_N": np.array(F.min())}
+    if task.name == "ride":
+        from ..vehicle.dampers import PhysicalDamper
+        from ..vehicle.halfbike import HalfBike
+        from ..vehicle.params import load_vehicle
+        from ..vehicle.ride import ride
+        from ..vehicle.roads import road_from_name
+        bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")
+        road = road_from_name(task.road, length=task.length, seed=task.seed)
+        res = ride(bike, road, task.speed, PhysicalDamper(params, {}), progress=False)
+        return {m: np.array(np.nan if res.metrics[m] is None else float(res.metrics[m])) for m in RIDE_METRICS}
+    raise DamperlabError(f"task {task.name!r} is unknown")
+
+
+def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int]) -> tuple[list[int], dict[str, np.ndarray]]:
+    """Run the variants *indices* of *design* on *base*: (indices, stacked outputs). Runs on a worker."""
+    from .variants import variant_params
+    outs: dict[str, list[np.ndarray]] = {k: [] for k in task.outputs()}
+    for i in indices:
+        r = run_task(variant_params(base, design.changes(int(i))), task)
+        for k in outs:
+            outs[k].append(np.asarray(r[k], dtype=float))
+    return list(indices), {k: np.stack(v) for k, v in outs.items()}
