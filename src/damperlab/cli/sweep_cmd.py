@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         settings["length"] = parse_number(args.length, "--length", unit="m", positive=True)
     seed = parse_seed(args.seed)
     if args.task.startswith("ride"):
-        settings["seed"] = seed
+        settings["road_seed"] = seed
     workers = None
     if args.workers is not None:
         try:

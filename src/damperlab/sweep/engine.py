@@ -191,7 +191,7 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
     *damper*: a bundled set name, a TOML path or a DamperParams (*overrides* as ``--set``).
     *vary*: ``--vary`` strings (``"n_c=0:40:5"``, ``"p_gas0=8 bar,12 bar"``, ``"stack.rebound=A.toml,B.toml"``)
     or :class:`Variable` objects. *task*: ``pvp``, ``cvp``, ``energy`` or ``ride:ROAD``; *task_settings* are
-    the fields of :class:`TaskSpec` (freqs, freq, amplitude, cycles, speed [m/s], length, seed, vehicle).
+    the fields of :class:`TaskSpec` (freqs, freq, amplitude, cycles, speed [m/s], length, road_seed, vehicle).
     *sample*: ``grid`` or ``lhs:N``. *out*: ``FILE.nc`` (NetCDF, h5netcdf) or ``DIR.zarr``; the returned
     Dataset then reads from that file. *workers*: worker processes of the embedded cluster (None: one per
     core; 0: run here, without dask); *scheduler*: an existing cluster's address. *stats*, when given,

@@ -36,7 +36,7 @@ class TaskSpec:
     road: str = "D"                         # ride
     speed: float = 50.0 / 3.6               # ride [m/s]
     length: float = 1000.0                  # ride [m]
-    seed: int = 0                           # ride road seed
+    road_seed: int = 0                      # ride road seed
     vehicle: str = "bmw-r1200gs-adventure"
 
     def outputs(self) -> dict[str, tuple[tuple[str, ...], str, str]]:
@@ -77,7 +77,7 @@ class TaskSpec:
         if self.name != "ride":
             out["amplitude_m"] = "half the stroke" if self.amplitude is None else self.amplitude
         else:
-            out.update(road=self.road, speed_kmh=self.speed * 3.6, length_m=self.length, seed=self.seed,
+            out.update(road=self.road, speed_kmh=self.speed * 3.6, length_m=self.length, seed=self.road_seed,
                        vehicle=self.vehicle, damper_model="physical")
         return out
 
@@ -138,7 +138,7 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
         from ..vehicle.ride import ride
         from ..vehicle.roads import road_from_name
         bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")
-        road = road_from_name(task.road, length=task.length, seed=task.seed)
+        road = road_from_name(task.road, length=task.length, seed=task.road_seed)
         res = ride(bike, road, task.speed, PhysicalDamper(params, {}), progress=False)
         return {m: np.array(np.nan if res.metrics[m] is None else float(res.metrics[m])) for m in RIDE_METRICS}
     raise DamperlabError(f"task {task.name!r} is unknown")
