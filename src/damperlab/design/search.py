@@ -1,0 +1,427 @@
+"""Inverse design (issue 14): the damper settings and shim stacks whose simulated PVP best matches a target.
+
+The model is the dynamic one (chapter 4: compressibility, gas spring, hysteresis of the sine cycles; the PVP
+is picked in the steady last cycle of each sine as in :func:`~damperlab.analysis.characteristics.pvp_from_model`),
+not a steady curve. Each target speed |v| is reached by a sine of the amplitude A (default half the stroke)
+at f = |v| / (2 pi A) (Section 2.2.2).
+
+The search: scipy's :func:`~scipy.optimize.differential_evolution` with integer variables (bleed clicks, and
+per swept stack the valve shim's thickness and count plus two taper layers drawn from the shim catalogue),
+continuous variables searched alongside, then a bounded Powell refinement of the continuous variables with the
+discrete ones fixed. Constraints (a penalty that makes any infeasible design rank below every feasible one):
+the shims in stock, the shim count, the stack height, the largest valve lift and the force limit (10 kN).
+"""
+from __future__ import annotations
+
+import collections
+import dataclasses
+import itertools
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import DamperlabError
+from ..params.schema import DAMPER_KEYS
+from .catalogue import Catalogue, check_buildable, load_catalogue, stack_table
+
+KEYS = {k.name: k for k in DAMPER_KEYS}
+F_LIMIT = 10e3            # [N] the force limit of the dyno and the damper's rating
+TAPERS = 2                # taper layers below the valve shims
+TAPER_MAX = 3             # shims per taper layer
+
+
+@dataclasses.dataclass(frozen=True)
+class Target:
+    v: np.ndarray                       # |v| [m/s]
+    F: np.ndarray                       # [N], negative in compression
+    direction: tuple[str, ...]
+    label: str = "target"
+
+    @property
+    def force_range(self) -> float:
+        return float(self.F.max() - self.F.min())
+
+
+def load_target(path: str | Path) -> Target:
+    """A target CSV: ``v_mps, F_N`` and optionally ``direction`` (else the sign of F: < 0 compression)."""
+    import pandas as pd
+    p = Path(path)
+    try:
+        df = pd.read_csv(p, comment="#")
+    except FileNotFoundError:
+        raise DamperlabError(f"--target {str(p)!r}: no such file") from None
+    except (OSError, ValueError, UnicodeDecodeError) as exc:
+        raise DamperlabError(f"--target {str(p)!r}: cannot be read as CSV ({exc})") from None
+    if not {"v_mps", "F_N"} <= set(df.columns):
+        raise DamperlabError(f"--target {str(p)!r}: needs columns v_mps and F_N (and optionally direction); it has "
+                             f"{', '.join(map(str, df.columns))}")
+    v = pd.to_numeric(df["v_mps"], errors="coerce").to_numpy(float)
+    F = pd.to_numeric(df["F_N"], errors="coerce").to_numpy(float)
+    if len(v) < 2 or not (np.all(np.isfinite(v)) and np.all(np.isfinite(F))):
+        raise DamperlabError(f"--target {str(p)!r}: needs at least 2 rows of finite numbers v_mps, F_N")
+    if "direction" in df.columns:
+        d = tuple(str(x).strip() for x in df["direction"])
+        bad = [x for x in d if x not in ("compression", "rebound")]
+        if bad:
+            raise DamperlabError(f"--target {str(p)!r}: direction {bad[0]!r} must be compression or rebound")
+    else:
+        d = tuple("compression" if f < 0 else "rebound" for f in F)
+    if np.any(np.abs(v) == 0):
+        raise DamperlabError(f"--target {str(p)!r}: a speed of 0 m/s has no sine; give |v| > 0")
+    return Target(np.abs(v), F, d, p.stem)
+
+
+@dataclasses.dataclass(frozen=True)
+class Knob:
+    """One searched variable: a parameter key (int or float) or one integer of a stack's encoding."""
+    name: str
+    lo: float
+    hi: float
+    integer: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class StackSpace:
+    """The stacks searched for one direction: valve shims of the set's D_v, then TAPERS taper layers."""
+    direction: str
+    face_diameter: float
+    face_thicknesses: tuple[float, ...]
+    taper_diameters: tuple[float, ...]
+    thicknesses: tuple[float, ...]
+    clamp_radius: float
+    seat_radius: float
+    E: float
+    nu: float
+    max_face: int
+
+    def knobs(self) -> list[Knob]:
+        p = f"stack.{self.direction}."
+        out = [Knob(p + "face_thickness", 0, len(self.face_thicknesses) - 1, True),
+               Knob(p + "face_count", 1, self.max_face, True)]
+        for j in range(TAPERS):
+            out += [Knob(p + f"taper{j + 1}_diameter", 0, max(0, len(self.taper_diameters) - 1), True),
+                    Knob(p + f"taper{j + 1}_thickness", 0, len(self.thicknesses) - 1, True),
+                    Knob(p + f"taper{j + 1}_count", 0, TAPER_MAX if self.taper_diameters else 0, True)]
+        return out
+
+    def shims(self, x: dict[str, float]) -> list[tuple[float, float]]:
+        """(diameter, thickness) per shim, on the piston first."""
+        p = f"stack.{self.direction}."
+        out = [(self.face_diameter, self.face_thicknesses[int(x[p + "face_thickness"])])] * int(x[p + "face_count"])
+        layers = []
+        for j in range(TAPERS):
+            n = int(x[p + f"taper{j + 1}_count"])
+            if n and self.taper_diameters:
+                layers.append((self.taper_diameters[int(x[p + f"taper{j + 1}_diameter"])],
+                               self.thicknesses[int(x[p + f"taper{j + 1}_thickness"])], n))
+        for d, t, n in sorted(layers, key=lambda L: -L[0]):
+            out += [(d, t)] * n
+        return out
+
+    def encode(self, shims: list[tuple[float, float]]) -> dict[str, float] | None:
+        """The knob values of a stack of this form (None: the stack is not of this form)."""
+        p = f"stack.{self.direction}."
+        groups = [(d, t, len(list(g))) for (d, t), g in itertools.groupby(shims)]
+        if not groups or not math.isclose(groups[0][0], self.face_diameter) or len(groups) > 1 + TAPERS:
+            return None
+        try:
+            x = {p + "face_thickness": float(_index(self.face_thicknesses, groups[0][1])),
+                 p + "face_count": float(groups[0][2])}
+            for j in range(TAPERS):
+                d, t, n = groups[1 + j] if 1 + j < len(groups) else (self.taper_diameters[0], self.thicknesses[0], 0)
+                if n > TAPER_MAX:
+                    return None
+                x.update({p + f"taper{j + 1}_diameter": float(_index(self.taper_diameters, d)),
+                          p + f"taper{j + 1}_thickness": float(_index(self.thicknesses, t)),
+                          p + f"taper{j + 1}_count": float(n)})
+        except ValueError:
+            return None
+        return x if int(x[p + "face_count"]) <= self.max_face else None
+
+    def table(self, shims: list[tuple[float, float]]) -> dict[str, Any]:
+        from ..physics.shimstack import Shim, Stack
+        return stack_table(Stack(self.clamp_radius, self.seat_radius, tuple(Shim(d / 2, t) for d, t in shims),
+                                 self.E, self.nu))
+
+
+def _index(values: tuple[float, ...], v: float) -> int:
+    for i, w in enumerate(values):
+        if math.isclose(w, v, rel_tol=1e-9):
+            return i
+    raise ValueError(v)
+
+
+def stack_space(params: Any, direction: str, cat: Catalogue, max_shims: int) -> StackSpace:
+    from ..physics.shimstack import params_stack
+    st = params_stack(params, direction)
+    if st is None:
+        raise DamperlabError(f"--vary stack.{direction}: {params.name} has no [stack.{direction}] (it gives a stiffness); "
+                             "a stack search needs a starting stack")
+    face = float(getattr(params, "D_v_c" if direction == "compression" else "D_v_r"))
+    check_buildable(cat, face, st.clamp_radius, direction)
+    face_t = tuple(t for t in cat.thicknesses(face) if cat.count(face, t))
+    tapers = tuple(d for d in cat.diameters if 2 * st.clamp_radius < d < face - 1e-12)
+    thick = tuple(sorted({t for _, t in cat.stock}))
+    max_face = max(1, min(max_shims, max(cat.count(face, t) for t in face_t)))
+    return StackSpace(direction, face, face_t, tapers, thick, st.clamp_radius, st.seat_radius, st.E, st.nu, max_face)
+
+
+@dataclasses.dataclass(frozen=True)
+class Problem:
+    """Everything one evaluation needs (picklable: it runs in worker processes)."""
+    base: Any
+    knobs: tuple[Knob, ...]
+    spaces: tuple[StackSpace, ...]
+    target: Target
+    amplitude: float
+    catalogue: Catalogue
+    max_shims: int
+    max_height: float
+    max_lift: float
+    f_limit: float = F_LIMIT
+
+    @property
+    def freqs(self) -> np.ndarray:
+        return np.unique(self.target.v) / (2 * math.pi * self.amplitude)
+
+    def values(self, x: np.ndarray) -> dict[str, float]:
+        return {k.name: (float(round(xi)) if k.integer else float(xi)) for k, xi in zip(self.knobs, x, strict=True)}
+
+    def design(self, x: np.ndarray) -> tuple[dict[str, float], dict[str, list[tuple[float, float]]]]:
+        vals = self.values(x)
+        params = {k: v for k, v in vals.items() if not k.startswith("stack.")}
+        return params, {s.direction: s.shims(vals) for s in self.spaces}
+
+    def damper(self, x: np.ndarray) -> Any:
+        from ..sweep.variants import variant_params
+        params, stacks = self.design(x)
+        sp = {s.direction: s for s in self.spaces}
+        changes: dict[str, Any] = {k: (int(v) if KEYS[k].integer else v) for k, v in params.items()}
+        changes.update({f"stack.{d}": sp[d].table(sh) for d, sh in stacks.items()})
+        return variant_params(self.base, changes)
+
+    def simulate(self, params: Any) -> tuple[np.ndarray, float, float]:
+        """Model force at each target point, the largest valve lift and the largest |F| of the runs."""
+        from ..analysis.characteristics import pick_peaks
+        from ..excitation import Sine
+        from ..solve import DEFAULT_DT, simulate
+        speeds = np.unique(self.target.v)
+        at: dict[tuple[float, str], float] = {}
+        lift = force = 0.0
+        for v, f in zip(speeds, self.freqs, strict=True):
+            every = max(1, int(round(1.0 / (f * 4000) / DEFAULT_DT)))
+            res = simulate(params, Sine(float(f), self.amplitude, cycles=2.0), out_dt=every * DEFAULT_DT)
+            last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
+            (_, Fc), (_, Fr) = pick_peaks(res.v[last], res.F[last])
+            at[(float(v), "compression")], at[(float(v), "rebound")] = Fc, Fr
+            lift = max(lift, float(res.y_c.max()), float(res.y_r.max()))
+            force = max(force, float(np.abs(res.F[last]).max()))
+        F = np.array([at[(float(v), d)] for v, d in zip(self.target.v, self.target.direction, strict=True)])
+        return F, lift, force
+
+    def evaluate(self, x: np.ndarray) -> dict[str, Any]:
+        """error_rel, the constraint violations and the model forces of design *x*."""
+        _, stacks = self.design(x)
+        viol: dict[str, float] = {}
+        used = collections.Counter(s for sh in stacks.values() for s in sh)
+        short = sum(max(0, n - self.catalogue.count(d, t)) for (d, t), n in used.items())
+        if short:
+            viol["stock"] = float(short)
+        for d, sh in stacks.items():
+            if len(sh) > self.max_shims:
+                viol[f"{d} shim count"] = len(sh) / self.max_shims - 1
+            height = sum(t for _, t in sh)
+            if height > self.max_height:
+                viol[f"{d} stack height"] = height / self.max_height - 1
+        try:
+            F, lift, force = self.simulate(self.damper(x))
+        except DamperlabError as exc:
+            return {"error_rel": math.inf, "violations": {"invalid": 1.0}, "F": None, "message": str(exc)}
+        if lift > self.max_lift:
+            viol["lift"] = lift / self.max_lift - 1
+        if force > self.f_limit:
+            viol["force"] = force / self.f_limit - 1
+        err = float(np.sqrt(np.mean((F - self.target.F) ** 2)) / self.target.force_range)
+        return {"error_rel": err, "violations": viol, "F": F, "lift_m": lift, "F_abs_max_N": force}
+
+    def __call__(self, x: np.ndarray) -> float:
+        r = self.evaluate(x)
+        if not math.isfinite(r["error_rel"]):
+            return 100.0
+        pen = sum(r["violations"].values())
+        return r["error_rel"] + (1.0 + pen if r["violations"] else 0.0)
+
+
+def parse_design_vary(spec: str, base: Any) -> Knob | str:
+    """``KEY`` (its schema bounds), ``KEY=LO:HI`` or ``stack.DIRECTION``; returns a Knob or the direction."""
+    from ..sweep.variants import STACK_KEYS, _number
+    name, eq, rhs = (s.strip() for s in spec.partition("="))
+    if name in STACK_KEYS:
+        if eq:
+            raise DamperlabError(f"--vary {spec!r}: a stack is searched in the catalogue; give just {name}")
+        return name.split(".", 1)[1]
+    key = KEYS.get(name)
+    if key is None:
+        raise DamperlabError(f"--vary {spec!r}: unknown key {name!r}; known keys: {', '.join(KEYS)}, "
+                             f"{', '.join(STACK_KEYS)}")
+    if eq:
+        parts = rhs.split(":")
+        if len(parts) != 2:
+            raise DamperlabError(f"--vary {spec!r}: a search range is KEY=LO:HI")
+        lo, hi = sorted((_number(spec, key, parts[0]), _number(spec, key, parts[1])))
+        if not lo < hi:
+            raise DamperlabError(f"--vary {spec!r}: the range {lo:g}:{hi:g} is empty; give LO < HI")
+        for v in (lo, hi):
+            if (key.lo is not None and v < key.lo) or (key.hi is not None and v > key.hi):
+                raise DamperlabError(f"--vary {spec!r}: {v:g} lies outside the bounds of {name} "
+                                     f"[{key.lo}, {key.hi}]")
+    else:
+        if key.lo is None or key.hi is None:
+            raise DamperlabError(f"--vary {spec!r}: {name} has no upper or lower bound in the schema; give a range "
+                                 f"{name}=LO:HI")
+        lo, hi = float(key.lo), float(key.hi)
+    if key.integer and int(round(hi)) == int(round(lo)):
+        raise DamperlabError(f"--vary {spec!r}: the range holds one whole number; give LO < HI")
+    return Knob(name, lo, hi, key.integer)
+
+
+@dataclasses.dataclass(frozen=True)
+class DesignResult:
+    best: dict[str, Any]
+    error_rel: float
+    designs: list[dict[str, Any]]
+    start_error_rel: float
+    params: Any                       # the best DamperParams
+    start: Any
+    problem: Problem
+    best_F: np.ndarray
+    start_F: np.ndarray
+    delta: dict[str, str]
+    evaluations: int
+    wall_s: float
+
+
+def stack_delta(before: list[tuple[float, float]], after: list[tuple[float, float]]) -> str:
+    """``remove 1 x 20 x 0.25, add 1 x 18 x 0.20`` (count x diameter x thickness in mm)."""
+    b, a = collections.Counter(before), collections.Counter(after)
+
+    def words(c: collections.Counter) -> list[str]:
+        return [f"{n} x {d * 1e3:g} x {t * 1e3:.2f}" for (d, t), n in sorted(c.items(), key=lambda kv: (-kv[0][0], kv[0][1]))]
+    rem, add = words(b - a), words(a - b)
+    parts = (["remove " + ", ".join(rem)] if rem else []) + (["add " + ", ".join(add)] if add else [])
+    return ", ".join(parts) or "no change"
+
+
+def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalogue: str | Path | None = None,
+           overrides: dict[str, Any] | None = None, amplitude: float | None = None, max_shims: int = 20,
+           max_height: float = 6e-3, max_lift: float = 2e-3, maxiter: int = 30, popsize: int = 10,
+           workers: int = 1, seed: int = 0) -> DesignResult:
+    """Search the varied settings and stacks of *damper* whose PVP best matches *target* (see the module)."""
+    import time
+
+    from scipy.optimize import differential_evolution, minimize
+
+    from ..params import DamperParams, load_damper
+    from ..physics.shimstack import params_stack
+    from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD
+    t0 = time.perf_counter()
+    base = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
+    tgt = target if isinstance(target, Target) else load_target(target)
+    amp = base.x_max / 2 if amplitude is None else float(amplitude)
+    if not 0 < amp <= base.x_max / 2:
+        raise DamperlabError(f"--amplitude {amp * 1e3:g} mm lies outside the stroke of {base.name}: give at most "
+                             f"half the stroke, {base.x_max / 2 * 1e3:g} mm")
+    f_max = min(1.0 / (MIN_STEPS_PER_PERIOD * DEFAULT_DT), 25.0)
+    v_max = 2 * math.pi * f_max * amp
+    if tgt.v.max() > v_max:
+        raise DamperlabError(f"--target: speed {tgt.v.max():g} m/s lies beyond the speed range of {base.name} at "
+                             f"amplitude {amp * 1e3:g} mm (at most {v_max:.3g} m/s, a {f_max:g} Hz sine)")
+    if not vary:
+        raise DamperlabError("--vary: name at least one setting or stack to search, e.g. --vary n_c")
+    cat = load_catalogue(catalogue)
+    knobs: list[Knob] = []
+    spaces: list[StackSpace] = []
+    for spec in vary:
+        k = parse_design_vary(spec, base)
+        if isinstance(k, str):
+            if any(s.direction == k for s in spaces):
+                raise DamperlabError(f"--vary stack.{k}: given twice")
+            sp = stack_space(base, k, cat, max_shims)
+            spaces.append(sp)
+            knobs += sp.knobs()
+        else:
+            if any(q.name == k.name for q in knobs):
+                raise DamperlabError(f"--vary {k.name}: given twice")
+            knobs.append(k)
+    prob = Problem(base, tuple(knobs), tuple(spaces), tgt, amp, cat, max_shims, max_height, max_lift)
+    # the starting design, where it is of the searched form (else the search starts without it)
+    encodable = all(sp.encode([(s.radius * 2, s.thickness) for s in params_stack(base, sp.direction).shims])
+                    is not None for sp in spaces)
+    x0 = [float(np.clip(_start_value(base, k, spaces), k.lo, k.hi)) for k in knobs] if encodable else None
+    start_F = prob.simulate(base)[0]
+    start_err = float(np.sqrt(np.mean((start_F - tgt.F) ** 2)) / tgt.force_range)
+    bounds = [(k.lo, k.hi) for k in knobs]
+    integ = np.array([k.integer for k in knobs])
+    res = differential_evolution(prob, bounds, integrality=integ, maxiter=maxiter, popsize=popsize, seed=seed,
+                                 polish=False, tol=1e-4, workers=workers,
+                                 updating="deferred" if workers != 1 else "immediate", x0=x0, init="latinhypercube")
+    best_x = np.array(res.x, dtype=float)
+    nfev = int(res.nfev)
+    cont = [i for i, k in enumerate(knobs) if not k.integer]
+    if cont:
+        def sub(xc: np.ndarray) -> float:
+            x = best_x.copy()
+            x[cont] = xc
+            return prob(x)
+        ref = minimize(sub, best_x[cont], method="Powell", bounds=[bounds[i] for i in cont],
+                       options={"maxfev": 80, "xtol": 1e-4, "ftol": 1e-5})
+        nfev += int(ref.nfev)
+        if ref.fun < prob(best_x):
+            best_x[cont] = ref.x
+    # the top 5: the refined best, then the best distinct members of the final population
+    cands = [best_x] + [np.array(p) for p in res.population[np.argsort(res.population_energies)]]
+    seen: set[tuple] = set()
+    designs = []
+    for x in cands:
+        key = tuple(np.round(x, 9))
+        vals = prob.values(x)
+        sig = tuple(sorted(vals.items()))
+        if key in seen or sig in seen:
+            continue
+        seen.update({key, sig})
+        ev = prob.evaluate(x)
+        designs.append({"values": _public(prob, x), "error_rel": ev["error_rel"], "feasible": not ev["violations"],
+                        "violations": ev["violations"], "_x": x, "_F": ev["F"]})
+        if len(designs) >= 5:
+            break
+    designs.sort(key=lambda d: (not d["feasible"], d["error_rel"]))
+    top = designs[0]
+    best_params = prob.damper(top["_x"])
+    _, stacks = prob.design(top["_x"])
+    delta = {d: stack_delta([(s.radius * 2, s.thickness) for s in params_stack(base, d).shims], sh)
+             for d, sh in stacks.items()}
+    out = [{k: v for k, v in d.items() if not k.startswith("_")} for d in designs]
+    return DesignResult(top["values"], float(top["error_rel"]), out, start_err, best_params, base, prob,
+                        top["_F"], start_F, delta, nfev, time.perf_counter() - t0)
+
+
+def _start_value(base: Any, k: Knob, spaces: list[StackSpace]) -> float:
+    from ..physics.shimstack import params_stack
+    if not k.name.startswith("stack."):
+        return float(getattr(base, k.name))
+    direction = k.name.split(".")[1]
+    sp = next(s for s in spaces if s.direction == direction)
+    enc = sp.encode([(s.radius * 2, s.thickness) for s in params_stack(base, direction).shims])
+    assert enc is not None
+    return enc[k.name]
+
+
+def _public(prob: Problem, x: np.ndarray) -> dict[str, Any]:
+    """The varied values by key: numbers (ints for integer keys), stacks as lists of 'diameter x thickness' mm."""
+    params, stacks = prob.design(x)
+    out: dict[str, Any] = {k: (int(v) if KEYS[k].integer else v) for k, v in params.items()}
+    for d, sh in stacks.items():
+        out[f"stack.{d}"] = [f"{dd * 1e3:g} x {t * 1e3:.2f}" for dd, t in sh]
+    return out
