@@ -25,7 +25,7 @@ def _target(params, cat=None) -> Target:
 
 
 def _csv(path, t: Target):
-    path.write_text("v_mps,F_N,direction\n" + "".join(f"{float(v)!r},{float(f)!r},{d}\n" for v, f, d in zip(t.v, t.F, t.direction)))
+    path.write_text("v_mps,F_N,direction\n" + "".join(f"{float(v)!r},{float(f)!r},{d}\n" for v, f, d in zip(t.v, t.F, t.direction, strict=False)))
     return path
 
 

@@ -13,7 +13,6 @@ from damperlab.analysis.characteristics import dissipated_energy, pvp_from_model
 from damperlab.cli import main
 from damperlab.errors import DamperlabError
 from damperlab.sweep import engine, make_design, parse_vary, sweep
-from damperlab.sweep.tasks import run_task
 
 STACKS = Path(dl.__file__).parent / "params" / "data" / "stacks"
 

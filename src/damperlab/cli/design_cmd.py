@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import os
+from typing import Any
 
 from ..errors import DamperlabError
 from ..units import parse_quantity
@@ -71,10 +72,10 @@ def run(args: argparse.Namespace) -> int:
     text = design_toml(r.params, name=f"{r.start.name}-design",
                        description=f"damperlab design of {r.start.name} to {r.problem.target.label}: RMS error "
                                    f"{r.error_rel * 100:.2f} % of the force range",
-                       varied={k for k in r.best if not k.startswith("stack.")})
+                       varied={k: v for k, v in r.best.items() if not k.startswith("stack.")})
     write_text(args.out, text, "--out")
     plot = str(plot_design(r, args.plot)) if args.plot else None
-    summary = {"best": r.best, "error_rel": r.error_rel, "start_error_rel": r.start_error_rel, "designs": r.designs,
+    summary: dict[str, Any] = {"best": r.best, "error_rel": r.error_rel, "start_error_rel": r.start_error_rel, "designs": r.designs,
                "stack_delta": r.delta, "evaluations": r.evaluations, "wall_s": round(r.wall_s, 2),
                "output": args.out, "plot": plot}
     if args.json:
@@ -86,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {k} = {', '.join(v) if isinstance(v, list) else v}")
     for d, words in r.delta.items():
         print(f"  stack.{d}: {words}")
-    for i, d in enumerate(r.designs, 1):
-        print(f"  #{i}: {d['error_rel'] * 100:.2f} %{'' if d['feasible'] else ' (violates ' + ', '.join(d['violations']) + ')'}")
+    for i, cand in enumerate(r.designs, 1):
+        note = "" if cand["feasible"] else " (violates " + ", ".join(cand["violations"]) + ")"
+        print(f"  #{i}: {cand['error_rel'] * 100:.2f} %{note}")
     print(f"  written: {args.out}" + (f", {plot}" if plot else ""))
     return 0

@@ -324,10 +324,9 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
     from scipy.optimize import differential_evolution, minimize
 
     from ..params import DamperParams, load_damper
-    from ..physics.shimstack import params_stack
     from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD
     t0 = time.perf_counter()
-    base = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
+    base: Any = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
     tgt = target if isinstance(target, Target) else load_target(target)
     amp = base.x_max / 2 if amplitude is None else float(amplitude)
     if not 0 < amp <= base.x_max / 2:
@@ -357,8 +356,7 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
             knobs.append(k)
     prob = Problem(base, tuple(knobs), tuple(spaces), tgt, amp, cat, max_shims, max_height, max_lift)
     # the starting design, where it is of the searched form (else the search starts without it)
-    encodable = all(sp.encode([(s.radius * 2, s.thickness) for s in params_stack(base, sp.direction).shims])
-                    is not None for sp in spaces)
+    encodable = all(sp.encode(_shims(base, sp.direction)) is not None for sp in spaces)
     x0 = [float(np.clip(_start_value(base, k, spaces), k.lo, k.hi)) for k in knobs] if encodable else None
     start_F = prob.simulate(base)[0]
     start_err = float(np.sqrt(np.mean((start_F - tgt.F) ** 2)) / tgt.force_range)
@@ -400,11 +398,16 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
     top = designs[0]
     best_params = prob.damper(top["_x"])
     _, stacks = prob.design(top["_x"])
-    delta = {d: stack_delta([(s.radius * 2, s.thickness) for s in params_stack(base, d).shims], sh)
-             for d, sh in stacks.items()}
+    delta = {d: stack_delta(_shims(base, d), sh) for d, sh in stacks.items()}
     out = [{k: v for k, v in d.items() if not k.startswith("_")} for d in designs]
     return DesignResult(top["values"], float(top["error_rel"]), out, start_err, best_params, base, prob,
                         top["_F"], start_F, delta, nfev, time.perf_counter() - t0)
+
+
+def _shims(params: Any, direction: str) -> list[tuple[float, float]]:
+    from ..physics.shimstack import params_stack
+    st = params_stack(params, direction)
+    return [] if st is None else [(s.radius * 2, s.thickness) for s in st.shims]
 
 
 def _start_value(base: Any, k: Knob, spaces: list[StackSpace]) -> float:
@@ -413,7 +416,9 @@ def _start_value(base: Any, k: Knob, spaces: list[StackSpace]) -> float:
         return float(getattr(base, k.name))
     direction = k.name.split(".")[1]
     sp = next(s for s in spaces if s.direction == direction)
-    enc = sp.encode([(s.radius * 2, s.thickness) for s in params_stack(base, direction).shims])
+    st = params_stack(base, direction)
+    assert st is not None
+    enc = sp.encode([(s.radius * 2, s.thickness) for s in st.shims])
     assert enc is not None
     return enc[k.name]
 

@@ -115,8 +115,8 @@ def _run(base: Any, design: Design, task: TaskSpec, work: Path, done: np.ndarray
     """Run the variants not yet done, writing each finished batch to the store; returns the number run."""
     import zarr
     root = zarr.open_group(str(work), mode="r+", zarr_format=2)
-    arrays = {k: root[k] for k in task.outputs()}
-    flags = root["done_"]
+    arrays: dict[str, Any] = {k: root[k] for k in task.outputs()}
+    flags: Any = root["done_"]
     todo = np.flatnonzero(~done)
 
     def store(indices: list[int], outs: dict[str, np.ndarray]) -> None:
@@ -139,7 +139,7 @@ def _run(base: Any, design: Design, task: TaskSpec, work: Path, done: np.ndarray
         size = int(max(1, min(64, len(todo) // (nw * 8))))
         pending = _batches(todo, size)
         b, d, t = client.scatter([base, design, task], broadcast=True)
-        window = [client.submit(run_batch, b, d, t, batch, pure=False) for batch, _ in zip(pending, range(4 * nw))]
+        window = [client.submit(run_batch, b, d, t, batch, pure=False) for batch, _ in zip(pending, range(4 * nw), strict=False)]
         ac = as_completed(window)
         for fut in ac:
             store(*fut.result())
@@ -176,8 +176,8 @@ def _dataset(work: Path, base: Any, design: Design, task: TaskSpec, overrides: d
              "task_json": json.dumps(task.attrs(), sort_keys=True), "task": task.name,
              "swept": [v.name for v in design.variables], "sample": design.sample,
              "versions_json": json.dumps(_versions(), sort_keys=True), "units": "SI (unless a variable says)"}
-    for k, v in _versions().items():
-        attrs[f"version_{k}"] = v
+    for k, ver in _versions().items():
+        attrs[f"version_{k}"] = ver
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -202,7 +202,7 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
     from ..params import DamperParams, load_damper
     t0 = time.perf_counter()
     base = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
-    variables = [v if isinstance(v, Variable) else parse_vary(v) for v in vary]
+    variables: list[Variable] = [v if isinstance(v, Variable) else parse_vary(v) for v in vary]
     design = make_design(variables, sample, seed)
     spec = task if isinstance(task, TaskSpec) else parse_task(task, **task_settings)
     spec.outputs()

@@ -46,8 +46,8 @@ class TaskSpec:
             return {"F_N": (d, "N", "force at peak velocity (negative in compression)"),
                     "v_peak_mps": (d, "m/s", "peak velocity |v|")}
         if self.name == "cvp":
-            d = ("phase",)
-            return {"F_N": (d, "N", "force over the last cycle"), "v_mps": (d, "m/s", "velocity over the last cycle")}
+            ph = ("phase",)
+            return {"F_N": (ph, "N", "force over the last cycle"), "v_mps": (ph, "m/s", "velocity over the last cycle")}
         if self.name == "energy":
             return {"E_J": ((), "J", "energy dissipated per cycle (loop area of the work diagram)"),
                     "F_max_N": ((), "N", "largest rebound force of the cycle"),
@@ -137,7 +137,7 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
         from ..vehicle.params import load_vehicle
         from ..vehicle.ride import ride
         from ..vehicle.roads import road_from_name
-        bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")
+        bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")  # type: ignore[arg-type]
         road = road_from_name(task.road, length=task.length, seed=task.road_seed)
         res = ride(bike, road, task.speed, PhysicalDamper(params, {}), progress=False)
         return {m: np.array(np.nan if res.metrics[m] is None else float(res.metrics[m])) for m in RIDE_METRICS}

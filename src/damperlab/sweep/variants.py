@@ -211,9 +211,9 @@ def make_design(variables: Sequence[Variable], sample: str = "grid", seed: int =
     if not variables:
         raise DamperlabError("--vary: give at least one swept variable, e.g. --vary 'n_c=0:40:5'")
     names = [v.name for v in variables]
-    for n in names:
-        if names.count(n) > 1:
-            raise DamperlabError(f"--vary {n}: given twice; give each key once")
+    for name in names:
+        if names.count(name) > 1:
+            raise DamperlabError(f"--vary {name}: given twice; give each key once")
     kind, n = parse_sample(sample)
     if kind == "grid":
         for v in variables:
@@ -225,7 +225,7 @@ def make_design(variables: Sequence[Variable], sample: str = "grid", seed: int =
             raise DamperlabError(f"--vary {v.name}: --sample lhs draws from ranges; give {v.name}=LO:HI, not a list")
     from scipy.stats import qmc
     unit = qmc.LatinHypercube(d=len(variables), seed=seed).random(n)
-    pts = np.empty((n, len(variables)), dtype=object)
+    pts: Any = np.empty((n, len(variables)), dtype=object)
     for j, v in enumerate(variables):
         assert v.lo is not None and v.hi is not None
         col = v.lo + unit[:, j] * (v.hi - v.lo)
