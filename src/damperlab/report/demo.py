@@ -33,6 +33,7 @@ SECTIONS: list[str] = [
     "damperlab.report.testrig_section:section",
     "damperlab.report.dyno_section:section",
     "damperlab.report.ride_section:section",
+    "damperlab.report.sweep_section:section",
     "damperlab.report.fit_section:section",
     "damperlab.report.physics_section:section",
 ]
