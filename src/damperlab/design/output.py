@@ -24,8 +24,9 @@ def design_toml(params: Any, *, name: str, description: str, varied: dict[str, A
     from .catalogue import stack_table
     lines = ["# written by `damperlab design`: the best design found; load it with --damper THIS_FILE", "[meta]",
              f"name = {_q(name)}", f"description = {_q(description)}", "", "[parameters]"]
-    for k in DAMPER_KEYS:
-        v = getattr(params, k.name)
+    keys = params.schema.keys if hasattr(params, "schema") else DAMPER_KEYS      # the damper type's keys
+    for k in keys:
+        v = getattr(params, k.name, None)
         src = str(params.sources.get(k.name, ""))
         if v is None or any(src.startswith(d) for d in _DERIVED):
             continue

@@ -245,6 +245,7 @@ def variant_params(base: Any, changes: Mapping[str, Any]) -> Any:
         sources = dict(params.sources)
         for k in ks:
             sources[k] = f"computed from [stack.{'compression' if k == 'k_s_c' else 'rebound'}] by (B.1)-(B.6)"
-        params = dataclasses.replace(params, stacks=new, sources=sources, **ks)
+        values = {**params.values, **ks}              # the stiffness is derived from the new stack (Appendix B)
+        params = dataclasses.replace(params, stacks=new, sources=sources, values=values)
         _check_stacks(params, params.name)
     return params
