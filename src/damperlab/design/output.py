@@ -14,6 +14,15 @@ _SI = {"length": "m", "area": "m2", "volume": "m3", "mass": "kg", "time": "s", "
 _DERIVED = ("derived from", "equal to D_wp", "computed from [stack.")
 
 
+def _unit(dimension: str) -> str:
+    """The SI unit (factor 1) that damperlab's unit table gives *dimension* (values are held in it)."""
+    from ..units import _UNITS
+    for name, (factor, dim) in _UNITS.items():
+        if dim == dimension and factor == 1.0:
+            return name
+    return _SI.get(dimension, "1")
+
+
 def _q(s: str) -> str:
     return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
@@ -31,8 +40,9 @@ def design_toml(params: Any, *, name: str, description: str, varied: dict[str, A
         if v is None or any(src.startswith(d) for d in _DERIVED):
             continue
         src = "damperlab design (searched)" if k.name in varied else (src or "of the starting set")
-        val = int(v) if k.integer else repr(float(v))
-        lines.append(f"{k.name} = {{ value = {val}, unit = {_q(_SI.get(k.dimension, '1'))}, source = {_q(src)} }}")
+        unit = _unit(k.dimension)
+        val = _q(v) if isinstance(v, str) else int(v) if k.integer else repr(float(v))   # a choice key: its name
+        lines.append(f"{k.name} = {{ value = {val}, unit = {_q(unit)}, source = {_q(src)} }}")
     for d in ("compression", "rebound"):
         st = params_stack(params, d) if d in params.stacks else None
         if st is None:
