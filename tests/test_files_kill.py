@@ -89,7 +89,7 @@ def test_import_works_for_a_user_who_can_write_neither_the_install_nor_home():
     assert p.stdout.strip() == "/tmp/damperlab-numba-65534", p.stdout
 
 
-def test_numba_cache_falls_back_to_none_where_nothing_is_writable(monkeypatch):
+def test_numba_cache_falls_back_to_none_where_nothing_is_writable(monkeypatch, tmp_path):
     import numba.core.config as config
     from numba.core import dispatcher
 
@@ -97,10 +97,12 @@ def test_numba_cache_falls_back_to_none_where_nothing_is_writable(monkeypatch):
     monkeypatch.setattr(dispatcher.Dispatcher, "enable_caching", dispatcher.Dispatcher.enable_caching)  # restored
     monkeypatch.setattr(config, "CACHE_DIR", config.CACHE_DIR)
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
-    monkeypatch.setattr(_numba_env, "_writable", lambda folder: str(folder).startswith(os.path.realpath("/tmp")))
-    monkeypatch.setattr(_numba_env.tempfile, "gettempdir", lambda: "/tmp")
-    assert _numba_env.configure() == f"/tmp/damperlab-numba-{os.getuid()}"
-    assert os.environ["NUMBA_CACHE_DIR"] == config.CACHE_DIR == f"/tmp/damperlab-numba-{os.getuid()}"
+    # only a private temp folder is writable (not /tmp itself: a checkout under /tmp would count as in-tree)
+    fake_tmp = str(tmp_path / "tmp")
+    monkeypatch.setattr(_numba_env, "_writable", lambda folder: str(folder).startswith(fake_tmp))
+    monkeypatch.setattr(_numba_env.tempfile, "gettempdir", lambda: fake_tmp)
+    assert _numba_env.configure() == f"{fake_tmp}/damperlab-numba-{os.getuid()}"
+    assert os.environ["NUMBA_CACHE_DIR"] == config.CACHE_DIR == f"{fake_tmp}/damperlab-numba-{os.getuid()}"
     monkeypatch.delenv("NUMBA_CACHE_DIR")
     monkeypatch.setattr(_numba_env, "_writable", lambda folder: False)
     original = dispatcher.Dispatcher.enable_caching

@@ -368,6 +368,14 @@ def write_text(path: str | Path, text: str, what: str = "output", *, register: b
     return Path(path)
 
 
+def register_own_file(path: str | Path) -> None:
+    """Note a file damperlab wrote by other means (a lab store, say) in its folder's :data:`REGISTRY`, so that a
+    later check of that folder knows it as damperlab's own."""
+    p = Path(path)
+    if p.is_file():
+        _register(p, _digest(p.read_bytes()))
+
+
 def write_bytes(path: str | Path, data: bytes, what: str = "output") -> Path:
     with atomic_open(path, what, mode="wb") as fh:
         fh.write(data)
@@ -389,5 +397,5 @@ def save_figure(fig: Any, path: str | Path, what: str = "figure", **savefig_kwar
 
 
 __all__ = ["MARK", "mark_line", "command_session", "note_input", "is_own_file", "check_output",
-           "check_output_folder", "atomic_path", "atomic_folder", "atomic_open", "write_text", "write_bytes", "save_figure",
+           "check_output_folder", "register_own_file", "atomic_path", "atomic_folder", "atomic_open", "write_text", "write_bytes", "save_figure",
            "register_own_header", "current_command", "warn"]

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..analysis.characteristics import plot_pvp, pvp_from_model, pvp_from_processed
 from ..figures import save
+from ..outputs import register_own_file
 from ..params import load_damper
 from ..rig.measurement import Measurement
 from ..rig.processing import process_measurement
@@ -110,6 +111,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
             out = store.export(r["run_id"], rundir / f"{r['run_id']}.csv")
             m = Measurement.from_csv(out)
             processed.append(process_measurement(m, cutoff=220.0, n_cycles=cycles - 1))
+    register_own_file(db)       # the store is damperlab's own: later sections may check the report folder
     measured = pvp_from_processed(processed)
     freqs = sorted({float(f) for f in measured.freq})
     model = pvp_from_model(params, freqs, amp)
