@@ -43,6 +43,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..units import dimension_of, to_si
+from .readers import coerce_value
 
 #: relative deviation of one time step from the median step accepted as even sampling
 SAMPLING_TOLERANCE = 0.05
@@ -121,18 +122,6 @@ def _match_columns(header: list[str], spec: Mapping[str, Column], label: str) ->
     return found, unused
 
 
-def _coerce(value: str) -> Any:
-    text = value.strip()
-    if text.lower() in ("true", "false"):
-        return text.lower() == "true"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
 def _sidecar(path: Path) -> Path | None:
     for cand in (path.with_name(path.name + ".json"), path.with_suffix(".json")):
         if cand != path and cand.is_file():
@@ -201,7 +190,7 @@ def read_table(path: str | Path, spec: Mapping[str, Column]) -> Table:
         body = lines[i].lstrip()[1:].strip() if lines[i].strip() else ""
         if ":" in body:
             key, _, val = body.partition(":")
-            meta[key.strip()] = _coerce(val)
+            meta[key.strip()] = coerce_value(val)
         i += 1
     if i >= len(lines):
         raise DamperlabError(f"{label}: no header row (expected e.g. 't_s,x_m,F_N')")

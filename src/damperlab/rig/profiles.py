@@ -40,6 +40,7 @@ from typing import Any
 from ..errors import DamperlabError
 from ..units import parse_quantity, to_si
 from .channels import FORCE_POSITIVE, POSITION_POSITIVE, ROLES, check_choice
+from .readers import coerce_number
 
 BUNDLED = ("generic", "damperlab", "crank-dyno-example")
 _FIELD = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")
@@ -164,15 +165,6 @@ def _parse(doc: Mapping[str, Any], label: str) -> Profile:
                    glob=str(fn.get("glob", "*")), settings=mapping("settings"), meta_fields=mapping("metadata"))
 
 
-def _coerce(text: str) -> Any:
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
 def parse_filename(profile: Profile, path: str | Path) -> tuple[dict[str, Any], str | None]:
     """(fields, warning): the file-name fields (numbers where they are numbers) and ``note``; a warning when the
     pattern does not match."""
@@ -188,7 +180,7 @@ def parse_filename(profile: Profile, path: str | Path) -> tuple[dict[str, Any], 
     if not m:
         return {}, (f"{path}: the file name does not match the pattern {profile.pattern!r} of profile "
                     f"{profile.name}; no settings were taken from it")
-    out: dict[str, Any] = {k: _coerce(v) for k, v in m.groupdict().items() if k != "_rest"}
+    out: dict[str, Any] = {k: coerce_number(v) for k, v in m.groupdict().items() if k != "_rest"}
     rest = m.group("_rest").strip("_- .")
     if rest:
         out["note"] = rest

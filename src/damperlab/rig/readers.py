@@ -155,16 +155,22 @@ _NUM_COMMA = re.compile(r"^[-+]?(\d+,?\d*|,\d+)([eE][-+]?\d+)?$")
 _META = re.compile(r"^\s*#\s*(?P<key>[^:]+?)\s*:\s*(?P<val>.*?)\s*$")
 
 
-def _coerce(value: str) -> Any:
-    text = value.strip()
-    if text.lower() in ("true", "false"):
-        return text.lower() == "true"
+def coerce_number(text: str) -> Any:
+    """*text* as an int, else a float, else unchanged (file-name fields, metadata values)."""
     for kind in (int, float):
         try:
             return kind(text)
         except ValueError:
             pass
     return text
+
+
+def coerce_value(value: str) -> Any:
+    """A metadata value: ``true``/``false`` as a bool, else :func:`coerce_number` of the stripped text."""
+    text = value.strip()
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    return coerce_number(text)
 
 
 def _open_text(path: Path) -> io.TextIOBase:
@@ -261,7 +267,7 @@ def _read_csv(path: Path, sep: str | None, decimal: str | None, max_rows: int) -
     while i < len(lines) and (lines[i].lstrip().startswith("#") or not lines[i].strip()):
         m = _META.match(lines[i])
         if m:
-            meta[m.group("key").strip()] = _coerce(m.group("val"))
+            meta[m.group("key").strip()] = coerce_value(m.group("val"))
         i += 1
     if i >= len(lines):
         raise DamperlabError(f"{label}: no header row (expected e.g. 't_s,x_m,F_N')")
@@ -274,14 +280,14 @@ def _read_csv(path: Path, sep: str | None, decimal: str | None, max_rows: int) -
     for ln in lines[i:h]:
         m = _META.match(ln)
         if m:
-            meta[m.group("key").strip()] = _coerce(m.group("val"))
+            meta[m.group("key").strip()] = coerce_value(m.group("val"))
             continue
         if not ln.strip():
             continue
         parts = [p.strip() for p in re.split(r"[:=]", ln, maxsplit=1)] if re.search(r"[:=]", ln) else \
             [p.strip() for p in _split(ln, s) if p.strip()]
         if len(parts) == 2 and parts[0]:
-            meta.setdefault(parts[0], _coerce(parts[1]))
+            meta.setdefault(parts[0], coerce_value(parts[1]))
         else:
             preamble.append(ln.strip())
     if preamble:
@@ -481,9 +487,9 @@ def _read_excel(path: Path, sheet: str | int | None, max_rows: int) -> RawTable:
         if 1 <= len(row) <= 2 and isinstance(row[0], str):
             key, _, val = row[0].partition(":")
             if val.strip():
-                meta[key.strip().lstrip("#").strip()] = _coerce(val)
+                meta[key.strip().lstrip("#").strip()] = coerce_value(val)
             elif len(row) == 2:
-                meta[key.strip().lstrip("#").strip()] = row[1] if not isinstance(row[1], str) else _coerce(row[1])
+                meta[key.strip().lstrip("#").strip()] = row[1] if not isinstance(row[1], str) else coerce_value(row[1])
     if h is None:
         raise DamperlabError(f"{path}, sheet {ws_name!r}: no header row above rows of numbers")
     header = [str(v).strip() if not (isinstance(v, float) and math.isnan(v)) else "" for v in cells[h]]
@@ -689,7 +695,7 @@ def _read_parquet(path: Path, max_rows: int) -> RawTable:
     for k, v in (schema.metadata or {}).items():
         key = k.decode("utf-8", "replace")
         if key not in ("pandas", "ARROW:schema"):
-            meta[key] = _coerce(v.decode("utf-8", "replace"))
+            meta[key] = coerce_value(v.decode("utf-8", "replace"))
     names = list(schema.names)
     table = RawTable(path, "parquet", names, {}, {}, meta, n, None, row_label="row")
     for f in schema:
