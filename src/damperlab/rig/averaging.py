@@ -40,6 +40,20 @@ MIN_FUNDAMENTAL_SHARE = 0.5
 BLOCK = 1 << 20
 
 
+def _crossing_frequency(t: np.ndarray, x: np.ndarray, still_hint: str, find_what: str) -> float:
+    """Frequency [Hz] from the first and last upward mid-stroke crossings of the position; a position that
+    does not move, or crosses fewer than twice, is refused (the message ends with *still_hint* / names
+    *find_what*)."""
+    lo, hi = _range(x)
+    if not hi > lo:
+        raise DamperlabError(f"the position does not move, so no cycles can be found{still_hint}")
+    ups = _up_crossings(t, x, lo, hi)
+    if len(ups) < 2:
+        raise DamperlabError(f"the position crosses mid-stroke upwards {len(ups)} time(s); at least two cycles "
+                             f"are needed to find {find_what}")
+    return float((len(ups) - 1) / (ups[-1] - ups[0]))
+
+
 def estimate_frequency(t: np.ndarray, x: np.ndarray) -> float:
     """Excitation frequency [Hz] from the upward mid-stroke crossings of the position.
 
@@ -48,14 +62,7 @@ def estimate_frequency(t: np.ndarray, x: np.ndarray) -> float:
     """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
-    lo, hi = _range(x)
-    if not hi > lo:
-        raise DamperlabError("the position does not move, so no cycles can be found; give the frequency (--freq)")
-    ups = _up_crossings(t, x, lo, hi)
-    if len(ups) < 2:
-        raise DamperlabError(f"the position crosses mid-stroke upwards {len(ups)} time(s); at least two cycles "
-                             "are needed to find the frequency (or give it with --freq)")
-    freq = (len(ups) - 1) / (ups[-1] - ups[0])
+    freq = _crossing_frequency(t, x, "; give the frequency (--freq)", "the frequency (or give it with --freq)")
     # the crossings of noise (a position that stands still, rounding errors of a filtered constant) give a
     # frequency too: accept it only if the fundamental at that frequency carries most of the motion
     _fundamental(t, x, freq, "the frequency its mid-stroke crossings give",
@@ -449,14 +456,7 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     F = np.asarray(F, dtype=float)
-    lo, hi = _range(x)
-    if not hi > lo:
-        raise DamperlabError("the position does not move, so no cycles can be found")
-    ups = _up_crossings(t, x, lo, hi)
-    if len(ups) < 2:
-        raise DamperlabError(f"the position crosses mid-stroke upwards {len(ups)} time(s); at least two cycles "
-                             "are needed to find them")
-    freq0 = (len(ups) - 1) / (ups[-1] - ups[0])
+    freq0 = _crossing_frequency(t, x, "", "them")
     dt = float(t[1] - t[0])
     per = 1.0 / freq0 / dt
     b = bdc_times(t, x, 1.0 / freq0)
