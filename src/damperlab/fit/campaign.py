@@ -38,16 +38,12 @@ import numpy as np
 from ..errors import DamperlabError
 from ..rig import Measurement
 from ..rig.filtering import lowpass
+from ..rig.sanity import CLIP_RUN, SATURATION_FRACTION, clipped_extremes
 
 ROLES = ("valve", "bleed", "validation", "friction")   # friction: stage 0, slow triangles (fit.friction)
 MANIFEST = "campaign.toml"
 #: the TU/e rig's load cell, +-10 kN (Section 3.1), unless a run's metadata give ``load_cell_range_N``
 LOAD_CELL_RANGE_N = 10e3
-#: a force within this fraction of the load-cell range counts as saturated
-SATURATION_FRACTION = 0.995
-#: this many consecutive samples exactly at the record's extreme force count as a clipped (flat-topped) signal;
-#: with 8 N of noise on the load cell, two equal neighbours at the extreme already have a tiny chance
-CLIP_RUN = 5
 #: fewest runs per stage: three constants k, C1, C2 per correlation and at least one degree of freedom
 MIN_RUNS_PER_STAGE = 4
 
@@ -155,14 +151,12 @@ def check_force(m: Measurement, name: str) -> list[str]:
         raise DamperlabError(f"run {name}: the force reaches {peak / 1e3:.2f} kN, the load cell's range of "
                              f"+-{rng / 1e3:g} kN (Section 3.1); the signal is saturated, so repeat the run slower "
                              "or with the bleed open")
-    for extreme in (m.F.max(), m.F.min()):
-        at = np.flatnonzero(m.F == extreme)
-        if at.size >= CLIP_RUN:
-            longest = max(len(s) for s in np.split(at, np.flatnonzero(np.diff(at) != 1) + 1))
-            if longest >= CLIP_RUN:
-                raise DamperlabError(f"run {name}: the force stays at exactly {extreme:.6g} N for {longest} "
-                                     f"consecutive samples (at least {CLIP_RUN} count as clipped); the acquisition "
-                                     "clipped the signal, so the run cannot be fitted")
+    clipped = clipped_extremes(m.F)
+    if clipped:
+        extreme, longest = clipped[0]
+        raise DamperlabError(f"run {name}: the force stays at exactly {extreme:.6g} N for {longest} "
+                             f"consecutive samples (at least {CLIP_RUN} count as clipped); the acquisition "
+                             "clipped the signal, so the run cannot be fitted")
     return []
 
 

@@ -27,6 +27,24 @@ MAX_FORCE_N = 1.0e6
 FREQ_TOLERANCE = 0.05
 #: fewest whole cycles a record must hold for cycle averages and comparisons (the first is start-up)
 MIN_CYCLES = 2.0
+#: a force within this fraction of the load-cell range counts as saturated
+SATURATION_FRACTION = 0.995
+#: this many consecutive samples exactly at the record's extreme force count as a clipped (flat-topped) signal;
+#: with 8 N of noise on the load cell, two equal neighbours at the extreme already have a tiny chance
+CLIP_RUN = 5
+
+
+def clipped_extremes(F: np.ndarray) -> list[tuple[float, int]]:
+    """(extreme force [N], longest run of consecutive samples exactly at it) for the maximum, then the minimum,
+    of *F*, where that run holds at least :data:`CLIP_RUN` samples: a clipped (flat-topped) acquisition."""
+    out = []
+    for extreme in (float(F.max()), float(F.min())):
+        at = np.flatnonzero(F == extreme)
+        if at.size >= CLIP_RUN:
+            longest = max(len(s) for s in np.split(at, np.flatnonzero(np.diff(at) != 1) + 1))
+            if longest >= CLIP_RUN:
+                out.append((extreme, int(longest)))
+    return out
 
 
 def check_record(m: Measurement) -> None:
@@ -62,21 +80,17 @@ def check_record(m: Measurement) -> None:
 
 def record_warnings(m: Measurement) -> list[str]:
     """What looks wrong with a record but may be real: clipped or saturated force, a flipped sign convention."""
-    from ..fit.campaign import CLIP_RUN, SATURATION_FRACTION, check_convention
+    from ..fit.campaign import check_convention
     out = []
     rng = m.metadata.get("load_cell_range_N")
     peak = float(np.max(np.abs(m.F)))
     if rng is not None and isinstance(rng, (int, float)) and peak >= SATURATION_FRACTION * float(rng):
         out.append(f"the force reaches {peak:.6g} N, the load cell's range of +-{float(rng):g} N "
                    "(load_cell_range_N): the signal is saturated, so its peaks are not the damper's")
-    for extreme in (float(m.F.max()), float(m.F.min())):
-        at = np.flatnonzero(m.F == extreme)
-        if at.size >= CLIP_RUN:
-            longest = max(len(s) for s in np.split(at, np.flatnonzero(np.diff(at) != 1) + 1))
-            if longest >= CLIP_RUN:
-                out.append(f"the force stays at exactly {extreme:.6g} N for {longest} consecutive samples (at "
-                           f"least {CLIP_RUN} count as clipped): the acquisition clipped the signal, so peak "
-                           "forces, energies and comparisons from it are too low")
+    for extreme, longest in clipped_extremes(m.F):
+        out.append(f"the force stays at exactly {extreme:.6g} N for {longest} consecutive samples (at "
+                   f"least {CLIP_RUN} count as clipped): the acquisition clipped the signal, so peak "
+                   "forces, energies and comparisons from it are too low")
     try:
         check_convention(m, m.label)
     except DamperlabError as exc:
