@@ -3,7 +3,7 @@
 
 Creates the virtual environment in .venv at the repository root when it is
 missing (or when pyproject.toml changed since it was built), installs damperlab
-into it with its test extras, then runs the demo or the whole test suite.
+into it with its test and dev extras (pytest, ruff, mypy), then runs the demo or the whole test suite.
 Only the standard library is used here, so a fresh machine needs nothing but
 Python >= 3.11 with pip and venv.
 """
@@ -49,7 +49,7 @@ def ensure_env() -> None:
                      "python3-venv) or upgrade pip to >= 22.3, delete .venv and rerun")
     if not STAMP.exists() or STAMP.read_text() != _fingerprint():
         subprocess.check_call([py, "-m", "pip", "install", "--quiet", "--upgrade", "pip"])
-        subprocess.check_call([py, "-m", "pip", "install", "--quiet", "-e", f"{ROOT}[test]"])
+        subprocess.check_call([py, "-m", "pip", "install", "--quiet", "-e", f"{ROOT}[dev]"])
         STAMP.write_text(_fingerprint())
 
 
@@ -60,6 +60,10 @@ def main(argv: list[str]) -> int:
     ensure_env()
     if argv[0] == "demo":
         return subprocess.call([str(BIN / "damperlab"), "demo", *argv[1:]])
+    # code quality first (fast, and CI enforces it through this command): ruff on src/
+    if subprocess.call([str(BIN / "ruff"), "check", "src"], cwd=ROOT) != 0:
+        print("ruff found problems in src/ (listed above); fix them, or `ruff check --fix src`", flush=True)
+        return 1
     workers = ["-n", "2"] if not any(a.startswith("-n") for a in argv[1:]) else []
     return subprocess.call([str(BIN / "python"), "-m", "pytest", *workers, *argv[1:]], cwd=ROOT)
 

@@ -13,6 +13,5 @@ from .excitation import Sine, Step, Trajectory, Triangle
 from .params import list_dampers, load_damper
 from .solve import SimResult, simulate
 
-
 __all__ = ["DamperlabError", "Sine", "Step", "Trajectory", "Triangle", "list_dampers", "load_damper",
            "SimResult", "simulate", "__version__"]

@@ -128,7 +128,7 @@ class Sine(Excitation):
     def period(self) -> float:
         return 1.0 / self.freq
 
-    def resolved(self, x_max: float) -> "Sine":
+    def resolved(self, x_max: float) -> Sine:
         return self if self.x_mid is not None else Sine(self.freq, self.amplitude, x_max / 2.0, self.cycles)
 
     def compiled(self) -> Compiled:
@@ -187,7 +187,7 @@ class Triangle(Excitation):
     def duration(self) -> float:
         return self.cycles * self.period
 
-    def resolved(self, x_max: float) -> "Triangle":
+    def resolved(self, x_max: float) -> Triangle:
         if self.x_mid is not None:
             return self
         return Triangle(self.velocity_mps, self.amplitude, x_max / 2.0, self.cycles, self.ramp)
@@ -265,7 +265,7 @@ class Step(Excitation):
             raise DamperlabError(f"step: start {self.t_start:g} s + ramp {self.ramp:g} s must end before "
                                  f"the duration {self.duration:g} s")
 
-    def resolved(self, x_max: float) -> "Step":
+    def resolved(self, x_max: float) -> Step:
         return self
 
     def _spline(self) -> PPoly:
@@ -313,14 +313,14 @@ class Trajectory(Excitation):
     def duration(self) -> float:
         return float(self.t[-1])
 
-    def resolved(self, x_max: float) -> "Trajectory":
+    def resolved(self, x_max: float) -> Trajectory:
         return self
 
     def _spline(self) -> CubicSpline:
         return CubicSpline(self.t, self.x, bc_type="not-a-knot")
 
     @classmethod
-    def from_csv(cls, path: str | Path) -> "Trajectory":
+    def from_csv(cls, path: str | Path) -> Trajectory:
         """Read columns t_s and x_m (header row required) from a CSV file.
 
         Leading ``# key: value`` lines (the metadata of rig and synthetic files) are skipped."""

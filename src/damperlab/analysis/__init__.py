@@ -1,7 +1,20 @@
 """Characteristics and error metrics: PVP, CVP, F-x, energy (6.20), d_s (6.21), look-up tables, E_NRMS (5.7)."""
-from .characteristics import (LUT_FREQS_HZ, PVP, LookupTable, dissipated_energy, equivalent_damping,
-                              cycle_characteristics, lut_from_model, pick_peaks, plot_cycles, plot_pvp,
-                              pvp_from_cycles, pvp_from_measurements, pvp_from_model, pvp_from_processed)
+from .characteristics import (
+    LUT_FREQS_HZ,
+    PVP,
+    LookupTable,
+    cycle_characteristics,
+    dissipated_energy,
+    equivalent_damping,
+    lut_from_model,
+    pick_peaks,
+    plot_cycles,
+    plot_pvp,
+    pvp_from_cycles,
+    pvp_from_measurements,
+    pvp_from_model,
+    pvp_from_processed,
+)
 from .metrics import Comparison, compare_with_model, e_nrms, e_rms, plot_comparisons, plot_enrms_vs_frequency
 
 __all__ = ["PVP", "LookupTable", "LUT_FREQS_HZ", "dissipated_energy", "equivalent_damping", "lut_from_model",

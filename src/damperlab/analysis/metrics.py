@@ -87,7 +87,7 @@ def plot_comparisons(comparisons: Sequence[Comparison], path: str | Path, *,
     if n == 0:
         raise DamperlabError("nothing to plot: no comparisons")
     fig, axes = plt.subplots(n, 1, figsize=(9, 3.2 * n + 0.6), squeeze=False)
-    for i, (c, ax) in enumerate(zip(comparisons, axes[:, 0])):
+    for i, (c, ax) in enumerate(zip(comparisons, axes[:, 0], strict=False)):
         c.draw(ax, title=titles[i] if titles else "")
     fig.tight_layout()
     return save(fig, path, tight=False)       # folders made, one-line error

@@ -108,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
         print("stiffness k_s: give --port-area (a_v of (4.41)) for a bare stack file")
     if large is not None:
         err = large["linear_overestimate_at_this_lift"]
-        print(f"large deflection (von Karman, bottom shim): the linear theory overestimates the lift by "
+        print("large deflection (von Karman, bottom shim): the linear theory overestimates the lift by "
               + (f"{100 * err:.1f} % at this dp" if err is not None else "an unknown amount (lift beyond 5 t)")
               + f"; 5 % at y = {large['lift_over_thickness_at_5pct_error']:.2f} t, "
                 f"10 % at y = {large['lift_over_thickness_at_10pct_error']:.2f} t")

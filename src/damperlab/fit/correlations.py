@@ -126,7 +126,7 @@ def fit_correlation(key: str, Re, ratio, zeta, L_over_D: float, *, zeta_sigma=No
     start = np.maximum(start, 1e-6)
 
     def model(p):
-        vals = dict(fixed, **dict(zip(free, p)))
+        vals = dict(fixed, **dict(zip(free, p, strict=False)))
         return zeta_correlation(vals["k"], vals["C1"], vals["C2"], Re, ratio, L_over_D)
 
     sol = optimize.least_squares(lambda p: model(p) / zeta - 1.0, start, bounds=(0.0, np.inf), x_scale=start,
@@ -137,8 +137,8 @@ def fit_correlation(key: str, Re, ratio, zeta, L_over_D: float, *, zeta_sigma=No
     half = stats.t.ppf(0.975, dof) * np.sqrt(s2 * np.diag(covariance_factor(sol.jac, sol.x)))
     # a constant pushed onto its bound 0 is not an interior estimate: the data do not identify it
     half = np.where(sol.x <= 1e-9 * np.maximum(start, 1e-12), np.inf, half)
-    values = dict(fixed, **{n: float(v) for n, v in zip(free, sol.x)})
-    ci = {n: 0.0 for n in fixed} | {n: float(h) for n, h in zip(free, half)}
+    values = dict(fixed, **{n: float(v) for n, v in zip(free, sol.x, strict=False)})
+    ci = {n: 0.0 for n in fixed} | {n: float(h) for n, h in zip(free, half, strict=False)}
     pred = model(sol.x)
     ss_res = float(np.sum((zeta - pred) ** 2))
     ss_tot = float(np.sum((zeta - zeta.mean()) ** 2))

@@ -17,7 +17,7 @@ def register(model: DamperModel) -> DamperModel:
     """Make *model* known by its type name to the loader (its schema), the solvers and the CLI."""
     MODELS[model.type] = model
     register_schema(model.type, model.schema)
-    from ..outputs import register_own_header      # its simulate CSVs are damperlab's own (overwrite rules)
+    from ..outputs import register_own_header  # its simulate CSVs are damperlab's own (overwrite rules)
     register_own_header(lambda: ",".join(model.columns))
     return model
 

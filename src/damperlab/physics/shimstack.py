@@ -48,8 +48,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from .stackfile import (SPRING_STEEL_E, SPRING_STEEL_NU, find_stack_file, read_stack_mapping,
-                        read_toml)
+from .stackfile import SPRING_STEEL_E, SPRING_STEEL_NU, find_stack_file, read_stack_mapping, read_toml
 
 DIRECTIONS = ("compression", "rebound")
 
@@ -125,7 +124,7 @@ class Stack:
 
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any], label: str = "stack",
-                     base_dir: str | Path | None = None) -> "Stack":
+                     base_dir: str | Path | None = None) -> Stack:
         """Build from a stack file's top level or a damper's ``[stack.compression]`` table content."""
         return cls._from_values(read_stack_mapping(d, label, base_dir), label)
 
@@ -137,7 +136,7 @@ class Stack:
                    description=v["description"], sources={"stack": v["source"], **v["sources"]})
 
     @classmethod
-    def from_file(cls, path: str | Path) -> "Stack":
+    def from_file(cls, path: str | Path) -> Stack:
         """Read a stack TOML file (a path, or the name of a bundled stack such as ``tfx-baseline-rebound``)."""
         p = find_stack_file(path)
         chain = (str(Path(str(p)).resolve()),) if isinstance(p, Path) else ()
@@ -154,7 +153,7 @@ class Stack:
         t = np.array([s.thickness for s in self.shims])
         return self.E * t ** 3 / (12.0 * (1.0 - self.nu ** 2))
 
-    def with_shims(self, shims: Sequence[Shim | tuple[float, float]]) -> "Stack":
+    def with_shims(self, shims: Sequence[Shim | tuple[float, float]]) -> Stack:
         """A validated copy with other shims (file order)."""
         return dataclasses.replace(self, shims=tuple(shims))
 
@@ -454,14 +453,14 @@ def _plot_solution(sol: StackSolution, path: Path, title: str | None = None) -> 
     cap = 0.5 * min(s.thickness for s in st.shims) / overlap if overlap > 0.0 else math.inf
     exaggeration = _exaggeration(w_max, total, cap)
     height = 0.0
-    for j, ((rr, w), s) in enumerate(zip(sol.shapes, st.shims)):
+    for j, ((rr, w), s) in enumerate(zip(sol.shapes, st.shims, strict=False)):
         mid = (height + 0.5 * s.thickness) * 1e3
         lab = f"{k - j}" + (" (on piston)" if j == 0 else "") if k <= 12 or j in (0, k - 1) else None
         ax1.plot(rr * 1e3, [mid] * len(rr), color="0.75", lw=0.8, ls="--")
         ax1.plot(rr * 1e3, mid + exaggeration * w * 1e3, color=colours[j], lw=1.6, label=lab)
         ax2.plot(rr * 1e3, w * 1e6, color=colours[j], lw=1.4)
         height += s.thickness
-    for j, (rc, zc) in enumerate(zip(sol.contact_radii, sol.contact_deflections)):
+    for j, (rc, zc) in enumerate(zip(sol.contact_radii, sol.contact_deflections, strict=False)):
         ax2.plot(rc * 1e3, zc * 1e6, "o", ms=3.5, color="k", zorder=5,
                  label="line contacts (B.1)" if j == 0 else None)
     for ax in (ax1, ax2):

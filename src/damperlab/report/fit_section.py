@@ -44,7 +44,7 @@ def _plot_run(params, run, fit, path: Path) -> Path:
     mc, mr, _, _ = plateau_masks(t, np.gradient(x, t[1] - t[0]), max(PLATEAU_EDGE_S, 0.5 / FIT_POSITION_CUTOFF_HZ))
     fitted = mc | mr
     edges = np.flatnonzero(np.diff(np.concatenate([[0], fitted.astype(int), [0]])))
-    for j, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
+    for j, (a, b) in enumerate(zip(edges[::2], edges[1::2], strict=False)):
         ax.axvspan(t[a] - t[0], t[b - 1] - t[0], color="tab:orange", alpha=0.12, lw=0,
                    label="constant-velocity parts in the cost" if j == 0 else None)
     ax.set_ylabel("force [N]")

@@ -166,7 +166,7 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
     rows = []
     for c, prof in profiles.items():
         centres, ratios = band_levels(prof, c)
-        rows += [(c, float(n), float(r)) for n, r in zip(centres, ratios)]
+        rows += [(c, float(n), float(r)) for n, r in zip(centres, ratios, strict=False)]
     report.table(["class", "band centre [cycles/m]", "PSD / class level"], rows,
                  caption=f"Generated roads ({road_len / 1e3:g} km; B seed 1, D seed 2) against their ISO 8608 class, "
                          "bands of a third of a decade")

@@ -182,7 +182,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     off_nc = own + OFF_CLICKS if own + OFF_CLICKS <= (top or 43) else own - OFF_CLICKS
     off = params.replace(**{key: float(off_nc)}) if key in params.values else params
     off_text = f"{key} = {off_nc:g}" if default else f"{key} = {off_nc:g} instead of {own:g}"
-    for f, p in zip(freqs, processed):
+    for f, p in zip(freqs, processed, strict=False):
         c = cycle_characteristics(p.average.x, p.average.v, p.average.F, p.average.period / p.average.t.size)
         cmp = compare_with_model(p.measurement, params, skip_s=1.0 / f)
         cmp_off = compare_with_model(p.measurement, off, skip_s=1.0 / f)

@@ -6,8 +6,16 @@ the filtered position) -> :func:`average_cycles` (3.4.2); :func:`process_measure
 runs the chain. :func:`synthesize` makes rig-like records from a model run.
 """
 from .averaging import CycleAverage, average_cycles, estimate_frequency
-from .filtering import (THESIS_CUTOFF_HZ, THESIS_ORDER, FilteredRecord, derivative, filter_measurement,
-                        filter_record, lowpass, noise_gains)
+from .filtering import (
+    THESIS_CUTOFF_HZ,
+    THESIS_ORDER,
+    FilteredRecord,
+    derivative,
+    filter_measurement,
+    filter_record,
+    lowpass,
+    noise_gains,
+)
 from .measurement import Measurement, read_table, write_table
 from .processing import Processed, process_measurement
 from .residual import ResidualAnalysis, residual, residual_analysis

@@ -79,7 +79,7 @@ def gain(freq, which: str = "zuo") -> np.ndarray:
 def gain_table(freqs=ISO_TABLE_HZ) -> list[tuple[float, float, float, float]]:
     """Rows (f Hz, exact Wk, Zuo fit, fit error %) at the third-octave frequencies 0.5 to 80 Hz."""
     wk, zuo = gain(freqs, "wk"), gain(freqs, "zuo")
-    return [(float(f), float(a), float(b), float(100 * (b / a - 1))) for f, a, b in zip(freqs, wk, zuo)]
+    return [(float(f), float(a), float(b), float(100 * (b / a - 1))) for f, a, b in zip(freqs, wk, zuo, strict=False)]
 
 
 def weight(acc: np.ndarray, fs: float, which: str = "zuo") -> np.ndarray:

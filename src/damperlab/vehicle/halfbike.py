@@ -52,14 +52,14 @@ A, B, H, ALPHA20, ALPHA3, K_S, K_T, M_S, M_U, L0, ETA, G = range(12)
 N_CONSTANTS = 12
 
 
-class Formulation(str, enum.Enum):
+class Formulation(enum.StrEnum):
     """Which kinetic energy the equations of motion use (see the module docstring)."""
 
     VERTICAL = "vertical"
     PRINTED = "printed"
 
     @classmethod
-    def parse(cls, value: "str | Formulation") -> "Formulation":
+    def parse(cls, value: str | Formulation) -> Formulation:
         from ..errors import DamperlabError
         try:
             return cls(value)

@@ -67,7 +67,7 @@ class VehicleParams:
         """All values as a flat dict in SI units."""
         return {k.name: getattr(self, k.name) for k in VEHICLE_KEYS}
 
-    def replace(self, **changes: float) -> "VehicleParams":
+    def replace(self, **changes: float) -> VehicleParams:
         """A validated copy with some values changed (SI units)."""
         values: dict[str, Any] = self.to_dict()
         for key, val in changes.items():

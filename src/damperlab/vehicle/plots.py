@@ -77,7 +77,7 @@ def plot_psd_comparison(results: Mapping[str, object], path: Path, *, title: str
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 10), sharex=True)
     for model, res in results.items():
         psd = res.psds()
-        for ax, (key, ylabel, scale) in zip(axes, panels):
+        for ax, (key, ylabel, scale) in zip(axes, panels, strict=False):
             f, p = psd[key]
             keep = (f >= 0.1) & (f <= 100.0)
             f, p = f[keep], p[keep]
@@ -173,7 +173,7 @@ def plot_road_psd(profiles: Mapping[str, object], path: Path) -> Path:
     for cls in ISO8608_GD_N0:
         ax.loglog(n, class_level(cls, n), color="0.75", lw=0.8)
         ax.text(0.011, class_level(cls, 0.011) * 1.1, cls, fontsize=8, color="0.4")
-    for (cls, prof), colour in zip(profiles.items(), ("tab:blue", "tab:red", "tab:green", "tab:purple")):
+    for (cls, prof), colour in zip(profiles.items(), ("tab:blue", "tab:red", "tab:green", "tab:purple"), strict=False):
         f, g = road_psd(prof)
         ax.loglog(f, g, lw=0.8, color=colour, label=f"generated class {cls} ({prof.length / 1e3:g} km)")
     ax.axvspan(0.05, 5.0, color="0.93", zorder=0, label="checked band 0.05-5 cycles/m")

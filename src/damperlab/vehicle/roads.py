@@ -157,7 +157,7 @@ def band_levels(profile: RoadProfile, road_class: str, n_lo: float = 0.05, n_hi:
     n, g = road_psd(profile)
     edges = np.logspace(math.log10(n_lo), math.log10(n_hi), int(round(bands_per_decade * math.log10(n_hi / n_lo))) + 1)
     centres, ratios = [], []
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for lo, hi in zip(edges[:-1], edges[1:], strict=False):
         sel = (n >= lo) & (n < hi)
         if sel.sum() == 0:
             continue
