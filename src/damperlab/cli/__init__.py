@@ -35,12 +35,13 @@ COMMAND_MODULES = [
     "synth_dyno_cmd",
     "sweep_cmd",
     "design_cmd",
+    "identify_cmd",
 ]
 
 
 #: options that name files a command reads (checked against its outputs, see damperlab.outputs)
 INPUT_OPTIONS = ("input", "runs", "measured", "campaign", "damper", "vehicle", "trajectory", "source", "a", "b",
-                 "profile", "columns_file", "store", "csv", "programme", "target", "catalogue")
+                 "profile", "columns_file", "store", "csv", "programme", "target", "catalogue", "prior")
 #: options that name files a command writes
 FILE_OUTPUT_OPTIONS = ("out", "plot", "lut", "enrms_plot", "cycles_out", "temperature_plot", "preview")
 #: options that name folders a command writes into, by command (others: FILE_OUTPUT_OPTIONS)

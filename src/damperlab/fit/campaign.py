@@ -94,30 +94,49 @@ class Campaign:
                 f"{', '.join(sorted(set(other.values())))!s} (runs {', '.join(names[:3])}{', ...' if len(names) > 3 else ''}) "
                 f"but the fit uses {damper}; its geometry, stacks and gas charge must be those of the measured damper"]
 
-    def check_stages(self, *, min_runs: int = MIN_RUNS_PER_STAGE) -> None:
-        """Refuse a campaign that lacks runs for one of the two stages of Section 5.2."""
-        what = {"valve": "stage 1 (bleed closed, n_c = 0, constant-velocity triangle strokes)",
-                "bleed": "stage 2 (bleed open, n_c > 0, constant-velocity triangle strokes)"}
-        for role in ("valve", "bleed"):
+    def check_stages(self, *, min_runs: int = MIN_RUNS_PER_STAGE, model=None) -> None:
+        """Refuse a campaign that lacks runs for one of the fit stages of Section 5.2.
+
+        The stages, the role of their runs and the settings they need come from the damper type (*model*,
+        ``model.fit_stages``; default the thesis' damper): the first stage needs 3 stroke speeds (k against
+        C1 and C2 of (4.38)-(4.39)), a stage on an adjuster it needs open at least ``min_settings`` settings.
+        """
+        if model is None:
+            from ..models import get_model
+            model = get_model("monotube-emulsion")
+        for number, (sname, st) in enumerate(model.fit_stages.items(), start=1):
+            role = st.role or sname
             runs = self.by_role(role)
+            setting = st.setting
+            if setting is not None:
+                key, must_open = setting
+                label = st.setting_label.removeprefix("the ")
+                what = (f"stage {number} ({label} {'open' if must_open else 'closed'}, {key} "
+                        f"{'> 0' if must_open else '= 0'}, constant-velocity triangle strokes)")
+            else:
+                what = f"stage {number} ({st.description or sname}, constant-velocity triangle strokes)"
             if len(runs) < min_runs:
                 n_val = len(self.by_role("validation"))
                 hint = (f"; {n_val} run(s) count as held-out validation runs: a run without a role is a stage-"
-                        f"{1 if role == 'valve' else 2} run only when its excitation starts with 'triangle' "
+                        f"{number} run only when its excitation starts with 'triangle' "
                         f"(and n_c {'= 0' if role == 'valve' else '> 0'}), otherwise give it role = \"{role}\" in "
                         f"{MANIFEST}") if n_val else ""
-                raise DamperlabError(f"campaign {self.name}: {len(runs)} run(s) for {what[role]}; the fit of k, C1 "
+                raise DamperlabError(f"campaign {self.name}: {len(runs)} run(s) for {what}; the fit of k, C1 "
                                      f"and C2 needs at least {min_runs} (at several speeds"
-                                     f"{' and needle settings' if role == 'bleed' else ''}){hint}")
-        speeds = {round(stroke_speed(r.measurement), 2) for r in self.by_role("valve")}
-        if len(speeds) < 3:
-            raise DamperlabError(f"campaign {self.name}: the stage-1 runs cover {len(speeds)} stroke speed(s); "
-                                 "separating k from C1 and C2 (4.38)-(4.39) needs at least 3 different speeds")
-        settings = {r.n_c for r in self.by_role("bleed")}
-        if len(settings) < 2:
-            raise DamperlabError(f"campaign {self.name}: the stage-2 runs use {len(settings)} needle setting(s) "
-                                 f"({', '.join(map(str, sorted(settings)))}); separating C1 from C2 of (4.36) needs at "
-                                 "least 2 different n_c")
+                                     f"{' and needle settings' if st.min_settings > 1 else ''}){hint}")
+            if number == 1:
+                speeds = {round(stroke_speed(r.measurement), 2) for r in runs}
+                if len(speeds) < 3:
+                    raise DamperlabError(f"campaign {self.name}: the stage-1 runs cover {len(speeds)} stroke speed(s); "
+                                         "separating k from C1 and C2 (4.38)-(4.39) needs at least 3 different speeds")
+            if setting is not None and st.min_settings > 1:
+                settings = {r.n_c for r in runs} if setting[0] == "n_c" else {
+                    r.measurement.metadata.get(setting[0]) for r in runs}
+                if len(settings) < st.min_settings:
+                    raise DamperlabError(f"campaign {self.name}: the stage-{number} runs use {len(settings)} needle "
+                                         f"setting(s) ({', '.join(map(str, sorted(settings, key=str)))}); separating "
+                                         f"C1 from C2 of (4.36) needs at least {st.min_settings} different "
+                                         f"{setting[0]}")
 
 
 def stroke_speed(m: Measurement) -> float:

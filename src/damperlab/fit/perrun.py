@@ -310,6 +310,16 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
             ratio[f"v_{d}"] = derived[f"a_v_{d}"] / a_t if y > 0 else math.inf
     if stage == "bleed" and "a_b" in derived and derived.get("a_t_b", 0.0) > 0:
         ratio["b"] = float(derived["a_b"] / derived["a_t_b"])
+    # the area ratio of every loss correlation the stage feeds, under the correlation's key (model.fit_stages)
+    for coef, lc in mdl.fit_stages[stage].correlations.items():
+        d_mask = mc if model.passages[coef].endswith("_c") else mr
+        if lc.ratio[0] == "lift" and lc.ratio[4] in COL and lc.ratio[1] in derived:
+            _, a_key, frac_key, dv_key, ycol = lc.ratio
+            y = float(np.median(out[d_mask, COL[ycol]])) if d_mask.any() else 0.0
+            a_t = derived.get(frac_key, 1.0) * math.pi * derived.get(dv_key, 0.0) * y
+            ratio[lc.suffix] = float(derived[a_key] / a_t) if a_t > 0 else math.inf
+        elif lc.ratio[0] == "throttle" and derived.get(lc.ratio[2], 0.0) > 0:
+            ratio[lc.suffix] = float(derived[lc.ratio[1]] / derived[lc.ratio[2]])
     return RunFit(name, stage, int(n_c), dict(zip(model.names, map(float, z), strict=True)), dict(zip(model.names, map(float, ci), strict=True)),
                   Re, {k2: float(v) for k2, v in ratio.items()}, {"c": y_c, "r": y_r}, {"c": vc, "r": vr},
                   e_rms(F_meas[mask], Fm[mask]), e_nrms(F_meas[mask], Fm[mask]), e_nrms(F_meas, Fm),

@@ -71,14 +71,15 @@ class CampaignFit:
     warnings: tuple[str, ...] = ()
 
     def constants(self) -> dict[str, float]:
-        """The twelve correlation constants under their parameter-set keys (k_v_c, C1_v_c, ... C2_b_r)."""
+        """The fitted correlation constants under their parameter-set keys (k_v_c, C1_v_c, ... C2_b_r for the
+        thesis' damper; the type's own correlations, ``model.fit_stages``, for another)."""
         out: dict[str, float] = {}
-        for key in CORRELATIONS:
+        for key in self.correlations:
             out.update(self.correlations[key].param_keys())
         return out
 
     def identifiable(self) -> dict[str, bool]:
-        return {f"{n}_{key}": self.correlations[key].identifiable(n) for key in CORRELATIONS for n in CONSTANTS}
+        return {f"{n}_{key}": self.correlations[key].identifiable(n) for key in self.correlations for n in CONSTANTS}
 
     def summary(self) -> dict:
         cons = self.constants()
@@ -86,10 +87,12 @@ class CampaignFit:
             "campaign": self.campaign, "damper": self.prior.name,
             "constants": cons,
             # a constant kept at its input value has no interval (null), not an exact one
+            "type": self.prior.type,
             "ci95": {f"{n}_{k}": None if n in self.correlations[k].fixed else self.correlations[k].ci95[n]
-                     for k in CORRELATIONS for n in CONSTANTS},
+                     for k in self.correlations for n in CONSTANTS},
             "identifiable": self.identifiable(),
-            "r2": {f"r2_{k}": self.correlations[k].r2 for k in CORRELATIONS},
+            "r2": {f"r2_{k}": self.correlations[k].r2 for k in self.correlations},
+            "per_run": {f.run: {"stage": f.role, "zeta": f.zeta, "ci95": f.ci95} for f in self.stage1 + self.stage2},
             "runs": {"stage1": len(self.stage1), "stage2": len(self.stage2), "validation": len(self.validation)},
             "validation_e_nrms_max": max((v.e_nrms for v in self.validation), default=None),
             "time_s": self.time_s, "warnings": list(self.warnings),
@@ -127,40 +130,62 @@ def _prior(params, key: str) -> dict[str, float]:
     return {n: getattr(params, f"{n}_{key}") for n in CONSTANTS}
 
 
-def _check_regressors(runs: list[RunFit], key: str, ratio_key: str) -> None:
+def correlation_label(key: str) -> tuple[str, str]:
+    """(what, equation) of the loss correlation *key*: the thesis' four, or one a damper type declares."""
+    if key in CORRELATIONS:
+        return CORRELATIONS[key]
+    from ..models import MODELS
+    for model in MODELS.values():
+        for st in model.fit_stages.values():
+            for lc in st.correlations.values():
+                if lc.suffix == key:
+                    return lc.what, lc.equation
+    return key, ""
+
+
+def _check_regressors(runs: list[RunFit], key: str, ratio_key: str, coef: str | None = None,
+                      passage: str | None = None) -> None:
     """Refuse a run whose fitted model gives no usable Re or area ratio for the correlation *key*, naming it."""
-    what = CORRELATIONS[key][0]
+    what, eq = correlation_label(key)
+    coef = coef or f"zeta_{key}"
+    passage = passage or key
     for r in runs:
-        Re, ratio, z = r.Re[key], r.ratio[ratio_key], r.zeta[f"zeta_{key}"]
+        Re, ratio, z = r.Re.get(passage, math.nan), r.ratio.get(ratio_key, math.nan), r.zeta[coef]
         if not (math.isfinite(Re) and Re > 0 and math.isfinite(ratio) and ratio > 0):
+            strokes = what.split(", ")[1] if ", " in what else what
             raise DamperlabError(f"run {r.run}: the model fitted to it has Re = {Re:.4g} and area ratio {ratio:.4g} "
-                                 f"on its {what.split(', ')[1]} strokes (zeta_{key} = {z:.4g}), so it cannot enter "
-                                 f"the {what} correlation {CORRELATIONS[key][1]}; check the run's force and position "
+                                 f"on its {strokes} strokes ({coef} = {z:.4g}), so it cannot enter "
+                                 f"the {what} correlation {eq}; check the run's force and position "
                                  f"(its E_NRMS on the plateaus is {r.e_nrms:.1%})")
 
 
-def fit_valve_correlations(runs: list[RunFit], params) -> dict[str, CorrelationFit]:
-    """(5.3)/(5.4) from stage-1 run estimates."""
+def fit_stage_correlations(runs: list[RunFit], params, stage) -> dict[str, CorrelationFit]:
+    """The loss correlations a fit stage feeds (``FitStage.correlations``), from its per-run estimates.
+
+    Each is (4.35)/(4.36) or (4.38)/(4.39), k, C1, C2 fitted to the runs' coefficients against their Re and
+    area ratio; a constant the runs cannot identify is held at *params*' value (:func:`fit_identified`).
+    """
     out = {}
-    for key, lod in (("v_c", params.L_wp / params.D_wp), ("v_r", params.L_wp / params.D_wp_r)):
-        zn = f"zeta_{key}"
-        _check_regressors(runs, key, key)
-        out[key] = fit_identified(key, [r.Re[key] for r in runs], [r.ratio[key] for r in runs],
-                                  [r.zeta[zn] for r in runs], lod, _prior(params, key),
-                                  zeta_sigma=[_sigma(r, zn) for r in runs])
+    for coef, lc in stage.correlations.items():
+        passage = stage.coefficients[coef]
+        _check_regressors(runs, lc.suffix, lc.suffix, coef, passage)
+        prior = {n: float(getattr(params, f"{n}_{lc.suffix}")) for n in CONSTANTS}
+        out[lc.suffix] = fit_identified(lc.suffix, [r.Re[passage] for r in runs], [r.ratio[lc.suffix] for r in runs],
+                                        [r.zeta[coef] for r in runs], float(lc.L_over_D(params)), prior,
+                                        zeta_sigma=[_sigma(r, coef) for r in runs])
     return out
+
+
+def fit_valve_correlations(runs: list[RunFit], params) -> dict[str, CorrelationFit]:
+    """The correlations of the type's first fit stage ((5.3)/(5.4) for the thesis' damper) from its run estimates."""
+    from ..models import model_of
+    return fit_stage_correlations(runs, params, list(model_of(params).fit_stages.values())[0])
 
 
 def fit_bleed_correlations(runs: list[RunFit], params) -> dict[str, CorrelationFit]:
-    """(5.5)/(5.6) from stage-2 run estimates."""
-    out = {}
-    for key in ("b_c", "b_r"):
-        zn = f"zeta_{key}"
-        _check_regressors(runs, key, "b")
-        out[key] = fit_identified(key, [r.Re[key] for r in runs], [r.ratio["b"] for r in runs],
-                                  [r.zeta[zn] for r in runs], params.L_b / params.D_b, _prior(params, key),
-                                  zeta_sigma=[_sigma(r, zn) for r in runs])
-    return out
+    """The correlations of the type's second fit stage ((5.5)/(5.6) for the thesis' damper)."""
+    from ..models import model_of
+    return fit_stage_correlations(runs, params, list(model_of(params).fit_stages.values())[1])
 
 
 def noise_split(measurement, comparison) -> tuple[float, float]:
@@ -219,7 +244,8 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     """
     from ..rig.settings import SettingsLog
     log = SettingsLog()
-    campaign.check_stages()
+    from ..models import model_of as _model_of
+    campaign.check_stages(model=_model_of(params))
     for r in campaign.runs:
         check_position(r.measurement, r.name, params.x_max)
     workers = max(1, int(workers))
@@ -242,31 +268,36 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
         friction = fit_friction(params, [r.measurement for r in friction_runs], [r.n_c for r in friction_runs])
         params = params.replace(**friction.values)
         times["stage0_s"] = time.perf_counter() - t0
-    valve_runs = campaign.by_role("valve")
-    bleed_runs = campaign.by_role("bleed")
-    # one pool for both stages: a worker's start (imports, compiled kernels from the cache) is paid once
+    from ..models import model_of
+    stages = list(model_of(params).fit_stages.items())
+    # one pool for every stage: a worker's start (imports, compiled kernels from the cache) is paid once
     pool = cf.ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+    fits: list[list[RunFit]] = []
+    corr: dict[str, CorrelationFit] = {}
+    current = params
+    t1 = time.perf_counter()
     try:
-        stage_label("stage 1: valve runs")
-        s1 = _map_runs([(_run_params(params, r, explicit, log), r.measurement, "valve", r.name, r.n_c)
-                        for r in valve_runs], pool, tick)
-        corr = fit_valve_correlations(s1, params)
-        p1 = params.replace(**corr["v_c"].param_keys(), **corr["v_r"].param_keys())
-        times["stage1_s"] = time.perf_counter() - t0
-        t1 = time.perf_counter()
-        stage_label("stage 2: bleed runs")
-        s2 = _map_runs([(_run_params(p1, r, explicit, log), r.measurement, "bleed", r.name, r.n_c)
-                        for r in bleed_runs], pool, tick)
+        for i, (sname, st) in enumerate(stages):
+            t1 = time.perf_counter()
+            runs = campaign.by_role(st.role or sname)
+            stage_label(f"stage {i + 1}: {sname} runs")
+            fits.append(_map_runs([(_run_params(current, r, explicit, log), r.measurement, sname, r.name, r.n_c)
+                                   for r in runs], pool, tick))
+            found = fit_stage_correlations(fits[-1], current, st)
+            corr.update(found)
+            for c in found.values():
+                current = current.replace(**c.param_keys())
+            times[f"stage{i + 1}_s"] = time.perf_counter() - t1
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
-    corr.update(fit_bleed_correlations(s2, p1))
-    fitted = p1.replace(**corr["b_c"].param_keys(), **corr["b_r"].param_keys())
+    s1 = fits[0] if fits else []
+    s2 = [f for later in fits[1:] for f in later]
+    fitted = current
     if friction is not None:            # stage 0 again with the fitted loss constants: the hydraulic share H(v)
         from .friction import fit_friction
         friction = fit_friction(fitted, [r.measurement for r in friction_runs], [r.n_c for r in friction_runs])
         fitted = fitted.replace(**friction.values)
-    times["stage2_s"] = time.perf_counter() - t1
     t2 = time.perf_counter()
     stage_label("validation runs")
     val = []
@@ -287,14 +318,15 @@ def _toml_value(v: float) -> str:
 
 
 def write_params_toml(params, path: str | Path, *, name: str | None = None, description: str = "",
-                      sources: dict[str, str] | None = None) -> Path:
+                      sources: dict[str, str] | None = None, meta: dict[str, str] | None = None) -> Path:
     """Write *params* as a parameter-set file that :func:`damperlab.params.load_damper` reads.
 
     Values are written in SI with their units; *sources* replaces the source
     of some keys (the fitted constants). A shim stack given by a file
     reference is kept (a bundled stack by its bundled name, another by its
     absolute path); an inline stack is written as the stiffness k_s it
-    resolves to (B.6), its source saying so.
+    resolves to (B.6), its source saying so. The set's damper type is written in ``[meta] type``;
+    *meta* adds ``[meta]`` entries (key -> a TOML value written as given).
     """
     from ..models import model_of
     from ..physics.shimstack_link import resolve_stiffness
@@ -326,9 +358,11 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
             srcs[key] = f"resolved from the {direction} shim stack of {params.name} (Appendix B, B.6)"
     name = name or path.stem
     lines = [f"# damper parameter set written by damperlab on {_dt.datetime.now():%Y-%m-%d %H:%M}",
-             "[meta]", f'name = "{name}"', "version = 1",
+             "[meta]", f'name = "{name}"', f'type = "{params.type}"', "version = 1",
              'description = "{}"'.format((description or f"{params.name} with fitted loss correlations")
-                                         .replace('"', "'")), "", "[parameters]"]
+                                         .replace('"', "'"))]
+    lines += [f"{k} = {v}" for k, v in (meta or {}).items()]
+    lines += ["", "[parameters]"]
     for key, val in values.items():
         if val is None:
             continue
@@ -346,8 +380,8 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
 def fitted_sources(fit: CampaignFit) -> dict[str, str]:
     """Source strings for the twelve fitted constants (campaign, 95 % CI, R^2)."""
     out = {}
-    for key, (what, eq) in CORRELATIONS.items():
-        c = fit.correlations[key]
+    for key, c in fit.correlations.items():
+        what, eq = correlation_label(key)
         for n in CONSTANTS:
             if n in c.fixed:
                 out[f"{n}_{key}"] = (f"kept at the input value: campaign {fit.campaign} cannot identify it "
@@ -364,4 +398,5 @@ def default_workers() -> int:
 
 
 __all__ = ["fit_campaign", "CampaignFit", "Validation", "validate", "write_params_toml", "fitted_sources",
-           "fit_valve_correlations", "fit_bleed_correlations", "noise_split", "default_workers"]
+           "fit_valve_correlations", "fit_bleed_correlations", "fit_stage_correlations", "correlation_label",
+           "noise_split", "default_workers"]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from ..errors import DamperlabError
 from ..params.schema import register_schema
-from .base import COMMON_COLUMNS, Constants, DamperModel, FitStage, Layout
+from .base import COMMON_COLUMNS, Constants, DamperModel, FitStage, Layout, LossCorrelation
 
 MODELS: dict[str, DamperModel] = {}
 
@@ -54,4 +54,4 @@ def _register_bundled() -> None:
 _register_bundled()
 
 __all__ = ["MODELS", "register", "get_model", "model_of", "constants_of", "DamperModel", "Constants", "FitStage",
-           "Layout", "COMMON_COLUMNS"]
+           "Layout", "COMMON_COLUMNS", "LossCorrelation"]

@@ -18,7 +18,9 @@ A damper type is one module (``models/<type>.py``) that builds a :class:`DamperM
   its limit (which = 1 + index of the first state held, 0 if none); ``mass(x, y0.., c)`` the oil
   (mixture) mass in the damper, conserved by the equations;
 - ``initial_state(constants, x0)``: the static equilibrium at rest at position x0;
-- ``fit_stages``: which passages the per-run estimation of Section 5.2 puts on constant coefficients.
+- ``fit_stages``: which passages the per-run estimation of Section 5.2 puts on constant coefficients, the
+  campaign role of each stage's runs and the loss correlation (:class:`LossCorrelation`) each coefficient
+  feeds; ``damperlab fit`` runs the stages in their order, each on the correlations of the ones before.
 
 The kernels (:mod:`damperlab.solve.kernels`, :mod:`damperlab.vehicle.integrators`) are generated from a
 model's compiled functions; no module outside the model reads its constants by index.
@@ -59,6 +61,23 @@ class Layout:
 
 
 @dataclasses.dataclass(frozen=True)
+class LossCorrelation:
+    """How the per-run coefficients of one passage become loss constants of the set (Section 5.2, (5.3)-(5.6)).
+
+    zeta^-2 = k 64/Re L/D + C1 + C2 (a/a_t)^2 is fitted to the runs; the constants are written to the set's keys
+    ``k_<suffix>``, ``C1_<suffix>``, ``C2_<suffix>``. *L_over_D* gives L/D from a parameter set. The area ratio
+    a/a_t is ``("lift", a, frac, D_v, y_column)`` for a shim valve, a / (frac pi D_v y) with y the plateau median of
+    the record column (4.40), or ``("throttle", a, a_t)`` for a needle at its clicks (4.36); a, frac, D_v, a_t name
+    values of the model's ``derived``.
+    """
+    suffix: str
+    what: str
+    equation: str
+    L_over_D: Callable[[Any], float]
+    ratio: tuple[str, ...]
+
+
+@dataclasses.dataclass(frozen=True)
 class FitStage:
     """One stage of the per-run estimation (Section 5.2): the passages put on constant coefficients (4.33).
 
@@ -70,6 +89,14 @@ class FitStage:
     start: float = 0.15
     description: str = ""
     setting_label: str = "the bleed"           #: what *setting* adjusts, for messages
+    #: coefficient name -> the loss correlation its per-run values are fitted to (a coefficient without one is
+    #: reported per run only: its passage keeps the set's law)
+    correlations: Mapping[str, LossCorrelation] = dataclasses.field(default_factory=dict)
+    #: the campaign role of this stage's runs (Section 5.2: ``valve`` for the first stage, ``bleed`` for the
+    #: second); default: the stage's name
+    role: str = ""
+    #: fewest distinct settings of *setting* among the stage's runs (C1 against C2 of a needle needs two)
+    min_settings: int = 1
 
 
 @dataclasses.dataclass

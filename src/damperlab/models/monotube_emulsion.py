@@ -44,7 +44,7 @@ from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state, mixture_density
 from ..physics.valves import BleedNeedle, OrificeGapValve, ShimStackValve
 from ..physics.valves.passage import discharge_coefficient, passage_flow, passage_reynolds
-from .base import Constants, DamperModel, FitStage, Layout
+from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
 from .slots import Slots, passage_offsets
 
 TYPE = "monotube-emulsion"
@@ -448,6 +448,15 @@ def derived(params, const: Constants) -> dict[str, float]:
             "frac_r": float(c[C.FRAC_R]), "D_v_c": float(c[C.D_V_C]), "D_v_r": float(c[C.D_V_R])}
 
 
+#: the loss correlations of the piston valves (5.3)/(5.4) and of the bleed (5.5)/(5.6), shared by the types with them
+VALVE_C = LossCorrelation("v_c", "valve, compression", "(5.3)", lambda p: p.L_wp / p.D_wp,
+                          ("lift", "a_v_c", "frac_c", "D_v_c", "y_c_m"))
+VALVE_R = LossCorrelation("v_r", "valve, rebound", "(5.4)", lambda p: p.L_wp / p.D_wp_r,
+                          ("lift", "a_v_r", "frac_r", "D_v_r", "y_r_m"))
+BLEED_C = LossCorrelation("b_c", "bleed, compression", "(5.5)", lambda p: p.L_b / p.D_b, ("throttle", "a_b", "a_t_b"))
+BLEED_R = LossCorrelation("b_r", "bleed, rebound", "(5.6)", lambda p: p.L_b / p.D_b, ("throttle", "a_b", "a_t_b"))
+
+
 MODEL = DamperModel(
     type=TYPE,
     description="emulsion mono-tube: nitrogen dissolved in the oil, gas chamber without separating piston (thesis)",
@@ -460,9 +469,11 @@ MODEL = DamperModel(
     initial_state=initial_state,
     fit_stages={
         "valve": FitStage({"zeta_v_r": "v_r", "zeta_v_c": "v_c"}, ("n_c", False), 0.15,
-                          "piston valves (5.3)-(5.4), bleed closed"),
+                          "piston valves (5.3)-(5.4), bleed closed",
+                          correlations={"zeta_v_c": VALVE_C, "zeta_v_r": VALVE_R}),
         "bleed": FitStage({"zeta_b_r": "b_r", "zeta_b_c": "b_c"}, ("n_c", True), 0.3,
-                          "bleed (5.5)-(5.6), valves on their correlations"),
+                          "bleed (5.5)-(5.6), valves on their correlations",
+                          correlations={"zeta_b_c": BLEED_C, "zeta_b_r": BLEED_R}, min_settings=2),
     },
     dt=1e-4,
     figure_panels=(("pressure [MPa]", ("p_r_Pa", "p_c_Pa")), ("shim tip lift [mm]", ("y_c_m", "y_r_m")),

@@ -47,7 +47,7 @@ from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state
 from ..physics.valves.passage import passage_flow, passage_reynolds
 from .base import Constants, DamperModel, FitStage, Layout
-from .monotube_emulsion import bleed, piston_valves, static_pressure
+from .monotube_emulsion import BLEED_C, BLEED_R, VALVE_C, VALVE_R, bleed, piston_valves, static_pressure
 from .slots import Slots, passage_offsets
 
 TYPE = "monotube-ifp"
@@ -306,8 +306,10 @@ MODEL = DamperModel(
     build_constants=build_constants,
     initial_state=initial_state,
     fit_stages={
-        "valve": FitStage({"zeta_v_r": "v_r", "zeta_v_c": "v_c"}, ("n_c", False), 0.15, "piston valves, bleed closed"),
-        "bleed": FitStage({"zeta_b_r": "b_r", "zeta_b_c": "b_c"}, ("n_c", True), 0.3, "bleed, valves on their laws"),
+        "valve": FitStage({"zeta_v_r": "v_r", "zeta_v_c": "v_c"}, ("n_c", False), 0.15, "piston valves, bleed closed",
+                          correlations={"zeta_v_c": VALVE_C, "zeta_v_r": VALVE_R}),
+        "bleed": FitStage({"zeta_b_r": "b_r", "zeta_b_c": "b_c"}, ("n_c", True), 0.3, "bleed, valves on their laws",
+                          correlations={"zeta_b_c": BLEED_C, "zeta_b_r": BLEED_R}, min_settings=2),
     },
     dt=2e-5,
     figure_panels=(("pressure [MPa]", ("p_r_Pa", "p_c_Pa", "p_gas_Pa")),

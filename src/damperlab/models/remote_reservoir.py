@@ -47,8 +47,8 @@ from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state
 from ..physics.valves import CheckValve, HighSpeedBlowOff, LowSpeedNeedle
 from ..physics.valves.passage import passage_flow, passage_reynolds
-from .base import Constants, DamperModel, FitStage, Layout
-from .monotube_emulsion import piston_valves, static_pressure
+from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
+from .monotube_emulsion import VALVE_R, piston_valves, static_pressure
 from .slots import Slots, passage_offsets
 
 TYPE = "remote-reservoir"
@@ -371,8 +371,17 @@ def derived(params, const: Constants) -> dict[str, float]:
            "a_v_r": float(const.block("v_r")[1]), "frac_c": float(c[C.FRAC_C]), "frac_r": float(c[C.FRAC_R]),
            "D_v_c": float(c[C.D_V_C]), "D_v_r": float(c[C.D_V_R]),
            "a_t_lsc": float(adj["lsc_c"].throttle_area), "a_t_lsr": float(adj["lsr_r"].throttle_area),  # type: ignore[attr-defined]
-           "dp_open_hsc": float(adj["hsc_c"].dp_open), "dp_open_hsr": float(adj["hsr_r"].dp_open)}  # type: ignore[attr-defined]
+           "dp_open_hsc": float(adj["hsc_c"].dp_open), "dp_open_hsr": float(adj["hsr_r"].dp_open),  # type: ignore[attr-defined]
+           "a_lsc": float(adj["lsc_c"].area), "a_lsr": float(adj["lsr_r"].area)}  # type: ignore[attr-defined]
     return out
+
+
+#: the needles' loss correlations (4.35)/(4.36) with their own constants k_lsc, C1_lsc, C2_lsc (and _lsr); the HSC
+#: blow-off has no loss-constant keys, so its per-run coefficient is reported only
+LSC_NEEDLE = LossCorrelation("lsc", "LSC needle, compression", "(4.35)-(4.36)", lambda p: p.L_lsc / p.D_lsc,
+                             ("throttle", "a_lsc", "a_t_lsc"))
+LSR_NEEDLE = LossCorrelation("lsr", "LSR needle, rebound", "(4.35)-(4.36)", lambda p: p.L_lsr / p.D_lsr,
+                             ("throttle", "a_lsr", "a_t_lsr"))
 
 
 MODEL = DamperModel(
@@ -394,9 +403,10 @@ MODEL = DamperModel(
     fit_stages={
         "valve": FitStage({"zeta_v_r": "v_r", "zeta_hsc_c": "hsc_c"}, None, 0.15,
                           "rebound piston valve and the high-speed compression blow-off (the other adjusters on "
-                          "their laws)"),
+                          "their laws)", correlations={"zeta_v_r": VALVE_R}),
         "low-speed": FitStage({"zeta_lsr_r": "lsr_r", "zeta_lsc_c": "lsc_c"}, None, 0.3,
-                              "low-speed rebound and compression needles"),
+                              "low-speed rebound and compression needles",
+                              correlations={"zeta_lsr_r": LSR_NEEDLE, "zeta_lsc_c": LSC_NEEDLE}, role="bleed"),
     },
     dt=1e-5,
     settings=("n_lsc", "n_hsc", "n_lsr", "n_hsr"),

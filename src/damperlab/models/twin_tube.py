@@ -51,8 +51,8 @@ from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state
 from ..physics.valves import CheckValve, ShimStackValve
 from ..physics.valves.passage import passage_flow, passage_reynolds
-from .base import Constants, DamperModel, FitStage, Layout
-from .monotube_emulsion import bleed, piston_valves, static_pressure
+from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
+from .monotube_emulsion import BLEED_C, BLEED_R, VALVE_R, bleed, piston_valves, static_pressure
 from .slots import Slots, passage_offsets
 
 TYPE = "twin-tube"
@@ -324,7 +324,13 @@ def derived(params, const: Constants) -> dict[str, float]:
             "A_r": float(c[C.A_R]), "a_v_c": float(const.block("v_c")[1]), "a_v_r": float(const.block("v_r")[1]),
             "a_b": float(const.block("b_c")[1]), "a_t_b": float(c[C.A_T_B]), "a_bv": float(const.block("bv_c")[1]),
             "a_chk": float(const.block("chk_r")[1]), "frac_c": float(c[C.FRAC_C]), "frac_r": float(c[C.FRAC_R]),
-            "D_v_c": float(c[C.D_V_C]), "D_v_r": float(c[C.D_V_R])}
+            "D_v_c": float(c[C.D_V_C]), "D_v_r": float(c[C.D_V_R]), "frac_bv": 1.0, "D_v_bv": float(params.D_v_bv)}
+
+
+#: the base valve's loss correlation (4.38)/(4.39) with its own constants k_bv, C1_bv, C2_bv (all its ports lift
+#: one shim: frac = 1)
+BASE_VALVE = LossCorrelation("bv", "base valve, compression", "(4.38)-(4.39)", lambda p: p.L_bv / p.D_bv,
+                             ("lift", "a_bv", "frac_bv", "D_v_bv", "y_bv_m"))
 
 
 MODEL = DamperModel(
@@ -341,8 +347,10 @@ MODEL = DamperModel(
     fit_stages={
         "valve": FitStage({"zeta_v_r": "v_r", "zeta_bv_c": "bv_c"}, ("n_c", False), 0.15,
                           "rebound piston valve and base compression valve, bleed closed (the piston's compression "
-                          "valve and the intake stay on their laws: the force alone cannot separate them)"),
-        "bleed": FitStage({"zeta_b_r": "b_r", "zeta_b_c": "b_c"}, ("n_c", True), 0.3, "bleed, valves on their laws"),
+                          "valve and the intake stay on their laws: the force alone cannot separate them)",
+                          correlations={"zeta_v_r": VALVE_R, "zeta_bv_c": BASE_VALVE}),
+        "bleed": FitStage({"zeta_b_r": "b_r", "zeta_b_c": "b_c"}, ("n_c", True), 0.3, "bleed, valves on their laws",
+                          correlations={"zeta_b_c": BLEED_C, "zeta_b_r": BLEED_R}, min_settings=2),
     },
     dt=1e-5,
     figure_panels=(("pressure [MPa]", ("p_r_Pa", "p_c_Pa", "p_res_Pa")),

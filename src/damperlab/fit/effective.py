@@ -1,0 +1,178 @@
+"""The effective parameters `damperlab identify` can fit to a sealed damper, chosen by key from the type's schema.
+
+A damper bought in a box is known from outside only: its type, bore, rod, stroke and gas charge, and the
+clicks written on the run files. Everything inside (ports, shim stacks, needles, gas volume, seals) is
+replaced by *effective* values of the type's own keys, fitted to the runs (Chapter 5's estimation,
+extended from the four loss coefficients of Section 5.2 to the valve geometry):
+
+- per direction the effective port area (the port diameter at the type's number of ports), the stack
+  stiffness k_s (B.6) and, for the bounded orifice-gap law, the stack preload dp_pre;
+- the throttle area of the bleed or adjuster needle as a monotone function of its clicks, through the
+  needle's thread pitch (Table 4.1: the needle lift is clicks/12 turns times the pitch, the area grows with
+  it up to the bore's), only when the runs use at least two settings of it;
+- the preload of a high-speed blow-off adjuster (its opening pressure);
+- the Coulomb friction F_f of rod seal and piston, (4.1)/(4.2);
+- the gas volume at full extension (the gas force against position, (4.20)).
+
+The rules go by key name, not by damper type: a type that has the key gets the parameter. What the runs
+cannot separate is held at its prior and said so (:data:`HELD`): the discharge coefficient of the ports
+(only Cd a_v enters the turbulent drop, so it is the port area that is fitted), the curtain's discharge
+coefficient (Cd_gap pi D_v a_v / k_s enters the gap flow, so k_s carries it), the thesis' loss constants
+k, C1, C2 where the orifice-gap law is not used (their lift term trades with k_s), and the oil's viscosity
+against temperature (the time-domain model runs at one viscosity; see :func:`temperature_note`).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+
+@dataclasses.dataclass(frozen=True)
+class Effective:
+    """One effective parameter: a key of the type, what it stands for, its bounds around the prior."""
+    key: str
+    group: str
+    what: str
+    lo_factor: float = 0.3           #: lower bound = prior * lo_factor (relative bounds)
+    hi_factor: float = 3.0
+    absolute: tuple[float, float] | None = None   #: (lo, hi) in SI instead (for keys whose prior may be 0)
+    typical: float = 1.0             #: the optimiser's scale where the prior is 0
+    setting: str | None = None       #: the adjuster key the runs must vary for this parameter to be fitted
+    law: str | None = None           #: only under this loss_model
+
+
+#: the candidates, in the order they are reported
+CANDIDATES: tuple[Effective, ...] = (
+    Effective("D_wp", "compression valve", "port diameter: effective port area n_v_c pi D_wp^2/4 (4.41)", 0.5, 2.0),
+    Effective("D_wp_r", "rebound valve", "port diameter: effective port area n_v_r pi D_wp_r^2/4 (4.41)", 0.5, 2.0),
+    Effective("k_s_c", "compression valve", "shim-stack stiffness k_s,c (B.6)", 0.2, 5.0),
+    Effective("k_s_r", "rebound valve", "shim-stack stiffness k_s,r (B.6)", 0.2, 5.0),
+    Effective("dp_pre_c", "compression valve", "stack preload as a cracking pressure (orifice-gap law)",
+              absolute=(0.0, 10e6), typical=1e6, law="orifice-gap"),
+    Effective("dp_pre_r", "rebound valve", "stack preload as a cracking pressure (orifice-gap law)",
+              absolute=(0.0, 10e6), typical=1e6, law="orifice-gap"),
+    Effective("D_bv", "base valve", "base-valve port diameter: its effective port area", 0.5, 2.0),
+    Effective("k_s_bv", "base valve", "base-valve stack stiffness", 0.2, 5.0),
+    Effective("P", "bleed", "needle thread pitch: the bleed's throttle area per click (monotone in n_c, Table 4.1)",
+              0.3, 3.0, setting="n_c"),
+    Effective("P_lsc", "LSC adjuster", "needle thread pitch: the LSC throttle area per click (monotone in n_lsc)",
+              0.3, 3.0, setting="n_lsc"),
+    Effective("P_lsr", "LSR adjuster", "needle thread pitch: the LSR throttle area per click (monotone in n_lsr)",
+              0.3, 3.0, setting="n_lsr"),
+    Effective("F_0_hsc", "HSC adjuster", "blow-off spring preload at full stiff: its opening pressure", 0.2, 5.0),
+    Effective("F_0_hsr", "HSR adjuster", "blow-off spring preload at full stiff: its opening pressure", 0.2, 5.0),
+    Effective("F_f", "friction", "Coulomb friction of rod seal and piston, sign(v) F_f (4.1)/(4.2)",
+              absolute=(0.0, 1000.0), typical=50.0),
+    Effective("L_gas0", "gas", "gas-column height at full extension: the gas volume, from the gas force against "
+                               "position (4.20)", 0.3, 3.0),
+    Effective("V_gas0", "gas", "gas volume at full extension, from the gas force against position (4.20)", 0.3, 3.0),
+)
+
+#: keys held at their prior whatever the runs, with the reason (reported with the prior's value)
+HELD: dict[str, str] = {
+    "Cd_orifice": "not separable from the port area (the turbulent port drop holds Cd a_v only): held at Merritt's "
+                  "0.61, so the fitted port area is the effective one",
+    "Cd_gap": "not separable from the stack stiffness (the gap flow holds Cd_gap pi D_v a_v / k_s): held, so k_s is "
+              "the effective one",
+    "delta_orifice": "laminar orifice constant: the runs' Reynolds numbers do not separate it from the port area",
+    "w_land": "seat land width: enters with the gap's laminar film only, below the runs' resolution",
+    "D_v_c": "shim diameter: trades with k_s,c in the lift-controlled flow", "D_v_r": "shim diameter: trades with k_s,r",
+    "k_v_c": "thesis loss constant (5.3): its lift term trades with k_s,c; use the orifice-gap law to identify a valve",
+    "C1_v_c": "thesis loss constant (5.3): trades with the port area", "C2_v_c": "thesis loss constant (5.3): trades with k_s,c",
+    "k_v_r": "thesis loss constant (5.4): trades with the port area", "C1_v_r": "thesis loss constant (5.4): trades "
+             "with the port area", "C2_v_r": "thesis loss constant (5.4): trades with k_s,r",
+    "D_b": "bleed bore: only the largest needle openings reach its area; the pitch carries the area per click",
+    "theta": "needle cone angle: trades with the pitch (both set the area per click)",
+    "mu": "viscosity at the reference temperature: trades with the laminar terms and the port area",
+    "nu_1": "viscosity-temperature law (Walther): the time-domain model runs at one temperature",
+    "nu_2": "viscosity-temperature law (Walther): the time-domain model runs at one temperature",
+    "f_v": "gas fraction of the emulsion: trades with the gas volume at the runs' speeds",
+    "kappa": "polytropic coefficient of the gas: held at nitrogen's 1.4 (4.20)",
+}
+
+#: keys the user is expected to know and give with --set: the outside of the damper
+OUTSIDE_KEYS = ("D_c", "D_rod", "x_max", "p_gas0")
+
+
+def loss_law(params: Any) -> str:
+    return str(getattr(params, "loss_model", "thesis-correlations") or "thesis-correlations")
+
+
+def _prior_value(params: Any, key: str, derived: Mapping[str, float]) -> float | None:
+    v = getattr(params, key, None)
+    if v is None:
+        v = derived.get(key)
+    return None if v is None else float(v)
+
+
+@dataclasses.dataclass(frozen=True)
+class Candidate:
+    """A candidate bound to one prior: its value and bounds in SI."""
+    spec: Effective
+    prior: float
+    lo: float
+    hi: float
+
+    @property
+    def key(self) -> str:
+        return self.spec.key
+
+    @property
+    def scale(self) -> float:
+        return self.prior if self.prior > 0 else self.spec.typical
+
+
+def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = (),
+               derived: Mapping[str, float] | None = None) -> tuple[list[Candidate], dict[str, str]]:
+    """(the free candidates of *params*' type, {key: why it is held}) for runs that vary the settings *varied*.
+
+    *varied* maps each adjuster key to the number of distinct values the training runs use; *known*
+    are the keys the user gave (``--set``): those are never fitted.
+    """
+    keys = set(params.schema.by_name)
+    derived = derived or {}
+    free: list[Candidate] = []
+    held: dict[str, str] = {}
+    for spec in CANDIDATES:
+        if spec.key not in keys:
+            continue
+        if spec.key in known:
+            held[spec.key] = "given with --set"
+            continue
+        if spec.law is not None and loss_law(params) != spec.law:
+            continue
+        if spec.setting is not None and varied.get(spec.setting, 0) < 2:
+            held[spec.key] = (f"the training runs use {varied.get(spec.setting, 0)} value(s) of {spec.setting}; "
+                              "the area per click needs at least 2 settings")
+            continue
+        prior = _prior_value(params, spec.key, derived)
+        if prior is None or not math.isfinite(prior):
+            continue
+        if spec.absolute is not None:
+            lo, hi = spec.absolute
+        else:
+            if prior <= 0:
+                continue
+            lo, hi = prior * spec.lo_factor, prior * spec.hi_factor
+        free.append(Candidate(spec, prior, lo, hi))
+    for key, why in HELD.items():
+        if key in keys and key not in known:
+            held.setdefault(key, why)
+    return free, held
+
+
+def temperature_note(spans_K: Sequence[float]) -> str:
+    """Why the viscosity's temperature coefficient is not fitted, given each run's temperature span [K]."""
+    if not spans_K:
+        return "the runs record no temperature: the viscosity-temperature law is held at the prior's"
+    top = max(spans_K)
+    return (f"the runs' temperatures span up to {top:.1f} K; the time-domain model runs at the set's one viscosity, so "
+            "the viscosity-temperature law (nu_1, nu_2) is held at the prior's and not identified")
+
+
+Guess = Callable[[Mapping[str, float]], Mapping[str, float]]
+
+__all__ = ["Effective", "Candidate", "CANDIDATES", "HELD", "OUTSIDE_KEYS", "candidates", "temperature_note",
+           "loss_law"]

@@ -1,0 +1,701 @@
+"""Identify a sealed damper from its outside dimensions and a folder of dyno runs (issue 13, after Chapter 5).
+
+Chapter 5 estimates four loss coefficients of a damper whose geometry is known (Table E.3). Here only the
+type, the bore, rod, stroke and gas charge and the settings on the file names are known; the rest of the
+type's parameter set is replaced by *effective* values (:mod:`damperlab.fit.effective`) fitted to the runs:
+
+1. the runs are read with a dyno profile (:func:`damperlab.rig.channels.load_measurement`); each run's own
+   settings (gas charge, clicks) come from its metadata (:func:`damperlab.rig.settings.params_for_run`);
+   runs matching a ``hold_out`` glob never enter the fit;
+2. initial guess: a lumped digressive CVP, F_d = c |v|^b per direction (b < 1: digressive), is fitted to the
+   measured peak forces and to the prior model's; the prior's port diameters are scaled by the force ratio
+   at the top speed to the power -1/4 (a turbulent port: dp ~ Q^2 / a^2 ~ D^-4);
+3. refinement on the time-domain records: the type's physical model (its compiled RK4 kernel) driven by the
+   filtered measured position, its force fitted to the filtered measured force by
+   ``scipy.optimize.least_squares`` with bounds, each run weighed by 1 / (its force range * sqrt(samples)),
+   so that the cost is the sum of the runs' E_NRMS^2 (5.7); several starts (the guess and random
+   perturbations of it), in worker processes, their disagreement reported;
+4. 95 % confidence intervals from the Jacobian (covariance s^2 tau (J^T J)^-1, tau the residuals'
+   correlation time, as :mod:`damperlab.fit.perrun`); a parameter whose half-width exceeds
+   ``IDENTIFIABLE_REL_CI`` of its value is not identifiable: it is held at its prior, reported as such, and
+   the rest refitted;
+5. E_NRMS (5.7) of every run at the model's own step: training and held-out runs; without held-out runs,
+   leave-one-setting-out cross-validation (each setting refitted without its runs, then predicted).
+
+The result is written as a damper set of the type (:func:`write_identified`) with ``[meta] identified_from``.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import dataclasses
+import fnmatch
+import json
+import math
+import re
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import optimize, stats
+
+from ..analysis.metrics import e_nrms, within_stroke
+from ..errors import DamperlabError
+from .correlations import IDENTIFIABLE_REL_CI
+from .effective import OUTSIDE_KEYS, Candidate, candidates, temperature_note
+from .perrun import correlation_time
+
+#: fewest training runs: the valves of both directions, the throttle and the gas need more than one curve
+MIN_TRAINING_RUNS = 3
+#: fewest distinct peak speeds among the training runs (a digressive curve from one speed is a point)
+MIN_SPEEDS = 2
+#: the fit runs every model at its own RK4 step (``model.dt``): a coarser step looked harmless on the bundled sets
+#: without friction, but with 40 N of Coulomb friction (tanh over 1 mm/s) the twin-tube at 5e-5 s instead of
+#: 1e-5 s is off by 150 N on average (measured), which the fit then absorbs into the parameters
+#: position low-pass of the fit: the crank's motion holds nothing above its second harmonic (< 10 Hz)
+POSITION_CUTOFF_HZ = 20.0
+#: force low-pass: the thesis' 220 Hz (Section 3.4.1), at most 0.4 of the sample rate
+FORCE_CUTOFF_HZ = 220.0
+#: a parameter whose change by its own size (its prior, or its typical value where the prior is 0) moves the
+#: forces by less than this fraction of their range (RMS over the runs) is not fitted at all; 3 N of load-cell
+#: noise on a 2 kN range is 0.15 %
+PRESCREEN_SENSITIVITY = 2e-3
+#: a parameter whose 95 % half-width at the optimum exceeds this fraction of its value cannot be told from the
+#: runs (its size is unknown): it is held at its prior and the rest refitted; between IDENTIFIABLE_REL_CI and
+#: this it stays fitted, reported as weakly identified (not identifiable)
+HOLD_REL_CI = 0.5
+#: starts whose identifiable parameters differ by more than this fraction are reported as disagreeing
+DISAGREE_REL = 0.05
+#: settings the runs' metadata may hold that are the outside of the damper, not a setting
+_DAMPER_META = ("damper", "D_c", "D_rod", "x_max", "serial", "damper_id")
+
+
+@dataclasses.dataclass
+class IdentRun:
+    """One run: its file, role, settings and the filtered record the model is compared on."""
+    file: str
+    name: str
+    role: str                        # training | held-out
+    settings: dict[str, float]
+    t: np.ndarray = dataclasses.field(repr=False)
+    x: np.ndarray = dataclasses.field(repr=False)
+    F: np.ndarray = dataclasses.field(repr=False)
+    speed: float                     # peak |v| [m/s]
+    temperature_span_K: float | None = None
+    e_nrms: float | None = None
+    e_nrms_cv: float | None = None   # leave-one-setting-out prediction
+    F_model: np.ndarray | None = dataclasses.field(default=None, repr=False)
+
+    def setting_label(self, keys: Sequence[str]) -> str:
+        return ", ".join(f"{k}={self.settings[k]:g}" for k in keys if k in self.settings)
+
+    def setting_key(self, keys: Sequence[str]) -> tuple:
+        return tuple(self.settings.get(k) for k in keys)
+
+
+@dataclasses.dataclass(frozen=True)
+class Estimate:
+    key: str
+    group: str
+    what: str
+    value: float
+    prior: float
+    ci95: float | None
+    identifiable: bool
+    status: str                      # identified | held | given
+    reason: str = ""
+
+    @property
+    def rel_ci(self) -> float | None:
+        if self.ci95 is None or self.value == 0:
+            return None
+        return self.ci95 / abs(self.value)
+
+
+@dataclasses.dataclass
+class Identification:
+    """What :func:`identify` found (see the module docstring)."""
+    type: str
+    prior_name: str
+    params: Any = dataclasses.field(repr=False)       # the identified damper set (prior + known + fitted)
+    estimates: list[Estimate]
+    held: dict[str, str]
+    correlation: np.ndarray = dataclasses.field(repr=False)
+    correlation_keys: tuple[str, ...]
+    runs: list[IdentRun]
+    starts: list[dict[str, Any]]
+    lumped: dict[str, dict[str, float]]
+    validation: str                                    # held-out | leave-one-setting-out | none
+    setting_keys: tuple[str, ...]
+    known: dict[str, Any]
+    command: str
+    warnings: list[str]
+    time_s: dict[str, float]
+
+    def training(self) -> list[IdentRun]:
+        return [r for r in self.runs if r.role == "training"]
+
+    def held_out(self) -> list[IdentRun]:
+        return [r for r in self.runs if r.role == "held-out"]
+
+    def summary(self) -> dict[str, Any]:
+        def agg(vals):
+            vals = [v for v in vals if v is not None]
+            return max(vals) if vals else None
+        return {
+            "type": self.type, "prior": self.prior_name, "known": {k: str(v) for k, v in self.known.items()},
+            "validation": self.validation,
+            "runs": [{"file": r.file, "role": r.role, "e_nrms": r.e_nrms, "e_nrms_cv": r.e_nrms_cv,
+                      "speed_mps": r.speed, "settings": r.settings} for r in self.runs],
+            "e_nrms_training_max": agg(r.e_nrms for r in self.training()),
+            "e_nrms_held_out_max": agg(r.e_nrms for r in self.held_out()),
+            "e_nrms_cv_max": agg(r.e_nrms_cv for r in self.runs),
+            "parameters": {e.key: {"value": e.value, "prior": e.prior, "ci95": e.ci95, "rel_ci95": e.rel_ci,
+                                   "identifiable": e.identifiable, "status": e.status, "group": e.group,
+                                   "what": e.what, "reason": e.reason} for e in self.estimates},
+            "held_at_prior": self.held,
+            "correlation": {"keys": list(self.correlation_keys),
+                            "matrix": [[float(v) for v in row] for row in self.correlation]},
+            "starts": self.starts, "lumped_cvp": self.lumped, "warnings": self.warnings, "time_s": self.time_s,
+        }
+
+
+# ----------------------------------------------------------------------------- reading and checking the runs
+
+def _stem(name: str, profile) -> str:
+    """The part of a file name that names the damper: the name with its setting fields taken out."""
+    stem = Path(name).name
+    for suffix in (".gz", ".csv", ".CSV", ".txt", ".xlsx", ".mat", ".h5", ".parquet"):
+        if stem.endswith(suffix):
+            stem = stem[: -len(suffix)]
+    if profile is not None and profile.regex() is not None:
+        m = profile.regex().match(stem)
+        if m:
+            return profile.pattern
+    return re.sub(r"\d+(?:[.p]\d+)?", "#", stem)
+
+
+def _files(inputs: Sequence[str | Path], profile) -> list[Path]:
+    from ..rig.readers import ALL_SUFFIXES
+    out: list[Path] = []
+    for item in inputs:
+        p = Path(item)
+        if p.is_dir():
+            pattern = profile.glob if profile is not None else "*"
+            found = sorted(f for f in p.glob(pattern) if f.is_file() and not f.name.startswith(".")
+                           and Path(f.name[:-3] if f.name.lower().endswith(".gz") else f.name).suffix.lower()
+                           in ALL_SUFFIXES and not f.name.lower().endswith(".json"))
+            if not found:
+                raise DamperlabError(f"{p}: the folder holds no run files ({', '.join(ALL_SUFFIXES)})")
+            out += found
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise DamperlabError(f"{p}: no such file or folder")
+    seen: set[str] = set()
+    unique = []
+    for f in out:
+        if str(f.resolve()) not in seen:
+            seen.add(str(f.resolve()))
+            unique.append(f)
+    return unique
+
+
+def _roles(files: Sequence[Path], hold_out: Sequence[str]) -> list[str]:
+    if not hold_out:
+        return ["training"] * len(files)
+    roles = ["training"] * len(files)
+    for pat in hold_out:
+        hits = [i for i, f in enumerate(files) if fnmatch.fnmatch(f.name, pat) or fnmatch.fnmatch(str(f), pat)]
+        if not hits:
+            raise DamperlabError(f"--hold-out {pat!r} matches none of the {len(files)} runs (it is a glob on the "
+                                 f"file name, e.g. '*_s5.5_*'); first run: {files[0].name}")
+        for i in hits:
+            roles[i] = "held-out"
+    if all(r == "held-out" for r in roles):
+        raise DamperlabError(f"--hold-out {' '.join(hold_out)} matches every one of the {len(files)} runs; "
+                             "nothing is left to fit (hold out some, not all)")
+    return roles
+
+
+def _check_same_damper(files: Sequence[Path], metas: Sequence[Mapping[str, Any]], profile) -> None:
+    stems: dict[str, list[str]] = {}
+    for f in files:
+        stems.setdefault(_stem(f.name, profile), []).append(f.name)
+    if len(stems) > 1:
+        (a, fa), (b, fb) = list(stems.items())[:2]
+        raise DamperlabError(f"the runs belong to different dampers: file names {fa[0]} and {fb[0]} have different "
+                             f"stems ({a!r} and {b!r}, the numbers taken out); identify one damper per call")
+    for key in _DAMPER_META:
+        vals = {str(m[key]).strip(): f.name for f, m in zip(files, metas, strict=True) if key in m}
+        if len(vals) > 1:
+            (va, fa), (vb, fb) = list(vals.items())[:2]
+            raise DamperlabError(f"the runs belong to different dampers: metadata {key} is {va!r} in {fa} and "
+                                 f"{vb!r} in {fb}; identify one damper per call")
+
+
+def _peak_speed(t: np.ndarray, x: np.ndarray) -> float:
+    v = np.gradient(x, t)
+    return float(np.percentile(np.abs(v), 99))
+
+
+def prior_set(type_name: str, prior: str | Path | None = None):
+    """The damper set the type's unidentified keys are held at: *prior*, else the type's bundled set.
+
+    For the emulsion mono-tube the bounded orifice-gap set is preferred (the natural law for a sealed
+    damper: physically bounded, its constants textbook values rather than fitted correlations).
+    """
+    from ..models import get_model
+    from ..params import load_damper
+    from ..params.loader import damper_type, list_dampers
+    get_model(type_name)
+    if prior is not None:
+        p = load_damper(prior)
+        if p.type != type_name:
+            raise DamperlabError(f"--prior {prior}: a {p.type} set, but --type is {type_name}")
+        return p
+    names = [n for n in list_dampers() if damper_type(n) == type_name]
+    if not names:
+        raise DamperlabError(f"damper type {type_name!r} has no bundled set to hold its unidentified keys at; "
+                             "give one with --prior")
+    sets = [load_damper(n) for n in names]
+    bounded = [s for s in sets if str(getattr(s, "loss_model", "")) == "orifice-gap"]
+    return (bounded or sets)[0]
+
+
+# ----------------------------------------------------------------------------- the model on one run
+
+class _Sim:
+    """The type's compiled RK4 kernel driven by one run's position, prepared once."""
+
+    def __init__(self, model, t: np.ndarray, x: np.ndarray, dt_max: float, label: str):
+        from ..excitation import Trajectory
+        from ..solve.kernels import solver_kernels
+        self.model = model
+        fs_dt = float(t[-1] - t[0]) / (t.size - 1)
+        self.every = max(1, int(math.ceil(fs_dt / dt_max - 1e-9)))
+        self.dt = fs_dt / self.every
+        self.nsteps = (t.size - 1) * self.every
+        self.kernels = solver_kernels(model)
+        self.cp = Trajectory(t - t[0], x, label=label).compiled()
+        self.x0 = max(float(x[0]), 0.0)
+        self.out = np.zeros((t.size, len(model.columns)))
+        self.cav = np.zeros(3)
+        self.F_col = model.columns.index("F_N")
+
+    def force(self, const) -> np.ndarray | None:
+        from ..solve.kernels import NONFINITE
+        y0 = np.array(self.model.initial_state(const, self.x0), dtype=float)
+        self.cav[:] = (-1.0, 0.0, 0.0)
+        status, rows, _ = self.kernels.rk4_kernel(const.array, self.cp.kind, self.cp.prm, self.cp.breaks,
+                                                  self.cp.coefs, self.dt, self.nsteps, self.every, y0, self.out,
+                                                  self.cav)
+        if status == NONFINITE or rows < self.out.shape[0]:
+            return None
+        return self.out[:, self.F_col].copy()
+
+
+@dataclasses.dataclass
+class _Problem:
+    """Everything a worker needs to evaluate the cost (picklable)."""
+    base: Any
+    keys: tuple[str, ...]
+    scales: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    runs: list[tuple[str, dict[str, float], np.ndarray, np.ndarray, np.ndarray]]   # name, settings, t, x, F
+    dt_max: float
+
+    def values(self, u: np.ndarray) -> dict[str, float]:
+        return {k: float(v) for k, v in zip(self.keys, np.asarray(u) * self.scales, strict=True)}
+
+
+class _Evaluator:
+    def __init__(self, problem: _Problem):
+        from ..models import model_of
+        self.problem = problem
+        self.model = model_of(problem.base)
+        self.sims = [_Sim(self.model, t, x, problem.dt_max, name) for name, _, t, x, _ in problem.runs]
+        self.weights = [1.0 / (max(float(np.ptp(F)), 1e-9) * math.sqrt(F.size)) for *_, F in problem.runs]
+        self.n_eval = 0
+
+    def params(self, u: np.ndarray, settings: Mapping[str, float] | None = None):
+        vals = self.problem.values(u)
+        vals.update(settings or {})
+        return self.problem.base.replace(**vals)
+
+    def forces(self, u: np.ndarray) -> list[np.ndarray | None]:
+        out = []
+        vals = self.problem.values(u)
+        for (_, settings, *_), sim in zip(self.problem.runs, self.sims, strict=True):
+            try:
+                p = self.problem.base.replace(**vals, **settings)
+                out.append(sim.force(self.model.constants(p)))
+            except DamperlabError:
+                out.append(None)          # a parameter combination the set's rules refuse: a poor point
+        self.n_eval += 1
+        return out
+
+    def residual(self, u: np.ndarray) -> np.ndarray:
+        parts = []
+        for (_, _, _, _, F), w, Fm in zip(self.problem.runs, self.weights, self.forces(u), strict=True):
+            parts.append(np.full(F.size, w * float(np.ptp(F))) if Fm is None else (Fm - F) * w)
+        return np.concatenate(parts)
+
+
+def _solve(problem: _Problem, u0: np.ndarray, max_nfev: int) -> dict[str, Any]:
+    ev = _Evaluator(problem)
+    t0 = time.perf_counter()
+    u0 = np.clip(u0, problem.lo + 1e-12, problem.hi - 1e-12)
+    sol = optimize.least_squares(ev.residual, u0, bounds=(problem.lo, problem.hi), x_scale="jac", diff_step=1e-3,
+                                 xtol=1e-5, ftol=1e-6, gtol=1e-8, max_nfev=max_nfev, method="trf")
+    return {"u": sol.x, "cost": float(sol.cost), "jac": sol.jac, "fun": sol.fun, "nfev": int(ev.n_eval),
+            "status": int(sol.status), "time_s": time.perf_counter() - t0}
+
+
+def _jacobian(ev: _Evaluator, u: np.ndarray, r0: np.ndarray) -> np.ndarray:
+    J = np.empty((r0.size, u.size))
+    for i in range(u.size):
+        h = 1e-3 * max(abs(u[i]), 1e-2)
+        up = u.copy()
+        up[i] = min(u[i] + h, ev.problem.hi[i]) if u[i] + h <= ev.problem.hi[i] else u[i] - h
+        J[:, i] = (ev.residual(up) - r0) / (up[i] - u[i])
+    return J
+
+
+def _intervals(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(95 % half-widths in SI, correlation matrix) from the Jacobian at *u* (see the module docstring)."""
+    n, k = r.size, u.size
+    taus = []
+    pos = 0
+    for *_, F in problem.runs:
+        taus.append(correlation_time(r[pos:pos + F.size]))
+        pos += F.size
+    tau = float(np.mean(taus)) if taus else 1.0
+    s2 = float(r @ r) / max(n - k, 1)
+    JtJ = J.T @ J
+    w, V = np.linalg.eigh(JtJ)
+    w = np.maximum(w, max(float(w.max()), 1e-300) * 1e-14)
+    cov = s2 * tau * (V / w) @ V.T
+    sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    corr = cov / np.outer(np.where(sd > 0, sd, 1.0), np.where(sd > 0, sd, 1.0))
+    t = stats.t.ppf(0.975, max(n / tau - k, 1.0))
+    return t * sd * problem.scales, corr
+
+
+# ----------------------------------------------------------------------------- lumped digressive initial guess
+
+def _peaks(t: np.ndarray, x: np.ndarray, F: np.ndarray) -> tuple[float, float, float]:
+    """(peak speed, damping force at the compression peak, at the rebound peak) [N]: F minus the static force."""
+    v = np.gradient(x, t)
+    vmax = float(np.percentile(np.abs(v), 99))
+    comp, reb, rest = v > 0.9 * vmax, v < -0.9 * vmax, np.abs(v) < 0.05 * vmax
+    F_static = float(np.median(F[rest])) if rest.any() else 0.0
+    fc = float(np.median(F[comp])) - F_static if comp.any() else 0.0
+    fr = float(np.median(F[reb])) - F_static if reb.any() else 0.0
+    return vmax, fc, fr
+
+
+def lumped_cvp(speeds: Sequence[float], forces: Sequence[float]) -> dict[str, float]:
+    """F_d = c |v|^b fitted to (speed, damping force) pairs in logs: the lumped digressive CVP (b < 1)."""
+    v = np.abs(np.asarray(speeds, float))
+    f = np.abs(np.asarray(forces, float))
+    ok = (v > 0) & (f > 0)
+    if ok.sum() < 2 or np.ptp(np.log(v[ok])) <= 0:
+        return {"c": float(np.median(f[ok]) / np.median(v[ok])) if ok.any() else 0.0, "b": 1.0}
+    b, lnc = np.polyfit(np.log(v[ok]), np.log(f[ok]), 1)
+    return {"c": float(math.exp(lnc)), "b": float(b)}
+
+
+def _initial_guess(ev: _Evaluator, free: Sequence[Candidate], runs: Sequence[IdentRun]
+                   ) -> tuple[np.ndarray, dict[str, dict[str, float]]]:
+    # a parameter whose prior is 0 (no friction, no preload) starts at half its typical value, inside its bounds
+    u = np.array([c.prior / c.scale if c.prior > 0 else 0.5 for c in free])
+    Fp = ev.forces(u)
+    meas = [_peaks(r.t, r.x, r.F) for r in runs]
+    model = [_peaks(r.t, r.x, f) if f is not None else (m[0], math.nan, math.nan) for r, f, m in zip(runs, Fp, meas,
+                                                                                                     strict=True)]
+    lumped: dict[str, dict[str, float]] = {}
+    v_top = max(m[0] for m in meas)
+    for d, i, key in (("compression", 1, "D_wp"), ("rebound", 2, "D_wp_r")):
+        lm = lumped_cvp([m[0] for m in meas], [m[i] for m in meas])
+        lp = lumped_cvp([m[0] for m in model], [m[i] for m in model])
+        lumped[d] = {"c_measured": lm["c"], "b_measured": lm["b"], "c_prior": lp["c"], "b_prior": lp["b"]}
+        fm, fp = lm["c"] * v_top ** lm["b"], lp["c"] * v_top ** lp["b"]
+        names = [c.key for c in free]
+        if key in names and fm > 0 and fp > 0 and math.isfinite(fp):
+            j = names.index(key)
+            u[j] = float(np.clip(u[j] * (fp / fm) ** 0.25, ev.problem.lo[j] * 1.01, ev.problem.hi[j] * 0.99))
+            lumped[d]["port_scale"] = float((fp / fm) ** 0.25)
+    return u, lumped
+
+
+# ----------------------------------------------------------------------------- the identification
+
+def _map(tasks: list[tuple], workers: int) -> list[dict[str, Any]]:
+    if workers <= 1 or len(tasks) <= 1:
+        return [_solve(*t) for t in tasks]
+    with cf.ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
+        return list(pool.map(_solve, *zip(*tasks, strict=True)))
+
+
+def read_runs(inputs: Sequence[str | Path], *, profile=None, hold_out: Sequence[str] = (),
+              read_options=None) -> tuple[list[Path], list[Any], list[str]]:
+    """(files, measurements, roles) of the inputs, checked to be one damper's runs (bad input: one line)."""
+    from ..rig.channels import ReadOptions, load_measurement
+    from ..rig.profiles import load_profile
+    prof = load_profile(profile)
+    opts = read_options if read_options is not None else ReadOptions(profile=prof)
+    if read_options is not None and prof is not None and read_options.profile is None:
+        opts = dataclasses.replace(read_options, profile=prof)
+    files = _files(inputs, opts.profile)
+    roles = _roles(files, hold_out)
+    ms = [load_measurement(f, opts) for f in files]
+    _check_same_damper(files, [m.metadata for m in ms], opts.profile)
+    return files, ms, roles
+
+
+def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, known: Mapping[str, Any] | None = None,
+             hold_out: Sequence[str] = (), workers: int = 1, starts: int = 3, prior: str | Path | None = None,
+             command: str = "", max_nfev: int = 40, cross_validate: bool = True, read_options=None,
+             seed: int = 0, progress=None) -> Identification:
+    """Identify a damper of *type_name* from the runs in *inputs* (files or folders); see the module docstring.
+
+    *known* are the ``--set`` values (the outside: bore D_c, rod D_rod, stroke x_max, gas charge p_gas0, or
+    any other key); *prior* the set the keys that are not fitted are held at (default: the type's bundled
+    set, :func:`prior_set`). *progress*: a callable taking a line of text, or None.
+    """
+    from ..models import get_model
+    from ..params.loader import apply_overrides
+    from ..rig.filtering import lowpass
+    from ..rig.settings import SettingsLog, params_for_run
+
+    say = progress or (lambda _text: None)
+    t_start = time.perf_counter()
+    model = get_model(type_name)
+    known = dict(known or {})
+    base = prior_set(type_name, prior)
+    prior_name = base.name
+    if known:
+        base = apply_overrides(base, known)
+    files, ms, roles = read_runs(inputs, profile=profile, hold_out=hold_out, read_options=read_options)
+    n_train = roles.count("training")
+    if n_train < MIN_TRAINING_RUNS:
+        raise DamperlabError(f"{n_train} training run(s) ({len(files)} read, {len(files) - n_train} held out); "
+                             f"identifying a {type_name} needs at least {MIN_TRAINING_RUNS} (several speeds and "
+                             "settings)")
+    log = SettingsLog()
+    runs: list[IdentRun] = []
+    for f, m, role in zip(files, ms, roles, strict=True):
+        _, settings = params_for_run(base, m, known, log)
+        fs = m.sample_rate
+        F = lowpass(m.F, fs, min(FORCE_CUTOFF_HZ, 0.4 * fs))
+        x = lowpass(m.x, fs, min(POSITION_CUTOFF_HZ, 0.2 * fs))
+        x, warn = within_stroke(x, base.x_max, f"run {f.name}")
+        log.warnings.extend(warn)
+        t = np.asarray(m.t, float) - float(m.t[0])
+        temp = m.channels.get("temperature_C") if m.channels else None
+        span = float(np.ptp(temp)) if temp is not None and len(temp) else None
+        runs.append(IdentRun(f.name, f.stem, role, {k: float(v) for k, v in settings.items()}, t, x, np.asarray(F),
+                             _peak_speed(t, x), span))
+    train = [r for r in runs if r.role == "training"]
+    speeds = {round(r.speed, 3) for r in train}
+    if len(speeds) < MIN_SPEEDS:
+        raise DamperlabError(f"the {len(train)} training runs cover {len(speeds)} peak speed(s) "
+                             f"({', '.join(f'{s:.3g} m/s' for s in sorted(speeds))}); identifying the valves needs "
+                             f"runs at {MIN_SPEEDS} or more speeds")
+    setting_keys = tuple(k for k in model.settings if any(k in r.settings for r in runs))
+    varied = {k: len({r.settings.get(k, getattr(base, k, None)) for r in train}) for k in model.settings}
+    derived = model.derived(base, model.constants(base)) if model.derived else {}
+    free, held = candidates(base, varied, tuple(known), derived)
+    if not free:
+        from .effective import CANDIDATES
+        raise DamperlabError(f"damper type {type_name} has no effective parameter the runs could constrain: none of "
+                             f"{', '.join(c.key for c in CANDIDATES)} is a free key of it (held or given: "
+                             f"{', '.join(sorted(held)) or 'none'})")
+    warnings: list[str] = list(log.warnings)
+    missing_outside = [k for k in OUTSIDE_KEYS if k not in known and k != "p_gas0"]
+    if missing_outside:
+        warnings.append(f"outside dimensions not given with --set: {', '.join(missing_outside)}; the prior "
+                        f"{prior_name}'s values are used")
+    if not any("p_gas0" in r.settings for r in runs) and "p_gas0" not in known:
+        warnings.append(f"no gas charge on the runs or in --set; the prior {prior_name}'s p_gas0 is used")
+
+    problem = _Problem(base, tuple(c.key for c in free), np.array([c.scale for c in free]),
+                       np.array([c.lo / c.scale for c in free]), np.array([c.hi / c.scale for c in free]),
+                       [(r.name, r.settings, r.t, r.x, r.F) for r in train], model.dt)
+    ev = _Evaluator(problem)
+    times: dict[str, float] = {}
+    say(f"initial guess: lumped digressive CVP on {len(train)} training runs")
+    u0, lumped = _initial_guess(ev, free, train)
+    # pre-screen: what the runs cannot see at all is held before the refinement: a parameter whose change by
+    # its own size moves the forces by less than PRESCREEN_SENSITIVITY of their range (RMS over the runs)
+    r0 = ev.residual(u0)
+    J0 = _jacobian(ev, u0, r0)
+    sens = np.sqrt(np.sum(J0 ** 2, axis=0) / max(len(train), 1))
+    keep = []
+    for j, c in enumerate(free):
+        if not math.isfinite(sens[j]) or sens[j] < PRESCREEN_SENSITIVITY:
+            held[c.key] = (f"the runs do not see it: changing it by its own size moves the forces by "
+                           f"{sens[j]:.2%} of their range")
+        else:
+            keep.append(j)
+    if not keep:
+        raise DamperlabError(f"the runs cannot constrain any parameter of the {type_name} type "
+                             f"({', '.join(c.key for c in free)}): changing each by its own size moves the "
+                             f"forces by less than {PRESCREEN_SENSITIVITY:.1%} of their range; run more speeds "
+                             "and settings, with a larger stroke")
+    times["guess_s"] = time.perf_counter() - t_start
+    free = [free[j] for j in keep]
+    problem = _restrict(problem, keep)
+    u0 = u0[keep]
+    rng = np.random.default_rng(seed)
+    starts_u = [u0] + [np.clip(u0 * np.exp(0.3 * rng.standard_normal(u0.size)), problem.lo * 1.01,
+                               problem.hi * 0.99) for _ in range(max(starts, 1) - 1)]
+    say(f"refinement: {len(free)} parameters, {len(starts_u)} start(s), {len(train)} runs")
+    t1 = time.perf_counter()
+    sols = _map([(problem, s, max_nfev) for s in starts_u], workers)
+    times["refine_s"] = time.perf_counter() - t1
+    best = int(np.argmin([s["cost"] for s in sols]))
+    start_rows = [{"start": i, "cost": s["cost"], "nfev": s["nfev"], "best": i == best,
+                   "values": problem.values(s["u"])} for i, s in enumerate(sols)]
+    u = sols[best]["u"]
+    # identifiability: the interval at the optimum; what fails is held at the prior and the rest refitted
+    for _round in range(2):
+        ev = _Evaluator(problem)
+        r = ev.residual(u)
+        ci, corr = _intervals(problem, u, _jacobian(ev, u, r), r)
+        bad = []
+        for j, c in enumerate(free):
+            val = u[j] * c.scale
+            on_bound = u[j] <= problem.lo[j] * 1.001 + 1e-12 or u[j] >= problem.hi[j] * 0.999
+            if val == 0 or ci[j] / abs(val) > HOLD_REL_CI or on_bound:
+                bad.append(j)
+        say("intervals: " + ", ".join(f"{c.key}={u[j] * c.scale:.4g}+-{ci[j] / max(abs(u[j] * c.scale), 1e-300):.1%}"
+                                      for j, c in enumerate(free)))
+        if not bad or len(bad) == len(free):
+            break
+        for j in bad:
+            c = free[j]
+            val = u[j] * c.scale
+            held[c.key] = (f"not identifiable by these runs (fitted {val:.4g} +- {ci[j]:.2g}, wider than "
+                           f"{HOLD_REL_CI:.0%} of its value"
+                           f"{', on its bound' if u[j] <= problem.lo[j] * 1.001 or u[j] >= problem.hi[j] * 0.999 else ''}"
+                           f"): held at the prior {c.prior:.4g}")
+        keep = [j for j in range(len(free)) if j not in bad]
+        free = [free[j] for j in keep]
+        problem = _restrict(problem, keep)
+        say(f"refitting {len(free)} identifiable parameters")
+        t2 = time.perf_counter()
+        u = _solve(problem, u[keep], max_nfev)["u"]
+        times["refit_s"] = times.get("refit_s", 0.0) + time.perf_counter() - t2
+    values = problem.values(u)
+    fitted = base.replace(**values)
+    estimates: list[Estimate] = []
+    for j, c in enumerate(free):
+        ok = ci[j] / abs(values[c.key]) <= IDENTIFIABLE_REL_CI if values[c.key] else False
+        estimates.append(Estimate(c.key, c.spec.group, c.spec.what, values[c.key], c.prior, float(ci[j]), bool(ok),
+                                  "identified" if ok else "fitted, weakly identified",
+                                  "" if ok else f"95 % interval wider than {IDENTIFIABLE_REL_CI:.0%} of its value"))
+    from .effective import CANDIDATES
+    by_key = {s.key: s for s in CANDIDATES}
+    for key, why in held.items():
+        if key in by_key and key not in values:
+            prior_v = getattr(fitted, key, None)
+            if prior_v is None:
+                prior_v = derived.get(key)
+            estimates.append(Estimate(key, by_key[key].group, by_key[key].what,
+                                      float(prior_v) if prior_v is not None else math.nan,
+                                      float(prior_v) if prior_v is not None else math.nan, None, False,
+                                      "given" if why == "given with --set" else "held", why))
+    held.setdefault("nu_1", temperature_note([r.temperature_span_K for r in runs
+                                              if r.temperature_span_K is not None]))
+    # disagreement between the starts, on the parameters finally fitted
+    for key in values:
+        vals = [s["values"][key] for s in start_rows if key in s["values"]]
+        spread = (max(vals) - min(vals)) / abs(values[key]) if values[key] else 0.0
+        if spread > DISAGREE_REL and any(e.key == key and e.identifiable for e in estimates):
+            warnings.append(f"the starts disagree on {key}: {min(vals):.4g} to {max(vals):.4g} "
+                            f"({spread:.0%} of the best); the best start (cost {sols[best]['cost']:.4g}) is kept")
+    costs = [s["cost"] for s in sols]
+    if len(costs) > 1 and max(costs) > 1.5 * min(costs):
+        warnings.append(f"the starts end at different costs ({', '.join(f'{c:.4g}' for c in costs)}): the cost "
+                        "has more than one minimum; the lowest is kept")
+    # E_NRMS of every run at the model's own step
+    t3 = time.perf_counter()
+    say("E_NRMS (5.7) of every run")
+    _predict(fitted, model, runs, "e_nrms")
+    validation = "held-out" if any(r.role == "held-out" for r in runs) else "none"
+    groups = sorted({r.setting_key(setting_keys) for r in train}, key=str)
+    if validation == "none" and cross_validate and len(groups) >= 2:
+        validation = "leave-one-setting-out"
+        say(f"leave-one-setting-out cross-validation over {len(groups)} settings")
+        tasks = []
+        for g in groups:
+            rest = [r for r in train if r.setting_key(setting_keys) != g]
+            tasks.append((dataclasses.replace(problem, runs=[(r.name, r.settings, r.t, r.x, r.F) for r in rest]),
+                          u, max(10, max_nfev // 2)))
+        for g, sol in zip(groups, _map(tasks, workers), strict=True):
+            p_cv = base.replace(**problem.values(sol["u"]))
+            _predict(p_cv, model, [r for r in train if r.setting_key(setting_keys) == g], "e_nrms_cv")
+    times["validation_s"] = time.perf_counter() - t3
+    times["total_s"] = time.perf_counter() - t_start
+    return Identification(type_name, prior_name, fitted, estimates, held, corr, tuple(values), runs, start_rows,
+                          lumped, validation, setting_keys, {**known}, command, warnings, times)
+
+
+def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
+    keep = list(keep)
+    return dataclasses.replace(problem, keys=tuple(problem.keys[j] for j in keep), scales=problem.scales[keep],
+                               lo=problem.lo[keep], hi=problem.hi[keep])
+
+
+def _predict(params, model, runs: Sequence[IdentRun], attr: str) -> None:
+    """E_NRMS (5.7) of *params* on each run at the model's own step (stored in the run's *attr*)."""
+    for r in runs:
+        sim = _Sim(model, r.t, r.x, model.dt, r.name)
+        p = params.replace(**r.settings) if r.settings else params
+        F = sim.force(model.constants(p))
+        if F is None:
+            setattr(r, attr, math.inf)
+            continue
+        setattr(r, attr, float(e_nrms(r.F, F)))
+        if attr == "e_nrms":
+            r.F_model = F
+
+
+# ----------------------------------------------------------------------------- output
+
+def identified_sources(result: Identification) -> dict[str, str]:
+    n = len(result.training())
+    out = {}
+    for e in result.estimates:
+        if e.status in ("identified", "fitted, weakly identified"):
+            out[e.key] = (f"identified by damperlab identify from {n} runs: 95 % CI +-{e.ci95:.3g} "
+                          f"({(e.rel_ci or 0):.1%}), {'identifiable' if e.identifiable else 'NOT identifiable'}")
+        elif e.status == "held":
+            out[e.key] = f"held at the prior {result.prior_name}: {e.reason}"
+    for key, why in result.held.items():
+        out.setdefault(key, f"held at the prior {result.prior_name}: {why}")
+    for key in result.known:
+        out[key] = "given (--set): known from outside"
+    return out
+
+
+def write_identified(result: Identification, path: str | Path, *, name: str | None = None) -> Path:
+    """Write the identified damper as a set of its type with ``[meta] identified_from`` (runs and command)."""
+    from .pipeline import write_params_toml
+    runs = [r.file for r in result.runs if r.role == "training"]
+    held = [r.file for r in result.runs if r.role == "held-out"]
+    meta = {"identified_from": "{ runs = [" + ", ".join(json.dumps(f) for f in runs) + "], held_out = ["
+            + ", ".join(json.dumps(f) for f in held) + "], command = " + json.dumps(result.command or "identify")
+            + ", prior = " + json.dumps(result.prior_name) + " }"}
+    return write_params_toml(result.params, path, name=name,
+                             description=f"{result.type} identified from {len(runs)} runs by damperlab identify "
+                                         f"(prior {result.prior_name})",
+                             sources=identified_sources(result), meta=meta)
+
+
+__all__ = ["identify", "Identification", "IdentRun", "Estimate", "write_identified", "prior_set", "lumped_cvp",
+           "read_runs", "identified_sources", "MIN_TRAINING_RUNS"]

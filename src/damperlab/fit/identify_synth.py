@@ -1,0 +1,164 @@
+"""Synthetic truth for `damperlab identify`: a hidden damper of any type and a folder of crank-dyno runs of it.
+
+:func:`hidden_truth` perturbs the inside of a type's bundled set (ports, stacks, needle pitch, blow-off
+preload, friction, gas volume) by known factors; :func:`write_folder` runs it on the crank dyno of
+:mod:`damperlab.rig.crankdyno` (its export format, noise, the settings in the file names) at several
+speeds, settings and gas charges, and writes the dyno profile that maps the file name's low-speed field
+to the type's own adjuster key. Tests, the benchmark and the demo report use them.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+#: the inside of the hidden damper relative to the prior: key -> factor (F_f: an absolute value in N); adjusters
+#: the runs never turn (LSR, in the crank-dyno files at 10 clicks) keep the prior's pitch: no run could tell
+TRUTH_FACTORS = {"D_wp": 1.10, "D_wp_r": 0.92, "k_s_c": 1.25, "k_s_r": 0.85, "D_bv": 1.08, "k_s_bv": 0.9,
+                 "P": 1.2, "P_lsc": 1.2, "F_0_hsc": 1.15, "F_0_hsr": 0.9, "L_gas0": 1.15,
+                 "V_gas0": 1.15}
+TRUTH_FRICTION_N = 40.0
+PSI = 4.4482216152605 / 0.0254 ** 2
+
+
+def primary_setting(type_name: str) -> str:
+    """The adjuster the synthetic runs vary: the type's first setting key (n_c, n_lsc)."""
+    from ..models import get_model
+    return get_model(type_name).settings[0]
+
+
+def hidden_truth(type_name: str, prior=None):
+    """(the hidden damper, {key: true value}) of a type: its prior with :data:`TRUTH_FACTORS` applied."""
+    from ..models import get_model
+    from .identify import prior_set
+    base = prior if prior is not None else prior_set(type_name)
+    model = get_model(type_name)
+    derived = model.derived(base, model.constants(base)) if model.derived else {}
+    keys = set(base.schema.by_name)
+    changes: dict[str, float] = {}
+    for key, f in TRUTH_FACTORS.items():
+        if key not in keys:
+            continue
+        v = getattr(base, key, None)
+        v = derived.get(key) if v is None else v
+        if v:
+            changes[key] = float(v) * f
+    if "F_f" in keys:
+        changes["F_f"] = TRUTH_FRICTION_N
+    truth = base.replace(**changes)
+    truth = dataclasses.replace(truth, name=f"hidden {type_name}")
+    return truth, changes
+
+
+def profile_text(setting_key: str) -> str:
+    """A crank-dyno profile whose file-name field ``lsc`` sets *setting_key* (and ``gas_psi`` p_gas0)."""
+    return f"""# crank-dyno export; the file name's LSC field is this damper's {setting_key}
+[profile]
+name = "crank-dyno-{setting_key}"
+description = "crank dyno CSV, settings in the file name; lsc -> {setting_key}"
+
+[columns]
+time = "Timestamp"
+position = "Displacement (mm)"
+force = "Force (N)"
+temperature = "Temperature (C)"
+
+[convention]
+force_positive = "compression"
+position_positive = "compression"
+position_zero = "min"
+
+[filename]
+pattern = "t{{trial}}_{{hsc}}_{{hsr}}_{{lsc}}_{{lsr}}_s{{speed_inps}}_n{{cycles}}_{{gas_psi}}psi"
+glob = "*.csv"
+
+[settings]
+lsc = {{ key = "{setting_key}" }}
+gas_psi = {{ key = "p_gas0", unit = "psi" }}
+
+[metadata]
+speed_inps = {{ key = "v_peak_nominal_mps", unit = "in/s" }}
+"""
+
+
+@dataclasses.dataclass(frozen=True)
+class SynthFolder:
+    folder: Path
+    profile: Path
+    truth: Any
+    true_values: dict[str, float]
+    files: list[Path]
+    held_out: list[str]            # file names of the held-out runs
+    gas_psi: tuple[float, float]
+    settings: tuple[int, int, int]
+
+
+def default_gas_psi(prior) -> tuple[float, float]:
+    """Two gas charges for a type: about its prior's and 30 % more, in whole psi."""
+    g = round(float(prior.p_gas0) / PSI)
+    return float(g), float(round(g * 1.3))
+
+
+def default_settings(type_name: str) -> tuple[int, int, int]:
+    return (4, 10, 16) if primary_setting(type_name) != "n_c" else (6, 14, 22)
+
+
+def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[float] = (4.0, 7.0, 10.0),
+                 held_out_speeds: Sequence[float] = (5.5,), cycles: int = 2, settings: Sequence[int] | None = None,
+                 gas_psi: Sequence[float] | None = None, force_noise_N: float = 3.0, seed: int = 0,
+                 spin_up_s: float = 0.3) -> SynthFolder:
+    """A folder of crank-dyno runs of the hidden damper of *type_name*.
+
+    Training runs: every speed of *speeds_inps* at the lowest and highest of the three *settings*, at the
+    first gas charge. Held-out runs: each of *held_out_speeds* at the middle setting and the second gas
+    charge (another speed, another setting and another gas charge). The profile is written beside the runs.
+    """
+    from ..rig.crankdyno import generate
+    from .identify import prior_set
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    prior = prior_set(type_name)
+    truth, true_values = hidden_truth(type_name, prior)
+    key = primary_setting(type_name)
+    s3 = tuple(int(s) for s in (settings or default_settings(type_name)))
+    gas = tuple(float(g) for g in (gas_psi or default_gas_psi(prior)))
+    profile = folder / "profile.toml"
+    profile.write_text(profile_text(key), encoding="utf-8")
+    files: list[Path] = []
+    held: list[str] = []
+    trial = 1
+    plan = [(s, v, gas[0], False) for s in (s3[0], s3[2]) for v in speeds_inps]
+    plan += [(s3[1], v, gas[1], True) for v in held_out_speeds]
+    for setting, v, g, is_held in plan:
+        run = generate(folder, damper=truth, trial=trial, lsc=setting, speed_inps=float(v), cycles=cycles,
+                       gas_psi=g, seed=seed + trial, force_noise_N=force_noise_N, spin_up_s=spin_up_s,
+                       setting_keys={"lsc": key})
+        files.append(run.path)
+        if is_held:
+            held.append(run.path.name)
+        trial += 1
+    return SynthFolder(folder, profile, truth, true_values, files, held, (gas[0], gas[1]), (s3[0], s3[1], s3[2]))
+
+
+def held_out_globs(sf: SynthFolder) -> list[str]:
+    return list(sf.held_out)
+
+
+def relative_errors(result, true_values: dict[str, float]) -> dict[str, float]:
+    """|identified / true - 1| of every identifiable parameter with a known true value (F_f: the truth's)."""
+    out = {}
+    truth = dict(true_values)
+    for e in result.estimates:
+        if e.identifiable and e.key in truth and truth[e.key]:
+            out[e.key] = abs(e.value / truth[e.key] - 1.0)
+    return out
+
+
+def speed_of(inps: float) -> float:
+    return inps * 0.0254
+
+
+
+__all__ = ["hidden_truth", "write_folder", "SynthFolder", "profile_text", "relative_errors", "primary_setting",
+           "TRUTH_FACTORS", "default_gas_psi"]
