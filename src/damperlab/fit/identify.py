@@ -562,10 +562,9 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                    "values": problem.values(s["u"])} for i, s in enumerate(sols)]
     u = sols[best]["u"]
     # identifiability: the interval at the optimum; what fails is held at the prior and the rest refitted
-    for _round in range(2):
-        ev = _Evaluator(problem)
-        r = ev.residual(u)
-        ci, corr = _intervals(problem, u, _jacobian(ev, u, r), r)
+    J, r = sols[best]["jac"], sols[best]["fun"]     # the optimiser's own Jacobian at its optimum
+    for round_ in range(3):
+        ci, corr = _intervals(problem, u, J, r)
         bad = []
         for j, c in enumerate(free):
             val = u[j] * c.scale
@@ -574,7 +573,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                 bad.append(j)
         say("intervals: " + ", ".join(f"{c.key}={u[j] * c.scale:.4g}+-{ci[j] / max(abs(u[j] * c.scale), 1e-300):.1%}"
                                       for j, c in enumerate(free)))
-        if not bad or len(bad) == len(free):
+        if not bad or len(bad) == len(free) or round_ == 2:
             break
         for j in bad:
             c = free[j]
@@ -588,7 +587,8 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         problem = _restrict(problem, keep)
         say(f"refitting {len(free)} identifiable parameters")
         t2 = time.perf_counter()
-        u = _solve(problem, u[keep], max_nfev)["u"]
+        sol = _solve(problem, u[keep], max_nfev)
+        u, J, r = sol["u"], sol["jac"], sol["fun"]
         times["refit_s"] = times.get("refit_s", 0.0) + time.perf_counter() - t2
     values = problem.values(u)
     fitted = base.replace(**values)

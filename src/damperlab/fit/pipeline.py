@@ -211,6 +211,11 @@ def _run_params(params, run, explicit, log):
     return p
 
 
+def _with_n_c(params, n_c: int):
+    """*params* at the run's bleed setting n_c, for a type that has the bleed needle (others keep their clicks)."""
+    return params.replace(n_c=n_c) if "n_c" in params.schema.by_name else params
+
+
 def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, log=None) -> list[Validation]:
     """E_NRMS (5.7) of *params* on held-out runs (Section 5.3, Fig. 5.7).
 
@@ -222,12 +227,12 @@ def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, lo
     log = log if log is not None else SettingsLog()
     out = []
     for r in runs:
-        cmp_ = compare_with_model(r.measurement, _run_params(params, r, explicit, log).replace(n_c=r.n_c),
+        cmp_ = compare_with_model(r.measurement, _with_n_c(_run_params(params, r, explicit, log), r.n_c),
                                   skip_s=skip_s)
         noise, model = noise_split(r.measurement, cmp_)
         e_truth = None
         if truth is not None:
-            e_truth = compare_with_model(r.measurement, _run_params(truth, r, explicit, log).replace(n_c=r.n_c),
+            e_truth = compare_with_model(r.measurement, _with_n_c(_run_params(truth, r, explicit, log), r.n_c),
                                          skip_s=skip_s).e_rms
         out.append(Validation(r.name, r.n_c, cmp_.freq_hz, cmp_.e_rms, cmp_.e_nrms, noise, model, e_truth))
     return out
