@@ -210,7 +210,7 @@ def test_fit_on_other_types_through_the_cli(damper, keys, tmp_path):
              + [RunSpec("bleed", n, "triangle", v, 0.012) for n in (10, 30) for v in (0.05, 0.15)])
     write_campaign(truth, tmp_path / "camp", specs, seed=2)
     code, stdout, err = cli("fit", tmp_path / "camp", "--damper", damper, "--out", tmp_path / "fit.toml",
-                            "--workers", "1")
+                            "--workers", "1", "--report", tmp_path / "rep")
     assert code == 0, err
     doc = json.loads(stdout)
     assert doc["type"] == truth.type
@@ -221,3 +221,7 @@ def test_fit_on_other_types_through_the_cli(damper, keys, tmp_path):
     assert fitted["meta"]["type"] == truth.type
     code, _, err = cli("params", "show", tmp_path / "fit.toml", "--json")
     assert code == 0, err
+    # every per-run coefficient reproduces its run's plateaus: the truth is the prior itself, so what is left is
+    # the rig's 8 N of noise and the constant-coefficient law's own misfit (below 2 % of the force range)
+    assert all(r["e_nrms"] < 0.02 for r in doc["per_run"].values()), doc["per_run"]
+    assert "per-run coefficients" in (tmp_path / "rep" / "index.html").read_text()

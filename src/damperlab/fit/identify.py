@@ -230,9 +230,9 @@ def _check_same_damper(files: Sequence[Path], metas: Sequence[Mapping[str, Any]]
     for key in _DAMPER_META:
         vals = {str(m[key]).strip(): f.name for f, m in zip(files, metas, strict=True) if key in m}
         if len(vals) > 1:
-            (va, fa), (vb, fb) = list(vals.items())[:2]
-            raise DamperlabError(f"the runs belong to different dampers: metadata {key} is {va!r} in {fa} and "
-                                 f"{vb!r} in {fb}; identify one damper per call")
+            (va, file_a), (vb, file_b) = list(vals.items())[:2]
+            raise DamperlabError(f"the runs belong to different dampers: metadata {key} is {va!r} in {file_a} and "
+                                 f"{vb!r} in {file_b}; identify one damper per call")
 
 
 def _peak_speed(t: np.ndarray, x: np.ndarray) -> float:

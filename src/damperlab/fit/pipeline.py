@@ -92,7 +92,8 @@ class CampaignFit:
                      for k in self.correlations for n in CONSTANTS},
             "identifiable": self.identifiable(),
             "r2": {f"r2_{k}": self.correlations[k].r2 for k in self.correlations},
-            "per_run": {f.run: {"stage": f.role, "zeta": f.zeta, "ci95": f.ci95} for f in self.stage1 + self.stage2},
+            "per_run": {f.run: {"stage": f.role, "zeta": f.zeta, "ci95": f.ci95, "e_nrms": f.e_nrms}
+                        for f in self.stage1 + self.stage2},
             "runs": {"stage1": len(self.stage1), "stage2": len(self.stage2), "validation": len(self.validation)},
             "validation_e_nrms_max": max((v.e_nrms for v in self.validation), default=None),
             "time_s": self.time_s, "warnings": list(self.warnings),

@@ -249,6 +249,8 @@ def add_overlays(report: Report, result: CampaignFit, campaign: Campaign, *, pre
 def write_fit_report(result: CampaignFit, campaign: Campaign, outdir: str | Path) -> Path:
     """``damperlab fit --report DIR``: the fit of one campaign as an HTML report."""
     report = Report(outdir, f"damperlab fit: campaign {result.campaign}, damper {result.prior.name}")
+    if set(result.correlations) != set(CORRELATIONS):      # another type's correlations: the tables only
+        return _generic_fit_report(report, result)
     synthetic = any(r.measurement.synthetic for r in campaign.runs)
     if synthetic:
         report.paragraph("The campaign's runs say they are synthetic (damperlab's synthetic rig), not measurements.",
@@ -264,6 +266,31 @@ def write_fit_report(result: CampaignFit, campaign: Campaign, outdir: str | Path
         report.paragraph("The campaign has no held-out validation runs, so this report cannot show how well the "
                          "fitted damper predicts other runs (E_NRMS (5.7), Figs. 5.7 and 5.8): add sines at other "
                          "speeds and needle settings (role validation).", note=True)
+    if result.warnings:
+        report.paragraph("Warnings: " + "; ".join(result.warnings), note=True)
+    return report.write()
+
+
+def _generic_fit_report(report: Report, result: CampaignFit) -> Path:
+    """The fit of a type whose loss correlations are not the thesis' four: per-run and constants tables."""
+    from ..fit.pipeline import correlation_label
+    report.section("Estimation (Section 5.2)",
+                   f"A {result.prior.type}: {len(result.stage1)} first-stage and {len(result.stage2)} later-stage runs, "
+                   f"{len(result.validation)} held-out runs; fitted in {result.time_s['total_s']:.1f} s.")
+    report.table(["run", "stage", "coefficients (95 % CI)", "E_NRMS"],
+                 [[f.run, f.role, ", ".join(f"{k} = {v:.4g} +- {f.ci95[k]:.2g}" for k, v in f.zeta.items()),
+                   f"{100 * f.e_nrms:.2f} %"] for f in result.stage1 + result.stage2], "per-run coefficients (4.33)")
+    rows = []
+    for key, c in result.correlations.items():
+        what, eq = correlation_label(key)
+        for n in CONSTANTS:
+            rows.append([f"{n}_{key}", f"{what} {eq}", f"{c.values[n]:.4g}",
+                         "kept at the input" if n in c.fixed else f"+-{c.ci95[n]:.2g}",
+                         "yes" if c.identifiable(n) else "no", f"{c.r2:.4f}"])
+    report.table(["constant", "correlation", "value", "95 % CI", "identifiable", "R^2"], rows,
+                 "the type's loss correlations (model.fit_stages)")
+    if result.validation:
+        report.table(["held-out run", "E_NRMS"], [[v.run, f"{100 * v.e_nrms:.2f} %"] for v in result.validation])
     if result.warnings:
         report.paragraph("Warnings: " + "; ".join(result.warnings), note=True)
     return report.write()

@@ -30,7 +30,7 @@ def section(report, quick: bool = False) -> None:
     rows = []
     from ..models import get_model
     model = get_model(type_name)
-    derived = model.derived(sf.truth, model.constants(sf.truth))
+    derived = model.derived(sf.truth, model.constants(sf.truth)) if model.derived else {}
     for e in res.estimates:
         true = getattr(sf.truth, e.key, None)
         true = derived.get(e.key) if true is None else true
@@ -41,7 +41,7 @@ def section(report, quick: bool = False) -> None:
                  "the hidden damper's inside against what identify found (the truth is known only because the "
                  "runs are synthetic)")
     held = res.held_out()
-    report.paragraph(f"Held-out E_NRMS (5.7): {', '.join(f'{r.file} {100 * r.e_nrms:.2f} %' for r in held)}; "
-                     f"training runs at most {100 * max(r.e_nrms for r in res.training()):.2f} %. Identified in "
+    report.paragraph(f"Held-out E_NRMS (5.7): {', '.join(f'{r.file} {100 * (r.e_nrms or 0.0):.2f} %' for r in held)}; "
+                     f"training runs at most {100 * max((r.e_nrms or 0.0) for r in res.training()):.2f} %. Identified in "
                      f"{res.time_s['total_s']:.0f} s.")
     add_identification(report, res, prefix="demo_identify")
