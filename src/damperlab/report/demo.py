@@ -34,8 +34,8 @@ SECTIONS: list[str] = [
     "damperlab.report.dyno_section:section",
     "damperlab.report.ride_section:section",
     "damperlab.report.sweep_section:section",
-    "damperlab.report.fit_section:section",
     "damperlab.report.identify_section:section",
+    "damperlab.report.fit_section:section",
     "damperlab.report.physics_section:section",
 ]
 

@@ -21,7 +21,8 @@ def plot_enrms(result, path: str | Path, *, cv: bool = False) -> Path:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.8, 4.3))
     keys = result.setting_keys
-    labels = sorted({r.setting_label(keys) or "one setting" for r in result.runs})
+    order = sorted(result.runs, key=lambda r: tuple(v if v is not None else -1 for v in r.setting_key(keys)))
+    labels = list(dict.fromkeys(r.setting_label(keys) or "one setting" for r in order))   # by clicks, not as text
     colours = {lab: f"C{i}" for i, lab in enumerate(labels)}
     for r in result.runs:
         lab = r.setting_label(keys) or "one setting"

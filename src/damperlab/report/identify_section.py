@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 
-def section(report, quick: bool = False) -> None:
+def section(report, quick: bool = False, params=None) -> None:
+    """The identification example; it always runs on a hidden emulsion mono-tube (a known-truth demonstration),
+    so with another damper and *quick* it is left out with a note."""
     import tempfile
 
     from ..fit.identify import identify
@@ -19,6 +21,11 @@ def section(report, quick: bool = False) -> None:
         f"({', '.join(f'{k} x{v:g}' for k, v in TRUTH_FACTORS.items() if k in ('D_wp', 'D_wp_r', 'k_s_c', 'k_s_r', 'P', 'L_gas0'))}"
         f", F_f = {TRUTH_FRICTION_N:g} N). Training: two settings at the first gas charge; held out (never "
         "fitted): another speed at the middle setting and the second gas charge.")
+    from .demo import display_name, is_default
+    if quick and not is_default(params):
+        report.paragraph(f"Left out in quick mode: this section is a known-truth demonstration on a hidden {type_name}, "
+                         f"not a property of {display_name(params)}; run without --quick to include it.", note=True)
+        return
     speeds = (6.0, 10.0) if quick else (4.0, 7.0, 10.0)
     with tempfile.TemporaryDirectory() as d:
         sf = write_folder(d, type_name, speeds_inps=speeds, held_out_speeds=(8.0,), cycles=2, seed=21)
