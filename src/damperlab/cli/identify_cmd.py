@@ -99,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"{'run':<44} {'role':<9} E_NRMS")
     for r in result.runs:
         cv = f"  (cross-validated {r.e_nrms_cv:.2%})" if r.e_nrms_cv is not None else ""
-        print(f"{r.file:<44} {r.role:<9} {r.e_nrms:.2%}{cv}")
+        shown = f"{r.e_nrms:.2%}" if r.e_nrms is not None else "diverged"
+        print(f"{r.file:<44} {r.role:<9} {shown}{cv}")
     if "report" in summary:
         print(f"report: {summary['report']}")
     return 0

@@ -625,7 +625,8 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     # E_NRMS of every run at the model's own step
     t3 = time.perf_counter()
     say("E_NRMS (5.7) of every run")
-    _predict(fitted, model, runs, "e_nrms")
+    for bad_run in _predict(fitted, model, runs, "e_nrms"):
+        warnings.append(f"run {bad_run}: the identified model diverged on it at h = {model.dt:g} s; no E_NRMS")
     validation = "held-out" if any(r.role == "held-out" for r in runs) else "none"
     groups = sorted({r.setting_key(setting_keys) for r in train}, key=str)
     if validation == "none" and cross_validate and len(groups) >= 2:
@@ -638,7 +639,8 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                           u, max(10, max_nfev // 2)))
         for g, sol in zip(groups, _map(tasks, workers), strict=True):
             p_cv = base.replace(**problem.values(sol["u"]))
-            _predict(p_cv, model, [r for r in train if r.setting_key(setting_keys) == g], "e_nrms_cv")
+            for bad_run in _predict(p_cv, model, [r for r in train if r.setting_key(setting_keys) == g], "e_nrms_cv"):
+                warnings.append(f"run {bad_run}: the damper identified without its setting diverged on it")
     times["validation_s"] = time.perf_counter() - t3
     times["total_s"] = time.perf_counter() - t_start
     return Identification(type_name, prior_name, fitted, estimates, held, corr, tuple(values), runs, start_rows,
@@ -651,18 +653,22 @@ def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
                                lo=problem.lo[keep], hi=problem.hi[keep])
 
 
-def _predict(params, model, runs: Sequence[IdentRun], attr: str) -> None:
-    """E_NRMS (5.7) of *params* on each run at the model's own step (stored in the run's *attr*)."""
+def _predict(params, model, runs: Sequence[IdentRun], attr: str) -> list[str]:
+    """E_NRMS (5.7) of *params* on each run at the model's own step (stored in the run's *attr*); the runs on
+    which the model diverged."""
+    failed: list[str] = []
     for r in runs:
         sim = _Sim(model, r.t, r.x, model.dt, r.name)
         p = params.replace(**r.settings) if r.settings else params
         F = sim.force(model.constants(p))
-        if F is None:
-            setattr(r, attr, math.inf)
+        if F is None:                  # the model diverged on this run: no E_NRMS (None), said in the warnings
+            setattr(r, attr, None)
+            failed.append(r.file)
             continue
         setattr(r, attr, float(e_nrms(r.F, F)))
         if attr == "e_nrms":
             r.F_model = F
+    return failed
 
 
 # ----------------------------------------------------------------------------- output
