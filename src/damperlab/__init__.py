@@ -5,13 +5,44 @@ The Python API under the ``damperlab`` command line::
     import damperlab as dl
     p = dl.load_damper("tfx-baseline", {"n_c": 20})
     res = dl.simulate(p, dl.Sine(1.0, 0.039, cycles=2))
+
+The names below are imported on first use (PEP 562), so ``import damperlab`` and the command line's
+``--help``, ``--version`` and ``params list`` load neither numba nor scipy.
 """
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from . import _numba_env  # noqa: F401  (first: numba's cache must work before any kernel compiles)
 from ._version import __version__
 from .errors import DamperlabError
-from .excitation import Sine, Step, Trajectory, Triangle
-from .params import list_dampers, load_damper
-from .solve import SimResult, simulate
 
-__all__ = ["DamperlabError", "Sine", "Step", "Trajectory", "Triangle", "list_dampers", "load_damper",
-           "SimResult", "simulate", "__version__"]
+#: public name -> the module that defines it (imported when the name is first used)
+_LAZY = {
+    "Sine": "excitation", "Step": "excitation", "Trajectory": "excitation", "Triangle": "excitation",
+    "list_dampers": "params", "load_damper": "params", "DamperParams": "params",
+    "SimResult": "solve", "simulate": "solve",
+}
+
+if TYPE_CHECKING:
+    from .excitation import Sine, Step, Trajectory, Triangle
+    from .params import DamperParams, list_dampers, load_damper
+    from .solve import SimResult, simulate
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'damperlab' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value          # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+__all__ = ["DamperlabError", "DamperParams", "Sine", "Step", "Trajectory", "Triangle", "list_dampers",
+           "load_damper", "SimResult", "simulate", "__version__"]

@@ -38,6 +38,30 @@ COMMAND_MODULES = [
     "identify_cmd",
 ]
 
+#: command -> (its module, its one-line help): `damperlab --help` lists the commands from this table and imports
+#: only the module of the command that runs (a test checks it against each module's own add_parser help);
+#: a module in COMMAND_MODULES without an entry here is imported on every run
+COMMANDS: dict[str, tuple[str, str]] = {
+    "params": ("params_cmd", "list, show, compare and export damper parameter sets"),
+    "simulate": ("simulate_cmd", "simulate the damper under a sine, triangle, step or trajectory"),
+    "demo": ("demo_cmd", "run the standard programme and write an HTML report"),
+    "shimstack": ("shimstack_cmd", "deflect a shim stack (Appendix B): tip lifts, contact forces, k_s"),
+    "ride": ("ride_cmd", "ride the half motorbike over an ISO 8608 road or a speed bump (chapter 6)"),
+    "ride-compare": ("ride_cmd", "Tables 6.3 and 6.4: linear, look-up-table and physical damper side by side"),
+    "process": ("process_cmd", "filter and cycle-average a rig measurement (t_s, x_m, F_N CSV)"),
+    "pvp": ("pvp_cmd", "peak velocity plot (PVP) from the model (--damper) or from sine runs (RUN.csv)"),
+    "compare": ("compare_cmd", "E_RMS and E_NRMS of the model against measured runs (Section 5.3)"),
+    "characterise": ("characterise_cmd", "CVP and F-x figures, energy per cycle and d_s of periodic runs"),
+    "synthesize": ("synthesize_cmd", "write a synthetic rig measurement (model + sensor noise) of a sine test"),
+    "synth-campaign": ("synth_campaign_cmd", "write a synthetic two-stage estimation campaign (Section 5.2)"),
+    "fit": ("fit_cmd", "fit the flow-resistance correlations (5.3)-(5.6) to a measurement campaign"),
+    "rig": ("rig_cmd", "drive the test rig (virtual or a driver) and keep runs in a lab store"),
+    "synth-crank-dyno": ("synth_dyno_cmd", "write synthetic crank-dyno exports (ISO stamps, 300 Hz, volt columns, "
+                                           "settings in the names) of a damper model"),
+    "sweep": ("sweep_cmd", "run pvp/cvp/energy/ride on every variant of a damper; store an xarray Dataset"),
+    "design": ("design_cmd", "find the settings and shim stacks whose PVP best matches a target (inverse design)"),
+}
+
 
 #: options that name files a command reads (checked against its outputs, see damperlab.outputs)
 INPUT_OPTIONS = ("input", "runs", "measured", "campaign", "damper", "vehicle", "trajectory", "source", "a", "b",
@@ -89,15 +113,34 @@ def _once_only(parser: argparse.ArgumentParser) -> None:
                 action.__class__ = type(f"Once{type(action).__name__}", (_Once, type(action)), {})
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_of(argv: list[str]) -> str:
+    """The command an argument list runs (its first word that is not an option; "" for none)."""
+    return next((a for a in argv if not a.startswith("-")), "")
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The command-line parser: every command's full options (*command* None), or only *command*'s.
+
+    With a *command* (as :func:`main` builds it) the other commands are listed by their help from
+    :data:`COMMANDS` without importing their modules: ``--help``, ``--version`` and ``params list``
+    load neither numba nor scipy.
+    """
     parser = Parser(
         prog="damperlab",
         description="Physical modelling, rig data and ride simulation of mono-tube hydraulic dampers.")
     parser.add_argument("--version", action="version", version=f"damperlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMAND_MODULES:
-        importlib.import_module(f"{__name__}.{name}").register(sub)
+    by_module: dict[str, list[str]] = {}
+    for name, (module, _) in COMMANDS.items():
+        by_module.setdefault(module, []).append(name)
+    for module in COMMAND_MODULES:
+        names = by_module.get(module)
+        if command is None or not names or command in names:
+            importlib.import_module(f"{__name__}.{module}").register(sub)
+        else:
+            for name in names:
+                sub.add_parser(name, help=COMMANDS[name][1])
     for name, sp in sub.choices.items():
         if name in READ_ONLY_COMMANDS:
             continue
@@ -155,7 +198,7 @@ def _on_sigterm(signum: int, frame: Any) -> NoReturn:
 
 def main(argv: list[str] | None = None) -> int:
     from ..outputs import command_session
-    parser = build_parser()
+    parser = build_parser(command_of(sys.argv[1:] if argv is None else list(argv)))
     args = parser.parse_args(argv)
     previous = None
     try:

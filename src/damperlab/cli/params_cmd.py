@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import argparse
 
-from ..params import describe_units, find_set, list_dampers, load_damper, parse_set_option
+from ..params import damper_type, describe_units, find_set, list_dampers, load_damper, parse_set_option
 from .common import emit_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("params", help="list, show and compare damper parameter sets")
+    p = sub.add_parser("params", help="list, show, compare and export damper parameter sets")
     psub = p.add_subparsers(dest="params_command", metavar="ACTION")
     psub.required = True
     lp = psub.add_parser("list", help="list the bundled damper sets with their damper type")
@@ -28,9 +28,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run_list(args: argparse.Namespace) -> int:
     rows = []
     for name in list_dampers():
-        params = load_damper(name)             # only valid sets are listed
+        # read from the files' [meta] only: loading a set imports its model (numba); every bundled set is
+        # loaded and validated by the test suite (tests/test_core_params.py)
         meta = find_set(name)[1].get("meta", {})
-        rows.append({"name": name, "type": params.type, "version": meta.get("version"),
+        rows.append({"name": name, "type": damper_type(name), "version": meta.get("version"),
                      "description": meta.get("description", "")})
     if getattr(args, "json", False):
         emit_json(rows)

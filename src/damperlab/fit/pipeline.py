@@ -335,8 +335,8 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
     *meta* adds ``[meta]`` entries (key -> a TOML value written as given).
     """
     from ..models import model_of
+    from ..params.stackfile import DATA_DIR, find_stack_file
     from ..physics.shimstack_link import resolve_stiffness
-    from ..physics.stackfile import DATA_DIR, find_stack_file
     path = Path(path)
     units = describe_units(params.type)
     srcs = dict(params.sources)

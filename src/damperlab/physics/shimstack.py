@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from .stackfile import SPRING_STEEL_E, SPRING_STEEL_NU, find_stack_file, read_stack_mapping, read_toml
+from ..params.stackfile import SPRING_STEEL_E, SPRING_STEEL_NU, find_stack_file, read_stack_mapping, read_toml
 
 DIRECTIONS = ("compression", "rebound")
 
