@@ -43,7 +43,7 @@ def test_vehicle_file_errors(tmp_path):
     with pytest.raises(DamperlabError, match="'meta' must be a table"):
         load_vehicle(bad)
     bad.write_text('[parameters]\na = { value = 225, unit = "kg", source = "x" }\n')
-    with pytest.raises(DamperlabError, match="unit 'kg' is a mass, but .* a must be a length"):
+    with pytest.raises(DamperlabError, match="unit 'kg' is a mass, but (.* )?a must be a length"):
         load_vehicle(bad)
     bad.write_text('[parameters]\na = { value = 225, unit = "mm" }\n')
     with pytest.raises(DamperlabError, match="a has no 'source'"):

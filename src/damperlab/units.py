@@ -61,7 +61,8 @@ def to_si(value: float, unit: str, *, name: str = "value", expected: str | None 
         raise DamperlabError(f"{name}: unit {unit!r} is unknown; known units: {', '.join(sorted(_UNITS))}")
     factor, dim = _UNITS[u]
     if expected is not None and dim != expected:
-        raise DamperlabError(f"{name}: unit {unit!r} is a {dim}, but {name} must be a {expected}")
+        what = name.rsplit(": ", 1)[-1]       # "file.toml: p_gas0" -> "p_gas0 must be a pressure"
+        raise DamperlabError(f"{name}: unit {unit!r} is a {dim}, but {what} must be a {expected}")
     if isinstance(value, bool):
         raise DamperlabError(f"{name}: value {value!r} is not a number")
     try:

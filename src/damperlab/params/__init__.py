@@ -1,6 +1,6 @@
 """Parameter sets: bundled TOML files, validation, overrides; one schema per damper type."""
+from .damper import DamperParams
 from .loader import (
-                     DamperParams,
                      apply_overrides,
                      damper_type,
                      describe_units,

@@ -21,8 +21,8 @@ volumes, a stack's stiffness) is derived in :mod:`damperlab.physics`.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
+import numbers
 import tomllib
 from collections.abc import Callable, Mapping
 from importlib import resources
@@ -31,77 +31,10 @@ from typing import Any
 
 from ..errors import DamperlabError
 from ..units import dimension_of, parse_quantity, to_si
-from .schema import DEFAULT_TYPE, Key, Schema, schema_for
+from .damper import STACK_KEYS, DamperParams
+from .schema import DEFAULT_TYPE, Key, schema_for
 
 DATA = resources.files("damperlab.params") / "data"
-
-
-@dataclasses.dataclass(frozen=True)
-class DamperParams:
-    """An immutable, validated damper parameter set in SI units, of one damper type.
-
-    Every key of the type's schema (damperlab.params.schema.schema_for(type)) is an attribute
-    (``params.D_c``); ``type`` names the damper model (``"monotube-emulsion"``, ``"twin-tube"``, ...).
-    """
-    name: str
-    sources: Mapping[str, str]
-    stacks: Mapping[str, Mapping[str, Any]]
-    values: Mapping[str, float | None] = dataclasses.field(default_factory=dict)
-    type: str = DEFAULT_TYPE
-
-    def __post_init__(self) -> None:
-        # the keys as plain instance attributes: a hot loop (physics/reference.py) reads them by the dozen
-        # a typed option (loss_model) is kept in .values as its index; its attribute is its name
-        for key, val in self.values.items():
-            if key not in ("name", "sources", "stacks", "values", "type"):
-                choices = _choices(self.type, key)
-                if choices and val is not None:
-                    val = choices[int(val)]
-                object.__setattr__(self, key, val)
-
-    def __getattr__(self, key: str) -> Any:
-        values = self.__dict__.get("values")
-        if values is not None and key in values:
-            choices = _choices(self.__dict__.get("type", DEFAULT_TYPE), key)
-            if choices and values[key] is not None:
-                return choices[int(values[key])]          # a typed option: its name, not its index
-            return values[key]
-        raise AttributeError(key)
-
-    @property
-    def schema(self) -> Schema:
-        return schema_for(self.type)
-
-    def to_dict(self) -> dict[str, Any]:
-        """All parameter values as a flat dict in SI units (None for derived-later values)."""
-        return {k.name: self.values.get(k.name) for k in self.schema.keys}
-
-    def replace(self, **changes: Any) -> DamperParams:
-        """A validated copy with some values changed (SI units)."""
-        schema = self.schema
-        values = self.to_dict()
-        sources = dict(self.sources)
-        for key, derived in schema.derived_sources.items():
-            # a value the loader derived (f_m from f_v, D_wp_r from D_wp) is derived again from the new values
-            if sources.get(key) == derived:
-                if key in changes:
-                    sources[key] = "given to DamperParams.replace()"
-                else:
-                    values[key] = None
-                    del sources[key]
-        by_name = schema.by_name
-        for key, val in changes.items():
-            if key not in by_name:
-                raise DamperlabError(f"parameter {key!r} is unknown to a {self.type} damper; see "
-                                     "`damperlab params show` for the keys")
-            choice = by_name[key].choices
-            values[key] = (_choice_index(by_name[key], val, "DamperParams.replace")
-                           if choice and isinstance(val, str) else val)
-        stacks = dict(self.stacks)
-        for key in changes:          # an explicit stiffness replaces a stack
-            if key in ("k_s_c", "k_s_r"):
-                stacks.pop("compression" if key == "k_s_c" else "rebound", None)
-        return _build(self.name, values, sources, stacks, type_name=self.type)
 
 
 def list_dampers() -> list[str]:
@@ -148,11 +81,6 @@ def _find_set_file(name_or_path: str | Path, kind: str = "damper", data: Any = N
     if bundled.is_file():
         return text, _read_toml(bundled, text), None
     raise DamperlabError(f"{kind} {text!r} is neither a bundled set ({', '.join(bundled_names())}) nor a TOML file")
-
-
-def _choices(type_name: str, key: str) -> tuple[str, ...]:
-    k = schema_for(type_name).by_name.get(key)
-    return k.choices if k is not None else ()
 
 
 def _choice_index(key: Key, value: Any, label: str) -> float:
@@ -275,7 +203,20 @@ def parse_set_option(items: list[str] | None) -> dict[str, str]:
 
 
 def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> DamperParams:
-    """Apply ``--set`` style overrides (strings may carry units) and re-validate."""
+    """Apply ``--set`` style overrides (strings may carry units) and re-validate.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The set to change.
+    overrides : Mapping[str, Any]
+        Key -> value: a number in SI units or a string with a unit (``"12 mm"``); a typed option by its name.
+
+    Returns
+    -------
+    DamperParams
+        The new set; the changed keys' source is ``"override (--set)"``.
+    """
     changes: dict[str, float] = {}
     keys = params.schema.by_name
     for k, v in overrides.items():
@@ -286,20 +227,108 @@ def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> Dampe
             # a typed option: validated to its index here, so replace() sees a number
             changes[k] = _choice_index(key, str(v), f"--set {k}")
             continue
+        changes[k] = check_plausible(key, coerce_value(key, v, f"--set {k}"), f"--set {k}")
+    return replace_values(params, changes, "--set", "override (--set)", force_source=True)
+
+
+def coerce_value(key: Key, value: Any, label: str) -> float:
+    """One value given to ``--set``, ``load_damper`` overrides or ``replace()`` as an SI float.
+
+    A number is SI; a string is parsed by :func:`damperlab.units.parse_quantity` against the key's
+    dimension (a bare number in a string is SI); anything else is refused in one sentence.
+    """
+    if isinstance(value, str):
         default_unit = "1" if key.dimension == "dimensionless" else _si_unit(key.dimension)
-        if isinstance(v, bool) or not isinstance(v, (int, float, str)):
-            raise DamperlabError(f"override {k} = {v!r}: must be a number (SI) or a string with a unit, "
-                                 f"e.g. '12 mm'; got {type(v).__name__}")
-        changes[k] = to_si(v, "1", name=f"--set {k}") if isinstance(v, (int, float)) else \
-            parse_quantity(str(v), name=f"--set {k}", expected=key.dimension, default_unit=default_unit)
-        if isinstance(changes[k], float) and not math.isfinite(changes[k]):
-            raise DamperlabError(f"--set {k}={v}: not a finite number")
-        check_plausible(key, changes[k], f"--set {k}")
-    new = params.replace(**changes)
-    srcs = dict(new.sources)
-    for k in changes:
-        srcs[k] = "override (--set)"
-    return dataclasses.replace(new, sources=srcs)
+        return parse_quantity(value, name=label, expected=key.dimension, default_unit=default_unit)
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise DamperlabError(f"{label} = {value!r}: must be a number (SI) or a string with a unit, "
+                             f"e.g. '12 mm'; got {type(value).__name__}")
+    return to_si(float(value), "1", name=label)
+
+
+def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str, source: str,
+                   force_source: bool = False) -> DamperParams:
+    """:meth:`DamperParams.replace`: *params* with *changes* coerced (units), derived values re-derived, validated.
+
+    *source* becomes the source of a changed key whose old source was a derivation (all changed keys
+    with *force_source*).
+    """
+    schema = params.schema
+    by_name = schema.by_name
+    coerced: dict[str, float | None] = {}
+    for key, val in changes.items():
+        k = by_name.get(key)
+        if k is None:
+            raise DamperlabError(f"{label}: parameter {key!r} is unknown to a {params.type} damper; see "
+                                 "`damperlab params show` for the keys")
+        if val is None:
+            coerced[key] = None
+        elif k.choices:
+            coerced[key] = (_choice_index(k, val, f"{label}: {key}") if isinstance(val, str)
+                            else coerce_value(k, val, f"{label}: {key}"))
+        else:
+            coerced[key] = coerce_value(k, val, f"{label}: {key}")
+    values = params.to_dict()
+    sources = dict(params.sources)
+    stacks = dict(params.stacks)
+    derived = dict(schema.derived_sources)
+    for direction, ks in STACK_KEYS.items():
+        if ks in coerced:               # an explicit stiffness replaces a stack
+            stacks.pop(direction, None)
+            derived[ks] = stack_source(direction)
+        elif direction in stacks:       # a stack's stiffness is computed again from the new values
+            derived[ks] = sources.get(ks, "")
+    for key, how in derived.items():
+        # a value the loader derived (f_m from f_v, D_wp_r from D_wp, k_s from a stack) is derived again
+        if sources.get(key) == how and key in values:
+            if key in coerced:
+                sources[key] = source
+            else:
+                values[key] = None
+                sources.pop(key, None)
+    values.update(coerced)
+    if force_source:
+        sources.update({k: source for k in coerced})
+    return _build(params.name, values, sources, stacks, type_name=params.type)
+
+
+def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams:
+    """:meth:`DamperParams.with_stack`: *params* with the *direction* shim stack replaced by *stack*."""
+    from ..physics.shimstack import Stack, _direction
+    d = _direction(direction)
+    if isinstance(stack, Stack):
+        table: Mapping[str, Any] = stack_table(stack)
+    elif isinstance(stack, Mapping):
+        table = dict(stack)
+    elif isinstance(stack, (str, Path)):
+        table = {"file": str(stack)}
+    else:
+        raise DamperlabError(f"with_stack({direction!r}, ...): the stack must be a Stack, a stack table or a stack "
+                             f"file name; got {type(stack).__name__}")
+    values = params.to_dict()
+    sources = dict(params.sources)
+    derived = {**params.schema.derived_sources, **{ks: stack_source(sd) for sd, ks in STACK_KEYS.items()}}
+    for key, how in derived.items():           # derived again from the new set (k_s from its stack)
+        if sources.get(key) == how or key == STACK_KEYS[d]:
+            values[key] = None
+            sources.pop(key, None)
+    new = _build(params.name, values, sources, {**params.stacks, d: table}, type_name=params.type)
+    _check_stacks(new, f"with_stack({direction!r})")
+    return new
+
+
+def stack_table(stack: Any) -> dict[str, Any]:
+    """A :class:`~damperlab.physics.shimstack.Stack` as a stack table in SI (``[stack.*]``, a stack file)."""
+    table: dict[str, Any] = {"clamp_radius": stack.clamp_radius, "seat_radius": stack.seat_radius,
+                             "E": stack.E, "nu": stack.nu,
+                             "shim": [{"radius": s.radius, "thickness": s.thickness} for s in stack.shims]}
+    for key in ("preload", "stop"):
+        value = getattr(stack, key, None)
+        if value:
+            table[key] = value
+    if getattr(stack, "description", ""):
+        table["description"] = str(stack.description)
+    return table
 
 
 def _si_unit(dimension: str) -> str:
@@ -355,15 +384,15 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
                 continue
             direction = {"k_s_c": "compression", "k_s_r": "rebound"}.get(key.name)
             if direction and direction in stacks:
-                sources.setdefault(key.name, f"computed from [stack.{direction}] by (B.1)-(B.6)")
+                sources[key.name] = stack_source(direction)
                 values[key.name] = None
-                continue          # the physics derives it from the stack (Appendix B)
+                continue          # computed from the stack (Appendix B) once the other values are known
             if not key.required:
                 values[key.name] = None
                 continue
             raise DamperlabError(f"{label}: parameter {key.name} ({key.description}) is missing")
         _check_key(key, float(values[key.name]), label)  # type: ignore[arg-type]
-    for ks, direction in (("k_s_c", "compression"), ("k_s_r", "rebound")):
+    for direction, ks in STACK_KEYS.items():
         if values.get(ks) is not None and direction in stacks and sources.get(ks) not in (None, "override (--set)"):
             raise DamperlabError(f"{label}: {ks} = {values[ks]:g} N/m and [stack.{direction}] both give the "
                                  f"{direction} shim-stack stiffness; keep one (a --set {ks}=... replaces the stack)")
@@ -374,9 +403,22 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
     for key in schema.keys:
         if key.integer and values.get(key.name) is not None:
             values[key.name] = float(int(values[key.name]))  # type: ignore[arg-type]
-    return DamperParams(name=name, sources=sources, stacks=stacks,
-                        values={k.name: (None if values.get(k.name) is None else float(values[k.name]))  # type: ignore[arg-type]
-                                for k in schema.keys}, type=type_name)
+    out = {k.name: (None if values.get(k.name) is None else float(values[k.name]))  # type: ignore[arg-type]
+           for k in schema.keys}
+    params = DamperParams(name=name, sources=sources, stacks=stacks, values=out, type=type_name)
+    pending = [d for d, ks in STACK_KEYS.items() if d in stacks and ks in out and out[ks] is None]
+    if pending:
+        # k_s of a stack (B.6) with the set's port area (4.41), as the models compute it
+        from ..physics.shimstack import resolve_stiffness
+        for d in pending:
+            out[STACK_KEYS[d]] = resolve_stiffness(params, d)
+        params = DamperParams(name=name, sources=sources, stacks=stacks, values=out, type=type_name)
+    return params
+
+
+def stack_source(direction: str) -> str:
+    """The source of a k_s computed from the *direction* stack."""
+    return f"computed from [stack.{direction}] by (B.1)-(B.6)"
 
 
 #: the keys _check_geometry reads (a damper type without them, e.g. one without piston ports, is not checked)
@@ -418,4 +460,4 @@ def describe_units(type_name: str = DEFAULT_TYPE) -> dict[str, str]:
 
 
 __all__ = ["DamperParams", "load_damper", "list_dampers", "apply_overrides", "parse_set_option",
-           "find_set", "describe_units", "dimension_of", "damper_type"]
+           "find_set", "describe_units", "dimension_of", "damper_type", "coerce_value", "with_stack", "stack_table"]

@@ -238,14 +238,6 @@ def variant_params(base: Any, changes: Mapping[str, Any]) -> Any:
     numeric = {k: float(v) for k, v in changes.items() if k not in STACK_KEYS}
     params = base.replace(**numeric) if numeric else base
     stacks = {k.split(".", 1)[1]: v for k, v in changes.items() if k in STACK_KEYS}
-    if stacks:
-        from ..params.loader import _check_stacks
-        new = {**params.stacks, **stacks}
-        ks = {("k_s_c" if d == "compression" else "k_s_r"): None for d in stacks}
-        sources = dict(params.sources)
-        for k in ks:
-            sources[k] = f"computed from [stack.{'compression' if k == 'k_s_c' else 'rebound'}] by (B.1)-(B.6)"
-        values = {**params.values, **ks}              # the stiffness is derived from the new stack (Appendix B)
-        params = dataclasses.replace(params, stacks=new, sources=sources, values=values)
-        _check_stacks(params, params.name)
+    for direction, stack in stacks.items():       # the stiffness is derived from the new stack (Appendix B)
+        params = params.with_stack(direction, stack)
     return params
