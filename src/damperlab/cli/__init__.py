@@ -69,7 +69,7 @@ INPUT_OPTIONS = ("input", "runs", "measured", "campaign", "damper", "vehicle", "
 #: options that name files a command writes
 FILE_OUTPUT_OPTIONS = ("out", "plot", "lut", "enrms_plot", "cycles_out", "temperature_plot", "preview")
 #: options that name folders a command writes into, by command (others: FILE_OUTPUT_OPTIONS)
-FOLDER_OUTPUT_OPTIONS = {"demo": ("out",), "synth-campaign": ("out",), "synth-crank-dyno": ("folder",), "ride": ("plot",),
+FOLDER_OUTPUT_OPTIONS = {"params": ("folder",), "demo": ("out",), "synth-campaign": ("out",), "synth-crank-dyno": ("folder",), "ride": ("plot",),
                          "ride-compare": ("plot",), "*": ("report",)}
 #: commands that write nothing (no --force)
 READ_ONLY_COMMANDS = ("params",)

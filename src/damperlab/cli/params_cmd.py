@@ -15,14 +15,27 @@ def register(sub: argparse._SubParsersAction) -> None:
     lp.add_argument("--json", action="store_true", help="a JSON list of objects with name, type, version, description")
     lp.set_defaults(func=run_list)
     sp = psub.add_parser("show", help="print a resolved set (SI units, angles in rad)")
-    sp.add_argument("damper", metavar="NAME_OR_PATH")
-    sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    sp.add_argument("damper", metavar="NAME_OR_PATH", help="a bundled set or a set file")
+    sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a value (units allowed, e.g. --set 'p_gas0=14 bar')")
     sp.add_argument("--json", action="store_true", help="one flat JSON object in SI units")
     sp.set_defaults(func=run_show)
     dp = psub.add_parser("diff", help="show the values that differ between two sets")
-    dp.add_argument("a", metavar="NAME_OR_PATH")
-    dp.add_argument("b", metavar="NAME_OR_PATH")
+    dp.add_argument("a", metavar="NAME_OR_PATH", help="the first set")
+    dp.add_argument("b", metavar="NAME_OR_PATH", help="the second set")
     dp.set_defaults(func=run_diff)
+    ep = psub.add_parser("export", help="write a set with its shim-stack files into a folder, ready to edit",
+                         description="Write DIR/NAME.toml (values in mm, bar, deg or SI, with their sources) and "
+                                     "DIR/stacks/NAME-DIRECTION.toml for each shim stack, which the set refers to. "
+                                     "`damperlab params show DIR/NAME.toml` and every --damper read it back.")
+    ep.add_argument("damper", metavar="NAME_OR_PATH", help="a bundled set or a set file")
+    ep.add_argument("folder", metavar="DIR", help="the folder to write into (created when missing)")
+    ep.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a value before writing (units allowed, e.g. --set 'p_gas0=14 bar')")
+    ep.add_argument("--name", default=None, help="the new set's name and file stem (default: the set's name)")
+    ep.add_argument("--force", action="store_true",
+                    help="replace files damperlab did not write; an input of the command is never overwritten")
+    ep.set_defaults(func=run_export)
 
 
 def run_list(args: argparse.Namespace) -> int:
@@ -61,6 +74,19 @@ def run_show(args: argparse.Namespace) -> int:
             print(f"{key.name:9s} = {getattr(params, key.name):<19s} {params.sources.get(key.name, '')}")
         elif key.name in values:
             print(f"{key.name:9s} = {values[key.name]:<12.6g} {units[key.name]:6s} {params.sources.get(key.name, '')}")
+    return 0
+
+
+def run_export(args: argparse.Namespace) -> int:
+    from ..params.export import export_set
+    params = load_damper(args.damper, parse_set_option(args.set))
+    meta = find_set(args.damper)[1].get("meta", {})
+    description = str(meta.get("description", "")) if isinstance(meta, dict) else ""
+    if args.set:
+        description = f"{description} (with --set {', '.join(args.set)})".strip()
+    written = export_set(params, args.folder, name=args.name, description=description)
+    for path in written:
+        print(path)
     return 0
 
 

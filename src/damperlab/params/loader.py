@@ -21,6 +21,7 @@ volumes, a stack's stiffness) is derived in :mod:`damperlab.physics`.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 import tomllib
@@ -42,18 +43,68 @@ def list_dampers() -> list[str]:
     return sorted(p.name[:-5] for p in DATA.iterdir() if p.name.endswith(".toml"))
 
 
-def _read_toml(path: Path | Any, label: str) -> dict[str, Any]:
+def read_toml(path: Path | Any, label: str, what: str = "parameter file") -> dict[str, Any]:
+    """Parse a TOML file (a damper set, a vehicle set, a stack file: *what*), noting it as a command's input.
+
+    Raises DamperlabError in one sentence for a file that cannot be read or is not TOML.
+    """
     if isinstance(path, Path):
         from ..outputs import note_input
         note_input(path)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
-        raise DamperlabError(f"parameter file {label}: not valid TOML ({exc})") from None
+        raise DamperlabError(f"{what} {label}: not valid TOML ({exc})") from None
     except OSError as exc:
-        raise DamperlabError(f"parameter file {label}: cannot be read ({exc.strerror})") from None
+        raise DamperlabError(f"{what} {label}: cannot be read ({exc.strerror})") from None
     except UnicodeDecodeError as exc:
-        raise DamperlabError(f"parameter file {label}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+        raise DamperlabError(f"{what} {label}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+
+
+_read_toml = read_toml
+
+
+@dataclasses.dataclass(frozen=True)
+class SetDocument:
+    """A parameter-set file read and checked for its layout: ``[meta]``, ``[parameters]`` (and ``[stack.*]``)."""
+    name: str                         #: the bundled name or the file's stem
+    meta: Mapping[str, Any]
+    parameters: Mapping[str, Any]
+    doc: Mapping[str, Any]            #: the whole parsed file
+    path: Path | None                 #: the user's file (None for a bundled set given by name)
+    label: str                        #: how messages name it (what the user gave)
+
+
+def read_set(name_or_path: str | Path, kind: str = "damper", data: Any = None,
+             bundled_names: Callable[[], list[str]] | None = None,
+             tables: tuple[str, ...] = ("meta", "parameters", "stack")) -> SetDocument:
+    """The one reader of damper and vehicle sets: resolve a bundled name or a path, parse, check the tables.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A bundled set's name or a TOML file.
+    kind : str
+        What the set is, for messages (``"damper"``, ``"vehicle"``).
+    data : Traversable, optional
+        The folder of the bundled sets (default: the damper sets').
+    bundled_names : callable, optional
+        Lists the bundled sets (default: :func:`list_dampers`).
+    tables : tuple of str
+        The top-level tables the file may hold.
+    """
+    name, doc, source_path = _find_set_file(name_or_path, kind, data, bundled_names)
+    label = str(name_or_path)
+    unknown_tables = set(doc) - set(tables)
+    if unknown_tables:
+        raise DamperlabError(f"{label}: unknown tables {sorted(unknown_tables)}; allowed: {', '.join(tables)}")
+    raw = doc.get("parameters")
+    if not isinstance(raw, Mapping):
+        raise DamperlabError(f"{label}: no [parameters] table")
+    meta = doc.get("meta", {})
+    if not isinstance(meta, Mapping):
+        raise DamperlabError(f"{label}: 'meta' must be a table ([meta] with name, version, description)")
+    return SetDocument(name, meta, raw, doc, source_path, label)
 
 
 def find_set(name_or_path: str | Path, kind: str = "damper", data: Any = None,
@@ -127,17 +178,8 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     from .._check import mapping, path_like
     path_like("load_damper", "name_or_path", name_or_path)
     mapping("load_damper", "overrides", overrides)
-    name, doc, source_path = _find_set_file(name_or_path)
-    label = str(name_or_path)
-    unknown_tables = set(doc) - {"meta", "parameters", "stack"}
-    if unknown_tables:
-        raise DamperlabError(f"{label}: unknown tables {sorted(unknown_tables)}; allowed: meta, parameters, stack")
-    raw = doc.get("parameters")
-    if not isinstance(raw, Mapping):
-        raise DamperlabError(f"{label}: no [parameters] table")
-    meta = doc.get("meta", {})
-    if not isinstance(meta, Mapping):
-        raise DamperlabError(f"{label}: 'meta' must be a table ([meta] with name, version, description)")
+    sd = read_set(name_or_path)
+    name, doc, source_path, label, raw, meta = sd.name, sd.doc, sd.path, sd.label, sd.parameters, sd.meta
     type_name = meta.get("type", DEFAULT_TYPE)
     if not isinstance(type_name, str):
         raise DamperlabError(f"{label}: [meta] type = {type_name!r} must be a string such as \"twin-tube\"")

@@ -26,7 +26,6 @@ by :class:`damperlab.physics.shimstack.Stack`.
 """
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
@@ -72,17 +71,9 @@ def find_stack_file(name_or_path: str | Path, base_dir: str | Path | None = None
 
 
 def read_toml(path: Path | Any, label: str) -> dict[str, Any]:
-    if isinstance(path, Path):
-        from ..outputs import note_input
-        note_input(path)
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise DamperlabError(f"stack file {label}: not valid TOML ({exc})") from None
-    except OSError as exc:
-        raise DamperlabError(f"stack file {label}: cannot be read ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise DamperlabError(f"stack file {label}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
+    """Parse a stack file (the damper sets' reader, :func:`damperlab.params.loader.read_toml`)."""
+    from .loader import read_toml as _read
+    return _read(path, label, "stack file")
 
 
 def quantity(entry: Any, name: str, dimension: str) -> tuple[float, str]:

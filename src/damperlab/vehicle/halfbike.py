@@ -45,7 +45,7 @@ import math
 import numba
 import numpy as np
 
-from .params import VehicleParams
+from ..params.vehicle import VehicleParams
 
 # layout of the constants array handed to the compiled functions
 A, B, H, ALPHA20, ALPHA3, K_S, K_T, M_S, M_U, L0, ETA, G = range(12)
