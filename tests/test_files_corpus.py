@@ -117,7 +117,7 @@ def test_k_s_given_as_a_line_and_a_stack_is_refused(tmp_path):
     assert_refused(code, err, str(f), "k_s_c", "[stack.compression]")
     # a --set replaces the stack (documented precedence) and is shown as the source
     code, out, _ = cli("params", "show", "tfx-baseline", "--set", "k_s_c=1e6")
-    assert code == 0 and re.search(r"k_s_c\s+= 1e\+06\s+N/m\s+override \(--set\)", out), out
+    assert code == 0 and re.search(r"k_s_c\s+1e\+06\s+N/m\s+override \(--set\)", out), out
 
 
 # ---- stack files ------------------------------------------------------------------------------------------------------

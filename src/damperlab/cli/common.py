@@ -112,3 +112,18 @@ def parse_number(text: Any, name: str, *, unit: str = "", positive: bool = False
     if hi is not None and v > hi:
         raise DamperlabError(f"{name} {s}{u} must be at most {hi:g}{u}")
     return v
+
+
+def table(rows: list[list[Any]] | list[tuple[Any, ...]], headers: list[str] | tuple[str, ...] = (),
+          *, indent: str = "", colalign: tuple[str, ...] | None = None, floatfmt: str = "g",
+          numbers: bool = True) -> str:
+    """A plain-text table of *rows* under *headers* (tabulate's "simple" layout), every line *indent*-ed.
+
+    One place for the text tables the commands print (params list/show/diff, ride, ride-compare, shimstack,
+    rig list); numbers are written with *floatfmt*, None as "-"; with ``numbers=False`` every cell is shown as
+    given (already formatted strings).
+    """
+    from tabulate import tabulate
+    text = tabulate([list(r) for r in rows], headers=list(headers), tablefmt="simple", floatfmt=floatfmt,
+                    missingval="-", colalign=colalign, disable_numparse=not numbers)
+    return "\n".join(indent + line.rstrip() for line in text.splitlines())

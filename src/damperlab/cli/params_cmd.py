@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 
 from ..params import damper_type, describe_units, find_set, list_dampers, load_damper, parse_set_option
-from .common import emit_json
+from .common import emit_json, table
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,9 +49,8 @@ def run_list(args: argparse.Namespace) -> int:
     if getattr(args, "json", False):
         emit_json(rows)
         return 0
-    for r in rows:
-        print(f"{r['name']:32s} {r['type']:18s} v{r['version'] if r['version'] is not None else '?'}  "
-              f"{r['description']}".rstrip())
+    print(table([(r["name"], r["type"], "?" if r["version"] is None else f"v{r['version']}", r["description"])
+                 for r in rows], ("name", "type", "version", "description"), numbers=False))
     return 0
 
 
@@ -69,11 +68,13 @@ def run_show(args: argparse.Namespace) -> int:
         return 0
     units = describe_units(params.type)
     print(f"# {params.name} ({params.type})")
+    rows = []
     for key in params.schema.keys:
         if key.name in values and key.choices:          # a typed option by its name
-            print(f"{key.name:9s} = {getattr(params, key.name):<19s} {params.sources.get(key.name, '')}")
+            rows.append((key.name, getattr(params, key.name), "", params.sources.get(key.name, "")))
         elif key.name in values:
-            print(f"{key.name:9s} = {values[key.name]:<12.6g} {units[key.name]:6s} {params.sources.get(key.name, '')}")
+            rows.append((key.name, format(values[key.name], ".6g"), units[key.name], params.sources.get(key.name, "")))
+    print(table(rows, ("key", "value", "unit", "source"), numbers=False))
     return 0
 
 
@@ -98,6 +99,10 @@ def run_diff(args: argparse.Namespace) -> int:
     rows = [(k, a.get(k), b.get(k)) for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
     if not rows:
         print("the two sets are identical")
-    for k, va, vb in rows:
-        print(f"{k:9s} {va!s:>14} -> {vb!s:<14} {units.get(k, '')}")
+        return 0
+    def cell(v: object) -> str:
+        return "-" if v is None else format(v, ".6g") if isinstance(v, float) else str(v)
+    print(table([(k, cell(va), cell(vb), units.get(k, ""))
+                 for k, va, vb in rows], ("key", pa.name, pb.name, "unit"), numbers=False,
+                colalign=("left", "right", "right", "left")))
     return 0

@@ -117,7 +117,7 @@ def run_ride(args: argparse.Namespace) -> int:
     from ..vehicle.dampers import damper_from_spec
     from ..vehicle.ride import ride
     from ..vehicle.roads import road_from_name
-    from .common import emit_json, parse_number, parse_seed
+    from .common import emit_json, parse_number, parse_seed, table
     # the options are parsed here; their ranges are the ride's and the road's own rules (one line each)
     args.speed = parse_number(args.speed, "--speed", unit="km/h", finite=False)
     args.seed = parse_seed(args.seed, check_range=False)
@@ -146,9 +146,9 @@ def run_ride(args: argparse.Namespace) -> int:
     f1, f2 = res.metrics["natural_frequencies_hz"]
     print(f"{res.road_name}, {args.speed:g} km/h, {res.metrics['ride_duration_s']:.1f} s of ride; {res.damper_label}; "
           f"{bike.vehicle.name} ({bike.formulation.value}: modes {f1:.2f} Hz and {f2:.1f} Hz)")
-    for key, label, unit in KEY_METRICS:
-        value = res.metrics[key]
-        print(f"  {label:<46s} {'-' if value is None else format(value, '.4g'):>10s} {unit}")
+    print(table([(label, "-" if res.metrics[key] is None else format(res.metrics[key], ".4g"), unit)
+                 for key, label, unit in KEY_METRICS], ("measure", "value", "unit"), indent="  ", numbers=False,
+                colalign=("left", "right", "left")))
     if err is not None:
         print(f"  subcycled vs single rate (h = 1e-4 s, {err['calc_time_single_s']:.3g} s): NRMS sprung acc. "
               f"{err['nrms_sprung_acc']:.2e}, damper force {err['nrms_damper_force']:.2e}; measures "
@@ -179,7 +179,7 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..vehicle.compare import HEADERS, bump_rides, compare
     from ..vehicle.dampers import load_ride_damper
     from ..vehicle.plots import comparison_figures
-    from .common import emit_json, parse_number
+    from .common import emit_json, parse_number, table
     seeds = parse_number(args.seeds, "--seeds", lo=1, hi=50)
     if seeds != int(seeds):
         raise DamperlabError(f"--seeds {args.seeds}: must be a whole number of roads from 1 to 50")
@@ -209,10 +209,8 @@ def run_compare(args: argparse.Namespace) -> int:
     for case in comp.cases:
         print(f"\nclass {case.road_class} road, {case.speed_kmh:g} km/h, {args.seeds} x {args.length:g} m "
               f"(Table {'6.3' if case.road_class == 'B' else '6.4'})")
-        rows = [HEADERS] + [[_fmt(c) for c in r] for r in case.rows()]
-        widths = [max(len(r[i]) for r in rows) for i in range(len(HEADERS))]
-        for r in rows:
-            print("  " + "  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i]) for i, c in enumerate(r)))
+        print(table([[_fmt(c) for c in r] for r in case.rows()], HEADERS, indent="  ", numbers=False,
+                    colalign=("left",) + ("right",) * (len(HEADERS) - 1)))
     for f in files:
         print(f"figure: {f}")
     return 0

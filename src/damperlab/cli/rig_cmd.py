@@ -14,7 +14,7 @@ from pathlib import Path
 from ..errors import DamperlabError
 from ..figures import check_figure_path
 from ..units import parse_quantity
-from .common import add_damper_args, emit_json
+from .common import add_damper_args, emit_json, table
 
 DEFAULT_STORE = "lab.db"
 
@@ -274,9 +274,9 @@ def list_runs(args: argparse.Namespace) -> int:
     if args.json:
         emit_json({"store": args.store, "runs": runs})
     else:
-        for r in runs:
-            print(f"{r['run_id']}  {r['status']:<11} {r['started_utc']}  {r['damper']} n_c={r['n_c']}  "
-                  f"{r['trajectory']}  {r['n_samples']} samples")
+        print(table([(r["run_id"], r["status"], r["started_utc"], r["damper"], r["n_c"], r["trajectory"],
+                      r["n_samples"]) for r in runs],
+                    ("run", "status", "started (UTC)", "damper", "n_c", "trajectory", "samples"), numbers=False))
     return 0
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import DamperlabError
 from ..units import parse_quantity
-from .common import emit_json
+from .common import emit_json, table
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -95,11 +95,12 @@ def run(args: argparse.Namespace) -> int:
     print(f"# {what}: {stack.label} ({k} shims, b = {stack.clamp_radius * 1e3:g} mm, "
           f"r_p = {stack.seat_radius * 1e3:g} mm, E = {stack.E / 1e9:g} GPa, nu = {stack.nu:g})")
     print(f"# dp = {dp:.6g} Pa; file order, shim 1 lies on the piston (thesis numbering in brackets)")
-    print(f"{'shim':>10} {'radius mm':>10} {'t mm':>6} {'tip lift um':>12} {'contact below N':>16}")
-    for j, s in enumerate(stack.shims):
-        force = f"{sol.contact_forces[j - 1]:16.4g}" if j > 0 else f"{'(dp: ' + format(sol.pressure_force, '.4g') + ')':>16}"
-        print(f"{j + 1:>4} ({k - j:>3}) {s.radius * 1e3:10.4g} {s.thickness * 1e3:6.3g} "
-              f"{sol.tip_deflections[j] * 1e6:12.5g} {force}")
+    rows = [(f"{j + 1} ({k - j})", format(s.radius * 1e3, ".4g"), format(s.thickness * 1e3, ".3g"),
+             format(sol.tip_deflections[j] * 1e6, ".5g"),
+             format(sol.contact_forces[j - 1], ".4g") if j > 0 else f"(dp: {sol.pressure_force:.4g})")
+            for j, s in enumerate(stack.shims)]
+    print(table(rows, ("shim", "radius mm", "t mm", "tip lift um", "contact below N"), numbers=False,
+                colalign=("right",) * 5))
     print(f"tip deflection of the bottom shim y = {sol.tip_deflection:.6g} m "
           f"({sol.lift_ratio():.3g} x its thickness)")
     if a_v is not None:
