@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..figures import save
+from ..params.damper import default_amplitude
 from ..rig.measurement import Column, read_table, write_table
 
 #: Section 6.2.2: full-stroke sines from 0.1 to 2.5 Hz (geometric spacing: denser at low speed)
@@ -242,7 +243,7 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
     from ..excitation import Sine
     from ..solve import default_dt, simulate
 
-    amp = params.x_max / 2.0 if amplitude is None else float(amplitude)
+    amp = default_amplitude(params, amplitude)
     if not freqs:
         raise DamperlabError("a PVP needs at least one excitation frequency")
     step = default_dt(params) if dt is None else dt

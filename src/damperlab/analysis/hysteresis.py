@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from ..excitation import Sine
+from ..params.damper import default_amplitude
 from ..solve import simulate
 
 SWEEPS = {
@@ -30,7 +31,7 @@ SCALE = {"f_v": 100.0, "V_r_dead": 1e6, "beta_l": 1e-9, "n_c": 1.0}
 
 def lag_deg(p, freq: float = 1.0) -> float:
     """Phase lag [deg] of the force's fundamental behind -v, last of two full-stroke sine cycles."""
-    r = simulate(p, Sine(freq, p.x_max / 2, cycles=2)).last_cycle()
+    r = simulate(p, Sine(freq, default_amplitude(p), cycles=2)).last_cycle()
     w = 2 * math.pi * freq
     e = np.exp(-1j * w * r.t)
     f1 = np.trapezoid((r.F - r.F.mean()) * e, r.t)
@@ -40,7 +41,7 @@ def lag_deg(p, freq: float = 1.0) -> float:
 
 def loop_width(p, speed: float = 0.1, freq: float = 2.0) -> float:
     """(F_decelerating - F_accelerating) / mean at |v| = speed in rebound, full-stroke sine."""
-    r = simulate(p, Sine(freq, p.x_max / 2, cycles=2)).last_cycle()
+    r = simulate(p, Sine(freq, default_amplitude(p), cycles=2)).last_cycle()
     dec = np.gradient(np.abs(r.v), r.t) < 0
     sel = (r.v < 0) & (np.abs(np.abs(r.v) - speed) < 0.01)
     fa, fd = r.F[sel & ~dec].mean(), r.F[sel & dec].mean()

@@ -12,8 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..figures import check_figure_path
-from .common import emit_json
-from .process_cmd import add_cycle_args, add_cycle_outputs, add_filter_args, process_files, write_cycle_outputs
+from .common import add_cycle_args, add_cycle_outputs, add_filter_args, emit_json, process_files, write_cycle_outputs
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
 
 #: columns of ``characterise --out`` (keys of :func:`damperlab.analysis.characteristics.cycle_characteristics`)

@@ -7,8 +7,7 @@ from pathlib import Path
 from ..errors import DamperlabError
 from ..figures import check_figure_path
 from ..units import parse_quantity
-from .common import add_damper_args, damper_from_args, emit_json
-from .process_cmd import load_measurement, named, parse_cutoff, parse_order
+from .common import add_damper_args, damper_from_args, emit_json, load_measurement, named, parse_cutoff, parse_order
 from .rig_args import add_read_args, expand_inputs
 
 

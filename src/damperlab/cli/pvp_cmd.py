@@ -13,9 +13,9 @@ from pathlib import Path
 
 from ..errors import DamperlabError
 from ..figures import check_figure_path
+from ..params.damper import default_amplitude
 from ..units import parse_quantity
-from .common import add_damper_args, damper_from_args, emit_json
-from .process_cmd import add_cycle_args, add_filter_args, process_files
+from .common import add_cycle_args, add_damper_args, add_filter_args, damper_from_args, emit_json, process_files
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
 
 
@@ -73,10 +73,10 @@ def run(args: argparse.Namespace) -> int:
         raise DamperlabError("--group-by groups measured runs; give runs (RUN.csv or FOLDER)")
     summary: dict = {}
     params = damper_from_args(args)
-    amp = (params.x_max / 2.0 if args.amplitude is None else
-           parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
-    if not 0.0 < amp <= params.x_max / 2.0:
-        raise DamperlabError(f"--amplitude {amp * 1e3:.4g} mm must lie in (0, {params.x_max / 2 * 1e3:.4g}] mm "
+    amp = default_amplitude(params, None if args.amplitude is None else
+                            parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
+    if not 0.0 < amp <= default_amplitude(params):
+        raise DamperlabError(f"--amplitude {amp * 1e3:.4g} mm must lie in (0, {default_amplitude(params) * 1e3:.4g}] mm "
                              f"(half the stroke of {params.name})")
     freqs = list(LUT_FREQS_HZ) if args.freqs is None else parse_freqs(args.freqs)
     pvp = pvp_from_model(params, freqs, amp)
@@ -178,7 +178,7 @@ def _run_measured(args) -> int:
             for other in members[1:]:
                 params_for_run(base, other.measurement, explicit, log)
             freqs = sorted({float(m.average.freq) for m in members})
-            amp = min(float(pvp.amplitude or base.x_max / 2), base.x_max / 2)
+            amp = min(float(pvp.amplitude or default_amplitude(base)), default_amplitude(base))
             model = pvp_from_model(params, freqs, amp)
             models.append((name, applied, model))
     from ..rig.channels import describe_guess

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from ..errors import DamperlabError
 from ..excitation import Sine, Step, Trajectory, Triangle
+from ..params.damper import DEFAULT_AMPLITUDE_FRACTION
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
 from ..units import parse_quantity
 from .common import add_damper_args, damper_from_args, emit_json, parse_number
@@ -79,12 +80,12 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
         f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
         if not f > 0:
             raise DamperlabError(f"--sine {args.sine}: the frequency must be > 0 Hz")
-        return Sine(f, amp if amp is not None else x_max / 2, x_mid, cycles)
+        return Sine(f, amp if amp is not None else x_max * DEFAULT_AMPLITUDE_FRACTION, x_mid, cycles)
     if args.triangle is not None:
         v = parse_quantity(args.triangle, name="--triangle", expected="velocity", default_unit="m/s")
         if not v > 0:
             raise DamperlabError(f"--triangle {args.triangle}: the velocity must be > 0 m/s")
-        return Triangle(v, amp if amp is not None else x_max / 2, x_mid, cycles)
+        return Triangle(v, amp if amp is not None else x_max * DEFAULT_AMPLITUDE_FRACTION, x_mid, cycles)
     if args.step is not None:
         return Step(_len(args.step, "--step"), _len(args.x0 or "0", "--x0"), _time(args.ramp or "0.005", "--ramp"),
                     _time(args.duration or "0.5", "--duration"))

@@ -5,6 +5,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
+from ..params.damper import default_amplitude
 from ..units import parse_quantity
 from .common import add_damper_args, damper_from_args, emit_json, parse_number, parse_seed
 
@@ -46,8 +47,8 @@ def run(args: argparse.Namespace) -> int:
 
     params = damper_from_args(args)
     f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
-    amp = (params.x_max / 2 if args.amplitude is None else
-           parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
+    amp = default_amplitude(params, None if args.amplitude is None else
+                            parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
     cycles = parse_number(args.cycles, "--cycles", positive=True, hi=MAX_CYCLES)
     seed = parse_seed(args.seed)
     rate = parse_quantity(args.sample_rate, name="--sample-rate", expected="frequency", default_unit="Hz")

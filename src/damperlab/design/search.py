@@ -324,14 +324,15 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
     from scipy.optimize import differential_evolution, minimize
 
     from ..params import DamperParams, load_damper
+    from ..params.damper import default_amplitude
     from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD
     t0 = time.perf_counter()
     base: Any = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
     tgt = target if isinstance(target, Target) else load_target(target)
-    amp = base.x_max / 2 if amplitude is None else float(amplitude)
-    if not 0 < amp <= base.x_max / 2:
+    amp = default_amplitude(base, amplitude)
+    if not 0 < amp <= default_amplitude(base):
         raise DamperlabError(f"--amplitude {amp * 1e3:g} mm lies outside the stroke of {base.name}: give at most "
-                             f"half the stroke, {base.x_max / 2 * 1e3:g} mm")
+                             f"half the stroke, {default_amplitude(base) * 1e3:g} mm")
     f_max = min(1.0 / (MIN_STEPS_PER_PERIOD * DEFAULT_DT), 25.0)
     v_max = 2 * math.pi * f_max * amp
     if tgt.v.max() > v_max:

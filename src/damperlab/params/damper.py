@@ -387,9 +387,32 @@ class DamperParams:
         return with_stack(self, direction, stack)
 
 
+#: the default amplitude of the sines and triangles of every command and API (simulate, pvp, synthesize, sweep,
+#: design, the PVP and look-up table): this fraction of the stroke x_max, i.e. a full-stroke motion about mid-stroke
+DEFAULT_AMPLITUDE_FRACTION = 0.5
+
+
+def default_amplitude(params: DamperParams, amplitude: float | None = None) -> float:
+    """*amplitude* [m], or the default: half the stroke, ``x_max / 2`` (a full-stroke sine about mid-stroke).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper (its stroke ``x_max`` in m).
+    amplitude : float, optional
+        A given amplitude in m; None for the default.
+
+    Returns
+    -------
+    float
+        The amplitude in m.
+    """
+    return params.x_max * DEFAULT_AMPLITUDE_FRACTION if amplitude is None else float(amplitude)
+
+
 def _choices(type_name: str, key: str) -> tuple[str, ...]:
     k = schema_for(type_name).by_name.get(key)
     return k.choices if k is not None else ()
 
 
-__all__ = ["DamperParams", "META_FIELDS", "STACK_KEYS"]
+__all__ = ["DamperParams", "META_FIELDS", "STACK_KEYS", "DEFAULT_AMPLITUDE_FRACTION", "default_amplitude"]

@@ -101,8 +101,9 @@ def parse_task(text: str, **settings: Any) -> TaskSpec:
 
 def _last_cycle(params: Any, task: TaskSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     from ..excitation import Sine
+    from ..params.damper import default_amplitude
     from ..solve import DEFAULT_DT, simulate
-    amp = params.x_max / 2.0 if task.amplitude is None else task.amplitude
+    amp = default_amplitude(params, task.amplitude)
     f = task.freq
     every = max(1, int(round(1.0 / (f * 4000) / DEFAULT_DT)))
     res = simulate(params, Sine(f, amp, cycles=float(task.cycles)), dt=DEFAULT_DT, out_dt=every * DEFAULT_DT)
