@@ -60,9 +60,13 @@ def main(argv: list[str]) -> int:
     ensure_env()
     if argv[0] == "demo":
         return subprocess.call([str(BIN / "damperlab"), "demo", *argv[1:]])
-    # code quality first (fast, and CI enforces it through this command): ruff on src/
+    # code quality first (CI enforces it through this command): ruff, then mypy, on src/
     if subprocess.call([str(BIN / "ruff"), "check", "src"], cwd=ROOT) != 0:
         print("ruff found problems in src/ (listed above); fix them, or `ruff check --fix src`", flush=True)
+        return 1
+    # then the types: mypy on src/damperlab (configured in pyproject.toml, [tool.mypy])
+    if subprocess.call([str(BIN / "mypy")], cwd=ROOT) != 0:
+        print("mypy found problems in src/ (listed above); fix them", flush=True)
         return 1
     workers = ["-n", "2"] if not any(a.startswith("-n") for a in argv[1:]) else []
     return subprocess.call([str(BIN / "python"), "-m", "pytest", *workers, *argv[1:]], cwd=ROOT)

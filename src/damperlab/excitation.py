@@ -13,6 +13,7 @@ import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -53,8 +54,18 @@ def evaluate(kind: int, prm: np.ndarray, breaks: np.ndarray, coefs: np.ndarray, 
 
 class Excitation:
     """Base: subclasses define duration, _spline() or a sine; the rest is shared."""
-    duration: float
-    period: float | None = None
+    if TYPE_CHECKING:    # a field in some subclasses, a property in others
+        @property
+        def duration(self) -> float: ...
+
+        @property
+        def period(self) -> float | None: ...
+    else:
+        period = None
+
+    def resolved(self, x_max: float) -> Excitation:
+        """The excitation with its defaults filled in for a damper of stroke *x_max* [m] (subclasses)."""
+        return self
 
     def compiled(self) -> Compiled:
         cs = self._spline()
@@ -236,6 +247,7 @@ class Triangle(Excitation):
         t = np.asarray(t, dtype=float)
         k = np.floor(t / T2)
         d = np.clip(travel(np.clip(t - k * T2, 0.0, T2)), 0.0, 2 * self.amplitude)
+        assert self.x_mid is not None, "resolved() gives the mid-stroke position first"
         lo, hi = self.x_mid - self.amplitude, self.x_mid + self.amplitude
         return np.where(np.mod(k, 2) == 0, lo + d, hi - d)
 

@@ -54,7 +54,7 @@ def dimension_of(unit: str) -> str:
     return _UNITS[u][1]
 
 
-def to_si(value: float, unit: str, *, name: str = "value", expected: str | None = None) -> float:
+def to_si(value: float | str, unit: str, *, name: str = "value", expected: str | None = None) -> float:
     """Convert *value* in *unit* to SI; check its dimension against *expected* when given."""
     u = _ALIASES.get(unit.strip(), unit.strip())
     if u not in _UNITS:

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import cast
 
 from ..errors import DamperlabError
 from ..figures import check_figure_path
@@ -108,7 +109,8 @@ def run(args: argparse.Namespace) -> int:
     if args.enrms_plot:
         synthetic = " (synthetic)" if any(r["synthetic"] for r in runs) else ""
         summary["enrms_plot"] = str(plot_enrms_vs_frequency(
-            [(f"{params.name} against {len(runs)} run(s){synthetic}", freqs, [c.e_nrms for c in comparisons])],
+            [(f"{params.name} against {len(runs)} run(s){synthetic}", cast("list[float]", freqs),   # periodic runs
+              [c.e_nrms for c in comparisons])],
             args.enrms_plot, title="E_NRMS against excitation frequency (as Fig. 5.7)"))
     emit_json(summary, omit_absent=True)
     return 0

@@ -56,6 +56,10 @@ def _len(text: str | None, name: str) -> float | None:
     return None if text is None else parse_quantity(text, name=name, expected="length", default_unit="m")
 
 
+def _length(text: str, name: str) -> float:
+    return parse_quantity(text, name=name, expected="length", default_unit="m")
+
+
 def _time(text: str, name: str) -> float:
     return parse_quantity(text, name=name, expected="time", default_unit="s")
 
@@ -87,7 +91,7 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
             raise DamperlabError(f"--triangle {args.triangle}: the velocity must be > 0 m/s")
         return Triangle(v, amp if amp is not None else x_max * DEFAULT_AMPLITUDE_FRACTION, x_mid, cycles)
     if args.step is not None:
-        return Step(_len(args.step, "--step"), _len(args.x0 or "0", "--x0"), _time(args.ramp or "0.005", "--ramp"),
+        return Step(_length(args.step, "--step"), _length(args.x0 or "0", "--x0"), _time(args.ramp or "0.005", "--ramp"),
                     _time(args.duration or "0.5", "--duration"))
     return Trajectory.from_csv(args.trajectory)
 

@@ -285,8 +285,7 @@ def load_campaign(path: str | Path, *, resample: bool = False, options: Any = No
                     raise DamperlabError(f"{exc} (without {MANIFEST} every *.csv of the folder is read as a run: "
                                          f"move this file out or list the runs in {MANIFEST})") from None
                 runs.append(_make_run(f, {}, str(path), resample, measurement=m, options=options))
-            runs = tuple(runs)
-            return _unique(Campaign(path.name, path, runs))
+            return _unique(Campaign(path.name, path, tuple(runs)))
         path = manifest
     if not path.is_file():
         raise DamperlabError(f"campaign {path}: no such folder or manifest file")

@@ -91,6 +91,10 @@ def friction_design() -> list[RunSpec]:
 
 def standard_design(*, quick: bool = False, validation: bool = True, friction: bool = False) -> list[RunSpec]:
     """The standard campaign (see the module docstring); *quick* keeps a thinned subset; *friction* adds stage 0."""
+    v1: tuple[float, ...]
+    settings: tuple[int, ...]
+    v2: tuple[float, ...]
+    val: tuple[tuple[int, float], ...]
     if quick:
         v1 = (0.02, 0.05, 0.1, 0.2, 0.3)
         settings, v2 = (5, 15, 40), (0.03, 0.1, 0.3)

@@ -312,9 +312,7 @@ class DamperParams:
         for key, val in self.values.items():
             if key not in META_FIELDS:
                 choices = _choices(self.type, key)
-                if choices and val is not None:
-                    val = choices[int(val)]
-                object.__setattr__(self, key, val)
+                object.__setattr__(self, key, choices[int(val)] if choices and val is not None else val)
 
     if not TYPE_CHECKING:       # keys of a type registered at run time, not written out above
         def __getattr__(self, key: str) -> Any:

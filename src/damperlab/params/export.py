@@ -60,7 +60,7 @@ def set_text(params: DamperParams, name: str, description: str = "",
         if not source and value == schema.defaults.get(key.name):
             continue                      # a default the set did not give: it stays the default
         direction = {ks: d for d, ks in STACK_KEYS.items()}.get(key.name)
-        if direction in params.stacks and source == stack_source(direction):
+        if direction is not None and direction in params.stacks and source == stack_source(direction):
             continue                      # the stack file gives it
         if key.choices:
             lines.append(f"{key.name:<8} = {{ value = {_string(key.choices[int(value)])}, "

@@ -155,7 +155,7 @@ class Stack:
 
     def with_shims(self, shims: Sequence[Shim | tuple[float, float]]) -> Stack:
         """A validated copy with other shims (file order)."""
-        return dataclasses.replace(self, shims=tuple(shims))
+        return dataclasses.replace(self, shims=tuple(shims))  # type: ignore[arg-type]  # __post_init__ makes Shims
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data description (SI), shims in file order."""
@@ -237,6 +237,7 @@ def annular_plate_deflection(r: float | np.ndarray, b: float, a: float, D: float
         breaks, loads, scale = ([beta, 1.0], [(1.0, 0.0)], a * a / D) if r0 >= 1.0 - 1e-12 else \
             ([beta, r0, 1.0], [(1.0, 0.0), (0.0, 0.0)], a * a / D)
     else:
+        assert pressure_from is not None
         r0 = pressure_from / a
         breaks, loads, scale = [beta, r0, 1.0], [(math.pi * (1.0 - r0 * r0), 0.0), (math.pi, -math.pi)], a ** 4 / D
     C = _plate_constants(beta, nu, breaks, loads)

@@ -120,7 +120,7 @@ def _rk4_temperature(T0: float, t: np.ndarray, P: np.ndarray, C: float, hA: floa
     return T
 
 
-def thermal_run(params, frequency: float, amplitude: float, cycles: int, *, x_mid: float | None = None,
+def thermal_run(params, frequency: float, amplitude: float, cycles: float, *, x_mid: float | None = None,
                 T_start_C: float | None = None, dt: float | None = None, progress=None) -> ThermalRun:
     """*cycles* sine cycles of *frequency* and *amplitude* with the lumped thermal model (module docstring)."""
     from ..solve import simulate

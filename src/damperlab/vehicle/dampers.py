@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
 
 import numpy as np
@@ -128,7 +128,7 @@ class LookupDamper:
                                  f"(v > 0); it spans {self.table.v[0]:g}..{self.table.v[-1]:g} m/s")
 
     @classmethod
-    def from_arrays(cls, v, F, *, label: str = "table", **stroke: float) -> LookupDamper:
+    def from_arrays(cls, v, F, *, label: str = "table", **stroke: Any) -> LookupDamper:
         from ..analysis.characteristics import LookupTable
         return cls(LookupTable(v, F, label=label), **stroke)
 
@@ -233,7 +233,8 @@ def _physical(arg: str, overrides: Mapping[str, Any], setup: bool) -> PhysicalDa
     return PhysicalDamper(params, applied)
 
 
-DAMPER_MODELS = {"linear": _linear, "lut": _lut, "physical": _physical}
+DAMPER_MODELS: dict[str, Callable[[str, Mapping[str, Any], bool], LinearDamper | LookupDamper | PhysicalDamper]] = {
+    "linear": _linear, "lut": _lut, "physical": _physical}
 
 
 def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None, *, setup: bool = True) -> Damper:

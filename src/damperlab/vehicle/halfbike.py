@@ -111,8 +111,8 @@ class HalfBike:
         for j in range(2):
             dq = np.zeros(2)
             dq[j] = steps[j]
-            up = accelerations(*(q0 + dq), 0.0, 0.0, 0.0, 0.0, c)
-            dn = accelerations(*(q0 - dq), 0.0, 0.0, 0.0, 0.0, c)
+            up = accelerations(q0[0] + dq[0], q0[1] + dq[1], 0.0, 0.0, 0.0, 0.0, c)
+            dn = accelerations(q0[0] - dq[0], q0[1] - dq[1], 0.0, 0.0, 0.0, 0.0, c)
             jac[:, j] = (np.array(up) - np.array(dn)) / (2 * steps[j])
         omega2 = np.sort(np.linalg.eigvals(-jac).real)
         return float(np.sqrt(omega2[0]) / (2 * np.pi)), float(np.sqrt(omega2[1]) / (2 * np.pi))
