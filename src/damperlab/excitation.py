@@ -64,7 +64,13 @@ class Excitation:
         period = None
 
     def resolved(self, x_max: float) -> Excitation:
-        """The excitation with its defaults filled in for a damper of stroke *x_max* [m] (subclasses)."""
+        """The excitation with its defaults filled in for a damper of stroke *x_max*.
+
+        Parameters
+        ----------
+        x_max : float
+            The damper's stroke [m]; an unset mid position becomes x_max / 2.
+        """
         return self
 
     def compiled(self) -> Compiled:
@@ -117,6 +123,17 @@ class Sine(Excitation):
     """x(t) = x_mid - A cos(2 pi f t): starts at rest at the extended end (BDC), as the CVP cycle of Fig. 2.5.
 
     x_mid None means "centre of the stroke", resolved by :meth:`resolved` once x_max is known.
+
+    Parameters
+    ----------
+    freq : float
+        Frequency f [Hz], > 0.
+    amplitude : float
+        Amplitude A [m], > 0 (a full-stroke sine has A = x_max / 2).
+    x_mid : float, optional
+        Mid position [m] from full extension; None: the centre of the stroke, x_max / 2.
+    cycles : float
+        Number of cycles, > 0 (default 1).
     """
     freq: float
     amplitude: float
@@ -158,6 +175,19 @@ class Triangle(Excitation):
     Starts at rest at x_mid - A, accelerates with a half-cosine velocity ramp of
     duration ``ramp`` to +velocity, runs at constant speed, reverses with the same
     ramp at x_mid + A and returns; ``cycles`` full cycles.
+
+    Parameters
+    ----------
+    velocity_mps : float
+        Constant velocity V [m/s] between the ramps, > 0.
+    amplitude : float
+        Half the travel A [m], > 0.
+    x_mid : float, optional
+        Mid position [m] from full extension; None: the centre of the stroke.
+    cycles : float
+        Number of full cycles, > 0 (default 1).
+    ramp : float, optional
+        Duration of each half-cosine velocity ramp [s]; None: the default of the estimation (Section 5.2).
     """
     velocity_mps: float
     amplitude: float
@@ -257,7 +287,21 @@ class Triangle(Excitation):
 
 @dataclass(frozen=True)
 class Step(Excitation):
-    """A step of ``height`` from x0 with a smooth (half-cosine) ramp of ``ramp`` seconds, held to ``duration``."""
+    """A step of ``height`` from x0 with a smooth (half-cosine) ramp of ``ramp`` seconds, held to ``duration``.
+
+    Parameters
+    ----------
+    height : float
+        Step height [m] (positive: into compression), not 0.
+    x0 : float
+        Start position [m] from full extension (default 0).
+    ramp : float
+        Duration of the half-cosine ramp [s] (default 5 ms).
+    duration : float
+        Length of the run [s] (default 0.5 s).
+    t_start : float
+        Time at which the ramp starts [s] (default 10 ms).
+    """
     height: float
     x0: float = 0.0
     ramp: float = 0.005
@@ -300,7 +344,17 @@ class Step(Excitation):
 
 @dataclass(frozen=True)
 class Trajectory(Excitation):
-    """An arbitrary position history x(t) (for example a measured, filtered LVDT signal)."""
+    """An arbitrary position history x(t) (for example a measured, filtered LVDT signal).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times [s], strictly increasing, at least 4 samples (shifted to start at 0).
+    x : numpy.ndarray
+        Positions [m] from full extension at *t*, finite, within the stroke.
+    label : str
+        Name used in messages and results (default ``"trajectory"``).
+    """
     t: np.ndarray = field(repr=False)
     x: np.ndarray = field(repr=False)
     label: str = "trajectory"
@@ -335,7 +389,13 @@ class Trajectory(Excitation):
     def from_csv(cls, path: str | Path) -> Trajectory:
         """Read columns t_s and x_m (header row required) from a CSV file.
 
-        Leading ``# key: value`` lines (the metadata of rig and synthetic files) are skipped."""
+        Leading ``# key: value`` lines (the metadata of rig and synthetic files) are skipped.
+
+        Parameters
+        ----------
+        path : str or Path
+            The CSV file (t_s in s, x_m in m).
+        """
         from .outputs import note_input
         path = Path(path)
         note_input(path)

@@ -44,9 +44,16 @@ def list_dampers() -> list[str]:
 
 
 def read_toml(path: Path | Any, label: str, what: str = "parameter file") -> dict[str, Any]:
-    """Parse a TOML file (a damper set, a vehicle set, a stack file: *what*), noting it as a command's input.
+    """Parse a TOML file, noting it as a command's input; one sentence for a file that cannot be read.
 
-    Raises DamperlabError in one sentence for a file that cannot be read or is not TOML.
+    Parameters
+    ----------
+    path : Path or Traversable
+        The file (a bundled one is a Traversable).
+    label : str
+        How messages name it.
+    what : str
+        What it is, for messages (``"parameter file"``, ``"stack file"``).
     """
     if isinstance(path, Path):
         from ..outputs import note_input
@@ -66,7 +73,23 @@ _read_toml = read_toml
 
 @dataclasses.dataclass(frozen=True)
 class SetDocument:
-    """A parameter-set file read and checked for its layout: ``[meta]``, ``[parameters]`` (and ``[stack.*]``)."""
+    """A parameter-set file read and checked for its layout: ``[meta]``, ``[parameters]`` (and ``[stack.*]``).
+
+    Parameters
+    ----------
+    name : str
+        The bundled name or the file's stem.
+    meta : Mapping
+        The ``[meta]`` table.
+    parameters : Mapping
+        The ``[parameters]`` table, as written (units not yet applied).
+    doc : Mapping
+        The whole parsed file.
+    path : Path or None
+        The user's file (None for a bundled set given by name).
+    label : str
+        How messages name it (what the user gave).
+    """
     name: str                         #: the bundled name or the file's stem
     meta: Mapping[str, Any]
     parameters: Mapping[str, Any]
@@ -111,7 +134,16 @@ def find_set(name_or_path: str | Path, kind: str = "damper", data: Any = None,
              bundled_names: Callable[[], list[str]] | None = None) -> tuple[str, dict[str, Any]]:
     """Resolve a bundled name or a file path to ``(name, parsed TOML)``.
 
-    *data* is the folder of the bundled sets and *bundled_names* lists them (default: the damper sets).
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A bundled set's name or a TOML file.
+    kind : str
+        What is looked for, for messages (``"damper"``, ``"vehicle"``).
+    data : Traversable, optional
+        The folder of the bundled sets (default: the damper sets').
+    bundled_names : callable, optional
+        Lists the bundled sets (default: :func:`list_dampers`).
     """
     name, doc, _ = _find_set_file(name_or_path, kind, data, bundled_names)
     return name, doc
@@ -172,8 +204,22 @@ def _value_from_entry(key: Key, entry: Any, label: str) -> tuple[float, str]:
 def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> DamperParams:
     """Load a bundled damper set by name (``"tfx-baseline"``) or a TOML file, then apply overrides.
 
-    *overrides* maps keys to values: floats are SI, strings may carry units (``"12 mm"``).
-    Raises :class:`DamperlabError` with a one-line message on any invalid input.
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A bundled set's name (see :func:`list_dampers`) or a set file (``.toml``).
+    overrides : Mapping[str, Any], optional
+        Key -> value: numbers are SI, strings may carry units (``{"p_gas0": "14 bar", "n_c": 20}``).
+
+    Returns
+    -------
+    DamperParams
+        The validated set in SI units (angles in rad), with the stacks' stiffness k_s filled in.
+
+    Raises
+    ------
+    DamperlabError
+        One line naming the file, the key and the rule, on any invalid input.
     """
     from .._check import mapping, path_like
     path_like("load_damper", "name_or_path", name_or_path)
@@ -231,7 +277,13 @@ def _check_stacks(params: Any, label: str) -> None:
 
 
 def parse_set_option(items: list[str] | None) -> dict[str, str]:
-    """Turn ``["n_c=20", "p_gas0=11 bar"]`` from ``--set`` into a dict."""
+    """Turn ``["n_c=20", "p_gas0=11 bar"]`` from ``--set`` into a dict.
+
+    Parameters
+    ----------
+    items : list of str, optional
+        ``KEY=VALUE`` strings; a key given twice is refused.
+    """
     out: dict[str, str] = {}
     for item in items or []:
         if "=" not in item:
@@ -490,14 +542,26 @@ def _check_geometry(v: dict[str, Any], label: str) -> None:
 
 
 def damper_type(name_or_path: str | Path) -> str:
-    """The damper type a set declares in [meta] type (the thesis' emulsion mono-tube when it names none)."""
+    """The damper type a set declares in [meta] type (the thesis' emulsion mono-tube when it names none).
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A bundled set's name or a set file; only its [meta] table is read (no model is imported).
+    """
     _, doc, _ = _find_set_file(name_or_path)
     meta = doc.get("meta", {})
     return str(meta.get("type", DEFAULT_TYPE)) if isinstance(meta, Mapping) else DEFAULT_TYPE
 
 
 def describe_units(type_name: str = DEFAULT_TYPE) -> dict[str, str]:
-    """The SI unit of every key of a damper type, for reports."""
+    """The SI unit of every key of a damper type, for reports.
+
+    Parameters
+    ----------
+    type_name : str
+        The damper type (default: the thesis' emulsion mono-tube).
+    """
     return {k.name: _si_unit(k.dimension) for k in schema_for(type_name).keys}
 
 

@@ -148,6 +148,17 @@ class Schema:
     DamperlabError for a rule between keys that does not hold. Schemas are data: no physics is imported.
     ``derived_sources`` are the sources finish gives the values it derives (they follow their inputs
     through ``DamperParams.replace``).
+
+    Parameters
+    ----------
+    keys : tuple of Key
+        The type's parameter keys (name, dimension, bounds, description).
+    defaults : Mapping[str, float | None]
+        SI defaults of the optional keys (None: derived or absent).
+    finish : callable, optional
+        ``finish(values, sources, stacks, label)``: derives values in place and checks the rules between keys.
+    derived_sources : Mapping[str, str]
+        Key -> the source *finish* gives a value it derives.
     """
     keys: tuple[Key, ...]
     defaults: Mapping[str, float | None] = field(default_factory=dict)
@@ -164,11 +175,26 @@ SCHEMAS: dict[str, Schema] = {}
 
 
 def register_schema(type_name: str, schema: Schema) -> None:
+    """Make *schema* the parameter schema of damper type *type_name* (done by :func:`damperlab.models.register`).
+
+    Parameters
+    ----------
+    type_name : str
+        The damper type, as a set's ``[meta] type`` names it.
+    schema : Schema
+        Its keys, defaults and finish hook.
+    """
     SCHEMAS[type_name] = schema
 
 
 def schema_for(type_name: str) -> Schema:
-    """The schema of a damper type; the bundled types register theirs when damperlab.models is imported."""
+    """The schema of a damper type; the bundled types register theirs when damperlab.models is imported.
+
+    Parameters
+    ----------
+    type_name : str
+        The damper type (``"monotube-emulsion"``, ``"twin-tube"``, ...).
+    """
     if type_name not in SCHEMAS:
         import importlib
         importlib.import_module("damperlab.models")        # registers the bundled types (a data-only hook)

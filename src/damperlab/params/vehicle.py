@@ -48,7 +48,35 @@ _DEFAULTS = {"g": 9.81}
 
 @dataclasses.dataclass(frozen=True)
 class VehicleParams:
-    """An immutable, validated half-motorbike parameter set in SI units (angles in rad)."""
+    """An immutable, validated half-motorbike parameter set in SI units (angles in rad), Section 6.2.
+
+    Parameters
+    ----------
+    name : str
+        The set's name.
+    a : float
+        Swing-arm pivot to the lower damper eye [m] (Table 6.2, Fig. 6.4).
+    b : float
+        Lower damper eye to the wheel centre [m].
+    h : float
+        Swing-arm pivot to the upper damper eye on the frame [m].
+    alpha_2_0 : float
+        Static swing-arm angle above horizontal [rad].
+    alpha_3 : float
+        Angle of the upper damper eye seen from the pivot [rad].
+    k_s : float
+        Suspension spring stiffness along the damper [N/m].
+    k_t : float
+        Vertical tyre stiffness [N/m].
+    m_s : float
+        Sprung mass [kg].
+    m_u : float
+        Unsprung mass [kg].
+    g : float
+        Gravity [m/s2], for the tyre lift-off check only.
+    sources : Mapping[str, str]
+        Where each value comes from.
+    """
 
     name: str
     a: float
@@ -68,7 +96,13 @@ class VehicleParams:
         return {k.name: getattr(self, k.name) for k in VEHICLE_KEYS}
 
     def replace(self, **changes: float) -> VehicleParams:
-        """A validated copy with some values changed (SI units)."""
+        """A validated copy with some values changed.
+
+        Parameters
+        ----------
+        **changes : float
+            Key -> new value in SI units (angles in rad).
+        """
         values: dict[str, Any] = self.to_dict()
         for key, val in changes.items():
             if key not in VEHICLE_KEYS_BY_NAME:
@@ -85,7 +119,13 @@ def list_vehicles() -> list[str]:
 def load_vehicle(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> VehicleParams:
     """Load a bundled vehicle set by name (``"bmw-r1200gs-adventure"``) or a TOML file, then apply overrides.
 
-    *overrides* maps keys to values: floats are SI, strings may carry units (``"140 kN/m"``).
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A bundled vehicle set's name (:func:`list_vehicles`) or a TOML file.
+    overrides : Mapping[str, Any], optional
+        Key -> value: numbers are SI, strings may carry units (``"140 kN/m"``).
+
     Raises :class:`DamperlabError` with a one-line message on any invalid input.
     """
     from .._check import mapping, path_like

@@ -38,7 +38,18 @@ MIN_STEPS_PER_PERIOD = 50    # RK4 steps per excitation period below which a run
 
 
 def default_dt(params) -> float:
-    """The RK4 step of *params*' damper type (1e-4 s for the thesis' damper, Section 5.1)."""
+    """The RK4 step of *params*' damper type (1e-4 s for the thesis' damper, Section 5.1).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper.
+
+    Returns
+    -------
+    float
+        The step [s].
+    """
     return float(model_of(params).dt)
 
 
@@ -48,6 +59,20 @@ def zeta_option(model, zeta=None, zeta_bleed=None) -> dict[str, float] | None:
     *zeta* is a mapping of the model's coefficient names (``{"zeta_v_r": 0.1, ...}``, see
     ``model.fit_stages``); for the emulsion mono-tube also the tuple (zeta_b_r, zeta_b_c, zeta_v_r, zeta_v_c)
     of the thesis' order, and *zeta_bleed* = (zeta_b_r, zeta_b_c) (stage 2 of Section 5.2).
+
+    Parameters
+    ----------
+    model : DamperModel
+        The damper model (:func:`damperlab.models.model_of`), which names its coefficients.
+    zeta : mapping or sequence of float, optional
+        All constant coefficients [-], >= 0.
+    zeta_bleed : sequence of float, optional
+        The bleed's two coefficients (zeta_b_r, zeta_b_c) [-], >= 0.
+
+    Returns
+    -------
+    dict[str, float] or None
+        Coefficient name -> value; None when neither is given.
     """
     if zeta is not None and zeta_bleed is not None:
         raise DamperlabError("give either zeta (all four coefficients) or zeta_bleed, not both")
@@ -80,6 +105,38 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     the adaptive solver). *zeta* selects constant flow-resistance coefficients (4.33), see
     :func:`zeta_option`. *constants* passes a prepared :class:`~damperlab.models.Constants` record
     (then *zeta* is ignored).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper (:func:`damperlab.load_damper`), SI units.
+    excitation : Excitation
+        The imposed rod motion: :class:`~damperlab.Sine`, :class:`~damperlab.Triangle`,
+        :class:`~damperlab.Step` or :class:`~damperlab.Trajectory` (positions in m from full extension).
+    dt : float, optional
+        RK4 step [s] (default: the model's, 1e-4 s for the thesis' damper, Section 5.1); the
+        adaptive solver's first step.
+    solver : str
+        ``"rk4"`` (fixed step, as the thesis) or ``"rosenbrock"`` (adaptive, stiff), see ``SOLVERS``.
+    out_dt : float, optional
+        Spacing of the output samples [s] (default: every step for RK4, 1e-4 s for the adaptive solver).
+    zeta : mapping or sequence of float, optional
+        Constant flow-resistance coefficients (4.33) [-] instead of the correlations, see :func:`zeta_option`.
+    zeta_bleed : sequence of float, optional
+        Constant bleed coefficients (zeta_b_r, zeta_b_c) [-] only (stage 2 of Section 5.2).
+    rtol : float
+        Relative tolerance of the adaptive solver [-].
+    atol : float
+        Absolute tolerance of the adaptive solver on the pressures [Pa].
+    constants : Constants, optional
+        A prepared constants record of *params* (then *zeta* is ignored).
+    label : str
+        A name for the run in results and messages.
+
+    Returns
+    -------
+    SimResult
+        Time histories in SI units (t_s, x_m, v_mps, a_mps2, F_N, the chamber pressures, ...).
     """
     if solver not in SOLVERS:
         raise DamperlabError(f"solver {solver!r} is unknown; choose one of: {', '.join(SOLVERS)}")
@@ -168,6 +225,15 @@ def mass_drift(model, const: Constants, data: np.ndarray) -> float:
 
     The same for every type: the model's compiled ``mass(x, states, c)`` at the recorded position and
     states of both samples. 0 for a perfect integrator (cavitation held at p_min breaks it, reported).
+
+    Parameters
+    ----------
+    model : DamperModel
+        The damper model whose ``mass`` function is evaluated.
+    const : Constants
+        Its constants record.
+    data : numpy.ndarray
+        The recorded samples (rows), columns as ``model.columns`` (x in m, states in SI).
     """
     if "m_mix_kg" in model.columns:           # the model's mass() at the true state, recorded every sample
         m = data[:, model.columns.index("m_mix_kg")]

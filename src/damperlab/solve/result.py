@@ -26,7 +26,39 @@ def attribute_map(columns: tuple[str, ...]) -> dict[str, str]:
 
 @dataclass(frozen=True)
 class SimResult:
-    """Output of :func:`damperlab.solve.simulate`: one row per output sample."""
+    """Output of :func:`damperlab.solve.simulate`: one row per output sample.
+
+    Columns are reachable by name: ``res.F`` (or ``res.F_N``) is the force column ``F_N`` [N].
+
+    Attributes
+    ----------
+    data : numpy.ndarray
+        The samples, shape (n, len(columns)), SI units as the column names say (t_s, x_m, F_N, p_r_Pa, ...).
+    damper : str
+        The damper set's name.
+    excitation : str
+        A description of the excitation.
+    solver : str
+        The solver that ran (``"rk4"``, ``"rosenbrock"``).
+    dt : float
+        The (first) step [s].
+    steps : int
+        Number of steps taken.
+    solve_time_s : float
+        Wall time of the solve [s].
+    period : float or None
+        The excitation period [s] of a periodic excitation.
+    warnings : tuple of str
+        What the run noticed (cavitation, over-pressure, shim lift beyond the linear range, ...).
+    label : str
+        The run's label.
+    columns : tuple of str
+        The model's record columns, with unit suffixes.
+    type : str
+        The damper type.
+    mass_drift_rel : float
+        Relative change of the oil mass over the run [-] (:func:`damperlab.solve.mass_drift`).
+    """
     data: np.ndarray = field(repr=False)          # (n, len(COLUMNS))
     damper: str
     excitation: str
@@ -77,10 +109,25 @@ class SimResult:
         return {name: self.data[:, i] for i, name in enumerate(self.columns)}
 
     def has(self, name: str) -> bool:
+        """True when the result has a column *name* (with or without its unit suffix).
+
+        Parameters
+        ----------
+        name : str
+            A column name (``"p_r_Pa"``) or its stem (``"p_r"``).
+        """
         return name in attribute_map(self.columns)
 
     def to_csv(self, path: str | Path, *, every: int = 1) -> Path:
-        """Write the time history (header row: the column names), every *every*-th sample, atomically."""
+        """Write the time history (header row: the column names), every *every*-th sample, atomically.
+
+        Parameters
+        ----------
+        path : str or Path
+            The CSV file to write.
+        every : int
+            Write every *every*-th sample (default: all).
+        """
         from .._check import path_like
         from ..outputs import atomic_open
         path_like("SimResult.to_csv", "path", path)
@@ -99,7 +146,13 @@ class SimResult:
     def in_convention(self, convention: str) -> SimResult:
         """This result with its forces (F_N, F_rod_N) in *convention*: ``thesis`` (as computed, negative in
         compression, (4.5)) or ``dyno`` (positive in compression); x, v and everything else unchanged. Only for
-        output: :meth:`energy_per_cycle` and :meth:`summary` assume the thesis' sign."""
+        output: :meth:`energy_per_cycle` and :meth:`summary` assume the thesis' sign.
+
+        Parameters
+        ----------
+        convention : str
+            ``"thesis"`` or ``"dyno"``.
+        """
         from ..rig.conventions import force_sign
         if force_sign(convention) > 0:
             return self
