@@ -27,7 +27,8 @@ _LAZY = {
 
 if TYPE_CHECKING:
     from .excitation import Sine, Step, Trajectory, Triangle
-    from .params import DamperParams, list_dampers, load_damper
+    from .params import DamperParams as DamperParams  # noqa: F401  (damperlab.DamperParams, not in __all__)
+    from .params import list_dampers, load_damper
     from .solve import SimResult, simulate
 
 
@@ -44,5 +45,6 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
 
 
-__all__ = ["DamperlabError", "DamperParams", "Sine", "Step", "Trajectory", "Triangle", "list_dampers",
+# DamperParams is reachable as damperlab.DamperParams (for annotations) but is built by load_damper, not exported
+__all__ = ["DamperlabError", "Sine", "Step", "Trajectory", "Triangle", "list_dampers",
            "load_damper", "SimResult", "simulate", "__version__"]

@@ -28,7 +28,7 @@ import tomllib
 from collections.abc import Callable, Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from ..errors import DamperlabError
 from ..units import dimension_of, parse_quantity, to_si
@@ -337,7 +337,7 @@ def coerce_value(key: Key, value: Any, label: str) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise DamperlabError(f"{label} = {value!r}: must be a number (SI) or a string with a unit, "
                              f"e.g. '12 mm'; got {type(value).__name__}")
-    return to_si(float(value), "1", name=label)
+    return to_si(cast(float, value), "1", name=label)       # to_si converts (a 400-digit int: one sentence)
 
 
 def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str, source: str,
