@@ -34,7 +34,7 @@ def cvp_quarters(x: np.ndarray, v: np.ndarray, x_mid: float | None = None) -> np
     return np.where(comp, np.where(x < x_mid, 0, 1), np.where(x > x_mid, 2, 3))
 
 
-def plot_cvp(ax, x, v, F, *, x_mid=None, label_prefix: str = "", linestyle="-") -> None:
+def plot_cvp(ax, x, v, F, *, x_mid=None, label_prefix: str | None = "", linestyle="-") -> None:
     """Force against velocity with the four quarters of Fig. 2.5 coloured."""
     q = cvp_quarters(x, v, x_mid)
     for k in range(4):

@@ -100,6 +100,7 @@ def section_inputs(damper: str | Path | None = None,
 
 
 def _call(fn, report: Report, quick: bool, inputs: Mapping[str, Any]) -> None:
+    names: Mapping[str, Any]
     try:
         names = inspect.signature(fn).parameters
     except (TypeError, ValueError):        # a builtin or C function: no keywords offered

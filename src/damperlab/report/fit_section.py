@@ -14,7 +14,9 @@
 from __future__ import annotations
 
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -164,7 +166,8 @@ def add_fit(report: Report, result: CampaignFit, campaign: Campaign, *, prefix: 
                      "propagated stage-1 error in stage 2, and k kept at the input value.")
 
 
-def add_validation(report: Report, series: list[tuple[str, list[Validation]]], *, prefix: str, title: str) -> None:
+def add_validation(report: Report, series: Sequence[tuple[str, Sequence[Validation]]], *, prefix: str,
+                   title: str) -> None:
     """E_NRMS against frequency (Fig. 5.7) and a table splitting E_RMS into noise and model."""
     plot_series = []
     rows = []
@@ -181,7 +184,8 @@ def add_validation(report: Report, series: list[tuple[str, list[Validation]]], *
             rows.append(row)
         for n_c, vs in sorted(by_nc.items()):
             vs = [v for v in vs if v.freq_hz]
-            plot_series.append((f"{label}, n_c = {n_c}", [v.freq_hz for v in vs], [v.e_nrms for v in vs]))
+            plot_series.append((f"{label}, n_c = {n_c}", [float(v.freq_hz or 0.0) for v in vs],
+                                [v.e_nrms for v in vs]))
     p = plot_enrms_vs_frequency(plot_series, report.figure_path(f"{prefix}_enrms.png"), title=title)
     report.figure(p, f"{title} (5.7) against excitation frequency (cf. Fig. 5.7; thesis: within 6 % for the "
                      "baseline and 7 % for the modified damper above 0.5 Hz).")
@@ -196,7 +200,7 @@ def add_validation(report: Report, series: list[tuple[str, list[Validation]]], *
     report.table(head, rows, caption)
 
 
-def _plot_overlays(cmps: list[tuple[int, object]], path: Path, title: str) -> Path:
+def _plot_overlays(cmps: Sequence[tuple[int, Any]], path: Path, title: str) -> Path:
     """Force against position, measured (solid) and predicted (dashed), per needle setting (Fig. 5.8)."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5))
@@ -384,7 +388,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
         add_validation(report, [("held-out, tfx-baseline", held_out), ("tfx-modified", vals)],
                        prefix="fit_demo_validation", title="E_NRMS, baseline held-out runs and modified damper")
         worst = max(v.e_nrms for v in held_out + vals)
-        added = max(v.fit_rms for v in held_out + vals)
+        added = max(v.fit_rms or 0.0 for v in held_out + vals)
         floor = np.mean([v.e_rms_truth for v in held_out + vals])
         report.paragraph(f"Largest E_NRMS over all held-out runs: {worst:.2%} (issue bar: 2 %). Most of E_RMS is "
                          f"the measurement's own floor: the true damper itself leaves {floor:.1f} N on average "

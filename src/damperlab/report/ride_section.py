@@ -9,6 +9,8 @@ formulations and the subcycled coupling's error. ``quick=True`` rides one
 """
 from __future__ import annotations
 
+from typing import Any
+
 from ..vehicle.comfort import gain_table
 from ..vehicle.compare import HEADERS, METRICS, THESIS_D_S, bump_rides, compare, subcycling_error
 from ..vehicle.dampers import RIDE_SETUPS, PhysicalDamper, load_ride_damper, ride_setup
@@ -121,12 +123,17 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
         if warned:
             report.paragraph(f"Class {case.road_class} warnings: " + "; ".join(warned) + ".", note=True)
 
+    def thesis(case: Any, model: str, key: str) -> float:
+        value = case.thesis(model, key)
+        assert value is not None, "the thesis' Tables 6.3/6.4 have this road"
+        return float(value)
+
     diffs = []
     for case in comp.cases:
         ours = 100 * (case.mean("physical", "rms_weighted_acc_mps2") / case.mean("lut", "rms_weighted_acc_mps2") - 1)
-        th = 100 * (case.thesis("physical", "rms_weighted_acc_mps2") / case.thesis("lut", "rms_weighted_acc_mps2") - 1)
+        th = 100 * (thesis(case, "physical", "rms_weighted_acc_mps2") / thesis(case, "lut", "rms_weighted_acc_mps2") - 1)
         diffs.append(f"class {case.road_class}: {ours:+.1f} % (thesis {th:+.1f} %)")
-    worst = max(abs(100 * (case.mean("linear", k) / case.thesis("linear", k) - 1))
+    worst = max(abs(100 * (case.mean("linear", k) / thesis(case, "linear", k) - 1))
                 for case in comp.cases for k, _ in METRICS[:4])
     if not default:
         report.paragraph(f"Weighted sprung acceleration of the physical model of {name} against its look-up table: "
@@ -163,11 +170,11 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
     # roads against their class
     road_len = 2000.0 if quick else 8000.0
     profiles = {c: IsoRoad(c, road_len, seed=seed).profile() for c, seed in (("B", 1), ("D", 2))}
-    rows = []
+    bands: list[tuple[str, float, float]] = []
     for c, prof in profiles.items():
         centres, ratios = band_levels(prof, c)
-        rows += [(c, float(n), float(r)) for n, r in zip(centres, ratios, strict=False)]
-    report.table(["class", "band centre [cycles/m]", "PSD / class level"], rows,
+        bands += [(c, float(n), float(r)) for n, r in zip(centres, ratios, strict=False)]
+    report.table(["class", "band centre [cycles/m]", "PSD / class level"], bands,
                  caption=f"Generated roads ({road_len / 1e3:g} km; B seed 1, D seed 2) against their ISO 8608 class, "
                          "bands of a third of a decade")
     report.figure(plot_road_psd(profiles, report.figure_path("ride_roads.png")),

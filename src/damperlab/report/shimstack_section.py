@@ -48,19 +48,19 @@ def section(report, quick: bool = False, params=None) -> None:
         dampers = [load_damper(d) for d in ("tfx-baseline", "tfx-modified") if d in list_dampers()]
     else:
         dampers = [params]
-    numbers = []
+    numbers: list[str] = []
     for damper in dampers:
-        name = damper.name if default else label
+        name = damper.name if default else str(label)
         for direction in DIRECTIONS:
             if default:
                 stack, origin = damper_stack(damper, direction)
                 ref = THESIS_K_S[(name, direction)]
             else:
-                stack = params_stack(damper, direction)
-                if stack is None:         # k_s given as a number: nothing to draw
+                given = params_stack(damper, direction)
+                if given is None:         # k_s given as a number: nothing to draw
                     numbers.append(f"k_s_{direction[0]} = {resolve_stiffness(damper, direction) / 1e6:.4g} MN/m")
                     continue
-                origin = f"[stack.{direction}] of {name}"
+                stack, origin = given, f"[stack.{direction}] of {name}"
                 ref = resolve_stiffness(load_damper("tfx-baseline"), direction)
             a_v = port_area(damper, direction)
             sol = solve_stack(stack, FIGURE_DP[direction])

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -67,7 +68,7 @@ def plot_ride(res, outdir: Path, *, convention: str = "thesis") -> list[Path]:
     return [p1, p2]
 
 
-def plot_psd_comparison(results: Mapping[str, object], path: Path, *, title: str = "") -> Path:
+def plot_psd_comparison(results: Mapping[str, Any], path: Path, *, title: str = "") -> Path:
     """PSDs of weighted sprung acceleration, suspension travel and tyre compression per damper (Fig. 6.10)."""
     plt = pyplot()
     panels = (("sprung_acc", "sprung acc. [(m/s²)²/Hz]", 1.0),
@@ -97,7 +98,7 @@ def plot_psd_comparison(results: Mapping[str, object], path: Path, *, title: str
     return save_figure(fig, path, tight=False)
 
 
-def plot_bump_comparison(results: Mapping[str, object], path: Path, *, title: str = "",
+def plot_bump_comparison(results: Mapping[str, Any], path: Path, *, title: str = "",
                          convention: str = "thesis") -> Path:
     """Sprung acceleration and damper force over the speed bump per damper (Fig. 6.11): the damping force
     F - F_static (= -F_d of (6.10)), in *convention*."""
@@ -162,7 +163,7 @@ def plot_weighting(path: Path) -> Path:
     return save_figure(fig, path, tight=False)
 
 
-def plot_road_psd(profiles: Mapping[str, object], path: Path) -> Path:
+def plot_road_psd(profiles: Mapping[str, Any], path: Path) -> Path:
     """Displacement PSDs of generated roads against their ISO 8608 class levels A-H (Fig. 6.7).
 
     *profiles* maps a class letter to a :class:`damperlab.vehicle.roads.RoadProfile` of that class."""
@@ -187,7 +188,7 @@ def plot_road_psd(profiles: Mapping[str, object], path: Path) -> Path:
     return save_figure(fig, path, tight=False)
 
 
-def comparison_figures(comp, bumps: Mapping[str, object], outdir: Path, *, convention: str = "thesis") -> list[Path]:
+def comparison_figures(comp, bumps: Mapping[str, Any], outdir: Path, *, convention: str = "thesis") -> list[Path]:
     """Fig. 6.8-6.11 analogues of a :class:`damperlab.vehicle.compare.Comparison` and its bump rides; forces in
     *convention* (thesis or dyno)."""
     outdir = figure_folder(outdir)
