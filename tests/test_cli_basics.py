@@ -75,6 +75,14 @@ def test_every_subcommand_has_help():
     assert missing == []
 
 
+def test_every_argument_has_help():
+    """Every option and positional of every command says what it is in --help."""
+    skip = (argparse._HelpAction, argparse._SubParsersAction, argparse._VersionAction)
+    missing = [f"{p.prog} {a.option_strings or a.dest}" for p in _parsers(build_parser()) for a in p._actions
+               if not isinstance(a, skip) and not a.help]
+    assert missing == []
+
+
 def test_command_table_matches_the_modules():
     """The description table that `--help` reads matches what each command module registers."""
     parser = build_parser()

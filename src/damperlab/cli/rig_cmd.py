@@ -71,28 +71,30 @@ def register(sub: argparse._SubParsersAction) -> None:
                       description="A programme such as the PVP of Section 5.2: sines (or triangles) of one amplitude "
                                   "at several peak speeds, for several needle settings n_c. Every run is checked "
                                   "before the ram moves; each is stored.")
-    g.add_argument("programme", metavar="FILE.toml")
+    g.add_argument("programme", metavar="FILE.toml", help="the programme: kind, speeds, amplitude, cycles, n_c")
     add_damper_args(g, required=False)
     _add_rig_args(g)
     g.set_defaults(func=run_programme)
 
     ls = rs.add_parser("list", help="list the runs of a lab store")
-    ls.add_argument("--store", default=DEFAULT_STORE, metavar="PATH_OR_URL")
-    ls.add_argument("--json", action="store_true")
+    ls.add_argument("--store", default=DEFAULT_STORE, metavar="PATH_OR_URL",
+                    help=f"the lab store: an SQLite file or an SQLAlchemy URL (default {DEFAULT_STORE})")
+    ls.add_argument("--json", action="store_true", help="print the runs as JSON")
     ls.set_defaults(func=list_runs)
 
     ex = rs.add_parser("export", help="write a stored run as a rig record (t_s, x_m, F_N with its metadata)")
-    ex.add_argument("run_id", metavar="RUN_ID")
-    ex.add_argument("--store", default=DEFAULT_STORE, metavar="PATH_OR_URL")
-    ex.add_argument("--out", required=True, metavar="RUN.csv")
+    ex.add_argument("run_id", metavar="RUN_ID", help="the run's id (see `damperlab rig list`)")
+    ex.add_argument("--store", default=DEFAULT_STORE, metavar="PATH_OR_URL",
+                    help=f"the lab store: an SQLite file or an SQLAlchemy URL (default {DEFAULT_STORE})")
+    ex.add_argument("--out", required=True, metavar="RUN.csv", help="the rig record to write")
     ex.set_defaults(func=export_run)
 
     lm = rs.add_parser("limits", help="Fig. 3.3: attainable amplitude against frequency, with the damper's stroke")
     add_damper_args(lm, required=False)
-    lm.add_argument("--length-max", metavar="L")
-    lm.add_argument("--length-min", metavar="L")
-    lm.add_argument("--margin", metavar="L")
-    lm.add_argument("--out", required=True, metavar="PNG")
+    lm.add_argument("--length-max", metavar="L", help="damper maximum length, e.g. '410 mm' (default: the set's L_ext)")
+    lm.add_argument("--length-min", metavar="L", help="damper minimum length (default: L_ext - x_max)")
+    lm.add_argument("--margin", metavar="L", help="margin kept from each end of the stroke")
+    lm.add_argument("--out", required=True, metavar="PNG", help="the figure to write")
     lm.set_defaults(func=limits_figure)
 
 
