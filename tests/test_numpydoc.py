@@ -2,8 +2,9 @@
 
 The public API is what a package's ``__all__`` exports; for a class, its constructor (a dataclass's
 fields may be documented under "Parameters" or "Attributes") and its public methods (a docstring
-inherited from the base class counts). Packages listed in NOT_YET are checked by a strict xfail: it
-fails the suite as soon as one of them is complete, so that it moves into CHECKED.
+inherited from the base class counts). An object is checked when the module that defines it is in
+CHECKED (a package name covers its modules); the rest of the exported API is checked by a strict xfail,
+which fails the suite as soon as it is complete, so that CHECKED grows.
 """
 from __future__ import annotations
 
@@ -14,9 +15,12 @@ import re
 
 import pytest
 
-CHECKED = ["damperlab", "damperlab.params", "damperlab.solve"]
-NOT_YET = ["damperlab.analysis", "damperlab.fit", "damperlab.rig", "damperlab.testrig", "damperlab.design",
-           "damperlab.sweep", "damperlab.models", "damperlab.report"]
+PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analysis", "damperlab.fit", "damperlab.rig",
+            "damperlab.testrig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report"]
+#: modules (or packages) whose exported functions and classes are documented completely
+CHECKED = ["damperlab.excitation", "damperlab.params", "damperlab.solve", "damperlab.testrig.interface",
+           "damperlab.testrig.virtual", "damperlab.testrig.procedure", "damperlab.testrig.session",
+           "damperlab.testrig.store"]
 
 _SECTION = re.compile(r"^(Parameters|Other Parameters|Attributes)\n-{3,}\n(.*?)(?=^\S[^\n]*\n-{3,}\n|\Z)", re.S | re.M)
 
@@ -42,7 +46,13 @@ def _arguments(func, method: bool) -> list[str]:
     return [n for n in names if not n.startswith("_")]
 
 
-def _public(packages: list[str]):
+def _checked(module: str) -> bool:
+    return any(module == m or module.startswith(m + ".") for m in CHECKED)
+
+
+def _public(packages: list[str] = PACKAGES, checked: bool = True):
+    """(name, arguments, docstring) of every exported function, class and method whose defining module is
+    (*checked*) or is not (not *checked*) in CHECKED."""
     seen: set[int] = set()
     for pkg in packages:
         mod = importlib.import_module(pkg)
@@ -51,7 +61,10 @@ def _public(packages: list[str]):
             if obj is None or id(obj) in seen:
                 continue
             seen.add(id(obj))
-            if inspect.isclass(obj) and obj.__module__.startswith("damperlab"):
+            module = getattr(getattr(obj, "py_func", obj), "__module__", "") or ""
+            if not module.startswith("damperlab") or _checked(module) != checked:
+                continue
+            if inspect.isclass(obj):
                 if dataclasses.is_dataclass(obj):
                     args = [f.name for f in dataclasses.fields(obj) if f.init]
                 elif "__init__" in vars(obj):
@@ -67,13 +80,12 @@ def _public(packages: list[str]):
                            inspect.getdoc(getattr(obj, mname)))
             elif inspect.isfunction(getattr(obj, "py_func", obj)):
                 func = getattr(obj, "py_func", obj)
-                if func.__module__.startswith("damperlab"):
-                    yield f"{pkg}.{name}", _arguments(func, False), func.__doc__
+                yield f"{pkg}.{name}", _arguments(func, False), func.__doc__
 
 
-def undocumented(packages: list[str]) -> list[str]:
+def undocumented(checked: bool = True) -> list[str]:
     out = []
-    for qual, args, doc in _public(packages):
+    for qual, args, doc in _public(checked=checked):
         missing = [a for a in args if a not in documented(doc)]
         if missing:
             out.append(f"{qual}: {', '.join(missing)}")
@@ -93,10 +105,18 @@ def test_the_checker_sees_a_missing_argument():
 
 
 def test_every_public_argument_is_documented():
-    missing = undocumented(CHECKED)
+    missing = undocumented()
     assert missing == [], "undocumented arguments:\n" + "\n".join(missing)
 
 
-@pytest.mark.xfail(strict=True, reason="numpydoc Parameters sections not yet written for these packages")
-def test_not_yet_checked_packages():
-    assert undocumented(NOT_YET) == []
+def test_the_checked_modules_cover_the_top_level_api():
+    import damperlab
+    for name in damperlab.__all__:
+        obj = getattr(damperlab, name)
+        if callable(obj) and not (isinstance(obj, type) and issubclass(obj, Exception)):
+            assert _checked(obj.__module__), name
+
+
+@pytest.mark.xfail(strict=True, reason="numpydoc Parameters sections not yet written for the rest of the API")
+def test_not_yet_checked_modules():
+    assert undocumented(checked=False) == []

@@ -65,6 +65,25 @@ class RigLimits:
     rig reaches 0.58 m/s (Section 3.1); the smaller of the two is the limit.
     Acceleration: the supply pressure on the annulus (14.7 kN) less the largest
     load the load cell admits (10 kN) accelerates the moving mass.
+
+    Parameters
+    ----------
+    ram_stroke : float
+        Ram stroke [m] (Table 3.1: 0.250 m).
+    load_cell_range : float
+        Load-cell range, +- [N] (Section 3.1: 10 kN).
+    supply_flow : float
+        Pump flow [m3/s] (Section 3.1: 28.5 L/min).
+    supply_pressure : float
+        Supply pressure [Pa] (Section 3.1: 210 bar).
+    servo_speed : float
+        Ram speed the servo valves allow [m/s] (Section 3.1: 0.58 m/s).
+    area : float
+        Effective area of the double-rod cylinder [m2] (Table 3.1: 7.0e-4 m2).
+    moving_mass : float
+        Ram, clamp and lower damper half [kg] (representative 12 kg).
+    bandwidth_hz : float
+        Position-loop bandwidth [Hz] (Section 3.1: 32 Hz).
     """
     ram_stroke: float = RAM_STROKE
     load_cell_range: float = LOAD_CELL_RANGE
@@ -103,7 +122,13 @@ class RigLimits:
         return (self.stall_force - self.load_cell_range) / self.moving_mass
 
     def attainable_amplitude(self, freq: np.ndarray | float) -> np.ndarray:
-        """Largest sine amplitude at *freq* (Fig. 3.3): min(stroke/2, v_max/w, a_max/w^2)."""
+        """Largest sine amplitude at *freq* (Fig. 3.3): min(stroke/2, v_max/w, a_max/w^2).
+
+        Parameters
+        ----------
+        freq : float or numpy.ndarray
+            Sine frequency [Hz].
+        """
         w = 2.0 * math.pi * np.asarray(freq, dtype=float)
         return np.minimum.reduce([np.full_like(w, self.ram_stroke / 2.0), self.max_speed / w,
                                   self.max_acceleration / w ** 2])
@@ -116,7 +141,33 @@ class RigLimits:
 
 @dataclasses.dataclass(frozen=True)
 class RigStatus:
-    """What the status bar (panel 7 of Fig. 3.4) and the live panel (3) show."""
+    """What the status bar (panel 7 of Fig. 3.4) and the live panel (3) show.
+
+    Parameters
+    ----------
+    connected : bool
+        The host talks to the real-time target.
+    aggregate_on : bool
+        The hydraulic aggregate runs.
+    bypass_on : bool
+        The bypass valve is switched (pressure on the servo valves).
+    emergency_stop : bool
+        An emergency stop is pressed.
+    moving : bool
+        The ram follows a command.
+    ram_position : float
+        Ram position from the LVDT [m].
+    force : float
+        Load-cell force [N] (negative in compression, (4.5)).
+    limits_set : bool
+        A permitted ram range has been set.
+    range_low : float
+        Lower end of the permitted ram range [m].
+    range_high : float
+        Upper end of the permitted ram range [m].
+    time : float
+        Rig clock [s].
+    """
     connected: bool
     aggregate_on: bool
     bypass_on: bool
@@ -135,7 +186,19 @@ class RigStatus:
 
 @dataclasses.dataclass(frozen=True)
 class Chunk:
-    """A block of streamed samples: time, ram position (LVDT), force (load cell) and the command."""
+    """A block of streamed samples: time, ram position (LVDT), force (load cell) and the command.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s].
+    ram : numpy.ndarray
+        Ram position from the LVDT [m].
+    force : numpy.ndarray
+        Load-cell force [N].
+    command : numpy.ndarray
+        Commanded ram position [m].
+    """
     t: np.ndarray
     ram: np.ndarray
     force: np.ndarray
@@ -166,24 +229,62 @@ class Rig(abc.ABC):
 
     @abc.abstractmethod
     def set_limits(self, low: float, high: float) -> None:
-        """Permitted ram range [m] (from the damper dimensions, panel 2); within the ram stroke."""
+        """Permitted ram range [m] (from the damper dimensions, panel 2); within the ram stroke.
+
+        Parameters
+        ----------
+        low : float
+            Lowest permitted ram position [m], >= 0.
+        high : float
+            Highest permitted ram position [m], <= the ram stroke.
+        """
 
     @abc.abstractmethod
     def switch_aggregate(self, on: bool) -> None:
-        """The hydraulic aggregate; on the TU/e rig a manual switch the host prompts for (Section 3.3)."""
+        """The hydraulic aggregate; on the TU/e rig a manual switch the host prompts for (Section 3.3).
+
+        Parameters
+        ----------
+        on : bool
+            True: switch it on; False: off.
+        """
 
     @abc.abstractmethod
     def switch_bypass(self, on: bool) -> None:
-        """The bypass valve; a manual switch as the aggregate."""
+        """The bypass valve; a manual switch as the aggregate.
+
+        Parameters
+        ----------
+        on : bool
+            True: switch it on; False: off.
+        """
 
     @abc.abstractmethod
     def move_to(self, position: float, speed: float | None = None) -> None:
-        """Move the ram to *position* [m] along a smooth ramp and hold it there."""
+        """Move the ram to *position* [m] along a smooth ramp and hold it there.
+
+        Parameters
+        ----------
+        position : float
+            Target ram position [m], within the permitted range.
+        speed : float, optional
+            Ramp speed [m/s] (default: the rig's slow positioning speed).
+        """
 
     @abc.abstractmethod
     def run_trajectory(self, command_t: np.ndarray, command_r: np.ndarray, *,
                        chunk_s: float = 0.25) -> Iterator[Chunk]:
-        """Follow the ram command r(t) (sampled evenly, starting at the present position), streaming chunks."""
+        """Follow the ram command r(t) (sampled evenly, starting at the present position), streaming chunks.
+
+        Parameters
+        ----------
+        command_t : numpy.ndarray
+            Command times [s], evenly spaced, starting at 0.
+        command_r : numpy.ndarray
+            Commanded ram positions [m] at *command_t*, starting at the present position.
+        chunk_s : float
+            Length of each streamed chunk [s] (default 0.25 s).
+        """
 
     @abc.abstractmethod
     def stop(self) -> None:
@@ -202,7 +303,13 @@ class Rig(abc.ABC):
         return {"rig": self.name}
 
     def check_motion_allowed(self, targets: np.ndarray | float) -> None:
-        """Refuse a motion the interlocks forbid or whose targets leave the permitted range."""
+        """Refuse a motion the interlocks forbid or whose targets leave the permitted range.
+
+        Parameters
+        ----------
+        targets : float or numpy.ndarray
+            Ram positions [m] the motion will reach.
+        """
         s = self.status()
         if not s.connected:
             raise RigError("the rig is not connected; connect first (panel 1)")

@@ -84,7 +84,31 @@ class ProcedureError(DamperlabError):
 
 @dataclasses.dataclass
 class RunData:
-    """The samples and circumstances of one run, as the lab store keeps them."""
+    """The samples and circumstances of one run, as the lab store keeps them.
+
+    Parameters
+    ----------
+    excitation : Excitation
+        The trajectory that ran (damper compression x in m).
+    dims : DamperDimensions
+        The damper's dimensions; ``dims.offset`` turns ram positions into x.
+    t : numpy.ndarray
+        Sample times [s].
+    ram : numpy.ndarray
+        Ram position from the LVDT [m].
+    force : numpy.ndarray
+        Load-cell force [N] (negative in compression, (4.5)).
+    command : numpy.ndarray
+        Commanded ram position [m].
+    status : str
+        ``"complete"`` or ``"incomplete"``.
+    reason : str
+        Why an incomplete run stopped (empty when complete).
+    started_utc : str
+        Start time, ISO 8601 UTC.
+    finished_utc : str
+        End time, ISO 8601 UTC.
+    """
     excitation: Excitation
     dims: DamperDimensions
     t: np.ndarray
@@ -107,7 +131,17 @@ def _now() -> str:
 
 
 class Procedure:
-    """The state machine of Section 3.3 over a :class:`~damperlab.testrig.interface.Rig`."""
+    """The state machine of Section 3.3 over a :class:`~damperlab.testrig.interface.Rig`.
+
+    Parameters
+    ----------
+    rig : Rig
+        The rig the procedure drives.
+    params : DamperParams, optional
+        The damper on the rig: its stroke is checked against the dimensions, its model predicts the force.
+    clock : callable
+        Returns the time as an ISO 8601 UTC string (for the run records; replaceable in tests).
+    """
 
     def __init__(self, rig: Rig, params=None, *, clock: Callable[[], str] = _now):
         self.rig = rig
@@ -175,6 +209,13 @@ class Procedure:
         self._go("disconnected", "disconnect")
 
     def set_dimensions(self, dims: DamperDimensions) -> None:
+        """Step 3: enter the damper's dimensions (panel 2); the permitted ram range follows from them.
+
+        Parameters
+        ----------
+        dims : DamperDimensions
+            The damper's lengths, margin and preload (panel 2 of Fig. 3.4).
+        """
         self._require("set_dimensions", "connected", "dimensions_set", "stopped")
         if self.params is not None and dims.x_range[1] > self.params.x_max + 1e-12:
             raise self._refuse("set_dimensions", f"the permitted stroke {dims.x_range[1] * 1e3:g} mm exceeds the "
@@ -217,6 +258,13 @@ class Procedure:
         self._go("ready", "moving_to_start", "ram at the start position (mid-stroke)")
 
     def answer_install(self, yes: bool) -> None:
+        """Step 5: answer "install a damper?"; yes leads through steps 6.1-6.5, no moves to the start.
+
+        Parameters
+        ----------
+        yes : bool
+            True: a damper is to be installed now.
+        """
         self._require("answer_install", "at_lowest")
         if yes:
             self._go("install_bypass_off", "answer_install", "yes")
@@ -240,7 +288,17 @@ class Procedure:
             self._go("stopped", "aggregate_off")
 
     def two_hand(self, left: bool, right: bool, dz: float) -> None:
-        """Move the upper clamping block by *dz* [m] (negative: down); both buttons must be held."""
+        """Move the upper clamping block by *dz* [m] (negative: down); both buttons must be held.
+
+        Parameters
+        ----------
+        left : bool
+            The left button is held.
+        right : bool
+            The right button is held.
+        dz : float
+            Clamp displacement [m] (negative: down).
+        """
         self._require("two_hand", "installing")
         if not (left and right):
             raise self._refuse("two_hand", "the two-hand control needs both buttons pressed at once")
@@ -279,6 +337,17 @@ class Procedure:
         self._go("restart_aggregate", "installed_done", f"preload {dims.preload * 1e3:.2f} mm")
 
     def set_trajectory(self, exc: Excitation, *, fs: float | None = None, predict_force: bool = True) -> Preview:
+        """Step 7: choose the trajectory; it is previewed and checked against every limit before it may run.
+
+        Parameters
+        ----------
+        exc : Excitation
+            The damper trajectory (compression x in m).
+        fs : float, optional
+            Sampling rate of the preview [Hz] (default: the rig's).
+        predict_force : bool
+            Predict the force with the damper's model (checked against the load cell's range).
+        """
         self._require("set_trajectory", "ready")
         assert self.dims is not None
         limits = getattr(self.rig, "limits", None)
@@ -292,7 +361,15 @@ class Procedure:
         return pv
 
     def start(self, on_chunk: Callable[[Chunk], None] | None = None, *, chunk_s: float = 0.25) -> RunData:
-        """Run the previewed trajectory: move to its first point, follow it, collect the samples."""
+        """Run the previewed trajectory: move to its first point, follow it, collect the samples.
+
+        Parameters
+        ----------
+        on_chunk : callable, optional
+            Called with every streamed :class:`Chunk` (live display, a lab store).
+        chunk_s : float
+            Length of the streamed chunks [s].
+        """
         self._require("start", "ready")
         if self.preview is None:
             raise self._refuse("start", "no trajectory is set; specify one first (panel 4)")
@@ -339,7 +416,13 @@ class Procedure:
         self._go("stop_bypass_off", "stop")
 
     def save(self, writer: Callable[[RunData], Any]) -> Any:
-        """Hand the run's data to *writer* (the lab store); allowed once the ram is at rest."""
+        """Hand the run's data to *writer* (the lab store); allowed once the ram is at rest.
+
+        Parameters
+        ----------
+        writer : callable
+            Takes the :class:`RunData` and stores it; its return value is returned.
+        """
         if self.state in MOTION_STATES:
             raise self._refuse("save", "the ram is moving")
         if self.data is None or self.saved:
@@ -364,7 +447,19 @@ class Procedure:
 
 
 def prepare(proc: Procedure, dims: DamperDimensions, *, install: bool = True, preload: float = 3e-3) -> None:
-    """Steps 3-7 in the order of Section 3.3, from any state the procedure may be in between runs."""
+    """Steps 3-7 in the order of Section 3.3, from any state the procedure may be in between runs.
+
+    Parameters
+    ----------
+    proc : Procedure
+        The procedure, in any state between runs.
+    dims : DamperDimensions
+        The damper's lengths, margin and preload (panel 2 of Fig. 3.4).
+    install : bool
+        Go through the installation steps 6.1-6.5 (default; they run anyway when no damper is installed).
+    preload : float
+        Compression at installation, step 6.4 [m].
+    """
     if proc.state == "disconnected":
         proc.connect()
     if proc.state in ("connected", "dimensions_set", "stopped") and proc.dims != dims:
@@ -387,7 +482,13 @@ def prepare(proc: Procedure, dims: DamperDimensions, *, install: bool = True, pr
 
 
 def finish(proc: Procedure) -> None:
-    """Step 8: stop, bypass off, aggregate off."""
+    """Step 8: stop, bypass off, aggregate off.
+
+    Parameters
+    ----------
+    proc : Procedure
+        The procedure after a run.
+    """
     if proc.state in ("ready", "run_done"):
         proc.stop()
         proc.bypass_off()
@@ -396,7 +497,21 @@ def finish(proc: Procedure) -> None:
 
 def run_scripted(proc: Procedure, dims: DamperDimensions, exc: Excitation, *, install: bool = True,
                  on_chunk: Callable[[Chunk], None] | None = None) -> RunData:
-    """The whole procedure for one trajectory; the trajectory is checked before the ram moves at all."""
+    """The whole procedure for one trajectory; the trajectory is checked before the ram moves at all.
+
+    Parameters
+    ----------
+    proc : Procedure
+        The procedure.
+    dims : DamperDimensions
+        The damper's lengths, margin and preload (panel 2 of Fig. 3.4).
+    exc : Excitation
+        The trajectory (compression x in m).
+    install : bool
+        Install the damper first (steps 6.1-6.5).
+    on_chunk : callable, optional
+        Called with every streamed :class:`Chunk`.
+    """
     check_trajectory(exc, dims, getattr(proc.rig, "limits", None), params=proc.params,
                      fs=getattr(proc.rig, "fs", 2000.0))
     prepare(proc, dims, install=install)

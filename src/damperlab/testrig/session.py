@@ -48,7 +48,29 @@ class Recorder:
 
 def record_run(proc: Procedure, rig, store: LabStore, params, dims: DamperDimensions, exc: Excitation, note: str, *,
                install: bool, progress: Callable[[float], None] | None = None) -> dict[str, Any]:
-    """One run through the procedure, recorded; the trajectory was checked before (the ram has not moved)."""
+    """One run through the procedure, recorded; the trajectory was checked before (the ram has not moved).
+
+    Parameters
+    ----------
+    proc : Procedure
+        The procedure over *rig*.
+    rig : Rig
+        The rig.
+    store : LabStore
+        Where the run is recorded (``in_progress`` before the ram moves, then its chunks, then its status).
+    params : DamperParams
+        The damper on the rig (its name, hash and n_c go into the record).
+    dims : DamperDimensions
+        The damper's lengths, margin and preload (panel 2 of Fig. 3.4).
+    exc : Excitation
+        The trajectory (compression x in m), already checked.
+    note : str
+        The operator's note.
+    install : bool
+        Install the damper first (steps 6.1-6.5).
+    progress : callable, optional
+        Called with the fraction of the run done, 0..1.
+    """
     prepare(proc, dims, install=install)
     proc.set_trajectory(exc, predict_force=False)
     rec = Recorder(store, params, rig, exc, dims, note)
@@ -66,7 +88,21 @@ def record_run(proc: Procedure, rig, store: LabStore, params, dims: DamperDimens
 
 def check_programme(runs: list[ProgrammeRun], params_for: Callable[[int | None], Any], dims: DamperDimensions,
                     rig, label: str) -> list[tuple[Any, ProgrammeRun]]:
-    """Check every run of a programme before the ram moves at all; return (damper, run) pairs."""
+    """Check every run of a programme before the ram moves at all; return (damper, run) pairs.
+
+    Parameters
+    ----------
+    runs : list of ProgrammeRun
+        The programme's runs (:meth:`Programme.runs`).
+    params_for : callable
+        The damper for a needle setting n_c (None: as stored).
+    dims : DamperDimensions
+        The damper's lengths, margin and preload (panel 2 of Fig. 3.4).
+    rig : Rig
+        The rig (its limits and sampling rate).
+    label : str
+        The programme's name, for messages.
+    """
     limits, fs = getattr(rig, "limits", None), getattr(rig, "fs", 2000.0)
     plan = []
     for k, run in enumerate(runs, start=1):
@@ -83,7 +119,25 @@ def run_programme(plan: list[tuple[Any, ProgrammeRun]], rig, store: LabStore, di
                   progress: Callable[[float], None] | None = None,
                   after_run: Callable[[int, dict[str, Any]], None] | None = None) -> list[dict[str, Any]]:
     """Run a checked programme: the damper is re-installed (step 6.1, the needle adjusted) when n_c changes;
-    a run that ends incomplete stops the programme. Returns one summary per run done."""
+    a run that ends incomplete stops the programme. Returns one summary per run done.
+
+    Parameters
+    ----------
+    plan : list of (DamperParams, ProgrammeRun)
+        The checked runs (:func:`check_programme`).
+    rig : Rig
+        The rig.
+    store : LabStore
+        Where the runs are recorded.
+    dims : DamperDimensions
+        The damper's lengths, margin and preload (panel 2 of Fig. 3.4).
+    note : str
+        The operator's note, on every run.
+    progress : callable, optional
+        Called with the fraction of the programme done, 0..1.
+    after_run : callable, optional
+        Called with the run's number and its record after each run.
+    """
     results: list[dict[str, Any]] = []
     proc = Procedure(rig, plan[0][0] if plan else None)
     last_nc: object = object()

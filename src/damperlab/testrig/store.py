@@ -82,7 +82,13 @@ def _sqlite_pragmas(dbapi_con, _record) -> None:
 
 
 def damper_hash(params) -> str:
-    """SHA-256 of the damper set's values (SI, sorted keys) and its shim stacks: which damper was tested."""
+    """SHA-256 of the damper set's values (SI, sorted keys) and its shim stacks: which damper was tested.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    """
     def clean(v: Any) -> Any:
         if isinstance(v, float):
             return repr(v)
@@ -130,7 +136,15 @@ def _clean_json(obj: Any) -> str:
 
 
 class LabStore:
-    """A damperlab lab store on an SQLAlchemy engine; see the module docstring."""
+    """A damperlab lab store on an SQLAlchemy engine; see the module docstring.
+
+    Parameters
+    ----------
+    store : str or Path
+        An SQLite file, or an SQLAlchemy URL (``postgresql+psycopg://...``).
+    create : bool
+        Create a missing SQLite file (default: refuse it).
+    """
 
     def __init__(self, store: str | Path, *, create: bool = False):
         text = str(store)
@@ -210,7 +224,29 @@ class LabStore:
     def begin_run(self, *, damper: str, damper_hash: str, n_c: int | None, trajectory: str, rig: str,
                   sample_rate_hz: float, operator_note: str = "", metadata: Mapping[str, Any] | None = None,
                   started_utc: str | None = None) -> str:
-        """Record a run as ``in_progress`` (committed) before the ram moves; return its run id."""
+        """Record a run as ``in_progress`` (committed) before the ram moves; return its run id.
+
+        Parameters
+        ----------
+        damper : str
+            The damper set's name.
+        damper_hash : str
+            Its :func:`damper_hash` (which damper exactly).
+        n_c : int or None
+            The bleed-needle setting in clicks (None: not applicable).
+        trajectory : str
+            A description of the trajectory.
+        rig : str
+            The rig's name.
+        sample_rate_hz : float
+            Sampling rate [Hz].
+        operator_note : str
+            The operator's note.
+        metadata : Mapping, optional
+            Further metadata, stored as JSON.
+        started_utc : str, optional
+            Start time, ISO 8601 UTC (default: now).
+        """
         run_id = "r" + uuid.uuid4().hex[:12]
         with self.engine.begin() as con:
             con.execute(runs_table.insert().values(
@@ -222,7 +258,21 @@ class LabStore:
         return run_id
 
     def append(self, run_id: str, t: np.ndarray, ram: np.ndarray, force: np.ndarray, command: np.ndarray) -> None:
-        """Commit one streamed chunk of samples."""
+        """Commit one streamed chunk of samples.
+
+        Parameters
+        ----------
+        run_id : str
+            The run's id (from :meth:`begin_run`, or ``damperlab rig list``).
+        t : numpy.ndarray
+            Sample times [s].
+        ram : numpy.ndarray
+            Ram position [m].
+        force : numpy.ndarray
+            Load-cell force [N].
+        command : numpy.ndarray
+            Commanded ram position [m].
+        """
         seq = getattr(self, "_seq", {}).get(run_id)
         if seq is None:
             raise DamperlabError(f"run {run_id} is not being written by this process")
@@ -233,7 +283,19 @@ class LabStore:
 
     def finish_run(self, run_id: str, status: str, reason: str = "",
                    metadata: Mapping[str, Any] | None = None) -> None:
-        """Set the final status and metadata in one transaction."""
+        """Set the final status and metadata in one transaction.
+
+        Parameters
+        ----------
+        run_id : str
+            The run's id (from :meth:`begin_run`, or ``damperlab rig list``).
+        status : str
+            ``"complete"`` or ``"incomplete"``.
+        reason : str
+            Why an incomplete run stopped.
+        metadata : Mapping, optional
+            Metadata to add to the run's (JSON).
+        """
         if status not in ("complete", "incomplete"):
             raise DamperlabError(f"run status {status!r} must be 'complete' or 'incomplete'")
         with self.engine.begin() as con:
@@ -265,13 +327,26 @@ class LabStore:
         return dict(row)
 
     def run(self, run_id: str) -> dict[str, Any]:
-        """A run's row with its metadata decoded (no samples)."""
+        """A run's row with its metadata decoded (no samples).
+
+        Parameters
+        ----------
+        run_id : str
+            The run's id (from :meth:`begin_run`, or ``damperlab rig list``).
+        """
         row = self._row(run_id)
         row["metadata"] = json.loads(row.pop("metadata_json"))
         row["complete"] = row["status"] == "complete"
         return row
 
     def samples(self, run_id: str) -> dict[str, np.ndarray]:
+        """The run's samples: arrays t, ram, force, command (s, m, N, m) in time order.
+
+        Parameters
+        ----------
+        run_id : str
+            The run's id (from :meth:`begin_run`, or ``damperlab rig list``).
+        """
         self._row(run_id)
         with self.engine.connect() as con:
             rows = con.execute(sa.select(samples_table).where(samples_table.c.run_id == str(run_id))
@@ -282,7 +357,13 @@ class LabStore:
         return out
 
     def measurement(self, run_id: str):
-        """The run as a rig record (:class:`damperlab.rig.Measurement`): t_s, x_m, F_N and its metadata."""
+        """The run as a rig record (:class:`damperlab.rig.Measurement`): t_s, x_m, F_N and its metadata.
+
+        Parameters
+        ----------
+        run_id : str
+            The run's id (from :meth:`begin_run`, or ``damperlab rig list``).
+        """
         from ..rig.measurement import Measurement
         row = self.run(run_id)
         s = self.samples(run_id)
@@ -314,7 +395,15 @@ class LabStore:
         return Measurement(s["t"], s["ram"] - offset, s["force"], meta)
 
     def export(self, run_id: str, out: str | Path) -> Path:
-        """Write the run as a rig CSV with its metadata (``damperlab process`` reads it)."""
+        """Write the run as a rig CSV with its metadata (``damperlab process`` reads it).
+
+        Parameters
+        ----------
+        run_id : str
+            The run's id (from :meth:`begin_run`, or ``damperlab rig list``).
+        out : str or Path
+            The CSV file to write.
+        """
         return self.measurement(run_id).to_csv(out)
 
 

@@ -108,7 +108,17 @@ def derivative(y: np.ndarray, fs: float) -> np.ndarray:
 
 
 def linear_damper(c: float = 2000.0, k: float = 0.0, f0: float = 0.0) -> ForceModel:
-    """A force law F = -(f0 + k x + c v) (negative in compression), cheap for tests and previews."""
+    """A force law F = -(f0 + k x + c v) (negative in compression), cheap for tests and previews.
+
+    Parameters
+    ----------
+    c : float
+        Damping [N*s/m].
+    k : float
+        Stiffness [N/m].
+    f0 : float
+        Constant force [N] (a gas force, say).
+    """
     def force(x: np.ndarray, v: np.ndarray) -> np.ndarray:
         return -(f0 + k * np.asarray(x) + c * np.asarray(v))
     return force
@@ -124,7 +134,41 @@ class Segment:
 
 
 class VirtualRig(Rig):
-    """The simulated TU/e rig; see the module docstring."""
+    """The simulated TU/e rig; see the module docstring.
+
+    Parameters
+    ----------
+    damper : DamperParams, optional
+        The damper mounted on the rig, simulated by its model (or give *force_model*).
+    force_model : callable, optional
+        A force law F(x [m], v [m/s]) [N] instead of a damper model (:func:`linear_damper`).
+    limits : RigLimits, optional
+        The rig's limits (default: Table 3.1).
+    sample_rate : float
+        Sampling rate [Hz], 500 Hz to 50 kHz (default 2 kHz as the TU/e rig).
+    lvdt_noise : float
+        White LVDT noise, standard deviation [m].
+    force_noise : float
+        White load-cell noise, standard deviation [N].
+    seed : int, optional
+        Seed of the noise (None: fresh each time).
+    realtime : bool
+        Pace the stream at wall-clock speed (default: as fast as it computes).
+    feedforward : bool
+        Velocity feed-forward in the position loop (default on, as Feijen's controller).
+    kp : float, optional
+        Proportional gain [1/s] (default: from the 32 Hz bandwidth).
+    ki : float, optional
+        Integral gain [1/s2] (default: from the bandwidth and the integral corner).
+    disconnect_at : float, optional
+        Lose the connection this many seconds into a run (a fault, to test the safety path) [s].
+    solver_dt : float
+        Step of the damper model [s].
+    initial_position : float
+        Ram position at start-up [m].
+    move_speed : float
+        Speed of slow positioning moves [m/s].
+    """
 
     name = "virtual"
 
@@ -233,7 +277,13 @@ class VirtualRig(Rig):
 
     # ---- the specimen -----------------------------------------------------------------------------------
     def note_installation(self, x_offset: float | None) -> None:
-        """The damper is mounted: its compression x = r - *x_offset* (None: nothing mounted)."""
+        """The damper is mounted: its compression x = r - *x_offset* (None: nothing mounted).
+
+        Parameters
+        ----------
+        x_offset : float or None
+            Ram position [m] at which the damper is fully extended (x = 0); None: nothing mounted.
+        """
         self._x_offset = x_offset
 
     def _force(self, t: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -282,7 +332,15 @@ class VirtualRig(Rig):
             self.segments.append(Segment(kind, t, r, cmd))
 
     def ramp(self, target: float, speed: float | None = None) -> np.ndarray:
-        """A smooth (half-cosine) command from the present position to *target*, sampled at fs."""
+        """A smooth (half-cosine) command from the present position to *target*, sampled at fs.
+
+        Parameters
+        ----------
+        target : float
+            Target ram position [m].
+        speed : float, optional
+            Ramp speed [m/s] (default: *move_speed*).
+        """
         speed = self.move_speed if speed is None else float(speed)
         if not (math.isfinite(speed) and 0 < speed <= self.limits.max_speed):
             raise RigError(f"move speed {speed!r} m/s must lie in (0, {self.limits.max_speed:.2f}] m/s")
@@ -314,6 +372,15 @@ class VirtualRig(Rig):
         """Follow r(t) and stream it; a stop ends the stream, a disconnect or e-stop raises after the ram is held.
 
         The command must be evenly sampled at the rig's rate and start within 0.5 mm of the ram.
+
+        Parameters
+        ----------
+        command_t : numpy.ndarray
+            Command times [s], evenly spaced, starting at 0.
+        command_r : numpy.ndarray
+            Commanded ram positions [m] at *command_t*, starting at the present position.
+        chunk_s : float
+            Length of each streamed chunk [s] (default 0.25 s).
         """
         t_in = np.asarray(command_t, dtype=float)
         r_cmd = np.asarray(command_r, dtype=float)
