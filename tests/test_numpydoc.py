@@ -20,7 +20,7 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
 #: modules (or packages) whose exported functions and classes are documented completely
 CHECKED = ["damperlab.excitation", "damperlab.params", "damperlab.solve", "damperlab.testrig.interface",
            "damperlab.testrig.virtual", "damperlab.testrig.procedure", "damperlab.testrig.session",
-           "damperlab.testrig.store"]
+           "damperlab.testrig.store", "damperlab.report.html"]
 
 _SECTION = re.compile(r"^(Parameters|Other Parameters|Attributes)\n-{3,}\n(.*?)(?=^\S[^\n]*\n-{3,}\n|\Z)", re.S | re.M)
 

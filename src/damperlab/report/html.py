@@ -34,7 +34,15 @@ def _fmt(v: Any) -> str:
 
 
 class Report:
-    """Collects sections and writes ``index.html`` into *outdir*."""
+    """Collects sections and writes ``index.html`` into *outdir*.
+
+    Parameters
+    ----------
+    outdir : str or Path
+        The report folder (created; one holding files damperlab did not write needs --force).
+    title : str
+        The page's title.
+    """
 
     def __init__(self, outdir: str | Path, title: str):
         from ..outputs import check_output_folder
@@ -62,31 +70,77 @@ class Report:
         write_text(self.outdir / "index.html", doc, "report index")
 
     def figure_path(self, name: str) -> Path:
-        """Where a section should save its PNG called *name*."""
+        """Where a section should save its PNG called *name*.
+
+        Parameters
+        ----------
+        name : str
+            The PNG's file name inside the report folder.
+        """
         return self.outdir / name
 
     def section(self, title: str, text: str = "") -> None:
+        """Start a section: a heading in the page and the table of contents, and an optional paragraph.
+
+        Parameters
+        ----------
+        title : str
+            The section's heading.
+        text : str
+            A first paragraph (plain text, escaped).
+        """
         self._sections.append(title)
         self._parts.append(f'<h2 id="s{len(self._sections)}">{html.escape(title)}</h2>')
         if text:
             self.paragraph(text)
 
     def paragraph(self, text: str, *, note: bool = False) -> None:
+        """Add a paragraph of plain text (escaped).
+
+        Parameters
+        ----------
+        text : str
+            The text.
+        note : bool
+            Set it as a note (highlighted, with a yellow bar).
+        """
         cls = ' class="note"' if note else ""
         self._parts.append(f"<p{cls}>{html.escape(text)}</p>")
 
     def figure(self, path: str | Path, caption: str) -> None:
+        """Add a figure that lies inside the report folder, with its caption.
+
+        Parameters
+        ----------
+        path : str or Path
+            The image file, inside the report folder (see :meth:`figure_path`).
+        caption : str
+            The caption (also the image's alt text).
+        """
         rel = Path(path).resolve().relative_to(self.outdir.resolve())
         self._parts.append(f'<figure><img src="{html.escape(str(rel))}" alt="{html.escape(caption)}">'
                            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
     def table(self, headers: Sequence[str], rows: Sequence[Sequence[Any]], caption: str = "") -> None:
+        """Add a table; numbers are written with 4 significant digits.
+
+        Parameters
+        ----------
+        headers : sequence of str
+            The column headings.
+        rows : sequence of sequences
+            The rows, one value per column.
+        caption : str
+            The caption.
+        """
         head = "".join(f"<th>{html.escape(str(h))}</th>" for h in headers)
         body = "".join("<tr>" + "".join(f"<td>{_fmt(c)}</td>" for c in r) + "</tr>" for r in rows)
         cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
         self._parts.append(f"<table>{cap}<tr>{head}</tr>{body}</table>")
 
     def write(self) -> Path:
+        """Write ``index.html`` (the table of contents, the sections) into the folder; returns its path.
+        """
         stamp = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
         toc = ""
         if len(self._sections) > 1:
