@@ -185,7 +185,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
         value = getattr(args, name)
         if value is None or (command == "sweep" and name == "out"):   # a NetCDF file or a Zarr folder: sweep checks
             continue
-        what = "--" + name.replace("_", "-")
+        what = "the output folder" if name == "folder" else "--" + name.replace("_", "-")   # a positional DIR
         if name in folders:
             check_output_folder(value, what)
         else:
