@@ -62,7 +62,7 @@ def test_every_public_function_is_covered(baseline):
 
 @pytest.mark.parametrize("func, name", CASES, ids=[f"{f.__name__}-{n}" for f, n in CASES])
 def test_a_wrong_type_is_named(func, name, baseline, monkeypatch):
-    import damperlab.solve as solve_mod
+    import damperlab.solve.simulation as solve_mod
     compiled = []
     import types
 

@@ -1,0 +1,379 @@
+""":func:`simulate`: solving the damper ODE of any damper model with a compiled solver, into a :class:`SimResult`.
+
+Solvers are registered in ``SOLVERS`` (name -> :class:`SolverInfo`); an
+unknown name is refused with the list of known ones. :mod:`damperlab.solve` re-exports the public names.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ArgumentTypeError, CavitationError, DamperlabError
+from ..excitation import Excitation
+from ..models import Constants, model_of
+from .kernels import NONFINITE, STEP_TOO_SMALL, TOO_MANY_STEPS, solver_kernels
+from .result import SimResult
+
+
+@dataclass(frozen=True)
+class SolverInfo:
+    """A solver :func:`simulate` offers.
+
+    Parameters
+    ----------
+    name : str
+        Its name, as ``simulate(..., solver=name)`` and ``--solver`` take it.
+    description : str
+        What it is, in one line.
+    adaptive : bool
+        Whether it adapts its step (``rtol``, ``atol``) or keeps ``dt``.
+    """
+    name: str
+    description: str
+    adaptive: bool
+
+
+SOLVERS = {
+    "rk4": SolverInfo("rk4", "fixed-step 4th-order Runge-Kutta, Section 5.1 (default h = 1e-4 s)", False),
+    "rosenbrock": SolverInfo("rosenbrock", "adaptive L-stable Rosenbrock-W 2(3) (ode23s), Section 7.2", True),
+}
+
+DEFAULT_DT = 1e-4            # Section 5.1
+DEFAULT_RTOL = 1e-3           # adaptive solver: 7e-5 NRMS of the h = 1e-6 s reference at 1 Hz (benchmarks)
+DEFAULT_ATOL = 100.0         # Pa
+MIN_STEPS_PER_PERIOD = 50    # RK4 steps per excitation period below which a run is refused as unresolved
+
+
+def default_dt(params) -> float:
+    """The RK4 step of *params*' damper type (1e-4 s for the thesis' damper, Section 5.1).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper.
+
+    Returns
+    -------
+    float
+        The step [s].
+    """
+    return float(model_of(params).dt)
+
+
+def zeta_option(model, zeta=None, zeta_bleed=None) -> dict[str, float] | None:
+    """Constant coefficients (4.33) as ``{name: zeta}``.
+
+    *zeta* is a mapping of the model's coefficient names (``{"zeta_v_r": 0.1, ...}``, see
+    ``model.fit_stages``); for the emulsion mono-tube also the tuple (zeta_b_r, zeta_b_c, zeta_v_r, zeta_v_c)
+    of the thesis' order, and *zeta_bleed* = (zeta_b_r, zeta_b_c) (stage 2 of Section 5.2).
+
+    Parameters
+    ----------
+    model : DamperModel
+        The damper model (:func:`damperlab.models.model_of`), which names its coefficients.
+    zeta : mapping or sequence of float, optional
+        All constant coefficients [-], >= 0.
+    zeta_bleed : sequence of float, optional
+        The bleed's two coefficients (zeta_b_r, zeta_b_c) [-], >= 0.
+
+    Returns
+    -------
+    dict[str, float] or None
+        Coefficient name -> value; None when neither is given.
+    """
+    if zeta is not None and zeta_bleed is not None:
+        raise DamperlabError("give either zeta (all four coefficients) or zeta_bleed, not both")
+    out: dict[str, float] = {}
+    for given, names in ((zeta, ("zeta_b_r", "zeta_b_c", "zeta_v_r", "zeta_v_c")), (zeta_bleed, ("zeta_b_r", "zeta_b_c"))):
+        if given is None:
+            continue
+        if not hasattr(given, "items"):
+            if len(given) != len(names) or not all(isinstance(z, (int, float)) and math.isfinite(z) and z >= 0
+                                                    for z in given):
+                raise DamperlabError(f"zeta = {given!r}: expected {len(names)} finite coefficients >= 0 "
+                                     f"({', '.join(names)})")
+            given = dict(zip(names, given, strict=True))
+        for k, z in given.items():
+            if not (isinstance(z, (int, float)) and math.isfinite(z) and z >= 0):
+                raise DamperlabError(f"{k} = {z!r}: a flow coefficient must be a finite number >= 0")
+            model.coefficient_passage(k)
+            out[k] = float(z)
+    return out or None
+
+
+def simulate(params, excitation: Excitation, *, dt: float | None = None, solver: str = "rk4",
+             out_dt: float | None = None, zeta=None, zeta_bleed=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
+             constants: Constants | None = None, label: str = "") -> SimResult:
+    """Simulate the damper *params* (any damper type) under *excitation* from rest.
+
+    The run starts at rest at x(0) in the model's static equilibrium (for the mono-tube at x = 0:
+    p_r = p_c = p_gas0). *dt* is the RK4 step (default: the model's, 1e-4 s for the thesis' damper,
+    Section 5.1); *out_dt* the spacing of the output samples (default: every step for RK4, 1e-4 s for
+    the adaptive solver). *zeta* selects constant flow-resistance coefficients (4.33), see
+    :func:`zeta_option`. *constants* passes a prepared :class:`~damperlab.models.Constants` record
+    (then *zeta* is ignored).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper (:func:`damperlab.load_damper`), SI units.
+    excitation : Excitation
+        The imposed rod motion: :class:`~damperlab.Sine`, :class:`~damperlab.Triangle`,
+        :class:`~damperlab.Step` or :class:`~damperlab.Trajectory` (positions in m from full extension).
+    dt : float, optional
+        RK4 step [s] (default: the model's, 1e-4 s for the thesis' damper, Section 5.1); the
+        adaptive solver's first step.
+    solver : str
+        ``"rk4"`` (fixed step, as the thesis) or ``"rosenbrock"`` (adaptive, stiff), see ``SOLVERS``.
+    out_dt : float, optional
+        Spacing of the output samples [s] (default: every step for RK4, 1e-4 s for the adaptive solver).
+    zeta : mapping or sequence of float, optional
+        Constant flow-resistance coefficients (4.33) [-] instead of the correlations, see :func:`zeta_option`.
+    zeta_bleed : sequence of float, optional
+        Constant bleed coefficients (zeta_b_r, zeta_b_c) [-] only (stage 2 of Section 5.2).
+    rtol : float
+        Relative tolerance of the adaptive solver [-].
+    atol : float
+        Absolute tolerance of the adaptive solver on the pressures [Pa].
+    constants : Constants, optional
+        A prepared constants record of *params* (then *zeta* is ignored).
+    label : str
+        A name for the run in results and messages.
+
+    Returns
+    -------
+    SimResult
+        Time histories in SI units (t_s, x_m, v_mps, a_mps2, F_N, the chamber pressures, ...).
+    """
+    if solver not in SOLVERS:
+        raise DamperlabError(f"solver {solver!r} is unknown; choose one of: {', '.join(SOLVERS)}")
+    _check_arguments(params, excitation, dt=dt, solver=solver, out_dt=out_dt, rtol=rtol, atol=atol, label=label,
+                     zeta=zeta, zeta_bleed=zeta_bleed, constants=constants)
+    model = model_of(params)
+    if dt is None:
+        dt = model.dt
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise DamperlabError(f"dt = {dt!r} s must be a finite number > 0")
+    exc = excitation.resolved(params.x_max)
+    if out_dt is not None and not (math.isfinite(out_dt) and 0 < out_dt <= exc.duration):
+        raise DamperlabError(f"out_dt = {out_dt!r} s must be a finite number > 0 and at most the run's "
+                             f"duration {exc.duration:g} s")
+    exc.check_stroke(params.x_max)
+    scale = getattr(exc, "period", None) or exc.duration
+    if solver == "rk4" and dt > scale / MIN_STEPS_PER_PERIOD:
+        raise DamperlabError(f"dt = {dt:g} s is too coarse for {exc.describe()}: RK4 needs at least "
+                             f"{MIN_STEPS_PER_PERIOD} steps per period (or per run), dt <= {scale / MIN_STEPS_PER_PERIOD:.3g} s; "
+                             f"Section 5.1 uses 1e-4 s")
+    const = model.constants(params, zeta_option(model, zeta, zeta_bleed)) if constants is None else constants
+    c = const.array
+    kernels = solver_kernels(model)
+    cp = exc.compiled()
+    x0 = float(exc.position(0.0)[0])
+    y = np.array(model.initial_state(const, max(x0, 0.0)), dtype=float)
+    cav = np.array([-1.0, 0.0, 0.0])
+    duration = exc.duration
+    ncol = len(model.columns)
+    if SOLVERS[solver].adaptive:
+        out_dt = 1e-4 if out_dt is None else out_dt
+        n_out = int(round(duration / out_dt)) + 1
+        _check_output_size(n_out, duration, out_dt)
+        out = np.zeros((n_out, ncol))
+        h_max = 1e-2                 # s; keeps the step within a few percent of a 2 Hz period
+        atol_s = np.array(model.state_atol, dtype=float) * (atol / DEFAULT_ATOL)
+        t0 = time.perf_counter()
+        status, rows, acc, rej = kernels.rosenbrock_kernel(
+            c, cp.kind, cp.prm, cp.breaks, cp.coefs, duration, out_dt, rtol, atol_s,
+            np.array(model.state_scale, dtype=float), np.array(model.state_positive, dtype=np.bool_), h_max,
+            y, out, cav, 50_000_000)
+        elapsed = time.perf_counter() - t0
+        steps, step_label = int(acc), f"adaptive, {acc} accepted / {rej} rejected steps"
+        t_fail = out[max(rows - 1, 0), 0]
+    else:
+        nsteps = int(round(duration / dt))
+        if abs(nsteps * dt - duration) > 1e-9 * duration:
+            nsteps = int(math.ceil(duration / dt))
+        every = 1 if out_dt is None else max(1, int(round(out_dt / dt)))
+        _check_output_size(nsteps // every + 1, duration, every * dt)
+        out = np.zeros((nsteps // every + 1, ncol))
+        t0 = time.perf_counter()
+        status, rows, t_fail = kernels.rk4_kernel(c, cp.kind, cp.prm, cp.breaks, cp.coefs, dt, nsteps, every,
+                                                  y, out, cav)
+        elapsed = time.perf_counter() - t0
+        steps, step_label = nsteps, f"h = {dt:g} s"
+    if status == NONFINITE:
+        raise DamperlabError(f"the {solver} solver diverged at t = {t_fail:.5f} s ({step_label}); "
+                             "the step is too large for this damper: " + _hint("diverged"))
+    if status in (TOO_MANY_STEPS, STEP_TOO_SMALL):
+        raise DamperlabError(f"the adaptive solver could not advance past t = {t_fail:.5f} s (rtol = {rtol:g}, "
+                             f"atol = {atol:g} Pa); " + _hint("adaptive"))
+    warnings: list[str] = []
+    if cav[0] >= 0:
+        what = model.state_labels[int(cav[1]) - 1]
+        limit = getattr(params, model.pressure_limit_key, None)
+        if getattr(model.compiled(), "CAVITATION_VOID", False):
+            warnings.append(f"cavitation: the {what} fell to the vapour pressure p_min = {limit:g} Pa at "
+                            f"t = {cav[0]:.4f} s; a vapour/air void stood open for {int(cav[2])} steps "
+                            "(mass-conserving void model, see mass_drift_rel)")
+        else:
+            warnings.append(f"cavitation: the {what} reached p_min = {limit:g} Pa at "
+                            f"t = {cav[0]:.4f} s and was held there for {int(cav[2])} steps; the oil releases "
+                            "vapour, so mass is not conserved while this lasts")
+    data = out[:rows]
+    res = SimResult(data, params.name, exc.describe(), solver, dt, steps, elapsed,
+                    getattr(exc, "period", None), tuple(warnings), label or params.name, model.columns, model.type,
+                    mass_drift(model, const, data))
+    later = [w for w in (_over_pressure_warning(params, res), _lift_warning(params, res), _cd_warning(model, res))
+             if w]
+    return dataclasses.replace(res, warnings=res.warnings + tuple(later)) if later else res
+
+
+def mass_drift(model, const: Constants, data: np.ndarray) -> float:
+    """Relative change of the oil (mixture) mass in the damper from the first to the last sample.
+
+    The same for every type: the model's compiled ``mass(x, states, c)`` at the recorded position and
+    states of both samples. 0 for a perfect integrator (cavitation held at p_min breaks it, reported).
+
+    Parameters
+    ----------
+    model : DamperModel
+        The damper model whose ``mass`` function is evaluated.
+    const : Constants
+        Its constants record.
+    data : numpy.ndarray
+        The recorded samples (rows), columns as ``model.columns`` (x in m, states in SI).
+    """
+    if "m_mix_kg" in model.columns:           # the model's mass() at the true state, recorded every sample
+        m = data[:, model.columns.index("m_mix_kg")]
+        return float((m[-1] - m[0]) / m[0])
+    fn = model.compiled().mass
+    cols = [model.columns.index(col) for col in model.state_columns]
+    ix = model.columns.index("x_m")
+    m0 = fn(data[0, ix], *data[0, cols], const.array)
+    m1 = fn(data[-1, ix], *data[-1, cols], const.array)
+    return float((m1 - m0) / m0)
+
+
+def _over_pressure_warning(params, res: SimResult) -> str | None:
+    """Report once when a chamber pressure exceeds p_max, the model's validity limit."""
+    p_max = getattr(params, "p_max", None)
+    from ..models import get_model
+    model = get_model(res.type)
+    pressures = [(lab, res.data[:, res.columns.index(col)]) for col, lab, unit in
+                 zip(model.state_columns, model.state_labels, model.state_units, strict=True) if unit == "Pa"]
+    if not p_max or not pressures:
+        return None
+    label, worst = max(pressures, key=lambda item: float(item[1].max()))
+    if float(worst.max()) <= p_max:
+        return None
+    t_hit = float(res.t[np.argmax(worst > p_max)])
+    return (f"over-pressure: the {label} reaches {float(worst.max()) / 1e6:.3g} MPa "
+            f"(from t = {t_hit:.4f} s), beyond p_max = {p_max / 1e6:.3g} MPa: a damper's "
+            "tube and seals are not rated there, and the loss correlations were never fitted there")
+
+
+MAX_OUTPUT_ROWS = 20_000_000   # 20 columns of float64: 3.2 GB, beyond which a run is refused, not attempted
+
+
+def _check_output_size(rows: int, duration: float, out_dt: float) -> None:
+    """Refuse a run whose recorded samples would not fit in memory (one line, instead of a MemoryError)."""
+    if rows > MAX_OUTPUT_ROWS:
+        raise DamperlabError(f"a run of {duration:g} s sampled every {out_dt:g} s would record {rows:.3g} samples, "
+                             f"more than {MAX_OUTPUT_ROWS:.0e}: " + _hint("too_long"))
+
+
+_HINTS = {   # what to do, worded for the simulate command (its options) and for the API and every other command
+    "simulate": {"adaptive": "use a larger --dt with --solver rk4 (the adaptive solver takes rtol = 1e-3)",
+                 "diverged": "use a smaller --dt or --solver rosenbrock",
+                 "too_long": "thin the output (--out-dt) or shorten the run (--cycles)"},
+    None: {"adaptive": "raise rtol/atol of simulate() or use solver='rk4'",
+           "diverged": "use a smaller dt or solver='rosenbrock' (Python API)",
+           "too_long": "shorten the record or the run (or pass a larger out_dt to simulate())"},
+}
+
+
+def _hint(what: str) -> str:
+    from ..outputs import current_command
+    cmd = current_command()
+    if cmd is None:
+        return _HINTS[None][what]
+    if cmd == "simulate":
+        return _HINTS["simulate"][what]
+    return {"adaptive": "this command uses the RK4 solver; report the case",
+            "diverged": "this damper cannot be simulated at the step this command uses",
+            "too_long": "shorten the record or the run"}[what]
+
+
+def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, label, zeta, zeta_bleed,
+                     constants) -> None:
+    """Wrong types and values of simulate()'s arguments, named before any compiled code runs."""
+    from .._check import number, one_of, text
+    from ..params import DamperParams
+    if not isinstance(params, DamperParams):
+        raise ArgumentTypeError(f"simulate: params = {_short(params)} must be a DamperParams (from damperlab.load_damper), "
+                        f"not {type(params).__name__}")
+    if not isinstance(excitation, Excitation):
+        raise ArgumentTypeError(f"simulate: excitation = {_short(excitation)} must be an excitation (damperlab.Sine, "
+                        f"Triangle, Step or Trajectory), not {type(excitation).__name__}")
+    if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating))):
+        number("simulate", "dt", dt)                      # a TypeError naming dt; values are checked below
+    one_of("simulate", "solver", solver, SOLVERS)
+    if out_dt is not None and (isinstance(out_dt, bool) or not isinstance(out_dt, (int, float, np.integer,
+                                                                                   np.floating))):
+        number("simulate", "out_dt", out_dt)
+    number("simulate", "rtol", rtol, positive=True)
+    if rtol >= 1.0:
+        raise ValueError(f"simulate: rtol = {rtol!r} must be < 1 (a relative tolerance, e.g. 1e-3)")
+    number("simulate", "atol", atol, positive=True)
+    text("simulate", "label", label)
+    for name, value, n in (("zeta", zeta, 4), ("zeta_bleed", zeta_bleed, 2)):
+        if value is None or hasattr(value, "items"):      # a mapping of coefficients: zeta_option checks it
+            continue
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != n:
+            raise ArgumentTypeError(f"simulate: {name} = {_short(value)} must be None or {n} numbers "
+                                    "(flow-resistance coefficients, (4.33))")
+        for i, z in enumerate(value):
+            number("simulate", f"{name}[{i}]", z, nonnegative=True)
+    if constants is not None and not isinstance(constants, Constants):
+        raise ArgumentTypeError(f"simulate: constants = {_short(constants)} must be None or the Constants record of "
+                                "damperlab.models.constants_of()")
+
+
+def _short(v: object) -> str:
+    r = repr(v)
+    return r if len(r) <= 60 else r[:48] + "...>"
+
+
+def _cd_warning(model, res: SimResult) -> str | None:
+    """Report the passages whose effective discharge coefficient Q / (a sqrt(2 dp / rho)) exceeds 1.
+
+    No real orifice passes more than an ideal one of its smallest geometric section: a Cd above 1 means
+    the loss law is a fit outside hydraulics (the thesis' (5.3)-(5.4) reach 1/sqrt(C2)).
+    """
+    names = getattr(model.compiled(), "CD_COLUMNS", {})
+    over = []
+    for col, what in names.items():
+        if col in res.columns:
+            worst = float(np.nanmax(res.data[:, res.columns.index(col)]))
+            if worst > 1.0:
+                over.append(f"{what} ({col}) up to {worst:.3g}")
+    if not over:
+        return None
+    return ("discharge coefficient above 1: " + "; ".join(over) + ": the valve passes more than an ideal orifice "
+            "of its geometric throttle area; the loss constants are a fit, not hydraulics "
+            "(loss_model = \"orifice-gap\" is bounded)")
+
+
+def _lift_warning(params, res: SimResult) -> str | None:
+    """Report once when the shim lift exceeds the bottom shim's thickness (Section 7.2, Appendix B)."""
+    if not getattr(params, "stacks", None) or "y_c_m" not in res.columns:
+        return None
+    from ..physics.shimstack import lift_warning
+    return lift_warning(params, res)
+
+
+__all__ = ["simulate", "SimResult", "SOLVERS", "SolverInfo", "CavitationError", "zeta_option", "mass_drift", "default_dt",
+           "DEFAULT_DT", "DEFAULT_RTOL", "DEFAULT_ATOL", "MIN_STEPS_PER_PERIOD", "MAX_OUTPUT_ROWS"]
