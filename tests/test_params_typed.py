@@ -18,9 +18,11 @@ BASE = "tfx-baseline"
 def _expected_types() -> dict[str, str]:
     """The annotation every key must have, from the schemas: str for a typed option, float | None for an
     optional key that may stay empty, float otherwise (a key in several types takes the widest)."""
-    import damperlab.models  # noqa: F401  (registers the bundled types' schemas)
+    from damperlab.models import MODELS       # importing it registers the bundled types' schemas
+    bundled = [t for t, m in MODELS.items() if m.module.startswith("damperlab.models.")]   # not a test's own type
+    assert {"monotube-emulsion", "twin-tube", "monotube-ifp", "remote-reservoir"} <= set(bundled)
     out: dict[str, str] = {}
-    for schema in SCHEMAS.values():
+    for schema in (SCHEMAS[t] for t in bundled):
         for k in schema.keys:
             empty = not k.required and schema.defaults.get(k.name) is None and k.name not in schema.derived_sources
             ty = "str" if k.choices else ("float | None" if empty else "float")
