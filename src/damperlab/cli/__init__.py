@@ -60,6 +60,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
                                            "settings in the names) of a damper model"),
     "sweep": ("sweep_cmd", "run pvp/cvp/energy/ride on every variant of a damper; store an xarray Dataset"),
     "design": ("design_cmd", "find the settings and shim stacks whose PVP best matches a target (inverse design)"),
+    "identify": ("identify_cmd", "identify a damper you cannot open: its type's effective parameters fitted to "
+                                 "dyno runs from its outside dimensions, with held-out E_NRMS"),
 }
 
 
