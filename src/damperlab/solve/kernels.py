@@ -34,3 +34,8 @@ def __getattr__(name: str):
         from ..models.monotube_emulsion import COLUMNS
         return COLUMNS if name == "COLUMNS" else len(COLUMNS)
     raise AttributeError(name)
+
+
+def batch_kernels(model) -> ModuleType:
+    """The compiled batch kernels over variants of *model* (``batch_kernels.tmpl``: numba prange over jobs)."""
+    return codegen.build("batch", codegen.template(__file__, "batch_kernels.tmpl"), model.n_states, model.module)

@@ -144,12 +144,42 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
     raise DamperlabError(f"task {task.name!r} is unknown")
 
 
-def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int]) -> tuple[list[int], dict[str, np.ndarray]]:
-    """Run the variants *indices* of *design* on *base*: (indices, stacked outputs). Runs on a worker."""
+#: least number of variants in a batch for which a cheap task (pvp) runs in the compiled batch kernel
+BATCH_MIN = 4
+
+
+def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
+              batched: bool | None = None) -> tuple[list[int], dict[str, np.ndarray]]:
+    """Run the variants *indices* of *design* on *base*: (indices, stacked outputs). Runs on a worker.
+
+    A PVP of at least :data:`BATCH_MIN` variants runs in one compiled batch kernel over the variants
+    (:func:`damperlab.sweep.batch.pvp_batch`, numba prange; the same numbers as the per-variant path to
+    about 1e-8 of the force range); *batched* = False forces the per-variant path, True the batch.
+    """
     from .variants import variant_params
+    variants = [variant_params(base, design.changes(int(i))) for i in indices]
+    use_batch = (task.name == "pvp" and len(variants) >= BATCH_MIN) if batched is None else bool(batched)
+    if use_batch and task.name == "pvp":
+        return list(indices), _pvp_batched(variants, task)
     outs: dict[str, list[np.ndarray]] = {k: [] for k in task.outputs()}
-    for i in indices:
-        r = run_task(variant_params(base, design.changes(int(i))), task)
+    for p in variants:
+        r = run_task(p, task)
         for k in outs:
             outs[k].append(np.asarray(r[k], dtype=float))
     return list(indices), {k: np.stack(v) for k, v in outs.items()}
+
+
+def _pvp_batched(variants: list[Any], task: TaskSpec) -> dict[str, np.ndarray]:
+    """The PVP outputs of *variants* through the batch kernel, one call per damper type and stroke."""
+    from ..models import model_of
+    from .batch import pvp_batch
+    n, nf = len(variants), len(task.freqs)
+    F = np.full((n, nf, 2), np.nan)
+    v = np.full((n, nf, 2), np.nan)
+    groups: dict[tuple[str, float], list[int]] = {}
+    for i, p in enumerate(variants):
+        groups.setdefault((model_of(p).type, float(p.x_max)), []).append(i)
+    for idx in groups.values():
+        r = pvp_batch([variants[i] for i in idx], task.freqs, task.amplitude, cycles=task.cycles)
+        F[idx], v[idx] = r["F_N"], r["v_peak_mps"]
+    return {"F_N": F, "v_peak_mps": v}
