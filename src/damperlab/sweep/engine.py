@@ -25,11 +25,21 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from .tasks import TaskSpec, parse_task, run_batch
+from .tasks import BATCH_MIN, TaskSpec, parse_task, run_batch
 from .variants import Design, Variable, make_design, parse_vary
 
 WORK_SUFFIX = ".sweep-work.zarr"
 CHUNK = 1024          # variants per chunk of the working store
+BATCHED_SIZE = 256    # most variants per batch of a task the batch kernel runs (pvp)
+WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
+def batch_size(task: TaskSpec, n_todo: int, n_workers: int) -> int:
+    """Variants per batch: large for a task the batch kernel runs (it amortises the scheduling and runs at
+    its best on many variants), else small enough that every worker gets about 8 batches."""
+    if task.name == "pvp":
+        return int(max(BATCH_MIN, min(BATCHED_SIZE, -(-n_todo // (4 * n_workers)))))
+    return int(max(1, min(64, n_todo // (n_workers * 8))))
 
 
 def _versions() -> dict[str, str]:
@@ -100,8 +110,9 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
             yield client
         return
     n = workers or os.cpu_count() or 1
+    # one thread per worker process, and numba's batch kernels on one thread each: the workers share the cores
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+                      silence_logs=logging.ERROR, env=WORKER_ENV) as cluster, Client(cluster) as client:
         yield client
 
 
@@ -129,14 +140,14 @@ def _run(base: Any, design: Design, task: TaskSpec, work: Path, done: np.ndarray
 
     if not len(todo):
         return 0
-    if workers == 0 and not scheduler:                 # in this process, one variant at a time
-        for batch in _batches(todo, 1):
+    if workers == 0 and not scheduler:                 # in this process (the batch kernel on every core)
+        for batch in _batches(todo, batch_size(task, len(todo), 1) if task.name == "pvp" else 1):
             store(*run_batch(base, design, task, batch))
         return len(todo)
     from dask.distributed import as_completed
     with _client(scheduler, workers) as client:
         nw = max(1, len(client.scheduler_info().get("workers", {})) or (workers or 1))
-        size = int(max(1, min(64, len(todo) // (nw * 8))))
+        size = batch_size(task, len(todo), nw)
         pending = _batches(todo, size)
         b, d, t = client.scatter([base, design, task], broadcast=True)
         window = [client.submit(run_batch, b, d, t, batch, pure=False) for batch, _ in zip(pending, range(4 * nw), strict=False)]

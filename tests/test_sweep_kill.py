@@ -1,0 +1,71 @@
+"""Kill and resume through the command line (issue 14): `damperlab sweep` killed with SIGKILL after some
+variants are stored, rerun with --resume, reuses exactly the stored variants and ends with the Dataset of an
+uninterrupted run."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from damperlab.sweep import engine, sweep
+
+VARY = ["n_c=0:40:9", "p_gas0=8 bar,16 bar"]          # 18 variants
+ARGS = ["--damper", "tfx-baseline", "--vary", VARY[0], "--vary", VARY[1], "--task", "energy", "--freq", "0.2",
+        "--workers", "0", "--no-progress"]
+
+
+def _stored(work) -> int:
+    """Variants flagged done in the working store (0 while it is being created)."""
+    import zarr
+    try:
+        flags = zarr.open_group(str(work), mode="r", zarr_format=2)["done_"][:]
+    except Exception:                       # not there yet, or half-created
+        return 0
+    return int(np.nansum(flags == 1.0))
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs SIGKILL")
+def test_a_sweep_killed_with_sigkill_resumes_reusing_the_stored_variants(tmp_path):
+    out = tmp_path / "e.nc"
+    work = engine.work_path(out.resolve())
+    cmd = [sys.executable, "-m", "damperlab", "sweep", *ARGS, "--out", str(out)]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    seen = 0
+    deadline = time.monotonic() + 300
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            seen = _stored(work)
+            if seen >= 3:
+                break
+            time.sleep(0.02)
+        assert proc.poll() is None, "the sweep finished before it could be killed: make the variants slower"
+        assert seen >= 3
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    assert not out.exists() and work.exists()          # nothing half-written at --out; the store is kept
+    stored = _stored(work)
+    assert 3 <= stored < 18
+    res = subprocess.run([sys.executable, "-m", "damperlab", "sweep", *ARGS, "--out", str(out), "--resume"],
+                         capture_output=True, text=True, env=env, timeout=600)
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout)
+    # every stored variant is reused and only the rest are computed
+    assert summary["variants"] == 18
+    assert summary["variants_reused"] == stored and summary["variants_run"] == 18 - stored
+    assert not work.exists()
+    fresh = sweep("tfx-baseline", VARY, "energy", freq=0.2, workers=0)
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        for name in ("E_J", "F_max_N", "F_min_N"):
+            # the same compiled arithmetic in every process: equal to the last bit
+            np.testing.assert_array_equal(ds[name].values, fresh[name].values)
+        assert ds.attrs["damper"] == "tfx-baseline"
