@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
+from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
@@ -19,7 +21,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "Differential evolution with integer variables, then a continuous refinement; "
                                    "constraints: stock, shim count, stack height, valve lift, 10 kN.")
     add_damper_args(p)
-    p.add_argument("--target", required=True, metavar="CSV", help="target PVP: columns v_mps, F_N (and direction)")
+    p.add_argument("--target", required=True, metavar="CSV|FOLDER",
+                   help="target PVP: a CSV with columns v_mps, F_N (and direction), or a folder of measured sine runs "
+                        "at one amplitude (read with --profile/--columns, filtered and cycle-averaged as `damperlab "
+                        "pvp FOLDER` does; the PVP's amplitude becomes the design's)")
     p.add_argument("--vary", action="append", default=[], required=True, metavar="KEY[=LO:HI]|stack.DIRECTION",
                    help="a searched setting or stack (repeatable)")
     p.add_argument("--catalogue", metavar="FILE.toml", help="shim catalogue ([[shim]] diameter_mm, thickness_mm, count; "
@@ -35,6 +40,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, metavar="DESIGN.toml", help="the best design as a damper set (--damper FILE)")
     p.add_argument("--plot", metavar="PNG", help="figure: target, start and best PVP overlaid")
     p.add_argument("--json", action="store_true", help="print best, error_rel, designs (top 5) as JSON")
+    from .process_cmd import add_cycle_args, add_filter_args
+    add_filter_args(p, cutoff_default="220")          # with the reading options (--profile, --columns, ...)
+    add_cycle_args(p)
     p.set_defaults(func=run)
 
 
@@ -46,6 +54,22 @@ def _int(text: str, name: str, lo: int) -> int:
     if n < lo:
         raise DamperlabError(f"{name} {text!r} must be a whole number >= {lo}")
     return n
+
+
+def measured_target(args: argparse.Namespace) -> tuple[Any, float | None]:
+    """The target PVP of a folder of measured sine runs: each read, filtered and cycle-averaged as
+    `damperlab pvp FOLDER` does (the dyno-file reader with --profile/--columns), the peaks of the averaged
+    cycles in damperlab's sign (compression negative). Returns (Target, the runs' amplitude)."""
+    from ..analysis.characteristics import pvp_from_processed
+    from ..design.search import target_from_pvp
+    from .process_cmd import process_files
+    processed = process_files([args.target], args)
+    if not processed:
+        raise DamperlabError(f"--target {args.target!r}: the folder holds no measured runs")
+    pvp = pvp_from_processed(processed)
+    for w in pvp.warnings:
+        print(f"warning: --target: {w}", file=sys.stderr)
+    return target_from_pvp(pvp, Path(args.target).name), pvp.amplitude
 
 
 def run(args: argparse.Namespace) -> int:
@@ -63,7 +87,16 @@ def run(args: argparse.Namespace) -> int:
             raise DamperlabError(f"{name} {text!r} must be > 0")
         return v
     amp = None if args.amplitude is None else length(args.amplitude, "--amplitude")
-    r = design(args.damper, args.target, args.vary, catalogue=args.catalogue, overrides=parse_set_option(args.set),
+    damper: Any = args.damper
+    target: Any = args.target
+    if Path(args.target).is_dir():
+        from ..params import load_damper
+        damper = load_damper(args.damper, parse_set_option(args.set))
+        target, measured_amp = measured_target(args)
+        if amp is None:
+            # the runs' amplitude (the median of the cycle-averaged runs), within the stroke of the damper
+            amp = min(measured_amp, damper.x_max / 2) if measured_amp else None
+    r = design(damper, target, args.vary, catalogue=args.catalogue, overrides=parse_set_option(args.set),
                amplitude=amp, max_shims=_int(args.max_shims, "--max-shims", 1),
                max_height=length(args.max_height, "--max-height"), max_lift=length(args.max_lift, "--max-lift"),
                maxiter=_int(args.maxiter, "--maxiter", 1), popsize=_int(args.popsize, "--popsize", 2),

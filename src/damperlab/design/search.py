@@ -26,10 +26,16 @@ from ..errors import DamperlabError
 from ..params.schema import DAMPER_KEYS
 from .catalogue import Catalogue, check_buildable, load_catalogue, stack_table
 
-KEYS = {k.name: k for k in DAMPER_KEYS}
+KEYS = {k.name: k for k in DAMPER_KEYS}     # the emulsion mono-tube's keys (kept for callers of this module)
+
+
+def keys_of(params: Any) -> dict[str, Any]:
+    """The schema keys of *params*' damper type (every type: its own adjusters, gas charge, ports...)."""
+    from ..models import model_of
+    return model_of(params).schema.by_name
 F_LIMIT = 10e3            # [N] the force limit of the dyno and the damper's rating
-TAPERS = 2                # taper layers below the valve shims
-TAPER_MAX = 3             # shims per taper layer
+TAPERS = 2                # taper layers below the valve shims (at least; more when the starting stack has more)
+TAPER_MAX = 3             # shims per taper layer (at least; more when a layer of the starting stack has more)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -73,6 +79,15 @@ def load_target(path: str | Path) -> Target:
     return Target(np.abs(v), F, d, p.stem)
 
 
+def target_from_pvp(pvp: Any, label: str = "target") -> Target:
+    """A target from a :class:`~damperlab.analysis.characteristics.PVP` (e.g. of measured runs)."""
+    v = np.abs(np.asarray(pvp.v_peak, dtype=float))
+    F = np.asarray(pvp.F, dtype=float)
+    if len(v) < 2 or not (np.all(np.isfinite(v)) and np.all(np.isfinite(F))) or np.any(v == 0):
+        raise DamperlabError(f"--target {label!r}: the runs give no usable PVP (need 2 finite points with |v| > 0)")
+    return Target(v, F, tuple(pvp.direction), label)
+
+
 @dataclasses.dataclass(frozen=True)
 class Knob:
     """One searched variable: a parameter key (int or float) or one integer of a stack's encoding."""
@@ -95,15 +110,17 @@ class StackSpace:
     E: float
     nu: float
     max_face: int
+    layers: int = TAPERS              #: taper layers searched
+    layer_max: int = TAPER_MAX        #: most shims in one taper layer
 
     def knobs(self) -> list[Knob]:
         p = f"stack.{self.direction}."
         out = [Knob(p + "face_thickness", 0, len(self.face_thicknesses) - 1, True),
                Knob(p + "face_count", 1, self.max_face, True)]
-        for j in range(TAPERS):
+        for j in range(self.layers):
             out += [Knob(p + f"taper{j + 1}_diameter", 0, max(0, len(self.taper_diameters) - 1), True),
                     Knob(p + f"taper{j + 1}_thickness", 0, len(self.thicknesses) - 1, True),
-                    Knob(p + f"taper{j + 1}_count", 0, TAPER_MAX if self.taper_diameters else 0, True)]
+                    Knob(p + f"taper{j + 1}_count", 0, self.layer_max if self.taper_diameters else 0, True)]
         return out
 
     def shims(self, x: dict[str, float]) -> list[tuple[float, float]]:
@@ -111,7 +128,7 @@ class StackSpace:
         p = f"stack.{self.direction}."
         out = [(self.face_diameter, self.face_thicknesses[int(x[p + "face_thickness"])])] * int(x[p + "face_count"])
         layers = []
-        for j in range(TAPERS):
+        for j in range(self.layers):
             n = int(x[p + f"taper{j + 1}_count"])
             if n and self.taper_diameters:
                 layers.append((self.taper_diameters[int(x[p + f"taper{j + 1}_diameter"])],
@@ -124,14 +141,16 @@ class StackSpace:
         """The knob values of a stack of this form (None: the stack is not of this form)."""
         p = f"stack.{self.direction}."
         groups = [(d, t, len(list(g))) for (d, t), g in itertools.groupby(shims)]
-        if not groups or not math.isclose(groups[0][0], self.face_diameter) or len(groups) > 1 + TAPERS:
+        if not groups or not math.isclose(groups[0][0], self.face_diameter) or len(groups) > 1 + self.layers:
             return None
+        if any(b[0] > a[0] + 1e-12 for a, b in zip(groups[1:], groups[2:], strict=False)):
+            return None                   # the search lays its taper layers out largest diameter first
         try:
             x = {p + "face_thickness": float(_index(self.face_thicknesses, groups[0][1])),
                  p + "face_count": float(groups[0][2])}
-            for j in range(TAPERS):
+            for j in range(self.layers):
                 d, t, n = groups[1 + j] if 1 + j < len(groups) else (self.taper_diameters[0], self.thicknesses[0], 0)
-                if n > TAPER_MAX:
+                if n > self.layer_max:
                     return None
                 x.update({p + f"taper{j + 1}_diameter": float(_index(self.taper_diameters, d)),
                           p + f"taper{j + 1}_thickness": float(_index(self.thicknesses, t)),
@@ -165,7 +184,12 @@ def stack_space(params: Any, direction: str, cat: Catalogue, max_shims: int) -> 
     tapers = tuple(d for d in cat.diameters if 2 * st.clamp_radius < d < face - 1e-12)
     thick = tuple(sorted({t for _, t in cat.stock}))
     max_face = max(1, min(max_shims, max(cat.count(face, t) for t in face_t)))
-    return StackSpace(direction, face, face_t, tapers, thick, st.clamp_radius, st.seat_radius, st.E, st.nu, max_face)
+    # as many taper layers (and shims per layer) as the starting stack has, so that it is a point of the search
+    groups = [(d, t, len(list(g))) for (d, t), g in itertools.groupby((s.radius * 2, s.thickness) for s in st.shims)]
+    layers = max(TAPERS, len(groups) - 1)
+    layer_max = max([TAPER_MAX, *(n for _, _, n in groups[1:])])
+    return StackSpace(direction, face, face_t, tapers, thick, st.clamp_radius, st.seat_radius, st.E, st.nu, max_face,
+                      layers, layer_max)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -198,7 +222,8 @@ class Problem:
         from ..sweep.variants import variant_params
         params, stacks = self.design(x)
         sp = {s.direction: s for s in self.spaces}
-        changes: dict[str, Any] = {k: (int(v) if KEYS[k].integer else v) for k, v in params.items()}
+        keys = keys_of(self.base)
+        changes: dict[str, Any] = {k: (int(v) if keys[k].integer else v) for k, v in params.items()}
         changes.update({f"stack.{d}": sp[d].table(sh) for d, sh in stacks.items()})
         return variant_params(self.base, changes)
 
@@ -262,10 +287,11 @@ def parse_design_vary(spec: str, base: Any) -> Knob | str:
         if eq:
             raise DamperlabError(f"--vary {spec!r}: a stack is searched in the catalogue; give just {name}")
         return name.split(".", 1)[1]
-    key = KEYS.get(name)
+    keys = keys_of(base)
+    key = keys.get(name)
     if key is None:
-        raise DamperlabError(f"--vary {spec!r}: unknown key {name!r}; known keys: {', '.join(KEYS)}, "
-                             f"{', '.join(STACK_KEYS)}")
+        raise DamperlabError(f"--vary {spec!r}: unknown key {name!r} for {base.name} ({base.type}); known keys: "
+                             f"{', '.join(keys)}, {', '.join(STACK_KEYS)}")
     if eq:
         parts = rhs.split(":")
         if len(parts) != 2:
@@ -426,7 +452,8 @@ def _start_value(base: Any, k: Knob, spaces: list[StackSpace]) -> float:
 def _public(prob: Problem, x: np.ndarray) -> dict[str, Any]:
     """The varied values by key: numbers (ints for integer keys), stacks as lists of 'diameter x thickness' mm."""
     params, stacks = prob.design(x)
-    out: dict[str, Any] = {k: (int(v) if KEYS[k].integer else v) for k, v in params.items()}
+    keys = keys_of(prob.base)
+    out: dict[str, Any] = {k: (int(v) if keys[k].integer else v) for k, v in params.items()}
     for d, sh in stacks.items():
         out[f"stack.{d}"] = [f"{dd * 1e3:g} x {t * 1e3:.2f}" for dd, t in sh]
     return out

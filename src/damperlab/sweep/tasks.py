@@ -12,6 +12,7 @@ whose shapes are the task's own dimensions (:meth:`TaskSpec.outputs`):
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -110,6 +111,18 @@ def _last_cycle(params: Any, task: TaskSpec) -> tuple[np.ndarray, np.ndarray, np
     return res.t[last], res.x[last], res.v[last], res.F[last]
 
 
+@functools.lru_cache(maxsize=4)
+def _ride_context(task: TaskSpec) -> tuple[Any, Any]:
+    """The half motorbike and the road profile at the task's speed, built once per task in each process:
+    every variant of a ride sweep rides the same road (the compiled ride kernel is cached as well)."""
+    from ..vehicle.halfbike import HalfBike
+    from ..vehicle.params import load_vehicle
+    from ..vehicle.roads import road_from_name
+    bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")  # type: ignore[arg-type]
+    road = road_from_name(task.road, length=task.length, seed=task.road_seed)
+    return bike, road.profile(task.speed)
+
+
 def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
     """The outputs of *task* for one damper *params* (arrays shaped as :meth:`TaskSpec.outputs`)."""
     if task.name == "pvp":
@@ -133,13 +146,9 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
         return {"E_J": np.array(dissipated_energy(x, F)), "F_max_N": np.array(F.max()), "F_min_N": np.array(F.min())}
     if task.name == "ride":
         from ..vehicle.dampers import PhysicalDamper
-        from ..vehicle.halfbike import HalfBike
-        from ..vehicle.params import load_vehicle
         from ..vehicle.ride import ride
-        from ..vehicle.roads import road_from_name
-        bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")  # type: ignore[arg-type]
-        road = road_from_name(task.road, length=task.length, seed=task.road_seed)
-        res = ride(bike, road, task.speed, PhysicalDamper(params, {}), progress=False)
+        bike, profile = _ride_context(task)
+        res = ride(bike, profile, task.speed, PhysicalDamper(params, {}), progress=False)
         return {m: np.array(np.nan if res.metrics[m] is None else float(res.metrics[m])) for m in RIDE_METRICS}
     raise DamperlabError(f"task {task.name!r} is unknown")
 
