@@ -47,8 +47,8 @@ def main() -> int:
     args = ap.parse_args()
     side = int(round(args.variants ** 0.5))
     base = load_damper(args.damper)
-    design = make_design([parse_vary(f"n_c=0:40:{side}") if side <= 41 else parse_vary("n_c=0:40:41"),
-                          parse_vary(f"p_gas0=8 bar:16 bar:{max(2, args.variants // min(side, 41))}")])
+    design = make_design([parse_vary(f"n_c=0:{min(side, 40) - 1}:{min(side, 40)}"),
+                          parse_vary(f"p_gas0=8 bar:16 bar:{max(2, args.variants // min(side, 40))}")])
     n = design.size
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}, numba {numba.__version__}; {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC")
