@@ -85,10 +85,11 @@ def test_stack_variants_change_only_their_direction(tmp_path):
         pytest.approx(float(F.isel({"stack.rebound": 1}).sel(direction="compression")), rel=1e-6)
     assert float(F.isel({"stack.rebound": 1}).sel(direction="rebound")) > \
         float(F.isel({"stack.rebound": 0}).sel(direction="rebound"))
-    # r1 is the set's own stack: the sweep gives the set's PVP
+    # r1 is the set's own stack: the sweep gives the set's PVP (through the batch kernel: to its bound of 1e-7,
+    # measured 5e-9, see test_sweep_batch.py)
     own = pvp_from_model(dl.load_damper("tfx-baseline"), [1.0])
     assert float(F.isel({"stack.rebound": 0}).sel(direction="rebound")) == \
-        pytest.approx(own.branch("rebound")[1][0], rel=1e-12)
+        pytest.approx(own.branch("rebound")[1][0], rel=1e-7)
 
 
 @pytest.mark.slow

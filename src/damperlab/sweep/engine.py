@@ -38,7 +38,7 @@ def batch_size(task: TaskSpec, n_todo: int, n_workers: int) -> int:
     """Variants per batch: large for a task the batch kernel runs (it amortises the scheduling and runs at
     its best on many variants), else small enough that every worker gets about 8 batches."""
     if task.name == "pvp":
-        return int(max(BATCH_MIN, min(BATCHED_SIZE, -(-n_todo // (4 * n_workers)))))
+        return int(max(BATCH_MIN, 1, min(BATCHED_SIZE, -(-n_todo // (4 * n_workers)))))
     return int(max(1, min(64, n_todo // (n_workers * 8))))
 
 

@@ -153,15 +153,16 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
     raise DamperlabError(f"task {task.name!r} is unknown")
 
 
-#: least number of variants in a batch for which a cheap task (pvp) runs in the compiled batch kernel
-BATCH_MIN = 4
+#: least number of variants in a batch for which a cheap task (pvp) runs in the compiled batch kernel: every
+#: batch, so that a variant's numbers do not depend on how the engine cut the sweep into batches
+BATCH_MIN = 1
 
 
 def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
               batched: bool | None = None) -> tuple[list[int], dict[str, np.ndarray]]:
     """Run the variants *indices* of *design* on *base*: (indices, stacked outputs). Runs on a worker.
 
-    A PVP of at least :data:`BATCH_MIN` variants runs in one compiled batch kernel over the variants
+    A PVP batch (of at least :data:`BATCH_MIN` variants: any) runs in one compiled batch kernel over the variants
     (:func:`damperlab.sweep.batch.pvp_batch`, numba prange; the same numbers as the per-variant path to
     about 1e-8 of the force range); *batched* = False forces the per-variant path, True the batch.
     """
