@@ -41,13 +41,21 @@ def test_section_5_4_run_is_unchanged_by_the_interface(key, name, changes, kw):
     assert np.max(np.abs(d[:, 6] - ref[:, 2])) <= 1e-9 * np.max(np.abs(ref[:, 2]))
 
 
-def test_adaptive_run_is_unchanged_within_its_linear_algebra():
+def test_adaptive_run_is_unchanged_within_its_linear_algebra(monkeypatch):
     # the Rosenbrock kernel now solves (I - h d J) k = b by elimination instead of the explicit 2x2 inverse: the
-    # same to round-off per step; 1e-7 relative bounds what the step-size control makes of that over 2000 steps
+    # same to round-off per step; 1e-7 relative bounds what the step-size control makes of that over 2000 steps.
+    # Without event location (issue 14), the steps are the old ones:
+    import damperlab.solve as solve
     ref = np.load(DATA / "section54_v0.npz")["ros_nc0"]
     p = load_damper("tfx-baseline")
+    monkeypatch.setattr(solve, "MAX_EVENTS", 0)
     res = simulate(p, Sine(1.0, p.x_max / 2, cycles=2), solver="rosenbrock", out_dt=1e-3)
     assert np.max(np.abs(res.F - ref[:, 1])) <= 1e-7 * np.max(np.abs(ref[:, 1]))
+    # with it (the default), steps end on the valve switches, so the run differs by what the error control
+    # allows: rtol = 1e-3 (measured 1.0e-3 of the largest force); bound 3e-3
+    monkeypatch.undo()
+    res = simulate(p, Sine(1.0, p.x_max / 2, cycles=2), solver="rosenbrock", out_dt=1e-3)
+    assert np.max(np.abs(res.F - ref[:, 1])) <= 3e-3 * np.max(np.abs(ref[:, 1]))
 
 
 def test_the_compiled_model_still_ties_to_the_plain_python_algorithm_1():

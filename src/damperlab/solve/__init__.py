@@ -35,7 +35,7 @@ DEFAULT_DT = 1e-4            # Section 5.1
 DEFAULT_RTOL = 1e-3           # adaptive solver: 7e-5 NRMS of the h = 1e-6 s reference at 1 Hz (benchmarks)
 DEFAULT_ATOL = 100.0         # Pa
 MIN_STEPS_PER_PERIOD = 50    # RK4 steps per excitation period below which a run is refused as unresolved
-MAX_EVENTS = 4096            # valve-switching events the adaptive solver keeps (it locates every one)
+MAX_EVENTS = 4096            # valve-switching events the adaptive solver keeps (it locates every one); 0: off
 
 
 def default_dt(params) -> float:
@@ -121,7 +121,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
         status, rows, acc, rej = kernels.rosenbrock_kernel(
             c, cp.kind, cp.prm, cp.breaks, cp.coefs, duration, out_dt, rtol, atol_s,
             np.array(model.state_scale, dtype=float), np.array(model.state_positive, dtype=np.bool_), h_max,
-            y, out, cav, 50_000_000, np.zeros(1 + 2 * MAX_EVENTS))
+            y, out, cav, 50_000_000, np.zeros(1 + 2 * MAX_EVENTS if MAX_EVENTS else 0))
         elapsed = time.perf_counter() - t0
         steps, step_label = int(acc), f"adaptive, {acc} accepted / {rej} rejected steps"
         t_fail = out[max(rows - 1, 0), 0]
