@@ -100,7 +100,9 @@ def test_a_real_two_process_local_cluster_gives_the_serial_results(tmp_path):
     out = tmp_path / "s.nc"
     ds = sweep("tfx-baseline", vary, "pvp", freqs=(1.0,), workers=2, out=out, stats=stats)
     assert stats["variants"] == 6 and stats["run"] == 6
-    np.testing.assert_array_equal(ds.F_N.values, serial.F_N.values)      # the same arithmetic in every process
+    # the same arithmetic in every process; the PVP batch kernel's result for a variant depends on the batch it
+    # ran in (the engine cuts the sweep differently for 1 and 2 workers) only in the last bit: measured 2.5e-16
+    np.testing.assert_allclose(ds.F_N.values, serial.F_N.values, rtol=1e-13, atol=0)
     assert not engine.work_path(out.resolve()).exists()                   # the working store is gone
     ds.close()
 
