@@ -85,10 +85,11 @@ def test_stack_variants_change_only_their_direction(tmp_path):
         pytest.approx(float(F.isel({"stack.rebound": 1}).sel(direction="compression")), rel=1e-6)
     assert float(F.isel({"stack.rebound": 1}).sel(direction="rebound")) > \
         float(F.isel({"stack.rebound": 0}).sel(direction="rebound"))
-    # r1 is the set's own stack: the sweep gives the set's PVP
+    # r1 is the set's own stack: the sweep gives the set's PVP (through the batch kernel: to its bound of 1e-7,
+    # measured 5e-9, see test_sweep_batch.py)
     own = pvp_from_model(dl.load_damper("tfx-baseline"), [1.0])
     assert float(F.isel({"stack.rebound": 0}).sel(direction="rebound")) == \
-        pytest.approx(own.branch("rebound")[1][0], rel=1e-12)
+        pytest.approx(own.branch("rebound")[1][0], rel=1e-7)
 
 
 @pytest.mark.slow
@@ -99,7 +100,9 @@ def test_a_real_two_process_local_cluster_gives_the_serial_results(tmp_path):
     out = tmp_path / "s.nc"
     ds = sweep("tfx-baseline", vary, "pvp", freqs=(1.0,), workers=2, out=out, stats=stats)
     assert stats["variants"] == 6 and stats["run"] == 6
-    np.testing.assert_array_equal(ds.F_N.values, serial.F_N.values)      # the same arithmetic in every process
+    # the same arithmetic in every process; the PVP batch kernel's result for a variant depends on the batch it
+    # ran in (the engine cuts the sweep differently for 1 and 2 workers) only in the last bit: measured 2.5e-16
+    np.testing.assert_allclose(ds.F_N.values, serial.F_N.values, rtol=1e-13, atol=0)
     assert not engine.work_path(out.resolve()).exists()                   # the working store is gone
     ds.close()
 

@@ -12,6 +12,7 @@ whose shapes are the task's own dimensions (:meth:`TaskSpec.outputs`):
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -111,6 +112,18 @@ def _last_cycle(params: Any, task: TaskSpec) -> tuple[np.ndarray, np.ndarray, np
     return res.t[last], res.x[last], res.v[last], res.F[last]
 
 
+@functools.lru_cache(maxsize=4)
+def _ride_context(task: TaskSpec) -> tuple[Any, Any]:
+    """The half motorbike and the road profile at the task's speed, built once per task in each process:
+    every variant of a ride sweep rides the same road (the compiled ride kernel is cached as well)."""
+    from ..vehicle.halfbike import HalfBike
+    from ..vehicle.params import load_vehicle
+    from ..vehicle.roads import road_from_name
+    bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")  # type: ignore[arg-type]
+    road = road_from_name(task.road, length=task.length, seed=task.road_seed)
+    return bike, road.profile(task.speed)
+
+
 def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
     """The outputs of *task* for one damper *params* (arrays shaped as :meth:`TaskSpec.outputs`)."""
     if task.name == "pvp":
@@ -134,23 +147,50 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
         return {"E_J": np.array(dissipated_energy(x, F)), "F_max_N": np.array(F.max()), "F_min_N": np.array(F.min())}
     if task.name == "ride":
         from ..vehicle.dampers import PhysicalDamper
-        from ..vehicle.halfbike import HalfBike
-        from ..vehicle.params import load_vehicle
         from ..vehicle.ride import ride
-        from ..vehicle.roads import road_from_name
-        bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")  # type: ignore[arg-type]
-        road = road_from_name(task.road, length=task.length, seed=task.road_seed)
-        res = ride(bike, road, task.speed, PhysicalDamper(params, {}), progress=False)
+        bike, profile = _ride_context(task)
+        res = ride(bike, profile, task.speed, PhysicalDamper(params, {}), progress=False)
         return {m: np.array(np.nan if res.metrics[m] is None else float(res.metrics[m])) for m in RIDE_METRICS}
     raise DamperlabError(f"task {task.name!r} is unknown")
 
 
-def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int]) -> tuple[list[int], dict[str, np.ndarray]]:
-    """Run the variants *indices* of *design* on *base*: (indices, stacked outputs). Runs on a worker."""
+#: least number of variants in a batch for which a cheap task (pvp) runs in the compiled batch kernel: every
+#: batch, so that a variant's numbers do not depend on how the engine cut the sweep into batches
+BATCH_MIN = 1
+
+
+def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
+              batched: bool | None = None) -> tuple[list[int], dict[str, np.ndarray]]:
+    """Run the variants *indices* of *design* on *base*: (indices, stacked outputs). Runs on a worker.
+
+    A PVP batch (of at least :data:`BATCH_MIN` variants: any) runs in one compiled batch kernel over the variants
+    (:func:`damperlab.sweep.batch.pvp_batch`, numba prange; the same numbers as the per-variant path to
+    about 1e-8 of the force range); *batched* = False forces the per-variant path, True the batch.
+    """
     from .variants import variant_params
+    variants = [variant_params(base, design.changes(int(i))) for i in indices]
+    use_batch = (task.name == "pvp" and len(variants) >= BATCH_MIN) if batched is None else bool(batched)
+    if use_batch and task.name == "pvp":
+        return list(indices), _pvp_batched(variants, task)
     outs: dict[str, list[np.ndarray]] = {k: [] for k in task.outputs()}
-    for i in indices:
-        r = run_task(variant_params(base, design.changes(int(i))), task)
+    for p in variants:
+        r = run_task(p, task)
         for k in outs:
             outs[k].append(np.asarray(r[k], dtype=float))
     return list(indices), {k: np.stack(v) for k, v in outs.items()}
+
+
+def _pvp_batched(variants: list[Any], task: TaskSpec) -> dict[str, np.ndarray]:
+    """The PVP outputs of *variants* through the batch kernel, one call per damper type and stroke."""
+    from ..models import model_of
+    from .batch import pvp_batch
+    n, nf = len(variants), len(task.freqs)
+    F = np.full((n, nf, 2), np.nan)
+    v = np.full((n, nf, 2), np.nan)
+    groups: dict[tuple[str, float], list[int]] = {}
+    for i, p in enumerate(variants):
+        groups.setdefault((model_of(p).type, float(p.x_max)), []).append(i)
+    for idx in groups.values():
+        r = pvp_batch([variants[i] for i in idx], task.freqs, task.amplitude, cycles=task.cycles)
+        F[idx], v[idx] = r["F_N"], r["v_peak_mps"]
+    return {"F_N": F, "v_peak_mps": v}
