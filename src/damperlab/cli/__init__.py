@@ -36,6 +36,7 @@ COMMAND_MODULES = [
     "sweep_cmd",
     "design_cmd",
     "identify_cmd",
+    "gui_cmd",
 ]
 
 

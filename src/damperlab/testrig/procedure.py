@@ -73,6 +73,27 @@ PROMPTS = {
     "stopped": "save the data, or Initialize test rig to run again",
     "emergency_stop": "emergency stop: the aggregate is off; release the button to continue",
 }
+#: the states in which each operator action is allowed (the one table :meth:`Procedure._require` and
+#: :meth:`Procedure.refusal` read; save and emergency_stop have their own rules in their methods)
+ACTION_STATES: dict[str, tuple[str, ...]] = {
+    "connect": ("disconnected",),
+    "set_dimensions": ("connected", "dimensions_set", "stopped"),
+    "initialise": ("dimensions_set", "stopped"),
+    "aggregate_on": ("aggregate_prompt", "restart_aggregate"),
+    "bypass_on": ("bypass_prompt", "restart_bypass"),
+    "answer_install": ("at_lowest",),
+    "bypass_off": ("install_bypass_off", "stop_bypass_off"),
+    "aggregate_off": ("install_aggregate_off", "stop_aggregate_off"),
+    "two_hand": ("installing",),
+    "mount": ("installing",),
+    "installed_done": ("installing",),
+    "set_trajectory": ("ready",),
+    "start": ("ready",),
+    "stop": ("ready", "run_done", "running"),
+    "reset_emergency_stop": ("emergency_stop",),
+}
+#: where a run may be saved (step 9, or after an emergency stop or a lost connection)
+SAVE_STATES = ("stopped", "emergency_stop", "disconnected", "dimensions_set", "connected")
 #: preload accepted at installation (step 6.4: about 3 mm)
 PRELOAD_RANGE = (0.5e-3, 10e-3)
 TWO_HAND_STEP = 20e-3         # m, the most one press of the two-hand control moves the upper clamp
@@ -138,11 +159,41 @@ class Procedure:
                          "refused": why})
         return ProcedureError(f"{action}: {why}")
 
-    def _require(self, action: str, *states: str) -> None:
+    def _why_not(self, action: str) -> str | None:
+        """Why *action* is not allowed now (None: allowed); the state check of every step, and the
+        step's own preconditions that need no rig."""
+        if action == "save":
+            if self.state in MOTION_STATES:
+                return "the ram is moving"
+            if self.data is None or self.saved:
+                return "there is no unsaved run"
+            if self.state not in SAVE_STATES:
+                return f"not allowed in state {self.state!r}; stop the test first"
+            return None
+        if action == "emergency_stop":
+            return None
+        states = ACTION_STATES[action]
         if self.state not in states:
-            expected = " or ".join(states)
-            raise self._refuse(action, f"not allowed in state {self.state!r} (needs {expected}); "
-                                       f"the host asks: {self.prompt or 'nothing'}")
+            return (f"not allowed in state {self.state!r} (needs {' or '.join(states)}); "
+                    f"the host asks: {self.prompt or 'nothing'}")
+        if action == "start" and self.preview is None:
+            return "no trajectory is set; specify one first (panel 4)"
+        if action == "installed_done" and not self.mounted:
+            return "the damper is not mounted in both clamps"
+        return None
+
+    def refusal(self, action: str) -> str | None:
+        """What the host would answer to *action* now: None when it is allowed, else the reason (a front
+        end disables its button and shows this; nothing is logged, nothing moves)."""
+        if action not in ACTION_STATES and action not in ("save", "emergency_stop"):
+            raise DamperlabError(f"unknown procedure action {action!r}; known: "
+                                 f"{', '.join([*ACTION_STATES, 'save', 'emergency_stop'])}")
+        return self._why_not(action)
+
+    def _require(self, action: str, *states: str) -> None:
+        assert not states or states == ACTION_STATES[action], action      # the table is the one source
+        if self.state not in ACTION_STATES[action]:
+            raise self._refuse(action, self._why_not(action) or "")
 
     def _rig_call(self, action: str, fn: Callable[[], Any]) -> Any:
         try:
@@ -340,12 +391,10 @@ class Procedure:
 
     def save(self, writer: Callable[[RunData], Any]) -> Any:
         """Hand the run's data to *writer* (the lab store); allowed once the ram is at rest."""
-        if self.state in MOTION_STATES:
-            raise self._refuse("save", "the ram is moving")
-        if self.data is None or self.saved:
-            raise self._refuse("save", "there is no unsaved run")
-        if self.state not in ("stopped", "emergency_stop", "disconnected", "dimensions_set", "connected"):
-            raise self._refuse("save", f"not allowed in state {self.state!r}; stop the test first")
+        why = self._why_not("save")
+        if why is not None:
+            raise self._refuse("save", why)
+        assert self.data is not None
         self._go(self.state, "save", self.data.status)       # logged first: the saved log holds its own save
         out = writer(self.data)
         self.saved = True
@@ -406,5 +455,5 @@ def run_scripted(proc: Procedure, dims: DamperDimensions, exc: Excitation, *, in
     return data
 
 
-__all__ = ["Procedure", "ProcedureError", "RunData", "MOTION_STATES", "STATES", "PROMPTS", "prepare", "finish",
+__all__ = ["Procedure", "ProcedureError", "RunData", "MOTION_STATES", "STATES", "PROMPTS", "ACTION_STATES", "prepare", "finish",
            "run_scripted"]

@@ -1,0 +1,26 @@
+"""Figures for the workbench: damperlab's own matplotlib figures written into the working folder and
+shown in the page as PNG (data URL), with the file kept for download."""
+from __future__ import annotations
+
+import base64
+from pathlib import Path
+
+
+def data_url(path: str | Path) -> str:
+    return "data:image/png;base64," + base64.b64encode(Path(path).read_bytes()).decode("ascii")
+
+
+def save(fig, path: Path) -> Path:
+    """Save a matplotlib figure as PNG (100 dpi: sharp on screen, light to send) and close it."""
+    from ..figures import pyplot
+    fig.savefig(path, dpi=100)
+    pyplot().close(fig)
+    return path
+
+
+def new(w: float = 7.5, h: float = 4.2, rows: int = 1, cols: int = 1, **kw):
+    from ..figures import pyplot
+    return pyplot().subplots(rows, cols, figsize=(w, h), **kw)
+
+
+__all__ = ["data_url", "save", "new"]
