@@ -64,7 +64,8 @@ def main(argv: list[str]) -> int:
     if subprocess.call([str(BIN / "ruff"), "check", "src"], cwd=ROOT) != 0:
         print("ruff found problems in src/ (listed above); fix them, or `ruff check --fix src`", flush=True)
         return 1
-    workers = ["-n", "2"] if not any(a.startswith("-n") for a in argv[1:]) else []
+    # loadgroup: tests marked xdist_group run on one worker (the browser tests share one workbench server)
+    workers = ["-n", "2", "--dist", "loadgroup"] if not any(a.startswith("-n") for a in argv[1:]) else []
     return subprocess.call([str(BIN / "python"), "-m", "pytest", *workers, *argv[1:]], cwd=ROOT)
 
 

@@ -122,8 +122,8 @@ def rig_page(wb: Workbench) -> None:
                         step_button(step, label)
                 ui.label("Two-hand control: hold both buttons to move the upper clamp").classes("text-caption")
                 with ui.row().classes("items-center"):
-                    clamp = ui.select({-1e-3: "lower 1 mm", -0.5e-3: "lower 0.5 mm", 1e-3: "raise 1 mm",
-                                       10e-3: "raise 10 mm"}, value=-1e-3, label="each press")
+                    clamp = ui.toggle({10e-3: "raise 10 mm", 1e-3: "raise 1 mm", -1e-3: "lower 1 mm",
+                                       -0.5e-3: "lower 0.5 mm"}, value=-1e-3).props('data-testid="clamp-step" no-caps')
                     clamp.bind_value(rc, "clamp_step")
                     for hand in ("left", "right"):
                         hb = ui.button(f"hold: {hand} hand", color="orange").props(f'data-testid="hand-{hand}" no-caps')
@@ -257,6 +257,7 @@ def runs_page(wb: Workbench) -> None:
             .classes("w-full").props('data-testid="runs-table"')
         count = ui.label().props('data-testid="runs-count"')
         out = ui.label().props('data-testid="export-result"')
+        links = ui.row()
 
         def refresh() -> None:
             runs = wb.store.list_runs()
@@ -284,8 +285,10 @@ def runs_page(wb: Workbench) -> None:
             listing.write_text(json.dumps(chosen, indent=1, default=str) + "\n", encoding="utf-8")
             out.text = f"exported {len(written)} run(s) to {wb.work.root / 'exports'}: " + \
                 ", ".join(p.name for p in written)
-            if len(written) == 1:
-                ui.download.file(written[0])
+            links.clear()
+            with links:
+                for p in [*written, listing]:
+                    ui.link(p.name, f"/files/exports/{p.name}").props(f'download data-testid="export-link-{p.stem}"')
         for w in (damper, settings, d_from, d_to):
             w.on_value_change(lambda _e: refresh())
         with ui.row():
@@ -313,6 +316,20 @@ def build(wb: Workbench) -> None:
     @ui.page("/runs")
     def _runs() -> None:
         runs_page(wb)
+
+    @app.get("/files/{sub}/{name:path}")
+    def _file(sub: str, name: str):
+        """A file of the working folder (exports, figures, saved sets) by its name; refused outside it."""
+        from fastapi.responses import FileResponse, PlainTextResponse
+        if sub not in ("exports", "figures", "dampers", "stacks", "uploads"):
+            return PlainTextResponse(f"folder {sub!r} is not a folder of the working folder", status_code=404)
+        try:
+            p = wb.work.path(sub, name)
+        except DamperlabError as exc:
+            return PlainTextResponse(str(exc), status_code=403)
+        if not p.is_file():
+            return PlainTextResponse(f"{sub}/{name}: no such file in the working folder", status_code=404)
+        return FileResponse(p, filename=p.name)
 
     engineer.register(wb)
     app.on_shutdown(wb.close)

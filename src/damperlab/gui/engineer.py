@@ -529,7 +529,7 @@ def measurements_page(wb) -> None:
             except DamperlabError as exc:
                 err.text = str(exc)
                 return
-            err.text = ""
+            err.text = f"stored as uploads/{p.name} in the working folder" if p.name != e.file.name else ""
             files.options = wb.work.list("uploads")
             files.update()
             files.value = [*(files.value or []), p.name]

@@ -103,11 +103,15 @@ class RigController:
     def act(self, fn: Callable[[], Any], done: str = "") -> str | None:
         """Run one procedure step now; its refusal becomes the last message. Returns the refusal or None."""
         try:
-            fn()
+            said = fn()
         except DamperlabError as exc:
             self._say(str(exc), "refused")
             return str(exc)
-        self._say(done or f"{self.proc.log[-1]['action']}: {self.proc.prompt}" if self.proc.log else done)
+        if isinstance(said, tuple):                 # (message, kind) from the step itself
+            self._say(*said)
+        else:
+            last = self.proc.log[-1]["action"] if self.proc.log else ""
+            self._say(done or f"{last}: {self.proc.prompt}")
         return None
 
     def in_background(self, what: str, fn: Callable[[], Any]) -> str | None:
@@ -223,7 +227,7 @@ class RigController:
         def run() -> None:
             data = self.proc.start(on_chunk)
             done = f"run {data.status}" + (f": {data.reason}" if data.reason else "") + f"; {self.proc.prompt}"
-            self._say(done, "info" if data.status == "complete" else "refused")
+            return done, ("info" if data.status == "complete" else "refused")
         return self.in_background("running the trajectory", run)
 
     def stop_now(self) -> str | None:

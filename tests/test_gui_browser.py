@@ -1,0 +1,442 @@
+"""The workbench (``damperlab gui``) in a real browser: Playwright on Debian's headless Chromium.
+
+One server (a ``damperlab gui`` subprocess on a free port, its own store and working folder) and one
+browser are shared by every test of a pytest session (the tests carry one xdist group, and the test
+command distributes with ``--dist loadgroup``). Under CI=true the tests must run: a missing Chromium
+fails them; elsewhere they are skipped with the reason.
+
+Screenshots of every page go to ``$DAMPERLAB_SCREENSHOTS`` (the README's are made with
+``DAMPERLAB_SCREENSHOTS=docs/screenshots``), else to the session's temporary folder; page load times are
+printed (``-s`` shows them), never asserted against a clock: the machine is shared.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+CHROMIUM = os.environ.get("DAMPERLAB_CHROMIUM", "/usr/bin/chromium")
+pytestmark = [pytest.mark.xdist_group("gui-browser"), pytest.mark.slow]
+
+if not Path(CHROMIUM).exists():
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"CI: the browser tests need Debian's chromium at {CHROMIUM} (.ci/run installs it)",
+                    pytrace=False)
+    pytest.skip(f"no Chromium at {CHROMIUM}: `apt-get install chromium` (as .ci/run does) to run the browser tests",
+                allow_module_level=True)
+
+from playwright.sync_api import expect, sync_playwright  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DAMPERLAB = shutil.which("damperlab", path=str(Path(sys.executable).parent)) or "damperlab"
+TIMEOUT_MS = 60_000          # generous: seven developers share two cores; a wait ends as soon as it holds
+LOAD_TIMES: dict[str, float] = {}
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _server_env() -> dict[str, str]:
+    # NiceGUI takes PYTEST_CURRENT_TEST for its own test mode; the workbench here is a real server
+    return {k: v for k, v in os.environ.items() if k != "PYTEST_CURRENT_TEST"} | {"PYTHONUNBUFFERED": "1"}
+
+
+def _start(args: list[str], cwd: Path) -> tuple[subprocess.Popen, str]:
+    proc = subprocess.Popen([DAMPERLAB, "gui", *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=_server_env())
+    assert proc.stdout is not None
+    line = proc.stdout.readline()
+    m = re.search(r"(http://\S+)", line)
+    if not m:
+        proc.kill()
+        raise AssertionError(f"damperlab gui printed no URL: {line!r} {proc.stderr.read() if proc.stderr else ''}")
+    return proc, m.group(1)
+
+
+def _wait_up(url: str, proc: subprocess.Popen, timeout: float = 120.0) -> None:
+    import urllib.request
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if proc.poll() is not None:
+            raise AssertionError(f"damperlab gui exited with {proc.returncode}: {proc.stderr.read() if proc.stderr else ''}")
+        try:
+            with urllib.request.urlopen(url + "rig", timeout=5) as r:
+                if r.status == 200:
+                    return
+        except OSError:
+            time.sleep(0.3)
+    raise AssertionError(f"{url} did not answer within {timeout} s")
+
+
+@pytest.fixture(scope="session")
+def shots(tmp_path_factory) -> Path:
+    out = Path(os.environ.get("DAMPERLAB_SCREENSHOTS") or tmp_path_factory.mktemp("screenshots"))
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+@pytest.fixture(scope="session")
+def server(tmp_path_factory):
+    base = tmp_path_factory.mktemp("workbench")
+    port = _free_port()
+    proc, url = _start(["--port", str(port), "--store", str(base / "lab.db"), "--workdir", str(base / "work")], base)
+    try:
+        _wait_up(url, proc)
+        yield {"url": url, "port": port, "proc": proc, "base": base, "work": base / "work"}
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        print("\npage load times (s, this machine, shared): " + ", ".join(f"{k} {v:.2f}" for k, v in LOAD_TIMES.items()))
+
+
+@pytest.fixture(scope="session")
+def browser():
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def page(browser, server):
+    ctx = browser.new_context(viewport={"width": 1500, "height": 1000}, accept_downloads=True)
+    pg = ctx.new_page()
+    pg.set_default_timeout(TIMEOUT_MS)
+    errors: list[str] = []
+    pg.on("pageerror", lambda e: errors.append(str(e)))
+    pg.on("requestfailed", lambda r: errors.append(f"request failed: {r.url}"))
+    yield pg
+    ctx.close()
+    assert not errors, errors
+
+
+def goto(pg, server, path: str, shots: Path | None = None, name: str | None = None) -> None:
+    t0 = time.monotonic()
+    pg.goto(server["url"] + path.lstrip("/"))
+    pg.wait_for_load_state("networkidle")
+    expect(pg.get_by_test_id("status-state")).not_to_be_empty()
+    dt = time.monotonic() - t0
+    LOAD_TIMES[path] = max(dt, LOAD_TIMES.get(path, 0.0)) if path in LOAD_TIMES else dt
+    print(f"page {path} loaded in {dt:.2f} s")
+
+
+def shot(pg, shots: Path, name: str) -> Path:
+    p = shots / f"{name}.png"
+    pg.screenshot(path=str(p), full_page=True)
+    return p
+
+
+def state(pg):
+    return pg.get_by_test_id("status-state")
+
+
+def click(pg, testid: str) -> None:
+    pg.get_by_test_id(testid).click()
+
+
+def fill(pg, testid: str, value: str) -> None:
+    # Quasar puts the attributes of a q-input on its native <input>
+    box = pg.locator(f'input[data-testid="{testid}"], [data-testid="{testid}"] input').first
+    box.fill(value)
+    box.press("Tab")
+
+
+def wait_state(pg, name: str) -> None:
+    expect(state(pg)).to_have_text(re.compile(rf"^{re.escape(name)}$"), timeout=TIMEOUT_MS)
+
+
+def to_start(pg) -> None:
+    """From any state to 'dimensions_set' (or 'connected'), through the page: e-stop, release, connect, Set."""
+    click(pg, "estop")
+    wait_state(pg, "emergency_stop")
+    click(pg, "step-reset_emergency_stop")
+    expect(state(pg)).to_have_text(re.compile(r"^(dimensions_set|connected|disconnected)$"))
+    if state(pg).inner_text() == "disconnected":
+        click(pg, "connect")
+        wait_state(pg, "connected")
+    if state(pg).inner_text() == "connected":
+        click(pg, "set-dims")
+        wait_state(pg, "dimensions_set")
+
+
+def hold_both(pg, presses: int = 1) -> None:
+    for _ in range(presses):
+        pg.get_by_test_id("hand-left").dispatch_event("pointerdown")
+        pg.get_by_test_id("hand-right").dispatch_event("pointerdown")
+        expect(pg.get_by_test_id("status-message")).to_contain_text("two_hand")
+        pg.get_by_test_id("hand-left").dispatch_event("pointerup")
+        pg.get_by_test_id("hand-right").dispatch_event("pointerup")
+        pg.wait_for_timeout(150)
+
+
+def install_and_ready(pg) -> None:
+    """Steps 5-7 from 'dimensions_set' to 'ready', with the two-hand installation."""
+    click(pg, "step-initialise")
+    wait_state(pg, "aggregate_prompt")
+    click(pg, "step-aggregate_on")
+    wait_state(pg, "bypass_prompt")
+    click(pg, "step-bypass_on")                     # the ram homes to its lowest position
+    wait_state(pg, "at_lowest")
+    click(pg, "step-answer_install_yes")
+    wait_state(pg, "install_bypass_off")
+    click(pg, "step-bypass_off")
+    wait_state(pg, "install_aggregate_off")
+    click(pg, "step-aggregate_off")
+    wait_state(pg, "installing")
+    pg.get_by_test_id("clamp-step").get_by_text("raise 10 mm").click()
+    hold_both(pg)                                   # align the upper clamp
+    click(pg, "step-mount")
+    expect(pg.get_by_test_id("preload")).to_contain_text("preload 0.00 mm")
+    pg.get_by_test_id("clamp-step").get_by_text("lower 1 mm").click()
+    hold_both(pg, 3)                                # preload 3 mm (step 6.4)
+    expect(pg.get_by_test_id("preload")).to_contain_text("preload 3.00 mm")
+    click(pg, "step-installed_done")
+    wait_state(pg, "restart_aggregate")
+    click(pg, "step-aggregate_on")
+    wait_state(pg, "restart_bypass")
+    click(pg, "step-bypass_on")                     # the ram moves to mid-stroke
+    wait_state(pg, "ready")
+
+
+def set_sine(pg, amp_mm: str, freq_hz: str, cycles: str) -> None:
+    fill(pg, "amplitude", amp_mm)
+    fill(pg, "frequency", freq_hz)
+    fill(pg, "cycles", cycles)
+    click(pg, "check-trajectory")
+
+
+# ---- the tests ----------------------------------------------------------------------------------------
+def test_binds_to_loopback_by_default(server):
+    assert server["url"].startswith("http://127.0.0.1:")
+    port = server["port"]
+    listening = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        if not Path(table).exists():
+            continue
+        for row in Path(table).read_text().splitlines()[1:]:
+            local, state_hex = row.split()[1], row.split()[3]
+            if state_hex == "0A" and int(local.rsplit(":", 1)[1], 16) == port:
+                listening.append(local.rsplit(":", 1)[0])
+    assert listening, f"nothing listens on port {port}"
+    assert set(listening) == {"0100007F"}, f"the workbench listens on {listening}, not only 127.0.0.1"
+
+
+def test_host_elsewhere_warns(tmp_path):
+    port = _free_port()
+    proc, url = _start(["--port", str(port), "--host", "0.0.0.0", "--store", str(tmp_path / "s.db"),
+                        "--workdir", str(tmp_path / "w")], tmp_path)
+    try:
+        assert url == f"http://0.0.0.0:{port}/"
+        assert proc.stderr is not None
+        warning = proc.stderr.readline()
+        assert "warning" in warning and "0.0.0.0" in warning and "not only on this machine" in warning
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
+
+
+def test_whole_procedure_saves_a_run_that_lists_and_exports(page, server, shots):
+    pg = page
+    goto(pg, server, "/rig")
+    to_start(pg)
+    shot(pg, shots, "rig-dimensions")
+    install_and_ready(pg)
+    set_sine(pg, "20", "2", "6")
+    expect(pg.get_by_test_id("checks")).to_contain_text("limit check passed")
+    expect(pg.get_by_test_id("preview-figure").locator("img")).to_have_attribute("src", re.compile("^data:image/png"))
+    click(pg, "step-start")
+    expect(state(pg)).to_contain_text("running")
+    expect(pg.get_by_test_id("samples")).not_to_contain_text(re.compile(r"^0 samples"))
+    shot(pg, shots, "rig-running")
+    wait_state(pg, "run_done")
+    expect(pg.get_by_test_id("status-message")).to_contain_text("run complete")
+    click(pg, "step-stop")
+    wait_state(pg, "stop_bypass_off")
+    click(pg, "step-bypass_off")
+    wait_state(pg, "stop_aggregate_off")
+    click(pg, "step-aggregate_off")
+    wait_state(pg, "stopped")
+    click(pg, "step-save")
+    expect(pg.get_by_test_id("status-message")).to_contain_text("saved to the lab store")
+    run_id = re.search(r"run (r[0-9a-f]{12}) saved", pg.get_by_test_id("status-message").inner_text()).group(1)
+    shot(pg, shots, "rig")
+    # the run list: the run is there, a filter finds it, another hides it, the export writes its CSV
+    goto(pg, server, "/runs")
+    expect(pg.get_by_test_id("runs-table")).to_contain_text(run_id)
+    fill(pg, "filter-settings", "sine 2 Hz")
+    expect(pg.get_by_test_id("runs-table")).to_contain_text(run_id)
+    fill(pg, "filter-from", "2999-01-01")
+    expect(pg.get_by_test_id("runs-table")).not_to_contain_text(run_id)
+    fill(pg, "filter-from", "")
+    expect(pg.get_by_test_id("runs-table")).to_contain_text(run_id)
+    click(pg, "runs-export")
+    expect(pg.get_by_test_id("export-result")).to_contain_text(f"{run_id}.csv")
+    with pg.expect_download() as dl:
+        click(pg, f"export-link-{run_id}")
+    assert dl.value.suggested_filename == f"{run_id}.csv"
+    exported = server["work"] / "exports" / f"{run_id}.csv"
+    assert exported.is_file()
+    import pandas as pd
+    df = pd.read_csv(exported, comment="#")
+    assert {"t_s", "x_m", "F_N"} <= set(df.columns) and len(df) > 1000     # 3 s at 2 kHz
+    shot(pg, shots, "runs")
+
+
+def test_refusals_wrong_state_beyond_stroke_and_emergency_stop(page, server, shots):
+    pg = page
+    goto(pg, server, "/rig")
+    to_start(pg)
+    # the ram does not move in a wrong state: the motion buttons are disabled with the reason, and a
+    # forced click on them changes nothing
+    before = pg.get_by_test_id("readout").inner_text().split("·")[0]
+    for step in ("step-start", "step-bypass_on", "step-answer_install_no"):
+        expect(pg.get_by_test_id(step)).to_be_disabled()
+        pg.get_by_test_id(step).click(force=True)
+    expect(pg.get_by_test_id("why-start")).to_contain_text("not allowed in state 'dimensions_set' (needs ready)")
+    expect(pg.get_by_test_id("why-bypass_on")).to_contain_text("not allowed in state 'dimensions_set'")
+    pg.wait_for_timeout(500)
+    assert state(pg).inner_text() == "dimensions_set"
+    after = pg.get_by_test_id("readout").inner_text().split("·")[0]
+    pos = lambda s: float(re.search(r"ram\s+(-?[\d.]+) mm", s).group(1))  # noqa: E731
+    assert abs(pos(after) - pos(before)) < 0.05                         # LVDT noise is 20 um: the ram stood still
+    set_sine(pg, "20", "2", "2")                                        # a trajectory in a wrong state
+    expect(pg.get_by_test_id("limit-refusal")).to_contain_text("not allowed in state 'dimensions_set'")
+    # a trajectory beyond the stroke is refused with its reason, before anything moves
+    install_and_ready(pg)
+    set_sine(pg, "60", "2", "2")
+    expect(pg.get_by_test_id("limit-refusal")).to_contain_text("leaves the permitted")
+    expect(pg.get_by_test_id("status-message")).to_contain_text("damper compression")
+    expect(pg.get_by_test_id("step-start")).to_be_disabled()
+    expect(pg.get_by_test_id("why-start")).to_contain_text("no trajectory is set")
+    shot(pg, shots, "rig-refused-stroke")
+    # the emergency stop from the running state
+    set_sine(pg, "20", "2", "60")                                       # 30 s: long enough to press the button
+    expect(pg.get_by_test_id("checks")).to_contain_text("limit check passed")
+    click(pg, "step-start")
+    expect(state(pg)).to_contain_text("running")
+    expect(pg.get_by_test_id("samples")).not_to_contain_text(re.compile(r"^0 samples"))
+    click(pg, "estop")
+    wait_state(pg, "emergency_stop")
+    expect(pg.get_by_test_id("conn-status")).to_contain_text("aggregate off")
+    expect(pg.get_by_test_id("conn-status")).to_contain_text("EMERGENCY STOP")
+    expect(pg.get_by_test_id("status-message")).to_contain_text(re.compile("emergency stop", re.I))
+    shot(pg, shots, "rig-emergency-stop")
+    for step in ("step-start", "step-aggregate_on", "step-bypass_on"):
+        expect(pg.get_by_test_id(step)).to_be_disabled()
+    click(pg, "step-save")                                              # the incomplete run is kept
+    expect(pg.get_by_test_id("status-message")).to_contain_text("incomplete")
+    click(pg, "step-reset_emergency_stop")
+    wait_state(pg, "dimensions_set")
+
+
+def test_two_hand_needs_both_controls(page, server):
+    pg = page
+    goto(pg, server, "/rig")
+    to_start(pg)
+    click(pg, "step-initialise")
+    click(pg, "step-aggregate_on")
+    click(pg, "step-bypass_on")
+    wait_state(pg, "at_lowest")
+    click(pg, "step-answer_install_yes")
+    click(pg, "step-bypass_off")
+    click(pg, "step-aggregate_off")
+    wait_state(pg, "installing")
+    click(pg, "step-mount")
+    pg.get_by_test_id("hand-left").dispatch_event("pointerdown")      # one hand only
+    expect(pg.get_by_test_id("status-message")).to_contain_text("needs both buttons pressed at once")
+    pg.get_by_test_id("hand-left").dispatch_event("pointerup")
+    expect(pg.get_by_test_id("preload")).to_contain_text("preload 0.00 mm")
+    expect(pg.get_by_test_id("step-installed_done")).to_be_enabled()
+    click(pg, "step-installed_done")                                    # not preloaded: refused by the procedure
+    expect(pg.get_by_test_id("status-message")).to_contain_text("lower the upper clamp")
+    assert state(pg).inner_text() == "installing"
+
+
+def _dyno_file(folder: Path) -> Path:
+    from damperlab.excitation import Sine
+    from damperlab.params import load_damper
+    from damperlab.rig.synthetic import synthesize
+    p = load_damper("tfx-baseline", {"n_c": 20})
+    m = synthesize(p, Sine(2.0, 0.015, x_mid=p.x_max / 2, cycles=6), seed=3)
+    out = folder / "dyno-2hz.csv"
+    m.to_csv(out)
+    return out
+
+
+def test_dyno_upload_cvp_and_model_overlay(page, server, shots, tmp_path):
+    pg = page
+    goto(pg, server, "/measurements")
+    dyno = _dyno_file(tmp_path)
+    pg.get_by_test_id("meas-upload").locator("input[type=file]").set_input_files(str(dyno))
+    expect(pg.get_by_test_id("meas-files")).to_contain_text("dyno-2hz.csv")
+    click(pg, "meas-run")
+    expect(pg.get_by_test_id("meas-enrms")).to_contain_text("E_NRMS", timeout=180_000)
+    text = pg.get_by_test_id("meas-enrms").inner_text()
+    e = float(re.search(r"dyno-2hz.csv ([\d.]+) %", text).group(1))
+    assert e < 5.0, text         # the model that made the file, n_c from the file's metadata: a few % of noise
+    for fig in ("meas-residual", "meas-cvp", "meas-pvp", "meas-overlay"):
+        expect(pg.get_by_test_id(fig).locator("img")).to_have_attribute("src", re.compile("^data:image/png"))
+    shot(pg, shots, "measurements")
+
+
+def test_stack_edit_changes_the_stiffness(page, server, shots):
+    pg = page
+    goto(pg, server, "/damper")
+    k = pg.get_by_test_id("stack-stiffness")
+    expect(k).to_contain_text("k_s =")
+    before = float(re.search(r"k_s = ([\d.e+]+) N/m", k.inner_text()).group(1))
+    fill(pg, "shim-1-thickness", "0.3")                                 # a thicker shim on the piston
+    expect(k).not_to_contain_text(f"{before:.4g} N/m")
+    after = float(re.search(r"k_s = ([\d.e+]+) N/m", k.inner_text()).group(1))
+    assert after > before * 1.05, (before, after)
+    fill(pg, "key-D_c", "-3 mm")                                        # a bad value: refused inline with the rule
+    expect(pg.get_by_test_id("why-key-D_c")).to_contain_text("rule: D_c > 0")
+    fill(pg, "key-D_c", "")
+    shot(pg, shots, "damper")
+
+
+def test_path_traversal_refused(page, server, tmp_path):
+    pg = page
+    goto(pg, server, "/damper")
+    fill(pg, "save-name", "../../escaped")
+    click(pg, "save-set")
+    expect(pg.get_by_test_id("save-result")).to_contain_text("'..' leaves the working folder")
+    fill(pg, "save-name", "/tmp/escaped")
+    click(pg, "save-set")
+    expect(pg.get_by_test_id("save-result")).to_contain_text("an absolute path leaves the working folder")
+    # an upload named ../evil.csv lands in the working folder's uploads, under its last part only
+    goto(pg, server, "/measurements")
+    pg.get_by_test_id("meas-upload").locator("input[type=file]").set_input_files(
+        {"name": "../evil.csv", "mimeType": "text/csv", "buffer": b"t_s,x_m,F_N\n0,0,0\n"})
+    expect(pg.get_by_test_id("meas-files")).to_contain_text("evil.csv")
+    assert (server["work"] / "uploads" / "evil.csv").is_file()
+    assert not (server["work"] / "evil.csv").exists() and not (server["base"] / "evil.csv").exists()
+    # the file route of the working folder refuses names that leave it
+    import urllib.error
+    import urllib.request
+    for name, why in (("..%2F..%2Flab.db", "'..' leaves the working folder"),
+                      ("%2Fetc%2Fpasswd", "absolute path")):
+        with pytest.raises(urllib.error.HTTPError) as e:
+            urllib.request.urlopen(server["url"] + f"files/exports/{name}", timeout=30)
+        assert e.value.code == 403 and why in e.value.read().decode(), name
+    with urllib.request.urlopen(server["url"] + "files/uploads/evil.csv", timeout=30) as r:
+        assert r.read().startswith(b"t_s,x_m,F_N")
+
+
+@pytest.mark.parametrize("path", ["/simulate", "/fit", "/ride", "/sweep"])
+def test_engineer_pages_load(page, server, shots, path):
+    goto(page, server, path)
+    shot(page, shots, path.strip("/"))
