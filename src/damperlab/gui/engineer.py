@@ -383,7 +383,7 @@ def damper_page(wb) -> None:
     direction.on_value_change(lambda _e: show_stack())
     dp_bar.on("blur", lambda _e: show_stack())
     show_values()
-    show_stack()
+    ui.timer(0.05, show_stack, once=True)          # the stack's solve and figure after the page is up
 
 
 # ---- Simulate ----------------------------------------------------------------------------------------------
@@ -448,10 +448,11 @@ def simulate_page(wb) -> None:
             last = res.last_cycle()
             ax_cvp.plot(last.v, last.F, label=res.label)
             ax_fx.plot(last.x * 1e3, last.F, label=res.label)
-            ax_ft.plot(res.t, res.F, lw=0.8, label=res.label)
+            line, = ax_ft.plot(res.t, res.F, lw=0.8, label=res.label)
             for col, ls in (("p_r", "-"), ("p_c", "--")):
                 if res.has(col):
-                    ax_p.plot(res.t, getattr(res, col) / 1e5, ls, lw=0.8, label=f"{col} {res.label}")
+                    ax_p.plot(res.t, getattr(res, col) / 1e5, ls, lw=0.8, color=line.get_color(),
+                              label=f"{col} {res.label}")
         if len(runs) == 1:
             ax_cvp.clear()
             last = runs[0].last_cycle()
@@ -636,6 +637,7 @@ def fit_page(wb) -> None:
             source = ui.select({"uploads": "uploaded files (working folder)", "store": "lab store runs"},
                                value="uploads", label="campaign").classes("w-72").props('data-testid="fit-source"')
             damper = ui.select(damper_choices(wb), value=wb.damper_name, label="start from set").classes("w-72")
+            sub = ui.input("campaign folder in uploads", value="campaign").props('data-testid="fit-folder"')
             synth = ui.button("Write a synthetic campaign into uploads", color="grey") \
                 .props('data-testid="fit-synth" no-caps')
         err = ui.label().classes("text-negative").props('data-testid="fit-error"')
@@ -651,43 +653,40 @@ def fit_page(wb) -> None:
                 if r["status"] == "complete" and r["n_samples"] >= 8:
                     wb.store.export(r["run_id"], folder / f"{r['run_id']}.csv")
             return folder
-        return wb.work.root / "uploads"
+        return wb.work.path("uploads", sub.value or "campaign")
 
     def work(job: Job):
         folder = campaign_folder()
         job.progress(0.02, f"reading the campaign in {folder.name}")
         camp = load_campaign(folder)
         params = load_choice(wb, damper.value)
-        bar = TqdmLike(job, max(len(getattr(camp, "runs", [])) * 2, 1))
-        fit = fit_campaign(camp, params, progress=bar)
-        return fit
+        n = len(camp.by_role("valve")) + len(camp.by_role("bleed")) + len(camp.by_role("validation"))
+        return fit_campaign(camp, params, progress=TqdmLike(job, n)), camp
 
-    def done(fit) -> None:
+    def done(res) -> None:
+        from ..fit.correlations import plot_correlation
+        fit, camp = res
+        c = fit.correlations
+        val = ", ".join(f"{v.run} {100 * v.e_nrms:.2f} %" for v in fit.validation[:6])
+        summary.text = (f"campaign {camp.name}: R^2 valve {c['v_c'].r2:.4f} (compression) / {c['v_r'].r2:.4f} "
+                        f"(rebound), bleed {c['b_c'].r2:.4f} / {c['b_r'].r2:.4f}; held-out E_NRMS: {val or 'none'}")
         figs_row.clear()
-        text = []
-        for k in ("zeta", "zeta_bleed", "e_nrms", "validation"):
-            v = getattr(fit, k, None)
-            if v is not None and not callable(v):
-                text.append(f"{k}: {v}")
-        summary.text = "; ".join(text)[:600] if text else "fit done"
+        p = plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], wb.work.path("figures", "fit-valve.png"),
+                             title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)")
+        groups = [f.n_c for f in fit.stage2]
+        q = plot_correlation([(c["b_c"], "compression")], wb.work.path("figures", "fit-bleed.png"), group=groups,
+                             title="bleed flow-resistance coefficients, compression (cf. Fig. 5.4)")
         with figs_row:
-            for attr in ("plot_correlations", "plot"):
-                fn = getattr(fit, attr, None)
-                if callable(fn):
-                    p = wb.work.path("figures", f"fit-{attr}.png")
-                    try:
-                        fn(p)
-                    except TypeError:
-                        continue
-                    ui.image(figs.data_url(p)).classes("w-full").props('data-testid="fit-figure"')
-                    break
+            for f in (p, q):
+                ui.image(figs.data_url(f)).classes("w-5/12").props('data-testid="fit-figure"')
 
     def synth_campaign() -> None:
-        from ..fit.synth import write_campaign
+        from ..fit.synth import standard_design, write_campaign
         try:
-            write_campaign(wb.work.root / "uploads", load_choice(wb, damper.value))
-            err.text = "a synthetic campaign was written into uploads"
-        except (DamperlabError, TypeError) as exc:
+            target = wb.work.path("uploads", "campaign")
+            write_campaign(load_choice(wb, damper.value), target, standard_design(quick=True))
+            err.text = f"a synthetic campaign (quick design) was written into {target.relative_to(wb.work.root)}"
+        except DamperlabError as exc:
             err.text = str(exc)
     synth.on_click(synth_campaign)
     go.on_click(lambda: _start(holder, "fit", work))
@@ -719,10 +718,10 @@ def ride_page(wb) -> None:
         go = ui.button("Ride").props('data-testid="ride-run" no-caps')
     table = ui.table(columns=[{"name": "metric", "label": "metric", "field": "metric"}], rows=[]) \
         .classes("w-full").props('data-testid="ride-table"')
-    psd = ui.image().classes("w-full").props('data-testid="ride-psd"')
+    psd = ui.image().classes("w-2/3").props('data-testid="ride-psd"')
 
     def work(job: Job):
-        from ..vehicle.params import DEFAULT_VEHICLE
+        from ..cli.ride_cmd import DEFAULT_VEHICLE
         items = [s.strip() for s in (specs.value or "").split(",") if s.strip()]
         if not items:
             raise DamperlabError("give at least one damper, e.g. linear:4340 or lut:tfx-baseline")
@@ -743,7 +742,8 @@ def ride_page(wb) -> None:
             row = {"metric": key}
             for k, res in enumerate(results.values()):
                 v = res.metrics[key]
-                row[f"d{k}"] = f"{v:.4g}" if isinstance(v, float) else str(v)
+                row[f"d{k}"] = (f"{v:.4g}" if isinstance(v, float) else
+                                ", ".join(f"{x:.4g}" for x in v) if isinstance(v, (list, tuple)) else str(v))
             rows.append(row)
         table.columns, table.rows = cols, rows
         table.update()
@@ -767,73 +767,135 @@ def sweep_page(wb) -> None:
             damper = ui.select(damper_choices(wb), value=wb.damper_name, label="damper").classes("w-72")
             vary1 = ui.input("vary 1", value="n_c=0:40:10").props('data-testid="sweep-vary1"')
             vary2 = ui.input("vary 2 (optional)", value="p_gas0=8 bar,12 bar,16 bar").props('data-testid="sweep-vary2"')
-        err = ui.label().classes("text-negative").props('data-testid="sweep-error"')
         go = ui.button("Run sweep").props('data-testid="sweep-run" no-caps')
     heat = ui.image().classes("w-2/3").props('data-testid="sweep-heatmap"')
     with _card("Inverse design against a target PVP"):
         with ui.row().classes("items-end"):
-            target = ui.select(damper_choices(wb), value="tfx-modified" if "tfx-modified" in damper_choices(wb)
-                               else wb.damper_name, label="target: the PVP of set").classes("w-72")
-            dvary = ui.input("vary", value="n_c=0:40").props('data-testid="design-vary"')
-            ui.label("(a small search: 8 iterations)").classes("text-caption")
+            target = ui.select(damper_choices(wb), value=wb.damper_name, label="target: the PVP of set") \
+                .classes("w-72")
+            tset = ui.input("target settings (KEY=VALUE)", value="n_c=30").props('data-testid="design-target-set"')
+            dvary = ui.input("vary", value="n_c").props('data-testid="design-vary"')
+            ui.label("(a small search: 4 generations of 4 per variable)").classes("text-caption")
         go_d = ui.button("Run design").props('data-testid="design-run" no-caps')
+    design_text = ui.label().props('data-testid="design-result"')
     overlay = ui.image().classes("w-2/3").props('data-testid="design-overlay"')
 
     def sweep_work(job: Job):
-        from ..sweep import sweep
-        vary = [v for v in (vary1.value, vary2.value) if v and v.strip()]
-        job.progress(0.05, "sweeping (each variant one PVP task)")
-        out = wb.work.path("exports", "sweep")
-        ds = sweep(load_choice(wb, damper.value), vary, "pvp", out=out, resume=True, progress=False)
-        return ds, vary
+        """The sweep split along its first variable: one engine call per value, so that progress shows
+        and a cancel stops between slices."""
+        import xarray as xr
+
+        from ..sweep import Variable, parse_vary, sweep
+        base = load_choice(wb, damper.value)
+        first = parse_vary(vary1.value or "")
+        rest = [v for v in (vary2.value,) if v and v.strip()]
+        parts = []
+        for k, val in enumerate(first.values):
+            job.progress(k / len(first.values), f"{first.name} = {val:g} ({k + 1} of {len(first.values)})")
+            parts.append(sweep(base, [Variable(first.name, (val,)), *rest], "pvp", workers=0, progress=False))
+        return xr.concat(parts, dim=first.name), [vary1.value, *rest]
 
     def sweep_done(res) -> None:
         ds, vary = res
+        da = ds["F_N"].sel(direction="rebound").isel(freq_hz=-1)      # the rebound force at the fastest PVP point
+        f_top = float(ds["freq_hz"].values[-1])
         fig, ax = figs.new(8, 5)
-        var = next((n for n in getattr(ds, "data_vars", {}) if "F" in n or "force" in n), None)
-        if var is None:
-            err.text = f"the sweep result holds no force variable: {list(getattr(ds, 'data_vars', {}))}"
-            return
-        da = ds[var]
-        for extra in [d for d in da.dims if d not in da.dims[:2]]:
-            da = np.abs(da).max(extra)
-        da = np.abs(da)
         if da.ndim == 1:
             ax.plot(da[da.dims[0]].values, da.values, "o-")
             ax.set_xlabel(da.dims[0])
+            ax.set_ylabel("rebound force at peak velocity [N]")
         else:
             im = ax.pcolormesh(np.arange(da.shape[1]), np.arange(da.shape[0]), da.values, shading="auto")
             ax.set_yticks(np.arange(da.shape[0]), [f"{v:.4g}" for v in da[da.dims[0]].values])
             ax.set_xticks(np.arange(da.shape[1]), [f"{v:.4g}" for v in da[da.dims[1]].values])
             ax.set_ylabel(da.dims[0])
-            ax.set_xlabel(da.dims[1])
-            fig.colorbar(im, ax=ax, label=f"|{var}| max [N]")
-        ax.set_title(f"sweep of {damper.value}: {', '.join(vary)}")
+            ax.set_xlabel(da.dims[1] + (" [Pa]" if da.dims[1] == "p_gas0" else ""))
+            fig.colorbar(im, ax=ax, label="rebound force at peak velocity [N]")
+            for i in range(da.shape[0]):
+                for j in range(da.shape[1]):
+                    ax.text(j, i, f"{float(da.values[i, j]):.0f}", ha="center", va="center", fontsize=8,
+                            color="white")
+        ax.set_title(f"sweep of {damper.value}: {'; '.join(vary)}\n(PVP at {f_top:g} Hz, full stroke)", fontsize=10)
         fig.tight_layout()
         heat.set_source(figs.data_url(figs.save(fig, wb.work.path("figures", "sweep-heatmap.png"))))
+        ds.attrs = {k: str(v) for k, v in ds.attrs.items()}
+        ds.to_netcdf(wb.work.path("exports", "sweep.nc"), engine="h5netcdf")
 
     def design_work(job: Job):
-        from ..analysis import pvp_from_model
-        from ..design import Target, design
-        job.progress(0.05, "target PVP")
-        tgt_params = load_choice(wb, target.value)
-        pvp = pvp_from_model(tgt_params)
-        tgt = Target.from_pvp(pvp) if hasattr(Target, "from_pvp") else Target(pvp.v_peak, pvp.F)  # type: ignore[call-arg]
-        job.progress(0.2, "searching")
-        res = design(load_choice(wb, damper.value), tgt, [dvary.value], maxiter=8, popsize=4)
-        return res, pvp
+        job.progress(0.02, "design search in a worker process (cancel stops it)")
+        over = parse_variants(tset.value or "")[0]
+        return run_in_process(job, _design_child, wb.work.root, damper.value, target.value, over, dvary.value)
 
     def design_done(res) -> None:
-        r, pvp = res
-        p = wb.work.path("figures", "design-overlay.png")
-        if hasattr(r, "plot"):
-            r.plot(p)
-        overlay.set_source(figs.data_url(p))
+        overlay.set_source(figs.data_url(res["plot"]))
+        design_text.text = (f"best: {res['best']}; RMS error {100 * res['error_rel']:.2f} % of the force range "
+                            f"(start {100 * res['start_error_rel']:.1f} %), {res['evaluations']} evaluations")
 
     go.on_click(lambda: _start(sweep_holder, "sweep", sweep_work))
     go_d.on_click(lambda: _start(design_holder, "design", design_work))
     _job_panel(ui, sweep_holder, "sweep", sweep_done)
     _job_panel(ui, design_holder, "design", design_done)
+
+
+def _design_child(root: str, damper: str, target: str, target_set: dict[str, str], vary: str) -> dict[str, Any]:
+    """Inverse design against the PVP of the set *target* (run in a child process; returns plain data)."""
+    from ..analysis import pvp_from_model
+    from ..design import Target, design
+    from ..design.output import plot_design
+    from .files import WorkFolder
+
+    class _WB:
+        work = WorkFolder(root)
+        damper_name = damper
+    wb = _WB()
+    pvp = pvp_from_model(load_choice(wb, target, target_set))
+    what = target + "".join(f", {k} = {v}" for k, v in target_set.items())
+    tgt = Target(np.asarray(pvp.v_peak), np.asarray(pvp.F), tuple(pvp.direction), label=f"PVP of {what}")
+    r = design(load_choice(wb, damper), tgt, [v.strip() for v in vary.split(";") if v.strip()], maxiter=4,
+               popsize=4)
+    path = plot_design(r, wb.work.path("figures", "design-overlay.png"))
+    return {"plot": str(path), "best": {k: (f"{v:.4g}" if isinstance(v, float) else str(v)) for k, v in r.best.items()},
+            "error_rel": float(r.error_rel), "start_error_rel": float(r.start_error_rel),
+            "evaluations": int(r.evaluations)}
+
+
+def _child_main(q, fn, args) -> None:
+    try:
+        q.put(("ok", fn(*args)))
+    except DamperlabError as exc:
+        q.put(("error", str(exc)))
+    except Exception as exc:  # noqa: BLE001 - reported on the page
+        q.put(("error", f"{type(exc).__name__}: {exc}"))
+
+
+def run_in_process(job: Job, fn: Callable[..., Any], *args: Any) -> Any:
+    """Run *fn(*args)* in a child process (work without progress hooks): cancel terminates the child."""
+    import multiprocessing as mp
+    import queue
+    import time
+    ctx = mp.get_context("spawn")
+    q = ctx.Queue()
+    proc = ctx.Process(target=_child_main, args=(q, fn, args), daemon=True)
+    proc.start()
+    t0 = time.monotonic()
+    try:
+        while True:
+            try:
+                kind, value = q.get(timeout=0.3)
+                break
+            except queue.Empty:
+                if job._cancel.is_set():
+                    proc.terminate()
+                    job.checkpoint()
+                if not proc.is_alive() and q.empty():
+                    raise DamperlabError(f"the worker process ended without a result (exit code {proc.exitcode})") \
+                        from None
+                job.text = f"searching ({time.monotonic() - t0:.0f} s)"
+    finally:
+        proc.join(timeout=5)
+    if kind == "error":
+        raise DamperlabError(value)
+    return value
 
 
 def register(wb) -> None:
