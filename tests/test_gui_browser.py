@@ -436,7 +436,70 @@ def test_path_traversal_refused(page, server, tmp_path):
         assert r.read().startswith(b"t_s,x_m,F_N")
 
 
-@pytest.mark.parametrize("path", ["/simulate", "/fit", "/ride", "/sweep"])
-def test_engineer_pages_load(page, server, shots, path):
-    goto(page, server, path)
-    shot(page, shots, path.strip("/"))
+def _job_done(pg, name: str, timeout: int = 300_000) -> str:
+    job = pg.get_by_test_id(f"{name}-job")
+    expect(job).to_contain_text(re.compile(r": (done|cancelled|.*(error|Error|refused|must).*) \("), timeout=timeout)
+    text = job.inner_text()
+    assert ": done (" in text, text
+    return text
+
+
+def test_simulate_overlay_and_downloads(page, server, shots):
+    pg = page
+    goto(pg, server, "/simulate")
+    click(pg, "sim-run")
+    _job_done(pg, "sim")
+    expect(pg.get_by_test_id("sim-figure").locator("img")).to_have_attribute("src", re.compile("^data:image/png"))
+    with pg.expect_download() as dl:
+        click(pg, "sim-csv")
+    import pandas as pd
+    df = pd.read_csv(dl.value.path())
+    assert set(df["run"]) == {"tfx-baseline, n_c = 10", "tfx-baseline, n_c = 30"} and "F_N" in df.columns
+    with pg.expect_download() as dl:
+        click(pg, "sim-png")
+    assert Path(dl.value.path()).read_bytes()[:4] == b"\x89PNG"
+    shot(pg, shots, "simulate")
+
+
+def test_long_work_cancels_and_the_page_stays_responsive(page, server, shots):
+    pg = page
+    goto(pg, server, "/sweep")
+    fill(pg, "sweep-vary1", "n_c=0:40:8")
+    fill(pg, "sweep-vary2", "p_gas0=8 bar,16 bar")
+    click(pg, "sweep-run")
+    expect(pg.get_by_test_id("sweep-job")).to_contain_text("(2 of 8)", timeout=300_000)
+    # while it runs the page answers: the emergency stop reaches the rig, the status bar follows
+    click(pg, "estop")
+    wait_state(pg, "emergency_stop")
+    click(pg, "sweep-cancel")
+    expect(pg.get_by_test_id("sweep-job")).to_contain_text("cancelled", timeout=120_000)
+    expect(pg.get_by_test_id("sweep-cancel")).to_be_disabled()
+    # a small sweep to the end: its heat map
+    fill(pg, "sweep-vary1", "n_c=0:40:3")
+    click(pg, "sweep-run")
+    expect(pg.get_by_test_id("sweep-job")).not_to_contain_text("cancelled")      # the new job's text
+    _job_done(pg, "sweep")
+    expect(pg.get_by_test_id("sweep-heatmap").locator("img")).to_have_attribute("src", re.compile("^data:image/png"))
+    shot(pg, shots, "sweep")
+
+
+def test_ride_metrics_and_psd(page, server, shots):
+    pg = page
+    goto(pg, server, "/ride")
+    click(pg, "ride-run")
+    _job_done(pg, "ride")
+    expect(pg.get_by_test_id("ride-table")).to_contain_text("rms_sprung_acc_mps2")
+    expect(pg.get_by_test_id("ride-psd").locator("img")).to_have_attribute("src", re.compile("^data:image/png"))
+    shot(pg, shots, "ride")
+
+
+def test_fit_on_a_synthetic_campaign(page, server, shots):
+    pg = page
+    goto(pg, server, "/fit")
+    click(pg, "fit-synth")
+    expect(pg.get_by_test_id("fit-error")).to_contain_text("synthetic campaign", timeout=300_000)
+    click(pg, "fit-run")
+    _job_done(pg, "fit")
+    expect(pg.get_by_test_id("fit-summary")).to_contain_text("held-out E_NRMS")
+    expect(pg.get_by_test_id("fit-figure").first.locator("img")).to_have_attribute("src", re.compile("^data:image/png"))
+    shot(pg, shots, "fit")
