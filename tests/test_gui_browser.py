@@ -38,6 +38,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DAMPERLAB = shutil.which("damperlab", path=str(Path(sys.executable).parent)) or "damperlab"
 TIMEOUT_MS = 60_000          # generous: seven developers share two cores; a wait ends as soon as it holds
 LOAD_TIMES: dict[str, float] = {}
+expect.set_options(timeout=TIMEOUT_MS)
 
 
 def _free_port() -> int:
@@ -134,8 +135,13 @@ def goto(pg, server, path: str, shots: Path | None = None, name: str | None = No
 
 
 def shot(pg, shots: Path, name: str) -> Path:
+    """The page as the operator sees it on a tall screen (the header and the status bar stay in place)."""
     p = shots / f"{name}.png"
-    pg.screenshot(path=str(p), full_page=True)
+    height = min(int(pg.evaluate("document.documentElement.scrollHeight")), 2400)
+    pg.set_viewport_size({"width": 1500, "height": max(height, 1000)})
+    pg.wait_for_timeout(400)
+    pg.screenshot(path=str(p))
+    pg.set_viewport_size({"width": 1500, "height": 1000})
     return p
 
 

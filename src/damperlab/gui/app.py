@@ -87,7 +87,7 @@ def rig_page(wb: Workbench) -> None:
         with ui.column().classes("gap-0"):
             b = ui.button(label, on_click=lambda s=step: rc.step(s), **kw).props(f'data-testid="step-{step}" no-caps')
             why = ui.label().classes("text-caption text-grey-7").props(f'data-testid="why-{step}"') \
-                .style("max-width: 14rem; line-height: 1.1")
+                .style("max-width: 11rem; line-height: 1.1")
         buttons[step] = (b, why)
 
     with ui.row().classes("w-full no-wrap items-start"):
@@ -114,11 +114,8 @@ def rig_page(wb: Workbench) -> None:
                 limits = ui.label().classes("text-caption").props('data-testid="ram-limits"')
             with _card("5-7 · Procedure (Section 3.3)"):
                 prompt = ui.label().classes("text-weight-medium text-primary").props('data-testid="prompt"')
-                with ui.row().classes("items-start"):
-                    for step, label in STEPS[:3]:
-                        step_button(step, label)
-                with ui.row().classes("items-start"):
-                    for step, label in STEPS[3:7]:
+                with ui.grid(columns=3).classes("items-start gap-2"):
+                    for step, label in STEPS[:7]:
                         step_button(step, label)
                 ui.label("Two-hand control: hold both buttons to move the upper clamp").classes("text-caption")
                 with ui.row().classes("items-center"):
@@ -131,10 +128,10 @@ def rig_page(wb: Workbench) -> None:
                         hb.on("pointerup", lambda _e, h=hand: rc.press(h, False))
                         hb.on("pointerleave", lambda _e, h=hand: rc.press(h, False))
                 preload = ui.label().classes("text-caption").props('data-testid="preload"')
-                with ui.row().classes("items-start"):
+                with ui.grid(columns=3).classes("items-start gap-2"):
                     for step, label in STEPS[7:9]:
                         step_button(step, label)
-                with ui.row().classes("items-start"):
+                with ui.grid(columns=3).classes("items-start gap-2"):
                     for step, label in STEPS[9:]:
                         step_button(step, label, **({"color": "red"} if step == "stop" else {}))
                 note = ui.input("operator note (saved with the run)").classes("w-full")
@@ -143,9 +140,10 @@ def rig_page(wb: Workbench) -> None:
             with _card("3 · Live signals: LVDT position and load cell"):
                 readout = ui.label().props('data-testid="readout"').classes("text-mono")
                 chart = ui.echart({
-                    "animation": False, "legend": {"data": ["position [mm]", "force [N]"]},
-                    "grid": {"left": 60, "right": 70, "top": 30, "bottom": 30},
-                    "xAxis": {"type": "value", "name": "t [s]", "scale": True},
+                    "animation": False, "legend": {"data": ["position [mm]", "force [N]"], "top": 0},
+                    "grid": {"left": 60, "right": 70, "top": 40, "bottom": 45},
+                    "xAxis": {"type": "value", "name": "time into the run [s]", "nameLocation": "middle",
+                              "nameGap": 28, "scale": True},
                     "yAxis": [{"type": "value", "name": "position [mm]", "scale": True},
                               {"type": "value", "name": "force [N]", "scale": True}],
                     "series": [{"name": "position [mm]", "type": "line", "showSymbol": False, "data": []},
@@ -163,21 +161,30 @@ def rig_page(wb: Workbench) -> None:
                 checks = ui.label().classes("text-caption").props('data-testid="checks"')
                 refusal = ui.label().classes("text-negative text-weight-medium").props('data-testid="limit-refusal"')
 
-                def check() -> None:
-                    pv = rc.set_trajectory(kind.value, amp.value or 0, freq.value or 0, cycles.value or 0)
+                def preview_and_figures(args: tuple) -> tuple[Any, str, str] | None:
+                    pv = rc.set_trajectory(*args)        # the model's predicted force: seconds, off the event loop
                     if pv is None:
+                        return None
+                    p = wb.work.path("figures", "rig-preview.png")
+                    pv.plot(p)
+                    f3 = wb.work.path("figures", "rig-fig33.png")
+                    plot_limits(f3, rc.proc.dims, getattr(rc.rig, "limits", None))
+                    return pv, figs.data_url(p), figs.data_url(f3)
+
+                async def check() -> None:
+                    from nicegui import run
+                    checks.text, refusal.text = "checking the trajectory against every limit ...", ""
+                    out = await run.io_bound(preview_and_figures, (kind.value, amp.value or 0, freq.value or 0,
+                                                                   cycles.value or 0))
+                    if out is None:
                         refusal.text = rc.message
                         checks.text = ""
                         return
-                    refusal.text = ""
+                    pv, prev_url, lim_url = out
                     checks.text = "limit check passed: " + "; ".join(
                         f"{n} {p:.3g} of {a:.3g} {u}" for n, p, a, u in pv.checks)
-                    p = wb.work.path("figures", "rig-preview.png")
-                    pv.plot(p)
-                    prev.set_source(figs.data_url(p))
-                    f3 = wb.work.path("figures", "rig-fig33.png")
-                    plot_limits(f3, rc.proc.dims, getattr(rc.rig, "limits", None))
-                    lim_fig.set_source(figs.data_url(f3))
+                    prev.set_source(prev_url)
+                    lim_fig.set_source(lim_url)
                 ui.button("Check trajectory (preview)", on_click=check).props('data-testid="check-trajectory" no-caps')
                 with ui.row().classes("w-full no-wrap"):
                     prev = ui.image().classes("w-1/2").props('data-testid="preview-figure"')
