@@ -429,7 +429,7 @@ def simulate_page(wb) -> None:
         variants = parse_variants(over.value)
         f, a, n = float(freq.value), float(amp.value) * 1e-3, float(cycles.value)
         exc = Sine(f, a, cycles=n) if kind.value == "sine" else Triangle(2 * math.pi * f * a, a, cycles=n)
-        runs = []
+        runs: list[Any] = []
         total = len(dampers.value or []) * len(variants)
         for name in dampers.value or []:
             for v in variants:
@@ -495,8 +495,13 @@ def simulate_page(wb) -> None:
             return
         _start(holder, "simulate", work)
     run_b.on_click(run)
-    csv_b.on_click(lambda: state.get("csv") and ui.download.file(state["csv"]))
-    png_b.on_click(lambda: state.get("png") and ui.download.file(state["png"]))
+    def download(kind: str) -> None:
+        if state.get(kind):
+            ui.download.file(state[kind])
+        else:
+            err.text = "run a simulation first"
+    csv_b.on_click(lambda: download("csv"))
+    png_b.on_click(lambda: download("png"))
     _job_panel(ui, holder, "sim", done)
 
 
@@ -518,7 +523,7 @@ def measurements_page(wb) -> None:
                 .classes("w-56").props('data-testid="meas-profile"')
             files = ui.select(wb.work.list("uploads"), multiple=True, label="files in the working folder",
                               value=[]).classes("w-96").props('data-testid="meas-files"')
-            cutoff = ui.input("force cut-off [Hz] or auto", value="auto").classes("w-40") \
+            cutoff = ui.input("force cut-off [Hz] or auto", value="220").classes("w-40") \
                 .props('data-testid="meas-cutoff"')
             model = ui.select(damper_choices(wb), value=wb.damper_name, label="model overlay").classes("w-72") \
                 .props('data-testid="meas-model"')

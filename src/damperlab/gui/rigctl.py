@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..excitation import Excitation
 from ..testrig import Chunk, DamperDimensions, LabStore, Procedure, VirtualRig
 from ..testrig.procedure import MOTION_STATES
 from ..testrig.session import Recorder
@@ -61,7 +62,7 @@ class RigController:
         self.note = ""
         self.left = self.right = False
         self.clamp_step = -1e-3
-        self.preview = None
+        self.preview: Any = None
 
     # ---- what the page shows ---------------------------------------------------------------------------
     def refusal(self, step: str) -> str | None:
@@ -189,6 +190,7 @@ class RigController:
             if not (np.isfinite(a) and a > 0 and np.isfinite(f) and f > 0 and np.isfinite(n) and n > 0):
                 raise DamperlabError(f"amplitude {amplitude_mm} mm, frequency {freq_hz} Hz and cycles {cycles} must "
                                      "be numbers > 0")
+            exc: Excitation
             if kind == "sine":
                 exc = sine(f, a, n, dims)
             elif kind == "triangle":               # a triangle at the sine's peak velocity 2 pi f A
@@ -224,7 +226,7 @@ class RigController:
                     self.live.popleft()
             self.run_samples += int(ch.t.size)
 
-        def run() -> None:
+        def run() -> tuple[str, str]:
             data = self.proc.start(on_chunk)
             done = f"run {data.status}" + (f": {data.reason}" if data.reason else "") + f"; {self.proc.prompt}"
             return done, ("info" if data.status == "complete" else "refused")
