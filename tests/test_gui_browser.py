@@ -329,7 +329,7 @@ def test_refusals_wrong_state_beyond_stroke_and_emergency_stop(page, server, sho
     expect(pg.get_by_test_id("why-start")).to_contain_text("no trajectory is set")
     shot(pg, shots, "rig-refused-stroke")
     # the emergency stop from the running state
-    set_sine(pg, "20", "2", "60")                                       # 30 s: long enough to press the button
+    set_sine(pg, "20", "2", "40")                                       # 20 s: long enough to press the button
     expect(pg.get_by_test_id("checks")).to_contain_text("limit check passed")
     click(pg, "step-start")
     expect(state(pg)).to_contain_text("running")
@@ -409,8 +409,12 @@ def test_stack_edit_changes_the_stiffness(page, server, shots):
     after = float(re.search(r"k_s = ([\d.e+]+) N/m", k.inner_text()).group(1))
     assert after > before * 1.05, (before, after)
     fill(pg, "key-D_c", "-3 mm")                                        # a bad value: refused inline with the rule
-    expect(pg.get_by_test_id("why-key-D_c")).to_contain_text("rule: D_c > 0")
-    fill(pg, "key-D_c", "")
+    expect(pg.get_by_test_id("key-refusal")).to_contain_text("rule: D_c > 0")
+    field = pg.locator("label.q-field", has=pg.locator('input[data-testid="key-D_c"]'))
+    expect(field).to_contain_text("rule: D_c > 0")                    # under the field itself
+    expect(field).to_have_class(re.compile("q-field--error"))
+    fill(pg, "key-D_c", "36 mm")                                        # a good one clears it
+    expect(pg.get_by_test_id("key-refusal")).to_be_empty()
     shot(pg, shots, "damper")
 
 

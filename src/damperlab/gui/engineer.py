@@ -269,32 +269,35 @@ def damper_page(wb) -> None:
                 fig = ui.image().classes("w-full").props('data-testid="stack-figure"')
 
     def show_values() -> None:
+        """One input per key (name and SI unit as its label, the bound as its hint): a light page."""
         values.clear()
         p = ed.base
         units = {k.name: _si_unit(k.dimension) for k in p.schema.keys}
         with values:
-            ui.label(f"{p.name} ({p.type}): values in SI; type a number or a value with its unit (e.g. 12 mm)") \
-                .classes("text-caption")
-            for k in p.schema.keys:
-                v = p.values.get(k.name)
-                if k.choices:
-                    shown = str(getattr(p, k.name, "") or "")
-                else:
-                    shown = "" if v is None else f"{v:.6g}"
-                with ui.row().classes("items-center no-wrap w-full gap-2"):
-                    ui.label(k.name).classes("w-24 text-mono").tooltip(k.description)
-                    box = ui.input(value=shown, placeholder="(derived)" if v is None else "") \
-                        .props(f'dense data-testid="key-{k.name}"').classes("w-36")
-                    ui.label(units.get(k.name, "")).classes("w-14 text-caption")
-                    ui.label(key_rule(k)).classes("text-caption text-grey-7 w-32")
-                    why = ui.label().classes("text-negative text-caption").props(f'data-testid="why-key-{k.name}"')
+            ui.label(f"{p.name} ({p.type}): values in SI; type a number or a value with its unit (e.g. 12 mm); "
+                     "hover a field for its meaning").classes("text-caption")
+            refusal = ui.label().classes("text-negative").props('data-testid="key-refusal"')
+            with ui.grid(columns=3).classes("w-full gap-x-3 gap-y-0"):
+                for k in p.schema.keys:
+                    v = p.values.get(k.name)
+                    if k.choices:
+                        shown = str(getattr(p, k.name, "") or "")
+                    else:
+                        shown = "" if v is None else f"{v:.6g}"
+                    unit = units.get(k.name, "")
+                    box = ui.input(f"{k.name} [{unit}]" if unit not in ("", "1") else k.name, value=shown,
+                                   placeholder="(derived)" if v is None else "")
+                    box.props(f'dense data-testid="key-{k.name}" hint="{key_rule(k)}"')
+                    box._props["title"] = k.description
 
-                    def changed(_e, key=k.name, box=box, why=why, was=shown) -> None:
+                    def changed(_e, key=k.name, box=box, was=shown) -> None:
+                        why = None if box.value == was else ed.edit(key, box.value)
                         if box.value == was:
                             ed.edits.pop(key, None)
-                            why.text = ""
-                            return
-                        why.text = ed.edit(key, box.value) or ""
+                        box._props["error"] = why is not None
+                        box._props["error-message"] = why or ""
+                        box.update()
+                        refusal.text = why or ""
                     box.on("blur", changed)
                     box.on("keydown.enter", changed)
 
@@ -417,6 +420,8 @@ def simulate_page(wb) -> None:
             freq = ui.number("frequency [Hz]", value=2.0, format="%.3f")
             amp = ui.number("amplitude [mm]", value=20.0, format="%.2f")
             cycles = ui.number("cycles", value=2, format="%g")
+            with_pvp = ui.checkbox("and the PVP (sines at the look-up frequencies, this amplitude)") \
+                .props('data-testid="sim-pvp"')
         err = ui.label().classes("text-negative").props('data-testid="sim-error"')
         with ui.row():
             run_b = ui.button("Run").props('data-testid="sim-run" no-caps')
@@ -424,8 +429,15 @@ def simulate_page(wb) -> None:
             png_b = ui.button("Download PNG", color="grey").props('data-testid="sim-png" no-caps')
     state: dict[str, Any] = {}
     out = ui.image().classes("w-full").props('data-testid="sim-figure"')
+    pvp_fig = ui.image().classes("w-1/2").props('data-testid="sim-pvp-figure"')
+
+    pvps: list[Any] = []
 
     def work(job: Job):
+        import dataclasses
+
+        from ..analysis import pvp_from_model
+        pvps.clear()
         variants = parse_variants(over.value)
         f, a, n = float(freq.value), float(amp.value) * 1e-3, float(cycles.value)
         exc = Sine(f, a, cycles=n) if kind.value == "sine" else Triangle(2 * math.pi * f * a, a, cycles=n)
@@ -435,13 +447,24 @@ def simulate_page(wb) -> None:
             for v in variants:
                 job.progress(len(runs) / max(total, 1), f"{name} {v}")
                 p = load_choice(wb, name, v)
-                res = simulate(p, exc, label=f"{p.name}" + "".join(f", {k} = {x}" for k, x in v.items()))
+                label = f"{p.name}" + "".join(f", {k} = {x}" for k, x in v.items())
+                res = simulate(p, exc, label=label)
                 runs.append(res)
+                if with_pvp.value:
+                    job.progress((len(runs) - 0.5) / max(total, 1), f"PVP of {label}")
+                    pv = pvp_from_model(p, amplitude=a)
+                    pvps.append(dataclasses.replace(pv, label=label))
         if not runs:
             raise DamperlabError("choose at least one damper")
         return runs
 
     def done(runs) -> None:
+        if pvps:
+            from ..analysis import plot_pvp
+            q = plot_pvp(list(pvps), wb.work.path("figures", "simulate-pvp.png"),
+                         title="PVP: force at peak velocity (Fig. 2.4)")
+            pvp_fig.set_source(figs.data_url(q))
+        pvps.clear()
         fig, axes = figs.new(13, 8, 2, 2)
         (ax_cvp, ax_fx), (ax_p, ax_ft) = axes
         for res in runs:
