@@ -250,7 +250,7 @@ def test_host_elsewhere_warns(tmp_path):
         warning = proc.stderr.readline()
         assert "warning" in warning and "0.0.0.0" in warning and "not only on this machine" in warning
     finally:
-        proc.terminate()
+        proc.kill()                  # nothing to shut down gracefully: it only had to start and warn
         proc.wait(timeout=20)
 
 
