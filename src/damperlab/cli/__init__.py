@@ -36,6 +36,7 @@ COMMAND_MODULES = [
     "sweep_cmd",
     "design_cmd",
     "identify_cmd",
+    "gui_cmd",
 ]
 
 #: command -> (its module, its one-line help): `damperlab --help` lists the commands from this table and imports
@@ -62,6 +63,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "design": ("design_cmd", "find the settings and shim stacks whose PVP best matches a target (inverse design)"),
     "identify": ("identify_cmd", "identify a damper you cannot open: its type's effective parameters fitted to "
                                  "dyno runs from its outside dimensions, with held-out E_NRMS"),
+    "gui": ("gui_cmd", "the workbench in a browser: the rig GUI of Fig. 3.4 and the engineer's pages"),
 }
 
 
