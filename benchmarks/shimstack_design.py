@@ -3,10 +3,11 @@
 Run by hand (it is a design aid, not a test) whenever the damper's port area a_v (D_wp,
 D_wp_r, n_v) or shim diameter D_v changes, then copy the best stack into the bundled file:
 
-    .venv/bin/python benchmarks/shimstack_design.py --damper tfx-baseline --direction compression \
-        --clamp 9mm --seat 10.5mm [--write src/damperlab/params/data/stacks/tfx-baseline-compression.toml]
+    .venv/bin/python benchmarks/shimstack_design.py --damper tfx-baseline --direction rebound --target 383.8e3 \
+        --clamp 7mm --seat 7.5mm --preload 2.476MPa [--write src/damperlab/params/data/stacks/tfx-baseline-rebound.toml]
 
-The target defaults to Table E.1 (tfx-baseline) or E.2 (tfx-modified). A candidate is a
+The target defaults to Table E.1 (tfx-baseline-thesis) or E.2 (tfx-modified-thesis), which use
+--contact line (Appendix B); the bounded sets' stacks use the default distributed contact. A candidate is a
 pyramid: n_face shims at the full diameter D_v (thickness t_face) and n_taper shims whose
 diameters step down by 1 or 2 mm (thickness t_taper <= t_face), from the standard
 thicknesses 0.10-0.30 mm. The closest candidates are printed; --write stores the best.
@@ -17,12 +18,16 @@ import argparse
 import itertools
 
 from damperlab.params import load_damper
-from damperlab.physics.shimstack import Shim, Stack, port_area, stack_stiffness
+from damperlab.physics.shimstack import Shim, Stack, port_area, stack_stiffness, unit_lift
 from damperlab.units import parse_quantity
 
 THICKNESSES_MM = (0.10, 0.15, 0.20, 0.25, 0.30)
-TABLE = {("tfx-baseline", "compression"): (0.848e6, "Table E.1"), ("tfx-baseline", "rebound"): (2.781e6, "Table E.1"),
-         ("tfx-modified", "compression"): (2.331e6, "Table E.2"), ("tfx-modified", "rebound"): (1.765e6, "Table E.2")}
+TABLE = {("tfx-baseline-thesis", "compression"): (0.848e6, "Table E.1"),
+         ("tfx-baseline-thesis", "rebound"): (2.781e6, "Table E.1"),
+         ("tfx-modified-thesis", "compression"): (2.331e6, "Table E.2"),
+         ("tfx-modified-thesis", "rebound"): (1.765e6, "Table E.2")}
+#: the search runs on the fast line-contact model; this many of its best are re-solved with the stack's model
+REFINE = 24
 
 
 def candidates(D_v_mm: float, clamp_mm: float, max_face: int, max_taper: int):
@@ -45,7 +50,8 @@ def describe(c: list[tuple[float, float]]) -> str:
 
 
 def stack_toml(damper: str, direction: str, target: float, table: str, b_mm: float, rp_mm: float,
-               c: list[tuple[float, float]], k: float, params) -> str:
+               c: list[tuple[float, float]], k: float, params, contact: str = "line", preload_mm: float = 0.0,
+               preload_note: str = "") -> str:
     dwp = params.D_wp if direction == "compression" else params.D_wp_r
     n_v = int(params.n_v_c if direction == "compression" else params.n_v_r)
     lines = [
@@ -60,6 +66,9 @@ def stack_toml(damper: str, direction: str, target: float, table: str, b_mm: flo
         f'source = "representative: designed for damperlab to match {table}"',
         f'clamp_radius = {{ value = {b_mm:g}, unit = "mm", source = "representative: clamp of {2 * b_mm:g} mm diameter" }}',
         f'seat_radius = {{ value = {rp_mm:g}, unit = "mm", source = "representative: inner edge of the ports; dp acts from here to r_k" }}',
+        f'contact = "{contact}"' + ('   # Appendix B\'s line contacts (B.1)' if contact == "line" else
+                                    '   # unilateral contact at many radii: shims never pass through each other'),
+        *([f'preload = {{ value = {preload_mm:.4g}, unit = "mm", source = "{preload_note}" }}'] if preload_mm > 0 else []),
         'E = { value = 206, unit = "GPa", source = "typical carbon spring steel (C75S / SAE 1074-1095 strip)" }',
         'nu = { value = 0.30, unit = "1", source = "typical carbon spring steel" }',
         ""]
@@ -80,6 +89,10 @@ def main() -> None:
     ap.add_argument("--max-taper", type=int, default=6)
     ap.add_argument("--show", type=int, default=8)
     ap.add_argument("--write", metavar="PATH", help="write the best stack as a stack TOML file")
+    ap.add_argument("--contact", choices=("distributed", "line"), default="distributed",
+                    help="contact model of the written stack (default distributed; the thesis sets use line)")
+    ap.add_argument("--preload", metavar="DP", help="cracking pressure of a dished seat, e.g. 2.476MPa: the "
+                    "written stack gets the dish height that gives it (physics.shimstack.preload_pressure)")
     a = ap.parse_args()
     params = load_damper(a.damper)
     target, table = (a.target, "the target") if a.target else TABLE[(params.name, a.direction)]
@@ -89,16 +102,29 @@ def main() -> None:
     rp = parse_quantity(a.seat, expected="length", default_unit="m")
     found = []
     for c in candidates(D_v, b * 1e3, a.max_face, a.max_taper):
-        k = stack_stiffness(Stack(b, rp, tuple(Shim(d / 2e3, t / 1e3) for d, t in c)), a_v)
+        k = stack_stiffness(Stack(b, rp, tuple(Shim(d / 2e3, t / 1e3) for d, t in c), contact="line"), a_v)
         found.append((abs(k / target - 1.0) + 0.001 * len(c), k, c))
     found.sort(key=lambda f: f[0])
+    if a.contact != "line":                  # re-solve the best with the stack's own contact model
+        found = [(abs(k / target - 1.0) + 0.001 * len(c), k, c) for k, c in
+                 ((stack_stiffness(Stack(b, rp, tuple(Shim(d / 2e3, t / 1e3) for d, t in c), contact=a.contact), a_v), c)
+                  for _, _, c in found[:REFINE])]
+        found.sort(key=lambda f: f[0])
     print(f"{params.name} {a.direction}: a_v = {a_v:.5g} m2, D_v = {D_v:g} mm, target k_s = {target:.4g} N/m")
     for _, k, c in found[:a.show]:
         print(f"  k_s = {k:.4e} N/m ({100 * (k / target - 1):+.2f} %), {len(c)} shims: {describe(c)}")
     if a.write:
         _, k, c = found[0]
+        h, note = 0.0, ""
+        if a.preload:
+            dp_pre = parse_quantity(a.preload, expected="pressure", default_unit="Pa")
+            best = Stack(b, rp, tuple(Shim(d / 2e3, t / 1e3) for d, t in c), contact=a.contact)
+            h = dp_pre * unit_lift(best) * 1e3
+            note = (f"representative: dished seat, cracking pressure {dp_pre / 1e6:.4g} MPa "
+                    "(scripts/choose_bounded_baseline.py)")
         with open(a.write, "w", encoding="utf-8") as f:
-            f.write(stack_toml(params.name, a.direction, target, table, b * 1e3, rp * 1e3, c, k, params))
+            f.write(stack_toml(params.name, a.direction, target, table, b * 1e3, rp * 1e3, c, k, params,
+                               a.contact, h, note))
         print(f"wrote {a.write}")
 
 

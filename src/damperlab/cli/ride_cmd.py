@@ -63,7 +63,7 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="physical damper: vehicle 1e-3 s with damper substeps of 1e-4 s (default), or all at 1e-4 s")
     p.add_argument("--stored-damper", action="store_true",
                    help="ride the damper set exactly as stored; without it a bundled set is ridden with its ride "
-                        "set-up (tfx-baseline: bleed open at n_c = 20; its 3.35 mm bore is calibrated for this ride, "
+                        "set-up (tfx-baseline: bleed open at n_c = 20; its 6.29 mm bore is calibrated for this ride, "
                         "see damperlab.vehicle.dampers.RIDE_SETUPS); --set goes on top")
     p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     p.add_argument("--plot", metavar="DIR", help="write figures (PNG) into DIR")

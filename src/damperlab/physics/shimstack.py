@@ -51,6 +51,8 @@ from ..errors import DamperlabError
 from .stackfile import SPRING_STEEL_E, SPRING_STEEL_NU, find_stack_file, read_stack_mapping, read_toml
 
 DIRECTIONS = ("compression", "rebound")
+#: contact models of a stack: the physical default and the thesis' line contacts of Appendix B
+CONTACT_MODELS = ("distributed", "line")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -80,6 +82,9 @@ class Stack:
     nu: float = SPRING_STEEL_NU
     preload: float = 0.0                 #: dish height of the seat at r_k (m): the stack is pre-bent by it
     stop: float | None = None            #: lift stop (m), None = none
+    #: "distributed": unilateral contact at many radii, shims never pass through each other, crossovers give
+    #: a knee (physics.shimstack_contact); "line": Appendix B's line contacts (B.1) at the smaller shim's rim
+    contact: str = "distributed"
     label: str = dataclasses.field(default="stack", compare=False)
     description: str = dataclasses.field(default="", compare=False)
     sources: Mapping[str, str] = dataclasses.field(default_factory=dict, compare=False, hash=False, repr=False)
@@ -97,6 +102,9 @@ class Stack:
             raise DamperlabError(f"stack {lab}: E = {self.E:g} Pa must be > 0")
         if not 0.0 <= self.nu < 0.5:
             raise DamperlabError(f"stack {lab}: nu = {self.nu:g} must lie in [0, 0.5)")
+        if self.contact not in CONTACT_MODELS:
+            raise DamperlabError(f"stack {lab}: contact = {self.contact!r} is unknown; use one of "
+                                 f"{', '.join(CONTACT_MODELS)}")
         k = len(self.shims)
         if k == 0:
             raise DamperlabError(f"stack {lab}: the stack is empty; give at least one [[shim]] with radius and thickness")
@@ -132,7 +140,7 @@ class Stack:
     def _from_values(cls, v: Mapping[str, Any], label: str) -> Stack:
         return cls(clamp_radius=v["clamp_radius"], seat_radius=v["seat_radius"], E=v["E"], nu=v["nu"],
                    shims=tuple(Shim(r, t) for r, t in v["shims"]), preload=v.get("preload", 0.0),
-                   stop=v.get("stop"), label=label,
+                   stop=v.get("stop"), contact=v.get("contact", "distributed"), label=label,
                    description=v["description"], sources={"stack": v["source"], **v["sources"]})
 
     @classmethod
@@ -340,6 +348,8 @@ def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
     """
     if not math.isfinite(dp):
         raise DamperlabError(f"dp = {dp} is not a finite number")
+    if stack.contact == "distributed":
+        return _solve_distributed(stack, dp, points)
     shims, k, b, nu = stack.shims, stack.k, stack.clamp_radius, stack.nu
     r = np.array([s.radius for s in shims])
     Dr = stack.rigidities()
@@ -410,6 +420,47 @@ def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
                          warnings=tuple(warnings))
 
 
+def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
+    """solve_stack with unilateral distributed contact (physics.shimstack_contact), in StackSolution's terms.
+
+    contact_forces[j] is the sum of the ring forces between shim j and j+1, contact_radii[j] the outermost
+    radius where they touch (the pair's rim when they do not), contact_deflections[j] shim j+1's deflection
+    there; overlaps are measured as for the line model (they stay at round-off).
+    """
+    from .shimstack_contact import solve_contact
+    cs = solve_contact(stack, dp)
+    k, shims = stack.k, stack.shims
+    R, c, z = np.zeros(k - 1), np.array([min(shims[j].radius, shims[j + 1].radius) for j in range(k - 1)]), \
+        np.zeros(k - 1)
+    outer = np.zeros(k - 1)
+    for lo, up, rad, f in cs.contacts:
+        if up == lo + 1:
+            R[lo] += f
+            outer[lo] = max(outer[lo], rad)
+    shapes = []
+    for rr, w in cs.shapes:
+        x = np.linspace(rr[0], rr[-1], points)
+        shapes.append((x, np.interp(x, rr, w)))
+    for j in range(k - 1):
+        if outer[j] > 0.0:
+            c[j] = outer[j]
+        z[j] = float(np.interp(c[j], *cs.shapes[j + 1]))
+    overlaps = np.zeros(k - 1)
+    for j in range(k - 1):
+        x = np.linspace(stack.clamp_radius, min(shims[j].radius, shims[j + 1].radius), 4 * points)
+        overlaps[j] = max(0.0, float(np.max(np.interp(x, *cs.shapes[j]) - np.interp(x, *cs.shapes[j + 1]))))
+    warnings = []
+    t_k = shims[0].thickness
+    y0 = float(cs.tip_deflections[0])
+    if abs(y0) > t_k:
+        warnings.append(f"stack {stack.label}: the bottom-shim lift {abs(y0) * 1e3:.3g} mm exceeds its thickness "
+                        f"{t_k * 1e3:.3g} mm ({shim_name(0, k)}) by {abs(y0) / t_k:.2f}x: the linear plate theory "
+                        f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)")
+    return StackSolution(stack=stack, dp=float(dp), tip_deflections=np.asarray(cs.tip_deflections),
+                         contact_forces=R, contact_radii=c, contact_deflections=z, shapes=tuple(shapes),
+                         overlaps=overlaps, warnings=tuple(warnings))
+
+
 def stack_stiffness(stack: Stack, port_area: float) -> float:
     """Stack stiffness k_s = dp a_v / y (B.6), N/m, for the summed port area a_v (m^2) of (4.41)."""
     if not (math.isfinite(port_area) and port_area > 0.0):
@@ -421,7 +472,9 @@ def stack_stiffness(stack: Stack, port_area: float) -> float:
 def unit_lift(stack: Stack) -> float:
     """Bottom-shim tip lift per pascal, y / dp in m/Pa (B.6); cached, since damper_constants asks often.
 
-    A Stack is frozen and hashed by its geometry and material, so equal stacks share the entry.
+    A Stack is frozen and hashed by its geometry and material, so equal stacks share the entry. With a
+    crossover shim (distributed contact) this is the first stage's lift per pascal, below the knee
+    (:func:`~damperlab.physics.shimstack_contact.two_stage_lift` gives both stages).
     """
     return solve_stack(stack, 1.0, points=2).tip_deflection
 
@@ -462,7 +515,7 @@ def _plot_solution(sol: StackSolution, path: Path, title: str | None = None) -> 
         height += s.thickness
     for j, (rc, zc) in enumerate(zip(sol.contact_radii, sol.contact_deflections, strict=False)):
         ax2.plot(rc * 1e3, zc * 1e6, "o", ms=3.5, color="k", zorder=5,
-                 label="line contacts (B.1)" if j == 0 else None)
+                 label=("line contacts (B.1)" if st.contact == "line" else "outermost contacts") if j == 0 else None)
     for ax in (ax1, ax2):
         ax.axvline(st.clamp_radius * 1e3, color="k", lw=3.0)
         ax.axvline(st.seat_radius * 1e3, color="tab:red", lw=0.8, ls=":")
@@ -607,5 +660,5 @@ def lift_warning(params, result) -> str | None:
 
 
 __all__ = ["Shim", "Stack", "StackSolution", "LiftExceedance", "solve_stack", "stack_stiffness",
-           "annular_plate_deflection", "unit_lift", "resolve_stiffness", "port_area", "params_stack", "lift_exceedance",
+           "annular_plate_deflection", "unit_lift", "CONTACT_MODELS", "resolve_stiffness", "port_area", "params_stack", "lift_exceedance",
            "check_lift", "lift_warning", "shim_name", "DIRECTIONS"]

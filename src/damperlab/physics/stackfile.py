@@ -46,7 +46,8 @@ SPRING_STEEL_SOURCE = ("default: typical carbon spring steel (C75S / SAE 1074-10
                        "E = 206 GPa, nu = 0.30 (handbook range 200-210 GPa, 0.28-0.30)")
 
 _TOP_KEYS = {"clamp_radius", "seat_radius", "E", "nu", "shim", "description", "source", "name", "file",
-             "preload", "stop"}   # preload: dish height of the seat at r_k; stop: the lift stop (issue 11)
+             "preload", "stop", "contact"}   # preload: dish height of the seat at r_k; stop: the lift stop;
+#                                              contact: "distributed" (default) or "line" (Appendix B), issue 11
 _SHIM_KEYS = {"radius", "diameter", "thickness", "note", "source"}
 
 
@@ -154,6 +155,11 @@ def read_stack_mapping(d: Mapping[str, Any], label: str,
             out[key], out["sources"][key] = quantity(d[key], f"stack {label}: {key}", "length")
             if not out[key] >= 0.0:
                 raise DamperlabError(f"stack {label}: {key} = {out[key]:g} m must be >= 0")
+    if "contact" in d:
+        if d["contact"] not in ("distributed", "line"):
+            raise DamperlabError(f"stack {label}: contact = {d['contact']!r} is unknown; use \"distributed\" "
+                                 "(unilateral contact at many radii) or \"line\" (Appendix B's line contacts)")
+        out["contact"] = d["contact"]
     if "E" not in out:
         out["E"], out["sources"]["E"] = SPRING_STEEL_E, SPRING_STEEL_SOURCE
     if "nu" not in out:

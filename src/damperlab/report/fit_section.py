@@ -299,7 +299,8 @@ def _generic_fit_report(report: Report, result: CampaignFit) -> Path:
 def section(report: Report, quick: bool = False, params=None) -> None:
     """Demo: estimation from a synthetic campaign with known truth, and validation on the modified damper.
 
-    The demonstration always runs on tfx-baseline (its truth is a changed baseline); with another
+    The demonstration always runs on tfx-baseline-thesis, the set with the thesis' correlations (5.3)-(5.6) that
+    the estimation fits (its truth is a changed baseline); with another
     damper *params* it says so, and with *quick* it is left out with a note.
     """
     from ..fit.synth import standard_design, synthesize_run, validation_design, write_campaign
@@ -313,10 +314,10 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     if other is not None and quick:
         report.section(title)
         report.paragraph(f"Left out in quick mode: this section is the known-truth demonstration of the estimation "
-                         f"on tfx-baseline, not a property of {other}; run without --quick to include it, or fit "
+                         f"on tfx-baseline-thesis, not a property of {other}; run without --quick to include it, or fit "
                          "your own rig campaign with `damperlab fit`.", note=True)
         return
-    base = load_damper("tfx-baseline")
+    base = load_damper("tfx-baseline-thesis")
     scale = {}
     for k in CORRELATIONS:
         scale[f"C1_{k}"] = getattr(base, f"C1_{k}") * 1.3
@@ -335,7 +336,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     report.paragraph("All runs here are synthetic: model output plus sensor noise. They test the estimation "
                      "procedure, not the thesis' damper.", note=True)
     if other is not None:
-        report.paragraph(f"This section stays the known-truth demonstration on tfx-baseline (and tfx-modified), "
+        report.paragraph(f"This section stays the known-truth demonstration on tfx-baseline-thesis (and tfx-modified-thesis), "
                          f"whatever damper the rest of the report is about: it checks the estimation procedure "
                          f"against a truth it knows and says nothing about {other}. Fit {other}'s own rig "
                          "campaign with `damperlab fit`.", note=True)
@@ -370,7 +371,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
         held_out = validate(result.fitted, campaign.by_role("validation"), truth=truth)
 
         # Section 5.3 on another damper: the modified stacks and gas charge, same (true) correlations
-        mod = load_damper("tfx-modified")
+        mod = load_damper("tfx-modified-thesis")
         mod_truth = mod.replace(**{k: getattr(truth, k) for k in result.constants()})
         mod_fitted = mod.replace(**result.constants())
         vd = validation_design(quick=quick)
@@ -379,9 +380,9 @@ def section(report: Report, quick: bool = False, params=None) -> None:
         vcamp = load_campaign(d2)
         vals = validate(mod_fitted, vcamp.by_role("validation"), truth=mod_truth)
         report.paragraph("Predictive quality on another damper (Section 5.3): a validation campaign of sines on "
-                         "tfx-modified (Table E.2 stacks, 11 bar, 65 mm gas column) made with the true "
-                         "correlations, predicted by tfx-modified carrying the constants fitted on the baseline.")
-        add_validation(report, [("held-out, tfx-baseline", held_out), ("tfx-modified", vals)],
+                         "tfx-modified-thesis (Table E.2 stacks, 11 bar, 65 mm gas column) made with the true "
+                         "correlations, predicted by tfx-modified-thesis carrying the constants fitted on the baseline.")
+        add_validation(report, [("held-out, tfx-baseline-thesis", held_out), ("tfx-modified-thesis", vals)],
                        prefix="fit_demo_validation", title="E_NRMS, baseline held-out runs and modified damper")
         worst = max(v.e_nrms for v in held_out + vals)
         added = max(v.fit_rms for v in held_out + vals)
@@ -400,7 +401,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
             m = synthesize_run(mod_truth, spec, seed=300 + i)
             cmps.append((n_c, compare_with_model(m, mod_fitted.replace(n_c=n_c))))
         p = _plot_overlays(cmps, report.figure_path("fit_demo_bleed_overlays.png"),
-                           "tfx-modified, 1 Hz, 35 mm: measured (solid) and predicted (dashed)")
+                           "tfx-modified-thesis, 1 Hz, 35 mm: measured (solid) and predicted (dashed)")
         report.figure(p, "Force against position of the modified damper at 1 Hz for several bleed-needle settings: "
                          "synthetic measurement (solid, filtered) and the model with the constants fitted on the "
                          "baseline campaign (dashed) (cf. Fig. 5.8).")

@@ -23,16 +23,16 @@ def _pvp(p, speeds):
 def section(report, quick: bool = False) -> None:
     from ..figures import pyplot, save
     plt = pyplot()
-    thesis, bounded = load_damper("tfx-baseline"), load_damper("tfx-baseline-bounded")
+    thesis, bounded = load_damper("tfx-baseline-thesis"), load_damper("tfx-baseline")
     report.section("Physics real dampers show (issue 11)",
-                   "tfx-baseline keeps the thesis' fitted loss correlations (5.3)-(5.6); tfx-baseline-bounded runs "
+                   "tfx-baseline-thesis keeps the thesis' fitted loss correlations (5.3)-(5.6); tfx-baseline runs "
                    "its piston valves on the bounded orifice-gap law (Merritt's Reynolds-dependent port orifice in "
                    "series with the radial gap under the lifted shim) with stack stiffness and preload chosen by "
                    "scripts/choose_bounded_baseline.py. Both with the bleed closed.")
     speeds = PVP_SPEEDS[::2] + (1.0,) if quick else PVP_SPEEDS
     a, b = _pvp(thesis.replace(n_c=0.0), speeds), _pvp(bounded.replace(n_c=0.0), speeds)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for data, lab, st in ((a, "tfx-baseline (thesis correlations)", "o-"), (b, "tfx-baseline-bounded", "s-")):
+    for data, lab, st in ((a, "tfx-baseline-thesis (thesis correlations)", "o-"), (b, "tfx-baseline", "s-")):
         ax1.plot(speeds, data[:, 0] / 1e3, st, label=f"{lab}, rebound")
         ax1.plot(speeds, -data[:, 1] / 1e3, st, alpha=0.5, label=f"{lab}, compression (|F|)")
     ax1.axhline(10, color="k", lw=0.8, ls="--", label="10 kN load cell (Table 3.1)")
@@ -41,7 +41,7 @@ def section(report, quick: bool = False) -> None:
     ax1.set_ylim(0, 25)
     ax1.legend(fontsize=7)
     ax1.grid(alpha=0.3)
-    for p, lab in ((thesis, "tfx-baseline"), (bounded, "tfx-baseline-bounded")):
+    for p, lab in ((thesis, "tfx-baseline-thesis"), (bounded, "tfx-baseline")):
         r = simulate(p.replace(n_c=0.0), Sine(2.0, p.x_max / 2, cycles=2)).last_cycle()
         ax2.plot(r.v, r.F / 1e3, label=lab)
     ax2.set_xlabel("velocity [m/s] (> 0 compression)")

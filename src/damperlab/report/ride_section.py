@@ -20,8 +20,8 @@ from ..vehicle.roads import IsoRoad, band_levels
 
 VEHICLE = "bmw-r1200gs-adventure"
 #: the plausible bundled set whose look-up table differs most from its physical model in the ride
-#: (README, "Hysteresis": tfx-baseline-bounded -1.7 %, tfx-baseline -1.3 % RMS sprung acceleration, D road)
-DAMPER = "tfx-baseline-bounded"
+#: (README, "Hysteresis": tfx-baseline -1.7 %, tfx-baseline-thesis -1.3 % RMS sprung acceleration, D road)
+DAMPER = "tfx-baseline"
 
 
 def section(report, quick: bool = False, params=None, ride_damper=None) -> None:

@@ -8,8 +8,12 @@ from ..physics.shimstack import DIRECTIONS, Stack, params_stack, port_area, reso
 from ..physics.shimstack_large import plot_large_deflection, stack_large_deflection
 
 # k_s of the thesis (Tables E.1 and E.2), N/m
-THESIS_K_S = {("tfx-baseline", "compression"): 0.848e6, ("tfx-baseline", "rebound"): 2.781e6,
-              ("tfx-modified", "compression"): 2.331e6, ("tfx-modified", "rebound"): 1.765e6}
+THESIS_K_S = {("tfx-baseline-thesis", "compression"): 0.848e6, ("tfx-baseline-thesis", "rebound"): 2.781e6,
+              ("tfx-modified-thesis", "compression"): 2.331e6, ("tfx-modified-thesis", "rebound"): 1.765e6,
+              # the bounded representative sets: the stiffness scripts/choose_bounded_baseline.py chose, and the
+              # modified damper's by the ratios of Tables E.2/E.1
+              ("tfx-baseline", "compression"): 119.5e3, ("tfx-baseline", "rebound"): 383.8e3,
+              ("tfx-modified", "compression"): 328.5e3, ("tfx-modified", "rebound"): 243.6e3}
 # pressure differences for the figures: rebound peak of Section 5.4 (about 4.8 MPa), a firm compression
 FIGURE_DP = {"compression": 2.0e6, "rebound": 4.8e6}
 
@@ -36,7 +40,8 @@ def section(report, quick: bool = False, params=None) -> None:
     report.section(
         "Shim stacks: from composition to stiffness (Appendix B)",
         "Each shim is an annular Kirchhoff plate clamped at the clamp radius b and free at its outer radius; "
-        "consecutive shims touch in a line at the outer radius of the smaller one and the bottom shim carries "
+        "consecutive shims touch in a line at the outer radius of the smaller one (Appendix B; damperlab's default "
+        "adds unilateral contact at many radii so that no shim passes through another) and the bottom shim carries "
         "the pressure difference dp from the seat radius r_p to its edge (Talbott & Starkey, (B.1)-(B.5)). "
         "The bottom-shim tip lift is linear in dp, y = dp a_v / k_s (B.6). The thesis' stack compositions "
         "(Tables E.1, E.2) are confidential: the stacks below are representative compositions of standard "
@@ -45,7 +50,8 @@ def section(report, quick: bool = False, params=None) -> None:
                               "baseline's."))
     rows, large, bulges = [], [], []
     if default:
-        dampers = [load_damper(d) for d in ("tfx-baseline", "tfx-modified") if d in list_dampers()]
+        dampers = [load_damper(d) for d in ("tfx-baseline", "tfx-modified", "tfx-baseline-thesis",
+                                             "tfx-modified-thesis") if d in list_dampers()]
     else:
         dampers = [params]
     numbers = []
@@ -72,32 +78,46 @@ def section(report, quick: bool = False, params=None) -> None:
                          f"{100 * (k_s / ref - 1):+.2f} %", dp_limit / 1e6, origin))
             est = stack_large_deflection(stack, points=16 if quick else 31)
             large.append((name, direction, est, dp_limit, _geometry(stack)))
-            if damper is dampers[0]:
-                bulges.append(f"{direction} {sol.overlaps.max() * 1e6:.1f} um at {sol.dp / 1e6:g} MPa "
-                              f"({100 * sol.overlaps.max() / sol.tip_deflection:.0f} % of the tip lift)")
+            if stack.contact == "line" and sol.overlaps.size and (damper is dampers[0] or damper.name ==
+                                                                   "tfx-baseline-thesis"):
+                # the thesis' line contacts let the bottom shim bulge through the next: draw the same stack with
+                # distributed contact instead, and say by how much the line model differs
+                dist = solve_stack(dataclasses.replace(stack, contact="distributed"), FIGURE_DP[direction])
+                bulges.append(f"{name} {direction}: {sol.overlaps.max() * 1e6:.1f} um at {sol.dp / 1e6:g} MPa "
+                              f"({100 * sol.overlaps.max() / sol.tip_deflection:.0f} % of the tip lift); with "
+                              f"distributed contact {dist.overlaps.max() * 1e9:.2g} nm and k_s "
+                              f"{100 * (dist.stiffness(a_v) / k_s - 1):+.1f} %")
+                sol = dist
+            if damper is dampers[0] or damper.name == "tfx-baseline-thesis":
                 png = sol.plot(report.figure_path(f"shimstack_{file_part(damper.name)}_{direction}.png"))
                 report.figure(png, f"{name}, {direction} stack at dp = {sol.dp / 1e6:g} MPa: deformed mid-planes "
                                    f"at their stack heights (like Fig. B.2; thick line = clamp radius b) and the "
-                                   f"deflection w(r) of every shim with the line contacts (B.1). Bottom-shim lift "
+                                   f"deflection w(r) of every shim, {sol.stack.contact} contact"
+                                   + (" (the set's k_s uses Appendix B's line contacts)" if stack.contact == "line"
+                                      else "") + ". Bottom-shim lift "
                                    f"{sol.tip_deflection * 1e6:.1f} um = {sol.lift_ratio():.2f} of its thickness.")
     if numbers:
         report.paragraph(f"{label} gives its stiffness as a number, not as a shim stack: "
                          + "; ".join(numbers) + ". There is no composition to solve or draw for that direction.",
                          note=True)
     if rows:
-        ref_head = "k_s thesis [MN/m]" if default else "k_s tfx-baseline [MN/m]"
+        ref_head = "k_s thesis / chosen [MN/m]" if default else "k_s tfx-baseline [MN/m]"
         report.table(["damper", "direction", "shims", "bottom shim D x t [mm]", "b [mm]", "r_p [mm]", "a_v [mm2]",
                       "k_s computed [MN/m]", ref_head, "deviation" if default else "change", "dp at lift = t_k [MPa]", "stack"],
-                     rows, caption=("Stack stiffness k_s (B.6) against Tables E.1 / E.2" if default else
+                     rows, caption=("Stack stiffness k_s (B.6): the -thesis sets against Tables E.1 / E.2 (line "
+                                    "contacts), the bounded sets against the stiffness "
+                                    "scripts/choose_bounded_baseline.py chose (distributed contact)" if default else
                                     "Stack stiffness k_s (B.6) against the bundled baseline's stack of the same "
                                     "direction")
                      + "; the linear theory holds for lifts up to about one bottom-shim thickness (Section 7.2)")
     if bulges:
         report.paragraph(
             "The line contacts of (B.1) let the pressure-loaded bottom shim bulge into the shim above inside their "
-            f"contact radius ({'baseline' if default else label}: " + "; ".join(bulges) + "); a real stack "
-            "would touch there too and be somewhat stiffer. This is the thesis' model and is kept; "
-            "`damperlab shimstack --json` reports it as max_interpenetration_m.")
+            "contact radius (" + "; ".join(bulges) + "). A real stack touches there too: damperlab's default "
+            "contact model (physics.shimstack_contact) keeps every shim below the one above it with unilateral "
+            "ring contacts at many radii, and the figures draw those shapes. The -thesis stacks keep `contact = "
+            "\"line\"`, the thesis' model with which they reproduce Tables E.1/E.2; "
+            "`damperlab shimstack --json` reports the interpenetration as max_interpenetration_m.")
     report.section(
         "Large shim deflections: where the linear theory stops (Section 7.2)",
         "Appendix B's plate equations are linear and, by Section 7.2, valid for tip lifts up to about one shim "

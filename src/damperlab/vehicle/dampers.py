@@ -15,22 +15,20 @@ spring's stiffness about x_static stays in the model).
 ``linear:NS_PER_M``, ``lut:DAMPER`` and ``physical:DAMPER`` (the CLI's --damper)
 are parsed by :func:`damper_from_spec`.
 
-Ride set-up of the bundled baseline (:data:`RIDE_SETUPS`): ``tfx-baseline`` is
-stored with the bleed closed (n_c = 0, as Section 5.4 and the valve estimation
-of Section 5.2 use it). Closed, it dissipates on the B road at 50 km/h as a
-15.7 kN*s/m linear damper against the thesis' 4.34 kN*s/m (6.20)-(6.21): the
-road's damper velocities (RMS 0.03-0.05 m/s) sit where the fitted valve law
-(5.3)/(5.4) acts like a preload (sum K ~ C2 (a_v/a_t,v)^2 ~ 1/dp^2, so
-Q ~ dp^1.5 and the force rises like v^(2/3) from zero); only the bleed makes a
-damper soft there. The ride therefore opens the bleed to n_c = 20 clicks (the
-thesis does not state its ride setting; 20 is the middle of the settings 10-40
-of Section 5.2). The set's representative bleed bore (3.35 mm, needle cone
-86.14 deg so that n_c = 43 opens the full bore, Section 4.5) was fitted by
-``scripts/calibrate_ride_bleed.py`` so that this ride gives 4.34 kN*s/m; the
-bleed does not enter the Section 5.4 calibration (bleed closed: p_r 4.785 ->
-0.401 MPa unchanged). The set-up is applied to the bundled name only, shown in
-every label and JSON, and ``setup=False`` (CLI ``--stored-damper``) rides the
-set as stored.
+Ride set-up of the bundled baselines (:data:`RIDE_SETUPS`): ``tfx-baseline`` and
+``tfx-baseline-thesis`` are stored with the bleed closed (n_c = 0, as Section 5.4 and
+the valve estimation of Section 5.2 use them) and ride with the bleed open at
+n_c = 20 clicks (the thesis does not state its ride setting; 20 is the middle of
+the settings 10-40 of Section 5.2). Each set's bleed bore is fitted so that this
+ride gives the thesis' 4.34 kN*s/m (6.20)-(6.21) on the B road at 50 km/h
+(``scripts/choose_bounded_bleed.py`` for tfx-baseline: 6.29 mm;
+``scripts/calibrate_ride_bleed.py`` for tfx-baseline-thesis: 3.35 mm). Closed,
+tfx-baseline-thesis dissipates there as a 15.7 kN*s/m linear damper: the road's
+damper velocities (RMS 0.03-0.05 m/s) sit where the fitted valve law (5.3)/(5.4)
+acts like a preload (sum K ~ C2 (a_v/a_t,v)^2 ~ 1/dp^2, so Q ~ dp^1.5). The
+bleed does not enter the Section 5.4 calibrations. The set-up is applied to the
+bundled name only, shown in every label and JSON, and ``setup=False`` (CLI
+``--stored-damper``) rides the set as stored.
 """
 from __future__ import annotations
 
@@ -52,9 +50,9 @@ KIND_LINEAR, KIND_LUT, KIND_PHYSICAL = 0, 1, 2
 # damper-parameter overrides a bundled set is ridden with (see the module docstring);
 # --set values of the user go on top of them
 RIDE_SETUPS: dict[str, dict[str, str]] = {
-    "tfx-baseline": {"n_c": "20"},
-    "tfx-baseline-bounded": {"n_c": "20"},       # its bleed is fitted to 4.34 kN*s/m at n_c = 20 too
-    "tfx-modified-bounded": {"n_c": "20"},
+    "tfx-baseline": {"n_c": "20"},               # its bleed is fitted to 4.34 kN*s/m at n_c = 20
+    "tfx-baseline-thesis": {"n_c": "20"},        # so is this one's (scripts/calibrate_ride_bleed.py)
+    "tfx-modified": {"n_c": "20"},
 }
 
 

@@ -1,0 +1,261 @@
+"""Distributed unilateral contact between shims, and the crossover (ring) shim (issue 11, Appendix B extended).
+
+Appendix B lets consecutive shims touch in one line, at the outer radius of the smaller one ((B.1)). Under a
+pressure the bottom shim then bulges up *through* the shim above it inside that radius
+(:attr:`~damperlab.physics.shimstack.StackSolution.overlaps`). Here every pair of shims that can touch is
+kept apart by a unilateral contact condition at N radii between the clamp and the outer radius of the pair's
+smaller shim:
+
+    w_lower(r) - w_upper(r) <= g(r),   F(r) >= 0,   F(r) (w_lower - w_upper - g) = 0   (complementarity)
+
+with ring forces F at those radii (compressive, pushing the upper shim up and the lower one down) and g the
+unloaded gap between the two mid-planes' surfaces. Each shim is the same exact Kirchhoff annular plate as in
+Appendix B (:func:`~damperlab.physics.shimstack.annular_plate_deflection`), so every deflection is a
+superposition of ring-load influence functions and of the pressure solution, and the contact problem is a
+linear complementarity problem with a symmetric positive-definite compliance matrix; it is solved by a
+primal active-set method (add the most violated radius, drop the most negative force, repeat), which ends
+at the unique solution.
+
+**Crossover.** A shim smaller than both its neighbours is a crossover (ring) shim: beyond its radius r_x the
+shim below it (the top of the lower part, radius r_l) and the shim above it (the bottom of the upper part,
+r_u) are apart by the crossover's thickness t_x. That pair gets a contact at radii in (r_x, min(r_l, r_u)]
+with g = t_x: the upper part takes load through the crossover's ring only until the lower part's rim has
+deflected by t_x, and then also at the rim: the stiffer second stage above a knee. Limits (tested against
+plate theory in tests/test_shimstack_crossover.py): with the crossover's radius at the clamp, below the
+knee the lift is that of the lower part alone; far above it the incremental stiffness is that of the stack
+with the gap closed (the crossover removed).
+
+Without a gap (no crossover) the problem is homogeneous: the contact set does not depend on dp > 0 and the
+lift is linear in dp, so k_s of (B.6) stays one number. With a crossover the lift is piecewise linear in
+dp; :func:`two_stage_lift` reduces it to the two-stage law (stage-1 lift per pascal, knee lift, stage-2
+lift per pascal) the orifice-gap valve law uses.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import numpy as np
+
+from ..errors import DamperlabError
+
+#: contact radii per shim pair (between the clamp and the pair's smaller radius); the drawn and solved
+#: non-penetration holds at these radii (and, by the plates' smoothness, to within a small fraction between)
+CONTACT_NODES = 24
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactPair:
+    """Two shims (file order, lower < upper) that can touch at radii (r_from, r_to] with unloaded gap."""
+    lower: int
+    upper: int
+    r_from: float
+    r_to: float
+    gap: float
+
+
+def crossover_indices(stack) -> list[int]:
+    """File positions of the crossover shims: those smaller than both neighbours."""
+    r = [s.radius for s in stack.shims]
+    return [j for j in range(1, len(r) - 1) if r[j] < r[j - 1] and r[j] < r[j + 1]]
+
+
+def contact_pairs(stack) -> list[ContactPair]:
+    """The pairs that can touch: neighbours (gap 0) and, across every crossover, the shims either side of it."""
+    sh, b = stack.shims, stack.clamp_radius
+    pairs = [ContactPair(j, j + 1, b, min(sh[j].radius, sh[j + 1].radius), 0.0) for j in range(len(sh) - 1)]
+    for j in crossover_indices(stack):
+        pairs.append(ContactPair(j - 1, j + 1, sh[j].radius, min(sh[j - 1].radius, sh[j + 1].radius),
+                                 sh[j].thickness))
+    return pairs
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactSolution:
+    """Result of :func:`solve_contact`: tip lifts, the active contacts and the deflected shapes."""
+    tip_deflections: np.ndarray
+    contacts: tuple[tuple[int, int, float, float], ...]     #: (lower, upper, radius m, force N), active only
+    shapes: tuple[tuple[np.ndarray, np.ndarray], ...]
+    iterations: int
+
+
+class _Influence:
+    """Influence functions of one stack: the pressure on the bottom shim and unit ring loads on every shim."""
+
+    def __init__(self, stack):
+        from .shimstack import annular_plate_deflection
+        self.stack = stack
+        self.b, self.nu = stack.clamp_radius, stack.nu
+        self.r = np.array([s.radius for s in stack.shims])
+        self.D = stack.rigidities()
+        self._plate = annular_plate_deflection
+
+    def ring_at(self, j: int, r0: float, x: np.ndarray) -> np.ndarray:
+        return self._plate(np.minimum(x, self.r[j]), self.b, self.r[j], self.D[j], self.nu, ring_radius=r0)
+
+    def press_at(self, x: np.ndarray) -> np.ndarray:
+        return self._plate(np.minimum(x, self.r[0]), self.b, self.r[0], self.D[0], self.nu,
+                           pressure_from=self.stack.seat_radius)
+
+
+def _bpp(K: np.ndarray, d0: np.ndarray, tol: float, max_iterations: int) -> tuple[np.ndarray, int]:
+    """min 1/2 F'KF - d0'F subject to F >= 0 (K symmetric positive definite) by block principal pivoting.
+
+    Optimality is the contact complementarity: g = K F - d0 >= 0 (no penetration), F >= 0, F g = 0. Every
+    infeasible index is swapped at once (Judice & Pires 1994), with single swaps (Murty's rule, which
+    always ends) when the count of infeasible indices stops falling. Returns (F, iterations).
+    """
+    m = d0.size
+    P = np.ones(m, dtype=bool)
+    best, chances = m + 1, 3
+    for it in range(1, max_iterations + 1):
+        F = np.zeros(m)
+        idx = np.flatnonzero(P)
+        if idx.size:
+            sub = K[np.ix_(idx, idx)]
+            try:
+                F[idx] = np.linalg.solve(sub, d0[idx])
+            except np.linalg.LinAlgError:
+                F[idx] = np.linalg.lstsq(sub, d0[idx], rcond=None)[0]
+        g = K @ F - d0
+        ftol = 1e-12 * max(1.0, float(np.abs(F).max(initial=0.0)))
+        bad = (P & (F < -ftol)) | (~P & (g < -tol))
+        n_bad = int(bad.sum())
+        if n_bad == 0:
+            return np.maximum(F, 0.0), it
+        if n_bad < best:
+            best, chances = n_bad, 3
+            P ^= bad
+        elif chances > 0:
+            chances -= 1
+            P ^= bad
+        else:
+            P[int(np.flatnonzero(bad)[-1])] ^= True
+    raise DamperlabError(f"the shim contact solve did not settle in {max_iterations} steps")
+
+
+@dataclasses.dataclass(frozen=True)
+class _Assembly:
+    """What does not depend on dp: the candidate contact points and the contact compliance matrix K."""
+    inf: _Influence
+    pairs: tuple[ContactPair, ...]
+    pts: tuple[tuple[int, float], ...]
+    K: np.ndarray            #: approach d = d0 - K F (m per N), symmetric positive definite
+    d0_unit: np.ndarray      #: approach per pascal of dp with no contact force (gaps not counted)
+    gap: np.ndarray
+    radii: tuple[np.ndarray, ...]   #: SHAPE_POINTS radii of every shim, clamp to rim
+    H: np.ndarray            #: H[s, i, c]: deflection of shim s at radii[s][i] per newton of force c (signed)
+    w_press: np.ndarray      #: deflection of the bottom shim at radii[0] per pascal
+
+
+#: radii at which the deflected shapes are given
+SHAPE_POINTS = 81
+
+
+@functools.lru_cache(maxsize=64)
+def _assemble(stack, nodes: int) -> _Assembly:
+    inf = _Influence(stack)
+    pairs = contact_pairs(stack)
+    k, b = stack.k, stack.clamp_radius
+    pts: list[tuple[int, float]] = []        # candidate contact points (pair, radius), each pair's rim included
+    for q, pr in enumerate(pairs):
+        n = nodes if pr.r_from == b else max(4, nodes // 3)
+        pts += [(q, pr.r_from + (pr.r_to - pr.r_from) * i / n) for i in range(1, n + 1)]
+    m = len(pts)
+    radii = np.array([p[1] for p in pts])
+    lower = np.array([pairs[q].lower for q, _ in pts], dtype=int)
+    upper = np.array([pairs[q].upper for q, _ in pts], dtype=int)
+    gap = np.array([pairs[q].gap for q, _ in pts], dtype=float)
+    ar = np.arange(m)
+    # G[s, a, c]: deflection of shim s at the radius of point a under a unit ring load at point c on shim s
+    G = np.zeros((k, m, m))
+    for c, (q, rc) in enumerate(pts):
+        for s in (pairs[q].lower, pairs[q].upper):
+            G[s, :, c] = inf.ring_at(s, min(rc, inf.r[s]), radii)
+    w_p = np.zeros((k, m))
+    w_p[0] = inf.press_at(radii)             # the pressure loads the bottom shim only
+    # approach d = w_lower - w_upper - gap = d0 - K F: a contact force pushes the lower shim down and the
+    # upper up, so K sums G of the shims a point's pair shares with the force's pair
+    K = np.zeros((m, m))
+    for s in range(k):
+        sa = np.where(lower == s, 1.0, 0.0) - np.where(upper == s, 1.0, 0.0)    # s's sign in d of point a
+        sc = np.where(upper == s, 1.0, 0.0) - np.where(lower == s, 1.0, 0.0)    # force c's sign on shim s
+        if sa.any():
+            K -= np.outer(sa, sc) * G[s]
+    K = 0.5 * (K + K.T)                      # Maxwell-Betti: symmetric; remove round-off
+    rr = tuple(np.linspace(b, inf.r[s], SHAPE_POINTS) for s in range(k))
+    H = np.zeros((k, SHAPE_POINTS, m))
+    for c, (q, rc) in enumerate(pts):
+        for s, sign in ((pairs[q].lower, -1.0), (pairs[q].upper, 1.0)):
+            H[s, :, c] = sign * inf.ring_at(s, min(rc, inf.r[s]), rr[s])
+    return _Assembly(inf, tuple(pairs), tuple(pts), K, w_p[lower, ar] - w_p[upper, ar], gap, rr, H,
+                     inf.press_at(rr[0]))
+
+
+def solve_contact(stack, dp: float, *, nodes: int = CONTACT_NODES,
+                  max_iterations: int = 2000) -> ContactSolution:
+    """Deflect *stack* under *dp* (Pa) with unilateral distributed contact between every pair that can touch."""
+    A = _assemble(stack, nodes)
+    pairs, pts = A.pairs, A.pts
+    d0 = dp * A.d0_unit - A.gap
+    scale = float(np.max(np.diag(A.K))) if A.gap.size else 1.0
+    w_scale = abs(dp) * float(np.max(np.abs(A.d0_unit), initial=0.0))
+    tol = 1e-10 * max(w_scale, float(np.max(A.gap, initial=0.0)), 1e-15)
+    F, it = _bpp(A.K / scale, d0, tol, max_iterations)
+    F = F / scale
+    shapes = tuple((A.radii[j], A.H[j] @ F + (dp * A.w_press if j == 0 else 0.0)) for j in range(stack.k))
+    tips = np.array([w[-1] for _, w in shapes])
+    on = np.flatnonzero(F > 0.0)
+    contacts = tuple((pairs[pts[c][0]].lower, pairs[pts[c][0]].upper, pts[c][1], float(F[c])) for c in on)
+    return ContactSolution(tip_deflections=tips, contacts=contacts, shapes=shapes, iterations=it)
+
+
+@dataclasses.dataclass(frozen=True)
+class TwoStageLift:
+    """Bottom-shim lift y(dp) of a stack with a crossover: y = u1 dp up to the knee y_knee, then u2 per Pa.
+
+    u1, u2 in m/Pa; y_knee in m (inf without a crossover: one stage, (B.6)).
+    """
+    u1: float
+    u2: float
+    y_knee: float
+
+    @property
+    def dp_knee(self) -> float:
+        return self.y_knee / self.u1
+
+    def lift(self, dp: np.ndarray | float) -> np.ndarray:
+        dp = np.asarray(dp, dtype=float)
+        y1 = self.u1 * dp
+        return np.where(y1 <= self.y_knee, y1, self.y_knee + self.u2 * (dp - self.dp_knee))
+
+
+@functools.lru_cache(maxsize=64)
+def two_stage_lift(stack) -> TwoStageLift:
+    """Reduce the contact solution's piecewise-linear y(dp) to two stages (module docstring).
+
+    u1 from dp = 1 Pa (no gap closed); the knee where the first gap contact closes (exact: linear below it);
+    u2 the incremental lift per pascal between 4 and 8 knee pressures, where the second stage's contact set
+    has settled (a secant: the contact set still grows slowly above the knee).
+    """
+    unit = solve_contact(stack, 1.0)
+    u1 = float(unit.tip_deflections[0])
+    A = _assemble(stack, CONTACT_NODES)
+    if not A.gap.any():
+        return TwoStageLift(u1, u1, math.inf)
+    # below the knee the contact set is fixed and everything is linear in dp: the gap's approach per pascal
+    # d0 - K F at dp = 1 gives the knee pressure exactly, min over the gap points of gap / approach
+    F = np.zeros(len(A.pts))
+    for lo, up, rad, f in unit.contacts:
+        F[next(i for i, (q, r) in enumerate(A.pts) if r == rad and A.pairs[q].lower == lo and A.pairs[q].upper == up)] = f
+    approach = (A.d0_unit - A.K @ F)[A.gap > 0.0]
+    if not np.any(approach > 0.0):
+        return TwoStageLift(u1, u1, math.inf)
+    dpk = float(np.min(A.gap[A.gap > 0.0][approach > 0.0] / approach[approach > 0.0]))
+    y4, y8 = (solve_contact(stack, f * dpk).tip_deflections[0] for f in (4.0, 8.0))
+    return TwoStageLift(u1=u1, u2=float((y8 - y4) / (4.0 * dpk)), y_knee=u1 * dpk)
+
+
+__all__ = ["ContactPair", "ContactSolution", "TwoStageLift", "contact_pairs", "crossover_indices", "solve_contact",
+           "two_stage_lift", "CONTACT_NODES"]
