@@ -141,17 +141,30 @@ def piston_valves(p, mu_check: bool = True):
     a_vc, a_vr = port_area(p.n_v_c, p.D_wp), port_area(p.n_v_r, p.D_wp_r)
     if getattr(p, "loss_model", "thesis-correlations") == "orifice-gap":
         from ..physics.shimstack import params_stack, preload_pressure
+        from ..physics.shimstack_contact import crossover_indices, two_stage_lift
         common = dict(Cd_inf=p.Cd_orifice, delta=p.delta_orifice, Cd_gap=p.Cd_gap, w_land=p.w_land)
         valves = []
         for d, n, D, D_v, a_v, pre, stop in (("compression", p.n_v_c, p.D_wp, p.D_v_c, a_vc, p.dp_pre_c, p.y_max_c),
                                              ("rebound", p.n_v_r, p.D_wp_r, p.D_v_r, a_vr, p.dp_pre_r, p.y_max_r)):
             stack = params_stack(p, d)          # a stack's dished seat and stop add to the set's values
+            knee: dict = {}
             if stack is not None:
                 pre += preload_pressure(stack)
                 stop = min(stop or math.inf, stack.stop or math.inf)
+                if stack.contact == "distributed" and crossover_indices(stack):
+                    # two stages (physics.shimstack_contact); the dished seat's pre-bend counts against the gap
+                    ts = two_stage_lift(stack)
+                    knee = dict(y_knee=max(ts.y_knee - stack.preload, 0.0), knee_ratio=ts.u2 / ts.u1)
             valves.append(OrificeGapValve(n, D, p.L_wp, D_v, resolve_stiffness(p, d, a_v), dp_pre=pre,
-                                          y_max=stop or math.inf, **common))
+                                          y_max=stop or math.inf, **knee, **common))
         return valves[0], valves[1]
+    from ..physics.shimstack import params_stack
+    from ..physics.shimstack_contact import crossover_indices
+    for d in ("compression", "rebound"):
+        st = params_stack(p, d)
+        if st is not None and st.contact == "distributed" and crossover_indices(st):
+            raise DamperlabError(f"{p.name}: the {d} stack has a crossover shim, whose two-stage lift only the "
+                                 "bounded valve law models; set loss_model = \"orifice-gap\"")
     vc = ShimStackValve(p.n_v_c, p.D_wp, p.L_wp, p.D_v_c, p.n_v_c / n_all, resolve_stiffness(p, "compression", a_vc),
                         p.k_v_c, p.C1_v_c, p.C2_v_c)
     vr = ShimStackValve(p.n_v_r, p.D_wp_r, p.L_wp, p.D_v_r, p.n_v_r / n_all, resolve_stiffness(p, "rebound", a_vr),

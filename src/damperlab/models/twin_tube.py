@@ -27,6 +27,8 @@ F = -(p - p_0) A_rod + m_t g.
 """
 from __future__ import annotations
 
+# numba caches this module's compiled code keyed on this file alone: a change of the passage blocks
+# (physics.valves.passage.BLOCK, 13 floats since issue 11's crossover) needs an edit here to rebuild it
 import math
 from enum import auto
 

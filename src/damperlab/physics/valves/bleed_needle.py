@@ -1,6 +1,8 @@
 """The bleed needle of Section 4.5 and Table 4.1: a cone in a bore, set in clicks (4.34)-(4.36)."""
 from __future__ import annotations
 
+# numba caches this module's compiled code keyed on this file alone: a change of the passage blocks
+# (physics.valves.passage.BLOCK, 13 floats since issue 11's crossover) needs an edit here to rebuild it
 import math
 from dataclasses import dataclass
 

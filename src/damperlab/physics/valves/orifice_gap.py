@@ -22,7 +22,9 @@ builds the valve from two textbook restrictions in series, each with its own pre
        dp_gap = rho Q^2 / (2 Cd_gap^2 a_t^2) + 12 mu w_land Q / (s y^3).
 
 The lift follows the shim stack (B.6) with a preload (cracking pressure dp_pre: a dished seat or a
-preload shim) and a stop y_max: y = clip((dp - dp_pre) a_v / k_s, 0, y_max). The total
+preload shim) and a stop y_max: y = clip((dp - dp_pre) a_v / k_s, 0, y_max); a stack with a crossover (ring)
+shim lifts with a second, stiffer stage above its knee y_knee, y = y_knee + r (y_1 - y_knee) with
+r = u2/u1 < 1 the stages' lift per pascal (:func:`damperlab.physics.shimstack_contact.two_stage_lift`). The total
 dp = A Q^2 + B Q is solved for Q in the cancellation-free form Q = 2 dp / (B + sqrt(B^2 + 4 A dp)).
 
 Limits (tested): y -> 0 closes the valve (Q -> 0, a_t -> 0 and the film term grows as 1/y^3);
@@ -45,10 +47,12 @@ from .passage import (
     G_AQ,
     G_BV,
     G_INV2CDG2,
+    G_KRATIO,
     G_LAM,
     G_PERIM,
     G_Y0,
     G_YDP,
+    G_YKNEE,
     G_YMAX,
     FlowLaw,
     new_block,
@@ -77,6 +81,8 @@ class OrificeGapValve:
     w_land: float = 1.0e-3
     dp_pre: float = 0.0
     y_max: float = math.inf
+    y_knee: float = math.inf         #: lift at which a crossover's gap closes (physics.shimstack_contact)
+    knee_ratio: float = 1.0          #: second-stage lift per pascal over the first's (< 1: stiffer)
 
     @property
     def a_v(self) -> float:
@@ -97,6 +103,8 @@ class OrificeGapValve:
         b[G_YDP] = a / self.k_s                          # (B.6)
         b[G_Y0] = self.dp_pre * a / self.k_s             # the preload as a lift offset
         b[G_YMAX] = self.y_max
+        b[G_YKNEE] = self.y_knee
+        b[G_KRATIO] = self.knee_ratio
         return b
 
     def flow(self, dp: float, rho: float, mu: float) -> tuple[float, float]:

@@ -18,7 +18,7 @@ import numpy as np
 from .._fast import FASTMATH
 from .flow import constant_zeta_flow, quadratic_flow
 
-BLOCK = 12
+BLOCK = 13
 # positions inside a block shared by every law
 LAW, AREA, D_H = 0, 1, 2
 
@@ -39,8 +39,9 @@ P_B, P_A2, P_G, P_C1, P_C2, P_YDP, P_DPOPEN, P_RMIN, P_YMAX = range(3, 12)
 # FIXED: B, A2, sum K, geometric throttle area (for the discharge coefficient)
 F_B, F_A2, F_SK, F_AT = 3, 4, 5, 6
 # ORIFICE_GAP: viscous coefficient of the ports [Pa s/m3], turbulent port coefficient / rho, 1/(2 Cd_gap^2),
-# curtain perimeter, laminar film coefficient 12 mu w / s, lift per pascal, preload lift, lift stop
-G_BV, G_AQ, G_INV2CDG2, G_PERIM, G_LAM, G_YDP, G_Y0, G_YMAX = range(3, 11)
+# curtain perimeter, laminar film coefficient 12 mu w / s, lift per pascal, preload lift, lift stop, the knee
+# lift of a crossover stack and its second stage's lift per pascal over the first's (physics.shimstack_contact)
+G_BV, G_AQ, G_INV2CDG2, G_PERIM, G_LAM, G_YDP, G_Y0, G_YMAX, G_YKNEE, G_KRATIO = range(3, 13)
 # CONSTANT_ZETA: zeta, dp_lin
 Z_ZETA, Z_DPLIN = 3, 4
 
@@ -61,9 +62,18 @@ def zeta_block(area: float, d_h: float, zeta: float) -> np.ndarray:
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def gap_lift(dp: float, c: np.ndarray, i: int) -> float:
+    """Shim lift of the ORIFICE_GAP law: (B.6) with preload, the crossover's second stage above the knee, the stop."""
+    y = dp * c[i + G_YDP] - c[i + G_Y0]
+    if y > c[i + G_YKNEE]:
+        y = c[i + G_YKNEE] + (y - c[i + G_YKNEE]) * c[i + G_KRATIO]
+    return min(y, c[i + G_YMAX])
+
+
+@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def orifice_gap_flow(dp: float, inv_rho: float, c: np.ndarray, i: int) -> tuple[float, float]:
     """(Q, lift) of the ORIFICE_GAP law (physics.valves.orifice_gap): dp = A Q^2 + B Q solved for Q >= 0."""
-    y = min(dp * c[i + G_YDP] - c[i + G_Y0], c[i + G_YMAX])
+    y = gap_lift(dp, c, i)
     if dp <= 0.0 or y <= 0.0:
         return 0.0, max(y, 0.0)
     a_t = c[i + G_PERIM] * y
@@ -92,7 +102,7 @@ def throttle_area(dp: float, c: np.ndarray, i: int) -> float:
             return 0.0
         return min(a, a / max(c[i + P_G] / dpe, c[i + P_RMIN]))
     if law == 5.0:
-        y = min(dp * c[i + G_YDP] - c[i + G_Y0], c[i + G_YMAX])
+        y = gap_lift(dp, c, i)
         return min(a, c[i + G_PERIM] * y) if y > 0.0 else 0.0
     if law == 2.0:
         return c[i + F_AT] if c[i + F_AT] > 0.0 else a
