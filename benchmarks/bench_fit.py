@@ -27,7 +27,7 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
-    base = load_damper("tfx-baseline")
+    base = load_damper("tfx-baseline-thesis")   # the thesis' correlations are what the estimation fits
     exc = Triangle(0.1, 0.02, cycles=1.2)
     simulate(base, exc)                                  # compile / load the cached kernels
     t0 = time.perf_counter()

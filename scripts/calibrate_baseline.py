@@ -1,4 +1,4 @@
-"""Calibrate the representative orifice diameters of tfx-baseline to Section 5.4.
+"""Calibrate the representative orifice diameters of tfx-baseline-thesis to Section 5.4.
 
 Section 5.4 of the thesis: a 1 Hz sine over the full stroke with the bleed
 closed (n_c = 0) makes the rebound-chamber pressure swing from about 4.8 MPa
@@ -30,7 +30,7 @@ def pressures(params):
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--damper", default="tfx-baseline")
+    ap.add_argument("--damper", default="tfx-baseline-thesis")
     args = ap.parse_args()
     base = load_damper(args.damper)
 

@@ -1,4 +1,4 @@
-"""Calibrate the representative bleed bore of tfx-baseline to the thesis' ride (Section 6.2.2).
+"""Calibrate the representative bleed bore of tfx-baseline-thesis to the thesis' ride (Section 6.2.2).
 
 The thesis' physical damper dissipates, on a B-class road at 50 km/h, as much
 energy as a linear damper of d_s = 4.34 kN*s/m ((6.20)-(6.21)). The bundled
@@ -19,8 +19,8 @@ script fits D_b so that the ride at n_c = RIDE_N_C clicks (the thesis does not
 state its ride setting; 20 clicks is the middle of the settings 10-40 of its
 stage-2 estimation, Section 5.2) gives 4.34 kN*s/m averaged over seeds 1-3 of
 1 km roads, and prints the Section 5.4 check before and after. Its result,
-D_b = 3.35 mm and theta = 86.14 deg, is stored in tfx-baseline.toml and
-tfx-modified.toml (same damper body); the ride opens the bleed to n_c = 20
+D_b = 3.35 mm and theta = 86.14 deg, is stored in tfx-baseline-thesis.toml and
+tfx-modified-thesis.toml (same damper body); the ride opens the bleed to n_c = 20
 (damperlab.vehicle.dampers.RIDE_SETUPS).
 
 Run: python scripts/calibrate_ride_bleed.py [--damper NAME] [--n-c 20] [--seeds 3]
@@ -68,7 +68,7 @@ def d_eq(params, bike: HalfBike, seeds, length: float) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--damper", default="tfx-baseline")
+    ap.add_argument("--damper", default="tfx-baseline-thesis")
     ap.add_argument("--n-c", type=float, default=RIDE_N_C)
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--length", type=float, default=1000.0)

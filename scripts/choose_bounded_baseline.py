@@ -14,7 +14,8 @@ knee above which the curve is digressive); the four targets cannot all be met wi
 compression side then settles on a least-squares compromise, printed). The rebound ports are widened to D_WP_R and the
 compression ports narrowed to D_WP so that the gap, not the ports, limits the flow up to 1 m/s (ports that
 limit it make the curve progressive again).
-Prints the values and the checks; the bundled set tfx-baseline-bounded holds the result.
+Prints the values and the checks, then the bundled tfx-baseline beside them: it holds the result as shim-stack
+files (stacks/tfx-baseline-*.toml) whose plate-theory stiffness and dished seat give these values within 0.3 %.
 Run: python scripts/choose_bounded_baseline.py  (about 2 minutes on one core)
 """
 from __future__ import annotations
@@ -45,7 +46,7 @@ def runs(p):
 
 
 def main() -> None:
-    base = load_damper("tfx-baseline")
+    base = load_damper("tfx-baseline-thesis")      # the thesis' geometry; valves, ports and stacks replaced
 
     def resid(z):
         r1, r4 = runs(bounded(base, z))
@@ -71,6 +72,11 @@ def main() -> None:
     print(f"1 Hz: p_r {r1.p_r.max() / 1e6:.3f} .. {r1.p_r.min() / 1e6:.3f} MPa, p_c {r1.p_c.min() / 1e6:.3f} .. "
           f"{r1.p_c.max() / 1e6:.3f} MPa; 4 Hz: F {r4.F.min():.0f} .. {r4.F.max():.0f} N; "
           f"cd_max {max(r1.summary()['cd_max'], r4.summary()['cd_max']):.3f}")
+    from damperlab.models.monotube_emulsion import piston_valves
+    vc, vr = piston_valves(load_damper("tfx-baseline"))
+    print(f"bundled tfx-baseline (its stack files): k_s_c = {vc.k_s:.4g} N/m ({100 * (vc.k_s / p.k_s_c - 1):+.2f} %), "
+          f"k_s_r = {vr.k_s:.4g} N/m ({100 * (vr.k_s / p.k_s_r - 1):+.2f} %), dp_pre_c = {vc.dp_pre:.4g} Pa, "
+          f"dp_pre_r = {vr.dp_pre:.4g} Pa ({100 * (vr.dp_pre / p.dp_pre_r - 1):+.2f} %)")
 
 
 if __name__ == "__main__":

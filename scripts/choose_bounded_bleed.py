@@ -1,4 +1,4 @@
-"""Choose the bleed of tfx-baseline-bounded so that it acts over its whole range and the ride keeps 4.34 kN*s/m.
+"""Choose the bleed of tfx-baseline (the bounded representative damper) so that it acts over its whole range and the ride keeps 4.34 kN*s/m.
 
 The thesis' bleed constants (5.5)-(5.6) with a needle that reaches the bore area at 43 clicks put 80 % of
 the adjustment into the first 10 clicks: the fixed bore loss C1 dominates once the needle area nears the
@@ -55,7 +55,7 @@ def d_eq(p) -> float:
 
 
 def main() -> None:
-    base = load_damper("tfx-baseline-bounded")
+    base = load_damper("tfx-baseline")
     D_b = brentq(lambda d: math.log(d_eq(bleed_set(base, d)) / TARGET_D_S), 3.0e-3, 9.0e-3, xtol=1e-6)
     p = bleed_set(base, D_b)
     print(f"D_b = {D_b * 1e3:.3f} mm, theta = {math.degrees(p.theta):.2f} deg, C1_b = {C1_BORE}, "

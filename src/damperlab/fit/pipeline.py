@@ -239,14 +239,17 @@ def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, lo
     return out
 
 
-def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None, explicit=None) -> CampaignFit:
+def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None, explicit=None,
+                 friction=None) -> CampaignFit:
     """The two-stage procedure of Section 5.2 on *campaign* for the damper *params* (prior values of the rest).
 
     Each run is fitted and validated with its own settings (gas charge, adjusters from its metadata or file
     name) where the damper set has the key; *explicit* (the ``--set`` overrides) wins, with a warning.
 
     *progress*: an object with ``update(n)`` and ``set_description(text)`` (a
-    tqdm bar) or None.
+    tqdm bar) or None. *friction*: a :class:`~damperlab.fit.friction.FrictionFit` found beforehand (e.g. from
+    the chamber pressures, :mod:`damperlab.fit.friction_pressure`): it replaces stage 0 and stays fixed
+    through the valve and bleed stages.
     """
     from ..rig.settings import SettingsLog
     log = SettingsLog()
@@ -266,9 +269,10 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
             progress.set_description(text)
 
     t0 = time.perf_counter()
-    friction_runs = campaign.by_role("friction")
-    friction = None
-    if friction_runs:                   # stage 0 (issue 11): friction from the slow runs, before the valves
+    friction_runs = [] if friction is not None else campaign.by_role("friction")
+    if friction is not None:            # stage 0 done beforehand (pressure channels): fixed from here on
+        params = params.replace(**friction.values)
+    elif friction_runs:                 # stage 0 (issue 11): friction from the slow runs, before the valves
         from .friction import fit_friction
         stage_label("stage 0: friction runs")
         friction = fit_friction(params, [r.measurement for r in friction_runs], [r.n_c for r in friction_runs])
@@ -300,7 +304,7 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     s1 = fits[0] if fits else []
     s2 = [f for later in fits[1:] for f in later]
     fitted = current
-    if friction is not None:            # stage 0 again with the fitted loss constants: the hydraulic share H(v)
+    if friction_runs:                   # stage 0 again with the fitted loss constants: the hydraulic share H(v)
         from .friction import fit_friction
         friction = fit_friction(fitted, [r.measurement for r in friction_runs], [r.n_c for r in friction_runs])
         fitted = fitted.replace(**friction.values)
