@@ -46,8 +46,8 @@ def run(design_name: str, base, truth) -> None:
             runs = [synthesize_pressure_run(truth, spec, seed=100 + k) for k, spec in enumerate(friction_design())]
             friction = friction_from_pressures(base, runs)
             fit = fit_campaign(load_campaign(write_campaign(truth, tmp, design, seed=3)), base, friction=friction)
-    print(f"[{design_name}] campaign of {len(design)} runs (+ 6 friction runs) fitted in "
-          f"{time.perf_counter() - t0:.0f} s")
+    extra = "6 of them friction runs" if design_name == "force" else "+ 6 friction runs with pressures"
+    print(f"[{design_name}] campaign of {len(design)} runs ({extra}) fitted in {time.perf_counter() - t0:.0f} s")
     for k, want in TRUTH_FRICTION.items():
         got = float(getattr(fit.fitted, k))
         print(f"[{design_name}] {k}: fitted {got:.4g}, truth {want:.4g} ({100 * (got / want - 1):+.1f} %)")
