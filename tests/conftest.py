@@ -10,7 +10,14 @@ from damperlab.solve import simulate
 
 @pytest.fixture(scope="session")
 def baseline():
+    """The default damper (the bounded representative set): for tests that need "a damper"."""
     return load_damper("tfx-baseline")
+
+
+@pytest.fixture(scope="session")
+def thesis_baseline():
+    """The thesis-correlation variant: for tests that reproduce the thesis' numbers (chapter 5, Section 5.4)."""
+    return load_damper("tfx-baseline-thesis")
 
 
 @pytest.fixture(scope="session")

@@ -94,7 +94,7 @@ def _user_toml(tmp_path: Path, thickness_mm: float) -> Path:
     text = text.replace('name = "tfx-baseline"', 'name = "my-damper"')
     text = text.replace('file = "stacks/tfx-baseline-rebound.toml"', 'file = "my-rebound.toml"')
     stack = (data / "stacks" / "tfx-baseline-rebound.toml").read_text(encoding="utf-8")
-    stack = stack.replace('thickness = "0.25 mm"', f'thickness = "{thickness_mm} mm"', 1)   # the bottom shim
+    stack = stack.replace('thickness = "0.40 mm"', f'thickness = "{thickness_mm} mm"', 1)   # the bottom shim
     (tmp_path / "my-rebound.toml").write_text(stack, encoding="utf-8")
     path = tmp_path / "my-damper.toml"
     path.write_text(text, encoding="utf-8")
@@ -102,7 +102,7 @@ def _user_toml(tmp_path: Path, thickness_mm: float) -> Path:
 
 
 def test_shimstack_section_of_a_user_file(tmp_path):
-    path = _user_toml(tmp_path, 0.30)
+    path = _user_toml(tmp_path, 0.50)
     params = load_damper(path)
     report = Report(tmp_path / "rep", "t")
     shimstack_section.section(report, quick=True, params=params)

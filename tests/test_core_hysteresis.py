@@ -13,10 +13,10 @@ from damperlab.solve import simulate
 
 @pytest.fixture(scope="module")
 def bounded():
-    return load_damper("tfx-baseline-bounded")
+    return load_damper("tfx-baseline")
 
 
-@pytest.mark.parametrize("name", ["tfx-baseline", "tfx-baseline-bounded"])
+@pytest.mark.parametrize("name", ["tfx-baseline-thesis", "tfx-baseline"])
 def test_cvp_hysteresis_direction(name):
     # the force lags the velocity (compressibility of the emulsion, the gas spring): at equal |v| the force
     # is larger in magnitude while the rod decelerates than while it accelerates, in both directions

@@ -12,9 +12,16 @@ from damperlab.physics.reference import algorithm1
 from damperlab.solve import simulate
 
 
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
+
 @pytest.mark.parametrize("n_c", [0, 20, 43])
-def test_compiled_rhs_equals_algorithm_1(baseline, n_c):
-    P = baseline.replace(n_c=float(n_c))
+def test_compiled_rhs_equals_algorithm_1(thesis_baseline, n_c):
+    # Algorithm 1 of the thesis with its correlation law (4.37)-(4.41): the thesis variant
+    P = thesis_baseline.replace(n_c=float(n_c))
     c = damper_constants(P)
     rng = np.random.default_rng(1)
     for _ in range(40):
@@ -115,9 +122,10 @@ def test_adaptive_solver_matches_the_reference(baseline, sine_1hz_reference):
     assert res.steps < 2000        # and it takes far fewer than RK4's 10 000 steps
 
 
-def test_rebound_pressure_swing_of_section_5_4(baseline):
-    # the representative set is calibrated to Section 5.4: 4.8 -> 0.4 MPa at 1 Hz, bleed closed;
+def test_rebound_pressure_swing_of_section_5_4(thesis_baseline):
+    # the thesis variant is calibrated to Section 5.4: 4.8 -> 0.4 MPa at 1 Hz, bleed closed;
     # 2 % covers the calibration's rounding of D_wp and D_wp_r to 0.01 mm
+    baseline = thesis_baseline
     res = simulate(baseline, Sine(1.0, baseline.x_max / 2, cycles=2)).last_cycle()
     assert res.p_r.max() == pytest.approx(4.8e6, rel=0.02)
     assert res.p_r.min() == pytest.approx(0.4e6, rel=0.02)

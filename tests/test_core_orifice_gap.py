@@ -12,6 +12,12 @@ from damperlab.physics.valves import OrificeGapValve
 from damperlab.physics.valves.passage import discharge_coefficient
 from damperlab.solve import simulate
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 RHO, MU = 870.0, 0.02
 
 

@@ -13,14 +13,20 @@ from damperlab.params.loader import DATA
 from damperlab.physics.derived import resolved_values
 from damperlab.solve import simulate
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 REQUIRED_JSON_KEYS = ("D_c D_rod D_wp D_b L_0 L_wp L_b m_wp m_t x_max rho_l0 beta_l mu rho_gas0 kappa p_gas0 "
                       "L_gas0 f_v f_m theta P n_c D_v_c D_v_r k_s_c k_s_r n_v_c n_v_r V_r_dead p_0 g "
                       "k_v_c C1_v_c C2_v_c k_v_r C1_v_r C2_v_r k_b_c C1_b_c C2_b_c k_b_r C1_b_r C2_b_r").split()
 
 
 def test_bundled_sets_and_thesis_values():
-    assert {"tfx-baseline", "tfx-modified"} <= set(list_dampers())
-    b, m = load_damper("tfx-baseline"), load_damper("tfx-modified")
+    assert {"tfx-baseline", "tfx-modified", "tfx-baseline-thesis", "tfx-modified-thesis"} <= set(list_dampers())
+    b, m = load_damper("tfx-baseline-thesis"), load_damper("tfx-modified-thesis")
     rb, rm = resolved_values(b), resolved_values(m)     # k_s from the value or from the shim stack
     assert (rb["k_s_c"], rb["k_s_r"]) == pytest.approx((0.848e6, 2.781e6), rel=0.02)   # Table E.1 (stack: 2 %)
     assert (rm["k_s_c"], rm["k_s_r"]) == pytest.approx((2.331e6, 1.765e6), rel=0.02)   # Table E.2
@@ -137,7 +143,7 @@ def test_stack_file_of_a_user_set_resolves_next_to_it(tmp_path):
     from damperlab.physics.monotube import constants
     (tmp_path / "st").mkdir()
     stack = (DATA / "stacks" / "tfx-baseline-rebound.toml").read_text()
-    thicker = re.sub(r'thickness = "[0-9.]+ mm"', 'thickness = "0.3 mm"', stack)
+    thicker = re.sub(r'thickness = "[0-9.]+ mm"', 'thickness = "0.5 mm"', stack)
     assert thicker != stack
     (tmp_path / "st" / "reb.toml").write_text(thicker)
     text = (DATA / "tfx-baseline.toml").read_text()
@@ -183,9 +189,9 @@ def test_derived_values_follow_their_inputs_through_overrides(tmp_path):
     assert kept.replace(f_v=0.0).f_m == 1e-4                         # a given f_m is not re-derived
     # D_wp_r defaults to D_wp as in (4.41) and follows a new D_wp in a set that does not give it
     path = _write(tmp_path, {"D_wp_r": None})
-    assert load_damper(path).D_wp_r == pytest.approx(3.84e-3)
+    assert load_damper(path).D_wp_r == pytest.approx(2.6e-3)                   # tfx-baseline's D_wp
     assert load_damper(path, {"D_wp": "3 mm"}).D_wp_r == pytest.approx(3e-3, rel=1e-12)
-    assert load_damper("tfx-baseline", {"D_wp": "3 mm"}).D_wp_r == pytest.approx(1.95e-3)   # given: kept
+    assert load_damper("tfx-baseline-thesis", {"D_wp": "3 mm"}).D_wp_r == pytest.approx(1.95e-3)   # given: kept
 
 
 def test_a_binary_parameter_file_is_one_clear_line(tmp_path, capsys):

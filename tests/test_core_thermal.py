@@ -61,7 +61,7 @@ def test_energy_balance_and_warm_up(baseline):
 def test_simulate_thermal_cli(tmp_path, capsys):
     from damperlab.cli import main
     csv_path, png = tmp_path / "th.csv", tmp_path / "th.png"
-    assert main(["simulate", "--damper", "tfx-baseline-bounded", "--sine", "2", "--cycles", "4", "--thermal",
+    assert main(["simulate", "--damper", "tfx-baseline", "--sine", "2", "--cycles", "4", "--thermal",
                  "--json", "--thermal-out", str(csv_path), "--thermal-plot", str(png)]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["temperature_end_C"] > out["temperature_start_C"] == 20.0

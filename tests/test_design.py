@@ -34,10 +34,10 @@ def test_the_bundled_catalogue_has_at_least_20_sizes():
 
 
 def test_a_hidden_clicker_is_found_and_the_design_file_loads(tmp_path, capsys):
-    hidden = dl.load_damper("tfx-baseline", {"n_c": 12})
+    hidden = dl.load_damper("tfx-baseline-thesis", {"n_c": 12})
     target = _csv(tmp_path / "t.csv", _target(hidden))
     out = tmp_path / "d.toml"
-    assert main(["design", "--damper", "tfx-baseline", "--target", str(target), "--vary", "n_c", "--maxiter", "8",
+    assert main(["design", "--damper", "tfx-baseline-thesis", "--target", str(target), "--vary", "n_c", "--maxiter", "8",
                  "--popsize", "6", "--workers", "1", "--out", str(out), "--plot", str(tmp_path / "d.png"),
                  "--json"]) == 0
     s = json.loads(capsys.readouterr().out)

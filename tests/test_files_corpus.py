@@ -19,9 +19,9 @@ from damperlab.params.schema import DAMPER_KEYS
 from damperlab.vehicle.params import DATA as VEHICLE_DATA
 from damperlab.vehicle.params import VEHICLE_KEYS
 
-BASELINE = (DATA / "tfx-baseline.toml").read_text().replace('file = "stacks/', f'file = "{DATA / "stacks"}/')
+BASELINE = (DATA / "tfx-baseline-thesis.toml").read_text().replace('file = "stacks/', f'file = "{DATA / "stacks"}/')
 VEHICLE = (VEHICLE_DATA / "bmw-r1200gs-adventure.toml").read_text()
-STACK = (DATA / "stacks" / "tfx-baseline-compression.toml").read_text()
+STACK = (DATA / "stacks" / "tfx-baseline-thesis-compression.toml").read_text()
 
 #: replacements of a `value = ...` in a parameter file, and why each is bad
 BAD_VALUES = {"nan": "nan", "inf": "inf", "-inf": "-inf", "400-digit": "9" * 400, "string": '"abc"',

@@ -107,7 +107,7 @@ def test_mutated_measurement_files(text, command):
     assert sha(path) == h
 
 
-STACK = (DATA / "stacks" / "tfx-baseline-compression.toml").read_text()
+STACK = (DATA / "stacks" / "tfx-baseline-thesis-compression.toml").read_text()
 STACK_VALUE_LINES = [i for i, ln in enumerate(STACK.splitlines())
                      if re.match(r"^(radius|thickness|clamp_radius|seat_radius|E|nu)\s*=", ln)]
 

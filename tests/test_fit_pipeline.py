@@ -21,6 +21,12 @@ from damperlab.fit.synth import standard_design, write_campaign
 from damperlab.params import load_damper
 from damperlab.physics.monotube import damper_constants
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 #: constants the standard campaign must identify (issue 6): C1 and C2 of all four correlations and k of the bleed
 MUST_IDENTIFY = [f"{n}_{k}" for k in ("v_c", "v_r", "b_c", "b_r") for n in ("C1", "C2")] + ["k_b_c", "k_b_r"]
 
@@ -117,10 +123,10 @@ def test_fitted_toml_is_a_parameter_set(result, tmp_path):
 
 def test_cli_synth_and_fit(tmp_path, capsys):
     out = tmp_path / "c"
-    assert main(["synth-campaign", "--damper", "tfx-baseline", "--set", "C1_b_r=4.0", "--quick", "--seed", "3",
+    assert main(["synth-campaign", "--damper", "tfx-baseline-thesis", "--set", "C1_b_r=4.0", "--quick", "--seed", "3",
                  "--out", str(out)]) == 0
     capsys.readouterr()
-    assert main(["fit", str(out), "--damper", "tfx-baseline", "--out", str(tmp_path / "f.toml")]) == 0
+    assert main(["fit", str(out), "--damper", "tfx-baseline-thesis", "--out", str(tmp_path / "f.toml")]) == 0
     s = json.loads(capsys.readouterr().out)
     # the truth C1_b_r = 4.0 (tfx-baseline: 3.153) is recovered: measured 3.989 +- 0.007; 5 % leaves room for the
     # seed and the stage-1 error that stage 2 inherits, and still fails if the override did not reach the runs
@@ -128,13 +134,13 @@ def test_cli_synth_and_fit(tmp_path, capsys):
     assert set(s["r2"]) == {"r2_v_c", "r2_v_r", "r2_b_c", "r2_b_r"}
     assert load_damper(tmp_path / "f.toml").C1_b_r == pytest.approx(s["constants"]["C1_b_r"])
     # the CLI ran its per-run fits in 2 worker processes (the default); serially the numbers are the same
-    serial = fit_campaign(load_campaign(out), load_damper("tfx-baseline"), workers=1).constants()
+    serial = fit_campaign(load_campaign(out), load_damper("tfx-baseline-thesis"), workers=1).constants()
     for key, value in serial.items():
         assert s["constants"][key] == pytest.approx(value, rel=1e-12), key
 
 
 def test_cli_errors_are_one_line(tmp_path, capsys):
-    assert main(["fit", str(tmp_path), "--damper", "tfx-baseline", "--out", str(tmp_path / "f.toml")]) == 2
+    assert main(["fit", str(tmp_path), "--damper", "tfx-baseline-thesis", "--out", str(tmp_path / "f.toml")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("damperlab fit: error: campaign") and err.count("\n") == 1
 

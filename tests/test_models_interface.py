@@ -19,13 +19,19 @@ from damperlab.params.schema import Key, Schema
 from damperlab.physics.reference import algorithm1
 from damperlab.solve import simulate
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 DATA = Path(__file__).parent / "data"
 
 
 @pytest.mark.parametrize("key,name,changes,kw", [
-    ("rk4_nc0", "tfx-baseline", {}, {}),
-    ("rk4_nc40", "tfx-baseline", {"n_c": 40}, {}),
-    ("rk4_mod_nc20", "tfx-modified", {"n_c": 20}, {}),
+    ("rk4_nc0", "tfx-baseline-thesis", {}, {}),
+    ("rk4_nc40", "tfx-baseline-thesis", {"n_c": 40}, {}),
+    ("rk4_mod_nc20", "tfx-modified-thesis", {"n_c": 20}, {}),
 ])
 def test_section_5_4_run_is_unchanged_by_the_interface(key, name, changes, kw):
     # tests/data/section54_v0.npz holds (t, F, p_r, p_c) of these runs computed by the code before the model
@@ -45,7 +51,7 @@ def test_adaptive_run_is_unchanged_within_its_linear_algebra():
     # the Rosenbrock kernel now solves (I - h d J) k = b by elimination instead of the explicit 2x2 inverse: the
     # same to round-off per step; 1e-7 relative bounds what the step-size control makes of that over 2000 steps
     ref = np.load(DATA / "section54_v0.npz")["ros_nc0"]
-    p = load_damper("tfx-baseline")
+    p = load_damper("tfx-baseline-thesis")
     res = simulate(p, Sine(1.0, p.x_max / 2, cycles=2), solver="rosenbrock", out_dt=1e-3)
     assert np.max(np.abs(res.F - ref[:, 1])) <= 1e-7 * np.max(np.abs(ref[:, 1]))
 
@@ -53,7 +59,7 @@ def test_adaptive_run_is_unchanged_within_its_linear_algebra():
 def test_the_compiled_model_still_ties_to_the_plain_python_algorithm_1():
     # physics/reference.py is an independent transcription of Algorithm 1: the model's compiled rhs and force
     from damperlab.models.monotube_emulsion import MODEL
-    P = load_damper("tfx-baseline", {"n_c": 25})
+    P = load_damper("tfx-baseline-thesis", {"n_c": 25})
     P = P.replace(k_s_c=MODEL.constants(P)["K_S_C"], k_s_r=MODEL.constants(P)["K_S_R"])
     c = MODEL.constants(P).array
     fn = MODEL.compiled()

@@ -15,7 +15,13 @@ from damperlab.models import MODELS, model_of
 from damperlab.params import load_damper
 from damperlab.solve import simulate
 
-SETS = {"monotube-emulsion": "tfx-baseline", "monotube-ifp": "ifp-representative",
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
+SETS = {"monotube-emulsion": "tfx-baseline-thesis", "monotube-ifp": "ifp-representative",
         "twin-tube": "twin-tube-representative", "remote-reservoir": "remote-reservoir-representative"}
 
 
@@ -157,7 +163,7 @@ def test_ifp_is_the_emulsion_model_in_the_gas_free_limit():
     compression chamber's: a floating piston of negligible mass without friction. Same geometry (L_fp = 0),
     valves and charge: within 1 % NRMS of force on a 1 Hz full-stroke run (the issue's bound; measured 1e-3)."""
     ifp = load_damper("ifp-representative").replace(m_fp=0.005, F_fp=0.0, L_fp=0.0, L_0=0.25)
-    emu = load_damper("tfx-baseline", {"f_v": 0.0, "p_gas0": ifp.p_gas0, "L_gas0": ifp.L_gas0})
+    emu = load_damper("tfx-baseline-thesis", {"f_v": 0.0, "p_gas0": ifp.p_gas0, "L_gas0": ifp.L_gas0})
     exc = Sine(1.0, ifp.x_max / 2, cycles=1)
     a = simulate(ifp, exc, dt=1e-5, out_dt=1e-4)
     b = simulate(emu, exc, dt=1e-5, out_dt=1e-4)                    # gas-free oil is stiff: the IFP's step

@@ -71,9 +71,9 @@ def test_subcycled_coupling_against_single_rate(bike, physical):
 
 def test_ride_set_up_of_the_baseline(bike, physical):
     # the bundled baseline is ridden with its bleed open (RIDE_SETUPS); its equivalent damping on
-    # the B road is the thesis' 4.34 kN*s/m (scripts/calibrate_ride_bleed.py fits it on seeds 1-3 of
+    # the B road is the thesis' 4.34 kN*s/m (scripts/choose_bounded_bleed.py fits it on seeds 1-3 of
     # 1 km; one 300 m road scatters by a few %), the stored set (bleed closed) is far stiffer
-    assert physical.params.n_c == 20 and physical.params.D_b == pytest.approx(3.35e-3)
+    assert physical.params.n_c == 20 and physical.params.D_b == pytest.approx(6.292e-3)
     assert "n_c = 20" in physical.label
     road = IsoRoad("B", 300, seed=2)
     d_ride = ride(bike, road, 50 / 3.6, physical, progress=False).metrics["equivalent_damping_nspm"]
@@ -84,9 +84,9 @@ def test_ride_set_up_of_the_baseline(bike, physical):
     assert d_stored > 3 * d_ride
     # --set goes on top of the set-up; other sets are taken as stored
     assert damper_from_spec("physical:tfx-baseline", {"n_c": "30"}).params.n_c == 30
-    assert damper_from_spec("physical:tfx-modified").setup == {}
-    # the bounded sets (issue 11) have their bleed fitted to the ride at n_c = 20 as well
-    assert set(RIDE_SETUPS) == {"tfx-baseline", "tfx-baseline-bounded", "tfx-modified-bounded"}
+    assert damper_from_spec("physical:tfx-modified-thesis").setup == {}
+    # the bounded sets (issue 11) have their bleed fitted to the ride at n_c = 20, the thesis variant too
+    assert set(RIDE_SETUPS) == {"tfx-baseline", "tfx-baseline-thesis", "tfx-modified"}
 
 
 def test_look_up_table_is_the_pvp_of_the_physical_model(physical):

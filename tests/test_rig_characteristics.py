@@ -11,6 +11,12 @@ from damperlab.analysis import (LookupTable, cycle_characteristics, dissipated_e
                                 equivalent_damping, pvp_from_cycles, pvp_from_measurements)
 from damperlab.errors import DamperlabError
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 FREQS = (0.5, 1.0, 2.5)
 
 
@@ -89,7 +95,7 @@ def test_model_pvp_carries_the_runs_warnings():
     drives the baseline's rebound chamber far beyond p_max = 30 MPa; each such warning names its run."""
     from damperlab.analysis.characteristics import pvp_from_model
     from damperlab.params import load_damper
-    pvp = pvp_from_model(load_damper("tfx-baseline"), freqs=[0.5, 20.0])
+    pvp = pvp_from_model(load_damper("tfx-baseline-thesis"), freqs=[0.5, 20.0])
     assert any(w.startswith("20 Hz: over-pressure") for w in pvp.warnings)
     # at 0.5 Hz the only warning is the thesis' correlations' discharge coefficient above 1 (issue 11)
     assert [w for w in pvp.warnings if w.startswith("0.5 Hz")] and all(

@@ -20,6 +20,12 @@ from damperlab.rig.conventions import static_gas_force
 from damperlab.rig.crankdyno import HEADER, generate, generate_folder, peak_speed_factor, slider_crank
 from damperlab.rig.profiles import load_profile, parse_filename
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 CRANK = load_profile("crank-dyno-example")
 NOISE_N = 3.0          # the generator's load-cell noise (default)
 
@@ -401,7 +407,7 @@ def folder(tmp_path_factory):
 def test_pvp_of_a_folder_grouped_by_setting(folder, capsys):
     d, runs = folder
     s = cli(["pvp", d / "runs", "--profile", d / "my-dyno.toml", "--group-by", "lsc", "--out", d / "pvp.csv",
-             "--plot", d / "pvp.png", "--damper", "tfx-baseline"], capsys)
+             "--plot", d / "pvp.png", "--damper", "tfx-baseline-thesis"], capsys)
     assert s["group_by"] == ["lsc"] and [g["settings"] for g in s["groups"]] == [{"lsc": 0}, {"lsc": 20}]
     assert all(len(g["runs"]) == 3 for g in s["groups"])
     assert (d / "pvp.png").stat().st_size > 20_000
@@ -448,10 +454,10 @@ def bleed_run(tmp_path_factory, baseline):
 
 
 def test_compare_uses_the_files_own_setting(bleed_run, capsys):
-    s = cli(["compare", bleed_run, "--damper", "tfx-baseline"], capsys)     # the set says n_c = 0, the file 20
+    s = cli(["compare", bleed_run, "--damper", "tfx-baseline-thesis"], capsys)     # the set says n_c = 0, the file 20
     assert s["settings_from_file"] == {"n_c": 20}
     assert s["e_nrms"] < 0.03
-    s = cli(["compare", bleed_run, "--damper", "tfx-baseline", "--set", "n_c=0"], capsys)
+    s = cli(["compare", bleed_run, "--damper", "tfx-baseline-thesis", "--set", "n_c=0"], capsys)
     assert s["settings_from_file"] == {}
     said = [w for w in s["warnings"] if "n_c" in w]
     assert len(said) == 1 and str(bleed_run) in said[0] and "the file says n_c = 20" in said[0] \
@@ -461,7 +467,7 @@ def test_compare_uses_the_files_own_setting(bleed_run, capsys):
 
 def test_a_setting_without_a_key_is_reported_once(folder, capsys):
     d, runs = folder
-    s = cli(["compare", *[r.path for r in runs[:3]], "--profile", "crank-dyno-example", "--damper", "tfx-baseline"],
+    s = cli(["compare", *[r.path for r in runs[:3]], "--profile", "crank-dyno-example", "--damper", "tfx-baseline-thesis"],
             capsys)
     warnings = [w for r in s["runs"] for w in r["warnings"]]
     for key in ("n_lsc", "n_hsc", "n_lsr", "n_hsr"):

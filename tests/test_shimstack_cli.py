@@ -12,6 +12,12 @@ from damperlab.params import load_damper
 from damperlab.physics.shimstack import Stack, params_stack, solve_stack
 from damperlab.solve import simulate
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 GOOD = """clamp_radius = "5 mm"
 seat_radius = {{ value = 6.5, unit = "mm" }}
 {extra}
@@ -38,14 +44,14 @@ def run_json(capsys, argv):
 
 def test_cli_json_for_a_damper_stack(capsys, tmp_path):
     png = tmp_path / "b2.png"
-    out = run_json(capsys, ["shimstack", "tfx-baseline", "--direction", "rebound", "--dp", "48 bar", "--json",
+    out = run_json(capsys, ["shimstack", "tfx-baseline-thesis", "--direction", "rebound", "--dp", "48 bar", "--json",
                             "--plot", str(png)])
-    stack = params_stack(load_damper("tfx-baseline"), "rebound")
+    stack = params_stack(load_damper("tfx-baseline-thesis"), "rebound")
     sol = solve_stack(stack, 4.8e6)
     assert out["tip_deflection_m"] == pytest.approx(sol.tip_deflection, rel=1e-12)
     assert out["tip_deflections_m"] == pytest.approx(list(sol.tip_deflections), rel=1e-12)
     assert len(out["tip_deflections_m"]) == stack.k == len(out["shims"])
-    a_v = 3 * math.pi * 1.95e-3 ** 2 / 4                         # (4.41) of tfx-baseline's rebound side
+    a_v = 3 * math.pi * 1.95e-3 ** 2 / 4                         # (4.41) of tfx-baseline-thesis' rebound side
     assert out["port_area_m2"] == pytest.approx(a_v, rel=1e-12)
     assert out["stiffness_N_per_m"] == pytest.approx(4.8e6 * a_v / sol.tip_deflection, rel=1e-12)   # (B.6)
     assert out["stiffness_N_per_m"] == pytest.approx(2.781e6, rel=0.02)                             # Table E.1
@@ -132,7 +138,7 @@ def _soft(params, direction, thickness):
 
 
 def test_simulation_reports_lift_beyond_one_thickness_once():
-    base = load_damper("tfx-baseline")
+    base = load_damper("tfx-baseline-thesis")
     quiet = simulate(base, Sine(1.0, base.x_max / 2, cycles=2))
     assert not [w for w in quiet.warnings if "lift" in w]        # baseline at 1 Hz: y_c < 0.3 t_k
     soft = _soft(base, "compression", "0.15 mm")
@@ -149,7 +155,7 @@ def test_simulation_reports_lift_beyond_one_thickness_once():
 
 
 def test_cli_large_deflection_estimate(capsys):
-    out = run_json(capsys, ["shimstack", "tfx-baseline", "--dp", "3.5 MPa", "--json", "--large-deflection"])
+    out = run_json(capsys, ["shimstack", "tfx-baseline-thesis", "--dp", "3.5 MPa", "--json", "--large-deflection"])
     ld = out["large_deflection"]
     assert out["lift_over_thickness"] > 1.0 and any("exceeds its thickness" in w for w in out["warnings"])
     # the bundled compression shim (b/a = 0.6, r_p/a = 0.7): 5 % error between 0.5 t and 1 t, ~10 % near 1 t
@@ -161,7 +167,7 @@ def test_cli_large_deflection_estimate(capsys):
 
 def test_cli_refuses_an_unwritable_plot_before_solving(capsys, tmp_path):
     for plot, needle in ((tmp_path / "b2.pngx", "format 'pngx' is unknown"), (tmp_path, "is a folder")):
-        assert main(["shimstack", "tfx-baseline", "--dp", "1e6", "--plot", str(plot)]) == 2
+        assert main(["shimstack", "tfx-baseline-thesis", "--dp", "1e6", "--plot", str(plot)]) == 2
         err = capsys.readouterr().err
         assert err.startswith("damperlab shimstack: error:") and needle in err and err.count("\n") == 1, err
     assert not list(tmp_path.iterdir())

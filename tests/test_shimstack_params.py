@@ -13,8 +13,8 @@ from damperlab.physics.monotube import constants
 from damperlab.physics.shimstack import Stack, params_stack, stack_stiffness
 
 # Tables E.1 and E.2 of the thesis, N/m
-TABLES = {("tfx-baseline", "compression"): 0.848e6, ("tfx-baseline", "rebound"): 2.781e6,
-          ("tfx-modified", "compression"): 2.331e6, ("tfx-modified", "rebound"): 1.765e6}
+TABLES = {("tfx-baseline-thesis", "compression"): 0.848e6, ("tfx-baseline-thesis", "rebound"): 2.781e6,
+          ("tfx-modified-thesis", "compression"): 2.331e6, ("tfx-modified-thesis", "rebound"): 1.765e6}
 
 
 def _port_area(params, direction):
@@ -49,13 +49,13 @@ def test_params_show_json_reports_the_computed_stiffness(capsys):
     b = load_damper("tfx-baseline")
     for d, key in (("compression", "k_s_c"), ("rebound", "k_s_r")):
         assert values[key] == pytest.approx(stack_stiffness(params_stack(b, d), _port_area(b, d)), rel=1e-12)
-    assert main(["params", "show", "tfx-modified"]) == 0
+    assert main(["params", "show", "tfx-modified-thesis"]) == 0
     text = capsys.readouterr().out
     assert "k_s_c" in text and "2.33" in text                   # 2.3303e6 N/m printed with 6 digits
 
 
 def test_explicit_stiffness_replaces_the_stack():
-    p = load_damper("tfx-baseline", {"k_s_c": "1.2e6 N/m"})
+    p = load_damper("tfx-baseline-thesis", {"k_s_c": "1.2e6 N/m"})
     assert "compression" not in p.stacks and "rebound" in p.stacks
     r = resolved_values(p)
     assert r["k_s_c"] == 1.2e6

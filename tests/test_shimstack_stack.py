@@ -7,7 +7,8 @@ import pytest
 from damperlab.physics.shimstack import Shim, Stack, annular_plate_deflection, solve_stack, stack_stiffness
 
 A_V = 6.95e-5                 # port area a_v, m^2 (any positive value: k_s is proportional to it)
-BASE = Stack(clamp_radius=9e-3, seat_radius=10.5e-3, shims=(Shim(15e-3, 0.25e-3),))
+# contact="line": these tests check Appendix B's own system (B.1)-(B.6) (distributed contact: test_shimstack_contact)
+BASE = Stack(clamp_radius=9e-3, seat_radius=10.5e-3, shims=(Shim(15e-3, 0.25e-3),), contact="line")
 
 
 def pyramid(k, r0=15e-3, step=0.5e-3, t=0.2e-3):

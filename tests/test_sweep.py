@@ -14,6 +14,12 @@ from damperlab.cli import main
 from damperlab.errors import DamperlabError
 from damperlab.sweep import engine, make_design, parse_vary, sweep
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 STACKS = Path(dl.__file__).parent / "params" / "data" / "stacks"
 
 
@@ -57,11 +63,11 @@ def test_lhs_draws_n_points_inside_the_ranges():
 
 
 def test_serial_energy_sweep_matches_the_public_api_variant_by_variant():
-    ds = sweep("tfx-baseline", ["n_c=0:40:3", "p_gas0=8 bar,16 bar"], "energy", workers=0)
+    ds = sweep("tfx-baseline-thesis", ["n_c=0:40:3", "p_gas0=8 bar,16 bar"], "energy", workers=0)
     assert ds.E_J.dims == ("n_c", "p_gas0") and ds.n_c.dtype.kind == "i"
     assert json.loads(ds.attrs["versions_json"])["damperlab"] == dl.__version__
     # an independent re-derivation through the public API for one variant
-    p = dl.load_damper("tfx-baseline", {"n_c": 20, "p_gas0": "16 bar"})
+    p = dl.load_damper("tfx-baseline-thesis", {"n_c": 20, "p_gas0": "16 bar"})
     res = dl.simulate(p, dl.Sine(1.0, p.x_max / 2, cycles=2), out_dt=2.5e-4)
     last = res.t >= res.t[-1] - 1.0 * (1 - 1e-9)
     E = dissipated_energy(res.x[last], res.F[last])
@@ -72,11 +78,11 @@ def test_serial_energy_sweep_matches_the_public_api_variant_by_variant():
 
 
 def test_stack_variants_change_only_their_direction(tmp_path):
-    base = (STACKS / "tfx-baseline-rebound.toml").read_text()
+    base = (STACKS / "tfx-baseline-thesis-rebound.toml").read_text()
     (tmp_path / "r1.toml").write_text(base)
     (tmp_path / "r2.toml").write_text(base.replace('radius = "9.5 mm"\nthickness = "0.20 mm"',
                                                    'radius = "9.5 mm"\nthickness = "0.40 mm"'))
-    ds = sweep("tfx-baseline", [f"stack.rebound={tmp_path / 'r1.toml'},{tmp_path / 'r2.toml'}"], "pvp",
+    ds = sweep("tfx-baseline-thesis", [f"stack.rebound={tmp_path / 'r1.toml'},{tmp_path / 'r2.toml'}"], "pvp",
                freqs=(1.0,), workers=0)
     F = ds.F_N.sel(freq_hz=1.0)
     # the rebound stack does not act in compression (only through the state the rebound half-cycle before
@@ -86,7 +92,7 @@ def test_stack_variants_change_only_their_direction(tmp_path):
     assert float(F.isel({"stack.rebound": 1}).sel(direction="rebound")) > \
         float(F.isel({"stack.rebound": 0}).sel(direction="rebound"))
     # r1 is the set's own stack: the sweep gives the set's PVP
-    own = pvp_from_model(dl.load_damper("tfx-baseline"), [1.0])
+    own = pvp_from_model(dl.load_damper("tfx-baseline-thesis"), [1.0])
     assert float(F.isel({"stack.rebound": 0}).sel(direction="rebound")) == \
         pytest.approx(own.branch("rebound")[1][0], rel=1e-12)
 
@@ -94,10 +100,10 @@ def test_stack_variants_change_only_their_direction(tmp_path):
 @pytest.mark.slow
 def test_a_real_two_process_local_cluster_gives_the_serial_results(tmp_path):
     vary = ["n_c=0:40:3", "p_gas0=10 bar,14 bar"]
-    serial = sweep("tfx-baseline", vary, "pvp", freqs=(1.0,), workers=0)
+    serial = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=0)
     stats: dict = {}
     out = tmp_path / "s.nc"
-    ds = sweep("tfx-baseline", vary, "pvp", freqs=(1.0,), workers=2, out=out, stats=stats)
+    ds = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=2, out=out, stats=stats)
     assert stats["variants"] == 6 and stats["run"] == 6
     np.testing.assert_array_equal(ds.F_N.values, serial.F_N.values)      # the same arithmetic in every process
     assert not engine.work_path(out.resolve()).exists()                   # the working store is gone
@@ -118,27 +124,27 @@ def test_a_killed_sweep_resumes_with_the_stored_variants(tmp_path, monkeypatch):
 
     monkeypatch.setattr(engine, "run_batch", dying)
     with pytest.raises(KeyboardInterrupt):
-        sweep("tfx-baseline", vary, "energy", workers=0, out=out)
+        sweep("tfx-baseline-thesis", vary, "energy", workers=0, out=out)
     assert not out.exists() and engine.work_path(out.resolve()).exists()
     monkeypatch.setattr(engine, "run_batch", real)
     stats: dict = {}
-    ds = sweep("tfx-baseline", vary, "energy", workers=0, out=out, resume=True, stats=stats)
+    ds = sweep("tfx-baseline-thesis", vary, "energy", workers=0, out=out, resume=True, stats=stats)
     assert stats["reused"] == 2 and stats["run"] == 2
-    fresh = sweep("tfx-baseline", vary, "energy", workers=0)
+    fresh = sweep("tfx-baseline-thesis", vary, "energy", workers=0)
     np.testing.assert_array_equal(ds.E_J.values, fresh.E_J.values)
     # another task on the same store is refused, not mixed in
     with pytest.raises(KeyboardInterrupt):
         monkeypatch.setattr(engine, "run_batch", dying)
         calls.clear()
-        sweep("tfx-baseline", vary, "energy", workers=0, out=tmp_path / "f.nc")
+        sweep("tfx-baseline-thesis", vary, "energy", workers=0, out=tmp_path / "f.nc")
     monkeypatch.setattr(engine, "run_batch", real)
     with pytest.raises(DamperlabError, match="another task"):
-        sweep("tfx-baseline", vary, "energy", freq=2.0, workers=0, out=tmp_path / "f.nc", resume=True)
+        sweep("tfx-baseline-thesis", vary, "energy", freq=2.0, workers=0, out=tmp_path / "f.nc", resume=True)
 
 
 def test_the_command_prints_a_summary_and_refuses_bad_input_in_one_line(tmp_path, capsys):
     out = tmp_path / "c.nc"
-    assert main(["sweep", "--damper", "tfx-baseline", "--vary", "n_c=10,30", "--task", "cvp", "--workers", "0",
+    assert main(["sweep", "--damper", "tfx-baseline-thesis", "--vary", "n_c=10,30", "--task", "cvp", "--workers", "0",
                  "--out", str(out)]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["variants"] == 2 and s["wall_s"] > 0 and s["variants_per_s"] > 0 and s["dims"]["phase"] == 64
@@ -149,7 +155,7 @@ def test_the_command_prints_a_summary_and_refuses_bad_input_in_one_line(tmp_path
     for argv, needle in ((["--vary", "n_q=1:2:2"], "unknown key 'n_q'"), (["--vary", "n_c=0:40:0"], "0 points"),
                          (["--vary", "n_c=1,2", "--task", "ride:Z"], "'Z'"),
                          (["--vary", "n_c=1,2", "--out", str(tmp_path / "x.csv")], "NetCDF")):
-        args = ["sweep", "--damper", "tfx-baseline", "--workers", "0", *argv]
+        args = ["sweep", "--damper", "tfx-baseline-thesis", "--workers", "0", *argv]
         if "--out" not in argv:
             args += ["--out", str(tmp_path / "y.nc")]
         assert main(args) == 2

@@ -19,7 +19,13 @@ from damperlab.cli import main
 from damperlab.fit.campaign import load_campaign
 from damperlab.testrig.store import LabStore
 
-BASE = ["--virtual", "--damper", "tfx-baseline", "--set", "n_c=20"]
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
+BASE = ["--virtual", "--damper", "tfx-baseline-thesis", "--set", "n_c=20"]
 
 
 def run(argv, capsys, code=0):
@@ -80,7 +86,7 @@ def test_process_pvp_and_compare_read_an_export_unchanged(store, capsys, tmp_pat
     v = sorted(p["v_peak_mps"] for p in pvp["points"] if p["direction"] == "rebound")
     # peak speeds 2 pi f A of the two sines, within the filtered estimate (0.5 %)
     np.testing.assert_allclose(v, [2 * np.pi * f * 0.039 for f in (1, 2)], rtol=5e-3)
-    cmp = run_json(["compare", files[1], "--damper", "tfx-baseline", "--set", "n_c=20", "--skip", "0.5"], capsys)
+    cmp = run_json(["compare", files[1], "--damper", "tfx-baseline-thesis", "--set", "n_c=20", "--skip", "0.5"], capsys)
     # the virtual rig's force is the model on the actual motion plus 8 N noise: E_NRMS well under 1 %
     assert cmp["e_nrms"] < 0.01
 
@@ -88,7 +94,7 @@ def test_process_pvp_and_compare_read_an_export_unchanged(store, capsys, tmp_pat
 def test_fit_campaign_reader_takes_virtual_rig_exports(capsys, tmp_path):
     db = tmp_path / "lab.db"
     for nc in (0, 10):
-        run(["rig", "run", "--virtual", "--damper", "tfx-baseline", "--set", f"n_c={nc}", "--triangle", "0.1",
+        run(["rig", "run", "--virtual", "--damper", "tfx-baseline-thesis", "--set", f"n_c={nc}", "--triangle", "0.1",
              "--amplitude", "15 mm", "--cycles", "2", "--store", db], capsys)
     camp = tmp_path / "campaign"
     camp.mkdir()
@@ -101,7 +107,7 @@ def test_fit_campaign_reader_takes_virtual_rig_exports(capsys, tmp_path):
 
 def test_programme_runs_in_one_go_with_progress(capsys, tmp_path):
     toml = tmp_path / "prog.toml"
-    toml.write_text('[programme]\nname = "small PVP"\ndamper = "tfx-baseline"\namplitude = "10 mm"\ncycles = 2\n'
+    toml.write_text('[programme]\nname = "small PVP"\ndamper = "tfx-baseline-thesis"\namplitude = "10 mm"\ncycles = 2\n'
                     'speeds = [0.1, 0.2]\nn_c = { from = 10, to = 20, step = 10 }\n')
     out = run(["rig", "programme", toml, "--virtual", "--store", tmp_path / "lab.db", "--json"], capsys)
     s = json.loads(out.out)
@@ -116,7 +122,7 @@ def test_programme_runs_in_one_go_with_progress(capsys, tmp_path):
 
 
 def test_limits_figure(capsys, tmp_path):
-    s = run_json(["rig", "limits", "--damper", "tfx-baseline", "--out", tmp_path / "fig33.png"], capsys)
+    s = run_json(["rig", "limits", "--damper", "tfx-baseline-thesis", "--out", tmp_path / "fig33.png"], capsys)
     assert Path(s["output"]).stat().st_size > 20_000
     assert s["max_speed_mps"] == pytest.approx(0.58) and s["damper_stroke_m"] == pytest.approx(0.078)
 
@@ -226,13 +232,13 @@ def test_a_driver_class_is_one_subclass_given_with_driver(capsys, tmp_path, monk
     monkeypatch.syspath_prepend(str(tmp_path))
     db = tmp_path / "lab.db"
     out = run_json(["rig", "run", "--driver", "mylab_driver:BenchRig", "--driver-arg", "n_c=20", "--damper",
-                    "tfx-baseline", "--set", "n_c=20", "--sine", "1", "--amplitude", "10 mm", "--cycles", "2",
+                    "tfx-baseline-thesis", "--set", "n_c=20", "--sine", "1", "--amplitude", "10 mm", "--cycles", "2",
                     "--store", db, "--json"], capsys)
     with LabStore(db) as st:
         assert st.run(out["run_id"])["rig"] == "bench"
     for spec, match in (("nomodule_xyz:Rig", "cannot import it"), ("damperlab.errors:DamperlabError", "not a damperlab"
                                                                                                        ".testrig.Rig")):
-        err = run(["rig", "run", "--driver", spec, "--damper", "tfx-baseline", "--sine", "1", "--store", db], capsys, 2)
+        err = run(["rig", "run", "--driver", spec, "--damper", "tfx-baseline-thesis", "--sine", "1", "--store", db], capsys, 2)
         assert match in err.err
 
 

@@ -18,6 +18,12 @@ from damperlab.testrig.interface import RigError, annulus_area
 from damperlab.testrig.procedure import prepare
 from damperlab.testrig.virtual import SUBSTEPS, VALVE_BANDWIDTH_HZ, ram_loop
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 DIMS = DamperDimensions(0.410, 0.332)
 
 
@@ -76,7 +82,7 @@ def test_feed_forward_tracks_and_the_speed_limit_caps_the_ram():
 
 
 def test_the_force_is_the_damper_model_driven_by_the_actual_ram_position():
-    p = load_damper("tfx-baseline", {"n_c": 20})
+    p = load_damper("tfx-baseline-thesis", {"n_c": 20})
     rig = VirtualRig(p, lvdt_noise=0.0, force_noise=0.0)
     proc = Procedure(rig, p)
     prepare(proc, DIMS)
@@ -173,12 +179,12 @@ def test_a_trajectory_beyond_a_limit_is_refused_naming_limit_value_and_time(make
 
 
 def test_the_force_limit_is_predicted_with_the_damper_model():
-    closed = load_damper("tfx-baseline")                       # bleed closed: 13.9 kN at 0.49 m/s
+    closed = load_damper("tfx-baseline-thesis")                       # bleed closed: 13.9 kN at 0.49 m/s
     dims = DamperDimensions.from_damper(closed)
     with pytest.raises(LimitError, match=r"predicted damper force 13\.\d\d kN \(first at t = 0\.\d+ s of 1\.000 s\) exceeds the load cell's \+-10 kN") as info:
         tr.check_trajectory(tr.sine(2.0, 0.039, 2, dims), dims, params=closed)
     assert info.value.limit == "force"
-    pv = tr.check_trajectory(tr.sine(2.0, 0.039, 2, dims), dims, params=load_damper("tfx-baseline", {"n_c": 20}))
+    pv = tr.check_trajectory(tr.sine(2.0, 0.039, 2, dims), dims, params=load_damper("tfx-baseline-thesis", {"n_c": 20}))
     assert dict((c[0], c[1]) for c in pv.checks)["force"] == pytest.approx(4.88, abs=0.05)    # kN
 
 
@@ -186,7 +192,7 @@ def test_programme_toml_and_the_bundled_example(tmp_path):
     from pathlib import Path
     prog = tr.load_programme(Path(__file__).parents[1] / "examples" / "programme-pvp-5.2.toml")
     assert len(prog.speeds) == 8 and prog.cycles == 30 and prog.n_c == (0, 5, 10, 15, 20, 25, 30, 35, 40)
-    dims = DamperDimensions.from_damper(load_damper("tfx-baseline"), **{k: v for k, v in prog.dimensions.items()})
+    dims = DamperDimensions.from_damper(load_damper("tfx-baseline-thesis"), **{k: v for k, v in prog.dimensions.items()})
     runs = prog.runs(dims)
     assert len(runs) == 72
     v = [2 * math.pi * r.excitation.freq * r.excitation.amplitude for r in runs[:8]]
