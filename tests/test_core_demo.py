@@ -118,7 +118,7 @@ def test_shimstack_section_of_a_user_file(tmp_path):
     row = rows[("my-damper", "rebound")]
     assert float(row[5]) == pytest.approx(k_user / 1e6, rel=1e-3)     # 4 printed figures
     assert float(row[6]) == pytest.approx(k_base / 1e6, rel=1e-3)
-    assert "0.30" in row[1]                                           # bottom shim D x t
+    assert "0.50" in row[1]                                           # bottom shim D x t
     assert "tfx-modified" not in doc
     assert (tmp_path / "rep" / "shimstack_my-damper_rebound.png").is_file()
 

@@ -97,7 +97,7 @@ def test_loss_model_is_a_typed_option(baseline, tmp_path):
     assert apply_overrides(baseline, {"loss_model": "orifice-gap"}).loss_model == "orifice-gap"
     text = (tmp_path / "x.toml")
     from importlib import resources
-    src = (resources.files("damperlab.params") / "data" / "tfx-baseline.toml").read_text()
+    src = (resources.files("damperlab.params") / "data" / "tfx-baseline-thesis.toml").read_text()
     text.write_text(src.replace("[parameters]\n", "[parameters]\nloss_model = \"orifice-gap\"\n", 1)
                     .replace('file = "stacks/', 'file = "' + str(resources.files("damperlab.params") / "data") + '/stacks/'))
     assert load_damper(str(text)).loss_model == "orifice-gap"

@@ -16,7 +16,7 @@ from ..solve import simulate
 def representative_sets() -> dict[str, str]:
     """Damper type -> the first bundled set of that type (the thesis' own set for the emulsion mono-tube)."""
     out: dict[str, str] = {}
-    for name in ["tfx-baseline"] + list_dampers():
+    for name in ["tfx-baseline-thesis"] + list_dampers():   # the piston the other types' sets share
         t = load_damper(name).type
         out.setdefault(t, name)
     return {t: out[t] for t in MODELS if t in out}
@@ -28,9 +28,10 @@ def section(report, quick: bool = False) -> None:
                    "damperlab models the damper types the thesis names (Sections 2.1 and 7.2) through one model "
                    "interface: " + ", ".join(f"{t} ({MODELS[t].description})" for t in sets) + ". Each runs "
                    "here on its bundled representative set, full stroke at 1 Hz, two cycles, RK4 at the type's "
-                   "step; the second cycle is shown. The representative sets share tfx-baseline's piston and "
-                   "valves where the type has them, so the differences come from the type.")
-    report.paragraph("The sets other than tfx-baseline and tfx-modified are representative, not measured dampers: "
+                   "step; the second cycle is shown. The representative sets share tfx-baseline-thesis' piston and "
+                   "valves where the type has them (the mono-tube emulsion runs that set here), so the differences "
+                   "come from the type.")
+    report.paragraph("All bundled sets are representative, not measured dampers (the thesis' Table E.3 is blank): "
                      "every value's source says why it was chosen.", note=True)
     rows = []
     for t, name in sets.items():
