@@ -18,6 +18,9 @@ from damperlab.rig.averaging import average_cycles
 from damperlab.rig.channels import load_measurement
 from damperlab.rig.conventions import static_gas_force
 from damperlab.rig.crankdyno import HEADER, generate, generate_folder, peak_speed_factor, slider_crank
+
+#: the synthetic dyno exports of these tests: the thesis variant, whose numbers the tolerances were measured on
+DYNO_DAMPER = "tfx-baseline-thesis"
 from damperlab.rig.profiles import load_profile, parse_filename
 
 
@@ -53,8 +56,8 @@ gas_psi = { key = "p_gas0", unit = "psi" }
 def crank(tmp_path_factory):
     """One 5 in/s run of 12 turns, and one with the heat gun (settings in the names)."""
     d = tmp_path_factory.mktemp("crank")
-    run = generate(d, trial=3, hsc=12, hsr=8, lsc=4, lsr=6, speed_inps=5.0, cycles=12, gas_psi=150.0, seed=1)
-    hot = generate(d / "hot", trial=4, speed_inps=5.0, cycles=12, gas_psi=150.0, heat_gun=True, seed=2)
+    run = generate(d, damper=DYNO_DAMPER, trial=3, hsc=12, hsr=8, lsc=4, lsr=6, speed_inps=5.0, cycles=12, gas_psi=150.0, seed=1)
+    hot = generate(d / "hot", damper=DYNO_DAMPER, trial=4, speed_inps=5.0, cycles=12, gas_psi=150.0, heat_gun=True, seed=2)
     return run, hot
 
 
@@ -310,7 +313,7 @@ def test_averaged_crank_cycle_closes_and_keeps_within_the_record(crank):
 
 
 def test_startup_cycles_are_left_out_and_said_why(tmp_path):
-    slow = generate(tmp_path, speed_inps=5.0, cycles=12, spin_up_s=6.0, seed=4)   # the motor takes seconds to spin up
+    slow = generate(tmp_path, damper=DYNO_DAMPER, speed_inps=5.0, cycles=12, spin_up_s=6.0, seed=4)   # the motor takes seconds to spin up
     m = Measurement.from_file(slow.path, profile=CRANK)
     a = process_measurement(m, average=True).average
     assert a.left_out and all("peak force" in why and "beyond the noise" in why for why in a.left_out)
@@ -398,7 +401,7 @@ def test_dyno_convention_and_gas_compensation(crank, capsys, tmp_path):
 @pytest.fixture(scope="module")
 def folder(tmp_path_factory):
     d = tmp_path_factory.mktemp("dyno_folder")
-    runs = generate_folder(d / "runs", speeds_inps=(2.0, 5.0, 8.0), lsc_settings=(0, 20), cycles=6,
+    runs = generate_folder(d / "runs", damper=DYNO_DAMPER, speeds_inps=(2.0, 5.0, 8.0), lsc_settings=(0, 20), cycles=6,
                            setting_keys={"lsc": "n_c"})
     (d / "my-dyno.toml").write_text(MY_DYNO)
     return d, runs
