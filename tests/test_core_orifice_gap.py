@@ -12,6 +12,12 @@ from damperlab.physics.valves import OrificeGapValve
 from damperlab.physics.valves.passage import discharge_coefficient
 from damperlab.solve import simulate
 
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
 RHO, MU = 870.0, 0.02
 
 
@@ -91,7 +97,7 @@ def test_loss_model_is_a_typed_option(baseline, tmp_path):
     assert apply_overrides(baseline, {"loss_model": "orifice-gap"}).loss_model == "orifice-gap"
     text = (tmp_path / "x.toml")
     from importlib import resources
-    src = (resources.files("damperlab.params") / "data" / "tfx-baseline.toml").read_text()
+    src = (resources.files("damperlab.params") / "data" / "tfx-baseline-thesis.toml").read_text()
     text.write_text(src.replace("[parameters]\n", "[parameters]\nloss_model = \"orifice-gap\"\n", 1)
                     .replace('file = "stacks/', 'file = "' + str(resources.files("damperlab.params") / "data") + '/stacks/'))
     assert load_damper(str(text)).loss_model == "orifice-gap"

@@ -18,7 +18,16 @@ from damperlab.rig.averaging import average_cycles
 from damperlab.rig.channels import load_measurement
 from damperlab.rig.conventions import static_gas_force
 from damperlab.rig.crankdyno import HEADER, generate, generate_folder, peak_speed_factor, slider_crank
+
+#: the synthetic dyno exports of these tests: the thesis variant, whose numbers the tolerances were measured on
+DYNO_DAMPER = "tfx-baseline-thesis"
 from damperlab.rig.profiles import load_profile, parse_filename
+
+
+@pytest.fixture(scope="module")
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
 
 CRANK = load_profile("crank-dyno-example")
 NOISE_N = 3.0          # the generator's load-cell noise (default)
@@ -47,8 +56,8 @@ gas_psi = { key = "p_gas0", unit = "psi" }
 def crank(tmp_path_factory):
     """One 5 in/s run of 12 turns, and one with the heat gun (settings in the names)."""
     d = tmp_path_factory.mktemp("crank")
-    run = generate(d, trial=3, hsc=12, hsr=8, lsc=4, lsr=6, speed_inps=5.0, cycles=12, gas_psi=150.0, seed=1)
-    hot = generate(d / "hot", trial=4, speed_inps=5.0, cycles=12, gas_psi=150.0, heat_gun=True, seed=2)
+    run = generate(d, damper=DYNO_DAMPER, trial=3, hsc=12, hsr=8, lsc=4, lsr=6, speed_inps=5.0, cycles=12, gas_psi=150.0, seed=1)
+    hot = generate(d / "hot", damper=DYNO_DAMPER, trial=4, speed_inps=5.0, cycles=12, gas_psi=150.0, heat_gun=True, seed=2)
     return run, hot
 
 
@@ -304,7 +313,7 @@ def test_averaged_crank_cycle_closes_and_keeps_within_the_record(crank):
 
 
 def test_startup_cycles_are_left_out_and_said_why(tmp_path):
-    slow = generate(tmp_path, speed_inps=5.0, cycles=12, spin_up_s=6.0, seed=4)   # the motor takes seconds to spin up
+    slow = generate(tmp_path, damper=DYNO_DAMPER, speed_inps=5.0, cycles=12, spin_up_s=6.0, seed=4)   # the motor takes seconds to spin up
     m = Measurement.from_file(slow.path, profile=CRANK)
     a = process_measurement(m, average=True).average
     assert a.left_out and all("peak force" in why and "beyond the noise" in why for why in a.left_out)
@@ -392,7 +401,7 @@ def test_dyno_convention_and_gas_compensation(crank, capsys, tmp_path):
 @pytest.fixture(scope="module")
 def folder(tmp_path_factory):
     d = tmp_path_factory.mktemp("dyno_folder")
-    runs = generate_folder(d / "runs", speeds_inps=(2.0, 5.0, 8.0), lsc_settings=(0, 20), cycles=6,
+    runs = generate_folder(d / "runs", damper=DYNO_DAMPER, speeds_inps=(2.0, 5.0, 8.0), lsc_settings=(0, 20), cycles=6,
                            setting_keys={"lsc": "n_c"})
     (d / "my-dyno.toml").write_text(MY_DYNO)
     return d, runs
@@ -401,7 +410,7 @@ def folder(tmp_path_factory):
 def test_pvp_of_a_folder_grouped_by_setting(folder, capsys):
     d, runs = folder
     s = cli(["pvp", d / "runs", "--profile", d / "my-dyno.toml", "--group-by", "lsc", "--out", d / "pvp.csv",
-             "--plot", d / "pvp.png", "--damper", "tfx-baseline"], capsys)
+             "--plot", d / "pvp.png", "--damper", "tfx-baseline-thesis"], capsys)
     assert s["group_by"] == ["lsc"] and [g["settings"] for g in s["groups"]] == [{"lsc": 0}, {"lsc": 20}]
     assert all(len(g["runs"]) == 3 for g in s["groups"])
     assert (d / "pvp.png").stat().st_size > 20_000
@@ -448,10 +457,10 @@ def bleed_run(tmp_path_factory, baseline):
 
 
 def test_compare_uses_the_files_own_setting(bleed_run, capsys):
-    s = cli(["compare", bleed_run, "--damper", "tfx-baseline"], capsys)     # the set says n_c = 0, the file 20
+    s = cli(["compare", bleed_run, "--damper", "tfx-baseline-thesis"], capsys)     # the set says n_c = 0, the file 20
     assert s["settings_from_file"] == {"n_c": 20}
     assert s["e_nrms"] < 0.03
-    s = cli(["compare", bleed_run, "--damper", "tfx-baseline", "--set", "n_c=0"], capsys)
+    s = cli(["compare", bleed_run, "--damper", "tfx-baseline-thesis", "--set", "n_c=0"], capsys)
     assert s["settings_from_file"] == {}
     said = [w for w in s["warnings"] if "n_c" in w]
     assert len(said) == 1 and str(bleed_run) in said[0] and "the file says n_c = 20" in said[0] \
@@ -461,7 +470,7 @@ def test_compare_uses_the_files_own_setting(bleed_run, capsys):
 
 def test_a_setting_without_a_key_is_reported_once(folder, capsys):
     d, runs = folder
-    s = cli(["compare", *[r.path for r in runs[:3]], "--profile", "crank-dyno-example", "--damper", "tfx-baseline"],
+    s = cli(["compare", *[r.path for r in runs[:3]], "--profile", "crank-dyno-example", "--damper", "tfx-baseline-thesis"],
             capsys)
     warnings = [w for r in s["runs"] for w in r["warnings"]]
     for key in ("n_lsc", "n_hsc", "n_lsr", "n_hsr"):
