@@ -18,6 +18,12 @@ def baseline(thesis_baseline):
     return thesis_baseline
 
 
+@pytest.fixture(scope="module")
+def sine_1hz_reference(baseline):
+    """conftest's h = 1e-6 s reference cycle, of this module's (thesis) damper."""
+    return simulate(baseline, Sine(1.0, baseline.x_max / 2, cycles=1), dt=1e-6, out_dt=1e-4)
+
+
 @pytest.mark.parametrize("n_c", [0, 20, 43])
 def test_compiled_rhs_equals_algorithm_1(thesis_baseline, n_c):
     # Algorithm 1 of the thesis with its correlation law (4.37)-(4.41): the thesis variant
