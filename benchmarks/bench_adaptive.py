@@ -22,7 +22,8 @@ import numpy as np
 from damperlab.excitation import Sine
 from damperlab.models import model_of
 from damperlab.params import load_damper
-from damperlab.solve import simulate, solver_kernels
+from damperlab.solve import simulate
+from damperlab.solve.kernels import solver_kernels
 
 T_END = 10.0
 
@@ -69,7 +70,7 @@ def main() -> int:
     print(f"baseline RK4 h = 1e-4 s, out_dt 1 ms: {t_rk4 * 1e3:.2f} ms = {T_END / t_rk4:.0f}x real time")
     print(f"{'rtol':>6} {'h_max':>6} {'events':>6} {'with 10k rows':>20} {'integration alone':>22} {'steps':>10} "
           f"{'events':>6} {'NRMS':>8} {'vs RK4':>7}")
-    for rtol, h_max in ((1e-3, 1e-2), (3e-3, 1e-1), (1e-2, 1e-1)):
+    for rtol, h_max in ((1e-3, 1e-2), (2e-3, 2e-2), (2e-3, 5e-2), (3e-3, 1e-1), (1e-2, 1e-1)):
         for events in (False, True):
             t_rows, F, acc, rej, n_ev = adaptive(rtol, h_max, events, 1e-3)
             t_bare, *_ = adaptive(rtol, h_max, events, 1.0)

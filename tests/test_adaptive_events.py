@@ -46,8 +46,9 @@ def test_the_adaptive_solver_stays_within_its_accuracy_against_a_fine_fixed_step
     # simulate()'s defaults (rtol 1e-3, largest step 10 ms): measured 1.8e-4 of the force range; bound 1e-3
     res = simulate(P, exc, solver="rosenbrock", out_dt=1e-5)
     assert _nrms(res.F, ref) < 1e-3
-    # the fast setting of bench_adaptive (rtol 3e-3, largest step 0.1 s): measured 8.4e-4; the issue's bar 5e-3
-    out, _, _ = _kernel(P, exc, 3e-3, 0.1)
+    # the fast setting of bench_adaptive that meets the issue's speed bar (rtol 2e-3, largest step 20 ms): measured
+    # 2.5e-3 over 10 s in the benchmark; the issue's bar 5e-3
+    out, _, _ = _kernel(P, exc, 2e-3, 2e-2)
     assert _nrms(out[:, model_of(P).columns.index("F_N")], ref) < 5e-3
 
 

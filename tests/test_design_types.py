@@ -32,11 +32,12 @@ def test_a_folder_of_measured_runs_is_a_target_and_its_hidden_clicker_is_found(t
     for f in (0.6, 1.2):     # |v| = 2 pi f A: 0.15 and 0.29 m/s; rig noise and a 25 N disturbance, as a dyno
         synthesize(hidden, Sine(f, amp, cycles=4), seed=int(f * 10), disturbance=True).to_csv(runs / f"run_{f:g}hz.csv")
     out = tmp_path / "d.toml"
-    assert main(["design", "--damper", "tfx-baseline", "--target", str(runs), "--vary", "n_c", "--maxiter", "6",
-                 "--popsize", "5", "--workers", "1", "--out", str(out), "--json"]) == 0
+    assert main(["design", "--damper", "tfx-baseline", "--target", str(runs), "--vary", "n_c", "--maxiter", "12",
+                 "--popsize", "8", "--workers", "1", "--out", str(out), "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     # the measured PVP carries the rig's noise and filter: the clicker within one click, the curve within 2 %
-    # (the acceptance bound for a design) and far better than the start
+    # (the acceptance bound for a design) and far better than the start. 12 generations of 8: on the
+    # bounded baseline 6 of 5 stop early at n_c = 10 (5.6 %); 12 of 8 find 12 (0.22 %, 56 evaluations)
     assert abs(s["best"]["n_c"] - 12) <= 1
     assert s["error_rel"] < 0.02 < s["start_error_rel"]
 

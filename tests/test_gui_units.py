@@ -135,7 +135,7 @@ def test_damper_editor_refuses_with_the_rule_and_saves_a_set_with_its_stack(tmp_
     assert ed.edit("D_c", "36 mm") is None
     st = ed.stack("compression")
     k0 = ed.stiffness("compression")
-    thicker = st.with_shims([Shim(st.shims[0].radius, 0.3e-3), *st.shims[1:]])
+    thicker = st.with_shims([Shim(st.shims[0].radius, 0.75e-3), *st.shims[1:]])   # its 0.60 mm bottom shim 25 % thicker
     ed.stacks["compression"] = thicker
     k1 = ed.stiffness("compression")
     assert k1 > 1.05 * k0                                   # a thicker bottom shim: a stiffer stack

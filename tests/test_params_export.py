@@ -52,11 +52,15 @@ def test_cli_export_with_overrides_then_edit_the_stack(tmp_path, capsys):
     stack_file = out / "stacks/mine-rebound.toml"
     text = stack_file.read_text()
     assert "REPRESENTATIVE" in text                       # the bundled stack file's comments are kept
-    stack_file.write_text(re.sub(r'thickness = "0\.25 mm"', 'thickness = "0.30 mm"', text))
+    t0 = load_stack(stack_file).shims[0].thickness
+    stack_file.write_text(re.sub(r'thickness = "([0-9.]+) mm"',
+                                 lambda m: f'thickness = "{1.2 * float(m.group(1)):.4f} mm"', text))
     edited = load_damper(out / "mine.toml")
-    assert edited.k_s_r > 1.3 * mine.k_s_r                # (B.6): D ~ t^3, 12 of its 13 shims 20 % thicker
+    # (B.6): every D ~ t^3, so every shim 20 % thicker scales the linear stack's stiffness by 1.2^3 exactly;
+    # 1e-9: the contact pattern does not change, only round-off in the stack solve
+    assert edited.k_s_r == pytest.approx(1.2 ** 3 * mine.k_s_r, rel=1e-9)
     assert edited.k_s_c == mine.k_s_c
-    assert load_stack(stack_file).shims[0].thickness == pytest.approx(0.3e-3, rel=1e-12)
+    assert load_stack(stack_file).shims[0].thickness == pytest.approx(1.2 * t0, rel=1e-12)
 
 
 def test_export_of_an_inline_stack_writes_its_values(tmp_path):

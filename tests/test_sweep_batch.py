@@ -23,13 +23,25 @@ FREQS = (0.5, 1.3, 2.5)
 TOL = 1e-7          # of the largest |F|; see the module docstring
 
 
-def _per_variant(params, freqs=FREQS):
-    pvp = pvp_from_model(params, freqs)
+def _per_variant(params, freqs=FREQS, cycles=2):
+    pvp = pvp_from_model(params, freqs, cycles=cycles)
     return pvp.F.reshape(-1, 2), pvp.v_peak.reshape(-1, 2)
 
 
+def _unsteadiness(params, freqs=FREQS):
+    """How far the per-variant two-cycle PVP is from steady: its distance from the four-cycle one.
+
+    The preloaded (dished-seat) valves of the bounded baseline stay shut at rest, so a mean pressure
+    difference between the chambers equalises only through the bleed: with the bleed nearly closed
+    (n_c >= 20) the two-cycle PVP is 1e-5 to 1e-3 of the force from steady (measured 4.7e-5 at n_c = 20,
+    1.1e-4 at n_c = 40, 1e-3 at n_c = 40 with 16 bar). Neither path removes that slow transient, and they
+    carry it differently (the batch starts at the reversal), so they agree only to within it.
+    """
+    return np.abs(_per_variant(params, freqs)[0] - _per_variant(params, freqs, cycles=4)[0]).max()
+
+
 @pytest.mark.parametrize("damper, overrides", [
-    ("tfx-baseline", [{"n_c": 0}, {"n_c": 40, "p_gas0": 16e5}, {"p_gas0": 8e5}]),
+    ("tfx-baseline", [{"n_c": 0}, {"n_c": 3, "p_gas0": 16e5}, {"p_gas0": 8e5}]),
     ("ifp-representative", [{}, {"n_c": 0}]),
     ("twin-tube-representative", [{}, {"n_c": 0}]),
     ("remote-reservoir-representative", [{}, {"n_lsc": 0, "n_hsr": 0}]),
@@ -48,13 +60,26 @@ def test_the_batch_gives_the_per_variant_pvp_for_every_damper_type(damper, overr
     assert (r["status"] != 1).all() and (r["status"] != 3).all()
 
 
+def test_with_a_nearly_closed_bleed_the_batch_is_within_the_per_variant_runs_own_transient():
+    p = load_damper("tfx-baseline", {"n_c": 40, "p_gas0": 16e5})
+    r = pvp_batch([p], FREQS, check=True)
+    F_ref, _ = _per_variant(p)
+    slow = _unsteadiness(p)
+    assert slow > 1e-4 * np.abs(F_ref).max()          # the slow transient is there (measured 1e-3 of |F|)
+    # the batch differs from the two-cycle run by less than the two-cycle run differs from the four-cycle
+    # one (measured 0.8 of it); the 1e-7 of TOL on top
+    assert np.abs(r["F_N"][0] - F_ref).max() <= slow + TOL * np.abs(F_ref).max()
+
+
 def test_the_fixed_step_batch_at_the_per_variant_step_reproduces_it_to_round_off():
     p = load_damper("tfx-baseline", {"n_c": 7})
     r = pvp_batch([p], (1.0, 2.5), rtol=None)          # RK4 at the model's 1e-4 s, started at the reversals
     F_ref, _ = _per_variant(p, (1.0, 2.5))
     # same scheme and step; what differs is the start (the reversal instead of the run's start) and the
-    # rounding of the step times: 1e-10 of the force range (measured 2e-11)
-    assert np.abs(r["F_N"][0] - F_ref).max() <= 1e-9 * np.abs(F_ref).max()
+    # rounding of the step times: 1e-10 of the force range (measured 2e-11 on the thesis' damper), plus the
+    # slow equalising transient of the preloaded valves that the two starts carry differently (see
+    # _unsteadiness; measured 1.4e-9 of |F| at n_c = 7)
+    assert np.abs(r["F_N"][0] - F_ref).max() <= 1e-9 * np.abs(F_ref).max() + _unsteadiness(p, (1.0, 2.5))
 
 
 def test_the_windows_are_a_parabola_fit_the_per_variant_reader_reproduces():
@@ -76,14 +101,15 @@ def test_the_windows_are_a_parabola_fit_the_per_variant_reader_reproduces():
 
 
 def test_a_sweep_batch_equals_the_per_variant_batch_and_the_engine_uses_it():
+    # bleed settings n_c = 0..8, where the two-cycle runs are steady to 1e-7 (see _unsteadiness)
     base = load_damper("tfx-baseline")
-    design = make_design([parse_vary("n_c=0:40:5")])
+    design = make_design([parse_vary("n_c=0:8:5")])
     task = parse_task("pvp", freqs=FREQS)
     _, batched = run_batch(base, design, task, list(range(5)))
     _, single = run_batch(base, design, task, list(range(5)), batched=False)
     scale = np.abs(single["F_N"]).max()
     assert np.abs(batched["F_N"] - single["F_N"]).max() <= TOL * scale
-    ds = sweep(base, ["n_c=0:40:5"], "pvp", freqs=FREQS, workers=0)
+    ds = sweep(base, ["n_c=0:8:5"], "pvp", freqs=FREQS, workers=0)
     assert np.abs(ds.F_N.values - single["F_N"]).max() <= TOL * scale
 
 

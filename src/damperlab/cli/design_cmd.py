@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--vary", action="append", default=[], required=True, metavar="KEY[=LO:HI]|stack.DIRECTION",
                    help="a searched setting or stack (repeatable)")
     p.add_argument("--catalogue", metavar="FILE.toml", help="shim catalogue ([[shim]] diameter_mm, thickness_mm, count; "
-                                                          "default: the bundled one, 95 sizes)")
+                                                          "default: the bundled one, 155 sizes)")
     p.add_argument("--amplitude", metavar="A_M", help="sine amplitude of the PVP (default half the stroke)")
     p.add_argument("--max-shims", default="20", metavar="N", help="most shims per stack (default 20)")
     p.add_argument("--max-height", default="6 mm", metavar="LENGTH", help="tallest stack (default 6 mm)")

@@ -1,7 +1,7 @@
 """Shim catalogues: the shims a workshop has in stock (diameter, thickness, count), for inverse design.
 
 A catalogue is a TOML file with ``[[shim]]`` entries ``diameter_mm``, ``thickness_mm`` and ``count`` (and
-optional ``E``, ``nu`` of the steel); damperlab bundles a representative one (``data/shims.toml``, 95 sizes).
+optional ``E``, ``nu`` of the steel); damperlab bundles a representative one (``data/shims.toml``, 155 sizes).
 """
 from __future__ import annotations
 
