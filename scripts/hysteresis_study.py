@@ -53,7 +53,7 @@ def main() -> None:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    from damperlab.figures import pyplot, save
+    from damperlab.plotting import pyplot, save
     plt = pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(14, 3.6), sharey=True)
     for ax, key in zip(axes, SWEEPS):

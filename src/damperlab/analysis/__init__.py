@@ -8,16 +8,14 @@ from .characteristics import (
     equivalent_damping,
     lut_from_model,
     pick_peaks,
-    plot_cycles,
-    plot_pvp,
     pvp_from_cycles,
     pvp_from_measurements,
     pvp_from_model,
     pvp_from_processed,
 )
-from .metrics import Comparison, compare_with_model, e_nrms, e_rms, plot_comparisons, plot_enrms_vs_frequency
+from .metrics import Comparison, compare_with_model, e_nrms, e_rms
 
 __all__ = ["PVP", "LookupTable", "LUT_FREQS_HZ", "dissipated_energy", "equivalent_damping", "lut_from_model",
-           "pick_peaks", "plot_cycles", "plot_pvp", "pvp_from_cycles", "pvp_from_model",
+           "pick_peaks", "pvp_from_cycles", "pvp_from_model",
            "pvp_from_measurements", "pvp_from_processed", "cycle_characteristics", "Comparison", "compare_with_model",
-           "e_nrms", "e_rms", "plot_comparisons", "plot_enrms_vs_frequency"]
+           "e_nrms", "e_rms"]

@@ -9,7 +9,7 @@ reads F = -c v here, and its dissipated energy is positive.
   peak velocity, picked separately at the compression (+v) and the rebound
   (-v) peak and plotted against |v|.
 - CVP (Fig. 2.5): force against velocity over a cycle, the four quarters
-  coloured (drawn by :func:`damperlab.figures.plot_cvp`).
+  coloured (drawn by :func:`damperlab.plotting.plot_cvp`).
 - Dissipated energy per cycle (6.20) W = -closed integral F dx and the
   equivalent linear damping (6.21) d_s = W / integral v^2 dt.
 - Look-up table (Section 6.2.2, Fig. 6.8): velocity -> force built from the PVP
@@ -20,11 +20,11 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import DamperlabError
-from ..figures import save
 from ..rig.measurement import Column, read_table, write_table
 
 #: Section 6.2.2: full-stroke sines from 0.1 to 2.5 Hz (geometric spacing: denser at low speed)
@@ -146,74 +146,12 @@ class PVP:
         write_text(side, json.dumps(doc, indent=1) + "\n", "PVP table metadata sidecar")
         return path
 
-    def plot(self, path: str | Path, *, title: str = "", others: Sequence[PVP] = (),
-             convention: str = "thesis") -> Path:
-        """Force at peak velocity against |v| (Fig. 2.4); *others* are drawn dashed for comparison."""
-        return plot_pvp([self, *others], path, title=title, convention=convention)
-
-
-def plot_pvp_groups(curves: Sequence[tuple[str, PVP]], path: str | Path, *,
-                    models: Sequence[tuple[str, PVP]] = (), title: str = "", convention: str = "thesis") -> Path:
-    """PVPs of several settings overlaid (Fig. 2.4): one colour per setting, rebound solid with circles,
-    compression dashed with squares; *models* drawn as wide pale bands in the colour of their setting."""
-    from ..figures import pyplot
-    plt = pyplot()
-
-    fig, ax = plt.subplots(figsize=(8.5, 5.4))
-    cmap = plt.get_cmap("tab10")
-    colour_of: dict[str, object] = {}
-    for i, (name, pvp) in enumerate(curves):
-        colour = cmap(i % 10)
-        colour_of[name] = colour
-        for direction, ls, marker in ((REBOUND, "-", "o"), (COMPRESSION, "--", "s")):
-            v, F = pvp.branch(direction)
-            if v.size:
-                ax.plot(v, F, ls=ls, marker=marker, ms=4, color=colour, label=f"{name}: {direction}", zorder=3)
-    for name, pvp in models:
-        # wide and pale, beneath the measured curves, so that a model on top of its measurement still shows
-        colour = colour_of.get(name.replace("model, ", ""), "0.3")
-        for k, direction in enumerate((REBOUND, COMPRESSION)):
-            v, F = pvp.branch(direction)
-            if v.size:
-                ax.plot(v, F, ls="-", lw=6, alpha=0.25, color=colour, zorder=1,
-                        label=f"{name}" if k == 0 else None)
-    ax.axhline(0, color="0.6", lw=0.6)
-    ax.set_xlabel("peak velocity |v| [m/s]")
-    ax.set_ylabel("force at peak velocity [N]  " + ("(compression > 0)" if convention == "dyno"
-                                                   else "(compression < 0)"))
-    ax.set_title(title or "PVP")
-    ax.set_xlim(0, None)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2 if len(curves) + len(models) > 3 else 1)
-    fig.tight_layout()
-    return save(fig, path, tight=False)
-
-
-def plot_pvp(pvps: Sequence[PVP], path: str | Path, *, title: str = "", convention: str = "thesis") -> Path:
-    """Force at peak velocity against |v|, compression and rebound separately (Fig. 2.4), for several PVPs."""
-    from ..figures import pyplot
-    plt = pyplot()
-
-    fig, ax = plt.subplots(figsize=(7, 4.8))
-    for i, pvp in enumerate(pvps):
-        ls = "-" if i == 0 else ("--", ":", "-.")[(i - 1) % 3]
-        tag = f" ({pvp.label})" if pvp.label and len(pvps) > 1 else ""
-        for direction, colour, marker in ((REBOUND, "tab:red", "o"), (COMPRESSION, "tab:blue", "s")):
-            v, F = pvp.branch(direction)
-            if v.size:
-                ax.plot(v, F, marker=marker if i == 0 else None, ms=4, ls=ls, color=colour,
-                        label=direction + tag)
-    ax.axhline(0, color="0.6", lw=0.6)
-    ax.set_xlabel("peak velocity |v| [m/s]")
-    ax.set_ylabel("force at peak velocity [N]  " + ("(compression > 0)" if convention == "dyno"
-                                                   else "(compression < 0)"))
-    amp = f", amplitude {pvps[0].amplitude * 1e3:.3g} mm" if pvps[0].amplitude else ""
-    ax.set_title(title or f"PVP{amp}")
-    ax.set_xlim(0, None)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return save(fig, path, tight=False)       # folders made, one-line error
+    def plot(self, ax: Any = None, *, title: str = "", others: Sequence[PVP] = (),
+             convention: str = "thesis") -> Any:
+        """Force at peak velocity against |v| (Fig. 2.4) on *ax* (or a new figure); *others* are drawn dashed for
+        comparison. Returns the Figure and writes nothing (:func:`damperlab.plotting.save` writes it)."""
+        from ..plotting import plot_pvp
+        return plot_pvp([self, *others], ax, title=title, convention=convention)
 
 
 def pvp_from_cycles(cycles: Sequence[tuple[np.ndarray, np.ndarray]], *, freqs: Sequence[float] | None = None,
@@ -392,30 +330,6 @@ def lut_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
 
 
 # ---- figures -----------------------------------------------------------------------------------
-
-def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]], path: str | Path, *,
-                title: str = "") -> Path:
-    """CVP with the four quarters coloured (Fig. 2.5) and force-displacement loops, for (label, x, v, F) cycles."""
-    from ..figures import plot_cvp, pyplot, save
-
-    plt = pyplot()
-    fig, (ax_v, ax_x) = plt.subplots(1, 2, figsize=(12, 4.6), layout="constrained")
-    styles = ("-", "--", ":", "-.")
-    for i, (label, x, v, F) in enumerate(cycles):
-        ls = styles[i % len(styles)]
-        plot_cvp(ax_v, _closed(x), _closed(v), _closed(F), label_prefix="" if i == 0 else None, linestyle=ls)
-        ax_x.plot(_closed(x) * 1e3, _closed(F), ls=ls, label=label)
-    ax_v.legend(fontsize=7, loc="best")
-    ax_v.set_title("CVP (quarters as Fig. 2.5)")
-    ax_x.set_xlabel("compression x [mm]")
-    ax_x.set_ylabel("force [N]")
-    ax_x.set_title("force-displacement")
-    ax_x.grid(alpha=0.3)
-    ax_x.legend(fontsize=7)
-    if title:
-        fig.suptitle(title)
-    return save(fig, path)
-
 
 def _write(path: Path, text: str, what: str, *, mark: bool = True, register: bool = False) -> Path:
     """Write *text* atomically; with *mark*, damperlab's mark as a first comment line (damperlab.outputs).

@@ -7,13 +7,11 @@ and compares the forces sample by sample.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import DamperlabError
-from ..figures import save
 from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_measurement
 
 
@@ -62,36 +60,11 @@ class Comparison:
                 "freq_hz": self.freq_hz, "samples": int(self.t.size), "t_from_s": float(self.t[0]),
                 "warnings": list(self.warnings)}
 
-    def draw(self, ax, *, title: str = "") -> None:
-        """Measured (filtered) and model force against time on the axes *ax*."""
-        ax.plot(self.t, self.F_measured, lw=1.0, label="measured (filtered)")
-        ax.plot(self.t, self.F_model, "k--", lw=1.0, label="model")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("force [N]")
-        ax.set_title(title or f"model against measurement: E_RMS {self.e_rms:.3g} N, E_NRMS {self.e_nrms:.2%}",
-                     fontsize=10)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-
-    def plot(self, path: str | Path, *, title: str = "") -> Path:
-        return plot_comparisons([self], path, titles=[title] if title else None)
-
-
-def plot_comparisons(comparisons: Sequence[Comparison], path: str | Path, *,
-                     titles: Sequence[str] | None = None) -> Path:
-    """Measured and model force against time, one panel per comparison."""
-    from ..figures import pyplot
-    plt = pyplot()
-
-    n = len(comparisons)
-    if n == 0:
-        raise DamperlabError("nothing to plot: no comparisons")
-    fig, axes = plt.subplots(n, 1, figsize=(9, 3.2 * n + 0.6), squeeze=False)
-    for i, (c, ax) in enumerate(zip(comparisons, axes[:, 0], strict=False)):
-        c.draw(ax, title=titles[i] if titles else "")
-    fig.tight_layout()
-    return save(fig, path, tight=False)       # folders made, one-line error
-
+    def plot(self, ax: Any = None, *, title: str = "") -> Any:
+        """Measured (filtered) and model force against time; returns the Figure and writes nothing."""
+        from ..plotting import axes, draw_comparison
+        fig, ax = axes(ax, (9, 3.8))
+        return draw_comparison(self, ax, title=title)
 
 #: how far the measured position may leave 0..x_max (sensor noise at the ends of a full stroke) before it is refused
 STROKE_SLACK_M = 0.5e-3
@@ -157,30 +130,3 @@ def compare_with_model(measurement, params, *, cutoff_hz: float = THESIS_CUTOFF_
                       measurement.excitation_frequency(), tuple(warnings) + tuple(res.warnings))
 
 
-def plot_enrms_vs_frequency(series: Sequence[tuple[str, Sequence[float], Sequence[float]]], path: str | Path, *,
-                            title: str = "") -> Path:
-    """E_NRMS against excitation frequency (Fig. 5.7) for (label, freqs, e_nrms) series."""
-    from ..figures import pyplot
-    plt = pyplot()
-
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    for label, f, e in series:
-        order = np.argsort(f)
-        ax.plot(np.asarray(f)[order], 100 * np.asarray(e)[order], "o-", ms=4, label=label)
-    ax.set_xscale("log")
-    from matplotlib.ticker import FuncFormatter
-    plain = FuncFormatter(lambda v, _: f"{v:g}")      # 0.5, 1, 2 rather than 2 x 10^0 on a short log axis
-    ax.xaxis.set_major_formatter(plain)
-    f_all = np.concatenate([np.asarray(f, dtype=float) for _, f, _ in series])
-    short = f_all.max() < 10 * f_all.min()           # less than a decade: label every minor tick, else 2 and 5
-    ax.xaxis.set_minor_formatter(FuncFormatter(
-        lambda v, _: f"{v:g}" if short or round(v / 10 ** np.floor(np.log10(v))) in (2, 5) else ""))
-    ax.tick_params(axis="x", which="minor", labelsize=8)
-    ax.set_xlabel("excitation frequency f [Hz]")
-    ax.set_ylabel("$E_{NRMS}$ [%]")
-    ax.set_title(title or "normalised RMS model error (5.7)")
-    ax.set_ylim(0, None)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return save(fig, path, tight=False)       # folders made, one-line error

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..figures import check_figure_path
+from ..plotting import check_figure_path
 from .common import emit_json
 from .process_cmd import add_cycle_args, add_cycle_outputs, add_filter_args, process_files, write_cycle_outputs
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
@@ -42,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..analysis.characteristics import cycle_characteristics, plot_cycles
+    from ..analysis.characteristics import cycle_characteristics
     from ..rig.channels import describe_guess
     from ..rig.conventions import force_sign, static_gas_force
 
@@ -96,7 +96,9 @@ def run(args: argparse.Namespace) -> int:
         gas_note = ", static gas force subtracted" if compensate else ""
         title = f"averaged cycles{syn}; {'dyno convention: compression > 0' if sign < 0 else 'compression < 0'}" \
                 f"{gas_note}"
-        summary["plot"] = str(plot_cycles(cycles, args.plot, title=title))
+        from ..plotting import plot_cycles, save
+        summary["plot"] = str(save(plot_cycles(cycles, title=title, convention="dyno" if sign < 0 else "thesis"),
+                                   args.plot))
     write_cycle_outputs(processed, args, summary)
     emit_json(summary, omit_absent=True)
     return 0

@@ -5,7 +5,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..figures import check_figure_path
+from ..plotting import check_figure_path
 from ..units import parse_quantity
 from .common import add_damper_args, damper_from_args, emit_json
 from .process_cmd import load_measurement, named, parse_cutoff, parse_order
@@ -45,7 +45,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..analysis.metrics import compare_with_model, plot_comparisons, plot_enrms_vs_frequency
+    from ..analysis.metrics import compare_with_model
+    from ..plotting import plot_comparisons, plot_enrms_vs_frequency, save
     from ..rig.averaging import estimate_frequency
     from ..rig.processing import measurement_warnings
     from ..rig.residual import residual_analysis
@@ -104,12 +105,13 @@ def run(args: argparse.Namespace) -> int:
         if args.convention == "dyno":
             comparisons = [dataclasses.replace(c, F_measured=-c.F_measured, F_model=-c.F_model) for c in comparisons]
         summary["convention"] = args.convention
-        summary["plot"] = str(plot_comparisons(comparisons, args.plot, titles=[
-            f"{Path(r['input']).name}: E_RMS {r['e_rms_N']:.3g} N, E_NRMS {100 * r['e_nrms']:.2f} %" for r in runs]))
+        summary["plot"] = str(save(plot_comparisons(comparisons, titles=[
+            f"{Path(r['input']).name}: E_RMS {r['e_rms_N']:.3g} N, E_NRMS {100 * r['e_nrms']:.2f} %" for r in runs],
+            convention=args.convention), args.plot, tight=False))
     if args.enrms_plot:
         synthetic = " (synthetic)" if any(r["synthetic"] for r in runs) else ""
-        summary["enrms_plot"] = str(plot_enrms_vs_frequency(
+        summary["enrms_plot"] = str(save(plot_enrms_vs_frequency(
             [(f"{params.name} against {len(runs)} run(s){synthetic}", freqs, [c.e_nrms for c in comparisons])],
-            args.enrms_plot, title="E_NRMS against excitation frequency (as Fig. 5.7)"))
+            title="E_NRMS against excitation frequency (as Fig. 5.7)"), args.enrms_plot, tight=False))
     emit_json(summary, omit_absent=True)
     return 0

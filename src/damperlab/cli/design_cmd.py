@@ -50,10 +50,10 @@ def _int(text: str, name: str, lo: int) -> int:
 
 def run(args: argparse.Namespace) -> int:
     from ..design import design
-    from ..design.output import design_toml, plot_design
-    from ..figures import check_figure_path
+    from ..design.output import design_toml
     from ..outputs import write_text
     from ..params import parse_set_option
+    from ..plotting import check_figure_path, plot_design, save
     if args.plot:
         check_figure_path(args.plot)
 
@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
                                    f"{r.error_rel * 100:.2f} % of the force range",
                        varied={k: v for k, v in r.best.items() if not k.startswith("stack.")})
     write_text(args.out, text, "--out")
-    plot = str(plot_design(r, args.plot)) if args.plot else None
+    plot = str(save(plot_design(r), args.plot, tight=False)) if args.plot else None
     summary: dict[str, Any] = {"best": r.best, "error_rel": r.error_rel, "start_error_rel": r.start_error_rel, "designs": r.designs,
                "stack_delta": r.delta, "evaluations": r.evaluations, "wall_s": round(r.wall_s, 2),
                "output": args.out, "plot": plot}

@@ -173,7 +173,7 @@ def add_cycle_outputs(p: argparse.ArgumentParser) -> None:
 
 def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict) -> None:
     """--cycles-out and --temperature-plot for processed runs (each must have been averaged)."""
-    from ..analysis.temperature import CYCLE_COLUMNS, cycle_rows, plot_force_temperature, slope
+    from ..analysis.temperature import CYCLE_COLUMNS, cycle_rows, slope
     from .rig_args import run_settings
 
     conv = convention(args)
@@ -192,8 +192,10 @@ def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict
         if all(not (tab.temperature_C == tab.temperature_C).any() for _, tab in tables):
             raise DamperlabError("--temperature-plot: no run has a temperature channel (name it with --columns "
                                  "'temperature=COLUMN')")
-        summary["temperature_plot"] = str(plot_force_temperature(tables, args.temperature_plot, convention=conv,
-                                                                 title="force against temperature"))
+        from ..plotting import plot_force_temperature, save
+        summary["temperature_plot"] = str(save(plot_force_temperature(tables, convention=conv,
+                                                                      title="force against temperature"),
+                                               args.temperature_plot))
     slopes = {}
     for name, tab in tables:
         u = tab.used
@@ -212,7 +214,7 @@ def run(args: argparse.Namespace) -> int:
                              "(without --cycles the filtered record is written, and no frequency is needed)")
     fx = parse_position_cutoff(args.position_cutoff)
     if args.temperature_plot:
-        from ..figures import check_figure_path
+        from ..plotting import check_figure_path
         check_figure_path(args.temperature_plot)         # before any work
     m = load_measurement(args.input, args.resample, args)
     want_cycles = bool(args.cycles_out or args.temperature_plot)

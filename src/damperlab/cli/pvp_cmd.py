@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..figures import check_figure_path
+from ..plotting import check_figure_path
 from ..units import parse_quantity
 from .common import add_damper_args, damper_from_args, emit_json
 from .process_cmd import add_cycle_args, add_filter_args, process_files
@@ -103,7 +103,8 @@ def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
                    warnings=file_warnings + list(pvp.warnings))
     if args.plot:
         amp = f", amplitude {pvp.amplitude * 1e3:.3g} mm" if pvp.amplitude and "amplitude" not in pvp.label else ""
-        summary["plot"] = str(out.plot(args.plot, title=f"{pvp.label}{amp}", convention=conv))
+        from ..plotting import save
+        summary["plot"] = str(save(out.plot(title=f"{pvp.label}{amp}", convention=conv), args.plot, tight=False))
     if args.lut:
         summary["lut"] = str(pvp.lookup_table().to_csv(args.lut))
     emit_json(summary, omit_absent=True)
@@ -133,8 +134,9 @@ def _group_keys(args, processed) -> list[str]:
 def _run_measured(args) -> int:
     import dataclasses
 
-    from ..analysis.characteristics import plot_pvp_groups, pvp_from_model, pvp_from_processed
+    from ..analysis.characteristics import pvp_from_model, pvp_from_processed
     from ..params import parse_set_option
+    from ..plotting import plot_pvp_groups, save
     from ..rig.conventions import force_sign, static_gas_force
     from ..rig.settings import SettingsLog, params_for_run
 
@@ -228,6 +230,7 @@ def _run_measured(args) -> int:
             (", static gas force subtracted" if compensate else "")
         curves = [(name or "all runs", _signed(pvp, sign)) for name, st, pvp, members in pvps]
         model_curves = [(f"model, {name}" if name else "model", _signed(m, sign)) for name, applied, m in models]
-        summary["plot"] = str(plot_pvp_groups(curves, args.plot, models=model_curves, title=title, convention=conv))
+        summary["plot"] = str(save(plot_pvp_groups(curves, models=model_curves, title=title, convention=conv),
+                                   args.plot, tight=False))
     emit_json(summary, omit_absent=True)
     return 0

@@ -104,7 +104,7 @@ def _bike(args: argparse.Namespace, vehicle_overrides: dict[str, str]):
 def _check_plot_folder(args: argparse.Namespace) -> None:
     """Make the --plot folder before riding, so a bad folder fails at once (one line, exit 2)."""
     if args.plot:
-        from ..vehicle.plots import figure_folder
+        from ..plotting.vehicle import figure_folder
         figure_folder(args.plot)
 
 
@@ -137,7 +137,8 @@ def run_ride(args: argparse.Namespace) -> int:
     if args.coupling_error:
         from ..vehicle.compare import coupling_error
         err = coupling_error(res, ride(bike, road, args.speed / 3.6, damper, coupling="single"), 10)
-    files = res.plot(args.plot, convention=args.convention) if args.plot else []
+    from ..plotting.vehicle import ride_figures
+    files = ride_figures(res, args.plot, convention=args.convention) if args.plot else []
     if args.json:
         extra = {} if err is None else {"coupling_error": err}
         emit_json({**res.to_dict(), "seed": args.seed, **extra, "convention": args.convention,
@@ -175,10 +176,10 @@ def _fmt(v: Any) -> str:
 
 
 def run_compare(args: argparse.Namespace) -> int:
+    from ..plotting.vehicle import comparison_figures
     from ..units import parse_quantity
     from ..vehicle.compare import HEADERS, bump_rides, compare
     from ..vehicle.dampers import load_ride_damper
-    from ..vehicle.plots import comparison_figures
     from .common import emit_json, parse_number
     seeds = parse_number(args.seeds, "--seeds", lo=1, hi=50)
     if seeds != int(seeds):

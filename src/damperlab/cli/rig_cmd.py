@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..figures import check_figure_path
+from ..plotting import check_figure_path
 from ..units import parse_quantity
 from .common import add_damper_args, emit_json
 
@@ -201,7 +201,8 @@ def run_one(args: argparse.Namespace) -> int:
     bar = terminal_bar(exc.duration, "s")
     try:
         if args.preview:
-            pv.plot(args.preview)
+            from ..plotting import save
+            save(pv.plot(), args.preview, tight=False)
         out = record_run(Procedure(rig, params), rig, store, params, dims, exc, args.note, install=True,
                          progress=bar.update if bar is not None else None)
     finally:
@@ -295,8 +296,8 @@ def export_run(args: argparse.Namespace) -> int:
 
 def limits_figure(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
+    from ..plotting import plot_limits, save, settings_line
     from ..testrig.interface import RigLimits
-    from ..testrig.trajectories import plot_limits
 
     check_figure_path(args.out)
     lim = RigLimits()
@@ -307,8 +308,8 @@ def limits_figure(args: argparse.Namespace) -> int:
         dims = _dims(args, params)
     elif args.set:
         raise DamperlabError("--set changes a damper parameter; it needs --damper")
-    png = plot_limits(args.out, dims, lim, params=params,
-                      title=f"Attainable ram amplitude (as Fig. 3.3){' with ' + params.name if params else ''}")
+    png = save(plot_limits(None, dims, lim, params=params, title="Attainable ram amplitude (as Fig. 3.3)"
+                           + (f" with {settings_line(params)}" if params else "")), args.out, tight=False)
     emit_json({"output": str(png), "max_speed_mps": lim.max_speed, "max_acceleration_mps2": lim.max_acceleration,
                "ram_stroke_m": lim.ram_stroke, "bandwidth_hz": lim.bandwidth_hz,
                "damper_stroke_m": dims.stroke if dims else None})

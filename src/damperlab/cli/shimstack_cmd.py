@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     from ..physics.shimstack import solve_stack
 
     if args.plot:
-        from ..figures import check_figure_path
+        from ..plotting import check_figure_path
         check_figure_path(args.plot)          # before the solve, not after it
     dp = parse_quantity(args.dp, name="--dp", expected="pressure", default_unit="Pa")
     if not dp > 0.0:
@@ -81,7 +81,8 @@ def run(args: argparse.Namespace) -> int:
     sol = solve_stack(stack, dp)
     large = _large_deflection(stack, sol.lift_ratio()) if args.large_deflection else None
     if args.plot:
-        sol.plot(args.plot)
+        from ..plotting import save
+        save(sol.plot(), args.plot, dpi=120, tight=False)
     if args.json:
         out = sol.to_dict(a_v)
         out["source"] = what

@@ -93,8 +93,8 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
 
 def run(args: argparse.Namespace) -> int:
     if args.plot:
-        from ..figures import check_figure_path
         from ..outputs import check_output
+        from ..plotting import check_figure_path
         check_figure_path(args.plot)          # refuse a path that cannot be written before the run
         png = Path(args.plot)
         check_output(png.with_name(png.stem + "_states.png"), "--plot (internal-states figure)")
@@ -119,12 +119,12 @@ def run(args: argparse.Namespace) -> int:
         shown.to_csv(args.out)
         _convention_sidecar(Path(args.out), args.convention)
     if args.plot:
-        from ..figures import internal_states, result_overview
+        from ..plotting import internal_states, result_overview, save, settings_line
         png = Path(args.plot)
         conv = "; dyno convention: force > 0 in compression" if args.convention == "dyno" else ""
-        result_overview([shown], png, title=f"{params.name}: {res.excitation}{conv}")
-        internal_states([shown], png.with_name(png.stem + "_states.png"),
-                        title=f"{params.name}: {res.excitation}{conv}")
+        title = f"{settings_line(params)}: {res.excitation}{conv}"
+        save(result_overview([shown], title=title, convention=args.convention), png)
+        save(internal_states([shown], title=title, convention=args.convention), png.with_name(png.stem + "_states.png"))
     for w in res.warnings:
         print(f"damperlab simulate: warning: {w}", file=__import__("sys").stderr)
     s = summary_in_convention(res.summary(), args.convention)
@@ -142,7 +142,7 @@ def _run_thermal(args: argparse.Namespace, params, exc) -> int:
     import sys
 
     from ..outputs import check_output
-    from ..solve.thermal import thermal_figure, thermal_run
+    from ..solve.thermal import thermal_run
     if not isinstance(exc, Sine):
         raise DamperlabError("--thermal runs whole sine cycles: give --sine FREQ_HZ")
     if args.solver != "rk4":
@@ -156,7 +156,8 @@ def _run_thermal(args: argparse.Namespace, params, exc) -> int:
     if args.thermal_out:
         run.to_csv(args.thermal_out)
     if args.thermal_plot:
-        thermal_figure(run, args.thermal_plot)
+        from ..plotting import save, thermal_figure
+        save(thermal_figure(run), args.thermal_plot)
     last = run.last
     if args.out:
         last.in_convention(args.convention).to_csv(args.out)

@@ -1,10 +1,7 @@
 """Writing a design: a damper set TOML that `load_damper` reads, and the overlay figure."""
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from ..params.schema import DAMPER_KEYS
 
@@ -56,32 +53,3 @@ def design_toml(params: Any, *, name: str, description: str, varied: dict[str, A
     return "\n".join(lines) + "\n"
 
 
-def plot_design(result: Any, path: str | Path) -> Path:
-    """Target (points), start (dashed) and best design (solid) PVPs overlaid."""
-    from ..figures import pyplot
-    from ..outputs import save_figure
-    plt = pyplot()
-    tgt = result.problem.target
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    for direction, colour in (("rebound", "tab:red"), ("compression", "tab:blue")):
-        sel = np.array([d == direction for d in tgt.direction])
-        if not sel.any():
-            continue
-        order = np.argsort(tgt.v[sel])
-        v = tgt.v[sel][order]
-        ax.plot(v, tgt.F[sel][order], "o", ms=7, mfc="none", color=colour, label=f"target, {direction}")
-        ax.plot(v, result.start_F[sel][order], ":", color=colour, lw=1.5, label=f"start, {direction}")
-        ax.plot(v, result.best_F[sel][order], "-", color=colour, lw=2, label=f"best design, {direction}")
-    ax.axhline(0, color="0.6", lw=0.6)
-    ax.set_xlabel("peak velocity |v| [m/s]")
-    ax.set_ylabel("force at peak velocity [N]  (compression < 0)")
-    ax.set_title(f"design of {result.start.name}: RMS error {result.error_rel * 100:.2f} % of the force range "
-                 f"(start {result.start_error_rel * 100:.1f} %)", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.set_xlim(0, None)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    try:
-        return save_figure(fig, path, "design figure")
-    finally:
-        plt.close(fig)

@@ -22,7 +22,6 @@ import numpy as np
 from scipy import optimize, stats
 
 from ..errors import DamperlabError
-from ..figures import save as save_figure
 
 #: a constant whose 95 % CI half-width is within this fraction of its value counts as identified
 IDENTIFIABLE_REL_CI = 0.10
@@ -167,50 +166,5 @@ def fit_identified(key: str, Re, ratio, zeta, L_over_D: float, prior: dict[str, 
         fixed[worst] = float(prior[worst])
 
 
-def plot_correlation(fits: list[tuple[CorrelationFit, str]], path, *, title: str = "", group=None,
-                     truth: dict[str, dict[str, float]] | None = None):
-    """Per-run coefficients (95 % CIs) against Re with the fitted correlation, dashed (Figs. 5.3-5.5).
-
-    *group* (optional, one label per run) splits the runs, for example by the
-    needle setting, each drawn with the correlation at its own area ratio.
-    *truth* (key -> k, C1, C2) adds the correlation a synthetic campaign was made with, dotted.
-    """
-    from ..figures import pyplot
-    plt = pyplot()
-
-    fig, ax = plt.subplots(figsize=(7.2, 4.8))
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    n_col = 0
-    truth_labelled = False
-    for fit, label in fits:
-        groups = [None] if group is None else sorted(set(group))
-        for j, g in enumerate(groups):
-            sel = np.ones(fit.Re.size, bool) if g is None else np.asarray(group) == g
-            col = colors[n_col % len(colors)]
-            n_col += 1
-            lab = label if g is None else f"{label}, n_c = {g}"
-            ax.errorbar(fit.Re[sel], fit.zeta[sel], yerr=1.96 * fit.zeta_sigma[sel], fmt="o", ms=5, color=col,
-                        capsize=2, label=lab)
-            order = np.argsort(fit.Re[sel])
-            Re_s = np.geomspace(fit.Re[sel].min() * 0.9, fit.Re[sel].max() * 1.1, 100)
-            # along a series of runs the area ratio follows Re (a valve lifts more with speed): interpolate in log Re
-            rat = np.exp(np.interp(np.log(Re_s), np.log(fit.Re[sel][order]), np.log(fit.ratio[sel][order])))
-            ax.plot(Re_s, fit.predict(Re_s, rat), "--", color=col, lw=1.2,
-                    label=f"fit {CORRELATIONS.get(fit.key, ('', ''))[1]}, $R^2$ = {fit.r2:.4f}" if j == 0 else None)
-            if truth and fit.key in truth:
-                tv = truth[fit.key]
-                ax.plot(Re_s, zeta_correlation(tv["k"], tv["C1"], tv["C2"], Re_s, rat, fit.L_over_D), ":",
-                        color="0.25", lw=1.0, label=None if truth_labelled else "truth of the synthetic rig")
-                truth_labelled = True
-    ax.set_xscale("log")
-    ax.set_xlabel("Reynolds number Re (4.30)")
-    ax.set_ylabel(r"flow-resistance coefficient $\zeta$")
-    ax.set_title(title)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, ncol=2 if group is not None else 1)
-    fig.tight_layout()
-    return save_figure(fig, path, tight=False)
-
-
-__all__ = ["zeta_correlation", "fit_correlation", "CorrelationFit", "plot_correlation", "CORRELATIONS",
+__all__ = ["zeta_correlation", "fit_correlation", "CorrelationFit", "CORRELATIONS",
            "IDENTIFIABLE_REL_CI"]

@@ -324,9 +324,11 @@ class StackSolution:
             out["stiffness_N_per_m"] = self.stiffness(port_area)
         return out
 
-    def plot(self, path: str | Path, *, title: str | None = None) -> Path:
-        """Draw the deformed mid-planes like Fig. B.2; save a PNG at *path*."""
-        return _plot_solution(self, Path(path), title=title)
+    def plot(self, fig: Any = None, *, title: str | None = None) -> Any:
+        """The deformed mid-planes like Fig. B.2 and w(r) of every shim; returns the Figure and writes nothing
+        (:func:`damperlab.plotting.plot_stack`)."""
+        from ..plotting import plot_stack
+        return plot_stack(self, fig, title=title)
 
 
 def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
@@ -434,64 +436,6 @@ def preload_pressure(stack: Stack) -> float:
     y = (dp - dp_pre) u_p: the preloaded form of (B.6) that the orifice-gap valve law uses.
     """
     return stack.preload / unit_lift(stack) if stack.preload > 0.0 else 0.0
-
-
-def _plot_solution(sol: StackSolution, path: Path, title: str | None = None) -> Path:
-    """Two panels: the deformed mid-planes at their stack heights (Fig. B.2) and w(r) of every shim."""
-    from ..figures import pyplot
-    plt = pyplot()
-
-    st, k = sol.stack, sol.stack.k
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8.5, 7.5), sharex=True,
-                                   gridspec_kw={"height_ratios": [1.2, 1.0]})
-    colours = plt.cm.viridis(np.linspace(0.0, 0.85, k))
-    total = sum(s.thickness for s in st.shims)
-    w_max = max(float(np.max(np.abs(w))) for _, w in sol.shapes)
-    # the line contacts let the bottom shim bulge into the next one (StackSolution.overlaps); the
-    # exaggeration is capped so that the drawn bulge stays within half a shim thickness
-    overlap = float(sol.overlaps.max()) if sol.overlaps.size else 0.0
-    cap = 0.5 * min(s.thickness for s in st.shims) / overlap if overlap > 0.0 else math.inf
-    exaggeration = _exaggeration(w_max, total, cap)
-    height = 0.0
-    for j, ((rr, w), s) in enumerate(zip(sol.shapes, st.shims, strict=False)):
-        mid = (height + 0.5 * s.thickness) * 1e3
-        lab = f"{k - j}" + (" (on piston)" if j == 0 else "") if k <= 12 or j in (0, k - 1) else None
-        ax1.plot(rr * 1e3, [mid] * len(rr), color="0.75", lw=0.8, ls="--")
-        ax1.plot(rr * 1e3, mid + exaggeration * w * 1e3, color=colours[j], lw=1.6, label=lab)
-        ax2.plot(rr * 1e3, w * 1e6, color=colours[j], lw=1.4)
-        height += s.thickness
-    for j, (rc, zc) in enumerate(zip(sol.contact_radii, sol.contact_deflections, strict=False)):
-        ax2.plot(rc * 1e3, zc * 1e6, "o", ms=3.5, color="k", zorder=5,
-                 label="line contacts (B.1)" if j == 0 else None)
-    for ax in (ax1, ax2):
-        ax.axvline(st.clamp_radius * 1e3, color="k", lw=3.0)
-        ax.axvline(st.seat_radius * 1e3, color="tab:red", lw=0.8, ls=":")
-        ax.grid(alpha=0.3)
-    ax1.axhspan(-0.45, 0.0, color="0.88")
-    rk = st.shims[0].radius
-    for x in np.linspace(st.seat_radius, rk, 6) * 1e3:
-        ax1.annotate("", xy=(x, 0.0), xytext=(x, -0.3),
-                     arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 1.0})
-    ax1.text(0.5 * (st.seat_radius + rk) * 1e3, -0.38, f"dp = {sol.dp / 1e5:.3g} bar on r_p..r_k",
-             fontsize=8, color="tab:red", ha="center", va="center")
-    ax1.set_ylim(-0.45, (height + 1.3 * exaggeration * w_max) * 1e3 + 0.3)
-    ax1.set_ylabel("mid-plane height above piston [mm]\n(dashed: unloaded" +
-                   (f"; deflections x {exaggeration:g})" if exaggeration != 1 else ")"))
-    ax1.set_title(title or f"Shim stack {st.label}: {k} shims at dp = {sol.dp / 1e6:.3g} MPa\n"
-                           f"bottom-shim tip lift {sol.tip_deflection * 1e6:.1f} um = "
-                           f"{sol.lift_ratio():.2f} x its thickness", fontsize=10)
-    ax1.legend(title="thesis shim", fontsize=7, title_fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax2.set_xlabel("radius r [mm]")
-    ax2.set_ylabel("deflection w(r) [um]")
-    ax2.legend(fontsize=7, loc="lower right")
-    ax2.text(st.clamp_radius * 1e3, ax2.get_ylim()[1] * 0.92, " clamp b", fontsize=8)
-    ax2.text(st.seat_radius * 1e3, ax2.get_ylim()[1] * 0.92, " seat r_p", fontsize=8, color="tab:red")
-    r_max = max(s.radius for s in st.shims)
-    ax2.set_xlim((st.clamp_radius - 0.15 * (r_max - st.clamp_radius)) * 1e3,
-                 (r_max + 0.05 * (r_max - st.clamp_radius)) * 1e3)
-    fig.tight_layout()
-    from ..figures import save
-    return save(fig, path, dpi=120, tight=False)
 
 
 def _exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:

@@ -171,34 +171,4 @@ def stack_large_deflection(stack: Stack, **kw) -> LargeDeflection:
                            nonlinear=single.nonlinear, label=f"stack {stack.label} (bottom-shim estimate)")
 
 
-def plot_large_deflection(curves: list[LargeDeflection], path, *, title: str | None = None):
-    """Linear overestimate of the lift against the true lift ratio y/t, one line per shim or stack; PNG at *path*."""
-    from pathlib import Path
-
-    from ..figures import pyplot
-    plt = pyplot()
-
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    for c in curves:
-        ax.plot(np.concatenate([[0.0], c.nonlinear]), 100 * np.concatenate([[0.0], c.linear_error()]),
-                lw=1.6, label=c.label)
-    for level in (5, 10):
-        ax.axhline(level, color="0.5", lw=0.8, ls=":")
-        ax.text(0.02, level + 0.6, f"{level} %", fontsize=8, color="0.4")
-    ax.axvline(1.0, color="k", lw=0.8, ls="--")
-    ax.text(1.02, ax.get_ylim()[1] * 0.5, "y = t\n(Section 7.2)", fontsize=8)
-    ax.set_xlabel("true tip lift y / t of the bottom shim (von Karman)")
-    ax.set_ylabel("linear theory overestimates the lift by [%]")
-    ax.set_title(title or "Where the linear shim theory of Appendix B stops", fontsize=10)
-    ax.set_xlim(0.0, None)
-    ax.set_ylim(0.0, None)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    path = Path(path)
-    from ..figures import save
-    return save(fig, path, dpi=120, tight=False)
-
-
-__all__ = ["LargeDeflection", "von_karman_sweep", "shim_large_deflection", "stack_large_deflection",
-           "plot_large_deflection"]
+__all__ = ["LargeDeflection", "von_karman_sweep", "shim_large_deflection", "stack_large_deflection"]

@@ -40,13 +40,12 @@ gas_psi = { key = "p_gas0", unit = "psi" }
 def section(report: Report, quick: bool = False) -> None:
     from ..analysis.characteristics import (
         cycle_characteristics,
-        plot_cycles,
-        plot_pvp_groups,
         pvp_from_model,
         pvp_from_processed,
     )
-    from ..analysis.temperature import plot_force_temperature, slope
+    from ..analysis.temperature import slope
     from ..params import load_damper
+    from ..plotting import plot_cycles, plot_force_temperature, plot_pvp_groups, save
     from ..rig.channels import load_measurement
     from ..rig.crankdyno import generate, generate_folder
     from ..rig.processing import process_measurement
@@ -73,12 +72,13 @@ def section(report: Report, quick: bool = False) -> None:
     for r in runs:
         m = load_measurement(r.path, profile=profile)
         processed.append((r, process_measurement(m, average=True)))
-    # one run: its CVP, in the dyno's convention (F and v positive in compression)
+    # one run: its CVP, in the sign of (4.5) as every figure (the record holds the thesis' sign)
     r0, p0 = next((r, p) for r, p in processed if r.lsc == 0 and r.speed_inps == 8.0)
     av = p0.average
     assert av is not None                                   # averaged above
-    cvp = plot_cycles([(f"{r0.path.name}", av.x, av.v, -av.F)], report.figure_path("dyno_cvp.png"),
-                      title="crank-dyno run, averaged on the phase grid; dyno convention: compression > 0")
+    cvp = save(plot_cycles([(f"{r0.path.name}", av.x, av.v, av.F)],
+                           title="crank-dyno run, averaged on the phase grid (read from the dyno's compression > 0 "
+                                 "into the sign of (4.5))"), report.figure_path("dyno_cvp.png"))
     s = p0.summary()
     report.figure(cvp, f"CVP and force-displacement of {r0.path.name}: {av.n_avg} cycles found from the full-extension "
                        f"extremes, each resampled onto {av.t.size} phase points (a period held "
@@ -101,8 +101,9 @@ def section(report: Report, quick: bool = False) -> None:
             rows.append([Path(p.measurement.label).name, lsc, applied.get("n_c"), c["v_peak_compression_mps"],
                          c["F_at_peak_compression_N"], c["F_at_peak_rebound_N"], c["energy_per_cycle_J"],
                          float(np.mean(tab.temperature_C[tab.used]))])
-    fig = plot_pvp_groups(curves, report.figure_path("dyno_pvp.png"), models=models,
-                          title="PVP of a folder of crank-dyno runs, grouped by the LSC setting of the file names")
+    fig = save(plot_pvp_groups(curves, models=models, title="PVP of a folder of crank-dyno runs, grouped by the LSC "
+                                                           f"setting of the file names ({base.name})"),
+               report.figure_path("dyno_pvp.png"))
     report.figure(fig, "PVPs of the folder, one per LSC setting from the file names (here the bleed needle, n_c), "
                        "overlaid; pale bands: the model at each group's own setting, taken from the file names.")
     report.table(["run", "LSC", "n_c used", "v peak [m/s]", "F at v peak, compression [N]", "F at v peak, rebound [N]",
@@ -114,11 +115,11 @@ def section(report: Report, quick: bool = False) -> None:
     ph = process_measurement(load_measurement(hot.path, profile=profile), average=True)
     assert ph.average is not None and ph.average.table is not None
     tab = ph.average.table
-    fig = plot_force_temperature([(hot.path.name, tab)], report.figure_path("dyno_force_temperature.png"),
-                                 convention="dyno", title=f"force against temperature: {hot.path.name}")
+    fig = save(plot_force_temperature([(hot.path.name, tab)], title=f"force against temperature: {hot.path.name}"),
+               report.figure_path("dyno_force_temperature.png"))
     k = slope(tab.temperature_C[tab.used], -tab.F_comp_peak[tab.used])
     truth = abs(hot.gas_force_N) / (24.0 + 273.15)
     report.figure(fig, f"Peak forces and energy per cycle against the cycle's mean temperature, {tab.n} cycles of a "
                        f"heat-gun run. The generator's truth: the static gas force grows with the temperature as an "
-                       f"ideal gas at constant volume, {truth:.2f} N/degC; the compression peak's fitted slope is "
+                       f"ideal gas at constant volume, {truth:.2f} N/degC; the compression peak's magnitude grows by "
                        f"{k:.2f} N/degC (the scatter is the motor's speed ripple).")

@@ -18,13 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.metrics import compare_with_model, plot_enrms_vs_frequency
-from ..figures import pyplot
-from ..figures import save as save_figure
+from ..analysis.metrics import compare_with_model
 from ..fit.campaign import Campaign, load_campaign
-from ..fit.correlations import CONSTANTS, CORRELATIONS, IDENTIFIABLE_REL_CI, plot_correlation
+from ..fit.correlations import CONSTANTS, CORRELATIONS, IDENTIFIABLE_REL_CI
 from ..fit.perrun import FIT_POSITION_CUTOFF_HZ, PLATEAU_EDGE_S, model_force, plateau_masks
 from ..fit.pipeline import CampaignFit, Validation, fit_campaign, validate
+from ..plotting import force_label, plot_correlation, plot_enrms_vs_frequency, pyplot
+from ..plotting import save as save_figure
 from .html import Report
 
 #: the thesis' coefficients of determination of (5.3)-(5.6), Section 5.2
@@ -47,7 +47,7 @@ def _plot_run(params, run, fit, path: Path) -> Path:
     for j, (a, b) in enumerate(zip(edges[::2], edges[1::2], strict=False)):
         ax.axvspan(t[a] - t[0], t[b - 1] - t[0], color="tab:orange", alpha=0.12, lw=0,
                    label="constant-velocity parts in the cost" if j == 0 else None)
-    ax.set_ylabel("force [N]")
+    ax.set_ylabel(force_label())
     ax.set_title(f"run {run.name}: " + ", ".join(f"{k} = {v:.4f}" for k, v in fit.zeta.items()))
     ax.legend(fontsize=8)
     az.plot(t - t[0], x * 1e3, color="tab:green", lw=1.0)
@@ -109,15 +109,16 @@ def add_fit(report: Report, result: CampaignFit, campaign: Campaign, *, prefix: 
     # correlation figures (Figs. 5.3-5.5)
     tr = _truth_of(truth)
     c = result.correlations
-    p = plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")],
-                         report.figure_path(f"{prefix}_valve.png"), truth=tr,
-                         title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)")
+    p = save_figure(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], truth=tr,
+                                     title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)"),
+                    report.figure_path(f"{prefix}_valve.png"))
     report.figure(p, f"Stage 1: per-run valve coefficients (bleed closed) and the fitted (4.38)/(4.39): "
                      f"R^2 = {c['v_c'].r2:.4f} (compression), {c['v_r'].r2:.4f} (rebound); thesis 0.8082 and 0.6608.")
     groups = [f.n_c for f in result.stage2]
     for key, fig_no, what in (("b_c", "5.4", "compression"), ("b_r", "5.5", "rebound")):
-        p = plot_correlation([(c[key], what)], report.figure_path(f"{prefix}_bleed_{key[-1]}.png"), group=groups,
-                             truth=tr, title=f"bleed flow-resistance coefficients, {what} (cf. Fig. {fig_no})")
+        p = save_figure(plot_correlation([(c[key], what)], group=groups, truth=tr,
+                                         title=f"bleed flow-resistance coefficients, {what} (cf. Fig. {fig_no})"),
+                        report.figure_path(f"{prefix}_bleed_{key[-1]}.png"))
         report.figure(p, f"Stage 2: per-run bleed coefficients during {what} for each needle setting and the "
                          f"fitted {CORRELATIONS[key][1]}, R^2 = {c[key].r2:.4f} (thesis {THESIS_R2[key]}).")
     # constants
@@ -182,7 +183,7 @@ def add_validation(report: Report, series: list[tuple[str, list[Validation]]], *
         for n_c, vs in sorted(by_nc.items()):
             vs = [v for v in vs if v.freq_hz]
             plot_series.append((f"{label}, n_c = {n_c}", [v.freq_hz for v in vs], [v.e_nrms for v in vs]))
-    p = plot_enrms_vs_frequency(plot_series, report.figure_path(f"{prefix}_enrms.png"), title=title)
+    p = save_figure(plot_enrms_vs_frequency(plot_series, title=title), report.figure_path(f"{prefix}_enrms.png"))
     report.figure(p, f"{title} (5.7) against excitation frequency (cf. Fig. 5.7; thesis: within 6 % for the "
                      "baseline and 7 % for the modified damper above 0.5 Hz).")
     head = ["campaign", "run", "n_c", "f [Hz]", "E_NRMS", "E_RMS [N]", "load-cell noise [N]", "rest [N]"]
@@ -210,7 +211,7 @@ def _plot_overlays(cmps: list[tuple[int, object]], path: Path, title: str) -> Pa
         ax.plot(cmp_.x[sel] * 1e3, cmp_.F_model[sel], "--", color="k", lw=0.9,
                 label="model (fitted correlations)" if i == 0 else None)
     ax.set_xlabel("position x [mm]")
-    ax.set_ylabel("force [N]")
+    ax.set_ylabel(force_label())
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)

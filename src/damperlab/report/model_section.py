@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 from ..excitation import Sine
-from ..figures import internal_states, result_overview
 from ..params import load_damper
+from ..plotting import internal_states, result_overview, save, settings_line
 from ..solve import simulate
 
 FREQS = (0.5, 1.0, 2.0)
@@ -43,8 +43,8 @@ def section(report, quick: bool = False, params=None) -> None:
                          res.energy_per_cycle(), s["p_r_min_Pa"] / 1e6, s["p_r_max_Pa"] / 1e6,
                          s["p_c_min_Pa"] / 1e6, s["p_c_max_Pa"] / 1e6))
         by_nc[n_c] = runs
-        png = result_overview(runs, report.figure_path(f"model_sines_nc{n_c}.png"),
-                              title=f"{name}, n_c = {n_c}: full-stroke sines")
+        png = save(result_overview(runs, title=f"{name}, {key} = {n_c}, p_gas0 = {p.p_gas0 / 1e5:.3g} bar: "
+                                               "full-stroke sines"), report.figure_path(f"model_sines_nc{n_c}.png"))
         report.figure(png, f"Force-time, force-displacement and CVP (quarters coloured as Fig. 2.5), n_c = {n_c}.")
     report.table(["n_c", "f [Hz]", "v_peak [m/s]", "F_min [N]", "F_max [N]", "energy/cycle [J]",
                   "p_r min [MPa]", "p_r max [MPa]", "p_c min [MPa]", "p_c max [MPa]"], rows,
@@ -55,9 +55,9 @@ def section(report, quick: bool = False, params=None) -> None:
         p = base.replace(**{key: float(n_c)}) if key in base.values else base
         res = simulate(p, Sine(1.0, base.x_max / 2, cycles=2), label=f"{key} = {n_c}").last_cycle()
         states.append(res)
-    png = internal_states(states, report.figure_path("model_internal_states.png"),
-                          title=f"Internal states at 1 Hz, full stroke: {key} = {ends[0]} (solid) and {key} = {ends[1]} "
-                                "(dashed), cf. Fig. 5.9")
+    png = save(internal_states(states, title=f"Internal states at 1 Hz, full stroke: {settings_line(base)}; "
+                                             f"{key} = {ends[0]} (solid) and {key} = {ends[1]} (dashed), cf. Fig. 5.9"),
+               report.figure_path("model_internal_states.png"))
     closed = states[0].summary()
     target = "thesis Section 5.4" if default else "tfx-baseline, thesis Section 5.4"
     if key != "n_c":

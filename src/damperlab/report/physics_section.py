@@ -21,7 +21,7 @@ def _pvp(p, speeds):
 
 
 def section(report, quick: bool = False) -> None:
-    from ..figures import pyplot, save
+    from ..plotting import pyplot, save
     plt = pyplot()
     thesis, bounded = load_damper("tfx-baseline"), load_damper("tfx-baseline-bounded")
     report.section("Physics real dampers show (issue 11)",
@@ -120,10 +120,11 @@ def _friction(report, plt, save, base, quick) -> None:
 
 
 def _thermal(report, p, quick) -> None:
-    from ..solve.thermal import thermal_figure, thermal_run
+    from ..plotting import save, thermal_figure
+    from ..solve.thermal import thermal_run
     n, f = (30, 2.0) if quick else (100, 1.0)
     run = thermal_run(p.replace(n_c=10.0), f, p.x_max / 2, n)
-    png = thermal_figure(run, report.figure_path("physics_thermal.png"))
+    png = save(thermal_figure(run), report.figure_path("physics_thermal.png"))
     report.figure(png, f"Lumped thermal model (simulate --thermal), {p.name} at n_c = 10, {run.excitation}: the oil "
                        f"warms from {run.temperature_start_C:.1f} to {run.temperature_end_C:.1f} degC and the rebound "
                        f"peak falls from {run.cycles[0].F_max_N:.0f} to {run.cycles[-1].F_max_N:.0f} N; energy balance "

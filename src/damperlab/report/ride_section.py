@@ -9,12 +9,13 @@ formulations and the subcycled coupling's error. ``quick=True`` rides one
 """
 from __future__ import annotations
 
+from ..plotting import save
+from ..plotting.vehicle import comparison_figures, plot_road_psd
 from ..vehicle.comfort import gain_table
 from ..vehicle.compare import HEADERS, METRICS, THESIS_D_S, bump_rides, compare, subcycling_error
 from ..vehicle.dampers import RIDE_SETUPS, PhysicalDamper, load_ride_damper, ride_setup
 from ..vehicle.halfbike import Formulation, HalfBike
 from ..vehicle.params import load_vehicle
-from ..vehicle.plots import comparison_figures, plot_road_psd
 from ..vehicle.ride import ride
 from ..vehicle.roads import IsoRoad, band_levels
 
@@ -151,7 +152,8 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
         "ride_psd_B.png": "PSDs (Welch, 8 s segments) of sprung acceleration, weighted sprung acceleration, "
                           "suspension travel and tyre compression, class B road at 50 km/h (Fig. 6.10).",
         "ride_psd_D.png": "The same PSDs for the class D road at 30 km/h (Fig. 6.10).",
-        "ride_bump.png": "Sprung acceleration and damper force over the 50 mm speed bump at 30 km/h (Fig. 6.11).",
+        "ride_bump.png": "Sprung acceleration and damping force F - F_static over the 50 mm speed bump at 30 km/h "
+                         "(Fig. 6.11), in the sign of (4.5) as every figure: negative in compression.",
     }
     for f in files:
         report.figure(f, captions.get(f.name, f.name))
@@ -170,7 +172,7 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
     report.table(["class", "band centre [cycles/m]", "PSD / class level"], rows,
                  caption=f"Generated roads ({road_len / 1e3:g} km; B seed 1, D seed 2) against their ISO 8608 class, "
                          "bands of a third of a decade")
-    report.figure(plot_road_psd(profiles, report.figure_path("ride_roads.png")),
+    report.figure(save(plot_road_psd(profiles), report.figure_path("ride_roads.png"), tight=False),
                   "Displacement PSDs of generated B and D roads on the ISO 8608 class levels (Fig. 6.7).")
 
     # coupling error

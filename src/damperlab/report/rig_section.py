@@ -16,13 +16,11 @@ import numpy as np
 from ..analysis.characteristics import (
     cycle_characteristics,
     lut_from_model,
-    plot_cycles,
-    plot_pvp,
     pvp_from_measurements,
     pvp_from_model,
 )
-from ..analysis.metrics import compare_with_model, plot_enrms_vs_frequency
-from ..figures import save
+from ..analysis.metrics import compare_with_model
+from ..plotting import plot_cycles, plot_enrms_vs_frequency, plot_pvp, pyplot, save, settings_line
 from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER
 from ..rig.processing import Processed, process_measurement
 from ..rig.residual import residual_analysis
@@ -35,7 +33,6 @@ OFF_CLICKS = 10
 
 def _plot_filtered(pr: Processed, path: Path) -> Path:
     """Raw and filtered force over one period (or the first half second)."""
-    from ..figures import pyplot
     plt = pyplot()
 
     m, rec = pr.measurement, pr.record
@@ -68,7 +65,7 @@ def add_processing(report: Report, pr: Processed, *, prefix: str = "process", wh
     """Figures and tables of one processed record; *reference_cycle* (label, x, v, F) is drawn dashed in the CVP."""
     ra = pr.residual
     name = what or pr.measurement.label
-    png = ra.plot(report.figure_path(f"{prefix}_residual.png"), title=f"Residual analysis (3.1): {name}")
+    png = save(ra.plot(title=f"Residual analysis (3.1): {name}"), report.figure_path(f"{prefix}_residual.png"))
     report.figure(png, f"Residual R(f_co) (3.1) of the force for filter orders {', '.join(map(str, ra.orders))} "
                        f"(as Fig. 3.5); the noise line is fitted on {ra.fit_band_hz[0]:.0f}-{ra.fit_band_hz[1]:.0f} Hz "
                        f"and meets the residual at the automatic cut-off {ra.auto_cutoff_hz:.0f} Hz.")
@@ -84,10 +81,10 @@ def add_processing(report: Report, pr: Processed, *, prefix: str = "process", wh
     if pr.average is None:
         return
     av = pr.average
-    report.figure(av.plot_deviation(report.figure_path(f"{prefix}_averaging.png")),
+    report.figure(save(av.plot_deviation(), report.figure_path(f"{prefix}_averaging.png")),
                   "RMS deviation R(N_avg) (3.4) between a single cycle and the average of N_avg cycles "
                   "(as Fig. 3.6); dashed: what independent noise of the measured single-cycle RMS gives.")
-    report.figure(av.plot_cycles(report.figure_path(f"{prefix}_cycles.png")),
+    report.figure(save(av.plot_cycles(), report.figure_path(f"{prefix}_cycles.png")),
                   "Force over one cycle for several numbers of cycle averages (as Fig. 3.7).")
     report.table(["cycle averaging", "value"], [
         ["cycles averaged N_avg", av.n_avg], ["frequency [Hz]", f"{av.freq:.4g} ({av.freq_source})"],
@@ -99,7 +96,7 @@ def add_processing(report: Report, pr: Processed, *, prefix: str = "process", wh
     cycles = [("processed measurement", av.x, av.v, av.F)]
     if reference_cycle is not None:
         cycles.append(reference_cycle)
-    report.figure(plot_cycles(cycles, report.figure_path(f"{prefix}_cvp.png"), title=f"{name}: averaged cycle"),
+    report.figure(save(plot_cycles(cycles, title=f"{name}: averaged cycle"), report.figure_path(f"{prefix}_cvp.png")),
                   "CVP with the quarters of Fig. 2.5 (compression BDC to mid-stroke blue, mid-stroke to TDC black; "
                   "rebound TDC to mid-stroke orange, mid-stroke to BDC red) and the force-displacement loop.")
 
@@ -165,8 +162,9 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     runs = [synthesize(params, Sine(f, amp, cycles=cycles_per_run), seed=10 + i) for i, f in enumerate(freqs)]
     measured, processed = pvp_from_measurements(runs, cutoff=THESIS_CUTOFF_HZ)
     simulated = pvp_from_model(params, freqs, amp)
-    png = plot_pvp([measured, simulated], report.figure_path("rig_pvp.png"),
-                   title=f"PVP, full stroke (amplitude {amp * 1e3:.0f} mm): synthetic runs and the model")
+    png = save(plot_pvp([measured, simulated],
+                        title=f"PVP, full stroke (amplitude {amp * 1e3:.0f} mm): synthetic runs and the model, "
+                              f"{settings_line(params)}"), report.figure_path("rig_pvp.png"))
     report.figure(png, "Force at peak velocity against |v| (as Fig. 2.4), picked separately at the compression "
                        "and rebound peaks of each averaged run (solid, markers) and from the noise-free model "
                        "(dashed).")
@@ -193,11 +191,11 @@ def section(report: Report, quick: bool = False, params=None) -> None:
                   "E_NRMS (5.7) [%]", f"E_NRMS, model at {off_text} [%]"], rows,
                  caption="Synthetic full-stroke runs, filtered at 220 Hz (2nd order) and cycle-averaged; E_RMS and "
                          "E_NRMS compare the filtered record with the model driven by the measured position.")
-    png = plot_enrms_vs_frequency([(f"model as generated the runs ({key} = {own:g})", freqs, enrms),
+    png = save(plot_enrms_vs_frequency([(f"model as generated the runs ({key} = {own:g})", freqs, enrms),
                                    (f"model with {what} {OFF_CLICKS} clicks "
                                     f"{'open' if off_nc > own else 'more closed'}", freqs, enrms_off)],
-                                  report.figure_path("rig_enrms.png"),
-                                  title="E_NRMS against excitation frequency (as Fig. 5.7), synthetic runs")
+                                  title="E_NRMS against excitation frequency (as Fig. 5.7), synthetic runs"),
+               report.figure_path("rig_enrms.png"))
     report.figure(png, "E_NRMS (5.7) of the model against the synthetic runs. With the parameters that generated "
                        "them only sensor noise separates model and runs (LVDT noise enters the model through the "
                        "velocity), so this is the floor a real comparison cannot go below; a model with "

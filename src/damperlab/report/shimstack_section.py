@@ -5,7 +5,8 @@ import dataclasses
 
 from ..params import list_dampers, load_damper
 from ..physics.shimstack import DIRECTIONS, Stack, params_stack, port_area, resolve_stiffness, solve_stack
-from ..physics.shimstack_large import plot_large_deflection, stack_large_deflection
+from ..physics.shimstack_large import stack_large_deflection
+from ..plotting import MICRO_M, plot_large_deflection, save
 
 # k_s of the thesis (Tables E.1 and E.2), N/m
 THESIS_K_S = {("tfx-baseline", "compression"): 0.848e6, ("tfx-baseline", "rebound"): 2.781e6,
@@ -73,13 +74,14 @@ def section(report, quick: bool = False, params=None) -> None:
             est = stack_large_deflection(stack, points=16 if quick else 31)
             large.append((name, direction, est, dp_limit, _geometry(stack)))
             if damper is dampers[0]:
-                bulges.append(f"{direction} {sol.overlaps.max() * 1e6:.1f} um at {sol.dp / 1e6:g} MPa "
+                bulges.append(f"{direction} {sol.overlaps.max() * 1e6:.1f} {MICRO_M} at {sol.dp / 1e6:g} MPa "
                               f"({100 * sol.overlaps.max() / sol.tip_deflection:.0f} % of the tip lift)")
-                png = sol.plot(report.figure_path(f"shimstack_{file_part(damper.name)}_{direction}.png"))
+                png = save(sol.plot(), report.figure_path(f"shimstack_{file_part(damper.name)}_{direction}.png"),
+                           dpi=120)
                 report.figure(png, f"{name}, {direction} stack at dp = {sol.dp / 1e6:g} MPa: deformed mid-planes "
                                    f"at their stack heights (like Fig. B.2; thick line = clamp radius b) and the "
                                    f"deflection w(r) of every shim with the line contacts (B.1). Bottom-shim lift "
-                                   f"{sol.tip_deflection * 1e6:.1f} um = {sol.lift_ratio():.2f} of its thickness.")
+                                   f"{sol.tip_deflection * 1e6:.1f} {MICRO_M} = {sol.lift_ratio():.2f} of its thickness.")
     if numbers:
         report.paragraph(f"{label} gives its stiffness as a number, not as a shim stack: "
                          + "; ".join(numbers) + ". There is no composition to solve or draw for that direction.",
@@ -115,9 +117,9 @@ def section(report, quick: bool = False, params=None) -> None:
     for n, d, e, _, geom in large:
         names = curves.get(geom, (e, []))[1] + [f"{n} {d}"]
         curves[geom] = (e, names)
-    png = plot_large_deflection(
+    png = save(plot_large_deflection(
         [dataclasses.replace(e, label=f"b/a = {g[0]:.2f}, r_p/a = {g[1]:.2f}, nu = {g[2]:g}: " + ", ".join(names))
-         for g, (e, names) in curves.items()], report.figure_path("shimstack_large_deflection.png"))
+         for g, (e, names) in curves.items()]), report.figure_path("shimstack_large_deflection.png"), dpi=120)
     whose = "the four bundled stacks" if default else f"the stacks of {label}"
     report.figure(png, "Linear overestimate of the bottom-shim lift against the true lift ratio y/t_k for the "
                        f"bottom shims of {whose} (von Karman, axisymmetric); shims of the same "

@@ -7,11 +7,10 @@ import numpy as np
 def section(report, quick: bool = False, params=None) -> None:
     from ..design import design
     from ..design.catalogue import load_catalogue
-    from ..design.output import plot_design
     from ..design.search import Problem, Target
-    from ..figures import pyplot
     from ..outputs import save_figure
     from ..params import load_damper
+    from ..plotting import force_label, plot_design, pyplot, save
     from ..sweep import sweep
     base = params if params is not None else load_damper("tfx-baseline")
     report.section(
@@ -33,7 +32,7 @@ def section(report, quick: bool = False, params=None) -> None:
         ax.set_title(f"{direction}, |v| = {v:.3g} m/s ({freq:g} Hz full stroke)", fontsize=10)
         ax.set_xlabel("bleed clicks n_c (0 = closed)")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("force at peak velocity [N] (compression < 0)")
+    axes[0].set_ylabel(force_label("thesis", "force at peak velocity"))
     axes[0].legend(fontsize=8)
     fig.suptitle(f"PVP of {base.name} against clicks and gas charge (damperlab sweep, {ds.n_c.size * ds.p_gas0.size} "
                  "variants)", fontsize=11)
@@ -51,7 +50,7 @@ def section(report, quick: bool = False, params=None) -> None:
     prob = Problem(hidden, (), (), Target(speeds, np.zeros(4), dirs), base.x_max / 2, load_catalogue(), 20, 6e-3, 2e-3)
     target = Target(speeds, prob.simulate(hidden)[0], dirs, "hidden n_c = 12, p_gas0 = 12 bar")
     r = design(base, target, ["n_c", "p_gas0=8 bar:16 bar"], maxiter=3 if quick else 6, popsize=4, workers=1)
-    fig_path = plot_design(r, report.figure_path("design_overlay.png"))
+    fig_path = save(plot_design(r), report.figure_path("design_overlay.png"))
     report.figure(fig_path, f"Inverse design (`damperlab design --vary n_c --vary 'p_gas0=8 bar:16 bar'`): a target "
                             f"PVP made from hidden settings (n_c = 12, p_gas0 = 12 bar) is matched from {base.name}'s "
                             f"own settings within {r.error_rel * 100:.2f} % RMS of its force range (start "

@@ -6,16 +6,16 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..analysis.characteristics import plot_pvp, pvp_from_model, pvp_from_processed
-from ..figures import save
+from ..analysis.characteristics import pvp_from_model, pvp_from_processed
 from ..outputs import register_own_file
 from ..params import load_damper
+from ..plotting import plot_limits, plot_pvp, pyplot, save, settings_line
 from ..rig.measurement import Measurement
 from ..rig.processing import process_measurement
 from ..testrig.interface import RigLimits
 from ..testrig.session import check_programme, run_programme
 from ..testrig.store import LabStore
-from ..testrig.trajectories import DamperDimensions, Programme, force_limited_speed, plot_limits
+from ..testrig.trajectories import DamperDimensions, Programme, force_limited_speed
 from ..testrig.virtual import VirtualRig
 from .html import Report
 
@@ -24,7 +24,6 @@ AMPLITUDE = 0.025                                            # m
 
 
 def _plot_run(store: LabStore, run_id: str, path: Path, title: str) -> Path:
-    from ..figures import pyplot
     plt = pyplot()
     s = store.samples(run_id)
     t, ram, cmd, F = s["t"], s["ram"], s["command"], s["force"]
@@ -38,7 +37,7 @@ def _plot_run(store: LabStore, run_id: str, path: Path, title: str) -> Path:
     ae.plot(t[sel], (ram[sel] - cmd[sel]) * 1e3, color="tab:purple", lw=0.6)
     ae.set_ylabel("tracking error [mm]")
     af.plot(t[sel], F[sel] / 1e3, color="tab:red", lw=0.6)
-    af.set_ylabel("load cell [kN]")
+    af.set_ylabel("load cell [kN]\n(sign of (4.5): compression < 0)")
     af.set_xlabel("time [s]")
     for a in (ax, ae, af):
         a.grid(alpha=0.3)
@@ -58,8 +57,9 @@ def section(report: Report, quick: bool = False, params=None) -> None:
                    f"+-{lim.load_cell_range / 1e3:g} kN load cell), LVDT and load-cell noise at 2 kHz, and "
                    f"{params.name} as the specimen: its force comes from the damper model driven by the actual "
                    "ram position. Every run goes through the procedure of Section 3.3 and into a lab store.")
-    png = plot_limits(report.figure_path("testrig_fig33_limits.png"), dims, lim, params=params,
-                      title=f"Attainable ram amplitude against frequency (as Fig. 3.3), {params.name}")
+    png = save(plot_limits(None, dims, lim, params=params,
+                           title=f"Attainable ram amplitude against frequency (as Fig. 3.3), {settings_line(params)}"),
+               report.figure_path("testrig_fig33_limits.png"))
     report.figure(png, "Fig. 3.3: the largest sine amplitude the rig attains at each frequency: its stroke, "
                        "then the supply's speed limit, the acceleration limit, up to the controller's bandwidth; "
                        f"the damper's half-stroke ({dims.stroke * 1e3:g} mm stroke from its dimensions) and, where "
@@ -115,8 +115,9 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     measured = pvp_from_processed(processed)
     freqs = sorted({float(f) for f in measured.freq})
     model = pvp_from_model(params, freqs, amp)
-    png = plot_pvp([measured, model], report.figure_path("testrig_pvp.png"),
-                   title=f"PVP of the programme (virtual rig, processed) and of the model, {params.name}")
+    png = save(plot_pvp([measured, model],
+                        title=f"PVP of the programme (virtual rig, processed) and of the model, {settings_line(params)}"),
+               report.figure_path("testrig_pvp.png"))
     report.figure(png, "The programme's runs exported from the store and processed as `damperlab pvp` does "
                        "(220 Hz zero-phase Butterworth, cycle averaging, Section 3.4), against the model's PVP at "
                        "the same frequencies: they differ only by the rig's tracking error and sensor noise.")

@@ -7,9 +7,9 @@ declares (reservoir pressure, base-valve flows, floating piston, adjuster flows.
 from __future__ import annotations
 
 from ..excitation import Sine
-from ..figures import internal_states
 from ..models import MODELS
 from ..params import list_dampers, load_damper
+from ..plotting import internal_states, save, settings_line
 from ..solve import simulate
 
 
@@ -41,8 +41,8 @@ def section(report, quick: bool = False) -> None:
         s = cyc.summary()
         rows.append((t, name, f"{model.dt:g}", len(model.states), f"{s['F_min_N']:.0f}", f"{s['F_max_N']:.0f}",
                      f"{cyc.energy_per_cycle():.1f}", f"{res.mass_drift_rel:.1e}"))
-        png = internal_states([cyc], report.figure_path(f"types_{t}.png"),
-                              title=f"{t}: {name}, 1 Hz full stroke, cf. Fig. 5.9")
+        png = save(internal_states([cyc], title=f"{t}: {settings_line(p)}, 1 Hz full stroke, cf. Fig. 5.9"),
+                   report.figure_path(f"types_{t}.png"))
         report.figure(png, f"Internal states of the {t} type ({model.description}); states "
                            f"{', '.join(model.states)}. Static balance: {model.static_balance}.")
     report.table(["type", "set", "RK4 step [s]", "states", "F_min [N]", "F_max [N]", "energy/cycle [J]",

@@ -24,12 +24,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import DamperlabError
-from ..figures import save
 from .filtering import derivative
 
 #: least share of the position's variance the fitted fundamental must hold for a detected frequency
@@ -254,65 +253,17 @@ class CycleAverage:
         alt = np.cumsum(signs[:, None] * self.cycles_F, axis=0)[n - 1] / n[:, None]
         rms = np.sqrt(np.mean(alt ** 2, axis=1))
         return n, 20.0 * np.log10(self.noise_single_rms / rms)
+    def plot_deviation(self, fig: Any = None, *, title: str = "") -> Any:
+        """R(N_avg) of (3.4) against N_avg (Fig. 3.6) and the noise reduction beside 10 log10(N_avg) (3.3);
+        returns the Figure and writes nothing (:func:`damperlab.plotting.plot_deviation`)."""
+        from ..plotting import plot_deviation
+        return plot_deviation(self, fig, title=title)
 
-    def plot_deviation(self, path: str | Path, *, title: str = "") -> Path:
-        """R(N_avg) of (3.4) against N_avg (Fig. 3.6), and the measured noise reduction beside 10 log10(N_avg) (3.3)."""
-        from ..figures import pyplot
-        plt = pyplot()
-
-        n = np.arange(1, self.n_avg + 1)
-        fig, (ax, ad) = plt.subplots(1, 2, figsize=(11, 4.2))
-        ax.plot(n, self.deviation, "o-", ms=3, label="R($N_{avg}$) (3.4), this record")
-        if self.noise_single_rms:
-            ax.plot(n, self.noise_single_rms * np.sqrt(1.0 - 1.0 / n), "--", color="0.4",
-                    label=r"independent noise: $\sigma_1\sqrt{1 - 1/N_{avg}}$")
-        ax.set_xlabel("number of cycle averages $N_{avg}$")
-        ax.set_ylabel("RMS deviation from a single cycle [N]")
-        ax.set_title(title or "RMS deviation between a single and an averaged cycle (3.4)", fontsize=10)
-        ax.set_xlim(0, self.n_avg + 1)
-        ax.set_ylim(0, None)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="lower right")
-        nn = np.linspace(1, self.n_avg, 200)
-        ad.plot(nn, 10.0 * np.log10(nn), "--", color="0.4", label="expected $10\\log_{10} N_{avg}$ (3.3)")
-        ne, db = self.reduction_curve()
-        if ne.size:
-            ad.plot(ne, db, "o", ms=4, color="tab:blue", label="measured (alternating average)")
-        ad.set_xlabel("number of cycle averages $N_{avg}$")
-        ad.set_ylabel("noise reduction [dB]")
-        ad.set_title("noise reduction by averaging", fontsize=10)
-        ad.set_xlim(0, self.n_avg + 1)
-        ad.grid(alpha=0.3)
-        ad.legend(fontsize=8, loc="lower right")
-        fig.tight_layout()
-        return save(fig, path, tight=False)       # folders made, one-line error
-
-    def plot_cycles(self, path: str | Path, *, counts: tuple[int, ...] = (1, 5, 10, 30), title: str = "") -> Path:
-        """Force over one cycle for several numbers of averages (Fig. 3.7), with a zoom on the peak."""
-        from ..figures import pyplot
-        plt = pyplot()
-
-        counts = tuple(c for c in counts if c <= self.n_avg) or (self.n_avg,)
-        if counts[-1] != self.n_avg:
-            counts = counts + (self.n_avg,)
-        fig, (ax, az) = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [3, 2]})
-        k_peak = int(np.argmax(np.abs(self.F)))
-        half = max(self.t.size // 40, 3)
-        sl = slice(max(k_peak - half, 0), min(k_peak + half, self.t.size))
-        for c in counts:
-            Fc = self.cycles_F[:c].mean(axis=0)
-            ax.plot(self.t, Fc, lw=1.0, label=f"$N_{{avg}}$ = {c}")
-            az.plot(self.t[sl] * 1e3, Fc[sl], lw=1.2)
-        ax.set_xlabel("time within the cycle from BDC [s]")
-        ax.set_ylabel("force [N]")
-        ax.set_title(title or "Force over one cycle for different numbers of averages")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
-        az.set_xlabel("time within the cycle [ms]")
-        az.set_title("zoom on the force peak")
-        az.grid(alpha=0.3)
-        fig.tight_layout()
-        return save(fig, path, tight=False)       # folders made, one-line error
+    def plot_cycles(self, fig: Any = None, *, counts: tuple[int, ...] = (1, 5, 10, 30), title: str = "") -> Any:
+        """Force over one cycle for several numbers of averages (Fig. 3.7), with a zoom on the peak; returns the
+        Figure and writes nothing (:func:`damperlab.plotting.plot_averaged_cycles`)."""
+        from ..plotting import plot_averaged_cycles
+        return plot_averaged_cycles(self, fig, counts=counts, title=title)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

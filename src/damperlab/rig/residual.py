@@ -27,12 +27,11 @@ intercept is kept for the figure and the cut-off, as in the thesis.)
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import DamperlabError
-from ..figures import save
 from .filtering import THESIS_ORDER, lowpass, noise_gains
 
 #: part of the Nyquist band on which the noise line is fitted (signal content must lie below it)
@@ -86,43 +85,6 @@ class ResidualAnalysis:
                 "passed_noise_rms_N": self.passed_noise_rms, "distortion_rms_N": self.distortion_rms,
                 "residual_at_cutoff_N": self.residual_at_cutoff, "fit_band_hz": list(self.fit_band_hz)}
 
-    def plot(self, path: str | Path, *, title: str = "", unit: str = "N") -> Path:
-        """Residual against cut-off for each order, the noise line and the chosen cut-off (Fig. 3.5)."""
-        from ..figures import pyplot
-        plt = pyplot()
-
-        fig, ax = plt.subplots(figsize=(7.5, 4.8))
-        for k, order in enumerate(self.orders):
-            ax.plot(self.cutoffs_hz, self.residuals[k], lw=1.6 if order == self.order else 1.0,
-                    label=f"order {order}")
-        f = np.array([0.0, -self.line_intercept / self.line_slope if self.line_slope < 0 else self.nyquist_hz])
-        ax.plot(f, self.noise_line(f), "--", color="k", lw=1.0,
-                label=f"noise line (order {self.order}), intercept {self.line_intercept:.3g} {unit}")
-        lo, hi = self.fit_band_hz
-        ax.axvspan(lo, hi, color="0.9", zorder=0, label="band the noise line is fitted on")
-        ax.axhline(self.line_intercept, color="0.4", lw=0.8, ls=":")
-        ax.plot([self.auto_cutoff_hz], [self.line_intercept], "o", color="k",
-                label=f"automatic cut-off {self.auto_cutoff_hz:.0f} Hz")
-        if abs(self.cutoff_hz - self.auto_cutoff_hz) > 1e-9:
-            ax.plot([self.cutoff_hz], [self.residual_at_cutoff], "s", color="tab:red",
-                    label=f"chosen cut-off {self.cutoff_hz:.0f} Hz")
-        ax.set_xlim(0, self.nyquist_hz)
-        top = max(3.0 * self.line_intercept, 1.2 * self.residual_at_cutoff)
-        ax.set_ylim(0, top if top > 0 else None)
-        ax.set_xlabel("cut-off frequency $f_{co}$ [Hz]")
-        ax.set_ylabel(f"residual R($f_{{co}}$) [{unit}]")
-        ax.set_title(title or "Residual analysis (3.1)")
-        ax.text(0.98, 0.97, f"at {self.cutoff_hz:.0f} Hz, order {self.order}:\n"
-                f"signal distortion {self.distortion_rms:.2f} {unit} RMS\n"
-                f"passed noise {self.passed_noise_rms:.2f} {unit} RMS",
-                transform=ax.transAxes, ha="right", va="top", fontsize=9,
-                bbox=dict(boxstyle="round", fc="white", ec="0.7"))
-        ax.legend(loc="center right", fontsize=8)
-        ax.grid(alpha=0.3)
-        fig.tight_layout()
-        return save(fig, path, tight=False)       # folders made, one-line error
-
-
 def _first_crossing(f: np.ndarray, r: np.ndarray, level: float) -> float | None:
     """Lowest f where r comes down to *level* (linear interpolation), or None if it never is above it."""
     below = np.flatnonzero(r <= level)
@@ -131,6 +93,12 @@ def _first_crossing(f: np.ndarray, r: np.ndarray, level: float) -> float | None:
     i = int(below[0])
     f0, f1, r0, r1 = f[i - 1], f[i], r[i - 1], r[i]
     return float(f0 + (r0 - level) * (f1 - f0) / (r0 - r1))
+
+    def plot(self, ax: Any = None, *, title: str = "", unit: str = "N") -> Any:
+        """Residual against cut-off for each order, the noise line and the chosen cut-off (Fig. 3.5); returns the
+        Figure and writes nothing (:func:`damperlab.plotting.plot_residual`)."""
+        from ..plotting import plot_residual
+        return plot_residual(self, ax, title=title, unit=unit)
 
 
 def residual_analysis(y: np.ndarray, sample_rate: float, *, order: int = THESIS_ORDER,

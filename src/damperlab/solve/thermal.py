@@ -162,25 +162,4 @@ def thermal_run(params, frequency: float, amplitude: float, cycles: int, *, x_mi
                       C * (float(T_all[-1]) - T0), res)
 
 
-def thermal_figure(run: ThermalRun, path: str | Path) -> Path:
-    """Per-cycle peak forces and dissipated energy against the temperature at the cycle's start."""
-    from ..figures import pyplot, save
-    plt = pyplot()
-    T = np.array([c.T_start_C for c in run.cycles])
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
-    a1.plot(T, [c.F_max_N / 1e3 for c in run.cycles], "o-", ms=3, label="rebound peak")
-    a1.plot(T, [-c.F_min_N / 1e3 for c in run.cycles], "s-", ms=3, label="compression peak (|F|)")
-    a1.set_xlabel("oil temperature at the cycle's start [degC]")
-    a1.set_ylabel("peak force [kN]")
-    a1.legend()
-    a1.grid(alpha=0.3)
-    a2.plot(T, [c.energy_J for c in run.cycles], "o-", ms=3, color="C3")
-    a2.set_xlabel("oil temperature at the cycle's start [degC]")
-    a2.set_ylabel("dissipated energy per cycle [J]")
-    a2.grid(alpha=0.3)
-    fig.suptitle(f"{run.damper}: {run.excitation}, {run.temperature_start_C:.1f} -> {run.temperature_end_C:.1f} degC")
-    fig.tight_layout()
-    return save(fig, path)
-
-
-__all__ = ["thermal_run", "ThermalRun", "ThermalCycle", "dissipated_power", "thermal_figure"]
+__all__ = ["thermal_run", "ThermalRun", "ThermalCycle", "dissipated_power"]

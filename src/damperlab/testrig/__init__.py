@@ -3,7 +3,7 @@ operating and safety procedure of Section 3.3 and the lab store.
 
 - :class:`Rig` (interface), :class:`VirtualRig` (Section 3.1, Table 3.1);
 - :mod:`~damperlab.testrig.trajectories`: sine, smoothed triangle, step, PVP programme, CSV; preview
-  and limit checks; Fig. 3.3 (:func:`plot_limits`);
+  and limit checks; Fig. 3.3 is :func:`damperlab.plotting.plot_limits`;
 - :class:`Procedure`: the state machine of Section 3.3;
 - :class:`LabStore`: SQLite or any SQLAlchemy database;
 - :func:`record_run`, :func:`run_programme`: runs through the procedure into the store.
@@ -19,11 +19,10 @@ from .trajectories import (
                            Programme,
                            check_trajectory,
                            load_programme,
-                           plot_limits,
 )
 from .virtual import VirtualRig, linear_damper
 
 __all__ = ["Rig", "RigLimits", "RigStatus", "Chunk", "RigError", "RigDisconnected", "EmergencyStop", "VirtualRig",
            "linear_damper", "Procedure", "ProcedureError", "RunData", "MOTION_STATES", "prepare", "finish",
            "run_scripted", "LabStore", "damper_hash", "DamperDimensions", "LimitError", "Preview", "Programme",
-           "check_trajectory", "load_programme", "plot_limits", "record_run", "check_programme", "run_programme"]
+           "check_trajectory", "load_programme", "record_run", "check_programme", "run_programme"]

@@ -192,22 +192,10 @@ class Preview:
         return {"trajectory": self.excitation.describe(), "duration_s": float(self.t[-1]),
                 "checks": [{"limit": n, "peak": p, "allowed": a, "unit": u} for n, p, a, u in self.checks]}
 
-    def plot(self, path: str | Path, title: str = "") -> Path:
-        from ..figures import pyplot, save
-        plt = pyplot()
-        fig, (ax, az) = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
-        ax.plot(self.t, self.x * 1e3, color="tab:blue")
-        ax.set_ylabel("damper compression x [mm]")
-        ax.grid(alpha=0.3)
-        if self.force is not None:
-            az.plot(self.t, self.force / 1e3, color="tab:red")
-        az.set_ylabel("predicted force [kN]")
-        az.set_xlabel("time [s]")
-        az.grid(alpha=0.3)
-        ax.set_title(title or f"preview: {self.excitation.describe()}")
-        fig.tight_layout()
-        return save(fig, path, tight=False)
-
+    def plot(self, fig: Any = None, title: str = "") -> Any:
+        """The trajectory and its predicted force; returns the Figure and writes nothing."""
+        from ..plotting import plot_preview
+        return plot_preview(self, fig, title=title)
 
 def _where(t: np.ndarray, beyond: np.ndarray, total: float) -> str:
     """Where a limit is first exceeded: 'first at t = 0.376 s of 5.000 s'."""
@@ -409,51 +397,6 @@ def force_limited_speed(params, amplitude: float, limits: RigLimits | None = Non
     return v, float(peak[-1])
 
 
-def plot_limits(path: str | Path, dims: DamperDimensions | None = None, limits: RigLimits | None = None, *,
-                params=None, title: str = "") -> Path:
-    """Fig. 3.3: the attainable sine amplitude against frequency from the rig's limits, with the damper's stroke."""
-    from ..figures import pyplot, save
-    plt = pyplot()
-    lim = limits or RigLimits()
-    f = np.logspace(-1, math.log10(lim.bandwidth_hz * 1.5), 400)
-    w = 2 * math.pi * f
-    fig, ax = plt.subplots(figsize=(8, 5))
-    ax.loglog(f, np.full_like(f, lim.ram_stroke / 2 * 1e3), ":", color="0.4", label=f"ram stroke {lim.ram_stroke * 1e3:g} mm (amplitude {lim.ram_stroke * 500:g} mm)")
-    ax.loglog(f, lim.max_speed / w * 1e3, "--", color="tab:orange", label=f"ram speed {lim.max_speed:.2f} m/s")
-    ax.loglog(f, lim.max_acceleration / w ** 2 * 1e3, "--", color="tab:purple",
-              label=f"ram acceleration {lim.max_acceleration:.0f} m/s$^2$")
-    rig = lim.attainable_amplitude(f)
-    inside = f <= lim.bandwidth_hz
-    ax.loglog(f[inside], rig[inside] * 1e3, color="k", lw=2.2, label="attainable by the rig")
-    ax.axvline(lim.bandwidth_hz, color="tab:gray", lw=1, label=f"controller bandwidth {lim.bandwidth_hz:g} Hz")
-    if dims is not None:
-        half = (dims.x_range[1] - dims.x_range[0]) / 2
-        ax.loglog(f, np.full_like(f, half * 1e3), color="tab:blue", lw=1.2,
-                  label=f"damper half-stroke {half * 1e3:.1f} mm (S = {dims.stroke * 1e3:g} mm)")
-        both = np.minimum(rig, half)
-        if params is not None:
-            v_f, peak = force_limited_speed(params, min(half, params.x_max / 2), lim)
-            nc = "" if params.n_c is None else f", n_c {params.n_c:g}"
-            if v_f is not None:
-                ax.loglog(f, v_f / w * 1e3, "-.", color="tab:red",
-                          label=f"load cell {lim.load_cell_range / 1e3:g} kN reached at {v_f:.2f} m/s ({params.name}{nc})")
-                both = np.minimum(both, v_f / w)
-            else:
-                ax.plot([], [], " ", label=f"{params.name}{nc}: {peak / 1e3:.1f} kN at {lim.max_speed:.2f} m/s, "
-                                           f"within the {lim.load_cell_range / 1e3:g} kN load cell")
-        ax.fill_between(f[inside], 1e-2, both[inside] * 1e3, color="tab:green", alpha=0.15,
-                        label="attainable with this damper")
-    ax.set_xlim(f[0], f[-1])
-    ax.set_ylim(0.3, 400)
-    ax.set_xlabel("excitation frequency [Hz]")
-    ax.set_ylabel("sine amplitude [mm]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, loc="lower left")
-    ax.set_title(title or "Attainable ram amplitude against frequency (as Fig. 3.3)")
-    fig.tight_layout()
-    return save(fig, path, tight=False)
-
-
 __all__ = ["DamperDimensions", "LimitError", "Preview", "check_trajectory", "sine", "triangle", "step",
-           "from_csv", "pvp_sines", "Programme", "ProgrammeRun", "load_programme", "plot_limits",
+           "from_csv", "pvp_sines", "Programme", "ProgrammeRun", "load_programme",
            "force_limited_speed", "INSTALL_POSITION", "DEFAULT_PRELOAD", "DEFAULT_MARGIN"]

@@ -7,7 +7,7 @@
     from damperlab.vehicle.roads import IsoRoad
     res = ride(HalfBike(load_vehicle("bmw-r1200gs-adventure")), IsoRoad("B", 1000, seed=1),
                50 / 3.6, LinearDamper(4340.0))
-    res.metrics["rms_weighted_acc_mps2"]; res.plot("out/")
+    res.metrics["rms_weighted_acc_mps2"]; fig = res.plot()  # the Figure; damperlab.plotting.save(fig, "ride.png")
 
 The ride starts at rest in the static position (alpha_2 = alpha_2_0, z_u = z_r = 0,
 the damper at x_static with its pressures in static equilibrium) and is sampled
@@ -86,11 +86,12 @@ class RideResult:
                 "coupling": self.coupling, "dt_s": self.dt,
                 **self.metrics, "warnings": list(self.warnings)}
 
-    def plot(self, outdir: str | Path, *, convention: str = "thesis") -> list[Path]:
-        """Time histories and PSDs (Fig. 6.10 style) as PNG files in *outdir*, the damper force in *convention*
-        (thesis: negative in compression; dyno: positive); returns their paths."""
-        from .plots import plot_ride
-        return plot_ride(self, Path(outdir), convention=convention)
+    def plot(self, fig: Any = None, *, convention: str = "thesis") -> Any:
+        """Road, accelerations, travels and the damper force against time (in *convention*: thesis, negative in
+        compression, (4.5); dyno: positive); returns the Figure and writes nothing. The CLI's PNG set (with the
+        PSDs of Fig. 6.10) is :func:`damperlab.plotting.vehicle.ride_figures`."""
+        from ..plotting.vehicle import plot_ride
+        return plot_ride(self, fig, convention=convention)
 
 
 def _static_force(damper: Damper, x_static: float) -> tuple[float, tuple[float, ...]]:

@@ -1,14 +1,19 @@
-"""Figures of rides: time histories, the PSDs of Fig. 6.10 and the bump response of Fig. 6.11."""
+"""Figures of rides: time histories, the PSDs of Fig. 6.10 and the bump response of Fig. 6.11.
+
+The plot functions return their Figure and write nothing; :func:`ride_figures` and :func:`comparison_figures`
+write the set of PNGs that ``damperlab ride`` / ``ride-compare`` and the report show, through :func:`save`.
+Every damper force is drawn in the sign of (4.5) (compression < 0) unless the dyno convention is asked for,
+and its axis label says which."""
 from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ..figures import pyplot
-from ..figures import save as save_figure
-from .metrics import DDZ_S, F_D, Z_R, Z_U, F, T, X
+from ..vehicle.metrics import DDZ_S, F_D, Z_R, Z_U, F, T, X
+from .core import axes, force_label, save, subplots
 
 COLOURS = {"linear": "tab:blue", "lut": "tab:orange", "physical": "tab:green"}
 NAMES = {"linear": "linear damper", "lut": "look-up table", "physical": "physical model"}
@@ -26,22 +31,20 @@ def figure_folder(outdir) -> Path:
     return outdir
 
 
-def _force_label(convention: str) -> tuple[float, str]:
-    """(sign to apply to the model's force F, the axis note): thesis F < 0 in compression (4.5), dyno F > 0."""
+def _force_label(convention: str, what: str = "damper force F") -> tuple[float, str]:
+    """(sign to apply to the model's force F, the axis label in kN): thesis F < 0 in compression (4.5), dyno F > 0."""
     from ..rig.conventions import force_sign
     sign = force_sign(convention)
-    return sign, ("dyno: > 0 in compr." if sign < 0 else "thesis: < 0 in compr.")
+    return sign, force_label(convention, what).replace("[N]", "[kN]").replace("  (", "\n(")
 
 
-def plot_ride(res, outdir: Path, *, convention: str = "thesis") -> list[Path]:
-    """``ride_time.png`` (signals against time, the damper force in *convention*) and ``ride_psd.png``
-    (Fig. 6.10 style) in *outdir*."""
-    outdir = figure_folder(outdir)
-    plt = pyplot()
+def plot_ride(res: Any, fig: Any = None, *, convention: str = "thesis") -> Any:
+    """Road, sprung acceleration, damper compression, tyre compression and damper force against time."""
     d = res.data
     t = d[:, T]
     sign, note = _force_label(convention)
-    fig, axes = plt.subplots(5, 1, figsize=(9, 11), sharex=True)
+    own = fig is None
+    fig, axes = subplots(fig, 5, 1, figsize=(9, 11), sharex=True)
     axes[0].plot(t, d[:, Z_R] * 1e3, lw=0.7, color="0.4", label="road z_r")
     axes[0].set_ylabel("road height [mm]")
     axes[1].plot(t, d[:, DDZ_S], lw=0.7, color=COLOURS.get(res.damper_model))
@@ -54,27 +57,33 @@ def plot_ride(res, outdir: Path, *, convention: str = "thesis") -> list[Path]:
     axes[3].set_ylabel("tyre compression [mm]")
     axes[4].plot(t, sign * d[:, F] / 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
     axes[4].axhline(0, color="k", lw=0.6)
-    axes[4].set_ylabel(f"damper force [kN]\n{note}")
+    axes[4].set_ylabel(note)
     axes[4].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle(f"{res.road_name}, {res.speed * 3.6:.0f} km/h, {res.damper_label}", fontsize=10)
-    fig.tight_layout()
-    p1 = outdir / "ride_time.png"
-    save_figure(fig, p1, tight=False)
-    p2 = plot_psd_comparison({res.damper_model: res}, outdir / "ride_psd.png",
-                             title=f"{res.road_name}, {res.speed * 3.6:.0f} km/h")
+    if own:
+        fig.tight_layout()
+    return fig
+
+
+def ride_figures(res: Any, outdir: str | Path, *, convention: str = "thesis") -> list[Path]:
+    """Write ``ride_time.png`` (:func:`plot_ride`) and ``ride_psd.png`` (Fig. 6.10 style) into *outdir*."""
+    outdir = figure_folder(outdir)
+    p1 = save(plot_ride(res, convention=convention), outdir / "ride_time.png", tight=False)
+    p2 = save(plot_psd_comparison({res.damper_model: res}, title=f"{res.road_name}, {res.speed * 3.6:.0f} km/h"),
+              outdir / "ride_psd.png", tight=False)
     return [p1, p2]
 
 
-def plot_psd_comparison(results: Mapping[str, object], path: Path, *, title: str = "") -> Path:
+def plot_psd_comparison(results: Mapping[str, Any], fig: Any = None, *, title: str = "") -> Any:
     """PSDs of weighted sprung acceleration, suspension travel and tyre compression per damper (Fig. 6.10)."""
-    plt = pyplot()
+    own = fig is None
     panels = (("sprung_acc", "sprung acc. [(m/s²)²/Hz]", 1.0),
               ("weighted_sprung_acc", "weighted sprung acc. [(m/s²)²/Hz]", 1.0),
               ("suspension_travel", "suspension travel [mm²/Hz]", 1e6),
               ("tyre_compression", "tyre compression [mm²/Hz]", 1e6))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 10), sharex=True)
+    fig, axes = subplots(fig, len(panels), 1, figsize=(8, 10), sharex=True)
     for model, res in results.items():
         psd = res.psds()
         for ax, (key, ylabel, scale) in zip(axes, panels, strict=False):
@@ -93,17 +102,18 @@ def plot_psd_comparison(results: Mapping[str, object], path: Path, *, title: str
     axes[0].set_title((title + "; " if title else "") + f"dotted: undamped modes {f1:.2f} and {f2:.1f} Hz",
                       fontsize=10)
     axes[-1].set_xlabel("frequency [Hz]")
-    fig.tight_layout()
-    return save_figure(fig, path, tight=False)
+    if own:
+        fig.tight_layout()
+    return fig
 
 
-def plot_bump_comparison(results: Mapping[str, object], path: Path, *, title: str = "",
-                         convention: str = "thesis") -> Path:
+def plot_bump_comparison(results: Mapping[str, Any], fig: Any = None, *, title: str = "",
+                         convention: str = "thesis") -> Any:
     """Sprung acceleration and damper force over the speed bump per damper (Fig. 6.11): the damping force
-    F - F_static (= -F_d of (6.10)), in *convention*."""
-    sign, note = _force_label(convention)
-    plt = pyplot()
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    F - F_static (= -F_d of (6.10)), in *convention* (default the sign of (4.5), as every other figure)."""
+    sign, note = _force_label(convention, "damping force F - F_static")
+    own = fig is None
+    fig, axes = subplots(fig, 3, 1, figsize=(8, 8), sharex=True)
     first = next(iter(results.values()))
     axes[0].plot(first.data[:, T], first.data[:, Z_R] * 1e3, color="0.3")
     axes[0].set_ylabel("road height [mm]")
@@ -112,40 +122,42 @@ def plot_bump_comparison(results: Mapping[str, object], path: Path, *, title: st
         axes[1].plot(d[:, T], d[:, DDZ_S], lw=1.0, color=COLOURS.get(model), label=NAMES.get(model, model))
         axes[2].plot(d[:, T], -sign * d[:, F_D] / 1e3, lw=1.0, color=COLOURS.get(model))
     axes[1].set_ylabel("sprung acc. [m/s²]")
-    axes[2].set_ylabel(f"F - F_static [kN]\n{note}")
+    axes[2].set_ylabel(note)
     axes[2].set_xlabel("time [s]")
     axes[1].legend(fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[0].set_title(title, fontsize=10)
-    fig.tight_layout()
-    return save_figure(fig, path, tight=False)
+    if own:
+        fig.tight_layout()
+    return fig
 
 
-def plot_lut_vs_linear(lut, d_s: float, path: Path, *, convention: str = "thesis") -> Path:
+def plot_lut_vs_linear(lut: Any, d_s: float, ax: Any = None, *, convention: str = "thesis") -> Any:
     """The look-up table (PVP) and the equivalent linear damper against velocity (Fig. 6.8), in *convention*."""
     sign, note = _force_label(convention)
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    own = ax is None
+    fig, ax = axes(ax, (7, 4.5))
     v = np.linspace(min(lut.v[0], -0.6), max(lut.v[-1], 0.6), 200)
     ax.plot(lut.v, sign * lut.F / 1e3, "o--", ms=3, color=COLOURS["lut"], label=f"look-up table: {lut.name}")
     ax.plot(v, -sign * d_s * v / 1e3, color=COLOURS["linear"], label=f"linear damper, d_s = {d_s / 1e3:.2f} kN·s/m")
     ax.axhline(0, color="0.6", lw=0.6)
     ax.axvline(0, color="0.6", lw=0.6)
     ax.set_xlabel("damper velocity x' [m/s]  (> 0 compression)")
-    ax.set_ylabel(f"damper force F [kN]  ({note})")
+    ax.set_ylabel(note)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    return save_figure(fig, path, tight=False)
+    if own:
+        fig.tight_layout()
+    return fig
 
 
-def plot_weighting(path: Path) -> Path:
+def plot_weighting(fig: Any = None) -> Any:
     """Gain of the exact ISO 2631-1 Wk and of Zuo's fit (6.22), with the standard's table (Fig. 6.9)."""
-    from .comfort import ISO_TABLE_HZ, ISO_TABLE_WK, gain
-    plt = pyplot()
+    from ..vehicle.comfort import ISO_TABLE_HZ, ISO_TABLE_WK, gain
+    own = fig is None
     f = np.geomspace(0.1, 100, 400)
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True, gridspec_kw={"height_ratios": (2, 1)})
+    fig, (ax, ax2) = subplots(fig, 2, 1, figsize=(7, 6), sharex=True, gridspec_kw={"height_ratios": (2, 1)})
     ax.loglog(f, gain(f, "wk"), color="k", label="ISO 2631-1 Wk (filter definition)")
     ax.loglog(f, gain(f, "zuo"), color="tab:red", ls="--", label="Zuo's fit (6.22)")
     ax.plot(ISO_TABLE_HZ, ISO_TABLE_WK, "o", ms=4, mfc="none", color="k", label="ISO 2631-1 Table 3")
@@ -158,17 +170,18 @@ def plot_weighting(path: Path) -> Path:
     ax2.set_ylim(-40, 40)
     for a in (ax, ax2):
         a.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    return save_figure(fig, path, tight=False)
+    if own:
+        fig.tight_layout()
+    return fig
 
 
-def plot_road_psd(profiles: Mapping[str, object], path: Path) -> Path:
+def plot_road_psd(profiles: Mapping[str, Any], ax: Any = None) -> Any:
     """Displacement PSDs of generated roads against their ISO 8608 class levels A-H (Fig. 6.7).
 
     *profiles* maps a class letter to a :class:`damperlab.vehicle.roads.RoadProfile` of that class."""
-    from .roads import ISO8608_GD_N0, class_level, road_psd
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7, 5))
+    from ..vehicle.roads import ISO8608_GD_N0, class_level, road_psd
+    own = ax is None
+    fig, ax = axes(ax, (7, 5))
     n = np.geomspace(0.01, 10, 100)
     for cls in ISO8608_GD_N0:
         ax.loglog(n, class_level(cls, n), color="0.75", lw=0.8)
@@ -183,26 +196,27 @@ def plot_road_psd(profiles: Mapping[str, object], path: Path) -> Path:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     ax.set_title("ISO 8608 class levels (grey) and Besselink roads (6.19)", fontsize=10)
-    fig.tight_layout()
-    return save_figure(fig, path, tight=False)
+    if own:
+        fig.tight_layout()
+    return fig
 
 
 def comparison_figures(comp, bumps: Mapping[str, object], outdir: Path, *, convention: str = "thesis") -> list[Path]:
     """Fig. 6.8-6.11 analogues of a :class:`damperlab.vehicle.compare.Comparison` and its bump rides; forces in
     *convention* (thesis or dyno)."""
     outdir = figure_folder(outdir)
-    files = [plot_lut_vs_linear(comp.dampers["lut"], comp.d_s, outdir / "ride_lut.png", convention=convention),
-             plot_weighting(outdir / "ride_weighting.png")]
+    files = [save(plot_lut_vs_linear(comp.dampers["lut"], comp.d_s, convention=convention),
+                  outdir / "ride_lut.png", tight=False),
+             save(plot_weighting(), outdir / "ride_weighting.png", tight=False)]
     for case in comp.cases:
-        files.append(plot_psd_comparison({m: rs[0] for m, rs in case.rides.items()},
-                                         outdir / f"ride_psd_{case.road_class}.png",
-                                         title=f"class {case.road_class}, {case.speed_kmh:g} km/h"))
+        files.append(save(plot_psd_comparison({m: rs[0] for m, rs in case.rides.items()},
+                                              title=f"class {case.road_class}, {case.speed_kmh:g} km/h"),
+                          outdir / f"ride_psd_{case.road_class}.png", tight=False))
     first = next(iter(bumps.values()))
-    files.append(plot_bump_comparison(bumps, outdir / "ride_bump.png",
-                                      title=f"{first.road_name} at {first.speed * 3.6:g} km/h",
-                                      convention=convention))
+    files.append(save(plot_bump_comparison(bumps, title=f"{first.road_name} at {first.speed * 3.6:g} km/h",
+                                           convention=convention), outdir / "ride_bump.png", tight=False))
     return files
 
 
-__all__ = ["plot_ride", "plot_psd_comparison", "plot_bump_comparison", "plot_lut_vs_linear", "plot_weighting",
+__all__ = ["plot_ride", "ride_figures", "plot_psd_comparison", "plot_bump_comparison", "plot_lut_vs_linear", "plot_weighting",
            "plot_road_psd", "comparison_figures", "figure_folder"]
