@@ -125,14 +125,32 @@ def test_rebound_pressure_swing_of_section_5_4(baseline):
     assert (res.p_c.max() - res.p_c.min()) < 0.1 * (res.p_r.max() - res.p_r.min())
 
 
-def test_cavitation_is_held_and_reported(baseline):
-    # a low gas charge at a high speed drives the rebound chamber to the vapour pressure: no NaN,
-    # the pressure is held at p_min (a void opens instead) and the run says so once
-    res = simulate(baseline.replace(p_gas0=2e5), Sine(4.0, baseline.x_max / 2, cycles=1))
-    assert np.all(np.isfinite(res.data))
-    assert res.p_r.min() == pytest.approx(baseline.p_min, rel=1e-12)
-    assert res.V_void_r.max() > 0.0
-    assert len([w for w in res.warnings if "cavitation" in w]) == 1
+@pytest.mark.parametrize("p_gas0, freq", [(10e5, 1.0), (3e5, 2.0), (2e5, 4.0)])
+def test_energy_balance_through_cavitation(baseline, p_gas0, freq):
+    """The first law over a periodic cycle, cavitating or not: the work done on the damper, -closed int F dx
+    (6.20), is what its orifices dissipate, int sum dp_i Q_i dt (the gas, the void at p_min and the constant
+    rod forces give nothing back or take nothing over a closed cycle). The void model is checked through the
+    flows and the pressures, not through the force it writes nor the clamp it enforces: a void that made or
+    lost oil, or a pressure held at the wrong level, would break the balance."""
+    import warnings
+
+    from damperlab import CavitationWarning, OverPressureWarning
+    p = baseline.replace(p_gas0=p_gas0)
+    if p_gas0 < 5e5:                    # low charge at speed: the rebound chamber reaches the vapour pressure
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OverPressureWarning)     # 4 Hz also passes p_max: not under test
+            with pytest.warns(CavitationWarning, match="cavitation: the rebound chamber"):
+                res = simulate(p, Sine(freq, p.x_max / 2, cycles=3))
+        assert res.V_void_r.max() > 1e-6 and len([w for w in res.warnings if "cavitation" in w]) == 1
+    else:
+        res = simulate(p, Sine(freq, p.x_max / 2, cycles=3))
+        assert res.V_void_r.max() == 0.0
+    cyc = res.last_cycle()
+    dp = cyc.p_c - cyc.p_r              # across the piston, compression flows c -> r, rebound flows r -> c
+    dissipated = np.trapezoid((cyc.Q_v_c + cyc.Q_b_c) * dp - (cyc.Q_v_r + cyc.Q_b_r) * dp, cyc.t)
+    # measured: 0.29 % (no void), 0.69 % and 1.13 % (cavitating): the emulsion's gas takes part of the work
+    # and the flows are volumes at the upstream state; 2 % leaves room and fails a void that is 2 % wrong
+    assert dissipated == pytest.approx(cyc.energy_per_cycle(), rel=0.02)
 
 
 def test_constant_zeta_modes_reproduce_the_flow_law(baseline):

@@ -128,9 +128,12 @@ def test_cli_synth_and_fit(tmp_path, capsys):
     assert set(s["r2"]) == {"r2_v_c", "r2_v_r", "r2_b_c", "r2_b_r"}
     assert load_damper(tmp_path / "f.toml").C1_b_r == pytest.approx(s["constants"]["C1_b_r"])
     # the CLI ran its per-run fits in 2 worker processes (the default); serially the numbers are the same
-    serial = fit_campaign(load_campaign(out), load_damper("tfx-baseline"), workers=1).constants()
+    serial_fit = fit_campaign(load_campaign(out), load_damper("tfx-baseline"), workers=1)
+    serial = serial_fit.constants()
     for key, value in serial.items():
         assert s["constants"][key] == pytest.approx(value, rel=1e-12), key
+    # the API's to_dict() is what --json prints, less the two files the CLI adds (issue 9, item 1)
+    assert set(serial_fit.to_dict()) == set(s) - {"fitted_toml", "report"}
 
 
 def test_cli_errors_are_one_line(tmp_path, capsys):
@@ -152,3 +155,23 @@ def test_report_of_a_fit(result, campaign_dir, tmp_path):
     assert "has no held-out validation runs" in bare.read_text()
     assert len(list((tmp_path / "bare").glob("*.png"))) == 5           # Figs. 5.2 (two runs), 5.3, 5.4, 5.5
     assert "R^2 = " in text and "k_v_c" in text and "synthetic" in text
+
+
+def test_campaign_fit_as_a_result_object(result):
+    """Issue 9, item 1: the per-run table, the JSON summary, a figure onto given axes and a text report."""
+    from damperlab.plotting import pyplot
+    frame = result.to_frame()
+    assert len(frame) == len(result.stage1) + len(result.stage2)
+    assert list(frame["run"]) == [f.run for f in (*result.stage1, *result.stage2)]
+    # stage 1 fits the valves only, stage 2 the bleed only: the other stage's columns are empty (NaN)
+    s1 = frame[frame["role"] == "valve"]
+    assert s1["zeta_v_c"].notna().all() and s1["zeta_b_c"].isna().all()
+    assert frame.attrs["units"]["e_rms_N"] == "N"
+    assert result["e_nrms"].tolist() == [f.e_nrms for f in (*result.stage1, *result.stage2)]
+    assert result.to_dict()["constants"] == result.constants()
+    plt = pyplot()
+    fig, ax = plt.subplots()
+    assert result.plot(ax) is fig and ax.lines
+    plt.close(fig)
+    text = result.report()
+    assert "C1_v_c" in text and text.startswith("[[campaign fit")

@@ -16,13 +16,23 @@ def test_class_levels_and_step():
     assert ISO8608_GD_N0["A"] == pytest.approx(16e-6)
     assert ISO8608_GD_N0["D"] == pytest.approx(1024e-6)
     assert class_level("B", 1.0) == pytest.approx(64e-6 * 0.01)          # waviness 2: (n/n0)^-2
-    # Z = sqrt(6 pi^2 G_d(n0) n0^2 dx): the random walk's PSD Z^2 / (6 pi^2 n^2 dx) equals the class
-    z = besselink_step("B")
-    assert z ** 2 / (6 * math.pi ** 2 * 0.3 ** 2 * DX) == pytest.approx(class_level("B", 0.3), rel=1e-12)
-    # the increments of the generated road are uniform in [-Z, Z] with variance Z^2/3
-    inc = np.diff(IsoRoad("B", 2000, seed=3).profile().z)
-    assert np.abs(inc).max() <= z
-    assert np.var(inc) == pytest.approx(z ** 2 / 3, rel=0.01)          # 2e5 samples: 0.3 % sd
+    assert besselink_step("D") == pytest.approx(4 * besselink_step("B"))     # 16 x the PSD: 4 x the step
+
+
+@pytest.mark.parametrize("road_class, seed", [("B", 1), ("E", 4)])
+@pytest.mark.parametrize("lag_m", [1.0, 4.0])
+def test_road_structure_function_follows_the_iso_class(road_class, seed, lag_m):
+    """The generated road against ISO 8608 by a route that does not use Z of (6.19): a displacement PSD
+    G_d(n) = G_d(n0) (n/n0)^-2 has the structure function E[(z(s + L) - z(s))^2] = int_0^inf 2 G_d(n)
+    (1 - cos 2 pi n L) dn = 2 pi^2 G_d(n0) n0^2 L, linear in the lag L (int_0^inf (1 - cos a n)/n^2 dn
+    = pi a / 2). A wrong step constant, a normal instead of a uniform step or a dx slip would all miss it."""
+    road = IsoRoad(road_class, 20_000, seed=seed).profile()
+    k = int(round(lag_m / DX))
+    measured = float(np.mean((road.z[k:] - road.z[:-k]) ** 2))
+    expected = 2 * math.pi ** 2 * ISO8608_GD_N0[road_class] * 0.1 ** 2 * lag_m
+    # 20 km holds 20 000 / L independent lags: the mean square scatters by sqrt(2 L / 20 000), 1.4 % at
+    # L = 4 m (seen on these seeds: 0.06 to 0.9 %); 6 % is four of those and still catches any factor in the step
+    assert measured == pytest.approx(expected, rel=0.06)
 
 
 @pytest.mark.parametrize("road_class", ["B", "D"])

@@ -27,8 +27,23 @@ def test_linear_damper_pvp_energy_and_ds_from_exact_cycles():
         w = 2 * math.pi * f
         # (6.20): W = pi c w A^2; trapezoid rule over 1000 samples of a smooth closed loop: error ~1e-5
         assert dissipated_energy(x, F) == pytest.approx(math.pi * C_LINEAR * w * AMPLITUDE ** 2, rel=1e-4)
-        # (6.21): d_s = c within 0.5 %
-        assert equivalent_damping(x, v, F, t[1] - t[0]) == pytest.approx(C_LINEAR, rel=5e-3)
+
+
+@pytest.mark.parametrize("freq", FREQS)
+def test_equivalent_damping_of_nonlinear_dampers_against_the_describing_function(freq):
+    """(6.21) on dampers whose d_s is not their own coefficient: on x = A sin(w t) the classic equivalent
+    linearisation gives, for a quadratic damper F = -k v|v|, d_s = 8 k A w / (3 pi), and for dry friction
+    F = -F0 sign(v), d_s = 4 F0 / (pi A w) (energy per cycle over the integral of v^2; Den Hartog). (It replaces
+    a linear damper's d_s = c, which (6.21) returns by its own definition.)"""
+    w, A, n = 2 * math.pi * freq, AMPLITUDE, 4000
+    t = np.arange(n) / (n * freq)
+    x, v = A * np.sin(w * t), A * w * np.cos(w * t)
+    k, F0 = 8000.0, 400.0               # N s^2/m^2 and N: forces of the TFX damper's order
+    dt = t[1] - t[0]
+    # trapezoid rule on the closed loop of 4000 samples: the quadratic law is smooth to 1e-6; the sign law
+    # jumps at the two reversals, where the rule is first order: ~1/n = 2.5e-4, so 1e-3 for both
+    assert equivalent_damping(x, v, -k * v * np.abs(v), dt) == pytest.approx(8 * k * A * w / (3 * math.pi), rel=1e-3)
+    assert equivalent_damping(x, v, -F0 * np.sign(v), dt) == pytest.approx(4 * F0 / (math.pi * A * w), rel=1e-3)
 
 
 def test_linear_damper_through_the_processing_chain():

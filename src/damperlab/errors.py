@@ -1,20 +1,83 @@
-"""User-facing errors.
+"""User-facing errors and warnings.
 
 Every error a user can meet through bad input is a :class:`DamperlabError`
 carrying one sentence that names the input, the value and the rule. The CLI
 prints that sentence and exits non-zero; it never shows a traceback for them.
+
+What is suspicious but not wrong (a chamber that cavitates, a shim lifted beyond the linear theory, a
+record whose position leaves the stroke) is a :class:`DamperlabWarning`, raised through
+:func:`warnings.warn` where the result is made and also kept, as text, in the result's ``warnings``. Filter
+them as any Python warning, e.g. ``warnings.simplefilter("ignore", damperlab.CavitationWarning)``; the CLI
+prints each one once on stderr.
 """
 from __future__ import annotations
+
+import warnings as _warnings
+from collections.abc import Iterable
 
 
 class DamperlabError(ValueError):
     """An input that breaks a documented rule; ``str(err)`` is the one-line message."""
 
 
-class CavitationError(DamperlabError):
-    """A chamber pressure would fall to or below the vapour limit (see physics.monotube)."""
-
-
 class ArgumentTypeError(DamperlabError, TypeError):
     """A Python API argument of the wrong type: a :class:`TypeError` (and a DamperlabError, so the CLI prints
     it as one line); ``str(err)`` names the function, the argument, the value and the type it must have."""
+
+
+class DamperlabWarning(UserWarning):
+    """The root of damperlab's warnings: a result that is computed but deserves a look."""
+
+
+class CavitationWarning(DamperlabWarning):
+    """A chamber pressure reached the vapour limit p_min and was held there (mass not conserved meanwhile)."""
+
+
+class OverPressureWarning(DamperlabWarning):
+    """A chamber pressure exceeded p_max, the damper's rating and the loss correlations' fitted range."""
+
+
+class ShimLiftWarning(DamperlabWarning):
+    """A shim stack lifted beyond its bottom shim's thickness, where the linear plate theory (Appendix B) stops."""
+
+
+class ShimContactWarning(DamperlabWarning):
+    """The linear stack solution has a negative (pulling) contact force between two shims."""
+
+
+class DischargeCoefficientWarning(DamperlabWarning):
+    """A passage's effective discharge coefficient exceeded 1: the loss law is a fit outside hydraulics."""
+
+
+class UnsteadyRunWarning(DamperlabWarning):
+    """A run that should be steady is not: a fit's plateau whose model quantity varies, a start-up transient."""
+
+
+class LimitWarning(DamperlabWarning):
+    """A physical limit outside the model was passed: the stroke ends, the load cell's range, tyre lift-off."""
+
+
+class MeasurementWarning(DamperlabWarning):
+    """A record that reads but looks suspicious: clipped force, position beyond the stroke, a noisy residual."""
+
+
+class FitWarning(DamperlabWarning):
+    """A fitted coefficient on its bound, or a run of the wrong kind for its stage."""
+
+
+def warn(message: str, category: type[DamperlabWarning] = DamperlabWarning, *, stacklevel: int = 2) -> str:
+    """``warnings.warn(message, category)``, naming the caller *stacklevel* frames up from the function that calls
+    this (2: that function's caller); returns *message*, so that the result can keep it:
+    ``found.append(warn(text, CavitationWarning))``."""
+    _warnings.warn(message, category, stacklevel=stacklevel + 1)
+    return message
+
+
+def warn_all(found: Iterable[tuple[type[DamperlabWarning], str]], *, stacklevel: int = 2) -> tuple[str, ...]:
+    """:func:`warn` every (category, message) of *found* (same *stacklevel*); returns the messages, for the
+    result's ``warnings``."""
+    out = []
+    for cat, msg in found:
+        _warnings.warn(msg, cat, stacklevel=stacklevel + 1)
+        out.append(msg)
+    return tuple(out)

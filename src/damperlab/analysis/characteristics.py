@@ -24,7 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, MeasurementWarning, warn
+from ..results import Result
 from ..rig.measurement import Column, read_table, write_table
 
 #: Section 6.2.2: full-stroke sines from 0.1 to 2.5 Hz (geometric spacing: denser at low speed)
@@ -103,8 +104,11 @@ def pick_peaks(v: np.ndarray, F: np.ndarray) -> tuple[tuple[float, float], tuple
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class PVP:
-    """Peak-velocity points: |v| at the peak, the force there (signed, as measured) and the stroke direction."""
+class PVP(Result):
+    """Peak-velocity points: |v| at the peak, the force there (signed, as measured) and the stroke direction.
+
+    ``to_frame()`` is the table ``damperlab pvp --out`` writes, ``to_dict()`` the points its ``--json`` prints,
+    ``pvp["F_N"]`` / ``pvp.F_N`` a column, ``plot(ax)`` Fig. 2.4 and ``report()`` a text summary."""
     v_peak: np.ndarray              # |v| [m/s]
     F: np.ndarray                   # [N], negative in compression
     direction: tuple[str, ...]      # "compression" or "rebound"
@@ -112,6 +116,20 @@ class PVP:
     amplitude: float | None = None  # [m], the common amplitude when known
     label: str = ""
     warnings: tuple[str, ...] = ()
+
+    report_title = "PVP"
+
+    def table(self) -> dict[str, Any]:
+        """The columns of :meth:`to_csv` (``damperlab pvp --out``), in order."""
+        return {"v_peak_mps": self.v_peak, "F_N": self.F, "direction": list(self.direction), "freq_hz": self.freq}
+
+    def summary(self) -> dict[str, Any]:
+        """What ``damperlab pvp --json`` prints of a PVP: label, amplitude and the points (the CLI adds the
+        files, the convention and the input files' warnings)."""
+        return {"label": self.label, "amplitude_m": self.amplitude,
+                "points": [{"freq_hz": float(f), "direction": d, "v_peak_mps": float(v), "F_N": float(F)}
+                           for v, F, d, f in zip(self.v_peak, self.F, self.direction, self.freq, strict=True)],
+                "warnings": list(self.warnings)}
 
     def branch(self, direction: str) -> tuple[np.ndarray, np.ndarray]:
         """(|v|, F) of one direction, sorted by |v|."""
@@ -235,8 +253,8 @@ def pvp_from_processed(processed: Sequence) -> PVP:
                                  "averaged cycle per run")
     amps = np.array([0.5 * (p.average.x.max() - p.average.x.min()) for p in processed])
     amp = float(np.median(amps))
-    warnings = [f"{p.measurement.label}: amplitude {a * 1e3:.3g} mm differs from the runs' median {amp * 1e3:.3g} mm "
-                f"by more than 5 %; a PVP compares runs at one amplitude"
+    warnings = [warn(f"{p.measurement.label}: amplitude {a * 1e3:.3g} mm differs from the runs' median "
+                     f"{amp * 1e3:.3g} mm by more than 5 %; a PVP compares runs at one amplitude", MeasurementWarning)
                 for p, a in zip(processed, amps, strict=True) if abs(a / amp - 1.0) > 0.05]
     n_syn = sum(p.measurement.synthetic for p in processed)
     kind = ("synthetic" if n_syn == len(processed) else "measured" if n_syn == 0

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, MeasurementWarning, warn
 from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_measurement
 
 
@@ -94,9 +94,9 @@ def within_stroke(x: np.ndarray, x_max: float, label: str) -> tuple[np.ndarray, 
     mapped = new_lo + (x - lo) * ((new_hi - new_lo) / (hi - lo))
     warnings = []
     if worst > 0.0:
-        warnings.append(f"the filtered position leaves the stroke by up to {worst * 1e3:.3f} mm (sensor noise at "
+        warnings.append(warn(f"the filtered position leaves the stroke by up to {worst * 1e3:.3f} mm (sensor noise at "
                         f"the stroke ends); it was shifted and scaled by {abs(1 - (new_hi - new_lo) / (hi - lo)):.1e} "
-                        "to lie inside 0..x_max for the model")
+                        "to lie inside 0..x_max for the model", MeasurementWarning))
     return mapped, warnings
 
 

@@ -12,11 +12,12 @@ import importlib
 import os
 import signal
 import sys
+import warnings
 from collections.abc import Iterator
 from typing import Any, NoReturn
 
 from .._version import __version__
-from ..errors import DamperlabError
+from ..errors import DamperlabError, DamperlabWarning
 
 COMMAND_MODULES = [
     "params_cmd",
@@ -149,6 +150,34 @@ def _check_outputs(args: argparse.Namespace) -> None:
             check_output(value, what)
 
 
+#: more warnings than this of one kind (category and the text before its first colon) are said as one line
+SAME_KIND_SHOWN = 3
+
+
+def said_once(notes: list[str], raised: list[warnings.WarningMessage]) -> list[str]:
+    """The lines the CLI says on stderr: each input note and each DamperlabWarning once, in order; of many
+    warnings of one kind (many rides of one comparison cavitating), the first SAME_KIND_SHOWN and a count.
+    Other warnings caught meanwhile are passed on to Python's own display."""
+    lines = list(dict.fromkeys(notes))
+    kinds: dict[tuple[type, str], int] = {}
+    for w in raised:
+        if not issubclass(w.category, DamperlabWarning):
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+            continue
+        text = str(w.message)
+        if text in lines:
+            continue
+        kind = (w.category, text.split(":")[0])
+        kinds[kind] = kinds.get(kind, 0) + 1
+        if kinds[kind] <= SAME_KIND_SHOWN:
+            lines.append(text)
+    for (cat, head), n in kinds.items():
+        if n > SAME_KIND_SHOWN:
+            lines.append(f"{n - SAME_KIND_SHOWN} more {cat.__name__} like '{head}: ...' (see --json or the result's "
+                         "warnings)")
+    return lines
+
+
 def _on_sigterm(signum: int, frame: Any) -> NoReturn:
     raise SystemExit(128 + signum)             # unwinds: temporary output files are removed, targets untouched
 
@@ -163,11 +192,15 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:                      # not the main thread (e.g. called from a worker): keep the default
         pass
     try:
-        with command_session(args.command, force=bool(getattr(args, "force", False)), inputs=_inputs(args)) as s:
+        with command_session(args.command, force=bool(getattr(args, "force", False)), inputs=_inputs(args)) as s, \
+                warnings.catch_warnings(record=True) as raised:
+            # damperlab's warnings (warnings.warn where a result is made) are caught here and said once each,
+            # after the command succeeded, with the session's notes about inputs; the commands print none
+            warnings.simplefilter("always", DamperlabWarning)
             _check_outputs(args)
             code = int(args.func(args) or 0)
-            for w in s.warnings:
-                print(f"damperlab {args.command}: warning: {w}", file=sys.stderr)
+            for line in said_once(s.warnings, raised):
+                print(f"damperlab {args.command}: warning: {line}", file=sys.stderr)
             return code
     except DamperlabError as exc:
         print(f"damperlab {args.command}: error: {exc}", file=sys.stderr)

@@ -97,10 +97,9 @@ def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
     sign = force_sign(conv)
     out = _signed(pvp, sign)
     out.to_csv(args.out)
-    summary.update(label=pvp.label, amplitude_m=pvp.amplitude, output=str(Path(args.out)), convention=conv,
-                   points=[{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": F}
-                           for v, F, d, f in zip(out.v_peak, out.F, out.direction, out.freq, strict=True)],
-                   warnings=file_warnings + list(pvp.warnings))
+    d = out.to_dict()                   # the points in the chosen convention: the API's own JSON
+    summary.update(label=d["label"], amplitude_m=d["amplitude_m"], output=str(Path(args.out)), convention=conv,
+                   points=d["points"], warnings=file_warnings + d["warnings"])
     if args.plot:
         amp = f", amplitude {pvp.amplitude * 1e3:.3g} mm" if pvp.amplitude and "amplitude" not in pvp.label else ""
         from ..plotting import save
@@ -216,13 +215,11 @@ def _run_measured(args) -> int:
     summary["output"] = str(write_rows(args.out, rows, cols, "PVP table"))      # plain CSV: pandas reads it as is
     summary["groups"] = [{"settings": st, "runs": [m.measurement.label for m in members],
                           "amplitude_m": pvp.amplitude,
-                          "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
-                                     for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True)],
+                          "points": _signed(pvp, sign).to_dict()["points"],
                           "warnings": list(pvp.warnings)} for name, st, pvp, members in pvps]
     if models:
         summary["model"] = [{"group": name, "settings_from_files": applied,
-                             "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
-                                        for v, F, d, f in zip(m.v_peak, m.F, m.direction, m.freq, strict=True)]}
+                             "points": _signed(m, sign).to_dict()["points"]}
                             for name, applied, m in models]
     summary["warnings"] = file_warnings + [w for *_, pvp, _m in pvps for w in pvp.warnings] + log.warnings
     if args.plot:

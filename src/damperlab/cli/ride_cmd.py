@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -108,9 +107,6 @@ def _check_plot_folder(args: argparse.Namespace) -> None:
         figure_folder(args.plot)
 
 
-def _print_warnings(warnings) -> None:
-    for w in warnings:
-        print(f"damperlab: warning: {w}", file=sys.stderr)
 
 
 def run_ride(args: argparse.Namespace) -> int:
@@ -132,7 +128,6 @@ def run_ride(args: argparse.Namespace) -> int:
         raise DamperlabError("--coupling-error needs a physical damper and --coupling subcycled "
                              f"(got {damper.model}, {args.coupling})")
     res = ride(bike, road, args.speed / 3.6, damper, coupling=args.coupling)
-    _print_warnings(res.warnings)
     err = None
     if args.coupling_error:
         from ..vehicle.compare import coupling_error
@@ -197,9 +192,6 @@ def run_compare(args: argparse.Namespace) -> int:
                    coupling=args.coupling, setup=applied)
     bumps = bump_rides(bike, comp.dampers, args.bump_speed, args.coupling)
     files = comparison_figures(comp, bumps, Path(args.plot), convention=args.convention) if args.plot else []
-    for case in comp.cases:
-        for m, rides in case.rides.items():
-            _print_warnings(summarise_warnings(rides, f"{m}, class {case.road_class}"))
     if args.json:
         emit_json({**comp.to_dict(), "bump": {m: r.to_dict() for m, r in bumps.items()},
                    "convention": args.convention, "figures": [str(f) for f in files]})

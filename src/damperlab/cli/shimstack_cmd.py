@@ -113,8 +113,6 @@ def run(args: argparse.Namespace) -> int:
               + (f"{100 * err:.1f} % at this dp" if err is not None else "an unknown amount (lift beyond 5 t)")
               + f"; 5 % at y = {large['lift_over_thickness_at_5pct_error']:.2f} t, "
                 f"10 % at y = {large['lift_over_thickness_at_10pct_error']:.2f} t")
-    for w in sol.warnings:
-        print(f"warning: {w}")
     if args.plot:
         print(f"plot: {args.plot}")
     return 0

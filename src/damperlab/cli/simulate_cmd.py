@@ -125,8 +125,6 @@ def run(args: argparse.Namespace) -> int:
         title = f"{settings_line(params)}: {res.excitation}{conv}"
         save(result_overview([shown], title=title, convention=args.convention), png)
         save(internal_states([shown], title=title, convention=args.convention), png.with_name(png.stem + "_states.png"))
-    for w in res.warnings:
-        print(f"damperlab simulate: warning: {w}", file=__import__("sys").stderr)
     s = summary_in_convention(res.summary(), args.convention)
     if args.json:
         emit_json(s)
@@ -139,7 +137,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_thermal(args: argparse.Namespace, params, exc) -> int:
     """simulate --thermal: cycle-by-cycle run with the lumped thermal model (damperlab.solve.thermal)."""
-    import sys
 
     from ..outputs import check_output
     from ..solve.thermal import thermal_run
@@ -162,8 +159,6 @@ def _run_thermal(args: argparse.Namespace, params, exc) -> int:
     if args.out:
         last.in_convention(args.convention).to_csv(args.out)
         _convention_sidecar(Path(args.out), args.convention)
-    for w in last.warnings:
-        print(f"damperlab simulate: warning: {w}", file=sys.stderr)
     if args.json:
         emit_json({**summary_in_convention(last.summary(), args.convention), **run.summary()})
     else:

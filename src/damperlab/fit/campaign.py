@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, FitWarning, MeasurementWarning, warn
 from ..rig import Measurement
 from ..rig.filtering import lowpass
 from ..rig.sanity import CLIP_RUN, SATURATION_FRACTION, clipped_extremes
@@ -255,10 +255,10 @@ def _make_run(path: Path, entry: dict[str, Any], where: str, resample: bool = Fa
     check_convention(m, name)
     warnings = []
     if "resampled" in meta:
-        warnings.append(f"run {name}: {meta['resampled']}")
+        warnings.append(warn(f"run {name}: {meta['resampled']}", MeasurementWarning))
     if role in ("valve", "bleed") and not excitation.strip().lower().startswith("triangle"):
-        warnings.append(f"run {name}: stage-{1 if role == 'valve' else 2} run with excitation {excitation!r}; "
-                        "Section 5.2 uses constant-velocity (triangle) strokes, only its constant-speed parts are fitted")
+        warnings.append(warn(f"run {name}: stage-{1 if role == 'valve' else 2} run with excitation {excitation!r}; "
+                        "Section 5.2 uses constant-velocity (triangle) strokes, only its constant-speed parts are fitted", FitWarning))
     return Run(name, role, n_c, excitation, m, tuple(warnings))
 
 

@@ -38,7 +38,8 @@ import numpy as np
 from scipy import optimize, stats
 
 from ..analysis.metrics import e_nrms, e_rms, within_stroke
-from ..errors import DamperlabError
+from ..errors import CavitationWarning, DamperlabError, FitWarning, UnsteadyRunWarning
+from ..errors import warn as raise_warning
 from ..excitation import Trajectory
 from ..models import model_of
 from ..models.monotube_emulsion import MODEL as _EMULSION
@@ -210,11 +211,11 @@ def _unsteady_plateaus(out: np.ndarray, mc: np.ndarray, mr: np.ndarray, name: st
             med = float(np.median(vals))
             lo, hi = np.percentile(vals, [5, 95])
             if med > 0 and (hi - lo) / med > STEADY_SPREAD:
-                warnings.append(f"run {name}: on its {what} plateaus {label} of the fitted model varies by "
+                warnings.append(raise_warning(f"run {name}: on its {what} plateaus {label} of the fitted model varies by "
                                 f"{(hi - lo) / med:.0%} of its median ({lo:.3g} to {hi:.3g}; {other} falls to "
                                 f"{out[mask, COL[other + '_Pa']].min() / 1e3:.0f} kPa), not the steady state Section "
                                 "5.2 assumes: its constant coefficient is an average and may be biased; a slower run "
-                                "(or a higher gas charge) avoids this")
+                                "(or a higher gas charge) avoids this", UnsteadyRunWarning))
                 break
     return warnings
 
@@ -284,10 +285,10 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
     warnings = list(warn)
     for i, nm in enumerate(model.names):
         if z[i] <= ZETA_BOUNDS[0] * 1.001 or z[i] >= ZETA_BOUNDS[1] * 0.999:
-            warnings.append(f"run {name}: {nm} = {z[i]:.4g} sits on its bound {ZETA_BOUNDS}; the run does not "
-                            "determine it")
+            warnings.append(raise_warning(f"run {name}: {nm} = {z[i]:.4g} sits on its bound {ZETA_BOUNDS}; the run does not "
+                            "determine it", FitWarning))
     if model.cav[0] >= 0:
-        warnings.append(f"run {name}: the fitted model cavitates at t = {model.cav[0]:.3f} s")
+        warnings.append(raise_warning(f"run {name}: the fitted model cavitates at t = {model.cav[0]:.3f} s", CavitationWarning))
     COL = model.col
     warnings += _unsteady_plateaus(out, mc, mr, name, stage, COL)
     Fm = out[:, COL["F_N"]]

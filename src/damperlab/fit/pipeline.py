@@ -29,8 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.metrics import compare_with_model
-from ..errors import DamperlabError
+from ..errors import DamperlabError, warn_all
 from ..params.loader import DamperParams, describe_units
+from ..results import Result
 from ..rig.filtering import noise_gains
 from .campaign import Campaign, check_position
 from .correlations import CONSTANTS, CORRELATIONS, CorrelationFit, fit_identified
@@ -57,9 +58,17 @@ class Validation:
         return math.sqrt(max(self.e_rms ** 2 - self.e_rms_truth ** 2, 0.0))
 
 
+#: the coefficients of the per-run table of a campaign fit (stage 1: the valves, stage 2: the bleed)
+RUN_ZETAS = ("zeta_v_c", "zeta_v_r", "zeta_b_c", "zeta_b_r")
+
+
 @dataclasses.dataclass(frozen=True)
-class CampaignFit:
-    """Everything the two-stage procedure found."""
+class CampaignFit(Result):
+    """Everything the two-stage procedure found.
+
+    ``to_dict()`` is what ``damperlab fit --json`` prints (:meth:`summary`; the CLI adds the files it wrote),
+    ``to_frame()`` the per-run coefficients of both stages with their 95 % half-widths (as the report's tables),
+    ``plot(ax)`` the valve correlations (Fig. 5.3) and ``report()`` a text summary."""
     campaign: str
     prior: DamperParams = dataclasses.field(repr=False)
     fitted: DamperParams = dataclasses.field(repr=False)
@@ -69,6 +78,28 @@ class CampaignFit:
     validation: tuple[Validation, ...]
     time_s: dict[str, float]
     warnings: tuple[str, ...] = ()
+
+    report_title = "campaign fit (Section 5.2)"
+
+    def table(self) -> dict[str, list]:
+        """One row per fitted run: run, role, n_c, each coefficient and its 95 % half-width (NaN where the run's
+        stage does not fit it), E_RMS and E_NRMS on the plateaus."""
+        fits = (*self.stage1, *self.stage2)
+        cols: dict[str, list] = {"run": [f.run for f in fits], "role": [f.role for f in fits],
+                                 "n_c": [f.n_c for f in fits]}
+        for z in RUN_ZETAS:
+            cols[z] = [f.zeta.get(z, math.nan) for f in fits]
+            cols[f"{z}_ci95"] = [f.ci95.get(z, math.nan) for f in fits]
+        cols["e_rms_N"] = [f.e_rms for f in fits]
+        cols["e_nrms"] = [f.e_nrms for f in fits]
+        return cols
+
+    def plot(self, ax=None):
+        """Per-run valve coefficients against Re with the fitted correlations (Fig. 5.3); returns the Figure."""
+        from ..plotting import plot_correlation
+        c = self.correlations
+        return plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], ax,
+                                title=f"{self.prior.name}, campaign {self.campaign}: valve coefficients (cf. Fig. 5.3)")
 
     def constants(self) -> dict[str, float]:
         """The fitted correlation constants under their parameter-set keys (k_v_c, C1_v_c, ... C2_b_r for the
@@ -101,8 +132,22 @@ class CampaignFit:
 
 
 def _fit_task(args):
+    """fit_run on a worker (or here): its DamperlabWarnings are returned, to be raised again in the caller's
+    process (a worker's own would print raw on its stderr, and a CLI could not say them once)."""
+    import warnings
+
+    from ..errors import DamperlabWarning
     params, measurement, stage, name, n_c = args
-    return fit_run(params, measurement, stage, name=name, n_c=n_c)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DamperlabWarning)
+        fit = fit_run(params, measurement, stage, name=name, n_c=n_c)
+    return fit, [(w.category, str(w.message)) for w in caught if issubclass(w.category, DamperlabWarning)]
+
+
+def _raise_again(done) -> RunFit:
+    fit, found = done
+    warn_all(found, stacklevel=4)          # named: the caller of fit_campaign
+    return fit
 
 
 def _map_runs(tasks, pool: cf.Executor | None, progress) -> list[RunFit]:
@@ -110,14 +155,14 @@ def _map_runs(tasks, pool: cf.Executor | None, progress) -> list[RunFit]:
     if pool is None or len(tasks) <= 1:
         out = []
         for t in tasks:
-            out.append(_fit_task(t))
+            out.append(_raise_again(_fit_task(t)))
             if progress:
                 progress()
         return out
     results: list[RunFit | None] = [None] * len(tasks)
     futures = {pool.submit(_fit_task, t): i for i, t in enumerate(tasks)}
     for fut in cf.as_completed(futures):
-        results[futures[fut]] = fut.result()
+        results[futures[fut]] = _raise_again(fut.result())
         if progress:
             progress()
     return results  # type: ignore[return-value]

@@ -47,7 +47,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, ShimContactWarning, ShimLiftWarning, warn_all
+from ..results import Result
 from .stackfile import SPRING_STEEL_E, SPRING_STEEL_NU, find_stack_file, read_stack_mapping, read_toml
 
 DIRECTIONS = ("compression", "rebound")
@@ -254,7 +255,7 @@ def annular_plate_deflection(r: float | np.ndarray, b: float, a: float, D: float
 # --------------------------------------------------------------------------------------------------
 
 @dataclasses.dataclass(frozen=True)
-class StackSolution:
+class StackSolution(Result):
     """The deformed stack for one dp (file order: index 0 lies on the piston).
 
     tip_deflections[j] is y of shim j at its own outer radius; contact_forces[j]
@@ -295,8 +296,18 @@ class StackSolution:
         """Bottom-shim tip lift over its thickness (linear theory: about <= 1, Section 7.2)."""
         return self.tip_deflection / self.stack.shims[0].thickness
 
+    report_title = "shim stack solution (Appendix B)"
+
+    def table(self) -> dict[str, Any]:
+        """One row per shim in file order (index 1 on the piston): the rows of ``shims`` in :meth:`to_dict`
+        (``damperlab shimstack --json``); the bottom shim has no contact below it (NaN)."""
+        rows = self.to_dict()["shims"]
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+        return {k: [r.get(k, math.nan) for r in rows] for k in keys}
+
     def to_dict(self, port_area: float | None = None) -> dict[str, Any]:
-        """JSON-ready results; stiffness only when the port area a_v is known."""
+        """JSON-ready results, what ``damperlab shimstack --json`` prints (with its ``source``); stiffness only when
+        the port area a_v is known."""
         st, k = self.stack, self.stack.k
         shims = []
         for j, s in enumerate(st.shims):
@@ -397,19 +408,19 @@ def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
     for j in range(k - 1):                  # lower shim j above upper shim j+1 inside their contact
         x = np.linspace(b, c[j], points)
         overlaps[j] = max(0.0, float(np.max(np.interp(x, *shapes[j]) - np.interp(x, *shapes[j + 1]))))
-    warnings = []
+    found: list[tuple[type, str]] = []
     if dp > 0 and np.any(R < 0):
         bad = [f"{j + 1}/{j + 2}" for j in np.flatnonzero(R < 0)]
-        warnings.append(f"stack {stack.label}: contact force negative between shims {', '.join(bad)} "
-                        f"(file order): those shims would separate, which Appendix B's model does not allow for")
+        found.append((ShimContactWarning, f"stack {stack.label}: contact force negative between shims {', '.join(bad)} "
+                        f"(file order): those shims would separate, which Appendix B's model does not allow for"))
     t_k = shims[0].thickness
     if abs(y[0]) > t_k:
-        warnings.append(f"stack {stack.label}: the bottom-shim lift {abs(y[0]) * 1e3:.3g} mm exceeds its thickness "
+        found.append((ShimLiftWarning, f"stack {stack.label}: the bottom-shim lift {abs(y[0]) * 1e3:.3g} mm exceeds its thickness "
                         f"{t_k * 1e3:.3g} mm ({shim_name(0, k)}) by {abs(y[0]) / t_k:.2f}x: the linear plate theory "
-                        f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)")
+                        f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)"))
     return StackSolution(stack=stack, dp=float(dp), tip_deflections=y, contact_forces=R, contact_radii=c,
                          contact_deflections=z, shapes=tuple(shapes), overlaps=overlaps,
-                         warnings=tuple(warnings))
+                         warnings=warn_all(found, stacklevel=2))
 
 
 def stack_stiffness(stack: Stack, port_area: float) -> float:

@@ -80,7 +80,7 @@ def add_fit(report: Report, result: CampaignFit, campaign: Campaign, *, prefix: 
                          "model's bumps beside them come from the 20 Hz low-pass of the driving position (which keeps "
                          "LVDT noise out of the model's velocity) and lie outside the fitted parts.")
     # per-run table
-    head = ["run", "n_c", "v_c [m/s]", "v_r [m/s]", "coefficient", "value", "95 % CI", "Re", "a/a_t", "lift [um]",
+    head = ["run", "n_c", "v_c [m/s]", "v_r [m/s]", "coefficient", "value", "95 % CI", "Re", "a/a_t", "lift [\u00b5m]",
             "E_NRMS plateaus"]
     if truth_zetas:
         head += ["truth", "error"]

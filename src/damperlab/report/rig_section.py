@@ -20,7 +20,7 @@ from ..analysis.characteristics import (
     pvp_from_model,
 )
 from ..analysis.metrics import compare_with_model
-from ..plotting import plot_cycles, plot_enrms_vs_frequency, plot_pvp, pyplot, save, settings_line
+from ..plotting import force_label, plot_cycles, plot_enrms_vs_frequency, plot_pvp, pyplot, save, settings_line
 from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER
 from ..rig.processing import Processed, process_measurement
 from ..rig.residual import residual_analysis
@@ -49,7 +49,7 @@ def _plot_filtered(pr: Processed, path: Path) -> Path:
     az.plot(m.t[zs] * 1e3, m.F[zs], ".-", color="0.6", lw=0.6, ms=3)
     az.plot(rec.t[zs] * 1e3, rec.F[zs], color="tab:blue", lw=1.4)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("force [N]")
+    ax.set_ylabel(force_label())
     ax.set_title("load-cell force: raw and zero-phase filtered")
     ax.legend(fontsize=8)
     az.set_xlabel("time [ms]")

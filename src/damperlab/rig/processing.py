@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import Any
 
 from ..errors import DamperlabError
+from ..results import Result
 from .averaging import CycleAverage, average_cycles
 from .filtering import THESIS_ORDER, FilteredRecord, filter_record
 from .measurement import Measurement, write_table
@@ -28,7 +30,10 @@ def measurement_warnings(m: Measurement) -> list[str]:
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class Processed:
+class Processed(Result):
+    """A processed rig record (Section 3.4): the filtered record, its residual analysis and, when averaged, the
+    averaged cycle (the CVP of Fig. 2.5). ``to_frame()`` is the table ``damperlab process --out`` writes,
+    ``to_dict()`` its ``--json`` summary, ``plot(ax)`` the CVP and force-displacement loop."""
     measurement: Measurement
     residual: ResidualAnalysis
     record: FilteredRecord
@@ -42,6 +47,22 @@ class Processed:
             raise DamperlabError(f"{self.measurement.label} was not cycle-averaged")
         a = self.average
         return a.x, a.v, a.F
+
+    report_title = "processed record"
+
+    def table(self) -> dict[str, Any]:
+        """The columns of :meth:`to_csv` (``damperlab process --out``), thesis convention."""
+        return self.columns()
+
+    def plot(self, fig: Any = None, *, title: str = "", convention: str = "thesis") -> Any:
+        """CVP with the quarters of Fig. 2.5 and the force-displacement loop of the averaged cycle (or of the
+        filtered record); returns the Figure and writes nothing."""
+        from ..plotting import plot_cycles
+        c = self.columns(convention)
+        return plot_cycles([(self.measurement.label, c["x_m"], c["v_mps"], c["F_N"])], fig,
+                           title=title or f"{self.measurement.label}: "
+                                          + ("averaged cycle" if self.average else "filtered record"),
+                           convention=convention)
 
     def summary(self) -> dict:
         m = self.measurement

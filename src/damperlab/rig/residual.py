@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, MeasurementWarning, warn
 from .filtering import THESIS_ORDER, lowpass, noise_gains
 
 #: part of the Nyquist band on which the noise line is fitted (signal content must lie below it)
@@ -85,6 +85,13 @@ class ResidualAnalysis:
                 "passed_noise_rms_N": self.passed_noise_rms, "distortion_rms_N": self.distortion_rms,
                 "residual_at_cutoff_N": self.residual_at_cutoff, "fit_band_hz": list(self.fit_band_hz)}
 
+    def plot(self, ax: Any = None, *, title: str = "", unit: str = "N") -> Any:
+        """Residual against cut-off for each order, the noise line and the chosen cut-off (Fig. 3.5); returns the
+        Figure and writes nothing (:func:`damperlab.plotting.plot_residual`)."""
+        from ..plotting import plot_residual
+        return plot_residual(self, ax, title=title, unit=unit)
+
+
 def _first_crossing(f: np.ndarray, r: np.ndarray, level: float) -> float | None:
     """Lowest f where r comes down to *level* (linear interpolation), or None if it never is above it."""
     below = np.flatnonzero(r <= level)
@@ -93,12 +100,6 @@ def _first_crossing(f: np.ndarray, r: np.ndarray, level: float) -> float | None:
     i = int(below[0])
     f0, f1, r0, r1 = f[i - 1], f[i], r[i - 1], r[i]
     return float(f0 + (r0 - level) * (f1 - f0) / (r0 - r1))
-
-    def plot(self, ax: Any = None, *, title: str = "", unit: str = "N") -> Any:
-        """Residual against cut-off for each order, the noise line and the chosen cut-off (Fig. 3.5); returns the
-        Figure and writes nothing (:func:`damperlab.plotting.plot_residual`)."""
-        from ..plotting import plot_residual
-        return plot_residual(self, ax, title=title, unit=unit)
 
 
 def residual_analysis(y: np.ndarray, sample_rate: float, *, order: int = THESIS_ORDER,
@@ -147,11 +148,11 @@ def residual_analysis(y: np.ndarray, sample_rate: float, *, order: int = THESIS_
                "measurable white noise, so Winter's method finds no cut-off")
         if cutoff_hz is None:
             raise DamperlabError(f"{why}; give the cut-off (--cutoff HZ)")
-        warnings.append(why)
+        warnings.append(warn(why, MeasurementWarning))
         auto = float(f[-1])
     elif auto <= f[0]:
-        warnings.append("the residual never rises above the noise line's intercept: the record looks like "
-                        "noise only, so the automatic cut-off is not meaningful")
+        warnings.append(warn("the residual never rises above the noise line's intercept: the record looks like "
+                        "noise only, so the automatic cut-off is not meaningful", MeasurementWarning))
         auto = float(f[0])
     chosen = float(auto if cutoff_hz is None else cutoff_hz)
     r_c = residual(y, sample_rate, chosen, order)

@@ -102,14 +102,14 @@ def record_warnings(m: Measurement) -> list[str]:
 
 def checked(m: Measurement, command: str | None = None) -> Measurement:
     """*m* after :func:`check_record`, with :func:`record_warnings` added to its metadata ``warnings`` (which
-    every command's JSON summary lists; stderr stays for the one-line refusals)."""
-    from ..outputs import warn
+    every command's JSON summary lists), each also raised as a MeasurementWarning."""
+    from ..errors import MeasurementWarning, warn
     check_record(m)
     found = record_warnings(m)
     if not found:
         return m
     for w in found:
-        warn(f"{m.label}: {w}")
+        warn(f"{m.label}: {w}", MeasurementWarning, stacklevel=2)
     meta = dict(m.metadata)
     meta["warnings"] = "; ".join(([str(meta["warnings"])] if "warnings" in meta else []) + found)
     return m.replace(metadata=meta)

@@ -14,7 +14,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, MeasurementWarning, warn
 from ..units import parse_quantity
 
 #: metadata keys that are damper settings even when the damper set has no such key (then reported)
@@ -83,15 +83,15 @@ def params_for_run(params: Any, measurement, explicit: Mapping[str, Any] | None 
         if key not in keys:
             if key not in log.unmatched:
                 log.unmatched.add(key)
-                log.warnings.append(f"{label}: the file sets {key} = {raw!r}, but damper {params.name} has no key "
-                                    f"{key}; the setting is not used (said once for all runs)")
+                log.warnings.append(warn(f"{label}: the file sets {key} = {raw!r}, but damper {params.name} has no key "
+                                    f"{key}; the setting is not used (said once for all runs)", MeasurementWarning))
             continue
         v = _value(params, key, raw, label)
         if key in explicit:
             mine = getattr(params, key)
             if not math.isclose(float(mine), float(v), rel_tol=1e-9, abs_tol=1e-12):
-                log.warnings.append(f"{label}: the file says {key} = {v:g} but --set {key}={explicit[key]} gives "
-                                    f"{float(mine):g}; using the --set value")
+                log.warnings.append(warn(f"{label}: the file says {key} = {v:g} but --set {key}={explicit[key]} gives "
+                                    f"{float(mine):g}; using the --set value", MeasurementWarning))
             continue
         changes[key] = v
     if not changes:

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, LimitWarning, warn
 from .measurement import Measurement
 
 DEFAULT_SAMPLE_RATE = 2000.0      # Hz
@@ -118,8 +118,8 @@ def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
     warnings = list(res.warnings)
     peak = float(np.max(np.abs(F)))
     if peak > LOAD_CELL_RANGE_N:
-        warnings.append(f"the model force reaches {peak / 1e3:.1f} kN, beyond the +-10 kN load cell of the "
-                        "TU/e rig (Section 3.1); a real rig could not measure it")
+        warnings.append(warn(f"the model force reaches {peak / 1e3:.1f} kN, beyond the +-10 kN load cell of the "
+                        "TU/e rig (Section 3.1); a real rig could not measure it", LimitWarning))
     if warnings:
         meta["warnings"] = "; ".join(warnings)
     return Measurement(t, x_meas, F_meas, meta, None)

@@ -12,7 +12,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ArgumentTypeError, CavitationError, DamperlabError
+from ..errors import (
+    ArgumentTypeError,
+    CavitationWarning,
+    DamperlabError,
+    DischargeCoefficientWarning,
+    OverPressureWarning,
+    ShimLiftWarning,
+    warn_all,
+)
 from ..excitation import Excitation
 from ..models import Constants, model_of
 from .kernels import NONFINITE, STEP_TOO_SMALL, TOO_MANY_STEPS, solver_kernels
@@ -142,25 +150,35 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     if status in (TOO_MANY_STEPS, STEP_TOO_SMALL):
         raise DamperlabError(f"the adaptive solver could not advance past t = {t_fail:.5f} s (rtol = {rtol:g}, "
                              f"atol = {atol:g} Pa); " + _hint("adaptive"))
-    warnings: list[str] = []
+    found: list[tuple[type, str]] = []
     if cav[0] >= 0:
         what = model.state_labels[int(cav[1]) - 1]
         limit = getattr(params, model.pressure_limit_key, None)
         if getattr(model.compiled(), "CAVITATION_VOID", False):
-            warnings.append(f"cavitation: the {what} fell to the vapour pressure p_min = {limit:g} Pa at "
+            found.append((CavitationWarning, f"cavitation: the {what} fell to the vapour pressure p_min = {limit:g} Pa at "
                             f"t = {cav[0]:.4f} s; a vapour/air void stood open for {int(cav[2])} steps "
-                            "(mass-conserving void model, see mass_drift_rel)")
+                            "(mass-conserving void model, see mass_drift_rel)"))
         else:
-            warnings.append(f"cavitation: the {what} reached p_min = {limit:g} Pa at "
+            found.append((CavitationWarning, f"cavitation: the {what} reached p_min = {limit:g} Pa at "
                             f"t = {cav[0]:.4f} s and was held there for {int(cav[2])} steps; the oil releases "
-                            "vapour, so mass is not conserved while this lasts")
+                            "vapour, so mass is not conserved while this lasts"))
     data = out[:rows]
     res = SimResult(data, params.name, exc.describe(), solver, dt, steps, elapsed,
-                    getattr(exc, "period", None), tuple(warnings), label or params.name, model.columns, model.type,
-                    mass_drift(model, const, data))
-    later = [w for w in (_over_pressure_warning(params, res), _lift_warning(params, res), _cd_warning(model, res))
-             if w]
-    return dataclasses.replace(res, warnings=res.warnings + tuple(later)) if later else res
+                    getattr(exc, "period", None), (), label or params.name, model.columns, model.type,
+                    mass_drift(model, const, data), _settings(params))
+    found += [(cat, w) for cat, w in ((OverPressureWarning, _over_pressure_warning(params, res)),
+                                      (ShimLiftWarning, _lift_warning(params, res)),
+                                      (DischargeCoefficientWarning, _cd_warning(model, res))) if w]
+    # raised where the result is made (the caller of simulate is named), and kept on the result as text
+    return dataclasses.replace(res, warnings=warn_all(found, stacklevel=2)) if found else res
+
+
+def _settings(params) -> str:
+    """The settings of a set that matter on a figure's title: n_c (or the type's adjusters) and p_gas0."""
+    from ..models import model_of
+    keys = [k for k in (*model_of(params).settings, "p_gas0") if getattr(params, k, None) is not None]
+    return ", ".join(f"{k} = {getattr(params, k) / 1e5:.3g} bar" if k == "p_gas0" else f"{k} = {getattr(params, k):g}"
+                     for k in keys)
 
 
 def mass_drift(model, const: Constants, data: np.ndarray) -> float:
@@ -298,4 +316,4 @@ def _lift_warning(params, res: SimResult) -> str | None:
     return lift_warning(params, res)
 
 
-__all__ = ["simulate", "SimResult", "SOLVERS", "CavitationError", "zeta_option", "mass_drift", "default_dt"]
+__all__ = ["simulate", "SimResult", "SOLVERS", "zeta_option", "mass_drift", "default_dt"]

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..models.monotube_emulsion import COLUMNS
+from ..results import Result
 
 #: unit suffixes of the record columns: ``res.p_r`` is the column ``p_r_Pa``
 UNITS = ("s", "m", "mps", "mps2", "N", "Pa", "m3ps", "m3", "kg", "1")
@@ -25,8 +26,12 @@ def attribute_map(columns: tuple[str, ...]) -> dict[str, str]:
 
 
 @dataclass(frozen=True)
-class SimResult:
-    """Output of :func:`damperlab.solve.simulate`: one row per output sample."""
+class SimResult(Result):
+    """Output of :func:`damperlab.solve.simulate`: one row per output sample.
+
+    ``res.to_frame()`` is the table ``damperlab simulate --out`` writes, ``res.to_dict()`` what its ``--json``
+    prints (:meth:`summary`), ``res["F_N"]``, ``res.F_N`` and ``res.F`` a column, ``res.plot()`` the figure of
+    ``--plot`` and ``res.report()`` a text summary."""
     data: np.ndarray = field(repr=False)          # (n, len(COLUMNS))
     damper: str
     excitation: str
@@ -40,6 +45,7 @@ class SimResult:
     columns: tuple[str, ...] = COLUMNS            # the model's record columns
     type: str = "monotube-emulsion"               # the damper type (damperlab.models)
     mass_drift_rel: float = 0.0                   # relative change of the oil mass over the run (solve.mass_drift)
+    settings: str = ""                            # the set's settings that matter, for titles: "n_c = 20, p_gas0 = .."
 
     def __post_init__(self) -> None:
         from .._check import number, text
@@ -53,7 +59,7 @@ class SimResult:
             raise ArgumentTypeError(f"SimResult: data must be a numpy array of shape (n, {ncol}), one column "
                                     f"per name of its columns; got {type(self.data).__name__} "
                                     f"{getattr(self.data, 'shape', '')}")
-        for name in ("damper", "excitation", "solver", "label"):
+        for name in ("damper", "excitation", "solver", "label", "settings"):
             text("SimResult", name, getattr(self, name))
         number("SimResult", "dt", self.dt, positive=True)
         number("SimResult", "steps", self.steps, integer=True, nonnegative=True)
@@ -75,6 +81,30 @@ class SimResult:
     def column_data(self) -> dict[str, np.ndarray]:
         """Every recorded column by name."""
         return {name: self.data[:, i] for i, name in enumerate(self.columns)}
+
+    report_title = "simulation"
+
+    def table(self) -> dict[str, np.ndarray]:
+        """The columns of :meth:`to_csv` (the CSV of ``damperlab simulate --out``), in order."""
+        return self.column_data()
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        col = attribute_map(self.columns).get(name)
+        if col is None:
+            raise KeyError(f"SimResult has no column {name!r}; its columns: {', '.join(self.columns)}")
+        return self.data[:, self.columns.index(col)]
+
+    def plot(self, ax=None, *, title: str = "", convention: str = "thesis"):
+        """Force-time, force-displacement and CVP on a new figure; given *ax*, the CVP (Fig. 2.5) on it. Returns
+        the Figure and writes nothing (``damperlab.plotting.save(res.plot(), "run.png")`` writes it)."""
+        from ..plotting import plot_cvp, result_overview
+        shown = self.in_convention(convention)
+        title = title or f"{self.damper}" + (f", {self.settings}" if self.settings else "") + f": {self.excitation}"
+        if ax is None:
+            return result_overview([shown], title=title, convention=convention)
+        fig = plot_cvp(ax, shown.x, shown.v, shown.F, convention=convention)
+        ax.set_title(title, fontsize=9)
+        return fig
 
     def has(self, name: str) -> bool:
         return name in attribute_map(self.columns)

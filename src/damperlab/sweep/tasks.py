@@ -146,10 +146,17 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
 
 def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int]) -> tuple[list[int], dict[str, np.ndarray]]:
     """Run the variants *indices* of *design* on *base*: (indices, stacked outputs). Runs on a worker."""
+    import warnings
+
+    from ..errors import DamperlabWarning
     from .variants import variant_params
     outs: dict[str, list[np.ndarray]] = {k: [] for k in task.outputs()}
     for i in indices:
-        r = run_task(variant_params(base, design.changes(int(i))), task)
+        with warnings.catch_warnings():
+            # a sweep stores numbers per variant, not the runs' warnings (as before they were raised): said
+            # from every worker process they would only repeat themselves on the terminal
+            warnings.simplefilter("ignore", DamperlabWarning)
+            r = run_task(variant_params(base, design.changes(int(i))), task)
         for k in outs:
             outs[k].append(np.asarray(r[k], dtype=float))
     return list(indices), {k: np.stack(v) for k, v in outs.items()}

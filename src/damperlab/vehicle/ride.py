@@ -25,7 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import CavitationWarning, DamperlabError, LimitWarning, warn
+from ..results import Result
 from . import integrators as K
 from .dampers import Damper, LookupDamper, PhysicalDamper
 from .halfbike import HalfBike
@@ -40,8 +41,11 @@ MAX_ROWS = 3_600_000         # output rows (14 signals each, 400 MB): an hour of
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class RideResult:
-    """Signals (one row per vehicle step, columns of integrators.COLUMNS), metrics and warnings."""
+class RideResult(Result):
+    """Signals (one row per vehicle step, columns of integrators.COLUMNS), metrics and warnings.
+
+    ``to_frame()`` is the table ``damperlab ride --out`` writes, ``to_dict()`` its ``--json`` summary (the CLI adds
+    the seed, the convention and the figures), ``plot()`` the time histories and ``report()`` a text summary."""
 
     data: np.ndarray
     bike: HalfBike
@@ -66,6 +70,12 @@ class RideResult:
 
     def columns(self) -> dict[str, np.ndarray]:
         return {c: self.data[:, i] for i, c in enumerate(K.COLUMNS)}
+
+    report_title = "ride"
+
+    def table(self) -> dict[str, np.ndarray]:
+        """The columns of :meth:`to_csv` (``damperlab ride --out``), in order."""
+        return self.columns()
 
     def to_csv(self, path: str | Path) -> Path:
         from ..outputs import atomic_open
@@ -221,21 +231,21 @@ def _warnings(data: np.ndarray, bike: HalfBike, damper: Damper, stats: np.ndarra
     out: list[str] = []
     if x.min() < 0.0 or x.max() > damper.x_max:
         t = data[:, 0][np.argmax((x < 0) | (x > damper.x_max))]
-        out.append(f"stroke exceeded: the damper compression reached {x.min() * 1e3:.1f} .. {x.max() * 1e3:.1f} mm "
+        out.append(warn(f"stroke exceeded: the damper compression reached {x.min() * 1e3:.1f} .. {x.max() * 1e3:.1f} mm "
                    f"(first at t = {t:.3f} s), outside its stroke 0..{damper.x_max * 1e3:g} mm; a real damper "
-                   "would top out or hit its bump stop, which the model does not include")
+                   "would top out or hit its bump stop, which the model does not include", LimitWarning))
     v = bike.vehicle
     static_tyre = (v.m_s + v.m_u) * v.g / v.k_t
     comp = data[:, col("z_r_m")] - data[:, col("z_u_m")]
     lift = float(np.mean(comp < -static_tyre))
     if lift > 0:
-        out.append(f"tyre lift-off: the tyre compression fell below -{static_tyre * 1e3:.1f} mm (the static "
+        out.append(warn(f"tyre lift-off: the tyre compression fell below -{static_tyre * 1e3:.1f} mm (the static "
                    f"deflection under gravity) for {lift * 100:.2f} % of the ride; the linear tyre of (6.3) then "
-                   "pulls the wheel down, which a real tyre cannot")
+                   "pulls the wheel down, which a real tyre cannot", LimitWarning))
     if stats[K.CAV_T] >= 0 and isinstance(damper, PhysicalDamper):
         what = damper.damper_model.state_labels[int(stats[K.CAV_CHAMBER]) - 1]
-        out.append(f"cavitation: the {what} reached p_min at t = {stats[K.CAV_T]:.4f} s and "
-                   f"was held there for {int(stats[K.CAV_COUNT])} damper steps")
+        out.append(warn(f"cavitation: the {what} reached p_min at t = {stats[K.CAV_T]:.4f} s and "
+                   f"was held there for {int(stats[K.CAV_COUNT])} damper steps", CavitationWarning))
     return out
 
 
