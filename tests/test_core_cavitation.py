@@ -12,8 +12,10 @@ from damperlab.solve import simulate
 def cavitating(baseline):
     # the case: p_gas0 = 3 bar, 2 Hz full stroke. The former clamp grew the mass 4.4 % here and
     # lifted the minimum p_c from 300 to 359 kPa.
+    from damperlab import CavitationWarning
     p = baseline.replace(p_gas0=3e5)
-    return p, simulate(p, Sine(2.0, p.x_max / 2, cycles=3))
+    with pytest.warns(CavitationWarning, match="void stood open"):
+        return p, simulate(p, Sine(2.0, p.x_max / 2, cycles=3))
 
 
 def test_mass_is_conserved_through_cavitation(cavitating):

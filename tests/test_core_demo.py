@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from damperlab.cli import main
+from damperlab.errors import DamperlabWarning
 from damperlab.params import load_damper
 from damperlab.physics.shimstack import params_stack, port_area, stack_stiffness
 from damperlab.report import shimstack_section
@@ -41,8 +42,12 @@ def reports(tmp_path_factory):
     """The quick report of the default damper and of tfx-baseline --set k_s_c=1.5e6 --set n_c=10."""
     base = tmp_path_factory.mktemp("demo")
     quiet = lambda *_: None          # noqa: E731 (the section timings)
-    default = run_demo(base / "default", quick=True, progress=quiet)
-    user = run_demo(base / "user", quick=True, overrides=OVERRIDES, progress=quiet)
+    # the demo strokes its dampers beyond the load cell and into cavitation on purpose: it warns (its
+    # warnings are the report's matter, not this test's); any other warning still fails
+    with pytest.warns(DamperlabWarning):
+        default = run_demo(base / "default", quick=True, progress=quiet)
+    with pytest.warns(DamperlabWarning):
+        user = run_demo(base / "user", quick=True, overrides=OVERRIDES, progress=quiet)
     return default, user
 
 

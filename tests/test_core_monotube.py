@@ -179,7 +179,10 @@ def test_over_pressure_is_reported_once(baseline):
     # default p_max = 30 MPa gives none
     exc = Sine(1.0, baseline.x_max / 2, cycles=1)
     assert not [w for w in simulate(baseline, exc).warnings if "over-pressure" in w]
-    res = simulate(baseline.replace(p_max=4.0e6), exc)
+    from damperlab import OverPressureWarning
+    with pytest.warns(OverPressureWarning, match="over-pressure: the rebound chamber") as raised:
+        res = simulate(baseline.replace(p_max=4.0e6), exc)
+    assert len(raised) == 1                                       # raised once, and kept once on the result
     over = [w for w in res.warnings if "over-pressure" in w]
     assert len(over) == 1 and "rebound" in over[0] and f"{res.p_r.max() / 1e6:.3g} MPa" in over[0]
     assert 4.7e6 < res.p_r.max() < 4.9e6
@@ -189,7 +192,9 @@ def test_too_coarse_step_is_refused(baseline):
     # RK4 with fewer than 50 steps per period would return a finite but meaningless cycle
     with pytest.raises(DamperlabError, match="too coarse"):
         simulate(baseline, Sine(1.0, 0.03, cycles=1), dt=0.05)
-    simulate(baseline, Sine(1.0, 0.03, cycles=1), dt=0.02)      # exactly 50 steps per period: accepted
+    from damperlab import CavitationWarning
+    with pytest.warns(CavitationWarning):                       # so coarse a step overshoots into cavitation
+        simulate(baseline, Sine(1.0, 0.03, cycles=1), dt=0.02)  # exactly 50 steps per period: accepted
 
 
 def test_demo_into_an_impossible_folder_gives_one_line(tmp_path, capsys):

@@ -18,10 +18,29 @@ pytestmark = pytest.mark.slow
 BIG = ["simulate", "--damper", "tfx-baseline", "--sine", "5", "--amplitude", "20 mm", "--cycles", "60"]
 
 
+_STARTED: list[subprocess.Popen] = []
+
+
 def _damperlab(argv, **kw):
     code = "import sys; from damperlab.cli import main; sys.exit(main(sys.argv[1:]))"
-    return subprocess.Popen([sys.executable, "-c", code, *map(str, argv)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)
+    p = subprocess.Popen([sys.executable, "-c", code, *map(str, argv)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, **kw)
+    _STARTED.append(p)
+    return p
+
+
+@pytest.fixture(autouse=True)
+def _close_the_pipes():
+    """Each started process ended and its pipes closed with the test that started it (no ResourceWarning)."""
+    yield
+    while _STARTED:
+        p = _STARTED.pop()
+        if p.poll() is None:
+            p.kill()
+            p.wait(timeout=60)
+        for pipe in (p.stdout, p.stderr):
+            if pipe is not None:
+                pipe.close()
 
 
 def _parts(folder: Path) -> list[Path]:

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from damperlab.errors import DamperlabError
+from damperlab.errors import DamperlabError, MeasurementWarning
 from damperlab.fit.campaign import check_position, load_campaign, write_manifest
 from damperlab.fit.synth import RunSpec, synthesize_run, write_campaign
 from damperlab.rig import Measurement
@@ -183,7 +183,8 @@ def test_uneven_run_is_refused_or_resampled(baseline, tmp_path):
                                              r"is read as a run: move this file out or list the runs in campaign.toml"):
         load_campaign(tmp_path, resample=True)
     (tmp_path / "log.csv").unlink()
-    (run,) = load_campaign(tmp_path, resample=True).runs
+    with pytest.warns(MeasurementWarning, match="run gap: linearly interpolated"):
+        (run,) = load_campaign(tmp_path, resample=True).runs
     # the dropped sample is filled in, on a uniform grid (1e-9 s: above the grid's round-off, far below dt = 5e-4 s)
     assert run.measurement.t.size == t.size + 1 and np.ptp(np.diff(run.measurement.t)) < 1e-9
     assert run.warnings and run.warnings[0].startswith("run gap: linearly interpolated from")

@@ -1,10 +1,12 @@
 """Per-run estimation (5.1)-(5.2): the prepared kernel against simulate, recovery of known coefficients, CIs."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
-from damperlab.errors import DamperlabError
+from damperlab.errors import DamperlabError, UnsteadyRunWarning
 from damperlab.excitation import Sine, Trajectory, Triangle
 from damperlab.fit.perrun import COL, RunModel, _unsteady_plateaus, correlation_time, fit_run, plateau_masks
 from damperlab.rig import Measurement, synthesize
@@ -99,14 +101,16 @@ def test_unsteady_plateau_is_warned_about():
     assert _unsteady_plateaus(out, mc, ~mc, "r1") == []
     out[:100, COL["Re_v_c"]] = np.linspace(450, 550, 100)
     out[:100, COL["p_r_Pa"]] = 2e4
-    (w,) = _unsteady_plateaus(out, mc, ~mc, "r1")
+    with pytest.warns(UnsteadyRunWarning):
+        (w,) = _unsteady_plateaus(out, mc, ~mc, "r1")
     # 5th to 95th percentile of a 450..550 ramp: 90 % of 100 over the median 500
     assert w.startswith("run r1: on its compression plateaus Re_v_c of the fitted model varies by 18% of its median")
     assert "p_r falls to 20 kPa" in w
     # stage 2 fits the bleed coefficients: the valves' Re drift is not its concern, the bleed's Re is
     assert _unsteady_plateaus(out, mc, ~mc, "r1", "bleed") == []
     out[:100, COL["Re_b_c"]] = np.linspace(450, 550, 100)
-    (w,) = _unsteady_plateaus(out, mc, ~mc, "r1", "bleed")
+    with pytest.warns(UnsteadyRunWarning):
+        (w,) = _unsteady_plateaus(out, mc, ~mc, "r1", "bleed")
     assert w.startswith("run r1: on its compression plateaus Re_b_c of the fitted model varies by 18%")
 
 
@@ -118,5 +122,9 @@ def test_fast_run_of_the_modified_damper_is_not_steady():
     spec = RunSpec("valve", 0, "triangle", 0.3, triangle_amplitude(0.3), 3)
     for name, warned in (("tfx-modified", True), ("tfx-baseline", False)):
         p = load_damper(name)
-        fit = fit_run(p, synthesize_run(p, spec, seed=4), "valve", name=name)
+        with warnings.catch_warnings(record=True) as raised:
+            warnings.simplefilter("always")
+            fit = fit_run(p, synthesize_run(p, spec, seed=4), "valve", name=name)
+        # raised as UnsteadyRunWarning (the modified damper) and kept on the fit alike
+        assert any(issubclass(w.category, UnsteadyRunWarning) for w in raised) == warned
         assert any("not the steady state Section 5.2 assumes" in w for w in fit.warnings) == warned, fit.warnings

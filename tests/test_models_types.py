@@ -80,6 +80,9 @@ def test_both_solvers_agree(damper):
     assert nrms < 1e-2
 
 
+# a 20 mm step at once and a fast triangle drive some types' rebound chambers to p_min: cavitation is the
+# models' business here (tests/test_core_cavitation.py), finishing with a finite force is this test's
+@pytest.mark.filterwarnings("ignore::damperlab.errors.CavitationWarning")
 def test_every_excitation_runs(damper):
     # triangles, steps and trajectories go through the same kernels as sines
     from damperlab.excitation import Step, Trajectory

@@ -12,7 +12,8 @@ import pytest
 from damperlab.analysis.characteristics import pvp_from_model
 from damperlab.cli import main
 from damperlab.excitation import Sine
-from damperlab.physics.shimstack import params_stack, solve_stack
+from damperlab.errors import LimitWarning
+from damperlab.physics.shimstack import params_stack, port_area, solve_stack
 from damperlab.plotting import pyplot
 from damperlab.rig import process_measurement, synthesize
 from damperlab.solve import simulate
@@ -60,7 +61,7 @@ def test_simulation_result(capsys, tmp_path, monkeypatch, ax):
     frame = res.to_frame()
     assert list(frame.columns) == header(out)
     assert frame.attrs["units"]["F_N"] == "N" and frame.attrs["units"]["p_r_Pa"] == "Pa"
-    assert set(res.to_dict()) == set(s)
+    assert set(res.to_dict()) == set(s) - {"convention"}          # the CLI adds the sign it wrote
     # the same run: the API's summary numbers are the CLI's (same solver and step, bit for bit)
     assert res.to_dict()["F_max_N"] == s["F_max_N"]
     assert np.array_equal(res["F_N"], res.F) and np.array_equal(res.F_N, res.F)
@@ -92,7 +93,8 @@ def test_pvp_result(capsys, tmp_path, monkeypatch, ax, baseline):
 
 
 def test_processed_record(capsys, tmp_path, baseline):
-    rec = synthesize(baseline, Sine(2.0, baseline.x_max / 2, cycles=4), seed=7).to_csv(tmp_path / "r.csv")
+    with pytest.warns(LimitWarning, match="load cell"):          # 2 Hz full stroke: 13.9 kN
+        rec = synthesize(baseline, Sine(2.0, baseline.x_max / 2, cycles=4), seed=7).to_csv(tmp_path / "r.csv")
     out = tmp_path / "cycle.csv"
     s = cli(capsys, "process", rec, "--cycles", "3", "--out", out)
     from damperlab.rig import Measurement
@@ -110,7 +112,8 @@ def test_processed_record(capsys, tmp_path, baseline):
 def test_stack_solution(capsys, tmp_path, monkeypatch, baseline):
     s = cli(capsys, "shimstack", "tfx-baseline", "--direction", "rebound", "--dp", "4.8 MPa", "--json")
     sol = solve_stack(params_stack(baseline, "rebound"), 4.8e6)
-    assert set(sol.to_dict()) == set(s) - {"source"}
+    # the CLI adds the source it read; a damper set also gives the port area, so the stiffness (B.6)
+    assert set(sol.to_dict(port_area(baseline, "rebound"))) == set(s) - {"source"}
     frame = sol.to_frame()
     assert list(frame.columns) == list(dict.fromkeys(k for row in s["shims"] for k in row))
     assert len(frame) == sol.stack.k and np.isnan(frame["contact_force_below_N"].iloc[0])
@@ -130,12 +133,11 @@ def test_ride_result(capsys, tmp_path, monkeypatch):
     from damperlab.vehicle.params import load_vehicle
     from damperlab.vehicle.ride import ride
     from damperlab.vehicle.roads import road_from_name
-    out = tmp_path / "ride.csv"
     s = cli(capsys, "ride", "--road", "B", "--speed", "50", "--damper", "linear:4340", "--length", "100", "--seed", "3",
-            "--out", out, "--json")
+            "--json")
     res = ride(HalfBike(load_vehicle(DEFAULT_VEHICLE, {})), road_from_name("B", length=100.0, seed=3), 50 / 3.6,
                damper_from_spec("linear:4340", {}))
-    assert list(res.to_frame().columns) == header(out)
+    assert list(res.to_frame().columns) == header(res.to_csv(tmp_path / "ride.csv"))      # ride writes no CSV
     assert set(res.to_dict()) == set(s) - {"seed", "convention", "figures"}
     assert np.array_equal(res["F_N"], res.F)
     monkeypatch.chdir(tmp_path)

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from damperlab.errors import DamperlabError
+from damperlab.errors import DamperlabError, LimitWarning
 from damperlab.vehicle.compare import subcycling_error
 from damperlab.vehicle.dampers import (LinearDamper, LookupDamper, PhysicalDamper, RIDE_SETUPS, damper_from_spec,
                                        load_ride_damper)
@@ -27,6 +27,7 @@ def physical():
     return PhysicalDamper(params, applied)
 
 
+@pytest.mark.filterwarnings("ignore:tyre lift-off:damperlab.errors.LimitWarning")   # class D at 30 km/h, both rides
 def test_table_of_a_linear_law_rides_as_the_linear_damper(bike):
     # a look-up table holding F = -d_s v (extrapolated with its end slopes) is the linear damper:
     # the compiled table evaluation and the static-force handling must reproduce it to round-off
@@ -102,7 +103,8 @@ def test_look_up_table_is_the_pvp_of_the_physical_model(physical):
 
 def test_stroke_exceeded_is_reported(bike):
     # a class E road at 80 km/h drives the damper beyond both ends of its 78 mm stroke
-    res = ride(bike, IsoRoad("E", 200, seed=1), 80 / 3.6, LinearDamper(4340.0), progress=False)
+    with pytest.warns(LimitWarning, match="stroke exceeded"):
+        res = ride(bike, IsoRoad("E", 200, seed=1), 80 / 3.6, LinearDamper(4340.0), progress=False)
     assert res.metrics["stroke_exceeded"]
     lo, hi = res.metrics["x_range_mm"]
     assert lo < 0 or hi > 78.0

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp, trapezoid
 
+from damperlab.errors import LimitWarning
 from damperlab.vehicle.dampers import LinearDamper
 from damperlab.vehicle.halfbike import Formulation, HalfBike, accelerations, alpha_1, damper_length, lever
 from damperlab.vehicle.params import load_vehicle
@@ -157,7 +158,10 @@ def test_appendix_d_step_response_vaf(vehicle, formulation):
     x = np.arange(0, 15.0 + dx, dx)
     z = np.array([road_z(xi / speed) for xi in x])              # the same road sampled for the ride
     bike = HalfBike(vehicle, formulation)
-    res = ride(bike, RoadProfile("step", z, dx), speed, LinearDamper(d_s), dt=2e-4, progress=False)
+    # the 50 mm step at 36 km/h lifts the tyre off (1.97 % / 3.67 % of the ride): said, and the independent
+    # right-hand side below has the same linear tyre, so the comparison holds through it
+    with pytest.warns(LimitWarning, match="tyre lift-off"):
+        res = ride(bike, RoadProfile("step", z, dx), speed, LinearDamper(d_s), dt=2e-4, progress=False)
     t_ref = res.t[::5][: int(1.2 / 1e-3)]                       # every 1 ms up to 1.2 s
     rhs = independent_rhs(vehicle, formulation, d_s, road_z)
     sol = solve_ivp(rhs, (0.0, t_ref[-1]), [0.0, vehicle.alpha_2_0, 0.0, 0.0], t_eval=t_ref, method="DOP853",

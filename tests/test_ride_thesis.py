@@ -17,6 +17,9 @@ LENGTH = 1000.0
 
 
 @pytest.mark.parametrize("road_class, kmh", [("B", 50.0), ("D", 30.0)])
+# the class D road at 30 km/h lifts the tyre off for 1-2 % of some rides, as the thesis' linear tyre (6.3) allows:
+# said by the ride, not under test here
+@pytest.mark.filterwarnings("ignore:tyre lift-off:damperlab.errors.LimitWarning")
 def test_linear_damper_reproduces_the_thesis_columns(road_class, kmh):
     # The thesis does not state its road length; 1 km roads, mean of 5 seeds. Seed-to-seed scatter
     # (measured, 6 seeds): RMS values 1-6 %, the maximum stroke 5-8 % (a maximum grows with the

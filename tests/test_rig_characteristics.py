@@ -46,6 +46,9 @@ def test_equivalent_damping_of_nonlinear_dampers_against_the_describing_function
     assert equivalent_damping(x, v, -F0 * np.sign(v), dt) == pytest.approx(4 * F0 / (math.pi * A * w), rel=1e-3)
 
 
+# the linear damper's synthetic force is one clean sine in 8 N noise: the residual analysis (only shown: the
+# cut-off is given) finds no signal above its noise line and says so; that is test_rig_residual's matter
+@pytest.mark.filterwarnings("ignore:the residual never rises above:damperlab.errors.MeasurementWarning")
 def test_linear_damper_through_the_processing_chain():
     """Noisy synthetic rig records -> filter -> average -> PVP and d_s: still c within 0.5 %.
 
@@ -104,7 +107,12 @@ def test_model_pvp_carries_the_runs_warnings():
     drives the baseline's rebound chamber far beyond p_max = 30 MPa; each such warning names its run."""
     from damperlab.analysis.characteristics import pvp_from_model
     from damperlab.params import load_damper
-    pvp = pvp_from_model(load_damper("tfx-baseline"), freqs=[0.5, 20.0])
+    from damperlab.errors import CavitationWarning, OverPressureWarning
+    with pytest.warns(OverPressureWarning, match="over-pressure") as raised:
+        pvp = pvp_from_model(load_damper("tfx-baseline"), freqs=[0.5, 20.0])
+    # raised by the 20 Hz run itself (the PVP keeps them, named by frequency, and does not raise them twice)
+    assert any(issubclass(w.category, CavitationWarning) for w in raised)
+    assert len([w for w in raised if issubclass(w.category, OverPressureWarning)]) == 1
     assert any(w.startswith("20 Hz: over-pressure") for w in pvp.warnings)
     # at 0.5 Hz the only warning is the thesis' correlations' discharge coefficient above 1 (issue 11)
     assert [w for w in pvp.warnings if w.startswith("0.5 Hz")] and all(

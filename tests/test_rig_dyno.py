@@ -474,7 +474,9 @@ def test_fit_and_api_take_the_run_settings(baseline, bleed_run):
     m = Measurement.from_csv(bleed_run)
     m = m.replace(metadata={**m.metadata, "p_gas0": "11 bar"})
     log = SettingsLog()
-    p, applied = params_for_run(baseline, m, {"p_gas0": "12 bar"}, log)
+    from damperlab.errors import MeasurementWarning
+    with pytest.warns(MeasurementWarning, match="the file says p_gas0"):
+        p, applied = params_for_run(baseline, m, {"p_gas0": "12 bar"}, log)
     assert applied == {"n_c": 20} and p.n_c == 20
     assert "the file says p_gas0 = 1.1e+06" in log.warnings[0]
     p, applied = params_for_run(baseline, m, {}, log)

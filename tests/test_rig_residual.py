@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from damperlab.errors import DamperlabError
+from damperlab.errors import DamperlabError, MeasurementWarning
 from damperlab.rig import lowpass, residual, residual_analysis
 
 FS = 2000.0
@@ -54,7 +54,8 @@ def test_given_cutoff_and_residual_definition():
 
 
 def test_pure_noise_is_flagged():
-    ra = residual_analysis(np.random.default_rng(3).normal(0, 5.0, 10000), FS)
+    with pytest.warns(MeasurementWarning, match="noise only"):
+        ra = residual_analysis(np.random.default_rng(3).normal(0, 5.0, 10000), FS)
     assert ra.noise_rms == pytest.approx(5.0, rel=0.10)         # the 10 % rule, as above
     assert ra.warnings and "noise only" in ra.warnings[0]
 
@@ -70,7 +71,8 @@ def test_record_without_noise_is_refused_not_filtered_away():
     y = -500.0 * np.sin(2 * np.pi * 5.0 * t)
     with pytest.raises(DamperlabError, match=r"no measurable white noise.*give the cut-off \(--cutoff HZ\)"):
         residual_analysis(y, fs)
-    ra = residual_analysis(y, fs, cutoff_hz=100.0)          # a given cut-off still works, with the warning
+    with pytest.warns(MeasurementWarning, match="no measurable white noise"):
+        ra = residual_analysis(y, fs, cutoff_hz=100.0)      # a given cut-off still works, with the warning
     assert ra.cutoff_hz == 100.0 and "no measurable white noise" in ra.warnings[0]
     # 100 Hz is 20 times the signal frequency (|H|^2 = 1 - 6e-6 for order 2): the 500 N sine passes almost
     # untouched; measured 0.019 N RMS over the whole record, edge transients of the padded filter included

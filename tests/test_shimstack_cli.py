@@ -136,7 +136,10 @@ def test_simulation_reports_lift_beyond_one_thickness_once():
     quiet = simulate(base, Sine(1.0, base.x_max / 2, cycles=2))
     assert not [w for w in quiet.warnings if "lift" in w]        # baseline at 1 Hz: y_c < 0.3 t_k
     soft = _soft(base, "compression", "0.15 mm")
-    res = simulate(soft, Sine(1.0, base.x_max / 2, cycles=2))
+    from damperlab.errors import ShimLiftWarning
+    with pytest.warns(ShimLiftWarning, match="compression shim lift exceeds") as raised:
+        res = simulate(soft, Sine(1.0, base.x_max / 2, cycles=2))
+    assert len([w for w in raised if issubclass(w.category, ShimLiftWarning)]) == 1     # raised once, too
     lift = [w for w in res.warnings if "shim lift" in w]
     assert len(lift) == 1 and lift[0].startswith("compression shim lift exceeds the bottom shim thickness (0.15 mm)")
     # when and by how much, against the result itself

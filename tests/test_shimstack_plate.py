@@ -9,6 +9,11 @@ from damperlab.physics.shimstack import Shim, Stack, annular_plate_deflection, s
 
 E, NU = 206e9, 0.30
 
+# the linear plate solver's algebra is checked at lifts far beyond one shim thickness on purpose (Appendix B's
+# equations are linear in dp whatever their physical range); the lift warning it then raises is tested in
+# tests/test_shimstack_cli.py
+pytestmark = pytest.mark.filterwarnings("ignore::damperlab.errors.ShimLiftWarning")
+
 
 def rigidity(t, E=E, nu=NU):
     return E * t ** 3 / (12 * (1 - nu ** 2))

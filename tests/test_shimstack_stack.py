@@ -9,6 +9,11 @@ from damperlab.physics.shimstack import Shim, Stack, annular_plate_deflection, s
 A_V = 6.95e-5                 # port area a_v, m^2 (any positive value: k_s is proportional to it)
 BASE = Stack(clamp_radius=9e-3, seat_radius=10.5e-3, shims=(Shim(15e-3, 0.25e-3),))
 
+# the linear plate solver's algebra is checked at lifts far beyond one shim thickness on purpose (Appendix B's
+# equations are linear in dp whatever their physical range); the lift warning it then raises is tested in
+# tests/test_shimstack_cli.py
+pytestmark = pytest.mark.filterwarnings("ignore::damperlab.errors.ShimLiftWarning")
+
 
 def pyramid(k, r0=15e-3, step=0.5e-3, t=0.2e-3):
     return BASE.with_shims([Shim(r0 - i * step, t) for i in range(k)])

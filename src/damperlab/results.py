@@ -8,7 +8,7 @@ JSON summary is not :meth:`summary`, what :meth:`to_dict` returns. It then has
 - ``to_dict()``: JSON-ready, the keys the CLI's ``--json`` prints (the CLI calls the same method);
 - ``res["F_N"]`` and ``res.F_N``: a column by its CSV name (the class's own attributes keep working);
 - ``report()``: a text summary in the manner of lmfit's ``fit_report``;
-- ``plot(ax=None)``: defined by each class, returns a matplotlib Figure and writes nothing.
+- ``plot(ax=None)``: defined by each class, returns a Figure (damperlab.plotting) and writes nothing.
 """
 from __future__ import annotations
 

@@ -217,8 +217,10 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
         warnings += [f"{f:g} Hz: {w}" for w in res.warnings]
         last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
         out.append((res.v[last], res.F[last]))
+    from ..solve import settings_text
     pvp = pvp_from_cycles(out, freqs=list(freqs), amplitude=amp,
-                          label=f"PVP of {params.name}, simulated, amplitude {amp * 1e3:.3g} mm")
+                          label=f"PVP of {params.name}" + (f" ({settings_text(params)})" if freqs else "")
+                          + f", simulated, amplitude {amp * 1e3:.3g} mm")
     return dataclasses.replace(pvp, warnings=tuple(warnings))
 
 

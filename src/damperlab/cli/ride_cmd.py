@@ -154,18 +154,6 @@ def run_ride(args: argparse.Namespace) -> int:
     return 0
 
 
-def summarise_warnings(rides, prefix: str) -> list[str]:
-    """One line per kind of warning over several rides: the first ride's text and in how many rides it came."""
-    first: dict[str, str] = {}
-    count: dict[str, int] = {}
-    for r in rides:
-        for w in r.warnings:
-            kind = w.split(":", 1)[0]
-            first.setdefault(kind, w)
-            count[kind] = count.get(kind, 0) + 1
-    return [f"{prefix}: {first[k]} (in {count[k]} of {len(rides)} rides; figures of the first)" for k in first]
-
-
 def _fmt(v: Any) -> str:
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 

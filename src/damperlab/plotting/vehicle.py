@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..vehicle.metrics import DDZ_S, F_D, Z_R, Z_U, F, T, X
-from .core import axes, force_label, save, subplots
+from .core import axes, force_label, save, settings_line, subplots
 
 COLOURS = {"linear": "tab:blue", "lut": "tab:orange", "physical": "tab:green"}
 NAMES = {"linear": "linear damper", "lut": "look-up table", "physical": "physical model"}
@@ -201,19 +201,21 @@ def plot_road_psd(profiles: Mapping[str, Any], ax: Any = None) -> Any:
     return fig
 
 
-def comparison_figures(comp, bumps: Mapping[str, object], outdir: Path, *, convention: str = "thesis") -> list[Path]:
+def comparison_figures(comp: Any, bumps: Mapping[str, Any], outdir: Path, *, convention: str = "thesis") -> list[Path]:
     """Fig. 6.8-6.11 analogues of a :class:`damperlab.vehicle.compare.Comparison` and its bump rides; forces in
     *convention* (thesis or dyno)."""
     outdir = figure_folder(outdir)
+    physical = comp.dampers.get("physical")
+    damper = f"; {settings_line(physical.params)}" if physical is not None and hasattr(physical, "params") else ""
     files = [save(plot_lut_vs_linear(comp.dampers["lut"], comp.d_s, convention=convention),
                   outdir / "ride_lut.png", tight=False),
              save(plot_weighting(), outdir / "ride_weighting.png", tight=False)]
     for case in comp.cases:
         files.append(save(plot_psd_comparison({m: rs[0] for m, rs in case.rides.items()},
-                                              title=f"class {case.road_class}, {case.speed_kmh:g} km/h"),
+                                              title=f"class {case.road_class}, {case.speed_kmh:g} km/h{damper}"),
                           outdir / f"ride_psd_{case.road_class}.png", tight=False))
     first = next(iter(bumps.values()))
-    files.append(save(plot_bump_comparison(bumps, title=f"{first.road_name} at {first.speed * 3.6:g} km/h",
+    files.append(save(plot_bump_comparison(bumps, title=f"{first.road_name} at {first.speed * 3.6:g} km/h{damper}",
                                            convention=convention), outdir / "ride_bump.png", tight=False))
     return files
 

@@ -165,7 +165,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     data = out[:rows]
     res = SimResult(data, params.name, exc.describe(), solver, dt, steps, elapsed,
                     getattr(exc, "period", None), (), label or params.name, model.columns, model.type,
-                    mass_drift(model, const, data), _settings(params))
+                    mass_drift(model, const, data), settings_text(params))
     found += [(cat, w) for cat, w in ((OverPressureWarning, _over_pressure_warning(params, res)),
                                       (ShimLiftWarning, _lift_warning(params, res)),
                                       (DischargeCoefficientWarning, _cd_warning(model, res))) if w]
@@ -173,7 +173,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     return dataclasses.replace(res, warnings=warn_all(found, stacklevel=2)) if found else res
 
 
-def _settings(params) -> str:
+def settings_text(params) -> str:
     """The settings of a set that matter on a figure's title: n_c (or the type's adjusters) and p_gas0."""
     from ..models import model_of
     keys = [k for k in (*model_of(params).settings, "p_gas0") if getattr(params, k, None) is not None]

@@ -153,7 +153,11 @@ class LabStore:
             raise DamperlabError(f"store {text}: not a valid SQLAlchemy URL or SQLite file ({exc})") from None
         if self.engine.dialect.name == "sqlite":
             sa.event.listen(self.engine, "connect", _sqlite_pragmas)
-        self._open(create)
+        try:
+            self._open(create)
+        except DamperlabError:
+            self.engine.dispose()           # a refused store leaves no pooled connection open behind it
+            raise
 
     def _open(self, create: bool) -> None:
         try:

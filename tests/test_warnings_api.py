@@ -1,0 +1,79 @@
+"""Issue 9, item 2: damperlab's warnings are Python warnings of one tree, raised where a result is made
+(naming the caller's line), still kept on the result, and said once by the CLI."""
+from __future__ import annotations
+
+import tomllib
+import warnings
+from pathlib import Path
+
+import pytest
+
+import damperlab
+from damperlab import errors
+from damperlab.cli import main
+from damperlab.excitation import Sine
+from damperlab.solve import simulate
+
+CATEGORIES = ("CavitationWarning", "OverPressureWarning", "ShimLiftWarning", "ShimContactWarning",
+              "DischargeCoefficientWarning", "UnsteadyRunWarning", "LimitWarning", "MeasurementWarning", "FitWarning")
+
+
+def test_one_tree_under_userwarning_exported_at_the_top():
+    assert issubclass(damperlab.DamperlabWarning, UserWarning)
+    for name in CATEGORIES:
+        cat = getattr(damperlab, name)
+        assert issubclass(cat, damperlab.DamperlabWarning) and cat is getattr(errors, name)
+    assert not hasattr(errors, "CavitationError")          # exported but never raised: removed
+
+
+def test_a_simulation_raises_where_it_is_made_and_keeps_the_text(baseline):
+    p = baseline.replace(p_gas0=2e5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", damperlab.DischargeCoefficientWarning)
+        with pytest.warns(damperlab.CavitationWarning) as raised:
+            res = simulate(p, Sine(2.0, p.x_max / 2, cycles=1))
+    cav = [w for w in raised if issubclass(w.category, damperlab.CavitationWarning)]
+    assert len(cav) == 1
+    assert cav[0].filename == __file__                      # the caller's line, not damperlab's internals
+    assert [w for w in res.warnings if w.startswith("cavitation")] == [str(cav[0].message)]
+
+
+def test_a_warning_can_be_silenced_by_its_category(baseline):
+    p = baseline.replace(p_gas0=2e5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.simplefilter("ignore", damperlab.DamperlabWarning)
+        res = simulate(p, Sine(2.0, p.x_max / 2, cycles=1))     # raises nothing
+    assert any(w.startswith("cavitation") for w in res.warnings)
+
+
+def test_the_cli_says_each_warning_once(capsys):
+    code = main(["simulate", "--damper", "tfx-baseline", "--set", "p_gas0=2 bar", "--sine", "2", "--cycles", "1",
+                 "--json"])
+    err = capsys.readouterr().err
+    assert code == 0
+    lines = err.splitlines()
+    cav = [ln for ln in lines if "cavitation:" in ln]
+    assert len(cav) == 1 and cav[0].startswith("damperlab simulate: warning: cavitation: the rebound chamber")
+    assert len(lines) == len(set(lines))                    # nothing twice (warnings.warn and the list)
+    assert "Warning:" not in err                            # no raw Python warning display
+
+
+def test_many_warnings_of_one_kind_are_said_as_a_count():
+    from damperlab.cli import SAME_KIND_SHOWN, said_once
+    with warnings.catch_warnings(record=True) as raised:
+        warnings.simplefilter("always")
+        for k in range(7):
+            warnings.warn(f"tyre lift-off: ride {k}", damperlab.LimitWarning)
+        warnings.warn("tyre lift-off: ride 0", damperlab.LimitWarning)       # the same text again
+    lines = said_once(["note about an input"], raised)
+    assert lines[0] == "note about an input"
+    assert lines[1:1 + SAME_KIND_SHOWN] == [f"tyre lift-off: ride {k}" for k in range(SAME_KIND_SHOWN)]
+    assert lines[-1].startswith(f"{7 - SAME_KIND_SHOWN} more LimitWarning like 'tyre lift-off: ...'")
+
+
+def test_the_suite_runs_with_warnings_as_errors():
+    cfg = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]
+    assert cfg["filterwarnings"][0] == "error"
+    with pytest.raises(UserWarning):                         # and it is in force here
+        warnings.warn("a stray warning", UserWarning)
