@@ -182,7 +182,7 @@ def test_over_pressure_is_reported_once(baseline):
     from damperlab import OverPressureWarning
     with pytest.warns(OverPressureWarning, match="over-pressure: the rebound chamber") as raised:
         res = simulate(baseline.replace(p_max=4.0e6), exc)
-    assert len(raised) == 1                                       # raised once, and kept once on the result
+    assert len([w for w in raised if issubclass(w.category, OverPressureWarning)]) == 1   # raised once, kept once
     over = [w for w in res.warnings if "over-pressure" in w]
     assert len(over) == 1 and "rebound" in over[0] and f"{res.p_r.max() / 1e6:.3g} MPa" in over[0]
     assert 4.7e6 < res.p_r.max() < 4.9e6

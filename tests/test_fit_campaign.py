@@ -169,6 +169,9 @@ def test_flipped_sign_convention_names_the_run(baseline, tmp_path):
         load_campaign(tmp_path)
 
 
+# the resampled run is said by every load of the folder (also by the one refused for log.csv); the last load
+# checks the warning itself
+@pytest.mark.filterwarnings("ignore:run gap. linearly interpolated:damperlab.errors.MeasurementWarning")
 def test_uneven_run_is_refused_or_resampled(baseline, tmp_path):
     # a dropped sample (one step of 2 dt after data row 501): refused with the file and line, or resampled and
     # warned about on request

@@ -101,6 +101,7 @@ def test_look_up_table_is_the_pvp_of_the_physical_model(physical):
     assert "n_c = 20" in lut.label
 
 
+@pytest.mark.filterwarnings("ignore:tyre lift-off:damperlab.errors.LimitWarning")   # the same ride, not under test
 def test_stroke_exceeded_is_reported(bike):
     # a class E road at 80 km/h drives the damper beyond both ends of its 78 mm stroke
     with pytest.warns(LimitWarning, match="stroke exceeded"):

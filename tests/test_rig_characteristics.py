@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -108,7 +109,8 @@ def test_model_pvp_carries_the_runs_warnings():
     from damperlab.analysis.characteristics import pvp_from_model
     from damperlab.params import load_damper
     from damperlab.errors import CavitationWarning, OverPressureWarning
-    with pytest.warns(OverPressureWarning, match="over-pressure") as raised:
+    with warnings.catch_warnings(record=True) as raised:
+        warnings.simplefilter("always")
         pvp = pvp_from_model(load_damper("tfx-baseline"), freqs=[0.5, 20.0])
     # raised by the 20 Hz run itself (the PVP keeps them, named by frequency, and does not raise them twice)
     assert any(issubclass(w.category, CavitationWarning) for w in raised)

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .core import force_label, subplots
+from .core import MICRO_M, force_label, subplots
 from .cycles import plot_cvp
 
 
@@ -43,7 +43,17 @@ _SCALE = {"Pa": (1e-6, "MPa"), "m": (1e3, "mm"), "m3ps": (6e4, "L/min"), "mps": 
 
 def _scaled(col: str) -> tuple[float, str]:
     unit = col.rpartition("_")[2]
+    if col.startswith("y_") and unit == "m":      # shim and poppet lifts: tens of micrometres
+        return 1e6, MICRO_M
     return _SCALE.get(unit, (1.0, unit))
+
+
+def _panel_label(ylabel: str, cols: Sequence[str]) -> str:
+    """The model's panel label with the unit the panel is drawn in (lifts in µm, not the label's mm)."""
+    units = {_scaled(c)[1] for c in cols}
+    if units == {MICRO_M} and "[mm]" in ylabel:
+        return ylabel.replace("[mm]", f"[{MICRO_M}]")
+    return ylabel
 
 
 def internal_states(results: Sequence[Any], fig: Any = None, title: str = "", *, convention: str = "thesis") -> Any:
@@ -69,7 +79,7 @@ def internal_states(results: Sequence[Any], fig: Any = None, title: str = "", *,
                 factor, _ = _scaled(col)
                 ax.plot(res.t, res.data[:, res.columns.index(col)] * factor, colors[k % len(colors)], ls=ls,
                         label=col.rpartition("_")[0] + tag)
-            ax.set_ylabel(ylabel)
+            ax.set_ylabel(_panel_label(ylabel, cols))
         axs[2, 0].plot(res.t, res.F, "k", ls=ls, label="F (4.5)" + tag)
         axs[2, 1].plot(res.t, res.x * 1e3, "k", ls=ls, label="x" + tag)
     axs[2, 0].set_ylabel(force_label(convention))
