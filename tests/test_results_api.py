@@ -107,6 +107,19 @@ def test_processed_record(capsys, tmp_path, baseline):
     assert len(fig.axes) == 2 and fig.axes[0].lines
     pyplot().close(fig)
     assert "processed record" in pr.report()
+    # the averaged cycle as a CVP: the same table, and the characteristics `characterise --json` gives per run
+    from damperlab.analysis import cvp_of
+    cvp = cvp_of(pr)
+    assert list(cvp.to_frame().columns) == header(out)
+    ch = cli(capsys, "characterise", rec, "--cycles", "3")["runs"][0]
+    assert set(cvp.to_dict()) <= set(ch)
+    assert cvp.to_dict()["energy_per_cycle_J"] == pytest.approx(ch["energy_per_cycle_J"], rel=1e-12)
+    plt = pyplot()
+    fig, ax = plt.subplots()
+    assert cvp.plot(ax) is fig
+    from damperlab.plotting import QUARTER_LABELS              # the four quarters of Fig. 2.5, one line each
+    assert [ln.get_label() for ln in ax.lines if not ln.get_label().startswith("_")] == list(QUARTER_LABELS)
+    plt.close(fig)
 
 
 def test_stack_solution(capsys, tmp_path, monkeypatch, baseline):

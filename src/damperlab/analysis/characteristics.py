@@ -277,6 +277,48 @@ def cycle_characteristics(x: np.ndarray, v: np.ndarray, F: np.ndarray, dt: float
             "F_min_N": float(np.min(F)), "F_max_N": float(np.max(F))}
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class CVP(Result):
+    """One closed cycle as force against velocity (Fig. 2.5), the thesis' sign of (4.5).
+
+    ``to_frame()`` holds the cycle's t_s, x_m, v_mps, F_N (the columns ``damperlab process --cycles N --out``
+    writes), ``to_dict()`` its characteristics, the per-run keys of ``damperlab characterise --json``
+    (:func:`cycle_characteristics`: energy (6.20), d_s (6.21), the peaks), ``plot(ax)`` the CVP with its
+    quarters coloured and ``report()`` a text summary."""
+    t: np.ndarray                   # [s], one period without its repeated end point
+    x: np.ndarray                   # [m]
+    v: np.ndarray                   # [m/s]
+    F: np.ndarray                   # [N], negative in compression
+    label: str = ""
+
+    report_title = "CVP"
+
+    def table(self) -> dict[str, Any]:
+        return {"t_s": self.t, "x_m": self.x, "v_mps": self.v, "F_N": self.F}
+
+    def summary(self) -> dict[str, Any]:
+        return cycle_characteristics(self.x, self.v, self.F, float(self.t[1] - self.t[0]))
+
+    def plot(self, ax: Any = None, *, convention: str = "thesis") -> Any:
+        """The CVP with the four quarters of Fig. 2.5 on *ax* (or a new figure); returns the Figure."""
+        from ..plotting import axes, plot_cvp
+        from ..rig.conventions import force_sign
+        fig, ax = axes(ax)
+        plot_cvp(ax, _closed(self.x), _closed(self.v), force_sign(convention) * _closed(self.F),
+                 convention=convention)
+        ax.set_title(self.label or "CVP", fontsize=9)
+        ax.legend(fontsize=7)
+        return fig
+
+
+def cvp_of(processed: Any) -> CVP:
+    """The averaged cycle of a processed record as a :class:`CVP` (refused when it was not averaged)."""
+    if processed.average is None:
+        raise DamperlabError(f"{processed.measurement.label} was not cycle-averaged; a CVP is one averaged cycle")
+    a = processed.average
+    return CVP(a.t, a.x, a.v, a.F, label=f"{processed.measurement.label}, {a.freq:.3g} Hz, {a.n_avg} cycles averaged")
+
+
 # ---- look-up table (Section 6.2.2) ---------------------------------------------------------------
 
 LUT_COLUMNS = {"v": Column("velocity", ("v", "velocity"), "v_mps", "velocity"),
