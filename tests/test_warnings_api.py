@@ -77,3 +77,14 @@ def test_the_suite_runs_with_warnings_as_errors():
     assert cfg["filterwarnings"][0] == "error"
     with pytest.raises(UserWarning):                         # and it is in force here
         warnings.warn("a stray warning", UserWarning)
+
+
+def test_the_demo_counts_its_warnings_in_one_line():
+    from damperlab.cli import summarised
+    with warnings.catch_warnings(record=True) as raised:
+        warnings.simplefilter("always")
+        for k in range(3):
+            warnings.warn(f"cavitation: run {k}", damperlab.CavitationWarning)
+        warnings.warn("over-pressure: run 0", damperlab.OverPressureWarning)
+    (line,) = summarised([], raised)
+    assert line.endswith("3 CavitationWarning, 1 OverPressureWarning") and "raised 4 warnings" in line

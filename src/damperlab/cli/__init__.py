@@ -178,6 +178,26 @@ def said_once(notes: list[str], raised: list[warnings.WarningMessage]) -> list[s
     return lines
 
 
+#: commands that provoke warnings on purpose (the demo strokes dampers into cavitation, beyond the load cell,
+#: ...): one line with the count per category instead of each
+SUMMARISED_COMMANDS = ("demo",)
+
+
+def summarised(notes: list[str], raised: list[warnings.WarningMessage]) -> list[str]:
+    """Each input note, then one line counting the DamperlabWarnings by category (others passed on)."""
+    counts: dict[str, int] = {}
+    for w in raised:
+        if issubclass(w.category, DamperlabWarning):
+            counts[w.category.__name__] = counts.get(w.category.__name__, 0) + 1
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    lines = list(dict.fromkeys(notes))
+    if counts:
+        lines.append(f"its runs raised {sum(counts.values())} warnings, as a demonstration of the model at its "
+                     "limits does: " + ", ".join(f"{n} {cat}" for cat, n in counts.items()))
+    return lines
+
+
 def _on_sigterm(signum: int, frame: Any) -> NoReturn:
     raise SystemExit(128 + signum)             # unwinds: temporary output files are removed, targets untouched
 
@@ -199,7 +219,9 @@ def main(argv: list[str] | None = None) -> int:
             warnings.simplefilter("always", DamperlabWarning)
             _check_outputs(args)
             code = int(args.func(args) or 0)
-            for line in said_once(s.warnings, raised):
+            lines = said_once(s.warnings, raised) if args.command not in SUMMARISED_COMMANDS else \
+                summarised(s.warnings, raised)
+            for line in lines:
                 print(f"damperlab {args.command}: warning: {line}", file=sys.stderr)
             return code
     except DamperlabError as exc:
