@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..figures import pyplot, save
+from ..plotting import pyplot, save
 
 
 def plot_enrms(result, path: str | Path, *, cv: bool = False) -> Path:
