@@ -16,7 +16,19 @@ from typing import TYPE_CHECKING, Any
 
 from . import _numba_env  # noqa: F401  (first: numba's cache must work before any kernel compiles)
 from ._version import __version__
-from .errors import DamperlabError
+from .errors import (
+    CavitationWarning,
+    DamperlabError,
+    DamperlabWarning,
+    DischargeCoefficientWarning,
+    FitWarning,
+    LimitWarning,
+    MeasurementWarning,
+    OverPressureWarning,
+    ShimContactWarning,
+    ShimLiftWarning,
+    UnsteadyRunWarning,
+)
 
 #: public name -> the module that defines it (imported when the name is first used)
 _LAZY = {
@@ -48,3 +60,5 @@ def __dir__() -> list[str]:
 # DamperParams is reachable as damperlab.DamperParams (for annotations) but is built by load_damper, not exported
 __all__ = ["DamperlabError", "Sine", "Step", "Trajectory", "Triangle", "list_dampers",
            "load_damper", "SimResult", "simulate", "__version__"]
+__all__ += ["DamperlabWarning", "CavitationWarning", "OverPressureWarning", "ShimLiftWarning", "ShimContactWarning",
+            "DischargeCoefficientWarning", "UnsteadyRunWarning", "LimitWarning", "MeasurementWarning", "FitWarning"]

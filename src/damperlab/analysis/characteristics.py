@@ -9,7 +9,7 @@ reads F = -c v here, and its dissipated energy is positive.
   peak velocity, picked separately at the compression (+v) and the rebound
   (-v) peak and plotted against |v|.
 - CVP (Fig. 2.5): force against velocity over a cycle, the four quarters
-  coloured (drawn by :func:`damperlab.figures.plot_cvp`).
+  coloured (drawn by :func:`damperlab.plotting.plot_cvp`).
 - Dissipated energy per cycle (6.20) W = -closed integral F dx and the
   equivalent linear damping (6.21) d_s = W / integral v^2 dt.
 - Look-up table (Section 6.2.2, Fig. 6.8): velocity -> force built from the PVP
@@ -20,12 +20,13 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
-from ..figures import save
+from ..errors import DamperlabError, MeasurementWarning, warn
 from ..params.damper import default_amplitude
+from ..results import Result
 from ..rig.measurement import Column, read_table, write_table
 
 #: Section 6.2.2: full-stroke sines from 0.1 to 2.5 Hz (geometric spacing: denser at low speed)
@@ -104,8 +105,11 @@ def pick_peaks(v: np.ndarray, F: np.ndarray) -> tuple[tuple[float, float], tuple
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class PVP:
-    """Peak-velocity points: |v| at the peak, the force there (signed, as measured) and the stroke direction."""
+class PVP(Result):
+    """Peak-velocity points: |v| at the peak, the force there (signed, as measured) and the stroke direction.
+
+    ``to_frame()`` is the table ``damperlab pvp --out`` writes, ``to_dict()`` the points its ``--json`` prints,
+    ``pvp["F_N"]`` / ``pvp.F_N`` a column, ``plot(ax)`` Fig. 2.4 and ``report()`` a text summary."""
     v_peak: np.ndarray              # |v| [m/s]
     F: np.ndarray                   # [N], negative in compression
     direction: tuple[str, ...]      # "compression" or "rebound"
@@ -113,6 +117,20 @@ class PVP:
     amplitude: float | None = None  # [m], the common amplitude when known
     label: str = ""
     warnings: tuple[str, ...] = ()
+
+    report_title = "PVP"
+
+    def table(self) -> dict[str, Any]:
+        """The columns of :meth:`to_csv` (``damperlab pvp --out``), in order."""
+        return {"v_peak_mps": self.v_peak, "F_N": self.F, "direction": list(self.direction), "freq_hz": self.freq}
+
+    def summary(self) -> dict[str, Any]:
+        """What ``damperlab pvp --json`` prints of a PVP: label, amplitude and the points (the CLI adds the
+        files, the convention and the input files' warnings)."""
+        return {"label": self.label, "amplitude_m": self.amplitude,
+                "points": [{"freq_hz": float(f), "direction": d, "v_peak_mps": float(v), "F_N": float(F)}
+                           for v, F, d, f in zip(self.v_peak, self.F, self.direction, self.freq, strict=True)],
+                "warnings": list(self.warnings)}
 
     def branch(self, direction: str) -> tuple[np.ndarray, np.ndarray]:
         """(|v|, F) of one direction, sorted by |v|."""
@@ -147,74 +165,12 @@ class PVP:
         write_text(side, json.dumps(doc, indent=1) + "\n", "PVP table metadata sidecar")
         return path
 
-    def plot(self, path: str | Path, *, title: str = "", others: Sequence[PVP] = (),
-             convention: str = "thesis") -> Path:
-        """Force at peak velocity against |v| (Fig. 2.4); *others* are drawn dashed for comparison."""
-        return plot_pvp([self, *others], path, title=title, convention=convention)
-
-
-def plot_pvp_groups(curves: Sequence[tuple[str, PVP]], path: str | Path, *,
-                    models: Sequence[tuple[str, PVP]] = (), title: str = "", convention: str = "thesis") -> Path:
-    """PVPs of several settings overlaid (Fig. 2.4): one colour per setting, rebound solid with circles,
-    compression dashed with squares; *models* drawn as wide pale bands in the colour of their setting."""
-    from ..figures import pyplot
-    plt = pyplot()
-
-    fig, ax = plt.subplots(figsize=(8.5, 5.4))
-    cmap = plt.get_cmap("tab10")
-    colour_of: dict[str, object] = {}
-    for i, (name, pvp) in enumerate(curves):
-        colour = cmap(i % 10)
-        colour_of[name] = colour
-        for direction, ls, marker in ((REBOUND, "-", "o"), (COMPRESSION, "--", "s")):
-            v, F = pvp.branch(direction)
-            if v.size:
-                ax.plot(v, F, ls=ls, marker=marker, ms=4, color=colour, label=f"{name}: {direction}", zorder=3)
-    for name, pvp in models:
-        # wide and pale, beneath the measured curves, so that a model on top of its measurement still shows
-        colour = colour_of.get(name.replace("model, ", ""), "0.3")
-        for k, direction in enumerate((REBOUND, COMPRESSION)):
-            v, F = pvp.branch(direction)
-            if v.size:
-                ax.plot(v, F, ls="-", lw=6, alpha=0.25, color=colour, zorder=1,
-                        label=f"{name}" if k == 0 else None)
-    ax.axhline(0, color="0.6", lw=0.6)
-    ax.set_xlabel("peak velocity |v| [m/s]")
-    ax.set_ylabel("force at peak velocity [N]  " + ("(compression > 0)" if convention == "dyno"
-                                                   else "(compression < 0)"))
-    ax.set_title(title or "PVP")
-    ax.set_xlim(0, None)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2 if len(curves) + len(models) > 3 else 1)
-    fig.tight_layout()
-    return save(fig, path, tight=False)
-
-
-def plot_pvp(pvps: Sequence[PVP], path: str | Path, *, title: str = "", convention: str = "thesis") -> Path:
-    """Force at peak velocity against |v|, compression and rebound separately (Fig. 2.4), for several PVPs."""
-    from ..figures import pyplot
-    plt = pyplot()
-
-    fig, ax = plt.subplots(figsize=(7, 4.8))
-    for i, pvp in enumerate(pvps):
-        ls = "-" if i == 0 else ("--", ":", "-.")[(i - 1) % 3]
-        tag = f" ({pvp.label})" if pvp.label and len(pvps) > 1 else ""
-        for direction, colour, marker in ((REBOUND, "tab:red", "o"), (COMPRESSION, "tab:blue", "s")):
-            v, F = pvp.branch(direction)
-            if v.size:
-                ax.plot(v, F, marker=marker if i == 0 else None, ms=4, ls=ls, color=colour,
-                        label=direction + tag)
-    ax.axhline(0, color="0.6", lw=0.6)
-    ax.set_xlabel("peak velocity |v| [m/s]")
-    ax.set_ylabel("force at peak velocity [N]  " + ("(compression > 0)" if convention == "dyno"
-                                                   else "(compression < 0)"))
-    amp = f", amplitude {pvps[0].amplitude * 1e3:.3g} mm" if pvps[0].amplitude else ""
-    ax.set_title(title or f"PVP{amp}")
-    ax.set_xlim(0, None)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return save(fig, path, tight=False)       # folders made, one-line error
+    def plot(self, ax: Any = None, *, title: str = "", others: Sequence[PVP] = (),
+             convention: str = "thesis") -> Any:
+        """Force at peak velocity against |v| (Fig. 2.4) on *ax* (or a new figure); *others* are drawn dashed for
+        comparison. Returns the Figure and writes nothing (:func:`damperlab.plotting.save` writes it)."""
+        from ..plotting import plot_pvp
+        return plot_pvp([self, *others], ax, title=title, convention=convention)
 
 
 def pvp_from_cycles(cycles: Sequence[tuple[np.ndarray, np.ndarray]], *, freqs: Sequence[float] | None = None,
@@ -262,8 +218,10 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
         warnings += [f"{f:g} Hz: {w}" for w in res.warnings]
         last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
         out.append((res.v[last], res.F[last]))
+    from ..solve import settings_text
     pvp = pvp_from_cycles(out, freqs=list(freqs), amplitude=amp,
-                          label=f"PVP of {params.name}, simulated, amplitude {amp * 1e3:.3g} mm")
+                          label=f"PVP of {params.name}" + (f" ({settings_text(params)})" if freqs else "")
+                          + f", simulated, amplitude {amp * 1e3:.3g} mm")
     return dataclasses.replace(pvp, warnings=tuple(warnings))
 
 
@@ -298,8 +256,8 @@ def pvp_from_processed(processed: Sequence) -> PVP:
                                  "averaged cycle per run")
     amps = np.array([0.5 * (p.average.x.max() - p.average.x.min()) for p in processed])
     amp = float(np.median(amps))
-    warnings = [f"{p.measurement.label}: amplitude {a * 1e3:.3g} mm differs from the runs' median {amp * 1e3:.3g} mm "
-                f"by more than 5 %; a PVP compares runs at one amplitude"
+    warnings = [warn(f"{p.measurement.label}: amplitude {a * 1e3:.3g} mm differs from the runs' median "
+                     f"{amp * 1e3:.3g} mm by more than 5 %; a PVP compares runs at one amplitude", MeasurementWarning)
                 for p, a in zip(processed, amps, strict=True) if abs(a / amp - 1.0) > 0.05]
     n_syn = sum(p.measurement.synthetic for p in processed)
     kind = ("synthetic" if n_syn == len(processed) else "measured" if n_syn == 0
@@ -318,6 +276,48 @@ def cycle_characteristics(x: np.ndarray, v: np.ndarray, F: np.ndarray, dt: float
             "v_peak_compression_mps": vc, "F_at_peak_compression_N": Fc,
             "v_peak_rebound_mps": vr, "F_at_peak_rebound_N": Fr,
             "F_min_N": float(np.min(F)), "F_max_N": float(np.max(F))}
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class CVP(Result):
+    """One closed cycle as force against velocity (Fig. 2.5), the thesis' sign of (4.5).
+
+    ``to_frame()`` holds the cycle's t_s, x_m, v_mps, F_N (the columns ``damperlab process --cycles N --out``
+    writes), ``to_dict()`` its characteristics, the per-run keys of ``damperlab characterise --json``
+    (:func:`cycle_characteristics`: energy (6.20), d_s (6.21), the peaks), ``plot(ax)`` the CVP with its
+    quarters coloured and ``report()`` a text summary."""
+    t: np.ndarray                   # [s], one period without its repeated end point
+    x: np.ndarray                   # [m]
+    v: np.ndarray                   # [m/s]
+    F: np.ndarray                   # [N], negative in compression
+    label: str = ""
+
+    report_title = "CVP"
+
+    def table(self) -> dict[str, Any]:
+        return {"t_s": self.t, "x_m": self.x, "v_mps": self.v, "F_N": self.F}
+
+    def summary(self) -> dict[str, Any]:
+        return cycle_characteristics(self.x, self.v, self.F, float(self.t[1] - self.t[0]))
+
+    def plot(self, ax: Any = None, *, convention: str = "thesis") -> Any:
+        """The CVP with the four quarters of Fig. 2.5 on *ax* (or a new figure); returns the Figure."""
+        from ..plotting import axes, plot_cvp
+        from ..rig.conventions import force_sign
+        fig, ax = axes(ax)
+        plot_cvp(ax, _closed(self.x), _closed(self.v), force_sign(convention) * _closed(self.F),
+                 convention=convention)
+        ax.set_title(self.label or "CVP", fontsize=9)
+        ax.legend(fontsize=7)
+        return fig
+
+
+def cvp_of(processed: Any) -> CVP:
+    """The averaged cycle of a processed record as a :class:`CVP` (refused when it was not averaged)."""
+    if processed.average is None:
+        raise DamperlabError(f"{processed.measurement.label} was not cycle-averaged; a CVP is one averaged cycle")
+    a = processed.average
+    return CVP(a.t, a.x, a.v, a.F, label=f"{processed.measurement.label}, {a.freq:.3g} Hz, {a.n_avg} cycles averaged")
 
 
 # ---- look-up table (Section 6.2.2) ---------------------------------------------------------------
@@ -393,30 +393,6 @@ def lut_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
 
 
 # ---- figures -----------------------------------------------------------------------------------
-
-def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]], path: str | Path, *,
-                title: str = "") -> Path:
-    """CVP with the four quarters coloured (Fig. 2.5) and force-displacement loops, for (label, x, v, F) cycles."""
-    from ..figures import plot_cvp, pyplot, save
-
-    plt = pyplot()
-    fig, (ax_v, ax_x) = plt.subplots(1, 2, figsize=(12, 4.6), layout="constrained")
-    styles = ("-", "--", ":", "-.")
-    for i, (label, x, v, F) in enumerate(cycles):
-        ls = styles[i % len(styles)]
-        plot_cvp(ax_v, _closed(x), _closed(v), _closed(F), label_prefix="" if i == 0 else None, linestyle=ls)
-        ax_x.plot(_closed(x) * 1e3, _closed(F), ls=ls, label=label)
-    ax_v.legend(fontsize=7, loc="best")
-    ax_v.set_title("CVP (quarters as Fig. 2.5)")
-    ax_x.set_xlabel("compression x [mm]")
-    ax_x.set_ylabel("force [N]")
-    ax_x.set_title("force-displacement")
-    ax_x.grid(alpha=0.3)
-    ax_x.legend(fontsize=7)
-    if title:
-        fig.suptitle(title)
-    return save(fig, path)
-
 
 def _write(path: Path, text: str, what: str, *, mark: bool = True, register: bool = False) -> Path:
     """Write *text* atomically; with *mark*, damperlab's mark as a first comment line (damperlab.outputs).

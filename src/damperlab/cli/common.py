@@ -281,7 +281,7 @@ def add_cycle_outputs(p: argparse.ArgumentParser) -> None:
 
 def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict) -> None:
     """--cycles-out and --temperature-plot for processed runs (each must have been averaged)."""
-    from ..analysis.temperature import CYCLE_COLUMNS, cycle_rows, plot_force_temperature, slope
+    from ..analysis.temperature import CYCLE_COLUMNS, cycle_rows, slope
     from .rig_args import run_settings
 
     conv = convention(args)
@@ -300,8 +300,10 @@ def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict
         if all(not (tab.temperature_C == tab.temperature_C).any() for _, tab in tables):
             raise DamperlabError("--temperature-plot: no run has a temperature channel (name it with --columns "
                                  "'temperature=COLUMN')")
-        summary["temperature_plot"] = str(plot_force_temperature(tables, args.temperature_plot, convention=conv,
-                                                                 title="force against temperature"))
+        from ..plotting import plot_force_temperature, save
+        summary["temperature_plot"] = str(save(plot_force_temperature(tables, convention=conv,
+                                                                      title="force against temperature"),
+                                               args.temperature_plot))
     slopes = {}
     for name, tab in tables:
         u = tab.used

@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
                              "(without --cycles the filtered record is written, and no frequency is needed)")
     fx = parse_position_cutoff(args.position_cutoff)
     if args.temperature_plot:
-        from ..figures import check_figure_path
+        from ..plotting import check_figure_path
         check_figure_path(args.temperature_plot)         # before any work
     m = load_measurement(args.input, args.resample, args)
     want_cycles = bool(args.cycles_out or args.temperature_plot)

@@ -12,8 +12,8 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..figures import check_figure_path
 from ..params.damper import default_amplitude
+from ..plotting import check_figure_path
 from ..units import parse_quantity
 from .common import add_cycle_args, add_damper_args, add_filter_args, damper_from_args, emit_json, process_files
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
@@ -97,13 +97,13 @@ def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
     sign = force_sign(conv)
     out = _signed(pvp, sign)
     out.to_csv(args.out)
-    summary.update(label=pvp.label, amplitude_m=pvp.amplitude, output=str(Path(args.out)), convention=conv,
-                   points=[{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": F}
-                           for v, F, d, f in zip(out.v_peak, out.F, out.direction, out.freq, strict=True)],
-                   warnings=file_warnings + list(pvp.warnings))
+    d = out.to_dict()                   # the points in the chosen convention: the API's own JSON
+    summary.update(label=d["label"], amplitude_m=d["amplitude_m"], output=str(Path(args.out)), convention=conv,
+                   points=d["points"], warnings=file_warnings + d["warnings"])
     if args.plot:
         amp = f", amplitude {pvp.amplitude * 1e3:.3g} mm" if pvp.amplitude and "amplitude" not in pvp.label else ""
-        summary["plot"] = str(out.plot(args.plot, title=f"{pvp.label}{amp}", convention=conv))
+        from ..plotting import save
+        summary["plot"] = str(save(out.plot(title=f"{pvp.label}{amp}", convention=conv), args.plot, tight=False))
     if args.lut:
         summary["lut"] = str(pvp.lookup_table().to_csv(args.lut))
     emit_json(summary, omit_absent=True)
@@ -133,8 +133,9 @@ def _group_keys(args, processed) -> list[str]:
 def _run_measured(args) -> int:
     import dataclasses
 
-    from ..analysis.characteristics import plot_pvp_groups, pvp_from_model, pvp_from_processed
+    from ..analysis.characteristics import pvp_from_model, pvp_from_processed
     from ..params import parse_set_option
+    from ..plotting import plot_pvp_groups, save
     from ..rig.conventions import force_sign, static_gas_force
     from ..rig.settings import SettingsLog, params_for_run
 
@@ -214,13 +215,11 @@ def _run_measured(args) -> int:
     summary["output"] = str(write_rows(args.out, rows, cols, "PVP table"))      # plain CSV: pandas reads it as is
     summary["groups"] = [{"settings": st, "runs": [m.measurement.label for m in members],
                           "amplitude_m": pvp.amplitude,
-                          "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
-                                     for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True)],
+                          "points": _signed(pvp, sign).to_dict()["points"],
                           "warnings": list(pvp.warnings)} for name, st, pvp, members in pvps]
     if models:
         summary["model"] = [{"group": name, "settings_from_files": applied,
-                             "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
-                                        for v, F, d, f in zip(m.v_peak, m.F, m.direction, m.freq, strict=True)]}
+                             "points": _signed(m, sign).to_dict()["points"]}
                             for name, applied, m in models]
     summary["warnings"] = file_warnings + [w for *_, pvp, _m in pvps for w in pvp.warnings] + log.warnings
     if args.plot:
@@ -228,6 +227,7 @@ def _run_measured(args) -> int:
             (", static gas force subtracted" if compensate else "")
         curves = [(name or "all runs", _signed(pvp, sign)) for name, st, pvp, members in pvps]
         model_curves = [(f"model, {name}" if name else "model", _signed(m, sign)) for name, applied, m in models]
-        summary["plot"] = str(plot_pvp_groups(curves, args.plot, models=model_curves, title=title, convention=conv))
+        summary["plot"] = str(save(plot_pvp_groups(curves, models=model_curves, title=title, convention=conv),
+                                   args.plot, tight=False))
     emit_json(summary, omit_absent=True)
     return 0

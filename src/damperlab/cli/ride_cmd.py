@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -105,13 +104,10 @@ def _bike(args: argparse.Namespace, vehicle_overrides: dict[str, str]):
 def _check_plot_folder(args: argparse.Namespace) -> None:
     """Make the --plot folder before riding, so a bad folder fails at once (one line, exit 2)."""
     if args.plot:
-        from ..vehicle.plots import figure_folder
+        from ..plotting.vehicle import figure_folder
         figure_folder(args.plot)
 
 
-def _print_warnings(warnings) -> None:
-    for w in warnings:
-        print(f"damperlab: warning: {w}", file=sys.stderr)
 
 
 def run_ride(args: argparse.Namespace) -> int:
@@ -133,12 +129,12 @@ def run_ride(args: argparse.Namespace) -> int:
         raise DamperlabError("--coupling-error needs a physical damper and --coupling subcycled "
                              f"(got {damper.model}, {args.coupling})")
     res = ride(bike, road, args.speed / 3.6, damper, coupling=args.coupling)
-    _print_warnings(res.warnings)
     err = None
     if args.coupling_error:
         from ..vehicle.compare import coupling_error
         err = coupling_error(res, ride(bike, road, args.speed / 3.6, damper, coupling="single"), 10)
-    files = res.plot(args.plot, convention=args.convention) if args.plot else []
+    from ..plotting.vehicle import ride_figures
+    files = ride_figures(res, args.plot, convention=args.convention) if args.plot else []
     if args.json:
         extra = {} if err is None else {"coupling_error": err}
         emit_json({**res.to_dict(), "seed": args.seed, **extra, "convention": args.convention,
@@ -159,27 +155,15 @@ def run_ride(args: argparse.Namespace) -> int:
     return 0
 
 
-def summarise_warnings(rides, prefix: str) -> list[str]:
-    """One line per kind of warning over several rides: the first ride's text and in how many rides it came."""
-    first: dict[str, str] = {}
-    count: dict[str, int] = {}
-    for r in rides:
-        for w in r.warnings:
-            kind = w.split(":", 1)[0]
-            first.setdefault(kind, w)
-            count[kind] = count.get(kind, 0) + 1
-    return [f"{prefix}: {first[k]} (in {count[k]} of {len(rides)} rides; figures of the first)" for k in first]
-
-
 def _fmt(v: Any) -> str:
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
 def run_compare(args: argparse.Namespace) -> int:
+    from ..plotting.vehicle import comparison_figures
     from ..units import parse_quantity
     from ..vehicle.compare import HEADERS, bump_rides, compare
     from ..vehicle.dampers import load_ride_damper
-    from ..vehicle.plots import comparison_figures
     from .common import emit_json, parse_number, table
     seeds = parse_number(args.seeds, "--seeds", lo=1, hi=50)
     if seeds != int(seeds):
@@ -197,9 +181,6 @@ def run_compare(args: argparse.Namespace) -> int:
                    coupling=args.coupling, setup=applied)
     bumps = bump_rides(bike, comp.dampers, args.bump_speed, args.coupling)
     files = comparison_figures(comp, bumps, Path(args.plot), convention=args.convention) if args.plot else []
-    for case in comp.cases:
-        for m, rides in case.rides.items():
-            _print_warnings(summarise_warnings(rides, f"{m}, class {case.road_class}"))
     if args.json:
         emit_json({**comp.to_dict(), "bump": {m: r.to_dict() for m, r in bumps.items()},
                    "convention": args.convention, "figures": [str(f) for f in files]})

@@ -77,7 +77,7 @@ def frame(wb: Workbench, title: str) -> None:
 def rig_page(wb: Workbench) -> None:
     from nicegui import ui
 
-    from ..testrig.trajectories import plot_limits
+    from ..plotting import plot_limits
     from . import figs
     rc = wb.rig
     frame(wb, "rig")
@@ -166,9 +166,9 @@ def rig_page(wb: Workbench) -> None:
                     if pv is None:
                         return None
                     p = wb.work.path("figures", "rig-preview.png")
-                    pv.plot(p)
+                    figs.save(pv.plot(), p)
                     f3 = wb.work.path("figures", "rig-fig33.png")
-                    plot_limits(f3, rc.proc.dims, getattr(rc.rig, "limits", None))
+                    figs.save(plot_limits(None, rc.proc.dims, getattr(rc.rig, "limits", None)), f3)
                     return pv, figs.data_url(p), figs.data_url(f3)
 
                 async def check() -> None:

@@ -335,8 +335,8 @@ def damper_page(wb) -> None:
             stiff.text = f"k_s = {k_s:.4g} N/m  ({k_s / 1e3:.1f} N/mm, (B.6) with a_v of (4.41))"
             dp = float(dp_bar.value or 20.0) * 1e5
             p = wb.work.path("figures", f"stack-{d}.png")
-            solve_stack(st, dp).plot(p, title=f"{ed.base.name} {d} stack at dp = {dp / 1e5:g} bar, "
-                                              f"k_s = {k_s:.4g} N/m")
+            figs.save(solve_stack(st, dp).plot(title=f"{ed.base.name} {d} stack at dp = {dp / 1e5:g} bar, "
+                                                     f"k_s = {k_s:.4g} N/m"), p)
             fig.set_source(figs.data_url(p))
         except DamperlabError as exc:
             stack_err.text = str(exc)
@@ -405,7 +405,7 @@ def simulate_page(wb) -> None:
     from nicegui import ui
 
     from ..excitation import Sine, Triangle
-    from ..figures import plot_cvp
+    from ..plotting import plot_cvp
     from ..solve import simulate
     from .app import _card, frame
     frame(wb, "simulate")
@@ -460,9 +460,9 @@ def simulate_page(wb) -> None:
 
     def done(runs) -> None:
         if pvps:
-            from ..analysis import plot_pvp
-            q = plot_pvp(list(pvps), wb.work.path("figures", "simulate-pvp.png"),
-                         title="PVP: force at peak velocity (Fig. 2.4)")
+            from ..plotting import plot_pvp
+            q = figs.save(plot_pvp(list(pvps), title="PVP: force at peak velocity (Fig. 2.4)"),
+                          wb.work.path("figures", "simulate-pvp.png"))
             pvp_fig.set_source(figs.data_url(q))
         pvps.clear()
         fig, axes = figs.new(13, 8, 2, 2)
@@ -533,7 +533,7 @@ def measurements_page(wb) -> None:
     from nicegui import events, ui
 
     from ..analysis import compare_with_model, pvp_from_processed
-    from ..figures import plot_cvp
+    from ..plotting import plot_cvp
     from ..rig.channels import ReadOptions, load_measurement
     from ..rig.processing import process_measurement
     from ..rig.profiles import list_profiles, load_profile
@@ -608,7 +608,7 @@ def measurements_page(wb) -> None:
         table.update()
         enrms.text = "E_NRMS (5.7): " + ", ".join(f"{r['file']} {r['e_nrms']}" for r in rows)
         name, pr, cmp, p = results[0]
-        pr.residual.plot(wb.work.path("figures", "meas-residual.png"), title=f"residual analysis (3.1): {name}")
+        figs.save(pr.residual.plot(title=f"residual analysis (3.1): {name}"), wb.work.path("figures", "meas-residual.png"))
         fig_res.set_source(figs.data_url(wb.work.path("figures", "meas-residual.png")))
         fig, ax = figs.new(7.5, 4.8)
         for n, prk, _c, _p in results:
@@ -692,18 +692,20 @@ def fit_page(wb) -> None:
         return fit_campaign(camp, params, progress=TqdmLike(job, n)), camp
 
     def done(res) -> None:
-        from ..fit.correlations import plot_correlation
+        from ..plotting import plot_correlation
         fit, camp = res
         c = fit.correlations
         val = ", ".join(f"{v.run} {100 * v.e_nrms:.2f} %" for v in fit.validation[:6])
         summary.text = (f"campaign {camp.name}: R^2 valve {c['v_c'].r2:.4f} (compression) / {c['v_r'].r2:.4f} "
                         f"(rebound), bleed {c['b_c'].r2:.4f} / {c['b_r'].r2:.4f}; held-out E_NRMS: {val or 'none'}")
         figs_row.clear()
-        p = plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], wb.work.path("figures", "fit-valve.png"),
-                             title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)")
+        p = figs.save(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")],
+                                       title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)"),
+                      wb.work.path("figures", "fit-valve.png"))
         groups = [f.n_c for f in fit.stage2]
-        q = plot_correlation([(c["b_c"], "compression")], wb.work.path("figures", "fit-bleed.png"), group=groups,
-                             title="bleed flow-resistance coefficients, compression (cf. Fig. 5.4)")
+        q = figs.save(plot_correlation([(c["b_c"], "compression")], group=groups,
+                                       title="bleed flow-resistance coefficients, compression (cf. Fig. 5.4)"),
+                      wb.work.path("figures", "fit-bleed.png"))
         with figs_row:
             for f in (p, q):
                 ui.image(figs.data_url(f)).classes("w-5/12").props('data-testid="fit-figure"')
@@ -725,10 +727,10 @@ def fit_page(wb) -> None:
 def ride_page(wb) -> None:
     from nicegui import ui
 
+    from ..plotting.vehicle import plot_psd_comparison
     from ..vehicle.dampers import damper_from_spec
     from ..vehicle.halfbike import HalfBike
     from ..vehicle.params import load_vehicle
-    from ..vehicle.plots import plot_psd_comparison
     from ..vehicle.ride import ride
     from ..vehicle.roads import road_from_name
     from .app import _card, frame
@@ -775,8 +777,8 @@ def ride_page(wb) -> None:
             rows.append(row)
         table.columns, table.rows = cols, rows
         table.update()
-        p = plot_psd_comparison(results, wb.work.path("figures", "ride-psd.png"),
-                                title=f"class {road.value}, {speed.value:g} km/h")
+        p = figs.save(plot_psd_comparison(results, title=f"class {road.value}, {speed.value:g} km/h"),
+                      wb.work.path("figures", "ride-psd.png"))
         psd.set_source(figs.data_url(p))
     go.on_click(lambda: _start(holder, "ride", work))
     _job_panel(ui, holder, "ride", done)
@@ -869,7 +871,7 @@ def _design_child(root: str, damper: str, target: str, target_set: dict[str, str
     """Inverse design against the PVP of the set *target* (run in a child process; returns plain data)."""
     from ..analysis import pvp_from_model
     from ..design import Target, design
-    from ..design.output import plot_design
+    from ..plotting import plot_design
     from .files import WorkFolder
 
     class _WB:
@@ -881,7 +883,7 @@ def _design_child(root: str, damper: str, target: str, target_set: dict[str, str
     tgt = Target(np.asarray(pvp.v_peak), np.asarray(pvp.F), tuple(pvp.direction), label=f"PVP of {what}")
     r = design(load_choice(wb, damper), tgt, [v.strip() for v in vary.split(";") if v.strip()], maxiter=4,
                popsize=4)
-    path = plot_design(r, wb.work.path("figures", "design-overlay.png"))
+    path = figs.save(plot_design(r), wb.work.path("figures", "design-overlay.png"))
     return {"plot": str(path), "best": {k: (f"{v:.4g}" if isinstance(v, float) else str(v)) for k, v in r.best.items()},
             "error_rel": float(r.error_rel), "start_error_rel": float(r.start_error_rel),
             "evaluations": int(r.evaluations)}

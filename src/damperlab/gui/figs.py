@@ -11,15 +11,15 @@ def data_url(path: str | Path) -> str:
 
 
 def save(fig, path: Path) -> Path:
-    """Save a matplotlib figure as PNG (100 dpi: sharp on screen, light to send) and close it."""
-    from ..figures import pyplot
+    """Save a figure (damperlab.plotting) as PNG (100 dpi: sharp on screen, light to send) and close it."""
+    from ..plotting import pyplot
     fig.savefig(path, dpi=100)
     pyplot().close(fig)
     return path
 
 
 def new(w: float = 7.5, h: float = 4.2, rows: int = 1, cols: int = 1, **kw):
-    from ..figures import pyplot
+    from ..plotting import pyplot
     return pyplot().subplots(rows, cols, figsize=(w, h), **kw)
 
 

@@ -47,8 +47,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, ShimContactWarning, ShimLiftWarning, warn_all
 from ..params.stackfile import SPRING_STEEL_E, SPRING_STEEL_NU, find_stack_file, read_stack_mapping, read_toml
+from ..results import Result
 
 DIRECTIONS = ("compression", "rebound")
 #: contact models of a stack: the physical default and the thesis' line contacts of Appendix B
@@ -263,7 +264,7 @@ def annular_plate_deflection(r: float | np.ndarray, b: float, a: float, D: float
 # --------------------------------------------------------------------------------------------------
 
 @dataclasses.dataclass(frozen=True)
-class StackSolution:
+class StackSolution(Result):
     """The deformed stack for one dp (file order: index 0 lies on the piston).
 
     tip_deflections[j] is y of shim j at its own outer radius; contact_forces[j]
@@ -304,8 +305,18 @@ class StackSolution:
         """Bottom-shim tip lift over its thickness (linear theory: about <= 1, Section 7.2)."""
         return self.tip_deflection / self.stack.shims[0].thickness
 
+    report_title = "shim stack solution (Appendix B)"
+
+    def table(self) -> dict[str, Any]:
+        """One row per shim in file order (index 1 on the piston): the rows of ``shims`` in :meth:`to_dict`
+        (``damperlab shimstack --json``); the bottom shim has no contact below it (NaN)."""
+        rows = self.to_dict()["shims"]
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+        return {k: [r.get(k, math.nan) for r in rows] for k in keys}
+
     def to_dict(self, port_area: float | None = None) -> dict[str, Any]:
-        """JSON-ready results; stiffness only when the port area a_v is known."""
+        """JSON-ready results, what ``damperlab shimstack --json`` prints (with its ``source``); stiffness only when
+        the port area a_v is known."""
         st, k = self.stack, self.stack.k
         shims = []
         for j, s in enumerate(st.shims):
@@ -333,9 +344,11 @@ class StackSolution:
             out["stiffness_N_per_m"] = self.stiffness(port_area)
         return out
 
-    def plot(self, path: str | Path, *, title: str | None = None) -> Path:
-        """Draw the deformed mid-planes like Fig. B.2; save a PNG at *path*."""
-        return _plot_solution(self, Path(path), title=title)
+    def plot(self, fig: Any = None, *, title: str | None = None) -> Any:
+        """The deformed mid-planes like Fig. B.2 and w(r) of every shim; returns the Figure and writes nothing
+        (:func:`damperlab.plotting.plot_stack`)."""
+        from ..plotting import plot_stack
+        return plot_stack(self, fig, title=title)
 
 
 def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
@@ -406,19 +419,19 @@ def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
     for j in range(k - 1):                  # lower shim j above upper shim j+1 inside their contact
         x = np.linspace(b, c[j], points)
         overlaps[j] = max(0.0, float(np.max(np.interp(x, *shapes[j]) - np.interp(x, *shapes[j + 1]))))
-    warnings = []
+    found: list[tuple[type, str]] = []
     if dp > 0 and np.any(R < 0):
         bad = [f"{j + 1}/{j + 2}" for j in np.flatnonzero(R < 0)]
-        warnings.append(f"stack {stack.label}: contact force negative between shims {', '.join(bad)} "
-                        f"(file order): those shims would separate, which Appendix B's model does not allow for")
+        found.append((ShimContactWarning, f"stack {stack.label}: contact force negative between shims {', '.join(bad)} "
+                        f"(file order): those shims would separate, which Appendix B's model does not allow for"))
     t_k = shims[0].thickness
     if abs(y[0]) > t_k:
-        warnings.append(f"stack {stack.label}: the bottom-shim lift {abs(y[0]) * 1e3:.3g} mm exceeds its thickness "
+        found.append((ShimLiftWarning, f"stack {stack.label}: the bottom-shim lift {abs(y[0]) * 1e3:.3g} mm exceeds its thickness "
                         f"{t_k * 1e3:.3g} mm ({shim_name(0, k)}) by {abs(y[0]) / t_k:.2f}x: the linear plate theory "
-                        f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)")
+                        f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)"))
     return StackSolution(stack=stack, dp=float(dp), tip_deflections=y, contact_forces=R, contact_radii=c,
                          contact_deflections=z, shapes=tuple(shapes), overlaps=overlaps,
-                         warnings=tuple(warnings))
+                         warnings=warn_all(found, stacklevel=2))
 
 
 def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
@@ -450,16 +463,16 @@ def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
     for j in range(k - 1):
         x = np.linspace(stack.clamp_radius, min(shims[j].radius, shims[j + 1].radius), 4 * points)
         overlaps[j] = max(0.0, float(np.max(np.interp(x, *cs.shapes[j]) - np.interp(x, *cs.shapes[j + 1]))))
-    warnings = []
+    found: list[tuple[type, str]] = []
     t_k = shims[0].thickness
     y0 = float(cs.tip_deflections[0])
     if abs(y0) > t_k:
-        warnings.append(f"stack {stack.label}: the bottom-shim lift {abs(y0) * 1e3:.3g} mm exceeds its thickness "
+        found.append((ShimLiftWarning, f"stack {stack.label}: the bottom-shim lift {abs(y0) * 1e3:.3g} mm exceeds its thickness "
                         f"{t_k * 1e3:.3g} mm ({shim_name(0, k)}) by {abs(y0) / t_k:.2f}x: the linear plate theory "
-                        f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)")
+                        f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)"))
     return StackSolution(stack=stack, dp=float(dp), tip_deflections=np.asarray(cs.tip_deflections),
                          contact_forces=R, contact_radii=c, contact_deflections=z, shapes=tuple(shapes),
-                         overlaps=overlaps, warnings=tuple(warnings))
+                         overlaps=overlaps, warnings=warn_all(found, stacklevel=3))   # at solve_stack's caller
 
 
 def stack_stiffness(stack: Stack, port_area: float) -> float:
@@ -488,64 +501,6 @@ def preload_pressure(stack: Stack) -> float:
     y = (dp - dp_pre) u_p: the preloaded form of (B.6) that the orifice-gap valve law uses.
     """
     return stack.preload / unit_lift(stack) if stack.preload > 0.0 else 0.0
-
-
-def _plot_solution(sol: StackSolution, path: Path, title: str | None = None) -> Path:
-    """Two panels: the deformed mid-planes at their stack heights (Fig. B.2) and w(r) of every shim."""
-    from ..figures import pyplot
-    plt = pyplot()
-
-    st, k = sol.stack, sol.stack.k
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8.5, 7.5), sharex=True,
-                                   gridspec_kw={"height_ratios": [1.2, 1.0]})
-    colours = plt.cm.viridis(np.linspace(0.0, 0.85, k))
-    total = sum(s.thickness for s in st.shims)
-    w_max = max(float(np.max(np.abs(w))) for _, w in sol.shapes)
-    # the line contacts let the bottom shim bulge into the next one (StackSolution.overlaps); the
-    # exaggeration is capped so that the drawn bulge stays within half a shim thickness
-    overlap = float(sol.overlaps.max()) if sol.overlaps.size else 0.0
-    cap = 0.5 * min(s.thickness for s in st.shims) / overlap if overlap > 0.0 else math.inf
-    exaggeration = _exaggeration(w_max, total, cap)
-    height = 0.0
-    for j, ((rr, w), s) in enumerate(zip(sol.shapes, st.shims, strict=False)):
-        mid = (height + 0.5 * s.thickness) * 1e3
-        lab = f"{k - j}" + (" (on piston)" if j == 0 else "") if k <= 12 or j in (0, k - 1) else None
-        ax1.plot(rr * 1e3, [mid] * len(rr), color="0.75", lw=0.8, ls="--")
-        ax1.plot(rr * 1e3, mid + exaggeration * w * 1e3, color=colours[j], lw=1.6, label=lab)
-        ax2.plot(rr * 1e3, w * 1e6, color=colours[j], lw=1.4)
-        height += s.thickness
-    for j, (rc, zc) in enumerate(zip(sol.contact_radii, sol.contact_deflections, strict=False)):
-        ax2.plot(rc * 1e3, zc * 1e6, "o", ms=3.5, color="k", zorder=5,
-                 label=("line contacts (B.1)" if st.contact == "line" else "outermost contacts") if j == 0 else None)
-    for ax in (ax1, ax2):
-        ax.axvline(st.clamp_radius * 1e3, color="k", lw=3.0)
-        ax.axvline(st.seat_radius * 1e3, color="tab:red", lw=0.8, ls=":")
-        ax.grid(alpha=0.3)
-    ax1.axhspan(-0.45, 0.0, color="0.88")
-    rk = st.shims[0].radius
-    for x in np.linspace(st.seat_radius, rk, 6) * 1e3:
-        ax1.annotate("", xy=(x, 0.0), xytext=(x, -0.3),
-                     arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 1.0})
-    ax1.text(0.5 * (st.seat_radius + rk) * 1e3, -0.38, f"dp = {sol.dp / 1e5:.3g} bar on r_p..r_k",
-             fontsize=8, color="tab:red", ha="center", va="center")
-    ax1.set_ylim(-0.45, (height + 1.3 * exaggeration * w_max) * 1e3 + 0.3)
-    ax1.set_ylabel("mid-plane height above piston [mm]\n(dashed: unloaded" +
-                   (f"; deflections x {exaggeration:g})" if exaggeration != 1 else ")"))
-    ax1.set_title(title or f"Shim stack {st.label}: {k} shims at dp = {sol.dp / 1e6:.3g} MPa\n"
-                           f"bottom-shim tip lift {sol.tip_deflection * 1e6:.1f} um = "
-                           f"{sol.lift_ratio():.2f} x its thickness", fontsize=10)
-    ax1.legend(title="thesis shim", fontsize=7, title_fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax2.set_xlabel("radius r [mm]")
-    ax2.set_ylabel("deflection w(r) [um]")
-    ax2.legend(fontsize=7, loc="lower right")
-    ax2.text(st.clamp_radius * 1e3, ax2.get_ylim()[1] * 0.92, " clamp b", fontsize=8)
-    ax2.text(st.seat_radius * 1e3, ax2.get_ylim()[1] * 0.92, " seat r_p", fontsize=8, color="tab:red")
-    r_max = max(s.radius for s in st.shims)
-    ax2.set_xlim((st.clamp_radius - 0.15 * (r_max - st.clamp_radius)) * 1e3,
-                 (r_max + 0.05 * (r_max - st.clamp_radius)) * 1e3)
-    fig.tight_layout()
-    from ..figures import save
-    return save(fig, path, dpi=120, tight=False)
 
 
 def _exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:

@@ -21,7 +21,7 @@ def _pvp(p, speeds):
 
 
 def section(report, quick: bool = False) -> None:
-    from ..figures import pyplot, save
+    from ..plotting import pyplot, save
     plt = pyplot()
     thesis, bounded = load_damper("tfx-baseline-thesis"), load_damper("tfx-baseline")
     report.section("Physics real dampers show (issue 11)",
@@ -37,7 +37,7 @@ def section(report, quick: bool = False) -> None:
         ax1.plot(speeds, -data[:, 1] / 1e3, st, alpha=0.5, label=f"{lab}, compression (|F|)")
     ax1.axhline(10, color="k", lw=0.8, ls="--", label="10 kN load cell (Table 3.1)")
     ax1.set_xlabel("peak velocity [m/s]")
-    ax1.set_ylabel("peak force [kN]")
+    ax1.set_ylabel("peak force [kN]  (magnitudes: rebound > 0 and\ncompression < 0 in the sign of (4.5))")
     ax1.set_ylim(0, 25)
     ax1.legend(fontsize=7)
     ax1.grid(alpha=0.3)
@@ -45,11 +45,12 @@ def section(report, quick: bool = False) -> None:
         r = simulate(p.replace(n_c=0.0), Sine(2.0, p.x_max / 2, cycles=2)).last_cycle()
         ax2.plot(r.v, r.F / 1e3, label=lab)
     ax2.set_xlabel("velocity [m/s] (> 0 compression)")
-    ax2.set_ylabel("force [kN]")
+    ax2.set_ylabel("force [kN]  (sign of (4.5): compression < 0)")
     ax2.set_title("CVP, 2 Hz full stroke")
     ax2.legend(fontsize=8)
     ax2.grid(alpha=0.3)
-    fig.suptitle("PVP and CVP, bleed closed")
+    fig.suptitle(f"PVP and CVP, bleed closed (n_c = 0), p_gas0 = {thesis.p_gas0 / 1e5:.3g} and "
+                 f"{bounded.p_gas0 / 1e5:.3g} bar")
     fig.tight_layout()
     png = save(fig, report.figure_path("physics_pvp_cvp.png"))
     report.figure(png, f"Left: PVP. The thesis' correlations are progressive in rebound and pass the 10 kN load cell "
@@ -78,10 +79,10 @@ def _cavitation(report, plt, save, base) -> None:
     axv.legend(loc="upper right", fontsize=8)
     ax2.plot(c.v, c.F / 1e3)
     ax2.set_xlabel("velocity [m/s]")
-    ax2.set_ylabel("force [kN]")
+    ax2.set_ylabel("force [kN]  (sign of (4.5): compression < 0)")
     ax2.set_title("CVP: force loss after the reversal")
     ax2.grid(alpha=0.3)
-    fig.suptitle("Cavitation, p_gas0 = 3 bar, 2 Hz full stroke (tfx-baseline)")
+    fig.suptitle(f"Cavitation, {base.name}, n_c = {p.n_c:g}, p_gas0 = 3 bar, 2 Hz full stroke")
     fig.tight_layout()
     png = save(fig, report.figure_path("physics_cavitation.png"))
     report.figure(png, f"A void opens when the rebound chamber reaches the vapour pressure p_min = {p.p_min:g} Pa "
@@ -120,10 +121,11 @@ def _friction(report, plt, save, base, quick) -> None:
 
 
 def _thermal(report, p, quick) -> None:
-    from ..solve.thermal import thermal_figure, thermal_run
+    from ..plotting import save, thermal_figure
+    from ..solve.thermal import thermal_run
     n, f = (30, 2.0) if quick else (100, 1.0)
     run = thermal_run(p.replace(n_c=10.0), f, p.x_max / 2, n)
-    png = thermal_figure(run, report.figure_path("physics_thermal.png"))
+    png = save(thermal_figure(run), report.figure_path("physics_thermal.png"))
     report.figure(png, f"Lumped thermal model (simulate --thermal), {p.name} at n_c = 10, {run.excitation}: the oil "
                        f"warms from {run.temperature_start_C:.1f} to {run.temperature_end_C:.1f} degC and the rebound "
                        f"peak falls from {run.cycles[0].F_max_N:.0f} to {run.cycles[-1].F_max_N:.0f} N; energy balance "

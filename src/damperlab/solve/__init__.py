@@ -12,14 +12,14 @@ from .simulation import (
     MAX_OUTPUT_ROWS,
     MIN_STEPS_PER_PERIOD,
     SOLVERS,
-    CavitationError,
     SolverInfo,
     default_dt,
     mass_drift,
+    settings_text,
     simulate,
     zeta_option,
 )
 from .simulation import _hint as _hint  # the refusals' hints, for the CLI's messages and their tests
 
-__all__ = ["simulate", "SimResult", "SOLVERS", "SolverInfo", "CavitationError", "zeta_option", "mass_drift", "default_dt",
+__all__ = ["simulate", "SimResult", "SOLVERS", "SolverInfo", "settings_text", "zeta_option", "mass_drift", "default_dt",
            "DEFAULT_DT", "DEFAULT_RTOL", "DEFAULT_ATOL", "MIN_STEPS_PER_PERIOD", "MAX_OUTPUT_ROWS"]

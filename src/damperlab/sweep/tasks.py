@@ -167,6 +167,18 @@ def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
     (:func:`damperlab.sweep.batch.pvp_batch`, numba prange; the same numbers as the per-variant path to
     about 1e-8 of the force range); *batched* = False forces the per-variant path, True the batch.
     """
+    import warnings
+
+    from ..errors import DamperlabWarning
+    with warnings.catch_warnings():
+        # a sweep stores numbers per variant, not the runs' warnings (as before they were raised): said
+        # from every worker process they would only repeat themselves on the terminal
+        warnings.simplefilter("ignore", DamperlabWarning)
+        return _run_batch(base, design, task, indices, batched)
+
+
+def _run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
+               batched: bool | None) -> tuple[list[int], dict[str, np.ndarray]]:
     from .variants import variant_params
     variants = [variant_params(base, design.changes(int(i))) for i in indices]
     use_batch = (task.name == "pvp" and len(variants) >= BATCH_MIN) if batched is None else bool(batched)
