@@ -56,11 +56,17 @@ def test_run_list_and_export_make_rig_records(store, capsys, tmp_path):
     assert listed["runs"][0]["operator_note"] == "sine 1 Hz" and listed["runs"][0]["n_c"] == 20
     out = run_json(["rig", "export", ids[1], "--store", db, "--out", tmp_path / "run2.csv"], capsys)
     assert out["samples"] == 6001
-    head = (tmp_path / "run2.csv").read_text().splitlines()[:25]
-    for key in ("# damper: tfx-baseline", "# n_c: 20", "# excitation: sine 2 Hz, amplitude 39 mm", "# freq_hz: 2",
-                f"# run_id: {ids[1]}", "# run_status: complete", "# operator_note: sine 2 Hz", "# synthetic: True"):
-        assert any(line.startswith(key) for line in head), key
-    assert any(line.startswith("# damper_hash: ") and len(line) == 15 + 64 for line in head)
+    # a plain table (pandas reads it with no options) and the record's metadata in its JSON sidecar (issue 9)
+    import pandas as pd
+    frame = pd.read_csv(tmp_path / "run2.csv")
+    assert list(frame.columns) == ["t_s", "x_m", "F_N"] and len(frame) == 6001
+    side = json.loads((tmp_path / "run2.csv.json").read_text())
+    assert side["written_by"].startswith("written by damperlab")
+    expected = {"damper": "tfx-baseline", "n_c": 20, "excitation": "sine 2 Hz, amplitude 39 mm", "freq_hz": 2,
+                "run_id": ids[1], "run_status": "complete", "operator_note": "sine 2 Hz", "synthetic": True}
+    for key, value in expected.items():
+        assert side[key] == value, key
+    assert len(side["damper_hash"]) == 64
     with LabStore(db) as st:
         meta = st.run(ids[1])["metadata"]
     steps = [e["action"] for e in meta["procedure_log"]]

@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -123,7 +124,7 @@ class PVP:
         """Signed velocity (+ compression, - rebound) -> force, for ride simulations (Section 6.2.2)."""
         vc, Fc = self.branch(COMPRESSION)
         vr, Fr = self.branch(REBOUND)
-        return LookupTable.from_points(np.concatenate([-vr, vc]), np.concatenate([Fr, Fc]))
+        return LookupTable.from_points(np.concatenate([-vr, vc]), np.concatenate([Fr, Fc]), label=self.label)
 
     def to_csv(self, path: str | Path) -> Path:
         """A plain table (``pandas.read_csv(path)`` reads it as is): v_peak_mps, F_N, direction, freq_hz; the
@@ -367,9 +368,12 @@ class LookupTable:
 
     __call__ = force
 
-    def to_csv(self, path: str | Path) -> Path:
-        return write_table(path, {"v_mps": self.v, "F_N": self.F}, {"source": self.label} if self.label else None,
-                           what="look-up table", plain=True)
+    def to_csv(self, path: str | Path, metadata: dict[str, Any] | None = None) -> Path:
+        """A plain CSV v_mps, F_N (``pandas.read_csv(path)`` reads it as is); the label (``source``) and
+        *metadata* (e.g. the damper's ``L_ext_m``, ``x_max_m``, which ``ride --damper lut:FILE`` takes) go
+        into the JSON sidecar ``<file>.json``."""
+        meta = ({"source": self.label} if self.label else {}) | dict(metadata or {})
+        return write_table(path, {"v_mps": self.v, "F_N": self.F}, meta or None, what="look-up table", plain=True)
 
     @classmethod
     def from_csv(cls, path: str | Path) -> LookupTable:

@@ -81,8 +81,15 @@ def run(args: argparse.Namespace) -> int:
     freqs = list(LUT_FREQS_HZ) if args.freqs is None else parse_freqs(args.freqs)
     pvp = pvp_from_model(params, freqs, amp)
     summary.update(source="model", damper=params.name)
-    _finish(args, pvp, summary, [])
+    _finish(args, pvp, summary, [], _stroke(params))
     return 0
+
+
+def _stroke(params) -> dict:
+    """The damper's stroke for a look-up table's sidecar (``ride --damper lut:FILE`` rides with it)."""
+    from ..vehicle.dampers import _stroke_of
+    l_ext, x_max = _stroke_of(params)
+    return {"damper": params.name, "L_ext_m": round(l_ext, 9), "x_max_m": round(x_max, 9)}
 
 
 def _signed(pvp, sign: float):
@@ -90,7 +97,7 @@ def _signed(pvp, sign: float):
     return pvp if sign == 1.0 else dataclasses.replace(pvp, F=sign * pvp.F)
 
 
-def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
+def _finish(args, pvp, summary: dict, file_warnings: list[str], stroke: dict | None = None) -> None:
     from ..rig.conventions import force_sign
 
     conv = convention(args)
@@ -105,7 +112,7 @@ def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
         amp = f", amplitude {pvp.amplitude * 1e3:.3g} mm" if pvp.amplitude and "amplitude" not in pvp.label else ""
         summary["plot"] = str(out.plot(args.plot, title=f"{pvp.label}{amp}", convention=conv))
     if args.lut:
-        summary["lut"] = str(pvp.lookup_table().to_csv(args.lut))
+        summary["lut"] = str(pvp.lookup_table().to_csv(args.lut, stroke))
     emit_json(summary, omit_absent=True)
 
 

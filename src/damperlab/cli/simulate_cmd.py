@@ -88,7 +88,23 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
     if args.step is not None:
         return Step(_len(args.step, "--step"), _len(args.x0 or "0", "--x0"), _time(args.ramp or "0.005", "--ramp"),
                     _time(args.duration or "0.5", "--duration"))
-    return Trajectory.from_csv(args.trajectory)
+    return trajectory_within_stroke(Trajectory.from_csv(args.trajectory), x_max, f"--trajectory {args.trajectory}")
+
+
+def trajectory_within_stroke(traj: Trajectory, x_max: float, label: str) -> Trajectory:
+    """A measured, filtered position (what ``damperlab process`` writes) may leave 0..x_max by a hair at the
+    stroke ends; it is mapped back inside with a note on stderr, as ``compare`` does
+    (:func:`damperlab.analysis.metrics.within_stroke`); a larger excursion is refused there."""
+    import numpy as np
+
+    from ..analysis.metrics import within_stroke
+    from ..outputs import warn
+    if float(np.min(traj.x)) >= 0.0 and float(np.max(traj.x)) <= x_max:
+        return traj
+    x, notes = within_stroke(traj.x, x_max, label)
+    for note in notes:
+        warn(f"{label}: {note}")
+    return Trajectory(traj.t, x, label=traj.label)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -413,7 +413,8 @@ class Measurement:
         return frame
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write ``# key: value`` metadata lines and the columns t_s, x_m, F_N (SI)."""
+        """Write the columns t_s, x_m, F_N (SI) as a plain CSV and the metadata into its JSON sidecar
+        ``<file>.json`` (:func:`write_table`)."""
         return write_table(path, {"t_s": self.t, "x_m": self.x, "F_N": self.F}, self.metadata)
 
 
@@ -428,13 +429,14 @@ def _frozen(a: Any) -> np.ndarray:
 
 
 def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: Mapping[str, Any] | None = None,
-                *, what: str = "measurement", plain: bool = False) -> Path:
+                *, what: str = "measurement", plain: bool = True) -> Path:
     """Write named SI columns as CSV (the format read here).
 
-    By default the metadata go into ``# key: value`` lines above the header. With *plain* the CSV is a bare
-    table that ``pandas.read_csv(path)`` reads with no options, and the metadata, with damperlab's mark, go into
-    the JSON sidecar ``<file>.json`` that the reader merges (:func:`_merge_metadata`) and by which damperlab
-    knows the table as its own (:func:`damperlab.outputs.is_own_file`). Files written the old way still read."""
+    By default (*plain*) the CSV is a bare table that ``pandas.read_csv(path)`` reads with no options, and the
+    metadata, with damperlab's mark, go into the JSON sidecar ``<file>.json`` that the reader merges
+    (:func:`_merge_metadata`) and by which damperlab knows the table as its own
+    (:func:`damperlab.outputs.is_own_file`). ``plain=False`` writes the metadata as ``# key: value`` lines above
+    the header instead (the format of earlier versions, which the reader still reads)."""
     from ..outputs import check_output, mark_line, write_text
     path = Path(path)
     buf = io.StringIO()

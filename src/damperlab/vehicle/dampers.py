@@ -37,6 +37,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -223,7 +224,44 @@ def _linear(arg: str, overrides: Mapping[str, Any], setup: bool) -> LinearDamper
     return LinearDamper(parse_quantity(arg, name="--damper linear", expected="damping", default_unit="Ns/m"))
 
 
+#: file endings of a look-up table given as ``lut:FILE`` (what ``damperlab pvp --lut`` writes)
+LUT_FILE_SUFFIXES = (".csv", ".txt", ".tsv")
+
+
+def lut_from_file(path: str | Path) -> LookupDamper:
+    """The look-up damper of a table file (columns v_mps, F_N: what ``damperlab pvp --lut`` and
+    :meth:`damperlab.analysis.LookupTable.to_csv` write; + compression, F negative in compression).
+
+    The stroke comes from the sidecar's ``L_ext_m`` / ``x_max_m`` when given, else the BMW's of Section 4.1."""
+    from ..analysis.characteristics import LookupTable
+    from ..outputs import note_input
+    path = Path(path)
+    if not path.is_file():
+        raise DamperlabError(f"--damper lut:{path}: no such file (a look-up table CSV with columns v_mps, F_N, as "
+                             "`damperlab pvp --lut` writes)")
+    note_input(path)
+    table = LookupTable.from_csv(path)
+    stroke = {"L_ext": L_EXT_DEFAULT, "x_max": X_MAX_DEFAULT}
+    side = path.with_name(path.name + ".json")
+    if side.is_file():
+        import json
+        try:
+            meta = json.loads(side.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            meta = {}
+        for key in stroke:
+            val = meta.get(f"{key}_m") if isinstance(meta, dict) else None
+            if isinstance(val, (int, float)) and not isinstance(val, bool) and val > 0:
+                stroke[key] = float(val)
+    label = table.label if table.label and table.label != str(path) else f"file {path.name}"
+    return LookupDamper(LookupTable(table.v, table.F, label=label), stroke["L_ext"], stroke["x_max"])
+
+
 def _lut(arg: str, overrides: Mapping[str, Any], setup: bool) -> LookupDamper:
+    if Path(arg).suffix.lower() in LUT_FILE_SUFFIXES:
+        if overrides:
+            raise DamperlabError(f"--set {', '.join(overrides)}: a look-up table file has no parameters to set")
+        return lut_from_file(arg)
     params, applied = load_ride_damper(arg, overrides, setup=setup)
     return LookupDamper.from_damper(params, applied)
 
@@ -237,7 +275,8 @@ DAMPER_MODELS = {"linear": _linear, "lut": _lut, "physical": _physical}
 
 
 def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None, *, setup: bool = True) -> Damper:
-    """``"linear:4340"``, ``"linear:4.34 kNs/m"``, ``"lut:tfx-baseline"`` or ``"physical:tfx-baseline"``.
+    """``"linear:4340"``, ``"linear:4.34 kNs/m"``, ``"lut:tfx-baseline"``, ``"lut:FILE.csv"`` (a table that
+    ``damperlab pvp --lut`` wrote) or ``"physical:tfx-baseline"``.
 
     *overrides* (``--set``) are damper-parameter overrides for ``lut`` and ``physical``, applied
     on top of the set's ride set-up (:data:`RIDE_SETUPS`; *setup* False: the set as stored)."""
