@@ -180,7 +180,14 @@ def test_a_damper_set_naming_a_self_referencing_stack_is_refused_at_load(tmp_pat
 @pytest.fixture(scope="module")
 def good_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("meas")
-    return linear_damper_measurement(1.0, cycles=4, seed=2).to_csv(d / "good.csv").read_text()
+    return _legacy_csv(linear_damper_measurement(1.0, cycles=4, seed=2), d / "good.csv").read_text()
+
+
+def _legacy_csv(m, path):
+    """The corpus edits the metadata lines of a record, so it writes the ``# key: value`` form that damperlab
+    wrote before the JSON sidecar (and still reads: users have such files)."""
+    from damperlab.rig.measurement import write_table
+    return write_table(path, {"t_s": m.t, "x_m": m.x, "F_N": m.F}, m.metadata, plain=False)
 
 
 def _rows(text: str) -> tuple[list[str], int]:
@@ -229,7 +236,7 @@ def _meas_cases(good: str) -> dict[str, tuple[str | bytes, str]]:
     return cases
 
 
-MEAS_CASES = sorted(_meas_cases(linear_damper_measurement(1.0, cycles=4, seed=2).to_csv(
+MEAS_CASES = sorted(_meas_cases(_legacy_csv(linear_damper_measurement(1.0, cycles=4, seed=2),
     Path(__import__("tempfile").mkdtemp()) / "g.csv").read_text()))
 
 

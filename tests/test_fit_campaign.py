@@ -20,6 +20,17 @@ def _small(baseline, tmp_path, specs=None):
     return write_campaign(baseline, tmp_path, specs, seed=5)
 
 
+def _edit_sidecar(path, **changes):
+    """Change (or, with None, remove) metadata keys in a run's JSON sidecar."""
+    meta = json.loads(path.read_text())
+    for k, v in changes.items():
+        if v is None:
+            meta.pop(k, None)
+        else:
+            meta[k] = v
+    path.write_text(json.dumps(meta))
+
+
 def test_manifest_and_folder_agree(baseline, tmp_path):
     manifest = _small(baseline, tmp_path)
     c = load_campaign(tmp_path)                         # the folder holds campaign.toml
@@ -29,15 +40,25 @@ def test_manifest_and_folder_agree(baseline, tmp_path):
     c2 = load_campaign(tmp_path)
     assert sorted((r.name, r.role, r.n_c) for r in c2.runs) == sorted((r.name, r.role, r.n_c) for r in c.runs)
     assert c.by_role("bleed")[0].measurement.metadata["synthetic"] is True
-    # a file's own '# role:' line holds a triangle out of the fit (and an unknown one is refused, naming the run)
-    f = tmp_path / "valve_nc00_v0.030.csv"
-    f.write_text(f.read_text().replace("# role: valve", "# role: validation"))
+    # a file's own role (in its metadata sidecar) holds a triangle out of the fit (and an unknown one is refused,
+    # naming the run)
+    f = tmp_path / "valve_nc00_v0.030.csv.json"
+    _edit_sidecar(f, role="validation")
     assert sorted(r.name for r in load_campaign(tmp_path).by_role("validation")) == ["validation_nc20_f1Hz",
                                                                                      "valve_nc00_v0.030"]
-    f.write_text(f.read_text().replace("# role: validation", "# role: spare"))
+    _edit_sidecar(f, role="spare")
     with pytest.raises(DamperlabError, match="run valve_nc00_v0.030 has role 'spare'; choose one of valve, bleed"):
         load_campaign(tmp_path)
-    f.write_text(f.read_text().replace("# role: spare", "# role: valve"))
+    _edit_sidecar(f, role="valve")
+    # an old file with '# key: value' lines (the format before the sidecar) is read the same way
+    from damperlab.rig.measurement import Measurement, write_table
+    old = Measurement.from_csv(tmp_path / "valve_nc00_v0.030.csv")
+    (tmp_path / "valve_nc00_v0.030.csv.json").unlink()
+    write_table(tmp_path / "valve_nc00_v0.030.csv", {"t_s": old.t, "x_m": old.x, "F_N": old.F},
+                {**old.metadata, "role": "validation"}, plain=False)
+    assert (tmp_path / "valve_nc00_v0.030.csv").read_text().startswith("# written by damperlab")
+    assert "valve_nc00_v0.030" in [r.name for r in load_campaign(tmp_path).by_role("validation")]
+    write_table(tmp_path / "valve_nc00_v0.030.csv", {"t_s": old.t, "x_m": old.x, "F_N": old.F}, old.metadata)
     # the runs say which damper they measured: fitting them as another one is warned about, naming the runs
     assert c2.damper_warnings(baseline.name) == []
     (w,) = c2.damper_warnings("tfx-modified")
@@ -55,9 +76,9 @@ def test_missing_stage_is_named(baseline, tmp_path):
         f.unlink()
     (tmp_path / "campaign.toml").unlink()
     _small(baseline, tmp_path).unlink()
-    for f in tmp_path.glob("bleed_*.csv"):
-        f.write_text(f.read_text().replace("# excitation: triangle", "# excitation: constant velocity")
-                     .replace("# role: bleed\n", ""))
+    for f in tmp_path.glob("bleed_*.csv.json"):
+        meta = json.loads(f.read_text())
+        _edit_sidecar(f, excitation=meta["excitation"].replace("triangle", "constant velocity"), role=None)
     with pytest.raises(DamperlabError, match=r"0 run\(s\) for stage 2 .*; 5 run\(s\) count as held-out validation "
                                              r"runs: a run without a role is a stage-2 run only when its excitation "
                                              r"starts with 'triangle' \(and n_c > 0\), otherwise give it "
@@ -148,6 +169,7 @@ def test_upper_case_extension_is_a_run(baseline, tmp_path):
     manifest.unlink()
     lower = load_campaign(tmp_path)
     for f in tmp_path.glob("valve_*.csv"):
+        f.with_name(f.name + ".json").rename(f.with_suffix(".CSV.json"))       # a sidecar goes with its file
         f.rename(f.with_suffix(".CSV"))
     upper = load_campaign(tmp_path)
     assert sorted((r.name, r.role) for r in upper.runs) == sorted((r.name, r.role) for r in lower.runs)

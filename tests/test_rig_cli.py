@@ -156,6 +156,9 @@ def test_resampling_is_reported_by_every_command(files, capsys, tmp_path):
         k = next(i for i, line in enumerate(lines) if line.startswith("t_s")) + 500
         dst = tmp_path / f"uneven_{src.name}"
         dst.write_text("\n".join(lines[:k] + lines[k + 1:]) + "\n")          # one sample missing
+        side = src.with_name(src.name + ".json")
+        if side.is_file():                                  # the metadata travel in the sidecar
+            dst.with_name(dst.name + ".json").write_text(side.read_text())
         uneven.append(dst)
     s = run(["pvp", uneven[0], "--resample", "--out", tmp_path / "p.csv"], capsys)
     assert any(w.startswith(f"{uneven[0]}: resampled: linearly interpolated") for w in s["warnings"])

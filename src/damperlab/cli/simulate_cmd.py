@@ -8,14 +8,17 @@ from ..errors import DamperlabError
 from ..excitation import Sine, Step, Trajectory, Triangle
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
 from ..units import parse_quantity
-from .common import add_damper_args, damper_from_args, emit_json, parse_number
+from .common import emit_json, parse_number
+from .variants import add_variant_args, variants_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="simulate the damper under a sine, triangle, step or trajectory",
                        description="Simulate the physical mono-tube model. Lengths in m unless a unit is "
-                                   "given, e.g. --amplitude '39 mm'.")
-    add_damper_args(p)
+                                   "given, e.g. --amplitude '39 mm'. Several --damper values and --set KEY=V1,V2 "
+                                   "sweeps run one simulation each, overlaid in one figure and one CSV "
+                                   "(columns damper and the swept keys).")
+    add_variant_args(p)
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--sine", metavar="FREQ_HZ", help="sine x = x_mid - A cos(2 pi f t)")
     g.add_argument("--triangle", metavar="VELOCITY_MPS", help="smoothed constant-velocity triangle (Fig. 5.2)")
@@ -116,7 +119,10 @@ def run(args: argparse.Namespace) -> int:
         check_output(png.with_name(png.stem + "_states.png"), "--plot (internal-states figure)")
     if args.out and Path(args.out).is_dir():
         raise DamperlabError(f"--out {args.out}: is a folder; give a file name such as {Path(args.out) / 'run.csv'}")
-    params = damper_from_args(args)
+    variants = variants_from_args(args)
+    if len(variants) > 1:
+        return _run_variants(args, variants)
+    params = variants[0].params
     exc = excitation_from_args(args, params.x_max)
     out_dt = None if args.out_dt is None else _time(args.out_dt, "--out-dt")
     period = getattr(exc.resolved(params.x_max), "period", None)
@@ -151,6 +157,61 @@ def run(args: argparse.Namespace) -> int:
               f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J, "
               f"{s['steps']} steps in {s['solve_time_s']:.3f} s")
     return 0
+
+
+def _run_variants(args: argparse.Namespace, variants) -> int:
+    """simulate with several dampers or a --set sweep: one run each, overlaid (issue 9, item 6)."""
+    import dataclasses
+    import sys
+
+    import pandas as pd
+    if args.thermal:
+        raise DamperlabError("--thermal runs one damper at one setting; give one --damper and no KEY=V1,V2 sweep")
+    if args.convention == "dyno" and args.out:
+        raise DamperlabError("--convention dyno with several dampers: write the runs one at a time (each dyno CSV "
+                             "carries its own sidecar)")
+    dt = None if args.dt is None else _time(args.dt, "--dt")
+    out_dt = None if args.out_dt is None else _time(args.out_dt, "--out-dt")
+    shown, summaries, frames = [], [], []
+    for var in variants:
+        exc = excitation_from_args(args, var.params.x_max)
+        res = simulate(var.params, exc, dt=dt, solver=args.solver, out_dt=out_dt)
+        for w in res.warnings:
+            print(f"damperlab simulate: warning: {var.label}: {w}", file=sys.stderr)
+        res_shown = dataclasses.replace(res.in_convention(args.convention), label=var.label)
+        shown.append(res_shown)
+        summaries.append({**var.columns(), "label": var.label,
+                          **summary_in_convention(res.summary(), args.convention)})
+        if args.out:
+            frame = pd.DataFrame(res_shown.column_data())
+            for i, (key, value) in enumerate(var.columns().items()):
+                frame.insert(i, key, value)
+            frames.append(frame)
+    if args.out:
+        # one table: the variants one below the other, a column left empty where a damper type lacks it
+        _write_frame(args.out, pd.concat(frames, ignore_index=True, sort=False), "simulation comparison")
+    if args.plot:
+        from ..figures import internal_states, result_overview
+        png = Path(args.plot)
+        conv = "; dyno convention: force > 0 in compression" if args.convention == "dyno" else ""
+        swept = sorted({k for v in variants for k in v.swept})
+        title = (f"{shown[0].excitation}{conv}: {len(variants)} runs of "
+                 + ", ".join(dict.fromkeys(v.damper for v in variants)) + (f" over {', '.join(swept)}" if swept else ""))
+        result_overview(shown, png, title=title)
+        internal_states(shown, png.with_name(png.stem + "_states.png"), title=title)
+    if args.json:
+        emit_json({"variants": summaries, "swept": sorted({k for v in variants for k in v.swept}),
+                   "convention": args.convention})
+    elif not args.out and not args.plot:
+        for s in summaries:
+            print(f"{s['label']}, {s['excitation']}: F = {s['F_min_N']:.0f} .. {s['F_max_N']:.0f} N, "
+                  f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J")
+    return 0
+
+
+def _write_frame(path, frame, what: str):
+    from .variants import write_frame
+    return write_frame(path, frame, what)
 
 
 def _run_thermal(args: argparse.Namespace, params, exc) -> int:
