@@ -170,9 +170,10 @@ def plot_pvp_groups(curves: Sequence[tuple[str, PVP]], path: str | Path, *,
             v, F = pvp.branch(direction)
             if v.size:
                 ax.plot(v, F, ls=ls, marker=marker, ms=4, color=colour, label=f"{name}: {direction}", zorder=3)
-    for name, pvp in models:
-        # wide and pale, beneath the measured curves, so that a model on top of its measurement still shows
-        colour = colour_of.get(name.replace("model, ", ""), "0.3")
+    for j, (name, pvp) in enumerate(models):
+        # wide and pale, beneath the measured curves, so that a model on top of its measurement still shows; a
+        # model of no group (several dampers over one measurement) gets a colour of its own
+        colour = colour_of.get(name.replace("model, ", ""), cmap((len(curves) + j) % 10) if len(models) > 1 else "0.3")
         for k, direction in enumerate((REBOUND, COMPRESSION)):
             v, F = pvp.branch(direction)
             if v.size:

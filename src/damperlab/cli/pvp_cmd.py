@@ -3,8 +3,9 @@
 Runs may be files or folders (every export in them). With a profile, runs are grouped by the settings from
 their file names (``--group-by lsc,hsc`` picks the fields) into one PVP curve per setting, overlaid in one
 figure, and the CSV carries the settings as columns. With ``--damper`` beside runs, the model's PVP is drawn
-for each group at that group's own settings (those the damper set has keys for). Also writes the
-velocity-to-force look-up table of Section 6.2.2 (``--lut``).
+for each group at that group's own settings (those the damper set has keys for). Several ``--damper`` values and
+``--set KEY=V1,V2`` sweeps give one model PVP each, overlaid, with the columns ``damper`` and the swept keys in
+the CSV. Also writes the velocity-to-force look-up table of Section 6.2.2 (``--lut``).
 """
 from __future__ import annotations
 
@@ -14,9 +15,10 @@ from pathlib import Path
 from ..errors import DamperlabError
 from ..figures import check_figure_path
 from ..units import parse_quantity
-from .common import add_damper_args, damper_from_args, emit_json
+from .common import emit_json
 from .process_cmd import add_cycle_args, add_filter_args, process_files
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
+from .variants import add_variant_args, variants_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "cycle-averaged as `damperlab process`). Prints a JSON summary.")
     p.add_argument("runs", nargs="*", metavar="RUN_OR_FOLDER",
                    help="measured periodic runs at one amplitude, or folders of them")
-    add_damper_args(p, required=False)
+    add_variant_args(p, required=False)
     p.add_argument("--amplitude", metavar="A_M",
                    help="sine amplitude for --damper, e.g. 0.039 or '39 mm' (default: half the stroke, x_max/2)")
     p.add_argument("--freqs", metavar="F1,F2,...",
@@ -72,16 +74,54 @@ def run(args: argparse.Namespace) -> int:
     if args.group_by:
         raise DamperlabError("--group-by groups measured runs; give runs (RUN.csv or FOLDER)")
     summary: dict = {}
-    params = damper_from_args(args)
-    amp = (params.x_max / 2.0 if args.amplitude is None else
-           parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
-    if not 0.0 < amp <= params.x_max / 2.0:
-        raise DamperlabError(f"--amplitude {amp * 1e3:.4g} mm must lie in (0, {params.x_max / 2 * 1e3:.4g}] mm "
-                             f"(half the stroke of {params.name})")
+    variants = variants_from_args(args)
     freqs = list(LUT_FREQS_HZ) if args.freqs is None else parse_freqs(args.freqs)
-    pvp = pvp_from_model(params, freqs, amp)
-    summary.update(source="model", damper=params.name)
-    _finish(args, pvp, summary, [], _stroke(params))
+    pvps = []
+    for var in variants:
+        params = var.params
+        amp = (params.x_max / 2.0 if args.amplitude is None else
+               parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
+        if not 0.0 < amp <= params.x_max / 2.0:
+            raise DamperlabError(f"--amplitude {amp * 1e3:.4g} mm must lie in (0, {params.x_max / 2 * 1e3:.4g}] mm "
+                                 f"(half the stroke of {params.name})")
+        pvps.append(pvp_from_model(params, freqs, amp))
+    if len(variants) > 1:
+        return _finish_variants(args, variants, pvps)
+    summary.update(source="model", damper=variants[0].params.name)
+    _finish(args, pvps[0], summary, [], _stroke(variants[0].params))
+    return 0
+
+
+def _finish_variants(args, variants, pvps) -> int:
+    """Several dampers or a sweep: one model PVP each, in one CSV (columns damper, the swept keys, ...) and
+    overlaid in one figure (issue 9, item 6)."""
+    from ..analysis.characteristics import plot_pvp_groups
+    from ..rig.conventions import force_sign
+    if args.lut:
+        raise DamperlabError(f"--lut writes one look-up table, but {len(variants)} dampers/settings are given "
+                             f"({'; '.join(v.label for v in variants)}); give one")
+    conv = convention(args)
+    sign = force_sign(conv)
+    keys = list(dict.fromkeys(k for v in variants for k in v.columns()))
+    rows, entries = [], []
+    for var, pvp in zip(variants, pvps, strict=True):
+        points = [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
+                  for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True)]
+        rows += [{**var.columns(), **pt} for pt in points]
+        entries.append({**var.columns(), "label": var.label, "amplitude_m": pvp.amplitude, "points": points,
+                        "warnings": list(pvp.warnings)})
+    cols = [*keys, "v_peak_mps", "F_N", "direction", "freq_hz"]
+    summary: dict = {"source": "model", "convention": conv, "swept": sorted({k for v in variants for k in v.swept}),
+                     "output": str(write_rows(args.out, rows, cols, "PVP comparison")), "variants": entries,
+                     "warnings": [f"{v.label}: {w}" for v, p in zip(variants, pvps, strict=True) for w in p.warnings]}
+    if args.plot:
+        amp = pvps[0].amplitude
+        title = ("PVP, simulated sines" + (f" of {amp * 1e3:.3g} mm" if amp else "") + ": "
+                 + ", ".join(dict.fromkeys(v.damper for v in variants))
+                 + (f" over {', '.join(summary['swept'])}" if summary["swept"] else ""))
+        summary["plot"] = str(plot_pvp_groups([(v.label, _signed(p, sign)) for v, p in zip(variants, pvps, strict=True)],
+                                              args.plot, title=title, convention=conv))
+    emit_json(summary, omit_absent=True)
     return 0
 
 
@@ -178,16 +218,19 @@ def _run_measured(args) -> int:
     models = []
     log = SettingsLog()
     if args.damper:
-        base = damper_from_args(args)
-        explicit = parse_set_option(args.set)
-        for name, _st, pvp, members in pvps:
-            params, applied = params_for_run(base, members[0].measurement, explicit, log)
-            for other in members[1:]:
-                params_for_run(base, other.measurement, explicit, log)
-            freqs = sorted({float(m.average.freq) for m in members})
-            amp = min(float(pvp.amplitude or base.x_max / 2), base.x_max / 2)
-            model = pvp_from_model(params, freqs, amp)
-            models.append((name, applied, model))
+        variants = variants_from_args(args)
+        for var in variants:
+            base = var.params
+            explicit = {**parse_set_option([s for s in args.set if "," not in s.partition("=")[2]]), **var.swept}
+            for name, _st, pvp, members in pvps:
+                params, applied = params_for_run(base, members[0].measurement, explicit, log)
+                for other in members[1:]:
+                    params_for_run(base, other.measurement, explicit, log)
+                freqs = sorted({float(m.average.freq) for m in members})
+                amp = min(float(pvp.amplitude or base.x_max / 2), base.x_max / 2)
+                model = pvp_from_model(params, freqs, amp)
+                tag = var.label if len(variants) > 1 else ""
+                models.append((name, applied, model, tag))
     from ..rig.channels import describe_guess
     summary: dict = {"source": "measured runs", "runs": [p.measurement.label for p in processed],
                      "columns": {p.measurement.label: describe_guess(p.measurement) for p in processed},
@@ -212,10 +255,11 @@ def _run_measured(args) -> int:
         for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True):
             rows.append({**st, "source": "measured", "v_peak_mps": v, "F_N": sign * F, "direction": d,
                          "freq_hz": f})
-    for name, _applied, model in models:
+    for name, _applied, model, tag in models:
         st = next(s for n, s, *_ in pvps if n == name)
+        source = f"model {tag or model.label.split(',')[0].replace('PVP of ', '')}"
         for v, F, d, f in zip(model.v_peak, model.F, model.direction, model.freq, strict=True):
-            rows.append({**st, "source": f"model {model.label.split(',')[0].replace('PVP of ', '')}",
+            rows.append({**st, "source": source,
                          "v_peak_mps": v, "F_N": sign * F, "direction": d, "freq_hz": f})
     cols = [*keys, "source", "v_peak_mps", "F_N", "direction", "freq_hz"]
     summary["output"] = str(write_rows(args.out, rows, cols, "PVP table"))      # plain CSV: pandas reads it as is
@@ -225,16 +269,17 @@ def _run_measured(args) -> int:
                                      for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True)],
                           "warnings": list(pvp.warnings)} for name, st, pvp, members in pvps]
     if models:
-        summary["model"] = [{"group": name, "settings_from_files": applied,
+        summary["model"] = [{"group": name, "settings_from_files": applied, **({"variant": tag} if tag else {}),
                              "points": [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
                                         for v, F, d, f in zip(m.v_peak, m.F, m.direction, m.freq, strict=True)]}
-                            for name, applied, m in models]
+                            for name, applied, m, tag in models]
     summary["warnings"] = file_warnings + [w for *_, pvp, _m in pvps for w in pvp.warnings] + log.warnings
     if args.plot:
         title = f"PVP of {len(processed)} run(s)" + (f", grouped by {', '.join(keys)}" if keys else "") + \
             (", static gas force subtracted" if compensate else "")
         curves = [(name or "all runs", _signed(pvp, sign)) for name, st, pvp, members in pvps]
-        model_curves = [(f"model, {name}" if name else "model", _signed(m, sign)) for name, applied, m in models]
+        model_curves = [(", ".join(x for x in (f"model {tag}" if tag else "model", name) if x), _signed(m, sign))
+                        for name, applied, m, tag in models]
         summary["plot"] = str(plot_pvp_groups(curves, args.plot, models=model_curves, title=title, convention=conv))
     emit_json(summary, omit_absent=True)
     return 0
