@@ -43,7 +43,8 @@ COMMAND_MODULES = [
 INPUT_OPTIONS = ("input", "runs", "measured", "campaign", "damper", "vehicle", "trajectory", "source", "a", "b",
                  "profile", "columns_file", "store", "csv", "programme", "target", "catalogue", "prior")
 #: options that name files a command writes
-FILE_OUTPUT_OPTIONS = ("out", "plot", "lut", "enrms_plot", "cycles_out", "temperature_plot", "preview")
+FILE_OUTPUT_OPTIONS = ("out", "plot", "lut", "enrms_plot", "cycles_out", "temperature_plot", "preview",
+                       "histogram")
 #: options that name folders a command writes into, by command (others: FILE_OUTPUT_OPTIONS)
 FOLDER_OUTPUT_OPTIONS = {"demo": ("out",), "synth-campaign": ("out",), "synth-crank-dyno": ("folder",), "ride": ("plot",),
                          "ride-compare": ("plot",), "*": ("report",)}

@@ -32,6 +32,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", default="0", metavar="INT", help="random-road seed (default 0); the same seed gives the same road")
     p.add_argument("--length", metavar="M",
                    help="road length [m] (default 1000 m for random roads; bump: 1 s lead-in + bump + 3 s)")
+    p.add_argument("--histogram", metavar="CSV",
+                   help="write the damper-velocity histogram (time share per 25 mm/s bin, compression and rebound: "
+                        "which part of the damper curve the road uses) as a CSV; --plot DIR writes it too, with "
+                        "its figure ride_velocity_histogram.png")
     p.add_argument("--coupling-error", action="store_true",
                    help="physical damper, subcycled: also ride single-rate (h = 1e-4 s) and report the difference")
     p.set_defaults(func=run_ride)
@@ -138,8 +142,19 @@ def run_ride(args: argparse.Namespace) -> int:
         from ..vehicle.compare import coupling_error
         err = coupling_error(res, ride(bike, road, args.speed / 3.6, damper, coupling="single"), 10)
     files = res.plot(args.plot, convention=args.convention) if args.plot else []
+    from ..vehicle.histogram import ride_velocity_histogram
+    hist = ride_velocity_histogram(res)
+    if args.histogram:
+        files.append(hist.to_csv(args.histogram))
+    if args.plot:
+        from ..vehicle.plots import plot_velocity_histogram
+        folder = Path(args.plot)
+        files.append(hist.to_csv(folder / "ride_velocity_histogram.csv"))
+        files.append(plot_velocity_histogram(hist, folder / "ride_velocity_histogram.png",
+                                             title=f"damper-velocity histogram: {hist.label}"))
     if args.json:
         extra = {} if err is None else {"coupling_error": err}
+        extra["velocity_histogram"] = hist.to_dict()
         emit_json({**res.to_dict(), "seed": args.seed, **extra, "convention": args.convention,
                    "figures": [str(f) for f in files]})
         return 0
@@ -153,8 +168,12 @@ def run_ride(args: argparse.Namespace) -> int:
         print(f"  subcycled vs single rate (h = 1e-4 s, {err['calc_time_single_s']:.3g} s): NRMS sprung acc. "
               f"{err['nrms_sprung_acc']:.2e}, damper force {err['nrms_damper_force']:.2e}; measures "
               + ", ".join(f"{err['rel_' + k] * 100:+.3f} %" for k, _, _ in KEY_METRICS[:2] + KEY_METRICS[3:5]))
+    print(f"  time in compression / rebound {hist.share_of('compression') * 100:.1f} / "
+          f"{hist.share_of('rebound') * 100:.1f} %; 95 % of the time below "
+          f"{hist.percentiles.get('v_p95_compression_mps', 0.0) * 1e3:.0f} mm/s (compression), "
+          f"{hist.percentiles.get('v_p95_rebound_mps', 0.0) * 1e3:.0f} mm/s (rebound)")
     for f in files:
-        print(f"  figure: {f}")
+        print(f"  {'table' if str(f).endswith('.csv') else 'figure'}: {f}")
     return 0
 
 

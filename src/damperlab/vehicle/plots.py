@@ -206,3 +206,33 @@ def comparison_figures(comp, bumps: Mapping[str, object], outdir: Path, *, conve
 
 __all__ = ["plot_ride", "plot_psd_comparison", "plot_bump_comparison", "plot_lut_vs_linear", "plot_weighting",
            "plot_road_psd", "comparison_figures", "figure_folder"]
+
+
+def plot_velocity_histogram(hist, path: Path, *, title: str = "") -> Path:
+    """The damper-velocity histogram of a ride (:mod:`damperlab.vehicle.histogram`): time share per velocity bin,
+    rebound to the left (v < 0) and compression to the right, with the median and 95th-percentile speeds."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(8.5, 4.6))
+    lo, hi = hist.edges[:-1], hist.edges[1:]
+    share = hist.share * 100.0
+    colours = ["tab:red" if d == "rebound" else "tab:blue" for d in hist.direction()]
+    ax.bar(lo * 1e3, share, width=(hi - lo) * 1e3, align="edge", color=colours, edgecolor="white", lw=0.4)
+    ymax = float(share.max()) if share.size else 1.0
+    for name, colour, sign in (("compression", "tab:blue", 1.0), ("rebound", "tab:red", -1.0)):
+        p95 = hist.percentiles.get(f"v_p95_{name}_mps")
+        if p95 is not None:
+            ax.axvline(sign * p95 * 1e3, color=colour, ls="--", lw=0.9)
+            ax.text(sign * p95 * 1e3, ymax * 0.95, f" 95 %: {p95 * 1e3:.0f} mm/s ", color=colour, fontsize=8,
+                    ha="left" if sign > 0 else "right", va="top")
+    ax.axvline(0.0, color="k", lw=0.6)
+    ax.text(0.02, 0.97, f"rebound {hist.share_of('rebound') * 100:.1f} % of the time", transform=ax.transAxes,
+            color="tab:red", fontsize=9, va="top")
+    ax.text(0.98, 0.97, f"compression {hist.share_of('compression') * 100:.1f} % of the time",
+            transform=ax.transAxes, color="tab:blue", fontsize=9, va="top", ha="right")
+    ax.set_xlabel("damper velocity v = dx/dt [mm/s]  (rebound < 0 < compression)")
+    ax.set_ylabel(f"time share per {(hi[0] - lo[0]) * 1e3:.0f} mm/s bin [%]")
+    ax.set_ylim(0, ymax * 1.12)
+    ax.grid(alpha=0.3, axis="y")
+    ax.set_title(title or hist.label or "damper-velocity histogram", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, path, tight=False)
