@@ -22,7 +22,7 @@ from damperlab.vehicle.params import load_vehicle
 from damperlab.vehicle.ride import ride
 from damperlab.vehicle.roads import IsoRoad
 
-KEYS = ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_mm", "rms_tyre_compression_mm")
+KEYS = ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_m", "rms_tyre_compression_m")
 
 
 def best_of(n, fn):

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -19,14 +20,17 @@ def test_ride_json(capsys):
                          "--length", "100", "--seed", "3", "--json")
     assert code == 0
     doc = json.loads(out)
-    for key in ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_mm",
-                "rms_tyre_compression_mm", "calc_time_s", "natural_frequencies_hz"):
+    for key in ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_m",
+                "rms_tyre_compression_m", "calc_time_s", "natural_frequencies_hz"):
         assert key in doc
     # the vertical formulation's modes, quoted to four digits (test_ride_model checks them exactly)
     assert doc["natural_frequencies_hz"] == pytest.approx([1.114, 14.11], rel=1e-3)
     # (6.21) of a linear damper is d_s; on a 7 s ride the open-ended trapezoid sums leave < 1 %
     assert doc["equivalent_damping_nspm"] == pytest.approx(4340, rel=0.01)
     assert doc["seed"] == 3 and doc["speed_kmh"] == 50
+    # SI with unit suffixes, no millimetres (issue 9, item 4): the stroke of the BMW's damper is 78 mm
+    assert not [k for k in doc if k.endswith("_mm")]
+    assert doc["x_max_m"] == pytest.approx(0.078) and 0 < doc["max_suspension_stroke_m"] < 0.078
 
 
 def test_ride_set_routes_vehicle_and_damper_keys(capsys):
@@ -143,8 +147,10 @@ def test_ride_compare_json(capsys):
     b = doc["cases"][0]
     assert (b["road"], b["speed_kmh"]) == ("B", 50.0)
     assert b["models"]["physical"]["thesis"]["rms_weighted_acc_mps2"] == 0.33
-    assert b["models"]["lut"]["thesis"]["max_suspension_stroke_mm"] == 15.79
-    assert doc["cases"][1]["models"]["linear"]["thesis"]["rms_tyre_compression_mm"] == 7.59
+    # SI in the JSON: the thesis' 15.79 mm and 7.59 mm in metres (issue 9: one rule for names and units)
+    assert b["models"]["lut"]["thesis"]["max_suspension_stroke_m"] == 0.01579
+    assert doc["cases"][1]["models"]["linear"]["thesis"]["rms_tyre_compression_m"] == 0.00759
+    assert doc["thesis_columns"] is True
     # the linear damper is the physical model's equivalent damping on the B road
     assert doc["linear_d_s_nspm"] == pytest.approx(b["models"]["physical"]["equivalent_damping_nspm"], rel=1e-12)
     assert set(doc["bump"]) == {"linear", "lut", "physical"}
@@ -155,3 +161,22 @@ def test_ride_compare_bad_input(capsys):
     assert code == 2 and "--seeds 0" in err
     code, out, err = run(capsys, "ride-compare", "--linear", "soft")
     assert code == 2 and err.startswith("damperlab ride-compare: error: --linear")
+
+
+def test_ride_compare_leaves_the_thesis_columns_out_for_a_users_damper(capsys, tmp_path):
+    """The thesis' columns hold its own damper's values: named so for the bundled thesis damper, and left out
+    for a user's damper file, where they would read as that damper's reference (issue 9, item 6)."""
+    import damperlab
+    mine = tmp_path / "my-damper.toml"            # a set with its stiffness as numbers (no stack files to copy)
+    mine.write_text((Path(damperlab.__file__).parent / "params" / "data" / "tfx-baseline-bounded.toml").read_text())
+    code, out, err = run(capsys, "ride-compare", "--damper", str(mine), "--seeds", "1", "--length", "30")
+    assert code == 0, err
+    assert "thesis' damper" not in out and "(thesis" not in out and "left out for this damper" in out
+    header = next(line for line in out.splitlines() if line.strip().startswith("measure"))
+    assert header.split() == ["measure", "linear", "look-up", "table", "physical"]
+    code, out, err = run(capsys, "ride-compare", "--damper", str(mine), "--seeds", "1", "--length", "30", "--json")
+    doc = json.loads(out)
+    assert doc["thesis_columns"] is False and "thesis_d_s_nspm" not in doc
+    assert all("thesis" not in m for c in doc["cases"] for m in c["models"].values())
+    code, out, err = run(capsys, "ride-compare", "--seeds", "1", "--length", "30")
+    assert "linear (thesis' damper)" in out

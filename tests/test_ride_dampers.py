@@ -56,8 +56,8 @@ def test_subcycled_coupling_against_single_rate(bike, physical):
     assert err["nrms_sprung_acc"] < 0.01
     assert err["nrms_damper_length"] < 0.005
     assert err["nrms_damper_force"] < 0.01
-    for key in ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_mm",
-                "rms_tyre_compression_mm"):
+    for key in ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_m",
+                "rms_tyre_compression_m"):
         assert abs(err[f"rel_{key}"]) < 0.003, key
     # the coupling adds little to the vehicle step's own error: the linear damper's ride at 1e-3 s
     # differs from its ride at 1e-4 s by the same order (measured 0.19 % NRMS, road sampling by RK4)
@@ -104,8 +104,8 @@ def test_stroke_exceeded_is_reported(bike):
     # a class E road at 80 km/h drives the damper beyond both ends of its 78 mm stroke
     res = ride(bike, IsoRoad("E", 200, seed=1), 80 / 3.6, LinearDamper(4340.0), progress=False)
     assert res.metrics["stroke_exceeded"]
-    lo, hi = res.metrics["x_range_mm"]
-    assert lo < 0 or hi > 78.0
+    lo, hi = res.metrics["x_range_m"]
+    assert lo < 0 or hi > 0.078
     assert any(w.startswith("stroke exceeded") for w in res.warnings)
 
 

@@ -60,7 +60,7 @@ def ride_difference(p, road_class: str = "D", speed_kmh: float = 30.0, length: f
     phys = ride(bike, road, speed_kmh / 3.6, PhysicalDamper(p), progress=False).metrics
     lut = ride(bike, road, speed_kmh / 3.6, LookupDamper.from_damper(p), progress=False).metrics
     return (100 * (lut["rms_sprung_acc_mps2"] / phys["rms_sprung_acc_mps2"] - 1),
-            100 * (lut["max_suspension_stroke_mm"] / phys["max_suspension_stroke_mm"] - 1))
+            100 * (lut["max_suspension_stroke_m"] / phys["max_suspension_stroke_m"] - 1))
 
 
 __all__ = ["lag_deg", "loop_width", "ride_difference", "SWEEPS", "LABELS", "SCALE"]

@@ -9,14 +9,15 @@ from typing import Any
 from ..errors import DamperlabError
 
 DEFAULT_VEHICLE = "bmw-r1200gs-adventure"
-KEY_METRICS = (("rms_sprung_acc_mps2", "RMS sprung acceleration", "m/s²"),
-               ("rms_weighted_acc_mps2", "RMS weighted sprung acceleration (Zuo)", "m/s²"),
-               ("rms_weighted_acc_wk_mps2", "RMS weighted sprung acceleration (exact Wk)", "m/s²"),
-               ("max_suspension_stroke_mm", "maximum suspension stroke", "mm"),
-               ("rms_tyre_compression_mm", "RMS tyre compression", "mm"),
-               ("equivalent_damping_nspm", "equivalent linear damping (6.21)", "N*s/m"),
-               ("calc_time_s", "calculation time", "s"),
-               ("real_time_factor", "real-time factor", "-"))
+#: (metric key, SI; label; unit printed; factor from SI to the printed unit)
+KEY_METRICS = (("rms_sprung_acc_mps2", "RMS sprung acceleration", "m/s²", 1.0),
+               ("rms_weighted_acc_mps2", "RMS weighted sprung acceleration (Zuo)", "m/s²", 1.0),
+               ("rms_weighted_acc_wk_mps2", "RMS weighted sprung acceleration (exact Wk)", "m/s²", 1.0),
+               ("max_suspension_stroke_m", "maximum suspension stroke", "mm", 1e3),
+               ("rms_tyre_compression_m", "RMS tyre compression", "mm", 1e3),
+               ("equivalent_damping_nspm", "equivalent linear damping (6.21)", "N*s/m", 1.0),
+               ("calc_time_s", "calculation time", "s", 1.0),
+               ("real_time_factor", "real-time factor", "-", 1.0))
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -45,7 +46,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "30 km/h (seed-averaged) and print the thesis' Tables 6.3 and 6.4 beside ours.")
     _common(c)
     c.add_argument("--damper", default="tfx-baseline", metavar="DAMPER",
-                   help="damper parameter set for the look-up table and the physical model (default tfx-baseline)")
+                   help="damper parameter set for the look-up table and the physical model (default tfx-baseline); "
+                        "the thesis' columns (its own damper's values) are shown for the bundled tfx-baseline sets "
+                        "and left out for any other damper")
     c.add_argument("--linear", default="auto", metavar="NS_PER_M|auto",
                    help="linear damper: 'auto' = the physical model's equivalent damping on the B road (6.21), "
                         "as the thesis does; or a value such as 4340")
@@ -161,13 +164,13 @@ def run_ride(args: argparse.Namespace) -> int:
     f1, f2 = res.metrics["natural_frequencies_hz"]
     print(f"{res.road_name}, {args.speed:g} km/h, {res.metrics['ride_duration_s']:.1f} s of ride; {res.damper_label}; "
           f"{bike.vehicle.name} ({bike.formulation.value}: modes {f1:.2f} Hz and {f2:.1f} Hz)")
-    for key, label, unit in KEY_METRICS:
+    for key, label, unit, scale in KEY_METRICS:
         value = res.metrics[key]
-        print(f"  {label:<46s} {'-' if value is None else format(value, '.4g'):>10s} {unit}")
+        print(f"  {label:<46s} {'-' if value is None else format(value * scale, '.4g'):>10s} {unit}")
     if err is not None:
         print(f"  subcycled vs single rate (h = 1e-4 s, {err['calc_time_single_s']:.3g} s): NRMS sprung acc. "
               f"{err['nrms_sprung_acc']:.2e}, damper force {err['nrms_damper_force']:.2e}; measures "
-              + ", ".join(f"{err['rel_' + k] * 100:+.3f} %" for k, _, _ in KEY_METRICS[:2] + KEY_METRICS[3:5]))
+              + ", ".join(f"{err['rel_' + k] * 100:+.3f} %" for k, *_ in KEY_METRICS[:2] + KEY_METRICS[3:5]))
     print(f"  time in compression / rebound {hist.share_of('compression') * 100:.1f} / "
           f"{hist.share_of('rebound') * 100:.1f} %; 95 % of the time below "
           f"{hist.percentiles.get('v_p95_compression_mps', 0.0) * 1e3:.0f} mm/s (compression), "
@@ -193,9 +196,18 @@ def _fmt(v: Any) -> str:
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
+#: the bundled sets that stand for the thesis' own damper (the BMW's rear damper of Tables 6.3/6.4)
+THESIS_DAMPERS = ("tfx-baseline", "tfx-baseline-bounded")
+
+
+def _is_thesis_damper(name_or_path: str) -> bool:
+    """True for a bundled representative of the thesis' damper given by name (not a user's file)."""
+    return str(name_or_path) in THESIS_DAMPERS and not Path(str(name_or_path)).exists()
+
+
 def run_compare(args: argparse.Namespace) -> int:
     from ..units import parse_quantity
-    from ..vehicle.compare import HEADERS, bump_rides, compare
+    from ..vehicle.compare import bump_rides, compare, headers
     from ..vehicle.dampers import load_ride_damper
     from ..vehicle.plots import comparison_figures
     from .common import emit_json, parse_number
@@ -218,18 +230,25 @@ def run_compare(args: argparse.Namespace) -> int:
     for case in comp.cases:
         for m, rides in case.rides.items():
             _print_warnings(summarise_warnings(rides, f"{m}, class {case.road_class}"))
+    # the thesis' columns hold its own damper's values: shown (and named so) for the bundled thesis damper,
+    # left out for a user's damper, where they would read as a reference that damper never had
+    thesis = _is_thesis_damper(args.damper)
     if args.json:
-        emit_json({**comp.to_dict(), "bump": {m: r.to_dict() for m, r in bumps.items()},
-                   "convention": args.convention, "figures": [str(f) for f in files]})
+        emit_json({**comp.to_dict(thesis), "bump": {m: r.to_dict() for m, r in bumps.items()},
+                   "thesis_columns": thesis, "convention": args.convention, "figures": [str(f) for f in files]})
         return 0
     print(f"damper {params.name}" + (f" with {', '.join(f'{k} = {v}' for k, v in applied.items())}" if applied
                                       else " as stored"))
-    print(f"linear damper d_s = {comp.d_s:.0f} N*s/m ({comp.d_s_source}); thesis: 4340 N*s/m")
+    print(f"linear damper d_s = {comp.d_s:.0f} N*s/m ({comp.d_s_source})"
+          + ("; the thesis' damper: 4340 N*s/m" if thesis else ""))
+    if not thesis:
+        print("the thesis' columns (Tables 6.3/6.4, its own damper) are left out for this damper")
     for case in comp.cases:
         print(f"\nclass {case.road_class} road, {case.speed_kmh:g} km/h, {args.seeds} x {args.length:g} m "
               f"(Table {'6.3' if case.road_class == 'B' else '6.4'})")
-        rows = [HEADERS] + [[_fmt(c) for c in r] for r in case.rows()]
-        widths = [max(len(r[i]) for r in rows) for i in range(len(HEADERS))]
+        head = headers(thesis)
+        rows = [head] + [[_fmt(c) for c in r] for r in case.rows(thesis)]
+        widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
         for r in rows:
             print("  " + "  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i]) for i, c in enumerate(r)))
     for f in files:

@@ -181,8 +181,8 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
                   ("NRMS damper force", err["nrms_damper_force"]),
                   ("RMS sprung acceleration [rel.]", err["rel_rms_sprung_acc_mps2"]),
                   ("RMS weighted acceleration [rel.]", err["rel_rms_weighted_acc_mps2"]),
-                  ("max. suspension stroke [rel.]", err["rel_max_suspension_stroke_mm"]),
-                  ("RMS tyre compression [rel.]", err["rel_rms_tyre_compression_mm"]),
+                  ("max. suspension stroke [rel.]", err["rel_max_suspension_stroke_m"]),
+                  ("RMS tyre compression [rel.]", err["rel_rms_tyre_compression_m"]),
                   ("calculation time subcycled [s]", err["calc_time_subcycled_s"]),
                   ("calculation time single rate [s]", err["calc_time_single_s"])],
                  caption="Time-subcycling (vehicle 1e-3 s, 10 damper substeps) against the whole system at "

@@ -20,8 +20,8 @@ import numpy as np
 from ..errors import DamperlabError
 
 DIRECTIONS = ("compression", "rebound")
-RIDE_METRICS = ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_mm",
-                "rms_tyre_compression_mm", "equivalent_damping_nspm")
+RIDE_METRICS = ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_m",
+                "rms_tyre_compression_m", "equivalent_damping_nspm")
 CVP_POINTS = 64
 
 
@@ -53,8 +53,8 @@ class TaskSpec:
                     "F_max_N": ((), "N", "largest rebound force of the cycle"),
                     "F_min_N": ((), "N", "largest compression force of the cycle (negative)")}
         if self.name == "ride":
-            units = {"rms_sprung_acc_mps2": "m/s2", "rms_weighted_acc_mps2": "m/s2", "max_suspension_stroke_mm": "mm",
-                     "rms_tyre_compression_mm": "mm", "equivalent_damping_nspm": "N*s/m"}
+            units = {"rms_sprung_acc_mps2": "m/s2", "rms_weighted_acc_mps2": "m/s2", "max_suspension_stroke_m": "m",
+                     "rms_tyre_compression_m": "m", "equivalent_damping_nspm": "N*s/m"}
             return {m: ((), units[m], m.replace("_", " ")) for m in RIDE_METRICS}
         raise DamperlabError(f"--task {self.name!r}: unknown; choose pvp, cvp, energy or ride:ROAD")
 

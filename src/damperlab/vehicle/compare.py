@@ -22,20 +22,29 @@ from .ride import RideResult, ride
 from .roads import IsoRoad, SpeedBump
 
 MODELS = ("linear", "lut", "physical")
+#: (key of the ride's metrics, SI), the table's label, the factor from SI to the table's unit
 METRICS = (("rms_sprung_acc_mps2", "RMS sprung acceleration [m/s²]"),
            ("rms_weighted_acc_mps2", "RMS weighted sprung acceleration [m/s²]"),
-           ("max_suspension_stroke_mm", "maximum suspension stroke Δl [mm]"),
-           ("rms_tyre_compression_mm", "RMS tyre compression [mm]"),
+           ("max_suspension_stroke_m", "maximum suspension stroke Δl [mm]"),
+           ("rms_tyre_compression_m", "RMS tyre compression [mm]"),
            ("calc_time_s", "calculation time [s]"))
+#: the tables print lengths in mm, as the thesis does; the metrics and the JSON are SI (m)
+TABLE_SCALE = {"max_suspension_stroke_m": 1e3, "rms_tyre_compression_m": 1e3}
 THESIS_D_S = 4340.0          # N*s/m, Section 6.2.2
+
+
+def _mm(*values: float) -> tuple[float, ...]:
+    return tuple(round(v * 1e-3, 9) for v in values)
+
+
 THESIS: dict[tuple[str, float], dict[str, tuple[float | None, ...]]] = {
-    # Table 6.3, B road at 50 km/h: linear, look-up table, physical
+    # Table 6.3, B road at 50 km/h: linear, look-up table, physical (lengths printed in mm, held in m)
     ("B", 50.0): {"rms_sprung_acc_mps2": (0.52, 0.53, 0.56), "rms_weighted_acc_mps2": (0.34, 0.35, 0.33),
-                  "max_suspension_stroke_mm": (16.95, 15.79, 15.58), "rms_tyre_compression_mm": (2.29, 2.13, 2.09),
+                  "max_suspension_stroke_m": _mm(16.95, 15.79, 15.58), "rms_tyre_compression_m": _mm(2.29, 2.13, 2.09),
                   "calc_time_s": (880.0, 926.0, 958.0)},
     # Table 6.4, D road at 30 km/h (no calculation times printed)
     ("D", 30.0): {"rms_sprung_acc_mps2": (1.61, 1.59, 1.44), "rms_weighted_acc_mps2": (1.03, 1.13, 1.00),
-                  "max_suspension_stroke_mm": (54.71, 46.55, 41.66), "rms_tyre_compression_mm": (7.59, 6.16, 5.92),
+                  "max_suspension_stroke_m": _mm(54.71, 46.55, 41.66), "rms_tyre_compression_m": _mm(7.59, 6.16, 5.92),
                   "calc_time_s": (None, None, None)},
 }
 CASES = (("B", 50.0), ("D", 30.0))
@@ -56,28 +65,40 @@ class CaseResult:
         table = THESIS.get((self.road_class, self.speed_kmh))
         return None if table is None else table[key][MODELS.index(model)]
 
-    def rows(self) -> list[list[Any]]:
-        """Table rows: measure, then (ours, thesis) per model."""
+    def rows(self, thesis: bool = True) -> list[list[Any]]:
+        """Table rows in the table's units (lengths in mm): measure, then ours and (with *thesis*) the thesis'
+        value per model; :func:`headers` names the columns."""
         out = []
         for key, label in METRICS:
+            scale = TABLE_SCALE.get(key, 1.0)
             row: list[Any] = [label]
             for m in MODELS:
-                th = self.thesis(m, key)
-                row += [self.mean(m, key), "—" if th is None else th]
+                row.append(self.mean(m, key) * scale)
+                if thesis:
+                    th = self.thesis(m, key)
+                    row.append("—" if th is None else round(th * scale, 9))
             out.append(row)
         return out
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self, thesis: bool = True) -> dict[str, Any]:
+        """SI values (lengths in m); *thesis*: with the thesis' values of its own damper beside them."""
         return {"road": self.road_class, "speed_kmh": self.speed_kmh, "seeds": len(self.rides["linear"]),
                 "models": {m: {"damper": self.rides[m][0].damper_label,
                                **{k: self.mean(m, k) for k, _ in METRICS},
                                "equivalent_damping_nspm": self.mean(m, "equivalent_damping_nspm"),
-                               "thesis": {k: self.thesis(m, k) for k, _ in METRICS},
+                               **({"thesis": {k: self.thesis(m, k) for k, _ in METRICS}} if thesis else {}),
                                "warnings": sorted({w.split(":")[0] for r in self.rides[m] for w in r.warnings})}
                            for m in MODELS}}
 
 
-HEADERS = ["measure", "linear", "linear (thesis)", "look-up table", "LUT (thesis)", "physical", "physical (thesis)"]
+#: the thesis' columns hold the values of the thesis' own damper (Tables 6.3/6.4), not of the damper ridden
+HEADERS = ["measure", "linear", "linear (thesis' damper)", "look-up table", "LUT (thesis' damper)", "physical",
+           "physical (thesis' damper)"]
+
+
+def headers(thesis: bool = True) -> list[str]:
+    """The table's column names; without *thesis* the thesis' columns are left out (a user's damper)."""
+    return list(HEADERS) if thesis else [h for h in HEADERS if "thesis" not in h]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -89,10 +110,12 @@ class Comparison:
     d_s_source: str
     dampers: dict[str, Any]
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"linear_d_s_nspm": self.d_s, "linear_d_s_source": self.d_s_source, "thesis_d_s_nspm": THESIS_D_S,
+    def to_dict(self, thesis: bool = True) -> dict[str, Any]:
+        """JSON-ready, SI; *thesis*: with the thesis' values of its own damper (left out for a user's damper)."""
+        return {"linear_d_s_nspm": self.d_s, "linear_d_s_source": self.d_s_source,
+                **({"thesis_d_s_nspm": THESIS_D_S} if thesis else {}),
                 "damper_setup": dict(self.dampers["physical"].setup),
-                "cases": [c.to_dict() for c in self.cases]}
+                "cases": [c.to_dict(thesis) for c in self.cases]}
 
 
 def compare(bike: HalfBike, damper_params, *, length: float = 1000.0, seeds: Sequence[int] = (1, 2, 3),
@@ -158,4 +181,4 @@ def coupling_error(sub: RideResult, ref: RideResult, substeps: int | None = None
 
 
 __all__ = ["compare", "Comparison", "CaseResult", "bump_rides", "subcycling_error", "coupling_error", "THESIS", "THESIS_D_S",
-           "METRICS", "MODELS", "CASES", "HEADERS"]
+           "METRICS", "MODELS", "CASES", "HEADERS", "headers", "TABLE_SCALE"]

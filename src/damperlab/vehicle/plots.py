@@ -48,7 +48,7 @@ def plot_ride(res, outdir: Path, *, convention: str = "thesis") -> list[Path]:
     axes[1].set_ylabel("sprung acc. [m/s²]")
     axes[2].plot(t, d[:, X] * 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
     axes[2].axhline(0, color="k", lw=0.6, ls="--")
-    axes[2].axhline(res.metrics["x_max_mm"], color="k", lw=0.6, ls="--")
+    axes[2].axhline(res.metrics["x_max_m"] * 1e3, color="k", lw=0.6, ls="--")
     axes[2].set_ylabel("damper compression x [mm]")
     axes[3].plot(t, (d[:, Z_R] - d[:, Z_U]) * 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
     axes[3].set_ylabel("tyre compression [mm]")
