@@ -15,7 +15,7 @@ import argparse
 import math
 import platform
 
-from damperlab.vehicle.compare import coupling_error
+from damperlab.vehicle.compare import coupling_error, rel_key
 from damperlab.vehicle.dampers import LinearDamper, LookupDamper, PhysicalDamper, load_ride_damper
 from damperlab.vehicle.halfbike import HalfBike
 from damperlab.vehicle.params import load_vehicle
@@ -75,7 +75,7 @@ def main() -> None:
               + ", ".join(f"{name} {err['nrms_' + key]:.2e}" for name, key in
                           (("sprung acc.", "sprung_acc"), ("damper length", "damper_length"),
                            ("damper force", "damper_force")))
-              + "; measures " + ", ".join(f"{err['rel_' + k] * 100:+.3f} %" for k in KEYS))
+              + "; measures " + ", ".join(f"{err[rel_key(k)] * 100:+.3f} %" for k in KEYS))
 
 
 if __name__ == "__main__":

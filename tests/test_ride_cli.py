@@ -86,7 +86,7 @@ def test_ride_text_and_plot(capsys, tmp_path):
     (["--road", "B", "--speed", "50", "--damper", "linear:4340", "--length", "1e9"],
      "damperlab ride: error: road length 1e+09 m must be at most 100000 m"),
     (["--road", "bump", "--speed", "50", "--damper", "linear:4340", "--length", "nan"],
-     "damperlab ride: error: road length nan m"),
+     "damperlab ride: error: --length: value 'nan' is not a finite number"),
     (["--road", "B", "--speed", "50", "--damper", "linear:4340", "--set", "g=9"],
      "damperlab ride: error: --set g: both the vehicle and the damper have 'g'; write vehicle.g or damper.g"),
     (["--road", "B", "--speed", "50", "--damper", "linear:4340", "--set", "vehicle.n_c=3"],

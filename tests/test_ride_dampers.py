@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from damperlab.errors import DamperlabError
-from damperlab.vehicle.compare import subcycling_error
+from damperlab.vehicle.compare import rel_key, subcycling_error
 from damperlab.vehicle.dampers import (LinearDamper, LookupDamper, PhysicalDamper, RIDE_SETUPS, damper_from_spec,
                                        load_ride_damper)
 from damperlab.vehicle.halfbike import HalfBike
@@ -58,7 +58,7 @@ def test_subcycled_coupling_against_single_rate(bike, physical):
     assert err["nrms_damper_force"] < 0.01
     for key in ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_m",
                 "rms_tyre_compression_m"):
-        assert abs(err[f"rel_{key}"]) < 0.003, key
+        assert abs(err[rel_key(key)]) < 0.003, key
     # the coupling adds little to the vehicle step's own error: the linear damper's ride at 1e-3 s
     # differs from its ride at 1e-4 s by the same order (measured 0.19 % NRMS, road sampling by RK4)
     road = IsoRoad("B", 100, seed=1)

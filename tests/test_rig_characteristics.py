@@ -48,7 +48,7 @@ def test_linear_damper_through_the_processing_chain():
     for f, p in zip(FREQS, processed):
         av = p.average
         c = cycle_characteristics(av.x, av.v, av.F, av.period / av.t.size)
-        assert c["d_s_Nspm"] == pytest.approx(C_LINEAR, rel=5e-3)
+        assert c["d_s_nspm"] == pytest.approx(C_LINEAR, rel=5e-3)
         assert c["energy_per_cycle_J"] == pytest.approx(math.pi * C_LINEAR * 2 * math.pi * f * AMPLITUDE ** 2,
                                                         rel=5e-3)
 

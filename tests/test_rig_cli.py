@@ -105,7 +105,7 @@ def test_characterise(files, capsys, tmp_path):
         w = 2 * math.pi * r["freq_hz"]
         # (6.20) and (6.21) on the averaged, filtered noisy cycle: 0.5 %
         assert r["energy_per_cycle_J"] == pytest.approx(math.pi * C_LINEAR * w * AMPLITUDE ** 2, rel=5e-3)
-        assert r["d_s_Nspm"] == pytest.approx(C_LINEAR, rel=5e-3)
+        assert r["d_s_nspm"] == pytest.approx(C_LINEAR, rel=5e-3)
     assert len((tmp_path / "ch.csv").read_text().splitlines()) == 4
 
 

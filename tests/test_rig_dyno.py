@@ -285,7 +285,7 @@ def test_averaged_crank_cycle_closes_and_keeps_within_the_record(crank):
     assert a.table.period[used].std(ddof=1) == pytest.approx(truth_periods[-used.sum():].std(ddof=1), rel=0.2)
     np.testing.assert_allclose(a.table.start, run.bdc[:a.table.n], atol=1e-3)   # BDCs within a third of a sample
     s = p.summary()
-    assert s["period_variation"] > 0.002 and s["F_reb_peak_std_N"] > 0
+    assert s["period_variation_rel"] > 0.002 and s["F_reb_peak_std_N"] > 0
     # it closes: the seam step is no larger than the steps next to it (the fixed-period cut of a 284.9-sample
     # period made a 20 N jump there), and the position returns to its start
     assert s["closure_N"] < 3 * NOISE_N                 # the seam step lies within (or 3 sigma of) its neighbours'

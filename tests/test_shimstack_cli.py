@@ -47,8 +47,8 @@ def test_cli_json_for_a_damper_stack(capsys, tmp_path):
     assert len(out["tip_deflections_m"]) == stack.k == len(out["shims"])
     a_v = 3 * math.pi * 1.95e-3 ** 2 / 4                         # (4.41) of tfx-baseline's rebound side
     assert out["port_area_m2"] == pytest.approx(a_v, rel=1e-12)
-    assert out["stiffness_N_per_m"] == pytest.approx(4.8e6 * a_v / sol.tip_deflection, rel=1e-12)   # (B.6)
-    assert out["stiffness_N_per_m"] == pytest.approx(2.781e6, rel=0.02)                             # Table E.1
+    assert out["stiffness_npm"] == pytest.approx(4.8e6 * a_v / sol.tip_deflection, rel=1e-12)   # (B.6)
+    assert out["stiffness_npm"] == pytest.approx(2.781e6, rel=0.02)                             # Table E.1
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000      # a real figure, not an empty canvas
 
@@ -56,7 +56,7 @@ def test_cli_json_for_a_damper_stack(capsys, tmp_path):
 def test_cli_bare_stack_file_needs_port_area_for_stiffness(capsys, tmp_path):
     path = write_stack(tmp_path)
     out = run_json(capsys, ["shimstack", str(path), "--dp", "1e6", "--json"])
-    assert "stiffness_N_per_m" not in out and out["k"] == 2
+    assert "stiffness_npm" not in out and out["k"] == 2
     assert out["E_Pa"] == 206e9 and "spring steel" in out["material_source"]     # default material, with source
     assert out["warnings"] == []
     big = run_json(capsys, ["shimstack", str(path), "--dp", "10 MPa", "--json"])  # 10x the lift
@@ -66,7 +66,7 @@ def test_cli_bare_stack_file_needs_port_area_for_stiffness(capsys, tmp_path):
     y = out["tip_deflection_m"]
     out2 = run_json(capsys, ["shimstack", str(path), "--dp", "2 MPa", "--json", "--port-area", "42.4 mm2"])
     assert out2["tip_deflection_m"] == pytest.approx(2 * y, rel=1e-12)                 # linear in dp
-    assert out2["stiffness_N_per_m"] == pytest.approx(2e6 * 42.4e-6 / (2 * y), rel=1e-12)
+    assert out2["stiffness_npm"] == pytest.approx(2e6 * 42.4e-6 / (2 * y), rel=1e-12)
     # the diameter form and units are read: shim 2 has r = 8 mm, t = 0.15 mm
     assert out["shims"][1]["radius_m"] == pytest.approx(8e-3) and out["shims"][1]["thickness_m"] == pytest.approx(1.5e-4)
     # text output names the stiffness line only with a port area

@@ -30,7 +30,7 @@ _UNITS: dict[str, tuple[float, str]] = {
     "m/s2": (1.0, "acceleration"), "mm/s2": (1e-3, "acceleration"),
     "rad": (1.0, "angle"), "deg": (math.pi / 180.0, "angle"),
     "1": (1.0, "dimensionless"), "-": (1.0, "dimensionless"), "%": (1e-2, "dimensionless"),
-    "km/h": (1.0 / 3.6, "velocity"),
+    "km/h": (1.0 / 3.6, "velocity"), "km": (1e3, "length"), "mph": (0.44704, "velocity"),
     # imperial units of dyno exports (exact definitions: 1 in = 25.4 mm, 1 lbf = 4.4482216152605 N)
     "in": (0.0254, "length"), "in/s": (0.0254, "velocity"), "lbf": (4.4482216152605, "force"),
     "psi": (4.4482216152605 / 0.0254 ** 2, "pressure"), "kgf": (9.80665, "force"),

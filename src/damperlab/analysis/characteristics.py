@@ -312,9 +312,13 @@ def pvp_from_processed(processed: Sequence) -> PVP:
 
 
 def cycle_characteristics(x: np.ndarray, v: np.ndarray, F: np.ndarray, dt: float) -> dict:
-    """Energy per cycle (6.20), d_s (6.21), amplitude and the PVP points of one cycle."""
+    """Energy per cycle (6.20), d_s (6.21), amplitude and the PVP points of one cycle.
+
+    Peak velocities are magnitudes (|v| at the peak, > 0 in both directions, as the PVP's ``v_peak_mps``); the
+    direction is in the key, the force keeps the sign of (4.5)."""
     (vc, Fc), (vr, Fr) = pick_peaks(v, F)
-    return {"energy_per_cycle_J": dissipated_energy(x, F), "d_s_Nspm": equivalent_damping(x, v, F, dt),
+    vc, vr = abs(vc), abs(vr)
+    return {"energy_per_cycle_J": dissipated_energy(x, F), "d_s_nspm": equivalent_damping(x, v, F, dt),
             "amplitude_m": 0.5 * float(np.max(x) - np.min(x)),
             "v_peak_compression_mps": vc, "F_at_peak_compression_N": Fc,
             "v_peak_rebound_mps": vr, "F_at_peak_rebound_N": Fr,

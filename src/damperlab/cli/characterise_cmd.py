@@ -17,7 +17,7 @@ from .process_cmd import add_cycle_args, add_cycle_outputs, add_filter_args, pro
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
 
 #: columns of ``characterise --out`` (keys of :func:`damperlab.analysis.characteristics.cycle_characteristics`)
-OUT_COLUMNS = ("freq_hz", "n_avg", "amplitude_m", "energy_per_cycle_J", "d_s_Nspm", "v_peak_compression_mps",
+OUT_COLUMNS = ("freq_hz", "n_avg", "amplitude_m", "energy_per_cycle_J", "d_s_nspm", "v_peak_compression_mps",
                "F_at_peak_compression_N", "v_peak_rebound_mps", "F_at_peak_rebound_N", "F_min_N", "F_max_N")
 EXTRA_COLUMNS = ("temperature_mean_C", "gas_force_N")
 

@@ -112,3 +112,22 @@ def parse_number(text: Any, name: str, *, unit: str = "", positive: bool = False
     if hi is not None and v > hi:
         raise DamperlabError(f"{name} {s}{u} must be at most {hi:g}{u}")
     return v
+
+
+def parse_quantity_option(text: Any, name: str, dimension: str, default_unit: str, *, positive: bool = False,
+                          lo: float | None = None, hi: float | None = None) -> float:
+    """A quantity option in any unit of its *dimension* (``--speed '50 km/h'``, ``--length '1.5 km'``,
+    ``--gas '10 bar'``); a bare number is in *default_unit* (the option's documented unit). Returns SI; the
+    bounds *lo*/*hi* are in SI and are named in *default_unit* in the message. The one helper behind every
+    quantity option (issue 9, item 4): one clear line naming the option for a wrong unit or value."""
+    from ..units import parse_quantity, to_si
+    s = str(text).strip()
+    v = parse_quantity(s, name=name, expected=dimension, default_unit=default_unit)
+    scale = to_si(1.0, default_unit, name=name)
+    if positive and not v > 0:
+        raise DamperlabError(f"{name} {s} must be > 0 {default_unit}")
+    if lo is not None and v < lo:
+        raise DamperlabError(f"{name} {s} must be at least {lo / scale:g} {default_unit}")
+    if hi is not None and v > hi:
+        raise DamperlabError(f"{name} {s} must be at most {hi / scale:g} {default_unit}")
+    return v

@@ -27,12 +27,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "linear, look-up-table or physical damper; prints the measures of Tables 6.3/6.4.")
     _common(p)
     p.add_argument("--road", required=True, metavar="A..H|bump", help="ISO 8608 class A to H, or 'bump'")
-    p.add_argument("--speed", required=True, metavar="KMH", help="riding speed [km/h], 0 < speed <= 300")
+    p.add_argument("--speed", required=True, metavar="SPEED",
+                   help="riding speed, e.g. 50 (km/h), '50 km/h' or '14 m/s'; 1.8 to 360 km/h")
     p.add_argument("--damper", required=True, metavar="MODEL:ARG",
                    help="linear:NS_PER_M (e.g. linear:4340), lut:DAMPER or physical:DAMPER (e.g. physical:tfx-baseline)")
     p.add_argument("--seed", default="0", metavar="INT", help="random-road seed (default 0); the same seed gives the same road")
-    p.add_argument("--length", metavar="M",
-                   help="road length [m] (default 1000 m for random roads; bump: 1 s lead-in + bump + 3 s)")
+    p.add_argument("--length", metavar="LENGTH",
+                   help="road length, e.g. 500 (m) or '2 km' (default 1000 m for random roads; bump: 1 s lead-in + "
+                        "bump + 3 s)")
     p.add_argument("--histogram", metavar="CSV",
                    help="write the damper-velocity histogram (time share per 25 mm/s bin, compression and rebound: "
                         "which part of the damper curve the road uses) as a CSV; --plot DIR writes it too, with "
@@ -53,8 +55,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="linear damper: 'auto' = the physical model's equivalent damping on the B road (6.21), "
                         "as the thesis does; or a value such as 4340")
     c.add_argument("--seeds", default="3", metavar="N", help="roads per case, seeds 1..N (default 3)")
-    c.add_argument("--length", default="1000", metavar="M", help="road length [m] (default 1000)")
-    c.add_argument("--bump-speed", default="30", metavar="KMH", help="speed over the bump (default 30)")
+    c.add_argument("--length", default="1000", metavar="LENGTH", help="road length, e.g. 1000 (m) or '1 km' (default 1000 m)")
+    c.add_argument("--bump-speed", default="30", metavar="SPEED", help="speed over the bump, e.g. 30 (km/h) or "
+                                                                        "'30 km/h' (default 30 km/h)")
     c.set_defaults(func=run_compare)
 
 
@@ -124,12 +127,13 @@ def run_ride(args: argparse.Namespace) -> int:
     from ..vehicle.dampers import damper_from_spec
     from ..vehicle.ride import ride
     from ..vehicle.roads import road_from_name
-    from .common import emit_json, parse_number, parse_seed
-    # the options are parsed here; their ranges are the ride's and the road's own rules (one line each)
-    args.speed = parse_number(args.speed, "--speed", unit="km/h", finite=False)
+    from .common import emit_json, parse_quantity_option, parse_seed
+    # the options are parsed here (any unit: '50 km/h', '14 m/s', '2 km'); their ranges are the ride's and the
+    # road's own rules (one line each); the speed is held in km/h below
+    args.speed = parse_quantity_option(args.speed, "--speed", "velocity", "km/h") * 3.6
     args.seed = parse_seed(args.seed, check_range=False)
     if args.length is not None:
-        args.length = parse_number(args.length, "--length", unit="m", finite=False)
+        args.length = parse_quantity_option(args.length, "--length", "length", "m")
     v_over, d_over = split_overrides(args.set)
     _check_plot_folder(args)
     bike = _bike(args, v_over)
@@ -168,9 +172,10 @@ def run_ride(args: argparse.Namespace) -> int:
         value = res.metrics[key]
         print(f"  {label:<46s} {'-' if value is None else format(value * scale, '.4g'):>10s} {unit}")
     if err is not None:
+        from ..vehicle.compare import rel_key
         print(f"  subcycled vs single rate (h = 1e-4 s, {err['calc_time_single_s']:.3g} s): NRMS sprung acc. "
               f"{err['nrms_sprung_acc']:.2e}, damper force {err['nrms_damper_force']:.2e}; measures "
-              + ", ".join(f"{err['rel_' + k] * 100:+.3f} %" for k, *_ in KEY_METRICS[:2] + KEY_METRICS[3:5]))
+              + ", ".join(f"{err[rel_key(k)] * 100:+.3f} %" for k, *_ in KEY_METRICS[:2] + KEY_METRICS[3:5]))
     print(f"  time in compression / rebound {hist.share_of('compression') * 100:.1f} / "
           f"{hist.share_of('rebound') * 100:.1f} %; 95 % of the time below "
           f"{hist.percentiles.get('v_p95_compression_mps', 0.0) * 1e3:.0f} mm/s (compression), "
@@ -210,13 +215,13 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..vehicle.compare import bump_rides, compare, headers
     from ..vehicle.dampers import load_ride_damper
     from ..vehicle.plots import comparison_figures
-    from .common import emit_json, parse_number
+    from .common import emit_json, parse_number, parse_quantity_option
     seeds = parse_number(args.seeds, "--seeds", lo=1, hi=50)
     if seeds != int(seeds):
         raise DamperlabError(f"--seeds {args.seeds}: must be a whole number of roads from 1 to 50")
     args.seeds = int(seeds)
-    args.length = parse_number(args.length, "--length", unit="m", finite=False)
-    args.bump_speed = parse_number(args.bump_speed, "--bump-speed", unit="km/h", finite=False)
+    args.length = parse_quantity_option(args.length, "--length", "length", "m")
+    args.bump_speed = parse_quantity_option(args.bump_speed, "--bump-speed", "velocity", "km/h") * 3.6
     v_over, d_over = split_overrides(args.set)
     _check_plot_folder(args)
     bike = _bike(args, v_over)

@@ -43,8 +43,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--thermal", action="store_true",
                    help="lumped thermal model (sine only): the damper warms up cycle by cycle under its own "
                         "dissipation; --json adds temperature_start_C, temperature_end_C")
-    p.add_argument("--temperature-start", metavar="DEGC", type=float,
-                   help="--thermal: oil temperature at the start (default: the set's T_amb_C)")
+    p.add_argument("--temperature-start", metavar="DEGC",
+                   help="--thermal: oil temperature at the start in degC, e.g. 20 or '20 degC' (default: the set's "
+                        "T_amb_C)")
     p.add_argument("--thermal-out", metavar="CSV", help="--thermal: per-cycle peak forces, energy and temperature")
     p.add_argument("--thermal-plot", metavar="PNG", help="--thermal: peak forces and energy against temperature")
     p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
@@ -228,7 +229,10 @@ def _run_thermal(args: argparse.Namespace, params, exc) -> int:
         if path:
             check_output(path, what)            # refused before the run, as every output (issue 17)
     r = exc.resolved(params.x_max)
-    run = thermal_run(params, r.freq, r.amplitude, r.cycles, x_mid=r.x_mid, T_start_C=args.temperature_start,
+    from .common import parse_quantity_option
+    t_start = (None if args.temperature_start is None else
+               parse_quantity_option(args.temperature_start, "--temperature-start", "celsius", "degC"))
+    run = thermal_run(params, r.freq, r.amplitude, r.cycles, x_mid=r.x_mid, T_start_C=t_start,
                       dt=None if args.dt is None else _time(args.dt, "--dt"))
     if args.thermal_out:
         run.to_csv(args.thermal_out)

@@ -7,7 +7,7 @@ import sys
 
 from ..errors import DamperlabError
 from ..units import parse_quantity
-from .common import add_damper_args, emit_json, parse_number, parse_seed
+from .common import add_damper_args, emit_json, parse_quantity_option, parse_seed
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,8 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--freqs", metavar="F1,F2,...", help="pvp frequencies [Hz] (default: the 15 of Section 6.2.2)")
     p.add_argument("--freq", metavar="HZ", help="cvp/energy sine frequency (default 1 Hz)")
     p.add_argument("--amplitude", metavar="A_M", help="pvp/cvp/energy amplitude (default half the stroke)")
-    p.add_argument("--speed", metavar="KMH", help="ride speed [km/h] (default 50)")
-    p.add_argument("--length", metavar="M", help="ride road length [m] (default 1000)")
+    p.add_argument("--speed", metavar="SPEED", help="ride speed, e.g. 50 (km/h) or '50 km/h' (default 50 km/h)")
+    p.add_argument("--length", metavar="LENGTH", help="ride road length, e.g. 1000 (m) or '1 km' (default 1000 m)")
     p.add_argument("--out", required=True, metavar="FILE.nc|DIR.zarr", help="the Dataset: NetCDF file or Zarr folder")
     p.add_argument("--workers", metavar="N", help="worker processes of the embedded cluster (default: one per core; "
                                                   "0: run in this process without dask)")
@@ -58,9 +58,9 @@ def run(args: argparse.Namespace) -> int:
     if args.amplitude is not None:
         settings["amplitude"] = parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m")
     if args.speed is not None:
-        settings["speed"] = parse_number(args.speed, "--speed", unit="km/h") / 3.6
+        settings["speed"] = parse_quantity_option(args.speed, "--speed", "velocity", "km/h", positive=True)
     if args.length is not None:
-        settings["length"] = parse_number(args.length, "--length", unit="m", positive=True)
+        settings["length"] = parse_quantity_option(args.length, "--length", "length", "m", positive=True)
     seed = parse_seed(args.seed)
     if args.task.startswith("ride"):
         settings["road_seed"] = seed

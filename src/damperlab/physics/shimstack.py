@@ -321,7 +321,7 @@ class StackSolution:
         }
         if port_area is not None:
             out["port_area_m2"] = port_area
-            out["stiffness_N_per_m"] = self.stiffness(port_area)
+            out["stiffness_npm"] = self.stiffness(port_area)
         return out
 
     def plot(self, path: str | Path, *, title: str | None = None) -> Path:

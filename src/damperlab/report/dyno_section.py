@@ -83,7 +83,7 @@ def section(report: Report, quick: bool = False) -> None:
     report.figure(cvp, f"CVP and force-displacement of {r0.path.name}: {av.n_avg} cycles found from the full-extension "
                        f"extremes, each resampled onto {av.t.size} phase points (a period held "
                        f"{s['period_min_s'] * 300:.1f} to {s['period_max_s'] * 300:.1f} samples; period variation "
-                       f"{100 * s['period_variation']:.2f} %). The averaged cycle closes and its peak velocity "
+                       f"{100 * s['period_variation_rel']:.2f} %). The averaged cycle closes and its peak velocity "
                        f"{av.v.max():.3f} m/s stays within the record's.")
     # PVPs by setting, with the model at each run's own setting
     curves, models, rows = [], [], []

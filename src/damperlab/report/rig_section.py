@@ -188,7 +188,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
         cmp_off = compare_with_model(p.measurement, off, skip_s=1.0 / f)
         enrms.append(cmp.e_nrms)
         enrms_off.append(cmp_off.e_nrms)
-        rows.append([f, c["energy_per_cycle_J"], c["d_s_Nspm"], cmp.e_rms, 100 * cmp.e_nrms, 100 * cmp_off.e_nrms])
+        rows.append([f, c["energy_per_cycle_J"], c["d_s_nspm"], cmp.e_rms, 100 * cmp.e_nrms, 100 * cmp_off.e_nrms])
     report.table(["f [Hz]", "energy per cycle (6.20) [J]", "d_s (6.21) [N s/m]", "E_RMS (5.8) [N]",
                   "E_NRMS (5.7) [%]", f"E_NRMS, model at {off_text} [%]"], rows,
                  caption="Synthetic full-stroke runs, filtered at 220 Hz (2nd order) and cycle-averaged; E_RMS and "

@@ -340,7 +340,7 @@ class CycleTable:
         def sd(a: np.ndarray) -> float:
             return float(np.std(a, ddof=1)) if a.size > 1 else 0.0
         return {"period_mean_s": float(np.mean(p)), "period_std_s": sd(p),
-                "period_variation": sd(p) / float(np.mean(p)),
+                "period_variation_rel": sd(p) / float(np.mean(p)),
                 "period_min_s": float(np.min(p)), "period_max_s": float(np.max(p)),
                 "F_comp_peak_mean_N": float(np.mean(c)), "F_comp_peak_std_N": sd(c),
                 "F_reb_peak_mean_N": float(np.mean(r)), "F_reb_peak_std_N": sd(r)}

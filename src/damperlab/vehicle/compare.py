@@ -176,9 +176,16 @@ def coupling_error(sub: RideResult, ref: RideResult, substeps: int | None = None
         a, b = sub.columns()[col][:n], ref.columns()[col][:n]
         out[f"nrms_{name}"] = float(np.sqrt(np.mean((a - b) ** 2)) / np.std(b))
     for key, _ in METRICS[:4]:
-        out[f"rel_{key}"] = float(sub.metrics[key] / ref.metrics[key] - 1.0)
+        out[rel_key(key)] = float(sub.metrics[key] / ref.metrics[key] - 1.0)
     return out
 
 
+def rel_key(key: str) -> str:
+    """The key of a metric's relative difference: its name without the unit, ``_rel`` (a fraction):
+    ``rms_sprung_acc_mps2`` -> ``rms_sprung_acc_rel``."""
+    stem, _, unit = key.rpartition("_")
+    return f"{stem}_rel" if stem and unit in ("mps2", "m", "s") else f"{key}_rel"
+
+
 __all__ = ["compare", "Comparison", "CaseResult", "bump_rides", "subcycling_error", "coupling_error", "THESIS", "THESIS_D_S",
-           "METRICS", "MODELS", "CASES", "HEADERS", "headers", "TABLE_SCALE"]
+           "METRICS", "MODELS", "CASES", "HEADERS", "headers", "TABLE_SCALE", "rel_key"]
