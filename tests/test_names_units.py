@@ -13,7 +13,7 @@ from _badinput import cli
 
 #: unit suffixes (README, "Names and units")
 SUFFIXES = ("s", "m", "m2", "m3", "kg", "N", "Pa", "J", "W", "C", "K", "dB", "rad", "deg", "hz", "mps", "mps2",
-            "m3ps", "radps", "nspm", "npm", "kmh", "frac", "rel")
+            "m3ps", "radps", "nspm", "npm", "Pas", "kmh", "frac", "rel")
 #: dimensionless keys that are not fractions: counts, indices, coefficients, the thesis' named measures (e_nrms of
 #: (5.8) and the nrms_* errors are fractions by definition), and parameter-set keys (their set's names, SI)
 EXCEPTIONS = {"e_nrms", "nrms_sprung_acc", "nrms_damper_length", "nrms_damper_force", "cd_max", "nu", "k", "order",

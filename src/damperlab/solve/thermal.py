@@ -75,15 +75,18 @@ class ThermalRun:
                 "F_min_first_N": self.cycles[0].F_min_N, "F_min_last_N": self.cycles[-1].F_min_N}
 
     def to_csv(self, path: str | Path) -> Path:
-        from ..outputs import atomic_open
-        path = Path(path)
+        """A plain table (``pandas.read_csv(path)`` reads it as is), one row per cycle, written whole or not at
+        all and noted as damperlab's own in its folder's registry (a second run replaces it without --force)."""
+        import io
+
+        from ..outputs import write_text
         fields = [f.name for f in dataclasses.fields(ThermalCycle)]
-        with atomic_open(path, "thermal CSV", newline="") as fh:       # written whole or not at all
-            w = csv.writer(fh)
-            w.writerow(fields)
-            for c in self.cycles:
-                w.writerow([getattr(c, f) if f == "cycle" else f"{getattr(c, f):.9g}" for f in fields])
-        return path
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(fields)
+        for c in self.cycles:
+            w.writerow([getattr(c, f) if f == "cycle" else f"{getattr(c, f):.9g}" for f in fields])
+        return write_text(Path(path), buf.getvalue(), "thermal CSV", register=True)
 
 
 def dissipated_power(res, params) -> np.ndarray:
