@@ -316,7 +316,7 @@ FLAG_CASES = [
     (["synth-campaign", "--damper", "tfx-baseline", "--seed", "abc", "--out", "c"], "--seed 'abc'"),
     (["synth-campaign", "--damper", "tfx-baseline", "--seed", "1e30", "--out", "c"], "--seed '1e30'"),
     (["synth-campaign", "--damper", "tfx-baseline", "--force-noise", "-1", "--out", "c"], "--force-noise"),
-    (["ride", "--road", "A", "--speed", "abc", "--damper", "linear:4000"], "--speed 'abc'"),
+    (["ride", "--road", "A", "--speed", "abc", "--damper", "linear:4000"], "--speed: 'abc'"),
     (["ride", "--road", "A", "--speed", "50", "--damper", "linear:4000", "--seed", "abc"], "--seed 'abc'"),
     (["ride", "--road", "A", "--speed", "50", "--damper", "linear:4000", "--seed", "1e30"], "--seed '1e30'"),
     (["ride", "--road", "Z", "--speed", "50", "--damper", "linear:4000"], "class A to H or 'bump'"),

@@ -1,0 +1,84 @@
+"""The README's examples run as written (issue 9, "Done means").
+
+Every fenced ```bash and ```python block of README.md is run, in the order of the README, in one temporary
+folder (so a block may use the files an earlier one wrote), with the virtual environment's ``damperlab`` and
+``python`` first on PATH. A bash block runs under ``set -euo pipefail``: every command in it must succeed (an
+example of a refusal says so with ``|| echo ...``). A block is left out only when the line above it is the
+marker ``<!-- readme-test: skip (REASON) -->``; the list of such blocks is kept short and checked below.
+"""
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+SKIP = re.compile(r"<!--\s*readme-test:\s*skip\s*\((.+?)\)\s*-->")
+#: at most this many blocks may be left out (each needs its reason in the marker)
+MAX_SKIPPED = 5
+
+
+def readme_blocks(text: str) -> list[dict]:
+    """The fenced bash/python blocks: language, code, first line number, and the skip reason (or None)."""
+    lines = text.splitlines()
+    out, i = [], 0
+    while i < len(lines):
+        m = re.match(r"^```(bash|sh|shell|python)\s*$", lines[i])
+        if not m:
+            i += 1
+            continue
+        start = i
+        j = i + 1
+        while j < len(lines) and not lines[j].startswith("```"):
+            j += 1
+        prev = next((lines[k] for k in range(start - 1, -1, -1) if lines[k].strip()), "")
+        skip = SKIP.search(prev)
+        out.append({"lang": "python" if m.group(1) == "python" else "bash", "code": "\n".join(lines[start + 1:j]),
+                    "line": start + 1, "skip": skip.group(1) if skip else None})
+        i = j + 1
+    return out
+
+
+def test_the_block_finder_sees_every_block_and_the_markers():
+    text = "x\n<!-- readme-test: skip (long: 2 min) -->\n```bash\necho a\n```\n\n```python\nprint(1)\n```\n    indented\n"
+    blocks = readme_blocks(text)
+    assert [(b["lang"], b["code"], b["skip"]) for b in blocks] == [("bash", "echo a", "long: 2 min"),
+                                                                    ("python", "print(1)", None)]
+
+
+def test_readme_examples_run_as_written(tmp_path):
+    blocks = readme_blocks(README.read_text(encoding="utf-8"))
+    skipped = [b for b in blocks if b["skip"]]
+    assert len(blocks) >= 8 and len(skipped) <= MAX_SKIPPED, [b["line"] for b in skipped]
+    assert all(len(b["skip"]) > 8 for b in skipped)            # a reason, not a bare marker
+    env = dict(os.environ)
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env.pop("DAMPERLAB_DEBUG", None)
+    env["MPLBACKEND"] = "Agg"
+    times = []
+    for b in blocks:
+        if b["skip"]:
+            continue
+        t0 = time.perf_counter()
+        if b["lang"] == "bash":
+            argv = ["bash", "-c", "set -euo pipefail\n" + b["code"]]
+        else:
+            argv = [sys.executable, "-c", b["code"]]
+        p = subprocess.run(argv, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+        times.append((b["line"], round(time.perf_counter() - t0, 1)))
+        assert p.returncode == 0, (f"README.md line {b['line']} ({b['lang']} block) exited {p.returncode}:\n"
+                                   f"{p.stderr[-3000:]}\n--- stdout ---\n{p.stdout[-1500:]}")
+        assert "Traceback" not in p.stderr, (b["line"], p.stderr[-3000:])
+    print("README blocks (line, seconds):", times)
+
+
+@pytest.mark.parametrize("path", ["docs/sign_conventions.png"])
+def test_the_readme_figures_exist(path):
+    root = README.parent
+    assert path in README.read_text(encoding="utf-8")
+    assert (root / path).stat().st_size > 20_000
