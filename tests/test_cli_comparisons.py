@@ -54,6 +54,10 @@ def test_pvp_sweep_csv_and_refusals(tmp_path):
     code, out, err = cli("simulate", "--damper", "tfx-baseline", "--set", "n_c=" + ",".join(map(str, range(30))),
                          "--sine", "1")
     assert_refused(code, err, "30 runs", "at most 24")
+    # a sweep where the command takes one value: one line saying where sweeps belong
+    code, out, err = cli("synthesize", "--damper", "tfx-baseline", "--set", "n_c=0,10", "--sine", "1", "--out",
+                         tmp_path / "q.csv")
+    assert_refused(code, err, "--set n_c=0,10", "is for simulate and pvp")
     # a single-value option given twice is refused, not overwritten
     code, out, err = cli("compare", "x.csv", "--damper", "tfx-baseline", "--damper", "tfx-modified")
     assert_refused(code, err, "--damper given twice")

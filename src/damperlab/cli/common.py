@@ -21,6 +21,8 @@ def add_damper_args(parser: argparse.ArgumentParser, *, required: bool = True) -
 
 
 def damper_from_args(args: argparse.Namespace) -> DamperParams:
+    from .variants import refuse_sweeps
+    refuse_sweeps(args.set)
     return load_damper(args.damper, parse_set_option(args.set))
 
 

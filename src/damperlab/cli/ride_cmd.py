@@ -88,6 +88,8 @@ def split_overrides(items: list[str]) -> tuple[dict[str, str], dict[str, str]]:
     schema_for("monotube-emulsion")          # the bundled types' schemas registered
     KEYS_BY_NAME = {k.name for s in SCHEMAS.values() for k in s.keys}     # a key of any damper type
     from ..vehicle.params import VEHICLE_KEYS_BY_NAME
+    from .variants import refuse_sweeps
+    refuse_sweeps(items)
     vehicle, damper = {}, {}
     for key, value in parse_set_option(items).items():
         scope, dot, name = key.partition(".")

@@ -54,6 +54,14 @@ def add_variant_args(parser: argparse.ArgumentParser, *, required: bool = True) 
                              "KEY=V1,V2,V3 sweeps over the values, one curve each (the key becomes a CSV column)")
 
 
+def refuse_sweeps(items: list[str] | None) -> None:
+    """For the commands that take one value per key: a ``KEY=V1,V2`` sweep is one clear line, not an unknown unit."""
+    for item in items or []:
+        if "," in item.partition("=")[2]:
+            raise DamperlabError(f"--set {item}: a sweep over values (KEY=V1,V2,...) is for simulate and pvp, which "
+                                 "overlay the runs; this command takes one value per key")
+
+
 def split_sweeps(items: list[str] | None) -> tuple[dict[str, str], dict[str, list[str]]]:
     """``--set`` items -> (fixed overrides, swept key -> its values). One clear line for an empty entry or a
     value given twice."""
@@ -110,4 +118,4 @@ def write_frame(path: Any, frame: Any, what: str) -> Any:
                       register=True)
 
 
-__all__ = ["Variant", "MAX_VARIANTS", "add_variant_args", "split_sweeps", "variants_from_args", "write_frame"]
+__all__ = ["Variant", "MAX_VARIANTS", "add_variant_args", "refuse_sweeps", "split_sweeps", "variants_from_args", "write_frame"]
