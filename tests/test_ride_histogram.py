@@ -38,6 +38,9 @@ def test_bins_never_straddle_zero_and_v_zero_is_compression():
     rows = h.rows()
     assert [r["direction"] for r in rows] == ["rebound", "compression"]
     assert rows[1]["time_share_frac"] == pytest.approx(0.75) and rows[1]["v_lo_mps"] == 0.0
+    frame = h.to_frame()
+    assert list(frame.columns) == ["direction", "v_lo_mps", "v_hi_mps", "time_s", "time_share_frac"]
+    assert frame.time_share_frac.sum() == pytest.approx(1.0) and frame.attrs["units"]["v_lo_mps"] == "m/s"
     # a very wide range gets wider bins, never more than MAX_BINS per direction, an edge still at 0
     w = velocity_histogram(np.array([-50.0, 0.2, 49.0]), 0.001)
     assert len(w.edges) <= 2 * 200 + 1 and 0.0 in w.edges

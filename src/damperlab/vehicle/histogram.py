@@ -65,6 +65,14 @@ class VelocityHistogram:
                 "time_share_rebound_frac": self.share_of(REBOUND),
                 **self.percentiles, "bins": self.rows()}
 
+    def to_frame(self) -> Any:
+        """The non-empty bins as a pandas DataFrame with the CSV's columns (units in ``DataFrame.attrs``)."""
+        import pandas as pd
+        frame = pd.DataFrame(self.rows(), columns=list(COLUMNS))
+        frame.attrs.update({"units": {"v_lo_mps": "m/s", "v_hi_mps": "m/s", "time_s": "s", "time_share_frac": "1"},
+                            "label": self.label})
+        return frame
+
     def to_csv(self, path: str | Path) -> Path:
         """A plain CSV (``pandas.read_csv(path)`` reads it as is) of the non-empty bins, columns :data:`COLUMNS`."""
         import csv
