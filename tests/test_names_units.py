@@ -13,7 +13,7 @@ from _badinput import cli
 
 #: unit suffixes (README, "Names and units")
 SUFFIXES = ("s", "m", "m2", "m3", "kg", "N", "Pa", "J", "W", "C", "K", "dB", "rad", "deg", "hz", "mps", "mps2",
-            "m3ps", "radps", "nspm", "npm", "Pas", "kmh", "frac", "rel")
+            "m3ps", "radps", "nspm", "npm", "Pas", "frac", "rel")
 #: dimensionless keys that are not fractions: counts, indices, coefficients, the thesis' named measures (e_nrms of
 #: (5.8) and the nrms_* errors are fractions by definition), and parameter-set keys (their set's names, SI)
 EXCEPTIONS = {"e_nrms", "nrms_sprung_acc", "nrms_damper_length", "nrms_damper_force", "cd_max", "nu", "k", "order",
@@ -118,5 +118,5 @@ def test_quantity_options_take_units():
         assert code == 0, err
         runs.append(json.loads(out))
     for r in runs[1:]:
-        assert r["speed_kmh"] == pytest.approx(50.0, rel=1e-12)
+        assert r["speed_mps"] == pytest.approx(50.0 / 3.6, rel=1e-12)
         assert r["rms_sprung_acc_mps2"] == pytest.approx(runs[0]["rms_sprung_acc_mps2"], rel=1e-9)

@@ -27,7 +27,7 @@ def test_ride_json(capsys):
     assert doc["natural_frequencies_hz"] == pytest.approx([1.114, 14.11], rel=1e-3)
     # (6.21) of a linear damper is d_s; on a 7 s ride the open-ended trapezoid sums leave < 1 %
     assert doc["equivalent_damping_nspm"] == pytest.approx(4340, rel=0.01)
-    assert doc["seed"] == 3 and doc["speed_kmh"] == 50
+    assert doc["seed"] == 3 and doc["speed_mps"] == pytest.approx(50 / 3.6, rel=1e-12)
     # SI with unit suffixes, no millimetres (issue 9, item 4): the stroke of the BMW's damper is 78 mm
     assert not [k for k in doc if k.endswith("_mm")]
     assert doc["x_max_m"] == pytest.approx(0.078) and 0 < doc["max_suspension_stroke_m"] < 0.078
@@ -145,7 +145,7 @@ def test_ride_compare_json(capsys):
     assert doc["thesis_d_s_nspm"] == 4340.0
     assert doc["damper_setup"]["n_c"] == "20"
     b = doc["cases"][0]
-    assert (b["road"], b["speed_kmh"]) == ("B", 50.0)
+    assert (b["road"], b["speed_mps"]) == ("B", pytest.approx(50 / 3.6))
     assert b["models"]["physical"]["thesis"]["rms_weighted_acc_mps2"] == 0.33
     # SI in the JSON: the thesis' 15.79 mm and 7.59 mm in metres (issue 9: one rule for names and units)
     assert b["models"]["lut"]["thesis"]["max_suspension_stroke_m"] == 0.01579

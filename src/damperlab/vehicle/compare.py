@@ -82,7 +82,7 @@ class CaseResult:
 
     def to_dict(self, thesis: bool = True) -> dict[str, Any]:
         """SI values (lengths in m); *thesis*: with the thesis' values of its own damper beside them."""
-        return {"road": self.road_class, "speed_kmh": self.speed_kmh, "seeds": len(self.rides["linear"]),
+        return {"road": self.road_class, "speed_mps": round(self.speed_kmh / 3.6, 12), "seeds": len(self.rides["linear"]),
                 "models": {m: {"damper": self.rides[m][0].damper_label,
                                **{k: self.mean(m, k) for k, _ in METRICS},
                                "equivalent_damping_nspm": self.mean(m, "equivalent_damping_nspm"),

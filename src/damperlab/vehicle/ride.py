@@ -80,7 +80,7 @@ class RideResult:
 
     def to_dict(self) -> dict[str, Any]:
         return {"vehicle": self.bike.vehicle.name, "formulation": self.bike.formulation.value,
-                "road": self.road_name, "speed_kmh": round(self.speed * 3.6, 9), "damper": self.damper_label,
+                "road": self.road_name, "speed_mps": float(self.speed), "damper": self.damper_label,
                 "damper_model": self.damper_model, "damper_type": self.damper_type,
                 "damper_setup": dict(self.damper_setup),
                 "coupling": self.coupling, "dt_s": self.dt,
