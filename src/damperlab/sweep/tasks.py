@@ -77,7 +77,7 @@ class TaskSpec:
         if self.name != "ride":
             out["amplitude_m"] = "half the stroke" if self.amplitude is None else self.amplitude
         else:
-            out.update(road=self.road, speed_kmh=self.speed * 3.6, length_m=self.length, seed=self.road_seed,
+            out.update(road=self.road, speed_mps=self.speed, length_m=self.length, seed=self.road_seed,
                        vehicle=self.vehicle, damper_model="physical")
         return out
 
