@@ -65,7 +65,7 @@ def test_trajectory_file_and_its_errors(tmp_path, capsys):
     out = tmp_path / "outside.csv"
     out.write_text("t_s,x_m\n" + "\n".join(f"{a},{b + 0.05}" for a, b in zip(t, x)))
     assert main(["simulate", "--damper", "tfx-baseline", "--trajectory", str(out)]) == 2
-    assert "outside the stroke" in capsys.readouterr().err
+    assert "outside the damper's stroke" in capsys.readouterr().err
 
 
 def test_rk4_sine_rotation_matches_closed_form(baseline):
