@@ -37,7 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "6.2.2, 15 frequencies from 0.1 to 2.5 Hz)")
     add_filter_args(p, cutoff_default="220")
     add_cycle_args(p)
-    p.add_argument("--out", required=True, metavar="PVP.csv", help="write columns v_peak_mps, F_N, direction, freq_hz")
+    p.add_argument("--out", required=True, metavar="PVP.csv", help="write columns v_peak_mps, F_N, direction, freq_hz (several dampers "
+                                                                   "or a sweep: damper and the swept keys first)")
     p.add_argument("--plot", metavar="PNG", help="PVP figure (Fig. 2.4)")
     p.add_argument("--lut", metavar="LUT.csv",
                    help="also write the velocity-to-force look-up table (v_mps, F_N; + compression) of Section 6.2.2")

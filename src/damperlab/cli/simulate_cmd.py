@@ -34,7 +34,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dt", default=None, metavar="S", help=f"RK4 step (default: the damper type's, {DEFAULT_DT:g} s for "
                                                              "the thesis' damper, Section 5.1)")
     p.add_argument("--solver", default="rk4", choices=sorted(SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
-    p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...)")
+    p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...; "
+                                                   "several dampers or a sweep: damper and the swept keys first)")
     p.add_argument("--out-dt", metavar="S", help="spacing of written samples (thins long runs; at most 1/50 of the "
                                                    "excitation period, since the summary is read from them)")
     p.add_argument("--plot", metavar="PNG", help="force-time, force-displacement and CVP figure; "
