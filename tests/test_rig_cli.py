@@ -107,7 +107,7 @@ def test_characterise(files, capsys, tmp_path):
         w = 2 * math.pi * r["freq_hz"]
         # (6.20) and (6.21) on the averaged, filtered noisy cycle: 0.5 %
         assert r["energy_per_cycle_J"] == pytest.approx(math.pi * C_LINEAR * w * AMPLITUDE ** 2, rel=5e-3)
-        assert r["d_s_Nspm"] == pytest.approx(C_LINEAR, rel=5e-3)
+        assert r["d_s_nspm"] == pytest.approx(C_LINEAR, rel=5e-3)
     assert len((tmp_path / "ch.csv").read_text().splitlines()) == 4
 
 
@@ -158,6 +158,9 @@ def test_resampling_is_reported_by_every_command(files, capsys, tmp_path):
         k = next(i for i, line in enumerate(lines) if line.startswith("t_s")) + 500
         dst = tmp_path / f"uneven_{src.name}"
         dst.write_text("\n".join(lines[:k] + lines[k + 1:]) + "\n")          # one sample missing
+        side = src.with_name(src.name + ".json")
+        if side.is_file():                                  # the metadata travel in the sidecar
+            dst.with_name(dst.name + ".json").write_text(side.read_text())
         uneven.append(dst)
     s = run(["pvp", uneven[0], "--resample", "--out", tmp_path / "p.csv"], capsys)
     assert any(w.startswith(f"{uneven[0]}: resampled: linearly interpolated") for w in s["warnings"])

@@ -142,7 +142,7 @@ class PVP(Result):
         """Signed velocity (+ compression, - rebound) -> force, for ride simulations (Section 6.2.2)."""
         vc, Fc = self.branch(COMPRESSION)
         vr, Fr = self.branch(REBOUND)
-        return LookupTable.from_points(np.concatenate([-vr, vc]), np.concatenate([Fr, Fc]))
+        return LookupTable.from_points(np.concatenate([-vr, vc]), np.concatenate([Fr, Fc]), label=self.label)
 
     def to_csv(self, path: str | Path) -> Path:
         """A plain table (``pandas.read_csv(path)`` reads it as is): v_peak_mps, F_N, direction, freq_hz; the
@@ -269,9 +269,13 @@ def pvp_from_processed(processed: Sequence) -> PVP:
 
 
 def cycle_characteristics(x: np.ndarray, v: np.ndarray, F: np.ndarray, dt: float) -> dict:
-    """Energy per cycle (6.20), d_s (6.21), amplitude and the PVP points of one cycle."""
+    """Energy per cycle (6.20), d_s (6.21), amplitude and the PVP points of one cycle.
+
+    Peak velocities are magnitudes (|v| at the peak, > 0 in both directions, as the PVP's ``v_peak_mps``); the
+    direction is in the key, the force keeps the sign of (4.5)."""
     (vc, Fc), (vr, Fr) = pick_peaks(v, F)
-    return {"energy_per_cycle_J": dissipated_energy(x, F), "d_s_Nspm": equivalent_damping(x, v, F, dt),
+    vc, vr = abs(vc), abs(vr)
+    return {"energy_per_cycle_J": dissipated_energy(x, F), "d_s_nspm": equivalent_damping(x, v, F, dt),
             "amplitude_m": 0.5 * float(np.max(x) - np.min(x)),
             "v_peak_compression_mps": vc, "F_at_peak_compression_N": Fc,
             "v_peak_rebound_mps": vr, "F_at_peak_rebound_N": Fr,
@@ -368,9 +372,12 @@ class LookupTable:
 
     __call__ = force
 
-    def to_csv(self, path: str | Path) -> Path:
-        return write_table(path, {"v_mps": self.v, "F_N": self.F}, {"source": self.label} if self.label else None,
-                           what="look-up table", plain=True)
+    def to_csv(self, path: str | Path, metadata: dict[str, Any] | None = None) -> Path:
+        """A plain CSV v_mps, F_N (``pandas.read_csv(path)`` reads it as is); the label (``source``) and
+        *metadata* (e.g. the damper's ``L_ext_m``, ``x_max_m``, which ``ride --damper lut:FILE`` takes) go
+        into the JSON sidecar ``<file>.json``."""
+        meta = ({"source": self.label} if self.label else {}) | dict(metadata or {})
+        return write_table(path, {"v_mps": self.v, "F_N": self.F}, meta or None, what="look-up table", plain=True)
 
     @classmethod
     def from_csv(cls, path: str | Path) -> LookupTable:

@@ -28,6 +28,8 @@ def add_damper_args(parser: argparse.ArgumentParser, *, required: bool = True) -
 
 
 def damper_from_args(args: argparse.Namespace) -> DamperParams:
+    from .variants import refuse_sweeps
+    refuse_sweeps(args.set)
     return load_damper(args.damper, parse_set_option(args.set))
 
 
@@ -310,3 +312,20 @@ def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict
         slopes[name] = {"dF_comp_peak_dT_N_per_C": slope(tab.temperature_C[u], tab.F_comp_peak[u]),
                         "dF_reb_peak_dT_N_per_C": slope(tab.temperature_C[u], tab.F_reb_peak[u])}
     summary["temperature_slopes"] = slopes if len(slopes) > 1 else next(iter(slopes.values()), {})
+def parse_quantity_option(text: Any, name: str, dimension: str, default_unit: str, *, positive: bool = False,
+                          lo: float | None = None, hi: float | None = None) -> float:
+    """A quantity option in any unit of its *dimension* (``--speed '50 km/h'``, ``--length '1.5 km'``,
+    ``--gas '10 bar'``); a bare number is in *default_unit* (the option's documented unit). Returns SI; the
+    bounds *lo*/*hi* are in SI and are named in *default_unit* in the message. The one helper behind every
+    quantity option (issue 9, item 4): one clear line naming the option for a wrong unit or value."""
+    from ..units import parse_quantity, to_si
+    s = str(text).strip()
+    v = parse_quantity(s, name=name, expected=dimension, default_unit=default_unit)
+    scale = to_si(1.0, default_unit, name=name)
+    if positive and not v > 0:
+        raise DamperlabError(f"{name} {s} must be > 0 {default_unit}")
+    if lo is not None and v < lo:
+        raise DamperlabError(f"{name} {s} must be at least {lo / scale:g} {default_unit}")
+    if hi is not None and v > hi:
+        raise DamperlabError(f"{name} {s} must be at most {hi / scale:g} {default_unit}")
+    return v

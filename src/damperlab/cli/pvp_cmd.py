@@ -3,8 +3,9 @@
 Runs may be files or folders (every export in them). With a profile, runs are grouped by the settings from
 their file names (``--group-by lsc,hsc`` picks the fields) into one PVP curve per setting, overlaid in one
 figure, and the CSV carries the settings as columns. With ``--damper`` beside runs, the model's PVP is drawn
-for each group at that group's own settings (those the damper set has keys for). Also writes the
-velocity-to-force look-up table of Section 6.2.2 (``--lut``).
+for each group at that group's own settings (those the damper set has keys for). Several ``--damper`` values and
+``--set KEY=V1,V2`` sweeps give one model PVP each, overlaid, with the columns ``damper`` and the swept keys in
+the CSV. Also writes the velocity-to-force look-up table of Section 6.2.2 (``--lut``).
 """
 from __future__ import annotations
 
@@ -15,8 +16,9 @@ from ..errors import DamperlabError
 from ..params.damper import default_amplitude
 from ..plotting import check_figure_path
 from ..units import parse_quantity
-from .common import add_cycle_args, add_damper_args, add_filter_args, damper_from_args, emit_json, process_files
+from .common import add_cycle_args, add_filter_args, emit_json, process_files
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
+from .variants import add_variant_args, variants_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "cycle-averaged as `damperlab process`). Prints a JSON summary.")
     p.add_argument("runs", nargs="*", metavar="RUN_OR_FOLDER",
                    help="measured periodic runs at one amplitude, or folders of them")
-    add_damper_args(p, required=False)
+    add_variant_args(p, required=False)
     p.add_argument("--amplitude", metavar="A_M",
                    help="sine amplitude for --damper, e.g. 0.039 or '39 mm' (default: half the stroke, x_max/2)")
     p.add_argument("--freqs", metavar="F1,F2,...",
@@ -35,7 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "6.2.2, 15 frequencies from 0.1 to 2.5 Hz)")
     add_filter_args(p, cutoff_default="220")
     add_cycle_args(p)
-    p.add_argument("--out", required=True, metavar="PVP.csv", help="write columns v_peak_mps, F_N, direction, freq_hz")
+    p.add_argument("--out", required=True, metavar="PVP.csv", help="write columns v_peak_mps, F_N, direction, freq_hz (several dampers "
+                                                                   "or a sweep: damper and the swept keys first)")
     p.add_argument("--plot", metavar="PNG", help="PVP figure (Fig. 2.4)")
     p.add_argument("--lut", metavar="LUT.csv",
                    help="also write the velocity-to-force look-up table (v_mps, F_N; + compression) of Section 6.2.2")
@@ -72,17 +75,62 @@ def run(args: argparse.Namespace) -> int:
     if args.group_by:
         raise DamperlabError("--group-by groups measured runs; give runs (RUN.csv or FOLDER)")
     summary: dict = {}
-    params = damper_from_args(args)
-    amp = default_amplitude(params, None if args.amplitude is None else
-                            parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
-    if not 0.0 < amp <= default_amplitude(params):
-        raise DamperlabError(f"--amplitude {amp * 1e3:.4g} mm must lie in (0, {default_amplitude(params) * 1e3:.4g}] mm "
-                             f"(half the stroke of {params.name})")
+    variants = variants_from_args(args)
     freqs = list(LUT_FREQS_HZ) if args.freqs is None else parse_freqs(args.freqs)
-    pvp = pvp_from_model(params, freqs, amp)
-    summary.update(source="model", damper=params.name)
-    _finish(args, pvp, summary, [])
+    pvps = []
+    for var in variants:
+        params = var.params
+        amp = default_amplitude(params, None if args.amplitude is None else
+                                parse_quantity(args.amplitude, name="--amplitude", expected="length", default_unit="m"))
+        if not 0.0 < amp <= default_amplitude(params):
+            raise DamperlabError(f"--amplitude {amp * 1e3:.4g} mm must lie in (0, {default_amplitude(params) * 1e3:.4g}] "
+                                 f"mm (half the stroke of {params.name})")
+        pvps.append(pvp_from_model(params, freqs, amp))
+    if len(variants) > 1:
+        return _finish_variants(args, variants, pvps)
+    summary.update(source="model", damper=variants[0].params.name)
+    _finish(args, pvps[0], summary, [], _stroke(variants[0].params))
     return 0
+
+
+def _finish_variants(args, variants, pvps) -> int:
+    """Several dampers or a sweep: one model PVP each, in one CSV (columns damper, the swept keys, ...) and
+    overlaid in one figure (issue 9, item 6)."""
+    from ..plotting import plot_pvp_groups, save
+    from ..rig.conventions import force_sign
+    if args.lut:
+        raise DamperlabError(f"--lut writes one look-up table, but {len(variants)} dampers/settings are given "
+                             f"({'; '.join(v.label for v in variants)}); give one")
+    conv = convention(args)
+    sign = force_sign(conv)
+    keys = list(dict.fromkeys(k for v in variants for k in v.columns()))
+    rows, entries = [], []
+    for var, pvp in zip(variants, pvps, strict=True):
+        points = [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
+                  for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True)]
+        rows += [{**var.columns(), **pt} for pt in points]
+        entries.append({**var.columns(), "label": var.label, "amplitude_m": pvp.amplitude, "points": points,
+                        "warnings": list(pvp.warnings)})
+    cols = [*keys, "v_peak_mps", "F_N", "direction", "freq_hz"]
+    summary: dict = {"source": "model", "convention": conv, "swept": sorted({k for v in variants for k in v.swept}),
+                     "output": str(write_rows(args.out, rows, cols, "PVP comparison")), "variants": entries,
+                     "warnings": [f"{v.label}: {w}" for v, p in zip(variants, pvps, strict=True) for w in p.warnings]}
+    if args.plot:
+        amp = pvps[0].amplitude
+        title = ("PVP, simulated sines" + (f" of {amp * 1e3:.3g} mm" if amp else "") + ": "
+                 + ", ".join(dict.fromkeys(v.damper for v in variants))
+                 + (f" over {', '.join(summary['swept'])}" if summary["swept"] else ""))
+        summary["plot"] = str(save(plot_pvp_groups([(v.label, _signed(p, sign)) for v, p in zip(variants, pvps, strict=True)],
+                                                   title=title, convention=conv), args.plot, tight=False))
+    emit_json(summary, omit_absent=True)
+    return 0
+
+
+def _stroke(params) -> dict:
+    """The damper's stroke for a look-up table's sidecar (``ride --damper lut:FILE`` rides with it)."""
+    from ..vehicle.dampers import _stroke_of
+    l_ext, x_max = _stroke_of(params)
+    return {"damper": params.name, "L_ext_m": round(l_ext, 9), "x_max_m": round(x_max, 9)}
 
 
 def _signed(pvp, sign: float):
@@ -90,7 +138,7 @@ def _signed(pvp, sign: float):
     return pvp if sign == 1.0 else dataclasses.replace(pvp, F=sign * pvp.F)
 
 
-def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
+def _finish(args, pvp, summary: dict, file_warnings: list[str], stroke: dict | None = None) -> None:
     from ..rig.conventions import force_sign
 
     conv = convention(args)
@@ -105,7 +153,7 @@ def _finish(args, pvp, summary: dict, file_warnings: list[str]) -> None:
         from ..plotting import save
         summary["plot"] = str(save(out.plot(title=f"{pvp.label}{amp}", convention=conv), args.plot, tight=False))
     if args.lut:
-        summary["lut"] = str(pvp.lookup_table().to_csv(args.lut))
+        summary["lut"] = str(pvp.lookup_table().to_csv(args.lut, stroke))
     emit_json(summary, omit_absent=True)
 
 
@@ -172,16 +220,19 @@ def _run_measured(args) -> int:
     models = []
     log = SettingsLog()
     if args.damper:
-        base = damper_from_args(args)
-        explicit = parse_set_option(args.set)
-        for name, _st, pvp, members in pvps:
-            params, applied = params_for_run(base, members[0].measurement, explicit, log)
-            for other in members[1:]:
-                params_for_run(base, other.measurement, explicit, log)
-            freqs = sorted({float(m.average.freq) for m in members})
-            amp = min(float(pvp.amplitude or default_amplitude(base)), default_amplitude(base))
-            model = pvp_from_model(params, freqs, amp)
-            models.append((name, applied, model))
+        variants = variants_from_args(args)
+        for var in variants:
+            base = var.params
+            explicit = {**parse_set_option([s for s in args.set if "," not in s.partition("=")[2]]), **var.swept}
+            for name, _st, pvp, members in pvps:
+                params, applied = params_for_run(base, members[0].measurement, explicit, log)
+                for other in members[1:]:
+                    params_for_run(base, other.measurement, explicit, log)
+                freqs = sorted({float(m.average.freq) for m in members})
+                amp = min(float(pvp.amplitude or default_amplitude(base)), default_amplitude(base))
+                model = pvp_from_model(params, freqs, amp)
+                tag = var.label if len(variants) > 1 else ""
+                models.append((name, applied, model, tag))
     from ..rig.channels import describe_guess
     summary: dict = {"source": "measured runs", "runs": [p.measurement.label for p in processed],
                      "columns": {p.measurement.label: describe_guess(p.measurement) for p in processed},
@@ -206,10 +257,11 @@ def _run_measured(args) -> int:
         for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True):
             rows.append({**st, "source": "measured", "v_peak_mps": v, "F_N": sign * F, "direction": d,
                          "freq_hz": f})
-    for name, _applied, model in models:
+    for name, _applied, model, tag in models:
         st = next(s for n, s, *_ in pvps if n == name)
+        source = f"model {tag or model.label.split(',')[0].replace('PVP of ', '')}"
         for v, F, d, f in zip(model.v_peak, model.F, model.direction, model.freq, strict=True):
-            rows.append({**st, "source": f"model {model.label.split(',')[0].replace('PVP of ', '')}",
+            rows.append({**st, "source": source,
                          "v_peak_mps": v, "F_N": sign * F, "direction": d, "freq_hz": f})
     cols = [*keys, "source", "v_peak_mps", "F_N", "direction", "freq_hz"]
     summary["output"] = str(write_rows(args.out, rows, cols, "PVP table"))      # plain CSV: pandas reads it as is
@@ -218,15 +270,16 @@ def _run_measured(args) -> int:
                           "points": _signed(pvp, sign).to_dict()["points"],
                           "warnings": list(pvp.warnings)} for name, st, pvp, members in pvps]
     if models:
-        summary["model"] = [{"group": name, "settings_from_files": applied,
+        summary["model"] = [{"group": name, "settings_from_files": applied, **({"variant": tag} if tag else {}),
                              "points": _signed(m, sign).to_dict()["points"]}
-                            for name, applied, m in models]
+                            for name, applied, m, tag in models]
     summary["warnings"] = file_warnings + [w for *_, pvp, _m in pvps for w in pvp.warnings] + log.warnings
     if args.plot:
         title = f"PVP of {len(processed)} run(s)" + (f", grouped by {', '.join(keys)}" if keys else "") + \
             (", static gas force subtracted" if compensate else "")
         curves = [(name or "all runs", _signed(pvp, sign)) for name, st, pvp, members in pvps]
-        model_curves = [(f"model, {name}" if name else "model", _signed(m, sign)) for name, applied, m in models]
+        model_curves = [(", ".join(x for x in (f"model {tag}" if tag else "model", name) if x), _signed(m, sign))
+                        for name, applied, m, tag in models]
         summary["plot"] = str(save(plot_pvp_groups(curves, models=model_curves, title=title, convention=conv),
                                    args.plot, tight=False))
     emit_json(summary, omit_absent=True)

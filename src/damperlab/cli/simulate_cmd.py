@@ -9,14 +9,17 @@ from ..excitation import Sine, Step, Trajectory, Triangle
 from ..params.damper import DEFAULT_AMPLITUDE_FRACTION
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
 from ..units import parse_quantity
-from .common import add_damper_args, damper_from_args, emit_json, parse_number
+from .common import emit_json, parse_number
+from .variants import add_variant_args, variants_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="simulate the damper under a sine, triangle, step or trajectory",
                        description="Simulate the physical mono-tube model. Lengths in m unless a unit is "
-                                   "given, e.g. --amplitude '39 mm'.")
-    add_damper_args(p)
+                                   "given, e.g. --amplitude '39 mm'. Several --damper values and --set KEY=V1,V2 "
+                                   "sweeps run one simulation each, overlaid in one figure and one CSV "
+                                   "(columns damper and the swept keys).")
+    add_variant_args(p)
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--sine", metavar="FREQ_HZ", help="sine x = x_mid - A cos(2 pi f t)")
     g.add_argument("--triangle", metavar="VELOCITY_MPS", help="smoothed constant-velocity triangle (Fig. 5.2)")
@@ -32,7 +35,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dt", default=None, metavar="S", help=f"RK4 step (default: the damper type's, {DEFAULT_DT:g} s for "
                                                              "the thesis' damper, Section 5.1)")
     p.add_argument("--solver", default="rk4", choices=sorted(SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
-    p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...)")
+    p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...; "
+                                                   "several dampers or a sweep: damper and the swept keys first)")
     p.add_argument("--out-dt", metavar="S", help="spacing of written samples (thins long runs; at most 1/50 of the "
                                                    "excitation period, since the summary is read from them)")
     p.add_argument("--plot", metavar="PNG", help="force-time, force-displacement and CVP figure; "
@@ -41,8 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--thermal", action="store_true",
                    help="lumped thermal model (sine only): the damper warms up cycle by cycle under its own "
                         "dissipation; --json adds temperature_start_C, temperature_end_C")
-    p.add_argument("--temperature-start", metavar="DEGC", type=float,
-                   help="--thermal: oil temperature at the start (default: the set's T_amb_C)")
+    p.add_argument("--temperature-start", metavar="DEGC",
+                   help="--thermal: oil temperature at the start in degC, e.g. 20 or '20 degC' (default: the set's "
+                        "T_amb_C)")
     p.add_argument("--thermal-out", metavar="CSV", help="--thermal: per-cycle peak forces, energy and temperature")
     p.add_argument("--thermal-plot", metavar="PNG", help="--thermal: peak forces and energy against temperature")
     p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
@@ -93,7 +98,23 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
     if args.step is not None:
         return Step(_length(args.step, "--step"), _length(args.x0 or "0", "--x0"), _time(args.ramp or "0.005", "--ramp"),
                     _time(args.duration or "0.5", "--duration"))
-    return Trajectory.from_csv(args.trajectory)
+    return trajectory_within_stroke(Trajectory.from_csv(args.trajectory), x_max, f"--trajectory {args.trajectory}")
+
+
+def trajectory_within_stroke(traj: Trajectory, x_max: float, label: str) -> Trajectory:
+    """A measured, filtered position (what ``damperlab process`` writes) may leave 0..x_max by a hair at the
+    stroke ends; it is mapped back inside with a note on stderr, as ``compare`` does
+    (:func:`damperlab.analysis.metrics.within_stroke`); a larger excursion is refused there."""
+    import numpy as np
+
+    from ..analysis.metrics import within_stroke
+    from ..outputs import warn
+    if float(np.min(traj.x)) >= 0.0 and float(np.max(traj.x)) <= x_max:
+        return traj
+    x, notes = within_stroke(traj.x, x_max, label)
+    for note in notes:
+        warn(f"{label}: {note}")
+    return Trajectory(traj.t, x, label=traj.label)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -105,7 +126,10 @@ def run(args: argparse.Namespace) -> int:
         check_output(png.with_name(png.stem + "_states.png"), "--plot (internal-states figure)")
     if args.out and Path(args.out).is_dir():
         raise DamperlabError(f"--out {args.out}: is a folder; give a file name such as {Path(args.out) / 'run.csv'}")
-    params = damper_from_args(args)
+    variants = variants_from_args(args)
+    if len(variants) > 1:
+        return _run_variants(args, variants)
+    params = variants[0].params
     exc = excitation_from_args(args, params.x_max)
     out_dt = None if args.out_dt is None else _time(args.out_dt, "--out-dt")
     period = getattr(exc.resolved(params.x_max), "period", None)
@@ -140,6 +164,61 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_variants(args: argparse.Namespace, variants) -> int:
+    """simulate with several dampers or a --set sweep: one run each, overlaid (issue 9, item 6)."""
+    import dataclasses
+    import sys
+
+    import pandas as pd
+    if args.thermal:
+        raise DamperlabError("--thermal runs one damper at one setting; give one --damper and no KEY=V1,V2 sweep")
+    if args.convention == "dyno" and args.out:
+        raise DamperlabError("--convention dyno with several dampers: write the runs one at a time (each dyno CSV "
+                             "carries its own sidecar)")
+    dt = None if args.dt is None else _time(args.dt, "--dt")
+    out_dt = None if args.out_dt is None else _time(args.out_dt, "--out-dt")
+    shown, summaries, frames = [], [], []
+    for var in variants:
+        exc = excitation_from_args(args, var.params.x_max)
+        res = simulate(var.params, exc, dt=dt, solver=args.solver, out_dt=out_dt)
+        for w in res.warnings:
+            print(f"damperlab simulate: warning: {var.label}: {w}", file=sys.stderr)
+        res_shown = dataclasses.replace(res.in_convention(args.convention), label=var.label)
+        shown.append(res_shown)
+        summaries.append({**var.columns(), "label": var.label,
+                          **summary_in_convention(res.summary(), args.convention)})
+        if args.out:
+            frame = pd.DataFrame(res_shown.column_data())
+            for i, (key, value) in enumerate(var.columns().items()):
+                frame.insert(i, key, value)
+            frames.append(frame)
+    if args.out:
+        # one table: the variants one below the other, a column left empty where a damper type lacks it
+        _write_frame(args.out, pd.concat(frames, ignore_index=True, sort=False), "simulation comparison")
+    if args.plot:
+        from ..figures import internal_states, result_overview
+        png = Path(args.plot)
+        conv = "; dyno convention: force > 0 in compression" if args.convention == "dyno" else ""
+        swept = sorted({k for v in variants for k in v.swept})
+        title = (f"{shown[0].excitation}{conv}: {len(variants)} runs of "
+                 + ", ".join(dict.fromkeys(v.damper for v in variants)) + (f" over {', '.join(swept)}" if swept else ""))
+        result_overview(shown, png, title=title)
+        internal_states(shown, png.with_name(png.stem + "_states.png"), title=title)
+    if args.json:
+        emit_json({"variants": summaries, "swept": sorted({k for v in variants for k in v.swept}),
+                   "convention": args.convention})
+    elif not args.out and not args.plot:
+        for s in summaries:
+            print(f"{s['label']}, {s['excitation']}: F = {s['F_min_N']:.0f} .. {s['F_max_N']:.0f} N, "
+                  f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J")
+    return 0
+
+
+def _write_frame(path, frame, what: str):
+    from .variants import write_frame
+    return write_frame(path, frame, what)
+
+
 def _run_thermal(args: argparse.Namespace, params, exc) -> int:
     """simulate --thermal: cycle-by-cycle run with the lumped thermal model (damperlab.solve.thermal)."""
 
@@ -153,7 +232,10 @@ def _run_thermal(args: argparse.Namespace, params, exc) -> int:
         if path:
             check_output(path, what)            # refused before the run, as every output (issue 17)
     r = exc.resolved(params.x_max)
-    run = thermal_run(params, r.freq, r.amplitude, r.cycles, x_mid=r.x_mid, T_start_C=args.temperature_start,
+    from .common import parse_quantity_option
+    t_start = (None if args.temperature_start is None else
+               parse_quantity_option(args.temperature_start, "--temperature-start", "celsius", "degC"))
+    run = thermal_run(params, r.freq, r.amplitude, r.cycles, x_mid=r.x_mid, T_start_C=t_start,
                       dt=None if args.dt is None else _time(args.dt, "--dt"))
     if args.thermal_out:
         run.to_csv(args.thermal_out)

@@ -341,7 +341,7 @@ class StackSolution(Result):
         }
         if port_area is not None:
             out["port_area_m2"] = port_area
-            out["stiffness_N_per_m"] = self.stiffness(port_area)
+            out["stiffness_npm"] = self.stiffness(port_area)
         return out
 
     def plot(self, fig: Any = None, *, title: str | None = None) -> Any:

@@ -21,8 +21,8 @@ import numpy as np
 from ..errors import DamperlabError
 
 DIRECTIONS = ("compression", "rebound")
-RIDE_METRICS = ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_mm",
-                "rms_tyre_compression_mm", "equivalent_damping_nspm")
+RIDE_METRICS = ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_m",
+                "rms_tyre_compression_m", "equivalent_damping_nspm")
 CVP_POINTS = 64
 
 
@@ -54,8 +54,8 @@ class TaskSpec:
                     "F_max_N": ((), "N", "largest rebound force of the cycle"),
                     "F_min_N": ((), "N", "largest compression force of the cycle (negative)")}
         if self.name == "ride":
-            units = {"rms_sprung_acc_mps2": "m/s2", "rms_weighted_acc_mps2": "m/s2", "max_suspension_stroke_mm": "mm",
-                     "rms_tyre_compression_mm": "mm", "equivalent_damping_nspm": "N*s/m"}
+            units = {"rms_sprung_acc_mps2": "m/s2", "rms_weighted_acc_mps2": "m/s2", "max_suspension_stroke_m": "m",
+                     "rms_tyre_compression_m": "m", "equivalent_damping_nspm": "N*s/m"}
             return {m: ((), units[m], m.replace("_", " ")) for m in RIDE_METRICS}
         raise DamperlabError(f"--task {self.name!r}: unknown; choose pvp, cvp, energy or ride:ROAD")
 
@@ -78,7 +78,7 @@ class TaskSpec:
         if self.name != "ride":
             out["amplitude_m"] = "half the stroke" if self.amplitude is None else self.amplitude
         else:
-            out.update(road=self.road, speed_kmh=self.speed * 3.6, length_m=self.length, seed=self.road_seed,
+            out.update(road=self.road, speed_mps=self.speed, length_m=self.length, seed=self.road_seed,
                        vehicle=self.vehicle, damper_model="physical")
         return out
 
