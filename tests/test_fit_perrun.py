@@ -49,7 +49,10 @@ def test_noise_free_constant_zeta_run_is_recovered_exactly(baseline):
     assert fit.lift["c"] > 0 and fit.lift["r"] > 0
 
 
-def test_confidence_interval_holds_the_truth_with_noise(baseline):
+def test_confidence_interval_holds_the_truth_with_noise(thesis_baseline):
+    # the thesis' damper (no dished seat): its plateaus are steady at 0.08 m/s; the bounded baseline's preloaded
+    # rebound valve lets p_r fall to 35 kPa there, an unsteady run the fit warns about (UnsteadyRunWarning)
+    baseline = thesis_baseline
     exc = Triangle(0.08, 0.02, cycles=1)
     truth = (0.2, 0.06)
     res = simulate(baseline, exc, out_dt=5e-4, zeta=(0.0, 0.0, *truth))

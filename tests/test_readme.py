@@ -20,7 +20,7 @@ import pytest
 README = Path(__file__).resolve().parents[1] / "README.md"
 SKIP = re.compile(r"<!--\s*readme-test:\s*skip\s*\((.+?)\)\s*-->")
 #: at most this many blocks may be left out (each needs its reason in the marker)
-MAX_SKIPPED = 5
+MAX_SKIPPED = 6      # set-up, demo, rig programme, GUI server, identify, sweeps: each marked with its reason
 
 
 def readme_blocks(text: str) -> list[dict]:

@@ -12,7 +12,6 @@ import pytest
 from damperlab.analysis.characteristics import pvp_from_model
 from damperlab.cli import main
 from damperlab.excitation import Sine
-from damperlab.errors import LimitWarning
 from damperlab.physics.shimstack import params_stack, port_area, solve_stack
 from damperlab.plotting import pyplot
 from damperlab.rig import process_measurement, synthesize
@@ -93,8 +92,8 @@ def test_pvp_result(capsys, tmp_path, monkeypatch, ax, baseline):
 
 
 def test_processed_record(capsys, tmp_path, baseline):
-    with pytest.warns(LimitWarning, match="load cell"):          # 2 Hz full stroke: 13.9 kN
-        rec = synthesize(baseline, Sine(2.0, baseline.x_max / 2, cycles=4), seed=7).to_csv(tmp_path / "r.csv")
+    # 2 Hz full stroke: 6.4 kN, inside the load cell
+    rec = synthesize(baseline, Sine(2.0, baseline.x_max / 2, cycles=4), seed=7).to_csv(tmp_path / "r.csv")
     out = tmp_path / "cycle.csv"
     s = cli(capsys, "process", rec, "--cycles", "3", "--out", out)
     from damperlab.rig import Measurement

@@ -10,7 +10,6 @@ import pytest
 from _rig_data import AMPLITUDE, C_LINEAR, linear_damper_measurement
 from damperlab.analysis import LookupTable
 from damperlab.cli import main
-from damperlab.errors import LimitWarning
 from damperlab.excitation import Sine
 from damperlab.rig import Measurement, lowpass, synthesize
 from damperlab.rig.synthetic import DEFAULT_FORCE_NOISE_N
@@ -20,8 +19,8 @@ from damperlab.solve import simulate
 @pytest.fixture(scope="module")
 def files(tmp_path_factory, baseline):
     d = tmp_path_factory.mktemp("rig_cli")
-    with pytest.warns(LimitWarning, match="beyond the .* load cell"):     # 13.9 kN at 2 Hz full stroke
-        base = synthesize(baseline, Sine(2.0, baseline.x_max / 2, cycles=4), seed=7).to_csv(d / "base_2hz.csv")
+    # 6.4 kN at 2 Hz full stroke: inside the rig's 10 kN load cell (the thesis variant reached 13.9 kN, warned)
+    base = synthesize(baseline, Sine(2.0, baseline.x_max / 2, cycles=4), seed=7).to_csv(d / "base_2hz.csv")
     lin = [linear_damper_measurement(f, cycles=4, seed=i).to_csv(d / f"lin_{f:g}hz.csv")
            for i, f in enumerate((0.5, 1.0, 2.0))]
     return d, base, lin
@@ -200,8 +199,7 @@ def test_compare_takes_a_non_periodic_record(capsys, tmp_path, baseline):
     from damperlab.excitation import Trajectory
     t = np.arange(0.0, 2.0, 1e-3)
     x = 0.039 + 0.02 * np.sin(2 * np.pi * (1.0 * t + 0.75 * t ** 2))     # a chirp from 1 to 4 Hz
-    with pytest.warns(LimitWarning, match="load cell"):                  # the chirp reaches 13.3 kN
-        path = synthesize(baseline, Trajectory(t, x), seed=3).to_csv(tmp_path / "chirp.csv")
+    path = synthesize(baseline, Trajectory(t, x), seed=3).to_csv(tmp_path / "chirp.csv")   # inside the load cell
     s = run(["compare", path, "--damper", "tfx-baseline"], capsys)
     assert "freq_hz" not in s and s["freq_source"] == "none: the position is not periodic"
     # the record is the model plus sensor noise: E_NRMS at the noise floor as for the sines (< 0.5 %)

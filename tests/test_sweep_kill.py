@@ -37,7 +37,7 @@ def test_a_sweep_killed_with_sigkill_resumes_reusing_the_stored_variants(tmp_pat
     work = engine.work_path(out.resolve())
     cmd = [sys.executable, "-m", "damperlab", "sweep", *ARGS, "--out", str(out)]
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)   # not read: no pipe to fill or leave open
     seen = 0
     deadline = time.monotonic() + 300
     try:

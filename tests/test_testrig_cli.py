@@ -68,7 +68,7 @@ def test_run_list_and_export_make_rig_records(store, capsys, tmp_path):
     assert list(frame.columns) == ["t_s", "x_m", "F_N"] and len(frame) == 6001
     side = json.loads((tmp_path / "run2.csv.json").read_text())
     assert side["written_by"].startswith("written by damperlab")
-    expected = {"damper": "tfx-baseline", "n_c": 20, "excitation": "sine 2 Hz, amplitude 39 mm", "freq_hz": 2,
+    expected = {"damper": "tfx-baseline-thesis", "n_c": 20, "excitation": "sine 2 Hz, amplitude 39 mm", "freq_hz": 2,
                 "run_id": ids[1], "run_status": "complete", "operator_note": "sine 2 Hz", "synthetic": True}
     for key, value in expected.items():
         assert side[key] == value, key

@@ -189,7 +189,18 @@ def is_own_file(path: str | Path) -> bool:
         except OSError:
             pass
     first = head.split(b"\n", 1)[0].strip().decode("utf-8", "replace")
-    return any(first == h() for h in _OWN_HEADERS) or _registered(p)
+    if any(first == h() for h in _OWN_HEADERS) or _registered(p):
+        return True
+    _load_header_registries()       # a command that loaded no model (rig export, process) still knows them
+    return any(first == h() for h in _OWN_HEADERS)
+
+
+def _load_header_registries() -> None:
+    """Import the modules that register the header rows of damperlab's CSVs without a mark line (every damper
+    model's simulation history, the ride history); commands import them lazily, so one may not have yet."""
+    import importlib
+    for module in ("damperlab.models", "damperlab.vehicle.ride"):
+        importlib.import_module(module)
 
 
 def _empty(path: str | Path | None, what: str) -> None:

@@ -160,7 +160,6 @@ def run_ride(args: argparse.Namespace) -> int:
                           folder / "ride_velocity_histogram.png", tight=False))
     if args.json:
         extra = {} if err is None else {"coupling_error": err}
-        extra["velocity_histogram"] = hist.to_dict()
         emit_json({**res.to_dict(), "seed": args.seed, **extra, "convention": args.convention,
                    "figures": [str(f) for f in files]})
         return 0

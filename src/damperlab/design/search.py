@@ -235,9 +235,17 @@ class Problem:
         speeds = np.unique(self.target.v)
         at: dict[tuple[float, str], float] = {}
         lift = force = 0.0
+        import warnings
+
+        from ..errors import DamperlabWarning
         for v, f in zip(speeds, self.freqs, strict=True):
             every = max(1, int(round(1.0 / (f * 4000) / DEFAULT_DT)))
-            res = simulate(params, Sine(float(f), self.amplitude, cycles=2.0), out_dt=every * DEFAULT_DT)
+            with warnings.catch_warnings():
+                # a search scores hundreds of candidates: what their runs notice (cavitation, a lift beyond the
+                # linear range) would only repeat itself on the terminal; the lift and the 10 kN limit are
+                # constraints of the search (evaluate)
+                warnings.simplefilter("ignore", DamperlabWarning)
+                res = simulate(params, Sine(float(f), self.amplitude, cycles=2.0), out_dt=every * DEFAULT_DT)
             last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
             (_, Fc), (_, Fr) = pick_peaks(res.v[last], res.F[last])
             at[(float(v), "compression")], at[(float(v), "rebound")] = Fc, Fr

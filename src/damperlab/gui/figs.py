@@ -1,4 +1,4 @@
-"""Figures for the workbench: damperlab's own matplotlib figures written into the working folder and
+"""Figures for the workbench: damperlab's own figures (damperlab.plotting) written into the working folder and
 shown in the page as PNG (data URL), with the file kept for download."""
 from __future__ import annotations
 

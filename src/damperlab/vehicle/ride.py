@@ -94,7 +94,20 @@ class RideResult(Result):
                 "damper_model": self.damper_model, "damper_type": self.damper_type,
                 "damper_setup": dict(self.damper_setup),
                 "coupling": self.coupling, "dt_s": self.dt,
-                **self.metrics, "warnings": list(self.warnings)}
+                **self.metrics, "velocity_histogram": self.velocity_histogram().to_dict(),
+                "warnings": list(self.warnings)}
+
+    def velocity_histogram(self, bin_width: float | None = None) -> Any:
+        """The damper-velocity histogram of this ride (:func:`damperlab.vehicle.histogram.ride_velocity_histogram`;
+        default bins 25 mm/s).
+
+        Parameters
+        ----------
+        bin_width : float, optional
+            Width of a velocity bin [m/s] (default: the histogram module's 25 mm/s).
+        """
+        from .histogram import ride_velocity_histogram
+        return ride_velocity_histogram(self) if bin_width is None else ride_velocity_histogram(self, bin_width=bin_width)
 
     def plot(self, fig: Any = None, *, convention: str = "thesis") -> Any:
         """Road, accelerations, travels and the damper force against time (in *convention*: thesis, negative in
