@@ -129,7 +129,17 @@ class SimResult(Result):
 
     def plot(self, ax=None, *, title: str = "", convention: str = "thesis"):
         """Force-time, force-displacement and CVP on a new figure; given *ax*, the CVP (Fig. 2.5) on it. Returns
-        the Figure and writes nothing (``damperlab.plotting.save(res.plot(), "run.png")`` writes it)."""
+        the Figure and writes nothing (``damperlab.plotting.save(res.plot(), "run.png")`` writes it).
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Draw the CVP onto these axes instead of a new three-panel figure.
+        title : str
+            The figure's title (default: the set's name, its settings and the excitation).
+        convention : str
+            Force sign of the figure: ``"thesis"`` ((4.5), compression < 0) or ``"dyno"`` (compression > 0).
+        """
         from ..plotting import plot_cvp, result_overview
         shown = self.in_convention(convention)
         title = title or f"{self.damper}" + (f", {self.settings}" if self.settings else "") + f": {self.excitation}"
