@@ -64,6 +64,13 @@ def _start(args: list[str], cwd: Path) -> tuple[subprocess.Popen, str]:
     return proc, m.group(1)
 
 
+def _close_pipes(proc: subprocess.Popen) -> None:
+    """Close a stopped server's pipes (left open they are ResourceWarnings, errors under filterwarnings)."""
+    for pipe in (proc.stdout, proc.stderr):
+        if pipe is not None:
+            pipe.close()
+
+
 def _wait_up(url: str, proc: subprocess.Popen, timeout: float = 120.0) -> None:
     import urllib.request
     t0 = time.monotonic()
@@ -100,6 +107,8 @@ def server(tmp_path_factory):
             proc.wait(timeout=20)
         except subprocess.TimeoutExpired:
             proc.kill()
+            proc.wait(timeout=20)
+        _close_pipes(proc)
         print("\npage load times (s, this machine, shared): " + ", ".join(f"{k} {v:.2f}" for k, v in LOAD_TIMES.items()))
 
 
@@ -252,6 +261,7 @@ def test_host_elsewhere_warns(tmp_path):
     finally:
         proc.kill()                  # nothing to shut down gracefully: it only had to start and warn
         proc.wait(timeout=20)
+        _close_pipes(proc)
 
 
 def test_whole_procedure_saves_a_run_that_lists_and_exports(page, server, shots):
@@ -386,7 +396,9 @@ def test_dyno_upload_cvp_and_model_overlay(page, server, shots, tmp_path):
     pg = page
     goto(pg, server, "/measurements")
     dyno = _dyno_file(tmp_path)
-    pg.get_by_test_id("meas-upload").locator("input[type=file]").set_input_files(str(dyno))
+    # the run and its metadata sidecar (n_c, freq_hz: issue 9 moved them out of the CSV), as a user uploads both
+    pg.get_by_test_id("meas-upload").locator("input[type=file]").set_input_files(
+        [str(dyno), str(dyno.with_name(dyno.name + ".json"))])
     expect(pg.get_by_test_id("meas-files")).to_contain_text("dyno-2hz.csv")
     click(pg, "meas-run")
     expect(pg.get_by_test_id("meas-enrms")).to_contain_text("E_NRMS", timeout=180_000)
@@ -404,7 +416,7 @@ def test_stack_edit_changes_the_stiffness(page, server, shots):
     k = pg.get_by_test_id("stack-stiffness")
     expect(k).to_contain_text("k_s =")
     before = float(re.search(r"k_s = ([\d.e+]+) N/m", k.inner_text()).group(1))
-    fill(pg, "shim-1-thickness", "0.3")                                 # a thicker shim on the piston
+    fill(pg, "shim-1-thickness", "0.75")                                # the 0.60 mm shim on the piston thicker
     expect(k).not_to_contain_text(f"{before:.4g} N/m")
     after = float(re.search(r"k_s = ([\d.e+]+) N/m", k.inner_text()).group(1))
     assert after > before * 1.05, (before, after)

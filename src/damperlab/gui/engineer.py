@@ -53,6 +53,11 @@ def check_set_file(wb, path: Path) -> None:
                               "folder")
 
 
+def dyno_files(wb) -> list[str]:
+    """The uploaded runs to choose from: every upload but the JSON metadata sidecars (read with their runs)."""
+    return [n for n in wb.work.list("uploads") if not n.lower().endswith(".json")]
+
+
 def load_choice(wb, choice: str, overrides: dict[str, Any] | None = None):
     from ..params import load_damper
     if choice.startswith("work:"):
@@ -544,7 +549,7 @@ def measurements_page(wb) -> None:
         with ui.row().classes("items-end"):
             profile = ui.select(["(none)", *list_profiles()], value="(none)", label="dyno profile") \
                 .classes("w-56").props('data-testid="meas-profile"')
-            files = ui.select(wb.work.list("uploads"), multiple=True, label="files in the working folder",
+            files = ui.select(dyno_files(wb), multiple=True, label="files in the working folder",
                               value=[]).classes("w-96").props('data-testid="meas-files"')
             cutoff = ui.input("force cut-off [Hz] or auto", value="220").classes("w-40") \
                 .props('data-testid="meas-cutoff"')
@@ -559,10 +564,12 @@ def measurements_page(wb) -> None:
                 err.text = str(exc)
                 return
             err.text = f"stored as uploads/{p.name} in the working folder" if p.name != e.file.name else ""
-            files.options = wb.work.list("uploads")
+            files.options = dyno_files(wb)
             files.update()
-            files.value = [*(files.value or []), p.name]
-        ui.upload(label="upload dyno files", multiple=True, auto_upload=True, on_upload=on_upload) \
+            if not p.name.lower().endswith(".json"):      # a metadata sidecar (RUN.csv.json) goes with its run
+                files.value = [*(files.value or []), p.name]
+        ui.upload(label="upload dyno files (and their .json sidecars)", multiple=True, auto_upload=True,
+                  on_upload=on_upload) \
             .props('data-testid="meas-upload"')
         with ui.row():
             go = ui.button("Process and compare").props('data-testid="meas-run" no-caps')
@@ -637,7 +644,7 @@ def measurements_page(wb) -> None:
         except DamperlabError as exc:
             err.text = f"PVP: {exc}"
         fig, ax = figs.new(7.5, 4.8)
-        cmp.draw(ax, title=f"{name}: model {p.name} against the measurement, E_RMS {cmp.e_rms:.3g} N, "
+        cmp.plot(ax, title=f"{name}: model {p.name} against the measurement, E_RMS {cmp.e_rms:.3g} N, "
                            f"E_NRMS {100 * cmp.e_nrms:.2f} %")
         fig.tight_layout()
         fig_cmp.set_source(figs.data_url(figs.save(fig, wb.work.path("figures", "meas-overlay.png"))))
