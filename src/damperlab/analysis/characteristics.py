@@ -46,6 +46,20 @@ def dissipated_energy(x: np.ndarray, F: np.ndarray, *, closed: bool = True) -> f
     With *closed* the last sample is joined to the first, as for one averaged
     cycle (no repeated end point); pass ``closed=False`` for a record whose
     samples already run from a point back to the same point.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Rod position over the cycle [m].
+    F : numpy.ndarray
+        Damper force at the samples of *x* [N], negative in compression.
+    closed : bool
+        Join the last sample to the first (one averaged cycle without a repeated end point).
+
+    Returns
+    -------
+    float
+        Energy dissipated over the cycle [J].
     """
     x = np.asarray(x, dtype=float)
     F = np.asarray(F, dtype=float)
@@ -55,7 +69,26 @@ def dissipated_energy(x: np.ndarray, F: np.ndarray, *, closed: bool = True) -> f
 
 
 def equivalent_damping(x: np.ndarray, v: np.ndarray, F: np.ndarray, dt: float, *, closed: bool = True) -> float:
-    """d_s of (6.21): the linear damping that dissipates the same energy, W / integral v^2 dt [N s/m]."""
+    """d_s of (6.21): the linear damping that dissipates the same energy, W / integral v^2 dt [N s/m].
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Rod position over the cycle [m].
+    v : numpy.ndarray
+        Rod velocity over the cycle [m/s].
+    F : numpy.ndarray
+        Damper force [N], negative in compression.
+    dt : float
+        Sample interval [s].
+    closed : bool
+        Join the last sample to the first (one averaged cycle without a repeated end point).
+
+    Returns
+    -------
+    float
+        Equivalent linear damping d_s [N*s/m].
+    """
     v = np.asarray(v, dtype=float)
     v2 = _closed(v) ** 2 if closed else v ** 2
     denom = float(np.trapezoid(v2, dx=dt))
@@ -93,7 +126,20 @@ def _peak(v: np.ndarray, F: np.ndarray, k: int, window: float = PEAK_WINDOW) -> 
 
 
 def pick_peaks(v: np.ndarray, F: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
-    """Force at the compression (max v) and rebound (min v) velocity peaks of one cycle: ((v_c, F_c), (v_r, F_r))."""
+    """Force at the compression (max v) and rebound (min v) velocity peaks of one cycle: ((v_c, F_c), (v_r, F_r)).
+
+    Parameters
+    ----------
+    v : numpy.ndarray
+        Rod velocity over one cycle [m/s], positive in compression; it must change sign.
+    F : numpy.ndarray
+        Damper force over the cycle [N].
+
+    Returns
+    -------
+    ((v_c, F_c), (v_r, F_r)) : tuple
+        Velocity [m/s] and force [N] at the compression and at the rebound velocity peak.
+    """
     v = np.asarray(v, dtype=float)
     F = np.asarray(F, dtype=float)
     if not (v.max() > 0.0 > v.min()):
@@ -109,7 +155,25 @@ class PVP(Result):
     """Peak-velocity points: |v| at the peak, the force there (signed, as measured) and the stroke direction.
 
     ``to_frame()`` is the table ``damperlab pvp --out`` writes, ``to_dict()`` the points its ``--json`` prints,
-    ``pvp["F_N"]`` / ``pvp.F_N`` a column, ``plot(ax)`` Fig. 2.4 and ``report()`` a text summary."""
+    ``pvp["F_N"]`` / ``pvp.F_N`` a column, ``plot(ax)`` Fig. 2.4 and ``report()`` a text summary.
+
+    Parameters
+    ----------
+    v_peak : numpy.ndarray
+        Peak velocity magnitude |v| of each point [m/s] (> 0 in both directions).
+    F : numpy.ndarray
+        Force at the velocity peak [N], signed as measured (negative in compression).
+    direction : tuple of str
+        Stroke direction of each point, "compression" or "rebound".
+    freq : numpy.ndarray
+        Excitation frequency of the run each point comes from [Hz] (NaN: unknown).
+    amplitude : float, optional
+        The runs' common position amplitude [m], when known.
+    label : str
+        A name for plots and reports.
+    warnings : tuple of str
+        Warnings raised while the points were made (e.g. runs of differing amplitude).
+    """
     v_peak: np.ndarray              # |v| [m/s]
     F: np.ndarray                   # [N], negative in compression
     direction: tuple[str, ...]      # "compression" or "rebound"
@@ -133,7 +197,18 @@ class PVP(Result):
                 "warnings": list(self.warnings)}
 
     def branch(self, direction: str) -> tuple[np.ndarray, np.ndarray]:
-        """(|v|, F) of one direction, sorted by |v|."""
+        """(|v|, F) of one direction, sorted by |v|.
+
+        Parameters
+        ----------
+        direction : {"compression", "rebound"}
+            The stroke direction to return.
+
+        Returns
+        -------
+        v_peak, F : numpy.ndarray
+            Peak velocity magnitude [m/s] and force [N] of that direction, sorted by |v|.
+        """
         sel = np.array([d == direction for d in self.direction])
         order = np.argsort(self.v_peak[sel])
         return self.v_peak[sel][order], self.F[sel][order]
@@ -146,7 +221,18 @@ class PVP(Result):
 
     def to_csv(self, path: str | Path) -> Path:
         """A plain table (``pandas.read_csv(path)`` reads it as is): v_peak_mps, F_N, direction, freq_hz; the
-        label and the amplitude go into the JSON sidecar ``<file>.json`` with damperlab's mark."""
+        label and the amplitude go into the JSON sidecar ``<file>.json`` with damperlab's mark.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file to write (its sidecar is ``<path>.json``).
+
+        Returns
+        -------
+        pathlib.Path
+            The path written.
+        """
         import json
 
         from ..outputs import check_output, mark_line, write_text
@@ -168,14 +254,38 @@ class PVP(Result):
     def plot(self, ax: Any = None, *, title: str = "", others: Sequence[PVP] = (),
              convention: str = "thesis") -> Any:
         """Force at peak velocity against |v| (Fig. 2.4) on *ax* (or a new figure); *others* are drawn dashed for
-        comparison. Returns the Figure and writes nothing (:func:`damperlab.plotting.save` writes it)."""
+        comparison. Returns the Figure and writes nothing (:func:`damperlab.plotting.save` writes it).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (None: a new figure).
+        title : str
+            Title of the axes.
+        others : sequence of PVP
+            Further PVPs drawn dashed for comparison.
+        convention : {"thesis", "dyno"}
+            Sign convention of the force axis ("thesis": negative in compression, (4.5); "dyno": positive).
+        """
         from ..plotting import plot_pvp
         return plot_pvp([self, *others], ax, title=title, convention=convention)
 
 
 def pvp_from_cycles(cycles: Sequence[tuple[np.ndarray, np.ndarray]], *, freqs: Sequence[float] | None = None,
                     amplitude: float | None = None, label: str = "") -> PVP:
-    """PVP from one (v, F) cycle per sine run; *freqs* the run frequencies (optional)."""
+    """PVP from one (v, F) cycle per sine run; *freqs* the run frequencies (optional).
+
+    Parameters
+    ----------
+    cycles : sequence of (numpy.ndarray, numpy.ndarray)
+        One (v [m/s], F [N]) cycle per sine run.
+    freqs : sequence of float, optional
+        The run frequencies [Hz], one per cycle.
+    amplitude : float, optional
+        The runs' common position amplitude [m].
+    label : str
+        A name for plots and reports.
+    """
     if not cycles:
         raise DamperlabError("a PVP needs at least one sine run")
     v_peak, F, direction, f_out = [], [], [], []
@@ -195,6 +305,19 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
 
     The run starts at rest at BDC; the first cycle carries the start-up
     transient, so *cycles* (default 2) are simulated and the last is used.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to simulate.
+    freqs : sequence of float
+        Sine frequencies [Hz], each > 0 and resolved by the step (default 0.1-2.5 Hz).
+    amplitude : float, optional
+        Position amplitude [m] (None: x_max / 2, the full stroke).
+    cycles : int
+        Cycles simulated per frequency; the points are picked in the last.
+    dt : float, optional
+        Step of the model [s] (None: the model's default step).
     """
     from ..excitation import Sine
     from ..solve import default_dt, simulate
@@ -232,6 +355,24 @@ def pvp_from_measurements(measurements: Sequence, *, cutoff: float | str = "auto
 
     Returns the PVP and the processed runs. Runs whose amplitudes differ by
     more than 5 % from their median are reported in ``PVP.warnings``.
+
+    Parameters
+    ----------
+    measurements : sequence of damperlab.rig.Measurement
+        Measured sine runs at one amplitude.
+    cutoff : float or "auto"
+        Low-pass cut-off of the force [Hz], or "auto" (residual analysis (3.1), Section 3.4.1).
+    order : int
+        Order of the Butterworth low-pass filter.
+    n_cycles : int, optional
+        Cycles to average per run (None: all complete cycles).
+    position_cutoff_hz : float, optional
+        Low-pass cut-off of the position [Hz] (None: the force's cut-off).
+
+    Returns
+    -------
+    (PVP, list of damperlab.rig.Processed)
+        The PVP and the processed runs.
     """
     from ..rig.processing import process_measurement
 
@@ -247,6 +388,11 @@ def pvp_from_processed(processed: Sequence) -> PVP:
 
     Runs whose amplitudes differ by more than 5 % from their median are
     reported in ``PVP.warnings`` (a PVP compares runs at one amplitude).
+
+    Parameters
+    ----------
+    processed : sequence of damperlab.rig.Processed
+        Cycle-averaged runs, one point pair per run.
     """
     if not processed:
         raise DamperlabError("a PVP needs at least one sine run")
@@ -272,7 +418,25 @@ def cycle_characteristics(x: np.ndarray, v: np.ndarray, F: np.ndarray, dt: float
     """Energy per cycle (6.20), d_s (6.21), amplitude and the PVP points of one cycle.
 
     Peak velocities are magnitudes (|v| at the peak, > 0 in both directions, as the PVP's ``v_peak_mps``); the
-    direction is in the key, the force keeps the sign of (4.5)."""
+    direction is in the key, the force keeps the sign of (4.5).
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Rod position over one cycle [m].
+    v : numpy.ndarray
+        Rod velocity [m/s], positive in compression.
+    F : numpy.ndarray
+        Damper force [N], negative in compression.
+    dt : float
+        Sample interval [s].
+
+    Returns
+    -------
+    dict
+        ``energy_per_cycle_J`` [J], ``d_s_nspm`` [N*s/m], ``amplitude_m`` [m], the peak velocities [m/s] and
+        forces there [N], ``F_min_N`` and ``F_max_N`` [N].
+    """
     (vc, Fc), (vr, Fr) = pick_peaks(v, F)
     vc, vr = abs(vc), abs(vr)
     return {"energy_per_cycle_J": dissipated_energy(x, F), "d_s_nspm": equivalent_damping(x, v, F, dt),
@@ -289,7 +453,21 @@ class CVP(Result):
     ``to_frame()`` holds the cycle's t_s, x_m, v_mps, F_N (the columns ``damperlab process --cycles N --out``
     writes), ``to_dict()`` its characteristics, the per-run keys of ``damperlab characterise --json``
     (:func:`cycle_characteristics`: energy (6.20), d_s (6.21), the peaks), ``plot(ax)`` the CVP with its
-    quarters coloured and ``report()`` a text summary."""
+    quarters coloured and ``report()`` a text summary.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Time over one period, without its repeated end point [s].
+    x : numpy.ndarray
+        Rod position at the samples of *t* [m].
+    v : numpy.ndarray
+        Rod velocity [m/s], positive in compression.
+    F : numpy.ndarray
+        Damper force [N], negative in compression (the thesis' sign, (4.5)).
+    label : str
+        A name for plots and reports.
+    """
     t: np.ndarray                   # [s], one period without its repeated end point
     x: np.ndarray                   # [m]
     v: np.ndarray                   # [m/s]
@@ -305,7 +483,21 @@ class CVP(Result):
         return cycle_characteristics(self.x, self.v, self.F, float(self.t[1] - self.t[0]))
 
     def plot(self, ax: Any = None, *, convention: str = "thesis") -> Any:
-        """The CVP with the four quarters of Fig. 2.5 on *ax* (or a new figure); returns the Figure."""
+        """The CVP with the four quarters of Fig. 2.5 on *ax* (or a new figure); returns the Figure.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (None: a new figure).
+        convention : {"thesis", "dyno"}
+            Sign convention of the force axis: "thesis" (force negative in compression, (4.5)) or "dyno"
+            (force positive in compression).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding *ax*.
+        """
         from ..plotting import axes, plot_cvp
         from ..rig.conventions import force_sign
         fig, ax = axes(ax)
@@ -317,7 +509,18 @@ class CVP(Result):
 
 
 def cvp_of(processed: Any) -> CVP:
-    """The averaged cycle of a processed record as a :class:`CVP` (refused when it was not averaged)."""
+    """The averaged cycle of a processed record as a :class:`CVP` (refused when it was not averaged).
+
+    Parameters
+    ----------
+    processed : damperlab.rig.Processed
+        A processed record (:func:`damperlab.rig.process_measurement`) that was cycle-averaged.
+
+    Returns
+    -------
+    CVP
+        Its averaged cycle, labelled with the run, the frequency [Hz] and the number of cycles averaged.
+    """
     if processed.average is None:
         raise DamperlabError(f"{processed.measurement.label} was not cycle-averaged; a CVP is one averaged cycle")
     a = processed.average
@@ -336,6 +539,15 @@ class LookupTable:
     ``LookupTable(v, F)``: v strictly increasing [m/s] (+ compression), F [N]
     (negative in compression). :meth:`force` interpolates linearly and, beyond
     the table, extrapolates the first/last segment linearly. Vectorised.
+
+    Parameters
+    ----------
+    v : numpy.ndarray
+        Rod velocities [m/s], strictly increasing, positive in compression (at least two points).
+    F : numpy.ndarray
+        Force at each velocity [N], negative in compression.
+    label : str
+        Where the table comes from (written as ``source`` into the CSV sidecar).
     """
 
     def __init__(self, v: np.ndarray, F: np.ndarray, *, label: str = ""):
@@ -356,12 +568,33 @@ class LookupTable:
 
     @classmethod
     def from_points(cls, v: np.ndarray, F: np.ndarray, *, label: str = "") -> LookupTable:
-        """Sort points by velocity (duplicates are refused)."""
+        """Sort points by velocity (duplicates are refused).
+
+        Parameters
+        ----------
+        v : array_like
+            Rod velocities [m/s] in any order, positive in compression; duplicates are refused.
+        F : array_like
+            Force at each velocity [N], negative in compression.
+        label : str
+            Where the table comes from.
+        """
         order = np.argsort(np.asarray(v, dtype=float), kind="stable")
         return cls(np.asarray(v, dtype=float)[order], np.asarray(F, dtype=float)[order], label=label)
 
     def force(self, v):
-        """F(v), linear interpolation and end-segment extrapolation; scalar in, float out."""
+        """F(v), linear interpolation and end-segment extrapolation; scalar in, float out.
+
+        Parameters
+        ----------
+        v : float or array_like
+            Rod velocity [m/s], positive in compression.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Damper force [N], negative in compression.
+        """
         va = np.asarray(v, dtype=float)
         F = np.interp(va, self.v, self.F)
         lo_slope = (self.F[1] - self.F[0]) / (self.v[1] - self.v[0])
@@ -375,13 +608,32 @@ class LookupTable:
     def to_csv(self, path: str | Path, metadata: dict[str, Any] | None = None) -> Path:
         """A plain CSV v_mps, F_N (``pandas.read_csv(path)`` reads it as is); the label (``source``) and
         *metadata* (e.g. the damper's ``L_ext_m``, ``x_max_m``, which ``ride --damper lut:FILE`` takes) go
-        into the JSON sidecar ``<file>.json``."""
+        into the JSON sidecar ``<file>.json``.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file to write (its sidecar is ``<path>.json``).
+        metadata : dict, optional
+            Further keys for the JSON sidecar (e.g. ``L_ext_m`` [m], ``x_max_m`` [m]).
+
+        Returns
+        -------
+        pathlib.Path
+            The path written.
+        """
         meta = ({"source": self.label} if self.label else {}) | dict(metadata or {})
         return write_table(path, {"v_mps": self.v, "F_N": self.F}, meta or None, what="look-up table", plain=True)
 
     @classmethod
     def from_csv(cls, path: str | Path) -> LookupTable:
-        """Read columns v_mps, F_N (or 'velocity [mm/s]', 'force [kN]', ...)."""
+        """Read columns v_mps, F_N (or 'velocity [mm/s]', 'force [kN]', ...).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A CSV table with a velocity and a force column (units from the column names, e.g. mm/s, kN).
+        """
         table = read_table(path, LUT_COLUMNS)
         try:
             return cls(table.columns["v"], table.columns["F"], label=str(table.metadata.get("source", path)))
@@ -393,7 +645,17 @@ class LookupTable:
 
 
 def lut_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: float | None = None) -> LookupTable:
-    """The look-up table of Section 6.2.2: PVP of simulated full-stroke sines (default 0.1-2.5 Hz, x_max / 2)."""
+    """The look-up table of Section 6.2.2: PVP of simulated full-stroke sines (default 0.1-2.5 Hz, x_max / 2).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to simulate.
+    freqs : sequence of float
+        Sine frequencies [Hz] (default 0.1-2.5 Hz).
+    amplitude : float, optional
+        Position amplitude of the sines [m] (None: x_max / 2, the full stroke).
+    """
     pvp = pvp_from_model(params, freqs, amplitude)
     lut = pvp.lookup_table()
     return LookupTable(lut.v, lut.F, label=pvp.label)

@@ -25,13 +25,39 @@ def _pair(measured, predicted) -> tuple[np.ndarray, np.ndarray]:
 
 
 def e_rms(measured, predicted) -> float:
-    """(5.8): sqrt(mean (F_measured - F_model)^2) [N]."""
+    """(5.8): sqrt(mean (F_measured - F_model)^2) [N].
+
+    Parameters
+    ----------
+    measured : array_like
+        Measured force [N].
+    predicted : array_like
+        Model force at the same samples [N].
+
+    Returns
+    -------
+    float
+        E_RMS [N].
+    """
     m, p = _pair(measured, predicted)
     return float(np.sqrt(np.mean((m - p) ** 2)))
 
 
 def e_nrms(measured, predicted) -> float:
-    """(5.7): E_RMS over the range of the measured force, max - min (a fraction, not per cent)."""
+    """(5.7): E_RMS over the range of the measured force, max - min (a fraction, not per cent).
+
+    Parameters
+    ----------
+    measured : array_like
+        Measured force [N].
+    predicted : array_like
+        Model force at the same samples [N].
+
+    Returns
+    -------
+    float
+        E_NRMS, a fraction of the measured force range (dimensionless).
+    """
     m, p = _pair(measured, predicted)
     span = float(m.max() - m.min())
     if span <= 0.0:
@@ -41,7 +67,33 @@ def e_nrms(measured, predicted) -> float:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Comparison:
-    """Model and measurement on the measurement's time base (from *skip_s* on)."""
+    """Model and measurement on the measurement's time base (from *skip_s* on).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Time of the measurement's samples [s].
+    x : numpy.ndarray
+        Filtered measured position [m].
+    F_measured : numpy.ndarray
+        Filtered measured force [N].
+    F_model : numpy.ndarray
+        Model force interpolated onto *t* [N].
+    e_rms : float
+        E_RMS of (5.8) [N].
+    e_nrms : float
+        E_NRMS of (5.7), a fraction of the measured force range (not per cent).
+    cutoff_hz : float
+        Low-pass cut-off of the force [Hz].
+    position_cutoff_hz : float
+        Low-pass cut-off of the position [Hz].
+    order : int
+        Order of the Butterworth filter.
+    freq_hz : float, optional
+        Excitation frequency of the run [Hz] (None: not a sine).
+    warnings : tuple of str
+        Warnings of the filtering and the simulation.
+    """
     t: np.ndarray
     x: np.ndarray
     F_measured: np.ndarray          # filtered measured force
@@ -61,7 +113,15 @@ class Comparison:
                 "warnings": list(self.warnings)}
 
     def plot(self, ax: Any = None, *, title: str = "") -> Any:
-        """Measured (filtered) and model force against time; returns the Figure and writes nothing."""
+        """Measured (filtered) and model force against time; returns the Figure and writes nothing.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (None: a new figure).
+        title : str
+            Title of the axes.
+        """
         from ..plotting import axes, draw_comparison
         fig, ax = axes(ax, (9, 3.8))
         return draw_comparison(self, ax, title=title)
@@ -110,6 +170,25 @@ def compare_with_model(measurement, params, *, cutoff_hz: float = THESIS_CUTOFF_
     None: the force's cut-off). The model starts at rest in static
     equilibrium at the first measured position; *skip_s* leaves the first
     seconds out of the comparison (the start-up transient).
+
+    Parameters
+    ----------
+    measurement : damperlab.rig.Measurement
+        The measured record; its filtered position drives the model.
+    params : DamperParams
+        The damper to simulate.
+    cutoff_hz : float
+        Low-pass cut-off of the force [Hz] (default the thesis' 220 Hz).
+    order : int
+        Order of the Butterworth filter.
+    position_cutoff_hz : float, optional
+        Low-pass cut-off of the position [Hz] (default 50 Hz; None: *cutoff_hz*).
+    skip_s : float
+        Time left out of the comparison at the start [s] (the start-up transient).
+    dt : float, optional
+        Step of the model [s] (None: the model's default step).
+    solver : str
+        Integrator of :func:`damperlab.simulate` (e.g. "rk4").
     """
     from ..excitation import Trajectory
     from ..solve import default_dt, simulate
