@@ -365,7 +365,7 @@ def pvp_from_measurements(measurements: Sequence, *, cutoff: float | str = "auto
     order : int
         Order of the Butterworth low-pass filter.
     n_cycles : int, optional
-        Cycles to average per run (None: all complete cycles).
+        Average the last *n_cycles* complete cycles of each run (None: all complete cycles).
     position_cutoff_hz : float, optional
         Low-pass cut-off of the position [Hz] (None: the force's cut-off).
 

@@ -58,6 +58,13 @@ def estimate_frequency(t: np.ndarray, x: np.ndarray) -> float:
 
     Refused when a sine at that frequency holds less than ``MIN_FUNDAMENTAL_SHARE``
     of the position's variance: the position does not follow a periodic excitation.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s].
+    x : numpy.ndarray
+        Rod position [m].
     """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
@@ -169,7 +176,45 @@ def _stack(t: np.ndarray, y: np.ndarray, starts: np.ndarray, period: float, m: i
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class CycleAverage:
-    """One averaged cycle and the figures of Section 3.4.2."""
+    """One averaged cycle and the figures of Section 3.4.2.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Time within the cycle [s], 0 at BDC.
+    x : numpy.ndarray
+        Averaged rod position [m].
+    v : numpy.ndarray
+        Rod velocity [m/s], from the averaged position (periodic central differences).
+    F : numpy.ndarray
+        Averaged force [N], negative in compression.
+    freq : float
+        Excitation frequency [Hz].
+    freq_source : str
+        Where *freq* came from ("given", "detected from the position", ...).
+    starts : numpy.ndarray
+        Start time of each averaged cycle in the record [s].
+    cycles_F : numpy.ndarray
+        The single force cycles [N], shape (n_avg, samples).
+    deviation : numpy.ndarray
+        R(N_avg) of (3.4) for N_avg = 1..n_avg [N].
+    noise_single_rms : float, optional
+        Noise RMS of one cycle [N], from the alternating average (None: fewer than two cycles).
+    noise_avg_rms : float, optional
+        Noise RMS of the averaged cycle [N] (None: fewer than two cycles).
+    interpolated : bool
+        Whether the cycles were interpolated onto a common grid (a period of non-whole samples, or the phase grid).
+    notes : tuple of str
+        Notes on the averaging (cycles left out, interpolation).
+    table : CycleTable, optional
+        Figures of every complete cycle of the record (not only the averaged ones).
+    left_out : tuple of str
+        The start-up cycles left out, each with the reason.
+    method : str
+        "fixed period" or "phase grid".
+    temperature : numpy.ndarray, optional
+        Averaged temperature over the cycle [degC], when recorded.
+    """
     t: np.ndarray                 # time within the cycle, 0 at BDC
     x: np.ndarray
     v: np.ndarray                 # from the averaged position (periodic central differences)
@@ -255,13 +300,31 @@ class CycleAverage:
         return n, 20.0 * np.log10(self.noise_single_rms / rms)
     def plot_deviation(self, fig: Any = None, *, title: str = "") -> Any:
         """R(N_avg) of (3.4) against N_avg (Fig. 3.6) and the noise reduction beside 10 log10(N_avg) (3.3);
-        returns the Figure and writes nothing (:func:`damperlab.plotting.plot_deviation`)."""
+        returns the Figure and writes nothing (:func:`damperlab.plotting.plot_deviation`).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to draw into (None: a new one).
+        title : str
+            Title of the figure.
+        """
         from ..plotting import plot_deviation
         return plot_deviation(self, fig, title=title)
 
     def plot_cycles(self, fig: Any = None, *, counts: tuple[int, ...] = (1, 5, 10, 30), title: str = "") -> Any:
         """Force over one cycle for several numbers of averages (Fig. 3.7), with a zoom on the peak; returns the
-        Figure and writes nothing (:func:`damperlab.plotting.plot_averaged_cycles`)."""
+        Figure and writes nothing (:func:`damperlab.plotting.plot_averaged_cycles`).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to draw into (None: a new one).
+        counts : tuple of int
+            Numbers of averaged cycles N_avg to draw.
+        title : str
+            Title of the figure.
+        """
         from ..plotting import plot_averaged_cycles
         return plot_averaged_cycles(self, fig, counts=counts, title=title)
 
@@ -570,6 +633,24 @@ def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float |
     non-sinusoidal motion. *n_cycles* averages the last N complete cycles; None
     takes every complete cycle less the start-up ones, and says so in ``notes``.
     *temperature* [degC], when recorded, is averaged per cycle into the table.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s], evenly spaced.
+    x : numpy.ndarray
+        Rod position [m].
+    F : numpy.ndarray
+        Force [N].
+    freq : float, optional
+        Excitation frequency [Hz] (None: the cycles are found from the position).
+    n_cycles : int, optional
+        Average the last *n_cycles* complete cycles (None: every complete cycle less the start-up ones).
+    temperature : numpy.ndarray, optional
+        Recorded temperature at the samples [degC].
+    method : {"auto", "fixed", "phase"}
+        "fixed": cut at the fixed period from BDC; "phase": resample each cycle onto a phase grid; "auto":
+        "fixed" when *freq* is given, else "phase".
     """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)

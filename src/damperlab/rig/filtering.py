@@ -48,6 +48,22 @@ def lowpass(y: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = TH
     A long record is filtered block by block with the filter state carried
     across the blocks (:func:`sosfiltfilt_lean`): the same numbers as one
     ``sosfiltfilt`` call, without its three full-length temporaries.
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        The signal, evenly sampled (any unit; the output has the same).
+    sample_rate : float
+        Sampling rate [Hz].
+    cutoff_hz : float
+        Cut-off frequency of the Butterworth filter [Hz].
+    order : int
+        Order of the Butterworth filter (the forward-backward pass doubles its attenuation).
+
+    Returns
+    -------
+    numpy.ndarray
+        The filtered signal, in the unit of *y*.
     """
     sos = butter_sos(order, cutoff_hz, sample_rate)
     y = np.asarray(y, dtype=float)
@@ -87,7 +103,22 @@ def sosfiltfilt_lean(sos: np.ndarray, y: np.ndarray, padlen: int, block: int = B
 
 
 def derivative(y: np.ndarray, dt: float, *, periodic: bool = False) -> np.ndarray:
-    """dy/dt by second-order central differences; *periodic* wraps the ends (one cycle)."""
+    """dy/dt by second-order central differences; *periodic* wraps the ends (one cycle).
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        The signal, evenly sampled (e.g. a position [m]).
+    dt : float
+        Sample interval [s].
+    periodic : bool
+        Treat *y* as one period and wrap the differences around its ends.
+
+    Returns
+    -------
+    numpy.ndarray
+        dy/dt in the unit of *y* per second (e.g. [m/s]).
+    """
     y = np.asarray(y, dtype=float)
     if periodic:
         return (np.roll(y, -1) - np.roll(y, 1)) / (2.0 * dt)
@@ -107,6 +138,22 @@ def noise_gains(order: int, cutoff_hz: float, sample_rate: float, n_freq: int = 
     For unit white noise, the filtered output has RMS ``sqrt(mean |H|^4)`` and
     the residual X - X_hat has RMS ``sqrt(mean (1 - |H|^2)^2)``, both averaged
     over 0..Nyquist (|H|^2 is the forward-backward response).
+
+    Parameters
+    ----------
+    order : int
+        Order of the Butterworth filter.
+    cutoff_hz : float
+        Cut-off frequency [Hz].
+    sample_rate : float
+        Sampling rate [Hz].
+    n_freq : int
+        Number of frequencies between 0 and Nyquist the gains are averaged over.
+
+    Returns
+    -------
+    (float, float)
+        RMS gains (dimensionless) of the noise passed by the filter and of the noise it removes.
     """
     sos = butter_sos(order, cutoff_hz, sample_rate)
     _, h = signal.sosfreqz(sos, worN=n_freq, fs=sample_rate)
@@ -116,7 +163,23 @@ def noise_gains(order: int, cutoff_hz: float, sample_rate: float, n_freq: int = 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class FilteredRecord:
-    """A filtered rig record: position, velocity, acceleration and force on the original time base."""
+    """A filtered rig record: position, velocity, acceleration and force on the original time base.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s].
+    x : numpy.ndarray
+        Filtered rod position [m].
+    F : numpy.ndarray
+        Filtered force [N], negative in compression.
+    cutoff_hz : float
+        Cut-off frequency of the force filter [Hz].
+    order : int
+        Order of the Butterworth filter.
+    position_cutoff_hz : float
+        Cut-off frequency of the position filter [Hz].
+    """
     t: np.ndarray
     x: np.ndarray
     F: np.ndarray
@@ -150,6 +213,21 @@ def filter_record(t: np.ndarray, x: np.ndarray, F: np.ndarray, cutoff_hz: float,
     The position uses the force's cut-off unless *position_cutoff_hz* is given
     (position holds far less high-frequency content than force, and its noise
     is amplified by differentiation).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s], evenly spaced.
+    x : numpy.ndarray
+        Rod position [m].
+    F : numpy.ndarray
+        Force [N].
+    cutoff_hz : float
+        Cut-off frequency of the force filter [Hz] (and of the position's, unless *position_cutoff_hz*).
+    order : int
+        Order of the Butterworth filter.
+    position_cutoff_hz : float, optional
+        Cut-off frequency of the position filter [Hz] (None: *cutoff_hz*).
     """
     t = np.asarray(t, dtype=float)
     fs = (t.size - 1) / float(t[-1] - t[0])
@@ -161,5 +239,17 @@ def filter_record(t: np.ndarray, x: np.ndarray, F: np.ndarray, cutoff_hz: float,
 
 def filter_measurement(m, cutoff_hz: float = THESIS_CUTOFF_HZ, order: int = THESIS_ORDER, *,
                        position_cutoff_hz: float | None = None) -> FilteredRecord:
-    """:func:`filter_record` of a :class:`~damperlab.rig.measurement.Measurement`."""
+    """:func:`filter_record` of a :class:`~damperlab.rig.measurement.Measurement`.
+
+    Parameters
+    ----------
+    m : Measurement
+        The rig record.
+    cutoff_hz : float
+        Cut-off frequency of the force filter [Hz] (default the thesis' 220 Hz, Section 3.4.1).
+    order : int
+        Order of the Butterworth filter (default 2, as the thesis).
+    position_cutoff_hz : float, optional
+        Cut-off frequency of the position filter [Hz] (None: *cutoff_hz*).
+    """
     return filter_record(m.t, m.x, m.F, cutoff_hz, order, position_cutoff_hz=position_cutoff_hz)

@@ -172,6 +172,18 @@ def read_table(path: str | Path, spec: Mapping[str, Column]) -> Table:
     Shared by measurement files, PVP tables and look-up tables. Raises
     :class:`DamperlabError` naming the file, the line and the rule for a
     missing file, a missing column, a short row or a non-numeric / NaN value.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file; headers declare their units (e.g. ``x_m``, ``position [mm]``).
+    spec : mapping of str to Column
+        The quantities to read, by name, each with its dimension and the header names accepted.
+
+    Returns
+    -------
+    Table
+        The columns converted to SI, the metadata and the line of the first data row.
     """
     from ..outputs import note_input
     path = Path(path)
@@ -297,6 +309,21 @@ class Measurement:
     Arrays are read-only float64 copies. ``metadata`` holds whatever the file
     says (damper, n_c, excitation, temperature, date, synthetic, resampled, ...);
     ``source`` is the file it came from (None when built in memory).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s], evenly spaced.
+    x : numpy.ndarray
+        Rod position [m], positive in compression.
+    F : numpy.ndarray
+        Load-cell force [N], negative in compression (the thesis' sign, (4.5)).
+    metadata : mapping
+        Whatever the file says (damper, n_c, excitation, temperature, date, synthetic, resampled, ...).
+    source : pathlib.Path, optional
+        The file the record came from (None when built in memory).
+    channels : mapping of str to numpy.ndarray
+        Extra channels by name, each as long as *t*: ``temperature_C`` [degC] and every other column of the file.
     """
     t: np.ndarray
     x: np.ndarray
@@ -367,6 +394,13 @@ class Measurement:
         return str(self.source) if self.source else "measurement"
 
     def replace(self, **changes: Any) -> Measurement:
+        """A copy with the given fields replaced (:func:`dataclasses.replace`).
+
+        Parameters
+        ----------
+        changes : Any
+            New values of fields, by name (t [s], x [m], F [N], metadata, source, channels).
+        """
         return dataclasses.replace(self, **changes)
 
     def excitation_frequency(self) -> float | None:
@@ -391,12 +425,33 @@ class Measurement:
         key ``resampled`` says so; otherwise it is refused. Any export format
         of :mod:`damperlab.rig.readers` is read; *options* are those of
         :class:`damperlab.rig.channels.ReadOptions` (columns, signs, zero, profile).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The measurement file.
+        resample : bool
+            Interpolate an unevenly sampled record onto a uniform grid at its median step (else it is refused).
+        tolerance : float
+            Largest relative deviation of a time step from the median step for the record to count as evenly sampled
+            (a fraction, default 0.05).
+        options : Any
+            Further options of :class:`damperlab.rig.channels.ReadOptions` (columns, signs, zero, profile, ...).
         """
         return cls.from_file(path, resample=resample, tolerance=tolerance, **options)
 
     @classmethod
     def from_file(cls, path: str | Path, **options: Any) -> Measurement:
-        """Read any rig export (CSV/text, Excel, .mat, HDF5, Parquet): :func:`damperlab.rig.channels.load_measurement`."""
+        """Read any rig export (CSV/text, Excel, .mat, HDF5, Parquet): :func:`damperlab.rig.channels.load_measurement`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A rig export: CSV/text, Excel, .mat, HDF5 or Parquet.
+        options : Any
+            Options of :class:`damperlab.rig.channels.ReadOptions` (columns, force_positive, position_zero, resample,
+            tolerance, profile, ...).
+        """
         from .channels import ReadOptions, load_measurement
         try:
             opts = ReadOptions(**options)
@@ -414,7 +469,18 @@ class Measurement:
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the columns t_s, x_m, F_N (SI) as a plain CSV and the metadata into its JSON sidecar
-        ``<file>.json`` (:func:`write_table`)."""
+        ``<file>.json`` (:func:`write_table`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file to write (its sidecar is ``<path>.json``).
+
+        Returns
+        -------
+        pathlib.Path
+            The path written.
+        """
         return write_table(path, {"t_s": self.t, "x_m": self.x, "F_N": self.F}, self.metadata)
 
 
@@ -436,7 +502,26 @@ def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: M
     metadata, with damperlab's mark, go into the JSON sidecar ``<file>.json`` that the reader merges
     (:func:`_merge_metadata`) and by which damperlab knows the table as its own
     (:func:`damperlab.outputs.is_own_file`). ``plain=False`` writes the metadata as ``# key: value`` lines above
-    the header instead (the format of earlier versions, which the reader still reads)."""
+    the header instead (the format of earlier versions, which the reader still reads).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file to write.
+    columns : mapping of str to numpy.ndarray
+        Columns by header name, in SI units (the names say which, e.g. ``t_s``, ``F_N``).
+    metadata : mapping, optional
+        Keys written into the JSON sidecar ``<file>.json`` (or as ``# key: value`` lines, *plain* False).
+    what : str
+        What the file is, for messages and damperlab's mark.
+    plain : bool
+        A bare table with a JSON sidecar (True) or metadata lines above the header (False).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     from ..outputs import check_output, mark_line, write_text
     path = Path(path)
     buf = io.StringIO()

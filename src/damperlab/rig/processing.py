@@ -33,7 +33,21 @@ def measurement_warnings(m: Measurement) -> list[str]:
 class Processed(Result):
     """A processed rig record (Section 3.4): the filtered record, its residual analysis and, when averaged, the
     averaged cycle (the CVP of Fig. 2.5). ``to_frame()`` is the table ``damperlab process --out`` writes,
-    ``to_dict()`` its ``--json`` summary, ``plot(ax)`` the CVP and force-displacement loop."""
+    ``to_dict()`` its ``--json`` summary, ``plot(ax)`` the CVP and force-displacement loop.
+
+    Parameters
+    ----------
+    measurement : Measurement
+        The raw record.
+    residual : ResidualAnalysis
+        The residual analysis of its force.
+    record : FilteredRecord
+        The filtered record.
+    average : CycleAverage, optional
+        The averaged cycle (None: not averaged).
+    cutoff_source : str
+        "automatic (residual analysis)" or "given".
+    """
     measurement: Measurement
     residual: ResidualAnalysis
     record: FilteredRecord
@@ -56,7 +70,17 @@ class Processed(Result):
 
     def plot(self, fig: Any = None, *, title: str = "", convention: str = "thesis") -> Any:
         """CVP with the quarters of Fig. 2.5 and the force-displacement loop of the averaged cycle (or of the
-        filtered record); returns the Figure and writes nothing."""
+        filtered record); returns the Figure and writes nothing.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to draw into (None: a new one).
+        title : str
+            Title of the figure (default: the record's label).
+        convention : {"thesis", "dyno"}
+            Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
+        """
         from ..plotting import plot_cycles
         c = self.columns(convention)
         return plot_cycles([(self.measurement.label, c["x_m"], c["v_mps"], c["F_N"])], fig,
@@ -77,7 +101,18 @@ class Processed(Result):
 
     def columns(self, convention: str = "thesis") -> dict:
         """t_s, x_m, v_mps, F_N of the averaged cycle when averaged, else of the filtered record
-        (*convention* 'dyno': F positive in compression)."""
+        (*convention* 'dyno': F positive in compression).
+
+        Parameters
+        ----------
+        convention : {"thesis", "dyno"}
+            Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
+
+        Returns
+        -------
+        dict
+            ``t_s`` [s], ``x_m`` [m], ``v_mps`` [m/s], ``F_N`` [N] and, when recorded, ``temperature_C`` [degC].
+        """
         from .conventions import force_sign
 
         cols = dict((self.average or self.record).columns())
@@ -91,6 +126,20 @@ class Processed(Result):
         return cols
 
     def to_csv(self, path: str | Path, convention: str = "thesis") -> Path:
+        """Write :meth:`columns` as a plain CSV and the processing and source metadata into its JSON sidecar.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file to write (its sidecar is ``<path>.json``).
+        convention : {"thesis", "dyno"}
+            Sign of the force written: "thesis" negative in compression (4.5), "dyno" positive (said in the sidecar).
+
+        Returns
+        -------
+        pathlib.Path
+            The path written.
+        """
         meta = {f"source_{k}": v for k, v in self.measurement.metadata.items() if k != "force_positive"}
         what = (f"one cycle averaged over {self.average.n_avg} cycles of the filtered record"
                 if self.average else "the filtered record")
@@ -118,6 +167,25 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
     is filtered at the force's cut-off unless *position_cutoff_hz* is given (the
     rig's position holds only the excitation and its first harmonics, and a
     lower cut-off there keeps LVDT noise out of the derived velocity).
+
+    Parameters
+    ----------
+    m : Measurement
+        The rig record.
+    cutoff : float or "auto"
+        Cut-off frequency of the force filter [Hz], or "auto" from the residual analysis (3.1).
+    order : int
+        Order of the Butterworth filter.
+    freq : float, optional
+        Excitation frequency [Hz] (None: the metadata's, else detected from the position).
+    n_cycles : int, optional
+        Average the last *n_cycles* complete cycles (given: the record is averaged).
+    average : bool, optional
+        Average the cycles (Section 3.4.2) even when *n_cycles* is not given.
+    orders : tuple of int, optional
+        Further filter orders for the residual figure.
+    position_cutoff_hz : float, optional
+        Cut-off frequency of the position filter [Hz] (None: the force's cut-off).
     """
     fs = m.sample_rate
     if isinstance(cutoff, str):

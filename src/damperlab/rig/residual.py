@@ -43,14 +43,65 @@ MAX_ANALYSIS_SAMPLES = 1_000_000
 
 
 def residual(y: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = THESIS_ORDER) -> float:
-    """R(f_co) of (3.1): the RMS difference between *y* and its zero-phase low-pass."""
+    """R(f_co) of (3.1): the RMS difference between *y* and its zero-phase low-pass.
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        The signal X of (3.1), evenly sampled (e.g. a force [N]).
+    sample_rate : float
+        Sampling rate [Hz].
+    cutoff_hz : float
+        Cut-off frequency f_co [Hz].
+    order : int
+        Order of the Butterworth filter.
+
+    Returns
+    -------
+    float
+        R(f_co), in the unit of *y*.
+    """
     y = np.asarray(y, dtype=float)
     return float(np.sqrt(np.mean((y - lowpass(y, sample_rate, cutoff_hz, order)) ** 2)))
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class ResidualAnalysis:
-    """Result of :func:`residual_analysis`; all forces in the unit of the signal (N for a force)."""
+    """Result of :func:`residual_analysis`; all forces in the unit of the signal (N for a force).
+
+    Parameters
+    ----------
+    sample_rate : float
+        Sampling rate of the signal [Hz].
+    cutoffs_hz : numpy.ndarray
+        The grid of cut-off frequencies [Hz].
+    orders : tuple of int
+        Filter orders of the rows of *residuals*.
+    residuals : numpy.ndarray
+        R(f_co) of (3.1), shape (len(orders), len(cutoffs_hz)), in the unit of the signal (N for a force).
+    order : int
+        The order the noise line, the cut-off and the figures below refer to.
+    fit_band_hz : (float, float)
+        The band the noise line is fitted on [Hz].
+    line_slope : float
+        Slope of the noise line R = intercept + slope * f [signal unit/Hz, N/Hz for a force].
+    line_intercept : float
+        Winter's noise RMS estimate, the noise line at 0 Hz [signal unit].
+    noise_rms : float
+        Noise RMS fitted with the filter's own white-noise residual [signal unit].
+    auto_cutoff_hz : float
+        The automatic cut-off, where R comes down to the line's intercept [Hz].
+    cutoff_hz : float
+        The cut-off the figures below refer to, automatic or given [Hz].
+    residual_at_cutoff : float
+        R at *cutoff_hz* [signal unit].
+    passed_noise_rms : float
+        Noise let through the filter at *cutoff_hz* [signal unit].
+    distortion_rms : float
+        Signal distortion at *cutoff_hz* [signal unit].
+    warnings : tuple of str
+        Warnings of the analysis.
+    """
     sample_rate: float
     cutoffs_hz: np.ndarray          # the cut-off grid
     orders: tuple[int, ...]         # filter orders of the rows of ``residuals``
@@ -72,9 +123,23 @@ class ResidualAnalysis:
         return 0.5 * self.sample_rate
 
     def noise_line(self, f: np.ndarray) -> np.ndarray:
+        """The noise line R = intercept + slope * f at the frequencies *f*, in the unit of the signal.
+
+        Parameters
+        ----------
+        f : array_like
+            Cut-off frequencies [Hz].
+        """
         return self.line_intercept + self.line_slope * np.asarray(f, dtype=float)
 
     def residuals_for(self, order: int) -> np.ndarray:
+        """R(f_co) of (3.1) over the cut-off grid for one analysed filter *order* (refused for another).
+
+        Parameters
+        ----------
+        order : int
+            A filter order among ``orders``.
+        """
         if order not in self.orders:
             raise DamperlabError(f"order {order} was not analysed; analysed orders: {list(self.orders)}")
         return self.residuals[self.orders.index(order)]
@@ -87,7 +152,17 @@ class ResidualAnalysis:
 
     def plot(self, ax: Any = None, *, title: str = "", unit: str = "N") -> Any:
         """Residual against cut-off for each order, the noise line and the chosen cut-off (Fig. 3.5); returns the
-        Figure and writes nothing (:func:`damperlab.plotting.plot_residual`)."""
+        Figure and writes nothing (:func:`damperlab.plotting.plot_residual`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (None: a new figure).
+        title : str
+            Title of the axes.
+        unit : str
+            Unit of the signal for the axis label (e.g. "N").
+        """
         from ..plotting import plot_residual
         return plot_residual(self, ax, title=title, unit=unit)
 
@@ -113,6 +188,24 @@ def residual_analysis(y: np.ndarray, sample_rate: float, *, order: int = THESIS_
     chooses the cut-off the distortion/noise figures refer to (default: the
     automatic one). *fit_band* is the part of the Nyquist band (fractions)
     the noise line is fitted on; the signal must have no content there.
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        The signal, evenly sampled (e.g. the measured force [N]).
+    sample_rate : float
+        Sampling rate [Hz].
+    order : int
+        Filter order of the noise line, the automatic cut-off and the figures.
+    cutoff_hz : float, optional
+        The cut-off the distortion and noise figures refer to [Hz] (None: the automatic one).
+    orders : tuple of int, optional
+        Further filter orders, as curves of the figure (Fig. 3.5).
+    cutoffs_hz : numpy.ndarray, optional
+        The grid of cut-off frequencies analysed [Hz] (None: a default grid up to Nyquist).
+    fit_band : (float, float)
+        The band the noise line is fitted on, as fractions of the Nyquist frequency; the signal must have no
+        content there.
     """
     y = np.asarray(y, dtype=float)
     block_note = None

@@ -34,7 +34,17 @@ LOAD_CELL_RANGE_N = 10e3          # Section 3.1: +-10 kN
 
 @dataclasses.dataclass(frozen=True)
 class Disturbance:
-    """A sinusoidal force disturbance, like the ~5 Hz wave on the measurement of Fig. 5.2."""
+    """A sinusoidal force disturbance, like the ~5 Hz wave on the measurement of Fig. 5.2.
+
+    Parameters
+    ----------
+    amplitude_N : float
+        Amplitude of the force wave [N].
+    freq_hz : float
+        Its frequency [Hz].
+    phase_rad : float
+        Its phase at t = 0 [rad].
+    """
     amplitude_N: float = 25.0
     freq_hz: float = 5.0
     phase_rad: float = 0.0
@@ -47,6 +57,13 @@ class Disturbance:
             raise DamperlabError(f"disturbance frequency {self.freq_hz!r} Hz must be > 0")
 
     def force(self, t: np.ndarray) -> np.ndarray:
+        """The disturbance force amplitude_N sin(2 pi freq_hz t + phase_rad) [N] at times *t*.
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s].
+        """
         return self.amplitude_N * np.sin(2.0 * math.pi * self.freq_hz * np.asarray(t) + self.phase_rad)
 
     def describe(self) -> str:
@@ -80,6 +97,28 @@ def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
 
     *disturbance*: None, True (25 N at 5 Hz), an amplitude [N] at 5 Hz or a
     :class:`Disturbance`. *seed* makes the noise reproducible (None: fresh).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to simulate.
+    excitation : damperlab.excitation.Excitation
+        The motion of the rod.
+    sample_rate : float
+        Sampling rate of the record [Hz].
+    force_noise_N : float
+        RMS of the white load-cell noise [N].
+    position_noise_m : float
+        RMS of the white LVDT noise [m].
+    disturbance : None, bool, float or Disturbance
+        A sinusoidal force disturbance: None/False none, True 25 N at 5 Hz, an amplitude [N] at 5 Hz, or a
+        :class:`Disturbance`.
+    seed : int, optional
+        Seed of the noise (None: fresh each time).
+    dt : float, optional
+        Step of the model [s] (None: the model's default step).
+    solver : str
+        Integrator of :func:`damperlab.simulate` (e.g. "rk4").
     """
     from ..models import model_of
     from ..solve import default_dt, simulate
