@@ -50,7 +50,23 @@ MIN_RUNS_PER_STAGE = 4
 
 @dataclasses.dataclass(frozen=True)
 class Run:
-    """One campaign run: its file, role, needle setting and the measurement read from it."""
+    """One campaign run: its file, role, needle setting and the measurement read from it.
+
+    Parameters
+    ----------
+    name : str
+        Name of the run (its file name without extension).
+    role : str
+        Its role in the fit: "valve", "bleed", "friction", "validation", ...
+    n_c : int
+        Bleed needle setting [clicks] (Section 4.5; 0: closed).
+    excitation : str
+        The excitation, as the manifest or the file's metadata describe it (e.g. "triangle 0.1 m/s ...").
+    measurement : damperlab.rig.Measurement
+        The record read from the run's file.
+    warnings : tuple of str
+        Warnings of reading it (e.g. resampled).
+    """
     name: str
     role: str
     n_c: int
@@ -68,13 +84,32 @@ class Run:
 
 @dataclasses.dataclass(frozen=True)
 class Campaign:
-    """The runs of a campaign, grouped by role."""
+    """The runs of a campaign, grouped by role.
+
+    Parameters
+    ----------
+    name : str
+        Name of the campaign.
+    source : pathlib.Path, optional
+        The folder or manifest it was read from (None when built in memory).
+    runs : tuple of Run
+        The runs.
+    damper : str, optional
+        The damper the manifest names (None: not named).
+    """
     name: str
     source: Path | None
     runs: tuple[Run, ...]
     damper: str | None = None
 
     def by_role(self, role: str) -> list[Run]:
+        """The runs of one *role*, in campaign order.
+
+        Parameters
+        ----------
+        role : str
+            A run role: "valve", "bleed", "friction", "validation", ... (the stages' roles of the damper type).
+        """
         return [r for r in self.runs if r.role == role]
 
     @property
@@ -82,7 +117,13 @@ class Campaign:
         return [w for r in self.runs for w in r.warnings]
 
     def damper_warnings(self, damper: str) -> list[str]:
-        """Warnings for runs whose metadata (or the manifest) name another damper than the one fitted."""
+        """Warnings for runs whose metadata (or the manifest) name another damper than the one fitted.
+
+        Parameters
+        ----------
+        damper : str
+            Name of the damper set the fit uses.
+        """
         named = {r.name: str(r.measurement.metadata["damper"]) for r in self.runs if "damper" in r.measurement.metadata}
         if self.damper:
             named = {n: named.get(n, str(self.damper)) for n in (r.name for r in self.runs)}
@@ -100,6 +141,13 @@ class Campaign:
         The stages, the role of their runs and the settings they need come from the damper type (*model*,
         ``model.fit_stages``; default the thesis' damper): the first stage needs 3 stroke speeds (k against
         C1 and C2 of (4.38)-(4.39)), a stage on an adjuster it needs open at least ``min_settings`` settings.
+
+        Parameters
+        ----------
+        min_runs : int
+            Fewest runs a stage needs.
+        model : DamperModel, optional
+            The damper type whose fit stages are checked (None: the thesis' mono-tube, "monotube-emulsion").
         """
         if model is None:
             from ..models import get_model
@@ -268,6 +316,16 @@ def load_campaign(path: str | Path, *, resample: bool = False, options: Any = No
     *resample*: interpolate unevenly sampled runs onto a uniform grid (each such run gets a warning)
     instead of refusing them (:meth:`damperlab.rig.Measurement.from_csv`). *options*
     (:class:`damperlab.rig.channels.ReadOptions`: columns, signs, a dyno profile) read each run.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A campaign folder (with or without ``campaign.toml``) or a manifest file.
+    resample : bool
+        Interpolate unevenly sampled runs onto a uniform grid (each such run gets a warning) instead of refusing
+        them.
+    options : damperlab.rig.channels.ReadOptions, optional
+        How to read each run (columns, signs, a dyno profile).
     """
     path = Path(path)
     if path.is_dir():
@@ -328,7 +386,26 @@ def _toml_str(s: str) -> str:
 
 def write_manifest(path: str | Path, name: str, damper: str, entries: list[dict[str, Any]],
                    note: str = "") -> Path:
-    """Write a ``campaign.toml`` for *entries* (dicts with file, role, n_c, excitation[, note])."""
+    """Write a ``campaign.toml`` for *entries* (dicts with file, role, n_c, excitation[, note]).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The manifest file to write (``campaign.toml``).
+    name : str
+        Name of the campaign.
+    damper : str
+        Name of the damper the runs are of.
+    entries : list of dict
+        One dict per run: ``file``, ``role``, ``n_c`` [clicks], ``excitation`` and optionally ``note``.
+    note : str
+        Comment lines written at the top of the file.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     path = Path(path)
     lines = ["# damperlab measurement campaign (Section 5.2); read by `damperlab fit`", ""]
     if note:

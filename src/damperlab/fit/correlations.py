@@ -32,7 +32,28 @@ CONSTANTS = ("k", "C1", "C2")
 
 
 def zeta_correlation(k: float, C1: float, C2: float, Re, ratio, L_over_D: float):
-    """zeta = (k 64/Re L/D + C1 + C2 ratio^2)^-1/2, (4.33) with (4.35)/(4.36) or (4.38)/(4.39)."""
+    """zeta = (k 64/Re L/D + C1 + C2 ratio^2)^-1/2, (4.33) with (4.35)/(4.36) or (4.38)/(4.39).
+
+    Parameters
+    ----------
+    k : float
+        Laminar (pipe-friction) factor (dimensionless).
+    C1 : float
+        Constant loss term (dimensionless).
+    C2 : float
+        Area-ratio loss factor (dimensionless).
+    Re : array_like
+        Reynolds number (4.30) (dimensionless).
+    ratio : array_like
+        Area ratio a/a_t (dimensionless).
+    L_over_D : float
+        Length over diameter of the passage (dimensionless).
+
+    Returns
+    -------
+    numpy.ndarray
+        The flow resistance coefficient zeta (dimensionless).
+    """
     Re = np.asarray(Re, dtype=float)
     ratio = np.asarray(ratio, dtype=float)
     return 1.0 / np.sqrt(k * 64.0 / Re * L_over_D + C1 + C2 * ratio ** 2)
@@ -40,7 +61,31 @@ def zeta_correlation(k: float, C1: float, C2: float, Re, ratio, L_over_D: float)
 
 @dataclasses.dataclass(frozen=True)
 class CorrelationFit:
-    """k, C1, C2 of one correlation with 95 % CIs, R^2 and the data it was fitted to."""
+    """k, C1, C2 of one correlation with 95 % CIs, R^2 and the data it was fitted to.
+
+    Parameters
+    ----------
+    key : str
+        The correlation: "v_c", "v_r" (valves, (5.3)-(5.4)), "b_c", "b_r" (bleed, (5.5)-(5.6)).
+    values : dict of str to float
+        The fitted constants k, C1, C2 (dimensionless).
+    ci95 : dict of str to float
+        Half-widths of their 95 % confidence intervals (dimensionless).
+    r2 : float
+        Coefficient of determination R^2 of zeta.
+    L_over_D : float
+        Length over diameter of the passage, L_wp/D_wp or L_b/D_b (dimensionless).
+    Re : numpy.ndarray
+        Reynolds numbers (4.30) of the runs fitted to (dimensionless).
+    ratio : numpy.ndarray
+        Area ratios of the runs, a_v/a_t,v (4.40) or a_b/a_t,b (4.36) (dimensionless).
+    zeta : numpy.ndarray
+        Per-run flow resistance coefficients (dimensionless).
+    zeta_sigma : numpy.ndarray
+        Per-run standard errors of *zeta*, from the run CIs (dimensionless).
+    fixed : tuple of str
+        Constants held at given values rather than fitted.
+    """
     key: str                          # v_c, v_r, b_c, b_r
     values: dict[str, float]
     ci95: dict[str, float]
@@ -53,14 +98,37 @@ class CorrelationFit:
     fixed: tuple[str, ...] = ()
 
     def predict(self, Re, ratio) -> np.ndarray:
+        """zeta of the fitted correlation (:func:`zeta_correlation`) at Reynolds numbers *Re* and area ratios *ratio*.
+
+        Parameters
+        ----------
+        Re : array_like
+            Reynolds number (4.30) (dimensionless).
+        ratio : array_like
+            Area ratio a/a_t (dimensionless).
+        """
         v = self.values
         return zeta_correlation(v["k"], v["C1"], v["C2"], Re, ratio, self.L_over_D)
 
     def rel_ci(self, name: str) -> float:
+        """Half-width of the 95 % CI of constant *name* over its magnitude (inf for a zero value).
+
+        Parameters
+        ----------
+        name : {"k", "C1", "C2"}
+            The constant.
+        """
         v = self.values[name]
         return math.inf if v == 0 else self.ci95[name] / abs(v)
 
     def identifiable(self, name: str) -> bool:
+        """Whether constant *name* is fitted (not fixed) and its relative 95 % CI is within ``IDENTIFIABLE_REL_CI``.
+
+        Parameters
+        ----------
+        name : {"k", "C1", "C2"}
+            The constant.
+        """
         return name not in self.fixed and self.rel_ci(name) <= IDENTIFIABLE_REL_CI
 
     def param_keys(self) -> dict[str, float]:
@@ -103,6 +171,25 @@ def fit_correlation(key: str, Re, ratio, zeta, L_over_D: float, *, zeta_sigma=No
 
     *fixed* holds constants kept at given values (for a campaign that cannot
     identify them); *x0* are starting values (default: the thesis' orders).
+
+    Parameters
+    ----------
+    key : str
+        The correlation: "v_c", "v_r", "b_c" or "b_r".
+    Re : array_like
+        Reynolds numbers (4.30) of the runs, > 0 (dimensionless).
+    ratio : array_like
+        Area ratios a/a_t of the runs (dimensionless).
+    zeta : array_like
+        Per-run flow resistance coefficients, > 0 (dimensionless).
+    L_over_D : float
+        Length over diameter of the passage (dimensionless).
+    zeta_sigma : array_like, optional
+        Per-run standard errors of *zeta* (dimensionless).
+    fixed : dict of str to float, optional
+        Constants (k, C1, C2) kept at the given values.
+    x0 : dict of str to float, optional
+        Starting values of the free constants (None: a linear pre-fit of zeta^-2).
     """
     Re, ratio, zeta = (np.asarray(a, dtype=float) for a in (Re, ratio, zeta))
     if not (Re.shape == ratio.shape == zeta.shape) or Re.ndim != 1:
@@ -155,6 +242,25 @@ def fit_identified(key: str, Re, ratio, zeta, L_over_D: float, prior: dict[str, 
     one is held at the prior (the input damper's value) and the rest refitted:
     a constant the campaign cannot see is better left where it was than pushed
     onto a bound, where it would bias the others. At least one stays free.
+
+    Parameters
+    ----------
+    key : str
+        The correlation: "v_c", "v_r", "b_c" or "b_r".
+    Re : array_like
+        Reynolds numbers (4.30) of the runs (dimensionless).
+    ratio : array_like
+        Area ratios a/a_t of the runs (dimensionless).
+    zeta : array_like
+        Per-run flow resistance coefficients (dimensionless).
+    L_over_D : float
+        Length over diameter of the passage (dimensionless).
+    prior : dict of str to float
+        The input damper's k, C1, C2, at which unidentifiable constants are held.
+    zeta_sigma : array_like, optional
+        Per-run standard errors of *zeta* (dimensionless).
+    threshold : float
+        Largest 95 % CI half-width, as a fraction of the value, for a constant to stay free.
     """
     fixed: dict[str, float] = {}
     while True:

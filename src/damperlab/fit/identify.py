@@ -115,7 +115,44 @@ class Estimate:
 
 @dataclasses.dataclass
 class Identification:
-    """What :func:`identify` found (see the module docstring)."""
+    """What :func:`identify` found (see the module docstring).
+
+    Parameters
+    ----------
+    type : str
+        The damper type.
+    prior_name : str
+        Name of the prior set.
+    params : DamperParams
+        The identified damper set (prior + known + fitted).
+    estimates : list of Estimate
+        Every parameter considered: value, prior, 95 % CI, status (identified, held, given), in SI.
+    held : dict of str to str
+        Parameters held at their prior, with the reason.
+    correlation : numpy.ndarray
+        Correlation matrix of the fitted parameters (dimensionless).
+    correlation_keys : tuple of str
+        The parameters of its rows and columns.
+    runs : list of IdentRun
+        The runs, with their role, settings and E_NRMS (5.7).
+    starts : list of dict
+        Cost, evaluations and values of each start.
+    lumped : dict of str to dict
+        The lumped digressive CVP F_d = c abs(v)^b per direction, measured and of the prior (c [N*(s/m)^b], b
+        dimensionless).
+    validation : str
+        "held-out", "leave-one-setting-out" or "none".
+    setting_keys : tuple of str
+        The settings that vary between the runs.
+    known : dict
+        The given values (SI).
+    command : str
+        The command line.
+    warnings : list of str
+        Warnings of the identification.
+    time_s : dict of str to float
+        Wall time of each step [s].
+    """
     type: str
     prior_name: str
     params: Any = dataclasses.field(repr=False)       # the identified damper set (prior + known + fitted)
@@ -465,6 +502,38 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     *known* are the ``--set`` values (the outside: bore D_c, rod D_rod, stroke x_max, gas charge p_gas0, or
     any other key); *prior* the set the keys that are not fitted are held at (default: the type's bundled
     set, :func:`prior_set`). *progress*: a callable taking a line of text, or None.
+
+    Parameters
+    ----------
+    inputs : sequence of str or pathlib.Path
+        Run files or folders of runs.
+    type_name : str
+        The damper type (e.g. "monotube-emulsion").
+    profile : str or Profile, optional
+        The dyno profile the runs are read with.
+    known : mapping, optional
+        The ``--set`` values: bore D_c [m], rod D_rod [m], stroke x_max [m], gas charge p_gas0 [Pa], or any other
+        key (in SI).
+    hold_out : sequence of str
+        Globs on the file names of runs kept out of the fit (held-out validation).
+    workers : int
+        Worker processes for the starts.
+    starts : int
+        Starts of the refinement (the guess and random perturbations of it).
+    prior : str or pathlib.Path, optional
+        The set the keys that are not fitted are held at (None: the type's bundled set).
+    command : str
+        The command line, recorded in the result.
+    max_nfev : int
+        Most function evaluations of each start's least-squares refinement.
+    cross_validate : bool
+        Without held-out runs, run leave-one-setting-out cross-validation.
+    read_options : damperlab.rig.channels.ReadOptions, optional
+        How to read the runs (columns, signs); the profile is added.
+    seed : int
+        Seed of the random starts.
+    progress : callable, optional
+        Called with a line of text at each step, or None.
     """
     from ..models import get_model
     from ..params.loader import apply_overrides
@@ -690,7 +759,22 @@ def identified_sources(result: Identification) -> dict[str, str]:
 
 
 def write_identified(result: Identification, path: str | Path, *, name: str | None = None) -> Path:
-    """Write the identified damper as a set of its type with ``[meta] identified_from`` (runs and command)."""
+    """Write the identified damper as a set of its type with ``[meta] identified_from`` (runs and command).
+
+    Parameters
+    ----------
+    result : Identification
+        What :func:`identify` found.
+    path : str or pathlib.Path
+        The parameter-set file (TOML).
+    name : str, optional
+        Name of the set (None: the file's stem).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     from .pipeline import write_params_toml
     runs = [r.file for r in result.runs if r.role == "training"]
     held = [r.file for r in result.runs if r.role == "held-out"]

@@ -73,7 +73,45 @@ COL = {name: i for i, name in enumerate(_EMULSION.columns)}
 
 @dataclasses.dataclass(frozen=True)
 class RunFit:
-    """The estimate of one run: coefficients with 95 % CIs, and the run's regressors on its plateaus."""
+    """The estimate of one run: coefficients with 95 % CIs, and the run's regressors on its plateaus.
+
+    Parameters
+    ----------
+    run : str
+        Name of the run.
+    role : str
+        Its role (the fit stage).
+    n_c : int
+        Bleed needle setting [clicks].
+    zeta : dict of str to float
+        The fitted coefficients by name (dimensionless).
+    ci95 : dict of str to float
+        Half-widths of their 95 % confidence intervals (dimensionless).
+    Re : dict of str to float
+        Plateau medians of the Reynolds numbers (4.30) by passage: v_c, v_r, b_c, b_r (dimensionless).
+    ratio : dict of str to float
+        Area ratios by passage: a_v/a_t,v (4.40), a_b/a_t,b (4.36) (dimensionless).
+    lift : dict of str to float
+        Shim tip lift y (B.6) on the compression (c) and rebound (r) plateaus [m].
+    speed : dict of str to float
+        Plateau speed, compression (c) and rebound (r) [m/s].
+    e_rms : float
+        E_RMS (5.8) on the plateaus [N].
+    e_nrms : float
+        E_NRMS (5.7) on the plateaus (fraction).
+    e_nrms_all : float
+        E_NRMS (5.7) over the whole record, reversals included (fraction).
+    n_samples : int
+        Samples in the fit (the plateaus).
+    n_eval : int
+        Model evaluations the fit took.
+    time_s : float
+        Wall time of the fit [s].
+    correlation_time : float
+        Residual autocorrelation factor 1 + 2 sum rho_k applied to the covariance (dimensionless).
+    warnings : tuple of str
+        Warnings of the fit.
+    """
     run: str
     role: str
     n_c: int
@@ -93,11 +131,34 @@ class RunFit:
     warnings: tuple[str, ...] = ()
 
     def rel_ci(self, name: str) -> float:
+        """Half-width of the 95 % CI of coefficient *name* over its value.
+
+        Parameters
+        ----------
+        name : str
+            A coefficient of *zeta*.
+        """
         return self.ci95[name] / self.zeta[name]
 
 
 class RunModel:
-    """The damper model of one run, prepared once: force on the measurement's samples for given coefficients."""
+    """The damper model of one run, prepared once: force on the measurement's samples for given coefficients.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper.
+    t : numpy.ndarray
+        Sample times of the measurement [s], evenly spaced.
+    x : numpy.ndarray
+        Rod position that drives the model [m].
+    stage : str
+        The fit stage (a key of the type's ``fit_stages``, e.g. "valve", "bleed").
+    label : str
+        Name of the run, for messages.
+    dt_max : float, optional
+        Largest model step [s] (None: the type's default step); the step divides the sample interval.
+    """
 
     def __init__(self, params, t: np.ndarray, x: np.ndarray, stage: str, *, label: str = "run",
                  dt_max: float | None = None):
@@ -124,7 +185,18 @@ class RunModel:
         self.n_eval = 0
 
     def run(self, zetas) -> np.ndarray:
-        """Model output rows (the model's columns) on the samples for the stage's coefficients *zetas*."""
+        """Model output rows (the model's columns) on the samples for the stage's coefficients *zetas*.
+
+        Parameters
+        ----------
+        zetas : sequence of float
+            The stage's coefficients, in the order of its passages (dimensionless).
+
+        Returns
+        -------
+        numpy.ndarray
+            Model output rows on the samples, one column per model output (SI units, e.g. ``F_N`` [N]).
+        """
         for name, z in zip(self.names, zetas, strict=True):
             self.const.set_zeta(self.passages[name], float(z))
         self.cav[:] = (-1.0, 0.0, 0.0)
@@ -233,6 +305,29 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
     *params* is the damper; its n_c is set to the run's *n_c* (default: the
     measurement's metadata). For stage ``"bleed"`` the valve correlation
     constants of *params* must already be the stage-1 result.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper (for stage "bleed": its valve constants already the stage-1 result).
+    measurement : damperlab.rig.Measurement
+        A constant-velocity triangle run (Fig. 5.2).
+    stage : str
+        The fit stage (a key of the type's ``fit_stages``, e.g. "valve", "bleed").
+    name : str, optional
+        Name of the run (None: the measurement's label).
+    n_c : int, optional
+        Bleed needle setting of the run [clicks] (None: the measurement's metadata, else *params*).
+    cutoff_hz : float
+        Cut-off frequency of the force filter [Hz].
+    order : int
+        Order of the Butterworth filter.
+    position_cutoff_hz : float
+        Cut-off frequency of the position filter [Hz].
+    x0 : sequence of float, optional
+        Starting coefficients (None: the stage's start value).
+    xtol : float
+        Relative tolerance on the coefficients of the least-squares fit.
     """
     t0 = time.perf_counter()
     name = name or measurement.label

@@ -40,7 +40,27 @@ from .perrun import RunFit, fit_run
 
 @dataclasses.dataclass(frozen=True)
 class Validation:
-    """A held-out run compared with the fitted damper (Section 5.3)."""
+    """A held-out run compared with the fitted damper (Section 5.3).
+
+    Parameters
+    ----------
+    run : str
+        Name of the run.
+    n_c : int
+        Bleed needle setting [clicks].
+    freq_hz : float, optional
+        Excitation frequency [Hz] (None: not a sine).
+    e_rms : float
+        E_RMS (5.8) [N].
+    e_nrms : float
+        E_NRMS (5.7) (fraction).
+    noise_rms : float
+        Estimated RMS of the load-cell noise left after the 220 Hz filter [N].
+    model_rms : float
+        sqrt(E_RMS^2 - noise^2): the part of the misfit the noise cannot explain [N].
+    e_rms_truth : float, optional
+        Synthetic runs: E_RMS of the true damper itself on the run [N].
+    """
     run: str
     n_c: int
     freq_hz: float | None
@@ -68,7 +88,29 @@ class CampaignFit(Result):
 
     ``to_dict()`` is what ``damperlab fit --json`` prints (:meth:`summary`; the CLI adds the files it wrote),
     ``to_frame()`` the per-run coefficients of both stages with their 95 % half-widths (as the report's tables),
-    ``plot(ax)`` the valve correlations (Fig. 5.3) and ``report()`` a text summary."""
+    ``plot(ax)`` the valve correlations (Fig. 5.3) and ``report()`` a text summary.
+
+    Parameters
+    ----------
+    campaign : str
+        Name of the campaign.
+    prior : DamperParams
+        The damper before the fit.
+    fitted : DamperParams
+        The damper with the fitted constants.
+    stage1 : tuple of RunFit
+        Per-run fits of the valve stage.
+    stage2 : tuple of RunFit
+        Per-run fits of the bleed stage.
+    correlations : dict of str to CorrelationFit
+        The fitted correlations (5.3)-(5.6) by key.
+    validation : tuple of Validation
+        The held-out runs compared with the fitted damper.
+    time_s : dict of str to float
+        Wall time of each stage [s].
+    warnings : tuple of str
+        Warnings of the fit.
+    """
     campaign: str
     prior: DamperParams = dataclasses.field(repr=False)
     fitted: DamperParams = dataclasses.field(repr=False)
@@ -95,7 +137,13 @@ class CampaignFit(Result):
         return cols
 
     def plot(self, ax=None):
-        """Per-run valve coefficients against Re with the fitted correlations (Fig. 5.3); returns the Figure."""
+        """Per-run valve coefficients against Re with the fitted correlations (Fig. 5.3); returns the Figure.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (None: a new figure).
+        """
         from ..plotting import plot_correlation
         c = self.correlations
         return plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], ax,
@@ -268,6 +316,21 @@ def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, lo
     *truth* (for synthetic runs: the damper they were made from) is compared
     too: what it leaves is the floor set by the measurement itself (load-cell
     noise, and LVDT noise entering the model through the driving position).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to validate.
+    runs : sequence of Run
+        The held-out runs.
+    skip_s : float
+        Time left out at the start of each run [s] (the start-up transient).
+    truth : DamperParams, optional
+        For synthetic runs, the damper they were made from.
+    explicit : mapping, optional
+        The ``--set`` overrides, which win over each run's own settings.
+    log : damperlab.rig.settings.SettingsLog, optional
+        Collects the settings used and their warnings (None: a new one).
     """
     from ..rig.settings import SettingsLog
     log = log if log is not None else SettingsLog()
@@ -295,6 +358,21 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     tqdm bar) or None. *friction*: a :class:`~damperlab.fit.friction.FrictionFit` found beforehand (e.g. from
     the chamber pressures, :mod:`damperlab.fit.friction_pressure`): it replaces stage 0 and stays fixed
     through the valve and bleed stages.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The runs.
+    params : DamperParams
+        The damper (prior values of what is not fitted).
+    workers : int
+        Worker processes for the per-run fits.
+    progress : tqdm-like, optional
+        An object with ``update(n)`` and ``set_description(text)``, or None.
+    explicit : mapping, optional
+        The ``--set`` overrides, which win over each run's own settings.
+    friction : damperlab.fit.friction.FrictionFit, optional
+        A friction fit found beforehand; it replaces stage 0 and stays fixed.
     """
     from ..rig.settings import SettingsLog
     log = SettingsLog()
@@ -382,6 +460,26 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
     absolute path); an inline stack is written as the stiffness k_s it
     resolves to (B.6), its source saying so. The set's damper type is written in ``[meta] type``;
     *meta* adds ``[meta]`` entries (key -> a TOML value written as given).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to write.
+    path : str or pathlib.Path
+        The parameter-set file (TOML).
+    name : str, optional
+        Name of the set (None: the file's stem).
+    description : str
+        Description of the set.
+    sources : dict of str to str, optional
+        Source strings replacing those of some keys.
+    meta : dict of str to str, optional
+        Further ``[meta]`` entries (key -> a TOML value written as given).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
     """
     from ..models import model_of
     from ..params.stackfile import DATA_DIR, find_stack_file
@@ -433,7 +531,13 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
 
 
 def fitted_sources(fit: CampaignFit) -> dict[str, str]:
-    """Source strings for the twelve fitted constants (campaign, 95 % CI, R^2)."""
+    """Source strings for the twelve fitted constants (campaign, 95 % CI, R^2).
+
+    Parameters
+    ----------
+    fit : CampaignFit
+        The campaign fit.
+    """
     out = {}
     for key, c in fit.correlations.items():
         what, eq = correlation_label(key)

@@ -48,7 +48,23 @@ SINE_MAX_SPEED_CLOSED = 0.25
 
 @dataclasses.dataclass(frozen=True)
 class RunSpec:
-    """One run of a campaign design."""
+    """One run of a campaign design.
+
+    Parameters
+    ----------
+    role : str
+        Role of the run: "valve", "bleed", "friction" or "validation".
+    n_c : int
+        Bleed needle setting [clicks].
+    kind : {"triangle", "sine"}
+        The excitation.
+    value : float
+        Triangle: stroke speed [m/s]; sine: frequency [Hz].
+    amplitude : float
+        Position amplitude [m].
+    cycles : float
+        Number of cycles.
+    """
     role: str
     n_c: int
     kind: str                     # triangle | sine
@@ -90,7 +106,17 @@ def friction_design() -> list[RunSpec]:
 
 
 def standard_design(*, quick: bool = False, validation: bool = True, friction: bool = False) -> list[RunSpec]:
-    """The standard campaign (see the module docstring); *quick* keeps a thinned subset; *friction* adds stage 0."""
+    """The standard campaign (see the module docstring); *quick* keeps a thinned subset; *friction* adds stage 0.
+
+    Parameters
+    ----------
+    quick : bool
+        A thinned subset (fewer speeds, settings and sines).
+    validation : bool
+        Include the validation sines (Section 5.3).
+    friction : bool
+        Add the low-speed runs of the friction stage 0.
+    """
     v1: tuple[float, ...]
     settings: tuple[int, ...]
     v2: tuple[float, ...]
@@ -114,7 +140,15 @@ def standard_design(*, quick: bool = False, validation: bool = True, friction: b
 
 
 def validation_design(*, quick: bool = False, settings=(0, 15, 35)) -> list[RunSpec]:
-    """Sines only (Section 5.3): a validation campaign for another damper or stack."""
+    """Sines only (Section 5.3): a validation campaign for another damper or stack.
+
+    Parameters
+    ----------
+    quick : bool
+        Three frequencies instead of seven.
+    settings : sequence of int
+        Bleed needle settings [clicks].
+    """
     freqs = (0.5, 1.0, 3.0) if quick else (0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 6.0)
     return [RunSpec("validation", n, "sine", f, sine_amplitude(f, n), 2.0) for n in settings for f in freqs]
 
@@ -139,6 +173,24 @@ def write_campaign(params, outdir: str | Path, design: list[RunSpec] | None = No
     """Synthesize every run of *design* (default :func:`standard_design`) into *outdir* with a manifest.
 
     Run i gets noise seed ``seed + i``. Returns the manifest's path.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to synthesize the runs of.
+    outdir : str or pathlib.Path
+        The campaign folder to write.
+    design : list of RunSpec, optional
+        The runs (None: :func:`standard_design`).
+    seed : int
+        Noise seed of the first run; run i gets ``seed + i``.
+    name : str, optional
+        Name of the campaign (None: from the damper's name).
+    progress : callable, optional
+        Called with each run's name when it is written.
+    noise : Any
+        Options of the synthetic rig: ``force_noise_N`` [N], ``position_noise_m`` [m], ``sample_rate`` [Hz],
+        ``disturbance``.
     """
     from ..outputs import atomic_folder
     design = standard_design() if design is None else design
