@@ -18,7 +18,15 @@ BUNDLED = Path(__file__).parent / "data" / "shims.toml"
 
 @dataclasses.dataclass(frozen=True)
 class Catalogue:
-    """Sizes in stock: (diameter [m], thickness [m]) -> count."""
+    """Sizes in stock: (diameter [m], thickness [m]) -> count.
+
+    Parameters
+    ----------
+    stock : dict of (float, float) to int
+        Shims in stock: (diameter [m], thickness [m]) -> count.
+    label : str
+        Name of the catalogue, for messages.
+    """
     stock: dict[tuple[float, float], int]
     label: str = "catalogue"
 
@@ -27,9 +35,25 @@ class Catalogue:
         return sorted({d for d, _ in self.stock})
 
     def thicknesses(self, diameter: float) -> list[float]:
+        """The thicknesses [m] in stock at *diameter*, sorted.
+
+        Parameters
+        ----------
+        diameter : float
+            Shim diameter [m].
+        """
         return sorted(t for d, t in self.stock if math.isclose(d, diameter, rel_tol=1e-9))
 
     def count(self, diameter: float, thickness: float) -> int:
+        """The number of shims in stock of one size (0 when none).
+
+        Parameters
+        ----------
+        diameter : float
+            Shim diameter [m].
+        thickness : float
+            Shim thickness [m].
+        """
         for (d, t), n in self.stock.items():
             if math.isclose(d, diameter, rel_tol=1e-9) and math.isclose(t, thickness, rel_tol=1e-9):
                 return n
@@ -37,7 +61,14 @@ class Catalogue:
 
 
 def load_catalogue(path: str | Path | None = None) -> Catalogue:
-    """Read a catalogue (default: the bundled one); one-line :class:`DamperlabError` on bad input."""
+    """Read a catalogue (default: the bundled one); one-line :class:`DamperlabError` on bad input.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path, optional
+        A catalogue TOML with ``[[shim]]`` entries ``diameter_mm``, ``thickness_mm``, ``count`` (None: the bundled
+        one).
+    """
     p = BUNDLED if path is None else Path(path)
     label = "the bundled shim catalogue" if path is None else f"--catalogue {str(p)!r}"
     try:

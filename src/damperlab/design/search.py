@@ -40,6 +40,19 @@ TAPER_MAX = 3             # shims per taper layer (at least; more when a layer o
 
 @dataclasses.dataclass(frozen=True)
 class Target:
+    """A target PVP: force at peak velocity, per direction.
+
+    Parameters
+    ----------
+    v : numpy.ndarray
+        Peak velocity magnitude |v| [m/s].
+    F : numpy.ndarray
+        Force at the peak [N], negative in compression.
+    direction : tuple of str
+        "compression" or "rebound" for each point.
+    label : str
+        Name of the target.
+    """
     v: np.ndarray                       # |v| [m/s]
     F: np.ndarray                       # [N], negative in compression
     direction: tuple[str, ...]
@@ -51,7 +64,13 @@ class Target:
 
 
 def load_target(path: str | Path) -> Target:
-    """A target CSV: ``v_mps, F_N`` and optionally ``direction`` (else the sign of F: < 0 compression)."""
+    """A target CSV: ``v_mps, F_N`` and optionally ``direction`` (else the sign of F: < 0 compression).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target CSV: columns ``v_mps`` [m/s], ``F_N`` [N] and optionally ``direction``.
+    """
     import pandas as pd
     p = Path(path)
     try:
@@ -315,6 +334,35 @@ def parse_design_vary(spec: str, base: Any) -> Knob | str:
 
 @dataclasses.dataclass(frozen=True)
 class DesignResult:
+    """What :func:`design` found: the best design, the top designs and the starting point.
+
+    Parameters
+    ----------
+    best : dict
+        The best design's varied values by key (SI; stacks as 'diameter x thickness' in mm).
+    error_rel : float
+        Its RMS force error against the target over the target's force range (fraction).
+    designs : list of dict
+        The top designs (values, error_rel, feasible, violations), best first.
+    start_error_rel : float
+        The starting damper's relative RMS force error (fraction).
+    params : DamperParams
+        The best damper.
+    start : DamperParams
+        The starting damper.
+    problem : Problem
+        The search problem (knobs, stacks, target, constraints).
+    best_F : numpy.ndarray
+        The best damper's PVP forces at the target points [N].
+    start_F : numpy.ndarray
+        The starting damper's PVP forces at the target points [N].
+    delta : dict of str to str
+        Per searched stack, the shims to remove and add (:func:`stack_delta`).
+    evaluations : int
+        Model evaluations of the search.
+    wall_s : float
+        Wall time of the search [s].
+    """
     best: dict[str, Any]
     error_rel: float
     designs: list[dict[str, Any]]
@@ -330,7 +378,15 @@ class DesignResult:
 
 
 def stack_delta(before: list[tuple[float, float]], after: list[tuple[float, float]]) -> str:
-    """``remove 1 x 20 x 0.25, add 1 x 18 x 0.20`` (count x diameter x thickness in mm)."""
+    """``remove 1 x 20 x 0.25, add 1 x 18 x 0.20`` (count x diameter x thickness in mm).
+
+    Parameters
+    ----------
+    before : list of (float, float)
+        Shims of the stack before: (diameter [m], thickness [m]).
+    after : list of (float, float)
+        Shims of the stack after: (diameter [m], thickness [m]).
+    """
     b, a = collections.Counter(before), collections.Counter(after)
 
     def words(c: collections.Counter) -> list[str]:
@@ -344,7 +400,37 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
            overrides: dict[str, Any] | None = None, amplitude: float | None = None, max_shims: int = 20,
            max_height: float = 6e-3, max_lift: float = 2e-3, maxiter: int = 30, popsize: int = 10,
            workers: int = 1, seed: int = 0) -> DesignResult:
-    """Search the varied settings and stacks of *damper* whose PVP best matches *target* (see the module)."""
+    """Search the varied settings and stacks of *damper* whose PVP best matches *target* (see the module).
+
+    Parameters
+    ----------
+    damper : DamperParams or str
+        The starting damper, or the name or file of a damper set.
+    target : Target, str or pathlib.Path
+        The target PVP, or its CSV (:func:`load_target`).
+    vary : list of str
+        What to search: ``KEY`` (its schema bounds), ``KEY=LO:HI`` or ``stack.DIRECTION``.
+    catalogue : str or pathlib.Path, optional
+        The shim catalogue (None: the bundled one).
+    overrides : dict, optional
+        Overrides of the damper set's values when *damper* is a name (SI).
+    amplitude : float, optional
+        Amplitude of the sines [m] (None: half the stroke).
+    max_shims : int
+        Most shims in a stack.
+    max_height : float
+        Largest stack height [m].
+    max_lift : float
+        Largest valve lift [m].
+    maxiter : int
+        Generations of the differential evolution.
+    popsize : int
+        Population size factor of the differential evolution.
+    workers : int
+        Worker processes for the evaluations.
+    seed : int
+        Seed of the differential evolution.
+    """
     import time
 
     from scipy.optimize import differential_evolution, minimize

@@ -43,7 +43,15 @@ FORCE_FRACTION = 1.0
 
 
 class LimitError(DamperlabError):
-    """A trajectory or set-up beyond a limit; the message names the limit, the value and where."""
+    """A trajectory or set-up beyond a limit; the message names the limit, the value and where.
+
+    Parameters
+    ----------
+    limit : str
+        The limit exceeded (e.g. "damper stroke", "ram stroke", "dimensions").
+    message : str
+        One line naming the limit, the value and where it is exceeded.
+    """
 
     def __init__(self, limit: str, message: str):
         super().__init__(message)
@@ -59,7 +67,24 @@ def _length(name: str, value: float) -> float:
 
 @dataclasses.dataclass(frozen=True)
 class DamperDimensions:
-    """Panel 2 of Fig. 3.4: maximum and minimum damper length, the margin and the installation preload."""
+    """Panel 2 of Fig. 3.4: maximum and minimum damper length, the margin and the installation preload.
+
+    Parameters
+    ----------
+    length_max : float
+        Maximum (fully extended) damper length L_max [m].
+    length_min : float
+        Minimum (fully compressed) damper length L_min [m]; the stroke is S = L_max - L_min.
+    margin : float
+        Margin kept from each end of the stroke [m] (default 0: the full stroke, Section 5.3).
+    preload : float
+        Compression of the damper at installation [m] (step 6.4: 3 mm), below half the stroke and at least
+        *margin*.
+    ram_stroke : float
+        Stroke of the rig's ram [m] (Table 3.1: 250 mm).
+    install_position : float
+        Ram position at installation [m] (10 mm above the bottom stop).
+    """
     length_max: float
     length_min: float
     margin: float = DEFAULT_MARGIN
@@ -119,7 +144,21 @@ class DamperDimensions:
     @classmethod
     def from_damper(cls, params, *, length_max: float | None = None, length_min: float | None = None,
                     margin: float | None = None, preload: float | None = None) -> DamperDimensions:
-        """Dimensions entered, or those of the damper set: L_max = L_ext (else 410 mm), L_min = L_max - x_max."""
+        """Dimensions entered, or those of the damper set: L_max = L_ext (else 410 mm), L_min = L_max - x_max.
+
+        Parameters
+        ----------
+        params : DamperParams
+            The damper set (its L_ext [m] and x_max [m]).
+        length_max : float, optional
+            Maximum damper length [m] (None: the set's L_ext, else 0.410 m).
+        length_min : float, optional
+            Minimum damper length [m] (None: length_max - x_max).
+        margin : float, optional
+            Margin at each end of the stroke [m] (None: the default, 0).
+        preload : float, optional
+            Compression at installation [m] (None: the default, 3 mm).
+        """
         lmax = length_max if length_max is not None else (getattr(params, "L_ext", None) or 0.410)
         lmin = length_min if length_min is not None else lmax - params.x_max
         return cls(lmax, lmin, DEFAULT_MARGIN if margin is None else margin,
@@ -178,7 +217,27 @@ def sample(exc: Excitation, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 # ---- preview and checks ------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class Preview:
-    """Panel 5 of Fig. 3.4: the trajectory sampled at the rig's rate, with its predicted force."""
+    """Panel 5 of Fig. 3.4: the trajectory sampled at the rig's rate, with its predicted force.
+
+    Parameters
+    ----------
+    excitation : damperlab.excitation.Excitation
+        The trajectory previewed.
+    t : numpy.ndarray
+        Sample times at the rig's rate [s].
+    x : numpy.ndarray
+        Damper compression from L_max [m].
+    v : numpy.ndarray
+        Rod velocity [m/s].
+    a : numpy.ndarray
+        Rod acceleration [m/s^2].
+    ram : numpy.ndarray
+        Ram position r = x + offset [m].
+    force : numpy.ndarray, optional
+        Predicted damper force [N] (None: not predicted).
+    checks : tuple of (str, float, float, str)
+        Each limit checked: (limit, peak value, allowed value, unit).
+    """
     excitation: Excitation
     t: np.ndarray
     x: np.ndarray
@@ -193,7 +252,15 @@ class Preview:
                 "checks": [{"limit": n, "peak": p, "allowed": a, "unit": u} for n, p, a, u in self.checks]}
 
     def plot(self, fig: Any = None, title: str = "") -> Any:
-        """The trajectory and its predicted force; returns the Figure and writes nothing."""
+        """The trajectory and its predicted force; returns the Figure and writes nothing.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to draw into (None: a new one).
+        title : str
+            Title of the figure.
+        """
         from ..plotting import plot_preview
         return plot_preview(self, fig, title=title)
 
@@ -205,7 +272,23 @@ def _where(t: np.ndarray, beyond: np.ndarray, total: float) -> str:
 
 def check_trajectory(exc: Excitation, dims: DamperDimensions, limits: RigLimits | None = None, *,
                      params=None, fs: float = 2000.0, predict_force: bool = True) -> Preview:
-    """Preview *exc* and check it against every limit (module docstring); raise :class:`LimitError`."""
+    """Preview *exc* and check it against every limit (module docstring); raise :class:`LimitError`.
+
+    Parameters
+    ----------
+    exc : damperlab.excitation.Excitation
+        The trajectory: damper compression from L_max [m] against time [s].
+    dims : DamperDimensions
+        The installed damper's dimensions.
+    limits : RigLimits, optional
+        The rig's limits (None: Table 3.1).
+    params : DamperParams, optional
+        The damper model that predicts the force (None: no force check).
+    fs : float
+        Sampling rate of the preview [Hz].
+    predict_force : bool
+        Predict the force with *params* and check it against the load cell's range.
+    """
     lim = limits or RigLimits()
     if getattr(exc, "x_mid", 0.0) is None:                    # an unresolved sine/triangle: about mid-stroke
         exc = exc.resolved(dims.mid * 2.0)  # type: ignore[attr-defined]
@@ -284,7 +367,31 @@ class ProgrammeRun:
 
 @dataclasses.dataclass(frozen=True)
 class Programme:
-    """A test programme such as "the PVP of Section 5.2: 8 speeds, 30 cycles each, n_c 0..40 in 5 steps"."""
+    """A test programme such as "the PVP of Section 5.2: 8 speeds, 30 cycles each, n_c 0..40 in 5 steps".
+
+    Parameters
+    ----------
+    name : str
+        Name of the programme.
+    kind : {"sine", "triangle"}
+        Sines (a PVP) or triangle strokes (Section 5.2).
+    speeds : tuple of float
+        Peak speeds of the runs [m/s].
+    amplitude : float
+        Position amplitude [m].
+    cycles : float
+        Cycles per run.
+    n_c : tuple of int or None
+        Bleed needle settings [clicks] (None: as set).
+    damper : str, optional
+        The damper set the programme is for.
+    note : str
+        A note.
+    dimensions : dict of str to float
+        Damper dimensions given in the file (length_max, length_min, margin, preload) [m].
+    source : pathlib.Path, optional
+        The file it was read from.
+    """
     name: str
     kind: str
     speeds: tuple[float, ...]
@@ -297,6 +404,13 @@ class Programme:
     source: Path | None = None
 
     def runs(self, dims: DamperDimensions) -> list[ProgrammeRun]:
+        """The runs of the programme: every speed at every needle setting, as sines or triangles within *dims*.
+
+        Parameters
+        ----------
+        dims : DamperDimensions
+            The installed damper's dimensions (they place the trajectories in the stroke).
+        """
         out = []
         for nc in self.n_c:
             for v in self.speeds:
@@ -317,7 +431,13 @@ def _quantity(value: Any, name: str, label: str, dimension: str, unit: str) -> f
 
 
 def load_programme(path: str | Path) -> Programme:
-    """Read a programme TOML (see ``examples/programme-pvp-5.2.toml``)."""
+    """Read a programme TOML (see ``examples/programme-pvp-5.2.toml``).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The programme TOML file; quantities may carry units (e.g. '39 mm', '0.2 m/s').
+    """
     path = Path(path)
     label = str(path)
     try:
