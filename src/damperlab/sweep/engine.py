@@ -207,6 +207,42 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
     Dataset then reads from that file. *workers*: worker processes of the embedded cluster (None: one per
     core; 0: run here, without dask); *scheduler*: an existing cluster's address. *stats*, when given,
     receives ``variants``, ``run``, ``reused``, ``wall_s`` and ``variants_per_s``.
+
+    Parameters
+    ----------
+    damper : str, pathlib.Path or DamperParams
+        A bundled set name, a TOML path or a damper set.
+    vary : sequence of str or Variable
+        The swept variables: ``--vary`` strings (:func:`parse_vary`) or :class:`Variable` objects.
+    task : str or TaskSpec
+        ``pvp``, ``cvp``, ``energy`` or ``ride:ROAD`` (:func:`parse_task`), or a :class:`TaskSpec`.
+    overrides : dict, optional
+        Overrides of the set's values when *damper* is a name or path, as ``--set`` (SI).
+    sample : str
+        ``grid`` (every combination) or ``lhs:N`` (N Latin-hypercube points of the ranges).
+    seed : int
+        Seed of the Latin-hypercube sampling.
+    out : str or pathlib.Path, optional
+        ``FILE.nc`` (NetCDF) or ``DIR.zarr`` to write the Dataset to (None: a temporary store).
+    resume : bool
+        Reuse the variants a killed sweep to the same *out* left in its working store (same damper, variants and
+        task).
+    scheduler : str, optional
+        Address of an existing dask cluster (e.g. "tcp://HOST:PORT"); None: an embedded one.
+    workers : int, optional
+        Worker processes of the embedded cluster (None: one per core; 0: run here, without dask).
+    progress : bool, optional
+        Show a progress bar on stderr (None: when stderr is a terminal).
+    stats : dict, optional
+        Receives ``variants``, ``run``, ``reused``, ``wall_s`` [s] and ``variants_per_s`` [1/s].
+    task_settings : Any
+        Fields of :class:`TaskSpec`: freqs [Hz], freq [Hz], amplitude [m], cycles, speed [m/s], length [m],
+        road_seed, vehicle.
+
+    Returns
+    -------
+    xarray.Dataset
+        The task's outputs over the variants (SI units, named in the variables, e.g. ``F_N``).
     """
     import xarray as xr
 

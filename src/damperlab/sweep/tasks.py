@@ -28,7 +28,31 @@ CVP_POINTS = 64
 
 @dataclasses.dataclass(frozen=True)
 class TaskSpec:
-    """A task and its settings (SI units; None: the default of the public API)."""
+    """A task and its settings (SI units; None: the default of the public API).
+
+    Parameters
+    ----------
+    name : {"pvp", "cvp", "energy", "ride"}
+        The task.
+    freqs : tuple of float
+        pvp: sine frequencies [Hz].
+    freq : float
+        cvp, energy: sine frequency [Hz].
+    amplitude : float, optional
+        pvp, cvp, energy: sine amplitude [m] (None: half the stroke).
+    cycles : int
+        pvp, cvp, energy: cycles simulated; the last is used.
+    road : str
+        ride: the road, an ISO 8608 class A..H or "bump".
+    speed : float
+        ride: vehicle speed [m/s].
+    length : float
+        ride: road length [m].
+    road_seed : int
+        ride: seed of the random road.
+    vehicle : str
+        ride: the vehicle set.
+    """
     name: str                               # pvp | cvp | energy | ride
     freqs: tuple[float, ...] = ()           # pvp
     freq: float = 1.0                       # cvp, energy [Hz]
@@ -84,7 +108,15 @@ class TaskSpec:
 
 
 def parse_task(text: str, **settings: Any) -> TaskSpec:
-    """``pvp``, ``cvp``, ``energy`` or ``ride:ROAD`` (ROAD: ISO 8608 class A..H or bump)."""
+    """``pvp``, ``cvp``, ``energy`` or ``ride:ROAD`` (ROAD: ISO 8608 class A..H or bump).
+
+    Parameters
+    ----------
+    text : str
+        ``pvp``, ``cvp``, ``energy`` or ``ride:ROAD`` (ROAD: ISO 8608 class A..H or bump).
+    settings : Any
+        Fields of :class:`TaskSpec` (SI units; None values take the defaults; pvp without freqs: 0.1-2.5 Hz).
+    """
     name, _, arg = str(text).strip().partition(":")
     if name == "ride":
         if not arg.strip():
@@ -125,7 +157,20 @@ def _ride_context(task: TaskSpec) -> tuple[Any, Any]:
 
 
 def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
-    """The outputs of *task* for one damper *params* (arrays shaped as :meth:`TaskSpec.outputs`)."""
+    """The outputs of *task* for one damper *params* (arrays shaped as :meth:`TaskSpec.outputs`).
+
+    Parameters
+    ----------
+    params : DamperParams
+        One damper variant.
+    task : TaskSpec
+        The task.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The outputs by name, SI units in the names (e.g. ``F_N`` [N], ``v_peak_mps`` [m/s], ``E_J`` [J]).
+    """
     if task.name == "pvp":
         from ..analysis.characteristics import pvp_from_model
         pvp = pvp_from_model(params, list(task.freqs), task.amplitude, cycles=task.cycles)

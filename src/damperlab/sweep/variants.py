@@ -38,7 +38,21 @@ class Variable:
 
     Numbers are SI floats (ints for integer keys); a stack's values are the stack tables read from the
     files (shipped to workers as data, so that workers on other machines need no copy of the files) and
-    its *labels* the file names as given."""
+    its *labels* the file names as given.
+
+    Parameters
+    ----------
+    name : str
+        A schema key or ``stack.DIRECTION``.
+    values : tuple
+        The values: SI floats (ints for integer keys) or stack tables.
+    labels : tuple of str
+        For a stack, the file names as given.
+    lo : float, optional
+        Lower end of the range, when given as LO:HI[:N] (SI).
+    hi : float, optional
+        Upper end of the range (SI).
+    """
     name: str
     values: tuple[Any, ...]
     labels: tuple[str, ...] = ()
@@ -101,7 +115,14 @@ def read_stack_table(spec: str, path: str) -> dict[str, Any]:
 
 
 def parse_vary(spec: str) -> Variable:
-    """Parse one ``--vary`` item (see the module docstring); one-line :class:`DamperlabError` on bad input."""
+    """Parse one ``--vary`` item (see the module docstring); one-line :class:`DamperlabError` on bad input.
+
+    Parameters
+    ----------
+    spec : str
+        ``KEY=LO:HI:N`` (N points, ends included), ``KEY=LO:HI`` (a range for lhs), ``KEY=A,B,C`` (numbers may
+        carry units, e.g. '8 bar'; SI otherwise) or ``stack.DIRECTION=FILE1,FILE2``.
+    """
     if "=" not in spec:
         raise _refuse(spec, "expected KEY=LO:HI:N, KEY=A,B,C or stack.rebound=FILE1,FILE2")
     name, _, rhs = (s.strip() for s in spec.partition("="))
@@ -161,7 +182,13 @@ def parse_vary(spec: str) -> Variable:
 
 
 def parse_sample(text: str) -> tuple[str, int]:
-    """``grid`` -> ("grid", 0); ``lhs:N`` -> ("lhs", N)."""
+    """``grid`` -> ("grid", 0); ``lhs:N`` -> ("lhs", N).
+
+    Parameters
+    ----------
+    text : str
+        ``grid`` or ``lhs:N`` with N >= 1.
+    """
     t = str(text).strip()
     if t == "grid":
         return "grid", 0
@@ -177,7 +204,17 @@ def parse_sample(text: str) -> tuple[str, int]:
 
 @dataclasses.dataclass(frozen=True)
 class Design:
-    """The variants of a sweep: the variables, the sampling and, for lhs, the drawn points."""
+    """The variants of a sweep: the variables, the sampling and, for lhs, the drawn points.
+
+    Parameters
+    ----------
+    variables : tuple of Variable
+        The swept variables.
+    sample : {"grid", "lhs"}
+        The sampling.
+    points : numpy.ndarray, optional
+        For lhs, the drawn points, shape (n, len(variables)), SI values.
+    """
     variables: tuple[Variable, ...]
     sample: str = "grid"
     points: np.ndarray | None = None     # (n, len(variables)) for lhs
@@ -198,7 +235,13 @@ class Design:
         return ("variant",) if self.sample == "lhs" else tuple(v.name for v in self.variables)
 
     def changes(self, i: int) -> dict[str, Any]:
-        """The swept values of variant *i* (flat index, C order over the grid), by variable name."""
+        """The swept values of variant *i* (flat index, C order over the grid), by variable name.
+
+        Parameters
+        ----------
+        i : int
+            Flat index of the variant (C order over the grid).
+        """
         if self.sample == "lhs":
             assert self.points is not None
             return {v.name: self.points[i, j] for j, v in enumerate(self.variables)}
@@ -207,7 +250,17 @@ class Design:
 
 
 def make_design(variables: Sequence[Variable], sample: str = "grid", seed: int = 0) -> Design:
-    """Check the variables against each other and the sampling; draw the lhs points."""
+    """Check the variables against each other and the sampling; draw the lhs points.
+
+    Parameters
+    ----------
+    variables : sequence of Variable
+        The swept variables, each key once.
+    sample : str
+        ``grid`` or ``lhs:N``.
+    seed : int
+        Seed of the Latin-hypercube draw.
+    """
     if not variables:
         raise DamperlabError("--vary: give at least one swept variable, e.g. --vary 'n_c=0:40:5'")
     names = [v.name for v in variables]
@@ -234,7 +287,15 @@ def make_design(variables: Sequence[Variable], sample: str = "grid", seed: int =
 
 
 def variant_params(base: Any, changes: Mapping[str, Any]) -> Any:
-    """*base* (a DamperParams) with the swept values of one variant applied and validated."""
+    """*base* (a DamperParams) with the swept values of one variant applied and validated.
+
+    Parameters
+    ----------
+    base : DamperParams
+        The base damper.
+    changes : mapping
+        Swept values by name (SI numbers, or stack tables for ``stack.DIRECTION``).
+    """
     numeric = {k: float(v) for k, v in changes.items() if k not in STACK_KEYS}
     params = base.replace(**numeric) if numeric else base
     stacks = {k.split(".", 1)[1]: v for k, v in changes.items() if k in STACK_KEYS}
