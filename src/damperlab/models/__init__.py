@@ -14,7 +14,18 @@ MODELS: dict[str, DamperModel] = {}
 
 
 def register(model: DamperModel) -> DamperModel:
-    """Make *model* known by its type name to the loader (its schema), the solvers and the CLI."""
+    """Make *model* known by its type name to the loader (its schema), the solvers and the CLI.
+
+    Parameters
+    ----------
+    model : DamperModel
+        The damper type to register (by its ``type``).
+
+    Returns
+    -------
+    DamperModel
+        *model* itself (bundled types are registered from their module's ``MODEL``).
+    """
     MODELS[model.type] = model
     register_schema(model.type, model.schema)
     from ..outputs import register_own_header  # its simulate CSVs are damperlab's own (overwrite rules)
@@ -23,18 +34,40 @@ def register(model: DamperModel) -> DamperModel:
 
 
 def get_model(type_name: str) -> DamperModel:
+    """The registered damper type named *type_name* (refused, naming the known types, when unknown).
+
+    Parameters
+    ----------
+    type_name : str
+        The type name, e.g. "monotube-emulsion".
+    """
     if type_name not in MODELS:
         raise DamperlabError(f"damper type {type_name!r} is unknown; known types: {', '.join(sorted(MODELS))}")
     return MODELS[type_name]
 
 
 def model_of(params) -> DamperModel:
-    """The model of a parameter set (its ``type``; the thesis' emulsion mono-tube for a set that names none)."""
+    """The model of a parameter set (its ``type``; the thesis' emulsion mono-tube for a set that names none).
+
+    Parameters
+    ----------
+    params : DamperParams
+        A parameter set.
+    """
     return get_model(getattr(params, "type", "monotube-emulsion"))
 
 
 def constants_of(params, zeta=None) -> Constants:
-    """The constants record of *params* for its own model."""
+    """The constants record of *params* for its own model.
+
+    Parameters
+    ----------
+    params : DamperParams
+        A parameter set.
+    zeta : mapping of str to float, optional
+        Coefficients by name (e.g. ``zeta_v_c``) whose passages are put on constant coefficients (4.33)
+        (dimensionless).
+    """
     return model_of(params).constants(params, zeta)
 
 

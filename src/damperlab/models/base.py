@@ -43,7 +43,15 @@ COMMON_COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N")
 
 
 class Layout:
-    """The slots of a constants vector: a model's :class:`~.slots.Slots` enum and its passage blocks."""
+    """The slots of a constants vector: a model's :class:`~.slots.Slots` enum and its passage blocks.
+
+    Parameters
+    ----------
+    slots : type of Slots
+        The model's enum of scalar constant slots.
+    passages : tuple of str
+        Names of the flow passages, whose blocks follow the scalars.
+    """
 
     def __init__(self, slots: type[Slots], passages: tuple[str, ...] = ()):
         self.slots = slots
@@ -69,6 +77,20 @@ class LossCorrelation:
     a/a_t is ``("lift", a, frac, D_v, y_column)`` for a shim valve, a / (frac pi D_v y) with y the plateau median of
     the record column (4.40), or ``("throttle", a, a_t)`` for a needle at its clicks (4.36); a, frac, D_v, a_t name
     values of the model's ``derived``.
+
+    Parameters
+    ----------
+    suffix : str
+        Suffix of the set's keys ``k_<suffix>``, ``C1_<suffix>``, ``C2_<suffix>``.
+    what : str
+        What the correlation describes, e.g. "valve, compression".
+    equation : str
+        The thesis equation, e.g. "(5.3)".
+    L_over_D : callable
+        L/D of the passage (dimensionless) from a parameter set.
+    ratio : tuple of str
+        How the area ratio a/a_t is found: ``("lift", a, frac, D_v, y_column)`` (4.40) or ``("throttle", a, a_t)``
+        (4.36).
     """
     suffix: str
     what: str
@@ -83,6 +105,25 @@ class FitStage:
 
     *coefficients* maps the coefficient's name (``zeta_v_r``) to the passage it sets; *setting*/*open*
     says which adjuster the stage needs closed (False) or open (True), e.g. ``("n_c", False)``.
+
+    Parameters
+    ----------
+    coefficients : mapping of str to str
+        Coefficient name (``zeta_v_r``) -> the passage it sets.
+    setting : (str, bool), optional
+        The adjuster key and whether the stage needs it open (True) or closed (False), e.g. ``("n_c", False)``.
+    start : float
+        Starting value of the coefficients (dimensionless).
+    description : str
+        What the stage estimates, for messages.
+    setting_label : str
+        What *setting* adjusts, for messages.
+    correlations : mapping of str to LossCorrelation
+        Coefficient name -> the loss correlation its per-run values are fitted to.
+    role : str
+        The campaign role of the stage's runs (default: the stage's name).
+    min_settings : int
+        Fewest distinct settings of *setting* among the stage's runs.
     """
     coefficients: Mapping[str, str]
     setting: tuple[str, bool] | None = None
@@ -101,7 +142,17 @@ class FitStage:
 
 @dataclasses.dataclass
 class Constants:
-    """The constants record of one model and parameter set: the array the compiled functions read, by name."""
+    """The constants record of one model and parameter set: the array the compiled functions read, by name.
+
+    Parameters
+    ----------
+    model : DamperModel
+        The damper type.
+    array : numpy.ndarray
+        The constants vector the compiled functions read (SI values).
+    layout : Layout
+        Where each constant and passage block lies in *array*.
+    """
     model: DamperModel
     array: np.ndarray
     layout: Layout
@@ -112,14 +163,38 @@ class Constants:
         raise KeyError(f"constant {name!r} is not one of {self.model.type}'s: {', '.join(self.layout.scalars)}")
 
     def block(self, passage: str) -> np.ndarray:
+        """The constants block of flow passage *passage* (a view into ``array``: writing it changes the record).
+
+        Parameters
+        ----------
+        passage : str
+            A passage name of the model.
+        """
         i = self.layout.block[passage]
         return self.array[i:i + BLOCK]
 
     def set_block(self, passage: str, block: np.ndarray) -> None:
+        """Overwrite the constants block of *passage* with *block*.
+
+        Parameters
+        ----------
+        passage : str
+            A passage name of the model.
+        block : numpy.ndarray
+            The new block (flow law and its SI constants), of the block's length.
+        """
         self.block(passage)[:] = block
 
     def set_zeta(self, passage: str, zeta: float) -> None:
-        """Put *passage* on the constant coefficient *zeta* (4.33) with its own area and diameter."""
+        """Put *passage* on the constant coefficient *zeta* (4.33) with its own area and diameter.
+
+        Parameters
+        ----------
+        passage : str
+            A passage name of the model.
+        zeta : float
+            The flow resistance coefficient (dimensionless).
+        """
         b = self.block(passage)
         if b[0] == FlowLaw.CLOSED:
             return                   # a closed passage (needle at 0 clicks) passes nothing whatever its law
@@ -131,7 +206,54 @@ class Constants:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class DamperModel:
-    """A damper type: see the module docstring for what each field is."""
+    """A damper type: see the module docstring for what each field is.
+
+    Parameters
+    ----------
+    type : str
+        The type name, e.g. "monotube-emulsion".
+    description : str
+        One line describing the type.
+    module : str
+        The importable module that holds its compiled (numba) functions.
+    states : tuple of str
+        Names of the state variables (chamber pressures, a floating piston's position, ...).
+    state_labels : tuple of str
+        A label of each state, for messages.
+    columns : tuple of str
+        The record columns, SI unit in the name; they start with ``t_s, x_m, v_mps, a_mps2, F_N, F_rod_N`` and
+        hold the states.
+    schema : damperlab.params.schema.Schema
+        The type's parameter keys (unit dimension, bounds, description), defaults and checks.
+    build_constants : callable
+        Builds the :class:`Constants` record of a parameter set.
+    initial_state : callable
+        ``initial_state(constants, x0)``: the static equilibrium at rest at position x0 [m], the states in SI.
+    fit_stages : mapping of str to FitStage
+        The stages of the per-run estimation (Section 5.2), in order.
+    dt : float
+        RK4 step the model is stable and accurate with [s].
+    pressure_limit_key : str
+        The parameter key of the pressure a chamber is held at when it falls to it (cavitation, e.g. p_min [Pa]).
+    figure_panels : tuple of (str, tuple of str)
+        (y-label, columns) per panel of the internal-states figure, cf. Fig. 5.9.
+    derived : callable, optional
+        ``derived(params, constants)``: values that follow from the set (areas [m^2], diameters [m], ...), SI.
+    passages : tuple of str
+        Names of the flow passages (blocks) in the constants.
+    settings : tuple of str
+        The external adjuster keys of the type [clicks].
+    state_units : tuple of str
+        SI unit of each state ("Pa", "m", "mps"); default all "Pa".
+    state_atol : tuple of float
+        Adaptive solver's absolute tolerance per state at atol = 100 Pa, in the state's unit.
+    state_scale : tuple of float
+        Floor of the finite-difference increment per state, in the state's unit.
+    state_positive : tuple of bool
+        States that must stay > 0 (absolute pressures).
+    static_balance : str
+        The static force at rest, in words (for docs and tests).
+    """
     type: str
     description: str
     module: str
@@ -176,7 +298,16 @@ class DamperModel:
         return len(self.states)
 
     def constants(self, params, zeta: Mapping[str, float] | None = None) -> Constants:
-        """The constants of *params*; *zeta* (name -> coefficient) puts those passages on (4.33)."""
+        """The constants of *params*; *zeta* (name -> coefficient) puts those passages on (4.33).
+
+        Parameters
+        ----------
+        params : DamperParams
+            A parameter set of this type.
+        zeta : mapping of str to float, optional
+            Coefficients by name (e.g. ``zeta_v_c``) whose passages are put on constant coefficients (4.33)
+            (dimensionless).
+        """
         c = self.build_constants(params)
         for name, z in (zeta or {}).items():
             passage = self.coefficient_passage(name)
@@ -184,6 +315,13 @@ class DamperModel:
         return c
 
     def coefficient_passage(self, name: str) -> str:
+        """The passage that coefficient *name* sets (a fit stage's coefficient, or ``zeta_<passage>``).
+
+        Parameters
+        ----------
+        name : str
+            A coefficient name, e.g. ``zeta_v_c``.
+        """
         for stage in self.fit_stages.values():
             if name in stage.coefficients:
                 return stage.coefficients[name]
@@ -198,4 +336,11 @@ class DamperModel:
         return importlib.import_module(self.module)
 
     def column_index(self, name: str) -> int:
+        """The index of record column *name* in ``columns``.
+
+        Parameters
+        ----------
+        name : str
+            A column name, e.g. ``F_N``.
+        """
         return self.columns.index(name)
