@@ -3,8 +3,9 @@
 The public API is what a package's ``__all__`` exports; for a class, its constructor (a dataclass's
 fields may be documented under "Parameters" or "Attributes") and its public methods (a docstring
 inherited from the base class counts). An object is checked when the module that defines it is in
-CHECKED (a package name covers its modules); the rest of the exported API is checked by a strict xfail,
-which fails the suite as soon as it is complete, so that CHECKED grows.
+CHECKED (a package name covers its modules). CHECKED covers every package of PACKAGES, and
+:func:`test_every_exported_object_is_checked` fails as soon as a package exports an object defined in a
+module outside CHECKED (add the module, and document it), so the whole exported API stays documented.
 """
 from __future__ import annotations
 
@@ -13,14 +14,12 @@ import importlib
 import inspect
 import re
 
-import pytest
-
 PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analysis", "damperlab.fit", "damperlab.rig",
-            "damperlab.testrig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report"]
-#: modules (or packages) whose exported functions and classes are documented completely
-CHECKED = ["damperlab.excitation", "damperlab.params", "damperlab.solve", "damperlab.testrig.interface",
-           "damperlab.testrig.virtual", "damperlab.testrig.procedure", "damperlab.testrig.session",
-           "damperlab.testrig.store", "damperlab.report.html"]
+            "damperlab.testrig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report",
+            "damperlab.plotting"]
+#: modules (or packages) whose exported functions and classes are documented completely: every package of
+#: PACKAGES, and the modules outside them that the top level re-exports (its excitations and its errors)
+CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors"]
 
 _SECTION = re.compile(r"^(Parameters|Other Parameters|Attributes)\n-{3,}\n(.*?)(?=^\S[^\n]*\n-{3,}\n|\Z)", re.S | re.M)
 
@@ -117,6 +116,13 @@ def test_the_checked_modules_cover_the_top_level_api():
             assert _checked(obj.__module__), name
 
 
-@pytest.mark.xfail(strict=True, reason="numpydoc Parameters sections not yet written for the rest of the API")
-def test_not_yet_checked_modules():
-    assert undocumented(checked=False) == []
+def test_every_exported_object_is_checked():
+    """Nothing exported by PACKAGES is defined in a module outside CHECKED (which would escape the check)."""
+    outside = [qual for qual, _, _ in _public(checked=False)]
+    assert outside == [], "exported from modules outside CHECKED:\n" + "\n".join(outside)
+
+
+def test_the_checked_api_is_the_whole_api():
+    """Every package of PACKAGES is checked, and the check sees a sizeable API (not an empty import)."""
+    assert all(_checked(pkg + ".x") for pkg in PACKAGES[1:])
+    assert len(list(_public())) > 300

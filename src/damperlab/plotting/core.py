@@ -26,7 +26,15 @@ def pyplot() -> Any:
 
 
 def axes(ax: Any = None, figsize: tuple[float, float] = (7.0, 4.8)) -> tuple[Any, Any]:
-    """(figure, axes): the caller's *ax* and its figure, or a new figure of *figsize* with one axes."""
+    """(figure, axes): the caller's *ax* and its figure, or a new figure of *figsize* with one axes.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, optional
+        The caller's axes (None: a new figure with one axes).
+    figsize : (float, float)
+        Size of a new figure [inch].
+    """
     if ax is not None:
         return ax.figure, ax
     fig, ax = pyplot().subplots(figsize=figsize)
@@ -35,7 +43,19 @@ def axes(ax: Any = None, figsize: tuple[float, float] = (7.0, 4.8)) -> tuple[Any
 
 def subplots(fig: Any = None, *args: Any, figsize: tuple[float, float] = (11.0, 4.2), **kwargs: Any
              ) -> tuple[Any, Any]:
-    """(figure, axes array) of ``fig.subplots(*args, **kwargs)``: on the caller's (empty) *fig*, or a new one."""
+    """(figure, axes array) of ``fig.subplots(*args, **kwargs)``: on the caller's (empty) *fig*, or a new one.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure, optional
+        The caller's (empty) figure (None: a new one).
+    args : Any
+        Positional arguments of ``Figure.subplots`` (rows, columns).
+    figsize : (float, float)
+        Size of a new figure [inch].
+    kwargs : Any
+        Keyword arguments of ``Figure.subplots`` (sharex, gridspec_kw, ...); ``layout`` applies to a new figure.
+    """
     if fig is None:
         layout = kwargs.pop("layout", None)
         fig = pyplot().figure(figsize=figsize, layout=layout)
@@ -45,14 +65,28 @@ def subplots(fig: Any = None, *args: Any, figsize: tuple[float, float] = (11.0, 
 
 
 def force_label(convention: str = "thesis", what: str = "force") -> str:
-    """Axis label of a force with its sign rule: (4.5), compression < 0, or the dyno's compression > 0."""
+    """Axis label of a force with its sign rule: (4.5), compression < 0, or the dyno's compression > 0.
+
+    Parameters
+    ----------
+    convention : {"thesis", "dyno"}
+        Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
+    what : str
+        The quantity named on the axis.
+    """
     if convention == "dyno":
         return f"{what} [N]  (dyno sign: compression > 0)"
     return f"{what} [N]  (sign of (4.5): compression < 0)"
 
 
 def settings_line(params: Any) -> str:
-    """The settings that matter on a damper's figure: the set's name, n_c and p_gas0 (when it has them)."""
+    """The settings that matter on a damper's figure: the set's name, n_c and p_gas0 (when it has them).
+
+    Parameters
+    ----------
+    params : DamperParams, optional
+        The damper set (its n_c [clicks] and p_gas0 [Pa], shown in bar); None gives "".
+    """
     if params is None:
         return ""
     parts = [str(getattr(params, "name", "") or "")]
@@ -66,7 +100,13 @@ def settings_line(params: Any) -> str:
 
 
 def check_figure_path(path: str | Path) -> Path:
-    """Refuse, before any work, a figure path matplotlib cannot write: an unknown format or a folder."""
+    """Refuse, before any work, a figure path matplotlib cannot write: an unknown format or a folder.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The figure file; its extension names the format (png, pdf, svg, ...).
+    """
     from matplotlib.backend_bases import FigureCanvasBase
     path = Path(path)
     ext = path.suffix[1:].lower()
@@ -82,6 +122,22 @@ def save(fig: Any, path: str | Path, *, dpi: int = 110, tight: bool = True) -> P
     """Write *fig* to *path* (folders created) and close it; a path that cannot be written is one clear error.
 
     The one place damperlab writes a figure (atomically, with its mark in the metadata: damperlab.outputs).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure to write (closed afterwards).
+    path : str or pathlib.Path
+        The figure file; its extension names the format.
+    dpi : int
+        Resolution [dots per inch].
+    tight : bool
+        Trim the figure to its content (``bbox_inches="tight"``).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
     """
     from ..outputs import save_figure
     path = check_figure_path(path)

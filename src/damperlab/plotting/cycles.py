@@ -15,7 +15,22 @@ QUARTER_LABELS = ("compression: BDC to mid-stroke", "compression: mid-stroke to 
 
 
 def cvp_quarters(x: np.ndarray, v: np.ndarray, x_mid: float | None = None) -> np.ndarray:
-    """Quarter index 0..3 of every sample of a sine cycle (Fig. 2.5), from velocity sign and mid-stroke."""
+    """Quarter index 0..3 of every sample of a sine cycle (Fig. 2.5), from velocity sign and mid-stroke.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Rod position over the cycle [m].
+    v : numpy.ndarray
+        Rod velocity [m/s], positive in compression.
+    x_mid : float, optional
+        Mid-stroke position [m] (None: the middle of the range of *x*).
+
+    Returns
+    -------
+    numpy.ndarray
+        Quarter index 0..3 of every sample.
+    """
     x = np.asarray(x)
     v = np.asarray(v)
     if x_mid is None:
@@ -26,7 +41,27 @@ def cvp_quarters(x: np.ndarray, v: np.ndarray, x_mid: float | None = None) -> np
 
 def plot_cvp(ax: Any, x: Any, v: Any, F: Any, *, x_mid: float | None = None, label_prefix: str | None = "",
              linestyle: str = "-", convention: str = "thesis") -> Any:
-    """Force against velocity on *ax* with the four quarters of Fig. 2.5 coloured; returns the Figure."""
+    """Force against velocity on *ax* with the four quarters of Fig. 2.5 coloured; returns the Figure.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Axes to draw on.
+    x : array_like
+        Rod position [m].
+    v : array_like
+        Rod velocity [m/s], positive in compression.
+    F : array_like
+        Force [N], in *convention*.
+    x_mid : float, optional
+        Mid-stroke position [m] that splits the quarters (None: the middle of the range of *x*).
+    label_prefix : str, optional
+        Prefix of the quarters' legend labels (None: no legend entries).
+    linestyle : str
+        Matplotlib line style.
+    convention : {"thesis", "dyno"}
+        Sign of the force, for the axis label: "thesis" negative in compression (4.5), "dyno" positive.
+    """
     q = cvp_quarters(x, v, x_mid)
     for k in range(4):
         sel = np.where(q == k, 1.0, np.nan)
@@ -47,7 +82,19 @@ def _closed(a: np.ndarray) -> np.ndarray:
 
 def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]], fig: Any = None, *,
                 title: str = "", convention: str = "thesis") -> Any:
-    """CVP with the four quarters coloured (Fig. 2.5) and force-displacement loops, for (label, x, v, F) cycles."""
+    """CVP with the four quarters coloured (Fig. 2.5) and force-displacement loops, for (label, x, v, F) cycles.
+
+    Parameters
+    ----------
+    cycles : sequence of (str, numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        (label, x [m], v [m/s], F [N]) of each cycle, one period without its repeated end point.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    title : str
+        Title of the figure.
+    convention : {"thesis", "dyno"}
+        Sign of the forces given, for the axis labels.
+    """
     fig, (ax_v, ax_x) = subplots(fig, 1, 2, figsize=(12, 4.6), layout="constrained")
     styles = ("-", "--", ":", "-.")
     for i, (label, x, v, F) in enumerate(cycles):
@@ -68,7 +115,19 @@ def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]
 
 
 def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "", convention: str = "thesis") -> Any:
-    """Force at peak velocity against |v|, compression and rebound separately (Fig. 2.4), for several PVPs."""
+    """Force at peak velocity against |v|, compression and rebound separately (Fig. 2.4), for several PVPs.
+
+    Parameters
+    ----------
+    pvps : sequence of PVP
+        The PVPs; the first drawn with markers, the rest dashed.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    title : str
+        Title (default: "PVP" and the amplitude).
+    convention : {"thesis", "dyno"}
+        Sign of the forces given, for the axis label.
+    """
     from ..analysis.characteristics import COMPRESSION, REBOUND
     own = ax is None
     fig, ax = axes(ax, (7, 4.8))
@@ -96,7 +155,21 @@ def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "", convention
 def plot_pvp_groups(curves: Sequence[tuple[str, Any]], ax: Any = None, *, models: Sequence[tuple[str, Any]] = (),
                     title: str = "", convention: str = "thesis") -> Any:
     """PVPs of several settings overlaid (Fig. 2.4): one colour per setting, rebound solid with circles,
-    compression dashed with squares; *models* drawn as wide pale bands in the colour of their setting."""
+    compression dashed with squares; *models* drawn as wide pale bands in the colour of their setting.
+
+    Parameters
+    ----------
+    curves : sequence of (str, PVP)
+        (setting name, PVP) of each setting, one colour each.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    models : sequence of (str, PVP)
+        Model PVPs, drawn as wide pale bands in the colour of the setting their name ("model, NAME") names.
+    title : str
+        Title of the axes.
+    convention : {"thesis", "dyno"}
+        Sign of the forces given, for the axis label.
+    """
     from ..analysis.characteristics import COMPRESSION, REBOUND
     from .core import pyplot
     own = ax is None
@@ -132,7 +205,19 @@ def plot_pvp_groups(curves: Sequence[tuple[str, Any]], ax: Any = None, *, models
 
 def plot_force_temperature(tables: Sequence[tuple[str, Any]], fig: Any = None, *, convention: str = "thesis",
                            title: str = "") -> Any:
-    """Peak forces (compression, rebound) and energy per cycle against the cycle's mean temperature."""
+    """Peak forces (compression, rebound) and energy per cycle against the cycle's mean temperature.
+
+    Parameters
+    ----------
+    tables : sequence of (str, CycleTable)
+        (label, per-cycle table) of each record: temperature [degC], peak forces [N], energy [J].
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    convention : {"thesis", "dyno"}
+        Sign of the forces drawn: "thesis" as the tables hold them (4.5), "dyno" reversed.
+    title : str
+        Title of the figure.
+    """
     from ..analysis.temperature import slope
     sign = -1.0 if convention == "dyno" else 1.0
     fig, (ar, ac, ae) = subplots(fig, 1, 3, figsize=(15, 4.6), layout="constrained")

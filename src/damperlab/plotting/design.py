@@ -9,7 +9,15 @@ from .core import axes, force_label, settings_line
 
 
 def plot_design(result: Any, ax: Any = None) -> Any:
-    """Target (points), start (dashed) and best design (solid) PVPs overlaid."""
+    """Target (points), start (dashed) and best design (solid) PVPs overlaid.
+
+    Parameters
+    ----------
+    result : DesignResult
+        What :func:`damperlab.design.design` found.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    """
     own = ax is None
     tgt = result.problem.target
     fig, ax = axes(ax, (7.5, 5))

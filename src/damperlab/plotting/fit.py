@@ -16,6 +16,19 @@ def plot_correlation(fits: list[tuple[Any, str]], ax: Any = None, *, title: str 
     *group* (optional, one label per run) splits the runs, for example by the
     needle setting, each drawn with the correlation at its own area ratio.
     *truth* (key -> k, C1, C2) adds the correlation a synthetic campaign was made with, dotted.
+
+    Parameters
+    ----------
+    fits : list of (CorrelationFit, str)
+        The fitted correlations, each with a label.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    title : str
+        Title of the axes.
+    group : sequence, optional
+        One label per run (e.g. its n_c [clicks]) that splits the runs.
+    truth : dict of str to dict of str to float, optional
+        Correlation key -> k, C1, C2 (dimensionless) a synthetic campaign was made with.
     """
     from ..fit.correlations import CORRELATIONS, zeta_correlation
     plt = pyplot()

@@ -14,7 +14,19 @@ from .core import axes, force_label, subplots
 
 
 def plot_residual(ra: Any, ax: Any = None, *, title: str = "", unit: str = "N") -> Any:
-    """Residual against cut-off for each order, the noise line and the chosen cut-off (Fig. 3.5)."""
+    """Residual against cut-off for each order, the noise line and the chosen cut-off (Fig. 3.5).
+
+    Parameters
+    ----------
+    ra : ResidualAnalysis
+        The residual analysis.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    title : str
+        Title of the axes.
+    unit : str
+        Unit of the signal, for the labels (e.g. "N").
+    """
     own = ax is None
     fig, ax = axes(ax, (7.5, 4.8))
     for k, order in enumerate(ra.orders):
@@ -49,7 +61,17 @@ def plot_residual(ra: Any, ax: Any = None, *, title: str = "", unit: str = "N") 
 
 
 def plot_deviation(av: Any, fig: Any = None, *, title: str = "") -> Any:
-    """R(N_avg) of (3.4) against N_avg (Fig. 3.6), and the measured noise reduction beside 10 log10(N_avg) (3.3)."""
+    """R(N_avg) of (3.4) against N_avg (Fig. 3.6), and the measured noise reduction beside 10 log10(N_avg) (3.3).
+
+    Parameters
+    ----------
+    av : damperlab.rig.CycleAverage
+        The averaged cycle: its deviation R(N_avg) [N] and noise estimates [N].
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    title : str
+        Title of the left panel.
+    """
     own = fig is None
     n = np.arange(1, av.n_avg + 1)
     fig, (ax, ad) = subplots(fig, 1, 2, figsize=(11, 4.2))
@@ -83,7 +105,22 @@ def plot_deviation(av: Any, fig: Any = None, *, title: str = "") -> Any:
 def plot_averaged_cycles(av: Any, fig: Any = None, *, counts: tuple[int, ...] = (1, 5, 10, 30), title: str = "",
                          convention: str = "thesis") -> Any:
     """Force over one cycle for several numbers of averages (Fig. 3.7), with a zoom on the peak; the cycle's
-    forces as the record holds them (*convention* names their sign)."""
+    forces as the record holds them (*convention* names their sign).
+
+    Parameters
+    ----------
+    av : damperlab.rig.CycleAverage
+        The averaged cycle and its single cycles.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    counts : tuple of int
+        Numbers of averaged cycles N_avg to draw (those above the cycles averaged are left out; the total is
+        added).
+    title : str
+        Title of the figure.
+    convention : {"thesis", "dyno"}
+        Sign of the forces, for the axis label.
+    """
     own = fig is None
     counts = tuple(c for c in counts if c <= av.n_avg) or (av.n_avg,)
     if counts[-1] != av.n_avg:
@@ -110,7 +147,19 @@ def plot_averaged_cycles(av: Any, fig: Any = None, *, counts: tuple[int, ...] = 
 
 
 def draw_comparison(c: Any, ax: Any, *, title: str = "", convention: str = "thesis") -> Any:
-    """Measured (filtered) and model force against time on the axes *ax*; returns the Figure."""
+    """Measured (filtered) and model force against time on the axes *ax*; returns the Figure.
+
+    Parameters
+    ----------
+    c : damperlab.analysis.Comparison
+        The comparison: t [s], F_measured [N], F_model [N].
+    ax : matplotlib.axes.Axes
+        Axes to draw on.
+    title : str
+        Title (default: E_RMS [N] and E_NRMS [%]).
+    convention : {"thesis", "dyno"}
+        Sign of the forces given, for the axis label.
+    """
     ax.plot(c.t, c.F_measured, lw=1.0, label="measured (filtered)")
     ax.plot(c.t, c.F_model, "k--", lw=1.0, label="model")
     ax.set_xlabel("time [s]")
@@ -124,7 +173,19 @@ def draw_comparison(c: Any, ax: Any, *, title: str = "", convention: str = "thes
 
 def plot_comparisons(comparisons: Sequence[Any], fig: Any = None, *, titles: Sequence[str] | None = None,
                      convention: str = "thesis") -> Any:
-    """Measured and model force against time, one panel per comparison."""
+    """Measured and model force against time, one panel per comparison.
+
+    Parameters
+    ----------
+    comparisons : sequence of damperlab.analysis.Comparison
+        The comparisons, one panel each.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    titles : sequence of str, optional
+        One title per panel.
+    convention : {"thesis", "dyno"}
+        Sign of the forces given, for the axis labels.
+    """
     n = len(comparisons)
     if n == 0:
         raise DamperlabError("nothing to plot: no comparisons")
@@ -139,7 +200,17 @@ def plot_comparisons(comparisons: Sequence[Any], fig: Any = None, *, titles: Seq
 
 def plot_enrms_vs_frequency(series: Sequence[tuple[str, Sequence[float], Sequence[float]]], ax: Any = None, *,
                             title: str = "") -> Any:
-    """E_NRMS against excitation frequency (Fig. 5.7) for (label, freqs, e_nrms) series."""
+    """E_NRMS against excitation frequency (Fig. 5.7) for (label, freqs, e_nrms) series.
+
+    Parameters
+    ----------
+    series : sequence of (str, sequence of float, sequence of float)
+        (label, frequencies [Hz], E_NRMS as fractions) of each series.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    title : str
+        Title of the axes.
+    """
     from matplotlib.ticker import FuncFormatter
     own = ax is None
     fig, ax = axes(ax, (6.5, 4.2))
@@ -166,7 +237,17 @@ def plot_enrms_vs_frequency(series: Sequence[tuple[str, Sequence[float], Sequenc
 
 
 def plot_preview(pv: Any, fig: Any = None, title: str = "") -> Any:
-    """Panel 5 of Fig. 3.4: the trajectory and its predicted force (sign of (4.5))."""
+    """Panel 5 of Fig. 3.4: the trajectory and its predicted force (sign of (4.5)).
+
+    Parameters
+    ----------
+    pv : Preview
+        The preview: t [s], x [m], force [N].
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    title : str
+        Title (default: the excitation).
+    """
     own = fig is None
     fig, (ax, az) = subplots(fig, 2, 1, figsize=(8, 5), sharex=True)
     ax.plot(pv.t, pv.x * 1e3, color="tab:blue")
@@ -183,7 +264,21 @@ def plot_preview(pv: Any, fig: Any = None, title: str = "") -> Any:
     return fig
 def plot_limits(ax: Any = None, dims: Any = None, limits: Any = None, *,
                 params: Any = None, title: str = "") -> Any:
-    """Fig. 3.3: the attainable sine amplitude against frequency from the rig's limits, with the damper's stroke."""
+    """Fig. 3.3: the attainable sine amplitude against frequency from the rig's limits, with the damper's stroke.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    dims : DamperDimensions, optional
+        The installed damper's dimensions (draws its half-stroke [m, shown in mm]).
+    limits : RigLimits, optional
+        The rig's limits (None: Table 3.1).
+    params : DamperParams, optional
+        The damper model, for the force-limited speed (with *dims*).
+    title : str
+        Title of the axes.
+    """
     from ..testrig.interface import RigLimits
     from ..testrig.trajectories import force_limited_speed
     own = ax is None

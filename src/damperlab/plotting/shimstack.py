@@ -11,7 +11,17 @@ from .core import MICRO_M, axes, pyplot, subplots
 
 
 def plot_stack(sol: Any, fig: Any = None, title: str | None = None) -> Any:
-    """Two panels: the deformed mid-planes at their stack heights (Fig. B.2) and w(r) of every shim."""
+    """Two panels: the deformed mid-planes at their stack heights (Fig. B.2) and w(r) of every shim.
+
+    Parameters
+    ----------
+    sol : StackSolution
+        A solved shim stack (:mod:`damperlab.physics.shimstack`): shapes w(r) [m] at radii r [m].
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    title : str, optional
+        Title of the figure.
+    """
     from ..physics.shimstack import _exaggeration
     plt = pyplot()
     own = fig is None
@@ -71,7 +81,17 @@ def plot_stack(sol: Any, fig: Any = None, title: str | None = None) -> Any:
 
 
 def plot_large_deflection(curves: list[Any], ax: Any = None, *, title: str | None = None) -> Any:
-    """Linear overestimate of the lift against the true lift ratio y/t, one line per shim or stack; returns the Figure."""
+    """Linear overestimate of the lift against the true lift ratio y/t, one line per shim or stack; returns the Figure.
+
+    Parameters
+    ----------
+    curves : list of LargeDeflection
+        Lift curves of shims or stacks (:mod:`damperlab.physics.shimstack_large`), each with a label.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    title : str, optional
+        Title of the axes.
+    """
 
     own = ax is None
 

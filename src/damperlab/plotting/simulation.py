@@ -13,7 +13,19 @@ from .cycles import plot_cvp
 
 def result_overview(results: Sequence[Any], fig: Any = None, title: str = "", *, convention: str = "thesis") -> Any:
     """Force-time, force-displacement and CVP of one or several simulation results (forces in *convention*:
-    pass results already in it, :meth:`damperlab.SimResult.in_convention`)."""
+    pass results already in it, :meth:`damperlab.SimResult.in_convention`).
+
+    Parameters
+    ----------
+    results : sequence of SimResult
+        Simulation results, forces already in *convention* (:meth:`damperlab.SimResult.in_convention`).
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    title : str
+        Title of the figure.
+    convention : {"thesis", "dyno"}
+        Sign of the forces given, for the axis labels.
+    """
     fig, axs = subplots(fig, 1, 3, figsize=(15, 4.6), layout="constrained")
     for res in results:
         lab = res.label
@@ -62,6 +74,17 @@ def internal_states(results: Sequence[Any], fig: Any = None, title: str = "", *,
     The thesis' damper shows pressures, shim lifts, valve and bleed flows (Fig. 5.9); another type shows
     the panels its model declares (``DamperModel.figure_panels``: reservoir pressure, base-valve flows,
     floating piston, adjuster flows, ...). All *results* should be of one type (the first one's panels).
+
+    Parameters
+    ----------
+    results : sequence of SimResult
+        Simulation results, all of one damper type (the first one's panels are drawn).
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    title : str
+        Title of the figure.
+    convention : {"thesis", "dyno"}
+        Sign of the forces given, for the axis label.
     """
     from ..models import get_model
     panels = get_model(results[0].type).figure_panels
@@ -97,7 +120,16 @@ def internal_states(results: Sequence[Any], fig: Any = None, title: str = "", *,
 
 
 def thermal_figure(run: Any, fig: Any = None) -> Any:
-    """Per-cycle peak forces and dissipated energy against the temperature at the cycle's start."""
+    """Per-cycle peak forces and dissipated energy against the temperature at the cycle's start.
+
+    Parameters
+    ----------
+    run : ThermalRun
+        A thermal run (:func:`damperlab.solve.thermal.thermal_run`): per-cycle start temperature [degC], peak
+        forces [N] and dissipated energy [J].
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    """
     T = np.array([c.T_start_C for c in run.cycles])
     own = fig is None
     fig, (a1, a2) = subplots(fig, 1, 2, figsize=(10, 4))

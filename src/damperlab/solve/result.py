@@ -129,7 +129,17 @@ class SimResult(Result):
 
     def plot(self, ax=None, *, title: str = "", convention: str = "thesis"):
         """Force-time, force-displacement and CVP on a new figure; given *ax*, the CVP (Fig. 2.5) on it. Returns
-        the Figure and writes nothing (``damperlab.plotting.save(res.plot(), "run.png")`` writes it)."""
+        the Figure and writes nothing (``damperlab.plotting.save(res.plot(), "run.png")`` writes it).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes for the CVP alone (None: a new figure with force-time, force-displacement and the CVP).
+        title : str
+            Title (default: the damper, its settings and the excitation).
+        convention : {"thesis", "dyno"}
+            Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
+        """
         from ..plotting import plot_cvp, result_overview
         shown = self.in_convention(convention)
         title = title or f"{self.damper}" + (f", {self.settings}" if self.settings else "") + f": {self.excitation}"

@@ -243,7 +243,13 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
 
 
 def settings_text(params) -> str:
-    """The settings of a set that matter on a figure's title: n_c (or the type's adjusters) and p_gas0."""
+    """The settings of a set that matter on a figure's title: n_c (or the type's adjusters) and p_gas0.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The parameter set (its adjusters [clicks] and gas charge p_gas0 [Pa], shown in bar).
+    """
     from ..models import model_of
     keys = [k for k in (*model_of(params).settings, "p_gas0") if getattr(params, k, None) is not None]
     return ", ".join(f"{k} = {getattr(params, k) / 1e5:.3g} bar" if k == "p_gas0" else f"{k} = {getattr(params, k):g}"
