@@ -34,6 +34,20 @@ def documented(doc: str | None) -> set[str]:
     return names
 
 
+def entries(doc: str | None, sections: tuple[str, ...] = ("Parameters",)) -> list[tuple[str, bool, bool]]:
+    """(name line, has a `` : type``, has an indented description) of every entry of the given sections."""
+    out = []
+    for m in _SECTION.finditer(inspect.cleandoc(doc or "")):
+        if m.group(1) not in sections:
+            continue
+        lines = m.group(2).rstrip().splitlines()
+        for i, line in enumerate(lines):
+            if line and not line[0].isspace():
+                described = i + 1 < len(lines) and lines[i + 1].startswith(" ") and bool(lines[i + 1].strip())
+                out.append((line, " : " in line, described))
+    return out
+
+
 def _arguments(func, method: bool) -> list[str]:
     try:
         sig = inspect.signature(func)
@@ -103,9 +117,37 @@ def test_the_checker_sees_a_missing_argument():
     assert documented(f.__doc__) == {"a"} and _arguments(f, False) == ["a", "b"]
 
 
+def test_the_checker_sees_a_malformed_entry():
+    doc = """Doc.
+
+    Parameters
+    ----------
+    a : float
+        A [m].
+    b
+    Raises a stray sentence.
+    """
+    assert entries(doc) == [("a : float", True, True), ("b", False, False),
+                            ("Raises a stray sentence.", False, False)]
+
+
 def test_every_public_argument_is_documented():
     missing = undocumented()
     assert missing == [], "undocumented arguments:\n" + "\n".join(missing)
+
+
+def test_every_parameters_entry_is_well_formed():
+    """Each "Parameters" entry is ``name : type`` followed by an indented description, and names an argument (a
+    stale entry for an argument that was renamed or removed fails here)."""
+    bad = []
+    for qual, args, doc in _public():
+        for line, typed, described in entries(doc):
+            names = [n.strip().lstrip("*") for n in line.split(" : ")[0].split(",")]
+            if not (typed and described):
+                bad.append(f"{qual}: {line!r} needs ' : type' and an indented description")
+            elif args and any(n not in args for n in names):
+                bad.append(f"{qual}: {line!r} names no argument of {args}")
+    assert bad == [], "malformed Parameters entries:\n" + "\n".join(bad)
 
 
 def test_the_checked_modules_cover_the_top_level_api():

@@ -55,7 +55,7 @@ class Run:
     Parameters
     ----------
     name : str
-        Name of the run (its file name without extension).
+        Name of the run (the manifest's ``name``, else its file name without extension).
     role : str
         Its role in the fit: "valve", "bleed", "friction", "validation", ...
     n_c : int

@@ -126,7 +126,10 @@ def load_vehicle(name_or_path: str | Path, overrides: Mapping[str, Any] | None =
     overrides : Mapping[str, Any], optional
         Key -> value: numbers are SI, strings may carry units (``"140 kN/m"``).
 
-    Raises :class:`DamperlabError` with a one-line message on any invalid input.
+    Raises
+    ------
+    DamperlabError
+        With a one-line message on any invalid input.
     """
     from .._check import mapping, path_like
     path_like("load_vehicle", "name_or_path", name_or_path)
