@@ -16,7 +16,10 @@ import re
 
 PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analysis", "damperlab.fit", "damperlab.rig",
             "damperlab.testrig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report",
-            "damperlab.plotting"]
+            "damperlab.plotting", "damperlab.plotting.vehicle",
+            # the vehicle package (chapter 6) exports nothing itself; its modules do
+            *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "halfbike", "histogram", "metrics",
+                                                 "params", "ride", "roads"))]
 #: modules (or packages) whose exported functions and classes are documented completely: every package of
 #: PACKAGES, and the modules outside them that the top level re-exports (its excitations and its errors)
 CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors"]

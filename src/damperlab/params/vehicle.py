@@ -149,7 +149,15 @@ def load_vehicle(name_or_path: str | Path, overrides: Mapping[str, Any] | None =
 
 
 def apply_vehicle_overrides(params: VehicleParams, overrides: Mapping[str, Any]) -> VehicleParams:
-    """Apply ``--set`` style overrides (strings may carry units, bare numbers are SI) and re-validate."""
+    """Apply ``--set`` style overrides (strings may carry units, bare numbers are SI) and re-validate.
+
+    Parameters
+    ----------
+    params : VehicleParams
+        The vehicle set.
+    overrides : mapping
+        Key -> value: numbers are SI, strings may carry units (``"140 kN/m"``).
+    """
     changes: dict[str, float] = {}
     for k, v in overrides.items():
         key = VEHICLE_KEYS_BY_NAME.get(k)

@@ -20,7 +20,13 @@ NAMES = {"linear": "linear damper", "lut": "look-up table", "physical": "physica
 
 
 def figure_folder(outdir) -> Path:
-    """*outdir* as a folder that exists; a folder that cannot be made is a one-line DamperlabError."""
+    """*outdir* as a folder that exists; a folder that cannot be made is a one-line DamperlabError.
+
+    Parameters
+    ----------
+    outdir : str or pathlib.Path
+        The folder.
+    """
     from ..errors import DamperlabError
     from ..outputs import check_output_folder
     outdir = check_output_folder(outdir, "figure folder")
@@ -39,7 +45,17 @@ def _force_label(convention: str, what: str = "damper force F") -> tuple[float, 
 
 
 def plot_ride(res: Any, fig: Any = None, *, convention: str = "thesis") -> Any:
-    """Road, sprung acceleration, damper compression, tyre compression and damper force against time."""
+    """Road, sprung acceleration, damper compression, tyre compression and damper force against time.
+
+    Parameters
+    ----------
+    res : RideResult
+        A ride.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    convention : {"thesis", "dyno"}
+        Sign of the damper force: "thesis" negative in compression (4.5), "dyno" positive.
+    """
     d = res.data
     t = d[:, T]
     sign, note = _force_label(convention)
@@ -68,7 +84,22 @@ def plot_ride(res: Any, fig: Any = None, *, convention: str = "thesis") -> Any:
 
 
 def ride_figures(res: Any, outdir: str | Path, *, convention: str = "thesis") -> list[Path]:
-    """Write ``ride_time.png`` (:func:`plot_ride`) and ``ride_psd.png`` (Fig. 6.10 style) into *outdir*."""
+    """Write ``ride_time.png`` (:func:`plot_ride`) and ``ride_psd.png`` (Fig. 6.10 style) into *outdir*.
+
+    Parameters
+    ----------
+    res : RideResult
+        A ride.
+    outdir : str or pathlib.Path
+        The folder to write into (made when missing).
+    convention : {"thesis", "dyno"}
+        Sign of the damper force.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
     outdir = figure_folder(outdir)
     p1 = save(plot_ride(res, convention=convention), outdir / "ride_time.png", tight=False)
     p2 = save(plot_psd_comparison({res.damper_model: res}, title=f"{res.road_name}, {res.speed * 3.6:.0f} km/h"),
@@ -77,7 +108,17 @@ def ride_figures(res: Any, outdir: str | Path, *, convention: str = "thesis") ->
 
 
 def plot_psd_comparison(results: Mapping[str, Any], fig: Any = None, *, title: str = "") -> Any:
-    """PSDs of weighted sprung acceleration, suspension travel and tyre compression per damper (Fig. 6.10)."""
+    """PSDs of weighted sprung acceleration, suspension travel and tyre compression per damper (Fig. 6.10).
+
+    Parameters
+    ----------
+    results : mapping of str to RideResult
+        One ride per damper model ("linear", "lut", "physical").
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    title : str
+        Title of the first panel.
+    """
     own = fig is None
     panels = (("sprung_acc", "sprung acc. [(m/s²)²/Hz]", 1.0),
               ("weighted_sprung_acc", "weighted sprung acc. [(m/s²)²/Hz]", 1.0),
@@ -110,7 +151,19 @@ def plot_psd_comparison(results: Mapping[str, Any], fig: Any = None, *, title: s
 def plot_bump_comparison(results: Mapping[str, Any], fig: Any = None, *, title: str = "",
                          convention: str = "thesis") -> Any:
     """Sprung acceleration and damper force over the speed bump per damper (Fig. 6.11): the damping force
-    F - F_static (= -F_d of (6.10)), in *convention* (default the sign of (4.5), as every other figure)."""
+    F - F_static (= -F_d of (6.10)), in *convention* (default the sign of (4.5), as every other figure).
+
+    Parameters
+    ----------
+    results : mapping of str to RideResult
+        One ride over the bump per damper model.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    title : str
+        Title of the first panel.
+    convention : {"thesis", "dyno"}
+        Sign of the damping force: "thesis" negative in compression (4.5), "dyno" positive.
+    """
     sign, note = _force_label(convention, "damping force F - F_static")
     own = fig is None
     fig, axes = subplots(fig, 3, 1, figsize=(8, 8), sharex=True)
@@ -134,7 +187,19 @@ def plot_bump_comparison(results: Mapping[str, Any], fig: Any = None, *, title: 
 
 
 def plot_lut_vs_linear(lut: Any, d_s: float, ax: Any = None, *, convention: str = "thesis") -> Any:
-    """The look-up table (PVP) and the equivalent linear damper against velocity (Fig. 6.8), in *convention*."""
+    """The look-up table (PVP) and the equivalent linear damper against velocity (Fig. 6.8), in *convention*.
+
+    Parameters
+    ----------
+    lut : LookupDamper
+        The look-up damper: force [N] against velocity [m/s].
+    d_s : float
+        Damping of the equivalent linear damper [N*s/m].
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    convention : {"thesis", "dyno"}
+        Sign of the force: "thesis" negative in compression (4.5), "dyno" positive.
+    """
     sign, note = _force_label(convention)
     own = ax is None
     fig, ax = axes(ax, (7, 4.5))
@@ -153,7 +218,13 @@ def plot_lut_vs_linear(lut: Any, d_s: float, ax: Any = None, *, convention: str 
 
 
 def plot_weighting(fig: Any = None) -> Any:
-    """Gain of the exact ISO 2631-1 Wk and of Zuo's fit (6.22), with the standard's table (Fig. 6.9)."""
+    """Gain of the exact ISO 2631-1 Wk and of Zuo's fit (6.22), with the standard's table (Fig. 6.9).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw into (None: a new one).
+    """
     from ..vehicle.comfort import ISO_TABLE_HZ, ISO_TABLE_WK, gain
     own = fig is None
     f = np.geomspace(0.1, 100, 400)
@@ -178,7 +249,15 @@ def plot_weighting(fig: Any = None) -> Any:
 def plot_road_psd(profiles: Mapping[str, Any], ax: Any = None) -> Any:
     """Displacement PSDs of generated roads against their ISO 8608 class levels A-H (Fig. 6.7).
 
-    *profiles* maps a class letter to a :class:`damperlab.vehicle.roads.RoadProfile` of that class."""
+    *profiles* maps a class letter to a :class:`damperlab.vehicle.roads.RoadProfile` of that class.
+
+    Parameters
+    ----------
+    profiles : mapping of str to RoadProfile
+        A class letter -> a generated road of that class (heights [m]).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    """
     from ..vehicle.roads import ISO8608_GD_N0, class_level, road_psd
     own = ax is None
     fig, ax = axes(ax, (7, 5))
@@ -203,7 +282,24 @@ def plot_road_psd(profiles: Mapping[str, Any], ax: Any = None) -> Any:
 
 def comparison_figures(comp: Any, bumps: Mapping[str, Any], outdir: Path, *, convention: str = "thesis") -> list[Path]:
     """Fig. 6.8-6.11 analogues of a :class:`damperlab.vehicle.compare.Comparison` and its bump rides; forces in
-    *convention* (thesis or dyno)."""
+    *convention* (thesis or dyno).
+
+    Parameters
+    ----------
+    comp : damperlab.vehicle.compare.Comparison
+        The comparison of the three damper models.
+    bumps : mapping of str to RideResult
+        The bump rides per damper model (:func:`damperlab.vehicle.compare.bump_rides`).
+    outdir : pathlib.Path
+        The folder to write into (made when missing).
+    convention : {"thesis", "dyno"}
+        Sign of the forces.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
     outdir = figure_folder(outdir)
     physical = comp.dampers.get("physical")
     damper = f"; {settings_line(physical.params)}" if physical is not None and hasattr(physical, "params") else ""

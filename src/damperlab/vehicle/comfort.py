@@ -70,20 +70,54 @@ def _tf(which: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def gain(freq, which: str = "zuo") -> np.ndarray:
-    """|W(j 2 pi f)| of a weighting at frequencies *freq* (Hz)."""
+    """|W(j 2 pi f)| of a weighting at frequencies *freq* (Hz).
+
+    Parameters
+    ----------
+    freq : array_like
+        Frequencies [Hz].
+    which : {"zuo", "wk"}
+        The weighting: "zuo" the fit (6.22) the thesis uses, "wk" the exact ISO 2631-1 Wk.
+
+    Returns
+    -------
+    numpy.ndarray
+        The gain (dimensionless).
+    """
     num, den = _tf(which)
     s = 2j * np.pi * np.asarray(freq, dtype=float)
     return np.abs(np.polyval(num, s) / np.polyval(den, s))
 
 
 def gain_table(freqs=ISO_TABLE_HZ) -> list[tuple[float, float, float, float]]:
-    """Rows (f Hz, exact Wk, Zuo fit, fit error %) at the third-octave frequencies 0.5 to 80 Hz."""
+    """Rows (f Hz, exact Wk, Zuo fit, fit error %) at the third-octave frequencies 0.5 to 80 Hz.
+
+    Parameters
+    ----------
+    freqs : sequence of float
+        Frequencies [Hz] (default: the third-octave frequencies 0.5 to 80 Hz).
+    """
     wk, zuo = gain(freqs, "wk"), gain(freqs, "zuo")
     return [(float(f), float(a), float(b), float(100 * (b / a - 1))) for f, a, b in zip(freqs, wk, zuo, strict=False)]
 
 
 def weight(acc: np.ndarray, fs: float, which: str = "zuo") -> np.ndarray:
-    """The weighted acceleration W(s) * acc of a signal sampled at *fs* Hz (bilinear transform)."""
+    """The weighted acceleration W(s) * acc of a signal sampled at *fs* Hz (bilinear transform).
+
+    Parameters
+    ----------
+    acc : numpy.ndarray
+        Vertical acceleration, evenly sampled [m/s^2].
+    fs : float
+        Sampling rate [Hz], at least 320 Hz.
+    which : {"zuo", "wk"}
+        The weighting: "zuo" the fit (6.22), "wk" the exact ISO 2631-1 Wk.
+
+    Returns
+    -------
+    numpy.ndarray
+        The weighted acceleration [m/s^2].
+    """
     from scipy import signal
     num, den = _tf(which)
     if fs < 4 * 80.0:

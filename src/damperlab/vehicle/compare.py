@@ -52,22 +52,56 @@ CASES = (("B", 50.0), ("D", 30.0))
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class CaseResult:
-    """One road and speed: per model the rides of every seed and the seed-mean metrics."""
+    """One road and speed: per model the rides of every seed and the seed-mean metrics.
+
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class of the road.
+    speed_kmh : float
+        Vehicle speed [km/h] (as the thesis' tables give it).
+    rides : dict of str to list of RideResult
+        Per damper model, the rides of every seed.
+    """
 
     road_class: str
     speed_kmh: float
     rides: dict[str, list[RideResult]]
 
     def mean(self, model: str, key: str) -> float:
+        """The seed mean of metric *key* for damper *model* (SI, the unit in the key).
+
+        Parameters
+        ----------
+        model : {"linear", "lut", "physical"}
+            The damper model.
+        key : str
+            A metric key of the rides (e.g. ``rms_sprung_acc_mps2``).
+        """
         return float(np.mean([r.metrics[key] for r in self.rides[model]]))
 
     def thesis(self, model: str, key: str) -> float | None:
+        """The thesis' value of metric *key* for damper *model* in this case (SI), or None when the thesis has none.
+
+        Parameters
+        ----------
+        model : {"linear", "lut", "physical"}
+            The damper model.
+        key : str
+            A metric key (e.g. ``rms_sprung_acc_mps2``).
+        """
         table = THESIS.get((self.road_class, self.speed_kmh))
         return None if table is None else table[key][MODELS.index(model)]
 
     def rows(self, thesis: bool = True) -> list[list[Any]]:
         """Table rows in the table's units (lengths in mm): measure, then ours and (with *thesis*) the thesis'
-        value per model; :func:`headers` names the columns."""
+        value per model; :func:`headers` names the columns.
+
+        Parameters
+        ----------
+        thesis : bool
+            Include the thesis' value beside each of ours.
+        """
         out = []
         for key, label in METRICS:
             scale = TABLE_SCALE.get(key, 1.0)
@@ -81,7 +115,13 @@ class CaseResult:
         return out
 
     def to_dict(self, thesis: bool = True) -> dict[str, Any]:
-        """SI values (lengths in m); *thesis*: with the thesis' values of its own damper beside them."""
+        """SI values (lengths in m); *thesis*: with the thesis' values of its own damper beside them.
+
+        Parameters
+        ----------
+        thesis : bool
+            Include the thesis' values (for its own damper).
+        """
         return {"road": self.road_class, "speed_mps": round(self.speed_kmh / 3.6, 12), "seeds": len(self.rides["linear"]),
                 "models": {m: {"damper": self.rides[m][0].damper_label,
                                **{k: self.mean(m, k) for k, _ in METRICS},
@@ -97,13 +137,31 @@ HEADERS = ["measure", "linear", "linear (thesis' damper)", "look-up table", "LUT
 
 
 def headers(thesis: bool = True) -> list[str]:
-    """The table's column names; without *thesis* the thesis' columns are left out (a user's damper)."""
+    """The table's column names; without *thesis* the thesis' columns are left out (a user's damper).
+
+    Parameters
+    ----------
+    thesis : bool
+        Include the thesis' columns.
+    """
     return list(HEADERS) if thesis else [h for h in HEADERS if "thesis" not in h]
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Comparison:
-    """Tables 6.3 / 6.4 and the dampers they used."""
+    """Tables 6.3 / 6.4 and the dampers they used.
+
+    Parameters
+    ----------
+    cases : list of CaseResult
+        The cases (road and speed).
+    d_s : float
+        Damping of the linear damper [N*s/m].
+    d_s_source : str
+        Where *d_s* came from.
+    dampers : dict
+        The damper models by name: "linear", "lut", "physical".
+    """
 
     cases: list[CaseResult]
     d_s: float
@@ -111,7 +169,13 @@ class Comparison:
     dampers: dict[str, Any]
 
     def to_dict(self, thesis: bool = True) -> dict[str, Any]:
-        """JSON-ready, SI; *thesis*: with the thesis' values of its own damper (left out for a user's damper)."""
+        """JSON-ready, SI; *thesis*: with the thesis' values of its own damper (left out for a user's damper).
+
+        Parameters
+        ----------
+        thesis : bool
+            Include the thesis' values (for its own damper).
+        """
         return {"linear_d_s_nspm": self.d_s, "linear_d_s_source": self.d_s_source,
                 **({"thesis_d_s_nspm": THESIS_D_S} if thesis else {}),
                 "damper_setup": dict(self.dampers["physical"].setup),
@@ -126,7 +190,32 @@ def compare(bike: HalfBike, damper_params, *, length: float = 1000.0, seeds: Seq
 
     *d_s* None: the physical model's equivalent linear damping on the first case (6.20)-(6.21).
     *setup*: the overrides *damper_params* carries (its ride set-up, see
-    :func:`damperlab.vehicle.dampers.load_ride_damper`), for the labels."""
+    :func:`damperlab.vehicle.dampers.load_ride_damper`), for the labels.
+
+    Parameters
+    ----------
+    bike : HalfBike
+        The half motorbike.
+    damper_params : DamperParams
+        The damper set (ridden as the physical model, its PVP table and a linear damper).
+    length : float
+        Length of each road [m].
+    seeds : sequence of int
+        Seeds of the roads of each case.
+    d_s : float, optional
+        Damping of the linear damper [N*s/m] (None: the physical model's equivalent linear damping on the first
+        case, (6.20)-(6.21)).
+    cases : sequence of (str, float)
+        (ISO 8608 class, speed [km/h]) of each case (default: Tables 6.3 / 6.4).
+    coupling : {"subcycled", "single"}
+        Coupling of the physical damper.
+    lut : LookupDamper, optional
+        The look-up damper (None: the PVP table of *damper_params*).
+    progress : bool, optional
+        Show progress bars (None: when stderr is a terminal).
+    setup : mapping, optional
+        The overrides *damper_params* carries (its ride set-up), for the labels.
+    """
     physical = PhysicalDamper(damper_params, dict(setup or {}))
     lut = lut or LookupDamper.from_damper(damper_params, setup)
     rides: dict[tuple[str, float], dict[str, list[RideResult]]] = {}
@@ -151,7 +240,19 @@ def compare(bike: HalfBike, damper_params, *, length: float = 1000.0, seeds: Seq
 
 def bump_rides(bike: HalfBike, dampers: dict[str, Any], speed_kmh: float = 30.0,
                coupling: str = "subcycled") -> dict[str, RideResult]:
-    """Each damper over the 50 mm speed bump (Fig. 6.11)."""
+    """Each damper over the 50 mm speed bump (Fig. 6.11).
+
+    Parameters
+    ----------
+    bike : HalfBike
+        The half motorbike.
+    dampers : dict
+        The damper models by name.
+    speed_kmh : float
+        Vehicle speed [km/h].
+    coupling : {"subcycled", "single"}
+        Coupling of the physical damper.
+    """
     return {m: ride(bike, SpeedBump(), speed_kmh / 3.6, d, coupling=coupling, progress=False)
             for m, d in dampers.items()}
 
@@ -161,14 +262,38 @@ def subcycling_error(bike: HalfBike, road, speed: float, damper: PhysicalDamper,
     """The subcycled ride (vehicle 1e-3 s, damper 1e-3/substeps s) against the single-rate one (1e-4 s).
 
     Returns NRMS differences of the signals (RMS difference over the reference's
-    standard deviation), relative differences of the four measures and both times."""
+    standard deviation), relative differences of the four measures and both times.
+
+    Parameters
+    ----------
+    bike : HalfBike
+        The half motorbike.
+    road : IsoRoad, SpeedBump or RoadProfile
+        The road.
+    speed : float
+        Vehicle speed [m/s].
+    damper : PhysicalDamper
+        The physical damper.
+    substeps : int
+        Damper steps per vehicle step of the subcycled ride.
+    """
     sub = ride(bike, road, speed, damper, coupling="subcycled", substeps=substeps, progress=False)
     ref = ride(bike, road, speed, damper, coupling="single", progress=False)
     return coupling_error(sub, ref, substeps)
 
 
 def coupling_error(sub: RideResult, ref: RideResult, substeps: int | None = None) -> dict[str, Any]:
-    """Differences of a subcycled ride *sub* from the single-rate ride *ref* of the same road (see above)."""
+    """Differences of a subcycled ride *sub* from the single-rate ride *ref* of the same road (see above).
+
+    Parameters
+    ----------
+    sub : RideResult
+        The subcycled ride.
+    ref : RideResult
+        The single-rate ride of the same road.
+    substeps : int, optional
+        Its substeps, recorded in the result.
+    """
     n = min(len(sub.data), len(ref.data))
     out: dict[str, Any] = {"substeps": substeps, "calc_time_subcycled_s": sub.calc_time_s,
                            "calc_time_single_s": ref.calc_time_s}
@@ -182,7 +307,13 @@ def coupling_error(sub: RideResult, ref: RideResult, substeps: int | None = None
 
 def rel_key(key: str) -> str:
     """The key of a metric's relative difference: its name without the unit, ``_rel`` (a fraction):
-    ``rms_sprung_acc_mps2`` -> ``rms_sprung_acc_rel``."""
+    ``rms_sprung_acc_mps2`` -> ``rms_sprung_acc_rel``.
+
+    Parameters
+    ----------
+    key : str
+        A metric key, e.g. ``rms_sprung_acc_mps2``.
+    """
     stem, _, unit = key.rpartition("_")
     return f"{stem}_rel" if stem and unit in ("mps2", "m", "s") else f"{key}_rel"
 

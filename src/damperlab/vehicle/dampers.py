@@ -58,14 +58,34 @@ RIDE_SETUPS: dict[str, dict[str, str]] = {
 
 
 def ride_setup(name: str, overrides: Mapping[str, Any] | None = None, *, setup: bool = True) -> dict[str, Any]:
-    """The overrides a damper set *name* is ridden with: its ride set-up (if *setup*) updated by *overrides*."""
+    """The overrides a damper set *name* is ridden with: its ride set-up (if *setup*) updated by *overrides*.
+
+    Parameters
+    ----------
+    name : str
+        Name of a damper set.
+    overrides : mapping, optional
+        Overrides on top of the ride set-up.
+    setup : bool
+        Start from the set's ride set-up (False: from nothing).
+    """
     out: dict[str, Any] = dict(RIDE_SETUPS.get(str(name), {})) if setup else {}
     out.update(overrides or {})
     return out
 
 
 def load_ride_damper(name: str, overrides: Mapping[str, Any] | None = None, *, setup: bool = True):
-    """The damper parameter set *name* with its ride set-up and *overrides*; returns (params, applied overrides)."""
+    """The damper parameter set *name* with its ride set-up and *overrides*; returns (params, applied overrides).
+
+    Parameters
+    ----------
+    name : str
+        Name of a damper set.
+    overrides : mapping, optional
+        Overrides on top of the ride set-up (numbers SI, strings with units).
+    setup : bool
+        Apply the set's ride set-up (False: the set as stored).
+    """
     from ..params import load_damper
     applied = ride_setup(name, overrides, setup=setup)
     return load_damper(name, applied), applied
@@ -82,7 +102,17 @@ def _stroke_of(params) -> tuple[float, float]:
 
 @dataclasses.dataclass(frozen=True)
 class LinearDamper:
-    """F = -d_s x': the equivalent linear damper of (6.20)-(6.21) (thesis: d_s = 4.34 kN*s/m)."""
+    """F = -d_s x': the equivalent linear damper of (6.20)-(6.21) (thesis: d_s = 4.34 kN*s/m).
+
+    Parameters
+    ----------
+    d_s : float
+        Equivalent linear damping [N*s/m].
+    L_ext : float
+        Fully extended damper length [m].
+    x_max : float
+        Stroke [m].
+    """
 
     d_s: float
     L_ext: float = L_EXT_DEFAULT
@@ -102,7 +132,15 @@ class LinearDamper:
         return "linear"
 
     def force(self, x, v):
-        """Damper force (negative in compression) at compression x, rate v (vectorised)."""
+        """Damper force (negative in compression) at compression x, rate v (vectorised).
+
+        Parameters
+        ----------
+        x : array_like
+            Damper compression [m] (unused).
+        v : array_like
+            Compression rate [m/s], positive in compression.
+        """
         return -self.d_s * np.asarray(v, dtype=float)
 
 
@@ -113,7 +151,19 @@ class LookupDamper:
     *table* is a :class:`damperlab.analysis.characteristics.LookupTable` (v > 0 in
     compression, F negative in compression; linear between points, end slopes
     continued outside). The compiled ride evaluates the same rule
-    (:func:`damperlab.vehicle.integrators.lut_eval`)."""
+    (:func:`damperlab.vehicle.integrators.lut_eval`).
+
+    Parameters
+    ----------
+    table : damperlab.analysis.LookupTable
+        Force [N] against compression velocity [m/s].
+    L_ext : float
+        Fully extended damper length [m].
+    x_max : float
+        Stroke [m].
+    setup : mapping
+        The overrides the damper set carries (for the label).
+    """
 
     table: Any
     L_ext: float = L_EXT_DEFAULT
@@ -128,6 +178,19 @@ class LookupDamper:
 
     @classmethod
     def from_arrays(cls, v, F, *, label: str = "table", **stroke: Any) -> LookupDamper:
+        """A look-up damper from velocity and force arrays (:class:`damperlab.analysis.LookupTable`).
+
+        Parameters
+        ----------
+        v : array_like
+            Compression velocities [m/s], strictly increasing.
+        F : array_like
+            Force at each velocity [N], negative in compression.
+        label : str
+            Label of the table.
+        stroke : Any
+            ``L_ext`` [m] and ``x_max`` [m] of the damper.
+        """
         from ..analysis.characteristics import LookupTable
         return cls(LookupTable(v, F, label=label), **stroke)
 
@@ -135,7 +198,17 @@ class LookupDamper:
     def from_damper(cls, params, setup: Mapping[str, Any] | None = None, **lut_options: Any) -> LookupDamper:
         """The PVP table of a damper parameter set (Section 6.2.2: full-stroke sines 0.1 to 2.5 Hz).
 
-        *setup*: the overrides *params* carries (for the label only)."""
+        *setup*: the overrides *params* carries (for the label only).
+
+        Parameters
+        ----------
+        params : DamperParams
+            The damper set.
+        setup : mapping, optional
+            The overrides *params* carries (for the label only).
+        lut_options : Any
+            Options of :func:`damperlab.analysis.lut_from_model`: freqs [Hz], amplitude [m].
+        """
         from ..analysis.characteristics import LookupTable, lut_from_model
         table = lut_from_model(params, **lut_options)
         l_ext, x_max = _stroke_of(params)
@@ -163,13 +236,30 @@ class LookupDamper:
         return "lut"
 
     def force(self, x, v):
+        """Damper force [N] (negative in compression) at compression rate *v*, from the table.
+
+        Parameters
+        ----------
+        x : array_like
+            Damper compression [m] (unused).
+        v : array_like
+            Compression rate [m/s], positive in compression.
+        """
         return self.table.force(v)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class PhysicalDamper:
     """A physical damper model of any type (:mod:`damperlab.models`; the thesis' chapter 4 mono-tube by
-    default), integrated with the vehicle."""
+    default), integrated with the vehicle.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set (any type of :mod:`damperlab.models`).
+    setup : mapping
+        The overrides *params* carries (its ride set-up), for the labels.
+    """
 
     params: Any
     setup: Mapping[str, Any] = dataclasses.field(default_factory=dict)
@@ -201,14 +291,33 @@ class PhysicalDamper:
         return self.damper_model.constants(self.params)
 
     def static_state(self, x_static: float) -> tuple[float, ...]:
-        """The model's states at rest at compression x_static."""
+        """The model's states at rest at compression x_static.
+
+        Parameters
+        ----------
+        x_static : float
+            Static damper compression [m].
+        """
         return tuple(self.damper_model.initial_state(self.constants(), x_static))
 
     def static_pressures(self, x_static: float) -> tuple[float, ...]:
+        """The model's states at rest at compression x_static (:meth:`static_state`; SI, pressures in Pa).
+
+        Parameters
+        ----------
+        x_static : float
+            Static damper compression [m].
+        """
         return self.static_state(x_static)
 
     def static_force(self, x_static: float) -> float:
-        """The damper's force at rest at x_static (its preload)."""
+        """The damper's force at rest at x_static (its preload).
+
+        Parameters
+        ----------
+        x_static : float
+            Static damper compression [m].
+        """
         y = self.static_state(x_static)
         return float(self.damper_model.compiled().force(x_static, 0.0, *y, self.constants().array))
 
@@ -278,7 +387,17 @@ def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None, *, s
     ``damperlab pvp --lut`` wrote) or ``"physical:tfx-baseline"``.
 
     *overrides* (``--set``) are damper-parameter overrides for ``lut`` and ``physical``, applied
-    on top of the set's ride set-up (:data:`RIDE_SETUPS`; *setup* False: the set as stored)."""
+    on top of the set's ride set-up (:data:`RIDE_SETUPS`; *setup* False: the set as stored).
+
+    Parameters
+    ----------
+    spec : str
+        ``MODEL:ARG``: ``linear:D_S`` (N*s/m, or with a unit), ``lut:SET`` / ``lut:FILE.csv`` or ``physical:SET``.
+    overrides : mapping, optional
+        Damper-parameter overrides for ``lut`` and ``physical`` (numbers SI, strings with units).
+    setup : bool
+        Apply the set's ride set-up (:data:`RIDE_SETUPS`) under the overrides (False: the set as stored).
+    """
     model, sep, arg = spec.partition(":")
     if not sep or not arg.strip():
         raise DamperlabError(f"--damper {spec!r}: expected MODEL:ARG with MODEL one of {', '.join(DAMPER_MODELS)}, "

@@ -60,6 +60,13 @@ class Formulation(enum.StrEnum):
 
     @classmethod
     def parse(cls, value: str | Formulation) -> Formulation:
+        """The formulation named *value* (one clear error naming the choices when unknown).
+
+        Parameters
+        ----------
+        value : str or Formulation
+            "vertical" or "printed".
+        """
         from ..errors import DamperlabError
         try:
             return cls(value)
@@ -70,7 +77,15 @@ class Formulation(enum.StrEnum):
 
 @dataclasses.dataclass(frozen=True)
 class HalfBike:
-    """A half motorbike: a vehicle parameter set and a kinetic-energy formulation."""
+    """A half motorbike: a vehicle parameter set and a kinetic-energy formulation.
+
+    Parameters
+    ----------
+    vehicle : VehicleParams
+        The vehicle parameter set (SI).
+    formulation : Formulation
+        Which kinetic energy the equations of motion use.
+    """
 
     vehicle: VehicleParams
     formulation: Formulation = Formulation.VERTICAL
@@ -120,26 +135,73 @@ class HalfBike:
 
 @numba.njit(cache=True)
 def damper_length(alpha: float, c: np.ndarray) -> float:
-    """l(alpha_2) of (6.4): the distance between the two damper eyes (m)."""
+    """l(alpha_2) of (6.4): the distance between the two damper eyes (m).
+
+    Parameters
+    ----------
+    alpha : float
+        Swing-arm angle alpha_2 [rad].
+    c : numpy.ndarray
+        The half bike's constants array (:meth:`HalfBike.constants`, SI).
+    """
     return math.sqrt(c[A] ** 2 + c[H] ** 2 - 2.0 * c[A] * c[H] * math.cos(alpha + c[ALPHA3]))
 
 
 @numba.njit(cache=True)
 def lever(alpha: float, c: np.ndarray) -> float:
-    """dl/dalpha_2 = a h sin(alpha_2 + alpha_3) / l (from (6.4), (6.8)); m/rad."""
+    """dl/dalpha_2 = a h sin(alpha_2 + alpha_3) / l (from (6.4), (6.8)); m/rad.
+
+    Parameters
+    ----------
+    alpha : float
+        Swing-arm angle alpha_2 [rad].
+    c : numpy.ndarray
+        The half bike's constants array (SI).
+    """
     return c[A] * c[H] * math.sin(alpha + c[ALPHA3]) / damper_length(alpha, c)
 
 
 @numba.njit(cache=True)
 def alpha_1(alpha: float, c: np.ndarray) -> float:
-    """Angle of the damper's line of action, (6.10): alpha_2 + arcsin(h/l sin(alpha_2 + alpha_3))."""
+    """Angle of the damper's line of action, (6.10): alpha_2 + arcsin(h/l sin(alpha_2 + alpha_3)).
+
+    Parameters
+    ----------
+    alpha : float
+        Swing-arm angle alpha_2 [rad].
+    c : numpy.ndarray
+        The half bike's constants array (SI).
+    """
     return alpha + math.asin(c[H] / damper_length(alpha, c) * math.sin(alpha + c[ALPHA3]))
 
 
 @numba.njit(cache=True)
 def accelerations(z_u: float, alpha: float, dz_u: float, dalpha: float, z_r: float, f_d: float,
                   c: np.ndarray) -> tuple[float, float]:
-    """(z_u'', alpha_2'') from (6.16)-(6.17); f_d pushes the damper eyes apart (N)."""
+    """(z_u'', alpha_2'') from (6.16)-(6.17); f_d pushes the damper eyes apart (N).
+
+    Parameters
+    ----------
+    z_u : float
+        Vertical position of the unsprung mass [m].
+    alpha : float
+        Swing-arm angle alpha_2 [rad].
+    dz_u : float
+        Vertical velocity of the unsprung mass [m/s].
+    dalpha : float
+        Swing-arm angular velocity [rad/s].
+    z_r : float
+        Road height under the tyre [m].
+    f_d : float
+        Damper force pushing the damper eyes apart [N].
+    c : numpy.ndarray
+        The half bike's constants array (SI).
+
+    Returns
+    -------
+    (float, float)
+        z_u'' [m/s^2] and alpha_2'' [rad/s^2].
+    """
     s = math.sin(alpha)
     co = math.cos(alpha)
     arm = c[A] + c[B]
@@ -158,13 +220,42 @@ def accelerations(z_u: float, alpha: float, dz_u: float, dalpha: float, z_r: flo
 
 @numba.njit(cache=True)
 def sprung_acceleration(alpha: float, dalpha: float, ddz_u: float, ddalpha: float, c: np.ndarray) -> float:
-    """z_s'' of (6.18)."""
+    """z_s'' of (6.18).
+
+    Parameters
+    ----------
+    alpha : float
+        Swing-arm angle alpha_2 [rad].
+    dalpha : float
+        Swing-arm angular velocity [rad/s].
+    ddz_u : float
+        Vertical acceleration of the unsprung mass [m/s^2].
+    ddalpha : float
+        Swing-arm angular acceleration [rad/s^2].
+    c : numpy.ndarray
+        The half bike's constants array (SI).
+
+    Returns
+    -------
+    float
+        Sprung-mass vertical acceleration [m/s^2].
+    """
     arm = c[A] + c[B]
     return ddz_u + ddalpha * arm * math.cos(alpha) - dalpha * dalpha * arm * math.sin(alpha)
 
 
 def sprung_position(z_u, alpha, c: np.ndarray):
-    """z_s = z_u + (a + b) sin(alpha_2), measured from the static pivot height (vectorised)."""
+    """z_s = z_u + (a + b) sin(alpha_2), measured from the static pivot height (vectorised).
+
+    Parameters
+    ----------
+    z_u : array_like
+        Vertical position of the unsprung mass [m].
+    alpha : array_like
+        Swing-arm angle alpha_2 [rad].
+    c : numpy.ndarray
+        The half bike's constants array (SI).
+    """
     return z_u + (c[A] + c[B]) * (np.sin(alpha) - math.sin(c[ALPHA20]))
 
 

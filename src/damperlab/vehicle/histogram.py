@@ -32,7 +32,21 @@ COLUMNS = ("direction", "v_lo_mps", "v_hi_mps", "time_s", "time_share_frac")
 
 @dataclasses.dataclass(frozen=True)
 class VelocityHistogram:
-    """Time per velocity bin. ``edges`` (m/s, signed, increasing, one of them 0), ``time_s`` per bin."""
+    """Time per velocity bin. ``edges`` (m/s, signed, increasing, one of them 0), ``time_s`` per bin.
+
+    Parameters
+    ----------
+    edges : numpy.ndarray
+        Bin edges [m/s], signed (+ compression), increasing, one of them 0.
+    time_s : numpy.ndarray
+        Time spent in each bin [s].
+    total_s : float
+        Total time [s].
+    label : str
+        A name for plots and tables.
+    percentiles : dict of str to float
+        Median and 95th percentile of the speed per direction [m/s].
+    """
     edges: np.ndarray
     time_s: np.ndarray
     total_s: float
@@ -48,7 +62,13 @@ class VelocityHistogram:
         return [COMPRESSION if lo >= 0.0 else REBOUND for lo in self.edges[:-1]]
 
     def share_of(self, direction: str) -> float:
-        """Fraction of the time spent in *direction* (v = 0 exactly counts as compression)."""
+        """Fraction of the time spent in *direction* (v = 0 exactly counts as compression).
+
+        Parameters
+        ----------
+        direction : {"compression", "rebound"}
+            The stroke direction.
+        """
         d = np.array(self.direction())
         return float(self.share[d == direction].sum())
 
@@ -74,7 +94,13 @@ class VelocityHistogram:
         return frame
 
     def to_csv(self, path: str | Path) -> Path:
-        """A plain CSV (``pandas.read_csv(path)`` reads it as is) of the non-empty bins, columns :data:`COLUMNS`."""
+        """A plain CSV (``pandas.read_csv(path)`` reads it as is) of the non-empty bins, columns :data:`COLUMNS`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file to write.
+        """
         import csv
         import io
 
@@ -90,7 +116,19 @@ class VelocityHistogram:
 
 def velocity_histogram(v: np.ndarray, dt: float, *, bin_width: float = BIN_WIDTH_MPS,
                        label: str = "") -> VelocityHistogram:
-    """The histogram of compression rates *v* (m/s, + compression) sampled every *dt* seconds."""
+    """The histogram of compression rates *v* (m/s, + compression) sampled every *dt* seconds.
+
+    Parameters
+    ----------
+    v : numpy.ndarray
+        Compression rate [m/s], positive in compression.
+    dt : float
+        Sample step [s].
+    bin_width : float
+        Width of a bin [m/s] (wider, in 5 mm/s steps, when the range needs too many bins).
+    label : str
+        A name for plots and tables.
+    """
     v = np.asarray(v, dtype=float)
     if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)):
         raise DamperlabError("velocity histogram: needs at least two finite velocity samples")
@@ -118,7 +156,15 @@ def velocity_histogram(v: np.ndarray, dt: float, *, bin_width: float = BIN_WIDTH
 
 
 def ride_velocity_histogram(res: Any, *, bin_width: float = BIN_WIDTH_MPS) -> VelocityHistogram:
-    """The histogram of a :class:`damperlab.vehicle.ride.RideResult` (its ``v_mps`` column, every vehicle step)."""
+    """The histogram of a :class:`damperlab.vehicle.ride.RideResult` (its ``v_mps`` column, every vehicle step).
+
+    Parameters
+    ----------
+    res : RideResult
+        A ride.
+    bin_width : float
+        Width of a bin [m/s].
+    """
     label = f"{res.road_name}, {res.speed * 3.6:.0f} km/h, {res.damper_label}"
     t = res.t
     dt = float(t[1] - t[0]) if t.size > 1 else float(res.dt)         # the spacing of the recorded samples

@@ -25,12 +25,39 @@ T, Z_U, ALPHA, DZ_U, DALPHA, Z_R, DDZ_S, X, V, F, F_D, P_R, P_C, L = range(14)
 
 
 def rms(a: np.ndarray) -> float:
+    """Root mean square of *a*, in the unit of *a*.
+
+    Parameters
+    ----------
+    a : numpy.ndarray
+        A signal (any unit).
+    """
     return float(np.sqrt(np.mean(np.square(a))))
 
 
 def ride_metrics(data: np.ndarray, bike, dt: float, calc_time_s: float, duration: float, x_static: float,
                  damper, warnings: list[str]) -> dict[str, Any]:
-    """The measures of Tables 6.3 / 6.4 and the ride's bookkeeping, as a flat dict."""
+    """The measures of Tables 6.3 / 6.4 and the ride's bookkeeping, as a flat dict.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        The ride's signals, one row per vehicle step (columns of :data:`damperlab.vehicle.integrators.COLUMNS`, SI).
+    bike : HalfBike
+        The half motorbike.
+    dt : float
+        Step between the rows [s].
+    calc_time_s : float
+        Wall time of the ride's computation [s].
+    duration : float
+        Duration of the ride [s].
+    x_static : float
+        Static damper compression [m].
+    damper : Damper
+        The damper model (its stroke x_max [m]).
+    warnings : list of str
+        Warnings of the ride (not part of the metrics).
+    """
     acc = data[:, DDZ_S]
     fs = 1.0 / dt
     l = data[:, L]
@@ -70,7 +97,18 @@ def _welch(sig: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def signal_psds(res) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Welch PSDs of the three performance signals of Fig. 6.10 (plus the weighted acceleration)."""
+    """Welch PSDs of the three performance signals of Fig. 6.10 (plus the weighted acceleration).
+
+    Parameters
+    ----------
+    res : RideResult
+        A ride.
+
+    Returns
+    -------
+    dict of str to (numpy.ndarray, numpy.ndarray)
+        Per signal (frequency [Hz], PSD): accelerations in (m/s^2)^2/Hz, travels in m^2/Hz.
+    """
     d = res.data
     fs = 1.0 / float(d[1, T] - d[0, T])
     acc = d[:, DDZ_S]

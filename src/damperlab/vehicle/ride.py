@@ -45,7 +45,38 @@ class RideResult(Result):
     """Signals (one row per vehicle step, columns of integrators.COLUMNS), metrics and warnings.
 
     ``to_frame()`` is the table ``damperlab ride --out`` writes, ``to_dict()`` its ``--json`` summary (the CLI adds
-    the seed, the convention and the figures), ``plot()`` the time histories and ``report()`` a text summary."""
+    the seed, the convention and the figures), ``plot()`` the time histories and ``report()`` a text summary.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        Signals, one row per vehicle step, columns of :data:`damperlab.vehicle.integrators.COLUMNS` (SI units in
+        the names).
+    bike : HalfBike
+        The half motorbike.
+    road_name : str
+        Name of the road.
+    speed : float
+        Vehicle speed [m/s].
+    damper_label : str
+        Label of the damper.
+    damper_model : str
+        The damper model: "linear", "lut" or "physical".
+    coupling : str
+        How the physical damper was coupled ("-" for the others).
+    dt : float
+        Step between the rows [s].
+    calc_time_s : float
+        Wall time of the computation [s].
+    warnings : tuple of str
+        Warnings of the ride.
+    metrics : dict
+        The measures of Tables 6.3 / 6.4 and the ride's bookkeeping (SI units in the keys).
+    damper_setup : dict
+        The overrides the damper set was ridden with.
+    damper_type : str, optional
+        The physical damper's type (:mod:`damperlab.models`), None otherwise.
+    """
 
     data: np.ndarray
     bike: HalfBike
@@ -78,6 +109,13 @@ class RideResult(Result):
         return self.columns()
 
     def to_csv(self, path: str | Path) -> Path:
+        """Write the signals as a CSV with the column names as header; returns the path.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file to write.
+        """
         from ..outputs import atomic_open
         path = Path(path)
         with atomic_open(path, "ride history", newline="") as fh:
@@ -99,7 +137,15 @@ class RideResult(Result):
     def plot(self, fig: Any = None, *, convention: str = "thesis") -> Any:
         """Road, accelerations, travels and the damper force against time (in *convention*: thesis, negative in
         compression, (4.5); dyno: positive); returns the Figure and writes nothing. The CLI's PNG set (with the
-        PSDs of Fig. 6.10) is :func:`damperlab.plotting.vehicle.ride_figures`."""
+        PSDs of Fig. 6.10) is :func:`damperlab.plotting.vehicle.ride_figures`.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to draw into (None: a new one).
+        convention : {"thesis", "dyno"}
+            Sign of the damper force: "thesis" negative in compression (4.5), "dyno" positive.
+        """
         from ..plotting.vehicle import plot_ride
         return plot_ride(self, fig, convention=convention)
 
@@ -122,6 +168,29 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
     physical damper the whole system's step, default 1e-4 s). *substeps* damper
     steps per vehicle step when subcycled (even). *progress*: a bar on the
     terminal (None: only when stderr is a terminal; it appears after 2 s).
+
+    Parameters
+    ----------
+    bike : HalfBike
+        The half motorbike.
+    road : IsoRoad, SpeedBump or RoadProfile
+        The road.
+    speed : float
+        Vehicle speed [m/s], 0.5 to 100 m/s.
+    damper : LinearDamper, LookupDamper or PhysicalDamper
+        The damper model (Section 6.2.2).
+    coupling : {"subcycled", "single"}
+        Coupling of the physical damper: subcycled (vehicle 1e-3 s, damper 1e-3 s / *substeps*, Section 7.2) or
+        the whole system at one step (Section 6.2.4).
+    dt : float, optional
+        Vehicle step [s], 1e-6 to 5e-3 s (None: 1e-3 s; with ``coupling="single"`` and the physical damper, the
+        whole system's step, default the model's, 1e-4 s).
+    substeps : int
+        Damper steps per vehicle step when subcycled (even, >= 2).
+    iters : int
+        Damper-vehicle passes per step (>= 1).
+    progress : bool, optional
+        Show a progress bar (None: only when stderr is a terminal; it appears after 2 s).
     """
     if not (math.isfinite(speed) and 0.5 <= speed <= 100.0):
         raise DamperlabError(f"speed {speed * 3.6:g} km/h must lie between 1.8 and 360 km/h")

@@ -37,7 +37,17 @@ ISO8608_GD_N0: dict[str, float] = {c: 16e-6 * 4.0 ** i for i, c in enumerate("AB
 
 @dataclasses.dataclass(frozen=True)
 class RoadProfile:
-    """A sampled road: heights z (m) every dx metres from x = 0."""
+    """A sampled road: heights z (m) every dx metres from x = 0.
+
+    Parameters
+    ----------
+    name : str
+        Name of the road.
+    z : numpy.ndarray
+        Road heights [m], every *dx* from x = 0.
+    dx : float
+        Spacing of the heights [m].
+    """
 
     name: str
     z: np.ndarray
@@ -53,12 +63,28 @@ class RoadProfile:
 
 
 def class_level(road_class: str, n) -> np.ndarray:
-    """ISO 8608 displacement PSD G_d(n) of a class (m^3) at spatial frequencies n (cycles/m)."""
+    """ISO 8608 displacement PSD G_d(n) of a class (m^3) at spatial frequencies n (cycles/m).
+
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class, 'A'..'H'.
+    n : array_like
+        Spatial frequencies [cycles/m].
+    """
     return ISO8608_GD_N0[_check_class(road_class)] * (np.asarray(n, dtype=float) / N0) ** -WAVINESS
 
 
 def besselink_step(road_class: str, dx: float = DX) -> float:
-    """Z of (6.19) for a class: sqrt(6 pi^2 G_d(n0) n0^2 dx) (m)."""
+    """Z of (6.19) for a class: sqrt(6 pi^2 G_d(n0) n0^2 dx) (m).
+
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class, 'A'..'H'.
+    dx : float
+        Spacing of the heights [m].
+    """
     return math.sqrt(6.0 * math.pi ** 2 * ISO8608_GD_N0[_check_class(road_class)] * N0 ** 2 * dx)
 
 
@@ -70,7 +96,19 @@ def _check_class(road_class: str) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class IsoRoad:
-    """An ISO 8608 random road of *road_class* ('A'..'H'), *length* metres, from *seed* (reproducible)."""
+    """An ISO 8608 random road of *road_class* ('A'..'H'), *length* metres, from *seed* (reproducible).
+
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class, 'A'..'H'.
+    length : float
+        Length of the road [m].
+    seed : int
+        Seed of the random road.
+    dx : float
+        Spacing of the heights [m] (Section 6.2.1: 0.01 m).
+    """
 
     road_class: str
     length: float = 1000.0
@@ -94,7 +132,13 @@ class IsoRoad:
         return f"ISO 8608 class {self.road_class}"
 
     def profile(self, speed: float | None = None) -> RoadProfile:
-        """The road heights (6.19); *speed* is unused (a random road does not depend on it)."""
+        """The road heights (6.19); *speed* is unused (a random road does not depend on it).
+
+        Parameters
+        ----------
+        speed : float, optional
+            Vehicle speed [m/s] (unused).
+        """
         n = int(round(self.length / self.dx))
         rng = np.random.default_rng(self.seed)
         steps = besselink_step(self.road_class, self.dx) * rng.uniform(-1.0, 1.0, n)
@@ -105,7 +149,21 @@ class IsoRoad:
 class SpeedBump:
     """A raised-cosine bump of *height* and *bump_length*, after *lead_time* s of level road.
 
-    *length* is the whole road; None means lead-in + bump + 3 s of level road at the speed."""
+    *length* is the whole road; None means lead-in + bump + 3 s of level road at the speed.
+
+    Parameters
+    ----------
+    height : float
+        Height of the bump [m].
+    bump_length : float
+        Length of the bump [m].
+    lead_time : float
+        Time of level road before the bump [s].
+    length : float, optional
+        Length of the whole road [m] (None: lead-in + bump + 3 s of level road at the speed).
+    dx : float
+        Spacing of the heights [m].
+    """
 
     height: float = 0.05
     bump_length: float = 2.0
@@ -126,7 +184,13 @@ class SpeedBump:
         return f"speed bump {self.height * 1e3:g} mm x {self.bump_length:g} m"
 
     def profile(self, speed: float | None = None) -> RoadProfile:
-        """The bump profile; the bump starts at speed * lead_time metres."""
+        """The bump profile; the bump starts at speed * lead_time metres.
+
+        Parameters
+        ----------
+        speed : float
+            Vehicle speed [m/s], > 0 (it places the bump).
+        """
         if speed is None or speed <= 0:
             raise DamperlabError("a speed bump needs a positive speed to place the bump in time")
         start = speed * self.lead_time
@@ -142,7 +206,15 @@ class SpeedBump:
 
 
 def road_psd(profile: RoadProfile, segment_length: float = 200.0) -> tuple[np.ndarray, np.ndarray]:
-    """One-sided displacement PSD (Welch, Hann, linear detrend per segment): (n cycles/m, G_d m^3)."""
+    """One-sided displacement PSD (Welch, Hann, linear detrend per segment): (n cycles/m, G_d m^3).
+
+    Parameters
+    ----------
+    profile : RoadProfile
+        The road.
+    segment_length : float
+        Length of a Welch segment [m].
+    """
     from scipy import signal
     nper = min(len(profile.z), int(segment_length / profile.dx))
     n, g = signal.welch(profile.z, fs=1.0 / profile.dx, window="hann", nperseg=nper, detrend="linear")
@@ -153,7 +225,21 @@ def band_levels(profile: RoadProfile, road_class: str, n_lo: float = 0.05, n_hi:
                 bands_per_decade: int = 3) -> tuple[np.ndarray, np.ndarray]:
     """Band centres and the ratio (measured PSD)/(class level), averaged within each band.
 
-    The check of a generated road against its class: ratios near 1 over n_lo..n_hi."""
+    The check of a generated road against its class: ratios near 1 over n_lo..n_hi.
+
+    Parameters
+    ----------
+    profile : RoadProfile
+        The road.
+    road_class : str
+        The ISO 8608 class it should have.
+    n_lo : float
+        Lowest spatial frequency [cycles/m].
+    n_hi : float
+        Highest spatial frequency [cycles/m].
+    bands_per_decade : int
+        Number of bands per decade of spatial frequency.
+    """
     n, g = road_psd(profile)
     edges = np.logspace(math.log10(n_lo), math.log10(n_hi), int(round(bands_per_decade * math.log10(n_hi / n_lo))) + 1)
     centres, ratios = [], []
@@ -167,7 +253,17 @@ def band_levels(profile: RoadProfile, road_class: str, n_lo: float = 0.05, n_hi:
 
 
 def road_from_name(name: str, *, length: float | None = None, seed: int = 0) -> IsoRoad | SpeedBump:
-    """``'A'``..``'H'`` -> :class:`IsoRoad`; ``'bump'`` -> :class:`SpeedBump` (the CLI's --road)."""
+    """``'A'``..``'H'`` -> :class:`IsoRoad`; ``'bump'`` -> :class:`SpeedBump` (the CLI's --road).
+
+    Parameters
+    ----------
+    name : str
+        ``'A'``..``'H'`` (an ISO 8608 class) or ``'bump'``.
+    length : float, optional
+        Length of the road [m] (None: 1000 m for a class; for the bump, lead-in + bump + 3 s of level road).
+    seed : int
+        Seed of a random road.
+    """
     key = name.strip()
     if key.lower() == "bump":
         return SpeedBump(length=length)
