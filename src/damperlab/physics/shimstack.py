@@ -58,7 +58,15 @@ CONTACT_MODELS = ("distributed", "line")
 
 @dataclasses.dataclass(frozen=True)
 class Shim:
-    """One shim: outer radius and thickness in m."""
+    """One shim: outer radius and thickness in m.
+
+    Parameters
+    ----------
+    radius : float
+        Outer radius [m].
+    thickness : float
+        Thickness [m].
+    """
     radius: float
     thickness: float
 
@@ -75,6 +83,32 @@ class Stack:
 
     clamp_radius is b, seat_radius is r_p (the pressure acts from r_p to the
     bottom shim's radius r_k); E and nu default to spring steel.
+
+    Parameters
+    ----------
+    clamp_radius : float
+        Clamp radius b [m].
+    seat_radius : float
+        Seat radius r_p [m]: the pressure acts from r_p to the bottom shim's radius r_k.
+    shims : tuple of Shim
+        The shims, file order (``shims[0]`` lies on the piston, thesis shim k).
+    E : float
+        Young's modulus [Pa] (default spring steel).
+    nu : float
+        Poisson's ratio (dimensionless).
+    preload : float
+        Dish height of the seat at r_k [m]: the stack is pre-bent by it.
+    stop : float, optional
+        Lift stop [m] (None: none).
+    contact : {"distributed", "line"}
+        "distributed": unilateral contact at many radii (:mod:`damperlab.physics.shimstack_contact`); "line":
+        Appendix B's line contacts (B.1) at the smaller shim's rim.
+    label : str
+        Name of the stack, for messages.
+    description : str
+        Description of the stack.
+    sources : mapping of str to str
+        Where values came from, by key.
     """
     clamp_radius: float
     seat_radius: float
@@ -134,7 +168,18 @@ class Stack:
     @classmethod
     def from_mapping(cls, d: Mapping[str, Any], label: str = "stack",
                      base_dir: str | Path | None = None) -> Stack:
-        """Build from a stack file's top level or a damper's ``[stack.compression]`` table content."""
+        """Build from a stack file's top level or a damper's ``[stack.compression]`` table content.
+
+        Parameters
+        ----------
+        d : mapping
+            The table as a stack file holds it (clamp and seat radii, [[shim]] entries), or a
+            ``file = "..."`` reference alone.
+        label : str
+            Name of the stack, for messages.
+        base_dir : str or pathlib.Path, optional
+            The folder a ``file`` reference is relative to.
+        """
         return cls._from_values(read_stack_mapping(d, label, base_dir), label)
 
     @classmethod
@@ -146,7 +191,13 @@ class Stack:
 
     @classmethod
     def from_file(cls, path: str | Path) -> Stack:
-        """Read a stack TOML file (a path, or the name of a bundled stack such as ``tfx-baseline-rebound``)."""
+        """Read a stack TOML file (a path, or the name of a bundled stack such as ``tfx-baseline-rebound``).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A stack TOML file, or the name of a bundled stack.
+        """
         p = find_stack_file(path)
         chain = (str(Path(str(p)).resolve()),) if isinstance(p, Path) else ()
         v = read_stack_mapping(read_toml(p, str(path)), Path(str(p)).stem, Path(str(p)).parent, _chain=chain)
@@ -163,7 +214,13 @@ class Stack:
         return self.E * t ** 3 / (12.0 * (1.0 - self.nu ** 2))
 
     def with_shims(self, shims: Sequence[Shim | tuple[float, float]]) -> Stack:
-        """A validated copy with other shims (file order)."""
+        """A validated copy with other shims (file order).
+
+        Parameters
+        ----------
+        shims : sequence of Shim or (float, float)
+            The new shims, file order: (radius [m], thickness [m]).
+        """
         return dataclasses.replace(self, shims=tuple(shims))  # type: ignore[arg-type]  # __post_init__ makes Shims
 
     def to_dict(self) -> dict[str, Any]:
@@ -175,7 +232,15 @@ class Stack:
 
 
 def shim_name(j: int, k: int) -> str:
-    """How messages name the shim at 0-based file position *j* of *k*."""
+    """How messages name the shim at 0-based file position *j* of *k*.
+
+    Parameters
+    ----------
+    j : int
+        0-based file position of the shim.
+    k : int
+        Number of shims in the stack.
+    """
     return f"shim {j + 1} in file order (thesis shim {k - j} of {k}, counted from the top)"
 
 
@@ -236,6 +301,28 @@ def annular_plate_deflection(r: float | np.ndarray, b: float, a: float, D: float
     at r0 in (b, a] (Young & Budynas Table 11.2 case 1L); ``pressure_from=r0``
     is a uniform pressure of 1 Pa on r0..a (case 2L, the bottom shim of (B.4)).
     w is positive in the load's direction; r may be an array within [b, a].
+
+    Parameters
+    ----------
+    r : float or numpy.ndarray
+        Radii within [b, a] [m].
+    b : float
+        Clamp (inner) radius [m].
+    a : float
+        Outer (free) radius [m].
+    D : float
+        Flexural rigidity E t^3 / (12 (1 - nu^2)) [N*m].
+    nu : float
+        Poisson's ratio (dimensionless).
+    ring_radius : float, optional
+        Radius of a ring line load of 1 N in total [m].
+    pressure_from : float, optional
+        Inner radius of a uniform pressure of 1 Pa on r0..a [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Deflection w(r) [m] under the unit load (positive in its direction).
     """
     if (ring_radius is None) == (pressure_from is None):
         raise ValueError("give exactly one of ring_radius and pressure_from")
@@ -275,6 +362,27 @@ class StackSolution(Result):
     contacts of Appendix B let the pressure-loaded bottom shim bulge into the
     one above; a real stack would touch there as well (it is reported, not
     corrected, to stay with the thesis' model).
+
+    Parameters
+    ----------
+    stack : Stack
+        The stack solved.
+    dp : float
+        Pressure difference on the bottom shim [Pa].
+    tip_deflections : numpy.ndarray
+        Lift y of each shim at its own outer radius [m], file order.
+    contact_forces : numpy.ndarray
+        Force of the line contact between shim j and shim j+1 [N], compressive > 0.
+    contact_radii : numpy.ndarray
+        Radius of that contact [m].
+    contact_deflections : numpy.ndarray
+        Deflection of both shims at that contact [m].
+    shapes : tuple of (numpy.ndarray, numpy.ndarray)
+        (r [m], w [m]): the mid-plane deflection of each shim from b to its radius.
+    overlaps : numpy.ndarray
+        Largest amount by which shim j bends up into shim j+1 inside their contact radius [m].
+    warnings : tuple of str
+        Warnings of the solution.
     """
     stack: Stack
     dp: float
@@ -298,7 +406,13 @@ class StackSolution(Result):
         return self.dp * math.pi * (rk ** 2 - self.stack.seat_radius ** 2)
 
     def stiffness(self, port_area: float) -> float:
-        """k_s = dp a_v / y (B.6), N/m."""
+        """k_s = dp a_v / y (B.6), N/m.
+
+        Parameters
+        ----------
+        port_area : float
+            Summed port area a_v of (4.41) [m^2].
+        """
         return self.dp * port_area / self.tip_deflection
 
     def lift_ratio(self) -> float:
@@ -316,7 +430,13 @@ class StackSolution(Result):
 
     def to_dict(self, port_area: float | None = None) -> dict[str, Any]:
         """JSON-ready results, what ``damperlab shimstack --json`` prints (with its ``source``); stiffness only when
-        the port area a_v is known."""
+        the port area a_v is known.
+
+        Parameters
+        ----------
+        port_area : float, optional
+            Summed port area a_v [m^2]; given, the stiffness [N/m] is included.
+        """
         st, k = self.stack, self.stack.k
         shims = []
         for j, s in enumerate(st.shims):
@@ -346,7 +466,15 @@ class StackSolution(Result):
 
     def plot(self, fig: Any = None, *, title: str | None = None) -> Any:
         """The deformed mid-planes like Fig. B.2 and w(r) of every shim; returns the Figure and writes nothing
-        (:func:`damperlab.plotting.plot_stack`)."""
+        (:func:`damperlab.plotting.plot_stack`).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Figure to draw into (None: a new one).
+        title : str, optional
+            Title of the figure.
+        """
         from ..plotting import plot_stack
         return plot_stack(self, fig, title=title)
 
@@ -359,6 +487,15 @@ def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
     Equations: y_j and the deflection of shim j at each of its contact
     radii written as the superposition of its loads ((B.2)-(B.5)), with
     (B.1) as the statement that both shims at a contact deflect by z_j.
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    dp : float
+        Pressure difference on the bottom shim [Pa].
+    points : int
+        Radii per shim of the deflected shapes.
     """
     if not math.isfinite(dp):
         raise DamperlabError(f"dp = {dp} is not a finite number")
@@ -476,7 +613,15 @@ def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
 
 
 def stack_stiffness(stack: Stack, port_area: float) -> float:
-    """Stack stiffness k_s = dp a_v / y (B.6), N/m, for the summed port area a_v (m^2) of (4.41)."""
+    """Stack stiffness k_s = dp a_v / y (B.6), N/m, for the summed port area a_v (m^2) of (4.41).
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    port_area : float
+        Summed port area a_v of (4.41) [m^2], > 0.
+    """
     if not (math.isfinite(port_area) and port_area > 0.0):
         raise DamperlabError(f"port area a_v = {port_area:g} m^2 must be > 0")
     return port_area / unit_lift(stack)
@@ -524,7 +669,20 @@ def _direction(direction: str) -> str:
 
 
 def port_area(params, direction: str) -> float:
-    """a_v of (4.41): n_v pi D_wp^2 / 4 for *direction* (the rebound side uses D_wp_r where the set has it)."""
+    """a_v of (4.41): n_v pi D_wp^2 / 4 for *direction* (the rebound side uses D_wp_r where the set has it).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set (n_v_c, n_v_r, D_wp [m], D_wp_r [m]).
+    direction : {"compression", "rebound"}
+        The valve.
+
+    Returns
+    -------
+    float
+        a_v [m^2].
+    """
     from .valves import port_area as _port_area
     if _direction(direction) == "compression":
         return _port_area(params.n_v_c, params.D_wp)
@@ -532,7 +690,15 @@ def port_area(params, direction: str) -> float:
 
 
 def params_stack(params, direction: str) -> Stack | None:
-    """The stack a parameter set gives for *direction* (None when it gives k_s directly)."""
+    """The stack a parameter set gives for *direction* (None when it gives k_s directly).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    direction : {"compression", "rebound"}
+        The valve.
+    """
     d = _direction(direction)
     raw = (params.stacks or {}).get(d)
     if raw is None:
@@ -545,6 +711,20 @@ def resolve_stiffness(params, direction: str, port_area_m2: float | None = None)
 
     The stack's k_s uses a_v = *port_area_m2* when given (the core passes its
     own a_v), else :func:`port_area` of (4.41).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    direction : {"compression", "rebound"}
+        The valve.
+    port_area_m2 : float, optional
+        Port area a_v [m^2] (None: :func:`port_area` of (4.41)).
+
+    Returns
+    -------
+    float
+        Stack stiffness k_s [N/m].
     """
     d = _direction(direction)
     stack = params_stack(params, d)
@@ -562,13 +742,32 @@ def resolve_stiffness(params, direction: str, port_area_m2: float | None = None)
 
 @dataclasses.dataclass(frozen=True)
 class LiftExceedance:
-    """Where the bottom-shim lift y exceeds the bottom shim's thickness t_k."""
+    """Where the bottom-shim lift y exceeds the bottom shim's thickness t_k.
+
+    Parameters
+    ----------
+    first_time : float
+        First time the lift exceeds the thickness [s].
+    max_ratio : float
+        Largest lift over thickness y/t_k (dimensionless).
+    max_time : float
+        Time of the largest lift [s].
+    thickness : float
+        Bottom shim thickness t_k [m].
+    """
     first_time: float
     max_ratio: float
     max_time: float
     thickness: float
 
     def message(self, direction: str = "") -> str:
+        """The warning sentence (Section 7.2: the linear plate theory of Appendix B is outside its range).
+
+        Parameters
+        ----------
+        direction : str
+            "compression" or "rebound", named in the message ("" names none).
+        """
         which = f"{direction} " if direction else ""
         return (f"{which}shim lift exceeds the bottom shim thickness ({self.thickness * 1e3:.3g} mm) from "
                 f"t = {self.first_time:.4g} s, by up to {self.max_ratio:.2f}x (peak lift "
@@ -581,6 +780,15 @@ def lift_exceedance(stack: Stack | float, y: np.ndarray, t: np.ndarray) -> LiftE
 
     *stack* is a :class:`Stack` or the bottom shim thickness in m; None when
     the lift stays within one thickness throughout.
+
+    Parameters
+    ----------
+    stack : Stack or float
+        The stack, or the bottom shim thickness [m].
+    y : numpy.ndarray
+        Shim lift over time [m].
+    t : numpy.ndarray
+        Times of *y* [s].
     """
     tk = stack.shims[0].thickness if isinstance(stack, Stack) else float(stack)
     y, t = np.asarray(y, dtype=float), np.asarray(t, dtype=float)
@@ -596,6 +804,17 @@ def check_lift(params, t: np.ndarray, y_c: np.ndarray, y_r: np.ndarray) -> list[
     """One warning per direction whose stack lifts beyond its bottom shim's thickness.
 
     Directions that give k_s without a stack are skipped (no thickness known).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    t : numpy.ndarray
+        Times [s].
+    y_c : numpy.ndarray
+        Compression shim lift [m].
+    y_r : numpy.ndarray
+        Rebound shim lift [m].
     """
     out = []
     for d, y in (("compression", y_c), ("rebound", y_r)):
@@ -610,6 +829,13 @@ def lift_warning(params, result) -> str | None:
 
     *result* has arrays t, y_c and y_r (a SimResult); both directions are
     joined into one sentence-per-direction string.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    result : SimResult
+        A simulation with arrays t [s], y_c [m] and y_r [m].
     """
     msgs = check_lift(params, result.t, result.y_c, result.y_r)
     return "; ".join(msgs) if msgs else None

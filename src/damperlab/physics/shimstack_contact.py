@@ -47,7 +47,21 @@ CONTACT_NODES = 24
 
 @dataclasses.dataclass(frozen=True)
 class ContactPair:
-    """Two shims (file order, lower < upper) that can touch at radii (r_from, r_to] with unloaded gap."""
+    """Two shims (file order, lower < upper) that can touch at radii (r_from, r_to] with unloaded gap.
+
+    Parameters
+    ----------
+    lower : int
+        File position of the lower shim.
+    upper : int
+        File position of the upper shim.
+    r_from : float
+        Inner end of the radii the pair can touch at [m] (exclusive).
+    r_to : float
+        Outer end [m].
+    gap : float
+        Unloaded gap between the two shims [m] (a crossover's thickness; 0 for neighbours).
+    """
     lower: int
     upper: int
     r_from: float
@@ -56,13 +70,25 @@ class ContactPair:
 
 
 def crossover_indices(stack) -> list[int]:
-    """File positions of the crossover shims: those smaller than both neighbours."""
+    """File positions of the crossover shims: those smaller than both neighbours.
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    """
     r = [s.radius for s in stack.shims]
     return [j for j in range(1, len(r) - 1) if r[j] < r[j - 1] and r[j] < r[j + 1]]
 
 
 def contact_pairs(stack) -> list[ContactPair]:
-    """The pairs that can touch: neighbours (gap 0) and, across every crossover, the shims either side of it."""
+    """The pairs that can touch: neighbours (gap 0) and, across every crossover, the shims either side of it.
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    """
     sh, b = stack.shims, stack.clamp_radius
     pairs = [ContactPair(j, j + 1, b, min(sh[j].radius, sh[j + 1].radius), 0.0) for j in range(len(sh) - 1)]
     for j in crossover_indices(stack):
@@ -73,7 +99,19 @@ def contact_pairs(stack) -> list[ContactPair]:
 
 @dataclasses.dataclass(frozen=True)
 class ContactSolution:
-    """Result of :func:`solve_contact`: tip lifts, the active contacts and the deflected shapes."""
+    """Result of :func:`solve_contact`: tip lifts, the active contacts and the deflected shapes.
+
+    Parameters
+    ----------
+    tip_deflections : numpy.ndarray
+        Lift of each shim at its outer radius [m], file order.
+    contacts : tuple of (int, int, float, float)
+        The active contacts: (lower, upper, radius [m], force [N]).
+    shapes : tuple of (numpy.ndarray, numpy.ndarray)
+        (r [m], w [m]) of each shim.
+    iterations : int
+        Iterations of the active-set solver.
+    """
     tip_deflections: np.ndarray
     contacts: tuple[tuple[int, int, float, float], ...]     #: (lower, upper, radius m, force N), active only
     shapes: tuple[tuple[np.ndarray, np.ndarray], ...]
@@ -195,7 +233,19 @@ def _assemble(stack, nodes: int) -> _Assembly:
 
 def solve_contact(stack, dp: float, *, nodes: int = CONTACT_NODES,
                   max_iterations: int = 2000) -> ContactSolution:
-    """Deflect *stack* under *dp* (Pa) with unilateral distributed contact between every pair that can touch."""
+    """Deflect *stack* under *dp* (Pa) with unilateral distributed contact between every pair that can touch.
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    dp : float
+        Pressure difference on the bottom shim [Pa].
+    nodes : int
+        Contact radii per pair.
+    max_iterations : int
+        Most iterations of the active-set solver.
+    """
     A = _assemble(stack, nodes)
     pairs, pts = A.pairs, A.pts
     d0 = dp * A.d0_unit - A.gap
@@ -216,6 +266,15 @@ class TwoStageLift:
     """Bottom-shim lift y(dp) of a stack with a crossover: y = u1 dp up to the knee y_knee, then u2 per Pa.
 
     u1, u2 in m/Pa; y_knee in m (inf without a crossover: one stage, (B.6)).
+
+    Parameters
+    ----------
+    u1 : float
+        Stage-1 lift per pascal [m/Pa].
+    u2 : float
+        Stage-2 lift per pascal, above the knee [m/Pa].
+    y_knee : float
+        Lift at the knee [m] (inf without a crossover).
     """
     u1: float
     u2: float
@@ -226,6 +285,13 @@ class TwoStageLift:
         return self.y_knee / self.u1
 
     def lift(self, dp: np.ndarray | float) -> np.ndarray:
+        """The bottom-shim lift y [m] at pressure difference *dp*: u1 dp up to the knee, then u2 per pascal.
+
+        Parameters
+        ----------
+        dp : float or numpy.ndarray
+            Pressure difference [Pa].
+        """
         dp = np.asarray(dp, dtype=float)
         y1 = self.u1 * dp
         return np.where(y1 <= self.y_knee, y1, self.y_knee + self.u2 * (dp - self.dp_knee))

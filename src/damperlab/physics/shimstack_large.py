@@ -45,6 +45,17 @@ class LargeDeflection:
 
     linear[i] and nonlinear[i] are y/t at the same pressure; *pressures* holds
     dp in Pa where a dimensional shim was given (else the load parameter P).
+
+    Parameters
+    ----------
+    pressures : numpy.ndarray
+        dp [Pa] where a dimensional shim was given (else the load parameter P, dimensionless).
+    linear : numpy.ndarray
+        Tip lift ratio y/t by linear theory (dimensionless).
+    nonlinear : numpy.ndarray
+        Tip lift ratio y/t by von Karman theory (dimensionless).
+    label : str
+        A name for plots.
     """
     pressures: np.ndarray
     linear: np.ndarray
@@ -56,7 +67,13 @@ class LargeDeflection:
         return self.linear / self.nonlinear - 1.0
 
     def lift_at_error(self, error: float) -> float:
-        """True lift ratio y/t at which the linear overestimate reaches *error* (e.g. 0.05); inf if never."""
+        """True lift ratio y/t at which the linear overestimate reaches *error* (e.g. 0.05); inf if never.
+
+        Parameters
+        ----------
+        error : float
+            The linear overestimate, a fraction (e.g. 0.05).
+        """
         e = self.linear_error()
         if not np.any(e >= error):
             return math.inf
@@ -66,7 +83,13 @@ class LargeDeflection:
         return float(np.interp(error, e[i - 1:i + 1], self.nonlinear[i - 1:i + 1]))
 
     def error_at_linear_lift(self, ratio: float) -> float:
-        """Linear overestimate where the *linear* theory predicts y/t = *ratio* (what Appendix B gives you)."""
+        """Linear overestimate where the *linear* theory predicts y/t = *ratio* (what Appendix B gives you).
+
+        Parameters
+        ----------
+        ratio : float
+            Linear lift ratio y/t (dimensionless).
+        """
         if not ratio <= self.linear[-1]:
             raise DamperlabError(f"linear lift ratio {ratio:g} lies beyond the computed sweep (up to {self.linear[-1]:.3g})")
         return float(np.interp(ratio, np.concatenate([[0.0], self.linear]),
@@ -80,7 +103,13 @@ class LargeDeflection:
                 "model": "axisymmetric von Karman plate, bottom shim (Section 7.2 estimate)"}
 
     def error_at_lift(self, ratio: float) -> float:
-        """Linear overestimate at the true lift ratio y/t = *ratio* (interpolated within the sweep)."""
+        """Linear overestimate at the true lift ratio y/t = *ratio* (interpolated within the sweep).
+
+        Parameters
+        ----------
+        ratio : float
+            True lift ratio y/t (dimensionless).
+        """
         if not self.nonlinear[0] <= ratio <= self.nonlinear[-1]:
             raise DamperlabError(f"lift ratio {ratio:g} lies outside the computed sweep "
                                  f"{self.nonlinear[0]:.3g}..{self.nonlinear[-1]:.3g}")
@@ -117,6 +146,21 @@ def von_karman_sweep(beta: float, xp: float, nu: float, loads: np.ndarray, *,
     beta = b/a, xp = r_p/a. The loads are swept upward; each solution starts
     from the previous one (continuation), which keeps solve_bvp on the branch
     that starts at the flat plate.
+
+    Parameters
+    ----------
+    beta : float
+        b/a, clamp over outer radius (dimensionless).
+    xp : float
+        r_p/a, seat over outer radius (dimensionless).
+    nu : float
+        Poisson's ratio (dimensionless).
+    loads : numpy.ndarray
+        Load parameters P = dp a^4 / (D t), increasing (dimensionless).
+    tol : float
+        Tolerance of ``scipy.integrate.solve_bvp``.
+    nodes : int
+        Initial mesh nodes.
     """
     if not 0.0 < beta < xp < 1.0:
         raise DamperlabError(f"need 0 < b/a = {beta:g} < r_p/a = {xp:g} < 1 for the large-deflection estimate")
@@ -142,7 +186,27 @@ def von_karman_sweep(beta: float, xp: float, nu: float, loads: np.ndarray, *,
 
 def shim_large_deflection(b: float, r_p: float, a: float, t: float, E: float, nu: float, *,
                           max_linear_ratio: float = 3.0, points: int = 31) -> LargeDeflection:
-    """Linear and von Karman tip lift of one shim for dp up to a linear lift of *max_linear_ratio* t."""
+    """Linear and von Karman tip lift of one shim for dp up to a linear lift of *max_linear_ratio* t.
+
+    Parameters
+    ----------
+    b : float
+        Clamp radius [m].
+    r_p : float
+        Seat radius [m].
+    a : float
+        Outer radius [m].
+    t : float
+        Thickness [m].
+    E : float
+        Young's modulus [Pa].
+    nu : float
+        Poisson's ratio (dimensionless).
+    max_linear_ratio : float
+        Largest linear lift ratio y/t of the sweep (dimensionless).
+    points : int
+        Pressures of the sweep.
+    """
     D = E * t ** 3 / (12.0 * (1.0 - nu ** 2))
     unit = float(annular_plate_deflection(a, b, a, D, nu, pressure_from=r_p))   # m per Pa, linear
     dp = np.linspace(0.0, max_linear_ratio * t / unit, points + 1)[1:]
@@ -159,6 +223,13 @@ def stack_large_deflection(stack: Stack, **kw) -> LargeDeflection:
     the pressure at which the *stack* reaches the same linear lift. This treats the stack's membrane
     stiffening like the bottom shim's at equal y/t_k: an estimate, since the upper shims are loaded at
     their rims and thinner shims stretch relatively more.
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    kw : Any
+        Options of :func:`shim_large_deflection` (max_linear_ratio, points).
     """
     s0 = stack.shims[0]
     single = shim_large_deflection(stack.clamp_radius, stack.seat_radius, s0.radius, s0.thickness, stack.E, stack.nu,

@@ -23,7 +23,19 @@ KELVIN = 273.15
 
 
 def walther_constants(nu_1: float, T_1_C: float, nu_2: float, T_2_C: float) -> tuple[float, float]:
-    """(A, B) of ASTM D341 from two kinematic viscosities [m^2/s] at two temperatures [degC]."""
+    """(A, B) of ASTM D341 from two kinematic viscosities [m^2/s] at two temperatures [degC].
+
+    Parameters
+    ----------
+    nu_1 : float
+        Kinematic viscosity at T_1_C [m^2/s].
+    T_1_C : float
+        First temperature [degC].
+    nu_2 : float
+        Kinematic viscosity at T_2_C [m^2/s].
+    T_2_C : float
+        Second temperature [degC].
+    """
     if nu_1 <= 0 or nu_2 <= 0 or T_1_C == T_2_C:
         raise ValueError("Walther's equation needs two positive viscosities at two different temperatures")
     z1 = math.log10(math.log10(nu_1 * 1e6 + 0.7))
@@ -34,19 +46,58 @@ def walther_constants(nu_1: float, T_1_C: float, nu_2: float, T_2_C: float) -> t
 
 
 def walther_viscosity(T_C: float, nu_1: float, T_1_C: float, nu_2: float, T_2_C: float) -> float:
-    """Kinematic viscosity [m^2/s] at T_C [degC] by ASTM D341 through (nu_1, T_1_C) and (nu_2, T_2_C)."""
+    """Kinematic viscosity [m^2/s] at T_C [degC] by ASTM D341 through (nu_1, T_1_C) and (nu_2, T_2_C).
+
+    Parameters
+    ----------
+    T_C : float
+        Temperature [degC].
+    nu_1 : float
+        Kinematic viscosity at T_1_C [m^2/s].
+    T_1_C : float
+        First temperature [degC].
+    nu_2 : float
+        Kinematic viscosity at T_2_C [m^2/s].
+    T_2_C : float
+        Second temperature [degC].
+    """
     A, B = walther_constants(nu_1, T_1_C, nu_2, T_2_C)
     z = A - B * math.log10(T_C + KELVIN)
     return (10.0 ** (10.0 ** z) - 0.7) * 1e-6
 
 
 def oil_density(T_C: float, rho_ref: float, T_ref_C: float, alpha_l: float) -> float:
-    """rho_l0 at T_C from (A.4)'s temperature term."""
+    """rho_l0 at T_C from (A.4)'s temperature term.
+
+    Parameters
+    ----------
+    T_C : float
+        Temperature [degC].
+    rho_ref : float
+        Density at T_ref_C [kg/m^3].
+    T_ref_C : float
+        Reference temperature [degC].
+    alpha_l : float
+        Isobaric expansivity of the oil (A.2) [1/K].
+
+    Returns
+    -------
+    float
+        Density [kg/m^3].
+    """
     return rho_ref * (1.0 - alpha_l * (T_C - T_ref_C))
 
 
 def params_at(params, T_C: float):
-    """The parameter set *params* with its oil and gas at temperature T_C [degC] (module docstring)."""
+    """The parameter set *params* with its oil and gas at temperature T_C [degC] (module docstring).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set (its oil and gas at T_ref_C).
+    T_C : float
+        Temperature [degC].
+    """
     rho = oil_density(T_C, params.rho_l0, params.T_ref_C, params.alpha_l)
     nu = walther_viscosity(T_C, params.nu_1, params.T_1_C, params.nu_2, params.T_2_C)
     ratio = (T_C + KELVIN) / (params.T_ref_C + KELVIN)
