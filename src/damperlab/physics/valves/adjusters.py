@@ -20,7 +20,29 @@ from .flow import port_area
 
 
 class LowSpeedNeedle(NeedleValve):
-    """Low-speed adjuster: a needle bypass, *clicks* out from closed (same fields as NeedleValve)."""
+    """Low-speed adjuster: a needle bypass, *clicks* out from closed (same fields as NeedleValve).
+
+    Parameters
+    ----------
+    D : float
+        Bore diameter [m].
+    L : float
+        Bore length [m].
+    theta : float
+        Included cone angle of the needle [rad].
+    pitch : float
+        Thread pitch P [m per turn].
+    clicks : float
+        Clicks out from closed (0: closed, the passage passes nothing).
+    k : float
+        Laminar correction of (4.32) (dimensionless).
+    C1 : float
+        Constant loss term of (4.36) (dimensionless).
+    C2 : float
+        Area-ratio loss factor of (4.36) (dimensionless).
+    clicks_per_turn : float
+        Clicks per turn of the needle.
+    """
 
 
 @dataclass(frozen=True)
@@ -29,6 +51,35 @@ class HighSpeedBlowOff:
 
     Opening pressure dp_open = max(F_0 - k_spring * clicks/clicks_per_turn * pitch, 0) / a_seat, a_seat = pi D_seat^2 / 4
     (F_0: the preload at full stiff, 0 clicks out); above it the poppet lifts (dp - dp_open) a_seat / k_spring up to y_max.
+
+    Parameters
+    ----------
+    n_ports : float
+        Number of ports.
+    D_port : float
+        Port diameter [m].
+    L_port : float
+        Port length [m].
+    D_seat : float
+        Seat diameter of the poppet [m].
+    k_spring : float
+        Spring stiffness [N/m].
+    F_0 : float
+        Spring preload at full stiff, 0 clicks out [N].
+    pitch : float
+        Thread pitch of the adjuster [m per turn].
+    clicks : float
+        Clicks out from full stiff.
+    y_max : float
+        Largest poppet lift [m].
+    k : float
+        Laminar correction of (4.32) (dimensionless).
+    C1 : float
+        Constant loss term (4.39) (dimensionless).
+    C2 : float
+        Area-ratio loss factor (4.39) (dimensionless).
+    clicks_per_turn : float
+        Clicks per turn of the adjuster.
     """
     n_ports: float
     D_port: float
@@ -57,6 +108,13 @@ class HighSpeedBlowOff:
         return self.preload / self.a_seat
 
     def block(self, mu: float) -> np.ndarray:
+        """The passage block (flow law and its SI constants) the compiled flow functions read, at oil viscosity *mu*.
+
+        Parameters
+        ----------
+        mu : float
+            Dynamic viscosity of the oil [Pa*s].
+        """
         a_p = port_area(self.n_ports, self.D_port)
         # lift per pascal: dp acts on the seat area against the spring; the plate law writes it per port area
         k_eff = self.k_spring * a_p / self.a_seat

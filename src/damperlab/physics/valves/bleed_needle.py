@@ -20,6 +20,27 @@ class NeedleValve:
 
     Throttle area (4.36) by :func:`needle_throttle_area`; loss (4.32) with sum K = C1 + C2 (a/a_t)^2 (4.36)
     and laminar correction k. At 0 clicks the needle is closed and the passage passes nothing.
+
+    Parameters
+    ----------
+    D : float
+        Bore diameter [m].
+    L : float
+        Bore length [m].
+    theta : float
+        Included cone angle of the needle [rad].
+    pitch : float
+        Thread pitch P [m per turn].
+    clicks : float
+        Clicks out from closed (0: closed, the passage passes nothing).
+    k : float
+        Laminar correction of (4.32) (dimensionless).
+    C1 : float
+        Constant loss term of (4.36) (dimensionless).
+    C2 : float
+        Area-ratio loss factor of (4.36) (dimensionless).
+    clicks_per_turn : float
+        Clicks per turn of the needle.
     """
     D: float
     L: float
@@ -40,6 +61,13 @@ class NeedleValve:
         return needle_throttle_area(self.clicks * 12.0 / self.clicks_per_turn, self.pitch, self.theta, self.D)
 
     def block(self, mu: float) -> np.ndarray:
+        """The passage block (flow law and its SI constants) the compiled flow functions read, at oil viscosity *mu*.
+
+        Parameters
+        ----------
+        mu : float
+            Dynamic viscosity of the oil [Pa*s].
+        """
         a, a_t = self.area, self.throttle_area
         if a_t <= 0.0:
             return new_block(FlowLaw.CLOSED, a, self.D)
@@ -51,7 +79,29 @@ class NeedleValve:
 
 
 class BleedNeedle(NeedleValve):
-    """The bleed needle of the thesis' damper (Table 4.1): 12 clicks a turn, 0 (closed) to 43 clicks."""
+    """The bleed needle of the thesis' damper (Table 4.1): 12 clicks a turn, 0 (closed) to 43 clicks.
+
+    Parameters
+    ----------
+    D : float
+        Bore diameter [m].
+    L : float
+        Bore length [m].
+    theta : float
+        Included cone angle of the needle [rad].
+    pitch : float
+        Thread pitch P [m per turn].
+    clicks : float
+        Clicks out from closed (0: closed, the passage passes nothing).
+    k : float
+        Laminar correction of (4.32) (dimensionless).
+    C1 : float
+        Constant loss term of (4.36) (dimensionless).
+    C2 : float
+        Area-ratio loss factor of (4.36) (dimensionless).
+    clicks_per_turn : float
+        Clicks per turn of the needle.
+    """
 
 
 def needle_throttle_area(n_c: float, pitch: float, theta: float, D_b: float) -> float:
@@ -61,6 +111,22 @@ def needle_throttle_area(n_c: float, pitch: float, theta: float, D_b: float) -> 
     annular gap is a_t,b = pi (D_b z tan(theta/2) - z^2 tan^2(theta/2)), which
     reaches the bore area a_b = pi D_b^2/4 when z tan(theta/2) = D_b/2; beyond
     that the bore limits the flow, so the area is capped at a_b.
+
+    Parameters
+    ----------
+    n_c : float
+        Clicks out from closed (12 a turn).
+    pitch : float
+        Thread pitch P [m per turn].
+    theta : float
+        Included cone angle of the needle [rad].
+    D_b : float
+        Bleed bore diameter [m].
+
+    Returns
+    -------
+    float
+        a_t,b [m^2].
     """
     z = n_c / 12.0 * pitch
     s = z * math.tan(theta / 2.0)
@@ -69,13 +135,54 @@ def needle_throttle_area(n_c: float, pitch: float, theta: float, D_b: float) -> 
     return math.pi * (D_b * s - s * s)
 
 def bleed_loss_sum(a_b: float, a_t_b: float, C1: float, C2: float) -> float:
-    """sum K = C1 + C2 (a_b / a_t,b)^2 of (4.36); infinite for a closed needle."""
+    """sum K = C1 + C2 (a_b / a_t,b)^2 of (4.36); infinite for a closed needle.
+
+    Parameters
+    ----------
+    a_b : float
+        Bleed bore area [m^2].
+    a_t_b : float
+        Needle throttle area [m^2].
+    C1 : float
+        Constant loss term (dimensionless).
+    C2 : float
+        Area-ratio loss factor (dimensionless).
+    """
     return math.inf if a_t_b <= 0.0 else C1 + C2 * (a_b / a_t_b) ** 2
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def bleed_flow(dp: float, rho: float, mu: float, a_b: float, a_t_b: float, D_b: float, L_b: float,
                k: float, C1: float, C2: float) -> float:
-    """Bleed flow (4.34)-(4.36): sum K = C1 + C2 (a_b / a_t,b)^2; a closed needle passes nothing."""
+    """Bleed flow (4.34)-(4.36): sum K = C1 + C2 (a_b / a_t,b)^2; a closed needle passes nothing.
+
+    Parameters
+    ----------
+    dp : float
+        Pressure drop [Pa].
+    rho : float
+        Density [kg/m^3].
+    mu : float
+        Dynamic viscosity [Pa*s].
+    a_b : float
+        Bleed bore area [m^2].
+    a_t_b : float
+        Needle throttle area [m^2] (0: closed).
+    D_b : float
+        Bleed bore diameter [m].
+    L_b : float
+        Bleed bore length [m].
+    k : float
+        Laminar correction of (4.32) (dimensionless).
+    C1 : float
+        Constant loss term (dimensionless).
+    C2 : float
+        Area-ratio loss factor (dimensionless).
+
+    Returns
+    -------
+    float
+        Bleed flow Q_b [m^3/s].
+    """
     if dp <= 0.0 or a_t_b <= 0.0:
         return 0.0
     ratio = a_b / a_t_b

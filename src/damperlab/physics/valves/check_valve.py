@@ -37,6 +37,29 @@ class CheckValve:
 
     k_p is the plate's stiffness [N/m], dp_open its opening pressure [Pa], y_max its stop [m];
     k, C1, C2 the loss constants of (4.32), (4.39).
+
+    Parameters
+    ----------
+    n_ports : float
+        Number of ports.
+    D_port : float
+        Port diameter [m].
+    L_port : float
+        Port length [m].
+    D_seat : float
+        Seat diameter of the plate [m].
+    k_p : float
+        Plate stiffness [N/m].
+    dp_open : float
+        Opening pressure [Pa].
+    y_max : float
+        Lift stop [m].
+    k : float
+        Laminar correction of (4.32) (dimensionless).
+    C1 : float
+        Constant loss term (4.39) (dimensionless).
+    C2 : float
+        Area-ratio loss factor (4.39) (dimensionless).
     """
     n_ports: float
     D_port: float
@@ -54,5 +77,12 @@ class CheckValve:
         return port_area(self.n_ports, self.D_port)
 
     def block(self, mu: float) -> np.ndarray:
+        """The passage block (flow law and its SI constants) the compiled flow functions read, at oil viscosity *mu*.
+
+        Parameters
+        ----------
+        mu : float
+            Dynamic viscosity of the oil [Pa*s].
+        """
         return plate_block(self.a_p, self.D_port, self.L_port, self.D_seat, self.k_p, self.dp_open, self.y_max,
                            self.k, self.C1, self.C2, mu)

@@ -27,6 +27,24 @@ def quadratic_flow(dp: float, inv_rho: float, B: float, A2: float, sum_K: float)
 
     The hot-loop form of :func:`flow_from_dp`: B and A2 are computed once per
     passage (:func:`passage_constants`), so a call costs one root and one division.
+
+    Parameters
+    ----------
+    dp : float
+        Pressure drop [Pa].
+    inv_rho : float
+        1 / rho [m^3/kg].
+    B : float
+        64 k mu a L / D^2 [Pa*s*m].
+    A2 : float
+        2 a^2 [m^4].
+    sum_K : float
+        Sum of the loss coefficients (dimensionless).
+
+    Returns
+    -------
+    float
+        Q [m^3/s].
     """
     if dp <= 0.0:
         return 0.0
@@ -36,19 +54,76 @@ def quadratic_flow(dp: float, inv_rho: float, B: float, A2: float, sum_K: float)
 
 
 def port_area(n_ports: float, D_port: float) -> float:
-    """Total orifice area of the valve ports, a_v = n_v pi D_wp^2 / 4 (4.41)."""
+    """Total orifice area of the valve ports, a_v = n_v pi D_wp^2 / 4 (4.41).
+
+    Parameters
+    ----------
+    n_ports : float
+        Number of ports n_v.
+    D_port : float
+        Port diameter D_wp [m].
+
+    Returns
+    -------
+    float
+        a_v [m^2].
+    """
     return n_ports * math.pi * D_port ** 2 / 4.0
 
 
 def passage_constants(a: float, mu: float, D: float, L: float, k: float) -> tuple[float, float]:
-    """(B, A2) of :func:`quadratic_flow` for a passage of area a, diameter D, length L, correction k."""
+    """(B, A2) of :func:`quadratic_flow` for a passage of area a, diameter D, length L, correction k.
+
+    Parameters
+    ----------
+    a : float
+        Passage area [m^2].
+    mu : float
+        Dynamic viscosity [Pa*s].
+    D : float
+        Passage diameter [m].
+    L : float
+        Passage length [m].
+    k : float
+        Laminar correction (dimensionless).
+
+    Returns
+    -------
+    (float, float)
+        B = 64 k mu a L / D^2 [Pa*s*m] and A2 = 2 a^2 [m^4].
+    """
     return 64.0 * k * mu * a * L / (D * D), 2.0 * a * a
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def flow_from_dp(dp: float, a: float, rho: float, mu: float, D: float, L: float,
                  k: float, sum_K: float) -> float:
-    """Volume flow Q >= 0 through a passage of area a for a pressure drop dp >= 0, from (4.32)."""
+    """Volume flow Q >= 0 through a passage of area a for a pressure drop dp >= 0, from (4.32).
+
+    Parameters
+    ----------
+    dp : float
+        Pressure drop, >= 0 [Pa].
+    a : float
+        Passage area [m^2].
+    rho : float
+        Density [kg/m^3].
+    mu : float
+        Dynamic viscosity [Pa*s].
+    D : float
+        Passage diameter [m].
+    L : float
+        Passage length [m].
+    k : float
+        Laminar correction (dimensionless).
+    sum_K : float
+        Sum of the loss coefficients (dimensionless).
+
+    Returns
+    -------
+    float
+        Q [m^3/s].
+    """
     return quadratic_flow(dp, 1.0 / rho, 64.0 * k * mu * a * L / (D * D), 2.0 * a * a, sum_K)
 
 
@@ -64,6 +139,24 @@ def constant_zeta_flow(dp: float, a: float, rho: float, zeta: float, dp_lin: flo
     replaced by its secant through the origin, Q ~ dp/sqrt(dp_lin), a laminar
     limit that removes the infinite slope at dp = 0 (which no real orifice has
     and which would make the ODE infinitely stiff there).
+
+    Parameters
+    ----------
+    dp : float
+        Pressure drop [Pa].
+    a : float
+        Passage area [m^2].
+    rho : float
+        Density [kg/m^3].
+    zeta : float
+        Flow resistance coefficient (dimensionless).
+    dp_lin : float
+        Pressure drop below which the flow is linear in dp [Pa].
+
+    Returns
+    -------
+    float
+        Q [m^3/s].
     """
     if dp <= 0.0 or zeta <= 0.0:
         return 0.0
@@ -72,5 +165,19 @@ def constant_zeta_flow(dp: float, a: float, rho: float, zeta: float, dp_lin: flo
 
 
 def reynolds(Q, a, rho, D, mu):
-    """Reynolds number (4.30) of a flow Q through area a of hydraulic diameter D."""
+    """Reynolds number (4.30) of a flow Q through area a of hydraulic diameter D.
+
+    Parameters
+    ----------
+    Q : float or array_like
+        Volume flow [m^3/s].
+    a : float
+        Passage area [m^2].
+    rho : float
+        Density [kg/m^3].
+    D : float
+        Hydraulic diameter [m].
+    mu : float
+        Dynamic viscosity [Pa*s].
+    """
     return rho * (Q / a) * D / mu

@@ -16,16 +16,42 @@ from .passage import zeta_block
 
 @dataclass(frozen=True)
 class FixedOrifice:
-    """An orifice of area *area* (hydraulic diameter *D*) with constant coefficient *zeta* (4.33)."""
+    """An orifice of area *area* (hydraulic diameter *D*) with constant coefficient *zeta* (4.33).
+
+    Parameters
+    ----------
+    area : float
+        Orifice area [m^2].
+    D : float
+        Hydraulic diameter [m].
+    zeta : float
+        Flow resistance coefficient of (4.33) (dimensionless).
+    """
     area: float
     D: float
     zeta: float
 
     @classmethod
     def of_diameter(cls, D: float, zeta: float) -> FixedOrifice:
+        """A round orifice of diameter *D* (area pi D^2 / 4) with coefficient *zeta*.
+
+        Parameters
+        ----------
+        D : float
+            Diameter [m].
+        zeta : float
+            Flow resistance coefficient of (4.33) (dimensionless).
+        """
         return cls(math.pi * D * D / 4.0, D, zeta)
 
     def block(self, mu: float) -> np.ndarray:
+        """The passage block (flow law and its SI constants) the compiled flow functions read, at oil viscosity *mu*.
+
+        Parameters
+        ----------
+        mu : float
+            Dynamic viscosity of the oil [Pa*s].
+        """
         return zeta_block(self.area, self.D, self.zeta)
 
 

@@ -69,6 +69,35 @@ class OrificeGapValve:
 
     D_v is the shim's outer (curtain) diameter, w_land the seat land width; Cd_inf, delta the port
     orifice's constants, Cd_gap the curtain's. See the module docstring for the law and its references.
+
+    Parameters
+    ----------
+    n_ports : float
+        Number of ports.
+    D_port : float
+        Port diameter [m].
+    L_port : float
+        Port length [m].
+    D_v : float
+        The shim's outer (curtain) diameter [m].
+    k_s : float
+        Stack stiffness (B.6) [N/m].
+    Cd_inf : float
+        Port orifice's turbulent discharge coefficient (dimensionless).
+    delta : float
+        Port orifice's laminar constant (dimensionless).
+    Cd_gap : float
+        Discharge coefficient of the curtain (dimensionless).
+    w_land : float
+        Seat land width [m].
+    dp_pre : float
+        Preload as an opening pressure [Pa].
+    y_max : float
+        Lift stop [m] (inf: none).
+    y_knee : float
+        Lift at which a crossover's gap closes [m] (:mod:`damperlab.physics.shimstack_contact`; inf: none).
+    knee_ratio : float
+        Second-stage lift per pascal over the first's (dimensionless; < 1: stiffer).
     """
     n_ports: float
     D_port: float
@@ -93,6 +122,13 @@ class OrificeGapValve:
         return math.pi * self.D_v
 
     def block(self, mu: float) -> np.ndarray:
+        """The passage block (flow law and its SI constants) the compiled flow functions read, at oil viscosity *mu*.
+
+        Parameters
+        ----------
+        mu : float
+            Dynamic viscosity of the oil [Pa*s].
+        """
         a = self.a_v
         b = new_block(FlowLaw.ORIFICE_GAP, a, self.D_port)
         b[G_BV] = mu / (2.0 * self.delta ** 2 * a * self.D_port) + 32.0 * mu * self.L_port / (a * self.D_port ** 2)
@@ -108,7 +144,22 @@ class OrificeGapValve:
         return b
 
     def flow(self, dp: float, rho: float, mu: float) -> tuple[float, float]:
-        """(Q, y) at a pressure drop dp (for tests and design scripts)."""
+        """(Q, y) at a pressure drop dp (for tests and design scripts).
+
+        Parameters
+        ----------
+        dp : float
+            Pressure drop [Pa].
+        rho : float
+            Oil density [kg/m^3].
+        mu : float
+            Dynamic viscosity [Pa*s].
+
+        Returns
+        -------
+        (float, float)
+            Flow Q [m^3/s] and shim lift y [m].
+        """
         return _flow(dp, rho, self.block(mu))
 
 

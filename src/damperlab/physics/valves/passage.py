@@ -49,13 +49,34 @@ ZETA_DP_LIN = 1.0e3      # Pa, see flow.constant_zeta_flow
 
 
 def new_block(law: FlowLaw, area: float, d_h: float) -> np.ndarray:
+    """A zeroed passage block of flow law *law* with its area and hydraulic diameter set.
+
+    Parameters
+    ----------
+    law : FlowLaw
+        The flow law.
+    area : float
+        Passage area [m^2].
+    d_h : float
+        Hydraulic diameter [m].
+    """
     b = np.zeros(BLOCK)
     b[LAW], b[AREA], b[D_H] = float(law), area, d_h
     return b
 
 
 def zeta_block(area: float, d_h: float, zeta: float) -> np.ndarray:
-    """A constant-coefficient block (4.33) for a passage of area *area*: the fixed orifice's law."""
+    """A constant-coefficient block (4.33) for a passage of area *area*: the fixed orifice's law.
+
+    Parameters
+    ----------
+    area : float
+        Passage area [m^2].
+    d_h : float
+        Hydraulic diameter [m].
+    zeta : float
+        Flow resistance coefficient (dimensionless).
+    """
     b = new_block(FlowLaw.CONSTANT_ZETA, area, d_h)
     b[Z_ZETA], b[Z_DPLIN] = zeta, ZETA_DP_LIN
     return b
@@ -72,7 +93,24 @@ def gap_lift(dp: float, c: np.ndarray, i: int) -> float:
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def orifice_gap_flow(dp: float, inv_rho: float, c: np.ndarray, i: int) -> tuple[float, float]:
-    """(Q, lift) of the ORIFICE_GAP law (physics.valves.orifice_gap): dp = A Q^2 + B Q solved for Q >= 0."""
+    """(Q, lift) of the ORIFICE_GAP law (physics.valves.orifice_gap): dp = A Q^2 + B Q solved for Q >= 0.
+
+    Parameters
+    ----------
+    dp : float
+        Pressure drop [Pa].
+    inv_rho : float
+        1 / rho [m^3/kg].
+    c : numpy.ndarray
+        The constants array holding the passage block.
+    i : int
+        Index in *c* where the block starts.
+
+    Returns
+    -------
+    (float, float)
+        Flow Q [m^3/s] and lift [m].
+    """
     y = gap_lift(dp, c, i)
     if dp <= 0.0 or y <= 0.0:
         return 0.0, max(y, 0.0)
@@ -89,6 +127,20 @@ def throttle_area(dp: float, c: np.ndarray, i: int) -> float:
 
     Shim valves: min(a_v, a_t) with a_t the curtain of (4.40) (or of the orifice-gap law); a needle:
     min(a_b, a_t,b); a constant-coefficient passage: its area.
+
+    Parameters
+    ----------
+    dp : float
+        Pressure drop [Pa].
+    c : numpy.ndarray
+        The constants array holding the passage block.
+    i : int
+        Index in *c* where the block starts.
+
+    Returns
+    -------
+    float
+        The throttle area [m^2].
     """
     law = c[i + LAW]
     a = c[i + AREA]
@@ -113,7 +165,21 @@ def throttle_area(dp: float, c: np.ndarray, i: int) -> float:
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def discharge_coefficient(q: float, dp: float, rho: float, c: np.ndarray, i: int) -> float:
-    """Effective discharge coefficient Cd = Q / (a sqrt(2 dp / rho)), a the geometric throttle area (0 if shut)."""
+    """Effective discharge coefficient Cd = Q / (a sqrt(2 dp / rho)), a the geometric throttle area (0 if shut).
+
+    Parameters
+    ----------
+    q : float
+        Volume flow [m^3/s].
+    dp : float
+        Pressure drop [Pa].
+    rho : float
+        Density [kg/m^3].
+    c : numpy.ndarray
+        The constants array holding the passage block.
+    i : int
+        Index in *c* where the block starts.
+    """
     a = throttle_area(dp, c, i)
     if a <= 0.0 or dp <= 0.0 or q <= 0.0:
         return 0.0
@@ -122,7 +188,26 @@ def discharge_coefficient(q: float, dp: float, rho: float, c: np.ndarray, i: int
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def passage_flow(dp: float, rho: float, inv_rho: float, c: np.ndarray, i: int) -> tuple[float, float]:
-    """(Q >= 0, lift) of the passage whose block starts at c[i], for a pressure drop dp >= 0 upstream density rho."""
+    """(Q >= 0, lift) of the passage whose block starts at c[i], for a pressure drop dp >= 0 upstream density rho.
+
+    Parameters
+    ----------
+    dp : float
+        Pressure drop, >= 0 [Pa].
+    rho : float
+        Upstream density [kg/m^3].
+    inv_rho : float
+        1 / rho [m^3/kg].
+    c : numpy.ndarray
+        The constants array holding the passage block.
+    i : int
+        Index in *c* where the block starts.
+
+    Returns
+    -------
+    (float, float)
+        Flow Q [m^3/s] and lift [m].
+    """
     law = c[i + LAW]
     if law == 1.0:
         ratio = c[i + P_G] / dp
@@ -146,7 +231,21 @@ def passage_flow(dp: float, rho: float, inv_rho: float, c: np.ndarray, i: int) -
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def passage_reynolds(q: float, rho: float, mu: float, c: np.ndarray, i: int) -> float:
-    """Reynolds number (4.30) of a flow q through the passage at c[i] (0 for a passage without area)."""
+    """Reynolds number (4.30) of a flow q through the passage at c[i] (0 for a passage without area).
+
+    Parameters
+    ----------
+    q : float
+        Volume flow [m^3/s].
+    rho : float
+        Density [kg/m^3].
+    mu : float
+        Dynamic viscosity [Pa*s].
+    c : numpy.ndarray
+        The constants array holding the passage block.
+    i : int
+        Index in *c* where the block starts.
+    """
     a = c[i + AREA]
     if a <= 0.0:
         return 0.0
@@ -154,6 +253,13 @@ def passage_reynolds(q: float, rho: float, mu: float, c: np.ndarray, i: int) -> 
 
 
 def is_open(block: np.ndarray) -> bool:
+    """Whether a passage block passes flow (its law is not CLOSED).
+
+    Parameters
+    ----------
+    block : numpy.ndarray
+        A passage block.
+    """
     return block[LAW] != FlowLaw.CLOSED
 
 
