@@ -19,7 +19,10 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
             "damperlab.plotting", "damperlab.plotting.vehicle",
             # the vehicle package (chapter 6) exports nothing itself; its modules do
             *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "halfbike", "histogram", "metrics",
-                                                 "params", "ride", "roads"))]
+                                                 "params", "ride", "roads")),
+            # the physics modules that declare an __all__ (Appendix B and the valve laws of chapter 4)
+            *(f"damperlab.physics.{m}" for m in ("shimstack", "shimstack_contact", "shimstack_large", "temperature",
+                                                 "valves", "valves.orifice", "valves.orifice_gap", "valves.passage"))]
 #: modules (or packages) whose exported functions and classes are documented completely: every package of
 #: PACKAGES, and the modules outside them that the top level re-exports (its excitations and its errors)
 CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors"]
