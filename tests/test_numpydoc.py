@@ -22,7 +22,8 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
                                                  "params", "ride", "roads")),
             # the physics modules that declare an __all__ (Appendix B and the valve laws of chapter 4)
             *(f"damperlab.physics.{m}" for m in ("shimstack", "shimstack_contact", "shimstack_large", "temperature",
-                                                 "valves", "valves.orifice", "valves.orifice_gap", "valves.passage"))]
+                                                 "valves", "valves.orifice", "valves.orifice_gap", "valves.passage")),
+            "damperlab.solve.thermal", "damperlab.outputs"]
 #: modules (or packages) whose exported functions and classes are documented completely: every package of
 #: PACKAGES, and the modules outside them that the top level re-exports (its excitations and its errors)
 CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors"]

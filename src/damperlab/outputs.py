@@ -43,7 +43,13 @@ _PART_SUFFIX = ".part"
 
 
 def mark_line(what: str = "") -> str:
-    """The ownership text for a header, e.g. ``written by damperlab 0.1.0 (simulate)``."""
+    """The ownership text for a header, e.g. ``written by damperlab 0.1.0 (simulate)``.
+
+    Parameters
+    ----------
+    what : str
+        What the file is, appended after a colon.
+    """
     from . import __version__
     cmd = current_command()
     extra = f" ({cmd})" if cmd else ""
@@ -73,7 +79,13 @@ _OWN_HEADERS: list[Callable[[], str]] = []
 
 
 def register_own_header(header: Callable[[], str]) -> None:
-    """Recognise a CSV whose first line is ``header()`` as damperlab's own."""
+    """Recognise a CSV whose first line is ``header()`` as damperlab's own.
+
+    Parameters
+    ----------
+    header : callable
+        Returns the header row (the first line) of one kind of damperlab CSV.
+    """
     _OWN_HEADERS.append(header)
 
 
@@ -84,7 +96,19 @@ def _resolve(path: str | Path) -> Path:
 @contextlib.contextmanager
 def command_session(command: str, *, force: bool = False, inputs: Iterable[str | Path] = (),
                     say: Callable[[str], None] | None = None) -> Iterator[Session]:
-    """Run a command with input tracking and the overwrite policy (used by the CLI's ``main``)."""
+    """Run a command with input tracking and the overwrite policy (used by the CLI's ``main``).
+
+    Parameters
+    ----------
+    command : str
+        Name of the command, for messages.
+    force : bool
+        Allow overwriting files damperlab did not write (--force).
+    inputs : iterable of str or pathlib.Path
+        The command's input files and folders, never overwritten.
+    say : callable, optional
+        Where messages go (None: stderr).
+    """
     s = Session(command, force=force, say=say)
     token = _SESSION.set(s)
     try:
@@ -97,7 +121,13 @@ def command_session(command: str, *, force: bool = False, inputs: Iterable[str |
 
 def warn(text: str) -> None:
     """Note a warning about an input; the CLI says each once on stderr after the command succeeded (a refusal
-    stays one line)."""
+    stays one line).
+
+    Parameters
+    ----------
+    text : str
+        The warning.
+    """
     s = _SESSION.get()
     if s is not None and text not in s.warnings:
         s.warnings.append(text)
@@ -109,7 +139,13 @@ def current_command() -> str | None:
 
 
 def note_input(path: str | Path | None) -> None:
-    """Record that the running command reads *path* (a file, or a folder and every file in it)."""
+    """Record that the running command reads *path* (a file, or a folder and every file in it).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path, optional
+        A file or folder the running command reads (None or "": nothing).
+    """
     s = _SESSION.get()
     if s is None or path is None or not str(path):
         return
@@ -169,7 +205,13 @@ def _registered(p: Path) -> bool:
 
 
 def is_own_file(path: str | Path) -> bool:
-    """True when *path* is a file damperlab wrote: its mark near the start, or a known header row."""
+    """True when *path* is a file damperlab wrote: its mark near the start, or a known header row.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    """
     p = Path(path)
     if p.name.startswith(".") and p.name.endswith(_PART_SUFFIX):
         return True                      # a temporary file left by a killed damperlab run
@@ -199,7 +241,15 @@ def _empty(path: str | Path | None, what: str) -> None:
 
 def check_output(path: str | Path, what: str = "output") -> Path:
     """Refuse *path* as an output, before any work, when it is empty, a folder, an input of the running
-    command, or a file damperlab did not write (without --force). Returns it as a :class:`Path`."""
+    command, or a file damperlab did not write (without --force). Returns it as a :class:`Path`.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The output file.
+    what : str
+        What it is, for messages.
+    """
     _empty(path, what)
     p = Path(os.fspath(path))
     if p.is_dir():
@@ -227,7 +277,15 @@ def check_output(path: str | Path, what: str = "output") -> Path:
 
 def check_output_folder(path: str | Path, what: str = "report folder") -> Path:
     """Refuse a report folder that is empty-named, a file, an input, or holds files damperlab did not write
-    (without --force: then they are kept). Says once when it replaces damperlab's earlier report."""
+    (without --force: then they are kept). Says once when it replaces damperlab's earlier report.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The output folder.
+    what : str
+        What it is, for messages.
+    """
     _empty(path, what)
     p = Path(os.fspath(path))
     if p.exists() and not p.is_dir():
@@ -281,6 +339,13 @@ def atomic_path(path: str | Path, what: str = "output") -> Iterator[Path]:
 
     The target is checked by :func:`check_output` first and its folder is created. On any exception
     (KeyboardInterrupt and SystemExit included) the temporary file is removed and the target is untouched.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target file.
+    what : str
+        What it is, for messages.
     """
     target = check_output(path, what)
     try:
@@ -313,6 +378,15 @@ def atomic_folder(path: str | Path, what: str = "output folder", *, last: Iterab
     earlier output, or the user's with --force: :func:`check_output_folder`) the files are moved one by one,
     each atomically, the names in *last* (e.g. a manifest) at the end; nothing else in it is touched.
     On any exception the temporary folder is removed and the target is untouched.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target folder.
+    what : str
+        What it is, for messages.
+    last : iterable of str
+        Names moved last into an existing folder (e.g. a manifest).
     """
     import shutil
     target = check_output_folder(path, what)
@@ -351,7 +425,19 @@ def _unlink(p: Path) -> None:
 
 @contextlib.contextmanager
 def atomic_open(path: str | Path, what: str = "output", *, mode: str = "w", **kwargs: Any) -> Iterator[IO[Any]]:
-    """``open()`` on a temporary file that replaces *path* when the block completes (see :func:`atomic_path`)."""
+    """``open()`` on a temporary file that replaces *path* when the block completes (see :func:`atomic_path`).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target file.
+    what : str
+        What it is, for messages.
+    mode : str
+        Mode of :func:`open` ("w", "wb", ...).
+    kwargs : Any
+        Further arguments of :func:`open` (text mode: encoding defaults to UTF-8).
+    """
     if "b" not in mode:
         kwargs.setdefault("encoding", "utf-8")
     with atomic_path(path, what) as tmp, open(tmp, mode, **kwargs) as fh:
@@ -360,7 +446,19 @@ def atomic_open(path: str | Path, what: str = "output", *, mode: str = "w", **kw
 
 def write_text(path: str | Path, text: str, what: str = "output", *, register: bool = False) -> Path:
     """Write *text* (UTF-8) to *path* atomically; returns the path. *register*: a plain table that carries no
-    mark is noted in its folder's :data:`REGISTRY` sidecar, by which damperlab knows it as its own."""
+    mark is noted in its folder's :data:`REGISTRY` sidecar, by which damperlab knows it as its own.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target file.
+    text : str
+        The text.
+    what : str
+        What it is, for messages.
+    register : bool
+        Note the file in its folder's registry as damperlab's own.
+    """
     with atomic_open(path, what, newline="") as fh:
         fh.write(text)
     if register:
@@ -370,20 +468,49 @@ def write_text(path: str | Path, text: str, what: str = "output", *, register: b
 
 def register_own_file(path: str | Path) -> None:
     """Note a file damperlab wrote by other means (a lab store, say) in its folder's :data:`REGISTRY`, so that a
-    later check of that folder knows it as damperlab's own."""
+    later check of that folder knows it as damperlab's own.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file damperlab wrote.
+    """
     p = Path(path)
     if p.is_file():
         _register(p, _digest(p.read_bytes()))
 
 
 def write_bytes(path: str | Path, data: bytes, what: str = "output") -> Path:
+    """Write *data* to *path* atomically (:func:`atomic_open`); returns the path.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target file.
+    data : bytes
+        The content.
+    what : str
+        What it is, for messages.
+    """
     with atomic_open(path, what, mode="wb") as fh:
         fh.write(data)
     return Path(path)
 
 
 def save_figure(fig: Any, path: str | Path, what: str = "figure", **savefig_kwargs: Any) -> Path:
-    """``fig.savefig`` through a temporary file, with damperlab's mark in the PNG/SVG/PDF metadata."""
+    """``fig.savefig`` through a temporary file, with damperlab's mark in the PNG/SVG/PDF metadata.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or pathlib.Path
+        The target file; its extension names the format.
+    what : str
+        What it is, for messages.
+    savefig_kwargs : Any
+        Further arguments of ``Figure.savefig`` (dpi, bbox_inches, ...).
+    """
     target = Path(path)
     fmt = target.suffix[1:].lower() or "png"
     meta: dict[str, str] = {}

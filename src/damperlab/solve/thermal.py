@@ -32,6 +32,27 @@ from ..physics.temperature import params_at
 
 @dataclasses.dataclass(frozen=True)
 class ThermalCycle:
+    """One cycle of a thermal run.
+
+    Parameters
+    ----------
+    cycle : int
+        Cycle number, from 1.
+    T_start_C : float
+        Oil temperature at the cycle's start [degC].
+    T_end_C : float
+        Oil temperature at its end [degC].
+    F_max_N : float
+        Largest force (rebound peak) [N].
+    F_min_N : float
+        Smallest force (compression peak, negative) [N].
+    energy_J : float
+        Heat dissipated over the cycle, the integral of P_diss dt [J].
+    work_J : float
+        Mechanical work done on the damper, -closed integral of F dx (6.20) [J].
+    mu_Pas : float
+        Dynamic viscosity of the oil at the cycle's start temperature [Pa*s].
+    """
     cycle: int
     T_start_C: float
     T_end_C: float
@@ -44,6 +65,31 @@ class ThermalCycle:
 
 @dataclasses.dataclass(frozen=True)
 class ThermalRun:
+    """A run of the lumped thermal model: per-cycle figures, the temperature history and the energy balance.
+
+    Parameters
+    ----------
+    damper : str
+        Name of the damper set.
+    excitation : str
+        The excitation, described.
+    cycles : tuple of ThermalCycle
+        The per-cycle figures.
+    t : numpy.ndarray
+        Time of every sample [s].
+    T_C : numpy.ndarray
+        Lumped oil temperature [degC].
+    P_W : numpy.ndarray
+        Dissipated power [W].
+    E_diss_J : float
+        Energy dissipated over the run [J].
+    Q_lost_J : float
+        Heat lost to the ambient [J].
+    E_stored_J : float
+        Heat stored in the damper, C_th (T_end - T_start) [J].
+    last : SimResult, optional
+        The last cycle's simulation.
+    """
     damper: str
     excitation: str
     cycles: tuple[ThermalCycle, ...]
@@ -76,7 +122,13 @@ class ThermalRun:
 
     def to_csv(self, path: str | Path) -> Path:
         """A plain table (``pandas.read_csv(path)`` reads it as is), one row per cycle, written whole or not at
-        all and noted as damperlab's own in its folder's registry (a second run replaces it without --force)."""
+        all and noted as damperlab's own in its folder's registry (a second run replaces it without --force).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file to write.
+        """
         import io
 
         from ..outputs import write_text
@@ -90,7 +142,15 @@ class ThermalRun:
 
 
 def dissipated_power(res, params) -> np.ndarray:
-    """P_diss [W] of every sample of an emulsion mono-tube run: sum of dp Q over the passages + |F_fr v|."""
+    """P_diss [W] of every sample of an emulsion mono-tube run: sum of dp Q over the passages + |F_fr v|.
+
+    Parameters
+    ----------
+    res : SimResult
+        An emulsion mono-tube run with its passage flows [m^3/s] and pressures [Pa].
+    params : DamperParams
+        Its damper set (for the friction force).
+    """
     from ..models import model_of
     need = ("p_r_Pa", "p_c_Pa", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps")
     if any(col not in res.columns for col in need):
@@ -125,7 +185,27 @@ def _rk4_temperature(T0: float, t: np.ndarray, P: np.ndarray, C: float, hA: floa
 
 def thermal_run(params, frequency: float, amplitude: float, cycles: float, *, x_mid: float | None = None,
                 T_start_C: float | None = None, dt: float | None = None, progress=None) -> ThermalRun:
-    """*cycles* sine cycles of *frequency* and *amplitude* with the lumped thermal model (module docstring)."""
+    """*cycles* sine cycles of *frequency* and *amplitude* with the lumped thermal model (module docstring).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set, with its thermal keys (h_th [W/(m^2*K)], A_th [m^2], C_th [J/K], T_amb_C [degC]).
+    frequency : float
+        Sine frequency [Hz].
+    amplitude : float
+        Sine amplitude [m].
+    cycles : float
+        Whole number of cycles, >= 1.
+    x_mid : float, optional
+        Mid-stroke position of the sine [m] (None: the centre of the stroke).
+    T_start_C : float, optional
+        Oil temperature at the start [degC] (None: the ambient T_amb_C).
+    dt : float, optional
+        Step of the model [s] (None: the model's default step).
+    progress : callable, optional
+        Called with the number of cycles done after each cycle.
+    """
     from ..solve import simulate
     n = int(cycles)
     if n < 1 or n != cycles:
