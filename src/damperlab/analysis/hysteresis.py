@@ -30,7 +30,15 @@ SCALE = {"f_v": 100.0, "V_r_dead": 1e6, "beta_l": 1e-9, "n_c": 1.0}
 
 
 def lag_deg(p, freq: float = 1.0) -> float:
-    """Phase lag [deg] of the force's fundamental behind -v, last of two full-stroke sine cycles."""
+    """Phase lag [deg] of the force's fundamental behind -v, last of two full-stroke sine cycles.
+
+    Parameters
+    ----------
+    p : DamperParams
+        The damper set.
+    freq : float
+        Sine frequency [Hz] (full-stroke amplitude).
+    """
     r = simulate(p, Sine(freq, default_amplitude(p), cycles=2)).last_cycle()
     w = 2 * math.pi * freq
     e = np.exp(-1j * w * r.t)
@@ -40,7 +48,22 @@ def lag_deg(p, freq: float = 1.0) -> float:
 
 
 def loop_width(p, speed: float = 0.1, freq: float = 2.0) -> float:
-    """(F_decelerating - F_accelerating) / mean at |v| = speed in rebound, full-stroke sine."""
+    """(F_decelerating - F_accelerating) / mean at |v| = speed in rebound, full-stroke sine.
+
+    Parameters
+    ----------
+    p : DamperParams
+        The damper set.
+    speed : float
+        Rebound speed |v| at which the loop is measured [m/s].
+    freq : float
+        Sine frequency [Hz] (full-stroke amplitude).
+
+    Returns
+    -------
+    float
+        The loop width relative to the mean force there (fraction).
+    """
     r = simulate(p, Sine(freq, default_amplitude(p), cycles=2)).last_cycle()
     dec = np.gradient(np.abs(r.v), r.t) < 0
     sel = (r.v < 0) & (np.abs(np.abs(r.v) - speed) < 0.01)
@@ -50,7 +73,21 @@ def loop_width(p, speed: float = 0.1, freq: float = 2.0) -> float:
 
 def ride_difference(p, road_class: str = "D", speed_kmh: float = 30.0, length: float = 300.0,
                     seed: int = 1) -> tuple[float, float]:
-    """(RMS sprung acceleration, maximum stroke) of the look-up-table damper relative to the physical one [%]."""
+    """(RMS sprung acceleration, maximum stroke) of the look-up-table damper relative to the physical one [%].
+
+    Parameters
+    ----------
+    p : DamperParams
+        The damper set.
+    road_class : str
+        ISO 8608 class of the road.
+    speed_kmh : float
+        Vehicle speed [km/h].
+    length : float
+        Road length [m].
+    seed : int
+        Seed of the road.
+    """
     from ..vehicle.dampers import LookupDamper, PhysicalDamper
     from ..vehicle.halfbike import HalfBike
     from ..vehicle.params import load_vehicle

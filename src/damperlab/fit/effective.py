@@ -31,7 +31,29 @@ from typing import Any
 
 @dataclasses.dataclass(frozen=True)
 class Effective:
-    """One effective parameter: a key of the type, what it stands for, its bounds around the prior."""
+    """One effective parameter: a key of the type, what it stands for, its bounds around the prior.
+
+    Parameters
+    ----------
+    key : str
+        The parameter key of the type.
+    group : str
+        The group it belongs to (for reports).
+    what : str
+        What it stands for.
+    lo_factor : float
+        Lower bound as a factor of the prior (dimensionless).
+    hi_factor : float
+        Upper bound as a factor of the prior (dimensionless).
+    absolute : (float, float), optional
+        Absolute bounds (lo, hi) in SI instead, for keys whose prior may be 0.
+    typical : float
+        The optimiser's scale where the prior is 0 (SI unit of the key).
+    setting : str, optional
+        The adjuster key the runs must vary for this parameter to be fitted.
+    law : str, optional
+        Only under this ``loss_model``.
+    """
     key: str
     group: str
     what: str
@@ -97,6 +119,13 @@ OUTSIDE_KEYS = ("D_c", "D_rod", "x_max", "p_gas0")
 
 
 def loss_law(params: Any) -> str:
+    """The set's ``loss_model`` (default "thesis-correlations").
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    """
     return str(getattr(params, "loss_model", "thesis-correlations") or "thesis-correlations")
 
 
@@ -109,7 +138,19 @@ def _prior_value(params: Any, key: str, derived: Mapping[str, float]) -> float |
 
 @dataclasses.dataclass(frozen=True)
 class Candidate:
-    """A candidate bound to one prior: its value and bounds in SI."""
+    """A candidate bound to one prior: its value and bounds in SI.
+
+    Parameters
+    ----------
+    spec : Effective
+        The effective parameter.
+    prior : float
+        Its prior value (SI unit of the key).
+    lo : float
+        Lower bound (SI unit of the key).
+    hi : float
+        Upper bound (SI unit of the key).
+    """
     spec: Effective
     prior: float
     lo: float
@@ -130,6 +171,17 @@ def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = ()
 
     *varied* maps each adjuster key to the number of distinct values the training runs use; *known*
     are the keys the user gave (``--set``): those are never fitted.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The prior damper set.
+    varied : mapping of str to int
+        Adjuster key -> the number of distinct values the training runs use.
+    known : sequence of str
+        Keys the user gave (``--set``); those are never fitted.
+    derived : mapping of str to float, optional
+        The model's derived values of *params* (SI).
     """
     keys = set(params.schema.by_name)
     derived = derived or {}
@@ -164,7 +216,13 @@ def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = ()
 
 
 def temperature_note(spans_K: Sequence[float]) -> str:
-    """Why the viscosity's temperature coefficient is not fitted, given each run's temperature span [K]."""
+    """Why the viscosity's temperature coefficient is not fitted, given each run's temperature span [K].
+
+    Parameters
+    ----------
+    spans_K : sequence of float
+        Each run's temperature span [K].
+    """
     if not spans_K:
         return "the runs record no temperature: the viscosity-temperature law is held at the prior's"
     top = max(spans_K)

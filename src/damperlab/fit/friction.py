@@ -34,6 +34,21 @@ FRICTION_KEYS = ("F_f", "F_s", "v_s", "c_f")
 
 @dataclasses.dataclass(frozen=True)
 class FrictionFit:
+    """Friction parameters fitted to low-speed runs, with the data they were fitted to.
+
+    Parameters
+    ----------
+    values : dict of str to float
+        F_f [N], F_s [N], v_s [m/s], c_f [N*s/m].
+    speeds : tuple of float
+        Plateau speeds of the runs [m/s].
+    measured : tuple of float
+        Measured force half-difference D_meas per run [N].
+    hydraulic : tuple of float
+        The frictionless model's H_model per run [N].
+    rms_N : float
+        RMS of the fit's residual [N].
+    """
     values: dict[str, float]             # F_f, F_s, v_s, c_f
     speeds: tuple[float, ...]            # plateau speeds of the runs [m/s]
     measured: tuple[float, ...]          # D_meas per run [N]
@@ -41,11 +56,37 @@ class FrictionFit:
     rms_N: float                         # RMS of the fit's residual [N]
 
     def curve(self, v: np.ndarray) -> np.ndarray:
+        """The fitted friction force magnitude [N] at speeds *v* (:func:`friction_curve`).
+
+        Parameters
+        ----------
+        v : numpy.ndarray
+            Speed [m/s].
+        """
         return friction_curve(np.asarray(v, float), **self.values)
 
 
 def friction_curve(v: np.ndarray, F_f: float, F_s: float, v_s: float, c_f: float) -> np.ndarray:
-    """|friction| at speed |v| >> v_f: F_f + (F_s - F_f) exp(-(v/v_s)^2) + c_f v."""
+    """|friction| at speed |v| >> v_f: F_f + (F_s - F_f) exp(-(v/v_s)^2) + c_f v.
+
+    Parameters
+    ----------
+    v : numpy.ndarray
+        Speed [m/s] (its magnitude is used).
+    F_f : float
+        Coulomb (sliding) friction force [N].
+    F_s : float
+        Static (breakaway) friction force [N].
+    v_s : float
+        Stribeck velocity [m/s].
+    c_f : float
+        Viscous friction coefficient [N*s/m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Friction force magnitude [N].
+    """
     v = np.abs(v)
     return F_f + (F_s - F_f) * np.exp(-(v / v_s) ** 2) + c_f * v
 
@@ -61,6 +102,17 @@ def fit_friction(params, measurements, settings=None, *, cutoff_hz: float = FIT_
     """Friction parameters from low-speed triangle *measurements* of the damper *params* (module docstring).
 
     *settings*: the bleed setting n_c of each run (default: the set's own).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    measurements : sequence of damperlab.rig.Measurement
+        At least 4 low-speed triangle runs.
+    settings : sequence of float, optional
+        The bleed setting n_c of each run [clicks] (None: the set's own).
+    cutoff_hz : float
+        Cut-off frequency of the force and position filters [Hz].
     """
     from ..solve import simulate
     if len(measurements) < 4:

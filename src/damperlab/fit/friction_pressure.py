@@ -38,7 +38,25 @@ PRESSURE_NOISE_PA = 2.0e3
 
 @dataclasses.dataclass(frozen=True)
 class PressureRun:
-    """A rig run with the chamber pressures: time, position, velocity, force and p_r, p_c, all sampled alike."""
+    """A rig run with the chamber pressures: time, position, velocity, force and p_r, p_c, all sampled alike.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s].
+    x : numpy.ndarray
+        Rod position [m].
+    v : numpy.ndarray
+        Rod velocity [m/s].
+    F : numpy.ndarray
+        Force [N], negative in compression.
+    p_r : numpy.ndarray
+        Rebound-chamber pressure [Pa].
+    p_c : numpy.ndarray
+        Compression-chamber pressure [Pa].
+    label : str
+        Name of the run.
+    """
     t: np.ndarray
     x: np.ndarray
     v: np.ndarray
@@ -49,7 +67,22 @@ class PressureRun:
 
 
 def pressure_force(params, p_r: np.ndarray, p_c: np.ndarray) -> np.ndarray:
-    """The hydraulic and static part of the measured force, (4.5): p_r A_r - p_c A_c + p_0 A_rod + m_t g."""
+    """The hydraulic and static part of the measured force, (4.5): p_r A_r - p_c A_c + p_0 A_rod + m_t g.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set (D_c [m], D_rod [m], p_0 [Pa], m_t [kg], g [m/s^2]).
+    p_r : numpy.ndarray
+        Rebound-chamber pressure [Pa].
+    p_c : numpy.ndarray
+        Compression-chamber pressure [Pa].
+
+    Returns
+    -------
+    numpy.ndarray
+        Force [N].
+    """
     a_c = math.pi * params.D_c ** 2 / 4
     a_rod = math.pi * params.D_rod ** 2 / 4
     return p_r * (a_c - a_rod) - p_c * a_c + params.p_0 * a_rod + params.m_t * params.g
@@ -63,6 +96,19 @@ def synthesize_pressure_run(params, spec, *, seed: int = 0, pressure_noise_Pa: f
     pressures are the same model run's, interpolated onto the rig's samples, with Gaussian noise. The
     velocity is that of the noise-free commanded motion (a rig differentiates its filtered LVDT; the plateau
     medians below do not depend on it beyond the plateau masks).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    spec : damperlab.fit.RunSpec
+        The run.
+    seed : int
+        Seed of the noise.
+    pressure_noise_Pa : float
+        RMS of the pressure noise [Pa].
+    noise : Any
+        Options of the synthetic rig: force_noise_N [N], position_noise_m [m], sample_rate [Hz], disturbance.
     """
     from ..solve import simulate
     from .synth import synthesize_run
@@ -81,6 +127,13 @@ def friction_from_pressures(params, runs) -> FrictionFit:
     """The four friction parameters from slow triangle runs with pressure channels (module docstring).
 
     *params* gives only the areas, p_0, m_t and g of (4.5); no loss constant enters.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set (its areas, p_0, m_t and g of (4.5)).
+    runs : iterable of PressureRun
+        At least 4 slow triangle runs with pressure channels.
     """
     runs = list(runs)
     if len(runs) < 4:

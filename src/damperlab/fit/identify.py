@@ -73,7 +73,35 @@ _DAMPER_META = ("damper", "D_c", "D_rod", "x_max", "serial", "damper_id")
 
 @dataclasses.dataclass
 class IdentRun:
-    """One run: its file, role, settings and the filtered record the model is compared on."""
+    """One run: its file, role, settings and the filtered record the model is compared on.
+
+    Parameters
+    ----------
+    file : str
+        File name of the run.
+    name : str
+        Its stem.
+    role : {"training", "held-out"}
+        Whether the run enters the fit.
+    settings : dict of str to float
+        The run's own settings from its metadata (clicks, p_gas0 [Pa], ...).
+    t : numpy.ndarray
+        Sample times from the start [s].
+    x : numpy.ndarray
+        Filtered rod position [m].
+    F : numpy.ndarray
+        Filtered force [N].
+    speed : float
+        Peak speed |v| [m/s].
+    temperature_span_K : float, optional
+        Span of the recorded temperature [K].
+    e_nrms : float, optional
+        E_NRMS (5.7) of the identified model on the run (fraction).
+    e_nrms_cv : float, optional
+        E_NRMS of the leave-one-setting-out prediction (fraction).
+    F_model : numpy.ndarray, optional
+        The identified model's force on the run [N].
+    """
     file: str
     name: str
     role: str                        # training | held-out
@@ -88,14 +116,51 @@ class IdentRun:
     F_model: np.ndarray | None = dataclasses.field(default=None, repr=False)
 
     def setting_label(self, keys: Sequence[str]) -> str:
+        """The run's settings among *keys* as ``key=value`` text.
+
+        Parameters
+        ----------
+        keys : sequence of str
+            Setting keys.
+        """
         return ", ".join(f"{k}={self.settings[k]:g}" for k in keys if k in self.settings)
 
     def setting_key(self, keys: Sequence[str]) -> tuple:
+        """The run's settings among *keys*, as a tuple (None where missing), to group runs by setting.
+
+        Parameters
+        ----------
+        keys : sequence of str
+            Setting keys.
+        """
         return tuple(self.settings.get(k) for k in keys)
 
 
 @dataclasses.dataclass(frozen=True)
 class Estimate:
+    """One parameter of an identification: its value, prior, 95 % CI and status.
+
+    Parameters
+    ----------
+    key : str
+        The parameter key.
+    group : str
+        Its group (for reports).
+    what : str
+        What it stands for.
+    value : float
+        The identified (or held, or given) value (SI unit of the key).
+    prior : float
+        The prior's value (SI unit of the key).
+    ci95 : float, optional
+        Half-width of the 95 % confidence interval (SI unit of the key).
+    identifiable : bool
+        Whether the half-width is within ``IDENTIFIABLE_REL_CI`` of the value.
+    status : str
+        "identified", "fitted, weakly identified", "held" or "given".
+    reason : str
+        Why it was held, if it was.
+    """
     key: str
     group: str
     what: str
@@ -282,6 +347,13 @@ def prior_set(type_name: str, prior: str | Path | None = None):
 
     For the emulsion mono-tube the bounded orifice-gap set is preferred (the natural law for a sealed
     damper: physically bounded, its constants textbook values rather than fitted correlations).
+
+    Parameters
+    ----------
+    type_name : str
+        The damper type.
+    prior : str or pathlib.Path, optional
+        A damper set of that type (None: the type's bundled set).
     """
     from ..models import get_model
     from ..params import load_damper
@@ -435,7 +507,20 @@ def _peaks(t: np.ndarray, x: np.ndarray, F: np.ndarray) -> tuple[float, float, f
 
 
 def lumped_cvp(speeds: Sequence[float], forces: Sequence[float]) -> dict[str, float]:
-    """F_d = c |v|^b fitted to (speed, damping force) pairs in logs: the lumped digressive CVP (b < 1)."""
+    """F_d = c |v|^b fitted to (speed, damping force) pairs in logs: the lumped digressive CVP (b < 1).
+
+    Parameters
+    ----------
+    speeds : sequence of float
+        Speeds |v| [m/s].
+    forces : sequence of float
+        Damping forces at those speeds [N].
+
+    Returns
+    -------
+    dict of str to float
+        ``c`` [N*(s/m)^b] and ``b`` (dimensionless).
+    """
     v = np.abs(np.asarray(speeds, float))
     f = np.abs(np.asarray(forces, float))
     ok = (v > 0) & (f > 0)
@@ -479,7 +564,19 @@ def _map(tasks: list[tuple], workers: int) -> list[dict[str, Any]]:
 
 def read_runs(inputs: Sequence[str | Path], *, profile=None, hold_out: Sequence[str] = (),
               read_options=None) -> tuple[list[Path], list[Any], list[str]]:
-    """(files, measurements, roles) of the inputs, checked to be one damper's runs (bad input: one line)."""
+    """(files, measurements, roles) of the inputs, checked to be one damper's runs (bad input: one line).
+
+    Parameters
+    ----------
+    inputs : sequence of str or pathlib.Path
+        Run files or folders of runs.
+    profile : str or Profile, optional
+        The dyno profile the runs are read with.
+    hold_out : sequence of str
+        Globs on the file names of the held-out runs.
+    read_options : damperlab.rig.channels.ReadOptions, optional
+        How to read the runs (the profile is added when it has none).
+    """
     from ..rig.channels import ReadOptions, load_measurement
     from ..rig.profiles import load_profile
     prof = load_profile(profile)
@@ -743,6 +840,13 @@ def _predict(params, model, runs: Sequence[IdentRun], attr: str) -> list[str]:
 # ----------------------------------------------------------------------------- output
 
 def identified_sources(result: Identification) -> dict[str, str]:
+    """Source strings of the identified, held and given keys of *result*, for the written damper set.
+
+    Parameters
+    ----------
+    result : Identification
+        What :func:`identify` found.
+    """
     n = len(result.training())
     out = {}
     for e in result.estimates:

@@ -23,13 +23,27 @@ PSI = 4.4482216152605 / 0.0254 ** 2
 
 
 def primary_setting(type_name: str) -> str:
-    """The adjuster the synthetic runs vary: the type's first setting key (n_c, n_lsc)."""
+    """The adjuster the synthetic runs vary: the type's first setting key (n_c, n_lsc).
+
+    Parameters
+    ----------
+    type_name : str
+        The damper type.
+    """
     from ..models import get_model
     return get_model(type_name).settings[0]
 
 
 def hidden_truth(type_name: str, prior=None):
-    """(the hidden damper, {key: true value}) of a type: its prior with :data:`TRUTH_FACTORS` applied."""
+    """(the hidden damper, {key: true value}) of a type: its prior with :data:`TRUTH_FACTORS` applied.
+
+    Parameters
+    ----------
+    type_name : str
+        The damper type.
+    prior : DamperParams, optional
+        The prior set (None: :func:`damperlab.fit.identify.prior_set` of the type).
+    """
     from ..models import get_model
     from .identify import prior_set
     base = prior if prior is not None else prior_set(type_name)
@@ -52,7 +66,13 @@ def hidden_truth(type_name: str, prior=None):
 
 
 def profile_text(setting_key: str) -> str:
-    """A crank-dyno profile whose file-name field ``lsc`` sets *setting_key* (and ``gas_psi`` p_gas0)."""
+    """A crank-dyno profile whose file-name field ``lsc`` sets *setting_key* (and ``gas_psi`` p_gas0).
+
+    Parameters
+    ----------
+    setting_key : str
+        The adjuster key the file name's ``lsc`` field sets.
+    """
     return f"""# crank-dyno export; the file name's LSC field is this damper's {setting_key}
 [profile]
 name = "crank-dyno-{setting_key}"
@@ -84,6 +104,27 @@ speed_inps = {{ key = "v_peak_nominal_mps", unit = "in/s" }}
 
 @dataclasses.dataclass(frozen=True)
 class SynthFolder:
+    """A folder of synthetic crank-dyno runs and the hidden damper they were made from.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The folder.
+    profile : pathlib.Path
+        The profile written beside the runs.
+    truth : DamperParams
+        The hidden damper.
+    true_values : dict of str to float
+        The hidden values by key (SI).
+    files : list of pathlib.Path
+        The run files.
+    held_out : list of str
+        File names of the held-out runs.
+    gas_psi : (float, float)
+        The two gas charges [psi].
+    settings : (int, int, int)
+        The three adjuster settings [clicks].
+    """
     folder: Path
     profile: Path
     truth: Any
@@ -95,7 +136,18 @@ class SynthFolder:
 
 
 def default_gas_psi(prior) -> tuple[float, float]:
-    """Two gas charges for a type: about its prior's and 30 % more, in whole psi."""
+    """Two gas charges for a type: about its prior's and 30 % more, in whole psi.
+
+    Parameters
+    ----------
+    prior : DamperParams
+        The prior set (its p_gas0 [Pa]).
+
+    Returns
+    -------
+    (float, float)
+        Two gas charges [psi].
+    """
     g = round(float(prior.p_gas0) / PSI)
     return float(g), float(round(g * 1.3))
 
@@ -113,6 +165,29 @@ def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[fl
     Training runs: every speed of *speeds_inps* at the lowest and highest of the three *settings*, at the
     first gas charge. Held-out runs: each of *held_out_speeds* at the middle setting and the second gas
     charge (another speed, another setting and another gas charge). The profile is written beside the runs.
+
+    Parameters
+    ----------
+    folder : str or pathlib.Path
+        The folder to write (made when missing).
+    type_name : str
+        The damper type.
+    speeds_inps : sequence of float
+        Crank speeds of the training runs [in/s, as the dyno's file names give them].
+    held_out_speeds : sequence of float
+        Crank speeds of the held-out runs [in/s].
+    cycles : int
+        Cycles per run.
+    settings : sequence of int, optional
+        Three settings of the type's primary adjuster [clicks] (None: the type's defaults).
+    gas_psi : sequence of float, optional
+        Two gas charges [psi, as the dyno's file names give them] (None: about the prior's and 30 % more).
+    force_noise_N : float
+        RMS of the load-cell noise [N].
+    seed : int
+        Seed of the noise (run i: seed + i).
+    spin_up_s : float
+        Spin-up time of the crank before the steady cycles [s].
     """
     from ..rig.crankdyno import generate
     from .identify import prior_set
@@ -146,7 +221,15 @@ def held_out_globs(sf: SynthFolder) -> list[str]:
 
 
 def relative_errors(result, true_values: dict[str, float]) -> dict[str, float]:
-    """|identified / true - 1| of every identifiable parameter with a known true value (F_f: the truth's)."""
+    """|identified / true - 1| of every identifiable parameter with a known true value (F_f: the truth's).
+
+    Parameters
+    ----------
+    result : Identification
+        What :func:`damperlab.fit.identify` found.
+    true_values : dict of str to float
+        The true values by key (SI).
+    """
     out = {}
     truth = dict(true_values)
     for e in result.estimates:

@@ -219,6 +219,20 @@ def plateau_masks(t: np.ndarray, v: np.ndarray, edge_s: float = PLATEAU_EDGE_S
     """Masks of the compression (v > 0) and rebound (v < 0) constant-velocity plateaus and their speeds.
 
     *edge_s* is cut from both ends of every plateau.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s], evenly spaced.
+    v : numpy.ndarray
+        Rod velocity [m/s], positive in compression.
+    edge_s : float
+        Time cut from both ends of every plateau [s].
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray, float, float)
+        Compression mask, rebound mask, and the two plateau speeds [m/s].
     """
     masks, speeds = [], []
     fs = 1.0 / float(t[1] - t[0])
@@ -247,6 +261,11 @@ def correlation_time(r: np.ndarray) -> float:
 
     Filtered noise and model misfit are correlated from sample to sample, so
     the n residuals hold about n / (this factor) independent values.
+
+    Parameters
+    ----------
+    r : numpy.ndarray
+        Residuals of a fit (any unit).
     """
     r = r - r.mean()
     n = r.size
@@ -424,7 +443,32 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
 
 def model_force(params, measurement, stage: str, zetas, *, position_cutoff_hz: float = FIT_POSITION_CUTOFF_HZ,
                 cutoff_hz: float = THESIS_CUTOFF_HZ, order: int = THESIS_ORDER, n_c: int | None = None):
-    """(t, filtered measured force, model force) of a run for given coefficients (for figures)."""
+    """(t, filtered measured force, model force) of a run for given coefficients (for figures).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    measurement : damperlab.rig.Measurement
+        The run.
+    stage : str
+        The fit stage (a key of the type's ``fit_stages``).
+    zetas : sequence of float
+        The stage's coefficients (dimensionless).
+    position_cutoff_hz : float
+        Cut-off frequency of the position filter [Hz].
+    cutoff_hz : float
+        Cut-off frequency of the force filter [Hz].
+    order : int
+        Order of the Butterworth filter.
+    n_c : int, optional
+        The run's setting of the stage's adjuster [clicks] (None: the metadata's, else *params*').
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        Time [s], filtered position [m], filtered measured force [N] and model force [N].
+    """
     setting = model_of(params).fit_stages[stage].setting if stage in model_of(params).fit_stages else None
     p = params
     if setting is not None:

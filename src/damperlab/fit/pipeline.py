@@ -225,7 +225,13 @@ def _prior(params, key: str) -> dict[str, float]:
 
 
 def correlation_label(key: str) -> tuple[str, str]:
-    """(what, equation) of the loss correlation *key*: the thesis' four, or one a damper type declares."""
+    """(what, equation) of the loss correlation *key*: the thesis' four, or one a damper type declares.
+
+    Parameters
+    ----------
+    key : str
+        The correlation's key suffix (e.g. "v_c").
+    """
     if key in CORRELATIONS:
         return CORRELATIONS[key]
     from ..models import MODELS
@@ -258,6 +264,15 @@ def fit_stage_correlations(runs: list[RunFit], params, stage) -> dict[str, Corre
 
     Each is (4.35)/(4.36) or (4.38)/(4.39), k, C1, C2 fitted to the runs' coefficients against their Re and
     area ratio; a constant the runs cannot identify is held at *params*' value (:func:`fit_identified`).
+
+    Parameters
+    ----------
+    runs : list of RunFit
+        Per-run estimates of the stage.
+    params : DamperParams
+        The damper set (the priors of the constants).
+    stage : damperlab.models.FitStage
+        The fit stage.
     """
     out = {}
     for coef, lc in stage.correlations.items():
@@ -271,13 +286,29 @@ def fit_stage_correlations(runs: list[RunFit], params, stage) -> dict[str, Corre
 
 
 def fit_valve_correlations(runs: list[RunFit], params) -> dict[str, CorrelationFit]:
-    """The correlations of the type's first fit stage ((5.3)/(5.4) for the thesis' damper) from its run estimates."""
+    """The correlations of the type's first fit stage ((5.3)/(5.4) for the thesis' damper) from its run estimates.
+
+    Parameters
+    ----------
+    runs : list of RunFit
+        Per-run estimates of the first stage.
+    params : DamperParams
+        The damper set (the priors of the constants).
+    """
     from ..models import model_of
     return fit_stage_correlations(runs, params, list(model_of(params).fit_stages.values())[0])
 
 
 def fit_bleed_correlations(runs: list[RunFit], params) -> dict[str, CorrelationFit]:
-    """The correlations of the type's second fit stage ((5.5)/(5.6) for the thesis' damper)."""
+    """The correlations of the type's second fit stage ((5.5)/(5.6) for the thesis' damper).
+
+    Parameters
+    ----------
+    runs : list of RunFit
+        Per-run estimates of the second stage.
+    params : DamperParams
+        The damper set (the priors of the constants).
+    """
     from ..models import model_of
     return fit_stage_correlations(runs, params, list(model_of(params).fit_stages.values())[1])
 
@@ -288,6 +319,13 @@ def noise_split(measurement, comparison) -> tuple[float, float]:
     The white load-cell noise sigma is estimated from what the filter removed,
     RMS(F_raw - F_filtered) = g_removed sigma, and what it passes is
     g_passed sigma (:func:`damperlab.rig.filtering.noise_gains`, Section 3.4.1).
+
+    Parameters
+    ----------
+    measurement : damperlab.rig.Measurement
+        The raw run.
+    comparison : damperlab.analysis.Comparison
+        Its comparison with the model (cut-off [Hz], order, E_RMS [N]).
     """
     from ..rig.filtering import lowpass
     fs = measurement.sample_rate

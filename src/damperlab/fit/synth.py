@@ -85,6 +85,13 @@ class RunSpec:
 
 
 def triangle_amplitude(speed: float) -> float:
+    """The amplitude [m] of a triangle run at *speed*: about 0.3 s of constant speed per direction, 6 to 30 mm.
+
+    Parameters
+    ----------
+    speed : float
+        Stroke speed [m/s].
+    """
     return min(TRIANGLE_MAX_AMPLITUDE, max(0.006, 0.5 * speed * TRIANGLE_PLATEAU_S))
 
 
@@ -156,7 +163,25 @@ def validation_design(*, quick: bool = False, settings=(0, 15, 35)) -> list[RunS
 def synthesize_run(params, spec: RunSpec, *, seed: int = 0, force_noise_N: float = DEFAULT_FORCE_NOISE_N,
                    position_noise_m: float = DEFAULT_POSITION_NOISE_M, sample_rate: float = DEFAULT_SAMPLE_RATE,
                    disturbance=None):
-    """A rig-like measurement of *spec* on *params* (the run's n_c set), with role and speed in its metadata."""
+    """A rig-like measurement of *spec* on *params* (the run's n_c set), with role and speed in its metadata.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    spec : RunSpec
+        The run.
+    seed : int
+        Seed of the noise.
+    force_noise_N : float
+        RMS of the load-cell noise [N].
+    position_noise_m : float
+        RMS of the LVDT noise [m].
+    sample_rate : float
+        Sampling rate [Hz].
+    disturbance : None, bool, float or damperlab.rig.Disturbance
+        A sinusoidal force disturbance (:func:`damperlab.rig.synthesize`).
+    """
     # a type without the bleed needle (a remote reservoir's adjusters) is measured at its own settings
     p = params.replace(n_c=spec.n_c) if "n_c" in params.values else params
     m = synthesize(p, spec.excitation(), seed=seed, force_noise_N=force_noise_N,
