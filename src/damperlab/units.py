@@ -47,7 +47,13 @@ _ALIASES = {"m^2": "m2", "mm^2": "mm2", "m^3": "m3", "kg/m^3": "kg/m3", "m/s^2":
 
 
 def dimension_of(unit: str) -> str:
-    """The physical dimension of *unit* (``'length'``, ``'pressure'``, ...)."""
+    """The physical dimension of *unit* (``'length'``, ``'pressure'``, ...).
+
+    Parameters
+    ----------
+    unit : str
+        A unit, e.g. "mm", "bar", "N*s/m".
+    """
     u = _ALIASES.get(unit.strip(), unit.strip())
     if u not in _UNITS:
         raise DamperlabError(f"unit {unit!r} is unknown; known units: {', '.join(sorted(_UNITS))}")

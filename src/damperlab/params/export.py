@@ -43,7 +43,19 @@ def _entry(value: float, dimension: str, source: str) -> str:
 def set_text(params: DamperParams, name: str, description: str = "",
              stack_files: Mapping[str, str] | None = None) -> str:
     """The TOML text of *params* as a set named *name*; ``stack_files[direction]`` is the file each stack
-    refers to (default: the set's own stack tables are written inline)."""
+    refers to (default: the set's own stack tables are written inline).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    name : str
+        Name of the exported set.
+    description : str
+        Its description (default: exported from *params*).
+    stack_files : mapping of str to str, optional
+        Direction -> the stack file each stack refers to (None: the stacks are written inline).
+    """
     from ..outputs import mark_line
     schema = params.schema
     derived = dict(schema.derived_sources)

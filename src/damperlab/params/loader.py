@@ -330,6 +330,20 @@ def coerce_value(key: Key, value: Any, label: str) -> float:
 
     A number is SI; a string is parsed by :func:`damperlab.units.parse_quantity` against the key's
     dimension (a bare number in a string is SI); anything else is refused in one sentence.
+
+    Parameters
+    ----------
+    key : damperlab.params.schema.Key
+        The parameter key (its dimension).
+    value : float or str
+        A number (SI) or a string with a unit (e.g. '12 mm').
+    label : str
+        Names the value in messages.
+
+    Returns
+    -------
+    float
+        The value in SI.
     """
     if isinstance(value, str):
         default_unit = "1" if key.dimension == "dimensionless" else _si_unit(key.dimension)
@@ -387,7 +401,17 @@ def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str,
 
 
 def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams:
-    """:meth:`DamperParams.with_stack`: *params* with the *direction* shim stack replaced by *stack*."""
+    """:meth:`DamperParams.with_stack`: *params* with the *direction* shim stack replaced by *stack*.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    direction : {"compression", "rebound"}
+        The valve.
+    stack : Stack, mapping or str
+        A :class:`~damperlab.physics.shimstack.Stack`, a stack table or a stack file name.
+    """
     from ..physics.shimstack import Stack, _direction
     d = _direction(direction)
     if isinstance(stack, Stack):
@@ -412,7 +436,13 @@ def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams
 
 
 def stack_table(stack: Any) -> dict[str, Any]:
-    """A :class:`~damperlab.physics.shimstack.Stack` as a stack table in SI (``[stack.*]``, a stack file)."""
+    """A :class:`~damperlab.physics.shimstack.Stack` as a stack table in SI (``[stack.*]``, a stack file).
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    """
     table: dict[str, Any] = {"clamp_radius": stack.clamp_radius, "seat_radius": stack.seat_radius,
                              "E": stack.E, "nu": stack.nu,
                              "shim": [{"radius": s.radius, "thickness": s.thickness} for s in stack.shims]}

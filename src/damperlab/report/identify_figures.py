@@ -17,7 +17,17 @@ from ..plotting import pyplot, save
 
 
 def plot_enrms(result, path: str | Path, *, cv: bool = False) -> Path:
-    """E_NRMS [%] of every run against its peak speed, per setting (training filled, held-out open)."""
+    """E_NRMS [%] of every run against its peak speed, per setting (training filled, held-out open).
+
+    Parameters
+    ----------
+    result : damperlab.fit.Identification
+        What :func:`damperlab.fit.identify` found.
+    path : str or pathlib.Path
+        The figure file to write.
+    cv : bool
+        Plot the leave-one-setting-out predictions where there are some.
+    """
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.8, 4.3))
     keys = result.setting_keys
@@ -52,7 +62,19 @@ def plot_enrms(result, path: str | Path, *, cv: bool = False) -> Path:
 
 
 def plot_overlays(result, path: str | Path, runs: Sequence | None = None, *, per_row: int = 3) -> Path:
-    """Measured (grey) and identified (colour) force against velocity and against position, per run."""
+    """Measured (grey) and identified (colour) force against velocity and against position, per run.
+
+    Parameters
+    ----------
+    result : damperlab.fit.Identification
+        What :func:`damperlab.fit.identify` found.
+    path : str or pathlib.Path
+        The figure file to write.
+    runs : sequence of IdentRun, optional
+        The runs to draw (None: all).
+    per_row : int
+        Runs per row of panels.
+    """
     plt = pyplot()
     runs = list(runs if runs is not None else result.runs)
     n = len(runs)
@@ -83,7 +105,15 @@ def plot_overlays(result, path: str | Path, runs: Sequence | None = None, *, per
 
 
 def plot_correlation(result, path: str | Path) -> Path:
-    """The identified parameters' correlation matrix (from the covariance at the optimum)."""
+    """The identified parameters' correlation matrix (from the covariance at the optimum).
+
+    Parameters
+    ----------
+    result : damperlab.fit.Identification
+        What :func:`damperlab.fit.identify` found.
+    path : str or pathlib.Path
+        The figure file to write.
+    """
     plt = pyplot()
     keys = list(result.correlation_keys)
     C = np.asarray(result.correlation, float)

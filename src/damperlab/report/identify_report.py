@@ -7,7 +7,17 @@ from .html import Report
 
 
 def add_identification(report: Report, result, prefix: str = "identify") -> None:
-    """Parameter table with intervals, E_NRMS figure and table, overlays and correlations into *report*."""
+    """Parameter table with intervals, E_NRMS figure and table, overlays and correlations into *report*.
+
+    Parameters
+    ----------
+    report : Report
+        The report to add to.
+    result : damperlab.fit.Identification
+        What :func:`damperlab.fit.identify` found.
+    prefix : str
+        Prefix of the figure file names.
+    """
     from .identify_figures import plot_correlation, plot_enrms, plot_overlays
     rows = []
     for e in result.estimates:
@@ -50,6 +60,15 @@ def add_identification(report: Report, result, prefix: str = "identify") -> None
 
 
 def write_identify_report(result, outdir: str | Path) -> Path:
+    """Write the HTML report of an identification into *outdir*; returns the path of its index.html.
+
+    Parameters
+    ----------
+    result : damperlab.fit.Identification
+        What :func:`damperlab.fit.identify` found.
+    outdir : str or pathlib.Path
+        The report folder.
+    """
     report = Report(outdir, f"damperlab identify: a {result.type} from {len(result.training())} runs")
     report.section("Identification", f"Command: {result.command}. Validation: {result.validation}. Time: "
                                      f"{result.time_s.get('total_s', 0.0):.1f} s.")

@@ -48,7 +48,13 @@ def clipped_extremes(F: np.ndarray) -> list[tuple[float, int]]:
 
 
 def check_record(m: Measurement) -> None:
-    """Refuse a record whose results would mean nothing; the message names the file, the value and the rule."""
+    """Refuse a record whose results would mean nothing; the message names the file, the value and the rule.
+
+    Parameters
+    ----------
+    m : Measurement
+        The rig record: travel [m], force [N] and frequency [Hz] are checked.
+    """
     label = m.label
     lo, hi = np.percentile(m.x, [1.0, 99.0])
     if hi - lo < MIN_TRAVEL_M:
@@ -79,7 +85,13 @@ def check_record(m: Measurement) -> None:
 
 
 def record_warnings(m: Measurement) -> list[str]:
-    """What looks wrong with a record but may be real: clipped or saturated force, a flipped sign convention."""
+    """What looks wrong with a record but may be real: clipped or saturated force, a flipped sign convention.
+
+    Parameters
+    ----------
+    m : Measurement
+        The rig record.
+    """
     from ..fit.campaign import check_convention
     out = []
     rng = m.metadata.get("load_cell_range_N")
@@ -102,7 +114,15 @@ def record_warnings(m: Measurement) -> list[str]:
 
 def checked(m: Measurement, command: str | None = None) -> Measurement:
     """*m* after :func:`check_record`, with :func:`record_warnings` added to its metadata ``warnings`` (which
-    every command's JSON summary lists), each also raised as a MeasurementWarning."""
+    every command's JSON summary lists), each also raised as a MeasurementWarning.
+
+    Parameters
+    ----------
+    m : Measurement
+        The rig record.
+    command : str, optional
+        The command reading it (not used by the checks).
+    """
     from ..errors import MeasurementWarning, warn
     check_record(m)
     found = record_warnings(m)
@@ -116,7 +136,19 @@ def checked(m: Measurement, command: str | None = None) -> Measurement:
 
 
 def check_cycles(label: str, freq: float | None, duration: float, command: str) -> None:
-    """Refuse a periodic record shorter than :data:`MIN_CYCLES` cycles for *command*."""
+    """Refuse a periodic record shorter than :data:`MIN_CYCLES` cycles for *command*.
+
+    Parameters
+    ----------
+    label : str
+        Names the record in messages.
+    freq : float, optional
+        Excitation frequency [Hz] (None: nothing is checked).
+    duration : float
+        Duration of the record [s].
+    command : str
+        The command, named in the message.
+    """
     if freq is None or not math.isfinite(freq) or freq <= 0:
         return
     cycles = freq * duration
@@ -129,7 +161,15 @@ def check_cycles(label: str, freq: float | None, duration: float, command: str) 
 def reversals(x: np.ndarray, hysteresis: float = 0.1) -> int:
     """Turns of the position: a local extreme counts once the position has moved back by *hysteresis* of its
     1st-99th percentile range (so sensor noise makes none). A single sine cycle from one end of the stroke
-    has one, N cycles have 2N - 1; a step or a ramp has none."""
+    has one, N cycles have 2N - 1; a step or a ramp has none.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Rod position [m].
+    hysteresis : float
+        Fraction of the position's 1st-99th percentile range it must move back by for a turn to count.
+    """
     x = np.asarray(x, dtype=float)
     lo, hi = np.percentile(x, [1.0, 99.0])
     band = hysteresis * float(hi - lo)
@@ -158,7 +198,17 @@ def check_trajectory_cycles(label: str, x: np.ndarray, command: str) -> None:
     A trajectory that never turns (a step, a ramp) or one with many turns (a chirp, a road) is a sound input
     for a comparison; a motion that turns back only once or twice is one cycle of a test whose first cycle is
     the start-up transient of the model (it starts at rest, the damper did not), so its E_RMS and E_NRMS
-    would measure that transient and nothing else."""
+    would measure that transient and nothing else.
+
+    Parameters
+    ----------
+    label : str
+        Names the record in messages.
+    x : numpy.ndarray
+        Rod position [m].
+    command : str
+        The command, named in the message.
+    """
     n = reversals(x)
     needed = int(2 * MIN_CYCLES - 1)
     if 0 < n < needed:
