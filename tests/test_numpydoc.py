@@ -23,10 +23,20 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
             # the physics modules that declare an __all__ (Appendix B and the valve laws of chapter 4)
             *(f"damperlab.physics.{m}" for m in ("shimstack", "shimstack_contact", "shimstack_large", "temperature",
                                                  "valves", "valves.orifice", "valves.orifice_gap", "valves.passage")),
-            "damperlab.solve.thermal", "damperlab.outputs"]
+            "damperlab.solve.thermal", "damperlab.outputs",
+            # modules inside the packages above whose own __all__ exports more than the package does
+            "damperlab.analysis.hysteresis", "damperlab.params.export", "damperlab.params.loader", "damperlab.rig.sanity",
+            "damperlab.report.identify_figures", "damperlab.report.identify_report",
+            *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure", "identify",
+                                             "identify_synth", "perrun", "pipeline", "synth")),
+            *(f"damperlab.testrig.{m}" for m in ("interface", "procedure", "session", "store", "trajectories",
+                                                 "virtual")),
+            "damperlab.params.damper", "damperlab.params.vehicle", "damperlab.solve.simulation", "damperlab.excitation"]
+#: front ends (the command line and the GUI), whose modules' __all__ is not library API
+FRONT_ENDS = ["damperlab.cli", "damperlab.gui"]
 #: modules (or packages) whose exported functions and classes are documented completely: every package of
 #: PACKAGES, and the modules outside them that the top level re-exports (its excitations and its errors)
-CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors"]
+CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors", "damperlab.units"]
 
 _SECTION = re.compile(r"^(Parameters|Other Parameters|Attributes)\n-{3,}\n(.*?)(?=^\S[^\n]*\n-{3,}\n|\Z)", re.S | re.M)
 
@@ -169,6 +179,21 @@ def test_every_exported_object_is_checked():
     """Nothing exported by PACKAGES is defined in a module outside CHECKED (which would escape the check)."""
     outside = [qual for qual, _, _ in _public(checked=False)]
     assert outside == [], "exported from modules outside CHECKED:\n" + "\n".join(outside)
+
+
+def test_every_module_with_an_all_is_checked():
+    """A library module that declares an ``__all__`` (its public API) is one of PACKAGES, so a new one is checked."""
+    import pkgutil
+
+    import damperlab
+    missing = []
+    for info in pkgutil.walk_packages(damperlab.__path__, "damperlab."):
+        name = info.name
+        if name.rpartition(".")[2].startswith("_") or any(name == f or name.startswith(f + ".") for f in FRONT_ENDS):
+            continue
+        if "__all__" in vars(importlib.import_module(name)) and name not in PACKAGES:
+            missing.append(name)
+    assert missing == [], "modules with an __all__ missing from PACKAGES: " + ", ".join(missing)
 
 
 def test_the_checked_api_is_the_whole_api():

@@ -26,7 +26,19 @@ KIND_SINE, KIND_PPOLY = 0, 1
 
 @dataclass(frozen=True)
 class Compiled:
-    """The numba-evaluable form of an excitation."""
+    """The numba-evaluable form of an excitation.
+
+    Parameters
+    ----------
+    kind : int
+        KIND_SINE (0) or KIND_PPOLY (1).
+    prm : numpy.ndarray
+        Sine: [f [Hz], A [m], x_mid [m]].
+    breaks : numpy.ndarray
+        Piecewise-polynomial breakpoints [s] (n + 1).
+    coefs : numpy.ndarray
+        Piecewise-polynomial coefficients (4, n), highest power first (x in [m], t in [s]).
+    """
     kind: int
     prm: np.ndarray          # sine: [f, A, x_mid]
     breaks: np.ndarray       # ppoly breakpoints (n+1)
@@ -36,7 +48,28 @@ class Compiled:
 @numba.njit(cache=True, error_model="numpy")
 def evaluate(kind: int, prm: np.ndarray, breaks: np.ndarray, coefs: np.ndarray, t: float,
              hint: int) -> tuple[float, float, float, int]:
-    """(x, v, a, interval index) at time t; *hint* speeds up the search for monotone t."""
+    """(x, v, a, interval index) at time t; *hint* speeds up the search for monotone t.
+
+    Parameters
+    ----------
+    kind : int
+        KIND_SINE (0) or KIND_PPOLY (1).
+    prm : numpy.ndarray
+        Sine: [f [Hz], A [m], x_mid [m]].
+    breaks : numpy.ndarray
+        Piecewise-polynomial breakpoints [s].
+    coefs : numpy.ndarray
+        Piecewise-polynomial coefficients (4, n), highest power first.
+    t : float
+        Time [s].
+    hint : int
+        Interval index to start the search from (the last one, for monotone t).
+
+    Returns
+    -------
+    (float, float, float, int)
+        x [m], v [m/s], a [m/s^2] and the interval index.
+    """
     if kind == KIND_SINE:
         w = 2.0 * math.pi * prm[0]
         s, co = math.sin(w * t), math.cos(w * t)
@@ -91,16 +124,45 @@ class Excitation:
         return out
 
     def position(self, t):
+        """Rod position x(t) [m] (compression from full extension).
+
+        Parameters
+        ----------
+        t : float or numpy.ndarray
+            Time [s].
+        """
         return self._eval(t)[0]
 
     def velocity(self, t):
+        """Rod velocity x'(t) [m/s], positive in compression.
+
+        Parameters
+        ----------
+        t : float or numpy.ndarray
+            Time [s].
+        """
         return self._eval(t)[1]
 
     def acceleration(self, t):
+        """Rod acceleration x''(t) [m/s^2].
+
+        Parameters
+        ----------
+        t : float or numpy.ndarray
+            Time [s].
+        """
         return self._eval(t)[2]
 
     def check_stroke(self, x_max: float, n: int = 4001) -> None:
-        """Refuse an excitation that leaves 0 <= x <= x_max."""
+        """Refuse an excitation that leaves 0 <= x <= x_max.
+
+        Parameters
+        ----------
+        x_max : float
+            Stroke of the damper [m].
+        n : int
+            Samples of the position checked over the duration.
+        """
         t = np.linspace(0.0, self.duration, n)
         x = self.position(t)
         tol = 1e-9 * max(x_max, 1e-3)           # round-off of cos at the ends of a full-stroke sine

@@ -53,7 +53,15 @@ MOVING_MASS = 12.0             # kg
 
 
 def annulus_area(piston: float = PISTON_DIAMETER, rod: float = ROD_DIAMETER) -> float:
-    """Effective area of the double-rod cylinder [m^2]: pi/4 (D^2 - d^2) = 7.0e-4 m^2 for Table 3.1."""
+    """Effective area of the double-rod cylinder [m^2]: pi/4 (D^2 - d^2) = 7.0e-4 m^2 for Table 3.1.
+
+    Parameters
+    ----------
+    piston : float
+        Piston diameter D [m].
+    rod : float
+        Rod diameter d [m].
+    """
     return math.pi / 4.0 * (piston ** 2 - rod ** 2)
 
 

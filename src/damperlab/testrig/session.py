@@ -13,12 +13,35 @@ from .trajectories import DamperDimensions, ProgrammeRun, check_trajectory
 
 
 def settings_of(params) -> dict[str, Any]:
+    """The settings a run records: n_c [clicks] and the ``--set`` overrides of *params* (SI).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    """
     over = {k: getattr(params, k) for k, src in params.sources.items() if src == "override (--set)"}
     return {"n_c": getattr(params, "n_c", None), "overrides": over}
 
 
 class Recorder:
-    """Streams a run into the store as it happens (see damperlab.testrig.store on atomicity)."""
+    """Streams a run into the store as it happens (see damperlab.testrig.store on atomicity).
+
+    Parameters
+    ----------
+    store : damperlab.testrig.store.LabStore
+        The lab store the run goes into.
+    params : DamperParams
+        The damper on the rig.
+    rig : Rig
+        The rig.
+    exc : damperlab.excitation.Excitation
+        The trajectory.
+    dims : DamperDimensions
+        The installed damper's dimensions.
+    note : str
+        The operator's note.
+    """
 
     def __init__(self, store, params, rig, exc, dims, note: str):
         self.store = store
@@ -35,9 +58,23 @@ class Recorder:
                                       operator_note=note, metadata=self.meta)
 
     def chunk(self, ch) -> None:
+        """Append one streamed chunk (t [s], ram [m], force [N], command [m]) to the run in the store.
+
+        Parameters
+        ----------
+        ch : Chunk
+            A chunk of samples from the rig.
+        """
         self.store.append(self.run_id, ch.t, ch.ram, ch.force, ch.command)
 
     def save(self, proc):
+        """Finish the run in the store with the procedure's status, log and times; returns what the procedure's save returns.
+
+        Parameters
+        ----------
+        proc : Procedure
+            The test procedure that ran.
+        """
         def writer(data):
             self.store.finish_run(self.run_id, data.status, data.reason,
                                   {"procedure_log": proc.log, "dimensions": data.dims.to_dict(),

@@ -171,12 +171,36 @@ class DamperDimensions:
 
 # ---- trajectory types ------------------------------------------------------------------------------------
 def sine(freq: float, amplitude: float, cycles: float, dims: DamperDimensions) -> Sine:
-    """Sine about mid-stroke, starting at rest at mid - A (the thesis' CVP/PVP runs)."""
+    """Sine about mid-stroke, starting at rest at mid - A (the thesis' CVP/PVP runs).
+
+    Parameters
+    ----------
+    freq : float
+        Frequency [Hz].
+    amplitude : float
+        Amplitude [m].
+    cycles : float
+        Number of cycles.
+    dims : DamperDimensions
+        The installed damper's dimensions (its mid-stroke).
+    """
     return Sine(freq, amplitude, dims.mid, cycles)
 
 
 def triangle(velocity: float, amplitude: float, cycles: float, dims: DamperDimensions) -> Triangle:
-    """Smoothed triangle at constant velocity about mid-stroke (Fig. 5.2)."""
+    """Smoothed triangle at constant velocity about mid-stroke (Fig. 5.2).
+
+    Parameters
+    ----------
+    velocity : float
+        Stroke speed [m/s].
+    amplitude : float
+        Amplitude [m].
+    cycles : float
+        Number of cycles.
+    dims : DamperDimensions
+        The installed damper's dimensions (its mid-stroke).
+    """
     return Triangle(velocity, amplitude, dims.mid, cycles)
 
 
@@ -185,7 +209,21 @@ def step(height: float, dims: DamperDimensions, *, ramp: float | None = None, du
     """A step of *height* centred on mid-stroke (from mid - h/2 to mid + h/2).
 
     *ramp* None: as fast as the supply allows with 20 % headroom (the half-cosine's peak speed
-    pi/2 h / ramp at 0.8 v_max), at least 5 ms."""
+    pi/2 h / ramp at 0.8 v_max), at least 5 ms.
+
+    Parameters
+    ----------
+    height : float
+        Step height [m].
+    dims : DamperDimensions
+        The installed damper's dimensions (its mid-stroke).
+    ramp : float, optional
+        Duration of the half-cosine ramp [s] (None: as fast as the supply allows, with headroom).
+    duration : float
+        Duration of the trajectory [s].
+    limits : RigLimits, optional
+        The rig's limits (None: Table 3.1).
+    """
     if ramp is None:
         v = 0.8 * (limits or RigLimits()).max_speed
         ramp = max(0.005, math.pi / 2 * abs(height) / v)
@@ -193,12 +231,30 @@ def step(height: float, dims: DamperDimensions, *, ramp: float | None = None, du
 
 
 def from_csv(path: str | Path) -> Trajectory:
-    """A damper-compression history x(t) from a CSV with columns t_s, x_m."""
+    """A damper-compression history x(t) from a CSV with columns t_s, x_m.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A CSV with columns t_s [s], x_m [m].
+    """
     return Trajectory.from_csv(path)
 
 
 def pvp_sines(speeds: list[float], amplitude: float, cycles: float, dims: DamperDimensions) -> list[Sine]:
-    """A PVP programme: sines of one amplitude whose peak velocity 2 pi f A takes each of *speeds*."""
+    """A PVP programme: sines of one amplitude whose peak velocity 2 pi f A takes each of *speeds*.
+
+    Parameters
+    ----------
+    speeds : list of float
+        Peak velocities [m/s].
+    amplitude : float
+        Amplitude of the sines [m].
+    cycles : float
+        Cycles per sine.
+    dims : DamperDimensions
+        The installed damper's dimensions (its mid-stroke).
+    """
     return [sine(v / (2.0 * math.pi * amplitude), amplitude, cycles, dims) for v in speeds]
 
 
@@ -359,7 +415,17 @@ def predicted_force(exc: Excitation, params, t: np.ndarray) -> np.ndarray:
 # ---- programmes (TOML) ------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class ProgrammeRun:
-    """One run of a programme: a needle setting and an excitation."""
+    """One run of a programme: a needle setting and an excitation.
+
+    Parameters
+    ----------
+    n_c : int, optional
+        Bleed needle setting [clicks] (None: as set).
+    excitation : damperlab.excitation.Excitation
+        The trajectory.
+    speed : float, optional
+        Peak speed [m/s].
+    """
     n_c: int | None
     excitation: Excitation
     speed: float | None
@@ -499,7 +565,24 @@ def load_programme(path: str | Path) -> Programme:
 def force_limited_speed(params, amplitude: float, limits: RigLimits | None = None,
                         n: int = 6) -> tuple[float | None, float]:
     """Peak speed at which the model's sine force at *amplitude* reaches the load cell's range (None if never
-    below the rig's speed limit) and the largest |F| at the speed limit [N]."""
+    below the rig's speed limit) and the largest |F| at the speed limit [N].
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper model.
+    amplitude : float
+        Sine amplitude [m].
+    limits : RigLimits, optional
+        The rig's limits (None: Table 3.1).
+    n : int
+        Speeds sampled up to the rig's speed limit.
+
+    Returns
+    -------
+    (float or None, float)
+        The force-limited peak speed [m/s] (None: none below the speed limit) and the largest |F| there [N].
+    """
     from ..analysis.characteristics import pvp_from_model
     lim = limits or RigLimits()
     speeds = np.linspace(lim.max_speed / n, lim.max_speed, n)

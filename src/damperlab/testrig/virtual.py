@@ -60,6 +60,44 @@ def ram_loop(r_cmd: np.ndarray, v_cmd: np.ndarray, f_load: np.ndarray, r0: float
     Semi-implicit Euler with *n_sub* substeps per sample; the command is held linear between samples.
     *r_lo*, *r_hi*: the permitted range; the ram is stopped there whatever the command or the overshoot.
     *f_load* is the load-cell force (negative in compression) the valve works against.
+
+    Parameters
+    ----------
+    r_cmd : numpy.ndarray
+        Commanded ram position at the samples [m].
+    v_cmd : numpy.ndarray
+        Commanded ram velocity [m/s].
+    f_load : numpy.ndarray
+        Load-cell force [N], negative in compression.
+    r0 : float
+        Ram position at the start [m].
+    fs : float
+        Sampling rate [Hz].
+    n_sub : int
+        Substeps per sample.
+    kp : float
+        Proportional gain [1/s].
+    ki : float
+        Integral gain [1/s^2].
+    ff : float
+        Velocity feed-forward gain (dimensionless).
+    v_max : float
+        Largest ram speed [m/s].
+    a_max : float
+        Largest ram acceleration [m/s^2].
+    f_stall : float
+        Force at which the valve stalls the ram [N].
+    tau_v : float
+        Time constant of the valve [s].
+    r_lo : float
+        Lower end of the permitted ram range [m].
+    r_hi : float
+        Upper end [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Actual ram position at the samples [m].
     """
     n = r_cmd.shape[0]
     out = np.empty(n)
@@ -126,7 +164,19 @@ def linear_damper(c: float = 2000.0, k: float = 0.0, f0: float = 0.0) -> ForceMo
 
 @dataclasses.dataclass
 class Segment:
-    """One motion of the ram as it happened (for tests and the log)."""
+    """One motion of the ram as it happened (for tests and the log).
+
+    Parameters
+    ----------
+    kind : str
+        What the motion was (a move, a run, ...).
+    t : numpy.ndarray
+        Times [s].
+    ram : numpy.ndarray
+        Actual (true) ram position [m].
+    command : numpy.ndarray
+        Commanded ram position [m].
+    """
     kind: str
     t: np.ndarray
     ram: np.ndarray        # actual (true) position
