@@ -90,7 +90,7 @@ class Comparison:
     order : int
         Order of the Butterworth filter.
     freq_hz : float, optional
-        Excitation frequency of the run [Hz] (None: not a sine).
+        Excitation frequency of the run [Hz], from its metadata (None: they give none).
     warnings : tuple of str
         Warnings of the filtering and the simulation.
     """

@@ -61,7 +61,8 @@ class Run:
     n_c : int
         Bleed needle setting [clicks] (Section 4.5; 0: closed).
     excitation : str
-        The excitation, as the manifest or the file's metadata describe it (e.g. "triangle 0.1 m/s ...").
+        The excitation, as the manifest or the file's metadata describe it (without a role, a run whose
+        excitation starts with "triangle" is a valve or bleed run, any other a validation run).
     measurement : damperlab.rig.Measurement
         The record read from the run's file.
     warnings : tuple of str

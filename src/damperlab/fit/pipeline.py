@@ -49,7 +49,7 @@ class Validation:
     n_c : int
         Bleed needle setting [clicks].
     freq_hz : float, optional
-        Excitation frequency [Hz] (None: not a sine).
+        Excitation frequency [Hz], from the run's metadata (None: they give none).
     e_rms : float
         E_RMS (5.8) [N].
     e_nrms : float
