@@ -56,7 +56,7 @@ def ride_metrics(data: np.ndarray, bike, dt: float, calc_time_s: float, duration
     damper : Damper
         The damper model (its stroke x_max [m]).
     warnings : list of str
-        Warnings of the ride (not part of the metrics).
+        Warnings of the ride (not used: the metrics do not depend on them).
     """
     acc = data[:, DDZ_S]
     fs = 1.0 / dt
