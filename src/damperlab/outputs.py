@@ -502,7 +502,7 @@ def save_figure(fig: Any, path: str | Path, what: str = "figure", **savefig_kwar
 
     Parameters
     ----------
-    fig : matplotlib.figure.Figure
+    fig : Figure
         The figure.
     path : str or pathlib.Path
         The target file; its extension names the format.

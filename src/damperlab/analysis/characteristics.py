@@ -258,7 +258,7 @@ class PVP(Result):
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
+        ax : Axes, optional
             Axes to draw on (None: a new figure).
         title : str
             Title of the axes.
@@ -487,7 +487,7 @@ class CVP(Result):
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
+        ax : Axes, optional
             Axes to draw on (None: a new figure).
         convention : {"thesis", "dyno"}
             Sign convention of the force axis: "thesis" (force negative in compression, (4.5)) or "dyno"
@@ -495,7 +495,7 @@ class CVP(Result):
 
         Returns
         -------
-        matplotlib.figure.Figure
+        Figure
             The figure holding *ax*.
         """
         from ..plotting import axes, plot_cvp

@@ -117,7 +117,7 @@ class Comparison:
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
+        ax : Axes, optional
             Axes to draw on (None: a new figure).
         title : str
             Title of the axes.

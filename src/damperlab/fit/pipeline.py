@@ -141,7 +141,7 @@ class CampaignFit(Result):
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
+        ax : Axes, optional
             Axes to draw on (None: a new figure).
         """
         from ..plotting import plot_correlation

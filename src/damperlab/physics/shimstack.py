@@ -470,7 +470,7 @@ class StackSolution(Result):
 
         Parameters
         ----------
-        fig : matplotlib.figure.Figure, optional
+        fig : Figure, optional
             Figure to draw into (None: a new one).
         title : str, optional
             Title of the figure.

@@ -304,7 +304,7 @@ class CycleAverage:
 
         Parameters
         ----------
-        fig : matplotlib.figure.Figure, optional
+        fig : Figure, optional
             Figure to draw into (None: a new one).
         title : str
             Title of the figure.
@@ -318,7 +318,7 @@ class CycleAverage:
 
         Parameters
         ----------
-        fig : matplotlib.figure.Figure, optional
+        fig : Figure, optional
             Figure to draw into (None: a new one).
         counts : tuple of int
             Numbers of averaged cycles N_avg to draw.

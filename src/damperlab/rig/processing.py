@@ -74,7 +74,7 @@ class Processed(Result):
 
         Parameters
         ----------
-        fig : matplotlib.figure.Figure, optional
+        fig : Figure, optional
             Figure to draw into (None: a new one).
         title : str
             Title of the figure (default: the record's label).

@@ -156,7 +156,7 @@ class ResidualAnalysis:
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
+        ax : Axes, optional
             Axes to draw on (None: a new figure).
         title : str
             Title of the axes.

@@ -133,7 +133,7 @@ class SimResult(Result):
 
         Parameters
         ----------
-        ax : matplotlib.axes.Axes, optional
+        ax : Axes, optional
             Axes for the CVP alone (None: a new figure with force-time, force-displacement and the CVP).
         title : str
             Title (default: the damper, its settings and the excitation).

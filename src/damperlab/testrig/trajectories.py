@@ -312,7 +312,7 @@ class Preview:
 
         Parameters
         ----------
-        fig : matplotlib.figure.Figure, optional
+        fig : Figure, optional
             Figure to draw into (None: a new one).
         title : str
             Title of the figure.

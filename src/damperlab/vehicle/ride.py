@@ -141,7 +141,7 @@ class RideResult(Result):
 
         Parameters
         ----------
-        fig : matplotlib.figure.Figure, optional
+        fig : Figure, optional
             Figure to draw into (None: a new one).
         convention : {"thesis", "dyno"}
             Sign of the damper force: "thesis" negative in compression (4.5), "dyno" positive.
