@@ -223,7 +223,8 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
     seed : int
         Seed of the Latin-hypercube sampling.
     out : str or pathlib.Path, optional
-        ``FILE.nc`` (NetCDF) or ``DIR.zarr`` to write the Dataset to (None: a temporary store).
+        ``FILE.nc`` (NetCDF) or ``DIR.zarr`` to write the Dataset to (None: nothing is kept on disk; the Dataset
+        is returned in memory).
     resume : bool
         Reuse the variants a killed sweep to the same *out* left in its working store (same damper, variants and
         task).
