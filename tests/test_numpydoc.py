@@ -3,8 +3,9 @@
 The public API is what a package's ``__all__`` exports; for a class, its constructor (a dataclass's
 fields may be documented under "Parameters" or "Attributes") and its public methods (a docstring
 inherited from the base class counts). An object is checked when the module that defines it is in
-CHECKED (a package name covers its modules); the rest of the exported API is checked by a strict xfail,
-which fails the suite as soon as it is complete, so that CHECKED grows.
+CHECKED (a package name covers its modules). CHECKED covers every package of PACKAGES, and
+:func:`test_every_exported_object_is_checked` fails as soon as a package exports an object defined in a
+module outside CHECKED (add the module, and document it), so the whole exported API stays documented.
 """
 from __future__ import annotations
 
@@ -13,14 +14,29 @@ import importlib
 import inspect
 import re
 
-import pytest
-
 PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analysis", "damperlab.fit", "damperlab.rig",
-            "damperlab.testrig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report"]
-#: modules (or packages) whose exported functions and classes are documented completely
-CHECKED = ["damperlab.excitation", "damperlab.params", "damperlab.solve", "damperlab.testrig.interface",
-           "damperlab.testrig.virtual", "damperlab.testrig.procedure", "damperlab.testrig.session",
-           "damperlab.testrig.store", "damperlab.report.html"]
+            "damperlab.testrig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report",
+            "damperlab.plotting", "damperlab.plotting.vehicle",
+            # the vehicle package (chapter 6) exports nothing itself; its modules do
+            *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "halfbike", "histogram", "metrics",
+                                                 "params", "ride", "roads")),
+            # the physics modules that declare an __all__ (Appendix B and the valve laws of chapter 4)
+            *(f"damperlab.physics.{m}" for m in ("shimstack", "shimstack_contact", "shimstack_large", "temperature",
+                                                 "valves", "valves.orifice", "valves.orifice_gap", "valves.passage")),
+            "damperlab.solve.thermal", "damperlab.outputs",
+            # modules inside the packages above whose own __all__ exports more than the package does
+            "damperlab.analysis.hysteresis", "damperlab.params.export", "damperlab.params.loader", "damperlab.rig.sanity",
+            "damperlab.report.identify_figures", "damperlab.report.identify_report",
+            *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure", "identify",
+                                             "identify_synth", "perrun", "pipeline", "synth")),
+            *(f"damperlab.testrig.{m}" for m in ("interface", "procedure", "session", "store", "trajectories",
+                                                 "virtual")),
+            "damperlab.params.damper", "damperlab.params.vehicle", "damperlab.solve.simulation", "damperlab.excitation"]
+#: front ends (the command line and the GUI), whose modules' __all__ is not library API
+FRONT_ENDS = ["damperlab.cli", "damperlab.gui"]
+#: modules (or packages) whose exported functions and classes are documented completely: every package of
+#: PACKAGES, and the modules outside them that the top level re-exports (its excitations and its errors)
+CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors", "damperlab.units"]
 
 _SECTION = re.compile(r"^(Parameters|Other Parameters|Attributes)\n-{3,}\n(.*?)(?=^\S[^\n]*\n-{3,}\n|\Z)", re.S | re.M)
 
@@ -33,6 +49,20 @@ def documented(doc: str | None) -> set[str]:
             if line and not line[0].isspace():
                 names.update(n.strip().lstrip("*") for n in line.split(" : ")[0].split(","))
     return names
+
+
+def entries(doc: str | None, sections: tuple[str, ...] = ("Parameters",)) -> list[tuple[str, bool, bool]]:
+    """(name line, has a `` : type``, has an indented description) of every entry of the given sections."""
+    out = []
+    for m in _SECTION.finditer(inspect.cleandoc(doc or "")):
+        if m.group(1) not in sections:
+            continue
+        lines = m.group(2).rstrip().splitlines()
+        for i, line in enumerate(lines):
+            if line and not line[0].isspace():
+                described = i + 1 < len(lines) and lines[i + 1].startswith(" ") and bool(lines[i + 1].strip())
+                out.append((line, " : " in line, described))
+    return out
 
 
 def _arguments(func, method: bool) -> list[str]:
@@ -104,9 +134,37 @@ def test_the_checker_sees_a_missing_argument():
     assert documented(f.__doc__) == {"a"} and _arguments(f, False) == ["a", "b"]
 
 
+def test_the_checker_sees_a_malformed_entry():
+    doc = """Doc.
+
+    Parameters
+    ----------
+    a : float
+        A [m].
+    b
+    Raises a stray sentence.
+    """
+    assert entries(doc) == [("a : float", True, True), ("b", False, False),
+                            ("Raises a stray sentence.", False, False)]
+
+
 def test_every_public_argument_is_documented():
     missing = undocumented()
     assert missing == [], "undocumented arguments:\n" + "\n".join(missing)
+
+
+def test_every_parameters_entry_is_well_formed():
+    """Each "Parameters" entry is ``name : type`` followed by an indented description, and names an argument (a
+    stale entry for an argument that was renamed or removed fails here)."""
+    bad = []
+    for qual, args, doc in _public():
+        for line, typed, described in entries(doc):
+            names = [n.strip().lstrip("*") for n in line.split(" : ")[0].split(",")]
+            if not (typed and described):
+                bad.append(f"{qual}: {line!r} needs ' : type' and an indented description")
+            elif args and any(n not in args for n in names):
+                bad.append(f"{qual}: {line!r} names no argument of {args}")
+    assert bad == [], "malformed Parameters entries:\n" + "\n".join(bad)
 
 
 def test_the_checked_modules_cover_the_top_level_api():
@@ -117,6 +175,28 @@ def test_the_checked_modules_cover_the_top_level_api():
             assert _checked(obj.__module__), name
 
 
-@pytest.mark.xfail(strict=True, reason="numpydoc Parameters sections not yet written for the rest of the API")
-def test_not_yet_checked_modules():
-    assert undocumented(checked=False) == []
+def test_every_exported_object_is_checked():
+    """Nothing exported by PACKAGES is defined in a module outside CHECKED (which would escape the check)."""
+    outside = [qual for qual, _, _ in _public(checked=False)]
+    assert outside == [], "exported from modules outside CHECKED:\n" + "\n".join(outside)
+
+
+def test_every_module_with_an_all_is_checked():
+    """A library module that declares an ``__all__`` (its public API) is one of PACKAGES, so a new one is checked."""
+    import pkgutil
+
+    import damperlab
+    missing = []
+    for info in pkgutil.walk_packages(damperlab.__path__, "damperlab."):
+        name = info.name
+        if name.rpartition(".")[2].startswith("_") or any(name == f or name.startswith(f + ".") for f in FRONT_ENDS):
+            continue
+        if "__all__" in vars(importlib.import_module(name)) and name not in PACKAGES:
+            missing.append(name)
+    assert missing == [], "modules with an __all__ missing from PACKAGES: " + ", ".join(missing)
+
+
+def test_the_checked_api_is_the_whole_api():
+    """Every package of PACKAGES is checked, and the check sees a sizeable API (not an empty import)."""
+    assert all(_checked(pkg + ".x") for pkg in PACKAGES[1:])
+    assert len(list(_public())) > 300

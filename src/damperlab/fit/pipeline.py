@@ -40,7 +40,27 @@ from .perrun import RunFit, fit_run
 
 @dataclasses.dataclass(frozen=True)
 class Validation:
-    """A held-out run compared with the fitted damper (Section 5.3)."""
+    """A held-out run compared with the fitted damper (Section 5.3).
+
+    Parameters
+    ----------
+    run : str
+        Name of the run.
+    n_c : int
+        Bleed needle setting [clicks].
+    freq_hz : float, optional
+        Excitation frequency [Hz], from the run's metadata (None: they give none).
+    e_rms : float
+        E_RMS (5.8) [N].
+    e_nrms : float
+        E_NRMS (5.7) (fraction).
+    noise_rms : float
+        Estimated RMS of the load-cell noise left after the 220 Hz filter [N].
+    model_rms : float
+        sqrt(E_RMS^2 - noise^2): the part of the misfit the noise cannot explain [N].
+    e_rms_truth : float, optional
+        Synthetic runs: E_RMS of the true damper itself on the run [N].
+    """
     run: str
     n_c: int
     freq_hz: float | None
@@ -68,7 +88,29 @@ class CampaignFit(Result):
 
     ``to_dict()`` is what ``damperlab fit --json`` prints (:meth:`summary`; the CLI adds the files it wrote),
     ``to_frame()`` the per-run coefficients of both stages with their 95 % half-widths (as the report's tables),
-    ``plot(ax)`` the valve correlations (Fig. 5.3) and ``report()`` a text summary."""
+    ``plot(ax)`` the valve correlations (Fig. 5.3) and ``report()`` a text summary.
+
+    Parameters
+    ----------
+    campaign : str
+        Name of the campaign.
+    prior : DamperParams
+        The damper before the fit.
+    fitted : DamperParams
+        The damper with the fitted constants.
+    stage1 : tuple of RunFit
+        Per-run fits of the valve stage.
+    stage2 : tuple of RunFit
+        Per-run fits of the bleed stage.
+    correlations : dict of str to CorrelationFit
+        The fitted correlations (5.3)-(5.6) by key.
+    validation : tuple of Validation
+        The held-out runs compared with the fitted damper.
+    time_s : dict of str to float
+        Wall time of each stage [s].
+    warnings : tuple of str
+        Warnings of the fit.
+    """
     campaign: str
     prior: DamperParams = dataclasses.field(repr=False)
     fitted: DamperParams = dataclasses.field(repr=False)
@@ -95,7 +137,13 @@ class CampaignFit(Result):
         return cols
 
     def plot(self, ax=None):
-        """Per-run valve coefficients against Re with the fitted correlations (Fig. 5.3); returns the Figure."""
+        """Per-run valve coefficients against Re with the fitted correlations (Fig. 5.3); returns the Figure.
+
+        Parameters
+        ----------
+        ax : Axes, optional
+            Axes to draw on (None: a new figure).
+        """
         from ..plotting import plot_correlation
         c = self.correlations
         return plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], ax,
@@ -177,7 +225,13 @@ def _prior(params, key: str) -> dict[str, float]:
 
 
 def correlation_label(key: str) -> tuple[str, str]:
-    """(what, equation) of the loss correlation *key*: the thesis' four, or one a damper type declares."""
+    """(what, equation) of the loss correlation *key*: the thesis' four, or one a damper type declares.
+
+    Parameters
+    ----------
+    key : str
+        The correlation's key suffix (e.g. "v_c").
+    """
     if key in CORRELATIONS:
         return CORRELATIONS[key]
     from ..models import MODELS
@@ -210,6 +264,15 @@ def fit_stage_correlations(runs: list[RunFit], params, stage) -> dict[str, Corre
 
     Each is (4.35)/(4.36) or (4.38)/(4.39), k, C1, C2 fitted to the runs' coefficients against their Re and
     area ratio; a constant the runs cannot identify is held at *params*' value (:func:`fit_identified`).
+
+    Parameters
+    ----------
+    runs : list of RunFit
+        Per-run estimates of the stage.
+    params : DamperParams
+        The damper set (the priors of the constants).
+    stage : damperlab.models.FitStage
+        The fit stage.
     """
     out = {}
     for coef, lc in stage.correlations.items():
@@ -223,13 +286,29 @@ def fit_stage_correlations(runs: list[RunFit], params, stage) -> dict[str, Corre
 
 
 def fit_valve_correlations(runs: list[RunFit], params) -> dict[str, CorrelationFit]:
-    """The correlations of the type's first fit stage ((5.3)/(5.4) for the thesis' damper) from its run estimates."""
+    """The correlations of the type's first fit stage ((5.3)/(5.4) for the thesis' damper) from its run estimates.
+
+    Parameters
+    ----------
+    runs : list of RunFit
+        Per-run estimates of the first stage.
+    params : DamperParams
+        The damper set (the priors of the constants).
+    """
     from ..models import model_of
     return fit_stage_correlations(runs, params, list(model_of(params).fit_stages.values())[0])
 
 
 def fit_bleed_correlations(runs: list[RunFit], params) -> dict[str, CorrelationFit]:
-    """The correlations of the type's second fit stage ((5.5)/(5.6) for the thesis' damper)."""
+    """The correlations of the type's second fit stage ((5.5)/(5.6) for the thesis' damper).
+
+    Parameters
+    ----------
+    runs : list of RunFit
+        Per-run estimates of the second stage.
+    params : DamperParams
+        The damper set (the priors of the constants).
+    """
     from ..models import model_of
     return fit_stage_correlations(runs, params, list(model_of(params).fit_stages.values())[1])
 
@@ -240,6 +319,13 @@ def noise_split(measurement, comparison) -> tuple[float, float]:
     The white load-cell noise sigma is estimated from what the filter removed,
     RMS(F_raw - F_filtered) = g_removed sigma, and what it passes is
     g_passed sigma (:func:`damperlab.rig.filtering.noise_gains`, Section 3.4.1).
+
+    Parameters
+    ----------
+    measurement : damperlab.rig.Measurement
+        The raw run.
+    comparison : damperlab.analysis.Comparison
+        Its comparison with the model (cut-off [Hz], order, E_RMS [N]).
     """
     from ..rig.filtering import lowpass
     fs = measurement.sample_rate
@@ -268,6 +354,21 @@ def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, lo
     *truth* (for synthetic runs: the damper they were made from) is compared
     too: what it leaves is the floor set by the measurement itself (load-cell
     noise, and LVDT noise entering the model through the driving position).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to validate.
+    runs : sequence of Run
+        The held-out runs.
+    skip_s : float
+        Time left out at the start of each run [s] (the start-up transient).
+    truth : DamperParams, optional
+        For synthetic runs, the damper they were made from.
+    explicit : mapping, optional
+        The ``--set`` overrides, which win over each run's own settings.
+    log : damperlab.rig.settings.SettingsLog, optional
+        Collects the settings used and their warnings (None: a new one).
     """
     from ..rig.settings import SettingsLog
     log = log if log is not None else SettingsLog()
@@ -295,6 +396,21 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     tqdm bar) or None. *friction*: a :class:`~damperlab.fit.friction.FrictionFit` found beforehand (e.g. from
     the chamber pressures, :mod:`damperlab.fit.friction_pressure`): it replaces stage 0 and stays fixed
     through the valve and bleed stages.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The runs.
+    params : DamperParams
+        The damper (prior values of what is not fitted).
+    workers : int
+        Worker processes for the per-run fits.
+    progress : tqdm-like, optional
+        An object with ``update(n)`` and ``set_description(text)``, or None.
+    explicit : mapping, optional
+        The ``--set`` overrides, which win over each run's own settings.
+    friction : damperlab.fit.friction.FrictionFit, optional
+        A friction fit found beforehand; it replaces stage 0 and stays fixed.
     """
     from ..rig.settings import SettingsLog
     log = SettingsLog()
@@ -382,6 +498,26 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
     absolute path); an inline stack is written as the stiffness k_s it
     resolves to (B.6), its source saying so. The set's damper type is written in ``[meta] type``;
     *meta* adds ``[meta]`` entries (key -> a TOML value written as given).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to write.
+    path : str or pathlib.Path
+        The parameter-set file (TOML).
+    name : str, optional
+        Name of the set (None: the file's stem).
+    description : str
+        Description of the set.
+    sources : dict of str to str, optional
+        Source strings replacing those of some keys.
+    meta : dict of str to str, optional
+        Further ``[meta]`` entries (key -> a TOML value written as given).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
     """
     from ..models import model_of
     from ..params.stackfile import DATA_DIR, find_stack_file
@@ -433,7 +569,13 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
 
 
 def fitted_sources(fit: CampaignFit) -> dict[str, str]:
-    """Source strings for the twelve fitted constants (campaign, 95 % CI, R^2)."""
+    """Source strings for the twelve fitted constants (campaign, 95 % CI, R^2).
+
+    Parameters
+    ----------
+    fit : CampaignFit
+        The campaign fit.
+    """
     out = {}
     for key, c in fit.correlations.items():
         what, eq = correlation_label(key)

@@ -48,7 +48,23 @@ SINE_MAX_SPEED_CLOSED = 0.25
 
 @dataclasses.dataclass(frozen=True)
 class RunSpec:
-    """One run of a campaign design."""
+    """One run of a campaign design.
+
+    Parameters
+    ----------
+    role : str
+        Role of the run: "valve", "bleed", "friction" or "validation".
+    n_c : int
+        Bleed needle setting [clicks].
+    kind : {"triangle", "sine"}
+        The excitation.
+    value : float
+        Triangle: stroke speed [m/s]; sine: frequency [Hz].
+    amplitude : float
+        Position amplitude [m].
+    cycles : float
+        Number of cycles.
+    """
     role: str
     n_c: int
     kind: str                     # triangle | sine
@@ -69,6 +85,13 @@ class RunSpec:
 
 
 def triangle_amplitude(speed: float) -> float:
+    """The amplitude [m] of a triangle run at *speed*: about 0.3 s of constant speed per direction, 6 to 30 mm.
+
+    Parameters
+    ----------
+    speed : float
+        Stroke speed [m/s].
+    """
     return min(TRIANGLE_MAX_AMPLITUDE, max(0.006, 0.5 * speed * TRIANGLE_PLATEAU_S))
 
 
@@ -90,7 +113,17 @@ def friction_design() -> list[RunSpec]:
 
 
 def standard_design(*, quick: bool = False, validation: bool = True, friction: bool = False) -> list[RunSpec]:
-    """The standard campaign (see the module docstring); *quick* keeps a thinned subset; *friction* adds stage 0."""
+    """The standard campaign (see the module docstring); *quick* keeps a thinned subset; *friction* adds stage 0.
+
+    Parameters
+    ----------
+    quick : bool
+        A thinned subset (fewer speeds, settings and sines).
+    validation : bool
+        Include the validation sines (Section 5.3).
+    friction : bool
+        Add the low-speed runs of the friction stage 0.
+    """
     v1: tuple[float, ...]
     settings: tuple[int, ...]
     v2: tuple[float, ...]
@@ -114,7 +147,15 @@ def standard_design(*, quick: bool = False, validation: bool = True, friction: b
 
 
 def validation_design(*, quick: bool = False, settings=(0, 15, 35)) -> list[RunSpec]:
-    """Sines only (Section 5.3): a validation campaign for another damper or stack."""
+    """Sines only (Section 5.3): a validation campaign for another damper or stack.
+
+    Parameters
+    ----------
+    quick : bool
+        Three frequencies instead of seven.
+    settings : sequence of int
+        Bleed needle settings [clicks].
+    """
     freqs = (0.5, 1.0, 3.0) if quick else (0.25, 0.5, 1.0, 2.0, 3.0, 4.0, 6.0)
     return [RunSpec("validation", n, "sine", f, sine_amplitude(f, n), 2.0) for n in settings for f in freqs]
 
@@ -122,7 +163,25 @@ def validation_design(*, quick: bool = False, settings=(0, 15, 35)) -> list[RunS
 def synthesize_run(params, spec: RunSpec, *, seed: int = 0, force_noise_N: float = DEFAULT_FORCE_NOISE_N,
                    position_noise_m: float = DEFAULT_POSITION_NOISE_M, sample_rate: float = DEFAULT_SAMPLE_RATE,
                    disturbance=None):
-    """A rig-like measurement of *spec* on *params* (the run's n_c set), with role and speed in its metadata."""
+    """A rig-like measurement of *spec* on *params* (the run's n_c set), with role and speed in its metadata.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    spec : RunSpec
+        The run.
+    seed : int
+        Seed of the noise.
+    force_noise_N : float
+        RMS of the load-cell noise [N].
+    position_noise_m : float
+        RMS of the LVDT noise [m].
+    sample_rate : float
+        Sampling rate [Hz].
+    disturbance : None, bool, float or damperlab.rig.Disturbance
+        A sinusoidal force disturbance (:func:`damperlab.rig.synthesize`).
+    """
     # a type without the bleed needle (a remote reservoir's adjusters) is measured at its own settings
     p = params.replace(n_c=spec.n_c) if "n_c" in params.values else params
     m = synthesize(p, spec.excitation(), seed=seed, force_noise_N=force_noise_N,
@@ -139,6 +198,24 @@ def write_campaign(params, outdir: str | Path, design: list[RunSpec] | None = No
     """Synthesize every run of *design* (default :func:`standard_design`) into *outdir* with a manifest.
 
     Run i gets noise seed ``seed + i``. Returns the manifest's path.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper to synthesize the runs of.
+    outdir : str or pathlib.Path
+        The campaign folder to write.
+    design : list of RunSpec, optional
+        The runs (None: :func:`standard_design`).
+    seed : int
+        Noise seed of the first run; run i gets ``seed + i``.
+    name : str, optional
+        Name of the campaign (None: from the damper's name).
+    progress : callable, optional
+        Called with each run's name when it is written.
+    noise : Any
+        Options of the synthetic rig: ``force_noise_N`` [N], ``position_noise_m`` [m], ``sample_rate`` [Hz],
+        ``disturbance``.
     """
     from ..outputs import atomic_folder
     design = standard_design() if design is None else design

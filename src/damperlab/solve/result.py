@@ -133,12 +133,12 @@ class SimResult(Result):
 
         Parameters
         ----------
-        ax : matplotlib Axes, optional
-            Draw the CVP onto these axes instead of a new three-panel figure.
+        ax : Axes, optional
+            Axes for the CVP alone (None: a new figure with force-time, force-displacement and the CVP).
         title : str
-            The figure's title (default: the set's name, its settings and the excitation).
-        convention : str
-            Force sign of the figure: ``"thesis"`` ((4.5), compression < 0) or ``"dyno"`` (compression > 0).
+            Title (default: the damper, its settings and the excitation).
+        convention : {"thesis", "dyno"}
+            Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
         """
         from ..plotting import plot_cvp, result_overview
         shown = self.in_convention(convention)

@@ -248,7 +248,7 @@ def settings_text(params) -> str:
     Parameters
     ----------
     params : DamperParams
-        The damper set (its model's settings keys and p_gas0 [Pa], written in bar).
+        The parameter set (its adjusters [clicks] and gas charge p_gas0 [Pa], shown in bar).
     """
     from ..models import model_of
     keys = [k for k in (*model_of(params).settings, "p_gas0") if getattr(params, k, None) is not None]

@@ -43,7 +43,15 @@ FORCE_FRACTION = 1.0
 
 
 class LimitError(DamperlabError):
-    """A trajectory or set-up beyond a limit; the message names the limit, the value and where."""
+    """A trajectory or set-up beyond a limit; the message names the limit, the value and where.
+
+    Parameters
+    ----------
+    limit : str
+        The limit exceeded (e.g. "damper stroke", "ram stroke", "dimensions").
+    message : str
+        One line naming the limit, the value and where it is exceeded.
+    """
 
     def __init__(self, limit: str, message: str):
         super().__init__(message)
@@ -59,7 +67,24 @@ def _length(name: str, value: float) -> float:
 
 @dataclasses.dataclass(frozen=True)
 class DamperDimensions:
-    """Panel 2 of Fig. 3.4: maximum and minimum damper length, the margin and the installation preload."""
+    """Panel 2 of Fig. 3.4: maximum and minimum damper length, the margin and the installation preload.
+
+    Parameters
+    ----------
+    length_max : float
+        Maximum (fully extended) damper length L_max [m].
+    length_min : float
+        Minimum (fully compressed) damper length L_min [m]; the stroke is S = L_max - L_min.
+    margin : float
+        Margin kept from each end of the stroke [m] (default 0: the full stroke, Section 5.3).
+    preload : float
+        Compression of the damper at installation [m] (step 6.4: 3 mm), below half the stroke and at least
+        *margin*.
+    ram_stroke : float
+        Stroke of the rig's ram [m] (Table 3.1: 250 mm).
+    install_position : float
+        Ram position at installation [m] (10 mm above the bottom stop).
+    """
     length_max: float
     length_min: float
     margin: float = DEFAULT_MARGIN
@@ -119,7 +144,21 @@ class DamperDimensions:
     @classmethod
     def from_damper(cls, params, *, length_max: float | None = None, length_min: float | None = None,
                     margin: float | None = None, preload: float | None = None) -> DamperDimensions:
-        """Dimensions entered, or those of the damper set: L_max = L_ext (else 410 mm), L_min = L_max - x_max."""
+        """Dimensions entered, or those of the damper set: L_max = L_ext (else 410 mm), L_min = L_max - x_max.
+
+        Parameters
+        ----------
+        params : DamperParams
+            The damper set (its L_ext [m] and x_max [m]).
+        length_max : float, optional
+            Maximum damper length [m] (None: the set's L_ext, else 0.410 m).
+        length_min : float, optional
+            Minimum damper length [m] (None: length_max - x_max).
+        margin : float, optional
+            Margin at each end of the stroke [m] (None: the default, 0).
+        preload : float, optional
+            Compression at installation [m] (None: the default, 3 mm).
+        """
         lmax = length_max if length_max is not None else (getattr(params, "L_ext", None) or 0.410)
         lmin = length_min if length_min is not None else lmax - params.x_max
         return cls(lmax, lmin, DEFAULT_MARGIN if margin is None else margin,
@@ -132,12 +171,36 @@ class DamperDimensions:
 
 # ---- trajectory types ------------------------------------------------------------------------------------
 def sine(freq: float, amplitude: float, cycles: float, dims: DamperDimensions) -> Sine:
-    """Sine about mid-stroke, starting at rest at mid - A (the thesis' CVP/PVP runs)."""
+    """Sine about mid-stroke, starting at rest at mid - A (the thesis' CVP/PVP runs).
+
+    Parameters
+    ----------
+    freq : float
+        Frequency [Hz].
+    amplitude : float
+        Amplitude [m].
+    cycles : float
+        Number of cycles.
+    dims : DamperDimensions
+        The installed damper's dimensions (its mid-stroke).
+    """
     return Sine(freq, amplitude, dims.mid, cycles)
 
 
 def triangle(velocity: float, amplitude: float, cycles: float, dims: DamperDimensions) -> Triangle:
-    """Smoothed triangle at constant velocity about mid-stroke (Fig. 5.2)."""
+    """Smoothed triangle at constant velocity about mid-stroke (Fig. 5.2).
+
+    Parameters
+    ----------
+    velocity : float
+        Stroke speed [m/s].
+    amplitude : float
+        Amplitude [m].
+    cycles : float
+        Number of cycles.
+    dims : DamperDimensions
+        The installed damper's dimensions (its mid-stroke).
+    """
     return Triangle(velocity, amplitude, dims.mid, cycles)
 
 
@@ -146,7 +209,21 @@ def step(height: float, dims: DamperDimensions, *, ramp: float | None = None, du
     """A step of *height* centred on mid-stroke (from mid - h/2 to mid + h/2).
 
     *ramp* None: as fast as the supply allows with 20 % headroom (the half-cosine's peak speed
-    pi/2 h / ramp at 0.8 v_max), at least 5 ms."""
+    pi/2 h / ramp at 0.8 v_max), at least 5 ms.
+
+    Parameters
+    ----------
+    height : float
+        Step height [m].
+    dims : DamperDimensions
+        The installed damper's dimensions (its mid-stroke).
+    ramp : float, optional
+        Duration of the half-cosine ramp [s] (None: as fast as the supply allows, with headroom).
+    duration : float
+        Duration of the trajectory [s].
+    limits : RigLimits, optional
+        The rig's limits (None: Table 3.1).
+    """
     if ramp is None:
         v = 0.8 * (limits or RigLimits()).max_speed
         ramp = max(0.005, math.pi / 2 * abs(height) / v)
@@ -154,12 +231,30 @@ def step(height: float, dims: DamperDimensions, *, ramp: float | None = None, du
 
 
 def from_csv(path: str | Path) -> Trajectory:
-    """A damper-compression history x(t) from a CSV with columns t_s, x_m."""
+    """A damper-compression history x(t) from a CSV with columns t_s, x_m.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A CSV with columns t_s [s], x_m [m].
+    """
     return Trajectory.from_csv(path)
 
 
 def pvp_sines(speeds: list[float], amplitude: float, cycles: float, dims: DamperDimensions) -> list[Sine]:
-    """A PVP programme: sines of one amplitude whose peak velocity 2 pi f A takes each of *speeds*."""
+    """A PVP programme: sines of one amplitude whose peak velocity 2 pi f A takes each of *speeds*.
+
+    Parameters
+    ----------
+    speeds : list of float
+        Peak velocities [m/s].
+    amplitude : float
+        Amplitude of the sines [m].
+    cycles : float
+        Cycles per sine.
+    dims : DamperDimensions
+        The installed damper's dimensions (its mid-stroke).
+    """
     return [sine(v / (2.0 * math.pi * amplitude), amplitude, cycles, dims) for v in speeds]
 
 
@@ -178,7 +273,27 @@ def sample(exc: Excitation, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 # ---- preview and checks ------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class Preview:
-    """Panel 5 of Fig. 3.4: the trajectory sampled at the rig's rate, with its predicted force."""
+    """Panel 5 of Fig. 3.4: the trajectory sampled at the rig's rate, with its predicted force.
+
+    Parameters
+    ----------
+    excitation : damperlab.excitation.Excitation
+        The trajectory previewed.
+    t : numpy.ndarray
+        Sample times at the rig's rate [s].
+    x : numpy.ndarray
+        Damper compression from L_max [m].
+    v : numpy.ndarray
+        Rod velocity [m/s].
+    a : numpy.ndarray
+        Rod acceleration [m/s^2].
+    ram : numpy.ndarray
+        Ram position r = x + offset [m].
+    force : numpy.ndarray, optional
+        Predicted damper force [N] (None: not predicted).
+    checks : tuple of (str, float, float, str)
+        Each limit checked: (limit, peak value, allowed value, unit).
+    """
     excitation: Excitation
     t: np.ndarray
     x: np.ndarray
@@ -193,7 +308,15 @@ class Preview:
                 "checks": [{"limit": n, "peak": p, "allowed": a, "unit": u} for n, p, a, u in self.checks]}
 
     def plot(self, fig: Any = None, title: str = "") -> Any:
-        """The trajectory and its predicted force; returns the Figure and writes nothing."""
+        """The trajectory and its predicted force; returns the Figure and writes nothing.
+
+        Parameters
+        ----------
+        fig : Figure, optional
+            Figure to draw into (None: a new one).
+        title : str
+            Title of the figure.
+        """
         from ..plotting import plot_preview
         return plot_preview(self, fig, title=title)
 
@@ -205,7 +328,23 @@ def _where(t: np.ndarray, beyond: np.ndarray, total: float) -> str:
 
 def check_trajectory(exc: Excitation, dims: DamperDimensions, limits: RigLimits | None = None, *,
                      params=None, fs: float = 2000.0, predict_force: bool = True) -> Preview:
-    """Preview *exc* and check it against every limit (module docstring); raise :class:`LimitError`."""
+    """Preview *exc* and check it against every limit (module docstring); raise :class:`LimitError`.
+
+    Parameters
+    ----------
+    exc : damperlab.excitation.Excitation
+        The trajectory: damper compression from L_max [m] against time [s].
+    dims : DamperDimensions
+        The installed damper's dimensions.
+    limits : RigLimits, optional
+        The rig's limits (None: Table 3.1).
+    params : DamperParams, optional
+        The damper model that predicts the force (None: no force check).
+    fs : float
+        Sampling rate of the preview [Hz].
+    predict_force : bool
+        Predict the force with *params* and check it against the load cell's range.
+    """
     lim = limits or RigLimits()
     if getattr(exc, "x_mid", 0.0) is None:                    # an unresolved sine/triangle: about mid-stroke
         exc = exc.resolved(dims.mid * 2.0)  # type: ignore[attr-defined]
@@ -276,7 +415,17 @@ def predicted_force(exc: Excitation, params, t: np.ndarray) -> np.ndarray:
 # ---- programmes (TOML) ------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class ProgrammeRun:
-    """One run of a programme: a needle setting and an excitation."""
+    """One run of a programme: a needle setting and an excitation.
+
+    Parameters
+    ----------
+    n_c : int, optional
+        Bleed needle setting [clicks] (None: as set).
+    excitation : damperlab.excitation.Excitation
+        The trajectory.
+    speed : float, optional
+        Peak speed [m/s].
+    """
     n_c: int | None
     excitation: Excitation
     speed: float | None
@@ -284,7 +433,31 @@ class ProgrammeRun:
 
 @dataclasses.dataclass(frozen=True)
 class Programme:
-    """A test programme such as "the PVP of Section 5.2: 8 speeds, 30 cycles each, n_c 0..40 in 5 steps"."""
+    """A test programme such as "the PVP of Section 5.2: 8 speeds, 30 cycles each, n_c 0..40 in 5 steps".
+
+    Parameters
+    ----------
+    name : str
+        Name of the programme.
+    kind : {"sine", "triangle"}
+        Sines (a PVP) or triangle strokes (Section 5.2).
+    speeds : tuple of float
+        Peak speeds of the runs [m/s].
+    amplitude : float
+        Position amplitude [m].
+    cycles : float
+        Cycles per run.
+    n_c : tuple of int or None
+        Bleed needle settings [clicks] (None: as set).
+    damper : str, optional
+        The damper set the programme is for.
+    note : str
+        A note.
+    dimensions : dict of str to float
+        Damper dimensions given in the file (length_max, length_min, margin, preload) [m].
+    source : pathlib.Path, optional
+        The file it was read from.
+    """
     name: str
     kind: str
     speeds: tuple[float, ...]
@@ -297,6 +470,13 @@ class Programme:
     source: Path | None = None
 
     def runs(self, dims: DamperDimensions) -> list[ProgrammeRun]:
+        """The runs of the programme: every speed at every needle setting, as sines or triangles within *dims*.
+
+        Parameters
+        ----------
+        dims : DamperDimensions
+            The installed damper's dimensions (they place the trajectories in the stroke).
+        """
         out = []
         for nc in self.n_c:
             for v in self.speeds:
@@ -317,7 +497,13 @@ def _quantity(value: Any, name: str, label: str, dimension: str, unit: str) -> f
 
 
 def load_programme(path: str | Path) -> Programme:
-    """Read a programme TOML (see ``examples/programme-pvp-5.2.toml``)."""
+    """Read a programme TOML (see ``examples/programme-pvp-5.2.toml``).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The programme TOML file; quantities may carry units (e.g. '39 mm', '0.2 m/s').
+    """
     path = Path(path)
     label = str(path)
     try:
@@ -379,7 +565,24 @@ def load_programme(path: str | Path) -> Programme:
 def force_limited_speed(params, amplitude: float, limits: RigLimits | None = None,
                         n: int = 6) -> tuple[float | None, float]:
     """Peak speed at which the model's sine force at *amplitude* reaches the load cell's range (None if never
-    below the rig's speed limit) and the largest |F| at the speed limit [N]."""
+    below the rig's speed limit) and the largest |F| at the speed limit [N].
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper model.
+    amplitude : float
+        Sine amplitude [m].
+    limits : RigLimits, optional
+        The rig's limits (None: Table 3.1).
+    n : int
+        Speeds sampled up to the rig's speed limit.
+
+    Returns
+    -------
+    (float or None, float)
+        The force-limited peak speed [m/s] (None: none below the speed limit) and the largest |F| there [N].
+    """
     from ..analysis.characteristics import pvp_from_model
     lim = limits or RigLimits()
     speeds = np.linspace(lim.max_speed / n, lim.max_speed, n)
