@@ -843,15 +843,22 @@ def sweep_page(wb) -> None:
             ax.set_ylabel("rebound force at peak velocity [N]")
         else:
             im = ax.pcolormesh(np.arange(da.shape[1]), np.arange(da.shape[0]), da.values, shading="auto")
-            ax.set_yticks(np.arange(da.shape[0]), [f"{v:.4g}" for v in da[da.dims[0]].values])
-            ax.set_xticks(np.arange(da.shape[1]), [f"{v:.4g}" for v in da[da.dims[1]].values])
-            ax.set_ylabel(da.dims[0])
-            ax.set_xlabel(da.dims[1] + (" [Pa]" if da.dims[1] == "p_gas0" else ""))
+
+            def ticks(dim: str, n: int) -> tuple[np.ndarray, list[str]]:
+                # at most 10 labels an axis (a 40-point axis stays legible); gas charges in bar
+                k = np.unique(np.linspace(0, n - 1, min(n, 10)).round().astype(int))
+                vals = da[dim].values[k] / (1e5 if dim == "p_gas0" else 1.0)
+                return k, [f"{v:.4g}" for v in vals]
+            ax.set_yticks(*ticks(da.dims[0], da.shape[0]))
+            ax.set_xticks(*ticks(da.dims[1], da.shape[1]))
+            ax.set_ylabel(da.dims[0] + (" [bar]" if da.dims[0] == "p_gas0" else ""))
+            ax.set_xlabel(da.dims[1] + (" [bar]" if da.dims[1] == "p_gas0" else ""))
             fig.colorbar(im, ax=ax, label="rebound force at peak velocity [N]")
-            for i in range(da.shape[0]):
-                for j in range(da.shape[1]):
-                    ax.text(j, i, f"{float(da.values[i, j]):.0f}", ha="center", va="center", fontsize=8,
-                            color="white")
+            if da.shape[0] <= 10 and da.shape[1] <= 10:      # the values written in the cells while they fit
+                for i in range(da.shape[0]):
+                    for j in range(da.shape[1]):
+                        ax.text(j, i, f"{float(da.values[i, j]):.0f}", ha="center", va="center", fontsize=8,
+                                color="white")
         ax.set_title(f"sweep of {damper.value}: {'; '.join(vary)}\n(PVP at {f_top:g} Hz, full stroke)", fontsize=10)
         fig.tight_layout()
         heat.set_source(figs.data_url(figs.save(fig, wb.work.path("figures", "sweep-heatmap.png"))))
