@@ -1,6 +1,7 @@
 """Benchmark of the damper solvers (issue: core model). Run by hand: python benchmarks/bench_model.py
 
-10 s of a 1 Hz full-stroke sine on tfx-baseline (bleed closed). Prints, in one process:
+10 s of a 1 Hz full-stroke sine on tfx-baseline-thesis (bleed closed: the thesis' damper, whose equations the
+frozen kernel and the plain-Python reference implement). Prints, in one process:
 - the compiled RK4 at h = 1e-4 s (Section 5.1) BEFORE the damper-model interface (issue 10: the frozen
   kernel of benchmarks/_frozen_v0.py) and AFTER it (the kernel generated from the emulsion model):
   real-time factors and their ratio;
@@ -9,11 +10,13 @@
 - (b) scipy's solve_ivp(method="Radau") with a plain-Python right-hand side;
 - the adaptive compiled Rosenbrock solver: real-time factor and its force error (NRMS) against a
   compiled RK4 reference at h = 1e-6 s.
+- the compiled RK4 at h = 1e-4 s on the bundled default tfx-baseline (orifice-gap valves, distributed contact).
 Ratios are what to compare: the machine is shared and noisy. Each compiled timing is the best of 3.
 """
 from __future__ import annotations
 
 import math
+import os
 import platform
 import time
 
@@ -59,7 +62,7 @@ def best_of_frozen(n, P, exc):
 
 
 def main() -> None:
-    P = load_damper("tfx-baseline")
+    P = load_damper("tfx-baseline-thesis")
     # the plain-Python baselines would re-solve the shim stacks (Appendix B) at every call: give them the
     # stacks' stiffnesses as numbers, as the compiled constants vector holds them
     c = constants(P)
@@ -107,7 +110,9 @@ def main() -> None:
 
     print(f"machine: {platform.processor() or platform.machine()}, {platform.python_implementation()} "
           f"{platform.python_version()}")
-    print(f"simulated time: {T_END:g} s of a 1 Hz full-stroke sine, tfx-baseline")
+    load = " ".join(open("/proc/loadavg").read().split()[:3]) if os.path.exists("/proc/loadavg") else "unknown"
+    print(f"load average {load}; {os.cpu_count()} cores")
+    print(f"simulated time: {T_END:g} s of a 1 Hz full-stroke sine, tfx-baseline-thesis")
     print(f"BEFORE (frozen kernel)   : {t_old:8.4f} s  = {T_END / t_old:7.0f}x real time")
     print(f"compiled RK4, h = 1e-4 s : {t_rk4:8.4f} s  = {T_END / t_rk4:7.0f}x real time  "
           f"(NRMS vs h = 1e-6 s: {nrms_rk4:.1e})  AFTER (model interface), {t_old / t_rk4:.2f}x the "
@@ -119,6 +124,12 @@ def main() -> None:
     print(f"adaptive Rosenbrock      : {t_ada:8.4f} s  = {T_END / t_ada:7.0f}x real time, "
           f"{res_ada.steps} steps, NRMS vs h = 1e-6 s: {nrms_ada:.1e} (target < 5e-3)")
     print(f"ratio adaptive / RK4 speed: {t_rk4 / t_ada:.1f}")
+    D = load_damper("tfx-baseline")
+    exc_d = Sine(1.0, D.x_max / 2, cycles=T_END).resolved(D.x_max)
+    simulate(D, Sine(1.0, D.x_max / 2, cycles=0.1))
+    t_d, _ = best_of(5, lambda: simulate(D, exc_d, dt=1e-4, out_dt=1e-3))
+    print(f"the default tfx-baseline (orifice-gap, distributed contact), RK4 h = 1e-4 s: {t_d:8.4f} s = "
+          f"{T_END / t_d:7.0f}x real time ({t_d / t_rk4:.2f}x the time of the thesis set)")
 
 
 if __name__ == "__main__":
