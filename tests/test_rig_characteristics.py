@@ -140,3 +140,15 @@ def test_error_metrics_against_their_definitions():
         e_rms(measured, measured[:-1])
     with pytest.raises(DamperlabError, match="constant"):
         e_nrms(np.ones(10), np.zeros(10))
+
+
+def test_model_pvp_takes_its_frequencies_as_a_numpy_array():
+    """freqs may be any sequence: a numpy array gave 'truth value of an array is ambiguous' (found by a benchmark)."""
+    import numpy as np
+
+    from damperlab.analysis.characteristics import pvp_from_model
+    from damperlab.params import load_damper
+    p = load_damper("tfx-baseline")
+    a = pvp_from_model(p, np.array([0.5, 1.0]))
+    b = pvp_from_model(p, [0.5, 1.0])
+    assert np.array_equal(a.F, b.F) and a.label == b.label

@@ -323,7 +323,7 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
     from ..solve import default_dt, simulate
 
     amp = default_amplitude(params, amplitude)
-    if not freqs:
+    if len(freqs) == 0:          # any sequence, a numpy array included
         raise DamperlabError("a PVP needs at least one excitation frequency")
     step = default_dt(params) if dt is None else dt
     out, warnings = [], []
@@ -343,7 +343,7 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
         out.append((res.v[last], res.F[last]))
     from ..solve import settings_text
     pvp = pvp_from_cycles(out, freqs=list(freqs), amplitude=amp,
-                          label=f"PVP of {params.name}" + (f" ({settings_text(params)})" if freqs else "")
+                          label=f"PVP of {params.name}" + (f" ({settings_text(params)})" if len(freqs) else "")
                           + f", simulated, amplitude {amp * 1e3:.3g} mm")
     return dataclasses.replace(pvp, warnings=tuple(warnings))
 

@@ -105,7 +105,7 @@ def pvp_batch(variants: Sequence[Any], freqs: Sequence[float], amplitude: float 
     from ..solve.kernels import batch_kernels
     if not variants:
         raise DamperlabError("a batch PVP needs at least one variant")
-    if not freqs:
+    if len(freqs) == 0:
         raise DamperlabError("a PVP needs at least one excitation frequency")
     model = model_of(variants[0])
     for p in variants:
