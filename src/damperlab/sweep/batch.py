@@ -17,7 +17,13 @@ the batch several times cheaper while it returns the same numbers (to about 1e-8
    therefore starts at the reversal before its peak (BDC for compression, TDC for rebound) in that
    equilibrium and runs only to the end of its sample window: 0.28 of a cycle instead of *cycles* cycles.
    ``check=True`` runs every job a second time from the reversal before (half a cycle earlier) and
-   reports the largest difference: the steady-cycle check.
+   reports the largest difference: the steady-cycle check. This holds for valves that open at dp = 0. A
+   preloaded valve (the dished seat of the bounded tfx-baseline) stays shut below its cracking pressure,
+   so a mean pressure difference between the chambers equalises only through the bleed, over many
+   cycles: with the bleed nearly closed the per-variant path's two-cycle PVP is itself 1e-5 to 1e-3 of the
+   force from steady (4.7e-5 at n_c = 20, 1.1e-4 at n_c = 40, 1e-3 at n_c = 40 and 16 bar: two against
+   four cycles), and the batch agrees with it only to within that (tests/test_sweep_batch.py); the
+   half-cycle check does not see this slow mode.
 3. Each job is integrated with the adaptive Dormand-Prince 5(4) pair (explicit, error per step held at
    *rtol*), which takes the large steps the smooth parts of a stroke allow, instead of the fixed 1e-4 s;
    the samples between steps come from the cubic Hermite interpolant of the states (fourth order).
