@@ -504,6 +504,16 @@ def test_long_work_cancels_and_the_page_stays_responsive(page, server, shots):
     expect(pg.get_by_test_id("sweep-job")).not_to_contain_text("cancelled")      # the new job's text
     _job_done(pg, "sweep")
     expect(pg.get_by_test_id("sweep-heatmap").locator("img")).to_have_attribute("src", re.compile("^data:image/png"))
+    # the inverse design against the PVP of the same set at n_c = 30, varying n_c (a small search in a child
+    # process): the best design is closer to the target than the start, and the overlay is shown
+    fill(pg, "design-target-set", "n_c=30")
+    fill(pg, "design-vary", "n_c")
+    click(pg, "design-run")
+    _job_done(pg, "design")
+    text = pg.get_by_test_id("design-result").inner_text()
+    m = re.search(r"RMS error ([\d.]+) % of the force range \(start ([\d.]+) %\)", text)
+    assert m and float(m.group(1)) < float(m.group(2)), text
+    expect(pg.get_by_test_id("design-overlay").locator("img")).to_have_attribute("src", re.compile("^data:image/png"))
     shot(pg, shots, "sweep")
 
 
