@@ -19,7 +19,9 @@ cannot separate is held at its prior and said so (:data:`HELD`): the discharge c
 (only Cd a_v enters the turbulent drop, so it is the port area that is fitted), the curtain's discharge
 coefficient (Cd_gap pi D_v a_v / k_s enters the gap flow, so k_s carries it), the thesis' loss constants
 k, C1, C2 where the orifice-gap law is not used (their lift term trades with k_s), and the oil's viscosity
-against temperature (the time-domain model runs at one viscosity; see :func:`temperature_note`).
+against temperature unless the runs' temperatures vary (then each run is modelled at its own temperature,
+:func:`damperlab.physics.temperature.params_at`, and the law's slope, nu_2 with nu_1 held, is fitted; see
+:func:`temperature_note`).
 """
 from __future__ import annotations
 
@@ -41,6 +43,7 @@ class Effective:
     typical: float = 1.0             #: the optimiser's scale where the prior is 0
     setting: str | None = None       #: the adjuster key the runs must vary for this parameter to be fitted
     law: str | None = None           #: only under this loss_model
+    temperature: bool = False        #: only where the training runs' temperatures vary (TEMPERATURE_SPREAD_K)
 
 
 #: the candidates, in the order they are reported
@@ -68,7 +71,16 @@ CANDIDATES: tuple[Effective, ...] = (
     Effective("L_gas0", "gas", "gas-column height at full extension: the gas volume, from the gas force against "
                                "position (4.20)", 0.3, 3.0),
     Effective("V_gas0", "gas", "gas volume at full extension, from the gas force against position (4.20)", 0.3, 3.0),
+    Effective("nu_2", "oil", "viscosity-temperature coefficient: the kinematic viscosity at T_2_C with nu_1 at T_1_C "
+                             "held, i.e. the slope B of Walther's law (ASTM D341)", 0.5, 2.0, temperature=True),
 )
+
+#: the training runs' (median) temperatures must span at least this much for the viscosity's temperature
+#: coefficient to be fitted: 10 K changes a 5W oil's viscosity by about 30 % near 30 degC (Walther), which moves
+#: the bounded valves' laminar terms, and so the force, by a few tenths of a per cent of its range
+TEMPERATURE_SPREAD_K = 10.0
+#: the keys of the viscosity-temperature law a set must hold for the coefficient to be fitted
+THERMAL_LAW_KEYS = ("T_ref_C", "nu_1", "T_1_C", "nu_2", "T_2_C", "alpha_l")
 
 #: keys held at their prior whatever the runs, with the reason (reported with the prior's value)
 HELD: dict[str, str] = {
@@ -86,8 +98,8 @@ HELD: dict[str, str] = {
     "D_b": "bleed bore: only the largest needle openings reach its area; the pitch carries the area per click",
     "theta": "needle cone angle: trades with the pitch (both set the area per click)",
     "mu": "viscosity at the reference temperature: trades with the laminar terms and the port area",
-    "nu_1": "viscosity-temperature law (Walther): the time-domain model runs at one temperature",
-    "nu_2": "viscosity-temperature law (Walther): the time-domain model runs at one temperature",
+    "nu_1": "viscosity-temperature law (Walther): its level at T_1_C trades with the port areas and laminar terms",
+    "nu_2": "viscosity-temperature law (Walther): fitted only where the training runs' temperatures vary",
     "f_v": "gas fraction of the emulsion: trades with the gas volume at the runs' speeds",
     "kappa": "polytropic coefficient of the gas: held at nitrogen's 1.4 (4.20)",
 }
@@ -124,12 +136,21 @@ class Candidate:
         return self.prior if self.prior > 0 else self.spec.typical
 
 
+def has_thermal_law(params: Any) -> bool:
+    """Whether *params* holds the viscosity-temperature law (Walther's two points, T_ref_C, alpha_l)."""
+    keys = set(params.schema.by_name)
+    return all(k in keys and getattr(params, k, None) is not None for k in THERMAL_LAW_KEYS)
+
+
 def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = (),
-               derived: Mapping[str, float] | None = None) -> tuple[list[Candidate], dict[str, str]]:
+               derived: Mapping[str, float] | None = None, temperature_spread_K: float | None = None
+               ) -> tuple[list[Candidate], dict[str, str]]:
     """(the free candidates of *params*' type, {key: why it is held}) for runs that vary the settings *varied*.
 
     *varied* maps each adjuster key to the number of distinct values the training runs use; *known*
-    are the keys the user gave (``--set``): those are never fitted.
+    are the keys the user gave (``--set``): those are never fitted. *temperature_spread_K*: the span of the
+    training runs' temperatures (None: no temperature recorded); the viscosity's temperature coefficient is a
+    candidate only when it is at least :data:`TEMPERATURE_SPREAD_K`.
     """
     keys = set(params.schema.by_name)
     derived = derived or {}
@@ -143,6 +164,12 @@ def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = ()
             continue
         if spec.law is not None and loss_law(params) != spec.law:
             continue
+        if spec.temperature:
+            if not has_thermal_law(params):
+                continue
+            if temperature_spread_K is None or temperature_spread_K < TEMPERATURE_SPREAD_K:
+                held[spec.key] = temperature_note(temperature_spread_K)
+                continue
         if spec.setting is not None and varied.get(spec.setting, 0) < 2:
             held[spec.key] = (f"the training runs use {varied.get(spec.setting, 0)} value(s) of {spec.setting}; "
                               "the area per click needs at least 2 settings")
@@ -157,22 +184,27 @@ def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = ()
                 continue
             lo, hi = prior * spec.lo_factor, prior * spec.hi_factor
         free.append(Candidate(spec, prior, lo, hi))
+    fitted = {c.key for c in free}
     for key, why in HELD.items():
-        if key in keys and key not in known:
+        if key in keys and key not in known and key not in fitted:
+            if key == "nu_1" and "nu_2" in fitted:
+                why = ("viscosity at T_1_C: the level of Walther's law, which trades with the port areas and the "
+                       "laminar terms; its slope (nu_2) is fitted to the runs' temperatures")
             held.setdefault(key, why)
     return free, held
 
 
-def temperature_note(spans_K: Sequence[float]) -> str:
-    """Why the viscosity's temperature coefficient is not fitted, given each run's temperature span [K]."""
-    if not spans_K:
-        return "the runs record no temperature: the viscosity-temperature law is held at the prior's"
-    top = max(spans_K)
-    return (f"the runs' temperatures span up to {top:.1f} K; the time-domain model runs at the set's one viscosity, so "
-            "the viscosity-temperature law (nu_1, nu_2) is held at the prior's and not identified")
+def temperature_note(spread_K: float | None) -> str:
+    """Why the viscosity's temperature coefficient is not fitted, given the training runs' temperature spread [K]."""
+    if spread_K is None:
+        return ("the runs record no temperature: the viscosity-temperature law (nu_1, nu_2) is held at the prior's "
+                "and the model runs at the set's viscosity mu")
+    return (f"the training runs' temperatures span {spread_K:.1f} K, less than the {TEMPERATURE_SPREAD_K:g} K that "
+            "constrain it: the viscosity-temperature law (nu_1, nu_2) is held at the prior's and the model runs at "
+            "the set's viscosity mu")
 
 
 Guess = Callable[[Mapping[str, float]], Mapping[str, float]]
 
 __all__ = ["Effective", "Candidate", "CANDIDATES", "HELD", "OUTSIDE_KEYS", "candidates", "temperature_note",
-           "loss_law"]
+           "loss_law", "has_thermal_law", "TEMPERATURE_SPREAD_K", "THERMAL_LAW_KEYS"]

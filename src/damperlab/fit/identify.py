@@ -43,7 +43,7 @@ from scipy import optimize, stats
 from ..analysis.metrics import e_nrms, within_stroke
 from ..errors import DamperlabError
 from .correlations import IDENTIFIABLE_REL_CI
-from .effective import OUTSIDE_KEYS, Candidate, candidates, temperature_note
+from .effective import OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, Candidate, candidates, has_thermal_law
 from .perrun import correlation_time
 
 #: fewest training runs: the valves of both directions, the throttle and the gas need more than one curve
@@ -83,6 +83,7 @@ class IdentRun:
     F: np.ndarray = dataclasses.field(repr=False)
     speed: float                     # peak |v| [m/s]
     temperature_span_K: float | None = None
+    temperature_C: float | None = None   # the record's median temperature (None: no temperature channel)
     e_nrms: float | None = None
     e_nrms_cv: float | None = None   # leave-one-setting-out prediction
     F_model: np.ndarray | None = dataclasses.field(default=None, repr=False)
@@ -132,6 +133,7 @@ class Identification:
     command: str
     warnings: list[str]
     time_s: dict[str, float]
+    temperature: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def training(self) -> list[IdentRun]:
         return [r for r in self.runs if r.role == "training"]
@@ -147,7 +149,8 @@ class Identification:
             "type": self.type, "prior": self.prior_name, "known": {k: str(v) for k, v in self.known.items()},
             "validation": self.validation,
             "runs": [{"file": r.file, "role": r.role, "e_nrms": r.e_nrms, "e_nrms_cv": r.e_nrms_cv,
-                      "speed_mps": r.speed, "settings": r.settings} for r in self.runs],
+                      "speed_mps": r.speed, "settings": r.settings, "temperature_C": r.temperature_C}
+                     for r in self.runs],
             "e_nrms_training_max": agg(r.e_nrms for r in self.training()),
             "e_nrms_held_out_max": agg(r.e_nrms for r in self.held_out()),
             "e_nrms_cv_max": agg(r.e_nrms_cv for r in self.runs),
@@ -158,6 +161,7 @@ class Identification:
             "correlation": {"keys": list(self.correlation_keys),
                             "matrix": [[float(v) for v in row] for row in self.correlation]},
             "starts": self.starts, "lumped_cvp": self.lumped, "warnings": self.warnings, "time_s": self.time_s,
+            "temperature": self.temperature,
         }
 
 
@@ -304,7 +308,7 @@ class _Problem:
     scales: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
-    runs: list[tuple[str, dict[str, float], np.ndarray, np.ndarray, np.ndarray]]   # name, settings, t, x, F
+    runs: list[tuple[str, dict[str, float], np.ndarray, np.ndarray, np.ndarray, float | None]]  # ..., F, T [degC]
     dt_max: float
 
     def values(self, u: np.ndarray) -> dict[str, float]:
@@ -316,8 +320,8 @@ class _Evaluator:
         from ..models import model_of
         self.problem = problem
         self.model = model_of(problem.base)
-        self.sims = [_Sim(self.model, t, x, problem.dt_max, name) for name, _, t, x, _ in problem.runs]
-        self.weights = [1.0 / (max(float(np.ptp(F)), 1e-9) * math.sqrt(F.size)) for *_, F in problem.runs]
+        self.sims = [_Sim(self.model, t, x, problem.dt_max, name) for name, _, t, x, _, _ in problem.runs]
+        self.weights = [1.0 / (max(float(np.ptp(F)), 1e-9) * math.sqrt(F.size)) for *_, F, _ in problem.runs]
         self.n_eval = 0
 
     def params(self, u: np.ndarray, settings: Mapping[str, float] | None = None):
@@ -328,9 +332,9 @@ class _Evaluator:
     def forces(self, u: np.ndarray) -> list[np.ndarray | None]:
         out = []
         vals = self.problem.values(u)
-        for (_, settings, *_), sim in zip(self.problem.runs, self.sims, strict=True):
+        for (_, settings, *_, T), sim in zip(self.problem.runs, self.sims, strict=True):
             try:
-                p = self.problem.base.replace(**vals, **settings)
+                p = run_params(self.problem.base.replace(**vals, **settings), T)
                 out.append(sim.force(self.model.constants(p)))
             except DamperlabError:
                 out.append(None)          # a parameter combination the set's rules refuse: a poor point
@@ -339,7 +343,7 @@ class _Evaluator:
 
     def residual(self, u: np.ndarray) -> np.ndarray:
         parts = []
-        for (_, _, _, _, F), w, Fm in zip(self.problem.runs, self.weights, self.forces(u), strict=True):
+        for (_, _, _, _, F, _), w, Fm in zip(self.problem.runs, self.weights, self.forces(u), strict=True):
             parts.append(np.full(F.size, w * float(np.ptp(F))) if Fm is None else (Fm - F) * w)
         return np.concatenate(parts)
 
@@ -369,7 +373,7 @@ def _intervals(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -
     n, k = r.size, u.size
     taus = []
     pos = 0
-    for *_, F in problem.runs:
+    for *_, F, _ in problem.runs:
         taus.append(correlation_time(r[pos:pos + F.size]))
         pos += F.size
     tau = float(np.mean(taus)) if taus else 1.0
@@ -496,9 +500,11 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         log.warnings.extend(warn)
         t = np.asarray(m.t, float) - float(m.t[0])
         temp = m.channels.get("temperature_C") if m.channels else None
-        span = float(np.ptp(temp)) if temp is not None and len(temp) else None
+        span = T_run = None
+        if temp is not None and len(temp) and bool(np.all(np.isfinite(temp))):
+            span, T_run = float(np.ptp(temp)), float(np.median(temp))
         runs.append(IdentRun(f.name, f.stem, role, {k: float(v) for k, v in settings.items()}, t, x, np.asarray(F),
-                             _peak_speed(t, x), span))
+                             _peak_speed(t, x), span, T_run))
     train = [r for r in runs if r.role == "training"]
     speeds = {round(r.speed, 3) for r in train}
     if len(speeds) < MIN_SPEEDS:
@@ -508,7 +514,12 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     setting_keys = tuple(k for k in model.settings if any(k in r.settings for r in runs))
     varied = {k: len({r.settings.get(k, getattr(base, k, None)) for r in train}) for k in model.settings}
     derived = model.derived(base, model.constants(base)) if model.derived else {}
-    free, held = candidates(base, varied, tuple(known), derived)
+    # where the training runs' temperatures vary, every run is modelled at its own (median) temperature and the
+    # viscosity's temperature coefficient is a candidate; otherwise the set's one viscosity, the law held
+    temps = [r.temperature_C for r in train]
+    t_spread = (max(temps) - min(temps)) if temps and all(T is not None for T in temps) else None  # type: ignore
+    thermal = t_spread is not None and t_spread >= TEMPERATURE_SPREAD_K and has_thermal_law(base)
+    free, held = candidates(base, varied, tuple(known), derived, t_spread)
     if not free:
         from .effective import CANDIDATES
         raise DamperlabError(f"damper type {type_name} has no effective parameter the runs could constrain: none of "
@@ -524,7 +535,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
 
     problem = _Problem(base, tuple(c.key for c in free), np.array([c.scale for c in free]),
                        np.array([c.lo / c.scale for c in free]), np.array([c.hi / c.scale for c in free]),
-                       [(r.name, r.settings, r.t, r.x, r.F) for r in train], model.dt)
+                       [_run_tuple(r, thermal) for r in train], model.dt)
     ev = _Evaluator(problem)
     times: dict[str, float] = {}
     say(f"initial guess: lumped digressive CVP on {len(train)} training runs")
@@ -609,8 +620,8 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                                       float(prior_v) if prior_v is not None else math.nan,
                                       float(prior_v) if prior_v is not None else math.nan, None, False,
                                       "given" if why == "given with --set" else "held", why))
-    held.setdefault("nu_1", temperature_note([r.temperature_span_K for r in runs
-                                              if r.temperature_span_K is not None]))
+    if thermal:                  # the set's mu at T_ref_C follows the identified law (the model's own at T_ref_C)
+        fitted = fitted.replace(mu=run_params(fitted, float(fitted.T_ref_C)).mu)
     # disagreement between the starts, on the parameters finally fitted
     for key in values:
         vals = [s["values"][key] for s in start_rows if key in s["values"]]
@@ -625,7 +636,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     # E_NRMS of every run at the model's own step
     t3 = time.perf_counter()
     say("E_NRMS (5.7) of every run")
-    for bad_run in _predict(fitted, model, runs, "e_nrms"):
+    for bad_run in _predict(fitted, model, runs, "e_nrms", thermal):
         warnings.append(f"run {bad_run}: the identified model diverged on it at h = {model.dt:g} s; no E_NRMS")
     validation = "held-out" if any(r.role == "held-out" for r in runs) else "none"
     groups = sorted({r.setting_key(setting_keys) for r in train}, key=str)
@@ -635,16 +646,21 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         tasks = []
         for g in groups:
             rest = [r for r in train if r.setting_key(setting_keys) != g]
-            tasks.append((dataclasses.replace(problem, runs=[(r.name, r.settings, r.t, r.x, r.F) for r in rest]),
+            tasks.append((dataclasses.replace(problem, runs=[_run_tuple(r, thermal) for r in rest]),
                           u, max(10, max_nfev // 2)))
         for g, sol in zip(groups, _map(tasks, workers), strict=True):
             p_cv = base.replace(**problem.values(sol["u"]))
-            for bad_run in _predict(p_cv, model, [r for r in train if r.setting_key(setting_keys) == g], "e_nrms_cv"):
+            for bad_run in _predict(p_cv, model, [r for r in train if r.setting_key(setting_keys) == g], "e_nrms_cv",
+                                    thermal):
                 warnings.append(f"run {bad_run}: the damper identified without its setting diverged on it")
     times["validation_s"] = time.perf_counter() - t3
     times["total_s"] = time.perf_counter() - t_start
+    temperature = {"spread_K": t_spread, "per_run": thermal, "threshold_K": TEMPERATURE_SPREAD_K,
+                   "fitted": [k for k in ("nu_2",) if k in values],
+                   "note": ("every run modelled at its own median temperature (Walther's viscosity, params_at)"
+                            if thermal else held.get("nu_2", "the set has no viscosity-temperature law"))}
     return Identification(type_name, prior_name, fitted, estimates, held, corr, tuple(values), runs, start_rows,
-                          lumped, validation, setting_keys, {**known}, command, warnings, times)
+                          lumped, validation, setting_keys, {**known}, command, warnings, times, temperature)
 
 
 def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
@@ -653,13 +669,27 @@ def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
                                lo=problem.lo[keep], hi=problem.hi[keep])
 
 
-def _predict(params, model, runs: Sequence[IdentRun], attr: str) -> list[str]:
-    """E_NRMS (5.7) of *params* on each run at the model's own step (stored in the run's *attr*); the runs on
-    which the model diverged."""
+def run_params(params, T_C: float | None):
+    """*params* at a run's temperature *T_C* [degC] (:func:`damperlab.physics.temperature.params_at`: Walther's
+    viscosity, the oil's expansion, the charge's pressure); None: *params* as they are (the set's viscosity)."""
+    if T_C is None:
+        return params
+    from ..physics.temperature import params_at
+    return params_at(params, T_C)
+
+
+def _run_tuple(r: IdentRun, thermal: bool) -> tuple:
+    return (r.name, r.settings, r.t, r.x, r.F, r.temperature_C if thermal else None)
+
+
+def _predict(params, model, runs: Sequence[IdentRun], attr: str, thermal: bool = False) -> list[str]:
+    """E_NRMS (5.7) of *params* on each run at the model's own step (stored in the run's *attr*), each run at its
+    own temperature where *thermal*; the runs on which the model diverged."""
     failed: list[str] = []
     for r in runs:
         sim = _Sim(model, r.t, r.x, model.dt, r.name)
         p = params.replace(**r.settings) if r.settings else params
+        p = run_params(p, r.temperature_C if thermal else None)
         F = sim.force(model.constants(p))
         if F is None:                  # the model diverged on this run: no E_NRMS (None), said in the warnings
             setattr(r, attr, None)

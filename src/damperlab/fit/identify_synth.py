@@ -14,10 +14,12 @@ from pathlib import Path
 from typing import Any
 
 #: the inside of the hidden damper relative to the prior: key -> factor (F_f: an absolute value in N); adjusters
-#: the runs never turn (LSR, in the crank-dyno files at 10 clicks) keep the prior's pitch: no run could tell
+#: the runs never turn (LSR, in the crank-dyno files at 10 clicks) keep the prior's pitch: no run could tell;
+#: nu_2 (the oil's viscosity at 100 degC, with nu_1 at 40 degC: Walther's slope) only shows in runs made at
+#: several oil temperatures (``write_folder(temperatures_C=...)``)
 TRUTH_FACTORS = {"D_wp": 1.10, "D_wp_r": 0.92, "k_s_c": 1.25, "k_s_r": 0.85, "D_bv": 1.08, "k_s_bv": 0.9,
                  "P": 1.2, "P_lsc": 1.2, "F_0_hsc": 1.15, "F_0_hsr": 0.9, "L_gas0": 1.15,
-                 "V_gas0": 1.15}
+                 "V_gas0": 1.15, "nu_2": 1.2}
 TRUTH_FRICTION_N = 40.0
 PSI = 4.4482216152605 / 0.0254 ** 2
 
@@ -107,12 +109,15 @@ def default_settings(type_name: str) -> tuple[int, int, int]:
 def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[float] = (4.0, 7.0, 10.0),
                  held_out_speeds: Sequence[float] = (5.5,), cycles: int = 2, settings: Sequence[int] | None = None,
                  gas_psi: Sequence[float] | None = None, force_noise_N: float = 3.0, seed: int = 0,
-                 spin_up_s: float = 0.3) -> SynthFolder:
+                 spin_up_s: float = 0.3, temperatures_C: Sequence[float] | None = None) -> SynthFolder:
     """A folder of crank-dyno runs of the hidden damper of *type_name*.
 
     Training runs: every speed of *speeds_inps* at the lowest and highest of the three *settings*, at the
     first gas charge. Held-out runs: each of *held_out_speeds* at the middle setting and the second gas
     charge (another speed, another setting and another gas charge). The profile is written beside the runs.
+    *temperatures_C*: the training runs are made at these oil temperatures in turn (shifted by one per setting,
+    so that temperature and speed are not paired alike), the held-out runs at their mean; None: every run at
+    the set's own viscosity (the crank dyno's ambient 24 degC).
     """
     from ..rig.crankdyno import generate
     from .identify import prior_set
@@ -130,10 +135,15 @@ def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[fl
     trial = 1
     plan = [(s, v, gas[0], False) for s in (s3[0], s3[2]) for v in speeds_inps]
     plan += [(s3[1], v, gas[1], True) for v in held_out_speeds]
-    for setting, v, g, is_held in plan:
+    temps = [float(T) for T in temperatures_C] if temperatures_C else []
+    n_speeds = max(len(speeds_inps), 1)
+    for i, (setting, v, g, is_held) in enumerate(plan):
+        oil = None
+        if temps:
+            oil = sum(temps) / len(temps) if is_held else temps[(i + i // n_speeds) % len(temps)]
         run = generate(folder, damper=truth, trial=trial, lsc=setting, speed_inps=float(v), cycles=cycles,
                        gas_psi=g, seed=seed + trial, force_noise_N=force_noise_N, spin_up_s=spin_up_s,
-                       setting_keys={"lsc": key})
+                       setting_keys={"lsc": key}, oil_C=oil)
         files.append(run.path)
         if is_held:
             held.append(run.path.name)

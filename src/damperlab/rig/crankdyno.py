@@ -116,7 +116,8 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
              spin_up_s: float = 0.4, force_noise_N: float = 3.0, position_noise_mm: float = 0.01,
              temperature_noise_C: float = 0.03, ambient_C: float = 24.0, zero_offset_mm: float = -44.0,
              x_offset_mm: float = 0.0, seed: int | None = 0, dt: float | None = None,
-             setting_keys: dict[str, str] | None = None, sidecar: bool = True) -> CrankRun:
+             setting_keys: dict[str, str] | None = None, sidecar: bool = True,
+             oil_C: float | None = None) -> CrankRun:
     """Write one crank-dyno run into *folder* (name from the settings) and return it with its truth.
 
     *speed_inps* is the peak slider speed [in/s] the crank turns for (about 1 Hz at 5 in/s);
@@ -125,6 +126,10 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
     adjusters (hsc, hsr, lsc, lsr) to damper keys (default :data:`DEFAULT_SETTING_KEYS`; e.g. ``{"lsc": "n_c"}``
     for a mono-tube whose bleed needle is the low-speed adjuster). *sidecar* writes ``<file>.json`` beside
     the export (whose format has no room for metadata) saying that the run is synthetic and what made it.
+    *oil_C*: the run is made at this oil and gas temperature (:func:`damperlab.physics.temperature.params_at`:
+    Walther's viscosity, the oil's expansion, the charge's pressure from its value at T_ref_C on the file name)
+    and the recorded temperature's median is *oil_C* (it still rises with the heat dissipated); None: the
+    set's own viscosity, the temperature rising from *ambient_C*.
     """
     from ..excitation import Trajectory
     from ..params import load_damper
@@ -145,6 +150,11 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
         if field in keys:
             settings[keys[field]] = value
     params, applied = _apply_settings(params, settings)
+    if oil_C is not None:
+        from ..physics.temperature import params_at
+        if not (isinstance(oil_C, (int, float)) and math.isfinite(oil_C) and -60.0 <= oil_C <= 200.0):
+            raise DamperlabError(f"crank dyno: oil temperature {oil_C!r} degC must be a number from -60 to 200")
+        params = params_at(params, float(oil_C))
     r, L = CRANK_RADIUS, ROD_LENGTH
     omega0 = speed_inps * IN / (r * peak_speed_factor(r, L))
     f0 = omega0 / (2.0 * math.pi)
@@ -182,6 +192,10 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
     for i in range(ts.size):
         temp[i] = T
         T += dts * (rise_per_J * P[i] + gun - (T - ambient_C) / tau)
+    if oil_C is not None:                 # the run was made at oil_C: the record's median temperature is oil_C
+        shift = float(oil_C) - float(np.median(temp))
+        temp += shift
+        ambient_C += shift
     A_rod = math.pi / 4.0 * params.D_rod ** 2
     gas_N = -A_rod * (params.p_gas0 - params.p_0)       # model convention: the gas pushes the rod out (< 0)
     F_true = F_model + gas_N * (temp - ambient_C) / (ambient_C + 273.15) - 0.0
