@@ -99,6 +99,46 @@ def test_identified_set_loads_everywhere(identified, tmp_path):
     assert code == 0, err
 
 
+def test_viscosity_temperature_coefficient_held_without_temperature_spread(identified):
+    type_name, sf, res = identified
+    if type_name != "monotube-emulsion":         # the only bundled type whose sets hold Walther's law
+        assert "nu_2" not in {e.key for e in res.estimates}
+        return
+    # the crank dyno's runs all start at its 24 degC ambient: the spread is a few kelvin, below the 10 K needed
+    (e,) = [e for e in res.estimates if e.key == "nu_2"]
+    assert e.status == "held" and e.value == e.prior == sf.truth.nu_2 / 1.2
+    assert "less than the 10 K" in e.reason and res.temperature["per_run"] is False
+    assert res.temperature["spread_K"] < 10.0
+
+
+def test_viscosity_temperature_coefficient_from_runs_at_several_temperatures(tmp_path):
+    # runs made at 20 and 50 degC oil (each run at its own temperature: Walther's viscosity, the charge's
+    # pressure, the oil's expansion), temperature crossed with speed and setting; the hidden oil's nu_2 is 1.2x the
+    # prior's (Walther's slope B about 17 % flatter), nu_1 the prior's
+    sf = write_folder(tmp_path, "monotube-emulsion", speeds_inps=(6.0, 10.0), held_out_speeds=(8.0,), cycles=2,
+                      seed=3, temperatures_C=(20.0, 50.0))
+    res = identify([sf.folder], "monotube-emulsion", profile=sf.profile, known=_known(sf), hold_out=sf.held_out,
+                   workers=1, starts=1, max_nfev=30)
+    temps = sorted(round(r.temperature_C) for r in res.training())
+    assert temps == [20, 20, 50, 50] and round(res.held_out()[0].temperature_C) == 35
+    assert res.temperature["per_run"] is True and res.temperature["spread_K"] > 25.0
+    (e,) = [e for e in res.estimates if e.key == "nu_2"]
+    assert e.identifiable and e.status == "identified", (e, res.held)
+    # the 10 % on the coefficient; the prior (1/1.2 of the truth, 17 % off) would fail it
+    assert abs(e.value / sf.truth.nu_2 - 1.0) <= REL_TOL, (e.value, sf.truth.nu_2)
+    assert e.ci95 is not None and e.ci95 <= REL_TOL * e.value
+    assert "level of Walther's law" in res.held["nu_1"]
+    # the rest is identified as at one temperature, and the held-out run at 35 degC is predicted within 3 %
+    errs = {x.key: x.value / _true_value(sf, x.key) - 1.0 for x in res.estimates if x.identifiable}
+    assert all(abs(v) <= REL_TOL for v in errs.values()), errs
+    assert all(r.e_nrms is not None and r.e_nrms <= HELD_OUT_E_NRMS for r in res.runs)
+    # the written set's mu at T_ref_C is the identified law's (Walther at 30 degC times rho_l0)
+    from damperlab.physics.temperature import walther_viscosity
+    p = res.params
+    assert p.nu_2 == e.value and p.mu == pytest.approx(walther_viscosity(p.T_ref_C, p.nu_1, p.T_1_C, p.nu_2, p.T_2_C)
+                                                       * p.rho_l0, rel=1e-12)
+
+
 def test_cli_identify_json_and_report(tmp_path):
     sf = write_folder(tmp_path / "runs", "monotube-emulsion", speeds_inps=(6.0, 10.0), held_out_speeds=(8.0,),
                       cycles=2, seed=4)
