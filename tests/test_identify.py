@@ -238,6 +238,66 @@ def test_hold_out_matching_none_or_all(small_folder):
     _one_line(code, err, "matches every one", "nothing is left to fit")
 
 
+@pytest.mark.filterwarnings("ignore::damperlab.errors.MeasurementWarning")    # sensor noise at the stroke ends
+def test_set_takes_a_partial_damper_set(small_folder, tmp_path):
+    from damperlab.fit.identify import parse_known
+    truth = small_folder.truth
+    known = tmp_path / "known.toml"
+    known.write_text(f"""[meta]
+type = "monotube-emulsion"
+description = "what the data sheet says"
+
+[parameters]
+D_c = {{ value = {truth.D_c * 1e3!r}, unit = "mm", source = "measured with a calliper" }}
+D_rod = "{truth.D_rod * 1e3!r} mm"
+F_f = {{ value = 40.0, unit = "N" }}
+""")
+    got = parse_known([str(known), f"x_max={truth.x_max}"], "monotube-emulsion")
+    # the file's values in SI, merged with KEY=VALUE (F_f from the file is then given, never fitted)
+    assert got["D_c"] == pytest.approx(truth.D_c, rel=1e-12) and got["D_rod"] == pytest.approx(truth.D_rod, rel=1e-12)
+    assert got["F_f"] == 40.0 and got["x_max"] == str(truth.x_max)
+    res = identify([small_folder.folder], "monotube-emulsion", profile=small_folder.profile, known=got,
+                   hold_out=small_folder.held_out, workers=1, starts=1, max_nfev=20)
+    (ff,) = [e for e in res.estimates if e.key == "F_f"]
+    assert ff.status == "given" and ff.value == 40.0
+    assert res.params.D_c == pytest.approx(truth.D_c, rel=1e-12)
+    assert all(r.e_nrms <= HELD_OUT_E_NRMS for r in res.runs)
+
+
+@pytest.mark.parametrize("text,words", [
+    ("[parameters]\nD_c = { value = 46, unit = \"mm\" }\nbogus = 3\n", ["bogus", "unknown to a monotube-emulsion"]),
+    ("[parameters]\nD_c = 46\n", ["D_c", "no unit"]),
+    ("[parameters]\nD_c = { value = 46, unit = \"kg\" }\n", ["D_c", "kg"]),
+    ("[meta]\ntype = \"twin-tube\"\n[parameters]\nD_c = \"46 mm\"\n", ["twin-tube", "--type is monotube-emulsion"]),
+    ("[geometry]\nD_c = \"46 mm\"\n", ["unknown tables", "geometry"]),
+    ("[parameters\n", ["not valid TOML"]),
+    ("[meta]\nname = \"x\"\n", ["no [parameters] table"]),
+])
+def test_set_file_refused_in_one_line(small_folder, tmp_path, text, words):
+    bad = tmp_path / "known.toml"
+    bad.write_text(text)
+    code, _, err = _identify(small_folder, small_folder.folder, "--set", bad)
+    _one_line(code, err, "known.toml", *words)
+
+
+def test_set_file_missing_or_key_twice(small_folder, tmp_path):
+    code, _, err = _identify(small_folder, small_folder.folder, "--set", tmp_path / "nope.toml")
+    _one_line(code, err, "nope.toml", "no such file")
+    known = tmp_path / "known.toml"
+    known.write_text("[parameters]\nD_c = \"46 mm\"\n")
+    code, _, err = _identify(small_folder, small_folder.folder, "--set", known, "--set", "D_c=46 mm")
+    _one_line(code, err, "D_c", "given in a --set file")
+
+
+def test_runs_that_move_no_parameter(small_folder, monkeypatch):
+    # the type's candidates exist, but the runs move none of them enough to fit it: refused in one line (the
+    # pre-screen; made to fire here by a threshold no parameter reaches)
+    import sys
+    monkeypatch.setattr(sys.modules["damperlab.fit.identify"], "PRESCREEN_SENSITIVITY", 50.0)
+    code, _, err = _identify(small_folder, small_folder.folder, "--json")       # --json: no progress lines
+    _one_line(code, err, "the runs cannot constrain any parameter of the monotube-emulsion type", "D_wp")
+
+
 # ---- issue 10: `damperlab fit` on every type through the CLI -----------------------------------------------------
 
 @pytest.mark.parametrize("damper,keys", [("remote-reservoir-representative", {"v_r", "lsr", "lsc"}),

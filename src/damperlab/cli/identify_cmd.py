@@ -7,7 +7,6 @@ import shlex
 import sys
 
 from ..errors import DamperlabError
-from ..params import parse_set_option
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -24,9 +23,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("runs", nargs="+", metavar="FOLDER_OR_RUN", help="run files, or folders of them (the profile's glob)")
     p.add_argument("--type", required=True, metavar="TYPE",
                    help="damper type: monotube-emulsion, monotube-ifp, twin-tube, remote-reservoir")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
+    p.add_argument("--set", action="append", metavar="KEY=VALUE|FILE", default=[],
                    help="what is known from outside, e.g. --set 'D_c=46 mm' --set 'D_rod=16 mm' --set 'x_max=78 mm' "
-                        "(gas charge p_gas0, or any key of the type); never fitted (repeatable)")
+                        "(gas charge p_gas0, or any key of the type), or a partial damper set: a TOML file with a "
+                        "[parameters] table of some keys (--set known.toml); never fitted (repeatable)")
     p.add_argument("--hold-out", action="append", metavar="GLOB", default=[],
                    help="runs whose file name matches are never used in the fit, only predicted (repeatable)")
     p.add_argument("--prior", metavar="SET",
@@ -57,7 +57,7 @@ def _command(args: argparse.Namespace) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..fit.identify import identify, write_identified
+    from ..fit.identify import identify, parse_known, write_identified
     from ..fit.pipeline import default_workers
     from .common import emit_json
     from .rig_args import read_options
@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
         if not quiet:
             print(f"damperlab identify: {text}", file=sys.stderr)
 
-    result = identify(args.runs, args.type, known=parse_set_option(args.set), hold_out=args.hold_out,
+    result = identify(args.runs, args.type, known=parse_known(args.set, args.type), hold_out=args.hold_out,
                       workers=workers, starts=args.starts, prior=args.prior, command=_command(args),
                       max_nfev=args.max_nfev, read_options=read_options(args), progress=say)
     out = write_identified(result, args.out)

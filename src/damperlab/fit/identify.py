@@ -268,6 +268,76 @@ def prior_set(type_name: str, prior: str | Path | None = None):
     return (bounded or sets)[0]
 
 
+def known_from_file(path: str | Path, type_name: str) -> dict[str, Any]:
+    """The keys of a partial damper set (``--set known.toml``): what is known of the damper, in SI.
+
+    The file has the layout of a damper set, ``[parameters]`` with any keys of the type (``D_c = { value = 46,
+    unit = "mm", source = "..." }``; the source may be left out, and ``D_c = "46 mm"`` is accepted as in
+    ``--set``) and an optional ``[meta]`` whose ``type``, if given, must be *type_name*. Every value is checked
+    as a set's would be; anything else is refused in one line naming the file.
+    """
+    from ..models import get_model
+    from ..params.loader import _choice_index, _value_from_entry, coerce_value, read_toml
+    from ..params.schema import schema_for
+    get_model(type_name)
+    p = Path(path)
+    label = f"--set {p}"
+    if not p.is_file():
+        raise DamperlabError(f"{label}: no such file (a partial damper set is a TOML file with a [parameters] "
+                             "table; or give KEY=VALUE)")
+    doc = read_toml(p, label, "partial damper set")
+    unknown = set(doc) - {"meta", "parameters"}
+    if unknown:
+        raise DamperlabError(f"{label}: unknown tables {sorted(unknown)}; a partial damper set holds [parameters] "
+                             "(and [meta])")
+    meta = doc.get("meta", {})
+    if not isinstance(meta, Mapping):
+        raise DamperlabError(f"{label}: 'meta' must be a table")
+    if "type" in meta and meta["type"] != type_name:
+        raise DamperlabError(f"{label}: [meta] type = {meta['type']!r}, but --type is {type_name}")
+    raw = doc.get("parameters")
+    if not isinstance(raw, Mapping) or not raw:
+        raise DamperlabError(f"{label}: no [parameters] table with at least one key (e.g. D_c = {{ value = 46, "
+                             "unit = \"mm\" }})")
+    keys = schema_for(type_name).by_name
+    out: dict[str, Any] = {}
+    for k, entry in raw.items():
+        key = keys.get(k)
+        if key is None:
+            raise DamperlabError(f"{label}: parameter {k!r} is unknown to a {type_name} damper; known keys: "
+                                 f"{', '.join(keys)}")
+        if isinstance(entry, str) and not key.choices:
+            out[k] = coerce_value(key, entry, f"{label}: {k}")
+        elif isinstance(entry, str):
+            out[k] = _choice_index(key, entry, f"{label}")
+        else:
+            if isinstance(entry, Mapping) and not entry.get("source"):
+                entry = {**entry, "source": f"given in {p.name}"}
+            out[k] = _value_from_entry(key, entry, label)[0]
+    return out
+
+
+def parse_known(items: Sequence[str], type_name: str) -> dict[str, Any]:
+    """The ``--set`` items: ``KEY=VALUE`` (as every command's ``--set``) or a partial damper set's file
+    (:func:`known_from_file`); a key given twice, in either form, is refused."""
+    from ..params import parse_set_option
+    out: dict[str, Any] = {}
+    pairs: list[str] = []
+    for item in items:
+        if "=" not in item:
+            for k, v in known_from_file(item, type_name).items():
+                if k in out:
+                    raise DamperlabError(f"--set {item}: {k} is given twice (also in an earlier --set file)")
+                out[k] = v
+        else:
+            pairs.append(item)
+    for k, v in parse_set_option(pairs).items():
+        if k in out:
+            raise DamperlabError(f"--set {k}={v}: {k} is also given in a --set file; give each key once")
+        out[k] = v
+    return out
+
+
 # ----------------------------------------------------------------------------- the model on one run
 
 class _Sim:
@@ -734,4 +804,4 @@ def write_identified(result: Identification, path: str | Path, *, name: str | No
 
 
 __all__ = ["identify", "Identification", "IdentRun", "Estimate", "write_identified", "prior_set", "lumped_cvp",
-           "read_runs", "identified_sources", "MIN_TRAINING_RUNS"]
+           "read_runs", "identified_sources", "MIN_TRAINING_RUNS", "known_from_file", "parse_known", "run_params"]
