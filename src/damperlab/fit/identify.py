@@ -65,6 +65,15 @@ PRESCREEN_SENSITIVITY = 2e-3
 #: runs (its size is unknown): it is held at its prior and the rest refitted; between IDENTIFIABLE_REL_CI and
 #: this it stays fitted, reported as weakly identified (not identifiable)
 HOLD_REL_CI = 0.5
+#: the screening refinement (every start, all candidates) stops when a step lowers the cost by less than this
+#: fraction: it only has to tell what the runs cannot identify, whose ill-conditioned directions are what make the
+#: tail of a full-tolerance fit slow (measured on the emulsion mono-tube, 4 runs: 11 of 22 iterations reach within
+#: 6 % of the final cost, the other 11 crawl along the unidentifiable preloads). The rest is then refined from
+#: every start at :data:`FTOL` and whatever is still unidentifiable held and refitted at FTOL, so the values and
+#: intervals reported are those of a converged fit (the same to 4 digits as one FTOL fit of all, in 0.57 of the time)
+SCREEN_FTOL = 5e-2
+#: the converged refinement's relative cost change (scipy's ftol)
+FTOL = 1e-6
 #: starts whose identifiable parameters differ by more than this fraction are reported as disagreeing
 DISAGREE_REL = 0.05
 #: settings the runs' metadata may hold that are the outside of the damper, not a setting
@@ -393,6 +402,8 @@ class _Evaluator:
         self.sims = [_Sim(self.model, t, x, problem.dt_max, name) for name, _, t, x, _, _ in problem.runs]
         self.weights = [1.0 / (max(float(np.ptp(F)), 1e-9) * math.sqrt(F.size)) for *_, F, _ in problem.runs]
         self.n_eval = 0
+        self._last: tuple[np.ndarray, np.ndarray] | None = None
+        self.jac0: tuple[np.ndarray, np.ndarray] | None = None     # (u, J) a caller already has: used once
 
     def params(self, u: np.ndarray, settings: Mapping[str, float] | None = None):
         vals = self.problem.values(u)
@@ -415,15 +426,36 @@ class _Evaluator:
         parts = []
         for (_, _, _, _, F, _), w, Fm in zip(self.problem.runs, self.weights, self.forces(u), strict=True):
             parts.append(np.full(F.size, w * float(np.ptp(F))) if Fm is None else (Fm - F) * w)
-        return np.concatenate(parts)
+        r = np.concatenate(parts)
+        self._last = (np.array(u, dtype=float), r)
+        return r
+
+    def jac(self, u: np.ndarray) -> np.ndarray:
+        """The forward-difference Jacobian at *u* (relative step 1e-3): the one the caller gave for this *u*
+        (:attr:`jac0`, used once), else from the residual just evaluated at *u* (least_squares evaluates the
+        residual at a point before it asks for the Jacobian there) plus one residual per parameter."""
+        if self.jac0 is not None and np.max(np.abs(self.jac0[0] - u), initial=0.0) <= 1e-9:
+            J = self.jac0[1]
+            self.jac0 = None
+            return J
+        if self._last is not None and np.array_equal(self._last[0], u):
+            r0 = self._last[1]
+        else:
+            r0 = self.residual(u)
+        return _jacobian(self, np.array(u, dtype=float), r0)
 
 
-def _solve(problem: _Problem, u0: np.ndarray, max_nfev: int) -> dict[str, Any]:
+def _solve(problem: _Problem, u0: np.ndarray, max_nfev: int, ftol: float = FTOL,
+           jac0: np.ndarray | None = None) -> dict[str, Any]:
+    """Bounded least squares (trf) from *u0*; *jac0*: the Jacobian at *u0* when the caller has it (saves one
+    evaluation per parameter)."""
     ev = _Evaluator(problem)
     t0 = time.perf_counter()
+    if jac0 is not None:
+        ev.jac0 = (np.array(u0, dtype=float), jac0)
     u0 = np.clip(u0, problem.lo + 1e-12, problem.hi - 1e-12)
-    sol = optimize.least_squares(ev.residual, u0, bounds=(problem.lo, problem.hi), x_scale="jac", diff_step=1e-3,
-                                 xtol=1e-5, ftol=1e-6, gtol=1e-8, max_nfev=max_nfev, method="trf")
+    sol = optimize.least_squares(ev.residual, u0, jac=ev.jac, bounds=(problem.lo, problem.hi), x_scale="jac",
+                                 xtol=1e-5, ftol=ftol, gtol=1e-8, max_nfev=max_nfev, method="trf")
     return {"u": sol.x, "cost": float(sol.cost), "jac": sol.jac, "fun": sol.fun, "nfev": int(ev.n_eval),
             "status": int(sol.status), "time_s": time.perf_counter() - t0}
 
@@ -613,7 +645,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     # pre-screen: what the runs cannot see at all is held before the refinement: a parameter whose change by
     # its own size moves the forces by less than PRESCREEN_SENSITIVITY of their range (RMS over the runs)
     r0 = ev.residual(u0)
-    J0 = _jacobian(ev, u0, r0)
+    J0 = _jacobian(ev, u0, r0)           # also the screening's first Jacobian (start 0 begins at u0)
     sens = np.sqrt(np.sum(J0 ** 2, axis=0) / max(len(train), 1))
     keep = []
     for j, c in enumerate(free):
@@ -634,17 +666,17 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     rng = np.random.default_rng(seed)
     starts_u = [u0] + [np.clip(u0 * np.exp(0.3 * rng.standard_normal(u0.size)), problem.lo * 1.01,
                                problem.hi * 0.99) for _ in range(max(starts, 1) - 1)]
-    say(f"refinement: {len(free)} parameters, {len(starts_u)} start(s), {len(train)} runs")
+    say(f"screening: {len(free)} parameters, {len(starts_u)} start(s), {len(train)} runs")
     t1 = time.perf_counter()
-    sols = _map([(problem, s, max_nfev) for s in starts_u], workers)
-    times["refine_s"] = time.perf_counter() - t1
+    # 1. screening: every start, every candidate, to SCREEN_FTOL; what its intervals show unidentifiable is held
+    sols = _map([(problem, s, max_nfev, SCREEN_FTOL, J0[:, keep] if i == 0 else None)
+                 for i, s in enumerate(starts_u)], workers)
     best = int(np.argmin([s["cost"] for s in sols]))
-    start_rows = [{"start": i, "cost": s["cost"], "nfev": s["nfev"], "best": i == best,
-                   "values": problem.values(s["u"])} for i, s in enumerate(sols)]
-    u = sols[best]["u"]
-    # identifiability: the interval at the optimum; what fails is held at the prior and the rest refitted
-    J, r = sols[best]["jac"], sols[best]["fun"]     # the optimiser's own Jacobian at its optimum
-    for round_ in range(3):
+    nfev = [s["nfev"] for s in sols]
+    u, J, r = sols[best]["u"], sols[best]["jac"], sols[best]["fun"]
+    # 2. every start refined on what stays to FTOL (a converged fit: the values and intervals reported)
+    keep = list(range(len(free)))
+    for round_ in range(4):
         ci, corr = _intervals(problem, u, J, r)
         bad = []
         for j, c in enumerate(free):
@@ -654,21 +686,31 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                 bad.append(j)
         say("intervals: " + ", ".join(f"{c.key}={u[j] * c.scale:.4g}+-{ci[j] / max(abs(u[j] * c.scale), 1e-300):.1%}"
                                       for j, c in enumerate(free)))
-        if not bad or len(bad) == len(free) or round_ == 2:
+        if len(bad) == len(free):
+            bad = []                   # nothing is identifiable: all stay fitted, reported as weakly identified
+        if round_ == 0:
+            _hold(held, free, problem, u, ci, bad)
+            keep = [j for j in range(len(free)) if j not in bad]
+            free = [free[j] for j in keep]
+            problem = _restrict(problem, keep)
+            say(f"refinement: {len(free)} parameters, {len(sols)} start(s)")
+            sols = _map([(problem, s["u"][keep], max_nfev, FTOL, s["jac"][:, keep]) for s in sols], workers)
+            best = int(np.argmin([s["cost"] for s in sols]))
+            nfev = [a + s["nfev"] for a, s in zip(nfev, sols, strict=True)]
+            u, J, r = sols[best]["u"], sols[best]["jac"], sols[best]["fun"]
+            start_rows = [{"start": i, "cost": s["cost"], "nfev": n, "best": i == best,
+                           "values": problem.values(s["u"])} for i, (s, n) in enumerate(zip(sols, nfev, strict=True))]
+            times["refine_s"] = time.perf_counter() - t1
+            continue
+        if not bad or round_ == 3:
             break
-        for j in bad:
-            c = free[j]
-            val = u[j] * c.scale
-            held[c.key] = (f"not identifiable by these runs (fitted {val:.4g} +- {ci[j]:.2g}, wider than "
-                           f"{HOLD_REL_CI:.0%} of its value"
-                           f"{', on its bound' if u[j] <= problem.lo[j] * 1.001 or u[j] >= problem.hi[j] * 0.999 else ''}"
-                           f"): held at the prior {c.prior:.4g}")
+        _hold(held, free, problem, u, ci, bad)
         keep = [j for j in range(len(free)) if j not in bad]
         free = [free[j] for j in keep]
         problem = _restrict(problem, keep)
         say(f"refitting {len(free)} identifiable parameters")
         t2 = time.perf_counter()
-        sol = _solve(problem, u[keep], max_nfev)
+        sol = _solve(problem, u[keep], max_nfev, FTOL, J[:, keep])
         u, J, r = sol["u"], sol["jac"], sol["fun"]
         times["refit_s"] = times.get("refit_s", 0.0) + time.perf_counter() - t2
     values = problem.values(u)
@@ -731,6 +773,18 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                             if thermal else held.get("nu_2", "the set has no viscosity-temperature law"))}
     return Identification(type_name, prior_name, fitted, estimates, held, corr, tuple(values), runs, start_rows,
                           lumped, validation, setting_keys, {**known}, command, warnings, times, temperature)
+
+
+def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u: np.ndarray, ci: np.ndarray,
+          bad: Sequence[int]) -> None:
+    """Record why each of *bad* (indices into *free*) is held at its prior."""
+    for j in bad:
+        c = free[j]
+        val = u[j] * c.scale
+        on_bound = u[j] <= problem.lo[j] * 1.001 or u[j] >= problem.hi[j] * 0.999
+        held[c.key] = (f"not identifiable by these runs (fitted {val:.4g} +- {ci[j]:.2g}, wider than "
+                       f"{HOLD_REL_CI:.0%} of its value{', on its bound' if on_bound else ''}): held at the prior "
+                       f"{c.prior:.4g}")
 
 
 def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
