@@ -7,6 +7,7 @@ file against this schema; it never imports the physics.
 """
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -165,8 +166,9 @@ class Schema:
     finish: Callable[[dict, dict, dict, str], None] | None = None
     derived_sources: Mapping[str, str] = field(default_factory=dict)
 
-    @property
+    @functools.cached_property
     def by_name(self) -> dict[str, Key]:
+        # cached: every DamperParams.replace asks for it once per key (identify: 70k times a fit); not to be mutated
         return {k.name: k for k in self.keys}
 
 
