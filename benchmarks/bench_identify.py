@@ -23,9 +23,11 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--starts", type=int, default=2)
     args = ap.parse_args()
+    import importlib
+
     import numpy as np
 
-    from damperlab.fit import identify as ident
+    ident = importlib.import_module("damperlab.fit.identify")    # the module (damperlab.fit.identify is also the function)
     from damperlab.fit.identify_synth import write_folder
     from damperlab.models import get_model
     with tempfile.TemporaryDirectory() as d:
@@ -53,6 +55,7 @@ def main() -> int:
         t_eval = time.perf_counter() - t0
         print(f"baseline: one model evaluation of the {len(sims)} training runs at h = {model.dt:g} s: "
               f"{t_eval * 1e3:.0f} ms")
+        load0 = os.getloadavg()[0]
         t0 = time.perf_counter()
         res = ident.identify([sf.folder], args.type, profile=sf.profile, known=known, hold_out=sf.held_out,
                              workers=args.workers, starts=args.starts)
@@ -71,7 +74,8 @@ def main() -> int:
     print("identifiable: " + ", ".join(f"{k} {v:+.1%}" for k, v in errs.items()))
     print(f"held back at the prior: {', '.join(e.key for e in res.estimates if e.status == 'held') or 'none'}")
     print(f"E_NRMS training max {max(r.e_nrms for r in res.training()):.2%}, held-out {', '.join(f'{e:.2%}' for e in held)}")
-    print(f"machine: {os.cpu_count()} cores (load average {os.getloadavg()[0]:.1f})")
+    print(f"machine: {os.cpu_count()} cores (load average {load0:.1f} when identify started, "
+          f"{os.getloadavg()[0]:.1f} at its end)")
     ok = wall <= 120.0
     print(f"bar: 12 runs identified in at most 120 s: {'PASS' if ok else 'FAIL'} ({wall:.1f} s)")
     return 0 if ok else 1
