@@ -74,6 +74,10 @@ HOLD_REL_CI = 0.5
 SCREEN_FTOL = 5e-2
 #: the converged refinement's relative cost change (scipy's ftol)
 FTOL = 1e-6
+#: the screening's Jacobian: a forward-difference one, then up to this many Broyden (rank-one secant) updates
+#: before the next forward-difference one; the screening ends on a forward-difference Jacobian (its intervals
+#: decide what is held), and the converged refinement uses forward differences only
+SCREEN_BROYDEN = 2
 #: starts whose identifiable parameters differ by more than this fraction are reported as disagreeing
 DISAGREE_REL = 0.05
 #: settings the runs' metadata may hold that are the outside of the damper, not a setting
@@ -404,6 +408,10 @@ class _Evaluator:
         self.n_eval = 0
         self._last: tuple[np.ndarray, np.ndarray] | None = None
         self.jac0: tuple[np.ndarray, np.ndarray] | None = None     # (u, J) a caller already has: used once
+        self.broyden = 0               # Broyden updates allowed between forward-difference Jacobians
+        self._J: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None   # (u, r, J) of the last Jacobian
+        self._n_broyden = 0
+        self.jac_exact = False         # whether the last Jacobian is a forward-difference one (not a secant update)
 
     def params(self, u: np.ndarray, settings: Mapping[str, float] | None = None):
         vals = self.problem.values(u)
@@ -434,30 +442,72 @@ class _Evaluator:
         """The forward-difference Jacobian at *u* (relative step 1e-3): the one the caller gave for this *u*
         (:attr:`jac0`, used once), else from the residual just evaluated at *u* (least_squares evaluates the
         residual at a point before it asks for the Jacobian there) plus one residual per parameter."""
-        if self.jac0 is not None and np.max(np.abs(self.jac0[0] - u), initial=0.0) <= 1e-9:
-            J = self.jac0[1]
-            self.jac0 = None
-            return J
+        u = np.array(u, dtype=float)
         if self._last is not None and np.array_equal(self._last[0], u):
             r0 = self._last[1]
         else:
             r0 = self.residual(u)
-        return _jacobian(self, np.array(u, dtype=float), r0)
+        if self.jac0 is not None and np.max(np.abs(self.jac0[0] - u), initial=0.0) <= 1e-9:
+            J, self._n_broyden = self.jac0[1], 0
+            self.jac0 = None
+        elif self.broyden and self._J is not None and self._n_broyden < self.broyden:
+            u1, r1, J1 = self._J           # Broyden's update: J s = the residual's change along the step s
+            step = u - u1
+            ss = float(step @ step)
+            J = J1 + np.outer(r0 - r1 - J1 @ step, step / ss) if ss > 0 else J1
+            self._n_broyden += 1
+        else:
+            J, self._n_broyden = _jacobian(self, u, r0), 0
+        self.jac_exact = self._n_broyden == 0
+        self._J = (u, r0, J)
+        return J
 
 
 def _solve(problem: _Problem, u0: np.ndarray, max_nfev: int, ftol: float = FTOL,
-           jac0: np.ndarray | None = None) -> dict[str, Any]:
+           jac0: np.ndarray | None = None, broyden: int = 0) -> dict[str, Any]:
     """Bounded least squares (trf) from *u0*; *jac0*: the Jacobian at *u0* when the caller has it (saves one
-    evaluation per parameter)."""
+    evaluation per parameter); *broyden*: secant updates between forward-difference Jacobians. The returned
+    Jacobian is a forward-difference one at the solution whatever it is; where secant updates were used and
+    *ftol* asks for convergence, the solution is checked with it: a Gauss-Newton step on the parameters off
+    their bounds that would still lower the cost by more than GN_CHECK of it restarts the fit from there
+    with forward differences only (a secant Jacobian may stop the optimiser short)."""
     ev = _Evaluator(problem)
+    ev.broyden = broyden
     t0 = time.perf_counter()
     if jac0 is not None:
         ev.jac0 = (np.array(u0, dtype=float), jac0)
     u0 = np.clip(u0, problem.lo + 1e-12, problem.hi - 1e-12)
-    sol = optimize.least_squares(ev.residual, u0, jac=ev.jac, bounds=(problem.lo, problem.hi), x_scale="jac",
-                                 xtol=1e-5, ftol=ftol, gtol=1e-8, max_nfev=max_nfev, method="trf")
-    return {"u": sol.x, "cost": float(sol.cost), "jac": sol.jac, "fun": sol.fun, "nfev": int(ev.n_eval),
+    nfev_left = max_nfev
+    while True:
+        sol = optimize.least_squares(ev.residual, u0, jac=ev.jac, bounds=(problem.lo, problem.hi), x_scale="jac",
+                                     xtol=1e-5, ftol=ftol, gtol=1e-8, max_nfev=nfev_left, method="trf")
+        jac = sol.jac
+        if not (ev.jac_exact and ev._J is not None and np.array_equal(ev._J[0], sol.x)):
+            jac = _jacobian(ev, np.array(sol.x, dtype=float), sol.fun)
+        nfev_left -= int(sol.nfev)
+        if not ev.broyden or ftol > FTOL or nfev_left < 5 or _gn_gain(problem, sol.x, jac, sol.fun) <= GN_CHECK:
+            break
+        ev.broyden = 0                 # not converged on the secant Jacobian: go on with forward differences
+        ev.jac0 = (np.array(sol.x, dtype=float), jac)
+        u0 = sol.x
+    return {"u": sol.x, "cost": float(sol.cost), "jac": jac, "fun": sol.fun, "nfev": int(ev.n_eval),
             "status": int(sol.status), "time_s": time.perf_counter() - t0}
+
+
+#: a converged fit: the Gauss-Newton step (forward-difference Jacobian, parameters off their bounds) would lower
+#: the cost by at most this fraction of it
+GN_CHECK = 1e-4
+
+
+def _gn_gain(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -> float:
+    """The fraction of the cost 0.5 |r|^2 a Gauss-Newton step on the parameters off their bounds would remove."""
+    free = ~((u <= problem.lo * 1.001 + 1e-12) | (u >= problem.hi * 0.999))
+    cost = 0.5 * float(r @ r)
+    if not free.any() or cost <= 0:
+        return 0.0
+    Jf = J[:, free]
+    du, *_ = np.linalg.lstsq(Jf, -r, rcond=None)
+    return 0.5 * float(np.sum((Jf @ du) ** 2)) / cost
 
 
 def _jacobian(ev: _Evaluator, u: np.ndarray, r0: np.ndarray) -> np.ndarray:
@@ -669,7 +719,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     say(f"screening: {len(free)} parameters, {len(starts_u)} start(s), {len(train)} runs")
     t1 = time.perf_counter()
     # 1. screening: every start, every candidate, to SCREEN_FTOL; what its intervals show unidentifiable is held
-    sols = _map([(problem, s, max_nfev, SCREEN_FTOL, J0[:, keep] if i == 0 else None)
+    sols = _map([(problem, s, max_nfev, SCREEN_FTOL, J0[:, keep] if i == 0 else None, SCREEN_BROYDEN)
                  for i, s in enumerate(starts_u)], workers)
     best = int(np.argmin([s["cost"] for s in sols]))
     nfev = [s["nfev"] for s in sols]
@@ -694,7 +744,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
             free = [free[j] for j in keep]
             problem = _restrict(problem, keep)
             say(f"refinement: {len(free)} parameters, {len(sols)} start(s)")
-            sols = _map([(problem, s["u"][keep], max_nfev, FTOL, s["jac"][:, keep]) for s in sols], workers)
+            sols = _map([(problem, s["u"][keep], max_nfev, FTOL, s["jac"][:, keep], SCREEN_BROYDEN) for s in sols], workers)
             best = int(np.argmin([s["cost"] for s in sols]))
             nfev = [a + s["nfev"] for a, s in zip(nfev, sols, strict=True)]
             u, J, r = sols[best]["u"], sols[best]["jac"], sols[best]["fun"]
@@ -710,7 +760,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         problem = _restrict(problem, keep)
         say(f"refitting {len(free)} identifiable parameters")
         t2 = time.perf_counter()
-        sol = _solve(problem, u[keep], max_nfev, FTOL, J[:, keep])
+        sol = _solve(problem, u[keep], max_nfev, FTOL, J[:, keep], SCREEN_BROYDEN)
         u, J, r = sol["u"], sol["jac"], sol["fun"]
         times["refit_s"] = times.get("refit_s", 0.0) + time.perf_counter() - t2
     values = problem.values(u)
