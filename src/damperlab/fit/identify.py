@@ -806,10 +806,16 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         validation = "leave-one-setting-out"
         say(f"leave-one-setting-out cross-validation over {len(groups)} settings")
         tasks = []
+        # the final Jacobian's rows of the runs a task keeps are that task's Jacobian at u (each run's residual
+        # depends on its own record and weight only)
+        ends = np.cumsum([r.F.size for r in train])
+        rows = [np.arange(e - r.F.size, e) for r, e in zip(train, ends, strict=True)]
         for g in groups:
-            rest = [r for r in train if r.setting_key(setting_keys) != g]
+            idx = [i for i, r in enumerate(train) if r.setting_key(setting_keys) != g]
+            rest = [train[i] for i in idx]
+            jac0 = J[np.concatenate([rows[i] for i in idx])] if J.shape[0] == int(ends[-1]) else None
             tasks.append((dataclasses.replace(problem, runs=[_run_tuple(r, thermal) for r in rest]),
-                          u, max(10, max_nfev // 2)))
+                          u, max(10, max_nfev // 2), FTOL, jac0, SCREEN_BROYDEN))
         for g, sol in zip(groups, _map(tasks, workers), strict=True):
             p_cv = base.replace(**problem.values(sol["u"]))
             for bad_run in _predict(p_cv, model, [r for r in train if r.setting_key(setting_keys) == g], "e_nrms_cv",
