@@ -135,6 +135,10 @@ def test_viscosity_temperature_coefficient_from_runs_at_several_temperatures(tmp
     # the written set's mu at T_ref_C is the identified law's (Walther at 30 degC times rho_l0)
     from damperlab.physics.temperature import walther_viscosity
     p = res.params
+    summary = res.summary()
+    assert summary["temperature"]["fitted"] == ["nu_2"] and summary["runs"][0]["temperature_C"] is not None
+    from damperlab.fit.identify import identified_sources
+    assert identified_sources(res)["mu"].startswith("from the viscosity-temperature law")
     assert p.nu_2 == e.value and p.mu == pytest.approx(walther_viscosity(p.T_ref_C, p.nu_1, p.T_1_C, p.nu_2, p.T_2_C)
                                                        * p.rho_l0, rel=1e-12)
 

@@ -96,11 +96,15 @@ def run(args: argparse.Namespace) -> int:
         ci = f"+-{e.rel_ci:.1%}" if e.rel_ci is not None else "-"
         verdict = e.status if e.status != "held" else f"held at prior: {e.reason}"
         print(f"{e.key:<10} {e.value:>12.5g} {ci:>10}  {verdict}")
-    print(f"{'run':<44} {'role':<9} E_NRMS")
+    per_run_T = bool(result.temperature.get("per_run"))
+    print(f"{'run':<44} {'role':<9} " + ("T [degC] " if per_run_T else "") + "E_NRMS")
     for r in result.runs:
         cv = f"  (cross-validated {r.e_nrms_cv:.2%})" if r.e_nrms_cv is not None else ""
         shown = f"{r.e_nrms:.2%}" if r.e_nrms is not None else "diverged"
-        print(f"{r.file:<44} {r.role:<9} {shown}{cv}")
+        temp = (f"{r.temperature_C:8.1f} " if r.temperature_C is not None else f"{'-':>8} ") if per_run_T else ""
+        print(f"{r.file:<44} {r.role:<9} {temp}{shown}{cv}")
+    if not per_run_T and "nu_2" in result.held:
+        print(f"viscosity-temperature law held: {result.held['nu_2']}")
     if "report" in summary:
         print(f"report: {summary['report']}")
     return 0

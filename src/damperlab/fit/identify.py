@@ -784,6 +784,8 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                                       "given" if why == "given with --set" else "held", why))
     if thermal:                  # the set's mu at T_ref_C follows the identified law (the model's own at T_ref_C)
         fitted = fitted.replace(mu=run_params(fitted, float(fitted.T_ref_C)).mu)
+        held["mu"] = (f"from the viscosity-temperature law at T_ref_C = {float(fitted.T_ref_C):g} degC (Walther's nu_1, "
+                      "the identified nu_2, times rho_l0): the runs were modelled at their own temperatures")
     # disagreement between the starts, on the parameters finally fitted
     for key in values:
         vals = [s["values"][key] for s in start_rows if key in s["values"]]
@@ -893,6 +895,8 @@ def identified_sources(result: Identification) -> dict[str, str]:
         elif e.status == "held":
             out[e.key] = f"held at the prior {result.prior_name}: {e.reason}"
     for key, why in result.held.items():
+        if key == "mu" and result.temperature.get("per_run"):
+            out[key] = why             # not held: the identified law's value at T_ref_C
         out.setdefault(key, f"held at the prior {result.prior_name}: {why}")
     for key in result.known:
         out[key] = "given (--set): known from outside"

@@ -33,8 +33,11 @@ def plot_enrms(result, path: str | Path, *, cv: bool = False) -> Path:
         held = r.role == "held-out"
         ax.plot(r.speed, 100 * e, "s" if held else "o", ms=8 if held else 6, mfc="none" if held else colours[lab],
                 mec=colours[lab], mew=1.8 if held else 1.0)
-        if gas is not None:
-            ax.annotate(f"{gas / 1e5:.1f} bar", (r.speed, 100 * e), textcoords="offset points", xytext=(5, 3),
+        note = [f"{gas / 1e5:.1f} bar"] if gas is not None else []
+        if result.temperature.get("per_run") and r.temperature_C is not None:
+            note.append(f"{r.temperature_C:.0f} \N{DEGREE SIGN}C")      # each run modelled at its own temperature
+        if note:
+            ax.annotate(", ".join(note), (r.speed, 100 * e), textcoords="offset points", xytext=(5, 3),
                         fontsize=7, color="0.35")
     for lab in labels:
         ax.plot([], [], "o", color=colours[lab], label=lab)

@@ -27,10 +27,12 @@ def add_identification(report: Report, result, prefix: str = "identify") -> None
         report.figure(plot_enrms(result, report.figure_path(f"{prefix}_enrms_cv.png"), cv=True),
                       "leave-one-setting-out cross-validation: each setting's runs predicted by the damper "
                       "identified without them")
-    report.table(["run", "role", "peak speed [m/s]", "settings", "E_NRMS"] +
-                 (["E_NRMS, cross-validated"] if result.validation == "leave-one-setting-out" else []),
-                 [[r.file, r.role, f"{r.speed:.3f}", r.setting_label(result.setting_keys + ("p_gas0",)),
-                   f"{100 * (r.e_nrms or 0):.2f} %"] +
+    per_run_T = bool(result.temperature.get("per_run"))       # each run modelled at its own temperature
+    report.table(["run", "role", "peak speed [m/s]", "settings"] + (["temperature [degC]"] if per_run_T else [])
+                 + ["E_NRMS"] + (["E_NRMS, cross-validated"] if result.validation == "leave-one-setting-out" else []),
+                 [[r.file, r.role, f"{r.speed:.3f}", r.setting_label(result.setting_keys + ("p_gas0",))]
+                  + ([f"{r.temperature_C:.1f}" if r.temperature_C is not None else "-"] if per_run_T else [])
+                  + [f"{100 * (r.e_nrms or 0):.2f} %"] +
                   ([f"{100 * r.e_nrms_cv:.2f} %" if r.e_nrms_cv is not None else "-"]
                    if result.validation == "leave-one-setting-out" else []) for r in result.runs])
     report.figure(plot_overlays(result, report.figure_path(f"{prefix}_overlays.png")),
