@@ -99,6 +99,50 @@ def test_identified_set_loads_everywhere(identified, tmp_path):
     assert code == 0, err
 
 
+def test_viscosity_temperature_coefficient_held_without_temperature_spread(identified):
+    type_name, sf, res = identified
+    if type_name != "monotube-emulsion":         # the only bundled type whose sets hold Walther's law
+        assert "nu_2" not in {e.key for e in res.estimates}
+        return
+    # the crank dyno's runs all start at its 24 degC ambient: the spread is a few kelvin, below the 10 K needed
+    (e,) = [e for e in res.estimates if e.key == "nu_2"]
+    assert e.status == "held" and e.value == e.prior == sf.truth.nu_2 / 1.2
+    assert "less than the 10 K" in e.reason and res.temperature["per_run"] is False
+    assert res.temperature["spread_K"] < 10.0
+
+
+def test_viscosity_temperature_coefficient_from_runs_at_several_temperatures(tmp_path):
+    # runs made at 20 and 50 degC oil (each run at its own temperature: Walther's viscosity, the charge's
+    # pressure, the oil's expansion), temperature crossed with speed and setting; the hidden oil's nu_2 is 1.2x the
+    # prior's (Walther's slope B about 17 % flatter), nu_1 the prior's
+    sf = write_folder(tmp_path, "monotube-emulsion", speeds_inps=(6.0, 10.0), held_out_speeds=(8.0,), cycles=2,
+                      seed=3, temperatures_C=(20.0, 50.0))
+    res = identify([sf.folder], "monotube-emulsion", profile=sf.profile, known=_known(sf), hold_out=sf.held_out,
+                   workers=1, starts=1, max_nfev=30)
+    temps = sorted(round(r.temperature_C) for r in res.training())
+    assert temps == [20, 20, 50, 50] and round(res.held_out()[0].temperature_C) == 35
+    assert res.temperature["per_run"] is True and res.temperature["spread_K"] > 25.0
+    (e,) = [e for e in res.estimates if e.key == "nu_2"]
+    assert e.identifiable and e.status == "identified", (e, res.held)
+    # the issue's 10 % on the coefficient; the prior (1/1.2 of the truth, 17 % off) would fail it
+    assert abs(e.value / sf.truth.nu_2 - 1.0) <= REL_TOL, (e.value, sf.truth.nu_2)
+    assert e.ci95 is not None and e.ci95 <= REL_TOL * e.value
+    assert "level of Walther's law" in res.held["nu_1"]
+    # the rest is identified as at one temperature, and the held-out run at 35 degC is predicted within 3 %
+    errs = {x.key: x.value / _true_value(sf, x.key) - 1.0 for x in res.estimates if x.identifiable}
+    assert all(abs(v) <= REL_TOL for v in errs.values()), errs
+    assert all(r.e_nrms is not None and r.e_nrms <= HELD_OUT_E_NRMS for r in res.runs)
+    # the written set's mu at T_ref_C is the identified law's (Walther at 30 degC times rho_l0)
+    from damperlab.physics.temperature import walther_viscosity
+    p = res.params
+    summary = res.summary()
+    assert summary["temperature"]["fitted"] == ["nu_2"] and summary["runs"][0]["temperature_C"] is not None
+    from damperlab.fit.identify import identified_sources
+    assert identified_sources(res)["mu"].startswith("from the viscosity-temperature law")
+    assert p.nu_2 == e.value and p.mu == pytest.approx(walther_viscosity(p.T_ref_C, p.nu_1, p.T_1_C, p.nu_2, p.T_2_C)
+                                                       * p.rho_l0, rel=1e-12)
+
+
 def test_cli_identify_json_and_report(tmp_path):
     sf = write_folder(tmp_path / "runs", "monotube-emulsion", speeds_inps=(6.0, 10.0), held_out_speeds=(8.0,),
                       cycles=2, seed=4)
@@ -196,6 +240,66 @@ def test_hold_out_matching_none_or_all(small_folder):
     _one_line(code, err, "--hold-out '*_s99_*' matches none")
     code, _, err = _identify(small_folder, small_folder.folder, "--hold-out", "*.csv")
     _one_line(code, err, "matches every one", "nothing is left to fit")
+
+
+@pytest.mark.filterwarnings("ignore::damperlab.errors.MeasurementWarning")    # sensor noise at the stroke ends
+def test_set_takes_a_partial_damper_set(small_folder, tmp_path):
+    from damperlab.fit.identify import parse_known
+    truth = small_folder.truth
+    known = tmp_path / "known.toml"
+    known.write_text(f"""[meta]
+type = "monotube-emulsion"
+description = "what the data sheet says"
+
+[parameters]
+D_c = {{ value = {truth.D_c * 1e3!r}, unit = "mm", source = "measured with a calliper" }}
+D_rod = "{truth.D_rod * 1e3!r} mm"
+F_f = {{ value = 40.0, unit = "N" }}
+""")
+    got = parse_known([str(known), f"x_max={truth.x_max}"], "monotube-emulsion")
+    # the file's values in SI, merged with KEY=VALUE (F_f from the file is then given, never fitted)
+    assert got["D_c"] == pytest.approx(truth.D_c, rel=1e-12) and got["D_rod"] == pytest.approx(truth.D_rod, rel=1e-12)
+    assert got["F_f"] == 40.0 and got["x_max"] == str(truth.x_max)
+    res = identify([small_folder.folder], "monotube-emulsion", profile=small_folder.profile, known=got,
+                   hold_out=small_folder.held_out, workers=1, starts=1, max_nfev=20)
+    (ff,) = [e for e in res.estimates if e.key == "F_f"]
+    assert ff.status == "given" and ff.value == 40.0
+    assert res.params.D_c == pytest.approx(truth.D_c, rel=1e-12)
+    assert all(r.e_nrms <= HELD_OUT_E_NRMS for r in res.runs)
+
+
+@pytest.mark.parametrize("text,words", [
+    ("[parameters]\nD_c = { value = 46, unit = \"mm\" }\nbogus = 3\n", ["bogus", "unknown to a monotube-emulsion"]),
+    ("[parameters]\nD_c = 46\n", ["D_c", "no unit"]),
+    ("[parameters]\nD_c = { value = 46, unit = \"kg\" }\n", ["D_c", "kg"]),
+    ("[meta]\ntype = \"twin-tube\"\n[parameters]\nD_c = \"46 mm\"\n", ["twin-tube", "--type is monotube-emulsion"]),
+    ("[geometry]\nD_c = \"46 mm\"\n", ["unknown tables", "geometry"]),
+    ("[parameters\n", ["not valid TOML"]),
+    ("[meta]\nname = \"x\"\n", ["no [parameters] table"]),
+])
+def test_set_file_refused_in_one_line(small_folder, tmp_path, text, words):
+    bad = tmp_path / "known.toml"
+    bad.write_text(text)
+    code, _, err = _identify(small_folder, small_folder.folder, "--set", bad)
+    _one_line(code, err, "known.toml", *words)
+
+
+def test_set_file_missing_or_key_twice(small_folder, tmp_path):
+    code, _, err = _identify(small_folder, small_folder.folder, "--set", tmp_path / "nope.toml")
+    _one_line(code, err, "nope.toml", "no such file")
+    known = tmp_path / "known.toml"
+    known.write_text("[parameters]\nD_c = \"46 mm\"\n")
+    code, _, err = _identify(small_folder, small_folder.folder, "--set", known, "--set", "D_c=46 mm")
+    _one_line(code, err, "D_c", "given in a --set file")
+
+
+def test_runs_that_move_no_parameter(small_folder, monkeypatch):
+    # the type's candidates exist, but the runs move none of them enough to fit it: refused in one line (the
+    # pre-screen; made to fire here by a threshold no parameter reaches)
+    import sys
+    monkeypatch.setattr(sys.modules["damperlab.fit.identify"], "PRESCREEN_SENSITIVITY", 50.0)
+    code, _, err = _identify(small_folder, small_folder.folder, "--json")       # --json: no progress lines
+    _one_line(code, err, "the runs cannot constrain any parameter of the monotube-emulsion type", "D_wp")
 
 
 # ---- issue 10: `damperlab fit` on every type through the CLI -----------------------------------------------------

@@ -43,7 +43,7 @@ from scipy import optimize, stats
 from ..analysis.metrics import e_nrms, within_stroke
 from ..errors import DamperlabError
 from .correlations import IDENTIFIABLE_REL_CI
-from .effective import OUTSIDE_KEYS, Candidate, candidates, temperature_note
+from .effective import OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, Candidate, candidates, has_thermal_law
 from .perrun import correlation_time
 
 #: fewest training runs: the valves of both directions, the throttle and the gas need more than one curve
@@ -65,6 +65,19 @@ PRESCREEN_SENSITIVITY = 2e-3
 #: runs (its size is unknown): it is held at its prior and the rest refitted; between IDENTIFIABLE_REL_CI and
 #: this it stays fitted, reported as weakly identified (not identifiable)
 HOLD_REL_CI = 0.5
+#: the screening refinement (every start, all candidates) stops when a step lowers the cost by less than this
+#: fraction: it only has to tell what the runs cannot identify, whose ill-conditioned directions are what make the
+#: tail of a full-tolerance fit slow (measured on the emulsion mono-tube, 4 runs: 11 of 22 iterations reach within
+#: 6 % of the final cost, the other 11 crawl along the unidentifiable preloads). The rest is then refined from
+#: every start at :data:`FTOL` and whatever is still unidentifiable held and refitted at FTOL, so the values and
+#: intervals reported are those of a converged fit (the same to 4 digits as one FTOL fit of all, in 0.57 of the time)
+SCREEN_FTOL = 5e-2
+#: the converged refinement's relative cost change (scipy's ftol)
+FTOL = 1e-6
+#: the screening's Jacobian: a forward-difference one, then up to this many Broyden (rank-one secant) updates
+#: before the next forward-difference one; the screening ends on a forward-difference Jacobian (its intervals
+#: decide what is held), and the converged refinement uses forward differences only
+SCREEN_BROYDEN = 2
 #: starts whose identifiable parameters differ by more than this fraction are reported as disagreeing
 DISAGREE_REL = 0.05
 #: settings the runs' metadata may hold that are the outside of the damper, not a setting
@@ -101,6 +114,8 @@ class IdentRun:
         E_NRMS of the leave-one-setting-out prediction (fraction).
     F_model : numpy.ndarray, optional
         The identified model's force on the run [N].
+    temperature_C : float, optional
+        The run's median oil temperature [degC] (None: no temperature channel).
     """
     file: str
     name: str
@@ -111,6 +126,7 @@ class IdentRun:
     F: np.ndarray = dataclasses.field(repr=False)
     speed: float                     # peak |v| [m/s]
     temperature_span_K: float | None = None
+    temperature_C: float | None = None   # the record's median temperature (None: no temperature channel)
     e_nrms: float | None = None
     e_nrms_cv: float | None = None   # leave-one-setting-out prediction
     F_model: np.ndarray | None = dataclasses.field(default=None, repr=False)
@@ -217,6 +233,10 @@ class Identification:
         Warnings of the identification.
     time_s : dict of str to float
         Wall time of each step [s].
+    temperature : dict
+        The JSON's temperature block: ``spread_K`` (the training runs' temperature span [K]), ``per_run``
+        (each run modelled at its own temperature), ``threshold_K``, ``fitted`` (``["nu_2"]`` when the
+        viscosity-temperature law was identified) and ``note`` (how, or why it was held at the prior).
     """
     type: str
     prior_name: str
@@ -234,6 +254,7 @@ class Identification:
     command: str
     warnings: list[str]
     time_s: dict[str, float]
+    temperature: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def training(self) -> list[IdentRun]:
         return [r for r in self.runs if r.role == "training"]
@@ -249,7 +270,8 @@ class Identification:
             "type": self.type, "prior": self.prior_name, "known": {k: str(v) for k, v in self.known.items()},
             "validation": self.validation,
             "runs": [{"file": r.file, "role": r.role, "e_nrms": r.e_nrms, "e_nrms_cv": r.e_nrms_cv,
-                      "speed_mps": r.speed, "settings": r.settings} for r in self.runs],
+                      "speed_mps": r.speed, "settings": r.settings, "temperature_C": r.temperature_C}
+                     for r in self.runs],
             "e_nrms_training_max": agg(r.e_nrms for r in self.training()),
             "e_nrms_held_out_max": agg(r.e_nrms for r in self.held_out()),
             "e_nrms_cv_max": agg(r.e_nrms_cv for r in self.runs),
@@ -260,6 +282,7 @@ class Identification:
             "correlation": {"keys": list(self.correlation_keys),
                             "matrix": [[float(v) for v in row] for row in self.correlation]},
             "starts": self.starts, "lumped_cvp": self.lumped, "warnings": self.warnings, "time_s": self.time_s,
+            "temperature": self.temperature,
         }
 
 
@@ -373,6 +396,91 @@ def prior_set(type_name: str, prior: str | Path | None = None):
     return (bounded or sets)[0]
 
 
+def known_from_file(path: str | Path, type_name: str) -> dict[str, Any]:
+    """The keys of a partial damper set (``--set known.toml``): what is known of the damper, in SI.
+
+    The file has the layout of a damper set, ``[parameters]`` with any keys of the type (``D_c = { value = 46,
+    unit = "mm", source = "..." }``; the source may be left out, and ``D_c = "46 mm"`` is accepted as in
+    ``--set``) and an optional ``[meta]`` whose ``type``, if given, must be *type_name*. Every value is checked
+    as a set's would be; anything else is refused in one line naming the file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML file.
+    type_name : str
+        The damper type being identified (``--type``).
+    """
+    from ..models import get_model
+    from ..params.loader import _choice_index, _value_from_entry, coerce_value, read_toml
+    from ..params.schema import schema_for
+    get_model(type_name)
+    p = Path(path)
+    label = f"--set {p}"
+    if not p.is_file():
+        raise DamperlabError(f"{label}: no such file (a partial damper set is a TOML file with a [parameters] "
+                             "table; or give KEY=VALUE)")
+    doc = read_toml(p, label, "partial damper set")
+    unknown = set(doc) - {"meta", "parameters"}
+    if unknown:
+        raise DamperlabError(f"{label}: unknown tables {sorted(unknown)}; a partial damper set holds [parameters] "
+                             "(and [meta])")
+    meta = doc.get("meta", {})
+    if not isinstance(meta, Mapping):
+        raise DamperlabError(f"{label}: 'meta' must be a table")
+    if "type" in meta and meta["type"] != type_name:
+        raise DamperlabError(f"{label}: [meta] type = {meta['type']!r}, but --type is {type_name}")
+    raw = doc.get("parameters")
+    if not isinstance(raw, Mapping) or not raw:
+        raise DamperlabError(f"{label}: no [parameters] table with at least one key (e.g. D_c = {{ value = 46, "
+                             "unit = \"mm\" }})")
+    keys = schema_for(type_name).by_name
+    out: dict[str, Any] = {}
+    for k, entry in raw.items():
+        key = keys.get(k)
+        if key is None:
+            raise DamperlabError(f"{label}: parameter {k!r} is unknown to a {type_name} damper; known keys: "
+                                 f"{', '.join(keys)}")
+        if isinstance(entry, str) and not key.choices:
+            out[k] = coerce_value(key, entry, f"{label}: {k}")
+        elif isinstance(entry, str):
+            out[k] = _choice_index(key, entry, f"{label}")
+        else:
+            if isinstance(entry, Mapping) and not entry.get("source"):
+                entry = {**entry, "source": f"given in {p.name}"}
+            out[k] = _value_from_entry(key, entry, label)[0]
+    return out
+
+
+def parse_known(items: Sequence[str], type_name: str) -> dict[str, Any]:
+    """The ``--set`` items: ``KEY=VALUE`` (as every command's ``--set``) or a partial damper set's file
+    (:func:`known_from_file`); a key given twice, in either form, is refused.
+
+    Parameters
+    ----------
+    items : sequence of str
+        The ``--set`` values.
+    type_name : str
+        The damper type being identified (``--type``).
+    """
+    from ..params import parse_set_option
+    out: dict[str, Any] = {}
+    pairs: list[str] = []
+    for item in items:
+        if "=" not in item:
+            for k, v in known_from_file(item, type_name).items():
+                if k in out:
+                    raise DamperlabError(f"--set {item}: {k} is given twice (also in an earlier --set file)")
+                out[k] = v
+        else:
+            pairs.append(item)
+    for k, v in parse_set_option(pairs).items():
+        if k in out:
+            raise DamperlabError(f"--set {k}={v}: {k} is also given in a --set file; give each key once")
+        out[k] = v
+    return out
+
+
 # ----------------------------------------------------------------------------- the model on one run
 
 class _Sim:
@@ -413,7 +521,7 @@ class _Problem:
     scales: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
-    runs: list[tuple[str, dict[str, float], np.ndarray, np.ndarray, np.ndarray]]   # name, settings, t, x, F
+    runs: list[tuple[str, dict[str, float], np.ndarray, np.ndarray, np.ndarray, float | None]]  # ..., F, T [degC]
     dt_max: float
 
     def values(self, u: np.ndarray) -> dict[str, float]:
@@ -425,9 +533,15 @@ class _Evaluator:
         from ..models import model_of
         self.problem = problem
         self.model = model_of(problem.base)
-        self.sims = [_Sim(self.model, t, x, problem.dt_max, name) for name, _, t, x, _ in problem.runs]
-        self.weights = [1.0 / (max(float(np.ptp(F)), 1e-9) * math.sqrt(F.size)) for *_, F in problem.runs]
+        self.sims = [_Sim(self.model, t, x, problem.dt_max, name) for name, _, t, x, _, _ in problem.runs]
+        self.weights = [1.0 / (max(float(np.ptp(F)), 1e-9) * math.sqrt(F.size)) for *_, F, _ in problem.runs]
         self.n_eval = 0
+        self._last: tuple[np.ndarray, np.ndarray] | None = None
+        self.jac0: tuple[np.ndarray, np.ndarray] | None = None     # (u, J) a caller already has: used once
+        self.broyden = 0               # Broyden updates allowed between forward-difference Jacobians
+        self._J: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None   # (u, r, J) of the last Jacobian
+        self._n_broyden = 0
+        self.jac_exact = False         # whether the last Jacobian is a forward-difference one (not a secant update)
 
     def params(self, u: np.ndarray, settings: Mapping[str, float] | None = None):
         vals = self.problem.values(u)
@@ -437,9 +551,9 @@ class _Evaluator:
     def forces(self, u: np.ndarray) -> list[np.ndarray | None]:
         out = []
         vals = self.problem.values(u)
-        for (_, settings, *_), sim in zip(self.problem.runs, self.sims, strict=True):
+        for (_, settings, *_, T), sim in zip(self.problem.runs, self.sims, strict=True):
             try:
-                p = self.problem.base.replace(**vals, **settings)
+                p = run_params(self.problem.base.replace(**vals, **settings), T)
                 out.append(sim.force(self.model.constants(p)))
             except DamperlabError:
                 out.append(None)          # a parameter combination the set's rules refuse: a poor point
@@ -448,19 +562,82 @@ class _Evaluator:
 
     def residual(self, u: np.ndarray) -> np.ndarray:
         parts = []
-        for (_, _, _, _, F), w, Fm in zip(self.problem.runs, self.weights, self.forces(u), strict=True):
+        for (_, _, _, _, F, _), w, Fm in zip(self.problem.runs, self.weights, self.forces(u), strict=True):
             parts.append(np.full(F.size, w * float(np.ptp(F))) if Fm is None else (Fm - F) * w)
-        return np.concatenate(parts)
+        r = np.concatenate(parts)
+        self._last = (np.array(u, dtype=float), r)
+        return r
+
+    def jac(self, u: np.ndarray) -> np.ndarray:
+        """The forward-difference Jacobian at *u* (relative step 1e-3): the one the caller gave for this *u*
+        (:attr:`jac0`, used once), else from the residual just evaluated at *u* (least_squares evaluates the
+        residual at a point before it asks for the Jacobian there) plus one residual per parameter."""
+        u = np.array(u, dtype=float)
+        if self._last is not None and np.array_equal(self._last[0], u):
+            r0 = self._last[1]
+        else:
+            r0 = self.residual(u)
+        if self.jac0 is not None and np.max(np.abs(self.jac0[0] - u), initial=0.0) <= 1e-9:
+            J, self._n_broyden = self.jac0[1], 0
+            self.jac0 = None
+        elif self.broyden and self._J is not None and self._n_broyden < self.broyden:
+            u1, r1, J1 = self._J           # Broyden's update: J s = the residual's change along the step s
+            step = u - u1
+            ss = float(step @ step)
+            J = J1 + np.outer(r0 - r1 - J1 @ step, step / ss) if ss > 0 else J1
+            self._n_broyden += 1
+        else:
+            J, self._n_broyden = _jacobian(self, u, r0), 0
+        self.jac_exact = self._n_broyden == 0
+        self._J = (u, r0, J)
+        return J
 
 
-def _solve(problem: _Problem, u0: np.ndarray, max_nfev: int) -> dict[str, Any]:
+def _solve(problem: _Problem, u0: np.ndarray, max_nfev: int, ftol: float = FTOL,
+           jac0: np.ndarray | None = None, broyden: int = 0) -> dict[str, Any]:
+    """Bounded least squares (trf) from *u0*; *jac0*: the Jacobian at *u0* when the caller has it (saves one
+    evaluation per parameter); *broyden*: secant updates between forward-difference Jacobians. The returned
+    Jacobian is a forward-difference one at the solution whatever it is; where secant updates were used and
+    *ftol* asks for convergence, the solution is checked with it: a Gauss-Newton step on the parameters off
+    their bounds that would still lower the cost by more than GN_CHECK of it restarts the fit from there
+    with forward differences only (a secant Jacobian may stop the optimiser short)."""
     ev = _Evaluator(problem)
+    ev.broyden = broyden
     t0 = time.perf_counter()
+    if jac0 is not None:
+        ev.jac0 = (np.array(u0, dtype=float), jac0)
     u0 = np.clip(u0, problem.lo + 1e-12, problem.hi - 1e-12)
-    sol = optimize.least_squares(ev.residual, u0, bounds=(problem.lo, problem.hi), x_scale="jac", diff_step=1e-3,
-                                 xtol=1e-5, ftol=1e-6, gtol=1e-8, max_nfev=max_nfev, method="trf")
-    return {"u": sol.x, "cost": float(sol.cost), "jac": sol.jac, "fun": sol.fun, "nfev": int(ev.n_eval),
+    nfev_left = max_nfev
+    while True:
+        sol = optimize.least_squares(ev.residual, u0, jac=ev.jac, bounds=(problem.lo, problem.hi), x_scale="jac",
+                                     xtol=1e-5, ftol=ftol, gtol=1e-8, max_nfev=nfev_left, method="trf")
+        jac = sol.jac
+        if not (ev.jac_exact and ev._J is not None and np.array_equal(ev._J[0], sol.x)):
+            jac = _jacobian(ev, np.array(sol.x, dtype=float), sol.fun)
+        nfev_left -= int(sol.nfev)
+        if not ev.broyden or ftol > FTOL or nfev_left < 5 or _gn_gain(problem, sol.x, jac, sol.fun) <= GN_CHECK:
+            break
+        ev.broyden = 0                 # not converged on the secant Jacobian: go on with forward differences
+        ev.jac0 = (np.array(sol.x, dtype=float), jac)
+        u0 = sol.x
+    return {"u": sol.x, "cost": float(sol.cost), "jac": jac, "fun": sol.fun, "nfev": int(ev.n_eval),
             "status": int(sol.status), "time_s": time.perf_counter() - t0}
+
+
+#: a converged fit: the Gauss-Newton step (forward-difference Jacobian, parameters off their bounds) would lower
+#: the cost by at most this fraction of it
+GN_CHECK = 1e-4
+
+
+def _gn_gain(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -> float:
+    """The fraction of the cost 0.5 |r|^2 a Gauss-Newton step on the parameters off their bounds would remove."""
+    free = ~((u <= problem.lo * 1.001 + 1e-12) | (u >= problem.hi * 0.999))
+    cost = 0.5 * float(r @ r)
+    if not free.any() or cost <= 0:
+        return 0.0
+    Jf = J[:, free]
+    du, *_ = np.linalg.lstsq(Jf, -r, rcond=None)
+    return 0.5 * float(np.sum((Jf @ du) ** 2)) / cost
 
 
 def _jacobian(ev: _Evaluator, u: np.ndarray, r0: np.ndarray) -> np.ndarray:
@@ -478,7 +655,7 @@ def _intervals(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -
     n, k = r.size, u.size
     taus = []
     pos = 0
-    for *_, F in problem.runs:
+    for *_, F, _ in problem.runs:
         taus.append(correlation_time(r[pos:pos + F.size]))
         pos += F.size
     tau = float(np.mean(taus)) if taus else 1.0
@@ -662,9 +839,11 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         log.warnings.extend(warn)
         t = np.asarray(m.t, float) - float(m.t[0])
         temp = m.channels.get("temperature_C") if m.channels else None
-        span = float(np.ptp(temp)) if temp is not None and len(temp) else None
+        span = T_run = None
+        if temp is not None and len(temp) and bool(np.all(np.isfinite(temp))):
+            span, T_run = float(np.ptp(temp)), float(np.median(temp))
         runs.append(IdentRun(f.name, f.stem, role, {k: float(v) for k, v in settings.items()}, t, x, np.asarray(F),
-                             _peak_speed(t, x), span))
+                             _peak_speed(t, x), span, T_run))
     train = [r for r in runs if r.role == "training"]
     speeds = {round(r.speed, 3) for r in train}
     if len(speeds) < MIN_SPEEDS:
@@ -674,7 +853,12 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     setting_keys = tuple(k for k in model.settings if any(k in r.settings for r in runs))
     varied = {k: len({r.settings.get(k, getattr(base, k, None)) for r in train}) for k in model.settings}
     derived = model.derived(base, model.constants(base)) if model.derived else {}
-    free, held = candidates(base, varied, tuple(known), derived)
+    # where the training runs' temperatures vary, every run is modelled at its own (median) temperature and the
+    # viscosity's temperature coefficient is a candidate; otherwise the set's one viscosity, the law held
+    temps = [r.temperature_C for r in train]
+    t_spread = (max(temps) - min(temps)) if temps and all(T is not None for T in temps) else None  # type: ignore
+    thermal = t_spread is not None and t_spread >= TEMPERATURE_SPREAD_K and has_thermal_law(base)
+    free, held = candidates(base, varied, tuple(known), derived, t_spread)
     if not free:
         from .effective import CANDIDATES
         raise DamperlabError(f"damper type {type_name} has no effective parameter the runs could constrain: none of "
@@ -690,7 +874,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
 
     problem = _Problem(base, tuple(c.key for c in free), np.array([c.scale for c in free]),
                        np.array([c.lo / c.scale for c in free]), np.array([c.hi / c.scale for c in free]),
-                       [(r.name, r.settings, r.t, r.x, r.F) for r in train], model.dt)
+                       [_run_tuple(r, thermal) for r in train], model.dt)
     ev = _Evaluator(problem)
     times: dict[str, float] = {}
     say(f"initial guess: lumped digressive CVP on {len(train)} training runs")
@@ -698,7 +882,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     # pre-screen: what the runs cannot see at all is held before the refinement: a parameter whose change by
     # its own size moves the forces by less than PRESCREEN_SENSITIVITY of their range (RMS over the runs)
     r0 = ev.residual(u0)
-    J0 = _jacobian(ev, u0, r0)
+    J0 = _jacobian(ev, u0, r0)           # also the screening's first Jacobian (start 0 begins at u0)
     sens = np.sqrt(np.sum(J0 ** 2, axis=0) / max(len(train), 1))
     keep = []
     for j, c in enumerate(free):
@@ -719,17 +903,17 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     rng = np.random.default_rng(seed)
     starts_u = [u0] + [np.clip(u0 * np.exp(0.3 * rng.standard_normal(u0.size)), problem.lo * 1.01,
                                problem.hi * 0.99) for _ in range(max(starts, 1) - 1)]
-    say(f"refinement: {len(free)} parameters, {len(starts_u)} start(s), {len(train)} runs")
+    say(f"screening: {len(free)} parameters, {len(starts_u)} start(s), {len(train)} runs")
     t1 = time.perf_counter()
-    sols = _map([(problem, s, max_nfev) for s in starts_u], workers)
-    times["refine_s"] = time.perf_counter() - t1
+    # 1. screening: every start, every candidate, to SCREEN_FTOL; what its intervals show unidentifiable is held
+    sols = _map([(problem, s, max_nfev, SCREEN_FTOL, J0[:, keep] if i == 0 else None, SCREEN_BROYDEN)
+                 for i, s in enumerate(starts_u)], workers)
     best = int(np.argmin([s["cost"] for s in sols]))
-    start_rows = [{"start": i, "cost": s["cost"], "nfev": s["nfev"], "best": i == best,
-                   "values": problem.values(s["u"])} for i, s in enumerate(sols)]
-    u = sols[best]["u"]
-    # identifiability: the interval at the optimum; what fails is held at the prior and the rest refitted
-    J, r = sols[best]["jac"], sols[best]["fun"]     # the optimiser's own Jacobian at its optimum
-    for round_ in range(3):
+    nfev = [s["nfev"] for s in sols]
+    u, J, r = sols[best]["u"], sols[best]["jac"], sols[best]["fun"]
+    # 2. every start refined on what stays to FTOL (a converged fit: the values and intervals reported)
+    keep = list(range(len(free)))
+    for round_ in range(4):
         ci, corr = _intervals(problem, u, J, r)
         bad = []
         for j, c in enumerate(free):
@@ -739,21 +923,31 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                 bad.append(j)
         say("intervals: " + ", ".join(f"{c.key}={u[j] * c.scale:.4g}+-{ci[j] / max(abs(u[j] * c.scale), 1e-300):.1%}"
                                       for j, c in enumerate(free)))
-        if not bad or len(bad) == len(free) or round_ == 2:
+        if len(bad) == len(free):
+            bad = []                   # nothing is identifiable: all stay fitted, reported as weakly identified
+        if round_ == 0:
+            _hold(held, free, problem, u, ci, bad)
+            keep = [j for j in range(len(free)) if j not in bad]
+            free = [free[j] for j in keep]
+            problem = _restrict(problem, keep)
+            say(f"refinement: {len(free)} parameters, {len(sols)} start(s)")
+            sols = _map([(problem, s["u"][keep], max_nfev, FTOL, s["jac"][:, keep], SCREEN_BROYDEN) for s in sols], workers)
+            best = int(np.argmin([s["cost"] for s in sols]))
+            nfev = [a + s["nfev"] for a, s in zip(nfev, sols, strict=True)]
+            u, J, r = sols[best]["u"], sols[best]["jac"], sols[best]["fun"]
+            start_rows = [{"start": i, "cost": s["cost"], "nfev": n, "best": i == best,
+                           "values": problem.values(s["u"])} for i, (s, n) in enumerate(zip(sols, nfev, strict=True))]
+            times["refine_s"] = time.perf_counter() - t1
+            continue
+        if not bad or round_ == 3:
             break
-        for j in bad:
-            c = free[j]
-            val = u[j] * c.scale
-            held[c.key] = (f"not identifiable by these runs (fitted {val:.4g} +- {ci[j]:.2g}, wider than "
-                           f"{HOLD_REL_CI:.0%} of its value"
-                           f"{', on its bound' if u[j] <= problem.lo[j] * 1.001 or u[j] >= problem.hi[j] * 0.999 else ''}"
-                           f"): held at the prior {c.prior:.4g}")
+        _hold(held, free, problem, u, ci, bad)
         keep = [j for j in range(len(free)) if j not in bad]
         free = [free[j] for j in keep]
         problem = _restrict(problem, keep)
         say(f"refitting {len(free)} identifiable parameters")
         t2 = time.perf_counter()
-        sol = _solve(problem, u[keep], max_nfev)
+        sol = _solve(problem, u[keep], max_nfev, FTOL, J[:, keep], SCREEN_BROYDEN)
         u, J, r = sol["u"], sol["jac"], sol["fun"]
         times["refit_s"] = times.get("refit_s", 0.0) + time.perf_counter() - t2
     values = problem.values(u)
@@ -775,8 +969,10 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                                       float(prior_v) if prior_v is not None else math.nan,
                                       float(prior_v) if prior_v is not None else math.nan, None, False,
                                       "given" if why == "given with --set" else "held", why))
-    held.setdefault("nu_1", temperature_note([r.temperature_span_K for r in runs
-                                              if r.temperature_span_K is not None]))
+    if thermal:                  # the set's mu at T_ref_C follows the identified law (the model's own at T_ref_C)
+        fitted = fitted.replace(mu=run_params(fitted, float(fitted.T_ref_C)).mu)
+        held["mu"] = (f"from the viscosity-temperature law at T_ref_C = {float(fitted.T_ref_C):g} degC (Walther's nu_1, "
+                      "the identified nu_2, times rho_l0): the runs were modelled at their own temperatures")
     # disagreement between the starts, on the parameters finally fitted
     for key in values:
         vals = [s["values"][key] for s in start_rows if key in s["values"]]
@@ -791,7 +987,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     # E_NRMS of every run at the model's own step
     t3 = time.perf_counter()
     say("E_NRMS (5.7) of every run")
-    for bad_run in _predict(fitted, model, runs, "e_nrms"):
+    for bad_run in _predict(fitted, model, runs, "e_nrms", thermal):
         warnings.append(f"run {bad_run}: the identified model diverged on it at h = {model.dt:g} s; no E_NRMS")
     validation = "held-out" if any(r.role == "held-out" for r in runs) else "none"
     groups = sorted({r.setting_key(setting_keys) for r in train}, key=str)
@@ -799,18 +995,41 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         validation = "leave-one-setting-out"
         say(f"leave-one-setting-out cross-validation over {len(groups)} settings")
         tasks = []
+        # the final Jacobian's rows of the runs a task keeps are that task's Jacobian at u (each run's residual
+        # depends on its own record and weight only)
+        ends = np.cumsum([r.F.size for r in train])
+        rows = [np.arange(e - r.F.size, e) for r, e in zip(train, ends, strict=True)]
         for g in groups:
-            rest = [r for r in train if r.setting_key(setting_keys) != g]
-            tasks.append((dataclasses.replace(problem, runs=[(r.name, r.settings, r.t, r.x, r.F) for r in rest]),
-                          u, max(10, max_nfev // 2)))
+            idx = [i for i, r in enumerate(train) if r.setting_key(setting_keys) != g]
+            rest = [train[i] for i in idx]
+            jac0 = J[np.concatenate([rows[i] for i in idx])] if J.shape[0] == int(ends[-1]) else None
+            tasks.append((dataclasses.replace(problem, runs=[_run_tuple(r, thermal) for r in rest]),
+                          u, max(10, max_nfev // 2), FTOL, jac0, SCREEN_BROYDEN))
         for g, sol in zip(groups, _map(tasks, workers), strict=True):
             p_cv = base.replace(**problem.values(sol["u"]))
-            for bad_run in _predict(p_cv, model, [r for r in train if r.setting_key(setting_keys) == g], "e_nrms_cv"):
+            for bad_run in _predict(p_cv, model, [r for r in train if r.setting_key(setting_keys) == g], "e_nrms_cv",
+                                    thermal):
                 warnings.append(f"run {bad_run}: the damper identified without its setting diverged on it")
     times["validation_s"] = time.perf_counter() - t3
     times["total_s"] = time.perf_counter() - t_start
+    temperature = {"spread_K": t_spread, "per_run": thermal, "threshold_K": TEMPERATURE_SPREAD_K,
+                   "fitted": [k for k in ("nu_2",) if k in values],
+                   "note": ("every run modelled at its own median temperature (Walther's viscosity, params_at)"
+                            if thermal else held.get("nu_2", "the set has no viscosity-temperature law"))}
     return Identification(type_name, prior_name, fitted, estimates, held, corr, tuple(values), runs, start_rows,
-                          lumped, validation, setting_keys, {**known}, command, warnings, times)
+                          lumped, validation, setting_keys, {**known}, command, warnings, times, temperature)
+
+
+def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u: np.ndarray, ci: np.ndarray,
+          bad: Sequence[int]) -> None:
+    """Record why each of *bad* (indices into *free*) is held at its prior."""
+    for j in bad:
+        c = free[j]
+        val = u[j] * c.scale
+        on_bound = u[j] <= problem.lo[j] * 1.001 or u[j] >= problem.hi[j] * 0.999
+        held[c.key] = (f"not identifiable by these runs (fitted {val:.4g} +- {ci[j]:.2g}, wider than "
+                       f"{HOLD_REL_CI:.0%} of its value{', on its bound' if on_bound else ''}): held at the prior "
+                       f"{c.prior:.4g}")
 
 
 def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
@@ -819,13 +1038,35 @@ def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
                                lo=problem.lo[keep], hi=problem.hi[keep])
 
 
-def _predict(params, model, runs: Sequence[IdentRun], attr: str) -> list[str]:
-    """E_NRMS (5.7) of *params* on each run at the model's own step (stored in the run's *attr*); the runs on
-    which the model diverged."""
+def run_params(params, T_C: float | None):
+    """*params* at a run's temperature *T_C* [degC] (:func:`damperlab.physics.temperature.params_at`: Walther's
+    viscosity, the oil's expansion, the charge's pressure); None: *params* as they are (the set's viscosity).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    T_C : float or None
+        The run's oil temperature [degC].
+    """
+    if T_C is None:
+        return params
+    from ..physics.temperature import params_at
+    return params_at(params, T_C)
+
+
+def _run_tuple(r: IdentRun, thermal: bool) -> tuple:
+    return (r.name, r.settings, r.t, r.x, r.F, r.temperature_C if thermal else None)
+
+
+def _predict(params, model, runs: Sequence[IdentRun], attr: str, thermal: bool = False) -> list[str]:
+    """E_NRMS (5.7) of *params* on each run at the model's own step (stored in the run's *attr*), each run at its
+    own temperature where *thermal*; the runs on which the model diverged."""
     failed: list[str] = []
     for r in runs:
         sim = _Sim(model, r.t, r.x, model.dt, r.name)
         p = params.replace(**r.settings) if r.settings else params
+        p = run_params(p, r.temperature_C if thermal else None)
         F = sim.force(model.constants(p))
         if F is None:                  # the model diverged on this run: no E_NRMS (None), said in the warnings
             setattr(r, attr, None)
@@ -856,6 +1097,8 @@ def identified_sources(result: Identification) -> dict[str, str]:
         elif e.status == "held":
             out[e.key] = f"held at the prior {result.prior_name}: {e.reason}"
     for key, why in result.held.items():
+        if key == "mu" and result.temperature.get("per_run"):
+            out[key] = why             # not held: the identified law's value at T_ref_C
         out.setdefault(key, f"held at the prior {result.prior_name}: {why}")
     for key in result.known:
         out[key] = "given (--set): known from outside"
@@ -892,4 +1135,4 @@ def write_identified(result: Identification, path: str | Path, *, name: str | No
 
 
 __all__ = ["identify", "Identification", "IdentRun", "Estimate", "write_identified", "prior_set", "lumped_cvp",
-           "read_runs", "identified_sources", "MIN_TRAINING_RUNS"]
+           "read_runs", "identified_sources", "MIN_TRAINING_RUNS", "known_from_file", "parse_known", "run_params"]
