@@ -136,11 +136,13 @@ def page(browser, server):
 def goto(pg, server, path: str, shots: Path | None = None, name: str | None = None) -> None:
     t0 = time.monotonic()
     pg.goto(server["url"] + path.lstrip("/"))
-    pg.wait_for_load_state("networkidle")
+    # the page is up when its status bar shows the state (the server's first update over the websocket)
     expect(pg.get_by_test_id("status-state")).not_to_be_empty()
     dt = time.monotonic() - t0
+    # then, for the test's own steps, no request for 500 ms (Playwright's "networkidle": not part of the load)
+    pg.wait_for_load_state("networkidle")
     LOAD_TIMES[path] = max(dt, LOAD_TIMES.get(path, 0.0)) if path in LOAD_TIMES else dt
-    print(f"page {path} loaded in {dt:.2f} s")
+    print(f"page {path} up in {dt:.2f} s (networkidle after {time.monotonic() - t0:.2f} s)")
 
 
 def shot(pg, shots: Path, name: str) -> Path:

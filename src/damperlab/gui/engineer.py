@@ -53,6 +53,13 @@ def check_set_file(wb, path: Path) -> None:
                               "folder")
 
 
+def _plain(v: Any) -> Any:
+    """A design's value as the page shows it: whole numbers as int, floats to 4 digits, anything else as text."""
+    if isinstance(v, (int, np.integer)) and not isinstance(v, bool):
+        return int(v)
+    return float(f"{v:.4g}") if isinstance(v, (float, np.floating)) else str(v)
+
+
 def dyno_files(wb) -> list[str]:
     """The uploaded runs to choose from: every upload but the JSON metadata sidecars (read with their runs)."""
     return [n for n in wb.work.list("uploads") if not n.lower().endswith(".json")]
@@ -898,7 +905,7 @@ def _design_child(root: str, damper: str, target: str, target_set: dict[str, str
     r = design(load_choice(wb, damper), tgt, [v.strip() for v in vary.split(";") if v.strip()], maxiter=4,
                popsize=4)
     path = figs.save(plot_design(r), wb.work.path("figures", "design-overlay.png"))
-    return {"plot": str(path), "best": {k: (f"{v:.4g}" if isinstance(v, float) else str(v)) for k, v in r.best.items()},
+    return {"plot": str(path), "best": {k: _plain(v) for k, v in r.best.items()},
             "error_rel": float(r.error_rel), "start_error_rel": float(r.start_error_rel),
             "evaluations": int(r.evaluations)}
 

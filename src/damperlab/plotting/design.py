@@ -33,8 +33,9 @@ def plot_design(result: Any, ax: Any = None) -> Any:
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlabel("peak velocity |v| [m/s]")
     ax.set_ylabel(force_label("thesis", "force at peak velocity"))
-    ax.set_title(f"design of {settings_line(result.start)}: RMS error {result.error_rel * 100:.2f} % of the force range "
-                 f"(start {result.start_error_rel * 100:.1f} %)", fontsize=10)
+    best = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in result.best.items())
+    ax.set_title(f"design from {settings_line(result.start)}\nbest: {best}; RMS error {result.error_rel * 100:.2f} % "
+                 f"of the force range (start {result.start_error_rel * 100:.1f} %)", fontsize=9)
     ax.grid(alpha=0.3)
     ax.set_xlim(0, None)
     ax.legend(fontsize=8)
