@@ -329,7 +329,10 @@ def test_refusals_wrong_state_beyond_stroke_and_emergency_stop(page, server, sho
     assert state(pg).inner_text() == "dimensions_set"
     after = pg.get_by_test_id("readout").inner_text().split("·")[0]
     pos = lambda s: float(re.search(r"ram\s+(-?[\d.]+) mm", s).group(1))  # noqa: E731
-    assert abs(pos(after) - pos(before)) < 0.05                         # LVDT noise is 20 um: the ram stood still
+    # the ram stood still: two readings, each with the LVDT's 20 um noise (their difference 28 um rms) shown to
+    # 0.01 mm; 0.15 mm is five standard deviations and a rounding step (0.05 failed 1 run in ~15), while a
+    # move the buttons would start goes millimetres
+    assert abs(pos(after) - pos(before)) < 0.15
     set_sine(pg, "20", "2", "2")                                        # a trajectory in a wrong state
     expect(pg.get_by_test_id("limit-refusal")).to_contain_text("not allowed in state 'dimensions_set'")
     # a trajectory beyond the stroke is refused with its reason, before anything moves

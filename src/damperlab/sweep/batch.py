@@ -188,13 +188,24 @@ def _run(model: Any, kernels: Any, consts: np.ndarray, y_start: np.ndarray, wind
     args = (np.tile(ts, (nv, 1, 1, 1)).reshape(nj, ns_max), np.tile(wt, (nv, 1, 1, 1)).reshape(nj, ns_max),
             np.tile(ns, rep).ravel())
     t0j = np.tile(t0, rep).ravel()
+    # prange splits the jobs into one contiguous block per thread; the jobs' costs differ several times over
+    # (frequency, and the variants' order: a bleed nearly closed takes twice the steps), so the jobs run in a
+    # fixed shuffled order, which gives every thread the same mix. Each job is independent: its numbers do
+    # not depend on the order.
+    perm = np.random.default_rng(0).permutation(nj)
+    ts_j, wt_j, ns_j = (a[perm] for a in args)
+    y0_j = np.ascontiguousarray(y0[perm])
+    out_p, status_p, steps_p = np.zeros(nj), np.zeros(nj, dtype=np.int64), np.zeros(nj, dtype=np.int64)
     if rtol is None:
-        kernels.sine_windows(consts, jv, wj, np.full(nj, amp), np.full(nj, x_mid), t0j, np.full(nj, h),
-                             np.tile(nsteps, rep).ravel(), np.ascontiguousarray(y0), *args, out, status)
-        steps[:] = np.tile(nsteps, rep).ravel()
+        kernels.sine_windows(consts, jv[perm], wj[perm], np.full(nj, amp), np.full(nj, x_mid), t0j[perm],
+                             np.full(nj, h), np.tile(nsteps, rep).ravel()[perm], y0_j, ts_j, wt_j, ns_j, out_p,
+                             status_p)
+        steps_p[:] = np.tile(nsteps, rep).ravel()[perm]
     else:
         t_end = np.tile(ts.max(axis=2), rep).ravel()
         atol = np.array(model.state_atol, dtype=float) * (10.0 * rtol)   # 1e-5 Pa at rtol = 1e-8
-        kernels.sine_windows_adaptive(consts, jv, wj, np.full(nj, amp), np.full(nj, x_mid), t0j, t_end, h,
-                                      HMAX_FACTOR * h, rtol, atol, np.ascontiguousarray(y0), *args, 10_000_000, out, status, steps)
+        kernels.sine_windows_adaptive(consts, jv[perm], wj[perm], np.full(nj, amp), np.full(nj, x_mid), t0j[perm],
+                                      t_end[perm], h, HMAX_FACTOR * h, rtol, atol, y0_j, ts_j, wt_j, ns_j,
+                                      10_000_000, out_p, status_p, steps_p)
+    out[perm], status[perm], steps[perm] = out_p, status_p, steps_p
     return out, status, steps
