@@ -101,7 +101,11 @@ def _public(packages: list[str] = PACKAGES, checked: bool = True):
                     args = _arguments(vars(obj)["__init__"], True)
                 else:
                     args = []
-                yield f"{pkg}.{name}", args, obj.__doc__
+                # a subclass's fields may stay documented where they are declared: its damperlab bases' sections
+                inherited = [m.group(0).rstrip("\n") for c in obj.__mro__[1:]
+                             if c.__module__.startswith("damperlab") and c.__doc__
+                             for m in _SECTION.finditer(inspect.cleandoc(c.__doc__))]
+                yield f"{pkg}.{name}", args, "\n\n".join([inspect.cleandoc(obj.__doc__ or ""), *inherited])
                 for mname, member in vars(obj).items():
                     func = member.__func__ if isinstance(member, (classmethod, staticmethod)) else member
                     if mname.startswith("_") or not inspect.isfunction(func):

@@ -20,29 +20,8 @@ from .flow import port_area
 
 
 class LowSpeedNeedle(NeedleValve):
-    """Low-speed adjuster: a needle bypass, *clicks* out from closed (same fields as NeedleValve).
-
-    Parameters
-    ----------
-    D : float
-        Bore diameter [m].
-    L : float
-        Bore length [m].
-    theta : float
-        Included cone angle of the needle [rad].
-    pitch : float
-        Thread pitch P [m per turn].
-    clicks : float
-        Clicks out from closed (0: closed, the passage passes nothing).
-    k : float
-        Laminar correction of (4.32) (dimensionless).
-    C1 : float
-        Constant loss term of (4.36) (dimensionless).
-    C2 : float
-        Area-ratio loss factor of (4.36) (dimensionless).
-    clicks_per_turn : float
-        Clicks per turn of the needle.
-    """
+    """Low-speed adjuster: a needle bypass, *clicks* out from closed (same fields as :class:`NeedleValve`,
+    documented there)."""
 
 
 @dataclass(frozen=True)

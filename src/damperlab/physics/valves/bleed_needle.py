@@ -81,26 +81,7 @@ class NeedleValve:
 class BleedNeedle(NeedleValve):
     """The bleed needle of the thesis' damper (Table 4.1): 12 clicks a turn, 0 (closed) to 43 clicks.
 
-    Parameters
-    ----------
-    D : float
-        Bore diameter [m].
-    L : float
-        Bore length [m].
-    theta : float
-        Included cone angle of the needle [rad].
-    pitch : float
-        Thread pitch P [m per turn].
-    clicks : float
-        Clicks out from closed (0: closed, the passage passes nothing).
-    k : float
-        Laminar correction of (4.32) (dimensionless).
-    C1 : float
-        Constant loss term of (4.36) (dimensionless).
-    C2 : float
-        Area-ratio loss factor of (4.36) (dimensionless).
-    clicks_per_turn : float
-        Clicks per turn of the needle.
+    Its fields are those of :class:`NeedleValve` (documented there).
     """
 
 
