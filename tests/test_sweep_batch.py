@@ -10,14 +10,17 @@ cycle before the reversal already moves the forces by 7e-7, starting in the stro
 """
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from damperlab.analysis.characteristics import pvp_from_model
 from damperlab.params import load_damper
 from damperlab.sweep import make_design, parse_vary, sweep
-from damperlab.sweep.batch import peak_windows, pvp_batch
+from damperlab.sweep.batch import SWEEP_RTOL, peak_windows, pvp_batch
 from damperlab.sweep.tasks import parse_task, run_batch
+from damperlab.sweep.variants import variant_params
 
 FREQS = (0.5, 1.3, 2.5)
 TOL = 1e-7          # of the largest |F|; see the module docstring
@@ -108,9 +111,18 @@ def test_a_sweep_batch_equals_the_per_variant_batch_and_the_engine_uses_it():
     _, batched = run_batch(base, design, task, list(range(5)))
     _, single = run_batch(base, design, task, list(range(5)), batched=False)
     scale = np.abs(single["F_N"]).max()
-    assert np.abs(batched["F_N"] - single["F_N"]).max() <= TOL * scale
+    # the sweep's batches run at SWEEP_RTOL = 1e-6 (measured 7.5e-7 of the force range from a 1e-11 reference):
+    # 2e-6 leaves that a factor 2.7; at the batch's own RTOL = 1e-8 the same comparison holds TOL
+    sweep_tol = 2e-6
+    assert SWEEP_RTOL == 1e-6
+    err = np.abs(batched["F_N"] - single["F_N"]).max() / scale
+    assert err <= sweep_tol
+    tight = pvp_batch([variant_params(base, design.changes(i)) for i in range(5)], FREQS)["F_N"]
+    assert np.abs(tight - single["F_N"]).max() <= TOL * scale
+    assert np.abs(tight - batched["F_N"]).max() > 0.0            # the sweep did run at its own tolerance
     ds = sweep(base, ["n_c=0:8:5"], "pvp", freqs=FREQS, workers=0)
-    assert np.abs(ds.F_N.values - single["F_N"]).max() <= TOL * scale
+    assert np.abs(ds.F_N.values - batched["F_N"]).max() == 0.0   # the engine runs the same batches
+    assert json.loads(ds.attrs["task_json"])["batch_rtol"] == SWEEP_RTOL     # recorded with the task
 
 
 def test_a_batch_refuses_mixed_types_and_an_empty_list():

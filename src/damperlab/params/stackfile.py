@@ -26,10 +26,11 @@ by :class:`damperlab.physics.shimstack.Stack`.
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+import threading
+from collections.abc import Callable, Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar, cast
 
 from ..errors import DamperlabError
 from ..units import parse_quantity, to_si
@@ -39,6 +40,8 @@ DATA_DIR = resources.files("damperlab.params") / "data"
 
 # Typical carbon spring-steel strip for damper shims (e.g. C75S of EN 10132-4, SAE 1074/1095):
 # handbook values E = 200-210 GPa, nu = 0.28-0.30. Replace them with the shim supplier's data.
+T = TypeVar("T")
+
 SPRING_STEEL_E = 206.0e9
 SPRING_STEEL_NU = 0.30
 SPRING_STEEL_SOURCE = ("default: typical carbon spring steel (C75S / SAE 1074-1095 strip), "
@@ -74,7 +77,70 @@ def find_stack_file(name_or_path: str | Path, base_dir: str | Path | None = None
 def read_toml(path: Path | Any, label: str) -> dict[str, Any]:
     """Parse a stack file (the damper sets' reader, :func:`damperlab.params.loader.read_toml`)."""
     from .loader import read_toml as _read
-    return _read(path, label, "stack file")
+    doc = _read(path, label, "stack file")
+    files = getattr(_RECORD, "files", None)
+    if files is not None:                       # inside content_cached: the value depends on this text
+        files.append((path, _text(path)))
+    return doc
+
+
+# --------------------------------------------------------------------------------------------------
+# What is built from stack files, kept by everything it was built from
+
+_RECORD = threading.local()                     # .files: the (path, text) list of the build under way
+CACHE_MAX = 1024                                # entries per store; a store past it starts afresh
+
+
+def _text(path: Path | Any) -> str | None:
+    try:
+        return str(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def content_cached(store: dict[Any, Any], key: Any, build: Callable[[], T]) -> T:
+    """``build()``, kept in *store* under *key* together with the text of every stack file it read.
+
+    A sweep builds thousands of variants that refer to the same stack files, and reading, converting and
+    solving a stack costs about a millisecond each time. An entry is reused only while every file the build
+    read still holds the text it held then (a file edited between two runs, e.g. from the workbench, is read
+    afresh); the key holds the rest (the table's content, and the working folder that a relative file name
+    is found in). A reused entry notes its files as inputs again, and a build inside another's records its
+    files for the outer one too. The value is shared between callers, so it must not be changed (a frozen
+    :class:`~damperlab.physics.shimstack.Stack`, a float).
+
+    Parameters
+    ----------
+    store : dict
+        The cache (one per kind of value).
+    key : hashable
+        Everything the value depends on except the files' content.
+    build : callable
+        Makes the value; what it raises is passed on and nothing is kept.
+    """
+    outer = getattr(_RECORD, "files", None)
+    hit = store.get(key)
+    if hit is not None:
+        value, files = hit
+        if all(_text(path) == text for path, text in files):
+            from ..outputs import note_input
+            for path, _ in files:
+                if isinstance(path, Path):
+                    note_input(path)
+            if outer is not None:
+                outer.extend(files)
+            return cast(T, value)
+    _RECORD.files = files = []
+    try:
+        value = build()
+    finally:
+        _RECORD.files = outer
+    if outer is not None:
+        outer.extend(files)
+    if len(store) >= CACHE_MAX:
+        store.clear()
+    store[key] = (value, tuple(files))
+    return value
 
 
 def quantity(entry: Any, name: str, dimension: str) -> tuple[float, str]:

@@ -40,7 +40,9 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import json
 import math
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -48,7 +50,14 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, ShimContactWarning, ShimLiftWarning, warn_all
-from ..params.stackfile import SPRING_STEEL_E, SPRING_STEEL_NU, find_stack_file, read_stack_mapping, read_toml
+from ..params.stackfile import (
+    SPRING_STEEL_E,
+    SPRING_STEEL_NU,
+    content_cached,
+    find_stack_file,
+    read_stack_mapping,
+    read_toml,
+)
 from ..results import Result
 
 DIRECTIONS = ("compression", "rebound")
@@ -703,7 +712,15 @@ def params_stack(params, direction: str) -> Stack | None:
     raw = (params.stacks or {}).get(d)
     if raw is None:
         return None
-    return Stack.from_mapping(raw, label=f"{params.name} [stack.{d}]")
+    label = f"{params.name} [stack.{d}]"
+    try:
+        key = (json.dumps(raw, sort_keys=True), label, os.getcwd())
+    except (TypeError, ValueError):             # not plain data: build it each time
+        return Stack.from_mapping(raw, label=label)
+    return content_cached(_STACKS, key, lambda: Stack.from_mapping(raw, label=label))
+
+
+_STACKS: dict = {}              # params_stack's stacks, by content (params.stackfile.content_cached)
 
 
 def resolve_stiffness(params, direction: str, port_area_m2: float | None = None) -> float:

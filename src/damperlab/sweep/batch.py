@@ -33,6 +33,7 @@ the batch several times cheaper while it returns the same numbers (to about 1e-8
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -46,6 +47,12 @@ SAMPLES_PER_CYCLE = 4000          # as pvp_from_model records
 HMAX_FACTOR = 30.0                # largest adaptive step, in per-variant steps
 #: the adaptive pair's relative tolerance: 3e-9 of the force range from the per-variant path (tests)
 RTOL = 1e-8
+#: the tolerance a sweep's PVP task runs at (:mod:`damperlab.sweep.tasks`): 7.5e-7 of the force range from a
+#: 1e-11 reference on 12 variants of tfx-baseline over n_c x p_gas0 (1e-8: 7.3e-9), with 27 % fewer steps. The
+#: steps are held by the stiff chamber modes far more than by the tolerance (12,900 steps per variant at
+#: 1e-6, 17,700 at 1e-8, 11,900 at 1e-5), and 1e-6 of the force is a hundred times below what a PVP can mean
+#: here: the slow equalising transient of the preloaded valves above (1e-5..1e-3) and a load cell's accuracy
+SWEEP_RTOL = 1e-6
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,6 +102,13 @@ def peak_windows(freq: float, amplitude: float, x_mid: float, dt: float, cycles:
     return out[0], out[1]
 
 
+@functools.lru_cache(maxsize=64)
+def _check_sine(freq: float, amp: float, x_mid: float, cycles: int, x_max: float) -> None:
+    """The sine's stroke check, once per sine: a sweep's batches all run the same sines (4,000 samples each)."""
+    from ..excitation import Sine
+    Sine(freq, amp, x_mid, cycles=float(cycles)).check_stroke(x_max)
+
+
 def pvp_batch(variants: Sequence[Any], freqs: Sequence[float], amplitude: float | None = None, *, cycles: int = 2,
               dt: float | None = None, h: float | None = None, rtol: float | None = RTOL,
               check: bool = False) -> dict[str, Any]:
@@ -125,9 +139,8 @@ def pvp_batch(variants: Sequence[Any], freqs: Sequence[float], amplitude: float 
     hb = step if h is None else float(h)
     amp = x_max / 2.0 if amplitude is None else float(amplitude)
     x_mid = x_max / 2.0
-    from ..excitation import Sine
     for f in freqs:
-        Sine(float(f), amp, x_mid, cycles=float(cycles)).check_stroke(x_max)
+        _check_sine(float(f), amp, x_mid, int(cycles), x_max)
     windows = [peak_windows(float(f), amp, x_mid, step, cycles) for f in freqs]
     cs = [model.constants(p) for p in variants]
     consts = np.stack([c.array for c in cs])

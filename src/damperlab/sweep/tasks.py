@@ -96,7 +96,8 @@ class TaskSpec:
     def attrs(self) -> dict[str, Any]:
         out: dict[str, Any] = {"task": self.name}
         if self.name == "pvp":
-            out.update(freqs_hz=list(self.freqs), cycles=self.cycles)
+            from .batch import SWEEP_RTOL
+            out.update(freqs_hz=list(self.freqs), cycles=self.cycles, batch_rtol=SWEEP_RTOL)
         elif self.name in ("cvp", "energy"):
             out.update(freq_hz=self.freq, cycles=self.cycles)
         if self.name != "ride":
@@ -209,8 +210,9 @@ def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
     """Run the variants *indices* of *design* on *base*: (indices, stacked outputs). Runs on a worker.
 
     A PVP batch (of at least :data:`BATCH_MIN` variants: any) runs in one compiled batch kernel over the variants
-    (:func:`damperlab.sweep.batch.pvp_batch`, numba prange; the same numbers as the per-variant path to
-    about 1e-8 of the force range); *batched* = False forces the per-variant path, True the batch.
+    (:func:`damperlab.sweep.batch.pvp_batch`, numba prange, at
+    :data:`~damperlab.sweep.batch.SWEEP_RTOL`: the same numbers as the per-variant path to about 1e-6 of the
+    force range, where its two cycles are steady); *batched* = False forces the per-variant path, True the batch.
     """
     import warnings
 
@@ -240,7 +242,7 @@ def _run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
 def _pvp_batched(variants: list[Any], task: TaskSpec) -> dict[str, np.ndarray]:
     """The PVP outputs of *variants* through the batch kernel, one call per damper type and stroke."""
     from ..models import model_of
-    from .batch import pvp_batch
+    from .batch import SWEEP_RTOL, pvp_batch
     n, nf = len(variants), len(task.freqs)
     F = np.full((n, nf, 2), np.nan)
     v = np.full((n, nf, 2), np.nan)
@@ -248,6 +250,6 @@ def _pvp_batched(variants: list[Any], task: TaskSpec) -> dict[str, np.ndarray]:
     for i, p in enumerate(variants):
         groups.setdefault((model_of(p).type, float(p.x_max)), []).append(i)
     for idx in groups.values():
-        r = pvp_batch([variants[i] for i in idx], task.freqs, task.amplitude, cycles=task.cycles)
+        r = pvp_batch([variants[i] for i in idx], task.freqs, task.amplitude, cycles=task.cycles, rtol=SWEEP_RTOL)
         F[idx], v[idx] = r["F_N"], r["v_peak_mps"]
     return {"F_N": F, "v_peak_mps": v}
