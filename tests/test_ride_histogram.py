@@ -68,3 +68,23 @@ def test_ride_writes_the_histogram_csv_figure_and_json(tmp_path):
     code, out, err = cli("ride", "--road", "B", "--speed", "50", "--damper", "linear:4340", "--length", "200",
                          "--histogram", tmp_path / "h.csv")
     assert code == 0 and f"replacing {tmp_path / 'h.csv'}" in err, err
+
+
+def test_a_ride_makes_its_default_histogram_once_and_shows_it_everywhere(monkeypatch):
+    from damperlab.vehicle import histogram as H
+    from damperlab.vehicle.dampers import damper_from_spec
+    from damperlab.vehicle.halfbike import HalfBike
+    from damperlab.vehicle.params import load_vehicle
+    from damperlab.vehicle.ride import ride
+    from damperlab.vehicle.roads import road_from_name
+    res = ride(HalfBike(load_vehicle("bmw-r1200gs-adventure", {}), "vertical"),
+               road_from_name("B", length=100.0, seed=1), 50 / 3.6, damper_from_spec("linear:4340", {}))
+    calls = []
+    real = H.ride_velocity_histogram
+    monkeypatch.setattr(H, "ride_velocity_histogram", lambda r, **kw: calls.append(kw) or real(r, **kw))
+    first = res.velocity_histogram()
+    assert res.velocity_histogram() is first
+    assert res.to_dict()["velocity_histogram"] == first.to_dict()
+    assert len(calls) == 1                                  # the CLI's files and --json share one histogram
+    wide = res.velocity_histogram(0.1)                      # other bins: made for the call, not kept
+    assert wide is not first and np.allclose(np.diff(wide.edges), 0.1) and len(calls) == 2

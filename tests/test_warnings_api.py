@@ -63,13 +63,30 @@ def test_many_warnings_of_one_kind_are_said_as_a_count():
     from damperlab.cli import SAME_KIND_SHOWN, said_once
     with warnings.catch_warnings(record=True) as raised:
         warnings.simplefilter("always")
-        for k in range(7):
+        for k in "abcdefg":
             warnings.warn(f"tyre lift-off: ride {k}", damperlab.LimitWarning)
-        warnings.warn("tyre lift-off: ride 0", damperlab.LimitWarning)       # the same text again
+        warnings.warn("tyre lift-off: ride a", damperlab.LimitWarning)       # the same text again
     lines = said_once(["note about an input"], raised)
     assert lines[0] == "note about an input"
-    assert lines[1:1 + SAME_KIND_SHOWN] == [f"tyre lift-off: ride {k}" for k in range(SAME_KIND_SHOWN)]
+    assert lines[1:1 + SAME_KIND_SHOWN] == [f"tyre lift-off: ride {k}" for k in "abcdefg"[:SAME_KIND_SHOWN]]
     assert lines[-1].startswith(f"{7 - SAME_KIND_SHOWN} more LimitWarning like 'tyre lift-off: ...'")
+    assert len(lines) == 1 + SAME_KIND_SHOWN + 1
+
+
+def test_the_same_warning_with_other_numbers_is_said_once_with_a_count():
+    # the rig's preview, move and run of one trajectory each say the shim lift at their own times
+    from damperlab.cli import said_once
+    with warnings.catch_warnings(record=True) as raised:
+        warnings.simplefilter("always")
+        for t, y in (("0.315", "0.447"), ("0.3145", "0.447"), ("0.3166", "-4.36e-4")):
+            warnings.warn(f"rebound shim lift exceeds 0.4 mm from t = {t} s (peak {y} mm)", damperlab.ShimLiftWarning)
+        warnings.warn("compression shim lift exceeds 0.4 mm from t = 1 s (peak 2 mm)", damperlab.ShimLiftWarning)
+        warnings.warn("rebound shim lift exceeds 0.4 mm from t = 2 s", damperlab.LimitWarning)   # another category
+    lines = said_once([], raised)
+    assert lines == ["rebound shim lift exceeds 0.4 mm from t = 0.315 s (peak 0.447 mm) (and 2 more like it, "
+                     "with other numbers)",
+                     "compression shim lift exceeds 0.4 mm from t = 1 s (peak 2 mm)",
+                     "rebound shim lift exceeds 0.4 mm from t = 2 s"]
 
 
 def test_the_suite_runs_with_warnings_as_errors():

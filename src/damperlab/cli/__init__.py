@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import signal
 import sys
 import warnings
@@ -208,6 +209,7 @@ def said_once(notes: list[str], raised: list[warnings.WarningMessage]) -> list[s
     Other warnings caught meanwhile are passed on to Python's own display."""
     lines = list(dict.fromkeys(notes))
     kinds: dict[tuple[type, str], int] = {}
+    alike: dict[tuple[type, str], list[int]] = {}     # [line index, further warnings that differ in numbers only]
     for w in raised:
         if not issubclass(w.category, DamperlabWarning):
             warnings.showwarning(w.message, w.category, w.filename, w.lineno)
@@ -215,15 +217,28 @@ def said_once(notes: list[str], raised: list[warnings.WarningMessage]) -> list[s
         text = str(w.message)
         if text in lines:
             continue
+        # the same warning with other numbers (the rig's preview, move and run of one trajectory; a comparison's
+        # runs): said once, with a count
+        shape = (w.category, _NUMBER.sub("#", text))
+        if shape in alike:
+            alike[shape][1] += 1
+            continue
         kind = (w.category, text.split(":")[0])
         kinds[kind] = kinds.get(kind, 0) + 1
         if kinds[kind] <= SAME_KIND_SHOWN:
+            alike[shape] = [len(lines), 0]
             lines.append(text)
+    for i, n in alike.values():
+        if n:
+            lines[i] += f" (and {n} more like it, with other numbers)"
     for (cat, head), n in kinds.items():
         if n > SAME_KIND_SHOWN:
             lines.append(f"{n - SAME_KIND_SHOWN} more {cat.__name__} like '{head}: ...' (see --json or the result's "
                          "warnings)")
     return lines
+
+
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 #: commands that provoke warnings on purpose (the demo strokes dampers into cavitation, beyond the load cell,

@@ -148,8 +148,7 @@ def run_ride(args: argparse.Namespace) -> int:
         err = coupling_error(res, ride(bike, road, args.speed / 3.6, damper, coupling="single"), 10)
     from ..plotting.vehicle import plot_velocity_histogram, ride_figures
     files = ride_figures(res, args.plot, convention=args.convention) if args.plot else []
-    from ..vehicle.histogram import ride_velocity_histogram
-    hist = ride_velocity_histogram(res)
+    hist = res.velocity_histogram()            # made once; res.to_dict() below (--json) shows the same one
     if args.histogram:
         files.append(hist.to_csv(args.histogram))
     if args.plot:

@@ -145,7 +145,13 @@ class RideResult(Result):
             Width of a velocity bin [m/s] (default: the histogram module's 25 mm/s).
         """
         from .histogram import ride_velocity_histogram
-        return ride_velocity_histogram(self) if bin_width is None else ride_velocity_histogram(self, bin_width=bin_width)
+        if bin_width is not None:
+            return ride_velocity_histogram(self, bin_width=bin_width)
+        kept = self.__dict__.get("_velocity_histogram")
+        if kept is None:                # the default bins, made once: the CLI's files and --json both show them
+            kept = ride_velocity_histogram(self)
+            object.__setattr__(self, "_velocity_histogram", kept)
+        return kept
 
     def plot(self, fig: Any = None, *, convention: str = "thesis") -> Any:
         """Road, accelerations, travels and the damper force against time (in *convention*: thesis, negative in
