@@ -4,10 +4,11 @@ Run by hand: ``python benchmarks/bench_pvp_batch.py [--variants 10000] [--thread
 
 Prints, in one process: the machine and its load average; the per-variant path (pvp_from_model: two full
 sines per frequency, RK4 at 1e-4 s) timed on a few variants, the baseline; the batch kernel
-(damperlab.sweep.batch.pvp_batch) on all variants with 1 thread and with --threads threads (numba prange);
+(damperlab.sweep.batch.pvp_batch, at the sweep's tolerance SWEEP_RTOL) on all variants with 1 thread and with
+--threads threads (numba prange);
 the whole sweep through the API (``sweep(..., workers=0)``: variants built, batches of 256, the Zarr store,
-the NetCDF file) with --threads threads; the batch's largest difference from the per-variant path on
---check variants spread over the grid, and the steady-cycle check. The bar: 10,000 variants in 60 s on 2 cores.
+the NetCDF file) with --threads threads; on --check variants spread over the grid, the sweep's tolerance
+against a 1e-11 reference, the batch's largest difference from the per-variant path, and the steady-cycle check. The bar: 10,000 variants in 60 s on 2 cores.
 """
 from __future__ import annotations
 
@@ -25,7 +26,7 @@ import numpy as np
 from damperlab.analysis.characteristics import pvp_from_model
 from damperlab.params import load_damper
 from damperlab.sweep import make_design, parse_vary, sweep
-from damperlab.sweep.batch import pvp_batch
+from damperlab.sweep.batch import RTOL, SWEEP_RTOL, pvp_batch
 from damperlab.sweep.variants import variant_params
 
 FREQS = tuple(float(f) for f in np.round(np.geomspace(0.25, 2.5, 8), 4))
@@ -73,9 +74,9 @@ def main() -> int:
     for threads in sorted({1, args.threads}):
         numba.set_num_threads(threads)
         t0 = time.perf_counter()
-        r = pvp_batch(variants, FREQS)
+        r = pvp_batch(variants, FREQS, rtol=SWEEP_RTOL)
         res[threads] = time.perf_counter() - t0
-        print(f"batch kernel, {threads} thread(s): {res[threads]:.1f} s = {res[threads] / n * 1e3:.2f} ms per variant, "
+        print(f"batch kernel at the sweep's rtol {SWEEP_RTOL:g}, {threads} thread(s): {res[threads]:.1f} s = {res[threads] / n * 1e3:.2f} ms per variant, "
               f"{t_one * n / res[threads]:.1f}x the per-variant path; {int(r['steps'].sum() / n)} steps per variant "
               f"(load average now {load()})")
     if len(res) > 1:
@@ -89,10 +90,18 @@ def main() -> int:
         print(f"whole sweep through the API (workers=0, {args.threads} numba threads, NetCDF out): {wall:.1f} s "
               f"(bar: 60 s on 2 cores) -> {'met' if wall <= 60 else 'NOT met'}; load average now {load()}")
     numba.set_num_threads(args.threads)
-    chk = pvp_batch([variants[i] for i in idx], FREQS, check=True)
-    ref = np.array([pvp_from_model(variants[i], FREQS).F.reshape(-1, 2) for i in idx])
+    sub = [variants[i] for i in idx]
+    chk = pvp_batch(sub, FREQS, check=True)
+    tight = pvp_batch(sub, FREQS, rtol=1e-11)["F_N"]
+    loose = pvp_batch(sub, FREQS, rtol=SWEEP_RTOL)
+    ref = np.array([pvp_from_model(v, FREQS).F.reshape(-1, 2) for v in sub])
+    scale = np.abs(tight).max()
     err = float(np.abs(chk["F_N"] - ref).max() / np.abs(ref).max())
-    print(f"batch vs per-variant path on {len(idx)} variants: max |dF| = {err:.1e} of the largest |F| (test bound 1e-7); "
+    print(f"on {len(idx)} variants spread over the grid: the sweep's rtol {SWEEP_RTOL:g} is "
+          f"{np.abs(loose['F_N'] - tight).max() / scale:.1e} of the largest |F| from rtol 1e-11 "
+          f"({int(loose['steps'].sum() / len(idx))} steps per variant), rtol {RTOL:g} "
+          f"{np.abs(chk['F_N'] - tight).max() / scale:.1e} ({int(chk['steps'].sum() / len(idx))} steps); "
+          f"batch at {RTOL:g} vs per-variant path: {err:.1e} (the slow equalising transient, module docstring); "
           f"steady-cycle check (jobs started half a cycle earlier): {chk['check_max_rel']:.1e}")
     print(f"load average at the end: {load()}")
     return 0
