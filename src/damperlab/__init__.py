@@ -22,6 +22,7 @@ from .errors import (
     DamperlabWarning,
     DischargeCoefficientWarning,
     FitWarning,
+    IntegrationWarning,
     LimitWarning,
     MeasurementWarning,
     OverPressureWarning,
@@ -61,4 +62,5 @@ def __dir__() -> list[str]:
 __all__ = ["DamperlabError", "Sine", "Step", "Trajectory", "Triangle", "list_dampers",
            "load_damper", "SimResult", "simulate", "__version__"]
 __all__ += ["DamperlabWarning", "CavitationWarning", "OverPressureWarning", "ShimLiftWarning", "ShimContactWarning",
-            "DischargeCoefficientWarning", "UnsteadyRunWarning", "LimitWarning", "MeasurementWarning", "FitWarning"]
+            "DischargeCoefficientWarning", "IntegrationWarning", "UnsteadyRunWarning", "LimitWarning", "MeasurementWarning",
+            "FitWarning"]

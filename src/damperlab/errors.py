@@ -49,6 +49,11 @@ class DischargeCoefficientWarning(DamperlabWarning):
     """A passage's effective discharge coefficient exceeded 1: the loss law is a fit outside hydraulics."""
 
 
+class IntegrationWarning(DamperlabWarning):
+    """The integration error shows: the oil mass, which the equations conserve, drifted over the run (the step
+    is too coarse for this damper, e.g. a nearly closed bleed against preloaded valves makes it stiff)."""
+
+
 class UnsteadyRunWarning(DamperlabWarning):
     """A run that should be steady is not: a fit's plateau whose model quantity varies, a start-up transient."""
 

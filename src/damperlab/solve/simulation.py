@@ -17,6 +17,7 @@ from ..errors import (
     CavitationWarning,
     DamperlabError,
     DischargeCoefficientWarning,
+    IntegrationWarning,
     OverPressureWarning,
     ShimLiftWarning,
     warn_all,
@@ -235,7 +236,9 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     res = SimResult(data, params.name, exc.describe(), solver, dt, steps, elapsed,
                     getattr(exc, "period", None), (), label or params.name, model.columns, model.type,
                     mass_drift(model, const, data), settings_text(params))
-    found += [(cat, w) for cat, w in ((OverPressureWarning, _over_pressure_warning(params, res)),
+    held = cav[0] >= 0 and not getattr(model.compiled(), "CAVITATION_VOID", False)   # mass not conserved: said
+    found += [(cat, w) for cat, w in ((IntegrationWarning, None if held else _mass_drift_warning(res, solver, dt, rtol)),
+                                      (OverPressureWarning, _over_pressure_warning(params, res)),
                                       (ShimLiftWarning, _lift_warning(params, res)),
                                       (DischargeCoefficientWarning, _cd_warning(model, res))) if w]
     # raised where the result is made (the caller of simulate is named), and kept on the result as text
@@ -280,6 +283,25 @@ def mass_drift(model, const: Constants, data: np.ndarray) -> float:
     m0 = fn(data[0, ix], *data[0, cols], const.array)
     m1 = fn(data[-1, ix], *data[-1, cols], const.array)
     return float((m1 - m0) / m0)
+
+
+#: |mass_drift_rel| above which a run says that its integration error shows (IntegrationWarning). Measured on
+#: tfx-baseline, PVP of full-stroke sines: the peak forces move by about three times the mass drift (n_c = 40,
+#: 16 bar, 1 Hz, two cycles at h = 1e-4 s: drift 1.3e-3, forces 3.7e-3 of the largest from the converged
+#: ones), so 1e-4 flags force errors from about 3e-4 up; the bundled sets at their settings drift 1e-14..1e-9
+MASS_DRIFT_WARN = 1e-4
+
+
+def _mass_drift_warning(res: SimResult, solver: str, dt: float, rtol: float) -> str | None:
+    """Say when the oil mass, conserved by (4.7)-(4.10), drifts beyond MASS_DRIFT_WARN: the step's error."""
+    drift = float(res.mass_drift_rel)
+    if not (abs(drift) > MASS_DRIFT_WARN):
+        return None
+    how = (f"the adaptive solver at rtol = {rtol:g}; a tighter rtol cuts it" if SOLVERS[solver].adaptive else
+           f"RK4 at h = {dt:g} s; a step a quarter as long, --dt {dt / 4:g}, cuts it about 250-fold")
+    return (f"integration: the oil mass changed by {drift:+.1e} of itself over the run, which the equations "
+            f"conserve, so the step is too coarse for this damper at these settings ({how}); the forces are off "
+            "by a few times that")
 
 
 def _over_pressure_warning(params, res: SimResult) -> str | None:

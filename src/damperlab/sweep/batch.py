@@ -21,9 +21,14 @@ the batch several times cheaper while it returns the same numbers (to about 1e-8
    preloaded valve (the dished seat of the bounded tfx-baseline) stays shut below its cracking pressure,
    so a mean pressure difference between the chambers equalises only through the bleed, over many
    cycles: with the bleed nearly closed the per-variant path's two-cycle PVP is itself 1e-5 to 1e-3 of the
-   force from steady (4.7e-5 at n_c = 20, 1.1e-4 at n_c = 40, 1e-3 at n_c = 40 and 16 bar: two against
-   four cycles), and the batch agrees with it only to within that (tests/test_sweep_batch.py); the
-   half-cycle check does not see this slow mode.
+   force from its four-cycle one (4.7e-5 at n_c = 20, 1.1e-4 at n_c = 40, 1e-3 at n_c = 40 and 16 bar), and
+   the batch agrees with it only to within that (tests/test_sweep_batch.py); the half-cycle check does not
+   see this slow mode. Nor is four cycles steady there: measured at 0.25, 1 and 2.5 Hz, the PVP after 2, 4,
+   8, 16 and 32 cycles moves from the batch's by 3.7e-3, 7.4e-3, 1.3e-2, 1.9e-2 and 2.6e-2 of the largest
+   force at n_c = 40 and 16 bar (each doubling adding less: about 3 % at steady), by 2.8e-5 .. 5.5e-4 at
+   n_c = 20 and 12 bar (still growing in proportion to the cycles at 32: a time constant of many more), and
+   by 5e-9 .. 2.5e-8 at n_c = 0. So where the bleed is nearly closed the batch's PVP is that of the first
+   strokes from rest, as a dyno's first cycles are, not of a long-run steady cycle.
 3. Each job is integrated with the adaptive Dormand-Prince 5(4) pair (explicit, error per step held at
    *rtol*), which takes the large steps the smooth parts of a stroke allow, instead of the fixed 1e-4 s;
    the samples between steps come from the cubic Hermite interpolant of the states (fourth order).
