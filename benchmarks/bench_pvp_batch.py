@@ -101,7 +101,7 @@ def main() -> int:
           f"{np.abs(loose['F_N'] - tight).max() / scale:.1e} of the largest |F| from rtol 1e-11 "
           f"({int(loose['steps'].sum() / len(idx))} steps per variant), rtol {RTOL:g} "
           f"{np.abs(chk['F_N'] - tight).max() / scale:.1e} ({int(chk['steps'].sum() / len(idx))} steps); "
-          f"batch at {RTOL:g} vs per-variant path: {err:.1e} (the slow equalising transient, module docstring); "
+          f"batch at {RTOL:g} vs per-variant path: {err:.1e} (its RK4 at 1e-4 s with the bleed nearly closed, module docstring); "
           f"steady-cycle check (jobs started half a cycle earlier): {chk['check_max_rel']:.1e}")
     print(f"load average at the end: {load()}")
     return 0

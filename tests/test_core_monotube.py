@@ -206,9 +206,11 @@ def test_too_coarse_step_is_refused(baseline):
     # RK4 with fewer than 50 steps per period would return a finite but meaningless cycle
     with pytest.raises(DamperlabError, match="too coarse"):
         simulate(baseline, Sine(1.0, 0.03, cycles=1), dt=0.05)
-    from damperlab import CavitationWarning
-    with pytest.warns(CavitationWarning):                       # so coarse a step overshoots into cavitation
-        simulate(baseline, Sine(1.0, 0.03, cycles=1), dt=0.02)  # exactly 50 steps per period: accepted
+    from damperlab import CavitationWarning, IntegrationWarning
+    # exactly 50 steps per period: accepted, but so coarse a step overshoots into cavitation, and the oil mass
+    # it loses says so (measured -0.66 of it)
+    with pytest.warns(CavitationWarning), pytest.warns(IntegrationWarning, match="oil mass changed by"):
+        simulate(baseline, Sine(1.0, 0.03, cycles=1), dt=0.02)
 
 
 def test_demo_into_an_impossible_folder_gives_one_line(tmp_path, capsys):

@@ -1,40 +1,56 @@
-"""The integration error is said, not hidden (IntegrationWarning): the oil mass, which (4.7)-(4.10) conserve,
-drifts only by the step's error, so its drift over a run measures that error.
+"""The integration error is said, not hidden (IntegrationWarning), and the stiff mode of an open bleed is
+integrated stably: the oil mass, which (4.7)-(4.10) conserve, drifts only by the step's error, so its drift
+over a run measures that error.
 
-With the bleed nearly closed (n_c = 40) and 16 bar, the bounded baseline's preloaded valves make the chambers
-stiff enough that the thesis' RK4 step of 1e-4 s (Section 5.1) loses 1.3e-3 of the mass in two 1 Hz cycles;
-the drift falls with the fourth power of the step, as RK4's error does, and the bundled setting does not
-warn."""
+With the bleed far open (n_c = 40..43 clicks from closed) the bounded baseline's chambers exchange oil through
+a small resistance: at rest the right-hand side has an eigenvalue of -1.4e5 .. -5e5 1/s, so RK4 at the thesis'
+1e-4 s (Section 5.1) is beyond its stability limit near every velocity reversal. Before the RK4 kernel took
+substeps there, that run lost 1.4e-2 of its oil in two 0.25 Hz cycles at 16 bar and its force at 0.1 Hz was
+6 % NRMS off.
+"""
 from __future__ import annotations
 
 import warnings
 
+import numpy as np
 import pytest
 
 from damperlab import IntegrationWarning, Sine, load_damper, simulate
 from damperlab.solve.simulation import MASS_DRIFT_WARN
 
 
-def _run(params, dt):
+def _run(params, dt, freq=0.25, amplitude=None, cycles=2.0, out_dt=4e-3):
     with warnings.catch_warnings(record=True) as raised:
         warnings.simplefilter("always")
-        res = simulate(params, Sine(1.0, params.x_max / 2, cycles=2.0), dt=dt, out_dt=1e-3)
+        res = simulate(params, Sine(freq, amplitude or params.x_max / 2, cycles=cycles), dt=dt, out_dt=out_dt)
     return res, [w for w in raised if issubclass(w.category, IntegrationWarning)]
 
 
-def test_a_coarse_step_on_a_stiff_setting_says_so_and_the_drift_falls_as_h_to_the_fourth():
+def test_a_coarse_step_says_so_and_the_drift_falls_as_h_to_the_fourth():
     stiff = load_damper("tfx-baseline").replace(n_c=40, p_gas0="16 bar")
-    coarse, said = _run(stiff, 1e-4)
-    assert abs(coarse.mass_drift_rel) > 10 * MASS_DRIFT_WARN          # measured 1.3e-3
-    assert len(said) == 1 and "oil mass changed by" in str(said[0].message) and "--dt 2.5e-05" in str(said[0].message)
+    coarse, said = _run(stiff, 2e-3)
+    assert abs(coarse.mass_drift_rel) > 5 * MASS_DRIFT_WARN           # measured 1.3e-2
+    assert len(said) == 1 and "oil mass changed by" in str(said[0].message) and "--dt 0.0005" in str(said[0].message)
     assert any("integration:" in w for w in coarse.warnings)          # kept on the result too
-    half, _ = _run(stiff, 5e-5)
-    quarter, said_q = _run(stiff, 2.5e-5)
-    # fourth order: 16 per halving; measured 16.4 and 17.7 (the higher-order terms): 10..30 holds it and
-    # fails a second-order (4) or a non-convergent (1) drift
-    assert 10 < coarse.mass_drift_rel / half.mass_drift_rel < 30
-    assert 10 < half.mass_drift_rel / quarter.mass_drift_rel < 30
-    assert not said_q                                                  # 5e-6 of the mass: below the bar
+    drifts = [_run(stiff, dt)[0].mass_drift_rel for dt in (1e-3, 5e-4, 2.5e-4)]
+    # fourth order: 16 per halving; measured 31 and 17.5 (pre-asymptotic at the coarser pair): 10..40 holds
+    # it and fails a second-order (4) or a non-convergent (1) drift
+    assert 10 < drifts[0] / drifts[1] < 40 and 10 < drifts[1] / drifts[2] < 40
+
+
+def test_the_open_bleed_at_the_default_step_is_integrated_stably():
+    # the stages' own stiffness estimate makes the kernel substep near the reversals: the mass is kept and
+    # the force is a fine step's (reference h = 2.5e-6 s, where the 2.5e-5 s run is 5e-9 of the span away)
+    for pg, nrms_bar in (("10 bar", 1e-3), ("16 bar", 3e-3)):
+        p = load_damper("tfx-baseline").replace(n_c=43, p_gas0=pg)
+        got, said = _run(p, None, freq=0.1, amplitude=0.035, cycles=1.0, out_dt=1e-3)
+        ref, _ = _run(p, 2.5e-6, freq=0.1, amplitude=0.035, cycles=1.0, out_dt=1e-3)
+        span = float(np.ptp(ref.F))
+        nrms = float(np.sqrt(np.mean((got.F - ref.F) ** 2)) / span)
+        # measured NRMS 9.8e-5 (10 bar) and 4.5e-4 (16 bar; its largest error 1 N at 1 mm/s); the unstable
+        # step gave 6.4e-2 and 2.2e-1
+        assert nrms <= nrms_bar, (pg, nrms)
+        assert abs(got.mass_drift_rel) < 1e-5 and not said              # measured 1.2e-8, 4.3e-7
 
 
 @pytest.mark.parametrize("name", ["tfx-baseline", "tfx-modified", "tfx-baseline-thesis"])

@@ -32,13 +32,9 @@ def _per_variant(params, freqs=FREQS, cycles=2):
 
 
 def _unsteadiness(params, freqs=FREQS):
-    """How far the per-variant two-cycle PVP is from steady: its distance from the four-cycle one.
-
-    The preloaded (dished-seat) valves of the bounded baseline stay shut at rest, so a mean pressure
-    difference between the chambers equalises only through the bleed: with the bleed nearly closed
-    (n_c >= 20) the two-cycle PVP is 1e-5 to 1e-3 of the force from steady (measured 4.7e-5 at n_c = 20,
-    1.1e-4 at n_c = 40, 1e-3 at n_c = 40 with 16 bar). Neither path removes that slow transient, and they
-    carry it differently (the batch starts at the reversal), so they agree only to within it.
+    """How far the per-variant two-cycle PVP is from its four-cycle one (measured 1e-9 .. 1e-8 of |F| on the
+    bundled sets at any bleed setting, now that the RK4 kernel substeps through the open bleed's stiff mode; it
+    was 1e-3 at n_c = 40 and 16 bar when RK4 ran beyond its stability limit there and lost oil mass).
     """
     return np.abs(_per_variant(params, freqs)[0] - _per_variant(params, freqs, cycles=4)[0]).max()
 
@@ -63,15 +59,18 @@ def test_the_batch_gives_the_per_variant_pvp_for_every_damper_type(damper, overr
     assert (r["status"] != 1).all() and (r["status"] != 3).all()
 
 
-def test_with_a_nearly_closed_bleed_the_batch_is_within_the_per_variant_runs_own_transient():
+def test_with_the_bleed_far_open_the_batch_is_the_per_variant_pvp_and_steady():
+    # the open bleed's stiff mode (an eigenvalue of -1.4e5 .. -5e5 1/s at rest) put RK4 at 1e-4 s beyond its
+    # stability limit: the per-variant path lost oil cycle by cycle and was 3.7e-3 of |F| from the batch after
+    # two cycles, 2.6e-2 after 32. With the kernel's substeps it is the batch's after 2 and 8 cycles
+    # (measured 7.8e-9 and 7.3e-9 at 0.25, 1, 2.5 Hz), so the batch's steady-cycle argument holds here too
     p = load_damper("tfx-baseline", {"n_c": 40, "p_gas0": 16e5})
     r = pvp_batch([p], FREQS, check=True)
-    F_ref, _ = _per_variant(p)
-    slow = _unsteadiness(p)
-    assert slow > 1e-4 * np.abs(F_ref).max()          # the slow transient is there (measured 1e-3 of |F|)
-    # the batch differs from the two-cycle run by less than the two-cycle run differs from the four-cycle
-    # one (measured 0.8 of it); the 1e-7 of TOL on top
-    assert np.abs(r["F_N"][0] - F_ref).max() <= slow + TOL * np.abs(F_ref).max()
+    scale = np.abs(r["F_N"]).max()
+    for cycles in (2, 8):
+        F, _ = _per_variant(p, cycles=cycles)
+        assert np.abs(r["F_N"][0] - F).max() <= TOL * scale, cycles
+    assert r["check_max_rel"] <= TOL
 
 
 def test_the_fixed_step_batch_at_the_per_variant_step_reproduces_it_to_round_off():
@@ -80,8 +79,8 @@ def test_the_fixed_step_batch_at_the_per_variant_step_reproduces_it_to_round_off
     F_ref, _ = _per_variant(p, (1.0, 2.5))
     # same scheme and step; what differs is the start (the reversal instead of the run's start) and the
     # rounding of the step times: 1e-10 of the force range (measured 2e-11 on the thesis' damper), plus the
-    # slow equalising transient of the preloaded valves that the two starts carry differently (see
-    # _unsteadiness; measured 1.4e-9 of |F| at n_c = 7)
+    # step error that the two starts accumulate differently (see _unsteadiness; measured 1.4e-9 of |F| at
+    # n_c = 7)
     assert np.abs(r["F_N"][0] - F_ref).max() <= 1e-9 * np.abs(F_ref).max() + _unsteadiness(p, (1.0, 2.5))
 
 
@@ -104,7 +103,7 @@ def test_the_windows_are_a_parabola_fit_the_per_variant_reader_reproduces():
 
 
 def test_a_sweep_batch_equals_the_per_variant_batch_and_the_engine_uses_it():
-    # bleed settings n_c = 0..8, where the two-cycle runs are steady to 1e-7 (see _unsteadiness)
+    # bleed settings n_c = 0..8, where the model's step of 1e-4 s is accurate to 1e-7 (see _unsteadiness)
     base = load_damper("tfx-baseline")
     design = make_design([parse_vary("n_c=0:8:5")])
     task = parse_task("pvp", freqs=FREQS)

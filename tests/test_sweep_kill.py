@@ -63,10 +63,22 @@ def test_a_sweep_killed_with_sigkill_resumes_reusing_the_stored_variants(tmp_pat
     assert summary["variants"] == 18
     assert summary["variants_reused"] == stored and summary["variants_run"] == 18 - stored
     assert not work.exists()
-    fresh = sweep("tfx-baseline", VARY, "energy", freq=0.2, workers=0)
-    with xr.open_dataset(out, engine="h5netcdf") as ds:
+    # the uninterrupted run, made as the user makes it: the same command in a fresh process
+    whole = tmp_path / "whole.nc"
+    ref = subprocess.run([sys.executable, "-m", "damperlab", "sweep", *ARGS, "--out", str(whole)],
+                         capture_output=True, text=True, env=env, timeout=600)
+    assert ref.returncode == 0, ref.stderr
+    with xr.open_dataset(out, engine="h5netcdf") as ds, xr.open_dataset(whole, engine="h5netcdf") as fresh:
         for name in ("E_J", "F_max_N", "F_min_N"):
-            # the same compiled arithmetic in every process; measured up to 3.4e-16 relative apart (the last bit,
-            # as in test_sweep's 2-worker check): 1e-13 is far below any physical difference
+            # the same compiled arithmetic in every fresh process: bit for bit in the runs seen (three concurrent
+            # clean processes agreed exactly); 1e-13 is far below any physical difference
             np.testing.assert_allclose(ds[name].values, fresh[name].values, rtol=1e-13, atol=0)
         assert ds.attrs["damper"] == "tfx-baseline"
+    # and the numbers are the API's, here in a worker that ran other tests before. They once differed by up to
+    # 3e-6 in CI: RK4 at 1e-4 s was beyond its stability limit with the bleed open, which turned any last-bit
+    # difference into one of 1e-6..3e-4 (a 1e-15 relative change of p_gas0 moved E_J at n_c = 15..40 that much).
+    # With the kernel's substeps the same perturbation moves E_J by <= 4.3e-15 (measured): 1e-12 leaves room
+    # for a few last bits and fails an ill-conditioned integration
+    api = sweep("tfx-baseline", VARY, "energy", freq=0.2, workers=0)
+    with xr.open_dataset(whole, engine="h5netcdf") as fresh:
+        np.testing.assert_allclose(api["E_J"].values, fresh["E_J"].values, rtol=1e-12, atol=0)

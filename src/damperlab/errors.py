@@ -51,7 +51,7 @@ class DischargeCoefficientWarning(DamperlabWarning):
 
 class IntegrationWarning(DamperlabWarning):
     """The integration error shows: the oil mass, which the equations conserve, drifted over the run (the step
-    is too coarse for this damper, e.g. a nearly closed bleed against preloaded valves makes it stiff)."""
+    is too coarse for this damper, e.g. a wide-open bleed between the compressible chambers makes it stiff)."""
 
 
 class UnsteadyRunWarning(DamperlabWarning):

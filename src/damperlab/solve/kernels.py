@@ -25,7 +25,13 @@ OK, NONFINITE, TOO_MANY_STEPS, STEP_TOO_SMALL = 0, 1, 2, 3
 
 def solver_kernels(model) -> ModuleType:
     """The compiled solver kernels of *model* (generated once, cached on disk by numba)."""
-    return codegen.build("solver", codegen.template(__file__, "solver_kernels.tmpl"), model.n_states, model.module)
+    return codegen.build("solver", _template("solver_kernels.tmpl", model), model.n_states, model.module)
+
+
+def _template(name: str, model) -> str:
+    """A kernel template with the model's stiffness weights (1 / state_scale per state, solver_kernels.tmpl)."""
+    weights = tuple(1.0 / float(s) for s in model.state_scale)
+    return codegen.template(__file__, name).replace("STIFF_WEIGHTS", repr(weights))
 
 
 def __getattr__(name: str):
@@ -38,4 +44,4 @@ def __getattr__(name: str):
 
 def batch_kernels(model) -> ModuleType:
     """The compiled batch kernels over variants of *model* (``batch_kernels.tmpl``: numba prange over jobs)."""
-    return codegen.build("batch", codegen.template(__file__, "batch_kernels.tmpl"), model.n_states, model.module)
+    return codegen.build("batch", _template("batch_kernels.tmpl", model), model.n_states, model.module)

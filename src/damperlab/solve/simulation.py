@@ -61,6 +61,9 @@ MAX_EVENTS = 4096            # valve-switching events the adaptive solver keeps 
 def default_dt(params) -> float:
     """The RK4 step of *params*' damper type (1e-4 s for the thesis' damper, Section 5.1).
 
+    Where the damper is stiff at that step (an open bleed between compressible chambers is a fast mode near
+    every velocity reversal), the RK4 kernel takes shorter substeps there by itself (solver_kernels.tmpl).
+
     Parameters
     ----------
     params : DamperParams
@@ -288,8 +291,9 @@ def mass_drift(model, const: Constants, data: np.ndarray) -> float:
 #: |mass_drift_rel| above which a run says that its integration error shows (IntegrationWarning). Measured on
 #: tfx-baseline, PVP of full-stroke sines: the peak forces move by about three times the mass drift (n_c = 40,
 #: 16 bar, 1 Hz, two cycles at h = 1e-4 s: drift 1.3e-3, forces 3.7e-3 of the largest from the converged
-#: ones), so 1e-4 flags force errors from about 3e-4 up; the bundled sets at their settings drift 1e-14..1e-9
-MASS_DRIFT_WARN = 1e-4
+#: ones), so 1e-3 flags force errors from about 0.3 % up, a load cell's accuracy; the bundled sets at their
+#: settings drift 1e-14..1e-9 (a sweep refines its steps further: damperlab.sweep.tasks)
+MASS_DRIFT_WARN = 1e-3
 
 
 def _mass_drift_warning(res: SimResult, solver: str, dt: float, rtol: float) -> str | None:

@@ -17,18 +17,13 @@ the batch several times cheaper while it returns the same numbers (to about 1e-8
    therefore starts at the reversal before its peak (BDC for compression, TDC for rebound) in that
    equilibrium and runs only to the end of its sample window: 0.28 of a cycle instead of *cycles* cycles.
    ``check=True`` runs every job a second time from the reversal before (half a cycle earlier) and
-   reports the largest difference: the steady-cycle check. This holds for valves that open at dp = 0. A
-   preloaded valve (the dished seat of the bounded tfx-baseline) stays shut below its cracking pressure,
-   so a mean pressure difference between the chambers equalises only through the bleed, over many
-   cycles: with the bleed nearly closed the per-variant path's two-cycle PVP is itself 1e-5 to 1e-3 of the
-   force from its four-cycle one (4.7e-5 at n_c = 20, 1.1e-4 at n_c = 40, 1e-3 at n_c = 40 and 16 bar), and
-   the batch agrees with it only to within that (tests/test_sweep_batch.py); the half-cycle check does not
-   see this slow mode. Nor is four cycles steady there: measured at 0.25, 1 and 2.5 Hz, the PVP after 2, 4,
-   8, 16 and 32 cycles moves from the batch's by 3.7e-3, 7.4e-3, 1.3e-2, 1.9e-2 and 2.6e-2 of the largest
-   force at n_c = 40 and 16 bar (each doubling adding less: about 3 % at steady), by 2.8e-5 .. 5.5e-4 at
-   n_c = 20 and 12 bar (still growing in proportion to the cycles at 32: a time constant of many more), and
-   by 5e-9 .. 2.5e-8 at n_c = 0. So where the bleed is nearly closed the batch's PVP is that of the first
-   strokes from rest, as a dyno's first cycles are, not of a long-run steady cycle.
+   reports the largest difference: the steady-cycle check. With the bleed far open (n_c = 40 clicks from
+   closed) the bounded tfx-baseline's chambers exchange oil through a small resistance, a mode of -1.4e5 ..
+   -5e5 1/s at rest that puts RK4 at 1e-4 s beyond its stability limit near every reversal; the RK4 kernel
+   substeps there (solver_kernels.tmpl), and the per-variant PVP after 2, 8 and 32 cycles is then the
+   batch's to 5e-9 .. 8e-9 of the largest force (n_c = 40 at 16 bar, n_c = 20 at 12 bar; 2.5e-8 at n_c = 0
+   after 32 cycles). (Before the substeps it drifted with the cycles, 3.7e-3 after 2 and 2.6e-2 after 32,
+   which an earlier version of this note took for a slow equalising transient of the preloaded valves.)
 3. Each job is integrated with the adaptive Dormand-Prince 5(4) pair (explicit, error per step held at
    *rtol*), which takes the large steps the smooth parts of a stroke allow, instead of the fixed 1e-4 s;
    the samples between steps come from the cubic Hermite interpolant of the states (fourth order).
@@ -54,9 +49,9 @@ HMAX_FACTOR = 30.0                # largest adaptive step, in per-variant steps
 RTOL = 1e-8
 #: the tolerance a sweep's PVP task runs at (:mod:`damperlab.sweep.tasks`): 7.5e-7 of the force range from a
 #: 1e-11 reference on 12 variants of tfx-baseline over n_c x p_gas0 (1e-8: 7.3e-9), with 27 % fewer steps. The
-#: steps are held by the stiff chamber modes far more than by the tolerance (12,900 steps per variant at
-#: 1e-6, 17,700 at 1e-8, 11,900 at 1e-5), and 1e-6 of the force is a hundred times below what a PVP can mean
-#: here: the slow equalising transient of the preloaded valves above (1e-5..1e-3) and a load cell's accuracy
+#: steps are held by the stiff chamber mode of the open bleed far more than by the tolerance (12,900 steps per
+#: variant at 1e-6, 17,700 at 1e-8, 11,900 at 1e-5), and 1e-6 of the force is a thousand times below a load
+#: cell's accuracy
 SWEEP_RTOL = 1e-6
 
 
@@ -207,7 +202,7 @@ def _run(model: Any, kernels: Any, consts: np.ndarray, y_start: np.ndarray, wind
             np.tile(ns, rep).ravel())
     t0j = np.tile(t0, rep).ravel()
     # prange splits the jobs into one contiguous block per thread; the jobs' costs differ several times over
-    # (frequency, and the variants' order: a bleed nearly closed takes twice the steps), so the jobs run in a
+    # (frequency, and the variants' order: a bleed far open takes twice the steps), so the jobs run in a
     # fixed shuffled order, which gives every thread the same mix. Each job is independent: its numbers do
     # not depend on the order.
     perm = np.random.default_rng(0).permutation(nj)

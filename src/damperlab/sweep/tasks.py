@@ -136,11 +136,13 @@ def parse_task(text: str, **settings: Any) -> TaskSpec:
 def _last_cycle(params: Any, task: TaskSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     from ..excitation import Sine
     from ..params.damper import default_amplitude
-    from ..solve import DEFAULT_DT, simulate
+    from ..solve import default_dt, simulate
     amp = default_amplitude(params, task.amplitude)
     f = task.freq
-    every = max(1, int(round(1.0 / (f * 4000) / DEFAULT_DT)))
-    res = simulate(params, Sine(f, amp, cycles=float(task.cycles)), dt=DEFAULT_DT, out_dt=every * DEFAULT_DT)
+    # RK4 at the type's step (it was 1e-4 s for every type); the kernel substeps where the damper is stiff
+    dt = default_dt(params)
+    every = max(1, int(round(1.0 / (f * 4000) / dt)))
+    res = simulate(params, Sine(f, amp, cycles=float(task.cycles)), dt=dt, out_dt=every * dt)
     last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
     return res.t[last], res.x[last], res.v[last], res.F[last]
 
