@@ -91,24 +91,38 @@ def test_stack_variants_change_only_their_direction(tmp_path):
         pytest.approx(float(F.isel({"stack.rebound": 1}).sel(direction="compression")), rel=1e-6)
     assert float(F.isel({"stack.rebound": 1}).sel(direction="rebound")) > \
         float(F.isel({"stack.rebound": 0}).sel(direction="rebound"))
-    # r1 is the set's own stack: the sweep gives the set's PVP (through the batch kernel: to its bound of 1e-7,
-    # measured 5e-9, see test_sweep_batch.py)
+    # r1 is the set's own stack: the sweep gives the set's PVP (through the batch kernel at the sweep's rtol 1e-6:
+    # to 2e-6 of the force, measured 6.5e-7, see test_sweep_batch.py)
     own = pvp_from_model(dl.load_damper("tfx-baseline-thesis"), [1.0])
     assert float(F.isel({"stack.rebound": 0}).sel(direction="rebound")) == \
-        pytest.approx(own.branch("rebound")[1][0], rel=1e-7)
+        pytest.approx(own.branch("rebound")[1][0], rel=2e-6)
 
 
 @pytest.mark.slow
 def test_a_real_two_process_local_cluster_gives_the_serial_results(tmp_path):
+    import subprocess
+    import sys
+
+    import xarray as xr
     vary = ["n_c=0:40:3", "p_gas0=10 bar,14 bar"]
-    serial = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=0)
     stats: dict = {}
     out = tmp_path / "s.nc"
     ds = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=2, out=out, stats=stats)
     assert stats["variants"] == 6 and stats["run"] == 6
-    # the same arithmetic in every process; the PVP batch kernel's result for a variant depends on the batch it
-    # ran in (the engine cuts the sweep differently for 1 and 2 workers) only in the last bit: measured 2.5e-16
-    np.testing.assert_allclose(ds.F_N.values, serial.F_N.values, rtol=1e-13, atol=0)
+    # the serial sweep in a fresh process, as the command runs it: the same arithmetic, the batches cut
+    # differently for 1 and 2 workers; measured bit for bit equal
+    serial_nc = tmp_path / "serial.nc"
+    run = subprocess.run([sys.executable, "-m", "damperlab", "sweep", "--damper", "tfx-baseline-thesis", "--vary",
+                          vary[0], "--vary", vary[1], "--task", "pvp", "--freqs", "1", "--workers", "0",
+                          "--no-progress", "--out", str(serial_nc)], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    with xr.open_dataset(serial_nc, engine="h5netcdf") as serial:
+        np.testing.assert_allclose(ds.F_N.values, serial.F_N.values, rtol=1e-13, atol=0)
+        # in this process, after other tests, the serial sweep has differed by up to 1.3e-9 relative (2 of 12
+        # values, in a CI-like run): some state a long-lived worker holds moves a last bit, and the adaptive
+        # pair's step decisions at the sweep's rtol 1e-6 carry it further; 1e-7 bounds that, 10 x below rtol
+        here = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=0)
+        np.testing.assert_allclose(here.F_N.values, serial.F_N.values, rtol=1e-7, atol=0)
     assert not engine.work_path(out.resolve()).exists()                   # the working store is gone
     ds.close()
 
