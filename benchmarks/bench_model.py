@@ -19,6 +19,7 @@ import math
 import os
 import platform
 import time
+import warnings
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -26,6 +27,7 @@ from scipy.integrate import solve_ivp
 import sys
 from pathlib import Path
 
+from damperlab.errors import DamperlabWarning
 from damperlab.excitation import Sine
 from damperlab.params import apply_overrides, load_damper
 from damperlab.physics.monotube import constants
@@ -62,6 +64,8 @@ def best_of_frozen(n, P, exc):
 
 
 def main() -> None:
+    # the thesis set's fitted loss laws pass Cd > 1 by construction (README): said once per run, not the subject
+    warnings.simplefilter("ignore", DamperlabWarning)
     P = load_damper("tfx-baseline-thesis")
     # the plain-Python baselines would re-solve the shim stacks (Appendix B) at every call: give them the
     # stacks' stiffnesses as numbers, as the compiled constants vector holds them
@@ -130,6 +134,16 @@ def main() -> None:
     t_d, _ = best_of(5, lambda: simulate(D, exc_d, dt=1e-4, out_dt=1e-3))
     print(f"the default tfx-baseline (orifice-gap, distributed contact), RK4 h = 1e-4 s: {t_d:8.4f} s = "
           f"{T_END / t_d:7.0f}x real time ({t_d / t_rk4:.2f}x the time of the thesis set)")
+    # the bleed open (43 clicks): a fast chamber mode at rest that RK4 at 1e-4 s meets beyond its stability
+    # limit near every reversal; the kernel substeps there (solver_kernels.tmpl)
+    O = D.replace(n_c=43)
+    simulate(O, Sine(1.0, O.x_max / 2, cycles=0.1))
+    t_o, res_o = best_of(5, lambda: simulate(O, exc_d, dt=1e-4, out_dt=1e-3))
+    ref_o = simulate(O, exc_d, dt=1e-6, out_dt=1e-3)
+    nrms_o = np.sqrt(np.mean((res_o.F - ref_o.F) ** 2)) / (ref_o.F.max() - ref_o.F.min())
+    print(f"tfx-baseline with the bleed open (n_c = 43), RK4 h = 1e-4 s with its substeps: {t_o:8.4f} s = "
+          f"{T_END / t_o:7.0f}x real time ({t_o / t_d:.2f}x the time at n_c = 0), NRMS vs h = 1e-6 s: {nrms_o:.1e}, "
+          f"oil mass drift {res_o.mass_drift_rel:.1e}")
 
 
 if __name__ == "__main__":

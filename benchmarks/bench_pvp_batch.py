@@ -18,12 +18,14 @@ import os
 import platform
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numba
 import numpy as np
 
 from damperlab.analysis.characteristics import pvp_from_model
+from damperlab.errors import DamperlabWarning
 from damperlab.params import load_damper
 from damperlab.sweep import make_design, parse_vary, sweep
 from damperlab.sweep.batch import RTOL, SWEEP_RTOL, pvp_batch
@@ -40,6 +42,9 @@ def load() -> str:
 
 
 def main() -> int:
+    # the runs' own warnings (the rebound shim lift of the bounded baseline at the fast sines) are not the
+    # benchmark's subject; a sweep silences them the same way
+    warnings.simplefilter("ignore", DamperlabWarning)
     ap = argparse.ArgumentParser()
     ap.add_argument("--variants", type=int, default=10_000, help="a square grid n_c x p_gas0 (default 10000)")
     ap.add_argument("--threads", type=int, default=2)
@@ -101,7 +106,7 @@ def main() -> int:
           f"{np.abs(loose['F_N'] - tight).max() / scale:.1e} of the largest |F| from rtol 1e-11 "
           f"({int(loose['steps'].sum() / len(idx))} steps per variant), rtol {RTOL:g} "
           f"{np.abs(chk['F_N'] - tight).max() / scale:.1e} ({int(chk['steps'].sum() / len(idx))} steps); "
-          f"batch at {RTOL:g} vs per-variant path: {err:.1e} (its RK4 at 1e-4 s with the bleed nearly closed, module docstring); "
+          f"batch at {RTOL:g} vs per-variant path: {err:.1e} (test bound 1e-7); "
           f"steady-cycle check (jobs started half a cycle earlier): {chk['check_max_rel']:.1e}")
     print(f"load average at the end: {load()}")
     return 0
