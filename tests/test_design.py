@@ -89,3 +89,13 @@ def test_bad_design_input_is_refused_in_one_line(argv, needle, tmp_path, capsys)
 def test_a_target_beyond_the_speed_range_is_refused(tmp_path):
     with pytest.raises(DamperlabError, match="beyond the speed range"):
         design("tfx-baseline", Target(np.array([0.1, 50.0]), np.array([1.0, 2.0]), ("rebound", "rebound")), ["n_c"])
+
+
+def test_the_design_figure_names_the_best_values_in_their_usual_units():
+    from damperlab.params import load_damper
+    from damperlab.plotting.design import _value_text
+    p = load_damper("tfx-baseline")
+    assert _value_text("p_gas0", 1.2e6, p) == "p_gas0 = 12 bar"           # was "1.2e+06"
+    assert _value_text("D_b", 0.0063, p) == "D_b = 6.3 mm"
+    assert _value_text("n_c", 12, p) == "n_c = 12"
+    assert _value_text("stack.rebound", "r2.toml", p) == "stack.rebound = r2.toml"

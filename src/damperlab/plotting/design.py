@@ -33,7 +33,7 @@ def plot_design(result: Any, ax: Any = None) -> Any:
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlabel("peak velocity |v| [m/s]")
     ax.set_ylabel(force_label("thesis", "force at peak velocity"))
-    best = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in result.best.items())
+    best = ", ".join(_value_text(k, v, result.start) for k, v in result.best.items())
     ax.set_title(f"design from {settings_line(result.start)}\nbest: {best}; RMS error {result.error_rel * 100:.2f} % "
                  f"of the force range (start {result.start_error_rel * 100:.1f} %)", fontsize=9)
     ax.grid(alpha=0.3)
@@ -42,3 +42,21 @@ def plot_design(result: Any, ax: Any = None) -> Any:
     if own:
         fig.tight_layout()
     return fig
+
+
+#: how a figure writes an SI value of a dimension (the unit strings of damperlab.units)
+_SHOWN = {"pressure": (1e-5, "bar"), "length": (1e3, "mm"), "area": (1e6, "mm^2")}
+
+
+def _value_text(key: str, value: Any, params: Any) -> str:
+    """``key = value`` with the key's usual unit (p_gas0 in bar, lengths in mm); stacks and integers as they are."""
+    if not isinstance(value, float):
+        return f"{key} = {value}"
+    from ..errors import DamperlabError
+    try:
+        from ..models import model_of
+        dim = model_of(params).schema.by_name[key].dimension
+    except (KeyError, AttributeError, DamperlabError):   # not a key of the type's schema: the SI number
+        dim = ""
+    factor, unit = _SHOWN.get(dim, (1.0, ""))
+    return f"{key} = {value * factor:.4g}" + (f" {unit}" if unit else "")
