@@ -68,7 +68,10 @@ def main() -> None:
     ap.add_argument("names", nargs="*")
     ap.add_argument("--ride", action="store_true")
     args = ap.parse_args()
-    for name in args.names or list_dampers():
+    from damperlab.models import model_of
+    # the targets are the emulsion mono-tube's (p_r, p_c, the bleed needle): the other types have their own sets
+    names = args.names or [n for n in list_dampers() if model_of(load_damper(n)).type == "monotube-emulsion"]
+    for name in names:
         m = measure(name, args.ride)
         ok = [0.9 < m["p_r_1Hz_MPa"][0] / 4.8 < 1.1 and 0.8 < m["p_r_1Hz_MPa"][1] / 0.4 < 1.2 and m["p_c_span_rel"] < 0.1,
               max(abs(f) for f in m["F_4Hz_kN"]) <= 10.0,
