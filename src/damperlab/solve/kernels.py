@@ -44,4 +44,6 @@ def __getattr__(name: str):
 
 def batch_kernels(model) -> ModuleType:
     """The compiled batch kernels over variants of *model* (``batch_kernels.tmpl``: numba prange over jobs)."""
-    return codegen.build("batch", _template("batch_kernels.tmpl", model), model.n_states, model.module)
+    solver = solver_kernels(model)       # loaded first: the batch kernels call its rk4_substeps
+    text = _template("batch_kernels.tmpl", model).replace("SOLVER_MODULE", solver.__name__)
+    return codegen.build("batch", text, model.n_states, model.module)
