@@ -109,20 +109,25 @@ def test_a_real_two_process_local_cluster_gives_the_serial_results(tmp_path):
     out = tmp_path / "s.nc"
     ds = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=2, out=out, stats=stats)
     assert stats["variants"] == 6 and stats["run"] == 6
-    # the serial sweep in a fresh process, as the command runs it: the same arithmetic, the batches cut
-    # differently for 1 and 2 workers; measured bit for bit equal
-    serial_nc = tmp_path / "serial.nc"
-    run = subprocess.run([sys.executable, "-m", "damperlab", "sweep", "--damper", "tfx-baseline-thesis", "--vary",
-                          vary[0], "--vary", vary[1], "--task", "pvp", "--freqs", "1", "--workers", "0",
-                          "--no-progress", "--out", str(serial_nc)], capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stderr
-    with xr.open_dataset(serial_nc, engine="h5netcdf") as serial:
-        np.testing.assert_allclose(ds.F_N.values, serial.F_N.values, rtol=1e-13, atol=0)
-        # in this process, after other tests, the serial sweep has differed by up to 1.3e-9 relative (2 of 12
-        # values, in a CI-like run): some state a long-lived worker holds moves a last bit, and the adaptive
-        # pair's step decisions at the sweep's rtol 1e-6 carry it further; 1e-7 bounds that, 10 x below rtol
+    # the serial and the 2-worker sweep, each in a fresh process as the command runs them: the same arithmetic,
+    # the batches cut differently for 1 and 2 workers; measured bit for bit equal
+    def command(workers: int, path):
+        run = subprocess.run([sys.executable, "-m", "damperlab", "sweep", "--damper", "tfx-baseline-thesis",
+                              "--vary", vary[0], "--vary", vary[1], "--task", "pvp", "--freqs", "1", "--workers",
+                              str(workers), "--no-progress", "--out", str(path)], capture_output=True, text=True,
+                             timeout=600)
+        assert run.returncode == 0, run.stderr
+        return xr.open_dataset(path, engine="h5netcdf")
+    with command(0, tmp_path / "serial.nc") as serial, command(2, tmp_path / "two.nc") as two:
+        np.testing.assert_allclose(two.F_N.values, serial.F_N.values, rtol=1e-13, atol=0)
+        # started from this process after other tests ran in it, the 2-worker sweep above has differed from the
+        # fresh processes' by up to 1.3e-9 relative (2 of 12 values, the same values in two CI-like runs; alone
+        # it agrees bit for bit): some state a long-lived test worker holds, and passes to the processes it
+        # starts, moves a last bit, and the adaptive pair's step decisions at the sweep's rtol 1e-6 carry it
+        # further. 1e-7 bounds that, ten times below the tolerance; a wrong variant order shows at 1e-2
         here = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=0)
         np.testing.assert_allclose(here.F_N.values, serial.F_N.values, rtol=1e-7, atol=0)
+        np.testing.assert_allclose(ds.F_N.values, serial.F_N.values, rtol=1e-7, atol=0)
     assert not engine.work_path(out.resolve()).exists()                   # the working store is gone
     ds.close()
 
