@@ -120,11 +120,12 @@ def test_a_real_two_process_local_cluster_gives_the_serial_results(tmp_path):
         return xr.open_dataset(path, engine="h5netcdf")
     with command(0, tmp_path / "serial.nc") as serial, command(2, tmp_path / "two.nc") as two:
         np.testing.assert_allclose(two.F_N.values, serial.F_N.values, rtol=1e-13, atol=0)
-        # started from this process after other tests ran in it, the 2-worker sweep above has differed from the
-        # fresh processes' by up to 1.3e-9 relative (2 of 12 values, the same values in two CI-like runs; alone
-        # it agrees bit for bit): some state a long-lived test worker holds, and passes to the processes it
-        # starts, moves a last bit, and the adaptive pair's step decisions at the sweep's rtol 1e-6 carry it
-        # further. 1e-7 bounds that, ten times below the tolerance; a wrong variant order shows at 1e-2
+        # started from this process in a full parallel test run, the 2-worker sweep above has differed from the
+        # fresh processes' by up to 1.3e-9 relative (2 of 12 values, the same in two runs; alone, and after the
+        # same tests run one by one, bit for bit). Kernels compiled in different processes can differ in a last
+        # bit under fast-math (a 2-worker sweep into a cold kernel cache: 2.2e-16, measured), and the adaptive
+        # pair's step decisions at the sweep's rtol 1e-6 carry such a bit further. 1e-7 bounds that, ten times
+        # below the tolerance; a wrong variant order shows at 1e-2
         here = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=0)
         np.testing.assert_allclose(here.F_N.values, serial.F_N.values, rtol=1e-7, atol=0)
         np.testing.assert_allclose(ds.F_N.values, serial.F_N.values, rtol=1e-7, atol=0)

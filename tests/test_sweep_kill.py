@@ -76,7 +76,8 @@ def test_a_sweep_killed_with_sigkill_resumes_reusing_the_stored_variants(tmp_pat
         assert ds.attrs["damper"] == "tfx-baseline"
     # and the numbers are the API's, here in a worker that ran other tests before. They once differed by up to
     # 3e-6 in CI: RK4 at 1e-4 s was beyond its stability limit with the bleed open, which turned any last-bit
-    # difference into one of 1e-6..3e-4 (a 1e-15 relative change of p_gas0 moved E_J at n_c = 15..40 that much).
+    # difference (kernels compiled in different processes can differ in a last bit under fast-math) into one of
+    # 1e-6..3e-4 (a 1e-15 relative change of p_gas0 moved E_J at n_c = 15..40 that much).
     # With the kernel's substeps the same perturbation moves E_J by <= 4.3e-15 (measured): 1e-12 leaves room
     # for a few last bits and fails an ill-conditioned integration
     api = sweep("tfx-baseline", VARY, "energy", freq=0.2, workers=0)
