@@ -85,6 +85,14 @@ def evaluate(kind: int, prm: np.ndarray, breaks: np.ndarray, coefs: np.ndarray, 
     return ((c3 * d + c2) * d + c1) * d + c0, (3.0 * c3 * d + 2.0 * c2) * d + c1, 6.0 * c3 * d + 2.0 * c2, i
 
 
+@numba.njit(cache=True, error_model="numpy")
+def _evaluate_many(kind, prm, breaks, coefs, t, out):
+    """out[:, j] = (x, v, a) at t[j], in one compiled loop (a Python loop over evaluate costs ~1.5 us a sample)."""
+    hint = 0
+    for j in range(t.size):
+        out[0, j], out[1, j], out[2, j], hint = evaluate(kind, prm, breaks, coefs, t[j], hint)
+
+
 class Excitation:
     """Base: subclasses define duration, _spline() or a sine; the rest is shared."""
     if TYPE_CHECKING:    # a field in some subclasses, a property in others
@@ -118,9 +126,7 @@ class Excitation:
         cp = self.compiled()
         t = np.atleast_1d(np.asarray(t, dtype=float))
         out = np.empty((3, t.size))
-        hint = 0
-        for j, tj in enumerate(t):
-            out[0, j], out[1, j], out[2, j], hint = evaluate(cp.kind, cp.prm, cp.breaks, cp.coefs, tj, hint)
+        _evaluate_many(cp.kind, cp.prm, cp.breaks, cp.coefs, np.ascontiguousarray(t.ravel()), out)
         return out
 
     def position(self, t):

@@ -33,7 +33,6 @@ the batch several times cheaper while it returns the same numbers (to about 1e-8
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -102,13 +101,6 @@ def peak_windows(freq: float, amplitude: float, x_mid: float, dt: float, cycles:
     return out[0], out[1]
 
 
-@functools.lru_cache(maxsize=64)
-def _check_sine(freq: float, amp: float, x_mid: float, cycles: int, x_max: float) -> None:
-    """The sine's stroke check, once per sine: a sweep's batches all run the same sines (4,000 samples each)."""
-    from ..excitation import Sine
-    Sine(freq, amp, x_mid, cycles=float(cycles)).check_stroke(x_max)
-
-
 def pvp_batch(variants: Sequence[Any], freqs: Sequence[float], amplitude: float | None = None, *, cycles: int = 2,
               dt: float | None = None, h: float | None = None, rtol: float | None = RTOL,
               check: bool = False) -> dict[str, Any]:
@@ -139,8 +131,9 @@ def pvp_batch(variants: Sequence[Any], freqs: Sequence[float], amplitude: float 
     hb = step if h is None else float(h)
     amp = x_max / 2.0 if amplitude is None else float(amplitude)
     x_mid = x_max / 2.0
+    from ..excitation import Sine
     for f in freqs:
-        _check_sine(float(f), amp, x_mid, int(cycles), x_max)
+        Sine(float(f), amp, x_mid, cycles=float(cycles)).check_stroke(x_max)
     windows = [peak_windows(float(f), amp, x_mid, step, cycles) for f in freqs]
     cs = [model.constants(p) for p in variants]
     consts = np.stack([c.array for c in cs])
