@@ -21,9 +21,7 @@ volumes, a stack's stiffness) is derived in :mod:`damperlab.physics`.
 """
 from __future__ import annotations
 
-import copy
 import dataclasses
-import functools
 import math
 import numbers
 import tomllib
@@ -61,22 +59,13 @@ def read_toml(path: Path | Any, label: str, what: str = "parameter file") -> dic
         from ..outputs import note_input
         note_input(path)
     try:
-        return copy.deepcopy(_parse_toml(path.read_text(encoding="utf-8")))
+        return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise DamperlabError(f"{what} {label}: not valid TOML ({exc})") from None
     except OSError as exc:
         raise DamperlabError(f"{what} {label}: cannot be read ({exc.strerror})") from None
     except UnicodeDecodeError as exc:
         raise DamperlabError(f"{what} {label}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
-
-
-@functools.lru_cache(maxsize=256)
-def _parse_toml(text: str) -> dict[str, Any]:
-    """tomllib's parse of *text*, kept by the text itself: a sweep builds thousands of variants that read the
-    same stack files (a parse costs ~0.4 ms, the read and the copy a tenth of it). Keyed on the whole
-    content, so an edited file is parsed afresh; callers get a deep copy (:func:`read_toml`) and may change it.
-    """
-    return tomllib.loads(text)
 
 
 _read_toml = read_toml

@@ -636,9 +636,10 @@ def stack_stiffness(stack: Stack, port_area: float) -> float:
     return port_area / unit_lift(stack)
 
 
-@functools.lru_cache(maxsize=256)
+@functools.lru_cache(maxsize=4096)
 def unit_lift(stack: Stack) -> float:
-    """Bottom-shim tip lift per pascal, y / dp in m/Pa (B.6); cached, since damper_constants asks often.
+    """Bottom-shim tip lift per pascal, y / dp in m/Pa (B.6); cached, since damper_constants asks often (a design
+    search over stack compositions meets thousands of stacks: 4096 kept, as k_s was kept before by table).
 
     A Stack is frozen and hashed by its geometry and material, so equal stacks share the entry. With a
     crossover shim (distributed contact) this is the first stage's lift per pascal, below the knee

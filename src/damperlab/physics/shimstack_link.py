@@ -3,38 +3,16 @@
 Kept tiny and separate so the monotube module does not depend on the plate
 mechanics when a set gives k_s directly.
 
-A stack's k_s depends only on the stack itself and the port area, and solving the plate mechanics costs
-milliseconds, so the results are kept (keyed by the stack's canonical JSON, the area and the working folder,
-valid while the files it read keep their text): a sweep over clicks or gas charge builds thousands of variants
-with the same stacks.
+A stack's k_s follows from the stack (kept by content, :func:`damperlab.physics.shimstack.params_stack`) and its
+unit lift (kept per stack, :func:`damperlab.physics.shimstack.unit_lift`), so a sweep over clicks or gas charge
+that builds thousands of variants with the same stacks solves each stack once.
 """
 from __future__ import annotations
 
-import json
-import os
-
 
 def resolve_stiffness(params, direction: str, port_area: float) -> float:
-    """k_s of *direction* ('compression' or 'rebound'), computed from a stack when one is given.
-
-    Kept by the stack table's content, the port area and the working folder, and valid while the stack files
-    it read keep their text (:func:`damperlab.params.stackfile.content_cached`).
-    """
-    key = "k_s_c" if direction == "compression" else "k_s_r"
+    """k_s of *direction* ('compression' or 'rebound'), computed from a stack when one is given."""
     if direction in params.stacks:
-        try:
-            text = json.dumps(params.stacks[direction], sort_keys=True)
-        except (TypeError, ValueError):          # not plain data: solve it each time
-            return _solve(params, direction, port_area)
-        from ..params.stackfile import content_cached
-        return content_cached(_STORE, (text, direction, float(port_area), os.getcwd()),
-                              lambda: _solve(params, direction, port_area))
-    return float(getattr(params, key))
-
-
-_STORE: dict = {}
-
-
-def _solve(params, direction: str, port_area: float) -> float:
-    from . import shimstack
-    return shimstack.resolve_stiffness(params, direction, port_area)
+        from . import shimstack
+        return shimstack.resolve_stiffness(params, direction, port_area)
+    return float(getattr(params, "k_s_c" if direction == "compression" else "k_s_r"))
