@@ -40,8 +40,6 @@ DATA_DIR = resources.files("damperlab.params") / "data"
 
 # Typical carbon spring-steel strip for damper shims (e.g. C75S of EN 10132-4, SAE 1074/1095):
 # handbook values E = 200-210 GPa, nu = 0.28-0.30. Replace them with the shim supplier's data.
-T = TypeVar("T")
-
 SPRING_STEEL_E = 206.0e9
 SPRING_STEEL_NU = 0.30
 SPRING_STEEL_SOURCE = ("default: typical carbon spring steel (C75S / SAE 1074-1095 strip), "
@@ -87,6 +85,7 @@ def read_toml(path: Path | Any, label: str) -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------------
 # What is built from stack files, kept by everything it was built from
 
+T = TypeVar("T")
 _RECORD = threading.local()                     # .files: the (path, text) list of the build under way
 CACHE_MAX = 1024                                # entries per store; a store past it starts afresh
 

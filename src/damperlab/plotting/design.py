@@ -44,19 +44,17 @@ def plot_design(result: Any, ax: Any = None) -> Any:
     return fig
 
 
-#: how a figure writes an SI value of a dimension (the unit strings of damperlab.units)
-_SHOWN = {"pressure": (1e-5, "bar"), "length": (1e3, "mm"), "area": (1e6, "mm^2")}
-
-
 def _value_text(key: str, value: Any, params: Any) -> str:
-    """``key = value`` with the key's usual unit (p_gas0 in bar, lengths in mm); stacks and integers as they are."""
+    """``key = value`` in the unit a set file writes the key in (params.export.DISPLAY_UNITS: p_gas0 in bar,
+    lengths in mm); stacks and integers as they are."""
     if not isinstance(value, float):
         return f"{key} = {value}"
     from ..errors import DamperlabError
+    from ..models import model_of
+    from ..params.export import DISPLAY_UNITS
     try:
-        from ..models import model_of
         dim = model_of(params).schema.by_name[key].dimension
-    except (KeyError, AttributeError, DamperlabError):   # not a key of the type's schema: the SI number
+    except (KeyError, DamperlabError):          # not a key of the type's schema: the SI number
         dim = ""
-    factor, unit = _SHOWN.get(dim, (1.0, ""))
-    return f"{key} = {value * factor:.4g}" + (f" {unit}" if unit else "")
+    unit, factor = DISPLAY_UNITS.get(dim, ("", 1.0))
+    return f"{key} = {value / factor:.4g}" + (f" {unit}" if unit else "")

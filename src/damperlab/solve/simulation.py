@@ -291,8 +291,9 @@ def mass_drift(model, const: Constants, data: np.ndarray) -> float:
 #: |mass_drift_rel| above which a run says that its integration error shows (IntegrationWarning). Measured on
 #: tfx-baseline, PVP of full-stroke sines: the peak forces move by about three times the mass drift (n_c = 40,
 #: 16 bar, 1 Hz, two cycles at h = 1e-4 s: drift 1.3e-3, forces 3.7e-3 of the largest from the converged
-#: ones), so 1e-3 flags force errors from about 0.3 % up, a load cell's accuracy; the bundled sets at their
-#: settings drift 1e-14..1e-9 (a sweep refines its steps further: damperlab.sweep.tasks)
+#: ones), so 1e-3 flags force errors from about 0.3 % up, a load cell's accuracy. Those figures are of RK4 before
+#: it substepped through that stiff mode; with the substeps tfx-baseline drifts 1e-15..4e-7 (n_c 0..43, 8..16 bar),
+#: and a run warns only where its step is chosen too coarse (--dt 2e-3 s: 1.3e-2)
 MASS_DRIFT_WARN = 1e-3
 
 
