@@ -7,7 +7,7 @@ import sys
 
 from ..errors import DamperlabError
 from ..fit.campaign import load_campaign
-from ..fit.pipeline import default_workers, fit_campaign, fitted_sources, write_params_toml
+from ..fit.pipeline import check_fittable, default_workers, fit_campaign, fitted_sources, write_params_toml
 from ..params import parse_set_option
 from ..progress import terminal_bar
 from .common import add_damper_args, damper_from_args, emit_json
@@ -36,6 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     params = damper_from_args(args)
+    check_fittable(params)              # up front: before the campaign is read
     workers = default_workers() if args.workers is None else args.workers
     if workers < 1:
         raise DamperlabError(f"--workers {workers} must be at least 1")

@@ -31,6 +31,7 @@ import numpy as np
 from ..analysis.metrics import compare_with_model
 from ..errors import DamperlabError, warn_all
 from ..params.loader import DamperParams, describe_units
+from ..physics.valves.laws import ignored_keys, ignored_message, valve_law
 from ..results import Result
 from ..rig.filtering import noise_gains
 from .campaign import Campaign, check_position
@@ -385,6 +386,36 @@ def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, lo
     return out
 
 
+def check_fittable(params) -> None:
+    """Refuse a set whose valve law does not read the loss constants that :func:`fit_campaign` estimates.
+
+    The two stages fit k, C1, C2 of each fit stage's correlations ((5.3)-(5.6) for the thesis' damper) and write
+    them to the set's keys; a set whose piston valves are on a law that ignores those keys
+    (``loss_model = "orifice-gap"``, :data:`damperlab.physics.valves.laws.LAW_KEYS`) would come back
+    simulating exactly as it went in, so it is refused in one sentence naming the law and what would do.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set to fit.
+    """
+    from ..models import model_of
+    from ..params import list_dampers
+    ignored = ignored_keys(params.values)
+    found = [(lc.equation, [f"{n}_{lc.suffix}" for n in CONSTANTS if f"{n}_{lc.suffix}" in ignored])
+             for stage in model_of(params).fit_stages.values() for lc in stage.correlations.values()]
+    found = [(eq, keys) for eq, keys in found if keys]
+    if not found:
+        return
+    law = valve_law(params)
+    twin = f"{params.name}-thesis" if f"{params.name}-thesis" in list_dampers() else "tfx-baseline-thesis"
+    raise DamperlabError(
+        f"damperlab fit estimates the loss constants k, C1, C2 of {', '.join(eq for eq, _ in found)}, but "
+        f"{ignored_message(params.name, law, [k for _, keys in found for k in keys])}; fit a set on that law "
+        f"(e.g. --damper {twin}, or --set loss_model=thesis-correlations), or fit the {law} law's port areas, "
+        "stack stiffnesses and preloads with damperlab identify")
+
+
 def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None, explicit=None,
                  friction=None) -> CampaignFit:
     """The two-stage procedure of Section 5.2 on *campaign* for the damper *params* (prior values of the rest).
@@ -413,6 +444,7 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
         A friction fit found beforehand; it replaces stage 0 and stays fixed.
     """
     from ..rig.settings import SettingsLog
+    check_fittable(params)
     log = SettingsLog()
     from ..models import model_of as _model_of
     campaign.check_stages(model=_model_of(params))
@@ -594,6 +626,6 @@ def default_workers() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
-__all__ = ["fit_campaign", "CampaignFit", "Validation", "validate", "write_params_toml", "fitted_sources",
+__all__ = ["fit_campaign", "check_fittable", "CampaignFit", "Validation", "validate", "write_params_toml", "fitted_sources",
            "fit_valve_correlations", "fit_bleed_correlations", "fit_stage_correlations", "correlation_label",
            "noise_split", "default_workers"]

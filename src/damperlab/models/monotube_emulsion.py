@@ -43,6 +43,7 @@ from ..params.schema import DAMPER_KEYS, DERIVED_SOURCES, OPTIONAL_DEFAULTS, Sch
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state, mixture_density
 from ..physics.valves import BleedNeedle, OrificeGapValve, ShimStackValve
+from ..physics.valves.laws import unused_sentence, valve_law
 from ..physics.valves.passage import discharge_coefficient, passage_flow, passage_reynolds
 from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
 from .slots import Slots, passage_offsets
@@ -126,7 +127,7 @@ def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
     derive_common(v, sources)
 
 
-SCHEMA = Schema(DAMPER_KEYS, OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES)
+SCHEMA = Schema(DAMPER_KEYS, OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES, unused=unused_sentence)
 
 
 def piston_valves(p, mu_check: bool = True):
@@ -139,7 +140,7 @@ def piston_valves(p, mu_check: bool = True):
     from ..physics.valves import port_area
     n_all = p.n_v_c + p.n_v_r
     a_vc, a_vr = port_area(p.n_v_c, p.D_wp), port_area(p.n_v_r, p.D_wp_r)
-    if getattr(p, "loss_model", "thesis-correlations") == "orifice-gap":
+    if valve_law(p) == "orifice-gap":
         from ..physics.shimstack import params_stack, preload_pressure
         from ..physics.shimstack_contact import crossover_indices, two_stage_lift
         common = dict(Cd_inf=p.Cd_orifice, delta=p.delta_orifice, Cd_gap=p.Cd_gap, w_land=p.w_land)

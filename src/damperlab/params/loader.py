@@ -310,6 +310,12 @@ def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> Dampe
     -------
     DamperParams
         The new set; the changed keys' source is ``"override (--set)"``.
+
+    Raises
+    ------
+    DamperlabError
+        For a key the new set does not use (``Schema.unused``: a key of a valve law the set does not select),
+        naming it, as for an unknown key or an invalid value.
     """
     changes: dict[str, float] = {}
     keys = params.schema.by_name
@@ -322,7 +328,13 @@ def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> Dampe
             changes[k] = _choice_index(key, str(v), f"--set {k}")
             continue
         changes[k] = check_plausible(key, coerce_value(key, v, f"--set {k}"), f"--set {k}")
-    return replace_values(params, changes, "--set", "override (--set)", force_source=True)
+    new = replace_values(params, changes, "--set", "override (--set)", force_source=True)
+    # a key the changed set does not read (a valve law it does not select) would be listed as an override
+    # and change nothing: refused by name (issue 27)
+    why = params.schema.unused(new.name, new.values, tuple(changes)) if params.schema.unused else None
+    if why:
+        raise DamperlabError(f"--set: {why}")
+    return new
 
 
 def coerce_value(key: Key, value: Any, label: str) -> float:

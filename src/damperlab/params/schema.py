@@ -148,7 +148,8 @@ class Schema:
     ``finish(values, sources, stacks, label)`` derives values in place (``f_m`` from ``f_v``...) and raises
     DamperlabError for a rule between keys that does not hold. Schemas are data: no physics is imported.
     ``derived_sources`` are the sources finish gives the values it derives (they follow their inputs
-    through ``DamperParams.replace``).
+    through ``DamperParams.replace``). ``unused`` names keys the set's own values leave unread (the model
+    hands it in, so the schema stays free of physics).
 
     Parameters
     ----------
@@ -160,11 +161,16 @@ class Schema:
         ``finish(values, sources, stacks, label)``: derives values in place and checks the rules between keys.
     derived_sources : Mapping[str, str]
         Key -> the source *finish* gives a value it derives.
+    unused : callable, optional
+        ``unused(name, values, keys)``: one sentence naming those of *keys* that a set *name* with these SI
+        *values* does not use (a key of a valve law it does not select,
+        :func:`damperlab.physics.valves.laws.unused_sentence`), or None; ``--set`` refuses such a key.
     """
     keys: tuple[Key, ...]
     defaults: Mapping[str, float | None] = field(default_factory=dict)
     finish: Callable[[dict, dict, dict, str], None] | None = None
     derived_sources: Mapping[str, str] = field(default_factory=dict)
+    unused: Callable[[str, Mapping[str, float | None], tuple[str, ...]], str | None] | None = None
 
     @functools.cached_property
     def by_name(self) -> dict[str, Key]:
