@@ -33,6 +33,28 @@ def damper_from_args(args: argparse.Namespace) -> DamperParams:
     return load_damper(args.damper, parse_set_option(args.set))
 
 
+def add_verdict_args(parser: argparse.ArgumentParser) -> None:
+    """``--max-enrms PERCENT``: the quality gate of ``fit`` and ``identify`` (:mod:`damperlab.fit.verdict`)."""
+    parser.add_argument("--max-enrms", metavar="PERCENT", default=None,
+                        help="the verdict fails when a held-out run's E_NRMS (5.7) exceeds this, in per cent "
+                             "(default 10: the thesis validates within 6-7 %%); it fails too on an R^2 below 0, "
+                             "and the command then exits with status 4 after writing every output")
+
+
+def max_enrms_of(args: argparse.Namespace) -> float:
+    """The ``--max-enrms`` threshold as a fraction (default :data:`damperlab.fit.verdict.DEFAULT_MAX_ENRMS`)."""
+    from ..fit.verdict import DEFAULT_MAX_ENRMS, check_max_enrms
+    if args.max_enrms is None:
+        return DEFAULT_MAX_ENRMS
+    return check_max_enrms(parse_number(args.max_enrms, "--max-enrms", unit="%", positive=True) / 100.0)
+
+
+def verdict_status(verdict: Any) -> int:
+    """The exit status of a command whose result carries *verdict*: 0 when it passed, 4 when it failed."""
+    from ..fit.verdict import EXIT_FAILED
+    return 0 if verdict.passed else EXIT_FAILED
+
+
 def _clean(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {str(k): _clean(v) for k, v in obj.items()}

@@ -10,7 +10,7 @@ from ..fit.campaign import load_campaign
 from ..fit.pipeline import check_fittable, default_workers, fit_campaign, fitted_sources, write_params_toml
 from ..params import parse_set_option
 from ..progress import terminal_bar
-from .common import add_damper_args, damper_from_args, emit_json
+from .common import add_damper_args, add_verdict_args, damper_from_args, emit_json, max_enrms_of, verdict_status
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -18,7 +18,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Two-stage estimation of Section 5.2: per-run flow-resistance coefficients by "
                                    "bounded least squares on the bleed-closed (stage 1) and bleed-open (stage 2) "
                                    "runs, then k, C1, C2 of the four loss correlations; held-out runs give E_NRMS "
-                                   "(5.7). Prints a JSON summary and writes the fitted damper as a parameter set.")
+                                   "(5.7). Prints a JSON summary and writes the fitted damper as a parameter set. "
+                                   "A set whose valve law does not use these constants (loss_model = "
+                                   "\"orifice-gap\", as tfx-baseline) is refused: fit tfx-baseline-thesis. "
+                                   "Verdict: the fit FAILS when an R^2 is below 0 or a held-out run's E_NRMS exceeds "
+                                   "--max-enrms; stderr's first line after the progress bar is `verdict: PASS` or "
+                                   "`verdict: FAIL: <reasons>`, the JSON's first key \"verdict\". Every output is "
+                                   "still written. Exit status: 0 pass, 4 the verdict failed, 2 bad input, "
+                                   "3 internal error.")
     p.add_argument("campaign", metavar="CAMPAIGN", help="folder of run CSVs (with or without campaign.toml) or a manifest")
     add_damper_args(p)
     p.add_argument("--out", required=True, metavar="TOML", help="where to write the fitted parameter set")
@@ -29,6 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=None,
                    help=f"worker processes for the per-run fits (default {default_workers()}; at most the number "
                         "of CPU cores)")
+    add_verdict_args(p)
     from .rig_args import add_read_args
     add_read_args(p)
     p.set_defaults(func=run)
@@ -37,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     params = damper_from_args(args)
     check_fittable(params)              # up front: before the campaign is read
+    max_enrms = max_enrms_of(args)
     workers = default_workers() if args.workers is None else args.workers
     if workers < 1:
         raise DamperlabError(f"--workers {workers} must be at least 1")
@@ -50,7 +59,8 @@ def run(args: argparse.Namespace) -> int:
     n = len(campaign.by_role("valve")) + len(campaign.by_role("bleed")) + len(campaign.by_role("validation"))
     bar = terminal_bar(n, "run")
     try:
-        result = fit_campaign(campaign, params, workers=workers, progress=bar, explicit=parse_set_option(args.set))
+        result = fit_campaign(campaign, params, workers=workers, progress=bar, explicit=parse_set_option(args.set),
+                              max_enrms=max_enrms)
     finally:
         if bar is not None:
             bar.close()
@@ -61,5 +71,8 @@ def run(args: argparse.Namespace) -> int:
     if args.report:
         from ..report.fit_section import write_fit_report
         summary["report"] = str(write_fit_report(result, campaign, args.report))
+    verdict = result.verdict
+    assert verdict is not None                      # fit_campaign always judges its fit
+    print(verdict.line(), file=sys.stderr)          # stdout stays JSON; the verdict is also its first key
     emit_json(summary)
-    return 0
+    return verdict_status(verdict)

@@ -7,6 +7,7 @@ import shlex
 import sys
 
 from ..errors import DamperlabError
+from .common import add_verdict_args, max_enrms_of, verdict_status
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,7 +20,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "95 %% interval and an identifiability verdict; what the runs cannot identify is "
                                    "held at the type's bundled set and said so. Runs matching --hold-out are never "
                                    "fitted and report E_NRMS (5.7); without them, leave-one-setting-out "
-                                   "cross-validation. Writes a damper set every command takes.")
+                                   "cross-validation. Writes a damper set every command takes. Verdict: the "
+                                   "identification FAILS when a held-out run's E_NRMS (or, without held-out runs, a "
+                                   "cross-validated one) exceeds --max-enrms or its prediction diverged; the first "
+                                   "line is `verdict: PASS` or `verdict: FAIL: <reasons>` (on stderr with --json, "
+                                   "whose first key is \"verdict\"). Every output is still written. Exit status: "
+                                   "0 pass, 4 the verdict failed, 2 bad input, 3 internal error.")
     p.add_argument("runs", nargs="+", metavar="FOLDER_OR_RUN", help="run files, or folders of them (the profile's glob)")
     p.add_argument("--type", required=True, metavar="TYPE",
                    help="damper type: monotube-emulsion, monotube-ifp, twin-tube, remote-reservoir")
@@ -37,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--starts", type=int, default=3, help="starts of the refinement (default 3)")
     p.add_argument("--max-nfev", type=int, default=40, help="model evaluations per start (default 40)")
     p.add_argument("--json", action="store_true", help="print the result as JSON (runs with file, role, e_nrms)")
+    add_verdict_args(p)
     from .rig_args import add_read_args
     add_read_args(p)
     p.set_defaults(func=run)
@@ -59,6 +66,7 @@ def _command(args: argparse.Namespace) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..fit.identify import identify, parse_known, write_identified
     from ..fit.pipeline import default_workers
+    from ..fit.verdict import judge_identification
     from .common import emit_json
     from .rig_args import read_options
 
@@ -70,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
         raise DamperlabError(f"--starts {args.starts} must be at least 1")
     if args.max_nfev < 5:
         raise DamperlabError(f"--max-nfev {args.max_nfev} must be at least 5")
+    max_enrms = max_enrms_of(args)
     quiet = args.json
 
     def say(text: str) -> None:
@@ -80,7 +89,8 @@ def run(args: argparse.Namespace) -> int:
                       workers=workers, starts=args.starts, prior=args.prior, command=_command(args),
                       max_nfev=args.max_nfev, read_options=read_options(args), progress=say)
     out = write_identified(result, args.out)
-    summary = result.summary()
+    verdict = judge_identification(result, max_enrms)
+    summary = {"verdict": verdict.to_dict(), **result.summary()}      # first: the quality gate
     summary["identified_toml"] = str(out)
     if args.report:
         from ..report.identify_report import write_identify_report
@@ -88,8 +98,10 @@ def run(args: argparse.Namespace) -> int:
     for w in result.warnings:
         print(f"damperlab identify: warning: {w}", file=sys.stderr)
     if args.json:
+        print(verdict.line(), file=sys.stderr)      # stdout stays JSON
         emit_json(summary)
-        return 0
+        return verdict_status(verdict)
+    print(verdict.line())
     print(f"identified {result.type} from {len(result.training())} runs (prior {result.prior_name}) -> {out}")
     print(f"{'parameter':<10} {'value':>12} {'95 % CI':>10}  verdict")
     for e in result.estimates:
@@ -107,4 +119,4 @@ def run(args: argparse.Namespace) -> int:
         print(f"viscosity-temperature law held: {result.held['nu_2']}")
     if "report" in summary:
         print(f"report: {summary['report']}")
-    return 0
+    return verdict_status(verdict)

@@ -37,6 +37,7 @@ from ..rig.filtering import noise_gains
 from .campaign import Campaign, check_position
 from .correlations import CONSTANTS, CORRELATIONS, CorrelationFit, fit_identified
 from .perrun import RunFit, fit_run
+from .verdict import DEFAULT_MAX_ENRMS, Verdict, check_max_enrms, judge_campaign_fit
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,6 +112,9 @@ class CampaignFit(Result):
         Wall time of each stage [s].
     warnings : tuple of str
         Warnings of the fit.
+    verdict : Verdict, optional
+        The quality gate (:mod:`damperlab.fit.verdict`): fails on an R^2 below 0 or a held-out E_NRMS (5.7)
+        above the threshold; :func:`fit_campaign` always sets it.
     """
     campaign: str
     prior: DamperParams = dataclasses.field(repr=False)
@@ -121,6 +125,7 @@ class CampaignFit(Result):
     validation: tuple[Validation, ...]
     time_s: dict[str, float]
     warnings: tuple[str, ...] = ()
+    verdict: Verdict | None = None
 
     report_title = "campaign fit (Section 5.2)"
 
@@ -163,7 +168,9 @@ class CampaignFit(Result):
 
     def summary(self) -> dict:
         cons = self.constants()
+        verdict = self.verdict if self.verdict is not None else judge_campaign_fit(self)
         return {
+            "verdict": verdict.to_dict(),       # first: the quality gate before the numbers it judges
             "campaign": self.campaign, "damper": self.prior.name,
             "constants": cons,
             # a constant kept at its input value has no interval (null), not an exact one
@@ -417,7 +424,7 @@ def check_fittable(params) -> None:
 
 
 def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None, explicit=None,
-                 friction=None) -> CampaignFit:
+                 friction=None, max_enrms: float = DEFAULT_MAX_ENRMS) -> CampaignFit:
     """The two-stage procedure of Section 5.2 on *campaign* for the damper *params* (prior values of the rest).
 
     Each run is fitted and validated with its own settings (gas charge, adjusters from its metadata or file
@@ -442,8 +449,11 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
         The ``--set`` overrides, which win over each run's own settings.
     friction : damperlab.fit.friction.FrictionFit, optional
         A friction fit found beforehand; it replaces stage 0 and stays fixed.
+    max_enrms : float
+        The verdict's threshold on each held-out run's E_NRMS (5.7), a fraction (:mod:`damperlab.fit.verdict`).
     """
     from ..rig.settings import SettingsLog
+    check_max_enrms(max_enrms)
     check_fittable(params)
     log = SettingsLog()
     from ..models import model_of as _model_of
@@ -511,7 +521,8 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     times["total_s"] = time.perf_counter() - t0
     warnings = (tuple(campaign.damper_warnings(params.name)) + tuple(campaign.warnings)
                 + tuple(w for f in s1 + s2 for w in f.warnings) + tuple(log.warnings))
-    return CampaignFit(campaign.name, params, fitted, tuple(s1), tuple(s2), corr, tuple(val), times, warnings)
+    result = CampaignFit(campaign.name, params, fitted, tuple(s1), tuple(s2), corr, tuple(val), times, warnings)
+    return dataclasses.replace(result, verdict=judge_campaign_fit(result, max_enrms))
 
 
 def _toml_value(v: float) -> str:
