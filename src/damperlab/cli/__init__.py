@@ -3,7 +3,9 @@
 Each subcommand lives in its own module under :mod:`damperlab.cli` exposing
 ``register(subparsers)``; the module names are listed in ``COMMAND_MODULES``.
 User errors (:class:`~damperlab.errors.DamperlabError`) print one line and
-exit with status 2; they never show a traceback.
+exit with status 2; they never show a traceback. A bug prints one line and exits with status 3. ``fit`` and
+``identify`` exit with status 4 when their fit fails its verdict (:mod:`damperlab.fit.verdict`: an R^2 below
+0 or a held-out E_NRMS above ``--max-enrms``), after writing every output; 0 is success.
 """
 from __future__ import annotations
 

@@ -16,7 +16,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "bleed-closed triangles at 8 speeds (stage 1), bleed-open triangles at n_c = 5..40 "
                                    "and 4 speeds (stage 2) and held-out sines (validation), with campaign.toml. "
                                    "Every parameter of the damper can be overridden with --set, e.g. the truth the "
-                                   "fit should recover: --set C1_v_c=16 --set k_b_c=6.2.")
+                                   "fit should recover: --damper tfx-baseline-thesis --set C1_v_c=16 --set k_b_c=6.2 (a key "
+                                   "the set's valve law does not read is refused).")
     add_damper_args(p)
     p.add_argument("--out", required=True, metavar="DIR", help="folder to write the runs and campaign.toml into")
     p.add_argument("--seed", default="0", metavar="INT", help="noise seed of the first run (run i uses seed + i; default 0)")

@@ -664,6 +664,19 @@ def measurements_page(wb) -> None:
 
 
 # ---- Fit ------------------------------------------------------------------------------------------------------
+def fit_start_choice(wb) -> str:
+    """The fit page's first set: the workbench's damper where `fit` can fit it, else a set on the thesis' law
+    (its ``-thesis`` twin where one is bundled): fit refuses a valve law that ignores the constants it fits."""
+    from ..fit.pipeline import check_fittable
+    from ..params import list_dampers
+    try:
+        check_fittable(load_choice(wb, wb.damper_name))
+        return wb.damper_name
+    except DamperlabError:
+        twin = f"{wb.damper_name}-thesis"
+        return twin if twin in list_dampers() else "tfx-baseline-thesis"
+
+
 def fit_page(wb) -> None:
     from nicegui import ui
 
@@ -678,7 +691,7 @@ def fit_page(wb) -> None:
         with ui.row().classes("items-end"):
             source = ui.select({"uploads": "uploaded files (working folder)", "store": "lab store runs"},
                                value="uploads", label="campaign").classes("w-72").props('data-testid="fit-source"')
-            damper = ui.select(damper_choices(wb), value=wb.damper_name, label="start from set").classes("w-72")
+            damper = ui.select(damper_choices(wb), value=fit_start_choice(wb), label="start from set").classes("w-72")
             sub = ui.input("campaign folder in uploads", value="campaign").props('data-testid="fit-folder"')
             synth = ui.button("Write a synthetic campaign into uploads", color="grey") \
                 .props('data-testid="fit-synth" no-caps')
@@ -710,7 +723,7 @@ def fit_page(wb) -> None:
         fit, camp = res
         c = fit.correlations
         val = ", ".join(f"{v.run} {100 * v.e_nrms:.2f} %" for v in fit.validation[:6])
-        summary.text = (f"campaign {camp.name}: R^2 valve {c['v_c'].r2:.4f} (compression) / {c['v_r'].r2:.4f} "
+        summary.text = (f"{fit.verdict.line() if fit.verdict else ''}; campaign {camp.name}: R^2 valve {c['v_c'].r2:.4f} (compression) / {c['v_r'].r2:.4f} "
                         f"(rebound), bleed {c['b_c'].r2:.4f} / {c['b_r'].r2:.4f}; held-out E_NRMS: {val or 'none'}")
         figs_row.clear()
         p = figs.save(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")],
