@@ -315,8 +315,12 @@ def test_fit_on_other_types_through_the_cli(damper, keys, tmp_path):
     write_campaign(truth, tmp_path / "camp", specs, seed=2)
     code, stdout, err = cli("fit", tmp_path / "camp", "--damper", damper, "--out", tmp_path / "fit.toml",
                             "--workers", "1", "--report", tmp_path / "rep")
-    assert code == 0, err
     doc = json.loads(stdout)
+    # the verdict (issue 27): no held-out runs here, so it fails exactly where a correlation's R^2 is below 0
+    # (the remote reservoir's LSR needle: measured R^2 = -5.9 on these four bleed runs), with exit status 4
+    negative = sorted(k for k, r2 in doc["r2"].items() if r2 < 0)
+    assert doc["verdict"]["passed"] == (not negative) and code == (4 if negative else 0), err
+    assert all(any(k in r for r in doc["verdict"]["reasons"]) for k in negative)
     assert doc["type"] == truth.type
     assert {k.split("_", 1)[1] for k in doc["constants"]} == keys
     stages = {r["stage"] for r in doc["per_run"].values()}

@@ -44,7 +44,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     params = damper_from_args(args)
-    check_fittable(params)              # up front: before the campaign is read
     max_enrms = max_enrms_of(args)
     workers = default_workers() if args.workers is None else args.workers
     if workers < 1:
@@ -54,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
         # more processes than cores only add start-up time and memory (each holds the campaign): capped
         print(f"damperlab fit: --workers {workers} capped at {cap}, the number of CPU cores", file=sys.stderr)
         workers = cap
+    check_fittable(params)              # up front: before the campaign is read
     from .rig_args import read_options
     campaign = load_campaign(args.campaign, resample=args.resample, options=read_options(args))
     n = len(campaign.by_role("valve")) + len(campaign.by_role("bleed")) + len(campaign.by_role("validation"))

@@ -89,8 +89,8 @@ def run(args: argparse.Namespace) -> int:
                       workers=workers, starts=args.starts, prior=args.prior, command=_command(args),
                       max_nfev=args.max_nfev, read_options=read_options(args), progress=say)
     out = write_identified(result, args.out)
-    verdict = judge_identification(result, max_enrms)
-    summary = {"verdict": verdict.to_dict(), **result.summary()}      # first: the quality gate
+    gate = judge_identification(result, max_enrms)
+    summary = {"verdict": gate.to_dict(), **result.summary()}      # first: the quality gate
     summary["identified_toml"] = str(out)
     if args.report:
         from ..report.identify_report import write_identify_report
@@ -98,10 +98,10 @@ def run(args: argparse.Namespace) -> int:
     for w in result.warnings:
         print(f"damperlab identify: warning: {w}", file=sys.stderr)
     if args.json:
-        print(verdict.line(), file=sys.stderr)      # stdout stays JSON
+        print(gate.line(), file=sys.stderr)      # stdout stays JSON
         emit_json(summary)
-        return verdict_status(verdict)
-    print(verdict.line())
+        return verdict_status(gate)
+    print(gate.line())
     print(f"identified {result.type} from {len(result.training())} runs (prior {result.prior_name}) -> {out}")
     print(f"{'parameter':<10} {'value':>12} {'95 % CI':>10}  verdict")
     for e in result.estimates:
@@ -119,4 +119,4 @@ def run(args: argparse.Namespace) -> int:
         print(f"viscosity-temperature law held: {result.held['nu_2']}")
     if "report" in summary:
         print(f"report: {summary['report']}")
-    return verdict_status(verdict)
+    return verdict_status(gate)
