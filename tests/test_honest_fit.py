@@ -15,13 +15,14 @@ import numpy as np
 import pytest
 
 from _badinput import assert_refused, cli
-from damperlab.errors import DamperlabError
+from damperlab.errors import DamperlabError, DamperlabWarning
 from damperlab.fit.campaign import load_campaign
 from damperlab.fit.identify_synth import write_folder
 from damperlab.fit.pipeline import fit_campaign
 from damperlab.fit.verdict import DEFAULT_MAX_ENRMS, EXIT_FAILED, Verdict, judge
 from damperlab.models import model_of
 from damperlab.params import load_damper
+from damperlab.params.loader import DATA
 from damperlab.physics.valves.laws import LAW_KEYS, ignored_keys
 
 VALVE_CONSTANTS = ("k_v_c", "C1_v_c", "C2_v_c", "k_v_r", "C1_v_r", "C2_v_r")
@@ -175,3 +176,12 @@ def test_set_takes_the_keys_the_law_reads():
     p = load_damper("tfx-baseline", {"loss_model": "thesis-correlations", "k_v_c": 2.0})
     assert (p.loss_model, p.k_v_c) == ("thesis-correlations", 2.0)
     assert load_damper("tfx-baseline-thesis", {"loss_model": "orifice-gap", "Cd_gap": 0.5}).Cd_gap == 0.5
+
+
+def test_set_file_key_the_law_ignores_is_warned_by_name(tmp_path):
+    # a set file of the thesis' law with a curtain coefficient of its own: loaded, and the key named as unread
+    text = (DATA / "tfx-baseline-thesis.toml").read_text()
+    path = tmp_path / "mine.toml"
+    path.write_text(text.replace("[parameters]", '[parameters]\nCd_gap = { value = 0.5, unit = "1", source = "mine" }', 1))
+    with pytest.warns(DamperlabWarning, match=r"mine.toml: .*thesis-correlations law .*does not use Cd_gap"):
+        assert load_damper(path).Cd_gap == 0.5

@@ -30,7 +30,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, cast
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, warn
 from ..units import dimension_of, parse_quantity, to_si
 from .damper import STACK_KEYS, DamperParams
 from .schema import DEFAULT_TYPE, Key, schema_for
@@ -254,6 +254,7 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
             # a copy of a bundled set that kept its [meta] name: label results by the file, not as the original
             set_name = source_path.stem
     params = _build(set_name, values, sources, stacks, label, type_name)
+    _warn_unused(params, raw, label)
     if overrides:
         params = apply_overrides(params, overrides)
     _check_stacks(params, label)
@@ -274,6 +275,22 @@ def _check_stacks(params: Any, label: str) -> None:
         if params.D_c is not None and widest > params.D_c / 2:
             raise DamperlabError(f"{label}: [stack.{direction}] has a shim of radius {widest * 1e3:g} mm, beyond the "
                                  f"bore radius D_c / 2 = {params.D_c / 2 * 1e3:g} mm; the stack sits inside the tube")
+
+
+def _warn_unused(params: DamperParams, raw: Mapping[str, Any], label: str) -> None:
+    """Warn, naming them, about the file's optional keys that the set's own values leave unread.
+
+    ``Schema.unused`` names them (a key of a valve law the set does not select); a key at its default is
+    left alone (the set writers write every value), and a required key must be in every file anyway.
+    """
+    schema = params.schema
+    if schema.unused is None:
+        return
+    given = tuple(k for k in raw if k in schema.by_name and not schema.by_name[k].required
+                  and params.values.get(k) != schema.defaults.get(k))
+    why = schema.unused(params.name, params.values, given) if given else None
+    if why:
+        warn(f"{label}: {why}")
 
 
 def parse_set_option(items: list[str] | None) -> dict[str, str]:
