@@ -113,7 +113,7 @@ def test_fit_verdict_fails_first_exits_4_and_writes_everything(baseline_campaign
     assert any(r.startswith("held-out run validation_") for r in doc["verdict"]["reasons"])
     # every output is still written, and the fitted set loads
     assert load_damper(out).C1_b_c == pytest.approx(doc["constants"]["C1_b_c"])
-    assert (rep / "index.html").is_file()
+    assert "verdict: FAIL: " in (rep / "index.html").read_text()
 
 
 def test_fit_verdict_passes_on_its_own_law(tmp_path):

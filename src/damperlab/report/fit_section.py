@@ -254,6 +254,8 @@ def add_overlays(report: Report, result: CampaignFit, campaign: Campaign, *, pre
 def write_fit_report(result: CampaignFit, campaign: Campaign, outdir: str | Path) -> Path:
     """``damperlab fit --report DIR``: the fit of one campaign as an HTML report."""
     report = Report(outdir, f"damperlab fit: campaign {result.campaign}, damper {result.prior.name}")
+    if result.verdict is not None:      # the quality gate first, as the CLI says it (damperlab.fit.verdict)
+        report.paragraph(result.verdict.line(), note=not result.verdict.passed)
     if set(result.correlations) != set(CORRELATIONS):      # another type's correlations: the tables only
         return _generic_fit_report(report, result)
     synthetic = any(r.measurement.synthetic for r in campaign.runs)
