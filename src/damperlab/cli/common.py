@@ -37,8 +37,8 @@ def add_verdict_args(parser: argparse.ArgumentParser) -> None:
     """``--max-enrms PERCENT``: the quality gate of ``fit`` and ``identify`` (:mod:`damperlab.fit.verdict`)."""
     parser.add_argument("--max-enrms", metavar="PERCENT", default=None,
                         help="the verdict fails when a held-out run's E_NRMS (5.7) exceeds this, in per cent "
-                             "(default 10: the thesis validates within 6-7 %%); it fails too on an R^2 below 0, "
-                             "and the command then exits with status 4 after writing every output")
+                             "(default 10: the thesis validates within 6-7 %%); a failed verdict exits with "
+                             "status 4 after writing every output")
 
 
 def max_enrms_of(args: argparse.Namespace) -> float:

@@ -22,8 +22,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "A set whose valve law does not use these constants (loss_model = "
                                    "\"orifice-gap\", as tfx-baseline) is refused: fit tfx-baseline-thesis. "
                                    "Verdict: the fit FAILS when an R^2 is below 0 or a held-out run's E_NRMS exceeds "
-                                   "--max-enrms; stderr's first line after the progress bar is `verdict: PASS` or "
-                                   "`verdict: FAIL: <reasons>`, the JSON's first key \"verdict\". Every output is "
+                                   "--max-enrms; it says `verdict: PASS` or `verdict: FAIL: <reasons>` on stderr before "
+                                   "any warning (stdout stays JSON, whose first key is \"verdict\"). Every output is "
                                    "still written. Exit status: 0 pass, 4 the verdict failed, 2 bad input, "
                                    "3 internal error.")
     p.add_argument("campaign", metavar="CAMPAIGN", help="folder of run CSVs (with or without campaign.toml) or a manifest")
