@@ -58,16 +58,37 @@ def test_confidence_intervals_cover_the_truth_under_noise():
 
 
 def test_unidentifiable_constant_is_kept_at_the_prior():
-    """At one Re the k-term and C1 are collinear: k cannot be identified and stays at its prior value."""
+    """At one Re the k-term and C1 are collinear: one of the pair is held at its prior, the fit stays exact.
+
+    Which of the two is held is decided by intervals that are both unbounded (a collinear pair), so it flips
+    with the last bits of the linear algebra from one machine to another (issue 27, finding 12): the test asserts
+    only what does not depend on that choice.
+    """
     ratio = np.geomspace(30, 3, 6)
     Re = np.full(6, 800.0)
-    z = zeta_correlation(2.0, 5.0, 0.3, Re, ratio, 8.0)
-    z = z * (1 + 1e-4 * np.cos(np.arange(6)))       # a little scatter so that the covariance is finite
-    fit = fit_identified("b_c", Re, ratio, z, 8.0, {"k": 3.0, "C1": 1.0, "C2": 1.0})
-    assert "k" in fit.fixed and fit.values["k"] == 3.0
-    # C1 absorbs the k-term at this Re: C1 + k 64/Re L/D is what the data fix
-    assert fit.values["C1"] + 3.0 * 64 / 800 * 8 == pytest.approx(5.0 + 2.0 * 64 / 800 * 8, rel=1e-3)
+    L_over_D = 8.0
+    z_true = zeta_correlation(2.0, 5.0, 0.3, Re, ratio, L_over_D)
+    scatter = 1e-4 * np.cos(np.arange(6))           # a little scatter so that the covariance is finite
+    z = z_true * (1 + scatter)
+    prior = {"k": 3.0, "C1": 1.0, "C2": 1.0}
+    fit = fit_identified("b_c", Re, ratio, z, L_over_D, prior)
+    # exactly one of the collinear pair is held, at its prior value; C2 (the ratio term) is fitted
+    held = [n for n in ("k", "C1") if n in fit.fixed]
+    assert len(held) == 1 and "C2" not in fit.fixed, fit.fixed
+    assert fit.values[held[0]] == prior[held[0]]
+    # the data fix the sum C1 + k 64/Re L/D (the pair's common column at one Re), whichever of the two is held;
+    # the 1e-4 scatter moves the sum and C2 by about its own size (1.4e-4 and 4e-5 measured, either one held),
+    # so 1e-3 is ten times the scatter
+    lam = 64 / 800 * L_over_D
+    assert fit.values["C1"] + fit.values["k"] * lam == pytest.approx(5.0 + 2.0 * lam, rel=1e-3)
     assert fit.values["C2"] == pytest.approx(0.3, rel=1e-3)
+    # the fit is exact: with either constant held, a point of the family reproduces z_true (the other constant
+    # takes up the held one's share of the sum and stays > 0), so the least-squares residual cannot exceed that
+    # point's, the scatter itself (|z_true / z - 1| summed in squares); 1 % slack for the optimiser's ftol 1e-14
+    # and the residual's second order in the scatter
+    r_fit = fit.predict(Re, ratio) / z - 1.0
+    r_truth = z_true / z - 1.0
+    assert float(r_fit @ r_fit) <= 1.01 * float(r_truth @ r_truth)
 
 
 def test_bad_input_names_the_correlation():
