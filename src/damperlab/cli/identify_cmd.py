@@ -94,7 +94,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"{'parameter':<10} {'value':>12} {'95 % CI':>10}  verdict")
     for e in result.estimates:
         ci = f"+-{e.rel_ci:.1%}" if e.rel_ci is not None else "-"
-        verdict = e.status if e.status != "held" else f"held at prior: {e.reason}"
+        verdict = {"held": f"held at prior: {e.reason}",
+                   "not identifiable": f"NOT IDENTIFIABLE: {e.reason}"}.get(e.status, e.status)
         print(f"{e.key:<10} {e.value:>12.5g} {ci:>10}  {verdict}")
     per_run_T = bool(result.temperature.get("per_run"))
     print(f"{'run':<44} {'role':<9} " + ("T [degC] " if per_run_T else "") + "E_NRMS")

@@ -42,6 +42,7 @@ from scipy import optimize, stats
 
 from ..analysis.metrics import e_nrms, within_stroke
 from ..errors import DamperlabError
+from ..rig.profiles import check_quantities_mapped
 from .correlations import IDENTIFIABLE_REL_CI
 from .effective import OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, Candidate, candidates, has_thermal_law
 from .perrun import correlation_time
@@ -63,7 +64,7 @@ FORCE_CUTOFF_HZ = 220.0
 PRESCREEN_SENSITIVITY = 2e-3
 #: a parameter whose 95 % half-width at the optimum exceeds this fraction of its value cannot be told from the
 #: runs (its size is unknown): it is held at its prior and the rest refitted; between IDENTIFIABLE_REL_CI and
-#: this it stays fitted, reported as weakly identified (not identifiable)
+#: this it stays fitted, reported as not identifiable (with the parameter it trades with, where one is correlated)
 HOLD_REL_CI = 0.5
 #: the screening refinement (every start, all candidates) stops when a step lowers the cost by less than this
 #: fraction: it only has to tell what the runs cannot identify, whose ill-conditioned directions are what make the
@@ -173,9 +174,19 @@ class Estimate:
     identifiable : bool
         Whether the half-width is within ``IDENTIFIABLE_REL_CI`` of the value.
     status : str
-        "identified", "fitted, weakly identified", "held" or "given".
+        "identified", "not identifiable" (fitted, but its interval is wider than ``IDENTIFIABLE_REL_CI``: the
+        value is the one that fits, not one the runs fix), "held" or "given".
     reason : str
-        Why it was held, if it was.
+        Why it was held, or why it is not identifiable.
+    correlated_with : str, optional
+        For a parameter that is not identifiable: the parameter it trades with, a fitted one (correlation of
+        magnitude ``PAIR_CORRELATION`` or more) or an outside quantity held at the prior because no run carries
+        it and --set does not give it (p_gas0 when the file names hold no gas charge).
+    correlation_r : float, optional
+        The correlation with a fitted partner at the optimum (dimensionless).
+    elasticity : float, optional
+        With a held outside partner q: d ln(value) / d ln(q), the runs fixed (dimensionless); the interval
+        *ci95* holds ``NUISANCE_REL`` of q through it.
     """
     key: str
     group: str
@@ -184,8 +195,11 @@ class Estimate:
     prior: float
     ci95: float | None
     identifiable: bool
-    status: str                      # identified | held | given
+    status: str                      # identified | not identifiable | held | given
     reason: str = ""
+    correlated_with: str | None = None
+    correlation_r: float | None = None
+    elasticity: float | None = None
 
     @property
     def rel_ci(self) -> float | None:
@@ -211,7 +225,8 @@ class Identification:
     held : dict of str to str
         Parameters held at their prior, with the reason.
     correlation : numpy.ndarray
-        Correlation matrix of the fitted parameters (dimensionless).
+        Correlation matrix of the fitted parameters and of the outside quantities held at the prior because no run
+        carries them and none was given (dimensionless).
     correlation_keys : tuple of str
         The parameters of its rows and columns.
     runs : list of IdentRun
@@ -277,7 +292,9 @@ class Identification:
             "e_nrms_cv_max": agg(r.e_nrms_cv for r in self.runs),
             "parameters": {e.key: {"value": e.value, "prior": e.prior, "ci95": e.ci95, "rel_ci95": e.rel_ci,
                                    "identifiable": e.identifiable, "status": e.status, "group": e.group,
-                                   "what": e.what, "reason": e.reason} for e in self.estimates},
+                                   "what": e.what, "reason": e.reason, "correlated_with": e.correlated_with,
+                                   "correlation_r": e.correlation_r, "elasticity": e.elasticity}
+                           for e in self.estimates},
             "held_at_prior": self.held,
             "correlation": {"keys": list(self.correlation_keys),
                             "matrix": [[float(v) for v in row] for row in self.correlation]},
@@ -640,13 +657,15 @@ def _gn_gain(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -> 
     return 0.5 * float(np.sum((Jf @ du) ** 2)) / cost
 
 
-def _jacobian(ev: _Evaluator, u: np.ndarray, r0: np.ndarray) -> np.ndarray:
-    J = np.empty((r0.size, u.size))
-    for i in range(u.size):
+def _jacobian(ev: _Evaluator, u: np.ndarray, r0: np.ndarray, columns: Sequence[int] | None = None) -> np.ndarray:
+    """Forward differences of the residual at *u* (relative step 1e-3): every column, or those of *columns*."""
+    cols = list(range(u.size)) if columns is None else list(columns)
+    J = np.empty((r0.size, len(cols)))
+    for n, i in enumerate(cols):
         h = 1e-3 * max(abs(u[i]), 1e-2)
         up = u.copy()
         up[i] = min(u[i] + h, ev.problem.hi[i]) if u[i] + h <= ev.problem.hi[i] else u[i] - h
-        J[:, i] = (ev.residual(up) - r0) / (up[i] - u[i])
+        J[:, n] = (ev.residual(up) - r0) / (up[i] - u[i])
     return J
 
 
@@ -760,6 +779,9 @@ def read_runs(inputs: Sequence[str | Path], *, profile=None, hold_out: Sequence[
     opts = read_options if read_options is not None else ReadOptions(profile=prof)
     if read_options is not None and prof is not None and read_options.profile is None:
         opts = dataclasses.replace(read_options, profile=prof)
+    # a file-name field holding a quantity (the gas charge) that the profile maps to nothing would leave the prior's
+    # value in the model and the fit would absorb the difference (issue 27: L_gas0 25 % off, "identified")
+    check_quantities_mapped(opts.profile, "identify")
     files = _files(inputs, opts.profile)
     roles = _roles(files, hold_out)
     ms = [load_measurement(f, opts) for f in files]
@@ -924,7 +946,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         say("intervals: " + ", ".join(f"{c.key}={u[j] * c.scale:.4g}+-{ci[j] / max(abs(u[j] * c.scale), 1e-300):.1%}"
                                       for j, c in enumerate(free)))
         if len(bad) == len(free):
-            bad = []                   # nothing is identifiable: all stay fitted, reported as weakly identified
+            bad = []                   # nothing is identifiable: all stay fitted, reported as not identifiable
         if round_ == 0:
             _hold(held, free, problem, u, ci, bad)
             keep = [j for j in range(len(free)) if j not in bad]
@@ -952,12 +974,34 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         times["refit_s"] = times.get("refit_s", 0.0) + time.perf_counter() - t2
     values = problem.values(u)
     fitted = base.replace(**values)
+    # the intervals again with the outside quantities nobody gave (held at the prior, e.g. the gas charge when the
+    # runs' names do not carry it) free: a fitted parameter that trades with one of them is fixed by the runs only
+    # together with it (issue 27: L_gas0 against p_gas0), so its own interval, conditional on the prior's value of
+    # the other, is not what the runs know of it
+    # the intervals widened by the outside quantities nobody gave (held at the prior, e.g. the gas charge when the
+    # runs' names do not carry it): a fitted value follows such a quantity (issue 27: 3.4 % on p_gas0 moved L_gas0 by
+    # 25 % and k_s_c by 25 %), so its uncertainty, NUISANCE_REL as a 95 % half-width, is propagated into the interval
+    nuisance = _nuisance_keys(base, known, train)
+    shift = _nuisance_shift(problem, u, J, r, nuisance) if nuisance else np.zeros((len(free), 0))
     estimates: list[Estimate] = []
     for j, c in enumerate(free):
-        ok = ci[j] / abs(values[c.key]) <= IDENTIFIABLE_REL_CI if values[c.key] else False
-        estimates.append(Estimate(c.key, c.spec.group, c.spec.what, values[c.key], c.prior, float(ci[j]), bool(ok),
-                                  "identified" if ok else "fitted, weakly identified",
-                                  "" if ok else f"95 % interval wider than {IDENTIFIABLE_REL_CI:.0%} of its value"))
+        val = values[c.key]
+        spread = np.abs(shift[j]) * NUISANCE_REL * abs(val)        # each held quantity's share [SI]
+        half = float(math.hypot(ci[j], *spread))
+        ok = bool(val) and half / abs(val) <= IDENTIFIABLE_REL_CI
+        partner: tuple[str, float, str] | None = None
+        if not ok and spread.size and spread.max() >= ci[j]:
+            m = int(np.argmax(spread))
+            partner = (tuple(nuisance)[m], float(shift[j, m]), "elasticity")
+        elif not ok:
+            pair = _partner(corr, tuple(values), j)
+            partner = (pair[0], pair[1], "correlation") if pair else None
+        estimates.append(Estimate(
+            c.key, c.spec.group, c.spec.what, val, c.prior, half, ok, "identified" if ok else "not identifiable",
+            "" if ok else _not_identifiable_reason(c.key, partner, nuisance, prior_name),
+            partner[0] if partner else None,
+            partner[1] if partner and partner[2] == "correlation" else None,
+            partner[1] if partner and partner[2] == "elasticity" else None))
     from .effective import CANDIDATES
     by_key = {s.key: s for s in CANDIDATES}
     for key, why in held.items():
@@ -1032,6 +1076,69 @@ def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u:
                        f"{c.prior:.4g}")
 
 
+#: the uncertainty of an outside quantity (:data:`OUTSIDE_KEYS`) that no run carries and --set does not give, as a
+#: 95 % half-width of its value: the prior's value stands in for it, and a damper's gas charge, set with a workshop
+#: gauge and left unstated, is not known better than a few per cent (the synthetic crank dyno's 150 psi is 3.4 %
+#: above the bundled 10 bar)
+NUISANCE_REL = 0.05
+#: a not-identifiable parameter whose correlation with another reaches this magnitude is reported with it as a
+#: pair (the runs fix a combination of the two); below it, the interval is wide for want of sensitivity
+PAIR_CORRELATION = 0.9
+
+
+def _nuisance_keys(base, known: Mapping[str, Any], train: Sequence[IdentRun]) -> dict[str, float]:
+    """The outside quantities (:data:`OUTSIDE_KEYS`) neither given with --set nor on any training run: held at the
+    prior's value, by key (SI)."""
+    out = {}
+    for key in OUTSIDE_KEYS:
+        v = getattr(base, key, None)
+        if key in known or any(key in r.settings for r in train) or not v:
+            continue
+        out[key] = float(v)
+    return out
+
+
+def _nuisance_shift(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray,
+                    nuisance: Mapping[str, float]) -> np.ndarray:
+    """d ln(value) / d ln(nuisance) of each fitted parameter (rows) for each of *nuisance* (columns), the runs fixed.
+
+    The linearised profile: where a held quantity q moves the residual by J_q dq, the fitted parameters follow by
+    du = -(J^T J)^-1 J^T J_q dq (the least-squares optimum moves with q). The nuisance columns come from
+    forward differences at *u* (as :func:`_jacobian`)."""
+    n = len(nuisance)
+    aug = dataclasses.replace(problem, keys=problem.keys + tuple(nuisance),
+                              scales=np.concatenate([problem.scales, list(nuisance.values())]),
+                              lo=np.concatenate([problem.lo, np.full(n, 0.5)]),
+                              hi=np.concatenate([problem.hi, np.full(n, 2.0)]))
+    ua = np.concatenate([u, np.ones(n)])     # a nuisance's u is its value over the prior's: du_q = d ln q
+    Jq = _jacobian(_Evaluator(aug), ua, r, columns=range(u.size, ua.size))
+    du = -np.linalg.lstsq(J, Jq, rcond=None)[0]
+    return du / np.where(u != 0, u, np.inf)[:, None]
+
+
+def _partner(corr: np.ndarray, keys: Sequence[str], j: int) -> tuple[str, float] | None:
+    """(key, correlation) of the parameter most correlated with parameter *j*, where it reaches PAIR_CORRELATION."""
+    row = np.where(np.arange(len(keys)) == j, 0.0, np.abs(np.nan_to_num(corr[j])))
+    if not row.size or row.max() < PAIR_CORRELATION:
+        return None
+    m = int(np.argmax(row))
+    return keys[m], float(corr[j, m])
+
+
+def _not_identifiable_reason(key: str, partner: tuple[str, float, str] | None, nuisance: Mapping[str, float],
+                             prior_name: str) -> str:
+    """Why *key* is not identifiable: the parameter it trades with (*partner*: key, number, "correlation" or
+    "elasticity"), or its interval."""
+    if partner is None:
+        return f"95 % interval wider than {IDENTIFIABLE_REL_CI:.0%} of its value"
+    other, number, kind = partner
+    if kind == "correlation":
+        return f"trades with {other} (correlation {number:+.2f}): the runs fix a combination of the two, not {key}"
+    return (f"trades with {other}, which no run carries and --set does not give (the prior {prior_name}'s "
+            f"{nuisance[other]:.4g} stands in): 1 % on {other} moves {key} by {number:+.1f} %, so its interval holds "
+            f"{NUISANCE_REL:.0%} on {other}; give {other} with --set or map it from the file names")
+
+
 def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
     keep = list(keep)
     return dataclasses.replace(problem, keys=tuple(problem.keys[j] for j in keep), scales=problem.scales[keep],
@@ -1091,9 +1198,12 @@ def identified_sources(result: Identification) -> dict[str, str]:
     n = len(result.training())
     out = {}
     for e in result.estimates:
-        if e.status in ("identified", "fitted, weakly identified"):
+        if e.status == "identified":
             out[e.key] = (f"identified by damperlab identify from {n} runs: 95 % CI +-{e.ci95:.3g} "
-                          f"({(e.rel_ci or 0):.1%}), {'identifiable' if e.identifiable else 'NOT identifiable'}")
+                          f"({(e.rel_ci or 0):.1%}), identifiable")
+        elif e.status == "not identifiable":
+            out[e.key] = (f"fitted by damperlab identify to {n} runs, NOT identifiable: {e.reason} (95 % CI "
+                          f"+-{e.ci95:.3g}, {(e.rel_ci or 0):.1%})")
         elif e.status == "held":
             out[e.key] = f"held at the prior {result.prior_name}: {e.reason}"
     for key, why in result.held.items():

@@ -25,7 +25,16 @@ that the settings on the file names reach the model::
 Text after the pattern (``_with_heat_gun``) is kept as the run's ``note``. A
 file name the pattern does not match is warned about, and the file is still
 read. Settings are written into the metadata under their damper keys, in SI,
-and listed in ``file_settings``.
+and listed in ``file_settings``. ``[filename] ignore = ["oil_C"]`` lists fields
+that are deliberately mapped to nothing.
+
+A field whose name (or the unit written right after it in the pattern, as in
+``{gas_psi}psi``) says that it holds a physical quantity (a gas pressure, a
+temperature, a speed, ...) but that is mapped to nothing is found by
+:func:`unmapped_quantities`; ``damperlab identify`` refuses such a profile
+(:func:`check_quantities_mapped`), since a gas charge left out of the mapping
+is silently replaced by the prior's and the fit then absorbs the difference
+(issue 27).
 """
 from __future__ import annotations
 
@@ -38,7 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
-from ..units import parse_quantity, to_si
+from ..units import dimension_of, parse_quantity, to_si
 from .channels import FORCE_POSITIVE, POSITION_POSITIVE, ROLES, check_choice
 from .readers import coerce_number
 
@@ -64,6 +73,11 @@ class Profile:
     glob: str = "*"
     settings: dict[str, tuple[str, str | None]] = dataclasses.field(default_factory=dict)
     meta_fields: dict[str, tuple[str, str | None]] = dataclasses.field(default_factory=dict)
+    ignore: tuple[str, ...] = ()
+
+    def fields(self) -> list[str]:
+        """The fields of the file-name pattern, in order."""
+        return _FIELD.findall(self.pattern or "")
 
     def regex(self) -> re.Pattern[str] | None:
         if not self.pattern:
@@ -156,13 +170,132 @@ def _parse(doc: Mapping[str, Any], label: str) -> Profile:
             out[field] = (str(spec["key"]), None if unit is None else str(unit))
         return out
 
+    ignore = fn.get("ignore", [])
+    if not isinstance(ignore, list) or not all(isinstance(f, str) for f in ignore):
+        raise DamperlabError(f"{label}: [filename] ignore must be a list of field names, e.g. ignore = [\"oil_C\"]")
+    for field in ignore:
+        if field not in fields:
+            raise DamperlabError(f"{label}: [filename] ignore {field!r} is not a field of the file-name pattern "
+                                 f"{pattern!r}; its fields: {', '.join(sorted(fields)) or 'none'}")
     read = _table(doc, "read", label)
     return Profile(name=str(head.get("name", Path(label).stem)), source=label,
                    description=str(head.get("description", "")), columns=dict(cols) or None,
                    force_positive=conv.get("force_positive"), position_positive=conv.get("position_positive"),
                    position_zero=conv.get("position_zero"), sheet=read.get("sheet"), group=read.get("group"),
                    sep=read.get("sep"), decimal=read.get("decimal"), pattern=pattern,
-                   glob=str(fn.get("glob", "*")), settings=mapping("settings"), meta_fields=mapping("metadata"))
+                   glob=str(fn.get("glob", "*")), settings=mapping("settings"), meta_fields=mapping("metadata"),
+                   ignore=tuple(ignore))
+
+
+#: words of a file-name field that name a physical quantity: (word, what it is, the mapping a user would write);
+#: a field's name is split at "_", "-" and lower-to-upper case changes and compared word by word, lower case
+_QUANTITY_WORDS: tuple[tuple[tuple[str, ...], str, str], ...] = (
+    (("gas", "pressure", "press", "charge", "psi", "bar", "kpa", "mpa", "pa", "nitrogen", "n2"), "a gas pressure",
+     '[settings] {field} = {{ key = "p_gas0", unit = "{unit}" }}'),
+    (("temp", "temperature", "oil", "degc", "degf", "celsius", "fahrenheit", "c", "f"), "a temperature",
+     '[metadata] {field} = {{ key = "{field}", unit = "degC" }}'),
+    (("speed", "velocity", "vel", "inps", "ips", "mps", "mmps", "v"), "a speed",
+     '[metadata] {field} = {{ key = "v_peak_nominal_mps", unit = "{unit}" }}'),
+    (("freq", "frequency", "hz", "rpm"), "a frequency",
+     '[metadata] {field} = {{ key = "freq_hz", unit = "{unit}" }}'),
+    (("stroke", "amplitude", "ampl", "disp", "displacement", "mm"), "a length",
+     '[metadata] {field} = {{ key = "{field}", unit = "{unit}" }}'),
+    (("force", "load", "lbf", "kn"), "a force", '[metadata] {field} = {{ key = "{field}", unit = "{unit}" }}'),
+)
+#: the unit a hint proposes where neither the field nor the pattern names one
+_DEFAULT_UNIT = {"a gas pressure": "psi", "a temperature": "degC", "a speed": "in/s", "a frequency": "Hz",
+                 "a length": "mm", "a force": "N"}
+#: the words of a field name that are units, as the unit table spells them
+_UNIT_WORDS = {"psi": "psi", "bar": "bar", "kpa": "kPa", "mpa": "MPa", "pa": "Pa", "degc": "degC", "c": "degC",
+               "inps": "in/s", "ips": "in/s", "mps": "m/s", "mmps": "mm/s", "hz": "Hz", "mm": "mm", "lbf": "lbf",
+               "kn": "kN"}
+_WORD = re.compile(r"[A-Z]?[a-z0-9]+|[A-Z]+(?![a-z])")
+_DIMENSION_WHAT = {"pressure": "a gas pressure", "celsius": "a temperature", "velocity": "a speed",
+                   "frequency": "a frequency", "length": "a length", "force": "a force"}
+
+
+def _unit_after(pattern: str, field: str) -> str | None:
+    """The unit written right after ``{field}`` in *pattern* (``{gas_psi}psi`` -> ``psi``), or None."""
+    m = re.search(r"\{" + re.escape(field) + r"\}([A-Za-z][A-Za-z/]*)", pattern)
+    if not m:
+        return None
+    word = m.group(1)
+    if word in ("C", "degC"):           # {T}C: degrees Celsius (the unit table's "degC")
+        return "degC"
+    try:
+        dimension_of(word)
+    except DamperlabError:
+        return None
+    return word
+
+
+def unmapped_quantities(profile: Profile) -> list[tuple[str, str, str]]:
+    """The file-name fields of *profile* that name a physical quantity and are mapped to nothing.
+
+    A field names a quantity where a word of its name is one of a quantity or a unit (``gas_psi``, ``oil_C``,
+    ``speed_inps``; :data:`_QUANTITY_WORDS`) or where the pattern writes a unit right after it
+    (``{p}bar``); it is mapped when ``[settings]``, ``[metadata]`` or ``[filename] ignore`` name it.
+
+    Parameters
+    ----------
+    profile : Profile
+        The dyno profile.
+
+    Returns
+    -------
+    list of (str, str, str)
+        (field, what it is, the mapping line that would use it) for each such field.
+    """
+    out: list[tuple[str, str, str]] = []
+    mapped = set(profile.settings) | set(profile.meta_fields) | set(profile.ignore)
+    for field in profile.fields():
+        if field in mapped:
+            continue
+        words = [w.lower() for part in re.split(r"[_\-]+", field) for w in _WORD.findall(part)]
+        after = _unit_after(profile.pattern or "", field)
+        what = _DIMENSION_WHAT.get(dimension_of(after)) if after else None
+        hint = None
+        for vocabulary, name, line in _QUANTITY_WORDS:
+            if any(w in vocabulary for w in words) and (what is None or what == name):
+                what, hint = name, line
+                break
+        if what is None:
+            continue
+        if hint is None:
+            hint = next(line for _, name, line in _QUANTITY_WORDS if name == what)
+        unit = after or next((_UNIT_WORDS[w] for w in words if w in _UNIT_WORDS), _DEFAULT_UNIT[what])
+        out.append((field, what, hint.format(field=field, unit=unit)))
+    order = [name for _, name, _ in _QUANTITY_WORDS]       # what reaches the model first: gas, temperature, ...
+    return sorted(out, key=lambda item: order.index(item[1]))
+
+
+def check_quantities_mapped(profile: Profile | None, command: str) -> None:
+    """Refuse, in one line, a profile with a file-name field that names a quantity and is mapped to nothing.
+
+    Parameters
+    ----------
+    profile : Profile or None
+        The dyno profile (None: nothing to check).
+    command : str
+        The command that refuses it (for the message).
+
+    Raises
+    ------
+    DamperlabError
+        Naming the field, what it holds and the mapping line that would use it.
+    """
+    if profile is None:
+        return
+    found = unmapped_quantities(profile)
+    if not found:
+        return
+    field, what, hint = found[0]
+    more = f" (also unmapped: {', '.join(f for f, _, _ in found[1:])})" if len(found) > 1 else ""
+    effect = ("would use the prior's value instead of the runs'" if what in ("a gas pressure", "a temperature")
+              else "would ignore it")
+    raise DamperlabError(f"{profile.source}: file-name field {field!r} holds {what} but is mapped to nothing, so "
+                         f"{command} {effect}; map it, e.g. {hint}, or list "
+                         f"it in [filename] ignore = [\"{field}\"] if the runs must not use it{more}")
 
 
 def parse_filename(profile: Profile, path: str | Path) -> tuple[dict[str, Any], str | None]:
