@@ -58,6 +58,9 @@ class Effective:
     temperature : bool
         A candidate only where the training runs' temperatures vary (:data:`TEMPERATURE_SPREAD_K`): the
         viscosity-temperature law's second point.
+    shape : bool
+        The valve's change with speed (stack stiffness, preload, blow-off): a candidate only where the training
+        runs cover :data:`MIN_SPEEDS` or more peak speeds; at one speed it trades with the port area.
     """
     key: str
     group: str
@@ -69,28 +72,31 @@ class Effective:
     setting: str | None = None       #: the adjuster key the runs must vary for this parameter to be fitted
     law: str | None = None           #: only under this loss_model
     temperature: bool = False        #: only where the training runs' temperatures vary (TEMPERATURE_SPREAD_K)
+    shape: bool = False              #: the valve's change with speed: only from runs at MIN_SPEEDS or more speeds
 
 
 #: the candidates, in the order they are reported
 CANDIDATES: tuple[Effective, ...] = (
     Effective("D_wp", "compression valve", "port diameter: effective port area n_v_c pi D_wp^2/4 (4.41)", 0.5, 2.0),
     Effective("D_wp_r", "rebound valve", "port diameter: effective port area n_v_r pi D_wp_r^2/4 (4.41)", 0.5, 2.0),
-    Effective("k_s_c", "compression valve", "shim-stack stiffness k_s,c (B.6)", 0.2, 5.0),
-    Effective("k_s_r", "rebound valve", "shim-stack stiffness k_s,r (B.6)", 0.2, 5.0),
+    Effective("k_s_c", "compression valve", "shim-stack stiffness k_s,c (B.6)", 0.2, 5.0, shape=True),
+    Effective("k_s_r", "rebound valve", "shim-stack stiffness k_s,r (B.6)", 0.2, 5.0, shape=True),
     Effective("dp_pre_c", "compression valve", "stack preload as a cracking pressure (orifice-gap law)",
-              absolute=(0.0, 10e6), typical=1e6, law="orifice-gap"),
+              absolute=(0.0, 10e6), typical=1e6, law="orifice-gap", shape=True),
     Effective("dp_pre_r", "rebound valve", "stack preload as a cracking pressure (orifice-gap law)",
-              absolute=(0.0, 10e6), typical=1e6, law="orifice-gap"),
+              absolute=(0.0, 10e6), typical=1e6, law="orifice-gap", shape=True),
     Effective("D_bv", "base valve", "base-valve port diameter: its effective port area", 0.5, 2.0),
-    Effective("k_s_bv", "base valve", "base-valve stack stiffness", 0.2, 5.0),
+    Effective("k_s_bv", "base valve", "base-valve stack stiffness", 0.2, 5.0, shape=True),
     Effective("P", "bleed", "needle thread pitch: the bleed's throttle area per click (monotone in n_c, Table 4.1)",
               0.3, 3.0, setting="n_c"),
     Effective("P_lsc", "LSC adjuster", "needle thread pitch: the LSC throttle area per click (monotone in n_lsc)",
               0.3, 3.0, setting="n_lsc"),
     Effective("P_lsr", "LSR adjuster", "needle thread pitch: the LSR throttle area per click (monotone in n_lsr)",
               0.3, 3.0, setting="n_lsr"),
-    Effective("F_0_hsc", "HSC adjuster", "blow-off spring preload at full stiff: its opening pressure", 0.2, 5.0),
-    Effective("F_0_hsr", "HSR adjuster", "blow-off spring preload at full stiff: its opening pressure", 0.2, 5.0),
+    Effective("F_0_hsc", "HSC adjuster", "blow-off spring preload at full stiff: its opening pressure", 0.2, 5.0,
+              shape=True),
+    Effective("F_0_hsr", "HSR adjuster", "blow-off spring preload at full stiff: its opening pressure", 0.2, 5.0,
+              shape=True),
     Effective("F_f", "friction", "Coulomb friction of rod seal and piston, sign(v) F_f (4.1)/(4.2)",
               absolute=(0.0, 1000.0), typical=50.0),
     Effective("L_gas0", "gas", "gas-column height at full extension: the gas volume, from the gas force against "
@@ -129,6 +135,9 @@ HELD: dict[str, str] = {
     "kappa": "polytropic coefficient of the gas: held at nitrogen's 1.4 (4.20)",
 }
 
+#: fewest distinct peak speeds among the training runs for the valves' change with speed (``Effective.shape``):
+#: a digressive curve from one speed is a point
+MIN_SPEEDS = 2
 #: keys the user is expected to know and give with --set: the outside of the damper
 OUTSIDE_KEYS = ("D_c", "D_rod", "x_max", "p_gas0")
 
@@ -193,8 +202,8 @@ def has_thermal_law(params: Any) -> bool:
 
 
 def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = (),
-               derived: Mapping[str, float] | None = None, temperature_spread_K: float | None = None
-               ) -> tuple[list[Candidate], dict[str, str]]:
+               derived: Mapping[str, float] | None = None, temperature_spread_K: float | None = None,
+               n_speeds: int | None = None) -> tuple[list[Candidate], dict[str, str]]:
     """(the free candidates of *params*' type, {key: why it is held}) for runs that vary the settings *varied*.
 
     *varied* maps each adjuster key to the number of distinct values the training runs use; *known*
@@ -213,6 +222,9 @@ def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = ()
         The model's derived values of *params* (SI).
     temperature_spread_K : float, optional
         The span of the training runs' temperatures [K] (None: no temperature recorded).
+    n_speeds : int, optional
+        The number of distinct peak speeds of the training runs (None: enough); below :data:`MIN_SPEEDS` the
+        valves' change with speed is held.
     """
     keys = set(params.schema.by_name)
     derived = derived or {}
@@ -232,6 +244,10 @@ def candidates(params: Any, varied: Mapping[str, int], known: Sequence[str] = ()
             if temperature_spread_K is None or temperature_spread_K < TEMPERATURE_SPREAD_K:
                 held[spec.key] = temperature_note(temperature_spread_K)
                 continue
+        if spec.shape and n_speeds is not None and n_speeds < MIN_SPEEDS:
+            held[spec.key] = (f"the training runs cover {n_speeds} peak speed(s): the valve's change with speed "
+                              f"needs {MIN_SPEEDS} or more; held at the prior")
+            continue
         if spec.setting is not None and varied.get(spec.setting, 0) < 2:
             held[spec.key] = (f"the training runs use {varied.get(spec.setting, 0)} value(s) of {spec.setting}; "
                               "the area per click needs at least 2 settings")
@@ -274,5 +290,5 @@ def temperature_note(spread_K: float | None) -> str:
 
 Guess = Callable[[Mapping[str, float]], Mapping[str, float]]
 
-__all__ = ["Effective", "Candidate", "CANDIDATES", "HELD", "OUTSIDE_KEYS", "candidates", "temperature_note",
+__all__ = ["Effective", "Candidate", "CANDIDATES", "HELD", "OUTSIDE_KEYS", "MIN_SPEEDS", "candidates", "temperature_note",
            "loss_law", "has_thermal_law", "TEMPERATURE_SPREAD_K", "THERMAL_LAW_KEYS"]

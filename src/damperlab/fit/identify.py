@@ -44,13 +44,12 @@ from ..analysis.metrics import e_nrms, within_stroke
 from ..errors import DamperlabError
 from ..rig.profiles import check_quantities_mapped
 from .correlations import IDENTIFIABLE_REL_CI
-from .effective import OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, Candidate, candidates, has_thermal_law
+from .effective import MIN_SPEEDS, OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, Candidate, candidates, has_thermal_law
 from .perrun import correlation_time
+from .scaling import Scaled, scale_factors, scale_template
 
 #: fewest training runs: the valves of both directions, the throttle and the gas need more than one curve
 MIN_TRAINING_RUNS = 3
-#: fewest distinct peak speeds among the training runs (a digressive curve from one speed is a point)
-MIN_SPEEDS = 2
 #: the fit runs every model at its own RK4 step (``model.dt``): a coarser step looked harmless on the bundled sets
 #: without friction, but with 40 N of Coulomb friction (tanh over 1 mm/s) the twin-tube at 5e-5 s instead of
 #: 1e-5 s is off by 150 N on average (measured), which the fit then absorbs into the parameters
@@ -180,13 +179,15 @@ class Estimate:
         Why it was held, or why it is not identifiable.
     correlated_with : str, optional
         For a parameter that is not identifiable: the parameter it trades with, a fitted one (correlation of
-        magnitude ``PAIR_CORRELATION`` or more) or an outside quantity held at the prior because no run carries
-        it and --set does not give it (p_gas0 when the file names hold no gas charge).
+        magnitude ``PAIR_CORRELATION`` or more), one held because the runs cannot fix it, or an outside quantity
+        held at the prior because no run carries it and --set does not give it (p_gas0 when the file names hold
+        no gas charge).
     correlation_r : float, optional
         The correlation with a fitted partner at the optimum (dimensionless).
     elasticity : float, optional
         With a held outside partner q: d ln(value) / d ln(q), the runs fixed (dimensionless); the interval
-        *ci95* holds ``NUISANCE_REL`` of q through it.
+        *ci95* holds q's own uncertainty through it (``NUISANCE_REL`` for an outside quantity, ``TEMPLATE_REL``
+        for a candidate held at the template's value).
     """
     key: str
     group: str
@@ -252,6 +253,9 @@ class Identification:
         The JSON's temperature block: ``spread_K`` (the training runs' temperature span [K]), ``per_run``
         (each run modelled at its own temperature), ``threshold_K``, ``fitted`` (``["nu_2"]`` when the
         viscosity-temperature law was identified) and ``note`` (how, or why it was held at the prior).
+    scaled : list of Scaled
+        The template's keys scaled to the bore, rod and stroke given (:func:`damperlab.fit.scaling.scale_template`):
+        the prior of everything not given; empty where the outside given is the template's.
     """
     type: str
     prior_name: str
@@ -270,6 +274,7 @@ class Identification:
     warnings: list[str]
     time_s: dict[str, float]
     temperature: dict[str, Any] = dataclasses.field(default_factory=dict)
+    scaled: list[Scaled] = dataclasses.field(default_factory=list)
 
     def training(self) -> list[IdentRun]:
         return [r for r in self.runs if r.role == "training"]
@@ -300,6 +305,8 @@ class Identification:
                             "matrix": [[float(v) for v in row] for row in self.correlation]},
             "starts": self.starts, "lumped_cvp": self.lumped, "warnings": self.warnings, "time_s": self.time_s,
             "temperature": self.temperature,
+            "scaled_template": {sc.key: {"template": sc.template, "value": sc.value, "factor": sc.factor,
+                                         "rule": sc.rule} for sc in self.scaled},
         }
 
 
@@ -375,6 +382,20 @@ def _check_same_damper(files: Sequence[Path], metas: Sequence[Mapping[str, Any]]
             (va, file_a), (vb, file_b) = list(vals.items())[:2]
             raise DamperlabError(f"the runs belong to different dampers: metadata {key} is {va!r} in {file_a} and "
                                  f"{vb!r} in {file_b}; identify one damper per call")
+
+
+#: peak speeds closer than this fraction are one speed (the crank's ripple and wander move a run's peak speed by
+#: about 1 %; a dyno's speed steps are 20 % or more)
+SPEED_REL = 0.05
+
+
+def _distinct(speeds) -> list[float]:
+    """The distinct values of *speeds*: sorted, each more than SPEED_REL above the last one kept."""
+    out: list[float] = []
+    for v in sorted(speeds):
+        if not out or v > out[-1] * (1.0 + SPEED_REL):
+            out.append(v)
+    return out
 
 
 def _peak_speed(t: np.ndarray, x: np.ndarray) -> float:
@@ -840,8 +861,11 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     t_start = time.perf_counter()
     model = get_model(type_name)
     known = dict(known or {})
-    base = prior_set(type_name, prior)
-    prior_name = base.name
+    template = prior_set(type_name, prior)
+    prior_name = template.name
+    # the template's inside follows the bore, rod and stroke given (geometric similarity, fit/scaling.py): a 46 mm
+    # template's 30 mm shim does not fit a 25 mm bore (issue 27, finding 10)
+    base, scaled = scale_template(template, known)
     if known:
         base = apply_overrides(base, known)
     files, ms, roles = read_runs(inputs, profile=profile, hold_out=hold_out, read_options=read_options)
@@ -867,11 +891,9 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         runs.append(IdentRun(f.name, f.stem, role, {k: float(v) for k, v in settings.items()}, t, x, np.asarray(F),
                              _peak_speed(t, x), span, T_run))
     train = [r for r in runs if r.role == "training"]
-    speeds = {round(r.speed, 3) for r in train}
-    if len(speeds) < MIN_SPEEDS:
-        raise DamperlabError(f"the {len(train)} training runs cover {len(speeds)} peak speed(s) "
-                             f"({', '.join(f'{s:.3g} m/s' for s in sorted(speeds))}); identifying the valves needs "
-                             f"runs at {MIN_SPEEDS} or more speeds")
+    # fewer than MIN_SPEEDS speeds (one speed, several gas charges): what the runs can fix is identified, the
+    # valves' change with speed held at the (scaled) prior and said so (issue 27), not refused
+    n_speeds = len(_distinct(r.speed for r in train))
     setting_keys = tuple(k for k in model.settings if any(k in r.settings for r in runs))
     varied = {k: len({r.settings.get(k, getattr(base, k, None)) for r in train}) for k in model.settings}
     derived = model.derived(base, model.constants(base)) if model.derived else {}
@@ -880,7 +902,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     temps = [r.temperature_C for r in train]
     t_spread = (max(temps) - min(temps)) if temps and all(T is not None for T in temps) else None  # type: ignore
     thermal = t_spread is not None and t_spread >= TEMPERATURE_SPREAD_K and has_thermal_law(base)
-    free, held = candidates(base, varied, tuple(known), derived, t_spread)
+    free, held = candidates(base, varied, tuple(known), derived, t_spread, n_speeds)
     if not free:
         from .effective import CANDIDATES
         raise DamperlabError(f"damper type {type_name} has no effective parameter the runs could constrain: none of "
@@ -891,6 +913,14 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     if missing_outside:
         warnings.append(f"outside dimensions not given with --set: {', '.join(missing_outside)}; the prior "
                         f"{prior_name}'s values are used")
+    if scaled:
+        f = scale_factors(template, known)
+        warnings.append(f"the template {prior_name}'s inside is scaled to the outside given (bore x{f['s']:.3g}, rod "
+                        f"x{f['s_r']:.3g}, stroke x{f['s_x']:.3g}; {len(scaled)} keys, geometric similarity, "
+                        "fit/scaling.py): what the runs cannot fix is held at those values")
+    if n_speeds < MIN_SPEEDS:
+        warnings.append(f"the training runs cover {n_speeds} peak speed(s): the valves' change with speed (stack "
+                        f"stiffness, preload, blow-off) is held at the prior; runs at {MIN_SPEEDS} or more speeds fit it")
     if not any("p_gas0" in r.settings for r in runs) and "p_gas0" not in known:
         warnings.append(f"no gas charge on the runs or in --set; the prior {prior_name}'s p_gas0 is used")
 
@@ -974,19 +1004,17 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         times["refit_s"] = times.get("refit_s", 0.0) + time.perf_counter() - t2
     values = problem.values(u)
     fitted = base.replace(**values)
-    # the intervals again with the outside quantities nobody gave (held at the prior, e.g. the gas charge when the
-    # runs' names do not carry it) free: a fitted parameter that trades with one of them is fixed by the runs only
-    # together with it (issue 27: L_gas0 against p_gas0), so its own interval, conditional on the prior's value of
-    # the other, is not what the runs know of it
-    # the intervals widened by the outside quantities nobody gave (held at the prior, e.g. the gas charge when the
-    # runs' names do not carry it): a fitted value follows such a quantity (issue 27: 3.4 % on p_gas0 moved L_gas0 by
-    # 25 % and k_s_c by 25 %), so its uncertainty, NUISANCE_REL as a 95 % half-width, is propagated into the interval
-    nuisance = _nuisance_keys(base, known, train)
+    # the intervals widened by what is held at the prior without being known: the outside quantities nobody gave
+    # (the gas charge when the runs' names do not carry it) and the candidates the runs could not fix. A fitted value
+    # follows such a quantity (issue 27: 3.4 % on p_gas0 moved L_gas0 and k_s_c by 25 %), so the quantity's own
+    # uncertainty (NUISANCE_REL, TEMPLATE_REL) is propagated into the interval, and the one that dominates is named
+    nuisance = _nuisance(base, known, train, held, derived)
     shift = _nuisance_shift(problem, u, J, r, nuisance) if nuisance else np.zeros((len(free), 0))
+    unc = np.array([q[1] for q in nuisance.values()])
     estimates: list[Estimate] = []
     for j, c in enumerate(free):
         val = values[c.key]
-        spread = np.abs(shift[j]) * NUISANCE_REL * abs(val)        # each held quantity's share [SI]
+        spread = np.abs(shift[j]) * unc * abs(val)        # each held quantity's share of the half-width [SI]
         half = float(math.hypot(ci[j], *spread))
         ok = bool(val) and half / abs(val) <= IDENTIFIABLE_REL_CI
         partner: tuple[str, float, str] | None = None
@@ -1004,6 +1032,11 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
             partner[1] if partner and partner[2] == "elasticity" else None))
     from .effective import CANDIDATES
     by_key = {s.key: s for s in CANDIDATES}
+    by_scaled = {sc.key: sc for sc in scaled}
+    for key in list(held):
+        if key in by_scaled and held[key] != "given with --set":
+            held[key] += (f" (a prior scaled to the given outside: {by_scaled[key].factor:.3g} x the template "
+                          f"{prior_name}'s {by_scaled[key].template:.4g})")
     for key, why in held.items():
         if key in by_key and key not in values:
             prior_v = getattr(fitted, key, None)
@@ -1061,7 +1094,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                    "note": ("every run modelled at its own median temperature (Walther's viscosity, params_at)"
                             if thermal else held.get("nu_2", "the set has no viscosity-temperature law"))}
     return Identification(type_name, prior_name, fitted, estimates, held, corr, tuple(values), runs, start_rows,
-                          lumped, validation, setting_keys, {**known}, command, warnings, times, temperature)
+                          lumped, validation, setting_keys, {**known}, command, warnings, times, temperature, scaled)
 
 
 def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u: np.ndarray, ci: np.ndarray,
@@ -1081,39 +1114,72 @@ def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u:
 #: gauge and left unstated, is not known better than a few per cent (the synthetic crank dyno's 150 psi is 3.4 %
 #: above the bundled 10 bar)
 NUISANCE_REL = 0.05
+#: the uncertainty of a candidate held at the template's (scaled) value because the runs cannot fix it, as a 95 %
+#: half-width of its value: the template stands for an unknown damper's inside, which differs from it by tens of
+#: per cent (the bundled sets' compression stacks alone span 0.2 to 0.85 MN/m)
+TEMPLATE_REL = 0.25
 #: a not-identifiable parameter whose correlation with another reaches this magnitude is reported with it as a
 #: pair (the runs fix a combination of the two); below it, the interval is wide for want of sensitivity
 PAIR_CORRELATION = 0.9
 
 
-def _nuisance_keys(base, known: Mapping[str, Any], train: Sequence[IdentRun]) -> dict[str, float]:
-    """The outside quantities (:data:`OUTSIDE_KEYS`) neither given with --set nor on any training run: held at the
-    prior's value, by key (SI)."""
-    out = {}
+def _nuisance(base, known: Mapping[str, Any], train: Sequence[IdentRun], held: Mapping[str, str],
+              derived: Mapping[str, float]) -> dict[str, tuple[float, float, str]]:
+    """What is held at the prior without being known, by key: (value [SI], its relative uncertainty, why).
+
+    The outside quantities (:data:`OUTSIDE_KEYS`) neither given with --set nor on any training run
+    (:data:`NUISANCE_REL`), and the candidates held because the runs cannot fix them (:data:`TEMPLATE_REL`; not
+    those given, nor the viscosity law the model does not use, nor those whose prior is 0: no relative change)."""
+    from .effective import CANDIDATES
+    out: dict[str, tuple[float, float, str]] = {}
     for key in OUTSIDE_KEYS:
         v = getattr(base, key, None)
         if key in known or any(key in r.settings for r in train) or not v:
             continue
-        out[key] = float(v)
+        out[key] = (float(v), NUISANCE_REL, "outside")
+    for spec in CANDIDATES:
+        why = held.get(spec.key)
+        if why is None or why == "given with --set" or spec.temperature or spec.key in known:
+            continue
+        v = getattr(base, spec.key, None)
+        v = derived.get(spec.key) if v is None else v
+        if v is not None and math.isfinite(float(v)) and float(v) > 0:
+            out[spec.key] = (float(v), TEMPLATE_REL, "held")
     return out
 
 
 def _nuisance_shift(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray,
-                    nuisance: Mapping[str, float]) -> np.ndarray:
-    """d ln(value) / d ln(nuisance) of each fitted parameter (rows) for each of *nuisance* (columns), the runs fixed.
+                    nuisance: Mapping[str, tuple[float, float, str]]) -> np.ndarray:
+    """d ln(value) / d ln(q) of each fitted parameter (rows) for each held quantity q of *nuisance* (columns), the
+    runs fixed.
 
     The linearised profile: where a held quantity q moves the residual by J_q dq, the fitted parameters follow by
-    du = -(J^T J)^-1 J^T J_q dq (the least-squares optimum moves with q). The nuisance columns come from
-    forward differences at *u* (as :func:`_jacobian`)."""
+    du = -(J^T J)^-1 J^T J_q dq (the least-squares optimum moves with q). J_q is the secant over q's own
+    uncertainty (q times 1 + its relative uncertainty), not a 1e-3 difference: a quantity the runs hardly see would
+    give a column of the kernel's round-off, which the fitted parameters' ill-conditioned directions amplify;
+    directions whose singular value is below SINGULAR_FLOOR of the largest (what the runs do not fix at all, the
+    fitted parameters' own collinear pairs) take no part."""
     n = len(nuisance)
+    rel = np.array([q[1] for q in nuisance.values()])
     aug = dataclasses.replace(problem, keys=problem.keys + tuple(nuisance),
-                              scales=np.concatenate([problem.scales, list(nuisance.values())]),
-                              lo=np.concatenate([problem.lo, np.full(n, 0.5)]),
-                              hi=np.concatenate([problem.hi, np.full(n, 2.0)]))
-    ua = np.concatenate([u, np.ones(n)])     # a nuisance's u is its value over the prior's: du_q = d ln q
-    Jq = _jacobian(_Evaluator(aug), ua, r, columns=range(u.size, ua.size))
-    du = -np.linalg.lstsq(J, Jq, rcond=None)[0]
+                              scales=np.concatenate([problem.scales, [q[0] for q in nuisance.values()]]),
+                              lo=np.concatenate([problem.lo, np.zeros(n)]),
+                              hi=np.concatenate([problem.hi, 1.0 + 2.0 * rel]))
+    ev = _Evaluator(aug)
+    base_u = np.concatenate([u, np.ones(n)])   # a held quantity's u is its value over the prior's: du_q = d ln q
+    Jq = np.empty((r.size, n))
+    for m in range(n):
+        up = base_u.copy()
+        up[u.size + m] += rel[m]
+        Jq[:, m] = (ev.residual(up) - r) / rel[m]
+    du = -np.linalg.lstsq(J, Jq, rcond=SINGULAR_FLOOR)[0]
     return du / np.where(u != 0, u, np.inf)[:, None]
+
+
+#: singular values of the Jacobian below this fraction of the largest are left out of the held quantities'
+#: propagation (:func:`_nuisance_shift`): combinations of the fitted parameters the runs do not fix (their own
+#: intervals say so) would otherwise turn any small column into an arbitrarily large shift
+SINGULAR_FLOOR = 1e-3
 
 
 def _partner(corr: np.ndarray, keys: Sequence[str], j: int) -> tuple[str, float] | None:
@@ -1125,8 +1191,8 @@ def _partner(corr: np.ndarray, keys: Sequence[str], j: int) -> tuple[str, float]
     return keys[m], float(corr[j, m])
 
 
-def _not_identifiable_reason(key: str, partner: tuple[str, float, str] | None, nuisance: Mapping[str, float],
-                             prior_name: str) -> str:
+def _not_identifiable_reason(key: str, partner: tuple[str, float, str] | None,
+                             nuisance: Mapping[str, tuple[float, float, str]], prior_name: str) -> str:
     """Why *key* is not identifiable: the parameter it trades with (*partner*: key, number, "correlation" or
     "elasticity"), or its interval."""
     if partner is None:
@@ -1134,9 +1200,14 @@ def _not_identifiable_reason(key: str, partner: tuple[str, float, str] | None, n
     other, number, kind = partner
     if kind == "correlation":
         return f"trades with {other} (correlation {number:+.2f}): the runs fix a combination of the two, not {key}"
-    return (f"trades with {other}, which no run carries and --set does not give (the prior {prior_name}'s "
-            f"{nuisance[other]:.4g} stands in): 1 % on {other} moves {key} by {number:+.1f} %, so its interval holds "
-            f"{NUISANCE_REL:.0%} on {other}; give {other} with --set or map it from the file names")
+    value, rel, why = nuisance[other]
+    if why == "outside":
+        return (f"trades with {other}, which no run carries and --set does not give (the prior {prior_name}'s "
+                f"{value:.4g} stands in): 1 % on {other} moves {key} by {number:+.2g} %, so its interval holds "
+                f"{rel:.0%} on {other}; give {other} with --set or map it from the file names")
+    return (f"trades with {other}, which the runs cannot fix (held at the prior's {value:.4g}): 1 % on {other} moves "
+            f"{key} by {number:+.2g} %, so its interval holds {rel:.0%} on {other}; the runs fix a combination of the "
+            "two")
 
 
 def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:

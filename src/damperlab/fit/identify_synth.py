@@ -161,12 +161,15 @@ def default_settings(type_name: str) -> tuple[int, int, int]:
 def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[float] = (4.0, 7.0, 10.0),
                  held_out_speeds: Sequence[float] = (5.5,), cycles: int = 2, settings: Sequence[int] | None = None,
                  gas_psi: Sequence[float] | None = None, force_noise_N: float = 3.0, seed: int = 0,
-                 spin_up_s: float = 0.3, temperatures_C: Sequence[float] | None = None) -> SynthFolder:
+                 spin_up_s: float = 0.3, temperatures_C: Sequence[float] | None = None, prior=None,
+                 training_settings: Sequence[int] | None = None,
+                 training_gas_psi: Sequence[float] | None = None) -> SynthFolder:
     """A folder of crank-dyno runs of the hidden damper of *type_name*.
 
-    Training runs: every speed of *speeds_inps* at the lowest and highest of the three *settings*, at the
-    first gas charge. Held-out runs: each of *held_out_speeds* at the middle setting and the second gas
-    charge (another speed, another setting and another gas charge). The profile is written beside the runs.
+    Training runs: every speed of *speeds_inps* at the lowest and highest of the three *settings* (or at each
+    of *training_settings*), at the first gas charge (or at each of *training_gas_psi*). Held-out runs: each of
+    *held_out_speeds* at the middle setting and the second gas charge (another speed, another setting and
+    another gas charge). The profile is written beside the runs.
 
     Parameters
     ----------
@@ -194,12 +197,20 @@ def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[fl
         Oil temperatures [degC] of the training runs in turn (shifted by one per setting, so that temperature and
         speed are not paired alike), the held-out runs at their mean; None: every run at the set's own viscosity
         (the crank dyno's ambient 24 degC).
+    prior : DamperParams, optional
+        The set whose inside is perturbed into the hidden damper (None: the type's template,
+        :func:`damperlab.fit.identify.prior_set`; e.g. the template scaled to a small damper,
+        :func:`damperlab.fit.scaling.scale_template`).
+    training_settings : sequence of int, optional
+        The settings of the training runs (None: the lowest and highest of *settings*).
+    training_gas_psi : sequence of float, optional
+        The gas charges of the training runs [psi] (None: the first of *gas_psi*).
     """
     from ..rig.crankdyno import generate
     from .identify import prior_set
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    prior = prior_set(type_name)
+    prior = prior_set(type_name) if prior is None else prior
     truth, true_values = hidden_truth(type_name, prior)
     key = primary_setting(type_name)
     s3 = tuple(int(s) for s in (settings or default_settings(type_name)))
@@ -209,7 +220,9 @@ def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[fl
     files: list[Path] = []
     held: list[str] = []
     trial = 1
-    plan = [(s, v, gas[0], False) for s in (s3[0], s3[2]) for v in speeds_inps]
+    train_s = tuple(int(x) for x in training_settings) if training_settings else (s3[0], s3[2])
+    train_g = tuple(float(g) for g in training_gas_psi) if training_gas_psi else (gas[0],)
+    plan = [(s, v, g, False) for s in train_s for g in train_g for v in speeds_inps]
     plan += [(s3[1], v, gas[1], True) for v in held_out_speeds]
     temps = [float(T) for T in temperatures_C] if temperatures_C else []
     n_speeds = max(len(speeds_inps), 1)
