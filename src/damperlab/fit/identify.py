@@ -169,7 +169,8 @@ class Estimate:
     prior : float
         The prior's value (SI unit of the key).
     ci95 : float, optional
-        Half-width of the 95 % confidence interval (SI unit of the key).
+        Half-width of the 95 % confidence interval (SI unit of the key), widened by what is held at the prior
+        without being known, taken as known to its own uncertainty (``NUISANCE_REL``, ``TEMPLATE_REL``).
     identifiable : bool
         Whether the half-width is within ``IDENTIFIABLE_REL_CI`` of the value.
     status : str
@@ -1005,10 +1006,10 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     values = problem.values(u)
     fitted = base.replace(**values)
     # the intervals widened by what is held at the prior without being known: the outside quantities nobody gave
-    # (the gas charge when the runs' names do not carry it) and the candidates the runs could not fix. A fitted value
-    # follows such a quantity (issue 27: 3.4 % on p_gas0 moved L_gas0 and k_s_c by 25 %), so the quantity's own
+    # (the gas charge when the runs' names do not carry it) and, from runs at one speed, the valves' change with speed.
+    # A fitted value follows such a quantity (issue 27: 3.4 % on p_gas0 moved L_gas0 and k_s_c by 25 %), so the quantity's own
     # uncertainty (NUISANCE_REL, TEMPLATE_REL) is propagated into the interval, and the one that dominates is named
-    nuisance = _nuisance(base, known, train, held, derived)
+    nuisance = _nuisance(base, known, train, held, derived, n_speeds)
     shift = _nuisance_shift(problem, u, J, r, nuisance) if nuisance else np.zeros((len(free), 0))
     unc = np.array([q[1] for q in nuisance.values()])
     estimates: list[Estimate] = []
@@ -1114,9 +1115,9 @@ def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u:
 #: gauge and left unstated, is not known better than a few per cent (the synthetic crank dyno's 150 psi is 3.4 %
 #: above the bundled 10 bar)
 NUISANCE_REL = 0.05
-#: the uncertainty of a candidate held at the template's (scaled) value because the runs cannot fix it, as a 95 %
-#: half-width of its value: the template stands for an unknown damper's inside, which differs from it by tens of
-#: per cent (the bundled sets' compression stacks alone span 0.2 to 0.85 MN/m)
+#: the uncertainty of a valve's change with speed held at the template's (scaled) value because the runs cover one
+#: speed, as a 95 % half-width of its value: the template stands for an unknown damper's inside, which differs from
+#: it by tens of per cent (the bundled sets' compression stacks alone span 0.25 to 0.85 MN/m)
 TEMPLATE_REL = 0.25
 #: a not-identifiable parameter whose correlation with another reaches this magnitude is reported with it as a
 #: pair (the runs fix a combination of the two); below it, the interval is wide for want of sensitivity
@@ -1124,12 +1125,16 @@ PAIR_CORRELATION = 0.9
 
 
 def _nuisance(base, known: Mapping[str, Any], train: Sequence[IdentRun], held: Mapping[str, str],
-              derived: Mapping[str, float]) -> dict[str, tuple[float, float, str]]:
-    """What is held at the prior without being known, by key: (value [SI], its relative uncertainty, why).
+              derived: Mapping[str, float], n_speeds: int) -> dict[str, tuple[float, float, str]]:
+    """What is held at the prior without being known and moves the fitted values, by key: (value [SI], its relative
+    uncertainty, why).
 
     The outside quantities (:data:`OUTSIDE_KEYS`) neither given with --set nor on any training run
-    (:data:`NUISANCE_REL`), and the candidates held because the runs cannot fix them (:data:`TEMPLATE_REL`; not
-    those given, nor the viscosity law the model does not use, nor those whose prior is 0: no relative change)."""
+    (:data:`NUISANCE_REL`), and, where the training runs cover fewer than :data:`MIN_SPEEDS` speeds, the valves'
+    change with speed held for that (``Effective.shape``, :data:`TEMPLATE_REL`; those whose prior is 0 have no
+    relative change and are left out). Candidates held because the runs do not see them are not: by the
+    pre-screen or their own interval, the runs cannot tell their values apart, so neither can they move the
+    fitted ones much (a held pair that trades within itself would, taken one at a time, move them without bound)."""
     from .effective import CANDIDATES
     out: dict[str, tuple[float, float, str]] = {}
     for key in OUTSIDE_KEYS:
@@ -1137,9 +1142,10 @@ def _nuisance(base, known: Mapping[str, Any], train: Sequence[IdentRun], held: M
         if key in known or any(key in r.settings for r in train) or not v:
             continue
         out[key] = (float(v), NUISANCE_REL, "outside")
+    if n_speeds >= MIN_SPEEDS:
+        return out
     for spec in CANDIDATES:
-        why = held.get(spec.key)
-        if why is None or why == "given with --set" or spec.temperature or spec.key in known:
+        if not spec.shape or spec.key not in held or spec.key in known:
             continue
         v = getattr(base, spec.key, None)
         v = derived.get(spec.key) if v is None else v
