@@ -915,9 +915,9 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         warnings.append(f"outside dimensions not given with --set: {', '.join(missing_outside)}; the prior "
                         f"{prior_name}'s values are used")
     if scaled:
-        f = scale_factors(template, known)
-        warnings.append(f"the template {prior_name}'s inside is scaled to the outside given (bore x{f['s']:.3g}, rod "
-                        f"x{f['s_r']:.3g}, stroke x{f['s_x']:.3g}; {len(scaled)} keys, geometric similarity, "
+        sf = scale_factors(template, known)
+        warnings.append(f"the template {prior_name}'s inside is scaled to the outside given (bore x{sf['s']:.3g}, rod "
+                        f"x{sf['s_r']:.3g}, stroke x{sf['s_x']:.3g}; {len(scaled)} keys, geometric similarity, "
                         "fit/scaling.py): what the runs cannot fix is held at those values")
     if n_speeds < MIN_SPEEDS:
         warnings.append(f"the training runs cover {n_speeds} peak speed(s): the valves' change with speed (stack "
@@ -966,6 +966,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     u, J, r = sols[best]["u"], sols[best]["jac"], sols[best]["fun"]
     # 2. every start refined on what stays to FTOL (a converged fit: the values and intervals reported)
     keep = list(range(len(free)))
+    pairs: dict[str, tuple[str, float]] = {}     # fitted key -> (the held key it traded with, their correlation)
     for round_ in range(4):
         ci, corr = _intervals(problem, u, J, r)
         bad = []
@@ -980,6 +981,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
             bad = []                   # nothing is identifiable: all stay fitted, reported as not identifiable
         if round_ == 0:
             _hold(held, free, problem, u, ci, bad)
+            _held_pairs(pairs, free, corr, bad)
             keep = [j for j in range(len(free)) if j not in bad]
             free = [free[j] for j in keep]
             problem = _restrict(problem, keep)
@@ -995,6 +997,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         if not bad or round_ == 3:
             break
         _hold(held, free, problem, u, ci, bad)
+        _held_pairs(pairs, free, corr, bad)
         keep = [j for j in range(len(free)) if j not in bad]
         free = [free[j] for j in keep]
         problem = _restrict(problem, keep)
@@ -1022,6 +1025,11 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         if not ok and spread.size and spread.max() >= ci[j]:
             m = int(np.argmax(spread))
             partner = (tuple(nuisance)[m], float(shift[j, m]), "elasticity")
+        elif c.key in pairs:
+            # it traded with a parameter the runs could not fix, now held at the prior: its interval, taken with the
+            # other held, says nothing of what the runs know of it
+            ok = False
+            partner = (pairs[c.key][0], pairs[c.key][1], "held")
         elif not ok:
             pair = _partner(corr, tuple(values), j)
             partner = (pair[0], pair[1], "correlation") if pair else None
@@ -1029,7 +1037,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
             c.key, c.spec.group, c.spec.what, val, c.prior, half, ok, "identified" if ok else "not identifiable",
             "" if ok else _not_identifiable_reason(c.key, partner, nuisance, prior_name),
             partner[0] if partner else None,
-            partner[1] if partner and partner[2] == "correlation" else None,
+            partner[1] if partner and partner[2] in ("correlation", "held") else None,
             partner[1] if partner and partner[2] == "elasticity" else None))
     from .effective import CANDIDATES
     by_key = {s.key: s for s in CANDIDATES}
@@ -1108,6 +1116,20 @@ def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u:
         held[c.key] = (f"not identifiable by these runs (fitted {val:.4g} +- {ci[j]:.2g}, wider than "
                        f"{HOLD_REL_CI:.0%} of its value{', on its bound' if on_bound else ''}): held at the prior "
                        f"{c.prior:.4g}")
+
+
+def _held_pairs(pairs: dict[str, tuple[str, float]], free: Sequence[Candidate], corr: np.ndarray,
+                bad: Sequence[int]) -> None:
+    """Record, for each parameter that stays fitted, the one of *bad* (about to be held) it is most correlated with,
+    where the correlation reaches PAIR_CORRELATION: the runs fix only a combination of the two, so the one that
+    stays fitted carries the held one's share (an effective value, not identified)."""
+    for k, c in enumerate(free):
+        if k in bad:
+            continue
+        for j in bad:
+            rho = float(np.nan_to_num(corr[j, k]))
+            if abs(rho) >= PAIR_CORRELATION and abs(rho) > abs(pairs.get(c.key, ("", 0.0))[1]):
+                pairs[c.key] = (free[j].key, rho)
 
 
 #: the uncertainty of an outside quantity (:data:`OUTSIDE_KEYS`) that no run carries and --set does not give, as a
@@ -1199,13 +1221,16 @@ def _partner(corr: np.ndarray, keys: Sequence[str], j: int) -> tuple[str, float]
 
 def _not_identifiable_reason(key: str, partner: tuple[str, float, str] | None,
                              nuisance: Mapping[str, tuple[float, float, str]], prior_name: str) -> str:
-    """Why *key* is not identifiable: the parameter it trades with (*partner*: key, number, "correlation" or
-    "elasticity"), or its interval."""
+    """Why *key* is not identifiable: the parameter it trades with (*partner*: key, number, "correlation", "held"
+    or "elasticity"), or its interval."""
     if partner is None:
         return f"95 % interval wider than {IDENTIFIABLE_REL_CI:.0%} of its value"
     other, number, kind = partner
     if kind == "correlation":
         return f"trades with {other} (correlation {number:+.2f}): the runs fix a combination of the two, not {key}"
+    if kind == "held":
+        return (f"trades with {other} (correlation {number:+.2f}), which the runs could not fix and is held at the "
+                f"prior: the runs fix a combination of the two, so {key} is an effective value, not identified")
     value, rel, why = nuisance[other]
     if why == "outside":
         return (f"trades with {other}, which no run carries and --set does not give (the prior {prior_name}'s "

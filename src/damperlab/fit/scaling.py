@@ -118,8 +118,8 @@ def scale_template(params: Any, known: Mapping[str, Any]) -> tuple[Any, list[Sca
     """(*params* with its inside scaled to the bore, rod and stroke of *known*, the keys scaled); see the module.
 
     The outside keys given in *known* are set too (in SI, one validation of the whole); every other key of
-    *known* is left to the caller (it replaces the scaled value). Nothing changes when the given outside is the
-    template's.
+    *known* is left to the caller (it replaces the scaled value, and is not listed as scaled). Nothing changes when
+    the given outside is the template's.
 
     Parameters
     ----------
@@ -142,7 +142,7 @@ def scale_template(params: Any, known: Mapping[str, Any]) -> tuple[Any, list[Sca
     scaled: list[Scaled] = []
     changes: dict[str, float] = dict(given)
     for key, (a, b, c, why) in RULES.items():
-        if key not in keys or key in known:
+        if key not in keys:
             continue
         v = getattr(params, key, None)
         if v is None or not isinstance(v, (int, float)) or v == 0:
@@ -150,8 +150,9 @@ def scale_template(params: Any, known: Mapping[str, Any]) -> tuple[Any, list[Sca
         factor = s ** a * s_r ** b * s_x ** c
         if factor == 1.0:
             continue
-        changes[key] = float(v) * factor
-        scaled.append(Scaled(key, float(v), changes[key], factor, why))
+        changes[key] = float(v) * factor      # a key given too is scaled here (one valid set) and then replaced
+        if key not in known:
+            scaled.append(Scaled(key, float(v), changes[key], factor, why))
     if "L_ext" in keys and "L_ext" not in known and getattr(params, "L_ext", None) is not None:
         # eye to eye: the stroke, the tube and the piston follow their rules, the eyes and the top-out stay
         grow = sum(changes.get(k, float(getattr(params, k))) - float(getattr(params, k))

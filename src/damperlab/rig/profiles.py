@@ -177,14 +177,18 @@ def _parse(doc: Mapping[str, Any], label: str) -> Profile:
         if field not in fields:
             raise DamperlabError(f"{label}: [filename] ignore {field!r} is not a field of the file-name pattern "
                                  f"{pattern!r}; its fields: {', '.join(sorted(fields)) or 'none'}")
+    settings, meta_fields = mapping("settings"), mapping("metadata")
+    both = sorted(set(ignore) & (set(settings) | set(meta_fields)))
+    if both:
+        raise DamperlabError(f"{label}: file-name field {both[0]!r} is both mapped (under [settings] or [metadata]) "
+                             "and listed in [filename] ignore; keep one")
     read = _table(doc, "read", label)
     return Profile(name=str(head.get("name", Path(label).stem)), source=label,
                    description=str(head.get("description", "")), columns=dict(cols) or None,
                    force_positive=conv.get("force_positive"), position_positive=conv.get("position_positive"),
                    position_zero=conv.get("position_zero"), sheet=read.get("sheet"), group=read.get("group"),
                    sep=read.get("sep"), decimal=read.get("decimal"), pattern=pattern,
-                   glob=str(fn.get("glob", "*")), settings=mapping("settings"), meta_fields=mapping("metadata"),
-                   ignore=tuple(ignore))
+                   glob=str(fn.get("glob", "*")), settings=settings, meta_fields=meta_fields, ignore=tuple(ignore))
 
 
 #: words of a file-name field that name a physical quantity: (word, what it is, the mapping a user would write);
