@@ -28,7 +28,7 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
             "damperlab.analysis.hysteresis", "damperlab.params.export", "damperlab.params.loader", "damperlab.rig.sanity",
             "damperlab.report.identify_figures", "damperlab.report.identify_report",
             *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure", "identify",
-                                             "identify_synth", "perrun", "pipeline", "synth")),
+                                             "identify_synth", "perrun", "pipeline", "scaling", "synth")),
             *(f"damperlab.testrig.{m}" for m in ("interface", "procedure", "session", "store", "trajectories",
                                                  "virtual")),
             "damperlab.params.damper", "damperlab.params.vehicle", "damperlab.solve.simulation", "damperlab.excitation"]
