@@ -16,13 +16,19 @@ type's parameter set is replaced by *effective* values (:mod:`damperlab.fit.effe
    so that the cost is the sum of the runs' E_NRMS^2 (5.7); several starts (the guess and random
    perturbations of it), in worker processes, their disagreement reported;
 4. 95 % confidence intervals from the Jacobian (covariance s^2 tau (J^T J)^-1, tau the residuals'
-   correlation time, as :mod:`damperlab.fit.perrun`); a parameter whose half-width exceeds
-   ``IDENTIFIABLE_REL_CI`` of its value is not identifiable: it is held at its prior, reported as such, and
-   the rest refitted;
+   correlation time, as :mod:`damperlab.fit.perrun`); a parameter whose half-width exceeds ``HOLD_REL_CI`` of
+   its value is held at its prior, reported as such, and the rest refitted; one whose half-width exceeds
+   ``IDENTIFIABLE_REL_CI``, or that traded with a parameter so held, is reported as *not identifiable* with
+   the parameter it trades with. The intervals hold what is held at the prior without being known (an outside
+   quantity no run carries, e.g. the gas charge, :data:`NUISANCE_REL`; at one speed the valves' change with
+   speed, :data:`TEMPLATE_REL`), propagated through the fitted values' shift with it (a linearised profile);
 5. E_NRMS (5.7) of every run at the model's own step: training and held-out runs; without held-out runs,
    leave-one-setting-out cross-validation (each setting refitted without its runs, then predicted).
 
-The result is written as a damper set of the type (:func:`write_identified`) with ``[meta] identified_from``.
+Before all this the template's inside is scaled to the bore, rod and stroke given (:mod:`damperlab.fit.scaling`),
+and a dyno profile whose file-name field holds a quantity mapped to nothing is refused
+(:func:`damperlab.rig.profiles.check_quantities_mapped`). The result is written as a damper set of the type
+(:func:`write_identified`) with ``[meta] identified_from``.
 """
 from __future__ import annotations
 
