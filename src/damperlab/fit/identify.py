@@ -16,13 +16,19 @@ type's parameter set is replaced by *effective* values (:mod:`damperlab.fit.effe
    so that the cost is the sum of the runs' E_NRMS^2 (5.7); several starts (the guess and random
    perturbations of it), in worker processes, their disagreement reported;
 4. 95 % confidence intervals from the Jacobian (covariance s^2 tau (J^T J)^-1, tau the residuals'
-   correlation time, as :mod:`damperlab.fit.perrun`); a parameter whose half-width exceeds
-   ``IDENTIFIABLE_REL_CI`` of its value is not identifiable: it is held at its prior, reported as such, and
-   the rest refitted;
+   correlation time, as :mod:`damperlab.fit.perrun`); a parameter whose half-width exceeds ``HOLD_REL_CI`` of
+   its value is held at its prior, reported as such, and the rest refitted; one whose half-width exceeds
+   ``IDENTIFIABLE_REL_CI``, or that traded with a parameter so held, is reported as *not identifiable* with
+   the parameter it trades with. The intervals hold what is held at the prior without being known (an outside
+   quantity no run carries, e.g. the gas charge, :data:`NUISANCE_REL`; at one speed the valves' change with
+   speed, :data:`TEMPLATE_REL`), propagated through the fitted values' shift with it (a linearised profile);
 5. E_NRMS (5.7) of every run at the model's own step: training and held-out runs; without held-out runs,
    leave-one-setting-out cross-validation (each setting refitted without its runs, then predicted).
 
-The result is written as a damper set of the type (:func:`write_identified`) with ``[meta] identified_from``.
+Before all this the template's inside is scaled to the bore, rod and stroke given (:mod:`damperlab.fit.scaling`),
+and a dyno profile whose file-name field holds a quantity mapped to nothing is refused
+(:func:`damperlab.rig.profiles.check_quantities_mapped`). The result is written as a damper set of the type
+(:func:`write_identified`) with ``[meta] identified_from``.
 """
 from __future__ import annotations
 
@@ -42,14 +48,14 @@ from scipy import optimize, stats
 
 from ..analysis.metrics import e_nrms, within_stroke
 from ..errors import DamperlabError
+from ..rig.profiles import check_quantities_mapped
 from .correlations import IDENTIFIABLE_REL_CI
-from .effective import OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, Candidate, candidates, has_thermal_law
+from .effective import MIN_SPEEDS, OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, Candidate, candidates, has_thermal_law
 from .perrun import correlation_time
+from .scaling import Scaled, scale_factors, scale_template
 
 #: fewest training runs: the valves of both directions, the throttle and the gas need more than one curve
 MIN_TRAINING_RUNS = 3
-#: fewest distinct peak speeds among the training runs (a digressive curve from one speed is a point)
-MIN_SPEEDS = 2
 #: the fit runs every model at its own RK4 step (``model.dt``): a coarser step looked harmless on the bundled sets
 #: without friction, but with 40 N of Coulomb friction (tanh over 1 mm/s) the twin-tube at 5e-5 s instead of
 #: 1e-5 s is off by 150 N on average (measured), which the fit then absorbs into the parameters
@@ -63,7 +69,7 @@ FORCE_CUTOFF_HZ = 220.0
 PRESCREEN_SENSITIVITY = 2e-3
 #: a parameter whose 95 % half-width at the optimum exceeds this fraction of its value cannot be told from the
 #: runs (its size is unknown): it is held at its prior and the rest refitted; between IDENTIFIABLE_REL_CI and
-#: this it stays fitted, reported as weakly identified (not identifiable)
+#: this it stays fitted, reported as not identifiable (with the parameter it trades with, where one is correlated)
 HOLD_REL_CI = 0.5
 #: the screening refinement (every start, all candidates) stops when a step lowers the cost by less than this
 #: fraction: it only has to tell what the runs cannot identify, whose ill-conditioned directions are what make the
@@ -169,13 +175,26 @@ class Estimate:
     prior : float
         The prior's value (SI unit of the key).
     ci95 : float, optional
-        Half-width of the 95 % confidence interval (SI unit of the key).
+        Half-width of the 95 % confidence interval (SI unit of the key), widened by what is held at the prior
+        without being known, taken as known to its own uncertainty (``NUISANCE_REL``, ``TEMPLATE_REL``).
     identifiable : bool
         Whether the half-width is within ``IDENTIFIABLE_REL_CI`` of the value.
     status : str
-        "identified", "fitted, weakly identified", "held" or "given".
+        "identified", "not identifiable" (fitted, but its interval is wider than ``IDENTIFIABLE_REL_CI``: the
+        value is the one that fits, not one the runs fix), "held" or "given".
     reason : str
-        Why it was held, if it was.
+        Why it was held, or why it is not identifiable.
+    correlated_with : str, optional
+        For a parameter that is not identifiable: the parameter it trades with, a fitted one (correlation of
+        magnitude ``PAIR_CORRELATION`` or more), one held because the runs cannot fix it, or an outside quantity
+        held at the prior because no run carries it and --set does not give it (p_gas0 when the file names hold
+        no gas charge).
+    correlation_r : float, optional
+        The correlation with a fitted partner at the optimum (dimensionless).
+    elasticity : float, optional
+        With a held outside partner q: d ln(value) / d ln(q), the runs fixed (dimensionless); the interval
+        *ci95* holds q's own uncertainty through it (``NUISANCE_REL`` for an outside quantity, ``TEMPLATE_REL``
+        for a candidate held at the template's value).
     """
     key: str
     group: str
@@ -184,8 +203,11 @@ class Estimate:
     prior: float
     ci95: float | None
     identifiable: bool
-    status: str                      # identified | held | given
+    status: str                      # identified | not identifiable | held | given
     reason: str = ""
+    correlated_with: str | None = None
+    correlation_r: float | None = None
+    elasticity: float | None = None
 
     @property
     def rel_ci(self) -> float | None:
@@ -211,7 +233,8 @@ class Identification:
     held : dict of str to str
         Parameters held at their prior, with the reason.
     correlation : numpy.ndarray
-        Correlation matrix of the fitted parameters (dimensionless).
+        Correlation matrix of the fitted parameters and of the outside quantities held at the prior because no run
+        carries them and none was given (dimensionless).
     correlation_keys : tuple of str
         The parameters of its rows and columns.
     runs : list of IdentRun
@@ -237,6 +260,9 @@ class Identification:
         The JSON's temperature block: ``spread_K`` (the training runs' temperature span [K]), ``per_run``
         (each run modelled at its own temperature), ``threshold_K``, ``fitted`` (``["nu_2"]`` when the
         viscosity-temperature law was identified) and ``note`` (how, or why it was held at the prior).
+    scaled : list of Scaled
+        The template's keys scaled to the bore, rod and stroke given (:func:`damperlab.fit.scaling.scale_template`):
+        the prior of everything not given; empty where the outside given is the template's.
     """
     type: str
     prior_name: str
@@ -255,6 +281,7 @@ class Identification:
     warnings: list[str]
     time_s: dict[str, float]
     temperature: dict[str, Any] = dataclasses.field(default_factory=dict)
+    scaled: list[Scaled] = dataclasses.field(default_factory=list)
 
     def training(self) -> list[IdentRun]:
         return [r for r in self.runs if r.role == "training"]
@@ -277,12 +304,16 @@ class Identification:
             "e_nrms_cv_max": agg(r.e_nrms_cv for r in self.runs),
             "parameters": {e.key: {"value": e.value, "prior": e.prior, "ci95": e.ci95, "rel_ci95": e.rel_ci,
                                    "identifiable": e.identifiable, "status": e.status, "group": e.group,
-                                   "what": e.what, "reason": e.reason} for e in self.estimates},
+                                   "what": e.what, "reason": e.reason, "correlated_with": e.correlated_with,
+                                   "correlation_r": e.correlation_r, "elasticity": e.elasticity}
+                           for e in self.estimates},
             "held_at_prior": self.held,
             "correlation": {"keys": list(self.correlation_keys),
                             "matrix": [[float(v) for v in row] for row in self.correlation]},
             "starts": self.starts, "lumped_cvp": self.lumped, "warnings": self.warnings, "time_s": self.time_s,
             "temperature": self.temperature,
+            "scaled_template": {sc.key: {"template": sc.template, "value": sc.value, "factor": sc.factor,
+                                         "rule": sc.rule} for sc in self.scaled},
         }
 
 
@@ -358,6 +389,20 @@ def _check_same_damper(files: Sequence[Path], metas: Sequence[Mapping[str, Any]]
             (va, file_a), (vb, file_b) = list(vals.items())[:2]
             raise DamperlabError(f"the runs belong to different dampers: metadata {key} is {va!r} in {file_a} and "
                                  f"{vb!r} in {file_b}; identify one damper per call")
+
+
+#: peak speeds closer than this fraction are one speed (the crank's ripple and wander move a run's peak speed by
+#: about 1 %; a dyno's speed steps are 20 % or more)
+SPEED_REL = 0.05
+
+
+def _distinct(speeds) -> list[float]:
+    """The distinct values of *speeds*: sorted, each more than SPEED_REL above the last one kept."""
+    out: list[float] = []
+    for v in sorted(speeds):
+        if not out or v > out[-1] * (1.0 + SPEED_REL):
+            out.append(v)
+    return out
 
 
 def _peak_speed(t: np.ndarray, x: np.ndarray) -> float:
@@ -640,13 +685,15 @@ def _gn_gain(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -> 
     return 0.5 * float(np.sum((Jf @ du) ** 2)) / cost
 
 
-def _jacobian(ev: _Evaluator, u: np.ndarray, r0: np.ndarray) -> np.ndarray:
-    J = np.empty((r0.size, u.size))
-    for i in range(u.size):
+def _jacobian(ev: _Evaluator, u: np.ndarray, r0: np.ndarray, columns: Sequence[int] | None = None) -> np.ndarray:
+    """Forward differences of the residual at *u* (relative step 1e-3): every column, or those of *columns*."""
+    cols = list(range(u.size)) if columns is None else list(columns)
+    J = np.empty((r0.size, len(cols)))
+    for n, i in enumerate(cols):
         h = 1e-3 * max(abs(u[i]), 1e-2)
         up = u.copy()
         up[i] = min(u[i] + h, ev.problem.hi[i]) if u[i] + h <= ev.problem.hi[i] else u[i] - h
-        J[:, i] = (ev.residual(up) - r0) / (up[i] - u[i])
+        J[:, n] = (ev.residual(up) - r0) / (up[i] - u[i])
     return J
 
 
@@ -760,6 +807,9 @@ def read_runs(inputs: Sequence[str | Path], *, profile=None, hold_out: Sequence[
     opts = read_options if read_options is not None else ReadOptions(profile=prof)
     if read_options is not None and prof is not None and read_options.profile is None:
         opts = dataclasses.replace(read_options, profile=prof)
+    # a file-name field holding a quantity (the gas charge) that the profile maps to nothing would leave the prior's
+    # value in the model and the fit would absorb the difference (issue 27: L_gas0 25 % off, "identified")
+    check_quantities_mapped(opts.profile, "identify")
     files = _files(inputs, opts.profile)
     roles = _roles(files, hold_out)
     ms = [load_measurement(f, opts) for f in files]
@@ -818,8 +868,11 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     t_start = time.perf_counter()
     model = get_model(type_name)
     known = dict(known or {})
-    base = prior_set(type_name, prior)
-    prior_name = base.name
+    template = prior_set(type_name, prior)
+    prior_name = template.name
+    # the template's inside follows the bore, rod and stroke given (geometric similarity, fit/scaling.py): a 46 mm
+    # template's 30 mm shim does not fit a 25 mm bore (issue 27, finding 10)
+    base, scaled = scale_template(template, known)
     if known:
         base = apply_overrides(base, known)
     files, ms, roles = read_runs(inputs, profile=profile, hold_out=hold_out, read_options=read_options)
@@ -845,11 +898,9 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         runs.append(IdentRun(f.name, f.stem, role, {k: float(v) for k, v in settings.items()}, t, x, np.asarray(F),
                              _peak_speed(t, x), span, T_run))
     train = [r for r in runs if r.role == "training"]
-    speeds = {round(r.speed, 3) for r in train}
-    if len(speeds) < MIN_SPEEDS:
-        raise DamperlabError(f"the {len(train)} training runs cover {len(speeds)} peak speed(s) "
-                             f"({', '.join(f'{s:.3g} m/s' for s in sorted(speeds))}); identifying the valves needs "
-                             f"runs at {MIN_SPEEDS} or more speeds")
+    # fewer than MIN_SPEEDS speeds (one speed, several gas charges): what the runs can fix is identified, the
+    # valves' change with speed held at the (scaled) prior and said so (issue 27), not refused
+    n_speeds = len(_distinct(r.speed for r in train))
     setting_keys = tuple(k for k in model.settings if any(k in r.settings for r in runs))
     varied = {k: len({r.settings.get(k, getattr(base, k, None)) for r in train}) for k in model.settings}
     derived = model.derived(base, model.constants(base)) if model.derived else {}
@@ -858,7 +909,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     temps = [r.temperature_C for r in train]
     t_spread = (max(temps) - min(temps)) if temps and all(T is not None for T in temps) else None  # type: ignore
     thermal = t_spread is not None and t_spread >= TEMPERATURE_SPREAD_K and has_thermal_law(base)
-    free, held = candidates(base, varied, tuple(known), derived, t_spread)
+    free, held = candidates(base, varied, tuple(known), derived, t_spread, n_speeds)
     if not free:
         from .effective import CANDIDATES
         raise DamperlabError(f"damper type {type_name} has no effective parameter the runs could constrain: none of "
@@ -869,6 +920,14 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     if missing_outside:
         warnings.append(f"outside dimensions not given with --set: {', '.join(missing_outside)}; the prior "
                         f"{prior_name}'s values are used")
+    if scaled:
+        sf = scale_factors(template, known)
+        warnings.append(f"the template {prior_name}'s inside is scaled to the outside given (bore x{sf['s']:.3g}, rod "
+                        f"x{sf['s_r']:.3g}, stroke x{sf['s_x']:.3g}; {len(scaled)} keys, geometric similarity, "
+                        "fit/scaling.py): what the runs cannot fix is held at those values")
+    if n_speeds < MIN_SPEEDS:
+        warnings.append(f"the training runs cover {n_speeds} peak speed(s): the valves' change with speed (stack "
+                        f"stiffness, preload, blow-off) is held at the prior; runs at {MIN_SPEEDS} or more speeds fit it")
     if not any("p_gas0" in r.settings for r in runs) and "p_gas0" not in known:
         warnings.append(f"no gas charge on the runs or in --set; the prior {prior_name}'s p_gas0 is used")
 
@@ -913,6 +972,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     u, J, r = sols[best]["u"], sols[best]["jac"], sols[best]["fun"]
     # 2. every start refined on what stays to FTOL (a converged fit: the values and intervals reported)
     keep = list(range(len(free)))
+    pairs: dict[str, tuple[str, float]] = {}     # fitted key -> (the held key it traded with, their correlation)
     for round_ in range(4):
         ci, corr = _intervals(problem, u, J, r)
         bad = []
@@ -924,9 +984,10 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         say("intervals: " + ", ".join(f"{c.key}={u[j] * c.scale:.4g}+-{ci[j] / max(abs(u[j] * c.scale), 1e-300):.1%}"
                                       for j, c in enumerate(free)))
         if len(bad) == len(free):
-            bad = []                   # nothing is identifiable: all stay fitted, reported as weakly identified
+            bad = []                   # nothing is identifiable: all stay fitted, reported as not identifiable
         if round_ == 0:
             _hold(held, free, problem, u, ci, bad)
+            _held_pairs(pairs, free, corr, bad)
             keep = [j for j in range(len(free)) if j not in bad]
             free = [free[j] for j in keep]
             problem = _restrict(problem, keep)
@@ -942,6 +1003,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         if not bad or round_ == 3:
             break
         _hold(held, free, problem, u, ci, bad)
+        _held_pairs(pairs, free, corr, bad)
         keep = [j for j in range(len(free)) if j not in bad]
         free = [free[j] for j in keep]
         problem = _restrict(problem, keep)
@@ -952,14 +1014,44 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         times["refit_s"] = times.get("refit_s", 0.0) + time.perf_counter() - t2
     values = problem.values(u)
     fitted = base.replace(**values)
+    # the intervals widened by what is held at the prior without being known: the outside quantities nobody gave
+    # (the gas charge when the runs' names do not carry it) and, from runs at one speed, the valves' change with speed.
+    # A fitted value follows such a quantity (issue 27: 3.4 % on p_gas0 moved L_gas0 and k_s_c by 25 %), so the quantity's own
+    # uncertainty (NUISANCE_REL, TEMPLATE_REL) is propagated into the interval, and the one that dominates is named
+    nuisance = _nuisance(base, known, train, held, derived, n_speeds)
+    shift = _nuisance_shift(problem, u, J, r, nuisance) if nuisance else np.zeros((len(free), 0))
+    unc = np.array([q[1] for q in nuisance.values()])
     estimates: list[Estimate] = []
     for j, c in enumerate(free):
-        ok = ci[j] / abs(values[c.key]) <= IDENTIFIABLE_REL_CI if values[c.key] else False
-        estimates.append(Estimate(c.key, c.spec.group, c.spec.what, values[c.key], c.prior, float(ci[j]), bool(ok),
-                                  "identified" if ok else "fitted, weakly identified",
-                                  "" if ok else f"95 % interval wider than {IDENTIFIABLE_REL_CI:.0%} of its value"))
+        val = values[c.key]
+        spread = np.abs(shift[j]) * unc * abs(val)        # each held quantity's share of the half-width [SI]
+        half = float(math.hypot(ci[j], *spread))
+        ok = bool(val) and half / abs(val) <= IDENTIFIABLE_REL_CI
+        partner: tuple[str, float, str] | None = None
+        if not ok and spread.size and spread.max() >= ci[j]:
+            m = int(np.argmax(spread))
+            partner = (tuple(nuisance)[m], float(shift[j, m]), "elasticity")
+        elif c.key in pairs:
+            # it traded with a parameter the runs could not fix, now held at the prior: its interval, taken with the
+            # other held, says nothing of what the runs know of it
+            ok = False
+            partner = (pairs[c.key][0], pairs[c.key][1], "held")
+        elif not ok:
+            pair = _partner(corr, tuple(values), j)
+            partner = (pair[0], pair[1], "correlation") if pair else None
+        estimates.append(Estimate(
+            c.key, c.spec.group, c.spec.what, val, c.prior, half, ok, "identified" if ok else "not identifiable",
+            "" if ok else _not_identifiable_reason(c.key, partner, nuisance, prior_name),
+            partner[0] if partner else None,
+            partner[1] if partner and partner[2] in ("correlation", "held") else None,
+            partner[1] if partner and partner[2] == "elasticity" else None))
     from .effective import CANDIDATES
     by_key = {s.key: s for s in CANDIDATES}
+    by_scaled = {sc.key: sc for sc in scaled}
+    for key in list(held):
+        if key in by_scaled and held[key] != "given with --set":
+            held[key] += (f" (a prior scaled to the given outside: {by_scaled[key].factor:.3g} x the template "
+                          f"{prior_name}'s {by_scaled[key].template:.4g})")
     for key, why in held.items():
         if key in by_key and key not in values:
             prior_v = getattr(fitted, key, None)
@@ -1017,7 +1109,7 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
                    "note": ("every run modelled at its own median temperature (Walther's viscosity, params_at)"
                             if thermal else held.get("nu_2", "the set has no viscosity-temperature law"))}
     return Identification(type_name, prior_name, fitted, estimates, held, corr, tuple(values), runs, start_rows,
-                          lumped, validation, setting_keys, {**known}, command, warnings, times, temperature)
+                          lumped, validation, setting_keys, {**known}, command, warnings, times, temperature, scaled)
 
 
 def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u: np.ndarray, ci: np.ndarray,
@@ -1030,6 +1122,129 @@ def _hold(held: dict[str, str], free: Sequence[Candidate], problem: _Problem, u:
         held[c.key] = (f"not identifiable by these runs (fitted {val:.4g} +- {ci[j]:.2g}, wider than "
                        f"{HOLD_REL_CI:.0%} of its value{', on its bound' if on_bound else ''}): held at the prior "
                        f"{c.prior:.4g}")
+
+
+def _held_pairs(pairs: dict[str, tuple[str, float]], free: Sequence[Candidate], corr: np.ndarray,
+                bad: Sequence[int]) -> None:
+    """Record, for each parameter that stays fitted, the one of *bad* (about to be held) it is most correlated with,
+    where the correlation reaches PAIR_CORRELATION: the runs fix only a combination of the two, so the one that
+    stays fitted carries the held one's share (an effective value, not identified)."""
+    for k, c in enumerate(free):
+        if k in bad:
+            continue
+        for j in bad:
+            rho = float(np.nan_to_num(corr[j, k]))
+            if abs(rho) >= PAIR_CORRELATION and abs(rho) > abs(pairs.get(c.key, ("", 0.0))[1]):
+                pairs[c.key] = (free[j].key, rho)
+
+
+#: the uncertainty of an outside quantity (:data:`OUTSIDE_KEYS`) that no run carries and --set does not give, as a
+#: 95 % half-width of its value: the prior's value stands in for it, and a damper's gas charge, set with a workshop
+#: gauge and left unstated, is not known better than a few per cent (the synthetic crank dyno's 150 psi is 3.4 %
+#: above the bundled 10 bar)
+NUISANCE_REL = 0.05
+#: the uncertainty of a valve's change with speed held at the template's (scaled) value because the runs cover one
+#: speed, as a 95 % half-width of its value: the template stands for an unknown damper's inside, which differs from
+#: it by tens of per cent (the bundled sets' compression stacks alone span 0.25 to 0.85 MN/m)
+TEMPLATE_REL = 0.25
+#: a not-identifiable parameter whose correlation with another reaches this magnitude is reported with it as a
+#: pair (the runs fix a combination of the two); below it, the interval is wide for want of sensitivity
+PAIR_CORRELATION = 0.9
+
+
+def _nuisance(base, known: Mapping[str, Any], train: Sequence[IdentRun], held: Mapping[str, str],
+              derived: Mapping[str, float], n_speeds: int) -> dict[str, tuple[float, float, str]]:
+    """What is held at the prior without being known and moves the fitted values, by key: (value [SI], its relative
+    uncertainty, why).
+
+    The outside quantities (:data:`OUTSIDE_KEYS`) neither given with --set nor on any training run
+    (:data:`NUISANCE_REL`), and, where the training runs cover fewer than :data:`MIN_SPEEDS` speeds, the valves'
+    change with speed held for that (``Effective.shape``, :data:`TEMPLATE_REL`; those whose prior is 0 have no
+    relative change and are left out). Candidates held because the runs do not see them are not: by the
+    pre-screen or their own interval, the runs cannot tell their values apart, so neither can they move the
+    fitted ones much (a held pair that trades within itself would, taken one at a time, move them without bound)."""
+    from .effective import CANDIDATES
+    out: dict[str, tuple[float, float, str]] = {}
+    for key in OUTSIDE_KEYS:
+        v = getattr(base, key, None)
+        if key in known or any(key in r.settings for r in train) or not v:
+            continue
+        out[key] = (float(v), NUISANCE_REL, "outside")
+    if n_speeds >= MIN_SPEEDS:
+        return out
+    for spec in CANDIDATES:
+        if not spec.shape or spec.key not in held or spec.key in known:
+            continue
+        v = getattr(base, spec.key, None)
+        v = derived.get(spec.key) if v is None else v
+        if v is not None and math.isfinite(float(v)) and float(v) > 0:
+            out[spec.key] = (float(v), TEMPLATE_REL, "held")
+    return out
+
+
+def _nuisance_shift(problem: _Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray,
+                    nuisance: Mapping[str, tuple[float, float, str]]) -> np.ndarray:
+    """d ln(value) / d ln(q) of each fitted parameter (rows) for each held quantity q of *nuisance* (columns), the
+    runs fixed.
+
+    The linearised profile: where a held quantity q moves the residual by J_q dq, the fitted parameters follow by
+    du = -(J^T J)^-1 J^T J_q dq (the least-squares optimum moves with q). J_q is the secant over q's own
+    uncertainty (q times 1 + its relative uncertainty), not a 1e-3 difference: a quantity the runs hardly see would
+    give a column of the kernel's round-off, which the fitted parameters' ill-conditioned directions amplify;
+    directions whose singular value is below SINGULAR_FLOOR of the largest (what the runs do not fix at all, the
+    fitted parameters' own collinear pairs) take no part."""
+    n = len(nuisance)
+    rel = np.array([q[1] for q in nuisance.values()])
+    aug = dataclasses.replace(problem, keys=problem.keys + tuple(nuisance),
+                              scales=np.concatenate([problem.scales, [q[0] for q in nuisance.values()]]),
+                              lo=np.concatenate([problem.lo, np.zeros(n)]),
+                              hi=np.concatenate([problem.hi, 1.0 + 2.0 * rel]))
+    ev = _Evaluator(aug)
+    base_u = np.concatenate([u, np.ones(n)])   # a held quantity's u is its value over the prior's: du_q = d ln q
+    Jq = np.empty((r.size, n))
+    for m in range(n):
+        up = base_u.copy()
+        up[u.size + m] += rel[m]
+        Jq[:, m] = (ev.residual(up) - r) / rel[m]
+    du = -np.linalg.lstsq(J, Jq, rcond=SINGULAR_FLOOR)[0]
+    return du / np.where(u != 0, u, np.inf)[:, None]
+
+
+#: singular values of the Jacobian below this fraction of the largest are left out of the held quantities'
+#: propagation (:func:`_nuisance_shift`): combinations of the fitted parameters the runs do not fix (their own
+#: intervals say so) would otherwise turn any small column into an arbitrarily large shift
+SINGULAR_FLOOR = 1e-3
+
+
+def _partner(corr: np.ndarray, keys: Sequence[str], j: int) -> tuple[str, float] | None:
+    """(key, correlation) of the parameter most correlated with parameter *j*, where it reaches PAIR_CORRELATION."""
+    row = np.where(np.arange(len(keys)) == j, 0.0, np.abs(np.nan_to_num(corr[j])))
+    if not row.size or row.max() < PAIR_CORRELATION:
+        return None
+    m = int(np.argmax(row))
+    return keys[m], float(corr[j, m])
+
+
+def _not_identifiable_reason(key: str, partner: tuple[str, float, str] | None,
+                             nuisance: Mapping[str, tuple[float, float, str]], prior_name: str) -> str:
+    """Why *key* is not identifiable: the parameter it trades with (*partner*: key, number, "correlation", "held"
+    or "elasticity"), or its interval."""
+    if partner is None:
+        return f"95 % interval wider than {IDENTIFIABLE_REL_CI:.0%} of its value"
+    other, number, kind = partner
+    if kind == "correlation":
+        return f"trades with {other} (correlation {number:+.2f}): the runs fix a combination of the two, not {key}"
+    if kind == "held":
+        return (f"trades with {other} (correlation {number:+.2f}), which the runs could not fix and is held at the "
+                f"prior: the runs fix a combination of the two, so {key} is an effective value, not identified")
+    value, rel, why = nuisance[other]
+    if why == "outside":
+        return (f"trades with {other}, which no run carries and --set does not give (the prior {prior_name}'s "
+                f"{value:.4g} stands in): 1 % on {other} moves {key} by {number:+.2g} %, so its interval holds "
+                f"{rel:.0%} on {other}; give {other} with --set or map it from the file names")
+    return (f"trades with {other}, which the runs cannot fix (held at the prior's {value:.4g}): 1 % on {other} moves "
+            f"{key} by {number:+.2g} %, so its interval holds {rel:.0%} on {other}; the runs fix a combination of the "
+            "two")
 
 
 def _restrict(problem: _Problem, keep: Sequence[int]) -> _Problem:
@@ -1091,9 +1306,12 @@ def identified_sources(result: Identification) -> dict[str, str]:
     n = len(result.training())
     out = {}
     for e in result.estimates:
-        if e.status in ("identified", "fitted, weakly identified"):
+        if e.status == "identified":
             out[e.key] = (f"identified by damperlab identify from {n} runs: 95 % CI +-{e.ci95:.3g} "
-                          f"({(e.rel_ci or 0):.1%}), {'identifiable' if e.identifiable else 'NOT identifiable'}")
+                          f"({(e.rel_ci or 0):.1%}), identifiable")
+        elif e.status == "not identifiable":
+            out[e.key] = (f"fitted by damperlab identify to {n} runs, NOT identifiable: {e.reason} (95 % CI "
+                          f"+-{e.ci95:.3g}, {(e.rel_ci or 0):.1%})")
         elif e.status == "held":
             out[e.key] = f"held at the prior {result.prior_name}: {e.reason}"
     for key, why in result.held.items():
