@@ -35,6 +35,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..units import dimension_of, parse_quantity, to_si
+from .conventions import flipped_sign
 from .readers import DATETIME, MAX_ROWS, TEXT, RawTable, read_raw
 
 ROLES = ("time", "position", "force", "temperature")
@@ -49,6 +50,8 @@ TEMPERATURE_UNITS = {"C": (1.0, 0.0), "degC": (1.0, 0.0), "°C": (1.0, 0.0), "de
                      "K": (1.0, -273.15), "F": (5.0 / 9.0, -32.0 * 5.0 / 9.0), "degF": (5.0 / 9.0, -32.0 * 5.0 / 9.0),
                      "°F": (5.0 / 9.0, -32.0 * 5.0 / 9.0)}
 FORCE_POSITIVE = ("compression", "rebound")
+#: metadata key the reader sets when the force looks flipped and the file's convention was not stated
+SIGN_UNSTATED = "sign_convention_unstated"
 POSITION_POSITIVE = ("compression", "extension")
 
 _BRACKET = re.compile(r"^\s*(?P<name>[^\[\(]*?)\s*[\[(]\s*(?P<unit>[^\])]*?)\s*[\])]\s*$")
@@ -386,9 +389,11 @@ def load_measurement(path: str | Path, options: ReadOptions | None = None, **kwa
             raise uneven_error(t, med, label, first_line, opts.tolerance, where=raw.where)
         t, x, F, extras, note = resample_uniform(t, x, F, extras, med, opts.tolerance)
         meta["resampled"] = note
-    if opts.force_positive is None and not own:
+    if opts.force_positive is None and opts.position_positive is None and not own:
         hint = _sign_hint(x, F, (t.size - 1) / float(t[-1] - t[0]))
         if hint:
+            # the commands refuse such a record (damperlab.rig.sanity.checked); the API reads it and says so
+            meta[SIGN_UNSTATED] = hint
             meta["warnings"] = "; ".join(w for w in (str(meta.get("warnings", "")), f"{label}: {hint}") if w)
     for a in (t, x, F, *extras.values()):
         a.setflags(write=False)
@@ -396,31 +401,18 @@ def load_measurement(path: str | Path, options: ReadOptions | None = None, **kwa
 
 
 def _sign_hint(x: np.ndarray, F: np.ndarray, fs: float) -> str | None:
-    """A warning when the force looks recorded positive in compression (a damper's force opposes its motion:
-    in the model's convention the force while compressing lies below the force while rebounding)."""
-    from .filtering import lowpass
-
-    k = max(1, x.size // 200_000)                  # block means: a short, anti-aliased copy of a long record
-    nb = x.size // k
-    if nb < 64:
+    """Why the force looks recorded positive in compression (or the position growing in extension), or None: a
+    damper's force opposes its motion, so in the model's convention the force while compressing lies below the
+    force while rebounding (:func:`damperlab.rig.conventions.flipped_sign`)."""
+    sides = flipped_sign(x, F, fs)
+    if sides is None:
         return None
-    xb = x[:nb * k].reshape(nb, k).mean(axis=1)
-    Fb = F[:nb * k].reshape(nb, k).mean(axis=1)
-    fsb = fs / k
-    try:
-        v = np.gradient(lowpass(xb, fsb, min(20.0, 0.2 * fsb)), 1.0 / fsb)
-    except DamperlabError:
-        return None
-    fast = 0.5 * float(np.percentile(np.abs(v), 95))
-    comp, reb = v > fast, v < -fast
-    if not fast > 0 or comp.sum() < 10 or reb.sum() < 10:
-        return None
-    f_c, f_r = float(np.median(Fb[comp])), float(np.median(Fb[reb]))
-    if f_c - f_r > 0.1 * float(np.ptp(Fb)):
-        return (f"the force while compressing (median {f_c:.0f} N) lies above the force while rebounding "
-                f"({f_r:.0f} N): the file's force looks positive in compression; damperlab reads it negative in "
-                "compression (4.5) unless told --force-positive compression (or a dyno profile)")
-    return None
+    f_c, f_r = sides
+    return (f"the force while compressing (median {f_c:.0f} N) lies above the force while rebounding ({f_r:.0f} N), "
+            "so the file's force looks positive in compression (or its position grows in extension), and the file "
+            "does not say which; damperlab reads F negative and x growing in compression (4.5), so state the "
+            "file's convention: --force-positive compression (or --position-positive extension, or a dyno "
+            "profile), or --force-positive rebound to read the force as it is")
 
 
 def _fill_gaps(a: np.ndarray) -> np.ndarray:

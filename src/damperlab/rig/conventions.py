@@ -10,6 +10,17 @@ shifts a whole CVP or PVP. Measured from a cycle it is the mean of the forces
 at the two zero-velocity reversals, BDC and TDC: there the damping force is
 zero and the gas force, linear in x to first order, averages to its
 mid-stroke value.
+
+A damper dissipates: its force opposes the motion, so in the thesis'
+convention the force while compressing (v > 0) lies below the force while
+rebounding, whatever the gas force. :func:`stroke_forces` measures the two,
+and a record where the order is reversed had its force recorded positive in
+compression, or its position growing in extension. The record alone cannot
+tell which of the two columns is flipped (flipping either gives the same
+order, but they give different curves: a flipped position swaps the
+compression and rebound branches of an asymmetric damper), so the commands
+that read a record refuse it until the file's convention is stated
+(:func:`damperlab.rig.sanity.checked`) rather than guess.
 """
 from __future__ import annotations
 
@@ -18,6 +29,9 @@ import numpy as np
 from ..errors import DamperlabError
 
 CONVENTIONS = ("thesis", "dyno")
+#: the compression-stroke force must lie above the rebound-stroke force by this fraction of the force range for a
+#: record to count as sign-flipped (a damper's two strokes differ by far more; noise and the gas force's slope by less)
+FLIPPED_MARGIN = 0.1
 
 
 def check_convention(name: str) -> str:
@@ -36,6 +50,66 @@ def describe(convention: str) -> str:
     return ("force positive in compression, velocity positive in compression (dyno convention)"
             if convention == "dyno" else "force negative in compression, velocity positive in compression "
                                          "(the thesis' convention, (4.5))")
+
+
+def stroke_forces(x: np.ndarray, F: np.ndarray, fs: float) -> tuple[float, float] | None:
+    """Median forces [N] while compressing and while rebounding fast, (f_comp, f_reb), or None for a record too
+    short or too still to say.
+
+    "Fast" is above half the 95th percentile of the speed, from the position low-passed at 20 Hz (or a fifth
+    of the sample rate); a long record is first thinned by block means (an anti-aliased copy of 200,000
+    samples at most).
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Rod position [m], positive in compression.
+    F : numpy.ndarray
+        Force [N].
+    fs : float
+        Sample rate [Hz].
+    """
+    from .filtering import lowpass        # scipy: loaded only where a record is read
+
+    x = np.asarray(x, dtype=float)
+    F = np.asarray(F, dtype=float)
+    k = max(1, x.size // 200_000)
+    nb = x.size // k
+    if nb < 64:
+        return None
+    xb = x[:nb * k].reshape(nb, k).mean(axis=1)
+    Fb = F[:nb * k].reshape(nb, k).mean(axis=1)
+    fsb = fs / k
+    try:
+        v = np.gradient(lowpass(xb, fsb, min(20.0, 0.2 * fsb)), 1.0 / fsb)
+    except DamperlabError:
+        return None
+    fast = 0.5 * float(np.percentile(np.abs(v), 95))
+    comp, reb = v > fast, v < -fast
+    if not fast > 0 or comp.sum() < 10 or reb.sum() < 10:
+        return None
+    return float(np.median(Fb[comp])), float(np.median(Fb[reb]))
+
+
+def flipped_sign(x: np.ndarray, F: np.ndarray, fs: float) -> tuple[float, float] | None:
+    """(f_comp, f_reb) [N] of :func:`stroke_forces` when the force while compressing lies above the force while
+    rebounding by more than :data:`FLIPPED_MARGIN` of the force range (the record's force looks positive in
+    compression, or its position grows in extension), else None.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Rod position [m], positive in compression.
+    F : numpy.ndarray
+        Force [N], negative in compression if the record is in the thesis' convention (4.5).
+    fs : float
+        Sample rate [Hz].
+    """
+    sides = stroke_forces(x, F, fs)
+    if sides is None:
+        return None
+    f_c, f_r = sides
+    return sides if f_c - f_r > FLIPPED_MARGIN * float(np.ptp(F)) else None
 
 
 def static_gas_force(x: np.ndarray, F: np.ndarray) -> float:

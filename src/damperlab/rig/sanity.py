@@ -4,7 +4,9 @@
 position that never moves, a force beyond any damper, a metadata frequency
 that is not a frequency or that the position does not follow);
 :func:`record_warnings` names what is suspicious but may be real (a clipped or
-saturated load cell, a force recorded in the other sign convention). Both are
+saturated load cell, a force that contradicts the sign convention stated for
+the file); a force that looks flipped with no convention stated is refused
+(:func:`checked`). Both are
 called by ``process``, ``pvp``, ``characterise`` and ``compare`` through
 :func:`checked`, and the warnings travel in the record's metadata
 (``warnings``), so every command's JSON summary carries them; ``fit`` keeps its
@@ -17,6 +19,8 @@ import math
 import numpy as np
 
 from ..errors import DamperlabError
+from .channels import SIGN_UNSTATED
+from .conventions import flipped_sign
 from .measurement import Measurement
 
 #: a position whose 1st-99th percentile range is below this does not move (LVDT noise is ~20 um RMS)
@@ -92,7 +96,6 @@ def record_warnings(m: Measurement) -> list[str]:
     m : Measurement
         The rig record.
     """
-    from ..fit.campaign import check_convention
     out = []
     rng = m.metadata.get("load_cell_range_N")
     peak = float(np.max(np.abs(m.F)))
@@ -103,18 +106,26 @@ def record_warnings(m: Measurement) -> list[str]:
         out.append(f"the force stays at exactly {extreme:.6g} N for {longest} consecutive samples (at "
                    f"least {CLIP_RUN} count as clipped): the acquisition clipped the signal, so peak "
                    "forces, energies and comparisons from it are too low")
-    try:
-        check_convention(m, m.label)
-    except DamperlabError as exc:
-        text = str(exc)
-        prefix = f"run {m.label}: "
-        out.append(text[len(prefix):] if text.startswith(prefix) else text)
+    sides = None if SIGN_UNSTATED in m.metadata else flipped_sign(m.x, m.F, m.sample_rate)
+    if sides is not None:              # the file's convention was stated (or is damperlab's own) and contradicts it
+        out.append(f"the force while compressing (median {sides[0]:.0f} N) is above the force while rebounding "
+                   f"({sides[1]:.0f} N) in the sign convention stated for the file; "
+                   "damperlab reads x as the compression from full extension and F as negative in compression "
+                   "(Section 4.1, (4.5)), so check the stated convention or flip the sign of the force column (or of "
+                   "the position column)")
     return out
 
 
 def checked(m: Measurement, command: str | None = None) -> Measurement:
     """*m* after :func:`check_record`, with :func:`record_warnings` added to its metadata ``warnings`` (which
     every command's JSON summary lists), each also raised as a MeasurementWarning.
+
+    A record whose force looks recorded in the other sign convention, read without its convention stated
+    (the reader's ``sign_convention_unstated``), is refused, naming the options that state it: it is not
+    flipped on a guess, because the record cannot tell a force positive in compression from a position that
+    grows in extension (either reverses the order of the two strokes' forces, but each gives another curve,
+    :mod:`damperlab.rig.conventions`), and processed as it is it gives a CVP, PVP and energies of the wrong
+    sign. A stated convention that the record contradicts is a warning (the statement wins).
 
     Parameters
     ----------
@@ -124,6 +135,8 @@ def checked(m: Measurement, command: str | None = None) -> Measurement:
         The command reading it (not used by the checks).
     """
     from ..errors import MeasurementWarning, warn
+    if SIGN_UNSTATED in m.metadata:
+        raise DamperlabError(f"{m.label}: {m.metadata[SIGN_UNSTATED]}")
     check_record(m)
     found = record_warnings(m)
     if not found:
