@@ -254,7 +254,7 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
         from ..rig.sanity import check_cycles
         for p in out:
             if p.average is not None:
-                check_cycles(p.measurement.label, p.average.freq, p.measurement.duration,
+                check_cycles(p.measurement.label, p.average.freq, p.measurement.span,
                              current_command() or "this command")
     return out
 

@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
                                          "this record's position is not periodic (if it is, give freq_hz in the "
                                          "file's metadata)") from None
         from ..rig.sanity import check_cycles
-        check_cycles(path, f, m.duration, "compare")
+        check_cycles(path, f, m.span, "compare")
         comparisons.append(c)
         freqs.append(f)
         runs.append({"input": m.label, "synthetic": m.synthetic, "columns": describe_guess(m), "damper": params.name,

@@ -1,4 +1,4 @@
-"""``damperlab process``: filter (and cycle-average) one rig measurement file (Section 3.4).
+"""``damperlab process``: filter and cycle-average one rig measurement file (Section 3.4).
 
 The filter/averaging options it shares with ``pvp``, ``compare`` and ``characterise`` are in :mod:`.common`.
 """
@@ -29,13 +29,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("process", help="filter and cycle-average a rig measurement (t_s, x_m, F_N CSV)",
                        description="Zero-phase Butterworth low-pass of force and position with the cut-off from "
                                    "Winter's residual analysis (or given), velocity from the filtered position, "
-                                   "optionally averaged over N cycles (thesis Section 3.4). Prints a JSON summary.")
+                                   "then averaged over every complete cycle after the start-up one, or over the last "
+                                   "N with --cycles (thesis Section 3.4). Prints a JSON summary.")
     p.add_argument("input", metavar="IN.csv", help="measurement file: header row with t_s, x_m, F_N "
                                                    "(or e.g. 'position [mm]'), optional '# key: value' metadata")
     add_filter_args(p)
     add_cycle_args(p)
+    p.add_argument("--no-average", action="store_true",
+                   help="write the filtered record, not averaged (default: a periodic record is averaged over its "
+                        "complete cycles after the start-up one; one that is not periodic is written filtered, "
+                        "and the summary's not_averaged says why)")
     p.add_argument("--out", required=True, metavar="OUT.csv",
-                   help="write t_s, x_m, v_mps, F_N of the filtered record (of one averaged cycle with --cycles)")
+                   help="write t_s, x_m, v_mps, F_N of the averaged cycle (of the filtered record with "
+                        "--no-average, or when the record is not periodic)")
     p.add_argument("--report", metavar="DIR", help="also write figures and an HTML page into DIR")
     add_cycle_outputs(p)
     add_convention_args(p)
@@ -47,9 +53,9 @@ def run(args: argparse.Namespace) -> int:
 
     cutoff, order = cutoff_of(args), parse_order(args.order)
     freq, n_cycles = parse_freq(args.freq), parse_cycles(args.cycles)
-    if freq is not None and n_cycles is None:
-        raise DamperlabError(f"--freq {args.freq} locates the cycles to average; give --cycles N with it "
-                             "(without --cycles the filtered record is written, and no frequency is needed)")
+    if args.no_average and (freq is not None or n_cycles is not None or args.cycles_out or args.temperature_plot):
+        raise DamperlabError("--no-average writes the filtered record; --freq, --cycles, --cycles-out and "
+                             "--temperature-plot need the averaged cycles, so give them without --no-average")
     fx = parse_position_cutoff(args.position_cutoff)
     if args.temperature_plot:
         from ..plotting import check_figure_path
@@ -58,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     want_cycles = bool(args.cycles_out or args.temperature_plot)
     try:
         pr = process_measurement(m, cutoff=cutoff, order=order, freq=freq, n_cycles=n_cycles,
-                                 average=want_cycles or None,
+                                 average=False if args.no_average else (want_cycles or None),
                                  orders=(1, 2, 3, 4) if args.report else None, position_cutoff_hz=fx)
     except DamperlabError as exc:
         raise named(args.input, exc) from None

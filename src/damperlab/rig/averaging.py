@@ -423,33 +423,81 @@ def startup_cycles(table: CycleTable, force_range: float) -> tuple[int, list[str
     return k, reasons
 
 
+def default_first(table: CycleTable, force_range: float) -> tuple[int, list[str]]:
+    """How many leading cycles the default average leaves out, with the reason for each: the first of three or
+    more complete cycles (the start-up transient), and every further leading cycle that :func:`startup_cycles`
+    finds beyond the noise. One rule for both ways of finding the cycles (a given frequency or the
+    position's extremes), so a record averages the same cycles with and without its sidecar.
+
+    Parameters
+    ----------
+    table : CycleTable
+        Figures of every complete cycle of the record.
+    force_range : float
+        Peak-to-peak force of the record [N].
+    """
+    k, reasons = startup_cycles(table, force_range)
+    if k == 0 and table.n >= 3:
+        return 1, ["cycle 1: the start-up transient (the first of three or more)"]
+    return k, reasons
+
+
 def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarray:
     """Times of the full-extension extremes (minima of x: bottom dead centre, Fig. 2.5), one per cycle.
 
     Between two upward mid-stroke crossings the position passes its maximum and
     then its minimum; the minimum's sample is refined by a least-squares parabola
     over +-5 % of the period, which averages the noise and lands between samples.
+
+    A BDC at either end of the record (the record starts or ends at full
+    extension, or so close to it that the parabola has no room) is placed one
+    period of its neighbouring cycles before the first refined BDC or after the
+    last, and kept when it lies in the record by the rule of the fixed-period
+    averaging (:func:`average_cycles`): at most half a sample before the first
+    sample, at most one sample after the last (the cycle's last phase point,
+    one step short of the next BDC, is then in the record). So a record of N
+    whole cycles from BDC to BDC holds N complete cycles whether its frequency
+    is given (a sidecar's ``freq_hz``) or found here.
     """
     lo, hi = _range(x)
     ups = _up_crossings(t, x, lo, hi)
     dt = float(t[1] - t[0])
     half = max(2, int(round(0.05 * period_estimate / dt)))
-    bounds = list(zip([ups[0] - period_estimate] + ups[:-1], ups, strict=True))
+    # the segments between upward crossings, and the one after the last: each holds one BDC
+    bounds = list(zip([ups[0] - period_estimate] + ups, ups + [ups[-1] + period_estimate], strict=True))
     out = []
-    for a, b in bounds:
-        i0 = int(np.searchsorted(t, a))
-        i1 = int(np.searchsorted(t, b))
-        if i1 - max(i0, 0) < 3:
+    edge = [False, False]                  # a BDC was passed over at the start / the end of the record
+    for j, (a, b) in enumerate(bounds):
+        i0 = max(int(np.searchsorted(t, a)), 0)
+        i1 = min(int(np.searchsorted(t, b)), t.size)
+        if i1 - i0 < 3:
+            if j in (0, len(bounds) - 1):
+                edge[j != 0] = True
             continue
-        seg = x[max(i0, 0):i1]
-        k = max(i0, 0) + int(np.argmin(seg))
-        # a minimum on the segment's edge is no BDC (the record starts or ends there); the fit needs room
-        if k in (max(i0, 0), i1 - 1) or k - half < 0 or k + half >= t.size:
+        seg = x[i0:i1]
+        k = i0 + int(np.argmin(seg))
+        # a minimum on the segment's edge is no refined BDC (the record starts or ends there); the fit needs room
+        if k in (i0, i1 - 1) or k - half < 0 or k + half >= t.size:
+            if k - half < 0:
+                edge[0] = True
+            elif k + half >= t.size:
+                edge[1] = True
             continue
         u = np.arange(-half, half + 1)
         c = np.polyfit(u, x[k - half:k + half + 1], 2)
         shift = float(np.clip(-c[1] / (2 * c[0]), -half, half)) if c[0] > 0 else 0.0
         out.append(float(t[k]) + shift * dt)
+    if len(out) >= 2:
+        # the period beside each end: the mean of up to three neighbouring cycles (their BDC noise averaged)
+        if edge[0]:
+            first = out[0] - (out[min(3, len(out) - 1)] - out[0]) / min(3, len(out) - 1)
+            if first >= t[0] - 0.5 * dt:
+                out.insert(0, first)
+        if edge[1]:
+            n = min(3, len(out) - 1)
+            last = out[-1] + (out[-1] - out[-1 - n]) / n
+            if last <= t[-1] + dt * (1.0 + 1e-6):
+                out.append(last)
     return np.array(out)
 
 
@@ -464,8 +512,8 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     averaged cycle is periodic by construction (it closes), its time axis is
     the mean period and its velocity the periodic central difference of the
     averaged position. Start-up cycles whose peak forces differ from the
-    steady ones beyond the noise are left out (:func:`startup_cycles`) unless
-    *n_cycles* asks for the last N.
+    steady ones beyond the noise, and the first of three or more, are left out
+    (:func:`default_first`) unless *n_cycles* asks for the last N.
     """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
@@ -503,7 +551,7 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     notes: list[str] = []
     left: list[str] = []
     if n_cycles is None:
-        first, left = startup_cycles(table, float(np.ptp(F)))
+        first, left = default_first(table, float(np.ptp(F)))
     else:
         if isinstance(n_cycles, bool) or int(n_cycles) != n_cycles or n_cycles < 1:
             raise DamperlabError(f"number of cycles {n_cycles!r} must be a whole number >= 1")
@@ -518,8 +566,7 @@ def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles:
     used[first:] = True
     table = dataclasses.replace(table, used=used)
     if left and n_cycles is None:
-        notes.append(f"averaged {n_all - first} of {n_all} complete cycles; {first} start-up cycle(s) left out "
-                     "(their peak forces differ from the steady cycles beyond the noise)")
+        notes.append(_default_note(n_all, first))
     Fu = Fs[first:]
     n_use = Fu.shape[0]
     p_mean = float(np.mean(periods[first:]))
@@ -683,63 +730,68 @@ def average_cycles(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, freq: float |
     if n_complete < 1:
         raise DamperlabError(f"the record ({t[-1] - t[0]:.3g} s) holds no complete {freq:g} Hz cycle "
                              f"starting at BDC (first BDC at {t0:.3g} s)")
-    notes: list[str] = []
-    if n_cycles is None:
-        first = 1 if n_complete >= 3 else 0
-        if first:
-            notes.append(f"averaged {n_complete - 1} of {n_complete} complete cycles; the first was left out "
-                         "as the start-up transient")
-        n_use = n_complete - first
-    else:
+    if n_cycles is not None:
         if isinstance(n_cycles, bool) or int(n_cycles) != n_cycles or n_cycles < 1:
             raise DamperlabError(f"number of cycles {n_cycles!r} must be a whole number >= 1")
         if n_cycles > n_complete:
             raise DamperlabError(f"{n_cycles} cycles asked for, but the record holds {n_complete} complete "
                                  f"{freq:g} Hz cycles")
-        n_use = int(n_cycles)
-        if n_use < n_complete:
-            notes.append(f"averaged the last {n_use} of {n_complete} complete cycles")
-    starts = t0 + period * np.arange(n_complete - n_use, n_complete)
-    idx_end = np.rint((starts[-1] - t[0]) / dt).astype(int) + m
+    starts_all = t0 + period * np.arange(n_complete)
+    idx_end = np.rint((starts_all[-1] - t[0]) / dt).astype(int) + m
     if whole and idx_end > t.size:
         whole = False
-    Fs = _stack(t, F, starts, period, m, whole)
+    temp = np.asarray(temperature, float) if temperature is not None else None
+    # every complete cycle's force, and the cycle table's figures a block of cycles at a time (no second
+    # full-size stack of the position)
+    Fs_all = _stack(t, F, starts_all, period, m, whole)
+    rows = max(1, BLOCK // m)
+    parts = []
+    for a in range(0, n_complete, rows):
+        sb = starts_all[a:a + rows]
+        parts.append(_stats(sb, np.full(sb.size, period), _stack(t, x, sb, period, m, whole), Fs_all[a:a + rows],
+                            _stack(t, temp, sb, period, m, whole) if temp is not None else None))
+    table = _merge(parts)
+    notes: list[str] = []
+    if n_cycles is None:
+        n_left, left = default_first(table, float(np.ptp(F)))
+        if n_left:
+            notes.append(_default_note(n_complete, n_left))
+    else:
+        n_left = n_complete - int(n_cycles)
+        left = [f"cycle {j + 1}: before the last {n_cycles} asked for" for j in range(n_left)]
+        if n_left:
+            notes.append(f"averaged the last {n_cycles} of {n_complete} complete cycles")
+    n_use = n_complete - n_left
+    starts = starts_all[n_left:]
+    Fs = Fs_all[n_left:]
     if not whole:
         notes.append(f"a period holds {per:.3f} samples: cycles were linearly interpolated onto a common "
                      "phase grid, which smooths white noise slightly")
     Fa = Fs.mean(axis=0)
     deviation = _deviation(Fs)                                       # (3.4)
     single, avg = _noise(Fs)
-    temp = np.asarray(temperature, float) if temperature is not None else None
-    # the position (and temperature) a block of cycles at a time: their means and the cycle table's figures,
-    # without a second full-size stack
-    parts = []
-    n_left = n_complete - n_use
-    if n_left:
-        ls = t0 + period * np.arange(n_left)
-        parts.append(_stats(ls, np.full(n_left, period), _stack(t, x, ls, period, m, False),
-                            _stack(t, F, ls, period, m, False),
-                            _stack(t, temp, ls, period, m, False) if temp is not None else None))
     xa = np.zeros(m)
     Tsum = np.zeros(m) if temp is not None else None
-    rows = max(1, BLOCK // m)
     for a in range(0, n_use, rows):
         sb = starts[a:a + rows]
-        Xb = _stack(t, x, sb, period, m, whole)
-        Tb = _stack(t, temp, sb, period, m, whole) if temp is not None else None
-        xa += Xb.sum(axis=0)
-        if Tsum is not None and Tb is not None:
-            Tsum += Tb.sum(axis=0)
-        parts.append(_stats(sb, np.full(sb.size, period), Xb, Fs[a:a + rows], Tb))
+        xa += _stack(t, x, sb, period, m, whole).sum(axis=0)
+        if Tsum is not None and temp is not None:
+            Tsum += _stack(t, temp, sb, period, m, whole).sum(axis=0)
     xa /= n_use
-    table = _merge(parts)
     used = np.zeros(n_complete, dtype=bool)
     used[n_left:] = True
     table = dataclasses.replace(table, used=used)
-    left = tuple(f"cycle {j + 1}: " + ("the start-up transient (the first of three or more)" if n_cycles is None
-                                       else f"before the last {n_use} asked for") for j in range(n_left))
     tc = np.arange(m) * (period / m)
     Tavg = Tsum / n_use if Tsum is not None else None
     return CycleAverage(tc, xa, derivative(xa, period / m, periodic=True), Fa, float(freq), source,
-                        starts, Fs, deviation, single, avg, not whole, tuple(notes), table, left, "fixed period",
-                        Tavg)
+                        starts, Fs, deviation, single, avg, not whole, tuple(notes), table, tuple(left),
+                        "fixed period", Tavg)
+
+
+def _default_note(n_all: int, first: int) -> str:
+    """The note of a default average that left out *first* of *n_all* complete cycles."""
+    if first == 1:
+        return (f"averaged {n_all - 1} of {n_all} complete cycles; the first was left out as the start-up "
+                "transient")
+    return (f"averaged {n_all - first} of {n_all} complete cycles; {first} start-up cycle(s) left out (the "
+            "first, and those whose peak forces differ from the steady cycles beyond the noise)")

@@ -377,7 +377,14 @@ class Measurement:
 
     @property
     def duration(self) -> float:
+        """Time from the first sample to the last [s]."""
         return float(self.t[-1] - self.t[0])
+
+    @property
+    def span(self) -> float:
+        """Time the samples cover [s]: samples times the step, one step more than :attr:`duration` (each sample
+        stands for one step; N cycles of m samples each span N periods exactly, the time a cycle count needs)."""
+        return float(self.t.size) * self.dt
 
     @property
     def synthetic(self) -> bool:

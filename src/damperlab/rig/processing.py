@@ -3,7 +3,9 @@
 1. Winter's residual analysis of the force picks the cut-off (or it is
    given); the zero-phase Butterworth is applied to force and position and
    velocity is derived from the filtered position (3.4.1).
-2. Optionally the filtered record is averaged over N_avg cycles (3.4.2).
+2. The filtered record is averaged over its complete cycles (3.4.2): by
+   default every complete cycle after the start-up one, or the last N asked
+   for; a record that is not periodic keeps the filtered record and says why.
 
 :func:`process_measurement` returns a :class:`Processed` with everything the
 CLI, the reports and the characteristics need.
@@ -47,12 +49,15 @@ class Processed(Result):
         The averaged cycle (None: not averaged).
     cutoff_source : str
         "automatic (residual analysis)" or "given".
+    not_averaged : str, optional
+        Why the record was not averaged (None: averaged, or not asked to be).
     """
     measurement: Measurement
     residual: ResidualAnalysis
     record: FilteredRecord
     average: CycleAverage | None
     cutoff_source: str                # "automatic (residual analysis)" or "given"
+    not_averaged: str | None = None
 
     @property
     def cycle(self):
@@ -93,9 +98,11 @@ class Processed(Result):
         out = {"input": m.label, "synthetic": m.synthetic, "samples": int(m.t.size),
                "sample_rate_hz": m.sample_rate, "duration_s": m.duration,
                **self.residual.summary(), "cutoff_source": self.cutoff_source,
-               "position_cutoff_hz": self.record.position_cutoff_hz, "n_avg": 1}
+               "position_cutoff_hz": self.record.position_cutoff_hz, "averaged": self.average is not None}
         if self.average is not None:
             out.update(self.average.summary())
+        elif self.not_averaged:
+            out["not_averaged"] = self.not_averaged
         out["warnings"] = list(self.residual.warnings) + measurement_warnings(m)
         return out
 
@@ -159,11 +166,16 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
                         freq: float | None = None, n_cycles: int | None = None, average: bool | None = None,
                         orders: tuple[int, ...] | None = None,
                         position_cutoff_hz: float | None = None) -> Processed:
-    """Filter *m* (cut-off ``"auto"`` from the residual analysis of the force, or in Hz) and optionally average.
+    """Filter *m* (cut-off ``"auto"`` from the residual analysis of the force, or in Hz) and average its cycles.
 
-    Averaging happens when *n_cycles* is given or *average* is True; the
-    excitation frequency is *freq*, else the metadata's, else detected from the
-    position. *orders* adds filter orders to the residual figure. The position
+    By default (*average* None) a periodic record is averaged over every
+    complete cycle after the start-up one (:func:`~damperlab.rig.averaging.default_first`),
+    as Section 3.4.2 processes every rig record; a record whose cycles cannot be
+    averaged (not periodic, no complete cycle) keeps the filtered record, and
+    ``not_averaged`` (``summary()["not_averaged"]``) says why. *average* True (or
+    *n_cycles*, or *freq*, given) refuses such a record instead; *average*
+    False keeps the filtered record. The excitation frequency is *freq*, else
+    the metadata's, else the cycles are found from the position. *orders* adds filter orders to the residual figure. The position
     is filtered at the force's cut-off unless *position_cutoff_hz* is given (the
     rig's position holds only the excitation and its first harmonics, and a
     lower cut-off there keeps LVDT noise out of the derived velocity).
@@ -179,9 +191,10 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
     freq : float, optional
         Excitation frequency [Hz] (None: the metadata's, else detected from the position).
     n_cycles : int, optional
-        Average the last *n_cycles* complete cycles (given: the record is averaged).
+        Average the last *n_cycles* complete cycles (None: every complete cycle after the start-up one).
     average : bool, optional
-        Average the cycles (Section 3.4.2) even when *n_cycles* is not given.
+        True: average, or refuse a record that cannot be; False: the filtered record only; None: average when
+        the record allows it, else the filtered record with the reason in ``not_averaged``.
     orders : tuple of int, optional
         Further filter orders for the residual figure.
     position_cutoff_hz : float, optional
@@ -197,10 +210,18 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
         ra = residual_analysis(m.F, fs, order=order, cutoff_hz=float(cutoff), orders=orders)
         source = "given"
     rec = filter_record(m.t, m.x, m.F, ra.cutoff_hz, order, position_cutoff_hz=position_cutoff_hz)
-    avg = None
-    if n_cycles is not None or average:
-        f = freq if freq is not None else m.excitation_frequency()
+    if average is False:
+        if n_cycles is not None or freq is not None:
+            raise DamperlabError("the number of cycles and the frequency locate the cycles to average; give "
+                                 "neither to keep the filtered record unaveraged")
+        return Processed(m, ra, rec, None, source)
+    f = freq if freq is not None else m.excitation_frequency()
+    try:
         avg = average_cycles(rec.t, rec.x, rec.F, freq=f, n_cycles=n_cycles, temperature=m.temperature)
-        if freq is None and f is not None:
-            avg = dataclasses.replace(avg, freq_source="from the file's metadata")
+    except DamperlabError as exc:
+        if average or n_cycles is not None or freq is not None:
+            raise
+        return Processed(m, ra, rec, None, source, not_averaged=f"{exc}; the filtered record is written")
+    if freq is None and f is not None:
+        avg = dataclasses.replace(avg, freq_source="from the file's metadata")
     return Processed(m, ra, rec, avg, source)

@@ -74,7 +74,7 @@ def check_record(m: Measurement) -> None:
         if not (math.isfinite(freq) and freq > 0):
             raise DamperlabError(f"{label}: the metadata give the excitation frequency {freq:g} Hz; it must be a "
                                  "finite number > 0 (correct or remove freq_hz)")
-        if freq * m.duration < MIN_CYCLES + 0.5:
+        if freq * m.span < MIN_CYCLES + 0.5:
             return                    # too short to check: refused by the commands that need cycles (check_cycles)
         from .averaging import estimate_frequency
         try:
@@ -151,6 +151,11 @@ def checked(m: Measurement, command: str | None = None) -> Measurement:
 def check_cycles(label: str, freq: float | None, duration: float, command: str) -> None:
     """Refuse a periodic record shorter than :data:`MIN_CYCLES` cycles for *command*.
 
+    *duration* is the time the samples cover (:attr:`Measurement.span`, one step more than first to last
+    sample): a record of two whole cycles of m samples each spans two periods, where its first-to-last time
+    is a step short of them. The count in the message is written with as many digits as it takes to differ
+    from the least accepted.
+
     Parameters
     ----------
     label : str
@@ -158,15 +163,17 @@ def check_cycles(label: str, freq: float | None, duration: float, command: str) 
     freq : float, optional
         Excitation frequency [Hz] (None: nothing is checked).
     duration : float
-        Duration of the record [s].
+        Time the record's samples cover [s] (samples / sample rate).
     command : str
         The command, named in the message.
     """
     if freq is None or not math.isfinite(freq) or freq <= 0:
         return
     cycles = freq * duration
-    if cycles < MIN_CYCLES:
-        raise DamperlabError(f"{label}: the record holds {cycles:.3g} cycle(s) of {freq:g} Hz; {command} needs at "
+    # 1e-9: the rounding of the sample times, far below one sample of any record (1e-4 of a cycle or more)
+    if cycles < MIN_CYCLES * (1.0 - 1e-9):
+        shown = next(text for text in (f"{cycles:.{d}g}" for d in range(3, 17)) if float(text) < MIN_CYCLES)
+        raise DamperlabError(f"{label}: the record holds {shown} cycle(s) of {freq:g} Hz; {command} needs at "
                              f"least {MIN_CYCLES:g} (the first cycle carries the start-up transient, so one cycle "
                              "gives no steady loop)")
 
