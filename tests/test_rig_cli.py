@@ -35,10 +35,10 @@ def run(argv, capsys):
 
 def test_process(files, capsys, tmp_path):
     d, base, _ = files
-    s = run(["process", base, "--out", tmp_path / "filt.csv"], capsys)
-    for key in ("cutoff_hz", "order", "n_avg", "noise_rms_N", "distortion_rms_N"):
+    s = run(["process", base, "--out", tmp_path / "filt.csv", "--no-average"], capsys)
+    for key in ("cutoff_hz", "order", "noise_rms_N", "distortion_rms_N"):
         assert key in s
-    assert s["synthetic"] is True and s["order"] == 2 and s["n_avg"] == 1
+    assert s["synthetic"] is True and s["order"] == 2 and s["averaged"] is False and "n_avg" not in s
     # the synthetic rig's white load-cell noise, estimated within 10 % (the residual test's rule)
     assert s["noise_rms_N"] == pytest.approx(DEFAULT_FORCE_NOISE_N, rel=0.10)
     assert 20.0 < s["cutoff_hz"] < 400.0
@@ -120,7 +120,7 @@ def test_characterise(files, capsys, tmp_path):
     (["process", "RUN", "--cycles", "9", "--out", "x.csv"], "9 cycles asked for, but the record holds 4"),
     (["characterise", "RUN", "--freq", "-2"], "--freq"),
     (["process", "RUN", "--freq", "3", "--cycles", "2", "--out", "x.csv"], "not periodic at 3 Hz (given)"),
-    (["process", "RUN", "--freq", "2", "--out", "x.csv"], "--freq 2 locates the cycles to average; give --cycles N"),
+    (["process", "RUN", "--freq", "2", "--no-average", "--out", "x.csv"], "--no-average writes the filtered record"),
 ])
 def test_cli_errors(argv, message, files, capsys, tmp_path):
     d, base, _ = files

@@ -382,7 +382,7 @@ def test_dyno_convention_and_gas_compensation(crank, capsys, tmp_path):
     # the gas force: the mean force at the two reversals, as the same estimator gives on the noise-free truth
     gas = cli(["characterise", run.path, "--profile", "crank-dyno-example", "--gas-compensate"], capsys)["runs"][0]
     # the noise-free truth through the same filter and averaging: what is left is the load-cell noise, 3 N
-    # on a single sample at each reversal, averaged over 11 cycles and filtered (1 N)
+    # on the force interpolated at each reversal, averaged over the 10 steady cycles and filtered (1 N)
     tr = process_measurement(Measurement(run.t, run.x, run.F), cutoff=gas["cutoff_hz"], average=True).average
     assert gas["gas_force_N"] == pytest.approx(static_gas_force(tr.x, tr.F), abs=3.0)
     assert gas["gas_force_N"] < 0          # it pushes the rod out: the model's sign

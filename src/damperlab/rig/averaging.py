@@ -452,12 +452,15 @@ def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarra
     A BDC at either end of the record (the record starts or ends at full
     extension, or so close to it that the parabola has no room) is placed one
     period of its neighbouring cycles before the first refined BDC or after the
-    last, and kept when it lies in the record by the rule of the fixed-period
-    averaging (:func:`average_cycles`): at most half a sample before the first
-    sample, at most one sample after the last (the cycle's last phase point,
-    one step short of the next BDC, is then in the record). So a record of N
-    whole cycles from BDC to BDC holds N complete cycles whether its frequency
-    is given (a sidecar's ``freq_hz``) or found here.
+    last. It is kept when it lies in the record by the rule of the fixed-period
+    averaging (:func:`average_cycles`: at most half a sample before the first
+    sample, at most one sample after the last, where the cycle's last phase
+    point, one step short of the next BDC, is still in the record), where the
+    position's least value at that end allows it (within the fit's half-width),
+    and when the cycle it bounds follows its neighbour (:data:`EDGE_LIKENESS`;
+    a motor's spin-up from rest is another motion). So a record of N whole
+    cycles from BDC to BDC holds N complete cycles whether its frequency is
+    given (a sidecar's ``freq_hz``) or found here.
     """
     lo, hi = _range(x)
     ups = _up_crossings(t, x, lo, hi)
@@ -466,22 +469,26 @@ def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarra
     # the segments between upward crossings, and the one after the last: each holds one BDC
     bounds = list(zip([ups[0] - period_estimate] + ups, ups + [ups[-1] + period_estimate], strict=True))
     out = []
-    edge = [False, False]                  # a BDC was passed over at the start / the end of the record
+    # a BDC passed over at the start / the end of the record: the latest / earliest time it can lie at (the
+    # position's least value there lies within the fit's half-width of the record's end)
+    edge: list[float | None] = [None, None]
     for j, (a, b) in enumerate(bounds):
         i0 = max(int(np.searchsorted(t, a)), 0)
         i1 = min(int(np.searchsorted(t, b)), t.size)
         if i1 - i0 < 3:
-            if j in (0, len(bounds) - 1):
-                edge[j != 0] = True
+            if j == 0:
+                edge[0] = float(t[min(i1, t.size - 1)])
+            elif j == len(bounds) - 1:
+                edge[1] = float(t[max(i0 - 1, 0)])
             continue
         seg = x[i0:i1]
         k = i0 + int(np.argmin(seg))
         # a minimum on the segment's edge is no refined BDC (the record starts or ends there); the fit needs room
         if k in (i0, i1 - 1) or k - half < 0 or k + half >= t.size:
             if k - half < 0:
-                edge[0] = True
+                edge[0] = float(t[min(k + half, t.size - 1)])
             elif k + half >= t.size:
-                edge[1] = True
+                edge[1] = float(t[max(k - half, 0)])
             continue
         u = np.arange(-half, half + 1)
         c = np.polyfit(u, x[k - half:k + half + 1], 2)
@@ -489,15 +496,33 @@ def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarra
         out.append(float(t[k]) + shift * dt)
     if len(out) >= 2:
         # the period beside each end: the mean of up to three neighbouring cycles (their BDC noise averaged)
-        if edge[0]:
-            first = out[0] - (out[min(3, len(out) - 1)] - out[0]) / min(3, len(out) - 1)
-            if first >= t[0] - 0.5 * dt:
+        n = min(3, len(out) - 1)
+        if edge[0] is not None:
+            p0 = (out[n] - out[0]) / n
+            first = out[0] - p0
+            if t[0] - 0.5 * dt <= first <= edge[0] and _alike(t, x, first, out[0], p0, hi - lo):
                 out.insert(0, first)
-        if edge[1]:
-            n = min(3, len(out) - 1)
-            last = out[-1] + (out[-1] - out[-1 - n]) / n
-            if last <= t[-1] + dt * (1.0 + 1e-6):
+        if edge[1] is not None:
+            p1 = (out[-1] - out[-1 - n]) / n
+            last = out[-1] + p1
+            if edge[1] <= last <= t[-1] + dt * (1.0 + 1e-6) and _alike(t, x, out[-1], out[-2], p1, hi - lo):
                 out.append(last)
+    return np.array(out)
+
+
+#: an end cycle placed by its neighbours' period counts when its position follows its neighbour's within this
+#: fraction of the stroke (RMS over the cycle): a cycle of the same motion repeats within the LVDT noise and a
+#: motor's ripple (under 1 % of the stroke), a motor's spin-up from rest does not (tens of %)
+EDGE_LIKENESS = 0.05
+
+
+def _alike(t: np.ndarray, x: np.ndarray, start: float, other: float, period: float, stroke: float) -> bool:
+    """Whether the cycle of *period* from *start* follows the one from *other* (see :data:`EDGE_LIKENESS`)."""
+    phase = np.arange(64) / 64 * period
+    a = np.interp(start + phase, t, x)
+    b = np.interp(other + phase, t, x)
+    return float(np.sqrt(np.mean((a - b) ** 2))) <= EDGE_LIKENESS * stroke
+
     return np.array(out)
 
 

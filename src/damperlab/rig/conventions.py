@@ -114,9 +114,32 @@ def flipped_sign(x: np.ndarray, F: np.ndarray, fs: float) -> tuple[float, float]
 
 def static_gas_force(x: np.ndarray, F: np.ndarray) -> float:
     """The static gas force of one averaged cycle [N], the model's sign: the mean of the forces at the two
-    zero-velocity reversals (the samples of least and largest x)."""
+    zero-velocity reversals.
+
+    Each reversal is the vertex of a least-squares parabola through the position over +-5 % of the cycle
+    around its least (BDC) or largest (TDC) sample, and the force is interpolated there: the force turns
+    fastest at a reversal (tens of newtons a sample), so the sample of the noisy extreme alone moves the
+    estimate by as much as a sample of the position's noise moves the extreme.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Rod position of one cycle [m] (periodic: the last sample is followed by the first).
+    F : numpy.ndarray
+        Force of the cycle [N].
+    """
     x = np.asarray(x, dtype=float)
     F = np.asarray(F, dtype=float)
     if x.size < 4 or not np.ptp(x) > 0:
         raise DamperlabError("the static gas force needs a cycle that moves")
-    return 0.5 * (float(F[int(np.argmin(x))]) + float(F[int(np.argmax(x))]))
+    n = x.size
+    half = max(1, int(round(0.05 * n)))
+    u = np.arange(-half, half + 1)
+    out = 0.0
+    for k, sign in ((int(np.argmin(x)), 1.0), (int(np.argmax(x)), -1.0)):
+        c = np.polyfit(u, x[(k + u) % n], 2)
+        shift = float(np.clip(-c[1] / (2 * c[0]), -half, half)) if sign * c[0] > 0 else 0.0
+        i = int(np.floor(shift))
+        w = shift - i
+        out += 0.5 * ((1.0 - w) * float(F[(k + i) % n]) + w * float(F[(k + i + 1) % n]))
+    return out
