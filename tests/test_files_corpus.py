@@ -361,20 +361,27 @@ def test_messages_name_only_options_the_command_has():
         assert "--out-dt" in _hint("too_long")
 
 
-def test_clipped_and_flipped_records_are_warned_by_every_command(good_run, tmp_path):
+def test_clipped_records_are_warned_and_flipped_ones_refused_by_every_command(good_run, tmp_path):
     import numpy as np
 
     from damperlab.rig import Measurement
     m = Measurement.from_csv(_write(tmp_path / "g.csv", good_run))
     clipped = m.replace(F=np.clip(m.F, -0.6 * m.F.max(), 0.6 * m.F.max())).to_csv(tmp_path / "clipped.csv")
     flipped = m.replace(F=-m.F).to_csv(tmp_path / "flipped.csv")
-    for path, needle in ((clipped, "clipped"), (flipped, "flip the sign")):
-        for argv in (["process", path, "--out", tmp_path / "o.csv"], ["pvp", path, "--out", tmp_path / "p.csv"],
-                     ["characterise", path], ["compare", path, "--damper", "tfx-baseline"]):
-            code, out, err = cli(*argv)
-            assert code == 0, err
-            assert needle in out and needle in err and f"warning: {path}" in err, (argv, err)
-    code, out, _ = cli("characterise", flipped)
+    def tail(command: str, k: int) -> list:            # a fresh output each time: no "replacing" line on stderr
+        return ["--damper", "tfx-baseline"] if command == "compare" else ["--out", tmp_path / f"{command}{k}.csv"]
+
+    for command in ("process", "pvp", "characterise", "compare"):
+        code, out, err = cli(command, clipped, *tail(command, 0))
+        assert code == 0, err
+        assert "clipped" in out and "clipped" in err and f"warning: {clipped}" in err, (command, err)
+        # a force that looks positive in compression, with no convention stated: refused (issue 27), stated: read
+        code, out, err = cli(command, flipped, *tail(command, 1))
+        assert_refused(code, err, str(flipped), "--force-positive compression")
+        code, out, err = cli(command, flipped, *tail(command, 2), "--force-positive", "rebound")
+        assert code == 0, err
+        assert "sign convention stated" in out and f"warning: {flipped}" in err, (command, err)
+    code, out, _ = cli("characterise", flipped, "--force-positive", "rebound")
     assert "negative energy" in out
 
 

@@ -70,7 +70,7 @@ def test_good_file_of_each_format_is_read(fmt, tmp_path):
     """The baseline the cases break: the valid record in each format goes through process."""
     f = tmp_path / f"good.{fmt}"
     _write(fmt, _frame("good"), f)
-    code, _, err = cli("process", f, "--out", tmp_path / "out.csv")
+    code, _, err = cli("process", f, "--out", tmp_path / "out.csv", "--no-average")     # every row, filtered
     assert code == 0, err
     assert len(pd.read_csv(tmp_path / "out.csv")) == 2000
 
