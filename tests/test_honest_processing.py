@@ -14,9 +14,9 @@ import shutil
 
 import numpy as np
 import pytest
-
 from _badinput import assert_refused, cli
 from _rig_data import linear_damper_measurement
+
 from damperlab.errors import DamperlabError
 from damperlab.rig import Measurement
 from damperlab.rig.averaging import average_cycles

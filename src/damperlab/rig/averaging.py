@@ -457,10 +457,9 @@ def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarra
     sample, at most one sample after the last, where the cycle's last phase
     point, one step short of the next BDC, is still in the record), where the
     position's least value at that end allows it (within the fit's half-width),
-    and when the cycle it bounds follows its neighbour (:data:`EDGE_LIKENESS`;
-    a motor's spin-up from rest is another motion). So a record of N whole
-    cycles from BDC to BDC holds N complete cycles whether its frequency is
-    given (a sidecar's ``freq_hz``) or found here.
+    and when the cycle it bounds follows its neighbour (:data:`EDGE_LIKENESS`).
+    So a record of N whole cycles from BDC to BDC holds N complete cycles
+    whether its frequency is given (a sidecar's ``freq_hz``) or found here.
     """
     lo, hi = _range(x)
     ups = _up_crossings(t, x, lo, hi)
@@ -511,8 +510,10 @@ def bdc_times(t: np.ndarray, x: np.ndarray, period_estimate: float) -> np.ndarra
 
 
 #: an end cycle placed by its neighbours' period counts when its position follows its neighbour's within this
-#: fraction of the stroke (RMS over the cycle): a cycle of the same motion repeats within the LVDT noise and a
-#: motor's ripple (under 1 % of the stroke), a motor's spin-up from rest does not (tens of %)
+#: fraction of the stroke (RMS over the cycle). Measured: a sine with 20 um of LVDT noise repeats within 0.03 %,
+#: a crank dyno's cycles with 1 % motor ripple within 1.1 %; a motion that changes at the record's end differs
+#: by more. (A crank's spin-up from rest differed by only 2 %: what refuses it is the position's least value,
+#: which lies at the record's start and not one period before the next BDC.)
 EDGE_LIKENESS = 0.05
 
 
@@ -522,8 +523,6 @@ def _alike(t: np.ndarray, x: np.ndarray, start: float, other: float, period: flo
     a = np.interp(start + phase, t, x)
     b = np.interp(other + phase, t, x)
     return float(np.sqrt(np.mean((a - b) ** 2))) <= EDGE_LIKENESS * stroke
-
-    return np.array(out)
 
 
 def average_phase_grid(t: np.ndarray, x: np.ndarray, F: np.ndarray, *, n_cycles: int | None = None,

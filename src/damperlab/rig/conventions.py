@@ -69,7 +69,7 @@ def stroke_forces(x: np.ndarray, F: np.ndarray, fs: float) -> tuple[float, float
     fs : float
         Sample rate [Hz].
     """
-    from .filtering import lowpass        # scipy: loaded only where a record is read
+    from .filtering import lowpass  # scipy: loaded only where a record is read
 
     x = np.asarray(x, dtype=float)
     F = np.asarray(F, dtype=float)
