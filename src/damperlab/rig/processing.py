@@ -175,8 +175,9 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
     ``not_averaged`` (``summary()["not_averaged"]``) says why. *average* True (or
     *n_cycles*, or *freq*, given) refuses such a record instead; *average*
     False keeps the filtered record. The excitation frequency is *freq*, else
-    the metadata's, else the cycles are found from the position. *orders* adds filter orders to the residual figure. The position
-    is filtered at the force's cut-off unless *position_cutoff_hz* is given (the
+    the metadata's, else the cycles are found from the position. *orders*
+    adds filter orders to the residual figure. The position is filtered at
+    the force's cut-off unless *position_cutoff_hz* is given (the
     rig's position holds only the excitation and its first harmonics, and a
     lower cut-off there keeps LVDT noise out of the derived velocity).
 
