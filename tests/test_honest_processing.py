@@ -168,3 +168,22 @@ def test_a_record_of_two_whole_cycles_holds_two_cycles():
         check_cycles("run.csv", f, (n - 1) / fs, "compare")      # a sample short of the second cycle's end
     shown = str(err.value).split("holds ")[1].split(" cycle")[0]
     assert float(shown) < MIN_CYCLES, str(err.value)              # never 'holds 2 ... needs at least 2'
+
+
+def test_the_static_gas_force_is_read_at_the_reversals_not_at_a_noisy_extreme_sample():
+    """The averaged cycle's force turns fastest at a reversal; the sample where the noisy position happens to be
+    extreme lies a few samples off it. (With the start-up cycle now left out by default, the crank test's gas
+    force moved 17 N when the TDC sample moved by one.)"""
+    from damperlab.rig.conventions import static_gas_force
+
+    m, A, w, gas, c = 285, 0.019, 2 * np.pi, -190.0, 3000.0       # one 1 Hz cycle of a crank dyno at 285 Hz
+    phase = (np.arange(m) + 0.5) / m                                # the reversals fall between samples
+    v = A * w * np.sin(2 * np.pi * phase)
+    errors = []
+    for seed in range(20):
+        # 20 um of LVDT noise averaged over 10 cycles
+        x = A * (1 - np.cos(2 * np.pi * phase)) + np.random.default_rng(seed).normal(0.0, 2e-5 / np.sqrt(10), m)
+        errors.append(static_gas_force(x, gas - c * v) - gas)
+    # 3 N: a reversal placed within a third of a sample (the parabola over +-5 % of the cycle) moves the
+    # force by c * A * w * 2 pi / m / 3 = 2.6 N at most
+    assert max(np.abs(errors)) < 3.0, np.round(errors, 1)
