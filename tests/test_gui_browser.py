@@ -13,77 +13,29 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
-import socket
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
-CHROMIUM = os.environ.get("DAMPERLAB_CHROMIUM", "/usr/bin/chromium")
+from _gui import CHROMIUM, chromium_missing, select_field, upload  # noqa: E402
+from _gui import close_pipes as _close_pipes
+from _gui import free_port as _free_port
+from _gui import start as _start
+from _gui import wait_up as _wait_up
+
 pytestmark = [pytest.mark.xdist_group("gui-browser"), pytest.mark.slow]
 
-if not Path(CHROMIUM).exists():
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"CI: the browser tests need Debian's chromium at {CHROMIUM} (.ci/run installs it)",
-                    pytrace=False)
-    pytest.skip(f"no Chromium at {CHROMIUM}: `apt-get install chromium` (as .ci/run does) to run the browser tests",
-                allow_module_level=True)
+if (_missing := chromium_missing()) is not None:
+    pytest.skip(_missing, allow_module_level=True)
 
 from playwright.sync_api import expect, sync_playwright  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-DAMPERLAB = shutil.which("damperlab", path=str(Path(sys.executable).parent)) or "damperlab"
 TIMEOUT_MS = 60_000          # generous: seven developers share two cores; a wait ends as soon as it holds
 LOAD_TIMES: dict[str, float] = {}
 expect.set_options(timeout=TIMEOUT_MS)
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _server_env() -> dict[str, str]:
-    # NiceGUI takes PYTEST_CURRENT_TEST for its own test mode; the workbench here is a real server
-    return {k: v for k, v in os.environ.items() if k != "PYTEST_CURRENT_TEST"} | {"PYTHONUNBUFFERED": "1"}
-
-
-def _start(args: list[str], cwd: Path) -> tuple[subprocess.Popen, str]:
-    proc = subprocess.Popen([DAMPERLAB, "gui", *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=_server_env())
-    assert proc.stdout is not None
-    line = proc.stdout.readline()
-    m = re.search(r"(http://\S+)", line)
-    if not m:
-        proc.kill()
-        raise AssertionError(f"damperlab gui printed no URL: {line!r} {proc.stderr.read() if proc.stderr else ''}")
-    return proc, m.group(1)
-
-
-def _close_pipes(proc: subprocess.Popen) -> None:
-    """Close a stopped server's pipes (left open they are ResourceWarnings, errors under filterwarnings)."""
-    for pipe in (proc.stdout, proc.stderr):
-        if pipe is not None:
-            pipe.close()
-
-
-def _wait_up(url: str, proc: subprocess.Popen, timeout: float = 120.0) -> None:
-    import urllib.request
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout:
-        if proc.poll() is not None:
-            raise AssertionError(f"damperlab gui exited with {proc.returncode}: {proc.stderr.read() if proc.stderr else ''}")
-        try:
-            with urllib.request.urlopen(url + "rig", timeout=5) as r:
-                if r.status == 200:
-                    return
-        except OSError:
-            time.sleep(0.3)
-    raise AssertionError(f"{url} did not answer within {timeout} s")
 
 
 @pytest.fixture(scope="session")
@@ -402,9 +354,10 @@ def test_dyno_upload_cvp_and_model_overlay(page, server, shots, tmp_path):
     goto(pg, server, "/measurements")
     dyno = _dyno_file(tmp_path)
     # the run and its metadata sidecar (n_c, freq_hz: issue 9 moved them out of the CSV), as a user uploads both
-    pg.get_by_test_id("meas-upload").locator("input[type=file]").set_input_files(
-        [str(dyno), str(dyno.with_name(dyno.name + ".json"))])
-    expect(pg.get_by_test_id("meas-files")).to_contain_text("dyno-2hz.csv")
+    upload(pg, "meas-upload", [str(dyno), str(dyno.with_name(dyno.name + ".json"))])
+    expect(pg.get_by_test_id("meas-uploaded")).to_contain_text("dyno-2hz.csv")
+    expect(select_field(pg, "meas-files")).to_contain_text("dyno-2hz.csv")     # listed and chosen
+    assert (server["work"] / "uploads" / "dyno-2hz.csv").read_bytes() == dyno.read_bytes()
     click(pg, "meas-run")
     expect(pg.get_by_test_id("meas-enrms")).to_contain_text("E_NRMS", timeout=180_000)
     text = pg.get_by_test_id("meas-enrms").inner_text()
@@ -446,9 +399,9 @@ def test_path_traversal_refused(page, server, tmp_path):
     expect(pg.get_by_test_id("save-result")).to_contain_text("an absolute path leaves the working folder")
     # an upload named ../evil.csv lands in the working folder's uploads, under its last part only
     goto(pg, server, "/measurements")
-    pg.get_by_test_id("meas-upload").locator("input[type=file]").set_input_files(
-        {"name": "../evil.csv", "mimeType": "text/csv", "buffer": b"t_s,x_m,F_N\n0,0,0\n"})
-    expect(pg.get_by_test_id("meas-files")).to_contain_text("evil.csv")
+    upload(pg, "meas-upload", {"name": "../evil.csv", "mimeType": "text/csv", "buffer": b"t_s,x_m,F_N\n0,0,0\n"})
+    expect(pg.get_by_test_id("meas-uploaded")).to_contain_text("evil.csv")
+    expect(select_field(pg, "meas-files")).to_contain_text("evil.csv")
     assert (server["work"] / "uploads" / "evil.csv").is_file()
     assert not (server["work"] / "evil.csv").exists() and not (server["base"] / "evil.csv").exists()
     # the file route of the working folder refuses names that leave it

@@ -564,20 +564,36 @@ def measurements_page(wb) -> None:
                 .props('data-testid="meas-model"')
         err = ui.label().classes("text-negative").props('data-testid="meas-error"')
 
+        stored: list[str] = []
+
         async def on_upload(e: events.UploadEventArguments) -> None:
+            """Store one uploaded file, then list it and choose it (each file of a multiple upload is its own
+            event: the list is read again from the folder every time, so the order of the events is free)."""
             try:
                 p = wb.work.save_upload(e.file.name, await e.file.read())
             except DamperlabError as exc:
                 err.text = str(exc)
                 return
             err.text = f"stored as uploads/{p.name} in the working folder" if p.name != e.file.name else ""
+            stored.append(f"uploads/{p.name} ({p.stat().st_size / 1e3:.1f} kB)")
+            uploaded.text = "stored: " + ", ".join(stored)
             files.options = dyno_files(wb)
-            files.update()
             if not p.name.lower().endswith(".json"):      # a metadata sidecar (RUN.csv.json) goes with its run
-                files.value = [*(files.value or []), p.name]
+                files.value = [*[v for v in (files.value or []) if v != p.name], p.name]
+            files.update()
         ui.upload(label="upload dyno files (and their .json sidecars)", multiple=True, auto_upload=True,
                   on_upload=on_upload) \
             .props('data-testid="meas-upload"')
+        uploaded = ui.label().classes("text-caption").props('data-testid="meas-uploaded"')
+
+        def relist() -> None:
+            """Files that reached the folder otherwise (another tab, the file system) listed when the list opens."""
+            names = dyno_files(wb)
+            if names != list(files.options):
+                files.options = names
+                files.value = [v for v in (files.value or []) if v in names]
+                files.update()
+        files.on("focus", lambda _e: relist())
         with ui.row():
             go = ui.button("Process and compare").props('data-testid="meas-run" no-caps')
     table = ui.table(columns=[{"name": c, "label": c, "field": c} for c in
