@@ -203,21 +203,6 @@ def test_binds_to_loopback_by_default(server):
     assert set(listening) == {"0100007F"}, f"the workbench listens on {listening}, not only 127.0.0.1"
 
 
-def test_host_elsewhere_warns(tmp_path):
-    port = _free_port()
-    proc, url = _start(["--port", str(port), "--host", "0.0.0.0", "--store", str(tmp_path / "s.db"),
-                        "--workdir", str(tmp_path / "w")], tmp_path)
-    try:
-        assert url == f"http://0.0.0.0:{port}/"
-        assert proc.stderr is not None
-        warning = proc.stderr.readline()
-        assert "warning" in warning and "0.0.0.0" in warning and "not only on this machine" in warning
-    finally:
-        proc.kill()                  # nothing to shut down gracefully: it only had to start and warn
-        proc.wait(timeout=20)
-        _close_pipes(proc)
-
-
 def test_whole_procedure_saves_a_run_that_lists_and_exports(page, server, shots):
     pg = page
     goto(pg, server, "/rig")

@@ -1,0 +1,222 @@
+"""Issue 27, the workbench: who may drive the rig (section 9), values in the set file's units and axes that
+span their data (finding 13, section 8).
+
+The servers here listen on 127.0.0.1 only: the access token, which any other address needs, is forced on for a
+loopback server with ``--require-token``; the path that another address takes is tested without binding it
+(:func:`serve` with NiceGUI's ``ui.run`` replaced)."""
+from __future__ import annotations
+
+import os
+import re
+import urllib.error
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from _gui import chromium_missing, free_port, start, stop, wait_up
+from damperlab.errors import DamperlabError
+from damperlab.gui import app as gui_app
+from damperlab.gui.app import LOCAL_HOSTS, PAGES, access_token, cookie_name, read_token_file, startup_lines
+
+TIMEOUT_MS = 60_000          # generous: the machine is shared; a wait ends as soon as it holds
+
+
+# ---- section 9: the access token --------------------------------------------------------------------------
+def test_an_address_beyond_this_machine_needs_a_token():
+    for host in LOCAL_HOSTS:
+        assert access_token(host) is None
+    tokens = {access_token("0.0.0.0"), access_token("192.168.1.20"), access_token("127.0.0.1", require_token=True)}
+    assert None not in tokens and len(tokens) == 3                   # drawn afresh each start
+    assert all(len(t) >= 40 for t in tokens)                         # token_urlsafe(32): 256 bits in 43 chars
+
+
+def test_the_token_is_printed_once_as_a_url_and_the_warning_names_it():
+    line, warnings = startup_lines("0.0.0.0", 8050, "s3cret-s3cret-s3cret", None, "lab store x")
+    assert "http://0.0.0.0:8050/?token=s3cret-s3cret-s3cret" in line
+    assert len(warnings) == 1 and "access token" in warnings[0] and "TLS reverse proxy" in warnings[0]
+    assert "s3cret" not in warnings[0]
+    line, warnings = startup_lines("127.0.0.1", 8050, None, None, "lab store x")
+    assert "token" not in line and warnings == []
+    line, _ = startup_lines("::", 8050, "s3cret-s3cret-s3cret", "/lab/token", "lab store x")
+    assert "s3cret" not in line and "/lab/token" in line and "http://[::]:8050/" in line   # a lab's secret stays out of logs
+
+
+def _token_file(tmp_path: Path, text: str, mode: int = 0o600) -> Path:
+    p = tmp_path / "token"
+    p.write_text(text, encoding="utf-8")
+    p.chmod(mode)
+    return p
+
+
+def test_token_file_rules(tmp_path):
+    good = "lab-rig-secret_0123456789"
+    assert read_token_file(_token_file(tmp_path, good + "\n")) == good
+    assert access_token("127.0.0.1", _token_file(tmp_path, good)) == good     # a token file turns it on anywhere
+    for text, mode, why in (("", 0o600, "is empty"), ("  \n", 0o600, "is empty"), ("short", 0o600, "at least 16"),
+                            ("has spaces in the secret", 0o600, "and others"),
+                            (good, 0o644, "chmod 600"), (good, 0o640, "chmod 600")):
+        if mode & 0o077 and os.name != "posix":
+            continue
+        with pytest.raises(DamperlabError, match=why):
+            read_token_file(_token_file(tmp_path, text, mode))
+    with pytest.raises(DamperlabError, match="cannot be read"):
+        read_token_file(tmp_path / "missing")
+
+
+def test_gui_command_refuses_a_bad_token_file_in_one_line(tmp_path, capsys):
+    from damperlab.cli import main
+    f = _token_file(tmp_path, "lab-rig-secret_0123456789", 0o644)
+    assert main(["gui", "--token-file", str(f), "--workdir", str(tmp_path / "w"), "--store",
+                 str(tmp_path / "s.db")]) == 2
+    err = capsys.readouterr().err
+    assert "chmod 600" in err and len(err.strip().splitlines()) == 1
+
+
+def test_serve_on_another_address_guards_every_request(tmp_path, monkeypatch, capsys):
+    """The path of ``damperlab gui --host 0.0.0.0``, without binding it: serve() puts the token guard in front of
+    the whole application and prints the URL with the token once."""
+    import nicegui
+    added, ran = [], {}
+    monkeypatch.setattr(gui_app, "build", lambda wb: None)
+    monkeypatch.setattr(nicegui.app, "add_middleware", lambda cls, **kw: added.append((cls, kw)))
+    monkeypatch.setattr(nicegui.ui, "run", lambda **kw: ran.update(kw))
+    gui_app.serve(host="0.0.0.0", port=8123, store=str(tmp_path / "s.db"), workdir=str(tmp_path / "w"))
+    out, err = capsys.readouterr()
+    token = re.search(r"\?token=(\S+)", out).group(1)
+    assert added == [(gui_app.TokenGuard, {"token": token, "port": 8123})]
+    assert ran["host"] == "0.0.0.0" and "access token" in err
+    assert out.count(token) == 1
+
+
+async def _asgi(guard, scope: dict) -> list[dict]:
+    sent: list[dict] = []
+
+    async def receive():
+        return {"type": "websocket.connect"} if scope["type"] == "websocket" else {"type": "http.request"}
+
+    async def send(msg):
+        sent.append(msg)
+    await guard(scope, receive, send)
+    return sent
+
+
+def test_token_guard_refuses_without_and_passes_with(tmp_path):
+    """The guard alone, over every kind of request: pages, the upload route, socket.io (polling and websocket)."""
+    import asyncio
+    reached: list[str] = []
+
+    async def app(scope, receive, send):
+        reached.append(scope["path"])
+    token = "lab-rig-secret_0123456789"
+    guard = gui_app.TokenGuard(app, token=token, port=8123)
+    cookie = [(b"cookie", f"{cookie_name(8123)}={token}".encode())]
+    wrong = [(b"cookie", f"{cookie_name(8123)}=guess-guess-guess-guess".encode())]
+    for kind, method, path in (("http", "GET", "/rig"), ("http", "POST", "/_nicegui/client/x/upload/3"),
+                               ("http", "GET", "/_nicegui_ws/socket.io/"), ("websocket", None, "/_nicegui_ws/socket.io/")):
+        for headers, query in (([], b""), (wrong, b""), ([], b"token=guess"), (cookie, b"")):
+            reached.clear()
+            scope = {"type": kind, "path": path, "headers": headers, "query_string": query,
+                     **({"method": method} if method else {})}
+            sent = asyncio.run(_asgi(guard, scope))
+            if headers is cookie:
+                assert reached == [path] and sent == []
+            elif kind == "websocket":
+                assert reached == [] and sent == [{"type": "websocket.close", "code": 1008}]
+            else:
+                assert reached == [] and sent[0]["status"] == 403, (path, headers, query)
+    # the token in the query: a session cookie (no expiry), and the same address without it
+    sent = asyncio.run(_asgi(guard, {"type": "http", "method": "GET", "path": "/damper", "headers": [],
+                                     "query_string": f"token={token}&x=1".encode()}))
+    head = dict(sent[0]["headers"])
+    assert sent[0]["status"] == 303 and head[b"location"] == b"/damper?x=1"
+    assert head[b"set-cookie"].decode() == f"{cookie_name(8123)}={token}; Path=/; HttpOnly; SameSite=Strict"
+
+
+# ---- in a browser -------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def browser():
+    why = chromium_missing()
+    if why is not None:
+        pytest.skip(why)
+    from playwright.sync_api import sync_playwright
+
+    from _gui import CHROMIUM
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def token_server(tmp_path_factory):
+    """A workbench on 127.0.0.1 with the token forced on (--require-token), as another address would have it."""
+    if chromium_missing() is not None:
+        pytest.skip(chromium_missing())
+    base = tmp_path_factory.mktemp("token-workbench")
+    port = free_port()
+    proc, url = start(["--port", str(port), "--require-token", "--store", str(base / "lab.db"),
+                       "--workdir", str(base / "work")], base)
+    try:
+        m = re.match(r"(http://127\.0\.0\.1:\d+/)\?token=([A-Za-z0-9_-]+)$", url)
+        assert m, url
+        wait_up(m.group(1), proc)
+        yield {"url": m.group(1), "token": m.group(2), "port": port, "proc": proc}
+    finally:
+        stop(proc)
+
+
+def _status(url: str, method: str = "GET", data: bytes | None = None) -> tuple[int, str]:
+    req = urllib.request.Request(url, data=data, method=method)
+    try:
+        with urllib.request.urlopen(req, timeout=30) as r:
+            return r.status, r.read().decode("utf-8", "replace")
+    except urllib.error.HTTPError as exc:
+        return exc.code, exc.read().decode("utf-8", "replace")
+
+
+@pytest.mark.xdist_group("gui-browser")
+@pytest.mark.slow
+def test_without_the_token_every_page_and_action_is_refused_and_with_it_the_workbench_works(browser, token_server):
+    from playwright.sync_api import expect
+    url, token = token_server["url"], token_server["token"]
+    # without the token: every page, the file route, the upload route and the websocket that carries every
+    # click (the emergency stop included) are refused
+    ctx = browser.new_context()
+    pg = ctx.new_page()
+    for path in ["/", *(p for p, _ in PAGES), "/files/exports/x.csv"]:
+        resp = pg.goto(url + path.lstrip("/"))
+        assert resp is not None and resp.status == 403, path
+        assert "refused without the access token" in pg.content(), path
+    assert pg.goto(url + "rig?token=wrong-wrong-wrong-wrong").status == 403
+    assert _status(url + "_nicegui/client/any/upload/1", "POST", b"x")[0] == 403
+    assert _status(url + "_nicegui_ws/socket.io/?EIO=4&transport=polling")[0] == 403
+    closed = pg.evaluate("""u => new Promise(done => {
+        const ws = new WebSocket(u); ws.onopen = () => done('open'); ws.onclose = e => done('closed ' + e.code);
+    })""", url.replace("http://", "ws://") + "_nicegui_ws/socket.io/?EIO=4&transport=websocket")
+    assert closed.startswith("closed") and closed != "closed 1000", closed
+    ctx.close()
+    # with it: the address with ?token= sets the session cookie and leaves the address bar; the pages work
+    ctx = browser.new_context(viewport={"width": 1500, "height": 1000})
+    pg = ctx.new_page()
+    pg.set_default_timeout(TIMEOUT_MS)
+    errors: list[str] = []
+    pg.on("pageerror", lambda e: errors.append(str(e)))
+    pg.goto(url + f"rig?token={token}")
+    assert pg.url == url + "rig"
+    state = pg.get_by_test_id("status-state")
+    expect(state).to_have_text(re.compile(r"^disconnected$"), timeout=TIMEOUT_MS)
+    pg.get_by_test_id("connect").click()
+    expect(state).to_have_text(re.compile(r"^connected$"), timeout=TIMEOUT_MS)
+    pg.get_by_test_id("estop").click()
+    expect(state).to_have_text(re.compile(r"^emergency_stop$"), timeout=TIMEOUT_MS)
+    cookies = {c["name"]: c for c in ctx.cookies()}
+    c = cookies[cookie_name(token_server["port"])]
+    assert c["value"] == token and c["httpOnly"] and c["sameSite"] == "Strict" and c["expires"] == -1
+    for path, _name in PAGES:                                      # every page, by the cookie alone
+        resp = pg.goto(url + path.lstrip("/"))
+        assert resp is not None and resp.status == 200, path
+        expect(pg.get_by_test_id("status-state")).to_have_text(re.compile(r"^emergency_stop$"), timeout=TIMEOUT_MS)
+    ctx.close()
+    assert not errors, errors
+
