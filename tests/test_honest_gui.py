@@ -12,6 +12,7 @@ import urllib.error
 import urllib.request
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from _gui import chromium_missing, free_port, start, stop, wait_up
@@ -220,3 +221,154 @@ def test_without_the_token_every_page_and_action_is_refused_and_with_it_the_work
     ctx.close()
     assert not errors, errors
 
+
+
+# ---- finding 13, section 8: what the workbench shows --------------------------------------------------------
+class _WB:
+    def __init__(self, root: Path):
+        from damperlab.gui.files import WorkFolder
+        from damperlab.params import load_damper
+        self.work = WorkFolder(root)
+        self.damper_name = "tfx-baseline"
+        self.params = load_damper("tfx-baseline")
+
+
+def test_damper_values_in_the_units_of_the_set_file_and_entered_so(tmp_path):
+    from damperlab.gui.engineer import DamperEditor
+    ed = DamperEditor(_WB(tmp_path / "w"))
+    # as tfx-baseline.toml writes them (p_gas0 10 bar, beta_l 1.5 GPa, theta 54.43 deg, D_c 46 mm, V_r_dead
+    # 15 cm3); p_max, a default the file does not give, in the designer's unit of a pressure (bar)
+    for key, text, unit in (("p_gas0", "10", "bar"), ("beta_l", "1.5", "GPa"), ("theta", "54.43", "deg"),
+                            ("D_c", "46", "mm"), ("V_r_dead", "15", "cm3"), ("p_max", "300", "bar"),
+                            ("n_c", "0", "1"), ("mu", "0.02", "Pa*s")):
+        assert (ed.shown(key), ed.units[key]) == (text, unit), key
+    assert ed.edit("p_gas0", "12") is None                       # a bare number is in the unit shown
+    assert ed.edit("theta", "40") is None
+    assert ed.edit("D_c", "0.05 m") is None                      # a value with its own unit keeps it
+    p = ed.params()
+    # 12 bar, 40 deg, 50 mm in SI: the conversions are exact factors (units.py), so to the last few bits
+    assert p.p_gas0 == pytest.approx(12e5, rel=1e-12)
+    assert p.theta == pytest.approx(np.deg2rad(40.0), rel=1e-12)
+    assert p.D_c == pytest.approx(0.05, rel=1e-12)
+    why = ed.edit("p_gas0", "-1")
+    assert why is not None and "rule: p_gas0 > 0 bar" in why
+
+
+def test_a_working_folder_set_shows_its_own_units(tmp_path):
+    from damperlab.gui.engineer import DamperEditor, set_units
+    from damperlab.params import load_damper
+    from damperlab.params.export import export_set
+    wb = _WB(tmp_path / "w")
+    export_set(load_damper("tfx-baseline"), wb.work.root / "dampers", "mine")
+    f = wb.work.root / "dampers" / "mine.toml"
+    f.write_text(re.sub(r"p_gas0\s*=\s*\{ value = [\d.]+, unit = \"bar\"", 'p_gas0 = { value = 1.0, unit = "MPa"',
+                        f.read_text(encoding="utf-8")), encoding="utf-8")
+    ed = DamperEditor(wb)
+    ed.load("work:mine.toml")
+    assert ed.units["p_gas0"] == "MPa" and ed.shown("p_gas0") == "1"
+    assert set_units("work:mine.toml", ed.base, wb)["D_c"] == "mm"
+
+
+def test_every_figure_spans_its_data_with_a_minimum_range(tmp_path):
+    """One run's PVP: one point a direction, at |v| = 0.188285 and 0.188305 m/s (the two half-cycles' peaks).
+    matplotlib's autoscale draws them on 0.18827..0.18832 m/s; the workbench's figures span a tenth of |v|."""
+    from damperlab.gui import figs
+    fig, (ax, ax2) = figs.new(rows=1, cols=2)
+    ax.plot([0.188285, 0.188305], [-812.0, 1460.0], "o")
+    im = ax2.pcolormesh(np.arange(3), np.arange(2), np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]), shading="auto")
+    cbar = fig.colorbar(im, ax=ax2)
+    lo, hi = ax.get_xlim()
+    assert hi - lo < 1e-3 * 0.18829                              # the old axis
+    figs.save(fig, tmp_path / "pvp.png")
+    lo, hi = ax.get_xlim()
+    assert lo < 0.18829 < hi and hi - lo >= figs.MIN_SPAN_REL * 0.18829 * (1 - 1e-9)
+    ylo, yhi = ax.get_ylim()
+    assert ylo <= -812.0 and yhi >= 1460.0 and yhi - ylo < 1.3 * 2272.0  # a wide axis is left as autoscale made it
+    assert cbar.ax.get_ylim() == pytest.approx((1.0, 6.0))        # a colour bar is not an axis of data
+
+
+def test_live_chart_ranges():
+    from damperlab.gui.figs import rounded_out, spanned
+    assert spanned(39.00, 39.02, 2.0, rel=0.0) == pytest.approx((38.01, 40.01))   # the ram at rest: 2 mm at least
+    assert spanned(39.00, 39.02) == pytest.approx((37.059, 40.961))             # a tenth of 39.02 mm
+    assert spanned(-500.0, 500.0, 50.0) == (-500.0, 500.0)                # a run: its own range
+    lo, hi = rounded_out(*spanned(-3.2, 4.1, 50.0, rel=0.0))
+    assert lo <= -24.55 and hi >= 25.45 and lo == round(lo) and hi == round(hi)
+
+
+@pytest.fixture(scope="module")
+def authed(browser, token_server):
+    """A browser context that opened the workbench with its token once (the session cookie then serves)."""
+    ctx = browser.new_context(viewport={"width": 1500, "height": 1000})
+    pg = ctx.new_page()
+    pg.set_default_timeout(TIMEOUT_MS)
+    pg.goto(token_server["url"] + f"rig?token={token_server['token']}")
+    yield ctx
+    ctx.close()
+
+
+@pytest.fixture(scope="module")
+def shots(tmp_path_factory) -> Path:
+    out = Path(os.environ.get("DAMPERLAB_SCREENSHOTS") or tmp_path_factory.mktemp("screenshots"))
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def _shot(pg, shots: Path, name: str) -> Path:
+    p = shots / f"{name}.png"
+    height = min(int(pg.evaluate("document.documentElement.scrollHeight")), 2400)
+    pg.set_viewport_size({"width": 1500, "height": max(height, 1000)})
+    pg.wait_for_timeout(400)
+    pg.screenshot(path=str(p))
+    pg.set_viewport_size({"width": 1500, "height": 1000})
+    return p
+
+
+@pytest.mark.xdist_group("gui-browser")
+@pytest.mark.slow
+def test_damper_page_shows_and_takes_the_set_files_units(authed, token_server, shots):
+    from playwright.sync_api import expect
+    pg = authed.new_page()
+    pg.goto(token_server["url"] + "damper")
+    for key, text, unit in (("p_gas0", "10", "bar"), ("beta_l", "1.5", "GPa"), ("p_max", "300", "bar"),
+                            ("theta", "54.43", "deg"), ("D_c", "46", "mm")):
+        box = pg.locator(f'input[data-testid="key-{key}"]')
+        expect(box).to_have_value(text)
+        field = pg.locator("label.q-field", has=box)
+        expect(field).to_contain_text(f"{key} [{unit}]")
+    box = pg.locator('input[data-testid="key-p_gas0"]')
+    box.fill("-2")
+    box.press("Tab")
+    expect(pg.get_by_test_id("key-refusal")).to_contain_text("rule: p_gas0 > 0 bar")
+    box.fill("12")
+    box.press("Tab")
+    expect(pg.get_by_test_id("key-refusal")).to_be_empty()
+    _shot(pg, shots, "honest-damper-units")
+    pg.close()
+
+
+@pytest.mark.xdist_group("gui-browser")
+@pytest.mark.slow
+def test_one_runs_pvp_and_the_live_chart_span_their_data(authed, token_server, shots, tmp_path):
+    from playwright.sync_api import expect
+
+    from _gui import select_field, upload
+    from damperlab.excitation import Sine
+    from damperlab.params import load_damper
+    from damperlab.rig.synthetic import synthesize
+    p = load_damper("tfx-baseline", {"n_c": 20})
+    dyno = tmp_path / "one-run.csv"
+    synthesize(p, Sine(2.0, 0.015, x_mid=p.x_max / 2, cycles=6), seed=3).to_csv(dyno)
+    pg = authed.new_page()
+    pg.goto(token_server["url"] + "measurements")
+    upload(pg, "meas-upload", [str(dyno), str(dyno.with_name(dyno.name + ".json"))])
+    expect(select_field(pg, "meas-files")).to_contain_text("one-run.csv")
+    pg.get_by_test_id("meas-run").click()
+    expect(pg.get_by_test_id("meas-pvp").locator("img")).to_have_attribute("src", re.compile("^data:image/png"),
+                                                                          timeout=180_000)
+    _shot(pg, shots, "honest-measurements-one-run")
+    # the rig's live chart at rest: its axes hold the signals with the minimum ranges
+    pg.goto(token_server["url"] + "rig")
+    expect(pg.get_by_test_id("status-state")).not_to_be_empty()
+    _shot(pg, shots, "honest-rig-at-rest")
+    pg.close()

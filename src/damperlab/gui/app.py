@@ -22,6 +22,8 @@ from .files import WorkFolder
 from .rigctl import STEPS, RigController
 
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+#: the smallest ranges of the live chart's axes: position [mm], force [N]
+LIVE_FLOORS = (2.0, 50.0)
 PAGES = (("/rig", "Rig"), ("/runs", "Runs"), ("/damper", "Damper"), ("/simulate", "Simulate"),
          ("/measurements", "Measurements"), ("/fit", "Fit"), ("/ride", "Ride"), ("/sweep", "Sweep & design"))
 
@@ -223,6 +225,14 @@ def rig_page(wb: Workbench) -> None:
         t, r, F = rc.live_series()
         chart.options["series"][0]["data"] = [[float(a), float(b)] for a, b in zip(t, r, strict=True)]
         chart.options["series"][1]["data"] = [[float(a), float(b)] for a, b in zip(t, F, strict=True)]
+        # the axes span the signals with a minimum range (LIVE_FLOORS), so that the noise at rest is not drawn as
+        # a full-height wave: 2 mm is 100 times the LVDT's 20 um rms, 50 N holds the load cell's 8 N rms within
+        # +-3 sigma (damperlab.rig.synthetic's noise defaults, which the virtual rig uses)
+        for axis, values, floor in ((chart.options["yAxis"][0], r, LIVE_FLOORS[0]),
+                                    (chart.options["yAxis"][1], F, LIVE_FLOORS[1])):
+            if len(values):
+                axis["min"], axis["max"] = figs.rounded_out(*figs.spanned(float(min(values)), float(max(values)),
+                                                                          floor, rel=0.0))
         chart.update()
         samples.text = f"{rc.run_samples} samples streamed in the last run"
         try:

@@ -8,6 +8,7 @@ Cancel button, so the page stays responsive. Files go into the working folder on
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from collections.abc import Callable
 from pathlib import Path
@@ -16,6 +17,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..params.export import DISPLAY_UNITS
+from ..params.loader import _si_unit, find_set
+from ..units import dimension_of, to_si
 from . import figs
 from .files import PathRefused, safe_name, slug
 from .jobs import Job, TqdmLike
@@ -74,18 +78,53 @@ def load_choice(wb, choice: str, overrides: dict[str, Any] | None = None):
     return load_damper(choice, overrides or {})
 
 
-def key_rule(key) -> str:
-    """The bound of a schema key as one phrase (the rule an inline refusal names)."""
+def key_rule(key, unit: str | None = None) -> str:
+    """The bound of a schema key as one phrase (the rule an inline refusal names), in *unit* when given."""
     parts = []
+    f, u = (to_si(1.0, unit), f" {unit}") if unit and unit not in ("1", "-") and not key.integer else (1.0, "")
     if key.lo is not None:
-        parts.append(f"{'>' if key.lo_open else '>='} {key.lo:g}")
+        parts.append(f"{'>' if key.lo_open else '>='} {key.lo / f:g}{u}")
     if key.hi is not None:
-        parts.append(f"{'<' if key.hi_open else '<='} {key.hi:g}")
+        parts.append(f"{'<' if key.hi_open else '<='} {key.hi / f:g}{u}")
     if key.integer:
         parts.append("a whole number")
     if key.choices:
         parts.append("one of " + ", ".join(key.choices))
     return " and ".join(parts) if parts else "any finite value"
+
+
+#: the unit the Damper page shows a key of a dimension in where its set file gives none: the designer's units
+#: that ``params export`` writes (mm, bar, deg, mm2, cm3), stiffness in N/mm, SI otherwise
+PAGE_UNITS: dict[str, str] = {**{dim: unit for dim, (unit, _f) in DISPLAY_UNITS.items()}, "stiffness": "N/mm"}
+
+
+def set_units(choice: str, params, wb=None) -> dict[str, str]:
+    """Key -> the unit the page shows and takes a bare number in: the unit the set file writes the key in
+    (``{ value, unit, source }``), else :data:`PAGE_UNITS` by the key's dimension, else SI."""
+    try:
+        where = wb.work.path("dampers", choice[5:]) if choice.startswith("work:") else choice
+        _name, doc = find_set(where)
+        written = doc.get("parameters") or {}
+    except (DamperlabError, OSError):
+        written = {}
+    out = {}
+    for k in params.schema.keys:
+        entry = written.get(k.name)
+        unit = str(entry.get("unit", "")) if isinstance(entry, dict) else ""
+        try:
+            ok = bool(unit) and dimension_of(unit) == k.dimension
+        except DamperlabError:
+            ok = False
+        out[k.name] = unit if ok else PAGE_UNITS.get(k.dimension, _si_unit(k.dimension))
+    return out
+
+
+def in_unit(value: float, unit: str) -> str:
+    """An SI *value* written in *unit*, to 6 significant digits ("10" for 1e6 Pa in bar)."""
+    return f"{value / to_si(1.0, unit):.6g}"
+
+
+_BARE = re.compile(r"^\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*$")
 
 
 def stack_toml(stack, name: str) -> str:
@@ -113,22 +152,38 @@ class DamperEditor:
         self.base = wb.params
         self.edits: dict[str, str] = {}
         self.stacks: dict[str, Any] = {}          # direction -> edited Stack
+        self.units = set_units(self.choice, self.base, wb)
 
     def load(self, choice: str) -> None:
         self.base = load_choice(self.wb, choice)
         self.choice, self.edits, self.stacks = choice, {}, {}
+        self.units = set_units(choice, self.base, self.wb)
+
+    def shown(self, key: str) -> str:
+        """The value of *key* as the page shows it: in :attr:`units` (the set file's), a typed option by name."""
+        k = self.base.schema.by_name[key]
+        v = self.base.values.get(key)
+        if k.choices:
+            return str(getattr(self.base, key, "") or "")
+        if v is None:
+            return ""
+        return str(int(v)) if k.integer else in_unit(v, self.units[key])
 
     def edit(self, key: str, text: str) -> str | None:
-        """Set *key* to *text* (a number in SI or with a unit); the refusal with its rule, or None."""
+        """Set *key* to *text*: a bare number in the unit the page shows (:attr:`units`), or a value with its
+        own unit (``12 mm``); the refusal with its rule, or None."""
         from ..params import apply_overrides
         if not str(text).strip():
             self.edits.pop(key, None)
             return None
         k = self.base.schema.by_name[key]
+        unit = self.units.get(key, "1")
+        if _BARE.match(str(text)) and not k.integer and not k.choices and unit not in ("", "1"):
+            text = f"{str(text).strip()} {unit}"
         try:
             apply_overrides(self.base, {**self.edits, key: text})
         except DamperlabError as exc:
-            return f"{exc} (rule: {key} {key_rule(k)})"
+            return f"{exc} (rule: {key} {key_rule(k, unit)})"
         self.edits[key] = text
         return None
 
@@ -225,7 +280,6 @@ def _start(holder: dict, name: str, fn: Callable[[Job], Any]) -> None:
 def damper_page(wb) -> None:
     from nicegui import events, ui
 
-    from ..params.loader import _si_unit
     from ..physics.shimstack import Shim, solve_stack
     from .app import _card, frame
     frame(wb, "damper")
@@ -281,25 +335,22 @@ def damper_page(wb) -> None:
                 fig = ui.image().classes("w-full").props('data-testid="stack-figure"')
 
     def show_values() -> None:
-        """One input per key (name and SI unit as its label, the bound as its hint): a light page."""
+        """One input per key (name and unit as its label, the bound as its hint): a light page. Values are
+        shown and taken in the units the set file writes them in (bar, mm, GPa, deg), SI where it gives none."""
         values.clear()
         p = ed.base
-        units = {k.name: _si_unit(k.dimension) for k in p.schema.keys}
         with values:
-            ui.label(f"{p.name} ({p.type}): values in SI; type a number or a value with its unit (e.g. 12 mm); "
-                     "hover a field for its meaning").classes("text-caption")
+            ui.label(f"{p.name} ({p.type}): values in the set file's units; type a number in the unit shown or a "
+                     "value with its own unit (e.g. 12 mm); hover a field for its meaning").classes("text-caption")
             refusal = ui.label().classes("text-negative").props('data-testid="key-refusal"')
             with ui.grid(columns=3).classes("w-full gap-x-3 gap-y-0"):
                 for k in p.schema.keys:
                     v = p.values.get(k.name)
-                    if k.choices:
-                        shown = str(getattr(p, k.name, "") or "")
-                    else:
-                        shown = "" if v is None else f"{v:.6g}"
-                    unit = units.get(k.name, "")
+                    shown = ed.shown(k.name)
+                    unit = "" if k.integer or k.choices else ed.units.get(k.name, "")
                     box = ui.input(f"{k.name} [{unit}]" if unit not in ("", "1") else k.name, value=shown,
                                    placeholder="(derived)" if v is None else "")
-                    box.props(f'dense data-testid="key-{k.name}" hint="{key_rule(k)}"')
+                    box.props(f'dense data-testid="key-{k.name}" hint="{key_rule(k, unit)}"')
                     box._props["title"] = k.description
 
                     def changed(_e, key=k.name, box=box, was=shown) -> None:
@@ -654,9 +705,13 @@ def measurements_page(wb) -> None:
         try:
             pvp = pvp_from_processed([r[1] for r in results])
             fig, ax = figs.new(7.5, 4.8)
+            v_top = 0.0
             for d, mk in (("compression", "o-"), ("rebound", "s-")):
                 vv, FF = pvp.branch(d)
                 ax.plot(vv, FF, mk, label=d)
+                v_top = max(v_top, float(np.max(np.abs(vv), initial=0.0)))
+            if v_top > 0:                           # a PVP is drawn from rest (Fig. 2.4), even one run's point
+                ax.set_xlim(0.0, 1.1 * v_top)
             ax.set_xlabel("|v| at peak [m/s]")
             ax.set_ylabel("force [N]")
             ax.set_title("PVP: force at peak velocity (Fig. 2.4)")
