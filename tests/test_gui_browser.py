@@ -18,8 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-
-from _gui import CHROMIUM, chromium_missing, select_field, upload  # noqa: E402
+from _gui import CHROMIUM, chromium_missing, select_field, upload
 from _gui import close_pipes as _close_pipes
 from _gui import free_port as _free_port
 from _gui import start as _start

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from _gui import chromium_missing, free_port, start, stop, wait_up
+
 from damperlab.errors import DamperlabError
 from damperlab.gui import app as gui_app
 from damperlab.gui.app import LOCAL_HOSTS, PAGES, access_token, cookie_name, read_token_file, startup_lines
@@ -72,6 +72,7 @@ def test_gui_command_refuses_a_bad_token_file_in_one_line(tmp_path, capsys):
                  str(tmp_path / "s.db")]) == 2
     err = capsys.readouterr().err
     assert "chmod 600" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "w").exists() and not (tmp_path / "s.db").exists()     # refused before anything is made
 
 
 def test_serve_on_another_address_guards_every_request(tmp_path, monkeypatch, capsys):
@@ -140,9 +141,8 @@ def browser():
     why = chromium_missing()
     if why is not None:
         pytest.skip(why)
-    from playwright.sync_api import sync_playwright
-
     from _gui import CHROMIUM
+    from playwright.sync_api import sync_playwright
     with sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
         yield b
@@ -350,9 +350,9 @@ def test_damper_page_shows_and_takes_the_set_files_units(authed, token_server, s
 @pytest.mark.xdist_group("gui-browser")
 @pytest.mark.slow
 def test_one_runs_pvp_and_the_live_chart_span_their_data(authed, token_server, shots, tmp_path):
+    from _gui import select_field, upload
     from playwright.sync_api import expect
 
-    from _gui import select_field, upload
     from damperlab.excitation import Sine
     from damperlab.params import load_damper
     from damperlab.rig.synthetic import synthesize

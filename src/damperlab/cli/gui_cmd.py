@@ -38,11 +38,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..errors import DamperlabError
-    from ..gui.app import check_workdir, serve
+    from ..gui.app import check_workdir, read_token_file, serve
     try:
         port = int(args.port)
     except ValueError:
         raise DamperlabError(f"--port {args.port!r} must be a whole number from 1 to 65535") from None
+    if args.token_file is not None:
+        read_token_file(args.token_file)          # refused before the working folder is made
     check_workdir(args.workdir, force=bool(getattr(args, "force", False)))
     serve(port=port, host=args.host, store=args.store, workdir=args.workdir, damper=args.damper,
           token_file=args.token_file, require_token=bool(args.require_token))
