@@ -22,10 +22,16 @@ def show(value: Any, limit: int = 60) -> str:
     return text if len(text) <= limit else text[:limit - 12] + f"...({len(text)} chars)"
 
 
+def is_number(value: Any) -> bool:
+    """True for any real number: int, float and every real numpy scalar (numpy.float32, numpy.int64, ...), whose
+    types numpy registers as numbers.Real; False for a bool (numpy's bool is no number either), a string, None."""
+    return not isinstance(value, bool) and isinstance(value, numbers.Real)
+
+
 def number(func: str, name: str, value: Any, *, positive: bool = False, nonnegative: bool = False,
            integer: bool = False, nonzero: bool = False) -> float:
     """*value* as a float; a bool, a string or any other non-number is a TypeError, NaN/inf a ValueError."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if not is_number(value):
         kind = "a whole number" if integer else "a number"
         raise ArgumentTypeError(f"{func}: {name} = {show(value)} must be {kind}, not {type(value).__name__}")
     try:
@@ -98,4 +104,4 @@ def array_1d(func: str, name: str, value: Any) -> Any:
     return a
 
 
-__all__ = ["number", "one_of", "text", "path_like", "mapping", "array_1d", "show"]
+__all__ = ["is_number", "number", "one_of", "text", "path_like", "mapping", "array_1d", "show"]

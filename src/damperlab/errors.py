@@ -25,6 +25,16 @@ class ArgumentTypeError(DamperlabError, TypeError):
     it as one line); ``str(err)`` names the function, the argument, the value and the type it must have."""
 
 
+class SolverBudgetError(DamperlabError):
+    """The adaptive solver stopped before the end of its run: its step fell below ``min_step``, or it used up
+    ``max_steps`` tried steps or ``max_wall_s`` of wall-clock time (:func:`damperlab.simulate`). ``str(err)``
+    names the set, the time reached and what to try; ``t_reached`` is that time [s]."""
+
+    def __init__(self, message: str, *, t_reached: float) -> None:
+        super().__init__(message)
+        self.t_reached = t_reached
+
+
 class DamperlabWarning(UserWarning):
     """The root of damperlab's warnings: a result that is computed but deserves a look."""
 

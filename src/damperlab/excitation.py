@@ -19,6 +19,7 @@ import numba
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
+from ._check import path_like
 from .errors import DamperlabError
 
 KIND_SINE, KIND_PPOLY = 0, 1
@@ -465,7 +466,7 @@ class Trajectory(Excitation):
             The CSV file (t_s in s, x_m in m).
         """
         from .outputs import note_input
-        path = Path(path)
+        path = Path(path_like("Trajectory.from_csv", "path", path))
         note_input(path)
         try:
             with path.open(newline="", encoding="utf-8") as fh:

@@ -211,12 +211,15 @@ class SimResult(Result):
         sel = t >= t[-1] - self.period * (1.0 + 1e-9)
         return dataclasses.replace(self, data=self.data[sel])
 
-    def energy_per_cycle(self) -> float:
-        """Dissipated energy of the last cycle, -closed integral of F dx (> 0 for a damper), cf. (6.20).
+    def energy_per_cycle(self) -> float | None:
+        """Dissipated energy of the last cycle, -closed integral of F dx (> 0 for a damper), cf. (6.20); None when
+        the excitation is not periodic (a step, a trajectory), which has no cycle (as the summary and the CLI say).
 
         F is negative in compression (x increasing), so the work done on the
         damper is -F dx; trapezoid rule over the samples.
         """
+        if self.period is None:
+            return None
         cyc = self.last_cycle()
         return float(-np.trapezoid(cyc.F, cyc.x))
 
@@ -227,7 +230,7 @@ class SimResult(Result):
         out: dict = {
             "damper": self.damper, "type": self.type, "excitation": self.excitation, "solver": self.solver,
             "dt_s": self.dt, "F_min_N": float(cyc.F.min()), "F_max_N": float(cyc.F.max()),
-            "energy_per_cycle_J": self.energy_per_cycle() if self.period else None,
+            "energy_per_cycle_J": self.energy_per_cycle(),
         }
         for state, unit, col in zip(model.states, model.state_units, model.state_columns, strict=True):
             vals = cyc.data[:, self.columns.index(col)]

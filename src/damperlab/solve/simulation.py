@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._check import is_number, number
 from ..errors import (
     ArgumentTypeError,
     CavitationWarning,
@@ -20,6 +21,7 @@ from ..errors import (
     IntegrationWarning,
     OverPressureWarning,
     ShimLiftWarning,
+    SolverBudgetError,
     warn_all,
 )
 from ..excitation import Excitation
@@ -56,6 +58,17 @@ DEFAULT_RTOL = 1e-3           # adaptive solver: 7e-5 NRMS of the h = 1e-6 s ref
 DEFAULT_ATOL = 100.0         # Pa
 MIN_STEPS_PER_PERIOD = 50    # RK4 steps per excitation period below which a run is refused as unresolved
 MAX_EVENTS = 4096            # valve-switching events the adaptive solver keeps (it locates every one); 0: off
+#: the adaptive solver's budgets (simulate's min_step, max_steps, max_wall_s), past which it stops with a
+#: SolverBudgetError naming the set, the time reached and what to try, instead of running on without end:
+#: the smallest step [s] (its error estimate asks for less only at a discontinuity it cannot resolve; 1e-12 s is
+#: ten thousand times below the fastest mode of the bundled sets, an open bleed between oil chambers near 1e-8 s)
+DEFAULT_MIN_STEP = 1e-12
+#: the tried (accepted + rejected) steps of one run: the bundled sets take 1e3-1e4 per cycle at 1 m/s
+#: (tests/test_honest_solvers.py), so 1e7 is a thousand cycles' worth; a run that needs more is stalled
+DEFAULT_MAX_STEPS = 10_000_000
+#: the wall-clock time [s] one run may take (the budget is checked between slices of SLICE_STEPS tried steps)
+DEFAULT_MAX_WALL_S = 300.0
+SLICE_STEPS = 20_000        # tried steps between two looks at the wall clock (about 0.1 s of compiled work)
 
 
 def default_dt(params) -> float:
@@ -105,13 +118,13 @@ def zeta_option(model, zeta=None, zeta_bleed=None) -> dict[str, float] | None:
         if given is None:
             continue
         if not hasattr(given, "items"):
-            if len(given) != len(names) or not all(isinstance(z, (int, float)) and math.isfinite(z) and z >= 0
+            if len(given) != len(names) or not all(is_number(z) and math.isfinite(z) and z >= 0
                                                     for z in given):
                 raise DamperlabError(f"zeta = {given!r}: expected {len(names)} finite coefficients >= 0 "
                                      f"({', '.join(names)})")
             given = dict(zip(names, given, strict=True))
         for k, z in given.items():
-            if not (isinstance(z, (int, float)) and math.isfinite(z) and z >= 0):
+            if not (is_number(z) and math.isfinite(z) and z >= 0):
                 raise DamperlabError(f"{k} = {z!r}: a flow coefficient must be a finite number >= 0")
             model.coefficient_passage(k)
             out[k] = float(z)
@@ -120,7 +133,8 @@ def zeta_option(model, zeta=None, zeta_bleed=None) -> dict[str, float] | None:
 
 def simulate(params, excitation: Excitation, *, dt: float | None = None, solver: str = "rk4",
              out_dt: float | None = None, zeta=None, zeta_bleed=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
-             constants: Constants | None = None, label: str = "") -> SimResult:
+             constants: Constants | None = None, label: str = "", min_step: float = DEFAULT_MIN_STEP,
+             max_steps: int = DEFAULT_MAX_STEPS, max_wall_s: float = DEFAULT_MAX_WALL_S) -> SimResult:
     """Simulate the damper *params* (any damper type) under *excitation* from rest.
 
     The run starts at rest at x(0) in the model's static equilibrium (for the mono-tube at x = 0:
@@ -156,22 +170,31 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
         A prepared constants record of *params* (then *zeta* is ignored).
     label : str
         A name for the run in results and messages.
+    min_step : float
+        The adaptive solver's smallest step [s] (default ``DEFAULT_MIN_STEP``, 1e-12 s).
+    max_steps : int
+        The adaptive solver's budget of tried (accepted and rejected) steps (default ``DEFAULT_MAX_STEPS``, 1e7).
+    max_wall_s : float
+        The adaptive solver's budget of wall-clock time [s] (default ``DEFAULT_MAX_WALL_S``, 300 s).
 
     Returns
     -------
     SimResult
         Time histories in SI units (t_s, x_m, v_mps, a_mps2, F_N, the chamber pressures, ...).
+
+    Raises
+    ------
+    SolverBudgetError
+        The adaptive solver reached *min_step*, *max_steps* or *max_wall_s* before the end of the run.
     """
-    if solver not in SOLVERS:
-        raise DamperlabError(f"solver {solver!r} is unknown; choose one of: {', '.join(SOLVERS)}")
     _check_arguments(params, excitation, dt=dt, solver=solver, out_dt=out_dt, rtol=rtol, atol=atol, label=label,
-                     zeta=zeta, zeta_bleed=zeta_bleed, constants=constants)
+                     zeta=zeta, zeta_bleed=zeta_bleed, constants=constants, min_step=min_step, max_steps=max_steps,
+                     max_wall_s=max_wall_s)
     model = model_of(params)
-    if dt is None:
-        dt = model.dt
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-        raise DamperlabError(f"dt = {dt!r} s must be a finite number > 0")
+    dt = number("simulate", "dt", model.dt if dt is None else dt, positive=True)
     exc = excitation.resolved(params.x_max)
+    if out_dt is not None:
+        out_dt = number("simulate", "out_dt", out_dt)
     if out_dt is not None and not (math.isfinite(out_dt) and 0 < out_dt <= exc.duration):
         raise DamperlabError(f"out_dt = {out_dt!r} s must be a finite number > 0 and at most the run's "
                              f"duration {exc.duration:g} s")
@@ -197,14 +220,31 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
         out = np.zeros((n_out, ncol))
         h_max = 1e-2                 # s; keeps the step within a few percent of a 2 Hz period
         atol_s = np.array(model.state_atol, dtype=float) * (atol / DEFAULT_ATOL)
+        run = kernels.new_run(h_max)
+        events = np.zeros(1 + 2 * MAX_EVENTS if MAX_EVENTS else 0)
+        scale_s = np.array(model.state_scale, dtype=float)
+        positive = np.array(model.state_positive, dtype=np.bool_)
         t0 = time.perf_counter()
-        status, rows, acc, rej = kernels.rosenbrock_kernel(
-            c, cp.kind, cp.prm, cp.breaks, cp.coefs, duration, out_dt, rtol, atol_s,
-            np.array(model.state_scale, dtype=float), np.array(model.state_positive, dtype=np.bool_), h_max,
-            y, out, cav, 50_000_000, np.zeros(1 + 2 * MAX_EVENTS if MAX_EVENTS else 0))
+        while True:                  # in slices, so that the wall clock is looked at between them
+            status = kernels.rosenbrock_steps(c, cp.kind, cp.prm, cp.breaks, cp.coefs, duration, out_dt, rtol, atol_s,
+                                              scale_s, positive, h_max, float(min_step), y, out, cav, int(max_steps),
+                                              events, run, SLICE_STEPS)
+            if status != kernels.PAUSED or time.perf_counter() - t0 > max_wall_s:
+                break
         elapsed = time.perf_counter() - t0
-        steps, step_label = int(acc), f"adaptive, {acc} accepted / {rej} rejected steps"
-        t_fail = out[max(rows - 1, 0), 0]
+        rows, acc, rej = int(run[kernels.RUN_ROW]), int(run[kernels.RUN_ACC]), int(run[kernels.RUN_REJ])
+        steps, step_label = acc, f"adaptive, {acc} accepted / {rej} rejected steps"
+        t_fail = float(run[kernels.RUN_T])
+        if status in (kernels.PAUSED, TOO_MANY_STEPS, STEP_TOO_SMALL):
+            why = {kernels.PAUSED: f"it ran past its wall-clock budget max_wall_s = {max_wall_s:g} s",
+                   TOO_MANY_STEPS: f"it tried its budget of max_steps = {int(max_steps)} steps",
+                   STEP_TOO_SMALL: f"its step fell below min_step = {min_step:g} s"}[status]
+            pos = int(run[kernels.RUN_REJ_POS])
+            raise SolverBudgetError(
+                f"{params.name} ({settings_text(params)}), {exc.describe()}: the adaptive solver stopped at "
+                f"t = {t_fail:.5g} s of {duration:g} s: {why} ({acc} accepted / {rej} rejected steps"
+                + (f", {pos} of them for a pressure at or below 0" if pos else "")
+                + f", rtol = {rtol:g}, atol = {atol:g} Pa); " + _hint("adaptive"), t_reached=t_fail)
     else:
         nsteps = int(round(duration / dt))
         if abs(nsteps * dt - duration) > 1e-9 * duration:
@@ -220,9 +260,6 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     if status == NONFINITE:
         raise DamperlabError(f"the {solver} solver diverged at t = {t_fail:.5f} s ({step_label}); "
                              "the step is too large for this damper: " + _hint("diverged"))
-    if status in (TOO_MANY_STEPS, STEP_TOO_SMALL):
-        raise DamperlabError(f"the adaptive solver could not advance past t = {t_fail:.5f} s (rtol = {rtol:g}, "
-                             f"atol = {atol:g} Pa); " + _hint("adaptive"))
     found: list[tuple[type, str]] = []
     if cav[0] >= 0:
         what = model.state_labels[int(cav[1]) - 1]
@@ -338,10 +375,12 @@ def _check_output_size(rows: int, duration: float, out_dt: float) -> None:
 
 
 _HINTS = {   # what to do, worded for the simulate command (its options) and for the API and every other command
-    "simulate": {"adaptive": "use a larger --dt with --solver rk4 (the adaptive solver takes rtol = 1e-3)",
+    "simulate": {"adaptive": "try --solver rk4 (fixed step; it substeps where the damper is stiff), with a smaller "
+                             "--dt if it diverges (the adaptive solver takes rtol = 1e-3 here)",
                  "diverged": "use a smaller --dt or --solver rosenbrock",
                  "too_long": "thin the output (--out-dt) or shorten the run (--cycles)"},
-    None: {"adaptive": "raise rtol/atol of simulate() or use solver='rk4'",
+    None: {"adaptive": "try solver='rk4' (it substeps where the damper is stiff), a looser rtol, or larger "
+                       "max_steps / max_wall_s of simulate()",
            "diverged": "use a smaller dt or solver='rosenbrock' (Python API)",
            "too_long": "shorten the record or the run (or pass a larger out_dt to simulate())"},
 }
@@ -360,9 +399,9 @@ def _hint(what: str) -> str:
 
 
 def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, label, zeta, zeta_bleed,
-                     constants) -> None:
+                     constants, min_step, max_steps, max_wall_s) -> None:
     """Wrong types and values of simulate()'s arguments, named before any compiled code runs."""
-    from .._check import number, one_of, text
+    from .._check import one_of, text
     from ..params import DamperParams
     if not isinstance(params, DamperParams):
         raise ArgumentTypeError(f"simulate: params = {_short(params)} must be a DamperParams (from damperlab.load_damper), "
@@ -370,12 +409,14 @@ def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, labe
     if not isinstance(excitation, Excitation):
         raise ArgumentTypeError(f"simulate: excitation = {_short(excitation)} must be an excitation (damperlab.Sine, "
                         f"Triangle, Step or Trajectory), not {type(excitation).__name__}")
-    if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating))):
+    if dt is not None and not is_number(dt):
         number("simulate", "dt", dt)                      # a TypeError naming dt; values are checked below
     one_of("simulate", "solver", solver, SOLVERS)
-    if out_dt is not None and (isinstance(out_dt, bool) or not isinstance(out_dt, (int, float, np.integer,
-                                                                                   np.floating))):
+    if out_dt is not None and not is_number(out_dt):
         number("simulate", "out_dt", out_dt)
+    number("simulate", "min_step", min_step, positive=True)
+    number("simulate", "max_steps", max_steps, positive=True, integer=True)
+    number("simulate", "max_wall_s", max_wall_s, positive=True)
     number("simulate", "rtol", rtol, positive=True)
     if rtol >= 1.0:
         raise ValueError(f"simulate: rtol = {rtol!r} must be < 1 (a relative tolerance, e.g. 1e-3)")
@@ -428,4 +469,5 @@ def _lift_warning(params, res: SimResult) -> str | None:
 
 
 __all__ = ["simulate", "SimResult", "SOLVERS", "SolverInfo", "settings_text", "zeta_option", "mass_drift", "default_dt",
-           "DEFAULT_DT", "DEFAULT_RTOL", "DEFAULT_ATOL", "MIN_STEPS_PER_PERIOD", "MAX_OUTPUT_ROWS"]
+           "DEFAULT_DT", "DEFAULT_RTOL", "DEFAULT_ATOL", "MIN_STEPS_PER_PERIOD", "MAX_OUTPUT_ROWS", "DEFAULT_MIN_STEP",
+           "DEFAULT_MAX_STEPS", "DEFAULT_MAX_WALL_S"]
