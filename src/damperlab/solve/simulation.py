@@ -224,7 +224,9 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
         events = np.zeros(1 + 2 * MAX_EVENTS if MAX_EVENTS else 0)
         scale_s = np.array(model.state_scale, dtype=float)
         positive = np.array(model.state_positive, dtype=np.bool_)
-        t0 = time.perf_counter()
+        kernels.rosenbrock_steps(c, cp.kind, cp.prm, cp.breaks, cp.coefs, duration, out_dt, rtol, atol_s, scale_s,
+                                 positive, h_max, float(min_step), y, out, cav, int(max_steps), events, run, 0)
+        t0 = time.perf_counter()     # after the call above, which takes no step: it loads (or compiles) the kernel
         while True:                  # in slices, so that the wall clock is looked at between them
             status = kernels.rosenbrock_steps(c, cp.kind, cp.prm, cp.breaks, cp.coefs, duration, out_dt, rtol, atol_s,
                                               scale_s, positive, h_max, float(min_step), y, out, cav, int(max_steps),
@@ -252,6 +254,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
         every = 1 if out_dt is None else max(1, int(round(out_dt / dt)))
         _check_output_size(nsteps // every + 1, duration, every * dt)
         out = np.zeros((nsteps // every + 1, ncol))
+        kernels.rk4_kernel(c, cp.kind, cp.prm, cp.breaks, cp.coefs, dt, 0, every, y, out, cav)   # loads it: no step
         t0 = time.perf_counter()
         status, rows, t_fail = kernels.rk4_kernel(c, cp.kind, cp.prm, cp.breaks, cp.coefs, dt, nsteps, every,
                                                   y, out, cav)

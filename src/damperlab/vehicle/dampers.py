@@ -47,6 +47,12 @@ L_EXT_DEFAULT = 0.410        # m, Section 4.1: the damper fitting the BMW is 410
 X_MAX_DEFAULT = 0.078        # m, Section 4.1: 78 mm stroke
 
 KIND_LINEAR, KIND_LUT, KIND_PHYSICAL = 0, 1, 2
+#: the largest linear damping [N*s/m] a ride takes: four times the stiffest vehicle dampers (they lie within
+#: 0.5-50 kN*s/m; the thesis' equivalent one is 4.34 kN*s/m, (6.21)); 2e5 N*s/m already carries the bike's static
+#: load at the damper (about 7 kN on the thesis' BMW, Table 6.2 with its lever) at 35 mm/s, nearly a rigid strut,
+#: and the ride's RK4 at 1 ms goes unstable on the wheel mode between 5e5 and 7e5 N*s/m (measured on the BMW,
+#: class B road at 50 km/h)
+D_S_MAX = 2e5
 
 # damper-parameter overrides a bundled set is ridden with (see the module docstring);
 # --set values of the user go on top of them
@@ -122,6 +128,11 @@ class LinearDamper:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.d_s) and self.d_s >= 0):
             raise DamperlabError(f"linear damper d_s = {self.d_s!r} N*s/m must be a finite number >= 0")
+        if self.d_s > D_S_MAX:
+            raise DamperlabError(f"linear damper d_s = {self.d_s:g} N*s/m is no damper: a plausible one lies within "
+                                 f"0..{D_S_MAX:g} N*s/m, four times the stiffest vehicle dampers (0.5-50 kN*s/m): "
+                                 "beyond it the suspension is a rigid strut, and the ride's step goes unstable near "
+                                 "5e5 N*s/m")
 
     @property
     def label(self) -> str:
@@ -409,4 +420,4 @@ def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None, *, s
 
 __all__ = ["LinearDamper", "LookupDamper", "PhysicalDamper", "Damper", "damper_from_spec", "RIDE_SETUPS",
            "ride_setup", "load_ride_damper",
-           "DAMPER_MODELS", "KIND_LINEAR", "KIND_LUT", "KIND_PHYSICAL"]
+           "DAMPER_MODELS", "KIND_LINEAR", "KIND_LUT", "KIND_PHYSICAL", "D_S_MAX"]

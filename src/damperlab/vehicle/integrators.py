@@ -31,6 +31,8 @@ from types import ModuleType
 import numba
 import numpy as np
 
+from ..solve import codegen
+from ..solve.kernels import solver_kernels
 from .halfbike import accelerations, damper_length, lever, sprung_acceleration
 
 COLUMNS = ("t_s", "z_u_m", "alpha_2_rad", "dz_u_mps", "dalpha_2_radps", "z_r_m", "ddz_s_mps2",
@@ -177,6 +179,8 @@ def _arm_kinematics(s, h, al0, dal0, dda0, al1, dal1, dda1, vc, l_ext):
 # ---------------------------------------------------------------- physical damper: kernels per model
 
 def ride_kernels(model) -> ModuleType:
-    """The compiled physical-damper ride kernels of *model* (from ride_kernels.tmpl, see solve.codegen)."""
-    from ..solve import codegen
-    return codegen.build("ride", codegen.template(__file__, "ride_kernels.tmpl"), model.n_states, model.module)
+    """The compiled physical-damper ride kernels of *model* (from ride_kernels.tmpl, see solve.codegen); they call
+    the model's solver kernels' RK4 stiffness substeps (damperlab.solve.kernels.solver_kernels)."""
+    solver = solver_kernels(model)       # loaded first: the ride kernels import its substeps
+    text = codegen.template(__file__, "ride_kernels.tmpl").replace("SOLVER_MODULE", solver.__name__)
+    return codegen.build("ride", text, model.n_states, model.module)

@@ -258,7 +258,7 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
             # the damper's substep may not exceed the model's stable step (a stiff pure-oil type needs more)
             substeps = 2 * math.ceil(dt / model.dt / 2.0 - 1e-9)
         RK.record_physical(out, 0, 0.0, y, p, vc, profile.z, profile.dx, speed, dpar, dc)
-        hist = np.array([f_static, f_static])
+        hist = np.array([f_static, f_static, 1.0])          # force history, the damper's stiffness substeps
     else:
         K.record_algebraic(out, 0, 0.0, y, vc, profile.z, profile.dx, speed, damper.kind, dpar, tv, tf)
     def advance(n0: int, n: int, row: int) -> int:
@@ -289,9 +289,18 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
         veh = bike.vehicle
         # a bound of the vehicle's fastest mode from its springs and masses (the lever ratios are near 1)
         w_fast = max(math.sqrt(veh.k_t / veh.m_u), math.sqrt(veh.k_s / veh.m_u), math.sqrt(veh.k_s / veh.m_s))
+        x_rec = out[:row, K.COLUMNS.index("x_m")]
         if w_fast * dt > 1.0:
             cause = (f"the vehicle's fastest mode, about {w_fast / (2 * math.pi):.4g} Hz from k_t, k_s, m_s and m_u, "
                      f"is too fast for that step (it needs omega * {dt:g} s < 1): check the vehicle's values")
+        elif physical and (x_rec.min() < 0.0 or x_rec.max() > damper.x_max):
+            # the damper model's chambers are defined inside the stroke only: beyond full extension the rebound
+            # chamber's volume A_r x + V_r_dead shrinks to nothing (about 10 mm for tfx-baseline), beyond the
+            # stroke the compression side's; a real damper tops out or hits its bump stop there
+            cause = (f"the damper left its stroke before that, to {x_rec.min() * 1e3:.1f} .. {x_rec.max() * 1e3:.1f} mm "
+                     f"(stroke 0..{damper.x_max * 1e3:g} mm), where the physical model's chamber volumes run out: it "
+                     "has no top-out or bump stop (the linear and look-up-table dampers ride on with a stroke "
+                     "warning); ride a smoother road class or a lower speed, or a set with more gas pressure")
         else:
             cause = ("the road excites the half bike beyond what the model resolves (tyre lift-off and end stops "
                      "are not modelled): ride a smoother road class or a lower speed")
