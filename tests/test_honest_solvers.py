@@ -56,9 +56,9 @@ def _quiet_simulate(*args, **kwargs):
         return simulate(*args, **kwargs)
 
 
-def test_the_stalling_adaptive_run_finishes_in_a_fresh_process_within_a_minute():
+def test_the_stalling_adaptive_run_finishes_in_a_fresh_process():
     # in its own process under a wall-clock limit, so that the old code's endless loop fails this test instead of
-    # hanging the suite; 60 s holds the imports and a first compile of the kernels on a loaded 2-core machine (the
+    # hanging the suite; 240 s holds the imports and a first compile of the kernels on a loaded 2-core machine (the
     # run itself takes 5.5e3 steps, 0.09 s, once compiled; the old code ran past 600 s)
     try:
         done = subprocess.run([sys.executable, "-c", _STALL_SCRIPT], capture_output=True, text=True, timeout=240)
@@ -79,8 +79,8 @@ def test_the_stalling_case_agrees_with_rk4():
     # (measured 8e-5: -4001.5 / 53652.9 N against RK4's -4002.4 / 53649.6 N)
     assert ada.t[-1] == pytest.approx(fix.t[-1], abs=1e-4)
     assert abs(ada.F.max() - fix.F.max()) < 1e-3 * span and abs(ada.F.min() - fix.F.min()) < 1e-3 * span
-    # the held chamber costs no tiny steps: the old retries halved to stay above 0 took 2.5e5 steps (measured),
-    # against 5.5e3 now; a tenth of the old count bounds it
+    # the held chamber costs no tiny steps: halving the retries alone, without letting a held state end the step
+    # below 0 for the clamp, took 2.5e5 steps (measured), against 5.5e3 now; a tenth of that count bounds it
     assert ada.steps < 25_000
 
 
@@ -148,7 +148,7 @@ def test_every_bundled_set_at_every_adjuster_extreme_finishes_at_1_mps(name, key
     p = load_damper(name, {key: value})
     amp = min(0.039, 0.45 * p.x_max)             # inside the stroke
     freq = 1.0 / (2 * math.pi * amp)             # 1 m/s peak
-    exc = Sine(freq, amp, cycles=0.5)            # from rest through the peak speed to the end of the stroke
+    exc = Sine(freq, amp, cycles=1)              # from rest through both strokes at their peak speed
     t0 = time.perf_counter()
     try:
         res = _quiet_simulate(p, exc, solver=solver, max_wall_s=RUN_BUDGET_S)

@@ -60,13 +60,14 @@ MIN_STEPS_PER_PERIOD = 50    # RK4 steps per excitation period below which a run
 MAX_EVENTS = 4096            # valve-switching events the adaptive solver keeps (it locates every one); 0: off
 #: the adaptive solver's budgets (simulate's min_step, max_steps, max_wall_s), past which it stops with a
 #: SolverBudgetError naming the set, the time reached and what to try, instead of running on without end:
-#: the smallest step [s] (its error estimate asks for less only at a discontinuity it cannot resolve; 1e-12 s is
-#: ten thousand times below the fastest mode of the bundled sets, an open bleed between oil chambers near 1e-8 s)
+#: the smallest step [s]: the floor the kernel always had; the bundled sets at every adjuster's extreme under a
+#: 1 m/s sine take no step below 7e-6 s (measured over one cycle), so only a discontinuity the error estimate
+#: cannot step over comes near it
 DEFAULT_MIN_STEP = 1e-12
-#: the tried (accepted + rejected) steps of one run: the bundled sets take 1e3-1e4 per cycle at 1 m/s
-#: (tests/test_honest_solvers.py), so 1e7 is a thousand cycles' worth; a run that needs more is stalled
+#: the tried (accepted + rejected) steps of one run: the same runs take 130 to 4,900 a cycle, so 1e7 is two
+#: thousand cycles of the stiffest; a run that needs more is stalled
 DEFAULT_MAX_STEPS = 10_000_000
-#: the wall-clock time [s] one run may take (the budget is checked between slices of SLICE_STEPS tried steps)
+#: the wall-clock time [s] one run may take, kernel compilation excluded (checked between slices of SLICE_STEPS)
 DEFAULT_MAX_WALL_S = 300.0
 SLICE_STEPS = 20_000        # tried steps between two looks at the wall clock (about 0.1 s of compiled work)
 
