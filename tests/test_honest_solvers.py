@@ -203,20 +203,22 @@ def test_an_absurd_linear_damper_is_refused_naming_it_and_the_range(capsys):
 BIKE = HalfBike(load_vehicle("bmw-r1200gs-adventure"))
 
 
-@pytest.mark.parametrize("overrides, length", [
-    ({}, 160.0),                        # diverged at 6.76 s (150 m at 80 km/h); 160 m rides 7.2 s
-    ({"p_gas0": "1.2 bar"}, 120.0),     # diverged at 1.73 s (38 m); 120 m rides 5.4 s
+@pytest.mark.parametrize("overrides, length, coupling", [
+    ({}, 160.0, "subcycled"),                        # diverged at 6.76 s (150 m at 80 km/h); 160 m rides 7.2 s
+    ({"p_gas0": "1.2 bar"}, 120.0, "subcycled"),     # diverged at 1.73 s (38 m); 120 m rides 5.4 s
+    ({}, 160.0, "single"),                           # the whole system at 1e-4 s diverged at 6.76 s too
 ])
-def test_the_physical_damper_rides_the_class_e_road_at_80_kmh(overrides, length):
+def test_the_physical_damper_rides_the_class_e_road_at_80_kmh(overrides, length, coupling):
     # Both old divergences were RK4 beyond its stability limit in the damper's substeps: the damper tops out
     # (x < 0, from 0.6 s at 1.2 bar, to -13 mm at 6.76 s at 10 bar), where the rebound chamber A_r x + V_r_dead
     # shrinks towards nothing and its stiffness beta / V_r grows without bound. The substeps carry the ride through
     # with its stroke warning, as the linear and look-up-table dampers; further on (7.7 s, 6.9 s) the top-out
-    # passes V_r = 0 for long and the ride stops, saying so (the next test). The roads end before that.
+    # passes V_r = 0 for long and the ride stops, saying so (the next test). The roads end before that. (Single-rate
+    # at 1.2 bar stops so at 1.66 s: inside that top-out, V_r < 0 from 0.6 s, the model has no solution to follow.)
     d = damper_from_spec("physical:tfx-baseline", overrides)
     with warnings.catch_warnings(record=True) as caught:     # stroke, tyre lift-off, cavitation: said, not errors
         warnings.simplefilter("always", DamperlabWarning)
-        res = ride(BIKE, IsoRoad("E", length, seed=0), 80 / 3.6, d)
+        res = ride(BIKE, IsoRoad("E", length, seed=0), 80 / 3.6, d, coupling=coupling)
     assert res.data[-1, 0] == pytest.approx(length / (80 / 3.6), abs=2e-3)
     assert np.isfinite(res.data).all()
     assert any("stroke exceeded" in str(w.message) for w in caught)

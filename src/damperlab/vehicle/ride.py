@@ -266,7 +266,7 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
             return K.ride_algebraic(y, n0, n, dt, vc, profile.z, profile.dx, speed, damper.kind, dpar, tv, tf,
                                     out, row, stats)
         if single:
-            return RK.ride_physical_single(y, p, n0, n, dt, every, vc, profile.z, profile.dx, speed, dpar, dc,
+            return RK.ride_physical_single(y, p, hist, n0, n, dt, every, vc, profile.z, profile.dx, speed, dpar, dc,
                                            out, row, stats)
         return RK.ride_physical_subcycled(y, p, hist, n0, n, dt, substeps, iters, vc, profile.z, profile.dx,
                                           speed, dpar, dc, out, row, stats)
