@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from ..params import DamperParams, load_damper, parse_set_option
+from ..params import DamperParams, load_damper, parse_set_option, settings_text
 from ..units import parse_quantity
 from .rig_args import add_read_args, convention, expand_inputs, read_options, write_rows
 
@@ -66,6 +66,17 @@ def _drop_absent(obj: Any) -> Any:
     if isinstance(obj, (list, tuple)):
         return [_drop_absent(v) for v in obj]
     return obj
+
+
+def settings_used(settings: Any) -> str:
+    """The line every command prints with the adjuster positions it used: ``settings: n_c = 20 clicks``.
+
+    Parameters
+    ----------
+    settings : DamperParams or Mapping[str, int]
+        A damper set, or its settings by key.
+    """
+    return f"settings: {settings_text(settings)}"
 
 
 def emit_json(obj: Any, *, omit_absent: bool = False) -> None:

@@ -9,7 +9,7 @@ from typing import Any
 
 from ..errors import DamperlabError
 from ..units import parse_quantity
-from .common import add_damper_args, emit_json, parse_seed
+from .common import add_damper_args, emit_json, parse_seed, settings_used
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     from ..design import design
     from ..design.output import design_toml
     from ..outputs import write_text
-    from ..params import parse_set_option
+    from ..params import parse_set_option, settings_text
     from ..plotting import check_figure_path, plot_design, save
     if args.plot:
         check_figure_path(args.plot)
@@ -110,10 +110,11 @@ def run(args: argparse.Namespace) -> int:
     plot = str(save(plot_design(r), args.plot, tight=False)) if args.plot else None
     summary: dict[str, Any] = {"best": r.best, "error_rel": r.error_rel, "start_error_rel": r.start_error_rel, "designs": r.designs,
                "stack_delta": r.delta, "evaluations": r.evaluations, "wall_s": round(r.wall_s, 2),
-               "output": args.out, "plot": plot}
+               "output": args.out, "plot": plot, "settings": r.params.settings, "start_settings": r.start.settings}
     if args.json:
         emit_json(summary)
         return 0
+    print(f"{settings_used(r.params)} (start: {settings_text(r.start)})")
     print(f"best design: RMS error {r.error_rel * 100:.2f} % of the target's force range (start "
           f"{r.start_error_rel * 100:.2f} %), {r.evaluations} model evaluations in {r.wall_s:.1f} s")
     for k, v in r.best.items():

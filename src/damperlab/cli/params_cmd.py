@@ -2,9 +2,10 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ..params import damper_type, describe_units, find_set, list_dampers, load_damper, parse_set_option
-from .common import emit_json, table
+from .common import emit_json, settings_used, table
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -86,6 +87,8 @@ def run_export(args: argparse.Namespace) -> int:
     if args.set:
         description = f"{description} (with --set {', '.join(args.set)})".strip()
     written = export_set(params, args.folder, name=args.name, description=description)
+    # stdout lists the files written (for scripts); the settings the set now holds go to stderr
+    print(f"{settings_used(params)} (written to [settings])", file=sys.stderr)
     for path in written:
         print(path)
     return 0

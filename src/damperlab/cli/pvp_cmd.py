@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
         pvps.append(pvp_from_model(params, freqs, amp))
     if len(variants) > 1:
         return _finish_variants(args, variants, pvps)
-    summary.update(source="model", damper=variants[0].params.name)
+    summary.update(source="model", damper=variants[0].params.name, settings=variants[0].params.settings)
     _finish(args, pvps[0], summary, [], _stroke(variants[0].params))
     return 0
 
@@ -109,7 +109,8 @@ def _finish_variants(args, variants, pvps) -> int:
         points = [{"freq_hz": f, "direction": d, "v_peak_mps": v, "F_N": sign * F}
                   for v, F, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True)]
         rows += [{**var.columns(), **pt} for pt in points]
-        entries.append({**var.columns(), "label": var.label, "amplitude_m": pvp.amplitude, "points": points,
+        entries.append({**var.columns(), "label": var.label, "settings": var.params.settings,
+                        "amplitude_m": pvp.amplitude, "points": points,
                         "warnings": list(pvp.warnings)})
     cols = [*keys, "v_peak_mps", "F_N", "direction", "freq_hz"]
     summary: dict = {"source": "model", "convention": conv, "swept": sorted({k for v in variants for k in v.swept}),

@@ -70,10 +70,6 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="kinetic energy: 'vertical' sprung mass (default; reproduces the thesis) or (6.2) as printed")
     p.add_argument("--coupling", default="subcycled", choices=("subcycled", "single"),
                    help="physical damper: vehicle 1e-3 s with damper substeps of 1e-4 s (default), or all at 1e-4 s")
-    p.add_argument("--stored-damper", action="store_true",
-                   help="ride the damper set exactly as stored; without it a bundled set is ridden with its ride "
-                        "set-up (tfx-baseline: bleed open at n_c = 20; its 6.29 mm bore is calibrated for this ride, "
-                        "see damperlab.vehicle.dampers.RIDE_SETUPS); --set goes on top")
     p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     p.add_argument("--plot", metavar="DIR", help="write figures (PNG) into DIR")
     p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
@@ -126,7 +122,7 @@ def run_ride(args: argparse.Namespace) -> int:
     from ..vehicle.dampers import damper_from_spec
     from ..vehicle.ride import ride
     from ..vehicle.roads import road_from_name
-    from .common import emit_json, parse_quantity_option, parse_seed, table
+    from .common import emit_json, parse_quantity_option, parse_seed, settings_used, table
     # the options are parsed here (any unit: '50 km/h', '14 m/s', '2 km'); their ranges are the ride's and the
     # road's own rules (one line each); the speed is held in km/h below
     args.speed = parse_quantity_option(args.speed, "--speed", "velocity", "km/h") * 3.6
@@ -137,7 +133,7 @@ def run_ride(args: argparse.Namespace) -> int:
     _check_plot_folder(args)
     bike = _bike(args, v_over)
     road = road_from_name(args.road, length=args.length, seed=args.seed)     # checked before the table is built
-    damper = damper_from_spec(args.damper, d_over, setup=not args.stored_damper)
+    damper = damper_from_spec(args.damper, d_over)
     if args.coupling_error and (damper.model != "physical" or args.coupling != "subcycled"):
         raise DamperlabError("--coupling-error needs a physical damper and --coupling subcycled "
                              f"(got {damper.model}, {args.coupling})")
@@ -163,6 +159,8 @@ def run_ride(args: argparse.Namespace) -> int:
                    "figures": [str(f) for f in files]})
         return 0
     f1, f2 = res.metrics["natural_frequencies_hz"]
+    if res.settings:
+        print(settings_used(res.settings))
     print(f"{res.road_name}, {args.speed:g} km/h, {res.metrics['ride_duration_s']:.1f} s of ride; {res.damper_label}; "
           f"{bike.vehicle.name} ({bike.formulation.value}: modes {f1:.2f} Hz and {f2:.1f} Hz)")
     print(table([(label, "-" if res.metrics[key] is None else format(res.metrics[key] * scale, ".4g"), unit)
@@ -200,7 +198,7 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..units import parse_quantity
     from ..vehicle.compare import bump_rides, compare, headers
     from ..vehicle.dampers import load_ride_damper
-    from .common import emit_json, parse_number, parse_quantity_option, table
+    from .common import emit_json, parse_number, parse_quantity_option, settings_used, table
     seeds = parse_number(args.seeds, "--seeds", lo=1, hi=50)
     if seeds != int(seeds):
         raise DamperlabError(f"--seeds {args.seeds}: must be a whole number of roads from 1 to 50")
@@ -210,7 +208,7 @@ def run_compare(args: argparse.Namespace) -> int:
     v_over, d_over = split_overrides(args.set)
     _check_plot_folder(args)
     bike = _bike(args, v_over)
-    params, applied = load_ride_damper(args.damper, d_over, setup=not args.stored_damper)
+    params, applied = load_ride_damper(args.damper, d_over)
     d_s = None if args.linear == "auto" else parse_quantity(args.linear, name="--linear", expected="damping",
                                                             default_unit="Ns/m")
     comp = compare(bike, params, length=args.length, seeds=range(1, args.seeds + 1), d_s=d_s,
@@ -224,6 +222,7 @@ def run_compare(args: argparse.Namespace) -> int:
         emit_json({**comp.to_dict(thesis), "bump": {m: r.to_dict() for m, r in bumps.items()},
                    "thesis_columns": thesis, "convention": args.convention, "figures": [str(f) for f in files]})
         return 0
+    print(settings_used(params.settings))
     print(f"damper {params.name}" + (f" with {', '.join(f'{k} = {v}' for k, v in applied.items())}" if applied
                                       else " as stored"))
     print(f"linear damper d_s = {comp.d_s:.0f} N*s/m ({comp.d_s_source})"

@@ -9,7 +9,7 @@ from ..excitation import Sine, Step, Trajectory, Triangle
 from ..params.damper import DEFAULT_AMPLITUDE_FRACTION
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
 from ..units import parse_quantity
-from .common import emit_json, parse_number
+from .common import emit_json, parse_number, settings_used
 from .variants import add_variant_args, variants_from_args
 
 
@@ -154,10 +154,12 @@ def run(args: argparse.Namespace) -> int:
         title = f"{settings_line(params)}: {res.excitation}{conv}"
         save(result_overview([shown], title=title, convention=args.convention), png)
         save(internal_states([shown], title=title, convention=args.convention), png.with_name(png.stem + "_states.png"))
-    s = summary_in_convention(res.summary(), args.convention)
+    s = {"settings": params.settings, **summary_in_convention(res.summary(), args.convention)}
     if args.json:
         emit_json(s)
-    elif not args.out and not args.plot:
+    else:
+        print(settings_used(params))
+    if not args.json and not args.out and not args.plot:
         print(f"{params.name}, {res.excitation}: F = {s['F_min_N']:.0f} .. {s['F_max_N']:.0f} N, "
               f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J, "
               f"{s['steps']} steps in {s['solve_time_s']:.3f} s")
@@ -185,7 +187,7 @@ def _run_variants(args: argparse.Namespace, variants) -> int:
             print(f"damperlab simulate: warning: {var.label}: {w}", file=sys.stderr)
         res_shown = dataclasses.replace(res.in_convention(args.convention), label=var.label)
         shown.append(res_shown)
-        summaries.append({**var.columns(), "label": var.label,
+        summaries.append({**var.columns(), "label": var.label, "settings": var.params.settings,
                           **summary_in_convention(res.summary(), args.convention)})
         if args.out:
             frame = pd.DataFrame(res_shown.column_data())
@@ -210,7 +212,7 @@ def _run_variants(args: argparse.Namespace, variants) -> int:
     elif not args.out and not args.plot:
         for s in summaries:
             print(f"{s['label']}, {s['excitation']}: F = {s['F_min_N']:.0f} .. {s['F_max_N']:.0f} N, "
-                  f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J")
+                  f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J; {settings_used(s['settings'])}")
     return 0
 
 
@@ -247,8 +249,10 @@ def _run_thermal(args: argparse.Namespace, params, exc) -> int:
         last.in_convention(args.convention).to_csv(args.out)
         _convention_sidecar(Path(args.out), args.convention)
     if args.json:
-        emit_json({**summary_in_convention(last.summary(), args.convention), **run.summary()})
+        emit_json({"settings": params.settings, **summary_in_convention(last.summary(), args.convention),
+                   **run.summary()})
     else:
+        print(settings_used(params))
         print(f"{params.name}, {run.excitation}: {run.temperature_start_C:.1f} -> {run.temperature_end_C:.1f} degC, "
               f"rebound peak {run.cycles[0].F_max_N:.0f} -> {run.cycles[-1].F_max_N:.0f} N")
     return 0

@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..params import parse_set_option
+    from ..params import load_damper, parse_set_option
     from ..sweep import sweep
     from .pvp_cmd import parse_freqs
     settings: dict = {}
@@ -79,7 +79,9 @@ def run(args: argparse.Namespace) -> int:
     ds = sweep(args.damper, args.vary, args.task, overrides=parse_set_option(args.set), sample=args.sample, seed=seed,
                out=args.out, resume=args.resume, scheduler=args.scheduler, workers=workers,
                progress=False if args.no_progress else None, stats=stats, **settings)
-    summary = {"output": args.out, "task": args.task, "damper": ds.attrs["damper"],
+    # the set's settings under --set; a varied adjuster takes the sweep's values instead
+    base = load_damper(args.damper, parse_set_option(args.set)).settings
+    summary = {"output": args.out, "task": args.task, "damper": ds.attrs["damper"], "settings": base,
                "dims": {k: int(v) for k, v in ds.sizes.items()}, "variables": sorted(ds.data_vars),
                "variants": stats["variants"], "variants_run": stats["run"], "variants_reused": stats["reused"],
                "wall_s": round(stats["wall_s"], 3),

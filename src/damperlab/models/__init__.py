@@ -6,6 +6,8 @@ DamperModel and calls :func:`register` (README, "Adding a damper type").
 """
 from __future__ import annotations
 
+import dataclasses
+
 from ..errors import DamperlabError
 from ..params.schema import register_schema
 from .base import COMMON_COLUMNS, Constants, DamperModel, FitStage, Layout, LossCorrelation
@@ -27,7 +29,11 @@ def register(model: DamperModel) -> DamperModel:
         *model* itself (bundled types are registered from their module's ``MODEL``).
     """
     MODELS[model.type] = model
-    register_schema(model.type, model.schema)
+    schema = model.schema
+    if not schema.settings:
+        # the adjuster keys the set's [settings] table holds are the model's own (params stays free of models)
+        schema = dataclasses.replace(schema, settings=tuple(k for k in model.settings if k in schema.by_name))
+    register_schema(model.type, schema)
     from ..outputs import register_own_header  # its simulate CSVs are damperlab's own (overwrite rules)
     register_own_header(lambda: ",".join(model.columns))
     return model

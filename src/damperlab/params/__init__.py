@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .damper import DamperParams
+from .damper import DamperParams, settings_text
 from .loader import (
     SetDocument,
     apply_overrides,
@@ -28,7 +28,7 @@ from .vehicle import VehicleParams, list_vehicles, load_vehicle
 __all__ = ["DamperParams", "load_damper", "list_dampers", "apply_overrides", "parse_set_option",
            "find_set", "describe_units", "damper_type", "DAMPER_KEYS", "KEYS_BY_NAME", "DEFAULT_TYPE", "SCHEMAS",
            "Schema", "register_schema", "schema_for", "load_stack", "load_vehicle", "list_vehicles", "VehicleParams",
-           "read_set", "read_toml", "SetDocument"]
+           "read_set", "read_toml", "SetDocument", "settings_text"]
 
 if TYPE_CHECKING:
     from ..physics.shimstack import Stack

@@ -329,6 +329,12 @@ class DamperParams:
         """The schema of this set's damper type: its keys with units, bounds and descriptions."""
         return schema_for(self.type)
 
+    @property
+    def settings(self) -> dict[str, int]:
+        """The adjuster positions the set is used at, by key (``{"n_c": 0}``, clicks): the set's ``[settings]``
+        (or a ``--set`` / :meth:`replace` on top). Every command runs the set at these and prints them."""
+        return {k: int(v) for k in self.schema.settings if (v := self.values.get(k)) is not None}
+
     def to_dict(self) -> dict[str, Any]:
         """All parameter values as a flat dict in SI units (a typed option as its index; None: absent).
 
@@ -408,9 +414,27 @@ def default_amplitude(params: DamperParams, amplitude: float | None = None) -> f
     return params.x_max * DEFAULT_AMPLITUDE_FRACTION if amplitude is None else float(amplitude)
 
 
+def settings_text(params: DamperParams | Mapping[str, int]) -> str:
+    """The adjuster positions of *params* in words, as every command prints them: ``"n_c = 20 clicks"``.
+
+    Parameters
+    ----------
+    params : DamperParams or Mapping[str, int]
+        The damper set (its :attr:`DamperParams.settings`), or those settings by key.
+
+    Returns
+    -------
+    str
+        ``"KEY = N clicks, ..."``; ``"none"`` for a type without adjusters.
+    """
+    settings = params.settings if isinstance(params, DamperParams) else params
+    return ", ".join(f"{k} = {int(v)} clicks" for k, v in settings.items()) or "none"
+
+
 def _choices(type_name: str, key: str) -> tuple[str, ...]:
     k = schema_for(type_name).by_name.get(key)
     return k.choices if k is not None else ()
 
 
-__all__ = ["DamperParams", "META_FIELDS", "STACK_KEYS", "DEFAULT_AMPLITUDE_FRACTION", "default_amplitude"]
+__all__ = ["DamperParams", "META_FIELDS", "STACK_KEYS", "DEFAULT_AMPLITUDE_FRACTION", "default_amplitude",
+           "settings_text"]

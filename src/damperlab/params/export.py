@@ -64,10 +64,12 @@ def set_text(params: DamperParams, name: str, description: str = "",
              "[meta]", f"name = {_string(name)}", f"type = {_string(params.type)}", "version = 1",
              f"description = {_string(description or f'{params.name}, exported by damperlab')}", "",
              "[parameters]"]
+    settings = [f"{k:<8} = {{ value = {v}, unit = \"1\", source = {_string(params.sources.get(k) or 'given')} }}"
+                for k, v in params.settings.items()]
     for key in schema.keys:
         value = params.values.get(key.name)
         source = params.sources.get(key.name, "")
-        if value is None or source == derived.get(key.name):
+        if value is None or source == derived.get(key.name) or key.name in params.settings:
             continue
         if not source and value == schema.defaults.get(key.name):
             continue                      # a default the set did not give: it stays the default
@@ -81,6 +83,8 @@ def set_text(params: DamperParams, name: str, description: str = "",
             lines.append(f"{key.name:<8} = {{ value = {int(value)}, unit = \"1\", source = {_string(source or 'given')} }}")
         else:
             lines.append(f"{key.name:<8} = {_entry(value, key.dimension, source)}")
+    if settings:
+        lines += ["", "# the adjuster positions every command uses unless --set gives others", "[settings]", *settings]
     for direction in ("compression", "rebound"):
         if direction not in params.stacks:
             continue

@@ -11,6 +11,9 @@ A parameter-set file looks like::
     D_c = { value = 46.0, unit = "mm", source = "representative: ..." }
     n_c = { value = 0, unit = "1", source = "Section 4.5" }
 
+    [settings]            # the adjuster positions every command uses unless --set gives others
+    n_c = { value = 0, unit = "1", source = "Section 4.5: clicks from closed" }
+
     [stack.compression]   # optional shim stack instead of k_s_c (Appendix B)
     ...
 
@@ -100,7 +103,7 @@ class SetDocument:
 
 def read_set(name_or_path: str | Path, kind: str = "damper", data: Any = None,
              bundled_names: Callable[[], list[str]] | None = None,
-             tables: tuple[str, ...] = ("meta", "parameters", "stack")) -> SetDocument:
+             tables: tuple[str, ...] = ("meta", "parameters", "settings", "stack")) -> SetDocument:
     """The one reader of damper and vehicle sets: resolve a bundled name or a path, parse, check the tables.
 
     Parameters
@@ -232,7 +235,7 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     keys = schema_for(type_name).by_name
     values: dict[str, float | None] = {}
     sources: dict[str, str] = {}
-    for k, entry in raw.items():
+    for k, entry in {**raw, **_settings_table(doc, raw, type_name, label)}.items():
         if k not in keys:
             raise DamperlabError(f"{label}: parameter {k!r} is unknown to a {type_name} damper; known keys: {', '.join(keys)}")
         values[k], sources[k] = _value_from_entry(keys[k], entry, label)
@@ -258,6 +261,27 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
         params = apply_overrides(params, overrides)
     _check_stacks(params, label)
     return params
+
+
+def _settings_table(doc: Mapping[str, Any], raw: Mapping[str, Any], type_name: str, label: str) -> dict[str, Any]:
+    """The ``[settings]`` table of a set: the adjuster positions it is used at (the type's ``settings`` keys).
+
+    A set may also give them in ``[parameters]`` (the layout before issue 27), but not in both.
+    """
+    table = doc.get("settings", {})
+    if not isinstance(table, Mapping):
+        raise DamperlabError(f"{label}: 'settings' must be a table ([settings] with the adjuster positions, "
+                             "e.g. n_c = 20)")
+    allowed = schema_for(type_name).settings
+    for k in table:
+        if k not in allowed:
+            raise DamperlabError(f"{label}: [settings] {k} is not an adjuster of a {type_name} damper; [settings] "
+                                 f"holds the adjuster positions ({', '.join(allowed) or 'none for this type'}), "
+                                 "every other value belongs in [parameters]")
+        if k in raw:
+            raise DamperlabError(f"{label}: {k} is given in both [parameters] and [settings]; keep the one in "
+                                 "[settings]")
+    return dict(table)
 
 
 def _check_stacks(params: Any, label: str) -> None:

@@ -160,11 +160,15 @@ class Schema:
         ``finish(values, sources, stacks, label)``: derives values in place and checks the rules between keys.
     derived_sources : Mapping[str, str]
         Key -> the source *finish* gives a value it derives.
+    settings : tuple of str
+        The type's external adjuster keys (clicks, ``n_c``): the positions a set is used at, which a set
+        file holds in its ``[settings]`` table and every command prints (the model's ``settings``).
     """
     keys: tuple[Key, ...]
     defaults: Mapping[str, float | None] = field(default_factory=dict)
     finish: Callable[[dict, dict, dict, str], None] | None = None
     derived_sources: Mapping[str, str] = field(default_factory=dict)
+    settings: tuple[str, ...] = ()
 
     @functools.cached_property
     def by_name(self) -> dict[str, Key]:

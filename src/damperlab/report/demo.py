@@ -8,8 +8,8 @@ so this file only orders them.
 The programme runs on the bundled baseline (tfx-baseline) unless a damper is
 given (``damperlab demo --damper NAME_OR_TOML --set K=V``). :func:`run_demo`
 then offers each section the keywords of :func:`section_inputs`; a section
-takes the ones its signature names (``params``: the loaded damper;
-``ride_damper``: the damper as it is ridden), so a section
+takes the ones its signature names (``params``: the loaded damper, at its
+settings), so a section
 written as ``section(report, quick)`` still runs, and every section called
 without them runs the baseline as before.
 """
@@ -83,20 +83,15 @@ def section_inputs(damper: str | Path | None = None,
                    overrides: Mapping[str, Any] | None = None) -> tuple[dict[str, Any], str]:
     """The keywords offered to the sections and the damper's label, for *damper* (name or TOML) and *overrides*.
 
-    ``params`` is the damper as loaded (``load_damper(damper, overrides)``);
-    ``ride_damper`` is ``(params, applied, set_up)``: the damper and the overrides it is
-    ridden with from :func:`damperlab.vehicle.dampers.load_ride_damper` (a bundled set gets
-    its ride set-up, tfx-baseline n_c = 20, under the overrides; a user's file rides as
-    stored) and that set-up alone (:func:`~damperlab.vehicle.dampers.ride_setup`).
+    ``params`` is the damper as loaded (``load_damper(damper, overrides)``), at its own settings
+    (the set's ``[settings]`` under the overrides), which every section uses, the ride included.
     Raises DamperlabError on a bad damper or override, before anything is written.
     """
     from ..params import load_damper
-    from ..vehicle.dampers import load_ride_damper, ride_setup
     spec = DEFAULT_DAMPER if damper is None else str(damper)
     over = dict(overrides or {})
     params = load_damper(spec, over)
-    ride_damper = (*load_ride_damper(spec, over), ride_setup(spec))
-    return {"params": params, "ride_damper": ride_damper}, damper_label(spec, over, params)
+    return {"params": params}, damper_label(spec, over, params)
 
 
 def _call(fn, report: Report, quick: bool, inputs: Mapping[str, Any]) -> None:

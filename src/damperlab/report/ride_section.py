@@ -15,7 +15,7 @@ from ..plotting import save
 from ..plotting.vehicle import comparison_figures, plot_road_psd
 from ..vehicle.comfort import gain_table
 from ..vehicle.compare import HEADERS, METRICS, THESIS_D_S, bump_rides, compare, subcycling_error
-from ..vehicle.dampers import RIDE_SETUPS, PhysicalDamper, load_ride_damper, ride_setup
+from ..params import load_damper, settings_text
 from ..vehicle.halfbike import Formulation, HalfBike
 from ..vehicle.params import load_vehicle
 from ..vehicle.ride import ride
@@ -27,46 +27,33 @@ VEHICLE = "bmw-r1200gs-adventure"
 DAMPER = "tfx-baseline"
 
 
-def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
+def section(report, quick: bool = False, params=None) -> None:
     """The ride comparison of Section 6.3 with the demo's damper.
 
-    *params*: the damper as loaded (as stored, with the user's --set overrides).
-    *ride_damper*: ``(params, applied, set_up)``, the damper and the overrides it is ridden with from
-    :func:`~damperlab.vehicle.dampers.load_ride_damper`, and the bundled set's own ride set-up
-    (:func:`~damperlab.vehicle.dampers.ride_setup`; tfx-baseline: n_c = 20, a user's file: none).
-    Without it *params* rides as given; without either, tfx-baseline with its ride set-up.
+    *params*: the damper as loaded (with the user's --set overrides), ridden at its own settings, as every
+    command rides it (issue 27); None: tfx-baseline as stored.
     """
     from .demo import display_name, is_default
     vehicle = load_vehicle(VEHICLE)
     bike = HalfBike(vehicle)
-    if ride_damper is None:
-        ride_damper = (*load_ride_damper(DAMPER), ride_setup(DAMPER)) if params is None else (params, {}, {})
-    default = is_default(params) and dict(ride_damper[1]) == ride_setup(DAMPER)
-    stored_params = params if params is not None else load_ride_damper(DAMPER, setup=False)[0]
-    params, setup, set_up = ride_damper
-    name = display_name(stored_params)
+    default = is_default(params)
+    params = load_damper(DAMPER) if params is None else params
+    user = {k: getattr(params, k) for k, src in params.sources.items() if src == "override (--set)"}
+    name = display_name(params)
     seeds, length = ((1,), 300.0) if quick else ((1, 2, 3), 1000.0)
-    setup_text = ", ".join(f"{k} = {v}" for k, v in setup.items())
-    user = {k: v for k, v in setup.items() if k not in set_up or set_up[k] != v}   # the --set part
-    if default:
-        how = (f"The damper is {DAMPER} with its ride set-up ({setup_text}): of the plausible bundled sets it "
-               "shows the largest difference between its look-up table and its physical model (README, "
-               "'Hysteresis'); ")
-    elif set_up:
-        how = (f"The damper is {name} with the bundled set's ride set-up "
-               f"({', '.join(f'{k} = {v}' for k, v in set_up.items())}) under the --set overrides, i.e. ridden "
-               f"with {setup_text}; ")
-    else:
-        settings = ", ".join(f"{k} = {getattr(params, k):g}" for k in _settings(params))
-        how = (f"The damper is {name} ({params.type}), ridden as stored ({settings})"
-               + (f" with the --set overrides {setup_text}" if setup else "")
-               + f": {', '.join(RIDE_SETUPS)} alone carries a ride set-up, a damper file or another set rides as "
-               "stored (give --set n_c=... to ride it with the bleed open); ")
+    how = (f"The damper is {name} ({params.type}) at its settings ({settings_text(params)}), as every command "
+           "uses it (the set's [settings]; --set n_c=... rides another bleed setting)"
+           + (f": of the plausible bundled sets it shows the largest difference between its look-up table and its "
+              "physical model (README, 'Hysteresis')" if default else "") + "; ")
+    # the standard programme's linear damper is the thesis' own, so that its columns reproduce Tables 6.3/6.4
+    # whatever bleed the baseline is ridden at; another damper gets its own equivalent damping
+    linear = ("the thesis' 4.34 kN*s/m of (6.21)" if default
+              else "the physical model's equivalent damping (6.21) on the B road")
     report.section("Ride: half motorbike on ISO 8608 roads (chapter 6)",
                    f"The rear half of a BMW R1200 GS Adventure (Tables 6.1, 6.2; swing arm, two degrees of "
                    f"freedom) rides at constant speed over Besselink roads (6.19) of ISO 8608 classes B and D and "
                    f"over a 50 mm raised-cosine speed bump (2 m long; Fig. 6.5 is missing from the thesis). "
-                   f"Dampers: linear (the physical model's equivalent damping (6.21) on the B road), the look-up "
+                   f"Dampers: linear ({linear}), the look-up "
                    f"table of the physical model's PVP (full-stroke sines 0.1-2.5 Hz, Section 6.2.2), and the "
                    f"physical mono-tube model itself, subcycled (vehicle 1e-3 s, damper 1e-4 s, Section 7.2). "
                    f"{how}{len(seeds)} road(s) of {length:g} m per case, seeds {', '.join(map(str, seeds))}.")
@@ -86,33 +73,20 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
                      "thesis' 1.1 and 13.7 Hz, and the linear-damper columns of Tables 6.3/6.4 are reproduced; "
                      "that formulation is the default (--formulation printed selects the other).")
 
-    # equivalent damping: stored set against the ride set-up (when a set-up changed it)
-    d_stored = None
-    if default or setup != user:
-        road = IsoRoad("B", length, seeds[0])
-        d_stored = ride(bike, road, 50 / 3.6, PhysicalDamper(stored_params, user), progress=False).metrics[
-            "equivalent_damping_nspm"]
-
-    comp = compare(bike, params, length=length, seeds=seeds, setup=setup, progress=False)
+    comp = compare(bike, params, length=length, seeds=seeds, setup=user, progress=False,
+                   d_s=THESIS_D_S if default else None)
     bumps = bump_rides(bike, comp.dampers)
-    if not default:
-        report.paragraph(f"Equivalent linear damping (6.20)-(6.21) of {name} on the B road at 50 km/h: "
-                         f"{comp.d_s:.0f} N*s/m, the linear damper of this comparison (the thesis' baseline: "
-                         f"{THESIS_D_S:.0f} N*s/m)"
-                         + (f"; {d_stored:.0f} N*s/m for {name} as stored ("
-                            + ", ".join(f"{k} = {getattr(stored_params, k):g}" for k in _settings(stored_params)) + ")"
-                            if d_stored is not None else "")
-                         + ". The thesis columns of the tables below belong to the thesis' baseline damper, for scale.",
-                         note=True)
-    else:
-        report.paragraph(f"Equivalent linear damping (6.20)-(6.21) on the B road at 50 km/h: {comp.d_s:.0f} N*s/m with "
-                         f"the ride set-up (thesis: {THESIS_D_S:.0f} N*s/m); {d_stored:.0f} N*s/m for {DAMPER} as stored "
-                         f"(bleed closed, n_c = 0). The B road's damper velocities (RMS 0.03-0.05 m/s) lie where the "
-                         f"fitted valve law (5.3)/(5.4) acts like a preload, so only an open bleed makes the damper "
-                         f"soft there; the set's representative bleed bore ({params.D_b * 1e3:.2f} mm) is fitted so "
-                         f"that the ride at n_c = {params.n_c:g} gives {THESIS_D_S / 1e3:.2f} kN*s/m "
-                         f"(scripts/calibrate_ride_bleed.py); it does not enter the "
-                         f"Section 5.4 calibration (bleed closed).", note=True)
+    bleed = (f" The B road's damper velocities (RMS 0.03-0.05 m/s) lie where the valve law acts like a preload, "
+             f"so only an open bleed makes the damper soft there; the set's representative bleed bore "
+             f"({params.D_b * 1e3:.2f} mm) is fitted so that the ride at n_c = 20 gives {THESIS_D_S / 1e3:.2f} kN*s/m "
+             f"(scripts/choose_bounded_bleed.py); it does not enter the Section 5.4 calibration (bleed closed)."
+             if default else "")
+    d_eq = comp.cases[0].mean("physical", "equivalent_damping_nspm")
+    report.paragraph(f"Equivalent linear damping (6.20)-(6.21) of {name} ({settings_text(params)}) on the B road at "
+                     f"50 km/h: {d_eq:.0f} N*s/m (the thesis' baseline: {THESIS_D_S:.0f} N*s/m); the linear damper "
+                     f"of this comparison: {comp.d_s:.0f} N*s/m.{bleed}"
+                     + ("" if default else " The thesis columns of the tables below belong to the thesis' baseline "
+                        "damper, for scale."), note=True)
     for case in comp.cases:
         table = "6.3" if case.road_class == "B" else "6.4"
         report.table(HEADERS, case.rows(),
@@ -197,8 +171,3 @@ def section(report, quick: bool = False, params=None, ride_damper=None) -> None:
                  caption="Time-subcycling (vehicle 1e-3 s, 10 damper substeps) against the whole system at "
                          "1e-4 s (Section 6.2.4), class B road at 50 km/h")
 
-
-def _settings(params) -> tuple[str, ...]:
-    """The adjuster keys of a damper's type (n_c for the thesis' damper)."""
-    from ..models import model_of
-    return model_of(params).settings

@@ -179,6 +179,7 @@ class Comparison:
         return {"linear_d_s_nspm": self.d_s, "linear_d_s_source": self.d_s_source,
                 **({"thesis_d_s_nspm": THESIS_D_S} if thesis else {}),
                 "damper_setup": dict(self.dampers["physical"].setup),
+                "settings": dict(self.dampers["physical"].settings),
                 "cases": [c.to_dict(thesis) for c in self.cases]}
 
 
@@ -189,8 +190,7 @@ def compare(bike: HalfBike, damper_params, *, length: float = 1000.0, seeds: Seq
     """Ride the three damper models over each (class, km/h) of *cases*, *seeds* roads of *length* m each.
 
     *d_s* None: the physical model's equivalent linear damping on the first case (6.20)-(6.21).
-    *setup*: the overrides *damper_params* carries (its ride set-up, see
-    :func:`damperlab.vehicle.dampers.load_ride_damper`), for the labels.
+    *setup*: the overrides (``--set``) *damper_params* carries, for the labels (its settings are shown too).
 
     Parameters
     ----------

@@ -15,20 +15,15 @@ spring's stiffness about x_static stays in the model).
 ``linear:NS_PER_M``, ``lut:DAMPER`` and ``physical:DAMPER`` (the CLI's --damper)
 are parsed by :func:`damper_from_spec`.
 
-Ride set-up of the bundled baselines (:data:`RIDE_SETUPS`): ``tfx-baseline`` and
-``tfx-baseline-thesis`` are stored with the bleed closed (n_c = 0, as Section 5.4 and
-the valve estimation of Section 5.2 use them) and ride with the bleed open at
-n_c = 20 clicks (the thesis does not state its ride setting; 20 is the middle of
-the settings 10-40 of Section 5.2). Each set's bleed bore is fitted so that this
-ride gives the thesis' 4.34 kN*s/m (6.20)-(6.21) on the B road at 50 km/h
-(``scripts/choose_bounded_bleed.py`` for tfx-baseline: 6.29 mm;
-``scripts/calibrate_ride_bleed.py`` for tfx-baseline-thesis: 3.35 mm). Closed,
-tfx-baseline-thesis dissipates there as a 15.7 kN*s/m linear damper: the road's
-damper velocities (RMS 0.03-0.05 m/s) sit where the fitted valve law (5.3)/(5.4)
-acts like a preload (sum K ~ C2 (a_v/a_t,v)^2 ~ 1/dp^2, so Q ~ dp^1.5). The
-bleed does not enter the Section 5.4 calibrations. The set-up is applied to the
-bundled name only, shown in every label and JSON, and ``setup=False`` (CLI
-``--stored-damper``) rides the set as stored.
+A damper set is ridden at its own adjuster positions, the ``[settings]`` of its file (the bundled
+baselines: the bleed closed, n_c = 0, as every other command uses them), with the ``--set`` overrides on
+top; the settings are shown in every label and JSON (issue 27: one damper, one default). The bundled
+baselines' bleed bores are fitted so that the ride with the bleed open at n_c = 20 clicks gives the
+thesis' 4.34 kN*s/m (6.20)-(6.21) on the B road at 50 km/h (``scripts/choose_bounded_bleed.py`` for
+tfx-baseline: 6.29 mm; ``scripts/calibrate_ride_bleed.py`` for tfx-baseline-thesis: 3.35 mm): ride them
+with ``--set n_c=20`` for that set-up. Closed, tfx-baseline-thesis dissipates there as a 15.7 kN*s/m linear
+damper: the road's damper velocities (RMS 0.03-0.05 m/s) sit where the fitted valve law (5.3)/(5.4) acts
+like a preload (sum K ~ C2 (a_v/a_t,v)^2 ~ 1/dp^2, so Q ~ dp^1.5).
 """
 from __future__ import annotations
 
@@ -41,6 +36,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import DamperlabError
+from ..params.damper import settings_text
 from ..units import parse_quantity
 
 L_EXT_DEFAULT = 0.410        # m, Section 4.1: the damper fitting the BMW is 410 mm fully extended
@@ -48,51 +44,26 @@ X_MAX_DEFAULT = 0.078        # m, Section 4.1: 78 mm stroke
 
 KIND_LINEAR, KIND_LUT, KIND_PHYSICAL = 0, 1, 2
 
-# damper-parameter overrides a bundled set is ridden with (see the module docstring);
-# --set values of the user go on top of them
-RIDE_SETUPS: dict[str, dict[str, str]] = {
-    "tfx-baseline": {"n_c": "20"},               # its bleed is fitted to 4.34 kN*s/m at n_c = 20
-    "tfx-baseline-thesis": {"n_c": "20"},        # so is this one's (scripts/calibrate_ride_bleed.py)
-    "tfx-modified": {"n_c": "20"},
-}
-
-
-def ride_setup(name: str, overrides: Mapping[str, Any] | None = None, *, setup: bool = True) -> dict[str, Any]:
-    """The overrides a damper set *name* is ridden with: its ride set-up (if *setup*) updated by *overrides*.
+def load_ride_damper(name: str, overrides: Mapping[str, Any] | None = None):
+    """The damper parameter set *name* at its own settings with *overrides* on top; returns (params, overrides).
 
     Parameters
     ----------
     name : str
-        Name of a damper set.
+        Name of a damper set, or its file.
     overrides : mapping, optional
-        Overrides on top of the ride set-up.
-    setup : bool
-        Start from the set's ride set-up (False: from nothing).
-    """
-    out: dict[str, Any] = dict(RIDE_SETUPS.get(str(name), {})) if setup else {}
-    out.update(overrides or {})
-    return out
-
-
-def load_ride_damper(name: str, overrides: Mapping[str, Any] | None = None, *, setup: bool = True):
-    """The damper parameter set *name* with its ride set-up and *overrides*; returns (params, applied overrides).
-
-    Parameters
-    ----------
-    name : str
-        Name of a damper set.
-    overrides : mapping, optional
-        Overrides on top of the ride set-up (numbers SI, strings with units).
-    setup : bool
-        Apply the set's ride set-up (False: the set as stored).
+        Overrides (``--set``; numbers SI, strings with units).
     """
     from ..params import load_damper
-    applied = ride_setup(name, overrides, setup=setup)
+    applied = dict(overrides or {})
     return load_damper(name, applied), applied
 
 
-def _setup_text(setup: Mapping[str, Any]) -> str:
-    return ", ".join(f"{k} = {v}" for k, v in setup.items())
+def _setup_text(params: Any, setup: Mapping[str, Any]) -> str:
+    """The settings of *params* and the other overrides it carries, for labels (``n_c = 0 clicks, p_gas0 = 11 bar``)."""
+    settings = getattr(params, "settings", {})
+    return ", ".join([settings_text(params)] * bool(settings)
+                     + [f"{k} = {v}" for k, v in setup.items() if k not in settings])
 
 
 def _stroke_of(params) -> tuple[float, float]:
@@ -163,12 +134,15 @@ class LookupDamper:
         Stroke [m].
     setup : mapping
         The overrides the damper set carries (for the label).
+    settings : mapping
+        The adjuster positions of the damper set the table was computed at (clicks; empty for a file).
     """
 
     table: Any
     L_ext: float = L_EXT_DEFAULT
     x_max: float = X_MAX_DEFAULT
     setup: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    settings: Mapping[str, int] = dataclasses.field(default_factory=dict)
     kind: ClassVar[int] = KIND_LUT
 
     def __post_init__(self) -> None:
@@ -212,8 +186,9 @@ class LookupDamper:
         from ..analysis.characteristics import LookupTable, lut_from_model
         table = lut_from_model(params, **lut_options)
         l_ext, x_max = _stroke_of(params)
-        label = f"PVP table of {params.name}" + (f", {_setup_text(setup)}" if setup else "")
-        return cls(LookupTable(table.v, table.F, label=label), l_ext, x_max, dict(setup or {}))
+        text = _setup_text(params, setup or {})
+        label = f"PVP table of {params.name}" + (f", {text}" if text else "")
+        return cls(LookupTable(table.v, table.F, label=label), l_ext, x_max, dict(setup or {}), params.settings)
 
     @property
     def v(self) -> np.ndarray:
@@ -258,7 +233,7 @@ class PhysicalDamper:
     params : DamperParams
         The damper set (any type of :mod:`damperlab.models`).
     setup : mapping
-        The overrides *params* carries (its ride set-up), for the labels.
+        The overrides (``--set``) *params* carries, for the labels (its settings are shown as well).
     """
 
     params: Any
@@ -275,11 +250,17 @@ class PhysicalDamper:
 
     @property
     def label(self) -> str:
-        return f"physical ({self.params.name}" + (f", {_setup_text(self.setup)})" if self.setup else ")")
+        text = _setup_text(self.params, self.setup)
+        return f"physical ({self.params.name}" + (f", {text})" if text else ")")
 
     @property
     def model(self) -> str:
         return "physical"
+
+    @property
+    def settings(self) -> dict[str, int]:
+        """The adjuster positions the set is ridden at (clicks): :attr:`DamperParams.settings`."""
+        return dict(self.params.settings)
 
     @property
     def damper_model(self):
@@ -325,7 +306,7 @@ class PhysicalDamper:
 Damper = LinearDamper | LookupDamper | PhysicalDamper
 
 
-def _linear(arg: str, overrides: Mapping[str, Any], setup: bool) -> LinearDamper:
+def _linear(arg: str, overrides: Mapping[str, Any]) -> LinearDamper:
     if overrides:
         raise DamperlabError(f"--set {', '.join(overrides)}: a linear damper has no parameters to set")
     return LinearDamper(parse_quantity(arg, name="--damper linear", expected="damping", default_unit="Ns/m"))
@@ -364,30 +345,30 @@ def lut_from_file(path: str | Path) -> LookupDamper:
     return LookupDamper(LookupTable(table.v, table.F, label=label), stroke["L_ext"], stroke["x_max"])
 
 
-def _lut(arg: str, overrides: Mapping[str, Any], setup: bool) -> LookupDamper:
+def _lut(arg: str, overrides: Mapping[str, Any]) -> LookupDamper:
     if Path(arg).suffix.lower() in LUT_FILE_SUFFIXES:
         if overrides:
             raise DamperlabError(f"--set {', '.join(overrides)}: a look-up table file has no parameters to set")
         return lut_from_file(arg)
-    params, applied = load_ride_damper(arg, overrides, setup=setup)
+    params, applied = load_ride_damper(arg, overrides)
     return LookupDamper.from_damper(params, applied)
 
 
-def _physical(arg: str, overrides: Mapping[str, Any], setup: bool) -> PhysicalDamper:
-    params, applied = load_ride_damper(arg, overrides, setup=setup)
+def _physical(arg: str, overrides: Mapping[str, Any]) -> PhysicalDamper:
+    params, applied = load_ride_damper(arg, overrides)
     return PhysicalDamper(params, applied)
 
 
-DAMPER_MODELS: dict[str, Callable[[str, Mapping[str, Any], bool], LinearDamper | LookupDamper | PhysicalDamper]] = {
+DAMPER_MODELS: dict[str, Callable[[str, Mapping[str, Any]], LinearDamper | LookupDamper | PhysicalDamper]] = {
     "linear": _linear, "lut": _lut, "physical": _physical}
 
 
-def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None, *, setup: bool = True) -> Damper:
+def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None) -> Damper:
     """``"linear:4340"``, ``"linear:4.34 kNs/m"``, ``"lut:tfx-baseline"``, ``"lut:FILE.csv"`` (a table that
     ``damperlab pvp --lut`` wrote) or ``"physical:tfx-baseline"``.
 
     *overrides* (``--set``) are damper-parameter overrides for ``lut`` and ``physical``, applied
-    on top of the set's ride set-up (:data:`RIDE_SETUPS`; *setup* False: the set as stored).
+    on top of the set's own settings (its ``[settings]``).
 
     Parameters
     ----------
@@ -395,8 +376,6 @@ def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None, *, s
         ``MODEL:ARG``: ``linear:D_S`` (N*s/m, or with a unit), ``lut:SET`` / ``lut:FILE.csv`` or ``physical:SET``.
     overrides : mapping, optional
         Damper-parameter overrides for ``lut`` and ``physical`` (numbers SI, strings with units).
-    setup : bool
-        Apply the set's ride set-up (:data:`RIDE_SETUPS`) under the overrides (False: the set as stored).
     """
     model, sep, arg = spec.partition(":")
     if not sep or not arg.strip():
@@ -404,9 +383,9 @@ def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None, *, s
                              "e.g. linear:4340, lut:tfx-baseline, physical:tfx-baseline")
     if model not in DAMPER_MODELS:
         raise DamperlabError(f"--damper {spec!r}: model {model!r} is unknown; choose one of {', '.join(DAMPER_MODELS)}")
-    return DAMPER_MODELS[model](arg.strip(), overrides or {}, setup)
+    return DAMPER_MODELS[model](arg.strip(), overrides or {})
 
 
-__all__ = ["LinearDamper", "LookupDamper", "PhysicalDamper", "Damper", "damper_from_spec", "RIDE_SETUPS",
-           "ride_setup", "load_ride_damper",
+__all__ = ["LinearDamper", "LookupDamper", "PhysicalDamper", "Damper", "damper_from_spec",
+           "load_ride_damper",
            "DAMPER_MODELS", "KIND_LINEAR", "KIND_LUT", "KIND_PHYSICAL"]

@@ -76,6 +76,8 @@ class RideResult(Result):
         The overrides the damper set was ridden with.
     damper_type : str, optional
         The physical damper's type (:mod:`damperlab.models`), None otherwise.
+    settings : dict
+        The adjuster positions the damper set was ridden at (clicks; empty for a linear damper or a table file).
     """
 
     data: np.ndarray
@@ -91,6 +93,7 @@ class RideResult(Result):
     metrics: dict[str, Any]
     damper_setup: dict[str, Any] = dataclasses.field(default_factory=dict)
     damper_type: str | None = None           # the physical damper's type (damperlab.models), None otherwise
+    settings: dict[str, int] = dataclasses.field(default_factory=dict)
 
     def __getattr__(self, name: str) -> np.ndarray:
         cols = K.COLUMNS
@@ -130,7 +133,7 @@ class RideResult(Result):
         return {"vehicle": self.bike.vehicle.name, "formulation": self.bike.formulation.value,
                 "road": self.road_name, "speed_mps": float(self.speed), "damper": self.damper_label,
                 "damper_model": self.damper_model, "damper_type": self.damper_type,
-                "damper_setup": dict(self.damper_setup),
+                "damper_setup": dict(self.damper_setup), "settings": dict(self.settings),
                 "coupling": self.coupling, "dt_s": self.dt,
                 **self.metrics, "velocity_histogram": self.velocity_histogram().to_dict(),
                 "warnings": list(self.warnings)}
@@ -303,7 +306,8 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
     metrics = ride_metrics(data, bike, out_dt, calc, duration, x_static, damper, warnings)
     return RideResult(data, bike, profile.name, speed, damper.label, damper.model, label_coupling, dt, calc,
                       tuple(warnings), metrics, dict(getattr(damper, "setup", {})),
-                      damper.params.type if isinstance(damper, PhysicalDamper) else None)
+                      damper.params.type if isinstance(damper, PhysicalDamper) else None,
+                      dict(getattr(damper, "settings", {})))
 
 
 def _progress_bar(progress: bool | None, duration: float):
