@@ -45,11 +45,11 @@ def test_an_exported_set_rides_as_the_bundled_name(capsys, tmp_path, extra):
     code, out, err = run(capsys, "params", "export", "tfx-baseline", tmp_path / "mine", "--name", "mine", *extra)
     assert code == 0, err
     exported = _ride(capsys, tmp_path / "mine" / "mine.toml")
-    assert exported["settings"] == bundled["settings"] == {"n_c": 20 if extra else 0}
     for key in ("rms_weighted_acc_mps2", "rms_sprung_acc_mps2", "equivalent_damping_nspm"):
         # issue 27, section 3: the same ride within 0.1 % (the export writes 12 significant digits, so the two
         # rides differ by float rounding only)
         assert exported[key] == pytest.approx(bundled[key], rel=1e-3), key
+    assert exported["settings"] == bundled["settings"] == {"n_c": 20 if extra else 0}
 
 
 def test_the_ride_uses_the_sets_own_settings():

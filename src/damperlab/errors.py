@@ -70,6 +70,11 @@ class FitWarning(DamperlabWarning):
     """A fitted coefficient on its bound, or a run of the wrong kind for its stage."""
 
 
+class GeometryWarning(DamperlabWarning):
+    """A value given explicitly contradicts the part it follows from (a valve diameter D_v against the face
+    shim of its stack): the given value is used, and both are named."""
+
+
 def warn(message: str, category: type[DamperlabWarning] = DamperlabWarning, *, stacklevel: int = 2) -> str:
     """``warnings.warn(message, category)``, naming the caller *stacklevel* frames up from the function that calls
     this (2: that function's caller); returns *message*, so that the result can keep it:

@@ -5,7 +5,8 @@ stack of the set, ``DIR/stacks/NAME-DIRECTION.toml``, which the set refers to by
 (``[stack.rebound] file = "stacks/NAME-rebound.toml"``): :func:`damperlab.params.load_damper` on
 ``DIR/NAME.toml`` gives the same set back (``tests/test_params_export.py``). Values are written in the units
 a designer reads (mm, bar, deg; SI otherwise) with their sources; values the loader derives (``f_m`` from
-``f_v``, ``D_wp_r`` from ``D_wp``, ``k_s`` from a stack) are left out, so that they follow an edit. A stack
+``f_v``, ``D_wp_r`` from ``D_wp``, ``k_s`` and the valve diameter ``D_v`` from a stack) are left out, so that
+they follow an edit. The adjuster positions go in ``[settings]``. A stack
 kept in its own file is copied with its comments; an inline stack is written out from its values.
 """
 from __future__ import annotations
@@ -15,7 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .damper import STACK_KEYS, DamperParams
-from .loader import _si_unit, stack_source
+from .loader import FACE_KEYS, _si_unit, face_source, stack_source
 
 #: the unit a key of a dimension is written in (the loader reads any unit of the dimension)
 DISPLAY_UNITS: dict[str, tuple[str, float]] = {
@@ -58,7 +59,7 @@ def set_text(params: DamperParams, name: str, description: str = "",
     """
     from ..outputs import mark_line
     schema = params.schema
-    derived = dict(schema.derived_sources)
+    derived = {**schema.derived_sources, **{key: face_source(d) for d, key in FACE_KEYS.items()}}
     lines = [f"# damper parameter set {name}: {mark_line('params export')}",
              f"# exported from {params.name}; edit the values (any unit of the same dimension) and the stacks",
              "[meta]", f"name = {_string(name)}", f"type = {_string(params.type)}", "version = 1",

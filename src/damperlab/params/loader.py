@@ -33,10 +33,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, cast
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, GeometryWarning, warn
 from ..units import dimension_of, parse_quantity, to_si
 from .damper import STACK_KEYS, DamperParams
 from .schema import DEFAULT_TYPE, Key, schema_for
+from .stackfile import face_shim_radius
 
 DATA = resources.files("damperlab.params") / "data"
 
@@ -410,6 +411,9 @@ def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str,
             derived[ks] = stack_source(direction)
         elif direction in stacks:       # a stack's stiffness is computed again from the new values
             derived[ks] = sources.get(ks, "")
+    for direction, key in FACE_KEYS.items():
+        if direction in stacks:         # D_v follows its stack's face shim (a stack replaced by k_s leaves it)
+            derived[key] = face_source(direction)
     for key, how in derived.items():
         # a value the loader derived (f_m from f_v, D_wp_r from D_wp, k_s from a stack) is derived again
         if sources.get(key) == how and key in values:
@@ -449,8 +453,9 @@ def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams
                              f"file name; got {type(stack).__name__}")
     values = params.to_dict()
     sources = dict(params.sources)
-    derived = {**params.schema.derived_sources, **{ks: stack_source(sd) for sd, ks in STACK_KEYS.items()}}
-    for key, how in derived.items():           # derived again from the new set (k_s from its stack)
+    derived = {**params.schema.derived_sources, **{ks: stack_source(sd) for sd, ks in STACK_KEYS.items()},
+               **{key: face_source(sd) for sd, key in FACE_KEYS.items()}}
+    for key, how in derived.items():           # derived again from the new set (k_s and D_v from its stack)
         if sources.get(key) == how or key == STACK_KEYS[d]:
             values[key] = None
             sources.pop(key, None)
@@ -525,6 +530,7 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
            stacks: dict[str, Any], label: str | None = None, type_name: str = DEFAULT_TYPE) -> DamperParams:
     label = label or name
     schema = schema_for(type_name)
+    _valve_diameters(values, sources, stacks, label, schema.by_name)
     for key in schema.keys:
         if values.get(key.name) is None:
             if key.name in schema.defaults:
@@ -567,6 +573,37 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
 def stack_source(direction: str) -> str:
     """The source of a k_s computed from the *direction* stack."""
     return f"computed from [stack.{direction}] by (B.1)-(B.6)"
+
+
+#: the valve diameter each stack gives: D_v of (4.40) is the diameter of the stack's face shim (on the piston)
+FACE_KEYS = {"compression": "D_v_c", "rebound": "D_v_r"}
+#: a given D_v and its face shim's diameter closer than this [m] agree: set files write diameters to 0.001 mm,
+#: so below 1 um a difference is the rounding of the written numbers, not another shim
+FACE_TOLERANCE = 1e-6
+
+
+def face_source(direction: str) -> str:
+    """The source of a D_v taken from the *direction* stack's face shim."""
+    return f"derived from [stack.{direction}]: the diameter of its face shim, on the piston (4.40)"
+
+
+def _valve_diameters(values: dict[str, float | None], sources: dict[str, str], stacks: Mapping[str, Any],
+                     label: str, keys: Mapping[str, Key]) -> None:
+    """D_v_c, D_v_r from the face shims of the set's stacks (4.40) when not given (or derived before, so that
+    they follow a changed stack); a given value that contradicts its stack is kept and warned about, both named."""
+    for direction, key in FACE_KEYS.items():
+        if direction not in stacks or key not in keys:
+            continue
+        radius = face_shim_radius(stacks[direction], f"{label} [stack.{direction}]")
+        if radius is None:
+            continue                    # a stack without shims: refused by the Stack itself
+        face, given = 2.0 * radius, values.get(key)
+        if given is None or sources.get(key) == face_source(direction):
+            values[key], sources[key] = face, face_source(direction)
+        elif abs(given - face) > FACE_TOLERANCE:
+            warn(f"{label}: {key} = {given * 1e3:g} mm is given, but the face shim of [stack.{direction}] (the shim "
+                 f"on the piston, the valve of (4.40)) is {face * 1e3:g} mm in diameter; the given {key} = "
+                 f"{given * 1e3:g} mm is used: leave {key} out to follow the stack", GeometryWarning, stacklevel=3)
 
 
 #: the keys _check_geometry reads (a damper type without them, e.g. one without piston ports, is not checked)

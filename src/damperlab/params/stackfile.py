@@ -26,6 +26,8 @@ by :class:`damperlab.physics.shimstack.Stack`.
 """
 from __future__ import annotations
 
+import json
+import os
 import threading
 from collections.abc import Callable, Mapping
 from importlib import resources
@@ -227,6 +229,30 @@ def read_stack_mapping(d: Mapping[str, Any], label: str,
     out["description"] = str(d.get("description", d.get("name", "")))
     out["source"] = str(d.get("source", ""))
     return out
+
+
+_FACE: dict = {}                # face_shim_radius's radii, by content (content_cached)
+
+
+def face_shim_radius(table: Mapping[str, Any], label: str) -> float | None:
+    """The radius r_k [m] of a stack table's face shim, the first ``[[shim]]``, which lies on the piston and is
+    the valve of (4.40) (its diameter is the set's D_v); None for a table without shims (refused by the Stack).
+
+    Parameters
+    ----------
+    table : Mapping
+        A stack table as in a set's ``[stack.*]`` (inline, or ``file = "..."``).
+    label : str
+        How messages name the stack.
+    """
+    def build() -> float | None:
+        shims = read_stack_mapping(table, label)["shims"]
+        return float(shims[0][0]) if shims else None
+    try:
+        key = (json.dumps(table, sort_keys=True), label, os.getcwd())
+    except (TypeError, ValueError):             # not plain data: read it each time
+        return build()
+    return content_cached(_FACE, key, build)
 
 
 def _read_shim(s: Any, i: int, k: int, label: str) -> tuple[float, float]:
