@@ -19,6 +19,7 @@ from damperlab.design import load_catalogue
 from damperlab.design.search import Problem, Target
 from damperlab.errors import DamperlabError
 from damperlab.params import load_damper
+from damperlab.params.export import export_set
 from damperlab.params.loader import DATA
 from damperlab.vehicle.dampers import damper_from_spec
 
@@ -65,7 +66,7 @@ def test_settings_live_in_the_sets_file_and_the_export_writes_them_back(tmp_path
         params = load_damper(name)
         assert set(doc["settings"]) == set(params.settings) == set(params.schema.settings), name
         assert not set(doc["parameters"]) & set(params.settings), name
-    files = dl.params.export.export_set(load_damper("tfx-baseline", {"n_c": 20}), tmp_path, name="mine")
+    files = export_set(load_damper("tfx-baseline", {"n_c": 20}), tmp_path, name="mine")
     doc = tomllib.loads(files[0].read_text(encoding="utf-8"))
     assert doc["settings"]["n_c"]["value"] == 20 and "n_c" not in doc["parameters"]
     assert load_damper(files[0]).settings == {"n_c": 20}
@@ -128,3 +129,61 @@ def test_design_prints_the_settings_of_its_design(capsys, tmp_path):
                          "--maxiter", "4", "--popsize", "4", "--workers", "1", "--out", tmp_path / "d2.toml", "--json")
     assert code == 0, err
     assert json.loads(out)["start_settings"] == {"n_c": 0} and json.loads(out)["settings"] == {"n_c": best}
+
+
+# ---- finding 9, section 5: derived geometry follows its source
+
+#: tfx-baseline's rebound stack with a 22 mm face shim (the file's own has 20 mm)
+WIDER_REBOUND = {"clamp_radius": "4 mm", "seat_radius": "6.2 mm",
+                 "shim": [{"radius": "11 mm", "thickness": "0.40 mm"}, {"radius": "9.5 mm", "thickness": "0.30 mm"}]}
+
+
+def test_the_valve_diameter_follows_a_changed_face_shim(tmp_path):
+    """Finding 9: D_v_r stayed 20 mm when the rebound stack's face shim was changed to 22 mm."""
+    base = load_damper("tfx-baseline")
+    wider = base.with_stack("rebound", WIDER_REBOUND)
+    assert wider.D_v_r == pytest.approx(0.022, rel=1e-12) and wider.D_v_c == base.D_v_c
+    assert wider.replace(p_gas0="12 bar").D_v_r == wider.D_v_r          # a later change keeps it derived
+    # the stack replaced by a stiffness keeps the last face shim's diameter (nothing left to follow)
+    assert wider.replace(k_s_r=4e5).D_v_r == wider.D_v_r
+    # an exported set leaves D_v out, so an edit of its stack file moves it
+    files = export_set(base, tmp_path, name="mine")
+    assert "D_v_r" not in tomllib.loads(files[0].read_text(encoding="utf-8"))["parameters"]
+    rebound = tmp_path / "stacks" / "mine-rebound.toml"
+    rebound.write_text(rebound.read_text(encoding="utf-8").replace('radius = "10 mm"', 'radius = "11 mm"'),
+                       encoding="utf-8")
+    assert load_damper(files[0]).D_v_r == pytest.approx(0.022, rel=1e-12)
+
+
+def test_a_given_valve_diameter_that_contradicts_its_stack_is_warned_about(tmp_path):
+    with pytest.warns(dl.errors.GeometryWarning, match=r"D_v_r = 22 mm is given, but the face shim of "
+                                                       r"\[stack.rebound\] .* is 20 mm in diameter"):
+        given = load_damper("tfx-baseline", {"D_v_r": "22 mm"})
+    assert given.D_v_r == pytest.approx(0.022, rel=1e-12)               # the given value is used
+    with pytest.warns(dl.errors.GeometryWarning, match=r"D_v_r = 20 mm is given, but .* is 22 mm in diameter"):
+        load_damper("tfx-baseline").with_stack("rebound", WIDER_REBOUND).replace(D_v_r="20 mm")
+    text = (DATA / "tfx-baseline.toml").read_text(encoding="utf-8")
+    mine = tmp_path / "mine.toml"
+    mine.write_text(text.replace("[parameters]\n", '[parameters]\nD_v_c = { value = 28, unit = "mm", source = "mine" }\n'),
+                    encoding="utf-8")
+    with pytest.warns(dl.errors.GeometryWarning, match=r"mine.toml: D_v_c = 28 mm is given, .* 30 mm in diameter"):
+        assert load_damper(mine).D_v_c == pytest.approx(0.028, rel=1e-12)
+    # a value that agrees with its stack (to the 0.001 mm a set file writes) is no contradiction
+    agree = tmp_path / "agree.toml"
+    agree.write_text(text.replace("[parameters]\n", '[parameters]\nD_v_c = { value = 30.0004, unit = "mm", '
+                                                    'source = "mine" }\n'), encoding="utf-8")
+    assert load_damper(agree).D_v_c == pytest.approx(0.0300004, rel=1e-12)
+
+
+def test_the_bundled_sets_load_without_warnings_and_keep_their_valve_diameters():
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sets = {name: load_damper(name) for name in dl.list_dampers()}
+    for name, params in sets.items():
+        for direction, key in (("compression", "D_v_c"), ("rebound", "D_v_r")):
+            if direction in params.stacks:
+                assert params.sources[key].startswith(f"derived from [stack.{direction}]"), (name, key)
+    # the values the sets gave before (30 and 20 mm): exactly, so that they simulate bit for bit as before
+    for name in ("tfx-baseline-thesis", "tfx-modified-thesis", "tfx-baseline"):
+        assert (sets[name].D_v_c, sets[name].D_v_r) == (30.0e-3, 20.0e-3)
