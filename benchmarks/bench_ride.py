@@ -38,7 +38,7 @@ def main() -> None:
     ap.add_argument("--length", type=float, default=1000.0, help="road length [m] (default 1000)")
     args = ap.parse_args()
     bike = HalfBike(load_vehicle("bmw-r1200gs-adventure"))
-    params, setup = load_ride_damper("tfx-baseline")
+    params, setup = load_ride_damper("tfx-baseline", {"n_c": 20})     # the bleed open, as its bore is fitted for
     phys = PhysicalDamper(params, setup)
     lut = LookupDamper.from_damper(params, setup)
     lin = LinearDamper(4340.0)

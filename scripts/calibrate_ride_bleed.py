@@ -20,8 +20,8 @@ state its ride setting; 20 clicks is the middle of the settings 10-40 of its
 stage-2 estimation, Section 5.2) gives 4.34 kN*s/m averaged over seeds 1-3 of
 1 km roads, and prints the Section 5.4 check before and after. Its result,
 D_b = 3.35 mm and theta = 86.14 deg, is stored in tfx-baseline-thesis.toml and
-tfx-modified-thesis.toml (same damper body); the ride opens the bleed to n_c = 20
-(damperlab.vehicle.dampers.RIDE_SETUPS).
+tfx-modified-thesis.toml (same damper body); ride them with `--set n_c=20` for that
+ride (the sets' own [settings] keep the bleed closed, issue 27).
 
 Run: python scripts/calibrate_ride_bleed.py [--damper NAME] [--n-c 20] [--seeds 3]
 """

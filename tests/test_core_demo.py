@@ -86,8 +86,8 @@ def test_user_damper_is_named_and_used(reports):
     assert "k_s_c = 1.5 MN/m" in doc and "tfx-modified" not in doc.split("Rig data")[0]
     assert (user.parent / "shimstack_tfx-baseline_rebound.png").is_file()
     assert not (user.parent / "shimstack_tfx-baseline_compression.png").exists()
-    # ride: the bundled set's ride set-up (n_c = 20) is overridden by the user's n_c = 10
-    assert "ride set-up (n_c = 20) under the --set overrides, i.e. ridden with n_c = 10, k_s_c = 1.5e6" in doc
+    # ride: at the set's settings under the user's n_c = 10, as every command (issue 27)
+    assert "at its settings (n_c = 10 clicks)" in doc
     # estimation: left out in quick mode, with a note that it is the baseline's demonstration
     assert "Left out in quick mode" in doc and "known-truth demonstration" in doc
 

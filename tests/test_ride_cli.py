@@ -54,7 +54,7 @@ def test_ride_text_and_plot(capsys, tmp_path):
                          "--formulation", "printed", "--plot", str(tmp_path), "--coupling-error")
     assert code == 0
     assert "printed: modes 1.08 Hz and 10.7 Hz" in out
-    assert "n_c = 20" in out                   # the baseline's ride set-up is shown
+    assert "settings: n_c = 0 clicks" in out   # the set's own settings are shown (issue 27)
     assert "subcycled vs single rate" in out
     assert (tmp_path / "ride_time.png").stat().st_size > 10_000
     assert (tmp_path / "ride_psd.png").stat().st_size > 10_000
@@ -143,7 +143,7 @@ def test_ride_compare_json(capsys):
     assert code == 0
     doc = json.loads(out)
     assert doc["thesis_d_s_nspm"] == 4340.0
-    assert doc["damper_setup"]["n_c"] == "20"
+    assert doc["settings"] == {"n_c": 0} and doc["damper_setup"] == {}    # the set's own settings (issue 27)
     b = doc["cases"][0]
     assert (b["road"], b["speed_mps"]) == ("B", pytest.approx(50 / 3.6))
     assert b["models"]["physical"]["thesis"]["rms_weighted_acc_mps2"] == 0.33

@@ -8,8 +8,7 @@ import pytest
 
 from damperlab.errors import DamperlabError, LimitWarning
 from damperlab.vehicle.compare import rel_key, subcycling_error
-from damperlab.vehicle.dampers import (LinearDamper, LookupDamper, PhysicalDamper, RIDE_SETUPS, damper_from_spec,
-                                       load_ride_damper)
+from damperlab.vehicle.dampers import LinearDamper, LookupDamper, PhysicalDamper, damper_from_spec, load_ride_damper
 from damperlab.vehicle.halfbike import HalfBike
 from damperlab.vehicle.params import load_vehicle
 from damperlab.vehicle.ride import ride
@@ -23,7 +22,8 @@ def bike():
 
 @pytest.fixture(scope="module")
 def physical():
-    params, applied = load_ride_damper("tfx-baseline")
+    # the baseline with its bleed open, the setting its bleed bore is fitted to for the ride
+    params, applied = load_ride_damper("tfx-baseline", {"n_c": 20})
     return PhysicalDamper(params, applied)
 
 
@@ -70,24 +70,20 @@ def test_subcycled_coupling_against_single_rate(bike, physical):
     assert err["nrms_sprung_acc"] < 3 * nrms_linear
 
 
-def test_ride_set_up_of_the_baseline(bike, physical):
-    # the bundled baseline is ridden with its bleed open (RIDE_SETUPS); its equivalent damping on
-    # the B road is the thesis' 4.34 kN*s/m (scripts/choose_bounded_bleed.py fits it on seeds 1-3 of
-    # 1 km; one 300 m road scatters by a few %), the stored set (bleed closed) is far stiffer
+def test_ride_bleed_of_the_baseline(bike, physical):
+    # the bundled baseline's bleed bore is fitted so that, ridden with the bleed open at n_c = 20, its equivalent
+    # damping on the B road is the thesis' 4.34 kN*s/m (scripts/choose_bounded_bleed.py fits it on seeds 1-3 of
+    # 1 km; one 300 m road scatters by a few %); as stored (its [settings]: bleed closed) it is far stiffer
     assert physical.params.n_c == 20 and physical.params.D_b == pytest.approx(6.292e-3)
-    assert "n_c = 20" in physical.label
+    assert "n_c = 20 clicks" in physical.label
     road = IsoRoad("B", 300, seed=2)
     d_ride = ride(bike, road, 50 / 3.6, physical, progress=False).metrics["equivalent_damping_nspm"]
     assert d_ride == pytest.approx(4340.0, rel=0.10)
-    stored = damper_from_spec("physical:tfx-baseline", setup=False)
-    assert stored.params.n_c == 0 and not stored.setup
+    stored = damper_from_spec("physical:tfx-baseline")        # issue 27: every command rides the set's settings
+    assert stored.params.n_c == 0 and not stored.setup and stored.settings == {"n_c": 0}
     d_stored = ride(bike, road, 50 / 3.6, stored, progress=False).metrics["equivalent_damping_nspm"]
     assert d_stored > 3 * d_ride
-    # --set goes on top of the set-up; other sets are taken as stored
     assert damper_from_spec("physical:tfx-baseline", {"n_c": "30"}).params.n_c == 30
-    assert damper_from_spec("physical:tfx-modified-thesis").setup == {}
-    # the bounded sets (issue 11) have their bleed fitted to the ride at n_c = 20, the thesis variant too
-    assert set(RIDE_SETUPS) == {"tfx-baseline", "tfx-baseline-thesis", "tfx-modified"}
 
 
 def test_look_up_table_is_the_pvp_of_the_physical_model(physical):
@@ -98,7 +94,7 @@ def test_look_up_table_is_the_pvp_of_the_physical_model(physical):
     assert v.max() == pytest.approx(2 * math.pi * 2.5 * 0.039, rel=0.01)
     assert v[v > 0].min() == pytest.approx(2 * math.pi * 0.1 * 0.039, rel=0.01)
     assert np.all(F[v > 0] < 0) and np.all(np.diff(F) < 0)        # resists motion, monotone
-    assert "n_c = 20" in lut.label
+    assert "n_c = 0 clicks" in lut.label and lut.settings == {"n_c": 0}
 
 
 @pytest.mark.filterwarnings("ignore:tyre lift-off:damperlab.errors.LimitWarning")   # the same ride, not under test

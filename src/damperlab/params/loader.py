@@ -295,10 +295,14 @@ def _check_stacks(params: Any, label: str) -> None:
         stack = params_stack(params, direction)
         if stack is None:
             continue
-        widest = max(s.radius for s in stack.shims)
-        if params.D_c is not None and widest > params.D_c / 2:
-            raise DamperlabError(f"{label}: [stack.{direction}] has a shim of radius {widest * 1e3:g} mm, beyond the "
-                                 f"bore radius D_c / 2 = {params.D_c / 2 * 1e3:g} mm; the stack sits inside the tube")
+        _refuse_wide_shim(label, direction, max(s.radius for s in stack.shims), params.D_c)
+
+
+def _refuse_wide_shim(label: str, direction: str, radius: float, bore: float | None) -> None:
+    """Refuse a shim of *radius* [m] in the *direction* stack beyond the bore radius (the stack sits inside the tube)."""
+    if bore is not None and radius > bore / 2:
+        raise DamperlabError(f"{label}: [stack.{direction}] has a shim of radius {radius * 1e3:g} mm, beyond the "
+                             f"bore radius D_c / 2 = {bore / 2 * 1e3:g} mm; the stack sits inside the tube")
 
 
 def parse_set_option(items: list[str] | None) -> dict[str, str]:
@@ -597,6 +601,7 @@ def _valve_diameters(values: dict[str, float | None], sources: dict[str, str], s
         radius = face_shim_radius(stacks[direction], f"{label} [stack.{direction}]")
         if radius is None:
             continue                    # a stack without shims: refused by the Stack itself
+        _refuse_wide_shim(label, direction, radius, values.get("D_c"))      # named by its stack, not as D_v
         face, given = 2.0 * radius, values.get(key)
         if given is None or sources.get(key) == face_source(direction):
             values[key], sources[key] = face, face_source(direction)

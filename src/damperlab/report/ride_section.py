@@ -11,14 +11,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..params import load_damper, settings_text
 from ..plotting import save
 from ..plotting.vehicle import comparison_figures, plot_road_psd
 from ..vehicle.comfort import gain_table
 from ..vehicle.compare import HEADERS, METRICS, THESIS_D_S, bump_rides, compare, subcycling_error
-from ..params import load_damper, settings_text
 from ..vehicle.halfbike import Formulation, HalfBike
 from ..vehicle.params import load_vehicle
-from ..vehicle.ride import ride
 from ..vehicle.roads import IsoRoad, band_levels
 
 VEHICLE = "bmw-r1200gs-adventure"
@@ -43,7 +42,7 @@ def section(report, quick: bool = False, params=None) -> None:
     seeds, length = ((1,), 300.0) if quick else ((1, 2, 3), 1000.0)
     how = (f"The damper is {name} ({params.type}) at its settings ({settings_text(params)}), as every command "
            "uses it (the set's [settings]; --set n_c=... rides another bleed setting)"
-           + (f": of the plausible bundled sets it shows the largest difference between its look-up table and its "
+           + (": of the plausible bundled sets it shows the largest difference between its look-up table and its "
               "physical model (README, 'Hysteresis')" if default else "") + "; ")
     # the standard programme's linear damper is the thesis' own, so that its columns reproduce Tables 6.3/6.4
     # whatever bleed the baseline is ridden at; another damper gets its own equivalent damping
