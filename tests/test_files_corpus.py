@@ -102,7 +102,10 @@ def test_impossible_geometry_is_refused(case, tmp_path):
     changes, needle = GEOMETRY[case]
     text = BASELINE
     for k, v in changes.items():
-        text = _set_value(text, k, v)
+        if re.search(rf"^{k}\s*=", text, re.MULTILINE):
+            text = _set_value(text, k, v)
+        else:       # D_v_c follows the face shim of its stack (issue 27); given explicitly, it is checked all the same
+            text = text.replace("[parameters]\n", f'[parameters]\n{k} = {{ value = {v}, unit = "mm", source = "x" }}\n', 1)
     f = tmp_path / "geo.toml"
     f.write_text(text)
     code, _, err = cli("params", "show", f)
