@@ -87,9 +87,9 @@ def test_ride_takes_the_lut_pvp_writes(tmp_path):
     assert code == 0, err
     from_file = json.loads(out)
     code, out, err = cli("ride", "--road", "B", "--speed", "50", "--length", "200", "--damper", "lut:tfx-baseline",
-                         "--json")
+                         "--set", "n_c=20", "--json")
     assert code == 0, err
-    built = json.loads(out)                                   # the same table, built in the ride (n_c = 20 set-up)
+    built = json.loads(out)                                   # the same table, built in the ride at the same n_c
     assert from_file["damper_model"] == "lut" and from_file["x_max_m"] == pytest.approx(0.078)
     assert from_file["rms_sprung_acc_mps2"] == pytest.approx(built["rms_sprung_acc_mps2"], rel=1e-6)
     code, out, err = cli("ride", "--road", "B", "--speed", "50", "--damper", f"lut:{tmp_path / 'nope.csv'}")
