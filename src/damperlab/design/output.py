@@ -31,6 +31,8 @@ def design_toml(params: Any, *, name: str, description: str, varied: dict[str, A
     lines = ["# written by `damperlab design`: the best design found; load it with --damper THIS_FILE", "[meta]",
              f"name = {_q(name)}", f"description = {_q(description)}", "", "[parameters]"]
     keys = params.schema.keys if hasattr(params, "schema") else DAMPER_KEYS      # the damper type's keys
+    settings = set(getattr(params, "settings", {}))       # the adjuster positions go in [settings] (issue 27)
+    tables: dict[bool, list[str]] = {False: lines, True: ["", "[settings]"]}
     for k in keys:
         v = getattr(params, k.name, None)
         src = str(params.sources.get(k.name, ""))
@@ -39,7 +41,9 @@ def design_toml(params: Any, *, name: str, description: str, varied: dict[str, A
         src = "damperlab design (searched)" if k.name in varied else (src or "of the starting set")
         unit = _unit(k.dimension)
         val = _q(v) if isinstance(v, str) else int(v) if k.integer else repr(float(v))   # a choice key: its name
-        lines.append(f"{k.name} = {{ value = {val}, unit = {_q(unit)}, source = {_q(src)} }}")
+        tables[k.name in settings].append(f"{k.name} = {{ value = {val}, unit = {_q(unit)}, source = {_q(src)} }}")
+    if len(tables[True]) > 2:
+        lines += tables[True]
     for d in ("compression", "rebound"):
         st = params_stack(params, d) if d in params.stacks else None
         if st is None:
