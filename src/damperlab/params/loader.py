@@ -9,7 +9,6 @@ A parameter-set file looks like::
 
     [parameters]
     D_c = { value = 46.0, unit = "mm", source = "representative: ..." }
-    n_c = { value = 0, unit = "1", source = "Section 4.5" }
 
     [settings]            # the adjuster positions every command uses unless --set gives others
     n_c = { value = 0, unit = "1", source = "Section 4.5: clicks from closed" }
@@ -18,7 +17,9 @@ A parameter-set file looks like::
     ...
 
 Every value carries its unit and its source. The file is validated once on
-load into an immutable :class:`DamperParams` in SI units (angles in rad).
+load into an immutable :class:`DamperParams` in SI units (angles in rad). The
+valve diameters D_v_c, D_v_r follow the face shims of the stacks when the file
+leaves them out (4.40); a given one that contradicts its stack is warned about.
 Nothing here imports the physics: what follows from the parameters (areas,
 volumes, a stack's stiffness) is derived in :mod:`damperlab.physics`.
 """
