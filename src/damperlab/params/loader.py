@@ -9,13 +9,17 @@ A parameter-set file looks like::
 
     [parameters]
     D_c = { value = 46.0, unit = "mm", source = "representative: ..." }
-    n_c = { value = 0, unit = "1", source = "Section 4.5" }
+
+    [settings]            # the adjuster positions every command uses unless --set gives others
+    n_c = { value = 0, unit = "1", source = "Section 4.5: clicks from closed" }
 
     [stack.compression]   # optional shim stack instead of k_s_c (Appendix B)
     ...
 
 Every value carries its unit and its source. The file is validated once on
-load into an immutable :class:`DamperParams` in SI units (angles in rad).
+load into an immutable :class:`DamperParams` in SI units (angles in rad). The
+valve diameters D_v_c, D_v_r follow the face shims of the stacks when the file
+leaves them out (4.40); a given one that contradicts its stack is warned about.
 Nothing here imports the physics: what follows from the parameters (areas,
 volumes, a stack's stiffness) is derived in :mod:`damperlab.physics`.
 """
@@ -30,10 +34,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, cast
 
-from ..errors import DamperlabError, warn
+from ..errors import DamperlabError, GeometryWarning, warn
 from ..units import dimension_of, parse_quantity, to_si
 from .damper import STACK_KEYS, DamperParams
 from .schema import DEFAULT_TYPE, Key, schema_for
+from .stackfile import face_shim_radius
 
 DATA = resources.files("damperlab.params") / "data"
 
@@ -100,7 +105,7 @@ class SetDocument:
 
 def read_set(name_or_path: str | Path, kind: str = "damper", data: Any = None,
              bundled_names: Callable[[], list[str]] | None = None,
-             tables: tuple[str, ...] = ("meta", "parameters", "stack")) -> SetDocument:
+             tables: tuple[str, ...] = ("meta", "parameters", "settings", "stack")) -> SetDocument:
     """The one reader of damper and vehicle sets: resolve a bundled name or a path, parse, check the tables.
 
     Parameters
@@ -232,7 +237,7 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     keys = schema_for(type_name).by_name
     values: dict[str, float | None] = {}
     sources: dict[str, str] = {}
-    for k, entry in raw.items():
+    for k, entry in {**raw, **_settings_table(doc, raw, type_name, label)}.items():
         if k not in keys:
             raise DamperlabError(f"{label}: parameter {k!r} is unknown to a {type_name} damper; known keys: {', '.join(keys)}")
         values[k], sources[k] = _value_from_entry(keys[k], entry, label)
@@ -261,6 +266,27 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     return params
 
 
+def _settings_table(doc: Mapping[str, Any], raw: Mapping[str, Any], type_name: str, label: str) -> dict[str, Any]:
+    """The ``[settings]`` table of a set: the adjuster positions it is used at (the type's ``settings`` keys).
+
+    A set may also give them in ``[parameters]`` (the layout before issue 27), but not in both.
+    """
+    table = doc.get("settings", {})
+    if not isinstance(table, Mapping):
+        raise DamperlabError(f"{label}: 'settings' must be a table ([settings] with the adjuster positions, "
+                             "e.g. n_c = 20)")
+    allowed = schema_for(type_name).settings
+    for k in table:
+        if k not in allowed:
+            raise DamperlabError(f"{label}: [settings] {k} is not an adjuster of a {type_name} damper; [settings] "
+                                 f"holds the adjuster positions ({', '.join(allowed) or 'none for this type'}), "
+                                 "every other value belongs in [parameters]")
+        if k in raw:
+            raise DamperlabError(f"{label}: {k} is given in both [parameters] and [settings]; keep the one in "
+                                 "[settings]")
+    return dict(table)
+
+
 def _check_stacks(params: Any, label: str) -> None:
     """Read the set's shim stacks now (a bad or self-referencing stack file is refused at load, not mid-run)
     and refuse a shim wider than the bore."""
@@ -271,10 +297,14 @@ def _check_stacks(params: Any, label: str) -> None:
         stack = params_stack(params, direction)
         if stack is None:
             continue
-        widest = max(s.radius for s in stack.shims)
-        if params.D_c is not None and widest > params.D_c / 2:
-            raise DamperlabError(f"{label}: [stack.{direction}] has a shim of radius {widest * 1e3:g} mm, beyond the "
-                                 f"bore radius D_c / 2 = {params.D_c / 2 * 1e3:g} mm; the stack sits inside the tube")
+        _refuse_wide_shim(label, direction, max(s.radius for s in stack.shims), params.D_c)
+
+
+def _refuse_wide_shim(label: str, direction: str, radius: float, bore: float | None) -> None:
+    """Refuse a shim of *radius* [m] in the *direction* stack beyond the bore radius (the stack sits inside the tube)."""
+    if bore is not None and radius > bore / 2:
+        raise DamperlabError(f"{label}: [stack.{direction}] has a shim of radius {radius * 1e3:g} mm, beyond the "
+                             f"bore radius D_c / 2 = {bore / 2 * 1e3:g} mm; the stack sits inside the tube")
 
 
 def _warn_unused(params: DamperParams, raw: Mapping[str, Any], label: str) -> None:
@@ -415,6 +445,9 @@ def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str,
             derived[ks] = stack_source(direction)
         elif direction in stacks:       # a stack's stiffness is computed again from the new values
             derived[ks] = sources.get(ks, "")
+    for direction, key in FACE_KEYS.items():
+        if direction in stacks:         # D_v follows its stack's face shim (a stack replaced by k_s leaves it)
+            derived[key] = face_source(direction)
     for key, how in derived.items():
         # a value the loader derived (f_m from f_v, D_wp_r from D_wp, k_s from a stack) is derived again
         if sources.get(key) == how and key in values:
@@ -454,8 +487,9 @@ def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams
                              f"file name; got {type(stack).__name__}")
     values = params.to_dict()
     sources = dict(params.sources)
-    derived = {**params.schema.derived_sources, **{ks: stack_source(sd) for sd, ks in STACK_KEYS.items()}}
-    for key, how in derived.items():           # derived again from the new set (k_s from its stack)
+    derived = {**params.schema.derived_sources, **{ks: stack_source(sd) for sd, ks in STACK_KEYS.items()},
+               **{key: face_source(sd) for sd, key in FACE_KEYS.items()}}
+    for key, how in derived.items():           # derived again from the new set (k_s and D_v from its stack)
         if sources.get(key) == how or key == STACK_KEYS[d]:
             values[key] = None
             sources.pop(key, None)
@@ -530,6 +564,7 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
            stacks: dict[str, Any], label: str | None = None, type_name: str = DEFAULT_TYPE) -> DamperParams:
     label = label or name
     schema = schema_for(type_name)
+    _valve_diameters(values, sources, stacks, label, schema.by_name)
     for key in schema.keys:
         if values.get(key.name) is None:
             if key.name in schema.defaults:
@@ -572,6 +607,38 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
 def stack_source(direction: str) -> str:
     """The source of a k_s computed from the *direction* stack."""
     return f"computed from [stack.{direction}] by (B.1)-(B.6)"
+
+
+#: the valve diameter each stack gives: D_v of (4.40) is the diameter of the stack's face shim (on the piston)
+FACE_KEYS = {"compression": "D_v_c", "rebound": "D_v_r"}
+#: a given D_v and its face shim's diameter closer than this [m] agree: set files write diameters to 0.001 mm,
+#: so below 1 um a difference is the rounding of the written numbers, not another shim
+FACE_TOLERANCE = 1e-6
+
+
+def face_source(direction: str) -> str:
+    """The source of a D_v taken from the *direction* stack's face shim."""
+    return f"derived from [stack.{direction}]: the diameter of its face shim, on the piston (4.40)"
+
+
+def _valve_diameters(values: dict[str, float | None], sources: dict[str, str], stacks: Mapping[str, Any],
+                     label: str, keys: Mapping[str, Key]) -> None:
+    """D_v_c, D_v_r from the face shims of the set's stacks (4.40) when not given (or derived before, so that
+    they follow a changed stack); a given value that contradicts its stack is kept and warned about, both named."""
+    for direction, key in FACE_KEYS.items():
+        if direction not in stacks or key not in keys:
+            continue
+        radius = face_shim_radius(stacks[direction], f"{label} [stack.{direction}]")
+        if radius is None:
+            continue                    # a stack without shims: refused by the Stack itself
+        _refuse_wide_shim(label, direction, radius, values.get("D_c"))      # named by its stack, not as D_v
+        face, given = 2.0 * radius, values.get(key)
+        if given is None or sources.get(key) == face_source(direction):
+            values[key], sources[key] = face, face_source(direction)
+        elif abs(given - face) > FACE_TOLERANCE:
+            warn(f"{label}: {key} = {given * 1e3:g} mm is given, but the face shim of [stack.{direction}] (the shim "
+                 f"on the piston, the valve of (4.40)) is {face * 1e3:g} mm in diameter; the given {key} = "
+                 f"{given * 1e3:g} mm is used: leave {key} out to follow the stack", GeometryWarning, stacklevel=3)
 
 
 #: the keys _check_geometry reads (a damper type without them, e.g. one without piston ports, is not checked)

@@ -165,12 +165,16 @@ class Schema:
         ``unused(name, values, keys)``: one sentence naming those of *keys* that a set *name* with these SI
         *values* does not use (a key of a valve law it does not select,
         :func:`damperlab.physics.valves.laws.unused_sentence`), or None; ``--set`` refuses such a key.
+    settings : tuple of str
+        The type's external adjuster keys (clicks, ``n_c``): the positions a set is used at, which a set
+        file holds in its ``[settings]`` table and every command prints (the model's ``settings``).
     """
     keys: tuple[Key, ...]
     defaults: Mapping[str, float | None] = field(default_factory=dict)
     finish: Callable[[dict, dict, dict, str], None] | None = None
     derived_sources: Mapping[str, str] = field(default_factory=dict)
     unused: Callable[[str, Mapping[str, float | None], tuple[str, ...]], str | None] | None = None
+    settings: tuple[str, ...] = ()
 
     @functools.cached_property
     def by_name(self) -> dict[str, Key]:
