@@ -17,6 +17,21 @@ Every file damperlab writes goes through this module:
   ``--force``; replacing damperlab's own earlier output is said once on stderr.
 * **Report folders** holding files damperlab did not write are refused without
   ``--force``; damperlab never deletes anything in them.
+* **Sidecars** (issue 27). The metadata of a table go into the JSON sidecar ``<file>.json``
+  (``run.csv.json``) that says inside that it is damperlab's: the key :data:`SIDECAR_KEY`
+  (``"damperlab_sidecar": 1``), or, in sidecars written before that key, a ``written_by``
+  value that starts with :data:`MARK` (no other JSON starts so). A JSON file there that says
+  neither is the user's: damperlab refuses, before any work and with or without ``--force``,
+  to write a table whose sidecar would replace it (:func:`check_sidecar`). The reader takes
+  ``run.csv.json`` as the record's metadata by its name (damperlab's, or one the user wrote for
+  it), but ``run.json`` only when it says it is damperlab's sidecar; a user's own ``run.json``
+  is left alone (:func:`damperlab.rig.measurement.sidecar_of`).
+* **A file is what its name says** (issue 27). A table is written in the format its
+  extension names (:data:`TABLE_SUFFIXES`: CSV, Excel through openpyxl, MATLAB through
+  :func:`scipy.io.savemat`, Parquet through pyarrow) by the one writer :func:`write_columns`,
+  a figure in png, pdf or svg (:data:`FIGURE_SUFFIXES`, :func:`save_figure`); any other
+  extension is refused before any work (:func:`check_format`). The binary tables carry
+  no readable mark and are known as damperlab's by their folder's :data:`REGISTRY`.
 
 Outside a command session (the Python API) writes are still atomic, but there
 is no input list and no ownership check: the caller decides what to overwrite.
@@ -26,10 +41,13 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import dataclasses
+import io
+import math
 import os
+import re
 import sys
 import tempfile
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
@@ -37,6 +55,21 @@ from .errors import DamperlabError
 
 #: the text by which damperlab recognises its own files (in a comment, a metadata line, PNG/HTML metadata)
 MARK = "written by damperlab"
+#: the key by which a JSON sidecar says that damperlab wrote it; its value is the sidecar layout's version
+SIDECAR_KEY = "damperlab_sidecar"
+SIDECAR_VERSION = 1
+#: the largest sidecar looked into when deciding whose it is [bytes]
+_SIDECAR_MAX_BYTES = 1 << 20
+#: the table formats damperlab writes, by file extension (``.txt`` is CSV text too)
+TABLE_SUFFIXES = {".csv": "csv", ".txt": "csv", ".xlsx": "xlsx", ".mat": "mat", ".parquet": "parquet"}
+#: the figure formats damperlab writes, by file extension
+FIGURE_SUFFIXES = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+#: what a damper set (``design``, ``fit``, ``identify --out``) is written as
+SET_FILE_SUFFIXES = {".toml": "toml"}
+#: the most data rows of an Excel sheet (one more row holds the header)
+XLSX_MAX_ROWS = 1_048_575
+#: a MATLAB variable name: a letter, then letters, digits and underscores, at most 63 characters (namelengthmax)
+_MATLAB_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,62}")
 #: how far into a file the mark is looked for
 _MARK_WINDOW = 16384
 _PART_SUFFIX = ".part"
@@ -222,19 +255,107 @@ def is_own_file(path: str | Path) -> bool:
         return False
     if MARK.encode() in head:
         return True
-    side = p.with_name(p.name + ".json")           # a file in a foreign format (a dyno export) with a sidecar
-    if side.is_file() and not p.name.endswith(".json"):
-        try:
-            with side.open("rb") as fh:
-                if MARK.encode() in fh.read(_MARK_WINDOW):
-                    return True
-        except OSError:
-            pass
+    side = sidecar_path(p)           # a file in a foreign format (a dyno export) with damperlab's sidecar
+    if side.is_file() and not p.name.endswith(".json") and is_damperlab_sidecar(read_sidecar(side)):
+        return True
     first = head.split(b"\n", 1)[0].strip().decode("utf-8", "replace")
     if any(first == h() for h in _OWN_HEADERS) or _registered(p):
         return True
     _load_header_registries()       # a command that loaded no model (rig export, process) still knows them
     return any(first == h() for h in _OWN_HEADERS)
+
+
+def sidecar_path(path: str | Path) -> Path:
+    """The JSON sidecar damperlab writes beside *path*: ``<file>.json`` (``run.csv`` -> ``run.csv.json``).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The table.
+    """
+    p = Path(os.fspath(path))
+    return p.with_name(p.name + ".json")
+
+
+def read_sidecar(path: str | Path) -> Any:
+    """The JSON document in *path*, or None when it cannot be read as JSON (or is larger than a sidecar is).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A JSON file.
+    """
+    import json
+    try:
+        p = Path(path)
+        if p.stat().st_size > _SIDECAR_MAX_BYTES:
+            return None
+        return json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def is_damperlab_sidecar(doc: Any) -> bool:
+    """True when the JSON document *doc* says that damperlab wrote it: the key :data:`SIDECAR_KEY`, or (sidecars
+    written before that key) a ``written_by`` value that starts with :data:`MARK`.
+
+    Parameters
+    ----------
+    doc : Any
+        A parsed JSON document (None: not a sidecar).
+    """
+    if not isinstance(doc, dict):
+        return False
+    version = doc.get(SIDECAR_KEY)
+    if isinstance(version, int) and not isinstance(version, bool):
+        return True
+    written_by = doc.get("written_by")
+    return isinstance(written_by, str) and written_by.startswith(MARK)
+
+
+def check_sidecar(table: str | Path, what: str = "output") -> Path:
+    """Refuse, before any work, a table whose sidecar ``<file>.json`` would replace a JSON file that is not
+    damperlab's (:func:`is_damperlab_sidecar`), ``--force`` or not: a user's file is never overwritten. Returns
+    the sidecar's path (checked as an output, :func:`check_output`).
+
+    Parameters
+    ----------
+    table : str or pathlib.Path
+        The table whose sidecar is to be written.
+    what : str
+        The option or what the table is, for messages.
+    """
+    side = sidecar_path(table)
+    if side.exists() and not (side.is_file() and is_damperlab_sidecar(read_sidecar(side))):
+        raise DamperlabError(f"{what} {table}: its metadata sidecar {side} exists and is not damperlab's (it has no "
+                             f"{SIDECAR_KEY!r} key); damperlab never overwrites it: move it, or choose another name "
+                             f"for {Path(table).name}")
+    return check_output(side, f"{what} (its metadata sidecar)")
+
+
+def write_sidecar(table: str | Path, keys: Mapping[str, Any], what: str) -> Path:
+    """Write the JSON sidecar of *table* (:func:`sidecar_path`): :data:`SIDECAR_KEY`, damperlab's mark as
+    ``written_by``, then *keys*; refused where a JSON file that is not damperlab's stands (:func:`check_sidecar`).
+
+    Parameters
+    ----------
+    table : str or pathlib.Path
+        The table it describes.
+    keys : mapping of str to Any
+        The metadata (JSON values).
+    what : str
+        What the table is, for messages and the mark.
+
+    Returns
+    -------
+    pathlib.Path
+        The sidecar written.
+    """
+    import json
+    side = check_sidecar(table, what)
+    doc = {SIDECAR_KEY: SIDECAR_VERSION, "written_by": mark_line(what),
+           **{k: v for k, v in keys.items() if k not in (SIDECAR_KEY, "written_by")}}
+    return write_text(side, json.dumps(doc, indent=1) + "\n", f"{what} metadata sidecar")
 
 
 def _load_header_registries() -> None:
@@ -516,14 +637,14 @@ def save_figure(fig: Any, path: str | Path, what: str = "figure", **savefig_kwar
     fig : Figure
         The figure.
     path : str or pathlib.Path
-        The target file; its extension names the format.
+        The target file; its extension names the format (:data:`FIGURE_SUFFIXES`: png, pdf, svg).
     what : str
         What it is, for messages.
     savefig_kwargs : Any
         Further arguments of ``Figure.savefig`` (dpi, bbox_inches, ...).
     """
     target = Path(path)
-    fmt = target.suffix[1:].lower() or "png"
+    fmt = check_format(target, what, FIGURE_SUFFIXES)
     meta: dict[str, str] = {}
     if fmt == "png":
         meta = {"Software": mark_line()}
@@ -534,6 +655,196 @@ def save_figure(fig: Any, path: str | Path, what: str = "figure", **savefig_kwar
     return target
 
 
+def check_format(path: str | Path, what: str, formats: Mapping[str, str]) -> str:
+    """The format that *path*'s extension names among *formats* (e.g. :data:`TABLE_SUFFIXES`); any other
+    extension is refused with one line naming the option, the file and the extensions it can write.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The output file.
+    what : str
+        The option or what the file is, for messages (``--out``).
+    formats : mapping of str to str
+        The extensions (lower case, with the dot) it can write, each with its format.
+
+    Returns
+    -------
+    str
+        The format, e.g. ``"xlsx"``.
+    """
+    ext = Path(os.fspath(path)).suffix.lower()
+    if ext not in formats:
+        given = f"{ext} files" if ext else "files without an extension"
+        raise DamperlabError(f"{what} {path}: damperlab does not write {given} here; it writes "
+                             + ", ".join(formats) + " (the format named by the extension)")
+    return formats[ext]
+
+
+def _cell_text(value: Any, fmt: str) -> str:
+    import numpy as np
+    if value is None or (isinstance(value, (float, np.floating)) and math.isnan(value)):
+        return ""
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return fmt % float(value)
+    return str(value)
+
+
+def _is_text(a: Any) -> bool:
+    return a.dtype.kind in "OUS"
+
+
+def _column(values: Any) -> Any:
+    """*values* as a 1-D array: numbers as float64 (a missing value NaN) or int64, anything else as text (a
+    missing value None; True/False as ``true``/``false``), so that every format stores one type per column."""
+    import numpy as np
+    a = np.asarray(values)
+    if a.dtype.kind not in "OUSb":
+        return a
+    items = a.tolist() if a.ndim == 1 else [a.item()] if a.ndim == 0 else list(a)
+
+    def number(v: Any) -> bool:
+        return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+    if a.dtype.kind == "O" and all(v is None or number(v) for v in items) and any(v is not None for v in items):
+        if all(isinstance(v, (int, np.integer)) for v in items):
+            return np.array(items, dtype=np.int64)
+        return np.array([np.nan if v is None else float(v) for v in items], dtype=float)
+    return np.array([None if v is None else _cell_text(v, "%.9g") for v in items], dtype=object)
+
+
+def _csv_bytes(cols: dict[str, Any], fmts: Mapping[str, str]) -> bytes:
+    """The CSV text of *cols*: a header row, then one row per sample (numbers as *fmts* or ``%.9g``, an empty
+    cell for a missing value)."""
+    import csv
+
+    import numpy as np
+    names = list(cols)
+    buf = io.StringIO()
+    buf.write(",".join(names) + "\n")
+    n = len(next(iter(cols.values()))) if cols else 0
+    numeric = all(not _is_text(a) and a.dtype.kind != "b" for a in cols.values()) and n
+    rows = np.column_stack([cols[c] for c in names]) if numeric else None
+    if rows is not None and np.isfinite(rows).all():        # the fast path (a simulation's history)
+        fmt = [fmts.get(c, "%.9g") if cols[c].dtype.kind == "f" else "%d" for c in names]
+        for start in range(0, n, 65536):               # bounded memory for long runs
+            np.savetxt(buf, rows[start:start + 65536], fmt=fmt, delimiter=",")
+        return buf.getvalue().encode("utf-8")
+    w = csv.writer(buf, lineterminator="\n")
+    for k in range(n):
+        w.writerow([_cell_text(cols[c][k], fmts.get(c, "%.9g")) for c in names])
+    return buf.getvalue().encode("utf-8")
+
+
+def _xlsx_bytes(cols: dict[str, Any], what: str, path: Path) -> bytes:
+    """One sheet ``data``: the header row, then the samples (a missing value an empty cell)."""
+    import openpyxl
+    n = len(next(iter(cols.values()))) if cols else 0
+    if n > XLSX_MAX_ROWS:
+        raise DamperlabError(f"{what} {path}: {n:,} rows do not fit an Excel sheet ({XLSX_MAX_ROWS:,} data rows "
+                             "at most); write .csv, .mat or .parquet, or thin the rows")
+    wb = openpyxl.Workbook(write_only=True)
+    wb.properties.creator = mark_line(what)
+    ws = wb.create_sheet("data")
+    names = list(cols)
+    ws.append(names)
+    lists = [cols[c].tolist() for c in names]
+    for row in zip(*lists, strict=True):
+        ws.append([None if isinstance(v, float) and not math.isfinite(v) else v for v in row])
+    buf = io.BytesIO()
+    wb.save(buf)
+    return buf.getvalue()
+
+
+def _mat_bytes(cols: dict[str, Any], what: str, path: Path) -> bytes:
+    """One MATLAB variable per column, named as the column (a column vector; text as a cell array). A dotted
+    name (``stack.rebound.t``) is a field of a struct, as MATLAB reads that name; any other name that is not a
+    MATLAB identifier is refused."""
+    import numpy as np
+    import scipy.io
+    doc: dict[str, Any] = {}
+    for name, a in cols.items():
+        parts = name.split(".")
+        bad = next((p for p in parts if not _MATLAB_NAME.fullmatch(p)), None)
+        if bad is not None:
+            raise DamperlabError(f"{what} {path}: column {name!r} is not a MATLAB variable name (a letter, then "
+                                 "letters, digits or _; at most 63 characters); write .csv, .xlsx or .parquet")
+        value: Any = np.array(a.tolist(), dtype=object) if _is_text(a) else a.reshape(-1, 1)
+        node = doc
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value
+    buf = io.BytesIO()
+    scipy.io.savemat(buf, doc, do_compression=True, oned_as="column")
+    return buf.getvalue()
+
+
+def _parquet_bytes(cols: dict[str, Any], what: str) -> bytes:
+    """One Parquet column per column (text as strings), damperlab's mark in the schema metadata."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    arrays = {name: pa.array(a.tolist() if _is_text(a) else a, from_pandas=True) for name, a in cols.items()}
+    table = pa.table(arrays).replace_schema_metadata({"written_by": mark_line(what)})
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink)
+    return bytes(sink.getvalue().to_pybytes())
+
+
+def write_columns(path: str | Path, columns: Mapping[str, Any], what: str = "table", *,
+                  formats: Mapping[str, str] | None = None, register: bool = True) -> Path:
+    """Write named columns in the format *path*'s extension names (:data:`TABLE_SUFFIXES`), atomically: the one
+    table writer of damperlab (every ``--out`` table, every result's ``to_csv``).
+
+    CSV: a header row, numbers as *formats* give them (default ``%.9g``), a missing value as an empty cell;
+    ``pandas.read_csv(path)`` reads it as is. Excel: one sheet ``data`` with the header row. MATLAB: one
+    variable per column, named as the column (:func:`scipy.io.loadmat` gives them back). Parquet: one column
+    each. Another extension is refused (:func:`check_format`).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The table file; its extension names the format.
+    columns : mapping of str to array_like
+        The columns by name, all of one length (numbers, or text such as a direction).
+    what : str
+        What it is, for messages.
+    formats : mapping of str to str, optional
+        printf formats of numeric columns in a CSV, by name (default ``%.9g``); the binary formats keep every bit.
+    register : bool
+        Note the file in its folder's :data:`REGISTRY` as damperlab's own (a binary table always is: it has no
+        readable mark).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
+    p = Path(os.fspath(path))
+    fmt = check_format(p, what, TABLE_SUFFIXES)
+    cols = {str(k): _column(v) for k, v in columns.items()}
+    sizes = {a.shape[0] if a.ndim else 1 for a in cols.values()}
+    if len(sizes) > 1 or any(a.ndim != 1 for a in cols.values()):
+        raise DamperlabError(f"{what} {p}: its columns must be 1-D and of one length (got lengths "
+                             f"{sorted(sizes)})")
+    if fmt == "csv":
+        data = _csv_bytes(cols, formats or {})
+    elif fmt == "xlsx":
+        data = _xlsx_bytes(cols, what, p)
+    elif fmt == "mat":
+        data = _mat_bytes(cols, what, p)
+    else:
+        data = _parquet_bytes(cols, what)
+    write_bytes(p, data, what)
+    if register or fmt != "csv":
+        _register(p, _digest(data))
+    return p
+
+
 __all__ = ["MARK", "mark_line", "command_session", "note_input", "is_own_file", "check_output",
            "check_output_folder", "register_own_file", "atomic_path", "atomic_folder", "atomic_open", "write_text", "write_bytes", "save_figure",
-           "register_own_header", "current_command", "warn"]
+           "register_own_header", "current_command", "warn", "TABLE_SUFFIXES", "FIGURE_SUFFIXES", "SET_FILE_SUFFIXES", "check_format",
+           "SIDECAR_KEY", "sidecar_path", "read_sidecar", "is_damperlab_sidecar", "check_sidecar", "write_sidecar",
+           "write_columns"]

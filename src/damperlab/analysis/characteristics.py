@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
+from ..outputs import TABLE_SUFFIXES, check_format, check_sidecar, write_columns, write_sidecar
 from ..params.damper import default_amplitude
 from ..results import Result
 from ..rig.measurement import Column, read_table, write_table
@@ -226,29 +227,26 @@ class PVP(Result):
         Parameters
         ----------
         path : str or pathlib.Path
-            The CSV file to write (its sidecar is ``<path>.json``).
+            The table to write, in the format its extension names (.csv, .xlsx, .mat or .parquet); its
+            sidecar is ``<path>.json``.
 
         Returns
         -------
         pathlib.Path
             The path written.
         """
-        import json
-
-        from ..outputs import check_output, mark_line, write_text
         path = Path(path)
-        lines = ["v_peak_mps,F_N,direction,freq_hz"]
-        for vp, F, d, f in zip(self.v_peak, self.F, self.direction, self.freq, strict=True):
-            lines.append(f"{vp:.7g},{F:.7g},{d},{'' if np.isnan(f) else f'{f:.6g}'}")
-        side = path.with_name(path.name + ".json")
-        check_output(side, "PVP table (its metadata sidecar)")
-        doc: dict[str, object] = {"written_by": mark_line("PVP table")}
+        check_format(path, "PVP table", TABLE_SUFFIXES)
+        check_sidecar(path, "PVP table")
+        doc: dict[str, object] = {}
         if self.label:
             doc["label"] = self.label
         if self.amplitude is not None:
             doc["amplitude_m"] = float(f"{self.amplitude:.6g}")
-        _write(path, "\n".join(lines) + "\n", "PVP table", mark=False, register=True)
-        write_text(side, json.dumps(doc, indent=1) + "\n", "PVP table metadata sidecar")
+        write_columns(path, {"v_peak_mps": self.v_peak, "F_N": self.F,
+                             "direction": np.array(self.direction, dtype=object), "freq_hz": self.freq},
+                      "PVP table", formats={"v_peak_mps": "%.7g", "F_N": "%.7g", "freq_hz": "%.6g"})
+        write_sidecar(path, doc, "PVP table")
         return path
 
     def plot(self, ax: Any = None, *, title: str = "", others: Sequence[PVP] = (),
@@ -659,12 +657,3 @@ def lut_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
     pvp = pvp_from_model(params, freqs, amplitude)
     lut = pvp.lookup_table()
     return LookupTable(lut.v, lut.F, label=pvp.label)
-
-
-# ---- figures -----------------------------------------------------------------------------------
-
-def _write(path: Path, text: str, what: str, *, mark: bool = True, register: bool = False) -> Path:
-    """Write *text* atomically; with *mark*, damperlab's mark as a first comment line (damperlab.outputs).
-    Plain tables without comment lines are recognised by their header row instead."""
-    from ..outputs import mark_line, write_text
-    return write_text(path, (f"# {mark_line()}\n" if mark else "") + text, what, register=register)

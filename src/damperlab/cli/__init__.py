@@ -74,7 +74,14 @@ INPUT_OPTIONS = ("input", "runs", "measured", "campaign", "damper", "vehicle", "
                  "profile", "columns_file", "store", "csv", "programme", "target", "catalogue", "prior")
 #: options that name files a command writes
 FILE_OUTPUT_OPTIONS = ("out", "plot", "lut", "enrms_plot", "cycles_out", "temperature_plot", "preview",
-                       "histogram")
+                       "histogram", "thermal_out", "thermal_plot")
+#: the extensions (formats) each file output option writes (issue 27: a file is what its name says); a command's
+#: parser that writes another kind under one of these names says so with
+#: ``set_defaults(output_formats={"out": damperlab.outputs.SET_FILE_SUFFIXES})``
+TABLE, FIGURE = "table", "figure"
+OUTPUT_KINDS = {"out": TABLE, "plot": FIGURE, "lut": TABLE, "enrms_plot": FIGURE, "cycles_out": TABLE,
+                "temperature_plot": FIGURE, "preview": FIGURE, "histogram": TABLE, "thermal_out": TABLE,
+                "thermal_plot": FIGURE}
 #: options that name folders a command writes into, by command (others: FILE_OUTPUT_OPTIONS)
 FOLDER_OUTPUT_OPTIONS = {"params": ("folder",), "demo": ("out",), "synth-campaign": ("out",), "synth-crank-dyno": ("folder",), "ride": ("plot",),
                          "ride-compare": ("plot",), "*": ("report",)}
@@ -182,9 +189,22 @@ def _inputs(args: argparse.Namespace) -> list[str]:
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
-    """Refuse bad output paths before any work (empty, a folder for a file, an input, a foreign file)."""
-    from ..outputs import check_output, check_output_folder
+    """Refuse bad output paths before any work (empty, a folder for a file, an input, a foreign file, an
+    extension that names a format the option cannot write)."""
+    from ..outputs import (
+        FIGURE_SUFFIXES,
+        TABLE_SUFFIXES,
+        check_format,
+        check_output,
+        check_output_folder,
+        check_sidecar,
+        is_damperlab_sidecar,
+        read_sidecar,
+        sidecar_path,
+    )
     command = args.command
+    formats = {TABLE: TABLE_SUFFIXES, FIGURE: FIGURE_SUFFIXES}
+    own_formats = getattr(args, "output_formats", None) or {}
     folders = FOLDER_OUTPUT_OPTIONS.get(command, ()) + FOLDER_OUTPUT_OPTIONS["*"]
     for name in FILE_OUTPUT_OPTIONS + folders:
         if not hasattr(args, name):
@@ -197,6 +217,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
             check_output_folder(value, what)
         else:
             check_output(value, what)
+            check_format(value, what, own_formats.get(name) or formats[OUTPUT_KINDS[name]])
+            side = sidecar_path(value)
+            if OUTPUT_KINDS[name] == TABLE and side.exists() and not is_damperlab_sidecar(read_sidecar(side)):
+                check_sidecar(value, what)          # a user's JSON where the table's sidecar would go: refused
 
 
 #: more warnings than this of one kind (category and the text before its first colon) are said as one line

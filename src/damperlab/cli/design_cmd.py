@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
+from ..outputs import SET_FILE_SUFFIXES
 from ..units import parse_quantity
 from .common import add_damper_args, emit_json, parse_seed
 
@@ -43,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     from .common import add_cycle_args, add_filter_args
     add_filter_args(p, cutoff_default="220")          # with the reading options (--profile, --columns, ...)
     add_cycle_args(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_formats={"out": SET_FILE_SUFFIXES})
 
 
 def _int(text: str, name: str, lo: int) -> int:

@@ -8,6 +8,7 @@ import sys
 from ..errors import DamperlabError
 from ..fit.campaign import load_campaign
 from ..fit.pipeline import default_workers, fit_campaign, fitted_sources, write_params_toml
+from ..outputs import SET_FILE_SUFFIXES
 from ..params import parse_set_option
 from ..progress import terminal_bar
 from .common import add_damper_args, damper_from_args, emit_json
@@ -31,7 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "of CPU cores)")
     from .rig_args import add_read_args
     add_read_args(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_formats={"out": SET_FILE_SUFFIXES})
 
 
 def run(args: argparse.Namespace) -> int:

@@ -7,6 +7,7 @@ import shlex
 import sys
 
 from ..errors import DamperlabError
+from ..outputs import SET_FILE_SUFFIXES
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,7 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON (runs with file, role, e_nrms)")
     from .rig_args import add_read_args
     add_read_args(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_formats={"out": SET_FILE_SUFFIXES})
 
 
 def _command(args: argparse.Namespace) -> str:

@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
+from ..outputs import write_columns
 from ..units import parse_quantity
 
 SIDECAR_SUFFIXES = (".json",)
@@ -96,31 +95,10 @@ def gas_request(args: argparse.Namespace) -> tuple[bool, float | None]:
     return bool(getattr(args, "gas_compensate", False)), None
 
 
-def write_rows(path: str | Path, rows: list[dict[str, Any]], columns: list[str], what: str,
-               comments: list[str] | None = None) -> Path:
-    """A CSV of *rows* (one dict each) with *columns*, preceded by '# ' comment lines."""
-    from ..analysis.characteristics import _write
-
-    buf = io.StringIO()
-    for c in comments or []:
-        buf.write(f"# {c}\n")
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([_fmt(r.get(c)) for c in columns])
-    # a table with comment lines carries damperlab's mark; a plain one (read by pandas as is) is noted in the
-    # folder's sidecar instead (damperlab.outputs.REGISTRY)
-    return _write(Path(path), buf.getvalue(), what, mark=bool(comments), register=not comments)
-
-
-def _fmt(v: Any) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return f"{v:.9g}"
-    return str(v)
+def write_rows(path: str | Path, rows: list[dict[str, Any]], columns: list[str], what: str) -> Path:
+    """A table of *rows* (one dict each) with *columns*, in the format the extension names
+    (:func:`damperlab.outputs.write_columns`); a value a row lacks is an empty cell."""
+    return write_columns(Path(path), {c: [r.get(c) for r in rows] for c in columns}, what)
 
 
 def run_settings(m) -> dict[str, Any]:

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from ..errors import DamperlabError
+from ..outputs import FIGURE_SUFFIXES
 from ..plotting import check_figure_path
 from ..units import parse_quantity
 from .common import add_damper_args, emit_json, table
@@ -95,7 +96,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     lm.add_argument("--length-min", metavar="L", help="damper minimum length (default: L_ext - x_max)")
     lm.add_argument("--margin", metavar="L", help="margin kept from each end of the stroke")
     lm.add_argument("--out", required=True, metavar="PNG", help="the figure to write")
-    lm.set_defaults(func=limits_figure)
+    lm.set_defaults(func=limits_figure, output_formats={"out": FIGURE_SUFFIXES})
 
 
 # ---- helpers ----------------------------------------------------------------------------------------------

@@ -5,6 +5,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
+from ..outputs import is_damperlab_sidecar, read_sidecar, sidecar_path, write_sidecar
 from ..excitation import Sine, Step, Trajectory, Triangle
 from ..params.damper import DEFAULT_AMPLITUDE_FRACTION
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
@@ -36,11 +37,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                                                              "the thesis' damper, Section 5.1)")
     p.add_argument("--solver", default="rk4", choices=sorted(SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
     p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...; "
-                                                   "several dampers or a sweep: damper and the swept keys first)")
+                                                   "several dampers or a sweep: damper and the swept keys first) "
+                                                   "as .csv, .xlsx, .mat or .parquet")
     p.add_argument("--out-dt", metavar="S", help="spacing of written samples (thins long runs; at most 1/50 of the "
                                                    "excitation period, since the summary is read from them)")
-    p.add_argument("--plot", metavar="PNG", help="force-time, force-displacement and CVP figure; "
-                                                   "a second figure *_states.png shows the internal states (Fig. 5.9)")
+    p.add_argument("--plot", metavar="PNG", help="force-time, force-displacement and CVP figure (.png, .pdf or .svg); "
+                                                   "a second figure NAME_states.EXT in the same format shows the "
+                                                   "internal states (Fig. 5.9)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.add_argument("--thermal", action="store_true",
                    help="lumped thermal model (sine only): the damper warms up cycle by cycle under its own "
@@ -123,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting import check_figure_path
         check_figure_path(args.plot)          # refuse a path that cannot be written before the run
         png = Path(args.plot)
-        check_output(png.with_name(png.stem + "_states.png"), "--plot (internal-states figure)")
+        check_output(states_path(png), "--plot (internal-states figure)")
     if args.out and Path(args.out).is_dir():
         raise DamperlabError(f"--out {args.out}: is a folder; give a file name such as {Path(args.out) / 'run.csv'}")
     variants = variants_from_args(args)
@@ -153,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
         conv = "; dyno convention: force > 0 in compression" if args.convention == "dyno" else ""
         title = f"{settings_line(params)}: {res.excitation}{conv}"
         save(result_overview([shown], title=title, convention=args.convention), png)
-        save(internal_states([shown], title=title, convention=args.convention), png.with_name(png.stem + "_states.png"))
+        save(internal_states([shown], title=title, convention=args.convention), states_path(png))
     s = summary_in_convention(res.summary(), args.convention)
     if args.json:
         emit_json(s)
@@ -203,7 +206,7 @@ def _run_variants(args: argparse.Namespace, variants) -> int:
         title = (f"{shown[0].excitation}{conv}: {len(variants)} runs of "
                  + ", ".join(dict.fromkeys(v.damper for v in variants)) + (f" over {', '.join(swept)}" if swept else ""))
         result_overview(shown, png, title=title)
-        internal_states(shown, png.with_name(png.stem + "_states.png"), title=title)
+        internal_states(shown, states_path(png), title=title)
     if args.json:
         emit_json({"variants": summaries, "swept": sorted({k for v in variants for k in v.swept}),
                    "convention": args.convention})
@@ -212,6 +215,11 @@ def _run_variants(args: argparse.Namespace, variants) -> int:
             print(f"{s['label']}, {s['excitation']}: F = {s['F_min_N']:.0f} .. {s['F_max_N']:.0f} N, "
                   f"energy per cycle {s['energy_per_cycle_J'] or float('nan'):.1f} J")
     return 0
+
+
+def states_path(plot: Path) -> Path:
+    """The companion figure of ``--plot``: the internal states (Fig. 5.9) in the same format, ``NAME_states.EXT``."""
+    return plot.with_name(plot.stem + "_states" + plot.suffix)
 
 
 def _write_frame(path, frame, what: str):
@@ -268,23 +276,13 @@ def _convention_sidecar(csv_path: Path, convention: str) -> None:
     """A CSV in the dyno convention says so in its sidecar ``<file>.json``, so that damperlab reads it back with
     the right sign (the measurement reader takes force_positive from the metadata). A thesis-convention CSV needs
     none, but a sidecar damperlab left there from an earlier dyno run is rewritten, never left to lie."""
-    import json
-
-    from ..outputs import MARK, check_output, mark_line, write_text
-    side = csv_path.with_name(csv_path.name + ".json")
-    if convention != "dyno":
-        try:
-            stale = side.is_file() and MARK in side.read_text(encoding="utf-8", errors="replace")[:4096]
-        except OSError:
-            stale = False
-        if not stale:
-            return
-    check_output(side, "--out (its metadata sidecar)")
-    doc = ({"written_by": mark_line(), "force_positive": "compression",
-            "convention": "dyno: F_N and F_rod_N positive in compression"} if convention == "dyno" else
-           {"written_by": mark_line(), "force_positive": "rebound",
-            "convention": "thesis: F_N and F_rod_N negative in compression, (4.5)"})
-    write_text(side, json.dumps(doc, indent=1) + "\n", "metadata sidecar")
+    side = sidecar_path(csv_path)
+    if convention != "dyno" and not (side.is_file() and is_damperlab_sidecar(read_sidecar(side))):
+        return
+    doc = ({"force_positive": "compression", "convention": "dyno: F_N and F_rod_N positive in compression"}
+           if convention == "dyno" else
+           {"force_positive": "rebound", "convention": "thesis: F_N and F_rod_N negative in compression, (4.5)"})
+    write_sidecar(csv_path, doc, "--out")
 
 
 __all__ = ["excitation_from_args", "summary_in_convention", "DamperlabError"]

@@ -11,9 +11,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import itertools
+from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
+from ..outputs import write_columns
 
 #: at most this many variants in one command (each is a full run and a curve in one figure)
 MAX_VARIANTS = 24
@@ -109,13 +111,10 @@ def variants_from_args(args: argparse.Namespace) -> list[Variant]:
 
 
 def write_frame(path: Any, frame: Any, what: str) -> Any:
-    """A pandas DataFrame as a plain CSV (``pandas.read_csv(path)`` reads it as is), atomically, noted in the
-    folder's registry as damperlab's own (:mod:`damperlab.outputs`)."""
-    from pathlib import Path
-
-    from ..outputs import write_text
-    return write_text(Path(path), frame.to_csv(index=False, float_format="%.9g", lineterminator="\n"), what,
-                      register=True)
+    """A pandas DataFrame as a table in the format the extension names (a CSV that ``pandas.read_csv(path)``
+    reads as is, .xlsx, .mat or .parquet: :func:`damperlab.outputs.write_columns`), noted in the folder's
+    registry as damperlab's own."""
+    return write_columns(Path(path), {str(c): frame[c].to_numpy() for c in frame.columns}, what)
 
 
 __all__ = ["Variant", "MAX_VARIANTS", "add_variant_args", "refuse_sweeps", "split_sweeps", "variants_from_args", "write_frame"]

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
+from ..outputs import FIGURE_SUFFIXES, check_format, save_figure
 
 #: the unit micrometre as the figures write it (never "um")
 MICRO_M = "\u00b5m"
@@ -99,22 +100,21 @@ def settings_line(params: Any) -> str:
     return ", ".join(p for p in parts if p)
 
 
-def check_figure_path(path: str | Path) -> Path:
-    """Refuse, before any work, a figure path matplotlib cannot write: an unknown format or a folder.
+def check_figure_path(path: str | Path, what: str = "figure") -> Path:
+    """Refuse, before any work, a figure path damperlab cannot write: a format other than png, pdf or svg
+    (:data:`damperlab.outputs.FIGURE_SUFFIXES`), or a folder.
 
     Parameters
     ----------
     path : str or pathlib.Path
-        The figure file; its extension names the format (png, pdf, svg, ...).
+        The figure file; its extension names the format (png, pdf, svg).
+    what : str
+        The option or what the figure is, for messages (``--plot``).
     """
-    from matplotlib.backend_bases import FigureCanvasBase
     path = Path(path)
-    ext = path.suffix[1:].lower()
-    formats = FigureCanvasBase.get_supported_filetypes()
-    if ext and ext not in formats:
-        raise DamperlabError(f"figure {path}: format {ext!r} is unknown; use one of {', '.join(sorted(formats))}")
     if path.is_dir():
-        raise DamperlabError(f"figure {path}: is a folder; give a file name such as {path / 'figure.png'}")
+        raise DamperlabError(f"{what} {path}: is a folder; give a file name such as {path / 'figure.png'}")
+    check_format(path, what, FIGURE_SUFFIXES)
     return path
 
 
@@ -139,7 +139,6 @@ def save(fig: Any, path: str | Path, *, dpi: int = 110, tight: bool = True) -> P
     pathlib.Path
         The path written.
     """
-    from ..outputs import save_figure
     path = check_figure_path(path)
     try:
         save_figure(fig, path, dpi=dpi, bbox_inches="tight" if tight else None)

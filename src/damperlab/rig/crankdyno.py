@@ -214,16 +214,16 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
         fn, dm, tc = force_file[k], disp_mm[k], temp_meas[k]
         lines.append(f"{stamp},{fn / FORCE_GAIN_N_PER_V:.6f},{fn:.4f},{dm / DISP_GAIN_MM_PER_V:.6f},{dm:.4f},"
                      f"{tc / TEMP_GAIN_C_PER_V:.6f},{tc:.4f}")
-    from ..outputs import mark_line, write_text
+    from ..outputs import check_sidecar, write_sidecar, write_text
     # the export format is kept exactly (no mark line); the sidecar says it is damperlab's (damperlab.outputs)
+    if sidecar:
+        check_sidecar(path, "crank-dyno file")
     write_text(path, "\n".join(lines) + "\n", "crank-dyno file")
     if sidecar:
-        import json
         side = {"synthetic": True, "generator": "damperlab crank-dyno generator (model run plus sensor noise), "
                                                "not a measurement", "damper": params.name,
-                "model_settings": ", ".join(f"{k}={v:g}" for k, v in applied.items()), "seed": str(seed),
-                "written_by": mark_line()}
-        write_text(path.with_name(path.name + ".json"), json.dumps(side, indent=1) + "\n", "crank-dyno sidecar")
+                "model_settings": ", ".join(f"{k}={v:g}" for k, v in applied.items()), "seed": str(seed)}
+        write_sidecar(path, side, "crank-dyno file")
     steady = ts > spin_up_s * 2
     f_mean = float(np.mean(np.interp(ts[steady], tf, w))) / (2 * math.pi)
     turns = np.arange(1, int(theta[-1] / (2 * math.pi)) + 1) * 2 * math.pi

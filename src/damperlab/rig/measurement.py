@@ -15,8 +15,9 @@ Each column header names its quantity and declares its unit, either as a
 suffix (``t_s``, ``x_mm``, ``F_kN``) or in brackets (``position [mm]``,
 ``force (kN)``); units go through :mod:`damperlab.units`, values are held in
 SI. Metadata come from ``# key: value`` lines above the header and/or from a
-JSON sidecar ``<file>.json`` (``run.csv.json``, or ``run.json``); a key given
-in both with different values is an error.
+JSON sidecar ``<file>.json`` (``run.csv.json``; ``run.json`` only when it says
+that damperlab wrote it, :func:`sidecar_of`); a key given in both with different
+values is an error.
 
 Conventions (those of the model, Section 4.1 and (4.5)): x is the rod
 position from full extension, positive in compression; F is the load-cell
@@ -42,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..outputs import SIDECAR_KEY, TABLE_SUFFIXES, is_damperlab_sidecar, read_sidecar, sidecar_path, warn
 from ..units import dimension_of, to_si
 from .readers import coerce_value
 
@@ -122,10 +124,29 @@ def _match_columns(header: list[str], spec: Mapping[str, Column], label: str) ->
     return found, unused
 
 
-def _sidecar(path: Path) -> Path | None:
-    for cand in (path.with_name(path.name + ".json"), path.with_suffix(".json")):
-        if cand != path and cand.is_file():
-            return cand
+def sidecar_of(path: str | Path) -> Path | None:
+    """The JSON sidecar whose metadata a record's reader merges, or None (issue 27).
+
+    ``<file>.json`` (``run.csv.json``) is the record's sidecar by its name: damperlab's, or one the user wrote
+    for that file. ``run.json`` is taken only when it says inside that damperlab wrote it
+    (:func:`damperlab.outputs.is_damperlab_sidecar`); a user's own ``run.json`` is left alone, with a note.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The record.
+    """
+    path = Path(path)
+    own = sidecar_path(path)
+    if own != path and own.is_file():
+        return own
+    alt = path.with_suffix(".json")
+    if alt == path or not alt.is_file():
+        return None
+    if is_damperlab_sidecar(read_sidecar(alt)):
+        return alt
+    warn(f"{alt} beside {path.name} is not damperlab's sidecar (it has no {SIDECAR_KEY!r} key): left alone, not "
+         f"read as the record's metadata (metadata for {path.name} go in {own.name})")
     return None
 
 
@@ -139,7 +160,7 @@ def _same_value(a: Any, b: Any) -> bool:
 
 
 def _merge_metadata(header_meta: dict[str, Any], path: Path, label: str) -> dict[str, Any]:
-    side = _sidecar(path)
+    side = sidecar_of(path)
     if side is None:
         return header_meta
     try:
@@ -150,6 +171,8 @@ def _merge_metadata(header_meta: dict[str, Any], path: Path, label: str) -> dict
         raise DamperlabError(f"{side}: metadata sidecar of {label} must hold a JSON object (key: value)")
     merged = dict(header_meta)
     for key, val in data.items():
+        if key == SIDECAR_KEY:                  # says whose the sidecar is, not something about the record
+            continue
         if key in merged and not _same_value(merged[key], val):
             raise DamperlabError(f"{label}: metadata {key!r} is {merged[key]!r} in the file header but "
                                  f"{val!r} in {side.name}; give it once or make them agree")
@@ -496,18 +519,20 @@ def _frozen(a: Any) -> np.ndarray:
 
 def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: Mapping[str, Any] | None = None,
                 *, what: str = "measurement", plain: bool = True) -> Path:
-    """Write named SI columns as CSV (the format read here).
+    """Write named SI columns as a table in the format the extension names (.csv, .xlsx, .mat, .parquet:
+    :func:`damperlab.outputs.write_columns`), all of which the reader reads back.
 
-    By default (*plain*) the CSV is a bare table that ``pandas.read_csv(path)`` reads with no options, and the
+    By default (*plain*) the table is a bare one (a CSV that ``pandas.read_csv(path)`` reads with no options, and the
     metadata, with damperlab's mark, go into the JSON sidecar ``<file>.json`` that the reader merges
     (:func:`_merge_metadata`) and by which damperlab knows the table as its own
     (:func:`damperlab.outputs.is_own_file`). ``plain=False`` writes the metadata as ``# key: value`` lines above
-    the header instead (the format of earlier versions, which the reader still reads).
+    the header of a CSV instead (the format of earlier versions, which the reader still reads). The sidecar is
+    JSON whatever the table's format.
 
     Parameters
     ----------
     path : str or pathlib.Path
-        The CSV file to write.
+        The table to write (.csv, .xlsx, .mat or .parquet; *plain* False: .csv).
     columns : mapping of str to numpy.ndarray
         Columns by header name, in SI units (the names say which, e.g. ``t_s``, ``F_N``).
     metadata : mapping, optional
@@ -522,27 +547,25 @@ def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: M
     pathlib.Path
         The path written.
     """
-    from ..outputs import check_output, mark_line, write_text
+    from ..outputs import check_format, check_sidecar, mark_line, write_columns, write_sidecar, write_text
     path = Path(path)
-    buf = io.StringIO()
+    fmt = {name: "%.10g" for name in columns if name.startswith("t")}
     if not plain:
+        buf = io.StringIO()
         buf.write(f"# {mark_line()}\n")
         for key, val in (metadata or {}).items():
             buf.write(f"# {key}: {str(val).replace(chr(10), ' ')}\n")
-    buf.write(",".join(columns) + "\n")
-    fmt = ["%.10g" if name.startswith("t") else "%.9g" for name in columns]
-    np.savetxt(buf, np.column_stack(list(columns.values())), fmt=fmt, delimiter=",")
-    if not plain:
+        buf.write(",".join(columns) + "\n")
+        np.savetxt(buf, np.column_stack(list(columns.values())), fmt=[fmt.get(n, "%.9g") for n in columns],
+                   delimiter=",")
         return write_text(path, buf.getvalue(), what)
-    side = path.with_name(path.name + ".json")
-    check_output(side, f"{what} (its metadata sidecar)")
-    doc: dict[str, Any] = {"written_by": mark_line(what)}
-    for key, val in (metadata or {}).items():
-        doc[str(key)] = _json_value(val)
+    check_format(path, what, TABLE_SUFFIXES)
+    check_sidecar(path, what)
+    doc = {str(key): _json_value(val) for key, val in (metadata or {}).items()}
     # the table first, then its sidecar: a run killed between the two leaves a table damperlab still knows by
     # the folder's registry, and at worst an earlier sidecar that the next write replaces
-    write_text(path, buf.getvalue(), what, register=True)
-    write_text(side, json.dumps(doc, indent=1) + "\n", f"{what} metadata sidecar")
+    write_columns(path, columns, what, formats=fmt, register=True)
+    write_sidecar(path, doc, what)
     return path
 
 

@@ -160,29 +160,27 @@ class SimResult(Result):
         return name in attribute_map(self.columns)
 
     def to_csv(self, path: str | Path, *, every: int = 1) -> Path:
-        """Write the time history (header row: the column names), every *every*-th sample, atomically.
+        """Write the time history (header row: the column names), every *every*-th sample, atomically, in the
+        format the extension names: .csv, .xlsx, .mat or .parquet (:func:`damperlab.outputs.write_columns`).
 
         Parameters
         ----------
         path : str or Path
-            The CSV file to write.
+            The table to write (.csv, .xlsx, .mat or .parquet).
         every : int
             Write every *every*-th sample (default: all).
         """
         from .._check import path_like
-        from ..outputs import atomic_open
+        from ..outputs import write_columns
         path_like("SimResult.to_csv", "path", path)
         if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
             raise (DamperlabError if isinstance(every, (int, float)) else TypeError)(
                 f"SimResult.to_csv: every = {every!r:.40} must be a whole number >= 1 (every n-th sample "
                                  "is written, in time order)")
-        path = Path(path)
-        with atomic_open(path, "result file", newline="") as fh:
-            fh.write(",".join(self.columns) + "\n")
-            rows = self.data[::int(every)]
-            for start in range(0, rows.shape[0], 65536):       # bounded memory for long runs
-                np.savetxt(fh, rows[start:start + 65536], fmt="%.9g", delimiter=",")
-        return path
+        rows = self.data[::int(every)]
+        # a CSV is known as damperlab's by its header row (register_own_header), so it needs no registry entry
+        return write_columns(Path(path), {name: rows[:, i] for i, name in enumerate(self.columns)}, "result file",
+                             register=False)
 
     def in_convention(self, convention: str) -> SimResult:
         """This result with its forces (F_N, F_rod_N) in *convention*: ``thesis`` (as computed, negative in

@@ -17,7 +17,6 @@ Energy balance (tested): C_th (T_end - T_start) + integral of h_th A_th (T - T_a
 """
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 from pathlib import Path
@@ -27,6 +26,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Sine
+from ..outputs import write_columns
 from ..physics.temperature import params_at
 
 
@@ -127,18 +127,10 @@ class ThermalRun:
         Parameters
         ----------
         path : str or pathlib.Path
-            The CSV file to write.
+            The table to write, in the format its extension names (.csv, .xlsx, .mat or .parquet).
         """
-        import io
-
-        from ..outputs import write_text
         fields = [f.name for f in dataclasses.fields(ThermalCycle)]
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(fields)
-        for c in self.cycles:
-            w.writerow([getattr(c, f) if f == "cycle" else f"{getattr(c, f):.9g}" for f in fields])
-        return write_text(Path(path), buf.getvalue(), "thermal CSV", register=True)
+        return write_columns(Path(path), {f: [getattr(c, f) for c in self.cycles] for f in fields}, "thermal table")
 
 
 def dissipated_power(res, params) -> np.ndarray:

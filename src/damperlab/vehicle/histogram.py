@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..outputs import write_columns
 
 #: default bin width: 25 mm/s, the resolution of the common telemetry tools' shock-speed histograms
 BIN_WIDTH_MPS = 0.025
@@ -99,19 +100,11 @@ class VelocityHistogram:
         Parameters
         ----------
         path : str or pathlib.Path
-            The CSV file to write.
+            The table to write, in the format its extension names (.csv, .xlsx, .mat or .parquet).
         """
-        import csv
-        import io
-
-        from ..outputs import write_text
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(COLUMNS)
-        for r in self.rows():
-            w.writerow([r["direction"], f"{r['v_lo_mps']:.6g}", f"{r['v_hi_mps']:.6g}", f"{r['time_s']:.9g}",
-                        f"{r['time_share_frac']:.9g}"])
-        return write_text(Path(path), buf.getvalue(), "velocity histogram", register=True)
+        rows = self.rows()
+        return write_columns(Path(path), {c: np.array([r[c] for r in rows], dtype=object) for c in COLUMNS},
+                             "velocity histogram", formats={"v_lo_mps": "%.6g", "v_hi_mps": "%.6g"})
 
 
 def velocity_histogram(v: np.ndarray, dt: float, *, bin_width: float = BIN_WIDTH_MPS,

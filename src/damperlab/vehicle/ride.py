@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import CavitationWarning, DamperlabError, LimitWarning, warn
+from ..outputs import write_columns
 from ..results import Result
 from . import integrators as K
 from .dampers import Damper, LookupDamper, PhysicalDamper
@@ -114,13 +115,11 @@ class RideResult(Result):
         Parameters
         ----------
         path : str or pathlib.Path
-            The CSV file to write.
+            The table to write, in the format its extension names (.csv, .xlsx, .mat or .parquet).
         """
-        from ..outputs import atomic_open
-        path = Path(path)
-        with atomic_open(path, "ride history", newline="") as fh:
-            np.savetxt(fh, self.data, delimiter=",", header=",".join(K.COLUMNS), comments="")
-        return path
+        # a CSV is known as damperlab's by its header row (register_own_header)
+        return write_columns(Path(path), self.columns(), "ride history",
+                             formats=dict.fromkeys(K.COLUMNS, "%.18e"), register=False)
 
     def psds(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Welch PSDs of sprung acceleration (plain and weighted), suspension travel and tyre compression."""
