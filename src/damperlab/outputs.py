@@ -843,8 +843,76 @@ def write_columns(path: str | Path, columns: Mapping[str, Any], what: str = "tab
     return p
 
 
+def read_columns(path: str | Path, what: str = "table") -> dict[str, Any]:
+    """The columns of a table in any format :func:`write_columns` writes, by name in file order: numbers as
+    float64 (an empty cell NaN), text as an object array. A CSV's ``# key: value`` lines above the header are
+    skipped; other extensions (.tsv, .dat) are read as text with the separator detected.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The table file; its extension names the format.
+    what : str
+        The option or what the table is, for messages (``--target``).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The columns.
+    """
+    import numpy as np
+    import pandas as pd
+    p = Path(os.fspath(path))
+    if not p.is_file():
+        raise DamperlabError(f"{what} {p}: no such file" + (" (a folder)" if p.is_dir() else ""))
+    note_input(p)
+    fmt = TABLE_SUFFIXES.get(p.suffix.lower(), "csv")
+    try:
+        if fmt == "xlsx":
+            frame = pd.read_excel(p, sheet_name=0, engine="openpyxl")
+        elif fmt == "parquet":
+            frame = pd.read_parquet(p)
+        elif fmt == "mat":
+            return _mat_columns(p)
+        else:
+            comma = p.suffix.lower() in (".csv", ".txt")
+            frame = pd.read_csv(p, comment="#", sep="," if comma else None, engine="c" if comma else "python")
+    except (OSError, ValueError, KeyError, UnicodeDecodeError, ImportError) as exc:
+        article = "an" if fmt[0] in "aeiouxm" else "a"
+        raise DamperlabError(f"{what} {p}: cannot be read as {article} {fmt} table ({type(exc).__name__}: "
+                             f"{exc})") from None
+    out: dict[str, Any] = {}
+    for name in frame.columns:
+        col = frame[name]
+        out[str(name).strip()] = (col.to_numpy(dtype=float) if col.dtype.kind in "fiub"
+                                  else np.array([None if v is None or v != v else v for v in col.tolist()],
+                                                dtype=object))
+    return out
+
+
+def _mat_columns(p: Path) -> dict[str, Any]:
+    """The variables of a .mat file as columns; a struct's fields as ``name.field`` (as :func:`_mat_bytes`
+    writes a dotted name)."""
+    import numpy as np
+    import scipy.io
+    doc = scipy.io.loadmat(str(p), squeeze_me=True, struct_as_record=False)
+    out: dict[str, Any] = {}
+
+    def add(name: str, value: Any) -> None:
+        if hasattr(value, "_fieldnames"):
+            for f in value._fieldnames:
+                add(f"{name}.{f}", getattr(value, f))
+            return
+        a = np.atleast_1d(np.asarray(value))
+        out[name] = np.array([str(v) for v in a], dtype=object) if a.dtype.kind in "OUS" else a.astype(float)
+    for name, value in doc.items():
+        if not name.startswith("__"):
+            add(name, value)
+    return out
+
+
 __all__ = ["MARK", "mark_line", "command_session", "note_input", "is_own_file", "check_output",
            "check_output_folder", "register_own_file", "atomic_path", "atomic_folder", "atomic_open", "write_text", "write_bytes", "save_figure",
            "register_own_header", "current_command", "warn", "TABLE_SUFFIXES", "FIGURE_SUFFIXES", "SET_FILE_SUFFIXES", "check_format",
            "SIDECAR_KEY", "sidecar_path", "read_sidecar", "is_damperlab_sidecar", "check_sidecar", "write_sidecar",
-           "write_columns"]
+           "write_columns", "read_columns"]

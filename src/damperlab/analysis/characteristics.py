@@ -28,7 +28,8 @@ from ..errors import DamperlabError, MeasurementWarning, warn
 from ..outputs import TABLE_SUFFIXES, check_format, check_sidecar, write_columns, write_sidecar
 from ..params.damper import default_amplitude
 from ..results import Result
-from ..rig.measurement import Column, read_table, write_table
+from ..rig.conventions import force_sign
+from ..rig.measurement import Column, convention_keys, read_table, write_table
 
 #: Section 6.2.2: full-stroke sines from 0.1 to 2.5 Hz (geometric spacing: denser at low speed)
 LUT_FREQS_HZ = tuple(float(f) for f in np.round(np.geomspace(0.1, 2.5, 15), 4))
@@ -220,15 +221,19 @@ class PVP(Result):
         vr, Fr = self.branch(REBOUND)
         return LookupTable.from_points(np.concatenate([-vr, vc]), np.concatenate([Fr, Fc]), label=self.label)
 
-    def to_csv(self, path: str | Path) -> Path:
+    def to_csv(self, path: str | Path, convention: str = "thesis") -> Path:
         """A plain table (``pandas.read_csv(path)`` reads it as is): v_peak_mps, F_N, direction, freq_hz; the
-        label and the amplitude go into the JSON sidecar ``<file>.json`` with damperlab's mark.
+        label, the amplitude and the sign of F go into the JSON sidecar ``<file>.json`` with damperlab's mark
+        (``damperlab design --target`` reads it back).
 
         Parameters
         ----------
         path : str or pathlib.Path
             The table to write, in the format its extension names (.csv, .xlsx, .mat or .parquet); its
             sidecar is ``<path>.json``.
+        convention : {"thesis", "dyno"}
+            Sign of the force written: "thesis" negative in compression (4.5), "dyno" positive (said in the
+            sidecar).
 
         Returns
         -------
@@ -238,12 +243,12 @@ class PVP(Result):
         path = Path(path)
         check_format(path, "PVP table", TABLE_SUFFIXES)
         check_sidecar(path, "PVP table")
-        doc: dict[str, object] = {}
+        doc: dict[str, object] = dict(convention_keys(convention))
         if self.label:
             doc["label"] = self.label
         if self.amplitude is not None:
             doc["amplitude_m"] = float(f"{self.amplitude:.6g}")
-        write_columns(path, {"v_peak_mps": self.v_peak, "F_N": self.F,
+        write_columns(path, {"v_peak_mps": self.v_peak, "F_N": force_sign(convention) * self.F,
                              "direction": np.array(self.direction, dtype=object), "freq_hz": self.freq},
                       "PVP table", formats={"v_peak_mps": "%.7g", "F_N": "%.7g", "freq_hz": "%.6g"})
         write_sidecar(path, doc, "PVP table")

@@ -15,6 +15,7 @@ from pathlib import Path
 from ..errors import DamperlabError
 from ..params.damper import default_amplitude
 from ..plotting import check_figure_path
+from ..rig.measurement import convention_keys
 from ..units import parse_quantity
 from .common import add_cycle_args, add_filter_args, emit_json, process_files
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
@@ -113,7 +114,8 @@ def _finish_variants(args, variants, pvps) -> int:
                         "warnings": list(pvp.warnings)})
     cols = [*keys, "v_peak_mps", "F_N", "direction", "freq_hz"]
     summary: dict = {"source": "model", "convention": conv, "swept": sorted({k for v in variants for k in v.swept}),
-                     "output": str(write_rows(args.out, rows, cols, "PVP comparison")), "variants": entries,
+                     "output": str(write_rows(args.out, rows, cols, "PVP comparison", convention_keys(conv))),
+                     "variants": entries,
                      "warnings": [f"{v.label}: {w}" for v, p in zip(variants, pvps, strict=True) for w in p.warnings]}
     if args.plot:
         amp = pvps[0].amplitude
@@ -144,7 +146,7 @@ def _finish(args, pvp, summary: dict, file_warnings: list[str], stroke: dict | N
     conv = convention(args)
     sign = force_sign(conv)
     out = _signed(pvp, sign)
-    out.to_csv(args.out)
+    pvp.to_csv(args.out, conv)
     d = out.to_dict()                   # the points in the chosen convention: the API's own JSON
     summary.update(label=d["label"], amplitude_m=d["amplitude_m"], output=str(Path(args.out)), convention=conv,
                    points=d["points"], warnings=file_warnings + d["warnings"])
@@ -264,7 +266,7 @@ def _run_measured(args) -> int:
             rows.append({**st, "source": source,
                          "v_peak_mps": v, "F_N": sign * F, "direction": d, "freq_hz": f})
     cols = [*keys, "source", "v_peak_mps", "F_N", "direction", "freq_hz"]
-    summary["output"] = str(write_rows(args.out, rows, cols, "PVP table"))      # plain CSV: pandas reads it as is
+    summary["output"] = str(write_rows(args.out, rows, cols, "PVP table", convention_keys(conv)))
     summary["groups"] = [{"settings": st, "runs": [m.measurement.label for m in members],
                           "amplitude_m": pvp.amplitude,
                           "points": _signed(pvp, sign).to_dict()["points"],

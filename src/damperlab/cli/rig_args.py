@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
-from ..outputs import write_columns
+from ..outputs import check_sidecar, write_columns, write_sidecar
 from ..units import parse_quantity
 
 SIDECAR_SUFFIXES = (".json",)
@@ -95,10 +95,17 @@ def gas_request(args: argparse.Namespace) -> tuple[bool, float | None]:
     return bool(getattr(args, "gas_compensate", False)), None
 
 
-def write_rows(path: str | Path, rows: list[dict[str, Any]], columns: list[str], what: str) -> Path:
+def write_rows(path: str | Path, rows: list[dict[str, Any]], columns: list[str], what: str,
+               metadata: dict[str, Any] | None = None) -> Path:
     """A table of *rows* (one dict each) with *columns*, in the format the extension names
-    (:func:`damperlab.outputs.write_columns`); a value a row lacks is an empty cell."""
-    return write_columns(Path(path), {c: [r.get(c) for r in rows] for c in columns}, what)
+    (:func:`damperlab.outputs.write_columns`); a value a row lacks is an empty cell. *metadata* (e.g. the sign
+    of its forces) go into its JSON sidecar ``<file>.json``."""
+    if metadata is not None:
+        check_sidecar(path, what)
+    out = write_columns(Path(path), {c: [r.get(c) for r in rows] for c in columns}, what)
+    if metadata is not None:
+        write_sidecar(path, metadata, what)
+    return out
 
 
 def run_settings(m) -> dict[str, Any]:

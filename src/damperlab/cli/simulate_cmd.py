@@ -5,10 +5,11 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..outputs import is_damperlab_sidecar, read_sidecar, sidecar_path, write_sidecar
 from ..excitation import Sine, Step, Trajectory, Triangle
+from ..outputs import is_damperlab_sidecar, read_sidecar, sidecar_path, write_sidecar
 from ..params.damper import DEFAULT_AMPLITUDE_FRACTION
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
+from ..testrig.trajectories import from_csv as trajectory_file
 from ..units import parse_quantity
 from .common import emit_json, parse_number
 from .variants import add_variant_args, variants_from_args
@@ -101,7 +102,7 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
     if args.step is not None:
         return Step(_length(args.step, "--step"), _length(args.x0 or "0", "--x0"), _time(args.ramp or "0.005", "--ramp"),
                     _time(args.duration or "0.5", "--duration"))
-    return trajectory_within_stroke(Trajectory.from_csv(args.trajectory), x_max, f"--trajectory {args.trajectory}")
+    return trajectory_within_stroke(trajectory_file(args.trajectory), x_max, f"--trajectory {args.trajectory}")
 
 
 def trajectory_within_stroke(traj: Trajectory, x_max: float, label: str) -> Trajectory:

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..outputs import read_columns, read_sidecar, sidecar_path
 from ..params.schema import DAMPER_KEYS
 from .catalogue import Catalogue, check_buildable, load_catalogue, stack_table
 
@@ -52,42 +53,62 @@ class Target:
         "compression" or "rebound" for each point.
     label : str
         Name of the target.
+    amplitude : float, optional
+        Sine amplitude [m] at which the target was measured or computed (None: not known).
     """
     v: np.ndarray                       # |v| [m/s]
     F: np.ndarray                       # [N], negative in compression
     direction: tuple[str, ...]
     label: str = "target"
+    amplitude: float | None = None
 
     @property
     def force_range(self) -> float:
         return float(self.F.max() - self.F.min())
 
 
+#: the velocity column of a target: ``v_mps`` (a hand-made target, a look-up table, signed or not) or
+#: ``v_peak_mps`` (what ``damperlab pvp --out`` writes)
+TARGET_VELOCITY_COLUMNS = ("v_mps", "v_peak_mps")
+#: columns of ``pvp --out`` that describe a point, not which curve it belongs to
+_POINT_COLUMNS = (*TARGET_VELOCITY_COLUMNS, "F_N", "direction", "freq_hz")
+
+
 def load_target(path: str | Path) -> Target:
-    """A target CSV: ``v_mps, F_N`` and optionally ``direction`` (else the sign of F: < 0 compression).
+    """A target PVP from a table: what ``damperlab pvp --out`` writes (``v_peak_mps, F_N, direction, freq_hz``),
+    a look-up table of ``pvp --lut`` (``v_mps, F_N``, v signed) or a hand-made ``v_mps, F_N[, direction]``
+    (without a direction, the sign of F: < 0 compression), in any format damperlab writes (.csv, .xlsx, .mat,
+    .parquet: :func:`damperlab.outputs.read_columns`).
+
+    The sidecar's ``force_positive: compression`` (``pvp --out --convention dyno``) turns F into damperlab's sign,
+    and its ``amplitude_m`` becomes the target's amplitude. A table of several curves (``pvp --out`` of runs at
+    several settings, or with a model beside them: columns such as ``source``, ``n_c`` that differ between rows)
+    is refused: the target is one curve.
 
     Parameters
     ----------
     path : str or pathlib.Path
-        The target CSV: columns ``v_mps`` [m/s], ``F_N`` [N] and optionally ``direction``.
+        The target table.
     """
-    import pandas as pd
     p = Path(path)
-    try:
-        df = pd.read_csv(p, comment="#")
-    except FileNotFoundError:
-        raise DamperlabError(f"--target {str(p)!r}: no such file") from None
-    except (OSError, ValueError, UnicodeDecodeError) as exc:
-        raise DamperlabError(f"--target {str(p)!r}: cannot be read as CSV ({exc})") from None
-    if not {"v_mps", "F_N"} <= set(df.columns):
-        raise DamperlabError(f"--target {str(p)!r}: needs columns v_mps and F_N (and optionally direction); it has "
-                             f"{', '.join(map(str, df.columns))}")
-    v = pd.to_numeric(df["v_mps"], errors="coerce").to_numpy(float)
-    F = pd.to_numeric(df["F_N"], errors="coerce").to_numpy(float)
+    cols = read_columns(p, "--target")
+    vname = next((c for c in TARGET_VELOCITY_COLUMNS if c in cols), None)
+    if vname is None or "F_N" not in cols:
+        raise DamperlabError(f"--target {str(p)!r}: needs columns v_mps (or v_peak_mps, as `damperlab pvp --out` "
+                             f"writes) and F_N, and optionally direction; it has {', '.join(cols)}")
+    for name, col in cols.items():
+        if name not in _POINT_COLUMNS and len({str(v) for v in col.tolist()}) > 1:
+            raise DamperlabError(f"--target {str(p)!r}: holds several curves (column {name!r} takes "
+                                 f"{len({str(v) for v in col.tolist()})} values); a target is one curve: write "
+                                 "the PVP of one setting (e.g. `damperlab pvp` of those runs only)")
+    meta = _sidecar_keys(p)
+    v, F = _numbers(cols[vname], p, vname), _numbers(cols["F_N"], p, "F_N")
     if len(v) < 2 or not (np.all(np.isfinite(v)) and np.all(np.isfinite(F))):
-        raise DamperlabError(f"--target {str(p)!r}: needs at least 2 rows of finite numbers v_mps, F_N")
-    if "direction" in df.columns:
-        d = tuple(str(x).strip() for x in df["direction"])
+        raise DamperlabError(f"--target {str(p)!r}: needs at least 2 rows of finite numbers {vname}, F_N")
+    if meta.get("force_positive") == "compression":
+        F = -F                                       # a dyno-convention table: back to damperlab's sign (4.5)
+    if "direction" in cols:
+        d = tuple(str(x).strip() for x in cols["direction"].tolist())
         bad = [x for x in d if x not in ("compression", "rebound")]
         if bad:
             raise DamperlabError(f"--target {str(p)!r}: direction {bad[0]!r} must be compression or rebound")
@@ -95,7 +116,23 @@ def load_target(path: str | Path) -> Target:
         d = tuple("compression" if f < 0 else "rebound" for f in F)
     if np.any(np.abs(v) == 0):
         raise DamperlabError(f"--target {str(p)!r}: a speed of 0 m/s has no sine; give |v| > 0")
-    return Target(np.abs(v), F, d, p.stem)
+    amp = meta.get("amplitude_m")
+    amplitude = float(amp) if isinstance(amp, (int, float)) and not isinstance(amp, bool) and amp > 0 else None
+    return Target(np.abs(v), F, d, p.stem, amplitude)
+
+
+def _numbers(col: np.ndarray, p: Path, name: str) -> np.ndarray:
+    try:
+        return np.asarray(col, dtype=float)
+    except (TypeError, ValueError):
+        raise DamperlabError(f"--target {str(p)!r}: column {name} holds text; it must hold numbers") from None
+
+
+def _sidecar_keys(p: Path) -> dict[str, Any]:
+    """The keys of the target's sidecar ``<file>.json`` (the table's by its name, as the measurement reader takes
+    it: :func:`damperlab.rig.measurement.sidecar_of`)."""
+    doc = read_sidecar(sidecar_path(p))
+    return doc if isinstance(doc, dict) else {}
 
 
 def target_from_pvp(pvp: Any, label: str = "target") -> Target:
@@ -449,6 +486,8 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
     t0 = time.perf_counter()
     base: Any = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
     tgt = target if isinstance(target, Target) else load_target(target)
+    if amplitude is None and tgt.amplitude is not None:
+        amplitude = min(tgt.amplitude, default_amplitude(base))     # the target's own, within this stroke
     amp = default_amplitude(base, amplitude)
     if not 0 < amp <= default_amplitude(base):
         raise DamperlabError(f"--amplitude {amp * 1e3:g} mm lies outside the stroke of {base.name}: give at most "

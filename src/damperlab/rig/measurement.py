@@ -43,7 +43,15 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from ..outputs import SIDECAR_KEY, TABLE_SUFFIXES, is_damperlab_sidecar, read_sidecar, sidecar_path, warn
+from ..outputs import (
+    SIDECAR_KEY,
+    TABLE_SUFFIXES,
+    is_damperlab_sidecar,
+    read_columns,
+    read_sidecar,
+    sidecar_path,
+    warn,
+)
 from ..units import dimension_of, to_si
 from .readers import coerce_value
 
@@ -212,6 +220,8 @@ def read_table(path: str | Path, spec: Mapping[str, Column]) -> Table:
     path = Path(path)
     label = str(path)
     note_input(path)
+    if path.suffix.lower() in BINARY_TABLE_SUFFIXES:
+        return _read_binary_table(path, spec)
     try:
         text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
@@ -262,6 +272,33 @@ def read_table(path: str | Path, spec: Mapping[str, Column]) -> Table:
                                      f"value {cell!r} is not a finite number (NaN/inf are not accepted)")
             out[q][r] = value * factor
     return Table(out, _merge_metadata(meta, path, label), header_line + 1, unused)
+
+
+#: the table formats damperlab writes that are not text (read by :func:`damperlab.outputs.read_columns`)
+BINARY_TABLE_SUFFIXES = tuple(s for s, f in TABLE_SUFFIXES.items() if f != "csv")
+
+
+def _read_binary_table(path: Path, spec: Mapping[str, Column]) -> Table:
+    """:func:`read_table` of an .xlsx, .mat or .parquet table (what damperlab writes under those names): the
+    same header rules (units from the names) and the same refusal of a cell that is not a finite number."""
+    label = str(path)
+    cols = read_columns(path, label)
+    header = list(cols)
+    found, unused = _match_columns(header, spec, label)
+    out: dict[str, np.ndarray] = {}
+    for q, (i, factor) in found.items():
+        try:
+            a = np.asarray(cols[header[i]], dtype=float)
+        except (TypeError, ValueError):
+            raise DamperlabError(f"{label}: column {header[i]!r} holds text; it must hold numbers") from None
+        bad = np.flatnonzero(~np.isfinite(a))
+        if bad.size:
+            raise DamperlabError(f"{label}, data row {bad[0] + 1}: column {header[i]!r} is empty or not a finite "
+                                 "number (NaN/inf are not accepted)")
+        out[q] = a * factor
+    if not all(a.size for a in out.values()):
+        raise DamperlabError(f"{label}: the header is followed by no data rows")
+    return Table(out, _merge_metadata({}, path, label), 2, unused)
 
 
 def _where(label: str, first_line: int | None, k: int) -> str:
@@ -567,6 +604,20 @@ def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: M
     write_columns(path, columns, what, formats=fmt, register=True)
     write_sidecar(path, doc, what)
     return path
+
+
+def convention_keys(convention: str) -> dict[str, str]:
+    """The sidecar keys that say in which sign a table's forces are: ``force_positive`` (what the readers
+    apply, e.g. :func:`damperlab.design.search.load_target`) and ``convention`` in words.
+
+    Parameters
+    ----------
+    convention : {"thesis", "dyno"}
+        "thesis": negative in compression (4.5); "dyno": positive in compression.
+    """
+    from .conventions import describe, force_sign
+    return {"force_positive": "rebound" if force_sign(convention) > 0 else "compression",
+            "convention": describe(convention)}
 
 
 def _json_value(v: Any) -> Any:

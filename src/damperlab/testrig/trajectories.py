@@ -28,6 +28,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Excitation, Sine, Step, Trajectory, Triangle
+from ..rig.measurement import BINARY_TABLE_SUFFIXES, MEASUREMENT_COLUMNS, read_table
 from .interface import RigLimits
 
 #: the procedure's lowest (installation) ram position: 10 mm above the ram's bottom stop, so that a damper
@@ -230,15 +231,24 @@ def step(height: float, dims: DamperDimensions, *, ramp: float | None = None, du
     return Step(height, dims.mid - height / 2.0, ramp=ramp, duration=duration, t_start=0.05)
 
 
+#: the columns of a trajectory file: time and position, units from the header (``t_s``, ``x_m``)
+TRAJECTORY_COLUMNS = {q: MEASUREMENT_COLUMNS[q] for q in ("t", "x")}
+
+
 def from_csv(path: str | Path) -> Trajectory:
-    """A damper-compression history x(t) from a CSV with columns t_s, x_m.
+    """A damper-compression history x(t) from a table with columns t_s, x_m: a CSV
+    (:meth:`damperlab.excitation.Trajectory.from_csv`) or a table damperlab writes as .xlsx, .mat or .parquet
+    (``simulate --out``, ``process --out``: :func:`damperlab.rig.measurement.read_table`).
 
     Parameters
     ----------
     path : str or pathlib.Path
-        A CSV with columns t_s [s], x_m [m].
+        A table with columns t_s [s], x_m [m].
     """
-    return Trajectory.from_csv(path)
+    if Path(path).suffix.lower() not in BINARY_TABLE_SUFFIXES:
+        return Trajectory.from_csv(path)
+    table = read_table(path, TRAJECTORY_COLUMNS)
+    return Trajectory(table.columns["t"], table.columns["x"], label=f"trajectory file {path}")
 
 
 def pvp_sines(speeds: list[float], amplitude: float, cycles: float, dims: DamperDimensions) -> list[Sine]:

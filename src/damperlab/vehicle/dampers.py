@@ -331,8 +331,8 @@ def _linear(arg: str, overrides: Mapping[str, Any], setup: bool) -> LinearDamper
     return LinearDamper(parse_quantity(arg, name="--damper linear", expected="damping", default_unit="Ns/m"))
 
 
-#: file endings of a look-up table given as ``lut:FILE`` (what ``damperlab pvp --lut`` writes)
-LUT_FILE_SUFFIXES = (".csv", ".txt", ".tsv")
+#: file endings of a look-up table given as ``lut:FILE`` (what ``damperlab pvp --lut`` writes, in any of its formats)
+LUT_FILE_SUFFIXES = (".csv", ".txt", ".tsv", ".xlsx", ".mat", ".parquet")
 
 
 def lut_from_file(path: str | Path) -> LookupDamper:
