@@ -141,12 +141,13 @@ def test_missing_file_and_bad_sidecar(tmp_path, capsys):
     assert main(["process", str(tmp_path / "nope.csv"), "--out", str(tmp_path / "o.csv")]) == 2
     assert "nope.csv: no such file" in capsys.readouterr().err
     p = write(tmp_path, ["# n_c: 10", HEADER] + rows())
-    (tmp_path / "run.json").write_text('{"n_c": 20}')
-    with pytest.raises(DamperlabError, match=r"metadata 'n_c' is 10 in the file header but 20 in run.json"):
+    # the record's sidecar by its name, run.csv.json (issue 27: a user's own run.json is left alone)
+    (tmp_path / "run.csv.json").write_text('{"n_c": 20}')
+    with pytest.raises(DamperlabError, match=r"metadata 'n_c' is 10 in the file header but 20 in run.csv.json"):
         Measurement.from_csv(p)
-    (tmp_path / "run.json").write_text('{"n_c": 10.0, "freq_hz": 5}')      # 10 and 10.0 agree
+    (tmp_path / "run.csv.json").write_text('{"n_c": 10.0, "freq_hz": 5}')      # 10 and 10.0 agree
     assert Measurement.from_csv(p).metadata["n_c"] == 10.0
-    (tmp_path / "run.json").write_text("{not json")
+    (tmp_path / "run.csv.json").write_text("{not json")
     with pytest.raises(DamperlabError, match="not valid JSON"):
         Measurement.from_csv(p)
 
