@@ -187,7 +187,9 @@ def test_unwritable_figure_paths_give_one_line(files, capsys, tmp_path):
                  ["pvp", lin[0], "--out", tmp_path / "q.csv", "--plot", tmp_path / "p.xyz"]):
         code = main([str(a) for a in argv])
         err = capsys.readouterr().err
-        assert code == 2 and "error: figure " in err and err.count("\n") == 1 and "Traceback" not in err
+        # a format it cannot write is refused naming the option (issue 27); a path that cannot be written, the figure
+        named = "error: --plot " if str(argv[-1]).endswith(".xyz") else "error: figure "
+        assert code == 2 and named in err and err.count("\n") == 1 and "Traceback" not in err
     assert not (tmp_path / "q.csv").exists()               # an unknown format is refused before any work
     # folders of a figure path are made, as for the other commands' figures
     run(["pvp", lin[0], "--out", tmp_path / "p.csv", "--plot", tmp_path / "new" / "p.png"], capsys)
