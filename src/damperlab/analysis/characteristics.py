@@ -609,14 +609,15 @@ class LookupTable:
     __call__ = force
 
     def to_csv(self, path: str | Path, metadata: dict[str, Any] | None = None) -> Path:
-        """A plain CSV v_mps, F_N (``pandas.read_csv(path)`` reads it as is); the label (``source``) and
+        """A plain table v_mps, F_N in the format the extension names (a CSV that ``pandas.read_csv(path)`` reads
+        as is, .xlsx, .mat or .parquet); the label (``source``) and
         *metadata* (e.g. the damper's ``L_ext_m``, ``x_max_m``, which ``ride --damper lut:FILE`` takes) go
         into the JSON sidecar ``<file>.json``.
 
         Parameters
         ----------
         path : str or pathlib.Path
-            The CSV file to write (its sidecar is ``<path>.json``).
+            The table to write (its sidecar is ``<path>.json``).
         metadata : dict, optional
             Further keys for the JSON sidecar (e.g. ``L_ext_m`` [m], ``x_max_m`` [m]).
 
@@ -630,12 +631,13 @@ class LookupTable:
 
     @classmethod
     def from_csv(cls, path: str | Path) -> LookupTable:
-        """Read columns v_mps, F_N (or 'velocity [mm/s]', 'force [kN]', ...).
+        """Read columns v_mps, F_N (or 'velocity [mm/s]', 'force [kN]', ...) from a CSV, or from the .xlsx, .mat or
+        .parquet table :meth:`to_csv` writes.
 
         Parameters
         ----------
         path : str or pathlib.Path
-            A CSV table with a velocity and a force column (units from the column names, e.g. mm/s, kN).
+            A table with a velocity and a force column (units from the column names, e.g. mm/s, kN).
         """
         table = read_table(path, LUT_COLUMNS)
         try:

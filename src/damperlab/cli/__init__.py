@@ -217,9 +217,10 @@ def _check_outputs(args: argparse.Namespace) -> None:
             check_output_folder(value, what)
         else:
             check_output(value, what)
-            check_format(value, what, own_formats.get(name) or formats[OUTPUT_KINDS[name]])
+            writes = own_formats.get(name) or formats[OUTPUT_KINDS[name]]
+            check_format(value, what, writes)
             side = sidecar_path(value)
-            if OUTPUT_KINDS[name] == TABLE and side.exists() and not is_damperlab_sidecar(read_sidecar(side)):
+            if writes is TABLE_SUFFIXES and side.exists() and not is_damperlab_sidecar(read_sidecar(side)):
                 check_sidecar(value, what)          # a user's JSON where the table's sidecar would go: refused
 
 

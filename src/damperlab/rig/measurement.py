@@ -528,13 +528,13 @@ class Measurement:
         return frame
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the columns t_s, x_m, F_N (SI) as a plain CSV and the metadata into its JSON sidecar
-        ``<file>.json`` (:func:`write_table`).
+        """Write the columns t_s, x_m, F_N (SI) as a plain table in the format the extension names (.csv, .xlsx,
+        .mat or .parquet) and the metadata into its JSON sidecar ``<file>.json`` (:func:`write_table`).
 
         Parameters
         ----------
         path : str or pathlib.Path
-            The CSV file to write (its sidecar is ``<path>.json``).
+            The table to write (its sidecar is ``<path>.json``).
 
         Returns
         -------
