@@ -772,7 +772,9 @@ def _mat_bytes(cols: dict[str, Any], what: str, path: Path) -> bytes:
         if bad is not None:
             raise DamperlabError(f"{what} {path}: column {name!r} is not a MATLAB variable name (a letter, then "
                                  "letters, digits or _; at most 63 characters); write .csv, .xlsx or .parquet")
-        value: Any = np.array(a.tolist(), dtype=object) if _is_text(a) else a.reshape(-1, 1)
+        # a cell array of text, an empty cell text "" (MATLAB has no missing text); numbers a column vector
+        value: Any = (np.array(["" if v is None else v for v in a.tolist()], dtype=object) if _is_text(a)
+                      else a.reshape(-1, 1))
         node = doc
         for p in parts[:-1]:
             node = node.setdefault(p, {})
@@ -904,7 +906,8 @@ def _mat_columns(p: Path) -> dict[str, Any]:
                 add(f"{name}.{f}", getattr(value, f))
             return
         a = np.atleast_1d(np.asarray(value))
-        out[name] = np.array([str(v) for v in a], dtype=object) if a.dtype.kind in "OUS" else a.astype(float)
+        out[name] = (np.array([None if np.size(v) == 0 else str(v) for v in a], dtype=object)   # "" comes back empty
+                     if a.dtype.kind in "OUS" else a.astype(float))
     for name, value in doc.items():
         if not name.startswith("__"):
             add(name, value)
