@@ -331,3 +331,18 @@ def test_the_commands_that_read_runs_take_processed_and_simulated_records(runs, 
         ok("compare", record, "--damper", "tfx-baseline")
         ok("process", record, "--out", tmp_path / f"again_{record.stem}.csv")
     ok("simulate", "--damper", "tfx-baseline", "--trajectory", sim, "--out", tmp_path / "sim2.csv")
+
+
+def test_the_rig_runs_what_simulate_writes_and_its_export_is_read(tmp_path):
+    """rig run --csv takes a simulated history in any table format; rig export --out writes the format named, which
+    process reads."""
+    sim = tmp_path / "s.parquet"
+    ok("simulate", "--damper", "tfx-baseline", "--sine", "2", "--amplitude", "10 mm", "--cycles", "2", "--out", sim)
+    store = tmp_path / "lab.sqlite"
+    run = json.loads(ok("rig", "run", "--virtual", "--damper", "tfx-baseline", "--csv", sim, "--store", store,
+                        "--json"))
+    assert run["status"] == "complete" and run["trajectory"] == f"trajectory file {sim}"
+    ok("rig", "export", run["run_id"], "--store", store, "--out", tmp_path / "r.xlsx")
+    assert (tmp_path / "r.xlsx").read_bytes().startswith(MAGIC["xlsx"])
+    assert list(read_back(tmp_path / "r.xlsx")) == ["t_s", "x_m", "F_N"]
+    ok("process", tmp_path / "r.xlsx", "--out", tmp_path / "p.csv")
