@@ -283,7 +283,7 @@ def _convention_sidecar(csv_path: Path, convention: str) -> None:
     doc = ({"force_positive": "compression", "convention": "dyno: F_N and F_rod_N positive in compression"}
            if convention == "dyno" else
            {"force_positive": "rebound", "convention": "thesis: F_N and F_rod_N negative in compression, (4.5)"})
-    write_sidecar(csv_path, doc, "--out")
+    write_sidecar(csv_path, doc, "time history")
 
 
 __all__ = ["excitation_from_args", "summary_in_convention", "DamperlabError"]

@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DamperlabError
+from ..outputs import check_sidecar, write_sidecar, write_text
 
 SAMPLE_RATE = 300.0                # Hz
 CRANK_RADIUS = 0.019               # m
@@ -214,7 +215,6 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
         fn, dm, tc = force_file[k], disp_mm[k], temp_meas[k]
         lines.append(f"{stamp},{fn / FORCE_GAIN_N_PER_V:.6f},{fn:.4f},{dm / DISP_GAIN_MM_PER_V:.6f},{dm:.4f},"
                      f"{tc / TEMP_GAIN_C_PER_V:.6f},{tc:.4f}")
-    from ..outputs import check_sidecar, write_sidecar, write_text
     # the export format is kept exactly (no mark line); the sidecar says it is damperlab's (damperlab.outputs)
     if sidecar:
         check_sidecar(path, "crank-dyno file")

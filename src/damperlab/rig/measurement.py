@@ -46,13 +46,20 @@ from ..errors import DamperlabError
 from ..outputs import (
     SIDECAR_KEY,
     TABLE_SUFFIXES,
+    check_format,
+    check_sidecar,
     is_damperlab_sidecar,
+    mark_line,
     read_columns,
     read_sidecar,
     sidecar_path,
     warn,
+    write_columns,
+    write_sidecar,
+    write_text,
 )
 from ..units import dimension_of, to_si
+from .conventions import describe, force_sign
 from .readers import coerce_value
 
 #: relative deviation of one time step from the median step accepted as even sampling
@@ -584,7 +591,6 @@ def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: M
     pathlib.Path
         The path written.
     """
-    from ..outputs import check_format, check_sidecar, mark_line, write_columns, write_sidecar, write_text
     path = Path(path)
     fmt = {name: "%.10g" for name in columns if name.startswith("t")}
     if not plain:
@@ -615,7 +621,6 @@ def convention_keys(convention: str) -> dict[str, str]:
     convention : {"thesis", "dyno"}
         "thesis": negative in compression (4.5); "dyno": positive in compression.
     """
-    from .conventions import describe, force_sign
     return {"force_positive": "rebound" if force_sign(convention) > 0 else "compression",
             "convention": describe(convention)}
 
