@@ -716,27 +716,34 @@ def _column(values: Any) -> Any:
     return np.array([None if v is None else _cell_text(v, "%.9g") for v in items], dtype=object)
 
 
-def _csv_bytes(cols: dict[str, Any], fmts: Mapping[str, str]) -> bytes:
-    """The CSV text of *cols*: a header row, then one row per sample (numbers as *fmts* or ``%.9g``, an empty
-    cell for a missing value)."""
+#: a cell "nan" that numpy.savetxt writes for a missing value
+_NAN_CELL = re.compile(r"(?<![^,\n])nan(?![^,\n])")
+
+
+def _csv_chunks(cols: dict[str, Any], fmts: Mapping[str, str]) -> Iterator[str]:
+    """The CSV text of *cols* in pieces of at most 65,536 rows (bounded memory for long runs): a header row, then
+    one row per sample (numbers as *fmts* or ``%.9g``, an empty cell for a missing value)."""
     import csv
 
     import numpy as np
     names = list(cols)
-    buf = io.StringIO()
-    buf.write(",".join(names) + "\n")
+    yield ",".join(names) + "\n"
     n = len(next(iter(cols.values()))) if cols else 0
-    numeric = all(not _is_text(a) and a.dtype.kind != "b" for a in cols.values()) and n
-    rows = np.column_stack([cols[c] for c in names]) if numeric else None
-    if rows is not None and np.isfinite(rows).all():        # the fast path (a simulation's history)
-        fmt = [fmts.get(c, "%.9g") if cols[c].dtype.kind == "f" else "%d" for c in names]
-        for start in range(0, n, 65536):               # bounded memory for long runs
-            np.savetxt(buf, rows[start:start + 65536], fmt=fmt, delimiter=",")
-        return buf.getvalue().encode("utf-8")
-    w = csv.writer(buf, lineterminator="\n")
-    for k in range(n):
-        w.writerow([_cell_text(cols[c][k], fmts.get(c, "%.9g")) for c in names])
-    return buf.getvalue().encode("utf-8")
+    numeric = bool(n) and all(not _is_text(a) and a.dtype.kind != "b" for a in cols.values())
+    fmt = [fmts.get(c, "%.9g") if cols[c].dtype.kind == "f" else "%d" for c in names]
+    for start in range(0, n, 65536):
+        buf = io.StringIO()
+        if numeric:                                      # the fast path (a simulation's history)
+            rows = np.column_stack([cols[c][start:start + 65536] for c in names])
+            np.savetxt(buf, rows, fmt=fmt, delimiter=",")
+            if np.isnan(rows).any():                     # a missing value is an empty cell, as in every table
+                buf = io.StringIO(_NAN_CELL.sub("", buf.getvalue()))
+                buf.seek(0, io.SEEK_END)
+        else:
+            w = csv.writer(buf, lineterminator="\n")
+            for k in range(start, min(n, start + 65536)):
+                w.writerow([_cell_text(cols[c][k], fmts.get(c, "%.9g")) for c in names])
+        yield buf.getvalue()
 
 
 def _xlsx_bytes(cols: dict[str, Any], what: str, path: Path) -> bytes:
@@ -832,16 +839,23 @@ def write_columns(path: str | Path, columns: Mapping[str, Any], what: str = "tab
         raise DamperlabError(f"{what} {p}: its columns must be 1-D and of one length (got lengths "
                              f"{sorted(sizes)})")
     if fmt == "csv":
-        data = _csv_bytes(cols, formats or {})
-    elif fmt == "xlsx":
+        import hashlib
+        digest = hashlib.sha256()
+        with atomic_open(p, what, newline="") as fh:
+            for piece in _csv_chunks(cols, formats or {}):
+                fh.write(piece)
+                digest.update(piece.encode("utf-8"))
+        if register:
+            _register(p, digest.hexdigest())
+        return p
+    if fmt == "xlsx":
         data = _xlsx_bytes(cols, what, p)
     elif fmt == "mat":
         data = _mat_bytes(cols, what, p)
     else:
         data = _parquet_bytes(cols, what)
     write_bytes(p, data, what)
-    if register or fmt != "csv":
-        _register(p, _digest(data))
+    _register(p, _digest(data))              # no readable mark in a binary table: the registry knows it
     return p
 
 
