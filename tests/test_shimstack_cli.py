@@ -169,7 +169,7 @@ def test_cli_large_deflection_estimate(capsys):
 
 
 def test_cli_refuses_an_unwritable_plot_before_solving(capsys, tmp_path):
-    for plot, needle in ((tmp_path / "b2.pngx", "format 'pngx' is unknown"), (tmp_path, "is a folder")):
+    for plot, needle in ((tmp_path / "b2.pngx", "does not write .pngx files"), (tmp_path, "is a folder")):
         assert main(["shimstack", "tfx-baseline-thesis", "--dp", "1e6", "--plot", str(plot)]) == 2
         err = capsys.readouterr().err
         assert err.startswith("damperlab shimstack: error:") and needle in err and err.count("\n") == 1, err
