@@ -5,17 +5,17 @@ from __future__ import annotations
 import base64
 from pathlib import Path
 
+from .. import plotting
+
 
 def data_url(path: str | Path) -> str:
     return "data:image/png;base64," + base64.b64encode(Path(path).read_bytes()).decode("ascii")
 
 
 def save(fig, path: Path) -> Path:
-    """Save a figure (damperlab.plotting) as PNG (100 dpi: sharp on screen, light to send) and close it."""
-    from ..plotting import pyplot
-    fig.savefig(path, dpi=100)
-    pyplot().close(fig)
-    return path
+    """Save a figure (damperlab.plotting) as PNG (100 dpi: sharp on screen, light to send) and close it, through
+    damperlab's one figure writer (:func:`damperlab.plotting.save`: atomic, the format its extension names)."""
+    return plotting.save(fig, path, dpi=100, tight=False)
 
 
 def new(w: float = 7.5, h: float = 4.2, rows: int = 1, cols: int = 1, **kw):
