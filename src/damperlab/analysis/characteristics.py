@@ -25,9 +25,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
+from ..outputs import TABLE_SUFFIXES, check_format, check_sidecar, write_columns, write_sidecar
 from ..params.damper import default_amplitude
 from ..results import Result
-from ..rig.measurement import Column, read_table, write_table
+from ..rig.conventions import force_sign
+from ..rig.measurement import Column, convention_keys, read_table, write_table
 
 #: Section 6.2.2: full-stroke sines from 0.1 to 2.5 Hz (geometric spacing: denser at low speed)
 LUT_FREQS_HZ = tuple(float(f) for f in np.round(np.geomspace(0.1, 2.5, 15), 4))
@@ -219,36 +221,37 @@ class PVP(Result):
         vr, Fr = self.branch(REBOUND)
         return LookupTable.from_points(np.concatenate([-vr, vc]), np.concatenate([Fr, Fc]), label=self.label)
 
-    def to_csv(self, path: str | Path) -> Path:
+    def to_csv(self, path: str | Path, convention: str = "thesis") -> Path:
         """A plain table (``pandas.read_csv(path)`` reads it as is): v_peak_mps, F_N, direction, freq_hz; the
-        label and the amplitude go into the JSON sidecar ``<file>.json`` with damperlab's mark.
+        label, the amplitude and the sign of F go into the JSON sidecar ``<file>.json`` with damperlab's mark
+        (``damperlab design --target`` reads it back).
 
         Parameters
         ----------
         path : str or pathlib.Path
-            The CSV file to write (its sidecar is ``<path>.json``).
+            The table to write, in the format its extension names (.csv, .xlsx, .mat or .parquet); its
+            sidecar is ``<path>.json``.
+        convention : {"thesis", "dyno"}
+            Sign of the force written: "thesis" negative in compression (4.5), "dyno" positive (said in the
+            sidecar).
 
         Returns
         -------
         pathlib.Path
             The path written.
         """
-        import json
-
-        from ..outputs import check_output, mark_line, write_text
         path = Path(path)
-        lines = ["v_peak_mps,F_N,direction,freq_hz"]
-        for vp, F, d, f in zip(self.v_peak, self.F, self.direction, self.freq, strict=True):
-            lines.append(f"{vp:.7g},{F:.7g},{d},{'' if np.isnan(f) else f'{f:.6g}'}")
-        side = path.with_name(path.name + ".json")
-        check_output(side, "PVP table (its metadata sidecar)")
-        doc: dict[str, object] = {"written_by": mark_line("PVP table")}
+        check_format(path, "PVP table", TABLE_SUFFIXES)
+        check_sidecar(path, "PVP table")
+        doc: dict[str, object] = dict(convention_keys(convention))
         if self.label:
             doc["label"] = self.label
         if self.amplitude is not None:
             doc["amplitude_m"] = float(f"{self.amplitude:.6g}")
-        _write(path, "\n".join(lines) + "\n", "PVP table", mark=False, register=True)
-        write_text(side, json.dumps(doc, indent=1) + "\n", "PVP table metadata sidecar")
+        write_columns(path, {"v_peak_mps": self.v_peak, "F_N": force_sign(convention) * self.F,
+                             "direction": np.array(self.direction, dtype=object), "freq_hz": self.freq},
+                      "PVP table", formats={"v_peak_mps": "%.7g", "F_N": "%.7g", "freq_hz": "%.6g"})
+        write_sidecar(path, doc, "PVP table")
         return path
 
     def plot(self, ax: Any = None, *, title: str = "", others: Sequence[PVP] = (),
@@ -606,14 +609,15 @@ class LookupTable:
     __call__ = force
 
     def to_csv(self, path: str | Path, metadata: dict[str, Any] | None = None) -> Path:
-        """A plain CSV v_mps, F_N (``pandas.read_csv(path)`` reads it as is); the label (``source``) and
+        """A plain table v_mps, F_N in the format the extension names (a CSV that ``pandas.read_csv(path)`` reads
+        as is, .xlsx, .mat or .parquet); the label (``source``) and
         *metadata* (e.g. the damper's ``L_ext_m``, ``x_max_m``, which ``ride --damper lut:FILE`` takes) go
         into the JSON sidecar ``<file>.json``.
 
         Parameters
         ----------
         path : str or pathlib.Path
-            The CSV file to write (its sidecar is ``<path>.json``).
+            The table to write (its sidecar is ``<path>.json``).
         metadata : dict, optional
             Further keys for the JSON sidecar (e.g. ``L_ext_m`` [m], ``x_max_m`` [m]).
 
@@ -627,12 +631,13 @@ class LookupTable:
 
     @classmethod
     def from_csv(cls, path: str | Path) -> LookupTable:
-        """Read columns v_mps, F_N (or 'velocity [mm/s]', 'force [kN]', ...).
+        """Read columns v_mps, F_N (or 'velocity [mm/s]', 'force [kN]', ...) from a CSV, or from the .xlsx, .mat or
+        .parquet table :meth:`to_csv` writes.
 
         Parameters
         ----------
         path : str or pathlib.Path
-            A CSV table with a velocity and a force column (units from the column names, e.g. mm/s, kN).
+            A table with a velocity and a force column (units from the column names, e.g. mm/s, kN).
         """
         table = read_table(path, LUT_COLUMNS)
         try:
@@ -659,12 +664,3 @@ def lut_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
     pvp = pvp_from_model(params, freqs, amplitude)
     lut = pvp.lookup_table()
     return LookupTable(lut.v, lut.F, label=pvp.label)
-
-
-# ---- figures -----------------------------------------------------------------------------------
-
-def _write(path: Path, text: str, what: str, *, mark: bool = True, register: bool = False) -> Path:
-    """Write *text* atomically; with *mark*, damperlab's mark as a first comment line (damperlab.outputs).
-    Plain tables without comment lines are recognised by their header row instead."""
-    from ..outputs import mark_line, write_text
-    return write_text(path, (f"# {mark_line()}\n" if mark else "") + text, what, register=register)

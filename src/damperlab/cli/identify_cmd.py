@@ -7,6 +7,7 @@ import shlex
 import sys
 
 from ..errors import DamperlabError
+from ..outputs import SET_FILE_SUFFIXES
 from .common import add_verdict_args, max_enrms_of, verdict_status
 
 
@@ -46,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_verdict_args(p)
     from .rig_args import add_read_args
     add_read_args(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_formats={"out": SET_FILE_SUFFIXES})
 
 
 def _command(args: argparse.Namespace) -> str:

@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
+from ..outputs import check_sidecar, write_columns, write_sidecar
 from ..units import parse_quantity
 
 SIDECAR_SUFFIXES = (".json",)
@@ -97,30 +96,16 @@ def gas_request(args: argparse.Namespace) -> tuple[bool, float | None]:
 
 
 def write_rows(path: str | Path, rows: list[dict[str, Any]], columns: list[str], what: str,
-               comments: list[str] | None = None) -> Path:
-    """A CSV of *rows* (one dict each) with *columns*, preceded by '# ' comment lines."""
-    from ..analysis.characteristics import _write
-
-    buf = io.StringIO()
-    for c in comments or []:
-        buf.write(f"# {c}\n")
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([_fmt(r.get(c)) for c in columns])
-    # a table with comment lines carries damperlab's mark; a plain one (read by pandas as is) is noted in the
-    # folder's sidecar instead (damperlab.outputs.REGISTRY)
-    return _write(Path(path), buf.getvalue(), what, mark=bool(comments), register=not comments)
-
-
-def _fmt(v: Any) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return f"{v:.9g}"
-    return str(v)
+               metadata: dict[str, Any] | None = None) -> Path:
+    """A table of *rows* (one dict each) with *columns*, in the format the extension names
+    (:func:`damperlab.outputs.write_columns`); a value a row lacks is an empty cell. *metadata* (e.g. the sign
+    of its forces) go into its JSON sidecar ``<file>.json``."""
+    if metadata is not None:
+        check_sidecar(path, what)
+    out = write_columns(Path(path), {c: [r.get(c) for r in rows] for c in columns}, what)
+    if metadata is not None:
+        write_sidecar(path, metadata, what)
+    return out
 
 
 def run_settings(m) -> dict[str, Any]:

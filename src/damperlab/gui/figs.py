@@ -11,6 +11,8 @@ import base64
 import math
 from pathlib import Path
 
+from .. import plotting
+
 #: the smallest range an axis spans, as a fraction of the largest magnitude it shows: a tenth, so that a
 #: single value or a flat trace reads as what it is (ticks at round numbers near it, no offset notation)
 MIN_SPAN_REL = 0.1
@@ -56,13 +58,11 @@ def data_url(path: str | Path) -> str:
 
 
 def save(fig, path: Path) -> Path:
-    """Save a figure (damperlab.plotting) as PNG (100 dpi: sharp on screen, light to send) and close it; its axes
-    span their data with a minimum range first (:func:`span_axes`)."""
-    from ..plotting import pyplot
+    """Save a figure (damperlab.plotting) as PNG (100 dpi: sharp on screen, light to send) and close it, through
+    damperlab's one figure writer (:func:`damperlab.plotting.save`: atomic, the format its extension names);
+    its axes span their data with a minimum range first (:func:`span_axes`)."""
     span_axes(fig)
-    fig.savefig(path, dpi=100)
-    pyplot().close(fig)
-    return path
+    return plotting.save(fig, path, dpi=100, tight=False)
 
 
 def new(w: float = 7.5, h: float = 4.2, rows: int = 1, cols: int = 1, **kw):
