@@ -37,6 +37,8 @@ import functools
 import math
 
 import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
 
 from ..errors import DamperlabError
 
@@ -137,12 +139,35 @@ class _Influence:
                            pressure_from=self.stack.seat_radius)
 
 
-def _bpp(K: np.ndarray, d0: np.ndarray, tol: float, max_iterations: int) -> tuple[np.ndarray, int]:
+#: contact points up to which K is kept dense and the active-set solves use LAPACK (every bundled stack: at most
+#: 264 points, where dense and sparse take about as long); above it K is sparse and they use sparse LU
+#: (scipy.sparse.linalg.splu): a point's row of K is non-zero only for the points of the pairs that share a shim
+#: with its pair. A 50-shim stack (1,176 points) takes 1.7 s sparse, 10 s and more dense (measured, 2 cores)
+DENSE_LIMIT = 300
+
+
+def _solve_sub(K, idx: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve K[idx, idx] F = rhs: dense LAPACK for a dense K, sparse LU for a sparse one (least squares if singular)."""
+    if isinstance(K, np.ndarray):
+        sub = K[np.ix_(idx, idx)]
+        try:
+            return np.linalg.solve(sub, rhs)
+        except np.linalg.LinAlgError:
+            return np.linalg.lstsq(sub, rhs, rcond=None)[0]
+    sub = K[idx][:, idx].tocsc()
+    try:
+        return scipy.sparse.linalg.splu(sub).solve(rhs)
+    except RuntimeError:                      # "Factor is exactly singular"
+        return scipy.sparse.linalg.lsqr(sub, rhs, atol=1e-14, btol=1e-14)[0]
+
+
+def _bpp(K, d0: np.ndarray, tol: float, max_iterations: int) -> tuple[np.ndarray, int]:
     """min 1/2 F'KF - d0'F subject to F >= 0 (K symmetric positive definite) by block principal pivoting.
 
     Optimality is the contact complementarity: g = K F - d0 >= 0 (no penetration), F >= 0, F g = 0. Every
     infeasible index is swapped at once (Judice & Pires 1994), with single swaps (Murty's rule, which
-    always ends) when the count of infeasible indices stops falling. Returns (F, iterations).
+    always ends) when the count of infeasible indices stops falling. *K* is a numpy array or a
+    scipy.sparse matrix (:data:`DENSE_LIMIT`). Returns (F, iterations).
     """
     m = d0.size
     P = np.ones(m, dtype=bool)
@@ -151,11 +176,7 @@ def _bpp(K: np.ndarray, d0: np.ndarray, tol: float, max_iterations: int) -> tupl
         F = np.zeros(m)
         idx = np.flatnonzero(P)
         if idx.size:
-            sub = K[np.ix_(idx, idx)]
-            try:
-                F[idx] = np.linalg.solve(sub, d0[idx])
-            except np.linalg.LinAlgError:
-                F[idx] = np.linalg.lstsq(sub, d0[idx], rcond=None)[0]
+            F[idx] = _solve_sub(K, idx, d0[idx])
         g = K @ F - d0
         ftol = 1e-12 * max(1.0, float(np.abs(F).max(initial=0.0)))
         bad = (P & (F < -ftol)) | (~P & (g < -tol))
@@ -179,12 +200,15 @@ class _Assembly:
     inf: _Influence
     pairs: tuple[ContactPair, ...]
     pts: tuple[tuple[int, float], ...]
-    K: np.ndarray            #: approach d = d0 - K F (m per N), symmetric positive definite
+    K: np.ndarray | scipy.sparse.csr_matrix  #: approach d = d0 - K F (m per N), symmetric positive definite
     d0_unit: np.ndarray      #: approach per pascal of dp with no contact force (gaps not counted)
     gap: np.ndarray
     radii: tuple[np.ndarray, ...]   #: SHAPE_POINTS radii of every shim, clamp to rim
-    H: np.ndarray            #: H[s, i, c]: deflection of shim s at radii[s][i] per newton of force c (signed)
+    #: per shim s, (columns, H_s): H_s[i, n] the deflection of shim s at radii[s][i] per newton of the force at
+    #: point columns[n] (signed); the other points' forces do not act on s
+    H: tuple[tuple[np.ndarray, np.ndarray], ...]
     w_press: np.ndarray      #: deflection of the bottom shim at radii[0] per pascal
+    index: dict[tuple[int, int, float], int]    #: (lower, upper, radius) -> point
 
 
 #: radii at which the deflected shapes are given
@@ -193,6 +217,16 @@ SHAPE_POINTS = 81
 
 @functools.lru_cache(maxsize=64)
 def _assemble(stack, nodes: int) -> _Assembly:
+    """Contact points, compliance K and shape influences of *stack*, shim by shim.
+
+    A ring force at point c acts on the two shims of its pair only, and the approach at point a reads the two
+    shims of a's pair, so K[a, c] is non-zero only where the pairs share a shim: K is the sum over shims s of
+    the block sa sa' G_s on the points touching s (sa = +1 where s is the lower shim of the point's pair, -1
+    where it is the upper; G_s the ring-load influences of s between those points). Each entry sums at most two
+    shims' terms, so the block sums equal the dense accumulation over all shims to the last bit; K is kept
+    dense up to :data:`DENSE_LIMIT` points and sparse above (a 1,000-shim stack: 24,000 points, 2.3 million
+    non-zeros instead of a 4.6 GB matrix).
+    """
     inf = _Influence(stack)
     pairs = contact_pairs(stack)
     k, b = stack.k, stack.clamp_radius
@@ -205,30 +239,33 @@ def _assemble(stack, nodes: int) -> _Assembly:
     lower = np.array([pairs[q].lower for q, _ in pts], dtype=int)
     upper = np.array([pairs[q].upper for q, _ in pts], dtype=int)
     gap = np.array([pairs[q].gap for q, _ in pts], dtype=float)
-    ar = np.arange(m)
-    # G[s, a, c]: deflection of shim s at the radius of point a under a unit ring load at point c on shim s
-    G = np.zeros((k, m, m))
-    for c, (q, rc) in enumerate(pts):
-        for s in (pairs[q].lower, pairs[q].upper):
-            G[s, :, c] = inf.ring_at(s, min(rc, inf.r[s]), radii)
-    w_p = np.zeros((k, m))
-    w_p[0] = inf.press_at(radii)             # the pressure loads the bottom shim only
-    # approach d = w_lower - w_upper - gap = d0 - K F: a contact force pushes the lower shim down and the
-    # upper up, so K sums G of the shims a point's pair shares with the force's pair
-    K = np.zeros((m, m))
-    for s in range(k):
-        sa = np.where(lower == s, 1.0, 0.0) - np.where(upper == s, 1.0, 0.0)    # s's sign in d of point a
-        sc = np.where(upper == s, 1.0, 0.0) - np.where(lower == s, 1.0, 0.0)    # force c's sign on shim s
-        if sa.any():
-            K -= np.outer(sa, sc) * G[s]
-    K = 0.5 * (K + K.T)                      # Maxwell-Betti: symmetric; remove round-off
     rr = tuple(np.linspace(b, inf.r[s], SHAPE_POINTS) for s in range(k))
-    H = np.zeros((k, SHAPE_POINTS, m))
-    for c, (q, rc) in enumerate(pts):
-        for s, sign in ((pairs[q].lower, -1.0), (pairs[q].upper, 1.0)):
-            H[s, :, c] = sign * inf.ring_at(s, min(rc, inf.r[s]), rr[s])
-    return _Assembly(inf, tuple(pairs), tuple(pts), K, w_p[lower, ar] - w_p[upper, ar], gap, rr, H,
-                     inf.press_at(rr[0]))
+    rows, cols, vals = [], [], []
+    H = []
+    for s in range(k):
+        on = np.flatnonzero((lower == s) | (upper == s))      # the points whose pair includes s
+        sa = np.where(lower[on] == s, 1.0, -1.0)               # s's sign in the approach d = w_lower - w_upper
+        x = np.concatenate([radii[on], rr[s]])
+        G = np.empty((on.size, on.size))                        # G[a, c]: s at point a per unit ring load at c
+        Hs = np.empty((SHAPE_POINTS, on.size))
+        for n, c in enumerate(on):
+            w = inf.ring_at(s, min(radii[c], inf.r[s]), x)
+            G[:, n] = w[:on.size]
+            Hs[:, n] = -sa[n] * w[on.size:]                     # the force pushes the lower shim down, the upper up
+        # approach d = d0 - K F: force c's sign on s is -sa[c], so K gains sa[a] sa[c] G[a, c]
+        rows.append(np.repeat(on, on.size))
+        cols.append(np.tile(on, on.size))
+        vals.append((np.outer(sa, sa) * G).ravel())
+        H.append((on, Hs))
+    K = scipy.sparse.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                                shape=(m, m)).tocsr()          # duplicates (the two shims of a shared pair) summed
+    K = 0.5 * (K + K.T)                      # Maxwell-Betti: symmetric; remove round-off
+    K = K.toarray() if m <= DENSE_LIMIT else K.tocsr()
+    w_p = inf.press_at(radii)                # the pressure loads the bottom shim only: d0 = w_lower - w_upper
+    d0_unit = np.where(lower == 0, w_p, 0.0) - np.where(upper == 0, w_p, 0.0)
+    index = {(int(lower[i]), int(upper[i]), float(radii[i])): i for i in range(m)}
+    return _Assembly(inf, tuple(pairs), tuple(pts), K, d0_unit, gap, rr, tuple(H),
+                     inf.press_at(rr[0]), index)
 
 
 def solve_contact(stack, dp: float, *, nodes: int = CONTACT_NODES,
@@ -249,12 +286,13 @@ def solve_contact(stack, dp: float, *, nodes: int = CONTACT_NODES,
     A = _assemble(stack, nodes)
     pairs, pts = A.pairs, A.pts
     d0 = dp * A.d0_unit - A.gap
-    scale = float(np.max(np.diag(A.K))) if A.gap.size else 1.0
+    scale = float(np.max(A.K.diagonal())) if A.gap.size else 1.0
     w_scale = abs(dp) * float(np.max(np.abs(A.d0_unit), initial=0.0))
     tol = 1e-10 * max(w_scale, float(np.max(A.gap, initial=0.0)), 1e-15)
     F, it = _bpp(A.K / scale, d0, tol, max_iterations)
     F = F / scale
-    shapes = tuple((A.radii[j], A.H[j] @ F + (dp * A.w_press if j == 0 else 0.0)) for j in range(stack.k))
+    shapes = tuple((A.radii[j], A.H[j][1] @ F[A.H[j][0]] + (dp * A.w_press if j == 0 else 0.0))
+                   for j in range(stack.k))
     tips = np.array([w[-1] for _, w in shapes])
     on = np.flatnonzero(F > 0.0)
     contacts = tuple((pairs[pts[c][0]].lower, pairs[pts[c][0]].upper, pts[c][1], float(F[c])) for c in on)
@@ -314,7 +352,7 @@ def two_stage_lift(stack) -> TwoStageLift:
     # d0 - K F at dp = 1 gives the knee pressure exactly, min over the gap points of gap / approach
     F = np.zeros(len(A.pts))
     for lo, up, rad, f in unit.contacts:
-        F[next(i for i, (q, r) in enumerate(A.pts) if r == rad and A.pairs[q].lower == lo and A.pairs[q].upper == up)] = f
+        F[A.index[lo, up, rad]] = f
     approach = (A.d0_unit - A.K @ F)[A.gap > 0.0]
     if not np.any(approach > 0.0):
         return TwoStageLift(u1, u1, math.inf)

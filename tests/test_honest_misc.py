@@ -1,0 +1,115 @@
+"""Issue 27: a 1,000-shim stack is solved (section 10), and a killed demo leaves no report that looks complete."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from damperlab.params import load_stack
+from damperlab.params.stackfile import list_bundled_stacks
+from damperlab.physics import shimstack, shimstack_contact
+from damperlab.physics.shimstack import Shim, Stack, solve_stack
+
+EPS = np.finfo(float).eps
+
+
+def _clear_contact_caches():
+    shimstack_contact._assemble.cache_clear()
+    shimstack_contact.two_stage_lift.cache_clear()
+    shimstack.unit_lift.cache_clear()
+
+
+@pytest.fixture
+def sparse_contact(monkeypatch):
+    """The distributed-contact algebra forced onto its sparse path (DENSE_LIMIT 0), the caches cleared around it."""
+    _clear_contact_caches()
+    monkeypatch.setattr(shimstack_contact, "DENSE_LIMIT", 0)
+    yield
+    monkeypatch.undo()
+    _clear_contact_caches()
+
+
+def _dense_K_as_before(stack, nodes=shimstack_contact.CONTACT_NODES):
+    """The compliance matrix K as the code before issue 27 assembled it: a dense (k, m, m) cube of influences."""
+    inf = shimstack_contact._Influence(stack)
+    A = shimstack_contact._assemble(stack, nodes)
+    pairs, pts = A.pairs, A.pts
+    m = len(pts)
+    radii = np.array([p[1] for p in pts])
+    lower = np.array([pairs[q].lower for q, _ in pts])
+    upper = np.array([pairs[q].upper for q, _ in pts])
+    G = np.zeros((stack.k, m, m))
+    for c, (q, rc) in enumerate(pts):
+        for s in (pairs[q].lower, pairs[q].upper):
+            G[s, :, c] = inf.ring_at(s, min(rc, inf.r[s]), radii)
+    K = np.zeros((m, m))
+    for s in range(stack.k):
+        sa = np.where(lower == s, 1.0, 0.0) - np.where(upper == s, 1.0, 0.0)
+        K -= np.outer(sa, -sa) * G[s]
+    return 0.5 * (K + K.T)
+
+
+def _distributed(name):
+    return dataclasses.replace(load_stack(name), contact="distributed")
+
+
+@pytest.mark.parametrize("name", list_bundled_stacks())
+def test_the_shim_by_shim_assembly_is_the_dense_one(name):
+    stack = _distributed(name)
+    K = shimstack_contact._assemble(stack, shimstack_contact.CONTACT_NODES).K
+    K = K.toarray() if hasattr(K, "toarray") else K
+    ref = _dense_K_as_before(stack)
+    # every entry is the sum of at most two shims' influences, evaluated by the same closed form (B.2) at the same
+    # radii: equal up to the order of that sum and the vectorised log's last bits, 8 eps of the largest entry
+    np.testing.assert_allclose(K, ref, rtol=0, atol=8 * EPS * np.max(np.abs(ref)))
+    assert np.count_nonzero(ref) == np.count_nonzero(K)
+
+
+@pytest.mark.parametrize("name", list_bundled_stacks())
+def test_sparse_contact_algebra_gives_the_dense_solution_on_the_bundled_stacks(name, sparse_contact, monkeypatch):
+    stack = _distributed(name)
+    sparse = {dp: shimstack_contact.solve_contact(stack, dp) for dp in (1.0, 2e6, 8e6)}
+    A = shimstack_contact._assemble(stack, shimstack_contact.CONTACT_NODES)
+    K, index = A.K.toarray(), A.index
+    kappa = np.linalg.cond(K)
+    monkeypatch.setattr(shimstack_contact, "DENSE_LIMIT", 10**9)
+    _clear_contact_caches()
+    for dp, s in sparse.items():
+        d = shimstack_contact.solve_contact(stack, dp)
+        # both paths solve the same SPD systems K[P, P] F = d0 on the same active sets with backward-stable
+        # factorizations (LAPACK LU, SuperLU): each F within kappa(K) eps of the exact one, so 2 kappa eps apart
+        # (kappa 1.5e6 .. 3.1e9 on these stacks; measured at most 1.3e-11, against bounds of 7e-10 and more)
+        bound = 2 * kappa * EPS
+        tips = np.linalg.norm(s.tip_deflections - d.tip_deflections) / np.linalg.norm(d.tip_deflections)
+        assert tips <= bound, (dp, tips, bound)
+        # the ring forces at every candidate point (a point whose force is at round-off may be active on one
+        # path and not on the other: compared as forces, not as sets)
+        f_s, f_d = np.zeros(K.shape[0]), np.zeros(K.shape[0])
+        for f, sol in ((f_s, s), (f_d, d)):
+            for lo, up, r, force in sol.contacts:
+                f[index[lo, up, r]] = force
+        assert np.linalg.norm(f_s - f_d) <= bound * np.linalg.norm(f_d), (dp, np.linalg.norm(f_s - f_d))
+
+
+@pytest.mark.slow
+def test_a_1000_shim_stack_is_solved_with_sparse_algebra_not_a_dense_cube():
+    # the bad-input trial's case: 1,000 shims of 0.1 mm, 10 -> 6 mm radius; the code before allocated the
+    # (1000, 23976, 23976) influence cube (4.18 TiB) and stopped with a MemoryError
+    n = 1000
+    stack = Stack(4e-3, 6.2e-3, tuple(Shim((10.0 - 4.0 * i / n) * 1e-3, 0.1e-3) for i in range(n)),
+                  contact="distributed")
+    _clear_contact_caches()
+    try:
+        sol = solve_stack(stack, 2e6)
+        K = shimstack_contact._assemble(stack, shimstack_contact.CONTACT_NODES).K
+    finally:
+        _clear_contact_caches()
+    # K is sparse: 48 x 48 influences per shim (its two pairs' points), 2.3 million non-zeros of 24,000^2
+    assert hasattr(K, "nnz") and K.nnz <= n * (2 * shimstack_contact.CONTACT_NODES) ** 2
+    y = sol.tip_deflections
+    assert np.all(np.isfinite(y)) and y[0] > 0.0
+    assert np.all(sol.contact_forces >= 0.0)                  # unilateral contact: compressive only
+    # the shims do not pass through each other: between the solved contact radii the smooth plates overlap by
+    # less than 1e-3 of the tip lift, the bound test_shimstack_contact sets for the bundled stacks (measured 1.1e-4)
+    assert np.max(sol.overlaps) <= 1e-3 * y[0]
