@@ -49,19 +49,26 @@ def test_section_5_4_run_is_unchanged_by_the_interface(key, name, changes, kw):
 
 def test_adaptive_run_is_unchanged_within_its_linear_algebra(monkeypatch):
     # the Rosenbrock kernel now solves (I - h d J) k = b by elimination instead of the explicit 2x2 inverse: the
-    # same to round-off per step; 1e-7 relative bounds what the step-size control makes of that over 2000 steps.
-    # Without event location (issue 14), the steps are the old ones:
+    # same to round-off per step. Without event location (issue 14), the steps are the old ones. The bound comes
+    # from the error control (rtol = 1e-3, atol = 100 Pa, the order-2(3) pair): a run on other steps differs by
+    # what the control allows, about rtol of the largest force (with events, below: 1.0e-3 measured; each run is
+    # 0.79e-3 from an RK4 h = 1e-5 s solution). On the same steps, round-off is carried only through the step-size
+    # decisions, which err ** (-1/3) makes continuous: input changes of 1e-15..1e-12 relative (p_gas0, beta_l,
+    # D_c, D_rod, x_max, rtol, atol) moved the force by at most 1.8e-7 of its largest value, and this run lies
+    # 1.0e-7 (5.2e-4 N of 5185 N) from the stored one. rtol / 100 = 1e-5 separates the two: 50 times the
+    # round-off spread, a hundredth of what a change of the step sequence does.
     import damperlab.solve.simulation as solve
     ref = np.load(DATA / "section54_v0.npz")["ros_nc0"]
     p = load_damper("tfx-baseline-thesis")
     monkeypatch.setattr(solve, "MAX_EVENTS", 0)
     res = simulate(p, Sine(1.0, p.x_max / 2, cycles=2), solver="rosenbrock", out_dt=1e-3)
-    assert np.max(np.abs(res.F - ref[:, 1])) <= 1e-7 * np.max(np.abs(ref[:, 1]))
+    assert np.max(np.abs(res.F - ref[:, 1])) <= solve.DEFAULT_RTOL / 100 * np.max(np.abs(ref[:, 1]))
     # with it (the default), steps end on the valve switches, so the run differs by what the error control
-    # allows: rtol = 1e-3 (measured 1.0e-3 of the largest force); bound 3e-3
+    # allows: both runs lie within their global error (0.79e-3 of the largest force, about rtol) of the exact
+    # solution, so within 2 rtol of each other (measured 1.0e-3); bound 3 rtol
     monkeypatch.undo()
     res = simulate(p, Sine(1.0, p.x_max / 2, cycles=2), solver="rosenbrock", out_dt=1e-3)
-    assert np.max(np.abs(res.F - ref[:, 1])) <= 3e-3 * np.max(np.abs(ref[:, 1]))
+    assert np.max(np.abs(res.F - ref[:, 1])) <= 3 * solve.DEFAULT_RTOL * np.max(np.abs(ref[:, 1]))
 
 
 def test_the_compiled_model_still_ties_to_the_plain_python_algorithm_1():
