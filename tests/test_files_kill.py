@@ -3,14 +3,18 @@ writing one path at once leave one complete file. Real `damperlab simulate` proc
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import pytest
 from _badinput import sha
+
+import damperlab
 
 pytestmark = pytest.mark.slow
 
@@ -96,16 +100,71 @@ def test_two_runs_writing_one_path_leave_one_complete_file(tmp_path):
     assert not _parts(tmp_path)
 
 
+NOBODY = 65534
+
+
+def _as_nobody():
+    """preexec_fn: become uid/gid 65534 with no supplementary groups (root's group would still read root's files)."""
+    os.setgroups([])
+    os.setgid(NOBODY)
+    os.setuid(NOBODY)
+
+
+def _python_for_nobody(tmpdir: str) -> tuple[str, dict[str, str]]:
+    """An interpreter that uid 65534 can run on its own standard library, importing this damperlab and numba.
+
+    sys.executable first; a virtual environment's interpreter runs its base installation's standard library,
+    which may live under a home folder only root can read (pyenv under /root): there it fails, or falls back
+    to another installation's standard library. Then a system interpreter of the same version, given this
+    install's site-packages on PYTHONPATH. None works: skip, with what each attempt said.
+    """
+    here = Path(damperlab.__file__).resolve().parents[1]      # the folder damperlab is imported from
+    site = [p for p in sys.path if p.endswith("site-packages")]
+    version = f"{sys.version_info[0]}.{sys.version_info[1]}"
+    env = {"PATH": os.environ.get("PATH", ""), "HOME": "/nonexistent-home", "TMPDIR": tmpdir,
+           "PYTHONPATH": os.pathsep.join([str(here), *site])}
+    probe = ("import os, sys, numba, damperlab; "
+             "print(sys.base_prefix, damperlab.__file__, os.access(os.path.dirname(damperlab.__file__), os.W_OK))")
+    candidates = dict.fromkeys([sys.executable, *(shutil.which(f"python{version}", path=d) or ""
+                                                  for d in ("/usr/local/bin", "/usr/bin", env["PATH"]))])
+    tried = []
+    for python in filter(None, candidates):
+        own = subprocess.run([python, "-c", "import sys; print(sys.base_prefix, '%d.%d' % sys.version_info[:2])"],
+                             capture_output=True, text=True, timeout=60)
+        if own.returncode != 0 or own.stdout.split()[-1] != version:
+            tried.append(f"{python}: not Python {version}")
+            continue
+        p = subprocess.run([python, "-c", probe], env=env, cwd="/", capture_output=True, text=True, timeout=300,
+                           preexec_fn=_as_nobody)
+        if p.returncode != 0:
+            tried.append(f"{python}: {(p.stderr.strip().splitlines() or [f'exit {p.returncode}'])[-1]}")
+        elif p.stdout.split()[0] != own.stdout.split()[0]:
+            tried.append(f"{python}: runs on the standard library of {p.stdout.split()[0]}, not its own "
+                         f"{own.stdout.split()[0]} (not readable for uid {NOBODY})")
+        elif Path(p.stdout.split()[1]).resolve() != Path(damperlab.__file__).resolve():
+            tried.append(f"{python}: imports another damperlab, {p.stdout.split()[1]}")
+        elif p.stdout.split()[2] == "True":
+            pytest.skip(f"uid {NOBODY} can write the install {here}: the experiment needs one it cannot write")
+        else:
+            return python, env
+    pytest.skip(f"uid {NOBODY} can run no interpreter for this install: " + "; ".join(tried))
+
+
 @pytest.mark.skipif(not hasattr(os, "getuid") or os.getuid() != 0, reason="needs root to run as another user")
 def test_import_works_for_a_user_who_can_write_neither_the_install_nor_home():
     """numba's cache falls back to $TMPDIR (damperlab._numba_env) instead of crashing on import."""
-    code = ("import damperlab, damperlab.solve, damperlab._numba_env as e; "
-            "import damperlab.cli; print(e.CACHE)")
-    env = {"PATH": os.environ.get("PATH", ""), "HOME": "/nonexistent-home", "TMPDIR": "/tmp"}
-    p = subprocess.run([sys.executable, "-c", code], env=env, cwd="/", capture_output=True, text=True, timeout=300,
-                       preexec_fn=lambda: (os.setgid(65534), os.setuid(65534)))
-    assert p.returncode == 0, p.stderr
-    assert p.stdout.strip() == "/tmp/damperlab-numba-65534", p.stdout
+    tmpdir = tempfile.mkdtemp(prefix="damperlab-nobody-")        # a TMPDIR of this test's own, writable by 65534
+    try:
+        os.chmod(tmpdir, 0o1777)
+        python, env = _python_for_nobody(tmpdir)
+        code = ("import damperlab, damperlab.solve, damperlab._numba_env as e; "
+                "import damperlab.cli; print(e.CACHE)")
+        p = subprocess.run([python, "-c", code], env=env, cwd="/", capture_output=True, text=True, timeout=300,
+                           preexec_fn=_as_nobody)
+        assert p.returncode == 0, p.stderr
+        assert p.stdout.strip() == f"{tmpdir}/damperlab-numba-{NOBODY}", p.stdout
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)
 
 
 def test_numba_cache_falls_back_to_none_where_nothing_is_writable(monkeypatch, tmp_path):
