@@ -2,6 +2,11 @@
 from __future__ import annotations
 
 import dataclasses
+import re
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -10,6 +15,7 @@ from damperlab.params import load_stack
 from damperlab.params.stackfile import list_bundled_stacks
 from damperlab.physics import shimstack, shimstack_contact
 from damperlab.physics.shimstack import Shim, Stack, solve_stack
+from damperlab.report import demo
 
 EPS = np.finfo(float).eps
 
@@ -113,3 +119,67 @@ def test_a_1000_shim_stack_is_solved_with_sparse_algebra_not_a_dense_cube():
     # the shims do not pass through each other: between the solved contact radii the smooth plates overlap by
     # less than 1e-3 of the tip lift, the bound test_shimstack_contact sets for the bundled stacks (measured 1.1e-4)
     assert np.max(sol.overlaps) <= 1e-3 * y[0]
+
+
+# ---------------------------------------------------------------- a killed demo (section 10)
+
+def _started_demo(out):
+    code = "import sys; from damperlab.cli import main; sys.exit(main(sys.argv[1:]))"
+    return subprocess.Popen([sys.executable, "-c", code, "demo", "--quick", "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
+def test_a_demo_stopped_after_some_sections_leaves_a_page_that_says_it_is_incomplete(sig, tmp_path):
+    # the case: killed at 38 s, index.html held 8 of its 12 sections and nowhere said it was incomplete.
+    # Here the run is stopped as soon as the page holds a first section (a real damperlab process)
+    out = tmp_path / "report"
+    p = _started_demo(out)
+    try:
+        deadline = time.monotonic() + 300
+        page = ""
+        while time.monotonic() < deadline and p.poll() is None:
+            index = out / "index.html"
+            page = index.read_text() if index.exists() else ""       # written atomically: whole or absent
+            if "<h2" in page:
+                break
+            time.sleep(0.05)
+        assert p.poll() is None, f"the demo ended before a section was written: {p.stderr.read()}"
+        assert "<h2" in page, "no section written within 300 s"
+        p.send_signal(sig)
+        assert p.wait(timeout=60) != 0
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait(timeout=60)
+        p.stderr.close()
+    page = (out / "index.html").read_text()
+    sections = page.count("<h2")
+    assert sections >= 1                                     # what was written is kept, and says what it is:
+    assert "INCOMPLETE REPORT" in page and "has not finished it" in page
+    assert re.search(rf"<title>INCOMPLETE \(\d+ of {len(demo.SECTIONS)}\)", page)
+    assert re.search(rf"\d+ of its {len(demo.SECTIONS)} parts are written so far", page)
+
+
+def test_a_finished_demo_page_carries_no_incomplete_mark(tmp_path, monkeypatch):
+    # the same pages, run to the end: two stand-in sections, so that the finished page is checked quickly
+    def one(report, quick):
+        report.section("one", "first")
+
+    def two(report, quick):
+        report.section("two", "second")
+
+    seen = []
+
+    def watch(report, quick):
+        seen.append((report.outdir / "index.html").read_text())
+        report.section("three")
+
+    monkeypatch.setattr(demo, "SECTIONS", [f"{__name__}:{f}" for f in ("_one", "_two", "_watch")])
+    monkeypatch.setitem(globals(), "_one", one)
+    monkeypatch.setitem(globals(), "_two", two)
+    monkeypatch.setitem(globals(), "_watch", watch)
+    page = demo.run_demo(tmp_path / "rep", quick=True, progress=lambda _: None).read_text()
+    assert "INCOMPLETE (2 of 3)" in seen[0] and "2 of its 3 parts are written so far" in seen[0]
+    assert "INCOMPLETE" not in page and page.count("<h2") == 3

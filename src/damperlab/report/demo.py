@@ -126,10 +126,12 @@ def run_demo(outdir: str | Path, *, quick: bool = False, damper: str | Path | No
         report.paragraph(f"Damper of this report: {label}. The standard programme (model, shim stacks, rig "
                          "processing, ride) runs on it; the estimation section stays the known-truth "
                          f"demonstration on {DEFAULT_DAMPER}.", note=True)
-    for spec in SECTIONS:
+    for done, spec in enumerate(SECTIONS, 1):
         module, func = spec.split(":")
         t0 = time.perf_counter()
         _call(getattr(importlib.import_module(module), func), report, quick, inputs)
         progress(f"  {module.rsplit('.', 1)[-1]}: {time.perf_counter() - t0:.1f} s")
-        report.write()          # keep a readable report even if a later section fails
+        # keep a readable report even if a later section fails or the run is stopped, marked as incomplete
+        # with what it holds: only the last write, after every section, is the finished report
+        report.write(partial=(done, len(SECTIONS)))
     return report.write()
