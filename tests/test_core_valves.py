@@ -47,7 +47,7 @@ def test_valve_lift_and_throttle_area():
     # (B.6) y = dp a_v / k_s and (4.40) a_t = frac pi D_v y enter sum K through (a_v/a_t)^2 (4.39)
     dp, a_v, k_s, D_v, frac = 1e6, 6 * math.pi * 0.00384 ** 2 / 4, 0.848e6, 0.03, 2 / 3
     Q, y = valve_flow(dp, 880.0, 0.02, a_v, 0.00384, 0.012, D_v, frac, k_s, 1.48, 12.35, 0.138)
-    assert y == pytest.approx(dp * a_v / k_s, rel=1e-15)
+    assert y == pytest.approx(dp * a_v / k_s, rel=1e-14)       # fast-math kernel against Python: last bits
     sum_K = 12.35 + 0.138 * (a_v / (frac * math.pi * D_v * y)) ** 2
     assert Q == pytest.approx(flow_from_dp(dp, a_v, 880.0, 0.02, 0.00384, 0.012, 1.48, sum_K), rel=1e-12)
     assert valve_flow(0.0, 880.0, 0.02, a_v, 0.00384, 0.012, D_v, frac, k_s, 1.48, 12.35, 0.138) == (0.0, 0.0)

@@ -110,7 +110,9 @@ def test_a_real_two_process_local_cluster_gives_the_serial_results(tmp_path):
     ds = sweep("tfx-baseline-thesis", vary, "pvp", freqs=(1.0,), workers=2, out=out, stats=stats)
     assert stats["variants"] == 6 and stats["run"] == 6
     # the serial and the 2-worker sweep, each in a fresh process as the command runs them: the same arithmetic,
-    # the batches cut differently for 1 and 2 workers; measured bit for bit equal
+    # the batches cut differently for 1 and 2 workers; measured bit for bit equal on one machine, but the kernels
+    # of each process (and of each worker) may be compiled there, and under fast-math they can differ in a last
+    # bit (below), which the adaptive pair's step decisions carry further: the same bound as below
     def command(workers: int, path):
         run = subprocess.run([sys.executable, "-m", "damperlab", "sweep", "--damper", "tfx-baseline-thesis",
                               "--vary", vary[0], "--vary", vary[1], "--task", "pvp", "--freqs", "1", "--workers",
@@ -119,7 +121,7 @@ def test_a_real_two_process_local_cluster_gives_the_serial_results(tmp_path):
         assert run.returncode == 0, run.stderr
         return xr.open_dataset(path, engine="h5netcdf")
     with command(0, tmp_path / "serial.nc") as serial, command(2, tmp_path / "two.nc") as two:
-        np.testing.assert_allclose(two.F_N.values, serial.F_N.values, rtol=1e-13, atol=0)
+        np.testing.assert_allclose(two.F_N.values, serial.F_N.values, rtol=1e-7, atol=0)
         # started from this process in a full parallel test run, the 2-worker sweep above has differed from the
         # fresh processes' by up to 1.3e-9 relative (2 of 12 values, the same in two runs; alone, and after the
         # same tests run one by one, bit for bit). Kernels compiled in different processes can differ in a last
@@ -154,7 +156,10 @@ def test_a_killed_sweep_resumes_with_the_stored_variants(tmp_path, monkeypatch):
     ds = sweep("tfx-baseline-thesis", vary, "energy", workers=0, out=out, resume=True, stats=stats)
     assert stats["reused"] == 2 and stats["run"] == 2
     fresh = sweep("tfx-baseline-thesis", vary, "energy", workers=0)
-    np.testing.assert_array_equal(ds.E_J.values, fresh.E_J.values)
+    # the resumed sweep's batches are cut differently from the fresh one's; E_J is an RK4 integration with the
+    # kernel's substeps, where a 1e-15 relative change of an input moves it by <= 4.3e-15 (measured,
+    # test_sweep_kill.py): 1e-12 leaves room for a few last bits and fails a wrong or mixed-up variant (1e-2)
+    np.testing.assert_allclose(ds.E_J.values, fresh.E_J.values, rtol=1e-12, atol=0)
     # another task on the same store is refused, not mixed in
     with pytest.raises(KeyboardInterrupt):
         monkeypatch.setattr(engine, "run_batch", dying)

@@ -70,9 +70,11 @@ def test_a_sweep_killed_with_sigkill_resumes_reusing_the_stored_variants(tmp_pat
     assert ref.returncode == 0, ref.stderr
     with xr.open_dataset(out, engine="h5netcdf") as ds, xr.open_dataset(whole, engine="h5netcdf") as fresh:
         for name in ("E_J", "F_max_N", "F_min_N"):
-            # the same compiled arithmetic in every fresh process: bit for bit in the runs seen (three concurrent
-            # clean processes agreed exactly); 1e-13 is far below any physical difference
-            np.testing.assert_allclose(ds[name].values, fresh[name].values, rtol=1e-13, atol=0)
+            # the same arithmetic in every fresh process (three concurrent clean processes agreed exactly), but
+            # kernels compiled in different processes can differ in a last bit under fast-math, and the stored
+            # variants came from the killed process: RK4 with substeps moves E_J by <= 4.3e-15 for a 1e-15
+            # change of an input (below), so 1e-12, as for the API's numbers below
+            np.testing.assert_allclose(ds[name].values, fresh[name].values, rtol=1e-12, atol=0)
         assert ds.attrs["damper"] == "tfx-baseline"
     # and the numbers are the API's, here in a worker that ran other tests before. They once differed by up to
     # 3e-6 in CI: RK4 at 1e-4 s was beyond its stability limit with the bleed open, which turned any last-bit

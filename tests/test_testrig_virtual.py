@@ -114,8 +114,14 @@ def test_sensor_noise_has_the_documented_rms():
     assert np.std(d.ram[hold]) == pytest.approx(2e-5, rel=0.1)               # 0.02 mm LVDT noise
 
 
-def test_realtime_pacing_and_faster_than_real_time_by_default():
+def test_realtime_pacing_and_faster_than_real_time_by_default(monkeypatch):
+    # by default the rig never waits for the wall clock (checked by its sleeps, not by a wall time a loaded
+    # machine could exceed); paced, 0.4 s of motion takes at least 0.4 s (a lower bound: any machine is slower)
+    slept: list[float] = []
+    real_sleep = time.sleep
+    monkeypatch.setattr(time, "sleep", lambda s: (slept.append(s), real_sleep(s))[1])
     for realtime in (False, True):
+        slept.clear()
         rig = VirtualRig(None, force_model=linear_damper(), realtime=realtime)
         proc = Procedure(rig)
         prepare(proc, DIMS)
@@ -124,9 +130,9 @@ def test_realtime_pacing_and_faster_than_real_time_by_default():
         proc.start(chunk_s=0.05)
         wall = time.monotonic() - t0
         if realtime:
-            assert wall >= 0.38                                  # paced to the wall clock
+            assert wall >= 0.38 and slept                        # paced to the wall clock
         else:
-            assert wall < 0.3                                    # faster than real time
+            assert not slept                                     # faster than real time: never waits
 
 
 def test_interlocks_refuse_motion_and_the_ram_stays():
