@@ -27,6 +27,21 @@ def pg_bin() -> Path | None:
     return Path(found).parent if found else None
 
 
+def pg_unavailable() -> str | None:
+    """Why a throw-away server cannot be started here (None: it can): no server binaries, or, as root (which
+    PostgreSQL refuses), no ``postgres`` account or no ``runuser`` to run it as that account."""
+    if pg_bin() is None:
+        return "PostgreSQL server binaries (initdb/pg_ctl) not installed: apt-get install -y postgresql"
+    if os.geteuid() == 0:
+        try:
+            pwd.getpwnam("postgres")
+        except KeyError:
+            return "running as root, and there is no 'postgres' account to run the server as (PostgreSQL refuses root)"
+        if shutil.which("runuser") is None:
+            return "running as root without runuser, which is needed to start the server as 'postgres'"
+    return None
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

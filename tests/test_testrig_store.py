@@ -7,7 +7,7 @@ import sqlite3
 import numpy as np
 import pytest
 import sqlalchemy as sa
-from _pg import TempPostgres, pg_bin
+from _pg import TempPostgres, pg_unavailable
 
 from damperlab.errors import DamperlabError
 from damperlab.params import load_damper
@@ -19,11 +19,12 @@ IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 @pytest.fixture(scope="module")
 def postgres():
-    if pg_bin() is None:
+    why = pg_unavailable()
+    if why is not None:
         if IN_CI:
-            pytest.fail("CI=true but the PostgreSQL server binaries are missing; .ci/run installs Debian's "
+            pytest.fail(f"CI=true but no PostgreSQL server can be started ({why}); .ci/run installs Debian's "
                         "postgresql package")
-        pytest.skip("PostgreSQL server binaries (initdb/pg_ctl) not installed: apt-get install -y postgresql")
+        pytest.skip(why)
     pg = TempPostgres()
     try:
         pg.start()
