@@ -146,6 +146,12 @@ class _Influence:
 DENSE_LIMIT = 300
 
 
+#: full swaps the active-set solver tries after the count of infeasible points stops falling, before it falls
+#: back to single swaps (Murty's rule). Judice & Pires use 3; a 1,000-shim stack stalls often, and with 10 it
+#: ends in 194 instead of 509 solves (measured)
+STALL_CHANCES = 10
+
+
 def _solve_sub(K, idx: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Solve K[idx, idx] F = rhs: dense LAPACK for a dense K, sparse LU for a sparse one (least squares if singular)."""
     if isinstance(K, np.ndarray):
@@ -171,20 +177,25 @@ def _bpp(K, d0: np.ndarray, tol: float, max_iterations: int) -> tuple[np.ndarray
     """
     m = d0.size
     P = np.ones(m, dtype=bool)
-    best, chances = m + 1, 3
+    best, chances = m + 1, STALL_CHANCES
     for it in range(1, max_iterations + 1):
         F = np.zeros(m)
         idx = np.flatnonzero(P)
         if idx.size:
             F[idx] = _solve_sub(K, idx, d0[idx])
         g = K @ F - d0
-        ftol = 1e-12 * max(1.0, float(np.abs(F).max(initial=0.0)))
+        # a force is "negative" below -ftol, relative to the largest (the problem without a gap is homogeneous in
+        # dp, so must be its tolerances): 1e-8 is about eps times the condition number of K on the bundled
+        # stacks (1.5e6 .. 3e9), the force round-off of the solve. An absolute floor (1e-12 of the scaled forces,
+        # before issue 27) let negative forces of a few % of the largest stand at dp = 1 Pa, where unit_lift
+        # solves: k_s was off by up to 1.6e-3 and depended on the pivoting path
+        ftol = 1e-8 * float(np.abs(F).max(initial=0.0))
         bad = (P & (F < -ftol)) | (~P & (g < -tol))
         n_bad = int(bad.sum())
         if n_bad == 0:
             return np.maximum(F, 0.0), it
         if n_bad < best:
-            best, chances = n_bad, 3
+            best, chances = n_bad, STALL_CHANCES
             P ^= bad
         elif chances > 0:
             chances -= 1
@@ -288,7 +299,9 @@ def solve_contact(stack, dp: float, *, nodes: int = CONTACT_NODES,
     d0 = dp * A.d0_unit - A.gap
     scale = float(np.max(A.K.diagonal())) if A.gap.size else 1.0
     w_scale = abs(dp) * float(np.max(np.abs(A.d0_unit), initial=0.0))
-    tol = 1e-10 * max(w_scale, float(np.max(A.gap, initial=0.0)), 1e-15)
+    # penetration tolerance relative to the deflections (not to a crossover's gap, which at dp = 1 Pa made it
+    # 4e-4 of them): the same solution at any dp below the knee, as the homogeneous problem has
+    tol = 1e-10 * max(w_scale, 1e-15)
     F, it = _bpp(A.K / scale, d0, tol, max_iterations)
     F = F / scale
     shapes = tuple((A.radii[j], A.H[j][1] @ F[A.H[j][0]] + (dp * A.w_press if j == 0 else 0.0))
