@@ -98,6 +98,22 @@ def test_sparse_contact_algebra_gives_the_dense_solution_on_the_bundled_stacks(n
         assert np.linalg.norm(f_s - f_d) <= bound * np.linalg.norm(f_d), (dp, np.linalg.norm(f_s - f_d))
 
 
+@pytest.mark.parametrize("name", list_bundled_stacks())
+def test_the_contact_solution_per_pascal_is_the_same_at_1_pa_and_at_2_mpa(name):
+    # without a closed gap the contact problem is homogeneous in dp (module docstring): the active set does not
+    # depend on dp > 0 and the lift is linear, so k_s (B.6), which unit_lift takes at dp = 1 Pa, is one number.
+    # (2 MPa is below the crossover stack's knee, 3.64 MPa.) Both solve the same SPD system on the same active
+    # set, within kappa(K) eps each: bound 2 kappa eps. The tolerances before issue 27 had an absolute force floor
+    # that let negative forces stand at 1 Pa: 1.6e-5 .. 1.6e-3 apart
+    stack = _distributed(name)
+    _clear_contact_caches()
+    K = shimstack_contact._assemble(stack, shimstack_contact.CONTACT_NODES).K
+    kappa = np.linalg.cond(K.toarray() if hasattr(K, "toarray") else K)
+    one = shimstack_contact.solve_contact(stack, 1.0).tip_deflections
+    two = shimstack_contact.solve_contact(stack, 2e6).tip_deflections / 2e6
+    assert np.linalg.norm(one - two) <= 2 * kappa * EPS * np.linalg.norm(two)
+
+
 @pytest.mark.slow
 def test_a_1000_shim_stack_is_solved_with_sparse_algebra_not_a_dense_cube():
     # the bad-input trial's case: 1,000 shims of 0.1 mm, 10 -> 6 mm radius; the code before allocated the
