@@ -85,7 +85,7 @@ def test_sparse_contact_algebra_gives_the_dense_solution_on_the_bundled_stacks(n
         d = shimstack_contact.solve_contact(stack, dp)
         # both paths solve the same SPD systems K[P, P] F = d0 on the same active sets with backward-stable
         # factorizations (LAPACK LU, SuperLU): each F within kappa(K) eps of the exact one, so 2 kappa eps apart
-        # (kappa 1.5e6 .. 3.1e9 on these stacks; measured at most 1.3e-11, against bounds of 7e-10 and more)
+        # (kappa 1.5e6 .. 3.1e9 on these stacks: bounds of 7e-10 and more; the tips measured at most 4.4e-14 apart)
         bound = 2 * kappa * EPS
         tips = np.linalg.norm(s.tip_deflections - d.tip_deflections) / np.linalg.norm(d.tip_deflections)
         assert tips <= bound, (dp, tips, bound)

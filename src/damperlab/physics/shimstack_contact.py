@@ -14,7 +14,8 @@ Appendix B (:func:`~damperlab.physics.shimstack.annular_plate_deflection`), so e
 superposition of ring-load influence functions and of the pressure solution, and the contact problem is a
 linear complementarity problem with a symmetric positive-definite compliance matrix; it is solved by a
 primal active-set method (add the most violated radius, drop the most negative force, repeat), which ends
-at the unique solution.
+at the unique solution. The compliance matrix couples only pairs that share a shim: it is assembled shim by
+shim and, for a stack of many shims, kept sparse (:data:`DENSE_LIMIT`; a 1,000-shim stack is solved).
 
 **Crossover.** A shim smaller than both its neighbours is a crossover (ring) shim: beyond its radius r_x the
 shim below it (the top of the lower part, radius r_l) and the shim above it (the bottom of the upper part,
@@ -148,7 +149,7 @@ DENSE_LIMIT = 300
 
 #: full swaps the active-set solver tries after the count of infeasible points stops falling, before it falls
 #: back to single swaps (Murty's rule). Judice & Pires use 3; a 1,000-shim stack stalls often, and with 10 it
-#: ends in 194 instead of 509 solves (measured)
+#: ends in 221 solves instead of 509 (measured)
 STALL_CHANCES = 10
 
 
