@@ -161,7 +161,7 @@ def test_stack_file_of_a_user_set_resolves_next_to_it(tmp_path):
     (["--out-dt", "-1", "--solver", "rosenbrock"], "out_dt = -1.0 s"),    # was a negative array size
     (["--out-dt", "0.05"], "fewer than 50 samples"),                      # the summary would miss the peaks
     (["--cycles", "1e9"], "would record 1e+13 samples"),                  # was a MemoryError
-    (["--plot", "run.pdfx"], "format 'pdfx' is unknown"),                 # was matplotlib's ValueError
+    (["--plot", "run.pdfx"], "does not write .pdfx files here; it writes .png, .pdf, .svg"),  # was matplotlib's ValueError
     (["--plot", "."], "is a folder"),
     (["--out", "."], "is a folder"),                                      # was an IsADirectoryError
 ])

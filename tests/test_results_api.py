@@ -60,7 +60,8 @@ def test_simulation_result(capsys, tmp_path, monkeypatch, ax):
     frame = res.to_frame()
     assert list(frame.columns) == header(out)
     assert frame.attrs["units"]["F_N"] == "N" and frame.attrs["units"]["p_r_Pa"] == "Pa"
-    assert set(res.to_dict()) == set(s) - {"convention"}          # the CLI adds the sign it wrote
+    assert set(res.to_dict()) == set(s) - {"convention", "settings"}   # the CLI adds the sign it wrote and the
+    # adjuster positions of the set it loaded (DamperParams.settings; the result keeps them as its `settings` title)
     # the same run: the API's summary numbers are the CLI's (same solver and step, bit for bit)
     assert res.to_dict()["F_max_N"] == s["F_max_N"]
     assert np.array_equal(res["F_N"], res.F) and np.array_equal(res.F_N, res.F)

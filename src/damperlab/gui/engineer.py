@@ -600,6 +600,7 @@ def measurements_page(wb) -> None:
     from ..rig.channels import ReadOptions, load_measurement
     from ..rig.processing import process_measurement
     from ..rig.profiles import list_profiles, load_profile
+    from ..rig.sanity import checked
     from .app import _card, frame
     frame(wb, "measurements")
     holder: dict = {}
@@ -670,7 +671,9 @@ def measurements_page(wb) -> None:
         for k, name in enumerate(names):
             job.progress(k / len(names), f"reading {name}")
             path = wb.work.path("uploads", name)
-            m = load_measurement(path, ReadOptions(profile=prof))
+            # as the CLI: a record whose force looks recorded in the other sign convention is refused until a
+            # dyno profile states it (never processed with the wrong sign, nor flipped on a guess)
+            m = checked(load_measurement(path, ReadOptions(profile=prof)))
             pr = process_measurement(m, cutoff=cut, average=True)
             job.progress((k + 0.5) / len(names), f"model against {name}")
             from ..rig.settings import SettingsLog, params_for_run
