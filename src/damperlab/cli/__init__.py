@@ -39,6 +39,7 @@ COMMAND_MODULES = [
     "design_cmd",
     "identify_cmd",
     "gui_cmd",
+    "qa_cmd",
 ]
 
 #: command -> (its module, its one-line help): `damperlab --help` lists the commands from this table and imports
@@ -66,6 +67,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "identify": ("identify_cmd", "identify a damper you cannot open: its type's effective parameters fitted to "
                                  "dyno runs from its outside dimensions, with held-out E_NRMS"),
     "gui": ("gui_cmd", "the workbench in a browser: the rig GUI of Fig. 3.4 and the engineer's pages"),
+    "qa": ("qa_cmd", "production testing: judge parts against a spec's tolerance bands (PDF report); "
+                     "`qa spec-from SET` writes a spec"),
 }
 
 

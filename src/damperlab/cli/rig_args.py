@@ -58,7 +58,7 @@ def read_options(args: argparse.Namespace):
 def expand_inputs(paths: list[str], args: argparse.Namespace) -> list[str]:
     """Files of the arguments, a folder standing for every run in it (the profile's glob, else every export)."""
     from ..rig.profiles import load_profile
-    from ..rig.readers import ALL_SUFFIXES
+    from ..rig.readers import ALL_SUFFIXES, is_export
 
     profile = load_profile(getattr(args, "profile", None))
     out: list[str] = []
@@ -67,7 +67,7 @@ def expand_inputs(paths: list[str], args: argparse.Namespace) -> list[str]:
         if path.is_dir():
             pattern = profile.glob if profile is not None else "*"
             files = sorted(f for f in path.glob(pattern) if f.is_file() and not f.name.startswith(".")
-                           and _is_export(f, ALL_SUFFIXES))
+                           and is_export(f))
             if not files:
                 raise DamperlabError(f"{path}: the folder holds no measurement files ({', '.join(ALL_SUFFIXES)}, "
                                      "also .gz)")
@@ -75,13 +75,6 @@ def expand_inputs(paths: list[str], args: argparse.Namespace) -> list[str]:
         else:
             out.append(p)
     return out
-
-
-def _is_export(f: Path, suffixes: tuple[str, ...]) -> bool:
-    name = f.name.lower()
-    if name.endswith(".gz"):
-        name = name[:-3]
-    return Path(name).suffix in suffixes
 
 
 def convention(args: argparse.Namespace) -> str:

@@ -90,6 +90,20 @@ class RawTable:
         return f"{self.where(k)}: column {column!r} value {val} is not a finite number (NaN/inf are not accepted)"
 
 
+def is_export(path: Path) -> bool:
+    """True when *path*'s name ends in a suffix of a format read here (also ``.gz``).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A file.
+    """
+    name = path.name.lower()
+    if name.endswith(".gz"):
+        name = name[:-3]
+    return Path(name).suffix in ALL_SUFFIXES
+
+
 def detect_format(path: Path) -> str:
     name = path.name.lower()
     if name.endswith(".gz"):

@@ -1,0 +1,80 @@
+"""Production-test verdicts in the lab store (issue 26): one row per judged part in the table
+``damperlab_qa_results`` of a :class:`~damperlab.testrig.store.LabStore` (SQLite by default, any SQLAlchemy
+database), beside the store's rig runs.
+
+Each row holds the part's serial, its verdict, the spec's name, its :attr:`~damperlab.qa.spec.Spec.hash` and the
+spec itself (TOML), the batch it was judged in (one id per ``damperlab qa`` call), the time, and the part's points
+as JSON. The table is made on the first verdict written; a store without it holds no verdicts.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import uuid
+from pathlib import Path
+from typing import Any
+
+import sqlalchemy as sa
+
+from ..testrig.store import LabStore
+from .judge import BatchResult
+
+_md = sa.MetaData()
+qa_table = sa.Table("damperlab_qa_results", _md,
+                    sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
+                    sa.Column("batch_id", sa.String(32), nullable=False),
+                    sa.Column("serial", sa.String(200), nullable=False),
+                    sa.Column("passed", sa.Boolean, nullable=False),
+                    sa.Column("spec_name", sa.String(200), nullable=False),
+                    sa.Column("spec_hash", sa.String(64), nullable=False),
+                    sa.Column("spec_toml", sa.Text, nullable=False),
+                    sa.Column("judged_utc", sa.String(40), nullable=False),
+                    sa.Column("result_json", sa.Text, nullable=False))
+
+
+def store_batch(store: str | Path, result: BatchResult) -> str:
+    """Write one row per judged part of *result* into the lab store *store* (created when missing), in one
+    transaction; returns the batch id.
+
+    Parameters
+    ----------
+    store : str or pathlib.Path
+        An SQLite file or an SQLAlchemy URL.
+    result : BatchResult
+        The judged batch.
+    """
+    batch_id = "b" + uuid.uuid4().hex[:12]
+    now = _dt.datetime.now(_dt.UTC).isoformat(timespec="milliseconds")
+    toml = result.spec.to_toml()
+    with LabStore(store, create=True) as lab:
+        _md.create_all(lab.engine, checkfirst=True)
+        rows = [{"batch_id": batch_id, "serial": p.serial, "passed": p.passed, "spec_name": result.spec.name,
+                 "spec_hash": result.spec.hash, "spec_toml": toml, "judged_utc": now,
+                 "result_json": json.dumps(p.to_dict(), allow_nan=False)} for p in result.parts]
+        if rows:
+            with lab.engine.begin() as con:
+                con.execute(qa_table.insert(), rows)
+    return batch_id
+
+
+def stored_verdicts(store: str | Path, serial: str | None = None) -> list[dict[str, Any]]:
+    """The verdicts in *store* (of part *serial*, or all), oldest first, each with its points decoded.
+
+    Parameters
+    ----------
+    store : str or pathlib.Path
+        An SQLite file or an SQLAlchemy URL.
+    serial : str, optional
+        Only this part's verdicts.
+    """
+    with LabStore(store) as lab:
+        if not sa.inspect(lab.engine).has_table(qa_table.name):
+            return []
+        q = sa.select(qa_table).order_by(qa_table.c.id)
+        if serial is not None:
+            q = q.where(qa_table.c.serial == serial)
+        with lab.engine.connect() as con:
+            rows = [dict(r) for r in con.execute(q).mappings().all()]
+    for r in rows:
+        r["result"] = json.loads(r.pop("result_json"))
+    return rows
