@@ -13,7 +13,6 @@ given as None.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -25,8 +24,8 @@ class Capability:
 
     Parameters
     ----------
-    mean : float
-        Mean force [N].
+    mean : float, optional
+        Mean force [N]; None with no value.
     std : float, optional
         Sample standard deviation (ddof = 1) [N]; None with fewer than two values.
     cp : float, optional
@@ -36,7 +35,7 @@ class Capability:
     n : int
         Number of values.
     """
-    mean: float
+    mean: float | None
     std: float | None
     cp: float | None
     cpk: float | None
@@ -58,7 +57,7 @@ def capability(values: Sequence[float], lsl: float, usl: float) -> Capability:
     a = np.asarray(values, dtype=float)
     n = int(a.size)
     if n == 0:
-        return Capability(math.nan, None, None, None, 0)
+        return Capability(None, None, None, None, 0)
     mu = float(a.mean())
     if n < 2:
         return Capability(mu, None, None, None, n)
