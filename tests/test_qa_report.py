@@ -115,3 +115,14 @@ def test_a_second_run_replaces_its_own_report(run):
     code, _text, err = cli("qa", spec, root / "batch" / "SN0001", "--out", out)
     assert code == 0, err
     assert "1 of 1 parts pass" in _text or "0 of 1 parts pass" in _text
+
+
+def test_demo_section_judges_a_synthetic_batch(tmp_path):
+    from damperlab.report import qa_section
+    from damperlab.report.html import Report
+    report = Report(tmp_path / "demo", "qa section")
+    qa_section.section(report, quick=True)
+    html = report.write().read_text()
+    assert "Production testing" in html and "qa_bands.png" in html and "Cpk" in html
+    assert (tmp_path / "demo" / "qa_bands.png").stat().st_size > 10_000
+    assert len(re.findall(r"<td>SN\d{4}</td>", html)) == 5

@@ -35,6 +35,7 @@ SECTIONS: list[str] = [
     "damperlab.report.ride_section:section",
     "damperlab.report.sweep_section:section",
     "damperlab.report.identify_section:section",
+    "damperlab.report.qa_section:section",
     "damperlab.report.fit_section:section",
     "damperlab.report.physics_section:section",
 ]
