@@ -2,7 +2,7 @@
 
 Each run is processed as ``damperlab pvp`` processes it (Section 3.4: the zero-phase Butterworth at the thesis'
 220 Hz, the last ``spec.cycles`` complete cycles averaged; the force at the compression and at the rebound
-velocity peak picked by :func:`damperlab.analysis.characteristics.pvp_from_processed`), the static gas force of
+velocity peak picked by :func:`damperlab.analysis.characteristics.pvp_from_cycles`), the static gas force of
 the averaged cycle subtracted when ``spec.gas = "subtract"`` (:func:`damperlab.rig.conventions.static_gas_force`).
 Each of the run's two points is matched to the target of its direction whose velocity lies within
 ``spec.velocity_tolerance`` of the point's peak speed.
@@ -27,11 +27,12 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.characteristics import pvp_from_processed
+from ..analysis.characteristics import pvp_from_cycles
 from ..errors import DamperlabError, DamperlabWarning
+from ..rig.averaging import average_cycles
 from ..rig.channels import ReadOptions, load_measurement
 from ..rig.conventions import static_gas_force
-from ..rig.filtering import THESIS_ORDER
+from ..rig.filtering import THESIS_ORDER, filter_record
 from ..rig.measurement import Measurement
 from ..rig.processing import process_measurement
 from ..rig.sanity import checked
@@ -283,14 +284,22 @@ def cycle_points(m: Measurement, cycles: int, gas: Gas, *, cutoff: float | str =
     if not isinstance(c, str) and c >= 0.45 * m.sample_rate:
         c = "auto"
     try:
-        p = process_measurement(m, cutoff=c, order=order, n_cycles=cycles, average=True)
+        if isinstance(c, str):
+            p = process_measurement(m, cutoff=c, order=order, n_cycles=cycles, average=True)
+            assert p.average is not None
+            avg = p.average
+        else:
+            # the filter and the averaging of process_measurement, without its residual analysis: with the cut-off
+            # given it only reports the residual curve (200 filter runs, 98 % of the time of a run)
+            rec = filter_record(m.t, m.x, m.F, float(c), order)
+            avg = average_cycles(rec.t, rec.x, rec.F, freq=m.excitation_frequency(), n_cycles=cycles,
+                                 temperature=m.temperature)
     except DamperlabError as exc:
         msg = str(exc)
         raise DamperlabError(msg if msg.startswith(m.label) else f"{m.label}: {msg}") from None
-    assert p.average is not None
-    amp = 0.5 * float(np.ptp(p.average.x))
-    pvp = pvp_from_processed([p])
-    F_gas = static_gas_force(p.average.x, p.average.F) if gas is Gas.SUBTRACT else 0.0
+    amp = 0.5 * float(np.ptp(avg.x))
+    pvp = pvp_from_cycles([(avg.v, avg.F)], freqs=[avg.freq], amplitude=amp)
+    F_gas = static_gas_force(avg.x, avg.F) if gas is Gas.SUBTRACT else 0.0
     out = []
     for v, F, d in zip(pvp.v_peak, pvp.F, pvp.direction, strict=True):
         direction = Direction(d)

@@ -235,7 +235,7 @@ def build_html(result: BatchResult, figures: dict[str, str]) -> str:
                  + "<p class='small'>Runs: " + _e(", ".join(Path(r).name for r in p.runs)) + "</p>")
         if p.serial in figures:
             sheet += (f"<figure><img src='{_e(figures[p.serial])}' alt='part {_e(p.serial)}'><figcaption>Part "
-                      f"{_e(p.serial)} (blue) over the bands, the batch in grey.</figcaption></figure>")
+                      f"{_e(p.serial)} over the bands, its failing points marked.</figcaption></figure>")
         parts.append(sheet + "</div>")
     return (f"<!doctype html><html><head><meta charset='utf-8'>{_GENERATOR}<title>Production test: "
             f"{_e(spec.name)}</title><style>{_CSS}</style></head><body>{''.join(parts)}</body></html>")
@@ -274,7 +274,8 @@ def write_report(folder: str | Path, result: BatchResult, *, pdf: bool = True) -
         figures["bands"] = "bands.png"
     for p in result.parts:
         if not p.passed:
-            fig = plot_bands(bands, parts, title=f"part {p.serial}", highlight=p.serial)
+            fig = plot_bands(bands, [pp for pp in parts if pp[0] == p.serial], title=f"part {p.serial}",
+                             highlight=p.serial)
             name = f"part_{file_part(p.serial)}.png"
             save_figure(fig, root / name, "part plot", dpi=90)
             plt.close(fig)
