@@ -145,3 +145,14 @@ def test_spec_from_writes_the_designs_points_as_targets(tmp_path):
     code, _o, err = cli("qa", "spec-from", "tfx-baseline", "--velocities", "0.262,0.524", "--tol-rebound", "0",
                         "--tol-compression", "0.30", "--out", tmp_path / "x.toml")
     assert_refused(code, err, "--tol-rebound")
+
+
+def test_the_readmes_spec_reads():
+    import re
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Production testing"):]
+    block = re.search(r"```toml\n(.*?)```", section, re.S).group(1)
+    s = parse_spec(tomllib.loads(block), "README")
+    (t,) = s.targets
+    assert (t.lo_N, t.hi_N) == pytest.approx((1075.0, 1425.0)) and s.temperature_C == (20.0, 40.0)
