@@ -48,12 +48,12 @@ def plot_bands(bands: Mapping[str, Mapping[str, Sequence[float]]],
         for serial, by_dir in parts:
             if d not in by_dir:
                 continue
-            v, F, ok = by_dir[d]
+            vs, Fs, oks = by_dir[d]
             front = highlight is None or serial == highlight
-            ax.plot(v, F, "-o", ms=3, lw=1.6 if highlight and front else 0.8,
+            ax.plot(vs, Fs, "-o", ms=3, lw=1.6 if highlight and front else 0.8,
                     color=PASS_COLOUR if front else "#bbbbbb", alpha=0.9 if front else 0.5, zorder=3 if front else 2,
                     label=serial if highlight and front else None)
-            bad = [(vi, Fi) for vi, Fi, o in zip(v, F, ok, strict=True) if not o]
+            bad = [(vi, Fi) for vi, Fi, o in zip(vs, Fs, oks, strict=True) if not o]
             if bad:
                 n_fail += len(bad) if front else 0
                 ax.plot([x for x, _ in bad], [y for _, y in bad], "x", ms=9, mew=2, color=FAIL_COLOUR, zorder=4,

@@ -412,10 +412,11 @@ def parse_spec(doc: Mapping[str, Any], source: str = "spec") -> Spec:
         raise DamperlabError(f"{src}: the spec has no target")
     seen: dict[tuple[Direction, float], str] = {}
     for t in targets:
-        k = (t.direction, t.v_mps)
-        if k in seen:
-            raise DamperlabError(f"{src}: {t.key} repeats {seen[k]}: {t.direction} at {t.v_mps:g} m/s is given twice")
-        seen[k] = t.key
+        where = (t.direction, t.v_mps)
+        if where in seen:
+            raise DamperlabError(f"{src}: {t.key} repeats {seen[where]}: {t.direction} at {t.v_mps:g} m/s is given "
+                                 "twice")
+        seen[where] = t.key
     vs = sorted({t.v_mps for t in targets})
     for a, b in zip(vs, vs[1:], strict=False):
         if b - a <= vtol * (a + b):

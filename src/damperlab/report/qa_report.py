@@ -143,9 +143,9 @@ def plot_data(result: BatchResult) -> tuple[dict[str, dict[str, list[float]]], l
     parts = []
     for p in result.parts:
         by: dict[str, Any] = {}
-        for d in bands:
-            pts = sorted((pt for pt in p.points if str(pt.target.direction) == d), key=lambda pt: pt.target.v_mps)
-            by[d] = ([pt.target.v_mps for pt in pts], [pt.F_N for pt in pts], [pt.passed for pt in pts])
+        for name in bands:
+            pts = sorted((pt for pt in p.points if str(pt.target.direction) == name), key=lambda pt: pt.target.v_mps)
+            by[name] = ([pt.target.v_mps for pt in pts], [pt.F_N for pt in pts], [pt.passed for pt in pts])
         parts.append((p.serial, by))
     return bands, parts
 
