@@ -190,3 +190,44 @@ def _judge(args: argparse.Namespace) -> int:
     for s in doc["not_judged"]:
         print(f"not judged: part {s['serial']}: {s['reason']}", file=sys.stderr)
     return 0
+
+
+def run_spec_on_rig(args: argparse.Namespace, params, dims, rig) -> int:
+    """``damperlab rig run --spec SPEC --serial SN ...``: the spec as a programme on the rig, each part judged as
+    it finishes, the verdicts into the rig's lab store, the report into --report DIR."""
+    from ..outputs import REGISTRY, atomic_folder
+    from ..qa.judge import PartVerdict
+    from ..qa.rig import run_spec
+    from ..qa.spec import load_spec
+    from ..qa.store import store_batch
+    from ..report.qa_report import write_report
+    from ..testrig.store import LabStore
+
+    spec = load_spec(args.spec)
+    for name in ("amplitude", "preview"):
+        if getattr(args, name, None) is not None:
+            raise DamperlabError(f"--{name} does not go with --spec: the spec gives the stroke")
+
+    def said(v: PartVerdict | str, k: int) -> None:
+        if isinstance(v, str):
+            line = f"part {k}/{len(args.serial)} not judged: {v}"
+        else:
+            bad = ", ".join(f"{p.target.direction} {p.target.v_mps:g} m/s ({p.margin:+.0f} N)" for p in v.failed)
+            line = f"part {k}/{len(args.serial)} {v.serial}: {'PASS' if v.passed else 'FAIL ' + bad}"
+        print(f"damperlab rig run: {line}", file=sys.stderr, flush=True)
+
+    with LabStore(args.store, create=True) as store:
+        result = run_spec(spec, rig, store, params, dims, args.serial, args.note, after_part=said)
+    batch_id = store_batch(args.store, result)
+    doc = result.to_dict()
+    doc["store"] = {"store": args.store, "batch_id": batch_id}
+    if args.report:
+        with atomic_folder(args.report, "--report", last=(REGISTRY,)) as tmp:
+            files = write_report(tmp, result)
+        doc["files"] = {k: str(Path(args.report) / Path(v).name) for k, v in files.items()}
+    if args.json:
+        emit_json(doc)
+    else:
+        for p in doc["parts"]:
+            print(f"{p['serial']} {'PASS' if p['pass'] else 'FAIL'}")
+    return 0

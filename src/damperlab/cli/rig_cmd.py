@@ -60,6 +60,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     kind.add_argument("--triangle", metavar="V_MPS", help="smoothed triangle at this stroke speed (Fig. 5.2)")
     kind.add_argument("--step", metavar="HEIGHT", help="a step of this height, e.g. '10 mm'")
     kind.add_argument("--csv", metavar="FILE", help="damper compression history x(t) (columns t_s, x_m)")
+    kind.add_argument("--spec", metavar="SPEC.toml",
+                      help="a production-test spec (`damperlab qa`) as a programme: one sine per target speed for "
+                           "each --serial, each part judged as it finishes (verdicts into the store; --report DIR)")
+    r.add_argument("--serial", action="append", default=[], metavar="SN",
+                   help="with --spec: the serial of each part tested, in order (repeatable)")
+    r.add_argument("--report", metavar="DIR", help="with --spec: write the results and the PDF report into DIR")
     r.add_argument("--amplitude", metavar="A", help="sine/triangle amplitude, e.g. '39 mm' (default: half the "
                                                     "permitted stroke)")
     r.add_argument("--cycles", default="10", metavar="N", help="number of cycles (default 10)")
@@ -196,6 +202,11 @@ def run_one(args: argparse.Namespace) -> int:
         check_figure_path(args.preview)
     params = load_damper(args.damper, parse_set_option(args.set))
     dims = _dims(args, params)
+    if args.spec is not None:
+        from .qa_cmd import run_spec_on_rig
+        return run_spec_on_rig(args, params, dims, _make_rig(args, params))
+    if args.serial or args.report:
+        raise DamperlabError("--serial and --report go with --spec (a production-test spec run on the rig)")
     exc = _excitation(args, dims)
     rig = _make_rig(args, params)
     pv = check_trajectory(exc, dims, getattr(rig, "limits", None), params=params, fs=getattr(rig, "fs", 2000.0))
