@@ -17,7 +17,8 @@ from .rigctl import STEPS, RigController
 
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 PAGES = (("/rig", "Rig"), ("/runs", "Runs"), ("/damper", "Damper"), ("/simulate", "Simulate"),
-         ("/measurements", "Measurements"), ("/fit", "Fit"), ("/ride", "Ride"), ("/sweep", "Sweep & design"))
+         ("/measurements", "Measurements"), ("/fit", "Fit"), ("/ride", "Ride"), ("/sweep", "Sweep & design"),
+         ("/qa", "Production test"))
 
 
 class Workbench:
@@ -310,7 +311,7 @@ def build(wb: Workbench) -> None:
     """Register every page on NiceGUI's app."""
     from nicegui import app, ui
 
-    from . import engineer
+    from . import engineer, qa_page
 
     @ui.page("/")
     def _index() -> None:
@@ -339,6 +340,7 @@ def build(wb: Workbench) -> None:
         return FileResponse(p, filename=p.name)
 
     engineer.register(wb)
+    qa_page.register(wb)
     app.on_shutdown(wb.close)
 
 

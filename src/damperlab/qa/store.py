@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import tomllib
 import uuid
 from pathlib import Path
 from typing import Any
 
 import sqlalchemy as sa
 
+from ..errors import DamperlabError
 from ..testrig.store import LabStore
-from .judge import BatchResult
+from .judge import BatchResult, PartVerdict, PointVerdict
+from .spec import parse_spec
 
 _md = sa.MetaData()
 qa_table = sa.Table("damperlab_qa_results", _md,
@@ -78,3 +81,46 @@ def stored_verdicts(store: str | Path, serial: str | None = None) -> list[dict[s
     for r in rows:
         r["result"] = json.loads(r.pop("result_json"))
     return rows
+
+
+def stored_batches(store: str | Path) -> list[dict[str, Any]]:
+    """The batches in *store*, oldest first: batch_id, spec_name, judged_utc, n_parts, n_passed.
+
+    Parameters
+    ----------
+    store : str or pathlib.Path
+        An SQLite file or an SQLAlchemy URL.
+    """
+    out: dict[str, dict[str, Any]] = {}
+    for r in stored_verdicts(store):
+        b = out.setdefault(r["batch_id"], {"batch_id": r["batch_id"], "spec_name": r["spec_name"],
+                                           "judged_utc": r["judged_utc"], "n_parts": 0, "n_passed": 0})
+        b["n_parts"] += 1
+        b["n_passed"] += int(bool(r["passed"]))
+    return list(out.values())
+
+
+def load_batch(store: str | Path, batch_id: str) -> BatchResult:
+    """A stored batch as a :class:`~damperlab.qa.judge.BatchResult` (its spec from the stored TOML, each part's
+    points matched to the spec's targets), e.g. for the workbench.
+
+    Parameters
+    ----------
+    store : str or pathlib.Path
+        An SQLite file or an SQLAlchemy URL.
+    batch_id : str
+        The batch (:func:`stored_batches`).
+    """
+    rows = [r for r in stored_verdicts(store) if r["batch_id"] == batch_id]
+    if not rows:
+        known = [b["batch_id"] for b in stored_batches(store)]
+        raise DamperlabError(f"batch {batch_id!r} is not in store {store}; its batches: {', '.join(known) or 'none'}")
+    spec = parse_spec(tomllib.loads(rows[0]["spec_toml"]), rows[0]["spec_name"])
+    parts = []
+    for r in rows:
+        points = []
+        for q in r["result"]["points"]:
+            t = next(t for t in spec.targets if str(t.direction) == q["direction"] and t.v_mps == q["v_mps"])
+            points.append(PointVerdict(t, float(q["F_N"]), float(q["v_measured_mps"]), tuple(q["runs"])))
+        parts.append(PartVerdict(r["serial"], tuple(points), tuple(r["result"]["runs"])))
+    return BatchResult(spec, tuple(parts))

@@ -25,8 +25,7 @@ from typing import Any
 from ..errors import DamperlabError
 from ..outputs import mark_line, register_own_file, save_figure, write_bytes, write_text
 from ..plotting.qa import plot_bands
-from ..qa.judge import BatchResult, PartVerdict
-from ..qa.spec import Direction
+from ..qa.judge import BatchResult, PartVerdict, plot_data
 
 #: Cpk below this is marked in the batch table (the usual customer minimum for a capable process)
 CPK_MIN = 1.33
@@ -115,39 +114,6 @@ def _xlsx(result: BatchResult, rws: list[dict[str, Any]]) -> bytes:
                        "yield": result.yield_, "written_by": mark_line("production-test results")}]).to_excel(
             xw, sheet_name="about", index=False)
     return buf.getvalue()
-
-
-def plot_data(result: BatchResult) -> tuple[dict[str, dict[str, list[float]]], list[tuple[str, dict[str, Any]]]]:
-    """The arrays of :func:`damperlab.plotting.qa.plot_bands` for *result*: the bands per direction and each part's
-    points.
-
-    Parameters
-    ----------
-    result : BatchResult
-        The judged batch.
-    """
-    import numpy as np
-    spec = result.spec
-    bands: dict[str, dict[str, list[float]]] = {}
-    for d in Direction:
-        ts = sorted((t for t in spec.targets if t.direction is d), key=lambda t: t.v_mps)
-        if not ts:
-            continue
-        b: dict[str, list[float]] = {"v": [t.v_mps for t in ts], "lo": [t.lo_N for t in ts],
-                                     "hi": [t.hi_N for t in ts], "nominal": [t.F_N for t in ts]}
-        for band in spec.bands:
-            if band.direction is d:
-                lo, hi = band.edges(np.array(band.F_N))
-                b.update(curve_v=list(band.v_mps), curve_lo=lo.tolist(), curve_hi=hi.tolist())
-        bands[str(d)] = b
-    parts = []
-    for p in result.parts:
-        by: dict[str, Any] = {}
-        for name in bands:
-            pts = sorted((pt for pt in p.points if str(pt.target.direction) == name), key=lambda pt: pt.target.v_mps)
-            by[name] = ([pt.target.v_mps for pt in pts], [pt.F_N for pt in pts], [pt.passed for pt in pts])
-        parts.append((p.serial, by))
-    return bands, parts
 
 
 def _points_table(p: PartVerdict) -> str:

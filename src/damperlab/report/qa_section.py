@@ -10,9 +10,9 @@ from ..params import load_damper
 from ..plotting import pyplot
 from ..plotting.qa import plot_bands
 from ..qa import synthetic as S
-from ..qa.judge import judge_batch
+from ..qa.judge import judge_batch, plot_data
 from ..qa.spec import spec_from_pvp
-from .qa_report import CPK_MIN, plot_data
+from .qa_report import CPK_MIN
 
 #: the OEM velocity set of issue 26 (quick: its two middle speeds) and the test stroke
 VELOCITIES = (0.131, 0.262, 0.524, 1.047)
