@@ -156,3 +156,19 @@ def test_the_readmes_spec_reads():
     s = parse_spec(tomllib.loads(block), "README")
     (t,) = s.targets
     assert (t.lo_N, t.hi_N) == pytest.approx((1075.0, 1425.0)) and s.temperature_C == (20.0, 40.0)
+
+
+def test_spec_from_band_writes_curves_through_the_design(tmp_path):
+    out = tmp_path / "band.toml"
+    code, _o, err = cli("qa", "spec-from", "tfx-baseline", "--velocities", "0.2,0.4", "--tol-rebound", "0.1",
+                        "--tol-compression", "0.2", "--band", "--out", out)
+    assert code == 0, err
+    s = load_spec(out)
+    assert len(s.bands) == 2 and s.velocities == [0.2, 0.4]
+    for b in s.bands:
+        assert b.v_mps[0] < 0.2 and b.v_mps[-1] > 0.4 and len(b.v_mps) >= 6       # the curve spans the speeds
+        assert b.tol_rel == (0.1 if b.direction is Direction.REBOUND else 0.2)
+    # the curve passes through the design's own points at the judged speeds (they are among its points)
+    for t in s.targets:
+        b = next(b for b in s.bands if b.direction is t.direction)
+        assert t.F_N == pytest.approx(b.F_N[b.v_mps.index(t.v_mps)], rel=1e-12)

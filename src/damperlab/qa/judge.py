@@ -417,12 +417,18 @@ def _judge_runs(spec: Spec, refs: Sequence[RunRef], opts: ReadOptions, serial_ke
     import concurrent.futures as cf
     import multiprocessing as mp
     # spawn, not fork: a forked copy of a process whose numba or BLAS threads are running may deadlock
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-        futures = [pool.submit(_judge_run, spec, ref, opts, serial_key) for ref in refs]
-        for k, _ in enumerate(cf.as_completed(futures)):
-            if progress is not None:
-                progress(k + 1, len(refs))
-        return [f.result() for f in futures]
+    from concurrent.futures.process import BrokenProcessPool
+    try:
+        with cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+            futures = [pool.submit(_judge_run, spec, ref, opts, serial_key) for ref in refs]
+            for k, _ in enumerate(cf.as_completed(futures)):
+                if progress is not None:
+                    progress(k + 1, len(refs))
+            return [f.result() for f in futures]
+    except BrokenProcessPool:
+        raise DamperlabError(f"workers = {workers}: a worker process ended abruptly (out of memory, killed, or a "
+                             "script run from stdin, which spawned processes cannot import); run with one worker") \
+            from None
 
 
 def judge_batch(spec: Spec, parts: Sequence[str | Path], *, options: ReadOptions | None = None,
