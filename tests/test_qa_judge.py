@@ -226,3 +226,30 @@ def test_workers_give_the_same_verdicts(batch):
     spec = load_spec(spec_path)
     parts = [folder / "SN0001", folder / "SN0002", folder / "SN0005"]
     assert judge_batch(spec, parts, workers=2).to_dict() == judge_batch(spec, parts).to_dict()
+
+
+def test_loose_files_grouped_by_the_serial_in_their_names_through_a_profile(batch, judged, tmp_path):
+    """No part folders, no serial in the sidecars: a profile's file-name pattern {serial}_v{speed} gives each run
+    its part."""
+    _root, spec_path, folder, _ = batch
+    doc, _ = judged
+    loose = tmp_path / "loose"
+    loose.mkdir()
+    for serial in ("SN0003", "SN0004"):
+        for f in (folder / serial).glob("*.csv"):
+            shutil.copy(f, loose / f"{serial}_{f.stem}.csv")
+            side = json.loads(f.with_name(f.name + ".json").read_text())
+            side.pop("serial")
+            (loose / f"{serial}_{f.stem}.csv.json").write_text(json.dumps(side))
+    prof = tmp_path / "line.toml"
+    prof.write_text('[profile]\nname = "line"\n[filename]\npattern = "{serial}_v{speed}"\n')
+    code, out, err = cli("qa", spec_path, *sorted(loose.glob("*.csv")), "--profile", prof, "--out",
+                         tmp_path / "out", "--json")
+    assert code == 0, err
+    got = {p["serial"]: p for p in json.loads(out)["parts"]}
+    assert sorted(got) == ["SN0003", "SN0004"]
+    ref = {p["serial"]: p for p in doc["parts"]}
+    for serial, p in got.items():
+        for q, r in zip(p["points"], ref[serial]["points"], strict=True):
+            # the same runs, only named differently
+            assert q["F_N"] == r["F_N"]
