@@ -19,9 +19,12 @@ target (unless ``spec.repeats = "average"``, then their forces are averaged).
 """
 from __future__ import annotations
 
+import concurrent.futures as cf
 import dataclasses
+import multiprocessing as mp
 import warnings
 from collections.abc import Callable, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
@@ -414,10 +417,7 @@ def _judge_runs(spec: Spec, refs: Sequence[RunRef], opts: ReadOptions, serial_ke
             if progress is not None:
                 progress(k + 1, len(refs))
         return out
-    import concurrent.futures as cf
-    import multiprocessing as mp
     # spawn, not fork: a forked copy of a process whose numba or BLAS threads are running may deadlock
-    from concurrent.futures.process import BrokenProcessPool
     try:
         with cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
             futures = [pool.submit(_judge_run, spec, ref, opts, serial_key) for ref in refs]
