@@ -235,21 +235,21 @@ def test_loose_files_grouped_by_the_serial_in_their_names_through_a_profile(batc
     doc, _ = judged
     loose = tmp_path / "loose"
     loose.mkdir()
-    for serial in ("SN0003", "SN0004"):
+    for serial, name in (("SN0003", "SN0003"), ("SN0004", "0042")):       # a serial of digits keeps its zeros
         for f in (folder / serial).glob("*.csv"):
-            shutil.copy(f, loose / f"{serial}_{f.stem}.csv")
+            shutil.copy(f, loose / f"{name}_{f.stem}.csv")
             side = json.loads(f.with_name(f.name + ".json").read_text())
             side.pop("serial")
-            (loose / f"{serial}_{f.stem}.csv.json").write_text(json.dumps(side))
+            (loose / f"{name}_{f.stem}.csv.json").write_text(json.dumps(side))
     prof = tmp_path / "line.toml"
     prof.write_text('[profile]\nname = "line"\n[filename]\npattern = "{serial}_v{speed}"\n')
     code, out, err = cli("qa", spec_path, *sorted(loose.glob("*.csv")), "--profile", prof, "--out",
                          tmp_path / "out", "--json")
     assert code == 0, err
     got = {p["serial"]: p for p in json.loads(out)["parts"]}
-    assert sorted(got) == ["SN0003", "SN0004"]
+    assert sorted(got) == ["0042", "SN0003"]
     ref = {p["serial"]: p for p in doc["parts"]}
     for serial, p in got.items():
-        for q, r in zip(p["points"], ref[serial]["points"], strict=True):
+        for q, r in zip(p["points"], ref["SN0004" if serial == "0042" else serial]["points"], strict=True):
             # the same runs, only named differently
             assert q["F_N"] == r["F_N"]

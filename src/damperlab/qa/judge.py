@@ -388,6 +388,17 @@ def judge_part(spec: Spec, serial: str, points: Sequence[RunPoint], runs: Sequen
     return PartVerdict(serial, tuple(verdicts), tuple(runs))
 
 
+def _raw_field(options: ReadOptions, path: Path, key: str) -> dict[str, str]:
+    """{key: the text of file-name field *key*} as the profile's pattern matches it (the metadata holds the field
+    as a number where it looks like one: a serial 0042 would lose its zeros); {} when there is none."""
+    prof = options.profile
+    rx = prof.regex() if prof is not None and not isinstance(prof, str) else None
+    if rx is None:
+        return {}
+    m = rx.match(Path(path.name.removesuffix(".gz")).stem)
+    return {key: m.group(key)} if m is not None and key in m.groupdict() else {}
+
+
 def _judge_run(spec: Spec, ref: RunRef, options: ReadOptions, serial_key: str
                ) -> tuple[str, str, list[RunPoint], str | None, list[str]]:
     """(serial, label, points, refusal reason, warnings) of one run; warnings are caught and returned, so that
@@ -395,7 +406,7 @@ def _judge_run(spec: Spec, ref: RunRef, options: ReadOptions, serial_key: str
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DamperlabWarning)
         m = checked(load_measurement(ref.path, options), "qa")
-        serial = serial_of(ref, m.metadata, serial_key)
+        serial = serial_of(ref, {**m.metadata, **_raw_field(options, ref.path, serial_key)}, serial_key)
         why = temperature_refusal(spec, m)
         pts: list[RunPoint] = []
         if why is None:
