@@ -2,7 +2,9 @@
 its band plot, the batch table and the parts; a click on a part shows its sheet."""
 from __future__ import annotations
 
+import os
 import subprocess
+from pathlib import Path
 
 import pytest
 from _badinput import cli
@@ -37,6 +39,8 @@ def test_qa_page_shows_the_batch_and_a_part(tmp_path):
             src = pg.get_by_test_id("qa-part-plot").locator("img").get_attribute("src")
             assert src and src.startswith("data:image/png;base64,")
             assert pg.get_by_test_id("qa-bands").locator("img").get_attribute("src").startswith("data:image/png")
+            if os.environ.get("DAMPERLAB_SCREENSHOTS"):
+                pg.screenshot(path=str(Path(os.environ["DAMPERLAB_SCREENSHOTS"]) / "qa_page.png"), full_page=True)
             b.close()
     finally:
         proc.terminate()

@@ -14,16 +14,19 @@ sheet also shows it over the bands). Files written into the folder::
 """
 from __future__ import annotations
 
+import csv
 import datetime as _dt
 import html
 import io
 import json
+import logging
 import re
 from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
 from ..outputs import mark_line, register_own_file, save_figure, write_bytes, write_text
+from ..plotting import pyplot
 from ..plotting.qa import plot_bands
 from ..qa.judge import BatchResult, PartVerdict, plot_data
 
@@ -87,7 +90,6 @@ def rows(result: BatchResult) -> list[dict[str, Any]]:
 
 
 def _csv(rws: list[dict[str, Any]]) -> str:
-    import csv
     buf = io.StringIO()
     cols = ["serial", "part_pass", "direction", "v_mps", "v_measured_mps", "F_N", "F_target_N", "lo_N", "hi_N",
             "margin_N", "pass", "runs"]
@@ -220,7 +222,6 @@ def write_report(folder: str | Path, result: BatchResult, *, pdf: bool = True) -
     pdf : bool
         Also write the PDF (WeasyPrint).
     """
-    from ..plotting import pyplot
     root = Path(folder)
     root.mkdir(parents=True, exist_ok=True)
     out: dict[str, Path] = {}
@@ -268,6 +269,5 @@ def html_to_pdf(doc: str, base: str | Path) -> bytes:
         import weasyprint
     except ImportError as exc:           # pragma: no cover - a dependency of damperlab
         raise DamperlabError(f"the PDF report needs WeasyPrint (pip install 'weasyprint>=60'): {exc}") from None
-    import logging
     logging.getLogger("fontTools").setLevel(logging.WARNING)       # font subsetting chatter
     return weasyprint.HTML(string=doc, base_url=str(Path(base).resolve()) + "/").write_pdf()
