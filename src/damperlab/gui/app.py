@@ -25,7 +25,8 @@ LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 #: the smallest ranges of the live chart's axes: position [mm], force [N]
 LIVE_FLOORS = (2.0, 50.0)
 PAGES = (("/rig", "Rig"), ("/runs", "Runs"), ("/damper", "Damper"), ("/simulate", "Simulate"),
-         ("/measurements", "Measurements"), ("/fit", "Fit"), ("/ride", "Ride"), ("/sweep", "Sweep & design"))
+         ("/measurements", "Measurements"), ("/fit", "Fit"), ("/ride", "Ride"), ("/sweep", "Sweep & design"),
+         ("/qa", "Production test"))
 
 
 class Workbench:
@@ -326,7 +327,7 @@ def build(wb: Workbench) -> None:
     """Register every page on NiceGUI's app."""
     from nicegui import app, ui
 
-    from . import engineer
+    from . import engineer, qa_page
 
     @ui.page("/")
     def _index() -> None:
@@ -355,6 +356,7 @@ def build(wb: Workbench) -> None:
         return FileResponse(p, filename=p.name)
 
     engineer.register(wb)
+    qa_page.register(wb)
     app.on_shutdown(wb.close)
 
 
