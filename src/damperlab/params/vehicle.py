@@ -9,6 +9,20 @@ The bundled set ``bmw-r1200gs-adventure`` holds Tables 6.1 and 6.2.
 The spring's free length is not a parameter: it is the damper-spring length
 at ``alpha_2_0`` (see :mod:`damperlab.vehicle.halfbike`), so ``alpha_2_0`` is the
 static position of the potential (6.3), which has no gravity term.
+
+The end stops (not in the thesis, whose model has none; issue 27): a top-out stop beyond full extension
+(x < 0) and a bump stop beyond the stroke (x > x_max, the damper's own), elastomers acting along the
+damper on the penetration d beyond the stroke's end with the force (see
+:func:`damperlab.vehicle.integrators.stop_force`)
+
+    F_stop = max(0, k_stop d (1 + (d / d_stop)^2) (1 + d' / v_stop))
+
+a progressive spring (linear rate k_stop, doubled force at d = d_stop) with Hunt-Crossley damping
+(Hunt & Crossley 1975, J. Appl. Mech. 42: 440-445: damping proportional to the elastic force, so the force
+starts from zero at contact and never pulls at separation; coefficient of restitution
+e ~ 1 - 2/3 v_in / v_stop). The defaults are chosen for the bike, not measured (engineering reasons in
+:data:`STOP_DEFAULTS`); ``k_stop = 0`` takes the stops off (the thesis' model). Inside the stroke they are
+exactly zero: a ride that stays inside is the one without stops, bit for bit.
 """
 from __future__ import annotations
 
@@ -41,9 +55,27 @@ VEHICLE_KEYS: tuple[Key, ...] = (
     Key("m_u", "mass", "unsprung mass (Table 6.2)", lo=0, lo_open=True),
     Key("g", "acceleration", "gravity; only for the tyre lift-off check (the model (6.3) has none)",
         required=False, lo=0),
+    Key("k_stop", "stiffness", "linear rate of the top-out and bump stops along the damper (0: no stops)",
+        required=False, lo=0),
+    Key("d_stop", "length", "progression of the stops: their force is twice the linear one at this penetration",
+        required=False, lo=0, lo_open=True),
+    Key("v_stop", "velocity", "Hunt-Crossley damping of the stops: the penetration rate that doubles their force",
+        required=False, lo=0, lo_open=True),
 )
 VEHICLE_KEYS_BY_NAME = {k.name: k for k in VEHICLE_KEYS}
-_DEFAULTS = {"g": 9.81}
+#: The stops' defaults, for the thesis' BMW with its 78 mm damper (engineering reasons, not measurements):
+#: the stops must hold the damper within a few mm of its stroke's ends, where the physical damper's chambers
+#: are still defined (tfx-baseline's rebound chamber A_r x + V_r_dead empties 10.3 mm beyond full extension),
+#: against the relative kinetic energy of the wheel and the frame, 1/2 m_eff x'^2 with
+#: m_eff = mu / MR^2 = 21.3 kg / 0.295^2 = 245 kg at the damper (mu the reduced mass of m_s and m_u, MR the
+#: motion ratio): at 2 m/s, the fastest damper rate an ISO class E road at 80 km/h gives (measured), that is
+#: 490 J, which the stop's spring energy k_stop d^2 / 2 (1 + d^2 / (2 d_stop^2)) reaches at d = 4.7 mm
+#: (:func:`damperlab.vehicle.integrators.stop_penetration`). Stiffer is bounded by the ride's step: the
+#: wheel on the stop at its 5 mm tangent rate, k_stop (1 + 3 (d / d_stop)^2) MR^2 / m_u, must keep
+#: omega * 1 ms below about 1 (RK4's stability limit is 2.8): 0.8 here. v_stop = 2 m/s gives a
+#: restitution e ~ 1 - 2/3 * 1 / 2 = 0.67 at a 1 m/s impact, an elastomer's (0.5-0.8).
+STOP_DEFAULTS = {"k_stop": 2.0e7, "d_stop": 3.0e-3, "v_stop": 2.0}
+_DEFAULTS = {"g": 9.81, **STOP_DEFAULTS}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,6 +106,12 @@ class VehicleParams:
         Unsprung mass [kg].
     g : float
         Gravity [m/s2], for the tyre lift-off check only.
+    k_stop : float
+        Linear rate of the top-out and bump stops along the damper [N/m] (0: no stops).
+    d_stop : float
+        Progression of the stops [m]: their spring force is k_stop d (1 + (d / d_stop)^2).
+    v_stop : float
+        Hunt-Crossley damping of the stops [m/s]: the force is multiplied by (1 + d' / v_stop).
     sources : Mapping[str, str]
         Where each value comes from.
     """
@@ -89,6 +127,9 @@ class VehicleParams:
     m_s: float
     m_u: float
     g: float = 9.81
+    k_stop: float = STOP_DEFAULTS["k_stop"]
+    d_stop: float = STOP_DEFAULTS["d_stop"]
+    v_stop: float = STOP_DEFAULTS["v_stop"]
     sources: Mapping[str, str] = dataclasses.field(default_factory=dict, compare=False)
 
     def to_dict(self) -> dict[str, float]:
@@ -191,5 +232,5 @@ def _build(name: str, values: dict[str, Any], sources: dict[str, str], label: st
     return VehicleParams(name=name, sources=sources, **{k.name: float(values[k.name]) for k in VEHICLE_KEYS})
 
 
-__all__ = ["VehicleParams", "VEHICLE_KEYS", "VEHICLE_KEYS_BY_NAME", "load_vehicle", "list_vehicles",
+__all__ = ["VehicleParams", "VEHICLE_KEYS", "STOP_DEFAULTS", "VEHICLE_KEYS_BY_NAME", "load_vehicle", "list_vehicles",
            "apply_vehicle_overrides"]

@@ -48,8 +48,8 @@ import numpy as np
 from ..params.vehicle import VehicleParams
 
 # layout of the constants array handed to the compiled functions
-A, B, H, ALPHA20, ALPHA3, K_S, K_T, M_S, M_U, L0, ETA, G = range(12)
-N_CONSTANTS = 12
+A, B, H, ALPHA20, ALPHA3, K_S, K_T, M_S, M_U, L0, ETA, G, K_STOP, D_STOP, V_STOP = range(15)
+N_CONSTANTS = 15
 
 
 class Formulation(enum.StrEnum):
@@ -103,8 +103,8 @@ class HalfBike:
         """The float64 array the compiled functions read (indices A, B, ... of this module)."""
         v = self.vehicle
         c = np.zeros(N_CONSTANTS)
-        c[[A, B, H, ALPHA20, ALPHA3, K_S, K_T, M_S, M_U, G]] = (
-            v.a, v.b, v.h, v.alpha_2_0, v.alpha_3, v.k_s, v.k_t, v.m_s, v.m_u, v.g)
+        c[[A, B, H, ALPHA20, ALPHA3, K_S, K_T, M_S, M_U, G, K_STOP, D_STOP, V_STOP]] = (
+            v.a, v.b, v.h, v.alpha_2_0, v.alpha_3, v.k_s, v.k_t, v.m_s, v.m_u, v.g, v.k_stop, v.d_stop, v.v_stop)
         c[L0] = self.l0
         c[ETA] = 1.0 if self.formulation is Formulation.PRINTED else 0.0
         return c
@@ -113,6 +113,15 @@ class HalfBike:
         """dl/dz_s at the static position: damper travel per unit of sprung-mass travel."""
         c = self.constants()
         return lever(c[ALPHA20], c) / ((c[A] + c[B]) * math.cos(c[ALPHA20]))
+
+    def stop_mass(self) -> float:
+        """The mass the end stops decelerate, at the damper (kg): mu / MR^2, with mu = m_s m_u / (m_s + m_u).
+
+        An impulse along the damper changes the relative motion of the wheel and the frame only (the vertical
+        formulation: 1 / (M^-1)_22 of (6.16)-(6.17) is mu (a + b)^2 cos^2 alpha_2), seen at the damper through
+        the motion ratio (:meth:`motion_ratio`); 245 kg for the thesis' BMW."""
+        v = self.vehicle
+        return v.m_s * v.m_u / (v.m_s + v.m_u) / self.motion_ratio() ** 2
 
     def natural_frequencies(self) -> tuple[float, float]:
         """Undamped natural frequencies (Hz) of the equations linearised about the static position.

@@ -20,6 +20,12 @@ step *n0* (so a ride can run in chunks behind a progress bar) and writes one
 output row per vehicle step (every *every* damper steps for the single-rate
 kernel). A chamber pressure that falls below p_min is held there and counted,
 as the damper solver does (:mod:`damperlab.solve.kernels`).
+
+Every kernel adds the end stops' force (:func:`stop_force`: the top-out beyond x < 0, the bump stop beyond
+x > x_max) to the damper's, evaluated from the vehicle's own state at each of its RK4 stages; inside the
+stroke it is exactly 0.0, so a ride that stays inside is the ride without stops, bit for bit. The output
+records the damper's own force F_N, the stops' F_stop_N (both negative in compression, (4.5)) and the
+force pushing the eyes apart, F_d_N = -(F + F_stop - F_static).
 """
 from __future__ import annotations
 
@@ -33,13 +39,13 @@ import numpy as np
 
 from ..solve import codegen
 from ..solve.kernels import solver_kernels
-from .halfbike import accelerations, damper_length, lever, sprung_acceleration
+from .halfbike import D_STOP, K_STOP, V_STOP, accelerations, damper_length, lever, sprung_acceleration
 
 COLUMNS = ("t_s", "z_u_m", "alpha_2_rad", "dz_u_mps", "dalpha_2_radps", "z_r_m", "ddz_s_mps2",
-           "x_m", "v_mps", "F_N", "F_d_N", "p_r_Pa", "p_c_Pa", "l_m")
+           "x_m", "v_mps", "F_N", "F_d_N", "p_r_Pa", "p_c_Pa", "l_m", "F_stop_N")
 NCOL = len(COLUMNS)
 # dpar layout: damper data the kernels read
-D_S, F_STATIC, L_EXT = range(3)
+D_S, F_STATIC, L_EXT, X_MAX = range(4)
 # stats layout: cavitation first time, chamber (1 rebound, 2 compression), count; non-finite flag
 CAV_T, CAV_CHAMBER, CAV_COUNT, BAD = range(4)
 
@@ -75,7 +81,70 @@ def kinematics(alpha: float, dalpha: float, vc: np.ndarray, l_ext: float) -> tup
 
 
 @numba.njit(cache=True)
-def _record(out, row, t, z_u, al, dz_u, dal, zr, ddz, dda, x, v, f, f_d, p_r, p_c, vc):
+def stop_force(x: float, v: float, vc: np.ndarray, x_max: float) -> float:
+    """The end stops' force along the damper [N], in the damper's sign (negative in compression, (4.5)).
+
+    Beyond the stroke by d (d = -x at the top-out, x < 0; d = x - x_max at the bump stop) the elastomer pushes
+    back with max(0, k_stop d (1 + (d / d_stop)^2) (1 + d' / v_stop)), d' the penetration rate: a progressive
+    spring with Hunt-Crossley damping (damperlab.params.vehicle). Exactly 0.0 inside the stroke [0, x_max].
+
+    Parameters
+    ----------
+    x : float
+        Damper compression [m].
+    v : float
+        Compression rate [m/s], positive in compression.
+    vc : numpy.ndarray
+        The half bike's constants array (:meth:`damperlab.vehicle.halfbike.HalfBike.constants`, SI).
+    x_max : float
+        The damper's stroke [m].
+    """
+    if x < 0.0:
+        d, dd, sign = -x, -v, 1.0               # top-out: pulls the eyes together (positive, as rebound)
+    elif x > x_max:
+        d, dd, sign = x - x_max, v, -1.0        # bump stop: pushes them apart (negative, as compression)
+    else:
+        return 0.0
+    r = d / vc[D_STOP]
+    f = vc[K_STOP] * d * (1.0 + r * r) * (1.0 + dd / vc[V_STOP])
+    return sign * f if f > 0.0 else 0.0
+
+
+def stop_energy(d, vc: np.ndarray):
+    """The stops' spring energy at penetration *d* [J]: the integral of k_stop s (1 + (s / d_stop)^2) ds
+    (vectorised).
+
+    Parameters
+    ----------
+    d : array_like
+        Penetration beyond the stroke's end [m], >= 0.
+    vc : numpy.ndarray
+        The half bike's constants array (SI).
+    """
+    d = np.asarray(d, dtype=float)
+    return vc[K_STOP] * d * d / 2.0 * (1.0 + d * d / (2.0 * vc[D_STOP] ** 2))
+
+
+def stop_penetration(energy: float, vc: np.ndarray) -> float:
+    """The penetration [m] at which the stops' spring has taken *energy* [J] (:func:`stop_energy` inverted).
+
+    Parameters
+    ----------
+    energy : float
+        Energy the stop absorbs [J], >= 0.
+    vc : numpy.ndarray
+        The half bike's constants array (SI).
+    """
+    k, d2 = vc[K_STOP], vc[D_STOP] ** 2
+    if k <= 0.0:
+        return math.inf
+    # k u / 2 + k u^2 / (4 d_stop^2) = E in u = d^2
+    u = (-k / 2.0 + math.sqrt(k * k / 4.0 + k * energy / d2)) * 2.0 * d2 / k
+    return math.sqrt(u)
+
+
+@numba.njit(cache=True)
+def _record(out, row, t, z_u, al, dz_u, dal, zr, ddz, dda, x, v, f, f_d, p_r, p_c, vc, f_stop):
     out[row, 0] = t
     out[row, 1] = z_u
     out[row, 2] = al
@@ -90,6 +159,7 @@ def _record(out, row, t, z_u, al, dz_u, dal, zr, ddz, dda, x, v, f, f_d, p_r, p_
     out[row, 11] = p_r
     out[row, 12] = p_c
     out[row, 13] = damper_length(al, vc)
+    out[row, 14] = f_stop
 
 
 # ---------------------------------------------------------------- linear / look-up table
@@ -98,16 +168,18 @@ def _record(out, row, t, z_u, al, dz_u, dal, zr, ddz, dda, x, v, f, f_d, p_r, p_
 def _alg_deriv(t, z_u, al, dz_u, dal, vc, road, dx, speed, kind, dpar, tv, tf):
     x, v = kinematics(al, dal, vc, dpar[L_EXT])
     f = -dpar[D_S] * v if kind == 0 else lut_eval(v, tv, tf)
-    f_d = -(f - dpar[F_STATIC])
+    f_stop = stop_force(x, v, vc, dpar[X_MAX])
+    f_d = -(f + f_stop - dpar[F_STATIC])
     zr = road_height(t, speed, road, dx)
     ddz, dda = accelerations(z_u, al, dz_u, dal, zr, f_d, vc)
-    return ddz, dda, zr, x, v, f, f_d
+    return ddz, dda, zr, x, v, f, f_d, f_stop
 
 
 @numba.njit(cache=True)
 def record_algebraic(out, row, t, y, vc, road, dx, speed, kind, dpar, tv, tf):
-    ddz, dda, zr, x, v, f, f_d = _alg_deriv(t, y[0], y[1], y[2], y[3], vc, road, dx, speed, kind, dpar, tv, tf)
-    _record(out, row, t, y[0], y[1], y[2], y[3], zr, ddz, dda, x, v, f, f_d, 0.0, 0.0, vc)
+    ddz, dda, zr, x, v, f, f_d, f_stop = _alg_deriv(t, y[0], y[1], y[2], y[3], vc, road, dx, speed, kind, dpar,
+                                                     tv, tf)
+    _record(out, row, t, y[0], y[1], y[2], y[3], zr, ddz, dda, x, v, f, f_d, 0.0, 0.0, vc, f_stop)
 
 
 @numba.njit(cache=True)
@@ -117,13 +189,13 @@ def ride_algebraic(y, n0, nsteps, h, vc, road, dx, speed, kind, dpar, tv, tf, ou
     row = row0
     for n in range(n0, n0 + nsteps):
         t = n * h
-        a1z, a1a, _, _, _, _, _ = _alg_deriv(t, z_u, al, dz_u, dal, vc, road, dx, speed, kind, dpar, tv, tf)
+        a1z, a1a, _, _, _, _, _, _ = _alg_deriv(t, z_u, al, dz_u, dal, vc, road, dx, speed, kind, dpar, tv, tf)
         z2, l2, dz2, dl2 = z_u + 0.5 * h * dz_u, al + 0.5 * h * dal, dz_u + 0.5 * h * a1z, dal + 0.5 * h * a1a
-        a2z, a2a, _, _, _, _, _ = _alg_deriv(t + 0.5 * h, z2, l2, dz2, dl2, vc, road, dx, speed, kind, dpar, tv, tf)
+        a2z, a2a, _, _, _, _, _, _ = _alg_deriv(t + 0.5 * h, z2, l2, dz2, dl2, vc, road, dx, speed, kind, dpar, tv, tf)
         z3, l3, dz3, dl3 = z_u + 0.5 * h * dz2, al + 0.5 * h * dl2, dz_u + 0.5 * h * a2z, dal + 0.5 * h * a2a
-        a3z, a3a, _, _, _, _, _ = _alg_deriv(t + 0.5 * h, z3, l3, dz3, dl3, vc, road, dx, speed, kind, dpar, tv, tf)
+        a3z, a3a, _, _, _, _, _, _ = _alg_deriv(t + 0.5 * h, z3, l3, dz3, dl3, vc, road, dx, speed, kind, dpar, tv, tf)
         z4, l4, dz4, dl4 = z_u + h * dz3, al + h * dl3, dz_u + h * a3z, dal + h * a3a
-        a4z, a4a, _, _, _, _, _ = _alg_deriv(t + h, z4, l4, dz4, dl4, vc, road, dx, speed, kind, dpar, tv, tf)
+        a4z, a4a, _, _, _, _, _, _ = _alg_deriv(t + h, z4, l4, dz4, dl4, vc, road, dx, speed, kind, dpar, tv, tf)
         z_u += h / 6.0 * (dz_u + 2.0 * dz2 + 2.0 * dz3 + dz4)
         al += h / 6.0 * (dal + 2.0 * dl2 + 2.0 * dl3 + dl4)
         dz_u += h / 6.0 * (a1z + 2.0 * a2z + 2.0 * a3z + a4z)
@@ -141,9 +213,10 @@ def ride_algebraic(y, n0, nsteps, h, vc, road, dx, speed, kind, dpar, tv, tf, ou
 
 @numba.njit(cache=True)
 def _forced_deriv(t, z_u, al, dz_u, dal, f, vc, road, dx, speed, dpar):
-    """Vehicle accelerations with the damper force f (damper sign) given."""
+    """Vehicle accelerations with the damper force f (damper sign) given, and the stops' from this state."""
+    x, v = kinematics(al, dal, vc, dpar[L_EXT])
     zr = road_height(t, speed, road, dx)
-    return accelerations(z_u, al, dz_u, dal, zr, -(f - dpar[F_STATIC]), vc)
+    return accelerations(z_u, al, dz_u, dal, zr, -(f + stop_force(x, v, vc, dpar[X_MAX]) - dpar[F_STATIC]), vc)
 
 
 @numba.njit(cache=True)

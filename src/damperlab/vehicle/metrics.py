@@ -21,7 +21,7 @@ from ..analysis.characteristics import equivalent_damping
 from .comfort import weight
 
 # integrators.COLUMNS indices, spelled out to keep this module free of numba
-T, Z_U, ALPHA, DZ_U, DALPHA, Z_R, DDZ_S, X, V, F, F_D, P_R, P_C, L = range(14)
+T, Z_U, ALPHA, DZ_U, DALPHA, Z_R, DDZ_S, X, V, F, F_D, P_R, P_C, L, F_STOP = range(15)
 
 
 def rms(a: np.ndarray) -> float:
@@ -77,6 +77,7 @@ def ride_metrics(data: np.ndarray, bike, dt: float, calc_time_s: float, duration
         "x_max_m": float(damper.x_max),
         "x_range_m": [float(data[:, X].min()), float(data[:, X].max())],
         "stroke_exceeded": bool(data[:, X].min() < 0 or data[:, X].max() > damper.x_max),
+        "max_stop_force_N": float(np.abs(data[:, F_STOP]).max()),
     }
 
 

@@ -237,7 +237,7 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
                              f"must lie inside the stroke 0..{damper.x_max * 1e3:g} mm (L_ext = {damper.L_ext * 1e3:g} mm, "
                              f"l(alpha_2_0) = {bike.l0 * 1e3:.1f} mm)")
     f_static, p_static = _static_force(damper, x_static)
-    dpar = np.array([getattr(damper, "d_s", 0.0), f_static, damper.L_ext])
+    dpar = np.array([getattr(damper, "d_s", 0.0), f_static, damper.L_ext, damper.x_max])
     duration = profile.length / speed
     every = int(round(DT_VEHICLE / dt)) if single else 1
     out_dt = dt * every
@@ -299,14 +299,21 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
         elif physical and (x_rec.min() < 0.0 or x_rec.max() > damper.x_max):
             # the damper model's chambers are defined inside the stroke only: beyond full extension the rebound
             # chamber's volume A_r x + V_r_dead shrinks to nothing (about 10 mm for tfx-baseline), beyond the
-            # stroke the compression side's; a real damper tops out or hits its bump stop there
-            cause = (f"the damper left its stroke before that, to {x_rec.min() * 1e3:.1f} .. {x_rec.max() * 1e3:.1f} mm "
-                     f"(stroke 0..{damper.x_max * 1e3:g} mm), where the physical model's chamber volumes run out: it "
-                     "has no top-out or bump stop (the linear and look-up-table dampers ride on with a stroke "
-                     "warning); ride a smoother road class or a lower speed, or a set with more gas pressure")
+            # stroke the compression side's; the end stops (k_stop) hold it within a few mm of the ends
+            reach = (f"the damper left its stroke before that, to {x_rec.min() * 1e3:.1f} .. "
+                     f"{x_rec.max() * 1e3:.1f} mm (stroke 0..{damper.x_max * 1e3:g} mm), where the physical model's "
+                     "chamber volumes run out")
+            if veh.k_stop > 0.0:
+                cause = (f"{reach}, through its end stops (k_stop = {veh.k_stop / 1e3:g} N/mm, d_stop = "
+                         f"{veh.d_stop * 1e3:g} mm): stiffen the stops, ride a smoother road class or a lower speed, "
+                         "or a set with more gas pressure")
+            else:
+                cause = (f"{reach}: it has no top-out or bump stop (k_stop = 0; the linear and look-up-table "
+                         "dampers ride on with a stroke warning); give the vehicle its stops (k_stop > 0), ride a "
+                         "smoother road class or a lower speed, or a set with more gas pressure")
         else:
-            cause = ("the road excites the half bike beyond what the model resolves (tyre lift-off and end stops "
-                     "are not modelled): ride a smoother road class or a lower speed")
+            cause = ("the road excites the half bike beyond what the model resolves (tyre lift-off is not "
+                     "modelled): ride a smoother road class or a lower speed")
         raise DamperlabError(f"the ride diverged at t = {stats[K.BAD]:.4f} s ({profile.name} at {speed * 3.6:.4g} km/h, "
                              f"integrator step {dt:g} s); {cause}")
     data = out[:row]
@@ -330,12 +337,20 @@ def _warnings(data: np.ndarray, bike: HalfBike, damper: Damper, stats: np.ndarra
     col = K.COLUMNS.index
     x = data[:, col("x_m")]
     out: list[str] = []
+    v = bike.vehicle
     if x.min() < 0.0 or x.max() > damper.x_max:
         t = data[:, 0][np.argmax((x < 0) | (x > damper.x_max))]
-        out.append(warn(f"stroke exceeded: the damper compression reached {x.min() * 1e3:.1f} .. {x.max() * 1e3:.1f} mm "
-                   f"(first at t = {t:.3f} s), outside its stroke 0..{damper.x_max * 1e3:g} mm; a real damper "
-                   "would top out or hit its bump stop, which the model does not include", LimitWarning))
-    v = bike.vehicle
+        head = (f"stroke exceeded: the damper compression reached {x.min() * 1e3:.1f} .. {x.max() * 1e3:.1f} mm "
+                f"(first at t = {t:.3f} s), outside its stroke 0..{damper.x_max * 1e3:g} mm")
+        if v.k_stop > 0.0:
+            hits = [f"the {name} {depth * 1e3:.1f} mm deep, {force / 1e3:.1f} kN at most"
+                    for name, depth, force in (("top-out stop", -x.min(), data[:, col("F_stop_N")].max()),
+                                               ("bump stop", x.max() - damper.x_max, -data[:, col("F_stop_N")].min()))
+                    if depth > 0.0]
+            out.append(warn(f"{head}: the end stops were hit, {' and '.join(hits)}", LimitWarning))
+        else:
+            out.append(warn(f"{head}; a real damper would top out or hit its bump stop, which this vehicle set "
+                            "leaves out (k_stop = 0)", LimitWarning))
     static_tyre = (v.m_s + v.m_u) * v.g / v.k_t
     comp = data[:, col("z_r_m")] - data[:, col("z_u_m")]
     lift = float(np.mean(comp < -static_tyre))
