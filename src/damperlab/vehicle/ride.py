@@ -297,26 +297,21 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
             cause = (f"the vehicle's fastest mode, about {w_fast / (2 * math.pi):.4g} Hz from k_t, k_s, m_s and m_u, "
                      f"is too fast for that step (it needs omega * {dt:g} s < 1): check the vehicle's values")
         elif physical and (x_rec.min() < 0.0 or x_rec.max() > damper.x_max):
-            # the damper model's chambers are defined inside the stroke only: beyond full extension the rebound
-            # chamber's volume A_r x + V_r_dead shrinks to nothing (about 10 mm for tfx-baseline), beyond the
-            # stroke the compression side's; the end stops (k_stop) hold it within a few mm of the ends
-            reach = (f"the damper left its stroke before that, to {x_rec.min() * 1e3:.1f} .. "
-                     f"{x_rec.max() * 1e3:.1f} mm (stroke 0..{damper.x_max * 1e3:g} mm), where the physical model's "
-                     "chamber volumes run out")
-            if veh.k_stop > 0.0:
-                cause = (f"{reach}, through its end stops (k_stop = {veh.k_stop / 1e3:g} N/mm, d_stop = "
-                         f"{veh.d_stop * 1e3:g} mm): stiffen the stops, ride a smoother road class or a lower speed, "
-                         "or a set with more gas pressure")
-            else:
-                cause = (f"{reach}: it has no top-out or bump stop (k_stop = 0; the linear and look-up-table "
-                         "dampers ride on with a stroke warning); give the vehicle its stops (k_stop > 0), ride a "
-                         "smoother road class or a lower speed, or a set with more gas pressure")
+            cause = _left_stroke(damper, veh, x_rec, "before that")
         else:
             cause = ("the road excites the half bike beyond what the model resolves (tyre lift-off is not "
                      "modelled): ride a smoother road class or a lower speed")
         raise DamperlabError(f"the ride diverged at t = {stats[K.BAD]:.4f} s ({profile.name} at {speed * 3.6:.4g} km/h, "
                              f"integrator step {dt:g} s); {cause}")
     data = out[:row]
+    x_empty, xs = _rebound_empty(damper), data[:, K.COLUMNS.index("x_m")]
+    if xs.min() <= x_empty:
+        # finite numbers past the model's end: the ride is refused, not returned
+        t_out = data[np.argmax(xs <= x_empty), 0]
+        raise DamperlabError(f"the ride cannot be followed from t = {t_out:.4f} s ({profile.name} at "
+                             f"{speed * 3.6:.4g} km/h): the damper extended more than {-x_empty * 1e3:.1f} mm beyond "
+                             "full extension, where its rebound chamber A_r x + V_r_dead is empty and the physical "
+                             f"model ends; {_left_stroke(damper, bike.vehicle, xs, 'there')}")
     warnings = _warnings(data, bike, damper, stats, x_static, f_static)
     label_coupling = ("single-rate" if single else f"subcycled x{substeps}") if physical else "-"
     metrics = ride_metrics(data, bike, out_dt, calc, duration, x_static, damper, warnings)
@@ -324,6 +319,30 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
                       tuple(warnings), metrics, dict(getattr(damper, "setup", {})),
                       damper.params.type if isinstance(damper, PhysicalDamper) else None,
                       dict(getattr(damper, "settings", {})))
+
+
+def _rebound_empty(damper: Damper) -> float:
+    """The compression x [m] at which a physical damper's rebound chamber A_r x + V_r_dead (every bundled type's)
+    is empty, -V_r_dead / A_r with A_r = pi/4 (D_c^2 - D_rod^2) (4.3); -inf for the linear and table dampers."""
+    if not isinstance(damper, PhysicalDamper):
+        return -math.inf
+    p = damper.params
+    return -p.V_r_dead / (math.pi / 4.0 * (p.D_c ** 2 - p.D_rod ** 2))
+
+
+def _left_stroke(damper: Damper, veh: Any, x: np.ndarray, when: str) -> str:
+    """Why a physical damper's ride cannot go on beyond its stroke: its reach, and the stops it had or lacked."""
+    # the damper model's chambers are defined inside the stroke only: beyond full extension the rebound chamber's
+    # volume A_r x + V_r_dead shrinks to nothing (10.3 mm for tfx-baseline), beyond the stroke the compression
+    # side's; the end stops (k_stop) hold it within a few mm of the ends
+    reach = (f"the damper left its stroke {when}, to {x.min() * 1e3:.1f} .. {x.max() * 1e3:.1f} mm (stroke "
+             f"0..{damper.x_max * 1e3:g} mm), where the physical model's chamber volumes run out")
+    if veh.k_stop > 0.0:
+        return (f"{reach}, through its end stops (k_stop = {veh.k_stop / 1e3:g} N/mm, d_stop = {veh.d_stop * 1e3:g} "
+                "mm): stiffen the stops, ride a smoother road class or a lower speed, or a set with more gas pressure")
+    return (f"{reach}: it has no top-out or bump stop (k_stop = 0; the linear and look-up-table dampers ride on "
+            "with a stroke warning); give the vehicle its stops (k_stop > 0), ride a smoother road class or a lower "
+            "speed, or a set with more gas pressure")
 
 
 def _progress_bar(progress: bool | None, duration: float):
