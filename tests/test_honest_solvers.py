@@ -8,7 +8,9 @@
 - Every bundled set at the extremes of its adjusters, at 1 m/s, with both solvers, finishes inside its budget.
 - numpy scalars are numbers; energy_per_cycle of a step is None, as the CLI says; wrong arguments are named.
 - ``ride --damper linear:1e30`` is refused; the physical damper rides the class E road at 80 km/h through its
-  stiffness (substeps), and where it leaves its stroke the divergence says so instead of blaming the road.
+  stiffness (substeps) and, since the half bike has its top-out and bump stops, within a few mm of its stroke
+  (more in tests/test_honest_stops.py); where a ride leaves the model's stroke it says so instead of blaming the
+  road.
 """
 from __future__ import annotations
 
@@ -32,9 +34,10 @@ from damperlab.params.schema import schema_for
 from damperlab.solve import simulate
 from damperlab.vehicle.dampers import D_S_MAX, damper_from_spec
 from damperlab.vehicle.halfbike import HalfBike
+from damperlab.vehicle.integrators import stop_penetration
 from damperlab.vehicle.params import load_vehicle
 from damperlab.vehicle.ride import ride
-from damperlab.vehicle.roads import IsoRoad
+from damperlab.vehicle.roads import IsoRoad, SpeedBump
 
 # the issue's case: 4.08 Hz at 39 mm amplitude is 2 pi f A = 1.0 m/s peak, one cycle (0.245 s of motion)
 STALL = ("ifp-representative", {"n_c": 0}, Sine(4.08, 0.039, cycles=1))
@@ -203,32 +206,48 @@ def test_an_absurd_linear_damper_is_refused_naming_it_and_the_range(capsys):
 BIKE = HalfBike(load_vehicle("bmw-r1200gs-adventure"))
 
 
-@pytest.mark.parametrize("overrides, length, coupling", [
-    ({}, 160.0, "subcycled"),                        # diverged at 6.76 s (150 m at 80 km/h); 160 m rides 7.2 s
-    ({"p_gas0": "1.2 bar"}, 120.0, "subcycled"),     # diverged at 1.73 s (38 m); 120 m rides 5.4 s
-    ({}, 160.0, "single"),                           # the whole system at 1e-4 s diverged at 6.76 s too
-])
-def test_the_physical_damper_rides_the_class_e_road_at_80_kmh(overrides, length, coupling):
-    # Both old divergences were RK4 beyond its stability limit in the damper's substeps: the damper tops out
-    # (x < 0, from 0.6 s at 1.2 bar, to -13 mm at 6.76 s at 10 bar), where the rebound chamber A_r x + V_r_dead
-    # shrinks towards nothing and its stiffness beta / V_r grows without bound. The substeps carry the ride through
-    # with its stroke warning, as the linear and look-up-table dampers; further on (7.7 s, 6.9 s) the top-out
-    # passes V_r = 0 for long and the ride stops, saying so (the next test). The roads end before that. (Single-rate
-    # at 1.2 bar stops so at 1.66 s: inside that top-out, V_r < 0 from 0.6 s, the model has no solution to follow.)
+LENGTH_E = 400.0        # m: 18 s at 80 km/h, well past every old divergence (1.73, 6.76, 6.89 and 7.7 s)
+
+
+@pytest.mark.parametrize("coupling", ["subcycled", "single"])
+@pytest.mark.parametrize("overrides", [{}, {"p_gas0": "1.2 bar"}], ids=["10bar", "1.2bar"])
+def test_the_physical_damper_rides_the_class_e_road_at_80_kmh(overrides, coupling):
+    # Both old divergences (6.76 s; 1.73 s at 1.2 bar) were RK4 beyond its stability limit in the damper's
+    # substeps where it topped out; with the substeps the damper went on to more than 10 mm beyond full extension,
+    # where the rebound chamber A_r x + V_r_dead is empty, and the ride diverged at 7.7 s (6.89 s at 1.2 bar), or
+    # not, as rounding fell (chaotic past top-out). The half bike's end stops now hold it within a few mm of the
+    # stroke's ends: the ride finishes, with a stroke warning that says the stops were hit.
     d = damper_from_spec("physical:tfx-baseline", overrides)
     with warnings.catch_warnings(record=True) as caught:     # stroke, tyre lift-off, cavitation: said, not errors
         warnings.simplefilter("always", DamperlabWarning)
-        res = ride(BIKE, IsoRoad("E", length, seed=0), 80 / 3.6, d, coupling=coupling)
-    assert res.data[-1, 0] == pytest.approx(length / (80 / 3.6), abs=2e-3)
+        res = ride(BIKE, IsoRoad("E", LENGTH_E, seed=0), 80 / 3.6, d, coupling=coupling)
+    assert res.data[-1, 0] == pytest.approx(LENGTH_E / (80 / 3.6), abs=2e-3)
     assert np.isfinite(res.data).all()
-    assert any("stroke exceeded" in str(w.message) for w in caught)
+    assert any("stroke exceeded" in str(w.message) and "end stops were hit" in str(w.message) for w in caught)
+    # the stops' spring takes the wheel-to-frame kinetic energy at the ride's fastest damper rate in at most d_bound
+    # (derived in tests/test_honest_stops.py; measured 62-79 % of it), which lies inside the physical model: the
+    # rebound chamber A_r x + V_r_dead, empty at -10.3 mm, keeps a part of its volume
+    p = d.params
+    x_empty = -p.V_r_dead / (math.pi / 4 * (p.D_c ** 2 - p.D_rod ** 2))
+    d_bound = stop_penetration(0.5 * BIKE.stop_mass() * float(np.abs(res.v).max()) ** 2, BIKE.constants())
+    assert max(-res.x.min(), res.x.max() - d.x_max) < d_bound < -x_empty
 
 
 def test_a_ride_beyond_the_stroke_says_so_instead_of_blaming_the_road():
-    # at 1.2 bar the damper extends more than 10.3 mm beyond full extension by 6.89 s, where the rebound chamber's
-    # volume A_r x + V_r_dead (15 cm3 over 1461 mm2) is gone: the model ends there, and says why
+    # No class E ride at 80 km/h leaves the model any more (test above). A forced case: a 300 mm bump at 80 km/h
+    # throws the wheel up and lets it fall; at 1.2 bar, without the stops (k_stop = 0, the thesis' model) the damper
+    # extends to -15 mm, past -10.3 mm where the rebound chamber is empty (15 cm3 over 1461 mm2), at 1.07 s; with
+    # stops 100 times softer than the default ones it still does (-17 mm): both are refused, saying why. With the
+    # default stops the same bump is ridden (-4.4 mm).
     d = damper_from_spec("physical:tfx-baseline", {"p_gas0": "1.2 bar"})
+    bump = SpeedBump(0.3, 1.0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DamperlabWarning)
-        with pytest.raises(DamperlabError, match=r"the damper left its stroke .* no top-out or bump stop"):
-            ride(BIKE, IsoRoad("E", 200.0, seed=0), 80 / 3.6, d)
+        for k_stop, needle in ((0.0, r"no top-out or bump stop \(k_stop = 0"),
+                               (2e5, r"through its end stops \(k_stop = 200 N/mm")):
+            bike = HalfBike(load_vehicle("bmw-r1200gs-adventure", {"k_stop": k_stop}))
+            with pytest.raises(DamperlabError, match=r"more than 10\.3 mm beyond full extension.*the damper left its "
+                                                      r"stroke there.*" + needle) as err:
+                ride(bike, bump, 80 / 3.6, d)
+            assert "road excites" not in str(err.value)
+        assert ride(BIKE, bump, 80 / 3.6, d).x.min() > -6e-3
