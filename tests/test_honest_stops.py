@@ -20,8 +20,10 @@ import numpy as np
 import pytest
 
 from damperlab.errors import DamperlabError, DamperlabWarning, LimitWarning
+from damperlab.params import load_damper
 from damperlab.params.vehicle import DATA, STOP_DEFAULTS
-from damperlab.vehicle.dampers import damper_from_spec
+from damperlab.vehicle.compare import CASES, MODELS, THESIS_D_S, bump_rides, compare
+from damperlab.vehicle.dampers import LinearDamper, damper_from_spec
 from damperlab.vehicle.halfbike import D_STOP, K_STOP, V_STOP, HalfBike
 from damperlab.vehicle.integrators import stop_energy, stop_force, stop_penetration
 from damperlab.vehicle.params import load_vehicle
@@ -104,7 +106,7 @@ def test_a_stop_is_passive(end):
     e_peak = float(stop_energy(max(-x.min(), x.max() - X_MAX), VC))     # stored at the deepest point
 
     def absorbed(vc):
-        f = np.array([stop_force(xi, vi, vc, X_MAX) for xi, vi in zip(x, v)])
+        f = np.array([stop_force(xi, vi, vc, X_MAX) for xi, vi in zip(x, v, strict=True)])
         return float(np.trapezoid(-f * v, t)), f                  # the work the stop takes: -F x' (F as (4.5))
     w_spring, f_spring = absorbed(elastic)
     w_damped, f_damped = absorbed(VC)
@@ -159,3 +161,25 @@ def test_the_stops_hold_every_damper_kind_on_the_class_e_road(spec):
     free = _quiet_ride(HalfBike(load_vehicle(VEHICLE, {"k_stop": 0.0})), road, 80 / 3.6, damper)
     assert -free.x.min() > 10e-3
     assert not np.any(free.F_stop)
+
+
+def test_the_thesis_tables_and_the_demo_ride_inside_the_stroke_as_without_stops():
+    # Tables 6.3 / 6.4 (tests/test_ride_thesis.py: linear damper, 1 km roads, seeds 1-5) and the demo's quick ride
+    # programme (report/ride_section.py: the three dampers on both cases and over the speed bump) never reach
+    # the stops: their numbers are those of the ride without stops (k_stop = 0, the model before the stops), to the bit
+    free = HalfBike(load_vehicle(VEHICLE, {"k_stop": 0.0}))
+    for cls, kmh in CASES:
+        for seed in range(1, 6):
+            a, b = (_quiet_ride(bike, IsoRoad(cls, 1000.0, seed), kmh / 3.6, LinearDamper(THESIS_D_S))
+                    for bike in (BIKE, free))
+            assert not a.metrics["stroke_exceeded"] and np.array_equal(a.data, b.data)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DamperlabWarning)
+        params = load_damper("tfx-baseline")
+        runs = []
+        for bike in (BIKE, free):
+            comp = compare(bike, params, length=300.0, seeds=(1,), progress=False, d_s=THESIS_D_S)
+            rides = [r for case in comp.cases for m in MODELS for r in case.rides[m]]
+            runs.append(rides + list(bump_rides(bike, comp.dampers).values()))
+    for a, b in zip(*runs, strict=True):
+        assert not a.metrics["stroke_exceeded"] and np.array_equal(a.data, b.data)
