@@ -39,13 +39,14 @@ import numpy as np
 
 from ..solve import codegen
 from ..solve.kernels import solver_kernels
-from .halfbike import D_STOP, K_STOP, V_STOP, accelerations, damper_length, lever, sprung_acceleration
+from .halfbike import ALPHA3, D_STOP, K_STOP, V_STOP, A, H, accelerations, damper_length, lever, sprung_acceleration
 
 COLUMNS = ("t_s", "z_u_m", "alpha_2_rad", "dz_u_mps", "dalpha_2_radps", "z_r_m", "ddz_s_mps2",
            "x_m", "v_mps", "F_N", "F_d_N", "p_r_Pa", "p_c_Pa", "l_m", "F_stop_N")
 NCOL = len(COLUMNS)
-# dpar layout: damper data the kernels read
-D_S, F_STATIC, L_EXT, X_MAX = range(4)
+# dpar layout: damper data the kernels read; AL_IN_LO < alpha_2 < AL_IN_HI lies inside the stroke for sure
+# (stroke_window), where the vehicle step skips the stops' kinematics
+D_S, F_STATIC, L_EXT, X_MAX, AL_IN_LO, AL_IN_HI = range(6)
 # stats layout: cavitation first time, chamber (1 rebound, 2 compression), count; non-finite flag
 CAV_T, CAV_CHAMBER, CAV_COUNT, BAD = range(4)
 
@@ -108,6 +109,31 @@ def stop_force(x: float, v: float, vc: np.ndarray, x_max: float) -> float:
     r = d / vc[D_STOP]
     f = vc[K_STOP] * d * (1.0 + r * r) * (1.0 + dd / vc[V_STOP])
     return sign * f if f > 0.0 else 0.0
+
+
+def stroke_window(vc: np.ndarray, l_ext: float, x_max: float) -> tuple[float, float]:
+    """Swing-arm angles (lo, hi) between which the damper lies inside its stroke for sure, 0 < x < x_max.
+
+    l(alpha_2) of (6.4) grows with alpha_2 + alpha_3 on (0, pi): x = L_ext - l is 0 at acos((a^2 + h^2 - L_ext^2) /
+    (2 a h)) - alpha_3 and x_max at the same with L_ext - x_max; the window is narrowed by 1e-9 rad, many roundings
+    of the angle, so that the exact test x < 0 or x > x_max decides at its edges. (inf, -inf), an empty window,
+    where the geometry gives no such angles.
+
+    Parameters
+    ----------
+    vc : numpy.ndarray
+        The half bike's constants array (SI).
+    l_ext : float
+        Fully extended damper length [m].
+    x_max : float
+        The damper's stroke [m].
+    """
+    a, h, a3 = vc[A], vc[H], vc[ALPHA3]
+    cos_ends = [(a * a + h * h - length * length) / (2.0 * a * h) for length in (l_ext - x_max, l_ext)]
+    if not all(-1.0 < c < 1.0 for c in cos_ends) or x_max <= 0.0:
+        return math.inf, -math.inf
+    lo, hi = (math.acos(c) - a3 for c in cos_ends)
+    return lo + 1e-9, hi - 1e-9
 
 
 def stop_energy(d, vc: np.ndarray):
@@ -214,9 +240,11 @@ def ride_algebraic(y, n0, nsteps, h, vc, road, dx, speed, kind, dpar, tv, tf, ou
 @numba.njit(cache=True)
 def _forced_deriv(t, z_u, al, dz_u, dal, f, vc, road, dx, speed, dpar):
     """Vehicle accelerations with the damper force f (damper sign) given, and the stops' from this state."""
-    x, v = kinematics(al, dal, vc, dpar[L_EXT])
+    if not dpar[AL_IN_LO] < al < dpar[AL_IN_HI]:     # maybe beyond the stroke: the stops' force (0.0 inside)
+        x, v = kinematics(al, dal, vc, dpar[L_EXT])
+        f = f + stop_force(x, v, vc, dpar[X_MAX])
     zr = road_height(t, speed, road, dx)
-    return accelerations(z_u, al, dz_u, dal, zr, -(f + stop_force(x, v, vc, dpar[X_MAX]) - dpar[F_STATIC]), vc)
+    return accelerations(z_u, al, dz_u, dal, zr, -(f - dpar[F_STATIC]), vc)
 
 
 @numba.njit(cache=True)

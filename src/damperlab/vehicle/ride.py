@@ -14,6 +14,12 @@ the damper at x_static with its pressures in static equilibrium) and is sampled
 every vehicle step (1 ms). Coupling of the physical damper: ``"subcycled"``
 (default; vehicle 1e-3 s, damper 1e-4 s, Section 7.2) or ``"single"`` (the whole
 system at 1e-4 s, Section 6.2.4); see :mod:`damperlab.vehicle.integrators`.
+
+Beyond the damper's stroke [0, x_max] the vehicle set's top-out and bump stops push back (k_stop, d_stop,
+v_stop of :mod:`damperlab.params.vehicle`; every damper kind alike), and the ride warns that the stroke was
+exceeded, how deep and how hard the stops were hit. A physical damper that still passes the end of its rebound
+chamber, A_r x + V_r_dead = 0, has left its model: that ride is refused, saying so (soft stops or none,
+``k_stop = 0``), not returned.
 """
 from __future__ import annotations
 
@@ -237,7 +243,8 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
                              f"must lie inside the stroke 0..{damper.x_max * 1e3:g} mm (L_ext = {damper.L_ext * 1e3:g} mm, "
                              f"l(alpha_2_0) = {bike.l0 * 1e3:.1f} mm)")
     f_static, p_static = _static_force(damper, x_static)
-    dpar = np.array([getattr(damper, "d_s", 0.0), f_static, damper.L_ext, damper.x_max])
+    dpar = np.array([getattr(damper, "d_s", 0.0), f_static, damper.L_ext, damper.x_max,
+                     *K.stroke_window(vc, damper.L_ext, damper.x_max)])
     duration = profile.length / speed
     every = int(round(DT_VEHICLE / dt)) if single else 1
     out_dt = dt * every
