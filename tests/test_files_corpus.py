@@ -27,7 +27,7 @@ STACK = (DATA / "stacks" / "tfx-baseline-thesis-compression.toml").read_text()
 BAD_VALUES = {"nan": "nan", "inf": "inf", "-inf": "-inf", "400-digit": "9" * 400, "string": '"abc"',
               "huge": "1e30", "huge-negative": "-1e30", "bool": "true"}
 OPTIONAL = {"D_wp_r", "L_ext", "f_m", "p_min", "p_max", "F_f"}
-VEHICLE_OPTIONAL = {"g"}
+VEHICLE_OPTIONAL = {"g", "k_stop", "d_stop", "v_stop"}    # the end stops have defaults (issue 27)
 
 
 def _set_value(text: str, key: str, new: str | None) -> str:
