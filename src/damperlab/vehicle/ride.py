@@ -14,6 +14,12 @@ the damper at x_static with its pressures in static equilibrium) and is sampled
 every vehicle step (1 ms). Coupling of the physical damper: ``"subcycled"``
 (default; vehicle 1e-3 s, damper 1e-4 s, Section 7.2) or ``"single"`` (the whole
 system at 1e-4 s, Section 6.2.4); see :mod:`damperlab.vehicle.integrators`.
+
+Beyond the damper's stroke [0, x_max] the vehicle set's top-out and bump stops push back (k_stop, d_stop,
+v_stop of :mod:`damperlab.params.vehicle`; every damper kind alike), and the ride warns that the stroke was
+exceeded, how deep and how hard the stops were hit. A physical damper that still passes the end of its rebound
+chamber, A_r x + V_r_dead = 0, has left its model: that ride is refused, saying so (soft stops or none,
+``k_stop = 0``), not returned.
 """
 from __future__ import annotations
 
@@ -236,7 +242,8 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
                              f"must lie inside the stroke 0..{damper.x_max * 1e3:g} mm (L_ext = {damper.L_ext * 1e3:g} mm, "
                              f"l(alpha_2_0) = {bike.l0 * 1e3:.1f} mm)")
     f_static, p_static = _static_force(damper, x_static)
-    dpar = np.array([getattr(damper, "d_s", 0.0), f_static, damper.L_ext])
+    dpar = np.array([getattr(damper, "d_s", 0.0), f_static, damper.L_ext, damper.x_max,
+                     *K.stroke_window(vc, damper.L_ext, damper.x_max)])
     duration = profile.length / speed
     every = int(round(DT_VEHICLE / dt)) if single else 1
     out_dt = dt * every
@@ -296,19 +303,21 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
             cause = (f"the vehicle's fastest mode, about {w_fast / (2 * math.pi):.4g} Hz from k_t, k_s, m_s and m_u, "
                      f"is too fast for that step (it needs omega * {dt:g} s < 1): check the vehicle's values")
         elif physical and (x_rec.min() < 0.0 or x_rec.max() > damper.x_max):
-            # the damper model's chambers are defined inside the stroke only: beyond full extension the rebound
-            # chamber's volume A_r x + V_r_dead shrinks to nothing (about 10 mm for tfx-baseline), beyond the
-            # stroke the compression side's; a real damper tops out or hits its bump stop there
-            cause = (f"the damper left its stroke before that, to {x_rec.min() * 1e3:.1f} .. {x_rec.max() * 1e3:.1f} mm "
-                     f"(stroke 0..{damper.x_max * 1e3:g} mm), where the physical model's chamber volumes run out: it "
-                     "has no top-out or bump stop (the linear and look-up-table dampers ride on with a stroke "
-                     "warning); ride a smoother road class or a lower speed, or a set with more gas pressure")
+            cause = _left_stroke(damper, veh, x_rec, "before that")
         else:
-            cause = ("the road excites the half bike beyond what the model resolves (tyre lift-off and end stops "
-                     "are not modelled): ride a smoother road class or a lower speed")
+            cause = ("the road excites the half bike beyond what the model resolves (tyre lift-off is not "
+                     "modelled): ride a smoother road class or a lower speed")
         raise DamperlabError(f"the ride diverged at t = {stats[K.BAD]:.4f} s ({profile.name} at {speed * 3.6:.4g} km/h, "
                              f"integrator step {dt:g} s); {cause}")
     data = out[:row]
+    x_empty, xs = _rebound_empty(damper), data[:, K.COLUMNS.index("x_m")]
+    if xs.min() <= x_empty:
+        # finite numbers past the model's end: the ride is refused, not returned
+        t_out = data[np.argmax(xs <= x_empty), 0]
+        raise DamperlabError(f"the ride cannot be followed from t = {t_out:.4f} s ({profile.name} at "
+                             f"{speed * 3.6:.4g} km/h): the damper extended more than {-x_empty * 1e3:.1f} mm beyond "
+                             "full extension, where its rebound chamber A_r x + V_r_dead is empty and the physical "
+                             f"model ends; {_left_stroke(damper, bike.vehicle, xs, 'there')}")
     warnings = _warnings(data, bike, damper, stats, x_static, f_static)
     label_coupling = ("single-rate" if single else f"subcycled x{substeps}") if physical else "-"
     metrics = ride_metrics(data, bike, out_dt, calc, duration, x_static, damper, warnings)
@@ -316,6 +325,30 @@ def ride(bike: HalfBike, road: IsoRoad | SpeedBump | RoadProfile, speed: float, 
                       tuple(warnings), metrics, dict(getattr(damper, "setup", {})),
                       damper.params.type if isinstance(damper, PhysicalDamper) else None,
                       dict(getattr(damper, "settings", {})))
+
+
+def _rebound_empty(damper: Damper) -> float:
+    """The compression x [m] at which a physical damper's rebound chamber A_r x + V_r_dead (every bundled type's)
+    is empty, -V_r_dead / A_r with A_r = pi/4 (D_c^2 - D_rod^2) (4.3); -inf for the linear and table dampers."""
+    if not isinstance(damper, PhysicalDamper):
+        return -math.inf
+    p = damper.params
+    return -p.V_r_dead / (math.pi / 4.0 * (p.D_c ** 2 - p.D_rod ** 2))
+
+
+def _left_stroke(damper: Damper, veh: Any, x: np.ndarray, when: str) -> str:
+    """Why a physical damper's ride cannot go on beyond its stroke: its reach, and the stops it had or lacked."""
+    # the damper model's chambers are defined inside the stroke only: beyond full extension the rebound chamber's
+    # volume A_r x + V_r_dead shrinks to nothing (10.3 mm for tfx-baseline), beyond the stroke the compression
+    # side's; the end stops (k_stop) hold it within a few mm of the ends
+    reach = (f"the damper left its stroke {when}, to {x.min() * 1e3:.1f} .. {x.max() * 1e3:.1f} mm (stroke "
+             f"0..{damper.x_max * 1e3:g} mm), where the physical model's chamber volumes run out")
+    if veh.k_stop > 0.0:
+        return (f"{reach}, through its end stops (k_stop = {veh.k_stop / 1e3:g} N/mm, d_stop = {veh.d_stop * 1e3:g} "
+                "mm): stiffen the stops, ride a smoother road class or a lower speed, or a set with more gas pressure")
+    return (f"{reach}: it has no top-out or bump stop (k_stop = 0; the linear and look-up-table dampers ride on "
+            "with a stroke warning); give the vehicle its stops (k_stop > 0), ride a smoother road class or a lower "
+            "speed, or a set with more gas pressure")
 
 
 def _progress_bar(progress: bool | None, duration: float):
@@ -329,12 +362,20 @@ def _warnings(data: np.ndarray, bike: HalfBike, damper: Damper, stats: np.ndarra
     col = K.COLUMNS.index
     x = data[:, col("x_m")]
     out: list[str] = []
+    v = bike.vehicle
     if x.min() < 0.0 or x.max() > damper.x_max:
         t = data[:, 0][np.argmax((x < 0) | (x > damper.x_max))]
-        out.append(warn(f"stroke exceeded: the damper compression reached {x.min() * 1e3:.1f} .. {x.max() * 1e3:.1f} mm "
-                   f"(first at t = {t:.3f} s), outside its stroke 0..{damper.x_max * 1e3:g} mm; a real damper "
-                   "would top out or hit its bump stop, which the model does not include", LimitWarning))
-    v = bike.vehicle
+        head = (f"stroke exceeded: the damper compression reached {x.min() * 1e3:.1f} .. {x.max() * 1e3:.1f} mm "
+                f"(first at t = {t:.3f} s), outside its stroke 0..{damper.x_max * 1e3:g} mm")
+        if v.k_stop > 0.0:
+            hits = [f"the {name} {depth * 1e3:.1f} mm deep, {force / 1e3:.1f} kN at most"
+                    for name, depth, force in (("top-out stop", -x.min(), data[:, col("F_stop_N")].max()),
+                                               ("bump stop", x.max() - damper.x_max, -data[:, col("F_stop_N")].min()))
+                    if depth > 0.0]
+            out.append(warn(f"{head}: the end stops were hit, {' and '.join(hits)}", LimitWarning))
+        else:
+            out.append(warn(f"{head}; a real damper would top out or hit its bump stop, which this vehicle set "
+                            "leaves out (k_stop = 0)", LimitWarning))
     static_tyre = (v.m_s + v.m_u) * v.g / v.k_t
     comp = data[:, col("z_r_m")] - data[:, col("z_u_m")]
     lift = float(np.mean(comp < -static_tyre))
