@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
-from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_measurement
+from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_record
+from ..rig.processing import averaged_cycle
 
 
 def _pair(measured, predicted) -> tuple[np.ndarray, np.ndarray]:
@@ -135,6 +136,14 @@ END_MARGIN_M = 1e-6
 POSITION_CUTOFF_HZ = 50.0
 
 
+#: cycles the model runs before the one compared with a record of one averaged cycle: it starts at rest, and the
+#: default processing leaves one start-up cycle out of the average, so two settle it with a cycle to spare
+SETTLE_CYCLES = 2
+#: the model's last two cycles may differ by this fraction of its force range (RMS) before the comparison says
+#: that the model has not reached its steady state (1 %: a tenth of a fair E_NRMS, Section 5.3)
+STEADY_TOLERANCE = 0.01
+
+
 def within_stroke(x: np.ndarray, x_max: float, label: str) -> tuple[np.ndarray, list[str]]:
     """Map noise-sized excursions beyond the stroke ends back inside (reported); refuse larger ones.
 
@@ -160,7 +169,7 @@ def within_stroke(x: np.ndarray, x_max: float, label: str) -> tuple[np.ndarray, 
     return mapped, warnings
 
 
-def compare_with_model(measurement, params, *, cutoff_hz: float = THESIS_CUTOFF_HZ, order: int = THESIS_ORDER,
+def compare_with_model(measurement, params, *, cutoff_hz: float | None = THESIS_CUTOFF_HZ, order: int = THESIS_ORDER,
                        position_cutoff_hz: float | None = POSITION_CUTOFF_HZ, skip_s: float = 0.0,
                        dt: float | None = None, solver: str = "rk4") -> Comparison:
     """Drive *params* with the filtered measured position and compare forces (5.7)-(5.8).
@@ -171,14 +180,21 @@ def compare_with_model(measurement, params, *, cutoff_hz: float = THESIS_CUTOFF_
     equilibrium at the first measured position; *skip_s* leaves the first
     seconds out of the comparison (the start-up transient).
 
+    A record of one averaged cycle (``damperlab process --out``,
+    :func:`~damperlab.rig.processing.averaged_cycle`) is filtered as one
+    period and compared over that cycle with the model's steady-state cycle:
+    the model runs the cycle ``SETTLE_CYCLES`` times first, from rest, and
+    says so in the warnings if its last two cycles still differ.
+
     Parameters
     ----------
     measurement : damperlab.rig.Measurement
         The measured record; its filtered position drives the model.
     params : DamperParams
         The damper to simulate.
-    cutoff_hz : float
-        Low-pass cut-off of the force [Hz] (default the thesis' 220 Hz).
+    cutoff_hz : float, optional
+        Low-pass cut-off of the force [Hz] (default the thesis' 220 Hz; None: the thesis' for a record, and for
+        one averaged cycle the filter it went through before, not applied again).
     order : int
         Order of the Butterworth filter.
     position_cutoff_hz : float, optional
@@ -193,7 +209,17 @@ def compare_with_model(measurement, params, *, cutoff_hz: float = THESIS_CUTOFF_
     from ..excitation import Trajectory
     from ..solve import default_dt, simulate
 
-    rec = filter_measurement(measurement, cutoff_hz, order, position_cutoff_hz=position_cutoff_hz)
+    one = averaged_cycle(measurement)
+    if one is not None:
+        if skip_s:
+            raise DamperlabError(f"{measurement.label} holds one averaged cycle, compared with the model's "
+                                 f"steady-state cycle; skip {skip_s!r} s has no start-up transient to leave out "
+                                 "(give none)")
+        return _compare_cycle(measurement, one, params, cutoff_hz, order, position_cutoff_hz, dt, solver)
+    if cutoff_hz is None:
+        cutoff_hz = THESIS_CUTOFF_HZ
+    rec = filter_record(measurement.t, measurement.x, measurement.F, cutoff_hz, order,
+                        position_cutoff_hz=position_cutoff_hz)
     if not (0.0 <= skip_s < measurement.duration):
         raise DamperlabError(f"skip {skip_s!r} s must lie between 0 and the record length {measurement.duration:.4g} s")
     step = default_dt(params) if dt is None else dt
@@ -209,3 +235,42 @@ def compare_with_model(measurement, params, *, cutoff_hz: float = THESIS_CUTOFF_
                       measurement.excitation_frequency(), tuple(warnings) + tuple(res.warnings))
 
 
+
+
+def _compare_cycle(m, one, params, cutoff_hz: float | None, order: int, position_cutoff_hz: float | None,
+                   dt: float | None, solver: str) -> Comparison:
+    """One averaged cycle against the model's cycle after ``SETTLE_CYCLES`` cycles from rest, the cycle's filters
+    applied as one period (a force filtered before and no *cutoff_hz* given: its force as it is)."""
+    from ..excitation import Trajectory
+    from ..solve import default_dt, simulate
+
+    before = one.record(m)
+    if cutoff_hz is None and before is not None:
+        fc = position_cutoff_hz if position_cutoff_hz is not None else before.position_cutoff_hz
+        rec = dataclasses.replace(before, x=filter_record(m.t, m.x, m.F, fc, order, periodic=True).x,
+                                  position_cutoff_hz=float(fc))
+    else:
+        rec = filter_record(m.t, m.x, m.F, THESIS_CUTOFF_HZ if cutoff_hz is None else cutoff_hz, order,
+                            position_cutoff_hz=position_cutoff_hz, periodic=True)
+    step = default_dt(params) if dt is None else dt
+    x, warnings = within_stroke(rec.x, params.x_max, m.label)
+    n = x.size
+    period = 1.0 / one.freq
+    h = period / n                                    # the cycle's sample step (it spans one period)
+    reps = SETTLE_CYCLES + 1
+    tt = np.arange(reps * n + 1) * h                  # the cycle repeated, closed on its first sample
+    traj = Trajectory(tt, np.append(np.tile(x, reps), x[0]),
+                      label=f"measured cycle of {m.label}, repeated {reps} times")
+    res = simulate(params, traj, dt=step, solver=solver)
+    tc = np.arange(n) * h
+    F_model = np.interp(SETTLE_CYCLES * period + tc, res.t, res.F)
+    F_before = np.interp((SETTLE_CYCLES - 1) * period + tc, res.t, res.F)
+    span = float(np.ptp(F_model))
+    drift = e_rms(F_before, F_model) / span if span > 0 else 0.0
+    if drift > STEADY_TOLERANCE:
+        warnings.append(warn(f"{m.label}: the model's cycle {reps} differs from cycle {SETTLE_CYCLES} by {drift:.1%} "
+                             f"of its force range (RMS): it has not reached its steady state, and E_NRMS carries "
+                             "the rest of its start-up transient", MeasurementWarning))
+    Fm = rec.F
+    return Comparison(rec.t, rec.x, Fm, F_model, e_rms(Fm, F_model), e_nrms(Fm, F_model), float(rec.cutoff_hz),
+                      rec.position_cutoff_hz, int(rec.order), one.freq, tuple(warnings) + tuple(res.warnings))

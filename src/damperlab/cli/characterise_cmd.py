@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         settings_keys += [k for k in st if k not in settings_keys]
         runs.append({"input": p.measurement.label, "synthetic": p.measurement.synthetic,
                      "columns": describe_guess(p.measurement), "freq_hz": av.freq,
-                     "freq_source": av.freq_source, "n_avg": av.n_avg, "cutoff_hz": p.record.cutoff_hz,
+                     "freq_source": av.freq_source, "n_avg": av.cycles_in, "cutoff_hz": p.record.cutoff_hz,
                      "order": p.record.order, **c, "temperature_mean_C": t_mean,
                      "gas_force_N": None if gas is None else sign * gas,
                      "gas_force_source": None if gas is None else ("given (--gas-force)" if given_gas is not None

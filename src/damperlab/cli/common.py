@@ -286,7 +286,7 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
         from ..outputs import current_command
         from ..rig.sanity import check_cycles
         for p in out:
-            if p.average is not None:
+            if p.average is not None and not p.average.averaged_before:     # one averaged cycle is one cycle
                 check_cycles(p.measurement.label, p.average.freq, p.measurement.span,
                              current_command() or "this command")
     return out

@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis.metrics import compare_with_model
     from ..plotting import plot_comparisons, plot_enrms_vs_frequency, save
     from ..rig.averaging import estimate_frequency
-    from ..rig.processing import measurement_warnings
+    from ..rig.processing import averaged_cycle, measurement_warnings
     from ..rig.residual import residual_analysis
 
     for png in (args.plot, args.enrms_plot):
@@ -75,6 +75,9 @@ def run(args: argparse.Namespace) -> int:
                 use = "auto"                                        # the default does not fit a slow record
             fc = (residual_analysis(m.F, m.sample_rate, order=order).cutoff_hz if isinstance(use, str)
                   else float(use))
+            if args.cutoff is None and averaged_cycle(m) is not None:
+                fc = None                                 # an averaged cycle keeps the filter it went through
+
             c = compare_with_model(m, params, cutoff_hz=fc, order=order, position_cutoff_hz=fx, skip_s=skip)
         except DamperlabError as exc:
             raise named(path, exc) from None
@@ -91,7 +94,8 @@ def run(args: argparse.Namespace) -> int:
                                          "this record's position is not periodic (if it is, give freq_hz in the "
                                          "file's metadata)") from None
         from ..rig.sanity import check_cycles
-        check_cycles(path, f, m.span, "compare")
+        if averaged_cycle(m) is None:                    # one averaged cycle is compared at its steady state
+            check_cycles(path, f, m.span, "compare")
         comparisons.append(c)
         freqs.append(f)
         runs.append({"input": m.label, "synthetic": m.synthetic, "columns": describe_guess(m), "damper": params.name,

@@ -241,7 +241,7 @@ def _run_measured(args) -> int:
                      "columns": {p.measurement.label: describe_guess(p.measurement) for p in processed},
                      "synthetic": any(p.measurement.synthetic for p in processed),
                      "cutoff_hz": [p.record.cutoff_hz for p in processed], "order": processed[0].record.order,
-                     "n_avg": [p.average.n_avg for p in processed], "convention": conv,
+                     "n_avg": [p.average.cycles_in for p in processed], "convention": conv,
                      "group_by": keys}
     if compensate:
         summary["gas_force_N"] = {k: sign * v for k, v in gas_forces.items()}

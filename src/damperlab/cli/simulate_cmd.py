@@ -32,8 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--x0", metavar="M", help="step start position (default 0)")
     p.add_argument("--ramp", metavar="S", help="step ramp time (default 5 ms)")
     p.add_argument("--duration", metavar="S", help="step duration (default 0.5 s); --sine and --triangle run --cycles")
-    p.add_argument("--cycles", metavar="N", help="number of cycles of --sine/--triangle (default 2; the summary uses "
-                                                 "the last)")
+    p.add_argument("--cycles", metavar="N", help="number of cycles of --sine/--triangle, (default 2), or runs of a "
+                   "--trajectory file that holds one averaged cycle, process --out (default 3: the start-up cycle and "
+                   "two steady ones); the summary uses the last")
     p.add_argument("--dt", default=None, metavar="S", help=f"RK4 step (default: the damper type's, {DEFAULT_DT:g} s for "
                                                              "the thesis' damper, Section 5.1)")
     p.add_argument("--solver", default="rk4", choices=sorted(SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
@@ -86,7 +87,9 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
     if args.step is None:
         _only_with(args, "--step", ("--x0", "--ramp", "--duration"))
     if args.sine is None and args.triangle is None:
-        _only_with(args, "--sine and --triangle", ("--cycles", "--amplitude", "--x-mid"))
+        # --cycles also repeats a trajectory file of one averaged cycle (process --out)
+        _only_with(args, "--sine and --triangle", ("--amplitude", "--x-mid")
+                   + (("--cycles",) if args.trajectory is None else ()))
     # the number of samples, not of cycles, is capped (solve.MAX_OUTPUT_ROWS)
     cycles = 2.0 if args.cycles is None else parse_number(args.cycles, "--cycles", positive=True)
     if args.sine is not None:
@@ -102,7 +105,8 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
     if args.step is not None:
         return Step(_length(args.step, "--step"), _length(args.x0 or "0", "--x0"), _time(args.ramp or "0.005", "--ramp"),
                     _time(args.duration or "0.5", "--duration"))
-    return trajectory_within_stroke(trajectory_file(args.trajectory), x_max, f"--trajectory {args.trajectory}")
+    return trajectory_within_stroke(trajectory_file(args.trajectory, cycles=None if args.cycles is None else cycles),
+                                    x_max, f"--trajectory {args.trajectory}")
 
 
 def trajectory_within_stroke(traj: Trajectory, x_max: float, label: str) -> Trajectory:

@@ -214,6 +214,9 @@ class CycleAverage:
         "fixed period" or "phase grid".
     temperature : numpy.ndarray, optional
         Averaged temperature over the cycle [degC], when recorded.
+    averaged_before : int
+        Cycles averaged into a record that holds one averaged cycle (``damperlab process --out``) before it was
+        read; 0 when the cycles were averaged here.
     """
     t: np.ndarray                 # time within the cycle, 0 at BDC
     x: np.ndarray
@@ -234,10 +237,18 @@ class CycleAverage:
     left_out: tuple[str, ...] = ()
     method: str = "fixed period"
     temperature: np.ndarray | None = None       # averaged temperature over the cycle [degC], when recorded
+    #: cycles averaged into the record before it was read: a cycle written by ``damperlab process``, taken as
+    #: it is (0: the cycles were averaged here)
+    averaged_before: int = 0
 
     @property
     def n_avg(self) -> int:
         return int(self.cycles_F.shape[0])
+
+    @property
+    def cycles_in(self) -> int:
+        """The cycles behind the averaged cycle: those averaged here, or those of a cycle averaged before."""
+        return self.averaged_before or self.n_avg
 
     @property
     def period(self) -> float:
@@ -264,6 +275,8 @@ class CycleAverage:
                "deviation_rms_N": float(self.deviation[-1]), "notes": list(self.notes),
                "startup_cycles_left_out": list(self.left_out),
                "seam_step_N": float(self.F[0] - self.F[-1]), "closure_N": self.closure()}
+        if self.averaged_before:
+            out["averaged_before"] = self.averaged_before
         if self.table is not None:
             out.update(self.table.variation(self.table.used))
         return out
@@ -819,3 +832,40 @@ def _default_note(n_all: int, first: int) -> str:
                 "transient")
     return (f"averaged {n_all - first} of {n_all} complete cycles; {first} start-up cycle(s) left out (the "
             "first, and those whose peak forces differ from the steady cycles beyond the noise)")
+
+
+def as_one_cycle(t: np.ndarray, x: np.ndarray, F: np.ndarray, freq: float, averaged_before: int, *,
+                 temperature: np.ndarray | None = None) -> CycleAverage:
+    """A record that holds one periodic cycle, averaged before (``damperlab process --out``), as the
+    :class:`CycleAverage` it is: not averaged again and no cycles added. The velocity is the periodic central
+    difference of the position, as for a cycle averaged here; the noise figures need two cycles and are None.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times of the cycle [s], evenly spaced, one period without its repeated end point.
+    x : numpy.ndarray
+        Rod position [m].
+    F : numpy.ndarray
+        Force [N].
+    freq : float
+        Excitation frequency [Hz]: the cycle's *t.size* samples span one period of it.
+    averaged_before : int
+        The cycles that were averaged into it.
+    temperature : numpy.ndarray, optional
+        Temperature over the cycle [degC], when recorded.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    F = np.asarray(F, dtype=float)
+    m = t.size
+    period = 1.0 / freq
+    Ts = None if temperature is None else np.asarray(temperature, float)[None, :]
+    table = _stats(np.array([t[0]]), np.array([period]), x[None, :], F[None, :], Ts)
+    note = (f"one cycle averaged over {averaged_before} cycles before (its file says so), taken as it is: "
+            "not averaged again")
+    return CycleAverage(t - t[0], x, derivative(x, period / m, periodic=True), F, float(freq),
+                        "from the file's metadata (an averaged cycle)", np.array([t[0]]), F[None, :].copy(),
+                        np.zeros(1), None, None, False, (note,), table, (), "one averaged cycle, as written",
+                        None if temperature is None else np.asarray(temperature, float),
+                        averaged_before=int(averaged_before))

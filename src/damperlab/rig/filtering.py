@@ -207,12 +207,14 @@ class FilteredRecord:
 
 
 def filter_record(t: np.ndarray, x: np.ndarray, F: np.ndarray, cutoff_hz: float, order: int = THESIS_ORDER,
-                  *, position_cutoff_hz: float | None = None) -> FilteredRecord:
+                  *, position_cutoff_hz: float | None = None, periodic: bool = False) -> FilteredRecord:
     """Filter force and position with a zero-phase low-pass; derive v and a from the filtered x.
 
     The position uses the force's cut-off unless *position_cutoff_hz* is given
     (position holds far less high-frequency content than force, and its noise
-    is amplified by differentiation).
+    is amplified by differentiation). A *periodic* record (one cycle) is filtered
+    as the middle of three copies of itself, so that its ends see the cycle that
+    comes before and after them rather than the filter's padding.
 
     Parameters
     ----------
@@ -228,12 +230,20 @@ def filter_record(t: np.ndarray, x: np.ndarray, F: np.ndarray, cutoff_hz: float,
         Order of the Butterworth filter.
     position_cutoff_hz : float, optional
         Cut-off frequency of the position filter [Hz] (None: *cutoff_hz*).
+    periodic : bool
+        The record is one period of a periodic motion (it closes on its first sample).
     """
     t = np.asarray(t, dtype=float)
     fs = (t.size - 1) / float(t[-1] - t[0])
     fx = float(cutoff_hz if position_cutoff_hz is None else position_cutoff_hz)
-    xf = lowpass(x, fs, fx, order)
-    Ff = lowpass(F, fs, cutoff_hz, order)
+    n = t.size
+
+    def filt(y: np.ndarray, fc: float) -> np.ndarray:
+        if not periodic:
+            return lowpass(y, fs, fc, order)
+        return lowpass(np.tile(np.asarray(y, dtype=float), 3), fs, fc, order)[n:2 * n]
+    xf = filt(x, fx)
+    Ff = filt(F, cutoff_hz)
     return FilteredRecord(t, xf, Ff, float(cutoff_hz), int(order), fx)
 
 

@@ -13,15 +13,102 @@ CLI, the reports and the characteristics need.
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
 from ..results import Result
-from .averaging import CycleAverage, average_cycles
+from .averaging import CycleAverage, as_one_cycle, average_cycles
 from .filtering import THESIS_ORDER, FilteredRecord, filter_record
 from .measurement import Measurement, write_table
 from .residual import ResidualAnalysis, residual_analysis
+from .settings import file_settings
+
+
+#: metadata key of a record that holds one averaged cycle (``damperlab process --out``): how many cycles were
+#: averaged into it; with ``freq_hz``, the frequency whose one period its samples span. Read only from
+#: damperlab's own metadata (its sidecar, or the metadata inside an .xlsx, .mat or .parquet it wrote): a hand-made
+#: single cycle cannot be told from a truncated record and is refused as one.
+AVERAGED_KEY = "averaged_cycles"
+
+
+@dataclasses.dataclass(frozen=True)
+class AveragedCycle:
+    """What damperlab's metadata say of a record that holds one averaged cycle (``damperlab process --out``).
+
+    Parameters
+    ----------
+    n_avg : int
+        The cycles averaged into it.
+    freq : float
+        Excitation frequency [Hz]: the record's samples span one period of it.
+    cutoff_hz : float, optional
+        Cut-off of the force filter it went through [Hz] (None: not said).
+    order : int, optional
+        Order of that Butterworth filter (None: not said).
+    position_cutoff_hz : float, optional
+        Cut-off of the position filter [Hz] (None: not said).
+    """
+    n_avg: int
+    freq: float
+    cutoff_hz: float | None = None
+    order: int | None = None
+    position_cutoff_hz: float | None = None
+
+    def record(self, m: Measurement) -> FilteredRecord | None:
+        """*m* as the filtered record it is (None when its metadata do not say how it was filtered).
+
+        Parameters
+        ----------
+        m : Measurement
+            The record these metadata came with.
+        """
+        if self.cutoff_hz is None or self.order is None:
+            return None
+        return FilteredRecord(m.t, m.x, m.F, self.cutoff_hz, self.order,
+                              self.cutoff_hz if self.position_cutoff_hz is None else self.position_cutoff_hz)
+
+
+def _number(m: Measurement, key: str, *, whole: bool = False) -> float | None:
+    """The metadata number *key* > 0 (a whole one with *whole*), None when absent; refused when it is not one."""
+    if key not in m.metadata:
+        return None
+    raw = m.metadata[key]
+    try:
+        v = float(raw) if isinstance(raw, str) else raw          # a format that keeps its metadata as text
+    except ValueError:
+        v = raw
+    if (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0
+            or (whole and v != int(v))):
+        raise DamperlabError(f"{m.label}: metadata {key} = {raw!r} must be a {'whole ' if whole else ''}number > 0")
+    return float(v)
+
+
+def averaged_cycle(m: Measurement) -> AveragedCycle | None:
+    """What the metadata say of a record that holds one averaged cycle written by damperlab (``damperlab process
+    --out``), None for any other record. Refused when the metadata say one cycle but the samples do not span one
+    period of the frequency they give (within a sample).
+
+    Parameters
+    ----------
+    m : Measurement
+        The record, with the metadata its reader found.
+    """
+    n = _number(m, AVERAGED_KEY, whole=True)
+    if n is None:
+        return None
+    freq = m.excitation_frequency()
+    if freq is None or not (math.isfinite(freq) and freq > 0):
+        raise DamperlabError(f"{m.label}: metadata {AVERAGED_KEY} = {int(n)} says the record is one averaged cycle, "
+                             f"but it gives no frequency > 0 (freq_hz = {freq!r})")
+    span = m.t.size / m.sample_rate                  # m samples of one period, without its repeated end point
+    if abs(span * freq - 1.0) > 1.0 / m.t.size:
+        raise DamperlabError(f"{m.label}: metadata {AVERAGED_KEY} = {int(n)} says the record is one averaged cycle "
+                             f"of {freq:g} Hz ({1 / freq:.6g} s), but its {m.t.size} samples span {span:.6g} s")
+    order = _number(m, "order", whole=True)
+    return AveragedCycle(int(n), float(freq), _number(m, "cutoff_hz"), None if order is None else int(order),
+                         _number(m, "position_cutoff_hz"))
 
 
 def measurement_warnings(m: Measurement) -> list[str]:
@@ -148,8 +235,18 @@ class Processed(Result):
             The path written.
         """
         meta = {f"source_{k}": v for k, v in self.measurement.metadata.items() if k != "force_positive"}
-        what = (f"one cycle averaged over {self.average.n_avg} cycles of the filtered record"
+        what = (f"one cycle averaged over {self.average.cycles_in} cycles of the filtered record"
                 if self.average else "the filtered record")
+        # the run's settings stay the run's (compare and fit apply them to the damper), beside the source's metadata
+        settings = file_settings(self.measurement.metadata)
+        if "file_settings" in self.measurement.metadata:
+            settings["file_settings"] = self.measurement.metadata["file_settings"]
+        meta = {**settings, **meta}
+        if self.average is not None:
+            # what a reader needs to take the file as the one periodic cycle it is, filtered (averaged_cycle)
+            r = self.record
+            meta = {AVERAGED_KEY: self.average.cycles_in, "freq_hz": self.average.freq, "cutoff_hz": r.cutoff_hz,
+                    "order": r.order, "position_cutoff_hz": r.position_cutoff_hz, **meta}
         pos = ("" if self.record.position_cutoff_hz == self.record.cutoff_hz else
                f", position at {self.record.position_cutoff_hz:.4g} Hz")
         meta = {"processed": f"{what}; zero-phase Butterworth order {self.record.order}, cut-off "
@@ -180,6 +277,10 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
     the force's cut-off unless *position_cutoff_hz* is given (the
     rig's position holds only the excitation and its first harmonics, and a
     lower cut-off there keeps LVDT noise out of the derived velocity).
+    A record that holds one cycle averaged before (``damperlab process
+    --out``, :func:`averaged_cycle`) is taken as that cycle, not averaged
+    again; with the default cut-off it is not filtered again either (its
+    metadata say how it was), a cut-off given filters it as one period.
 
     Parameters
     ----------
@@ -202,15 +303,31 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
         Cut-off frequency of the position filter [Hz] (None: the force's cut-off).
     """
     fs = m.sample_rate
-    if isinstance(cutoff, str):
-        if cutoff != "auto":
-            raise DamperlabError(f"cut-off {cutoff!r} must be 'auto' or a frequency in Hz")
-        ra = residual_analysis(m.F, fs, order=order, orders=orders)
-        source = "automatic (residual analysis)"
+    one = averaged_cycle(m)
+    if one is not None and (freq is not None or n_cycles is not None):
+        raise DamperlabError(f"{m.label} holds one cycle averaged over {one.n_avg} cycles at {one.freq:g} Hz (its "
+                             "metadata say so); give neither the frequency nor the number of cycles")
+    if isinstance(cutoff, str) and cutoff != "auto":
+        raise DamperlabError(f"cut-off {cutoff!r} must be 'auto' or a frequency in Hz")
+    before = one.record(m) if one is not None and cutoff == "auto" and position_cutoff_hz is None else None
+    if before is not None:
+        # an averaged cycle was filtered before it was averaged: not filtered a second time
+        ra = residual_analysis(m.F, fs, order=before.order, cutoff_hz=before.cutoff_hz, orders=orders)
+        source = "as filtered before it was averaged (the file's metadata)"
+        rec = before
     else:
-        ra = residual_analysis(m.F, fs, order=order, cutoff_hz=float(cutoff), orders=orders)
-        source = "given"
-    rec = filter_record(m.t, m.x, m.F, ra.cutoff_hz, order, position_cutoff_hz=position_cutoff_hz)
+        if isinstance(cutoff, str):
+            ra = residual_analysis(m.F, fs, order=order, orders=orders)
+            source = "automatic (residual analysis)"
+        else:
+            ra = residual_analysis(m.F, fs, order=order, cutoff_hz=float(cutoff), orders=orders)
+            source = "given"
+        rec = filter_record(m.t, m.x, m.F, ra.cutoff_hz, order, position_cutoff_hz=position_cutoff_hz,
+                            periodic=one is not None)
+    if one is not None and average is not False:
+        # one periodic cycle averaged before: taken as it is (not averaged again, no cycles added)
+        return Processed(m, ra, rec, as_one_cycle(rec.t, rec.x, rec.F, one.freq, one.n_avg,
+                                                  temperature=m.temperature), source)
     if average is False:
         if n_cycles is not None or freq is not None:
             raise DamperlabError("the number of cycles and the frequency locate the cycles to average; give "

@@ -28,7 +28,8 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Excitation, Sine, Step, Trajectory, Triangle
-from ..rig.measurement import BINARY_TABLE_SUFFIXES, MEASUREMENT_COLUMNS, read_table
+from ..rig.measurement import BINARY_TABLE_SUFFIXES, MEASUREMENT_COLUMNS, Measurement, read_table
+from ..rig.processing import AVERAGED_KEY, averaged_cycle
 from .interface import RigLimits
 
 #: the procedure's lowest (installation) ram position: 10 mm above the ram's bottom stop, so that a damper
@@ -232,23 +233,55 @@ def step(height: float, dims: DamperDimensions, *, ramp: float | None = None, du
 
 
 #: the columns of a trajectory file: time and position, units from the header (``t_s``, ``x_m``)
+#: runs of a trajectory file of one averaged cycle by default: the model's start-up cycle (it starts at rest) and
+#: two steady ones, the fewest that ``process`` averages after leaving the start-up cycle out (three or more
+#: complete cycles, :func:`damperlab.rig.averaging.default_first`) and whose cycles it can find from the
+#: full-extension extremes (two of them inside the record)
+STARTUP_AND_STEADY = 3
 TRAJECTORY_COLUMNS = {q: MEASUREMENT_COLUMNS[q] for q in ("t", "x")}
 
 
-def from_csv(path: str | Path) -> Trajectory:
+def from_csv(path: str | Path, *, cycles: float | None = None) -> Trajectory:
     """A damper-compression history x(t) from a table with columns t_s, x_m: a CSV
     (:meth:`damperlab.excitation.Trajectory.from_csv`) or a table damperlab writes as .xlsx, .mat or .parquet
     (``simulate --out``, ``process --out``: :func:`damperlab.rig.measurement.read_table`).
+
+    A table that holds one averaged cycle (``process --out``, its metadata say so:
+    :func:`damperlab.rig.processing.averaged_cycle`) is one period of a periodic motion: it is run *cycles*
+    times in a row (default ``STARTUP_AND_STEADY``), so that the model, which starts at rest, reaches that cycle's steady
+    state. *cycles* is refused for any other trajectory, which runs as it is.
 
     Parameters
     ----------
     path : str or pathlib.Path
         A table with columns t_s [s], x_m [m].
+    cycles : float, optional
+        Times to run a trajectory of one averaged cycle (a whole number >= 1; None: ``STARTUP_AND_STEADY``).
     """
     if Path(path).suffix.lower() not in BINARY_TABLE_SUFFIXES:
-        return Trajectory.from_csv(path)
-    table = read_table(path, TRAJECTORY_COLUMNS)
-    return Trajectory(table.columns["t"], table.columns["x"], label=f"trajectory file {path}")
+        traj = Trajectory.from_csv(path)
+        meta = read_table(path, TRAJECTORY_COLUMNS).metadata
+    else:
+        table = read_table(path, TRAJECTORY_COLUMNS)
+        traj = Trajectory(table.columns["t"], table.columns["x"], label=f"trajectory file {path}")
+        meta = table.metadata
+    if AVERAGED_KEY not in meta:
+        if cycles is not None:
+            raise DamperlabError(f"cycles {cycles!r}: {path} is not one averaged cycle (its metadata give no "
+                                 f"{AVERAGED_KEY}); a trajectory file runs as it is, only one averaged cycle "
+                                 "(damperlab process --out) is repeated")
+        return traj
+    reps = float(STARTUP_AND_STEADY) if cycles is None else cycles
+    if isinstance(reps, bool) or not math.isfinite(reps) or reps != int(reps) or reps < 1:
+        raise DamperlabError(f"cycles {cycles!r}: one averaged cycle of {path} is repeated a whole number >= 1 "
+                             "of times")
+    m = Measurement.from_csv(path)
+    one = averaged_cycle(m)
+    assert one is not None                            # the metadata name it (AVERAGED_KEY above)
+    n, k = m.t.size, int(reps)
+    t = np.arange(k * n + 1) / (n * one.freq)         # n samples per period, closed on the first sample
+    return Trajectory(t, np.append(np.tile(m.x, k), m.x[0]),
+                      label=f"one cycle of {path} (averaged over {one.n_avg} cycles), run {k} times")
 
 
 def pvp_sines(speeds: list[float], amplitude: float, cycles: float, dims: DamperDimensions) -> list[Sine]:
