@@ -272,7 +272,7 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
         if args.cutoff is None and not isinstance(c, str) and c >= 0.45 * m.sample_rate:
             if said:
                 c = "auto"
-                out.append(_process(m, path, c, order, freq, n_cycles, average, fx))
+                out.append(_process(m, path, c, order, freq, n_cycles, average, fx, True))
                 continue
             said = True
             # the default cut-off (the thesis' 220 Hz at 2 kHz) does not fit a slowly sampled dyno record
@@ -281,7 +281,7 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
                 w for w in (str(m.metadata.get("warnings", "")), f"the default cut-off {cutoff:g} Hz lies above "
                             f"this {m.sample_rate:g} Hz record's usable band; the cut-off was chosen by the "
                             "residual analysis instead (--cutoff auto; said for the first such file only)") if w)})
-        out.append(_process(m, path, c, order, freq, n_cycles, average, fx))
+        out.append(_process(m, path, c, order, freq, n_cycles, average, fx, args.cutoff is None))
     if average:
         from ..outputs import current_command
         from ..rig.sanity import check_cycles
@@ -292,11 +292,11 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
     return out
 
 
-def _process(m, path: str, cutoff, order: int, freq, n_cycles, average: bool, fx):
+def _process(m, path: str, cutoff, order: int, freq, n_cycles, average: bool, fx, default: bool):
     from ..rig.processing import process_measurement
     try:
         return process_measurement(m, cutoff=cutoff, order=order, freq=freq, n_cycles=n_cycles, average=average,
-                                   position_cutoff_hz=fx)
+                                   position_cutoff_hz=fx, cutoff_is_default=default)
     except DamperlabError as exc:
         raise named(path, exc) from None
 

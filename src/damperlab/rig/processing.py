@@ -262,7 +262,7 @@ class Processed(Result):
 def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: int = THESIS_ORDER,
                         freq: float | None = None, n_cycles: int | None = None, average: bool | None = None,
                         orders: tuple[int, ...] | None = None,
-                        position_cutoff_hz: float | None = None) -> Processed:
+                        position_cutoff_hz: float | None = None, cutoff_is_default: bool = False) -> Processed:
     """Filter *m* (cut-off ``"auto"`` from the residual analysis of the force, or in Hz) and average its cycles.
 
     By default (*average* None) a periodic record is averaged over every
@@ -279,8 +279,9 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
     lower cut-off there keeps LVDT noise out of the derived velocity).
     A record that holds one cycle averaged before (``damperlab process
     --out``, :func:`averaged_cycle`) is taken as that cycle, not averaged
-    again; with the default cut-off it is not filtered again either (its
-    metadata say how it was), a cut-off given filters it as one period.
+    again; with the cut-off "auto" (or *cutoff_is_default*) it is not filtered
+    again either (its metadata say how it was), a cut-off given filters it as
+    one period.
 
     Parameters
     ----------
@@ -301,6 +302,8 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
         Further filter orders for the residual figure.
     position_cutoff_hz : float, optional
         Cut-off frequency of the position filter [Hz] (None: the force's cut-off).
+    cutoff_is_default : bool
+        *cutoff* is a command's default, not the user's: a cycle averaged before keeps the filter it went through.
     """
     fs = m.sample_rate
     one = averaged_cycle(m)
@@ -309,7 +312,8 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
                              "metadata say so); give neither the frequency nor the number of cycles")
     if isinstance(cutoff, str) and cutoff != "auto":
         raise DamperlabError(f"cut-off {cutoff!r} must be 'auto' or a frequency in Hz")
-    before = one.record(m) if one is not None and cutoff == "auto" and position_cutoff_hz is None else None
+    keep = (cutoff == "auto" or cutoff_is_default) and position_cutoff_hz is None
+    before = one.record(m) if one is not None and keep else None
     if before is not None:
         # an averaged cycle was filtered before it was averaged: not filtered a second time
         ra = residual_analysis(m.F, fs, order=before.order, cutoff_hz=before.cutoff_hz, orders=orders)
