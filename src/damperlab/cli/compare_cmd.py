@@ -73,11 +73,10 @@ def run(args: argparse.Namespace) -> int:
             use = cutoff
             if args.cutoff is None and not isinstance(cutoff, str) and cutoff >= 0.45 * m.sample_rate:
                 use = "auto"                                        # the default does not fit a slow record
-            fc = (residual_analysis(m.F, m.sample_rate, order=order).cutoff_hz if isinstance(use, str)
-                  else float(use))
+            fc: float | None = (residual_analysis(m.F, m.sample_rate, order=order).cutoff_hz
+                                if isinstance(use, str) else float(use))
             if args.cutoff is None and averaged_cycle(m) is not None:
                 fc = None                                 # an averaged cycle keeps the filter it went through
-
             c = compare_with_model(m, params, cutoff_hz=fc, order=order, position_cutoff_hz=fx, skip_s=skip)
         except DamperlabError as exc:
             raise named(path, exc) from None

@@ -25,7 +25,6 @@ from .measurement import Measurement, write_table
 from .residual import ResidualAnalysis, residual_analysis
 from .settings import file_settings
 
-
 #: metadata key of a record that holds one averaged cycle (``damperlab process --out``): how many cycles were
 #: averaged into it; with ``freq_hz``, the frequency whose one period its samples span. Read only from
 #: damperlab's own metadata (its sidecar, or the metadata inside an .xlsx, .mat or .parquet it wrote): a hand-made
