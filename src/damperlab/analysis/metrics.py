@@ -169,7 +169,7 @@ def within_stroke(x: np.ndarray, x_max: float, label: str) -> tuple[np.ndarray, 
     return mapped, warnings
 
 
-def compare_with_model(measurement, params, *, cutoff_hz: float | None = THESIS_CUTOFF_HZ, order: int = THESIS_ORDER,
+def compare_with_model(measurement, params, *, cutoff_hz: float | None = None, order: int = THESIS_ORDER,
                        position_cutoff_hz: float | None = POSITION_CUTOFF_HZ, skip_s: float = 0.0,
                        dt: float | None = None, solver: str = "rk4") -> Comparison:
     """Drive *params* with the filtered measured position and compare forces (5.7)-(5.8).
@@ -193,8 +193,8 @@ def compare_with_model(measurement, params, *, cutoff_hz: float | None = THESIS_
     params : DamperParams
         The damper to simulate.
     cutoff_hz : float, optional
-        Low-pass cut-off of the force [Hz] (default the thesis' 220 Hz; None: the thesis' for a record, and for
-        one averaged cycle the filter it went through before, not applied again).
+        Low-pass cut-off of the force [Hz] (None: the thesis' 220 Hz for a record, and for one averaged cycle
+        the filter it went through before, not applied again).
     order : int
         Order of the Butterworth filter.
     position_cutoff_hz : float, optional
