@@ -12,6 +12,8 @@ import pandas as pd
 import pytest
 from _badinput import assert_refused, cli
 
+from damperlab.rig.filtering import filter_record, lowpass
+
 #: the synthetic run: 4 Hz, 9 cycles at 2 kHz, the default sensor noise (8 N load cell, 20 um LVDT); the default
 #: processing leaves the start-up cycle out and averages the other 8
 CYCLES, FREQ, FS, POSITION_NOISE_M = 9, 4.0, 2000.0, 2e-5
@@ -154,3 +156,35 @@ def test_a_marked_cycle_that_is_not_one_period_is_refused(chain, tmp_path):
     (tmp_path / "cycle.csv.json").write_text(json.dumps(side))
     code, _, err = cli("characterise", bad)
     assert_refused(code, err, "averaged_cycles = 8", "5 Hz", "500 samples span 0.25 s")
+
+
+@pytest.mark.parametrize("ext", ["xlsx", "mat", "parquet"])
+def test_the_binary_formats_carry_the_mark_inside(chain, tmp_path, ext):
+    """.xlsx, .mat and .parquet keep their metadata inside the file: the cycle is read back as one averaged cycle
+    (every bit of the numbers: the point is the one of the CSV's cycle, to its 9 digits)."""
+    d, summary = chain
+    dF, dv = _tolerances(summary)
+    ok("process", d / "run.csv", "--out", tmp_path / f"cycle.{ext}")
+    a = json.loads(ok("characterise", d / "cycle.csv"))["runs"][0]
+    b = json.loads(ok("characterise", tmp_path / f"cycle.{ext}"))["runs"][0]
+    assert b["n_avg"] == N_AVG and b["freq_source"] == a["freq_source"]
+    for side in ("compression", "rebound"):
+        assert abs(b[f"F_at_peak_{side}_N"] - a[f"F_at_peak_{side}_N"]) <= dF
+        assert abs(b[f"v_peak_{side}_mps"] - a[f"v_peak_{side}_mps"]) <= dv
+
+
+def test_a_cycle_filtered_again_is_filtered_as_one_period():
+    """A cut-off given for an averaged cycle filters it as one period: the same numbers as the middle of a long
+    periodic record filtered at that cut-off, where the filter's padding would bend both ends of the cycle."""
+    n, fs, fc = 500, 2000.0, 100.0
+    t = np.arange(n) / fs
+    w = 2.0 * np.pi * fs / n
+    F = 1000.0 * np.cos(w * t) + 300.0 * np.sign(np.sin(w * t))           # a valve's step in every cycle
+    x = 0.02 - 0.02 * np.cos(w * t)
+    rec = filter_record(t, x, F, fc, 2, periodic=True)
+    long = lowpass(np.tile(F, 9), fs, fc, 2)[4 * n:5 * n]
+    # a 2nd-order Butterworth at 100 Hz forgets its start within e^(-0.707 * 2 pi * 100 Hz * 0.25 s) = e^-111 of a
+    # cycle: the two agree to the rounding of the sums (1e-12 of 1.3 kN), and the padded filter does not
+    np.testing.assert_allclose(rec.F, long, rtol=0, atol=1e-9)
+    plain = filter_record(t, x, F, fc, 2).F
+    assert np.max(np.abs(plain - long)) > 1.0
