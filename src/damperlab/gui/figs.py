@@ -11,7 +11,7 @@ import base64
 from pathlib import Path
 
 from .. import plotting
-from ..plotting.axes import MIN_SPAN_REL, rounded_out, span_axes, spanned
+from ..plotting.spans import MIN_SPAN_REL, rounded_out, span_axes, spanned
 
 
 def data_url(path: str | Path) -> str:
