@@ -187,3 +187,18 @@ def test_the_bundled_sets_load_without_warnings_and_keep_their_valve_diameters()
     # the values the sets gave before (30 and 20 mm): exactly, so that they simulate bit for bit as before
     for name in ("tfx-baseline-thesis", "tfx-modified-thesis", "tfx-baseline"):
         assert (sets[name].D_v_c, sets[name].D_v_r) == (30.0e-3, 20.0e-3)
+
+
+def test_a_set_whose_stacks_are_replaced_by_stiffnesses_exports_its_valve_diameters(tmp_path):
+    # D_v_c / D_v_r follow the face shims while the stacks stand; replaced by k_s (as qa's synthetic batches do),
+    # the stack is gone and the exported set must state D_v itself, else it no longer loads ("D_v_c is missing")
+    from damperlab.params import load_damper
+    from damperlab.params.export import set_text
+    p = load_damper("tfx-baseline")
+    q = p.replace(k_s_c=p.k_s_c, k_s_r=p.k_s_r)
+    assert not q.stacks
+    path = tmp_path / "stiff.toml"
+    path.write_text(set_text(q, "stiff"), encoding="utf-8")
+    back = load_damper(str(path))
+    assert back.D_v_c == pytest.approx(p.D_v_c, rel=1e-6) and back.D_v_r == pytest.approx(p.D_v_r, rel=1e-6)
+    assert back.k_s_c == pytest.approx(p.k_s_c, rel=1e-6)     # written to 7 significant digits

@@ -59,7 +59,10 @@ def set_text(params: DamperParams, name: str, description: str = "",
     """
     from ..outputs import mark_line
     schema = params.schema
-    derived = {**schema.derived_sources, **{key: face_source(d) for d, key in FACE_KEYS.items()}}
+    # D_v follows its stack's face shim, so it is left out while the stack is written; a stack replaced by its
+    # stiffness (k_s given) leaves D_v behind, which the set must then state
+    derived = {**schema.derived_sources,
+               **{key: face_source(d) for d, key in FACE_KEYS.items() if d in params.stacks}}
     lines = [f"# damper parameter set {name}: {mark_line('params export')}",
              f"# exported from {params.name}; edit the values (any unit of the same dimension) and the stacks",
              "[meta]", f"name = {_string(name)}", f"type = {_string(params.type)}", "version = 1",
