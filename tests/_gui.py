@@ -9,6 +9,8 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -27,6 +29,23 @@ def chromium_missing() -> str | None:
     if os.environ.get("CI") == "true":
         pytest.fail(f"CI: {why}", pytrace=False)
     return why
+
+
+@contextmanager
+def chromium() -> Iterator:
+    """A headless Chromium driven by Playwright's sync API, closed with its Playwright on leaving.
+
+    While a sync Playwright is open, its event loop runs in a greenlet of this thread and so is this thread's
+    running loop: ``asyncio.run`` and a second ``sync_playwright()`` fail in anything that runs meanwhile. The
+    ``browser`` fixture (conftest.py) therefore opens one per test module and closes it at the module's end, so
+    no running loop is left to the tests that come after on the same process (xdist worker)."""
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
+        try:
+            yield b
+        finally:
+            b.close()
 
 
 def free_port() -> int:

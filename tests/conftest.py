@@ -1,7 +1,9 @@
-"""Shared fixtures: the bundled baseline and a few reference runs computed once per test process."""
+"""Shared fixtures: the bundled baseline and a few reference runs computed once per test process, and the browser
+of the workbench's browser tests."""
 from __future__ import annotations
 
 import pytest
+from _gui import chromium, chromium_missing
 
 from damperlab.excitation import Sine
 from damperlab.params import load_damper
@@ -24,3 +26,16 @@ def thesis_baseline():
 def sine_1hz_reference(baseline):
     """One full-stroke 1 Hz cycle at h = 1e-6 s, the convergence reference of Section 5.1 (Fig. 5.1a)."""
     return simulate(baseline, Sine(1.0, baseline.x_max / 2, cycles=1), dt=1e-6, out_dt=1e-4)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """The Chromium of a module's browser tests (test_gui_browser.py, test_honest_gui.py), the one definition
+    both use. Module scope, not session: an open sync Playwright makes its event loop this thread's running loop
+    (tests/_gui.py: chromium), which a session-long browser would leave to every later test of the worker
+    (asyncio.run, another module's Playwright); closed at the module's end, it leaves none."""
+    why = chromium_missing()
+    if why is not None:
+        pytest.skip(why)
+    with chromium() as b:
+        yield b

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from _gui import CHROMIUM, chromium_missing, select_field, upload
+from _gui import chromium_missing, select_field, upload
 from _gui import close_pipes as _close_pipes
 from _gui import free_port as _free_port
 from _gui import start as _start
@@ -29,7 +29,7 @@ pytestmark = [pytest.mark.xdist_group("gui-browser"), pytest.mark.slow]
 if (_missing := chromium_missing()) is not None:
     pytest.skip(_missing, allow_module_level=True)
 
-from playwright.sync_api import expect, sync_playwright  # noqa: E402
+from playwright.sync_api import expect  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TIMEOUT_MS = 60_000          # generous: seven developers share two cores; a wait ends as soon as it holds
@@ -61,14 +61,6 @@ def server(tmp_path_factory):
             proc.wait(timeout=20)
         _close_pipes(proc)
         print("\npage load times (s, this machine, shared): " + ", ".join(f"{k} {v:.2f}" for k, v in LOAD_TIMES.items()))
-
-
-@pytest.fixture(scope="session")
-def browser():
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
-        yield b
-        b.close()
 
 
 @pytest.fixture

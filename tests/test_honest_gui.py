@@ -6,10 +6,12 @@ loopback server with ``--require-token``; the path that another address takes is
 (:func:`serve` with NiceGUI's ``ui.run`` replaced)."""
 from __future__ import annotations
 
+import asyncio
 import os
 import re
 import urllib.error
 import urllib.request
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -103,9 +105,18 @@ async def _asgi(guard, scope: dict) -> list[dict]:
     return sent
 
 
+def _serve(guard, scope: dict) -> list[dict]:
+    """One request through *guard*, as the server would make it, and what the guard sent back.
+
+    In an event loop of its own on a thread of its own, never in this thread's: while a browser test's sync
+    Playwright is open (tests/_gui.py: chromium) its loop is this thread's running loop, in which
+    ``asyncio.run`` refuses to start. The coroutine is made and awaited on that thread, so none is left unawaited."""
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="asgi-request") as pool:
+        return pool.submit(lambda: asyncio.run(_asgi(guard, scope))).result()
+
+
 def test_token_guard_refuses_without_and_passes_with(tmp_path):
     """The guard alone, over every kind of request: pages, the upload route, socket.io (polling and websocket)."""
-    import asyncio
     reached: list[str] = []
 
     async def app(scope, receive, send):
@@ -120,7 +131,7 @@ def test_token_guard_refuses_without_and_passes_with(tmp_path):
             reached.clear()
             scope = {"type": kind, "path": path, "headers": headers, "query_string": query,
                      **({"method": method} if method else {})}
-            sent = asyncio.run(_asgi(guard, scope))
+            sent = _serve(guard, scope)
             if headers is cookie:
                 assert reached == [path] and sent == []
             elif kind == "websocket":
@@ -128,27 +139,14 @@ def test_token_guard_refuses_without_and_passes_with(tmp_path):
             else:
                 assert reached == [] and sent[0]["status"] == 403, (path, headers, query)
     # the token in the query: a session cookie (no expiry), and the same address without it
-    sent = asyncio.run(_asgi(guard, {"type": "http", "method": "GET", "path": "/damper", "headers": [],
-                                     "query_string": f"token={token}&x=1".encode()}))
+    sent = _serve(guard, {"type": "http", "method": "GET", "path": "/damper", "headers": [],
+                          "query_string": f"token={token}&x=1".encode()})
     head = dict(sent[0]["headers"])
     assert sent[0]["status"] == 303 and head[b"location"] == b"/damper?x=1"
     assert head[b"set-cookie"].decode() == f"{cookie_name(8123)}={token}; Path=/; HttpOnly; SameSite=Strict"
 
 
 # ---- in a browser -------------------------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def browser():
-    why = chromium_missing()
-    if why is not None:
-        pytest.skip(why)
-    from _gui import CHROMIUM
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
-        yield b
-        b.close()
-
-
 @pytest.fixture(scope="module")
 def token_server(tmp_path_factory):
     """A workbench on 127.0.0.1 with the token forced on (--require-token), as another address would have it."""
@@ -165,6 +163,25 @@ def token_server(tmp_path_factory):
         yield {"url": m.group(1), "token": m.group(2), "port": port, "proc": proc}
     finally:
         stop(proc)
+
+
+@pytest.mark.xdist_group("gui-browser")
+@pytest.mark.slow
+def test_the_guard_serves_a_request_while_a_browser_is_open(browser):
+    """The full suite's order: a guard request made while a sync Playwright is open in this process, whose event
+    loop is then this thread's running loop. It is served on a loop of its own, refused without the token and
+    passed with it (``asyncio.run`` in this thread failed here and left its coroutine unawaited)."""
+    reached: list[str] = []
+
+    async def app(scope, receive, send):
+        reached.append(scope["path"])
+    token = "lab-rig-secret_0123456789"
+    guard = gui_app.TokenGuard(app, token=token, port=8123)
+    scope = {"type": "http", "method": "GET", "path": "/rig", "query_string": b""}
+    assert browser.is_connected()
+    assert _serve(guard, scope | {"headers": []})[0]["status"] == 403 and reached == []
+    cookie = [(b"cookie", f"{cookie_name(8123)}={token}".encode())]
+    assert _serve(guard, scope | {"headers": cookie}) == [] and reached == ["/rig"]
 
 
 def _status(url: str, method: str = "GET", data: bytes | None = None) -> tuple[int, str]:
