@@ -421,9 +421,10 @@ def test_long_work_cancels_and_the_page_stays_responsive(page, server, shots):
     pg = page
     goto(pg, server, "/sweep")
     fill(pg, "sweep-vary1", "n_c=0:40:8")
-    # 40 gas charges per slice: the PVP batch kernel runs two variants in a fraction of a second, so a slice
+    # 160 gas charges per slice: the PVP batch kernel runs two variants in a fraction of a second, so a slice
     # must hold enough variants (several seconds) for the page to show "(2 of 8)" while the job still runs
-    fill(pg, "sweep-vary2", "p_gas0=8 bar:16 bar:40")
+    # (with 40 a slice took under a second on the shared machine, and the page's updates went from 1 to 3 of 8)
+    fill(pg, "sweep-vary2", "p_gas0=8 bar:16 bar:160")
     click(pg, "sweep-run")
     expect(pg.get_by_test_id("sweep-job")).to_contain_text("(2 of 8)", timeout=300_000)
     # while it runs the page answers: the emergency stop reaches the rig, the status bar follows
