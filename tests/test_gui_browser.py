@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from _gui import CHROMIUM, chromium_missing, select_field, upload
+from _gui import chromium_missing, select_field, upload
 from _gui import close_pipes as _close_pipes
 from _gui import free_port as _free_port
 from _gui import start as _start
@@ -29,7 +29,7 @@ pytestmark = [pytest.mark.xdist_group("gui-browser"), pytest.mark.slow]
 if (_missing := chromium_missing()) is not None:
     pytest.skip(_missing, allow_module_level=True)
 
-from playwright.sync_api import expect, sync_playwright  # noqa: E402
+from playwright.sync_api import expect  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TIMEOUT_MS = 60_000          # generous: seven developers share two cores; a wait ends as soon as it holds
@@ -61,14 +61,6 @@ def server(tmp_path_factory):
             proc.wait(timeout=20)
         _close_pipes(proc)
         print("\npage load times (s, this machine, shared): " + ", ".join(f"{k} {v:.2f}" for k, v in LOAD_TIMES.items()))
-
-
-@pytest.fixture(scope="session")
-def browser():
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
-        yield b
-        b.close()
 
 
 @pytest.fixture
@@ -429,9 +421,10 @@ def test_long_work_cancels_and_the_page_stays_responsive(page, server, shots):
     pg = page
     goto(pg, server, "/sweep")
     fill(pg, "sweep-vary1", "n_c=0:40:8")
-    # 40 gas charges per slice: the PVP batch kernel runs two variants in a fraction of a second, so a slice
+    # 160 gas charges per slice: the PVP batch kernel runs two variants in a fraction of a second, so a slice
     # must hold enough variants (several seconds) for the page to show "(2 of 8)" while the job still runs
-    fill(pg, "sweep-vary2", "p_gas0=8 bar:16 bar:40")
+    # (with 40 a slice took under a second on the shared machine, and the page's updates went from 1 to 3 of 8)
+    fill(pg, "sweep-vary2", "p_gas0=8 bar:16 bar:160")
     click(pg, "sweep-run")
     expect(pg.get_by_test_id("sweep-job")).to_contain_text("(2 of 8)", timeout=300_000)
     # while it runs the page answers: the emergency stop reaches the rig, the status bar follows
