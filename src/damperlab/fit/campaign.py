@@ -37,6 +37,7 @@ import numpy as np
 
 from ..errors import DamperlabError, FitWarning, MeasurementWarning, warn
 from ..rig import Measurement
+from ..rig.conventions import flipped_sign
 from ..rig.filtering import lowpass
 from ..rig.sanity import CLIP_RUN, SATURATION_FRACTION, clipped_extremes
 
@@ -228,28 +229,18 @@ def check_force(m: Measurement, name: str) -> list[str]:
     return []
 
 
-#: a run whose force while compressing exceeds its force while rebounding by this fraction of its force range is
-#: taken as recorded in the opposite sign convention (a damper's force always opposes its motion; the margin keeps
-#: a gas-dominated run with a few newtons of damping, where the two medians nearly agree, from being refused)
-CONVENTION_MARGIN = 0.1
-
-
 def check_convention(m: Measurement, name: str) -> None:
     """Refuse a run recorded with the force or the position in the other sign convention (Section 4.1, (4.5)).
 
     In damperlab's convention x grows in compression and the load-cell force is
     negative in compression, so the force while the rod moves in (v > 0) lies
     below the force while it moves out (v < 0), whatever the gas force. A
-    flipped force or position column reverses that order.
+    flipped force or position column reverses that order: the one detection of
+    the readers, :func:`damperlab.rig.conventions.flipped_sign`.
     """
-    x = lowpass(m.x, m.sample_rate, min(20.0, 0.2 * m.sample_rate))
-    v = np.gradient(x, m.dt)
-    fast = 0.5 * float(np.percentile(np.abs(v), 95))
-    comp, reb = v > fast, v < -fast
-    if fast <= 0 or comp.sum() < 10 or reb.sum() < 10:
-        return
-    f_c, f_r = float(np.median(m.F[comp])), float(np.median(m.F[reb]))
-    if f_c - f_r > CONVENTION_MARGIN * float(np.ptp(m.F)):
+    sides = flipped_sign(m.x, m.F, m.sample_rate)
+    if sides is not None:
+        f_c, f_r = sides
         raise DamperlabError(f"run {name}: the force while compressing (median {f_c:.0f} N) is above the force while "
                              f"rebounding ({f_r:.0f} N); damperlab reads x as the compression from full extension "
                              "and F as negative in compression (Section 4.1, (4.5)), so flip the sign of the force "

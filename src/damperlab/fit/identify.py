@@ -50,7 +50,15 @@ from ..analysis.metrics import e_nrms, within_stroke
 from ..errors import DamperlabError
 from ..rig.profiles import check_quantities_mapped
 from .correlations import IDENTIFIABLE_REL_CI
-from .effective import MIN_SPEEDS, OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, Candidate, candidates, has_thermal_law
+from .effective import (
+    CANDIDATES,
+    MIN_SPEEDS,
+    OUTSIDE_KEYS,
+    TEMPERATURE_SPREAD_K,
+    Candidate,
+    candidates,
+    has_thermal_law,
+)
 from .perrun import correlation_time
 from .scaling import Scaled, scale_factors, scale_template
 
@@ -911,7 +919,6 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
     thermal = t_spread is not None and t_spread >= TEMPERATURE_SPREAD_K and has_thermal_law(base)
     free, held = candidates(base, varied, tuple(known), derived, t_spread, n_speeds)
     if not free:
-        from .effective import CANDIDATES
         raise DamperlabError(f"damper type {type_name} has no effective parameter the runs could constrain: none of "
                              f"{', '.join(c.key for c in CANDIDATES)} is a free key of it (held or given: "
                              f"{', '.join(sorted(held)) or 'none'})")
@@ -1045,7 +1052,6 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
             partner[0] if partner else None,
             partner[1] if partner and partner[2] in ("correlation", "held") else None,
             partner[1] if partner and partner[2] == "elasticity" else None))
-    from .effective import CANDIDATES
     by_key = {s.key: s for s in CANDIDATES}
     by_scaled = {sc.key: sc for sc in scaled}
     for key in list(held):
@@ -1163,7 +1169,6 @@ def _nuisance(base, known: Mapping[str, Any], train: Sequence[IdentRun], held: M
     relative change and are left out). Candidates held because the runs do not see them are not: by the
     pre-screen or their own interval, the runs cannot tell their values apart, so neither can they move the
     fitted ones much (a held pair that trades within itself would, taken one at a time, move them without bound)."""
-    from .effective import CANDIDATES
     out: dict[str, tuple[float, float, str]] = {}
     for key in OUTSIDE_KEYS:
         v = getattr(base, key, None)

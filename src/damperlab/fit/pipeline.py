@@ -30,6 +30,7 @@ import numpy as np
 
 from ..analysis.metrics import compare_with_model
 from ..errors import DamperlabError, warn_all
+from ..params import list_dampers
 from ..params.loader import DamperParams, describe_units
 from ..physics.valves.laws import ignored_keys, ignored_message, valve_law
 from ..results import Result
@@ -407,7 +408,6 @@ def check_fittable(params) -> None:
         The damper set to fit.
     """
     from ..models import model_of
-    from ..params import list_dampers
     ignored = ignored_keys(params.values)
     found = [(lc.equation, [f"{n}_{lc.suffix}" for n in CONSTANTS if f"{n}_{lc.suffix}" in ignored])
              for stage in model_of(params).fit_stages.values() for lc in stage.correlations.values()]

@@ -294,19 +294,27 @@ def _band_edges(src: str, key: str, row: Mapping[str, Any], F: float) -> tuple[f
     return lo, hi, None, None
 
 
-def _targets(src: str, rows: Any) -> list[Target]:
+def _tables(src: str, name: str, rows: Any, allowed: Any) -> list[tuple[str, dict, Direction]]:
+    """The ``[[name]]`` tables of a spec as (key, table, direction): an array of tables, each with only the
+    *allowed* keys and its direction, v_mps and F_N."""
     if not isinstance(rows, list):
-        raise DamperlabError(f"{src}: target must be an array of tables ([[target]])")
+        raise DamperlabError(f"{src}: {name} must be an array of tables ([[{name}]])")
     out = []
     for i, row in enumerate(rows):
-        key = f"target[{i}]"
+        key = f"{name}[{i}]"
         if not isinstance(row, dict):
             raise DamperlabError(f"{src}: {key} must be a table")
-        _unknown(src, key, row, _TARGET_KEYS)
+        _unknown(src, key, row, allowed)
         for k in ("direction", "v_mps", "F_N"):
             if k not in row:
                 raise DamperlabError(f"{src}: {key}.{k} is missing")
-        d = _choice(src, f"{key}.direction", row["direction"], Direction)
+        out.append((key, row, _choice(src, f"{key}.direction", row["direction"], Direction)))
+    return out
+
+
+def _targets(src: str, rows: Any) -> list[Target]:
+    out = []
+    for key, row, d in _tables(src, "target", rows, _TARGET_KEYS):
         v = _number(src, f"{key}.v_mps", row["v_mps"], positive=True)
         F = _number(src, f"{key}.F_N", row["F_N"])
         lo, hi, tol_rel, tol_N = _band_edges(src, key, row, F)
@@ -315,18 +323,8 @@ def _targets(src: str, rows: Any) -> list[Target]:
 
 
 def _bands(src: str, rows: Any, velocities: list[float]) -> tuple[list[Band], list[Target]]:
-    if not isinstance(rows, list):
-        raise DamperlabError(f"{src}: band must be an array of tables ([[band]])")
     bands, targets = [], []
-    for i, row in enumerate(rows):
-        key = f"band[{i}]"
-        if not isinstance(row, dict):
-            raise DamperlabError(f"{src}: {key} must be a table")
-        _unknown(src, key, row, _BAND_KEYS)
-        for k in ("direction", "v_mps", "F_N"):
-            if k not in row:
-                raise DamperlabError(f"{src}: {key}.{k} is missing")
-        d = _choice(src, f"{key}.direction", row["direction"], Direction)
+    for key, row, d in _tables(src, "band", rows, _BAND_KEYS):
         vs, Fs = row["v_mps"], row["F_N"]
         if not isinstance(vs, list) or not isinstance(Fs, list) or len(vs) != len(Fs) or len(vs) < 2:
             raise DamperlabError(f"{src}: {key}.v_mps and {key}.F_N must be lists of equal length, at least 2 points")

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..models.monotube_emulsion import COLUMNS
+from ..outputs import write_columns
 from ..results import Result
 
 #: unit suffixes of the record columns: ``res.p_r`` is the column ``p_r_Pa``
@@ -171,7 +172,6 @@ class SimResult(Result):
             Write every *every*-th sample (default: all).
         """
         from .._check import path_like
-        from ..outputs import write_columns
         path_like("SimResult.to_csv", "path", path)
         if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
             raise (DamperlabError if isinstance(every, (int, float)) else TypeError)(

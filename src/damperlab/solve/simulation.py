@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._check import is_number, number
+from .._check import is_number, number, one_of, text
 from ..errors import (
     ArgumentTypeError,
     CavitationWarning,
@@ -405,7 +405,6 @@ def _hint(what: str) -> str:
 def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, label, zeta, zeta_bleed,
                      constants, min_step, max_steps, max_wall_s) -> None:
     """Wrong types and values of simulate()'s arguments, named before any compiled code runs."""
-    from .._check import one_of, text
     from ..params import DamperParams
     if not isinstance(params, DamperParams):
         raise ArgumentTypeError(f"simulate: params = {_short(params)} must be a DamperParams (from damperlab.load_damper), "
