@@ -253,3 +253,13 @@ def test_loose_files_grouped_by_the_serial_in_their_names_through_a_profile(batc
         for q, r in zip(p["points"], ref["SN0004" if serial == "0042" else serial]["points"], strict=True):
             # the same runs, only named differently
             assert q["F_N"] == r["F_N"]
+
+
+def test_an_output_folder_over_the_parts_is_refused_in_one_line_and_nothing_changes(batch):
+    # the refusal comes before the output folder is looked at: no "replacing damperlab's earlier output" note
+    # ahead of it (the parts' folder is damperlab's synthetic output, so that note would be printed first)
+    root, spec, folder, _ = batch
+    before = sha(folder)
+    code, out, err = cli("qa", spec, folder, "--out", folder)
+    assert_refused(code, err, "--out", "holds the input")
+    assert sha(folder) == before

@@ -161,11 +161,12 @@ def _judge(args: argparse.Namespace) -> int:
     workers = parse_number(args.workers, "--workers", lo=1)
     if workers != math.floor(workers):
         raise DamperlabError(f"--workers {args.workers} must be a whole number")
-    target = check_output_folder(args.qa_out, "--out")
-    for given in [args.input, *args.runs]:
+    out = Path(args.qa_out).resolve()
+    for given in [args.input, *args.runs]:      # before check_output_folder, which notes what it will replace
         r = Path(given).resolve()
-        if r == target.resolve() or target.resolve() in r.parents:
-            raise DamperlabError(f"--out {target} holds the input {given}; write the results elsewhere")
+        if r == out or out in r.parents:
+            raise DamperlabError(f"--out {args.qa_out} holds the input {given}; write the results elsewhere")
+    target = check_output_folder(args.qa_out, "--out")
     result = judge_batch(spec, args.runs, options=read_options(args), serial_key=args.serial_key,
                          workers=int(workers))
     with atomic_folder(target, "--out", last=(REGISTRY,)) as tmp:
