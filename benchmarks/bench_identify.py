@@ -41,7 +41,7 @@ def main() -> int:
         prior = ident.prior_set(args.type)
         model = get_model(args.type)
         sims = []
-        from damperlab.rig.settings import params_for_run
+        from damperlab.measurements.settings import params_for_run
         for m, role in zip(ms, roles, strict=True):
             if role == "training":
                 p, _ = params_for_run(prior, m, {}, None)

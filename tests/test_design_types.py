@@ -13,7 +13,7 @@ from damperlab.cli import main
 from damperlab.design import design, load_catalogue
 from damperlab.design.search import Problem, Target, stack_space
 from damperlab.excitation import Sine
-from damperlab.rig import synthesize
+from damperlab.measurements import synthesize
 
 V = np.array([0.15, 0.3, 0.15, 0.3])
 DIRS = ("compression", "compression", "rebound", "rebound")

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 from _badinput import assert_refused, cli, no_nan_or_null, sha
-from _rig_data import linear_damper_measurement
+from _measurements_data import linear_damper_measurement
 
 from damperlab.errors import DamperlabError
 from damperlab.params.loader import DATA
@@ -189,7 +189,7 @@ def good_run(tmp_path_factory):
 def _legacy_csv(m, path):
     """The corpus edits the metadata lines of a record, so it writes the ``# key: value`` form that damperlab
     wrote before the JSON sidecar (and still reads: users have such files)."""
-    from damperlab.rig.measurement import write_table
+    from damperlab.measurements.measurement import write_table
     return write_table(path, {"t_s": m.t, "x_m": m.x, "F_N": m.F}, m.metadata, plain=False)
 
 
@@ -367,7 +367,7 @@ def test_messages_name_only_options_the_command_has():
 def test_clipped_records_are_warned_and_flipped_ones_refused_by_every_command(good_run, tmp_path):
     import numpy as np
 
-    from damperlab.rig import Measurement
+    from damperlab.measurements import Measurement
     m = Measurement.from_csv(_write(tmp_path / "g.csv", good_run))
     clipped = m.replace(F=np.clip(m.F, -0.6 * m.F.max(), 0.6 * m.F.max())).to_csv(tmp_path / "clipped.csv")
     flipped = m.replace(F=-m.F).to_csv(tmp_path / "flipped.csv")

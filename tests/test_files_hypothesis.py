@@ -9,7 +9,7 @@ import tempfile
 from pathlib import Path
 
 from _badinput import cli, no_nan_or_null, sha
-from _rig_data import linear_damper_measurement
+from _measurements_data import linear_damper_measurement
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from _badinput import assert_refused, cli, sha
-from _rig_data import linear_damper_measurement
+from _measurements_data import linear_damper_measurement
 
 from damperlab import outputs
 from damperlab.errors import DamperlabError

@@ -66,7 +66,7 @@ def test_every_table_reads_with_plain_read_csv(run_csv, tmp_path):
     side = json.loads((tmp_path / "proc.csv.json").read_text())
     assert side["written_by"].startswith("written by damperlab") and side["input"] == str(run_csv)
     from damperlab.analysis.characteristics import LookupTable
-    from damperlab.rig.measurement import Measurement
+    from damperlab.measurements.measurement import Measurement
     m = Measurement.from_csv(tmp_path / "proc.csv")
     assert m.metadata["input"] == str(run_csv) and m.synthetic
     assert LookupTable.from_csv(tmp_path / "lut.csv").v.size >= 2
@@ -80,7 +80,7 @@ def test_measurement_records_are_plain_and_old_ones_still_read(run_csv, tmp_path
     _numeric(df)
     side = json.loads(run_csv.with_name(run_csv.name + ".json").read_text())
     assert side["synthetic"] is True and side["damper"] == "tfx-baseline" and side["freq_hz"] == 2
-    from damperlab.rig.measurement import Measurement, write_table
+    from damperlab.measurements.measurement import Measurement, write_table
     new = Measurement.from_csv(run_csv)
     old_path = write_table(tmp_path / "old.csv", {"t_s": new.t, "x_m": new.x, "F_N": new.F}, new.metadata,
                            plain=False)

@@ -9,7 +9,7 @@ import pytest
 from damperlab.errors import DamperlabError, UnsteadyRunWarning
 from damperlab.excitation import Sine, Trajectory, Triangle
 from damperlab.fit.perrun import COL, RunModel, _unsteady_plateaus, correlation_time, fit_run, plateau_masks
-from damperlab.rig import Measurement, synthesize
+from damperlab.measurements import Measurement, synthesize
 from damperlab.solve import simulate
 
 

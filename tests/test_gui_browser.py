@@ -317,7 +317,7 @@ def test_two_hand_needs_both_controls(page, server):
 def _dyno_file(folder: Path) -> Path:
     from damperlab.excitation import Sine
     from damperlab.params import load_damper
-    from damperlab.rig.synthetic import synthesize
+    from damperlab.measurements.synthetic import synthesize
     p = load_damper("tfx-baseline", {"n_c": 20})
     m = synthesize(p, Sine(2.0, 0.015, x_mid=p.x_max / 2, cycles=6), seed=3)
     out = folder / "dyno-2hz.csv"

@@ -10,8 +10,8 @@ import pytest
 from damperlab.errors import DamperlabError
 from damperlab.gui.app import check_workdir, filter_runs
 from damperlab.gui.files import PathRefused, WorkFolder, safe_name
-from damperlab.testrig import LabStore, Procedure, VirtualRig, linear_damper
-from damperlab.testrig.procedure import ACTION_STATES, ProcedureError
+from damperlab.rig import LabStore, Procedure, VirtualRig, linear_damper
+from damperlab.rig.procedure import ACTION_STATES, ProcedureError
 
 
 @pytest.mark.parametrize("name, why", [("../x.csv", "'..'"), ("a/../../x", "'..'"), ("/etc/passwd", "absolute"),
@@ -50,8 +50,8 @@ def test_refusal_agrees_with_the_procedure():
     """For every state the scripted procedure passes through, refusal(action) is None exactly for the
     actions whose state check passes (ACTION_STATES), and a refused action raises the same reason."""
     proc = Procedure(VirtualRig(force_model=linear_damper(), lvdt_noise=0.0, force_noise=0.0))
-    from damperlab.testrig import DamperDimensions
-    from damperlab.testrig.procedure import prepare
+    from damperlab.rig import DamperDimensions
+    from damperlab.rig.procedure import prepare
     seen = set()
     orig_go = proc._go
 

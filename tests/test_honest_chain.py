@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 from _badinput import assert_refused, cli
 
-from damperlab.rig.filtering import filter_record, lowpass
+from damperlab.measurements.filtering import filter_record, lowpass
 
 #: the synthetic run: 4 Hz, 9 cycles at 2 kHz, the default sensor noise (8 N load cell, 20 um LVDT); the default
 #: processing leaves the start-up cycle out and averages the other 8

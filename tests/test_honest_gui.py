@@ -372,7 +372,7 @@ def test_one_runs_pvp_and_the_live_chart_span_their_data(authed, token_server, s
 
     from damperlab.excitation import Sine
     from damperlab.params import load_damper
-    from damperlab.rig.synthetic import synthesize
+    from damperlab.measurements.synthetic import synthesize
     p = load_damper("tfx-baseline", {"n_c": 20})
     dyno = tmp_path / "one-run.csv"
     synthesize(p, Sine(2.0, 0.015, x_mid=p.x_max / 2, cycles=6), seed=3).to_csv(dyno)

@@ -25,7 +25,7 @@ from damperlab.errors import DamperlabError
 from damperlab.fit.identify import identify, prior_set
 from damperlab.fit.identify_synth import write_folder
 from damperlab.fit.scaling import RULES, scale_template
-from damperlab.rig.profiles import load_profile, unmapped_quantities
+from damperlab.measurements.profiles import load_profile, unmapped_quantities
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 #: the issue's acceptance limit on an identified parameter (tests/test_identify.py's REL_TOL)

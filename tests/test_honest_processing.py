@@ -15,12 +15,12 @@ import shutil
 import numpy as np
 import pytest
 from _badinput import assert_refused, cli
-from _rig_data import linear_damper_measurement
+from _measurements_data import linear_damper_measurement
 
 from damperlab.errors import DamperlabError
-from damperlab.rig import Measurement
-from damperlab.rig.averaging import average_cycles
-from damperlab.rig.sanity import MIN_CYCLES, check_cycles
+from damperlab.measurements import Measurement
+from damperlab.measurements.averaging import average_cycles
+from damperlab.measurements.sanity import MIN_CYCLES, check_cycles
 
 COMMANDS = ("process", "pvp", "characterise", "compare")
 
@@ -174,7 +174,7 @@ def test_the_static_gas_force_is_read_at_the_reversals_not_at_a_noisy_extreme_sa
     """The averaged cycle's force turns fastest at a reversal; the sample where the noisy position happens to be
     extreme lies a few samples off it. (With the start-up cycle now left out by default, the crank test's gas
     force moved 17 N when the TDC sample moved by one.)"""
-    from damperlab.rig.conventions import static_gas_force
+    from damperlab.measurements.conventions import static_gas_force
 
     m, A, w, gas, c = 285, 0.019, 2 * np.pi, -190.0, 3000.0       # one 1 Hz cycle of a crank dyno at 285 Hz
     phase = (np.arange(m) + 0.5) / m                                # the reversals fall between samples

@@ -14,8 +14,8 @@ import importlib
 import inspect
 import re
 
-PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analysis", "damperlab.fit", "damperlab.rig",
-            "damperlab.testrig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report", "damperlab.qa",
+PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analysis", "damperlab.fit", "damperlab.measurements",
+            "damperlab.measurements", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report", "damperlab.qa",
             "damperlab.plotting", "damperlab.plotting.vehicle",
             # the vehicle package (chapter 6) exports nothing itself; its modules do
             *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "halfbike", "histogram", "metrics",
@@ -26,11 +26,11 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
                                                  "valves.passage")),
             "damperlab.solve.thermal", "damperlab.outputs",
             # modules inside the packages above whose own __all__ exports more than the package does
-            "damperlab.analysis.hysteresis", "damperlab.params.export", "damperlab.params.loader", "damperlab.rig.sanity",
+            "damperlab.analysis.hysteresis", "damperlab.params.export", "damperlab.params.loader", "damperlab.measurements.sanity",
             "damperlab.report.identify_figures", "damperlab.report.identify_report",
             *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure", "identify",
                                              "identify_synth", "perrun", "pipeline", "scaling", "synth", "verdict")),
-            *(f"damperlab.testrig.{m}" for m in ("interface", "procedure", "session", "store", "trajectories",
+            *(f"damperlab.rig.{m}" for m in ("interface", "procedure", "session", "store", "trajectories",
                                                  "virtual")),
             "damperlab.params.damper", "damperlab.params.vehicle", "damperlab.solve.simulation", "damperlab.excitation"]
 #: front ends (the command line and the GUI), whose modules' __all__ is not library API

@@ -11,7 +11,7 @@ import pytest
 import damperlab
 
 SRC = Path(damperlab.__file__).parent
-NUMERICAL = ("physics", "rig", "analysis", "fit", "vehicle", "solve", "testrig", "sweep", "design", "params",
+NUMERICAL = ("physics", "measurements", "analysis", "fit", "vehicle", "solve", "rig", "sweep", "design", "params",
              "models")
 
 

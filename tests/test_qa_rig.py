@@ -9,7 +9,7 @@ from _badinput import assert_refused, cli
 from damperlab.qa.judge import judge_point, run_points
 from damperlab.qa.spec import load_spec
 from damperlab.qa.store import stored_verdicts
-from damperlab.testrig.store import LabStore
+from damperlab.rig.store import LabStore
 
 SPEC = """
 [spec]

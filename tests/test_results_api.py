@@ -14,7 +14,7 @@ from damperlab.cli import main
 from damperlab.excitation import Sine
 from damperlab.physics.shimstack import params_stack, port_area, solve_stack
 from damperlab.plotting import pyplot
-from damperlab.rig import process_measurement, synthesize
+from damperlab.measurements import process_measurement, synthesize
 from damperlab.solve import simulate
 
 
@@ -97,7 +97,7 @@ def test_processed_record(capsys, tmp_path, baseline):
     rec = synthesize(baseline, Sine(2.0, baseline.x_max / 2, cycles=4), seed=7).to_csv(tmp_path / "r.csv")
     out = tmp_path / "cycle.csv"
     s = cli(capsys, "process", rec, "--cycles", "3", "--out", out)
-    from damperlab.rig import Measurement
+    from damperlab.measurements import Measurement
     pr = process_measurement(Measurement.from_csv(rec), n_cycles=3)
     assert list(pr.to_frame().columns) == header(out)
     assert set(pr.to_dict()) <= set(s)

@@ -1,211 +1,270 @@
-"""CLI smoke tests of process, pvp, compare and characterise on small synthetic files (numbers checked)."""
+"""``damperlab rig``: run, list, export, programme, limits; exports read unchanged by process, pvp, compare
+and the campaign reader of fit; bad input refused in one line; a run killed with SIGKILL mid-run."""
 from __future__ import annotations
 
+import hashlib
 import json
-import math
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from _rig_data import AMPLITUDE, C_LINEAR, linear_damper_measurement
-from damperlab.analysis import LookupTable
 from damperlab.cli import main
-from damperlab.excitation import Sine
-from damperlab.rig import Measurement, lowpass, synthesize
-from damperlab.rig.synthetic import DEFAULT_FORCE_NOISE_N
-from damperlab.solve import simulate
+from damperlab.fit.campaign import load_campaign
+from damperlab.rig.store import LabStore
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory, baseline):
-    d = tmp_path_factory.mktemp("rig_cli")
-    # 6.4 kN at 2 Hz full stroke: inside the rig's 10 kN load cell (the thesis variant reached 13.9 kN, warned)
-    base = synthesize(baseline, Sine(2.0, baseline.x_max / 2, cycles=4), seed=7).to_csv(d / "base_2hz.csv")
-    lin = [linear_damper_measurement(f, cycles=4, seed=i).to_csv(d / f"lin_{f:g}hz.csv")
-           for i, f in enumerate((0.5, 1.0, 2.0))]
-    return d, base, lin
+def baseline(thesis_baseline):
+    """This module checks the thesis' numbers (its correlations (5.3)-(5.6)): the thesis variant by name."""
+    return thesis_baseline
+
+BASE = ["--virtual", "--damper", "tfx-baseline-thesis", "--set", "n_c=20"]
 
 
-def run(argv, capsys):
-    code = main([str(a) for a in argv])
+def run(argv, capsys, code=0):
+    rc = main([str(a) for a in argv])
     out = capsys.readouterr()
-    assert code == 0, out.err
-    return json.loads(out.out)
+    assert rc == code, out.err
+    return out
 
 
-def test_process(files, capsys, tmp_path):
-    d, base, _ = files
-    s = run(["process", base, "--out", tmp_path / "filt.csv", "--no-average"], capsys)
-    for key in ("cutoff_hz", "order", "noise_rms_N", "distortion_rms_N"):
-        assert key in s
-    assert s["synthetic"] is True and s["order"] == 2 and s["averaged"] is False and "n_avg" not in s
-    # the synthetic rig's white load-cell noise, estimated within 10 % (the residual test's rule)
-    assert s["noise_rms_N"] == pytest.approx(DEFAULT_FORCE_NOISE_N, rel=0.10)
-    assert 20.0 < s["cutoff_hz"] < 400.0
-    filt = Measurement.from_csv(tmp_path / "filt.csv")
-    assert filt.t.size == 4001 and filt.metadata["synthetic"] is True
-    # averaged: 3 cycles (the first is the start-up transient), one cycle of 1000 samples written
-    s = run(["process", base, "--cycles", 3, "--cutoff", 220, "--order", 3, "--out", tmp_path / "cyc.csv",
-             "--report", tmp_path / "rep"], capsys)
-    assert s["cutoff_hz"] == 220.0 and s["order"] == 3 and s["n_avg"] == 3
-    assert s["expected_reduction_dB"] == pytest.approx(10 * math.log10(3))
-    header, *body = [line for line in (tmp_path / "cyc.csv").read_text().splitlines() if not line.startswith("#")]
-    cyc = np.array([[float(c) for c in line.split(",")] for line in body])
-    assert header == "t_s,x_m,v_mps,F_N" and cyc.shape == (1000, 4)
-    # RMS velocity of the averaged cycle: 2 pi f A / sqrt 2 (0.5 %: the LVDT noise through the derivative
-    # adds about 0.002 m/s RMS in quadrature; the largest sample would be biased up by ~1 %)
-    assert np.sqrt(np.mean(cyc[:, 2] ** 2)) == pytest.approx(2 * math.pi * 2.0 * AMPLITUDE / math.sqrt(2), rel=5e-3)
-    assert (tmp_path / "rep" / "index.html").exists() and (tmp_path / "rep" / "process_residual.png").exists()
+def run_json(argv, capsys):
+    return json.loads(run(argv, capsys).out)
 
 
-def test_pvp_from_runs_and_model(files, capsys, tmp_path, baseline):
-    d, _, lin = files
-    s = run(["pvp", *lin, "--out", tmp_path / "pvp.csv", "--plot", tmp_path / "pvp.png", "--lut",
-             tmp_path / "lut.csv", "--position-cutoff", 50], capsys)
-    rows = (tmp_path / "pvp.csv").read_text().splitlines()
-    assert "v_peak_mps,F_N,direction,freq_hz" in rows
-    assert len(s["points"]) == 6 and (tmp_path / "pvp.png").stat().st_size > 10_000
-    for p in s["points"]:
-        # 2e-3: the API test's bound (LVDT noise through the derivative of 3 averaged cycles, < 0.1 % seen)
-        assert p["v_peak_mps"] == pytest.approx(2 * math.pi * p["freq_hz"] * AMPLITUDE, rel=2e-3)
-        assert abs(p["F_N"]) / p["v_peak_mps"] == pytest.approx(C_LINEAR, rel=5e-3)   # see the API test
-        assert (p["F_N"] < 0) == (p["direction"] == "compression")
-    lut = LookupTable.from_csv(tmp_path / "lut.csv")
-    assert lut.force(0.2) == pytest.approx(-C_LINEAR * 0.2, rel=5e-3)      # linear between PVP points: c, 0.5 %
-    # the model: its PVP points are the model's forces at the peak velocities of the last cycle
-    s = run(["pvp", "--damper", "tfx-baseline", "--amplitude", "39 mm", "--freqs", "2", "--out",
-             tmp_path / "pvpm.csv"], capsys)
-    ref = simulate(baseline, Sine(2.0, 0.039, cycles=2)).last_cycle()
-    comp = next(p for p in s["points"] if p["direction"] == "compression")
-    k = int(np.argmax(ref.v))
-    assert comp["v_peak_mps"] == pytest.approx(2 * math.pi * 2.0 * 0.039, rel=1e-4)
-    assert comp["F_N"] == pytest.approx(ref.F[k], rel=5e-3)     # 5e-3: the model's F changes within a sample
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    """A store with two sine runs of the issue's example (fewer cycles) at 1 and 2 Hz."""
+    d = tmp_path_factory.mktemp("rigcli")
+    db = d / "lab.db"
+    ids = []
+    for f in (1, 2):
+        rc = main(["rig", "run", *BASE, "--sine", str(f), "--amplitude", "39 mm", "--cycles", "6",
+                   "--store", str(db), "--json", "--note", f"sine {f} Hz"])
+        assert rc == 0
+    with LabStore(db) as st:
+        ids = [r["run_id"] for r in st.list_runs()]
+    return d, db, ids
 
 
-def test_compare(files, capsys, tmp_path):
-    d, base, _ = files
-    s = run(["compare", base, "--damper", "tfx-baseline", "--plot", tmp_path / "c.png",
-             "--enrms-plot", tmp_path / "e.png"], capsys)
-    # the synthetic record is the model plus sensor noise: only noise separates them
-    assert s["e_nrms"] < 0.005 and s["e_rms_N"] < 40.0
-    # (5.7): E_RMS over the range of the measured force, filtered as the command does (220 Hz, order 2);
-    # re-derived here from the file (1e-6: both read the same 9-digit CSV; measured agreement 1e-9)
-    m = Measurement.from_csv(base)
-    F_f = lowpass(m.F, m.sample_rate, 220.0, 2)
-    assert s["e_rms_N"] / s["e_nrms"] == pytest.approx(F_f.max() - F_f.min(), rel=1e-6)
-    # a different damper setting is seen: the bleed open gives a much larger error
-    s2 = run(["compare", base, "--damper", "tfx-baseline", "--set", "n_c=30"], capsys)
-    assert s2["e_nrms"] > 10 * s["e_nrms"]
+def test_run_list_and_export_make_rig_records(store, capsys, tmp_path):
+    d, db, ids = store
+    listed = run_json(["rig", "list", "--store", db, "--json"], capsys)
+    assert [r["run_id"] for r in listed["runs"]] == ids
+    assert all(r["complete"] and r["n_samples"] == 2000 * 6 / f + 1 for r, f in zip(listed["runs"], (1, 2), strict=True))
+    assert listed["runs"][0]["operator_note"] == "sine 1 Hz" and listed["runs"][0]["n_c"] == 20
+    out = run_json(["rig", "export", ids[1], "--store", db, "--out", tmp_path / "run2.csv"], capsys)
+    assert out["samples"] == 6001
+    # a plain table (pandas reads it with no options) and the record's metadata in its JSON sidecar (issue 9)
+    import pandas as pd
+    frame = pd.read_csv(tmp_path / "run2.csv")
+    assert list(frame.columns) == ["t_s", "x_m", "F_N"] and len(frame) == 6001
+    side = json.loads((tmp_path / "run2.csv.json").read_text())
+    assert side["written_by"].startswith("written by damperlab")
+    expected = {"damper": "tfx-baseline-thesis", "n_c": 20, "excitation": "sine 2 Hz, amplitude 39 mm", "freq_hz": 2,
+                "run_id": ids[1], "run_status": "complete", "operator_note": "sine 2 Hz", "synthetic": True}
+    for key, value in expected.items():
+        assert side[key] == value, key
+    assert len(side["damper_hash"]) == 64
+    with LabStore(db) as st:
+        meta = st.run(ids[1])["metadata"]
+    steps = [e["action"] for e in meta["procedure_log"]]
+    assert steps[0] == "connect" and "installed_done" in steps and steps[-1] == "save"
+    assert meta["damper"]["values"]["n_c"] == 20 and meta["rig"]["rig"] == "virtual"
 
 
-def test_characterise(files, capsys, tmp_path):
-    d, _, lin = files
-    s = run(["characterise", *lin, "--plot", tmp_path / "ch.png", "--out", tmp_path / "ch.csv"], capsys)
-    assert len(s["runs"]) == 3 and (tmp_path / "ch.png").stat().st_size > 10_000
-    for r in s["runs"]:
-        w = 2 * math.pi * r["freq_hz"]
-        # (6.20) and (6.21) on the averaged, filtered noisy cycle: 0.5 %
-        assert r["energy_per_cycle_J"] == pytest.approx(math.pi * C_LINEAR * w * AMPLITUDE ** 2, rel=5e-3)
-        assert r["d_s_nspm"] == pytest.approx(C_LINEAR, rel=5e-3)
-    assert len((tmp_path / "ch.csv").read_text().splitlines()) == 4
+def test_process_pvp_and_compare_read_an_export_unchanged(store, capsys, tmp_path):
+    d, db, ids = store
+    files = []
+    for k, rid in enumerate(ids):
+        files.append(tmp_path / f"r{k}.csv")
+        run(["rig", "export", rid, "--store", db, "--out", files[-1]], capsys)
+    proc = run_json(["process", files[1], "--out", tmp_path / "p.csv", "--cycles", "4"], capsys)
+    assert proc["freq_hz"] == 2.0 and proc["freq_source"] == "from the file's metadata" and proc["n_avg"] == 4
+    pvp = run_json(["pvp", *files, "--out", tmp_path / "pvp.csv", "--cycles", "4"], capsys)
+    v = sorted(p["v_peak_mps"] for p in pvp["points"] if p["direction"] == "rebound")
+    # peak speeds 2 pi f A of the two sines, within the filtered estimate (0.5 %)
+    np.testing.assert_allclose(v, [2 * np.pi * f * 0.039 for f in (1, 2)], rtol=5e-3)
+    cmp = run_json(["compare", files[1], "--damper", "tfx-baseline-thesis", "--set", "n_c=20", "--skip", "0.5"], capsys)
+    # the virtual rig's force is the model on the actual motion plus 8 N noise: E_NRMS well under 1 %
+    assert cmp["e_nrms"] < 0.01
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["pvp", "--out", "x.csv"], "give measured runs (RUN.csv or FOLDER ...) or a model"),
-    (["pvp", "RUN", "--amplitude", "20 mm", "--out", "x.csv"], "--amplitude is for the model alone"),
-    (["pvp", "--damper", "tfx-baseline", "--freqs", "1,,2", "--out", "x.csv"], "an empty entry"),
-    (["pvp", "--damper", "tfx-baseline", "--amplitude", "50 mm", "--out", "x.csv"], "must lie in (0, 39]"),
-    (["process", "RUN", "--cutoff", "fast", "--out", "x.csv"], "--cutoff"),
-    (["process", "RUN", "--order", "0", "--out", "x.csv"], "--order 0 must lie between 1 and 20"),
-    (["process", "RUN", "--cycles", "9", "--out", "x.csv"], "9 cycles asked for, but the record holds 4"),
-    (["characterise", "RUN", "--freq", "-2"], "--freq"),
-    (["process", "RUN", "--freq", "3", "--cycles", "2", "--out", "x.csv"], "not periodic at 3 Hz (given)"),
-    (["process", "RUN", "--freq", "2", "--no-average", "--out", "x.csv"], "--no-average writes the filtered record"),
+def test_fit_campaign_reader_takes_virtual_rig_exports(capsys, tmp_path):
+    db = tmp_path / "lab.db"
+    for nc in (0, 10):
+        run(["rig", "run", "--virtual", "--damper", "tfx-baseline-thesis", "--set", f"n_c={nc}", "--triangle", "0.1",
+             "--amplitude", "15 mm", "--cycles", "2", "--store", db], capsys)
+    camp = tmp_path / "campaign"
+    camp.mkdir()
+    with LabStore(db) as st:
+        for k, r in enumerate(st.list_runs()):
+            st.export(r["run_id"], camp / f"run{k}.csv")
+    c = load_campaign(camp)
+    assert sorted((r.role, r.n_c) for r in c.runs) == [("bleed", 10), ("valve", 0)]
+
+
+def test_programme_runs_in_one_go_with_progress(capsys, tmp_path):
+    toml = tmp_path / "prog.toml"
+    toml.write_text('[programme]\nname = "small PVP"\ndamper = "tfx-baseline-thesis"\namplitude = "10 mm"\ncycles = 2\n'
+                    'speeds = [0.1, 0.2]\nn_c = { from = 10, to = 20, step = 10 }\n')
+    out = run(["rig", "programme", toml, "--virtual", "--store", tmp_path / "lab.db", "--json"], capsys)
+    s = json.loads(out.out)
+    assert s["done"] == s["planned"] == 4 and all(r["status"] == "complete" for r in s["runs"])
+    assert out.err.count("damperlab rig programme: run ") == 4 and "run 4/4" in out.err
+    with LabStore(tmp_path / "lab.db") as st:
+        runs = st.list_runs()
+    assert [r["n_c"] for r in runs] == [10, 10, 20, 20]
+    log = [e["action"] for e in st.run(runs[1]["run_id"])["metadata"]["procedure_log"]]
+    assert log.count("answer_install") == 2          # same needle setting: "no" at step 6, no re-install
+    assert "save" in log
+
+
+def test_limits_figure(capsys, tmp_path):
+    s = run_json(["rig", "limits", "--damper", "tfx-baseline-thesis", "--out", tmp_path / "fig33.png"], capsys)
+    assert Path(s["output"]).stat().st_size > 20_000
+    assert s["max_speed_mps"] == pytest.approx(0.58) and s["damper_stroke_m"] == pytest.approx(0.078)
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--length-max", "300 mm", "--length-min", "332 mm", "--sine", "1"], "maximum length 300 mm is not above"),
+    (["--length-max", "700 mm", "--length-min", "400 mm", "--sine", "1"], "is larger than the ram can travel"),
+    (["--sine", "2", "--amplitude", "39 mm", "--set", "n_c=0"], "predicted damper force 13."),
+    (["--sine", "1", "--amplitude", "45 mm"], "leaves the permitted 0.00..78.00 mm"),
+    (["--sine", "4", "--amplitude", "30 mm"], "exceeds the supply limit 0.58 m/s"),
 ])
-def test_cli_errors(argv, message, files, capsys, tmp_path):
-    d, base, _ = files
-    argv = [str(base) if a == "RUN" else (str(tmp_path / a) if a == "x.csv" else a) for a in argv]
-    code = main(argv)
-    err = capsys.readouterr().err
-    assert code == 2 and message in err and "Traceback" not in err and err.count("\n") == 1
-    if "cycles asked" in message or "not periodic" in message:
-        assert f"error: {base}: " in err                          # processing errors name the file
+def test_bad_input_is_one_line_and_nothing_runs(argv, match, capsys, tmp_path):
+    db = tmp_path / "lab.db"
+    base = BASE if "--set" not in argv else BASE[:3]     # a --set given twice is refused (issue 17): one n_c
+    out = run(["rig", "run", *base, *argv, "--store", db], capsys, code=2)
+    assert match in out.err and out.err.count("\n") == 1 and out.out == ""
+    assert not db.exists()                              # refused before the store is even opened
 
 
-def test_synthesize(capsys, tmp_path):
-    s = run(["synthesize", "--damper", "tfx-baseline", "--sine", 2, "--cycles", 3, "--disturbance", 25,
-             "--force-noise", 4, "--seed", 3, "--out", tmp_path / "syn.csv"], capsys)
-    m = Measurement.from_csv(tmp_path / "syn.csv")
-    assert m.synthetic and s["synthetic"] is True and m.metadata["disturbance"] == "25 N at 5 Hz"
-    assert m.t.size == s["samples"] == 3001 and m.sample_rate == pytest.approx(2000.0)
-    assert m.excitation_frequency() == 2.0
-    # the record is the model plus the stated noise and disturbance: the same seed without them differs by
-    # their RMS (sqrt(4^2 + 25^2 / 2) = 18.1 N; 5 %: 3000 samples of noise)
-    clean = run(["synthesize", "--damper", "tfx-baseline", "--sine", 2, "--cycles", 3, "--force-noise", 0,
-                 "--position-noise", 0, "--out", tmp_path / "clean.csv"], capsys)
-    assert clean["disturbance"] == "none"
-    c = Measurement.from_csv(tmp_path / "clean.csv")
-    assert np.std(m.F - c.F) == pytest.approx(math.sqrt(4 ** 2 + 25 ** 2 / 2), rel=0.05)
+def test_not_a_store_and_unknown_run_id(capsys, tmp_path, store):
+    d, db, ids = store
+    csv = tmp_path / "x.csv"
+    csv.write_text("t_s,x_m,F_N\n")
+    before = csv.read_text()
+    out = run(["rig", "run", *BASE, "--sine", "1", "--amplitude", "10 mm", "--cycles", "1", "--store", csv], capsys, 2)
+    assert "is not a damperlab store" in out.err and out.err.count("\n") == 1 and csv.read_text() == before
+    out = run(["rig", "export", "rnope", "--store", db, "--out", tmp_path / "o.csv"], capsys, 2)
+    assert "run id 'rnope' does not exist" in out.err and not (tmp_path / "o.csv").exists()
+    out = run(["rig", "list", "--store", tmp_path / "missing.db"], capsys, 2)
+    assert "no such file" in out.err
 
 
-def test_resampling_is_reported_by_every_command(files, capsys, tmp_path):
-    """--resample must say so in pvp, characterise and compare too (it was reported by process only)."""
-    d, base, lin = files
-    uneven = []
-    for src in (lin[1], base):
-        lines = src.read_text().splitlines()
-        k = next(i for i, line in enumerate(lines) if line.startswith("t_s")) + 500
-        dst = tmp_path / f"uneven_{src.name}"
-        dst.write_text("\n".join(lines[:k] + lines[k + 1:]) + "\n")          # one sample missing
-        side = src.with_name(src.name + ".json")
-        if side.is_file():                                  # the metadata travel in the sidecar
-            dst.with_name(dst.name + ".json").write_text(side.read_text())
-        uneven.append(dst)
-    s = run(["pvp", uneven[0], "--resample", "--out", tmp_path / "p.csv"], capsys)
-    assert any(w.startswith(f"{uneven[0]}: resampled: linearly interpolated") for w in s["warnings"])
-    # a synthetic run is not called measured (the label was "PVP of 1 measured run(s)")
-    assert s["label"] == "PVP of 1 synthetic run(s)"
-    # a plain table for pandas; the label travels in its sidecar
-    assert (tmp_path / "p.csv").read_text().startswith("v_peak_mps,F_N,direction,freq_hz\n")
-    assert json.loads((tmp_path / "p.csv.json").read_text())["label"] == "PVP of 1 synthetic run(s)"
-    # resampling a linear damper's sine at 2 kHz changes nothing measurable: F / v = c within 0.5 % as above
-    for p in s["points"]:
-        assert abs(p["F_N"]) / p["v_peak_mps"] == pytest.approx(C_LINEAR, rel=5e-3)
-    s = run(["characterise", uneven[0], "--resample"], capsys)
-    assert any(w.startswith("resampled: ") for w in s["runs"][0]["warnings"])
-    s = run(["compare", uneven[1], "--resample", "--damper", "tfx-baseline"], capsys)
-    assert any(w.startswith("resampled: ") for w in s["warnings"])
-    assert s["e_nrms"] < 0.005                                 # as in test_compare: sensor noise only
+def test_a_disconnect_mid_run_stops_the_ram_and_marks_the_run(capsys, tmp_path):
+    db = tmp_path / "lab.db"
+    out = run(["rig", "run", *BASE, "--sine", "1", "--amplitude", "20 mm", "--cycles", "4", "--disconnect-at", "1.5",
+               "--store", db], capsys, code=2)
+    assert "incomplete: connection lost at t = 1.5" in out.err and out.err.count("\n") == 1
+    with LabStore(db) as st:
+        (r,) = st.list_runs()
+        assert r["status"] == "incomplete" and 2900 <= r["n_samples"] <= 3600
+        log = st.run(r["run_id"])["metadata"]["procedure_log"]
+    assert [e["to"] for e in log][-2:] == ["disconnected", "disconnected"]      # the run, then the save
 
 
-def test_unwritable_figure_paths_give_one_line(files, capsys, tmp_path):
-    """A figure path that cannot be written is one line and exit 2 (pvp --plot gave a traceback)."""
-    d, base, lin = files
-    for argv in (["pvp", lin[0], "--out", tmp_path / "p.csv", "--plot", f"{lin[0]}/p.png"],
-                 ["characterise", lin[0], "--plot", f"{lin[0]}/p.png"],
-                 ["compare", base, "--damper", "tfx-baseline", "--enrms-plot", f"{base}/e.png"],
-                 ["pvp", lin[0], "--out", tmp_path / "q.csv", "--plot", tmp_path / "p.xyz"]):
-        code = main([str(a) for a in argv])
-        err = capsys.readouterr().err
-        # a format it cannot write is refused naming the option (issue 27); a path that cannot be written, the figure
-        named = "error: --plot " if str(argv[-1]).endswith(".xyz") else "error: figure "
-        assert code == 2 and named in err and err.count("\n") == 1 and "Traceback" not in err
-    assert not (tmp_path / "q.csv").exists()               # an unknown format is refused before any work
-    # folders of a figure path are made, as for the other commands' figures
-    run(["pvp", lin[0], "--out", tmp_path / "p.csv", "--plot", tmp_path / "new" / "p.png"], capsys)
-    assert (tmp_path / "new" / "p.png").stat().st_size > 10_000
+def _digest(db: Path, run_id: str) -> str:
+    with LabStore(db) as st:
+        s = st.samples(run_id)
+    return hashlib.sha256(b"".join(a.tobytes() for a in s.values())).hexdigest()
 
 
-def test_compare_takes_a_non_periodic_record(capsys, tmp_path, baseline):
-    """compare drives the model with any measured trajectory; only the E_NRMS-frequency figure needs a period."""
-    from damperlab.excitation import Trajectory
-    t = np.arange(0.0, 2.0, 1e-3)
-    x = 0.039 + 0.02 * np.sin(2 * np.pi * (1.0 * t + 0.75 * t ** 2))     # a chirp from 1 to 4 Hz
-    path = synthesize(baseline, Trajectory(t, x), seed=3).to_csv(tmp_path / "chirp.csv")   # inside the load cell
-    s = run(["compare", path, "--damper", "tfx-baseline"], capsys)
-    assert "freq_hz" not in s and s["freq_source"] == "none: the position is not periodic"
-    # the record is the model plus sensor noise: E_NRMS at the noise floor as for the sines (< 0.5 %)
-    assert s["e_nrms"] < 0.005
-    code = main(["compare", str(path), "--damper", "tfx-baseline", "--enrms-plot", str(tmp_path / "e.png")])
-    err = capsys.readouterr().err
-    assert code == 2 and "position is not periodic" in err and err.count("\n") == 1
+def test_a_run_killed_mid_run_leaves_earlier_runs_intact(tmp_path):
+    db = tmp_path / "lab.db"
+    cli = [sys.executable, "-c", "import sys; from damperlab.cli import main; sys.exit(main(sys.argv[1:]))"]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    first = subprocess.run([*cli, "rig", "run", *BASE, "--sine", "2", "--amplitude", "20 mm", "--cycles", "4",
+                            "--store", str(db)], capture_output=True, text=True, env=env, timeout=120)
+    assert first.returncode == 0, first.stderr
+    earlier = first.stdout.strip()
+    digest = _digest(db, earlier)
+    proc = subprocess.Popen([*cli, "rig", "run", *BASE, "--sine", "1", "--amplitude", "20 mm", "--cycles", "60",
+                             "--realtime", "--store", str(db)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    try:
+        deadline = time.monotonic() + 60
+        chunks = 0
+        while time.monotonic() < deadline and chunks < 3:            # the run is streaming into the store
+            time.sleep(0.2)
+            con = sqlite3.connect(db, timeout=5)
+            try:
+                chunks = con.execute("SELECT COUNT(*) FROM damperlab_samples s JOIN damperlab_runs r "
+                                     "ON s.run_id = r.run_id WHERE r.status = 'in_progress'").fetchone()[0]
+            except sqlite3.OperationalError:
+                chunks = 0
+            finally:
+                con.close()
+        assert chunks >= 3, "the second run did not start streaming"
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=30)
+        proc.stdout.close()
+        proc.stderr.close()
+    assert proc.returncode == -signal.SIGKILL
+    con = sqlite3.connect(db)
+    assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    con.close()
+    with LabStore(db) as st:
+        runs = {r["run_id"]: r for r in st.list_runs()}
+        assert runs[earlier]["complete"] and runs[earlier]["n_samples"] == 4001
+        (killed,) = [r for k, r in runs.items() if k != earlier]
+        assert killed["status"] == "in_progress" and not killed["complete"]   # marked, never complete
+        m = st.measurement(earlier)
+        assert m.t.size == 4001
+        assert m.metadata["run_status"] == "complete"
+    assert _digest(db, earlier) == digest                     # bit for bit as before the kill
+
+
+def test_a_driver_class_is_one_subclass_given_with_driver(capsys, tmp_path, monkeypatch):
+    """--driver MODULE:CLASS builds the user's Rig subclass with the --driver-arg strings."""
+    (tmp_path / "mylab_driver.py").write_text(
+        "from damperlab.params import load_damper\n"
+        "from damperlab.rig.virtual import VirtualRig\n"
+        "class BenchRig(VirtualRig):\n"
+        "    name = 'bench'\n"
+        "    def __init__(self, damper='tfx-baseline', n_c='20'):\n"
+        "        super().__init__(load_damper(damper, {'n_c': float(n_c)}), seed=5)\n"
+        "    def describe(self):\n"
+        "        return {**super().describe(), 'rig': 'bench'}\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    db = tmp_path / "lab.db"
+    out = run_json(["rig", "run", "--driver", "mylab_driver:BenchRig", "--driver-arg", "n_c=20", "--damper",
+                    "tfx-baseline-thesis", "--set", "n_c=20", "--sine", "1", "--amplitude", "10 mm", "--cycles", "2",
+                    "--store", db, "--json"], capsys)
+    with LabStore(db) as st:
+        assert st.run(out["run_id"])["rig"] == "bench"
+    for spec, match in (("nomodule_xyz:Rig", "cannot import it"), ("damperlab.errors:DamperlabError", "not a damperlab"
+                                                                                                       ".rig.Rig")):
+        err = run(["rig", "run", "--driver", spec, "--damper", "tfx-baseline-thesis", "--sine", "1", "--store", db], capsys, 2)
+        assert match in err.err
+
+
+def test_step_and_csv_trajectories_with_a_preview(capsys, tmp_path):
+    db = tmp_path / "lab.db"
+    out = run_json(["rig", "run", *BASE, "--step", "10 mm", "--store", db, "--json", "--preview", tmp_path / "pv.png"],
+                   capsys)
+    assert out["status"] == "complete" and (tmp_path / "pv.png").stat().st_size > 10_000
+    t = np.arange(0, 1.0, 1e-3)
+    x = 0.039 + 0.01 * np.sin(2 * np.pi * 3 * t) * np.minimum(t / 0.2, 1) ** 2
+    (tmp_path / "traj.csv").write_text("t_s,x_m\n" + "".join(f"{a:.4f},{b:.7f}\n" for a, b in zip(t, x, strict=True)))
+    out = run_json(["rig", "run", *BASE, "--csv", tmp_path / "traj.csv", "--store", db, "--json"], capsys)
+    assert out["status"] == "complete" and out["samples"] == 1999   # 0.999 s at 2 kHz
+    with LabStore(db) as st:
+        m = st.measurement(out["run_id"])
+    # the rig followed the file: LVDT within 0.25 mm of it (the loaded ram's tracking error, about 0.2 mm at
+    # 0.2 m/s in the demo's run figure, plus 4 sigma of the 0.02 mm LVDT noise) ...
+    np.testing.assert_allclose(m.x, np.interp(m.t, t, x), atol=2.5e-4)
+    # ... and not trivially: the RMS deviation is far below the 10 mm amplitude but above the noise alone
+    assert 2e-5 < np.sqrt(np.mean((m.x - np.interp(m.t, t, x)) ** 2)) < 1.5e-4

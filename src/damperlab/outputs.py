@@ -25,7 +25,7 @@ Every file damperlab writes goes through this module:
   to write a table whose sidecar would replace it (:func:`check_sidecar`). The reader takes
   ``run.csv.json`` as the record's metadata by its name (damperlab's, or one the user wrote for
   it), but ``run.json`` only when it says it is damperlab's sidecar; a user's own ``run.json``
-  is left alone (:func:`damperlab.rig.measurement.sidecar_of`).
+  is left alone (:func:`damperlab.measurements.measurement.sidecar_of`).
 * **A file is what its name says** (issue 27). A table is written in the format its
   extension names (:data:`TABLE_SUFFIXES`: CSV, Excel through openpyxl, MATLAB through
   :func:`scipy.io.savemat`, Parquet through pyarrow) by the one writer :func:`write_columns`,

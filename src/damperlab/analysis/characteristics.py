@@ -25,11 +25,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
+from ..measurements.conventions import force_sign
+from ..measurements.measurement import Column, convention_keys, read_table, write_table
 from ..outputs import TABLE_SUFFIXES, check_format, check_sidecar, write_columns, write_sidecar
 from ..params.damper import default_amplitude
 from ..results import Result
-from ..rig.conventions import force_sign
-from ..rig.measurement import Column, convention_keys, read_table, write_table
 
 #: Section 6.2.2: full-stroke sines from 0.1 to 2.5 Hz (geometric spacing: denser at low speed)
 LUT_FREQS_HZ = tuple(float(f) for f in np.round(np.geomspace(0.1, 2.5, 15), 4))
@@ -361,7 +361,7 @@ def pvp_from_measurements(measurements: Sequence, *, cutoff: float | str = "auto
 
     Parameters
     ----------
-    measurements : sequence of damperlab.rig.Measurement
+    measurements : sequence of damperlab.measurements.Measurement
         Measured sine runs at one amplitude.
     cutoff : float or "auto"
         Low-pass cut-off of the force [Hz], or "auto" (residual analysis (3.1), Section 3.4.1).
@@ -374,10 +374,10 @@ def pvp_from_measurements(measurements: Sequence, *, cutoff: float | str = "auto
 
     Returns
     -------
-    (PVP, list of damperlab.rig.Processed)
+    (PVP, list of damperlab.measurements.Processed)
         The PVP and the processed runs.
     """
-    from ..rig.processing import process_measurement
+    from ..measurements.processing import process_measurement
 
     if not measurements:
         raise DamperlabError("a PVP needs at least one sine run")
@@ -387,14 +387,14 @@ def pvp_from_measurements(measurements: Sequence, *, cutoff: float | str = "auto
 
 
 def pvp_from_processed(processed: Sequence) -> PVP:
-    """PVP of cycle-averaged runs (:class:`~damperlab.rig.processing.Processed`), picked in each averaged cycle.
+    """PVP of cycle-averaged runs (:class:`~damperlab.measurements.processing.Processed`), picked in each averaged cycle.
 
     Runs whose amplitudes differ by more than 5 % from their median are
     reported in ``PVP.warnings`` (a PVP compares runs at one amplitude).
 
     Parameters
     ----------
-    processed : sequence of damperlab.rig.Processed
+    processed : sequence of damperlab.measurements.Processed
         Cycle-averaged runs, one point pair per run.
     """
     if not processed:
@@ -501,8 +501,8 @@ class CVP(Result):
         Figure
             The figure holding *ax*.
         """
+        from ..measurements.conventions import force_sign
         from ..plotting import axes, plot_cvp
-        from ..rig.conventions import force_sign
         fig, ax = axes(ax)
         plot_cvp(ax, _closed(self.x), _closed(self.v), force_sign(convention) * _closed(self.F),
                  convention=convention)
@@ -516,8 +516,8 @@ def cvp_of(processed: Any) -> CVP:
 
     Parameters
     ----------
-    processed : damperlab.rig.Processed
-        A processed record (:func:`damperlab.rig.process_measurement`) that was cycle-averaged.
+    processed : damperlab.measurements.Processed
+        A processed record (:func:`damperlab.measurements.process_measurement`) that was cycle-averaged.
 
     Returns
     -------

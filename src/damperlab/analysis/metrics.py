@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
-from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_record
-from ..rig.processing import averaged_cycle
+from ..measurements.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_record
+from ..measurements.processing import averaged_cycle
 
 
 def _pair(measured, predicted) -> tuple[np.ndarray, np.ndarray]:
@@ -181,14 +181,14 @@ def compare_with_model(measurement, params, *, cutoff_hz: float | None = None, o
     seconds out of the comparison (the start-up transient).
 
     A record of one averaged cycle (``damperlab process --out``,
-    :func:`~damperlab.rig.processing.averaged_cycle`) is filtered as one
+    :func:`~damperlab.measurements.processing.averaged_cycle`) is filtered as one
     period and compared over that cycle with the model's steady-state cycle:
     the model runs the cycle ``SETTLE_CYCLES`` times first, from rest, and
     says so in the warnings if its last two cycles still differ.
 
     Parameters
     ----------
-    measurement : damperlab.rig.Measurement
+    measurement : damperlab.measurements.Measurement
         The measured record; its filtered position drives the model.
     params : DamperParams
         The damper to simulate.

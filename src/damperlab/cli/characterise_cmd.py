@@ -42,8 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis.characteristics import cycle_characteristics
-    from ..rig.channels import describe_guess
-    from ..rig.conventions import force_sign, static_gas_force
+    from ..measurements.channels import describe_guess
+    from ..measurements.conventions import force_sign, static_gas_force
 
     for png in (args.plot, args.temperature_plot):
         if png:

@@ -180,7 +180,7 @@ def add_filter_args(p: argparse.ArgumentParser, *, cutoff_default: str = "auto")
                                                                    "; 'auto' for a record sampled too slowly for it")
                         + ")")
     p.set_defaults(cutoff_default=cutoff_default)
-    from ..rig.filtering import THESIS_ORDER  # here, not at the top: scipy is not loaded for --help
+    from ..measurements.filtering import THESIS_ORDER  # here, not at the top: scipy is not loaded for --help
     p.add_argument("--order", default=str(THESIS_ORDER), metavar="N",
                    help=f"Butterworth order, applied forwards and backwards (default {THESIS_ORDER}, Section 3.4.1)")
     p.add_argument("--position-cutoff", metavar="HZ",
@@ -243,12 +243,12 @@ def load_measurement(path: str, resample: bool, args: argparse.Namespace | None 
     """Read one run with the reading options of *args* (:func:`~damperlab.cli.rig_args.add_read_args`)."""
     import dataclasses
 
+    from ..measurements.channels import ReadOptions
+    from ..measurements.channels import load_measurement as _load
+    from ..measurements.sanity import checked
     from ..outputs import current_command
-    from ..rig.channels import ReadOptions
-    from ..rig.channels import load_measurement as _load
-    from ..rig.sanity import checked
     opts = read_options(args) if args is not None else ReadOptions()
-    # the checks of every command that reads a record (damperlab.rig.sanity: refusals and warnings, issue 17)
+    # the checks of every command that reads a record (damperlab.measurements.sanity: refusals and warnings, issue 17)
     return checked(_load(path, dataclasses.replace(opts, resample=resample)), current_command())
 
 
@@ -283,8 +283,8 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
                             "residual analysis instead (--cutoff auto; said for the first such file only)") if w)})
         out.append(_process(m, path, c, order, freq, n_cycles, average, fx, args.cutoff is None))
     if average:
+        from ..measurements.sanity import check_cycles
         from ..outputs import current_command
-        from ..rig.sanity import check_cycles
         for p in out:
             if p.average is not None and not p.average.averaged_before:     # one averaged cycle is one cycle
                 check_cycles(p.measurement.label, p.average.freq, p.measurement.span,
@@ -293,7 +293,7 @@ def process_files(paths: list[str], args: argparse.Namespace, *, average: bool =
 
 
 def _process(m, path: str, cutoff, order: int, freq, n_cycles, average: bool, fx, default: bool):
-    from ..rig.processing import process_measurement
+    from ..measurements.processing import process_measurement
     try:
         return process_measurement(m, cutoff=cutoff, order=order, freq=freq, n_cycles=n_cycles, average=average,
                                    position_cutoff_hz=fx, cutoff_is_default=default)

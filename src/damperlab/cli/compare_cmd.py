@@ -46,17 +46,17 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis.metrics import compare_with_model
+    from ..measurements.averaging import estimate_frequency
+    from ..measurements.processing import averaged_cycle, measurement_warnings
+    from ..measurements.residual import residual_analysis
     from ..plotting import plot_comparisons, plot_enrms_vs_frequency, save
-    from ..rig.averaging import estimate_frequency
-    from ..rig.processing import averaged_cycle, measurement_warnings
-    from ..rig.residual import residual_analysis
 
     for png in (args.plot, args.enrms_plot):
         if png:
             check_figure_path(png)                   # before any work
+    from ..measurements.channels import describe_guess
+    from ..measurements.settings import SettingsLog, params_for_run
     from ..params import parse_set_option
-    from ..rig.channels import describe_guess
-    from ..rig.settings import SettingsLog, params_for_run
 
     base = damper_from_args(args)
     explicit = parse_set_option(args.set)
@@ -86,13 +86,13 @@ def run(args: argparse.Namespace) -> int:
                 f, source = estimate_frequency(m.t, m.x), "detected from the position"
             except DamperlabError:              # any trajectory can be compared; only Fig. 5.7 needs a frequency
                 f, source = None, "none: the position is not periodic"
-                from ..rig.sanity import check_trajectory_cycles
+                from ..measurements.sanity import check_trajectory_cycles
                 check_trajectory_cycles(path, m.x, "compare")       # but not one cycle of a test
                 if args.enrms_plot:
                     raise DamperlabError(f"{path}: --enrms-plot draws E_NRMS against the excitation frequency, but "
                                          "this record's position is not periodic (if it is, give freq_hz in the "
                                          "file's metadata)") from None
-        from ..rig.sanity import check_cycles
+        from ..measurements.sanity import check_cycles
         if averaged_cycle(m) is None:                    # one averaged cycle is compared at its steady state
             check_cycles(path, f, m.span, "compare")
         comparisons.append(c)

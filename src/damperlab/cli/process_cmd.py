@@ -49,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..rig.processing import process_measurement
+    from ..measurements.processing import process_measurement
 
     cutoff, order = cutoff_of(args), parse_order(args.order)
     freq, n_cycles = parse_freq(args.freq), parse_cycles(args.cycles)
@@ -68,13 +68,13 @@ def run(args: argparse.Namespace) -> int:
                                  orders=(1, 2, 3, 4) if args.report else None, position_cutoff_hz=fx)
     except DamperlabError as exc:
         raise named(args.input, exc) from None
-    from ..rig.channels import describe_guess
+    from ..measurements.channels import describe_guess
     pr.to_csv(args.out, convention(args))
     summary = {**pr.summary(), "columns": describe_guess(m), "convention": convention(args),
                "output": str(Path(args.out))}
     write_cycle_outputs([pr], args, summary)
     if args.report:
-        from ..report.rig_section import write_processing_report
+        from ..report.measurements_section import write_processing_report
         summary["report"] = str(write_processing_report(pr, args.report))
     emit_json(summary, omit_absent=True)
     return 0

@@ -13,9 +13,9 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
+from ..measurements.measurement import convention_keys
 from ..params.damper import default_amplitude
 from ..plotting import check_figure_path
-from ..rig.measurement import convention_keys
 from ..units import parse_quantity
 from .common import add_cycle_args, add_filter_args, emit_json, process_files
 from .rig_args import add_convention_args, convention, gas_request, run_settings, write_rows
@@ -97,8 +97,8 @@ def run(args: argparse.Namespace) -> int:
 def _finish_variants(args, variants, pvps) -> int:
     """Several dampers or a sweep: one model PVP each, in one CSV (columns damper, the swept keys, ...) and
     overlaid in one figure (issue 9, item 6)."""
+    from ..measurements.conventions import force_sign
     from ..plotting import plot_pvp_groups, save
-    from ..rig.conventions import force_sign
     if args.lut:
         raise DamperlabError(f"--lut writes one look-up table, but {len(variants)} dampers/settings are given "
                              f"({'; '.join(v.label for v in variants)}); give one")
@@ -142,7 +142,7 @@ def _signed(pvp, sign: float):
 
 
 def _finish(args, pvp, summary: dict, file_warnings: list[str], stroke: dict | None = None) -> None:
-    from ..rig.conventions import force_sign
+    from ..measurements.conventions import force_sign
 
     conv = convention(args)
     sign = force_sign(conv)
@@ -173,7 +173,7 @@ def _group_keys(args, processed) -> list[str]:
                 raise DamperlabError(f"{p.measurement.label}: --group-by {missing[0]!r}: the run has no such setting; "
                                      f"its settings: {have}")
         return keys
-    from ..rig.settings import file_settings
+    from ..measurements.settings import file_settings
     found: list[str] = []
     for p in processed:
         found += [k for k in file_settings(p.measurement.metadata) if k not in found and k != "n_c"]
@@ -185,10 +185,10 @@ def _run_measured(args) -> int:
     import dataclasses
 
     from ..analysis.characteristics import pvp_from_model, pvp_from_processed
+    from ..measurements.conventions import force_sign, static_gas_force
+    from ..measurements.settings import SettingsLog, params_for_run
     from ..params import parse_set_option
     from ..plotting import plot_pvp_groups, save
-    from ..rig.conventions import force_sign, static_gas_force
-    from ..rig.settings import SettingsLog, params_for_run
 
     if args.set and not args.damper:
         raise DamperlabError("--set changes a model parameter; it needs --damper")
@@ -236,7 +236,7 @@ def _run_measured(args) -> int:
                 model = pvp_from_model(params, freqs, amp)
                 tag = var.label if len(variants) > 1 else ""
                 models.append((name, applied, model, tag))
-    from ..rig.channels import describe_guess
+    from ..measurements.channels import describe_guess
     summary: dict = {"source": "measured runs", "runs": [p.measurement.label for p in processed],
                      "columns": {p.measurement.label: describe_guess(p.measurement) for p in processed},
                      "synthetic": any(p.measurement.synthetic for p in processed),

@@ -202,7 +202,7 @@ def run_spec_on_rig(args: argparse.Namespace, params, dims, rig) -> int:
     from ..qa.spec import load_spec
     from ..qa.store import store_batch
     from ..report.qa_report import write_report
-    from ..testrig.store import LabStore
+    from ..rig.store import LabStore
 
     spec = load_spec(args.spec)
     for name in ("amplitude", "preview"):

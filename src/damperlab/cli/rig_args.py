@@ -44,8 +44,8 @@ def add_convention_args(p: argparse.ArgumentParser, *, gas: bool = False) -> Non
 
 
 def read_options(args: argparse.Namespace):
-    from ..rig.channels import ReadOptions
-    from ..rig.profiles import load_profile
+    from ..measurements.channels import ReadOptions
+    from ..measurements.profiles import load_profile
 
     profile = load_profile(getattr(args, "profile", None))
     return ReadOptions(columns=getattr(args, "columns", None), force_positive=getattr(args, "force_positive", None),
@@ -56,8 +56,8 @@ def read_options(args: argparse.Namespace):
 
 def expand_inputs(paths: list[str], args: argparse.Namespace) -> list[str]:
     """Files of the arguments, a folder standing for every run in it (the profile's glob, else every export)."""
-    from ..rig.profiles import load_profile
-    from ..rig.readers import ALL_SUFFIXES, is_export
+    from ..measurements.profiles import load_profile
+    from ..measurements.readers import ALL_SUFFIXES, is_export
 
     profile = load_profile(getattr(args, "profile", None))
     out: list[str] = []
@@ -103,7 +103,7 @@ def write_rows(path: str | Path, rows: list[dict[str, Any]], columns: list[str],
 
 def run_settings(m) -> dict[str, Any]:
     """The settings a run's file name (profile fields) and metadata carry, for tables and legends."""
-    from ..rig.settings import file_settings
+    from ..measurements.settings import file_settings
 
     out: dict[str, Any] = {}
     for k in str(m.metadata.get("filename_fields", "")).split(","):

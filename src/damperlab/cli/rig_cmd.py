@@ -24,7 +24,7 @@ def _add_rig_args(p: argparse.ArgumentParser) -> None:
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--virtual", action="store_true", help="the virtual rig (simulated TU/e rig, Section 3.1)")
     g.add_argument("--driver", metavar="MODULE:CLASS",
-                   help="a driver for real hardware: a damperlab.testrig.Rig subclass, imported and built with the "
+                   help="a driver for real hardware: a damperlab.rig.Rig subclass, imported and built with the "
                         "--driver-arg values (see the README, 'A driver for a real rig')")
     p.add_argument("--driver-arg", action="append", default=[], metavar="KEY=VALUE",
                    help="keyword argument for the --driver class, e.g. host=10.0.0.2 (repeatable)")
@@ -115,7 +115,7 @@ def _req_length(text: str, name: str) -> float:
 
 
 def _dims(args: argparse.Namespace, params, extra: dict[str, float] | None = None):
-    from ..testrig.trajectories import DamperDimensions
+    from ..rig.trajectories import DamperDimensions
     extra = extra or {}
     return DamperDimensions.from_damper(
         params,
@@ -135,7 +135,7 @@ def _int(text: str, name: str) -> int:
 
 def _make_rig(args: argparse.Namespace, params):
     if args.virtual:
-        from ..testrig.virtual import VirtualRig
+        from ..rig.virtual import VirtualRig
         for opt in ("driver_arg",):
             if getattr(args, opt):
                 raise DamperlabError("--driver-arg is for --driver; the virtual rig takes its own options")
@@ -146,7 +146,7 @@ def _make_rig(args: argparse.Namespace, params):
             raise DamperlabError(f"--disconnect-at {args.disconnect_at!r} must be > 0 s")
         return VirtualRig(params, sample_rate=fs, seed=_int(args.seed, "--seed"), realtime=args.realtime,
                           disconnect_at=dis)
-    from ..testrig.interface import Rig
+    from ..rig.interface import Rig
     spec = str(args.driver)
     mod, _, cls = spec.partition(":")
     if not mod or not cls:
@@ -156,7 +156,7 @@ def _make_rig(args: argparse.Namespace, params):
     except (ImportError, AttributeError) as exc:
         raise DamperlabError(f"--driver {spec!r}: cannot import it ({exc})") from None
     if not (isinstance(klass, type) and issubclass(klass, Rig)):
-        raise DamperlabError(f"--driver {spec!r} is not a damperlab.testrig.Rig subclass")
+        raise DamperlabError(f"--driver {spec!r} is not a damperlab.rig.Rig subclass")
     if args.realtime or args.disconnect_at is not None:
         raise DamperlabError("--realtime and --disconnect-at are options of the virtual rig")
     kwargs = {}
@@ -172,7 +172,7 @@ def _make_rig(args: argparse.Namespace, params):
 
 
 def _excitation(args: argparse.Namespace, dims):
-    from ..testrig import trajectories as tr
+    from ..rig import trajectories as tr
     cycles = float(parse_quantity(args.cycles, name="--cycles", expected="dimensionless", default_unit="1"))
     if not (math.isfinite(cycles) and cycles > 0):
         raise DamperlabError(f"--cycles {args.cycles!r} must be a number > 0")
@@ -194,10 +194,10 @@ def _excitation(args: argparse.Namespace, dims):
 def run_one(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..progress import terminal_bar
-    from ..testrig.procedure import Procedure
-    from ..testrig.session import record_run
-    from ..testrig.store import LabStore
-    from ..testrig.trajectories import check_trajectory
+    from ..rig.procedure import Procedure
+    from ..rig.session import record_run
+    from ..rig.store import LabStore
+    from ..rig.trajectories import check_trajectory
 
     if args.preview:
         check_figure_path(args.preview)
@@ -237,10 +237,10 @@ def run_one(args: argparse.Namespace) -> int:
 def run_programme(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..progress import terminal_bar
-    from ..testrig.session import check_programme
-    from ..testrig.session import run_programme as run_all
-    from ..testrig.store import LabStore
-    from ..testrig.trajectories import load_programme
+    from ..rig.session import check_programme
+    from ..rig.session import run_programme as run_all
+    from ..rig.store import LabStore
+    from ..rig.trajectories import load_programme
 
     prog = load_programme(args.programme)
     damper = args.damper or prog.damper
@@ -283,7 +283,7 @@ def run_programme(args: argparse.Namespace) -> int:
 
 
 def list_runs(args: argparse.Namespace) -> int:
-    from ..testrig.store import LabStore
+    from ..rig.store import LabStore
     with LabStore(args.store) as store:
         runs = store.list_runs()
     if args.json:
@@ -296,7 +296,7 @@ def list_runs(args: argparse.Namespace) -> int:
 
 
 def export_run(args: argparse.Namespace) -> int:
-    from ..testrig.store import LabStore
+    from ..rig.store import LabStore
     out = Path(args.out)
     if "://" not in str(args.store) and out.resolve() == Path(args.store).resolve():
         raise DamperlabError(f"--out {args.out} is the store itself; give another file for the export")
@@ -311,7 +311,7 @@ def export_run(args: argparse.Namespace) -> int:
 def limits_figure(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..plotting import plot_limits, save, settings_line
-    from ..testrig.interface import RigLimits
+    from ..rig.interface import RigLimits
 
     check_figure_path(args.out)
     lim = RigLimits()

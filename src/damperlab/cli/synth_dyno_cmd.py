@@ -56,8 +56,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..measurements.crankdyno import DEFAULT_SETTING_KEYS, generate_folder
     from ..params import load_damper
-    from ..rig.crankdyno import DEFAULT_SETTING_KEYS, generate_folder
     from .common import parse_quantity_option
     # a bare number is in in/s (the dyno's unit), a number with a unit is converted: one list may mix them
     speeds = _numbers(args.speeds, "--speeds",

@@ -1,6 +1,6 @@
 """A measurement campaign for the parameter estimation of Section 5.2: runs, their roles, their checks.
 
-A campaign is a folder of rig files (:class:`damperlab.rig.Measurement` CSVs
+A campaign is a folder of rig files (:class:`damperlab.measurements.Measurement` CSVs
 with ``# key: value`` metadata or JSON sidecars) with, optionally, a manifest
 ``campaign.toml`` that lists the runs::
 
@@ -36,10 +36,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, FitWarning, MeasurementWarning, warn
-from ..rig import Measurement
-from ..rig.conventions import flipped_sign
-from ..rig.filtering import lowpass
-from ..rig.sanity import CLIP_RUN, SATURATION_FRACTION, clipped_extremes
+from ..measurements import Measurement
+from ..measurements.conventions import flipped_sign
+from ..measurements.filtering import lowpass
+from ..measurements.sanity import CLIP_RUN, SATURATION_FRACTION, clipped_extremes
 
 ROLES = ("valve", "bleed", "validation", "friction")   # friction: stage 0, slow triangles (fit.friction)
 MANIFEST = "campaign.toml"
@@ -64,7 +64,7 @@ class Run:
     excitation : str
         The excitation, as the manifest or the file's metadata describe it (without a role, a run whose
         excitation starts with "triangle" is a valve or bleed run, any other a validation run).
-    measurement : damperlab.rig.Measurement
+    measurement : damperlab.measurements.Measurement
         The record read from the run's file.
     warnings : tuple of str
         Warnings of reading it (e.g. resampled).
@@ -236,7 +236,7 @@ def check_convention(m: Measurement, name: str) -> None:
     negative in compression, so the force while the rod moves in (v > 0) lies
     below the force while it moves out (v < 0), whatever the gas force. A
     flipped force or position column reverses that order: the one detection of
-    the readers, :func:`damperlab.rig.conventions.flipped_sign`.
+    the readers, :func:`damperlab.measurements.conventions.flipped_sign`.
     """
     sides = flipped_sign(m.x, m.F, m.sample_rate)
     if sides is not None:
@@ -258,10 +258,10 @@ def check_position(m: Measurement, name: str, x_max: float, slack: float = 0.5e-
 
 
 def _read(path: Path, resample: bool, options: Any = None) -> Measurement:
-    """One run, through the readers of :mod:`damperlab.rig.channels` (any export; *options*: ReadOptions)."""
+    """One run, through the readers of :mod:`damperlab.measurements.channels` (any export; *options*: ReadOptions)."""
     if options is None:
         return Measurement.from_csv(path, resample=resample)
-    from ..rig.channels import load_measurement
+    from ..measurements.channels import load_measurement
     return load_measurement(path, dataclasses.replace(options, resample=resample))
 
 
@@ -306,8 +306,8 @@ def load_campaign(path: str | Path, *, resample: bool = False, options: Any = No
     """Read a campaign from a folder (with or without ``campaign.toml``) or from a manifest file.
 
     *resample*: interpolate unevenly sampled runs onto a uniform grid (each such run gets a warning)
-    instead of refusing them (:meth:`damperlab.rig.Measurement.from_csv`). *options*
-    (:class:`damperlab.rig.channels.ReadOptions`: columns, signs, a dyno profile) read each run.
+    instead of refusing them (:meth:`damperlab.measurements.Measurement.from_csv`). *options*
+    (:class:`damperlab.measurements.channels.ReadOptions`: columns, signs, a dyno profile) read each run.
 
     Parameters
     ----------
@@ -316,7 +316,7 @@ def load_campaign(path: str | Path, *, resample: bool = False, options: Any = No
     resample : bool
         Interpolate unevenly sampled runs onto a uniform grid (each such run gets a warning) instead of refusing
         them.
-    options : damperlab.rig.channels.ReadOptions, optional
+    options : damperlab.measurements.channels.ReadOptions, optional
         How to read each run (columns, signs, a dyno profile).
     """
     path = Path(path)

@@ -24,7 +24,7 @@ from scipy.optimize import least_squares
 
 from ..errors import DamperlabError
 from ..excitation import Trajectory
-from ..rig.filtering import filter_measurement
+from ..measurements.filtering import filter_measurement
 from .perrun import FIT_POSITION_CUTOFF_HZ, plateau_masks
 
 #: plateau speed at or below which a run counts as a low-speed (friction) run [m/s]
@@ -107,7 +107,7 @@ def fit_friction(params, measurements, settings=None, *, cutoff_hz: float = FIT_
     ----------
     params : DamperParams
         The damper set.
-    measurements : sequence of damperlab.rig.Measurement
+    measurements : sequence of damperlab.measurements.Measurement
         At least 4 low-speed triangle runs.
     settings : sequence of float, optional
         The bleed setting n_c of each run [clicks] (None: the set's own).

@@ -4,8 +4,8 @@ Chapter 5 estimates four loss coefficients of a damper whose geometry is known (
 type, the bore, rod, stroke and gas charge and the settings on the file names are known; the rest of the
 type's parameter set is replaced by *effective* values (:mod:`damperlab.fit.effective`) fitted to the runs:
 
-1. the runs are read with a dyno profile (:func:`damperlab.rig.channels.load_measurement`); each run's own
-   settings (gas charge, clicks) come from its metadata (:func:`damperlab.rig.settings.params_for_run`);
+1. the runs are read with a dyno profile (:func:`damperlab.measurements.channels.load_measurement`); each run's own
+   settings (gas charge, clicks) come from its metadata (:func:`damperlab.measurements.settings.params_for_run`);
    runs matching a ``hold_out`` glob never enter the fit;
 2. initial guess: a lumped digressive CVP, F_d = c |v|^b per direction (b < 1: digressive), is fitted to the
    measured peak forces and to the prior model's; the prior's port diameters are scaled by the force ratio
@@ -27,7 +27,7 @@ type's parameter set is replaced by *effective* values (:mod:`damperlab.fit.effe
 
 Before all this the template's inside is scaled to the bore, rod and stroke given (:mod:`damperlab.fit.scaling`),
 and a dyno profile whose file-name field holds a quantity mapped to nothing is refused
-(:func:`damperlab.rig.profiles.check_quantities_mapped`). The result is written as a damper set of the type
+(:func:`damperlab.measurements.profiles.check_quantities_mapped`). The result is written as a damper set of the type
 (:func:`write_identified`) with ``[meta] identified_from``.
 """
 from __future__ import annotations
@@ -48,7 +48,7 @@ from scipy import optimize, stats
 
 from ..analysis.metrics import e_nrms, within_stroke
 from ..errors import DamperlabError
-from ..rig.profiles import check_quantities_mapped
+from ..measurements.profiles import check_quantities_mapped
 from .correlations import IDENTIFIABLE_REL_CI
 from .effective import (
     CANDIDATES,
@@ -341,7 +341,7 @@ def _stem(name: str, profile) -> str:
 
 
 def _files(inputs: Sequence[str | Path], profile) -> list[Path]:
-    from ..rig.readers import ALL_SUFFIXES
+    from ..measurements.readers import ALL_SUFFIXES
     out: list[Path] = []
     for item in inputs:
         p = Path(item)
@@ -806,11 +806,11 @@ def read_runs(inputs: Sequence[str | Path], *, profile=None, hold_out: Sequence[
         The dyno profile the runs are read with.
     hold_out : sequence of str
         Globs on the file names of the held-out runs.
-    read_options : damperlab.rig.channels.ReadOptions, optional
+    read_options : damperlab.measurements.channels.ReadOptions, optional
         How to read the runs (the profile is added when it has none).
     """
-    from ..rig.channels import ReadOptions, load_measurement
-    from ..rig.profiles import load_profile
+    from ..measurements.channels import ReadOptions, load_measurement
+    from ..measurements.profiles import load_profile
     prof = load_profile(profile)
     opts = read_options if read_options is not None else ReadOptions(profile=prof)
     if read_options is not None and prof is not None and read_options.profile is None:
@@ -860,17 +860,17 @@ def identify(inputs: Sequence[str | Path], type_name: str, *, profile=None, know
         Most function evaluations of each start's least-squares refinement.
     cross_validate : bool
         Without held-out runs, run leave-one-setting-out cross-validation.
-    read_options : damperlab.rig.channels.ReadOptions, optional
+    read_options : damperlab.measurements.channels.ReadOptions, optional
         How to read the runs (columns, signs); the profile is added.
     seed : int
         Seed of the random starts.
     progress : callable, optional
         Called with a line of text at each step, or None.
     """
+    from ..measurements.filtering import lowpass
+    from ..measurements.settings import SettingsLog, params_for_run
     from ..models import get_model
     from ..params.loader import apply_overrides
-    from ..rig.filtering import lowpass
-    from ..rig.settings import SettingsLog, params_for_run
 
     say = progress or (lambda _text: None)
     t_start = time.perf_counter()

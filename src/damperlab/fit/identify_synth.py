@@ -2,7 +2,7 @@
 
 :func:`hidden_truth` perturbs the inside of a type's bundled set (ports, stacks, needle pitch, blow-off
 preload, friction, gas volume) by known factors; :func:`write_folder` runs it on the crank dyno of
-:mod:`damperlab.rig.crankdyno` (its export format, noise, the settings in the file names) at several
+:mod:`damperlab.measurements.crankdyno` (its export format, noise, the settings in the file names) at several
 speeds, settings and gas charges, and writes the dyno profile that maps the file name's low-speed field
 to the type's own adjuster key. Tests, the benchmark and the demo report use them.
 """
@@ -206,7 +206,7 @@ def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[fl
     training_gas_psi : sequence of float, optional
         The gas charges of the training runs [psi] (None: the first of *gas_psi*).
     """
-    from ..rig.crankdyno import generate
+    from ..measurements.crankdyno import generate
     from .identify import prior_set
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

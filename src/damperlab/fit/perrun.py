@@ -41,9 +41,9 @@ from ..analysis.metrics import e_nrms, e_rms, within_stroke
 from ..errors import CavitationWarning, DamperlabError, FitWarning, UnsteadyRunWarning
 from ..errors import warn as raise_warning
 from ..excitation import Trajectory
+from ..measurements.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_measurement
 from ..models import model_of
 from ..models.monotube_emulsion import MODEL as _EMULSION
-from ..rig.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_measurement
 from ..solve.kernels import NONFINITE, solver_kernels
 from .correlations import covariance_factor
 
@@ -329,7 +329,7 @@ def fit_run(params, measurement, stage: str, *, name: str | None = None, n_c: in
     ----------
     params : DamperParams
         The damper (for stage "bleed": its valve constants already the stage-1 result).
-    measurement : damperlab.rig.Measurement
+    measurement : damperlab.measurements.Measurement
         A constant-velocity triangle run (Fig. 5.2).
     stage : str
         The fit stage (a key of the type's ``fit_stages``, e.g. "valve", "bleed").
@@ -449,7 +449,7 @@ def model_force(params, measurement, stage: str, zetas, *, position_cutoff_hz: f
     ----------
     params : DamperParams
         The damper set.
-    measurement : damperlab.rig.Measurement
+    measurement : damperlab.measurements.Measurement
         The run.
     stage : str
         The fit stage (a key of the type's ``fit_stages``).

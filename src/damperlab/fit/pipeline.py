@@ -30,11 +30,11 @@ import numpy as np
 
 from ..analysis.metrics import compare_with_model
 from ..errors import DamperlabError, warn_all
+from ..measurements.filtering import noise_gains
 from ..params import list_dampers
 from ..params.loader import DamperParams, describe_units
 from ..physics.valves.laws import ignored_keys, ignored_message, valve_law
 from ..results import Result
-from ..rig.filtering import noise_gains
 from .campaign import Campaign, check_position
 from .correlations import CONSTANTS, CORRELATIONS, CorrelationFit, fit_identified
 from .perrun import RunFit, fit_run
@@ -327,16 +327,16 @@ def noise_split(measurement, comparison) -> tuple[float, float]:
 
     The white load-cell noise sigma is estimated from what the filter removed,
     RMS(F_raw - F_filtered) = g_removed sigma, and what it passes is
-    g_passed sigma (:func:`damperlab.rig.filtering.noise_gains`, Section 3.4.1).
+    g_passed sigma (:func:`damperlab.measurements.filtering.noise_gains`, Section 3.4.1).
 
     Parameters
     ----------
-    measurement : damperlab.rig.Measurement
+    measurement : damperlab.measurements.Measurement
         The raw run.
     comparison : damperlab.analysis.Comparison
         Its comparison with the model (cut-off [Hz], order, E_RMS [N]).
     """
-    from ..rig.filtering import lowpass
+    from ..measurements.filtering import lowpass
     fs = measurement.sample_rate
     Ff = lowpass(measurement.F, fs, comparison.cutoff_hz, comparison.order)
     passed, removed = noise_gains(comparison.order, comparison.cutoff_hz, fs)
@@ -347,7 +347,7 @@ def noise_split(measurement, comparison) -> tuple[float, float]:
 
 def _run_params(params, run, explicit, log):
     """*params* with the run's own settings (gas charge, adjusters; n_c goes by the run's role separately)."""
-    from ..rig.settings import params_for_run
+    from ..measurements.settings import params_for_run
     p, _ = params_for_run(params, run.measurement, explicit, log)
     return p
 
@@ -376,10 +376,10 @@ def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, lo
         For synthetic runs, the damper they were made from.
     explicit : mapping, optional
         The ``--set`` overrides, which win over each run's own settings.
-    log : damperlab.rig.settings.SettingsLog, optional
+    log : damperlab.measurements.settings.SettingsLog, optional
         Collects the settings used and their warnings (None: a new one).
     """
-    from ..rig.settings import SettingsLog
+    from ..measurements.settings import SettingsLog
     log = log if log is not None else SettingsLog()
     out = []
     for r in runs:
@@ -452,7 +452,7 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     max_enrms : float
         The verdict's threshold on each held-out run's E_NRMS (5.7), a fraction (:mod:`damperlab.fit.verdict`).
     """
-    from ..rig.settings import SettingsLog
+    from ..measurements.settings import SettingsLog
     check_max_enrms(max_enrms)
     check_fittable(params)
     log = SettingsLog()

@@ -28,8 +28,8 @@ import math
 from pathlib import Path
 
 from ..excitation import Sine, Triangle
-from ..rig import synthesize
-from ..rig.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+from ..measurements import synthesize
+from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
 from .campaign import write_manifest
 
 #: a triangle's amplitude: long enough for about 0.3 s of constant speed per direction, at most 30 mm
@@ -179,8 +179,8 @@ def synthesize_run(params, spec: RunSpec, *, seed: int = 0, force_noise_N: float
         RMS of the LVDT noise [m].
     sample_rate : float
         Sampling rate [Hz].
-    disturbance : None, bool, float or damperlab.rig.Disturbance
-        A sinusoidal force disturbance (:func:`damperlab.rig.synthesize`).
+    disturbance : None, bool, float or damperlab.measurements.Disturbance
+        A sinusoidal force disturbance (:func:`damperlab.measurements.synthesize`).
     """
     # a type without the bleed needle (a remote reservoir's adjusters) is measured at its own settings
     p = params.replace(n_c=spec.n_c) if "n_c" in params.values else params

@@ -34,7 +34,7 @@ class Workbench:
 
     def __init__(self, store_path: str | Path, workdir: str | Path, *, damper: str = "tfx-baseline"):
         from ..params import load_damper
-        from ..testrig import LabStore
+        from ..rig import LabStore
         self.work = WorkFolder(workdir)
         self.store_path = str(store_path)
         self.store = LabStore(store_path, create=True)
@@ -228,7 +228,7 @@ def rig_page(wb: Workbench) -> None:
         chart.options["series"][1]["data"] = [[float(a), float(b)] for a, b in zip(t, F, strict=True)]
         # the axes span the signals with a minimum range (LIVE_FLOORS), so that the noise at rest is not drawn as
         # a full-height wave: 2 mm is 100 times the LVDT's 20 um rms, 50 N holds the load cell's 8 N rms within
-        # +-3 sigma (damperlab.rig.synthetic's noise defaults, which the virtual rig uses)
+        # +-3 sigma (damperlab.measurements.synthetic's noise defaults, which the virtual rig uses)
         for axis, values, floor in ((chart.options["yAxis"][0], r, LIVE_FLOORS[0]),
                                     (chart.options["yAxis"][1], F, LIVE_FLOORS[1])):
             if len(values):

@@ -596,11 +596,11 @@ def measurements_page(wb) -> None:
     from nicegui import events, ui
 
     from ..analysis import compare_with_model, pvp_from_processed
+    from ..measurements.channels import ReadOptions, load_measurement
+    from ..measurements.processing import process_measurement
+    from ..measurements.profiles import list_profiles, load_profile
+    from ..measurements.sanity import checked
     from ..plotting import plot_cvp
-    from ..rig.channels import ReadOptions, load_measurement
-    from ..rig.processing import process_measurement
-    from ..rig.profiles import list_profiles, load_profile
-    from ..rig.sanity import checked
     from .app import _card, frame
     frame(wb, "measurements")
     holder: dict = {}
@@ -676,7 +676,7 @@ def measurements_page(wb) -> None:
             m = checked(load_measurement(path, ReadOptions(profile=prof)))
             pr = process_measurement(m, cutoff=cut, average=True)
             job.progress((k + 0.5) / len(names), f"model against {name}")
-            from ..rig.settings import SettingsLog, params_for_run
+            from ..measurements.settings import SettingsLog, params_for_run
             p_run, _ = params_for_run(params, m, {}, SettingsLog())
             cmp = compare_with_model(m, p_run, cutoff_hz=pr.residual.cutoff_hz)
             out.append((name, pr, cmp, p_run))

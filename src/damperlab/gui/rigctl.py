@@ -1,9 +1,9 @@
 """The rig pages' server side: one rig, one procedure, one lab store, shared by every browser tab.
 
-Everything goes through :mod:`damperlab.testrig`: the buttons call the :class:`~damperlab.testrig.Procedure`
+Everything goes through :mod:`damperlab.rig`: the buttons call the :class:`~damperlab.rig.Procedure`
 steps, whether a button is enabled and why not comes from :meth:`Procedure.refusal`, the trajectory check
-is :meth:`Procedure.set_trajectory` (:func:`~damperlab.testrig.check_trajectory`), runs are written with
-:class:`~damperlab.testrig.session.Recorder`. No state machine lives here; this module only runs the steps
+is :meth:`Procedure.set_trajectory` (:func:`~damperlab.rig.check_trajectory`), runs are written with
+:class:`~damperlab.rig.session.Recorder`. No state machine lives here; this module only runs the steps
 that move the ram in a worker thread (so stop and emergency stop stay clickable) and keeps the streamed
 samples for the live panel.
 """
@@ -19,9 +19,9 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Excitation
-from ..testrig import Chunk, DamperDimensions, LabStore, Procedure, VirtualRig
-from ..testrig.procedure import MOTION_STATES
-from ..testrig.session import Recorder
+from ..rig import Chunk, DamperDimensions, LabStore, Procedure, VirtualRig
+from ..rig.procedure import MOTION_STATES
+from ..rig.session import Recorder
 
 #: the buttons of panels 5-7, in the order of Section 3.3, with their labels
 STEPS: tuple[tuple[str, str], ...] = (
@@ -181,7 +181,7 @@ class RigController:
 
     def set_trajectory(self, kind: str, amplitude_mm: float, freq_hz: float, cycles: float):
         """Panel 4: the trajectory, checked against every limit before anything moves; the preview or None."""
-        from ..testrig.trajectories import sine, triangle
+        from ..rig.trajectories import sine, triangle
         dims = self.proc.dims
         try:
             if dims is None:

@@ -1,5 +1,5 @@
 """damperlab's figures, as the thesis draws them: every matplotlib call of damperlab lives here (and in the
-report and CLI front ends), none in the numerical modules (physics, rig, analysis, fit, vehicle, solve, testrig,
+report and CLI front ends), none in the numerical modules (physics, measurements, analysis, fit, vehicle, solve, rig,
 sweep, design).
 
 Every plot function takes ``ax=None`` (one panel) or ``fig=None`` (several panels), draws onto the caller's

@@ -65,7 +65,7 @@ def plot_deviation(av: Any, fig: Any = None, *, title: str = "") -> Any:
 
     Parameters
     ----------
-    av : damperlab.rig.CycleAverage
+    av : damperlab.measurements.CycleAverage
         The averaged cycle: its deviation R(N_avg) [N] and noise estimates [N].
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (None: a new one).
@@ -109,7 +109,7 @@ def plot_averaged_cycles(av: Any, fig: Any = None, *, counts: tuple[int, ...] = 
 
     Parameters
     ----------
-    av : damperlab.rig.CycleAverage
+    av : damperlab.measurements.CycleAverage
         The averaged cycle and its single cycles.
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (None: a new one).
@@ -279,8 +279,8 @@ def plot_limits(ax: Any = None, dims: Any = None, limits: Any = None, *,
     title : str
         Title of the axes.
     """
-    from ..testrig.interface import RigLimits
-    from ..testrig.trajectories import force_limited_speed
+    from ..rig.interface import RigLimits
+    from ..rig.trajectories import force_limited_speed
     own = ax is None
     lim = limits or RigLimits()
     f = np.logspace(-1, math.log10(lim.bandwidth_hz * 1.5), 400)

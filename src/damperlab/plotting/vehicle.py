@@ -39,7 +39,7 @@ def figure_folder(outdir) -> Path:
 
 def _force_label(convention: str, what: str = "damper force F") -> tuple[float, str]:
     """(sign to apply to the model's force F, the axis label in kN): thesis F < 0 in compression (4.5), dyno F > 0."""
-    from ..rig.conventions import force_sign
+    from ..measurements.conventions import force_sign
     sign = force_sign(convention)
     return sign, force_label(convention, what).replace("[N]", "[kN]").replace("  (", "\n(")
 

@@ -3,7 +3,7 @@
 Each run is processed as ``damperlab pvp`` processes it (Section 3.4: the zero-phase Butterworth at the thesis'
 220 Hz, the last ``spec.cycles`` complete cycles averaged; the force at the compression and at the rebound
 velocity peak picked by :func:`damperlab.analysis.characteristics.pvp_from_cycles`), the static gas force of
-the averaged cycle subtracted when ``spec.gas = "subtract"`` (:func:`damperlab.rig.conventions.static_gas_force`).
+the averaged cycle subtracted when ``spec.gas = "subtract"`` (:func:`damperlab.measurements.conventions.static_gas_force`).
 Each of the run's two points is matched to the target of its direction whose velocity lies within
 ``spec.velocity_tolerance`` of the point's peak speed.
 
@@ -32,13 +32,13 @@ import numpy as np
 
 from ..analysis.characteristics import pvp_from_cycles
 from ..errors import DamperlabError, DamperlabWarning
-from ..rig.averaging import average_cycles
-from ..rig.channels import ReadOptions, load_measurement
-from ..rig.conventions import static_gas_force
-from ..rig.filtering import THESIS_ORDER, filter_record
-from ..rig.measurement import Measurement
-from ..rig.processing import process_measurement
-from ..rig.sanity import checked
+from ..measurements.averaging import average_cycles
+from ..measurements.channels import ReadOptions, load_measurement
+from ..measurements.conventions import static_gas_force
+from ..measurements.filtering import THESIS_ORDER, filter_record
+from ..measurements.measurement import Measurement
+from ..measurements.processing import process_measurement
+from ..measurements.sanity import checked
 from .parts import SERIAL_KEY, RunRef, expand_parts, serial_of
 from .spec import Direction, Gas, Repeats, Spec, Target
 from .stats import Capability, batch_yield, capability

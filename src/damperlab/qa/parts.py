@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
-from ..rig.readers import is_export
+from ..measurements.readers import is_export
 
 #: the metadata key (a profile's file-name field or a sidecar key) that holds a part's serial number
 SERIAL_KEY = "serial"

@@ -1,6 +1,6 @@
 """A spec run as a programme on the test rig (issue 26): for each part installed, one sine per target speed at the
 spec's stroke (``spec.cycles`` + 1 cycles: the first carries the start-up), every run checked against the rig's
-limits before the ram moves (:func:`damperlab.testrig.session.check_programme`), run through the procedure of
+limits before the ram moves (:func:`damperlab.rig.session.check_programme`), run through the procedure of
 Section 3.3 and kept in the lab store, then the part judged as soon as its last run is in.
 """
 from __future__ import annotations
@@ -9,9 +9,9 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from ..errors import DamperlabError
-from ..testrig.session import check_programme, run_programme
-from ..testrig.store import LabStore
-from ..testrig.trajectories import DamperDimensions, ProgrammeRun, sine
+from ..rig.session import check_programme, run_programme
+from ..rig.store import LabStore
+from ..rig.trajectories import DamperDimensions, ProgrammeRun, sine
 from .judge import BatchResult, PartVerdict, Refusal, RunPoint, judge_part, run_points, temperature_refusal
 from .spec import Spec
 from .synthetic import sine_freq

@@ -1,5 +1,5 @@
 """Production-test verdicts in the lab store (issue 26): one row per judged part in the table
-``damperlab_qa_results`` of a :class:`~damperlab.testrig.store.LabStore` (SQLite by default, any SQLAlchemy
+``damperlab_qa_results`` of a :class:`~damperlab.rig.store.LabStore` (SQLite by default, any SQLAlchemy
 database), beside the store's rig runs.
 
 Each row holds the part's serial, its verdict, the spec's name, its :attr:`~damperlab.qa.spec.Spec.hash` and the
@@ -18,7 +18,7 @@ from typing import Any
 import sqlalchemy as sa
 
 from ..errors import DamperlabError
-from ..testrig.store import LabStore
+from ..rig.store import LabStore
 from .judge import BatchResult, PartVerdict, PointVerdict
 from .spec import parse_spec
 

@@ -1,7 +1,7 @@
 """Synthetic production runs (issue 26): a damper set simulated as the rig would test it, for spec-from, the
 tests, the demo and the benchmark.
 
-:func:`sine_run` is one test sine of the spec at a peak speed (synthetic rig, :func:`damperlab.rig.synthetic.
+:func:`sine_run` is one test sine of the spec at a peak speed (synthetic rig, :func:`damperlab.measurements.synthetic.
 synthesize`, with sensor noise); :func:`design_points` the noise-free points of a damper set as a part of that set
 would be judged (what ``damperlab qa spec-from`` writes as targets); :func:`write_batch` a batch of parts whose
 shim-stack stiffness (k_s_c, k_s_r, (B.6)) and bleed diameter (D_b, (4.34)) are scattered around the set's
@@ -19,9 +19,9 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Sine
+from ..measurements.measurement import Measurement, write_table
+from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, synthesize
 from ..params import DamperParams
-from ..rig.measurement import Measurement, write_table
-from ..rig.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, synthesize
 from .judge import RunPoint, cycle_points
 from .spec import Gas
 

@@ -1,6 +1,6 @@
 """Demo section: a crank dyno's files read as they come (issue 12), with the generator's known truth.
 
-A folder of synthetic crank-dyno exports (:mod:`damperlab.rig.crankdyno`: ISO time stamps at 300 Hz,
+A folder of synthetic crank-dyno exports (:mod:`damperlab.measurements.crankdyno`: ISO time stamps at 300 Hz,
 volt and engineering columns, force positive in compression, a slider crank, settings in the file
 names) is read through a dyno profile, cycle-averaged on the phase grid, and shown as the user of
 such a dyno expects: the CVP of one run, the PVPs of two needle settings overlaid with the model's at
@@ -44,13 +44,13 @@ def section(report: Report, quick: bool = False) -> None:
         pvp_from_processed,
     )
     from ..analysis.temperature import slope
+    from ..measurements.channels import load_measurement
+    from ..measurements.crankdyno import generate, generate_folder
+    from ..measurements.processing import process_measurement
+    from ..measurements.profiles import load_profile
+    from ..measurements.settings import params_for_run
     from ..params import load_damper
     from ..plotting import plot_cycles, plot_force_temperature, plot_pvp_groups, save
-    from ..rig.channels import load_measurement
-    from ..rig.crankdyno import generate, generate_folder
-    from ..rig.processing import process_measurement
-    from ..rig.profiles import load_profile
-    from ..rig.settings import params_for_run
 
     base = load_damper("tfx-baseline")
     folder = Path(report.outdir) / "crank_dyno"

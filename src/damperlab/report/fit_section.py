@@ -421,7 +421,7 @@ def section(report: Report, quick: bool = False, params=None) -> None:
 def _unmodelled(report: Report, base, truth, design, d: Path, clean: CampaignFit) -> None:
     """Fit a campaign whose truth has physics the fitted model lacks: seal friction and a 5 Hz rig wave."""
     from ..fit.synth import write_campaign
-    from ..rig.synthetic import Disturbance
+    from ..measurements.synthetic import Disturbance
     rough = truth.replace(F_f=40.0)
     write_campaign(rough, d, [s for s in design if s.role != "validation"] +
                    [s for s in design if s.role == "validation"], seed=7, disturbance=Disturbance(25.0, 5.0))

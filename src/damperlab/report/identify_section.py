@@ -16,7 +16,7 @@ def section(report, quick: bool = False, params=None) -> None:
         "`damperlab identify` fits the effective inside of a sealed damper of a known type (port areas, stack "
         "stiffness and preload, the throttle area against clicks, friction, gas volume) to dyno runs, knowing only "
         "its bore, rod, stroke, the gas charge and the clicks on the file names. Here the runs are synthetic crank-"
-        "dyno files (damperlab.rig.crankdyno: slider-crank motion, 300 Hz, 3 N load-cell noise) of a hidden "
+        "dyno files (damperlab.measurements.crankdyno: slider-crank motion, 300 Hz, 3 N load-cell noise) of a hidden "
         f"{type_name} whose inside differs from the bundled set by known factors "
         f"({', '.join(f'{k} x{v:g}' for k, v in TRUTH_FACTORS.items() if k in ('D_wp', 'D_wp_r', 'k_s_c', 'k_s_r', 'P', 'L_gas0'))}"
         f", F_f = {TRUTH_FRICTION_N:g} N). Training: two settings at the first gas charge; held out (never "

@@ -1,27 +1,28 @@
-"""Rig data: measurement files, noise reduction (Section 3.4) and a synthetic rig.
+"""The test rig of chapter 3: the rig interface, a virtual rig, trajectories within the limits, the
+operating and safety procedure of Section 3.3 and the lab store.
 
-Pipeline: :class:`Measurement` (read/validate a CSV) -> :func:`residual_analysis`
-(Winter, 3.4.1) -> :func:`filter_record` (zero-phase Butterworth, velocity from
-the filtered position) -> :func:`average_cycles` (3.4.2); :func:`process_measurement`
-runs the chain. :func:`synthesize` makes rig-like records from a model run.
+- :class:`Rig` (interface), :class:`VirtualRig` (Section 3.1, Table 3.1);
+- :mod:`~damperlab.rig.trajectories`: sine, smoothed triangle, step, PVP programme, CSV; preview
+  and limit checks; Fig. 3.3 is :func:`damperlab.plotting.plot_limits`;
+- :class:`Procedure`: the state machine of Section 3.3;
+- :class:`LabStore`: SQLite or any SQLAlchemy database;
+- :func:`record_run`, :func:`run_programme`: runs through the procedure into the store.
 """
-from .averaging import CycleAverage, average_cycles, estimate_frequency
-from .filtering import (
-    THESIS_CUTOFF_HZ,
-    THESIS_ORDER,
-    FilteredRecord,
-    derivative,
-    filter_measurement,
-    filter_record,
-    lowpass,
-    noise_gains,
+from .interface import Chunk, EmergencyStop, Rig, RigDisconnected, RigError, RigLimits, RigStatus
+from .procedure import MOTION_STATES, Procedure, ProcedureError, RunData, finish, prepare, run_scripted
+from .session import check_programme, record_run, run_programme
+from .store import LabStore, damper_hash
+from .trajectories import (
+                           DamperDimensions,
+                           LimitError,
+                           Preview,
+                           Programme,
+                           check_trajectory,
+                           load_programme,
 )
-from .measurement import Measurement, read_table, write_table
-from .processing import Processed, process_measurement
-from .residual import ResidualAnalysis, residual, residual_analysis
-from .synthetic import Disturbance, synthesize
+from .virtual import VirtualRig, linear_damper
 
-__all__ = ["Measurement", "read_table", "write_table", "lowpass", "derivative", "noise_gains", "filter_record",
-           "filter_measurement", "FilteredRecord", "THESIS_CUTOFF_HZ", "THESIS_ORDER", "residual",
-           "residual_analysis", "ResidualAnalysis", "average_cycles", "estimate_frequency", "CycleAverage",
-           "process_measurement", "Processed", "synthesize", "Disturbance"]
+__all__ = ["Rig", "RigLimits", "RigStatus", "Chunk", "RigError", "RigDisconnected", "EmergencyStop", "VirtualRig",
+           "linear_damper", "Procedure", "ProcedureError", "RunData", "MOTION_STATES", "prepare", "finish",
+           "run_scripted", "LabStore", "damper_hash", "DamperDimensions", "LimitError", "Preview", "Programme",
+           "check_trajectory", "load_programme", "record_run", "check_programme", "run_programme"]

@@ -192,7 +192,7 @@ class SimResult(Result):
         convention : str
             ``"thesis"`` or ``"dyno"``.
         """
-        from ..rig.conventions import force_sign
+        from ..measurements.conventions import force_sign
         if force_sign(convention) > 0:
             return self
         data = self.data.copy()
