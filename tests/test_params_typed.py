@@ -48,7 +48,7 @@ def test_field_comments_carry_the_schema_units():
     """The comment above each field starts with the key's SI unit, as the schema's dimension gives it."""
     import inspect
 
-    from damperlab.params.loader import _si_unit
+    from damperlab.params.loader import si_unit
     src = inspect.getsource(DamperParams).splitlines()
     by_name = {k.name: k for s in SCHEMAS.values() for k in s.keys}
     for i, line in enumerate(src):
@@ -56,7 +56,7 @@ def test_field_comments_carry_the_schema_units():
         if name in by_name and "field(init=False" in line:
             comment = src[i - 1].strip()
             k = by_name[name]
-            unit = _si_unit(k.dimension)
+            unit = si_unit(k.dimension)
             if k.choices:
                 assert comment.startswith("#: one of"), name
             elif k.integer:

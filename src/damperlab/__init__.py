@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 from . import _numba_env  # noqa: F401  (first: numba's cache must work before any kernel compiles)
 from ._version import __version__
+from .caches import clear_caches
 from .errors import (
     CavitationWarning,
     DamperlabError,
@@ -59,7 +60,7 @@ def __dir__() -> list[str]:
 
 
 # DamperParams is reachable as damperlab.DamperParams (for annotations) but is built by load_damper, not exported
-__all__ = ["DamperlabError", "Sine", "Step", "Trajectory", "Triangle", "list_dampers",
+__all__ = ["DamperlabError", "clear_caches", "Sine", "Step", "Trajectory", "Triangle", "list_dampers",
            "load_damper", "SimResult", "simulate", "__version__"]
 __all__ += ["DamperlabWarning", "CavitationWarning", "OverPressureWarning", "ShimLiftWarning", "ShimContactWarning",
             "DischargeCoefficientWarning", "IntegrationWarning", "UnsteadyRunWarning", "LimitWarning", "MeasurementWarning",

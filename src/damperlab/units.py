@@ -12,7 +12,7 @@ import re
 from .errors import DamperlabError
 
 # unit -> (factor to SI, dimension)
-_UNITS: dict[str, tuple[float, str]] = {
+UNIT_TABLE: dict[str, tuple[float, str]] = {
     "m": (1.0, "length"), "mm": (1e-3, "length"), "cm": (1e-2, "length"), "um": (1e-6, "length"),
     "m2": (1.0, "area"), "mm2": (1e-6, "area"), "cm2": (1e-4, "area"),
     "m3": (1.0, "volume"), "mm3": (1e-9, "volume"), "cm3": (1e-6, "volume"), "l": (1e-3, "volume"),
@@ -55,17 +55,17 @@ def dimension_of(unit: str) -> str:
         A unit, e.g. "mm", "bar", "N*s/m".
     """
     u = _ALIASES.get(unit.strip(), unit.strip())
-    if u not in _UNITS:
-        raise DamperlabError(f"unit {unit!r} is unknown; known units: {', '.join(sorted(_UNITS))}")
-    return _UNITS[u][1]
+    if u not in UNIT_TABLE:
+        raise DamperlabError(f"unit {unit!r} is unknown; known units: {', '.join(sorted(UNIT_TABLE))}")
+    return UNIT_TABLE[u][1]
 
 
 def to_si(value: float | str, unit: str, *, name: str = "value", expected: str | None = None) -> float:
     """Convert *value* in *unit* to SI; check its dimension against *expected* when given."""
     u = _ALIASES.get(unit.strip(), unit.strip())
-    if u not in _UNITS:
-        raise DamperlabError(f"{name}: unit {unit!r} is unknown; known units: {', '.join(sorted(_UNITS))}")
-    factor, dim = _UNITS[u]
+    if u not in UNIT_TABLE:
+        raise DamperlabError(f"{name}: unit {unit!r} is unknown; known units: {', '.join(sorted(UNIT_TABLE))}")
+    factor, dim = UNIT_TABLE[u]
     if expected is not None and dim != expected:
         what = name.rsplit(": ", 1)[-1]       # "file.toml: p_gas0" -> "p_gas0 must be a pressure"
         raise DamperlabError(f"{name}: unit {unit!r} is a {dim}, but {what} must be a {expected}")

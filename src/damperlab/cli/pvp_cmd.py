@@ -131,8 +131,8 @@ def _finish_variants(args, variants, pvps) -> int:
 
 def _stroke(params) -> dict:
     """The damper's stroke for a look-up table's sidecar (``ride --damper lut:FILE`` rides with it)."""
-    from ..vehicle.dampers import _stroke_of
-    l_ext, x_max = _stroke_of(params)
+    from ..vehicle.dampers import stroke_of
+    l_ext, x_max = stroke_of(params)
     return {"damper": params.name, "L_ext_m": round(l_ext, 9), "x_max_m": round(x_max, 9)}
 
 

@@ -13,8 +13,8 @@ _DERIVED = ("derived from", "equal to D_wp", "computed from [stack.")
 
 def _unit(dimension: str) -> str:
     """The SI unit (factor 1) that damperlab's unit table gives *dimension* (values are held in it)."""
-    from ..units import _UNITS
-    for name, (factor, dim) in _UNITS.items():
+    from ..units import UNIT_TABLE
+    for name, (factor, dim) in UNIT_TABLE.items():
         if dim == dimension and factor == 1.0:
             return name
     return _SI.get(dimension, "1")

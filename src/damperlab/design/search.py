@@ -345,7 +345,7 @@ class Problem:
 
 def parse_design_vary(spec: str, base: Any) -> Knob | str:
     """``KEY`` (its schema bounds), ``KEY=LO:HI`` or ``stack.DIRECTION``; returns a Knob or the direction."""
-    from ..sweep.variants import STACK_KEYS, _number
+    from ..sweep.variants import STACK_KEYS, variant_number
     name, eq, rhs = (s.strip() for s in spec.partition("="))
     if name in STACK_KEYS:
         if eq:
@@ -360,7 +360,7 @@ def parse_design_vary(spec: str, base: Any) -> Knob | str:
         parts = rhs.split(":")
         if len(parts) != 2:
             raise DamperlabError(f"--vary {spec!r}: a search range is KEY=LO:HI")
-        lo, hi = sorted((_number(spec, key, parts[0]), _number(spec, key, parts[1])))
+        lo, hi = sorted((variant_number(spec, key, parts[0]), variant_number(spec, key, parts[1])))
         if not lo < hi:
             raise DamperlabError(f"--vary {spec!r}: the range {lo:g}:{hi:g} is empty; give LO < HI")
         for v in (lo, hi):

@@ -465,7 +465,7 @@ def known_from_file(path: str | Path, type_name: str) -> dict[str, Any]:
         The damper type being identified (``--type``).
     """
     from ..models import get_model
-    from ..params.loader import _choice_index, _value_from_entry, coerce_value, read_toml
+    from ..params.loader import choice_index, coerce_value, read_toml, value_from_entry
     from ..params.schema import schema_for
     get_model(type_name)
     p = Path(path)
@@ -497,11 +497,11 @@ def known_from_file(path: str | Path, type_name: str) -> dict[str, Any]:
         if isinstance(entry, str) and not key.choices:
             out[k] = coerce_value(key, entry, f"{label}: {k}")
         elif isinstance(entry, str):
-            out[k] = _choice_index(key, entry, f"{label}")
+            out[k] = choice_index(key, entry, f"{label}")
         else:
             if isinstance(entry, Mapping) and not entry.get("source"):
                 entry = {**entry, "source": f"given in {p.name}"}
-            out[k] = _value_from_entry(key, entry, label)[0]
+            out[k] = value_from_entry(key, entry, label)[0]
     return out
 
 

@@ -47,7 +47,7 @@ class Workbench:
         self.store.close()
 
 
-def _card(title: str):
+def section_card(title: str):
     from nicegui import ui
     c = ui.card().classes("w-full")
     with c:
@@ -101,7 +101,7 @@ def rig_page(wb: Workbench) -> None:
 
     with ui.row().classes("w-full no-wrap items-start"):
         with ui.column().classes("w-1/3"):
-            with _card("1 · Target PC (connection)"):
+            with section_card("1 · Target PC (connection)"):
                 ui.label("target: damperlab virtual rig (PI + feed-forward ram, Table 3.1 limits)") \
                     .classes("text-caption")
                 conn = ui.label().props('data-testid="conn-status"')
@@ -110,7 +110,7 @@ def rig_page(wb: Workbench) -> None:
                     ui.button("Disconnect", on_click=rc.disconnect, color="grey").props('data-testid="disconnect" no-caps')
                 ui.label(f"specimen: damper model {rc.params.name}").classes("text-caption") \
                     .props('data-testid="specimen"')
-            with _card("2 · Damper dimensions"):
+            with section_card("2 · Damper dimensions"):
                 L_ext = (getattr(rc.params, "L_ext", None) or 0.410) * 1e3
                 with ui.row():
                     lmax = ui.number("L_max [mm]", value=round(L_ext, 3), format="%.1f").props('data-testid="lmax"')
@@ -121,7 +121,7 @@ def rig_page(wb: Workbench) -> None:
                 ui.button("Set", on_click=lambda: rc.set_dimensions(lmax.value, lmin.value, margin.value)) \
                     .props('data-testid="set-dims" no-caps')
                 limits = ui.label().classes("text-caption").props('data-testid="ram-limits"')
-            with _card("5-7 · Procedure (Section 3.3)"):
+            with section_card("5-7 · Procedure (Section 3.3)"):
                 prompt = ui.label().classes("text-weight-medium text-primary").props('data-testid="prompt"')
                 with ui.grid(columns=3).classes("items-start gap-2"):
                     for step, label in STEPS[:7]:
@@ -146,7 +146,7 @@ def rig_page(wb: Workbench) -> None:
                 note = ui.input("operator note (saved with the run)").classes("w-full")
                 note.bind_value(rc, "note")
         with ui.column().classes("w-2/3"):
-            with _card("3 · Live signals: LVDT position and load cell"):
+            with section_card("3 · Live signals: LVDT position and load cell"):
                 readout = ui.label().props('data-testid="readout"').classes("text-mono")
                 chart = ui.echart({
                     "animation": False, "legend": {"data": ["position [mm]", "force [N]"], "top": 0},
@@ -159,7 +159,7 @@ def rig_page(wb: Workbench) -> None:
                                {"name": "force [N]", "type": "line", "showSymbol": False, "yAxisIndex": 1,
                                 "data": []}]}).classes("w-full h-56").props('data-testid="live-chart"')
                 samples = ui.label().classes("text-caption").props('data-testid="samples"')
-            with _card("4 · Motion: type, amplitude, frequency; preview and limit check"):
+            with section_card("4 · Motion: type, amplitude, frequency; preview and limit check"):
                 with ui.row():
                     kind = ui.select({"sine": "sine", "triangle": "smoothed triangle"}, value="sine",
                                      label="type").props('data-testid="motion-type"')
@@ -271,7 +271,7 @@ def runs_page(wb: Workbench) -> None:
     frame(wb, "runs")
     cols = [{"name": k, "label": k, "field": k, "sortable": True} for k in
             ("run_id", "started_utc", "damper", "n_c", "trajectory", "status", "n_samples", "operator_note")]
-    with _card("Runs in the lab store " + wb.store_path):
+    with section_card("Runs in the lab store " + wb.store_path):
         with ui.row().classes("items-end"):
             damper = ui.select([""], value="", label="damper").classes("w-48").props('data-testid="filter-damper"')
             settings = ui.input("settings (e.g. n_c=20, sine 2 Hz)").props('data-testid="filter-settings"')

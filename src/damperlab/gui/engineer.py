@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..params.export import DISPLAY_UNITS
-from ..params.loader import _si_unit, find_set
+from ..params.loader import find_set, si_unit
 from ..units import dimension_of, to_si
 from . import figs
 from .files import PathRefused, safe_name, slug
@@ -115,7 +115,7 @@ def set_units(choice: str, params, wb=None) -> dict[str, str]:
             ok = bool(unit) and dimension_of(unit) == k.dimension
         except DamperlabError:
             ok = False
-        out[k.name] = unit if ok else PAGE_UNITS.get(k.dimension, _si_unit(k.dimension))
+        out[k.name] = unit if ok else PAGE_UNITS.get(k.dimension, si_unit(k.dimension))
     return out
 
 
@@ -281,12 +281,12 @@ def damper_page(wb) -> None:
     from nicegui import events, ui
 
     from ..physics.shimstack import Shim, solve_stack
-    from .app import _card, frame
+    from .app import frame, section_card
     frame(wb, "damper")
     ed = DamperEditor(wb)
     with ui.row().classes("w-full no-wrap items-start"):
         with ui.column().classes("w-1/2"):
-            with _card("Damper set"):
+            with section_card("Damper set"):
                 with ui.row().classes("items-end"):
                     pick = ui.select(damper_choices(wb), value=ed.choice, label="set").classes("w-72") \
                         .props('data-testid="damper-pick"')
@@ -306,7 +306,7 @@ def damper_page(wb) -> None:
                 ui.upload(label="upload a set (.toml)", auto_upload=True, on_upload=on_upload) \
                     .props('accept=.toml data-testid="damper-upload"')
                 values = ui.column().classes("w-full gap-0")
-            with _card("Save as a new set"):
+            with section_card("Save as a new set"):
                 with ui.row().classes("items-end"):
                     new_name = ui.input("new set name", value="my-damper").props('data-testid="save-name"')
                     saved = ui.label().props('data-testid="save-result"')
@@ -324,7 +324,7 @@ def damper_page(wb) -> None:
                     pick.update()
                 ui.button("Save as new set", on_click=save).props('data-testid="save-set" no-caps')
         with ui.column().classes("w-1/2"):
-            with _card("Shim stack (Appendix B)"):
+            with section_card("Shim stack (Appendix B)"):
                 with ui.row().classes("items-end"):
                     direction = ui.select(list(DIRECTIONS), value="compression", label="direction") \
                         .props('data-testid="stack-direction"')
@@ -470,10 +470,10 @@ def simulate_page(wb) -> None:
     from ..excitation import Sine, Triangle
     from ..plotting import plot_cvp
     from ..solve import simulate
-    from .app import _card, frame
+    from .app import frame, section_card
     frame(wb, "simulate")
     holder: dict = {}
-    with _card("Simulate: excitation and dampers"):
+    with section_card("Simulate: excitation and dampers"):
         with ui.row().classes("items-end"):
             dampers = ui.select(damper_choices(wb), value=[wb.damper_name], multiple=True, label="dampers") \
                 .classes("w-96").props('data-testid="sim-dampers"')
@@ -601,10 +601,10 @@ def measurements_page(wb) -> None:
     from ..measurements.profiles import list_profiles, load_profile
     from ..measurements.sanity import checked
     from ..plotting import plot_cvp
-    from .app import _card, frame
+    from .app import frame, section_card
     frame(wb, "measurements")
     holder: dict = {}
-    with _card("Dyno files"):
+    with section_card("Dyno files"):
         with ui.row().classes("items-end"):
             profile = ui.select(["(none)", *list_profiles()], value="(none)", label="dyno profile") \
                 .classes("w-56").props('data-testid="meas-profile"')
@@ -755,10 +755,10 @@ def fit_page(wb) -> None:
     from nicegui import ui
 
     from ..fit import fit_campaign, load_campaign
-    from .app import _card, frame
+    from .app import frame, section_card
     frame(wb, "fit")
     holder: dict = {}
-    with _card("Two-stage fit (Section 5.2) on a campaign"):
+    with section_card("Two-stage fit (Section 5.2) on a campaign"):
         ui.label("A campaign: the runs of the lab store (exported into the working folder), or uploaded dyno "
                  "files in the working folder's uploads; stage 1 fits every run, stage 2 the correlations.") \
             .classes("text-caption")
@@ -834,10 +834,10 @@ def ride_page(wb) -> None:
     from ..vehicle.params import load_vehicle
     from ..vehicle.ride import ride
     from ..vehicle.roads import road_from_name
-    from .app import _card, frame
+    from .app import frame, section_card
     frame(wb, "ride")
     holder: dict = {}
-    with _card("Ride (Chapter 6): half motorbike over an ISO 8608 road"):
+    with section_card("Ride (Chapter 6): half motorbike over an ISO 8608 road"):
         with ui.row().classes("items-end"):
             road = ui.select(["A", "B", "C", "D", "E", "bump"], value="B", label="road class") \
                 .props('data-testid="ride-road"')
@@ -889,18 +889,18 @@ def ride_page(wb) -> None:
 def sweep_page(wb) -> None:
     from nicegui import ui
 
-    from .app import _card, frame
+    from .app import frame, section_card
     frame(wb, "sweep")
     sweep_holder: dict = {}
     design_holder: dict = {}
-    with _card("Sweep: vary one or two keys, a PVP task per variant; the heat map of the peak force"):
+    with section_card("Sweep: vary one or two keys, a PVP task per variant; the heat map of the peak force"):
         with ui.row().classes("items-end"):
             damper = ui.select(damper_choices(wb), value=wb.damper_name, label="damper").classes("w-72")
             vary1 = ui.input("vary 1", value="n_c=0:40:10").props('data-testid="sweep-vary1"')
             vary2 = ui.input("vary 2 (optional)", value="p_gas0=8 bar,12 bar,16 bar").props('data-testid="sweep-vary2"')
         go = ui.button("Run sweep").props('data-testid="sweep-run" no-caps')
     heat = ui.image().classes("w-2/3").props('data-testid="sweep-heatmap"')
-    with _card("Inverse design against a target PVP"):
+    with section_card("Inverse design against a target PVP"):
         with ui.row().classes("items-end"):
             target = ui.select(damper_choices(wb), value=wb.damper_name, label="target: the PVP of set") \
                 .classes("w-72")

@@ -69,10 +69,10 @@ def qa_page(wb) -> None:
     """
     from nicegui import ui
 
-    from .app import _card, frame
+    from .app import frame, section_card
     frame(wb, "production test")
     held: dict[str, Any] = {}
-    with _card("Production-test batches in the lab store " + wb.store_path):
+    with section_card("Production-test batches in the lab store " + wb.store_path):
         choose = ui.select({}, label="batch").classes("w-96").props('data-testid="qa-batch"')
         summary = ui.label().classes("text-h6").props('data-testid="qa-summary"')
     bands_img = ui.image().classes("w-full").props('data-testid="qa-bands"')
@@ -80,7 +80,7 @@ def qa_page(wb) -> None:
                      rows=[]).classes("w-full").props('data-testid="qa-stats"')
     parts = ui.table(columns=_columns(("serial", "verdict", "failing")), rows=[], row_key="serial",
                      pagination=20).classes("w-full").props('data-testid="qa-parts"')
-    with _card("Part sheet (click a part)"):
+    with section_card("Part sheet (click a part)"):
         title = ui.label().classes("text-subtitle1").props('data-testid="qa-part-title"')
         sheet = ui.table(columns=_columns(("direction", "v_mps", "F_N", "band", "lo_N", "hi_N", "margin_N",
                                            "verdict")), rows=[]).classes("w-full").props('data-testid="qa-sheet"')

@@ -423,8 +423,8 @@ def _fill_gaps(a: np.ndarray) -> np.ndarray:
 
 
 def _sidecar_metadata(path: Path, meta: dict[str, Any], label: str) -> dict[str, Any]:
-    from .measurement import _merge_metadata
-    return _merge_metadata(meta, path, label)
+    from .measurement import merge_metadata
+    return merge_metadata(meta, path, label)
 
 
 def describe_guess(m) -> dict[str, str]:

@@ -174,7 +174,7 @@ def _same_value(a: Any, b: Any) -> bool:
     return str(a) == str(b)
 
 
-def _merge_metadata(header_meta: dict[str, Any], path: Path, label: str) -> dict[str, Any]:
+def merge_metadata(header_meta: dict[str, Any], path: Path, label: str) -> dict[str, Any]:
     side = sidecar_of(path)
     if side is None:
         return header_meta
@@ -278,7 +278,7 @@ def read_table(path: str | Path, spec: Mapping[str, Column]) -> Table:
                 raise DamperlabError(f"{label}, line {lineno} (data row {r + 1}): column {header[col].strip()!r} "
                                      f"value {cell!r} is not a finite number (NaN/inf are not accepted)")
             out[q][r] = value * factor
-    return Table(out, _merge_metadata(meta, path, label), header_line + 1, unused)
+    return Table(out, merge_metadata(meta, path, label), header_line + 1, unused)
 
 
 #: the table formats damperlab writes that are not text (read by :func:`damperlab.outputs.read_columns`)
@@ -305,7 +305,7 @@ def _read_binary_table(path: Path, spec: Mapping[str, Column]) -> Table:
         out[q] = a * factor
     if not all(a.size for a in out.values()):
         raise DamperlabError(f"{label}: the header is followed by no data rows")
-    return Table(out, _merge_metadata({}, path, label), 2, unused)
+    return Table(out, merge_metadata({}, path, label), 2, unused)
 
 
 def _where(label: str, first_line: int | None, k: int) -> str:
@@ -575,7 +575,7 @@ def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: M
 
     By default (*plain*) the table is a bare one (a CSV that ``pandas.read_csv(path)`` reads with no options, and the
     metadata, with damperlab's mark, go into the JSON sidecar ``<file>.json`` that the reader merges
-    (:func:`_merge_metadata`) and by which damperlab knows the table as its own
+    (:func:`merge_metadata`) and by which damperlab knows the table as its own
     (:func:`damperlab.outputs.is_own_file`). ``plain=False`` writes the metadata as ``# key: value`` lines above
     the header of a CSV instead (the format of earlier versions, which the reader still reads). The sidecar is
     JSON whatever the table's format.

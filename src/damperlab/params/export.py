@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from .damper import STACK_KEYS, DamperParams
-from .loader import FACE_KEYS, _si_unit, face_source, stack_source
+from .loader import FACE_KEYS, face_source, si_unit, stack_source
 
 #: the unit a key of a dimension is written in (the loader reads any unit of the dimension)
 DISPLAY_UNITS: dict[str, tuple[str, float]] = {
@@ -37,7 +37,7 @@ def _string(text: str) -> str:
 
 
 def _entry(value: float, dimension: str, source: str) -> str:
-    unit, factor = DISPLAY_UNITS.get(dimension, (_si_unit(dimension), 1.0))
+    unit, factor = DISPLAY_UNITS.get(dimension, (si_unit(dimension), 1.0))
     return f"{{ value = {_number(value / factor)}, unit = {_string(unit)}, source = {_string(source or 'given')} }}"
 
 

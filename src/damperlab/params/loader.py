@@ -171,21 +171,21 @@ def _find_set_file(name_or_path: str | Path, kind: str = "damper", data: Any = N
     raise DamperlabError(f"{kind} {text!r} is neither a bundled set ({', '.join(bundled_names())}) nor a TOML file")
 
 
-def _choice_index(key: Key, value: Any, label: str) -> float:
+def choice_index(key: Key, value: Any, label: str) -> float:
     """The index of a typed option's name (``loss_model = "orifice-gap"``), or a one-line error."""
     if isinstance(value, str) and value in key.choices:
         return float(key.choices.index(value))
     raise DamperlabError(f"{label}: {key.name} = {value!r} must be one of {', '.join(map(repr, key.choices))}")
 
 
-def _value_from_entry(key: Key, entry: Any, label: str) -> tuple[float, str]:
+def value_from_entry(key: Key, entry: Any, label: str) -> tuple[float, str]:
     if key.choices:
         if isinstance(entry, Mapping):
             unknown = set(entry) - {"value", "source", "unit"}
             if unknown or "value" not in entry or str(entry.get("unit", "1")) != "1":
                 raise DamperlabError(f"{label}: {key.name} must be a name or {{ value = \"...\", source = \"...\" }}")
-            return _choice_index(key, entry["value"], label), str(entry.get("source", "")) or "given"
-        return _choice_index(key, entry, label), "given"
+            return choice_index(key, entry["value"], label), str(entry.get("source", "")) or "given"
+        return choice_index(key, entry, label), "given"
     if isinstance(entry, Mapping):
         unknown = set(entry) - {"value", "unit", "source"}
         if unknown:
@@ -240,7 +240,7 @@ def load_damper(name_or_path: str | Path, overrides: Mapping[str, Any] | None = 
     for k, entry in {**raw, **_settings_table(doc, raw, type_name, label)}.items():
         if k not in keys:
             raise DamperlabError(f"{label}: parameter {k!r} is unknown to a {type_name} damper; known keys: {', '.join(keys)}")
-        values[k], sources[k] = _value_from_entry(keys[k], entry, label)
+        values[k], sources[k] = value_from_entry(keys[k], entry, label)
     stacks = doc.get("stack", {})
     if not isinstance(stacks, Mapping) or set(stacks) - {"compression", "rebound"}:
         raise DamperlabError(f"{label}: [stack] may only hold [stack.compression] and [stack.rebound]")
@@ -372,7 +372,7 @@ def apply_overrides(params: DamperParams, overrides: Mapping[str, Any]) -> Dampe
             raise DamperlabError(f"--set {k}: unknown parameter of a {params.type} damper; known keys: {', '.join(keys)}")
         if key.choices:
             # a typed option: validated to its index here, so replace() sees a number
-            changes[k] = _choice_index(key, str(v), f"--set {k}")
+            changes[k] = choice_index(key, str(v), f"--set {k}")
             continue
         changes[k] = check_plausible(key, coerce_value(key, v, f"--set {k}"), f"--set {k}")
     new = replace_values(params, changes, "--set", "override (--set)", force_source=True)
@@ -405,7 +405,7 @@ def coerce_value(key: Key, value: Any, label: str) -> float:
         The value in SI.
     """
     if isinstance(value, str):
-        default_unit = "1" if key.dimension == "dimensionless" else _si_unit(key.dimension)
+        default_unit = "1" if key.dimension == "dimensionless" else si_unit(key.dimension)
         return parse_quantity(value, name=label, expected=key.dimension, default_unit=default_unit)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise DamperlabError(f"{label} = {value!r}: must be a number (SI) or a string with a unit, "
@@ -431,7 +431,7 @@ def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str,
         if val is None:
             coerced[key] = None
         elif k.choices:
-            coerced[key] = (_choice_index(k, val, f"{label}: {key}") if isinstance(val, str)
+            coerced[key] = (choice_index(k, val, f"{label}: {key}") if isinstance(val, str)
                             else coerce_value(k, val, f"{label}: {key}"))
         else:
             coerced[key] = coerce_value(k, val, f"{label}: {key}")
@@ -474,8 +474,8 @@ def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams
     stack : Stack, mapping or str
         A :class:`~damperlab.physics.shimstack.Stack`, a stack table or a stack file name.
     """
-    from ..physics.shimstack import Stack, _direction
-    d = _direction(direction)
+    from ..physics.shimstack import Stack, direction_name
+    d = direction_name(direction)
     if isinstance(stack, Stack):
         table: Mapping[str, Any] = stack_table(stack)
     elif isinstance(stack, Mapping):
@@ -518,7 +518,7 @@ def stack_table(stack: Any) -> dict[str, Any]:
     return table
 
 
-def _si_unit(dimension: str) -> str:
+def si_unit(dimension: str) -> str:
     return {"length": "m", "area": "m2", "volume": "m3", "mass": "kg", "time": "s", "pressure": "Pa",
             "force": "N", "stiffness": "N/m", "damping": "Ns/m", "viscosity": "Pa*s", "density": "kg/m3",
             "velocity": "m/s", "acceleration": "m/s2", "angle": "rad", "frequency": "Hz",
@@ -538,12 +538,12 @@ def check_plausible(key: Key, v: float, label: str) -> float:
     still take idealised limits such as an incompressible oil, beta_l = 1e15 Pa)."""
     cap = PLAUSIBLE_MAX.get(key.dimension)
     if cap is not None and abs(v) > cap:
-        raise DamperlabError(f"{label}: {key.name} = {v:g} {_si_unit(key.dimension)} is beyond the plausible limit "
-                             f"of {cap:g} {_si_unit(key.dimension)} for a {key.dimension} ({key.description})")
+        raise DamperlabError(f"{label}: {key.name} = {v:g} {si_unit(key.dimension)} is beyond the plausible limit "
+                             f"of {cap:g} {si_unit(key.dimension)} for a {key.dimension} ({key.description})")
     return v
 
 
-def _check_key(key: Key, v: float, label: str) -> None:
+def check_key(key: Key, v: float, label: str) -> None:
     if key.choices:
         if not (v == int(v) and 0 <= v < len(key.choices)):
             raise DamperlabError(f"{label}: {key.name} must be one of {', '.join(map(repr, key.choices))}")
@@ -579,7 +579,7 @@ def _build(name: str, values: dict[str, float | None], sources: dict[str, str],
                 values[key.name] = None
                 continue
             raise DamperlabError(f"{label}: parameter {key.name} ({key.description}) is missing")
-        _check_key(key, float(values[key.name]), label)  # type: ignore[arg-type]
+        check_key(key, float(values[key.name]), label)  # type: ignore[arg-type]
     for direction, ks in STACK_KEYS.items():
         if values.get(ks) is not None and direction in stacks and sources.get(ks) not in (None, "override (--set)"):
             raise DamperlabError(f"{label}: {ks} = {values[ks]:g} N/m and [stack.{direction}] both give the "
@@ -688,7 +688,7 @@ def describe_units(type_name: str = DEFAULT_TYPE) -> dict[str, str]:
     type_name : str
         The damper type (default: the thesis' emulsion mono-tube).
     """
-    return {k.name: _si_unit(k.dimension) for k in schema_for(type_name).keys}
+    return {k.name: si_unit(k.dimension) for k in schema_for(type_name).keys}
 
 
 __all__ = ["DamperParams", "load_damper", "list_dampers", "apply_overrides", "parse_set_option",

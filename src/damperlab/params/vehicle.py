@@ -35,7 +35,7 @@ from typing import Any
 
 from ..errors import DamperlabError
 from ..units import parse_quantity
-from .loader import _check_key, _si_unit, _value_from_entry, read_set
+from .loader import check_key, read_set, si_unit, value_from_entry
 from .schema import Key
 
 DATA = resources.files("damperlab.vehicle") / "data"
@@ -182,7 +182,7 @@ def load_vehicle(name_or_path: str | Path, overrides: Mapping[str, Any] | None =
     for k, entry in raw.items():
         if k not in VEHICLE_KEYS_BY_NAME:
             raise DamperlabError(f"{label}: vehicle parameter {k!r} is unknown; known keys: {', '.join(VEHICLE_KEYS_BY_NAME)}")
-        values[k], sources[k] = _value_from_entry(VEHICLE_KEYS_BY_NAME[k], entry, label)
+        values[k], sources[k] = value_from_entry(VEHICLE_KEYS_BY_NAME[k], entry, label)
     params = _build(str(meta.get("name", name)), values, sources, label)
     if overrides:
         params = apply_vehicle_overrides(params, overrides)
@@ -208,7 +208,7 @@ def apply_vehicle_overrides(params: VehicleParams, overrides: Mapping[str, Any])
             changes[k] = float(v)
         else:
             changes[k] = parse_quantity(str(v), name=f"--set {k}", expected=key.dimension,
-                                        default_unit=_si_unit(key.dimension))
+                                        default_unit=si_unit(key.dimension))
     new = params.replace(**changes)
     srcs = dict(new.sources)
     srcs.update({k: "override (--set)" for k in changes})
@@ -224,7 +224,7 @@ def _build(name: str, values: dict[str, Any], sources: dict[str, str], label: st
                 sources.setdefault(key.name, "default")
                 continue
             raise DamperlabError(f"{label}: vehicle parameter {key.name} ({key.description}) is missing")
-        _check_key(key, float(values[key.name]), label)
+        check_key(key, float(values[key.name]), label)
     lever_angle = values["alpha_2_0"] + values["alpha_3"]
     if not 5 * _DEG < lever_angle < 175 * _DEG:
         raise DamperlabError(f"{label}: alpha_2_0 + alpha_3 = {lever_angle / _DEG:.1f} deg must lie between 5 and "

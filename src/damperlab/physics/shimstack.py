@@ -658,7 +658,7 @@ def preload_pressure(stack: Stack) -> float:
     return stack.preload / unit_lift(stack) if stack.preload > 0.0 else 0.0
 
 
-def _exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:
+def lift_exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:
     """Vertical exaggeration (1, 2, 5 x 10^n, at most *cap*) drawing the largest deflection at ~0.4 x stack height."""
     target = min(0.4 * height / w_max, cap) if w_max > 0.0 else 1.0
     if target < 2.0:
@@ -671,7 +671,7 @@ def _exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:
 # Links to the damper parameter set
 # --------------------------------------------------------------------------------------------------
 
-def _direction(direction: str) -> str:
+def direction_name(direction: str) -> str:
     d = {"c": "compression", "r": "rebound"}.get(direction, direction)
     if d not in DIRECTIONS:
         raise DamperlabError(f"direction {direction!r} is unknown; use compression or rebound")
@@ -694,7 +694,7 @@ def port_area(params, direction: str) -> float:
         a_v [m^2].
     """
     from .valves import port_area as _port_area
-    if _direction(direction) == "compression":
+    if direction_name(direction) == "compression":
         return _port_area(params.n_v_c, params.D_wp)
     return _port_area(params.n_v_r, getattr(params, "D_wp_r", None) or params.D_wp)
 
@@ -709,7 +709,7 @@ def params_stack(params, direction: str) -> Stack | None:
     direction : {"compression", "rebound"}
         The valve.
     """
-    d = _direction(direction)
+    d = direction_name(direction)
     raw = (params.stacks or {}).get(d)
     if raw is None:
         return None
@@ -744,7 +744,7 @@ def resolve_stiffness(params, direction: str, port_area_m2: float | None = None)
     float
         Stack stiffness k_s [N/m].
     """
-    d = _direction(direction)
+    d = direction_name(direction)
     stack = params_stack(params, d)
     if stack is not None:
         return stack_stiffness(stack, port_area(params, d) if port_area_m2 is None else port_area_m2)

@@ -22,7 +22,7 @@ def plot_stack(sol: Any, fig: Any = None, title: str | None = None) -> Any:
     title : str, optional
         Title of the figure.
     """
-    from ..physics.shimstack import _exaggeration
+    from ..physics.shimstack import lift_exaggeration
     plt = pyplot()
     own = fig is None
 
@@ -36,7 +36,7 @@ def plot_stack(sol: Any, fig: Any = None, title: str | None = None) -> Any:
     # exaggeration is capped so that the drawn bulge stays within half a shim thickness
     overlap = float(sol.overlaps.max()) if sol.overlaps.size else 0.0
     cap = 0.5 * min(s.thickness for s in st.shims) / overlap if overlap > 0.0 else math.inf
-    exaggeration = _exaggeration(w_max, total, cap)
+    exaggeration = lift_exaggeration(w_max, total, cap)
     height = 0.0
     for j, ((rr, w), s) in enumerate(zip(sol.shapes, st.shims, strict=False)):
         mid = (height + 0.5 * s.thickness) * 1e3

@@ -19,7 +19,7 @@ from .simulation import (
     simulate,
     zeta_option,
 )
-from .simulation import _hint as _hint  # the refusals' hints, for the CLI's messages and their tests
+from .simulation import command_hint as command_hint  # the refusals' hints, for the CLI's messages and their tests
 
 __all__ = ["simulate", "SimResult", "SOLVERS", "SolverInfo", "settings_text", "zeta_option", "mass_drift", "default_dt",
            "DEFAULT_DT", "DEFAULT_RTOL", "DEFAULT_ATOL", "MIN_STEPS_PER_PERIOD", "MAX_OUTPUT_ROWS"]

@@ -247,7 +247,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
                 f"{params.name} ({settings_text(params)}), {exc.describe()}: the adaptive solver stopped at "
                 f"t = {t_fail:.5g} s of {duration:g} s: {why} ({acc} accepted / {rej} rejected steps"
                 + (f", {pos} of them for a pressure at or below 0" if pos else "")
-                + f", rtol = {rtol:g}, atol = {atol:g} Pa); " + _hint("adaptive"), t_reached=t_fail)
+                + f", rtol = {rtol:g}, atol = {atol:g} Pa); " + command_hint("adaptive"), t_reached=t_fail)
     else:
         nsteps = int(round(duration / dt))
         if abs(nsteps * dt - duration) > 1e-9 * duration:
@@ -263,7 +263,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
         steps, step_label = nsteps, f"h = {dt:g} s"
     if status == NONFINITE:
         raise DamperlabError(f"the {solver} solver diverged at t = {t_fail:.5f} s ({step_label}); "
-                             "the step is too large for this damper: " + _hint("diverged"))
+                             "the step is too large for this damper: " + command_hint("diverged"))
     found: list[tuple[type, str]] = []
     if cav[0] >= 0:
         what = model.state_labels[int(cav[1]) - 1]
@@ -375,7 +375,7 @@ def _check_output_size(rows: int, duration: float, out_dt: float) -> None:
     """Refuse a run whose recorded samples would not fit in memory (one line, instead of a MemoryError)."""
     if rows > MAX_OUTPUT_ROWS:
         raise DamperlabError(f"a run of {duration:g} s sampled every {out_dt:g} s would record {rows:.3g} samples, "
-                             f"more than {MAX_OUTPUT_ROWS:.0e}: " + _hint("too_long"))
+                             f"more than {MAX_OUTPUT_ROWS:.0e}: " + command_hint("too_long"))
 
 
 _HINTS = {   # what to do, worded for the simulate command (its options) and for the API and every other command
@@ -390,7 +390,7 @@ _HINTS = {   # what to do, worded for the simulate command (its options) and for
 }
 
 
-def _hint(what: str) -> str:
+def command_hint(what: str) -> str:
     from ..outputs import current_command
     cmd = current_command()
     if cmd is None:

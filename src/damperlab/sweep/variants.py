@@ -79,7 +79,7 @@ def _refuse(spec: str, rule: str) -> DamperlabError:
     return DamperlabError(f"--vary {spec!r}: {rule}")
 
 
-def _number(spec: str, key: Key, text: str) -> float:
+def variant_number(spec: str, key: Key, text: str) -> float:
     from ..units import parse_quantity
     unit = "1" if key.dimension == "dimensionless" else _SI_UNIT.get(key.dimension, "1")
     t = text.strip()
@@ -141,7 +141,7 @@ def parse_vary(spec: str) -> Variable:
         parts = rhs.split(":")
         if len(parts) not in (2, 3):
             raise _refuse(spec, "a range is LO:HI:N (N points, both ends included)")
-        lo, hi = _number(spec, key, parts[0]), _number(spec, key, parts[1])
+        lo, hi = variant_number(spec, key, parts[0]), variant_number(spec, key, parts[1])
         _check_bounds(spec, key, lo)
         _check_bounds(spec, key, hi)
         if len(parts) == 2:
@@ -173,7 +173,7 @@ def parse_vary(spec: str) -> Variable:
     items = [s.strip() for s in rhs.split(",")]
     if not rhs.strip() or any(not s for s in items):
         raise _refuse(spec, "an empty value; list values as A,B,C")
-    nums = [_number(spec, key, s) for s in items]
+    nums = [variant_number(spec, key, s) for s in items]
     if len(set(nums)) != len(nums):
         raise _refuse(spec, "a value is listed twice; list each once")
     for v in nums:

@@ -72,7 +72,7 @@ def _setup_text(params: Any, setup: Mapping[str, Any]) -> str:
                      + [f"{k} = {v}" for k, v in setup.items() if k not in settings])
 
 
-def _stroke_of(params) -> tuple[float, float]:
+def stroke_of(params) -> tuple[float, float]:
     l_ext = params.L_ext if getattr(params, "L_ext", None) else L_EXT_DEFAULT
     return float(l_ext), float(params.x_max)
 
@@ -196,7 +196,7 @@ class LookupDamper:
         """
         from ..analysis.characteristics import LookupTable, lut_from_model
         table = lut_from_model(params, **lut_options)
-        l_ext, x_max = _stroke_of(params)
+        l_ext, x_max = stroke_of(params)
         text = _setup_text(params, setup or {})
         label = f"PVP table of {params.name}" + (f", {text}" if text else "")
         return cls(LookupTable(table.v, table.F, label=label), l_ext, x_max, dict(setup or {}), params.settings)
@@ -253,11 +253,11 @@ class PhysicalDamper:
 
     @property
     def L_ext(self) -> float:
-        return _stroke_of(self.params)[0]
+        return stroke_of(self.params)[0]
 
     @property
     def x_max(self) -> float:
-        return _stroke_of(self.params)[1]
+        return stroke_of(self.params)[1]
 
     @property
     def label(self) -> str:
