@@ -15,7 +15,7 @@ import inspect
 import re
 
 PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analysis", "damperlab.fit", "damperlab.measurements",
-            "damperlab.measurements", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report", "damperlab.qa",
+            "damperlab.rig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report", "damperlab.qa",
             "damperlab.plotting", "damperlab.plotting.vehicle",
             # the vehicle package (chapter 6) exports nothing itself; its modules do
             *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "halfbike", "histogram", "metrics",
