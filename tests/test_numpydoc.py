@@ -37,7 +37,8 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
 FRONT_ENDS = ["damperlab.cli", "damperlab.gui"]
 #: modules (or packages) whose exported functions and classes are documented completely: every package of
 #: PACKAGES, and the modules outside them that the top level re-exports (its excitations and its errors)
-CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors", "damperlab.units"]
+CHECKED = [*PACKAGES[1:], "damperlab.excitation", "damperlab.errors", "damperlab.units", "damperlab.caches",
+           "damperlab.conventions"]
 
 _SECTION = re.compile(r"^(Parameters|Other Parameters|Attributes)\n-{3,}\n(.*?)(?=^\S[^\n]*\n-{3,}\n|\Z)", re.S | re.M)
 
