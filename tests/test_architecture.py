@@ -170,3 +170,17 @@ def test_the_counts_see_real_imports():
     assert ("damperlab.solve.simulation", "damperlab.excitation", "Excitation", "module") in IMPORTS or any(
         a == "damperlab.solve.simulation" and b == "damperlab.excitation" for a, b, _, _ in IMPORTS)
     assert any(where == "function" and a.startswith("damperlab.cli.") for a, _b, _n, where in IMPORTS)
+
+
+def test_the_architecture_page_shows_the_contract():
+    # ARCHITECTURE.md's diagram (the first ```text block: a layer, then two or more spaces, then its job) names
+    # the same layers, in the same order, as the contract the suite enforces; and it describes every package
+    page = (ROOT / "ARCHITECTURE.md").read_text()
+    block = page.split("```text", 1)[1].split("```", 1)[0]
+    drawn = [line.split("  ", 1)[0].strip() for line in block.strip().splitlines()]
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]
+    layers = next(c for c in config["contracts"] if c["type"] == "layers")["layers"]
+    assert drawn == layers
+    packages = sorted(p.name for p in PKG.iterdir() if (p / "__init__.py").exists())
+    missing = [name for name in packages if f"`{name}/`" not in page]
+    assert missing == []
