@@ -65,8 +65,10 @@ def choose(kind: type[E], value: object, what: str) -> E:
     what : str
         The input's name for the message, e.g. ``"--convention"``.
     """
+    if isinstance(value, kind):
+        return value
     try:
-        return kind(value)
+        return kind(value if isinstance(value, str) else repr(value))
     except ValueError:
         names = ", ".join(m.value for m in kind)
         raise DamperlabError(f"{what} {value!r} is not one of the choices: {names}") from None
