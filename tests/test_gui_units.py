@@ -8,8 +8,9 @@ from pathlib import Path
 import pytest
 
 from damperlab.errors import DamperlabError
-from damperlab.gui.app import check_workdir, filter_runs
+from damperlab.gui.app import check_workdir
 from damperlab.gui.files import PathRefused, WorkFolder, safe_name
+from damperlab.gui.pages.runs import filter_runs
 from damperlab.rig import LabStore, Procedure, VirtualRig, linear_damper
 from damperlab.rig.procedure import ACTION_STATES, ProcedureError
 
@@ -126,7 +127,7 @@ class _WB:
 
 
 def test_damper_editor_refuses_with_the_rule_and_saves_a_set_with_its_stack(tmp_path):
-    from damperlab.gui.engineer import DamperEditor
+    from damperlab.gui.pages.damper import DamperEditor
     from damperlab.params import load_damper
     from damperlab.physics.shimstack import Shim, params_stack
     ed = DamperEditor(_WB(tmp_path / "w"))
@@ -148,7 +149,7 @@ def test_damper_editor_refuses_with_the_rule_and_saves_a_set_with_its_stack(tmp_
 
 
 def test_uploaded_set_may_not_point_outside(tmp_path):
-    from damperlab.gui.engineer import check_set_file
+    from damperlab.gui.sets import check_set_file
     wb = _WB(tmp_path / "w")
     bad = wb.work.path("dampers", "bad.toml")
     bad.write_text('[parameters]\n[stack.compression]\nfile = "/etc/passwd"\n')

@@ -20,7 +20,8 @@ from _gui import chromium_missing, free_port, start, stop, wait_up
 
 from damperlab.errors import DamperlabError
 from damperlab.gui import app as gui_app
-from damperlab.gui.app import LOCAL_HOSTS, PAGES, access_token, cookie_name, read_token_file, startup_lines
+from damperlab.gui.app import LOCAL_HOSTS, access_token, cookie_name, read_token_file, startup_lines
+from damperlab.gui.layout import PAGES
 
 TIMEOUT_MS = 60_000          # generous: the machine is shared; a wait ends as soon as it holds
 
@@ -251,7 +252,7 @@ class _WB:
 
 
 def test_damper_values_in_the_units_of_the_set_file_and_entered_so(tmp_path):
-    from damperlab.gui.engineer import DamperEditor
+    from damperlab.gui.pages.damper import DamperEditor
     ed = DamperEditor(_WB(tmp_path / "w"))
     # as tfx-baseline.toml writes them (p_gas0 10 bar, beta_l 1.5 GPa, theta 54.43 deg, D_c 46 mm, V_r_dead
     # 15 cm3); p_max, a default the file does not give, in the designer's unit of a pressure (bar)
@@ -272,7 +273,7 @@ def test_damper_values_in_the_units_of_the_set_file_and_entered_so(tmp_path):
 
 
 def test_a_working_folder_set_shows_its_own_units(tmp_path):
-    from damperlab.gui.engineer import DamperEditor, set_units
+    from damperlab.gui.pages.damper import DamperEditor, set_units
     from damperlab.params import load_damper
     from damperlab.params.export import export_set
     wb = _WB(tmp_path / "w")

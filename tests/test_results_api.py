@@ -140,7 +140,7 @@ def test_stack_solution(capsys, tmp_path, monkeypatch, baseline):
 
 
 def test_ride_result(capsys, tmp_path, monkeypatch):
-    from damperlab.cli.ride_cmd import DEFAULT_VEHICLE
+    from damperlab.params.vehicle import DEFAULT_VEHICLE
     from damperlab.vehicle.dampers import damper_from_spec
     from damperlab.vehicle.halfbike import HalfBike
     from damperlab.vehicle.params import load_vehicle

@@ -6,8 +6,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
+from ..params.vehicle import DEFAULT_VEHICLE
 
-DEFAULT_VEHICLE = "bmw-r1200gs-adventure"
 #: (metric key, SI; label; unit printed; factor from SI to the printed unit)
 KEY_METRICS = (("rms_sprung_acc_mps2", "RMS sprung acceleration", "m/s²", 1.0),
                ("rms_weighted_acc_mps2", "RMS weighted sprung acceleration (Zuo)", "m/s²", 1.0),

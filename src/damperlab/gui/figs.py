@@ -27,8 +27,7 @@ def save(fig, path: Path) -> Path:
 
 
 def new(w: float = 7.5, h: float = 4.2, rows: int = 1, cols: int = 1, **kw):
-    from ..plotting import pyplot
-    return pyplot().subplots(rows, cols, figsize=(w, h), **kw)
+    return plotting.pyplot().subplots(rows, cols, figsize=(w, h), **kw)
 
 
 __all__ = ["data_url", "save", "new", "spanned", "rounded_out", "span_axes", "MIN_SPAN_REL"]

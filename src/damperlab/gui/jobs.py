@@ -2,10 +2,13 @@
 
 A page starts a :class:`Job` and polls it with a timer; the event loop never waits for the work, so the
 page stays responsive. Cancelling sets an event that the work's progress callback checks
-(:meth:`Job.checkpoint`): the work stops at its next checkpoint with :class:`Cancelled`.
+(:meth:`Job.checkpoint`): the work stops at its next checkpoint with :class:`Cancelled`. Work without progress
+hooks runs in a child process (:func:`run_in_process`), which a cancel terminates.
 """
 from __future__ import annotations
 
+import multiprocessing as mp
+import queue
 import threading
 import time
 import traceback
@@ -93,4 +96,40 @@ class TqdmLike:
         pass
 
 
-__all__ = ["Job", "Cancelled", "TqdmLike"]
+def _child_main(q, fn, args) -> None:
+    try:
+        q.put(("ok", fn(*args)))
+    except DamperlabError as exc:
+        q.put(("error", str(exc)))
+    except Exception as exc:  # noqa: BLE001 - reported on the page
+        q.put(("error", f"{type(exc).__name__}: {exc}"))
+
+
+def run_in_process(job: Job, fn: Callable[..., Any], *args: Any) -> Any:
+    """Run *fn(*args)* in a child process (work without progress hooks): cancel terminates the child."""
+    ctx = mp.get_context("spawn")
+    q = ctx.Queue()
+    proc = ctx.Process(target=_child_main, args=(q, fn, args), daemon=True)
+    proc.start()
+    t0 = time.monotonic()
+    try:
+        while True:
+            try:
+                kind, value = q.get(timeout=0.3)
+                break
+            except queue.Empty:
+                if job._cancel.is_set():
+                    proc.terminate()
+                    job.checkpoint()
+                if not proc.is_alive() and q.empty():
+                    raise DamperlabError(f"the worker process ended without a result (exit code {proc.exitcode})") \
+                        from None
+                job.text = f"searching ({time.monotonic() - t0:.0f} s)"
+    finally:
+        proc.join(timeout=5)
+    if kind == "error":
+        raise DamperlabError(value)
+    return value
+
+
+__all__ = ["Job", "Cancelled", "TqdmLike", "run_in_process"]

@@ -22,6 +22,7 @@ from ..excitation import Excitation
 from ..rig import Chunk, DamperDimensions, LabStore, Procedure, VirtualRig
 from ..rig.procedure import MOTION_STATES
 from ..rig.session import Recorder
+from ..rig.trajectories import sine, triangle
 
 #: the buttons of panels 5-7, in the order of Section 3.3, with their labels
 STEPS: tuple[tuple[str, str], ...] = (
@@ -181,7 +182,6 @@ class RigController:
 
     def set_trajectory(self, kind: str, amplitude_mm: float, freq_hz: float, cycles: float):
         """Panel 4: the trajectory, checked against every limit before anything moves; the preview or None."""
-        from ..rig.trajectories import sine, triangle
         dims = self.proc.dims
         try:
             if dims is None:

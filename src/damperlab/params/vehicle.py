@@ -39,6 +39,8 @@ from .loader import check_key, read_set, si_unit, value_from_entry
 from .schema import Key
 
 DATA = resources.files("damperlab.vehicle") / "data"
+#: the bundled vehicle set that ``damperlab ride`` and the workbench's Ride page ride by default (Tables 6.1, 6.2)
+DEFAULT_VEHICLE = "bmw-r1200gs-adventure"
 _DEG = math.pi / 180.0
 
 VEHICLE_KEYS: tuple[Key, ...] = (
@@ -233,4 +235,4 @@ def _build(name: str, values: dict[str, Any], sources: dict[str, str], label: st
 
 
 __all__ = ["VehicleParams", "VEHICLE_KEYS", "STOP_DEFAULTS", "VEHICLE_KEYS_BY_NAME", "load_vehicle", "list_vehicles",
-           "apply_vehicle_overrides"]
+           "apply_vehicle_overrides", "DEFAULT_VEHICLE"]

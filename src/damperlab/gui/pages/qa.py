@@ -5,10 +5,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..plotting.qa import plot_bands
-from ..qa.judge import BatchResult, plot_data
-from ..qa.store import load_batch, stored_batches
-from . import figs
+from ...plotting.qa import plot_bands
+from ...qa.judge import BatchResult, plot_data
+from ...qa.store import load_batch, stored_batches
+from .. import figs
+from ..layout import frame, section_card
 
 
 def stats_rows(result: BatchResult) -> list[dict[str, Any]]:
@@ -68,8 +69,6 @@ def qa_page(wb) -> None:
         The workbench (its lab store and working folder).
     """
     from nicegui import ui
-
-    from .app import frame, section_card
     frame(wb, "production test")
     held: dict[str, Any] = {}
     with section_card("Production-test batches in the lab store " + wb.store_path):
@@ -125,16 +124,4 @@ def qa_page(wb) -> None:
         choose.value = batches[-1]["batch_id"]
 
 
-def register(wb) -> None:
-    """Register the page ``/qa`` on NiceGUI's app.
-
-    Parameters
-    ----------
-    wb : Workbench
-        The workbench.
-    """
-    from nicegui import ui
-    ui.page("/qa")(lambda: qa_page(wb))
-
-
-__all__ = ["register", "qa_page", "stats_rows", "part_rows", "sheet_rows"]
+__all__ = ["qa_page", "stats_rows", "part_rows", "sheet_rows"]
