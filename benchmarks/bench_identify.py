@@ -23,11 +23,12 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--starts", type=int, default=2)
     args = ap.parse_args()
-    import importlib
-
     import numpy as np
 
-    ident = importlib.import_module("damperlab.fit.identify")    # the module (damperlab.fit.identify is also the function)
+    from damperlab.fit.identification import identify
+    from damperlab.fit.identify_prior import prior_set
+    from damperlab.fit.identify_problem import RunSimulator
+    from damperlab.fit.identify_runs import read_runs
     from damperlab.fit.identify_synth import write_folder
     from damperlab.models import get_model
     with tempfile.TemporaryDirectory() as d:
@@ -37,15 +38,15 @@ def main() -> int:
         print(f"{len(sf.files)} runs of the hidden {args.type} written in {time.perf_counter() - t0:.1f} s")
         known = {"D_c": sf.truth.D_c, "D_rod": sf.truth.D_rod, "x_max": sf.truth.x_max}
         # baseline: one evaluation of the prior model on the training runs (the cost unit of every step)
-        files, ms, roles = ident.read_runs([sf.folder], profile=sf.profile, hold_out=sf.held_out)
-        prior = ident.prior_set(args.type)
+        files, ms, roles = read_runs([sf.folder], profile=sf.profile, hold_out=sf.held_out)
+        prior = prior_set(args.type)
         model = get_model(args.type)
         sims = []
         from damperlab.measurements.settings import params_for_run
         for m, role in zip(ms, roles, strict=True):
             if role == "training":
                 p, _ = params_for_run(prior, m, {}, None)
-                sims.append((ident._Sim(model, np.asarray(m.t) - m.t[0], np.asarray(m.x), model.dt, "b"),
+                sims.append((RunSimulator(model, np.asarray(m.t) - m.t[0], np.asarray(m.x), model.dt, "b"),
                              model.constants(p)))
         for s, c in sims:
             s.force(c)                          # compile / load the cached kernels
@@ -57,8 +58,8 @@ def main() -> int:
               f"{t_eval * 1e3:.0f} ms")
         load0 = os.getloadavg()[0]
         t0 = time.perf_counter()
-        res = ident.identify([sf.folder], args.type, profile=sf.profile, known=known, hold_out=sf.held_out,
-                             workers=args.workers, starts=args.starts)
+        res = identify([sf.folder], args.type, profile=sf.profile, known=known, hold_out=sf.held_out,
+                       workers=args.workers, starts=args.starts)
         wall = time.perf_counter() - t0
     errs = {}
     for e in res.estimates:

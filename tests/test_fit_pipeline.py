@@ -16,7 +16,8 @@ from _fit_truth import truth_damper, truth_zetas
 from damperlab.cli import main
 from damperlab.fit.campaign import load_campaign
 from damperlab.errors import DamperlabError
-from damperlab.fit.pipeline import fit_campaign, fit_valve_correlations, fitted_sources, write_params_toml
+from damperlab.fit.pipeline import fit_campaign, fit_valve_correlations
+from damperlab.fit.pipeline_output import fitted_sources, write_params_toml
 from damperlab.fit.synth import standard_design, write_campaign
 from damperlab.params import load_damper
 from damperlab.physics.monotube import damper_constants

@@ -22,7 +22,8 @@ import pytest
 from _badinput import cli
 
 from damperlab.errors import DamperlabError
-from damperlab.fit.identify import identify, prior_set
+from damperlab.fit.identification import identify
+from damperlab.fit.identify_prior import prior_set
 from damperlab.fit.identify_synth import write_folder
 from damperlab.fit.scaling import RULES, scale_template
 from damperlab.measurements.profiles import load_profile, unmapped_quantities

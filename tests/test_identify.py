@@ -16,7 +16,7 @@ import tomllib
 import pytest
 
 from _badinput import cli
-from damperlab.fit.identify import identify, write_identified
+from damperlab.fit.identification import identify, write_identified
 from damperlab.fit.identify_synth import write_folder
 from damperlab.models import get_model
 
@@ -137,7 +137,7 @@ def test_viscosity_temperature_coefficient_from_runs_at_several_temperatures(tmp
     p = res.params
     summary = res.summary()
     assert summary["temperature"]["fitted"] == ["nu_2"] and summary["runs"][0]["temperature_C"] is not None
-    from damperlab.fit.identify import identified_sources
+    from damperlab.fit.identification import identified_sources
     assert identified_sources(res)["mu"].startswith("from the viscosity-temperature law")
     assert p.nu_2 == e.value and p.mu == pytest.approx(walther_viscosity(p.T_ref_C, p.nu_1, p.T_1_C, p.nu_2, p.T_2_C)
                                                        * p.rho_l0, rel=1e-12)
@@ -244,7 +244,7 @@ def test_hold_out_matching_none_or_all(small_folder):
 
 @pytest.mark.filterwarnings("ignore::damperlab.errors.MeasurementWarning")    # sensor noise at the stroke ends
 def test_set_takes_a_partial_damper_set(small_folder, tmp_path):
-    from damperlab.fit.identify import parse_known
+    from damperlab.fit.identify_prior import parse_known
     truth = small_folder.truth
     known = tmp_path / "known.toml"
     known.write_text(f"""[meta]
@@ -297,7 +297,7 @@ def test_runs_that_move_no_parameter(small_folder, monkeypatch):
     # the type's candidates exist, but the runs move none of them enough to fit it: refused in one line (the
     # pre-screen; made to fire here by a threshold no parameter reaches)
     import sys
-    monkeypatch.setattr(sys.modules["damperlab.fit.identify"], "PRESCREEN_SENSITIVITY", 50.0)
+    monkeypatch.setattr(sys.modules["damperlab.fit.identification"], "PRESCREEN_SENSITIVITY", 50.0)
     code, _, err = _identify(small_folder, small_folder.folder, "--json")       # --json: no progress lines
     _one_line(code, err, "the runs cannot constrain any parameter of the monotube-emulsion type", "D_wp")
 

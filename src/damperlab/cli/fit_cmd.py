@@ -7,7 +7,8 @@ import sys
 
 from ..errors import DamperlabError
 from ..fit.campaign import load_campaign
-from ..fit.pipeline import check_fittable, default_workers, fit_campaign, fitted_sources, write_params_toml
+from ..fit.pipeline import check_fittable, default_workers, fit_campaign
+from ..fit.pipeline_output import fitted_sources, write_params_toml
 from ..outputs import SET_FILE_SUFFIXES
 from ..params import parse_set_option
 from ..progress import terminal_bar

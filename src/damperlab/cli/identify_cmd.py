@@ -65,7 +65,8 @@ def _command(args: argparse.Namespace) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..fit.identify import identify, parse_known, write_identified
+    from ..fit.identification import identify, write_identified
+    from ..fit.identify_prior import parse_known
     from ..fit.pipeline import default_workers
     from ..fit.verdict import judge_identification
     from .common import emit_json

@@ -9,9 +9,10 @@ of any type from its outside dimensions and a folder of dyno runs (issue 13).
 """
 from .campaign import Campaign, Run, load_campaign, write_manifest
 from .correlations import CorrelationFit, fit_correlation, fit_identified, zeta_correlation
-from .identify import Identification, identify, write_identified
+from .identification import Identification, identify, write_identified
 from .perrun import RunFit, RunModel, fit_run
-from .pipeline import CampaignFit, Validation, fit_campaign, fitted_sources, validate, write_params_toml
+from .pipeline import CampaignFit, Validation, fit_campaign, validate
+from .pipeline_output import fitted_sources, write_params_toml
 from .synth import RunSpec, standard_design, validation_design, write_campaign
 
 __all__ = ["Campaign", "Run", "load_campaign", "write_manifest", "CorrelationFit", "fit_correlation", "fit_identified",

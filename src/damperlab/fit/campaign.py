@@ -37,9 +37,12 @@ import numpy as np
 
 from ..errors import DamperlabError, FitWarning, MeasurementWarning, warn
 from ..measurements import Measurement
+from ..measurements.channels import load_measurement
 from ..measurements.conventions import flipped_sign
 from ..measurements.filtering import lowpass
 from ..measurements.sanity import CLIP_RUN, SATURATION_FRACTION, clipped_extremes
+from ..models import get_model
+from ..outputs import mark_line, write_text
 
 ROLES = ("valve", "bleed", "validation", "friction")   # friction: stage 0, slow triangles (fit.friction)
 MANIFEST = "campaign.toml"
@@ -152,7 +155,6 @@ class Campaign:
             The damper type whose fit stages are checked (None: the thesis' mono-tube, "monotube-emulsion").
         """
         if model is None:
-            from ..models import get_model
             model = get_model("monotube-emulsion")
         for number, (sname, st) in enumerate(model.fit_stages.items(), start=1):
             role = st.role or sname
@@ -261,7 +263,6 @@ def _read(path: Path, resample: bool, options: Any = None) -> Measurement:
     """One run, through the readers of :mod:`damperlab.measurements.channels` (any export; *options*: ReadOptions)."""
     if options is None:
         return Measurement.from_csv(path, resample=resample)
-    from ..measurements.channels import load_measurement
     return load_measurement(path, dataclasses.replace(options, resample=resample))
 
 
@@ -410,5 +411,4 @@ def write_manifest(path: str | Path, name: str, damper: str, entries: list[dict[
                 val = e[key]
                 lines.append(f"{key} = {val}" if isinstance(val, int) else f"{key} = {_toml_str(val)}")
         lines.append("")
-    from ..outputs import mark_line, write_text
     return write_text(path, f"# {mark_line()}\n" + "\n".join(lines), "campaign manifest")

@@ -25,6 +25,7 @@ from scipy.optimize import least_squares
 from ..errors import DamperlabError
 from ..excitation import Trajectory
 from ..measurements.filtering import filter_measurement
+from ..solve import simulate
 from .perrun import FIT_POSITION_CUTOFF_HZ, plateau_masks
 
 #: plateau speed at or below which a run counts as a low-speed (friction) run [m/s]
@@ -114,7 +115,6 @@ def fit_friction(params, measurements, settings=None, *, cutoff_hz: float = FIT_
     cutoff_hz : float
         Cut-off frequency of the force and position filters [Hz].
     """
-    from ..solve import simulate
     if len(measurements) < 4:
         raise DamperlabError(f"the friction stage needs at least 4 low-speed triangle runs (4 parameters), "
                              f"got {len(measurements)}")

@@ -29,8 +29,11 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import DamperlabError
+from ..models.monotube_emulsion import FRICTION_V_SMOOTH
+from ..solve import simulate
 from .friction import FRICTION_KEYS, FrictionFit, friction_curve
 from .perrun import plateau_masks
+from .synth import synthesize_run
 
 #: RMS noise of a synthetic chamber-pressure transducer [Pa] (a 0-20 MPa sensor of 0.01 % FS)
 PRESSURE_NOISE_PA = 2.0e3
@@ -110,8 +113,6 @@ def synthesize_pressure_run(params, spec, *, seed: int = 0, pressure_noise_Pa: f
     noise : Any
         Options of the synthetic rig: force_noise_N [N], position_noise_m [m], sample_rate [Hz], disturbance.
     """
-    from ..solve import simulate
-    from .synth import synthesize_run
     m = synthesize_run(params, spec, seed=seed, **noise)
     p = params.replace(n_c=float(spec.n_c))
     res = simulate(p, spec.excitation(), out_dt=5e-4)
@@ -155,7 +156,6 @@ def friction_from_pressures(params, runs) -> FrictionFit:
 
     # the model's friction (models.monotube_emulsion.friction) smooths the sign over v_f = 1 mm/s: at the
     # slowest plateaus (2 mm/s: tanh 2 = 0.96) that is part of the curve, so the fit carries it too
-    from ..models.monotube_emulsion import FRICTION_V_SMOOTH
     smooth = np.tanh(v / FRICTION_V_SMOOTH)
 
     def resid(z: np.ndarray) -> np.ndarray:

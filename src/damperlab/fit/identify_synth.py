@@ -13,6 +13,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from ..measurements.crankdyno import generate
+from ..models import get_model
+from .identify_prior import prior_set
+
 #: the inside of the hidden damper relative to the prior: key -> factor (F_f: an absolute value in N); adjusters
 #: the runs never turn (LSR, in the crank-dyno files at 10 clicks) keep the prior's pitch: no run could tell;
 #: nu_2 (the oil's viscosity at 100 degC, with nu_1 at 40 degC: Walther's slope) only shows in runs made at
@@ -32,7 +36,6 @@ def primary_setting(type_name: str) -> str:
     type_name : str
         The damper type.
     """
-    from ..models import get_model
     return get_model(type_name).settings[0]
 
 
@@ -44,10 +47,8 @@ def hidden_truth(type_name: str, prior=None):
     type_name : str
         The damper type.
     prior : DamperParams, optional
-        The prior set (None: :func:`damperlab.fit.identify.prior_set` of the type).
+        The prior set (None: :func:`damperlab.fit.identify_prior.prior_set` of the type).
     """
-    from ..models import get_model
-    from .identify import prior_set
     base = prior if prior is not None else prior_set(type_name)
     model = get_model(type_name)
     derived = model.derived(base, model.constants(base)) if model.derived else {}
@@ -199,15 +200,13 @@ def write_folder(folder: str | Path, type_name: str, *, speeds_inps: Sequence[fl
         (the crank dyno's ambient 24 degC).
     prior : DamperParams, optional
         The set whose inside is perturbed into the hidden damper (None: the type's template,
-        :func:`damperlab.fit.identify.prior_set`; e.g. the template scaled to a small damper,
+        :func:`damperlab.fit.identify_prior.prior_set`; e.g. the template scaled to a small damper,
         :func:`damperlab.fit.scaling.scale_template`).
     training_settings : sequence of int, optional
         The settings of the training runs (None: the lowest and highest of *settings*).
     training_gas_psi : sequence of float, optional
         The gas charges of the training runs [psi] (None: the first of *gas_psi*).
     """
-    from ..measurements.crankdyno import generate
-    from .identify import prior_set
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     prior = prior_set(type_name) if prior is None else prior

@@ -14,29 +14,31 @@
 Per-run fits are independent, so they run in parallel worker processes
 (``workers``). The fitted damper is written as a parameter-set TOML that
 :func:`damperlab.params.load_damper` and every command accept
-(:func:`write_params_toml`).
+(:func:`damperlab.fit.pipeline_output.write_params_toml`).
 """
 from __future__ import annotations
 
 import concurrent.futures as cf
 import dataclasses
-import datetime as _dt
 import math
 import os
 import time
-from pathlib import Path
 
 import numpy as np
 
 from ..analysis.metrics import compare_with_model
-from ..errors import DamperlabError, warn_all
-from ..measurements.filtering import noise_gains
+from ..errors import DamperlabError, DamperlabWarning, warn_all
+from ..measurements.filtering import lowpass, noise_gains
+from ..measurements.settings import SettingsLog, params_for_run
+from ..models import MODELS, model_of
 from ..params import list_dampers
-from ..params.loader import DamperParams, describe_units
+from ..params.loader import DamperParams
 from ..physics.valves.laws import ignored_keys, ignored_message, valve_law
+from ..plotting import plot_correlation
 from ..results import Result
 from .campaign import Campaign, check_position
 from .correlations import CONSTANTS, CORRELATIONS, CorrelationFit, fit_identified
+from .friction import fit_friction
 from .perrun import RunFit, fit_run
 from .verdict import DEFAULT_MAX_ENRMS, Verdict, check_max_enrms, judge_campaign_fit
 
@@ -151,7 +153,6 @@ class CampaignFit(Result):
         ax : Axes, optional
             Axes to draw on (None: a new figure).
         """
-        from ..plotting import plot_correlation
         c = self.correlations
         return plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], ax,
                                 title=f"{self.prior.name}, campaign {self.campaign}: valve coefficients (cf. Fig. 5.3)")
@@ -193,7 +194,6 @@ def _fit_task(args):
     process (a worker's own would print raw on its stderr, and a CLI could not say them once)."""
     import warnings
 
-    from ..errors import DamperlabWarning
     params, measurement, stage, name, n_c = args
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", DamperlabWarning)
@@ -243,7 +243,6 @@ def correlation_label(key: str) -> tuple[str, str]:
     """
     if key in CORRELATIONS:
         return CORRELATIONS[key]
-    from ..models import MODELS
     for model in MODELS.values():
         for st in model.fit_stages.values():
             for lc in st.correlations.values():
@@ -304,7 +303,6 @@ def fit_valve_correlations(runs: list[RunFit], params) -> dict[str, CorrelationF
     params : DamperParams
         The damper set (the priors of the constants).
     """
-    from ..models import model_of
     return fit_stage_correlations(runs, params, list(model_of(params).fit_stages.values())[0])
 
 
@@ -318,7 +316,6 @@ def fit_bleed_correlations(runs: list[RunFit], params) -> dict[str, CorrelationF
     params : DamperParams
         The damper set (the priors of the constants).
     """
-    from ..models import model_of
     return fit_stage_correlations(runs, params, list(model_of(params).fit_stages.values())[1])
 
 
@@ -336,7 +333,6 @@ def noise_split(measurement, comparison) -> tuple[float, float]:
     comparison : damperlab.analysis.Comparison
         Its comparison with the model (cut-off [Hz], order, E_RMS [N]).
     """
-    from ..measurements.filtering import lowpass
     fs = measurement.sample_rate
     Ff = lowpass(measurement.F, fs, comparison.cutoff_hz, comparison.order)
     passed, removed = noise_gains(comparison.order, comparison.cutoff_hz, fs)
@@ -347,7 +343,6 @@ def noise_split(measurement, comparison) -> tuple[float, float]:
 
 def _run_params(params, run, explicit, log):
     """*params* with the run's own settings (gas charge, adjusters; n_c goes by the run's role separately)."""
-    from ..measurements.settings import params_for_run
     p, _ = params_for_run(params, run.measurement, explicit, log)
     return p
 
@@ -379,7 +374,6 @@ def validate(params, runs, *, skip_s: float = 0.0, truth=None, explicit=None, lo
     log : damperlab.measurements.settings.SettingsLog, optional
         Collects the settings used and their warnings (None: a new one).
     """
-    from ..measurements.settings import SettingsLog
     log = log if log is not None else SettingsLog()
     out = []
     for r in runs:
@@ -407,7 +401,6 @@ def check_fittable(params) -> None:
     params : DamperParams
         The damper set to fit.
     """
-    from ..models import model_of
     ignored = ignored_keys(params.values)
     found = [(lc.equation, [f"{n}_{lc.suffix}" for n in CONSTANTS if f"{n}_{lc.suffix}" in ignored])
              for stage in model_of(params).fit_stages.values() for lc in stage.correlations.values()]
@@ -452,12 +445,10 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     max_enrms : float
         The verdict's threshold on each held-out run's E_NRMS (5.7), a fraction (:mod:`damperlab.fit.verdict`).
     """
-    from ..measurements.settings import SettingsLog
     check_max_enrms(max_enrms)
     check_fittable(params)
     log = SettingsLog()
-    from ..models import model_of as _model_of
-    campaign.check_stages(model=_model_of(params))
+    campaign.check_stages(model=model_of(params))
     for r in campaign.runs:
         check_position(r.measurement, r.name, params.x_max)
     workers = max(1, int(workers))
@@ -476,12 +467,10 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     if friction is not None:            # stage 0 done beforehand (pressure channels): fixed from here on
         params = params.replace(**friction.values)
     elif friction_runs:                 # stage 0 (issue 11): friction from the slow runs, before the valves
-        from .friction import fit_friction
         stage_label("stage 0: friction runs")
         friction = fit_friction(params, [r.measurement for r in friction_runs], [r.n_c for r in friction_runs])
         params = params.replace(**friction.values)
         times["stage0_s"] = time.perf_counter() - t0
-    from ..models import model_of
     stages = list(model_of(params).fit_stages.items())
     # one pool for every stage: a worker's start (imports, compiled kernels from the cache) is paid once
     pool = cf.ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
@@ -508,7 +497,6 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     s2 = [f for later in fits[1:] for f in later]
     fitted = current
     if friction_runs:                   # stage 0 again with the fitted loss constants: the hydraulic share H(v)
-        from .friction import fit_friction
         friction = fit_friction(fitted, [r.measurement for r in friction_runs], [r.n_c for r in friction_runs])
         fitted = fitted.replace(**friction.values)
     t2 = time.perf_counter()
@@ -525,118 +513,10 @@ def fit_campaign(campaign: Campaign, params, *, workers: int = 1, progress=None,
     return dataclasses.replace(result, verdict=judge_campaign_fit(result, max_enrms))
 
 
-def _toml_value(v: float) -> str:
-    if float(v) == int(v) and abs(v) < 1e15:
-        return str(int(v))
-    return repr(float(v))
-
-
-def write_params_toml(params, path: str | Path, *, name: str | None = None, description: str = "",
-                      sources: dict[str, str] | None = None, meta: dict[str, str] | None = None) -> Path:
-    """Write *params* as a parameter-set file that :func:`damperlab.params.load_damper` reads.
-
-    Values are written in SI with their units; *sources* replaces the source
-    of some keys (the fitted constants). A shim stack given by a file
-    reference is kept (a bundled stack by its bundled name, another by its
-    absolute path); an inline stack is written as the stiffness k_s it
-    resolves to (B.6), its source saying so. The set's damper type is written in ``[meta] type``;
-    *meta* adds ``[meta]`` entries (key -> a TOML value written as given).
-
-    Parameters
-    ----------
-    params : DamperParams
-        The damper to write.
-    path : str or pathlib.Path
-        The parameter-set file (TOML).
-    name : str, optional
-        Name of the set (None: the file's stem).
-    description : str
-        Description of the set.
-    sources : dict of str to str, optional
-        Source strings replacing those of some keys.
-    meta : dict of str to str, optional
-        Further ``[meta]`` entries (key -> a TOML value written as given).
-
-    Returns
-    -------
-    pathlib.Path
-        The path written.
-    """
-    from ..models import model_of
-    from ..params.stackfile import DATA_DIR, find_stack_file
-    from ..physics.shimstack_link import resolve_stiffness
-    path = Path(path)
-    units = describe_units(params.type)
-    srcs = dict(params.sources)
-    srcs.update(sources or {})
-    values = params.to_dict()
-    stack_lines: list[str] = []
-    model = model_of(params)
-    derived = model.derived(params, model.constants(params)) if params.stacks and model.derived else {}
-    for direction, key, ai in (("compression", "k_s_c", "a_v_c"), ("rebound", "k_s_r", "a_v_r")):
-        table = params.stacks.get(direction)
-        if table is None:
-            continue
-        ref = table.get("file") if set(table) == {"file"} else None
-        try:
-            found = find_stack_file(ref) if ref is not None else None
-        except DamperlabError:
-            found = None
-        if found is not None:        # keep the stack: a bundled one by its bundled name, others by absolute path
-            bundled = str(found).startswith(str(DATA_DIR))
-            stack_lines += ["", f"[stack.{direction}]",
-                            'file = "{}"'.format(ref if bundled else str(Path(str(found)).resolve()).replace("\\", "/"))]
-            values[key] = None
-        else:                        # an inline stack (or one relative to a folder not known here): its stiffness
-            values[key] = resolve_stiffness(params, direction, derived[ai])
-            srcs[key] = f"resolved from the {direction} shim stack of {params.name} (Appendix B, B.6)"
-    name = name or path.stem
-    lines = [f"# damper parameter set written by damperlab on {_dt.datetime.now():%Y-%m-%d %H:%M}",
-             "[meta]", f'name = "{name}"', f'type = "{params.type}"', "version = 1",
-             'description = "{}"'.format((description or f"{params.name} with fitted loss correlations")
-                                         .replace('"', "'"))]
-    lines += [f"{k} = {v}" for k, v in (meta or {}).items()]
-    lines += ["", "[parameters]"]
-    for key, val in values.items():
-        if val is None:
-            continue
-        src = (srcs.get(key) or "from the input parameter set").replace("\\", "/").replace('"', "'")
-        choices = params.schema.by_name[key].choices
-        if choices:              # a typed option is written by its name
-            lines.append(f'{key:<8} = {{ value = "{choices[int(val)]}", source = "{src}" }}')
-            continue
-        lines.append(f'{key:<8} = {{ value = {_toml_value(val)}, unit = "{units[key]}", source = "{src}" }}')
-    lines += stack_lines
-    from ..outputs import write_text
-    return write_text(path, "\n".join(lines) + "\n", "--out (fitted parameter set)")
-
-
-def fitted_sources(fit: CampaignFit) -> dict[str, str]:
-    """Source strings for the twelve fitted constants (campaign, 95 % CI, R^2).
-
-    Parameters
-    ----------
-    fit : CampaignFit
-        The campaign fit.
-    """
-    out = {}
-    for key, c in fit.correlations.items():
-        what, eq = correlation_label(key)
-        for n in CONSTANTS:
-            if n in c.fixed:
-                out[f"{n}_{key}"] = (f"kept at the input value: campaign {fit.campaign} cannot identify it "
-                                     f"({eq}, {what}; damperlab fit)")
-                continue
-            ident = "identified" if c.identifiable(n) else "NOT identifiable by this campaign"
-            out[f"{n}_{key}"] = (f"fitted {eq} ({what}) by damperlab fit on campaign {fit.campaign}: 95 % CI "
-                                 f"+-{c.ci95[n]:.3g}, {ident}, R^2 = {c.r2:.4f}")
-    return out
-
-
 def default_workers() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
-__all__ = ["fit_campaign", "check_fittable", "CampaignFit", "Validation", "validate", "write_params_toml", "fitted_sources",
+__all__ = ["fit_campaign", "check_fittable", "CampaignFit", "Validation", "validate",
            "fit_valve_correlations", "fit_bleed_correlations", "fit_stage_correlations", "correlation_label",
            "noise_split", "default_workers"]

@@ -1,6 +1,6 @@
 """A damper type's template set scaled to the outside dimensions a user gives: bore, rod and stroke (issue 27).
 
-``damperlab identify`` starts from a type's bundled set (the *template*, :func:`damperlab.fit.identify.prior_set`)
+``damperlab identify`` starts from a type's bundled set (the *template*, :func:`damperlab.fit.identify_prior.prior_set`)
 and knows of the damper on the dyno only its outside: bore D_c, rod D_rod, stroke x_max. A template of a 46 mm
 damper cannot hold a 25 mm one (its 30 mm compression shim is wider than the bore), so the template's inside is
 scaled first, by *geometric similarity* with three scale factors:

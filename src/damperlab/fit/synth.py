@@ -30,6 +30,7 @@ from pathlib import Path
 from ..excitation import Sine, Triangle
 from ..measurements import synthesize
 from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+from ..outputs import atomic_folder
 from .campaign import write_manifest
 
 #: a triangle's amplitude: long enough for about 0.3 s of constant speed per direction, at most 30 mm
@@ -217,7 +218,6 @@ def write_campaign(params, outdir: str | Path, design: list[RunSpec] | None = No
         Options of the synthetic rig: ``force_noise_N`` [N], ``position_noise_m`` [m], ``sample_rate`` [Hz],
         ``disturbance``.
     """
-    from ..outputs import atomic_folder
     design = standard_design() if design is None else design
     with atomic_folder(outdir, "--out (campaign folder)", last=("campaign.toml",)) as tmp:
         entries = []

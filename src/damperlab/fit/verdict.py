@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 from ..errors import DamperlabError
 
 if TYPE_CHECKING:                         # for the annotations only: the results import this module
-    from .identify import Identification
+    from .identification import Identification
     from .pipeline import CampaignFit
 
 #: largest held-out E_NRMS (5.7) of a passing fit, as a fraction: the thesis validates within 6-7 % (Section 5.3)

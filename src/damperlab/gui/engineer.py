@@ -217,7 +217,7 @@ class DamperEditor:
 
     def save_as(self, name: str) -> Path:
         """Write the set (edits and stacks) as a new set in the working folder."""
-        from ..fit.pipeline import write_params_toml
+        from ..fit.pipeline_output import write_params_toml
         safe_name(name, "set name")
         if "/" in name or not name.strip():
             raise PathRefused(f"set name {name!r} must be a plain name (no folders)")

@@ -7,7 +7,7 @@ def section(report, quick: bool = False, params=None) -> None:
     so with another damper and *quick* it is left out with a note."""
     import tempfile
 
-    from ..fit.identify import identify
+    from ..fit.identification import identify
     from ..fit.identify_synth import TRUTH_FACTORS, TRUTH_FRICTION_N, write_folder
     from .identify_report import add_identification
     type_name = "monotube-emulsion"
