@@ -28,9 +28,10 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
             # modules inside the packages above whose own __all__ exports more than the package does
             "damperlab.analysis.hysteresis", "damperlab.params.export", "damperlab.params.loader", "damperlab.measurements.sanity",
             "damperlab.report.identify_figures", "damperlab.report.identify_report",
-            *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure", "identification",
-                                             "identify_prior", "identify_problem", "identify_runs", "identify_synth",
-                                             "perrun", "pipeline", "pipeline_output", "scaling", "synth", "verdict")),
+            *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure",
+                                             "identifiability", "identification", "identify_prior", "identify_problem",
+                                             "identify_runs", "identify_synth", "perrun", "pipeline", "pipeline_output",
+                                             "scaling", "synth", "verdict")),
             *(f"damperlab.rig.{m}" for m in ("interface", "procedure", "session", "store", "trajectories",
                                                  "virtual")),
             "damperlab.params.damper", "damperlab.params.vehicle", "damperlab.solve.simulation", "damperlab.excitation"]

@@ -50,24 +50,26 @@ from ..models import get_model
 from ..params.loader import apply_overrides
 from .correlations import IDENTIFIABLE_REL_CI
 from .effective import CANDIDATES, MIN_SPEEDS, OUTSIDE_KEYS, TEMPERATURE_SPREAD_K, candidates, has_thermal_law
-from .identify_prior import prior_set
-from .identify_problem import (
-    FTOL,
+from .identifiability import (
     HOLD_REL_CI,
-    SCREEN_BROYDEN,
-    SCREEN_FTOL,
-    Evaluator,
-    Problem,
     correlated_partner,
-    forward_jacobian,
-    initial_guess,
     intervals,
     not_identifiable_reason,
     nuisance_quantities,
     nuisance_shift,
-    predict_runs,
     record_held,
     record_held_pairs,
+)
+from .identify_prior import prior_set
+from .identify_problem import (
+    FTOL,
+    SCREEN_BROYDEN,
+    SCREEN_FTOL,
+    Evaluator,
+    Problem,
+    forward_jacobian,
+    initial_guess,
+    predict_runs,
     restrict,
     run_params,
     run_tuple,

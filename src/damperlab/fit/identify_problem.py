@@ -3,10 +3,8 @@
 The type's compiled RK4 kernel driven by each run's filtered position (:class:`RunSimulator`), the bounded
 least-squares problem on the candidates (:class:`Problem`: keys, scales, bounds, runs) and its cost, the runs'
 weighted force residuals (:class:`Evaluator`), its solution from a start (:func:`solve_problem`, several in worker
-processes: :func:`solve_all`), the lumped digressive initial guess (:func:`initial_guess`), the 95 % intervals and
-correlations from the Jacobian (:func:`intervals`), what is held at the prior and why (:func:`record_held`,
-:func:`not_identifiable_reason`), the held quantities' propagation into the intervals (:func:`nuisance_shift`)
-and the E_NRMS (5.7) of a damper on the runs (:func:`predict_runs`).
+processes: :func:`solve_all`), the lumped digressive initial guess (:func:`initial_guess`) and the E_NRMS (5.7) of
+a damper on the runs (:func:`predict_runs`). What the runs can identify is :mod:`damperlab.fit.identifiability`.
 """
 from __future__ import annotations
 
@@ -18,7 +16,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import optimize
 
 from ..analysis.metrics import e_nrms
 from ..errors import DamperlabError
@@ -26,18 +24,9 @@ from ..excitation import Trajectory
 from ..models import model_of
 from ..physics.temperature import params_at
 from ..solve.kernels import NONFINITE, solver_kernels
-from .correlations import IDENTIFIABLE_REL_CI
-from .effective import CANDIDATES, MIN_SPEEDS, OUTSIDE_KEYS, Candidate
+from .effective import Candidate
 from .identify_runs import IdentRun
-from .perrun import correlation_time
 
-#: the fit runs every model at its own RK4 step (``model.dt``): a coarser step looked harmless on the bundled sets
-#: without friction, but with 40 N of Coulomb friction (tanh over 1 mm/s) the twin-tube at 5e-5 s instead of
-#: 1e-5 s is off by 150 N on average (measured), which the fit then absorbs into the parameters
-#: a parameter whose 95 % half-width at the optimum exceeds this fraction of its value cannot be told from the
-#: runs (its size is unknown): it is held at its prior and the rest refitted; between IDENTIFIABLE_REL_CI and
-#: this it stays fitted, reported as not identifiable (with the parameter it trades with, where one is correlated)
-HOLD_REL_CI = 0.5
 #: the screening refinement (every start, all candidates) stops when a step lowers the cost by less than this
 #: fraction: it only has to tell what the runs cannot identify, whose ill-conditioned directions are what make the
 #: tail of a full-tolerance fit slow (measured on the emulsion mono-tube, 4 runs: 11 of 22 iterations reach within
@@ -55,8 +44,25 @@ SCREEN_BROYDEN = 2
 
 # ----------------------------------------------------------------------------- the model on one run
 
+# the fit runs every model at its own RK4 step (``model.dt``): a coarser step looked harmless on the bundled sets
+# without friction, but with 40 N of Coulomb friction (tanh over 1 mm/s) the twin-tube at 5e-5 s instead of
+# 1e-5 s is off by 150 N on average (measured), which the fit then absorbs into the parameters
 class RunSimulator:
-    """The type's compiled RK4 kernel driven by one run's position, prepared once."""
+    """The type's compiled RK4 kernel driven by one run's position, prepared once.
+
+    Parameters
+    ----------
+    model : DamperModel
+        The damper type's model.
+    t : numpy.ndarray
+        The run's sample times [s], evenly spaced.
+    x : numpy.ndarray
+        The run's filtered rod position [m].
+    dt_max : float
+        Largest RK4 step [s]: each sample interval is cut into as many steps as that needs.
+    label : str
+        The run's name (for messages).
+    """
 
     def __init__(self, model, t: np.ndarray, x: np.ndarray, dt_max: float, label: str):
         self.model = model
@@ -72,6 +78,13 @@ class RunSimulator:
         self.F_col = model.columns.index("F_N")
 
     def force(self, const) -> np.ndarray | None:
+        """The model's force at the run's samples [N], or None where the integration diverged.
+
+        Parameters
+        ----------
+        const : Constants
+            The model's constants (``model.constants(params)``).
+        """
         y0 = np.array(self.model.initial_state(const, self.x0), dtype=float)
         self.cav[:] = (-1.0, 0.0, 0.0)
         status, rows, _ = self.kernels.rk4_kernel(const.array, self.cp.kind, self.cp.prm, self.cp.breaks,
@@ -84,7 +97,23 @@ class RunSimulator:
 
 @dataclasses.dataclass
 class Problem:
-    """Everything a worker needs to evaluate the cost (picklable)."""
+    """Everything a worker needs to evaluate the cost (picklable): the fitted keys, their scales and bounds.
+
+    Parameters
+    ----------
+    base : DamperParams
+        The damper set the fitted values replace keys of.
+    keys : tuple of str
+        The fitted keys.
+    scales : numpy.ndarray
+        Each key's scale: the optimiser's unknown u is the value over it.
+    lo, hi : numpy.ndarray
+        Bounds of u.
+    runs : list of tuple
+        Per training run: (name, settings, t [s], x [m], F [N], temperature [degC] or None), :func:`run_tuple`.
+    dt_max : float
+        The model's own RK4 step [s].
+    """
     base: Any
     keys: tuple[str, ...]
     scales: np.ndarray
@@ -94,10 +123,28 @@ class Problem:
     dt_max: float
 
     def values(self, u: np.ndarray) -> dict[str, float]:
+        """The fitted keys' values (SI) at *u*.
+
+        Parameters
+        ----------
+        u : numpy.ndarray
+            The scaled unknowns.
+        """
         return {k: float(v) for k, v in zip(self.keys, np.asarray(u) * self.scales, strict=True)}
 
 
 class Evaluator:
+    """The cost of a :class:`Problem`: each training run's weighted force residual, the runs' simulators built once.
+
+    Each run is weighed by 1 / (its force range * sqrt(samples)), so that the cost is the sum of the runs'
+    E_NRMS^2 (5.7); :meth:`jac` gives forward-difference or Broyden Jacobians (:attr:`broyden`).
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem to evaluate.
+    """
+
     def __init__(self, problem: Problem):
         self.problem = problem
         self.model = model_of(problem.base)
@@ -112,11 +159,27 @@ class Evaluator:
         self.jac_exact = False         # whether the last Jacobian is a forward-difference one (not a secant update)
 
     def params(self, u: np.ndarray, settings: Mapping[str, float] | None = None):
+        """The damper set at *u*, with *settings* (a run's own) applied.
+
+        Parameters
+        ----------
+        u : numpy.ndarray
+            The scaled unknowns.
+        settings : mapping, optional
+            Settings to apply on top (SI).
+        """
         vals = self.problem.values(u)
         vals.update(settings or {})
         return self.problem.base.replace(**vals)
 
     def forces(self, u: np.ndarray) -> list[np.ndarray | None]:
+        """The model's force on each run at *u* [N] (None: diverged, or values the set's rules refuse).
+
+        Parameters
+        ----------
+        u : numpy.ndarray
+            The scaled unknowns.
+        """
         out = []
         vals = self.problem.values(u)
         for (_, settings, *_, T), sim in zip(self.problem.runs, self.sims, strict=True):
@@ -129,6 +192,13 @@ class Evaluator:
         return out
 
     def residual(self, u: np.ndarray) -> np.ndarray:
+        """The weighted residuals of every run at *u*, concatenated (a diverged run: its full range).
+
+        Parameters
+        ----------
+        u : numpy.ndarray
+            The scaled unknowns.
+        """
         parts = []
         for (_, _, _, _, F, _), w, Fm in zip(self.problem.runs, self.weights, self.forces(u), strict=True):
             parts.append(np.full(F.size, w * float(np.ptp(F))) if Fm is None else (Fm - F) * w)
@@ -139,7 +209,13 @@ class Evaluator:
     def jac(self, u: np.ndarray) -> np.ndarray:
         """The forward-difference Jacobian at *u* (relative step 1e-3): the one the caller gave for this *u*
         (:attr:`jac0`, used once), else from the residual just evaluated at *u* (least_squares evaluates the
-        residual at a point before it asks for the Jacobian there) plus one residual per parameter."""
+        residual at a point before it asks for the Jacobian there) plus one residual per parameter.
+
+        Parameters
+        ----------
+        u : numpy.ndarray
+            The scaled unknowns.
+        """
         u = np.array(u, dtype=float)
         if self._last is not None and np.array_equal(self._last[0], u):
             r0 = self._last[1]
@@ -162,13 +238,34 @@ class Evaluator:
 
 
 def solve_problem(problem: Problem, u0: np.ndarray, max_nfev: int, ftol: float = FTOL,
-           jac0: np.ndarray | None = None, broyden: int = 0) -> dict[str, Any]:
+                  jac0: np.ndarray | None = None, broyden: int = 0) -> dict[str, Any]:
     """Bounded least squares (trf) from *u0*; *jac0*: the Jacobian at *u0* when the caller has it (saves one
     evaluation per parameter); *broyden*: secant updates between forward-difference Jacobians. The returned
     Jacobian is a forward-difference one at the solution whatever it is; where secant updates were used and
     *ftol* asks for convergence, the solution is checked with it: a Gauss-Newton step on the parameters off
     their bounds that would still lower the cost by more than GN_CHECK of it restarts the fit from there
-    with forward differences only (a secant Jacobian may stop the optimiser short)."""
+    with forward differences only (a secant Jacobian may stop the optimiser short).
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem.
+    u0 : numpy.ndarray
+        The start (scaled unknowns).
+    max_nfev : int
+        Most function evaluations.
+    ftol : float
+        Relative cost change that stops the fit (scipy's ftol).
+    jac0 : numpy.ndarray, optional
+        The Jacobian at *u0*, when the caller has it.
+    broyden : int
+        Broyden updates allowed between forward-difference Jacobians.
+
+    Returns
+    -------
+    dict
+        ``u``, ``cost``, ``jac``, ``fun`` (the residuals), ``nfev``, ``status`` and ``time_s``.
+    """
     ev = Evaluator(problem)
     ev.broyden = broyden
     t0 = time.perf_counter()
@@ -208,8 +305,21 @@ def _gn_gain(problem: Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -> f
     return 0.5 * float(np.sum((Jf @ du) ** 2)) / cost
 
 
-def forward_jacobian(ev: Evaluator, u: np.ndarray, r0: np.ndarray, columns: Sequence[int] | None = None) -> np.ndarray:
-    """Forward differences of the residual at *u* (relative step 1e-3): every column, or those of *columns*."""
+def forward_jacobian(ev: Evaluator, u: np.ndarray, r0: np.ndarray,
+                     columns: Sequence[int] | None = None) -> np.ndarray:
+    """Forward differences of the residual at *u* (relative step 1e-3): every column, or those of *columns*.
+
+    Parameters
+    ----------
+    ev : Evaluator
+        The cost.
+    u : numpy.ndarray
+        The point (scaled unknowns).
+    r0 : numpy.ndarray
+        The residuals at *u*.
+    columns : sequence of int, optional
+        The unknowns to differentiate by (None: all).
+    """
     cols = list(range(u.size)) if columns is None else list(columns)
     J = np.empty((r0.size, len(cols)))
     for n, i in enumerate(cols):
@@ -218,26 +328,6 @@ def forward_jacobian(ev: Evaluator, u: np.ndarray, r0: np.ndarray, columns: Sequ
         up[i] = min(u[i] + h, ev.problem.hi[i]) if u[i] + h <= ev.problem.hi[i] else u[i] - h
         J[:, n] = (ev.residual(up) - r0) / (up[i] - u[i])
     return J
-
-
-def intervals(problem: Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(95 % half-widths in SI, correlation matrix) from the Jacobian at *u* (see the module docstring)."""
-    n, k = r.size, u.size
-    taus = []
-    pos = 0
-    for *_, F, _ in problem.runs:
-        taus.append(correlation_time(r[pos:pos + F.size]))
-        pos += F.size
-    tau = float(np.mean(taus)) if taus else 1.0
-    s2 = float(r @ r) / max(n - k, 1)
-    JtJ = J.T @ J
-    w, V = np.linalg.eigh(JtJ)
-    w = np.maximum(w, max(float(w.max()), 1e-300) * 1e-14)
-    cov = s2 * tau * (V / w) @ V.T
-    sd = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    corr = cov / np.outer(np.where(sd > 0, sd, 1.0), np.where(sd > 0, sd, 1.0))
-    t = stats.t.ppf(0.975, max(n / tau - k, 1.0))
-    return t * sd * problem.scales, corr
 
 
 # ----------------------------------------------------------------------------- lumped digressive initial guess
@@ -278,7 +368,19 @@ def lumped_cvp(speeds: Sequence[float], forces: Sequence[float]) -> dict[str, fl
 
 
 def initial_guess(ev: Evaluator, free: Sequence[Candidate], runs: Sequence[IdentRun]
-                   ) -> tuple[np.ndarray, dict[str, dict[str, float]]]:
+                  ) -> tuple[np.ndarray, dict[str, dict[str, float]]]:
+    """(start u, lumped CVPs by direction): the priors, the port diameters scaled by the measured to prior force
+    ratio at the top speed to the power -1/4 (a turbulent port: dp ~ Q^2 / a^2 ~ D^-4).
+
+    Parameters
+    ----------
+    ev : Evaluator
+        The cost of the problem on the training runs.
+    free : sequence of Candidate
+        The fitted candidates, in the problem's order.
+    runs : sequence of IdentRun
+        The training runs.
+    """
     # a parameter whose prior is 0 (no friction, no preload) starts at half its typical value, inside its bounds
     u = np.array([c.prior / c.scale if c.prior > 0 else 0.5 for c in free])
     Fp = ev.forces(u)
@@ -301,147 +403,31 @@ def initial_guess(ev: Evaluator, free: Sequence[Candidate], runs: Sequence[Ident
 
 
 def solve_all(tasks: list[tuple], workers: int) -> list[dict[str, Any]]:
+    """:func:`solve_problem` on each of *tasks* (its arguments), in worker processes where *workers* > 1.
+
+    Parameters
+    ----------
+    tasks : list of tuple
+        The arguments of each :func:`solve_problem`.
+    workers : int
+        Worker processes.
+    """
     if workers <= 1 or len(tasks) <= 1:
         return [solve_problem(*t) for t in tasks]
     with cf.ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
         return list(pool.map(solve_problem, *zip(*tasks, strict=True)))
 
 
-def record_held(held: dict[str, str], free: Sequence[Candidate], problem: Problem, u: np.ndarray, ci: np.ndarray,
-          bad: Sequence[int]) -> None:
-    """Record why each of *bad* (indices into *free*) is held at its prior."""
-    for j in bad:
-        c = free[j]
-        val = u[j] * c.scale
-        on_bound = u[j] <= problem.lo[j] * 1.001 or u[j] >= problem.hi[j] * 0.999
-        held[c.key] = (f"not identifiable by these runs (fitted {val:.4g} +- {ci[j]:.2g}, wider than "
-                       f"{HOLD_REL_CI:.0%} of its value{', on its bound' if on_bound else ''}): held at the prior "
-                       f"{c.prior:.4g}")
-
-
-def record_held_pairs(pairs: dict[str, tuple[str, float]], free: Sequence[Candidate], corr: np.ndarray,
-                bad: Sequence[int]) -> None:
-    """Record, for each parameter that stays fitted, the one of *bad* (about to be held) it is most correlated with,
-    where the correlation reaches PAIR_CORRELATION: the runs fix only a combination of the two, so the one that
-    stays fitted carries the held one's share (an effective value, not identified)."""
-    for k, c in enumerate(free):
-        if k in bad:
-            continue
-        for j in bad:
-            rho = float(np.nan_to_num(corr[j, k]))
-            if abs(rho) >= PAIR_CORRELATION and abs(rho) > abs(pairs.get(c.key, ("", 0.0))[1]):
-                pairs[c.key] = (free[j].key, rho)
-
-
-#: the uncertainty of an outside quantity (:data:`OUTSIDE_KEYS`) that no run carries and --set does not give, as a
-#: 95 % half-width of its value: the prior's value stands in for it, and a damper's gas charge, set with a workshop
-#: gauge and left unstated, is not known better than a few per cent (the synthetic crank dyno's 150 psi is 3.4 %
-#: above the bundled 10 bar)
-NUISANCE_REL = 0.05
-#: the uncertainty of a valve's change with speed held at the template's (scaled) value because the runs cover one
-#: speed, as a 95 % half-width of its value: the template stands for an unknown damper's inside, which differs from
-#: it by tens of per cent (the bundled sets' compression stacks alone span 0.25 to 0.85 MN/m)
-TEMPLATE_REL = 0.25
-#: a not-identifiable parameter whose correlation with another reaches this magnitude is reported with it as a
-#: pair (the runs fix a combination of the two); below it, the interval is wide for want of sensitivity
-PAIR_CORRELATION = 0.9
-
-
-def nuisance_quantities(base, known: Mapping[str, Any], train: Sequence[IdentRun], held: Mapping[str, str],
-              derived: Mapping[str, float], n_speeds: int) -> dict[str, tuple[float, float, str]]:
-    """What is held at the prior without being known and moves the fitted values, by key: (value [SI], its relative
-    uncertainty, why).
-
-    The outside quantities (:data:`OUTSIDE_KEYS`) neither given with --set nor on any training run
-    (:data:`NUISANCE_REL`), and, where the training runs cover fewer than :data:`MIN_SPEEDS` speeds, the valves'
-    change with speed held for that (``Effective.shape``, :data:`TEMPLATE_REL`; those whose prior is 0 have no
-    relative change and are left out). Candidates held because the runs do not see them are not: by the
-    pre-screen or their own interval, the runs cannot tell their values apart, so neither can they move the
-    fitted ones much (a held pair that trades within itself would, taken one at a time, move them without bound)."""
-    out: dict[str, tuple[float, float, str]] = {}
-    for key in OUTSIDE_KEYS:
-        v = getattr(base, key, None)
-        if key in known or any(key in r.settings for r in train) or not v:
-            continue
-        out[key] = (float(v), NUISANCE_REL, "outside")
-    if n_speeds >= MIN_SPEEDS:
-        return out
-    for spec in CANDIDATES:
-        if not spec.shape or spec.key not in held or spec.key in known:
-            continue
-        v = getattr(base, spec.key, None)
-        v = derived.get(spec.key) if v is None else v
-        if v is not None and math.isfinite(float(v)) and float(v) > 0:
-            out[spec.key] = (float(v), TEMPLATE_REL, "held")
-    return out
-
-
-def nuisance_shift(problem: Problem, u: np.ndarray, J: np.ndarray, r: np.ndarray,
-                    nuisance: Mapping[str, tuple[float, float, str]]) -> np.ndarray:
-    """d ln(value) / d ln(q) of each fitted parameter (rows) for each held quantity q of *nuisance* (columns), the
-    runs fixed.
-
-    The linearised profile: where a held quantity q moves the residual by J_q dq, the fitted parameters follow by
-    du = -(J^T J)^-1 J^T J_q dq (the least-squares optimum moves with q). J_q is the secant over q's own
-    uncertainty (q times 1 + its relative uncertainty), not a 1e-3 difference: a quantity the runs hardly see would
-    give a column of the kernel's round-off, which the fitted parameters' ill-conditioned directions amplify;
-    directions whose singular value is below SINGULAR_FLOOR of the largest (what the runs do not fix at all, the
-    fitted parameters' own collinear pairs) take no part."""
-    n = len(nuisance)
-    rel = np.array([q[1] for q in nuisance.values()])
-    aug = dataclasses.replace(problem, keys=problem.keys + tuple(nuisance),
-                              scales=np.concatenate([problem.scales, [q[0] for q in nuisance.values()]]),
-                              lo=np.concatenate([problem.lo, np.zeros(n)]),
-                              hi=np.concatenate([problem.hi, 1.0 + 2.0 * rel]))
-    ev = Evaluator(aug)
-    base_u = np.concatenate([u, np.ones(n)])   # a held quantity's u is its value over the prior's: du_q = d ln q
-    Jq = np.empty((r.size, n))
-    for m in range(n):
-        up = base_u.copy()
-        up[u.size + m] += rel[m]
-        Jq[:, m] = (ev.residual(up) - r) / rel[m]
-    du = -np.linalg.lstsq(J, Jq, rcond=SINGULAR_FLOOR)[0]
-    return du / np.where(u != 0, u, np.inf)[:, None]
-
-
-#: singular values of the Jacobian below this fraction of the largest are left out of the held quantities'
-#: propagation (:func:`nuisance_shift`): combinations of the fitted parameters the runs do not fix (their own
-#: intervals say so) would otherwise turn any small column into an arbitrarily large shift
-SINGULAR_FLOOR = 1e-3
-
-
-def correlated_partner(corr: np.ndarray, keys: Sequence[str], j: int) -> tuple[str, float] | None:
-    """(key, correlation) of the parameter most correlated with parameter *j*, where it reaches PAIR_CORRELATION."""
-    row = np.where(np.arange(len(keys)) == j, 0.0, np.abs(np.nan_to_num(corr[j])))
-    if not row.size or row.max() < PAIR_CORRELATION:
-        return None
-    m = int(np.argmax(row))
-    return keys[m], float(corr[j, m])
-
-
-def not_identifiable_reason(key: str, partner: tuple[str, float, str] | None,
-                             nuisance: Mapping[str, tuple[float, float, str]], prior_name: str) -> str:
-    """Why *key* is not identifiable: the parameter it trades with (*partner*: key, number, "correlation", "held"
-    or "elasticity"), or its interval."""
-    if partner is None:
-        return f"95 % interval wider than {IDENTIFIABLE_REL_CI:.0%} of its value"
-    other, number, kind = partner
-    if kind == "correlation":
-        return f"trades with {other} (correlation {number:+.2f}): the runs fix a combination of the two, not {key}"
-    if kind == "held":
-        return (f"trades with {other} (correlation {number:+.2f}), which the runs could not fix and is held at the "
-                f"prior: the runs fix a combination of the two, so {key} is an effective value, not identified")
-    value, rel, why = nuisance[other]
-    if why == "outside":
-        return (f"trades with {other}, which no run carries and --set does not give (the prior {prior_name}'s "
-                f"{value:.4g} stands in): 1 % on {other} moves {key} by {number:+.2g} %, so its interval holds "
-                f"{rel:.0%} on {other}; give {other} with --set or map it from the file names")
-    return (f"trades with {other}, which the runs cannot fix (held at the prior's {value:.4g}): 1 % on {other} moves "
-            f"{key} by {number:+.2g} %, so its interval holds {rel:.0%} on {other}; the runs fix a combination of the "
-            "two")
-
-
 def restrict(problem: Problem, keep: Sequence[int]) -> Problem:
+    """*problem* on the unknowns *keep* only (the others held).
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem.
+    keep : sequence of int
+        Indices of the unknowns kept.
+    """
     keep = list(keep)
     return dataclasses.replace(problem, keys=tuple(problem.keys[j] for j in keep), scales=problem.scales[keep],
                                lo=problem.lo[keep], hi=problem.hi[keep])
@@ -464,12 +450,35 @@ def run_params(params, T_C: float | None):
 
 
 def run_tuple(r: IdentRun, thermal: bool) -> tuple:
+    """A run as :attr:`Problem.runs` holds it: (name, settings, t, x, F, temperature [degC] or None).
+
+    Parameters
+    ----------
+    r : IdentRun
+        The run.
+    thermal : bool
+        Whether the run is modelled at its own temperature.
+    """
     return (r.name, r.settings, r.t, r.x, r.F, r.temperature_C if thermal else None)
 
 
 def predict_runs(params, model, runs: Sequence[IdentRun], attr: str, thermal: bool = False) -> list[str]:
     """E_NRMS (5.7) of *params* on each run at the model's own step (stored in the run's *attr*), each run at its
-    own temperature where *thermal*; the runs on which the model diverged."""
+    own temperature where *thermal*; the runs on which the model diverged.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    model : DamperModel
+        Its model.
+    runs : sequence of IdentRun
+        The runs.
+    attr : str
+        The run attribute that takes the E_NRMS ("e_nrms" also stores the force in ``F_model``).
+    thermal : bool
+        Whether each run is modelled at its own temperature.
+    """
     failed: list[str] = []
     for r in runs:
         sim = RunSimulator(model, r.t, r.x, model.dt, r.name)
@@ -486,9 +495,6 @@ def predict_runs(params, model, runs: Sequence[IdentRun], attr: str, thermal: bo
     return failed
 
 
-
-__all__ = ["RunSimulator", "Problem", "Evaluator", "solve_problem", "solve_all", "forward_jacobian", "intervals",
-           "lumped_cvp", "initial_guess", "record_held", "record_held_pairs", "nuisance_quantities", "nuisance_shift",
-           "correlated_partner", "not_identifiable_reason", "restrict", "run_params", "run_tuple", "predict_runs",
-           "HOLD_REL_CI", "SCREEN_FTOL", "FTOL", "SCREEN_BROYDEN", "NUISANCE_REL", "TEMPLATE_REL", "PAIR_CORRELATION",
-           "GN_CHECK", "SINGULAR_FLOOR"]
+__all__ = ["RunSimulator", "Problem", "Evaluator", "solve_problem", "solve_all", "forward_jacobian", "lumped_cvp",
+           "initial_guess", "restrict", "run_params", "run_tuple", "predict_runs", "SCREEN_FTOL", "FTOL",
+           "SCREEN_BROYDEN", "GN_CHECK"]

@@ -173,7 +173,13 @@ SPEED_REL = 0.05
 
 
 def distinct_speeds(speeds) -> list[float]:
-    """The distinct values of *speeds*: sorted, each more than SPEED_REL above the last one kept."""
+    """The distinct values of *speeds*: sorted, each more than SPEED_REL above the last one kept.
+
+    Parameters
+    ----------
+    speeds : iterable of float
+        Peak speeds [m/s].
+    """
     out: list[float] = []
     for v in sorted(speeds):
         if not out or v > out[-1] * (1.0 + SPEED_REL):
@@ -182,6 +188,15 @@ def distinct_speeds(speeds) -> list[float]:
 
 
 def peak_speed(t: np.ndarray, x: np.ndarray) -> float:
+    """A run's peak speed |v| [m/s]: the 99th percentile of |dx/dt| (a spike does not count).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s].
+    x : numpy.ndarray
+        Rod position [m].
+    """
     v = np.gradient(x, t)
     return float(np.percentile(np.abs(v), 99))
 
