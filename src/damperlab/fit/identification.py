@@ -20,8 +20,8 @@ type's parameter set is replaced by *effective* values (:mod:`damperlab.fit.effe
    its value is held at its prior, reported as such, and the rest refitted; one whose half-width exceeds
    ``IDENTIFIABLE_REL_CI``, or that traded with a parameter so held, is reported as *not identifiable* with
    the parameter it trades with. The intervals hold what is held at the prior without being known (an outside
-   quantity no run carries, e.g. the gas charge, :data:`NUISANCE_REL`; at one speed the valves' change with
-   speed, :data:`TEMPLATE_REL`), propagated through the fitted values' shift with it (a linearised profile);
+   quantity no run carries, e.g. the gas charge, :data:`~damperlab.fit.identifiability.NUISANCE_REL`; at one
+   speed the valves' change with speed, :data:`~damperlab.fit.identifiability.TEMPLATE_REL`), propagated through the fitted values' shift with it (a linearised profile);
 5. E_NRMS (5.7) of every run at the model's own step: training and held-out runs; without held-out runs,
    leave-one-setting-out cross-validation (each setting refitted without its runs, then predicted).
 
@@ -29,6 +29,11 @@ Before all this the template's inside is scaled to the bore, rod and stroke give
 and a dyno profile whose file-name field holds a quantity mapped to nothing is refused
 (:func:`damperlab.measurements.profiles.check_quantities_mapped`). The result is written as a damper set of the type
 (:func:`write_identified`) with ``[meta] identified_from``.
+
+The steps live in their modules: the runs in :mod:`damperlab.fit.identify_runs` (1), the prior set and the
+given values in :mod:`damperlab.fit.identify_prior`, the estimation problem in :mod:`damperlab.fit.identify_problem`
+(2, 3, 5) and what the runs can fix in :mod:`damperlab.fit.identifiability` (4); this module runs them and holds
+the result (:class:`Identification`, :class:`Estimate`).
 """
 from __future__ import annotations
 
