@@ -11,6 +11,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from ..conventions import Direction
 from ..errors import DamperlabError
 
 BUNDLED = Path(__file__).parent / "data" / "shims.toml"
@@ -100,7 +101,7 @@ def load_catalogue(path: str | Path | None = None) -> Catalogue:
     return Catalogue(stock, label)
 
 
-def check_buildable(cat: Catalogue, face_diameter: float, clamp_radius: float, direction: str) -> None:
+def check_buildable(cat: Catalogue, face_diameter: float, clamp_radius: float, direction: Direction) -> None:
     """Refuse a catalogue that cannot build a stack: no stock of the valve shim's diameter (it must cover the
     ports, D_v of the set, (4.40)), or no shim wider than the clamp."""
     if not any(cat.count(face_diameter, t) for t in cat.thicknesses(face_diameter)):

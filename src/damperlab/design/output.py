@@ -3,7 +3,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..conventions import Direction
 from ..params.schema import DAMPER_KEYS
+from ..physics.shimstack import params_stack
+from ..units import UNIT_TABLE
+from .catalogue import stack_table
 
 _SI = {"length": "m", "area": "m2", "volume": "m3", "mass": "kg", "time": "s", "pressure": "Pa", "force": "N",
        "stiffness": "N/m", "damping": "Ns/m", "viscosity": "Pa*s", "density": "kg/m3", "velocity": "m/s",
@@ -13,7 +17,6 @@ _DERIVED = ("derived from", "equal to D_wp", "computed from [stack.")
 
 def _unit(dimension: str) -> str:
     """The SI unit (factor 1) that damperlab's unit table gives *dimension* (values are held in it)."""
-    from ..units import UNIT_TABLE
     for name, (factor, dim) in UNIT_TABLE.items():
         if dim == dimension and factor == 1.0:
             return name
@@ -26,8 +29,6 @@ def _q(s: str) -> str:
 
 def design_toml(params: Any, *, name: str, description: str, varied: dict[str, Any]) -> str:
     """The damper set *params* as TOML (SI values; stacks written inline; *varied* keys sourced to the design)."""
-    from ..physics.shimstack import params_stack
-    from .catalogue import stack_table
     lines = ["# written by `damperlab design`: the best design found; load it with --damper THIS_FILE", "[meta]",
              f"name = {_q(name)}", f"description = {_q(description)}", "", "[parameters]"]
     keys = params.schema.keys if hasattr(params, "schema") else DAMPER_KEYS      # the damper type's keys
@@ -44,7 +45,7 @@ def design_toml(params: Any, *, name: str, description: str, varied: dict[str, A
         tables[k.name in settings].append(f"{k.name} = {{ value = {val}, unit = {_q(unit)}, source = {_q(src)} }}")
     if len(tables[True]) > 2:
         lines += tables[True]
-    for d in ("compression", "rebound"):
+    for d in Direction:
         st = params_stack(params, d) if d in params.stacks else None
         if st is None:
             continue

@@ -17,23 +17,32 @@ import collections
 import dataclasses
 import itertools
 import math
+import time
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..analysis.characteristics import pick_peaks
+from ..conventions import Direction, choose
+from ..errors import DamperlabError, DamperlabWarning
+from ..excitation import Sine
+from ..models import model_of
 from ..outputs import read_columns, read_sidecar, sidecar_path
-from ..params.schema import DAMPER_KEYS
+from ..params import DamperParams, load_damper
+from ..params.damper import default_amplitude
+from ..physics.shimstack import Shim, Stack, params_stack
+from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, simulate
+from ..sweep.variants import STACK_KEYS, variant_number, variant_params
 from .catalogue import Catalogue, check_buildable, load_catalogue, stack_table
-
-KEYS = {k.name: k for k in DAMPER_KEYS}     # the emulsion mono-tube's keys (kept for callers of this module)
 
 
 def keys_of(params: Any) -> dict[str, Any]:
     """The schema keys of *params*' damper type (every type: its own adjusters, gas charge, ports...)."""
-    from ..models import model_of
     return model_of(params).schema.by_name
+
+
 F_LIMIT = 10e3            # [N] the force limit of the dyno and the damper's rating
 TAPERS = 2                # taper layers below the valve shims (at least; more when the starting stack has more)
 TAPER_MAX = 3             # shims per taper layer (at least; more when a layer of the starting stack has more)
@@ -49,8 +58,9 @@ class Target:
         Peak velocity magnitude |v| [m/s].
     F : numpy.ndarray
         Force at the peak [N], negative in compression.
-    direction : tuple of str
-        "compression" or "rebound" for each point.
+    direction : tuple of Direction
+        :class:`~damperlab.conventions.Direction` of each point, compression or rebound (strings are accepted
+        and held as the members).
     label : str
         Name of the target.
     amplitude : float, optional
@@ -58,9 +68,13 @@ class Target:
     """
     v: np.ndarray                       # |v| [m/s]
     F: np.ndarray                       # [N], negative in compression
-    direction: tuple[str, ...]
+    direction: tuple[str, ...]          # Direction members (a str each: a PVP's directions are accepted as they are)
     label: str = "target"
     amplitude: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "direction",
+                           tuple(choose(Direction, d, f"target {self.label!r}: direction") for d in self.direction))
 
     @property
     def force_range(self) -> float:
@@ -105,15 +119,16 @@ def load_target(path: str | Path) -> Target:
     v, F = _numbers(cols[vname], p, vname), _numbers(cols["F_N"], p, "F_N")
     if len(v) < 2 or not (np.all(np.isfinite(v)) and np.all(np.isfinite(F))):
         raise DamperlabError(f"--target {str(p)!r}: needs at least 2 rows of finite numbers {vname}, F_N")
-    if meta.get("force_positive") == "compression":
+    if meta.get("force_positive") == Direction.COMPRESSION:
         F = -F                                       # a dyno-convention table: back to damperlab's sign (4.5)
     if "direction" in cols:
-        d = tuple(str(x).strip() for x in cols["direction"].tolist())
-        bad = [x for x in d if x not in ("compression", "rebound")]
+        words = tuple(str(x).strip() for x in cols["direction"].tolist())
+        bad = [x for x in words if x not in set(Direction)]
         if bad:
             raise DamperlabError(f"--target {str(p)!r}: direction {bad[0]!r} must be compression or rebound")
+        d = tuple(Direction(x) for x in words)
     else:
-        d = tuple("compression" if f < 0 else "rebound" for f in F)
+        d = tuple(Direction.COMPRESSION if f < 0 else Direction.REBOUND for f in F)
     if np.any(np.abs(v) == 0):
         raise DamperlabError(f"--target {str(p)!r}: a speed of 0 m/s has no sine; give |v| > 0")
     amp = meta.get("amplitude_m")
@@ -156,7 +171,7 @@ class Knob:
 @dataclasses.dataclass(frozen=True)
 class StackSpace:
     """The stacks searched for one direction: valve shims of the set's D_v, then TAPERS taper layers."""
-    direction: str
+    direction: Direction
     face_diameter: float
     face_thicknesses: tuple[float, ...]
     taper_diameters: tuple[float, ...]
@@ -216,7 +231,6 @@ class StackSpace:
         return x if int(x[p + "face_count"]) <= self.max_face else None
 
     def table(self, shims: list[tuple[float, float]]) -> dict[str, Any]:
-        from ..physics.shimstack import Shim, Stack
         return stack_table(Stack(self.clamp_radius, self.seat_radius, tuple(Shim(d / 2, t) for d, t in shims),
                                  self.E, self.nu))
 
@@ -228,13 +242,26 @@ def _index(values: tuple[float, ...], v: float) -> int:
     raise ValueError(v)
 
 
-def stack_space(params: Any, direction: str, cat: Catalogue, max_shims: int) -> StackSpace:
-    from ..physics.shimstack import params_stack
+def stack_space(params: Any, direction: Direction, cat: Catalogue, max_shims: int) -> StackSpace:
+    """The stacks searched for *direction*: the valve shims of the set's D_v and the taper layers in *cat*.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The starting damper (it must give a ``[stack.DIRECTION]``).
+    direction : Direction
+        The valve: compression or rebound (or its string).
+    cat : Catalogue
+        The shims in stock.
+    max_shims : int
+        Most shims in a stack.
+    """
+    direction = choose(Direction, direction, "--vary stack.DIRECTION")
     st = params_stack(params, direction)
     if st is None:
         raise DamperlabError(f"--vary stack.{direction}: {params.name} has no [stack.{direction}] (it gives a stiffness); "
                              "a stack search needs a starting stack")
-    face = float(getattr(params, "D_v_c" if direction == "compression" else "D_v_r"))
+    face = float(getattr(params, f"D_v_{direction.suffix}"))
     check_buildable(cat, face, st.clamp_radius, direction)
     face_t = tuple(t for t in cat.thicknesses(face) if cat.count(face, t))
     tapers = tuple(d for d in cat.diameters if 2 * st.clamp_radius < d < face - 1e-12)
@@ -269,13 +296,12 @@ class Problem:
     def values(self, x: np.ndarray) -> dict[str, float]:
         return {k.name: (float(round(xi)) if k.integer else float(xi)) for k, xi in zip(self.knobs, x, strict=True)}
 
-    def design(self, x: np.ndarray) -> tuple[dict[str, float], dict[str, list[tuple[float, float]]]]:
+    def design(self, x: np.ndarray) -> tuple[dict[str, float], dict[Direction, list[tuple[float, float]]]]:
         vals = self.values(x)
         params = {k: v for k, v in vals.items() if not k.startswith("stack.")}
         return params, {s.direction: s.shims(vals) for s in self.spaces}
 
     def damper(self, x: np.ndarray) -> Any:
-        from ..sweep.variants import variant_params
         params, stacks = self.design(x)
         sp = {s.direction: s for s in self.spaces}
         keys = keys_of(self.base)
@@ -285,15 +311,9 @@ class Problem:
 
     def simulate(self, params: Any) -> tuple[np.ndarray, float, float]:
         """Model force at each target point, the largest valve lift and the largest |F| of the runs."""
-        from ..analysis.characteristics import pick_peaks
-        from ..excitation import Sine
-        from ..solve import DEFAULT_DT, simulate
         speeds = np.unique(self.target.v)
         at: dict[tuple[float, str], float] = {}
         lift = force = 0.0
-        import warnings
-
-        from ..errors import DamperlabWarning
         for v, f in zip(speeds, self.freqs, strict=True):
             every = max(1, int(round(1.0 / (f * 4000) / DEFAULT_DT)))
             with warnings.catch_warnings():
@@ -304,7 +324,7 @@ class Problem:
                 res = simulate(params, Sine(float(f), self.amplitude, cycles=2.0), out_dt=every * DEFAULT_DT)
             last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
             (_, Fc), (_, Fr) = pick_peaks(res.v[last], res.F[last])
-            at[(float(v), "compression")], at[(float(v), "rebound")] = Fc, Fr
+            at[(float(v), Direction.COMPRESSION)], at[(float(v), Direction.REBOUND)] = Fc, Fr
             lift = max(lift, float(res.y_c.max()), float(res.y_r.max()))
             force = max(force, float(np.abs(res.F[last]).max()))
         F = np.array([at[(float(v), d)] for v, d in zip(self.target.v, self.target.direction, strict=True)])
@@ -343,14 +363,13 @@ class Problem:
         return r["error_rel"] + (1.0 + pen if r["violations"] else 0.0)
 
 
-def parse_design_vary(spec: str, base: Any) -> Knob | str:
+def parse_design_vary(spec: str, base: Any) -> Knob | Direction:
     """``KEY`` (its schema bounds), ``KEY=LO:HI`` or ``stack.DIRECTION``; returns a Knob or the direction."""
-    from ..sweep.variants import STACK_KEYS, variant_number
     name, eq, rhs = (s.strip() for s in spec.partition("="))
     if name in STACK_KEYS:
         if eq:
             raise DamperlabError(f"--vary {spec!r}: a stack is searched in the catalogue; give just {name}")
-        return name.split(".", 1)[1]
+        return Direction(name.split(".", 1)[1])
     keys = keys_of(base)
     key = keys.get(name)
     if key is None:
@@ -476,13 +495,8 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
     seed : int
         Seed of the differential evolution.
     """
-    import time
-
     from scipy.optimize import differential_evolution, minimize
 
-    from ..params import DamperParams, load_damper
-    from ..params.damper import default_amplitude
-    from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD
     t0 = time.perf_counter()
     base: Any = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
     tgt = target if isinstance(target, Target) else load_target(target)
@@ -504,7 +518,7 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
     spaces: list[StackSpace] = []
     for spec in vary:
         k = parse_design_vary(spec, base)
-        if isinstance(k, str):
+        if isinstance(k, Direction):
             if any(s.direction == k for s in spaces):
                 raise DamperlabError(f"--vary stack.{k}: given twice")
             sp = stack_space(base, k, cat, max_shims)
@@ -558,23 +572,21 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
     top = designs[0]
     best_params = prob.damper(top["_x"])
     _, stacks = prob.design(top["_x"])
-    delta = {d: stack_delta(_shims(base, d), sh) for d, sh in stacks.items()}
+    delta: dict[str, str] = {d: stack_delta(_shims(base, d), sh) for d, sh in stacks.items()}
     out = [{k: v for k, v in d.items() if not k.startswith("_")} for d in designs]
     return DesignResult(top["values"], float(top["error_rel"]), out, start_err, best_params, base, prob,
                         top["_F"], start_F, delta, nfev, time.perf_counter() - t0)
 
 
-def _shims(params: Any, direction: str) -> list[tuple[float, float]]:
-    from ..physics.shimstack import params_stack
+def _shims(params: Any, direction: Direction) -> list[tuple[float, float]]:
     st = params_stack(params, direction)
     return [] if st is None else [(s.radius * 2, s.thickness) for s in st.shims]
 
 
 def _start_value(base: Any, k: Knob, spaces: list[StackSpace]) -> float:
-    from ..physics.shimstack import params_stack
     if not k.name.startswith("stack."):
         return float(getattr(base, k.name))
-    direction = k.name.split(".")[1]
+    direction = Direction(k.name.split(".")[1])
     sp = next(s for s in spaces if s.direction == direction)
     st = params_stack(base, direction)
     assert st is not None
