@@ -23,6 +23,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from ..params import describe_units, load_damper
 from .html import Report
 
 SECTIONS: list[str] = [
@@ -49,7 +50,6 @@ def is_default(params) -> bool:
     """True when *params* is None or equal to the bundled baseline as stored (the standard programme)."""
     if params is None:
         return True
-    from ..params import load_damper
     return params == load_damper(DEFAULT_DAMPER)
 
 
@@ -60,7 +60,6 @@ def file_part(name: str) -> str:
 
 def display_name(params) -> str:
     """The damper's set name and the values its ``--set`` overrides changed, for the report's text."""
-    from ..params import describe_units
     over = [k for k, src in params.sources.items() if src == "override (--set)"]
     if not over:
         return params.name
@@ -88,7 +87,6 @@ def section_inputs(damper: str | Path | None = None,
     (the set's ``[settings]`` under the overrides), which every section uses, the ride included.
     Raises DamperlabError on a bad damper or override, before anything is written.
     """
-    from ..params import load_damper
     spec = DEFAULT_DAMPER if damper is None else str(damper)
     over = dict(overrides or {})
     params = load_damper(spec, over)

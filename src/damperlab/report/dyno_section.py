@@ -12,6 +12,16 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.characteristics import cycle_characteristics, pvp_from_model, pvp_from_processed
+from ..analysis.temperature import slope
+from ..measurements.channels import load_measurement
+from ..measurements.crankdyno import generate, generate_folder
+from ..measurements.processing import process_measurement
+from ..measurements.profiles import load_profile
+from ..measurements.settings import params_for_run
+from ..outputs import mark_line, write_text
+from ..params import load_damper
+from ..plotting import plot_cycles, plot_force_temperature, plot_pvp_groups, save
 from .html import Report
 
 #: the profile the demo writes beside its files: the bundled crank-dyno-example's, with the LSC clicks
@@ -38,26 +48,11 @@ gas_psi = { key = "p_gas0", unit = "psi" }
 
 
 def section(report: Report, quick: bool = False) -> None:
-    from ..analysis.characteristics import (
-        cycle_characteristics,
-        pvp_from_model,
-        pvp_from_processed,
-    )
-    from ..analysis.temperature import slope
-    from ..measurements.channels import load_measurement
-    from ..measurements.crankdyno import generate, generate_folder
-    from ..measurements.processing import process_measurement
-    from ..measurements.profiles import load_profile
-    from ..measurements.settings import params_for_run
-    from ..params import load_damper
-    from ..plotting import plot_cycles, plot_force_temperature, plot_pvp_groups, save
-
     base = load_damper("tfx-baseline")
     folder = Path(report.outdir) / "crank_dyno"
     speeds = (2.0, 5.0, 8.0) if quick else (2.0, 4.0, 6.0, 8.0, 10.0)
     runs = generate_folder(folder / "runs", speeds_inps=speeds, lsc_settings=(0, 20), cycles=6 if quick else 10,
                            setting_keys={"lsc": "n_c"})
-    from ..outputs import mark_line, write_text
     write_text(folder / "demo-crank-dyno.toml", f"# {mark_line()}\n" + DEMO_PROFILE, "dyno profile")
     profile = load_profile(folder / "demo-crank-dyno.toml")
     report.section("Real dyno files: a crank dyno's exports (issue 12)",

@@ -24,9 +24,16 @@ from ..analysis.metrics import compare_with_model
 from ..fit.campaign import Campaign, load_campaign
 from ..fit.correlations import CONSTANTS, CORRELATIONS, IDENTIFIABLE_REL_CI
 from ..fit.perrun import FIT_POSITION_CUTOFF_HZ, PLATEAU_EDGE_S, model_force, plateau_masks
-from ..fit.pipeline import CampaignFit, Validation, fit_campaign, validate
+from ..fit.pipeline import CampaignFit, Validation, correlation_label, fit_campaign, validate
+from ..fit.synth import RunSpec, sine_amplitude, standard_design, synthesize_run, validation_design, write_campaign
+from ..measurements.synthetic import Disturbance
+from ..models import model_of
+from ..params import load_damper
+from ..physics.fluid import density_and_modulus
 from ..plotting import force_label, plot_correlation, plot_enrms_vs_frequency, pyplot
 from ..plotting import save as save_figure
+from ..solve import simulate
+from .demo import display_name, is_default
 from .html import Report
 
 #: the thesis' coefficients of determination of (5.3)-(5.6), Section 5.2
@@ -280,7 +287,6 @@ def write_fit_report(result: CampaignFit, campaign: Campaign, outdir: str | Path
 
 def _generic_fit_report(report: Report, result: CampaignFit) -> Path:
     """The fit of a type whose loss correlations are not the thesis' four: per-run and constants tables."""
-    from ..fit.pipeline import correlation_label
     report.section("Estimation (Section 5.2)",
                    f"A {result.prior.type}: {len(result.stage1)} first-stage and {len(result.stage2)} later-stage runs, "
                    f"{len(result.validation)} held-out runs; fitted in {result.time_s['total_s']:.1f} s.")
@@ -310,12 +316,6 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     the estimation fits (its truth is a changed baseline); with another
     damper *params* it says so, and with *quick* it is left out with a note.
     """
-    from ..fit.synth import standard_design, synthesize_run, validation_design, write_campaign
-    from ..models import model_of
-    from ..params import load_damper
-    from ..physics.fluid import density_and_modulus
-    from ..solve import simulate
-    from .demo import display_name, is_default
     title = "Parameter estimation and predictive quality (thesis 5.2, 5.3)"
     other = None if is_default(params) else display_name(params)
     if other is not None and quick:
@@ -401,7 +401,6 @@ def section(report: Report, quick: bool = False, params=None) -> None:
                          f"{added:.1f} N RMS to that.")
 
         # Fig. 5.8: the modified damper at 1 Hz for several needle settings
-        from ..fit.synth import RunSpec, sine_amplitude
         cmps = []
         for i, n_c in enumerate((0, 4, 8, 40) if not quick else (0, 8)):
             spec = RunSpec("validation", n_c, "sine", 1.0, sine_amplitude(1.0, n_c), 2.0)
@@ -420,8 +419,6 @@ def section(report: Report, quick: bool = False, params=None) -> None:
 
 def _unmodelled(report: Report, base, truth, design, d: Path, clean: CampaignFit) -> None:
     """Fit a campaign whose truth has physics the fitted model lacks: seal friction and a 5 Hz rig wave."""
-    from ..fit.synth import write_campaign
-    from ..measurements.synthetic import Disturbance
     rough = truth.replace(F_f=40.0)
     write_campaign(rough, d, [s for s in design if s.role != "validation"] +
                    [s for s in design if s.role == "validation"], seed=7, disturbance=Disturbance(25.0, 5.0))

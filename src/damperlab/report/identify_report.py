@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .html import Report
+from .identify_figures import plot_correlation, plot_enrms, plot_overlays
 
 
 def add_identification(report: Report, result, prefix: str = "identify") -> None:
@@ -18,7 +19,6 @@ def add_identification(report: Report, result, prefix: str = "identify") -> None
     prefix : str
         Prefix of the figure file names.
     """
-    from .identify_figures import plot_correlation, plot_enrms, plot_overlays
     rows = []
     for e in result.estimates:
         rel = f"+-{e.rel_ci:.1%}" if e.rel_ci is not None else "-"

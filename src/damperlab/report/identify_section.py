@@ -1,15 +1,18 @@
 """Demo section (issue 13): a sealed damper identified from synthetic crank-dyno runs, with held-out E_NRMS."""
 from __future__ import annotations
 
+import tempfile
+
+from ..fit.identify import identify
+from ..fit.identify_synth import TRUTH_FACTORS, TRUTH_FRICTION_N, write_folder
+from ..models import get_model
+from .demo import display_name, is_default
+from .identify_report import add_identification
+
 
 def section(report, quick: bool = False, params=None) -> None:
     """The identification example; it always runs on a hidden emulsion mono-tube (a known-truth demonstration),
     so with another damper and *quick* it is left out with a note."""
-    import tempfile
-
-    from ..fit.identify import identify
-    from ..fit.identify_synth import TRUTH_FACTORS, TRUTH_FRICTION_N, write_folder
-    from .identify_report import add_identification
     type_name = "monotube-emulsion"
     report.section(
         "Identifying a damper you cannot open (issue 13)",
@@ -21,7 +24,6 @@ def section(report, quick: bool = False, params=None) -> None:
         f"({', '.join(f'{k} x{v:g}' for k, v in TRUTH_FACTORS.items() if k in ('D_wp', 'D_wp_r', 'k_s_c', 'k_s_r', 'P', 'L_gas0'))}"
         f", F_f = {TRUTH_FRICTION_N:g} N). Training: two settings at the first gas charge; held out (never "
         "fitted): another speed at the middle setting and the second gas charge.")
-    from .demo import display_name, is_default
     if quick and not is_default(params):
         report.paragraph(f"Left out in quick mode: this section is a known-truth demonstration on a hidden {type_name}, "
                          f"not a property of {display_name(params)}; run without --quick to include it.", note=True)
@@ -35,7 +37,6 @@ def section(report, quick: bool = False, params=None) -> None:
                        command=f"damperlab identify RUNS --type {type_name} --profile profile.toml --set D_c=... "
                                f"--hold-out {' --hold-out '.join(sf.held_out)} --out identified.toml")
     rows = []
-    from ..models import get_model
     model = get_model(type_name)
     derived = model.derived(sf.truth, model.constants(sf.truth)) if model.derived else {}
     for e in res.estimates:

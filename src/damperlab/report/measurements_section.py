@@ -20,11 +20,16 @@ from ..analysis.characteristics import (
     pvp_from_model,
 )
 from ..analysis.metrics import compare_with_model
+from ..excitation import Sine
 from ..measurements.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER
 from ..measurements.processing import Processed, process_measurement
 from ..measurements.residual import residual_analysis
 from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE, synthesize
+from ..models import model_of
+from ..params import load_damper
 from ..plotting import force_label, plot_cycles, plot_enrms_vs_frequency, plot_pvp, pyplot, save, settings_line
+from ..solve import simulate
+from .demo import display_name, file_part, is_default
 from .html import Report
 
 #: bleed setting of the deliberately wrong model in the E_NRMS figure (clicks open, Section 5.2.2)
@@ -118,11 +123,6 @@ def write_processing_report(pr: Processed, outdir: str | Path) -> Path:
 
 def section(report: Report, quick: bool = False, params=None) -> None:
     """Demo: the Section 3.4 chain and the characteristics on synthetic measurements of *params* (default: baseline)."""
-    from ..excitation import Sine
-    from ..params import load_damper
-    from ..solve import simulate
-    from .demo import display_name, file_part, is_default
-
     default = is_default(params)
     params = load_damper("tfx-baseline") if params is None else params
     amp = params.x_max / 2.0
@@ -172,7 +172,6 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     enrms, enrms_off = [], []
     # the deliberately wrong model: the type's first adjuster (the bleed needle n_c of the thesis' damper)
     # OFF_CLICKS clicks away from the damper's own setting
-    from ..models import model_of
     key = (model_of(params).settings or ("n_c",))[0]
     own = float(getattr(params, key, 0.0) or 0.0)
     top = params.schema.by_name[key].hi if key in params.schema.by_name else 43

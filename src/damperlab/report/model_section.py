@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 from ..excitation import Sine
+from ..models import model_of
 from ..params import load_damper
 from ..plotting import internal_states, result_overview, save, settings_line
 from ..solve import simulate
+from .demo import display_name, is_default
 
 FREQS = (0.5, 1.0, 2.0)
 BLEEDS = (0, 20, 40)
@@ -13,8 +15,6 @@ OTHER_CLICKS = (0, 10, 20)     # clicks of another type's first adjuster (e.g. L
 
 def section(report, quick: bool = False, params=None) -> None:
     """Full-stroke sines and internal states of *params* (default: tfx-baseline) at several bleed settings."""
-    from ..models import model_of
-    from .demo import display_name, is_default
     default = is_default(params)
     base = load_damper("tfx-baseline") if params is None else params
     model = model_of(base)

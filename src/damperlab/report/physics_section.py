@@ -5,9 +5,14 @@ import math
 
 import numpy as np
 
+from ..analysis import hysteresis as hs
 from ..excitation import Sine
+from ..fit.friction import fit_friction, friction_curve
+from ..fit.synth import friction_design, synthesize_run
 from ..params import load_damper
+from ..plotting import pyplot, save, thermal_figure
 from ..solve import simulate
+from ..solve.thermal import thermal_run
 
 PVP_SPEEDS = (0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8, 1.0)
 
@@ -21,7 +26,6 @@ def _pvp(p, speeds):
 
 
 def section(report, quick: bool = False) -> None:
-    from ..plotting import pyplot, save
     plt = pyplot()
     thesis, bounded = load_damper("tfx-baseline-thesis"), load_damper("tfx-baseline")
     report.section("Physics real dampers show (issue 11)",
@@ -57,13 +61,14 @@ def section(report, quick: bool = False) -> None:
                        f"near 0.5 m/s (effective discharge coefficient up to {a[:, 2].max():.1f}); the bounded set is "
                        f"digressive above its knee, {b[-1, 0] / 1e3:.1f} kN at 1 m/s, Cd at most {b[:, 2].max():.2f}. "
                        "Right: CVP at 2 Hz.")
-    _cavitation(report, plt, save, thesis)
-    _friction(report, plt, save, thesis, quick)
+    _cavitation(report, thesis)
+    _friction(report, thesis, quick)
     _thermal(report, bounded, quick)
-    _hysteresis(report, plt, save, thesis, quick)
+    _hysteresis(report, thesis, quick)
 
 
-def _cavitation(report, plt, save, base) -> None:
+def _cavitation(report, base) -> None:
+    plt = pyplot()
     p = base.replace(p_gas0=3e5)
     r = simulate(p, Sine(2.0, p.x_max / 2, cycles=3))
     c = r.last_cycle()
@@ -92,9 +97,8 @@ def _cavitation(report, plt, save, base) -> None:
                        "recompressed: the rebound force builds late (the flat start of the rebound branch).")
 
 
-def _friction(report, plt, save, base, quick) -> None:
-    from ..fit.friction import fit_friction, friction_curve
-    from ..fit.synth import friction_design, synthesize_run
+def _friction(report, base, quick) -> None:
+    plt = pyplot()
     truth_vals = {"F_f": 60.0, "F_s": 100.0, "v_s": 0.01, "c_f": 300.0}
     truth = base.replace(**truth_vals)
     runs = friction_design()
@@ -121,8 +125,6 @@ def _friction(report, plt, save, base, quick) -> None:
 
 
 def _thermal(report, p, quick) -> None:
-    from ..plotting import save, thermal_figure
-    from ..solve.thermal import thermal_run
     n, f = (30, 2.0) if quick else (100, 1.0)
     run = thermal_run(p.replace(n_c=10.0), f, p.x_max / 2, n)
     png = save(thermal_figure(run), report.figure_path("physics_thermal.png"))
@@ -133,8 +135,8 @@ def _thermal(report, p, quick) -> None:
                        "(Section 3.4.2).")
 
 
-def _hysteresis(report, plt, save, base, quick) -> None:
-    from ..analysis import hysteresis as hs
+def _hysteresis(report, base, quick) -> None:
+    plt = pyplot()
     p = base.replace(n_c=20.0)
     sweeps = {k: (v[0], v[-1]) if quick else v for k, v in hs.SWEEPS.items()}
     fig, axes = plt.subplots(1, 4, figsize=(14, 3.6), sharey=True)

@@ -19,6 +19,7 @@ from ..vehicle.compare import HEADERS, METRICS, THESIS_D_S, bump_rides, compare,
 from ..vehicle.halfbike import Formulation, HalfBike
 from ..vehicle.params import load_vehicle
 from ..vehicle.roads import IsoRoad, band_levels
+from .demo import display_name, is_default
 
 VEHICLE = "bmw-r1200gs-adventure"
 #: the plausible bundled set whose look-up table differs most from its physical model in the ride
@@ -32,7 +33,6 @@ def section(report, quick: bool = False, params=None) -> None:
     *params*: the damper as loaded (with the user's --set overrides), ridden at its own settings, as every
     command rides it (issue 27); None: tfx-baseline as stored.
     """
-    from .demo import display_name, is_default
     vehicle = load_vehicle(VEHICLE)
     bike = HalfBike(vehicle)
     default = is_default(params)

@@ -7,6 +7,7 @@ from ..params import list_dampers, load_damper
 from ..physics.shimstack import DIRECTIONS, Stack, params_stack, port_area, resolve_stiffness, solve_stack
 from ..physics.shimstack_large import stack_large_deflection
 from ..plotting import MICRO_M, plot_large_deflection, save
+from .demo import display_name, file_part, is_default
 
 # k_s of the thesis (Tables E.1 and E.2), N/m
 THESIS_K_S = {("tfx-baseline-thesis", "compression"): 0.848e6, ("tfx-baseline-thesis", "rebound"): 2.781e6,
@@ -35,7 +36,6 @@ def _geometry(stack: Stack) -> tuple[float, float, float]:
 
 def section(report, quick: bool = False, params=None) -> None:
     """Stacks of *params* (default: the bundled tfx-baseline against tfx-modified) and their k_s (B.6)."""
-    from .demo import display_name, file_part, is_default
     default = is_default(params)
     label = None if default else display_name(params)
     report.section(

@@ -3,15 +3,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..conventions import Direction
+from ..design import design, load_catalogue
+from ..design.search import Problem, Target
+from ..outputs import save_figure
+from ..params import load_damper
+from ..plotting import force_label, plot_design, pyplot, save
+from ..sweep import sweep
+
 
 def section(report, quick: bool = False, params=None) -> None:
-    from ..design import design
-    from ..design.catalogue import load_catalogue
-    from ..design.search import Problem, Target
-    from ..outputs import save_figure
-    from ..params import load_damper
-    from ..plotting import force_label, plot_design, pyplot, save
-    from ..sweep import sweep
     base = params if params is not None else load_damper("tfx-baseline")
     report.section(
         "Sweeps and inverse design (issue 14)",
@@ -46,7 +47,7 @@ def section(report, quick: bool = False, params=None) -> None:
     # inverse design: a target made from hidden settings, found again from the set's own
     hidden = base.replace(n_c=12.0, p_gas0=12e5)
     speeds = np.array([0.15, 0.3, 0.15, 0.3])
-    dirs = ("compression", "compression", "rebound", "rebound")
+    dirs = (Direction.COMPRESSION, Direction.COMPRESSION, Direction.REBOUND, Direction.REBOUND)
     prob = Problem(hidden, (), (), Target(speeds, np.zeros(4), dirs), base.x_max / 2, load_catalogue(), 20, 6e-3, 2e-3)
     target = Target(speeds, prob.simulate(hidden)[0], dirs, "hidden n_c = 12, p_gas0 = 12 bar")
     r = design(base, target, ["n_c", "p_gas0=8 bar:16 bar"], maxiter=3 if quick else 6, popsize=4, workers=1)
