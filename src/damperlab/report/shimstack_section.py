@@ -3,8 +3,9 @@ from __future__ import annotations
 
 import dataclasses
 
+from ..conventions import Direction
 from ..params import list_dampers, load_damper
-from ..physics.shimstack import DIRECTIONS, Stack, params_stack, port_area, resolve_stiffness, solve_stack
+from ..physics.shimstack import Stack, params_stack, port_area, resolve_stiffness, solve_stack
 from ..physics.shimstack_large import stack_large_deflection
 from ..plotting import MICRO_M, plot_large_deflection, save
 from .demo import display_name, file_part, is_default
@@ -20,7 +21,7 @@ THESIS_K_S = {("tfx-baseline-thesis", "compression"): 0.848e6, ("tfx-baseline-th
 FIGURE_DP = {"compression": 2.0e6, "rebound": 4.8e6}
 
 
-def damper_stack(params, direction: str) -> tuple[Stack, str]:
+def damper_stack(params, direction: Direction) -> tuple[Stack, str]:
     """The damper's own [stack.*] table, else the bundled representative stack file of that name."""
     stack = params_stack(params, direction)
     if stack is not None:
@@ -58,14 +59,14 @@ def section(report, quick: bool = False, params=None) -> None:
     numbers: list[str] = []
     for damper in dampers:
         name = damper.name if default else str(label)
-        for direction in DIRECTIONS:
+        for direction in Direction:
             if default:
                 stack, origin = damper_stack(damper, direction)
                 ref = THESIS_K_S[(name, direction)]
             else:
                 given = params_stack(damper, direction)
                 if given is None:         # k_s given as a number: nothing to draw
-                    numbers.append(f"k_s_{direction[0]} = {resolve_stiffness(damper, direction) / 1e6:.4g} MN/m")
+                    numbers.append(f"k_s_{direction.suffix} = {resolve_stiffness(damper, direction) / 1e6:.4g} MN/m")
                     continue
                 stack, origin = given, f"[stack.{direction}] of {name}"
                 ref = resolve_stiffness(load_damper("tfx-baseline"), direction)
