@@ -14,7 +14,7 @@ from typing import Any
 
 from ...conventions import Direction, choose
 from ...errors import DamperlabError
-from ...fit.pipeline import write_params_toml
+from ...fit.pipeline_output import write_params_toml
 from ...params import apply_overrides, load_damper
 from ...params.export import DISPLAY_UNITS
 from ...params.loader import find_set, si_unit
