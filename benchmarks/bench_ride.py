@@ -18,7 +18,7 @@ import platform
 from damperlab.vehicle.compare import coupling_error, rel_key
 from damperlab.vehicle.dampers import LinearDamper, LookupDamper, PhysicalDamper, load_ride_damper
 from damperlab.vehicle.halfbike import HalfBike
-from damperlab.vehicle.params import load_vehicle
+from damperlab.params.vehicle import load_vehicle
 from damperlab.vehicle.ride import ride
 from damperlab.vehicle.roads import IsoRoad
 

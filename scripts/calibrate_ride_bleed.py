@@ -36,7 +36,7 @@ from scipy.optimize import brentq
 from damperlab.params import load_damper
 from damperlab.vehicle.dampers import PhysicalDamper
 from damperlab.vehicle.halfbike import HalfBike
-from damperlab.vehicle.params import load_vehicle
+from damperlab.params.vehicle import load_vehicle
 from damperlab.vehicle.ride import ride
 from damperlab.vehicle.roads import IsoRoad
 

@@ -52,7 +52,7 @@ def main() -> None:
         n = np.diff(np.log(F)) / np.diff(np.log(SPEEDS))
         print(f"{name}: " + ", ".join(f"{v:g} m/s {f / 1e3:.2f} kN" for v, f in zip(SPEEDS, F, strict=True)))
         print("  local exponent: " + ", ".join(f"{e:.2f}" for e in n))
-    from damperlab.figures import pyplot, save
+    from damperlab.plotting import pyplot, save
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for (name, F), st_ in zip(curves.items(), ("o-", "s-"), strict=True):

@@ -21,8 +21,9 @@ import argparse
 import csv
 from pathlib import Path
 
-from damperlab.analysis.hysteresis import LABELS, SCALE, SWEEPS, lag_deg, loop_width, ride_difference
+from damperlab.analysis.hysteresis import LABELS, SCALE, SWEEPS, lag_deg, loop_width
 from damperlab.params import load_damper
+from damperlab.vehicle.compare import ride_difference
 
 def main() -> None:
     ap = argparse.ArgumentParser()

@@ -53,7 +53,7 @@ def measure(name: str, ride: bool) -> dict:
     if ride:
         from damperlab.vehicle.dampers import PhysicalDamper
         from damperlab.vehicle.halfbike import HalfBike
-        from damperlab.vehicle.params import load_vehicle
+        from damperlab.params.vehicle import load_vehicle
         from damperlab.vehicle.ride import ride as ride_fn
         from damperlab.vehicle.roads import IsoRoad
         bike = HalfBike(load_vehicle("bmw-r1200gs-adventure"))

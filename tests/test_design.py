@@ -93,9 +93,10 @@ def test_a_target_beyond_the_speed_range_is_refused(tmp_path):
 
 def test_the_design_figure_names_the_best_values_in_their_usual_units():
     from damperlab.params import load_damper
-    from damperlab.plotting.design import _value_text
+    from damperlab.params.export import DISPLAY_UNITS
+    from damperlab.plotting.design import value_text
     p = load_damper("tfx-baseline")
-    assert _value_text("p_gas0", 1.2e6, p) == "p_gas0 = 12 bar"           # was "1.2e+06"
-    assert _value_text("D_b", 0.0063, p) == "D_b = 6.3 mm"
-    assert _value_text("n_c", 12, p) == "n_c = 12"
-    assert _value_text("stack.rebound", "r2.toml", p) == "stack.rebound = r2.toml"
+    assert value_text("p_gas0", 1.2e6, p, DISPLAY_UNITS) == "p_gas0 = 12 bar"           # was "1.2e+06"
+    assert value_text("D_b", 0.0063, p, DISPLAY_UNITS) == "D_b = 6.3 mm"
+    assert value_text("n_c", 12, p, DISPLAY_UNITS) == "n_c = 12"
+    assert value_text("stack.rebound", "r2.toml", p, DISPLAY_UNITS) == "stack.rebound = r2.toml"

@@ -12,7 +12,7 @@ import pytest
 import damperlab
 from damperlab.errors import DamperlabError
 from damperlab.solve.kernels import COLUMNS
-from damperlab.vehicle.params import load_vehicle
+from damperlab.params.vehicle import load_vehicle
 
 
 class Wrong:

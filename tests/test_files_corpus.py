@@ -16,8 +16,8 @@ from _measurements_data import linear_damper_measurement
 from damperlab.errors import DamperlabError
 from damperlab.params.loader import DATA
 from damperlab.params.schema import DAMPER_KEYS
-from damperlab.vehicle.params import DATA as VEHICLE_DATA
-from damperlab.vehicle.params import VEHICLE_KEYS
+from damperlab.params.vehicle import DATA as VEHICLE_DATA
+from damperlab.params.vehicle import VEHICLE_KEYS
 
 BASELINE = (DATA / "tfx-baseline-thesis.toml").read_text().replace('file = "stacks/', f'file = "{DATA / "stacks"}/')
 VEHICLE = (VEHICLE_DATA / "bmw-r1200gs-adventure.toml").read_text()
@@ -66,7 +66,7 @@ def test_damper_file_corpus(key, bad, tmp_path):
 @pytest.mark.parametrize("key", VEHICLE_FILE_KEYS)
 @pytest.mark.parametrize("bad", list(BAD_VALUES) + ["deleted"])
 def test_vehicle_file_corpus(key, bad, tmp_path):
-    from damperlab.vehicle.params import load_vehicle
+    from damperlab.params.vehicle import load_vehicle
     f = tmp_path / "bike.toml"
     f.write_text(_set_value(VEHICLE, key, None if bad == "deleted" else BAD_VALUES[bad]))
     h = sha(f)

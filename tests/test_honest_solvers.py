@@ -35,7 +35,7 @@ from damperlab.solve import simulate
 from damperlab.vehicle.dampers import D_S_MAX, damper_from_spec
 from damperlab.vehicle.halfbike import HalfBike
 from damperlab.vehicle.integrators import stop_penetration
-from damperlab.vehicle.params import load_vehicle
+from damperlab.params.vehicle import load_vehicle
 from damperlab.vehicle.ride import ride
 from damperlab.vehicle.roads import IsoRoad, SpeedBump
 

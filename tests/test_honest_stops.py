@@ -26,7 +26,7 @@ from damperlab.vehicle.compare import CASES, MODELS, THESIS_D_S, bump_rides, com
 from damperlab.vehicle.dampers import LinearDamper, damper_from_spec
 from damperlab.vehicle.halfbike import D_STOP, K_STOP, V_STOP, HalfBike
 from damperlab.vehicle.integrators import stop_energy, stop_force, stop_penetration
-from damperlab.vehicle.params import load_vehicle
+from damperlab.params.vehicle import load_vehicle
 from damperlab.vehicle.ride import ride
 from damperlab.vehicle.roads import IsoRoad
 

@@ -143,7 +143,7 @@ def test_ride_result(capsys, tmp_path, monkeypatch):
     from damperlab.cli.ride_cmd import DEFAULT_VEHICLE
     from damperlab.vehicle.dampers import damper_from_spec
     from damperlab.vehicle.halfbike import HalfBike
-    from damperlab.vehicle.params import load_vehicle
+    from damperlab.params.vehicle import load_vehicle
     from damperlab.vehicle.ride import ride
     from damperlab.vehicle.roads import road_from_name
     s = cli(capsys, "ride", "--road", "B", "--speed", "50", "--damper", "linear:4340", "--length", "100", "--seed", "3",

@@ -37,7 +37,7 @@ def test_ride_set_routes_vehicle_and_damper_keys(capsys):
     # --set k_s (vehicle only), vehicle.m_s (prefixed) and damper.n_c go to their own parameter sets:
     # the modes are those of the changed vehicle, the set-up shows the damper's n_c on top of the ride's
     from damperlab.vehicle.halfbike import HalfBike
-    from damperlab.vehicle.params import load_vehicle
+    from damperlab.params.vehicle import load_vehicle
     code, out, err = run(capsys, "ride", "--road", "B", "--speed", "50", "--damper", "physical:tfx-baseline",
                          "--length", "10", "--set", "k_s=120kN/m", "--set", "vehicle.m_s=300 kg",
                          "--set", "damper.n_c=30", "--json")
@@ -110,7 +110,7 @@ def test_ride_progress_bar_counts_the_ride(monkeypatch):
     import damperlab.progress
     from damperlab.vehicle.dampers import LinearDamper
     from damperlab.vehicle.halfbike import HalfBike
-    from damperlab.vehicle.params import load_vehicle
+    from damperlab.params.vehicle import load_vehicle
     from damperlab.vehicle.ride import ride
     from damperlab.vehicle.roads import IsoRoad
 

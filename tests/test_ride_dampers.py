@@ -10,7 +10,7 @@ from damperlab.errors import DamperlabError, LimitWarning
 from damperlab.vehicle.compare import rel_key, subcycling_error
 from damperlab.vehicle.dampers import LinearDamper, LookupDamper, PhysicalDamper, damper_from_spec, load_ride_damper
 from damperlab.vehicle.halfbike import HalfBike
-from damperlab.vehicle.params import load_vehicle
+from damperlab.params.vehicle import load_vehicle
 from damperlab.vehicle.ride import ride
 from damperlab.vehicle.roads import IsoRoad, RoadProfile
 

@@ -74,7 +74,7 @@ def test_a_ride_makes_its_default_histogram_once_and_shows_it_everywhere(monkeyp
     from damperlab.vehicle import histogram as H
     from damperlab.vehicle.dampers import damper_from_spec
     from damperlab.vehicle.halfbike import HalfBike
-    from damperlab.vehicle.params import load_vehicle
+    from damperlab.params.vehicle import load_vehicle
     from damperlab.vehicle.ride import ride
     from damperlab.vehicle.roads import road_from_name
     res = ride(HalfBike(load_vehicle("bmw-r1200gs-adventure", {}), "vertical"),

@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp, trapezoid
 from damperlab.errors import LimitWarning
 from damperlab.vehicle.dampers import LinearDamper
 from damperlab.vehicle.halfbike import Formulation, HalfBike, accelerations, alpha_1, damper_length, lever
-from damperlab.vehicle.params import load_vehicle
+from damperlab.params.vehicle import load_vehicle
 from damperlab.vehicle.ride import ride
 from damperlab.vehicle.roads import RoadProfile, SpeedBump
 

@@ -6,7 +6,7 @@ import math
 import pytest
 
 from damperlab.errors import DamperlabError
-from damperlab.vehicle.params import list_vehicles, load_vehicle
+from damperlab.params.vehicle import list_vehicles, load_vehicle
 
 
 def test_bundled_set_in_si():

@@ -7,7 +7,7 @@ import pytest
 from damperlab.vehicle.compare import THESIS, THESIS_D_S
 from damperlab.vehicle.dampers import LinearDamper
 from damperlab.vehicle.halfbike import HalfBike
-from damperlab.vehicle.params import load_vehicle
+from damperlab.params.vehicle import load_vehicle
 from damperlab.vehicle.ride import ride
 from damperlab.vehicle.roads import IsoRoad
 

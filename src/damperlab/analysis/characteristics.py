@@ -24,12 +24,17 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import Convention
 from ..errors import DamperlabError, MeasurementWarning, warn
+from ..excitation import Sine
 from ..measurements.conventions import force_sign
 from ..measurements.measurement import Column, convention_keys, read_table, write_table
+from ..measurements.processing import process_measurement
 from ..outputs import TABLE_SUFFIXES, check_format, check_sidecar, write_columns, write_sidecar
 from ..params.damper import default_amplitude
+from ..plotting import axes, plot_cvp, plot_pvp
 from ..results import Result
+from ..solve import MIN_STEPS_PER_PERIOD, default_dt, settings_text, simulate
 
 #: Section 6.2.2: full-stroke sines from 0.1 to 2.5 Hz (geometric spacing: denser at low speed)
 LUT_FREQS_HZ = tuple(float(f) for f in np.round(np.geomspace(0.1, 2.5, 15), 4))
@@ -221,7 +226,7 @@ class PVP(Result):
         vr, Fr = self.branch(REBOUND)
         return LookupTable.from_points(np.concatenate([-vr, vc]), np.concatenate([Fr, Fc]), label=self.label)
 
-    def to_csv(self, path: str | Path, convention: str = "thesis") -> Path:
+    def to_csv(self, path: str | Path, convention: Convention = Convention.THESIS) -> Path:
         """A plain table (``pandas.read_csv(path)`` reads it as is): v_peak_mps, F_N, direction, freq_hz; the
         label, the amplitude and the sign of F go into the JSON sidecar ``<file>.json`` with damperlab's mark
         (``damperlab design --target`` reads it back).
@@ -231,7 +236,7 @@ class PVP(Result):
         path : str or pathlib.Path
             The table to write, in the format its extension names (.csv, .xlsx, .mat or .parquet); its
             sidecar is ``<path>.json``.
-        convention : {"thesis", "dyno"}
+        convention : Convention or {"thesis", "dyno"}
             Sign of the force written: "thesis" negative in compression (4.5), "dyno" positive (said in the
             sidecar).
 
@@ -255,7 +260,7 @@ class PVP(Result):
         return path
 
     def plot(self, ax: Any = None, *, title: str = "", others: Sequence[PVP] = (),
-             convention: str = "thesis") -> Any:
+             convention: Convention = Convention.THESIS) -> Any:
         """Force at peak velocity against |v| (Fig. 2.4) on *ax* (or a new figure); *others* are drawn dashed for
         comparison. Returns the Figure and writes nothing (:func:`damperlab.plotting.save` writes it).
 
@@ -267,10 +272,9 @@ class PVP(Result):
             Title of the axes.
         others : sequence of PVP
             Further PVPs drawn dashed for comparison.
-        convention : {"thesis", "dyno"}
+        convention : Convention or {"thesis", "dyno"}
             Sign convention of the force axis ("thesis": negative in compression, (4.5); "dyno": positive).
         """
-        from ..plotting import plot_pvp
         return plot_pvp([self, *others], ax, title=title, convention=convention)
 
 
@@ -322,9 +326,6 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
     dt : float, optional
         Step of the model [s] (None: the model's default step).
     """
-    from ..excitation import Sine
-    from ..solve import default_dt, simulate
-
     amp = default_amplitude(params, amplitude)
     if len(freqs) == 0:          # any sequence, a numpy array included
         raise DamperlabError("a PVP needs at least one excitation frequency")
@@ -333,7 +334,6 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
     for f in freqs:
         if not (np.isfinite(f) and f > 0):
             raise DamperlabError(f"PVP frequency {f!r} Hz must be a finite number > 0")
-        from ..solve import MIN_STEPS_PER_PERIOD
         f_max = 1.0 / (MIN_STEPS_PER_PERIOD * step)
         if f > f_max:
             raise DamperlabError(f"PVP frequency {f:g} Hz: the model's step of {step:g} s resolves sines up to "
@@ -344,7 +344,6 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
         warnings += [f"{f:g} Hz: {w}" for w in res.warnings]
         last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
         out.append((res.v[last], res.F[last]))
-    from ..solve import settings_text
     pvp = pvp_from_cycles(out, freqs=list(freqs), amplitude=amp,
                           label=f"PVP of {params.name}" + (f" ({settings_text(params)})" if len(freqs) else "")
                           + f", simulated, amplitude {amp * 1e3:.3g} mm")
@@ -377,8 +376,6 @@ def pvp_from_measurements(measurements: Sequence, *, cutoff: float | str = "auto
     (PVP, list of damperlab.measurements.Processed)
         The PVP and the processed runs.
     """
-    from ..measurements.processing import process_measurement
-
     if not measurements:
         raise DamperlabError("a PVP needs at least one sine run")
     processed = [process_measurement(m, cutoff=cutoff, order=order, n_cycles=n_cycles, average=True,
@@ -485,14 +482,14 @@ class CVP(Result):
     def summary(self) -> dict[str, Any]:
         return cycle_characteristics(self.x, self.v, self.F, float(self.t[1] - self.t[0]))
 
-    def plot(self, ax: Any = None, *, convention: str = "thesis") -> Any:
+    def plot(self, ax: Any = None, *, convention: Convention = Convention.THESIS) -> Any:
         """The CVP with the four quarters of Fig. 2.5 on *ax* (or a new figure); returns the Figure.
 
         Parameters
         ----------
         ax : Axes, optional
             Axes to draw on (None: a new figure).
-        convention : {"thesis", "dyno"}
+        convention : Convention or {"thesis", "dyno"}
             Sign convention of the force axis: "thesis" (force negative in compression, (4.5)) or "dyno"
             (force positive in compression).
 
@@ -501,8 +498,6 @@ class CVP(Result):
         Figure
             The figure holding *ax*.
         """
-        from ..measurements.conventions import force_sign
-        from ..plotting import axes, plot_cvp
         fig, ax = axes(ax)
         plot_cvp(ax, _closed(self.x), _closed(self.v), force_sign(convention) * _closed(self.F),
                  convention=convention)

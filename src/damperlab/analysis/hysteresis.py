@@ -4,7 +4,9 @@
   damper opposes the velocity: F ~ -c v), over the last cycle of a full-stroke sine;
 - :func:`loop_width`: at |v| = speed in rebound, the force while decelerating minus the force while
   accelerating, relative to their mean;
-- :func:`ride_difference`: the look-up-table (PVP) damper against the physical damper on a road (Table 6.4).
+
+The look-up-table (PVP) damper against the physical damper on a road (Table 6.4) is
+:func:`damperlab.vehicle.compare.ride_difference`.
 
 ``SWEEPS`` are the candidates of the study (scripts/hysteresis_study.py, README "Hysteresis").
 """
@@ -71,34 +73,4 @@ def loop_width(p, speed: float = 0.1, freq: float = 2.0) -> float:
     return float((fd - fa) / (0.5 * (fd + fa)))
 
 
-def ride_difference(p, road_class: str = "D", speed_kmh: float = 30.0, length: float = 300.0,
-                    seed: int = 1) -> tuple[float, float]:
-    """(RMS sprung acceleration, maximum stroke) of the look-up-table damper relative to the physical one [%].
-
-    Parameters
-    ----------
-    p : DamperParams
-        The damper set.
-    road_class : str
-        ISO 8608 class of the road.
-    speed_kmh : float
-        Vehicle speed [km/h].
-    length : float
-        Road length [m].
-    seed : int
-        Seed of the road.
-    """
-    from ..vehicle.dampers import LookupDamper, PhysicalDamper
-    from ..vehicle.halfbike import HalfBike
-    from ..vehicle.params import load_vehicle
-    from ..vehicle.ride import ride
-    from ..vehicle.roads import IsoRoad
-    bike = HalfBike(load_vehicle("bmw-r1200gs-adventure"))
-    road = IsoRoad(road_class, length, seed)
-    phys = ride(bike, road, speed_kmh / 3.6, PhysicalDamper(p), progress=False).metrics
-    lut = ride(bike, road, speed_kmh / 3.6, LookupDamper.from_damper(p), progress=False).metrics
-    return (100 * (lut["rms_sprung_acc_mps2"] / phys["rms_sprung_acc_mps2"] - 1),
-            100 * (lut["max_suspension_stroke_m"] / phys["max_suspension_stroke_m"] - 1))
-
-
-__all__ = ["lag_deg", "loop_width", "ride_difference", "SWEEPS", "LABELS", "SCALE"]
+__all__ = ["lag_deg", "loop_width", "SWEEPS", "LABELS", "SCALE"]

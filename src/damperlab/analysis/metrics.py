@@ -12,8 +12,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
+from ..excitation import Trajectory
 from ..measurements.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER, filter_record
 from ..measurements.processing import averaged_cycle
+from ..plotting import axes, draw_comparison
+from ..solve import default_dt, simulate
 
 
 def _pair(measured, predicted) -> tuple[np.ndarray, np.ndarray]:
@@ -123,7 +126,6 @@ class Comparison:
         title : str
             Title of the axes.
         """
-        from ..plotting import axes, draw_comparison
         fig, ax = axes(ax, (9, 3.8))
         return draw_comparison(self, ax, title=title)
 
@@ -206,9 +208,6 @@ def compare_with_model(measurement, params, *, cutoff_hz: float | None = None, o
     solver : str
         Integrator of :func:`damperlab.simulate` (e.g. "rk4").
     """
-    from ..excitation import Trajectory
-    from ..solve import default_dt, simulate
-
     one = averaged_cycle(measurement)
     if one is not None:
         if skip_s:
@@ -241,9 +240,6 @@ def _compare_cycle(m, one, params, cutoff_hz: float | None, order: int, position
                    dt: float | None, solver: str) -> Comparison:
     """One averaged cycle against the model's cycle after ``SETTLE_CYCLES`` cycles from rest, the cycle's filters
     applied as one period (a force filtered before and no *cutoff_hz* given: its force as it is)."""
-    from ..excitation import Trajectory
-    from ..solve import default_dt, simulate
-
     before = one.record(m)
     if cutoff_hz is None and before is not None:
         fc = position_cutoff_hz if position_cutoff_hz is not None else before.position_cutoff_hz

@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..conventions import Convention
+
 CYCLE_COLUMNS = ["cycle", "temperature_C", "F_comp_peak_N", "F_reb_peak_N", "energy_J", "start_s", "period_s",
                  "averaged"]
 
 
-def cycle_rows(label: str, table, convention: str = "thesis", settings: dict | None = None) -> list[dict]:
+def cycle_rows(label: str, table, convention: Convention = Convention.THESIS, settings: dict | None = None
+               ) -> list[dict]:
     rows = table.rows(convention)
     for r in rows:
         r["input"] = label

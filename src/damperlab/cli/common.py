@@ -337,7 +337,7 @@ def write_cycle_outputs(processed: list, args: argparse.Namespace, summary: dict
                                  "'temperature=COLUMN')")
         from ..plotting import plot_force_temperature, save
         summary["temperature_plot"] = str(save(plot_force_temperature(tables, convention=conv,
-                                                                      title="force against temperature"),
+                                                                      title="force against temperature", slope=slope),
                                                args.temperature_plot))
     slopes = {}
     for name, tab in tables:

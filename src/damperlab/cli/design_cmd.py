@@ -78,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
     from ..design.output import design_toml
     from ..outputs import write_text
     from ..params import parse_set_option, settings_text
+    from ..params.export import DISPLAY_UNITS
     from ..plotting import check_figure_path, plot_design, save
     if args.plot:
         check_figure_path(args.plot)
@@ -108,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
                                    f"{r.error_rel * 100:.2f} % of the force range",
                        varied={k: v for k, v in r.best.items() if not k.startswith("stack.")})
     write_text(args.out, text, "--out")
-    plot = str(save(plot_design(r), args.plot, tight=False)) if args.plot else None
+    plot = str(save(plot_design(r, display_units=DISPLAY_UNITS), args.plot, tight=False)) if args.plot else None
     summary: dict[str, Any] = {"best": r.best, "error_rel": r.error_rel, "start_error_rel": r.start_error_rel, "designs": r.designs,
                "stack_delta": r.delta, "evaluations": r.evaluations, "wall_s": round(r.wall_s, 2),
                "output": args.out, "plot": plot, "settings": r.params.settings, "start_settings": r.start.settings}

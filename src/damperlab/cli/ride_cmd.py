@@ -82,7 +82,7 @@ def split_overrides(items: list[str]) -> tuple[dict[str, str], dict[str, str]]:
     from ..params import SCHEMAS, parse_set_option, schema_for
     schema_for("monotube-emulsion")          # the bundled types' schemas registered
     KEYS_BY_NAME = {k.name for s in SCHEMAS.values() for k in s.keys}     # a key of any damper type
-    from ..vehicle.params import VEHICLE_KEYS_BY_NAME
+    from ..params.vehicle import VEHICLE_KEYS_BY_NAME
     from .variants import refuse_sweeps
     refuse_sweeps(items)
     vehicle: dict[str, str] = {}
@@ -104,8 +104,8 @@ def split_overrides(items: list[str]) -> tuple[dict[str, str], dict[str, str]]:
 
 
 def _bike(args: argparse.Namespace, vehicle_overrides: dict[str, str]):
+    from ..params.vehicle import load_vehicle
     from ..vehicle.halfbike import HalfBike
-    from ..vehicle.params import load_vehicle
     return HalfBike(load_vehicle(args.vehicle, vehicle_overrides), args.formulation)
 
 
@@ -142,7 +142,8 @@ def run_ride(args: argparse.Namespace) -> int:
     if args.coupling_error:
         from ..vehicle.compare import coupling_error
         err = coupling_error(res, ride(bike, road, args.speed / 3.6, damper, coupling="single"), 10)
-    from ..plotting.vehicle import plot_velocity_histogram, ride_figures
+    from ..plotting.vehicle import plot_velocity_histogram
+    from ..vehicle.figures import ride_figures
     files = ride_figures(res, args.plot, convention=args.convention) if args.plot else []
     hist = res.velocity_histogram()            # made once; res.to_dict() below (--json) shows the same one
     if args.histogram:
@@ -194,10 +195,10 @@ def _is_thesis_damper(name_or_path: str) -> bool:
 
 
 def run_compare(args: argparse.Namespace) -> int:
-    from ..plotting.vehicle import comparison_figures
     from ..units import parse_quantity
     from ..vehicle.compare import bump_rides, compare, headers
     from ..vehicle.dampers import load_ride_damper
+    from ..vehicle.figures import comparison_figures
     from .common import emit_json, parse_number, parse_quantity_option, settings_used, table
     seeds = parse_number(args.seeds, "--seeds", lo=1, hi=50)
     if seeds != int(seeds):

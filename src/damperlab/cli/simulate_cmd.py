@@ -156,12 +156,14 @@ def run(args: argparse.Namespace) -> int:
         shown.to_csv(args.out)
         _convention_sidecar(Path(args.out), args.convention)
     if args.plot:
+        from ..models import get_model
         from ..plotting import internal_states, result_overview, save, settings_line
         png = Path(args.plot)
         conv = "; dyno convention: force > 0 in compression" if args.convention == "dyno" else ""
         title = f"{settings_line(params)}: {res.excitation}{conv}"
         save(result_overview([shown], title=title, convention=args.convention), png)
-        save(internal_states([shown], title=title, convention=args.convention), states_path(png))
+        save(internal_states([shown], title=title, panels=get_model(shown.type).figure_panels,
+                             convention=args.convention), states_path(png))
     s = {"settings": params.settings, **summary_in_convention(res.summary(), args.convention)}
     if args.json:
         emit_json(s)
@@ -206,14 +208,15 @@ def _run_variants(args: argparse.Namespace, variants) -> int:
         # one table: the variants one below the other, a column left empty where a damper type lacks it
         _write_frame(args.out, pd.concat(frames, ignore_index=True, sort=False), "simulation comparison")
     if args.plot:
-        from ..figures import internal_states, result_overview
+        from ..models import get_model
+        from ..plotting import internal_states, result_overview, save
         png = Path(args.plot)
         conv = "; dyno convention: force > 0 in compression" if args.convention == "dyno" else ""
         swept = sorted({k for v in variants for k in v.swept})
         title = (f"{shown[0].excitation}{conv}: {len(variants)} runs of "
                  + ", ".join(dict.fromkeys(v.damper for v in variants)) + (f" over {', '.join(swept)}" if swept else ""))
-        result_overview(shown, png, title=title)
-        internal_states(shown, states_path(png), title=title)
+        save(result_overview(shown, title=title), png)
+        save(internal_states(shown, title=title, panels=get_model(shown[0].type).figure_panels), states_path(png))
     if args.json:
         emit_json({"variants": summaries, "swept": sorted({k for v in variants for k in v.swept}),
                    "convention": args.convention})

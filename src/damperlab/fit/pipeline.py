@@ -154,7 +154,8 @@ class CampaignFit(Result):
         from ..plotting import plot_correlation
         c = self.correlations
         return plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], ax,
-                                title=f"{self.prior.name}, campaign {self.campaign}: valve coefficients (cf. Fig. 5.3)")
+                                title=f"{self.prior.name}, campaign {self.campaign}: valve coefficients (cf. Fig. 5.3)",
+                                equations=CORRELATIONS)
 
     def constants(self) -> dict[str, float]:
         """The fitted correlation constants under their parameter-set keys (k_v_c, C1_v_c, ... C2_b_r for the

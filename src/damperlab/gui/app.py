@@ -87,6 +87,7 @@ def rig_page(wb: Workbench) -> None:
     from nicegui import ui
 
     from ..plotting import plot_limits
+    from ..rig.interface import RigLimits
     from . import figs
     rc = wb.rig
     frame(wb, "rig")
@@ -177,7 +178,7 @@ def rig_page(wb: Workbench) -> None:
                     p = wb.work.path("figures", "rig-preview.png")
                     figs.save(pv.plot(), p)
                     f3 = wb.work.path("figures", "rig-fig33.png")
-                    figs.save(plot_limits(None, rc.proc.dims, getattr(rc.rig, "limits", None)), f3)
+                    figs.save(plot_limits(None, rc.proc.dims, getattr(rc.rig, "limits", None) or RigLimits()), f3)
                     return pv, figs.data_url(p), figs.data_url(f3)
 
                 async def check() -> None:

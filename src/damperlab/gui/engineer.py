@@ -793,6 +793,7 @@ def fit_page(wb) -> None:
         return fit_campaign(camp, params, progress=TqdmLike(job, n)), camp
 
     def done(res) -> None:
+        from ..fit.correlations import CORRELATIONS
         from ..plotting import plot_correlation
         fit, camp = res
         c = fit.correlations
@@ -801,11 +802,13 @@ def fit_page(wb) -> None:
                         f"(rebound), bleed {c['b_c'].r2:.4f} / {c['b_r'].r2:.4f}; held-out E_NRMS: {val or 'none'}")
         figs_row.clear()
         p = figs.save(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")],
-                                       title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)"),
+                                       title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)",
+                                       equations=CORRELATIONS),
                       wb.work.path("figures", "fit-valve.png"))
         groups = [f.n_c for f in fit.stage2]
         q = figs.save(plot_correlation([(c["b_c"], "compression")], group=groups,
-                                       title="bleed flow-resistance coefficients, compression (cf. Fig. 5.4)"),
+                                       title="bleed flow-resistance coefficients, compression (cf. Fig. 5.4)",
+                                       equations=CORRELATIONS),
                       wb.work.path("figures", "fit-bleed.png"))
         with figs_row:
             for f in (p, q):
@@ -828,10 +831,10 @@ def fit_page(wb) -> None:
 def ride_page(wb) -> None:
     from nicegui import ui
 
+    from ..params.vehicle import load_vehicle
     from ..plotting.vehicle import plot_psd_comparison
     from ..vehicle.dampers import damper_from_spec
     from ..vehicle.halfbike import HalfBike
-    from ..vehicle.params import load_vehicle
     from ..vehicle.ride import ride
     from ..vehicle.roads import road_from_name
     from .app import frame, section_card
@@ -991,7 +994,7 @@ def _design_child(root: str, damper: str, target: str, target_set: dict[str, str
     tgt = Target(np.asarray(pvp.v_peak), np.asarray(pvp.F), tuple(pvp.direction), label=f"PVP of {what}")
     r = design(load_choice(wb, damper), tgt, [v.strip() for v in vary.split(";") if v.strip()], maxiter=4,
                popsize=4)
-    path = figs.save(plot_design(r), wb.work.path("figures", "design-overlay.png"))
+    path = figs.save(plot_design(r, display_units=DISPLAY_UNITS), wb.work.path("figures", "design-overlay.png"))
     return {"plot": str(path), "best": {k: _plain(v) for k, v in r.best.items()},
             "error_rel": float(r.error_rel), "start_error_rel": float(r.start_error_rel),
             "evaluations": int(r.evaluations)}

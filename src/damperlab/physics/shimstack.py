@@ -658,15 +658,6 @@ def preload_pressure(stack: Stack) -> float:
     return stack.preload / unit_lift(stack) if stack.preload > 0.0 else 0.0
 
 
-def lift_exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:
-    """Vertical exaggeration (1, 2, 5 x 10^n, at most *cap*) drawing the largest deflection at ~0.4 x stack height."""
-    target = min(0.4 * height / w_max, cap) if w_max > 0.0 else 1.0
-    if target < 2.0:
-        return 1.0
-    n = 10.0 ** math.floor(math.log10(target))
-    return max(f * n for f in (1.0, 2.0, 5.0) if f * n <= target)
-
-
 # --------------------------------------------------------------------------------------------------
 # Links to the damper parameter set
 # --------------------------------------------------------------------------------------------------

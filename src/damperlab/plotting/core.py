@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ..conventions import Convention, choose
 from ..errors import DamperlabError
 from ..outputs import FIGURE_SUFFIXES, check_format, save_figure
 
@@ -65,17 +66,17 @@ def subplots(fig: Any = None, *args: Any, figsize: tuple[float, float] = (11.0, 
     return fig, fig.subplots(*args, **kwargs)
 
 
-def force_label(convention: str = "thesis", what: str = "force") -> str:
+def force_label(convention: Convention = Convention.THESIS, what: str = "force") -> str:
     """Axis label of a force with its sign rule: (4.5), compression < 0, or the dyno's compression > 0.
 
     Parameters
     ----------
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
     what : str
         The quantity named on the axis.
     """
-    if convention == "dyno":
+    if choose(Convention, convention, "convention") is Convention.DYNO:
         return f"{what} [N]  (dyno sign: compression > 0)"
     return f"{what} [N]  (sign of (4.5): compression < 0)"
 

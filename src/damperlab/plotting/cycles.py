@@ -2,12 +2,13 @@
 and per-cycle peak forces against temperature. Each returns its Figure and writes nothing."""
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
-from .core import axes, force_label, subplots
+from ..conventions import Convention, Direction, choose
+from .core import axes, force_label, pyplot, subplots
 
 QUARTER_COLOURS = ("tab:blue", "black", "tab:orange", "tab:red")
 QUARTER_LABELS = ("compression: BDC to mid-stroke", "compression: mid-stroke to TDC",
@@ -40,7 +41,7 @@ def cvp_quarters(x: np.ndarray, v: np.ndarray, x_mid: float | None = None) -> np
 
 
 def plot_cvp(ax: Any, x: Any, v: Any, F: Any, *, x_mid: float | None = None, label_prefix: str | None = "",
-             linestyle: str = "-", convention: str = "thesis") -> Any:
+             linestyle: str = "-", convention: Convention = Convention.THESIS) -> Any:
     """Force against velocity on *ax* with the four quarters of Fig. 2.5 coloured; returns the Figure.
 
     Parameters
@@ -59,9 +60,10 @@ def plot_cvp(ax: Any, x: Any, v: Any, F: Any, *, x_mid: float | None = None, lab
         Prefix of the quarters' legend labels (None: no legend entries).
     linestyle : str
         Matplotlib line style.
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the force, for the axis label: "thesis" negative in compression (4.5), "dyno" positive.
     """
+    convention = choose(Convention, convention, "convention")
     q = cvp_quarters(x, v, x_mid)
     for k in range(4):
         sel = np.where(q == k, 1.0, np.nan)
@@ -81,7 +83,7 @@ def _closed(a: np.ndarray) -> np.ndarray:
 
 
 def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]], fig: Any = None, *,
-                title: str = "", convention: str = "thesis") -> Any:
+                title: str = "", convention: Convention = Convention.THESIS) -> Any:
     """CVP with the four quarters coloured (Fig. 2.5) and force-displacement loops, for (label, x, v, F) cycles.
 
     Parameters
@@ -92,9 +94,10 @@ def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]
         Figure to draw into (None: a new one).
     title : str
         Title of the figure.
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces given, for the axis labels.
     """
+    convention = choose(Convention, convention, "convention")
     fig, (ax_v, ax_x) = subplots(fig, 1, 2, figsize=(12, 4.6), layout="constrained")
     styles = ("-", "--", ":", "-.")
     for i, (label, x, v, F) in enumerate(cycles):
@@ -114,7 +117,7 @@ def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]
     return fig
 
 
-def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "", convention: str = "thesis") -> Any:
+def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "", convention: Convention = Convention.THESIS) -> Any:
     """Force at peak velocity against |v|, compression and rebound separately (Fig. 2.4), for several PVPs.
 
     Parameters
@@ -125,16 +128,16 @@ def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "", convention
         Axes to draw on (None: a new figure).
     title : str
         Title (default: "PVP" and the amplitude).
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces given, for the axis label.
     """
-    from ..analysis.characteristics import COMPRESSION, REBOUND
+    convention = choose(Convention, convention, "convention")
     own = ax is None
     fig, ax = axes(ax, (7, 4.8))
     for i, pvp in enumerate(pvps):
         ls = "-" if i == 0 else ("--", ":", "-.")[(i - 1) % 3]
         tag = f" ({pvp.label})" if pvp.label and len(pvps) > 1 else ""
-        for direction, colour, marker in ((REBOUND, "tab:red", "o"), (COMPRESSION, "tab:blue", "s")):
+        for direction, colour, marker in ((Direction.REBOUND, "tab:red", "o"), (Direction.COMPRESSION, "tab:blue", "s")):
             v, F = pvp.branch(direction)
             if v.size:
                 ax.plot(v, F, marker=marker if i == 0 else None, ms=4, ls=ls, color=colour,
@@ -153,7 +156,7 @@ def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "", convention
 
 
 def plot_pvp_groups(curves: Sequence[tuple[str, Any]], ax: Any = None, *, models: Sequence[tuple[str, Any]] = (),
-                    title: str = "", convention: str = "thesis") -> Any:
+                    title: str = "", convention: Convention = Convention.THESIS) -> Any:
     """PVPs of several settings overlaid (Fig. 2.4): one colour per setting, rebound solid with circles,
     compression dashed with squares; *models* drawn as wide pale bands in the colour of their setting.
 
@@ -167,11 +170,10 @@ def plot_pvp_groups(curves: Sequence[tuple[str, Any]], ax: Any = None, *, models
         Model PVPs, drawn as wide pale bands in the colour of the setting their name ("model, NAME") names.
     title : str
         Title of the axes.
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces given, for the axis label.
     """
-    from ..analysis.characteristics import COMPRESSION, REBOUND
-    from .core import pyplot
+    convention = choose(Convention, convention, "convention")
     own = ax is None
     fig, ax = axes(ax, (8.5, 5.4))
     cmap = pyplot().get_cmap("tab10")
@@ -179,14 +181,14 @@ def plot_pvp_groups(curves: Sequence[tuple[str, Any]], ax: Any = None, *, models
     for i, (name, pvp) in enumerate(curves):
         colour = cmap(i % 10)
         colour_of[name] = colour
-        for direction, ls, marker in ((REBOUND, "-", "o"), (COMPRESSION, "--", "s")):
+        for direction, ls, marker in ((Direction.REBOUND, "-", "o"), (Direction.COMPRESSION, "--", "s")):
             v, F = pvp.branch(direction)
             if v.size:
                 ax.plot(v, F, ls=ls, marker=marker, ms=4, color=colour, label=f"{name}: {direction}", zorder=3)
     for name, pvp in models:
         # wide and pale, beneath the measured curves, so that a model on top of its measurement still shows
         colour = colour_of.get(name.replace("model, ", ""), "0.3")
-        for k, direction in enumerate((REBOUND, COMPRESSION)):
+        for k, direction in enumerate((Direction.REBOUND, Direction.COMPRESSION)):
             v, F = pvp.branch(direction)
             if v.size:
                 ax.plot(v, F, ls="-", lw=6, alpha=0.25, color=colour, zorder=1,
@@ -203,9 +205,11 @@ def plot_pvp_groups(curves: Sequence[tuple[str, Any]], ax: Any = None, *, models
     return fig
 
 
-def plot_force_temperature(tables: Sequence[tuple[str, Any]], fig: Any = None, *, convention: str = "thesis",
-                           title: str = "") -> Any:
-    """Peak forces (compression, rebound) and energy per cycle against the cycle's mean temperature.
+def plot_force_temperature(tables: Sequence[tuple[str, Any]], fig: Any = None, *, convention: Convention = Convention.THESIS,
+                           title: str = "", slope: Callable[[np.ndarray, np.ndarray], float | None] | None = None
+                           ) -> Any:
+    """Peak forces (compression, rebound) and energy per cycle against the cycle's mean temperature, with the
+    least-squares line of each where *slope* finds one.
 
     Parameters
     ----------
@@ -213,13 +217,16 @@ def plot_force_temperature(tables: Sequence[tuple[str, Any]], fig: Any = None, *
         (label, per-cycle table) of each record: temperature [degC], peak forces [N], energy [J].
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (None: a new one).
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces drawn: "thesis" as the tables hold them (4.5), "dyno" reversed.
     title : str
         Title of the figure.
+    slope : callable, optional
+        (temperature [degC], values) -> the slope per degC, or None where the temperature does not vary
+        (:func:`damperlab.analysis.temperature.slope`); None draws no fitted lines.
     """
-    from ..analysis.temperature import slope
-    sign = -1.0 if convention == "dyno" else 1.0
+    convention = choose(Convention, convention, "convention")
+    sign = -1.0 if convention is Convention.DYNO else 1.0
     fig, (ar, ac, ae) = subplots(fig, 1, 3, figsize=(15, 4.6), layout="constrained")
     markers = "osD^v<>"
     for i, (label, tab) in enumerate(tables):
@@ -234,7 +241,7 @@ def plot_force_temperature(tables: Sequence[tuple[str, Any]], fig: Any = None, *
             if (~used).any():
                 ax.plot(T[~used], y[~used], mk, ms=5, mfc="none", color="0.5",
                         label="left out (start-up)" if i == 0 else None)
-            k = slope(T[used], y[used])
+            k = None if slope is None else slope(T[used], y[used])
             if k is not None:
                 fit = np.polyfit(T[used], y[used], 1)
                 tt = np.array([np.nanmin(T[used]), np.nanmax(T[used])])

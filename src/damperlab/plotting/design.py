@@ -1,14 +1,17 @@
 """Figures of a design search: target, start and best PVPs overlaid. Returns the Figure and writes nothing."""
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from ..conventions import Convention
+from ..errors import DamperlabError
 from .core import axes, force_label, settings_line
 
 
-def plot_design(result: Any, ax: Any = None) -> Any:
+def plot_design(result: Any, ax: Any = None, *, display_units: Mapping[str, tuple[str, float]] | None = None) -> Any:
     """Target (points), start (dashed) and best design (solid) PVPs overlaid.
 
     Parameters
@@ -17,6 +20,9 @@ def plot_design(result: Any, ax: Any = None) -> Any:
         What :func:`damperlab.design.design` found.
     ax : matplotlib.axes.Axes, optional
         Axes to draw on (None: a new figure).
+    display_units : mapping of str to (str, float), optional
+        Dimension -> (unit, SI value of one unit) the best values are written in
+        (:data:`damperlab.params.export.DISPLAY_UNITS`: p_gas0 in bar, lengths in mm); None: SI numbers.
     """
     own = ax is None
     tgt = result.problem.target
@@ -32,8 +38,8 @@ def plot_design(result: Any, ax: Any = None) -> Any:
         ax.plot(v, result.best_F[sel][order], "-", color=colour, lw=2, label=f"best design, {direction}")
     ax.axhline(0, color="0.6", lw=0.6)
     ax.set_xlabel("peak velocity |v| [m/s]")
-    ax.set_ylabel(force_label("thesis", "force at peak velocity"))
-    best = ", ".join(_value_text(k, v, result.start) for k, v in result.best.items())
+    ax.set_ylabel(force_label(Convention.THESIS, "force at peak velocity"))
+    best = ", ".join(value_text(k, v, result.start, display_units) for k, v in result.best.items())
     ax.set_title(f"design from {settings_line(result.start)}\nbest: {best}; RMS error {result.error_rel * 100:.2f} % "
                  f"of the force range (start {result.start_error_rel * 100:.1f} %)", fontsize=9)
     ax.grid(alpha=0.3)
@@ -44,17 +50,28 @@ def plot_design(result: Any, ax: Any = None) -> Any:
     return fig
 
 
-def _value_text(key: str, value: Any, params: Any) -> str:
-    """``key = value`` in the unit a set file writes the key in (params.export.DISPLAY_UNITS: p_gas0 in bar,
-    lengths in mm); stacks and integers as they are."""
+def value_text(key: str, value: Any, params: Any, display_units: Mapping[str, tuple[str, float]] | None = None
+               ) -> str:
+    """``key = value`` in the unit a set file writes the key in: the dimension of *key* in the schema of *params*,
+    its unit in *display_units* (:data:`damperlab.params.export.DISPLAY_UNITS`: p_gas0 in bar, lengths in mm);
+    stacks and integers as they are.
+
+    Parameters
+    ----------
+    key : str
+        The parameter key.
+    value : Any
+        Its value (SI for a float).
+    params : DamperParams
+        The set the key belongs to (its ``schema`` names the key's dimension).
+    display_units : mapping of str to (str, float), optional
+        Dimension -> (unit, SI value of one unit); None: the SI number.
+    """
     if not isinstance(value, float):
         return f"{key} = {value}"
-    from ..errors import DamperlabError
-    from ..models import model_of
-    from ..params.export import DISPLAY_UNITS
     try:
-        dim = model_of(params).schema.by_name[key].dimension
-    except (KeyError, DamperlabError):          # not a key of the type's schema: the SI number
+        dim = params.schema.by_name[key].dimension
+    except (AttributeError, KeyError, DamperlabError):          # not a key of the type's schema: the SI number
         dim = ""
-    unit, factor = DISPLAY_UNITS.get(dim, ("", 1.0))
+    unit, factor = (display_units or {}).get(dim, ("", 1.0))
     return f"{key} = {value / factor:.4g}" + (f" {unit}" if unit else "")

@@ -2,6 +2,8 @@
 Returns the Figure and writes nothing."""
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -10,7 +12,8 @@ from .core import axes, pyplot
 
 
 def plot_correlation(fits: list[tuple[Any, str]], ax: Any = None, *, title: str = "", group: Any = None,
-                     truth: dict[str, dict[str, float]] | None = None) -> Any:
+                     truth: dict[str, dict[str, float]] | None = None,
+                     equations: Mapping[str, tuple[str, str]] | None = None) -> Any:
     """Per-run coefficients (95 % CIs) against Re with the fitted correlation, dashed (Figs. 5.3-5.5).
 
     *group* (optional, one label per run) splits the runs, for example by the
@@ -28,10 +31,14 @@ def plot_correlation(fits: list[tuple[Any, str]], ax: Any = None, *, title: str 
     group : sequence, optional
         One label per run (e.g. its n_c [clicks]) that splits the runs.
     truth : dict of str to dict of str to float, optional
-        Correlation key -> k, C1, C2 (dimensionless) a synthetic campaign was made with.
+        Correlation key -> k, C1, C2 (dimensionless) a synthetic campaign was made with (drawn with each fit's
+        own ``predict`` at those constants).
+    equations : mapping of str to (str, str), optional
+        Correlation key -> (name, equation number) for the legend
+        (:data:`damperlab.fit.correlations.CORRELATIONS`: "v_c" -> ("valve, compression", "(5.3)")).
     """
-    from ..fit.correlations import CORRELATIONS, zeta_correlation
     plt = pyplot()
+    equations = equations or {}
     own = ax is None
 
     fig, ax = axes(ax, (7.2, 4.8))
@@ -52,10 +59,10 @@ def plot_correlation(fits: list[tuple[Any, str]], ax: Any = None, *, title: str 
             # along a series of runs the area ratio follows Re (a valve lifts more with speed): interpolate in log Re
             rat = np.exp(np.interp(np.log(Re_s), np.log(fit.Re[sel][order]), np.log(fit.ratio[sel][order])))
             ax.plot(Re_s, fit.predict(Re_s, rat), "--", color=col, lw=1.2,
-                    label=f"fit {CORRELATIONS.get(fit.key, ('', ''))[1]}, $R^2$ = {fit.r2:.4f}" if j == 0 else None)
+                    label=f"fit {equations.get(fit.key, ('', ''))[1]}, $R^2$ = {fit.r2:.4f}" if j == 0 else None)
             if truth and fit.key in truth:
-                tv = truth[fit.key]
-                ax.plot(Re_s, zeta_correlation(tv["k"], tv["C1"], tv["C2"], Re_s, rat, fit.L_over_D), ":",
+                true_fit = dataclasses.replace(fit, values={n: truth[fit.key][n] for n in ("k", "C1", "C2")})
+                ax.plot(Re_s, true_fit.predict(Re_s, rat), ":",
                         color="0.25", lw=1.0, label=None if truth_labelled else "truth of the synthetic rig")
                 truth_labelled = True
     ax.set_xscale("log")

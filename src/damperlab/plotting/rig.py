@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import Convention, choose
 from ..errors import DamperlabError
 from .core import axes, force_label, subplots
 
@@ -103,7 +104,7 @@ def plot_deviation(av: Any, fig: Any = None, *, title: str = "") -> Any:
 
 
 def plot_averaged_cycles(av: Any, fig: Any = None, *, counts: tuple[int, ...] = (1, 5, 10, 30), title: str = "",
-                         convention: str = "thesis") -> Any:
+                         convention: Convention = Convention.THESIS) -> Any:
     """Force over one cycle for several numbers of averages (Fig. 3.7), with a zoom on the peak; the cycle's
     forces as the record holds them (*convention* names their sign).
 
@@ -118,9 +119,10 @@ def plot_averaged_cycles(av: Any, fig: Any = None, *, counts: tuple[int, ...] = 
         added).
     title : str
         Title of the figure.
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces, for the axis label.
     """
+    convention = choose(Convention, convention, "convention")
     own = fig is None
     counts = tuple(c for c in counts if c <= av.n_avg) or (av.n_avg,)
     if counts[-1] != av.n_avg:
@@ -146,7 +148,7 @@ def plot_averaged_cycles(av: Any, fig: Any = None, *, counts: tuple[int, ...] = 
     return fig
 
 
-def draw_comparison(c: Any, ax: Any, *, title: str = "", convention: str = "thesis") -> Any:
+def draw_comparison(c: Any, ax: Any, *, title: str = "", convention: Convention = Convention.THESIS) -> Any:
     """Measured (filtered) and model force against time on the axes *ax*; returns the Figure.
 
     Parameters
@@ -157,9 +159,10 @@ def draw_comparison(c: Any, ax: Any, *, title: str = "", convention: str = "thes
         Axes to draw on.
     title : str
         Title (default: E_RMS [N] and E_NRMS [%]).
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces given, for the axis label.
     """
+    convention = choose(Convention, convention, "convention")
     ax.plot(c.t, c.F_measured, lw=1.0, label="measured (filtered)")
     ax.plot(c.t, c.F_model, "k--", lw=1.0, label="model")
     ax.set_xlabel("time [s]")
@@ -172,7 +175,7 @@ def draw_comparison(c: Any, ax: Any, *, title: str = "", convention: str = "thes
 
 
 def plot_comparisons(comparisons: Sequence[Any], fig: Any = None, *, titles: Sequence[str] | None = None,
-                     convention: str = "thesis") -> Any:
+                     convention: Convention = Convention.THESIS) -> Any:
     """Measured and model force against time, one panel per comparison.
 
     Parameters
@@ -183,9 +186,10 @@ def plot_comparisons(comparisons: Sequence[Any], fig: Any = None, *, titles: Seq
         Figure to draw into (None: a new one).
     titles : sequence of str, optional
         One title per panel.
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces given, for the axis labels.
     """
+    convention = choose(Convention, convention, "convention")
     n = len(comparisons)
     if n == 0:
         raise DamperlabError("nothing to plot: no comparisons")
@@ -263,7 +267,7 @@ def plot_preview(pv: Any, fig: Any = None, title: str = "") -> Any:
         fig.tight_layout()
     return fig
 def plot_limits(ax: Any = None, dims: Any = None, limits: Any = None, *,
-                params: Any = None, title: str = "") -> Any:
+                params: Any = None, force_limit: tuple[float | None, float] | None = None, title: str = "") -> Any:
     """Fig. 3.3: the attainable sine amplitude against frequency from the rig's limits, with the damper's stroke.
 
     Parameters
@@ -272,17 +276,21 @@ def plot_limits(ax: Any = None, dims: Any = None, limits: Any = None, *,
         Axes to draw on (None: a new figure).
     dims : DamperDimensions, optional
         The installed damper's dimensions (draws its half-stroke [m, shown in mm]).
-    limits : RigLimits, optional
-        The rig's limits (None: Table 3.1).
+    limits : RigLimits
+        The rig's limits (:class:`damperlab.rig.interface.RigLimits`; Table 3.1 by default there).
     params : DamperParams, optional
-        The damper model, for the force-limited speed (with *dims*).
+        The damper model, named with its force-limited speed (with *dims* and *force_limit*).
+    force_limit : (float or None, float), optional
+        The peak speed [m/s] at which the damper's force reaches the load cell's range (None: none below the speed
+        limit) and the largest |F| there [N] (:func:`damperlab.rig.trajectories.force_limited_speed` at the
+        amplitude ``min(half-stroke, x_max / 2)``); drawn with *params*.
     title : str
         Title of the axes.
     """
-    from ..rig.interface import RigLimits
-    from ..rig.trajectories import force_limited_speed
+    if limits is None:
+        raise DamperlabError("the Fig. 3.3 figure needs the rig's limits (damperlab.rig.interface.RigLimits)")
     own = ax is None
-    lim = limits or RigLimits()
+    lim = limits
     f = np.logspace(-1, math.log10(lim.bandwidth_hz * 1.5), 400)
     w = 2 * math.pi * f
     fig, ax = axes(ax, (8, 5))
@@ -299,8 +307,8 @@ def plot_limits(ax: Any = None, dims: Any = None, limits: Any = None, *,
         ax.loglog(f, np.full_like(f, half * 1e3), color="tab:blue", lw=1.2,
                   label=f"damper half-stroke {half * 1e3:.1f} mm (S = {dims.stroke * 1e3:g} mm)")
         both = np.minimum(rig, half)
-        if params is not None:
-            v_f, peak = force_limited_speed(params, min(half, params.x_max / 2), lim)
+        if params is not None and force_limit is not None:
+            v_f, peak = force_limit
             nc = "" if params.n_c is None else f", n_c {params.n_c:g}"
             if v_f is not None:
                 ax.loglog(f, v_f / w * 1e3, "-.", color="tab:red",

@@ -10,6 +10,25 @@ import numpy as np
 from .core import MICRO_M, axes, pyplot, subplots
 
 
+def lift_exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:
+    """Vertical exaggeration (1, 2, 5 x 10^n, at most *cap*) drawing the largest deflection at ~0.4 x stack height.
+
+    Parameters
+    ----------
+    w_max : float
+        The largest deflection drawn [m].
+    height : float
+        The stack's height [m].
+    cap : float
+        The largest exaggeration allowed.
+    """
+    target = min(0.4 * height / w_max, cap) if w_max > 0.0 else 1.0
+    if target < 2.0:
+        return 1.0
+    n = 10.0 ** math.floor(math.log10(target))
+    return max(f * n for f in (1.0, 2.0, 5.0) if f * n <= target)
+
+
 def plot_stack(sol: Any, fig: Any = None, title: str | None = None) -> Any:
     """Two panels: the deformed mid-planes at their stack heights (Fig. B.2) and w(r) of every shim.
 
@@ -22,7 +41,6 @@ def plot_stack(sol: Any, fig: Any = None, title: str | None = None) -> Any:
     title : str, optional
         Title of the figure.
     """
-    from ..physics.shimstack import lift_exaggeration
     plt = pyplot()
     own = fig is None
 

@@ -7,11 +7,13 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import Convention, choose
 from .core import MICRO_M, force_label, subplots
 from .cycles import plot_cvp
 
 
-def result_overview(results: Sequence[Any], fig: Any = None, title: str = "", *, convention: str = "thesis") -> Any:
+def result_overview(results: Sequence[Any], fig: Any = None, title: str = "", *,
+                    convention: Convention = Convention.THESIS) -> Any:
     """Force-time, force-displacement and CVP of one or several simulation results (forces in *convention*:
     pass results already in it, :meth:`damperlab.SimResult.in_convention`).
 
@@ -23,9 +25,10 @@ def result_overview(results: Sequence[Any], fig: Any = None, title: str = "", *,
         Figure to draw into (None: a new one).
     title : str
         Title of the figure.
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces given, for the axis labels.
     """
+    convention = choose(Convention, convention, "convention")
     fig, axs = subplots(fig, 1, 3, figsize=(15, 4.6), layout="constrained")
     for res in results:
         lab = res.label
@@ -68,12 +71,13 @@ def _panel_label(ylabel: str, cols: Sequence[str]) -> str:
     return ylabel
 
 
-def internal_states(results: Sequence[Any], fig: Any = None, title: str = "", *, convention: str = "thesis") -> Any:
+def internal_states(results: Sequence[Any], fig: Any = None, title: str = "", *,
+                    panels: Sequence[tuple[str, Sequence[str]]], convention: Convention = Convention.THESIS) -> Any:
     """The internal-state panel of Fig. 5.9 for any damper type: its model's panels, force and stroke.
 
     The thesis' damper shows pressures, shim lifts, valve and bleed flows (Fig. 5.9); another type shows
     the panels its model declares (``DamperModel.figure_panels``: reservoir pressure, base-valve flows,
-    floating piston, adjuster flows, ...). All *results* should be of one type (the first one's panels).
+    floating piston, adjuster flows, ...). All *results* should be of one type (the one *panels* belong to).
 
     Parameters
     ----------
@@ -83,11 +87,13 @@ def internal_states(results: Sequence[Any], fig: Any = None, title: str = "", *,
         Figure to draw into (None: a new one).
     title : str
         Title of the figure.
-    convention : {"thesis", "dyno"}
+    panels : sequence of (str, sequence of str)
+        Up to four (axis label, result columns) panels: the model's ``figure_panels``
+        (``damperlab.models.get_model(res.type).figure_panels``).
+    convention : Convention or {"thesis", "dyno"}
         Sign of the forces given, for the axis label.
     """
-    from ..models import get_model
-    panels = get_model(results[0].type).figure_panels
+    convention = choose(Convention, convention, "convention")
     fig, axs = subplots(fig, 3, 2, figsize=(12, 10), sharex=True, layout="constrained")
     styles = ("-", "--", ":", "-.")
     colors = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange")

@@ -1,9 +1,9 @@
 """Figures of rides: time histories, the PSDs of Fig. 6.10 and the bump response of Fig. 6.11.
 
-The plot functions return their Figure and write nothing; :func:`ride_figures` and :func:`comparison_figures`
-write the set of PNGs that ``damperlab ride`` / ``ride-compare`` and the report show, through :func:`save`.
-Every damper force is drawn in the sign of (4.5) (compression < 0) unless the dyno convention is asked for,
-and its axis label says which."""
+The plot functions draw the rides and arrays they are handed (a ride's signals by name: ``res.t``, ``res.F``),
+return their Figure and write nothing; :mod:`damperlab.vehicle.figures` computes what they need and writes the
+set of PNGs that ``damperlab ride`` / ``ride-compare`` and the report show. Every damper force is drawn in the
+sign of (4.5) (compression < 0) unless the dyno convention is asked for, and its axis label says which."""
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -12,8 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from ..vehicle.metrics import DDZ_S, F_D, Z_R, Z_U, F, T, X
-from .core import axes, force_label, save, settings_line, subplots
+from ..conventions import Convention, choose
+from ..errors import DamperlabError
+from ..outputs import check_output_folder
+from .core import axes, force_label, subplots
 
 COLOURS = {"linear": "tab:blue", "lut": "tab:orange", "physical": "tab:green"}
 NAMES = {"linear": "linear damper", "lut": "look-up table", "physical": "physical model"}
@@ -27,8 +29,6 @@ def figure_folder(outdir) -> Path:
     outdir : str or pathlib.Path
         The folder.
     """
-    from ..errors import DamperlabError
-    from ..outputs import check_output_folder
     outdir = check_output_folder(outdir, "figure folder")
     try:
         outdir.mkdir(parents=True, exist_ok=True)
@@ -37,14 +37,14 @@ def figure_folder(outdir) -> Path:
     return outdir
 
 
-def _force_label(convention: str, what: str = "damper force F") -> tuple[float, str]:
+def _force_label(convention: Convention, what: str = "damper force F") -> tuple[float, str]:
     """(sign to apply to the model's force F, the axis label in kN): thesis F < 0 in compression (4.5), dyno F > 0."""
-    from ..measurements.conventions import force_sign
-    sign = force_sign(convention)
+    convention = choose(Convention, convention, "convention")
+    sign = -1.0 if convention is Convention.DYNO else 1.0
     return sign, force_label(convention, what).replace("[N]", "[kN]").replace("  (", "\n(")
 
 
-def plot_ride(res: Any, fig: Any = None, *, convention: str = "thesis") -> Any:
+def plot_ride(res: Any, fig: Any = None, *, convention: Convention = Convention.THESIS) -> Any:
     """Road, sprung acceleration, damper compression, tyre compression and damper force against time.
 
     Parameters
@@ -53,25 +53,24 @@ def plot_ride(res: Any, fig: Any = None, *, convention: str = "thesis") -> Any:
         A ride.
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (None: a new one).
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the damper force: "thesis" negative in compression (4.5), "dyno" positive.
     """
-    d = res.data
-    t = d[:, T]
+    t = res.t
     sign, note = _force_label(convention)
     own = fig is None
     fig, axes = subplots(fig, 5, 1, figsize=(9, 11), sharex=True)
-    axes[0].plot(t, d[:, Z_R] * 1e3, lw=0.7, color="0.4", label="road z_r")
+    axes[0].plot(t, res.z_r * 1e3, lw=0.7, color="0.4", label="road z_r")
     axes[0].set_ylabel("road height [mm]")
-    axes[1].plot(t, d[:, DDZ_S], lw=0.7, color=COLOURS.get(res.damper_model))
+    axes[1].plot(t, res.ddz_s, lw=0.7, color=COLOURS.get(res.damper_model))
     axes[1].set_ylabel("sprung acc. [m/s²]")
-    axes[2].plot(t, d[:, X] * 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
+    axes[2].plot(t, res.x * 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
     axes[2].axhline(0, color="k", lw=0.6, ls="--")
     axes[2].axhline(res.metrics["x_max_m"] * 1e3, color="k", lw=0.6, ls="--")
     axes[2].set_ylabel("damper compression x [mm]")
-    axes[3].plot(t, (d[:, Z_R] - d[:, Z_U]) * 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
+    axes[3].plot(t, (res.z_r - res.z_u) * 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
     axes[3].set_ylabel("tyre compression [mm]")
-    axes[4].plot(t, sign * d[:, F] / 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
+    axes[4].plot(t, sign * res.F / 1e3, lw=0.7, color=COLOURS.get(res.damper_model))
     axes[4].axhline(0, color="k", lw=0.6)
     axes[4].set_ylabel(note)
     axes[4].set_xlabel("time [s]")
@@ -81,30 +80,6 @@ def plot_ride(res: Any, fig: Any = None, *, convention: str = "thesis") -> Any:
     if own:
         fig.tight_layout()
     return fig
-
-
-def ride_figures(res: Any, outdir: str | Path, *, convention: str = "thesis") -> list[Path]:
-    """Write ``ride_time.png`` (:func:`plot_ride`) and ``ride_psd.png`` (Fig. 6.10 style) into *outdir*.
-
-    Parameters
-    ----------
-    res : RideResult
-        A ride.
-    outdir : str or pathlib.Path
-        The folder to write into (made when missing).
-    convention : {"thesis", "dyno"}
-        Sign of the damper force.
-
-    Returns
-    -------
-    list of pathlib.Path
-        The files written.
-    """
-    outdir = figure_folder(outdir)
-    p1 = save(plot_ride(res, convention=convention), outdir / "ride_time.png", tight=False)
-    p2 = save(plot_psd_comparison({res.damper_model: res}, title=f"{res.road_name}, {res.speed * 3.6:.0f} km/h"),
-              outdir / "ride_psd.png", tight=False)
-    return [p1, p2]
 
 
 def plot_psd_comparison(results: Mapping[str, Any], fig: Any = None, *, title: str = "") -> Any:
@@ -149,7 +124,7 @@ def plot_psd_comparison(results: Mapping[str, Any], fig: Any = None, *, title: s
 
 
 def plot_bump_comparison(results: Mapping[str, Any], fig: Any = None, *, title: str = "",
-                         convention: str = "thesis") -> Any:
+                         convention: Convention = Convention.THESIS) -> Any:
     """Sprung acceleration and damper force over the speed bump per damper (Fig. 6.11): the damping force
     F - F_static (= -F_d of (6.10)), in *convention* (default the sign of (4.5), as every other figure).
 
@@ -161,19 +136,18 @@ def plot_bump_comparison(results: Mapping[str, Any], fig: Any = None, *, title: 
         Figure to draw into (None: a new one).
     title : str
         Title of the first panel.
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the damping force: "thesis" negative in compression (4.5), "dyno" positive.
     """
     sign, note = _force_label(convention, "damping force F - F_static")
     own = fig is None
     fig, axes = subplots(fig, 3, 1, figsize=(8, 8), sharex=True)
     first = next(iter(results.values()))
-    axes[0].plot(first.data[:, T], first.data[:, Z_R] * 1e3, color="0.3")
+    axes[0].plot(first.t, first.z_r * 1e3, color="0.3")
     axes[0].set_ylabel("road height [mm]")
     for model, res in results.items():
-        d = res.data
-        axes[1].plot(d[:, T], d[:, DDZ_S], lw=1.0, color=COLOURS.get(model), label=NAMES.get(model, model))
-        axes[2].plot(d[:, T], -sign * d[:, F_D] / 1e3, lw=1.0, color=COLOURS.get(model))
+        axes[1].plot(res.t, res.ddz_s, lw=1.0, color=COLOURS.get(model), label=NAMES.get(model, model))
+        axes[2].plot(res.t, -sign * res.F_d / 1e3, lw=1.0, color=COLOURS.get(model))
     axes[1].set_ylabel("sprung acc. [m/s²]")
     axes[2].set_ylabel(note)
     axes[2].set_xlabel("time [s]")
@@ -186,7 +160,7 @@ def plot_bump_comparison(results: Mapping[str, Any], fig: Any = None, *, title: 
     return fig
 
 
-def plot_lut_vs_linear(lut: Any, d_s: float, ax: Any = None, *, convention: str = "thesis") -> Any:
+def plot_lut_vs_linear(lut: Any, d_s: float, ax: Any = None, *, convention: Convention = Convention.THESIS) -> Any:
     """The look-up table (PVP) and the equivalent linear damper against velocity (Fig. 6.8), in *convention*.
 
     Parameters
@@ -197,7 +171,7 @@ def plot_lut_vs_linear(lut: Any, d_s: float, ax: Any = None, *, convention: str 
         Damping of the equivalent linear damper [N*s/m].
     ax : matplotlib.axes.Axes, optional
         Axes to draw on (None: a new figure).
-    convention : {"thesis", "dyno"}
+    convention : Convention or {"thesis", "dyno"}
         Sign of the force: "thesis" negative in compression (4.5), "dyno" positive.
     """
     sign, note = _force_label(convention)
@@ -217,24 +191,30 @@ def plot_lut_vs_linear(lut: Any, d_s: float, ax: Any = None, *, convention: str 
     return fig
 
 
-def plot_weighting(fig: Any = None) -> Any:
+def plot_weighting(f: np.ndarray, wk: np.ndarray, zuo: np.ndarray, table: tuple[Any, Any], fig: Any = None) -> Any:
     """Gain of the exact ISO 2631-1 Wk and of Zuo's fit (6.22), with the standard's table (Fig. 6.9).
 
     Parameters
     ----------
+    f : numpy.ndarray
+        Frequencies [Hz].
+    wk : numpy.ndarray
+        Gain of the ISO 2631-1 Wk filter at *f* [-] (:func:`damperlab.vehicle.comfort.gain`).
+    zuo : numpy.ndarray
+        Gain of Zuo's fit (6.22) at *f* [-].
+    table : (array_like, array_like)
+        The standard's Table 3: frequencies [Hz] and Wk gains [-].
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (None: a new one).
     """
-    from ..vehicle.comfort import ISO_TABLE_HZ, ISO_TABLE_WK, gain
     own = fig is None
-    f = np.geomspace(0.1, 100, 400)
     fig, (ax, ax2) = subplots(fig, 2, 1, figsize=(7, 6), sharex=True, gridspec_kw={"height_ratios": (2, 1)})
-    ax.loglog(f, gain(f, "wk"), color="k", label="ISO 2631-1 Wk (filter definition)")
-    ax.loglog(f, gain(f, "zuo"), color="tab:red", ls="--", label="Zuo's fit (6.22)")
-    ax.plot(ISO_TABLE_HZ, ISO_TABLE_WK, "o", ms=4, mfc="none", color="k", label="ISO 2631-1 Table 3")
+    ax.loglog(f, wk, color="k", label="ISO 2631-1 Wk (filter definition)")
+    ax.loglog(f, zuo, color="tab:red", ls="--", label="Zuo's fit (6.22)")
+    ax.plot(table[0], table[1], "o", ms=4, mfc="none", color="k", label="ISO 2631-1 Table 3")
     ax.set_ylabel("gain [-]")
     ax.legend(fontsize=8)
-    ax2.semilogx(f, 100 * (gain(f, "zuo") / gain(f, "wk") - 1), color="tab:red")
+    ax2.semilogx(f, 100 * (zuo / wk - 1), color="tab:red")
     ax2.axhspan(-5, 5, color="0.9")
     ax2.set_ylabel("fit error [%]")
     ax2.set_xlabel("frequency [Hz]")
@@ -246,28 +226,30 @@ def plot_weighting(fig: Any = None) -> Any:
     return fig
 
 
-def plot_road_psd(profiles: Mapping[str, Any], ax: Any = None) -> Any:
+def plot_road_psd(levels: Mapping[str, tuple[np.ndarray, np.ndarray]],
+                  psds: Mapping[str, tuple[np.ndarray, np.ndarray, float]], ax: Any = None) -> Any:
     """Displacement PSDs of generated roads against their ISO 8608 class levels A-H (Fig. 6.7).
-
-    *profiles* maps a class letter to a :class:`damperlab.vehicle.roads.RoadProfile` of that class.
 
     Parameters
     ----------
-    profiles : mapping of str to RoadProfile
-        A class letter -> a generated road of that class (heights [m]).
+    levels : mapping of str to (numpy.ndarray, numpy.ndarray)
+        A class letter -> its level line: spatial frequencies n [cycles/m] (from 0.01) and G_d(n) [m^3]
+        (:func:`damperlab.vehicle.roads.class_level`), drawn grey and named at n = 0.011.
+    psds : mapping of str to (numpy.ndarray, numpy.ndarray, float)
+        A class letter -> a generated road of that class: its PSD's n [cycles/m] and G_d [m^3]
+        (:func:`damperlab.vehicle.roads.road_psd`) and the road's length [m].
     ax : matplotlib.axes.Axes, optional
         Axes to draw on (None: a new figure).
     """
-    from ..vehicle.roads import ISO8608_GD_N0, class_level, road_psd
     own = ax is None
     fig, ax = axes(ax, (7, 5))
-    n = np.geomspace(0.01, 10, 100)
-    for cls in ISO8608_GD_N0:
-        ax.loglog(n, class_level(cls, n), color="0.75", lw=0.8)
-        ax.text(0.011, class_level(cls, 0.011) * 1.1, cls, fontsize=8, color="0.4")
-    for (cls, prof), colour in zip(profiles.items(), ("tab:blue", "tab:red", "tab:green", "tab:purple"), strict=False):
-        f, g = road_psd(prof)
-        ax.loglog(f, g, lw=0.8, color=colour, label=f"generated class {cls} ({prof.length / 1e3:g} km)")
+    for cls, (n, g) in levels.items():
+        ax.loglog(n, g, color="0.75", lw=0.8)
+        at = 10.0 ** np.interp(np.log10(0.011), np.log10(n), np.log10(g))    # a power law: straight in log-log
+        ax.text(0.011, at * 1.1, cls, fontsize=8, color="0.4")
+    for (cls, (f, g, length)), colour in zip(psds.items(), ("tab:blue", "tab:red", "tab:green", "tab:purple"),
+                                             strict=False):
+        ax.loglog(f, g, lw=0.8, color=colour, label=f"generated class {cls} ({length / 1e3:g} km)")
     ax.axvspan(0.05, 5.0, color="0.93", zorder=0, label="checked band 0.05-5 cycles/m")
     ax.set_xlabel("spatial frequency n [cycles/m]")
     ax.set_ylabel("displacement PSD G_d [m³]")
@@ -280,49 +262,23 @@ def plot_road_psd(profiles: Mapping[str, Any], ax: Any = None) -> Any:
     return fig
 
 
-def comparison_figures(comp: Any, bumps: Mapping[str, Any], outdir: Path, *, convention: str = "thesis") -> list[Path]:
-    """Fig. 6.8-6.11 analogues of a :class:`damperlab.vehicle.compare.Comparison` and its bump rides; forces in
-    *convention* (thesis or dyno).
-
-    Parameters
-    ----------
-    comp : damperlab.vehicle.compare.Comparison
-        The comparison of the three damper models.
-    bumps : mapping of str to RideResult
-        The bump rides per damper model (:func:`damperlab.vehicle.compare.bump_rides`).
-    outdir : pathlib.Path
-        The folder to write into (made when missing).
-    convention : {"thesis", "dyno"}
-        Sign of the forces.
-
-    Returns
-    -------
-    list of pathlib.Path
-        The files written.
-    """
-    outdir = figure_folder(outdir)
-    physical = comp.dampers.get("physical")
-    damper = f"; {settings_line(physical.params)}" if physical is not None and hasattr(physical, "params") else ""
-    files = [save(plot_lut_vs_linear(comp.dampers["lut"], comp.d_s, convention=convention),
-                  outdir / "ride_lut.png", tight=False),
-             save(plot_weighting(), outdir / "ride_weighting.png", tight=False)]
-    for case in comp.cases:
-        files.append(save(plot_psd_comparison({m: rs[0] for m, rs in case.rides.items()},
-                                              title=f"class {case.road_class}, {case.speed_kmh:g} km/h{damper}"),
-                          outdir / f"ride_psd_{case.road_class}.png", tight=False))
-    first = next(iter(bumps.values()))
-    files.append(save(plot_bump_comparison(bumps, title=f"{first.road_name} at {first.speed * 3.6:g} km/h{damper}",
-                                           convention=convention), outdir / "ride_bump.png", tight=False))
-    return files
-
-
-__all__ = ["plot_ride", "ride_figures", "plot_psd_comparison", "plot_bump_comparison", "plot_lut_vs_linear", "plot_weighting",
-           "plot_road_psd", "comparison_figures", "figure_folder"]
+__all__ = ["plot_ride", "plot_psd_comparison", "plot_bump_comparison", "plot_lut_vs_linear", "plot_weighting",
+           "plot_road_psd", "figure_folder", "plot_velocity_histogram", "COLOURS", "NAMES"]
 
 
 def plot_velocity_histogram(hist: Any, ax: Any = None, *, title: str = "") -> Any:
     """The damper-velocity histogram of a ride (:mod:`damperlab.vehicle.histogram`): time share per velocity bin,
-    rebound to the left (v < 0) and compression to the right, with the median and 95th-percentile speeds."""
+    rebound to the left (v < 0) and compression to the right, with the median and 95th-percentile speeds.
+
+    Parameters
+    ----------
+    hist : VelocityHistogram
+        The histogram: bin edges [m/s], time shares and percentile speeds [m/s].
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (None: a new figure).
+    title : str
+        Title (default: the histogram's label).
+    """
     own = ax is None
     fig, ax = axes(ax, (8.5, 4.6))
     lo, hi = hist.edges[:-1], hist.edges[1:]

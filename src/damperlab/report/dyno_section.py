@@ -115,7 +115,8 @@ def section(report: Report, quick: bool = False) -> None:
     ph = process_measurement(load_measurement(hot.path, profile=profile), average=True)
     assert ph.average is not None and ph.average.table is not None
     tab = ph.average.table
-    fig = save(plot_force_temperature([(hot.path.name, tab)], title=f"force against temperature: {hot.path.name}"),
+    fig = save(plot_force_temperature([(hot.path.name, tab)], title=f"force against temperature: {hot.path.name}",
+                                      slope=slope),
                report.figure_path("dyno_force_temperature.png"))
     k = slope(tab.temperature_C[tab.used], -tab.F_comp_peak[tab.used])
     truth = abs(hot.gas_force_N) / (24.0 + 273.15)

@@ -111,14 +111,14 @@ def add_fit(report: Report, result: CampaignFit, campaign: Campaign, *, prefix: 
     # correlation figures (Figs. 5.3-5.5)
     tr = _truth_of(truth)
     c = result.correlations
-    p = save_figure(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], truth=tr,
+    p = save_figure(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], truth=tr, equations=CORRELATIONS,
                                      title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)"),
                     report.figure_path(f"{prefix}_valve.png"))
     report.figure(p, f"Stage 1: per-run valve coefficients (bleed closed) and the fitted (4.38)/(4.39): "
                      f"R^2 = {c['v_c'].r2:.4f} (compression), {c['v_r'].r2:.4f} (rebound); thesis 0.8082 and 0.6608.")
     groups = [f.n_c for f in result.stage2]
     for key, fig_no, what in (("b_c", "5.4", "compression"), ("b_r", "5.5", "rebound")):
-        p = save_figure(plot_correlation([(c[key], what)], group=groups, truth=tr,
+        p = save_figure(plot_correlation([(c[key], what)], group=groups, truth=tr, equations=CORRELATIONS,
                                          title=f"bleed flow-resistance coefficients, {what} (cf. Fig. {fig_no})"),
                         report.figure_path(f"{prefix}_bleed_{key[-1]}.png"))
         report.figure(p, f"Stage 2: per-run bleed coefficients during {what} for each needle setting and the "

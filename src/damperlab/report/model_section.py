@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from ..excitation import Sine
+from ..models import get_model
 from ..params import load_damper
 from ..plotting import internal_states, result_overview, save, settings_line
 from ..solve import simulate
@@ -56,7 +57,8 @@ def section(report, quick: bool = False, params=None) -> None:
         res = simulate(p, Sine(1.0, base.x_max / 2, cycles=2), label=f"{key} = {n_c}").last_cycle()
         states.append(res)
     png = save(internal_states(states, title=f"Internal states at 1 Hz, full stroke: {settings_line(base)}; "
-                                             f"{key} = {ends[0]} (solid) and {key} = {ends[1]} (dashed), cf. Fig. 5.9"),
+                                             f"{key} = {ends[0]} (solid) and {key} = {ends[1]} (dashed), cf. Fig. 5.9",
+                               panels=get_model(states[0].type).figure_panels),
                report.figure_path("model_internal_states.png"))
     closed = states[0].summary()
     target = "thesis Section 5.4" if default else "tfx-baseline, thesis Section 5.4"

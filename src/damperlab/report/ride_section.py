@@ -12,12 +12,12 @@ from __future__ import annotations
 from typing import Any
 
 from ..params import load_damper, settings_text
+from ..params.vehicle import load_vehicle
 from ..plotting import save
-from ..plotting.vehicle import comparison_figures, plot_road_psd
 from ..vehicle.comfort import gain_table
 from ..vehicle.compare import HEADERS, METRICS, THESIS_D_S, bump_rides, compare, subcycling_error
+from ..vehicle.figures import comparison_figures, road_psd_figure
 from ..vehicle.halfbike import Formulation, HalfBike
-from ..vehicle.params import load_vehicle
 from ..vehicle.roads import IsoRoad, band_levels
 
 VEHICLE = "bmw-r1200gs-adventure"
@@ -152,7 +152,7 @@ def section(report, quick: bool = False, params=None) -> None:
     report.table(["class", "band centre [cycles/m]", "PSD / class level"], bands,
                  caption=f"Generated roads ({road_len / 1e3:g} km; B seed 1, D seed 2) against their ISO 8608 class, "
                          "bands of a third of a decade")
-    report.figure(save(plot_road_psd(profiles), report.figure_path("ride_roads.png"), tight=False),
+    report.figure(save(road_psd_figure(profiles), report.figure_path("ride_roads.png"), tight=False),
                   "Displacement PSDs of generated B and D roads on the ISO 8608 class levels (Fig. 6.7).")
 
     # coupling error

@@ -58,6 +58,8 @@ def section(report: Report, quick: bool = False, params=None) -> None:
                    f"{params.name} as the specimen: its force comes from the damper model driven by the actual "
                    "ram position. Every run goes through the procedure of Section 3.3 and into a lab store.")
     png = save(plot_limits(None, dims, lim, params=params,
+                           force_limit=force_limited_speed(params, min((dims.x_range[1] - dims.x_range[0]) / 2,
+                                                                       params.x_max / 2), lim),
                            title=f"Attainable ram amplitude against frequency (as Fig. 3.3), {settings_line(params)}"),
                report.figure_path("testrig_fig33_limits.png"))
     report.figure(png, "Fig. 3.3: the largest sine amplitude the rig attains at each frequency: its stroke, "

@@ -10,6 +10,7 @@ def section(report, quick: bool = False, params=None) -> None:
     from ..design.search import Problem, Target
     from ..outputs import save_figure
     from ..params import load_damper
+    from ..params.export import DISPLAY_UNITS
     from ..plotting import force_label, plot_design, pyplot, save
     from ..sweep import sweep
     base = params if params is not None else load_damper("tfx-baseline")
@@ -50,7 +51,7 @@ def section(report, quick: bool = False, params=None) -> None:
     prob = Problem(hidden, (), (), Target(speeds, np.zeros(4), dirs), base.x_max / 2, load_catalogue(), 20, 6e-3, 2e-3)
     target = Target(speeds, prob.simulate(hidden)[0], dirs, "hidden n_c = 12, p_gas0 = 12 bar")
     r = design(base, target, ["n_c", "p_gas0=8 bar:16 bar"], maxiter=3 if quick else 6, popsize=4, workers=1)
-    fig_path = save(plot_design(r), report.figure_path("design_overlay.png"))
+    fig_path = save(plot_design(r, display_units=DISPLAY_UNITS), report.figure_path("design_overlay.png"))
     report.figure(fig_path, f"Inverse design (`damperlab design --vary n_c --vary 'p_gas0=8 bar:16 bar'`): a target "
                             f"PVP made from hidden settings (n_c = 12, p_gas0 = 12 bar) is matched from {base.name}'s "
                             f"own settings within {r.error_rel * 100:.2f} % RMS of its force range (start "

@@ -42,7 +42,8 @@ def section(report, quick: bool = False) -> None:
         s = cyc.summary()
         rows.append((t, name, f"{model.dt:g}", len(model.states), f"{s['F_min_N']:.0f}", f"{s['F_max_N']:.0f}",
                      f"{cyc.energy_per_cycle():.1f}", f"{res.mass_drift_rel:.1e}"))
-        png = save(internal_states([cyc], title=f"{t}: {settings_line(p)}, 1 Hz full stroke, cf. Fig. 5.9"),
+        png = save(internal_states([cyc], title=f"{t}: {settings_line(p)}, 1 Hz full stroke, cf. Fig. 5.9",
+                                   panels=model.figure_panels),
                    report.figure_path(f"types_{t}.png"))
         report.figure(png, f"Internal states of the {t} type ({model.description}); states "
                            f"{', '.join(model.states)}. Static balance: {model.static_balance}.")

@@ -151,8 +151,8 @@ def _last_cycle(params: Any, task: TaskSpec) -> tuple[np.ndarray, np.ndarray, np
 def _ride_context(task: TaskSpec) -> tuple[Any, Any]:
     """The half motorbike and the road profile at the task's speed, built once per task in each process:
     every variant of a ride sweep rides the same road (the compiled ride kernel is cached as well)."""
+    from ..params.vehicle import load_vehicle
     from ..vehicle.halfbike import HalfBike
-    from ..vehicle.params import load_vehicle
     from ..vehicle.roads import road_from_name
     bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")  # type: ignore[arg-type]
     road = road_from_name(task.road, length=task.length, seed=task.road_seed)

@@ -6,7 +6,8 @@ averaged over several seeds, and sets the thesis' values beside them. The
 linear damper is, as in Section 6.2.2, the physical model's equivalent linear
 damping (6.20)-(6.21) on the B road, unless a value is given.
 :func:`subcycling_error` measures the subcycled coupling against the
-single-rate solution (Section 7.2).
+single-rate solution (Section 7.2); :func:`ride_difference` the look-up-table damper against the physical one
+on one road (the hysteresis study, issue 11).
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..params.vehicle import load_vehicle
 from .dampers import LinearDamper, LookupDamper, PhysicalDamper
 from .halfbike import HalfBike
 from .ride import RideResult, ride
@@ -305,6 +307,31 @@ def coupling_error(sub: RideResult, ref: RideResult, substeps: int | None = None
     return out
 
 
+def ride_difference(p, road_class: str = "D", speed_kmh: float = 30.0, length: float = 300.0,
+                    seed: int = 1) -> tuple[float, float]:
+    """(RMS sprung acceleration, maximum stroke) of the look-up-table damper relative to the physical one [%].
+
+    Parameters
+    ----------
+    p : DamperParams
+        The damper set.
+    road_class : str
+        ISO 8608 class of the road.
+    speed_kmh : float
+        Vehicle speed [km/h].
+    length : float
+        Road length [m].
+    seed : int
+        Seed of the road.
+    """
+    bike = HalfBike(load_vehicle("bmw-r1200gs-adventure"))
+    road = IsoRoad(road_class, length, seed)
+    phys = ride(bike, road, speed_kmh / 3.6, PhysicalDamper(p), progress=False).metrics
+    lut = ride(bike, road, speed_kmh / 3.6, LookupDamper.from_damper(p), progress=False).metrics
+    return (100 * (lut["rms_sprung_acc_mps2"] / phys["rms_sprung_acc_mps2"] - 1),
+            100 * (lut["max_suspension_stroke_m"] / phys["max_suspension_stroke_m"] - 1))
+
+
 def rel_key(key: str) -> str:
     """The key of a metric's relative difference: its name without the unit, ``_rel`` (a fraction):
     ``rms_sprung_acc_mps2`` -> ``rms_sprung_acc_rel``.
@@ -318,5 +345,6 @@ def rel_key(key: str) -> str:
     return f"{stem}_rel" if stem and unit in ("mps2", "m", "s") else f"{key}_rel"
 
 
-__all__ = ["compare", "Comparison", "CaseResult", "bump_rides", "subcycling_error", "coupling_error", "THESIS", "THESIS_D_S",
+__all__ = ["compare", "Comparison", "CaseResult", "bump_rides", "subcycling_error", "coupling_error", "ride_difference", "THESIS",
+           "THESIS_D_S",
            "METRICS", "MODELS", "CASES", "HEADERS", "headers", "TABLE_SCALE", "rel_key"]

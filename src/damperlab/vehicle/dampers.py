@@ -28,6 +28,7 @@ like a preload (sum K ~ C2 (a_v/a_t,v)^2 ~ 1/dp^2, so Q ~ dp^1.5).
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -35,7 +36,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..analysis.characteristics import LookupTable, lut_from_model
 from ..errors import DamperlabError
+from ..models import model_of
+from ..outputs import note_input
+from ..params import load_damper
 from ..params.damper import settings_text
 from ..units import parse_quantity
 
@@ -60,7 +65,6 @@ def load_ride_damper(name: str, overrides: Mapping[str, Any] | None = None):
     overrides : mapping, optional
         Overrides (``--set``; numbers SI, strings with units).
     """
-    from ..params import load_damper
     applied = dict(overrides or {})
     return load_damper(name, applied), applied
 
@@ -176,7 +180,6 @@ class LookupDamper:
         stroke : Any
             ``L_ext`` [m] and ``x_max`` [m] of the damper.
         """
-        from ..analysis.characteristics import LookupTable
         return cls(LookupTable(v, F, label=label), **stroke)
 
     @classmethod
@@ -194,7 +197,6 @@ class LookupDamper:
         lut_options : Any
             Options of :func:`damperlab.analysis.lut_from_model`: freqs [Hz], amplitude [m].
         """
-        from ..analysis.characteristics import LookupTable, lut_from_model
         table = lut_from_model(params, **lut_options)
         l_ext, x_max = stroke_of(params)
         text = _setup_text(params, setup or {})
@@ -275,7 +277,6 @@ class PhysicalDamper:
 
     @property
     def damper_model(self):
-        from ..models import model_of
         return model_of(self.params)
 
     def constants(self):
@@ -332,8 +333,6 @@ def lut_from_file(path: str | Path) -> LookupDamper:
     :meth:`damperlab.analysis.LookupTable.to_csv` write; + compression, F negative in compression).
 
     The stroke comes from the sidecar's ``L_ext_m`` / ``x_max_m`` when given, else the BMW's of Section 4.1."""
-    from ..analysis.characteristics import LookupTable
-    from ..outputs import note_input
     path = Path(path)
     if not path.is_file():
         raise DamperlabError(f"--damper lut:{path}: no such file (a look-up table CSV with columns v_mps, F_N, as "
@@ -343,7 +342,6 @@ def lut_from_file(path: str | Path) -> LookupDamper:
     stroke = {"L_ext": L_EXT_DEFAULT, "x_max": X_MAX_DEFAULT}
     side = path.with_name(path.name + ".json")
     if side.is_file():
-        import json
         try:
             meta = json.loads(side.read_text(encoding="utf-8"))
         except (OSError, ValueError):

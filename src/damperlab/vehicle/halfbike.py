@@ -45,6 +45,7 @@ import math
 import numba
 import numpy as np
 
+from ..errors import DamperlabError
 from ..params.vehicle import VehicleParams
 
 # layout of the constants array handed to the compiled functions
@@ -67,7 +68,6 @@ class Formulation(enum.StrEnum):
         value : str or Formulation
             "vertical" or "printed".
         """
-        from ..errors import DamperlabError
         try:
             return cls(value)
         except ValueError:

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.characteristics import equivalent_damping
+from ..errors import DamperlabError
 from .comfort import weight
 
 # integrators.COLUMNS indices, spelled out to keep this module free of numba
@@ -83,7 +84,6 @@ def ride_metrics(data: np.ndarray, bike, dt: float, calc_time_s: float, duration
 
 def _equivalent_damping(data: np.ndarray, dt: float) -> float | None:
     """(6.21) of the ride; None when the damper never moved (a level road), where it is undefined."""
-    from ..errors import DamperlabError
     try:
         return equivalent_damping(data[:, X], data[:, V], data[:, F], dt, closed=False)
     except DamperlabError:

@@ -2,7 +2,7 @@
 
     from damperlab.vehicle.dampers import LinearDamper
     from damperlab.vehicle.halfbike import HalfBike
-    from damperlab.vehicle.params import load_vehicle
+    from damperlab.params.vehicle import load_vehicle
     from damperlab.vehicle.ride import ride
     from damperlab.vehicle.roads import IsoRoad
     res = ride(HalfBike(load_vehicle("bmw-r1200gs-adventure")), IsoRoad("B", 1000, seed=1),
@@ -31,12 +31,16 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import Convention
 from ..errors import CavitationWarning, DamperlabError, LimitWarning, warn
-from ..outputs import write_columns
+from ..outputs import register_own_header, write_columns
+from ..plotting.vehicle import plot_ride
+from ..progress import terminal_bar
 from ..results import Result
 from . import integrators as K
 from .dampers import Damper, LookupDamper, PhysicalDamper
 from .halfbike import HalfBike
+from .histogram import ride_velocity_histogram
 from .metrics import ride_metrics, signal_psds
 from .roads import IsoRoad, RoadProfile, SpeedBump
 
@@ -152,7 +156,6 @@ class RideResult(Result):
         bin_width : float, optional
             Width of a velocity bin [m/s] (default: the histogram module's 25 mm/s).
         """
-        from .histogram import ride_velocity_histogram
         if bin_width is not None:
             return ride_velocity_histogram(self, bin_width=bin_width)
         kept = self.__dict__.get("_velocity_histogram")
@@ -161,19 +164,18 @@ class RideResult(Result):
             object.__setattr__(self, "_velocity_histogram", kept)
         return kept
 
-    def plot(self, fig: Any = None, *, convention: str = "thesis") -> Any:
+    def plot(self, fig: Any = None, *, convention: Convention = Convention.THESIS) -> Any:
         """Road, accelerations, travels and the damper force against time (in *convention*: thesis, negative in
         compression, (4.5); dyno: positive); returns the Figure and writes nothing. The CLI's PNG set (with the
-        PSDs of Fig. 6.10) is :func:`damperlab.plotting.vehicle.ride_figures`.
+        PSDs of Fig. 6.10) is :func:`damperlab.vehicle.figures.ride_figures`.
 
         Parameters
         ----------
         fig : Figure, optional
             Figure to draw into (None: a new one).
-        convention : {"thesis", "dyno"}
+        convention : Convention or {"thesis", "dyno"}
             Sign of the damper force: "thesis" negative in compression (4.5), "dyno" positive.
         """
-        from ..plotting.vehicle import plot_ride
         return plot_ride(self, fig, convention=convention)
 
 
@@ -352,7 +354,6 @@ def _left_stroke(damper: Damper, veh: Any, x: np.ndarray, when: str) -> str:
 
 
 def _progress_bar(progress: bool | None, duration: float):
-    from ..progress import terminal_bar
     return terminal_bar(round(duration, 3), "s ride", enabled=progress, delay=2.0,
                         bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s ride [{elapsed}<{remaining}]")
 
@@ -394,7 +395,6 @@ __all__ = ["ride", "RideResult", "COUPLINGS", "DT_VEHICLE", "DT_DAMPER", "MAX_RO
 
 
 def _register_own_header() -> None:
-    from ..outputs import register_own_header
     register_own_header(lambda: ",".join(K.COLUMNS))
 
 
