@@ -18,8 +18,8 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
             "damperlab.measurements", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report", "damperlab.qa",
             "damperlab.plotting", "damperlab.plotting.vehicle",
             # the vehicle package (chapter 6) exports nothing itself; its modules do
-            *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "halfbike", "histogram", "metrics",
-                                                 "params", "ride", "roads")),
+            *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "figures", "halfbike", "histogram",
+                                                 "metrics", "ride", "roads")),
             # the physics modules that declare an __all__ (Appendix B and the valve laws of chapter 4)
             *(f"damperlab.physics.{m}" for m in ("shimstack", "shimstack_contact", "shimstack_large", "temperature",
                                                  "valves", "valves.laws", "valves.orifice", "valves.orifice_gap",

@@ -32,7 +32,7 @@ def weighting_figure(fig: Any = None) -> Any:
 
     Parameters
     ----------
-    fig : matplotlib.figure.Figure, optional
+    fig : Figure, optional
         Figure to draw into (None: a new one).
     """
     f = np.geomspace(0.1, 100, 400)
@@ -47,7 +47,7 @@ def road_psd_figure(profiles: Mapping[str, Any], ax: Any = None) -> Any:
     profiles : mapping of str to RoadProfile
         A class letter -> a generated road of that class (:class:`damperlab.vehicle.roads.RoadProfile`,
         heights [m]).
-    ax : matplotlib.axes.Axes, optional
+    ax : Axes, optional
         Axes to draw on (None: a new figure).
     """
     n = np.geomspace(0.01, 10, 100)

@@ -37,10 +37,10 @@ from ..outputs import register_own_header, write_columns
 from ..plotting.vehicle import plot_ride
 from ..progress import terminal_bar
 from ..results import Result
+from . import histogram
 from . import integrators as K
 from .dampers import Damper, LookupDamper, PhysicalDamper
 from .halfbike import HalfBike
-from .histogram import ride_velocity_histogram
 from .metrics import ride_metrics, signal_psds
 from .roads import IsoRoad, RoadProfile, SpeedBump
 
@@ -157,10 +157,10 @@ class RideResult(Result):
             Width of a velocity bin [m/s] (default: the histogram module's 25 mm/s).
         """
         if bin_width is not None:
-            return ride_velocity_histogram(self, bin_width=bin_width)
+            return histogram.ride_velocity_histogram(self, bin_width=bin_width)
         kept = self.__dict__.get("_velocity_histogram")
         if kept is None:                # the default bins, made once: the CLI's files and --json both show them
-            kept = ride_velocity_histogram(self)
+            kept = histogram.ride_velocity_histogram(self)
             object.__setattr__(self, "_velocity_histogram", kept)
         return kept
 
