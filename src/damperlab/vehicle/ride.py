@@ -31,11 +31,11 @@ from typing import Any
 
 import numpy as np
 
+from .. import progress as bars  # through the module: the progress bar is replaceable (tests, GUI)
 from ..conventions import Convention
 from ..errors import CavitationWarning, DamperlabError, LimitWarning, warn
 from ..outputs import register_own_header, write_columns
 from ..plotting.vehicle import plot_ride
-from ..progress import terminal_bar
 from ..results import Result
 from . import histogram
 from . import integrators as K
@@ -354,7 +354,7 @@ def _left_stroke(damper: Damper, veh: Any, x: np.ndarray, when: str) -> str:
 
 
 def _progress_bar(progress: bool | None, duration: float):
-    return terminal_bar(round(duration, 3), "s ride", enabled=progress, delay=2.0,
+    return bars.terminal_bar(round(duration, 3), "s ride", enabled=progress, delay=2.0,
                         bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s ride [{elapsed}<{remaining}]")
 
 
