@@ -325,7 +325,8 @@ def limits_figure(args: argparse.Namespace) -> int:
         raise DamperlabError("--set changes a damper parameter; it needs --damper")
     force_limit = (force_limited_speed(params, min((dims.x_range[1] - dims.x_range[0]) / 2, params.x_max / 2), lim)
                    if params is not None and dims is not None else None)
-    png = save(plot_limits(None, dims, lim, params=params, force_limit=force_limit, title="Attainable ram amplitude (as Fig. 3.3)"
+    png = save(plot_limits(None, dims, lim, params=params, force_limit=force_limit,
+                           title="Attainable ram amplitude (as Fig. 3.3)"
                            + (f" with {settings_line(params)}" if params else "")), args.out, tight=False)
     emit_json({"output": str(png), "max_speed_mps": lim.max_speed, "max_acceleration_mps2": lim.max_acceleration,
                "ram_stroke_m": lim.ram_stroke, "bandwidth_hz": lim.bandwidth_hz,

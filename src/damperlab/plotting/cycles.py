@@ -117,7 +117,8 @@ def plot_cycles(cycles: Sequence[tuple[str, np.ndarray, np.ndarray, np.ndarray]]
     return fig
 
 
-def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "", convention: Convention = Convention.THESIS) -> Any:
+def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "",
+             convention: Convention = Convention.THESIS) -> Any:
     """Force at peak velocity against |v|, compression and rebound separately (Fig. 2.4), for several PVPs.
 
     Parameters
@@ -137,7 +138,8 @@ def plot_pvp(pvps: Sequence[Any], ax: Any = None, *, title: str = "", convention
     for i, pvp in enumerate(pvps):
         ls = "-" if i == 0 else ("--", ":", "-.")[(i - 1) % 3]
         tag = f" ({pvp.label})" if pvp.label and len(pvps) > 1 else ""
-        for direction, colour, marker in ((Direction.REBOUND, "tab:red", "o"), (Direction.COMPRESSION, "tab:blue", "s")):
+        for direction, colour, marker in ((Direction.REBOUND, "tab:red", "o"),
+                                          (Direction.COMPRESSION, "tab:blue", "s")):
             v, F = pvp.branch(direction)
             if v.size:
                 ax.plot(v, F, marker=marker if i == 0 else None, ms=4, ls=ls, color=colour,
@@ -205,9 +207,9 @@ def plot_pvp_groups(curves: Sequence[tuple[str, Any]], ax: Any = None, *, models
     return fig
 
 
-def plot_force_temperature(tables: Sequence[tuple[str, Any]], fig: Any = None, *, convention: Convention = Convention.THESIS,
-                           title: str = "", slope: Callable[[np.ndarray, np.ndarray], float | None] | None = None
-                           ) -> Any:
+def plot_force_temperature(tables: Sequence[tuple[str, Any]], fig: Any = None, *,
+                           convention: Convention = Convention.THESIS, title: str = "",
+                           slope: Callable[[np.ndarray, np.ndarray], float | None] | None = None) -> Any:
     """Peak forces (compression, rebound) and energy per cycle against the cycle's mean temperature, with the
     least-squares line of each where *slope* finds one.
 

@@ -111,7 +111,8 @@ def add_fit(report: Report, result: CampaignFit, campaign: Campaign, *, prefix: 
     # correlation figures (Figs. 5.3-5.5)
     tr = _truth_of(truth)
     c = result.correlations
-    p = save_figure(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], truth=tr, equations=CORRELATIONS,
+    p = save_figure(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")], truth=tr,
+                                     equations=CORRELATIONS,
                                      title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)"),
                     report.figure_path(f"{prefix}_valve.png"))
     report.figure(p, f"Stage 1: per-run valve coefficients (bleed closed) and the fitted (4.38)/(4.39): "

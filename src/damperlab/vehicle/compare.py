@@ -345,6 +345,6 @@ def rel_key(key: str) -> str:
     return f"{stem}_rel" if stem and unit in ("mps2", "m", "s") else f"{key}_rel"
 
 
-__all__ = ["compare", "Comparison", "CaseResult", "bump_rides", "subcycling_error", "coupling_error", "ride_difference", "THESIS",
-           "THESIS_D_S",
+__all__ = ["compare", "Comparison", "CaseResult", "bump_rides", "subcycling_error", "coupling_error", "ride_difference",
+           "THESIS", "THESIS_D_S",
            "METRICS", "MODELS", "CASES", "HEADERS", "headers", "TABLE_SCALE", "rel_key"]
