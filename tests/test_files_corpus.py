@@ -16,8 +16,8 @@ from _measurements_data import linear_damper_measurement
 from damperlab.errors import DamperlabError
 from damperlab.params.loader import DATA
 from damperlab.params.schema import DAMPER_KEYS
-from damperlab.vehicle.params import DATA as VEHICLE_DATA
-from damperlab.vehicle.params import VEHICLE_KEYS
+from damperlab.params.vehicle import DATA as VEHICLE_DATA
+from damperlab.params.vehicle import VEHICLE_KEYS
 
 BASELINE = (DATA / "tfx-baseline-thesis.toml").read_text().replace('file = "stacks/', f'file = "{DATA / "stacks"}/')
 VEHICLE = (VEHICLE_DATA / "bmw-r1200gs-adventure.toml").read_text()
@@ -66,7 +66,7 @@ def test_damper_file_corpus(key, bad, tmp_path):
 @pytest.mark.parametrize("key", VEHICLE_FILE_KEYS)
 @pytest.mark.parametrize("bad", list(BAD_VALUES) + ["deleted"])
 def test_vehicle_file_corpus(key, bad, tmp_path):
-    from damperlab.vehicle.params import load_vehicle
+    from damperlab.params.vehicle import load_vehicle
     f = tmp_path / "bike.toml"
     f.write_text(_set_value(VEHICLE, key, None if bad == "deleted" else BAD_VALUES[bad]))
     h = sha(f)
@@ -355,13 +355,13 @@ def test_cli_flag_corpus(argv, needle, tmp_path, monkeypatch):
 def test_messages_name_only_options_the_command_has():
     """Hints of the solver name the CLI flags only in `simulate`; other commands and the API get their own words."""
     from damperlab.outputs import command_session
-    from damperlab.solve import _hint
-    assert "--dt" in _hint("diverged") or "dt" in _hint("diverged")
-    assert "--" not in _hint("too_long")
+    from damperlab.solve import command_hint
+    assert "--dt" in command_hint("diverged") or "dt" in command_hint("diverged")
+    assert "--" not in command_hint("too_long")
     with command_session("compare"):
-        assert "--out-dt" not in _hint("too_long") and "--dt" not in _hint("diverged")
+        assert "--out-dt" not in command_hint("too_long") and "--dt" not in command_hint("diverged")
     with command_session("simulate"):
-        assert "--out-dt" in _hint("too_long")
+        assert "--out-dt" in command_hint("too_long")
 
 
 def test_clipped_records_are_warned_and_flipped_ones_refused_by_every_command(good_run, tmp_path):

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ...errors import DamperlabError
 from ...fit import fit_campaign, load_campaign
+from ...fit.correlations import CORRELATIONS
 from ...fit.pipeline import check_fittable
 from ...fit.synth import standard_design, write_campaign
 from ...params import list_dampers
@@ -75,11 +76,13 @@ def fit_page(wb) -> None:
                         f"(rebound), bleed {c['b_c'].r2:.4f} / {c['b_r'].r2:.4f}; held-out E_NRMS: {val or 'none'}")
         figs_row.clear()
         p = figs.save(plot_correlation([(c["v_c"], "compression"), (c["v_r"], "rebound")],
-                                       title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)"),
+                                       title="valve flow-resistance coefficients, stage 1 (cf. Fig. 5.3)",
+                                       equations=CORRELATIONS),
                       wb.work.path("figures", "fit-valve.png"))
         groups = [f.n_c for f in fit.stage2]
         q = figs.save(plot_correlation([(c["b_c"], "compression")], group=groups,
-                                       title="bleed flow-resistance coefficients, compression (cf. Fig. 5.4)"),
+                                       title="bleed flow-resistance coefficients, compression (cf. Fig. 5.4)",
+                                       equations=CORRELATIONS),
                       wb.work.path("figures", "fit-bleed.png"))
         with figs_row:
             for f in (p, q):

@@ -7,6 +7,7 @@ from __future__ import annotations
 from typing import Any
 
 from ...plotting import plot_limits
+from ...rig.interface import RigLimits
 from .. import figs
 from ..layout import frame, section_card
 from ..rigctl import STEPS
@@ -108,7 +109,7 @@ def rig_page(wb: Workbench) -> None:
                     p = wb.work.path("figures", "rig-preview.png")
                     figs.save(pv.plot(), p)
                     f3 = wb.work.path("figures", "rig-fig33.png")
-                    figs.save(plot_limits(None, rc.proc.dims, getattr(rc.rig, "limits", None)), f3)
+                    figs.save(plot_limits(None, rc.proc.dims, getattr(rc.rig, "limits", None) or RigLimits()), f3)
                     return pv, figs.data_url(p), figs.data_url(f3)
 
                 async def check() -> None:

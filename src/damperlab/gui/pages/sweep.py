@@ -9,6 +9,7 @@ import numpy as np
 
 from ...analysis import pvp_from_model
 from ...design import Target, design
+from ...params.export import DISPLAY_UNITS
 from ...plotting import plot_design
 from ...sweep import Variable, parse_vary, sweep
 from .. import figs
@@ -123,7 +124,7 @@ def _design_child(root: str, damper: str, target: str, target_set: dict[str, str
     tgt = Target(np.asarray(pvp.v_peak), np.asarray(pvp.F), tuple(pvp.direction), label=f"PVP of {what}")
     r = design(load_choice(wb, damper), tgt, [v.strip() for v in vary.split(";") if v.strip()], maxiter=4,
                popsize=4)
-    path = figs.save(plot_design(r), wb.work.path("figures", "design-overlay.png"))
+    path = figs.save(plot_design(r, display_units=DISPLAY_UNITS), wb.work.path("figures", "design-overlay.png"))
     return {"plot": str(path), "best": {k: _plain(v) for k, v in r.best.items()},
             "error_rel": float(r.error_rel), "start_error_rel": float(r.start_error_rel),
             "evaluations": int(r.evaluations)}
