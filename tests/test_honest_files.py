@@ -31,6 +31,7 @@ from damperlab.cli import (
     build_parser,
 )
 from damperlab.design.search import load_target
+from damperlab.errors import DamperlabError
 
 #: a CSV holds 9 significant digits (%.9g): it and the binary formats (every bit) agree to half a unit in the
 #: 9th digit, 5e-9 relative; 1e-8 leaves room for the decimal rounding of either side
@@ -140,7 +141,7 @@ def test_every_output_option_refuses_an_extension_it_cannot_write(command, leaf,
     format it writes is refused before any work, in one line naming the option, the file and what it writes."""
     bad = tmp_path / "out.h5"
     args = argparse.Namespace(command=command, **{**leaf._defaults, dest: str(bad)})
-    with pytest.raises(outputs.DamperlabError) as exc:
+    with pytest.raises(DamperlabError) as exc:
         _check_outputs(args)
     text = str(exc.value)
     option = "--" + dest.replace("_", "-")
@@ -210,7 +211,7 @@ def test_a_mat_file_names_its_variables_as_the_columns(tmp_path):
     doc = scipy.io.loadmat(str(tmp_path / "t.mat"), squeeze_me=True, struct_as_record=False)
     assert doc["stack"].rebound.face_thickness.tolist() == [1.0, 1.0, 1.0]    # MATLAB reads the dotted name
     assert list(outputs.read_columns(tmp_path / "t.mat")) == list(cols)
-    with pytest.raises(outputs.DamperlabError, match="'p gas' is not a MATLAB variable name"):
+    with pytest.raises(DamperlabError, match="'p gas' is not a MATLAB variable name"):
         outputs.write_columns(tmp_path / "u.mat", {"p gas": np.ones(2)}, "test")
 
 

@@ -295,8 +295,16 @@ def _on_sigterm(signum: int, frame: Any) -> NoReturn:
     raise SystemExit(128 + signum)             # unwinds: temporary output files are removed, targets untouched
 
 
+def _import_header_modules() -> None:
+    """Import what registers the header rows of damperlab's unmarked CSVs (every model's simulation history, the
+    ride history), so that a command that loaded no model (rig export, process) still knows them as its own."""
+    from .. import models  # noqa: F401
+    from ..vehicle import ride  # noqa: F401
+
+
 def main(argv: list[str] | None = None) -> int:
-    from ..outputs import command_session
+    from ..outputs import command_session, register_header_loader
+    register_header_loader(_import_header_modules)
     parser = build_parser(command_of(sys.argv[1:] if argv is None else list(argv)))
     args = parser.parse_args(argv)
     previous = None
