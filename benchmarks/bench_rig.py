@@ -9,8 +9,7 @@ import time
 from pathlib import Path
 
 import damperlab as dl
-from damperlab.rig import DamperDimensions, LabStore, Procedure, VirtualRig
-from damperlab.rig import trajectories as tr
+from damperlab.rig import DamperDimensions, LabStore, Procedure, VirtualRig, dimensions, limits
 from damperlab.rig.session import record_run
 
 
@@ -26,7 +25,7 @@ def best(fn, n=3):
 def main() -> None:
     p = dl.load_damper("tfx-baseline", {"n_c": 20})
     dims = DamperDimensions.from_damper(p)
-    exc = tr.sine(2.0, 0.039, 30, dims)
+    exc = dimensions.sine(2.0, 0.039, 30, dims)
     model = best(lambda: dl.simulate(p, exc))
 
     def rig_run():
@@ -43,7 +42,7 @@ def main() -> None:
             rig_ = VirtualRig(p)
             record_run(Procedure(rig_, p), rig_, st, p, dims, exc, "bench", install=True)
     store = best(stored)
-    check = best(lambda: tr.check_trajectory(exc, dims, params=p))
+    check = best(lambda: limits.check_trajectory(exc, dims, params=p))
     d = exc.duration
     print(f"{d:g} s run: model alone {model:.3f} s ({d / model:.0f}x real time)")
     print(f"  virtual rig, procedure and run: {rig:.3f} s ({d / rig:.0f}x real time; {rig / model:.1f}x the model)")

@@ -17,8 +17,7 @@ from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
 from damperlab.errors import DamperlabError
-from damperlab.rig import MOTION_STATES, DamperDimensions, Procedure, VirtualRig, linear_damper
-from damperlab.rig import trajectories as tr
+from damperlab.rig import MOTION_STATES, DamperDimensions, Procedure, VirtualRig, dimensions, linear_damper
 from damperlab.rig.procedure import PROMPTS, STATES, prepare
 
 DIMS = DamperDimensions(0.410, 0.332, margin=0.001)
@@ -71,12 +70,12 @@ def guided(proc: Procedure) -> tuple:
 
 
 TRAJ = {
-    "ok": lambda d: tr.sine(20.0, 0.002, 2, d),
-    "step": lambda d: tr.step(0.004, d, ramp=0.01, duration=0.08),
-    "full": lambda d: tr.sine(5.0, (d.x_range[1] - d.x_range[0]) / 2, 0.5, d),
-    "too_wide": lambda d: tr.sine(1.0, d.stroke, 1, d),
-    "too_fast": lambda d: tr.sine(30.0, 0.01, 1, d),
-    "beyond_bandwidth": lambda d: tr.sine(40.0, 0.0002, 4, d),
+    "ok": lambda d: dimensions.sine(20.0, 0.002, 2, d),
+    "step": lambda d: dimensions.step(0.004, d, ramp=0.01, duration=0.08),
+    "full": lambda d: dimensions.sine(5.0, (d.x_range[1] - d.x_range[0]) / 2, 0.5, d),
+    "too_wide": lambda d: dimensions.sine(1.0, d.stroke, 1, d),
+    "too_fast": lambda d: dimensions.sine(30.0, 0.01, 1, d),
+    "beyond_bandwidth": lambda d: dimensions.sine(40.0, 0.0002, 4, d),
 }
 
 RANDOM_ACTIONS = (
@@ -249,7 +248,7 @@ def test_two_hand_control_needs_both_buttons_and_the_aggregate_off():
 def test_a_disconnect_mid_run_stops_the_ram_and_marks_the_run():
     rig, proc, stats = make()
     prepare(proc, DIMS)
-    proc.set_trajectory(tr.sine(2.0, 0.02, 4, DIMS))
+    proc.set_trajectory(dimensions.sine(2.0, 0.02, 4, DIMS))
     rig.disconnect_at = 0.7
     data = proc.start(chunk_s=0.05)
     assert data.status == "incomplete" and "connection lost" in data.reason

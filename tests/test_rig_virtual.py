@@ -11,12 +11,21 @@ import pytest
 from damperlab.errors import DamperlabError
 from damperlab.excitation import Trajectory
 from damperlab.params import load_damper
-from damperlab.solve import simulate
-from damperlab.rig import DamperDimensions, LimitError, Procedure, RigLimits, VirtualRig, linear_damper
-from damperlab.rig import trajectories as tr
+from damperlab.rig import (
+    DamperDimensions,
+    LimitError,
+    Procedure,
+    RigLimits,
+    VirtualRig,
+    dimensions,
+    limits,
+    linear_damper,
+    programme,
+)
 from damperlab.rig.interface import RigError, annulus_area
 from damperlab.rig.procedure import prepare
 from damperlab.rig.virtual import SUBSTEPS, VALVE_BANDWIDTH_HZ, ram_loop
+from damperlab.solve import simulate
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +95,7 @@ def test_the_force_is_the_damper_model_driven_by_the_actual_ram_position():
     rig = VirtualRig(p, lvdt_noise=0.0, force_noise=0.0)
     proc = Procedure(rig, p)
     prepare(proc, DIMS)
-    proc.set_trajectory(tr.sine(2.0, 0.02, 2, DIMS))
+    proc.set_trajectory(dimensions.sine(2.0, 0.02, 2, DIMS))
     data = proc.start()
     x = data.x
     assert np.max(np.abs(data.command - data.ram)) > 1e-5         # the ram does not follow exactly ...
@@ -107,7 +116,7 @@ def test_sensor_noise_has_the_documented_rms():
     rig = VirtualRig(None, force_model=linear_damper(0.0), sample_rate=2000, seed=3)
     proc = Procedure(rig)
     prepare(proc, DIMS)
-    proc.set_trajectory(tr.step(0.002, DIMS, duration=2.0))
+    proc.set_trajectory(dimensions.step(0.002, DIMS, duration=2.0))
     d = proc.start()
     hold = d.t > 1.0
     assert np.std(d.force[hold]) == pytest.approx(8.0, rel=0.1)             # 8 N load-cell noise
@@ -125,7 +134,7 @@ def test_realtime_pacing_and_faster_than_real_time_by_default(monkeypatch):
         rig = VirtualRig(None, force_model=linear_damper(), realtime=realtime)
         proc = Procedure(rig)
         prepare(proc, DIMS)
-        proc.set_trajectory(tr.sine(5.0, 0.005, 2, DIMS))      # 0.4 s
+        proc.set_trajectory(dimensions.sine(5.0, 0.005, 2, DIMS))      # 0.4 s
         t0 = time.monotonic()
         proc.start(chunk_s=0.05)
         wall = time.monotonic() - t0
@@ -171,15 +180,15 @@ def test_inconsistent_dimensions_are_refused(kw, match):
 
 
 @pytest.mark.parametrize("make, limit, where", [
-    (lambda d: tr.sine(1.0, 0.040, 2, d), "damper stroke", "damper compression -1.00 mm (first at t = 0.000 s of 2.000 s) leaves the permitted 0.50..77.50 mm"),
-    (lambda d: tr.sine(3.0, 0.030, 2, d), "ram speed", "ram speed 0.565"),
-    (lambda d: tr.sine(40.0, 0.0001, 4, d), "bandwidth", "frequency 40 Hz"),
-    (lambda d: tr.step(0.03, d, ramp=0.001), "ram speed", "ram speed 47.124 m/s (first at t = 0.05"),
+    (lambda d: dimensions.sine(1.0, 0.040, 2, d), "damper stroke", "damper compression -1.00 mm (first at t = 0.000 s of 2.000 s) leaves the permitted 0.50..77.50 mm"),
+    (lambda d: dimensions.sine(3.0, 0.030, 2, d), "ram speed", "ram speed 0.565"),
+    (lambda d: dimensions.sine(40.0, 0.0001, 4, d), "bandwidth", "frequency 40 Hz"),
+    (lambda d: dimensions.step(0.03, d, ramp=0.001), "ram speed", "ram speed 47.124 m/s (first at t = 0.05"),
 ])
 def test_a_trajectory_beyond_a_limit_is_refused_naming_limit_value_and_time(make, limit, where):
     dims = DamperDimensions(0.410, 0.332, margin=0.0005, preload=0.003)
     with pytest.raises(LimitError) as info:
-        tr.check_trajectory(make(dims), dims, RigLimits(servo_speed=0.55))
+        limits.check_trajectory(make(dims), dims, RigLimits(servo_speed=0.55))
     assert info.value.limit == limit
     assert where in str(info.value) and "\n" not in str(info.value)
 
@@ -188,15 +197,15 @@ def test_the_force_limit_is_predicted_with_the_damper_model():
     closed = load_damper("tfx-baseline-thesis")                       # bleed closed: 13.9 kN at 0.49 m/s
     dims = DamperDimensions.from_damper(closed)
     with pytest.raises(LimitError, match=r"predicted damper force 13\.\d\d kN \(first at t = 0\.\d+ s of 1\.000 s\) exceeds the load cell's \+-10 kN") as info:
-        tr.check_trajectory(tr.sine(2.0, 0.039, 2, dims), dims, params=closed)
+        limits.check_trajectory(dimensions.sine(2.0, 0.039, 2, dims), dims, params=closed)
     assert info.value.limit == "force"
-    pv = tr.check_trajectory(tr.sine(2.0, 0.039, 2, dims), dims, params=load_damper("tfx-baseline-thesis", {"n_c": 20}))
+    pv = limits.check_trajectory(dimensions.sine(2.0, 0.039, 2, dims), dims, params=load_damper("tfx-baseline-thesis", {"n_c": 20}))
     assert dict((c[0], c[1]) for c in pv.checks)["force"] == pytest.approx(4.88, abs=0.05)    # kN
 
 
 def test_programme_toml_and_the_bundled_example(tmp_path):
     from pathlib import Path
-    prog = tr.load_programme(Path(__file__).parents[1] / "examples" / "programme-pvp-5.2.toml")
+    prog = programme.load_programme(Path(__file__).parents[1] / "examples" / "programme-pvp-5.2.toml")
     assert len(prog.speeds) == 8 and prog.cycles == 30 and prog.n_c == (0, 5, 10, 15, 20, 25, 30, 35, 40)
     dims = DamperDimensions.from_damper(load_damper("tfx-baseline-thesis"), **{k: v for k, v in prog.dimensions.items()})
     runs = prog.runs(dims)
@@ -206,4 +215,4 @@ def test_programme_toml_and_the_bundled_example(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('[programme]\nspeeds = [0.1]\namplitude = "10 mm"\ncycle = 3\n')
     with pytest.raises(DamperlabError, match="key 'cycle' is unknown"):
-        tr.load_programme(bad)
+        programme.load_programme(bad)

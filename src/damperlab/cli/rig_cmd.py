@@ -115,7 +115,7 @@ def _req_length(text: str, name: str) -> float:
 
 
 def _dims(args: argparse.Namespace, params, extra: dict[str, float] | None = None):
-    from ..rig.trajectories import DamperDimensions
+    from ..rig.dimensions import DamperDimensions
     extra = extra or {}
     return DamperDimensions.from_damper(
         params,
@@ -172,7 +172,7 @@ def _make_rig(args: argparse.Namespace, params):
 
 
 def _excitation(args: argparse.Namespace, dims):
-    from ..rig import trajectories as tr
+    from ..rig import dimensions
     cycles = float(parse_quantity(args.cycles, name="--cycles", expected="dimensionless", default_unit="1"))
     if not (math.isfinite(cycles) and cycles > 0):
         raise DamperlabError(f"--cycles {args.cycles!r} must be a number > 0")
@@ -180,24 +180,24 @@ def _excitation(args: argparse.Namespace, dims):
     amp = (hi - lo) / 2.0 if args.amplitude is None else _req_length(args.amplitude, "--amplitude")
     if args.sine is not None:
         f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
-        return tr.sine(f, amp, cycles, dims)
+        return dimensions.sine(f, amp, cycles, dims)
     if args.triangle is not None:
         v = parse_quantity(args.triangle, name="--triangle", expected="velocity", default_unit="m/s")
-        return tr.triangle(v, amp, cycles, dims)
+        return dimensions.triangle(v, amp, cycles, dims)
     if args.step is not None:
         h = _req_length(args.step, "--step")
-        return tr.step(h, dims)
-    return tr.from_csv(args.csv)
+        return dimensions.step(h, dims)
+    return dimensions.from_csv(args.csv)
 
 
 # ---- subcommands ------------------------------------------------------------------------------------------
 def run_one(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..progress import terminal_bar
+    from ..rig.limits import check_trajectory
     from ..rig.procedure import Procedure
     from ..rig.session import record_run
     from ..rig.store import LabStore
-    from ..rig.trajectories import check_trajectory
 
     if args.preview:
         check_figure_path(args.preview)
@@ -237,10 +237,10 @@ def run_one(args: argparse.Namespace) -> int:
 def run_programme(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..progress import terminal_bar
+    from ..rig.programme import load_programme
     from ..rig.session import check_programme
     from ..rig.session import run_programme as run_all
     from ..rig.store import LabStore
-    from ..rig.trajectories import load_programme
 
     prog = load_programme(args.programme)
     damper = args.damper or prog.damper

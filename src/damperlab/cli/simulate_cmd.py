@@ -8,7 +8,7 @@ from ..errors import DamperlabError
 from ..excitation import Sine, Step, Trajectory, Triangle
 from ..outputs import is_damperlab_sidecar, read_sidecar, sidecar_path, write_sidecar
 from ..params.damper import DEFAULT_AMPLITUDE_FRACTION
-from ..rig.trajectories import from_csv as trajectory_file
+from ..rig.dimensions import from_csv as trajectory_file
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
 from ..units import parse_quantity
 from .common import emit_json, parse_number, settings_used

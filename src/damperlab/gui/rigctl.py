@@ -181,7 +181,7 @@ class RigController:
 
     def set_trajectory(self, kind: str, amplitude_mm: float, freq_hz: float, cycles: float):
         """Panel 4: the trajectory, checked against every limit before anything moves; the preview or None."""
-        from ..rig.trajectories import sine, triangle
+        from ..rig.dimensions import sine, triangle
         dims = self.proc.dims
         try:
             if dims is None:

@@ -280,7 +280,7 @@ def plot_limits(ax: Any = None, dims: Any = None, limits: Any = None, *,
         Title of the axes.
     """
     from ..rig.interface import RigLimits
-    from ..rig.trajectories import force_limited_speed
+    from ..rig.limits import force_limited_speed
     own = ax is None
     lim = limits or RigLimits()
     f = np.logspace(-1, math.log10(lim.bandwidth_hz * 1.5), 400)

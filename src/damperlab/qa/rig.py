@@ -9,9 +9,10 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from ..errors import DamperlabError
+from ..rig.dimensions import DamperDimensions, sine
+from ..rig.programme import ProgrammeRun
 from ..rig.session import check_programme, run_programme
 from ..rig.store import LabStore
-from ..rig.trajectories import DamperDimensions, ProgrammeRun, sine
 from .judge import BatchResult, PartVerdict, Refusal, RunPoint, judge_part, run_points, temperature_refusal
 from .spec import Spec
 from .synthetic import sine_freq

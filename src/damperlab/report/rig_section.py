@@ -12,10 +12,12 @@ from ..measurements.processing import process_measurement
 from ..outputs import register_own_file
 from ..params import load_damper
 from ..plotting import plot_limits, plot_pvp, pyplot, save, settings_line
+from ..rig.dimensions import DamperDimensions
 from ..rig.interface import RigLimits
+from ..rig.limits import force_limited_speed
+from ..rig.programme import Programme
 from ..rig.session import check_programme, run_programme
 from ..rig.store import LabStore
-from ..rig.trajectories import DamperDimensions, Programme, force_limited_speed
 from ..rig.virtual import VirtualRig
 from .html import Report
 

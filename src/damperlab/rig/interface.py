@@ -30,6 +30,22 @@ class RigError(DamperlabError):
     """A rig refused an operation (interlock, limit, not connected); the ram did not move."""
 
 
+class LimitError(DamperlabError):
+    """A trajectory or set-up beyond a limit; the message names the limit, the value and where.
+
+    Parameters
+    ----------
+    limit : str
+        The limit exceeded (e.g. "damper stroke", "ram stroke", "dimensions").
+    message : str
+        One line naming the limit, the value and where it is exceeded.
+    """
+
+    def __init__(self, limit: str, message: str):
+        super().__init__(message)
+        self.limit = limit
+
+
 class RigDisconnected(RigError):
     """The connection to the rig was lost; the rig stopped the ram."""
 
@@ -342,5 +358,5 @@ class Rig(abc.ABC):
                            f"{s.range_low * 1e3:.3f}..{s.range_high * 1e3:.3f} mm")
 
 
-__all__ = ["Rig", "RigLimits", "RigStatus", "Chunk", "RigError", "RigDisconnected", "EmergencyStop",
+__all__ = ["Rig", "RigLimits", "LimitError", "RigStatus", "Chunk", "RigError", "RigDisconnected", "EmergencyStop",
            "annulus_area", "RAM_STROKE", "LOAD_CELL_RANGE", "BANDWIDTH_HZ"]

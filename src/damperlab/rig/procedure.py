@@ -46,8 +46,9 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Excitation
-from .interface import Chunk, EmergencyStop, Rig, RigDisconnected, RigError
-from .trajectories import DamperDimensions, LimitError, Preview, check_trajectory
+from .dimensions import DamperDimensions
+from .interface import Chunk, EmergencyStop, LimitError, Rig, RigDisconnected, RigError
+from .limits import Preview, check_trajectory
 
 MOTION_STATES = frozenset({"homing", "moving_to_start", "running"})
 STATES = ("disconnected", "connected", "dimensions_set", "aggregate_prompt", "bypass_prompt", "homing",

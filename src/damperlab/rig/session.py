@@ -7,9 +7,11 @@ from typing import Any
 
 from ..errors import DamperlabError
 from ..excitation import Excitation
+from .dimensions import DamperDimensions
+from .limits import check_trajectory
 from .procedure import Procedure, finish, prepare
+from .programme import ProgrammeRun
 from .store import LabStore, damper_hash
-from .trajectories import DamperDimensions, ProgrammeRun, check_trajectory
 
 
 def settings_of(params) -> dict[str, Any]:

@@ -32,6 +32,7 @@ import sqlalchemy as sa
 from sqlalchemy import exc as sa_exc
 
 from ..errors import DamperlabError
+from ..measurements.measurement import Measurement
 
 FORMAT = "damperlab-lab-store"
 SCHEMA_VERSION = "1"
@@ -368,7 +369,6 @@ class LabStore:
         run_id : str
             The run's id (from :meth:`begin_run`, or ``damperlab rig list``).
         """
-        from ..measurements.measurement import Measurement
         row = self.run(run_id)
         s = self.samples(run_id)
         md = row["metadata"]

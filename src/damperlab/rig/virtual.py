@@ -35,9 +35,11 @@ import numba
 import numpy as np
 
 from ..errors import DamperlabError
+from ..excitation import Trajectory
 from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+from ..solve import simulate
+from .dimensions import INSTALL_POSITION
 from .interface import Chunk, EmergencyStop, Rig, RigDisconnected, RigError, RigLimits, RigStatus
-from .trajectories import INSTALL_POSITION
 
 VALVE_BANDWIDTH_HZ = 100.0      # DOWTY 4551 class servo valve, representative (the thesis gives none)
 SUBSTEPS = 5                     # integration substeps per sample (h = 0.1 ms at 2 kHz)
@@ -343,8 +345,6 @@ class VirtualRig(Rig):
         x = r - self._x_offset
         if self.force_model is not None:
             return np.asarray(self.force_model(x, derivative(x, self.fs)), float)
-        from ..excitation import Trajectory
-        from ..solve import simulate
         p = self.damper
         # the damper's own end stops, 20 um inside so that the spline through the samples stays within them
         xc = np.clip(x, END_CLEARANCE, p.x_max - END_CLEARANCE)
