@@ -41,6 +41,9 @@ import numpy as np
 
 from ..analysis.characteristics import PEAK_WINDOW
 from ..errors import DamperlabError
+from ..excitation import Sine
+from ..models import model_of
+from ..solve.kernels import batch_kernels
 
 SAMPLES_PER_CYCLE = 4000          # as pvp_from_model records
 HMAX_FACTOR = 30.0                # largest adaptive step, in per-variant steps
@@ -107,14 +110,12 @@ def pvp_batch(variants: Sequence[Any], freqs: Sequence[float], amplitude: float 
     """PVP of many variants (DamperParams of one damper type) in one compiled batch: F and |v| per speed.
 
     Returns ``{"F_N": (n, len(freqs), 2), "v_peak_mps": same, "status": (n, len(freqs), 2)}`` with the
-    directions (compression, rebound) of :data:`damperlab.sweep.tasks.DIRECTIONS`; with *check* also
+    directions (compression, rebound) of :class:`damperlab.conventions.Direction`; with *check* also
     ``"check_max_rel"``: the largest difference to the same jobs started half a cycle earlier, relative to
     the largest |F| of the batch (the steady-cycle check). *dt* is the per-variant path's step (default the
     model's), which sets the sample grid; *rtol* the adaptive pair's tolerance (None: fixed-step RK4 of step
     *h*, default *dt*). ``"steps"`` holds the steps each job took. A job that cannot be integrated raises.
     """
-    from ..models import model_of
-    from ..solve.kernels import batch_kernels
     if not variants:
         raise DamperlabError("a batch PVP needs at least one variant")
     if len(freqs) == 0:
@@ -131,7 +132,6 @@ def pvp_batch(variants: Sequence[Any], freqs: Sequence[float], amplitude: float 
     hb = step if h is None else float(h)
     amp = x_max / 2.0 if amplitude is None else float(amplitude)
     x_mid = x_max / 2.0
-    from ..excitation import Sine
     for f in freqs:
         Sine(float(f), amp, x_mid, cycles=float(cycles)).check_stroke(x_max)
     windows = [peak_windows(float(f), amp, x_mid, step, cycles) for f in freqs]

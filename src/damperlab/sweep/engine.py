@@ -24,9 +24,13 @@ from typing import Any
 
 import numpy as np
 
+from .._version import __version__
 from ..errors import DamperlabError
+from ..outputs import atomic_folder, atomic_path, check_output, check_output_folder
+from ..params import DamperParams, load_damper
+from ..progress import terminal_bar
 from .tasks import BATCH_MIN, TaskSpec, parse_task, run_batch
-from .variants import Design, Variable, make_design, parse_vary
+from .variants import Design, Variable, make_design, parse_vary, variant_params
 
 WORK_SUFFIX = ".sweep-work.zarr"
 CHUNK = 1024          # variants per chunk of the working store
@@ -46,8 +50,6 @@ def _versions() -> dict[str, str]:
     import dask
     import scipy
     import xarray
-
-    from .._version import __version__
     return {"damperlab": __version__, "numpy": np.__version__, "scipy": scipy.__version__,
             "xarray": xarray.__version__, "dask": dask.__version__}
 
@@ -246,15 +248,12 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
         The task's outputs over the variants (SI units, named in the variables, e.g. ``F_N``).
     """
     import xarray as xr
-
-    from ..params import DamperParams, load_damper
     t0 = time.perf_counter()
     base = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
     variables: list[Variable] = [v if isinstance(v, Variable) else parse_vary(v) for v in vary]
     design = make_design(variables, sample, seed)
     spec = task if isinstance(task, TaskSpec) else parse_task(task, **task_settings)
     spec.outputs()
-    from .variants import variant_params
     for v in design.variables:             # each value on its own is a valid damper (one line, before any run)
         for val in v.values[:1] + v.values[-1:] if not v.is_stack else v.values:
             variant_params(base, {v.name: val})
@@ -266,7 +265,6 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
         fmt = "zarr" if target.suffix == ".zarr" else "netcdf" if target.suffix in (".nc", ".nc4") else None
         if fmt is None:
             raise DamperlabError(f"--out {str(target)!r}: write a NetCDF file (.nc) or a Zarr folder (.zarr)")
-        from ..outputs import check_output, check_output_folder
         (check_output_folder if fmt == "zarr" else check_output)(target, "--out")
     tmpdir = None
     if target is None:
@@ -274,7 +272,6 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
         work = tmpdir / "work.zarr"
     else:
         work = work_path(target.resolve())
-    from ..progress import terminal_bar
     try:
         fp = _fingerprint(base, design, spec)
         done = _open_work(work, design, spec, fp, resume and target is not None)
@@ -289,12 +286,10 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
         if target is None:
             result = ds.load()
         elif fmt == "netcdf":
-            from ..outputs import atomic_path
             with atomic_path(target, "--out") as tmp:
                 ds.to_netcdf(tmp, engine="h5netcdf")
             result = xr.open_dataset(target, engine="h5netcdf")
         else:
-            from ..outputs import atomic_folder
             with atomic_folder(target, "--out") as tmp:
                 ds.to_zarr(tmp, mode="w", zarr_format=2)
             result = xr.open_zarr(target)

@@ -13,14 +13,28 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..analysis.characteristics import LUT_FREQS_HZ, dissipated_energy, pvp_from_model
+from ..caches import register
+from ..conventions import Direction
+from ..errors import DamperlabError, DamperlabWarning
+from ..excitation import Sine
+from ..models import model_of
+from ..params.damper import default_amplitude
+from ..params.vehicle import load_vehicle
+from ..solve import default_dt, simulate
+from ..vehicle.dampers import PhysicalDamper
+from ..vehicle.halfbike import HalfBike
+from ..vehicle.ride import ride
+from ..vehicle.roads import road_from_name
+from .batch import SWEEP_RTOL, pvp_batch
+from .variants import variant_params
 
-DIRECTIONS = ("compression", "rebound")
 RIDE_METRICS = ("rms_sprung_acc_mps2", "rms_weighted_acc_mps2", "max_suspension_stroke_m",
                 "rms_tyre_compression_m", "equivalent_damping_nspm")
 CVP_POINTS = 64
@@ -85,7 +99,8 @@ class TaskSpec:
 
     def coords(self) -> dict[str, np.ndarray]:
         if self.name == "pvp":
-            return {"freq_hz": np.array(self.freqs, dtype=float), "direction": np.array(DIRECTIONS, dtype=object)}
+            return {"freq_hz": np.array(self.freqs, dtype=float), 
+                    "direction": np.array([d.value for d in Direction], dtype=object)}
         if self.name == "cvp":
             return {"phase": np.arange(CVP_POINTS) / CVP_POINTS}
         return {}
@@ -96,7 +111,6 @@ class TaskSpec:
     def attrs(self) -> dict[str, Any]:
         out: dict[str, Any] = {"task": self.name}
         if self.name == "pvp":
-            from .batch import SWEEP_RTOL
             out.update(freqs_hz=list(self.freqs), cycles=self.cycles, batch_rtol=SWEEP_RTOL)
         elif self.name in ("cvp", "energy"):
             out.update(freq_hz=self.freq, cycles=self.cycles)
@@ -122,21 +136,16 @@ def parse_task(text: str, **settings: Any) -> TaskSpec:
     if name == "ride":
         if not arg.strip():
             raise DamperlabError(f"--task {text!r}: give the road, e.g. ride:D (ISO 8608 class A..H, or bump)")
-        from ..vehicle.roads import road_from_name
         road_from_name(arg.strip(), length=settings.get("length", 1000.0))      # checks the name at once
         settings["road"] = arg.strip()
     elif name not in ("pvp", "cvp", "energy") or arg:
         raise DamperlabError(f"--task {text!r}: unknown; choose pvp, cvp, energy or ride:ROAD")
     if name == "pvp" and not settings.get("freqs"):
-        from ..analysis.characteristics import LUT_FREQS_HZ
         settings["freqs"] = tuple(LUT_FREQS_HZ)
     return TaskSpec(name, **{k: v for k, v in settings.items() if v is not None})
 
 
 def _last_cycle(params: Any, task: TaskSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    from ..excitation import Sine
-    from ..params.damper import default_amplitude
-    from ..solve import default_dt, simulate
     amp = default_amplitude(params, task.amplitude)
     f = task.freq
     # RK4 at the type's step (it was 1e-4 s for every type); the kernel substeps where the damper is stiff
@@ -151,12 +160,12 @@ def _last_cycle(params: Any, task: TaskSpec) -> tuple[np.ndarray, np.ndarray, np
 def _ride_context(task: TaskSpec) -> tuple[Any, Any]:
     """The half motorbike and the road profile at the task's speed, built once per task in each process:
     every variant of a ride sweep rides the same road (the compiled ride kernel is cached as well)."""
-    from ..vehicle.halfbike import HalfBike
-    from ..vehicle.params import load_vehicle
-    from ..vehicle.roads import road_from_name
     bike = HalfBike(load_vehicle(task.vehicle, {}), "vertical")  # type: ignore[arg-type]
     road = road_from_name(task.road, length=task.length, seed=task.road_seed)
     return bike, road.profile(task.speed)
+
+
+register("damperlab.sweep.tasks.ride_context", _ride_context.cache_clear)
 
 
 def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
@@ -175,14 +184,14 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
         The outputs by name, SI units in the names (e.g. ``F_N`` [N], ``v_peak_mps`` [m/s], ``E_J`` [J]).
     """
     if task.name == "pvp":
-        from ..analysis.characteristics import pvp_from_model
         pvp = pvp_from_model(params, list(task.freqs), task.amplitude, cycles=task.cycles)
         F = np.full((len(task.freqs), 2), np.nan)
         v = np.full((len(task.freqs), 2), np.nan)
+        directions = list(Direction)          # the order of the direction coordinate (coords)
         for vp, Fi, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True):
             i = list(task.freqs).index(f)
-            F[i, DIRECTIONS.index(d)] = Fi
-            v[i, DIRECTIONS.index(d)] = vp
+            F[i, directions.index(d)] = Fi
+            v[i, directions.index(d)] = vp
         return {"F_N": F, "v_peak_mps": v}
     if task.name == "cvp":
         t, _, v, F = _last_cycle(params, task)
@@ -190,12 +199,9 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
         grid = np.arange(CVP_POINTS) / CVP_POINTS
         return {"F_N": np.interp(grid, phase, F), "v_mps": np.interp(grid, phase, v)}
     if task.name == "energy":
-        from ..analysis.characteristics import dissipated_energy
         _, x, _, F = _last_cycle(params, task)
         return {"E_J": np.array(dissipated_energy(x, F)), "F_max_N": np.array(F.max()), "F_min_N": np.array(F.min())}
     if task.name == "ride":
-        from ..vehicle.dampers import PhysicalDamper
-        from ..vehicle.ride import ride
         bike, profile = _ride_context(task)
         res = ride(bike, profile, task.speed, PhysicalDamper(params, {}), progress=False)
         return {m: np.array(np.nan if res.metrics[m] is None else float(res.metrics[m])) for m in RIDE_METRICS}
@@ -216,9 +222,6 @@ def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
     :data:`~damperlab.sweep.batch.SWEEP_RTOL`: the same numbers as the per-variant path to about 1e-6 of the
     force range, where its two cycles are steady); *batched* = False forces the per-variant path, True the batch.
     """
-    import warnings
-
-    from ..errors import DamperlabWarning
     with warnings.catch_warnings():
         # a sweep stores numbers per variant, not the runs' warnings (as before they were raised): said
         # from every worker process they would only repeat themselves on the terminal
@@ -228,7 +231,6 @@ def run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
 
 def _run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
                batched: bool | None) -> tuple[list[int], dict[str, np.ndarray]]:
-    from .variants import variant_params
     variants = [variant_params(base, design.changes(int(i))) for i in indices]
     use_batch = (task.name == "pvp" and len(variants) >= BATCH_MIN) if batched is None else bool(batched)
     if use_batch and task.name == "pvp":
@@ -243,8 +245,6 @@ def _run_batch(base: Any, design: Any, task: TaskSpec, indices: Sequence[int],
 
 def _pvp_batched(variants: list[Any], task: TaskSpec) -> dict[str, np.ndarray]:
     """The PVP outputs of *variants* through the batch kernel, one call per damper type and stroke."""
-    from ..models import model_of
-    from .batch import SWEEP_RTOL, pvp_batch
     n, nf = len(variants), len(task.freqs)
     F = np.full((n, nf, 2), np.nan)
     v = np.full((n, nf, 2), np.nan)

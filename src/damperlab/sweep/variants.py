@@ -24,6 +24,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..params.schema import DAMPER_KEYS, Key
+from ..units import parse_quantity
 
 KEYS_BY_NAME: dict[str, Key] = {k.name: k for k in DAMPER_KEYS}
 STACK_KEYS = ("stack.compression", "stack.rebound")
@@ -80,7 +81,6 @@ def _refuse(spec: str, rule: str) -> DamperlabError:
 
 
 def variant_number(spec: str, key: Key, text: str) -> float:
-    from ..units import parse_quantity
     unit = "1" if key.dimension == "dimensionless" else _SI_UNIT.get(key.dimension, "1")
     t = text.strip()
     if not t:
