@@ -163,7 +163,7 @@ def test_the_set_files_and_the_rig_figure_are_checked_as_such():
 
 
 def test_a_refused_extension_costs_no_work(tmp_path, monkeypatch):
-    import damperlab.cli.simulate_cmd as sim
+    import damperlab.solve as sim  # simulate_cmd takes simulate from damperlab.solve when it runs
 
     def no_run(*a, **k):
         raise AssertionError("the simulation ran before the output was refused")

@@ -15,7 +15,7 @@ import inspect
 import re
 
 PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analysis", "damperlab.fit", "damperlab.measurements",
-            "damperlab.measurements", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report", "damperlab.qa",
+            "damperlab.rig", "damperlab.design", "damperlab.sweep", "damperlab.models", "damperlab.report", "damperlab.qa",
             "damperlab.plotting", "damperlab.plotting.vehicle",
             # the vehicle package (chapter 6) exports nothing itself; its modules do
             *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "halfbike", "histogram", "metrics",
@@ -30,8 +30,8 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
             "damperlab.report.identify_figures", "damperlab.report.identify_report",
             *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure", "identify",
                                              "identify_synth", "perrun", "pipeline", "scaling", "synth", "verdict")),
-            *(f"damperlab.rig.{m}" for m in ("interface", "procedure", "session", "store", "trajectories",
-                                                 "virtual")),
+            *(f"damperlab.rig.{m}" for m in ("dimensions", "interface", "limits", "procedure", "programme",
+                                             "session", "store", "virtual")),
             "damperlab.params.damper", "damperlab.params.vehicle", "damperlab.solve.simulation", "damperlab.excitation"]
 #: front ends (the command line and the GUI), whose modules' __all__ is not library API
 FRONT_ENDS = ["damperlab.cli", "damperlab.gui"]

@@ -180,9 +180,10 @@ def add_filter_args(p: argparse.ArgumentParser, *, cutoff_default: str = "auto")
                                                                    "; 'auto' for a record sampled too slowly for it")
                         + ")")
     p.set_defaults(cutoff_default=cutoff_default)
-    from ..measurements.filtering import THESIS_ORDER  # here, not at the top: scipy is not loaded for --help
-    p.add_argument("--order", default=str(THESIS_ORDER), metavar="N",
-                   help=f"Butterworth order, applied forwards and backwards (default {THESIS_ORDER}, Section 3.4.1)")
+    # the default is the thesis' order (damperlab.measurements.filtering.THESIS_ORDER, taken by parse_order): that
+    # module loads scipy, which --help does not (tests/test_cli_startup.py ties the number written here to it)
+    p.add_argument("--order", default=None, metavar="N",
+                   help="Butterworth order, applied forwards and backwards (default 2, Section 3.4.1)")
     p.add_argument("--position-cutoff", metavar="HZ",
                    help="low-pass cut-off of the position, from which velocity is derived (default: the force's)")
     p.add_argument("--resample", action="store_true",
@@ -194,6 +195,60 @@ def parse_position_cutoff(text: str | None) -> float | None:
     if text is None:
         return None
     return parse_quantity(text, name="--position-cutoff", expected="frequency", default_unit="Hz")
+
+
+# ---- the excitation options of the commands that drive the damper (simulate, rig run, synthesize)
+
+#: the excitations a command may take: option -> (metavar, help)
+EXCITATION_OPTIONS = {
+    "--sine": ("FREQ_HZ", "sine x = x_mid - A cos(2 pi f t) at this frequency, e.g. 2 or '2 Hz'"),
+    "--triangle": ("VELOCITY_MPS", "smoothed constant-velocity triangle at this stroke speed (Fig. 5.2)"),
+    "--step": ("HEIGHT_M", "a step of this height with a short ramp, e.g. '10 mm'"),
+}
+#: the help of the trajectory-file option of the excitation group
+TRAJECTORY_FILE_HELP = ("damper compression history x(t): a table with columns t_s, x_m (a CSV, or .xlsx, .mat, "
+                        ".parquet as damperlab writes them)")
+
+
+def add_excitation_args(p: argparse.ArgumentParser, *, kinds: tuple[str, ...] = ("--sine", "--triangle", "--step"),
+                        trajectory: str | None = "--trajectory", step_help: str | None = None,
+                        amplitude_default: str = "half the stroke", cycles_default: str | None = None,
+                        cycles_help: str = "number of cycles of --sine/--triangle") -> Any:
+    """The one excitation option group: one of *kinds* (``--sine``, ``--triangle``, ``--step``) or the trajectory
+    file option *trajectory*, with ``--amplitude`` and ``--cycles``. Returns the group of the kinds, to which a
+    command may add a kind of its own; a single kind without a file is one required option.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    kinds : tuple of str
+        The excitation options of :data:`EXCITATION_OPTIONS` the command takes.
+    trajectory : str, optional
+        The option naming a trajectory file (None: none).
+    step_help : str, optional
+        The help of ``--step`` where the command places the step its own way.
+    amplitude_default : str
+        What ``--amplitude`` defaults to, for its help.
+    cycles_default : str, optional
+        The default of ``--cycles``.
+    cycles_help : str
+        The help of ``--cycles``.
+    """
+    group: Any = p
+    if len(kinds) + (trajectory is not None) > 1:
+        group = p.add_mutually_exclusive_group(required=True)
+    for option in kinds:
+        metavar, text = EXCITATION_OPTIONS[option]
+        extra = {} if group is not p else {"required": True}
+        group.add_argument(option, metavar=metavar, help=step_help if option == "--step" and step_help else text,
+                           **extra)
+    if trajectory is not None:
+        group.add_argument(trajectory, metavar="FILE", help=TRAJECTORY_FILE_HELP)
+    moving = "sine/triangle" if "--triangle" in kinds else "sine"
+    p.add_argument("--amplitude", metavar="A_M", help=f"{moving} amplitude, e.g. '39 mm' (default: {amplitude_default})")
+    p.add_argument("--cycles", default=cycles_default, metavar="N", help=cycles_help)
+    return group
 
 
 def add_cycle_args(p: argparse.ArgumentParser) -> None:
@@ -208,7 +263,11 @@ def parse_cutoff(text: str) -> float | str:
     return parse_quantity(text, name="--cutoff", expected="frequency", default_unit="Hz")
 
 
-def parse_order(text: str) -> int:
+def parse_order(text: str | None) -> int:
+    """The ``--order`` given (None: the thesis' order, :data:`damperlab.measurements.filtering.THESIS_ORDER`)."""
+    if text is None:
+        from ..measurements.filtering import THESIS_ORDER
+        return THESIS_ORDER
     try:
         order = int(str(text).strip())
     except ValueError:

@@ -5,6 +5,7 @@ import argparse
 from pathlib import Path
 from typing import cast
 
+from ..conventions import Convention
 from ..errors import DamperlabError
 from ..plotting import check_figure_path
 from ..units import parse_quantity
@@ -13,8 +14,6 @@ from .rig_args import add_read_args, expand_inputs
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from ..analysis.metrics import POSITION_CUTOFF_HZ
-
     p = sub.add_parser("compare", help="E_RMS and E_NRMS of the model against measured runs (Section 5.3)",
                        description="Filter the measured force and position, drive the damper model with the "
                                    "filtered position and compare forces sample by sample: E_RMS (5.8) and "
@@ -28,8 +27,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="force low-pass cut-off: a frequency (default 220 Hz, the thesis' choice; 'auto' for a record "
                         "sampled too slowly for it) or 'auto' (Winter's residual analysis)")
     p.add_argument("--order", default="2", metavar="N", help="Butterworth order (default 2)")
-    p.add_argument("--position-cutoff", default=f"{POSITION_CUTOFF_HZ:g}", metavar="HZ",
-                   help=f"position low-pass cut-off (default {POSITION_CUTOFF_HZ:g} Hz: above the rig controller's "
+    # the default is damperlab.analysis.metrics.POSITION_CUTOFF_HZ, taken in run: that module loads scipy, which
+    # --help does not (tests/test_cli_startup.py ties the number written here to it)
+    p.add_argument("--position-cutoff", default=None, metavar="HZ",
+                   help="position low-pass cut-off (default 50 Hz: above the rig controller's "
                         "32 Hz bandwidth, Section 3.1)")
     p.add_argument("--skip", default="0", metavar="S",
                    help="leave the first S seconds out of the comparison (start-up transient; default 0)")
@@ -38,14 +39,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="PNG", help="measured and model force against time, one panel per file")
     p.add_argument("--enrms-plot", metavar="PNG", help="E_NRMS against excitation frequency (Fig. 5.7)")
     add_read_args(p)
-    p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
+    p.add_argument("--convention", choices=[c.value for c in Convention], default=Convention.THESIS.value,
                    help="sign of the forces drawn in --plot: thesis (compression negative, as (4.5); default) or dyno "
                         "(compression positive)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..analysis.metrics import compare_with_model
+    from ..analysis.metrics import POSITION_CUTOFF_HZ, compare_with_model
     from ..measurements.averaging import estimate_frequency
     from ..measurements.processing import averaged_cycle, measurement_warnings
     from ..measurements.residual import residual_analysis
@@ -62,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
     explicit = parse_set_option(args.set)
     log = SettingsLog()
     cutoff, order = parse_cutoff(args.cutoff if args.cutoff is not None else "220"), parse_order(args.order)
-    fx = parse_quantity(args.position_cutoff, name="--position-cutoff", expected="frequency", default_unit="Hz")
+    fx = POSITION_CUTOFF_HZ if args.position_cutoff is None else \
+        parse_quantity(args.position_cutoff, name="--position-cutoff", expected="frequency", default_unit="Hz")
     skip = parse_quantity(args.skip, name="--skip", expected="time", default_unit="s")
     runs, comparisons, freqs = [], [], []
     for path in expand_inputs(args.measured, args):

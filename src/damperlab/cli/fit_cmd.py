@@ -6,8 +6,6 @@ import os
 import sys
 
 from ..errors import DamperlabError
-from ..fit.campaign import load_campaign
-from ..fit.pipeline import check_fittable, default_workers, fit_campaign, fitted_sources, write_params_toml
 from ..outputs import SET_FILE_SUFFIXES
 from ..params import parse_set_option
 from ..progress import terminal_bar
@@ -35,8 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="linearly interpolate unevenly sampled runs onto a uniform grid (each is warned about) "
                         "instead of refusing them")
     p.add_argument("--workers", type=int, default=None,
-                   help=f"worker processes for the per-run fits (default {default_workers()}; at most the number "
-                        "of CPU cores)")
+                   help="worker processes for the per-run fits (default 2, or 1 on one CPU core; at most the "
+                        "number of CPU cores)")
     add_verdict_args(p)
     from .rig_args import add_read_args
     add_read_args(p)
@@ -44,6 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..fit.campaign import load_campaign
+    from ..fit.pipeline import check_fittable, default_workers, fit_campaign, fitted_sources, write_params_toml
     params = damper_from_args(args)
     max_enrms = max_enrms_of(args)
     workers = default_workers() if args.workers is None else args.workers

@@ -13,7 +13,6 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..measurements.measurement import convention_keys
 from ..params.damper import default_amplitude
 from ..plotting import check_figure_path
 from ..units import parse_quantity
@@ -115,7 +114,7 @@ def _finish_variants(args, variants, pvps) -> int:
                         "warnings": list(pvp.warnings)})
     cols = [*keys, "v_peak_mps", "F_N", "direction", "freq_hz"]
     summary: dict = {"source": "model", "convention": conv, "swept": sorted({k for v in variants for k in v.swept}),
-                     "output": str(write_rows(args.out, rows, cols, "PVP comparison", convention_keys(conv))),
+                     "output": str(write_rows(args.out, rows, cols, "PVP comparison", _convention_keys(conv))),
                      "variants": entries,
                      "warnings": [f"{v.label}: {w}" for v, p in zip(variants, pvps, strict=True) for w in p.warnings]}
     if args.plot:
@@ -127,6 +126,11 @@ def _finish_variants(args, variants, pvps) -> int:
                                                    title=title, convention=conv), args.plot, tight=False))
     emit_json(summary, omit_absent=True)
     return 0
+
+
+def _convention_keys(conv: str) -> dict:
+    from ..measurements.measurement import convention_keys
+    return convention_keys(conv)
 
 
 def _stroke(params) -> dict:
@@ -267,7 +271,7 @@ def _run_measured(args) -> int:
             rows.append({**st, "source": source,
                          "v_peak_mps": v, "F_N": sign * F, "direction": d, "freq_hz": f})
     cols = [*keys, "source", "v_peak_mps", "F_N", "direction", "freq_hz"]
-    summary["output"] = str(write_rows(args.out, rows, cols, "PVP table", convention_keys(conv)))
+    summary["output"] = str(write_rows(args.out, rows, cols, "PVP table", _convention_keys(conv)))
     summary["groups"] = [{"settings": st, "runs": [m.measurement.label for m in members],
                           "amplitude_m": pvp.amplitude,
                           "points": _signed(pvp, sign).to_dict()["points"],

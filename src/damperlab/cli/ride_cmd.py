@@ -5,6 +5,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from ..conventions import Convention
 from ..errors import DamperlabError
 
 DEFAULT_VEHICLE = "bmw-r1200gs-adventure"
@@ -72,7 +73,7 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="physical damper: vehicle 1e-3 s with damper substeps of 1e-4 s (default), or all at 1e-4 s")
     p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     p.add_argument("--plot", metavar="DIR", help="write figures (PNG) into DIR")
-    p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
+    p.add_argument("--convention", choices=[c.value for c in Convention], default=Convention.THESIS.value,
                    help="sign of the damper forces drawn in --plot: thesis (compression negative, as (4.5); "
                         "default) or dyno (compression positive)")
 

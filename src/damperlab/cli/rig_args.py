@@ -5,6 +5,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from ..conventions import Convention, Direction
 from ..errors import DamperlabError
 from ..outputs import check_sidecar, write_columns, write_sidecar
 from ..units import parse_quantity
@@ -21,7 +22,7 @@ def add_read_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--profile", metavar="NAME_OR_TOML",
                    help="dyno profile: bundled generic, damperlab or crank-dyno-example, or a TOML file (columns, "
                         "signs, zero and a file-name pattern whose fields become the run's settings)")
-    g.add_argument("--force-positive", choices=("compression", "rebound"),
+    g.add_argument("--force-positive", choices=[d.value for d in Direction],
                    help="the stroke in which the file's force is positive (default rebound: damperlab's own)")
     g.add_argument("--position-positive", choices=("compression", "extension"),
                    help="the direction in which the file's position grows (default compression)")
@@ -31,7 +32,7 @@ def add_read_args(p: argparse.ArgumentParser) -> None:
 
 
 def add_convention_args(p: argparse.ArgumentParser, *, gas: bool = False) -> None:
-    p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
+    p.add_argument("--convention", choices=[c.value for c in Convention], default=Convention.THESIS.value,
                    help="sign of the forces written: thesis (compression negative, as (4.5); default) or dyno "
                         "(compression positive, CVP in the first and third quadrants)")
     if gas:

@@ -15,7 +15,7 @@ from ..errors import DamperlabError
 from ..outputs import FIGURE_SUFFIXES
 from ..plotting import check_figure_path
 from ..units import parse_quantity
-from .common import add_damper_args, emit_json, table
+from .common import add_damper_args, add_excitation_args, emit_json, table
 
 DEFAULT_STORE = "lab.db"
 
@@ -56,20 +56,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                       description="Connect, enter the dimensions, initialise, install, move to the start, run the "
                                   "trajectory, stop and save (Section 3.3). Prints the run id.")
     add_damper_args(r)
-    kind = r.add_mutually_exclusive_group(required=True)
-    kind.add_argument("--sine", metavar="FREQ_HZ", help="sine at this frequency")
-    kind.add_argument("--triangle", metavar="V_MPS", help="smoothed triangle at this stroke speed (Fig. 5.2)")
-    kind.add_argument("--step", metavar="HEIGHT", help="a step of this height, e.g. '10 mm'")
-    kind.add_argument("--csv", metavar="FILE", help="damper compression history x(t) (columns t_s, x_m)")
+    kind = add_excitation_args(r, trajectory="--csv", step_help="a step of this height about mid-stroke, e.g. '10 mm'",
+                               amplitude_default="half the permitted stroke", cycles_default="10",
+                               cycles_help="number of cycles (default 10)")
     kind.add_argument("--spec", metavar="SPEC.toml",
                       help="a production-test spec (`damperlab qa`) as a programme: one sine per target speed for "
                            "each --serial, each part judged as it finishes (verdicts into the store; --report DIR)")
     r.add_argument("--serial", action="append", default=[], metavar="SN",
                    help="with --spec: the serial of each part tested, in order (repeatable)")
     r.add_argument("--report", metavar="DIR", help="with --spec: write the results and the PDF report into DIR")
-    r.add_argument("--amplitude", metavar="A", help="sine/triangle amplitude, e.g. '39 mm' (default: half the "
-                                                    "permitted stroke)")
-    r.add_argument("--cycles", default="10", metavar="N", help="number of cycles (default 10)")
     r.add_argument("--preview", metavar="PNG", help="also draw the previewed trajectory and predicted force")
     _add_rig_args(r)
     r.set_defaults(func=run_one)

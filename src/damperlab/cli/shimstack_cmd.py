@@ -5,6 +5,7 @@ import argparse
 import math
 from pathlib import Path
 
+from ..conventions import Direction
 from ..errors import DamperlabError
 from ..units import parse_quantity
 from .common import emit_json, table
@@ -17,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "(e.g. tfx-baseline-compression) or a damper set with [stack.*] tables.")
     p.add_argument("source", metavar="STACK_FILE_OR_DAMPER",
                    help="stack TOML file, bundled stack name, or damper set (name or TOML) with a stack")
-    p.add_argument("--direction", choices=("compression", "rebound"), default="compression",
+    p.add_argument("--direction", choices=[d.value for d in Direction], default=Direction.COMPRESSION.value,
                    help="which stack of a damper set (default: compression); ignored for stack files")
     p.add_argument("--dp", required=True, metavar="PA",
                    help="pressure difference across the bottom shim, Pa or with a unit ('20 bar', '2 MPa')")

@@ -3,15 +3,14 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
+from ..conventions import Convention, Solver
 from ..errors import DamperlabError
-from ..excitation import Sine, Step, Trajectory, Triangle
 from ..outputs import is_damperlab_sidecar, read_sidecar, sidecar_path, write_sidecar
 from ..params.damper import DEFAULT_AMPLITUDE_FRACTION
-from ..rig.dimensions import from_csv as trajectory_file
-from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, SOLVERS, simulate
 from ..units import parse_quantity
-from .common import emit_json, parse_number, settings_used
+from .common import add_excitation_args, emit_json, parse_number, settings_used
 from .variants import add_variant_args, variants_from_args
 
 
@@ -22,22 +21,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "sweeps run one simulation each, overlaid in one figure and one CSV "
                                    "(columns damper and the swept keys).")
     add_variant_args(p)
-    g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--sine", metavar="FREQ_HZ", help="sine x = x_mid - A cos(2 pi f t)")
-    g.add_argument("--triangle", metavar="VELOCITY_MPS", help="smoothed constant-velocity triangle (Fig. 5.2)")
-    g.add_argument("--step", metavar="HEIGHT_M", help="step from --x0 with a short ramp")
-    g.add_argument("--trajectory", metavar="CSV", help="position history from a CSV with columns t_s, x_m")
-    p.add_argument("--amplitude", metavar="A_M", help="sine/triangle amplitude (default: half the stroke)")
+    add_excitation_args(p, step_help="a step of this height from --x0 with a short ramp, e.g. '10 mm'",
+                        cycles_help="number of cycles of --sine/--triangle, (default 2), or runs of a --trajectory "
+                                    "file that holds one averaged cycle, process --out (default 3: the start-up cycle "
+                                    "and two steady ones); the summary uses the last")
     p.add_argument("--x-mid", metavar="M", help="centre of the motion (default: mid-stroke)")
     p.add_argument("--x0", metavar="M", help="step start position (default 0)")
     p.add_argument("--ramp", metavar="S", help="step ramp time (default 5 ms)")
     p.add_argument("--duration", metavar="S", help="step duration (default 0.5 s); --sine and --triangle run --cycles")
-    p.add_argument("--cycles", metavar="N", help="number of cycles of --sine/--triangle, (default 2), or runs of a "
-                   "--trajectory file that holds one averaged cycle, process --out (default 3: the start-up cycle and "
-                   "two steady ones); the summary uses the last")
-    p.add_argument("--dt", default=None, metavar="S", help=f"RK4 step (default: the damper type's, {DEFAULT_DT:g} s for "
+    # the thesis' step (damperlab.solve.DEFAULT_DT) is written out: damperlab.solve loads numba, --help does not
+    p.add_argument("--dt", default=None, metavar="S", help="RK4 step (default: the damper type's, 0.0001 s for "
                                                              "the thesis' damper, Section 5.1)")
-    p.add_argument("--solver", default="rk4", choices=sorted(SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
+    p.add_argument("--solver", default=Solver.RK4.value, choices=[s.value for s in Solver],
+                   help="rk4 (default) or rosenbrock (adaptive, stiff)")
     p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...; "
                                                    "several dampers or a sweep: damper and the swept keys first) "
                                                    "as .csv, .xlsx, .mat or .parquet")
@@ -55,7 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "T_amb_C)")
     p.add_argument("--thermal-out", metavar="CSV", help="--thermal: per-cycle peak forces, energy and temperature")
     p.add_argument("--thermal-plot", metavar="PNG", help="--thermal: peak forces and energy against temperature")
-    p.add_argument("--convention", choices=("thesis", "dyno"), default="thesis",
+    p.add_argument("--convention", choices=[c.value for c in Convention], default=Convention.THESIS.value,
                    help="sign of the forces written (CSV F_N and F_rod_N, figures, summary F_min_N/F_max_N): thesis "
                         "(compression negative, as (4.5); default) or dyno (compression positive, CVP in the first "
                         "and third quadrants); a dyno CSV gets a sidecar <file>.json saying so")
@@ -82,6 +78,8 @@ def _only_with(args: argparse.Namespace, kind: str, options: tuple[str, ...]) ->
 
 
 def excitation_from_args(args: argparse.Namespace, x_max: float):
+    from ..excitation import Sine, Step, Triangle
+    from ..rig.dimensions import from_csv as trajectory_file
     amp = _len(args.amplitude, "--amplitude")
     x_mid = _len(args.x_mid, "--x-mid")
     if args.step is None:
@@ -109,13 +107,14 @@ def excitation_from_args(args: argparse.Namespace, x_max: float):
                                     x_max, f"--trajectory {args.trajectory}")
 
 
-def trajectory_within_stroke(traj: Trajectory, x_max: float, label: str) -> Trajectory:
+def trajectory_within_stroke(traj: Any, x_max: float, label: str) -> Any:
     """A measured, filtered position (what ``damperlab process`` writes) may leave 0..x_max by a hair at the
     stroke ends; it is mapped back inside with a note on stderr, as ``compare`` does
     (:func:`damperlab.analysis.metrics.within_stroke`); a larger excursion is refused there."""
     import numpy as np
 
     from ..analysis.metrics import within_stroke
+    from ..excitation import Trajectory
     from ..outputs import warn
     if float(np.min(traj.x)) >= 0.0 and float(np.max(traj.x)) <= x_max:
         return traj
@@ -126,6 +125,7 @@ def trajectory_within_stroke(traj: Trajectory, x_max: float, label: str) -> Traj
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..solve import MIN_STEPS_PER_PERIOD, simulate
     if args.plot:
         from ..outputs import check_output
         from ..plotting import check_figure_path
@@ -180,6 +180,8 @@ def _run_variants(args: argparse.Namespace, variants) -> int:
     import sys
 
     import pandas as pd
+
+    from ..solve import simulate
     if args.thermal:
         raise DamperlabError("--thermal runs one damper at one setting; give one --damper and no KEY=V1,V2 sweep")
     if args.convention == "dyno" and args.out:
@@ -206,14 +208,14 @@ def _run_variants(args: argparse.Namespace, variants) -> int:
         # one table: the variants one below the other, a column left empty where a damper type lacks it
         _write_frame(args.out, pd.concat(frames, ignore_index=True, sort=False), "simulation comparison")
     if args.plot:
-        from ..figures import internal_states, result_overview
+        from ..plotting import internal_states, result_overview, save
         png = Path(args.plot)
         conv = "; dyno convention: force > 0 in compression" if args.convention == "dyno" else ""
         swept = sorted({k for v in variants for k in v.swept})
         title = (f"{shown[0].excitation}{conv}: {len(variants)} runs of "
                  + ", ".join(dict.fromkeys(v.damper for v in variants)) + (f" over {', '.join(swept)}" if swept else ""))
-        result_overview(shown, png, title=title)
-        internal_states(shown, states_path(png), title=title)
+        save(result_overview(shown, title=title), png)
+        save(internal_states(shown, title=title), states_path(png))
     if args.json:
         emit_json({"variants": summaries, "swept": sorted({k for v in variants for k in v.swept}),
                    "convention": args.convention})
@@ -237,6 +239,7 @@ def _write_frame(path, frame, what: str):
 def _run_thermal(args: argparse.Namespace, params, exc) -> int:
     """simulate --thermal: cycle-by-cycle run with the lumped thermal model (damperlab.solve.thermal)."""
 
+    from ..excitation import Sine
     from ..outputs import check_output
     from ..solve.thermal import thermal_run
     if not isinstance(exc, Sine):

@@ -4,8 +4,6 @@ from __future__ import annotations
 import argparse
 
 from ..errors import DamperlabError
-from ..fit.synth import standard_design, write_campaign
-from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N
 from ..units import parse_quantity
 from .common import add_damper_args, damper_from_args, emit_json, parse_seed
 
@@ -23,14 +21,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", default="0", metavar="INT", help="noise seed of the first run (run i uses seed + i; default 0)")
     p.add_argument("--quick", action="store_true", help="the thinned campaign (5 + 9 runs, 3 validation sines)")
     p.add_argument("--no-validation", action="store_true", help="leave out the held-out validation sines")
-    p.add_argument("--force-noise", metavar="N", default=str(DEFAULT_FORCE_NOISE_N),
-                   help=f"RMS white noise on the load cell (default {DEFAULT_FORCE_NOISE_N:g} N)")
+    # the default is damperlab.measurements.synthetic.DEFAULT_FORCE_NOISE_N, taken in run: that module loads scipy,
+    # which --help does not (tests/test_cli_startup.py ties the number written here to it)
+    p.add_argument("--force-noise", metavar="N", default=None, help="RMS white noise on the load cell (default 8 N)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..fit.synth import standard_design, write_campaign
+    from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N
     params = damper_from_args(args)
-    noise = parse_quantity(args.force_noise, name="--force-noise", expected="force", default_unit="N")
+    noise = DEFAULT_FORCE_NOISE_N if args.force_noise is None else \
+        parse_quantity(args.force_noise, name="--force-noise", expected="force", default_unit="N")
     if noise < 0:
         raise DamperlabError(f"--force-noise {args.force_noise} must be >= 0 N")
     design = standard_design(quick=args.quick, validation=not args.no_validation)

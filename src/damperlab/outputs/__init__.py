@@ -57,11 +57,11 @@ from .ownership import (
     register_own_header,
     sidecar_path,
 )
-from .session import MARK, Session, command_session, current_command, mark_line, note_input, warn
+from .session import MARK, command_session, current_command, mark_line, note_input, warn
 from .sidecars import check_sidecar, write_sidecar
 from .tables import XLSX_MAX_ROWS, read_columns, write_columns
 
-__all__ = ["MARK", "mark_line", "Session", "command_session", "note_input", "is_own_file", "check_output",
+__all__ = ["MARK", "mark_line", "command_session", "note_input", "is_own_file", "check_output",
            "check_output_folder", "register_own_file", "atomic_path", "atomic_folder", "atomic_open", "write_text",
            "write_bytes", "save_figure", "register_own_header", "register_header_loader", "current_command", "warn",
            "TABLE_SUFFIXES", "FIGURE_SUFFIXES", "SET_FILE_SUFFIXES", "check_format", "REGISTRY", "XLSX_MAX_ROWS",

@@ -36,7 +36,20 @@ FORCE_FRACTION = 1.0
 
 
 def sample(exc: Excitation, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Vectorised x, v, a of *exc* at *t*."""
+    """Vectorised x, v, a of *exc* at *t*.
+
+    Parameters
+    ----------
+    exc : damperlab.excitation.Excitation
+        The trajectory (a resolved sine samples in closed form, any other through its spline).
+    t : numpy.ndarray
+        Sample times [s].
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        Damper compression [m], rod velocity [m/s] and acceleration [m/s^2] at *t*.
+    """
     t = np.asarray(t, dtype=float)
     if isinstance(exc, Sine):
         assert exc.x_mid is not None
@@ -179,7 +192,22 @@ def check_trajectory(exc: Excitation, dims: DamperDimensions, limits: RigLimits 
 
 
 def predicted_force(exc: Excitation, params, t: np.ndarray) -> np.ndarray:
-    """The damper model's force along *exc* at *t* (damperlab.simulate, Section 5.1 step)."""
+    """The damper model's force along *exc* at *t* (damperlab.simulate, Section 5.1 step).
+
+    Parameters
+    ----------
+    exc : damperlab.excitation.Excitation
+        The trajectory; refused (:class:`LimitError`) where it leaves the model's stroke.
+    params : DamperParams
+        The damper model.
+    t : numpy.ndarray
+        Sample times [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        The predicted damper force at *t* [N].
+    """
     x_lo, x_hi = float(np.min(sample(exc, t)[0])), float(np.max(sample(exc, t)[0]))
     if x_lo < -1e-9 or x_hi > params.x_max + 1e-9:
         raise LimitError("model stroke", f"{exc.describe()}: damper compression {x_lo * 1e3:.2f}..{x_hi * 1e3:.2f} mm "

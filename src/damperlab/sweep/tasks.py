@@ -190,8 +190,8 @@ def run_task(params: Any, task: TaskSpec) -> dict[str, np.ndarray]:
         directions = list(Direction)          # the order of the direction coordinate (coords)
         for vp, Fi, d, f in zip(pvp.v_peak, pvp.F, pvp.direction, pvp.freq, strict=True):
             i = list(task.freqs).index(f)
-            F[i, directions.index(d)] = Fi
-            v[i, directions.index(d)] = vp
+            F[i, directions.index(Direction(d))] = Fi
+            v[i, directions.index(Direction(d))] = vp
         return {"F_N": F, "v_peak_mps": v}
     if task.name == "cvp":
         t, _, v, F = _last_cycle(params, task)
