@@ -116,7 +116,7 @@ def is_own_file(path: str | Path) -> bool:
     first = head.split(b"\n", 1)[0].strip().decode("utf-8", "replace")
     if any(first == h() for h in _OWN_HEADERS) or is_registered(p):
         return True
-    _load_header_registries()       # a command that loaded no model (rig export, process) still knows them
+    _load_header_registries()       # the front end's loaders: a command that loaded no model (rig export) knows them
     return any(first == h() for h in _OWN_HEADERS)
 
 
