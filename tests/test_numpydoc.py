@@ -32,8 +32,8 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
                                              "identifiability", "identification", "identify_prior", "identify_problem",
                                              "identify_runs", "identify_synth", "perrun", "pipeline", "pipeline_output",
                                              "scaling", "synth", "verdict")),
-            *(f"damperlab.rig.{m}" for m in ("interface", "procedure", "session", "store", "trajectories",
-                                                 "virtual")),
+            *(f"damperlab.rig.{m}" for m in ("dimensions", "interface", "limits", "procedure", "programme",
+                                             "session", "store", "virtual")),
             "damperlab.params.damper", "damperlab.params.vehicle", "damperlab.solve.simulation", "damperlab.excitation"]
 #: front ends (the command line and the GUI), whose modules' __all__ is not library API
 FRONT_ENDS = ["damperlab.cli", "damperlab.gui"]

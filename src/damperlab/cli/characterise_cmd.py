@@ -95,8 +95,9 @@ def run(args: argparse.Namespace) -> int:
         gas_note = ", static gas force subtracted" if compensate else ""
         title = f"averaged cycles{syn}; {'dyno convention: compression > 0' if sign < 0 else 'compression < 0'}" \
                 f"{gas_note}"
+        from ..conventions import Convention
         from ..plotting import plot_cycles, save
-        summary["plot"] = str(save(plot_cycles(cycles, title=title, convention="dyno" if sign < 0 else "thesis"),
+        summary["plot"] = str(save(plot_cycles(cycles, title=title, convention=Convention.DYNO if sign < 0 else Convention.THESIS),
                                    args.plot))
     write_cycle_outputs(processed, args, summary)
     emit_json(summary, omit_absent=True)

@@ -15,7 +15,7 @@ from ..errors import DamperlabError
 from ..outputs import FIGURE_SUFFIXES
 from ..plotting import check_figure_path
 from ..units import parse_quantity
-from .common import add_damper_args, emit_json, table
+from .common import add_damper_args, add_excitation_args, emit_json, table
 
 DEFAULT_STORE = "lab.db"
 
@@ -56,20 +56,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                       description="Connect, enter the dimensions, initialise, install, move to the start, run the "
                                   "trajectory, stop and save (Section 3.3). Prints the run id.")
     add_damper_args(r)
-    kind = r.add_mutually_exclusive_group(required=True)
-    kind.add_argument("--sine", metavar="FREQ_HZ", help="sine at this frequency")
-    kind.add_argument("--triangle", metavar="V_MPS", help="smoothed triangle at this stroke speed (Fig. 5.2)")
-    kind.add_argument("--step", metavar="HEIGHT", help="a step of this height, e.g. '10 mm'")
-    kind.add_argument("--csv", metavar="FILE", help="damper compression history x(t) (columns t_s, x_m)")
+    kind = add_excitation_args(r, trajectory="--csv", step_help="a step of this height about mid-stroke, e.g. '10 mm'",
+                               amplitude_default="half the permitted stroke", cycles_default="10",
+                               cycles_help="number of cycles (default 10)")
     kind.add_argument("--spec", metavar="SPEC.toml",
                       help="a production-test spec (`damperlab qa`) as a programme: one sine per target speed for "
                            "each --serial, each part judged as it finishes (verdicts into the store; --report DIR)")
     r.add_argument("--serial", action="append", default=[], metavar="SN",
                    help="with --spec: the serial of each part tested, in order (repeatable)")
     r.add_argument("--report", metavar="DIR", help="with --spec: write the results and the PDF report into DIR")
-    r.add_argument("--amplitude", metavar="A", help="sine/triangle amplitude, e.g. '39 mm' (default: half the "
-                                                    "permitted stroke)")
-    r.add_argument("--cycles", default="10", metavar="N", help="number of cycles (default 10)")
     r.add_argument("--preview", metavar="PNG", help="also draw the previewed trajectory and predicted force")
     _add_rig_args(r)
     r.set_defaults(func=run_one)
@@ -115,7 +110,7 @@ def _req_length(text: str, name: str) -> float:
 
 
 def _dims(args: argparse.Namespace, params, extra: dict[str, float] | None = None):
-    from ..rig.trajectories import DamperDimensions
+    from ..rig.dimensions import DamperDimensions
     extra = extra or {}
     return DamperDimensions.from_damper(
         params,
@@ -172,7 +167,7 @@ def _make_rig(args: argparse.Namespace, params):
 
 
 def _excitation(args: argparse.Namespace, dims):
-    from ..rig import trajectories as tr
+    from ..rig import dimensions
     cycles = float(parse_quantity(args.cycles, name="--cycles", expected="dimensionless", default_unit="1"))
     if not (math.isfinite(cycles) and cycles > 0):
         raise DamperlabError(f"--cycles {args.cycles!r} must be a number > 0")
@@ -180,24 +175,24 @@ def _excitation(args: argparse.Namespace, dims):
     amp = (hi - lo) / 2.0 if args.amplitude is None else _req_length(args.amplitude, "--amplitude")
     if args.sine is not None:
         f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
-        return tr.sine(f, amp, cycles, dims)
+        return dimensions.sine(f, amp, cycles, dims)
     if args.triangle is not None:
         v = parse_quantity(args.triangle, name="--triangle", expected="velocity", default_unit="m/s")
-        return tr.triangle(v, amp, cycles, dims)
+        return dimensions.triangle(v, amp, cycles, dims)
     if args.step is not None:
         h = _req_length(args.step, "--step")
-        return tr.step(h, dims)
-    return tr.from_csv(args.csv)
+        return dimensions.step(h, dims)
+    return dimensions.from_csv(args.csv)
 
 
 # ---- subcommands ------------------------------------------------------------------------------------------
 def run_one(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..progress import terminal_bar
+    from ..rig.limits import check_trajectory
     from ..rig.procedure import Procedure
     from ..rig.session import record_run
     from ..rig.store import LabStore
-    from ..rig.trajectories import check_trajectory
 
     if args.preview:
         check_figure_path(args.preview)
@@ -237,10 +232,10 @@ def run_one(args: argparse.Namespace) -> int:
 def run_programme(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..progress import terminal_bar
+    from ..rig.programme import load_programme
     from ..rig.session import check_programme
     from ..rig.session import run_programme as run_all
     from ..rig.store import LabStore
-    from ..rig.trajectories import load_programme
 
     prog = load_programme(args.programme)
     damper = args.damper or prog.damper
@@ -312,7 +307,7 @@ def limits_figure(args: argparse.Namespace) -> int:
     from ..params import load_damper, parse_set_option
     from ..plotting import plot_limits, save, settings_line
     from ..rig.interface import RigLimits
-    from ..rig.trajectories import force_limited_speed
+    from ..rig.limits import force_limited_speed
 
     check_figure_path(args.out)
     lim = RigLimits()

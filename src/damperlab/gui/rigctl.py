@@ -20,9 +20,9 @@ import numpy as np
 from ..errors import DamperlabError
 from ..excitation import Excitation
 from ..rig import Chunk, DamperDimensions, LabStore, Procedure, VirtualRig
+from ..rig.dimensions import sine, triangle
 from ..rig.procedure import MOTION_STATES
 from ..rig.session import Recorder
-from ..rig.trajectories import sine, triangle
 
 #: the buttons of panels 5-7, in the order of Section 3.3, with their labels
 STEPS: tuple[tuple[str, str], ...] = (

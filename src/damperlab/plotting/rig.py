@@ -282,7 +282,7 @@ def plot_limits(ax: Any = None, dims: Any = None, limits: Any = None, *,
         The damper model, named with its force-limited speed (with *dims* and *force_limit*).
     force_limit : (float or None, float), optional
         The peak speed [m/s] at which the damper's force reaches the load cell's range (None: none below the speed
-        limit) and the largest |F| there [N] (:func:`damperlab.rig.trajectories.force_limited_speed` at the
+        limit) and the largest |F| there [N] (:func:`damperlab.rig.limits.force_limited_speed` at the
         amplitude ``min(half-stroke, x_max / 2)``); drawn with *params*.
     title : str
         Title of the axes.
