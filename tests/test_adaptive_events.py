@@ -11,6 +11,10 @@ from damperlab.params import load_damper
 from damperlab.solve import simulate
 from damperlab.solve.kernels import solver_kernels
 
+# one worker runs this module: its module-scoped fixtures (expensive runs) are then computed once, not once
+# on each xdist worker that draws one of its tests
+pytestmark = pytest.mark.xdist_group("adaptive_events")
+
 T = 2.0          # two cycles of the 1 Hz full-stroke sine: a start-up and a steady cycle
 
 

@@ -16,7 +16,9 @@ from _badinput import sha
 
 import damperlab
 
-pytestmark = pytest.mark.slow
+# one worker runs this module: its module-scoped fixtures (expensive runs) are then computed once, not once
+# on each xdist worker that draws one of its tests
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("files_kill")]
 
 # a 5 Hz sine of 60 cycles at h = 1e-4 s: 120 001 rows of 20 columns, about 30 MB of CSV written over a second or two
 BIG = ["simulate", "--damper", "tfx-baseline", "--sine", "5", "--amplitude", "20 mm", "--cycles", "60"]

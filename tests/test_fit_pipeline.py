@@ -22,6 +22,10 @@ from damperlab.fit.synth import standard_design, write_campaign
 from damperlab.params import load_damper
 from damperlab.physics.monotube import damper_constants
 
+# one worker runs this module: its module-scoped fixtures (expensive runs) are then computed once, not once
+# on each xdist worker that draws one of its tests
+pytestmark = pytest.mark.xdist_group("fit_pipeline")
+
 
 @pytest.fixture(scope="module")
 def baseline(thesis_baseline):

@@ -28,6 +28,10 @@ from damperlab.fit.identify_synth import write_folder
 from damperlab.fit.scaling import RULES, scale_template
 from damperlab.measurements.profiles import load_profile, unmapped_quantities
 
+# one worker runs this module: its module-scoped fixtures (expensive runs) are then computed once, not once
+# on each xdist worker that draws one of its tests
+pytestmark = pytest.mark.xdist_group("honest_identify")
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 #: the issue's acceptance limit on an identified parameter (tests/test_identify.py's REL_TOL)
 REL_TOL = 0.10

@@ -20,6 +20,10 @@ from damperlab.fit.identification import identify, write_identified
 from damperlab.fit.identify_synth import write_folder
 from damperlab.models import get_model
 
+# one worker runs this module: its module-scoped fixtures (expensive runs) are then computed once, not once
+# on each xdist worker that draws one of its tests
+pytestmark = pytest.mark.xdist_group("identify")
+
 TYPES = ("monotube-emulsion", "monotube-ifp", "twin-tube", "remote-reservoir")
 #: the issue's acceptance limits
 REL_TOL = 0.10

@@ -17,6 +17,10 @@ from damperlab.qa import synthetic as S
 from damperlab.qa.judge import judge_batch, judge_point
 from damperlab.qa.spec import Direction, Gas, Target, load_spec, parse_spec
 
+# one worker runs this module: its module-scoped fixtures (expensive runs) are then computed once, not once
+# on each xdist worker that draws one of its tests
+pytestmark = pytest.mark.xdist_group("qa_judge")
+
 
 @pytest.fixture(scope="module")
 def batch(tmp_path_factory):

@@ -15,6 +15,10 @@ from _qa_batch import N_PARTS, VELOCITIES, make_batch
 from damperlab.qa.spec import load_spec
 from damperlab.qa.store import stored_verdicts
 
+# one worker runs this module: its module-scoped fixtures (expensive runs) are then computed once, not once
+# on each xdist worker that draws one of its tests
+pytestmark = pytest.mark.xdist_group("qa_report")
+
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
