@@ -433,8 +433,10 @@ def test_long_work_cancels_and_the_page_stays_responsive(page, server, shots):
     click(pg, "sweep-cancel")
     expect(pg.get_by_test_id("sweep-job")).to_contain_text("cancelled", timeout=120_000)
     expect(pg.get_by_test_id("sweep-cancel")).to_be_disabled()
-    # a small sweep to the end: its heat map
+    # a small sweep to the end: its heat map (3 x 3 variants; the 160 gas charges above were only there to make
+    # the cancelled job long)
     fill(pg, "sweep-vary1", "n_c=0:40:3")
+    fill(pg, "sweep-vary2", "p_gas0=8 bar:16 bar:3")
     click(pg, "sweep-run")
     expect(pg.get_by_test_id("sweep-job")).not_to_contain_text("cancelled")      # the new job's text
     _job_done(pg, "sweep")
