@@ -46,7 +46,7 @@ def measure(path: str) -> None:
     import scipy.signal  # noqa: F401
 
     from damperlab.cli.common import _clean
-    from damperlab.measurements.channels import load_measurement
+    from damperlab.measurements.measurement import load_measurement
     from damperlab.measurements.processing import process_measurement
 
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024

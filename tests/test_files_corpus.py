@@ -189,7 +189,7 @@ def good_run(tmp_path_factory):
 def _legacy_csv(m, path):
     """The corpus edits the metadata lines of a record, so it writes the ``# key: value`` form that damperlab
     wrote before the JSON sidecar (and still reads: users have such files)."""
-    from damperlab.measurements.measurement import write_table
+    from damperlab.measurements.tables import write_table
     return write_table(path, {"t_s": m.t, "x_m": m.x, "F_N": m.F}, m.metadata, plain=False)
 
 

@@ -80,7 +80,8 @@ def test_measurement_records_are_plain_and_old_ones_still_read(run_csv, tmp_path
     _numeric(df)
     side = json.loads(run_csv.with_name(run_csv.name + ".json").read_text())
     assert side["synthetic"] is True and side["damper"] == "tfx-baseline" and side["freq_hz"] == 2
-    from damperlab.measurements.measurement import Measurement, write_table
+    from damperlab.measurements.measurement import Measurement
+    from damperlab.measurements.tables import write_table
     new = Measurement.from_csv(run_csv)
     old_path = write_table(tmp_path / "old.csv", {"t_s": new.t, "x_m": new.x, "F_N": new.F}, new.metadata,
                            plain=False)

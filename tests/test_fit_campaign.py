@@ -10,7 +10,7 @@ from damperlab.errors import DamperlabError, MeasurementWarning
 from damperlab.fit.campaign import check_position, load_campaign, write_manifest
 from damperlab.fit.synth import RunSpec, synthesize_run, write_campaign
 from damperlab.measurements import Measurement
-from damperlab.measurements.measurement import write_table
+from damperlab.measurements.tables import write_table
 
 
 def _small(baseline, tmp_path, specs=None):
@@ -51,7 +51,8 @@ def test_manifest_and_folder_agree(baseline, tmp_path):
         load_campaign(tmp_path)
     _edit_sidecar(f, role="valve")
     # an old file with '# key: value' lines (the format before the sidecar) is read the same way
-    from damperlab.measurements.measurement import Measurement, write_table
+    from damperlab.measurements.measurement import Measurement
+    from damperlab.measurements.tables import write_table
     old = Measurement.from_csv(tmp_path / "valve_nc00_v0.030.csv")
     (tmp_path / "valve_nc00_v0.030.csv.json").unlink()
     write_table(tmp_path / "valve_nc00_v0.030.csv", {"t_s": old.t, "x_m": old.x, "F_N": old.F},

@@ -252,7 +252,8 @@ def test_damperlab_sidecars_say_so_and_old_ones_are_still_recognised(tmp_path):
     del old[outputs.SIDECAR_KEY]
     (tmp_path / "run.csv.json").unlink()
     (tmp_path / "run.json").write_text(json.dumps(old))
-    from damperlab.measurements.measurement import Measurement, sidecar_of
+    from damperlab.measurements.measurement import Measurement
+    from damperlab.measurements.tables import sidecar_of
     assert sidecar_of(run) == tmp_path / "run.json"
     assert Measurement.from_csv(run).metadata["damper"] == "tfx-baseline"
     # a user's JSON that only quotes the mark is not damperlab's

@@ -15,7 +15,7 @@ from damperlab.cli import main
 from damperlab.errors import DamperlabError
 from damperlab.measurements import Measurement, process_measurement
 from damperlab.measurements.averaging import average_cycles
-from damperlab.measurements.channels import load_measurement
+from damperlab.measurements.measurement import load_measurement
 from damperlab.measurements.conventions import static_gas_force
 from damperlab.measurements.crankdyno import HEADER, generate, generate_folder, peak_speed_factor, slider_crank
 
@@ -261,10 +261,10 @@ def _to_decimal_comma(text: str) -> str:
 
 
 def test_chunked_reading_matches_one_read(crank, monkeypatch):
-    import damperlab.measurements.readers as readers
+    import damperlab.measurements.read_text as read_text
     run, _ = crank
     whole = Measurement.from_file(run.path, profile=CRANK)
-    monkeypatch.setattr(readers, "CHUNK_ROWS", 257)             # many chunks, the last one short
+    monkeypatch.setattr(read_text, "CHUNK_ROWS", 257)             # many chunks, the last one short
     parts = Measurement.from_file(run.path, profile=CRANK)
     for a, b in ((whole.t, parts.t), (whole.x, parts.x), (whole.F, parts.F), (whole.temperature, parts.temperature)):
         np.testing.assert_array_equal(a, b)

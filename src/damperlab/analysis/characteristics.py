@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
 from ..measurements.conventions import force_sign
-from ..measurements.measurement import Column, convention_keys, read_table, write_table
+from ..measurements.tables import Column, convention_keys, read_table, write_table
 from ..outputs import TABLE_SUFFIXES, check_format, check_sidecar, write_columns, write_sidecar
 from ..params.damper import default_amplitude
 from ..results import Result

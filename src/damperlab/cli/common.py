@@ -244,7 +244,7 @@ def load_measurement(path: str, resample: bool, args: argparse.Namespace | None 
     import dataclasses
 
     from ..measurements.channels import ReadOptions
-    from ..measurements.channels import load_measurement as _load
+    from ..measurements.measurement import load_measurement as _load
     from ..measurements.sanity import checked
     from ..outputs import current_command
     opts = read_options(args) if args is not None else ReadOptions()

@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import DamperlabError
-from ..measurements.measurement import convention_keys
+from ..measurements.tables import convention_keys
 from ..params.damper import default_amplitude
 from ..plotting import check_figure_path
 from ..units import parse_quantity

@@ -57,7 +57,8 @@ def read_options(args: argparse.Namespace):
 def expand_inputs(paths: list[str], args: argparse.Namespace) -> list[str]:
     """Files of the arguments, a folder standing for every run in it (the profile's glob, else every export)."""
     from ..measurements.profiles import load_profile
-    from ..measurements.readers import ALL_SUFFIXES, is_export
+    from ..measurements.raw import ALL_SUFFIXES
+    from ..measurements.readers import is_export
 
     profile = load_profile(getattr(args, "profile", None))
     out: list[str] = []

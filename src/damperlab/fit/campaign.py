@@ -261,7 +261,7 @@ def _read(path: Path, resample: bool, options: Any = None) -> Measurement:
     """One run, through the readers of :mod:`damperlab.measurements.channels` (any export; *options*: ReadOptions)."""
     if options is None:
         return Measurement.from_csv(path, resample=resample)
-    from ..measurements.channels import load_measurement
+    from ..measurements.measurement import load_measurement
     return load_measurement(path, dataclasses.replace(options, resample=resample))
 
 

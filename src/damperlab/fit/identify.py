@@ -341,7 +341,7 @@ def _stem(name: str, profile) -> str:
 
 
 def _files(inputs: Sequence[str | Path], profile) -> list[Path]:
-    from ..measurements.readers import ALL_SUFFIXES
+    from ..measurements.raw import ALL_SUFFIXES
     out: list[Path] = []
     for item in inputs:
         p = Path(item)
@@ -809,7 +809,8 @@ def read_runs(inputs: Sequence[str | Path], *, profile=None, hold_out: Sequence[
     read_options : damperlab.measurements.channels.ReadOptions, optional
         How to read the runs (the profile is added when it has none).
     """
-    from ..measurements.channels import ReadOptions, load_measurement
+    from ..measurements.channels import ReadOptions
+    from ..measurements.measurement import load_measurement
     from ..measurements.profiles import load_profile
     prof = load_profile(profile)
     opts = read_options if read_options is not None else ReadOptions(profile=prof)

@@ -596,7 +596,8 @@ def measurements_page(wb) -> None:
     from nicegui import events, ui
 
     from ..analysis import compare_with_model, pvp_from_processed
-    from ..measurements.channels import ReadOptions, load_measurement
+    from ..measurements.channels import ReadOptions
+    from ..measurements.measurement import load_measurement
     from ..measurements.processing import process_measurement
     from ..measurements.profiles import list_profiles, load_profile
     from ..measurements.sanity import checked

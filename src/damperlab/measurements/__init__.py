@@ -16,10 +16,11 @@ from .filtering import (
     lowpass,
     noise_gains,
 )
-from .measurement import Measurement, read_table, write_table
+from .measurement import Measurement
 from .processing import Processed, process_measurement
 from .residual import ResidualAnalysis, residual, residual_analysis
 from .synthetic import Disturbance, synthesize
+from .tables import read_table, write_table
 
 __all__ = ["Measurement", "read_table", "write_table", "lowpass", "derivative", "noise_gains", "filter_record",
            "filter_measurement", "FilteredRecord", "THESIS_CUTOFF_HZ", "THESIS_ORDER", "residual",

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..plotting import plot_averaged_cycles, plot_deviation
 from .filtering import derivative
 
 #: least share of the position's variance the fitted fundamental must hold for a detected frequency
@@ -322,7 +323,6 @@ class CycleAverage:
         title : str
             Title of the figure.
         """
-        from ..plotting import plot_deviation
         return plot_deviation(self, fig, title=title)
 
     def plot_cycles(self, fig: Any = None, *, counts: tuple[int, ...] = (1, 5, 10, 30), title: str = "") -> Any:
@@ -338,7 +338,6 @@ class CycleAverage:
         title : str
             Title of the figure.
         """
-        from ..plotting import plot_averaged_cycles
         return plot_averaged_cycles(self, fig, counts=counts, title=title)
 
 

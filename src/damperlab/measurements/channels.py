@@ -35,8 +35,9 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..units import dimension_of, parse_quantity, to_si
-from .conventions import flipped_sign
-from .readers import DATETIME, MAX_ROWS, TEXT, RawTable, read_raw
+from .raw import DATETIME, MAX_ROWS, TEXT, RawTable
+from .readers import read_raw
+from .tables import merge_metadata, parse_header_cell
 
 ROLES = ("time", "position", "force", "temperature")
 ROLE_DIMENSION = {"time": "time", "position": "length", "force": "force", "temperature": "temperature"}
@@ -53,20 +54,6 @@ FORCE_POSITIVE = ("compression", "rebound")
 #: metadata key the reader sets when the force looks flipped and the file's convention was not stated
 SIGN_UNSTATED = "sign_convention_unstated"
 POSITION_POSITIVE = ("compression", "extension")
-
-_BRACKET = re.compile(r"^\s*(?P<name>[^\[\(]*?)\s*[\[(]\s*(?P<unit>[^\])]*?)\s*[\])]\s*$")
-_SUFFIX = re.compile(r"^\s*(?P<name>[A-Za-z][A-Za-z]*)_(?P<unit>[^\s_]+)\s*$")
-_SUFFIX_UNITS = {"mps": "m/s", "mmps": "mm/s", "mps2": "m/s2", "ips": "in/s", "inps": "in/s"}
-
-
-def parse_header_cell(cell: str) -> tuple[str, str | None]:
-    """``'position [mm]'`` -> ``('position', 'mm')``; ``'F_kN'`` -> ``('f', 'kN')``; a bare name -> (name, None)."""
-    m = _BRACKET.match(cell) or _SUFFIX.match(cell)
-    if m and m.group("name").strip():
-        unit = m.group("unit").strip()
-        return m.group("name").strip().lower(), _SUFFIX_UNITS.get(unit, unit)
-    return cell.strip().lower(), None
-
 
 def unit_dimension(unit: str) -> str | None:
     """The dimension of *unit*, 'temperature' for the temperature units, None when unknown (e.g. V)."""
@@ -301,25 +288,34 @@ def check_choice(name: str, value: str | None, choices: tuple[str, ...]) -> str 
     return value
 
 
-def load_measurement(path: str | Path, options: ReadOptions | None = None, **kwargs: Any):
-    """Read any rig export into a :class:`~damperlab.measurements.measurement.Measurement` (see the module docstring).
+@dataclasses.dataclass(eq=False)
+class ChannelRecord:
+    """The quantities of one export in SI and the model's conventions, before the sampling is checked
+    (:func:`damperlab.measurements.measurement.load_measurement` makes the record of it)."""
+    raw: RawTable
+    options: ReadOptions            # merged with the profile's, with the file's own force_positive
+    t: np.ndarray
+    x: np.ndarray
+    F: np.ndarray
+    extras: dict[str, np.ndarray]
+    metadata: dict[str, Any]
+    stated: bool                    # the file states in which sign its force is (``force_positive``)
 
-    *options* (or keyword arguments of :class:`ReadOptions`) choose the
-    columns, signs and zero; a profile adds its defaults and the metadata
-    from the file name. The mapping used is recorded in the metadata
-    (``columns``), the conventions applied in ``conventions``, date-time
-    stamps in ``start_time``.
+
+def read_channels(path: Path, options: ReadOptions) -> ChannelRecord:
+    """Read an export and map its columns (see the module docstring): time, position, force and temperature in
+    SI, converted to the model's signs and zero, the other numeric columns as extra channels.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A rig export: CSV/text, Excel, .mat, HDF5 or Parquet.
+    options : ReadOptions
+        The columns, signs, zero and format details (merged here with the profile's).
     """
-    from .measurement import MIN_SAMPLES, Measurement, check_sampling, resample_uniform, uneven_error
-    from .profiles import apply_filename
-
-    opts = (options or ReadOptions())
-    if kwargs:
-        opts = dataclasses.replace(opts, **kwargs)
-    opts = opts.merged()
+    opts = options.merged()
     check_choice("--force-positive", opts.force_positive, FORCE_POSITIVE)
     check_choice("--position-positive", opts.position_positive, POSITION_POSITIVE)
-    path = Path(path)
     raw = read_raw(path, sheet=opts.sheet, group=opts.group, sep=opts.sep, decimal=opts.decimal,
                    max_rows=opts.max_rows)
     how = "from the profile" if opts.profile is not None and opts.columns else "named in --columns"
@@ -329,7 +325,7 @@ def load_measurement(path: str | Path, options: ReadOptions | None = None, **kwa
     x = _values(raw, chans["position"])
     F = _values(raw, chans["force"])
     meta: dict[str, Any] = dict(raw.metadata)
-    meta.update(_sidecar_metadata(path, meta, label))
+    meta.update(merge_metadata(meta, path, label))
     extras: dict[str, np.ndarray] = {}
     temp = None
     if "temperature" in chans:
@@ -378,41 +374,7 @@ def load_measurement(path: str | Path, options: ReadOptions | None = None, **kwa
         meta["start_time"] = raw.start_stamp[chans["time"].column]
     if raw.format != "csv":
         meta["format"] = raw.format
-    if opts.profile is not None:
-        meta.update(apply_filename(opts.profile, path, meta))
-    first_line = raw.first_line
-    if t.size < MIN_SAMPLES:
-        raise DamperlabError(f"{label}: {t.size} data rows; a measurement needs at least {MIN_SAMPLES}")
-    med = check_sampling(t, label, first_line=first_line, where=raw.where, tolerance=opts.tolerance)
-    if med is not None:
-        if not opts.resample:
-            raise uneven_error(t, med, label, first_line, opts.tolerance, where=raw.where)
-        t, x, F, extras, note = resample_uniform(t, x, F, extras, med, opts.tolerance)
-        meta["resampled"] = note
-    if opts.force_positive is None and opts.position_positive is None and not own:
-        hint = _sign_hint(x, F, (t.size - 1) / float(t[-1] - t[0]))
-        if hint:
-            # the commands refuse such a record (damperlab.measurements.sanity.checked); the API reads it and says so
-            meta[SIGN_UNSTATED] = hint
-            meta["warnings"] = "; ".join(w for w in (str(meta.get("warnings", "")), f"{label}: {hint}") if w)
-    for a in (t, x, F, *extras.values()):
-        a.setflags(write=False)
-    return Measurement(t, x, F, meta, path, channels=extras)
-
-
-def _sign_hint(x: np.ndarray, F: np.ndarray, fs: float) -> str | None:
-    """Why the force looks recorded positive in compression (or the position growing in extension), or None: a
-    damper's force opposes its motion, so in the model's convention the force while compressing lies below the
-    force while rebounding (:func:`damperlab.measurements.conventions.flipped_sign`)."""
-    sides = flipped_sign(x, F, fs)
-    if sides is None:
-        return None
-    f_c, f_r = sides
-    return (f"the force while compressing (median {f_c:.0f} N) lies above the force while rebounding ({f_r:.0f} N), "
-            "so the file's force looks positive in compression (or its position grows in extension), and the file "
-            "does not say which; damperlab reads F negative and x growing in compression (4.5), so state the "
-            "file's convention: --force-positive compression (or --position-positive extension, or a dyno "
-            "profile), or --force-positive rebound to read the force as it is")
+    return ChannelRecord(raw, opts, t, x, F, extras, meta, bool(own))
 
 
 def _fill_gaps(a: np.ndarray) -> np.ndarray:
@@ -420,11 +382,6 @@ def _fill_gaps(a: np.ndarray) -> np.ndarray:
     ok = np.flatnonzero(np.isfinite(a))
     idx = np.arange(a.size)
     return np.interp(idx, ok, a[ok])
-
-
-def _sidecar_metadata(path: Path, meta: dict[str, Any], label: str) -> dict[str, Any]:
-    from .measurement import merge_metadata
-    return merge_metadata(meta, path, label)
 
 
 def describe_guess(m) -> dict[str, str]:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DamperlabError
+from .filtering import lowpass
 
 CONVENTIONS = ("thesis", "dyno")
 #: the compression-stroke force must lie above the rebound-stroke force by this fraction of the force range for a
@@ -69,7 +70,6 @@ def stroke_forces(x: np.ndarray, F: np.ndarray, fs: float) -> tuple[float, float
     fs : float
         Sample rate [Hz].
     """
-    from .filtering import lowpass  # scipy: loaded only where a record is read
 
     x = np.asarray(x, dtype=float)
     F = np.asarray(F, dtype=float)

@@ -39,7 +39,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DamperlabError
+from ..excitation import Trajectory
 from ..outputs import check_sidecar, write_sidecar, write_text
+from ..params import load_damper
+from ..physics.temperature import params_at
+from ..solve import default_dt, simulate
+from .settings import param_keys
 
 SAMPLE_RATE = 300.0                # Hz
 CRANK_RADIUS = 0.019               # m
@@ -105,7 +110,6 @@ def file_name(trial: int, hsc: int, hsr: int, lsc: int, lsr: int, speed_inps: fl
 def _apply_settings(params, settings: dict[str, float]):
     """(the damper set with those settings it has keys for, the settings used): p_gas0 always, adjusters
     where the set has them."""
-    from .settings import param_keys
     fields = param_keys(params)
     use = {k: v for k, v in settings.items() if k in fields}
     return (params.replace(**use) if use else params), use
@@ -132,9 +136,6 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
     and the recorded temperature's median is *oil_C* (it still rises with the heat dissipated); None: the
     set's own viscosity, the temperature rising from *ambient_C*.
     """
-    from ..excitation import Trajectory
-    from ..params import load_damper
-    from ..solve import default_dt, simulate
 
     for name, val in (("speed_inps", speed_inps), ("gas_psi", gas_psi), ("ripple", ripple)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val >= 0):
@@ -152,7 +153,6 @@ def generate(folder: str | Path, *, damper="tfx-baseline", trial: int = 1, hsc: 
             settings[keys[field]] = value
     params, applied = _apply_settings(params, settings)
     if oil_C is not None:
-        from ..physics.temperature import params_at
         if not (isinstance(oil_C, (int, float)) and math.isfinite(oil_C) and -60.0 <= oil_C <= 200.0):
             raise DamperlabError(f"crank dyno: oil temperature {oil_C!r} degC must be a number from -60 to 200")
         params = params_at(params, float(oil_C))

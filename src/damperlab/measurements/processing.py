@@ -18,12 +18,15 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
+from ..plotting import plot_cycles
 from ..results import Result
 from .averaging import CycleAverage, as_one_cycle, average_cycles
+from .conventions import describe, force_sign
 from .filtering import THESIS_ORDER, FilteredRecord, filter_record
-from .measurement import Measurement, write_table
+from .measurement import Measurement
 from .residual import ResidualAnalysis, residual_analysis
 from .settings import file_settings
+from .tables import write_table
 
 #: metadata key of a record that holds one averaged cycle (``damperlab process --out``): how many cycles were
 #: averaged into it; with ``freq_hz``, the frequency whose one period its samples span. Read only from
@@ -172,7 +175,6 @@ class Processed(Result):
         convention : {"thesis", "dyno"}
             Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
         """
-        from ..plotting import plot_cycles
         c = self.columns(convention)
         return plot_cycles([(self.measurement.label, c["x_m"], c["v_mps"], c["F_N"])], fig,
                            title=title or f"{self.measurement.label}: "
@@ -206,7 +208,6 @@ class Processed(Result):
         dict
             ``t_s`` [s], ``x_m`` [m], ``v_mps`` [m/s], ``F_N`` [N] and, when recorded, ``temperature_C`` [degC].
         """
-        from .conventions import force_sign
 
         cols = dict((self.average or self.record).columns())
         sign = force_sign(convention)
@@ -252,7 +253,6 @@ class Processed(Result):
                              f"{self.record.cutoff_hz:.4g} Hz ({self.cutoff_source}){pos}",
                 "input": self.measurement.label, "synthetic": self.measurement.synthetic, **meta}
         if convention != "thesis":
-            from .conventions import describe
             # said in the file, so that damperlab reads it back in its own convention
             meta = {"convention": describe(convention), "force_positive": "compression", **meta}
         return write_table(path, self.columns(convention), meta, what="processed record", plain=True)

@@ -49,7 +49,7 @@ from typing import Any
 from ..errors import DamperlabError
 from ..units import dimension_of, parse_quantity, to_si
 from .channels import FORCE_POSITIVE, POSITION_POSITIVE, ROLES, check_choice
-from .readers import coerce_number
+from .raw import coerce_number
 
 BUNDLED = ("generic", "damperlab", "crank-dyno-example")
 _FIELD = re.compile(r"\{([A-Za-z_][A-Za-z0-9_]*)\}")

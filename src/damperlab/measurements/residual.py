@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
+from ..plotting import plot_residual
 from .filtering import THESIS_ORDER, lowpass, noise_gains
 
 #: part of the Nyquist band on which the noise line is fitted (signal content must lie below it)
@@ -163,7 +164,6 @@ class ResidualAnalysis:
         unit : str
             Unit of the signal for the axis label (e.g. "N").
         """
-        from ..plotting import plot_residual
         return plot_residual(self, ax, title=title, unit=unit)
 
 

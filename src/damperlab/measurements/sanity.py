@@ -18,7 +18,8 @@ import math
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, MeasurementWarning, warn
+from .averaging import estimate_frequency
 from .channels import SIGN_UNSTATED
 from .conventions import flipped_sign
 from .measurement import Measurement
@@ -76,7 +77,6 @@ def check_record(m: Measurement) -> None:
                                  "finite number > 0 (correct or remove freq_hz)")
         if freq * m.span < MIN_CYCLES + 0.5:
             return                    # too short to check: refused by the commands that need cycles (check_cycles)
-        from .averaging import estimate_frequency
         try:
             seen = estimate_frequency(m.t, m.x)
         except DamperlabError:
@@ -134,7 +134,6 @@ def checked(m: Measurement, command: str | None = None) -> Measurement:
     command : str, optional
         The command reading it (not used by the checks).
     """
-    from ..errors import MeasurementWarning, warn
     if SIGN_UNSTATED in m.metadata:
         raise DamperlabError(f"{m.label}: {m.metadata[SIGN_UNSTATED]}")
     check_record(m)

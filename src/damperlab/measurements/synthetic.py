@@ -24,6 +24,8 @@ import math
 import numpy as np
 
 from ..errors import DamperlabError, LimitWarning, warn
+from ..models import model_of
+from ..solve import default_dt, simulate
 from .measurement import Measurement
 
 DEFAULT_SAMPLE_RATE = 2000.0      # Hz
@@ -120,8 +122,6 @@ def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
     solver : str
         Integrator of :func:`damperlab.simulate` (e.g. "rk4").
     """
-    from ..models import model_of
-    from ..solve import default_dt, simulate
 
     def settings_of(p) -> dict[str, int]:
         return {k: int(getattr(p, k)) for k in model_of(p).settings}

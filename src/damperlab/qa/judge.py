@@ -33,10 +33,10 @@ import numpy as np
 from ..analysis.characteristics import pvp_from_cycles
 from ..errors import DamperlabError, DamperlabWarning
 from ..measurements.averaging import average_cycles
-from ..measurements.channels import ReadOptions, load_measurement
+from ..measurements.channels import ReadOptions
 from ..measurements.conventions import static_gas_force
 from ..measurements.filtering import THESIS_ORDER, filter_record
-from ..measurements.measurement import Measurement
+from ..measurements.measurement import Measurement, load_measurement
 from ..measurements.processing import process_measurement
 from ..measurements.sanity import checked
 from .parts import SERIAL_KEY, RunRef, expand_parts, serial_of

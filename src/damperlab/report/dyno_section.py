@@ -44,8 +44,8 @@ def section(report: Report, quick: bool = False) -> None:
         pvp_from_processed,
     )
     from ..analysis.temperature import slope
-    from ..measurements.channels import load_measurement
     from ..measurements.crankdyno import generate, generate_folder
+    from ..measurements.measurement import load_measurement
     from ..measurements.processing import process_measurement
     from ..measurements.profiles import load_profile
     from ..measurements.settings import params_for_run

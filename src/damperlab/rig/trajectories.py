@@ -28,8 +28,9 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Excitation, Sine, Step, Trajectory, Triangle
-from ..measurements.measurement import BINARY_TABLE_SUFFIXES, MEASUREMENT_COLUMNS, Measurement, read_table
+from ..measurements.measurement import Measurement
 from ..measurements.processing import AVERAGED_KEY, averaged_cycle
+from ..measurements.tables import BINARY_TABLE_SUFFIXES, MEASUREMENT_COLUMNS, read_table
 from .interface import RigLimits
 
 #: the procedure's lowest (installation) ram position: 10 mm above the ram's bottom stop, so that a damper
