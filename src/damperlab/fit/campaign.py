@@ -37,9 +37,8 @@ import numpy as np
 
 from ..errors import DamperlabError, FitWarning, MeasurementWarning, warn
 from ..measurements import Measurement
-from ..measurements.conventions import flipped_sign
 from ..measurements.filtering import lowpass
-from ..measurements.sanity import CLIP_RUN, SATURATION_FRACTION, clipped_extremes
+from ..measurements.sanity import CLIP_RUN, SATURATION_FRACTION, check_convention, clipped_extremes
 
 ROLES = ("valve", "bleed", "validation", "friction")   # friction: stage 0, slow triangles (fit.friction)
 MANIFEST = "campaign.toml"
@@ -227,24 +226,6 @@ def check_force(m: Measurement, name: str) -> list[str]:
                              f"consecutive samples (at least {CLIP_RUN} count as clipped); the acquisition "
                              "clipped the signal, so the run cannot be fitted")
     return []
-
-
-def check_convention(m: Measurement, name: str) -> None:
-    """Refuse a run recorded with the force or the position in the other sign convention (Section 4.1, (4.5)).
-
-    In damperlab's convention x grows in compression and the load-cell force is
-    negative in compression, so the force while the rod moves in (v > 0) lies
-    below the force while it moves out (v < 0), whatever the gas force. A
-    flipped force or position column reverses that order: the one detection of
-    the readers, :func:`damperlab.measurements.conventions.flipped_sign`.
-    """
-    sides = flipped_sign(m.x, m.F, m.sample_rate)
-    if sides is not None:
-        f_c, f_r = sides
-        raise DamperlabError(f"run {name}: the force while compressing (median {f_c:.0f} N) is above the force while "
-                             f"rebounding ({f_r:.0f} N); damperlab reads x as the compression from full extension "
-                             "and F as negative in compression (Section 4.1, (4.5)), so flip the sign of the force "
-                             "column (or of the position column) of this run")
 
 
 def check_position(m: Measurement, name: str, x_max: float, slack: float = 0.5e-3) -> None:

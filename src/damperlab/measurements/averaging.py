@@ -28,8 +28,10 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import Convention
 from ..errors import DamperlabError
 from ..plotting import plot_averaged_cycles, plot_deviation
+from .conventions import force_sign
 from .filtering import derivative
 
 #: least share of the position's variance the fitted fundamental must hold for a detected frequency
@@ -371,9 +373,9 @@ class CycleTable:
                 "F_comp_peak_mean_N": float(np.mean(c)), "F_comp_peak_std_N": sd(c),
                 "F_reb_peak_mean_N": float(np.mean(r)), "F_reb_peak_std_N": sd(r)}
 
-    def rows(self, convention: str = "thesis") -> list[dict]:
+    def rows(self, convention: Convention = Convention.THESIS) -> list[dict]:
         """One dict per cycle with the columns of ``--cycles-out``; *convention* 'dyno' turns the force signs."""
-        sign = -1.0 if convention == "dyno" else 1.0
+        sign = force_sign(convention)
         out = []
         for k in range(self.n):
             out.append({"cycle": k + 1, "start_s": float(self.start[k]), "period_s": float(self.period[k]),

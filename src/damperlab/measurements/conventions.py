@@ -26,30 +26,37 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..conventions import Convention, choose
 from ..errors import DamperlabError
 from .filtering import lowpass
 
-CONVENTIONS = ("thesis", "dyno")
 #: the compression-stroke force must lie above the rebound-stroke force by this fraction of the force range for a
 #: record to count as sign-flipped (a damper's two strokes differ by far more; noise and the gas force's slope by less)
 FLIPPED_MARGIN = 0.1
 
 
-def check_convention(name: str) -> str:
-    if name not in CONVENTIONS:
-        raise DamperlabError(f"--convention {name!r}: choose thesis (compression negative, as (4.5)) or dyno "
-                             "(compression positive)")
-    return name
+def force_sign(convention: Convention) -> float:
+    """+1 for the thesis' convention, -1 for the dyno's.
+
+    Parameters
+    ----------
+    convention : Convention
+        ``thesis`` (force negative in compression, (4.5)) or ``dyno`` (positive in compression), or its string;
+        anything else is refused (:func:`damperlab.conventions.choose`).
+    """
+    return -1.0 if choose(Convention, convention, "--convention") is Convention.DYNO else 1.0
 
 
-def force_sign(convention: str) -> float:
-    """+1 for the thesis' convention, -1 for the dyno's."""
-    return -1.0 if check_convention(convention) == "dyno" else 1.0
+def describe(convention: Convention) -> str:
+    """The convention in words, for metadata and sidecars.
 
-
-def describe(convention: str) -> str:
+    Parameters
+    ----------
+    convention : Convention
+        ``thesis`` or ``dyno`` (or its string).
+    """
     return ("force positive in compression, velocity positive in compression (dyno convention)"
-            if convention == "dyno" else "force negative in compression, velocity positive in compression "
+            if choose(Convention, convention, "--convention") is Convention.DYNO else "force negative in compression, velocity positive in compression "
                                          "(the thesis' convention, (4.5))")
 
 

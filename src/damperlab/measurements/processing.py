@@ -17,6 +17,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from ..conventions import Convention
 from ..errors import DamperlabError
 from ..plotting import plot_cycles
 from ..results import Result
@@ -162,7 +163,7 @@ class Processed(Result):
         """The columns of :meth:`to_csv` (``damperlab process --out``), thesis convention."""
         return self.columns()
 
-    def plot(self, fig: Any = None, *, title: str = "", convention: str = "thesis") -> Any:
+    def plot(self, fig: Any = None, *, title: str = "", convention: Convention = Convention.THESIS) -> Any:
         """CVP with the quarters of Fig. 2.5 and the force-displacement loop of the averaged cycle (or of the
         filtered record); returns the Figure and writes nothing.
 
@@ -172,7 +173,7 @@ class Processed(Result):
             Figure to draw into (None: a new one).
         title : str
             Title of the figure (default: the record's label).
-        convention : {"thesis", "dyno"}
+        convention : Convention
             Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
         """
         c = self.columns(convention)
@@ -194,13 +195,13 @@ class Processed(Result):
         out["warnings"] = list(self.residual.warnings) + measurement_warnings(m)
         return out
 
-    def columns(self, convention: str = "thesis") -> dict:
+    def columns(self, convention: Convention = Convention.THESIS) -> dict:
         """t_s, x_m, v_mps, F_N of the averaged cycle when averaged, else of the filtered record
         (*convention* 'dyno': F positive in compression).
 
         Parameters
         ----------
-        convention : {"thesis", "dyno"}
+        convention : Convention
             Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
 
         Returns
@@ -219,14 +220,14 @@ class Processed(Result):
             cols["temperature_C"] = self.measurement.temperature
         return cols
 
-    def to_csv(self, path: str | Path, convention: str = "thesis") -> Path:
+    def to_csv(self, path: str | Path, convention: Convention = Convention.THESIS) -> Path:
         """Write :meth:`columns` as a plain CSV and the processing and source metadata into its JSON sidecar.
 
         Parameters
         ----------
         path : str or pathlib.Path
             The CSV file to write (its sidecar is ``<path>.json``).
-        convention : {"thesis", "dyno"}
+        convention : Convention
             Sign of the force written: "thesis" negative in compression (4.5), "dyno" positive (said in the sidecar).
 
         Returns

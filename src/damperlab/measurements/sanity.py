@@ -10,7 +10,7 @@ the file); a force that looks flipped with no convention stated is refused
 called by ``process``, ``pvp``, ``characterise`` and ``compare`` through
 :func:`checked`, and the warnings travel in the record's metadata
 (``warnings``), so every command's JSON summary carries them; ``fit`` keeps its
-stricter checks of :mod:`damperlab.fit.campaign` (it refuses such runs).
+stricter checks of :mod:`damperlab.fit.campaign` (it refuses such runs, with :func:`check_convention`).
 """
 from __future__ import annotations
 
@@ -50,6 +50,33 @@ def clipped_extremes(F: np.ndarray) -> list[tuple[float, int]]:
             if longest >= CLIP_RUN:
                 out.append((extreme, int(longest)))
     return out
+
+
+def check_convention(m: Measurement, name: str) -> None:
+    """Refuse a run recorded with the force or the position in the other sign convention (Section 4.1, (4.5)).
+
+    In damperlab's convention x grows in compression and the load-cell force is
+    negative in compression, so the force while the rod moves in (v > 0) lies
+    below the force while it moves out (v < 0), whatever the gas force. A
+    flipped force or position column reverses that order: the one detection of
+    the readers, :func:`damperlab.measurements.conventions.flipped_sign`. ``fit`` refuses such a run
+    (:mod:`damperlab.fit.campaign`); the other commands refuse a record only when its file states no
+    convention (:func:`checked`).
+
+    Parameters
+    ----------
+    m : Measurement
+        The run: position [m] and force [N].
+    name : str
+        The run's name, for the message.
+    """
+    sides = flipped_sign(m.x, m.F, m.sample_rate)
+    if sides is not None:
+        f_c, f_r = sides
+        raise DamperlabError(f"run {name}: the force while compressing (median {f_c:.0f} N) is above the force while "
+                             f"rebounding ({f_r:.0f} N); damperlab reads x as the compression from full extension "
+                             "and F as negative in compression (Section 4.1, (4.5)), so flip the sign of the force "
+                             "column (or of the position column) of this run")
 
 
 def check_record(m: Measurement) -> None:

@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from ..conventions import Solver
 from ..errors import DamperlabError, LimitWarning, warn
 from ..models import model_of
 from ..solve import default_dt, simulate
@@ -94,7 +95,7 @@ def _non_negative(name: str, value: float) -> float:
 def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
                force_noise_N: float = DEFAULT_FORCE_NOISE_N, position_noise_m: float = DEFAULT_POSITION_NOISE_M,
                disturbance=None, seed: int | None = 0, dt: float | None = None,
-               solver: str = "rk4") -> Measurement:
+               solver: Solver = Solver.RK4) -> Measurement:
     """A rig-like :class:`Measurement` of the model *params* under *excitation*.
 
     *disturbance*: None, True (25 N at 5 Hz), an amplitude [N] at 5 Hz or a
@@ -119,8 +120,8 @@ def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
         Seed of the noise (None: fresh each time).
     dt : float, optional
         Step of the model [s] (None: the model's default step).
-    solver : str
-        Integrator of :func:`damperlab.simulate` (e.g. "rk4").
+    solver : Solver
+        Integrator of :func:`damperlab.simulate` ("rk4" or "rosenbrock").
     """
 
     def settings_of(p) -> dict[str, int]:

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import Convention
 from ..errors import DamperlabError
 from ..outputs import (
     SIDECAR_KEY,
@@ -347,13 +348,13 @@ def write_table(path: str | Path, columns: Mapping[str, np.ndarray], metadata: M
     return path
 
 
-def convention_keys(convention: str) -> dict[str, str]:
+def convention_keys(convention: Convention) -> dict[str, str]:
     """The sidecar keys that say in which sign a table's forces are: ``force_positive`` (what the readers
     apply, e.g. :func:`damperlab.design.search.load_target`) and ``convention`` in words.
 
     Parameters
     ----------
-    convention : {"thesis", "dyno"}
+    convention : Convention
         "thesis": negative in compression (4.5); "dyno": positive in compression.
     """
     return {"force_positive": "rebound" if force_sign(convention) > 0 else "compression",
