@@ -13,6 +13,7 @@ CLI, the reports and the characteristics need.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from pathlib import Path
 from typing import Any
@@ -131,8 +132,6 @@ class Processed(Result):
     ----------
     measurement : Measurement
         The raw record.
-    residual : ResidualAnalysis
-        The residual analysis of its force.
     record : FilteredRecord
         The filtered record.
     average : CycleAverage, optional
@@ -141,13 +140,30 @@ class Processed(Result):
         "automatic (residual analysis)" or "given".
     not_averaged : str, optional
         Why the record was not averaged (None: averaged, or not asked to be).
+    orders : tuple of int, optional
+        Further filter orders of the residual analysis's figure.
+    analysis : ResidualAnalysis, optional
+        The residual analysis that chose the cut-off (None: the cut-off was given; :attr:`residual` runs it
+        when it is first asked for).
     """
     measurement: Measurement
-    residual: ResidualAnalysis
     record: FilteredRecord
     average: CycleAverage | None
     cutoff_source: str                # "automatic (residual analysis)" or "given"
     not_averaged: str | None = None
+    orders: tuple[int, ...] | None = None
+    analysis: ResidualAnalysis | None = dataclasses.field(default=None, repr=False)
+
+    @functools.cached_property
+    def residual(self) -> ResidualAnalysis:
+        """Winter's residual analysis of the force (3.1) at the record's cut-off and order: the one that chose an
+        automatic cut-off, else run when first asked for (about 200 filter runs that a given cut-off does not need
+        to filter the record; the summary, the reports and the figures ask for it)."""
+        if self.analysis is not None:
+            return self.analysis
+        m = self.measurement
+        return residual_analysis(m.F, m.sample_rate, order=self.record.order, cutoff_hz=self.record.cutoff_hz,
+                                 orders=self.orders)
 
     @property
     def cycle(self):
@@ -282,6 +298,9 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
     again; with the cut-off "auto" (or *cutoff_is_default*) it is not filtered
     again either (its metadata say how it was), a cut-off given filters it as
     one period.
+    A cut-off given is the one filter run: the residual analysis (the residual
+    curve and the noise figures at that cut-off, about 200 filter runs) runs only
+    when :attr:`Processed.residual` is first asked for (the summary, the reports).
 
     Parameters
     ----------
@@ -314,36 +333,37 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
         raise DamperlabError(f"cut-off {cutoff!r} must be 'auto' or a frequency in Hz")
     keep = (cutoff == "auto" or cutoff_is_default) and position_cutoff_hz is None
     before = one.record(m) if one is not None and keep else None
+    ra: ResidualAnalysis | None = None          # a given cut-off filters once: the analysis waits until asked for
     if before is not None:
         # an averaged cycle was filtered before it was averaged: not filtered a second time
-        ra = residual_analysis(m.F, fs, order=before.order, cutoff_hz=before.cutoff_hz, orders=orders)
         source = "as filtered before it was averaged (the file's metadata)"
         rec = before
     else:
         if isinstance(cutoff, str):
             ra = residual_analysis(m.F, fs, order=order, orders=orders)
+            fc = ra.cutoff_hz
             source = "automatic (residual analysis)"
         else:
-            ra = residual_analysis(m.F, fs, order=order, cutoff_hz=float(cutoff), orders=orders)
+            fc = float(cutoff)
             source = "given"
-        rec = filter_record(m.t, m.x, m.F, ra.cutoff_hz, order, position_cutoff_hz=position_cutoff_hz,
+        rec = filter_record(m.t, m.x, m.F, fc, order, position_cutoff_hz=position_cutoff_hz,
                             periodic=one is not None)
+    done = functools.partial(Processed, m, rec, orders=orders, analysis=ra)
     if one is not None and average is not False:
         # one periodic cycle averaged before: taken as it is (not averaged again, no cycles added)
-        return Processed(m, ra, rec, as_one_cycle(rec.t, rec.x, rec.F, one.freq, one.n_avg,
-                                                  temperature=m.temperature), source)
+        return done(as_one_cycle(rec.t, rec.x, rec.F, one.freq, one.n_avg, temperature=m.temperature), source)
     if average is False:
         if n_cycles is not None or freq is not None:
             raise DamperlabError("the number of cycles and the frequency locate the cycles to average; give "
                                  "neither to keep the filtered record unaveraged")
-        return Processed(m, ra, rec, None, source)
+        return done(None, source)
     f = freq if freq is not None else m.excitation_frequency()
     try:
         avg = average_cycles(rec.t, rec.x, rec.F, freq=f, n_cycles=n_cycles, temperature=m.temperature)
     except DamperlabError as exc:
         if average or n_cycles is not None or freq is not None:
             raise
-        return Processed(m, ra, rec, None, source, not_averaged=f"{exc}; the filtered record is written")
+        return done(None, source, not_averaged=f"{exc}; the filtered record is written")
     if freq is None and f is not None:
         avg = dataclasses.replace(avg, freq_source="from the file's metadata")
-    return Processed(m, ra, rec, avg, source)
+    return done(avg, source)

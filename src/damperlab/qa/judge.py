@@ -32,10 +32,9 @@ import numpy as np
 
 from ..analysis.characteristics import pvp_from_cycles
 from ..errors import DamperlabError, DamperlabWarning
-from ..measurements.averaging import average_cycles
 from ..measurements.channels import ReadOptions
 from ..measurements.conventions import static_gas_force
-from ..measurements.filtering import THESIS_ORDER, filter_record
+from ..measurements.filtering import THESIS_ORDER
 from ..measurements.measurement import Measurement, load_measurement
 from ..measurements.processing import process_measurement
 from ..measurements.sanity import checked
@@ -287,19 +286,13 @@ def cycle_points(m: Measurement, cycles: int, gas: Gas, *, cutoff: float | str =
     if not isinstance(c, str) and c >= 0.45 * m.sample_rate:
         c = "auto"
     try:
-        if isinstance(c, str):
-            p = process_measurement(m, cutoff=c, order=order, n_cycles=cycles, average=True)
-            assert p.average is not None
-            avg = p.average
-        else:
-            # the filter and the averaging of process_measurement, without its residual analysis: with the cut-off
-            # given it only reports the residual curve (200 filter runs, 98 % of the time of a run)
-            rec = filter_record(m.t, m.x, m.F, float(c), order)
-            avg = average_cycles(rec.t, rec.x, rec.F, freq=m.excitation_frequency(), n_cycles=cycles,
-                                 temperature=m.temperature)
+        # a cut-off given filters once: the residual analysis is not asked for here
+        p = process_measurement(m, cutoff=c, order=order, n_cycles=cycles, average=True)
     except DamperlabError as exc:
         msg = str(exc)
         raise DamperlabError(msg if msg.startswith(m.label) else f"{m.label}: {msg}") from None
+    avg = p.average
+    assert avg is not None                      # average=True: averaged, or refused
     amp = 0.5 * float(np.ptp(avg.x))
     pvp = pvp_from_cycles([(avg.v, avg.F)], freqs=[avg.freq], amplitude=amp)
     F_gas = static_gas_force(avg.x, avg.F) if gas is Gas.SUBTRACT else 0.0
