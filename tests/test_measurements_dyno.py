@@ -570,13 +570,16 @@ def test_long_record_processed_in_bounded_memory(monkeypatch):
     measures the 10-million-row file: see the README)."""
     import tracemalloc
     import damperlab.measurements.averaging as averaging
+    import damperlab.measurements.cycle_table as cycle_table
+    import damperlab.measurements.cycles as cycles
     import damperlab.measurements.filtering as filtering
     import importlib
     residual_module = importlib.import_module("damperlab.measurements.residual")   # (damperlab.measurements.residual is a function)
     n, fs, f0, A = 2_500_000, 10_000.0, 2.0, 0.019
     # the working blocks in the proportion they have to a 10-million-row record (a quarter of it here)
     monkeypatch.setattr(filtering, "BLOCK", filtering.BLOCK // 4)
-    monkeypatch.setattr(averaging, "BLOCK", averaging.BLOCK // 4)
+    for module in (averaging, cycles, cycle_table):             # the cycle finding, the table and the averaging
+        monkeypatch.setattr(module, "BLOCK", module.BLOCK // 4)
     monkeypatch.setattr(residual_module, "MAX_ANALYSIS_SAMPLES", residual_module.MAX_ANALYSIS_SAMPLES // 4)
     tracemalloc.start()
     try:

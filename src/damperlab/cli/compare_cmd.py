@@ -46,7 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis.metrics import compare_with_model
-    from ..measurements.averaging import estimate_frequency
+    from ..measurements.cycles import estimate_frequency
     from ..measurements.processing import averaged_cycle, measurement_warnings
     from ..measurements.residual import residual_analysis
     from ..plotting import plot_comparisons, plot_enrms_vs_frequency, save

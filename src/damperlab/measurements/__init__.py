@@ -5,7 +5,8 @@ Pipeline: :class:`Measurement` (read/validate a CSV) -> :func:`residual_analysis
 the filtered position) -> :func:`average_cycles` (3.4.2); :func:`process_measurement`
 runs the chain. :func:`synthesize` makes rig-like records from a model run.
 """
-from .averaging import CycleAverage, average_cycles, estimate_frequency
+from .averaging import CycleAverage, average_cycles
+from .cycles import estimate_frequency
 from .filtering import (
     THESIS_CUTOFF_HZ,
     THESIS_ORDER,

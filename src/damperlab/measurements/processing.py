@@ -282,7 +282,7 @@ def process_measurement(m: Measurement, *, cutoff: float | str = "auto", order: 
     """Filter *m* (cut-off ``"auto"`` from the residual analysis of the force, or in Hz) and average its cycles.
 
     By default (*average* None) a periodic record is averaged over every
-    complete cycle after the start-up one (:func:`~damperlab.measurements.averaging.default_first`),
+    complete cycle after the start-up one (:func:`~damperlab.measurements.cycle_table.default_first`),
     as Section 3.4.2 processes every rig record; a record whose cycles cannot be
     averaged (not periodic, no complete cycle) keeps the filtered record, and
     ``not_averaged`` (``summary()["not_averaged"]``) says why. *average* True (or

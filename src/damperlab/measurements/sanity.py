@@ -19,9 +19,9 @@ import math
 import numpy as np
 
 from ..errors import DamperlabError, MeasurementWarning, warn
-from .averaging import estimate_frequency
 from .channels import SIGN_UNSTATED
 from .conventions import flipped_sign
+from .cycles import estimate_frequency
 from .measurement import Measurement
 
 #: a position whose 1st-99th percentile range is below this does not move (LVDT noise is ~20 um RMS)
@@ -264,5 +264,5 @@ def check_trajectory_cycles(label: str, x: np.ndarray, command: str) -> None:
                              "transient, so one cycle gives a number without meaning)")
 
 
-__all__ = ["check_record", "record_warnings", "checked", "check_cycles", "check_trajectory_cycles", "reversals",
+__all__ = ["check_record", "check_convention", "record_warnings", "checked", "check_cycles", "check_trajectory_cycles", "reversals",
            "MIN_TRAVEL_M", "MAX_FORCE_N"]
