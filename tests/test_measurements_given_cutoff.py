@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from damperlab.analysis.characteristics import pvp_from_cycles
+from damperlab.conventions import Direction
 from damperlab.measurements import filtering, processing
 from damperlab.measurements.averaging import average_cycles
 from damperlab.measurements.conventions import static_gas_force
@@ -18,7 +19,7 @@ from damperlab.measurements.residual import residual_analysis
 from damperlab.params import load_damper
 from damperlab.qa import synthetic as S
 from damperlab.qa.judge import CUTOFF_HZ, cycle_points
-from damperlab.qa.spec import Direction, Gas
+from damperlab.qa.spec import Gas
 
 # damperlab.measurements.residual is also the name of a function of the package: the module by its full name
 residual_module = importlib.import_module("damperlab.measurements.residual")

@@ -13,9 +13,10 @@ import pytest
 from _badinput import assert_refused, cli, sha
 from _qa_batch import AMPLITUDE, N_PARTS, VELOCITIES, make_batch, nominal
 
+from damperlab.conventions import Direction
 from damperlab.qa import synthetic as S
 from damperlab.qa.judge import judge_batch, judge_point
-from damperlab.qa.spec import Direction, Gas, Target, load_spec, parse_spec
+from damperlab.qa.spec import Gas, Target, load_spec, parse_spec
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,9 @@ import tomllib
 import pytest
 from _badinput import assert_refused, cli, sha
 
+from damperlab.conventions import Direction
 from damperlab.errors import DamperlabError
-from damperlab.qa.spec import Direction, Gas, Repeats, load_spec, parse_spec
+from damperlab.qa.spec import Gas, Repeats, load_spec, parse_spec
 
 SPEC = """
 [spec]

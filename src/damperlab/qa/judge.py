@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.characteristics import pvp_from_cycles
+from ..conventions import Direction
 from ..errors import DamperlabError, DamperlabWarning
 from ..measurements.channels import ReadOptions
 from ..measurements.conventions import static_gas_force
@@ -39,7 +40,7 @@ from ..measurements.measurement import Measurement, load_measurement
 from ..measurements.processing import process_measurement
 from ..measurements.sanity import checked
 from .parts import SERIAL_KEY, RunRef, expand_parts, serial_of
-from .spec import Direction, Gas, Repeats, Spec, Target
+from .spec import STROKES, Gas, Repeats, Spec, Target
 from .stats import Capability, batch_yield, capability
 
 #: the cut-off of ``damperlab pvp`` (the thesis' 220 Hz, Section 3.4.1); a record sampled too slowly for it is
@@ -493,7 +494,7 @@ def plot_data(result: BatchResult) -> tuple[dict[str, dict[str, list[float]]], l
     """
     spec = result.spec
     bands: dict[str, dict[str, list[float]]] = {}
-    for d in Direction:
+    for d in STROKES:
         ts = sorted((t for t in spec.targets if t.direction is d), key=lambda t: t.v_mps)
         if not ts:
             continue

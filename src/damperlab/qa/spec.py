@@ -45,14 +45,12 @@ from typing import Any
 
 import numpy as np
 
+from ..conventions import Direction
 from ..errors import DamperlabError
 from ..units import parse_quantity
 
-
-class Direction(enum.StrEnum):
-    """The stroke a target judges."""
-    REBOUND = "rebound"
-    COMPRESSION = "compression"
+#: the strokes a target judges, in the order a spec lists them (rebound first, as OEM specs do)
+STROKES = (Direction.REBOUND, Direction.COMPRESSION)
 
 
 class Gas(enum.StrEnum):
@@ -253,12 +251,12 @@ def _number(src: str, key: str, v: Any, *, positive: bool = False) -> float:
     return f
 
 
-def _choice(src: str, key: str, v: Any, kind: type[enum.StrEnum]) -> Any:
+def _choice(src: str, key: str, v: Any, kind: type[enum.StrEnum], order: Any = None) -> Any:
     try:
         return kind(v)
     except ValueError:
         raise DamperlabError(f"{src}: {key} = {v!r} is not known; choose one of "
-                             f"{', '.join(repr(str(m)) for m in kind)}") from None
+                             f"{', '.join(repr(str(m)) for m in (order or kind))}") from None
 
 
 def _unknown(src: str, where: str, table: Mapping[str, Any], allowed: set[str]) -> None:
@@ -308,7 +306,7 @@ def _tables(src: str, name: str, rows: Any, allowed: Any) -> list[tuple[str, dic
         for k in ("direction", "v_mps", "F_N"):
             if k not in row:
                 raise DamperlabError(f"{src}: {key}.{k} is missing")
-        out.append((key, row, _choice(src, f"{key}.direction", row["direction"], Direction)))
+        out.append((key, row, _choice(src, f"{key}.direction", row["direction"], Direction, STROKES)))
     return out
 
 
@@ -484,7 +482,7 @@ def spec_from_pvp(name: str, amplitude_m: float, pvp_points: Sequence[tuple[str,
     if band:
         head["velocities"] = list(velocities or [])
         doc["band"] = []
-        for d in Direction:
+        for d in STROKES:
             pts = sorted((v, F) for dd, v, F in pvp_points if dd == d)
             doc["band"].append({"direction": str(d), "v_mps": [float(f"{v:.6g}") for v, _ in pts],
                                 "F_N": [float(f"{F:.6g}") for _, F in pts], "tol_rel": tols[d]})
