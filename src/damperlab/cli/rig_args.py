@@ -5,6 +5,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from ..conventions import Convention, choose
 from ..errors import DamperlabError
 from ..outputs import check_sidecar, write_columns, write_sidecar
 from ..units import parse_quantity
@@ -77,8 +78,8 @@ def expand_inputs(paths: list[str], args: argparse.Namespace) -> list[str]:
     return out
 
 
-def convention(args: argparse.Namespace) -> str:
-    return getattr(args, "convention", "thesis") or "thesis"
+def convention(args: argparse.Namespace) -> Convention:
+    return choose(Convention, getattr(args, "convention", "thesis") or "thesis", "--convention")
 
 
 def gas_request(args: argparse.Namespace) -> tuple[bool, float | None]:
