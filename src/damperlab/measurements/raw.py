@@ -10,6 +10,7 @@ message), and the metadata the file carries. The readers, one module per format 
 from __future__ import annotations
 
 import dataclasses
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -107,3 +108,38 @@ def coerce_value(value: str) -> Any:
     if text.lower() in ("true", "false"):
         return text.lower() == "true"
     return coerce_number(text)
+
+
+_META = re.compile(r"^\s*#\s*(?P<key>[^:]+?)\s*:\s*(?P<val>.*?)\s*$")
+
+
+def metadata_line(line: str) -> tuple[str, Any] | None:
+    """``'# damper: tfx-baseline'`` -> ``('damper', 'tfx-baseline')``, the value coerced (:func:`coerce_value`);
+    None for a line that is not a ``# key: value`` line.
+
+    Parameters
+    ----------
+    line : str
+        One line of a text file.
+    """
+    m = _META.match(line)
+    return (m.group("key").strip(), coerce_value(m.group("val"))) if m else None
+
+
+def metadata_header(lines: list[str]) -> tuple[dict[str, Any], int]:
+    """The metadata of the ``# key: value`` lines at the top of a CSV (comment and blank lines between them
+    skipped), and the index of the first other line (the column header, or what stands above it).
+
+    Parameters
+    ----------
+    lines : list of str
+        The file's first lines.
+    """
+    meta: dict[str, Any] = {}
+    i = 0
+    while i < len(lines) and (lines[i].lstrip().startswith("#") or not lines[i].strip()):
+        kv = metadata_line(lines[i])
+        if kv is not None:
+            meta[kv[0]] = kv[1]
+        i += 1
+    return meta, i

@@ -15,12 +15,22 @@ import io
 import re
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ..errors import DamperlabError
-from .raw import CHUNK_ROWS, DATETIME, NUMBER, SNIFF_LINES, TEXT, RawTable, coerce_value, too_many
+from .raw import (
+    CHUNK_ROWS,
+    DATETIME,
+    NUMBER,
+    SNIFF_LINES,
+    TEXT,
+    RawTable,
+    coerce_value,
+    metadata_header,
+    metadata_line,
+    too_many,
+)
 
 # ---- CSV and text -------------------------------------------------------------------------------
 
@@ -28,7 +38,6 @@ _DATETIME = re.compile(r"^\d{4}-\d{2}-\d{2}[ T]\d{1,2}:\d{2}(:\d{2}(\.\d+)?)?([+
 _CLOCK = re.compile(r"^\d{1,2}:\d{2}:\d{2}(\.\d+)?$")
 _NUM_POINT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 _NUM_COMMA = re.compile(r"^[-+]?(\d+,?\d*|,\d+)([eE][-+]?\d+)?$")
-_META = re.compile(r"^\s*#\s*(?P<key>[^:]+?)\s*:\s*(?P<val>.*?)\s*$")
 
 def _open_text(path: Path) -> io.TextIOBase:
     with open(path, "rb") as fh:
@@ -119,13 +128,7 @@ def read_csv(path: Path, sep: str | None, decimal: str | None, max_rows: int) ->
 
     label = str(path)
     lines = _head_lines(path, SNIFF_LINES)
-    meta: dict[str, Any] = {}
-    i = 0
-    while i < len(lines) and (lines[i].lstrip().startswith("#") or not lines[i].strip()):
-        m = _META.match(lines[i])
-        if m:
-            meta[m.group("key").strip()] = coerce_value(m.group("val"))
-        i += 1
+    meta, i = metadata_header(lines)
     if i >= len(lines):
         raise DamperlabError(f"{label}: no header row (expected e.g. 't_s,x_m,F_N')")
     # a file of a header with no data under it: say so rather than 'no header'
@@ -135,9 +138,9 @@ def read_csv(path: Path, sep: str | None, decimal: str | None, max_rows: int) ->
     s, dec, h = _find_layout(lines, i, label, sep, decimal)
     preamble = []
     for ln in lines[i:h]:
-        m = _META.match(ln)
-        if m:
-            meta[m.group("key").strip()] = coerce_value(m.group("val"))
+        kv = metadata_line(ln)
+        if kv is not None:
+            meta[kv[0]] = kv[1]
             continue
         if not ln.strip():
             continue

@@ -46,7 +46,7 @@ from ..outputs import (
 )
 from ..units import dimension_of, to_si
 from .conventions import describe, force_sign
-from .raw import coerce_value
+from .raw import metadata_header
 
 
 @dataclasses.dataclass(frozen=True)
@@ -224,14 +224,7 @@ def read_table(path: str | Path, spec: Mapping[str, Column]) -> Table:
     except (OSError, UnicodeDecodeError) as exc:
         raise DamperlabError(f"{label}: cannot be read as a text file ({exc})") from None
     lines = text.splitlines()
-    meta: dict[str, Any] = {}
-    i = 0
-    while i < len(lines) and (lines[i].lstrip().startswith("#") or not lines[i].strip()):
-        body = lines[i].lstrip()[1:].strip() if lines[i].strip() else ""
-        if ":" in body:
-            key, _, val = body.partition(":")
-            meta[key.strip()] = coerce_value(val)
-        i += 1
+    meta, i = metadata_header(lines)
     if i >= len(lines):
         raise DamperlabError(f"{label}: no header row (expected e.g. 't_s,x_m,F_N')")
     header_line = i + 1
