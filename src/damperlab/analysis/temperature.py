@@ -1,6 +1,6 @@
 """Per-cycle figures against temperature: peak forces and energy per cycle (6.20) as the damper warms.
 
-The cycle table of :class:`damperlab.measurements.averaging.CycleTable` holds, for each
+The cycle table of :class:`damperlab.measurements.cycle_table.CycleTable` holds, for each
 complete cycle, the mean housing temperature, the compression and rebound
 peak forces and the energy dissipated; these are written by ``--cycles-out``
 and drawn here. The hotter oil is thinner and the gas charge's pressure rises

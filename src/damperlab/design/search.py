@@ -130,7 +130,7 @@ def _numbers(col: np.ndarray, p: Path, name: str) -> np.ndarray:
 
 def _sidecar_keys(p: Path) -> dict[str, Any]:
     """The keys of the target's sidecar ``<file>.json`` (the table's by its name, as the measurement reader takes
-    it: :func:`damperlab.measurements.measurement.sidecar_of`)."""
+    it: :func:`damperlab.measurements.tables.sidecar_of`)."""
     doc = read_sidecar(sidecar_path(p))
     return doc if isinstance(doc, dict) else {}
 

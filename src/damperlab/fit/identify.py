@@ -4,7 +4,7 @@ Chapter 5 estimates four loss coefficients of a damper whose geometry is known (
 type, the bore, rod, stroke and gas charge and the settings on the file names are known; the rest of the
 type's parameter set is replaced by *effective* values (:mod:`damperlab.fit.effective`) fitted to the runs:
 
-1. the runs are read with a dyno profile (:func:`damperlab.measurements.channels.load_measurement`); each run's own
+1. the runs are read with a dyno profile (:func:`damperlab.measurements.measurement.load_measurement`); each run's own
    settings (gas charge, clicks) come from its metadata (:func:`damperlab.measurements.settings.params_for_run`);
    runs matching a ``hold_out`` glob never enter the fit;
 2. initial guess: a lumped digressive CVP, F_d = c |v|^b per direction (b < 1: digressive), is fitted to the
