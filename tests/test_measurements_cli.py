@@ -12,7 +12,7 @@ from damperlab.analysis import LookupTable
 from damperlab.cli import main
 from damperlab.excitation import Sine
 from damperlab.measurements import Measurement, lowpass, synthesize
-from damperlab.measurements.synthetic import DEFAULT_FORCE_NOISE_N
+from damperlab.measurements.acquisition import DEFAULT_FORCE_NOISE_N
 from damperlab.solve import simulate
 
 

@@ -5,7 +5,7 @@ import argparse
 
 from ..errors import DamperlabError
 from ..fit.synth import standard_design, write_campaign
-from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N
+from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N
 from ..units import parse_quantity
 from .common import add_damper_args, damper_from_args, emit_json, parse_seed
 

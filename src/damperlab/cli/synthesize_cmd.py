@@ -16,7 +16,7 @@ MAX_CYCLES = 10_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+    from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
 
     p = sub.add_parser("synthesize", help="write a synthetic rig measurement (model + sensor noise) of a sine test",
                        description="Drive the damper model with a sine and write what the TU/e rig would record: "

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from ..excitation import Sine, Triangle
 from ..measurements import synthesize
-from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
 from .campaign import write_manifest
 
 #: a triangle's amplitude: long enough for about 0.3 s of constant speed per direction, at most 30 mm

@@ -20,10 +20,18 @@ from .filtering import (
 from .measurement import Measurement
 from .processing import Processed, process_measurement
 from .residual import ResidualAnalysis, residual, residual_analysis
-from .synthetic import Disturbance, synthesize
 from .tables import read_table, write_table
 
 __all__ = ["Measurement", "read_table", "write_table", "lowpass", "derivative", "noise_gains", "filter_record",
            "filter_measurement", "FilteredRecord", "THESIS_CUTOFF_HZ", "THESIS_ORDER", "residual",
            "residual_analysis", "ResidualAnalysis", "average_cycles", "estimate_frequency", "CycleAverage",
            "process_measurement", "Processed", "synthesize", "Disturbance"]
+
+
+def __getattr__(name: str):
+    # the synthetic rig runs the model (damperlab.solve, numba): loaded when first asked for, so that reading
+    # and processing records (and the commands' --help) do not compile or import the solver
+    if name in ("synthesize", "Disturbance"):
+        from . import synthetic
+        return getattr(synthetic, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

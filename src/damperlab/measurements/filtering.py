@@ -16,7 +16,6 @@ import dataclasses
 import functools
 
 import numpy as np
-from scipy import signal
 
 from ..errors import DamperlabError
 
@@ -27,6 +26,7 @@ THESIS_CUTOFF_HZ = 220.0
 
 def butter_sos(order: int, cutoff_hz: float, sample_rate: float) -> np.ndarray:
     """Second-order sections of a digital Butterworth low-pass of *order* at *cutoff_hz*."""
+    from scipy import signal  # scipy: loaded where a record is filtered, not by the commands' --help
     if isinstance(order, bool) or int(order) != order or order < 1:
         raise DamperlabError(f"filter order {order!r} must be a whole number of at least 1")
     if order > 20:
@@ -65,6 +65,7 @@ def lowpass(y: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = TH
     numpy.ndarray
         The filtered signal, in the unit of *y*.
     """
+    from scipy import signal  # scipy: loaded where a record is filtered, not by the commands' --help
     sos = butter_sos(order, cutoff_hz, sample_rate)
     y = np.asarray(y, dtype=float)
     padlen = 3 * (2 * len(sos) + 1)
@@ -80,6 +81,7 @@ def lowpass(y: np.ndarray, sample_rate: float, cutoff_hz: float, order: int = TH
 def sosfiltfilt_lean(sos: np.ndarray, y: np.ndarray, padlen: int, block: int = BLOCK) -> np.ndarray:
     """``scipy.signal.sosfiltfilt(sos, y)`` (odd padding of *padlen*) with one output array as the only
     full-length allocation: forward and backward passes run in blocks, the state carried by ``zi``."""
+    from scipy import signal  # scipy: loaded where a record is filtered, not by the commands' --help
     n = y.size
     zi0 = signal.sosfilt_zi(sos)                                  # (sections, 2)
     left = 2.0 * y[0] - y[padlen:0:-1]                            # odd extension, as sosfiltfilt pads
@@ -155,6 +157,7 @@ def noise_gains(order: int, cutoff_hz: float, sample_rate: float, n_freq: int = 
     (float, float)
         RMS gains (dimensionless) of the noise passed by the filter and of the noise it removes.
     """
+    from scipy import signal  # scipy: loaded where a record is filtered, not by the commands' --help
     sos = butter_sos(order, cutoff_hz, sample_rate)
     _, h = signal.sosfreqz(sos, worN=n_freq, fs=sample_rate)
     h2 = np.abs(h) ** 2

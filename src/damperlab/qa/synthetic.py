@@ -19,8 +19,9 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Sine
+from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M
 from ..measurements.measurement import Measurement
-from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, synthesize
+from ..measurements.synthetic import synthesize
 from ..measurements.tables import write_table
 from ..params import DamperParams
 from .judge import RunPoint, cycle_points

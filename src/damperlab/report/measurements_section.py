@@ -20,10 +20,11 @@ from ..analysis.characteristics import (
     pvp_from_model,
 )
 from ..analysis.metrics import compare_with_model
+from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
 from ..measurements.filtering import THESIS_CUTOFF_HZ, THESIS_ORDER
 from ..measurements.processing import Processed, process_measurement
 from ..measurements.residual import residual_analysis
-from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE, synthesize
+from ..measurements.synthetic import synthesize
 from ..plotting import force_label, plot_cycles, plot_enrms_vs_frequency, plot_pvp, pyplot, save, settings_line
 from .html import Report
 
