@@ -70,7 +70,7 @@ def _help(command: str, option: str, *path: str) -> str:
 def test_the_defaults_written_in_the_help_are_those_the_commands_take():
     from damperlab.analysis.metrics import POSITION_CUTOFF_HZ
     from damperlab.measurements.filtering import THESIS_ORDER
-    from damperlab.measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+    from damperlab.measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
     from damperlab.solve import DEFAULT_DT
 
     assert f"{DEFAULT_DT:g} s for the thesis' damper" in _help("simulate", "--dt")

@@ -15,7 +15,7 @@ from damperlab.cli import main
 from damperlab.errors import DamperlabError
 from damperlab.measurements import Measurement, process_measurement
 from damperlab.measurements.averaging import average_cycles
-from damperlab.measurements.channels import load_measurement
+from damperlab.measurements.measurement import load_measurement
 from damperlab.measurements.conventions import static_gas_force
 from damperlab.measurements.crankdyno import HEADER, generate, generate_folder, peak_speed_factor, slider_crank
 
@@ -261,10 +261,10 @@ def _to_decimal_comma(text: str) -> str:
 
 
 def test_chunked_reading_matches_one_read(crank, monkeypatch):
-    import damperlab.measurements.readers as readers
+    import damperlab.measurements.read_text as read_text
     run, _ = crank
     whole = Measurement.from_file(run.path, profile=CRANK)
-    monkeypatch.setattr(readers, "CHUNK_ROWS", 257)             # many chunks, the last one short
+    monkeypatch.setattr(read_text, "CHUNK_ROWS", 257)             # many chunks, the last one short
     parts = Measurement.from_file(run.path, profile=CRANK)
     for a, b in ((whole.t, parts.t), (whole.x, parts.x), (whole.F, parts.F), (whole.temperature, parts.temperature)):
         np.testing.assert_array_equal(a, b)
@@ -570,13 +570,16 @@ def test_long_record_processed_in_bounded_memory(monkeypatch):
     measures the 10-million-row file: see the README)."""
     import tracemalloc
     import damperlab.measurements.averaging as averaging
+    import damperlab.measurements.cycle_table as cycle_table
+    import damperlab.measurements.cycles as cycles
     import damperlab.measurements.filtering as filtering
     import importlib
     residual_module = importlib.import_module("damperlab.measurements.residual")   # (damperlab.measurements.residual is a function)
     n, fs, f0, A = 2_500_000, 10_000.0, 2.0, 0.019
     # the working blocks in the proportion they have to a 10-million-row record (a quarter of it here)
     monkeypatch.setattr(filtering, "BLOCK", filtering.BLOCK // 4)
-    monkeypatch.setattr(averaging, "BLOCK", averaging.BLOCK // 4)
+    for module in (averaging, cycles, cycle_table):             # the cycle finding, the table and the averaging
+        monkeypatch.setattr(module, "BLOCK", module.BLOCK // 4)
     monkeypatch.setattr(residual_module, "MAX_ANALYSIS_SAMPLES", residual_module.MAX_ANALYSIS_SAMPLES // 4)
     tracemalloc.start()
     try:

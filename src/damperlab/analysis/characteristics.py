@@ -28,8 +28,8 @@ from ..conventions import Convention
 from ..errors import DamperlabError, MeasurementWarning, warn
 from ..excitation import Sine
 from ..measurements.conventions import force_sign
-from ..measurements.measurement import Column, convention_keys, read_table, write_table
 from ..measurements.processing import process_measurement
+from ..measurements.tables import Column, convention_keys, read_table, write_table
 from ..outputs import TABLE_SUFFIXES, check_format, check_sidecar, write_columns, write_sidecar
 from ..params.damper import default_amplitude
 from ..plotting import axes, plot_cvp, plot_pvp

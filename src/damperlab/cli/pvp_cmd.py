@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..conventions import Convention
 from ..errors import DamperlabError
 from ..params.damper import default_amplitude
 from ..plotting import check_figure_path
@@ -128,8 +129,8 @@ def _finish_variants(args, variants, pvps) -> int:
     return 0
 
 
-def _convention_keys(conv: str) -> dict:
-    from ..measurements.measurement import convention_keys
+def _convention_keys(conv: Convention) -> dict:
+    from ..measurements.tables import convention_keys
     return convention_keys(conv)
 
 

@@ -29,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..fit.synth import standard_design, write_campaign
-    from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N
+    from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N
     params = damper_from_args(args)
     noise = DEFAULT_FORCE_NOISE_N if args.force_noise is None else \
         parse_quantity(args.force_noise, name="--force-noise", expected="force", default_unit="N")

@@ -40,12 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..excitation import Sine
-    from ..measurements.synthetic import (
-        DEFAULT_FORCE_NOISE_N,
-        DEFAULT_POSITION_NOISE_M,
-        DEFAULT_SAMPLE_RATE,
-        synthesize,
-    )
+    from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+    from ..measurements.synthetic import synthesize
 
     params = damper_from_args(args)
     f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")

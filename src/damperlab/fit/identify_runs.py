@@ -16,9 +16,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from ..measurements.channels import ReadOptions, load_measurement
+from ..measurements.channels import ReadOptions
+from ..measurements.measurement import load_measurement
 from ..measurements.profiles import check_quantities_mapped, load_profile
-from ..measurements.readers import ALL_SUFFIXES
+from ..measurements.raw import ALL_SUFFIXES
 
 #: position low-pass of the fit: the crank's motion holds nothing above its second harmonic (< 10 Hz)
 POSITION_CUTOFF_HZ = 20.0

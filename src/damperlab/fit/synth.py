@@ -29,7 +29,7 @@ from pathlib import Path
 
 from ..excitation import Sine, Triangle
 from ..measurements import synthesize
-from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
 from ..outputs import atomic_folder
 from .campaign import write_manifest
 

@@ -5,7 +5,8 @@ Pipeline: :class:`Measurement` (read/validate a CSV) -> :func:`residual_analysis
 the filtered position) -> :func:`average_cycles` (3.4.2); :func:`process_measurement`
 runs the chain. :func:`synthesize` makes rig-like records from a model run.
 """
-from .averaging import CycleAverage, average_cycles, estimate_frequency
+from .averaging import CycleAverage, average_cycles
+from .cycles import estimate_frequency
 from .filtering import (
     THESIS_CUTOFF_HZ,
     THESIS_ORDER,
@@ -16,12 +17,21 @@ from .filtering import (
     lowpass,
     noise_gains,
 )
-from .measurement import Measurement, read_table, write_table
+from .measurement import Measurement
 from .processing import Processed, process_measurement
 from .residual import ResidualAnalysis, residual, residual_analysis
-from .synthetic import Disturbance, synthesize
+from .tables import read_table, write_table
 
 __all__ = ["Measurement", "read_table", "write_table", "lowpass", "derivative", "noise_gains", "filter_record",
            "filter_measurement", "FilteredRecord", "THESIS_CUTOFF_HZ", "THESIS_ORDER", "residual",
            "residual_analysis", "ResidualAnalysis", "average_cycles", "estimate_frequency", "CycleAverage",
            "process_measurement", "Processed", "synthesize", "Disturbance"]
+
+
+def __getattr__(name: str):
+    # the synthetic rig runs the model (damperlab.solve, numba): loaded when first asked for, so that reading
+    # and processing records (and the commands' --help) do not compile or import the solver
+    if name in ("synthesize", "Disturbance"):
+        from . import synthetic
+        return getattr(synthetic, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

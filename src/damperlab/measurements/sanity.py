@@ -10,7 +10,7 @@ the file); a force that looks flipped with no convention stated is refused
 called by ``process``, ``pvp``, ``characterise`` and ``compare`` through
 :func:`checked`, and the warnings travel in the record's metadata
 (``warnings``), so every command's JSON summary carries them; ``fit`` keeps its
-stricter checks of :mod:`damperlab.fit.campaign` (it refuses such runs).
+stricter checks of :mod:`damperlab.fit.campaign` (it refuses such runs, with :func:`check_convention`).
 """
 from __future__ import annotations
 
@@ -18,9 +18,10 @@ import math
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, MeasurementWarning, warn
 from .channels import SIGN_UNSTATED
 from .conventions import flipped_sign
+from .cycles import estimate_frequency
 from .measurement import Measurement
 
 #: a position whose 1st-99th percentile range is below this does not move (LVDT noise is ~20 um RMS)
@@ -51,6 +52,33 @@ def clipped_extremes(F: np.ndarray) -> list[tuple[float, int]]:
     return out
 
 
+def check_convention(m: Measurement, name: str) -> None:
+    """Refuse a run recorded with the force or the position in the other sign convention (Section 4.1, (4.5)).
+
+    In damperlab's convention x grows in compression and the load-cell force is
+    negative in compression, so the force while the rod moves in (v > 0) lies
+    below the force while it moves out (v < 0), whatever the gas force. A
+    flipped force or position column reverses that order: the one detection of
+    the readers, :func:`damperlab.measurements.conventions.flipped_sign`. ``fit`` refuses such a run
+    (:mod:`damperlab.fit.campaign`); the other commands refuse a record only when its file states no
+    convention (:func:`checked`).
+
+    Parameters
+    ----------
+    m : Measurement
+        The run: position [m] and force [N].
+    name : str
+        The run's name, for the message.
+    """
+    sides = flipped_sign(m.x, m.F, m.sample_rate)
+    if sides is not None:
+        f_c, f_r = sides
+        raise DamperlabError(f"run {name}: the force while compressing (median {f_c:.0f} N) is above the force while "
+                             f"rebounding ({f_r:.0f} N); damperlab reads x as the compression from full extension "
+                             "and F as negative in compression (Section 4.1, (4.5)), so flip the sign of the force "
+                             "column (or of the position column) of this run")
+
+
 def check_record(m: Measurement) -> None:
     """Refuse a record whose results would mean nothing; the message names the file, the value and the rule.
 
@@ -76,7 +104,6 @@ def check_record(m: Measurement) -> None:
                                  "finite number > 0 (correct or remove freq_hz)")
         if freq * m.span < MIN_CYCLES + 0.5:
             return                    # too short to check: refused by the commands that need cycles (check_cycles)
-        from .averaging import estimate_frequency
         try:
             seen = estimate_frequency(m.t, m.x)
         except DamperlabError:
@@ -134,7 +161,6 @@ def checked(m: Measurement, command: str | None = None) -> Measurement:
     command : str, optional
         The command reading it (not used by the checks).
     """
-    from ..errors import MeasurementWarning, warn
     if SIGN_UNSTATED in m.metadata:
         raise DamperlabError(f"{m.label}: {m.metadata[SIGN_UNSTATED]}")
     check_record(m)
@@ -238,5 +264,5 @@ def check_trajectory_cycles(label: str, x: np.ndarray, command: str) -> None:
                              "transient, so one cycle gives a number without meaning)")
 
 
-__all__ = ["check_record", "record_warnings", "checked", "check_cycles", "check_trajectory_cycles", "reversals",
+__all__ = ["check_record", "check_convention", "record_warnings", "checked", "check_cycles", "check_trajectory_cycles", "reversals",
            "MIN_TRAVEL_M", "MAX_FORCE_N"]

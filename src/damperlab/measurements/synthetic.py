@@ -6,15 +6,8 @@ are sampled at the rig's rate and corrupted as the TU/e rig's sensors would
 the roughly 5 Hz oscillation seen on the measured force in Fig. 5.2. Every
 record it makes says so: metadata ``synthetic: true`` and the noise settings.
 
-Default noise, and why (Section 3.4.1): the thesis measured, at 2 Hz over the
-full stroke, 3.5 N of noise passing a 2nd-order 220 Hz zero-phase filter.
-At the default 2 kHz sample rate white noise of RMS sigma passes that filter
-as 0.428 sigma (:func:`damperlab.measurements.filtering.noise_gains`), so sigma = 8 N
-gives 3.4 N, the thesis' order. 8 N is 0.08 % of the +-10 kN load cell, and
-above the 1.4 N RMS quantisation noise of the rig's 12-bit acquisition card
-(20 kN / 4096 = 4.9 N per count). LVDT: 0.02 mm RMS, about the quantisation
-noise of a 12-bit reading of the +-127 mm 5000 HR transducer (0.062 mm per
-count / sqrt 12).
+The default sample rate and noise are the TU/e rig's (:mod:`damperlab.measurements.acquisition`, which says
+why).
 """
 from __future__ import annotations
 
@@ -23,13 +16,12 @@ import math
 
 import numpy as np
 
+from ..conventions import Solver
 from ..errors import DamperlabError, LimitWarning, warn
+from ..models import model_of
+from ..solve import default_dt, simulate
+from .acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE, LOAD_CELL_RANGE_N
 from .measurement import Measurement
-
-DEFAULT_SAMPLE_RATE = 2000.0      # Hz
-DEFAULT_FORCE_NOISE_N = 8.0       # N RMS, see the module docstring
-DEFAULT_POSITION_NOISE_M = 2e-5   # m RMS
-LOAD_CELL_RANGE_N = 10e3          # Section 3.1: +-10 kN
 
 
 @dataclasses.dataclass(frozen=True)
@@ -92,7 +84,7 @@ def _non_negative(name: str, value: float) -> float:
 def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
                force_noise_N: float = DEFAULT_FORCE_NOISE_N, position_noise_m: float = DEFAULT_POSITION_NOISE_M,
                disturbance=None, seed: int | None = 0, dt: float | None = None,
-               solver: str = "rk4") -> Measurement:
+               solver: Solver = Solver.RK4) -> Measurement:
     """A rig-like :class:`Measurement` of the model *params* under *excitation*.
 
     *disturbance*: None, True (25 N at 5 Hz), an amplitude [N] at 5 Hz or a
@@ -117,11 +109,9 @@ def synthesize(params, excitation, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
         Seed of the noise (None: fresh each time).
     dt : float, optional
         Step of the model [s] (None: the model's default step).
-    solver : str
-        Integrator of :func:`damperlab.simulate` (e.g. "rk4").
+    solver : Solver
+        Integrator of :func:`damperlab.simulate` ("rk4" or "rosenbrock").
     """
-    from ..models import model_of
-    from ..solve import default_dt, simulate
 
     def settings_of(p) -> dict[str, int]:
         return {k: int(getattr(p, k)) for k in model_of(p).settings}

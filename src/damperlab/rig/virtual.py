@@ -36,7 +36,7 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Trajectory
-from ..measurements.synthetic import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
 from ..solve import simulate
 from .dimensions import INSTALL_POSITION
 from .interface import Chunk, EmergencyStop, Rig, RigDisconnected, RigError, RigLimits, RigStatus

@@ -9,7 +9,8 @@ import numpy as np
 from ...analysis import compare_with_model, pvp_from_processed
 from ...conventions import Direction
 from ...errors import DamperlabError
-from ...measurements.channels import ReadOptions, load_measurement
+from ...measurements.channels import ReadOptions
+from ...measurements.measurement import load_measurement
 from ...measurements.processing import process_measurement
 from ...measurements.profiles import list_profiles, load_profile
 from ...measurements.sanity import checked
