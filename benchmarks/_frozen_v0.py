@@ -113,7 +113,7 @@ def damper_constants(params, zeta: tuple[float, float, float, float] | None = No
     *zeta_bleed* = (zeta_b_r, zeta_b_c) puts only the bleed on constant
     coefficients and keeps the valves on (5.3)/(5.4): stage 2 of Section 5.2.
     """
-    from damperlab.physics.shimstack_link import resolve_stiffness   # the stack (Appendix B) may define k_s
+    from damperlab.physics.shimstack import resolve_stiffness   # the stack (Appendix B) may define k_s
     p = params
     c = np.zeros(N_CONST)
     A_c = math.pi * p.D_c ** 2 / 4.0                      # (4.3)

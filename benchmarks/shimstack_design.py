@@ -18,7 +18,8 @@ import argparse
 import itertools
 
 from damperlab.params import load_damper
-from damperlab.physics.shimstack import Shim, Stack, port_area, stack_stiffness, unit_lift
+from damperlab.params.stack import Shim, Stack
+from damperlab.physics.shimstack import port_area, stack_stiffness, unit_lift
 from damperlab.units import parse_quantity
 
 THICKNESSES_MM = (0.10, 0.15, 0.20, 0.25, 0.30)

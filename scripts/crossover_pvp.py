@@ -17,7 +17,8 @@ import numpy as np
 
 from damperlab.excitation import Sine
 from damperlab.params import load_damper
-from damperlab.physics.shimstack import params_stack, preload_pressure
+from damperlab.params.stack import params_stack
+from damperlab.physics.shimstack import preload_pressure
 from damperlab.physics.shimstack_contact import two_stage_lift
 from damperlab.solve import simulate
 

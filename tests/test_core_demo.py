@@ -11,7 +11,8 @@ import pytest
 from damperlab.cli import main
 from damperlab.errors import DamperlabWarning
 from damperlab.params import load_damper
-from damperlab.physics.shimstack import params_stack, port_area, stack_stiffness
+from damperlab.params.stack import params_stack
+from damperlab.physics.shimstack import port_area, stack_stiffness
 from damperlab.report import shimstack_section
 from damperlab.report.demo import DEFAULT_TITLE, SECTIONS, run_demo
 from damperlab.report.html import Report

@@ -70,9 +70,9 @@ def test_model_chamber_state_uses_the_sets_fluid(p, baseline):
     # monotube._chamber reads its constant factors from the constants vector: they must be the
     # set's fluid (same algebra, factors rounded differently: 1e-13)
     from damperlab.models.monotube_emulsion import _chamber
-    from damperlab.physics.monotube import damper_constants
+    from damperlab.models import constants_of
     P = baseline
-    rho, beta, inv_s, spec, inv_p = _chamber(p, damper_constants(P))
+    rho, beta, inv_s, spec, inv_p = _chamber(p, constants_of(P).array)
     assert (rho, beta, inv_s) == pytest.approx(density_and_modulus(p, P.rho_l0, P.beta_l, P.rho_gas0, P.f_m,
                                                                    P.kappa, P.p_0), rel=1e-13)
     assert rho == pytest.approx(mixture_density(p, P.rho_l0, P.beta_l, P.rho_gas0, P.f_m, P.kappa, P.p_0), rel=1e-12)

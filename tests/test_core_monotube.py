@@ -6,10 +6,16 @@ import pytest
 
 from damperlab.errors import DamperlabError
 from damperlab.excitation import Sine, Trajectory
-from damperlab.physics.monotube import (charged_mass, damper_constants, force, initial_pressures,
-                                        mixture_mass, rhs)
+from damperlab.models.monotube_emulsion import MODEL, charged_mass, initial_state, rhs
+from damperlab.models.monotube_emulsion import mass as mixture_mass
+from damperlab.models.monotube_emulsion import pressure_force as force
 from damperlab.physics.reference import algorithm1
-from damperlab.solve import simulate
+from damperlab.solve import simulate, zeta_option
+
+
+def damper_constants(params, zeta=None, zeta_bleed=None):
+    """The emulsion model's constants array, with *zeta*/*zeta_bleed* as damperlab.solve.simulate takes them."""
+    return MODEL.constants(params, zeta_option(MODEL, zeta, zeta_bleed)).array
 
 
 @pytest.fixture(scope="module")
@@ -75,16 +81,17 @@ def test_static_pressure_of_an_incompressible_oil_is_the_gas_law(baseline):
     # an oil compliance of ~1e-15 relative
     P = baseline.replace(f_v=0.0, f_m=0.0, beta_l=1e15)
     for x0 in (0.01, 0.04, 0.078):
-        p, _ = initial_pressures(P, x0)
+        p, _ = initial_state(MODEL.constants(P), x0)
         V_gas0 = math.pi * P.D_c ** 2 / 4 * P.L_gas0
         expected = P.p_gas0 * (V_gas0 / (V_gas0 - math.pi * P.D_rod ** 2 / 4 * x0)) ** P.kappa
         assert p == pytest.approx(expected, rel=1e-8)
 
 
 def test_initial_equilibrium_holds_the_charged_mass(baseline):
-    c = damper_constants(baseline)
+    const = MODEL.constants(baseline)
+    c = const.array
     for x0 in (0.0, 0.02, 0.07):
-        p_r, p_c = initial_pressures(c, x0)
+        p_r, p_c = initial_state(const, x0)
         assert mixture_mass(x0, p_r, p_c, c) == pytest.approx(charged_mass(c), rel=1e-12)
 
 
@@ -170,7 +177,7 @@ def test_energy_balance_through_cavitation(baseline, p_gas0, freq):
 def test_constant_zeta_modes_reproduce_the_flow_law(baseline):
     # (4.33) with constant coefficients: Q = a zeta sqrt(2 dp / rho); check against the compiled flows
     from damperlab.models.monotube_emulsion import MODEL
-    from damperlab.physics.monotube import flows
+    from damperlab.models.monotube_emulsion import flows
     P = baseline.replace(n_c=30.0)
     areas = MODEL.derived(P, MODEL.constants(P))
     c_all = damper_constants(P, zeta=(0.5, 0.6, 0.4, 0.3))

@@ -109,7 +109,11 @@ def test_dished_seat_preload_against_plate_theory(baseline):
     # F(dp) = (h - dp u_p) / u_F falls to zero at the cracking pressure
     from scipy.optimize import brentq
 
-    from damperlab.physics.shimstack import Stack, annular_plate_deflection, preload_pressure, unit_lift
+    from damperlab.params.stack import Stack
+
+    from damperlab.physics.plate import annular_plate_deflection
+
+    from damperlab.physics.shimstack import preload_pressure, unit_lift
     b, a, rp, t, h = 5e-3, 10e-3, 7e-3, 0.2e-3, 0.05e-3
     st = Stack(b, rp, ((a, t),), preload=h)
     D = st.rigidities()[0]
@@ -128,7 +132,8 @@ def test_dished_seat_preload_against_plate_theory(baseline):
 
 
 def test_stack_file_preload_and_stop_reach_the_valve(baseline):
-    from damperlab.physics.shimstack import params_stack, preload_pressure
+    from damperlab.params.stack import params_stack
+    from damperlab.physics.shimstack import preload_pressure
     from damperlab.models.monotube_emulsion import piston_valves
     st = dict(params_stack(baseline, "rebound").__dict__)
     raw = {"clamp_radius": st["clamp_radius"], "seat_radius": st["seat_radius"],

@@ -10,7 +10,7 @@ from damperlab.errors import DamperlabError
 from damperlab.excitation import Sine
 from damperlab.params import list_dampers, load_damper
 from damperlab.params.loader import DATA
-from damperlab.physics.derived import resolved_values
+from damperlab.models.derived import resolved_values
 from damperlab.solve import simulate
 
 
@@ -140,7 +140,7 @@ def test_stack_file_of_a_user_set_resolves_next_to_it(tmp_path):
     """A user's set that names `file = "st/x.toml"` gets the stack beside it, not a bundled one."""
     import re
 
-    from damperlab.physics.monotube import constants
+    from damperlab.models import constants_of as constants
     (tmp_path / "st").mkdir()
     stack = (DATA / "stacks" / "tfx-baseline-rebound.toml").read_text()
     thicker = re.sub(r'thickness = "[0-9.]+ mm"', 'thickness = "0.5 mm"', stack)
@@ -176,7 +176,7 @@ def test_simulate_output_options_give_one_clear_line(extra, needle, capsys, tmp_
 def test_derived_values_follow_their_inputs_through_overrides(tmp_path):
     """f_m is derived from f_v by (A.13) unless given; an override of f_v, rho_gas0 or rho_l0 must
     re-derive it (the model reads only f_m: a stale f_m made --set f_v=... a silent no-op)."""
-    from damperlab.physics.monotube import constants
+    from damperlab.models import constants_of as constants
     base = load_damper("tfx-baseline")
     for over in ({"f_v": 0.0}, {"f_v": 0.1}, {"rho_gas0": "2.5 kg/m3"}, {"rho_l0": "850 kg/m3", "f_v": 0.02}):
         p = load_damper("tfx-baseline", over)

@@ -19,7 +19,7 @@ from damperlab.errors import DamperlabError
 from damperlab.fit.pipeline import fit_campaign, fit_valve_correlations, fitted_sources, write_params_toml
 from damperlab.fit.synth import standard_design, write_campaign
 from damperlab.params import load_damper
-from damperlab.physics.monotube import damper_constants
+from damperlab.models import constants_of
 
 
 @pytest.fixture(scope="module")
@@ -117,7 +117,7 @@ def test_fitted_toml_is_a_parameter_set(result, tmp_path):
         assert getattr(loaded, key) == pytest.approx(getattr(result.prior, key), rel=1e-12)
     # the shim stacks (Appendix B) come along: same stiffness, same constants vector except the fitted constants
     assert loaded.stacks.keys() == result.prior.stacks.keys()
-    np.testing.assert_allclose(damper_constants(loaded), damper_constants(result.fitted), rtol=1e-12)
+    np.testing.assert_allclose(constants_of(loaded).array, constants_of(result.fitted).array, rtol=1e-12)
     assert "fitted (5.5)" in loaded.sources["C1_b_c"]
 
 

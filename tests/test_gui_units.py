@@ -128,7 +128,7 @@ class _WB:
 def test_damper_editor_refuses_with_the_rule_and_saves_a_set_with_its_stack(tmp_path):
     from damperlab.gui.engineer import DamperEditor
     from damperlab.params import load_damper
-    from damperlab.physics.shimstack import Shim, params_stack
+    from damperlab.params.stack import Shim, params_stack
     ed = DamperEditor(_WB(tmp_path / "w"))
     why = ed.edit("D_c", "-3 mm")
     assert why is not None and "rule: D_c > 0" in why

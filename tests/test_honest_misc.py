@@ -14,7 +14,8 @@ import pytest
 from damperlab.params import load_stack
 from damperlab.params.stackfile import list_bundled_stacks
 from damperlab.physics import shimstack, shimstack_contact
-from damperlab.physics.shimstack import Shim, Stack, solve_stack
+from damperlab.params.stack import Shim, Stack
+from damperlab.physics.shimstack import solve_stack
 from damperlab.report import demo
 
 EPS = np.finfo(float).eps

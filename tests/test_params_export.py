@@ -8,7 +8,7 @@ import pytest
 from damperlab.cli import main
 from damperlab.params import list_dampers, load_damper, load_stack
 from damperlab.params.export import export_set
-from damperlab.physics.shimstack import params_stack
+from damperlab.params.stack import params_stack
 
 
 def _same(a, b):

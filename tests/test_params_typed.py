@@ -10,7 +10,8 @@ import pytest
 from damperlab.errors import DamperlabError
 from damperlab.params import SCHEMAS, DamperParams, list_dampers, load_damper
 from damperlab.params.damper import META_FIELDS
-from damperlab.physics.shimstack import params_stack, port_area, stack_stiffness
+from damperlab.params.stack import params_stack
+from damperlab.physics.shimstack import port_area, stack_stiffness
 
 BASE = "tfx-baseline"
 

@@ -12,7 +12,8 @@ import pytest
 from damperlab.analysis.characteristics import pvp_from_model
 from damperlab.cli import main
 from damperlab.excitation import Sine
-from damperlab.physics.shimstack import params_stack, port_area, solve_stack
+from damperlab.params.stack import params_stack
+from damperlab.physics.shimstack import port_area, solve_stack
 from damperlab.plotting import pyplot
 from damperlab.measurements import process_measurement, synthesize
 from damperlab.solve import simulate

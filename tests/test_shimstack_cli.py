@@ -9,7 +9,8 @@ import pytest
 from damperlab.cli import main
 from damperlab.excitation import Sine
 from damperlab.params import load_damper
-from damperlab.physics.shimstack import Stack, params_stack, solve_stack
+from damperlab.params.stack import Stack, params_stack
+from damperlab.physics.shimstack import solve_stack
 from damperlab.solve import simulate
 
 

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from damperlab.errors import DamperlabError
-from damperlab.physics.shimstack import Shim, Stack, solve_stack, unit_lift
+from damperlab.params.stack import Shim, Stack
+from damperlab.physics.shimstack import solve_stack, unit_lift
 from damperlab.physics.shimstack_contact import crossover_indices, solve_contact, two_stage_lift
 from damperlab.physics.valves import OrificeGapValve
 

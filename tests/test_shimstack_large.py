@@ -5,7 +5,9 @@ from numpy.polynomial.legendre import leggauss
 from scipy.optimize import minimize
 
 from damperlab.params import load_damper
-from damperlab.physics.shimstack import Stack, annular_plate_deflection, params_stack, stack_stiffness
+from damperlab.params.stack import Stack, params_stack
+from damperlab.physics.plate import annular_plate_deflection
+from damperlab.physics.shimstack import stack_stiffness
 from damperlab.physics.shimstack_large import shim_large_deflection, stack_large_deflection, von_karman_sweep
 
 NU = 0.3

@@ -8,9 +8,10 @@ import pytest
 from damperlab.cli import main
 from damperlab.params import load_damper
 from damperlab.params.loader import DATA
-from damperlab.physics.derived import resolved_values
-from damperlab.physics.monotube import constants
-from damperlab.physics.shimstack import Stack, params_stack, stack_stiffness
+from damperlab.models import constants_of
+from damperlab.models.derived import resolved_values
+from damperlab.params.stack import Stack, params_stack
+from damperlab.physics.shimstack import stack_stiffness
 
 # Tables E.1 and E.2 of the thesis, N/m
 TABLES = {("tfx-baseline-thesis", "compression"): 0.848e6, ("tfx-baseline-thesis", "rebound"): 2.781e6,
@@ -39,7 +40,7 @@ def test_bundled_stacks_reproduce_tables_E1_E2(damper, direction):
     D_v = params.D_v_c if direction == "compression" else params.D_v_r
     assert 2 * stack.shims[0].radius == pytest.approx(D_v, rel=1e-12)
     # the model runs on that stiffness
-    c = constants(params)
+    c = constants_of(params)
     assert c["K_S_C" if direction == "compression" else "K_S_R"] == pytest.approx(k_s, rel=1e-12)
 
 

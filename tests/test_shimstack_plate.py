@@ -5,7 +5,11 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from damperlab.physics.shimstack import Shim, Stack, annular_plate_deflection, solve_stack, stack_stiffness
+from damperlab.params.stack import Shim, Stack
+
+from damperlab.physics.plate import annular_plate_deflection
+
+from damperlab.physics.shimstack import solve_stack, stack_stiffness
 
 E, NU = 206e9, 0.30
 

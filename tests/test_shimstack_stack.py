@@ -4,7 +4,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from damperlab.physics.shimstack import Shim, Stack, annular_plate_deflection, solve_stack, stack_stiffness
+from damperlab.params.stack import Shim, Stack
+
+from damperlab.physics.plate import annular_plate_deflection
+
+from damperlab.physics.shimstack import solve_stack, stack_stiffness
 
 A_V = 6.95e-5                 # port area a_v, m^2 (any positive value: k_s is proportional to it)
 # contact="line": these tests check Appendix B's own system (B.1)-(B.6) (distributed contact: test_shimstack_contact)

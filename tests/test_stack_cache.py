@@ -13,11 +13,12 @@ import pytest
 from damperlab.errors import DamperlabError
 from damperlab.params import load_damper
 from damperlab.params.stackfile import STACK_DIR
-from damperlab.physics import shimstack, shimstack_link
+from damperlab.params import stack as params_stack_module
+from damperlab.physics import shimstack
 
 
 def _fresh_k(path, params, direction="rebound"):
-    stack = shimstack.Stack.from_file(path)
+    stack = params_stack_module.Stack.from_file(path)
     return shimstack.stack_stiffness(stack, shimstack.port_area(params, direction))
 
 
@@ -40,19 +41,19 @@ def test_an_edited_stack_file_gives_the_new_stiffness_and_an_unchanged_one_the_k
     path, text = _copy_stack(tmp_path)
     p = base.with_stack("rebound", path)
     area = shimstack.port_area(p, "rebound")
-    k1 = shimstack_link.resolve_stiffness(p, "rebound", area)
+    k1 = shimstack.resolve_stiffness(p, "rebound", area)
     assert k1 == pytest.approx(_fresh_k(path, p), rel=1e-12)     # the same solution, kept or not
-    s1 = shimstack.params_stack(p, "rebound")
-    assert shimstack.params_stack(p, "rebound") is s1                # unchanged file: the kept Stack itself
+    s1 = params_stack_module.params_stack(p, "rebound")
+    assert params_stack_module.params_stack(p, "rebound") is s1                # unchanged file: the kept Stack itself
     path.write_text(_thicker(text), encoding="utf-8")
-    k2 = shimstack_link.resolve_stiffness(p, "rebound", area)
-    s2 = shimstack.params_stack(p, "rebound")
+    k2 = shimstack.resolve_stiffness(p, "rebound", area)
+    s2 = params_stack_module.params_stack(p, "rebound")
     # a thicker first shim stiffens the stack (B.6: plate stiffness ~ t^3); the kept k1 would be stale
     assert k2 > 1.05 * k1
     assert k2 == pytest.approx(_fresh_k(path, p), rel=1e-12)
     assert s2 is not s1 and s2.shims[0].thickness == pytest.approx(0.60e-3)
     path.write_text(text, encoding="utf-8")                          # back to the first text: the first value
-    assert shimstack_link.resolve_stiffness(p, "rebound", area) == pytest.approx(k1, rel=1e-12)
+    assert shimstack.resolve_stiffness(p, "rebound", area) == pytest.approx(k1, rel=1e-12)
 
 
 def test_a_failed_build_keeps_nothing(tmp_path):
@@ -61,11 +62,11 @@ def test_a_failed_build_keeps_nothing(tmp_path):
     p = base.with_stack("rebound", path)
     path.write_text("this is not TOML = = =", encoding="utf-8")
     with pytest.raises(DamperlabError, match="not valid TOML"):
-        shimstack.params_stack(p, "rebound")
+        params_stack_module.params_stack(p, "rebound")
     with pytest.raises(DamperlabError, match="not valid TOML"):    # said again, not a kept None
-        shimstack.params_stack(p, "rebound")
+        params_stack_module.params_stack(p, "rebound")
     path.write_text(text, encoding="utf-8")
-    assert shimstack.params_stack(p, "rebound").shims == shimstack.Stack.from_file(path).shims
+    assert params_stack_module.params_stack(p, "rebound").shims == params_stack_module.Stack.from_file(path).shims
 
 
 def test_a_relative_file_name_is_found_again_in_another_working_folder(tmp_path, monkeypatch):
@@ -79,9 +80,9 @@ def test_a_relative_file_name_is_found_again_in_another_working_folder(tmp_path,
     monkeypatch.chdir(a)
     p = base.with_stack("rebound", "my-rebound.toml")
     area = shimstack.port_area(p, "rebound")
-    ka = shimstack_link.resolve_stiffness(p, "rebound", area)
+    ka = shimstack.resolve_stiffness(p, "rebound", area)
     monkeypatch.chdir(b)                  # the same set, the same table text: another file is meant
-    kb = shimstack_link.resolve_stiffness(p, "rebound", area)
+    kb = shimstack.resolve_stiffness(p, "rebound", area)
     assert ka == pytest.approx(_fresh_k(a / "my-rebound.toml", p), rel=1e-12)
     assert kb == pytest.approx(_fresh_k(b / "my-rebound.toml", p), rel=1e-12)
     assert kb > 1.05 * ka

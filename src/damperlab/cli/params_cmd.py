@@ -56,7 +56,7 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def _resolved(name: str, sets: list[str]):
-    from ..physics.derived import resolved_values
+    from ..models.derived import resolved_values
     params = load_damper(name, parse_set_option(sets))
     return params, resolved_values(params)
 

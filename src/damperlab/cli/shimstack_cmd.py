@@ -35,15 +35,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _is_damper_file(path: Path) -> bool:
-    from ..params.stackfile import read_toml
-    return "parameters" in read_toml(path, str(path))
+    from ..params.stackfile import read_stack_file
+    return "parameters" in read_stack_file(path, str(path))
 
 
 def load_source(source: str, direction: str, sets: list[str]):
     """(Stack, port area or None, description of the source) for the CLI's STACK_FILE_OR_DAMPER."""
     from ..params import list_dampers, load_damper, parse_set_option
+    from ..params.stack import Stack, params_stack
     from ..params.stackfile import list_bundled_stacks
-    from ..physics.shimstack import Stack, params_stack, port_area
+    from ..physics.shimstack import port_area
 
     p = Path(source)
     is_damper = (p.is_file() and _is_damper_file(p)) or (not p.exists() and source in list_dampers())

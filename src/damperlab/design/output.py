@@ -26,7 +26,7 @@ def _q(s: str) -> str:
 
 def design_toml(params: Any, *, name: str, description: str, varied: dict[str, Any]) -> str:
     """The damper set *params* as TOML (SI values; stacks written inline; *varied* keys sourced to the design)."""
-    from ..physics.shimstack import params_stack
+    from ..params.stack import params_stack
     from .catalogue import stack_table
     lines = ["# written by `damperlab design`: the best design found; load it with --damper THIS_FILE", "[meta]",
              f"name = {_q(name)}", f"description = {_q(description)}", "", "[parameters]"]

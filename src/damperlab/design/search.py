@@ -216,7 +216,7 @@ class StackSpace:
         return x if int(x[p + "face_count"]) <= self.max_face else None
 
     def table(self, shims: list[tuple[float, float]]) -> dict[str, Any]:
-        from ..physics.shimstack import Shim, Stack
+        from ..params.stack import Shim, Stack
         return stack_table(Stack(self.clamp_radius, self.seat_radius, tuple(Shim(d / 2, t) for d, t in shims),
                                  self.E, self.nu))
 
@@ -229,7 +229,7 @@ def _index(values: tuple[float, ...], v: float) -> int:
 
 
 def stack_space(params: Any, direction: str, cat: Catalogue, max_shims: int) -> StackSpace:
-    from ..physics.shimstack import params_stack
+    from ..params.stack import params_stack
     st = params_stack(params, direction)
     if st is None:
         raise DamperlabError(f"--vary stack.{direction}: {params.name} has no [stack.{direction}] (it gives a stiffness); "
@@ -565,13 +565,13 @@ def design(damper: Any, target: Target | str | Path, vary: list[str], *, catalog
 
 
 def _shims(params: Any, direction: str) -> list[tuple[float, float]]:
-    from ..physics.shimstack import params_stack
+    from ..params.stack import params_stack
     st = params_stack(params, direction)
     return [] if st is None else [(s.radius * 2, s.thickness) for s in st.shims]
 
 
 def _start_value(base: Any, k: Knob, spaces: list[StackSpace]) -> float:
-    from ..physics.shimstack import params_stack
+    from ..params.stack import params_stack
     if not k.name.startswith("stack."):
         return float(getattr(base, k.name))
     direction = k.name.split(".")[1]

@@ -564,7 +564,7 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
     """
     from ..models import model_of
     from ..params.stackfile import DATA_DIR, find_stack_file
-    from ..physics.shimstack_link import resolve_stiffness
+    from ..physics.shimstack import resolve_stiffness
     path = Path(path)
     units = describe_units(params.type)
     srcs = dict(params.sources)

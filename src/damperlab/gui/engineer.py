@@ -203,7 +203,7 @@ class DamperEditor:
         return p
 
     def stack(self, direction: str):
-        from ..physics.shimstack import params_stack
+        from ..params.stack import params_stack
         return self.stacks.get(direction) or params_stack(self.base, direction)
 
     def stiffness(self, direction: str, stack=None) -> float:
@@ -280,7 +280,8 @@ def _start(holder: dict, name: str, fn: Callable[[Job], Any]) -> None:
 def damper_page(wb) -> None:
     from nicegui import events, ui
 
-    from ..physics.shimstack import Shim, solve_stack
+    from ..params.stack import Shim
+    from ..physics.shimstack import solve_stack
     from .app import frame, section_card
     frame(wb, "damper")
     ed = DamperEditor(wb)

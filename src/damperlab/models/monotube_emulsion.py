@@ -40,9 +40,12 @@ from scipy.optimize import brentq
 
 from ..errors import DamperlabError
 from ..params.schema import DAMPER_KEYS, DERIVED_SOURCES, OPTIONAL_DEFAULTS, Schema, check_rod_and_bleed, derive_common
+from ..params.stack import params_stack
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state, mixture_density
-from ..physics.valves import BleedNeedle, OrificeGapValve, ShimStackValve
+from ..physics.shimstack import preload_pressure, resolve_stiffness
+from ..physics.shimstack_contact import crossover_indices, two_stage_lift
+from ..physics.valves import BleedNeedle, OrificeGapValve, ShimStackValve, port_area
 from ..physics.valves.laws import unused_sentence, valve_law
 from ..physics.valves.passage import discharge_coefficient, passage_flow, passage_reynolds
 from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
@@ -136,13 +139,9 @@ def piston_valves(p, mu_check: bool = True):
     With ``loss_model = "orifice-gap"`` the two valves are :class:`OrificeGapValve` (same ports, shims and
     stiffness, the bounded law); otherwise :class:`ShimStackValve` with the thesis' correlations.
     """
-    from ..physics.shimstack_link import resolve_stiffness
-    from ..physics.valves import port_area
     n_all = p.n_v_c + p.n_v_r
     a_vc, a_vr = port_area(p.n_v_c, p.D_wp), port_area(p.n_v_r, p.D_wp_r)
     if valve_law(p) == "orifice-gap":
-        from ..physics.shimstack import params_stack, preload_pressure
-        from ..physics.shimstack_contact import crossover_indices, two_stage_lift
         common = dict(Cd_inf=p.Cd_orifice, delta=p.delta_orifice, Cd_gap=p.Cd_gap, w_land=p.w_land)
         valves = []
         for d, n, D, D_v, a_v, pre, stop in (("compression", p.n_v_c, p.D_wp, p.D_v_c, a_vc, p.dp_pre_c, p.y_max_c),
@@ -159,8 +158,6 @@ def piston_valves(p, mu_check: bool = True):
             valves.append(OrificeGapValve(n, D, p.L_wp, D_v, resolve_stiffness(p, d, a_v), dp_pre=pre,
                                           y_max=stop or math.inf, **knee, **common))
         return valves[0], valves[1]
-    from ..physics.shimstack import params_stack
-    from ..physics.shimstack_contact import crossover_indices
     for d in ("compression", "rebound"):
         st = params_stack(p, d)
         if st is not None and st.contact == "distributed" and crossover_indices(st):

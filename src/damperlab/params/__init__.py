@@ -7,7 +7,6 @@ vehicle sets (:func:`load_vehicle`, :mod:`.vehicle`).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from .damper import DamperParams, settings_text
 from .loader import (
@@ -20,18 +19,16 @@ from .loader import (
     load_damper,
     parse_set_option,
     read_set,
-    read_toml,
 )
 from .schema import DAMPER_KEYS, DEFAULT_TYPE, KEYS_BY_NAME, SCHEMAS, Schema, register_schema, schema_for
+from .stack import Shim, Stack
+from .tomlfile import read_toml
 from .vehicle import VehicleParams, list_vehicles, load_vehicle
 
 __all__ = ["DamperParams", "load_damper", "list_dampers", "apply_overrides", "parse_set_option",
            "find_set", "describe_units", "damper_type", "DAMPER_KEYS", "KEYS_BY_NAME", "DEFAULT_TYPE", "SCHEMAS",
            "Schema", "register_schema", "schema_for", "load_stack", "load_vehicle", "list_vehicles", "VehicleParams",
-           "read_set", "read_toml", "SetDocument", "settings_text"]
-
-if TYPE_CHECKING:
-    from ..physics.shimstack import Stack
+           "read_set", "read_toml", "SetDocument", "settings_text", "Shim", "Stack"]
 
 
 def load_stack(name_or_path: str | Path) -> Stack:
@@ -45,7 +42,6 @@ def load_stack(name_or_path: str | Path) -> Stack:
     Returns
     -------
     Stack
-        The validated stack in SI units (:class:`damperlab.physics.shimstack.Stack`).
+        The validated stack in SI units (:class:`damperlab.params.stack.Stack`).
     """
-    from ..physics.shimstack import Stack
     return Stack.from_file(name_or_path)

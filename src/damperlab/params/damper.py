@@ -15,12 +15,22 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..errors import DamperlabError
+from .rules import (
+    FACE_KEYS,
+    GEOMETRY_CHECKED,
+    check_geometry,
+    face_source,
+    refuse_wide_shim,
+    stack_source,
+    valve_diameters,
+)
 from .schema import DEFAULT_TYPE, Schema, schema_for
-
-if TYPE_CHECKING:
-    from ..physics.shimstack import Stack
+from .stack import Stack, direction_name, params_stack, stack_stiffness_of, stack_table
+from .values import check_key, choice_index, coerce_value
 
 #: the fields of DamperParams that are not parameter keys
 META_FIELDS = ("name", "sources", "stacks", "values", "type")
@@ -366,7 +376,6 @@ class DamperParams:
         DamperlabError
             One sentence naming the key, the value and the rule it breaks.
         """
-        from .loader import replace_values
         return replace_values(self, changes, "DamperParams.replace", "given to DamperParams.replace()")
 
     def with_stack(self, direction: str, stack: Stack | Mapping[str, Any] | str) -> DamperParams:
@@ -377,7 +386,7 @@ class DamperParams:
         direction : str
             ``"compression"`` or ``"rebound"`` (``"c"``, ``"r"``).
         stack : Stack, Mapping or str
-            A :class:`damperlab.physics.shimstack.Stack`; a stack table as in a set's ``[stack.*]``
+            A :class:`damperlab.params.stack.Stack`; a stack table as in a set's ``[stack.*]``
             (``{"clamp_radius": "5 mm", "seat_radius": "7.5 mm", "shim": [...]}``); or a stack file:
             a path or a bundled stack's name (``"tfx-modified-rebound"``).
 
@@ -387,7 +396,6 @@ class DamperParams:
             The new set, validated (a shim wider than the bore is refused); ``k_s_c`` / ``k_s_r`` hold
             the new stack's stiffness (B.6) with the set's port area (4.41).
         """
-        from .loader import with_stack
         return with_stack(self, direction, stack)
 
 
@@ -436,5 +444,186 @@ def _choices(type_name: str, key: str) -> tuple[str, ...]:
     return k.choices if k is not None else ()
 
 
+# ---- building and changing a set
+
+def build_params(name: str, values: dict[str, float | None], sources: dict[str, str],
+           stacks: dict[str, Any], label: str | None = None, type_name: str = DEFAULT_TYPE) -> DamperParams:
+    """The validated :class:`DamperParams` of SI *values*: defaults filled, rules checked, derived values derived
+    (the type's ``finish``), a stack's k_s computed (:func:`damperlab.params.stack.stack_stiffness_of`).
+
+    Parameters
+    ----------
+    name : str
+        The set's name.
+    values : dict
+        SI values by key (None: absent, to be defaulted or derived); changed in place.
+    sources : dict
+        Their sources by key; changed in place.
+    stacks : dict
+        The stack tables by direction.
+    label : str, optional
+        How messages name the set (default: *name*).
+    type_name : str
+        The damper type.
+    """
+    label = label or name
+    schema = schema_for(type_name)
+    valve_diameters(values, sources, stacks, label, schema.by_name)
+    for key in schema.keys:
+        if values.get(key.name) is None:
+            if key.name in schema.defaults:
+                values[key.name] = schema.defaults[key.name]
+                continue
+            direction = {"k_s_c": "compression", "k_s_r": "rebound"}.get(key.name)
+            if direction and direction in stacks:
+                sources[key.name] = stack_source(direction)
+                values[key.name] = None
+                continue          # computed from the stack (Appendix B) once the other values are known
+            if not key.required:
+                values[key.name] = None
+                continue
+            raise DamperlabError(f"{label}: parameter {key.name} ({key.description}) is missing")
+        check_key(key, float(values[key.name]), label)  # type: ignore[arg-type]
+    for direction, ks in STACK_KEYS.items():
+        if values.get(ks) is not None and direction in stacks and sources.get(ks) not in (None, "override (--set)"):
+            raise DamperlabError(f"{label}: {ks} = {values[ks]:g} N/m and [stack.{direction}] both give the "
+                                 f"{direction} shim-stack stiffness; keep one (a --set {ks}=... replaces the stack)")
+    if schema.finish is not None:
+        schema.finish(values, sources, stacks, label)
+    if all(values.get(k) is not None for k in GEOMETRY_CHECKED):
+        check_geometry(values, label)
+    for key in schema.keys:
+        if key.integer and values.get(key.name) is not None:
+            values[key.name] = float(int(values[key.name]))  # type: ignore[arg-type]
+    out = {k.name: (None if values.get(k.name) is None else float(values[k.name]))  # type: ignore[arg-type]
+           for k in schema.keys}
+    params = DamperParams(name=name, sources=sources, stacks=stacks, values=out, type=type_name)
+    pending = [d for d, ks in STACK_KEYS.items() if d in stacks and ks in out and out[ks] is None]
+    if pending:
+        # k_s of a stack (B.6) with the set's port area (4.41), as the models compute it (the plate mechanics
+        # register their solver; without them the value stays None, for the models to compute)
+        for d in pending:
+            out[STACK_KEYS[d]] = stack_stiffness_of(params, d)
+        params = DamperParams(name=name, sources=sources, stacks=stacks, values=out, type=type_name)
+    return params
+
+
+def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str, source: str,
+                   force_source: bool = False) -> DamperParams:
+    """:meth:`DamperParams.replace`: *params* with *changes* coerced (units), derived values re-derived, validated.
+
+    *source* becomes the source of a changed key whose old source was a derivation (all changed keys
+    with *force_source*).
+
+    Parameters
+    ----------
+    params : DamperParams
+        The set to change.
+    changes : Mapping[str, Any]
+        Key -> new value (SI number, a string with a unit, a typed option's name, None).
+    label : str
+        How messages name the change.
+    source : str
+        The source of the changed values.
+    force_source : bool
+        Give every changed key *source*.
+    """
+    schema = params.schema
+    by_name = schema.by_name
+    coerced: dict[str, float | None] = {}
+    for key, val in changes.items():
+        k = by_name.get(key)
+        if k is None:
+            raise DamperlabError(f"{label}: parameter {key!r} is unknown to a {params.type} damper; see "
+                                 "`damperlab params show` for the keys")
+        if val is None:
+            coerced[key] = None
+        elif k.choices:
+            coerced[key] = (choice_index(k, val, f"{label}: {key}") if isinstance(val, str)
+                            else coerce_value(k, val, f"{label}: {key}"))
+        else:
+            coerced[key] = coerce_value(k, val, f"{label}: {key}")
+    values = params.to_dict()
+    sources = dict(params.sources)
+    stacks = dict(params.stacks)
+    derived = dict(schema.derived_sources)
+    for direction, ks in STACK_KEYS.items():
+        if ks in coerced:               # an explicit stiffness replaces a stack
+            stacks.pop(direction, None)
+            derived[ks] = stack_source(direction)
+        elif direction in stacks:       # a stack's stiffness is computed again from the new values
+            derived[ks] = sources.get(ks, "")
+    for direction, key in FACE_KEYS.items():
+        if direction in stacks:         # D_v follows its stack's face shim (a stack replaced by k_s leaves it)
+            derived[key] = face_source(direction)
+    for key, how in derived.items():
+        # a value the loader derived (f_m from f_v, D_wp_r from D_wp, k_s from a stack) is derived again
+        if sources.get(key) == how and key in values:
+            if key in coerced:
+                sources[key] = source
+            else:
+                values[key] = None
+                sources.pop(key, None)
+    values.update(coerced)
+    if force_source:
+        sources.update({k: source for k in coerced})
+    return build_params(params.name, values, sources, stacks, type_name=params.type)
+
+
+def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams:
+    """:meth:`DamperParams.with_stack`: *params* with the *direction* shim stack replaced by *stack*.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    direction : {"compression", "rebound"}
+        The valve.
+    stack : Stack, mapping or str
+        A :class:`~damperlab.params.stack.Stack`, a stack table or a stack file name.
+    """
+    d = direction_name(direction)
+    if isinstance(stack, Stack):
+        table: Mapping[str, Any] = stack_table(stack)
+    elif isinstance(stack, Mapping):
+        table = dict(stack)
+    elif isinstance(stack, (str, Path)):
+        table = {"file": str(stack)}
+    else:
+        raise DamperlabError(f"with_stack({direction!r}, ...): the stack must be a Stack, a stack table or a stack "
+                             f"file name; got {type(stack).__name__}")
+    values = params.to_dict()
+    sources = dict(params.sources)
+    derived = {**params.schema.derived_sources, **{ks: stack_source(sd) for sd, ks in STACK_KEYS.items()},
+               **{key: face_source(sd) for sd, key in FACE_KEYS.items()}}
+    for key, how in derived.items():           # derived again from the new set (k_s and D_v from its stack)
+        if sources.get(key) == how or key == STACK_KEYS[d]:
+            values[key] = None
+            sources.pop(key, None)
+    new = build_params(params.name, values, sources, {**params.stacks, d: table}, type_name=params.type)
+    check_stacks(new, f"with_stack({direction!r})")
+    return new
+
+
+def check_stacks(params: Any, label: str) -> None:
+    """Read the set's shim stacks now (a bad or self-referencing stack file is refused at load, not mid-run)
+    and refuse a shim wider than the bore.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    label : str
+        How messages name it.
+    """
+    if not params.stacks:
+        return
+    for direction in params.stacks:
+        stack = params_stack(params, direction)
+        if stack is None:
+            continue
+        refuse_wide_shim(label, direction, max(s.radius for s in stack.shims), params.D_c)
+
+
 __all__ = ["DamperParams", "META_FIELDS", "STACK_KEYS", "DEFAULT_AMPLITUDE_FRACTION", "default_amplitude",
-           "settings_text"]
+           "settings_text", "build_params", "replace_values", "with_stack", "check_stacks"]

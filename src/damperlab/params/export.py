@@ -15,8 +15,13 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
+from ..outputs import mark_line, write_text
 from .damper import STACK_KEYS, DamperParams
-from .loader import FACE_KEYS, face_source, si_unit, stack_source
+from .rules import FACE_KEYS, face_source, stack_source
+from .stack import params_stack
+from .stackfile import find_stack_file
+from .tomlfile import read_toml
+from .values import si_unit
 
 #: the unit a key of a dimension is written in (the loader reads any unit of the dimension)
 DISPLAY_UNITS: dict[str, tuple[str, float]] = {
@@ -57,7 +62,6 @@ def set_text(params: DamperParams, name: str, description: str = "",
     stack_files : mapping of str to str, optional
         Direction -> the stack file each stack refers to (None: the stacks are written inline).
     """
-    from ..outputs import mark_line
     schema = params.schema
     # D_v follows its stack's face shim, so it is left out while the stack is written; a stack replaced by its
     # stiffness (k_s given) leaves D_v behind, which the set must then state
@@ -101,7 +105,6 @@ def set_text(params: DamperParams, name: str, description: str = "",
 
 
 def _stack_lines(params: DamperParams, direction: str, prefix: str = "") -> list[str]:
-    from ..physics.shimstack import params_stack
     stack = params_stack(params, direction)
     assert stack is not None
     src = stack.sources
@@ -127,9 +130,6 @@ def _stack_lines(params: DamperParams, direction: str, prefix: str = "") -> list
 
 def _stack_file_text(params: DamperParams, direction: str, name: str) -> str:
     """The stack file of *direction*: the set's own stack file with its comments, or written from its values."""
-    from ..outputs import mark_line
-    from .loader import read_toml
-    from .stackfile import find_stack_file
     mark = f"# {name} {direction} shim stack: {mark_line('params export')}\n"
     raw = params.stacks[direction]
     if set(raw) == {"file"}:
@@ -160,7 +160,6 @@ def export_set(params: DamperParams, folder: str | Path, name: str | None = None
     list of Path
         ``folder/NAME.toml`` and ``folder/stacks/NAME-DIRECTION.toml`` for each stack.
     """
-    from ..outputs import write_text
     folder = Path(folder)
     name = name or params.name
     files: dict[str, tuple[str, str]] = {}          # every text is made before anything is written

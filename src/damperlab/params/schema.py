@@ -11,6 +11,9 @@ import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+from ..conventions import LossModel
+from ..errors import DamperlabError
+
 
 @dataclass(frozen=True)
 class Key:
@@ -67,12 +70,10 @@ THERMAL_KEYS: tuple[Key, ...] = (
     Key("C_th", "heat capacity", "heat capacity of body, oil and gas (lumped)", required=False, lo=0, lo_open=True),
     Key("T_amb_C", "celsius", "ambient temperature", required=False, lo=-60, hi=200),
 )
-#: the piston-valve loss laws a set selects with ``loss_model`` (physics.valves.orifice_gap)
-LOSS_MODELS = ("thesis-correlations", "orifice-gap")
 ORIFICE_GAP_KEYS: tuple[Key, ...] = (
     Key("loss_model", "choice", "piston-valve loss law: thesis-correlations ((4.37)-(4.41) with (5.3)-(5.4)) or "
         "orifice-gap (Reynolds-dependent port orifice + radial gap under the shim, Merritt 1967)", required=False,
-        choices=LOSS_MODELS),
+        choices=tuple(m.value for m in LossModel)),
     Key("Cd_orifice", "dimensionless", "orifice-gap: turbulent discharge coefficient of the ports (Merritt: 0.61)", required=False, lo=0, lo_open=True, hi=1),
     Key("delta_orifice", "dimensionless", "orifice-gap: laminar orifice constant, Cd = delta sqrt(Re) (Merritt: 0.2)", required=False, lo=0, lo_open=True),
     Key("Cd_gap", "dimensionless", "orifice-gap: discharge coefficient of the curtain under the lifted shim", required=False, lo=0, lo_open=True, hi=1),
@@ -211,7 +212,6 @@ def schema_for(type_name: str) -> Schema:
         import importlib
         importlib.import_module("damperlab.models")        # registers the bundled types (a data-only hook)
     if type_name not in SCHEMAS:
-        from ..errors import DamperlabError
         raise DamperlabError(f"damper type {type_name!r} is unknown; known types: {', '.join(sorted(SCHEMAS))}")
     return SCHEMAS[type_name]
 
@@ -221,7 +221,6 @@ DERIVED_SOURCES = {"f_m": "derived from f_v by (A.13) at p_0", "D_wp_r": "equal 
 
 
 def _fail(msg: str) -> None:
-    from ..errors import DamperlabError
     raise DamperlabError(msg)
 
 

@@ -22,12 +22,11 @@ an absolute path, a path inside the bundled data folder
 a path relative to *base_dir* (the damper file's folder) or the working folder.
 
 This module only reads and converts; the rules of a valid stack are checked
-by :class:`damperlab.physics.shimstack.Stack`.
+by :class:`damperlab.params.stack.Stack`. Values go through the one entry parser,
+:func:`damperlab.params.values.parse_entry` (lenient: a plain number is SI).
 """
 from __future__ import annotations
 
-import json
-import os
 import threading
 from collections.abc import Callable, Mapping
 from importlib import resources
@@ -35,7 +34,9 @@ from pathlib import Path
 from typing import Any, TypeVar, cast
 
 from ..errors import DamperlabError
-from ..units import parse_quantity, to_si
+from ..outputs import note_input
+from .tomlfile import read_toml
+from .values import parse_entry
 
 STACK_DIR = resources.files("damperlab.params") / "data" / "stacks"
 DATA_DIR = resources.files("damperlab.params") / "data"
@@ -74,10 +75,18 @@ def find_stack_file(name_or_path: str | Path, base_dir: str | Path | None = None
                          f"{', '.join(list_bundled_stacks()) or 'none'})")
 
 
-def read_toml(path: Path | Any, label: str) -> dict[str, Any]:
-    """Parse a stack file (the damper sets' reader, :func:`damperlab.params.loader.read_toml`)."""
-    from .loader import read_toml as _read
-    doc = _read(path, label, "stack file")
+def read_stack_file(path: Path | Any, label: str) -> dict[str, Any]:
+    """Parse a stack file (:func:`damperlab.params.tomlfile.read_toml`), noting its text as an input of the
+    value :func:`content_cached` is building.
+
+    Parameters
+    ----------
+    path : Path or Traversable
+        The stack file.
+    label : str
+        How messages name it.
+    """
+    doc = read_toml(path, label, "stack file")
     files = getattr(_RECORD, "files", None)
     if files is not None:                       # inside content_cached: the value depends on this text
         files.append((path, _text(path)))
@@ -108,7 +117,7 @@ def content_cached(store: dict[Any, Any], key: Any, build: Callable[[], T]) -> T
     afresh); the key holds the rest (the table's content, and the working folder that a relative file name
     is found in). A reused entry notes its files as inputs again, and a build inside another's records its
     files for the outer one too. The value is shared between callers, so it must not be changed (a frozen
-    :class:`~damperlab.physics.shimstack.Stack`, a float).
+    :class:`~damperlab.params.stack.Stack`, a float).
 
     Parameters
     ----------
@@ -124,7 +133,6 @@ def content_cached(store: dict[Any, Any], key: Any, build: Callable[[], T]) -> T
     if hit is not None:
         value, files = hit
         if all(_text(path) == text for path, text in files):
-            from ..outputs import note_input
             for path, _ in files:
                 if isinstance(path, Path):
                     note_input(path)
@@ -142,30 +150,6 @@ def content_cached(store: dict[Any, Any], key: Any, build: Callable[[], T]) -> T
         store.clear()
     store[key] = (value, tuple(files))
     return value
-
-
-def quantity(entry: Any, name: str, dimension: str) -> tuple[float, str]:
-    """``(SI value, source)`` of a number, a ``"12 mm"`` string or a ``{value, unit, source}`` table."""
-    if isinstance(entry, Mapping):
-        unknown = set(entry) - {"value", "unit", "source"}
-        if unknown:
-            raise DamperlabError(f"{name} has unknown fields {sorted(unknown)}; allowed: value, unit, source")
-        if "value" not in entry:
-            raise DamperlabError(f"{name} has no 'value'")
-        raw = entry["value"]
-        if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-            raise DamperlabError(f"{name} = {raw!r} is not a number")
-        unit = str(entry.get("unit", "1" if dimension == "dimensionless" else _SI[dimension]))
-        return to_si(raw, unit, name=name, expected=dimension), str(entry.get("source", ""))
-    if isinstance(entry, str):
-        return parse_quantity(entry, name=name, expected=dimension, default_unit=_SI[dimension]), ""
-    if isinstance(entry, bool) or not isinstance(entry, (int, float)):
-        raise DamperlabError(f"{name} = {entry!r} is not a number (write e.g. 0.005, \"5 mm\" or "
-                             f"{{ value = 5, unit = \"mm\" }})")
-    return to_si(entry, _SI[dimension], name=name, expected=dimension), ""
-
-
-_SI = {"length": "m", "pressure": "Pa", "dimensionless": "1"}
 
 
 #: deepest chain of stack files that refer on (`file = "..."`) before a stack table must follow
@@ -193,7 +177,7 @@ def read_stack_mapping(d: Mapping[str, Any], label: str,
                     f"is more than {MAX_FILE_CHAIN} files deep")
             raise DamperlabError(f"stack {label}: the chain of stack files {names} {rule}; a stack file must "
                                  "hold the stack itself (clamp_radius, seat_radius, [[shim]])")
-        return read_stack_mapping(read_toml(path, str(d["file"])), f"{label} ({d['file']})",
+        return read_stack_mapping(read_stack_file(path, str(d["file"])), f"{label} ({d['file']})",
                                   base_dir=Path(str(path)).parent, _chain=(*_chain, key))
     unknown = set(d) - _TOP_KEYS
     if unknown:
@@ -206,11 +190,11 @@ def read_stack_mapping(d: Mapping[str, Any], label: str,
     for key, dim in (("clamp_radius", "length"), ("seat_radius", "length"), ("E", "pressure"),
                      ("nu", "dimensionless")):
         if key in d:
-            out[key], src = quantity(d[key], f"stack {label}: {key}", dim)
+            out[key], src = parse_entry(d[key], f"stack {label}: {key}", dim, strict=False)
             out["sources"][key] = src
     for key in ("preload", "stop"):        # a dished seat's height at the bottom shim's edge; a lift stop
         if key in d:
-            out[key], out["sources"][key] = quantity(d[key], f"stack {label}: {key}", "length")
+            out[key], out["sources"][key] = parse_entry(d[key], f"stack {label}: {key}", "length", strict=False)
             if not out[key] >= 0.0:
                 raise DamperlabError(f"stack {label}: {key} = {out[key]:g} m must be >= 0")
     if "contact" in d:
@@ -231,30 +215,6 @@ def read_stack_mapping(d: Mapping[str, Any], label: str,
     return out
 
 
-_FACE: dict = {}                # face_shim_radius's radii, by content (content_cached)
-
-
-def face_shim_radius(table: Mapping[str, Any], label: str) -> float | None:
-    """The radius r_k [m] of a stack table's face shim, the first ``[[shim]]``, which lies on the piston and is
-    the valve of (4.40) (its diameter is the set's D_v); None for a table without shims (refused by the Stack).
-
-    Parameters
-    ----------
-    table : Mapping
-        A stack table as in a set's ``[stack.*]`` (inline, or ``file = "..."``).
-    label : str
-        How messages name the stack.
-    """
-    def build() -> float | None:
-        shims = read_stack_mapping(table, label)["shims"]
-        return float(shims[0][0]) if shims else None
-    try:
-        key = (json.dumps(table, sort_keys=True), label, os.getcwd())
-    except (TypeError, ValueError):             # not plain data: read it each time
-        return build()
-    return content_cached(_FACE, key, build)
-
-
 def _read_shim(s: Any, i: int, k: int, label: str) -> tuple[float, float]:
     name = f"stack {label}: shim {i} in file order (thesis shim {k - i + 1} of {k})"
     if not isinstance(s, Mapping):
@@ -267,8 +227,9 @@ def _read_shim(s: Any, i: int, k: int, label: str) -> tuple[float, float]:
     if "thickness" not in s:
         raise DamperlabError(f"{name}: thickness is missing")
     if "radius" in s:
-        r, _ = quantity(s["radius"], f"{name}: radius", "length")
+        r, _ = parse_entry(s["radius"], f"{name}: radius", "length", strict=False)
     else:
-        r = 0.5 * quantity(s["diameter"], f"{name}: diameter", "length")[0]
-    t, _ = quantity(s["thickness"], f"{name}: thickness", "length")
+        r = 0.5 * parse_entry(s["diameter"], f"{name}: diameter", "length", strict=False)[0]
+    t, _ = parse_entry(s["thickness"], f"{name}: thickness", "length", strict=False)
     return r, t
+

@@ -33,10 +33,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .._check import mapping, path_like
 from ..errors import DamperlabError
-from ..units import parse_quantity
-from .loader import check_key, read_set, si_unit, value_from_entry
+from .loader import read_set
 from .schema import Key
+from .values import check_key, coerce_value, value_from_entry
 
 DATA = resources.files("damperlab.vehicle") / "data"
 _DEG = math.pi / 180.0
@@ -172,7 +173,6 @@ def load_vehicle(name_or_path: str | Path, overrides: Mapping[str, Any] | None =
     DamperlabError
         With a one-line message on any invalid input.
     """
-    from .._check import mapping, path_like
     path_like("load_vehicle", "name_or_path", name_or_path)
     mapping("load_vehicle", "overrides", overrides)
     sd = read_set(name_or_path, "vehicle", DATA, list_vehicles, tables=("meta", "parameters"))
@@ -204,11 +204,8 @@ def apply_vehicle_overrides(params: VehicleParams, overrides: Mapping[str, Any])
         key = VEHICLE_KEYS_BY_NAME.get(k)
         if key is None:
             raise DamperlabError(f"--set {k}: unknown vehicle parameter; known keys: {', '.join(VEHICLE_KEYS_BY_NAME)}")
-        if isinstance(v, (int, float)) and not isinstance(v, bool):
-            changes[k] = float(v)
-        else:
-            changes[k] = parse_quantity(str(v), name=f"--set {k}", expected=key.dimension,
-                                        default_unit=si_unit(key.dimension))
+        changes[k] = coerce_value(key, v if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v),
+                                  f"--set {k}")
     new = params.replace(**changes)
     srcs = dict(new.sources)
     srcs.update({k: "override (--set)" for k in changes})

@@ -1,7 +1,7 @@
 """The readable reference of the damper right-hand side: Algorithm 1 of Appendix C in plain Python.
 
 Transcribed line by line from the parameter set, independent of the compiled
-code in :mod:`damperlab.physics.monotube` (own areas, own density and
+code in :mod:`damperlab.models.monotube_emulsion` (own areas, own density and
 modulus, the textbook root of the quadratic of line 13). A test ties the two;
 the benchmarks time it as the plain-Python baseline. Deviations shared with the
 compiled model: V_r = A_r x + V_r_dead and per-direction orifice diameters.
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from .shimstack_link import resolve_stiffness
+from .shimstack import resolve_stiffness
 from .valves import needle_throttle_area
 
 

@@ -4,7 +4,7 @@ The model is Talbott & Starkey's superposition as summarised in Appendix B:
 
 * every shim is an annular Kirchhoff plate of thickness t_i and outer radius
   r_i, clamped at the clamp radius b and free at r_i, with flexural rigidity
-  D_i = E t_i^3 / (12 (1 - nu^2));
+  D_i = E t_i^3 / (12 (1 - nu^2)) (:mod:`damperlab.physics.plate`);
 * consecutive shims touch in a line at the outer radius of the smaller one
   and pass a ring force R there; (B.1): both shims deflect alike at that
   radius;
@@ -15,21 +15,10 @@ The model is Talbott & Starkey's superposition as summarised in Appendix B:
   forces R, solved here for any k and any radii;
 * (B.6): the bottom-shim tip deflection is linear in dp, y = dp a_v / k_s.
 
-The plate solutions are the exact axisymmetric Kirchhoff solutions (they
-are what Young & Budynas tabulate as cases 1L and 2L of Table 11.2, the
-source the thesis cites): because the outer edge is free, the shear force is
-statically known, 2 pi r V(r) = load outside r, so on every piece between
-load discontinuities
-
-    w(r) = C1 + C2 r^2 + C3 ln r - F/(8 pi D) r^2 (ln r - 1) - B r^4/(64 pi D)
-
-for a load outside r of F + B r^2; the constants follow from w = w' = 0 at
-b, continuity of w, w', w'' at each load radius and zero radial moment at the
-free edge. See :func:`annular_plate_deflection`.
-
-Indexing: a :class:`Stack` lists its shims in file order, the first lying on
-the piston. The thesis numbers them the other way round (shim k on the
-piston, shim 1 farthest from it); messages name both.
+The stack itself is data, :class:`damperlab.params.stack.Stack` (file order: the first shim lies on the
+piston, thesis shim k); the stacks of a set come from :func:`damperlab.params.stack.params_stack`.
+Importing this module registers :func:`resolve_stiffness` with the loader
+(:func:`damperlab.params.stack.register_stiffness`), which fills a set's k_s from its stacks.
 
 Linear theory holds for tip lifts up to about one shim thickness (Appendix B,
 Section 7.2); :func:`lift_exceedance` and :func:`check_lift` find where a
@@ -40,320 +29,19 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import json
 import math
-import os
-from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..conventions import Direction
 from ..errors import DamperlabError, ShimContactWarning, ShimLiftWarning, warn_all
-from ..params.stackfile import (
-    SPRING_STEEL_E,
-    SPRING_STEEL_NU,
-    content_cached,
-    find_stack_file,
-    read_stack_mapping,
-    read_toml,
-)
+from ..params.stack import Stack, direction_name, params_stack, register_stiffness, shim_name
+from ..plotting.shimstack import plot_stack
 from ..results import Result
-
-DIRECTIONS = ("compression", "rebound")
-#: contact models of a stack: the physical default and the thesis' line contacts of Appendix B
-CONTACT_MODELS = ("distributed", "line")
-
-
-@dataclasses.dataclass(frozen=True)
-class Shim:
-    """One shim: outer radius and thickness in m.
-
-    Parameters
-    ----------
-    radius : float
-        Outer radius [m].
-    thickness : float
-        Thickness [m].
-    """
-    radius: float
-    thickness: float
-
-
-#: a shim thicker than this fraction of its radius is not a thin plate (Appendix B): refused
-MAX_THICKNESS_FRACTION = 0.1
-#: the bottom shim may reach at most this multiple of the seat radius r_p (beyond, it overhangs the piston)
-MAX_OVERHANG = 3.0
-
-
-@dataclasses.dataclass(frozen=True)
-class Stack:
-    """A shim stack (Fig. B.1), SI units; ``shims[0]`` lies on the piston (thesis shim k).
-
-    clamp_radius is b, seat_radius is r_p (the pressure acts from r_p to the
-    bottom shim's radius r_k); E and nu default to spring steel.
-
-    Parameters
-    ----------
-    clamp_radius : float
-        Clamp radius b [m].
-    seat_radius : float
-        Seat radius r_p [m]: the pressure acts from r_p to the bottom shim's radius r_k.
-    shims : tuple of Shim
-        The shims, file order (``shims[0]`` lies on the piston, thesis shim k).
-    E : float
-        Young's modulus [Pa] (default spring steel).
-    nu : float
-        Poisson's ratio (dimensionless).
-    preload : float
-        Dish height of the seat at r_k [m]: the stack is pre-bent by it.
-    stop : float, optional
-        Lift stop [m] (None: none).
-    contact : {"distributed", "line"}
-        "distributed": unilateral contact at many radii (:mod:`damperlab.physics.shimstack_contact`); "line":
-        Appendix B's line contacts (B.1) at the smaller shim's rim.
-    label : str
-        Name of the stack, for messages.
-    description : str
-        Description of the stack.
-    sources : mapping of str to str
-        Where values came from, by key.
-    """
-    clamp_radius: float
-    seat_radius: float
-    shims: tuple[Shim, ...]
-    E: float = SPRING_STEEL_E
-    nu: float = SPRING_STEEL_NU
-    preload: float = 0.0                 #: dish height of the seat at r_k (m): the stack is pre-bent by it
-    stop: float | None = None            #: lift stop (m), None = none
-    #: "distributed": unilateral contact at many radii, shims never pass through each other, crossovers give
-    #: a knee (physics.shimstack_contact); "line": Appendix B's line contacts (B.1) at the smaller shim's rim
-    contact: str = "distributed"
-    label: str = dataclasses.field(default="stack", compare=False)
-    description: str = dataclasses.field(default="", compare=False)
-    sources: Mapping[str, str] = dataclasses.field(default_factory=dict, compare=False, hash=False, repr=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "shims", tuple(Shim(float(s.radius), float(s.thickness)) if isinstance(s, Shim)
-                                                else Shim(float(s[0]), float(s[1])) for s in self.shims))
-        lab, b, rp = self.label, self.clamp_radius, self.seat_radius
-        for name, v in (("clamp_radius", b), ("seat_radius", rp), ("E", self.E), ("nu", self.nu)):
-            if not math.isfinite(v):
-                raise DamperlabError(f"stack {lab}: {name} = {v} is not a finite number")
-        if b <= 0.0:
-            raise DamperlabError(f"stack {lab}: clamp_radius b = {b:g} m must be > 0")
-        if self.E <= 0.0:
-            raise DamperlabError(f"stack {lab}: E = {self.E:g} Pa must be > 0")
-        if not 0.0 <= self.nu < 0.5:
-            raise DamperlabError(f"stack {lab}: nu = {self.nu:g} must lie in [0, 0.5)")
-        if self.contact not in CONTACT_MODELS:
-            raise DamperlabError(f"stack {lab}: contact = {self.contact!r} is unknown; use one of "
-                                 f"{', '.join(CONTACT_MODELS)}")
-        k = len(self.shims)
-        if k == 0:
-            raise DamperlabError(f"stack {lab}: the stack is empty; give at least one [[shim]] with radius and thickness")
-        for j, s in enumerate(self.shims):
-            name = shim_name(j, k)
-            if not (math.isfinite(s.thickness) and s.thickness > 0.0):
-                raise DamperlabError(f"stack {lab}: {name}: thickness = {s.thickness:g} m must be > 0")
-            if not (math.isfinite(s.radius) and s.radius > b):
-                raise DamperlabError(f"stack {lab}: {name}: radius = {s.radius * 1e3:g} mm must exceed "
-                                     f"the clamp radius b = {b * 1e3:g} mm")
-        for j, s in enumerate(self.shims):
-            if s.thickness > MAX_THICKNESS_FRACTION * s.radius:
-                raise DamperlabError(f"stack {lab}: {shim_name(j, k)}: thickness {s.thickness * 1e3:g} mm is more than "
-                                     f"{MAX_THICKNESS_FRACTION:g} of its radius {s.radius * 1e3:g} mm; the thin-plate "
-                                     "theory of Appendix B holds for thin shims only")
-        rk = self.shims[0].radius
-        if not b < rp < rk:
-            raise DamperlabError(f"stack {lab}: seat_radius r_p = {rp * 1e3:g} mm must lie between the clamp "
-                                 f"radius b = {b * 1e3:g} mm and the bottom shim's radius r_k = {rk * 1e3:g} mm "
-                                 f"({shim_name(0, k)})")
-        if rk > MAX_OVERHANG * rp:
-            raise DamperlabError(f"stack {lab}: the bottom shim's radius r_k = {rk * 1e3:g} mm is more than "
-                                 f"{MAX_OVERHANG:g} x the seat radius r_p = {rp * 1e3:g} mm; a shim reaching that "
-                                 "far beyond its seat does not rest on the piston's ports (Fig. B.1)")
-
-    @classmethod
-    def from_mapping(cls, d: Mapping[str, Any], label: str = "stack",
-                     base_dir: str | Path | None = None) -> Stack:
-        """Build from a stack file's top level or a damper's ``[stack.compression]`` table content.
-
-        Parameters
-        ----------
-        d : mapping
-            The table as a stack file holds it (clamp and seat radii, [[shim]] entries), or a
-            ``file = "..."`` reference alone.
-        label : str
-            Name of the stack, for messages.
-        base_dir : str or pathlib.Path, optional
-            The folder a ``file`` reference is relative to.
-        """
-        return cls._from_values(read_stack_mapping(d, label, base_dir), label)
-
-    @classmethod
-    def _from_values(cls, v: Mapping[str, Any], label: str) -> Stack:
-        return cls(clamp_radius=v["clamp_radius"], seat_radius=v["seat_radius"], E=v["E"], nu=v["nu"],
-                   shims=tuple(Shim(r, t) for r, t in v["shims"]), preload=v.get("preload", 0.0),
-                   stop=v.get("stop"), contact=v.get("contact", "distributed"), label=label,
-                   description=v["description"], sources={"stack": v["source"], **v["sources"]})
-
-    @classmethod
-    def from_file(cls, path: str | Path) -> Stack:
-        """Read a stack TOML file (a path, or the name of a bundled stack such as ``tfx-baseline-rebound``).
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            A stack TOML file, or the name of a bundled stack.
-        """
-        p = find_stack_file(path)
-        chain = (str(Path(str(p)).resolve()),) if isinstance(p, Path) else ()
-        v = read_stack_mapping(read_toml(p, str(path)), Path(str(p)).stem, Path(str(p)).parent, _chain=chain)
-        return cls._from_values(v, Path(str(p)).stem)
-
-    @property
-    def k(self) -> int:
-        """Number of shims."""
-        return len(self.shims)
-
-    def rigidities(self) -> np.ndarray:
-        """Flexural rigidity D_i = E t_i^3 / (12 (1 - nu^2)) of every shim (file order), N m."""
-        t = np.array([s.thickness for s in self.shims])
-        return self.E * t ** 3 / (12.0 * (1.0 - self.nu ** 2))
-
-    def with_shims(self, shims: Sequence[Shim | tuple[float, float]]) -> Stack:
-        """A validated copy with other shims (file order).
-
-        Parameters
-        ----------
-        shims : sequence of Shim or (float, float)
-            The new shims, file order: (radius [m], thickness [m]).
-        """
-        return dataclasses.replace(self, shims=tuple(shims))  # type: ignore[arg-type]  # __post_init__ makes Shims
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain-data description (SI), shims in file order."""
-        return {"label": self.label, "clamp_radius_m": self.clamp_radius, "seat_radius_m": self.seat_radius,
-                "E_Pa": self.E, "nu": self.nu, "sources": dict(self.sources),
-                "shims": [{"file_index": j + 1, "thesis_index": self.k - j, "radius_m": s.radius,
-                           "thickness_m": s.thickness} for j, s in enumerate(self.shims)]}
-
-
-def shim_name(j: int, k: int) -> str:
-    """How messages name the shim at 0-based file position *j* of *k*.
-
-    Parameters
-    ----------
-    j : int
-        0-based file position of the shim.
-    k : int
-        Number of shims in the stack.
-    """
-    return f"shim {j + 1} in file order (thesis shim {k - j} of {k}, counted from the top)"
-
-
-# --------------------------------------------------------------------------------------------------
-# Plate solutions: annular plate clamped at b, free at a (exact axisymmetric Kirchhoff theory)
-# --------------------------------------------------------------------------------------------------
-
-def _plate_constants(beta: float, nu: float, breaks: Sequence[float],
-                     loads: Sequence[tuple[float, float]]) -> np.ndarray:
-    """Constants (C1, C2, C3) of each piece of the dimensionless plate rho in [beta, 1].
-
-    Piece i spans breaks[i]..breaks[i+1] and carries the load outside rho
-    F(rho) = A_i + B_i rho^2 (loads[i] = (A_i, B_i)); the equation is
-    d/drho lap(w) = -F / (2 pi rho).
-    """
-    n = len(loads)
-    M = np.zeros((3 * n, 3 * n))
-    rhs = np.zeros(3 * n)
-
-    def rows(x: float, i: int) -> tuple[np.ndarray, np.ndarray]:
-        # value, first and second derivative of [1, rho^2, ln rho] and of the particular part
-        basis = np.array([[1.0, x * x, math.log(x)], [0.0, 2.0 * x, 1.0 / x], [0.0, 2.0, -1.0 / (x * x)]])
-        return basis, _particular(np.array([x]), *loads[i])[:, 0]
-
-    B0, P0 = rows(beta, 0)                      # clamped edge: w = w' = 0
-    M[0, 0:3], rhs[0] = B0[0], -P0[0]
-    M[1, 0:3], rhs[1] = B0[1], -P0[1]
-    row = 2
-    for i in range(1, n):                       # continuity of w, w', w'' at each load radius
-        Bl, Pl = rows(breaks[i], i - 1)
-        Br, Pr = rows(breaks[i], i)
-        for d in range(3):
-            M[row, 3 * (i - 1):3 * i] = Bl[d]
-            M[row, 3 * i:3 * i + 3] = -Br[d]
-            rhs[row] = Pr[d] - Pl[d]
-            row += 1
-    Bn, Pn = rows(1.0, n - 1)                   # free edge: M_r ~ w'' + nu w'/rho = 0
-    M[row, 3 * (n - 1):] = Bn[2] + nu * Bn[1]
-    rhs[row] = -(Pn[2] + nu * Pn[1])
-    return np.linalg.solve(M, rhs).reshape(n, 3)
-
-
-def _particular(x: np.ndarray, A: float, B: float) -> np.ndarray:
-    """Particular solution of d/drho lap(w) = -(A + B rho^2)/(2 pi rho) and its two derivatives."""
-    lx = np.log(x)
-    w = -A / (8 * math.pi) * x * x * (lx - 1.0) - B * x ** 4 / (64 * math.pi)
-    w1 = -A / (8 * math.pi) * x * (2.0 * lx - 1.0) - B * x ** 3 / (16 * math.pi)
-    w2 = -A / (8 * math.pi) * (2.0 * lx + 1.0) - 3.0 * B * x * x / (16 * math.pi)
-    return np.array([w, w1, w2])
-
-
-def annular_plate_deflection(r: float | np.ndarray, b: float, a: float, D: float, nu: float, *,
-                             ring_radius: float | None = None,
-                             pressure_from: float | None = None) -> np.ndarray:
-    """Deflection w(r) of an annular plate clamped at b, free at a, under a unit load.
-
-    Exactly one load: ``ring_radius=r0`` is a ring line load of 1 N in total
-    at r0 in (b, a] (Young & Budynas Table 11.2 case 1L); ``pressure_from=r0``
-    is a uniform pressure of 1 Pa on r0..a (case 2L, the bottom shim of (B.4)).
-    w is positive in the load's direction; r may be an array within [b, a].
-
-    Parameters
-    ----------
-    r : float or numpy.ndarray
-        Radii within [b, a] [m].
-    b : float
-        Clamp (inner) radius [m].
-    a : float
-        Outer (free) radius [m].
-    D : float
-        Flexural rigidity E t^3 / (12 (1 - nu^2)) [N*m].
-    nu : float
-        Poisson's ratio (dimensionless).
-    ring_radius : float, optional
-        Radius of a ring line load of 1 N in total [m].
-    pressure_from : float, optional
-        Inner radius of a uniform pressure of 1 Pa on r0..a [m].
-
-    Returns
-    -------
-    numpy.ndarray
-        Deflection w(r) [m] under the unit load (positive in its direction).
-    """
-    if (ring_radius is None) == (pressure_from is None):
-        raise ValueError("give exactly one of ring_radius and pressure_from")
-    beta = b / a
-    rho = np.clip(np.asarray(r, dtype=float) / a, beta, 1.0)
-    if ring_radius is not None:
-        r0 = ring_radius / a
-        breaks, loads, scale = ([beta, 1.0], [(1.0, 0.0)], a * a / D) if r0 >= 1.0 - 1e-12 else \
-            ([beta, r0, 1.0], [(1.0, 0.0), (0.0, 0.0)], a * a / D)
-    else:
-        assert pressure_from is not None
-        r0 = pressure_from / a
-        breaks, loads, scale = [beta, r0, 1.0], [(math.pi * (1.0 - r0 * r0), 0.0), (math.pi, -math.pi)], a ** 4 / D
-    C = _plate_constants(beta, nu, breaks, loads)
-    piece = np.clip(np.searchsorted(np.asarray(breaks), rho, side="right") - 1, 0, len(loads) - 1)
-    w = np.zeros_like(rho)
-    for i, (A, B) in enumerate(loads):
-        m = piece == i
-        x = rho[m]
-        w[m] = C[i, 0] + C[i, 1] * x * x + C[i, 2] * np.log(x) + _particular(x, A, B)[0]
-    return w * scale
-
+from . import valves
+from .plate import annular_plate_deflection
+from .shimstack_contact import solve_contact
 
 # --------------------------------------------------------------------------------------------------
 # The stack: (B.1)-(B.5)
@@ -484,7 +172,6 @@ class StackSolution(Result):
         title : str, optional
             Title of the figure.
         """
-        from ..plotting import plot_stack
         return plot_stack(self, fig, title=title)
 
 
@@ -587,7 +274,6 @@ def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
     radius where they touch (the pair's rim when they do not), contact_deflections[j] shim j+1's deflection
     there; overlaps are measured as for the line model (they stay at round-off).
     """
-    from .shimstack_contact import solve_contact
     cs = solve_contact(stack, dp)
     k, shims = stack.k, stack.shims
     R, c, z = np.zeros(k - 1), np.array([min(shims[j].radius, shims[j + 1].radius) for j in range(k - 1)]), \
@@ -654,29 +340,18 @@ def preload_pressure(stack: Stack) -> float:
     Linear theory: on the seat, the seat's ring force F at r_k and dp hold the tip at the dish height,
     F u_F + dp u_p = h; the stack lifts off when F reaches 0, at dp = h / u_p, after which it lifts
     y = (dp - dp_pre) u_p: the preloaded form of (B.6) that the orifice-gap valve law uses.
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack (its ``preload`` [m]).
     """
     return stack.preload / unit_lift(stack) if stack.preload > 0.0 else 0.0
-
-
-def lift_exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:
-    """Vertical exaggeration (1, 2, 5 x 10^n, at most *cap*) drawing the largest deflection at ~0.4 x stack height."""
-    target = min(0.4 * height / w_max, cap) if w_max > 0.0 else 1.0
-    if target < 2.0:
-        return 1.0
-    n = 10.0 ** math.floor(math.log10(target))
-    return max(f * n for f in (1.0, 2.0, 5.0) if f * n <= target)
 
 
 # --------------------------------------------------------------------------------------------------
 # Links to the damper parameter set
 # --------------------------------------------------------------------------------------------------
-
-def direction_name(direction: str) -> str:
-    d = {"c": "compression", "r": "rebound"}.get(direction, direction)
-    if d not in DIRECTIONS:
-        raise DamperlabError(f"direction {direction!r} is unknown; use compression or rebound")
-    return d
-
 
 def port_area(params, direction: str) -> float:
     """a_v of (4.41): n_v pi D_wp^2 / 4 for *direction* (the rebound side uses D_wp_r where the set has it).
@@ -693,35 +368,9 @@ def port_area(params, direction: str) -> float:
     float
         a_v [m^2].
     """
-    from .valves import port_area as _port_area
     if direction_name(direction) == "compression":
-        return _port_area(params.n_v_c, params.D_wp)
-    return _port_area(params.n_v_r, getattr(params, "D_wp_r", None) or params.D_wp)
-
-
-def params_stack(params, direction: str) -> Stack | None:
-    """The stack a parameter set gives for *direction* (None when it gives k_s directly).
-
-    Parameters
-    ----------
-    params : DamperParams
-        The damper set.
-    direction : {"compression", "rebound"}
-        The valve.
-    """
-    d = direction_name(direction)
-    raw = (params.stacks or {}).get(d)
-    if raw is None:
-        return None
-    label = f"{params.name} [stack.{d}]"
-    try:
-        key = (json.dumps(raw, sort_keys=True), label, os.getcwd())
-    except (TypeError, ValueError):             # not plain data: build it each time
-        return Stack.from_mapping(raw, label=label)
-    return content_cached(_STACKS, key, lambda: Stack.from_mapping(raw, label=label))
-
-
-_STACKS: dict = {}              # params_stack's stacks, by content (params.stackfile.content_cached)
+        return valves.port_area(params.n_v_c, params.D_wp)
+    return valves.port_area(params.n_v_r, getattr(params, "D_wp_r", None) or params.D_wp)
 
 
 def resolve_stiffness(params, direction: str, port_area_m2: float | None = None) -> float:
@@ -835,7 +484,7 @@ def check_lift(params, t: np.ndarray, y_c: np.ndarray, y_r: np.ndarray) -> list[
         Rebound shim lift [m].
     """
     out = []
-    for d, y in (("compression", y_c), ("rebound", y_r)):
+    for d, y in ((Direction.COMPRESSION, y_c), (Direction.REBOUND, y_r)):
         stack = params_stack(params, d)
         if stack is not None and (ex := lift_exceedance(stack, y, t)) is not None:
             out.append(ex.message(d))
@@ -859,6 +508,7 @@ def lift_warning(params, result) -> str | None:
     return "; ".join(msgs) if msgs else None
 
 
-__all__ = ["Shim", "Stack", "StackSolution", "LiftExceedance", "solve_stack", "stack_stiffness",
-           "annular_plate_deflection", "unit_lift", "CONTACT_MODELS", "resolve_stiffness", "port_area", "params_stack", "lift_exceedance",
-           "check_lift", "lift_warning", "shim_name", "DIRECTIONS"]
+register_stiffness(resolve_stiffness)      # the loader fills a set's k_s from its stacks with it
+
+__all__ = ["StackSolution", "LiftExceedance", "solve_stack", "stack_stiffness", "unit_lift", "preload_pressure",
+           "resolve_stiffness", "port_area", "lift_exceedance", "check_lift", "lift_warning"]

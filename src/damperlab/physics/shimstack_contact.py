@@ -10,7 +10,7 @@ smaller shim:
 
 with ring forces F at those radii (compressive, pushing the upper shim up and the lower one down) and g the
 unloaded gap between the two mid-planes' surfaces. Each shim is the same exact Kirchhoff annular plate as in
-Appendix B (:func:`~damperlab.physics.shimstack.annular_plate_deflection`), so every deflection is a
+Appendix B (:func:`~damperlab.physics.plate.annular_plate_deflection`), so every deflection is a
 superposition of ring-load influence functions and of the pressure solution, and the contact problem is a
 linear complementarity problem with a symmetric positive-definite compliance matrix; it is solved by a
 primal active-set method (add the most violated radius, drop the most negative force, repeat), which ends
@@ -42,6 +42,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 
 from ..errors import DamperlabError
+from .plate import annular_plate_deflection
 
 #: contact radii per shim pair (between the clamp and the pair's smaller radius); the drawn and solved
 #: non-penetration holds at these radii (and, by the plates' smoothness, to within a small fraction between)
@@ -125,7 +126,6 @@ class _Influence:
     """Influence functions of one stack: the pressure on the bottom shim and unit ring loads on every shim."""
 
     def __init__(self, stack):
-        from .shimstack import annular_plate_deflection
         self.stack = stack
         self.b, self.nu = stack.clamp_radius, stack.nu
         self.r = np.array([s.radius for s in stack.shims])

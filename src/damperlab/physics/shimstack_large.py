@@ -36,7 +36,9 @@ import numpy as np
 from scipy.integrate import solve_bvp
 
 from ..errors import DamperlabError
-from .shimstack import Stack, annular_plate_deflection, solve_stack
+from ..params.stack import Stack
+from .plate import annular_plate_deflection
+from .shimstack import solve_stack
 
 
 @dataclasses.dataclass(frozen=True)

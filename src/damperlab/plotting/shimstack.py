@@ -10,19 +10,27 @@ import numpy as np
 from .core import MICRO_M, axes, pyplot, subplots
 
 
+def lift_exaggeration(w_max: float, height: float, cap: float = math.inf) -> float:
+    """Vertical exaggeration (1, 2, 5 x 10^n, at most *cap*) drawing the largest deflection at ~0.4 x stack height."""
+    target = min(0.4 * height / w_max, cap) if w_max > 0.0 else 1.0
+    if target < 2.0:
+        return 1.0
+    n = 10.0 ** math.floor(math.log10(target))
+    return max(f * n for f in (1.0, 2.0, 5.0) if f * n <= target)
+
+
 def plot_stack(sol: Any, fig: Any = None, title: str | None = None) -> Any:
     """Two panels: the deformed mid-planes at their stack heights (Fig. B.2) and w(r) of every shim.
 
     Parameters
     ----------
     sol : StackSolution
-        A solved shim stack (:mod:`damperlab.physics.shimstack`): shapes w(r) [m] at radii r [m].
+        A solved shim stack (:class:`damperlab.physics.shimstack.StackSolution`): shapes w(r) [m] at radii r [m].
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (None: a new one).
     title : str, optional
         Title of the figure.
     """
-    from ..physics.shimstack import lift_exaggeration
     plt = pyplot()
     own = fig is None
 

@@ -3,8 +3,10 @@ from __future__ import annotations
 
 import dataclasses
 
+from ..conventions import Direction
 from ..params import list_dampers, load_damper
-from ..physics.shimstack import DIRECTIONS, Stack, params_stack, port_area, resolve_stiffness, solve_stack
+from ..params.stack import Stack, params_stack
+from ..physics.shimstack import port_area, resolve_stiffness, solve_stack
 from ..physics.shimstack_large import stack_large_deflection
 from ..plotting import MICRO_M, plot_large_deflection, save
 
@@ -58,7 +60,7 @@ def section(report, quick: bool = False, params=None) -> None:
     numbers: list[str] = []
     for damper in dampers:
         name = damper.name if default else str(label)
-        for direction in DIRECTIONS:
+        for direction in Direction:
             if default:
                 stack, origin = damper_stack(damper, direction)
                 ref = THESIS_K_S[(name, direction)]

@@ -1,6 +1,6 @@
 """Which set keys each piston-valve loss law reads: the one map that `fit` and ``--set`` consult.
 
-A set selects the law of its piston valves with ``loss_model`` (:data:`damperlab.params.schema.LOSS_MODELS`):
+A set selects the law of its piston valves with ``loss_model`` (:class:`damperlab.conventions.LossModel`):
 
 - ``"thesis-correlations"`` (:mod:`.shim_stack`): the loss correlations (4.37)-(4.41) with the constants
   k, C1, C2 of (5.3)/(5.4), the keys ``k_v_c`` ... ``C2_v_r``;
@@ -18,20 +18,21 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ...params.schema import LOSS_MODELS
+from ...conventions import LossModel
 
 #: the law a set without ``loss_model`` has (the thesis' damper)
-DEFAULT_LAW = LOSS_MODELS[0]
+DEFAULT_LAW = LossModel.THESIS_CORRELATIONS
 
 #: piston-valve law -> the set keys that only it reads
-LAW_KEYS: dict[str, tuple[str, ...]] = {
-    "thesis-correlations": tuple(f"{s}_v_{d}" for d in ("c", "r") for s in ("k", "C1", "C2")),
-    "orifice-gap": ("Cd_orifice", "delta_orifice", "Cd_gap", "w_land", "dp_pre_c", "dp_pre_r", "y_max_c", "y_max_r"),
+LAW_KEYS: dict[LossModel, tuple[str, ...]] = {
+    LossModel.THESIS_CORRELATIONS: tuple(f"{s}_v_{d}" for d in ("c", "r") for s in ("k", "C1", "C2")),
+    LossModel.ORIFICE_GAP: ("Cd_orifice", "delta_orifice", "Cd_gap", "w_land", "dp_pre_c", "dp_pre_r", "y_max_c",
+                            "y_max_r"),
 }
-assert set(LAW_KEYS) == set(LOSS_MODELS), "every law of params.schema.LOSS_MODELS lists its keys here"
+assert set(LAW_KEYS) == set(LossModel), "every law of conventions.LossModel lists its keys here"
 
 
-def valve_law(params: Any) -> str:
+def valve_law(params: Any) -> LossModel:
     """The piston-valve law of a set: its ``loss_model``, or the thesis' correlations where it has none.
 
     Parameters
@@ -39,11 +40,11 @@ def valve_law(params: Any) -> str:
     params : DamperParams
         The damper set.
     """
-    return str(getattr(params, "loss_model", None) or DEFAULT_LAW)
+    return LossModel(getattr(params, "loss_model", None) or DEFAULT_LAW)
 
 
-def law_of_values(values: Mapping[str, float | None]) -> str:
-    """The piston-valve law of a set's SI values (``loss_model`` held as its index in ``LOSS_MODELS``).
+def law_of_values(values: Mapping[str, float | None]) -> LossModel:
+    """The piston-valve law of a set's SI values (``loss_model`` held as its index in :class:`LossModel`).
 
     Parameters
     ----------
@@ -51,10 +52,10 @@ def law_of_values(values: Mapping[str, float | None]) -> str:
         The set's values, as :attr:`DamperParams.values` holds them.
     """
     index = values.get("loss_model")
-    return DEFAULT_LAW if index is None else LOSS_MODELS[int(index)]
+    return DEFAULT_LAW if index is None else list(LossModel)[int(index)]
 
 
-def ignored_keys(values: Mapping[str, float | None]) -> dict[str, str]:
+def ignored_keys(values: Mapping[str, float | None]) -> dict[str, LossModel]:
     """Key -> the law that ignores it: the keys of the set that only a law other than its own reads.
 
     Only keys the set's type has (its *values*) are named; a type without ``loss_model`` is on the thesis'
@@ -71,14 +72,14 @@ def ignored_keys(values: Mapping[str, float | None]) -> dict[str, str]:
             if k in values and k not in used}
 
 
-def ignored_message(name: str, law: str, keys: list[str] | tuple[str, ...]) -> str:
+def ignored_message(name: str, law: LossModel | str, keys: list[str] | tuple[str, ...]) -> str:
     """One sentence: set *name*'s valve law *law* does not read *keys*, and what would.
 
     Parameters
     ----------
     name : str
         The set's name.
-    law : str
+    law : LossModel or str
         Its piston-valve law (a ``loss_model``).
     keys : list of str
         The keys it ignores.

@@ -1,0 +1,120 @@
+"""Appendix B's plate: the exact axisymmetric Kirchhoff solution of an annular shim clamped at b, free at a.
+
+The plate solutions are what Young & Budynas tabulate as cases 1L and 2L of Table 11.2, the source the thesis
+cites: because the outer edge is free, the shear force is statically known, 2 pi r V(r) = load outside r, so
+on every piece between load discontinuities
+
+    w(r) = C1 + C2 r^2 + C3 ln r - F/(8 pi D) r^2 (ln r - 1) - B r^4/(64 pi D)
+
+for a load outside r of F + B r^2; the constants follow from w = w' = 0 at b, continuity of w, w', w'' at
+each load radius and zero radial moment at the free edge (:func:`annular_plate_deflection`). Every shim of a
+stack is such a plate with flexural rigidity D_i = E t_i^3 / (12 (1 - nu^2))
+(:meth:`damperlab.params.stack.Stack.rigidities`); :mod:`damperlab.physics.shimstack` couples them.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+
+def _plate_constants(beta: float, nu: float, breaks: Sequence[float],
+                     loads: Sequence[tuple[float, float]]) -> np.ndarray:
+    """Constants (C1, C2, C3) of each piece of the dimensionless plate rho in [beta, 1].
+
+    Piece i spans breaks[i]..breaks[i+1] and carries the load outside rho
+    F(rho) = A_i + B_i rho^2 (loads[i] = (A_i, B_i)); the equation is
+    d/drho lap(w) = -F / (2 pi rho).
+    """
+    n = len(loads)
+    M = np.zeros((3 * n, 3 * n))
+    rhs = np.zeros(3 * n)
+
+    def rows(x: float, i: int) -> tuple[np.ndarray, np.ndarray]:
+        # value, first and second derivative of [1, rho^2, ln rho] and of the particular part
+        basis = np.array([[1.0, x * x, math.log(x)], [0.0, 2.0 * x, 1.0 / x], [0.0, 2.0, -1.0 / (x * x)]])
+        return basis, _particular(np.array([x]), *loads[i])[:, 0]
+
+    B0, P0 = rows(beta, 0)                      # clamped edge: w = w' = 0
+    M[0, 0:3], rhs[0] = B0[0], -P0[0]
+    M[1, 0:3], rhs[1] = B0[1], -P0[1]
+    row = 2
+    for i in range(1, n):                       # continuity of w, w', w'' at each load radius
+        Bl, Pl = rows(breaks[i], i - 1)
+        Br, Pr = rows(breaks[i], i)
+        for d in range(3):
+            M[row, 3 * (i - 1):3 * i] = Bl[d]
+            M[row, 3 * i:3 * i + 3] = -Br[d]
+            rhs[row] = Pr[d] - Pl[d]
+            row += 1
+    Bn, Pn = rows(1.0, n - 1)                   # free edge: M_r ~ w'' + nu w'/rho = 0
+    M[row, 3 * (n - 1):] = Bn[2] + nu * Bn[1]
+    rhs[row] = -(Pn[2] + nu * Pn[1])
+    return np.linalg.solve(M, rhs).reshape(n, 3)
+
+
+def _particular(x: np.ndarray, A: float, B: float) -> np.ndarray:
+    """Particular solution of d/drho lap(w) = -(A + B rho^2)/(2 pi rho) and its two derivatives."""
+    lx = np.log(x)
+    w = -A / (8 * math.pi) * x * x * (lx - 1.0) - B * x ** 4 / (64 * math.pi)
+    w1 = -A / (8 * math.pi) * x * (2.0 * lx - 1.0) - B * x ** 3 / (16 * math.pi)
+    w2 = -A / (8 * math.pi) * (2.0 * lx + 1.0) - 3.0 * B * x * x / (16 * math.pi)
+    return np.array([w, w1, w2])
+
+
+def annular_plate_deflection(r: float | np.ndarray, b: float, a: float, D: float, nu: float, *,
+                             ring_radius: float | None = None,
+                             pressure_from: float | None = None) -> np.ndarray:
+    """Deflection w(r) of an annular plate clamped at b, free at a, under a unit load.
+
+    Exactly one load: ``ring_radius=r0`` is a ring line load of 1 N in total
+    at r0 in (b, a] (Young & Budynas Table 11.2 case 1L); ``pressure_from=r0``
+    is a uniform pressure of 1 Pa on r0..a (case 2L, the bottom shim of (B.4)).
+    w is positive in the load's direction; r may be an array within [b, a].
+
+    Parameters
+    ----------
+    r : float or numpy.ndarray
+        Radii within [b, a] [m].
+    b : float
+        Clamp (inner) radius [m].
+    a : float
+        Outer (free) radius [m].
+    D : float
+        Flexural rigidity E t^3 / (12 (1 - nu^2)) [N*m].
+    nu : float
+        Poisson's ratio (dimensionless).
+    ring_radius : float, optional
+        Radius of a ring line load of 1 N in total [m].
+    pressure_from : float, optional
+        Inner radius of a uniform pressure of 1 Pa on r0..a [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Deflection w(r) [m] under the unit load (positive in its direction).
+    """
+    if (ring_radius is None) == (pressure_from is None):
+        raise ValueError("give exactly one of ring_radius and pressure_from")
+    beta = b / a
+    rho = np.clip(np.asarray(r, dtype=float) / a, beta, 1.0)
+    if ring_radius is not None:
+        r0 = ring_radius / a
+        breaks, loads, scale = ([beta, 1.0], [(1.0, 0.0)], a * a / D) if r0 >= 1.0 - 1e-12 else \
+            ([beta, r0, 1.0], [(1.0, 0.0), (0.0, 0.0)], a * a / D)
+    else:
+        assert pressure_from is not None
+        r0 = pressure_from / a
+        breaks, loads, scale = [beta, r0, 1.0], [(math.pi * (1.0 - r0 * r0), 0.0), (math.pi, -math.pi)], a ** 4 / D
+    C = _plate_constants(beta, nu, breaks, loads)
+    piece = np.clip(np.searchsorted(np.asarray(breaks), rho, side="right") - 1, 0, len(loads) - 1)
+    w = np.zeros_like(rho)
+    for i, (A, B) in enumerate(loads):
+        m = piece == i
+        x = rho[m]
+        w[m] = C[i, 0] + C[i, 1] * x * x + C[i, 2] * np.log(x) + _particular(x, A, B)[0]
+    return w * scale
+
+
+__all__ = ["annular_plate_deflection"]
