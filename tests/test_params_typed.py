@@ -49,7 +49,7 @@ def test_field_comments_carry_the_schema_units():
     """The comment above each field starts with the key's SI unit, as the schema's dimension gives it."""
     import inspect
 
-    from damperlab.params.loader import si_unit
+    from damperlab.params.values import si_unit
     src = inspect.getsource(DamperParams).splitlines()
     by_name = {k.name: k for s in SCHEMAS.values() for k in s.keys}
     for i, line in enumerate(src):

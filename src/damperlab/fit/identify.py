@@ -465,7 +465,8 @@ def known_from_file(path: str | Path, type_name: str) -> dict[str, Any]:
         The damper type being identified (``--type``).
     """
     from ..models import get_model
-    from ..params.loader import choice_index, coerce_value, read_toml, value_from_entry
+    from ..params.tomlfile import read_toml
+    from ..params.values import choice_index, coerce_value, value_from_entry
     from ..params.schema import schema_for
     get_model(type_name)
     p = Path(path)

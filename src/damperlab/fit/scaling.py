@@ -31,7 +31,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..errors import DamperlabError
-from ..params.loader import coerce_value
+from ..params.values import coerce_value
 
 #: key -> (exponent of s, of s_r, of s_x, the rule in words); s = D_c ratio, s_r = D_rod ratio, s_x = x_max ratio
 RULES: dict[str, tuple[float, float, float, str]] = {}
