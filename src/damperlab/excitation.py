@@ -19,8 +19,9 @@ import numba
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from ._check import path_like
+from ._check import array_1d, number, path_like, text
 from .errors import DamperlabError
+from .outputs import note_input
 
 KIND_SINE, KIND_PPOLY = 0, 1
 
@@ -183,7 +184,6 @@ class Excitation:
 
 
 def _positive(name: str, value: float, func: str = "excitation") -> float:
-    from ._check import number
     return number(func, name, value, positive=True)
 
 
@@ -214,7 +214,6 @@ class Sine(Excitation):
         _positive("amplitude (m)", self.amplitude, "Sine")
         _positive("cycles", self.cycles, "Sine")
         if self.x_mid is not None:
-            from ._check import number
             number("Sine", "x_mid (m)", self.x_mid)
 
     @property
@@ -269,7 +268,6 @@ class Triangle(Excitation):
         _positive("amplitude (m)", self.amplitude, "Triangle")
         _positive("cycles", self.cycles, "Triangle")
         if self.x_mid is not None:
-            from ._check import number
             number("Triangle", "x_mid (m)", self.x_mid)
         if self.ramp is not None:
             _positive("ramp (s)", self.ramp, "Triangle")
@@ -378,7 +376,6 @@ class Step(Excitation):
     t_start: float = 0.01
 
     def __post_init__(self):
-        from ._check import number
         number("Step", "height (m)", self.height, nonzero=True)
         number("Step", "x0 (m)", self.x0)
         number("Step", "t_start (step start, s)", self.t_start, nonnegative=True)
@@ -429,7 +426,6 @@ class Trajectory(Excitation):
     label: str = "trajectory"
 
     def __post_init__(self):
-        from ._check import array_1d, text
         text("Trajectory", "label", self.label)
         t = array_1d("Trajectory", "t (s)", self.t)
         x = array_1d("Trajectory", "x (m)", self.x)
@@ -465,7 +461,6 @@ class Trajectory(Excitation):
         path : str or Path
             The CSV file (t_s in s, x_m in m).
         """
-        from .outputs import note_input
         path = Path(path_like("Trajectory.from_csv", "path", path))
         note_input(path)
         try:
