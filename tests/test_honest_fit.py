@@ -23,7 +23,7 @@ from damperlab.fit.verdict import DEFAULT_MAX_ENRMS, EXIT_FAILED, Verdict, judge
 from damperlab.models import model_of
 from damperlab.params import load_damper
 from damperlab.params.loader import DATA
-from damperlab.physics.valves.laws import LAW_KEYS, ignored_keys
+from damperlab.params.laws import LAW_KEYS, ignored_keys
 
 VALVE_CONSTANTS = ("k_v_c", "C1_v_c", "C2_v_c", "k_v_r", "C1_v_r", "C2_v_r")
 BLEED_CONSTANTS = ("k_b_c", "C1_b_c", "C2_b_c", "k_b_r", "C1_b_r", "C2_b_r")

@@ -30,7 +30,7 @@ from damperlab.errors import ArgumentTypeError, DamperlabError, DamperlabWarning
 from damperlab.excitation import Sine, Step, Trajectory
 from damperlab.models import model_of
 from damperlab.params import list_dampers, load_damper
-from damperlab.params.schema import schema_for
+from damperlab.params.schemas import schema_for
 from damperlab.solve import simulate
 from damperlab.vehicle.dampers import D_S_MAX, damper_from_spec
 from damperlab.vehicle.halfbike import HalfBike

@@ -22,11 +22,11 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
                                                  "params", "ride", "roads")),
             # the physics modules that declare an __all__ (Appendix B and the valve laws of chapter 4)
             *(f"damperlab.physics.{m}" for m in ("plate", "shimstack", "shimstack_contact", "shimstack_large", "temperature",
-                                                 "valves", "valves.laws", "valves.orifice", "valves.orifice_gap",
+                                                 "valves", "valves.orifice", "valves.orifice_gap",
                                                  "valves.passage")),
             "damperlab.solve.thermal", "damperlab.outputs",
             # modules inside the packages above whose own __all__ exports more than the package does
-            "damperlab.analysis.hysteresis", "damperlab.params.export", "damperlab.params.loader", "damperlab.params.stack", "damperlab.params.values", "damperlab.params.rules", "damperlab.params.tomlfile", "damperlab.models.derived", "damperlab.measurements.sanity",
+            "damperlab.analysis.hysteresis", "damperlab.params.export", "damperlab.params.loader", "damperlab.params.stack", "damperlab.params.values", "damperlab.params.rules", "damperlab.params.tomlfile", "damperlab.params.laws", "damperlab.params.schemas", "damperlab.models.derived", "damperlab.measurements.sanity",
             "damperlab.report.identify_figures", "damperlab.report.identify_report",
             *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure", "identify",
                                              "identify_synth", "perrun", "pipeline", "scaling", "synth", "verdict")),

@@ -467,7 +467,7 @@ def known_from_file(path: str | Path, type_name: str) -> dict[str, Any]:
     from ..models import get_model
     from ..params.tomlfile import read_toml
     from ..params.values import choice_index, coerce_value, value_from_entry
-    from ..params.schema import schema_for
+    from ..params.schemas import schema_for
     get_model(type_name)
     p = Path(path)
     label = f"--set {p}"

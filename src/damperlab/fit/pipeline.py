@@ -33,7 +33,7 @@ from ..errors import DamperlabError, warn_all
 from ..measurements.filtering import noise_gains
 from ..params import list_dampers
 from ..params.loader import DamperParams, describe_units
-from ..physics.valves.laws import ignored_keys, ignored_message, valve_law
+from ..params.laws import ignored_keys, ignored_message, valve_law
 from ..results import Result
 from .campaign import Campaign, check_position
 from .correlations import CONSTANTS, CORRELATIONS, CorrelationFit, fit_identified
@@ -399,7 +399,7 @@ def check_fittable(params) -> None:
 
     The two stages fit k, C1, C2 of each fit stage's correlations ((5.3)-(5.6) for the thesis' damper) and write
     them to the set's keys; a set whose piston valves are on a law that ignores those keys
-    (``loss_model = "orifice-gap"``, :data:`damperlab.physics.valves.laws.LAW_KEYS`) would come back
+    (``loss_model = "orifice-gap"``, :data:`damperlab.params.laws.LAW_KEYS`) would come back
     simulating exactly as it went in, so it is refused in one sentence naming the law and what would do.
 
     Parameters

@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 
 from ..errors import DamperlabError
-from ..params.schema import register_schema
+from ..params.schemas import register_schema
 from .base import COMMON_COLUMNS, Constants, DamperModel, FitStage, Layout, LossCorrelation
 
 MODELS: dict[str, DamperModel] = {}

@@ -39,14 +39,14 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import DamperlabError
-from ..params.schema import DAMPER_KEYS, DERIVED_SOURCES, OPTIONAL_DEFAULTS, Schema, check_rod_and_bleed, derive_common
+from ..params.laws import valve_law
+from ..params.schemas import EMULSION_SCHEMA
 from ..params.stack import params_stack
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state, mixture_density
 from ..physics.shimstack import preload_pressure, resolve_stiffness
 from ..physics.shimstack_contact import crossover_indices, two_stage_lift
 from ..physics.valves import BleedNeedle, OrificeGapValve, ShimStackValve, port_area
-from ..physics.valves.laws import unused_sentence, valve_law
 from ..physics.valves.passage import discharge_coefficient, passage_flow, passage_reynolds
 from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
 from .slots import Slots, passage_offsets
@@ -112,25 +112,6 @@ CD_COLUMNS = {"Cd_v_c": "compression valve", "Cd_v_r": "rebound valve", "Cd_b_c"
               "Cd_b_r": "bleed (rebound)"}
 #: cavitation opens a mass-conserving void (see the module docstring), it does not clamp
 CAVITATION_VOID = True
-
-
-# ---------------------------------------------------------------- parameters
-
-def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
-    """Rules between the keys of an emulsion mono-tube, and the values derived from others."""
-    from ..errors import DamperlabError as _E
-    check_rod_and_bleed(v, label)
-    if v["L_gas0"] >= v["L_0"] - v["L_wp"]:
-        raise _E(f"{label}: L_gas0 = {v['L_gas0']:g} m must be smaller than L_0 - L_wp = {v['L_0'] - v['L_wp']:g} m")
-    area_c = math.pi * v["D_c"] ** 2 / 4
-    oil_column = area_c * (v["L_0"] - v["L_wp"] - v["L_gas0"]) - v["V_r_dead"]
-    if oil_column <= area_c * v["x_max"]:
-        raise _E(f"{label}: the compression chamber would vanish before full stroke: "
-                 f"A_c*(L_0 - L_wp - L_gas0) - V_r_dead must exceed A_c*x_max")
-    derive_common(v, sources)
-
-
-SCHEMA = Schema(DAMPER_KEYS, OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES, unused=unused_sentence)
 
 
 def piston_valves(p, mu_check: bool = True):
@@ -475,7 +456,7 @@ MODEL = DamperModel(
     states=("p_r", "p_c"),
     state_labels=("rebound chamber pressure", "compression chamber pressure"),
     columns=COLUMNS,
-    schema=SCHEMA,
+    schema=EMULSION_SCHEMA,
     build_constants=build_constants,
     initial_state=initial_state,
     fit_stages={

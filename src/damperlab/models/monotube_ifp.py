@@ -31,20 +31,7 @@ from enum import auto
 import numba
 import numpy as np
 
-from ..errors import DamperlabError
-from ..params.schema import (
-    BLEED_KEYS,
-    BLEED_LOSS_KEYS,
-    DERIVED_SOURCES,
-    GEOMETRY_KEYS,
-    OIL_KEYS,
-    OPTIONAL_DEFAULTS,
-    PISTON_VALVE_KEYS,
-    Key,
-    Schema,
-    check_rod_and_bleed,
-    derive_common,
-)
+from ..params.schemas import IFP_SCHEMA
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state
 from ..physics.valves.passage import passage_flow, passage_reynolds
@@ -101,34 +88,6 @@ LAYOUT = Layout(C, PASSAGES)
 COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N", "p_r_Pa", "p_c_Pa", "s_fp_m", "w_fp_mps", "p_gas_Pa",
            "y_c_m", "y_r_m", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps", "Re_v_c", "Re_v_r", "Re_b_c",
            "Re_b_r", "V_gas_m3", "m_oil_kg")
-
-IFP_KEYS: tuple[Key, ...] = (
-    Key("L_0", "length", "inner length of the tube available to oil, floating piston and gas at full extension",
-        lo=0, lo_open=True),
-    Key("p_gas0", "pressure", "gas charge pressure at full extension, absolute (4.20)", lo=0, lo_open=True),
-    Key("L_gas0", "length", "gas-column height behind the floating piston at full extension (4.20)", lo=0, lo_open=True),
-    Key("L_fp", "length", "height of the floating piston", lo=0),
-    Key("m_fp", "mass", "mass of the floating piston", lo=0, lo_open=True),
-    Key("F_fp", "force", "Coulomb friction of the floating piston's seal", lo=0),
-)
-
-
-def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
-    check_rod_and_bleed(v, label)
-    area_c = math.pi * v["D_c"] ** 2 / 4
-    oil = area_c * (v["L_0"] - v["L_wp"] - v["L_fp"] - v["L_gas0"]) - v["V_r_dead"]
-    if oil <= area_c * v["x_max"]:
-        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
-                             "A_c*(L_0 - L_wp - L_fp - L_gas0) - V_r_dead must exceed A_c*x_max")
-    if area_c * v["L_gas0"] <= math.pi * v["D_rod"] ** 2 / 4 * v["x_max"] * 1.2:
-        raise DamperlabError(f"{label}: the gas column A_c*L_gas0 must exceed the rod volume at full stroke "
-                             "(A_rod*x_max) with a margin of 20 %, or the floating piston bottoms out")
-    derive_common(v, sources)
-
-
-SCHEMA = Schema(GEOMETRY_KEYS + OIL_KEYS + IFP_KEYS + BLEED_KEYS + PISTON_VALVE_KEYS + BLEED_LOSS_KEYS,
-                OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES)
-
 
 def build_constants(p) -> Constants:
     c = LAYOUT.new()
@@ -304,7 +263,7 @@ MODEL = DamperModel(
     state_scale=(1e4, 1e4, 1e-4, 1e-3),
     state_positive=(True, True, False, False),
     columns=COLUMNS,
-    schema=SCHEMA,
+    schema=IFP_SCHEMA,
     build_constants=build_constants,
     initial_state=initial_state,
     fit_stages={

@@ -33,18 +33,7 @@ from enum import auto
 import numba
 import numpy as np
 
-from ..errors import DamperlabError
-from ..params.schema import (
-    DERIVED_SOURCES,
-    GEOMETRY_KEYS,
-    OIL_KEYS,
-    OPTIONAL_DEFAULTS,
-    PISTON_VALVE_KEYS,
-    Key,
-    Schema,
-    check_rod_and_bleed,
-    derive_common,
-)
+from ..params.schemas import REMOTE_RESERVOIR_SCHEMA
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state
 from ..physics.valves import CheckValve, HighSpeedBlowOff, LowSpeedNeedle
@@ -104,74 +93,6 @@ COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N", "p_r_Pa", "p_c_Pa"
            "p_gas_Pa", "y_c_m", "y_r_m", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_lsr_c_m3ps", "Q_lsr_r_m3ps", "Q_hsr_r_m3ps",
            "Q_lsc_c_m3ps", "Q_lsc_r_m3ps", "Q_hsc_c_m3ps", "Q_chk_r_m3ps", "Re_v_c", "Re_v_r", "Re_lsc_c",
            "Re_hsc_c", "Re_lsr_r", "Re_hsr_r", "V_gas_m3", "m_oil_kg")
-
-_L, _P, _D = "length", "pressure", "dimensionless"
-
-
-def _needle_keys(tag: str, what: str) -> tuple[Key, ...]:
-    return (
-        Key(f"n_{tag}", _D, f"{what} needle: clicks out from closed (0 = firmest)", integer=True, lo=0, hi=40),
-        Key(f"D_{tag}", _L, f"{what} needle bore diameter", lo=0, lo_open=True),
-        Key(f"L_{tag}", _L, f"{what} needle bore length", lo=0, lo_open=True),
-        Key(f"theta_{tag}", "angle", f"{what} needle included cone angle", lo=0, lo_open=True, hi=3.141592653589793,
-            hi_open=True),
-        Key(f"P_{tag}", _L, f"{what} needle thread pitch (12 clicks a turn)", lo=0, lo_open=True),
-        Key(f"k_{tag}", _D, f"{what} needle laminar correction (4.35)", lo=0),
-        Key(f"C1_{tag}", _D, f"{what} needle loss C1 (4.36)", lo=0),
-        Key(f"C2_{tag}", _D, f"{what} needle loss C2 (4.36)", lo=0),
-    )
-
-
-def _blowoff_keys(tag: str, what: str) -> tuple[Key, ...]:
-    return (
-        Key(f"n_{tag}", _D, f"{what} blow-off: clicks out from full stiff (0 = highest preload)", integer=True, lo=0, hi=40),
-        Key(f"n_ports_{tag}", _D, f"{what} blow-off: number of ports", integer=True, lo=1),
-        Key(f"D_ports_{tag}", _L, f"{what} blow-off: port diameter", lo=0, lo_open=True),
-        Key(f"D_seat_{tag}", _L, f"{what} blow-off: seat diameter of the poppet", lo=0, lo_open=True),
-        Key(f"k_spring_{tag}", "stiffness", f"{what} blow-off: spring rate", lo=0, lo_open=True),
-        Key(f"F_0_{tag}", "force", f"{what} blow-off: spring preload at full stiff (0 clicks)", lo=0),
-        Key(f"P_{tag}", _L, f"{what} blow-off: adjuster thread pitch (12 clicks a turn)", lo=0, lo_open=True),
-        Key(f"y_max_{tag}", _L, f"{what} blow-off: lift stop", lo=0, lo_open=True),
-    )
-
-
-RESERVOIR_KEYS: tuple[Key, ...] = (
-    Key("L_0", _L, "inner length of the main tube available to oil with the piston at full extension", lo=0, lo_open=True),
-    Key("D_res", _L, "bore of the reservoir (its floating piston's diameter)", lo=0, lo_open=True),
-    Key("V_res_oil0", "volume", "oil volume in the reservoir, hose and adjuster block at full extension", lo=0, lo_open=True),
-    Key("L_gas0", _L, "gas-column height behind the reservoir's floating piston at full extension", lo=0, lo_open=True),
-    Key("p_gas0", _P, "gas charge pressure at full extension, absolute", lo=0, lo_open=True),
-    Key("m_fp", "mass", "mass of the reservoir's floating piston", lo=0, lo_open=True),
-    Key("F_fp", "force", "Coulomb friction of the floating piston's seal", lo=0),
-    Key("n_chk", _D, "refill check valve: number of ports", integer=True, lo=1),
-    Key("D_chk", _L, "refill check valve: port diameter", lo=0, lo_open=True),
-    Key("D_seat_chk", _L, "refill check valve: seat diameter of its plate", lo=0, lo_open=True),
-    Key("k_chk", "stiffness", "refill check valve: plate spring rate", lo=0, lo_open=True),
-    Key("dp_open_chk", _P, "refill check valve: opening pressure", lo=0),
-    Key("y_max_chk", _L, "refill check valve: lift stop", lo=0, lo_open=True),
-    Key("L_block", _L, "length of the adjuster block's passages (4.38)", lo=0, lo_open=True),
-)
-
-KEYS = (GEOMETRY_KEYS + OIL_KEYS + PISTON_VALVE_KEYS + RESERVOIR_KEYS
-        + _needle_keys("lsc", "low-speed compression (LSC)") + _blowoff_keys("hsc", "high-speed compression (HSC)")
-        + _needle_keys("lsr", "low-speed rebound (LSR)") + _blowoff_keys("hsr", "high-speed rebound (HSR)"))
-
-
-def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
-    check_rod_and_bleed(v, label)
-    area_c = math.pi * v["D_c"] ** 2 / 4
-    rod = math.pi * v["D_rod"] ** 2 / 4 * v["x_max"]
-    if area_c * (v["L_0"] - v["L_wp"]) - v["V_r_dead"] <= area_c * v["x_max"]:
-        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
-                             "A_c*(L_0 - L_wp) - V_r_dead must exceed A_c*x_max")
-    if math.pi * v["D_res"] ** 2 / 4 * v["L_gas0"] <= 1.2 * rod:
-        raise DamperlabError(f"{label}: the reservoir's gas column (pi D_res^2/4 L_gas0) must exceed the rod volume at "
-                             "full stroke (A_rod*x_max) by 20 %, or its floating piston bottoms out")
-    derive_common(v, sources)
-
-
-SCHEMA = Schema(KEYS, OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES)
-
 
 def adjusters(p) -> dict[str, object]:
     """The adjuster components of a parameter set, by passage name."""
@@ -399,7 +320,7 @@ MODEL = DamperModel(
     state_scale=(1e4, 1e4, 1e4, 1e-4, 1e-3),
     state_positive=(True, True, True, False, False),
     columns=COLUMNS,
-    schema=SCHEMA,
+    schema=REMOTE_RESERVOIR_SCHEMA,
     build_constants=build_constants,
     initial_state=initial_state,
     fit_stages={

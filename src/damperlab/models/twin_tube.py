@@ -35,20 +35,7 @@ from enum import auto
 import numba
 import numpy as np
 
-from ..errors import DamperlabError
-from ..params.schema import (
-    BLEED_KEYS,
-    BLEED_LOSS_KEYS,
-    DERIVED_SOURCES,
-    GEOMETRY_KEYS,
-    OIL_KEYS,
-    OPTIONAL_DEFAULTS,
-    PISTON_VALVE_KEYS,
-    Key,
-    Schema,
-    check_rod_and_bleed,
-    derive_common,
-)
+from ..params.schemas import TWIN_TUBE_SCHEMA
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state
 from ..physics.valves import CheckValve, ShimStackValve
@@ -106,50 +93,6 @@ LAYOUT = Layout(C, PASSAGES)
 COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N", "p_r_Pa", "p_c_Pa", "p_res_Pa", "y_c_m", "y_r_m",
            "y_bv_m", "y_chk_m", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps", "Q_bv_c_m3ps", "Q_chk_r_m3ps",
            "Re_v_c", "Re_v_r", "Re_b_c", "Re_b_r", "Re_bv_c", "Re_chk_r", "V_gas_m3", "m_oil_kg")
-
-_L, _P = "length", "pressure"
-TWIN_KEYS: tuple[Key, ...] = (
-    Key("L_0", _L, "inner length of the inner tube available to oil with the piston at full extension", lo=0, lo_open=True),
-    Key("V_res", "volume", "volume of the reservoir between the tubes (oil and gas)", lo=0, lo_open=True),
-    Key("V_gas0", "volume", "gas volume in the reservoir at full extension", lo=0, lo_open=True),
-    Key("p_gas0", _P, "reservoir gas pressure at full extension, absolute (p_0 for an open twin-tube)", lo=0, lo_open=True),
-    # base valve: compression shim stack
-    Key("n_bv", "dimensionless", "number of base-valve compression ports", integer=True, lo=1),
-    Key("D_bv", _L, "diameter of one base-valve compression port (4.41)", lo=0, lo_open=True),
-    Key("L_bv", _L, "length of the base-valve ports (4.38)", lo=0, lo_open=True),
-    Key("D_v_bv", _L, "diameter of the base-valve shim resting on its seat (4.40)", lo=0, lo_open=True),
-    Key("k_s_bv", "stiffness", "base-valve shim-stack stiffness (B.6)", lo=0, lo_open=True),
-    Key("k_bv", "dimensionless", "laminar correction of the base valve's ports (4.38)", lo=0),
-    Key("C1_bv", "dimensionless", "C1 of the base valve's loss (4.39)", lo=0),
-    Key("C2_bv", "dimensionless", "C2 of the base valve's loss (4.39)", lo=0),
-    # base valve: intake check valve
-    Key("n_chk", "dimensionless", "number of intake (check-valve) ports in the base valve", integer=True, lo=1),
-    Key("D_chk", _L, "diameter of one intake port", lo=0, lo_open=True),
-    Key("D_seat_chk", _L, "seat diameter of the intake plate (its lift opens pi D_seat y)", lo=0, lo_open=True),
-    Key("k_chk", "stiffness", "stiffness of the intake plate's spring", lo=0, lo_open=True),
-    Key("dp_open_chk", _P, "opening pressure of the intake check valve", lo=0),
-    Key("y_max_chk", _L, "lift stop of the intake plate", lo=0, lo_open=True),
-)
-
-
-def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
-    check_rod_and_bleed(v, label)
-    area_c = math.pi * v["D_c"] ** 2 / 4
-    rod = math.pi * v["D_rod"] ** 2 / 4 * v["x_max"]
-    if area_c * (v["L_0"] - v["L_wp"]) - v["V_r_dead"] <= area_c * v["x_max"]:
-        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
-                             "A_c*(L_0 - L_wp) - V_r_dead must exceed A_c*x_max")
-    if v["V_gas0"] >= v["V_res"]:
-        raise DamperlabError(f"{label}: V_gas0 = {v['V_gas0']:g} m3 must be smaller than V_res = {v['V_res']:g} m3")
-    if v["V_gas0"] <= 1.2 * rod or v["V_res"] - v["V_gas0"] <= 1.2 * rod:
-        raise DamperlabError(f"{label}: the reservoir's gas and oil (V_gas0 and V_res - V_gas0) must each exceed the "
-                             "rod volume at full stroke (A_rod*x_max) by 20 %, or the intake uncovers or the gas vanishes")
-    derive_common(v, sources)
-
-
-SCHEMA = Schema(GEOMETRY_KEYS + OIL_KEYS + TWIN_KEYS + BLEED_KEYS + PISTON_VALVE_KEYS + BLEED_LOSS_KEYS,
-                OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES)
-
 
 def base_valves(p) -> tuple[ShimStackValve, CheckValve]:
     """The base valve's compression stack and intake check valve."""
@@ -343,7 +286,7 @@ MODEL = DamperModel(
     states=("p_r", "p_c", "p_res"),
     state_labels=("rebound chamber pressure", "compression chamber pressure", "reservoir pressure"),
     columns=COLUMNS,
-    schema=SCHEMA,
+    schema=TWIN_TUBE_SCHEMA,
     build_constants=build_constants,
     initial_state=initial_state,
     fit_stages={

@@ -20,7 +20,8 @@ from .loader import (
     parse_set_option,
     read_set,
 )
-from .schema import DAMPER_KEYS, DEFAULT_TYPE, KEYS_BY_NAME, SCHEMAS, Schema, register_schema, schema_for
+from .schema import DAMPER_KEYS, DEFAULT_TYPE, KEYS_BY_NAME, Schema
+from .schemas import SCHEMAS, register_schema, schema_for
 from .stack import Shim, Stack
 from .tomlfile import read_toml
 from .vehicle import VehicleParams, list_vehicles, load_vehicle

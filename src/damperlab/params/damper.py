@@ -28,7 +28,8 @@ from .rules import (
     stack_source,
     valve_diameters,
 )
-from .schema import DEFAULT_TYPE, Schema, schema_for
+from .schema import DEFAULT_TYPE, Schema
+from .schemas import schema_for
 from .stack import Stack, direction_name, params_stack, stack_stiffness_of, stack_table
 from .values import check_key, choice_index, coerce_value
 

@@ -36,7 +36,8 @@ from typing import Any
 from .._check import mapping, path_like
 from ..errors import DamperlabError, warn
 from .damper import DamperParams, build_params, check_stacks, replace_values
-from .schema import DEFAULT_TYPE, schema_for
+from .schema import DEFAULT_TYPE
+from .schemas import schema_for
 from .tomlfile import read_toml
 from .values import check_plausible, choice_index, coerce_value, si_unit, value_from_entry
 

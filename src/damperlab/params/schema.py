@@ -165,7 +165,7 @@ class Schema:
     unused : callable, optional
         ``unused(name, values, keys)``: one sentence naming those of *keys* that a set *name* with these SI
         *values* does not use (a key of a valve law it does not select,
-        :func:`damperlab.physics.valves.laws.unused_sentence`), or None; ``--set`` refuses such a key.
+        :func:`damperlab.params.laws.unused_sentence`), or None; ``--set`` refuses such a key.
     settings : tuple of str
         The type's external adjuster keys (clicks, ``n_c``): the positions a set is used at, which a set
         file holds in its ``[settings]`` table and every command prints (the model's ``settings``).
@@ -181,39 +181,6 @@ class Schema:
     def by_name(self) -> dict[str, Key]:
         # cached: every DamperParams.replace asks for it once per key (identify: 70k times a fit); not to be mutated
         return {k.name: k for k in self.keys}
-
-
-#: damper type -> its schema; the model modules register theirs (damperlab.models)
-SCHEMAS: dict[str, Schema] = {}
-
-
-def register_schema(type_name: str, schema: Schema) -> None:
-    """Make *schema* the parameter schema of damper type *type_name* (done by :func:`damperlab.models.register`).
-
-    Parameters
-    ----------
-    type_name : str
-        The damper type, as a set's ``[meta] type`` names it.
-    schema : Schema
-        Its keys, defaults and finish hook.
-    """
-    SCHEMAS[type_name] = schema
-
-
-def schema_for(type_name: str) -> Schema:
-    """The schema of a damper type; the bundled types register theirs when damperlab.models is imported.
-
-    Parameters
-    ----------
-    type_name : str
-        The damper type (``"monotube-emulsion"``, ``"twin-tube"``, ...).
-    """
-    if type_name not in SCHEMAS:
-        import importlib
-        importlib.import_module("damperlab.models")        # registers the bundled types (a data-only hook)
-    if type_name not in SCHEMAS:
-        raise DamperlabError(f"damper type {type_name!r} is unknown; known types: {', '.join(sorted(SCHEMAS))}")
-    return SCHEMAS[type_name]
 
 
 # ---- derivations and rules the damper types share (used by their schemas' finish hooks)

@@ -2,14 +2,14 @@
 
 A set selects the law of its piston valves with ``loss_model`` (:class:`damperlab.conventions.LossModel`):
 
-- ``"thesis-correlations"`` (:mod:`.shim_stack`): the loss correlations (4.37)-(4.41) with the constants
+- ``"thesis-correlations"`` (:mod:`damperlab.physics.valves.shim_stack`): the loss correlations (4.37)-(4.41) with the constants
   k, C1, C2 of (5.3)/(5.4), the keys ``k_v_c`` ... ``C2_v_r``;
-- ``"orifice-gap"`` (:mod:`.orifice_gap`): Merritt's port orifice and the gap under the shim, with the
+- ``"orifice-gap"`` (:mod:`damperlab.physics.valves.orifice_gap`): Merritt's port orifice and the gap under the shim, with the
   keys ``Cd_orifice``, ``delta_orifice``, ``Cd_gap``, ``w_land``, the preloads ``dp_pre_c/r`` and the
   lift stops ``y_max_c/r``; the constants of (5.3)/(5.4) are not read.
 
 Both read the geometry (ports, shim diameters, stack stiffness), and the bleed needle's constants
-(5.5)/(5.6) are read whatever the valve law (:mod:`.bleed_needle`), so none of those is listed here.
+(5.5)/(5.6) are read whatever the valve law (:mod:`damperlab.physics.valves.bleed_needle`), so none of those is listed here.
 ``tests/test_honest_fit.py`` checks the map against the laws: changing a listed key changes the valves'
 passage blocks exactly under the law that lists it.
 """
@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ...conventions import LossModel
+from ..conventions import LossModel
 
 #: the law a set without ``loss_model`` has (the thesis' damper)
 DEFAULT_LAW = LossModel.THESIS_CORRELATIONS
