@@ -18,6 +18,7 @@ from dataclasses import field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..conventions import Direction
 from ..errors import DamperlabError
 from .rules import (
     FACE_KEYS,
@@ -379,7 +380,7 @@ class DamperParams:
         """
         return replace_values(self, changes, "DamperParams.replace", "given to DamperParams.replace()")
 
-    def with_stack(self, direction: str, stack: Stack | Mapping[str, Any] | str) -> DamperParams:
+    def with_stack(self, direction: Direction | str, stack: Stack | Mapping[str, Any] | str) -> DamperParams:
         """A copy whose *direction* shim stack is *stack*; its stiffness k_s follows from it (B.1)-(B.6).
 
         Parameters
@@ -571,7 +572,7 @@ def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str,
     return build_params(params.name, values, sources, stacks, type_name=params.type)
 
 
-def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams:
+def with_stack(params: DamperParams, direction: Direction | str, stack: Any) -> DamperParams:
     """:meth:`DamperParams.with_stack`: *params* with the *direction* shim stack replaced by *stack*.
 
     Parameters
@@ -601,7 +602,7 @@ def with_stack(params: DamperParams, direction: str, stack: Any) -> DamperParams
         if sources.get(key) == how or key == STACK_KEYS[d]:
             values[key] = None
             sources.pop(key, None)
-    new = build_params(params.name, values, sources, {**params.stacks, d: table}, type_name=params.type)
+    new = build_params(params.name, values, sources, {**params.stacks, d.value: table}, type_name=params.type)
     check_stacks(new, f"with_stack({direction!r})")
     return new
 

@@ -15,6 +15,7 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
+from ..conventions import Direction
 from ..outputs import mark_line, write_text
 from .damper import STACK_KEYS, DamperParams
 from .rules import FACE_KEYS, face_source, stack_source
@@ -93,7 +94,7 @@ def set_text(params: DamperParams, name: str, description: str = "",
             lines.append(f"{key.name:<8} = {_entry(value, key.dimension, source)}")
     if settings:
         lines += ["", "# the adjuster positions every command uses unless --set gives others", "[settings]", *settings]
-    for direction in ("compression", "rebound"):
+    for direction in Direction:
         if direction not in params.stacks:
             continue
         lines += ["", f"[stack.{direction}]"]
@@ -164,7 +165,7 @@ def export_set(params: DamperParams, folder: str | Path, name: str | None = None
     name = name or params.name
     files: dict[str, tuple[str, str]] = {}          # every text is made before anything is written
     stack_files: dict[str, str] = {}
-    for direction in ("compression", "rebound"):
+    for direction in Direction:
         if direction in params.stacks:
             rel = f"stacks/{name}-{direction}.toml"
             files[rel] = (_stack_file_text(params, direction, name), f"the {direction} stack file")

@@ -231,12 +231,12 @@ def shim_name(j: int, k: int) -> str:
     return f"shim {j + 1} in file order (thesis shim {k - j} of {k}, counted from the top)"
 
 
-def direction_name(direction: str) -> Direction:
+def direction_name(direction: Direction | str) -> Direction:
     """The :class:`~damperlab.conventions.Direction` that *direction* names (``"c"`` and ``"r"`` accepted).
 
     Parameters
     ----------
-    direction : str
+    direction : Direction or str
         ``"compression"``, ``"rebound"``, ``"c"`` or ``"r"``.
     """
     d = {"c": "compression", "r": "rebound"}.get(direction, direction)
@@ -260,7 +260,7 @@ def _content_key(kind: str, table: Any, label: str) -> tuple[str, str, str, str]
         return None
 
 
-def params_stack(params: Any, direction: str) -> Stack | None:
+def params_stack(params: Any, direction: Direction | str) -> Stack | None:
     """The stack a parameter set gives for *direction* (None when it gives k_s directly).
 
     Parameters
@@ -337,7 +337,7 @@ def register_stiffness(solver: Callable[[Any, str], float]) -> None:
     _SOLVERS[:] = [solver]
 
 
-def stack_stiffness_of(params: Any, direction: str) -> float | None:
+def stack_stiffness_of(params: Any, direction: Direction | str) -> float | None:
     """k_s [N/m] of the set's *direction* stack by the registered solver; None while no solver is registered
     (the plate mechanics, :mod:`damperlab.physics.shimstack`, not imported).
 

@@ -353,7 +353,7 @@ def preload_pressure(stack: Stack) -> float:
 # Links to the damper parameter set
 # --------------------------------------------------------------------------------------------------
 
-def port_area(params, direction: str) -> float:
+def port_area(params, direction: Direction | str) -> float:
     """a_v of (4.41): n_v pi D_wp^2 / 4 for *direction* (the rebound side uses D_wp_r where the set has it).
 
     Parameters
@@ -373,7 +373,7 @@ def port_area(params, direction: str) -> float:
     return valves.port_area(params.n_v_r, getattr(params, "D_wp_r", None) or params.D_wp)
 
 
-def resolve_stiffness(params, direction: str, port_area_m2: float | None = None) -> float:
+def resolve_stiffness(params, direction: Direction | str, port_area_m2: float | None = None) -> float:
     """k_s of *direction*: from the stack when one is given, else params.k_s_c / k_s_r.
 
     The stack's k_s uses a_v = *port_area_m2* when given (the core passes its
