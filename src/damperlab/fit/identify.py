@@ -465,9 +465,9 @@ def known_from_file(path: str | Path, type_name: str) -> dict[str, Any]:
         The damper type being identified (``--type``).
     """
     from ..models import get_model
+    from ..params.schemas import schema_for
     from ..params.tomlfile import read_toml
     from ..params.values import choice_index, coerce_value, value_from_entry
-    from ..params.schemas import schema_for
     get_model(type_name)
     p = Path(path)
     label = f"--set {p}"

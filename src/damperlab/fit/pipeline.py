@@ -32,8 +32,8 @@ from ..analysis.metrics import compare_with_model
 from ..errors import DamperlabError, warn_all
 from ..measurements.filtering import noise_gains
 from ..params import list_dampers
-from ..params.loader import DamperParams, describe_units
 from ..params.laws import ignored_keys, ignored_message, valve_law
+from ..params.loader import DamperParams, describe_units
 from ..results import Result
 from .campaign import Campaign, check_position
 from .correlations import CONSTANTS, CORRELATIONS, CorrelationFit, fit_identified

@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from ..conventions import LossModel
+from ..conventions import LossModel, choose
 
 #: the law a set without ``loss_model`` has (the thesis' damper)
 DEFAULT_LAW = LossModel.THESIS_CORRELATIONS
@@ -84,6 +84,7 @@ def ignored_message(name: str, law: LossModel | str, keys: list[str] | tuple[str
     keys : list of str
         The keys it ignores.
     """
+    law = choose(LossModel, law, "loss_model")
     readers = " or ".join(f'"{other}"' for other, ks in sorted(LAW_KEYS.items()) if other != law and set(keys) & set(ks))
     return (f"{name}'s piston valves are on the {law} law (loss_model = \"{law}\"), which does not use "
             f"{', '.join(keys)}; only loss_model = {readers} "
