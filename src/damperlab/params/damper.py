@@ -38,6 +38,7 @@ from .values import check_key, choice_index, coerce_value
 META_FIELDS = ("name", "sources", "stacks", "values", "type")
 #: the stack directions and the stiffness key each one gives (Appendix B)
 STACK_KEYS = {"compression": "k_s_c", "rebound": "k_s_r"}
+_STACK_DIRECTIONS = {ks: d for d, ks in STACK_KEYS.items()}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -322,6 +323,8 @@ class DamperParams:
         # the keys as plain instance attributes: a hot loop (physics/reference.py) reads them by the dozen;
         # a typed option (loss_model) is kept in .values as its index, its attribute is its name
         for key, val in self.values.items():
+            if val is None and _STACK_DIRECTIONS.get(key) in self.stacks:
+                continue        # a stack's k_s left to the plate mechanics: __getattr__ asks them on first use
             if key not in META_FIELDS:
                 choices = _choices(self.type, key)
                 object.__setattr__(self, key, choices[int(val)] if choices and val is not None else val)
@@ -329,6 +332,13 @@ class DamperParams:
     if not TYPE_CHECKING:       # keys of a type registered at run time, not written out above
         def __getattr__(self, key: str) -> Any:
             values = self.__dict__.get("values")
+            direction = _STACK_DIRECTIONS.get(key)
+            if values is not None and values.get(key) is None and direction in self.__dict__.get("stacks", {}):
+                # the set was built before the plate mechanics were imported: its stack's k_s (B.6) now
+                k_s = stack_stiffness_of(self, direction)
+                if k_s is not None:
+                    object.__setattr__(self, key, k_s)
+                return k_s
             if values is not None and key in values:
                 choices = _choices(self.__dict__.get("type", DEFAULT_TYPE), key)
                 if choices and values[key] is not None:
@@ -503,7 +513,8 @@ def build_params(name: str, values: dict[str, float | None], sources: dict[str, 
     pending = [d for d, ks in STACK_KEYS.items() if d in stacks and ks in out and out[ks] is None]
     if pending:
         # k_s of a stack (B.6) with the set's port area (4.41), as the models compute it (the plate mechanics
-        # register their solver; without them the value stays None, for the models to compute)
+        # register their solver; before they are imported the value stays None, and the attribute asks them on
+        # first use)
         for d in pending:
             out[STACK_KEYS[d]] = stack_stiffness_of(params, d)
         params = DamperParams(name=name, sources=sources, stacks=stacks, values=out, type=type_name)

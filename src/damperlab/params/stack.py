@@ -12,8 +12,9 @@ The stacks of a set are built once per content (:func:`params_stack`, :func:`fac
 :data:`STACK_CACHE`, cleared by :func:`damperlab.caches.clear_caches`).
 
 The stiffness k_s a set's stack gives is computed by the plate mechanics, which lie above this layer: the
-physics registers its solver with :func:`register_stiffness` when imported, and the loader fills the set's
-``k_s_c`` / ``k_s_r`` with it (:func:`stack_stiffness_of`).
+physics registers its solver with :func:`register_stiffness` when imported (every model imports it), and the
+loader fills the set's ``k_s_c`` / ``k_s_r`` with it (:func:`stack_stiffness_of`); a set built before that
+holds None in ``values`` and its attribute (``params.k_s_c``) asks the solver on first use.
 """
 from __future__ import annotations
 
