@@ -39,6 +39,13 @@ UNIT_TABLE: dict[str, tuple[float, str]] = {
     "1/K": (1.0, "expansivity"), "W/m2K": (1.0, "heat transfer"), "J/K": (1.0, "heat capacity"),
 }
 
+#: the unit a value of a dimension is written and shown in (set files, pages, figures), with its factor to SI:
+#: what a designer reads (mm, bar, deg); a dimension not listed is written in SI
+DISPLAY_UNITS: dict[str, tuple[str, float]] = {
+    "length": ("mm", 1e-3), "pressure": ("bar", 1e5), "angle": ("deg", math.pi / 180.0),
+    "area": ("mm2", 1e-6), "volume": ("cm3", 1e-6),
+}
+
 _ALIASES = {"m^2": "m2", "mm^2": "mm2", "m^3": "m3", "kg/m^3": "kg/m3", "m/s^2": "m/s2",
             "N s/m": "Ns/m", "N.s/m": "Ns/m", "Pa s": "Pa*s", "Pa.s": "Pa*s", "L": "l",
             "degree": "deg", "degrees": "deg", "": "1",

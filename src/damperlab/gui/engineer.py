@@ -17,10 +17,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from ..params.export import DISPLAY_UNITS
 from ..params.loader import find_set
 from ..params.values import si_unit
-from ..units import dimension_of, to_si
+from ..units import DISPLAY_UNITS, dimension_of, to_si
 from . import figs
 from .files import PathRefused, safe_name, slug
 from .jobs import Job, TqdmLike

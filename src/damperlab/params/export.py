@@ -11,24 +11,18 @@ kept in its own file is copied with its comments; an inline stack is written out
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from pathlib import Path
 
 from ..conventions import Direction
 from ..outputs import mark_line, write_text
+from ..units import DISPLAY_UNITS
 from .damper import STACK_KEYS, DamperParams
 from .rules import FACE_KEYS, face_source, stack_source
 from .stack import params_stack
 from .stackfile import find_stack_file
 from .tomlfile import read_toml
 from .values import si_unit
-
-#: the unit a key of a dimension is written in (the loader reads any unit of the dimension)
-DISPLAY_UNITS: dict[str, tuple[str, float]] = {
-    "length": ("mm", 1e-3), "pressure": ("bar", 1e5), "angle": ("deg", math.pi / 180.0),
-    "area": ("mm2", 1e-6), "volume": ("cm3", 1e-6),
-}
 
 
 def _number(x: float) -> str:
@@ -174,4 +168,4 @@ def export_set(params: DamperParams, folder: str | Path, name: str | None = None
     return [write_text(folder / rel, text, what) for rel, (text, what) in files.items()]
 
 
-__all__ = ["export_set", "set_text", "DISPLAY_UNITS"]
+__all__ = ["export_set", "set_text"]

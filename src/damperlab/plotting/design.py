@@ -45,13 +45,13 @@ def plot_design(result: Any, ax: Any = None) -> Any:
 
 
 def _value_text(key: str, value: Any, params: Any) -> str:
-    """``key = value`` in the unit a set file writes the key in (params.export.DISPLAY_UNITS: p_gas0 in bar,
+    """``key = value`` in the unit a set file writes the key in (units.DISPLAY_UNITS: p_gas0 in bar,
     lengths in mm); stacks and integers as they are."""
     if not isinstance(value, float):
         return f"{key} = {value}"
     from ..errors import DamperlabError
     from ..models import model_of
-    from ..params.export import DISPLAY_UNITS
+    from ..units import DISPLAY_UNITS
     try:
         dim = model_of(params).schema.by_name[key].dimension
     except (KeyError, DamperlabError):          # not a key of the type's schema: the SI number
