@@ -1,14 +1,17 @@
 """The damper parameter set, :class:`DamperParams`: a typed, immutable record in SI units.
 
 Every key of every bundled damper type is written out below with its type and unit, so that IDEs and
-mypy see them. The per-type schemas (:mod:`damperlab.params.schema`, ``models/<type>.py``) stay the
-source of each key's unit, bounds and description; ``tests/test_params_typed.py`` checks that the
+mypy see them. The per-type schemas (:mod:`damperlab.params.schemas`, made of the keys of
+:mod:`damperlab.params.schema`) stay the source of each key's unit, bounds and description; ``tests/test_params_typed.py`` checks that the
 fields below and the schemas agree (a key added to a schema without a field here fails that test).
 
 A set of one type has the keys of its schema: an attribute of another type's key (``V_res`` of a
 mono-tube) raises AttributeError, as before. Whole-number keys (``n_c``, ``n_v_c``, ...) are held as
 floats with a whole value; a typed option (``loss_model``) is held in :attr:`DamperParams.values` as
 its index and read as its name.
+
+A set is built here (:func:`build_params`: defaults, rules, derived values, a stack's k_s) and changed here
+(:func:`replace_values`, :func:`with_stack`); the loader (:mod:`damperlab.params.loader`) reads the files.
 """
 from __future__ import annotations
 
