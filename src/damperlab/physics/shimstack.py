@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from ..caches import register
 from ..conventions import Direction
 from ..errors import DamperlabError, ShimContactWarning, ShimLiftWarning, warn_all
 from ..params.stack import Stack, direction_name, params_stack, register_stiffness, shim_name
@@ -509,6 +510,7 @@ def lift_warning(params, result) -> str | None:
 
 
 register_stiffness(resolve_stiffness)      # the loader fills a set's k_s from its stacks with it
+register("damperlab.physics.shimstack", unit_lift.cache_clear)
 
 __all__ = ["StackSolution", "LiftExceedance", "solve_stack", "stack_stiffness", "unit_lift", "preload_pressure",
            "resolve_stiffness", "port_area", "lift_exceedance", "check_lift", "lift_warning"]

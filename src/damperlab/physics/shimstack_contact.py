@@ -41,6 +41,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
+from ..caches import register
 from ..errors import DamperlabError
 from .plate import annular_plate_deflection
 
@@ -374,6 +375,8 @@ def two_stage_lift(stack) -> TwoStageLift:
     y4, y8 = (solve_contact(stack, f * dpk).tip_deflections[0] for f in (4.0, 8.0))
     return TwoStageLift(u1=u1, u2=float((y8 - y4) / (4.0 * dpk)), y_knee=u1 * dpk)
 
+
+register("damperlab.physics.shimstack_contact", lambda: (_assemble.cache_clear(), two_stage_lift.cache_clear()))
 
 __all__ = ["ContactPair", "ContactSolution", "TwoStageLift", "contact_pairs", "crossover_indices", "solve_contact",
            "two_stage_lift", "CONTACT_NODES"]
