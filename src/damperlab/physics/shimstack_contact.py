@@ -376,7 +376,12 @@ def two_stage_lift(stack) -> TwoStageLift:
     return TwoStageLift(u1=u1, u2=float((y8 - y4) / (4.0 * dpk)), y_knee=u1 * dpk)
 
 
-register("damperlab.physics.shimstack_contact", lambda: (_assemble.cache_clear(), two_stage_lift.cache_clear()))
+def _clear() -> None:
+    _assemble.cache_clear()
+    two_stage_lift.cache_clear()
+
+
+register("damperlab.physics.shimstack_contact", _clear)
 
 __all__ = ["ContactPair", "ContactSolution", "TwoStageLift", "contact_pairs", "crossover_indices", "solve_contact",
            "two_stage_lift", "CONTACT_NODES"]
