@@ -93,7 +93,7 @@ def test_a_target_beyond_the_speed_range_is_refused(tmp_path):
 
 def test_the_design_figure_names_the_best_values_in_their_usual_units():
     from damperlab.params import load_damper
-    from damperlab.params.export import DISPLAY_UNITS
+    from damperlab.units import DISPLAY_UNITS
     from damperlab.plotting.design import value_text
     p = load_damper("tfx-baseline")
     assert value_text("p_gas0", 1.2e6, p, DISPLAY_UNITS) == "p_gas0 = 12 bar"           # was "1.2e+06"

@@ -10,7 +10,8 @@ import pytest
 from damperlab.errors import DamperlabError
 from damperlab.params import SCHEMAS, DamperParams, list_dampers, load_damper
 from damperlab.params.damper import META_FIELDS
-from damperlab.physics.shimstack import params_stack, port_area, stack_stiffness
+from damperlab.params.stack import params_stack
+from damperlab.physics.shimstack import port_area, stack_stiffness
 
 BASE = "tfx-baseline"
 
@@ -48,7 +49,7 @@ def test_field_comments_carry_the_schema_units():
     """The comment above each field starts with the key's SI unit, as the schema's dimension gives it."""
     import inspect
 
-    from damperlab.params.loader import si_unit
+    from damperlab.params.values import si_unit
     src = inspect.getsource(DamperParams).splitlines()
     by_name = {k.name: k for s in SCHEMAS.values() for k in s.keys}
     for i, line in enumerate(src):

@@ -78,8 +78,8 @@ def run(args: argparse.Namespace) -> int:
     from ..design.output import design_toml
     from ..outputs import write_text
     from ..params import parse_set_option, settings_text
-    from ..params.export import DISPLAY_UNITS
     from ..plotting import check_figure_path, plot_design, save
+    from ..units import DISPLAY_UNITS
     if args.plot:
         check_figure_path(args.plot)
 

@@ -5,7 +5,7 @@ from typing import Any
 
 from ..conventions import Direction
 from ..params.schema import DAMPER_KEYS
-from ..physics.shimstack import params_stack
+from ..params.stack import params_stack
 from ..units import UNIT_TABLE
 from .catalogue import stack_table
 

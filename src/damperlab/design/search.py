@@ -32,7 +32,7 @@ from ..models import model_of
 from ..outputs import read_columns, read_sidecar, sidecar_path
 from ..params import DamperParams, load_damper
 from ..params.damper import default_amplitude
-from ..physics.shimstack import Shim, Stack, params_stack
+from ..params.stack import Shim, Stack, params_stack
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, simulate
 from ..sweep.variants import STACK_KEYS, variant_number, variant_params
 from .catalogue import Catalogue, check_buildable, load_catalogue, stack_table

@@ -12,8 +12,10 @@ from typing import Any
 from ..errors import DamperlabError
 from ..models import get_model
 from ..params import load_damper, parse_set_option
-from ..params.loader import choice_index, coerce_value, damper_type, list_dampers, read_toml, value_from_entry
-from ..params.schema import schema_for
+from ..params.loader import damper_type, list_dampers
+from ..params.schemas import schema_for
+from ..params.tomlfile import read_toml
+from ..params.values import choice_index, coerce_value, value_from_entry
 
 
 def prior_set(type_name: str, prior: str | Path | None = None):

@@ -32,8 +32,8 @@ from ..measurements.filtering import lowpass, noise_gains
 from ..measurements.settings import SettingsLog, params_for_run
 from ..models import MODELS, model_of
 from ..params import list_dampers
+from ..params.laws import ignored_keys, ignored_message, valve_law
 from ..params.loader import DamperParams
-from ..physics.valves.laws import ignored_keys, ignored_message, valve_law
 from ..plotting import plot_correlation
 from ..results import Result
 from .campaign import Campaign, check_position

@@ -14,7 +14,7 @@ from ..models import model_of
 from ..outputs import write_text
 from ..params.loader import describe_units
 from ..params.stackfile import DATA_DIR, find_stack_file
-from ..physics.shimstack_link import resolve_stiffness
+from ..physics.shimstack import resolve_stiffness
 from .correlations import CONSTANTS
 from .pipeline import CampaignFit, correlation_label
 

@@ -39,11 +39,14 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import DamperlabError
-from ..params.schema import DAMPER_KEYS, DERIVED_SOURCES, OPTIONAL_DEFAULTS, Schema, check_rod_and_bleed, derive_common
+from ..params.laws import valve_law
+from ..params.schemas import EMULSION_SCHEMA
+from ..params.stack import params_stack
 from ..physics._fast import FASTMATH
 from ..physics.fluid import chamber_state, mixture_density
-from ..physics.valves import BleedNeedle, OrificeGapValve, ShimStackValve
-from ..physics.valves.laws import unused_sentence, valve_law
+from ..physics.shimstack import preload_pressure, resolve_stiffness
+from ..physics.shimstack_contact import crossover_indices, two_stage_lift
+from ..physics.valves import BleedNeedle, OrificeGapValve, ShimStackValve, port_area
 from ..physics.valves.passage import discharge_coefficient, passage_flow, passage_reynolds
 from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
 from .slots import Slots, passage_offsets
@@ -111,38 +114,15 @@ CD_COLUMNS = {"Cd_v_c": "compression valve", "Cd_v_r": "rebound valve", "Cd_b_c"
 CAVITATION_VOID = True
 
 
-# ---------------------------------------------------------------- parameters
-
-def finish(v: dict, sources: dict, stacks: dict, label: str) -> None:
-    """Rules between the keys of an emulsion mono-tube, and the values derived from others."""
-    from ..errors import DamperlabError as _E
-    check_rod_and_bleed(v, label)
-    if v["L_gas0"] >= v["L_0"] - v["L_wp"]:
-        raise _E(f"{label}: L_gas0 = {v['L_gas0']:g} m must be smaller than L_0 - L_wp = {v['L_0'] - v['L_wp']:g} m")
-    area_c = math.pi * v["D_c"] ** 2 / 4
-    oil_column = area_c * (v["L_0"] - v["L_wp"] - v["L_gas0"]) - v["V_r_dead"]
-    if oil_column <= area_c * v["x_max"]:
-        raise _E(f"{label}: the compression chamber would vanish before full stroke: "
-                 f"A_c*(L_0 - L_wp - L_gas0) - V_r_dead must exceed A_c*x_max")
-    derive_common(v, sources)
-
-
-SCHEMA = Schema(DAMPER_KEYS, OPTIONAL_DEFAULTS, finish, DERIVED_SOURCES, unused=unused_sentence)
-
-
 def piston_valves(p, mu_check: bool = True):
     """The compression and rebound shim-stack valves of the piston, (4.37)-(4.41), Appendix B.
 
     With ``loss_model = "orifice-gap"`` the two valves are :class:`OrificeGapValve` (same ports, shims and
     stiffness, the bounded law); otherwise :class:`ShimStackValve` with the thesis' correlations.
     """
-    from ..physics.shimstack_link import resolve_stiffness
-    from ..physics.valves import port_area
     n_all = p.n_v_c + p.n_v_r
     a_vc, a_vr = port_area(p.n_v_c, p.D_wp), port_area(p.n_v_r, p.D_wp_r)
     if valve_law(p) == "orifice-gap":
-        from ..physics.shimstack import params_stack, preload_pressure
-        from ..physics.shimstack_contact import crossover_indices, two_stage_lift
         common = dict(Cd_inf=p.Cd_orifice, delta=p.delta_orifice, Cd_gap=p.Cd_gap, w_land=p.w_land)
         valves = []
         for d, n, D, D_v, a_v, pre, stop in (("compression", p.n_v_c, p.D_wp, p.D_v_c, a_vc, p.dp_pre_c, p.y_max_c),
@@ -159,8 +139,6 @@ def piston_valves(p, mu_check: bool = True):
             valves.append(OrificeGapValve(n, D, p.L_wp, D_v, resolve_stiffness(p, d, a_v), dp_pre=pre,
                                           y_max=stop or math.inf, **knee, **common))
         return valves[0], valves[1]
-    from ..physics.shimstack import params_stack
-    from ..physics.shimstack_contact import crossover_indices
     for d in ("compression", "rebound"):
         st = params_stack(p, d)
         if st is not None and st.contact == "distributed" and crossover_indices(st):
@@ -478,7 +456,7 @@ MODEL = DamperModel(
     states=("p_r", "p_c"),
     state_labels=("rebound chamber pressure", "compression chamber pressure"),
     columns=COLUMNS,
-    schema=SCHEMA,
+    schema=EMULSION_SCHEMA,
     build_constants=build_constants,
     initial_state=initial_state,
     fit_stages={

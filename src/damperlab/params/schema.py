@@ -11,6 +11,9 @@ import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
+from ..conventions import LossModel
+from ..errors import DamperlabError
+
 
 @dataclass(frozen=True)
 class Key:
@@ -67,12 +70,10 @@ THERMAL_KEYS: tuple[Key, ...] = (
     Key("C_th", "heat capacity", "heat capacity of body, oil and gas (lumped)", required=False, lo=0, lo_open=True),
     Key("T_amb_C", "celsius", "ambient temperature", required=False, lo=-60, hi=200),
 )
-#: the piston-valve loss laws a set selects with ``loss_model`` (physics.valves.orifice_gap)
-LOSS_MODELS = ("thesis-correlations", "orifice-gap")
 ORIFICE_GAP_KEYS: tuple[Key, ...] = (
     Key("loss_model", "choice", "piston-valve loss law: thesis-correlations ((4.37)-(4.41) with (5.3)-(5.4)) or "
         "orifice-gap (Reynolds-dependent port orifice + radial gap under the shim, Merritt 1967)", required=False,
-        choices=LOSS_MODELS),
+        choices=tuple(m.value for m in LossModel)),
     Key("Cd_orifice", "dimensionless", "orifice-gap: turbulent discharge coefficient of the ports (Merritt: 0.61)", required=False, lo=0, lo_open=True, hi=1),
     Key("delta_orifice", "dimensionless", "orifice-gap: laminar orifice constant, Cd = delta sqrt(Re) (Merritt: 0.2)", required=False, lo=0, lo_open=True),
     Key("Cd_gap", "dimensionless", "orifice-gap: discharge coefficient of the curtain under the lifted shim", required=False, lo=0, lo_open=True, hi=1),
@@ -164,7 +165,7 @@ class Schema:
     unused : callable, optional
         ``unused(name, values, keys)``: one sentence naming those of *keys* that a set *name* with these SI
         *values* does not use (a key of a valve law it does not select,
-        :func:`damperlab.physics.valves.laws.unused_sentence`), or None; ``--set`` refuses such a key.
+        :func:`damperlab.params.laws.unused_sentence`), or None; ``--set`` refuses such a key.
     settings : tuple of str
         The type's external adjuster keys (clicks, ``n_c``): the positions a set is used at, which a set
         file holds in its ``[settings]`` table and every command prints (the model's ``settings``).
@@ -182,46 +183,11 @@ class Schema:
         return {k.name: k for k in self.keys}
 
 
-#: damper type -> its schema; the model modules register theirs (damperlab.models)
-SCHEMAS: dict[str, Schema] = {}
-
-
-def register_schema(type_name: str, schema: Schema) -> None:
-    """Make *schema* the parameter schema of damper type *type_name* (done by :func:`damperlab.models.register`).
-
-    Parameters
-    ----------
-    type_name : str
-        The damper type, as a set's ``[meta] type`` names it.
-    schema : Schema
-        Its keys, defaults and finish hook.
-    """
-    SCHEMAS[type_name] = schema
-
-
-def schema_for(type_name: str) -> Schema:
-    """The schema of a damper type; the bundled types register theirs when damperlab.models is imported.
-
-    Parameters
-    ----------
-    type_name : str
-        The damper type (``"monotube-emulsion"``, ``"twin-tube"``, ...).
-    """
-    if type_name not in SCHEMAS:
-        import importlib
-        importlib.import_module("damperlab.models")        # registers the bundled types (a data-only hook)
-    if type_name not in SCHEMAS:
-        from ..errors import DamperlabError
-        raise DamperlabError(f"damper type {type_name!r} is unknown; known types: {', '.join(sorted(SCHEMAS))}")
-    return SCHEMAS[type_name]
-
-
 # ---- derivations and rules the damper types share (used by their schemas' finish hooks)
 DERIVED_SOURCES = {"f_m": "derived from f_v by (A.13) at p_0", "D_wp_r": "equal to D_wp as in (4.41)"}
 
 
 def _fail(msg: str) -> None:
-    from ..errors import DamperlabError
     raise DamperlabError(msg)
 
 

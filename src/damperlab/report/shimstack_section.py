@@ -5,7 +5,8 @@ import dataclasses
 
 from ..conventions import Direction
 from ..params import list_dampers, load_damper
-from ..physics.shimstack import Stack, params_stack, port_area, resolve_stiffness, solve_stack
+from ..params.stack import Stack, params_stack
+from ..physics.shimstack import port_area, resolve_stiffness, solve_stack
 from ..physics.shimstack_large import stack_large_deflection
 from ..plotting import MICRO_M, plot_large_deflection, save
 from .demo import display_name, file_part, is_default

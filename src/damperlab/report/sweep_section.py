@@ -8,9 +8,9 @@ from ..design import design, load_catalogue
 from ..design.search import Problem, Target
 from ..outputs import save_figure
 from ..params import load_damper
-from ..params.export import DISPLAY_UNITS
 from ..plotting import force_label, plot_design, pyplot, save
 from ..sweep import sweep
+from ..units import DISPLAY_UNITS
 
 
 def section(report, quick: bool = False, params=None) -> None:

@@ -16,10 +16,11 @@ from ...conventions import Direction, choose
 from ...errors import DamperlabError
 from ...fit.pipeline_output import write_params_toml
 from ...params import apply_overrides, load_damper
-from ...params.export import DISPLAY_UNITS
-from ...params.loader import find_set, si_unit
-from ...physics.shimstack import Shim, params_stack, port_area, solve_stack, stack_stiffness
-from ...units import dimension_of, to_si
+from ...params.loader import find_set
+from ...params.stack import Shim, params_stack
+from ...params.values import si_unit
+from ...physics.shimstack import port_area, solve_stack, stack_stiffness
+from ...units import DISPLAY_UNITS, dimension_of, to_si
 from .. import figs
 from ..files import PathRefused, safe_name, slug
 from ..layout import frame, section_card

@@ -9,9 +9,9 @@ import numpy as np
 
 from ...analysis import pvp_from_model
 from ...design import Target, design
-from ...params.export import DISPLAY_UNITS
 from ...plotting import plot_design
 from ...sweep import Variable, parse_vary, sweep
+from ...units import DISPLAY_UNITS
 from .. import figs
 from ..files import WorkFolder
 from ..jobs import Job, run_in_process
