@@ -50,6 +50,10 @@ def __getattr__(name: str) -> Any:
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'damperlab' has no attribute {name!r}")
+    if name == "load_damper":
+        # a set's k_s from its shim stacks needs the plate mechanics (Appendix B), which register themselves
+        # with the loader when imported (params sits below physics and cannot import them)
+        importlib.import_module(".physics.shimstack", __name__)
     value = getattr(importlib.import_module(f".{module}", __name__), name)
     globals()[name] = value          # later look-ups skip this function
     return value

@@ -339,8 +339,12 @@ class DamperParams:
             if values is not None and values.get(key) is None and direction in self.__dict__.get("stacks", {}):
                 # the set was built before the plate mechanics were imported: its stack's k_s (B.6) now
                 k_s = stack_stiffness_of(self, direction)
-                if k_s is not None:
-                    object.__setattr__(self, key, k_s)
+                if k_s is None:
+                    raise DamperlabError(f"{key} of {self.__dict__.get('name', 'this set')} comes from its "
+                                         f"[stack.{direction}] by the plate mechanics of Appendix B, which are not "
+                                         "loaded: import damperlab.physics.shimstack (every model, simulate and "
+                                         "damperlab.load_damper do) before reading it")
+                object.__setattr__(self, key, k_s)
                 return k_s
             if values is not None and key in values:
                 choices = _choices(self.__dict__.get("type", DEFAULT_TYPE), key)
