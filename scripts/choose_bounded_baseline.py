@@ -72,7 +72,7 @@ def main() -> None:
     print(f"1 Hz: p_r {r1.p_r.max() / 1e6:.3f} .. {r1.p_r.min() / 1e6:.3f} MPa, p_c {r1.p_c.min() / 1e6:.3f} .. "
           f"{r1.p_c.max() / 1e6:.3f} MPa; 4 Hz: F {r4.F.min():.0f} .. {r4.F.max():.0f} N; "
           f"cd_max {max(r1.summary()['cd_max'], r4.summary()['cd_max']):.3f}")
-    from damperlab.models.monotube_emulsion import piston_valves
+    from damperlab.models.piston_core import piston_valves
     vc, vr = piston_valves(load_damper("tfx-baseline"))
     print(f"bundled tfx-baseline (its stack files): k_s_c = {vc.k_s:.4g} N/m ({100 * (vc.k_s / p.k_s_c - 1):+.2f} %), "
           f"k_s_r = {vr.k_s:.4g} N/m ({100 * (vr.k_s / p.k_s_r - 1):+.2f} %), dp_pre_c = {vc.dp_pre:.4g} Pa, "

@@ -129,7 +129,7 @@ def test_dished_seat_preload_against_plate_theory(baseline):
 
 def test_stack_file_preload_and_stop_reach_the_valve(baseline):
     from damperlab.physics.shimstack import params_stack, preload_pressure
-    from damperlab.models.monotube_emulsion import piston_valves
+    from damperlab.models.piston_core import piston_valves
     st = dict(params_stack(baseline, "rebound").__dict__)
     raw = {"clamp_radius": st["clamp_radius"], "seat_radius": st["seat_radius"],
            "shim": [{"radius": s.radius, "thickness": s.thickness} for s in st["shims"]],

@@ -11,7 +11,7 @@ import pytest
 
 import damperlab
 from damperlab.errors import DamperlabError
-from damperlab.solve.kernels import COLUMNS
+from damperlab.models.monotube_emulsion import COLUMNS
 from damperlab.vehicle.params import load_vehicle
 
 

@@ -9,7 +9,8 @@ import pytest
 from damperlab.excitation import Sine
 from damperlab.fit.friction import fit_friction
 from damperlab.fit.synth import friction_design
-from damperlab.models.monotube_emulsion import MODEL, friction
+from damperlab.models.monotube_emulsion import MODEL
+from damperlab.models.piston_core import friction
 from damperlab.solve import simulate
 
 from _fit_truth import truth_damper

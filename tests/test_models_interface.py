@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from enum import auto
 from pathlib import Path
 
@@ -77,7 +78,7 @@ def test_the_compiled_model_still_ties_to_the_plain_python_algorithm_1():
     P = load_damper("tfx-baseline-thesis", {"n_c": 25})
     P = P.replace(k_s_c=MODEL.constants(P)["K_S_C"], k_s_r=MODEL.constants(P)["K_S_R"])
     c = MODEL.constants(P).array
-    fn = MODEL.compiled()
+    fn = MODEL.module
     for x, v, pr, pc in ((0.01, 0.2, 0.9e6, 1.2e6), (0.05, -0.3, 3.5e6, 1.1e6), (0.03, 0.05, 1.0e6, 1.0e6 + 5e3)):
         dr, dc, F = algorithm1(x, v, pr, pc, P)
         r = fn.rhs(x, v, pr, pc, c)
@@ -181,7 +182,8 @@ def initial_state(const, x0):
 
 
 TOY = register(DamperModel(
-    type="toy-dashpot", description="linear dashpot with a gas spring (a test's own type)", module=__name__,
+    type="toy-dashpot", description="linear dashpot with a gas spring (a test's own type)",
+    module=sys.modules[__name__], p_r=None, p_c=None,
     states=("p_gas",), state_labels=("gas pressure",), columns=COLUMNS,
     schema=Schema(TOY_KEYS, {"p_min": 1e3}), build_constants=build_constants, initial_state=initial_state,
     fit_stages={}, dt=1e-4, figure_panels=(("gas pressure [MPa]", ("p_gas_Pa",)),), settings=()))

@@ -52,7 +52,7 @@ def test_static_force_balance_at_rest(damper):
     # preload -(p - p_0) A_rod + m_t g, (4.5) with p_r = p_c = p; the state does not move (rhs = 0)
     model = model_of(damper)
     const = model.constants(damper)
-    fn = model.compiled()
+    fn = model.module
     A_rod = math.pi * damper.D_rod ** 2 / 4                       # own re-derivation of the rod area
     for x0 in (0.0, 0.3 * damper.x_max, 0.8 * damper.x_max):
         y = model.initial_state(const, x0)

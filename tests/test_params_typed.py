@@ -19,7 +19,7 @@ def _expected_types() -> dict[str, str]:
     """The annotation every key must have, from the schemas: str for a typed option, float | None for an
     optional key that may stay empty, float otherwise (a key in several types takes the widest)."""
     from damperlab.models import MODELS       # importing it registers the bundled types' schemas
-    bundled = [t for t, m in MODELS.items() if m.module.startswith("damperlab.models.")]   # not a test's own type
+    bundled = [t for t, m in MODELS.items() if m.module.__name__.startswith("damperlab.models.")]   # not a test's own type
     assert {"monotube-emulsion", "twin-tube", "monotube-ifp", "remote-reservoir"} <= set(bundled)
     out: dict[str, str] = {}
     for schema in (SCHEMAS[t] for t in bundled):

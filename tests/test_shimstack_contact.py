@@ -123,7 +123,7 @@ def test_orifice_gap_valve_two_stage_lift():
 
 
 def test_crossover_set_runs_on_the_bounded_law_only():
-    from damperlab.models.monotube_emulsion import piston_valves
+    from damperlab.models.piston_core import piston_valves
     from damperlab.params import load_damper
     from pathlib import Path
     p = load_damper(Path(__file__).resolve().parents[1] / "examples" / "tfx-baseline-crossover.toml")

@@ -2,14 +2,17 @@
 
 ``MODELS`` maps a type name (``[meta] type`` of a parameter set) to its :class:`~.base.DamperModel`;
 :func:`model_of` gives the model of a parameter set. A new type is one module that builds a
-DamperModel and calls :func:`register` (README, "Adding a damper type").
+DamperModel and calls :func:`register` (README, "Adding a damper type"). The bundled types share their
+main piston (slots, friction, forces, valves) through :mod:`.piston_core`.
 """
 from __future__ import annotations
 
 import dataclasses
 
 from ..errors import DamperlabError
+from ..outputs import register_own_header
 from ..params.schema import register_schema
+from . import monotube_emulsion, monotube_ifp, remote_reservoir, twin_tube
 from .base import COMMON_COLUMNS, Constants, DamperModel, FitStage, Layout, LossCorrelation
 
 MODELS: dict[str, DamperModel] = {}
@@ -34,7 +37,6 @@ def register(model: DamperModel) -> DamperModel:
         # the adjuster keys the set's [settings] table holds are the model's own (params stays free of models)
         schema = dataclasses.replace(schema, settings=tuple(k for k in model.settings if k in schema.by_name))
     register_schema(model.type, schema)
-    from ..outputs import register_own_header  # its simulate CSVs are damperlab's own (overwrite rules)
     register_own_header(lambda: ",".join(model.columns))
     return model
 
@@ -77,20 +79,8 @@ def constants_of(params, zeta=None) -> Constants:
     return model_of(params).constants(params, zeta)
 
 
-def _register_bundled() -> None:
-    """Register every module of this package that defines a MODEL (one module per damper type)."""
-    import importlib
-    import pkgutil
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda i: (i.name != "monotube_emulsion", i.name)):
-        if info.name in ("base", "slots") or info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{__name__}.{info.name}")
-        model = getattr(module, "MODEL", None)
-        if isinstance(model, DamperModel):
-            register(model)
-
-
-_register_bundled()
+for _bundled in (monotube_emulsion, monotube_ifp, remote_reservoir, twin_tube):   # the thesis' type first
+    register(_bundled.MODEL)
 
 __all__ = ["MODELS", "register", "get_model", "model_of", "constants_of", "DamperModel", "Constants", "FitStage",
            "Layout", "COMMON_COLUMNS", "LossCorrelation"]

@@ -9,8 +9,8 @@ A damper type is one module (``models/<type>.py``) that builds a :class:`DamperM
   description), the defaults of the optional ones and a ``finish`` hook that derives values and checks
   the rules between keys;
 - ``constants(params, zeta=None)``: the :class:`Constants` record its compiled functions read;
-- ``module``: the importable module that holds its compiled (numba) functions, all taking the states
-  as separate floats ``y0, ..., yn`` and the constants array ``c``:
+- ``module``: the module (the object, not its name) that holds its compiled (numba) functions, all taking the
+  states as separate floats ``y0, ..., yn`` and the constants array ``c``:
 
   ``rhs(x, v, y0.., c) -> (dy0/dt, ..)``; ``record(out, row, x, v, a, y0.., c)`` writes columns 1.. of
   ``columns`` (column 0 is the time); ``force(x, v, y0.., c)`` the force the load cell measures;
@@ -18,6 +18,10 @@ A damper type is one module (``models/<type>.py``) that builds a :class:`DamperM
   its limit (which = 1 + index of the first state held, 0 if none); ``mass(x, y0.., c)`` the oil
   (mixture) mass in the damper, conserved by the equations;
 - ``initial_state(constants, x0)``: the static equilibrium at rest at position x0;
+- its states by role: ``p_r`` and ``p_c`` name the states that are the main piston's rebound and compression
+  chamber pressures (the adaptive solver's valve-switching events watch p_r - p_c), ``void`` says whether
+  cavitation opens a mass-conserving void (else the model's clamp holds the state at its limit) and
+  ``cd_columns`` names the record's discharge-coefficient columns (simulate warns when one exceeds 1);
 - ``fit_stages``: which passages the per-run estimation of Section 5.2 puts on constant coefficients, the
   campaign role of each stage's runs and the loss correlation (:class:`LossCorrelation`) each coefficient
   feeds; ``damperlab fit`` runs the stages in their order, each on the correlations of the ones before.
@@ -29,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Mapping
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -36,29 +41,38 @@ import numpy as np
 from ..errors import DamperlabError
 from ..params.schema import Schema
 from ..physics.valves.passage import BLOCK, FlowLaw, zeta_block
-from .slots import Slots, passage_offsets
+from .slots import Slots
 
 #: the columns every model records first, in this order (the kernels write column 0, the model the rest)
 COMMON_COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N")
 
 
 class Layout:
-    """The slots of a constants vector: a model's :class:`~.slots.Slots` enum and its passage blocks.
+    """The slots of a constants vector: a model's :class:`~.slots.Slots` enums and its passage blocks.
 
     Parameters
     ----------
-    slots : type of Slots
-        The model's enum of scalar constant slots.
+    slots : type of Slots, or tuple of them
+        The model's enums of scalar constant slots, numbered together 0, 1, ... (the piston core's
+        :class:`~.piston_core.PC` and the type's own :class:`~.piston_core.ModelSlots`).
     passages : tuple of str
         Names of the flow passages, whose blocks follow the scalars.
     """
 
-    def __init__(self, slots: type[Slots], passages: tuple[str, ...] = ()):
-        self.slots = slots
+    def __init__(self, slots: type[Slots] | tuple[type[Slots], ...], passages: tuple[str, ...] = ()):
+        self.slots = slots if isinstance(slots, tuple) else (slots,)
         self.passages = passages
-        self.index: dict[str, int] = {m.name: int(m) for m in slots}
-        self.block: dict[str, int] = passage_offsets(slots, passages)
-        self.size = len(slots) + BLOCK * len(passages)
+        self.index: dict[str, int] = {}
+        for group in self.slots:
+            for m in group:
+                if m.name in self.index:
+                    raise ValueError(f"constant slot {m.name} is declared twice")
+                self.index[m.name] = int(m)
+        n = len(self.index)
+        if sorted(self.index.values()) != list(range(n)):
+            raise ValueError(f"the constant slots must be numbered 0..{n - 1}: {self.index}")
+        self.block: dict[str, int] = {name: n + BLOCK * k for k, name in enumerate(passages)}
+        self.size = n + BLOCK * len(passages)
 
     @property
     def scalars(self) -> tuple[str, ...]:
@@ -214,8 +228,8 @@ class DamperModel:
         The type name, e.g. "monotube-emulsion".
     description : str
         One line describing the type.
-    module : str
-        The importable module that holds its compiled (numba) functions.
+    module : module
+        The module that holds its compiled (numba) functions (``sys.modules[__name__]`` in the model's module).
     states : tuple of str
         Names of the state variables (chamber pressures, a floating piston's position, ...).
     state_labels : tuple of str
@@ -253,10 +267,18 @@ class DamperModel:
         States that must stay > 0 (absolute pressures).
     static_balance : str
         The static force at rest, in words (for docs and tests).
+    p_r : str or None
+        The state that is the main piston's rebound chamber pressure (None: the type has none).
+    p_c : str or None
+        The state that is the main piston's compression chamber pressure (None: the type has none).
+    void : bool
+        Whether cavitation opens a mass-conserving void (True) or the model's clamp holds the state (False).
+    cd_columns : mapping of str to str
+        Record columns of effective discharge coefficients -> the passage each names, for messages.
     """
     type: str
     description: str
-    module: str
+    module: ModuleType
     states: tuple[str, ...]
     state_labels: tuple[str, ...]
     columns: tuple[str, ...]
@@ -274,6 +296,11 @@ class DamperModel:
     state_atol: tuple[float, ...] = ()       #: adaptive solver's absolute tolerance per state at atol = 100 Pa
     state_scale: tuple[float, ...] = ()      #: floor of the finite-difference increment per state
     state_positive: tuple[bool, ...] = ()    #: states that must stay > 0 (absolute pressures)
+    static_balance: str = ""                 #: the static force at rest, in words (for docs and tests)
+    p_r: str | None = "p_r"                  #: the state that is the rebound chamber's pressure
+    p_c: str | None = "p_c"                  #: the state that is the compression chamber's pressure
+    void: bool = False                       #: cavitation opens a mass-conserving void (else it is held)
+    cd_columns: Mapping[str, str] = dataclasses.field(default_factory=dict)  #: Cd column -> passage, for messages
 
     def __post_init__(self) -> None:
         n = len(self.states)
@@ -281,17 +308,33 @@ class DamperModel:
                               ("state_positive", True)):
             if not getattr(self, name):
                 object.__setattr__(self, name, (default,) * n)
-        missing = [col for col in self.state_columns if col not in self.columns]
+        missing = [col for col in (*self.state_columns, *self.cd_columns) if col not in self.columns]
         if missing or self.columns[:len(COMMON_COLUMNS)] != COMMON_COLUMNS:
             raise ValueError(f"model {self.type}: columns must start with {COMMON_COLUMNS} and hold the states "
-                             f"({', '.join(missing)} missing)")
+                             f"and the Cd columns ({', '.join(missing)} missing)")
+        roles = [r for r in (self.p_r, self.p_c) if r is not None and r not in self.states]
+        if roles or (self.p_r is None) != (self.p_c is None):
+            raise ValueError(f"model {self.type}: p_r and p_c must both name states or both be None")
+        if not isinstance(self.module, ModuleType):
+            raise ValueError(f"model {self.type}: module must be the module of its compiled functions, "
+                             f"not {type(self.module).__name__}")
 
     @property
     def state_columns(self) -> tuple[str, ...]:
         """The record column of each state: name_unit (``p_r_Pa``)."""
         units = self.state_units or ("Pa",) * len(self.states)
         return tuple(f"{s}_{u}" for s, u in zip(self.states, units, strict=True))
-    static_balance: str = ""                 #: the static force at rest, in words (for docs and tests)
+
+    def state_index(self, role: str) -> int:
+        """The index of the state that plays *role* (``"p_r"``, ``"p_c"``), -1 when the type has none.
+
+        Parameters
+        ----------
+        role : str
+            ``"p_r"`` or ``"p_c"``.
+        """
+        name = getattr(self, role)
+        return -1 if name is None else self.states.index(name)
 
     @property
     def n_states(self) -> int:
@@ -329,11 +372,6 @@ class DamperModel:
             return name[5:]
         known = sorted({k for s in self.fit_stages.values() for k in s.coefficients})
         raise DamperlabError(f"coefficient {name!r} is not one of {self.type}'s ({', '.join(known) or 'none'})")
-
-    def compiled(self):
-        """The module holding the compiled functions (imported on first use)."""
-        import importlib
-        return importlib.import_module(self.module)
 
     def column_index(self, name: str) -> int:
         """The index of record column *name* in ``columns``.

@@ -26,8 +26,9 @@ F = -(p - p_0) A_rod + m_t g.
 from __future__ import annotations
 
 # numba caches this module's compiled code keyed on this file alone: a change of the passage blocks
-# (physics.valves.passage.BLOCK, 13 floats since issue 11's crossover) needs an edit here to rebuild it
+# (physics.valves.passage.BLOCK, 13 floats since issue 11's crossover) or of .piston_core needs an edit here
 import math
+import sys
 from enum import auto
 
 import numba
@@ -46,64 +47,48 @@ from ..params.schema import (
     derive_common,
 )
 from ..physics._fast import FASTMATH
-from ..physics.fluid import chamber_state
 from ..physics.valves import CheckValve, HighSpeedBlowOff, LowSpeedNeedle
 from ..physics.valves.passage import passage_flow, passage_reynolds
 from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
-from .monotube_emulsion import VALVE_R, piston_valves, static_pressure
-from .slots import Slots, passage_offsets
+from .piston_core import (
+    PC,
+    VALVE_R,
+    ModelSlots,
+    fill_piston,
+    friction,
+    gas_column_pressure,
+    gas_column_travel,
+    oil,
+    piston_areas,
+    piston_shims,
+    piston_valves,
+    pressure_force,
+    seal_friction,
+    static_pressure,
+)
+from .piston_core import rod_force as piston_rod_force
+from .slots import column_slots
 
 TYPE = "remote-reservoir"
-FRICTION_V_SMOOTH = 1e-3
-FP_V_SMOOTH = 1e-2
 
 
-class C(Slots):
-    A_R = auto()
-    A_C = auto()
-    A_ROD = auto()
+class C(ModelSlots):
     A_FP = auto()
-    V_0 = auto()
-    V_R_DEAD = auto()
     V_Q0 = auto()
     L_GAS0 = auto()
-    P_GAS0 = auto()
-    KAPPA = auto()
-    P_0 = auto()
-    MU = auto()
-    G = auto()
-    M_T = auto()
-    M_WP = auto()
     M_FP = auto()
     F_FP = auto()
-    P_MIN = auto()
-    F_F = auto()
-    RHO_L0 = auto()
-    BETA_L = auto()
-    INV_P_0 = auto()
-    NEG_INV_KAPPA = auto()
-    INV_KAPPA = auto()
-    LIQ_K = auto()
-    BETA_L_M_P0 = auto()
-    Y_DP_C = auto()
-    Y_DP_R = auto()
-    K_S_C = auto()
-    K_S_R = auto()
-    FRAC_C = auto()
-    FRAC_R = auto()
-    D_V_C = auto()
-    D_V_R = auto()
 
 
 PASSAGES = ("v_c", "v_r", "lsr_c", "lsr_r", "hsr_r", "lsc_c", "lsc_r", "hsc_c", "chk_r")
-_OFF = passage_offsets(C, PASSAGES)
-V_C, V_R, LSR_C, LSR_R, HSR_R, LSC_C, LSC_R, HSC_C, CHK_R = (_OFF[n] for n in PASSAGES)
-LAYOUT = Layout(C, PASSAGES)
+LAYOUT = Layout((PC, C), PASSAGES)
+V_C, V_R, LSR_C, LSR_R, HSR_R, LSC_C, LSC_R, HSC_C, CHK_R = (LAYOUT.block[n] for n in PASSAGES)
 
 COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N", "p_r_Pa", "p_c_Pa", "p_res_Pa", "s_fp_m", "w_fp_mps",
            "p_gas_Pa", "y_c_m", "y_r_m", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_lsr_c_m3ps", "Q_lsr_r_m3ps", "Q_hsr_r_m3ps",
            "Q_lsc_c_m3ps", "Q_lsc_r_m3ps", "Q_hsc_c_m3ps", "Q_chk_r_m3ps", "Re_v_c", "Re_v_r", "Re_lsc_c",
            "Re_hsc_c", "Re_lsr_r", "Re_hsr_r", "V_gas_m3", "m_oil_kg")
+COL = column_slots(COLUMNS)
 
 _L, _P, _D = "length", "pressure", "dimensionless"
 
@@ -192,21 +177,11 @@ def adjusters(p) -> dict[str, object]:
 
 def build_constants(p) -> Constants:
     c = LAYOUT.new()
-    A_c = math.pi * p.D_c ** 2 / 4.0
-    A_rod = math.pi * p.D_rod ** 2 / 4.0
-    c[C.A_C], c[C.A_ROD], c[C.A_R], c[C.A_FP] = A_c, A_rod, A_c - A_rod, math.pi * p.D_res ** 2 / 4.0
-    c[C.V_0] = A_c * (p.L_0 - p.L_wp)
-    c[C.V_R_DEAD], c[C.V_Q0], c[C.L_GAS0], c[C.P_GAS0] = p.V_r_dead, p.V_res_oil0, p.L_gas0, p.p_gas0
-    c[C.KAPPA], c[C.P_0], c[C.MU], c[C.G], c[C.M_T], c[C.M_WP] = p.kappa, p.p_0, p.mu, p.g, p.m_t, p.m_wp
-    c[C.M_FP], c[C.F_FP], c[C.P_MIN], c[C.F_F], c[C.RHO_L0], c[C.BETA_L] = (p.m_fp, p.F_fp, p.p_min, p.F_f, p.rho_l0,
-                                                                          p.beta_l)
-    c[C.INV_P_0], c[C.NEG_INV_KAPPA], c[C.INV_KAPPA] = 1.0 / p.p_0, -1.0 / p.kappa, 1.0 / p.kappa
-    c[C.LIQ_K] = p.beta_l / p.rho_l0
-    c[C.BETA_L_M_P0] = p.beta_l - p.p_0
     vc, vr = piston_valves(p)
-    c[C.K_S_C], c[C.K_S_R] = vc.k_s, vr.k_s
-    c[C.Y_DP_C], c[C.Y_DP_R] = vc.a_v / vc.k_s, vr.a_v / vr.k_s
-    c[C.FRAC_C], c[C.FRAC_R], c[C.D_V_C], c[C.D_V_R] = vc.frac, vr.frac, p.D_v_c, p.D_v_r
+    fill_piston(c, p, vc, vr)                             # gas-free oil: f_m = 0 in (A.12)
+    c[PC.V_0] = c[PC.A_C] * (p.L_0 - p.L_wp)
+    c[C.A_FP] = math.pi * p.D_res ** 2 / 4.0
+    c[C.V_Q0], c[C.L_GAS0], c[C.M_FP], c[C.F_FP] = p.V_res_oil0, p.L_gas0, p.m_fp, p.F_fp
     const = Constants(MODEL, c, LAYOUT)
     const.set_block("v_c", vc.block(p.mu))
     const.set_block("v_r", vr.block(p.mu))
@@ -216,31 +191,26 @@ def build_constants(p) -> Constants:
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _oil(p: float, c: np.ndarray) -> tuple[float, float, float, float, float]:
-    return chamber_state(p, c[C.INV_P_0], c[C.NEG_INV_KAPPA], c[C.INV_KAPPA], 0.0, c[C.LIQ_K], c[C.BETA_L_M_P0])
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def gas_pressure(s: float, c: np.ndarray) -> float:
-    return c[C.P_GAS0] * (c[C.L_GAS0] / (c[C.L_GAS0] - s)) ** c[C.KAPPA]
+    return gas_column_pressure(s, c[C.L_GAS0], c)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _flows(p_r: float, p_c: float, p_res: float, c: np.ndarray):
-    pmin = c[C.P_MIN]
+    pmin = c[PC.P_MIN]
     pr, pc, pq = max(p_r, pmin), max(p_c, pmin), max(p_res, pmin)
-    rho_r, beta_r, _, spec_r, _ = _oil(pr, c)
-    rho_c, beta_c, _, spec_c, _ = _oil(pc, c)
-    rho_q, beta_q, _, spec_q, _ = _oil(pq, c)
+    rho_r, beta_r, _, spec_r, _ = oil(pr, c)
+    rho_c, beta_c, _, spec_c, _ = oil(pc, c)
+    rho_q, beta_q, _, spec_q, _ = oil(pq, c)
     q_vc = q_vr = q_lsrc = q_lsrr = q_hsr = q_lscc = q_lscr = q_hsc = q_chk = y_c = y_r = 0.0
     if pc > pr:
         dp = pc - pr
-        y_c = dp * c[C.Y_DP_C]
+        y_c = dp * c[PC.Y_DP_C]
         q_vc = passage_flow(dp, rho_c, spec_c, c, V_C)[0]
         q_lsrc = passage_flow(dp, rho_c, spec_c, c, LSR_C)[0]
     elif pr > pc:
         dp = pr - pc
-        y_r = dp * c[C.Y_DP_R]
+        y_r = dp * c[PC.Y_DP_R]
         q_vr = passage_flow(dp, rho_r, spec_r, c, V_R)[0]
         q_lsrr = passage_flow(dp, rho_r, spec_r, c, LSR_R)[0]
         q_hsr = passage_flow(dp, rho_r, spec_r, c, HSR_R)[0]
@@ -258,8 +228,7 @@ def _flows(p_r: float, p_c: float, p_res: float, c: np.ndarray):
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _piston_accel(p_res: float, s: float, w: float, c: np.ndarray) -> float:
-    fr = c[C.F_FP] * math.tanh(w / FP_V_SMOOTH) if c[C.F_FP] > 0.0 else 0.0
-    return (c[C.A_FP] * (max(p_res, c[C.P_MIN]) - gas_pressure(s, c)) - fr) / c[C.M_FP]
+    return (c[C.A_FP] * (max(p_res, c[PC.P_MIN]) - gas_pressure(s, c)) - seal_friction(w, c[C.F_FP])) / c[C.M_FP]
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -269,36 +238,30 @@ def rhs(x: float, v: float, p_r: float, p_c: float, p_res: float, s: float, w: f
      rho_r, beta_r, spec_r, rho_c, beta_c, spec_c, rho_q, beta_q, spec_q) = _flows(p_r, p_c, p_res, c)
     m_piston = rho_r * (q_vr + q_lsrr + q_hsr) - rho_c * (q_vc + q_lsrc)     # into the compression chamber
     m_block = rho_q * (q_lscr + q_chk) - rho_c * (q_lscc + q_hsc)           # into it from the reservoir
-    v_r = c[C.A_R] * x + c[C.V_R_DEAD]
-    v_c = c[C.V_0] - v_r - c[C.A_ROD] * x
+    v_r = c[PC.A_R] * x + c[PC.V_R_DEAD]
+    v_c = c[PC.V_0] - v_r - c[PC.A_ROD] * x
     v_q = c[C.V_Q0] + c[C.A_FP] * s
-    dp_r = beta_r / v_r * (-m_piston * spec_r - c[C.A_R] * v)
-    dp_c = beta_c / v_c * ((m_piston + m_block) * spec_c + c[C.A_C] * v)
+    dp_r = beta_r / v_r * (-m_piston * spec_r - c[PC.A_R] * v)
+    dp_c = beta_c / v_c * ((m_piston + m_block) * spec_c + c[PC.A_C] * v)
     dp_q = beta_q / v_q * (-m_block * spec_q - c[C.A_FP] * w)
     return dp_r, dp_c, dp_q, w, _piston_accel(p_res, s, w, c)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def friction(v: float, c: np.ndarray) -> float:
-    if c[C.F_F] == 0.0:
-        return 0.0
-    return -c[C.F_F] * math.tanh(v / FRICTION_V_SMOOTH)
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def force(x: float, v: float, p_r: float, p_c: float, p_res: float, s: float, w: float, c: np.ndarray) -> float:
-    return p_r * c[C.A_R] - p_c * c[C.A_C] + c[C.P_0] * c[C.A_ROD] + c[C.M_T] * c[C.G] + friction(v, c)
+    """(4.5) and the rod friction; the reservoir's floating piston's inertia is left out (module docstring)."""
+    return pressure_force(p_r, p_c, c) + friction(v, c)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def rod_force(x: float, v: float, a: float, p_r: float, p_c: float, p_res: float, s: float, w: float,
               c: np.ndarray) -> float:
-    return (p_r * c[C.A_R] + c[C.P_0] * c[C.A_ROD] - c[C.M_WP] * (a + c[C.G]) - p_c * c[C.A_C]) + friction(v, c)
+    return piston_rod_force(x, v, a, p_r, p_c, c)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def clamp(p_r: float, p_c: float, p_res: float, s: float, w: float, c: np.ndarray):
-    pmin = c[C.P_MIN]
+    pmin = c[PC.P_MIN]
     if p_r < pmin or p_c < pmin or p_res < pmin:
         which = 1 if p_r < pmin else (2 if p_c < pmin else 3)
         return max(p_r, pmin), max(p_c, pmin), max(p_res, pmin), s, w, which
@@ -308,11 +271,11 @@ def clamp(p_r: float, p_c: float, p_res: float, s: float, w: float, c: np.ndarra
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def mass(x: float, p_r: float, p_c: float, p_res: float, s: float, w: float, c: np.ndarray) -> float:
     """Oil mass in the chambers and the reservoir, (A.5) in each volume."""
-    pmin = c[C.P_MIN]
-    v_r = c[C.A_R] * x + c[C.V_R_DEAD]
-    v_c = c[C.V_0] - v_r - c[C.A_ROD] * x
+    pmin = c[PC.P_MIN]
+    v_r = c[PC.A_R] * x + c[PC.V_R_DEAD]
+    v_c = c[PC.V_0] - v_r - c[PC.A_ROD] * x
     v_q = c[C.V_Q0] + c[C.A_FP] * s
-    rho0, p0, b = c[C.RHO_L0], c[C.P_0], c[C.BETA_L]
+    rho0, p0, b = c[PC.RHO_L0], c[PC.P_0], c[PC.BETA_L]
     return (rho0 * (1.0 + (max(p_r, pmin) - p0) / b) * v_r + rho0 * (1.0 + (max(p_c, pmin) - p0) / b) * v_c
             + rho0 * (1.0 + (max(p_res, pmin) - p0) / b) * v_q)
 
@@ -322,56 +285,53 @@ def record(out: np.ndarray, row: int, x: float, v: float, a: float, p_r: float, 
            w: float, c: np.ndarray) -> None:
     (q_vc, q_vr, q_lsrc, q_lsrr, q_hsr, q_lscc, q_lscr, q_hsc, q_chk, y_c, y_r,
      rho_r, beta_r, spec_r, rho_c, beta_c, spec_c, rho_q, beta_q, spec_q) = _flows(p_r, p_c, p_res, c)
-    mu = c[C.MU]
-    out[row, 1] = x
-    out[row, 2] = v
-    out[row, 3] = a
-    out[row, 4] = force(x, v, p_r, p_c, p_res, s, w, c)
-    out[row, 5] = rod_force(x, v, a, p_r, p_c, p_res, s, w, c)
-    out[row, 6] = p_r
-    out[row, 7] = p_c
-    out[row, 8] = p_res
-    out[row, 9] = s
-    out[row, 10] = w
-    out[row, 11] = gas_pressure(s, c)
-    out[row, 12] = y_c
-    out[row, 13] = y_r
-    out[row, 14] = q_vc
-    out[row, 15] = q_vr
-    out[row, 16] = q_lsrc
-    out[row, 17] = q_lsrr
-    out[row, 18] = q_hsr
-    out[row, 19] = q_lscc
-    out[row, 20] = q_lscr
-    out[row, 21] = q_hsc
-    out[row, 22] = q_chk
-    out[row, 23] = passage_reynolds(q_vc, rho_c, mu, c, V_C)
-    out[row, 24] = passage_reynolds(q_vr, rho_r, mu, c, V_R)
-    out[row, 25] = passage_reynolds(q_lscc, rho_c, mu, c, LSC_C)
-    out[row, 26] = passage_reynolds(q_hsc, rho_c, mu, c, HSC_C)
-    out[row, 27] = passage_reynolds(q_lsrr, rho_r, mu, c, LSR_R)
-    out[row, 28] = passage_reynolds(q_hsr, rho_r, mu, c, HSR_R)
-    out[row, 29] = c[C.A_FP] * (c[C.L_GAS0] - s)
-    out[row, 30] = mass(x, p_r, p_c, p_res, s, w, c)
+    mu = c[PC.MU]
+    out[row, COL.x_m] = x
+    out[row, COL.v_mps] = v
+    out[row, COL.a_mps2] = a
+    out[row, COL.F_N] = force(x, v, p_r, p_c, p_res, s, w, c)
+    out[row, COL.F_rod_N] = rod_force(x, v, a, p_r, p_c, p_res, s, w, c)
+    out[row, COL.p_r_Pa] = p_r
+    out[row, COL.p_c_Pa] = p_c
+    out[row, COL.p_res_Pa] = p_res
+    out[row, COL.s_fp_m] = s
+    out[row, COL.w_fp_mps] = w
+    out[row, COL.p_gas_Pa] = gas_pressure(s, c)
+    out[row, COL.y_c_m] = y_c
+    out[row, COL.y_r_m] = y_r
+    out[row, COL.Q_v_c_m3ps] = q_vc
+    out[row, COL.Q_v_r_m3ps] = q_vr
+    out[row, COL.Q_lsr_c_m3ps] = q_lsrc
+    out[row, COL.Q_lsr_r_m3ps] = q_lsrr
+    out[row, COL.Q_hsr_r_m3ps] = q_hsr
+    out[row, COL.Q_lsc_c_m3ps] = q_lscc
+    out[row, COL.Q_lsc_r_m3ps] = q_lscr
+    out[row, COL.Q_hsc_c_m3ps] = q_hsc
+    out[row, COL.Q_chk_r_m3ps] = q_chk
+    out[row, COL.Re_v_c] = passage_reynolds(q_vc, rho_c, mu, c, V_C)
+    out[row, COL.Re_v_r] = passage_reynolds(q_vr, rho_r, mu, c, V_R)
+    out[row, COL.Re_lsc_c] = passage_reynolds(q_lscc, rho_c, mu, c, LSC_C)
+    out[row, COL.Re_hsc_c] = passage_reynolds(q_hsc, rho_c, mu, c, HSC_C)
+    out[row, COL.Re_lsr_r] = passage_reynolds(q_lsrr, rho_r, mu, c, LSR_R)
+    out[row, COL.Re_hsr_r] = passage_reynolds(q_hsr, rho_r, mu, c, HSR_R)
+    out[row, COL.V_gas_m3] = c[C.A_FP] * (c[C.L_GAS0] - s)
+    out[row, COL.m_oil_kg] = mass(x, p_r, p_c, p_res, s, w, c)
 
 
 def _s_of(p: float, c: np.ndarray) -> float:
-    return float(c[C.L_GAS0] * (1.0 - (c[C.P_GAS0] / p) ** (1.0 / c[C.KAPPA])))
+    return gas_column_travel(p, c[C.L_GAS0], c)
 
 
 def initial_state(const: Constants, x0: float) -> tuple[float, float, float, float, float]:
     c = const.array
-    p = static_pressure(c, x0, lambda x, q: mass(x, q, q, q, _s_of(q, c), 0.0, c), c[C.P_GAS0], c[C.P_MIN])
+    p = static_pressure(c, x0, lambda x, q: mass(x, q, q, q, _s_of(q, c), 0.0, c), c[PC.P_GAS0], c[PC.P_MIN])
     return p, p, p, _s_of(p, c), 0.0
 
 
 def derived(params, const: Constants) -> dict[str, float]:
     c = const.array
     adj = adjusters(params)
-    out = {"k_s_c": float(c[C.K_S_C]), "k_s_r": float(c[C.K_S_R]), "A_c": float(c[C.A_C]), "A_rod": float(c[C.A_ROD]),
-           "A_r": float(c[C.A_R]), "A_fp": float(c[C.A_FP]), "a_v_c": float(const.block("v_c")[1]),
-           "a_v_r": float(const.block("v_r")[1]), "frac_c": float(c[C.FRAC_C]), "frac_r": float(c[C.FRAC_R]),
-           "D_v_c": float(c[C.D_V_C]), "D_v_r": float(c[C.D_V_R]),
+    out = {**piston_areas(const), "A_fp": float(c[C.A_FP]), **piston_shims(const),
            "a_t_lsc": float(adj["lsc_c"].throttle_area), "a_t_lsr": float(adj["lsr_r"].throttle_area),  # type: ignore[attr-defined]
            "dp_open_hsc": float(adj["hsc_c"].dp_open), "dp_open_hsr": float(adj["hsr_r"].dp_open),  # type: ignore[attr-defined]
            "a_lsc": float(adj["lsc_c"].area), "a_lsr": float(adj["lsr_r"].area)}  # type: ignore[attr-defined]
@@ -390,7 +350,7 @@ MODEL = DamperModel(
     type=TYPE,
     description="remote-reservoir (piggyback) mono-tube: gas behind a floating piston in an outside reservoir, "
                 "compression adjuster block (LSC, HSC, refill check), rebound adjusters (LSR, HSR)",
-    module=__name__,
+    module=sys.modules[__name__],
     states=("p_r", "p_c", "p_res", "s_fp", "w_fp"),
     state_labels=("rebound chamber pressure", "compression chamber pressure", "reservoir oil pressure",
                   "floating piston displacement", "floating piston speed"),

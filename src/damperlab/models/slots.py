@@ -1,15 +1,15 @@
-"""Named slots of a model's constants vector: an IntEnum numbered 0, 1, 2, ... in declaration order.
+"""Named slots of a model's constants vector and of its record: IntEnums numbered 0, 1, 2, ... in order.
 
-A model declares ``class C(Slots): A_R = auto(); A_C = auto(); ...``; its compiled functions read
-``c[C.A_R]`` (numba folds IntEnum members to constants), and nobody outside the model needs the numbers.
-Passage blocks follow the scalars: :func:`passage_offsets`.
+A model declares ``class C(ModelSlots): V_GAS0 = auto(); ...`` (its own slots, after the piston core's
+:class:`~.piston_core.PC`); its compiled functions read ``c[PC.A_R]``, ``c[C.V_GAS0]`` (numba folds IntEnum
+members to constants), and nobody outside the model needs the numbers. Passage blocks follow the scalars
+(:class:`~.base.Layout`). The record's column indices come from the model's ``COLUMNS`` the same way
+(:func:`column_slots`): ``out[row, COL.p_r_Pa] = p_r``.
 """
 from __future__ import annotations
 
 import enum
 from typing import Any
-
-from ..physics.valves.passage import BLOCK
 
 
 class Slots(enum.IntEnum):
@@ -18,11 +18,12 @@ class Slots(enum.IntEnum):
         return count
 
 
-def passage_offsets(slots: type[Slots], names: tuple[str, ...]) -> dict[str, int]:
-    """Offsets of the passage blocks *names*, placed after the scalar slots."""
-    n = len(slots)
-    return {name: n + BLOCK * k for k, name in enumerate(names)}
+def column_slots(columns: tuple[str, ...]) -> Any:
+    """The record columns *columns* as an IntEnum: member ``name`` is the column's index (``COL.F_N == 4``).
 
-
-def size(slots: type[Slots], names: tuple[str, ...]) -> int:
-    return len(slots) + BLOCK * len(names)
+    Parameters
+    ----------
+    columns : tuple of str
+        The model's record columns, ``COLUMNS``.
+    """
+    return Slots("COL", list(columns))

@@ -28,8 +28,9 @@ F = -(p - p_0) A_rod + m_t g.
 from __future__ import annotations
 
 # numba caches this module's compiled code keyed on this file alone: a change of the passage blocks
-# (physics.valves.passage.BLOCK, 13 floats since issue 11's crossover) needs an edit here to rebuild it
+# (physics.valves.passage.BLOCK, 13 floats since issue 11's crossover) or of .piston_core needs an edit here
 import math
+import sys
 from enum import auto
 
 import numba
@@ -50,62 +51,47 @@ from ..params.schema import (
     derive_common,
 )
 from ..physics._fast import FASTMATH
-from ..physics.fluid import chamber_state
 from ..physics.valves import CheckValve, ShimStackValve
 from ..physics.valves.passage import passage_flow, passage_reynolds
 from .base import Constants, DamperModel, FitStage, Layout, LossCorrelation
-from .monotube_emulsion import BLEED_C, BLEED_R, VALVE_R, bleed, piston_valves, static_pressure
-from .slots import Slots, passage_offsets
+from .piston_core import (
+    BLEED_C,
+    BLEED_R,
+    PC,
+    VALVE_R,
+    ModelSlots,
+    bleed,
+    fill_piston,
+    friction,
+    oil,
+    piston_areas,
+    piston_shims,
+    piston_valves,
+    pressure_force,
+    static_pressure,
+)
+from .piston_core import rod_force as piston_rod_force
+from .slots import column_slots
 
 TYPE = "twin-tube"
-FRICTION_V_SMOOTH = 1e-3
 
 
-class C(Slots):
-    A_R = auto()
-    A_C = auto()
-    A_ROD = auto()
-    V_0 = auto()
-    V_R_DEAD = auto()
+class C(ModelSlots):
     V_RES = auto()
     V_GAS0 = auto()
-    P_GAS0 = auto()
-    KAPPA = auto()
-    P_0 = auto()
-    MU = auto()
-    G = auto()
-    M_T = auto()
-    M_WP = auto()
-    P_MIN = auto()
-    F_F = auto()
-    RHO_L0 = auto()
-    BETA_L = auto()
-    INV_P_0 = auto()
-    NEG_INV_KAPPA = auto()
-    INV_KAPPA = auto()
-    LIQ_K = auto()
-    BETA_L_M_P0 = auto()
-    Y_DP_C = auto()
-    Y_DP_R = auto()
     Y_DP_BV = auto()
-    K_S_C = auto()
-    K_S_R = auto()
     A_T_B = auto()
-    FRAC_C = auto()
-    FRAC_R = auto()
-    D_V_C = auto()
-    D_V_R = auto()
     DP_OPEN_CHK = auto()
 
 
 PASSAGES = ("v_c", "v_r", "b_c", "b_r", "bv_c", "chk_r")
-_OFF = passage_offsets(C, PASSAGES)
-V_C, V_R, B_C, B_R, BV_C, CHK_R = (_OFF[n] for n in PASSAGES)
-LAYOUT = Layout(C, PASSAGES)
+LAYOUT = Layout((PC, C), PASSAGES)
+V_C, V_R, B_C, B_R, BV_C, CHK_R = (LAYOUT.block[n] for n in PASSAGES)
 
 COLUMNS = ("t_s", "x_m", "v_mps", "a_mps2", "F_N", "F_rod_N", "p_r_Pa", "p_c_Pa", "p_res_Pa", "y_c_m", "y_r_m",
            "y_bv_m", "y_chk_m", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps", "Q_bv_c_m3ps", "Q_chk_r_m3ps",
            "Re_v_c", "Re_v_r", "Re_b_c", "Re_b_r", "Re_bv_c", "Re_chk_r", "V_gas_m3", "m_oil_kg")
+COL = column_slots(COLUMNS)
 
 _L, _P = "length", "pressure"
 TWIN_KEYS: tuple[Key, ...] = (
@@ -160,21 +146,12 @@ def base_valves(p) -> tuple[ShimStackValve, CheckValve]:
 
 def build_constants(p) -> Constants:
     c = LAYOUT.new()
-    A_c = math.pi * p.D_c ** 2 / 4.0
-    A_rod = math.pi * p.D_rod ** 2 / 4.0
-    c[C.A_C], c[C.A_ROD], c[C.A_R] = A_c, A_rod, A_c - A_rod
-    c[C.V_0] = A_c * (p.L_0 - p.L_wp)
-    c[C.V_R_DEAD], c[C.V_RES], c[C.V_GAS0], c[C.P_GAS0] = p.V_r_dead, p.V_res, p.V_gas0, p.p_gas0
-    c[C.KAPPA], c[C.P_0], c[C.MU], c[C.G], c[C.M_T], c[C.M_WP] = p.kappa, p.p_0, p.mu, p.g, p.m_t, p.m_wp
-    c[C.P_MIN], c[C.F_F], c[C.RHO_L0], c[C.BETA_L] = p.p_min, p.F_f, p.rho_l0, p.beta_l
-    c[C.INV_P_0], c[C.NEG_INV_KAPPA], c[C.INV_KAPPA] = 1.0 / p.p_0, -1.0 / p.kappa, 1.0 / p.kappa
-    c[C.LIQ_K] = p.beta_l / p.rho_l0
-    c[C.BETA_L_M_P0] = p.beta_l - p.p_0
     vc, vr = piston_valves(p)
     bv, chk = base_valves(p)
-    c[C.K_S_C], c[C.K_S_R] = vc.k_s, vr.k_s
-    c[C.Y_DP_C], c[C.Y_DP_R], c[C.Y_DP_BV] = vc.a_v / vc.k_s, vr.a_v / vr.k_s, bv.a_v / bv.k_s
-    c[C.FRAC_C], c[C.FRAC_R], c[C.D_V_C], c[C.D_V_R] = vc.frac, vr.frac, p.D_v_c, p.D_v_r
+    fill_piston(c, p, vc, vr)                             # gas-free oil: f_m = 0 in (A.12)
+    c[PC.V_0] = c[PC.A_C] * (p.L_0 - p.L_wp)
+    c[C.V_RES], c[C.V_GAS0] = p.V_res, p.V_gas0
+    c[C.Y_DP_BV] = bv.a_v / bv.k_s
     c[C.DP_OPEN_CHK] = p.dp_open_chk
     bc, br = bleed(p, "compression"), bleed(p, "rebound")
     c[C.A_T_B] = bc.throttle_area
@@ -185,26 +162,21 @@ def build_constants(p) -> Constants:
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _oil(p: float, c: np.ndarray) -> tuple[float, float, float, float, float]:
-    return chamber_state(p, c[C.INV_P_0], c[C.NEG_INV_KAPPA], c[C.INV_KAPPA], 0.0, c[C.LIQ_K], c[C.BETA_L_M_P0])
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _flows(p_r: float, p_c: float, p_res: float, c: np.ndarray):
-    pmin = c[C.P_MIN]
+    pmin = c[PC.P_MIN]
     pr, pc, pq = max(p_r, pmin), max(p_c, pmin), max(p_res, pmin)
-    rho_r, beta_r, _, spec_r, _ = _oil(pr, c)
-    rho_c, beta_c, _, spec_c, _ = _oil(pc, c)
-    rho_q, beta_q, _, spec_q, _ = _oil(pq, c)
+    rho_r, beta_r, _, spec_r, _ = oil(pr, c)
+    rho_c, beta_c, _, spec_c, _ = oil(pc, c)
+    rho_q, beta_q, _, spec_q, _ = oil(pq, c)
     q_vc = q_bc = q_vr = q_br = y_c = y_r = q_bv = q_chk = y_bv = y_chk = 0.0
     if pc > pr:
         dp = pc - pr
-        y_c = dp * c[C.Y_DP_C]
+        y_c = dp * c[PC.Y_DP_C]
         q_vc = passage_flow(dp, rho_c, spec_c, c, V_C)[0]
         q_bc = passage_flow(dp, rho_c, spec_c, c, B_C)[0]
     elif pr > pc:
         dp = pr - pc
-        y_r = dp * c[C.Y_DP_R]
+        y_r = dp * c[PC.Y_DP_R]
         q_vr = passage_flow(dp, rho_r, spec_r, c, V_R)[0]
         q_br = passage_flow(dp, rho_r, spec_r, c, B_R)[0]
     if pc > pq:                                   # base valve, compression: chamber -> reservoir
@@ -220,7 +192,7 @@ def _flows(p_r: float, p_c: float, p_res: float, c: np.ndarray):
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def gas_volume(p_res: float, c: np.ndarray) -> float:
     """Reservoir gas volume, (4.20)."""
-    return c[C.V_GAS0] * (c[C.P_GAS0] / max(p_res, c[C.P_MIN])) ** c[C.INV_KAPPA]
+    return c[C.V_GAS0] * (c[PC.P_GAS0] / max(p_res, c[PC.P_MIN])) ** c[PC.INV_KAPPA]
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -230,37 +202,30 @@ def rhs(x: float, v: float, p_r: float, p_c: float, p_res: float, c: np.ndarray)
      rho_q, beta_q, spec_q) = _flows(p_r, p_c, p_res, c)
     m_piston = rho_r * (q_vr + q_br) - rho_c * (q_vc + q_bc)     # into the compression chamber through the piston
     m_base = rho_q * q_chk - rho_c * q_bv                         # into it through the base valve
-    v_r = c[C.A_R] * x + c[C.V_R_DEAD]
-    v_c = c[C.V_0] - v_r - c[C.A_ROD] * x
-    dp_r = beta_r / v_r * (-m_piston * spec_r - c[C.A_R] * v)
-    dp_c = beta_c / v_c * ((m_piston + m_base) * spec_c + c[C.A_C] * v)
-    pq = max(p_res, c[C.P_MIN])
+    v_r = c[PC.A_R] * x + c[PC.V_R_DEAD]
+    v_c = c[PC.V_0] - v_r - c[PC.A_ROD] * x
+    dp_r = beta_r / v_r * (-m_piston * spec_r - c[PC.A_R] * v)
+    dp_c = beta_c / v_c * ((m_piston + m_base) * spec_c + c[PC.A_C] * v)
+    pq = max(p_res, c[PC.P_MIN])
     v_gas = gas_volume(pq, c)
-    dp_q = -m_base * spec_q / ((c[C.V_RES] - v_gas) / beta_q + v_gas * c[C.INV_KAPPA] / pq)
+    dp_q = -m_base * spec_q / ((c[C.V_RES] - v_gas) / beta_q + v_gas * c[PC.INV_KAPPA] / pq)
     return dp_r, dp_c, dp_q
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def friction(v: float, c: np.ndarray) -> float:
-    if c[C.F_F] == 0.0:
-        return 0.0
-    return -c[C.F_F] * math.tanh(v / FRICTION_V_SMOOTH)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def force(x: float, v: float, p_r: float, p_c: float, p_res: float, c: np.ndarray) -> float:
     """(4.5): the body receives the main piston's reaction only; plus the rod friction of Section 7.2."""
-    return p_r * c[C.A_R] - p_c * c[C.A_C] + c[C.P_0] * c[C.A_ROD] + c[C.M_T] * c[C.G] + friction(v, c)
+    return pressure_force(p_r, p_c, c) + friction(v, c)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def rod_force(x: float, v: float, a: float, p_r: float, p_c: float, p_res: float, c: np.ndarray) -> float:
-    return (p_r * c[C.A_R] + c[C.P_0] * c[C.A_ROD] - c[C.M_WP] * (a + c[C.G]) - p_c * c[C.A_C]) + friction(v, c)
+    return piston_rod_force(x, v, a, p_r, p_c, c)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def clamp(p_r: float, p_c: float, p_res: float, c: np.ndarray):
-    pmin = c[C.P_MIN]
+    pmin = c[PC.P_MIN]
     if p_r < pmin or p_c < pmin or p_res < pmin:
         which = 1 if p_r < pmin else (2 if p_c < pmin else 3)
         return max(p_r, pmin), max(p_c, pmin), max(p_res, pmin), which
@@ -270,11 +235,11 @@ def clamp(p_r: float, p_c: float, p_res: float, c: np.ndarray):
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def mass(x: float, p_r: float, p_c: float, p_res: float, c: np.ndarray) -> float:
     """Oil mass in the inner tube and the reservoir, (A.5) in each volume."""
-    pmin = c[C.P_MIN]
-    v_r = c[C.A_R] * x + c[C.V_R_DEAD]
-    v_c = c[C.V_0] - v_r - c[C.A_ROD] * x
+    pmin = c[PC.P_MIN]
+    v_r = c[PC.A_R] * x + c[PC.V_R_DEAD]
+    v_c = c[PC.V_0] - v_r - c[PC.A_ROD] * x
     v_oil = c[C.V_RES] - gas_volume(p_res, c)
-    rho0, p0, b = c[C.RHO_L0], c[C.P_0], c[C.BETA_L]
+    rho0, p0, b = c[PC.RHO_L0], c[PC.P_0], c[PC.BETA_L]
     return (rho0 * (1.0 + (max(p_r, pmin) - p0) / b) * v_r + rho0 * (1.0 + (max(p_c, pmin) - p0) / b) * v_c
             + rho0 * (1.0 + (max(p_res, pmin) - p0) / b) * v_oil)
 
@@ -284,49 +249,47 @@ def record(out: np.ndarray, row: int, x: float, v: float, a: float, p_r: float, 
            c: np.ndarray) -> None:
     (q_vc, q_bc, q_vr, q_br, q_bv, q_chk, y_c, y_r, y_bv, y_chk, rho_r, beta_r, spec_r, rho_c, beta_c, spec_c,
      rho_q, beta_q, spec_q) = _flows(p_r, p_c, p_res, c)
-    mu = c[C.MU]
-    out[row, 1] = x
-    out[row, 2] = v
-    out[row, 3] = a
-    out[row, 4] = force(x, v, p_r, p_c, p_res, c)
-    out[row, 5] = rod_force(x, v, a, p_r, p_c, p_res, c)
-    out[row, 6] = p_r
-    out[row, 7] = p_c
-    out[row, 8] = p_res
-    out[row, 9] = y_c
-    out[row, 10] = y_r
-    out[row, 11] = y_bv
-    out[row, 12] = y_chk
-    out[row, 13] = q_vc
-    out[row, 14] = q_vr
-    out[row, 15] = q_bc
-    out[row, 16] = q_br
-    out[row, 17] = q_bv
-    out[row, 18] = q_chk
-    out[row, 19] = passage_reynolds(q_vc, rho_c, mu, c, V_C)
-    out[row, 20] = passage_reynolds(q_vr, rho_r, mu, c, V_R)
-    out[row, 21] = passage_reynolds(q_bc, rho_c, mu, c, B_C)
-    out[row, 22] = passage_reynolds(q_br, rho_r, mu, c, B_R)
-    out[row, 23] = passage_reynolds(q_bv, rho_c, mu, c, BV_C)
-    out[row, 24] = passage_reynolds(q_chk, rho_q, mu, c, CHK_R)
-    out[row, 25] = gas_volume(p_res, c)
-    out[row, 26] = mass(x, p_r, p_c, p_res, c)
+    mu = c[PC.MU]
+    out[row, COL.x_m] = x
+    out[row, COL.v_mps] = v
+    out[row, COL.a_mps2] = a
+    out[row, COL.F_N] = force(x, v, p_r, p_c, p_res, c)
+    out[row, COL.F_rod_N] = rod_force(x, v, a, p_r, p_c, p_res, c)
+    out[row, COL.p_r_Pa] = p_r
+    out[row, COL.p_c_Pa] = p_c
+    out[row, COL.p_res_Pa] = p_res
+    out[row, COL.y_c_m] = y_c
+    out[row, COL.y_r_m] = y_r
+    out[row, COL.y_bv_m] = y_bv
+    out[row, COL.y_chk_m] = y_chk
+    out[row, COL.Q_v_c_m3ps] = q_vc
+    out[row, COL.Q_v_r_m3ps] = q_vr
+    out[row, COL.Q_b_c_m3ps] = q_bc
+    out[row, COL.Q_b_r_m3ps] = q_br
+    out[row, COL.Q_bv_c_m3ps] = q_bv
+    out[row, COL.Q_chk_r_m3ps] = q_chk
+    out[row, COL.Re_v_c] = passage_reynolds(q_vc, rho_c, mu, c, V_C)
+    out[row, COL.Re_v_r] = passage_reynolds(q_vr, rho_r, mu, c, V_R)
+    out[row, COL.Re_b_c] = passage_reynolds(q_bc, rho_c, mu, c, B_C)
+    out[row, COL.Re_b_r] = passage_reynolds(q_br, rho_r, mu, c, B_R)
+    out[row, COL.Re_bv_c] = passage_reynolds(q_bv, rho_c, mu, c, BV_C)
+    out[row, COL.Re_chk_r] = passage_reynolds(q_chk, rho_q, mu, c, CHK_R)
+    out[row, COL.V_gas_m3] = gas_volume(p_res, c)
+    out[row, COL.m_oil_kg] = mass(x, p_r, p_c, p_res, c)
 
 
 def initial_state(const: Constants, x0: float) -> tuple[float, float, float]:
     """At rest at x0: all three pressures equal, holding the charged oil mass."""
     c = const.array
-    p = static_pressure(c, x0, lambda x, q: mass(x, q, q, q, c), c[C.P_GAS0], c[C.P_MIN])
+    p = static_pressure(c, x0, lambda x, q: mass(x, q, q, q, c), c[PC.P_GAS0], c[PC.P_MIN])
     return p, p, p
 
 
 def derived(params, const: Constants) -> dict[str, float]:
     c = const.array
-    return {"k_s_c": float(c[C.K_S_C]), "k_s_r": float(c[C.K_S_R]), "A_c": float(c[C.A_C]), "A_rod": float(c[C.A_ROD]),
-            "A_r": float(c[C.A_R]), "a_v_c": float(const.block("v_c")[1]), "a_v_r": float(const.block("v_r")[1]),
-            "a_b": float(const.block("b_c")[1]), "a_t_b": float(c[C.A_T_B]), "a_bv": float(const.block("bv_c")[1]),
-            "a_chk": float(const.block("chk_r")[1]), "frac_c": float(c[C.FRAC_C]), "frac_r": float(c[C.FRAC_R]),
-            "D_v_c": float(c[C.D_V_C]), "D_v_r": float(c[C.D_V_R]), "frac_bv": 1.0, "D_v_bv": float(params.D_v_bv)}
+    return {**piston_areas(const), "a_b": float(const.block("b_c")[1]), "a_t_b": float(c[C.A_T_B]),
+            "a_bv": float(const.block("bv_c")[1]), "a_chk": float(const.block("chk_r")[1]), **piston_shims(const),
+            "frac_bv": 1.0, "D_v_bv": float(params.D_v_bv)}
 
 
 #: the base valve's loss correlation (4.38)/(4.39) with its own constants k_bv, C1_bv, C2_bv (all its ports lift
@@ -339,7 +302,7 @@ MODEL = DamperModel(
     type=TYPE,
     description="twin-tube: inner tube with the piston valves, base valve (compression stack and intake check "
                 "valve), outer reservoir with oil and gas",
-    module=__name__,
+    module=sys.modules[__name__],
     states=("p_r", "p_c", "p_res"),
     state_labels=("rebound chamber pressure", "compression chamber pressure", "reservoir pressure"),
     columns=COLUMNS,

@@ -11,9 +11,10 @@ import numpy as np
 
 from ..models import Constants
 from ..models import monotube_emulsion as _m
-from ..models.monotube_emulsion import FRICTION_V_SMOOTH, charged_mass, flows, friction, gas_volume, rhs, volumes  # noqa: F401
+from ..models.monotube_emulsion import charged_mass, flows, gas_volume, rhs, volumes  # noqa: F401
 from ..models.monotube_emulsion import mass as mixture_mass  # noqa: F401
-from ..models.monotube_emulsion import pressure_force as force  # noqa: F401
+from ..models.piston_core import FRICTION_V_SMOOTH, friction  # noqa: F401
+from ..models.piston_core import pressure_force as force  # noqa: F401
 
 
 def constants(params, zeta=None, zeta_bleed=None) -> Constants:

@@ -13,39 +13,40 @@ kernels generated from ``solver_kernels.tmpl`` (see :mod:`.codegen`):
 
 Both call the model's compiled ``rhs``, ``record`` and ``clamp`` and evaluate the excitation in compiled
 code, so no Python runs per step. Both hold a state the model clamps (a chamber pressure below p_min:
-cavitation) and count it.
+cavitation) and count it. Every kernel takes its RK4 steps through the one stage of :data:`.codegen.RK4_STAGE`.
 """
 from __future__ import annotations
 
 from types import ModuleType
 
+from ..models import DamperModel
 from . import codegen
 
 # status codes returned by the kernels
 OK, NONFINITE, TOO_MANY_STEPS, STEP_TOO_SMALL = 0, 1, 2, 3
+#: the kernel templates of this package, beside this module (rendered per model by :func:`.codegen.render`)
+TEMPLATES = ("solver_kernels.tmpl", "batch_kernels.tmpl")
 
 
-def solver_kernels(model) -> ModuleType:
-    """The compiled solver kernels of *model* (generated once, cached on disk by numba)."""
-    return codegen.build("solver", _template("solver_kernels.tmpl", model), model.n_states, model.module)
+def solver_kernels(model: DamperModel) -> ModuleType:
+    """The compiled solver kernels of *model* (generated once, cached on disk by numba).
+
+    Parameters
+    ----------
+    model : DamperModel
+        The damper model.
+    """
+    return codegen.build("solver", codegen.template(__file__, "solver_kernels.tmpl"), model)
 
 
-def _template(name: str, model) -> str:
-    """A kernel template with the model's stiffness weights (1 / state_scale per state, solver_kernels.tmpl)."""
-    weights = tuple(1.0 / float(s) for s in model.state_scale)
-    return codegen.template(__file__, name).replace("STIFF_WEIGHTS", repr(weights))
+def batch_kernels(model: DamperModel) -> ModuleType:
+    """The compiled batch kernels over variants of *model* (``batch_kernels.tmpl``: numba prange over jobs).
 
-
-def __getattr__(name: str):
-    # the emulsion mono-tube's record columns, for code written before the model interface
-    if name in ("COLUMNS", "NCOL"):
-        from ..models.monotube_emulsion import COLUMNS
-        return COLUMNS if name == "COLUMNS" else len(COLUMNS)
-    raise AttributeError(name)
-
-
-def batch_kernels(model) -> ModuleType:
-    """The compiled batch kernels over variants of *model* (``batch_kernels.tmpl``: numba prange over jobs)."""
+    Parameters
+    ----------
+    model : DamperModel
+        The damper model.
+    """
     solver = solver_kernels(model)       # loaded first: the batch kernels call its rk4_substeps
-    text = _template("batch_kernels.tmpl", model).replace("SOLVER_MODULE", solver.__name__)
-    return codegen.build("batch", text, model.n_states, model.module)
+    return codegen.build("batch", codegen.template(__file__, "batch_kernels.tmpl"), model,
+                         SOLVER_MODULE=solver.__name__)

@@ -7,9 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DamperlabError
+from .._check import number, path_like, text
+from ..conventions import Convention, choose
+from ..errors import ArgumentTypeError, DamperlabError
+from ..models import get_model
 from ..models.monotube_emulsion import COLUMNS
 from ..outputs import write_columns
+from ..plotting import plot_cvp, result_overview
 from ..results import Result
 
 #: unit suffixes of the record columns: ``res.p_r`` is the column ``p_r_Pa``
@@ -82,8 +86,6 @@ class SimResult(Result):
     settings: str = ""                            # the set's settings that matter, for titles: "n_c = 20, p_gas0 = .."
 
     def __post_init__(self) -> None:
-        from .._check import number, text
-        from ..errors import ArgumentTypeError
         if not isinstance(self.columns, tuple) or not all(isinstance(c, str) for c in self.columns):
             raise ArgumentTypeError(f"SimResult: columns = {self.columns!r:.60} must be a tuple of column names")
         text("SimResult", "type", self.type)
@@ -128,7 +130,7 @@ class SimResult(Result):
             raise KeyError(f"SimResult has no column {name!r}; its columns: {', '.join(self.columns)}")
         return self.data[:, self.columns.index(col)]
 
-    def plot(self, ax=None, *, title: str = "", convention: str = "thesis"):
+    def plot(self, ax=None, *, title: str = "", convention: Convention | str = Convention.THESIS):
         """Force-time, force-displacement and CVP on a new figure; given *ax*, the CVP (Fig. 2.5) on it. Returns
         the Figure and writes nothing (``damperlab.plotting.save(res.plot(), "run.png")`` writes it).
 
@@ -138,10 +140,10 @@ class SimResult(Result):
             Axes for the CVP alone (None: a new figure with force-time, force-displacement and the CVP).
         title : str
             Title (default: the damper, its settings and the excitation).
-        convention : {"thesis", "dyno"}
+        convention : Convention or str
             Sign of the force: "thesis" negative in compression (4.5), "dyno" positive in compression.
         """
-        from ..plotting import plot_cvp, result_overview
+        convention = choose(Convention, convention, "SimResult.plot: convention")
         shown = self.in_convention(convention)
         title = title or f"{self.damper}" + (f", {self.settings}" if self.settings else "") + f": {self.excitation}"
         if ax is None:
@@ -171,7 +173,6 @@ class SimResult(Result):
         every : int
             Write every *every*-th sample (default: all).
         """
-        from .._check import path_like
         path_like("SimResult.to_csv", "path", path)
         if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
             raise (DamperlabError if isinstance(every, (int, float)) else TypeError)(
@@ -182,18 +183,17 @@ class SimResult(Result):
         return write_columns(Path(path), {name: rows[:, i] for i, name in enumerate(self.columns)}, "result file",
                              register=False)
 
-    def in_convention(self, convention: str) -> SimResult:
+    def in_convention(self, convention: Convention | str) -> SimResult:
         """This result with its forces (F_N, F_rod_N) in *convention*: ``thesis`` (as computed, negative in
         compression, (4.5)) or ``dyno`` (positive in compression); x, v and everything else unchanged. Only for
         output: :meth:`energy_per_cycle` and :meth:`summary` assume the thesis' sign.
 
         Parameters
         ----------
-        convention : str
+        convention : Convention or str
             ``"thesis"`` or ``"dyno"``.
         """
-        from ..measurements.conventions import force_sign
-        if force_sign(convention) > 0:
+        if choose(Convention, convention, "convention") is Convention.THESIS:
             return self
         data = self.data.copy()
         for col in ("F_N", "F_rod_N"):
@@ -223,7 +223,6 @@ class SimResult(Result):
 
     def summary(self) -> dict:
         cyc = self.last_cycle()
-        from ..models import get_model
         model = get_model(self.type)
         out: dict = {
             "damper": self.damper, "type": self.type, "excitation": self.excitation, "solver": self.solver,
@@ -243,14 +242,3 @@ class SimResult(Result):
                     "mass_drift_rel": float(self.mass_drift_rel), "warnings": list(self.warnings)})
         return out
 
-
-def _own_header() -> str:
-    return ",".join(COLUMNS)
-
-
-def _register() -> None:
-    from ..outputs import register_own_header
-    register_own_header(_own_header)
-
-
-_register()

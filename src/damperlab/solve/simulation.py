@@ -1,6 +1,6 @@
 """:func:`simulate`: solving the damper ODE of any damper model with a compiled solver, into a :class:`SimResult`.
 
-Solvers are registered in ``SOLVERS`` (name -> :class:`SolverInfo`); an
+Solvers are registered in ``SOLVERS`` (:class:`damperlab.conventions.Solver` -> :class:`SolverInfo`); an
 unknown name is refused with the list of known ones. :mod:`damperlab.solve` re-exports the public names.
 """
 from __future__ import annotations
@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._check import is_number, number, one_of, text
+from ..conventions import Solver, choose
 from ..errors import (
     ArgumentTypeError,
     CavitationWarning,
@@ -25,7 +26,10 @@ from ..errors import (
     warn_all,
 )
 from ..excitation import Excitation
-from ..models import Constants, model_of
+from ..models import Constants, get_model, model_of
+from ..outputs import current_command
+from ..params import DamperParams
+from ..physics.shimstack import lift_warning
 from .kernels import NONFINITE, STEP_TOO_SMALL, TOO_MANY_STEPS, solver_kernels
 from .result import SimResult
 
@@ -36,21 +40,21 @@ class SolverInfo:
 
     Parameters
     ----------
-    name : str
+    name : Solver
         Its name, as ``simulate(..., solver=name)`` and ``--solver`` take it.
     description : str
         What it is, in one line.
     adaptive : bool
         Whether it adapts its step (``rtol``, ``atol``) or keeps ``dt``.
     """
-    name: str
+    name: Solver
     description: str
     adaptive: bool
 
 
-SOLVERS = {
-    "rk4": SolverInfo("rk4", "fixed-step 4th-order Runge-Kutta, Section 5.1 (default h = 1e-4 s)", False),
-    "rosenbrock": SolverInfo("rosenbrock", "adaptive L-stable Rosenbrock-W 2(3) (ode23s), Section 7.2", True),
+SOLVERS: dict[Solver, SolverInfo] = {
+    Solver.RK4: SolverInfo(Solver.RK4, "fixed-step 4th-order Runge-Kutta, Section 5.1 (default h = 1e-4 s)", False),
+    Solver.ROSENBROCK: SolverInfo(Solver.ROSENBROCK, "adaptive L-stable Rosenbrock-W 2(3) (ode23s), Section 7.2", True),
 }
 
 DEFAULT_DT = 1e-4            # Section 5.1
@@ -132,7 +136,7 @@ def zeta_option(model, zeta=None, zeta_bleed=None) -> dict[str, float] | None:
     return out or None
 
 
-def simulate(params, excitation: Excitation, *, dt: float | None = None, solver: str = "rk4",
+def simulate(params, excitation: Excitation, *, dt: float | None = None, solver: Solver | str = Solver.RK4,
              out_dt: float | None = None, zeta=None, zeta_bleed=None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
              constants: Constants | None = None, label: str = "", min_step: float = DEFAULT_MIN_STEP,
              max_steps: int = DEFAULT_MAX_STEPS, max_wall_s: float = DEFAULT_MAX_WALL_S) -> SimResult:
@@ -155,8 +159,9 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     dt : float, optional
         RK4 step [s] (default: the model's, 1e-4 s for the thesis' damper, Section 5.1); the
         adaptive solver's first step.
-    solver : str
-        ``"rk4"`` (fixed step, as the thesis) or ``"rosenbrock"`` (adaptive, stiff), see ``SOLVERS``.
+    solver : Solver or str
+        ``"rk4"`` (fixed step, as the thesis) or ``"rosenbrock"`` (adaptive, stiff), see ``SOLVERS``: a
+        :class:`damperlab.conventions.Solver` member or its string.
     out_dt : float, optional
         Spacing of the output samples [s] (default: every step for RK4, 1e-4 s for the adaptive solver).
     zeta : mapping or sequence of float, optional
@@ -191,6 +196,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     _check_arguments(params, excitation, dt=dt, solver=solver, out_dt=out_dt, rtol=rtol, atol=atol, label=label,
                      zeta=zeta, zeta_bleed=zeta_bleed, constants=constants, min_step=min_step, max_steps=max_steps,
                      max_wall_s=max_wall_s)
+    solver = choose(Solver, solver, "simulate: solver")
     model = model_of(params)
     dt = number("simulate", "dt", model.dt if dt is None else dt, positive=True)
     exc = excitation.resolved(params.x_max)
@@ -201,7 +207,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
                              f"duration {exc.duration:g} s")
     exc.check_stroke(params.x_max)
     scale = getattr(exc, "period", None) or exc.duration
-    if solver == "rk4" and dt > scale / MIN_STEPS_PER_PERIOD:
+    if solver is Solver.RK4 and dt > scale / MIN_STEPS_PER_PERIOD:
         raise DamperlabError(f"dt = {dt:g} s is too coarse for {exc.describe()}: RK4 needs at least "
                              f"{MIN_STEPS_PER_PERIOD} steps per period (or per run), dt <= {scale / MIN_STEPS_PER_PERIOD:.3g} s; "
                              f"Section 5.1 uses 1e-4 s")
@@ -268,7 +274,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
     if cav[0] >= 0:
         what = model.state_labels[int(cav[1]) - 1]
         limit = getattr(params, model.pressure_limit_key, None)
-        if getattr(model.compiled(), "CAVITATION_VOID", False):
+        if model.void:
             found.append((CavitationWarning, f"cavitation: the {what} fell to the vapour pressure p_min = {limit:g} Pa "
                           f"at t = {cav[0]:.4f} s; a vapour/air void stood open for {int(cav[2])} steps "
                           "(mass-conserving void model, see mass_drift_rel)"))
@@ -277,10 +283,10 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
                           f"t = {cav[0]:.4f} s and was held there for {int(cav[2])} steps; the oil releases "
                           "vapour, so mass is not conserved while this lasts"))
     data = out[:rows]
-    res = SimResult(data, params.name, exc.describe(), solver, dt, steps, elapsed,
+    res = SimResult(data, params.name, exc.describe(), solver.value, dt, steps, elapsed,
                     getattr(exc, "period", None), (), label or params.name, model.columns, model.type,
                     mass_drift(model, const, data), settings_text(params))
-    held = cav[0] >= 0 and not getattr(model.compiled(), "CAVITATION_VOID", False)   # mass not conserved: said
+    held = cav[0] >= 0 and not model.void        # mass not conserved: said
     found += [(cat, w) for cat, w in ((IntegrationWarning, None if held else _mass_drift_warning(res, solver, dt, rtol)),
                                       (OverPressureWarning, _over_pressure_warning(params, res)),
                                       (ShimLiftWarning, _lift_warning(params, res)),
@@ -297,7 +303,6 @@ def settings_text(params) -> str:
     params : DamperParams
         The parameter set (its adjusters [clicks] and gas charge p_gas0 [Pa], shown in bar).
     """
-    from ..models import model_of
     keys = [k for k in (*model_of(params).settings, "p_gas0") if getattr(params, k, None) is not None]
     return ", ".join(f"{k} = {getattr(params, k) / 1e5:.3g} bar" if k == "p_gas0" else f"{k} = {getattr(params, k):g}"
                      for k in keys)
@@ -321,7 +326,7 @@ def mass_drift(model, const: Constants, data: np.ndarray) -> float:
     if "m_mix_kg" in model.columns:           # the model's mass() at the true state, recorded every sample
         m = data[:, model.columns.index("m_mix_kg")]
         return float((m[-1] - m[0]) / m[0])
-    fn = model.compiled().mass
+    fn = model.module.mass
     cols = [model.columns.index(col) for col in model.state_columns]
     ix = model.columns.index("x_m")
     m0 = fn(data[0, ix], *data[0, cols], const.array)
@@ -338,7 +343,7 @@ def mass_drift(model, const: Constants, data: np.ndarray) -> float:
 MASS_DRIFT_WARN = 1e-3
 
 
-def _mass_drift_warning(res: SimResult, solver: str, dt: float, rtol: float) -> str | None:
+def _mass_drift_warning(res: SimResult, solver: Solver, dt: float, rtol: float) -> str | None:
     """Say when the oil mass, conserved by (4.7)-(4.10), drifts beyond MASS_DRIFT_WARN: the step's error."""
     drift = float(res.mass_drift_rel)
     if not (abs(drift) > MASS_DRIFT_WARN):
@@ -353,7 +358,6 @@ def _mass_drift_warning(res: SimResult, solver: str, dt: float, rtol: float) -> 
 def _over_pressure_warning(params, res: SimResult) -> str | None:
     """Report once when a chamber pressure exceeds p_max, the model's validity limit."""
     p_max = getattr(params, "p_max", None)
-    from ..models import get_model
     model = get_model(res.type)
     pressures = [(lab, res.data[:, res.columns.index(col)]) for col, lab, unit in
                  zip(model.state_columns, model.state_labels, model.state_units, strict=True) if unit == "Pa"]
@@ -391,7 +395,14 @@ _HINTS = {   # what to do, worded for the simulate command (its options) and for
 
 
 def command_hint(what: str) -> str:
-    from ..outputs import current_command
+    """What to do after a refusal *what* (``"adaptive"``, ``"diverged"``, ``"too_long"``), worded for the command
+    that runs (its options) or for the Python API.
+
+    Parameters
+    ----------
+    what : str
+        The refusal: ``"adaptive"``, ``"diverged"`` or ``"too_long"``.
+    """
     cmd = current_command()
     if cmd is None:
         return _HINTS[None][what]
@@ -405,7 +416,6 @@ def command_hint(what: str) -> str:
 def _check_arguments(params, excitation, *, dt, solver, out_dt, rtol, atol, label, zeta, zeta_bleed,
                      constants, min_step, max_steps, max_wall_s) -> None:
     """Wrong types and values of simulate()'s arguments, named before any compiled code runs."""
-    from ..params import DamperParams
     if not isinstance(params, DamperParams):
         raise ArgumentTypeError(f"simulate: params = {_short(params)} must be a DamperParams (from damperlab.load_damper), "
                         f"not {type(params).__name__}")
@@ -449,7 +459,7 @@ def _cd_warning(model, res: SimResult) -> str | None:
     No real orifice passes more than an ideal one of its smallest geometric section: a Cd above 1 means
     the loss law is a fit outside hydraulics (the thesis' (5.3)-(5.4) reach 1/sqrt(C2)).
     """
-    names = getattr(model.compiled(), "CD_COLUMNS", {})
+    names = model.cd_columns
     over = []
     for col, what in names.items():
         if col in res.columns:
@@ -467,7 +477,6 @@ def _lift_warning(params, res: SimResult) -> str | None:
     """Report once when the shim lift exceeds the bottom shim's thickness (Section 7.2, Appendix B)."""
     if not getattr(params, "stacks", None) or "y_c_m" not in res.columns:
         return None
-    from ..physics.shimstack import lift_warning
     return lift_warning(params, res)
 
 

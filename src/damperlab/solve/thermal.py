@@ -26,8 +26,10 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..excitation import Sine
+from ..models import model_of
 from ..outputs import write_columns
 from ..physics.temperature import params_at
+from .simulation import simulate
 
 
 @dataclasses.dataclass(frozen=True)
@@ -143,14 +145,13 @@ def dissipated_power(res, params) -> np.ndarray:
     params : DamperParams
         Its damper set (for the friction force).
     """
-    from ..models import model_of
     need = ("p_r_Pa", "p_c_Pa", "Q_v_c_m3ps", "Q_v_r_m3ps", "Q_b_c_m3ps", "Q_b_r_m3ps")
     if any(col not in res.columns for col in need):
         raise DamperlabError(f"the thermal model needs the passage flows of a {res.type} damper ({', '.join(need)})")
     dp = res.p_c - res.p_r
     p = np.where(dp > 0, dp, 0.0) * (res.Q_v_c + res.Q_b_c) + np.where(dp < 0, -dp, 0.0) * (res.Q_v_r + res.Q_b_r)
     model = model_of(params)
-    fr = getattr(model.compiled(), "friction", None)
+    fr = getattr(model.module, "friction", None)       # the piston core's (models.piston_core.friction)
     if fr is not None:
         c = model.constants(params).array
         p = p + np.abs(np.array([fr(float(v), c) for v in res.v]) * res.v)
@@ -198,7 +199,6 @@ def thermal_run(params, frequency: float, amplitude: float, cycles: float, *, x_
     progress : callable, optional
         Called with the number of cycles done after each cycle.
     """
-    from ..solve import simulate
     n = int(cycles)
     if n < 1 or n != cycles:
         raise DamperlabError(f"--cycles = {cycles!r}: the thermal model runs whole cycles, at least 1")

@@ -311,7 +311,7 @@ class PhysicalDamper:
             Static damper compression [m].
         """
         y = self.static_state(x_static)
-        return float(self.damper_model.compiled().force(x_static, 0.0, *y, self.constants().array))
+        return float(self.damper_model.module.force(x_static, 0.0, *y, self.constants().array))
 
 
 Damper = LinearDamper | LookupDamper | PhysicalDamper

@@ -284,4 +284,4 @@ def ride_kernels(model) -> ModuleType:
     the model's solver kernels' RK4 stiffness substeps (damperlab.solve.kernels.solver_kernels)."""
     solver = solver_kernels(model)       # loaded first: the ride kernels import its substeps
     text = codegen.template(__file__, "ride_kernels.tmpl").replace("SOLVER_MODULE", solver.__name__)
-    return codegen.build("ride", text, model.n_states, model.module)
+    return codegen.build("ride", text, model)
