@@ -30,7 +30,7 @@ from pathlib import Path
 from damperlab.errors import DamperlabWarning
 from damperlab.excitation import Sine
 from damperlab.params import apply_overrides, load_damper
-from damperlab.physics.monotube import constants
+from damperlab.models import constants_of
 from damperlab.physics.reference import algorithm1, rk4_reference
 from damperlab.solve import simulate
 
@@ -69,7 +69,7 @@ def main() -> None:
     P = load_damper("tfx-baseline-thesis")
     # the plain-Python baselines would re-solve the shim stacks (Appendix B) at every call: give them the
     # stacks' stiffnesses as numbers, as the compiled constants vector holds them
-    c = constants(P)
+    c = constants_of(P)
     P = apply_overrides(P, {"k_s_c": c["K_S_C"], "k_s_r": c["K_S_R"]})
     exc = Sine(1.0, P.x_max / 2, cycles=T_END).resolved(P.x_max)
     simulate(P, Sine(1.0, P.x_max / 2, cycles=0.1))                       # compile / load the cache
