@@ -37,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "two steady ones); the summary uses the last")
     p.add_argument("--dt", default=None, metavar="S", help=f"RK4 step (default: the damper type's, {DEFAULT_DT:g} s for "
                                                              "the thesis' damper, Section 5.1)")
-    p.add_argument("--solver", default="rk4", choices=sorted(SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
+    p.add_argument("--solver", default="rk4", choices=sorted(s.value for s in SOLVERS), help="rk4 (default) or rosenbrock (adaptive, stiff)")
     p.add_argument("--out", metavar="CSV", help="write the time history (t_s, x_m, v_mps, F_N, p_r_Pa, p_c_Pa, lifts, flows, ...; "
                                                    "several dampers or a sweep: damper and the swept keys first) "
                                                    "as .csv, .xlsx, .mat or .parquet")

@@ -26,4 +26,5 @@ def column_slots(columns: tuple[str, ...]) -> Any:
     columns : tuple of str
         The model's record columns, ``COLUMNS``.
     """
-    return Slots("COL", list(columns))
+    make: Any = Slots          # the functional API (numbered by Slots._generate_next_value_), which mypy cannot follow
+    return make("COL", list(columns))
