@@ -26,7 +26,7 @@ from ..errors import (
     warn_all,
 )
 from ..excitation import Excitation
-from ..models import Constants, get_model, model_of
+from ..models import Constants, DamperModel, model_of
 from ..outputs import current_command
 from ..params import DamperParams
 from ..physics.shimstack import lift_warning
@@ -288,7 +288,7 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
                     mass_drift(model, const, data), settings_text(params))
     held = cav[0] >= 0 and not model.void        # mass not conserved: said
     found += [(cat, w) for cat, w in ((IntegrationWarning, None if held else _mass_drift_warning(res, solver, dt, rtol)),
-                                      (OverPressureWarning, _over_pressure_warning(params, res)),
+                                      (OverPressureWarning, _over_pressure_warning(model, params, res)),
                                       (ShimLiftWarning, _lift_warning(params, res)),
                                       (DischargeCoefficientWarning, _cd_warning(model, res))) if w]
     # raised where the result is made (the caller of simulate is named), and kept on the result as text
@@ -355,10 +355,9 @@ def _mass_drift_warning(res: SimResult, solver: Solver, dt: float, rtol: float) 
             "by a few times that")
 
 
-def _over_pressure_warning(params, res: SimResult) -> str | None:
+def _over_pressure_warning(model: DamperModel, params, res: SimResult) -> str | None:
     """Report once when a chamber pressure exceeds p_max, the model's validity limit."""
     p_max = getattr(params, "p_max", None)
-    model = get_model(res.type)
     pressures = [(lab, res.data[:, res.columns.index(col)]) for col, lab, unit in
                  zip(model.state_columns, model.state_labels, model.state_units, strict=True) if unit == "Pa"]
     if not p_max or not pressures:
