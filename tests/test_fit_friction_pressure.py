@@ -11,7 +11,7 @@ from damperlab.fit.friction import fit_friction
 from damperlab.fit.friction_pressure import friction_from_pressures, pressure_force, synthesize_pressure_run
 from damperlab.fit.synth import friction_design, synthesize_run
 from damperlab.models.monotube_emulsion import MODEL
-from damperlab.models.monotube_emulsion import pressure_force as model_pressure_force
+from damperlab.models.piston_core import pressure_force as model_pressure_force
 from damperlab.params import load_damper
 from damperlab.solve import simulate
 

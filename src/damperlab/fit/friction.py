@@ -1,6 +1,6 @@
 """Stage 0 of the estimation: seal and piston-band friction from low-speed runs, before the valves.
 
-Friction (:func:`damperlab.models.monotube_emulsion.friction`) is the Coulomb + Stribeck + viscous curve
+Friction (:func:`damperlab.models.piston_core.friction`) is the Coulomb + Stribeck + viscous curve
 F_fr(v) = (F_f + (F_s - F_f) exp(-(v/v_s)^2)) + c_f v opposing the motion. On the constant-velocity plateaus
 of a slow triangle run, half the difference of the rebound and compression plateau forces cancels the
 gas force (it is even in v), and what remains is friction plus the hydraulic half-difference H(v), which

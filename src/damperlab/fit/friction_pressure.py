@@ -153,7 +153,7 @@ def friction_from_pressures(params, runs) -> FrictionFit:
             levels.append(-sign * float(np.median(f_fr[mask])))
     v, target = np.array(speeds), np.array(levels)
 
-    # the model's friction (models.monotube_emulsion.friction) smooths the sign over v_f = 1 mm/s: at the
+    # the model's friction (models.piston_core.friction) smooths the sign over v_f = 1 mm/s: at the
     # slowest plateaus (2 mm/s: tanh 2 = 0.96) that is part of the curve, so the fit carries it too
     from ..models.piston_core import FRICTION_V_SMOOTH
     smooth = np.tanh(v / FRICTION_V_SMOOTH)
