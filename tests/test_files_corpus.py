@@ -355,13 +355,13 @@ def test_cli_flag_corpus(argv, needle, tmp_path, monkeypatch):
 def test_messages_name_only_options_the_command_has():
     """Hints of the solver name the CLI flags only in `simulate`; other commands and the API get their own words."""
     from damperlab.outputs import command_session
-    from damperlab.solve import _hint
-    assert "--dt" in _hint("diverged") or "dt" in _hint("diverged")
-    assert "--" not in _hint("too_long")
+    from damperlab.solve import command_hint
+    assert "--dt" in command_hint("diverged") or "dt" in command_hint("diverged")
+    assert "--" not in command_hint("too_long")
     with command_session("compare"):
-        assert "--out-dt" not in _hint("too_long") and "--dt" not in _hint("diverged")
+        assert "--out-dt" not in command_hint("too_long") and "--dt" not in command_hint("diverged")
     with command_session("simulate"):
-        assert "--out-dt" in _hint("too_long")
+        assert "--out-dt" in command_hint("too_long")
 
 
 def test_clipped_records_are_warned_and_flipped_ones_refused_by_every_command(good_run, tmp_path):
