@@ -18,8 +18,8 @@ Deviations from the printed equations, each documented:
   stays > 0 (d ln psi / dt is bounded), so no NaN; the recorded p_r_Pa/p_c_Pa are the physical pressures
   max(psi, p_min), V_void_r_m3/V_void_c_m3 the voids. This is the homogeneous (barotropic) cavitation
   model of, e.g., Brennen, *Cavitation and Bubble Dynamics* (1995), Ch. 9, with a power void law.
-- Friction: the thesis' model has F_f = 0 (Section 4.2). Section 7.2 recommends friction; :func:`friction`
-  adds the Stribeck curve -(F_f + (F_s - F_f) exp(-(v/v_s)^2)) tanh(v / v_f) - c_f v (Coulomb F_f,
+- Friction: the thesis' model has F_f = 0 (Section 4.2). Section 7.2 recommends friction; the piston core's
+  :func:`~.piston_core.friction` (every type's) adds the Stribeck curve -(F_f + (F_s - F_f) exp(-(v/v_s)^2)) tanh(v / v_f) - c_f v (Coulomb F_f,
   breakaway F_s, Stribeck velocity v_s, viscous c_f; the sign(x_dot) term of (4.2) smoothed over
   v_f = 1 mm/s), parameters in the set.
 - Valve law: ``loss_model = "thesis-correlations"`` (default) is (4.37)-(4.41) with (5.3)-(5.4);
@@ -31,6 +31,8 @@ and F = -(p - p_0) A_rod + m_t g by (4.5).
 """
 from __future__ import annotations
 
+# numba caches this module's compiled code keyed on this file alone: a change of the passage blocks
+# (physics.valves.passage.BLOCK) or of .piston_core needs an edit here (or a clean numba cache) to rebuild it
 import math
 import sys
 from enum import auto
