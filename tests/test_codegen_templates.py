@@ -1,6 +1,7 @@
 """The kernel templates render to clean Python for every damper model (damperlab.solve.codegen.render)."""
 from __future__ import annotations
 
+import dataclasses
 import re
 import subprocess
 import sys
@@ -15,6 +16,8 @@ from damperlab.solve import codegen
 
 #: (folder module, template) of every kernel template in the package
 TEMPLATES = [(solve_kernels, name) for name in solve_kernels.TEMPLATES] + [(ride, "ride_kernels.tmpl")]
+#: the bundled damper types (a test's own types registered elsewhere are not this test's)
+BUNDLED = sorted(t for t, m in MODELS.items() if m.module.__name__.startswith("damperlab.models."))
 #: what a rendered kernel must no longer hold: the macros and the names render replaces
 LEFTOVERS = ("$", "@(", "@and(", "@or(", "#@", "{Y}", "MODEL_MODULE", "SOLVER_MODULE", "STIFF_WEIGHTS", "P_R_STATE",
              "P_C_STATE")
@@ -25,7 +28,7 @@ def _rendered(module, name: str, model) -> str:
 
 
 @pytest.mark.parametrize("module, name", TEMPLATES, ids=[name for _, name in TEMPLATES])
-@pytest.mark.parametrize("type_name", sorted(MODELS))
+@pytest.mark.parametrize("type_name", BUNDLED)
 def test_every_template_renders_to_python_that_compiles_and_lints_clean(module, name, type_name, tmp_path):
     model = MODELS[type_name]
     text = _rendered(module, name, model)
@@ -61,10 +64,16 @@ def test_the_rk4_stage_is_written_once_and_expands_as_the_kernels_took_it():
 
 
 def test_the_events_follow_the_states_by_role_not_their_position():
-    for type_name, model in MODELS.items():
+    for type_name in BUNDLED:
+        model = MODELS[type_name]
         text = _rendered(solve_kernels, "solver_kernels.tmpl", model)
         i, j = model.states.index("p_r"), model.states.index("p_c")
+        assert (i, j) == (model.state_index("p_r"), model.state_index("p_c"))
         assert f"P_R, P_C = {i}, {j}" in text, type_name
+    # a type without the main piston's chambers locates no valve-switching events
+    bare = dataclasses.replace(MODELS["monotube-emulsion"], p_r=None, p_c=None)
+    text = _rendered(solve_kernels, "solver_kernels.tmpl", bare)
+    assert "P_R, P_C = -1, -1" in text and "locate = events.shape[0] > 0 and P_R >= 0" in text
 
 
 def test_render_is_cached_and_cleared_by_clear_caches():
