@@ -8,7 +8,7 @@ from damperlab.errors import DamperlabError
 from damperlab.excitation import Sine, Trajectory
 from damperlab.models.monotube_emulsion import MODEL, charged_mass, initial_state, rhs
 from damperlab.models.monotube_emulsion import mass as mixture_mass
-from damperlab.models.monotube_emulsion import pressure_force as force
+from damperlab.models.piston_core import pressure_force as force
 from damperlab.physics.reference import algorithm1
 from damperlab.solve import simulate, zeta_option
 

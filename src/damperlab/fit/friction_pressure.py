@@ -29,7 +29,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import DamperlabError
-from ..models.monotube_emulsion import FRICTION_V_SMOOTH
+from ..models.piston_core import FRICTION_V_SMOOTH
 from ..solve import simulate
 from .friction import FRICTION_KEYS, FrictionFit, friction_curve
 from .perrun import plateau_masks
@@ -154,7 +154,7 @@ def friction_from_pressures(params, runs) -> FrictionFit:
             levels.append(-sign * float(np.median(f_fr[mask])))
     v, target = np.array(speeds), np.array(levels)
 
-    # the model's friction (models.monotube_emulsion.friction) smooths the sign over v_f = 1 mm/s: at the
+    # the model's friction (models.piston_core.friction) smooths the sign over v_f = 1 mm/s: at the
     # slowest plateaus (2 mm/s: tanh 2 = 0.96) that is part of the curve, so the fit carries it too
     smooth = np.tanh(v / FRICTION_V_SMOOTH)
 
