@@ -1,5 +1,5 @@
-"""Start-up of the command line (issue 24): every ``--help``, ``--version`` and ``params list`` loads neither numba
-nor scipy, so that it answers at once.
+"""Start-up of the command line (issue 24): every ``--help``, ``--version`` and ``params`` command loads neither
+numba nor scipy, so that it answers at once (``params show --derived`` loads the model on request).
 
 Each command runs in a fresh interpreter (a module imported by one command would hide another's import); what is
 asserted is the import, not the time, which a loaded machine cannot promise. The defaults that --help writes out
@@ -55,6 +55,28 @@ def test_help_version_and_params_list_load_neither_numba_nor_scipy(argv):
     assert seen["code"] == 0                  # the command answered ...
     assert seen["printed"] > 0                # ... with its text on stdout
     assert seen["heavy"] == [], f"damperlab {' '.join(argv)} imported {seen['heavy']}"
+
+
+@pytest.mark.parametrize("argv", [["params", "show", "tfx-baseline"], ["params", "show", "tfx-modified-thesis", "--json"],
+                                  ["params", "diff", "tfx-baseline", "tfx-modified"]], ids=" ".join)
+def test_params_commands_on_a_set_load_neither_numba_nor_scipy(argv):
+    # a set's k_s comes from its shim stacks by the plate mechanics (B.1)-(B.6), which need neither
+    seen = _probe(argv)
+    assert seen["code"] == 0 and seen["printed"] > 0
+    assert seen["heavy"] == [], f"damperlab {' '.join(argv)} imported {seen['heavy']}"
+
+
+def test_params_show_derived_adds_the_models_values(capsys):
+    from damperlab.cli import main
+
+    assert main(["params", "show", "tfx-baseline", "--json"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert main(["params", "show", "tfx-baseline", "--json", "--derived"]) == 0
+    derived = json.loads(capsys.readouterr().out)
+    assert "A_c" not in plain and plain["k_s_c"] > 0
+    # A_c = pi D_c^2 / 4 of the bore (the model's derived value), the set's own values unchanged
+    assert derived["A_c"] == pytest.approx(3.141592653589793 * plain["D_c"] ** 2 / 4, rel=1e-12)
+    assert {k: derived[k] for k in plain} == plain
 
 
 def _help(command: str, option: str, *path: str) -> str:

@@ -20,10 +20,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override a value (units allowed, e.g. --set 'p_gas0=14 bar')")
     sp.add_argument("--json", action="store_true", help="one flat JSON object in SI units")
+    sp.add_argument("--derived", action="store_true",
+                    help="add the values the damper's model derives from the set (areas A_c, A_rod, a_v, the gas "
+                         "volume V_gas0, ...); this loads the model, about a second")
     sp.set_defaults(func=run_show)
     dp = psub.add_parser("diff", help="show the values that differ between two sets")
     dp.add_argument("a", metavar="NAME_OR_PATH", help="the first set")
     dp.add_argument("b", metavar="NAME_OR_PATH", help="the second set")
+    dp.add_argument("--derived", action="store_true", help="compare the model's derived values too (loads the model)")
     dp.set_defaults(func=run_diff)
     ep = psub.add_parser("export", help="write a set with its shim-stack files into a folder, ready to edit",
                          description="Write DIR/NAME.toml (values in mm, bar, deg or SI, with their sources) and "
@@ -55,14 +59,20 @@ def run_list(args: argparse.Namespace) -> int:
     return 0
 
 
-def _resolved(name: str, sets: list[str]):
-    from ..models.derived import resolved_values
+def _resolved(name: str, sets: list[str], derived: bool):
+    # the stacks' k_s (B.6) comes from the plate mechanics, which import neither numba nor scipy; the model's
+    # derived values need the model (numba), loaded only when asked for
+    import damperlab.physics.shimstack  # noqa: F401  (registers the k_s solver with the loader)
+
     params = load_damper(name, parse_set_option(sets))
+    if not derived:
+        return params, {k: v for k, v in params.to_dict().items() if v is not None}
+    from ..models.derived import resolved_values
     return params, resolved_values(params)
 
 
 def run_show(args: argparse.Namespace) -> int:
-    params, values = _resolved(args.damper, args.set)
+    params, values = _resolved(args.damper, args.set, getattr(args, "derived", False))
     if args.json:
         named = {k.name: getattr(params, k.name) for k in params.schema.keys if k.choices and k.name in values}
         emit_json({"type": params.type, **values, **named})
@@ -95,8 +105,9 @@ def run_export(args: argparse.Namespace) -> int:
 
 
 def run_diff(args: argparse.Namespace) -> int:
-    pa, a = _resolved(args.a, [])
-    pb, b = _resolved(args.b, [])
+    derived = getattr(args, "derived", False)
+    pa, a = _resolved(args.a, [], derived)
+    pb, b = _resolved(args.b, [], derived)
     a["type"], b["type"] = pa.type, pb.type
     units = {**describe_units(pb.type), **describe_units(pa.type)}
     rows = [(k, a.get(k), b.get(k)) for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]

@@ -40,7 +40,7 @@ from ..errors import DamperlabError, ShimContactWarning, ShimLiftWarning, warn_a
 from ..params.stack import Stack, direction_name, params_stack, register_stiffness, shim_name
 from ..plotting.shimstack import plot_stack
 from ..results import Result
-from . import valves
+from .geometry import port_area as ports_area
 from .plate import annular_plate_deflection
 from .shimstack_contact import solve_contact
 
@@ -370,8 +370,8 @@ def port_area(params, direction: Direction | str) -> float:
         a_v [m^2].
     """
     if direction_name(direction) == "compression":
-        return valves.port_area(params.n_v_c, params.D_wp)
-    return valves.port_area(params.n_v_r, getattr(params, "D_wp_r", None) or params.D_wp)
+        return ports_area(params.n_v_c, params.D_wp)
+    return ports_area(params.n_v_r, getattr(params, "D_wp_r", None) or params.D_wp)
 
 
 def resolve_stiffness(params, direction: Direction | str, port_area_m2: float | None = None) -> float:

@@ -36,10 +36,9 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from typing import Any
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
 
 from ..caches import register
 from ..errors import DamperlabError
@@ -162,6 +161,8 @@ def _solve_sub(K, idx: np.ndarray, rhs: np.ndarray) -> np.ndarray:
             return np.linalg.solve(sub, rhs)
         except np.linalg.LinAlgError:
             return np.linalg.lstsq(sub, rhs, rcond=None)[0]
+    import scipy.sparse.linalg  # scipy: loaded only for a stack solved with distributed contact
+
     sub = K[idx][:, idx].tocsc()
     try:
         return scipy.sparse.linalg.splu(sub).solve(rhs)
@@ -213,7 +214,7 @@ class _Assembly:
     inf: _Influence
     pairs: tuple[ContactPair, ...]
     pts: tuple[tuple[int, float], ...]
-    K: np.ndarray | scipy.sparse.csr_matrix  #: approach d = d0 - K F (m per N), symmetric positive definite
+    K: Any  #: numpy.ndarray or scipy.sparse.csr_matrix; approach d = d0 - K F (m per N), symmetric positive definite
     d0_unit: np.ndarray      #: approach per pascal of dp with no contact force (gaps not counted)
     gap: np.ndarray
     radii: tuple[np.ndarray, ...]   #: SHAPE_POINTS radii of every shim, clamp to rim
@@ -270,10 +271,16 @@ def _assemble(stack, nodes: int) -> _Assembly:
         cols.append(np.tile(on, on.size))
         vals.append((np.outer(sa, sa) * G).ravel())
         H.append((on, Hs))
-    K = scipy.sparse.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                                shape=(m, m)).tocsr()          # duplicates (the two shims of a shared pair) summed
-    K = 0.5 * (K + K.T)                      # Maxwell-Betti: symmetric; remove round-off
-    K = K.toarray() if m <= DENSE_LIMIT else K.tocsr()
+    rows_, cols_, vals_ = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+    if m <= DENSE_LIMIT:                     # duplicates (the two shims of a shared pair) summed
+        K = np.zeros((m, m))
+        np.add.at(K, (rows_, cols_), vals_)
+        K = 0.5 * (K + K.T)                  # Maxwell-Betti: symmetric; remove round-off
+    else:
+        import scipy.sparse  # scipy: loaded only for a stack too large for dense algebra
+
+        K = scipy.sparse.coo_matrix((vals_, (rows_, cols_)), shape=(m, m)).tocsr()
+        K = (0.5 * (K + K.T)).tocsr()
     w_p = inf.press_at(radii)                # the pressure loads the bottom shim only: d0 = w_lower - w_upper
     d0_unit = np.where(lower == 0, w_p, 0.0) - np.where(upper == 0, w_p, 0.0)
     index = {(int(lower[i]), int(upper[i]), float(radii[i])): i for i in range(m)}

@@ -19,6 +19,7 @@ import math
 import numba
 
 from .._fast import FASTMATH
+from ..geometry import port_area  # noqa: F401  (re-exported: valves.port_area)
 
 
 @numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -51,24 +52,6 @@ def quadratic_flow(dp: float, inv_rho: float, B: float, A2: float, sum_K: float)
     b = B * inv_rho
     q2 = A2 * dp * inv_rho                      # 2 a^2 dp / rho
     return 2.0 * q2 / (b + math.sqrt(b * b + 4.0 * sum_K * q2))
-
-
-def port_area(n_ports: float, D_port: float) -> float:
-    """Total orifice area of the valve ports, a_v = n_v pi D_wp^2 / 4 (4.41).
-
-    Parameters
-    ----------
-    n_ports : float
-        Number of ports n_v.
-    D_port : float
-        Port diameter D_wp [m].
-
-    Returns
-    -------
-    float
-        a_v [m^2].
-    """
-    return n_ports * math.pi * D_port ** 2 / 4.0
 
 
 def passage_constants(a: float, mu: float, D: float, L: float, k: float) -> tuple[float, float]:
