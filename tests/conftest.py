@@ -39,3 +39,19 @@ def browser():
         pytest.skip(why)
     with chromium() as b:
         yield b
+
+
+#: the test modules that hold the suite's longest work (measured: `pytest --durations`, 2-core machine), longest
+#: first: collected ahead of the rest, so that xdist's two workers start them at once and fill in with the many
+#: short tests (longest-first scheduling); collected in file order, the browser group or the README's examples
+#: started last and ran alone on one worker for a minute or more while the other idled
+LONG_FIRST = ("test_gui_browser.py", "test_readme.py", "test_identify.py", "test_core_demo.py", "test_honest_gui.py",
+              "test_qa_gui_browser.py", "test_design.py", "test_honest_misc.py", "test_honest_identify.py",
+              "test_honest_solvers.py", "test_fit_pipeline.py", "test_sweep.py", "test_sweep_kill.py",
+              "test_files_kill.py", "test_honest_fit.py", "test_design_types.py", "test_rig_procedure.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {name: i for i, name in enumerate(LONG_FIRST)}
+    # a stable sort: within a module (and among the other modules) the order stays the collection's
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
