@@ -104,9 +104,10 @@ def test_import_linter_contract_holds_without_ignores():
 
 
 def test_no_circle_among_module_level_imports():
+    # module level: the imports at the top of a module, those under ``if TYPE_CHECKING:`` included
     graph: dict[str, set[str]] = {m: set() for m in MODULES}
     for a, b, _, where in IMPORTS:
-        if where == "module":
+        if where in ("module", "type-checking"):      # an import for annotations only ties the modules too
             graph[a].add(b)
     # a package's __init__ importing its own submodules is how a package exports them, not a circle: drop
     # parent -> child edges (the child importing the parent package is kept)

@@ -16,13 +16,9 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Iterable, Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ..errors import DamperlabError
-
-if TYPE_CHECKING:                         # for the annotations only: the results import this module
-    from .identification import Identification
-    from .pipeline import CampaignFit
 
 #: largest held-out E_NRMS (5.7) of a passing fit, as a fraction: the thesis validates within 6-7 % (Section 5.3)
 DEFAULT_MAX_ENRMS = 0.10
@@ -98,13 +94,13 @@ def judge(r2: Mapping[str, float], held_out: Iterable[tuple[str, float | None]],
     return Verdict(not reasons, reasons, max_enrms)
 
 
-def judge_campaign_fit(fit: CampaignFit, max_enrms: float = DEFAULT_MAX_ENRMS) -> Verdict:
+def judge_campaign_fit(fit: Any, max_enrms: float = DEFAULT_MAX_ENRMS) -> Verdict:
     """The verdict of a two-stage campaign fit: the R^2 of its correlations, E_NRMS of its validation runs.
 
     Parameters
     ----------
-    fit : CampaignFit
-        The campaign fit.
+    fit : damperlab.fit.pipeline.CampaignFit
+        The campaign fit (read for its ``correlations`` and ``validation``; the results import this module).
     max_enrms : float
         Largest E_NRMS (fraction) of a passing held-out run.
     """
@@ -112,7 +108,7 @@ def judge_campaign_fit(fit: CampaignFit, max_enrms: float = DEFAULT_MAX_ENRMS) -
                  [(v.run, v.e_nrms) for v in fit.validation], max_enrms=max_enrms)
 
 
-def judge_identification(ident: Identification, max_enrms: float = DEFAULT_MAX_ENRMS) -> Verdict:
+def judge_identification(ident: Any, max_enrms: float = DEFAULT_MAX_ENRMS) -> Verdict:
     """The verdict of an identification: E_NRMS of its held-out runs, or of its cross-validated predictions.
 
     ``identify`` fits no correlation, so there is no R^2 to judge; its runs that were never fitted are the
@@ -120,8 +116,8 @@ def judge_identification(ident: Identification, max_enrms: float = DEFAULT_MAX_E
 
     Parameters
     ----------
-    ident : Identification
-        The identification.
+    ident : damperlab.fit.identification.Identification
+        The identification (read for its runs; the results import this module).
     max_enrms : float
         Largest E_NRMS (fraction) of a passing held-out run.
     """
