@@ -7,12 +7,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from ..conventions import Direction
 from ..errors import DamperlabError
+from ..params.tomlfile import read_toml
 
 BUNDLED = Path(__file__).parent / "data" / "shims.toml"
 
@@ -72,12 +72,9 @@ def load_catalogue(path: str | Path | None = None) -> Catalogue:
     """
     p = BUNDLED if path is None else Path(path)
     label = "the bundled shim catalogue" if path is None else f"--catalogue {str(p)!r}"
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DamperlabError(f"{label}: no such file") from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise DamperlabError(f"{label}: cannot be read as TOML ({exc})") from None
+    if path is not None and not p.is_file():
+        raise DamperlabError(f"{label}: no such file")
+    doc = read_toml(p, label, "shim catalogue")
     shims = doc.get("shim")
     if not isinstance(shims, list) or not shims:
         raise DamperlabError(f"{label}: no [[shim]] entries; list the shims in stock as [[shim]] with diameter_mm, "

@@ -6,12 +6,10 @@ from typing import Any
 from ..conventions import Direction
 from ..params.schema import DAMPER_KEYS
 from ..params.stack import params_stack
+from ..params.values import si_unit
 from ..units import UNIT_TABLE
 from .catalogue import stack_table
 
-_SI = {"length": "m", "area": "m2", "volume": "m3", "mass": "kg", "time": "s", "pressure": "Pa", "force": "N",
-       "stiffness": "N/m", "damping": "Ns/m", "viscosity": "Pa*s", "density": "kg/m3", "velocity": "m/s",
-       "acceleration": "m/s2", "angle": "rad", "frequency": "Hz", "dimensionless": "1"}
 _DERIVED = ("derived from", "equal to D_wp", "computed from [stack.")
 
 
@@ -20,7 +18,7 @@ def _unit(dimension: str) -> str:
     for name, (factor, dim) in UNIT_TABLE.items():
         if dim == dimension and factor == 1.0:
             return name
-    return _SI.get(dimension, "1")
+    return si_unit(dimension)
 
 
 def _q(s: str) -> str:

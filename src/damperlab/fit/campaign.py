@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +41,7 @@ from ..measurements.measurement import load_measurement
 from ..measurements.sanity import CLIP_RUN, SATURATION_FRACTION, check_convention, clipped_extremes
 from ..models import get_model
 from ..outputs import mark_line, write_text
+from ..params.tomlfile import read_toml
 
 ROLES = ("valve", "bleed", "validation", "friction")   # friction: stage 0, slow triangles (fit.friction)
 MANIFEST = "campaign.toml"
@@ -321,10 +321,7 @@ def load_campaign(path: str | Path, *, resample: bool = False, options: Any = No
         path = manifest
     if not path.is_file():
         raise DamperlabError(f"campaign {path}: no such folder or manifest file")
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise DamperlabError(f"campaign manifest {path}: not valid TOML ({exc})") from None
+    doc = read_toml(path, str(path), "campaign manifest")
     entries = doc.get("run")
     if not isinstance(entries, list) or not entries:
         raise DamperlabError(f"campaign manifest {path}: no [[run]] entries")

@@ -4,13 +4,13 @@ that an uploaded set refers to no stack file outside the working folder, and the
 """
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
 from ..params import list_dampers, load_damper
 from ..params.stackfile import list_bundled_stacks
+from ..params.tomlfile import read_toml
 from .files import PathRefused, safe_name
 
 
@@ -26,10 +26,7 @@ def damper_choices(wb) -> dict[str, str]:
 
 def check_set_file(wb, path: Path) -> None:
     """An uploaded set may refer to stack files only inside the working folder or to bundled stacks."""
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise DamperlabError(f"damper set {path.name}: not a valid TOML text file ({exc})") from None
+    doc = read_toml(path, path.name, "damper set")
     for direction, table in (doc.get("stack") or {}).items():
         ref = table.get("file") if isinstance(table, dict) else None
         if ref is None:

@@ -38,7 +38,6 @@ import enum
 import hashlib
 import json
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -47,6 +46,7 @@ import numpy as np
 
 from ..conventions import Direction
 from ..errors import DamperlabError
+from ..params.tomlfile import read_toml
 from ..units import parse_quantity
 
 #: the strokes a target judges, in the order a spec lists them (rebound first, as OEM specs do)
@@ -432,10 +432,7 @@ def load_spec(path: str | Path) -> Spec:
     p = Path(path)
     if not p.is_file():
         raise DamperlabError(f"spec {p}: no such file")
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise DamperlabError(f"spec {p}: not a valid TOML file ({exc})") from None
+    doc = read_toml(p, str(p), "spec")
     return parse_spec(doc, str(p))
 
 

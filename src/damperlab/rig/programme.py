@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
 from ..excitation import Excitation
+from ..params.tomlfile import read_toml
 from ..units import parse_quantity
 from .dimensions import DamperDimensions, sine, triangle
 
@@ -105,12 +105,9 @@ def load_programme(path: str | Path) -> Programme:
     """
     path = Path(path)
     label = str(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DamperlabError(f"{label}: no such programme file") from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise DamperlabError(f"{label}: not a readable TOML programme ({exc})") from None
+    if not path.is_file():
+        raise DamperlabError(f"{label}: no such programme file")
+    data = read_toml(path, label, "programme")
     prog = data.get("programme")
     if not isinstance(prog, dict):
         raise DamperlabError(f"{label}: needs a [programme] table (name, kind, speeds, amplitude, cycles, n_c)")

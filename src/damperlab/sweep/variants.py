@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -24,14 +23,12 @@ import numpy as np
 
 from ..errors import DamperlabError
 from ..params.schema import DAMPER_KEYS, Key
+from ..params.tomlfile import read_toml
+from ..params.values import si_unit
 from ..units import parse_quantity
 
 KEYS_BY_NAME: dict[str, Key] = {k.name: k for k in DAMPER_KEYS}
 STACK_KEYS = ("stack.compression", "stack.rebound")
-_SI_UNIT = {"length": "m", "area": "m2", "volume": "m3", "mass": "kg", "time": "s", "pressure": "Pa",
-            "force": "N", "stiffness": "N/m", "damping": "Ns/m", "viscosity": "Pa*s", "density": "kg/m3",
-            "velocity": "m/s", "acceleration": "m/s2", "angle": "rad", "frequency": "Hz"}
-
 
 @dataclasses.dataclass(frozen=True)
 class Variable:
@@ -81,7 +78,7 @@ def _refuse(spec: str, rule: str) -> DamperlabError:
 
 
 def variant_number(spec: str, key: Key, text: str) -> float:
-    unit = "1" if key.dimension == "dimensionless" else _SI_UNIT.get(key.dimension, "1")
+    unit = si_unit(key.dimension)
     t = text.strip()
     if not t:
         raise _refuse(spec, "an empty value; write KEY=LO:HI:N or KEY=A,B,C")
@@ -106,9 +103,9 @@ def read_stack_table(spec: str, path: str) -> dict[str, Any]:
     if not p.is_file():
         raise _refuse(spec, f"stack file {str(p)!r} does not exist")
     try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise _refuse(spec, f"stack file {str(p)!r} cannot be read as TOML ({exc})") from None
+        doc = read_toml(p, repr(str(p)), "stack file")
+    except DamperlabError as exc:
+        raise _refuse(spec, str(exc)) from None
     if not isinstance(doc.get("shim"), list) or not doc["shim"]:
         raise _refuse(spec, f"stack file {str(p)!r} has no [[shim]] entries")
     return doc
