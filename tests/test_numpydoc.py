@@ -21,7 +21,7 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
             *(f"damperlab.vehicle.{m}" for m in ("comfort", "compare", "dampers", "figures", "halfbike", "histogram",
                                                  "metrics", "ride", "roads")),
             # the physics modules that declare an __all__ (Appendix B and the valve laws of chapter 4)
-            *(f"damperlab.physics.{m}" for m in ("plate", "shimstack", "shimstack_contact", "shimstack_large", "temperature",
+            *(f"damperlab.physics.{m}" for m in ("geometry", "plate", "shimstack", "shimstack_contact", "shimstack_large", "temperature",
                                                  "valves", "valves.orifice", "valves.orifice_gap",
                                                  "valves.passage")),
             "damperlab.solve.thermal", "damperlab.outputs",
