@@ -12,28 +12,22 @@ from pathlib import Path
 from ..errors import DamperlabError
 from ..models import model_of
 from ..outputs import write_text
-from ..params.loader import describe_units
+from ..params.damper import DamperParams
+from ..params.export import set_text
 from ..params.stackfile import DATA_DIR, find_stack_file
 from ..physics.shimstack import resolve_stiffness
 from .correlations import CONSTANTS
 from .pipeline import CampaignFit, correlation_label
 
 
-def _toml_value(v: float) -> str:
-    if float(v) == int(v) and abs(v) < 1e15:
-        return str(int(v))
-    return repr(float(v))
-
-
 def write_params_toml(params, path: str | Path, *, name: str | None = None, description: str = "",
                       sources: dict[str, str] | None = None, meta: dict[str, str] | None = None) -> Path:
     """Write *params* as a parameter-set file that :func:`damperlab.params.load_damper` reads.
 
-    Values are written in SI with their units; *sources* replaces the source
-    of some keys (the fitted constants). A shim stack given by a file
-    reference is kept (a bundled stack by its bundled name, another by its
-    absolute path); an inline stack is written as the stiffness k_s it
-    resolves to (B.6), its source saying so. The set's damper type is written in ``[meta] type``;
+    Written by the one set writer, :func:`damperlab.params.export.set_text`, every value in SI to the last
+    bit; *sources* replaces the source of some keys (the fitted constants). A shim stack given by a file
+    reference is kept (a bundled stack by its bundled name, another by its absolute path); an inline stack is
+    written as the stiffness k_s it resolves to (B.6), its source saying so. The set's damper type is written in ``[meta] type``;
     *meta* adds ``[meta]`` entries (key -> a TOML value written as given).
 
     Parameters
@@ -57,11 +51,11 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
         The path written.
     """
     path = Path(path)
-    units = describe_units(params.type)
     srcs = dict(params.sources)
     srcs.update(sources or {})
-    values = params.to_dict()
-    stack_lines: list[str] = []
+    values = dict(params.values)
+    stacks = dict(params.stacks)
+    stack_files: dict[str, str] = {}
     model = model_of(params)
     derived = model.derived(params, model.constants(params)) if params.stacks and model.derived else {}
     for direction, key, ai in (("compression", "k_s_c", "a_v_c"), ("rebound", "k_s_r", "a_v_r")):
@@ -75,30 +69,16 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
             found = None
         if found is not None:        # keep the stack: a bundled one by its bundled name, others by absolute path
             bundled = str(found).startswith(str(DATA_DIR))
-            stack_lines += ["", f"[stack.{direction}]",
-                            'file = "{}"'.format(ref if bundled else str(Path(str(found)).resolve()).replace("\\", "/"))]
-            values[key] = None
+            stack_files[direction] = str(ref) if bundled else str(Path(str(found)).resolve()).replace("\\", "/")
         else:                        # an inline stack (or one relative to a folder not known here): its stiffness
             values[key] = resolve_stiffness(params, direction, derived[ai])
             srcs[key] = f"resolved from the {direction} shim stack of {params.name} (Appendix B, B.6)"
-    name = name or path.stem
-    lines = [f"# damper parameter set written by damperlab on {_dt.datetime.now():%Y-%m-%d %H:%M}",
-             "[meta]", f'name = "{name}"', f'type = "{params.type}"', "version = 1",
-             'description = "{}"'.format((description or f"{params.name} with fitted loss correlations")
-                                         .replace('"', "'"))]
-    lines += [f"{k} = {v}" for k, v in (meta or {}).items()]
-    lines += ["", "[parameters]"]
-    for key, val in values.items():
-        if val is None:
-            continue
-        src = (srcs.get(key) or "from the input parameter set").replace("\\", "/").replace('"', "'")
-        choices = params.schema.by_name[key].choices
-        if choices:              # a typed option is written by its name
-            lines.append(f'{key:<8} = {{ value = "{choices[int(val)]}", source = "{src}" }}')
-            continue
-        lines.append(f'{key:<8} = {{ value = {_toml_value(val)}, unit = "{units[key]}", source = "{src}" }}')
-    lines += stack_lines
-    return write_text(path, "\n".join(lines) + "\n", "--out (fitted parameter set)")
+            del stacks[direction]
+    written = DamperParams(name=params.name, sources=srcs, stacks=stacks, values=values, type=params.type)
+    header = f"# damper parameter set written by damperlab on {_dt.datetime.now():%Y-%m-%d %H:%M}"
+    text = set_text(written, name or path.stem, description or f"{params.name} with fitted loss correlations",
+                    stack_files, meta=meta, header=header, digits=17)
+    return write_text(path, text, "--out (fitted parameter set)")
 
 
 def fitted_sources(fit: CampaignFit) -> dict[str, str]:

@@ -25,26 +25,32 @@ from .tomlfile import read_toml
 from .values import si_unit
 
 
-def _number(x: float) -> str:
-    """A TOML number with 12 significant digits (round trip to 5e-13 relative), no float noise."""
+def _number(x: float, digits: int = 12) -> str:
+    """A TOML number with *digits* significant digits (12: round trip to 5e-13 relative, no float noise; more:
+    the float exactly, in its shortest form)."""
     if x == int(x) and abs(x) < 1e15:
         return str(int(x)) + ".0"
-    return format(x, ".12g").replace("e+", "e")
+    if digits > 12:
+        return repr(float(x))          # the shortest text that gives the float back exactly
+    return format(x, f".{digits}g").replace("e+", "e")
 
 
 def _string(text: str) -> str:
     return '"' + str(text).replace("\\", "/").replace('"', "'").replace("\n", " ") + '"'
 
 
-def _entry(value: float, dimension: str, source: str) -> str:
-    unit, factor = DISPLAY_UNITS.get(dimension, (si_unit(dimension), 1.0))
-    return f"{{ value = {_number(value / factor)}, unit = {_string(unit)}, source = {_string(source or 'given')} }}"
+def _entry(value: float, dimension: str, source: str, digits: int = 12) -> str:
+    unit, factor = DISPLAY_UNITS.get(dimension, (si_unit(dimension), 1.0)) if digits <= 12 else (si_unit(dimension), 1.0)
+    return (f"{{ value = {_number(value / factor, digits)}, unit = {_string(unit)}, "
+            f"source = {_string(source or 'given')} }}")
 
 
 def set_text(params: DamperParams, name: str, description: str = "",
-             stack_files: Mapping[str, str] | None = None) -> str:
+             stack_files: Mapping[str, str] | None = None, *, meta: Mapping[str, str] | None = None,
+             header: str | None = None, digits: int = 12) -> str:
     """The TOML text of *params* as a set named *name*; ``stack_files[direction]`` is the file each stack
-    refers to (default: the set's own stack tables are written inline).
+    refers to (default: the set's own stack tables are written inline). The one writer of damper sets:
+    ``params export`` and the fitted and identified sets (:func:`damperlab.fit.pipeline_output.write_params_toml`).
 
     Parameters
     ----------
@@ -56,16 +62,26 @@ def set_text(params: DamperParams, name: str, description: str = "",
         Its description (default: exported from *params*).
     stack_files : mapping of str to str, optional
         Direction -> the stack file each stack refers to (None: the stacks are written inline).
+    meta : mapping of str to str, optional
+        Further ``[meta]`` entries (key -> a TOML value written as given).
+    header : str, optional
+        The comment lines at the top (default: the export's).
+    digits : int
+        Significant digits of the values: 12 (default) in the units a designer reads (mm, bar), 17 in SI
+        (every float exactly, for fitted values).
     """
     schema = params.schema
     # D_v follows its stack's face shim, so it is left out while the stack is written; a stack replaced by its
     # stiffness (k_s given) leaves D_v behind, which the set must then state
     derived = {**schema.derived_sources,
                **{key: face_source(d) for d, key in FACE_KEYS.items() if d in params.stacks}}
-    lines = [f"# damper parameter set {name}: {mark_line('params export')}",
-             f"# exported from {params.name}; edit the values (any unit of the same dimension) and the stacks",
+    top = header if header is not None else (f"# damper parameter set {name}: {mark_line('params export')}\n"
+                                             f"# exported from {params.name}; edit the values (any unit of the "
+                                             "same dimension) and the stacks")
+    lines = [*top.splitlines(),
              "[meta]", f"name = {_string(name)}", f"type = {_string(params.type)}", "version = 1",
-             f"description = {_string(description or f'{params.name}, exported by damperlab')}", "",
+             f"description = {_string(description or f'{params.name}, exported by damperlab')}",
+             *(f"{k} = {v}" for k, v in (meta or {}).items()), "",
              "[parameters]"]
     settings = [f"{k:<8} = {{ value = {v}, unit = \"1\", source = {_string(params.sources.get(k) or 'given')} }}"
                 for k, v in params.settings.items()]
@@ -85,7 +101,7 @@ def set_text(params: DamperParams, name: str, description: str = "",
         elif key.integer:
             lines.append(f"{key.name:<8} = {{ value = {int(value)}, unit = \"1\", source = {_string(source or 'given')} }}")
         else:
-            lines.append(f"{key.name:<8} = {_entry(value, key.dimension, source)}")
+            lines.append(f"{key.name:<8} = {_entry(value, key.dimension, source, digits)}")
     if settings:
         lines += ["", "# the adjuster positions every command uses unless --set gives others", "[settings]", *settings]
     for direction in Direction:
