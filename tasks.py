@@ -3,7 +3,8 @@
 
 Creates the virtual environment in .venv at the repository root when it is
 missing (or when pyproject.toml changed since it was built), installs damperlab
-into it with its test and dev extras (pytest, ruff, mypy), then runs the demo or the whole test suite.
+into it with its test and dev extras (pytest, ruff, mypy, import-linter), then runs the demo or the whole test
+suite.
 Only the standard library is used here, so a fresh machine needs nothing but
 Python >= 3.11 with pip and venv.
 """
@@ -67,6 +68,11 @@ def main(argv: list[str]) -> int:
     # then the types: mypy on src/damperlab (configured in pyproject.toml, [tool.mypy])
     if subprocess.call([str(BIN / "mypy")], cwd=ROOT) != 0:
         print("mypy found problems in src/ (listed above); fix them", flush=True)
+        return 1
+    # then the layers of ARCHITECTURE.md: import-linter's contracts in pyproject.toml ([tool.importlinter])
+    if subprocess.call([str(BIN / "lint-imports")], cwd=ROOT) != 0:
+        print("an import points up the layers (listed above): move the code to the layer where it belongs "
+              "(ARCHITECTURE.md); never add an ignore", flush=True)
         return 1
     # loadgroup: tests marked xdist_group run on one worker (the browser tests share one workbench server)
     workers = ["-n", "2", "--dist", "loadgroup"] if not any(a.startswith("-n") for a in argv[1:]) else []
