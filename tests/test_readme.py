@@ -51,11 +51,32 @@ def test_the_block_finder_sees_every_block_and_the_markers():
                                                                     ("python", "print(1)", None)]
 
 
-def test_readme_examples_run_as_written(tmp_path):
+def readme_sections(text: str) -> list[tuple[str, str]]:
+    """(heading, text) of each ``## `` section of the README (the text before the first one under "top")."""
+    parts = re.split(r"^## (.+)$", text, flags=re.MULTILINE)
+    return [("top", parts[0])] + list(zip(parts[1::2], parts[2::2], strict=True))
+
+
+SECTIONS = [(head, body) for head, body in readme_sections(README.read_text(encoding="utf-8"))
+            if any(not b["skip"] for b in readme_blocks(body))]
+
+
+def test_the_examples_and_their_skips():
     blocks = readme_blocks(README.read_text(encoding="utf-8"))
     skipped = [b for b in blocks if b["skip"]]
     assert len(blocks) >= 8 and len(skipped) <= MAX_SKIPPED, [b["line"] for b in skipped]
     assert all(len(b["skip"]) > 8 for b in skipped)            # a reason, not a bare marker
+    # every block that runs belongs to one of the sections run below
+    assert sum(len([b for b in readme_blocks(body) if not b["skip"]]) for _, body in SECTIONS) == \
+        len(blocks) - len(skipped)
+
+
+@pytest.mark.parametrize("section", [head for head, _ in SECTIONS])
+def test_readme_examples_run_as_written(section, tmp_path):
+    # each ## section's blocks run in order in a folder of their own (a block may use what an earlier block of
+    # its section wrote; a section stands alone, as a reader may start at it): xdist spreads the sections
+    body = dict(SECTIONS)[section]
+    blocks = readme_blocks(body)
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env.pop("DAMPERLAB_DEBUG", None)
@@ -72,10 +93,10 @@ def test_readme_examples_run_as_written(tmp_path):
             argv = [sys.executable, "-c", code]
         p = subprocess.run(argv, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
         times.append((b["line"], round(time.perf_counter() - t0, 1)))
-        assert p.returncode == 0, (f"README.md line {b['line']} ({b['lang']} block) exited {p.returncode}:\n"
-                                   f"{p.stderr[-3000:]}\n--- stdout ---\n{p.stdout[-1500:]}")
+        assert p.returncode == 0, (f"README.md section {section!r}, its line {b['line']} ({b['lang']} block) exited "
+                                   f"{p.returncode}:\n{p.stderr[-3000:]}\n--- stdout ---\n{p.stdout[-1500:]}")
         assert "Traceback" not in p.stderr, (b["line"], p.stderr[-3000:])
-    print("README blocks (line, seconds):", times)
+    print("README blocks (line in the section, seconds):", times)
 
 
 # `damperlab params export` (issue 9, item 3) is built on the p9params branch. Until it is merged, the quick
