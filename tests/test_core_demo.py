@@ -17,6 +17,10 @@ from damperlab.report import shimstack_section
 from damperlab.report.demo import DEFAULT_TITLE, SECTIONS, run_demo
 from damperlab.report.html import Report
 
+# one worker runs this module: its module-scoped `reports` (two quick demos, about 50 s) is then made once, not
+# once on each xdist worker that draws one of its tests (both did)
+pytestmark = pytest.mark.xdist_group("core_demo")
+
 OVERRIDES = {"k_s_c": "1.5e6", "n_c": "10"}
 PEAK_CAPTION = "Peak forces and chamber pressures of the last cycle"
 
