@@ -28,7 +28,6 @@ from typing import Any
 
 import numba
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import DamperlabError
 from ..params.laws import valve_law
@@ -270,6 +269,8 @@ def static_pressure(c: np.ndarray, x0: float, mass_fn: Callable[[float, float], 
             raise DamperlabError(f"x0 = {x0:g} m: no static equilibrium below 10 GPa; the damper cannot reach this position")
     if residual(lo) > 0.0:
         raise DamperlabError(f"x0 = {x0:g} m: the static pressure would fall below p_min = {p_min:g} Pa")
+    from scipy.optimize import brentq  # scipy: only a run that starts away from x = 0 needs the root
+
     return float(brentq(residual, lo, hi, xtol=1e-9, rtol=1e-14))
 
 

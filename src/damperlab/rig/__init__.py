@@ -10,14 +10,49 @@ operating and safety procedure of Section 3.3 and the lab store.
 - :class:`LabStore`: SQLite or any SQLAlchemy database;
 - :func:`record_run`, :func:`run_programme`: runs through the procedure into the store.
 """
-from .dimensions import DamperDimensions
-from .interface import Chunk, EmergencyStop, LimitError, Rig, RigDisconnected, RigError, RigLimits, RigStatus
-from .limits import Preview, check_trajectory
-from .procedure import MOTION_STATES, Procedure, ProcedureError, RunData, finish, prepare, run_scripted
-from .programme import Programme, load_programme
-from .session import check_programme, record_run, run_programme
-from .store import LabStore, damper_hash
-from .virtual import VirtualRig, linear_damper
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+#: public name -> the module of this package that defines it, imported when the name is first used (PEP 562):
+#: a command that needs the damper's dimensions does not load the lab store's SQLAlchemy
+_LAZY = {
+    "DamperDimensions": "dimensions",
+    **dict.fromkeys(("Chunk", "EmergencyStop", "LimitError", "Rig", "RigDisconnected", "RigError", "RigLimits",
+                     "RigStatus"), "interface"),
+    "Preview": "limits", "check_trajectory": "limits",
+    **dict.fromkeys(("MOTION_STATES", "Procedure", "ProcedureError", "RunData", "finish", "prepare",
+                     "run_scripted"), "procedure"),
+    "Programme": "programme", "load_programme": "programme",
+    "check_programme": "session", "record_run": "session", "run_programme": "session",
+    "LabStore": "store", "damper_hash": "store",
+    "VirtualRig": "virtual", "linear_damper": "virtual",
+}
+
+if TYPE_CHECKING:
+    from .dimensions import DamperDimensions
+    from .interface import Chunk, EmergencyStop, LimitError, Rig, RigDisconnected, RigError, RigLimits, RigStatus
+    from .limits import Preview, check_trajectory
+    from .procedure import MOTION_STATES, Procedure, ProcedureError, RunData, finish, prepare, run_scripted
+    from .programme import Programme, load_programme
+    from .session import check_programme, record_run, run_programme
+    from .store import LabStore, damper_hash
+    from .virtual import VirtualRig, linear_damper
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value          # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = ["Rig", "RigLimits", "RigStatus", "Chunk", "RigError", "RigDisconnected", "EmergencyStop", "VirtualRig",
            "linear_damper", "Procedure", "ProcedureError", "RunData", "MOTION_STATES", "prepare", "finish",
