@@ -17,11 +17,13 @@ from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
-from scipy.interpolate import CubicSpline, PPoly
 
 from ._check import array_1d, number, path_like, text
 from .errors import DamperlabError
 from .outputs import note_input
+
+if TYPE_CHECKING:
+    from scipy.interpolate import CubicSpline, PPoly
 
 KIND_SINE, KIND_PPOLY = 0, 1
 
@@ -328,6 +330,8 @@ class Triangle(Excitation):
         else:
             t[-1] = self.duration
         v_ends = self._velocity_analytic(t[[0, -1]])       # exact end slopes: 0 unless cycles is fractional
+        from scipy.interpolate import CubicSpline  # scipy: only the excitations that are splines need it
+
         return CubicSpline(t, self._position_analytic(t), bc_type=((1, v_ends[0]), (1, v_ends[1])))
 
     def _position_analytic(self, t: np.ndarray) -> np.ndarray:
@@ -395,6 +399,8 @@ class Step(Excitation):
         # ends, no ringing into the rests, so a step from x = 0 never dips below the stroke), constant
         u = np.linspace(0.0, 1.0, 101)
         t_ramp = self.t_start + self.ramp * u
+        from scipy.interpolate import CubicSpline, PPoly  # scipy: only the excitations that are splines
+
         ramp = CubicSpline(t_ramp, self.x0 + self.height * 0.5 * (1 - np.cos(np.pi * u)), bc_type="clamped")
         before = self.t_start > 0.0
         coefs = np.zeros((4, ramp.c.shape[1] + 1 + before))
@@ -448,6 +454,8 @@ class Trajectory(Excitation):
         return self
 
     def _spline(self) -> CubicSpline:
+        from scipy.interpolate import CubicSpline  # scipy: only the excitations that are splines need it
+
         return CubicSpline(self.t, self.x, bc_type="not-a-knot")
 
     @classmethod
