@@ -68,6 +68,9 @@ def test_default_report_is_the_standard_one(reports):
     doc = default.read_text(encoding="utf-8")
     assert "tfx-modified" in doc                               # the shim-stack comparison of the default
     assert "Damper of this report" not in doc
+    # the default damper runs every section, the known-truth estimation and identification too (a set loaded
+    # before the plate mechanics were imported once compared unequal to the default and left them out)
+    assert "Left out in quick mode" not in doc
 
 
 def test_user_damper_is_named_and_used(reports):

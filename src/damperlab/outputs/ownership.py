@@ -196,7 +196,10 @@ def check_output(path: str | Path, what: str = "output") -> Path:
         same = "" if given == str(p) else f" ({given}, which {p} resolves to)"
         raise DamperlabError(f"{what} {p} is an input of this command{same}; damperlab never overwrites its "
                              "inputs: choose another output name")
-    if p.exists() and r not in s.announced and r not in s.written:
+    # a file in a folder already announced (output_folder: its earlier output said once, foreign files refused
+    # or --force said) is not announced again
+    inside = any(folder in r.parents for folder in s.announced)
+    if p.exists() and r not in s.announced and r not in s.written and not inside:
         if not is_own_file(p):
             if not s.force:
                 raise DamperlabError(f"{what} {p} exists and was not written by damperlab; give --force to "
@@ -231,8 +234,12 @@ def check_output_folder(path: str | Path, what: str = "report folder") -> Path:
         return p
     inputs_inside = sorted(given for res, given in s.inputs.items() if r in res.parents)
     foreign, own = [], 0
+    this_run = set(s.written)
     for f in sorted(p.rglob("*")):
         if f.is_file():
+            # what this command wrote already (atomically, or a database it opened) is not "earlier output"
+            if resolved(f) in this_run or f.stat().st_mtime >= s.started:
+                continue
             if is_own_file(f):
                 own += 1
             else:

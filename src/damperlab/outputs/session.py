@@ -6,6 +6,7 @@ import contextvars
 import dataclasses
 import os
 import sys
+import time
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
@@ -38,6 +39,8 @@ class Session:
     written: list[Path] = dataclasses.field(default_factory=list)
     warnings: list[str] = dataclasses.field(default_factory=list)     # said on stderr when the command succeeds
     say: Callable[[str], None] | None = None
+    #: when the command started (time.time()): a file changed since then is this command's own, not earlier output
+    started: float = dataclasses.field(default_factory=time.time)
 
     def tell(self, text: str) -> None:
         (self.say or (lambda s: print(s, file=sys.stderr)))(f"damperlab {self.command}: {text}")

@@ -370,9 +370,13 @@ class DamperParams:
         Returns
         -------
         dict[str, Any]
-            Key -> value, in the order of the type's schema.
+            Key -> value, in the order of the type's schema; a shim stack's k_s computed from it (B.6).
         """
-        return {k.name: self.values.get(k.name) for k in self.schema.keys}
+        out = {k.name: self.values.get(k.name) for k in self.schema.keys}
+        for direction, key in STACK_KEYS.items():
+            if out.get(key, 0.0) is None and direction in self.stacks:
+                out[key] = getattr(self, key)       # a stack's k_s (B.6), from the plate mechanics
+        return out
 
     def replace(self, **changes: Any) -> DamperParams:
         """A validated copy with some values changed.
@@ -468,7 +472,7 @@ def _choices(type_name: str, key: str) -> tuple[str, ...]:
 def build_params(name: str, values: dict[str, float | None], sources: dict[str, str],
            stacks: dict[str, Any], label: str | None = None, type_name: str = DEFAULT_TYPE) -> DamperParams:
     """The validated :class:`DamperParams` of SI *values*: defaults filled, rules checked, derived values derived
-    (the type's ``finish``), a stack's k_s computed (:func:`damperlab.params.stack.stack_stiffness_of`).
+    (the type's ``finish``); a stack's k_s is left to the plate mechanics (read through the attribute or ``to_dict``).
 
     Parameters
     ----------
@@ -516,16 +520,9 @@ def build_params(name: str, values: dict[str, float | None], sources: dict[str, 
             values[key.name] = float(int(values[key.name]))  # type: ignore[arg-type]
     out = {k.name: (None if values.get(k.name) is None else float(values[k.name]))  # type: ignore[arg-type]
            for k in schema.keys}
-    params = DamperParams(name=name, sources=sources, stacks=stacks, values=out, type=type_name)
-    pending = [d for d, ks in STACK_KEYS.items() if d in stacks and ks in out and out[ks] is None]
-    if pending:
-        # k_s of a stack (B.6) with the set's port area (4.41), as the models compute it (the plate mechanics
-        # register their solver; before they are imported the value stays None, and the attribute asks them on
-        # first use)
-        for d in pending:
-            out[STACK_KEYS[d]] = stack_stiffness_of(params, d)
-        params = DamperParams(name=name, sources=sources, stacks=stacks, values=out, type=type_name)
-    return params
+    # a stack's k_s (B.6) is not stored: it is derived from the stack by the plate mechanics when first read
+    # (DamperParams.__getattr__, to_dict), so a set is the same set whatever was imported before it was loaded
+    return DamperParams(name=name, sources=sources, stacks=stacks, values=out, type=type_name)
 
 
 def replace_values(params: DamperParams, changes: Mapping[str, Any], label: str, source: str,
