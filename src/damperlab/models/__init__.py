@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import dataclasses
 
+from ..caches import register as register_cache
 from ..errors import DamperlabError
 from ..outputs import register_own_header
-from ..params.schemas import register_schema
+from ..params.schemas import SCHEMAS, register_schema
 from . import monotube_emulsion, monotube_ifp, remote_reservoir, twin_tube
 from .base import COMMON_COLUMNS, Constants, DamperModel, FitStage, Layout, LossCorrelation
 
@@ -81,6 +82,21 @@ def constants_of(params, zeta=None) -> Constants:
 
 for _bundled in (monotube_emulsion, monotube_ifp, remote_reservoir, twin_tube):   # the thesis' type first
     register(_bundled.MODEL)
+
+#: the registries as the bundled types leave them: clear_caches() returns MODELS and the schemas to these
+_BUNDLED_MODELS = dict(MODELS)
+_BUNDLED_SCHEMAS = dict(SCHEMAS)
+
+
+def _forget_registered_types() -> None:
+    """Forget the damper types registered at run time (the bundled four stay)."""
+    MODELS.clear()
+    MODELS.update(_BUNDLED_MODELS)
+    SCHEMAS.clear()
+    SCHEMAS.update(_BUNDLED_SCHEMAS)
+
+
+register_cache("damperlab.models (types registered at run time)", _forget_registered_types)
 
 __all__ = ["MODELS", "register", "get_model", "model_of", "constants_of", "DamperModel", "Constants", "FitStage",
            "Layout", "COMMON_COLUMNS", "LossCorrelation"]
