@@ -10,7 +10,7 @@ import pytest
 
 import damperlab.solve.kernels as solve_kernels
 import damperlab.vehicle.integrators as ride
-from damperlab.caches import clear_caches, registered
+from damperlab.caches import registered
 from damperlab.models import MODELS
 from damperlab.solve import codegen
 
@@ -81,7 +81,9 @@ def test_render_is_cached_and_cleared_by_clear_caches():
     first = _rendered(solve_kernels, "solver_kernels.tmpl", model)
     assert _rendered(solve_kernels, "solver_kernels.tmpl", model) is first
     assert "damperlab.solve.codegen" in registered()
-    clear_caches()
+    # codegen's own clearer, the one clear_caches() calls (the whole of clear_caches() runs in a fresh interpreter
+    # in test_clear_caches.py: here it would also forget the types other test modules of this worker register)
+    codegen.clear()
     assert codegen.render.cache_info().currsize == 0 and not codegen._LOADED
     again = _rendered(solve_kernels, "solver_kernels.tmpl", model)
     assert again == first and again is not first
