@@ -87,23 +87,3 @@ def test_render_is_cached_and_cleared_by_clear_caches():
     assert codegen.render.cache_info().currsize == 0 and not codegen._LOADED
     again = _rendered(solve_kernels, "solver_kernels.tmpl", model)
     assert again == first and again is not first
-
-
-def test_a_block_defined_once_is_used_at_each_indentation():
-    from damperlab.solve.codegen import expand
-
-    template = ("def f(y0, y1):\n"
-                "    #@define bump\n"
-                "        y$ += 1.0  #@each\n"
-                "    #@end\n"
-                "    if y0 > 0:\n"
-                "        #@use bump\n"
-                "    #@use bump\n"
-                "    return {Y}\n")
-    src = expand(template, 2)
-    assert "#@" not in src
-    assert src.splitlines() == ["def f(y0, y1):", "    if y0 > 0:", "        y0 += 1.0", "        y1 += 1.0",
-                                "    y0 += 1.0", "    y1 += 1.0", "    return y0, y1"]
-    namespace: dict = {}
-    exec(compile(src, "<kernel>", "exec"), namespace)
-    assert namespace["f"](1.0, 2.0) == (3.0, 4.0)

@@ -16,10 +16,7 @@ Templates are plain Python with these expansions over the model's states 0..n-1 
 - a line ``#@rk4 H XM VM X1 V1 Z`` (or ``#@rk4? ...``): the one RK4 stage every kernel shares (:data:`RK4_STAGE`),
   from the slope ``k1`` at the states ``y$`` over a step of H with the kinematics (XM, VM) at its middle and
   (X1, V1) at its end, into the states ``Z$``; ``#@rk4?`` first asks ``substeps_needed(k1, k2, k3)`` for
-  ``m_sub`` and finishes the step only where it needs none (``m_sub == 1``);
-- lines between ``#@define NAME`` and ``#@end``: a block written once and left out where it stands; a line
-  ``#@use NAME`` is replaced by it, at that line's indentation (a kernel that needs one piece of code in two
-  places, e.g. the hot and the slow branch of a loop, writes it once).
+  ``m_sub`` and finishes the step only where it needs none (``m_sub == 1``).
 
 Names replaced from the model: ``MODEL_MODULE`` (its module's name), ``STIFF_WEIGHTS`` (1 / state_scale per
 state), ``P_R_STATE`` and ``P_C_STATE`` (the indices of its states by role, -1 where it has none); a caller
@@ -101,32 +98,8 @@ def expand(template: str, n: int) -> str:
     n : int
         The model's number of states.
     """
-    blocks: dict[str, list[str]] = {}
-    rest: list[str] = []
-    name: str | None = None
-    for line in template.splitlines():
-        word = line.strip()
-        if word.startswith("#@define "):
-            name = word.split()[1]
-            blocks[name] = []
-        elif word == "#@end" and name is not None:
-            name = None
-        elif name is not None:
-            blocks[name].append(line)
-        else:
-            rest.append(line)
-    used: list[str] = []
-    for line in rest:
-        word = line.strip()
-        if word.startswith("#@use "):
-            block = blocks[word.split()[1]]
-            lead = min(len(b) - len(b.lstrip()) for b in block if b.strip())
-            indent = line[: len(line) - len(line.lstrip())]
-            used.extend(indent + b[lead:] if b.strip() else b for b in block)
-        else:
-            used.append(line)
     staged: list[str] = []
-    for line in used:
+    for line in template.splitlines():
         m = _STAGE.match(line)
         staged.extend(_stage(m.group(1), m.group(2) == "?", *m.groups()[2:]) if m else [line])
     lines: list[str] = []
