@@ -11,10 +11,10 @@ The names below are imported on first use (PEP 562), so ``import damperlab`` and
 """
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from . import _numba_env  # noqa: F401  (first: numba's cache must work before any kernel compiles)
+from ._lazy import lazy_attributes
 from ._version import __version__
 from .caches import clear_caches
 from .errors import (
@@ -46,21 +46,9 @@ if TYPE_CHECKING:
     from .solve import SimResult, simulate
 
 
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'damperlab' has no attribute {name!r}")
-    if name == "load_damper":
-        # a set's k_s from its shim stacks needs the plate mechanics (Appendix B), which register themselves
-        # with the loader when imported (params sits below physics and cannot import them)
-        importlib.import_module(".physics.shimstack", __name__)
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value          # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+# a set's k_s from its shim stacks needs the plate mechanics (Appendix B), which register themselves with the
+# loader when imported (params sits below physics and cannot import them): damperlab.load_damper loads them first
+__getattr__, __dir__ = lazy_attributes(__name__, globals(), _LAZY, first={"load_damper": ".physics.shimstack"})
 
 
 # DamperParams is reachable as damperlab.DamperParams (for annotations) but is built by load_damper, not exported

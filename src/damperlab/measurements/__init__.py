@@ -5,6 +5,7 @@ Pipeline: :class:`Measurement` (read/validate a CSV) -> :func:`residual_analysis
 the filtered position) -> :func:`average_cycles` (3.4.2); :func:`process_measurement`
 runs the chain. :func:`synthesize` makes rig-like records from a model run.
 """
+from .._lazy import lazy_attributes
 from .averaging import CycleAverage, average_cycles
 from .cycles import estimate_frequency
 from .filtering import (
@@ -28,10 +29,6 @@ __all__ = ["Measurement", "read_table", "write_table", "lowpass", "derivative", 
            "process_measurement", "Processed", "synthesize", "Disturbance"]
 
 
-def __getattr__(name: str):
-    # the synthetic rig runs the model (damperlab.solve, numba): loaded when first asked for, so that reading
-    # and processing records (and the commands' --help) do not compile or import the solver
-    if name in ("synthesize", "Disturbance"):
-        from . import synthetic
-        return getattr(synthetic, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+# the synthetic rig runs the model (damperlab.solve, numba): loaded when first asked for, so that reading and
+# processing records (and the commands' --help) do not compile or import the solver
+__getattr__, __dir__ = lazy_attributes(__name__, globals(), {"synthesize": "synthetic", "Disturbance": "synthetic"})
