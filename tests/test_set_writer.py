@@ -26,10 +26,10 @@ def test_a_written_set_reads_back_to_the_last_bit(name, tmp_path):
 
 
 def test_the_writer_is_the_export_writer(tmp_path):
-    # the text of write_params_toml is set_text's, with the fitted set's header and SI digits
+    # the text of write_params_toml is set_text's, with the fitted set's header and exact SI values
     p = load_damper("tfx-baseline-thesis")
     text = write_params_toml(p, tmp_path / "w.toml", name="w", description="d").read_text()
-    body = set_text(p, "w", "d", {d: t["file"] for d, t in p.stacks.items()}, header="#", digits=17)
+    body = set_text(p, "w", "d", {d: t["file"] for d, t in p.stacks.items()}, header="#", exact=True)
     assert text.split("\n", 1)[1] == body.split("\n", 1)[1]
 
 

@@ -77,7 +77,7 @@ def write_params_toml(params, path: str | Path, *, name: str | None = None, desc
     written = DamperParams(name=params.name, sources=srcs, stacks=stacks, values=values, type=params.type)
     header = f"# damper parameter set written by damperlab on {_dt.datetime.now():%Y-%m-%d %H:%M}"
     text = set_text(written, name or path.stem, description or f"{params.name} with fitted loss correlations",
-                    stack_files, meta=meta, header=header, digits=17)
+                    stack_files, meta=meta, header=header, exact=True)
     return write_text(path, text, "--out (fitted parameter set)")
 
 

@@ -25,29 +25,30 @@ from .tomlfile import read_toml
 from .values import si_unit
 
 
-def _number(x: float, digits: int = 12) -> str:
-    """A TOML number with *digits* significant digits (12: round trip to 5e-13 relative, no float noise; more:
-    the float exactly, in its shortest form)."""
+def _number(x: float, exact: bool = False) -> str:
+    """A TOML number with 12 significant digits (round trip to 5e-13 relative, no float noise), or *exact*: the
+    float itself, in its shortest form."""
     if x == int(x) and abs(x) < 1e15:
         return str(int(x)) + ".0"
-    if digits > 12:
+    if exact:
         return repr(float(x))          # the shortest text that gives the float back exactly
-    return format(x, f".{digits}g").replace("e+", "e")
+    return format(x, ".12g").replace("e+", "e")
 
 
 def _string(text: str) -> str:
     return '"' + str(text).replace("\\", "/").replace('"', "'").replace("\n", " ") + '"'
 
 
-def _entry(value: float, dimension: str, source: str, digits: int = 12) -> str:
-    unit, factor = DISPLAY_UNITS.get(dimension, (si_unit(dimension), 1.0)) if digits <= 12 else (si_unit(dimension), 1.0)
-    return (f"{{ value = {_number(value / factor, digits)}, unit = {_string(unit)}, "
+def _entry(value: float, dimension: str, source: str, exact: bool = False) -> str:
+    # exact: in SI, the float itself; else in the unit a designer reads (mm, bar), 12 digits
+    unit, factor = (si_unit(dimension), 1.0) if exact else DISPLAY_UNITS.get(dimension, (si_unit(dimension), 1.0))
+    return (f"{{ value = {_number(value / factor, exact)}, unit = {_string(unit)}, "
             f"source = {_string(source or 'given')} }}")
 
 
 def set_text(params: DamperParams, name: str, description: str = "",
              stack_files: Mapping[str, str] | None = None, *, meta: Mapping[str, str] | None = None,
-             header: str | None = None, digits: int = 12) -> str:
+             header: str | None = None, exact: bool = False) -> str:
     """The TOML text of *params* as a set named *name*; ``stack_files[direction]`` is the file each stack
     refers to (default: the set's own stack tables are written inline). The one writer of damper sets:
     ``params export`` and the fitted and identified sets (:func:`damperlab.fit.pipeline_output.write_params_toml`).
@@ -66,9 +67,9 @@ def set_text(params: DamperParams, name: str, description: str = "",
         Further ``[meta]`` entries (key -> a TOML value written as given).
     header : str, optional
         The comment lines at the top (default: the export's).
-    digits : int
-        Significant digits of the values: 12 (default) in the units a designer reads (mm, bar), 17 in SI
-        (every float exactly, for fitted values).
+    exact : bool
+        Every value in SI to its last bit (fitted values); default: 12 significant digits in the units a
+        designer reads (mm, bar).
     """
     schema = params.schema
     # D_v follows its stack's face shim, so it is left out while the stack is written; a stack replaced by its
@@ -101,7 +102,7 @@ def set_text(params: DamperParams, name: str, description: str = "",
         elif key.integer:
             lines.append(f"{key.name:<8} = {{ value = {int(value)}, unit = \"1\", source = {_string(source or 'given')} }}")
         else:
-            lines.append(f"{key.name:<8} = {_entry(value, key.dimension, source, digits)}")
+            lines.append(f"{key.name:<8} = {_entry(value, key.dimension, source, exact)}")
     if settings:
         lines += ["", "# the adjuster positions every command uses unless --set gives others", "[settings]", *settings]
     for direction in Direction:

@@ -12,9 +12,9 @@ The stacks of a set are built once per content (:func:`params_stack`, :func:`fac
 :data:`STACK_CACHE`, cleared by :func:`damperlab.caches.clear_caches`).
 
 The stiffness k_s a set's stack gives is computed by the plate mechanics, which lie above this layer: the
-physics registers its solver with :func:`register_stiffness` when imported (every model imports it), and the
-loader fills the set's ``k_s_c`` / ``k_s_r`` with it (:func:`stack_stiffness_of`); a set built before that
-holds None in ``values`` and its attribute (``params.k_s_c``) asks the solver on first use.
+physics registers its solver with :func:`register_stiffness` when imported (every model imports it). A set
+holds None in ``values`` for a stack's k_s, whatever was imported when it was loaded; its attribute
+(``params.k_s_c``) and ``to_dict()`` ask the solver (:func:`stack_stiffness_of`) when read.
 """
 from __future__ import annotations
 

@@ -18,7 +18,7 @@ The model is Talbott & Starkey's superposition as summarised in Appendix B:
 The stack itself is data, :class:`damperlab.params.stack.Stack` (file order: the first shim lies on the
 piston, thesis shim k); the stacks of a set come from :func:`damperlab.params.stack.params_stack`.
 Importing this module registers :func:`resolve_stiffness` with the loader
-(:func:`damperlab.params.stack.register_stiffness`), which fills a set's k_s from its stacks.
+(:func:`damperlab.params.stack.register_stiffness`): a set's k_s is derived from its stacks by it when read.
 
 Linear theory holds for tip lifts up to about one shim thickness (Appendix B,
 Section 7.2); :func:`lift_exceedance` and :func:`check_lift` find where a

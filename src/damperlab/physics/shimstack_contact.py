@@ -161,7 +161,7 @@ def _solve_sub(K, idx: np.ndarray, rhs: np.ndarray) -> np.ndarray:
             return np.linalg.solve(sub, rhs)
         except np.linalg.LinAlgError:
             return np.linalg.lstsq(sub, rhs, rcond=None)[0]
-    import scipy.sparse.linalg  # scipy: loaded only for a stack solved with distributed contact
+    import scipy.sparse.linalg  # scipy: loaded only for a stack too large for dense algebra (a sparse K)
 
     sub = K[idx][:, idx].tocsc()
     try:
