@@ -5,6 +5,9 @@ import numpy as np
 import pytest
 
 from damperlab.excitation import Sine
+from damperlab.models import constants_of
+from damperlab.models.monotube_emulsion import COL, COLUMNS, mass
+from damperlab.models.monotube_emulsion import record as record_row
 from damperlab.solve import simulate
 
 
@@ -60,3 +63,18 @@ def test_force_loss_after_the_reversal(cavitating):
     dec = reb & (np.gradient(np.abs(v), cyc.t) < 0) & (np.abs(np.abs(v) - 0.3) < 0.02)
     assert acc.any() and dec.any()
     assert F[acc].mean() < 0.5 * F[dec].mean()
+
+
+def test_the_recorded_mass_is_the_mass_function_also_inside_a_void(baseline):
+    # record() takes rho_r V_r + rho_c V_c from the right-hand side's chamber state (one power, not five) and
+    # mass() from (A.12) directly: the same invariant in two forms. 1e-12 relative: their round-off (fast-math)
+    c = constants_of(baseline).array
+    pmin = baseline.p_min
+    rng = np.random.default_rng(7)
+    out = np.zeros((1, len(COLUMNS)))
+    for p_r, p_c in [(0.3 * pmin, 1.2e6), (2e6, 0.5 * pmin), (1e-6 * pmin, 0.9 * pmin)] + [
+            (rng.uniform(0.05e6, 8e6), rng.uniform(0.8e6, 1.5e6)) for _ in range(20)]:
+        x = rng.uniform(0.0, baseline.x_max)
+        record_row(out, 0, x, 0.1, 0.0, p_r, p_c, c)
+        assert out[0, COL.m_mix_kg] == pytest.approx(mass(x, p_r, p_c, c), rel=1e-12)
+    assert out[0, COL.V_gas_m3] > 0

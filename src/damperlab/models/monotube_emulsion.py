@@ -239,8 +239,12 @@ def mass(x: float, p_r: float, p_c: float, c: np.ndarray) -> float:
 @numba.njit(cache=True, error_model="numpy")
 def record(out: np.ndarray, row: int, x: float, v: float, a: float, p_r: float, p_c: float, c: np.ndarray) -> None:
     """One output row (columns 1..): pressures, forces, lifts, flows, Reynolds numbers (4.30), Cd, voids."""
-    q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c = flows(p_r, p_c, c)
-    v_r, v_c, v_gas = volumes(x, p_c, c)
+    (q_vc, q_bc, q_vr, q_br, y_c, y_r, rho_r, beta_r, rho_c, beta_c,
+     inv_s_c, _, _, _) = _flows(p_r, p_c, c)
+    # the volumes as rhs takes them: (p_gas0/p_c)^(1/kappa) = s_gas0 / s_c from the chamber state, no second power
+    v_r = c[PC.A_R] * x + c[PC.V_R_DEAD]
+    v_gas = c[C.V_GAS0] * c[C.S_GAS0] * inv_s_c                         # (4.20)
+    v_c = c[PC.V_0] - v_r - v_gas - c[PC.A_ROD] * x                        # (4.18)
     mu = c[PC.MU]
     pmin = c[PC.P_MIN]
     pr, pc = max(p_r, pmin), max(p_c, pmin)
@@ -250,7 +254,9 @@ def record(out: np.ndarray, row: int, x: float, v: float, a: float, p_r: float, 
     out[row, COL.Cd_b_r] = discharge_coefficient(q_br, pr - pc, rho_r, c, B_R)
     out[row, COL.V_void_r_m3] = v_r * (1.0 - void_factor(p_r, c))
     out[row, COL.V_void_c_m3] = v_c * (1.0 - void_factor(p_c, c))
-    out[row, COL.m_mix_kg] = mass(x, p_r, p_c, c)
+    # rho_r V_r + rho_c V_c, the densities of _flows (void factor included): :func:`mass` with the chamber
+    # state's form of (A.12), equal to its mixture_density to round-off (tests/test_model_emulsion...)
+    out[row, COL.m_mix_kg] = rho_r * v_r + rho_c * v_c
     out[row, COL.x_m] = x
     out[row, COL.v_mps] = v
     out[row, COL.a_mps2] = a

@@ -180,8 +180,10 @@ def discharge_coefficient(q: float, dp: float, rho: float, c: np.ndarray, i: int
     i : int
         Index in *c* where the block starts.
     """
+    if dp <= 0.0 or q <= 0.0:          # the closed direction of a recorded row: no area to look up
+        return 0.0
     a = throttle_area(dp, c, i)
-    if a <= 0.0 or dp <= 0.0 or q <= 0.0:
+    if a <= 0.0:
         return 0.0
     return q / (a * math.sqrt(2.0 * dp / rho))
 
