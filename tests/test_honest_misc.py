@@ -14,6 +14,7 @@ import pytest
 from damperlab.params import load_stack
 from damperlab.params.stackfile import list_bundled_stacks
 from damperlab.physics import shimstack, shimstack_contact
+from damperlab.physics.plate import annular_plate_deflection
 from damperlab.params.stack import Shim, Stack
 from damperlab.physics.shimstack import solve_stack
 from damperlab.report import demo
@@ -49,7 +50,8 @@ def _dense_K_as_before(stack, nodes=shimstack_contact.CONTACT_NODES):
     G = np.zeros((stack.k, m, m))
     for c, (q, rc) in enumerate(pts):
         for s in (pairs[q].lower, pairs[q].upper):
-            G[s, :, c] = inf.ring_at(s, min(rc, inf.r[s]), radii)
+            G[s, :, c] = annular_plate_deflection(np.minimum(radii, inf.r[s]), inf.b, inf.r[s], inf.D[s], inf.nu,
+                                                  ring_radius=min(rc, inf.r[s]))
     K = np.zeros((m, m))
     for s in range(stack.k):
         sa = np.where(lower == s, 1.0, 0.0) - np.where(upper == s, 1.0, 0.0)
@@ -67,9 +69,11 @@ def test_the_shim_by_shim_assembly_is_the_dense_one(name):
     K = shimstack_contact._assemble(stack, shimstack_contact.CONTACT_NODES).K
     K = K.toarray() if hasattr(K, "toarray") else K
     ref = _dense_K_as_before(stack)
-    # every entry is the sum of at most two shims' influences, evaluated by the same closed form (B.2) at the same
-    # radii: equal up to the order of that sum and the vectorised log's last bits, 8 eps of the largest entry
-    np.testing.assert_allclose(K, ref, rtol=0, atol=8 * EPS * np.max(np.abs(ref)))
+    # every entry is the sum of at most two shims' influences of the same closed form (B.2) at the same radii; the
+    # assembly solves the plate constants of all a shim's ring loads in one batched 6 x 6 solve
+    # (plate.ring_load_deflections), the reference one load at a time (annular_plate_deflection): equal up to
+    # LAPACK's pivoting on the two forms and the sum's order, measured at most 13 eps of the largest entry
+    np.testing.assert_allclose(K, ref, rtol=0, atol=32 * EPS * np.max(np.abs(ref)))
     assert np.count_nonzero(ref) == np.count_nonzero(K)
 
 

@@ -5,6 +5,10 @@ folder (so a block may use the files an earlier one wrote), with the virtual env
 ``python`` first on PATH. A bash block runs under ``set -euo pipefail``: every command in it must succeed (an
 example of a refusal says so with ``|| echo ...``). A block is left out only when the line above it is the
 marker ``<!-- readme-test: skip (REASON) -->``; the list of such blocks is kept short and checked below.
+
+The ``damperlab`` the blocks find first on PATH is the warm one of tests/_warm_cli.py: the same CLI, forked from
+one process that has imported it already (0.5-0.7 s of imports a command, 44 commands); a test below holds it to
+the console script's output and exit status, and ``DAMPERLAB_TEST_COLD_CLI=1`` runs the real console script.
 """
 from __future__ import annotations
 
@@ -16,6 +20,7 @@ import time
 from pathlib import Path
 
 import pytest
+from _warm_cli import warm_cli
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 SKIP = re.compile(r"<!--\s*readme-test:\s*skip\s*\((.+?)\)\s*-->")
@@ -71,16 +76,49 @@ def test_the_examples_and_their_skips():
         len(blocks) - len(skipped)
 
 
-@pytest.mark.parametrize("section", [head for head, _ in SECTIONS])
-def test_readme_examples_run_as_written(section, tmp_path):
-    # each ## section's blocks run in order in a folder of their own (a block may use what an earlier block of
-    # its section wrote; a section stands alone, as a reader may start at it): xdist spreads the sections
-    body = dict(SECTIONS)[section]
-    blocks = readme_blocks(body)
+def _readme_env() -> dict[str, str]:
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env.pop("DAMPERLAB_DEBUG", None)
     env["MPLBACKEND"] = "Agg"
+    return env
+
+
+@pytest.fixture(scope="module")
+def warm_bin():
+    """The folder of the warm ``damperlab`` (one server per worker process), or None for the console script."""
+    with warm_cli(_readme_env()) as bin_dir:
+        yield bin_dir
+
+
+@pytest.mark.parametrize("argv, stdin", [
+    (["--version"], ""),
+    (["params", "show", "tfx-baseline"], ""),
+    (["params", "show", "no-such-set"], ""),                       # a refusal: exit 2, one line on stderr
+    (["simulate", "--damper", "tfx-baseline", "--sine", "-1"], ""),  # refused by the command, after the imports
+    (["simulate", "--no-such-option"], ""),                        # argparse's usage error, exit 2
+    (["process", "-", "--out", "o.csv"], "t_s,x_m,F_N\n"),      # reads stdin (or refuses it) as the script does
+])
+def test_the_warm_damperlab_answers_as_the_console_script(warm_bin, argv, stdin, tmp_path):
+    if warm_bin is None:
+        pytest.skip("the README tests run the console script itself (DAMPERLAB_TEST_COLD_CLI=1 or no fd passing)")
+    env = _readme_env()
+    real = subprocess.run([str(Path(sys.executable).parent / "damperlab"), *argv], cwd=tmp_path, env=env,
+                          input=stdin, capture_output=True, text=True, timeout=120)
+    warm = subprocess.run([str(warm_bin / "damperlab"), *argv], cwd=tmp_path, env=env, input=stdin,
+                          capture_output=True, text=True, timeout=120)
+    assert (warm.returncode, warm.stdout, warm.stderr) == (real.returncode, real.stdout, real.stderr)
+
+
+@pytest.mark.parametrize("section", [head for head, _ in SECTIONS])
+def test_readme_examples_run_as_written(section, tmp_path, warm_bin):
+    # each ## section's blocks run in order in a folder of their own (a block may use what an earlier block of
+    # its section wrote; a section stands alone, as a reader may start at it): xdist spreads the sections
+    body = dict(SECTIONS)[section]
+    blocks = readme_blocks(body)
+    env = _readme_env()
+    if warm_bin is not None:
+        env["PATH"] = str(warm_bin) + os.pathsep + env["PATH"]
     times = []
     for b in blocks:
         if b["skip"]:

@@ -7,7 +7,7 @@ from scipy.integrate import quad
 
 from damperlab.params.stack import Shim, Stack
 
-from damperlab.physics.plate import annular_plate_deflection
+from damperlab.physics.plate import annular_plate_deflection, ring_load_deflections
 
 from damperlab.physics.shimstack import solve_stack, stack_stiffness
 
@@ -121,3 +121,21 @@ def test_narrow_annulus_tends_to_cantilever_strip():
     # first-order convergence: halving L halves the error (5 % allows the O((L/a)^2) remainder)
     assert errors[0] / errors[1] == pytest.approx(2.0, rel=0.05)
     assert errors[1] / errors[2] == pytest.approx(2.0, rel=0.05)
+
+
+def test_the_batched_ring_loads_are_the_single_load_solution():
+    # plate.ring_load_deflections solves the constants of many ring loads at once (the contact assembly's path):
+    # the same two-piece system as annular_plate_deflection one load at a time, so equal to LAPACK's round-off on
+    # differently pivoted systems: 1e-12 of the largest deflection (measured 3e-14), a ring at the rim included
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        b = rng.uniform(3e-3, 8e-3)
+        a = b + rng.uniform(1e-3, 10e-3)
+        D = E * rng.uniform(0.1e-3, 0.4e-3) ** 3 / (12 * (1 - NU * NU))
+        r0 = np.concatenate([rng.uniform(b * 1.001, a, 6), [a]])
+        x = np.concatenate([np.linspace(b, a, 21), r0])
+        W = ring_load_deflections(x, b, a, D, NU, r0)
+        assert W.shape == (x.size, r0.size)
+        for c in range(r0.size):
+            ref = annular_plate_deflection(x, b, a, D, NU, ring_radius=r0[c])
+            np.testing.assert_allclose(W[:, c], ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))

@@ -42,7 +42,7 @@ import numpy as np
 
 from ..caches import register
 from ..errors import DamperlabError
-from .plate import annular_plate_deflection
+from .plate import annular_plate_deflection, ring_load_deflections
 
 #: contact radii per shim pair (between the clamp and the pair's smaller radius); the drawn and solved
 #: non-penetration holds at these radii (and, by the plates' smoothness, to within a small fraction between)
@@ -132,8 +132,10 @@ class _Influence:
         self.D = stack.rigidities()
         self._plate = annular_plate_deflection
 
-    def ring_at(self, j: int, r0: float, x: np.ndarray) -> np.ndarray:
-        return self._plate(np.minimum(x, self.r[j]), self.b, self.r[j], self.D[j], self.nu, ring_radius=r0)
+    def rings_at(self, j: int, r0: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """Shim j's deflection at the radii x under a unit ring load at each radius of *r0* (Table 11.2 case 1L),
+        all solved at once: shape (len(x), len(r0))."""
+        return ring_load_deflections(np.minimum(x, self.r[j]), self.b, self.r[j], self.D[j], self.nu, r0)
 
     def press_at(self, x: np.ndarray) -> np.ndarray:
         return self._plate(np.minimum(x, self.r[0]), self.b, self.r[0], self.D[0], self.nu,
@@ -260,12 +262,9 @@ def _assemble(stack, nodes: int) -> _Assembly:
         on = np.flatnonzero((lower == s) | (upper == s))      # the points whose pair includes s
         sa = np.where(lower[on] == s, 1.0, -1.0)               # s's sign in the approach d = w_lower - w_upper
         x = np.concatenate([radii[on], rr[s]])
-        G = np.empty((on.size, on.size))                        # G[a, c]: s at point a per unit ring load at c
-        Hs = np.empty((SHAPE_POINTS, on.size))
-        for n, c in enumerate(on):
-            w = inf.ring_at(s, min(radii[c], inf.r[s]), x)
-            G[:, n] = w[:on.size]
-            Hs[:, n] = -sa[n] * w[on.size:]                     # the force pushes the lower shim down, the upper up
+        w = inf.rings_at(s, np.minimum(radii[on], inf.r[s]), x)  # column c: s's deflection under a unit ring at c
+        G = w[:on.size]                                          # G[a, c]: s at point a per unit ring load at c
+        Hs = -sa[None, :] * w[on.size:]                          # the force pushes the lower shim down, the upper up
         # approach d = d0 - K F: force c's sign on s is -sa[c], so K gains sa[a] sa[c] G[a, c]
         rows.append(np.repeat(on, on.size))
         cols.append(np.tile(on, on.size))
