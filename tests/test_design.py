@@ -8,10 +8,13 @@ import numpy as np
 import pytest
 
 import damperlab as dl
+from damperlab.analysis.characteristics import pick_peaks
 from damperlab.cli import main
 from damperlab.design import design, load_catalogue, stack_delta
-from damperlab.design.search import Problem, Target, stack_space
+from damperlab.design.search import CYCLES, Problem, Target, stack_space
 from damperlab.errors import DamperlabError
+from damperlab.excitation import Sine
+from damperlab.solve import simulate
 from damperlab.sweep.variants import variant_params
 
 V = np.array([0.15, 0.3, 0.15, 0.3])
@@ -27,6 +30,27 @@ def _target(params, cat=None) -> Target:
 def _csv(path, t: Target):
     path.write_text("v_mps,F_N,direction\n" + "".join(f"{float(v)!r},{float(f)!r},{d}\n" for v, f, d in zip(t.v, t.F, t.direction, strict=False)))
     return path
+
+
+@pytest.mark.parametrize("name, over", [pytest.param(n, o, id=n + "".join(f"-{k}={v}" for k, v in o.items()))
+                                        for n in dl.list_dampers()
+                                        for o in (({}, {"n_c": 0}, {"n_c": 40}) if n.startswith("tfx") else ({},))])
+def test_one_cycle_from_the_reversal_gives_the_steady_cycles_peaks(name, over):
+    # a candidate runs one cycle (search.CYCLES) from the static equilibrium at BDC; the same sine over two
+    # cycles, its peaks read off the second cycle by the same rule: within 1e-5 of the largest force (measured
+    # 1.7e-6 on tfx-modified at n_c = 0, 1e-8 and less elsewhere)
+    params = dl.load_damper(name, over) if over else dl.load_damper(name)
+    got = _target(params).F
+    amp = params.x_max / 2
+    ref = {}
+    for v in np.unique(V):
+        f = v / (2 * np.pi * amp)
+        res = simulate(params, Sine(float(f), amp, cycles=2.0), out_dt=max(1, round(1 / (f * 4000) / 1e-4)) * 1e-4)
+        last = res.t >= res.t[-1] - (1 - 1e-9) / f
+        (_, ref[v, "compression"]), (_, ref[v, "rebound"]) = pick_peaks(res.v[last], res.F[last])
+    want = np.array([ref[v, d] for v, d in zip(V, DIRS, strict=True)])
+    assert CYCLES == 1.0
+    assert np.max(np.abs(got - want)) <= 1e-5 * np.max(np.abs(want))
 
 
 def test_the_bundled_catalogue_has_at_least_20_sizes():

@@ -44,6 +44,12 @@ def keys_of(params: Any) -> dict[str, Any]:
 
 
 F_LIMIT = 10e3            # [N] the force limit of the dyno and the damper's rating
+#: sine cycles a candidate runs at each target speed. A run starts at BDC (a velocity reversal) in the static
+#: equilibrium that holds the charged mass, which is where every steady cycle passes at its reversals
+#: (damperlab.sweep.batch, fact 2): its first cycle is the steady one, its peaks equal those of the second cycle
+#: to 1.7e-6 of the force range on every bundled set at the needle's ends (tfx-modified; 1e-8 and less on the
+#: others; tests/test_design.py), so one cycle gives the PVP of two at half the cost
+CYCLES = 1.0
 TAPERS = 2                # taper layers below the valve shims (at least; more when the starting stack has more)
 TAPER_MAX = 3             # shims per taper layer (at least; more when a layer of the starting stack has more)
 
@@ -321,7 +327,7 @@ class Problem:
                 # linear range) would only repeat itself on the terminal; the lift and the 10 kN limit are
                 # constraints of the search (evaluate)
                 warnings.simplefilter("ignore", DamperlabWarning)
-                res = simulate(params, Sine(float(f), self.amplitude, cycles=2.0), out_dt=every * DEFAULT_DT)
+                res = simulate(params, Sine(float(f), self.amplitude, cycles=CYCLES), out_dt=every * DEFAULT_DT)
             last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
             (_, Fc), (_, Fr) = pick_peaks(res.v[last], res.F[last])
             at[(float(v), Direction.COMPRESSION)], at[(float(v), Direction.REBOUND)] = Fc, Fr
