@@ -2,12 +2,25 @@
 of the workbench's browser tests."""
 from __future__ import annotations
 
-import pytest
-from _gui import chromium, chromium_missing
+import os
 
-from damperlab.excitation import Sine
-from damperlab.params import load_damper
-from damperlab.solve import simulate
+from threadpoolctl import threadpool_limits
+
+# One BLAS thread per test process: the suite runs two xdist workers on two cores, and OpenBLAS's threads spin
+# while they wait for work, so two workers with two BLAS threads each fought over the cores: the stack design test
+# (dense contact solves) took 30 s in the suite and 2.5 s alone, and 5.5 s beside one busy process (2.5 s with one
+# BLAS thread). numpy is loaded before this file (by a plugin), so the limit is set on the loaded library; the
+# variables give the same to the processes the tests start. numba's threads (NUMBA_NUM_THREADS) are not touched.
+threadpool_limits(1, user_api="blas")
+for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import pytest  # noqa: E402
+from _gui import chromium, chromium_missing  # noqa: E402
+
+from damperlab.excitation import Sine  # noqa: E402
+from damperlab.params import load_damper  # noqa: E402
+from damperlab.solve import simulate  # noqa: E402
 
 
 @pytest.fixture(scope="session")
