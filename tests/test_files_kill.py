@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from _signals import interruptible
 from _badinput import sha
 
 import damperlab
@@ -30,7 +31,7 @@ _STARTED: list[subprocess.Popen] = []
 def _damperlab(argv, **kw):
     code = "import sys; from damperlab.cli import main; sys.exit(main(sys.argv[1:]))"
     p = subprocess.Popen([sys.executable, "-c", code, *map(str, argv)], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, **kw)
+                         stderr=subprocess.PIPE, text=True, preexec_fn=interruptible, **kw)
     _STARTED.append(p)
     return p
 

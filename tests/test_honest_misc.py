@@ -10,6 +10,7 @@ import time
 
 import numpy as np
 import pytest
+from _signals import interruptible
 
 from damperlab.params import load_stack
 from damperlab.params.stackfile import list_bundled_stacks
@@ -147,7 +148,7 @@ def test_a_1000_shim_stack_is_solved_with_sparse_algebra_not_a_dense_cube():
 def _started_demo(out):
     code = "import sys; from damperlab.cli import main; sys.exit(main(sys.argv[1:]))"
     return subprocess.Popen([sys.executable, "-c", code, "demo", "--quick", "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, preexec_fn=interruptible)
 
 
 @pytest.mark.slow
