@@ -117,15 +117,52 @@ def annular_plate_deflection(r: float | np.ndarray, b: float, a: float, D: float
     return w * scale
 
 
+def _ring_constants(beta: float, nu: float, r0: np.ndarray) -> np.ndarray:
+    """Constants (C1, C2, C3) of both pieces of the dimensionless plate under a unit ring load at each rho = r0:
+    the system of :func:`_plate_constants` with the load radius as a batch dimension, shape (len(r0), 2, 3).
+
+    Load outside rho: 1 inside the ring, 0 outside it; a ring at the rim is a second piece of zero length whose
+    continuity conditions repeat the first piece's free edge.
+    """
+    m = r0.size
+    Bb = _basis(np.array([beta]))[0]
+    Pb = _inner_particular(np.array([beta]))[0]
+    Br, Pr = _basis(r0), _inner_particular(r0)
+    B1 = _basis(np.array([1.0]))[0]
+    M = np.zeros((m, 6, 6))
+    rhs = np.zeros((m, 6))
+    M[:, 0, 0:3], rhs[:, 0] = Bb[0], -Pb[0]              # clamped edge: w = w' = 0
+    M[:, 1, 0:3], rhs[:, 1] = Bb[1], -Pb[1]
+    M[:, 2:5, 0:3] = Br                                  # continuity of w, w', w'' at the ring
+    M[:, 2:5, 3:6] = -Br
+    rhs[:, 2:5] = -Pr
+    M[:, 5, 3:6] = B1[2] + nu * B1[1]                   # free edge: M_r ~ w'' + nu w'/rho = 0 (no load outside)
+    return np.linalg.solve(M, rhs[..., None])[..., 0].reshape(m, 2, 3)
+
+
+_K_RING = -1.0 / (8.0 * math.pi)     # the inner piece's particular part under a unit ring load (A = 1, B = 0)
+
+
+def _basis(x: np.ndarray) -> np.ndarray:
+    """(len(x), 3 derivatives, 3 functions): w, w', w'' of [1, rho^2, ln rho]."""
+    one, zero = np.ones_like(x), np.zeros_like(x)
+    return np.stack([np.stack([one, x * x, np.log(x)], -1), np.stack([zero, 2.0 * x, 1.0 / x], -1),
+                     np.stack([zero, 2.0 * one, -1.0 / (x * x)], -1)], 1)
+
+
+def _inner_particular(x: np.ndarray) -> np.ndarray:
+    """(len(x), 3): w, w', w'' of the inner piece's particular part under a unit ring load (:func:`_particular`)."""
+    lx = np.log(x)
+    return np.stack([_K_RING * x * x * (lx - 1.0), _K_RING * x * (2.0 * lx - 1.0), _K_RING * (2.0 * lx + 1.0)], -1)
+
+
 def ring_load_deflections(r: np.ndarray, b: float, a: float, D: float, nu: float, ring_radii: np.ndarray) -> np.ndarray:
     """w(r) under each of several unit ring loads: column c is :func:`annular_plate_deflection` with ring_radius
     ring_radii[c], all solved at once.
 
-    The same solution (Young & Budynas case 1L) with the load radius as a batch dimension: every load gives the
-    two-piece system of :func:`_plate_constants` (load outside rho 1 inside the ring, 0 outside it; a ring at
-    the rim is a second piece of zero length, whose continuity conditions repeat the first piece's free edge),
+    The same solution (Young & Budynas case 1L) with the load radius as a batch dimension (:func:`_ring_constants`),
     so numpy solves the 6 x 6 systems of all loads in one call instead of building each in Python. A shim's
-    compliance matrix takes one call per shim instead of one per contact point (the contact solver's
+    compliance matrix takes one call per shim instead of one per contact point (the
     :mod:`~damperlab.physics.shimstack_contact` assembly: 20 times faster on a bundled stack, measured).
 
     Parameters
@@ -151,36 +188,58 @@ def ring_load_deflections(r: np.ndarray, b: float, a: float, D: float, nu: float
     beta = b / a
     rho = np.clip(np.asarray(r, dtype=float) / a, beta, 1.0)
     r0 = np.minimum(np.asarray(ring_radii, dtype=float) / a, 1.0)
-    m = r0.size
-    k = -1.0 / (8.0 * math.pi)                  # the particular part of the inner piece (A = 1, B = 0), _particular
-
-    def basis(x: np.ndarray) -> np.ndarray:    # (len(x), 3 derivatives, 3 functions) of [1, rho^2, ln rho]
-        one, zero = np.ones_like(x), np.zeros_like(x)
-        return np.stack([np.stack([one, x * x, np.log(x)], -1), np.stack([zero, 2.0 * x, 1.0 / x], -1),
-                         np.stack([zero, 2.0 * one, -1.0 / (x * x)], -1)], 1)
-
-    def particular(x: np.ndarray) -> np.ndarray:   # (len(x), 3): w, w', w'' of the inner piece's particular part
-        lx = np.log(x)
-        return np.stack([k * x * x * (lx - 1.0), k * x * (2.0 * lx - 1.0), k * (2.0 * lx + 1.0)], -1)
-
-    Bb = basis(np.array([beta]))[0]
-    Pb = particular(np.array([beta]))[0]
-    Br, Pr = basis(r0), particular(r0)
-    B1 = basis(np.array([1.0]))[0]
-    M = np.zeros((m, 6, 6))
-    rhs = np.zeros((m, 6))
-    M[:, 0, 0:3], rhs[:, 0] = Bb[0], -Pb[0]              # clamped edge: w = w' = 0
-    M[:, 1, 0:3], rhs[:, 1] = Bb[1], -Pb[1]
-    M[:, 2:5, 0:3] = Br                                  # continuity of w, w', w'' at the ring
-    M[:, 2:5, 3:6] = -Br
-    rhs[:, 2:5] = -Pr
-    M[:, 5, 3:6] = B1[2] + nu * B1[1]                   # free edge: M_r ~ w'' + nu w'/rho = 0 (no load outside)
-    C = np.linalg.solve(M, rhs[..., None])[..., 0].reshape(m, 2, 3)
+    C = _ring_constants(beta, nu, r0)
     outer = rho[:, None] >= r0[None, :]                  # the piece each radius lies in, per load
     Cp = np.where(outer[..., None], C[None, :, 1, :], C[None, :, 0, :])      # (len(r), m, 3)
     x = rho[:, None]
-    w = Cp[..., 0] + Cp[..., 1] * x * x + Cp[..., 2] * np.log(x) + np.where(outer, 0.0, k * x * x * (np.log(x) - 1.0))
+    w = Cp[..., 0] + Cp[..., 1] * x * x + Cp[..., 2] * np.log(x) + np.where(outer, 0.0, _K_RING * x * x * (np.log(x) - 1.0))
     return w * (a * a / D)
 
 
-__all__ = ["annular_plate_deflection", "ring_load_deflections"]
+def clamp_curvature(b: float, a: float, D: float, nu: float, *, ring_radii: np.ndarray | None = None,
+                    pressure_from: float | None = None) -> np.ndarray:
+    """Curvature d^2w/dr^2 at the clamp radius b under unit loads: a unit ring load at each of *ring_radii*
+    (Table 11.2 case 1L), or 1 Pa on pressure_from..a (case 2L, the bottom shim of (B.4)).
+
+    At the clamp w' = 0, so the radial bending moment per unit length is M_r = -D (w'' + nu w'/r) = -D w''(b)
+    and the bending stress at the shim's faces sigma_r = 6 M_r / t^2 (Young & Budynas, Section 11.2): the
+    largest stress of an annular shim clamped at its bore and free at its rim. From the same constants as the
+    deflections (:func:`annular_plate_deflection`, :func:`ring_load_deflections`), so the stress is that of the
+    deflected shape the stack model solves.
+
+    Parameters
+    ----------
+    b : float
+        Clamp (inner) radius [m].
+    a : float
+        Outer (free) radius [m].
+    D : float
+        Flexural rigidity E t^3 / (12 (1 - nu^2)) [N*m].
+    nu : float
+        Poisson's ratio (dimensionless).
+    ring_radii : numpy.ndarray, optional
+        Radii of unit ring loads (1 N in total each) in (b, a] [m].
+    pressure_from : float, optional
+        Inner radius of a uniform pressure of 1 Pa on r0..a [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        w''(b) [1/m per N] for each ring load, or a one-element array [1/m per Pa] for the pressure.
+    """
+    if (ring_radii is None) == (pressure_from is None):
+        raise ValueError("give exactly one of ring_radii and pressure_from")
+    beta = b / a
+    if ring_radii is not None:
+        r0 = np.minimum(np.atleast_1d(np.asarray(ring_radii, dtype=float)) / a, 1.0)
+        C0 = _ring_constants(beta, nu, r0)[:, 0, :]
+        w2 = 2.0 * C0[:, 1] - C0[:, 2] / (beta * beta) + _K_RING * (2.0 * math.log(beta) + 1.0)
+        return w2 / D                                   # w = (a^2/D) w_hat(r/a): w'' = w_hat'' / D
+    assert pressure_from is not None
+    r0p = pressure_from / a
+    loads = [(math.pi * (1.0 - r0p * r0p), 0.0), (math.pi, -math.pi)]
+    C = _plate_constants(beta, nu, [beta, r0p, 1.0], loads)
+    w2 = 2.0 * C[0, 1] - C[0, 2] / (beta * beta) + _particular(np.array([beta]), *loads[0])[2, 0]
+    return np.array([w2 * a * a / D])                  # w = (a^4/D) w_hat(r/a): w'' = a^2 w_hat'' / D
+
+__all__ = ["annular_plate_deflection", "ring_load_deflections", "clamp_curvature"]

@@ -41,7 +41,7 @@ from ..params.stack import Stack, direction_name, params_stack, register_stiffne
 from ..plotting.shimstack import plot_stack
 from ..results import Result
 from .geometry import port_area as ports_area
-from .plate import annular_plate_deflection
+from .plate import annular_plate_deflection, clamp_curvature
 from .shimstack_contact import solve_contact
 
 # --------------------------------------------------------------------------------------------------
@@ -81,6 +81,9 @@ class StackSolution(Result):
         Largest amount by which shim j bends up into shim j+1 inside their contact radius [m].
     warnings : tuple of str
         Warnings of the solution.
+    clamp_stresses : numpy.ndarray
+        Radial bending stress of each shim at its faces at the clamp radius, sigma_r = 6 M_r / t^2 with
+        M_r = -D w''(b) [Pa] (:func:`clamp_stresses`; compressive on the face the shim bends towards).
     """
     stack: Stack
     dp: float
@@ -91,6 +94,12 @@ class StackSolution(Result):
     shapes: tuple[tuple[np.ndarray, np.ndarray], ...]
     overlaps: np.ndarray
     warnings: tuple[str, ...] = ()
+    clamp_stresses: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def clamp_stress_max(self) -> float:
+        """The largest bending stress magnitude of any shim of the stack, at its clamp [Pa]."""
+        return float(np.max(np.abs(self.clamp_stresses), initial=0.0))
 
     @property
     def tip_deflection(self) -> float:
@@ -140,6 +149,8 @@ class StackSolution(Result):
         for j, s in enumerate(st.shims):
             row: dict[str, Any] = {"file_index": j + 1, "thesis_index": k - j, "radius_m": s.radius,
                                    "thickness_m": s.thickness, "tip_deflection_m": float(self.tip_deflections[j])}
+            if self.clamp_stresses.size:
+                row["clamp_stress_Pa"] = float(self.clamp_stresses[j])
             if j > 0:         # the shim on the piston has no shim below it: the pressure acts on it instead
                 row.update(contact_force_below_N=float(self.contact_forces[j - 1]),
                            contact_radius_below_m=float(self.contact_radii[j - 1]))
@@ -154,6 +165,7 @@ class StackSolution(Result):
             "pressure_force_N": self.pressure_force,
             "lift_over_thickness": self.lift_ratio(),
             "max_interpenetration_m": float(self.overlaps.max()) if self.overlaps.size else 0.0,
+            "clamp_stress_max_Pa": self.clamp_stress_max,
             "shims": shims, "warnings": list(self.warnings),
             "order": "file order: index 1 lies on the piston (thesis shim k)",
         }
@@ -174,6 +186,44 @@ class StackSolution(Result):
             Title of the figure.
         """
         return plot_stack(self, fig, title=title)
+
+
+def clamp_stresses(stack: Stack, dp: float, loads: list[tuple[int, float, float]]) -> np.ndarray:
+    """Bending stress of each shim at its clamp radius: sigma_j = 6 M_r / t_j^2, M_r = -D_j w_j''(b).
+
+    w_j''(b) is the superposition of the loads on shim j (Appendix B, (B.2)-(B.5)): dp on the seat annulus of the
+    bottom shim and the contact ring forces, each times the curvature its unit load gives at the clamp
+    (:func:`damperlab.physics.plate.clamp_curvature`). The clamp is where an annular shim clamped at its bore and
+    free at its rim is stressed most (Young & Budynas, Section 11.2).
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    dp : float
+        Pressure difference on the bottom shim [Pa].
+    loads : list of (int, float, float)
+        The contact loads: (shim index in file order, ring radius [m], force [N], + in the lift direction).
+
+    Returns
+    -------
+    numpy.ndarray
+        sigma_r at the clamp per shim [Pa], file order.
+    """
+    b, nu = stack.clamp_radius, stack.nu
+    D = stack.rigidities()
+    r = np.array([s.radius for s in stack.shims])
+    t = np.array([s.thickness for s in stack.shims])
+    w2 = np.zeros(stack.k)
+    w2[0] = dp * float(clamp_curvature(b, r[0], D[0], nu, pressure_from=stack.seat_radius)[0])
+    by_shim: dict[int, list[tuple[float, float]]] = {}
+    for j, r0, f in loads:
+        by_shim.setdefault(j, []).append((min(r0, r[j]), f))
+    for j, lj in by_shim.items():
+        radii = np.array([x for x, _ in lj])
+        forces = np.array([f for _, f in lj])
+        w2[j] += float(clamp_curvature(b, r[j], D[j], nu, ring_radii=radii) @ forces)
+    return -6.0 * D * w2 / (t * t)
 
 
 def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
@@ -263,9 +313,10 @@ def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
         found.append((ShimLiftWarning, f"stack {stack.label}: the bottom-shim lift {abs(y[0]) * 1e3:.3g} mm exceeds its thickness "
                         f"{t_k * 1e3:.3g} mm ({shim_name(0, k)}) by {abs(y[0]) / t_k:.2f}x: the linear plate theory "
                         f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)"))
+    loads = [(j, r0, sign * R[rc]) for j in range(k) for rc, r0, sign in loads_of(j)]
     return StackSolution(stack=stack, dp=float(dp), tip_deflections=y, contact_forces=R, contact_radii=c,
                          contact_deflections=z, shapes=tuple(shapes), overlaps=overlaps,
-                         warnings=warn_all(found, stacklevel=2))
+                         warnings=warn_all(found, stacklevel=2), clamp_stresses=clamp_stresses(stack, dp, loads))
 
 
 def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
@@ -303,9 +354,12 @@ def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
         found.append((ShimLiftWarning, f"stack {stack.label}: the bottom-shim lift {abs(y0) * 1e3:.3g} mm exceeds its thickness "
                         f"{t_k * 1e3:.3g} mm ({shim_name(0, k)}) by {abs(y0) / t_k:.2f}x: the linear plate theory "
                         f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)"))
+    # a contact force pushes its lower shim down and its upper shim up (physics.shimstack_contact)
+    loads = [ld for lo, up, rad, f in cs.contacts for ld in ((lo, rad, -f), (up, rad, f))]
     return StackSolution(stack=stack, dp=float(dp), tip_deflections=np.asarray(cs.tip_deflections),
                          contact_forces=R, contact_radii=c, contact_deflections=z, shapes=tuple(shapes),
-                         overlaps=overlaps, warnings=warn_all(found, stacklevel=3))   # at solve_stack's caller
+                         overlaps=overlaps, warnings=warn_all(found, stacklevel=3),   # at solve_stack's caller
+                         clamp_stresses=clamp_stresses(stack, dp, loads))
 
 
 def stack_stiffness(stack: Stack, port_area: float) -> float:
