@@ -10,6 +10,8 @@ spellings; a function typed with one of these accepts the member or its string a
 - :class:`Solver`: the integrators of :func:`damperlab.simulate` (Section 5.1 RK4; Section 7.2 Rosenbrock).
 - :class:`LossModel`: the piston-valve flow law of a set (``loss_model``): the thesis' fitted correlations
   (3.22)-(3.26), or the orifice-gap law.
+- :class:`ExportFormat`: what ``damperlab export`` writes of a set: a TeimOrbit damper property file, an FMI 2.0
+  co-simulation FMU or a MATLAB file.
 
 This is a root utility: it imports nothing of damperlab but :mod:`damperlab.errors`.
 """
@@ -48,6 +50,14 @@ class LossModel(enum.StrEnum):
     """Piston-valve flow law of a damper set (its ``loss_model`` key)."""
     THESIS_CORRELATIONS = "thesis-correlations"
     ORIFICE_GAP = "orifice-gap"
+
+
+class ExportFormat(enum.StrEnum):
+    """What ``damperlab export`` writes: ``dpr`` (TeimOrbit damper curve), ``fmu`` (FMI 2.0 co-simulation) or
+    ``mat`` (the damper curve as MATLAB variables); each is also the file's extension."""
+    DPR = "dpr"
+    FMU = "fmu"
+    MAT = "mat"
 
 
 E = TypeVar("E", bound=enum.StrEnum)

@@ -27,7 +27,7 @@ import numpy as np
 from ..conventions import Convention
 from ..errors import DamperlabError, MeasurementWarning, warn
 from ..excitation import Sine
-from ..measurements.conventions import force_sign
+from ..measurements.conventions import force_sign, static_gas_force
 from ..measurements.processing import process_measurement
 from ..measurements.tables import Column, convention_keys, read_table, write_table
 from ..outputs import TABLE_SUFFIXES, check_format, check_sidecar, write_columns, write_sidecar
@@ -307,7 +307,7 @@ def pvp_from_cycles(cycles: Sequence[tuple[np.ndarray, np.ndarray]], *, freqs: S
 
 
 def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: float | None = None,
-                   *, cycles: int = 2, dt: float | None = None) -> PVP:
+                   *, cycles: int = 2, dt: float | None = None, gas_compensate: bool = False) -> PVP:
     """PVP of simulated sines at *amplitude* (default full stroke, x_max / 2), picked in the last cycle.
 
     The run starts at rest at BDC; the first cycle carries the start-up
@@ -325,6 +325,9 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
         Cycles simulated per frequency; the points are picked in the last.
     dt : float, optional
         Step of the model [s] (None: the model's default step).
+    gas_compensate : bool
+        Subtract each run's static gas force (:func:`damperlab.measurements.conventions.static_gas_force` of its
+        last cycle), as ``damperlab pvp --gas-compensate`` does for measured runs.
     """
     amp = default_amplitude(params, amplitude)
     if len(freqs) == 0:          # any sequence, a numpy array included
@@ -343,10 +346,12 @@ def pvp_from_model(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: flo
         res = simulate(params, Sine(float(f), amp, cycles=float(cycles)), dt=step, out_dt=every * step)
         warnings += [f"{f:g} Hz: {w}" for w in res.warnings]
         last = res.t >= res.t[-1] - 1.0 / f * (1.0 - 1e-9)
-        out.append((res.v[last], res.F[last]))
+        gas = static_gas_force(res.x[last], res.F[last]) if gas_compensate else 0.0
+        out.append((res.v[last], res.F[last] - gas))
     pvp = pvp_from_cycles(out, freqs=list(freqs), amplitude=amp,
                           label=f"PVP of {params.name}" + (f" ({settings_text(params)})" if len(freqs) else "")
-                          + f", simulated, amplitude {amp * 1e3:.3g} mm")
+                          + f", simulated, amplitude {amp * 1e3:.3g} mm"
+                          + (", static gas force subtracted" if gas_compensate else ""))
     return dataclasses.replace(pvp, warnings=tuple(warnings))
 
 

@@ -42,6 +42,7 @@ COMMAND_MODULES = [
     "identify_cmd",
     "gui_cmd",
     "qa_cmd",
+    "export_cmd",
 ]
 
 #: command -> (its module, its one-line help): `damperlab --help` lists the commands from this table and imports
@@ -71,6 +72,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "gui": ("gui_cmd", "the workbench in a browser: the rig GUI of Fig. 3.4 and the engineer's pages"),
     "qa": ("qa_cmd", "production testing: judge parts against a spec's tolerance bands (PDF report); "
                      "`qa spec-from SET` writes a spec"),
+    "export": ("export_cmd", "write a damper set as a TeimOrbit .dpr curve, an FMI 2.0 FMU or a .mat curve"),
 }
 
 

@@ -30,7 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--speed", required=True, metavar="SPEED",
                    help="riding speed, e.g. 50 (km/h), '50 km/h' or '14 m/s'; 1.8 to 360 km/h")
     p.add_argument("--damper", required=True, metavar="MODEL:ARG",
-                   help="linear:NS_PER_M (e.g. linear:4340), lut:DAMPER or physical:DAMPER (e.g. physical:tfx-baseline)")
+                   help="linear:NS_PER_M (e.g. linear:4340), lut:DAMPER, dpr:FILE.dpr (a TeimOrbit damper property file) or "
+                        "physical:DAMPER (e.g. physical:tfx-baseline)")
     p.add_argument("--seed", default="0", metavar="INT", help="random-road seed (default 0); the same seed gives the same road")
     p.add_argument("--length", metavar="LENGTH",
                    help="road length, e.g. 500 (m) or '2 km' (default 1000 m for random roads; bump: 1 s lead-in + "

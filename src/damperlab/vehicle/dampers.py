@@ -37,6 +37,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..analysis.characteristics import LookupTable, lut_from_model
+from ..analysis.dpr import read_dpr
 from ..errors import DamperlabError
 from ..models import model_of
 from ..outputs import note_input
@@ -363,18 +364,32 @@ def _lut(arg: str, overrides: Mapping[str, Any]) -> LookupDamper:
     return LookupDamper.from_damper(params, applied)
 
 
+def _dpr(arg: str, overrides: Mapping[str, Any]) -> LookupDamper:
+    """A TeimOrbit damper property file (``damperlab export SET --format dpr``) as a look-up damper of the BMW's
+    stroke (Section 4.1; a .dpr carries no stroke)."""
+    if overrides:
+        raise DamperlabError(f"--set {', '.join(overrides)}: a damper property file has no parameters to set")
+    path = Path(arg)
+    if not path.is_file():
+        raise DamperlabError(f"--damper dpr:{path}: no such file (a TeimOrbit damper property file, as "
+                             "`damperlab export SET --format dpr` writes)")
+    note_input(path)
+    return LookupDamper(read_dpr(path))
+
+
 def _physical(arg: str, overrides: Mapping[str, Any]) -> PhysicalDamper:
     params, applied = load_ride_damper(arg, overrides)
     return PhysicalDamper(params, applied)
 
 
 DAMPER_MODELS: dict[str, Callable[[str, Mapping[str, Any]], LinearDamper | LookupDamper | PhysicalDamper]] = {
-    "linear": _linear, "lut": _lut, "physical": _physical}
+    "linear": _linear, "lut": _lut, "dpr": _dpr, "physical": _physical}
 
 
 def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None) -> Damper:
     """``"linear:4340"``, ``"linear:4.34 kNs/m"``, ``"lut:tfx-baseline"``, ``"lut:FILE.csv"`` (a table that
-    ``damperlab pvp --lut`` wrote) or ``"physical:tfx-baseline"``.
+    ``damperlab pvp --lut`` wrote), ``"dpr:FILE.dpr"`` (a TeimOrbit damper property file) or
+    ``"physical:tfx-baseline"``.
 
     *overrides* (``--set``) are damper-parameter overrides for ``lut`` and ``physical``, applied
     on top of the set's own settings (its ``[settings]``).
@@ -382,7 +397,8 @@ def damper_from_spec(spec: str, overrides: Mapping[str, Any] | None = None) -> D
     Parameters
     ----------
     spec : str
-        ``MODEL:ARG``: ``linear:D_S`` (N*s/m, or with a unit), ``lut:SET`` / ``lut:FILE.csv`` or ``physical:SET``.
+        ``MODEL:ARG``: ``linear:D_S`` (N*s/m, or with a unit), ``lut:SET`` / ``lut:FILE.csv``, ``dpr:FILE`` or
+        ``physical:SET``.
     overrides : mapping, optional
         Damper-parameter overrides for ``lut`` and ``physical`` (numbers SI, strings with units).
     """
