@@ -22,8 +22,6 @@ import shutil
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import DamperlabError
 from ..models import model_of
 from ..outputs import write_bytes
