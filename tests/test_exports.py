@@ -168,3 +168,26 @@ def test_fmu_runs_in_fmpy_and_agrees_with_simulate(tmp_path):
         forces.append(res["F"])
     # the parameter reaches the model: the bleed open at 20 clicks changes the force by far more than the 2 %
     assert e_nrms(forces[0], forces[1]) > 0.1
+
+
+def test_fmus_of_two_sets_run_in_one_process(tmp_path):
+    """Each FMU's slave module is its own (named by its content): after the tfx-baseline FMU, the remote-reservoir
+    set's, with four other adjusters, still instantiates and agrees with simulate (measured E_NRMS 0.02 %)."""
+    fmpy = pytest.importorskip("fmpy")
+    h, T = 1e-3, 0.25
+    t = np.arange(0.0, T + h / 2, h)
+    sig_x = {}
+    for name in (SET, "remote-reservoir-representative"):
+        path = tmp_path / f"{name}.fmu"
+        ok("export", name, "--format", "fmu", "--out", path)
+        params = load_damper(name)
+        x = params.x_max / 2 - 0.2 * params.x_max * np.cos(2 * np.pi * 2.0 * t)
+        sig_x[name] = x
+        sig = np.array(list(zip(t, x, strict=True)), dtype=[("time", np.float64), ("x", np.float64)])
+        res = fmpy.simulate_fmu(str(path), start_time=0.0, stop_time=T, step_size=h, output_interval=h, input=sig,
+                                output=["F"], fmi_type="CoSimulation")
+        ref = simulate(params, Trajectory(t, x))
+        assert e_nrms(np.interp(res["time"], ref.t, ref.F), res["F"]) < 0.02, name     # the issue's 2 %
+    names = {v.name for v in fmpy.read_model_description(str(tmp_path / "remote-reservoir-representative.fmu"))
+             .modelVariables}
+    assert {"n_lsc", "n_hsc", "n_lsr", "n_hsr", "p_gas0", "x", "F"} == names

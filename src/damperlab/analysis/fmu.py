@@ -17,6 +17,7 @@ loads) with damperlab, numba and pythonfmu installed. It was tried with fmpy onl
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import shutil
 import tempfile
@@ -254,11 +255,13 @@ def build_fmu(params, path: str | Path) -> Path:
         res = work / "resources"
         files = export_set(params, res, name=Path(SET_FILE).stem,
                            description=f"{params.name}, exported by damperlab for an FMU")
-        script = work / f"{SLAVE_CLASS.lower()}.py"
-        script.write_text(_SLAVE.format(name=SLAVE_CLASS, adjusters=adjusters(params), p_gas0=float(params.p_gas0),
-                                        set_file=SET_FILE,
-                                        description=f"damperlab model of {params.name}: x [m] in, F [N] out"),
-                          encoding="utf-8")
+        source = _SLAVE.format(name=SLAVE_CLASS, adjusters=adjusters(params), p_gas0=float(params.p_gas0),
+                               set_file=SET_FILE, description=f"damperlab model of {params.name}: x [m] in, F [N] out")
+        # the slave's module is named after its content: the importing Python caches a module by name, and two
+        # damperlab FMUs of other sets in one process (a front and a rear damper) must not share one
+        digest = hashlib.sha1((source + "".join(f.read_text(encoding="utf-8") for f in files)).encode()).hexdigest()
+        script = work / f"damperlab_fmu_{digest[:12]}.py"
+        script.write_text(source, encoding="utf-8")
         out = work / "out"
         out.mkdir()
         project = [str(f.parent if f.parent != res else f) for f in files]
