@@ -48,6 +48,7 @@ def test_dpr_is_a_teimorbit_damper_file(dpr_file):
     # the sine's peak velocity as the model samples it (about 4000 samples a cycle): within 0.1 %
     assert rows[0, 0] == pytest.approx(-v_max, rel=1e-3) and rows[-1, 0] == pytest.approx(v_max, rel=1e-3)
     assert rows[0, 1] < 0 < rows[-1, 1]       # rebound (extension, v > 0 in the file) pulls: force positive
+    assert [0.0, 0.0] in rows.tolist()        # the origin, as the Adams database's curves hold it
 
 
 def test_dpr_round_trips_through_ride_and_agrees_with_the_pvp(dpr_file):
@@ -68,8 +69,10 @@ def test_dpr_round_trips_through_ride_and_agrees_with_the_pvp(dpr_file):
     for spec in (f"dpr:{dpr_file}", f"lut:{SET}"):
         out = ok("ride", "--road", "B", "--speed", "50", "--damper", spec, "--length", "100")
         rides[spec] = float(next(ln.split()[-2] for ln in out.splitlines() if "equivalent linear damping" in ln))
-    # the ride takes the damper's force at rest off either table, so the gas force does not matter: measured 0.09 %
-    assert rides[f"dpr:{dpr_file}"] == pytest.approx(rides[f"lut:{SET}"], rel=0.01)
+    # the ride takes the damper's force at rest off either table, so the gas force does not matter; the .dpr holds
+    # the origin between the slowest points (+-24.5 mm/s), where most of the B road's damper speeds lie, the set's
+    # table does not: measured 0.7 %, within the 3 %
+    assert rides[f"dpr:{dpr_file}"] == pytest.approx(rides[f"lut:{SET}"], rel=0.03)
 
 
 def _dpr(tmp_path, rows, units="LENGTH = 'mm'\nFORCE = 'kilonewton'\nTIME = 'second'", file_type="dpr"):

@@ -25,10 +25,14 @@ layout written here follows the sample damper file of Altair's MotionView AutoDa
 Sign convention of the file (the multibody codes' one): **velocity positive in extension (rebound), force
 positive in extension**, so that the curve rises through the origin: a damper opposes its motion with a force of
 the velocity's sign along the line that joins its eyes. damperlab's own convention (thesis (4.5)) has v > 0 in
-compression and F < 0 in compression; the file therefore holds (v_file, F_file) = (-v, F). (The sample above
-gives the layout, not the sign; the sign is the Adams Car convention of a curve through the first and third
-quadrants with rebound at positive velocity. It could not be checked against a full Adams shared-database file
-here: check one curve in the importing tool.)
+compression and F < 0 in compression; the file therefore holds (v_file, F_file) = (-v, F). The evidence: the
+damper curves of the Adams Car mini-baja database as tabulated in the public repository rcyaon/suspension-board
+(``data/adams-mini-baja/mini_baja_curves.csv``: ``dampers.tbl/baja_rear_damper.dpr`` runs from -171.5 lbf at
+-200 in/s through (0, 0) to +279.0 lbf at +200 in/s, the larger force on the positive side, where a damper's
+rebound damping lies; ``mdi_shk_0001.dpr`` from -11401 N at -2725 mm/s to +11301 N), read there as "the damper
+curve is + in extension". Those curves hold the origin; the file written here holds it too (the force at rest is
+the gas force, which the curve leaves out). Adams' own files name the first block ``[MDI_HEADER]``; the reader
+takes either.
 
 The curve is the set's gas-compensated steady characteristic over +-v_max: the PVP (Section 2.2.2) of full-stroke
 sines at the look-up-table frequencies of Section 6.2.2 (0.1 to 2.5 Hz), each run's static gas force subtracted
@@ -68,7 +72,8 @@ def steady_curve(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: float
     """The set's gas-compensated steady curve (damperlab's convention: v > 0 and F < 0 in compression).
 
     The PVP of simulated full-stroke sines (:func:`pvp_from_model` with ``gas_compensate=True``) as a look-up
-    table over +-v_max, v_max the fastest run's peak velocity.
+    table over +-v_max, v_max the fastest run's peak velocity, and the origin (0, 0) between the two branches
+    when the rebound force is positive and the compression force negative there.
 
     Parameters
     ----------
@@ -81,7 +86,12 @@ def steady_curve(params, freqs: Sequence[float] = LUT_FREQS_HZ, amplitude: float
     """
     pvp = pvp_from_model(params, freqs, amplitude, gas_compensate=True)
     lut = pvp.lookup_table()
-    return LookupTable(lut.v, lut.F, label=pvp.label)
+    v, F = lut.v, lut.F
+    reb = v < 0
+    if reb.any() and (~reb).any() and F[reb][-1] > 0.0 > F[~reb][0]:
+        k = int(reb.sum())            # the origin: no force at rest once the gas force is taken off
+        v, F = np.insert(v, k, 0.0), np.insert(F, k, 0.0)
+    return LookupTable(v, F, label=pvp.label)
 
 
 def dpr_text(table: LookupTable, *, title: str = "") -> str:
