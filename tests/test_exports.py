@@ -3,6 +3,7 @@ simulate, process and pvp with the columns and values of their CSV."""
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
 import pandas as pd
@@ -150,6 +151,7 @@ def test_fmu_runs_in_fmpy_and_agrees_with_simulate(tmp_path):
     E_NRMS (5.7) against `simulate` on the same motion at most 2 % (the issue's bound; measured 0.03 % at the
     set's settings and at n_c = 20 given as an FMU parameter)."""
     fmpy = pytest.importorskip("fmpy")
+    pytest.importorskip("pythonfmu")
     path = tmp_path / "tfx.fmu"
     ok("export", SET, "--format", "fmu", "--out", path)
     md = fmpy.read_model_description(str(path))
@@ -177,6 +179,7 @@ def test_fmus_of_two_sets_run_in_one_process(tmp_path):
     """Each FMU's slave module is its own (named by its content): after the tfx-baseline FMU, the remote-reservoir
     set's, with four other adjusters, still instantiates and agrees with simulate (measured E_NRMS 0.02 %)."""
     fmpy = pytest.importorskip("fmpy")
+    pytest.importorskip("pythonfmu")
     h, T = 1e-3, 0.25
     t = np.arange(0.0, T + h / 2, h)
     sig_x = {}
@@ -194,3 +197,10 @@ def test_fmus_of_two_sets_run_in_one_process(tmp_path):
     names = {v.name for v in fmpy.read_model_description(str(tmp_path / "remote-reservoir-representative.fmu"))
              .modelVariables}
     assert {"n_lsc", "n_hsc", "n_lsr", "n_hsr", "p_gas0", "x", "F"} == names
+
+
+def test_fmu_without_pythonfmu_says_what_to_install(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pythonfmu", None)       # as if it were not installed
+    code, _, err = cli("export", SET, "--format", "fmu", "--out", tmp_path / "x.fmu")
+    assert_refused(code, err, "pythonfmu", "pip install")
+    assert not (tmp_path / "x.fmu").exists()
