@@ -138,7 +138,9 @@ class ModelStepper:
             self._check_x(x)
             if t > self.history[-1][0] + 1e-12:
                 self.history = [*self.history[-2:], (float(t), float(x))]
-                self._refit()
+            else:                               # the input set again at the same instant: the latest holds
+                self.history[-1] = (self.history[-1][0], float(x))
+            self._refit()
         n = max(1, int(math.ceil(h / self.dt - 1e-9)))
         dt = h / n
         y = self.y
