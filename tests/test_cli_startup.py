@@ -8,6 +8,7 @@ as text, because the modules that hold them load scipy or numba, are tied to tho
 from __future__ import annotations
 
 import json
+import re
 import os
 import subprocess
 import sys
@@ -64,6 +65,14 @@ def test_params_commands_on_a_set_load_neither_numba_nor_scipy(argv):
     seen = _probe(argv)
     assert seen["code"] == 0 and seen["printed"] > 0
     assert seen["heavy"] == [], f"damperlab {' '.join(argv)} imported {seen['heavy']}"
+
+
+def test_params_export_with_a_setting_in_a_fresh_process(tmp_path):
+    # the set's k_s is read when the set is written: export --set once said the plate mechanics were not loaded
+    seen = _probe(["params", "export", "tfx-baseline", str(tmp_path / "mine"), "--set", "n_c=12"])
+    assert seen["code"] == 0 and seen["printed"] > 0 and seen["heavy"] == []
+    text = (tmp_path / "mine" / "tfx-baseline.toml").read_text(encoding="utf-8")
+    assert re.search(r"^n_c\s*=\s*\{ value = 12,", text.split("[settings]")[1], flags=re.MULTILINE), text
 
 
 def test_params_show_derived_adds_the_models_values(capsys):

@@ -5,6 +5,10 @@ import argparse
 import sys
 
 from ..params import damper_type, describe_units, find_set, list_dampers, load_damper, parse_set_option
+
+# the stacks' k_s (B.6) comes from the plate mechanics, which import neither numba nor scipy: loaded with the
+# module, so every params subcommand reads a set's k_s (export --set once said they were not loaded)
+from ..physics import shimstack  # noqa: F401  (registers the k_s solver with the loader)
 from .common import emit_json, settings_used, table
 
 
@@ -60,10 +64,7 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def _resolved(name: str, sets: list[str], derived: bool):
-    # the stacks' k_s (B.6) comes from the plate mechanics, which import neither numba nor scipy; the model's
-    # derived values need the model (numba), loaded only when asked for
-    import damperlab.physics.shimstack  # noqa: F401  (registers the k_s solver with the loader)
-
+    # the model's derived values need the model (numba), loaded only when asked for
     params = load_damper(name, parse_set_option(sets))
     if not derived:
         return params, {k: v for k, v in params.to_dict().items() if v is not None}
