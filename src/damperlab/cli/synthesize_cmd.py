@@ -6,12 +6,15 @@ from pathlib import Path
 
 from ..conventions import Convention
 from ..errors import DamperlabError
+from ..outputs import TABLE_SUFFIXES
 from ..params.damper import default_amplitude
 from ..units import parse_quantity
 from .common import add_damper_args, add_excitation_args, damper_from_args, emit_json, parse_number, parse_seed
 
 #: most samples one synthetic record may hold (a 600 MB CSV; memory about 1 GB while it is made)
 MAX_SAMPLES = 10_000_000
+#: the data loggers' formats synthesize writes besides the tables (damperlab.measurements.read_loggers)
+LOGGER_FORMATS = {".tdms": "tdms", ".mf4": "mdf"}
 #: most cycles of one synthetic record
 MAX_CYCLES = 10_000
 
@@ -31,16 +34,21 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--position-noise", default=None, metavar="M", help="LVDT white noise RMS (default 2e-05 m)")
     p.add_argument("--disturbance", metavar="N", help="add a 5 Hz force disturbance of this amplitude (Fig. 5.2)")
     p.add_argument("--seed", default="0", metavar="INT", help="noise seed (default 0)")
-    p.add_argument("--out", required=True, metavar="RUN.csv", help="measurement file to write")
+    p.add_argument("--out", required=True, metavar="RUN.csv",
+                   help="measurement file to write: .csv, .xlsx, .mat, .parquet (t_s, x_m, F_N and a JSON sidecar) or "
+                        "a data logger's .tdms (LabVIEW waveforms) or .mf4 (ASAM MDF4): group Dyno, channels "
+                        "Displacement [mm] and Force [N], the metadata as file properties")
     p.add_argument("--convention", choices=[c.value for c in Convention], default=Convention.THESIS.value,
                    help="sign of the force written: thesis (compression negative, (4.5); default) or dyno (compression "
                         "positive; the file says so in a 'force_positive: compression' line, which damperlab reads)")
-    p.set_defaults(func=run)
+    # besides the tables, the files of data loggers (read back by every command that reads a run, issue 25)
+    p.set_defaults(func=run, output_formats={"out": {**TABLE_SUFFIXES, **LOGGER_FORMATS}})
 
 
 def run(args: argparse.Namespace) -> int:
     from ..excitation import Sine
     from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
+    from ..measurements.read_loggers import write_logger_copy
     from ..measurements.synthetic import synthesize
 
     params = damper_from_args(args)
@@ -69,7 +77,10 @@ def run(args: argparse.Namespace) -> int:
                    disturbance=dist, seed=seed)
     if args.convention == "dyno":
         m = m.replace(F=-m.F, metadata={**m.metadata, "force_positive": "compression"})
-    m.to_csv(args.out)
+    if Path(args.out).suffix.lower() in LOGGER_FORMATS:     # a data logger's file (issue 25)
+        write_logger_copy(m, args.out)
+    else:
+        m.to_csv(args.out)
     emit_json({"output": str(Path(args.out)), "samples": int(m.t.size), "sample_rate_hz": m.sample_rate,
                "duration_s": m.duration, **{k: v for k, v in m.metadata.items()}})
     return 0

@@ -162,6 +162,8 @@ def resolve_channels(raw: RawTable, columns: str | Mapping[str, str] | None = No
     for role, (col, unit) in given.items():
         if col not in raw.columns:
             near = [c for c in raw.columns if c.lower() == col.lower()]
+            if not near:        # a channel by its name alone ('Force' for 'Force [N]': TDMS, MDF; issue 25)
+                near = [c for c in raw.columns if parse_header_cell(c)[0] == col.lower()]
             if len(near) == 1:
                 col = near[0]
             else:
@@ -209,6 +211,11 @@ def resolve_channels(raw: RawTable, columns: str | Mapping[str, str] | None = No
     if missing:
         hints = {"time": "time (t_s or 'time [unit]')", "position": "position (x_m or 'position [unit]')",
                  "force": "force (F_N or 'force [unit]')"}
+        if raw.format in ("tdms", "mdf"):
+            raise DamperlabError(f"{label}: no {' and no '.join(missing)} channel (found by name and unit, e.g. "
+                                 f"'Force' in N); the {raw.format.upper()} file's channels: "
+                                 f"{', '.join(raw.columns) or 'none'} (name one with --columns "
+                                 f"'{missing[0]}=CHANNEL' or a profile's [columns])")
         raise DamperlabError(f"{label}: missing column for {', '.join(hints[m] for m in missing)}; the header has: "
                              f"{', '.join(raw.columns) or 'none'} (name them with --columns)")
     for ch in chosen.values():
@@ -309,7 +316,7 @@ def read_channels(path: Path, options: ReadOptions) -> ChannelRecord:
     Parameters
     ----------
     path : pathlib.Path
-        A rig export: CSV/text, Excel, .mat, HDF5 or Parquet.
+        A rig export: CSV/text, Excel, .mat, HDF5, Parquet, TDMS or MDF4.
     options : ReadOptions
         The columns, signs, zero and format details (merged here with the profile's).
     """
@@ -317,7 +324,7 @@ def read_channels(path: Path, options: ReadOptions) -> ChannelRecord:
     check_choice("--force-positive", opts.force_positive, FORCE_POSITIVE)
     check_choice("--position-positive", opts.position_positive, POSITION_POSITIVE)
     raw = read_raw(path, sheet=opts.sheet, group=opts.group, sep=opts.sep, decimal=opts.decimal,
-                   max_rows=opts.max_rows)
+                   max_rows=opts.max_rows, resample=opts.resample)
     how = "from the profile" if opts.profile is not None and opts.columns else "named in --columns"
     chans = resolve_channels(raw, opts.columns, how)
     label = raw.label

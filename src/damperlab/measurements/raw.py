@@ -5,7 +5,7 @@ A :class:`RawTable` holds the file's columns by name, numeric columns as float64
 seconds since the first stamp, text columns by name only (with the first cell that is not a number, for the
 message), and the metadata the file carries. The readers, one module per format family
 (:mod:`~damperlab.measurements.read_text`, :mod:`~damperlab.measurements.read_excel`,
-:mod:`~damperlab.measurements.read_arrays`), fill it; :func:`damperlab.measurements.readers.read_raw` picks one.
+:mod:`~damperlab.measurements.read_arrays`, :mod:`~damperlab.measurements.read_loggers`), fill it; :func:`damperlab.measurements.readers.read_raw` picks one.
 """
 from __future__ import annotations
 
@@ -31,7 +31,10 @@ EXCEL_SUFFIXES = (".xlsx", ".xlsm", ".xls")
 MAT_SUFFIXES = (".mat",)
 HDF5_SUFFIXES = (".h5", ".hdf5", ".hdf")
 PARQUET_SUFFIXES = (".parquet", ".pq")
-ALL_SUFFIXES = CSV_SUFFIXES + EXCEL_SUFFIXES + MAT_SUFFIXES + HDF5_SUFFIXES + PARQUET_SUFFIXES
+TDMS_SUFFIXES = (".tdms",)                 # LabVIEW (nptdms)
+MDF_SUFFIXES = (".mf4", ".mdf")            # ASAM MDF4 (asammdf; it reads MDF3 .mdf too)
+ALL_SUFFIXES = (CSV_SUFFIXES + EXCEL_SUFFIXES + MAT_SUFFIXES + HDF5_SUFFIXES + PARQUET_SUFFIXES + TDMS_SUFFIXES
+                + MDF_SUFFIXES)
 
 NUMBER, DATETIME, TEXT = "number", "datetime", "text"
 
@@ -40,7 +43,7 @@ NUMBER, DATETIME, TEXT = "number", "datetime", "text"
 class RawTable:
     """Named columns of one export: numeric data as float64, date-times as seconds from the first stamp."""
     source: Path
-    format: str                                # csv, excel, mat, hdf5, parquet
+    format: str                                # csv, excel, mat, hdf5, parquet, tdms, mdf
     columns: list[str]                         # names as in the file, in order
     data: dict[str, np.ndarray]                # number and datetime columns
     kinds: dict[str, str]                      # number | datetime | text

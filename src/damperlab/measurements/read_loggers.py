@@ -1,0 +1,478 @@
+"""The readers of data-logger files: LabVIEW TDMS (nptdms) and ASAM MDF4 (asammdf) (Section 2.2.2, 3.1; issue 25).
+
+Each channel becomes a column named by the channel and its unit, ``Force [N]`` (a TDMS channel's
+``unit_string`` property, an MDF signal's unit), so that the columns are found by name and unit as those of
+any other export: guessed (:func:`damperlab.measurements.channels.resolve_channels`) or named by a dyno
+profile's ``[columns]`` (``force = "Force"``: the bare channel name is enough).
+
+The time base:
+
+- TDMS: a channel named for the time (``Time``, ``t``, with a time unit), else the waveform properties of
+  the channels (``wf_increment``, ``wf_start_offset``: a LabVIEW waveform channel); it becomes the column
+  ``Time [s]``. A group is chosen with ``--group`` (a profile's ``group``) when the file holds several.
+- MDF: the master (time) channel of each channel group.
+
+Channels at different rates (several MDF channel groups, or TDMS waveforms of different ``wf_increment``)
+are refused, the rates named, unless resampling is asked for (``--resample``): the slower channels are then
+interpolated linearly onto the time base of the fastest, and the metadata key ``resampled`` says so.
+
+File properties (TDMS root and group properties; the ``<common_properties>`` of an MDF header comment)
+become metadata. nptdms and asammdf are imported when a file is read; without them the reader says which
+``pip install`` brings them.
+
+:func:`write_tdms` and :func:`write_mdf` write such files (the generators of the tests and of
+``damperlab synthesize --out run.tdms``): realistic group and channel names and units, a known truth.
+"""
+from __future__ import annotations
+
+import io
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import DamperlabError
+from ..outputs import register_own_file, write_bytes
+from .raw import MDF_SUFFIXES, NUMBER, TDMS_SUFFIXES, RawTable, coerce_value, too_many
+
+LOGGER_SUFFIXES = TDMS_SUFFIXES + MDF_SUFFIXES
+#: the first bytes of a TDMS segment and of an MDF file (their identification blocks)
+TDMS_MAGIC = b"TDSm"
+MDF_MAGIC = b"MDF     "
+#: relative difference of two sample steps counted as one rate
+RATE_TOLERANCE = 1e-6
+_TIME_NAMES = ("t", "time", "timestamp", "zeit")
+_EXTRA = "pip install 'damperlab[io]'"
+
+
+def _need(module: str, path: Path, what: str) -> Any:
+    import importlib
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise DamperlabError(f"{path}: reading {what} files needs the package {module}, which is not installed; "
+                             f"{_EXTRA}") from None
+
+
+def _check_lead(path: Path, magic: bytes, what: str) -> None:
+    """Refuse an empty file, or one that does not begin as a *what* file does, in one line."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(len(magic))
+    except OSError as exc:
+        raise DamperlabError(f"{path}: cannot be read ({exc})") from None
+    if not head:
+        raise DamperlabError(f"{path}: is empty (0 bytes), not a {what} file")
+    if head != magic:
+        raise DamperlabError(f"{path}: is not a {what} file (it does not begin with {magic.decode().strip()!r})")
+
+
+def _column(name: str, unit: str | None) -> str:
+    unit = (unit or "").strip()
+    return f"{name} [{unit}]" if unit else name
+
+
+def _meta_value(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, (bool, int, float)):
+        return v
+    return coerce_value(str(v))
+
+
+class _Series:
+    """One channel read from a logger file: its column name, values and time base (None: the table's)."""
+
+    def __init__(self, group: str, name: str, unit: str | None, values: np.ndarray, t: np.ndarray | None):
+        self.group, self.name, self.unit = group, name, unit
+        self.values, self.t = values, t
+
+    @property
+    def column(self) -> str:
+        return _column(self.name, self.unit)
+
+
+def _step(t: np.ndarray) -> float:
+    return float(np.median(np.diff(t))) if t.size > 1 else math.nan
+
+
+def _one_time_base(path: Path, fmt: str, series: list[_Series], resample: bool,
+                   meta: dict[str, Any]) -> tuple[np.ndarray, list[_Series]]:
+    """All channels on one time base: the one they share, or (*resample*) the fastest, the others interpolated."""
+    bases: list[np.ndarray] = []
+    of: list[int] = []
+    for s in series:
+        assert s.t is not None
+        k = next((i for i, b in enumerate(bases) if b.size == s.t.size and
+                  (b is s.t or np.allclose(b, s.t, rtol=RATE_TOLERANCE, atol=0.0))), None)
+        if k is None:
+            bases.append(s.t)
+            k = len(bases) - 1
+        of.append(k)
+    if len(bases) == 1:
+        return bases[0], series
+    steps = [_step(b) for b in bases]
+    fast = int(np.nanargmin(steps)) if not all(math.isnan(x) for x in steps) else 0
+    if not resample:
+        rates = "; ".join(
+            f"{1.0 / steps[k]:.6g} Hz: " + ", ".join(f"{s.group}/{s.column}" for s, j in zip(series, of, strict=True)
+                                                       if j == k) if math.isfinite(steps[k]) and steps[k] > 0 else
+            f"one sample: " + ", ".join(f"{s.group}/{s.column}" for s, j in zip(series, of, strict=True) if j == k)
+            for k in range(len(bases)))
+        raise DamperlabError(f"{path}: the {fmt} file's channels are sampled at several rates ({rates}); pass "
+                             "--resample to interpolate them onto the fastest one's time base, or export them "
+                             "at one rate")
+    t = bases[fast]
+    out: list[_Series] = []
+    moved = []
+    for s, k in zip(series, of, strict=True):
+        if k == fast:
+            out.append(s)
+            continue
+        assert s.t is not None
+        if s.t.size < 2 or np.any(np.diff(s.t) <= 0):
+            raise DamperlabError(f"{path}: channel {s.group}/{s.column}: its time stamps do not increase; it "
+                                 "cannot be interpolated onto the other channels' time base")
+        out.append(_Series(s.group, s.name, s.unit, np.interp(t, s.t, s.values), t))
+        moved.append(f"{s.group}/{s.column} ({1.0 / _step(s.t):.6g} Hz)")
+    meta["resampled"] = (f"channels {', '.join(moved)} interpolated linearly onto the {1.0 / steps[fast]:.6g} Hz "
+                         "time base of the fastest channels (--resample)")
+    return t, out
+
+
+def _table(path: Path, fmt: str, t: np.ndarray, series: list[_Series], meta: dict[str, Any],
+           max_rows: int) -> RawTable:
+    if t.size > max_rows:
+        raise too_many(path, t.size, max_rows, "samples")
+    cols: dict[str, np.ndarray] = {}
+    names = [s.column for s in series]
+    if not any(parse_time(c) for c in names):
+        cols["Time [s]"] = np.array(t, dtype=float)
+    for s in series:
+        col = s.column if names.count(s.column) == 1 else f"{s.group}/{s.column}"
+        cols[col] = np.array(s.values, dtype=float)
+    return RawTable(path, fmt, list(cols), cols, {k: NUMBER for k in cols}, meta, int(t.size), None,
+                    row_label="sample")
+
+
+def parse_time(column: str) -> bool:
+    """True when *column* (``'Time [s]'``, ``'t'``) names a time channel.
+
+    Parameters
+    ----------
+    column : str
+        A column name as the readers here make them.
+    """
+    return column.split("[")[0].strip().lower() in _TIME_NAMES
+
+
+# ---- TDMS ---------------------------------------------------------------------------------------
+
+def read_tdms(path: Path, group: str | None, max_rows: int, resample: bool = False) -> RawTable:
+    """Read a LabVIEW TDMS file (see the module docstring).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The .tdms file.
+    group : str or None
+        The group to read (None: the only group holding numeric channels).
+    max_rows : int
+        The reader's limit of samples.
+    resample : bool
+        Interpolate channels of different rates onto the fastest one's time base (else refused).
+    """
+    nptdms = _need("nptdms", path, "LabVIEW TDMS")
+    _check_lead(path, TDMS_MAGIC, "LabVIEW TDMS")
+    try:
+        fh = nptdms.TdmsFile.read(str(path))
+    except Exception as exc:  # noqa: BLE001 - nptdms raises several types for a damaged file
+        raise DamperlabError(f"{path}: cannot be read as a LabVIEW TDMS file, it may be truncated or damaged "
+                             f"({type(exc).__name__}: {exc})") from None
+    meta: dict[str, Any] = {k: _meta_value(v) for k, v in fh.properties.items() if k != "name"}
+    groups = [g for g in fh.groups() if any(_numeric(c) for c in g.channels())]
+    if group is not None:
+        chosen = [g for g in fh.groups() if g.name == group]
+        if not chosen:
+            raise DamperlabError(f"{path}: no group {group!r}; its groups: "
+                                 f"{', '.join(g.name for g in fh.groups()) or 'none'}")
+        groups = chosen
+    if not groups:
+        raise DamperlabError(f"{path}: the TDMS file holds no channel of numbers (groups: "
+                             f"{', '.join(g.name for g in fh.groups()) or 'none'})")
+    if len(groups) > 1:
+        raise DamperlabError(f"{path}: the TDMS file holds several groups of channels "
+                             f"({', '.join(g.name for g in groups)}); choose one with --group")
+    g = groups[0]
+    meta.update({k: _meta_value(v) for k, v in g.properties.items()})
+    meta["tdms_group"] = g.name
+    chans = [c for c in g.channels() if _numeric(c)]
+    for c in chans:
+        if len(c) > max_rows:
+            raise too_many(path, len(c), max_rows, f"samples in channel {g.name}/{c.name}")
+    time = [c for c in chans if parse_time(_column(c.name, _unit(c))) and _unit(c) not in (None, "")]
+    series: list[_Series] = []
+    if time:
+        tc = time[0]
+        t = _time_values(path, g.name, tc)
+        for c in chans:
+            if c is tc:
+                continue
+            v = np.asarray(c[:], dtype=float)
+            if v.size != t.size:
+                raise DamperlabError(f"{path}: channel {g.name}/{c.name} holds {v.size} values but the time channel "
+                                     f"{g.name}/{tc.name} {t.size}; a channel must have a value at every time stamp")
+            series.append(_Series(g.name, c.name, _unit(c), v, t))
+        series.insert(0, _Series(g.name, tc.name, _unit(tc), t, t))
+    else:
+        for c in chans:
+            if "wf_increment" not in c.properties:
+                raise DamperlabError(f"{path}: channel {g.name}/{c.name} has no time base: the group has no time "
+                                     "channel (e.g. 'Time' in s) and the channel no waveform properties "
+                                     "(wf_increment, wf_start_offset)")
+            dt = float(c.properties["wf_increment"])
+            if not (math.isfinite(dt) and dt > 0):
+                raise DamperlabError(f"{path}: channel {g.name}/{c.name}: wf_increment {dt!r} must be a time "
+                                     "step > 0 s")
+            t0 = float(c.properties.get("wf_start_offset", 0.0))
+            v = np.asarray(c[:], dtype=float)
+            series.append(_Series(g.name, c.name, _unit(c), v, t0 + dt * np.arange(v.size)))
+    t, series = _one_time_base(path, "TDMS", series, resample, meta)
+    return _table(path, "tdms", t, series, meta, max_rows)
+
+
+def _numeric(c: Any) -> bool:
+    return c.dtype is not None and np.dtype(c.dtype).kind in "fiu" and len(c) > 0
+
+
+def _unit(c: Any) -> str | None:
+    u = c.properties.get("unit_string")
+    return str(u).strip() if u is not None and str(u).strip() else None
+
+
+def _time_values(path: Path, group: str, c: Any) -> np.ndarray:
+    from ..units import dimension_of, to_si
+    unit = _unit(c) or "s"
+    try:
+        ok = dimension_of(unit) == "time"
+    except DamperlabError:
+        ok = False
+    if not ok:
+        raise DamperlabError(f"{path}: channel {group}/{c.name} (the time) has unit {unit!r}; it needs a time unit "
+                             "(s, ms)")
+    return np.asarray(c[:], dtype=float) * to_si(1.0, unit)
+
+
+# ---- MDF ----------------------------------------------------------------------------------------
+
+def read_mdf(path: Path, max_rows: int, resample: bool = False) -> RawTable:
+    """Read an ASAM MDF file (MDF4; asammdf reads MDF3 too) (see the module docstring).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The .mf4 / .mdf file.
+    max_rows : int
+        The reader's limit of samples.
+    resample : bool
+        Interpolate channel groups of different rates onto the fastest one's time base (else refused).
+    """
+    asammdf = _need("asammdf", path, "ASAM MDF")
+    _check_lead(path, MDF_MAGIC, "ASAM MDF")
+    try:
+        mdf = asammdf.MDF(str(path))
+    except Exception as exc:  # noqa: BLE001 - asammdf raises several types for a damaged file
+        raise DamperlabError(f"{path}: cannot be read as an ASAM MDF file, it may be truncated or damaged "
+                             f"({type(exc).__name__}: {exc})") from None
+    try:
+        meta = _mdf_properties(mdf)
+        series: list[_Series] = []
+        for gi, grp in enumerate(mdf.groups):
+            master = mdf.masters_db.get(gi)
+            gname = str(getattr(grp.channel_group, "acq_name", "") or f"group {gi}")
+            for ci, ch in enumerate(grp.channels):
+                if ci == master or ch.channel_type in (2, 3):          # the master (time) channel
+                    continue
+                try:
+                    sig = mdf.get(group=gi, index=ci)
+                except Exception as exc:  # noqa: BLE001 - a damaged data block
+                    raise DamperlabError(f"{path}: channel {gname}/{ch.name} cannot be read, the file may be "
+                                         f"truncated or damaged ({type(exc).__name__}: {exc})") from None
+                if sig.samples.dtype.kind not in "fiub" or sig.samples.ndim != 1 or sig.samples.size == 0:
+                    continue
+                if sig.samples.size > max_rows:
+                    raise too_many(path, sig.samples.size, max_rows, f"samples in channel {gname}/{sig.name}")
+                series.append(_Series(gname, sig.name, sig.unit or None, np.asarray(sig.samples, dtype=float),
+                                      np.asarray(sig.timestamps, dtype=float)))
+    finally:
+        mdf.close()
+    if not series:
+        raise DamperlabError(f"{path}: the MDF file holds no channel of numbers")
+    t, series = _one_time_base(path, "MDF", series, resample, meta)
+    return _table(path, "mdf", t, series, meta, max_rows)
+
+
+def _mdf_properties(mdf: Any) -> dict[str, Any]:
+    """The ``<common_properties>`` of the header comment (``<e name="key">value</e>``) as metadata."""
+    meta: dict[str, Any] = {}
+    text = str(mdf.header.comment or "")
+    if "<" not in text:
+        return {"comment": text} if text.strip() else {}
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError:
+        return {"comment": text}
+    tx = root.findtext("TX")
+    if tx and tx.strip():
+        meta["comment"] = tx.strip()
+    for e in root.iter("e"):
+        if e.get("name"):
+            meta[str(e.get("name"))] = coerce_value(e.text or "")
+    return meta
+
+
+# ---- writers: the generators of logger files ------------------------------------------------------
+
+Channels = Mapping[str, tuple[np.ndarray, str]]
+
+
+def write_tdms(path: str | Path, t: np.ndarray, channels: Channels, *, group: str = "Dyno",
+               waveform: bool = True, properties: Mapping[str, Any] | None = None) -> Path:
+    """Write a LabVIEW TDMS file of one group, as a LabVIEW VI logging a dyno writes it.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The .tdms file.
+    t : numpy.ndarray
+        The time stamps [s], evenly spaced when *waveform*.
+    channels : mapping of str to (numpy.ndarray, str)
+        Channel name -> (values, unit), e.g. ``{"Displacement": (x_mm, "mm"), "Force": (F, "N")}``; each
+        channel's unit goes into its ``unit_string`` property.
+    group : str
+        The group's name.
+    waveform : bool
+        True: waveform channels (``wf_increment``, ``wf_start_offset``, ``wf_samples``) and no time channel;
+        False: a channel ``Time`` [s] first.
+    properties : mapping, optional
+        File (root) properties, e.g. the run's settings.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
+    from nptdms import ChannelObject, GroupObject, RootObject, TdmsWriter
+
+    path = Path(path)
+    t = np.asarray(t, dtype=float)
+    objs: list[Any] = [RootObject(properties={str(k): _tdms_value(v) for k, v in (properties or {}).items()}),
+                       GroupObject(group)]
+    if waveform:
+        dt = float(np.median(np.diff(t)))
+        wf = {"wf_increment": dt, "wf_start_offset": float(t[0]), "wf_samples": int(t.size),
+              "wf_xname": "Time", "wf_xunit_string": "s"}
+    else:
+        wf = {}
+        objs.append(ChannelObject(group, "Time", t, properties={"unit_string": "s"}))
+    for name, (values, unit) in channels.items():
+        objs.append(ChannelObject(group, name, np.asarray(values, dtype=float),
+                                  properties={"unit_string": unit, **wf}))
+    buf = io.BytesIO()
+    with TdmsWriter(buf) as w:
+        w.write_segment(objs)
+    return _write(path, buf.getvalue())
+
+
+def _write(path: Path, data: bytes) -> Path:
+    """Atomically, the target checked first (:func:`damperlab.outputs.write_bytes`), and known as damperlab's."""
+    write_bytes(path, data, "measurement")
+    register_own_file(path)
+    return path
+
+
+def _tdms_value(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, bool):
+        return str(v).lower()
+    return v if isinstance(v, (int, float, str)) else str(v)
+
+
+def write_mdf(path: str | Path, groups: Mapping[str, tuple[np.ndarray, Channels]], *,
+              properties: Mapping[str, Any] | None = None) -> Path:
+    """Write an ASAM MDF 4.10 file: one channel group per rate, each with its master (time) channel.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The .mf4 file.
+    groups : mapping of str to (numpy.ndarray, mapping)
+        Group (acquisition) name -> (its time stamps [s], channel name -> (values, unit)).
+    properties : mapping, optional
+        Written as the ``<common_properties>`` of the header comment (the run's settings).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
+    from asammdf import MDF, Signal
+
+    path = Path(path)
+    mdf = MDF(version="4.10")
+    try:
+        for gname, (t, chans) in groups.items():
+            t = np.asarray(t, dtype=float)
+            mdf.append([Signal(np.asarray(v, dtype=float), t, name=n, unit=u) for n, (v, u) in chans.items()],
+                       comment=gname, acq_name=gname)
+        root = ET.Element("HDcomment")
+        ET.SubElement(root, "TX").text = "damperlab dyno run"
+        props = ET.SubElement(root, "common_properties")
+        for k, v in (properties or {}).items():
+            ET.SubElement(props, "e", name=str(k)).text = str(v)
+        mdf.header.comment = ET.tostring(root, encoding="unicode")
+        buf = io.BytesIO()
+        mdf.save(buf)
+    finally:
+        mdf.close()
+    return _write(path, buf.getvalue())
+
+
+def write_logger_copy(m: Any, path: str | Path, *, waveform: bool = True) -> Path:
+    """Write a measurement as a logger file (.tdms or .mf4 by the extension): group ``Dyno``, channels
+    ``Displacement`` [mm], ``Force`` [N] and ``Temperature`` [degC] where the record has one, its metadata as
+    file properties. The model's conventions are kept (x from full extension positive in compression, F negative
+    in compression (4.5)), so the generic profile reads it back as the same record.
+
+    Parameters
+    ----------
+    m : damperlab.measurements.Measurement
+        The record.
+    path : str or pathlib.Path
+        The file to write: .tdms (LabVIEW waveform channels, or a ``Time`` channel with *waveform* False) or
+        .mf4 (one channel group with its master time channel).
+    waveform : bool
+        TDMS only: waveform channels (True) or a time channel.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
+    path = Path(path)
+    chans: dict[str, tuple[np.ndarray, str]] = {"Displacement": (np.asarray(m.x) * 1e3, "mm"),
+                                                "Force": (np.asarray(m.F), "N")}
+    temp = dict(m.channels).get("temperature_C")
+    if temp is not None:
+        chans["Temperature"] = (np.asarray(temp), "degC")
+    meta = {k: v for k, v in m.metadata.items() if isinstance(v, (bool, int, float, str, np.generic))}
+    ext = path.suffix.lower()
+    if ext in TDMS_SUFFIXES:
+        return write_tdms(path, m.t, chans, waveform=waveform, properties=meta)
+    if ext in MDF_SUFFIXES:
+        return write_mdf(path, {"Dyno": (m.t, chans)}, properties=meta)
+    raise DamperlabError(f"{path}: a logger copy is written as .tdms or .mf4, not {ext or 'a file without one'}")
