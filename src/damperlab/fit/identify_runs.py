@@ -100,8 +100,8 @@ class IdentRun:
 def _stem(name: str, profile) -> str:
     """The part of a file name that names the damper: the name with its setting fields taken out."""
     stem = Path(name).name
-    for suffix in (".gz", ".csv", ".CSV", ".txt", ".xlsx", ".mat", ".h5", ".parquet"):
-        if stem.endswith(suffix):
+    for suffix in (".gz",) + ALL_SUFFIXES:
+        if stem.lower().endswith(suffix):
             stem = stem[: -len(suffix)]
     if profile is not None and profile.regex() is not None:
         m = profile.regex().match(stem)

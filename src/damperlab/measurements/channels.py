@@ -162,10 +162,15 @@ def resolve_channels(raw: RawTable, columns: str | Mapping[str, str] | None = No
     for role, (col, unit) in given.items():
         if col not in raw.columns:
             near = [c for c in raw.columns if c.lower() == col.lower()]
-            if not near:        # a channel by its name alone ('Force' for 'Force [N]': TDMS, MDF; issue 25)
-                near = [c for c in raw.columns if parse_header_cell(c)[0] == col.lower()]
+            if not near:
+                # by name and unit: 'Force' or 'Force (N)' for a logger's channel 'Force [N]' (TDMS, MDF; issue 25)
+                want = parse_header_cell(col)
+                near = [c for c in raw.columns if parse_header_cell(c)[0] == want[0]
+                        and want[1] in (None, parse_header_cell(c)[1])]
             if len(near) == 1:
                 col = near[0]
+            elif role == "time" and raw.time_base is not None and not near:
+                col = raw.time_base        # a logger's waveform increment or master channel is the time
             else:
                 raise DamperlabError(f"{label}: --columns names column {col!r} for the {role}, but the file has no "
                                      f"such column; its columns: {', '.join(raw.columns)}")

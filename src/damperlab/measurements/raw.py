@@ -56,6 +56,8 @@ class RawTable:
     start_stamp: dict[str, str] = dataclasses.field(default_factory=dict)                 # datetime col -> first
     #: how a text format explains a cell that is not a finite number (reads its raw line); None: from the array
     explain_cell: Callable[[RawTable, str, int], str] | None = dataclasses.field(default=None, repr=False)
+    #: a logger file's time base (TDMS waveform increment, MDF master): its column, taken for a mapping's time
+    time_base: str | None = None
 
     @property
     def label(self) -> str:

@@ -25,8 +25,10 @@ become metadata. nptdms and asammdf are imported when a file is read; without th
 """
 from __future__ import annotations
 
+import gc
 import io
 import math
+import sys
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from pathlib import Path
@@ -149,13 +151,15 @@ def _table(path: Path, fmt: str, t: np.ndarray, series: list[_Series], meta: dic
         raise too_many(path, t.size, max_rows, "samples")
     cols: dict[str, np.ndarray] = {}
     names = [s.column for s in series]
-    if not any(parse_time(c) for c in names):
-        cols["Time [s]"] = np.array(t, dtype=float)
+    base = next((c for c in names if parse_time(c)), None)
+    if base is None:
+        base = "Time [s]"
+        cols[base] = np.array(t, dtype=float)
     for s in series:
         col = s.column if names.count(s.column) == 1 else f"{s.group}/{s.column}"
         cols[col] = np.array(s.values, dtype=float)
     return RawTable(path, fmt, list(cols), cols, {k: NUMBER for k in cols}, meta, int(t.size), None,
-                    row_label="sample")
+                    row_label="sample", time_base=base)
 
 
 def parse_time(column: str) -> bool:
@@ -187,6 +191,7 @@ def read_tdms(path: Path, group: str | None, max_rows: int, resample: bool = Fal
     """
     nptdms = _need("nptdms", path, "LabVIEW TDMS")
     _check_lead(path, TDMS_MAGIC, "LabVIEW TDMS")
+    _check_segments(path)
     try:
         fh = nptdms.TdmsFile.read(str(path))
     except Exception as exc:  # noqa: BLE001 - nptdms raises several types for a damaged file
@@ -244,6 +249,41 @@ def read_tdms(path: Path, group: str | None, max_rows: int, resample: bool = Fal
     return _table(path, "tdms", t, series, meta, max_rows)
 
 
+#: a TDMS segment's lead-in: 'TDSm', the table-of-contents mask, the version, the offsets of the next segment and of
+#: the raw data (from the end of the lead-in)
+_LEAD_IN = 28
+_TOC_BIG_ENDIAN = 1 << 6
+_INCOMPLETE = 0xFFFFFFFFFFFFFFFF
+
+
+def _check_segments(path: Path) -> None:
+    """Refuse a TDMS file whose segments do not tile it: one cut short (a truncated copy, a full disk) would be
+    read by nptdms as far as it goes, a channel silently shorter or missing. A last segment that LabVIEW marks
+    as not closed (next-segment offset all ones) is read to the end of the file."""
+    import struct
+
+    size = path.stat().st_size
+    pos = 0
+    with open(path, "rb") as fh:
+        while pos < size:
+            fh.seek(pos)
+            lead = fh.read(_LEAD_IN)
+            if len(lead) < _LEAD_IN or lead[:4] != TDMS_MAGIC:
+                raise DamperlabError(f"{path}: cannot be read as a LabVIEW TDMS file, it may be truncated or damaged "
+                                     f"(segment at byte {pos:,} of {size:,} has no complete lead-in)")
+            toc = struct.unpack("<I", lead[4:8])[0]
+            order = ">" if toc & _TOC_BIG_ENDIAN else "<"
+            _version, nxt, raw = struct.unpack(order + "IQQ", lead[8:28])
+            if nxt == _INCOMPLETE:
+                return
+            end = pos + _LEAD_IN + nxt
+            if end > size or raw > nxt:
+                raise DamperlabError(f"{path}: cannot be read as a LabVIEW TDMS file, it may be truncated or damaged "
+                                     f"(segment at byte {pos:,} ends at byte {end:,}, after the file's end at "
+                                     f"{size:,})")
+            pos = end
+
+
 def _numeric(c: Any) -> bool:
     return c.dtype is not None and np.dtype(c.dtype).kind in "fiu" and len(c) > 0
 
@@ -282,11 +322,22 @@ def read_mdf(path: Path, max_rows: int, resample: bool = False) -> RawTable:
     """
     asammdf = _need("asammdf", path, "ASAM MDF")
     _check_lead(path, MDF_MAGIC, "ASAM MDF")
+    failure = None
+    hook = sys.unraisablehook
+    # asammdf's half-made reader of a file it could not open fails again in its __del__: not worth a second message
+    sys.unraisablehook = lambda _u: None
     try:
-        mdf = asammdf.MDF(str(path))
-    except Exception as exc:  # noqa: BLE001 - asammdf raises several types for a damaged file
+        try:
+            mdf = asammdf.MDF(str(path))
+        except Exception as exc:  # noqa: BLE001 - asammdf raises several types for a damaged file
+            failure = f"{type(exc).__name__}: {exc}"
+        if failure is not None:
+            gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    if failure is not None:
         raise DamperlabError(f"{path}: cannot be read as an ASAM MDF file, it may be truncated or damaged "
-                             f"({type(exc).__name__}: {exc})") from None
+                             f"({failure})")
     try:
         meta = _mdf_properties(mdf)
         series: list[_Series] = []
@@ -476,3 +527,77 @@ def write_logger_copy(m: Any, path: str | Path, *, waveform: bool = True) -> Pat
     if ext in MDF_SUFFIXES:
         return write_mdf(path, {"Dyno": (m.t, chans)}, properties=meta)
     raise DamperlabError(f"{path}: a logger copy is written as .tdms or .mf4, not {ext or 'a file without one'}")
+
+
+def copy_to_logger(source: str | Path, path: str | Path, *, time: str | None = None, group: str = "Dyno",
+                   waveform: bool = True) -> Path:
+    """Write a copy of any export (a dyno's CSV, say) as a logger file (.tdms or .mf4 by the extension), as that
+    dyno's logger would have written it: one channel per numeric column, named by the column's quantity with its
+    unit as the channel's unit (``Force (N)`` -> channel ``Force``, unit N), the time column as the time base
+    (waveform properties, a ``Time`` channel, or the MDF master), the file's metadata as file properties. Of two
+    columns of one name (``Force (V)`` and ``Force (N)``: a transducer's volts and its scaled channel) the one in a
+    unit of a physical quantity is kept, as a logger keeps the scaled channel. The values are copied as they are
+    (the file's own units, signs and zero), so the profile that reads the export reads the copy.
+
+    Parameters
+    ----------
+    source : str or pathlib.Path
+        Any export :func:`damperlab.measurements.readers.read_raw` reads.
+    path : str or pathlib.Path
+        The .tdms or .mf4 file to write.
+    time : str, optional
+        The time column of *source* (None: the column whose name says time, with a time unit or of date-times).
+    group : str
+        The TDMS group / MDF channel group.
+    waveform : bool
+        TDMS only: waveform channels (True) or a ``Time`` channel.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
+    from .channels import unit_dimension
+    from .raw import DATETIME
+    from .readers import read_raw
+
+    raw = read_raw(source)
+    tcol = time or next((c for c in raw.columns if parse_time(_split_unit(c)[0]) and raw.kinds.get(c) in (NUMBER, DATETIME)), None)
+    if tcol is None or tcol not in raw.data:
+        raise DamperlabError(f"{source}: no time column to copy as the logger's time base (columns: "
+                             f"{', '.join(raw.columns)}); name it with time=")
+    t = np.asarray(raw.data[tcol], dtype=float)
+    if raw.kinds.get(tcol) != DATETIME:
+        unit = _split_unit(tcol)[1]
+        if unit:
+            from ..units import to_si
+            t = t * to_si(1.0, unit)
+    chans: dict[str, tuple[np.ndarray, str]] = {}
+    for c in raw.columns:
+        if c == tcol or raw.kinds.get(c) != NUMBER or c not in raw.data:
+            continue
+        name, unit = _split_unit(c)
+        if name in chans:
+            if unit_dimension(chans[name][1] or "?") is not None or unit_dimension(unit or "?") is None:
+                continue
+        chans[name] = (raw.data[c], unit or "")
+    meta = {k: v for k, v in raw.metadata.items() if isinstance(v, (bool, int, float, str))}
+    ext = Path(path).suffix.lower()
+    if ext in TDMS_SUFFIXES:
+        return write_tdms(path, t, chans, group=group, waveform=waveform, properties=meta)
+    if ext in MDF_SUFFIXES:
+        return write_mdf(path, {group: (t, chans)}, properties=meta)
+    raise DamperlabError(f"{path}: a logger copy is written as .tdms or .mf4, not {ext or 'a file without one'}")
+
+
+def _split_unit(column: str) -> tuple[str, str | None]:
+    """``'Force (N)'`` -> ``('Force', 'N')`` (the name's case kept); ``'x_mm'`` -> ``('x', 'mm')``."""
+    from .tables import parse_header_cell
+    name, unit = parse_header_cell(column)
+    if unit is None:
+        return column.strip(), None
+    for sep in ("[", "(", "_"):
+        head = column.rsplit(sep, 1)[0].strip()
+        if head.lower() == name:
+            return head, unit
+    return name, unit
