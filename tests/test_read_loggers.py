@@ -19,8 +19,8 @@ from _badinput import assert_refused, cli
 from damperlab.errors import DamperlabError
 from damperlab.excitation import Sine
 from damperlab.measurements import Measurement
-from damperlab.measurements.read_loggers import copy_to_logger, write_logger_copy, write_mdf, write_tdms
 from damperlab.measurements.synthetic import synthesize
+from damperlab.measurements.write_loggers import copy_to_logger, write_logger_copy, write_mdf, write_tdms
 
 COPIES = ("waveform.tdms", "timechannel.tdms", "run.mf4")
 

@@ -48,8 +48,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..excitation import Sine
     from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
-    from ..measurements.read_loggers import write_logger_copy
     from ..measurements.synthetic import synthesize
+    from ..measurements.write_loggers import write_logger_copy
 
     params = damper_from_args(args)
     f = parse_quantity(args.sine, name="--sine", expected="frequency", default_unit="Hz")
