@@ -219,3 +219,28 @@ def test_a_missing_package_names_the_extra(runs, monkeypatch, module, suffix, tm
     f = d / ("waveform.tdms" if suffix == ".tdms" else "run.mf4")
     code, _, err = cli("pvp", f, "--out", tmp_path / "o.csv")
     assert_refused(code, err, str(f), module, "pip install 'damperlab[io]'")
+
+
+def test_channels_by_name_and_unit_and_the_group(tmp_path):
+    """Two force channels: refused as two, chosen by the bare channel name (its unit from the file); two groups:
+    refused, chosen with --group."""
+    t, x, F = _sine()
+    f = tmp_path / "two.tdms"
+    from nptdms import ChannelObject, GroupObject, TdmsWriter
+    wf = {"wf_increment": float(t[1]), "wf_start_offset": 0.0}
+    with TdmsWriter(str(f)) as w:
+        w.write_segment([GroupObject("Dyno"),
+                         ChannelObject("Dyno", "Displacement", x, {"unit_string": "mm", **wf}),
+                         ChannelObject("Dyno", "Force", F, {"unit_string": "N", **wf}),
+                         ChannelObject("Dyno", "Load", F / 1e3 * 2, {"unit_string": "kN", **wf}),
+                         GroupObject("Slow"), ChannelObject("Slow", "Temperature", 20 + x[:10], {"unit_string": "degC"})])
+    with pytest.raises(DamperlabError, match=r"two\.tdms: the TDMS file holds several groups of channels \(Dyno, "
+                                             r"Slow\); choose one with --group"):
+        Measurement.from_file(f)
+    with pytest.raises(DamperlabError, match=r"two columns give the force \('Force \[N\]' and 'Load \[kN\]'\)"):
+        Measurement.from_file(f, group="Dyno")
+    m = Measurement.from_file(f, group="Dyno", columns="force=Load")          # the name alone; kN from the file
+    np.testing.assert_allclose(m.F, 2 * F)
+    np.testing.assert_allclose(m.x, x * 1e-3)
+    code, out, err = cli("process", f, "--group", "Dyno", "--columns", "force=Force (N)", "--out", tmp_path / "p.csv")
+    assert code == 0 and '"force": "Force [N]"' in out, err

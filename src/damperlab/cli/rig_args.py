@@ -14,7 +14,8 @@ SIDECAR_SUFFIXES = (".json",)
 
 
 def add_read_args(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("reading the files (any export: CSV/text, Excel, .mat, HDF5, Parquet)")
+    g = p.add_argument_group("reading the files (any export: CSV/text, Excel, .mat, HDF5, Parquet, LabVIEW TDMS, "
+                             "ASAM MDF4)")
     g.add_argument("--columns", metavar="MAP",
                    help="which column is which, e.g. 'time=Timestamp,position=Displacement (mm),force=Force (N),"
                         "temperature=Temperature (C)'; a unit may follow a colon: 'position=Disp:mm' "
@@ -29,6 +30,8 @@ def add_read_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--position-zero", metavar="min|max|first|VALUE",
                    help="the file's position at full extension (VALUE in the column's unit unless one is given)")
     g.add_argument("--sheet", metavar="NAME_OR_INDEX", help="Excel sheet (default: the first)")
+    g.add_argument("--group", metavar="NAME", help="TDMS or HDF5 group (default: the only TDMS group of channels; "
+                                                   "the whole HDF5 file)")
 
 
 def add_convention_args(p: argparse.ArgumentParser, *, gas: bool = False) -> None:
@@ -52,7 +55,7 @@ def read_options(args: argparse.Namespace):
     return ReadOptions(columns=getattr(args, "columns", None), force_positive=getattr(args, "force_positive", None),
                        position_positive=getattr(args, "position_positive", None),
                        position_zero=getattr(args, "position_zero", None), sheet=getattr(args, "sheet", None),
-                       resample=bool(getattr(args, "resample", False)), profile=profile)
+                       group=getattr(args, "group", None), resample=bool(getattr(args, "resample", False)), profile=profile)
 
 
 def expand_inputs(paths: list[str], args: argparse.Namespace) -> list[str]:

@@ -107,7 +107,7 @@ def load_measurement(path: str | Path, options: ReadOptions | None = None, **kwa
     Parameters
     ----------
     path : str or pathlib.Path
-        A rig export: CSV/text, Excel, .mat, HDF5 or Parquet.
+        A rig export: CSV/text, Excel, .mat, HDF5, Parquet, LabVIEW TDMS or ASAM MDF4.
     options : ReadOptions, optional
         How to read it (columns, force_positive, position_positive, position_zero, resample, profile, ...).
     kwargs : Any
@@ -304,12 +304,12 @@ class Measurement:
 
     @classmethod
     def from_file(cls, path: str | Path, **options: Any) -> Measurement:
-        """Read any rig export (CSV/text, Excel, .mat, HDF5, Parquet): :func:`load_measurement`.
+        """Read any rig export (CSV/text, Excel, .mat, HDF5, Parquet, TDMS, MDF4): :func:`load_measurement`.
 
         Parameters
         ----------
         path : str or pathlib.Path
-            A rig export: CSV/text, Excel, .mat, HDF5 or Parquet.
+            A rig export: CSV/text, Excel, .mat, HDF5, Parquet, LabVIEW TDMS or ASAM MDF4.
         options : Any
             Options of :class:`damperlab.measurements.channels.ReadOptions` (columns, force_positive, position_zero, resample,
             tolerance, profile, ...).

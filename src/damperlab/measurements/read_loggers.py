@@ -208,7 +208,7 @@ def read_tdms(path: Path, group: str | None, max_rows: int, resample: bool = Fal
                              f"{', '.join(g.name for g in fh.groups()) or 'none'})")
     if len(groups) > 1:
         raise DamperlabError(f"{path}: the TDMS file holds several groups of channels "
-                             f"({', '.join(g.name for g in groups)}); choose one with --group")
+                             f"({', '.join(g.name for g in groups)}); choose one with --group (a profile's [read] group)")
     g = groups[0]
     meta.update({k: _meta_value(v) for k, v in g.properties.items()})
     meta["tdms_group"] = g.name
