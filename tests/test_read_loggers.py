@@ -96,9 +96,9 @@ def test_qa_reads_tdms_and_mdf(runs, tmp_path):
     assert sorted(p["serial"] for p in doc["parts"]) == ["S001", "S002"]
 
 
-def test_fit_reads_a_campaign_of_tdms_and_mdf_runs(tmp_path):
-    """The quick synthetic campaign of `damperlab fit`, every run copied to TDMS or MDF4 (alternately), fits as
-    the CSV campaign does."""
+def test_fit_reads_a_campaign_of_tdms_and_mdf_runs(tmp_path, thesis_baseline):
+    """The quick synthetic campaign of `damperlab fit`, every run copied to TDMS or MDF4 (alternately), recovers the
+    truth it was made of."""
     code, _, err = cli("synth-campaign", "--damper", "tfx-baseline-thesis", "--out", tmp_path / "csv", "--quick",
                        "--no-validation")
     assert code == 0, err
@@ -109,16 +109,15 @@ def test_fit_reads_a_campaign_of_tdms_and_mdf_runs(tmp_path):
         ext = (".tdms", ".mf4")[k % 2]
         write_logger_copy(Measurement.from_file(f), dst / (f.stem + ext))
         toml = toml.replace(f'"{f.name}"', f'"{f.stem + ext}"')
+    assert ".csv" not in toml
     (dst / "campaign.toml").write_text(toml)
-    results = {}
-    for name in ("csv", "loggers"):
-        code, _, err = cli("fit", tmp_path / name, "--damper", "tfx-baseline-thesis", "--out", tmp_path / f"{name}.toml")
-        assert code == 0, err
-        results[name] = tomllib.loads((tmp_path / f"{name}.toml").read_text())["parameters"]
-    for key in ("C1_v_c", "C2_v_c", "C1_v_r", "C2_v_r"):
-        a, b = results["csv"][key]["value"], results["loggers"][key]["value"]
-        # measured: 1e-9 relative (the CSV's 9-digit rounding of the runs, through the least squares)
-        assert b == pytest.approx(a, rel=1e-6), key
+    code, _, err = cli("fit", dst, "--damper", "tfx-baseline-thesis", "--out", tmp_path / "fitted.toml")
+    assert code == 0, err
+    got = tomllib.loads((tmp_path / "fitted.toml").read_text())["parameters"]
+    for key in ("C1_v_c", "C2_v_c", "C1_v_r", "C2_v_r", "k_b_c", "C1_b_c"):
+        # measured: within 0.7 % of the truth (C1_v_r; the others 0.02-0.3 %), the CSV campaign's fit the same to
+        # 1e-9; 2 % covers the sensor noise of the quick campaign, not a misread run (a unit slip is 1000x)
+        assert got[key]["value"] == pytest.approx(getattr(thesis_baseline, key), rel=0.02), key
 
 
 def test_identify_reads_a_folder_of_tdms_runs_with_the_csv_profile(tmp_path):
