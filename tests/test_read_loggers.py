@@ -243,3 +243,11 @@ def test_channels_by_name_and_unit_and_the_group(tmp_path):
     np.testing.assert_allclose(m.x, x * 1e-3)
     code, out, err = cli("process", f, "--group", "Dyno", "--columns", "force=Force (N)", "--out", tmp_path / "p.csv")
     assert code == 0 and '"force": "Force [N]"' in out, err
+
+
+@pytest.mark.parametrize("name", ["waveform.tdms", "run.mf4"])
+def test_the_readers_limit_of_rows(runs, name):
+    d, m = runs
+    with pytest.raises(DamperlabError, match=rf"{name}: {m.t.size:,} samples in channel .*more than the reader's "
+                                             r"limit of 1,000 rows"):
+        Measurement.from_file(d / name, max_rows=1000)

@@ -191,7 +191,14 @@ def read_tdms(path: Path, group: str | None, max_rows: int, resample: bool = Fal
     _check_lead(path, TDMS_MAGIC, "LabVIEW TDMS")
     _check_segments(path)
     try:
+        # the channels' lengths from the metadata first: a record beyond the limit is refused before it is read
+        for mg in nptdms.TdmsFile.read_metadata(str(path)).groups():
+            for c in mg.channels():
+                if len(c) > max_rows:
+                    raise too_many(path, len(c), max_rows, f"samples in channel {mg.name}/{c.name}")
         fh = nptdms.TdmsFile.read(str(path))
+    except DamperlabError:
+        raise
     except Exception as exc:  # noqa: BLE001 - nptdms raises several types for a damaged file
         raise DamperlabError(f"{path}: cannot be read as a LabVIEW TDMS file, it may be truncated or damaged "
                              f"({type(exc).__name__}: {exc})") from None
@@ -213,9 +220,6 @@ def read_tdms(path: Path, group: str | None, max_rows: int, resample: bool = Fal
     meta.update({k: _meta_value(v) for k, v in g.properties.items()})
     meta["tdms_group"] = g.name
     chans = [c for c in g.channels() if _numeric(c)]
-    for c in chans:
-        if len(c) > max_rows:
-            raise too_many(path, len(c), max_rows, f"samples in channel {g.name}/{c.name}")
     time = [c for c in chans if parse_time(_column(c.name, _unit(c))) and _unit(c) not in (None, "")]
     series: list[_Series] = []
     if time:
@@ -341,6 +345,9 @@ def read_mdf(path: Path, max_rows: int, resample: bool = False) -> RawTable:
         for gi, grp in enumerate(mdf.groups):
             master = mdf.masters_db.get(gi)
             gname = str(getattr(grp.channel_group, "acq_name", "") or f"group {gi}")
+            n = int(getattr(grp.channel_group, "cycles_nr", 0))
+            if n > max_rows:                      # refused before its samples are read
+                raise too_many(path, n, max_rows, f"samples in channel group {gname}")
             for ci, ch in enumerate(grp.channels):
                 if ci == master or ch.channel_type in (2, 3):          # the master (time) channel
                     continue
