@@ -209,6 +209,13 @@ def test_a_tdms_channel_without_a_time_base(tmp_path):
         w.write_segment([GroupObject("Dyno"), ChannelObject("Dyno", "Force", np.ones(50), {"unit_string": "N"})])
     with pytest.raises(DamperlabError, match=r"notime\.tdms: channel Dyno/Force has no time base"):
         Measurement.from_file(f)
+    t, x, F = _sine()                                   # a time channel in ms: converted once
+    f = tmp_path / "ms.tdms"
+    with TdmsWriter(str(f)) as w:
+        w.write_segment([GroupObject("Dyno"), ChannelObject("Dyno", "Time", t * 1e3, {"unit_string": "ms"}),
+                         ChannelObject("Dyno", "Displacement", x, {"unit_string": "mm"}),
+                         ChannelObject("Dyno", "Force", F, {"unit_string": "N"})])
+    np.testing.assert_allclose(Measurement.from_file(f).t, t, rtol=1e-12)
 
 
 @pytest.mark.parametrize("module,suffix", [("nptdms", ".tdms"), ("asammdf", ".mf4")])

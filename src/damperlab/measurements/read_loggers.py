@@ -84,9 +84,9 @@ def _meta_value(v: Any) -> Any:
 
 
 class _Series:
-    """One channel read from a logger file: its column name, values and time base (None: the table's)."""
+    """One channel read from a logger file: its column name, values and time stamps [s]."""
 
-    def __init__(self, group: str, name: str, unit: str | None, values: np.ndarray, t: np.ndarray | None):
+    def __init__(self, group: str, name: str, unit: str | None, values: np.ndarray, t: np.ndarray):
         self.group, self.name, self.unit = group, name, unit
         self.values, self.t = values, t
 
@@ -105,7 +105,6 @@ def _one_time_base(path: Path, fmt: str, series: list[_Series], resample: bool,
     bases: list[np.ndarray] = []
     of: list[int] = []
     for s in series:
-        assert s.t is not None
         k = next((i for i, b in enumerate(bases) if b.size == s.t.size and
                   (b is s.t or np.allclose(b, s.t, rtol=RATE_TOLERANCE, atol=0.0))), None)
         if k is None:
@@ -132,7 +131,6 @@ def _one_time_base(path: Path, fmt: str, series: list[_Series], resample: bool,
         if k == fast:
             out.append(s)
             continue
-        assert s.t is not None
         if s.t.size < 2 or np.any(np.diff(s.t) <= 0):
             raise DamperlabError(f"{path}: channel {s.group}/{s.column}: its time stamps do not increase; it "
                                  "cannot be interpolated onto the other channels' time base")
@@ -233,7 +231,7 @@ def read_tdms(path: Path, group: str | None, max_rows: int, resample: bool = Fal
                 raise DamperlabError(f"{path}: channel {g.name}/{c.name} holds {v.size} values but the time channel "
                                      f"{g.name}/{tc.name} {t.size}; a channel must have a value at every time stamp")
             series.append(_Series(g.name, c.name, _unit(c), v, t))
-        series.insert(0, _Series(g.name, tc.name, _unit(tc), t, t))
+        series.insert(0, _Series(g.name, tc.name, "s", t, t))          # converted to s
     else:
         for c in chans:
             if "wf_increment" not in c.properties:
