@@ -10,10 +10,13 @@ import numpy as np
 import pytest
 
 from damperlab.cli import main
+from damperlab.excitation import Sine
+from damperlab.params.stack import params_stack
 from damperlab.params import load_stack
 from damperlab.params.stackfile import list_bundled_stacks
 from damperlab.physics.plate import annular_plate_deflection, clamp_curvature
-from damperlab.physics.shimstack import solve_stack
+from damperlab.physics.shimstack import clamp_stress, preload_pressure, solve_stack
+from damperlab.solve import simulate
 from damperlab.physics.shimstack_contact import solve_contact
 
 E, NU = 206e9, 0.30
@@ -100,3 +103,29 @@ def test_the_shimstack_command_reports_the_clamp_stress(capsys):
     assert out["clamp_stress_max_Pa"] == pytest.approx(max(abs(r["clamp_stress_Pa"]) for r in out["shims"]))
     # 2 MPa on the baseline's compression stack: about 2 GPa at the clamp, beyond spring steel's yield (issue 23)
     assert 1.5e9 < out["clamp_stress_max_Pa"] < 2.5e9
+
+
+def test_a_run_records_each_stacks_clamp_stress_and_the_summary_its_largest(baseline):
+    # the columns against solve_stack at the same pressure differences: the stress of the shape the stack takes
+    # there (the dished seat: the lift-off shape's below the cracking pressure); 1e-9: one solve scaled against another
+    res = simulate(baseline, Sine(2.0, baseline.x_max / 2, cycles=1))
+    dp = {"compression": res.p_c - res.p_r, "rebound": res.p_r - res.p_c}
+    for d, col in (("compression", "sigma_clamp_c_Pa"), ("rebound", "sigma_clamp_r_Pa")):
+        stack = params_stack(baseline, d)
+        sigma = res.data[:, res.columns.index(col)]
+        dp_pre = preload_pressure(stack)
+        for i in np.linspace(0, res.t.size - 1, 7).astype(int):
+            want = solve_stack(stack, max(dp[d][i], dp_pre)).clamp_stress_max if max(dp[d][i], dp_pre) > 0 else 0.0
+            assert sigma[i] == pytest.approx(want, rel=1e-9, abs=1e-6)
+    assert res.summary()["shim_stress_max_Pa"] == pytest.approx(
+        max(res.data[:, res.columns.index(c)].max() for c in ("sigma_clamp_c_Pa", "sigma_clamp_r_Pa")))
+
+
+def test_the_bundled_baselines_shims_are_beyond_yield_as_issue_23_found(baseline):
+    # issue 23 measured 4.0 GPa at 4 Hz full stroke and 1.6 GPa from the dished seat alone on tfx-baseline,
+    # against spring steel's 1.3-1.8 GPa: this model gives the same (the re-chosen sets of the issue will not)
+    rebound = params_stack(baseline, "rebound")
+    at_rest = clamp_stress(rebound, 0.0)
+    assert 1.5e9 < at_rest < 1.8e9 and at_rest > rebound.sigma_yield == 1.3e9
+    res = simulate(baseline, Sine(4.08, baseline.x_max / 2, cycles=2))
+    assert 3.5e9 < res.summary()["shim_stress_max_Pa"] < 4.5e9

@@ -13,6 +13,7 @@ from ..caches import register as register_cache
 from ..errors import DamperlabError
 from ..outputs import register_own_header
 from ..params.schemas import SCHEMAS, register_schema
+from ..physics.shimstack import STRESS_COLUMNS
 from . import monotube_emulsion, monotube_ifp, remote_reservoir, twin_tube
 from .base import COMMON_COLUMNS, Constants, DamperModel, FitStage, Layout, LossCorrelation
 
@@ -38,7 +39,9 @@ def register(model: DamperModel) -> DamperModel:
         # the adjuster keys the set's [settings] table holds are the model's own (params stays free of models)
         schema = dataclasses.replace(schema, settings=tuple(k for k in model.settings if k in schema.by_name))
     register_schema(model.type, schema)
-    register_own_header(lambda: ",".join(model.columns))
+    # a run's table: the model's columns, then the clamp stress of the stacks the set has (solve.simulate)
+    for extra in ((), *((c,) for c in STRESS_COLUMNS.values()), tuple(STRESS_COLUMNS.values())):
+        register_own_header(lambda extra=extra: ",".join((*model.columns, *extra)))
     return model
 
 

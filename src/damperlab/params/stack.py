@@ -34,6 +34,7 @@ from ..errors import DamperlabError
 from .stackfile import (
     SPRING_STEEL_E,
     SPRING_STEEL_NU,
+    SPRING_STEEL_YIELD,
     content_cached,
     find_stack_file,
     read_stack_file,
@@ -84,6 +85,9 @@ class Stack:
         Young's modulus [Pa] (default spring steel).
     nu : float
         Poisson's ratio (dimensionless).
+    sigma_yield : float
+        Yield strength of the shims' steel [Pa] (default: the lower end for hardened carbon spring steel): the
+        stress the clamp bending stress is judged against (ShimStressWarning); it changes no mechanics.
     preload : float
         Dish height of the seat at r_k [m]: the stack is pre-bent by it.
     stop : float, optional
@@ -108,6 +112,7 @@ class Stack:
     #: "distributed": unilateral contact at many radii, shims never pass through each other, crossovers give
     #: a knee (physics.shimstack_contact); "line": Appendix B's line contacts (B.1) at the smaller shim's rim
     contact: str = "distributed"
+    sigma_yield: float = dataclasses.field(default=SPRING_STEEL_YIELD, compare=False)   #: judges, moves nothing
     label: str = dataclasses.field(default="stack", compare=False)
     description: str = dataclasses.field(default="", compare=False)
     sources: Mapping[str, str] = dataclasses.field(default_factory=dict, compare=False, hash=False, repr=False)
@@ -116,9 +121,12 @@ class Stack:
         object.__setattr__(self, "shims", tuple(Shim(float(s.radius), float(s.thickness)) if isinstance(s, Shim)
                                                 else Shim(float(s[0]), float(s[1])) for s in self.shims))
         lab, b, rp = self.label, self.clamp_radius, self.seat_radius
-        for name, v in (("clamp_radius", b), ("seat_radius", rp), ("E", self.E), ("nu", self.nu)):
+        for name, v in (("clamp_radius", b), ("seat_radius", rp), ("E", self.E), ("nu", self.nu),
+                        ("sigma_yield", self.sigma_yield)):
             if not math.isfinite(v):
                 raise DamperlabError(f"stack {lab}: {name} = {v} is not a finite number")
+        if self.sigma_yield <= 0.0:
+            raise DamperlabError(f"stack {lab}: sigma_yield = {self.sigma_yield:g} Pa must be > 0")
         if b <= 0.0:
             raise DamperlabError(f"stack {lab}: clamp_radius b = {b:g} m must be > 0")
         if self.E <= 0.0:
@@ -173,6 +181,7 @@ class Stack:
     @classmethod
     def _from_values(cls, v: Mapping[str, Any], label: str) -> Stack:
         return cls(clamp_radius=v["clamp_radius"], seat_radius=v["seat_radius"], E=v["E"], nu=v["nu"],
+                   sigma_yield=v.get("sigma_yield", SPRING_STEEL_YIELD),
                    shims=tuple(Shim(r, t) for r, t in v["shims"]), preload=v.get("preload", 0.0),
                    stop=v.get("stop"), contact=v.get("contact", "distributed"), label=label,
                    description=v["description"], sources={"stack": v["source"], **v["sources"]})
@@ -214,7 +223,7 @@ class Stack:
     def to_dict(self) -> dict[str, Any]:
         """Plain-data description (SI), shims in file order."""
         return {"label": self.label, "clamp_radius_m": self.clamp_radius, "seat_radius_m": self.seat_radius,
-                "E_Pa": self.E, "nu": self.nu, "sources": dict(self.sources),
+                "E_Pa": self.E, "nu": self.nu, "sigma_yield_Pa": self.sigma_yield, "sources": dict(self.sources),
                 "shims": [{"file_index": j + 1, "thesis_index": self.k - j, "radius_m": s.radius,
                            "thickness_m": s.thickness} for j, s in enumerate(self.shims)]}
 
@@ -315,6 +324,8 @@ def stack_table(stack: Stack) -> dict[str, Any]:
         value = getattr(stack, key, None)
         if value:
             table[key] = value
+    if stack.sigma_yield != SPRING_STEEL_YIELD:
+        table["sigma_yield"] = stack.sigma_yield
     if getattr(stack, "description", ""):
         table["description"] = str(stack.description)
     return table

@@ -47,8 +47,14 @@ SPRING_STEEL_E = 206.0e9
 SPRING_STEEL_NU = 0.30
 SPRING_STEEL_SOURCE = ("default: typical carbon spring steel (C75S / SAE 1074-1095 strip), "
                        "E = 206 GPa, nu = 0.30 (handbook range 200-210 GPa, 0.28-0.30)")
+# Yield strength of hardened and tempered carbon spring-steel strip: 1.3-1.8 GPa (the range issue 23 states for
+# shims; hardened and tempered C75S / SAE 1074-1095 strip): the lower end, so that a stress the warning lets pass
+# holds for any shim of such steel. Replace it with the shim supplier's R_p0.2.
+SPRING_STEEL_YIELD = 1.3e9
+SPRING_STEEL_YIELD_SOURCE = ("default: lower end of the yield strength of hardened and tempered carbon spring-steel "
+                             "strip (C75S / SAE 1074-1095), 1.3-1.8 GPa")
 
-_TOP_KEYS = {"clamp_radius", "seat_radius", "E", "nu", "shim", "description", "source", "name", "file",
+_TOP_KEYS = {"clamp_radius", "seat_radius", "E", "nu", "sigma_yield", "shim", "description", "source", "name", "file",
              "preload", "stop", "contact"}   # preload: dish height of the seat at r_k; stop: the lift stop;
 #                                              contact: "distributed" (default) or "line" (Appendix B), issue 11
 _SHIM_KEYS = {"radius", "diameter", "thickness", "note", "source"}
@@ -188,7 +194,7 @@ def read_stack_mapping(d: Mapping[str, Any], label: str,
                                  f"({'clamp radius b' if key == 'clamp_radius' else 'seat radius r_p'}, Fig. B.1)")
     out: dict[str, Any] = {"sources": {}}
     for key, dim in (("clamp_radius", "length"), ("seat_radius", "length"), ("E", "pressure"),
-                     ("nu", "dimensionless")):
+                     ("nu", "dimensionless"), ("sigma_yield", "pressure")):
         if key in d:
             out[key], src = parse_entry(d[key], f"stack {label}: {key}", dim, strict=False)
             out["sources"][key] = src
@@ -206,6 +212,8 @@ def read_stack_mapping(d: Mapping[str, Any], label: str,
         out["E"], out["sources"]["E"] = SPRING_STEEL_E, SPRING_STEEL_SOURCE
     if "nu" not in out:
         out["nu"], out["sources"]["nu"] = SPRING_STEEL_NU, SPRING_STEEL_SOURCE
+    if "sigma_yield" not in out:
+        out["sigma_yield"], out["sources"]["sigma_yield"] = SPRING_STEEL_YIELD, SPRING_STEEL_YIELD_SOURCE
     shims = d.get("shim", [])
     if isinstance(shims, Mapping) or not isinstance(shims, list):
         raise DamperlabError(f"stack {label}: 'shim' must be an array of tables, written [[shim]]")

@@ -42,7 +42,7 @@ from ..plotting.shimstack import plot_stack
 from ..results import Result
 from .geometry import port_area as ports_area
 from .plate import annular_plate_deflection, clamp_curvature
-from .shimstack_contact import solve_contact
+from .shimstack_contact import contact_pairs, solve_contact
 
 # --------------------------------------------------------------------------------------------------
 # The stack: (B.1)-(B.5)
@@ -563,8 +563,93 @@ def lift_warning(params, result) -> str | None:
     return "; ".join(msgs) if msgs else None
 
 
+@functools.lru_cache(maxsize=256)
+def _stress_per_pascal(stack: Stack) -> float | None:
+    """The largest clamp stress per pascal of a stack whose response is linear in dp, None for one that is not.
+
+    Line contacts (Appendix B) are linear; distributed unilateral contact without gaps is a homogeneous problem
+    (the same active set at every dp > 0), so linear too; a pair with a gap (a crossover) gives a knee.
+    """
+    if stack.contact != "line" and any(pr.gap > 0.0 for pr in contact_pairs(stack)):
+        return None
+    return solve_stack(stack, 1e6).clamp_stress_max / 1e6
+
+
+def clamp_stress(stack: Stack, dp: float) -> float:
+    """The largest bending stress of any shim of *stack* at its clamp, under a pressure difference *dp* [Pa].
+
+    sigma_r = 6 M_r / t^2 at the clamp radius (:func:`clamp_stresses`). A stack on a dished seat (``preload``) is
+    bent at rest: up to its cracking pressure dp_pre (:func:`preload_pressure`) it sits on the seat with the
+    deflection of its lift-off shape at the rim, and the stress is taken as that of the lift-off shape at dp_pre,
+    an upper bound over the seated range (the seat's ring load at the rim bends the clamp less per tip deflection
+    than the pressure does: 3 against 4 EI/L^2 for a cantilever). Above dp_pre the stack is off its seat and bent
+    by dp alone. A linear stack takes one solve (cached), a stack with a knee is solved at dp.
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    dp : float
+        Pressure difference on the bottom shim [Pa] (0 or less: the stack at rest).
+    """
+    dp_eff = max(float(dp), preload_pressure(stack) if stack.preload > 0.0 else 0.0)
+    if dp_eff <= 0.0:
+        return 0.0
+    per_pa = _stress_per_pascal(stack)
+    return per_pa * dp_eff if per_pa is not None else solve_stack(stack, dp_eff).clamp_stress_max
+
+
+#: record columns of the clamp stress of each direction's stack (appended to a run's columns by simulate)
+STRESS_COLUMNS = {Direction.COMPRESSION: "sigma_clamp_c_Pa", Direction.REBOUND: "sigma_clamp_r_Pa"}
+
+
+def clamp_stress_series(stack: Stack, dp: np.ndarray) -> np.ndarray:
+    """:func:`clamp_stress` at each pressure difference of *dp* (a run's samples) [Pa].
+
+    A linear stack scales its one cached solve; a stack with a knee is solved on 17 pressures from 0 to the
+    largest of *dp* and interpolated (piecewise linear between them; exact at the knee's ends only to that
+    spacing).
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    dp : numpy.ndarray
+        Pressure differences on its bottom shim [Pa] (negative: pressed onto its seat).
+    """
+    dp_pre = preload_pressure(stack) if stack.preload > 0.0 else 0.0
+    dp_eff = np.maximum(np.asarray(dp, dtype=float), max(dp_pre, 0.0))
+    per_pa = _stress_per_pascal(stack)
+    if per_pa is not None:
+        return per_pa * dp_eff
+    grid = np.linspace(0.0, max(float(dp_eff.max(initial=0.0)), 1.0), 17)
+    return np.interp(dp_eff, grid, [clamp_stress(stack, g) for g in grid])
+
+
+def stress_columns(params, dp_compression: np.ndarray, dp_rebound: np.ndarray) -> dict[str, np.ndarray]:
+    """The clamp-stress columns of a run (:data:`STRESS_COLUMNS`), one per direction that has a shim stack.
+
+    Parameters
+    ----------
+    params : DamperParams
+        The damper set.
+    dp_compression : numpy.ndarray
+        p_c - p_r over the run [Pa]: the pressure difference that opens the compression stack.
+    dp_rebound : numpy.ndarray
+        p_r - p_c over the run [Pa].
+    """
+    out = {}
+    for d, dp in ((Direction.COMPRESSION, dp_compression), (Direction.REBOUND, dp_rebound)):
+        stack = params_stack(params, d)
+        if stack is not None:
+            out[STRESS_COLUMNS[d]] = clamp_stress_series(stack, dp)
+    return out
+
+
 register_stiffness(resolve_stiffness)      # the loader fills a set's k_s from its stacks with it
 register("damperlab.physics.shimstack", unit_lift.cache_clear)
+register("damperlab.physics.shimstack.stress", _stress_per_pascal.cache_clear)
 
 __all__ = ["StackSolution", "LiftExceedance", "solve_stack", "stack_stiffness", "unit_lift", "preload_pressure",
-           "resolve_stiffness", "port_area", "lift_exceedance", "check_lift", "lift_warning"]
+           "resolve_stiffness", "port_area", "lift_exceedance", "check_lift", "lift_warning", "clamp_stresses",
+           "clamp_stress", "clamp_stress_series", "stress_columns", "STRESS_COLUMNS"]

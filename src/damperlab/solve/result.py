@@ -235,6 +235,9 @@ class SimResult(Result):
         for col in self.columns:
             if col.startswith("y_") and col.endswith("_m"):
                 out[f"{col[:-2]}_max_m"] = float(cyc.data[:, self.columns.index(col)].max())
+        stress = [i for i, col in enumerate(self.columns) if col.startswith("sigma_clamp_")]
+        if stress:        # the largest clamp bending stress of the shims over the whole run (physics.shimstack)
+            out["shim_stress_max_Pa"] = float(np.max(self.data[:, stress]))
         cds = [i for i, col in enumerate(self.columns) if col.startswith("Cd_")]
         if cds:           # the largest effective discharge coefficient over the whole run, all passages
             out["cd_max"] = float(np.nanmax(self.data[:, cds]))

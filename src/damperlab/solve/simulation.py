@@ -29,7 +29,7 @@ from ..excitation import Excitation
 from ..models import Constants, DamperModel, model_of
 from ..outputs import current_command
 from ..params import DamperParams
-from ..physics.shimstack import lift_warning
+from ..physics.shimstack import lift_warning, stress_columns
 from .kernels import NONFINITE, STEP_TOO_SMALL, TOO_MANY_STEPS, solver_kernels
 from .result import SimResult
 
@@ -282,9 +282,9 @@ def simulate(params, excitation: Excitation, *, dt: float | None = None, solver:
             found.append((CavitationWarning, f"cavitation: the {what} reached p_min = {limit:g} Pa at "
                           f"t = {cav[0]:.4f} s and was held there for {int(cav[2])} steps; the oil releases "
                           "vapour, so mass is not conserved while this lasts"))
-    data = out[:rows]
+    data, columns = _with_stress_columns(params, model, out[:rows])
     res = SimResult(data, params.name, exc.describe(), solver.value, dt, steps, elapsed,
-                    getattr(exc, "period", None), (), label or params.name, model.columns, model.type,
+                    getattr(exc, "period", None), (), label or params.name, columns, model.type,
                     mass_drift(model, const, data), settings_text(params))
     held = cav[0] >= 0 and not model.void        # mass not conserved: said
     found += [(cat, w) for cat, w in ((IntegrationWarning, None if held else _mass_drift_warning(res, solver, dt, rtol)),
@@ -470,6 +470,20 @@ def _cd_warning(model, res: SimResult) -> str | None:
     return ("discharge coefficient above 1: " + "; ".join(over) + ": the valve passes more than an ideal orifice "
             "of its geometric throttle area; the loss constants are a fit, not hydraulics "
             "(loss_model = \"orifice-gap\" is bounded)")
+
+
+def _with_stress_columns(params, model: DamperModel, data: np.ndarray) -> tuple[np.ndarray, tuple[str, ...]]:
+    """The run's rows and columns with the clamp bending stress of each direction's shim stack appended
+    (``sigma_clamp_c_Pa``, ``sigma_clamp_r_Pa``: :func:`damperlab.physics.shimstack.stress_columns`), from the main
+    piston's pressure difference, which loads its stacks in the model as it lifts them."""
+    if model.p_r is None or model.p_c is None or not getattr(params, "stacks", None):
+        return data, model.columns
+    p_r = data[:, model.columns.index(model.state_columns[model.state_index("p_r")])]
+    p_c = data[:, model.columns.index(model.state_columns[model.state_index("p_c")])]
+    cols = stress_columns(params, p_c - p_r, p_r - p_c)
+    if not cols:
+        return data, model.columns
+    return np.column_stack([data, *cols.values()]), (*model.columns, *cols)
 
 
 def _lift_warning(params, res: SimResult) -> str | None:
