@@ -63,7 +63,17 @@ def test_adaptive_run_is_unchanged_within_its_linear_algebra(monkeypatch):
     p = load_damper("tfx-baseline-thesis")
     monkeypatch.setattr(solve, "MAX_EVENTS", 0)
     res = simulate(p, Sine(1.0, p.x_max / 2, cycles=2), solver="rosenbrock", out_dt=1e-3)
-    assert np.max(np.abs(res.F - ref[:, 1])) <= solve.DEFAULT_RTOL / 100 * np.max(np.abs(ref[:, 1]))
+    # issue 23: the rows between the steps now come from the Hermite only where h J is within HERMITE_LH, else from
+    # the pair's own continuous extension (solver_kernels.tmpl, DENSE), so they are no longer the stored rows to
+    # round-off (the kernel before that change: 1.0e-7 of the largest force; now 5.8e-4). The steps stay the old
+    # ones: the same 247 accepted steps, the rows within rtol of the stored ones, and closer than the stored rows
+    # to the RK4 h = 1e-5 s solution (the largest error 6.0e-4 of the largest force against 7.9e-4, NRMS 1.87e-4
+    # against 2.19e-4, measured)
+    assert res.steps == 247
+    assert np.max(np.abs(res.F - ref[:, 1])) <= solve.DEFAULT_RTOL * np.max(np.abs(ref[:, 1]))
+    fine = simulate(p, Sine(1.0, p.x_max / 2, cycles=2), dt=1e-5, out_dt=1e-3).F
+    assert np.max(np.abs(res.F - fine)) < np.max(np.abs(ref[:, 1] - fine))
+    assert np.sqrt(np.mean((res.F - fine) ** 2)) < np.sqrt(np.mean((ref[:, 1] - fine) ** 2))
     # with it (the default), steps end on the valve switches, so the run differs by what the error control
     # allows: both runs lie within their global error (0.79e-3 of the largest force, about rtol) of the exact
     # solution, so within 2 rtol of each other (measured 1.0e-3); bound 3 rtol

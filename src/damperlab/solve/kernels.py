@@ -7,7 +7,8 @@ kernels generated from ``solver_kernels.tmpl`` (see :mod:`.codegen`):
   for the thesis' damper (Section 5.1; a model declares its own step, ``model.dt``);
 - ``rosenbrock_kernel``: the variable-step stiff solver Section 7.2 recommends: the L-stable
   Rosenbrock-W pair of order 2(3) by Shampine and Reichelt (MATLAB's ode23s), with a finite-difference
-  Jacobian and cubic Hermite dense output onto the output grid; ``rosenbrock_steps`` takes the same run in
+  Jacobian and dense output onto the output grid (a cubic Hermite, on stiff steps the pair's own continuous
+  extension); ``rosenbrock_steps`` takes the same run in
   slices (``new_run`` holds its bookkeeping), so that :func:`~damperlab.solve.simulate` can hold it to a
   wall-clock budget as well as to its smallest step and its step budget.
 
