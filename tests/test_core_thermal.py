@@ -68,3 +68,25 @@ def test_simulate_thermal_cli(tmp_path, capsys):
     assert abs(out["energy_balance_rel"]) < 1e-6
     assert len(csv_path.read_text().splitlines()) == 5 and png.stat().st_size > 10_000
     assert main(["simulate", "--damper", "tfx-baseline", "--triangle", "0.1", "--thermal"]) == 2
+
+
+def test_a_thermal_run_beyond_the_oil_models_range_warns_naming_the_range_and_its_source(baseline):
+    import warnings
+
+    from damperlab.errors import TemperatureWarning
+    from damperlab.physics.temperature import NU_MIN_WALTHER, oil_temperature_range
+    # the range ends where Walther's viscosity of the set's oil (15.9 cSt at 40 degC, 3.9 at 100 degC) falls to
+    # ASTM D341's 2 cSt: independently, nu(T_hi) is 2 cSt to round-off, and 149.0 degC (measured 148.99)
+    lo, hi = oil_temperature_range(baseline)
+    assert lo == -math.inf and hi == pytest.approx(148.99, abs=0.01)
+    assert walther_viscosity(hi, baseline.nu_1, baseline.T_1_C, baseline.nu_2, baseline.T_2_C) == pytest.approx(
+        NU_MIN_WALTHER, rel=1e-9)
+    # issue 23: a run at 161 degC oil warned of nothing; now it names the range, its source and the viscosity
+    with pytest.warns(TemperatureWarning, match=r"161\.\d degC, beyond the oil model's range \(up to 149\.0 degC.*"
+                                                r"15\.9 mm\^2/s at 40 degC.*ASTM D341.*1\.76 mm\^2/s"):
+        run = thermal_run(baseline, 2.0, 0.01, 1, T_start_C=161.0)
+    assert len(run.warnings) == 1 and "ASTM D341" in run.warnings[0]
+    # within the range: no such warning
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TemperatureWarning)
+        assert thermal_run(baseline, 2.0, 0.01, 1, T_start_C=140.0).warnings == ()

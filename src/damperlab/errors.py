@@ -80,6 +80,11 @@ class FitWarning(DamperlabWarning):
     """A fitted coefficient on its bound, or a run of the wrong kind for its stage."""
 
 
+class TemperatureWarning(DamperlabWarning):
+    """An oil temperature beyond the range of the oil model: ASTM D341's Walther equation, with which the viscosity
+    follows the temperature, holds down to 2 mm^2/s (damperlab.physics.temperature.oil_temperature_range)."""
+
+
 class GeometryWarning(DamperlabWarning):
     """A value given explicitly contradicts the part it follows from (a valve diameter D_v against the face
     shim of its stack): the given value is used, and both are named."""

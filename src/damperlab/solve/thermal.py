@@ -24,11 +24,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DamperlabError
+from ..errors import DamperlabError, TemperatureWarning, warn_all
 from ..excitation import Sine
 from ..models import model_of
 from ..outputs import write_columns
-from ..physics.temperature import params_at
+from ..physics.temperature import params_at, temperature_warning
 from .simulation import simulate
 
 
@@ -91,6 +91,9 @@ class ThermalRun:
         Heat stored in the damper, C_th (T_end - T_start) [J].
     last : SimResult, optional
         The last cycle's simulation.
+    warnings : tuple of str
+        The warnings of the run (a temperature beyond the oil model's range: :class:`damperlab.errors.TemperatureWarning`),
+        raised when it was made.
     """
     damper: str
     excitation: str
@@ -102,6 +105,7 @@ class ThermalRun:
     Q_lost_J: float = 0.0
     E_stored_J: float = 0.0
     last: Any = None                                       # the last cycle's SimResult
+    warnings: tuple[str, ...] = ()
 
     @property
     def temperature_start_C(self) -> float:
@@ -232,9 +236,14 @@ def thermal_run(params, frequency: float, amplitude: float, cycles: float, *, x_
         if progress is not None:
             progress(k + 1)
     T_all = np.concatenate(Ts)
+    hottest = float(T_all.max())
+    # each cycle's fluid properties are those at its start temperature (params_at): say where the oil passes
+    # the range of its viscosity law, raised where the result is made (the caller of thermal_run is named)
+    found = [(TemperatureWarning, w) for w in (temperature_warning(params, hottest, "the lumped oil temperature"),)
+             if w]
     return ThermalRun(params.name, f"{n} cycles of sine {frequency:g} Hz, amplitude {amplitude * 1e3:g} mm",
                       tuple(out_cycles), np.concatenate(ts), T_all, np.concatenate(Ps), E_diss, Q_lost,
-                      C * (float(T_all[-1]) - T0), res)
+                      C * (float(T_all[-1]) - T0), res, warn_all(found, stacklevel=2))
 
 
 __all__ = ["thermal_run", "ThermalRun", "ThermalCycle", "dissipated_power"]
