@@ -58,7 +58,11 @@ SOLVERS: dict[Solver, SolverInfo] = {
 }
 
 DEFAULT_DT = 1e-4            # Section 5.1
-DEFAULT_RTOL = 1e-3           # adaptive solver: 7e-5 NRMS of the h = 1e-6 s reference at 1 Hz (benchmarks)
+#: adaptive solver: the force within 1.5e-4 NRMS of RK4 at h = 1e-6 s on tfx-baseline-thesis, 10 cycles at 1 Hz
+#: (benchmarks/bench_model.py); on every bundled set at both ends of every adjuster, against RK4 at h = 1e-5 s, at
+#: most 3.1e-4 at 1 Hz full stroke and 3.9e-3 at 1 m/s (tfx-modified, whose cavitating chamber's void collapses
+#: 0.1 ms apart; benchmarks/check_rosenbrock.py, issue 23)
+DEFAULT_RTOL = 1e-3
 DEFAULT_ATOL = 100.0         # Pa
 MIN_STEPS_PER_PERIOD = 50    # RK4 steps per excitation period below which a run is refused as unresolved
 MAX_EVENTS = 4096            # valve-switching events the adaptive solver keeps (it locates every one); 0: off
