@@ -28,12 +28,15 @@ def _run(params, dt, freq=0.25, amplitude=None, cycles=2.0, out_dt=4e-3):
 
 def test_a_coarse_step_says_so_and_the_drift_falls_as_h_to_the_fourth():
     stiff = load_damper("tfx-baseline").replace(n_c=40, p_gas0="16 bar")
-    coarse, said = _run(stiff, 2e-3)
-    assert abs(coarse.mass_drift_rel) > 5 * MASS_DRIFT_WARN           # measured 1.3e-2
-    assert len(said) == 1 and "oil mass changed by" in str(said[0].message) and "--dt 0.0005" in str(said[0].message)
+    # 3 ms: since the substeps keep |lambda h| within STIFF_LH = 2.0 (issue 23; 2.5 before), 2 ms drifts only
+    # 4.2e-3 (1.3e-2 before); 3 ms drifts 2.6e-2 (measured)
+    coarse, said = _run(stiff, 3e-3)
+    assert abs(coarse.mass_drift_rel) > 5 * MASS_DRIFT_WARN
+    assert len(said) == 1 and "oil mass changed by" in str(said[0].message) and "--dt 0.00075" in str(said[0].message)
     assert any("integration:" in w for w in coarse.warnings)          # kept on the result too
     drifts = [_run(stiff, dt)[0].mass_drift_rel for dt in (1e-3, 5e-4, 2.5e-4)]
-    # fourth order: 16 per halving; measured 31 and 17.5 (pre-asymptotic at the coarser pair): 10..40 holds
+    # fourth order: 16 per halving; measured 31 and 17.5 (pre-asymptotic at the coarser pair; 23.6 and 18.2 with
+    # STIFF_LH = 2.0): 10..40 holds
     # it and fails a second-order (4) or a non-convergent (1) drift
     assert 10 < drifts[0] / drifts[1] < 40 and 10 < drifts[1] / drifts[2] < 40
 
