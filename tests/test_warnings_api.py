@@ -15,7 +15,8 @@ from damperlab.excitation import Sine
 from damperlab.solve import simulate
 
 CATEGORIES = ("CavitationWarning", "OverPressureWarning", "ShimLiftWarning", "ShimContactWarning",
-              "DischargeCoefficientWarning", "IntegrationWarning", "UnsteadyRunWarning", "LimitWarning", "MeasurementWarning", "FitWarning")
+              "DischargeCoefficientWarning", "IntegrationWarning", "UnsteadyRunWarning", "LimitWarning", "MeasurementWarning", "FitWarning",
+              "TemperatureWarning")
 
 
 def test_one_tree_under_userwarning_exported_at_the_top():

@@ -29,6 +29,7 @@ from .errors import (
     OverPressureWarning,
     ShimContactWarning,
     ShimLiftWarning,
+    TemperatureWarning,
     UnsteadyRunWarning,
 )
 
@@ -56,4 +57,4 @@ __all__ = ["DamperlabError", "clear_caches", "Sine", "Step", "Trajectory", "Tria
            "load_damper", "SimResult", "simulate", "__version__"]
 __all__ += ["DamperlabWarning", "CavitationWarning", "OverPressureWarning", "ShimLiftWarning", "ShimContactWarning",
             "DischargeCoefficientWarning", "IntegrationWarning", "UnsteadyRunWarning", "LimitWarning", "MeasurementWarning",
-            "FitWarning"]
+            "FitWarning", "TemperatureWarning"]

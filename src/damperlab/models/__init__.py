@@ -8,6 +8,7 @@ main piston (slots, friction, forces, valves) through :mod:`.piston_core`.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 from ..caches import register as register_cache
 from ..errors import DamperlabError
@@ -41,8 +42,14 @@ def register(model: DamperModel) -> DamperModel:
     register_schema(model.type, schema)
     # a run's table: the model's columns, then the clamp stress of the stacks the set has (solve.simulate)
     for extra in ((), *((c,) for c in STRESS_COLUMNS.values()), tuple(STRESS_COLUMNS.values())):
-        register_own_header(lambda extra=extra: ",".join((*model.columns, *extra)))
+        register_own_header(_header(model, extra))
     return model
+
+
+def _header(model: DamperModel, extra: tuple[str, ...]) -> Callable[[], str]:
+    """The header row of a run's table of *model* with the columns *extra* after the model's (read when asked:
+    a type registered again with other columns is known by its new header)."""
+    return lambda: ",".join((*model.columns, *extra))
 
 
 def get_model(type_name: str) -> DamperModel:

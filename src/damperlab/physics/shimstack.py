@@ -30,13 +30,14 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import warnings
 from typing import Any
 
 import numpy as np
 
 from ..caches import register
 from ..conventions import Direction
-from ..errors import DamperlabError, ShimContactWarning, ShimLiftWarning, warn_all
+from ..errors import DamperlabError, DamperlabWarning, ShimContactWarning, ShimLiftWarning, warn_all
 from ..params.stack import Stack, direction_name, params_stack, register_stiffness, shim_name
 from ..plotting.shimstack import plot_stack
 from ..results import Result
@@ -572,7 +573,7 @@ def _stress_per_pascal(stack: Stack) -> float | None:
     """
     if stack.contact != "line" and any(pr.gap > 0.0 for pr in contact_pairs(stack)):
         return None
-    return solve_stack(stack, 1e6).clamp_stress_max / 1e6
+    return solve_stack(stack, 1.0, points=2).clamp_stress_max     # at 1 Pa, as unit_lift: no lift to warn of
 
 
 def clamp_stress(stack: Stack, dp: float) -> float:
@@ -596,7 +597,11 @@ def clamp_stress(stack: Stack, dp: float) -> float:
     if dp_eff <= 0.0:
         return 0.0
     per_pa = _stress_per_pascal(stack)
-    return per_pa * dp_eff if per_pa is not None else solve_stack(stack, dp_eff).clamp_stress_max
+    if per_pa is not None:
+        return per_pa * dp_eff
+    with warnings.catch_warnings():      # what the run's lift is beyond is said by the run (check_lift), once
+        warnings.simplefilter("ignore", DamperlabWarning)
+        return solve_stack(stack, dp_eff, points=2).clamp_stress_max
 
 
 #: record columns of the clamp stress of each direction's stack (appended to a run's columns by simulate)
