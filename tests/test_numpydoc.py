@@ -26,7 +26,7 @@ PACKAGES = ["damperlab", "damperlab.params", "damperlab.solve", "damperlab.analy
                                                  "valves.passage")),
             "damperlab.solve.thermal", "damperlab.outputs",
             # modules inside the packages above whose own __all__ exports more than the package does
-            "damperlab.analysis.hysteresis", "damperlab.analysis.dpr", "damperlab.analysis.exports", "damperlab.analysis.fmu", "damperlab.params.export", "damperlab.params.loader", "damperlab.params.stack", "damperlab.params.values", "damperlab.params.rules", "damperlab.params.tomlfile", "damperlab.params.laws", "damperlab.params.schemas", "damperlab.models.derived", "damperlab.measurements.sanity",
+            "damperlab.analysis.hysteresis", "damperlab.analysis.dpr", "damperlab.analysis.exports", "damperlab.analysis.fmu", "damperlab.analysis.plausibility", "damperlab.params.export", "damperlab.params.loader", "damperlab.params.stack", "damperlab.params.values", "damperlab.params.rules", "damperlab.params.tomlfile", "damperlab.params.laws", "damperlab.params.schemas", "damperlab.models.derived", "damperlab.measurements.sanity",
             "damperlab.report.identify_figures", "damperlab.report.identify_report",
             *(f"damperlab.fit.{m}" for m in ("correlations", "effective", "friction", "friction_pressure",
                                              "identifiability", "identification", "identify_prior", "identify_problem",
