@@ -6,10 +6,11 @@ import math
 import numpy as np
 
 from ..analysis import hysteresis as hs
+from ..analysis.plausibility import check_set
 from ..excitation import Sine
 from ..fit.friction import fit_friction, friction_curve
 from ..fit.synth import friction_design, synthesize_run
-from ..params import load_damper
+from ..params import list_dampers, load_damper
 from ..plotting import pyplot, save, thermal_figure
 from ..solve import simulate
 from ..solve.thermal import thermal_run
@@ -155,3 +156,22 @@ def _hysteresis(report, base, quick) -> None:
                        "(scripts/hysteresis_study.py; README, 'Hysteresis'). Shim inertia and valve dynamics are not "
                        "in the model.")
     report.table(["parameter", "value", "lag [deg]"], rows, caption="Force-velocity lag per candidate")
+    _plausibility(report, quick)
+
+
+def _plausibility(report, quick: bool) -> None:
+    """Issue 23's question, "is my damper physical?", for the bundled sets (quick: the default and its thesis
+    variant): every check of analysis.plausibility with its verdict and figure, as ``damperlab params check``."""
+    names = ["tfx-baseline", "tfx-baseline-thesis"] if quick else list_dampers()
+    rows = []
+    for name in names:
+        for c in check_set(load_damper(name)):
+            rows.append((name, c.name, "pass" if c.passed else "FAIL", f"{c.figure:.4g} {c.unit}".strip(), c.rule,
+                         c.detail))
+    report.paragraph("Driven as a dyno drives them, the bundled sets are checked against what a designer accepts "
+                     "(issue 23, items 5 and 6; analysis.plausibility). A FAIL is a finding about the set, not an "
+                     "error of the run: the thesis sets stay as the thesis has them, the representative sets are to "
+                     "be re-chosen." + (" Quick mode checks two sets; the full demo checks every bundled set." if quick
+                                        else ""))
+    report.table(["set", "check", "verdict", "figure", "rule", "where"], rows,
+                 caption="Is the damper physical? Plausibility checks of the bundled sets")
