@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..params import damper_type, describe_units, find_set, list_dampers, load_damper, parse_set_option
+from ..params import adjusters, damper_type, describe_units, find_set, list_dampers, load_damper, parse_set_option
 
 # the stacks' k_s (B.6) comes from the plate mechanics, which import neither numba nor scipy: loaded with the
 # module, so every params subcommand reads a set's k_s (export --set once said they were not loaded)
@@ -23,7 +23,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     sp.add_argument("damper", metavar="NAME_OR_PATH", help="a bundled set or a set file")
     sp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override a value (units allowed, e.g. --set 'p_gas0=14 bar')")
-    sp.add_argument("--json", action="store_true", help="one flat JSON object in SI units")
+    sp.add_argument("--json", action="store_true",
+                    help="one JSON object: the values in SI units, and under \"adjusters\" each adjuster's "
+                         "range (min, max, firm end, unit, label)")
     sp.add_argument("--derived", action="store_true",
                     help="add the values the damper's model derives from the set (areas A_c, A_rod, a_v, the gas "
                          "volume V_gas0, ...); this loads the model, about a second")
@@ -76,7 +78,8 @@ def run_show(args: argparse.Namespace) -> int:
     params, values = _resolved(args.damper, args.set, getattr(args, "derived", False))
     if args.json:
         named = {k.name: getattr(params, k.name) for k in params.schema.keys if k.choices and k.name in values}
-        emit_json({"type": params.type, **values, **named})
+        emit_json({"type": params.type, **values, **named,
+                   "adjusters": {k: a.as_dict() for k, a in adjusters(params).items()}})
         return 0
     units = describe_units(params.type)
     print(f"# {params.name} ({params.type})")
@@ -87,6 +90,11 @@ def run_show(args: argparse.Namespace) -> int:
         elif key.name in values:
             rows.append((key.name, format(values[key.name], ".6g"), units[key.name], params.sources.get(key.name, "")))
     print(table(rows, ("key", "value", "unit", "source"), numbers=False))
+    adj = adjusters(params)
+    if adj:
+        print()
+        print(table([(k, params.settings.get(k, "-"), a.min, a.max, a.firm, a.unit, a.label) for k, a in adj.items()],
+                    ("adjuster", "setting", "min", "max", "firm", "unit", "label"), numbers=False))
     return 0
 
 

@@ -41,6 +41,7 @@ from ..measurements.measurement import load_measurement
 from ..measurements.sanity import CLIP_RUN, SATURATION_FRACTION, check_convention, clipped_extremes
 from ..models import get_model
 from ..outputs import mark_line, write_text
+from ..params.schema import N_C
 from ..params.tomlfile import read_toml
 
 ROLES = ("valve", "bleed", "validation", "friction")   # friction: stage 0, slow triangles (fit.friction)
@@ -200,9 +201,11 @@ def _int_clicks(value: Any, where: str) -> int:
     try:
         f = float(value)
     except (TypeError, ValueError):
-        raise DamperlabError(f"{where}: n_c = {value!r} is not a number of clicks (0 closed .. 43 open)") from None
-    if not (math.isfinite(f) and f == int(f) and 0 <= f <= 43):
-        raise DamperlabError(f"{where}: n_c = {value!r} must be a whole number of clicks from 0 (closed) to 43 (open)")
+        raise DamperlabError(f"{where}: n_c = {value!r} is not a number of clicks ({N_C.label}: "
+                             f"{N_C.range_text})") from None
+    if not (math.isfinite(f) and f == int(f) and N_C.min <= f <= N_C.max):
+        raise DamperlabError(f"{where}: n_c = {value!r} must be a whole number of clicks from {N_C.min} (closed) to "
+                             f"{N_C.max} (open)")
     return int(f)
 
 

@@ -20,8 +20,8 @@ from .loader import (
     parse_set_option,
     read_set,
 )
-from .schema import DAMPER_KEYS, DEFAULT_TYPE, KEYS_BY_NAME, Schema
-from .schemas import SCHEMAS, register_schema, schema_for
+from .schema import DAMPER_KEYS, DEFAULT_TYPE, KEYS_BY_NAME, Adjuster, Schema
+from .schemas import SCHEMAS, adjusters, register_schema, schema_for
 from .stack import Shim, Stack
 from .tomlfile import read_toml
 from .vehicle import VehicleParams, list_vehicles, load_vehicle
@@ -29,7 +29,7 @@ from .vehicle import VehicleParams, list_vehicles, load_vehicle
 __all__ = ["DamperParams", "load_damper", "list_dampers", "apply_overrides", "parse_set_option",
            "find_set", "describe_units", "damper_type", "DAMPER_KEYS", "KEYS_BY_NAME", "DEFAULT_TYPE", "SCHEMAS",
            "Schema", "register_schema", "schema_for", "load_stack", "load_vehicle", "list_vehicles", "VehicleParams",
-           "read_set", "read_toml", "SetDocument", "settings_text", "Shim", "Stack"]
+           "read_set", "read_toml", "SetDocument", "settings_text", "Shim", "Stack", "Adjuster", "adjusters"]
 
 
 def load_stack(name_or_path: str | Path) -> Stack:

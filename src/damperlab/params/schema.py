@@ -28,9 +28,95 @@ class Key:
     hi_open: bool = False
     #: a typed option: the value is one of these names (held as its index; ``params.<key>`` gives the name)
     choices: tuple[str, ...] = ()
+    #: an external adjuster (clicks): its range, firm end, unit and label; ``lo``/``hi`` are its ends
+    adjuster: Adjuster | None = None
+
+
+@dataclass(frozen=True)
+class Adjuster:
+    """One external adjuster of a damper type: the one description of its range that every front end reads.
+
+    The loader refuses a setting outside [min, max] (:func:`damperlab.params.values.check_key`), ``--vary``
+    of a sweep and of ``design`` take their bounds from it, and ``damperlab params show --json`` lists it
+    under ``"adjusters"``. The range is the type's (its schema's), the same for every set of that type.
+
+    Parameters
+    ----------
+    key : str
+        The parameter key that holds the setting (``"n_c"``).
+    min : int
+        The lowest setting [clicks].
+    max : int
+        The highest setting [clicks].
+    firm : int
+        The end that gives the firm damping: ``min`` or ``max`` (``n_c = 0``, the closed bleed).
+    unit : str
+        The unit of a setting (``"clicks"``).
+    label : str
+        What the adjuster is, in words (``"bleed needle, clicks from closed"``).
+    """
+    key: str
+    min: int
+    max: int
+    firm: int
+    unit: str
+    label: str
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.min, int) and isinstance(self.max, int) and self.min < self.max):
+            raise ValueError(f"adjuster {self.key}: min = {self.min!r} and max = {self.max!r} must be whole "
+                             "numbers with min < max")
+        if self.firm not in (self.min, self.max):
+            raise ValueError(f"adjuster {self.key}: firm = {self.firm!r} must be one of its ends, "
+                             f"{self.min} or {self.max}")
+        if not (self.unit and self.label):
+            raise ValueError(f"adjuster {self.key}: give its unit and its label")
+
+    @property
+    def soft(self) -> int:
+        """The end that gives the soft damping (the other end from :attr:`firm`)."""
+        return self.max if self.firm == self.min else self.min
+
+    @property
+    def range_text(self) -> str:
+        """``"0..43 clicks (0 = firm)"``: the range as messages and help texts write it."""
+        return f"{self.min}..{self.max} {self.unit} ({self.firm} = firm)"
+
+    def as_dict(self) -> dict[str, int | str]:
+        """``{"min", "max", "firm", "unit", "label"}``: the entry of ``params show --json``'s ``"adjusters"``."""
+        return {"min": self.min, "max": self.max, "firm": self.firm, "unit": self.unit, "label": self.label}
+
+    def as_key(self, description: str) -> Key:
+        """The parameter key that holds this adjuster's setting: a whole number from min to max.
+
+        Parameters
+        ----------
+        description : str
+            The key's description (how ``params show`` and messages describe it).
+        """
+        return Key(self.key, "dimensionless", description, integer=True, lo=self.min, hi=self.max, adjuster=self)
+
+    @classmethod
+    def of_key(cls, key: Key) -> Adjuster:
+        """The adjuster a key describes: its own, or one made from its bounds (a type registered at run time
+        whose settings key has none: the lower bound is the firm end, the unit clicks).
+
+        Parameters
+        ----------
+        key : Key
+            A settings key of a schema.
+        """
+        if key.adjuster is not None:
+            return key.adjuster
+        if key.lo is None or key.hi is None:
+            raise ValueError(f"settings key {key.name}: an adjuster needs both bounds (lo and hi)")
+        return cls(key.name, int(key.lo), int(key.hi), int(key.lo), "clicks", key.description)
 
 
 _L, _P = "length", "pressure"
+
+#: the bleed needle of the thesis' damper (Section 4.5, Table 4.1): 0 (closed, firm) to 43 clicks (fully open)
+N_C = Adjuster("n_c", 0, 43, 0, "clicks", "bleed needle, clicks from closed")
 
 # ---- key groups the damper types compose their schemas from
 GEOMETRY_KEYS: tuple[Key, ...] = (
@@ -96,7 +182,7 @@ BLEED_KEYS: tuple[Key, ...] = (
     Key("L_b", _L, "length of the bleed orifice (4.35)", lo=0, lo_open=True),
     Key("theta", "angle", "included cone angle of the bleed needle (Table 4.1)", lo=0, lo_open=True, hi=3.141592653589793, hi_open=True),
     Key("P", _L, "thread pitch of the bleed needle; one turn is 12 clicks", lo=0, lo_open=True),
-    Key("n_c", "dimensionless", "bleed-needle setting in clicks from closed (0) to fully open (43)", integer=True, lo=0, hi=43),
+    N_C.as_key("bleed-needle setting in clicks from closed (0) to fully open (43)"),
 )
 PISTON_VALVE_KEYS: tuple[Key, ...] = (
     Key("D_wp", _L, "hydraulic diameter of one piston orifice for valve flow (4.38), (4.41)", lo=0, lo_open=True),
@@ -168,7 +254,8 @@ class Schema:
         :func:`damperlab.params.laws.unused_sentence`), or None; ``--set`` refuses such a key.
     settings : tuple of str
         The type's external adjuster keys (clicks, ``n_c``): the positions a set is used at, which a set
-        file holds in its ``[settings]`` table and every command prints (the model's ``settings``).
+        file holds in its ``[settings]`` table and every command prints (the model's ``settings``). Default:
+        the keys that carry an :class:`Adjuster`, in the order of *keys*.
     """
     keys: tuple[Key, ...]
     defaults: Mapping[str, float | None] = field(default_factory=dict)
@@ -177,10 +264,20 @@ class Schema:
     unused: Callable[[str, Mapping[str, float | None], tuple[str, ...]], str | None] | None = None
     settings: tuple[str, ...] = ()
 
+    def __post_init__(self) -> None:
+        if not self.settings:
+            object.__setattr__(self, "settings", tuple(k.name for k in self.keys if k.adjuster is not None))
+
     @functools.cached_property
     def by_name(self) -> dict[str, Key]:
         # cached: every DamperParams.replace asks for it once per key (identify: 70k times a fit); not to be mutated
         return {k.name: k for k in self.keys}
+
+    @functools.cached_property
+    def adjusters(self) -> dict[str, Adjuster]:
+        """The type's adjusters by key, in the order of :attr:`settings`: the one description of their ranges
+        (:class:`Adjuster`; a settings key without one gets one made from its bounds, :meth:`Adjuster.of_key`)."""
+        return {name: Adjuster.of_key(self.by_name[name]) for name in self.settings if name in self.by_name}
 
 
 # ---- derivations and rules the damper types share (used by their schemas' finish hooks)

@@ -21,6 +21,7 @@ from .schema import (
     OIL_KEYS,
     OPTIONAL_DEFAULTS,
     PISTON_VALVE_KEYS,
+    Adjuster,
     Key,
     Schema,
     check_rod_and_bleed,
@@ -46,8 +47,7 @@ def finish_emulsion(v: dict, sources: dict, stacks: dict, label: str) -> None:
 
 
 #: the thesis' emulsion mono-tube (Sections 4.1-4.6, Table E.3)
-EMULSION_SCHEMA = Schema(DAMPER_KEYS, OPTIONAL_DEFAULTS, finish_emulsion, DERIVED_SOURCES, unused=unused_sentence,
-                         settings=("n_c",))
+EMULSION_SCHEMA = Schema(DAMPER_KEYS, OPTIONAL_DEFAULTS, finish_emulsion, DERIVED_SOURCES, unused=unused_sentence)
 
 
 # ---------------------------------------------------------------- monotube-ifp
@@ -79,7 +79,7 @@ def finish_ifp(v: dict, sources: dict, stacks: dict, label: str) -> None:
 
 #: the mono-tube with a floating piston between oil and gas
 IFP_SCHEMA = Schema(GEOMETRY_KEYS + OIL_KEYS + IFP_KEYS + BLEED_KEYS + PISTON_VALVE_KEYS + BLEED_LOSS_KEYS,
-                    OPTIONAL_DEFAULTS, finish_ifp, DERIVED_SOURCES, settings=("n_c",))
+                    OPTIONAL_DEFAULTS, finish_ifp, DERIVED_SOURCES)
 
 
 # ---------------------------------------------------------------- twin-tube
@@ -126,14 +126,23 @@ def finish_twin_tube(v: dict, sources: dict, stacks: dict, label: str) -> None:
 
 #: the twin-tube damper with its base valve
 TWIN_TUBE_SCHEMA = Schema(GEOMETRY_KEYS + OIL_KEYS + TWIN_KEYS + BLEED_KEYS + PISTON_VALVE_KEYS + BLEED_LOSS_KEYS,
-                          OPTIONAL_DEFAULTS, finish_twin_tube, DERIVED_SOURCES, settings=("n_c",))
+                          OPTIONAL_DEFAULTS, finish_twin_tube, DERIVED_SOURCES)
 
 
 # ---------------------------------------------------------------- remote-reservoir
 
+#: the remote reservoir's four adjusters (0 = firmest on each; 40 clicks, about three and a third turns at
+#: 12 clicks a turn, as on common race dampers)
+N_LSC = Adjuster("n_lsc", 0, 40, 0, "clicks", "low-speed compression needle, clicks out from closed")
+N_HSC = Adjuster("n_hsc", 0, 40, 0, "clicks", "high-speed compression blow-off, clicks out from full stiff")
+N_LSR = Adjuster("n_lsr", 0, 40, 0, "clicks", "low-speed rebound needle, clicks out from closed")
+N_HSR = Adjuster("n_hsr", 0, 40, 0, "clicks", "high-speed rebound blow-off, clicks out from full stiff")
+_ADJUSTERS = {a.key: a for a in (N_LSC, N_HSC, N_LSR, N_HSR)}
+
+
 def _needle_keys(tag: str, what: str) -> tuple[Key, ...]:
     return (
-        Key(f"n_{tag}", _D, f"{what} needle: clicks out from closed (0 = firmest)", integer=True, lo=0, hi=40),
+        _ADJUSTERS[f"n_{tag}"].as_key(f"{what} needle: clicks out from closed (0 = firmest)"),
         Key(f"D_{tag}", _L, f"{what} needle bore diameter", lo=0, lo_open=True),
         Key(f"L_{tag}", _L, f"{what} needle bore length", lo=0, lo_open=True),
         Key(f"theta_{tag}", "angle", f"{what} needle included cone angle", lo=0, lo_open=True, hi=3.141592653589793,
@@ -147,7 +156,7 @@ def _needle_keys(tag: str, what: str) -> tuple[Key, ...]:
 
 def _blowoff_keys(tag: str, what: str) -> tuple[Key, ...]:
     return (
-        Key(f"n_{tag}", _D, f"{what} blow-off: clicks out from full stiff (0 = highest preload)", integer=True, lo=0, hi=40),
+        _ADJUSTERS[f"n_{tag}"].as_key(f"{what} blow-off: clicks out from full stiff (0 = highest preload)"),
         Key(f"n_ports_{tag}", _D, f"{what} blow-off: number of ports", integer=True, lo=1),
         Key(f"D_ports_{tag}", _L, f"{what} blow-off: port diameter", lo=0, lo_open=True),
         Key(f"D_seat_{tag}", _L, f"{what} blow-off: seat diameter of the poppet", lo=0, lo_open=True),
@@ -196,7 +205,7 @@ def finish_remote_reservoir(v: dict, sources: dict, stacks: dict, label: str) ->
 
 #: the mono-tube with a remote reservoir and its four adjusters
 REMOTE_RESERVOIR_SCHEMA = Schema(RESERVOIR_TYPE_KEYS, OPTIONAL_DEFAULTS, finish_remote_reservoir, DERIVED_SOURCES,
-                                 settings=("n_lsc", "n_hsc", "n_lsr", "n_hsr"))
+                                 settings=tuple(_ADJUSTERS))
 
 
 # ---------------------------------------------------------------- the registry
@@ -232,5 +241,28 @@ def schema_for(type_name: str) -> Schema:
     return SCHEMAS[type_name]
 
 
+def adjusters(params_or_type: object) -> dict[str, Adjuster]:
+    """The adjusters of a set or a damper type, by key: each one's range, firm end, unit and label.
+
+    The one description the CLI, sweeps, ``design``, the reports and the workbench read the ranges from
+    (issue 23, item 7). The ranges are the type's (its schema's): every set of a type has the same clicks.
+
+    Parameters
+    ----------
+    params_or_type : DamperParams or str
+        A damper set (its ``type``) or a damper type's name (``"remote-reservoir"``).
+
+    Returns
+    -------
+    dict of str to Adjuster
+        Key -> :class:`~damperlab.params.schema.Adjuster`, in the order of the schema's ``settings``.
+    """
+    type_name = params_or_type if isinstance(params_or_type, str) else getattr(params_or_type, "type", None)
+    if not isinstance(type_name, str):
+        raise DamperlabError(f"adjusters: {params_or_type!r} is neither a damper set nor a damper type's name")
+    return schema_for(type_name).adjusters
+
+
 __all__ = ["EMULSION_SCHEMA", "IFP_SCHEMA", "TWIN_TUBE_SCHEMA", "REMOTE_RESERVOIR_SCHEMA", "IFP_KEYS", "TWIN_KEYS",
-           "RESERVOIR_KEYS", "RESERVOIR_TYPE_KEYS", "SCHEMAS", "register_schema", "schema_for"]
+           "RESERVOIR_KEYS", "RESERVOIR_TYPE_KEYS", "SCHEMAS", "register_schema", "schema_for", "adjusters",
+           "N_LSC", "N_HSC", "N_LSR", "N_HSR"]

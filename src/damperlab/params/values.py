@@ -16,7 +16,7 @@ from typing import Any, cast
 
 from ..errors import DamperlabError
 from ..units import parse_quantity, to_si
-from .schema import Key
+from .schema import Adjuster, Key
 
 
 def si_unit(dimension: str) -> str:
@@ -196,6 +196,8 @@ def check_key(key: Key, v: float, label: str) -> None:
         raise DamperlabError(f"{label}: {key.name} = {v} is not a finite number")
     if key.integer and v != int(v):
         raise DamperlabError(f"{label}: {key.name} = {v} must be a whole number")
+    if key.adjuster is not None and not key.adjuster.min <= v <= key.adjuster.max:
+        raise DamperlabError(adjuster_refusal(key.adjuster, v, label))
     if key.lo is not None and (v < key.lo or (key.lo_open and v == key.lo)):
         rule = f"{'>' if key.lo_open else '>='} {key.lo:g}"
         raise DamperlabError(f"{label}: {key.name} = {v:g} must be {rule} ({key.description})")
@@ -204,5 +206,21 @@ def check_key(key: Key, v: float, label: str) -> None:
         raise DamperlabError(f"{label}: {key.name} = {v:g} must be {rule} ({key.description})")
 
 
-__all__ = ["parse_entry", "value_from_entry", "choice_index", "coerce_value", "si_unit", "check_plausible",
+def adjuster_refusal(adjuster: Adjuster, v: float, label: str) -> str:
+    """The one sentence that refuses a setting outside its adjuster's range, naming the adjuster and the range.
+
+    Parameters
+    ----------
+    adjuster : Adjuster
+        The adjuster (its key, label and range).
+    v : float
+        The setting refused.
+    label : str
+        How messages name the set or the option (``"--set n_c"``).
+    """
+    return (f"{label}: {adjuster.key} = {v:g} lies outside the range of the adjuster {adjuster.key} "
+            f"({adjuster.label}): {adjuster.range_text}")
+
+
+__all__ = ["adjuster_refusal", "parse_entry", "value_from_entry", "choice_index", "coerce_value", "si_unit", "check_plausible",
            "check_key", "PLAUSIBLE_MAX"]

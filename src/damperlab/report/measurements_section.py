@@ -27,7 +27,8 @@ from ..measurements.processing import Processed, process_measurement
 from ..measurements.residual import residual_analysis
 from ..measurements.synthetic import synthesize
 from ..models import model_of
-from ..params import load_damper
+from ..params import adjusters, load_damper
+from ..params.schema import N_C
 from ..plotting import force_label, plot_cycles, plot_enrms_vs_frequency, plot_pvp, pyplot, save, settings_line
 from ..solve import simulate
 from .demo import display_name, file_part, is_default
@@ -175,9 +176,9 @@ def section(report: Report, quick: bool = False, params=None) -> None:
     # OFF_CLICKS clicks away from the damper's own setting
     key = (model_of(params).settings or ("n_c",))[0]
     own = float(getattr(params, key, 0.0) or 0.0)
-    top = params.schema.by_name[key].hi if key in params.schema.by_name else 43
+    top = adjusters(params)[key].max if key in adjusters(params) else N_C.max
     what = "the bleed" if key == "n_c" else f"the adjuster {key}"
-    off_nc = own + OFF_CLICKS if own + OFF_CLICKS <= (top or 43) else own - OFF_CLICKS
+    off_nc = own + OFF_CLICKS if own + OFF_CLICKS <= top else own - OFF_CLICKS
     off = params.replace(**{key: float(off_nc)}) if key in params.values else params
     off_text = f"{key} = {off_nc:g}" if default else f"{key} = {off_nc:g} instead of {own:g}"
     for f, p in zip(freqs, processed, strict=False):
