@@ -16,7 +16,8 @@ from .common import add_damper_args, emit_json, parse_seed, settings_used
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("design", help="find the settings and shim stacks whose PVP best matches a target (inverse design)",
                        description="Search the varied settings (bleed clicks, gas charge, adjusters, port diameters: "
-                                   "--vary KEY within its schema bounds or --vary KEY=LO:HI) and shim stacks "
+                                   "--vary KEY within its schema bounds, an adjuster over its whole range as "
+                                   "`damperlab params show SET` lists it, or --vary KEY=LO:HI) and shim stacks "
                                    "(--vary stack.rebound / stack.compression, assembled from --catalogue) so that "
                                    "the dynamic model's PVP matches the target CSV (v_mps, F_N[, direction]). "
                                    "Differential evolution with integer variables, then a continuous refinement; "
@@ -27,7 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "at one amplitude (read with --profile/--columns, filtered and cycle-averaged as `damperlab "
                         "pvp FOLDER` does; the PVP's amplitude becomes the design's)")
     p.add_argument("--vary", action="append", default=[], required=True, metavar="KEY[=LO:HI]|stack.DIRECTION",
-                   help="a searched setting or stack (repeatable)")
+                   help="a searched setting or stack (repeatable); a bare adjuster (--vary n_c) searches its whole "
+                        "range (`damperlab params show SET`: adjusters)")
     p.add_argument("--catalogue", metavar="FILE.toml", help="shim catalogue ([[shim]] diameter_mm, thickness_mm, count; "
                                                           "default: the bundled one, 155 sizes)")
     p.add_argument("--amplitude", metavar="A_M", help="sine amplitude of the PVP (default half the stroke)")

@@ -22,7 +22,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_damper_args(p)
     p.add_argument("--vary", action="append", default=[], required=True, metavar="SPEC",
                    help="a swept variable, e.g. 'n_c=0:40:5', 'p_gas0=8 bar:16 bar:5' or stack.rebound=A.toml,B.toml "
-                        "(repeatable)")
+                        "(repeatable); an adjuster's values must lie in its range (`damperlab params show SET`: "
+                        "adjusters)")
     p.add_argument("--sample", default="grid", metavar="grid|lhs:N",
                    help="grid: every combination (default); lhs:N: N Latin-hypercube points from the ranges")
     p.add_argument("--seed", default="0", metavar="INT", help="seed of --sample lhs and of the ride's road (default 0)")

@@ -30,7 +30,7 @@ from ..errors import DamperlabError, DamperlabWarning
 from ..excitation import Sine
 from ..models import model_of
 from ..outputs import read_columns, read_sidecar, sidecar_path
-from ..params import DamperParams, load_damper
+from ..params import DamperParams, adjusters, load_damper
 from ..params.damper import default_amplitude
 from ..params.stack import Shim, Stack, params_stack
 from ..solve import DEFAULT_DT, MIN_STEPS_PER_PERIOD, simulate
@@ -370,7 +370,8 @@ class Problem:
 
 
 def parse_design_vary(spec: str, base: Any) -> Knob | Direction:
-    """``KEY`` (its schema bounds), ``KEY=LO:HI`` or ``stack.DIRECTION``; returns a Knob or the direction."""
+    """``KEY`` (its schema bounds; an adjuster's whole range, :func:`damperlab.params.adjusters`), ``KEY=LO:HI``
+    or ``stack.DIRECTION``; returns a Knob or the direction."""
     name, eq, rhs = (s.strip() for s in spec.partition("="))
     if name in STACK_KEYS:
         if eq:
@@ -381,6 +382,7 @@ def parse_design_vary(spec: str, base: Any) -> Knob | Direction:
     if key is None:
         raise DamperlabError(f"--vary {spec!r}: unknown key {name!r} for {base.name} ({base.type}); known keys: "
                              f"{', '.join(keys)}, {', '.join(STACK_KEYS)}")
+    adj = adjusters(base).get(name)
     if eq:
         parts = rhs.split(":")
         if len(parts) != 2:
@@ -389,9 +391,14 @@ def parse_design_vary(spec: str, base: Any) -> Knob | Direction:
         if not lo < hi:
             raise DamperlabError(f"--vary {spec!r}: the range {lo:g}:{hi:g} is empty; give LO < HI")
         for v in (lo, hi):
+            if adj is not None and not adj.min <= v <= adj.max:
+                raise DamperlabError(f"--vary {spec!r}: {v:g} lies outside the range of the adjuster {name} "
+                                     f"({adj.label}): {adj.range_text}")
             if (key.lo is not None and v < key.lo) or (key.hi is not None and v > key.hi):
                 raise DamperlabError(f"--vary {spec!r}: {v:g} lies outside the bounds of {name} "
                                      f"[{key.lo}, {key.hi}]")
+    elif adj is not None:
+        lo, hi = float(adj.min), float(adj.max)          # an adjuster: its whole range, from its one description
     else:
         if key.lo is None or key.hi is None:
             raise DamperlabError(f"--vary {spec!r}: {name} has no upper or lower bound in the schema; give a range "

@@ -250,7 +250,7 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
     import xarray as xr
     t0 = time.perf_counter()
     base = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
-    variables: list[Variable] = [v if isinstance(v, Variable) else parse_vary(v) for v in vary]
+    variables: list[Variable] = [v if isinstance(v, Variable) else parse_vary(v, base) for v in vary]
     design = make_design(variables, sample, seed)
     spec = task if isinstance(task, TaskSpec) else parse_task(task, **task_settings)
     spec.outputs()

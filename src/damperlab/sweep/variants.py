@@ -22,12 +22,15 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
-from ..params.schema import DAMPER_KEYS, Key
+from ..params.schema import Key
+from ..params.schemas import SCHEMAS
 from ..params.tomlfile import read_toml
 from ..params.values import si_unit
 from ..units import parse_quantity
 
-KEYS_BY_NAME: dict[str, Key] = {k.name: k for k in DAMPER_KEYS}
+#: the keys of every bundled damper type by name (the thesis' emulsion mono-tube's first): what a ``--vary``
+#: names when no damper is given to check it against (:func:`parse_vary` with *params* reads that set's schema)
+KEYS_BY_NAME: dict[str, Key] = {k.name: k for s in reversed(list(SCHEMAS.values())) for k in s.keys}
 STACK_KEYS = ("stack.compression", "stack.rebound")
 
 @dataclasses.dataclass(frozen=True)
@@ -91,6 +94,11 @@ def variant_number(spec: str, key: Key, text: str) -> float:
 def _check_bounds(spec: str, key: Key, v: float) -> None:
     if key.integer and v != int(v):
         raise _refuse(spec, f"{key.name} = {v:g} must be a whole number ({key.name} is an integer setting)")
+    a = key.adjuster
+    if a is not None and not a.min <= v <= a.max:
+        # an adjuster's range is its description's (params.schema.Adjuster), the one every front end reads
+        raise _refuse(spec, f"{key.name} = {v:g} lies {'below' if v < a.min else 'above'} its bound: the range of "
+                            f"the adjuster {a.key} ({a.label}) is {a.range_text}")
     if key.lo is not None and (v < key.lo or (key.lo_open and v == key.lo)):
         raise _refuse(spec, f"{key.name} = {v:g} lies below its bound ({'>' if key.lo_open else '>='} {key.lo:g})")
     if key.hi is not None and (v > key.hi or (key.hi_open and v == key.hi)):
@@ -111,14 +119,19 @@ def read_stack_table(spec: str, path: str) -> dict[str, Any]:
     return doc
 
 
-def parse_vary(spec: str) -> Variable:
+def parse_vary(spec: str, params: Any = None) -> Variable:
     """Parse one ``--vary`` item (see the module docstring); one-line :class:`DamperlabError` on bad input.
+
+    Values are checked against their key's bounds; an adjuster's (``n_c``, ``n_lsc``, ...) against its range
+    (:func:`damperlab.params.adjusters`).
 
     Parameters
     ----------
     spec : str
         ``KEY=LO:HI:N`` (N points, ends included), ``KEY=LO:HI`` (a range for lhs), ``KEY=A,B,C`` (numbers may
         carry units, e.g. '8 bar'; SI otherwise) or ``stack.DIRECTION=FILE1,FILE2``.
+    params : DamperParams, optional
+        The swept damper: its type's keys and adjusters (None: the keys of every bundled type).
     """
     if "=" not in spec:
         raise _refuse(spec, "expected KEY=LO:HI:N, KEY=A,B,C or stack.rebound=FILE1,FILE2")
@@ -130,10 +143,11 @@ def parse_vary(spec: str) -> Variable:
         if len(set(files)) != len(files):
             raise _refuse(spec, "a stack file is listed twice; list each once")
         return Variable(name, tuple(read_stack_table(spec, f) for f in files), tuple(files))
-    key = KEYS_BY_NAME.get(name)
+    keys = KEYS_BY_NAME if params is None else params.schema.by_name
+    key = keys.get(name)
     if key is None:
-        raise _refuse(spec, f"unknown key {name!r}; known keys: {', '.join(KEYS_BY_NAME)}, "
-                            f"{', '.join(STACK_KEYS)}")
+        damper = "" if params is None else f" for {params.name} ({params.type})"
+        raise _refuse(spec, f"unknown key {name!r}{damper}; known keys: {', '.join(keys)}, {', '.join(STACK_KEYS)}")
     if ":" in rhs:
         parts = rhs.split(":")
         if len(parts) not in (2, 3):

@@ -56,7 +56,7 @@ def sweep_page(wb) -> None:
         import xarray as xr
 
         base = load_choice(wb, damper.value)
-        first = parse_vary(vary1.value or "")
+        first = parse_vary(vary1.value or "", base)
         rest = [v for v in (vary2.value,) if v and v.strip()]
         parts = []
         for k, val in enumerate(first.values):
