@@ -18,13 +18,14 @@ import numpy as np
 
 from ..excitation import Sine
 from ..params.damper import default_amplitude
+from ..params.schema import N_C
 from ..solve import simulate
 
 SWEEPS = {
     "f_v": (0.0, 0.02, 0.05, 0.10, 0.15),
     "V_r_dead": (5e-6, 15e-6, 40e-6, 80e-6),
     "beta_l": (0.5e9, 0.8e9, 1.5e9, 1.8e9),
-    "n_c": (0.0, 10.0, 20.0, 30.0, 43.0),
+    "n_c": (0.0, 10.0, 20.0, 30.0, float(N_C.max)),     # closed to fully open (the adjuster's range)
 }
 LABELS = {"f_v": "gas fraction f_v [%]", "V_r_dead": "dead volume V_r_dead [cm3]",
           "beta_l": "oil + tube modulus beta_l [GPa]", "n_c": "bleed n_c [clicks]"}

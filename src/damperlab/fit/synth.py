@@ -31,6 +31,7 @@ from ..excitation import Sine, Triangle
 from ..measurements import synthesize
 from ..measurements.acquisition import DEFAULT_FORCE_NOISE_N, DEFAULT_POSITION_NOISE_M, DEFAULT_SAMPLE_RATE
 from ..outputs import atomic_folder
+from ..params.schema import N_C
 from .campaign import write_manifest
 
 #: a triangle's amplitude: long enough for about 0.3 s of constant speed per direction, at most 30 mm
@@ -104,7 +105,7 @@ def sine_amplitude(freq: float, n_c: int = 1) -> float:
 
 #: stage 0 (friction, fit.friction): slow triangles with the bleed fully open, where the hydraulic force is small
 FRICTION_SPEEDS = (0.002, 0.005, 0.01, 0.02, 0.05, 0.1)
-FRICTION_N_C = 43
+FRICTION_N_C = N_C.max          # the bleed fully open: its adjuster's soft end
 
 
 def friction_design() -> list[RunSpec]:

@@ -8,7 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
-from ..params import list_dampers, load_damper
+from ..params import adjusters, list_dampers, load_damper
+from ..params.schema import N_C
 from ..params.stackfile import list_bundled_stacks
 from ..params.tomlfile import read_toml
 from .files import PathRefused, safe_name
@@ -60,4 +61,17 @@ def parse_variants(text: str) -> list[dict[str, str]]:
     return [{key.strip(): v.strip()} for v in vals.split(",") if v.strip()]
 
 
-__all__ = ["damper_choices", "check_set_file", "load_choice", "parse_variants"]
+def adjuster_defaults(wb, choice: str) -> dict[str, str]:
+    """The Sweep & design page's starting inputs for the set *choice*, from its first adjuster's range
+    (:func:`damperlab.params.adjusters`): ``vary`` (its whole range in 10 steps, ``n_c=0:43:10``), ``target``
+    (a target setting at 70 % of the way from the firm end, ``n_c=30``) and ``design`` (the adjuster, searched
+    over its whole range). A set that does not load, or has no adjuster, gets the thesis damper's bleed needle."""
+    try:
+        adj = next(iter(adjusters(load_choice(wb, choice)).values()), N_C)
+    except DamperlabError:
+        adj = N_C
+    towards_soft = adj.firm + round(0.7 * (adj.soft - adj.firm))
+    return {"vary": f"{adj.key}={adj.min}:{adj.max}:10", "target": f"{adj.key}={towards_soft}", "design": adj.key}
+
+
+__all__ = ["damper_choices", "check_set_file", "load_choice", "parse_variants", "adjuster_defaults"]

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from ..excitation import Sine
 from ..models import get_model, model_of
-from ..params import load_damper
+from ..params import adjusters, load_damper
 from ..plotting import internal_states, result_overview, save, settings_line
 from ..solve import simulate
 from .demo import display_name, is_default
@@ -18,9 +18,12 @@ def section(report, quick: bool = False, params=None) -> None:
     default = is_default(params)
     base = load_damper("tfx-baseline") if params is None else params
     model = model_of(base)
-    # the sweep of the type's first adjuster (the bleed needle n_c of the thesis' damper), plus its own setting
-    key = model.settings[0] if model.settings else None
-    bleeds = sorted(set(BLEEDS if key == "n_c" else OTHER_CLICKS) | {int(getattr(base, key))}) if key else [0]
+    # the sweep of the type's first adjuster (the bleed needle n_c of the thesis' damper), plus its own setting;
+    # the picks within the adjuster's range (damperlab.params.adjusters)
+    adj = next(iter(adjusters(base).values()), None)
+    key = adj.key if adj is not None else None
+    picks = [c for c in (BLEEDS if key == "n_c" else OTHER_CLICKS) if adj is not None and adj.min <= c <= adj.max]
+    bleeds = sorted(set(picks) | {int(getattr(base, key))}) if key else [0]
     name = base.name if default else display_name(base)
     what = ("The baseline damper (tfx-baseline)" if default else f"The damper {name}"
             + ("" if base.type == "monotube-emulsion" else f", a {base.type},"))

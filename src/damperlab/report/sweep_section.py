@@ -7,7 +7,8 @@ from ..conventions import Convention, Direction
 from ..design import design, load_catalogue
 from ..design.search import Problem, Target
 from ..outputs import save_figure
-from ..params import load_damper
+from ..params import adjusters, load_damper
+from ..params.schema import N_C
 from ..plotting import force_label, plot_design, pyplot, save
 from ..sweep import sweep
 from ..units import DISPLAY_UNITS
@@ -20,7 +21,8 @@ def section(report, quick: bool = False, params=None) -> None:
         "`damperlab sweep` runs a task on every variant of a damper (a grid or a Latin hypercube of settings and "
         "shim stacks) on a dask cluster and stores an xarray Dataset; `damperlab design` searches the settings "
         "and catalogue shim stacks whose dynamic-model PVP matches a target curve.")
-    n_c = "n_c=0:40:3" if quick else "n_c=0:40:9"
+    clicks = adjusters(base).get("n_c", N_C)          # the bleed needle's whole range, from its one description
+    n_c = f"n_c={clicks.min}:{clicks.max}:{3 if quick else 9}"
     gas = "p_gas0=8 bar,16 bar" if quick else "p_gas0=8 bar,12 bar,16 bar"
     freq = 1.0
     ds = sweep(base, [n_c, gas], "pvp", freqs=(freq,), workers=0, progress=False)

@@ -28,7 +28,10 @@ from ..sets import check_set_file, damper_choices, load_choice
 
 
 def key_rule(key, unit: str | None = None) -> str:
-    """The bound of a schema key as one phrase (the rule an inline refusal names), in *unit* when given."""
+    """The bound of a schema key as one phrase (the rule an inline refusal names), in *unit* when given; an
+    adjuster's from its one description (``0..43 clicks (0 = firm), a whole number``)."""
+    if key.adjuster is not None:
+        return f"{key.adjuster.range_text}, a whole number"
     parts = []
     f, u = (to_si(1.0, unit), f" {unit}") if unit and unit not in ("1", "-") and not key.integer else (1.0, "")
     if key.lo is not None:

@@ -16,7 +16,7 @@ from .. import figs
 from ..files import WorkFolder
 from ..jobs import Job, run_in_process
 from ..layout import frame, job_panel, section_card, start_job
-from ..sets import damper_choices, load_choice, parse_variants
+from ..sets import adjuster_defaults, damper_choices, load_choice, parse_variants
 
 
 def _plain(v: Any) -> Any:
@@ -32,10 +32,12 @@ def sweep_page(wb) -> None:
     frame(wb, "sweep")
     sweep_holder: dict = {}
     design_holder: dict = {}
+    # the starting inputs from the set's first adjuster's range (damperlab.params.adjusters)
+    start = adjuster_defaults(wb, wb.damper_name)
     with section_card("Sweep: vary one or two keys, a PVP task per variant; the heat map of the peak force"):
         with ui.row().classes("items-end"):
             damper = ui.select(damper_choices(wb), value=wb.damper_name, label="damper").classes("w-72")
-            vary1 = ui.input("vary 1", value="n_c=0:40:10").props('data-testid="sweep-vary1"')
+            vary1 = ui.input("vary 1", value=start["vary"]).props('data-testid="sweep-vary1"')
             vary2 = ui.input("vary 2 (optional)", value="p_gas0=8 bar,12 bar,16 bar").props('data-testid="sweep-vary2"')
         go = ui.button("Run sweep").props('data-testid="sweep-run" no-caps')
     heat = ui.image().classes("w-2/3").props('data-testid="sweep-heatmap"')
@@ -43,12 +45,22 @@ def sweep_page(wb) -> None:
         with ui.row().classes("items-end"):
             target = ui.select(damper_choices(wb), value=wb.damper_name, label="target: the PVP of set") \
                 .classes("w-72")
-            tset = ui.input("target settings (KEY=VALUE)", value="n_c=30").props('data-testid="design-target-set"')
-            dvary = ui.input("vary", value="n_c").props('data-testid="design-vary"')
+            tset = ui.input("target settings (KEY=VALUE)", value=start["target"]) \
+                .props('data-testid="design-target-set"')
+            dvary = ui.input("vary", value=start["design"]).props('data-testid="design-vary"')
             ui.label("(a small search: 4 generations of 4 per variable)").classes("text-caption")
         go_d = ui.button("Run design").props('data-testid="design-run" no-caps')
     design_text = ui.label().props('data-testid="design-result"')
     overlay = ui.image().classes("w-2/3").props('data-testid="design-overlay"')
+
+    def new_damper(e) -> None:
+        """Another set: the inputs still at the last set's starting values follow the new set's adjuster."""
+        new = adjuster_defaults(wb, e.value)
+        for box, field in ((vary1, "vary"), (tset, "target"), (dvary, "design")):
+            if box.value == start[field]:
+                box.value = new[field]
+        start.update(new)
+    damper.on_value_change(new_damper)
 
     def sweep_work(job: Job):
         """The sweep split along its first variable: one engine call per value, so that progress shows
