@@ -151,3 +151,9 @@ def test_the_workbench_reads_the_ranges_from_it():
     assert adjuster_defaults(WB(), "tfx-baseline") == {"vary": "n_c=0:43:10", "target": "n_c=30", "design": "n_c"}
     assert adjuster_defaults(WB(), "remote-reservoir-representative")["vary"] == "n_lsc=0:40:10"
     assert adjuster_defaults(WB(), "no-such-set")["design"] == "n_c"
+
+
+@pytest.mark.parametrize("type_name", sorted(ONE_PER_TYPE))
+def test_each_models_settings_are_its_schemas_adjusters(type_name):
+    from damperlab.models import get_model
+    assert get_model(type_name).settings == schema_for(type_name).settings == tuple(adjusters(type_name))

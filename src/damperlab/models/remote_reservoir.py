@@ -292,7 +292,7 @@ MODEL = DamperModel(
                               correlations={"zeta_lsr_r": LSR_NEEDLE, "zeta_lsc_c": LSC_NEEDLE}, role="bleed"),
     },
     dt=1e-5,
-    settings=("n_lsc", "n_hsc", "n_lsr", "n_hsr"),
+    settings=REMOTE_RESERVOIR_SCHEMA.settings,    # its four adjusters (params.schemas: their ranges)
     figure_panels=(("pressure [MPa]", ("p_r_Pa", "p_c_Pa", "p_res_Pa", "p_gas_Pa")),
                    ("piston flow [L/min]", ("Q_v_c_m3ps", "Q_v_r_m3ps", "Q_lsr_r_m3ps", "Q_hsr_r_m3ps")),
                    ("adjuster-block flow [L/min]", ("Q_lsc_c_m3ps", "Q_hsc_c_m3ps", "Q_chk_r_m3ps", "Q_lsc_r_m3ps")),
