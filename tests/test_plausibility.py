@@ -3,6 +3,7 @@ and their verdicts on the thesis' sets, which the issue keeps exactly as they ar
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -42,7 +43,7 @@ def thesis_checks():
 def test_the_thesis_set_fails_where_issue_23_found_it_unphysical(thesis_checks):
     c = thesis_checks
     assert list(c) == ["force_1mps", "chambers_50kPa", "shims_below_yield", "cd_max", "digressive", "laminar_bleed",
-                       "no_lock", "mass_kept"]
+                       "no_lock", "mass_kept", "adjuster_n_c"]
     # the thesis-correlation piston at 1 m/s: tens of kN (the issue: 53.6 kN on the types that inherit it) and an
     # effective Cd of about 25; the rebound chamber drawn towards the vapour pressure; 5 GPa at the clamp
     assert not c["force_1mps"].passed and 40 < c["force_1mps"].figure < 70              # kN
@@ -51,5 +52,18 @@ def test_the_thesis_set_fails_where_issue_23_found_it_unphysical(thesis_checks):
     assert not c["shims_below_yield"].passed and c["shims_below_yield"].figure > 1.3    # GPa
     # its valves carry no preload: it does not lock; the emulsion's void model keeps the mass
     assert c["no_lock"].passed and c["mass_kept"].passed
+    # its needle: firm far above soft at 0.05 m/s, but the upper quarters act by about 1 % (the issue's finding
+    # on the representative set: the upper half of the range does nothing)
+    assert not c["adjuster_n_c"].passed and c["adjuster_n_c"].figure > 2
+    assert float(re.search(r"least ([\d.e-]+) %", c["adjuster_n_c"].rule).group(1)) < 2
     assert all(math.isfinite(x.figure) and x.rule for x in c.values())
     assert all(set(x.to_dict()) == {"name", "passed", "figure", "unit", "rule", "detail"} for x in c.values())
+
+
+def test_an_adjuster_whose_range_does_nothing_fails():
+    # the remote reservoir's high-speed compression blow-off does nothing over parts of its range at 0.05 m/s
+    # (issue 23: "parts of the remote reservoir's adjuster ranges do nothing"): the quarter check sees it
+    from damperlab.analysis.plausibility import _adjuster_checks
+    p = dl.load_damper("remote-reservoir-representative")
+    hsc = [c for c in _adjuster_checks(p) if c.name == "adjuster_n_hsc"]
+    assert len(hsc) == 1 and not hsc[0].passed and "least 0 %" in hsc[0].rule

@@ -15,7 +15,10 @@ Every check drives the set the way a dyno would and compares one measured figure
   force has relaxed to within 5 % of the stroke's excursion (and 20 N) of the static force at that position, at
   the firm end of the bleed;
 - ``mass_kept``: the oil mass drifts by at most 1e-6 (relative) through hard cavitation (the 1 m/s run at a
-  third of the gas charge).
+  third of the gas charge);
+- ``adjuster_KEY``, one per adjuster (:func:`damperlab.params.adjusters`): gas-compensated at 0.05 m/s, in each
+  direction it acts in, the force falls from the firm to the soft end by at least 2 % over every quarter of the
+  range, and the firm end gives at least twice the soft end's force.
 
 :func:`check_set` runs them; ``damperlab params check SET`` prints the table.
 """
@@ -31,6 +34,7 @@ import numpy as np
 from ..errors import DamperlabWarning
 from ..excitation import Sine, Trajectory
 from ..models import model_of
+from ..params import adjusters
 from ..params.stack import params_stack
 from ..solve import simulate
 from .characteristics import pvp_from_model
@@ -43,6 +47,10 @@ LOCK_FRACTION = 0.05             #: force left after the hold, of the stroke's e
 LOCK_FLOOR_N = 20.0              #: ... and at least this many newtons (a load cell's resolution)
 MASS_DRIFT_MAX = 1e-6            #: relative oil-mass drift through cavitation, at most
 SPEED_TEST_MPS = 1.0             #: the peak velocity of the force, pressure, stress and Cd checks
+ADJUSTER_SPEED = 0.05            #: where an adjuster's range is judged [m/s]
+FIRM_RATIO = 2.0                 #: the firm end's force over the soft end's, at least
+QUARTER_FALL = 0.02              #: the fall of the force over each quarter of an adjuster's range, at least
+ACTS_RATIO = 1.1                 #: an adjuster acts in a direction where its firm end gives this much over its soft
 LOW_SPEEDS = (0.01, 0.02, 0.04, 0.05)
 HIGH_SPEEDS = (0.4, 0.7, 1.0)
 
@@ -93,11 +101,17 @@ def _sine_at(params, v_peak: float, cycles: float = 2.0) -> Sine:
 
 
 def _soft_and_firm(params) -> tuple[Any, Any]:
-    """The set at the soft and at the firm end of its bleed needle (n_c, clicks from closed), or itself twice."""
-    key = params.schema.by_name.get("n_c")
-    if key is None or key.hi is None:
+    """The set with every adjuster at its soft end and with every adjuster at its firm end
+    (:func:`damperlab.params.adjusters`); a type without adjusters: the set itself twice."""
+    adj = adjusters(params)
+    if not adj:
         return params, params
-    return params.replace(n_c=float(key.hi)), params.replace(n_c=float(key.lo if key.lo is not None else 0.0))
+    return (params.replace(**{k: float(a.soft) for k, a in adj.items()}),
+            params.replace(**{k: float(a.firm) for k, a in adj.items()}))
+
+
+def _settings_text(p, keys) -> str:
+    return ", ".join(f"{k} = {getattr(p, k):g}" for k in keys)
 
 
 def _speed_checks(params) -> list[Check]:
@@ -191,7 +205,7 @@ def _laminar(params) -> Check:
         n = power_exponent(v, F)
         if n > worst:
             worst, where = n, d
-    detail = where + (f", n_c = {soft.n_c:g}" if hasattr(soft, "n_c") else "")
+    detail = ", ".join(x for x in (where, _settings_text(soft, adjusters(params))) if x)
     return Check("laminar_bleed", worst <= LAMINAR_EXPONENT, worst, "", f"F ~ v^n with n <= {LAMINAR_EXPONENT:g} "
                  "between 0.01 and 0.04 m/s at the soft end of the bleed", detail)
 
@@ -213,7 +227,7 @@ def _lock(params) -> Check:
         share = left / excursion if excursion > 0 else 0.0
         if (not ok, share) > (not passed, worst) if where else True:
             worst, passed, where = share, ok, f"{d}: {left:.4g} N left of a {excursion:.4g} N excursion"
-    detail = where + (f", n_c = {firm.n_c:g}" if hasattr(firm, "n_c") else "")
+    detail = ", ".join(x for x in (where, _settings_text(firm, adjusters(params))) if x)
     return Check("no_lock", passed, 100.0 * worst, "%",
                  f"0.55 s after a 10 mm stroke the force is within {LOCK_FRACTION:.0%} of its excursion (or "
                  f"{LOCK_FLOOR_N:g} N) of the static force, at the firm end", detail)
@@ -225,6 +239,38 @@ def _mass(params) -> Check:
     drift = abs(float(res.mass_drift_rel))
     return Check("mass_kept", drift <= MASS_DRIFT_MAX, drift, "", f"|oil mass drift| <= {MASS_DRIFT_MAX:g} at "
                  f"{SPEED_TEST_MPS:g} m/s and a third of the gas charge (hard cavitation)")
+
+
+def _force_at(params, v: float) -> dict[str, float]:
+    """|F| at the peak velocity *v* of a full-stroke sine, gas-compensated, by direction."""
+    return {d: float(F[0]) for d, (_, F) in _pvp_by_direction(params, (v,)).items()}
+
+
+def _adjuster_checks(params) -> list[Check]:
+    """Per adjuster: monotone from its firm to its soft end, the firm end at least FIRM_RATIO times the soft end
+    at ADJUSTER_SPEED, and every quarter of its range a fall of at least QUARTER_FALL, in the direction where it
+    acts most (the others held at the set's settings)."""
+    out = []
+    for key, a in adjusters(params).items():
+        steps = [round(a.firm + (a.soft - a.firm) * q / 4.0) for q in range(5)]      # firm .. soft, in clicks
+        forces = [_force_at(params.replace(**{key: float(n)}), ADJUSTER_SPEED) for n in steps]
+        # judged in every direction the adjuster acts in (firm over soft >= ACTS_RATIO; the one it acts most in
+        # when it acts in none), the worst of them reported
+        ratio_of = {x: forces[0][x] / forces[-1][x] if forces[-1][x] > 0 else math.inf for x in ("compression", "rebound")}
+        acting = [x for x, r in ratio_of.items() if r >= ACTS_RATIO] or [max(ratio_of, key=lambda x: ratio_of[x])]
+        verdicts = []
+        for d in acting:
+            F = np.array([f[d] for f in forces])
+            falls = (F[:-1] - F[1:]) / np.maximum(F[:-1], 1e-9)
+            ok = bool(np.all(falls >= QUARTER_FALL)) and ratio_of[d] >= FIRM_RATIO
+            verdicts.append((ok, -float(falls.min()), d, F, falls))
+        ok, _, d, F, falls = min(verdicts, key=lambda x: (x[0], x[1]))
+        ratio = float(ratio_of[d])
+        where = (f"{d}; {key} = {', '.join(str(n) for n in steps)}: " + ", ".join(f"{x:.4g}" for x in F) + " N")
+        out.append(Check(f"adjuster_{key}", ok, ratio, "x", f"{a.label}: firm >= {FIRM_RATIO:g} x soft at "
+                         f"{ADJUSTER_SPEED:g} m/s, each quarter of {a.range_text} a fall >= {QUARTER_FALL:.0%} "
+                         f"(least {100.0 * float(falls.min()):.3g} %)", where))
+    return out
 
 
 def check_set(params) -> list[Check]:
@@ -239,10 +285,11 @@ def check_set(params) -> list[Check]:
     -------
     list of Check
         One verdict per check (the stress check only for a set with shim stacks, Cd only where the type records
-        it).
+        it, one adjuster check per adjuster).
     """
-    return [*_speed_checks(params), _digressive(params), _laminar(params), _lock(params), _mass(params)]
+    return [*_speed_checks(params), _digressive(params), _laminar(params), _lock(params), _mass(params),
+            *_adjuster_checks(params)]
 
 
 __all__ = ["Check", "check_set", "slope_ratio", "power_exponent", "F_LIMIT_N", "P_CHAMBER_MIN_PA", "DIGRESSIVE_RATIO", "LAMINAR_EXPONENT",
-           "LOCK_FRACTION", "LOCK_FLOOR_N", "MASS_DRIFT_MAX"]
+           "LOCK_FRACTION", "LOCK_FLOOR_N", "MASS_DRIFT_MAX", "ADJUSTER_SPEED", "FIRM_RATIO", "QUARTER_FALL"]
