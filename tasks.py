@@ -3,8 +3,8 @@
 
 Creates the virtual environment in .venv at the repository root when it is
 missing (or when pyproject.toml changed since it was built), installs damperlab
-into it with its test and dev extras (pytest, ruff, mypy, import-linter), then runs the demo or the whole test
-suite.
+into it with its dev extra (every extra, as damperlab[all], and pytest, ruff, mypy,
+import-linter), then runs the demo or the whole test suite.
 Only the standard library is used here, so a fresh machine needs nothing but
 Python >= 3.11 with pip and venv.
 """

@@ -24,6 +24,7 @@ import tempfile
 from pathlib import Path
 
 from ..errors import DamperlabError
+from ..extras import require
 from ..models import model_of
 from ..outputs import write_bytes
 from ..params import load_damper
@@ -246,10 +247,8 @@ def build_fmu(params, path: str | Path) -> Path:
     path : str or pathlib.Path
         The .fmu file to write (atomically).
     """
-    try:
-        from pythonfmu import FmuBuilder
-    except ImportError:
-        raise DamperlabError("--format fmu needs pythonfmu: pip install 'damperlab[fmi]'") from None
+    require("pythonfmu", "fmi", f"--format fmu ({path})")
+    from pythonfmu import FmuBuilder
     path = Path(path)
     ModelStepper(params)                 # the model compiles here: a set it cannot run is refused before building
     with tempfile.TemporaryDirectory(prefix="damperlab-fmu-") as tmp:

@@ -38,6 +38,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..errors import DamperlabError
+    from ..extras import require
+    # the gui extra: NiceGUI, and SQLAlchemy for the workbench's lab store (damperlab.gui.app imports it)
+    require("nicegui", "gui", "damperlab gui")
+    require("sqlalchemy", "gui", "damperlab gui (its lab store)")
     from ..gui.app import check_workdir, read_token_file, serve
     try:
         port = int(args.port)

@@ -152,8 +152,7 @@ def _judge(args: argparse.Namespace) -> int:
     from ..outputs import REGISTRY, atomic_folder, check_output_folder
     from ..qa.judge import judge_batch
     from ..qa.spec import load_spec
-    from ..qa.store import store_batch
-    from ..report.qa_report import write_report
+    from ..report.qa_report import check_extras, write_report
 
     spec = load_spec(args.input)
     if not args.runs:
@@ -166,6 +165,9 @@ def _judge(args: argparse.Namespace) -> int:
         r = Path(given).resolve()
         if r == out or out in r.parents:
             raise DamperlabError(f"--out {args.qa_out} holds the input {given}; write the results elsewhere")
+    check_extras(pdf=not args.no_pdf)               # a missing extra refused before the batch is judged
+    if args.store:
+        from ..qa.store import store_batch  # SQLAlchemy (the lab extra) only when there is a store
     target = check_output_folder(args.qa_out, "--out")
     result = judge_batch(spec, args.runs, options=read_options(args), serial_key=args.serial_key,
                          workers=int(workers))
@@ -201,10 +203,12 @@ def run_spec_on_rig(args: argparse.Namespace, params, dims, rig) -> int:
     from ..qa.rig import run_spec
     from ..qa.spec import load_spec
     from ..qa.store import store_batch
-    from ..report.qa_report import write_report
+    from ..report.qa_report import check_extras, write_report
     from ..rig.store import LabStore
 
     spec = load_spec(args.spec)
+    if args.report:
+        check_extras()                 # the workbook and the PDF: refused before the rig moves
     for name in ("amplitude", "preview"):
         if getattr(args, name, None) is not None:
             raise DamperlabError(f"--{name} does not go with --spec: the spec gives the stroke")

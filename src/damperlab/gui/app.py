@@ -20,6 +20,7 @@ from typing import Any
 from urllib.parse import parse_qsl, urlencode
 
 from ..errors import DamperlabError
+from ..extras import require
 from .pages.damper import damper_page
 from .pages.fit import fit_page
 from .pages.measurements import measurements_page
@@ -189,6 +190,7 @@ def serve(*, port: int = 8050, host: str = "127.0.0.1", store: str = "lab.db", w
           damper: str = "tfx-baseline", token_file: str | Path | None = None, require_token: bool = False) -> None:
     """Start the workbench (blocks until stopped): prints its URL; beyond this machine (or with *token_file* or
     *require_token*) every request needs the access token (:class:`TokenGuard`, :func:`access_token`)."""
+    require("nicegui", "gui", "the workbench")
     if not (isinstance(port, int) and 1 <= port <= 65535):
         raise DamperlabError(f"--port {port!r} must be a whole number from 1 to 65535")
     store_path = Path(store)

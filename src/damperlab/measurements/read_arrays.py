@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..extras import require
 from .raw import CHUNK_ROWS, DATETIME, NUMBER, TEXT, RawTable, coerce_value, too_many
 
 # ---- MATLAB .mat --------------------------------------------------------------------------------
@@ -92,8 +93,7 @@ def _table_from_arrays(path: Path, fmt: str, cols: dict[str, np.ndarray], meta: 
 # ---- HDF5 ---------------------------------------------------------------------------------------
 
 def read_hdf5(path: Path, group: str | None, max_rows: int, fmt: str = "hdf5") -> RawTable:
-    import h5py
-
+    h5py = require("h5py", "io", f"reading {path}")
     try:
         fh = h5py.File(path, "r")
     except OSError as exc:
@@ -159,9 +159,8 @@ def _attr(v: Any) -> Any:
 # ---- Parquet ------------------------------------------------------------------------------------
 
 def read_parquet(path: Path, max_rows: int) -> RawTable:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
+    pa = require("pyarrow", "io", f"reading {path}")
+    pq = require("pyarrow.parquet", "io", f"reading {path}")
     try:
         pf = pq.ParquetFile(path)
     except (pa.ArrowInvalid, OSError) as exc:

@@ -11,14 +11,15 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..extras import require
 from .raw import DATETIME, NUMBER, TEXT, RawTable, coerce_value, too_many
 
 # ---- Excel --------------------------------------------------------------------------------------
 
 def read_excel(path: Path, sheet: str | int | None, max_rows: int) -> RawTable:
-    import openpyxl
     import pandas as pd
 
+    openpyxl = require("openpyxl", "io", f"reading {path}")
     wb = openpyxl.load_workbook(path, read_only=True, data_only=True)
     try:
         names = wb.sheetnames

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..extras import require
 from ..units import dimension_of, to_si
 from .raw import MDF_SUFFIXES, NUMBER, TDMS_SUFFIXES, RawTable, coerce_value, too_many
 
@@ -45,16 +46,10 @@ MDF_MAGIC = b"MDF     "
 #: relative difference of two sample steps counted as one rate
 RATE_TOLERANCE = 1e-6
 _TIME_NAMES = ("t", "time", "timestamp", "zeit")
-_EXTRA = "pip install 'damperlab[io]'"
 
 
 def _need(module: str, path: Path, what: str) -> Any:
-    import importlib
-    try:
-        return importlib.import_module(module)
-    except ImportError:
-        raise DamperlabError(f"{path}: reading {what} files needs the package {module}, which is not installed; "
-                             f"{_EXTRA}") from None
+    return require(module, "io", f"reading the {what} file {path}")
 
 
 def _check_lead(path: Path, magic: bytes, what: str) -> None:

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DamperlabError
+from ..extras import require
 from ..outputs import register_own_file, write_bytes
 from ..units import to_si
 from .channels import unit_dimension
@@ -57,6 +58,7 @@ def write_tdms(path: str | Path, t: np.ndarray, channels: Channels, *, group: st
     pathlib.Path
         The path written.
     """
+    require("nptdms", "io", f"writing the LabVIEW TDMS file {path}")
     from nptdms import ChannelObject, GroupObject, RootObject, TdmsWriter
 
     path = Path(path)
@@ -112,6 +114,7 @@ def write_mdf(path: str | Path, groups: Mapping[str, tuple[np.ndarray, Channels]
     pathlib.Path
         The path written.
     """
+    require("asammdf", "io", f"writing the ASAM MDF file {path}")
     from asammdf import MDF, Signal
 
     path = Path(path)

@@ -11,8 +11,9 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DamperlabError
+from ..extras import require
 from .atomic import atomic_open, register_digest, write_bytes
-from .formats import TABLE_SUFFIXES, check_format
+from .formats import TABLE_SUFFIXES, check_format, require_format
 from .ownership import sha256_of
 from .session import mark_line, note_input
 
@@ -89,7 +90,7 @@ def _csv_chunks(cols: dict[str, Any], fmts: Mapping[str, str]) -> Iterator[str]:
 
 def _xlsx_bytes(cols: dict[str, Any], what: str, path: Path) -> bytes:
     """One sheet ``data``: the header row, then the samples (a missing value an empty cell)."""
-    import openpyxl
+    openpyxl = require("openpyxl", "io", f"{what} {path}")
     n = len(next(iter(cols.values()))) if cols else 0
     if n > XLSX_MAX_ROWS:
         raise DamperlabError(f"{what} {path}: {n:,} rows do not fit an Excel sheet ({XLSX_MAX_ROWS:,} data rows "
@@ -134,8 +135,8 @@ def _mat_bytes(cols: dict[str, Any], what: str, path: Path) -> bytes:
 
 def _parquet_bytes(cols: dict[str, Any], what: str) -> bytes:
     """One Parquet column per column (text as strings), damperlab's mark in the schema metadata."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
+    pa = require("pyarrow", "io", what)
+    pq = require("pyarrow.parquet", "io", what)
     arrays = {name: pa.array(a.tolist() if _is_text(a) else a, from_pandas=True) for name, a in cols.items()}
     table = pa.table(arrays).replace_schema_metadata({"written_by": mark_line(what)})
     sink = pa.BufferOutputStream()
@@ -223,6 +224,7 @@ def read_columns(path: str | Path, what: str = "table") -> dict[str, Any]:
         raise DamperlabError(f"{what} {p}: no such file" + (" (a folder)" if p.is_dir() else ""))
     note_input(p)
     fmt = TABLE_SUFFIXES.get(p.suffix.lower(), "csv")
+    require_format(fmt, f"{what} {p}")          # xlsx, parquet: the io extra, refused in one line
     try:
         if fmt == "xlsx":
             frame = pd.read_excel(p, sheet_name=0, engine="openpyxl")

@@ -15,12 +15,15 @@ import uuid
 from pathlib import Path
 from typing import Any
 
-import sqlalchemy as sa
-
 from ..errors import DamperlabError
+from ..extras import require
 from ..rig.store import LabStore
 from .judge import BatchResult, PartVerdict, PointVerdict
 from .spec import parse_spec
+
+# as damperlab.rig.store: the verdicts' table is made on import; without SQLAlchemy the one-line refusal
+require("sqlalchemy", "lab", "the lab store")
+import sqlalchemy as sa  # noqa: E402
 
 _md = sa.MetaData()
 qa_table = sa.Table("damperlab_qa_results", _md,

@@ -12,6 +12,10 @@ takes the ones its signature names (``params``: the loaded damper, at its
 settings), so a section
 written as ``section(report, quick)`` still runs, and every section called
 without them runs the baseline as before.
+
+A section that needs an extra this installation lacks (the rig's lab store: ``lab``; the sweep: ``cluster``)
+raises :class:`~damperlab.extras.MissingExtraError` before it writes anything; the report then says, in place of
+the section, which extra it needs and the ``pip install`` that brings it, and goes on with the next.
 """
 from __future__ import annotations
 
@@ -23,6 +27,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from ..extras import MissingExtraError
 from ..params import describe_units, load_damper
 from .html import Report
 
@@ -123,7 +128,15 @@ def run_demo(outdir: str | Path, *, quick: bool = False, damper: str | Path | No
     for done, spec in enumerate(SECTIONS, 1):
         module, func = spec.split(":")
         t0 = time.perf_counter()
-        _call(getattr(importlib.import_module(module), func), report, quick, inputs)
+        try:
+            _call(getattr(importlib.import_module(module), func), report, quick, inputs)
+        except MissingExtraError as exc:         # a lean install: this part of the programme is left out, said so
+            part = module.rsplit(".", 1)[-1].removesuffix("_section")
+            report.section(f"Left out: the {part} section",
+                           f"This section needs an extra that is not installed here: {exc}.")
+            progress(f"  {module.rsplit('.', 1)[-1]}: left out ({exc})")
+            report.write(partial=(done, len(SECTIONS)))
+            continue
         progress(f"  {module.rsplit('.', 1)[-1]}: {time.perf_counter() - t0:.1f} s")
         # keep a readable report even if a later section fails or the run is stopped, marked as incomplete
         # with what it holds: only the last write, after every section, is the finished report

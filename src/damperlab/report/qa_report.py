@@ -24,7 +24,7 @@ import re
 from pathlib import Path
 from typing import Any
 
-from ..errors import DamperlabError
+from ..extras import require
 from ..outputs import mark_line, register_own_file, save_figure, write_bytes, write_text
 from ..plotting import pyplot
 from ..plotting.qa import plot_bands
@@ -101,8 +101,23 @@ def _csv(rws: list[dict[str, Any]]) -> str:
     return buf.getvalue()
 
 
+def check_extras(pdf: bool = True) -> None:
+    """Refuse, in one line naming the ``lab`` extra, a report whose workbook (openpyxl) or PDF (WeasyPrint) this
+    installation cannot write: called before a batch is judged, so that the refusal comes before the work.
+
+    Parameters
+    ----------
+    pdf : bool
+        The PDF is wanted too.
+    """
+    require("openpyxl", "lab", "the production-test workbook (results.xlsx)")
+    if pdf:
+        require("weasyprint", "lab", "the production-test PDF (report.pdf; --no-pdf leaves it out)")
+
+
 def _xlsx(result: BatchResult, rws: list[dict[str, Any]]) -> bytes:
     import pandas as pd
+    require("openpyxl", "lab", "the production-test workbook (results.xlsx)")
     d = result.to_dict()
     buf = io.BytesIO()
     with pd.ExcelWriter(buf, engine="openpyxl") as xw:
@@ -265,9 +280,6 @@ def html_to_pdf(doc: str, base: str | Path) -> bytes:
     base : str or pathlib.Path
         The folder its relative image paths lie in.
     """
-    try:
-        import weasyprint
-    except ImportError as exc:           # pragma: no cover - a dependency of damperlab
-        raise DamperlabError(f"the PDF report needs WeasyPrint (pip install 'weasyprint>=60'): {exc}") from None
+    weasyprint = require("weasyprint", "lab", "the production-test PDF (report.pdf; --no-pdf leaves it out)")
     logging.getLogger("fontTools").setLevel(logging.WARNING)       # font subsetting chatter
     return weasyprint.HTML(string=doc, base_url=str(Path(base).resolve()) + "/").write_pdf()

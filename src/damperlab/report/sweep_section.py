@@ -10,11 +10,13 @@ from ..outputs import save_figure
 from ..params import load_damper
 from ..plotting import force_label, plot_design, pyplot, save
 from ..sweep import sweep
+from ..sweep.engine import require_extras
 from ..units import DISPLAY_UNITS
 
 
 def section(report, quick: bool = False, params=None) -> None:
     base = params if params is not None else load_damper("tfx-baseline")
+    require_extras()             # without the cluster extra the demo says so in place of this section
     report.section(
         "Sweeps and inverse design (issue 14)",
         "`damperlab sweep` runs a task on every variant of a damper (a grid or a Latin hypercube of settings and "

@@ -28,11 +28,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import sqlalchemy as sa
-from sqlalchemy import exc as sa_exc
 
 from ..errors import DamperlabError
+from ..extras import MissingExtraError, missing_message, require
 from ..measurements.measurement import Measurement
+
+# the store's tables are SQLAlchemy objects made on import: without SQLAlchemy, importing this module is the
+# one-line refusal naming the extra (the commands that need no store do not import it)
+require("sqlalchemy", "lab", "the lab store")
+import sqlalchemy as sa  # noqa: E402
+from sqlalchemy import exc as sa_exc  # noqa: E402
 
 FORMAT = "damperlab-lab-store"
 SCHEMA_VERSION = "1"
@@ -164,6 +169,8 @@ class LabStore:
             url = f"sqlite:///{path.resolve()}"
         try:
             self.engine = sa.create_engine(url, future=True)
+        except ModuleNotFoundError as exc:       # the URL's driver, e.g. postgresql+psycopg:// without psycopg
+            raise MissingExtraError(missing_message(exc.name or "psycopg", "lab", f"store {text}", exc)) from None
         except (sa_exc.ArgumentError, sa_exc.NoSuchModuleError, ValueError) as exc:
             raise DamperlabError(f"store {text}: not a valid SQLAlchemy URL or SQLite file ({exc})") from None
         if self.engine.dialect.name == "sqlite":

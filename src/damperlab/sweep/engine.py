@@ -26,6 +26,7 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import DamperlabError
+from ..extras import require
 from ..outputs import atomic_folder, atomic_path, check_output, check_output_folder
 from ..params import DamperParams, load_damper
 from ..progress import terminal_bar
@@ -146,6 +147,7 @@ def _run(base: Any, design: Design, task: TaskSpec, work: Path, done: np.ndarray
         for batch in _batches(todo, batch_size(task, len(todo), 1) if task.name == "pvp" else 1):
             store(*run_batch(base, design, task, batch))
         return len(todo)
+    require("distributed", "cluster", "a sweep on a dask cluster (--workers 0 runs in this process without it)")
     from dask.distributed import as_completed
     with _client(scheduler, workers) as client:
         nw = max(1, len(client.scheduler_info().get("workers", {})) or (workers or 1))
@@ -192,6 +194,24 @@ def _dataset(work: Path, base: Any, design: Design, task: TaskSpec, overrides: d
     for k, ver in _versions().items():
         attrs[f"version_{k}"] = ver
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def require_extras() -> Any:
+    """Refuse a sweep on an installation without the ``cluster`` extra, in one line naming it; returns xarray.
+
+    A sweep needs xarray (the Dataset), dask (dask.array writes the working store) and zarr (the working store),
+    also in this process (``workers=0``); dask.distributed only when the variants run on a cluster (checked
+    there), h5netcdf only for a NetCDF output (checked with *out*).
+
+    Returns
+    -------
+    module
+        xarray.
+    """
+    xr = require("xarray", "cluster", "damperlab sweep")
+    for module in ("dask", "zarr"):
+        require(module, "cluster", "damperlab sweep")
+    return xr
 
 
 def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "pvp", *,
@@ -247,7 +267,7 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
     xarray.Dataset
         The task's outputs over the variants (SI units, named in the variables, e.g. ``F_N``).
     """
-    import xarray as xr
+    xr = require_extras()
     t0 = time.perf_counter()
     base = damper if isinstance(damper, DamperParams) else load_damper(damper, overrides or {})
     variables: list[Variable] = [v if isinstance(v, Variable) else parse_vary(v) for v in vary]
@@ -266,6 +286,8 @@ def sweep(damper: Any, vary: Sequence[str | Variable], task: str | TaskSpec = "p
         if fmt is None:
             raise DamperlabError(f"--out {str(target)!r}: write a NetCDF file (.nc) or a Zarr folder (.zarr)")
         (check_output_folder if fmt == "zarr" else check_output)(target, "--out")
+        if fmt == "netcdf":
+            require("h5netcdf", "cluster", f"damperlab sweep --out {target}")
     tmpdir = None
     if target is None:
         tmpdir = Path(tempfile.mkdtemp(prefix="damperlab-sweep-"))

@@ -9,6 +9,7 @@ import numpy as np
 
 from ...analysis import pvp_from_model
 from ...design import Target, design
+from ...extras import require
 from ...plotting import plot_design
 from ...sweep import Variable, parse_vary, sweep
 from ...units import DISPLAY_UNITS
@@ -53,7 +54,7 @@ def sweep_page(wb) -> None:
     def sweep_work(job: Job):
         """The sweep split along its first variable: one engine call per value, so that progress shows
         and a cancel stops between slices."""
-        import xarray as xr
+        xr = require("xarray", "cluster", "the sweep")
 
         base = load_choice(wb, damper.value)
         first = parse_vary(vary1.value or "")
@@ -95,6 +96,7 @@ def sweep_page(wb) -> None:
         fig.tight_layout()
         heat.set_source(figs.data_url(figs.save(fig, wb.work.path("figures", "sweep-heatmap.png"))))
         ds.attrs = {k: str(v) for k, v in ds.attrs.items()}
+        require("h5netcdf", "cluster", "the sweep's NetCDF export")
         ds.to_netcdf(wb.work.path("exports", "sweep.nc"), engine="h5netcdf")
 
     def design_work(job: Job):
