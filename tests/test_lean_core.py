@@ -196,3 +196,28 @@ def test_require_names_the_extra_and_its_pip_install():
     assert install_hint("all") == "pip install 'damperlab[all]'"
     with pytest.raises(ValueError, match="extra 'gpu': not one of gui, cluster, lab, io, fmi, docs, all"):
         install_hint("gpu")
+
+
+def test_every_module_that_imports_an_extra_goes_through_require():
+    # an extra's package is imported only in a module that asks for it through damperlab.extras.require (the
+    # one-line refusal); the workbench's pages run only under damperlab.gui.app.serve, which requires NiceGUI
+    import ast
+    unguarded, checked = [], []
+    for path in sorted((SRC / "damperlab").rglob("*.py")):
+        if "gui" in path.relative_to(SRC / "damperlab").parts[:1]:
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        imported = {alias.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, ast.Import)
+                    for alias in node.names}
+        imported |= {node.module.split(".")[0] for node in ast.walk(tree)
+                     if isinstance(node, ast.ImportFrom) and node.module and not node.level}
+        calls = {node.func.id for node in ast.walk(tree) if isinstance(node, ast.Call)
+                 and isinstance(node.func, ast.Name)}
+        if imported & set(EXTRA_MODULES):
+            checked.append(path.relative_to(SRC).as_posix())
+            if "require" not in calls:
+                unguarded.append(f"{path.relative_to(SRC)}: {sorted(imported & set(EXTRA_MODULES))}")
+    assert unguarded == []
+    # the check saw the import sites: the stores (SQLAlchemy), the sweep (dask), the loggers' writer, the FMU
+    assert {"damperlab/rig/store.py", "damperlab/qa/store.py", "damperlab/sweep/engine.py",
+            "damperlab/measurements/write_loggers.py", "damperlab/analysis/fmu.py"} <= set(checked)

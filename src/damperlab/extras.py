@@ -28,8 +28,7 @@ EXTRAS: dict[str, tuple[str, tuple[str, ...]]] = {
 }
 
 #: how a message names an importable package (its distribution's own spelling)
-_NAMES = {"sqlalchemy": "SQLAlchemy", "nptdms": "npTDMS", "weasyprint": "WeasyPrint", "distributed": "dask.distributed",
-          "dask.distributed": "dask.distributed", "psycopg": "psycopg"}
+_NAMES = {"sqlalchemy": "SQLAlchemy", "weasyprint": "WeasyPrint", "distributed": "dask.distributed"}
 
 
 class MissingExtraError(DamperlabError):
