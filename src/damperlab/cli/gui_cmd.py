@@ -14,7 +14,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "its URL; open it in a browser. It listens on 127.0.0.1 only unless --host says "
                                    "otherwise; on another address every request needs the access token that it "
                                    "prints (or --token-file). Files are read and written only in the lab store and the working "
-                                   "folder.")
+                                   "folder. Needs the gui extra (pip install 'damperlab[gui]').")
     p.add_argument("--port", default="8050", metavar="PORT", help="TCP port (default 8050)")
     p.add_argument("--host", default="127.0.0.1", metavar="HOST",
                    help="address to listen on (default 127.0.0.1: this machine only; another, e.g. 0.0.0.0, lets "

@@ -33,7 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "part's runs (processed as `damperlab pvp`) against the spec's bands and writes "
                                    "results CSV/xlsx/JSON, an HTML report and its PDF into DIR; exit status 0 when "
                                    "judged, whatever the verdicts. `damperlab qa spec-from SET --velocities ... "
-                                   "--tol-rebound R --tol-compression C --out spec.toml` writes a spec from a design.",
+                                   "--tol-rebound R --tol-compression C --out spec.toml` writes a spec from a design. "
+                                   "Judging needs the lab extra (pip install 'damperlab[lab]': the workbook, the "
+                                   "PDF and --store).",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("input", metavar="SPEC|spec-from", help="the spec (TOML), or `spec-from` to write one")
     p.add_argument("runs", nargs="*", metavar="PARTS|SET",

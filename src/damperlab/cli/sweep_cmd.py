@@ -18,7 +18,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "embedded dask LocalCluster (one worker process per core) or on an existing "
                                    "cluster (--scheduler); results stream to the store as they finish; a killed "
                                    "sweep continues with --resume. Writes NetCDF (.nc) or Zarr (DIR.zarr) with one "
-                                   "dimension per swept variable; prints a JSON summary.")
+                                   "dimension per swept variable; prints a JSON summary. Needs the cluster extra "
+                                   "(pip install 'damperlab[cluster]'; --workers 0 runs without dask.distributed).")
     add_damper_args(p)
     p.add_argument("--vary", action="append", default=[], required=True, metavar="SPEC",
                    help="a swept variable, e.g. 'n_c=0:40:5', 'p_gas0=8 bar:16 bar:5' or stack.rebound=A.toml,B.toml "
