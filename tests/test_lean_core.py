@@ -90,6 +90,8 @@ EXTRA_COMMANDS = [
       "--out", "sweep.zarr"], "cluster"),
     (["export", "tfx-baseline", "--format", "fmu", "--out", "damper.fmu"], "fmi"),
 ]
+#: a lab store on PostgreSQL (never reached: the driver is refused first)
+PG_URL = "postgresql+psycopg://lab@127.0.0.1:1/store"
 #: the demo on a lean install, cut to the two sections that need extras: each is left out with its line
 DEMO_SECTIONS = ["damperlab.report.rig_section:section", "damperlab.report.sweep_section:section"]
 
@@ -108,6 +110,8 @@ def lean(tmp_path_factory):
     sweep = ["sweep", "--damper", "tfx-baseline", "--vary", "n_c=0:40:2", "--freqs", "1", "--no-progress"]
     steps.append({"argv": [*sweep, "--workers", "0", "--out", "in-process.zarr"], "blocked": ["distributed"]})
     steps.append({"argv": [*sweep, "--out", "on-a-cluster.zarr"], "blocked": ["distributed"]})
+    # a PostgreSQL store without its driver: SQLAlchemy there, psycopg not
+    steps.append({"argv": ["rig", "list", "--store", PG_URL], "blocked": ["psycopg"]})
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")])}
     done = subprocess.run([sys.executable, "-c", RUNNER, json.dumps(steps)], capture_output=True, text=True,
                           env=env, cwd=work, timeout=300, check=False)
@@ -160,6 +164,14 @@ def test_a_sweep_needs_the_cluster_only_on_a_cluster(lean):
     assert cluster["code"] == 2 and "\n" not in cluster["err"].strip()
     assert "needs dask.distributed, which is not installed: pip install 'damperlab[cluster]'" in cluster["err"]
     assert not (work / "on-a-cluster.zarr").exists()
+
+
+def test_a_postgresql_store_without_its_driver_names_the_lab_extra(lean):
+    _, results = lean
+    r = results[f"rig list --store {PG_URL}"]
+    assert r["code"] == 2 and "\n" not in r["err"].strip(), r["err"][-1500:]
+    assert r["err"].strip() == (f"damperlab rig: error: store {PG_URL} needs psycopg, which is not installed: "
+                                "pip install 'damperlab[lab]'")
 
 
 def _name(requirement: str) -> str:
