@@ -95,17 +95,3 @@ def require(module: str, extra: str, what: str) -> ModuleType:
     except ImportError as exc:
         raise MissingExtraError(missing_message(module, extra, what, exc)) from None
 
-
-def have(module: str) -> bool:
-    """True when *module* (a package of an extra) can be imported here.
-
-    Parameters
-    ----------
-    module : str
-        The module's name.
-    """
-    try:
-        importlib.import_module(module)
-    except ImportError:
-        return False
-    return True
