@@ -33,7 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "part's runs (processed as `damperlab pvp`) against the spec's bands and writes "
                                    "results CSV/xlsx/JSON, an HTML report and its PDF into DIR; exit status 0 when "
                                    "judged, whatever the verdicts. `damperlab qa spec-from SET --velocities ... "
-                                   "--tol-rebound R --tol-compression C --out spec.toml` writes a spec from a design.",
+                                   "--tol-rebound R --tol-compression C --out spec.toml` writes a spec from a design. "
+                                   "Judging needs the lab extra (pip install 'damperlab[lab]': the workbook, the "
+                                   "PDF and --store).",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("input", metavar="SPEC|spec-from", help="the spec (TOML), or `spec-from` to write one")
     p.add_argument("runs", nargs="*", metavar="PARTS|SET",
@@ -152,8 +154,7 @@ def _judge(args: argparse.Namespace) -> int:
     from ..outputs import REGISTRY, atomic_folder, check_output_folder
     from ..qa.judge import judge_batch
     from ..qa.spec import load_spec
-    from ..qa.store import store_batch
-    from ..report.qa_report import write_report
+    from ..report.qa_report import check_extras, write_report
 
     spec = load_spec(args.input)
     if not args.runs:
@@ -166,6 +167,9 @@ def _judge(args: argparse.Namespace) -> int:
         r = Path(given).resolve()
         if r == out or out in r.parents:
             raise DamperlabError(f"--out {args.qa_out} holds the input {given}; write the results elsewhere")
+    check_extras(pdf=not args.no_pdf)               # a missing extra refused before the batch is judged
+    if args.store:
+        from ..qa.store import store_batch  # SQLAlchemy (the lab extra) only when there is a store
     target = check_output_folder(args.qa_out, "--out")
     result = judge_batch(spec, args.runs, options=read_options(args), serial_key=args.serial_key,
                          workers=int(workers))
@@ -201,10 +205,12 @@ def run_spec_on_rig(args: argparse.Namespace, params, dims, rig) -> int:
     from ..qa.rig import run_spec
     from ..qa.spec import load_spec
     from ..qa.store import store_batch
-    from ..report.qa_report import write_report
+    from ..report.qa_report import check_extras, write_report
     from ..rig.store import LabStore
 
     spec = load_spec(args.spec)
+    if args.report:
+        check_extras()                 # the workbook and the PDF: refused before the rig moves
     for name in ("amplitude", "preview"):
         if getattr(args, name, None) is not None:
             raise DamperlabError(f"--{name} does not go with --spec: the spec gives the stroke")
