@@ -23,7 +23,7 @@ HEAVY = ("numba", "scipy")
 
 #: the subcommands of the commands that have them
 SUBCOMMANDS = [["rig", "run"], ["rig", "programme"], ["rig", "list"], ["rig", "export"], ["rig", "limits"],
-               ["params", "list"], ["params", "show"]]
+               ["params", "list"], ["params", "show"], ["params", "diff"], ["params", "export"], ["params", "check"]]
 
 PROBE = """
 import contextlib, io, json, runpy, sys

@@ -2,6 +2,7 @@
 and their verdicts on the thesis' sets, which the issue keeps exactly as they are."""
 from __future__ import annotations
 
+import json
 import math
 import re
 
@@ -67,3 +68,14 @@ def test_an_adjuster_whose_range_does_nothing_fails():
     p = dl.load_damper("remote-reservoir-representative")
     hsc = [c for c in _adjuster_checks(p) if c.name == "adjuster_n_hsc"]
     assert len(hsc) == 1 and not hsc[0].passed and "least 0 %" in hsc[0].rule
+
+
+def test_params_check_prints_the_table_and_exits_4_when_a_check_fails(capsys):
+    from damperlab.cli import main
+    assert main(["params", "check", "tfx-baseline-thesis", "--json"]) == 4
+    out = json.loads(capsys.readouterr().out)
+    assert out["damper"] == "tfx-baseline-thesis" and out["passed"] is False
+    assert [c["name"] for c in out["checks"]][:2] == ["force_1mps", "chambers_50kPa"]
+    assert main(["params", "check", "no-such-set"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no-such-set" in err

@@ -1,4 +1,5 @@
-"""``damperlab params list|show|diff``: the bundled parameter sets and their resolved values."""
+"""``damperlab params list|show|diff|export|check``: the bundled parameter sets, their resolved values, and whether
+they are physical."""
 from __future__ import annotations
 
 import argparse
@@ -47,6 +48,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     ep.add_argument("--force", action="store_true",
                     help="replace files damperlab did not write; an input of the command is never overwritten")
     ep.set_defaults(func=run_export)
+    cp = psub.add_parser("check", help="is the damper physical? drive the set as a dyno would and judge it",
+                         description="Drive the set as a dyno would (a 1 m/s full-stroke sine, low-speed PVPs, a "
+                                     "10 mm stroke and hold, hard cavitation, every adjuster across its range) and "
+                                     "print each check of issue 23 with its verdict, its figure and its rule "
+                                     "(damperlab.analysis.plausibility). Exits with status 4 when a check fails.")
+    cp.add_argument("damper", metavar="NAME_OR_PATH", help="a bundled set or a set file")
+    cp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a value before checking (units allowed, e.g. --set 'p_gas0=14 bar')")
+    cp.add_argument("--json", action="store_true", help="one JSON object: the set, passed, and the checks")
+    cp.set_defaults(func=run_check)
 
 
 def run_list(args: argparse.Namespace) -> int:
@@ -111,6 +122,23 @@ def run_export(args: argparse.Namespace) -> int:
     for path in written:
         print(path)
     return 0
+
+
+def run_check(args: argparse.Namespace) -> int:
+    from ..analysis.plausibility import check_set
+    from ..fit.verdict import EXIT_FAILED
+    params = load_damper(args.damper, parse_set_option(args.set))
+    checks = check_set(params)
+    passed = all(c.passed for c in checks)
+    if args.json:
+        emit_json({"damper": params.name, "settings": settings_used(params), "passed": passed,
+                   "checks": [c.to_dict() for c in checks]})
+    else:
+        print(f"# {params.name} ({params.type}), {settings_used(params)}: "
+              f"{sum(c.passed for c in checks)} of {len(checks)} checks pass")
+        print(table([(c.name, "pass" if c.passed else "FAIL", f"{c.figure:.4g} {c.unit}".strip(), c.rule, c.detail)
+                     for c in checks], ("check", "verdict", "figure", "rule", "where"), numbers=False))
+    return 0 if passed else EXIT_FAILED
 
 
 def run_diff(args: argparse.Namespace) -> int:
