@@ -1,7 +1,7 @@
 """The optional parts of damperlab and the one refusal when one is missing (issue 25: a lean core).
 
 A bare ``pip install damperlab`` brings the core: the model, the command line, processing, fit, identify, ride
-and design (numpy, scipy, numba, matplotlib, pandas, tqdm, tabulate). The rest comes with an extra
+and design (numpy, scipy, numba, the plotting library, pandas, tqdm, tabulate: pyproject.toml's dependencies). The rest comes with an extra
 (:data:`EXTRAS`, as ``[project.optional-dependencies]`` of pyproject.toml declares them); ``damperlab[all]``
 brings them all. Every import of an extra's package goes through :func:`require`, so that a command whose
 extra is missing says so in one line, with the ``pip install`` to run (a :class:`MissingExtraError`, which the
