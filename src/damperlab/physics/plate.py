@@ -76,7 +76,7 @@ def annular_plate_deflection(r: float | np.ndarray, b: float, a: float, D: float
     Parameters
     ----------
     r : float or numpy.ndarray
-        Radii within [b, a] [m].
+        Radii within b..a (both included) [m].
     b : float
         Clamp (inner) radius [m].
     a : float
@@ -168,7 +168,7 @@ def ring_load_deflections(r: np.ndarray, b: float, a: float, D: float, nu: float
     Parameters
     ----------
     r : numpy.ndarray
-        Radii within [b, a] [m] (clipped to it).
+        Radii within b..a (both included; clipped to it) [m].
     b : float
         Clamp (inner) radius [m].
     a : float
