@@ -32,7 +32,8 @@ from damperlab.measurements.profiles import load_profile, unmapped_quantities
 # on each xdist worker that draws one of its tests
 pytestmark = pytest.mark.xdist_group("honest_identify")
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+#: the tutorial that writes the profile (it was the README's until issue 25 moved it into docs/)
+README = Path(__file__).resolve().parents[1] / "docs" / "tutorials" / "dyno.md"
 #: the issue's acceptance limit on an identified parameter (tests/test_identify.py's REL_TOL)
 REL_TOL = 0.10
 #: a 25 mm race damper's outside (issue 27, finding 10)
@@ -42,7 +43,7 @@ SMALL = {"D_c": "25 mm", "D_rod": "12 mm", "x_max": "50 mm"}
 def _readme_profile() -> str:
     text = README.read_text(encoding="utf-8")
     m = re.search(r"cat > my-dyno\.toml <<'TOML'\n(.*?)\nTOML\n", text, re.S)
-    assert m, "the README's my-dyno.toml block"
+    assert m, "the dyno tutorial's my-dyno.toml block"
     return m.group(1)
 
 

@@ -151,8 +151,8 @@ def test_spec_from_writes_the_designs_points_as_targets(tmp_path):
 def test_the_readmes_spec_reads():
     import re
     from pathlib import Path
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
-    section = text[text.index("## Production testing"):]
+    # the production-testing tutorial (the README's section until issue 25 moved it into docs/)
+    section = (Path(__file__).resolve().parents[1] / "docs" / "tutorials" / "production.md").read_text(encoding="utf-8")
     block = re.search(r"```toml\n(.*?)```", section, re.S).group(1)
     s = parse_spec(tomllib.loads(block), "README")
     (t,) = s.targets

@@ -1,10 +1,13 @@
-"""The README's examples run as written (issue 9, "Done means").
+"""The README's and the documentation's examples run as written (issue 9, "Done means"; issue 25, section 1).
 
-Every fenced ```bash and ```python block of README.md is run, in the order of the README, in one temporary
-folder (so a block may use the files an earlier one wrote), with the virtual environment's ``damperlab`` and
+Every fenced ```bash and ```python block of README.md and of the documentation pages under docs/ (the
+tutorials) is run, in the order of its document, in one temporary folder per README ``##`` section or per docs
+page (so a block may use the files an earlier one wrote), with the virtual environment's ``damperlab`` and
 ``python`` first on PATH. A bash block runs under ``set -euo pipefail``: every command in it must succeed (an
 example of a refusal says so with ``|| echo ...``). A block is left out only when the line above it is the
-marker ``<!-- readme-test: skip (REASON) -->``; the list of such blocks is kept short and checked below.
+marker ``<!-- readme-test: skip (REASON) -->``; the list of such blocks, over README and docs together, is kept
+short and checked below. A page that only shows commands run elsewhere (a how-to) shows them as ```console,
+which is not run; a tutorial has no such block.
 
 The ``damperlab`` the blocks find first on PATH is the warm one of tests/_warm_cli.py: the same CLI, forked from
 one process that has imported it already (0.5-0.7 s of imports a command, 44 commands); a test below holds it to
@@ -22,7 +25,13 @@ from pathlib import Path
 import pytest
 from _warm_cli import warm_cli
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+#: the documentation pages whose blocks run (every page of the site: the tutorials hold the examples)
+DOCS = sorted(p for p in (ROOT / "docs").rglob("*.md") if "hooks" not in p.parts)
+#: the examples that ran from the README before they moved into docs/tutorials (issue 25): 11 blocks; the
+#: count may grow, never shrink
+MIN_RUN_BLOCKS = 11
 SKIP = re.compile(r"<!--\s*readme-test:\s*skip\s*\((.+?)\)\s*-->")
 #: at most this many blocks may be left out (each needs its reason in the marker)
 MAX_SKIPPED = 6      # set-up, demo, rig programme, GUI server, identify, sweeps: each marked with its reason
@@ -62,18 +71,32 @@ def readme_sections(text: str) -> list[tuple[str, str]]:
     return [("top", parts[0])] + list(zip(parts[1::2], parts[2::2], strict=True))
 
 
-SECTIONS = [(head, body) for head, body in readme_sections(README.read_text(encoding="utf-8"))
-            if any(not b["skip"] for b in readme_blocks(body))]
+def documents() -> list[tuple[str, str]]:
+    """(name, text) of each unit that runs in one folder: each ``##`` section of the README, each docs page."""
+    out = [(f"README.md::{head}", body) for head, body in readme_sections(README.read_text(encoding="utf-8"))]
+    out += [(p.relative_to(ROOT).as_posix(), p.read_text(encoding="utf-8")) for p in DOCS]
+    return out
+
+
+SECTIONS = [(name, body) for name, body in documents() if any(not b["skip"] for b in readme_blocks(body))]
 
 
 def test_the_examples_and_their_skips():
-    blocks = readme_blocks(README.read_text(encoding="utf-8"))
+    blocks = [b for _, body in documents() for b in readme_blocks(body)]
     skipped = [b for b in blocks if b["skip"]]
     assert len(blocks) >= 8 and len(skipped) <= MAX_SKIPPED, [b["line"] for b in skipped]
     assert all(len(b["skip"]) > 8 for b in skipped)            # a reason, not a bare marker
-    # every block that runs belongs to one of the sections run below
-    assert sum(len([b for b in readme_blocks(body) if not b["skip"]]) for _, body in SECTIONS) == \
-        len(blocks) - len(skipped)
+    # every block that runs belongs to one of the sections run below, and none of the README's went missing
+    ran = sum(len([b for b in readme_blocks(body) if not b["skip"]]) for _, body in SECTIONS)
+    assert ran == len(blocks) - len(skipped) and ran >= MIN_RUN_BLOCKS, ran
+
+
+def test_the_docs_pages_are_found_and_tutorials_show_no_unrun_commands():
+    names = {p.relative_to(ROOT / "docs").as_posix() for p in DOCS}
+    assert {"index.md", "getting-started.md", "tutorials/simulate.md", "reference/cli.md"} <= names, names
+    for p in DOCS:
+        if p.parent.name == "tutorials":
+            assert "```console" not in p.read_text(encoding="utf-8"), f"{p.name}: a tutorial's commands must run"
 
 
 def _readme_env() -> dict[str, str]:
@@ -112,8 +135,8 @@ def test_the_warm_damperlab_answers_as_the_console_script(warm_bin, argv, stdin,
 
 @pytest.mark.parametrize("section", [head for head, _ in SECTIONS])
 def test_readme_examples_run_as_written(section, tmp_path, warm_bin):
-    # each ## section's blocks run in order in a folder of their own (a block may use what an earlier block of
-    # its section wrote; a section stands alone, as a reader may start at it): xdist spreads the sections
+    # each README ## section's / docs page's blocks run in order in a folder of their own (a block may use what an
+    # earlier block of its section wrote; a section stands alone, as a reader may start at it): xdist spreads them
     body = dict(SECTIONS)[section]
     blocks = readme_blocks(body)
     env = _readme_env()
@@ -131,10 +154,10 @@ def test_readme_examples_run_as_written(section, tmp_path, warm_bin):
             argv = [sys.executable, "-c", code]
         p = subprocess.run(argv, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
         times.append((b["line"], round(time.perf_counter() - t0, 1)))
-        assert p.returncode == 0, (f"README.md section {section!r}, its line {b['line']} ({b['lang']} block) exited "
+        assert p.returncode == 0, (f"{section!r}, its line {b['line']} ({b['lang']} block) exited "
                                    f"{p.returncode}:\n{p.stderr[-3000:]}\n--- stdout ---\n{p.stdout[-1500:]}")
         assert "Traceback" not in p.stderr, (b["line"], p.stderr[-3000:])
-    print("README blocks (line in the section, seconds):", times)
+    print("blocks (line in the section, seconds):", times)
 
 
 # `damperlab params export` (issue 9, item 3) is built on the p9params branch. Until it is merged, the quick
