@@ -177,6 +177,13 @@ def _without_missing_export(code: str, env: dict) -> str:
     return code if has else "\n".join(_STAND_IN if line.startswith(_EXPORT) else line for line in code.splitlines())
 
 
+def test_the_readmes_five_commands_are_the_tutorials_that_run():
+    # the README shows the quick start as ```console (not run there: its tutorial runs it); the two stay the same
+    shown = re.search(r"```console\n(.*?)```", README.read_text(encoding="utf-8"), re.S).group(1)
+    tutorial = (ROOT / "docs" / "tutorials" / "own-damper.md").read_text(encoding="utf-8")
+    assert [b["code"] + "\n" for b in readme_blocks(tutorial)] == [shown]
+
+
 @pytest.mark.parametrize("path", ["docs/sign_conventions.png"])
 def test_the_readme_figures_exist(path):
     root = README.parent
