@@ -100,5 +100,7 @@ nav:
           - qa: reference/api/qa.md
           - outputs: reference/api/outputs.md
           - plotting: reference/api/plotting.md
-          - units, conventions, errors: reference/api/core.md
+          - report: reference/api/report.md
+          - gui: reference/api/gui.md
+          - units, conventions, errors, results, caches: reference/api/core.md
   - Development: development.md

@@ -60,3 +60,12 @@ def test_mkdocs_build_strict_renders_the_api_and_the_cli(tmp_path):
     assert 'id="damperlab.fit.Campaign"' in html and "doc-heading" in html
     model = (out / "concepts" / "model" / "index.html").read_text(encoding="utf-8")
     assert "(4.23)" in model and "arithmatex" in model                 # the equations, for MathJax
+
+
+def test_every_public_package_has_an_api_page():
+    # a package added later needs its `::: damperlab.NAME` block (cli is documented by its parsers instead)
+    blocks = "\n".join(p.read_text(encoding="utf-8") for p in (ROOT / "docs" / "reference" / "api").glob("*.md"))
+    packages = sorted(p.parent.name for p in (ROOT / "src" / "damperlab").glob("*/__init__.py"))
+    missing = [name for name in packages if name != "cli" and f"::: damperlab.{name}\n" not in blocks]
+    assert not missing, missing
+    assert "::: damperlab\n" in blocks
