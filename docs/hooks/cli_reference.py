@@ -3,16 +3,20 @@
 The page ``reference/cli.md`` holds the marker ``<!-- cli-reference -->``; this hook replaces it with the
 ``--help`` of ``damperlab``, of every command of :data:`damperlab.cli.COMMANDS` and of each of their actions
 (``params show``, ``rig run``, ...), so the page cannot go stale: an option added to a parser appears on the
-next build.
+next build. The parsers are this checkout's (``src/`` first on ``sys.path``), as mkdocstrings' ``paths: [src]``
+makes the API reference this checkout's, whatever damperlab the environment has installed.
 """
 from __future__ import annotations
 
 import argparse
 import os
+import sys
+from pathlib import Path
 from typing import Any
 
 MARKER = "<!-- cli-reference -->"
 WIDTH = "100"          # the help text's line width (argparse reads COLUMNS)
+SRC = str(Path(__file__).resolve().parents[2] / "src")
 
 
 def _actions(parser: argparse.ArgumentParser) -> list[tuple[str, argparse.ArgumentParser]]:
@@ -32,6 +36,8 @@ def render() -> str:
     """Markdown of every command's help, in the order of ``damperlab --help``."""
     old = os.environ.get("COLUMNS")
     os.environ["COLUMNS"] = WIDTH
+    if SRC not in sys.path:
+        sys.path.insert(0, SRC)
     try:
         from damperlab.cli import COMMANDS, build_parser
         root = build_parser()
