@@ -66,8 +66,8 @@ def test_an_adjuster_whose_range_does_nothing_fails():
     # (issue 23: "parts of the remote reservoir's adjuster ranges do nothing"): the quarter check sees it
     from damperlab.analysis.plausibility import _adjuster_checks
     p = dl.load_damper("remote-reservoir-representative")
-    hsc = [c for c in _adjuster_checks(p) if c.name == "adjuster_n_hsc"]
-    assert len(hsc) == 1 and not hsc[0].passed and "least 0 %" in hsc[0].rule
+    hsc = _adjuster_checks(p, keys=("n_hsc",))
+    assert [c.name for c in hsc] == ["adjuster_n_hsc"] and not hsc[0].passed and "least 0 %" in hsc[0].rule
 
 
 def test_params_check_prints_the_table_and_exits_4_when_a_check_fails(capsys):

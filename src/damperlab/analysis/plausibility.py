@@ -246,12 +246,14 @@ def _force_at(params, v: float) -> dict[str, float]:
     return {d: float(F[0]) for d, (_, F) in _pvp_by_direction(params, (v,)).items()}
 
 
-def _adjuster_checks(params) -> list[Check]:
+def _adjuster_checks(params, keys=None) -> list[Check]:
     """Per adjuster: monotone from its firm to its soft end, the firm end at least FIRM_RATIO times the soft end
     at ADJUSTER_SPEED, and every quarter of its range a fall of at least QUARTER_FALL, in the direction where it
     acts most (the others held at the set's settings)."""
     out = []
     for key, a in adjusters(params).items():
+        if keys is not None and key not in keys:
+            continue
         steps = [round(a.firm + (a.soft - a.firm) * q / 4.0) for q in range(5)]      # firm .. soft, in clicks
         forces = [_force_at(params.replace(**{key: float(n)}), ADJUSTER_SPEED) for n in steps]
         # judged in every direction the adjuster acts in (firm over soft >= ACTS_RATIO; the one it acts most in

@@ -160,9 +160,9 @@ def _hysteresis(report, base, quick) -> None:
 
 
 def _plausibility(report, quick: bool) -> None:
-    """Issue 23's question, "is my damper physical?", for the bundled sets (quick: the default and its thesis
-    variant): every check of analysis.plausibility with its verdict and figure, as ``damperlab params check``."""
-    names = ["tfx-baseline", "tfx-baseline-thesis"] if quick else list_dampers()
+    """Issue 23's question, "is my damper physical?", for the bundled sets (quick: the default set): every check
+    of analysis.plausibility with its verdict and figure, as ``damperlab params check``."""
+    names = ["tfx-baseline"] if quick else list_dampers()
     rows = []
     for name in names:
         for c in check_set(load_damper(name)):
@@ -171,7 +171,7 @@ def _plausibility(report, quick: bool) -> None:
     report.paragraph("Driven as a dyno drives them, the bundled sets are checked against what a designer accepts "
                      "(issue 23, items 5 and 6; analysis.plausibility). A FAIL is a finding about the set, not an "
                      "error of the run: the thesis sets stay as the thesis has them, the representative sets are to "
-                     "be re-chosen." + (" Quick mode checks two sets; the full demo checks every bundled set." if quick
+                     "be re-chosen." + (" Quick mode checks the default set; the full demo checks every bundled set." if quick
                                         else ""))
     report.table(["set", "check", "verdict", "figure", "rule", "where"], rows,
                  caption="Is the damper physical? Plausibility checks of the bundled sets")
