@@ -8,6 +8,7 @@ file against this schema; it never imports the physics.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -305,6 +306,18 @@ def check_rod_and_bleed(v: dict, label: str) -> None:
         _fail(f"{label}: D_rod = {v['D_rod']:g} m must be smaller than D_c = {v['D_c']:g} m")
     if v.get("D_b") is not None and v["D_b"] >= v["D_rod"]:
         _fail(f"{label}: D_b = {v['D_b']:g} m must be smaller than D_rod = {v['D_rod']:g} m (the bleed runs through the rod)")
+
+
+def check_compression_chamber(v: dict, label: str, columns: tuple[str, ...] = ()) -> None:
+    """Oil is left in the compression chamber at full stroke: A_c (L_0 - L_wp - the *columns*) - V_r_dead, the
+    oil below the piston at full extension (the lengths of *columns*, e.g. the gas column, taken off), exceeds
+    A_c x_max."""
+    area_c = math.pi * v["D_c"] ** 2 / 4
+    oil = area_c * (v["L_0"] - v["L_wp"] - sum(v[c] for c in columns)) - v["V_r_dead"]
+    if oil <= area_c * v["x_max"]:
+        expr = " - ".join(("L_0", "L_wp", *columns))
+        _fail(f"{label}: the compression chamber would vanish before full stroke: A_c*({expr}) - V_r_dead must "
+              "exceed A_c*x_max")
 
 
 def check_less(v: dict, label: str, small: str, big_expr: str, big: float, why: str = "") -> None:

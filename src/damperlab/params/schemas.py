@@ -24,6 +24,7 @@ from .schema import (
     Adjuster,
     Key,
     Schema,
+    check_compression_chamber,
     check_rod_and_bleed,
     derive_common,
 )
@@ -38,11 +39,7 @@ def finish_emulsion(v: dict, sources: dict, stacks: dict, label: str) -> None:
     check_rod_and_bleed(v, label)
     if v["L_gas0"] >= v["L_0"] - v["L_wp"]:
         raise DamperlabError(f"{label}: L_gas0 = {v['L_gas0']:g} m must be smaller than L_0 - L_wp = {v['L_0'] - v['L_wp']:g} m")
-    area_c = math.pi * v["D_c"] ** 2 / 4
-    oil_column = area_c * (v["L_0"] - v["L_wp"] - v["L_gas0"]) - v["V_r_dead"]
-    if oil_column <= area_c * v["x_max"]:
-        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
-                 f"A_c*(L_0 - L_wp - L_gas0) - V_r_dead must exceed A_c*x_max")
+    check_compression_chamber(v, label, ("L_gas0",))
     derive_common(v, sources)
 
 
@@ -66,11 +63,8 @@ IFP_KEYS: tuple[Key, ...] = (
 def finish_ifp(v: dict, sources: dict, stacks: dict, label: str) -> None:
     """Rules between the keys of a mono-tube with a floating piston, and the values derived from others."""
     check_rod_and_bleed(v, label)
+    check_compression_chamber(v, label, ("L_fp", "L_gas0"))
     area_c = math.pi * v["D_c"] ** 2 / 4
-    oil = area_c * (v["L_0"] - v["L_wp"] - v["L_fp"] - v["L_gas0"]) - v["V_r_dead"]
-    if oil <= area_c * v["x_max"]:
-        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
-                             "A_c*(L_0 - L_wp - L_fp - L_gas0) - V_r_dead must exceed A_c*x_max")
     if area_c * v["L_gas0"] <= math.pi * v["D_rod"] ** 2 / 4 * v["x_max"] * 1.2:
         raise DamperlabError(f"{label}: the gas column A_c*L_gas0 must exceed the rod volume at full stroke "
                              "(A_rod*x_max) with a margin of 20 %, or the floating piston bottoms out")
@@ -111,11 +105,8 @@ TWIN_KEYS: tuple[Key, ...] = (
 def finish_twin_tube(v: dict, sources: dict, stacks: dict, label: str) -> None:
     """Rules between the keys of a twin-tube damper, and the values derived from others."""
     check_rod_and_bleed(v, label)
-    area_c = math.pi * v["D_c"] ** 2 / 4
+    check_compression_chamber(v, label)
     rod = math.pi * v["D_rod"] ** 2 / 4 * v["x_max"]
-    if area_c * (v["L_0"] - v["L_wp"]) - v["V_r_dead"] <= area_c * v["x_max"]:
-        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
-                             "A_c*(L_0 - L_wp) - V_r_dead must exceed A_c*x_max")
     if v["V_gas0"] >= v["V_res"]:
         raise DamperlabError(f"{label}: V_gas0 = {v['V_gas0']:g} m3 must be smaller than V_res = {v['V_res']:g} m3")
     if v["V_gas0"] <= 1.2 * rod or v["V_res"] - v["V_gas0"] <= 1.2 * rod:
@@ -192,11 +183,8 @@ RESERVOIR_TYPE_KEYS = (GEOMETRY_KEYS + OIL_KEYS + PISTON_VALVE_KEYS + RESERVOIR_
 def finish_remote_reservoir(v: dict, sources: dict, stacks: dict, label: str) -> None:
     """Rules between the keys of a remote-reservoir damper, and the values derived from others."""
     check_rod_and_bleed(v, label)
-    area_c = math.pi * v["D_c"] ** 2 / 4
+    check_compression_chamber(v, label)
     rod = math.pi * v["D_rod"] ** 2 / 4 * v["x_max"]
-    if area_c * (v["L_0"] - v["L_wp"]) - v["V_r_dead"] <= area_c * v["x_max"]:
-        raise DamperlabError(f"{label}: the compression chamber would vanish before full stroke: "
-                             "A_c*(L_0 - L_wp) - V_r_dead must exceed A_c*x_max")
     if math.pi * v["D_res"] ** 2 / 4 * v["L_gas0"] <= 1.2 * rod:
         raise DamperlabError(f"{label}: the reservoir's gas column (pi D_res^2/4 L_gas0) must exceed the rod volume at "
                              "full stroke (A_rod*x_max) by 20 %, or its floating piston bottoms out")
