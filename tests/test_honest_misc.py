@@ -26,7 +26,7 @@ EPS = np.finfo(float).eps
 def _clear_contact_caches():
     shimstack_contact._assemble.cache_clear()
     shimstack_contact.two_stage_lift.cache_clear()
-    shimstack.unit_lift.cache_clear()
+    shimstack.unit_solution.cache_clear()
 
 
 @pytest.fixture

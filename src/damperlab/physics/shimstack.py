@@ -82,9 +82,9 @@ class StackSolution(Result):
         Largest amount by which shim j bends up into shim j+1 inside their contact radius [m].
     warnings : tuple of str
         Warnings of the solution.
-    clamp_stresses : numpy.ndarray
-        Radial bending stress of each shim at its faces at the clamp radius, sigma_r = 6 M_r / t^2 with
-        M_r = -D w''(b) [Pa] (:func:`clamp_stresses`; compressive on the face the shim bends towards).
+    loads : tuple of (int, float, float)
+        The contact loads: (shim index in file order, ring radius [m], force [N], + in the lift direction); the
+        clamp stresses follow from them when asked for (:attr:`clamp_stresses`).
     """
     stack: Stack
     dp: float
@@ -95,7 +95,14 @@ class StackSolution(Result):
     shapes: tuple[tuple[np.ndarray, np.ndarray], ...]
     overlaps: np.ndarray
     warnings: tuple[str, ...] = ()
-    clamp_stresses: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    loads: tuple[tuple[int, float, float], ...] = dataclasses.field(default=(), repr=False)
+
+    @functools.cached_property
+    def clamp_stresses(self) -> np.ndarray:
+        """Radial bending stress of each shim at its faces at the clamp radius, sigma_r = 6 M_r / t^2 with
+        M_r = -D w''(b) [Pa] (:func:`clamp_stresses`; compressive on the face the shim bends towards). Computed
+        when first asked for: most solves (k_s, a design's candidates) need only the lift."""
+        return clamp_stresses(self.stack, self.dp, list(self.loads))
 
     @property
     def clamp_stress_max(self) -> float:
@@ -150,8 +157,7 @@ class StackSolution(Result):
         for j, s in enumerate(st.shims):
             row: dict[str, Any] = {"file_index": j + 1, "thesis_index": k - j, "radius_m": s.radius,
                                    "thickness_m": s.thickness, "tip_deflection_m": float(self.tip_deflections[j])}
-            if self.clamp_stresses.size:
-                row["clamp_stress_Pa"] = float(self.clamp_stresses[j])
+            row["clamp_stress_Pa"] = float(self.clamp_stresses[j])
             if j > 0:         # the shim on the piston has no shim below it: the pressure acts on it instead
                 row.update(contact_force_below_N=float(self.contact_forces[j - 1]),
                            contact_radius_below_m=float(self.contact_radii[j - 1]))
@@ -314,10 +320,10 @@ def solve_stack(stack: Stack, dp: float, *, points: int = 81) -> StackSolution:
         found.append((ShimLiftWarning, f"stack {stack.label}: the bottom-shim lift {abs(y[0]) * 1e3:.3g} mm exceeds its thickness "
                         f"{t_k * 1e3:.3g} mm ({shim_name(0, k)}) by {abs(y[0]) / t_k:.2f}x: the linear plate theory "
                         f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)"))
-    loads = [(j, r0, sign * R[rc]) for j in range(k) for rc, r0, sign in loads_of(j)]
+    loads = tuple((j, float(r0), float(sign * R[rc])) for j in range(k) for rc, r0, sign in loads_of(j))
     return StackSolution(stack=stack, dp=float(dp), tip_deflections=y, contact_forces=R, contact_radii=c,
                          contact_deflections=z, shapes=tuple(shapes), overlaps=overlaps,
-                         warnings=warn_all(found, stacklevel=2), clamp_stresses=clamp_stresses(stack, dp, loads))
+                         warnings=warn_all(found, stacklevel=2), loads=loads)
 
 
 def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
@@ -356,11 +362,11 @@ def _solve_distributed(stack: Stack, dp: float, points: int) -> StackSolution:
                         f"{t_k * 1e3:.3g} mm ({shim_name(0, k)}) by {abs(y0) / t_k:.2f}x: the linear plate theory "
                         f"of Appendix B is outside its range (Section 7.2; see physics.shimstack_large)"))
     # a contact force pushes its lower shim down and its upper shim up (physics.shimstack_contact)
-    loads = [ld for lo, up, rad, f in cs.contacts for ld in ((lo, rad, -f), (up, rad, f))]
+    loads = tuple(ld for lo, up, rad, f in cs.contacts for ld in ((lo, rad, -f), (up, rad, f)))
     return StackSolution(stack=stack, dp=float(dp), tip_deflections=np.asarray(cs.tip_deflections),
                          contact_forces=R, contact_radii=c, contact_deflections=z, shapes=tuple(shapes),
                          overlaps=overlaps, warnings=warn_all(found, stacklevel=3),   # at solve_stack's caller
-                         clamp_stresses=clamp_stresses(stack, dp, loads))
+                         loads=loads)
 
 
 def stack_stiffness(stack: Stack, port_area: float) -> float:
@@ -379,15 +385,32 @@ def stack_stiffness(stack: Stack, port_area: float) -> float:
 
 
 @functools.lru_cache(maxsize=4096)
-def unit_lift(stack: Stack) -> float:
-    """Bottom-shim tip lift per pascal, y / dp in m/Pa (B.6); cached, since damper_constants asks often (a design
-    search over stack compositions meets thousands of stacks: 4096 kept, as k_s was kept before by table).
+def unit_solution(stack: Stack) -> StackSolution:
+    """The stack under 1 Pa (no lift to warn of): what :func:`unit_lift` and the clamp stress per pascal read.
+    Cached, since damper_constants asks often (a design search over stack compositions meets thousands of
+    stacks: 4096 kept, as k_s was kept before by table); a Stack is frozen and hashed by its geometry and
+    material, so equal stacks share the entry.
 
-    A Stack is frozen and hashed by its geometry and material, so equal stacks share the entry. With a
-    crossover shim (distributed contact) this is the first stage's lift per pascal, below the knee
-    (:func:`~damperlab.physics.shimstack_contact.two_stage_lift` gives both stages).
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
     """
-    return solve_stack(stack, 1.0, points=2).tip_deflection
+    return solve_stack(stack, 1.0, points=2)
+
+
+def unit_lift(stack: Stack) -> float:
+    """Bottom-shim tip lift per pascal, y / dp in m/Pa (B.6), of the cached :func:`unit_solution`.
+
+    With a crossover shim (distributed contact) this is the first stage's lift per pascal, below the knee
+    (:func:`~damperlab.physics.shimstack_contact.two_stage_lift` gives both stages).
+
+    Parameters
+    ----------
+    stack : Stack
+        The shim stack.
+    """
+    return unit_solution(stack).tip_deflection
 
 
 def preload_pressure(stack: Stack) -> float:
@@ -573,7 +596,7 @@ def _stress_per_pascal(stack: Stack) -> float | None:
     """
     if stack.contact != "line" and any(pr.gap > 0.0 for pr in contact_pairs(stack)):
         return None
-    return solve_stack(stack, 1.0, points=2).clamp_stress_max     # at 1 Pa, as unit_lift: no lift to warn of
+    return unit_solution(stack).clamp_stress_max
 
 
 def clamp_stress(stack: Stack, dp: float) -> float:
@@ -593,7 +616,7 @@ def clamp_stress(stack: Stack, dp: float) -> float:
     dp : float
         Pressure difference on the bottom shim [Pa] (0 or less: the stack at rest).
     """
-    dp_eff = max(float(dp), preload_pressure(stack) if stack.preload > 0.0 else 0.0)
+    dp_eff = max(float(dp), preload_pressure(stack))
     if dp_eff <= 0.0:
         return 0.0
     per_pa = _stress_per_pascal(stack)
@@ -622,8 +645,7 @@ def clamp_stress_series(stack: Stack, dp: np.ndarray) -> np.ndarray:
     dp : numpy.ndarray
         Pressure differences on its bottom shim [Pa] (negative: pressed onto its seat).
     """
-    dp_pre = preload_pressure(stack) if stack.preload > 0.0 else 0.0
-    dp_eff = np.maximum(np.asarray(dp, dtype=float), max(dp_pre, 0.0))
+    dp_eff = np.maximum(np.asarray(dp, dtype=float), preload_pressure(stack))
     per_pa = _stress_per_pascal(stack)
     if per_pa is not None:
         return per_pa * dp_eff
@@ -652,9 +674,9 @@ def stress_columns(params, dp_compression: np.ndarray, dp_rebound: np.ndarray) -
 
 
 register_stiffness(resolve_stiffness)      # the loader fills a set's k_s from its stacks with it
-register("damperlab.physics.shimstack", unit_lift.cache_clear)
+register("damperlab.physics.shimstack", unit_solution.cache_clear)
 register("damperlab.physics.shimstack.stress", _stress_per_pascal.cache_clear)
 
-__all__ = ["StackSolution", "LiftExceedance", "solve_stack", "stack_stiffness", "unit_lift", "preload_pressure",
+__all__ = ["StackSolution", "LiftExceedance", "solve_stack", "stack_stiffness", "unit_solution", "unit_lift", "preload_pressure",
            "resolve_stiffness", "port_area", "lift_exceedance", "check_lift", "lift_warning", "clamp_stresses",
            "clamp_stress", "clamp_stress_series", "stress_columns", "STRESS_COLUMNS"]
