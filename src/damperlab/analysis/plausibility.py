@@ -180,9 +180,8 @@ def _pvp_by_direction(params, speeds) -> dict[str, tuple[np.ndarray, np.ndarray]
     pvp = _quiet(pvp_from_model, params, [v / (2.0 * math.pi * amp) for v in speeds], gas_compensate=True)
     out = {}
     for d in ("compression", "rebound"):
-        m = np.array([x == d for x in pvp.direction])
-        order = np.argsort(pvp.v_peak[m])
-        out[d] = (np.asarray(pvp.v_peak)[m][order], np.abs(np.asarray(pvp.F)[m][order]))
+        v, F = pvp.branch(d)
+        out[d] = (v, np.abs(F))
     return out
 
 
