@@ -9,7 +9,8 @@ bash, with ``damperlab`` on PATH; only the interpreter's start-up is shared. A c
 matters (tests/test_cli_startup.py, the kill and exit-code tests run the real console script), and
 ``DAMPERLAB_TEST_COLD_CLI=1`` makes the README tests use the real console script too.
 
-If the server is not reachable the shim runs the real console script, so a failure here can only cost time.
+A server that does not start fails the tests that use it; a command whose connection fails runs the real console
+script.
 
 Usage: ``with warm_cli(env) as bin_dir:`` puts the shim ``damperlab`` into *bin_dir* (first on PATH).
 """
@@ -23,7 +24,6 @@ import struct
 import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -139,11 +139,10 @@ def warm_cli(env: dict[str, str]) -> Iterator[Path | None]:
         server = subprocess.Popen([sys.executable, __file__, "serve", sock], env=env, stdout=subprocess.PIPE,
                                   stdin=subprocess.DEVNULL, text=True)
         try:
-            deadline = time.monotonic() + 60
             line = server.stdout.readline() if server.stdout else ""
-            if line.strip() != "ready" or time.monotonic() > deadline:
-                yield None                  # the real console script, as if cold
-                return
+            if line.strip() != "ready":     # a server that cannot start is a failure to see, not a cold fallback
+                raise RuntimeError(f"the warm damperlab server did not start (exit {server.poll()}); "
+                                   "DAMPERLAB_TEST_COLD_CLI=1 runs the console script instead")
             shim = Path(d) / "bin" / "damperlab"
             shim.parent.mkdir()
             shim.write_text(SHIM.format(python=sys.executable, real=real, sock=sock))
